@@ -1,0 +1,46 @@
+cmake_minimum_required(VERSION 3.20)
+project(Specula VERSION 0.1 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(SPECULA_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SPECULA_BUILD_GUI "Build the ImGui workbench" ON)
+option(SPECULA_BUILD_BENCH "Build the Google Benchmark microbenchmarks" ON)
+
+find_package(PkgConfig REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(TBB REQUIRED)
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)  # its CMake config names /usr/include/opencv4
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
+pkg_check_modules(OSG REQUIRED IMPORTED_TARGET
+  openscenegraph-osg openscenegraph-osgDB openscenegraph-osgUtil openscenegraph-osgGA)
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+# ---- engine: no UI headers in here --------------------------------------
+file(GLOB SPECULA_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/core/*.cpp)
+add_library(specula_core STATIC ${SPECULA_CORE_SOURCES})
+target_include_directories(specula_core PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(specula_core
+  PUBLIC PkgConfig::OSG nlohmann_json::nlohmann_json Threads::Threads
+  PRIVATE embree TBB::tbb PkgConfig::OIIO)
+
+# ---- the CLI (and, when built, the workbench) ---------------------------
+file(GLOB SPECULA_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/app/cli/*.cpp)
+add_executable(specula ${CMAKE_SOURCE_DIR}/app/main.cpp ${SPECULA_CLI_SOURCES})
+target_link_libraries(specula PRIVATE specula_core)
+
+# ---- the generator of the bundled scenes --------------------------------
+add_executable(specula_make_scenes ${CMAKE_SOURCE_DIR}/scenes/generator/make_scenes.cpp)
+target_link_libraries(specula_make_scenes PRIVATE PkgConfig::OSG)
+
+if(SPECULA_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,103 @@
+#include "app/cli/args.h"
+
+#include "core/error.h"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
+
+namespace specula::cli {
+
+Args parseArgs(int argc, char** argv, int first, const std::set<std::string>& valueFlags,
+               const std::set<std::string>& switchFlags) {
+    Args a;
+    for (int i = first; i < argc; ++i) {
+        std::string s = argv[i];
+        if (s.size() > 2 && s.compare(0, 2, "--") == 0) {
+            std::string value;
+            bool inlineValue = false;
+            size_t eq = s.find('=');
+            if (eq != std::string::npos) {
+                value = s.substr(eq + 1);
+                s = s.substr(0, eq);
+                inlineValue = true;
+            }
+            if (valueFlags.count(s)) {
+                if (!inlineValue) {
+                    if (i + 1 >= argc) throw Error(s + ": needs a value");
+                    value = argv[++i];
+                }
+                a.values[s] = value;
+            } else if (switchFlags.count(s)) {
+                if (inlineValue) throw Error(s + ": takes no value");
+                a.switches.insert(s);
+            } else {
+                throw Error(s + ": unknown flag (see specula help)");
+            }
+        } else {
+            a.positional.push_back(s);
+        }
+    }
+    return a;
+}
+
+int parseInt(const std::string& flag, const std::string& text, long lo, long hi) {
+    errno = 0;
+    char* end = nullptr;
+    long v = std::strtol(text.c_str(), &end, 10);
+    if (text.empty() || *end != '\0' || errno == ERANGE)
+        throw Error(flag + ": '" + text + "' is not an integer");
+    if (v < lo || v > hi)
+        throw Error(flag + ": " + text + " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return int(v);
+}
+
+float parseFloat(const std::string& flag, const std::string& text) {
+    char* end = nullptr;
+    float v = std::strtof(text.c_str(), &end);
+    if (text.empty() || *end != '\0' || !std::isfinite(v)) throw Error(flag + ": '" + text + "' is not a finite number");
+    return v;
+}
+
+Vec3 parseVec3(const std::string& flag, const std::string& text) {
+    std::stringstream ss(text);
+    std::string part;
+    float v[3];
+    int n = 0;
+    while (std::getline(ss, part, ',')) {
+        if (n == 3) throw Error(flag + ": '" + text + "' needs exactly three numbers X,Y,Z");
+        v[n++] = parseFloat(flag, part);
+    }
+    if (n != 3) throw Error(flag + ": '" + text + "' needs exactly three numbers X,Y,Z");
+    return {v[0], v[1], v[2]};
+}
+
+const std::set<std::string>& renderValueFlags() {
+    static const std::set<std::string> f{"--width", "--height", "--depth", "--threads", "--eye",  "--center",
+                                         "--up",    "--fovy",   "--specular", "--accel", "--mip", "--tile"};
+    return f;
+}
+const std::set<std::string>& renderSwitchFlags() {
+    static const std::set<std::string> f{"--no-headlight"};
+    return f;
+}
+
+void applyRenderFlags(const Args& a, RenderSettings& s) {
+    if (auto v = a.get("--width")) s.width = parseInt("--width", *v, 1, kMaxImageSide);
+    if (auto v = a.get("--height")) s.height = parseInt("--height", *v, 1, kMaxImageSide);
+    if (auto v = a.get("--depth")) s.depth = parseInt("--depth", *v, 0, kMaxDepth);
+    if (auto v = a.get("--threads")) s.threads = parseInt("--threads", *v, 0, kMaxThreads);
+    if (auto v = a.get("--tile")) s.tileSize = parseInt("--tile", *v, 1, 1024);
+    if (auto v = a.get("--eye")) s.camera.eye = parseVec3("--eye", *v);
+    if (auto v = a.get("--center")) s.camera.center = parseVec3("--center", *v);
+    if (auto v = a.get("--up")) s.camera.up = parseVec3("--up", *v);
+    if (auto v = a.get("--fovy")) s.camera.fovyDeg = parseFloat("--fovy", *v);
+    if (auto v = a.get("--specular")) s.specular = parseSpecular(*v, "--specular");
+    if (auto v = a.get("--accel")) s.accel = parseAccel(*v, "--accel");
+    if (auto v = a.get("--mip")) s.mip = parseMip(*v, "--mip");
+    if (a.has("--no-headlight")) s.headlight = false;
+    s.validate();
+}
+
+}  // namespace specula::cli

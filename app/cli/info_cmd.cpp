@@ -1,0 +1,27 @@
+// `specula info SCENE [--json]`
+#include "app/cli/args.h"
+#include "app/cli/commands.h"
+#include "core/error.h"
+#include "core/loader.h"
+#include "core/renderer.h"
+#include "core/report.h"
+
+#include <iostream>
+
+namespace specula::cli {
+
+int infoCommand(int argc, char** argv) {
+    Args a = parseArgs(argc, argv, 2, renderValueFlags(), {"--json", "--no-headlight"});
+    if (a.positional.size() != 1) throw Error("info: expected exactly one SCENE file");
+    RenderSettings s;
+    applyRenderFlags(a, s);
+    osg::ref_ptr<osg::Node> root = loadSceneFile(a.positional[0]);
+    std::vector<std::string> warnings;
+    RenderScene scene = extractScene(root.get(), a.positional[0], extractOptionsFor(s), warnings);
+    for (const auto& w : warnings) std::cerr << "warning: " << w << "\n";
+    if (a.has("--json")) std::cout << sceneInfoJson(scene).dump(2) << "\n";
+    else std::cout << sceneInfoText(scene);
+    return 0;
+}
+
+}  // namespace specula::cli

@@ -1,0 +1,40 @@
+// `specula render SCENE --out IMAGE [render flags] [--timings FILE.json]`
+#include "app/cli/args.h"
+#include "app/cli/commands.h"
+#include "core/error.h"
+#include "core/image.h"
+#include "core/renderer.h"
+#include "core/report.h"
+
+#include <iostream>
+
+namespace specula::cli {
+
+int renderCommand(int argc, char** argv) {
+    std::set<std::string> valueFlags = renderValueFlags();
+    valueFlags.insert({"--out", "--timings"});
+    Args a = parseArgs(argc, argv, 2, valueFlags, renderSwitchFlags());
+    if (a.positional.size() != 1) throw Error("render: expected exactly one SCENE file");
+    const std::string* out = a.get("--out");
+    if (!out) throw Error("render: --out IMAGE is required");
+    RenderSettings s;
+    applyRenderFlags(a, s);
+
+    PreparedScene ps = prepareSceneFile(a.positional[0], s);
+    for (const auto& w : ps.warnings) std::cerr << "warning: " << w << "\n";
+    ThreadPool pool(s.threads);
+    RenderOutcome r = renderPrepared(ps, s, pool);
+    StageTimes t = ps.times;
+    t.render = r.renderSeconds;
+
+    writeImage(r.image, *out);
+    if (const std::string* tf = a.get("--timings"))
+        writeTextFileAtomic(*tf, timingJson(a.positional[0], s, t, r.rays, r.threads).dump(2) + "\n");
+
+    std::cout << a.positional[0] << " -> " << *out << "  (" << s.width << "x" << s.height << ", depth " << s.depth
+              << ", " << r.threads << " threads, " << toString(s.accel) << ")\n"
+              << timingTable(t, r.rays);
+    return 0;
+}
+
+}  // namespace specula::cli

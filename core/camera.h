@@ -1,0 +1,37 @@
+#pragma once
+/// The pinhole camera: OSG's home position when the user gives none, and
+/// the primary ray through each pixel centre.
+#include "core/scene.h"
+#include "core/settings.h"
+
+namespace specula {
+
+/// OSG's home position for a bounding sphere (osgGA::StandardManipulator::
+/// computeHomePosition with the viewer's default 30° vertical perspective):
+/// the eye at centre - (0, dist, 0) with dist = r / sin(half the narrower
+/// field of view), looking at the centre, Z up.
+CameraDef homeCamera(Vec3 center, float radius, float aspect, float fovyDeg = 30.f);
+
+/// The camera after applying the user's overrides to `base`.
+CameraDef applyOverride(const CameraDef& base, const CameraOverride& o);
+
+/// Precomputed ray generation for one image size.
+class PinholeCamera {
+public:
+    PinholeCamera(const CameraDef& def, int width, int height);
+    /// Unit direction through image point (px, py) in pixels, (0,0) the top-left corner.
+    Vec3 direction(float px, float py) const;
+    Vec3 eye() const { return m_eye; }
+    Vec3 forward() const { return m_forward; }
+    /// The spread angle of one pixel (for ray cones): 2 tan(fovy/2) / height.
+    float pixelSpread() const { return m_pixelSpread; }
+    /// The world-space view matrix, row-major, that maps world to eye space.
+    void viewBasis(Vec3& right, Vec3& up, Vec3& back) const { right = m_right; up = m_up; back = -m_forward; }
+
+private:
+    Vec3 m_eye, m_forward, m_right, m_up;
+    float m_tanHalfY = 0, m_aspect = 1, m_pixelSpread = 0;
+    int m_width = 1, m_height = 1;
+};
+
+}  // namespace specula

@@ -1,0 +1,151 @@
+// Every Embree call of Specula lives in this file (STYLE.md item 8).
+#include "core/accelerator.h"
+#include "core/error.h"
+
+#include <embree3/rtcore.h>
+
+#include <limits>
+#include <vector>
+
+namespace specula {
+
+namespace {
+
+void embreeError(void*, RTCError code, const char* str) {
+    // Errors surface through rtcGetDeviceError after each build step; this
+    // callback only keeps Embree from printing on its own.
+    (void)code;
+    (void)str;
+}
+
+/// Occlusion filter on the geometry of `castShadow 0` triangles: every
+/// candidate hit is rejected, so shadow rays pass through.
+void passThroughFilter(const RTCFilterFunctionNArguments* args) {
+    for (unsigned i = 0; i < args->N; ++i) args->valid[i] = 0;
+}
+
+class EmbreeAccelerator final : public Accelerator {
+public:
+    explicit EmbreeAccelerator(const RenderScene& scene) {
+        m_device = rtcNewDevice("verbose=0");
+        if (!m_device) throw Error("Embree: could not create a device");
+        rtcSetDeviceErrorFunction(m_device, embreeError, nullptr);
+        m_scene = rtcNewScene(m_device);
+        rtcSetSceneFlags(m_scene, RTC_SCENE_FLAG_ROBUST);
+        rtcSetSceneBuildQuality(m_scene, RTC_BUILD_QUALITY_HIGH);
+
+        // Vertex buffer shared by both geometries, padded so Embree may read
+        // 16 bytes past the last vertex.
+        m_vertices.resize(scene.positions.size() * 3 + 4);
+        for (size_t i = 0; i < scene.positions.size(); ++i) {
+            m_vertices[3 * i + 0] = scene.positions[i].x;
+            m_vertices[3 * i + 1] = scene.positions[i].y;
+            m_vertices[3 * i + 2] = scene.positions[i].z;
+        }
+        // Geometry 0: shadow casters; geometry 1: castShadow 0 (pass-through).
+        for (uint32_t t = 0; t < scene.triangles.size(); ++t) {
+            bool casts = scene.materials[scene.triangleMaterial[t]].castShadow;
+            m_primOf[casts ? 0 : 1].push_back(t);
+        }
+        for (int g = 0; g < 2; ++g) {
+            if (m_primOf[g].empty()) continue;
+            std::vector<uint32_t>& idx = m_indices[g];
+            idx.reserve(m_primOf[g].size() * 3);
+            for (uint32_t t : m_primOf[g])
+                for (uint32_t k : scene.triangles[t]) idx.push_back(k);
+            RTCGeometry geom = rtcNewGeometry(m_device, RTC_GEOMETRY_TYPE_TRIANGLE);
+            rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, m_vertices.data(), 0,
+                                       3 * sizeof(float), scene.positions.size());
+            rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, idx.data(), 0,
+                                       3 * sizeof(uint32_t), m_primOf[g].size());
+            if (g == 1) rtcSetGeometryOccludedFilterFunction(geom, passThroughFilter);
+            rtcCommitGeometry(geom);
+            unsigned id = rtcAttachGeometry(m_scene, geom);
+            m_geomSlot[id < 2 ? id : 0] = g;
+            rtcReleaseGeometry(geom);
+        }
+        rtcCommitScene(m_scene);
+        RTCError err = rtcGetDeviceError(m_device);
+        if (err != RTC_ERROR_NONE) {
+            release();
+            throw Error("Embree: building the BVH failed (error " + std::to_string(int(err)) +
+                        (err == RTC_ERROR_OUT_OF_MEMORY ? ", out of memory" : "") + ")");
+        }
+    }
+    ~EmbreeAccelerator() override { release(); }
+
+    const char* name() const override { return "embree"; }
+
+    bool intersect(const Ray& ray, Hit& hit) const override {
+        RTCIntersectContext ctx;
+        rtcInitIntersectContext(&ctx);
+        RTCRayHit rh;
+        rh.ray.org_x = ray.origin.x;
+        rh.ray.org_y = ray.origin.y;
+        rh.ray.org_z = ray.origin.z;
+        rh.ray.dir_x = ray.dir.x;
+        rh.ray.dir_y = ray.dir.y;
+        rh.ray.dir_z = ray.dir.z;
+        rh.ray.tnear = ray.tnear;
+        rh.ray.tfar = ray.tfar;
+        rh.ray.time = 0;
+        rh.ray.mask = ~0u;
+        rh.ray.id = 0;
+        rh.ray.flags = 0;
+        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+        rtcIntersect1(m_scene, &ctx, &rh);
+        if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) {
+            hit.prim = Hit::kNone;
+            return false;
+        }
+        hit.prim = m_primOf[m_geomSlot[rh.hit.geomID]][rh.hit.primID];
+        hit.t = rh.ray.tfar;
+        hit.u = rh.hit.u;
+        hit.v = rh.hit.v;
+        return true;
+    }
+
+    bool occluded(const Ray& ray) const override {
+        RTCIntersectContext ctx;
+        rtcInitIntersectContext(&ctx);
+        RTCRay r;
+        r.org_x = ray.origin.x;
+        r.org_y = ray.origin.y;
+        r.org_z = ray.origin.z;
+        r.dir_x = ray.dir.x;
+        r.dir_y = ray.dir.y;
+        r.dir_z = ray.dir.z;
+        r.tnear = ray.tnear;
+        r.tfar = ray.tfar;
+        r.time = 0;
+        r.mask = ~0u;
+        r.id = 0;
+        r.flags = 0;
+        rtcOccluded1(m_scene, &ctx, &r);
+        return r.tfar < 0;  // Embree sets tfar to -inf on a hit
+    }
+
+private:
+    void release() {
+        if (m_scene) rtcReleaseScene(m_scene);
+        if (m_device) rtcReleaseDevice(m_device);
+        m_scene = nullptr;
+        m_device = nullptr;
+    }
+
+    RTCDevice m_device = nullptr;
+    RTCScene m_scene = nullptr;
+    std::vector<float> m_vertices;
+    std::vector<uint32_t> m_indices[2];
+    std::vector<uint32_t> m_primOf[2];  // Embree primID -> RenderScene triangle, per geometry
+    int m_geomSlot[2] = {0, 1};
+};
+
+}  // namespace
+
+std::unique_ptr<Accelerator> createEmbreeAccelerator(const RenderScene& scene) {
+    return std::make_unique<EmbreeAccelerator>(scene);
+}
+
+}  // namespace specula

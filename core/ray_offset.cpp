@@ -1,0 +1,45 @@
+#include "core/ray_offset.h"
+
+#include <cmath>
+#include <limits>
+
+namespace specula {
+
+namespace {
+// Bound on the relative error of the barycentric sum: gamma(7) in pbrt's
+// notation is about 7 * 2^-24; twice that leaves margin for the
+// intersector's own rounding when it re-tests the triangle.
+constexpr float kRelErr = 16.f * std::numeric_limits<float>::epsilon() * 0.5f;
+
+Vec3 absVec(Vec3 a) { return {std::fabs(a.x), std::fabs(a.y), std::fabs(a.z)}; }
+}  // namespace
+
+SurfacePoint surfacePoint(Vec3 p0, Vec3 p1, Vec3 p2, float u, float v) {
+    float w = 1.f - u - v;
+    SurfacePoint sp;
+    sp.p = p0 * w + p1 * u + p2 * v;
+    // The bound is made isotropic (the largest component's bound on every
+    // axis): the intersector's own rounding in the plane distance depends on
+    // all coordinates, so an axis-aligned plane whose coordinate happens to
+    // be exact still needs a push of the size of the others.
+    Vec3 sum = absVec(p0 * w) + absVec(p1 * u) + absVec(p2 * v);
+    sp.error = Vec3(maxComponent(sum) * kRelErr);
+    return sp;
+}
+
+Vec3 offsetRayOrigin(const SurfacePoint& sp, Vec3 ng, Vec3 dir) {
+    float len = length(ng);
+    Vec3 n = len > 0 ? ng / len : Vec3(0, 0, 1);
+    float d = dot(absVec(n), sp.error);
+    Vec3 offset = n * d;
+    if (dot(n, dir) < 0) offset = -offset;
+    Vec3 po = sp.p + offset;
+    // Round away from the surface so the offset survives the addition.
+    for (int i = 0; i < 3; ++i) {
+        if (offset[i] > 0) po[i] = std::nextafter(po[i], std::numeric_limits<float>::infinity());
+        else if (offset[i] < 0) po[i] = std::nextafter(po[i], -std::numeric_limits<float>::infinity());
+    }
+    return po;
+}
+
+}  // namespace specula

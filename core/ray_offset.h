@@ -1,0 +1,27 @@
+#pragma once
+/// The one place that decides where a secondary ray starts (STYLE.md item 5).
+///
+/// The hit point is recomputed from the barycentrics, together with a
+/// conservative bound on its rounding error that scales with the magnitude
+/// of the triangle's vertices (pbrt-v4's approach, Pharr et al. 3.9). The
+/// origin is then pushed along the geometric normal, to the side the new ray
+/// leaves on, by that bound and rounded away from the surface. Because the
+/// bound is relative, the same code holds from 1e-4 to 1e7 scene units and
+/// far from the origin, with no scene-size epsilon anywhere.
+#include "core/vec.h"
+
+namespace specula {
+
+struct SurfacePoint {
+    Vec3 p;      // hit point computed from the barycentrics
+    Vec3 error;  // per-component absolute error bound of p
+};
+
+/// p = (1-u-v) p0 + u p1 + v p2 and its error bound.
+SurfacePoint surfacePoint(Vec3 p0, Vec3 p1, Vec3 p2, float u, float v);
+
+/// Origin for a ray leaving the surface at `sp` in direction `dir`;
+/// `ng` is the geometric normal (any length, any orientation).
+Vec3 offsetRayOrigin(const SurfacePoint& sp, Vec3 ng, Vec3 dir);
+
+}  // namespace specula

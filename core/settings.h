@@ -1,0 +1,49 @@
+#pragma once
+/// RenderSettings: the one settings struct. Command-line flags, presets and
+/// the GUI's widgets all read and write this; the renderer only reads it.
+#include "core/vec.h"
+
+#include <optional>
+#include <string>
+
+namespace specula {
+
+enum class SpecularModel { Phong, Blinn };
+enum class AccelKind { Embree, KdTree, None };
+enum class MipMode { Off, Nearest, Trilinear, Aniso };
+
+struct CameraOverride {
+    std::optional<Vec3> eye, center, up;
+    std::optional<float> fovyDeg;
+};
+
+struct RenderSettings {
+    int width = 510;   // the thesis's resolution
+    int height = 302;
+    int depth = 2;     // bounces after the primary hit (SPEC.md section 6)
+    int threads = 0;   // 0: all hardware threads
+    SpecularModel specular = SpecularModel::Phong;
+    AccelKind accel = AccelKind::Embree;
+    MipMode mip = MipMode::Off;
+    bool headlight = true;
+    CameraOverride camera;
+    int tileSize = 16;
+
+    /// Throws specula::Error naming the setting when a value is out of range.
+    void validate() const;
+};
+
+const char* toString(SpecularModel m);
+const char* toString(AccelKind a);
+const char* toString(MipMode m);
+/// Parse helpers: throw specula::Error("<what>: '<text>' is not one of ...").
+SpecularModel parseSpecular(const std::string& s, const std::string& what);
+AccelKind parseAccel(const std::string& s, const std::string& what);
+MipMode parseMip(const std::string& s, const std::string& what);
+
+/// Limits shared by validation and the flag parsers.
+constexpr int kMaxImageSide = 16384;
+constexpr int kMaxDepth = 64;
+constexpr int kMaxThreads = 256;
+
+}  // namespace specula

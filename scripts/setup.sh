@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages Specula needs. Idempotent: asks apt only for
+# what is missing, and runs `apt-get update` only when something is.
+set -euo pipefail
+PACKAGES=(
+  build-essential cmake pkg-config git
+  libopenscenegraph-dev openscenegraph
+  libembree-dev libtbb-dev
+  libopenimageio-dev openimageio-tools
+  nlohmann-json3-dev
+  libgtest-dev libbenchmark-dev
+  libimgui-dev libglfw3-dev libgl1-mesa-dev libgl1-mesa-dri
+  xvfb xauth
+)
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "setup: all ${#PACKAGES[@]} packages present"
+  exit 0
+fi
+echo "setup: installing ${missing[*]}"
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO="sudo"
+$SUDO apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
