@@ -1,5 +1,7 @@
 #include "core/tracer.h"
 
+#include "core/texture_sampling.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -82,9 +84,11 @@ SurfaceHit Tracer::surfaceHit(const Ray& ray, const Hit& hit) const {
     return sh;
 }
 
-Vec3 Tracer::shadeLocal(const SurfaceHit& sh, Vec3 viewDir, RayCounts& counts) const {
+Vec3 Tracer::shadeLocal(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, RayCounts& counts,
+                        TraceRecorder* rec, int recId) const {
     const Material& mat = *sh.material;
     Vec4 primary, secondary{0, 0, 0, 0};
+    LocalTerms terms;
     if (!mat.lighting) {
         primary = sh.color;  // GL_LIGHTING off: the unlit geometry colour
     } else {
@@ -97,9 +101,24 @@ Vec3 Tracer::shadeLocal(const SurfaceHit& sh, Vec3 viewDir, RayCounts& counts) c
         Vec3 ng = sh.ng;
         Vec3 v = normalize(-viewDir);
         Vec4 sum = side.emission + mat.globalAmbient * side.ambient;
+        terms.emission = side.emission;
+        terms.globalAmbient = mat.globalAmbient * side.ambient;
         Vec4 spec{0, 0, 0, 0};
-        for (const Light& light : m_scene.lights) {
+        for (size_t li = 0; li < m_scene.lights.size(); ++li) {
+            const Light& light = m_scene.lights[li];
+            LightTerm lt;
+            lt.light = int(li);
+            // Reports the term to the recorder however the loop body ends.
+            struct Report {
+                TraceRecorder* rec;
+                int id;
+                const LightTerm& term;
+                ~Report() {
+                    if (rec) rec->light(id, term);
+                }
+            } report{rec, recId, lt};
             if (!(mat.lightMask & (1u << light.lightNum))) continue;
+            lt.enabled = true;
             Vec3 l;
             float dist = kInf, att = 1.f;
             if (light.directional) {
@@ -119,9 +138,13 @@ Vec3 Tracer::shadeLocal(const SurfaceHit& sh, Vec3 viewDir, RayCounts& counts) c
                 spot = c < light.cosSpotCutoff ? 0.f : glPow(std::fmax(c, 0.f), light.spotExponent);
             }
             float k = att * spot;
+            lt.attenuation = att;
+            lt.spot = spot;
             if (k == 0.f) continue;
-            sum = sum + (light.ambient * side.ambient) * k;
+            lt.ambient = (light.ambient * side.ambient) * k;
+            sum = sum + lt.ambient;
             float ndotl = dot(n, l);
+            lt.nDotL = ndotl;
             if (ndotl <= 0.f) continue;  // GL: no diffuse or specular facing away
 
             Ray shadow;
@@ -134,9 +157,14 @@ Vec3 Tracer::shadeLocal(const SurfaceHit& sh, Vec3 viewDir, RayCounts& counts) c
                 shadow.tfar = 1.f - 1e-5f;
             }
             ++counts.shadow;
-            if (m_accel.occluded(shadow)) continue;  // shadowed: ambient only
-
-            sum = sum + (light.diffuse * side.diffuse) * (k * ndotl);
+            lt.shadowRay = shadow;
+            if (m_accel.occluded(shadow)) {
+                lt.shadow = LightTerm::Shadow::Blocked;
+                continue;  // shadowed: ambient only
+            }
+            lt.shadow = LightTerm::Shadow::Lit;
+            lt.diffuse = (light.diffuse * side.diffuse) * (k * ndotl);
+            sum = sum + lt.diffuse;
             float s;
             if (m_settings.specular == SpecularModel::Phong) {
                 Vec3 r = n * (2.f * ndotl) - l;
@@ -145,7 +173,9 @@ Vec3 Tracer::shadeLocal(const SurfaceHit& sh, Vec3 viewDir, RayCounts& counts) c
                 Vec3 h = normalize(l + v);
                 s = glPow(dot(n, h), side.shininess);
             }
-            spec = spec + (light.specular * side.specular) * (k * s);
+            lt.specularFactor = s;
+            lt.specular = (light.specular * side.specular) * (k * s);
+            spec = spec + lt.specular;
         }
         sum.w = side.diffuse.w;
         if (mat.separateSpecular) {
@@ -157,21 +187,34 @@ Vec3 Tracer::shadeLocal(const SurfaceHit& sh, Vec3 viewDir, RayCounts& counts) c
         }
     }
     primary = clamp01(primary);
+    terms.lit = primary;
     if (mat.texture >= 0) {
-        const Texture& tex = m_scene.textures[size_t(mat.texture)];
-        Vec4 texel = tex.sampleLevel(0, sh.uv, tex.magFilter);
+        TextureLookupInfo info;
+        Vec4 texel = sampleTexture(m_scene, sh, coneWidth, normalize(viewDir), m_settings.mip, &info);
         primary = clamp01(applyTexEnv(mat.texEnv, primary, texel, mat.texEnvColor));
+        terms.textured = true;
+        terms.texel = texel;
+        terms.lod = info.lod;
+        terms.footprint = info.footprint;
     }
     Vec3 c = primary.xyz();
     if (mat.separateSpecular) c = clamp01(c + secondary.xyz());
+    terms.result = c;
+    if (rec) rec->local(recId, terms);
     return c;
 }
 
-Vec3 Tracer::trace(const Ray& ray, int depth, RayCounts& counts) const {
+Vec3 Tracer::trace(const Ray& ray, const RayCone& cone, int depth, RayCounts& counts, TraceRecorder* rec,
+                   int recId) const {
     Hit hit;
-    if (!m_accel.intersect(ray, hit)) return m_scene.background;
+    if (!m_accel.intersect(ray, hit)) {
+        if (rec) rec->endRay(recId, m_scene.background);
+        return m_scene.background;
+    }
     SurfaceHit sh = surfaceHit(ray, hit);
-    Vec3 color = shadeLocal(sh, ray.dir, counts);
+    if (rec) rec->hit(recId, hit, sh);
+    float coneWidth = cone.widthAt(hit.t);
+    Vec3 color = shadeLocal(sh, ray.dir, coneWidth, counts, rec, recId);
     const Material& mat = *sh.material;
     if (depth > 0 && mat.isMirror()) {
         Vec3 d = normalize(ray.dir);
@@ -186,17 +229,28 @@ Vec3 Tracer::trace(const Ray& ray, int depth, RayCounts& counts) const {
         refl.origin = offsetRayOrigin(sh.point, sh.ng, r);
         refl.dir = r;
         ++counts.reflection;
-        color += mat.reflective * trace(refl, depth - 1, counts);
+        // A flat mirror keeps the cone's spread; its width carries on from the hit.
+        RayCone reflCone{coneWidth, cone.spread};
+        int childId = rec ? rec->beginRay(recId, RayKind::Reflection, refl, mat.reflective, depth - 1) : -1;
+        color += mat.reflective * trace(refl, reflCone, depth - 1, counts, rec, childId);
     }
+    if (rec) rec->endRay(recId, color);
     return color;
 }
 
-Vec3 Tracer::tracePixel(int x, int y, RayCounts& counts) const {
+Ray Tracer::primaryRay(int x, int y) const {
     Ray ray;
     ray.origin = m_camera.eye();
     ray.dir = m_camera.direction(float(x) + 0.5f, float(y) + 0.5f);
+    return ray;
+}
+
+Vec3 Tracer::tracePixel(int x, int y, RayCounts& counts, TraceRecorder* rec) const {
+    Ray ray = primaryRay(x, y);
     ++counts.primary;
-    return trace(ray, m_settings.depth, counts);
+    RayCone cone{0.f, m_camera.pixelSpread()};
+    int id = rec ? rec->beginRay(-1, RayKind::Primary, ray, Vec3(1.f), m_settings.depth) : -1;
+    return trace(ray, cone, m_settings.depth, counts, rec, id);
 }
 
 }  // namespace specula

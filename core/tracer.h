@@ -39,23 +39,73 @@ struct SurfaceHit {
     float u = 0, v = 0, t = 0;
 };
 
+/// One light's part of the local lighting at a hit (for the inspector).
+struct LightTerm {
+    int light = -1;            // index into RenderScene::lights
+    bool enabled = false;      // GL_LIGHTi on for this material
+    float attenuation = 1, spot = 1, nDotL = 0, specularFactor = 0;
+    enum class Shadow { NotTraced, Lit, Blocked } shadow = Shadow::NotTraced;
+    Ray shadowRay;
+    Vec4 ambient{0, 0, 0, 0}, diffuse{0, 0, 0, 0}, specular{0, 0, 0, 0};  // weighted terms added
+};
+
+/// The breakdown of one local shading evaluation (for the inspector).
+struct LocalTerms {
+    Vec4 emission{0, 0, 0, 0}, globalAmbient{0, 0, 0, 0};
+    Vec4 lit{0, 0, 0, 0};        // the clamped lighting result before texturing
+    bool textured = false;
+    Vec4 texel{0, 0, 0, 0};
+    float lod = 0, footprint = 0;
+    Vec3 result;                 // the local colour returned
+};
+
+/// Receives every step of a trace when the inspector re-traces one pixel;
+/// null during renders. The tracer calls it from its only code path, so what
+/// is recorded is what was computed.
+class TraceRecorder {
+public:
+    virtual ~TraceRecorder() = default;
+    /// A ray is cast; returns its id. `parent` is the id of the ray whose hit
+    /// spawned it (-1 for the primary ray); `weight` its factor in the parent's colour.
+    virtual int beginRay(int parent, RayKind kind, const Ray& ray, Vec3 weight, int depthLeft) = 0;
+    virtual void hit(int rayId, const Hit& hit, const SurfaceHit& sh) = 0;
+    virtual void light(int rayId, const LightTerm& term) = 0;
+    virtual void local(int rayId, const LocalTerms& terms) = 0;
+    /// The colour the ray returns (background on a miss).
+    virtual void endRay(int rayId, Vec3 color) = 0;
+};
+
+/// The width and spread of a ray cone (Akenine-Möller et al., "Texture Level
+/// of Detail Strategies for Real-Time Ray Tracing", 2019): the footprint of
+/// a pixel carried along the ray and through mirror bounces.
+struct RayCone {
+    float width = 0;   // world-space width at the ray origin
+    float spread = 0;  // angle, radians; width grows by spread per unit length
+    float widthAt(float t) const { return width + spread * t; }
+};
+
 class Tracer {
 public:
     Tracer(const RenderScene& scene, const Accelerator& accel, const RenderSettings& settings);
 
     /// Colour of pixel (x, y), y = 0 the top row. Unclamped sum of the
     /// clamped local terms and the weighted bounces.
-    Vec3 tracePixel(int x, int y, RayCounts& counts) const;
+    Vec3 tracePixel(int x, int y, RayCounts& counts, TraceRecorder* rec = nullptr) const;
 
-    /// Colour seen along `ray`; `depth` bounces remain.
-    Vec3 trace(const Ray& ray, int depth, RayCounts& counts) const;
+    /// The primary ray through the centre of pixel (x, y).
+    Ray primaryRay(int x, int y) const;
+
+    /// Colour seen along `ray` (unit direction); `depth` bounces remain.
+    Vec3 trace(const Ray& ray, const RayCone& cone, int depth, RayCounts& counts, TraceRecorder* rec = nullptr,
+               int recId = -1) const;
 
     /// Interprets an accelerator hit: point, normals, uv, colour, material.
     SurfaceHit surfaceHit(const Ray& ray, const Hit& hit) const;
 
     /// GL 2.1 lighting plus texturing at a hit seen from direction -viewDir,
     /// shadow rays included (SPEC.md 3-5); clamped to [0,1] like GL.
-    Vec3 shadeLocal(const SurfaceHit& sh, Vec3 viewDir, RayCounts& counts) const;
+    Vec3 shadeLocal(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, RayCounts& counts,
+                    TraceRecorder* rec = nullptr, int recId = -1) const;
 
     const PinholeCamera& camera() const { return m_camera; }
     const RenderScene& scene() const { return m_scene; }
