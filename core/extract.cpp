@@ -396,6 +396,7 @@ private:
         m.castShadow = fl.castShadow.value_or(true);
         m.refractiveIndex = fl.refractiveIndex.value_or(0.f);
         if (fl.transmissiveColor) m.transmissive = *fl.transmissiveColor;
+        else if (m.refractiveIndex > 0.f) m.transmissive = Vec3(1.f);  // clear glass unless tinted
         m.texture = tex;
         if (auto* te = dynamic_cast<const osg::TexEnv*>(f.texEnv.attr)) {
             m.texEnv = toTexEnvMode(te->getMode());

@@ -14,6 +14,8 @@ json settingsJson(const RenderSettings& s, int threads) {
                 {"threads", threads},
                 {"mip", toString(s.mip)},
                 {"specular", toString(s.specular)},
+                {"fresnel", toString(s.fresnel)},
+                {"shadow_through_glass", toString(s.glassShadows)},
                 {"headlight", s.headlight},
                 {"tile_size", s.tileSize}};
 }

@@ -49,6 +49,20 @@ const char* toString(MipMode m) {
     return "?";
 }
 
+const char* toString(FresnelModel m) { return m == FresnelModel::Exact ? "exact" : "schlick"; }
+const char* toString(GlassShadows m) { return m == GlassShadows::Opaque ? "opaque" : "tinted"; }
+
+FresnelModel parseFresnel(const std::string& s, const std::string& what) {
+    if (s == "exact") return FresnelModel::Exact;
+    if (s == "schlick") return FresnelModel::Schlick;
+    throw Error(what + ": '" + s + "' is not one of exact, schlick");
+}
+GlassShadows parseGlassShadows(const std::string& s, const std::string& what) {
+    if (s == "opaque") return GlassShadows::Opaque;
+    if (s == "tinted") return GlassShadows::Tinted;
+    throw Error(what + ": '" + s + "' is not one of opaque, tinted");
+}
+
 SpecularModel parseSpecular(const std::string& s, const std::string& what) {
     if (s == "phong") return SpecularModel::Phong;
     if (s == "blinn") return SpecularModel::Blinn;

@@ -11,6 +11,10 @@ namespace specula {
 enum class SpecularModel { Phong, Blinn };
 enum class AccelKind { Embree, KdTree, None };
 enum class MipMode { Off, Nearest, Trilinear, Aniso };
+enum class FresnelModel { Exact, Schlick };
+/// How shadow rays treat dielectrics: `Opaque` blocks, `Tinted` passes
+/// straight through, multiplied by transmissiveColor at every crossing.
+enum class GlassShadows { Opaque, Tinted };
 
 struct CameraOverride {
     std::optional<Vec3> eye, center, up;
@@ -25,6 +29,8 @@ struct RenderSettings {
     SpecularModel specular = SpecularModel::Phong;
     AccelKind accel = AccelKind::Embree;
     MipMode mip = MipMode::Off;
+    FresnelModel fresnel = FresnelModel::Exact;
+    GlassShadows glassShadows = GlassShadows::Opaque;
     bool headlight = true;
     CameraOverride camera;
     int tileSize = 16;
@@ -36,10 +42,14 @@ struct RenderSettings {
 const char* toString(SpecularModel m);
 const char* toString(AccelKind a);
 const char* toString(MipMode m);
+const char* toString(FresnelModel m);
+const char* toString(GlassShadows m);
 /// Parse helpers: throw specula::Error("<what>: '<text>' is not one of ...").
 SpecularModel parseSpecular(const std::string& s, const std::string& what);
 AccelKind parseAccel(const std::string& s, const std::string& what);
 MipMode parseMip(const std::string& s, const std::string& what);
+FresnelModel parseFresnel(const std::string& s, const std::string& what);
+GlassShadows parseGlassShadows(const std::string& s, const std::string& what);
 
 /// Limits shared by validation and the flag parsers.
 constexpr int kMaxImageSide = 16384;

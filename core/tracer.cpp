@@ -54,9 +54,106 @@ Vec4 applyTexEnv(TexEnvMode mode, Vec4 cf, Vec4 ct, Vec4 cc) {
 
 }  // namespace
 
+bool MediumStack::contains(uint32_t m) const {
+    for (int i = 0; i < count; ++i)
+        if (material[i] == m) return true;
+    return false;
+}
+
+MediumStack MediumStack::entered(uint32_t m, float n) const {
+    MediumStack s = *this;
+    if (s.count == kMax) {  // deeper nesting than any sane scene: drop the outermost
+        for (int i = 1; i < kMax; ++i) {
+            s.material[i - 1] = s.material[i];
+            s.ior[i - 1] = s.ior[i];
+        }
+        --s.count;
+    }
+    s.material[s.count] = m;
+    s.ior[s.count] = n;
+    ++s.count;
+    return s;
+}
+
+MediumStack MediumStack::left(uint32_t m) const {
+    MediumStack s;
+    for (int i = 0; i < count; ++i)
+        if (material[i] != m) {
+            s.material[s.count] = material[i];
+            s.ior[s.count] = ior[i];
+            ++s.count;
+        }
+    return s;
+}
+
+float fresnelExact(float cosI, float n1, float n2) {
+    float eta = n1 / n2;
+    float sin2T = eta * eta * std::fmax(0.f, 1.f - cosI * cosI);
+    if (sin2T >= 1.f) return 1.f;
+    float cosT = std::sqrt(1.f - sin2T);
+    float rs = (n1 * cosI - n2 * cosT) / (n1 * cosI + n2 * cosT);
+    float rp = (n2 * cosI - n1 * cosT) / (n2 * cosI + n1 * cosT);
+    return 0.5f * (rs * rs + rp * rp);
+}
+
+float fresnelSchlick(float cosI, float n1, float n2) {
+    float r0 = (n1 - n2) / (n1 + n2);
+    r0 *= r0;
+    float c = cosI;
+    if (n1 > n2) {
+        // Schlick's form uses the angle on the less dense side.
+        float eta = n1 / n2;
+        float sin2T = eta * eta * std::fmax(0.f, 1.f - cosI * cosI);
+        if (sin2T >= 1.f) return 1.f;
+        c = std::sqrt(1.f - sin2T);
+    }
+    float m = 1.f - c;
+    return r0 + (1.f - r0) * m * m * m * m * m;
+}
+
+bool refractDirection(Vec3 d, Vec3 n, float eta, Vec3& out) {
+    float cosI = -dot(d, n);
+    float sin2T = eta * eta * std::fmax(0.f, 1.f - cosI * cosI);
+    if (sin2T >= 1.f) return false;
+    float cosT = std::sqrt(1.f - sin2T);
+    out = normalize(d * eta + n * (eta * cosI - cosT));
+    return true;
+}
+
 Tracer::Tracer(const RenderScene& scene, const Accelerator& accel, const RenderSettings& settings)
     : m_scene(scene), m_accel(accel), m_settings(settings),
-      m_camera(scene.camera, settings.width, settings.height) {}
+      m_camera(scene.camera, settings.width, settings.height),
+      m_tintedGlassShadows(settings.glassShadows == GlassShadows::Tinted && scene.features.dielectrics) {}
+
+Vec3 Tracer::shadowTransmission(const Ray& shadow, RayCounts& counts) const {
+    if (!m_tintedGlassShadows) return m_accel.occluded(shadow) ? Vec3(0.f) : Vec3(1.f);
+    // Walk the segment hit by hit: opaque casters block, dielectrics tint,
+    // castShadow 0 surfaces are passed. Bounded so degenerate stacks of
+    // coplanar glass cannot loop forever.
+    Vec3 t(1.f);
+    Ray r = shadow;
+    for (int crossings = 0; crossings < 64; ++crossings) {
+        Hit h;
+        if (!m_accel.intersect(r, h)) return t;
+        const Material& m = m_scene.materials[m_scene.triangleMaterial[h.prim]];
+        if (m.refractiveIndex > 0.f) t = t * m.transmissive;
+        else if (m.castShadow) return Vec3(0.f);
+        if (maxComponent(t) <= 0.f) return t;
+        const auto& tri = m_scene.triangles[h.prim];
+        SurfacePoint sp = surfacePoint(m_scene.positions[tri[0]], m_scene.positions[tri[1]],
+                                       m_scene.positions[tri[2]], h.u, h.v);
+        Vec3 o = offsetRayOrigin(sp, m_scene.geometricNormal(h.prim), r.dir);
+        // Keep the far end fixed: the light is at origin + tfar * dir.
+        Vec3 end = r.origin + r.dir * r.tfar;
+        if (std::isfinite(r.tfar)) {
+            r.dir = end - o;
+            r.tfar = 1.f - 1e-5f;
+        }
+        r.origin = o;
+        ++counts.shadow;
+    }
+    return Vec3(0.f);
+}
 
 SurfaceHit Tracer::surfaceHit(const Ray& ray, const Hit& hit) const {
     SurfaceHit sh;
@@ -158,12 +255,15 @@ Vec3 Tracer::shadeLocal(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, Ray
             }
             ++counts.shadow;
             lt.shadowRay = shadow;
-            if (m_accel.occluded(shadow)) {
+            Vec3 tr = shadowTransmission(shadow, counts);
+            lt.transmission = tr;
+            if (maxComponent(tr) <= 0.f) {
                 lt.shadow = LightTerm::Shadow::Blocked;
                 continue;  // shadowed: ambient only
             }
             lt.shadow = LightTerm::Shadow::Lit;
-            lt.diffuse = (light.diffuse * side.diffuse) * (k * ndotl);
+            Vec4 tr4{tr.x, tr.y, tr.z, 1.f};
+            lt.diffuse = (light.diffuse * side.diffuse) * tr4 * (k * ndotl);
             sum = sum + lt.diffuse;
             float s;
             if (m_settings.specular == SpecularModel::Phong) {
@@ -174,7 +274,7 @@ Vec3 Tracer::shadeLocal(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, Ray
                 s = glPow(dot(n, h), side.shininess);
             }
             lt.specularFactor = s;
-            lt.specular = (light.specular * side.specular) * (k * s);
+            lt.specular = (light.specular * side.specular) * tr4 * (k * s);
             spec = spec + lt.specular;
         }
         sum.w = side.diffuse.w;
@@ -205,7 +305,7 @@ Vec3 Tracer::shadeLocal(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, Ray
 }
 
 Vec3 Tracer::trace(const Ray& ray, const RayCone& cone, int depth, RayCounts& counts, TraceRecorder* rec,
-                   int recId) const {
+                   int recId, const MediumStack& media) const {
     Hit hit;
     if (!m_accel.intersect(ray, hit)) {
         if (rec) rec->endRay(recId, m_scene.background);
@@ -216,7 +316,9 @@ Vec3 Tracer::trace(const Ray& ray, const RayCone& cone, int depth, RayCounts& co
     float coneWidth = cone.widthAt(hit.t);
     Vec3 color = shadeLocal(sh, ray.dir, coneWidth, counts, rec, recId);
     const Material& mat = *sh.material;
-    if (depth > 0 && mat.isMirror()) {
+    if (depth > 0 && mat.refractiveIndex > 0.f) {
+        color += traceDielectric(ray, sh, cone, coneWidth, depth, counts, rec, recId, media);
+    } else if (depth > 0 && mat.isMirror()) {
         Vec3 d = normalize(ray.dir);
         // Reflect about the shading normal turned towards the viewer; fall
         // back to the geometric normal if interpolation would send the ray
@@ -232,10 +334,68 @@ Vec3 Tracer::trace(const Ray& ray, const RayCone& cone, int depth, RayCounts& co
         // A flat mirror keeps the cone's spread; its width carries on from the hit.
         RayCone reflCone{coneWidth, cone.spread};
         int childId = rec ? rec->beginRay(recId, RayKind::Reflection, refl, mat.reflective, depth - 1) : -1;
-        color += mat.reflective * trace(refl, reflCone, depth - 1, counts, rec, childId);
+        color += mat.reflective * trace(refl, reflCone, depth - 1, counts, rec, childId, media);
     }
     if (rec) rec->endRay(recId, color);
     return color;
+}
+
+Vec3 Tracer::traceDielectric(const Ray& ray, const SurfaceHit& sh, const RayCone& cone, float coneWidth, int depth,
+                             RayCounts& counts, TraceRecorder* rec, int recId, const MediumStack& media) const {
+    const Material& mat = *sh.material;
+    const uint32_t matId = m_scene.triangleMaterial[sh.prim];
+    Vec3 d = normalize(ray.dir);
+    // Entering or leaving is decided by the geometric normal (SPEC.md 6):
+    // arriving on the side Ng points to enters the object.
+    bool entering = sh.frontFace;
+    float n1, n2;
+    MediumStack after;
+    if (entering) {
+        n1 = media.current();
+        n2 = mat.refractiveIndex;
+        after = media.entered(matId, mat.refractiveIndex);
+    } else {
+        // Leaving: the index is this object's own; beyond it lies whatever
+        // encloses it (air if the stack does not know the object).
+        n1 = mat.refractiveIndex;
+        after = media.left(matId);
+        n2 = after.current();
+    }
+    // Shading normal towards the incoming side, kept on the geometric side.
+    Vec3 ngIn = entering ? sh.ng : -sh.ng;
+    Vec3 n = dot(sh.n, ngIn) > 0.f ? sh.n : -sh.n;
+    float cosI = std::fmin(1.f, std::fmax(0.f, -dot(d, n)));
+    float fr = m_settings.fresnel == FresnelModel::Exact ? fresnelExact(cosI, n1, n2) : fresnelSchlick(cosI, n1, n2);
+    Vec3 reflWeight = (mat.isMirror() ? mat.reflective : Vec3(1.f)) * fr;
+    Vec3 result(0.f);
+    RayCone childCone{coneWidth, cone.spread};
+    Vec3 t;
+    bool refracts = fr < 1.f && refractDirection(d, n, n1 / n2, t);
+    if (refracts && dot(t, ngIn) >= 0.f) refracts = refractDirection(d, ngIn, n1 / n2, t);
+    if (refracts) {
+        Vec3 w = mat.transmissive * (1.f - fr);
+        if (maxComponent(w) > 0.f) {
+            Ray tr;
+            tr.origin = offsetRayOrigin(sh.point, sh.ng, t);
+            tr.dir = t;
+            ++counts.refraction;
+            int childId = rec ? rec->beginRay(recId, RayKind::Refraction, tr, w, depth - 1) : -1;
+            result += w * trace(tr, childCone, depth - 1, counts, rec, childId, after);
+        }
+    } else {
+        reflWeight = mat.isMirror() ? mat.reflective : Vec3(1.f);  // total internal reflection
+    }
+    if (maxComponent(reflWeight) > 0.f) {
+        Vec3 r = reflect(d, n);
+        if (dot(r, ngIn) <= 0.f) r = reflect(d, ngIn);
+        Ray refl;
+        refl.origin = offsetRayOrigin(sh.point, sh.ng, r);
+        refl.dir = r;
+        ++counts.reflection;
+        int childId = rec ? rec->beginRay(recId, RayKind::Reflection, refl, reflWeight, depth - 1) : -1;
+        result += reflWeight * trace(refl, childCone, depth - 1, counts, rec, childId, media);
+    }
+    return result;
 }
 
 Ray Tracer::primaryRay(int x, int y) const {

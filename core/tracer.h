@@ -46,6 +46,7 @@ struct LightTerm {
     float attenuation = 1, spot = 1, nDotL = 0, specularFactor = 0;
     enum class Shadow { NotTraced, Lit, Blocked } shadow = Shadow::NotTraced;
     Ray shadowRay;
+    Vec3 transmission{1, 1, 1};  // < 1 where a tinted shadow ray crossed glass
     Vec4 ambient{0, 0, 0, 0}, diffuse{0, 0, 0, 0}, specular{0, 0, 0, 0};  // weighted terms added
 };
 
@@ -84,6 +85,30 @@ struct RayCone {
     float widthAt(float t) const { return width + spread * t; }
 };
 
+/// The dielectric media a ray is inside, innermost last. Entering a
+/// dielectric pushes it, leaving removes it wherever it is in the stack, so
+/// nested media (glass in water) refract with the index ratio of the two
+/// media actually meeting at the surface; air (index 1) is the outermost.
+struct MediumStack {
+    static constexpr int kMax = 8;
+    uint32_t material[kMax] = {};
+    float ior[kMax] = {};
+    int count = 0;
+    float current() const { return count > 0 ? ior[count - 1] : 1.f; }
+    bool contains(uint32_t m) const;
+    MediumStack entered(uint32_t m, float n) const;
+    MediumStack left(uint32_t m) const;
+};
+
+/// Fresnel reflectance of unpolarised light from index n1 into n2 at
+/// incidence cosine cosI (> 0); 1 under total internal reflection.
+float fresnelExact(float cosI, float n1, float n2);
+float fresnelSchlick(float cosI, float n1, float n2);
+
+/// Refracted unit direction of unit `d` through unit normal `n` (facing the
+/// incoming side), eta = n1 / n2. False under total internal reflection.
+bool refractDirection(Vec3 d, Vec3 n, float eta, Vec3& out);
+
 class Tracer {
 public:
     Tracer(const RenderScene& scene, const Accelerator& accel, const RenderSettings& settings);
@@ -97,7 +122,12 @@ public:
 
     /// Colour seen along `ray` (unit direction); `depth` bounces remain.
     Vec3 trace(const Ray& ray, const RayCone& cone, int depth, RayCounts& counts, TraceRecorder* rec = nullptr,
-               int recId = -1) const;
+               int recId = -1, const MediumStack& media = MediumStack()) const;
+
+    /// Fraction of a light's direct contribution that reaches the surface
+    /// along `shadow`: 0 when blocked, 1 when free, the product of the
+    /// transmissive colours crossed with `--shadow-through-glass tinted`.
+    Vec3 shadowTransmission(const Ray& shadow, RayCounts& counts) const;
 
     /// Interprets an accelerator hit: point, normals, uv, colour, material.
     SurfaceHit surfaceHit(const Ray& ray, const Hit& hit) const;
@@ -111,10 +141,14 @@ public:
     const RenderScene& scene() const { return m_scene; }
 
 private:
+    Vec3 traceDielectric(const Ray& ray, const SurfaceHit& sh, const RayCone& cone, float coneWidth, int depth,
+                         RayCounts& counts, TraceRecorder* rec, int recId, const MediumStack& media) const;
+
     const RenderScene& m_scene;
     const Accelerator& m_accel;
     const RenderSettings& m_settings;
     PinholeCamera m_camera;
+    bool m_tintedGlassShadows = false;
 };
 
 }  // namespace specula

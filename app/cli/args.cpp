@@ -75,7 +75,8 @@ Vec3 parseVec3(const std::string& flag, const std::string& text) {
 
 const std::set<std::string>& renderValueFlags() {
     static const std::set<std::string> f{"--width", "--height", "--depth", "--threads", "--eye",  "--center",
-                                         "--up",    "--fovy",   "--specular", "--accel", "--mip", "--tile"};
+                                         "--up",    "--fovy",   "--specular", "--accel", "--mip", "--tile",
+                                         "--fresnel", "--shadow-through-glass"};
     return f;
 }
 const std::set<std::string>& renderSwitchFlags() {
@@ -96,6 +97,9 @@ void applyRenderFlags(const Args& a, RenderSettings& s) {
     if (auto v = a.get("--specular")) s.specular = parseSpecular(*v, "--specular");
     if (auto v = a.get("--accel")) s.accel = parseAccel(*v, "--accel");
     if (auto v = a.get("--mip")) s.mip = parseMip(*v, "--mip");
+    if (auto v = a.get("--fresnel")) s.fresnel = parseFresnel(*v, "--fresnel");
+    if (auto v = a.get("--shadow-through-glass"))
+        s.glassShadows = parseGlassShadows(*v, "--shadow-through-glass");
     if (a.has("--no-headlight")) s.headlight = false;
     s.validate();
 }

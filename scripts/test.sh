@@ -1,0 +1,9 @@
+#!/usr/bin/env bash
+# Quick start (b): set up, build, and run every test (GUI tests under Xvfb).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh
+bash scripts/build.sh
+cd build
+# GUI tests need an X display; xvfb-run gives them one (no GPU: Mesa llvmpipe).
+xvfb-run -a -s "-screen 0 1280x800x24" ctest --output-on-failure -j"$(nproc)" --timeout 600
