@@ -27,6 +27,7 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 file(GLOB SPECULA_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/core/*.cpp)
 add_library(specula_core STATIC ${SPECULA_CORE_SOURCES})
 target_include_directories(specula_core PUBLIC ${CMAKE_SOURCE_DIR})
+target_compile_definitions(specula_core PRIVATE SPECULA_BUNDLED_PRESETS="${CMAKE_SOURCE_DIR}/presets")
 target_link_libraries(specula_core
   PUBLIC PkgConfig::OSG nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE embree TBB::tbb PkgConfig::OIIO)
@@ -40,7 +41,29 @@ target_link_libraries(specula PRIVATE specula_core)
 add_executable(specula_make_scenes ${CMAKE_SOURCE_DIR}/scenes/generator/make_scenes.cpp)
 target_link_libraries(specula_make_scenes PRIVATE PkgConfig::OSG)
 
+# ---- the workbench: ImGui + GLFW + osgViewer (app/gui, panels) ----------
+# A separate static library linked into `specula`, so the CLI still builds
+# with -DSPECULA_BUILD_GUI=OFF (then `specula gui` says so and exits).
+if(SPECULA_BUILD_GUI)
+  pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+  pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)
+  pkg_check_modules(OSGVIEWER REQUIRED IMPORTED_TARGET openscenegraph-osgViewer openscenegraph-osgGA)
+  find_package(OpenGL REQUIRED)
+  file(GLOB SPECULA_GUI_SOURCES CONFIGURE_DEPENDS
+    ${CMAKE_SOURCE_DIR}/app/gui/*.cpp ${CMAKE_SOURCE_DIR}/panels/*.cpp)
+  add_library(specula_gui STATIC ${SPECULA_GUI_SOURCES})
+  target_link_libraries(specula_gui
+    PUBLIC specula_core PkgConfig::IMGUI PkgConfig::GLFW PkgConfig::OSGVIEWER OpenGL::GL)
+  target_compile_definitions(specula_gui PRIVATE SPECULA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  target_link_libraries(specula PRIVATE specula_gui)
+  target_compile_definitions(specula PRIVATE SPECULA_HAVE_GUI)
+endif()
+
 if(SPECULA_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+if(SPECULA_BUILD_GUI AND SPECULA_BUILD_TESTS)
+  add_subdirectory(tests/gui)
 endif()

@@ -1,12 +1,15 @@
 #include "core/accelerator.h"
 
 #include "core/error.h"
+#include "core/osg_accel.h"
 
 namespace specula {
 
 std::unique_ptr<Accelerator> createAccelerator(AccelKind kind, const RenderScene& scene) {
     switch (kind) {
     case AccelKind::Embree: return createEmbreeAccelerator(scene);
+    case AccelKind::KdTree: return createOsgAccelerator(scene, OsgAccelerator::Mode::KdTree);
+    case AccelKind::None: return createOsgAccelerator(scene, OsgAccelerator::Mode::Plain);
     default:
         throw Error(std::string("accelerator '") + toString(kind) + "' is not available in this build");
     }

@@ -356,7 +356,7 @@ private:
         if (it != m_textureIds.end()) return it->second;
         // Images shared by several Texture2D objects share their pixels.
         int id = int(m_scene.textures.size());
-        m_scene.textures.push_back(convertTexture(*tex, at, m_opt.maxTextureTexels));
+        m_scene.textures.push_back(convertTexture(*tex, at, m_opt.maxTextureTexels, m_scene.textures));
         m_textureIds[tex] = id;
         return id;
     }

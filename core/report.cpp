@@ -17,7 +17,10 @@ json settingsJson(const RenderSettings& s, int threads) {
                 {"fresnel", toString(s.fresnel)},
                 {"shadow_through_glass", toString(s.glassShadows)},
                 {"headlight", s.headlight},
-                {"tile_size", s.tileSize}};
+                {"tile_size", s.tileSize},
+                {"spp", s.spp},
+                {"cull_exact", s.cullExact},
+                {"cull_threshold", s.cullThreshold}};
 }
 
 json timingJson(const std::string& sceneName, const RenderSettings& s, const StageTimes& t, const RayCounts& rays,
@@ -57,20 +60,31 @@ std::string timingTable(const StageTimes& t, const RayCounts& rays) {
 }
 
 namespace {
-const char* wrapName(Wrap w) {
-    switch (w) {
-    case Wrap::Repeat: return "REPEAT";
-    case Wrap::Mirror: return "MIRROR";
-    case Wrap::Clamp: return "CLAMP";
-    case Wrap::ClampToEdge: return "CLAMP_TO_EDGE";
-    case Wrap::ClampToBorder: return "CLAMP_TO_BORDER";
-    }
-    return "?";
-}
 std::string filterName(const Texture& t, bool mag) {
     if (mag) return t.magFilter == Filter::Nearest ? "NEAREST" : "LINEAR";
-    std::string s = t.minFilter == Filter::Nearest ? "NEAREST" : "LINEAR";
-    return t.minMipmapped ? s + "_MIPMAP" : s;
+    return minFilterName(t.minFilter, t.minMip);
+}
+/// One texture for `specula info`: what GL samples and how.
+json textureJson(const Texture& t) {
+    json j{{"name", t.name},
+           {"width", t.width()},
+           {"height", t.height()},
+           {"format", t.format},
+           {"base_format", toString(t.baseFormat)},
+           {"wrap_s", toString(t.wrapS)},
+           {"wrap_t", toString(t.wrapT)},
+           {"min_filter", filterName(t, false)},
+           {"mag_filter", filterName(t, true)},
+           {"levels", t.levelCount()},
+           {"levels_from_image", t.pyramid && t.pyramid->levelsFromImage},
+           {"mip_build_ms", t.pyramid ? t.pyramid->buildSeconds * 1e3 : 0.0}};
+    if (t.imageWidth != t.width() || t.imageHeight != t.height())
+        j["resized_from"] = {t.imageWidth, t.imageHeight};  // OSG's NPOT resize
+    if (t.wrapS == Wrap::Clamp || t.wrapS == Wrap::ClampToBorder || t.wrapT == Wrap::Clamp ||
+        t.wrapT == Wrap::ClampToBorder)
+        j["border_color"] = {t.borderColor.x, t.borderColor.y, t.borderColor.z, t.borderColor.w};
+    if (t.lodBias != 0.f) j["lod_bias"] = t.lodBias;
+    return j;
 }
 }  // namespace
 
@@ -109,16 +123,7 @@ json sceneInfoJson(const RenderScene& scene) {
     }
     j["lights"] = lights;
     json texs = json::array();
-    for (const auto& t : scene.textures)
-        texs.push_back({{"name", t.name},
-                        {"width", t.width()},
-                        {"height", t.height()},
-                        {"format", t.format},
-                        {"wrap_s", wrapName(t.wrapS)},
-                        {"wrap_t", wrapName(t.wrapT)},
-                        {"min_filter", filterName(t, false)},
-                        {"mag_filter", filterName(t, true)},
-                        {"levels", t.levels.size()}});
+    for (const auto& t : scene.textures) texs.push_back(textureJson(t));
     j["textures"] = texs;
     json mirrorsJ = json::array();
     for (uint32_t d : mirrorDrawables) {
@@ -145,11 +150,16 @@ std::string sceneInfoText(const RenderScene& scene) {
           << (l.isAttenuated() ? ", attenuated" : "") << "  " << l.name << "\n";
     }
     o << "textures\n";
-    for (const auto& t : j["textures"])
-        o << "  " << t["width"] << "x" << t["height"] << " " << t["format"].get<std::string>() << " wrap "
-          << t["wrap_s"].get<std::string>() << "/" << t["wrap_t"].get<std::string>() << " filter "
-          << t["min_filter"].get<std::string>() << "/" << t["mag_filter"].get<std::string>() << "  "
-          << t["name"].get<std::string>() << "\n";
+    for (const auto& t : j["textures"]) {
+        o << "  " << t["width"] << "x" << t["height"] << " " << t["format"].get<std::string>() << " ("
+          << t["base_format"].get<std::string>() << ") wrap " << t["wrap_s"].get<std::string>() << "/"
+          << t["wrap_t"].get<std::string>() << " filter " << t["min_filter"].get<std::string>() << "/"
+          << t["mag_filter"].get<std::string>() << " levels " << t["levels"]
+          << (t["levels_from_image"].get<bool>() ? " (from image)" : "");
+        if (t.contains("resized_from"))
+            o << " resized from " << t["resized_from"][0] << "x" << t["resized_from"][1];
+        o << "  " << t["name"].get<std::string>() << "\n";
+    }
     o << "mirrors\n";
     for (const auto& m : j["mirrors"]) o << "  " << m["drawable"].get<std::string>() << "\n";
     return o.str();

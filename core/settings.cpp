@@ -17,6 +17,9 @@ void RenderSettings::validate() const {
     range("depth", depth, 0, kMaxDepth);
     range("threads", threads, 0, kMaxThreads);
     range("tile size", tileSize, 1, 1024);
+    range("spp", spp, 1, kMaxSpp);
+    if (!(cullThreshold >= 0.f && cullThreshold <= 1.f))
+        throw Error("cull threshold: " + std::to_string(cullThreshold) + " is out of range [0, 1]");
     if (camera.fovyDeg && !(*camera.fovyDeg > 0.f && *camera.fovyDeg < 180.f))
         throw Error("fovy: " + std::to_string(*camera.fovyDeg) + " is out of range (0, 180) degrees");
     auto finite = [](const char* name, const std::optional<Vec3>& v) {

@@ -34,6 +34,14 @@ struct RenderSettings {
     bool headlight = true;
     CameraOverride camera;
     int tileSize = 16;
+    /// Samples per pixel on a fixed Hammersley pattern (deterministic): 1 = pixel centre.
+    int spp = 1;
+    /// Exact culling: no shadow ray for a light outside its spot cone or
+    /// behind the surface (the image is the same either way).
+    bool cullExact = true;
+    /// Approximate culling: drop a light whose unshadowed diffuse+specular at
+    /// the hit stays below this (0 = off).
+    float cullThreshold = 0;
 
     /// Throws specula::Error naming the setting when a value is out of range.
     void validate() const;
@@ -55,5 +63,6 @@ GlassShadows parseGlassShadows(const std::string& s, const std::string& what);
 constexpr int kMaxImageSide = 16384;
 constexpr int kMaxDepth = 64;
 constexpr int kMaxThreads = 256;
+constexpr int kMaxSpp = 4096;
 
 }  // namespace specula

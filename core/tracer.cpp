@@ -23,6 +23,8 @@ float glPow(float base, float e) {
     return base <= 0.f ? 0.f : std::pow(base, e);
 }
 
+}  // namespace
+
 /// The geometry colour replaces the material component its ColorMode names.
 MaterialSide applyColorMode(MaterialSide s, ColorMode mode, Vec4 c) {
     switch (mode) {
@@ -36,23 +38,11 @@ MaterialSide applyColorMode(MaterialSide s, ColorMode mode, Vec4 c) {
     return s;
 }
 
-/// GL 2.1 texture environment for unit 0 (RGB and RGBA base formats).
+/// Kept for callers without the texture's base format (core/aov.cpp): exact
+/// for RGB and RGBA textures only. The GL table lives in core/texture_sampling.
 Vec4 applyTexEnv(TexEnvMode mode, Vec4 cf, Vec4 ct, Vec4 cc) {
-    switch (mode) {
-    case TexEnvMode::Modulate: return cf * ct;
-    case TexEnvMode::Decal:
-        return {cf.x * (1 - ct.w) + ct.x * ct.w, cf.y * (1 - ct.w) + ct.y * ct.w, cf.z * (1 - ct.w) + ct.z * ct.w,
-                cf.w};
-    case TexEnvMode::Blend:
-        return {cf.x * (1 - ct.x) + cc.x * ct.x, cf.y * (1 - ct.y) + cc.y * ct.y, cf.z * (1 - ct.z) + cc.z * ct.z,
-                cf.w * ct.w};
-    case TexEnvMode::Replace: return ct;
-    case TexEnvMode::Add: return clamp01(Vec4{cf.x + ct.x, cf.y + ct.y, cf.z + ct.z, cf.w * ct.w});
-    }
-    return cf;
+    return applyTexEnv(mode, BaseFormat::RGBA, cf, ct, cc);
 }
-
-}  // namespace
 
 bool MediumStack::contains(uint32_t m) const {
     for (int i = 0; i < count; ++i)
@@ -237,22 +227,45 @@ Vec3 Tracer::shadeLocal(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, Ray
             float k = att * spot;
             lt.attenuation = att;
             lt.spot = spot;
-            if (k == 0.f) continue;
+            auto makeShadowRay = [&] {
+                Ray r;
+                r.origin = offsetRayOrigin(sh.point, ng, l);
+                if (light.directional) {
+                    r.dir = l;
+                    r.tfar = kInf;
+                } else {
+                    r.dir = light.position - r.origin;  // t = 1 at the light
+                    r.tfar = 1.f - 1e-5f;
+                }
+                return r;
+            };
+            // With the exact culling rules off, the shadow rays they save are
+            // still cast (and their answer ignored), to measure the saving.
+            auto castWasted = [&] {
+                if (m_settings.cullExact) return;
+                ++counts.shadow;
+                (void)shadowTransmission(makeShadowRay(), counts);
+            };
+            if (k == 0.f) {  // outside the spot cone
+                castWasted();
+                continue;
+            }
             lt.ambient = (light.ambient * side.ambient) * k;
             sum = sum + lt.ambient;
             float ndotl = dot(n, l);
             lt.nDotL = ndotl;
-            if (ndotl <= 0.f) continue;  // GL: no diffuse or specular facing away
-
-            Ray shadow;
-            shadow.origin = offsetRayOrigin(sh.point, ng, l);
-            if (light.directional) {
-                shadow.dir = l;
-                shadow.tfar = kInf;
-            } else {
-                shadow.dir = light.position - shadow.origin;  // t = 1 at the light
-                shadow.tfar = 1.f - 1e-5f;
+            if (ndotl <= 0.f) {  // GL: no diffuse or specular facing away
+                castWasted();
+                continue;
             }
+            // Approximate rule: a light whose unshadowed contribution would
+            // stay below the threshold is dropped, shadow ray and all.
+            if (m_settings.cullThreshold > 0.f) {
+                Vec4 most = light.diffuse * side.diffuse + light.specular * side.specular;
+                if (k * std::fmax(most.x, std::fmax(most.y, most.z)) < m_settings.cullThreshold) continue;
+            }
+
+            Ray shadow = makeShadowRay();
             ++counts.shadow;
             lt.shadowRay = shadow;
             Vec3 tr = shadowTransmission(shadow, counts);
@@ -291,7 +304,8 @@ Vec3 Tracer::shadeLocal(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, Ray
     if (mat.texture >= 0) {
         TextureLookupInfo info;
         Vec4 texel = sampleTexture(m_scene, sh, coneWidth, normalize(viewDir), m_settings.mip, &info);
-        primary = clamp01(applyTexEnv(mat.texEnv, primary, texel, mat.texEnvColor));
+        primary = clamp01(
+            applyTexEnv(mat.texEnv, m_scene.textures[size_t(mat.texture)].baseFormat, primary, texel, mat.texEnvColor));
         terms.textured = true;
         terms.texel = texel;
         terms.lod = info.lod;
@@ -405,12 +419,32 @@ Ray Tracer::primaryRay(int x, int y) const {
     return ray;
 }
 
+Vec2 Tracer::samplePosition(int k, int n) {
+    if (n <= 1) return {0.5f, 0.5f};
+    uint32_t b = uint32_t(k);
+    b = (b << 16) | (b >> 16);
+    b = ((b & 0x00ff00ffu) << 8) | ((b & 0xff00ff00u) >> 8);
+    b = ((b & 0x0f0f0f0fu) << 4) | ((b & 0xf0f0f0f0u) >> 4);
+    b = ((b & 0x33333333u) << 2) | ((b & 0xccccccccu) >> 2);
+    b = ((b & 0x55555555u) << 1) | ((b & 0xaaaaaaaau) >> 1);
+    return {(float(k) + 0.5f) / float(n), float(b) * (1.f / 4294967296.f)};
+}
+
 Vec3 Tracer::tracePixel(int x, int y, RayCounts& counts, TraceRecorder* rec) const {
-    Ray ray = primaryRay(x, y);
-    ++counts.primary;
-    RayCone cone{0.f, m_camera.pixelSpread()};
-    int id = rec ? rec->beginRay(-1, RayKind::Primary, ray, Vec3(1.f), m_settings.depth) : -1;
-    return trace(ray, cone, m_settings.depth, counts, rec, id);
+    const int n = m_settings.spp;
+    // Each sample's cone covers its share of the pixel.
+    RayCone cone{0.f, m_camera.pixelSpread() / std::sqrt(float(n))};
+    Vec3 sum(0.f);
+    for (int k = 0; k < n; ++k) {
+        Vec2 sp = samplePosition(k, n);
+        Ray ray;
+        ray.origin = m_camera.eye();
+        ray.dir = m_camera.direction(float(x) + sp.x, float(y) + sp.y);
+        ++counts.primary;
+        int id = rec ? rec->beginRay(-1, RayKind::Primary, ray, Vec3(1.f / float(n)), m_settings.depth) : -1;
+        sum += trace(ray, cone, m_settings.depth, counts, rec, id);
+    }
+    return n == 1 ? sum : sum * (1.f / float(n));
 }
 
 }  // namespace specula

@@ -109,6 +109,12 @@ float fresnelSchlick(float cosI, float n1, float n2);
 /// incoming side), eta = n1 / n2. False under total internal reflection.
 bool refractDirection(Vec3 d, Vec3 n, float eta, Vec3& out);
 
+/// The geometry colour replaces the material component its ColorMode names
+/// (GL's glColorMaterial). Shared with the albedo AOV (core/aov.cpp).
+MaterialSide applyColorMode(MaterialSide s, ColorMode mode, Vec4 c);
+/// GL 2.1 texture environment of unit 0: fragment colour cf, texel ct, env colour cc.
+Vec4 applyTexEnv(TexEnvMode mode, Vec4 cf, Vec4 ct, Vec4 cc);
+
 class Tracer {
 public:
     Tracer(const RenderScene& scene, const Accelerator& accel, const RenderSettings& settings);
@@ -119,6 +125,9 @@ public:
 
     /// The primary ray through the centre of pixel (x, y).
     Ray primaryRay(int x, int y) const;
+    /// Sub-pixel position of sample k of n: (0.5, 0.5) for n = 1, else the
+    /// Hammersley point ((k + 0.5) / n, radical inverse of k in base 2).
+    static Vec2 samplePosition(int k, int n);
 
     /// Colour seen along `ray` (unit direction); `depth` bounces remain.
     Vec3 trace(const Ray& ray, const RayCone& cone, int depth, RayCounts& counts, TraceRecorder* rec = nullptr,

@@ -1,6 +1,13 @@
 #include "tests/test_util.h"
 
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <sys/wait.h>
+#include <algorithm>
 
 namespace specula::test {
 
@@ -24,6 +31,58 @@ osg::ref_ptr<osg::Geometry> makeQuad(float x0, float y0, float x1, float y1, flo
     uv->push_back({0, 1});
     g->setTexCoordArray(0, uv);
     g->addPrimitiveSet(new osg::DrawArrays(GL_QUADS, 0, 4));
+    return g;
+}
+
+osg::ref_ptr<osg::Geometry> makeQuad4(osg::Vec3 a, osg::Vec3 b, osg::Vec3 c, osg::Vec3 d, osg::Vec3 n) {
+    osg::ref_ptr<osg::Geometry> g = new osg::Geometry;
+    auto* v = new osg::Vec3Array;
+    v->push_back(a);
+    v->push_back(b);
+    v->push_back(c);
+    v->push_back(d);
+    g->setVertexArray(v);
+    auto* na = new osg::Vec3Array;
+    n.normalize();
+    na->push_back(n);
+    g->setNormalArray(na, osg::Array::BIND_OVERALL);
+    g->addPrimitiveSet(new osg::DrawArrays(GL_QUADS, 0, 4));
+    return g;
+}
+
+osg::ref_ptr<osg::Geometry> makeSphere(osg::Vec3 center, float radius, int slices, int stacks) {
+    osg::ref_ptr<osg::Geometry> g = new osg::Geometry;
+    auto* v = new osg::Vec3Array;
+    auto* n = new osg::Vec3Array;
+    const double pi = 3.14159265358979323846;
+    for (int j = 0; j <= stacks; ++j) {
+        double theta = pi * j / stacks;  // from the north pole
+        for (int i = 0; i <= slices; ++i) {
+            double phi = 2 * pi * i / slices;
+            osg::Vec3d dir(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta));
+            n->push_back(osg::Vec3(dir));
+            v->push_back(osg::Vec3(osg::Vec3d(center) + dir * double(radius)));
+        }
+    }
+    g->setVertexArray(v);
+    g->setNormalArray(n, osg::Array::BIND_PER_VERTEX);
+    auto* idx = new osg::DrawElementsUInt(GL_TRIANGLES);
+    auto at = [&](int i, int j) { return unsigned(j * (slices + 1) + i); };
+    for (int j = 0; j < stacks; ++j)
+        for (int i = 0; i < slices; ++i) {
+            // CCW seen from outside: north-pole row j above row j+1.
+            if (j != 0) {
+                idx->push_back(at(i, j));
+                idx->push_back(at(i, j + 1));
+                idx->push_back(at(i + 1, j));
+            }
+            if (j != stacks - 1) {
+                idx->push_back(at(i + 1, j));
+                idx->push_back(at(i, j + 1));
+                idx->push_back(at(i + 1, j + 1));
+            }
+        }
+    g->addPrimitiveSet(idx);
     return g;
 }
 
@@ -52,6 +111,28 @@ osg::ref_ptr<osg::LightSource> makeLight(int num, osg::Vec4 pos, osg::Vec4 diffu
     return ls;
 }
 
+osg::ref_ptr<osg::LightModel> makeLightModel(osg::Vec4 ambient, bool twoSided) {
+    osg::ref_ptr<osg::LightModel> lm = new osg::LightModel;
+    lm->setAmbientIntensity(ambient);
+    lm->setTwoSided(twoSided);
+    return lm;
+}
+
+void setOverallColor(osg::Geometry* g, osg::Vec4 c) {
+    auto* ca = new osg::Vec4Array;
+    ca->push_back(c);
+    g->setColorArray(ca, osg::Array::BIND_OVERALL);
+}
+
+void setUnlit(osg::Node* n) { n->getOrCreateStateSet()->setMode(GL_LIGHTING, osg::StateAttribute::OFF); }
+
+osg::ref_ptr<osg::Geode> geodeOf(osg::Geometry* g, const std::string& name) {
+    osg::ref_ptr<osg::Geode> geode = new osg::Geode;
+    geode->addDrawable(g);
+    geode->setName(name);
+    return geode;
+}
+
 Image renderGraph(osg::Node* root, const RenderSettings& s, RayCounts* rays) {
     PreparedScene ps = prepareSceneGraph(root, "test-scene", s);
     ThreadPool pool(s.threads);
@@ -75,6 +156,100 @@ int runSpecula(const std::string& args, std::string* output) {
     int status = pclose(p);
     if (output) *output = out;
     return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+// ---- TraceScene -----------------------------------------------------------
+
+TraceScene::TraceScene(osg::Node* root, const RenderSettings& settings)
+    : m_settings(settings), m_ps(prepareSceneGraph(root, "test-scene", m_settings)),
+      m_tracer(std::make_unique<Tracer>(m_ps.scene, *m_ps.accel, m_settings)) {}
+
+Vec3 TraceScene::pixel(int x, int y, TraceRecorder* rec) { return m_tracer->tracePixel(x, y, counts, rec); }
+
+Vec3 TraceScene::towards(Vec3 target, TraceRecorder* rec) {
+    Ray ray;
+    ray.origin = m_tracer->camera().eye();
+    ray.dir = normalize(target - ray.origin);
+    ++counts.primary;
+    RayCone cone{0.f, m_tracer->camera().pixelSpread()};
+    int id = rec ? rec->beginRay(-1, RayKind::Primary, ray, Vec3(1.f), m_settings.depth) : -1;
+    return m_tracer->trace(ray, cone, m_settings.depth, counts, rec, id);
+}
+
+// ---- Recorder -------------------------------------------------------------
+
+int Recorder::beginRay(int parent, RayKind kind, const Ray& ray, Vec3 weight, int depthLeft) {
+    RecordedRay r;
+    r.parent = parent;
+    r.kind = kind;
+    r.ray = ray;
+    r.weight = weight;
+    r.depthLeft = depthLeft;
+    rays.push_back(r);
+    return int(rays.size()) - 1;
+}
+void Recorder::hit(int rayId, const Hit& hit, const SurfaceHit& sh) {
+    rays.at(size_t(rayId)).hasHit = true;
+    rays.at(size_t(rayId)).hit = hit;
+    rays.at(size_t(rayId)).surface = sh;
+}
+void Recorder::light(int rayId, const LightTerm& term) { rays.at(size_t(rayId)).lights.push_back(term); }
+void Recorder::local(int rayId, const LocalTerms& terms) {
+    rays.at(size_t(rayId)).hasLocal = true;
+    rays.at(size_t(rayId)).local = terms;
+}
+void Recorder::endRay(int rayId, Vec3 color) { rays.at(size_t(rayId)).color = color; }
+
+// ---- files ----------------------------------------------------------------
+
+TempDir::TempDir() {
+    std::string tmpl = (std::filesystem::temp_directory_path() / "specula-test-XXXXXX").string();
+    std::vector<char> buf(tmpl.begin(), tmpl.end());
+    buf.push_back('\0');
+    if (!mkdtemp(buf.data())) throw std::runtime_error("mkdtemp failed for " + tmpl);
+    m_path = buf.data();
+}
+
+TempDir::~TempDir() {
+    std::error_code ec;
+    // Restore permissions a test may have removed so everything can be deleted.
+    for (auto& e : std::filesystem::recursive_directory_iterator(m_path, ec))
+        std::filesystem::permissions(e.path(), std::filesystem::perms::owner_all, std::filesystem::perm_options::add,
+                                     ec);
+    std::filesystem::remove_all(m_path, ec);
+}
+
+std::vector<std::string> TempDir::list() const {
+    std::vector<std::string> names;
+    for (auto& e : std::filesystem::directory_iterator(m_path)) names.push_back(e.path().filename().string());
+    std::sort(names.begin(), names.end());
+    return names;
+}
+
+bool fileExists(const std::string& path) {
+    std::error_code ec;
+    return std::filesystem::exists(path, ec);
+}
+
+std::string readFileBytes(const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    std::ostringstream s;
+    s << f.rdbuf();
+    return s.str();
+}
+
+void writeFileBytes(const std::string& path, const std::string& bytes) {
+    std::ofstream f(path, std::ios::binary);
+    f << bytes;
+}
+
+std::string shellQuote(const std::string& s) {
+    std::string q = "'";
+    for (char c : s) {
+        if (c == '\'') q += "'\\''";
+        else q += c;
+    }
+    return q + "'";
 }
 
 }  // namespace specula::test

@@ -5,21 +5,36 @@
 #include <osg/Geode>
 #include <osg/Geometry>
 #include <osg/Group>
+#include <osg/LightModel>
 #include <osg/LightSource>
 #include <osg/Material>
 
+#include <memory>
 #include <string>
+#include <vector>
 
 namespace specula::test {
 
 /// A quad in the plane z = `z`, from (x0,y0) to (x1,y1), normal +Z, CCW seen from above.
 osg::ref_ptr<osg::Geometry> makeQuad(float x0, float y0, float x1, float y1, float z, bool withNormals = true);
+/// A quad with corners a, b, c, d (CCW seen from the side its normal points to) and normal `n`.
+osg::ref_ptr<osg::Geometry> makeQuad4(osg::Vec3 a, osg::Vec3 b, osg::Vec3 c, osg::Vec3 d, osg::Vec3 n);
+/// A UV sphere of `slices` x `stacks` quads (as indexed triangles) with exact per-vertex normals.
+osg::ref_ptr<osg::Geometry> makeSphere(osg::Vec3 center, float radius, int slices, int stacks);
 /// A Material with explicit front-and-back components and colour mode OFF.
 osg::ref_ptr<osg::Material> makeMaterial(osg::Vec4 ambient, osg::Vec4 diffuse, osg::Vec4 specular = {0, 0, 0, 1},
                                          float shininess = 0, osg::Vec4 emission = {0, 0, 0, 1});
 /// A LightSource with light `num` at `pos` (w=0: directional), enabled on `enableOn`.
 osg::ref_ptr<osg::LightSource> makeLight(int num, osg::Vec4 pos, osg::Vec4 diffuse, osg::Vec4 specular,
                                          osg::Vec4 ambient, osg::StateSet* enableOn);
+/// A LightModel with the given global ambient (one-sided unless `twoSided`).
+osg::ref_ptr<osg::LightModel> makeLightModel(osg::Vec4 ambient, bool twoSided = false);
+/// Sets an OVERALL colour on `g`.
+void setOverallColor(osg::Geometry* g, osg::Vec4 c);
+/// Turns GL_LIGHTING off on the node's state set.
+void setUnlit(osg::Node* n);
+/// A Geode holding `g`.
+osg::ref_ptr<osg::Geode> geodeOf(osg::Geometry* g, const std::string& name = "");
 
 /// Prepares and renders a graph; returns the image.
 Image renderGraph(osg::Node* root, const RenderSettings& s, RayCounts* rays = nullptr);
@@ -29,5 +44,74 @@ int byteOf(float v);
 std::string sourcePath(const std::string& rel);
 /// Runs the CLI; returns its exit code and fills `output` with stdout+stderr.
 int runSpecula(const std::string& args, std::string* output = nullptr);
+
+/// A graph prepared with `settings` and a Tracer over it, for tracing single
+/// rays and pixels without rendering whole images.
+class TraceScene {
+public:
+    TraceScene(osg::Node* root, const RenderSettings& settings);
+    /// Colour of pixel (x, y), as the renderer computes it.
+    Vec3 pixel(int x, int y, TraceRecorder* rec = nullptr);
+    /// Colour seen along the ray from the camera's eye through world point `target`.
+    Vec3 towards(Vec3 target, TraceRecorder* rec = nullptr);
+    const RenderScene& scene() const { return m_ps.scene; }
+    const Tracer& tracer() const { return *m_tracer; }
+    const Accelerator& accel() const { return *m_ps.accel; }
+    const RenderSettings& settings() const { return m_settings; }
+    const std::vector<std::string>& warnings() const { return m_ps.warnings; }
+    RayCounts counts;
+
+private:
+    RenderSettings m_settings;
+    PreparedScene m_ps;
+    std::unique_ptr<Tracer> m_tracer;
+};
+
+/// Every step of a trace, as the TraceRecorder hooks report it.
+struct RecordedRay {
+    int parent = -1;
+    RayKind kind = RayKind::Primary;
+    Ray ray;
+    Vec3 weight;
+    int depthLeft = 0;
+    bool hasHit = false;
+    Hit hit;
+    SurfaceHit surface;
+    std::vector<LightTerm> lights;
+    bool hasLocal = false;
+    LocalTerms local;
+    Vec3 color;
+};
+class Recorder : public TraceRecorder {
+public:
+    std::vector<RecordedRay> rays;
+    int beginRay(int parent, RayKind kind, const Ray& ray, Vec3 weight, int depthLeft) override;
+    void hit(int rayId, const Hit& hit, const SurfaceHit& sh) override;
+    void light(int rayId, const LightTerm& term) override;
+    void local(int rayId, const LocalTerms& terms) override;
+    void endRay(int rayId, Vec3 color) override;
+};
+
+/// A fresh folder under the system temp folder, removed (with its contents) on destruction.
+class TempDir {
+public:
+    TempDir();
+    ~TempDir();
+    TempDir(const TempDir&) = delete;
+    TempDir& operator=(const TempDir&) = delete;
+    const std::string& path() const { return m_path; }
+    std::string file(const std::string& name) const { return m_path + "/" + name; }
+    /// Names of the entries in the folder, sorted.
+    std::vector<std::string> list() const;
+
+private:
+    std::string m_path;
+};
+
+bool fileExists(const std::string& path);
+std::string readFileBytes(const std::string& path);
+void writeFileBytes(const std::string& path, const std::string& bytes);
+/// Double-quotes `s` for a shell command line.
+std::string shellQuote(const std::string& s);
 
 }  // namespace specula::test

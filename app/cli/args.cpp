@@ -1,6 +1,7 @@
 #include "app/cli/args.h"
 
 #include "core/error.h"
+#include "core/preset.h"
 
 #include <cerrno>
 #include <cmath>
@@ -76,20 +77,23 @@ Vec3 parseVec3(const std::string& flag, const std::string& text) {
 const std::set<std::string>& renderValueFlags() {
     static const std::set<std::string> f{"--width", "--height", "--depth", "--threads", "--eye",  "--center",
                                          "--up",    "--fovy",   "--specular", "--accel", "--mip", "--tile",
-                                         "--fresnel", "--shadow-through-glass"};
+                                         "--fresnel", "--shadow-through-glass", "--spp", "--preset", "--cull-threshold"};
     return f;
 }
 const std::set<std::string>& renderSwitchFlags() {
-    static const std::set<std::string> f{"--no-headlight"};
+    static const std::set<std::string> f{"--no-headlight", "--no-cull"};
     return f;
 }
 
 void applyRenderFlags(const Args& a, RenderSettings& s) {
+    // The preset first, so every other flag overrides it.
+    if (auto v = a.get("--preset")) loadPreset(*v, s);
     if (auto v = a.get("--width")) s.width = parseInt("--width", *v, 1, kMaxImageSide);
     if (auto v = a.get("--height")) s.height = parseInt("--height", *v, 1, kMaxImageSide);
     if (auto v = a.get("--depth")) s.depth = parseInt("--depth", *v, 0, kMaxDepth);
     if (auto v = a.get("--threads")) s.threads = parseInt("--threads", *v, 0, kMaxThreads);
     if (auto v = a.get("--tile")) s.tileSize = parseInt("--tile", *v, 1, 1024);
+    if (auto v = a.get("--spp")) s.spp = parseInt("--spp", *v, 1, kMaxSpp);
     if (auto v = a.get("--eye")) s.camera.eye = parseVec3("--eye", *v);
     if (auto v = a.get("--center")) s.camera.center = parseVec3("--center", *v);
     if (auto v = a.get("--up")) s.camera.up = parseVec3("--up", *v);
@@ -101,6 +105,8 @@ void applyRenderFlags(const Args& a, RenderSettings& s) {
     if (auto v = a.get("--shadow-through-glass"))
         s.glassShadows = parseGlassShadows(*v, "--shadow-through-glass");
     if (a.has("--no-headlight")) s.headlight = false;
+    if (a.has("--no-cull")) s.cullExact = false;
+    if (auto v = a.get("--cull-threshold")) s.cullThreshold = parseFloat("--cull-threshold", *v);
     s.validate();
 }
 

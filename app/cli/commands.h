@@ -5,5 +5,9 @@ namespace specula::cli {
 
 int renderCommand(int argc, char** argv);
 int infoCommand(int argc, char** argv);
+int inspectCommand(int argc, char** argv);
+int presetCommand(int argc, char** argv);
+int sweepCommand(int argc, char** argv);
+int benchCommand(int argc, char** argv);
 
 }  // namespace specula::cli

@@ -1,6 +1,9 @@
-// `specula render SCENE --out IMAGE [render flags] [--timings FILE.json]`
+// `specula render SCENE --out IMAGE [render flags] [--timings FILE.json] [--aov NAME]`
+// With --aov the AOV buffer NAME (core/aov.h) is written to IMAGE instead of the
+// colour image, raw values for .exr/.hdr and the display encoding otherwise.
 #include "app/cli/args.h"
 #include "app/cli/commands.h"
+#include "core/aov.h"
 #include "core/error.h"
 #include "core/image.h"
 #include "core/renderer.h"
@@ -12,18 +15,33 @@ namespace specula::cli {
 
 int renderCommand(int argc, char** argv) {
     std::set<std::string> valueFlags = renderValueFlags();
-    valueFlags.insert({"--out", "--timings"});
+    valueFlags.insert({"--out", "--timings", "--aov"});
     Args a = parseArgs(argc, argv, 2, valueFlags, renderSwitchFlags());
     if (a.positional.size() != 1) throw Error("render: expected exactly one SCENE file");
     const std::string* out = a.get("--out");
     if (!out) throw Error("render: --out IMAGE is required");
     RenderSettings s;
     applyRenderFlags(a, s);
+    const std::string* aovName = a.get("--aov");
+    const AovKind aov = aovName ? parseAov(*aovName, "--aov") : AovKind::Depth;
 
     PreparedScene ps = prepareSceneFile(a.positional[0], s);
     for (const auto& w : ps.warnings) std::cerr << "warning: " << w << "\n";
     ThreadPool pool(s.threads);
-    RenderOutcome r = renderPrepared(ps, s, pool);
+    RenderOutcome r;
+    if (aovName) {
+        // The AOV pass re-traces every pixel instead of the colour render; its
+        // time and rays stand in for the render's in the timings.
+        AovBuffers buffers;
+        double t0 = nowSeconds();
+        computeAovs(ps.scene, *ps.accel, s, pool, buffers);
+        r.renderSeconds = nowSeconds() - t0;
+        r.rays = buffers.counts;
+        r.threads = pool.size();
+        r.image = aovImage(buffers, aov, aovEncodingForPath(*out));
+    } else {
+        r = renderPrepared(ps, s, pool);
+    }
     StageTimes t = ps.times;
     t.render = r.renderSeconds;
 
@@ -31,7 +49,8 @@ int renderCommand(int argc, char** argv) {
     if (const std::string* tf = a.get("--timings"))
         writeTextFileAtomic(*tf, timingJson(a.positional[0], s, t, r.rays, r.threads).dump(2) + "\n");
 
-    std::cout << a.positional[0] << " -> " << *out << "  (" << s.width << "x" << s.height << ", depth " << s.depth
+    std::cout << a.positional[0] << " -> " << *out << (aovName ? "  [aov " + *aovName + "]" : std::string())
+              << "  (" << s.width << "x" << s.height << ", depth " << s.depth
               << ", " << r.threads << " threads, " << toString(s.accel) << ")\n"
               << timingTable(t, r.rays);
     return 0;

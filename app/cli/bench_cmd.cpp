@@ -1,0 +1,144 @@
+// `specula bench SCENE... [--accel LIST] [--threads LIST] [--width W --height H] [--depth D] [--repeat N]
+//                [--out FILE.md|.csv|.json] [--with-thesis] [--none-budget SECONDS] [render flags]`
+// `specula bench --scaling [--quick] [--accel LIST] [--threads LIST] [--repeat N] [--depth D]
+//                [--triangles LIST] [--resolutions WxH,...] [--out FILE.csv|.md]`
+// The measurement itself is core/bench.h; this file parses flags and writes files.
+#include "app/cli/args.h"
+#include "app/cli/commands.h"
+#include "core/bench.h"
+#include "core/error.h"
+#include "core/image.h"
+
+#include <iostream>
+#include <sstream>
+
+namespace specula::cli {
+
+namespace {
+
+std::vector<std::string> splitList(const std::string& flag, const std::string& text) {
+    std::vector<std::string> items;
+    std::stringstream ss(text);
+    std::string item;
+    while (std::getline(ss, item, ','))
+        if (!item.empty()) items.push_back(item);
+    if (items.empty()) throw Error(flag + ": '" + text + "' lists nothing");
+    return items;
+}
+
+std::vector<AccelKind> parseAccelList(const std::string& text) {
+    std::vector<AccelKind> v;
+    for (const std::string& s : splitList("--accel", text)) v.push_back(parseAccel(s, "--accel"));
+    return v;
+}
+
+std::vector<int> parseThreadList(const std::string& text) {
+    std::vector<int> v;
+    for (const std::string& s : splitList("--threads", text)) {
+        int n = parseInt("--threads", s, 0, kMaxThreads);
+        v.push_back(n == 0 ? ThreadPool::hardwareThreads() : n);  // 0: all hardware threads, as for render
+    }
+    return v;
+}
+
+bool endsWith(const std::string& s, const std::string& suffix) {
+    return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+std::string commandLine(int argc, char** argv) {
+    std::string c = "specula";
+    for (int i = 1; i < argc; ++i) c += std::string(" ") + argv[i];
+    return c;
+}
+
+int scalingCommand(const Args& a, const RenderSettings& s, bool quiet) {
+    if (!a.positional.empty()) throw Error("bench --scaling: generates its own scenes; give no SCENE");
+    ScalingOptions o = a.has("--quick") ? ScalingOptions::quick() : ScalingOptions();
+    if (auto v = a.get("--accel")) o.accels = parseAccelList(*v);
+    if (auto v = a.get("--threads")) o.threads = parseThreadList(*v);
+    if (auto v = a.get("--repeat")) o.repeat = parseInt("--repeat", *v, 1, 1000);
+    if (auto v = a.get("--none-budget")) o.noneBudgetSeconds = parseFloat("--none-budget", *v);
+    if (auto v = a.get("--triangles")) {
+        o.triangles.clear();
+        for (const std::string& t : splitList("--triangles", *v))
+            o.triangles.push_back(size_t(parseInt("--triangles", t, 2, 50000000)));
+    }
+    if (auto v = a.get("--resolutions")) {
+        o.resolutions.clear();
+        for (const std::string& r : splitList("--resolutions", *v)) {
+            size_t x = r.find('x');
+            if (x == std::string::npos) throw Error("--resolutions: '" + r + "' is not WxH");
+            o.resolutions.push_back({parseInt("--resolutions", r.substr(0, x), 1, kMaxImageSide),
+                                     parseInt("--resolutions", r.substr(x + 1), 1, kMaxImageSide)});
+        }
+    }
+    o.depth = s.depth;
+    std::string csvPath, mdPath;
+    if (auto out = a.get("--out")) {
+        if (endsWith(*out, ".csv")) {
+            csvPath = *out;
+            mdPath = out->substr(0, out->size() - 4) + ".md";
+        } else if (endsWith(*out, ".md")) {
+            mdPath = *out;
+            csvPath = out->substr(0, out->size() - 3) + ".csv";
+        } else {
+            throw Error("--out " + *out + ": the scaling study writes FILE.csv and FILE.md; name one of them");
+        }
+    }
+    if (!quiet) o.progress = [](const std::string& line) { std::cerr << line << "\n"; };
+    ScalingReport rep = runScaling(o);
+    std::string summary = scalingMarkdown(rep);
+    if (!csvPath.empty()) {
+        writeTextFileAtomic(csvPath, scalingCsv(rep));
+        writeTextFileAtomic(mdPath, summary);
+    }
+    std::cout << summary;
+    if (!csvPath.empty()) std::cout << "\nwrote " << csvPath << " and " << mdPath << "\n";
+    return 0;
+}
+
+}  // namespace
+
+int benchCommand(int argc, char** argv) {
+    std::set<std::string> valueFlags = renderValueFlags();
+    valueFlags.insert({"--out", "--repeat", "--none-budget", "--triangles", "--resolutions"});
+    std::set<std::string> switchFlags = renderSwitchFlags();
+    switchFlags.insert({"--with-thesis", "--scaling", "--quick", "--quiet"});
+    Args a = parseArgs(argc, argv, 2, valueFlags, switchFlags);
+
+    // --accel and --threads are lists here; every other render flag means what it means for `render`.
+    Args rest = a;
+    rest.values.erase("--accel");
+    rest.values.erase("--threads");
+    RenderSettings s;
+    applyRenderFlags(rest, s);
+    const bool quiet = a.has("--quiet");
+    if (a.has("--scaling")) return scalingCommand(a, s, quiet);
+    if (a.has("--quick") || a.has("--triangles") || a.has("--resolutions"))
+        throw Error("bench: --quick, --triangles and --resolutions belong to --scaling");
+
+    BenchOptions o;
+    o.scenes = a.positional;
+    if (o.scenes.empty()) throw Error("bench: expected one or more SCENE files (or --scaling)");
+    o.base = s;
+    if (auto v = a.get("--accel")) o.accels = parseAccelList(*v);
+    if (auto v = a.get("--threads")) o.threads = parseThreadList(*v);
+    if (auto v = a.get("--repeat")) o.repeat = parseInt("--repeat", *v, 1, 1000);
+    if (auto v = a.get("--none-budget")) {
+        o.noneBudgetSeconds = parseFloat("--none-budget", *v);
+        if (!(o.noneBudgetSeconds > 0)) throw Error("--none-budget: must be positive seconds");
+    }
+    o.withThesis = a.has("--with-thesis");
+    o.command = commandLine(argc, argv);
+    const std::string* out = a.get("--out");
+    if (out) checkBenchOutputPath(*out);  // before the minutes of measuring
+    if (!quiet) o.progress = [](const std::string& line) { std::cerr << line << "\n"; };
+
+    BenchReport rep = runBench(o);
+    if (out) writeBenchReport(rep, *out);
+    std::cout << benchMarkdown(rep);
+    if (out) std::cout << "\nwrote " << *out << "\n";
+    return 0;
+}
+
+}  // namespace specula::cli

@@ -1,0 +1,74 @@
+// `specula sweep SCENE --vary KEY=V1,V2,... [--vary ...] [--reference PRESET|FLAGS]
+//                [--repeat N] [--out FILE.md|.csv|.json] [render flags]`
+#include "app/cli/args.h"
+#include "app/cli/commands.h"
+#include "core/error.h"
+#include "core/preset.h"
+#include "core/sweep.h"
+
+#include <iostream>
+#include <sstream>
+
+namespace specula::cli {
+
+int sweepCommand(int argc, char** argv) {
+    std::set<std::string> valueFlags = renderValueFlags();
+    valueFlags.insert({"--reference", "--repeat", "--out"});
+    // --vary may repeat: collect them before the generic parser (which keeps one value per flag).
+    std::vector<SweepAxis> axes;
+    std::vector<char*> rest;
+    for (int i = 0; i < argc; ++i) {
+        std::string s = argv[i];
+        if (i >= 2 && s == "--vary") {
+            if (i + 1 >= argc) throw Error("--vary: needs KEY=V1,V2,...");
+            axes.push_back(parseSweepAxis(argv[++i]));
+        } else if (i >= 2 && s.rfind("--vary=", 0) == 0) {
+            axes.push_back(parseSweepAxis(s.substr(7)));
+        } else {
+            rest.push_back(argv[i]);
+        }
+    }
+    Args a = parseArgs(int(rest.size()), rest.data(), 2, valueFlags, renderSwitchFlags());
+    if (a.positional.size() != 1) throw Error("sweep: expected exactly one SCENE file");
+    if (axes.empty()) throw Error("sweep: give at least one --vary KEY=V1,V2,...");
+    SweepOptions opt;
+    opt.scene = a.positional[0];
+    opt.axes = axes;
+    applyRenderFlags(a, opt.base);
+    if (auto v = a.get("--repeat")) opt.repeat = parseInt("--repeat", *v, 1, 1000);
+    if (const std::string* ref = a.get("--reference")) {
+        opt.reference = opt.base;
+        if (ref->rfind("--", 0) == 0) {
+            // Flags: "--spp 64 --depth 10" as one argument.
+            std::vector<std::string> words{"specula", "sweep"};
+            std::istringstream in(*ref);
+            for (std::string w; in >> w;) words.push_back(w);
+            std::vector<char*> ptrs;
+            for (auto& w : words) ptrs.push_back(w.data());
+            Args ra = parseArgs(int(ptrs.size()), ptrs.data(), 2, renderValueFlags(), renderSwitchFlags());
+            if (!ra.positional.empty()) throw Error("--reference: unexpected '" + ra.positional[0] + "'");
+            applyRenderFlags(ra, opt.reference);
+        } else {
+            loadPreset(*ref, opt.reference);
+        }
+        opt.referenceLabel = *ref;
+    } else {
+        opt.reference = defaultReference(opt.base);
+        opt.referenceLabel = "spp 16, depth 8, mip aniso";
+    }
+    const std::string* out = a.get("--out");
+    std::string fmt = "md";
+    if (out) {
+        auto dot = out->rfind('.');
+        fmt = dot == std::string::npos ? "" : out->substr(dot + 1);
+        if (fmt != "md" && fmt != "csv" && fmt != "json")
+            throw Error(*out + ": --out must end in .md, .csv or .json");
+    }
+    SweepResult r = runSweep(opt, [](const std::string& line) { std::cerr << line << "\n"; });
+    std::string text = fmt == "json" ? sweepJson(r).dump(2) + "\n" : fmt == "csv" ? sweepCsv(r) : sweepMarkdown(r);
+    if (out) writeTextFileAtomic(*out, text);
+    std::cout << sweepMarkdown(r);
+    return 0;
+}
+
+}  // namespace specula::cli

@@ -1,0 +1,111 @@
+#pragma once
+/// AppState: what the workbench's panels read and edit. The scene document
+/// (the OSG graph being edited and where it came from), its current
+/// extraction, the live render settings and the copy the settings panel
+/// edits, the selection, the traced image as displayed, the log, the timing
+/// history and the render progress. UI thread only; no GL, no Embree.
+#include "app/gui/log.h"
+#include "app/gui/render_controller.h"
+#include "app/gui/timing_history.h"
+#include "core/image.h"
+#include "core/renderer.h"
+#include "core/scene.h"
+#include "core/settings.h"
+
+#include <osg/Node>
+#include <osg/ref_ptr>
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+namespace specula::gui {
+
+/// The OSG graph being edited.
+struct SceneDocument {
+    osg::ref_ptr<osg::Node> root;
+    std::string path;   // the file it was loaded from or last saved to
+    bool dirty = false; // edited since loaded or saved
+};
+
+/// The selected node, as the path from the root (holding references, so a
+/// node removed from the graph stays valid until the selection changes).
+struct Selection {
+    std::vector<osg::ref_ptr<osg::Node>> path;
+
+    bool empty() const { return path.empty(); }
+    osg::Node* node() const { return path.empty() ? nullptr : path.back().get(); }
+    osg::NodePath nodePath() const;
+    bool contains(const osg::Node* n) const;
+    void set(const osg::NodePath& p);
+    void clear() { path.clear(); }
+};
+
+/// A pixel clicked in the result view: the ray inspector's input (issue 7).
+/// It stays pinned across re-renders.
+struct PickedPixel {
+    int x = 0, y = 0;
+    int width = 0, height = 0;  // the render size it refers to
+    int triangle = -1;          // the primary hit, -1 for the background
+    Vec3 color;                 // the traced value when it was picked
+};
+
+enum class CompareMode { Result, GlView, SideBySide, Wipe };
+
+struct ViewOptions {
+    float exposure = 0;   // EV: shown value = traced value * 2^exposure (0 shows the bytes `render` writes)
+    CompareMode compare = CompareMode::Result;
+    float wipe = 0.5f;    // wipe position, 0..1 of the image width
+    float zoom = 0;       // 0: fit the window; else screen pixels per image pixel
+    float panX = 0, panY = 0;
+};
+
+struct PanelVisibility {
+    bool sceneTree = true, lights = true, material = true, renderSettings = true, timings = true, log = true;
+    bool glView = true, result = true;
+    bool inspector = true;  // the ray-path inspector (issue 7)
+    bool demo = false;      // ImGui's demo window (debug aid)
+};
+
+struct AppState {
+    std::unique_ptr<SceneDocument> doc;       // null: no scene loaded
+    std::shared_ptr<const RenderScene> scene; // the current extraction of doc (null when none)
+    uint64_t geometryGeneration = 0;          // changes when the extracted triangles change
+    double lastPrepareSeconds = 0;            // the last extraction's time
+    std::vector<std::string> sceneWarnings;   // of the last extraction
+    /// Triangles under each node (drawables and their ancestors), from the extraction.
+    std::unordered_map<const osg::Node*, uint32_t> subtreeTriangles;
+
+    RenderSettings live;          // what is rendering
+    RenderSettings edit;          // the render-settings panel edits this copy
+    std::string settingsError;    // why `edit` was not applied
+    CameraOverride initialCamera; // from the command line; "Home" returns to it
+    bool userCamera = false;      // the GL view's camera was moved; live.camera follows it
+
+    Selection selection;
+    bool revealSelection = false;  // the tree panel opens and scrolls to the selection once
+    std::optional<PickedPixel> picked;
+
+    /// The traced image as displayed (tiles copied in as they finish), and
+    /// the rectangles changed since the GL texture was last updated.
+    Image result;
+    std::vector<TileRect> resultDirty;
+    RenderProgress progress;
+
+    Log log;
+    TimingHistory history;
+    ViewOptions view;
+    PanelVisibility panels;
+
+    // Text fields of the panels (kept here so they survive frames).
+    std::string savePath, imagePath = "specula-result.png", exportPath = "specula-timings.md";
+
+    bool hasScene() const { return doc && scene; }
+};
+
+/// Every setting except the camera (which follows the GL view) is equal.
+bool sameSettings(const RenderSettings& a, const RenderSettings& b);
+
+}  // namespace specula::gui

@@ -1,0 +1,104 @@
+// `specula gui --bench-edit`: the edit-to-image latency of a light change
+// and the UI frame time while rendering, measured in the real workbench
+// (window, GL view, uploads and all), printed as medians.
+#include "app/gui/scene_edits.h"
+#include "app/gui/workbench.h"
+#include "core/error.h"
+
+#include <algorithm>
+#include <cstdio>
+
+namespace specula::gui {
+
+namespace {
+
+struct Summary {
+    double median = 0, p90 = 0, min = 0, max = 0;
+    size_t n = 0;
+};
+
+Summary summarize(std::vector<double> v) {
+    Summary s;
+    s.n = v.size();
+    if (v.empty()) return s;
+    std::sort(v.begin(), v.end());
+    s.median = v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+    s.p90 = v[std::min(v.size() - 1, size_t(0.9 * double(v.size())))];
+    s.min = v.front();
+    s.max = v.back();
+    return s;
+}
+
+void print(const char* what, const Summary& s) {
+    std::printf("  %-34s median %7.2f ms   p90 %7.2f ms   min %7.2f   max %7.2f   (n=%zu)\n", what, s.median * 1e3,
+                s.p90 * 1e3, s.min * 1e3, s.max * 1e3, s.n);
+}
+
+}  // namespace
+
+int Workbench::runBenchmark() {
+    AppState& app = m_session.state();
+    if (!app.hasScene()) throw Error("bench-edit: no scene loaded");
+    auto waitDone = [&](double timeout) {
+        double t0 = nowSeconds();
+        while (nowSeconds() - t0 < timeout) {
+            frame();
+            const RenderProgress& p = app.progress;
+            if (p.job == m_session.lastJob() && p.state == RenderState::Done && app.resultDirty.empty()) return true;
+            if (p.state == RenderState::Failed) throw Error("bench-edit: render failed: " + p.error);
+        }
+        return false;
+    };
+    if (!waitDone(300)) throw Error("bench-edit: the first render did not finish");
+    for (int i = 0; i < 5; ++i) frame();
+
+    std::vector<LightNode> lights = findLights(app.doc->root.get());
+    if (lights.empty()) throw Error("bench-edit: the scene has no LightSource to edit");
+    const LightNode* target = &lights[0];
+    for (const auto& l : lights)
+        if (l.source->getLight() && l.source->getLight()->getLightNum() == 1) target = &l;
+    osg::Light* light = target->source->getLight();
+    const osg::Vec4 original = light->getDiffuse();
+
+    m_stats = {};
+    std::vector<double> latency, threadLatency, prepare, render;
+    size_t reused = 0;
+    const uint64_t buildsBefore = m_session.controller().buildCount();
+    for (int i = 0; i < m_options.benchRepeat; ++i) {
+        // The same path as the light panel: edit the osg::Light, say so.
+        float k = (i % 2) ? 1.0f : 0.6f;
+        light->setDiffuse(osg::Vec4(original.r() * k + 0.1f, original.g() * k, original.b() * k, original.a()));
+        const double tEdit = nowSeconds();
+        m_commands.sceneEdited(EditScope::Shading);
+        if (!waitDone(60)) throw Error("bench-edit: an edit's render did not finish");
+        // waitDone returns after the frame that uploaded the last tiles and swapped.
+        latency.push_back(nowSeconds() - tEdit);
+        for (const TimingRecord& r : app.history.records())
+            if (r.job == m_session.lastJob() && r.completed && r.passScale == 1) {
+                threadLatency.push_back(r.editToImage);
+                prepare.push_back(r.times.prepare);
+                render.push_back(r.times.render);
+                reused += r.accelReused ? 1 : 0;
+            }
+        frame();  // one quiet frame between edits
+    }
+    light->setDiffuse(original);
+    const uint64_t builds = m_session.controller().buildCount() - buildsBefore;
+
+    std::printf("bench-edit: %s at %dx%d, depth %d, %d render threads; %d edits of the diffuse colour of %s\n",
+                app.doc->path.c_str(), app.live.width, app.live.height, app.live.depth,
+                app.history.lastComplete() ? app.history.lastComplete()->threads : 0,
+                m_options.benchRepeat, target->pathString.c_str());
+    print("edit -> complete image on screen", summarize(latency));
+    print("edit -> last tile (render thread)", summarize(threadLatency));
+    print("  prepare (re-extraction)", summarize(prepare));
+    print("  render", summarize(render));
+    std::printf("  BVH: reused in %zu of %zu renders, %llu builds during the benchmark\n", reused, render.size(),
+                (unsigned long long)builds);
+    print("UI frame work while rendering", summarize(m_stats.frameWork));
+    print("UI frame interval while rendering", summarize(m_stats.frameInterval));
+    app.doc->dirty = false;  // the benchmark's edits are not the user's
+    return 0;
+}
+
+}  // namespace specula::gui

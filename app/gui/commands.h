@@ -1,0 +1,85 @@
+#pragma once
+/// Commands: the few requests panels make of the application (STYLE.md
+/// item 4): load, save, "the scene was edited", restart, cancel, save the
+/// image, export the timings, pick a pixel, reset the camera, quit.
+/// Panels queue them while drawing; the application runs them once a frame,
+/// after all panels have drawn. Panels may edit the OSG graph directly (on
+/// the UI thread) and then say so with sceneEdited().
+#include <osg/Node>
+#include <osg/ref_ptr>
+
+#include <string>
+#include <vector>
+
+namespace specula::gui {
+
+/// What an edit touched, which decides what is redone.
+enum class EditScope {
+    Shading,   // lights, materials, Photorealism flags: re-extract, keep the BVH when the triangles are the same
+    Geometry,  // anything else in the graph: re-extract, the BVH is rebuilt when the triangles changed
+    Camera,    // the GL view's camera moved: a low-resolution pass first
+};
+
+struct Command {
+    enum class Kind {
+        Load, Save, SceneEdited, Restart, Cancel, SaveImage, ExportTimings, PickPixel, ResetCamera, Quit,
+        AddLight, RemoveLight,
+    };
+    Kind kind = Kind::Restart;
+    std::string path;
+    EditScope scope = EditScope::Shading;
+    int x = 0, y = 0;
+    osg::ref_ptr<osg::Node> node;  // RemoveLight: the LightSource
+};
+
+class Commands {
+public:
+    void load(const std::string& path) { push({Command::Kind::Load, path}); }
+    /// Saves as .osgt; an empty path saves to the document's own path.
+    void save(const std::string& path = "") { push({Command::Kind::Save, path}); }
+    void sceneEdited(EditScope scope = EditScope::Shading) {
+        Command c{Command::Kind::SceneEdited};
+        c.scope = scope;
+        push(c);
+    }
+    void restartRender() { push({Command::Kind::Restart}); }
+    void cancelRender() { push({Command::Kind::Cancel}); }
+    void saveImage(const std::string& path) { push({Command::Kind::SaveImage, path}); }
+    /// The format follows the extension: .md, .csv, else JSON.
+    void exportTimings(const std::string& path) { push({Command::Kind::ExportTimings, path}); }
+    void pickPixel(int x, int y) {
+        Command c{Command::Kind::PickPixel};
+        c.x = x;
+        c.y = y;
+        push(c);
+    }
+    void resetCamera() { push({Command::Kind::ResetCamera}); }
+    void quit() { push({Command::Kind::Quit}); }
+    /// Structural edits go through the application, which first stops a
+    /// render that traces the graph itself (the OSG accelerators).
+    void addLight() { push({Command::Kind::AddLight}); }
+    void removeLight(osg::Node* lightSource) {
+        Command c{Command::Kind::RemoveLight};
+        c.node = lightSource;
+        push(c);
+    }
+
+    void push(const Command& c) { m_list.push_back(c); }
+    bool empty() const { return m_list.empty(); }
+    bool has(Command::Kind k) const {
+        for (const auto& c : m_list)
+            if (c.kind == k) return true;
+        return false;
+    }
+    const std::vector<Command>& list() const { return m_list; }
+    std::vector<Command> take() {
+        std::vector<Command> l;
+        l.swap(m_list);
+        return l;
+    }
+
+private:
+    std::vector<Command> m_list;
+};
+
+}  // namespace specula::gui

@@ -1,0 +1,324 @@
+#include "app/gui/gl_viewport.h"
+
+#include <imgui.h>
+#include <osg/Depth>
+#include <osg/GLExtensions>
+#include <osg/LineWidth>
+#include <osg/Material>
+#include <osg/MatrixTransform>
+#include <osg/PolygonMode>
+
+#include <algorithm>
+#include <cmath>
+
+namespace specula::gui {
+
+namespace {
+
+/// Drawables highlighted at most: a group with more shows the first ones.
+constexpr size_t kMaxHighlighted = 5000;
+
+osg::Vec3d toOsg(Vec3 v) { return {v.x, v.y, v.z}; }
+Vec3 fromOsg(const osg::Vec3d& v) { return {float(v.x()), float(v.y()), float(v.z())}; }
+
+/// Yellow wireframe, unlit, over everything: whatever state the drawable has.
+osg::StateSet* makeHighlightState() {
+    const unsigned force = osg::StateAttribute::ON | osg::StateAttribute::OVERRIDE | osg::StateAttribute::PROTECTED;
+    const unsigned off = osg::StateAttribute::OFF | osg::StateAttribute::OVERRIDE | osg::StateAttribute::PROTECTED;
+    auto* ss = new osg::StateSet;
+    ss->setAttributeAndModes(new osg::PolygonMode(osg::PolygonMode::FRONT_AND_BACK, osg::PolygonMode::LINE), force);
+    auto* m = new osg::Material;
+    m->setColorMode(osg::Material::OFF);
+    m->setAmbient(osg::Material::FRONT_AND_BACK, {0, 0, 0, 1});
+    m->setDiffuse(osg::Material::FRONT_AND_BACK, {0, 0, 0, 1});
+    m->setSpecular(osg::Material::FRONT_AND_BACK, {0, 0, 0, 1});
+    m->setEmission(osg::Material::FRONT_AND_BACK, {1.f, 0.85f, 0.1f, 1});
+    ss->setAttributeAndModes(m, force);
+    ss->setMode(GL_LIGHTING, force);
+    ss->setTextureMode(0, GL_TEXTURE_2D, off);
+    ss->setMode(GL_BLEND, off);
+    ss->setAttributeAndModes(new osg::Depth(osg::Depth::ALWAYS, 0, 1, false), force);
+    ss->setAttributeAndModes(new osg::LineWidth(1.f), force);
+    ss->setRenderBinDetails(1000, "RenderBin");
+    return ss;
+}
+
+}  // namespace
+
+GlViewport::GlViewport(int width, int height) : m_width(std::max(width, 1)), m_height(std::max(height, 1)) {
+    m_viewer = new osgViewer::Viewer;
+    m_viewer->setThreadingModel(osgViewer::ViewerBase::SingleThreaded);
+    m_window = m_viewer->setUpViewerAsEmbeddedInWindow(0, 0, m_width, m_height);
+    m_viewer->setKeyEventSetsDone(0);
+    m_viewer->setQuitEventSetsDone(false);
+    // The GL view must show every pixel the tracer traces: no culling of
+    // small features (the tracer has none).
+    osg::Camera* cam = m_viewer->getCamera();
+    cam->setCullingMode(cam->getCullingMode() & ~osg::CullSettings::SMALL_FEATURE_CULLING);
+    cam->setProjectionResizePolicy(osg::Camera::FIXED);
+    cam->setRenderTargetImplementation(osg::Camera::FRAME_BUFFER_OBJECT);
+    m_window->getEventQueue()->getCurrentEventState()->setMouseYOrientation(
+        osgGA::GUIEventAdapter::Y_INCREASING_UPWARDS);
+    m_manipulator = new osgGA::TrackballManipulator;
+    m_manipulator->setAllowThrow(false);  // no animation: the view is redrawn only on change
+    m_viewer->setCameraManipulator(m_manipulator.get(), false);
+    m_root = new osg::Group;
+    m_overlay = new osg::Group;
+    m_overlay->setStateSet(makeHighlightState());
+    m_root->addChild(m_overlay);
+    m_viewer->setSceneData(m_root.get());
+    attachTextures();
+    setCamera(CameraDef{});
+}
+
+GlViewport::~GlViewport() {
+    // The GL context is still current here (the workbench destroys the view
+    // before the window): let OSG delete its GL objects now.
+    m_overlay->removeChildren(0, m_overlay->getNumChildren());
+    m_viewer->setSceneData(nullptr);
+    m_viewer->releaseGLObjects(m_window->getState());
+}
+
+void GlViewport::attachTextures() {
+    osg::Camera* cam = m_viewer->getCamera();
+    cam->detach(osg::Camera::COLOR_BUFFER);
+    cam->detach(osg::Camera::DEPTH_BUFFER);
+    m_color = new osg::Texture2D;
+    m_color->setTextureSize(m_width, m_height);
+    m_color->setInternalFormat(GL_RGBA8);
+    m_color->setSourceFormat(GL_RGBA);
+    m_color->setSourceType(GL_UNSIGNED_BYTE);
+    m_color->setFilter(osg::Texture::MIN_FILTER, osg::Texture::NEAREST);
+    m_color->setFilter(osg::Texture::MAG_FILTER, osg::Texture::NEAREST);
+    m_color->setResizeNonPowerOfTwoHint(false);
+    m_depth = new osg::Texture2D;
+    m_depth->setTextureSize(m_width, m_height);
+    m_depth->setInternalFormat(GL_DEPTH_COMPONENT24);
+    m_depth->setSourceFormat(GL_DEPTH_COMPONENT);
+    m_depth->setSourceType(GL_FLOAT);
+    m_depth->setFilter(osg::Texture::MIN_FILTER, osg::Texture::NEAREST);
+    m_depth->setFilter(osg::Texture::MAG_FILTER, osg::Texture::NEAREST);
+    m_depth->setResizeNonPowerOfTwoHint(false);
+    cam->attach(osg::Camera::COLOR_BUFFER, m_color.get());
+    cam->attach(osg::Camera::DEPTH_BUFFER, m_depth.get());
+    cam->dirtyAttachmentMap();
+    m_window->resized(0, 0, m_width, m_height);
+    m_window->getEventQueue()->windowResize(0, 0, m_width, m_height);
+    cam->setViewport(0, 0, m_width, m_height);
+    m_redraw = true;
+}
+
+void GlViewport::setScene(osg::Node* root, Vec3 background) {
+    m_overlay->removeChildren(0, m_overlay->getNumChildren());
+    m_highlighted.clear();
+    if (m_scene) m_root->removeChild(m_scene.get());
+    m_scene = root;
+    if (root) m_root->insertChild(0, root);
+    m_viewer->getCamera()->setClearColor(osg::Vec4(background.x, background.y, background.z, 1.f));
+    m_redraw = true;
+}
+
+void GlViewport::setSize(int width, int height) {
+    width = std::max(width, 1);
+    height = std::max(height, 1);
+    if (width == m_width && height == m_height) return;
+    m_width = width;
+    m_height = height;
+    attachTextures();
+    m_viewer->getCamera()->setProjectionMatrixAsPerspective(m_fovy, double(m_width) / m_height, 0.1, 1000.0);
+}
+
+void GlViewport::setCamera(const CameraDef& c) {
+    m_fovy = c.fovyDeg;
+    // OSG's perspective: gluPerspective(fovy, width/height); near and far
+    // are recomputed each frame from the bounds, which moves no pixel.
+    m_viewer->getCamera()->setProjectionMatrixAsPerspective(m_fovy, double(m_width) / m_height, 0.1, 1000.0);
+    m_manipulator->setHomePosition(toOsg(c.eye), toOsg(c.center), toOsg(c.up));
+    m_manipulator->home(0.0);
+    m_ignoreCameraChange = true;
+    m_redraw = true;
+}
+
+void GlViewport::setHeadlight(bool on) {
+    auto mode = on ? osg::View::HEADLIGHT : osg::View::NO_LIGHT;
+    if (m_viewer->getLightingMode() == mode) return;
+    m_viewer->setLightingMode(mode);
+    m_redraw = true;
+}
+
+void GlViewport::setHighlight(const AppState& app) {
+    std::vector<osg::Node*> sel;
+    for (const auto& n : app.selection.path) sel.push_back(n.get());
+    if (sel == m_highlighted) return;
+    m_highlighted = sel;
+    m_overlay->removeChildren(0, m_overlay->getNumChildren());
+    m_redraw = true;
+    if (sel.empty() || !app.scene) return;
+    const osg::Node* target = sel.back();
+    size_t count = 0;
+    for (const DrawableRecord& d : app.scene->drawables) {
+        if (std::find(d.nodePath.begin(), d.nodePath.end(), target) == d.nodePath.end()) continue;
+        // The drawable itself under a transform to its world matrix: the
+        // overlay shares its geometry (billboards show unturned).
+        auto* xf = new osg::MatrixTransform(osg::computeLocalToWorld(d.nodePath));
+        xf->addChild(d.drawable.get());
+        m_overlay->addChild(xf);
+        if (++count >= kMaxHighlighted) break;
+    }
+}
+
+bool GlViewport::render() {
+    if (!m_redraw) return false;
+    m_redraw = false;
+    m_viewer->frame();
+    ++m_framesDrawn;
+    osg::GLExtensions* ext = m_window->getState()->get<osg::GLExtensions>();
+    if (ext && ext->glBindFramebuffer) ext->glBindFramebuffer(GL_FRAMEBUFFER_EXT, 0);
+    osg::Matrixd view = m_viewer->getCamera()->getViewMatrix();
+    if (m_ignoreCameraChange) {
+        m_ignoreCameraChange = false;
+    } else if (view != m_lastView) {
+        m_cameraChanged = true;
+    }
+    m_lastView = view;
+    // The first frames create the FBO and texture objects; draw once more
+    // so the image is complete before it is shown.
+    if (m_framesDrawn < 2) m_redraw = true;
+    return true;
+}
+
+bool GlViewport::takeCameraChange() {
+    bool c = m_cameraChanged;
+    m_cameraChanged = false;
+    return c;
+}
+
+CameraDef GlViewport::camera() const {
+    osg::Vec3d eye, center, up;
+    m_manipulator->getTransformation(eye, center, up);
+    CameraDef c;
+    c.eye = fromOsg(eye);
+    c.center = fromOsg(center);
+    c.up = fromOsg(up);
+    c.fovyDeg = m_fovy;
+    return c;
+}
+
+void GlViewport::dirtyOsgState() {
+    osg::State* state = m_window->getState();
+    // Not dirtyAllModes() or reset(): those make OSG's lighting vanish (PLATFORM.md).
+    state->dirtyAllAttributes();
+    state->dirtyAllVertexArrays();
+}
+
+unsigned GlViewport::textureId() const {
+    osg::Texture::TextureObject* to = m_color->getTextureObject(m_window->getState()->getContextID());
+    return to ? to->id() : 0;
+}
+
+bool GlViewport::readColor(Image& out) const {
+    unsigned id = textureId();
+    if (!id) return false;
+    std::vector<uint8_t> buf(size_t(m_width) * size_t(m_height) * 4);
+    glBindTexture(GL_TEXTURE_2D, id);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glGetTexImage(GL_TEXTURE_2D, 0, GL_RGBA, GL_UNSIGNED_BYTE, buf.data());
+    glBindTexture(GL_TEXTURE_2D, 0);
+    out = Image(m_width, m_height);
+    for (int y = 0; y < m_height; ++y)
+        for (int x = 0; x < m_width; ++x) {
+            const uint8_t* p = &buf[(size_t(m_height - 1 - y) * size_t(m_width) + size_t(x)) * 4];
+            out.at(x, y) = Vec3(p[0] / 255.f, p[1] / 255.f, p[2] / 255.f);
+        }
+    return true;
+}
+
+bool GlViewport::readDepth(std::vector<float>& out) const {
+    osg::Texture::TextureObject* to = m_depth->getTextureObject(m_window->getState()->getContextID());
+    if (!to) return false;
+    std::vector<float> buf(size_t(m_width) * size_t(m_height));
+    glBindTexture(GL_TEXTURE_2D, to->id());
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glGetTexImage(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT, GL_FLOAT, buf.data());
+    glBindTexture(GL_TEXTURE_2D, 0);
+    out.resize(buf.size());
+    for (int y = 0; y < m_height; ++y)
+        std::copy(&buf[size_t(m_height - 1 - y) * size_t(m_width)], &buf[size_t(m_height - y) * size_t(m_width)],
+                  &out[size_t(y) * size_t(m_width)]);
+    return true;
+}
+
+void GlViewport::forwardInput(float x0, float y0, float scale, bool hovered, bool active) {
+    ImGuiIO& io = ImGui::GetIO();
+    osgGA::EventQueue* q = m_window->getEventQueue();
+    float x = (io.MousePos.x - x0) / scale;
+    float y = float(m_height) - (io.MousePos.y - y0) / scale;  // OSG: y up
+    bool any = false;
+    if ((hovered || m_buttonsDown) && (x != m_lastMouseX || y != m_lastMouseY)) {
+        q->mouseMotion(x, y);
+        m_lastMouseX = x;
+        m_lastMouseY = y;
+        any = m_buttonsDown != 0;
+    }
+    static const int kOsgButton[3] = {1, 3, 2};  // ImGui left, right, middle -> OSG 1, 3, 2
+    for (int b = 0; b < 3; ++b) {
+        if (hovered && ImGui::IsMouseClicked(b)) {
+            q->mouseButtonPress(x, y, kOsgButton[b]);
+            m_buttonsDown |= 1u << b;
+            any = true;
+        }
+        if ((m_buttonsDown & (1u << b)) && !ImGui::IsMouseDown(b)) {
+            q->mouseButtonRelease(x, y, kOsgButton[b]);
+            m_buttonsDown &= ~(1u << b);
+            any = true;
+        }
+    }
+    if (hovered && io.MouseWheel != 0.f) {
+        q->mouseScroll(io.MouseWheel > 0 ? osgGA::GUIEventAdapter::SCROLL_UP : osgGA::GUIEventAdapter::SCROLL_DOWN);
+        any = true;
+    }
+    (void)active;
+    if (any) m_redraw = true;
+}
+
+void GlViewport::drawWindow(AppState& app, Commands& cmd) {
+    if (!ImGui::Begin("GL View", &app.panels.glView)) {
+        ImGui::End();
+        return;
+    }
+    if (ImGui::SmallButton("Home")) cmd.resetCamera();
+    ImGui::SameLine();
+    ImGui::TextDisabled("%dx%d  left: rotate  middle: pan  right/wheel: zoom%s", m_width, m_height,
+                        app.userCamera ? "  (the trace follows this camera)" : "");
+    if (!app.hasScene()) {
+        ImGui::TextDisabled("No scene loaded");
+        ImGui::End();
+        return;
+    }
+    ImVec2 avail = ImGui::GetContentRegionAvail();
+    float scale = std::min(avail.x / float(m_width), avail.y / float(m_height));
+    if (scale >= 1.f) scale = std::floor(scale);  // whole pixels when it fits: exact comparison
+    if (scale <= 0.f) scale = 1e-3f;
+    ImVec2 size(float(m_width) * scale, float(m_height) * scale);
+    ImVec2 p = ImGui::GetCursorScreenPos();
+    p.x = std::floor(p.x);
+    p.y = std::floor(p.y);
+    ImGui::SetCursorScreenPos(p);
+    // An invisible button takes the mouse, so drags turn the trackball
+    // instead of moving the window.
+    ImGui::InvisibleButton("view", size,
+                           ImGuiButtonFlags_MouseButtonLeft | ImGuiButtonFlags_MouseButtonRight |
+                               ImGuiButtonFlags_MouseButtonMiddle);
+    bool hovered = ImGui::IsItemHovered();
+    bool active = ImGui::IsItemActive();
+    if (unsigned id = textureId())
+        ImGui::GetWindowDrawList()->AddImage((ImTextureID)(intptr_t)id, p, ImVec2(p.x + size.x, p.y + size.y),
+                                             ImVec2(0, 1), ImVec2(1, 0));
+    imageX = p.x;
+    imageY = p.y;
+    imageScale = scale;
+    forwardInput(p.x, p.y, scale, hovered, active);
+    ImGui::End();
+}
+
+}  // namespace specula::gui

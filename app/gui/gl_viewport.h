@@ -1,0 +1,91 @@
+#pragma once
+/// The GL view: OSG renders the scene being edited with osgViewer in a
+/// window embedded in the workbench's GLFW context (single-threaded), its
+/// master camera drawing into a colour and a depth texture through a frame
+/// buffer object; the colour texture is shown in an ImGui window. Mouse
+/// events over the image go to OSG's trackball. The texture has the render
+/// resolution and the camera the tracer's eye, centre, up and field of view,
+/// so the GL view and the traced image line up pixel for pixel (wipe and
+/// side-by-side comparison, the coverage test).
+///
+/// Must be used on the thread that owns the GL context, with it current.
+#include "app/gui/app_state.h"
+#include "app/gui/commands.h"
+#include "core/image.h"
+
+#include <osg/Group>
+#include <osg/Texture2D>
+#include <osgGA/TrackballManipulator>
+#include <osgViewer/Viewer>
+
+#include <vector>
+
+namespace specula::gui {
+
+class GlViewport {
+public:
+    GlViewport(int width, int height);
+    ~GlViewport();
+
+    /// Shows `root` (null: nothing) with the scene's background.
+    void setScene(osg::Node* root, Vec3 background);
+    /// Texture size = render resolution.
+    void setSize(int width, int height);
+    /// Puts the trackball at `camera` (its home position) and sets the projection.
+    void setCamera(const CameraDef& camera);
+    void setHeadlight(bool on);
+    /// Wireframe overlay on the drawables under the selection (none when empty).
+    void setHighlight(const AppState& app);
+    void requestRedraw() { m_redraw = true; }
+    bool pendingRedraw() const { return m_redraw; }
+
+    /// Renders with OSG when something changed (input, scene, size, edits).
+    /// Returns true when it drew. Leaves framebuffer 0 bound.
+    bool render();
+    /// After render(): the user moved the camera since the last call.
+    bool takeCameraChange();
+    /// The camera the view shows now.
+    CameraDef camera() const;
+
+    /// The "GL View" ImGui window: the image, trackball input, Home.
+    void drawWindow(AppState& app, Commands& cmd);
+
+    /// Call after any GL work outside OSG (ImGui's renderer, texture uploads):
+    /// tells OSG's state cache that the GL state is no longer what it set.
+    void dirtyOsgState();
+
+    unsigned textureId() const;
+    int width() const { return m_width; }
+    int height() const { return m_height; }
+    /// Where the image was drawn in the last frame (screen pixels), for layout checks.
+    float imageX = 0, imageY = 0, imageScale = 0;
+
+    /// Reads the colour texture (row 0 at the top) / the depth texture (1 = far, background).
+    bool readColor(Image& out) const;
+    bool readDepth(std::vector<float>& out) const;
+
+    osgViewer::Viewer* viewer() { return m_viewer.get(); }
+
+private:
+    void attachTextures();
+    void forwardInput(float x0, float y0, float scale, bool hovered, bool active);
+
+    osg::ref_ptr<osgViewer::Viewer> m_viewer;
+    osg::ref_ptr<osgViewer::GraphicsWindowEmbedded> m_window;
+    osg::ref_ptr<osgGA::TrackballManipulator> m_manipulator;
+    osg::ref_ptr<osg::Group> m_root, m_overlay;
+    osg::ref_ptr<osg::Node> m_scene;
+    osg::ref_ptr<osg::Texture2D> m_color, m_depth;
+    int m_width = 1, m_height = 1;
+    float m_fovy = 30.f;
+    bool m_redraw = true;
+    int m_framesDrawn = 0;
+    bool m_ignoreCameraChange = true;
+    bool m_cameraChanged = false;
+    osg::Matrixd m_lastView;
+    unsigned m_buttonsDown = 0;  // bit b: ImGui mouse button b was pressed over the image
+    float m_lastMouseX = -1, m_lastMouseY = -1;
+    std::vector<osg::Node*> m_highlighted;  // the selection the overlay was built for
+};
+
+}  // namespace specula::gui

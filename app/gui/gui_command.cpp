@@ -1,0 +1,63 @@
+// `specula gui [SCENE] [render flags] [--screenshot FILE --frames N ...] [--bench-edit]`
+#include "app/gui/gui_command.h"
+
+#include "app/cli/args.h"
+#include "app/gui/workbench.h"
+#include "core/error.h"
+
+#include <cstdio>
+
+namespace specula::gui {
+
+int guiCommand(int argc, char** argv) {
+    std::set<std::string> values = cli::renderValueFlags();
+    values.insert({"--screenshot", "--frames", "--save-result", "--save-gl", "--layout-json", "--timeout", "--ini",
+                   "--window", "--bench-repeat"});
+    std::set<std::string> switches = cli::renderSwitchFlags();
+    switches.insert({"--bench-edit", "--no-ini"});
+    cli::Args a = cli::parseArgs(argc, argv, 2, values, switches);
+    if (a.positional.size() > 1) throw Error("gui: expected at most one SCENE file");
+
+    WorkbenchOptions o;
+    o.benchEdit = a.has("--bench-edit");
+    if (o.benchEdit) {
+        // The benchmark's defaults (issue 6): 640x360; flags still override.
+        o.settings.width = 640;
+        o.settings.height = 360;
+    }
+    cli::applyRenderFlags(a, o.settings);
+    if (a.positional.empty()) {
+        o.scene = defaultScenePath();
+        if (o.scene.empty())
+            std::fprintf(stderr, "specula gui: the bundled default scene (scenes/mirror-lights.osgt) was not found; "
+                                 "starting with no scene\n");
+    } else {
+        o.scene = a.positional[0];
+    }
+    if (auto v = a.get("--screenshot")) o.screenshot = *v;
+    if (auto v = a.get("--save-result")) o.saveResult = *v;
+    if (auto v = a.get("--save-gl")) o.saveGl = *v;
+    if (auto v = a.get("--layout-json")) o.layoutJson = *v;
+    if (auto v = a.get("--frames")) o.frames = cli::parseInt("--frames", *v, 1, 100000);
+    if (auto v = a.get("--timeout")) o.timeout = cli::parseInt("--timeout", *v, 1, 86400);
+    if (auto v = a.get("--bench-repeat")) o.benchRepeat = cli::parseInt("--bench-repeat", *v, 1, 100000);
+    if (auto v = a.get("--window")) {
+        size_t x = v->find('x');
+        if (x == std::string::npos) throw Error("--window: '" + *v + "' is not WIDTHxHEIGHT");
+        o.windowWidth = cli::parseInt("--window", v->substr(0, x), 200, 16384);
+        o.windowHeight = cli::parseInt("--window", v->substr(x + 1), 150, 16384);
+    }
+    const bool automated =
+        o.benchEdit || !o.screenshot.empty() || !o.saveResult.empty() || !o.saveGl.empty() || !o.layoutJson.empty();
+    // Automated runs use the built-in layout, so their screenshots do not
+    // depend on how a user last arranged the windows.
+    if (auto v = a.get("--ini"))
+        o.iniPath = *v;
+    else if (!automated && !a.has("--no-ini"))
+        o.iniPath = defaultIniPath();
+
+    Workbench wb(o);
+    return wb.run();
+}
+
+}  // namespace specula::gui

@@ -1,0 +1,163 @@
+#pragma once
+/// The workbench's background renderer: one render thread that takes jobs,
+/// builds or reuses the accelerator, and traces the image tile by tile
+/// (centre first) on a ThreadPool; never on the UI thread. Submitting a job
+/// cancels the one in flight (the flag is checked between tiles) and the new
+/// one starts as soon as the tiles in progress finish. A job may ask for a
+/// quick pass at 1/kLowResScale of the resolution first (camera moves).
+///
+/// Finished tiles are copied into a shared float image and their rectangles
+/// queued as dirty; the UI thread takes them once a frame (takeDirty) and
+/// uploads only those with glTexSubImage2D.
+///
+/// Threads: submit, cancel, progress, takeReports, takeDirty, snapshot and
+/// releaseRetired are for the UI thread. The render thread never touches the
+/// OSG graph and never destroys a job or an accelerator: finished jobs (whose
+/// RenderScene holds osg::ref_ptrs) and replaced accelerators (the OSG ones
+/// restore the graph when they go) are handed back to the UI thread, which
+/// releases them in releaseRetired.
+#include "core/accelerator.h"
+#include "core/image.h"
+#include "core/renderer.h"
+#include "core/scene.h"
+#include "core/settings.h"
+#include "core/thread_pool.h"
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace specula::gui {
+
+struct RenderJob {
+    std::shared_ptr<const RenderScene> scene;
+    RenderSettings settings;           // the camera override is already in scene.camera
+    uint64_t geometryGeneration = 0;   // equal generations: identical triangles (sameGeometry)
+    bool lowResFirst = false;
+    std::string reason;                // "load", "edit", "camera", "settings", "restart"
+    std::string sceneName;
+    double editTime = 0;               // nowSeconds() when the edit was made
+    StageTimes times;                  // load and prepare, measured by the UI thread
+};
+
+enum class RenderState { Idle, Building, Rendering, Done, Cancelled, Failed };
+const char* toString(RenderState s);
+
+struct RenderProgress {
+    RenderState state = RenderState::Idle;
+    uint64_t job = 0;         // the job this describes (0: none yet)
+    int passScale = 1;
+    size_t tilesDone = 0, tilesTotal = 0;
+    double startTime = 0;     // nowSeconds() when the job started
+    double finishTime = 0;    // when it stopped (Done, Cancelled, Failed)
+    bool accelReused = false;
+    std::string error;        // Failed: the specula::Error message
+};
+
+/// One finished (or cancelled) pass of a job.
+struct PassReport {
+    uint64_t job = 0;
+    std::string sceneName, reason;
+    RenderSettings settings;  // width/height of this pass
+    int threads = 0;
+    int passScale = 1;
+    bool completed = false;
+    bool accelReused = false;
+    StageTimes times;         // load/prepare/build on the job's first pass only
+    RayCounts rays;
+    double editTime = 0, finishTime = 0;
+    std::string error;        // non-empty: the job failed (accelerator could not be built)
+};
+
+/// The accelerator the render thread holds, with the scene it was built
+/// from (OSG accelerators trace that scene's graph), for picking on the UI thread.
+struct AccelSnapshot {
+    std::shared_ptr<const Accelerator> accel;
+    std::shared_ptr<const RenderScene> scene;
+    uint64_t geometryGeneration = 0;
+    AccelKind kind = AccelKind::Embree;
+};
+
+class RenderController {
+public:
+    static constexpr int kLowResScale = 4;
+
+    RenderController();
+    ~RenderController();
+    RenderController(const RenderController&) = delete;
+    RenderController& operator=(const RenderController&) = delete;
+
+    /// Queues `job` (replacing any job not yet started), cancels the one in
+    /// flight, and returns the new job's id.
+    uint64_t submit(RenderJob job);
+    void cancel();
+
+    RenderProgress progress() const;
+    bool busy() const;
+    /// Blocks until no job is running or queued; false on timeout.
+    bool waitIdle(double timeoutSeconds) const;
+    std::vector<PassReport> takeReports();
+
+    /// Copies the pixels of every tile finished since the last call into
+    /// `image` and appends their rectangles to `rects`. When the render size
+    /// changed, `image` is resized and one rectangle covers it all.
+    /// Returns false when nothing changed.
+    bool takeDirty(Image& image, std::vector<TileRect>& rects);
+
+    AccelSnapshot snapshot() const;
+    /// Releases the jobs and accelerators the render thread is done with.
+    void releaseRetired();
+
+    /// Number of accelerators built since construction (tests: reuse means no new build).
+    uint64_t buildCount() const { return m_builds.load(); }
+
+private:
+    void threadMain();
+    void run(const std::shared_ptr<const RenderJob>& job, uint64_t id);
+    bool ensureAccelerator(const RenderJob& job, const std::shared_ptr<const RenderJob>& owner, bool& reused,
+                           double& buildSeconds, std::string& error);
+    void resizeImage(int w, int h);
+    void copyTile(const Image& pass, const TileRect& t, int scale);
+    void finish(uint64_t id, RenderState state, const std::string& error);
+
+    mutable std::mutex m_mutex;
+    mutable std::condition_variable m_wake, m_idle;
+    std::thread m_thread;
+    bool m_quit = false;
+    std::atomic<bool> m_cancel{false};
+
+    std::shared_ptr<const RenderJob> m_pending;
+    uint64_t m_pendingId = 0, m_nextId = 1;
+    bool m_running = false;
+    RenderProgress m_progress;
+    std::atomic<size_t> m_tilesDone{0};
+    std::vector<PassReport> m_reports;
+
+    // The displayed image: tiles are copied in as they finish.
+    Image m_image;
+    std::vector<TileRect> m_dirty;
+    bool m_resized = false;
+
+    // Render thread only (m_accel* are also read under m_mutex by snapshot()).
+    std::unique_ptr<ThreadPool> m_pool;
+    std::shared_ptr<const Accelerator> m_accel;
+    std::shared_ptr<const RenderScene> m_accelScene;
+    uint64_t m_accelGeneration = 0;
+    AccelKind m_accelKind = AccelKind::Embree;
+    std::atomic<uint64_t> m_builds{0};
+
+    std::vector<std::shared_ptr<const RenderJob>> m_retiredJobs;
+    std::vector<std::shared_ptr<const Accelerator>> m_retiredAccels;
+    std::vector<std::shared_ptr<const RenderScene>> m_retiredScenes;
+};
+
+/// True when `a` and `b` have the same triangles at the same positions with
+/// the same shadow-casting flags: everything an accelerator is built from.
+bool sameGeometry(const RenderScene& a, const RenderScene& b);
+
+}  // namespace specula::gui

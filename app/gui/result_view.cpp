@@ -1,0 +1,243 @@
+#include "app/gui/result_view.h"
+
+#include "app/gui/widgets.h"
+
+#include <imgui.h>
+#include <imgui_stdlib.h>
+#include <osg/GL>
+
+#include <algorithm>
+#include <cmath>
+
+namespace specula::gui {
+
+ResultView::~ResultView() {
+    if (m_texture) {
+        GLuint t = m_texture;
+        glDeleteTextures(1, &t);
+    }
+}
+
+void ResultView::uploadRect(const Image& img, const TileRect& r, float gain) {
+    const int w = r.x1 - r.x0, h = r.y1 - r.y0;
+    if (w <= 0 || h <= 0) return;
+    m_staging.resize(size_t(w) * size_t(h) * 3);
+    uint8_t* out = m_staging.data();
+    for (int y = r.y0; y < r.y1; ++y)
+        for (int x = r.x0; x < r.x1; ++x) {
+            const Vec3& v = img.at(x, y);
+            // gain 1 (0 EV) gives exactly the bytes `specula render` writes.
+            *out++ = toByte(v.x * gain);
+            *out++ = toByte(v.y * gain);
+            *out++ = toByte(v.z * gain);
+        }
+    glTexSubImage2D(GL_TEXTURE_2D, 0, r.x0, r.y0, w, h, GL_RGB, GL_UNSIGNED_BYTE, m_staging.data());
+    ++m_uploadedRects;
+    m_uploadedPixels += uint64_t(w) * uint64_t(h);
+}
+
+void ResultView::upload(AppState& app) {
+    const Image& img = app.result;
+    if (img.width == 0 || img.height == 0) {
+        app.resultDirty.clear();
+        return;
+    }
+    bool full = false;
+    if (!m_texture) {
+        GLuint t = 0;
+        glGenTextures(1, &t);
+        m_texture = t;
+    }
+    // Texture row 0 = image row 0 (the top): drawn with v from 0 at the top.
+    glBindTexture(GL_TEXTURE_2D, m_texture);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
+    glPixelStorei(GL_UNPACK_SKIP_ROWS, 0);
+    glPixelStorei(GL_UNPACK_SKIP_PIXELS, 0);
+    if (img.width != m_width || img.height != m_height) {
+        glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, img.width, img.height, 0, GL_RGB, GL_UNSIGNED_BYTE, nullptr);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+        m_width = img.width;
+        m_height = img.height;
+        full = true;
+    }
+    if (app.view.exposure != m_exposure) {
+        m_exposure = app.view.exposure;
+        full = true;
+    }
+    float gain = std::exp2(m_exposure);
+    if (full) {
+        uploadRect(img, {0, 0, img.width, img.height}, gain);
+    } else {
+        for (const TileRect& r : app.resultDirty) {
+            TileRect c{std::max(r.x0, 0), std::max(r.y0, 0), std::min(r.x1, img.width), std::min(r.y1, img.height)};
+            uploadRect(img, c, gain);
+        }
+    }
+    app.resultDirty.clear();
+    glBindTexture(GL_TEXTURE_2D, 0);
+}
+
+bool ResultView::readTexture(std::vector<uint8_t>& rgb, int& width, int& height) const {
+    if (!m_texture) return false;
+    width = m_width;
+    height = m_height;
+    rgb.resize(size_t(width) * size_t(height) * 3);
+    glBindTexture(GL_TEXTURE_2D, m_texture);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glGetTexImage(GL_TEXTURE_2D, 0, GL_RGB, GL_UNSIGNED_BYTE, rgb.data());
+    glBindTexture(GL_TEXTURE_2D, 0);
+    return true;
+}
+
+void ResultView::drawWindow(AppState& app, Commands& cmd, unsigned glTexture, int glWidth, int glHeight) {
+    if (!ImGui::Begin("Result", &app.panels.result)) {
+        ImGui::End();
+        return;
+    }
+    ViewOptions& v = app.view;
+    static const char* kModes[] = {"traced", "GL view", "side by side", "wipe"};
+    int mode = int(v.compare);
+    ImGui::SetNextItemWidth(110);
+    if (ImGui::Combo("##mode", &mode, kModes, 4)) v.compare = CompareMode(mode);
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(110);
+    ImGui::SliderFloat("EV", &v.exposure, -6.f, 6.f, "%.1f");
+    if (ImGui::IsItemClicked(ImGuiMouseButton_Right)) v.exposure = 0;
+    ImGui::SameLine();
+    if (ImGui::SmallButton("fit")) v.zoom = 0, v.panX = v.panY = 0;
+    ImGui::SameLine();
+    if (ImGui::SmallButton("1:1")) v.zoom = 1;
+    ImGui::SameLine();
+    if (ImGui::SmallButton("2:1")) v.zoom = 2;
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(std::max(60.f, ImGui::GetContentRegionAvail().x - 90));
+    ImGui::InputText("##imgpath", &app.imagePath);
+    ImGui::SameLine();
+    if (ImGui::SmallButton("Save image")) cmd.saveImage(app.imagePath);
+
+    if (!app.hasScene()) {
+        ImGui::TextDisabled("No scene loaded");
+        ImGui::End();
+        return;
+    }
+    if (!m_texture || m_width == 0) {
+        ImGui::TextDisabled("Waiting for the first tiles...");
+        ImGui::End();
+        return;
+    }
+    ImVec2 avail = ImGui::GetContentRegionAvail();
+    if (avail.x < 4 || avail.y < 4) {
+        ImGui::End();
+        return;
+    }
+    const bool side = v.compare == CompareMode::SideBySide;
+    const float gap = side ? 4.f : 0.f;
+    float fit = std::min((avail.x - gap) / (float(m_width) * (side ? 2.f : 1.f)), avail.y / float(m_height));
+    if (fit >= 1.f) fit = std::floor(fit);
+    float scale = v.zoom > 0 ? v.zoom : std::max(fit, 1e-3f);
+    ImVec2 start = ImGui::GetCursorScreenPos();
+    ImVec2 origin(std::floor(start.x + (v.zoom > 0 ? v.panX : 0.f)), std::floor(start.y + (v.zoom > 0 ? v.panY : 0.f)));
+    ImVec2 size(float(m_width) * scale, float(m_height) * scale);
+    ImGui::InvisibleButton("image", avail,
+                           ImGuiButtonFlags_MouseButtonLeft | ImGuiButtonFlags_MouseButtonRight |
+                               ImGuiButtonFlags_MouseButtonMiddle);
+    const bool hovered = ImGui::IsItemHovered();
+    ImDrawList* dl = ImGui::GetWindowDrawList();
+    dl->PushClipRect(start, ImVec2(start.x + avail.x, start.y + avail.y), true);
+    ImTextureID res = (ImTextureID)(intptr_t)m_texture;
+    ImTextureID gl = (ImTextureID)(intptr_t)glTexture;
+    const bool glOk = glTexture != 0 && glWidth == m_width && glHeight == m_height;
+    ImVec2 end(origin.x + size.x, origin.y + size.y);
+    switch (v.compare) {
+    case CompareMode::Result: dl->AddImage(res, origin, end); break;
+    case CompareMode::GlView:
+        if (glOk) dl->AddImage(gl, origin, end, ImVec2(0, 1), ImVec2(1, 0));
+        break;
+    case CompareMode::SideBySide: {
+        dl->AddImage(res, origin, end);
+        ImVec2 o2(origin.x + size.x + gap, origin.y);
+        if (glOk) dl->AddImage(gl, o2, ImVec2(o2.x + size.x, end.y), ImVec2(0, 1), ImVec2(1, 0));
+        break;
+    }
+    case CompareMode::Wipe: {
+        if (glOk) dl->AddImage(gl, origin, end, ImVec2(0, 1), ImVec2(1, 0));
+        float xw = origin.x + size.x * v.wipe;
+        dl->AddImage(res, origin, ImVec2(xw, end.y), ImVec2(0, 0), ImVec2(v.wipe, 1));
+        dl->AddLine(ImVec2(xw, origin.y), ImVec2(xw, end.y), IM_COL32(255, 220, 40, 255), 2.f);
+        break;
+    }
+    }
+    if (!glOk && v.compare != CompareMode::Result)
+        dl->AddText(ImVec2(start.x + 4, start.y + 4), IM_COL32(255, 200, 80, 255), "GL view not available at this size");
+    imageX = origin.x;
+    imageY = origin.y;
+    imageScale = scale;
+
+    // The picked pixel stays marked across re-renders.
+    if (app.picked && app.picked->width == m_width && app.picked->height == m_height) {
+        ImVec2 a(origin.x + app.picked->x * scale, origin.y + app.picked->y * scale);
+        float s = std::max(scale, 1.f);
+        dl->AddRect(ImVec2(a.x - 2, a.y - 2), ImVec2(a.x + s + 2, a.y + s + 2), IM_COL32(255, 60, 200, 255));
+    }
+
+    ImGuiIO& io = ImGui::GetIO();
+    float mx = io.MousePos.x - origin.x, my = io.MousePos.y - origin.y;
+    if (side && mx >= size.x + gap) mx -= size.x + gap;
+    int px = int(std::floor(mx / scale)), py = int(std::floor(my / scale));
+    bool inside = px >= 0 && py >= 0 && px < m_width && py < m_height;
+    if (hovered) {
+        if (ImGui::IsMouseClicked(ImGuiMouseButton_Left) && v.compare == CompareMode::Wipe &&
+            std::fabs(io.MousePos.x - (origin.x + size.x * v.wipe)) < 8.f)
+            m_wipeDrag = true;
+        if (ImGui::IsMouseReleased(ImGuiMouseButton_Left) && !m_wipeDrag && inside &&
+            ImGui::GetMouseDragDelta(ImGuiMouseButton_Left).x == 0 && ImGui::GetMouseDragDelta(ImGuiMouseButton_Left).y == 0)
+            cmd.pickPixel(px, py);
+        if (io.MouseWheel != 0.f) {
+            // Zoom about the cursor.
+            float old = scale;
+            float next = std::clamp(io.MouseWheel > 0 ? old * 2.f : old / 2.f, 0.125f, 32.f);
+            float ox = (v.zoom > 0 ? v.panX : origin.x - start.x), oy = (v.zoom > 0 ? v.panY : origin.y - start.y);
+            float cx = io.MousePos.x - start.x, cy = io.MousePos.y - start.y;
+            v.panX = cx - (cx - ox) * next / old;
+            v.panY = cy - (cy - oy) * next / old;
+            v.zoom = next;
+        }
+        if (ImGui::IsMouseClicked(ImGuiMouseButton_Right) || ImGui::IsMouseClicked(ImGuiMouseButton_Middle)) {
+            if (v.zoom <= 0) {
+                v.zoom = scale;
+                v.panX = origin.x - start.x;
+                v.panY = origin.y - start.y;
+            }
+            m_panDrag = true;
+        }
+    }
+    if (m_wipeDrag) {
+        v.wipe = std::clamp((io.MousePos.x - origin.x) / std::max(size.x, 1.f), 0.f, 1.f);
+        if (!ImGui::IsMouseDown(ImGuiMouseButton_Left)) m_wipeDrag = false;
+    }
+    if (m_panDrag) {
+        v.panX += io.MouseDelta.x;
+        v.panY += io.MouseDelta.y;
+        if (!ImGui::IsMouseDown(ImGuiMouseButton_Right) && !ImGui::IsMouseDown(ImGuiMouseButton_Middle))
+            m_panDrag = false;
+    }
+    // Value under the cursor: what the tracer produced and the byte written.
+    if (hovered && inside && app.result.width == m_width && app.result.height == m_height) {
+        Vec3 c = app.result.at(px, py);
+        char text[160];
+        std::snprintf(text, sizeof text, "(%d, %d)  %.4f %.4f %.4f  bytes %d %d %d", px, py, c.x, c.y, c.z,
+                      int(toByte(c.x)), int(toByte(c.y)), int(toByte(c.z)));
+        ImVec2 ts = ImGui::CalcTextSize(text);
+        ImVec2 at(start.x + 4, start.y + avail.y - ts.y - 6);
+        dl->AddRectFilled(ImVec2(at.x - 3, at.y - 2), ImVec2(at.x + ts.x + 3, at.y + ts.y + 2), IM_COL32(0, 0, 0, 180));
+        dl->AddText(at, IM_COL32(255, 255, 255, 255), text);
+    }
+    dl->PopClipRect();
+    ImGui::End();
+}
+
+}  // namespace specula::gui

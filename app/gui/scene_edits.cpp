@@ -1,0 +1,225 @@
+#include "app/gui/scene_edits.h"
+
+#include "core/error.h"
+#include "core/extract.h"
+
+#include <osg/Geometry>
+#include <osg/Group>
+#include <osg/NodeVisitor>
+#include <osg/TriangleIndexFunctor>
+#include <osg/UserDataContainer>
+#include <osg/ValueObject>
+#include <osgDB/FileNameUtils>
+#include <osgDB/WriteFile>
+
+#include <cstdio>
+#include <unistd.h>
+
+namespace specula::gui {
+
+namespace {
+
+class LightFinder : public osg::NodeVisitor {
+public:
+    LightFinder() : osg::NodeVisitor(TRAVERSE_ACTIVE_CHILDREN) {}
+    void apply(osg::LightSource& ls) override {
+        LightNode n;
+        n.source = &ls;
+        n.path = getNodePath();
+        n.pathString = nodePathString(n.path);
+        lights.push_back(n);
+        traverse(ls);
+    }
+    std::vector<LightNode> lights;
+};
+
+/// Same rule as extraction: a parent's OVERRIDE wins unless the child is PROTECTED.
+bool childWins(bool parentSet, unsigned parentFlags, unsigned childFlags) {
+    if (!parentSet) return true;
+    return !(parentFlags & osg::StateAttribute::OVERRIDE) || (childFlags & osg::StateAttribute::PROTECTED);
+}
+
+struct CountFunctor {
+    size_t* n = nullptr;
+    void operator()(unsigned, unsigned, unsigned) { ++*n; }
+};
+
+class TriangleCounter : public osg::NodeVisitor {
+public:
+    TriangleCounter() : osg::NodeVisitor(TRAVERSE_ACTIVE_CHILDREN) {}
+    void apply(osg::Drawable& d) override {
+        osg::Geometry* g = d.asGeometry();
+        if (!g) return;
+        osg::TriangleIndexFunctor<CountFunctor> f;
+        f.n = &count;
+        for (unsigned i = 0; i < g->getNumPrimitiveSets(); ++i) g->getPrimitiveSet(i)->accept(f);
+    }
+    size_t count = 0;
+};
+
+const char* kPrefix = "Photorealism: Material.";
+
+}  // namespace
+
+std::vector<LightNode> findLights(osg::Node* root) {
+    if (!root) return {};
+    LightFinder f;
+    root->accept(f);
+    return f.lights;
+}
+
+bool lightEnabledAtRoot(osg::Node* root, int lightNum) {
+    const osg::StateSet* ss = root ? root->getStateSet() : nullptr;
+    if (!ss) return false;
+    osg::StateAttribute::GLModeValue v = ss->getMode(GL_LIGHT0 + lightNum);
+    return (v & osg::StateAttribute::ON) != 0 && !(v & osg::StateAttribute::INHERIT);
+}
+
+void setLightEnabledAtRoot(osg::Node* root, int lightNum, bool on) {
+    if (!root) return;
+    osg::StateSet* ss = root->getOrCreateStateSet();
+    ss->setMode(GL_LIGHT0 + lightNum,
+                on ? osg::StateAttribute::ON : (osg::StateAttribute::OFF | osg::StateAttribute::OVERRIDE));
+}
+
+osg::LightSource* addLight(osg::Node* root, const osg::Vec4& position) {
+    osg::Group* group = root ? root->asGroup() : nullptr;
+    if (!group)
+        throw Error(std::string("cannot add a light: the scene's root is ") + (root ? root->className() : "missing") +
+                    ", not a group");
+    bool used[kMaxGlLights] = {};
+    for (const LightNode& l : findLights(root)) {
+        int n = l.source->getLight() ? l.source->getLight()->getLightNum() : -1;
+        if (n >= 0 && n < kMaxGlLights) used[n] = true;
+    }
+    // Light 0 last: it is the viewer's headlight when the scene has none.
+    int num = -1;
+    for (int i = 1; i < kMaxGlLights && num < 0; ++i)
+        if (!used[i]) num = i;
+    if (num < 0 && !used[0]) num = 0;
+    if (num < 0) throw Error("cannot add a light: all 8 GL lights are in use");
+    osg::ref_ptr<osg::LightSource> ls = new osg::LightSource;
+    ls->setName("Light" + std::to_string(num) + ".added");
+    ls->setCullingActive(false);
+    osg::Light* light = ls->getLight();
+    light->setLightNum(num);
+    light->setPosition(position);
+    light->setAmbient({0, 0, 0, 1});
+    light->setDiffuse({0.5f, 0.5f, 0.5f, 1});
+    light->setSpecular({0.5f, 0.5f, 0.5f, 1});
+    group->addChild(ls);
+    setLightEnabledAtRoot(root, num, true);
+    return ls.get();
+}
+
+void removeLight(osg::Node* root, osg::LightSource* source) {
+    if (!source) return;
+    osg::ref_ptr<osg::LightSource> keep = source;
+    int num = source->getLight() ? source->getLight()->getLightNum() : -1;
+    while (source->getNumParents() > 0) source->getParent(0)->removeChild(source);
+    if (num < 0 || !root) return;
+    for (const LightNode& l : findLights(root))
+        if (l.source->getLight() && l.source->getLight()->getLightNum() == num) return;
+    if (osg::StateSet* ss = root->getStateSet()) ss->removeMode(GL_LIGHT0 + num);
+}
+
+MaterialSlot effectiveMaterial(const osg::NodePath& path) {
+    MaterialSlot slot;
+    bool set = false;
+    unsigned flags = 0;
+    for (osg::Node* n : path) {
+        const osg::StateSet* ss = n->getStateSet();
+        if (!ss) continue;
+        const osg::StateSet::RefAttributePair* p = ss->getAttributePair(osg::StateAttribute::MATERIAL);
+        if (!p || !p->first.valid()) continue;
+        if (!childWins(set, flags, p->second)) {
+            slot.overridden = true;
+            continue;
+        }
+        slot.material = const_cast<osg::Material*>(dynamic_cast<const osg::Material*>(p->first.get()));
+        slot.owner = n;
+        flags = p->second;
+        set = true;
+        slot.overridden = false;
+    }
+    return slot;
+}
+
+osg::Material* addMaterial(const osg::NodePath& path) {
+    if (path.empty()) return nullptr;
+    MaterialSlot current = effectiveMaterial(path);
+    osg::ref_ptr<osg::Material> m;
+    if (current.material) {
+        m = static_cast<osg::Material*>(current.material->clone(osg::CopyOp::SHALLOW_COPY));
+    } else {
+        m = new osg::Material;
+        m->setColorMode(osg::Material::AMBIENT_AND_DIFFUSE);
+    }
+    path.back()->getOrCreateStateSet()->setAttribute(m.get(), osg::StateAttribute::ON);
+    return m.get();
+}
+
+std::string photorealismKey(const std::string& text) {
+    size_t b = text.find_first_not_of(" \t");
+    if (b == std::string::npos || text.compare(b, 12, "Photorealism") != 0) return "";
+    size_t m = text.find("Material.", b);
+    if (m == std::string::npos) return "";
+    size_t k = m + 9;
+    size_t e = text.find_first_of(" \t", k);
+    return text.substr(k, e == std::string::npos ? std::string::npos : e - k);
+}
+
+bool removePhotorealismValue(osg::Object& object, const std::string& key) {
+    osg::UserDataContainer* udc = object.getUserDataContainer();
+    if (!udc) return false;
+    bool removed = false;
+    osg::UserDataContainer::DescriptionList& d = udc->getDescriptions();
+    for (auto it = d.begin(); it != d.end();) {
+        if (photorealismKey(*it) == key) {
+            it = d.erase(it);
+            removed = true;
+        } else {
+            ++it;
+        }
+    }
+    for (unsigned i = udc->getNumUserObjects(); i-- > 0;) {
+        auto* sv = dynamic_cast<osg::StringValueObject*>(udc->getUserObject(i));
+        if (!sv) continue;
+        if (photorealismKey(sv->getValue()) == key || photorealismKey(sv->getName() + " " + sv->getValue()) == key) {
+            udc->removeUserObject(i);
+            removed = true;
+        }
+    }
+    return removed;
+}
+
+void setPhotorealismValue(osg::Object& object, const std::string& key, const std::string& values) {
+    removePhotorealismValue(object, key);
+    object.getOrCreateUserDataContainer()->addDescription(kPrefix + key + " " + values);
+}
+
+void saveSceneAtomic(osg::Node* root, const std::string& path) {
+    if (!root) throw Error(path + ": nothing to save (no scene loaded)");
+    if (osgDB::getLowerCaseFileExtension(path) != "osgt")
+        throw Error(path + ": the workbench saves scenes as .osgt (other writers lose data)");
+    std::string dir = osgDB::getFilePath(path);
+    std::string tmp = (dir.empty() ? std::string() : dir + "/") + "." + osgDB::getSimpleFileName(path) + ".tmp" +
+                      std::to_string(getpid()) + ".osgt";
+    if (!osgDB::writeNodeFile(*root, tmp)) {
+        std::remove(tmp.c_str());
+        throw Error(path + ": could not write the scene (osgDB's .osgt writer failed; is the folder writable?)");
+    }
+    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+        std::remove(tmp.c_str());
+        throw Error(path + ": could not replace the file (rename failed)");
+    }
+}
+
+size_t countTriangles(osg::Node* node) {
+    if (!node) return 0;
+    TriangleCounter c;
+    node->accept(c);
+    return c.count;
+}
+
+}  // namespace specula::gui

@@ -1,0 +1,356 @@
+#include "app/gui/session.h"
+
+#include "app/gui/scene_edits.h"
+#include "core/error.h"
+#include "core/extract.h"
+#include "core/image.h"
+#include "core/loader.h"
+#include "core/tracer.h"
+
+#include <osgDB/FileNameUtils>
+
+#include <cstdio>
+
+namespace specula::gui {
+
+namespace {
+
+std::string seconds(double s) {
+    char b[32];
+    std::snprintf(b, sizeof b, s < 1 ? "%.1f ms" : "%.2f s", s < 1 ? s * 1e3 : s);
+    return b;
+}
+
+constexpr size_t kMaxWarningsLogged = 50;
+
+}  // namespace
+
+Session::Session(const RenderSettings& settings) {
+    m_state.live = settings;
+    m_state.edit = settings;
+    m_state.initialCamera = settings.camera;
+}
+
+Session::~Session() {
+    // The controller joins its thread in its destructor; what it retired is
+    // released here, on the UI thread, before the scene goes.
+    m_controller.cancel();
+    m_controller.waitIdle(60.0);
+    m_controller.releaseRetired();
+}
+
+bool Session::loadScene(const std::string& path) {
+    double t0 = nowSeconds();
+    osg::ref_ptr<osg::Node> root;
+    try {
+        root = loadSceneFile(path);
+    } catch (const std::exception& e) {
+        m_state.log.error(e.what());
+        return false;
+    }
+    double t1 = nowSeconds();
+    // A new scene starts from the command line's camera, not the last scene's view.
+    RenderSettings settings = m_state.live;
+    settings.camera = m_state.initialCamera;
+    std::vector<std::string> warnings;
+    std::shared_ptr<const RenderScene> scene;
+    try {
+        scene = std::make_shared<const RenderScene>(extractScene(root.get(), path, extractOptionsFor(settings), warnings));
+    } catch (const std::exception& e) {
+        m_state.log.error(e.what());
+        return false;
+    }
+    double t2 = nowSeconds();
+
+    m_controller.cancel();
+    m_state.doc = std::make_unique<SceneDocument>();
+    m_state.doc->root = root;
+    m_state.doc->path = path;
+    m_state.savePath = osgDB::getLowerCaseFileExtension(path) == "osgt"
+                           ? path
+                           : osgDB::getNameLessExtension(path) + ".osgt";
+    m_state.live.camera = m_state.initialCamera;
+    m_state.edit.camera = m_state.initialCamera;
+    m_state.userCamera = false;
+    m_state.selection.clear();
+    m_state.picked.reset();
+    m_state.sceneWarnings = warnings;
+    m_state.scene.reset();  // a new document: never the same geometry generation as the old one
+    adopt(scene, t2 - t1);
+    for (size_t i = 0; i < warnings.size() && i < kMaxWarningsLogged; ++i) m_state.log.warning(warnings[i]);
+    if (warnings.size() > kMaxWarningsLogged)
+        m_state.log.warning(std::to_string(warnings.size() - kMaxWarningsLogged) + " more warnings not shown");
+    m_state.log.info("loaded " + path + ": " + std::to_string(scene->triangleCount()) + " triangles, " +
+                     std::to_string(scene->lights.size()) + " lights, " + std::to_string(scene->textures.size()) +
+                     " textures (load " + seconds(t1 - t0) + ", prepare " + seconds(t2 - t1) + ")");
+    StageTimes times;
+    times.load = t1 - t0;
+    times.prepare = t2 - t1;
+    submit("load", false, t0, times);
+    return true;
+}
+
+bool Session::extract(std::shared_ptr<const RenderScene>& out, double& secondsTaken) {
+    if (!m_state.doc) return false;
+    std::vector<std::string> warnings;
+    double t0 = nowSeconds();
+    try {
+        out = std::make_shared<const RenderScene>(
+            extractScene(m_state.doc->root.get(), m_state.doc->path, extractOptionsFor(m_state.live), warnings));
+    } catch (const std::exception& e) {
+        // The edit made the graph unrenderable (e.g. every triangle removed):
+        // keep tracing the last good extraction and say why.
+        m_state.log.error(e.what());
+        return false;
+    }
+    secondsTaken = nowSeconds() - t0;
+    m_state.sceneWarnings = warnings;
+    return true;
+}
+
+void Session::adopt(std::shared_ptr<const RenderScene> scene, double prepareSeconds) {
+    if (!m_state.scene || !sameGeometry(*m_state.scene, *scene)) ++m_state.geometryGeneration;
+    m_state.scene = std::move(scene);
+    m_state.lastPrepareSeconds = prepareSeconds;
+    m_state.subtreeTriangles.clear();
+    for (const DrawableRecord& d : m_state.scene->drawables)
+        for (const osg::Node* n : d.nodePath) m_state.subtreeTriangles[n] += d.triangleCount;
+}
+
+void Session::submit(const std::string& reason, bool lowResFirst, double editTime, StageTimes times) {
+    if (!m_state.scene) return;
+    RenderJob job;
+    job.scene = m_state.scene;
+    job.settings = m_state.live;
+    job.geometryGeneration = m_state.geometryGeneration;
+    job.lowResFirst = lowResFirst;
+    job.reason = reason;
+    job.sceneName = m_state.doc ? m_state.doc->path : "";
+    job.editTime = editTime;
+    job.times = times;
+    m_lastJob = m_controller.submit(std::move(job));
+}
+
+void Session::sceneEdited(EditScope scope) {
+    if (!m_state.doc) return;
+    double t0 = nowSeconds();
+    if (scope != EditScope::Camera) m_state.doc->dirty = true;
+    std::shared_ptr<const RenderScene> scene;
+    double prep = 0;
+    if (!extract(scene, prep)) return;
+    adopt(scene, prep);
+    StageTimes times;
+    times.prepare = prep;
+    submit(scope == EditScope::Camera ? "camera" : "edit", scope == EditScope::Camera, t0, times);
+}
+
+void Session::restart(const std::string& reason) { submit(reason, false, nowSeconds(), StageTimes{}); }
+
+void Session::setUserCamera(const CameraDef& c) {
+    m_state.userCamera = true;
+    m_state.live.camera.eye = c.eye;
+    m_state.live.camera.center = c.center;
+    m_state.live.camera.up = c.up;
+    m_state.live.camera.fovyDeg = c.fovyDeg;
+    m_state.edit.camera = m_state.live.camera;
+    sceneEdited(EditScope::Camera);
+}
+
+void Session::resetCamera() {
+    m_state.userCamera = false;
+    m_state.live.camera = m_state.initialCamera;
+    m_state.edit.camera = m_state.initialCamera;
+    sceneEdited(EditScope::Camera);
+}
+
+bool Session::saveScene(const std::string& pathIn) {
+    if (!m_state.doc) {
+        m_state.log.error("save: no scene loaded");
+        return false;
+    }
+    std::string path = pathIn.empty() ? m_state.savePath : pathIn;
+    try {
+        saveSceneAtomic(m_state.doc->root.get(), path);
+    } catch (const std::exception& e) {
+        m_state.log.error(e.what());
+        return false;
+    }
+    m_state.doc->path = path;
+    m_state.doc->dirty = false;
+    m_state.savePath = path;
+    m_state.log.info("saved " + path);
+    return true;
+}
+
+bool Session::saveImage(const std::string& path) {
+    if (m_state.result.width == 0) {
+        m_state.log.error("save image: nothing rendered yet");
+        return false;
+    }
+    try {
+        writeImage(m_state.result, path);
+    } catch (const std::exception& e) {
+        m_state.log.error(e.what());
+        return false;
+    }
+    m_state.log.info("saved image " + path);
+    return true;
+}
+
+bool Session::exportTimings(const std::string& path) {
+    ExportFormat f = exportFormatFor(path);
+    try {
+        writeTextFileAtomic(path, m_state.history.format(f));
+    } catch (const std::exception& e) {
+        m_state.log.error(e.what());
+        return false;
+    }
+    m_state.log.info(std::string("exported ") + std::to_string(m_state.history.records().size()) + " timings as " +
+                     toString(f) + " to " + path);
+    return true;
+}
+
+void Session::pickPixel(int x, int y) {
+    if (!m_state.scene) return;
+    const RenderSettings& s = m_state.live;
+    if (x < 0 || y < 0 || x >= s.width || y >= s.height) return;
+    PickedPixel p;
+    p.x = x;
+    p.y = y;
+    p.width = s.width;
+    p.height = s.height;
+    if (m_state.result.width == s.width && m_state.result.height == s.height) p.color = m_state.result.at(x, y);
+    AccelSnapshot snap = m_controller.snapshot();
+    if (snap.accel && snap.scene && snap.geometryGeneration == m_state.geometryGeneration) {
+        // The snapshot's scene has the same triangles as the current one;
+        // the current one has the current camera.
+        Tracer tracer(*m_state.scene, *snap.accel, s);
+        Hit hit;
+        if (snap.accel->intersect(tracer.primaryRay(x, y), hit)) {
+            p.triangle = int(hit.prim);
+            const DrawableRecord& d = m_state.scene->drawables[m_state.scene->triangleSource[hit.prim].drawable];
+            m_state.selection.set(d.nodePath);
+            m_state.revealSelection = true;
+        }
+    }
+    m_state.picked = p;
+}
+
+void Session::applySettingsEdit() {
+    if (sameSettings(m_state.edit, m_state.live)) return;
+    RenderSettings candidate = m_state.edit;
+    candidate.camera = m_state.live.camera;
+    try {
+        candidate.validate();
+    } catch (const std::exception& e) {
+        m_state.settingsError = e.what();
+        return;
+    }
+    m_state.settingsError.clear();
+    m_state.live = candidate;
+    m_state.edit.camera = candidate.camera;
+    if (!m_state.doc) return;
+    // Resolution and headlight change the extraction (home camera aspect,
+    // the headlight); re-extracting is cheap next to the render and keeps
+    // one path. The BVH stays when the triangles do.
+    double t0 = nowSeconds();
+    std::shared_ptr<const RenderScene> scene;
+    double prep = 0;
+    if (!extract(scene, prep)) return;
+    adopt(scene, prep);
+    StageTimes times;
+    times.prepare = prep;
+    submit("settings", false, t0, times);
+}
+
+void Session::execute(Commands& cmd) {
+    bool edited = false;
+    EditScope scope = EditScope::Shading;
+    for (const Command& c : cmd.take()) {
+        switch (c.kind) {
+        case Command::Kind::Load: loadScene(c.path); break;
+        case Command::Kind::Save: saveScene(c.path); break;
+        case Command::Kind::SceneEdited:
+            // Several edits in one frame: one extraction, the widest scope.
+            if (!edited || c.scope == EditScope::Geometry) scope = c.scope;
+            edited = true;
+            break;
+        case Command::Kind::Restart: restart(); break;
+        case Command::Kind::Cancel: m_controller.cancel(); break;
+        case Command::Kind::SaveImage: saveImage(c.path); break;
+        case Command::Kind::ExportTimings: exportTimings(c.path); break;
+        case Command::Kind::PickPixel: pickPixel(c.x, c.y); break;
+        case Command::Kind::ResetCamera: resetCamera(); break;
+        case Command::Kind::Quit: break;  // the window's business
+        case Command::Kind::AddLight:
+        case Command::Kind::RemoveLight: {
+            if (!m_state.doc) break;
+            // The OSG accelerators walk the graph while they trace: stop
+            // them before its structure changes. Embree traces its own copy.
+            if (m_state.live.accel != AccelKind::Embree) {
+                m_controller.cancel();
+                m_controller.waitIdle(600.0);
+            }
+            try {
+                if (c.kind == Command::Kind::AddLight) {
+                    const RenderScene* s = m_state.scene.get();
+                    Vec3 p = s ? s->boundCenter + Vec3(0, 0, 0.6f * s->boundRadius) : Vec3(0, 0, 1);
+                    osg::LightSource* ls = addLight(m_state.doc->root.get(), osg::Vec4(p.x, p.y, p.z, 1.f));
+                    m_state.log.info("added " + ls->getName() + " (GL_LIGHT" +
+                                     std::to_string(ls->getLight()->getLightNum()) + ")");
+                } else if (auto* ls = dynamic_cast<osg::LightSource*>(c.node.get())) {
+                    if (m_state.selection.contains(ls)) m_state.selection.clear();
+                    removeLight(m_state.doc->root.get(), ls);
+                    m_state.log.info("removed " + ls->getName());
+                }
+            } catch (const std::exception& e) {
+                m_state.log.error(e.what());
+                break;
+            }
+            if (!edited) scope = EditScope::Shading;
+            edited = true;
+            break;
+        }
+        }
+    }
+    if (edited) sceneEdited(scope);
+}
+
+void Session::update() {
+    m_controller.releaseRetired();
+    for (const PassReport& r : m_controller.takeReports()) {
+        if (!r.error.empty()) {
+            m_state.log.error("render failed: " + r.error);
+            continue;
+        }
+        TimingRecord t;
+        t.job = r.job;
+        t.scene = r.sceneName;
+        t.reason = r.reason;
+        t.settings = r.settings;
+        t.threads = r.threads;
+        t.passScale = r.passScale;
+        t.completed = r.completed;
+        t.accelReused = r.accelReused;
+        t.times = r.times;
+        t.rays = r.rays;
+        if (r.completed && r.editTime > 0) t.editToImage = r.finishTime - r.editTime;
+        m_state.history.add(t);
+    }
+    m_state.progress = m_controller.progress();
+    m_controller.takeDirty(m_state.result, m_state.resultDirty);
+    // With no window taking them (headless use), keep the list bounded.
+    if (m_state.resultDirty.size() > 8192) {
+        m_state.resultDirty.clear();
+        m_state.resultDirty.push_back({0, 0, m_state.result.width, m_state.result.height});
+    }
+    applySettingsEdit();
+}
+
+bool Session::waitForRender(double timeoutSeconds) {
+    bool ok = m_controller.waitIdle(timeoutSeconds);
+    update();
+    return ok;
+}
+
+}  // namespace specula::gui

@@ -1,0 +1,69 @@
+#pragma once
+/// Session: the workbench without its window. Owns the AppState and the
+/// background RenderController and runs the panels' Commands: loading,
+/// re-extracting after edits (reusing the BVH when the triangles did not
+/// change), restarting renders, saving. Everything here runs on the UI
+/// thread and needs no GL context, so headless tests drive it directly.
+#include "app/gui/app_state.h"
+#include "app/gui/commands.h"
+#include "app/gui/render_controller.h"
+
+#include <string>
+
+namespace specula::gui {
+
+class Session {
+public:
+    /// `settings` are the starting render settings (command-line flags).
+    explicit Session(const RenderSettings& settings = {});
+    ~Session();
+    Session(const Session&) = delete;
+    Session& operator=(const Session&) = delete;
+
+    AppState& state() { return m_state; }
+    const AppState& state() const { return m_state; }
+    RenderController& controller() { return m_controller; }
+
+    /// Loads a scene file and starts rendering it. On failure the error goes
+    /// to the log, the previous scene stays, and false is returned.
+    bool loadScene(const std::string& path);
+
+    /// Runs (and clears) the queued commands. Quit and ResetCamera's GL part
+    /// are the window's business; they are left for it to read before.
+    void execute(Commands& cmd);
+
+    /// Once a frame: picks up finished tiles and pass reports, releases what
+    /// the render thread is done with, and applies settings edits.
+    void update();
+
+    /// The GL view's camera moved: the trace follows it (low-resolution pass first).
+    void setUserCamera(const CameraDef& camera);
+    /// Back to the scene's own camera (the command line's, or OSG's home position).
+    void resetCamera();
+
+    /// Re-extracts after an edit of the graph and restarts the render.
+    void sceneEdited(EditScope scope);
+    void restart(const std::string& reason = "restart");
+    bool saveScene(const std::string& path);
+    bool saveImage(const std::string& path);
+    bool exportTimings(const std::string& path);
+    /// Traces the primary ray of pixel (x, y) and selects what it hits.
+    void pickPixel(int x, int y);
+
+    /// The id of the last job submitted (0: none).
+    uint64_t lastJob() const { return m_lastJob; }
+    /// Waits for the render thread to finish everything queued, then update()s.
+    bool waitForRender(double timeoutSeconds);
+
+private:
+    bool extract(std::shared_ptr<const RenderScene>& out, double& seconds);
+    void adopt(std::shared_ptr<const RenderScene> scene, double prepareSeconds);
+    void submit(const std::string& reason, bool lowResFirst, double editTime, StageTimes times);
+    void applySettingsEdit();
+
+    AppState m_state;
+    RenderController m_controller;
+    uint64_t m_lastJob = 0;
+};
+
+}  // namespace specula::gui

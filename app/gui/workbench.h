@@ -1,0 +1,107 @@
+#pragma once
+/// The workbench window: GLFW + one OpenGL context (no profile hints:
+/// Debian's OSG is fixed-function GL2), Dear ImGui 1.86 with its GLFW and
+/// OpenGL3 back ends, the GL view, the result view and the panels, and the
+/// frame loop that ties them to the Session. Also the automation used by
+/// tests and benchmarks: a screenshot after the render completes, and the
+/// edit-latency benchmark.
+#include "app/gui/commands.h"
+#include "app/gui/gl_viewport.h"
+#include "app/gui/result_view.h"
+#include "app/gui/session.h"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+struct GLFWwindow;
+
+namespace specula::gui {
+
+struct WorkbenchOptions {
+    std::string scene;             // empty: no scene
+    RenderSettings settings;
+    std::string iniPath;           // ImGui layout file; empty: none (automation)
+    int windowWidth = 1280, windowHeight = 800;
+
+    // Automation (tests): once the first render is complete and `frames`
+    // more frames are drawn, write these files and exit.
+    std::string screenshot;        // the whole window (PNG, via writeImage)
+    std::string saveResult;        // the traced image (the engine's Image)
+    std::string saveGl;            // the GL view's texture
+    std::string layoutJson;        // where the two images are in the screenshot
+    int frames = 3;
+    double timeout = 120;          // seconds before giving up (exit code 1)
+
+    // The edit-latency benchmark (prints medians, exits).
+    bool benchEdit = false;
+    int benchRepeat = 20;
+};
+
+/// Frame-time and latency samples of a run (benchmark output).
+struct FrameStats {
+    std::vector<double> frameWork;      // seconds of work per frame while a render ran (no pacing sleep)
+    std::vector<double> frameInterval;  // seconds between frame starts while a render ran
+};
+
+class Workbench {
+public:
+    explicit Workbench(const WorkbenchOptions& options);
+    ~Workbench();
+    Workbench(const Workbench&) = delete;
+    Workbench& operator=(const Workbench&) = delete;
+
+    /// Runs until the window closes (or the automation is done). Returns the exit code.
+    int run();
+    /// One frame: input, panels, commands, OSG, uploads, ImGui, swap.
+    void frame();
+
+    Session& session() { return m_session; }
+    GlViewport& glView() { return *m_glView; }
+    ResultView& resultView() { return *m_resultView; }
+    Commands& commands() { return m_commands; }
+    const FrameStats& stats() const { return m_stats; }
+    bool closing() const { return m_done; }
+
+private:
+    void drawMenu();
+    void drawPopups();
+    void drawStatusLine();
+    void defaultLayout(const char* window);
+    void syncGlView();
+    void handleQuit();
+    bool automationStep();  // true when the run should end
+    void writeAutomationOutputs();
+    int runBenchmark();
+
+    WorkbenchOptions m_options;
+    GLFWwindow* m_window = nullptr;
+    Session m_session;
+    std::unique_ptr<GlViewport> m_glView;
+    std::unique_ptr<ResultView> m_resultView;
+    Commands m_commands;
+    FrameStats m_stats;
+
+    osg::Node* m_shownRoot = nullptr;
+    CameraDef m_shownHome;
+    bool m_haveShownHome = false;
+    bool m_done = false;
+    bool m_quitPrompt = false, m_quitConfirmed = false;
+    bool m_openPopup = false;
+    std::string m_openPath, m_pendingLoad;
+    bool m_discardPrompt = false;
+    bool m_idleWait = false;
+    double m_lastFrameStart = 0;
+    int m_exitCode = 0;
+    int m_framesAfterDone = 0;
+    double m_startTime = 0;
+    std::vector<uint8_t> m_screenshot;  // RGB, top row first
+    bool m_wantScreenshot = false;
+};
+
+/// The bundled default scene (scenes/mirror-lights.osgt), or "" when not found.
+std::string defaultScenePath();
+/// The layout file: $XDG_CONFIG_HOME/specula/workbench.ini or ~/.config/specula/workbench.ini.
+std::string defaultIniPath();
+
+}  // namespace specula::gui

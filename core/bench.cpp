@@ -1,0 +1,454 @@
+#include "core/bench.h"
+
+#include "core/error.h"
+#include "core/image.h"
+#include "core/loader.h"
+#include "core/report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+namespace specula {
+
+using nlohmann::json;
+
+MachineInfo machineInfo() {
+    MachineInfo m;
+    std::ifstream in("/proc/cpuinfo");
+    std::string line;
+    while (std::getline(in, line)) {
+        if (line.compare(0, 10, "model name") != 0) continue;
+        size_t colon = line.find(':');
+        if (colon != std::string::npos) m.cpu = line.substr(line.find_first_not_of(" \t", colon + 1));
+        break;
+    }
+    if (m.cpu.empty()) m.cpu = "unknown";
+    m.cores = int(std::thread::hardware_concurrency());
+    return m;
+}
+
+BenchStat benchStat(std::vector<double> v) {
+    BenchStat s;
+    if (v.empty()) return s;
+    std::sort(v.begin(), v.end());
+    size_t n = v.size();
+    s.median = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+    s.min = v.front();
+    s.max = v.back();
+    return s;
+}
+
+namespace {
+
+/// Traces rows stride/2, stride/2 + stride, ... of the image; the rays go to
+/// `rays`, the number of traced pixels to `pixels`. Returns seconds.
+double renderRows(const Tracer& tracer, ThreadPool& pool, int width, int height, int stride, RayCounts& rays,
+                  size_t& pixels) {
+    std::vector<int> rows;
+    for (int y = stride / 2; y < height; y += stride) rows.push_back(y);
+    struct alignas(64) Counter {
+        RayCounts c;
+    };
+    std::vector<Counter> perWorker(size_t(pool.size()));
+    double t0 = nowSeconds();
+    pool.parallelFor(rows.size(), [&](size_t i, int worker) {
+        for (int x = 0; x < width; ++x) tracer.tracePixel(x, rows[i], perWorker[size_t(worker)].c);
+    });
+    double seconds = nowSeconds() - t0;
+    for (const auto& w : perWorker) rays += w.c;
+    pixels = rows.size() * size_t(width);
+    return seconds;
+}
+
+RayCounts scaleRays(const RayCounts& r, double fraction) {
+    auto sc = [&](uint64_t v) { return uint64_t(std::llround(double(v) / fraction)); };
+    RayCounts o;
+    o.primary = sc(r.primary);
+    o.shadow = sc(r.shadow);
+    o.reflection = sc(r.reflection);
+    o.refraction = sc(r.refraction);
+    return o;
+}
+
+std::string threadsLabel(int n) { return std::to_string(n) + (n == 1 ? " thread" : " threads"); }
+
+std::string fmtSeconds(double v) {
+    char buf[32];
+    if (v >= 100) std::snprintf(buf, sizeof buf, "%.1f", v);
+    else if (v >= 10) std::snprintf(buf, sizeof buf, "%.2f", v);
+    else if (v >= 1) std::snprintf(buf, sizeof buf, "%.3f", v);
+    else if (v >= 0.001) std::snprintf(buf, sizeof buf, "%.4f", v);
+    else std::snprintf(buf, sizeof buf, "%.2e", v);
+    return buf;
+}
+
+std::string fmtFactor(double v) {
+    char buf[32];
+    if (!(v > 0)) return "—";
+    std::snprintf(buf, sizeof buf, v >= 100 ? "%.0f×" : v >= 10 ? "%.1f×" : "%.2f×", v);
+    return buf;
+}
+
+std::string fmtStat(const BenchStat& s, bool quoted) {
+    if (quoted) return fmtSeconds(s.median);
+    return fmtSeconds(s.median) + " (" + fmtSeconds(s.min) + "–" + fmtSeconds(s.max) + ")";
+}
+
+json statJson(const BenchStat& s) { return {{"median", s.median}, {"min", s.min}, {"max", s.max}}; }
+
+json raysJson(const RayCounts& r) {
+    return {{"primary", r.primary},
+            {"shadow", r.shadow},
+            {"reflection", r.reflection},
+            {"refraction", r.refraction},
+            {"total", r.total()}};
+}
+
+std::string csvField(const std::string& s) {
+    if (s.find_first_of(",\"\n") == std::string::npos) return s;
+    std::string o = "\"";
+    for (char c : s) o += c == '"' ? std::string("\"\"") : std::string(1, c);
+    return o + "\"";
+}
+
+std::string num(double v) {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.9g", v);
+    return buf;
+}
+
+bool endsWith(const std::string& s, const std::string& suffix) {
+    return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+/// The row of `accel` with `threads`, or null.
+const BenchRow* findRow(const std::vector<const BenchRow*>& rows, AccelKind accel, int threads) {
+    for (const BenchRow* r : rows)
+        if (!r->quoted && r->settings.accel == accel && r->threads == threads) return r;
+    return nullptr;
+}
+
+}  // namespace
+
+BenchRun benchRunOnce(osg::Node* root, const std::string& name, const RenderSettings& s, ThreadPool& pool,
+                      int rowStride) {
+    PreparedScene ps = prepareSceneGraph(root, name, s);
+    BenchRun r;
+    r.times = ps.times;
+    if (rowStride <= 1) {
+        // The same path as `specula render`.
+        RenderOutcome o = renderPrepared(ps, s, pool);
+        r.times.render = o.renderSeconds;
+        r.rays = o.rays;
+    } else {
+        Tracer tracer(ps.scene, *ps.accel, s);
+        size_t pixels = 0;
+        r.times.render = renderRows(tracer, pool, s.width, s.height, rowStride, r.rays, pixels);
+        r.fraction = double(pixels) / (double(s.width) * double(s.height));
+    }
+    return r;
+}
+
+int chooseRowStride(double probeRender, double probeFraction, int height, double budgetSeconds) {
+    double fullRender = probeRender / probeFraction;
+    if (fullRender <= budgetSeconds) return 1;
+    return std::max(1, std::min(height, int(std::ceil(fullRender / budgetSeconds))));
+}
+
+std::vector<BenchRow> thesisRows(int width, int height) {
+    // SPEC.md section 8, thesis table 4.1: one thread, depth 2, scene
+    // "Mirror light intensity" (recreated as scenes/mirror-lights.osgt).
+    struct Quoted {
+        const char* label;
+        AccelKind accel;
+        int w, h;
+        double prepare, build, render, total;
+    };
+    static const Quoted quoted[] = {
+        {"thesis: with kd-trees (quoted, not measured)", AccelKind::KdTree, 510, 302, 0.31, 0.16, 353.23, 353.7},
+        {"thesis: without kd-trees (quoted, not measured)", AccelKind::None, 510, 302, 0.29, 0.18, 404.78, 405.25},
+        {"thesis: with kd-trees (quoted, not measured)", AccelKind::KdTree, 1240, 754, 0.34, 0.8, 25383.56,
+         25384.7},
+    };
+    std::vector<BenchRow> rows;
+    for (const Quoted& q : quoted) {
+        if (q.w != width || q.h != height) continue;
+        BenchRow r;
+        r.label = q.label;
+        r.quoted = true;
+        r.settings.accel = q.accel;
+        r.settings.width = q.w;
+        r.settings.height = q.h;
+        r.settings.depth = 2;
+        r.threads = 1;
+        r.settings.threads = 1;
+        auto one = [](double v) { return BenchStat{v, v, v}; };
+        r.prepare = one(q.prepare);
+        r.build = one(q.build);
+        r.render = one(q.render);
+        r.total = one(q.total);
+        r.runs = 0;
+        rows.push_back(r);
+    }
+    return rows;
+}
+
+BenchReport runBench(const BenchOptions& opt) {
+    if (opt.scenes.empty()) throw Error("bench: no SCENE given");
+    if (opt.accels.empty()) throw Error("bench: --accel lists no accelerator");
+    if (opt.threads.empty()) throw Error("bench: --threads lists no thread count");
+    if (opt.repeat < 1) throw Error("bench: --repeat must be at least 1");
+    opt.base.validate();
+
+    BenchReport report;
+    report.machine = machineInfo();
+    report.scenes = opt.scenes;
+    report.repeat = opt.repeat;
+    report.command = opt.command;
+
+    struct Config {
+        AccelKind accel;
+        int threads;
+        int stride = 1;
+        std::vector<BenchRun> runs;
+    };
+    std::vector<std::unique_ptr<ThreadPool>> pools;
+    auto poolFor = [&](int n) -> ThreadPool& {
+        for (auto& p : pools)
+            if (p->size() == n) return *p;
+        pools.push_back(std::make_unique<ThreadPool>(n));
+        return *pools.back();
+    };
+    auto say = [&](const std::string& s) {
+        if (opt.progress) opt.progress(s);
+    };
+
+    bool anyExtrapolated = false;
+    for (const std::string& sceneName : opt.scenes) {
+        osg::ref_ptr<osg::Node> root = loadSceneFile(sceneName);
+        std::vector<Config> configs;
+        for (AccelKind a : opt.accels)
+            for (int t : opt.threads) configs.push_back({a, t});
+
+        auto settingsOf = [&](const Config& c) {
+            RenderSettings s = opt.base;
+            s.accel = c.accel;
+            s.threads = c.threads;
+            return s;
+        };
+        // Warm-up; for `none` it doubles as the probe that picks the row stride.
+        for (Config& c : configs) {
+            RenderSettings s = settingsOf(c);
+            ThreadPool& pool = poolFor(c.threads);
+            int probe = c.accel == AccelKind::None ? std::min(kProbeRowStride, s.height) : 1;
+            BenchRun w = benchRunOnce(root.get(), sceneName, s, pool, probe);
+            if (c.accel == AccelKind::None)
+                c.stride = chooseRowStride(w.times.render, w.fraction, s.height, opt.noneBudgetSeconds);
+            say(sceneName + ": warm-up " + toString(c.accel) + ", " + threadsLabel(c.threads) +
+                (c.stride > 1 ? " (will trace every " + std::to_string(c.stride) + "th row)" : ""));
+        }
+        // Measured runs, interleaved.
+        for (int rep = 0; rep < opt.repeat; ++rep)
+            for (Config& c : configs) {
+                BenchRun r = benchRunOnce(root.get(), sceneName, settingsOf(c), poolFor(c.threads), c.stride);
+                c.runs.push_back(r);
+                say(sceneName + ": run " + std::to_string(rep + 1) + "/" + std::to_string(opt.repeat) + " " +
+                    toString(c.accel) + ", " + threadsLabel(c.threads) + ": total " +
+                    fmtSeconds(r.times.total()) + " s");
+            }
+
+        std::vector<BenchRow> rows;
+        if (opt.withThesis) {
+            rows = thesisRows(opt.base.width, opt.base.height);
+            if (rows.empty())
+                report.notes.push_back("The thesis quoted no figures at " + std::to_string(opt.base.width) + "x" +
+                                       std::to_string(opt.base.height) + " (only 510x302 and 1240x754).");
+        }
+        for (BenchRow& r : rows) r.scene = sceneName;
+        for (const Config& c : configs) {
+            BenchRow row;
+            row.scene = sceneName;
+            row.settings = settingsOf(c);
+            row.threads = c.threads;
+            row.label = std::string(toString(c.accel)) + ", " + threadsLabel(c.threads);
+            row.rowStride = c.stride;
+            row.runs = int(c.runs.size());
+            std::vector<double> pre, bld, ren, tot;
+            for (const BenchRun& r : c.runs) {
+                double render = r.times.render / r.fraction;
+                pre.push_back(r.times.prepare);
+                bld.push_back(r.times.build);
+                ren.push_back(render);
+                tot.push_back(r.times.prepare + r.times.build + render);
+            }
+            row.prepare = benchStat(pre);
+            row.build = benchStat(bld);
+            row.render = benchStat(ren);
+            row.total = benchStat(tot);
+            const BenchRun& last = c.runs.back();
+            row.tracedFraction = last.fraction;
+            row.extrapolated = last.fraction < 1.0;
+            anyExtrapolated |= row.extrapolated;
+            row.rays = row.extrapolated ? scaleRays(last.rays, last.fraction) : last.rays;
+            row.mraysPerSecond = row.render.median > 0 ? double(row.rays.total()) / row.render.median / 1e6 : 0.0;
+            rows.push_back(row);
+        }
+        for (BenchRow& r : rows) r.speedup = r.total.median > 0 ? rows.front().total.median / r.total.median : 0;
+        report.rows.insert(report.rows.end(), rows.begin(), rows.end());
+    }
+    if (opt.withThesis)
+        report.notes.push_back("Quoted rows are the thesis's own figures (table 4.1: one thread, 2013 hardware, its "
+                               "scene \"Mirror light intensity\"), not measured here.");
+    if (anyExtrapolated)
+        report.notes.push_back("Extrapolated rows (`none`): to stay within " + fmtSeconds(opt.noneBudgetSeconds) +
+                               " s per render, every k-th image row was traced (rows k/2, k/2+k, ...); render time "
+                               "and ray counts are the traced part's divided by the traced fraction of pixels.");
+    report.notes.push_back("Total = prepare + build + render; loading the file is not counted (as in the thesis). "
+                           "Embree's BVH build uses all cores whatever the thread count; the thread count is the "
+                           "render's.");
+    return report;
+}
+
+// ---- formats ------------------------------------------------------------------
+
+json benchJson(const BenchReport& rep) {
+    json j;
+    j["tool"] = "specula bench";
+    j["machine"] = {{"cpu", rep.machine.cpu}, {"cores", rep.machine.cores}};
+    j["scene"] = rep.scenes.empty() ? std::string() : rep.scenes.front();
+    j["scenes"] = rep.scenes;
+    j["repeat"] = rep.repeat;
+    j["warmup"] = 1;
+    j["command"] = rep.command;
+    j["notes"] = rep.notes;
+    json rows = json::array();
+    for (const BenchRow& r : rep.rows) {
+        json s = settingsJson(r.settings, r.threads);
+        s["width"] = r.settings.width;
+        s["height"] = r.settings.height;
+        json row{{"scene", r.scene},
+                 {"label", r.label},
+                 {"quoted", r.quoted},
+                 {"extrapolated", r.extrapolated},
+                 {"traced_fraction", r.tracedFraction},
+                 {"row_stride", r.rowStride},
+                 {"runs", r.runs},
+                 {"settings", s},
+                 {"stages_s",
+                  {{"prepare", statJson(r.prepare)},
+                   {"build", statJson(r.build)},
+                   {"render", statJson(r.render)},
+                   {"total", statJson(r.total)}}},
+                 {"speedup", r.speedup}};
+        if (r.quoted) {
+            row["rays"] = nullptr;  // the thesis gave none
+            row["mrays_per_s"] = nullptr;
+        } else {
+            row["rays"] = raysJson(r.rays);
+            row["mrays_per_s"] = r.mraysPerSecond;
+        }
+        rows.push_back(row);
+    }
+    j["rows"] = rows;
+    return j;
+}
+
+std::string benchCsv(const BenchReport& rep) {
+    std::ostringstream o;
+    o << "scene,label,quoted,extrapolated,traced_fraction,accel,threads,width,height,depth,runs";
+    for (const char* st : {"prepare", "build", "render", "total"})
+        for (const char* k : {"median", "min", "max"}) o << "," << st << "_" << k;
+    o << ",rays_primary,rays_shadow,rays_reflection,rays_refraction,rays_total,mrays_per_s,speedup,cpu,cores\n";
+    for (const BenchRow& r : rep.rows) {
+        o << csvField(r.scene) << "," << csvField(r.label) << "," << (r.quoted ? 1 : 0) << ","
+          << (r.extrapolated ? 1 : 0) << "," << num(r.tracedFraction) << "," << toString(r.settings.accel) << ","
+          << r.threads << "," << r.settings.width << "," << r.settings.height << "," << r.settings.depth << ","
+          << r.runs;
+        for (const BenchStat* s : {&r.prepare, &r.build, &r.render, &r.total})
+            o << "," << num(s->median) << "," << num(s->min) << "," << num(s->max);
+        if (r.quoted) {
+            o << ",,,,,,";  // the thesis gave no ray counts
+        } else {
+            o << "," << r.rays.primary << "," << r.rays.shadow << "," << r.rays.reflection << ","
+              << r.rays.refraction << "," << r.rays.total() << "," << num(r.mraysPerSecond);
+        }
+        o << "," << num(r.speedup) << "," << csvField(rep.machine.cpu) << "," << rep.machine.cores << "\n";
+    }
+    return o.str();
+}
+
+std::string benchMarkdown(const BenchReport& rep) {
+    std::ostringstream o;
+    for (const std::string& scene : rep.scenes) {
+        std::vector<const BenchRow*> rows;
+        for (const BenchRow& r : rep.rows)
+            if (r.scene == scene) rows.push_back(&r);
+        if (rows.empty()) continue;
+        const RenderSettings& s = rows.back()->settings;
+        o << "### " << scene << " — " << s.width << "×" << s.height << ", depth " << s.depth << "\n\n";
+        o << "Machine: " << rep.machine.cpu << ", " << rep.machine.cores << " hardware threads. Each configuration "
+          << "ran once as a warm-up, then " << rep.repeat << " times, interleaved; seconds as median (min–max).\n";
+        if (!rep.command.empty()) o << "Command: `" << rep.command << "`\n";
+        o << "\n| configuration | prepare [s] | build [s] | render [s] | total [s] | rays primary / shadow / "
+             "reflection / refraction | Mrays/s | speed-up |\n";
+        o << "|---|---:|---:|---:|---:|---:|---:|---:|\n";
+        for (const BenchRow* r : rows) {
+            std::string label = r->label;
+            if (r->extrapolated) {
+                char buf[64];
+                std::snprintf(buf, sizeof buf, " (extrapolated from %.1f%% of the pixels)", 100.0 * r->tracedFraction);
+                label += buf;
+            }
+            o << "| " << label << " | " << fmtStat(r->prepare, r->quoted) << " | " << fmtStat(r->build, r->quoted)
+              << " | " << fmtStat(r->render, r->quoted) << " | " << fmtStat(r->total, r->quoted) << " | ";
+            if (r->quoted) {
+                o << "— | — | ";
+            } else {
+                char mr[32];
+                std::snprintf(mr, sizeof mr, "%.3g", r->mraysPerSecond);
+                o << r->rays.primary << " / " << r->rays.shadow << " / " << r->rays.reflection << " / "
+                  << r->rays.refraction << " | " << mr << " | ";
+            }
+            o << fmtFactor(r->speedup) << " |\n";
+        }
+        o << "\nSpeed-up: the first row's total median divided by the row's.\n";
+        // The comparisons the issue asks for, when the rows are there.
+        int maxThreads = 0;
+        for (const BenchRow* r : rows) maxThreads = std::max(maxThreads, r->quoted ? 0 : r->threads);
+        const BenchRow* embree = findRow(rows, AccelKind::Embree, maxThreads);
+        const BenchRow* kd = findRow(rows, AccelKind::KdTree, maxThreads);
+        const BenchRow* thesisKd = nullptr;
+        for (const BenchRow* r : rows)
+            if (r->quoted && r->settings.accel == AccelKind::KdTree) thesisKd = r;
+        if (embree && kd)
+            o << "Embree against OSG's kd-tree path, both " << threadsLabel(maxThreads)
+              << ", this run: " << fmtFactor(kd->total.median / embree->total.median) << " in total, "
+              << fmtFactor(kd->render.median / embree->render.median) << " in render time.\n";
+        if (embree && thesisKd)
+            o << "Embree with " << threadsLabel(maxThreads) << " against the thesis's quoted kd-tree time: "
+              << fmtFactor(thesisKd->total.median / embree->total.median) << " in total, "
+              << fmtFactor(thesisKd->render.median / embree->render.median) << " in render time.\n";
+        o << "\n";
+    }
+    for (const std::string& n : rep.notes) o << "- " << n << "\n";
+    return o.str();
+}
+
+void checkBenchOutputPath(const std::string& path) {
+    if (!endsWith(path, ".md") && !endsWith(path, ".csv") && !endsWith(path, ".json"))
+        throw Error("--out " + path + ": the file name must end in .md, .csv or .json");
+}
+
+void writeBenchReport(const BenchReport& report, const std::string& path) {
+    checkBenchOutputPath(path);
+    std::string text = endsWith(path, ".json") ? benchJson(report).dump(2) + "\n"
+                       : endsWith(path, ".csv") ? benchCsv(report)
+                                                : benchMarkdown(report);
+    writeTextFileAtomic(path, text);
+}
+
+}  // namespace specula

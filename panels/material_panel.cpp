@@ -1,0 +1,201 @@
+#include "panels/material_panel.h"
+
+#include "app/gui/scene_edits.h"
+#include "app/gui/widgets.h"
+#include "core/photorealism.h"
+
+#include <imgui.h>
+
+#include <algorithm>
+#include <cstdio>
+
+namespace specula::gui::material_panel {
+
+namespace {
+
+const char* kColorModes[] = {"OFF", "AMBIENT", "DIFFUSE", "SPECULAR", "EMISSION", "AMBIENT_AND_DIFFUSE"};
+const osg::Material::ColorMode kColorModeValues[] = {osg::Material::OFF,      osg::Material::AMBIENT,
+                                                     osg::Material::DIFFUSE,  osg::Material::SPECULAR,
+                                                     osg::Material::EMISSION, osg::Material::AMBIENT_AND_DIFFUSE};
+
+std::string nodeName(const osg::Node* n) {
+    return n->getName().empty() ? std::string("(unnamed ") + n->className() + ")" : n->getName();
+}
+
+std::string rgb(Vec3 c) {
+    char b[96];
+    std::snprintf(b, sizeof b, "%g %g %g", c.x, c.y, c.z);
+    return b;
+}
+
+/// Which faces the colour widgets edit (front values are shown).
+int g_face = 0;  // 0 front and back, 1 front, 2 back
+
+bool drawMaterial(osg::Material& m) {
+    static const char* faces[] = {"front and back", "front", "back"};
+    ImGui::Combo("faces", &g_face, faces, 3);
+    osg::Material::Face face = g_face == 0 ? osg::Material::FRONT_AND_BACK
+                               : g_face == 1 ? osg::Material::FRONT
+                                             : osg::Material::BACK;
+    osg::Material::Face shown = g_face == 2 ? osg::Material::BACK : osg::Material::FRONT;
+    bool changed = false;
+    osg::Vec4 c = m.getAmbient(shown);
+    if (colorEdit("ambient", c)) m.setAmbient(face, c), changed = true;
+    c = m.getDiffuse(shown);
+    if (colorEdit("diffuse", c)) m.setDiffuse(face, c), changed = true;
+    c = m.getSpecular(shown);
+    if (colorEdit("specular", c)) m.setSpecular(face, c), changed = true;
+    c = m.getEmission(shown);
+    if (colorEdit("emission", c)) m.setEmission(face, c), changed = true;
+    float shininess = m.getShininess(shown);
+    if (ImGui::SliderFloat("shininess", &shininess, 0.f, 128.f)) m.setShininess(face, shininess), changed = true;
+    int mode = 0;
+    for (int i = 0; i < 6; ++i)
+        if (kColorModeValues[i] == m.getColorMode()) mode = i;
+    if (ImGui::Combo("colour mode", &mode, kColorModes, 6)) {
+        m.setColorMode(kColorModeValues[mode]);
+        changed = true;
+    }
+    helpMarker("Which material component the geometry's colour array replaces (glColorMaterial).");
+    return changed;
+}
+
+/// A colour-valued Photorealism key on `node`: a checkbox for "set here",
+/// the colour when set, and what is inherited otherwise.
+bool drawColorKey(osg::Node& node, const char* key, const char* label, const std::optional<Vec3>& own,
+                  const std::optional<Vec3>& effective, Vec3 initial) {
+    bool changed = false;
+    bool set = own.has_value();
+    ImGui::PushID(key);
+    if (ImGui::Checkbox(label, &set)) {
+        if (set)
+            setPhotorealismValue(node, key, rgb(effective.value_or(initial)));
+        else
+            removePhotorealismValue(node, key);
+        changed = true;
+    }
+    if (set && own) {
+        float v[3] = {own->x, own->y, own->z};
+        if (ImGui::ColorEdit3("##value", v, ImGuiColorEditFlags_Float)) {
+            for (float& x : v) x = std::max(x, 0.f);
+            setPhotorealismValue(node, key, rgb({v[0], v[1], v[2]}));
+            changed = true;
+        }
+    } else if (effective) {
+        ImGui::SameLine();
+        ImGui::TextDisabled("inherited: %s", rgb(*effective).c_str());
+    }
+    ImGui::PopID();
+    return changed;
+}
+
+bool drawPhotorealism(AppState& app, osg::Node& node, const osg::NodePath& path) {
+    std::vector<std::string> warnings;
+    PhotorealismFlags own, effective;
+    try {
+        own = readPhotorealismFlags(node, nodeName(&node), &warnings);
+        effective = effectivePhotorealismFlags(path, nodeName(&node), &warnings);
+    } catch (const std::exception& e) {
+        ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", e.what());
+        return false;
+    }
+    bool changed = false;
+    changed |= drawColorKey(node, "reflectiveColor", "mirror (reflectiveColor)", own.reflectiveColor,
+                            effective.reflectiveColor, Vec3(0.8f));
+
+    int cast = own.castShadow ? (*own.castShadow ? 1 : 2) : 0;
+    const char* castNames[] = {"inherit", "1 (casts)", "0 (shadow rays pass)"};
+    if (ImGui::Combo("castShadow", &cast, castNames, 3)) {
+        if (cast == 0)
+            removePhotorealismValue(node, "castShadow");
+        else
+            setPhotorealismValue(node, "castShadow", cast == 1 ? "1" : "0");
+        changed = true;
+    }
+    if (!own.castShadow) {
+        ImGui::SameLine();
+        ImGui::TextDisabled("in effect: %d", effective.castShadow.value_or(true) ? 1 : 0);
+    }
+
+    bool refr = own.refractiveIndex.has_value();
+    if (ImGui::Checkbox("dielectric (refractiveIndex)", &refr)) {
+        if (refr)
+            setPhotorealismValue(node, "refractiveIndex", "1.5");
+        else
+            removePhotorealismValue(node, "refractiveIndex");
+        changed = true;
+    }
+    if (refr && own.refractiveIndex) {
+        float n = *own.refractiveIndex;
+        if (ImGui::SliderFloat("index", &n, 1.0f, 3.0f)) {
+            char b[32];
+            std::snprintf(b, sizeof b, "%g", std::min(std::max(n, 0.01f), 10.f));
+            setPhotorealismValue(node, "refractiveIndex", b);
+            changed = true;
+        }
+    } else if (effective.refractiveIndex) {
+        ImGui::SameLine();
+        ImGui::TextDisabled("inherited: %g", *effective.refractiveIndex);
+    }
+    changed |= drawColorKey(node, "transmissiveColor", "transmissiveColor", own.transmissiveColor,
+                            effective.transmissiveColor, Vec3(1.f));
+    for (const auto& w : warnings) ImGui::TextDisabled("%s", w.c_str());
+    return changed;
+}
+
+}  // namespace
+
+void draw(AppState& app, Commands& cmd) {
+    if (!ImGui::Begin("Material", &app.panels.material)) {
+        ImGui::End();
+        return;
+    }
+    if (!app.hasScene()) {
+        ImGui::TextDisabled("No scene loaded");
+        ImGui::End();
+        return;
+    }
+    if (app.selection.empty()) {
+        ImGui::TextDisabled("Nothing selected");
+        ImGui::TextWrapped("Select a node in the Scene panel, or click the result view.");
+        ImGui::End();
+        return;
+    }
+    osg::NodePath path = app.selection.nodePath();
+    osg::Node* node = path.back();
+    ImGui::Text("%s  %s", nodeName(node).c_str(), node->className());
+    bool changed = false;
+
+    MaterialSlot slot = effectiveMaterial(path);
+    if (ImGui::CollapsingHeader("osg::Material", ImGuiTreeNodeFlags_DefaultOpen)) {
+        if (!slot.material) {
+            ImGui::TextDisabled("GL's default material is in effect (no osg::Material on the path)");
+            if (ImGui::Button("Add a material here")) {
+                addMaterial(path);
+                changed = true;
+            }
+        } else {
+            if (slot.owner != node) {
+                ImGui::TextDisabled("inherited from %s%s: edits apply to everything under it", nodeName(slot.owner).c_str(),
+                                    slot.overridden ? " (OVERRIDE)" : "");
+                if (ImGui::SmallButton("Give this node its own material")) {
+                    addMaterial(path);
+                    changed = true;
+                }
+            } else {
+                ImGui::TextDisabled("on this node's StateSet");
+            }
+            if (slot.material->referenceCount() > 1)
+                ImGui::TextDisabled("shared: %d references to this material", slot.material->referenceCount());
+            changed |= drawMaterial(*slot.material);
+        }
+    }
+    if (ImGui::CollapsingHeader("Photorealism", ImGuiTreeNodeFlags_DefaultOpen)) {
+        ImGui::TextDisabled("strings \"Photorealism: Material.<key> <values>\" on this node");
+        changed |= drawPhotorealism(app, *node, path);
+    }
+    if (changed) cmd.sceneEdited(EditScope::Shading);
+    ImGui::End();
+}
+
+}  // namespace specula::gui::material_panel

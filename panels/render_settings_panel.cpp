@@ -1,0 +1,143 @@
+#include "panels/render_settings_panel.h"
+
+#include "app/gui/widgets.h"
+#include "core/preset.h"
+#include "core/thread_pool.h"
+
+#include <imgui.h>
+
+namespace specula::gui::render_settings_panel {
+
+namespace {
+
+template <typename E, size_t N>
+bool enumCombo(const char* label, E& value, const E (&values)[N]) {
+    int current = 0;
+    for (size_t i = 0; i < N; ++i)
+        if (values[i] == value) current = int(i);
+    bool changed = false;
+    if (ImGui::BeginCombo(label, toString(values[current]))) {
+        for (size_t i = 0; i < N; ++i) {
+            bool sel = int(i) == current;
+            if (ImGui::Selectable(toString(values[i]), sel)) {
+                value = values[i];
+                changed = true;
+            }
+            if (sel) ImGui::SetItemDefaultFocus();
+        }
+        ImGui::EndCombo();
+    }
+    return changed;
+}
+
+struct PresetList {
+    std::vector<std::string> names;
+    bool loaded = false;
+};
+PresetList g_presets;  // read from disk on first use and on "Rescan"
+
+void drawPresets(AppState& app) {
+    if (!g_presets.loaded) {
+        try {
+            g_presets.names = listPresets();
+        } catch (const std::exception& e) {
+            app.log.error(e.what());
+        }
+        g_presets.loaded = true;
+    }
+    if (ImGui::BeginCombo("preset", "apply a preset...")) {
+        for (const std::string& n : g_presets.names)
+            if (ImGui::Selectable(n.c_str())) {
+                RenderSettings s = app.edit;
+                try {
+                    loadPreset(n, s);
+                    s.camera = app.edit.camera;  // the view stays where the user put it
+                    app.edit = s;
+                    app.log.info("preset " + n + " applied");
+                } catch (const std::exception& e) {
+                    app.settingsError = e.what();
+                    app.log.error(e.what());
+                }
+            }
+        if (g_presets.names.empty()) ImGui::TextDisabled("no presets found");
+        ImGui::EndCombo();
+    }
+    ImGui::SameLine();
+    if (ImGui::SmallButton("Rescan")) g_presets.loaded = false;
+}
+
+void drawResolution(RenderSettings& s) {
+    int size[2] = {s.width, s.height};
+    if (ImGui::InputInt2("resolution", size, ImGuiInputTextFlags_EnterReturnsTrue)) {
+        s.width = size[0];
+        s.height = size[1];
+    }
+    struct R { const char* name; int w, h; };
+    static const R kSizes[] = {{"320x180", 320, 180}, {"510x302 (thesis)", 510, 302}, {"640x360", 640, 360},
+                               {"1280x720", 1280, 720}, {"1920x1080", 1920, 1080}};
+    for (size_t i = 0; i < sizeof kSizes / sizeof kSizes[0]; ++i) {
+        if (i) ImGui::SameLine();
+        if (ImGui::SmallButton(kSizes[i].name)) {
+            s.width = kSizes[i].w;
+            s.height = kSizes[i].h;
+        }
+    }
+}
+
+void drawStatus(AppState& app, Commands& cmd) {
+    const RenderProgress& p = app.progress;
+    float f = p.tilesTotal ? float(p.tilesDone) / float(p.tilesTotal) : 0.f;
+    std::string text = std::string(toString(p.state));
+    if (p.passScale > 1) text += " (1/" + std::to_string(p.passScale) + " preview)";
+    ImGui::ProgressBar(p.state == RenderState::Done ? 1.f : f, ImVec2(-1, 0), text.c_str());
+    if (p.job) ImGui::TextDisabled("job %llu, BVH %s", (unsigned long long)p.job, p.accelReused ? "reused" : "built");
+    if (ImGui::Button("Restart render")) cmd.restartRender();
+    ImGui::SameLine();
+    if (ImGui::Button("Cancel")) cmd.cancelRender();
+}
+
+}  // namespace
+
+void draw(AppState& app, Commands& cmd) {
+    if (!ImGui::Begin("Render Settings", &app.panels.renderSettings)) {
+        ImGui::End();
+        return;
+    }
+    RenderSettings& s = app.edit;
+    drawPresets(app);
+    drawResolution(s);
+    ImGui::SliderInt("depth", &s.depth, 0, 16);
+    helpMarker("Bounces after the primary hit (mirror and glass). Default 2, as the thesis. Ctrl+click to type up to 64.");
+    ImGui::SliderInt("samples/pixel", &s.spp, 1, 64);
+    int hw = ThreadPool::hardwareThreads();
+    ImGui::SliderInt("threads", &s.threads, 0, std::max(hw * 2, 2));
+    helpMarker("0: one per hardware thread.");
+    ImGui::SliderInt("tile size", &s.tileSize, 4, 128);
+
+    static const AccelKind kAccels[] = {AccelKind::Embree, AccelKind::KdTree, AccelKind::None};
+    enumCombo("accelerator", s.accel, kAccels);
+    helpMarker("embree: Embree BVH. kdtree / none: OSG's intersection visitor with or without kd-trees "
+               "(the thesis's two paths; far slower).");
+    static const MipMode kMips[] = {MipMode::Off, MipMode::Nearest, MipMode::Trilinear, MipMode::Aniso};
+    enumCombo("mip mode", s.mip, kMips);
+    static const SpecularModel kSpecs[] = {SpecularModel::Phong, SpecularModel::Blinn};
+    enumCombo("specular", s.specular, kSpecs);
+    helpMarker("phong: the thesis's reflection vector. blinn: GL's half vector, as the GL view shows.");
+    static const FresnelModel kFresnel[] = {FresnelModel::Exact, FresnelModel::Schlick};
+    enumCombo("fresnel", s.fresnel, kFresnel);
+    static const GlassShadows kGlass[] = {GlassShadows::Opaque, GlassShadows::Tinted};
+    enumCombo("glass shadows", s.glassShadows, kGlass);
+    ImGui::Checkbox("headlight", &s.headlight);
+
+    if (!app.settingsError.empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", app.settingsError.c_str());
+    if (app.userCamera) {
+        ImGui::TextDisabled("camera: follows the GL view");
+        ImGui::SameLine();
+        if (ImGui::SmallButton("Home")) cmd.resetCamera();
+    }
+    ImGui::Separator();
+    drawStatus(app, cmd);
+    ImGui::End();
+}
+
+}  // namespace specula::gui::render_settings_panel

@@ -1,0 +1,136 @@
+#include "panels/timings_panel.h"
+
+#include "app/gui/widgets.h"
+
+#include <imgui.h>
+#include <imgui_stdlib.h>
+
+#include <algorithm>
+#include <vector>
+
+namespace specula::gui::timings_panel {
+
+namespace {
+
+constexpr size_t kPlotPoints = 200;
+
+void drawLast(const TimingRecord& r) {
+    ImGui::Text("%dx%d, depth %d, %s, %d threads", r.settings.width, r.settings.height, r.settings.depth,
+                toString(r.settings.accel), r.threads);
+    if (ImGui::BeginTable("stages", 2, ImGuiTableFlags_SizingFixedFit)) {
+        auto rowOf = [](const char* name, const std::string& value) {
+            ImGui::TableNextRow();
+            ImGui::TableNextColumn();
+            ImGui::TextUnformatted(name);
+            ImGui::TableNextColumn();
+            ImGui::TextUnformatted(value.c_str());
+        };
+        if (r.times.load > 0) rowOf("load", formatSeconds(r.times.load));
+        rowOf("prepare", formatSeconds(r.times.prepare));
+        rowOf("build", r.accelReused ? std::string("0 (BVH reused)") : formatSeconds(r.times.build));
+        rowOf("render", formatSeconds(r.times.render));
+        rowOf("total", formatSeconds(r.times.total()));
+        if (r.editToImage > 0) rowOf("edit to image", formatSeconds(r.editToImage));
+        char rays[160];
+        std::snprintf(rays, sizeof rays, "%s primary, %s shadow, %s reflection, %s refraction",
+                      formatCount(r.rays.primary).c_str(), formatCount(r.rays.shadow).c_str(),
+                      formatCount(r.rays.reflection).c_str(), formatCount(r.rays.refraction).c_str());
+        rowOf("rays", rays);
+        char speed[32];
+        std::snprintf(speed, sizeof speed, "%.2f Mrays/s", r.mraysPerSecond());
+        rowOf("speed", speed);
+        ImGui::EndTable();
+    }
+}
+
+void drawPlot(const TimingHistory& h) {
+    std::vector<float> ms, mrays;
+    for (const TimingRecord& r : h.records())
+        if (r.completed && r.passScale == 1) {
+            ms.push_back(float(r.times.render * 1e3));
+            mrays.push_back(float(r.mraysPerSecond()));
+        }
+    if (ms.size() > kPlotPoints) {
+        ms.erase(ms.begin(), ms.end() - kPlotPoints);
+        mrays.erase(mrays.begin(), mrays.end() - kPlotPoints);
+    }
+    if (ms.empty()) return;
+    float maxMs = *std::max_element(ms.begin(), ms.end());
+    char overlay[64];
+    std::snprintf(overlay, sizeof overlay, "render ms (last %.1f)", ms.back());
+    ImGui::PlotLines("##ms", ms.data(), int(ms.size()), 0, overlay, 0.f, maxMs * 1.1f, ImVec2(-1, 60));
+    float maxR = *std::max_element(mrays.begin(), mrays.end());
+    std::snprintf(overlay, sizeof overlay, "Mrays/s (last %.2f)", mrays.back());
+    ImGui::PlotLines("##mrays", mrays.data(), int(mrays.size()), 0, overlay, 0.f, maxR * 1.1f, ImVec2(-1, 60));
+}
+
+void drawTable(const TimingHistory& h) {
+    const ImGuiTableFlags flags = ImGuiTableFlags_RowBg | ImGuiTableFlags_Borders | ImGuiTableFlags_ScrollY |
+                                  ImGuiTableFlags_SizingFixedFit | ImGuiTableFlags_ScrollX;
+    if (!ImGui::BeginTable("history", 10, flags, ImVec2(0, std::max(120.f, ImGui::GetContentRegionAvail().y - 4))))
+        return;
+    ImGui::TableSetupScrollFreeze(0, 1);
+    for (const char* c : {"job", "why", "size", "done", "prepare", "build", "render", "rays", "Mrays/s", "edit->image"})
+        ImGui::TableSetupColumn(c);
+    ImGui::TableHeadersRow();
+    const auto& recs = h.records();
+    ImGuiListClipper clipper;
+    clipper.Begin(int(recs.size()));
+    while (clipper.Step())
+        for (int i = clipper.DisplayStart; i < clipper.DisplayEnd; ++i) {
+            const TimingRecord& r = recs[recs.size() - 1 - size_t(i)];  // newest first
+            ImGui::TableNextRow();
+            ImGui::TableNextColumn();
+            ImGui::Text("%llu", (unsigned long long)r.job);
+            ImGui::TableNextColumn();
+            ImGui::TextUnformatted(r.reason.c_str());
+            ImGui::TableNextColumn();
+            ImGui::Text("%dx%d", r.settings.width, r.settings.height);
+            ImGui::TableNextColumn();
+            ImGui::TextUnformatted(r.completed ? "yes" : "cancelled");
+            ImGui::TableNextColumn();
+            ImGui::TextUnformatted(formatSeconds(r.times.prepare).c_str());
+            ImGui::TableNextColumn();
+            ImGui::TextUnformatted(r.accelReused ? "reused" : formatSeconds(r.times.build).c_str());
+            ImGui::TableNextColumn();
+            ImGui::TextUnformatted(formatSeconds(r.times.render).c_str());
+            ImGui::TableNextColumn();
+            ImGui::TextUnformatted(formatCount(r.rays.total()).c_str());
+            ImGui::TableNextColumn();
+            ImGui::Text("%.2f", r.mraysPerSecond());
+            ImGui::TableNextColumn();
+            ImGui::TextUnformatted(r.editToImage > 0 ? formatSeconds(r.editToImage).c_str() : "");
+        }
+    ImGui::EndTable();
+}
+
+}  // namespace
+
+void draw(AppState& app, Commands& cmd) {
+    if (!ImGui::Begin("Timings", &app.panels.timings)) {
+        ImGui::End();
+        return;
+    }
+    // Export works on an empty history too (it writes the header).
+    ImGui::SetNextItemWidth(-170);
+    ImGui::InputText("##path", &app.exportPath);
+    ImGui::SameLine();
+    if (ImGui::Button("Export")) cmd.exportTimings(app.exportPath);
+    ImGui::SameLine();
+    if (ImGui::Button("Clear")) app.history.clear();
+    ImGui::TextDisabled("format by extension: .md Markdown, .csv CSV, else JSON (%s)",
+                        toString(exportFormatFor(app.exportPath)));
+    ImGui::Separator();
+    const TimingRecord* last = app.history.lastComplete();
+    if (!last) {
+        ImGui::TextDisabled(app.hasScene() ? "No completed render yet" : "No scene loaded");
+        ImGui::End();
+        return;
+    }
+    drawLast(*last);
+    drawPlot(app.history);
+    drawTable(app.history);
+    ImGui::End();
+}
+
+}  // namespace specula::gui::timings_panel

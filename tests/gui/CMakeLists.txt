@@ -1,0 +1,30 @@
+# The workbench's tests, in two binaries:
+#  - specula_gui_tests: headless (ImGui with no window, the session, the
+#    background renderer); run anywhere.
+#  - specula_gui_xtests: the real window under X (Xvfb in CI, Mesa llvmpipe),
+#    CTest label `gui`: select with `ctest -L gui`, skip with `ctest -LE gui`.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(SPECULA_GUI_TEST_DEFS
+  SPECULA_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  SPECULA_BINARY="$<TARGET_FILE:specula>"
+  SPECULA_MODELS_DIR="${CMAKE_SOURCE_DIR}/../shared/models")
+
+file(GLOB SPECULA_GUI_HEADLESS_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/gui_*_test.cpp)
+add_executable(specula_gui_tests ${SPECULA_GUI_HEADLESS_TESTS} ${CMAKE_CURRENT_SOURCE_DIR}/gui_test_util.cpp
+  ${CMAKE_SOURCE_DIR}/tests/test_util.cpp)
+target_link_libraries(specula_gui_tests PRIVATE specula_gui GTest::gtest GTest::gtest_main)
+target_compile_definitions(specula_gui_tests PRIVATE ${SPECULA_GUI_TEST_DEFS})
+add_dependencies(specula_gui_tests specula)
+gtest_discover_tests(specula_gui_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT "OSG_NOTIFY_LEVEL=FATAL;OSG_FILE_PATH=${CMAKE_SOURCE_DIR}/../shared/models")
+
+file(GLOB SPECULA_GUI_X_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/x_*_test.cpp)
+add_executable(specula_gui_xtests ${SPECULA_GUI_X_TESTS} ${CMAKE_CURRENT_SOURCE_DIR}/gui_test_util.cpp
+  ${CMAKE_SOURCE_DIR}/tests/test_util.cpp)
+target_link_libraries(specula_gui_xtests PRIVATE specula_gui GTest::gtest GTest::gtest_main)
+target_compile_definitions(specula_gui_xtests PRIVATE ${SPECULA_GUI_TEST_DEFS})
+add_dependencies(specula_gui_xtests specula)
+gtest_discover_tests(specula_gui_xtests DISCOVERY_TIMEOUT 60
+  PROPERTIES LABELS gui ENVIRONMENT "OSG_NOTIFY_LEVEL=FATAL;OSG_FILE_PATH=${CMAKE_SOURCE_DIR}/../shared/models")

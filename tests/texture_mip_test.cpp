@@ -1,0 +1,312 @@
+// Mip-mapping from ray cones (core/texture_sampling.h): GL's level selection,
+// the ray-cone level of detail against the formula, mirrors, anisotropy, and
+// a checkerboard receding to the horizon against a 64-sample reference.
+#include "core/texture_sampling.h"
+#include "tests/test_util.h"
+
+#include <osg/Texture2D>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+using namespace specula;
+
+namespace {
+
+/// A texture whose level k is a constant (k / 10, 0, 0, 1), `levels` levels from 2^(levels-1) square.
+Texture levelTexture(int levels, Filter mag = Filter::Linear) {
+    auto pyr = std::make_shared<MipPyramid>();
+    for (int k = 0; k < levels; ++k) {
+        TextureLevel lv;
+        lv.width = lv.height = 1 << (levels - 1 - k);
+        lv.texels.assign(size_t(lv.width) * size_t(lv.height), Vec4{k / 10.f, 0, 0, 1});
+        pyr->levels.push_back(lv);
+    }
+    Texture t;
+    t.pyramid = pyr;
+    t.magFilter = mag;
+    return t;
+}
+
+/// A 2^n checkerboard texture image, `check` texels per square, values 0 and 1.
+osg::ref_ptr<osg::Image> checkerImage(int size, int check) {
+    osg::ref_ptr<osg::Image> img = new osg::Image;
+    img->allocateImage(size, size, 1, GL_LUMINANCE, GL_UNSIGNED_BYTE);
+    img->setInternalTextureFormat(GL_LUMINANCE);
+    for (int y = 0; y < size; ++y)
+        for (int x = 0; x < size; ++x) img->data(x, y)[0] = ((x / check + y / check) % 2) ? 255 : 0;
+    return img;
+}
+
+/// A floor quad at z = 0 over [x0,x1] x [y0,y1] with uv = (x * su, y * sv), textured, unlit.
+osg::ref_ptr<osg::Geode> floorGeode(float x0, float y0, float x1, float y1, float su, float sv, osg::Image* img) {
+    osg::ref_ptr<osg::Geometry> g = test::makeQuad(x0, y0, x1, y1, 0);
+    auto* uv = new osg::Vec2Array;
+    uv->push_back({x0 * su, y0 * sv});
+    uv->push_back({x1 * su, y0 * sv});
+    uv->push_back({x1 * su, y1 * sv});
+    uv->push_back({x0 * su, y1 * sv});
+    g->setTexCoordArray(0, uv);
+    osg::ref_ptr<osg::Texture2D> tex = new osg::Texture2D(img);
+    tex->setFilter(osg::Texture::MIN_FILTER, osg::Texture::LINEAR_MIPMAP_LINEAR);
+    tex->setFilter(osg::Texture::MAG_FILTER, osg::Texture::LINEAR);
+    tex->setWrap(osg::Texture::WRAP_S, osg::Texture::REPEAT);
+    tex->setWrap(osg::Texture::WRAP_T, osg::Texture::REPEAT);
+    osg::ref_ptr<osg::Geode> geode = test::geodeOf(g.get(), "floor");
+    geode->getOrCreateStateSet()->setTextureAttributeAndModes(0, tex.get(), osg::StateAttribute::ON);
+    test::setUnlit(geode.get());
+    return geode;
+}
+
+RenderSettings viewFrom(Vec3 eye, Vec3 center, Vec3 up, int size, MipMode mip) {
+    RenderSettings s;
+    s.width = s.height = size;
+    s.threads = 1;
+    s.mip = mip;
+    s.camera.eye = eye;
+    s.camera.center = center;
+    s.camera.up = up;
+    s.camera.fovyDeg = 30;
+    return s;
+}
+
+/// The lod the tracer reported for the first textured hit of a recorded trace.
+bool texturedLod(const test::Recorder& rec, float& lod, float& footprint) {
+    for (const auto& r : rec.rays)
+        if (r.hasLocal && r.local.textured) {
+            lod = r.local.lod;
+            footprint = r.local.footprint;
+            return true;
+        }
+    return false;
+}
+
+}  // namespace
+
+// ---- GL level selection -------------------------------------------------------
+
+TEST(TextureMip, LevelSelectionFollowsGl) {
+    Texture t = levelTexture(5);  // 16x16 .. 1x1, level k = k / 10
+    // Trilinear: floor(lambda) and the next, blended by frac(lambda).
+    EXPECT_NEAR(t.sample({.5f, .5f}, 1.25f, Filter::Linear, MipFilter::Linear).x, 0.75f * .1f + 0.25f * .2f, 1e-6f);
+    EXPECT_NEAR(t.sample({.5f, .5f}, 3.5f, Filter::Linear, MipFilter::Linear).x, 0.35f, 1e-6f);
+    EXPECT_NEAR(t.sample({.5f, .5f}, 9.f, Filter::Linear, MipFilter::Linear).x, 0.4f, 1e-6f);  // clamps to q = 4
+    // Nearest level: 0 up to lambda 1/2, then ceil(lambda + 1/2) - 1.
+    EXPECT_NEAR(t.sample({.5f, .5f}, 0.4f, Filter::Linear, MipFilter::Nearest).x, 0.f, 1e-6f);
+    EXPECT_NEAR(t.sample({.5f, .5f}, 0.6f, Filter::Linear, MipFilter::Nearest).x, 0.1f, 1e-6f);
+    EXPECT_NEAR(t.sample({.5f, .5f}, 1.49f, Filter::Linear, MipFilter::Nearest).x, 0.1f, 1e-6f);
+    EXPECT_NEAR(t.sample({.5f, .5f}, 1.51f, Filter::Linear, MipFilter::Nearest).x, 0.2f, 1e-6f);
+    // No mip filter: level 0 however far.
+    EXPECT_NEAR(t.sample({.5f, .5f}, 3.f, Filter::Linear, MipFilter::None).x, 0.f, 1e-6f);
+    // Magnification below lambda c; NaN falls there too.
+    int level = -1;
+    EXPECT_NEAR(t.sample({.5f, .5f}, -2.f, Filter::Linear, MipFilter::Linear, &level).x, 0.f, 1e-6f);
+    EXPECT_EQ(level, 0);
+    EXPECT_NEAR(t.sample({.5f, .5f}, std::nanf(""), Filter::Linear, MipFilter::Linear).x, 0.f, 1e-6f);
+    // LOD bias and max LOD.
+    t.lodBias = 1.f;
+    EXPECT_NEAR(t.sample({.5f, .5f}, 1.25f, Filter::Linear, MipFilter::Linear).x, 0.75f * .2f + 0.25f * .3f, 1e-6f);
+    t.lodBias = 0.f;
+    t.maxLod = 2.f;
+    EXPECT_NEAR(t.sample({.5f, .5f}, 3.5f, Filter::Linear, MipFilter::Linear).x, 0.2f, 1e-6f);
+}
+
+TEST(TextureMip, SwitchOverPointCIsHalfForLinearMagWithNearestMipmap) {
+    // GL 2.1: c = 0.5 for mag LINEAR with NEAREST_MIPMAP_*. A 2x1 level 0 with texels 0 and 1:
+    // the mag filter (LINEAR) blends them at the centre, the min filter (NEAREST) does not.
+    auto pyr = std::make_shared<MipPyramid>();
+    TextureLevel l0;
+    l0.width = 2, l0.height = 1;
+    l0.texels = {{0, 0, 0, 1}, {1, 0, 0, 1}};
+    TextureLevel l1;
+    l1.width = 1, l1.height = 1;
+    l1.texels = {{0.5f, 0, 0, 1}};
+    pyr->levels = {l0, l1};
+    Texture t;
+    t.pyramid = pyr;
+    t.magFilter = Filter::Linear;
+    const Vec2 uv{0.5f, 0.5f};
+    EXPECT_NEAR(t.sample(uv, 0.3f, Filter::Nearest, MipFilter::Nearest).x, 0.5f, 1e-6f);  // lambda <= c: LINEAR mag
+    EXPECT_NEAR(t.sample(uv, 0.3f, Filter::Nearest, MipFilter::None).x, 1.f, 1e-6f);      // c = 0: NEAREST min
+}
+
+// ---- the ray-cone level of detail ---------------------------------------------
+
+namespace {
+
+// A 40 x 40 floor, uv = 4 repeats per unit, a 16x16 texture: 64 texels per unit.
+constexpr float kTexelsPerUnit = 64.f;
+
+osg::ref_ptr<osg::Geode> standardFloor() { return floorGeode(-20, -20, 20, 20, 4, 4, checkerImage(16, 4).get()); }
+
+float pixelSpread(int size) { return 2.f * std::tan(15.f * 3.14159265358979f / 180.f) / float(size); }
+
+}  // namespace
+
+TEST(TextureMip, HeadOnLodIsLog2OfTheConeWidthInTexels) {
+    osg::ref_ptr<osg::Geode> floor = standardFloor();
+    test::TraceScene ts(floor.get(), viewFrom({0, 0, 8}, {0, 0, 0}, {0, 1, 0}, 64, MipMode::Trilinear));
+    test::Recorder rec;
+    ts.towards({0.3f, 0.2f, 0}, &rec);
+    float lod = 0, width = 0;
+    ASSERT_TRUE(texturedLod(rec, lod, width));
+    const float t = rec.rays[0].hit.t;
+    // Straight down onto a flat floor: W = spread * t, cos theta ~ 1 (the target is near the centre).
+    const float cosT = 8.f / t;
+    EXPECT_NEAR(width, pixelSpread(64) * t, 1e-5f);
+    EXPECT_NEAR(lod, std::log2(pixelSpread(64) * t / cosT * kTexelsPerUnit), 1e-3f);
+}
+
+TEST(TextureMip, MirrorSelectsTheLevelOfTheWholePathLength) {
+    // Eye at height 2 looking along +x at a 45-degree mirror 6 units away, which sends the ray
+    // straight down onto the floor: 6 + 2 = 8 units in all. Seen directly from 8 units up, the
+    // same floor must get the same level.
+    osg::ref_ptr<osg::Group> root = new osg::Group;
+    root->addChild(standardFloor());
+    const osg::Vec3 c(6, 0, 2), s1(0, 1, 0), s2 = osg::Vec3(1, 0, -1) / std::sqrt(2.f);
+    const osg::Vec3 n = s1 ^ s2;  // (-1, 0, -1) / sqrt 2: faces the eye and the floor
+    osg::ref_ptr<osg::Geode> mirror =
+        test::geodeOf(test::makeQuad4(c - s1 - s2, c + s1 - s2, c + s1 + s2, c - s1 + s2, n).get(), "mirror");
+    mirror->addDescription("Photorealism: Material.reflectiveColor 1 1 1");
+    root->addChild(mirror);
+
+    test::TraceScene viaMirror(root.get(), viewFrom({0, 0, 2}, {6, 0, 2}, {0, 0, 1}, 64, MipMode::Trilinear));
+    test::Recorder rm;
+    viaMirror.towards({6, 0, 2}, &rm);
+    float lodMirror = 0, widthMirror = 0;
+    ASSERT_TRUE(texturedLod(rm, lodMirror, widthMirror));
+    ASSERT_GE(rm.rays.size(), 2u);
+    EXPECT_EQ(rm.rays[1].kind, RayKind::Reflection);
+
+    test::TraceScene direct(root.get(), viewFrom({-6, 0, 8}, {-6, 0, 0}, {1, 0, 0}, 64, MipMode::Trilinear));
+    test::Recorder rd;
+    direct.towards({-6, 0, 0}, &rd);
+    float lodDirect = 0, widthDirect = 0;
+    ASSERT_TRUE(texturedLod(rd, lodDirect, widthDirect));
+
+    EXPECT_NEAR(widthMirror, widthDirect, 1e-5f);
+    EXPECT_NEAR(lodMirror, lodDirect, 1e-3f);
+    const float expected = std::log2(pixelSpread(64) * 8.f * kTexelsPerUnit);  // ~ 2.1
+    EXPECT_NEAR(lodMirror, expected, 1e-3f);
+    // Two levels above what the mirror-to-floor leg alone (2 units) would give.
+    EXPECT_NEAR(lodMirror - std::log2(pixelSpread(64) * 2.f * kTexelsPerUnit), 2.f, 1e-3f);
+}
+
+TEST(TextureMip, AnisoTapsAlongTheTiltedFootprint) {
+    osg::ref_ptr<osg::Geode> floor = standardFloor();
+    // 60 degrees from the normal: the footprint is twice as long as it is wide.
+    const float d = 8.f, th = 60.f * 3.14159265358979f / 180.f;
+    const Vec3 eye{0, -d * std::sin(th), d * std::cos(th)};
+    test::TraceScene ts(floor.get(), viewFrom(eye, {0, 0, 0}, {0, 0, 1}, 64, MipMode::Aniso));
+    test::Recorder rec;
+    ts.towards({0, 0, 0}, &rec);
+    ASSERT_TRUE(rec.rays[0].hasHit);
+    const SurfaceHit& sh = rec.rays[0].surface;
+    const float w = pixelSpread(64) * rec.rays[0].hit.t;
+    TextureLookupInfo aniso, tri;
+    sampleTexture(ts.scene(), sh, w, rec.rays[0].ray.dir, MipMode::Aniso, &aniso);
+    sampleTexture(ts.scene(), sh, w, rec.rays[0].ray.dir, MipMode::Trilinear, &tri);
+    EXPECT_NEAR(aniso.anisotropy, 2.f, 1e-3f);
+    EXPECT_EQ(aniso.taps, 2);
+    // Each tap filters the minor axis W: the head-on level; trilinear takes the major axis 2W.
+    EXPECT_NEAR(aniso.lod, std::log2(w * kTexelsPerUnit), 1e-3f);
+    EXPECT_NEAR(tri.lod, std::log2(2.f * w * kTexelsPerUnit), 1e-3f);
+    // The recorder saw the tracer's own lookup in aniso mode.
+    float lod = 0, width = 0;
+    ASSERT_TRUE(texturedLod(rec, lod, width));
+    EXPECT_NEAR(lod, aniso.lod, 1e-5f);
+}
+
+TEST(TextureMip, AnisoSeesAStretchedUvMapHeadOn) {
+    // uv stretched 2:1 (s runs twice as fast as t): a round footprint head-on covers twice as
+    // many texels along s. The ellipse comes out of the uv Jacobian, not the view.
+    osg::ref_ptr<osg::Geode> floor = floorGeode(-20, -20, 20, 20, 4, 2, checkerImage(16, 4).get());
+    test::TraceScene ts(floor.get(), viewFrom({0, 0, 8}, {0, 0, 0}, {0, 1, 0}, 64, MipMode::Aniso));
+    test::Recorder rec;
+    ts.towards({0, 0, 0}, &rec);
+    ASSERT_TRUE(rec.rays[0].hasHit);
+    const float w = pixelSpread(64) * rec.rays[0].hit.t;
+    TextureLookupInfo info;
+    sampleTexture(ts.scene(), rec.rays[0].surface, w, rec.rays[0].ray.dir, MipMode::Aniso, &info);
+    EXPECT_NEAR(info.anisotropy, 2.f, 1e-3f);
+    EXPECT_EQ(info.taps, 2);
+    EXPECT_NEAR(info.lod, std::log2(w * 32.f), 1e-3f);  // minor axis: 32 texels per unit along t
+}
+
+// ---- the checkerboard to the horizon -------------------------------------------
+
+namespace {
+
+double rmse(const Image& a, const Image& b) {
+    double sum = 0;
+    for (size_t i = 0; i < a.pixels.size(); ++i) {
+        Vec3 d = a.pixels[i] - b.pixels[i];
+        sum += double(dot(d, d));
+    }
+    return std::sqrt(sum / double(3 * a.pixels.size()));
+}
+
+/// A deterministic hash of (x, y, k) to [0, 1).
+float jitter(uint32_t x, uint32_t y, uint32_t k) {
+    uint32_t h = x * 0x8da6b343u ^ y * 0xd8163841u ^ k * 0xcb1ab31fu;
+    h ^= h >> 16;
+    h *= 0x7feb352du;
+    h ^= h >> 15;
+    h *= 0x846ca68bu;
+    h ^= h >> 16;
+    return float(h >> 8) * (1.f / 16777216.f);
+}
+
+}  // namespace
+
+TEST(TextureMip, CheckerboardToTheHorizonFiltersBetterWithEachMode) {
+    // 512 x 512 (per the issue). A 2000-unit floor, one 64x64 repeat per unit (4x4 squares of
+    // 16 texels), eye 1 unit up looking slightly down, 60-degree field of view.
+    const int size = 512;
+    osg::ref_ptr<osg::Geode> floor = floorGeode(-1000, -1, 1000, 2000, 1, 1, checkerImage(64, 16).get());
+    RenderSettings s = viewFrom({0, 0, 1}, {0, 10, -1}, {0, 0, 1}, size, MipMode::Off);
+    s.camera.fovyDeg = 60;
+    s.threads = 0;
+    s.depth = 0;
+    PreparedScene ps = prepareSceneGraph(floor.get(), "checkerboard", s);
+    ThreadPool pool(s.threads);
+
+    // Reference: 8 x 8 jittered samples per pixel at level 0 (mip off), each with its own cone.
+    Image ref(size, size);
+    {
+        Tracer tracer(ps.scene, *ps.accel, s);
+        const float spread = tracer.camera().pixelSpread() / 8.f;
+        pool.parallelFor(size_t(size), [&](size_t row, int) {
+            RayCounts counts;
+            const int y = int(row);
+            for (int x = 0; x < size; ++x) {
+                Vec3 sum(0.f);
+                for (int j = 0; j < 8; ++j)
+                    for (int i = 0; i < 8; ++i) {
+                        const uint32_t k = uint32_t(j * 8 + i);
+                        Ray ray;
+                        ray.origin = tracer.camera().eye();
+                        ray.dir = tracer.camera().direction(float(x) + (float(i) + jitter(x, y, 2 * k)) / 8.f,
+                                                            float(y) + (float(j) + jitter(x, y, 2 * k + 1)) / 8.f);
+                        sum += tracer.trace(ray, RayCone{0.f, spread}, 0, counts);
+                    }
+                ref.at(x, y) = sum * (1.f / 64.f);
+            }
+        });
+    }
+    double err[4];
+    const MipMode modes[4] = {MipMode::Off, MipMode::Nearest, MipMode::Trilinear, MipMode::Aniso};
+    for (int m = 0; m < 4; ++m) {
+        RenderSettings sm = s;
+        sm.mip = modes[m];
+        err[m] = rmse(renderPrepared(ps, sm, pool).image, ref);
+    }
+    std::printf("checkerboard %dx%d, RMSE against 64 samples/pixel at level 0: off %.4f  nearest %.4f  "
+                "trilinear %.4f  aniso %.4f\n",
+                size, size, err[0], err[1], err[2], err[3]);
+    EXPECT_LT(err[2], err[0]) << "trilinear must beat no mip-mapping";
+    EXPECT_LT(err[3], err[2]) << "aniso must beat trilinear";
+}
