@@ -23,6 +23,23 @@ pkg_check_modules(OSG REQUIRED IMPORTED_TARGET
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
+# ---- hardening builds (scripts/ci_hardening.sh) ---------------------------
+# SPECULA_SANITIZE=address,undefined or thread instruments everything built
+# here (Debian's OSG, Embree and TBB stay uninstrumented). SPECULA_BUILD_FUZZ
+# adds the libFuzzer target tests/fuzz/fuzz_load.cpp (clang only).
+set(SPECULA_SANITIZE "" CACHE STRING "Sanitizers to build with: address,undefined | thread | (empty)")
+option(SPECULA_BUILD_FUZZ "Build the libFuzzer target specula_fuzz_load (clang only)" OFF)
+if(SPECULA_SANITIZE)
+  add_compile_options(-fsanitize=${SPECULA_SANITIZE} -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=${SPECULA_SANITIZE})
+endif()
+if(SPECULA_BUILD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SPECULA_BUILD_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 # ---- engine: no UI headers in here --------------------------------------
 file(GLOB SPECULA_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/core/*.cpp)
 add_library(specula_core STATIC ${SPECULA_CORE_SOURCES})
@@ -66,4 +83,18 @@ endif()
 
 if(SPECULA_BUILD_GUI AND SPECULA_BUILD_TESTS)
   add_subdirectory(tests/gui)
+endif()
+
+if(SPECULA_BUILD_FUZZ)
+  add_executable(specula_fuzz_load ${CMAKE_SOURCE_DIR}/tests/fuzz/fuzz_load.cpp)
+  target_link_libraries(specula_fuzz_load PRIVATE specula_core)
+  target_link_options(specula_fuzz_load PRIVATE -fsanitize=fuzzer)
+endif()
+
+# ---- Google Benchmark microbenchmarks of the hot paths (bench/) ----------
+if(SPECULA_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_executable(specula_microbench ${CMAKE_SOURCE_DIR}/bench/microbench.cpp)
+  target_link_libraries(specula_microbench PRIVATE specula_core benchmark::benchmark)
+  target_compile_definitions(specula_microbench PRIVATE SPECULA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endif()

@@ -28,6 +28,7 @@ void usage(std::ostream& o) {
          "  specula bench SCENE... [--accel LIST] [--threads LIST] [--width W --height H] [--depth D]\n"
          "                [--repeat N] [--out FILE.md|.csv|.json] [--with-thesis] [--none-budget SECONDS]\n"
          "  specula bench --scaling [--quick] [--accel LIST] [--threads LIST] [--out FILE.csv]\n"
+         "  specula export-pov SCENE [render flags] --out FILE.pov   (POV-Ray 3.7 scene, textures beside it)\n"
          "  specula gui [SCENE] [render flags] [--screenshot FILE --frames N] [--bench-edit]\n"
          "              (also `specula` with no verb: the workbench on the bundled default scene)\n"
          "  specula help\n";
@@ -59,6 +60,7 @@ int main(int argc, char** argv) {
         if (verb == "preset") return specula::cli::presetCommand(argc, argv);
         if (verb == "sweep") return specula::cli::sweepCommand(argc, argv);
         if (verb == "bench") return specula::cli::benchCommand(argc, argv);
+        if (verb == "export-pov") return specula::cli::exportPovCommand(argc, argv);
         if (verb == "help" || verb == "--help" || verb == "-h") {
             usage(std::cout);
             return 0;

@@ -211,8 +211,8 @@ BenchReport runBench(const BenchOptions& opt) {
     report.command = opt.command;
 
     struct Config {
-        AccelKind accel;
-        int threads;
+        AccelKind accel = AccelKind::Embree;
+        int threads = 1;
         int stride = 1;
         std::vector<BenchRun> runs;
     };
@@ -232,7 +232,12 @@ BenchReport runBench(const BenchOptions& opt) {
         osg::ref_ptr<osg::Node> root = loadSceneFile(sceneName);
         std::vector<Config> configs;
         for (AccelKind a : opt.accels)
-            for (int t : opt.threads) configs.push_back({a, t});
+            for (int t : opt.threads) {
+                Config c;
+                c.accel = a;
+                c.threads = t;
+                configs.push_back(c);
+            }
 
         auto settingsOf = [&](const Config& c) {
             RenderSettings s = opt.base;

@@ -566,6 +566,38 @@ private:
     bool m_sawLight0 = false;
 };
 
+/// Refuses vertex indices past the vertex array before anything computes a
+/// bound: OSG's own bound computation (ComputeBound, reached through the
+/// first getBound()) reads the vertex at every index unchecked, so a file
+/// with a bad index would crash there instead of getting an error message.
+/// All children are checked, active or not, because bounds include them all.
+class IndexCheckVisitor : public osg::NodeVisitor {
+public:
+    explicit IndexCheckVisitor(const std::string& file) : osg::NodeVisitor(TRAVERSE_ALL_CHILDREN), m_file(file) {}
+
+    void apply(osg::Drawable& d) override {
+        const osg::Geometry* g = d.asGeometry();
+        const osg::Array* verts = g ? g->getVertexArray() : nullptr;
+        if (!verts || verts->getNumElements() == 0) return;  // OSG draws and bounds nothing
+        const unsigned nv = verts->getNumElements();
+        for (unsigned s = 0; s < g->getNumPrimitiveSets(); ++s) {
+            const osg::PrimitiveSet* ps = g->getPrimitiveSet(s);
+            if (!ps) continue;
+            for (unsigned i = 0, n = ps->getNumIndices(); i < n; ++i) {
+                unsigned idx = ps->index(i);
+                if (idx < nv) continue;
+                std::ostringstream msg;
+                msg << m_file << ": " << nodePathString(getNodePath()) << ": primitive set " << s
+                    << " uses vertex index " << idx << " but the vertex array has " << nv << " vertices";
+                throw Error(msg.str());
+            }
+        }
+    }
+
+private:
+    std::string m_file;
+};
+
 void computeFeatures(RenderScene& s) {
     SceneFeatures& f = s.features;
     f.textures = !s.textures.empty();
@@ -613,6 +645,8 @@ RenderScene extractScene(osg::Node* root, const std::string& sourceFile, const E
     scene.root = root;
     scene.sourceFile = sourceFile;
 
+    IndexCheckVisitor indexCheck(sourceFile);
+    root->accept(indexCheck);
     const osg::BoundingSphere& bs = root->getBound();
     if (bs.valid()) {
         scene.boundCenter = {float(bs.center().x()), float(bs.center().y()), float(bs.center().z())};
@@ -620,15 +654,24 @@ RenderScene extractScene(osg::Node* root, const std::string& sourceFile, const E
     }
     float aspect = float(options.width) / float(options.height);
     scene.camera = applyOverride(homeCamera(scene.boundCenter, scene.boundRadius, aspect), options.camera);
-    if (!(length(scene.camera.center - scene.camera.eye) > 0.f))
+    // A non-finite vertex makes the bound, and so the home camera, non-finite.
+    // Say so only after the traversal has had the chance to name the vertex.
+    bool cameraFinite = isFinite(scene.camera.eye) && isFinite(scene.camera.center) && isFinite(scene.camera.up);
+    if (cameraFinite && !(length(scene.camera.center - scene.camera.eye) > 0.f))
         throw Error(sourceFile + ": the camera's eye and centre coincide");
-    osg::Vec3d eye(scene.camera.eye.x, scene.camera.eye.y, scene.camera.eye.z);
-    osg::Vec3d center(scene.camera.center.x, scene.camera.center.y, scene.camera.center.z);
-    osg::Vec3d up(scene.camera.up.x, scene.camera.up.y, scene.camera.up.z);
-    osg::Matrixd view = osg::Matrixd::lookAt(eye, center, up);
+    osg::Matrixd view;  // identity while the camera is not finite (the scene is refused below)
+    if (cameraFinite) {
+        osg::Vec3d eye(scene.camera.eye.x, scene.camera.eye.y, scene.camera.eye.z);
+        osg::Vec3d center(scene.camera.center.x, scene.camera.center.y, scene.camera.center.z);
+        osg::Vec3d up(scene.camera.up.x, scene.camera.up.y, scene.camera.up.z);
+        view = osg::Matrixd::lookAt(eye, center, up);
+    }
 
     ExtractVisitor v(scene, options, warnings, view);
     root->accept(v);
+    if (!cameraFinite)
+        throw Error(sourceFile + ": the scene's bounding sphere is not finite, so it has no home camera "
+                                 "(give one with --eye and --center)");
 
     if (scene.triangles.empty())
         throw Error(sourceFile + ": the scene has no triangles to trace (" + std::to_string(scene.nodeCount) +

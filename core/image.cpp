@@ -60,13 +60,22 @@ void commitTemp(const std::string& tmp, const std::string& path) {
 
 }  // namespace
 
-void writeImage(const Image& img, const std::string& path) {
+void checkImageOutputPath(const std::string& path) {
     checkWritableTarget(path);
     std::string ext = fs::path(path).extension().string();
     for (auto& c : ext) c = char(std::tolower(c));
-    bool isFloat = ext == ".exr" || ext == ".hdr";
-    if (ext != ".png" && ext != ".jpg" && ext != ".jpeg" && ext != ".tif" && ext != ".tiff" && !isFloat)
+    if (ext != ".png" && ext != ".jpg" && ext != ".jpeg" && ext != ".tif" && ext != ".tiff" && ext != ".exr" &&
+        ext != ".hdr")
         throw Error(path + ": cannot write: unknown image extension '" + ext + "' (use .png, .jpg, .tif or .exr)");
+}
+
+void checkTextOutputPath(const std::string& path) { checkWritableTarget(path); }
+
+void writeImage(const Image& img, const std::string& path) {
+    checkImageOutputPath(path);
+    std::string ext = fs::path(path).extension().string();
+    for (auto& c : ext) c = char(std::tolower(c));
+    bool isFloat = ext == ".exr" || ext == ".hdr";
     auto out = OIIO::ImageOutput::create(path);
     if (!out) throw Error(path + ": cannot write: no image writer for '" + ext + "': " + OIIO::geterror());
     std::string tmp = tempNameFor(path);

@@ -28,6 +28,13 @@ std::vector<uint8_t> toRGB8(const Image& img);
 /// existing file at `path` untouched.
 void writeImage(const Image& img, const std::string& path);
 
+/// Throws the specula::Error writeImage would throw for `path` before any
+/// pixel exists (missing folder, a folder, an unknown extension), so a
+/// front end can refuse a bad output path before spending a render on it.
+void checkImageOutputPath(const std::string& path);
+/// The same for writeTextFileAtomic (missing folder, a folder).
+void checkTextOutputPath(const std::string& path);
+
 /// Reads an image file into float RGB (for tests and comparisons).
 Image readImage(const std::string& path);
 

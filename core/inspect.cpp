@@ -8,7 +8,9 @@
 #include <xmmintrin.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
+#include <cstdlib>
 #include <iomanip>
 #include <sstream>
 
@@ -178,6 +180,45 @@ RayTree inspectPixel(const RenderScene& scene, const Accelerator& accel, const R
     return tree;
 }
 
+std::vector<RaySegment> raySegments(const RayTree& tree, float missLength, float normalLength) {
+    std::vector<RaySegment> out;
+    for (const RayNode& n : tree.nodes) {
+        RaySegment s;
+        s.ray = n.id;
+        s.type = n.kind == RayKind::Reflection   ? RaySegment::Type::Reflection
+                 : n.kind == RayKind::Refraction ? RaySegment::Type::Refraction
+                                                 : RaySegment::Type::Primary;
+        s.from = n.ray.origin;
+        Vec3 unit = normalize(n.ray.dir);
+        s.miss = !n.hit;
+        s.to = n.hit ? n.hit->point : n.ray.origin + unit * missLength;
+        out.push_back(s);
+        if (!n.hit) continue;
+        out.push_back({RaySegment::Type::Normal, n.hit->point, n.hit->point + n.hit->shadingNormal * normalLength,
+                       n.id, -1, false});
+        for (size_t li = 0; li < n.lights.size(); ++li) {
+            const LightRecord& l = n.lights[li];
+            if (l.term.shadow == LightTerm::Shadow::NotTraced) continue;
+            const Ray& r = l.term.shadowRay;
+            RaySegment sh;
+            sh.ray = n.id;
+            sh.light = int(li);
+            sh.from = r.origin;
+            if (l.term.shadow == LightTerm::Shadow::Blocked && l.diagnosis.blocker) {
+                sh.type = RaySegment::Type::ShadowBlocked;
+                sh.to = l.diagnosis.blocker->point;
+            } else {
+                sh.type = l.term.shadow == LightTerm::Shadow::Blocked ? RaySegment::Type::ShadowBlocked
+                                                                       : RaySegment::Type::ShadowLit;
+                sh.to = std::isfinite(r.tfar) ? r.origin + r.dir * r.tfar : r.origin + normalize(r.dir) * missLength;
+                sh.miss = !std::isfinite(r.tfar);
+            }
+            out.push_back(sh);
+        }
+    }
+    return out;
+}
+
 const char* toString(RayKind k) {
     switch (k) {
     case RayKind::Primary: return "primary";
@@ -214,12 +255,22 @@ namespace {
 
 using ojson = nlohmann::ordered_json;
 
-ojson arr(Vec2 v) { return ojson::array({v.x, v.y}); }
-ojson arr(Vec3 v) { return ojson::array({v.x, v.y, v.z}); }
-ojson arr(Vec4 v) { return ojson::array({v.x, v.y, v.z, v.w}); }
-ojson rgb(Vec4 v) { return ojson::array({v.x, v.y, v.z}); }
+/// The double whose shortest decimal form is the float's own shortest form,
+/// so the JSON says 0.004 rather than 0.004000000189989805 and still reads
+/// back as the same float.
+double tidy(float v) {
+    if (!std::isfinite(v)) return double(v);
+    char buf[32];
+    auto r = std::to_chars(buf, buf + sizeof buf - 1, v);
+    *r.ptr = '\0';
+    return std::strtod(buf, nullptr);
+}
+ojson arr(Vec2 v) { return ojson::array({tidy(v.x), tidy(v.y)}); }
+ojson arr(Vec3 v) { return ojson::array({tidy(v.x), tidy(v.y), tidy(v.z)}); }
+ojson arr(Vec4 v) { return ojson::array({tidy(v.x), tidy(v.y), tidy(v.z), tidy(v.w)}); }
+ojson rgb(Vec4 v) { return arr(v.xyz()); }
 /// Unbounded parameters as null (JSON has no infinity).
-ojson num(float v) { return std::isfinite(v) ? ojson(v) : ojson(nullptr); }
+ojson num(float v) { return std::isfinite(v) ? ojson(tidy(v)) : ojson(nullptr); }
 
 ojson objectJson(const ObjectRef& o) {
     return ojson{{"node_path", o.path},   {"names", o.names},
@@ -240,16 +291,16 @@ ojson materialJson(const HitRecord& h) {
                  {"mirror", m.isMirror()},
                  {"reflective_color", arr(m.reflective)},
                  {"cast_shadow", m.castShadow},
-                 {"refractive_index", m.refractiveIndex},
+                 {"refractive_index", num(m.refractiveIndex)},
                  {"transmissive_color", arr(m.transmissive)},
                  {"texture", tex}};
 }
 
 ojson hitJson(const HitRecord& h, const std::optional<LocalTerms>& local) {
     ojson j = objectJson(h.object);
-    j["t"] = h.t;
+    j["t"] = num(h.t);
     j["point"] = arr(h.point);
-    j["barycentric"] = ojson::array({1.f - h.u - h.v, h.u, h.v});
+    j["barycentric"] = arr(Vec3(1.f - h.u - h.v, h.u, h.v));
     j["geometric_normal"] = arr(h.geometricNormal);
     j["shading_normal"] = arr(h.shadingNormal);
     j["front_face"] = h.frontFace;
@@ -257,14 +308,14 @@ ojson hitJson(const HitRecord& h, const std::optional<LocalTerms>& local) {
     j["vertex_color"] = arr(h.vertexColor);
     j["material"] = materialJson(h);
     bool textured = local && local->textured;
-    j["mip_level"] = textured ? ojson(local->lod) : ojson(nullptr);
-    j["footprint"] = textured ? ojson(local->footprint) : ojson(nullptr);
+    j["mip_level"] = textured ? num(local->lod) : ojson(nullptr);
+    j["footprint"] = textured ? num(local->footprint) : ojson(nullptr);
     return j;
 }
 
 ojson crossingJson(const ShadowCrossing& c) {
     ojson j = objectJson(c.object);
-    j["t"] = c.t;
+    j["t"] = num(c.t);
     j["point"] = arr(c.point);
     j["tints"] = c.tints;
     return j;
@@ -298,10 +349,10 @@ ojson lightJson(const LightRecord& l) {
                  {"type", type},
                  {"headlight", l.headlight},
                  {"enabled", t.enabled},
-                 {"attenuation", t.attenuation},
-                 {"spot", t.spot},
-                 {"n_dot_l", t.nDotL},
-                 {"specular_factor", t.specularFactor},
+                 {"attenuation", num(t.attenuation)},
+                 {"spot", num(t.spot)},
+                 {"n_dot_l", num(t.nDotL)},
+                 {"specular_factor", num(t.specularFactor)},
                  {"transmission", arr(t.transmission)},
                  {"shadow", shadow},
                  {"ambient", rgb(t.ambient)},
@@ -313,8 +364,8 @@ ojson localJson(const LocalTerms& t) {
     return ojson{{"emission", rgb(t.emission)}, {"global_ambient", rgb(t.globalAmbient)},
                  {"lit", arr(t.lit)},           {"textured", t.textured},
                  {"texel", t.textured ? arr(t.texel) : ojson(nullptr)},
-                 {"lod", t.textured ? ojson(t.lod) : ojson(nullptr)},
-                 {"footprint", t.textured ? ojson(t.footprint) : ojson(nullptr)},
+                 {"lod", t.textured ? num(t.lod) : ojson(nullptr)},
+                 {"footprint", t.textured ? num(t.footprint) : ojson(nullptr)},
                  {"result", arr(t.result)}};
 }
 

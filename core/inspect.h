@@ -138,6 +138,22 @@ ShadowDiagnosis diagnoseShadowRay(const RenderScene& scene, const Accelerator& a
 RayTree inspectPixel(const RenderScene& scene, const Accelerator& accel, const RenderSettings& settings, int x,
                      int y);
 
+/// One line segment of a RayTree for drawing over the scene (the GL viewport).
+struct RaySegment {
+    enum class Type { Primary, Reflection, Refraction, ShadowLit, ShadowBlocked, Normal };
+    Type type = Type::Primary;
+    Vec3 from, to;
+    int ray = -1;    // RayNode id: the ray itself, or the ray whose hit owns the shadow ray / normal
+    int light = -1;  // for shadow segments, the index into RayNode::lights
+    bool miss = false;  // a ray that hit nothing, cut at `missLength`
+};
+
+/// The segments of every ray, shadow ray and hit normal of `tree`. Rays
+/// that miss and rays towards directional lights are drawn `missLength`
+/// long; blocked shadow rays end at their blocker; normals (the shading
+/// normals at hits) are `normalLength` long.
+std::vector<RaySegment> raySegments(const RayTree& tree, float missLength, float normalLength);
+
 const char* toString(RayKind k);  // "primary", "shadow", "reflection", "refraction"
 const char* toString(LightTerm::Shadow s);  // "not-traced", "lit", "blocked"
 const char* toString(TexEnvMode m);         // "modulate", "decal", "blend", "replace", "add"

@@ -1,14 +1,57 @@
 #pragma once
-/// Reading scene files through osgDB with errors that name the file and say
-/// what went wrong (missing, unreadable, no plugin, plugin refused it).
+/// Reading scene files through osgDB without letting a bad file take the
+/// program down.
+///
+/// OSG's readers crash, hang and abort on corrupted input (PLATFORM.md,
+/// "Files that fight back"), and a try/catch cannot stop a segfault inside a
+/// plugin. So by default the file is read in a forked child process with a
+/// memory limit and a wall-clock timeout: the child reads it with osgDB,
+/// checks the texture images against the budget, and sends the graph back as
+/// .osgb with the image data embedded; the parent reads that well-formed
+/// stream. A crash, hang, abort or out-of-memory in the child becomes a
+/// specula::Error naming the file and what happened.
+///
+/// Environment overrides (read by defaultLoadOptions): SPECULA_LOAD_IN_PROCESS=1
+/// (no child: for debuggers), SPECULA_LOAD_TIMEOUT (seconds),
+/// SPECULA_LOAD_MEMORY_MB (the child's memory budget).
 #include <osg/Node>
 #include <osg/ref_ptr>
 
+#include <cstddef>
 #include <string>
+#include <vector>
 
 namespace specula {
 
-/// Throws specula::Error on failure; never returns null.
+struct LoadOptions {
+    /// Read in a child process (the default). False reads in this process:
+    /// faster by a fork and a re-serialisation, but a crashing plugin crashes us.
+    bool isolate = true;
+    double timeoutSeconds = 120;
+    /// Address space the child may add to what it inherits (RLIMIT_AS). 0: the
+    /// default, min(8 GiB, half the physical memory). Not applied in builds
+    /// with AddressSanitizer or ThreadSanitizer, whose shadow memory it would starve.
+    size_t memoryBudgetBytes = 0;
+    /// Texture images with more texels than this are refused, before OSG
+    /// decodes them where their header can be read (the same budget as
+    /// ExtractOptions::maxTextureTexels).
+    size_t maxImageTexels = size_t(16384) * 16384;
+};
+
+/// The defaults with the environment overrides applied.
+LoadOptions defaultLoadOptions();
+
+/// Reads a scene file. Throws specula::Error on failure; never returns null.
+/// Texture images that could not be read are reported in `warnings` (the
+/// scene still loads, as OSG's viewer would show it, untextured there).
 osg::ref_ptr<osg::Node> loadSceneFile(const std::string& path);
+osg::ref_ptr<osg::Node> loadSceneFile(const std::string& path, const LoadOptions& options,
+                                      std::vector<std::string>* warnings = nullptr);
+
+/// Reads a scene held in memory with the osgDB reader for `extension`
+/// ("osgt", "obj", ...), in this process and unguarded: for the fuzzer and
+/// for tests. `name` is used in messages. Throws specula::Error.
+osg::ref_ptr<osg::Node> readSceneFromMemory(const std::string& bytes, const std::string& extension,
+                                            const std::string& name);
 
 }  // namespace specula

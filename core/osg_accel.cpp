@@ -53,13 +53,26 @@ struct KdAttachment {
     bool ours = false;  // false: the file came with a kd-tree; leave it there
 };
 
+// Never destroyed: an accelerator held by another static object may release
+// its kd-trees after function-local statics are gone.
 std::mutex& kdMutex() {
-    static std::mutex m;
-    return m;
+    static auto* m = new std::mutex;
+    return *m;
 }
 std::map<osg::Geometry*, KdAttachment>& kdAttachments() {
-    static std::map<osg::Geometry*, KdAttachment> m;
-    return m;
+    static auto* m = new std::map<osg::Geometry*, KdAttachment>;
+    return *m;
+}
+
+/// OSG 3.6.5's kd-tree builder collects quad-strip quads through
+/// TemplatePrimitiveIndexFunctor as (p0, p1, p2, p3), a bow tie, where the
+/// plain path's TemplatePrimitiveFunctor passes (p0, p1, p3, p2); its kd-tree
+/// then misses part of every GL_QUAD_STRIP quad. Such geometry gets no
+/// kd-tree and goes through OSG's plain path, which is right.
+bool hasQuadStrip(const osg::Geometry& g) {
+    for (unsigned i = 0; i < g.getNumPrimitiveSets(); ++i)
+        if (g.getPrimitiveSet(i)->getMode() == GL_QUAD_STRIP) return true;
+    return false;
 }
 
 /// The kd-trees one accelerator holds; releases them however construction ends.
@@ -83,7 +96,7 @@ public:
         KdAttachment& a = kdAttachments()[&g];
         if (a.users++ == 0) {
             a.previous = g.getShape();
-            a.ours = dynamic_cast<osg::KdTree*>(g.getShape()) == nullptr;
+            a.ours = dynamic_cast<osg::KdTree*>(g.getShape()) == nullptr && !hasQuadStrip(g);
             if (a.ours) {
                 osg::ref_ptr<osg::KdTreeBuilder> builder = new osg::KdTreeBuilder;
                 builder->apply(g);

@@ -73,9 +73,11 @@ PreparedScene prepareSceneGraph(osg::Node* root, const std::string& name, const 
 
 PreparedScene prepareSceneFile(const std::string& path, const RenderSettings& settings) {
     double t0 = nowSeconds();
-    osg::ref_ptr<osg::Node> root = loadSceneFile(path);
+    std::vector<std::string> loadWarnings;  // texture images that could not be read
+    osg::ref_ptr<osg::Node> root = loadSceneFile(path, defaultLoadOptions(), &loadWarnings);
     double t1 = nowSeconds();
     PreparedScene ps = prepareSceneGraph(root.get(), path, settings);
+    ps.warnings.insert(ps.warnings.begin(), loadWarnings.begin(), loadWarnings.end());
     ps.times.load = t1 - t0;
     return ps;
 }

@@ -222,6 +222,8 @@ public:
                 uint32_t mask = (1u << w) - 1u;
                 v[k] = float((word >> shift) & mask) / float(mask);
             }
+        } else if (m_type == gl::UNSIGNED_BYTE) {
+            for (int k = 0; k < m_count; ++k) v[k] = float(p[k]) * (1.f / 255.f);  // the common case, inline
         } else {
             for (int k = 0; k < m_count; ++k) v[k] = readElement(p + k * m_elemBytes, m_type);
         }

@@ -11,6 +11,12 @@ PACKAGES=(
   libgtest-dev libbenchmark-dev
   libimgui-dev libglfw3-dev libgl1-mesa-dev libgl1-mesa-dri
   xvfb xauth
+  zlib1g-dev
+  # tests/povray_test.cpp: renders the export-pov output (skipped when absent).
+  povray
+  # scripts/ci_hardening.sh: clang for the libFuzzer build; its sanitizer and
+  # libFuzzer runtimes are only "Recommends" of clang, so named here.
+  clang libclang-rt-14-dev
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -8,4 +8,17 @@ target_compile_definitions(specula_tests PRIVATE
   SPECULA_BINARY="$<TARGET_FILE:specula>"
   SPECULA_MODELS_DIR="${CMAKE_SOURCE_DIR}/../shared/models")
 add_dependencies(specula_tests specula)
+
+# The catalogue of bad inputs (tests/bad/README.md), generated at build time.
+add_executable(specula_make_bad_inputs ${CMAKE_CURRENT_SOURCE_DIR}/bad/make_bad_inputs.cpp)
+find_package(ZLIB REQUIRED)
+target_link_libraries(specula_make_bad_inputs PRIVATE PkgConfig::OSG ZLIB::ZLIB)
+set(SPECULA_BAD_INPUTS_DIR ${CMAKE_CURRENT_BINARY_DIR}/bad-inputs)
+add_custom_command(OUTPUT ${SPECULA_BAD_INPUTS_DIR}/STAMP
+  COMMAND ${CMAKE_COMMAND} -E env OSG_NOTIFY_LEVEL=FATAL $<TARGET_FILE:specula_make_bad_inputs> ${SPECULA_BAD_INPUTS_DIR}
+  DEPENDS specula_make_bad_inputs
+  COMMENT "Generating the bad-input catalogue")
+add_custom_target(specula_bad_inputs DEPENDS ${SPECULA_BAD_INPUTS_DIR}/STAMP)
+add_dependencies(specula_tests specula_bad_inputs)
+target_compile_definitions(specula_tests PRIVATE SPECULA_BAD_INPUTS_DIR="${SPECULA_BAD_INPUTS_DIR}")
 gtest_discover_tests(specula_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "OSG_NOTIFY_LEVEL=FATAL")

@@ -2,6 +2,7 @@
 // the texture environment per base format, and every image layout OSG loads.
 // Expected values are worked out by hand in the comments, from the GL 2.1
 // spec (sections 3.8.7-3.8.8, tables 3.15, 3.22, 3.23), not from the code.
+#include "core/error.h"
 #include "core/report.h"
 #include "core/texture_convert.h"
 #include "core/texture_sampling.h"
@@ -41,6 +42,8 @@ osg::ref_ptr<osg::Texture2D> makeTexture(osg::Image* img, osg::Texture::FilterMo
     t->setFilter(osg::Texture::MIN_FILTER, min);
     t->setFilter(osg::Texture::MAG_FILTER, mag);
     t->setResizeNonPowerOfTwoHint(false);
+    t->setWrap(osg::Texture::WRAP_S, osg::Texture::REPEAT);  // OSG's default is CLAMP
+    t->setWrap(osg::Texture::WRAP_T, osg::Texture::REPEAT);
     return t;
 }
 
@@ -123,10 +126,11 @@ const WrapCase kWrapCases[] = {
     // CLAMP_TO_EDGE to [1/8, 7/8]: u = .5 .5 .5 .5 .75 3.25 3.5 3.5 3.5 3.5
     {osg::Texture::CLAMP_TO_EDGE, osg::Texture::NEAREST, {.1f, .1f, .1f, .1f, .1f, .9f, .9f, .9f, .9f, .9f}},
     {osg::Texture::CLAMP_TO_EDGE, osg::Texture::LINEAR, {.1f, .1f, .1f, .1f, .15f, .825f, .9f, .9f, .9f, .9f}},
-    // CLAMP_TO_BORDER to [-1/8, 9/8]: u = -.5 -.5 -.5 .25 .75 3.25 3.75 4.25 4.5 4.5
+    // CLAMP_TO_BORDER to [-1/8, 9/8]: u = -.5 -.5 -.25 .25 .75 3.25 3.75 4.25 4.5 4.5
     {osg::Texture::CLAMP_TO_BORDER, osg::Texture::NEAREST, {.05f, .05f, .05f, .1f, .1f, .9f, .9f, .05f, .05f, .05f}},
-    // u=-.5 -> border; .25 -> .0875; 3.75 -> .6875; 4.25 -> .25*c3 + .75*b = .2625; 4.5 -> border
-    {osg::Texture::CLAMP_TO_BORDER, osg::Texture::LINEAR, {.05f, .05f, .05f, .0875f, .15f, .825f, .6875f, .2625f,
+    // u=-.5 -> border; -.25 -> .75*b + .25*c0 = .0625; .25 -> .0875; 3.75 -> .6875;
+    // 4.25 -> .25*c3 + .75*b = .2625; 4.5 -> border
+    {osg::Texture::CLAMP_TO_BORDER, osg::Texture::LINEAR, {.05f, .05f, .0625f, .0875f, .15f, .825f, .6875f, .2625f,
                                                            .05f, .05f}},
 };
 
@@ -502,8 +506,10 @@ TEST(TextureShare, ImageUsedByTwoTexturesIsConvertedOnce) {
 }
 
 TEST(TextureInfo, DefaultSceneListsSizeFormatWrapFilterAndLevels) {
-    RenderSettings s;
-    PreparedScene ps = prepareSceneFile(test::sourcePath("scenes/mirror-lights.osgt"), s);
+    // Read in process with osgDB (the image paths resolve against the scene's folder).
+    osg::ref_ptr<osg::Node> root = osgDB::readNodeFile(test::sourcePath("scenes/mirror-lights.osgt"));
+    ASSERT_TRUE(root.valid());
+    PreparedScene ps = prepareSceneGraph(root.get(), "mirror-lights", RenderSettings{});
     nlohmann::json j = sceneInfoJson(ps.scene);
     ASSERT_EQ(j["textures"].size(), 3u);
     const auto& t = j["textures"][0];

@@ -24,6 +24,10 @@ int renderCommand(int argc, char** argv) {
     applyRenderFlags(a, s);
     const std::string* aovName = a.get("--aov");
     const AovKind aov = aovName ? parseAov(*aovName, "--aov") : AovKind::Depth;
+    // Refuse unwritable outputs before the render, so a failed run leaves no
+    // image without its timings (and wastes no render on a typo).
+    checkImageOutputPath(*out);
+    if (const std::string* tf = a.get("--timings")) checkTextOutputPath(*tf);
 
     PreparedScene ps = prepareSceneFile(a.positional[0], s);
     for (const auto& w : ps.warnings) std::cerr << "warning: " << w << "\n";

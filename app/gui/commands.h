@@ -30,36 +30,43 @@ struct Command {
     EditScope scope = EditScope::Shading;
     int x = 0, y = 0;
     osg::ref_ptr<osg::Node> node;  // RemoveLight: the LightSource
+
+    static Command of(Kind k, const std::string& path = "") {
+        Command c;
+        c.kind = k;
+        c.path = path;
+        return c;
+    }
 };
 
 class Commands {
 public:
-    void load(const std::string& path) { push({Command::Kind::Load, path}); }
+    void load(const std::string& path) { push(Command::of(Command::Kind::Load, path)); }
     /// Saves as .osgt; an empty path saves to the document's own path.
-    void save(const std::string& path = "") { push({Command::Kind::Save, path}); }
+    void save(const std::string& path = "") { push(Command::of(Command::Kind::Save, path)); }
     void sceneEdited(EditScope scope = EditScope::Shading) {
-        Command c{Command::Kind::SceneEdited};
+        Command c = Command::of(Command::Kind::SceneEdited);
         c.scope = scope;
         push(c);
     }
-    void restartRender() { push({Command::Kind::Restart}); }
-    void cancelRender() { push({Command::Kind::Cancel}); }
-    void saveImage(const std::string& path) { push({Command::Kind::SaveImage, path}); }
+    void restartRender() { push(Command::of(Command::Kind::Restart)); }
+    void cancelRender() { push(Command::of(Command::Kind::Cancel)); }
+    void saveImage(const std::string& path) { push(Command::of(Command::Kind::SaveImage, path)); }
     /// The format follows the extension: .md, .csv, else JSON.
-    void exportTimings(const std::string& path) { push({Command::Kind::ExportTimings, path}); }
+    void exportTimings(const std::string& path) { push(Command::of(Command::Kind::ExportTimings, path)); }
     void pickPixel(int x, int y) {
-        Command c{Command::Kind::PickPixel};
+        Command c = Command::of(Command::Kind::PickPixel);
         c.x = x;
         c.y = y;
         push(c);
     }
-    void resetCamera() { push({Command::Kind::ResetCamera}); }
-    void quit() { push({Command::Kind::Quit}); }
+    void resetCamera() { push(Command::of(Command::Kind::ResetCamera)); }
+    void quit() { push(Command::of(Command::Kind::Quit)); }
     /// Structural edits go through the application, which first stops a
     /// render that traces the graph itself (the OSG accelerators).
-    void addLight() { push({Command::Kind::AddLight}); }
+    void addLight() { push(Command::of(Command::Kind::AddLight)); }
     void removeLight(osg::Node* lightSource) {
-        Command c{Command::Kind::RemoveLight};
+        Command c = Command::of(Command::Kind::RemoveLight);
         c.node = lightSource;
         push(c);
     }

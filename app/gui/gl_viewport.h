@@ -65,6 +65,8 @@ public:
     bool readDepth(std::vector<float>& out) const;
 
     osgViewer::Viewer* viewer() { return m_viewer.get(); }
+    /// The queue drawWindow() forwards mouse events to (window pixels, y up).
+    osgGA::EventQueue* eventQueue() { return m_window->getEventQueue(); }
 
 private:
     void attachTextures();

@@ -229,7 +229,9 @@ bool RenderController::ensureAccelerator(const RenderJob& job, const std::shared
     if (m_accel) m_retiredAccels.push_back(std::move(m_accel));
     if (m_accelScene) m_retiredScenes.push_back(std::move(m_accelScene));
     m_accel = std::move(accel);
-    m_accelScene = owner->scene;
+    // Embree needs nothing of the scene after the build; the OSG
+    // accelerators trace its graph, so it stays alive with them.
+    m_accelScene = kind == AccelKind::Embree ? nullptr : owner->scene;
     m_accelGeneration = job.geometryGeneration;
     m_accelKind = kind;
     return true;

@@ -74,8 +74,9 @@ struct PassReport {
     std::string error;        // non-empty: the job failed (accelerator could not be built)
 };
 
-/// The accelerator the render thread holds, with the scene it was built
-/// from (OSG accelerators trace that scene's graph), for picking on the UI thread.
+/// The accelerator the render thread holds, for picking on the UI thread;
+/// `scene` is the one it traces for the OSG accelerators (null for Embree,
+/// which traces its own copy of the triangles).
 struct AccelSnapshot {
     std::shared_ptr<const Accelerator> accel;
     std::shared_ptr<const RenderScene> scene;

@@ -42,25 +42,32 @@ Session::~Session() {
 bool Session::loadScene(const std::string& path) {
     double t0 = nowSeconds();
     osg::ref_ptr<osg::Node> root;
+    std::vector<std::string> imageWarnings;
     try {
-        root = loadSceneFile(path);
+        root = loadSceneFile(path, defaultLoadOptions(), &imageWarnings);
     } catch (const std::exception& e) {
         m_state.log.error(e.what());
         return false;
     }
-    double t1 = nowSeconds();
+    for (const auto& w : imageWarnings) m_state.log.warning(w);
+    return openGraph(root, path, nowSeconds() - t0);
+}
+
+bool Session::openGraph(osg::ref_ptr<osg::Node> root, const std::string& path, double loadSeconds) {
+    const double t1 = nowSeconds();
     // A new scene starts from the command line's camera, not the last scene's view.
     RenderSettings settings = m_state.live;
     settings.camera = m_state.initialCamera;
     std::vector<std::string> warnings;
     std::shared_ptr<const RenderScene> scene;
     try {
+        if (!root) throw Error(path + ": no scene graph");
         scene = std::make_shared<const RenderScene>(extractScene(root.get(), path, extractOptionsFor(settings), warnings));
     } catch (const std::exception& e) {
         m_state.log.error(e.what());
         return false;
     }
-    double t2 = nowSeconds();
+    const double t2 = nowSeconds();
 
     m_controller.cancel();
     m_state.doc = std::make_unique<SceneDocument>();
@@ -82,11 +89,11 @@ bool Session::loadScene(const std::string& path) {
         m_state.log.warning(std::to_string(warnings.size() - kMaxWarningsLogged) + " more warnings not shown");
     m_state.log.info("loaded " + path + ": " + std::to_string(scene->triangleCount()) + " triangles, " +
                      std::to_string(scene->lights.size()) + " lights, " + std::to_string(scene->textures.size()) +
-                     " textures (load " + seconds(t1 - t0) + ", prepare " + seconds(t2 - t1) + ")");
+                     " textures (load " + seconds(loadSeconds) + ", prepare " + seconds(t2 - t1) + ")");
     StageTimes times;
-    times.load = t1 - t0;
+    times.load = loadSeconds;
     times.prepare = t2 - t1;
-    submit("load", false, t0, times);
+    submit("load", false, t1 - loadSeconds, times);
     return true;
 }
 
@@ -221,9 +228,9 @@ void Session::pickPixel(int x, int y) {
     p.height = s.height;
     if (m_state.result.width == s.width && m_state.result.height == s.height) p.color = m_state.result.at(x, y);
     AccelSnapshot snap = m_controller.snapshot();
-    if (snap.accel && snap.scene && snap.geometryGeneration == m_state.geometryGeneration) {
-        // The snapshot's scene has the same triangles as the current one;
-        // the current one has the current camera.
+    if (snap.accel && snap.geometryGeneration == m_state.geometryGeneration) {
+        // Built for the same triangles as the current scene, whose camera
+        // is the one the result view shows.
         Tracer tracer(*m_state.scene, *snap.accel, s);
         Hit hit;
         if (snap.accel->intersect(tracer.primaryRay(x, y), hit)) {

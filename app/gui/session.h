@@ -27,6 +27,8 @@ public:
     /// Loads a scene file and starts rendering it. On failure the error goes
     /// to the log, the previous scene stays, and false is returned.
     bool loadScene(const std::string& path);
+    /// The same for a graph already in memory; `name` stands for its file.
+    bool openGraph(osg::ref_ptr<osg::Node> root, const std::string& name, double loadSeconds = 0);
 
     /// Runs (and clears) the queued commands. Quit and ResetCamera's GL part
     /// are the window's business; they are left for it to read before.

@@ -1,7 +1,10 @@
 // make_scenes.cpp - writes the Specula test scenes.
 //
-//   specula_make_scenes OUTDIR        write OUTDIR/mirror-lights.osgt, OUTDIR/two-mirrors.osgt
-//                                     and the procedural textures OUTDIR/images/*.png
+//   specula_make_scenes OUTDIR [--large]  write OUTDIR/mirror-lights.osgt, two-mirrors.osgt,
+//                                     spot-attenuation.osgt, wrap-texenv.osgt, glass.osgt,
+//                                     cornell-box.osgt and the textures OUTDIR/images/*.png;
+//                                     with --large also large-mesh.osgb (1,008,200 triangles,
+//                                     about 24 MB, not committed: see .gitignore)
 //   specula_make_scenes --check FILE  print a summary of a scene file (names, triangles,
 //                                     descriptions, lights, bound, home eye, normal sanity)
 //
@@ -504,7 +507,7 @@ osg::ref_ptr<osg::Node> buildMirrorLights(const Textures& tx) {
     room->setName("Room");
     auto floor = patch("Floor", osg::Vec3(-2.5f, -2, 0), osg::Vec3(5, 0, 0), osg::Vec3(0, 4, 0), 10, 8, 0.5f, true);
     floor->setStateSet(textured(material({0.6f, 0.6f, 0.6f}, {0.8f, 0.8f, 0.8f}, {0.15f, 0.15f, 0.15f}, 16), tx.floor.get()));
-    auto back = patch("BackWall", osg::Vec3(2.5f, 2, 0), osg::Vec3(-5, 0, 0), osg::Vec3(0, 0, 3), 10, 6, 0, false);
+    auto back = patch("BackWall", osg::Vec3(-2.5f, 2, 0), osg::Vec3(5, 0, 0), osg::Vec3(0, 0, 3), 10, 6, 0, false);  // normal -Y, towards the room
     back->setStateSet(material({0.72f, 0.69f, 0.63f}, {0.75f, 0.72f, 0.66f}, {0, 0, 0}, 1));
     auto left = patch("LeftWall", osg::Vec3(-2.5f, 2, 0), osg::Vec3(0, -4, 0), osg::Vec3(0, 0, 3), 8, 6, 0, false);
     left->setStateSet(material({0.52f, 0.58f, 0.66f}, {0.55f, 0.62f, 0.70f}, {0, 0, 0}, 1));
@@ -604,7 +607,7 @@ osg::ref_ptr<osg::Node> buildTwoMirrors(const Textures& tx) {
     room->setName("Room");
     auto floor = patch("Floor", osg::Vec3(-2.2f, -1.3f, 0), osg::Vec3(5, 0, 0), osg::Vec3(0, 3.6f, 0), 10, 8, 0.5f, true);
     floor->setStateSet(textured(material({0.6f, 0.6f, 0.6f}, {0.8f, 0.8f, 0.8f}, {0.15f, 0.15f, 0.15f}, 16), tx.floor.get()));
-    auto back = patch("BackWall", osg::Vec3(2.8f, 2.3f, 0), osg::Vec3(-5, 0, 0), osg::Vec3(0, 0, 2.6f), 10, 5, 0, false);
+    auto back = patch("BackWall", osg::Vec3(-2.2f, 2.3f, 0), osg::Vec3(5, 0, 0), osg::Vec3(0, 0, 2.6f), 10, 5, 0, false);  // normal -Y
     back->setStateSet(material({0.62f, 0.66f, 0.72f}, {0.65f, 0.7f, 0.76f}, {0, 0, 0}, 1));
     room->addDrawable(floor.get());
     room->addDrawable(back.get());
@@ -650,6 +653,288 @@ osg::ref_ptr<osg::Node> buildTwoMirrors(const Textures& tx) {
     root->addChild(light(root.get(), "Light0.point", 0, osg::Vec4(corridor(0.0f, 0.65f) + osg::Vec3(0, 0, 2.1f), 1), 0.6f, 0.08f).get());
     root->addChild(light(root.get(), "Light1.directional", 1, osg::Vec4(0.2f, -0.8f, 0.55f, 0), 0.45f, 0).get());
     return root;
+}
+
+// ---------------------------------------------------------------------------
+// Scene library (issue 5): spot/attenuation study, wrap/TexEnv showcase, glass,
+// Cornell box, and (on request) a large mesh for scaling
+// ---------------------------------------------------------------------------
+
+// 64x64 RGBA test card for the wrap/TexEnv showcase: red rises with s, green with t (so
+// REPEAT and MIRROR look different), a blue 4x4 checker, a dark 2-texel frame (CLAMP vs
+// CLAMP_TO_EDGE differ at the frame), alpha 1 inside a centred disc and 0.25 outside (DECAL
+// and BLEND differ from REPLACE).
+osg::ref_ptr<osg::Image> writeCard(const std::string& outdir) {
+    const int size = 64;
+    osg::ref_ptr<osg::Image> img = new osg::Image;
+    img->allocateImage(size, size, 1, GL_RGBA, GL_UNSIGNED_BYTE);
+    for (int y = 0; y < size; ++y) {
+        unsigned char* row = img->data(0, y);
+        for (int x = 0; x < size; ++x) {
+            const bool frame = x < 2 || y < 2 || x >= size - 2 || y >= size - 2;
+            const bool check = ((x / 16) + (y / 16)) % 2 == 0;
+            const float dx = x + 0.5f - size / 2.0f, dy = y + 0.5f - size / 2.0f;
+            const bool disc = dx * dx + dy * dy < 0.16f * size * size;
+            unsigned char* p = row + 4 * x;
+            p[0] = frame ? 20 : static_cast<unsigned char>(40 + 200 * x / (size - 1));
+            p[1] = frame ? 20 : static_cast<unsigned char>(40 + 200 * y / (size - 1));
+            p[2] = frame ? 20 : (check ? 220 : 60);
+            p[3] = disc ? 255 : 64;
+        }
+    }
+    const std::string rel = "images/wrap-card.png";
+    const std::string full = osgDB::concatPaths(outdir, rel);
+    osgDB::ReaderWriter* rw = pluginFor("png");
+    writeAtomically(full, [&](std::ostream& out) { return rw->writeImage(*img, out).success(); });
+    osg::ref_ptr<osg::Image> loaded = osgDB::readRefImageFile(full);
+    if (!loaded || loaded->s() != size || loaded->t() != size) fail("cannot read back '" + full + "'");
+    loaded->setFileName(rel);
+    return loaded;
+}
+
+// One quad origin + s*U + t*V (normal U x V) with texture coordinates spanning [uv0, uv1].
+osg::ref_ptr<osg::Geometry> uvQuad(const std::string& name, const osg::Vec3& origin, const osg::Vec3& U,
+                                   const osg::Vec3& V, const osg::Vec2& uv0, const osg::Vec2& uv1) {
+    Mesh m(name, true);
+    const osg::Vec3 n = U ^ V;
+    m.add(origin, n, uv0);
+    m.add(origin + U, n, osg::Vec2(uv1.x(), uv0.y()));
+    m.add(origin + U + V, n, uv1);
+    m.add(origin + V, n, osg::Vec2(uv0.x(), uv1.y()));
+    m.drawArrays(GL_QUADS, 0, 4);
+    return m.finish();
+}
+
+// Upright triangular prism (base on z = 0) around the local origin, flat-shaded faces.
+osg::ref_ptr<osg::Geometry> prism(const std::string& name, float side, float h) {
+    Mesh m(name, false);
+    auto tris = m.elements(GL_TRIANGLES);
+    osg::Vec3 c[3];
+    for (int i = 0; i < 3; ++i) {
+        const float a = 2 * kPi * i / 3 + kPi / 2;
+        c[i] = osg::Vec3(std::cos(a), std::sin(a), 0) * (side / std::sqrt(3.0f));
+    }
+    const osg::Vec3 up(0, 0, h);
+    auto tri = [&](const osg::Vec3& a, const osg::Vec3& b, const osg::Vec3& d) {
+        const osg::Vec3 n = (b - a) ^ (d - a);
+        for (const osg::Vec3& p : {a, b, d}) tris->push_back(m.add(p, n));
+    };
+    tri(c[0], c[2], c[1]);                 // bottom, facing -Z
+    tri(c[0] + up, c[1] + up, c[2] + up);  // top, facing +Z
+    for (int i = 0; i < 3; ++i) {
+        const osg::Vec3 a = c[i], b = c[(i + 1) % 3];
+        tri(a, b, b + up);
+        tri(a, b + up, a + up);
+    }
+    return m.finish();
+}
+
+osg::ref_ptr<osg::LightSource> spotLight(osg::Group* root, const std::string& name, int num, const osg::Vec3& pos,
+                                         const osg::Vec3& dir, float cutoff, float exponent, float intensity) {
+    auto l = light(root, name, num, osg::Vec4(pos, 1), intensity, 0);
+    osg::Vec3 d = dir;
+    d.normalize();
+    l->getLight()->setDirection(d);
+    l->getLight()->setSpotCutoff(cutoff);
+    l->getLight()->setSpotExponent(exponent);
+    return l;
+}
+
+void addGlassFlags(osg::Node* node, const char* transmissive) {
+    node->addDescription("Photorealism: Material.refractiveIndex 1.5");
+    node->addDescription(std::string("Photorealism: Material.transmissiveColor ") + transmissive);
+}
+
+osg::ref_ptr<osg::StateSet> glassMaterial() {
+    return material({0.02f, 0.02f, 0.02f}, {0.04f, 0.04f, 0.04f}, {0.9f, 0.9f, 0.9f}, 96);
+}
+
+// Spot lights and attenuation: four spots straight down on the back half of a grey floor
+// (cutoff 15/25/35/45 deg, exponent 0/4/16/48: hard edge to soft falloff) and three
+// positional lights low over the front half with constant, linear and quadratic attenuation.
+// The whole study is tilted 50 deg about X (back edge up) so the home view, which looks
+// horizontally, sees the floor and its pools of light instead of grazing it.
+osg::ref_ptr<osg::Node> buildSpotAttenuation() {
+    osg::ref_ptr<osg::Group> root = new osg::Group;
+    root->setName("SpotAttenuation");
+    auto tilt = transform("Tilt", osg::Matrix::rotate(osg::DegreesToRadians(50.0), osg::Vec3(1, 0, 0)));
+    root->addChild(tilt.get());
+    auto floor = object("Floor", patch("Floor.mesh", osg::Vec3(-4, -2.5f, 0), osg::Vec3(8, 0, 0), osg::Vec3(0, 5, 0), 16, 10, 0, true),
+                        material({0.5f, 0.5f, 0.5f}, {0.7f, 0.7f, 0.7f}, {0.1f, 0.1f, 0.1f}, 8));
+    tilt->addChild(floor.get());
+    const float cutoffs[4] = {15, 25, 35, 45}, exponents[4] = {0, 4, 16, 48};
+    for (int i = 0; i < 4; ++i) {
+        const float x = -3 + 2.0f * i;
+        tilt->addChild(spotLight(root.get(), "Spot" + std::to_string(i), i, osg::Vec3(x, 1, 2.4f), osg::Vec3(0, 0, -1),
+                                 cutoffs[i], exponents[i], 0.9f).get());
+        tilt->addChild(object("Ball" + std::to_string(i), sphere("Ball" + std::to_string(i) + ".mesh", osg::Vec3(x, 1.2f, 0.15f), 0.15f, 24, 12),
+                              material({0.6f, 0.6f, 0.6f}, {0.85f, 0.85f, 0.85f}, {0.4f, 0.4f, 0.4f}, 32)).get());
+    }
+    // Positional lights 0.5 m above the floor; the attenuation factor is 1 / (kc + kl d + kq d^2).
+    const float att[3][3] = {{1, 0, 0}, {0.25f, 1.5f, 0}, {0.25f, 0, 3}};
+    const char* names[3] = {"Point.constant", "Point.linear", "Point.quadratic"};
+    for (int i = 0; i < 3; ++i) {
+        auto l = light(root.get(), names[i], 4 + i, osg::Vec4(-2.6f + 2.6f * i, -1.2f, 0.5f, 1), i == 0 ? 0.25f : 0.6f, 0);
+        l->getLight()->setConstantAttenuation(att[i][0]);
+        l->getLight()->setLinearAttenuation(att[i][1]);
+        l->getLight()->setQuadraticAttenuation(att[i][2]);
+        tilt->addChild(l.get());
+    }
+    // A dim fill from the front so the floor is not black outside the pools.
+    tilt->addChild(light(root.get(), "Fill.directional", 7, osg::Vec4(0, -0.6f, 0.8f, 0), 0.1f, 0.05f).get());
+    return root;
+}
+
+// Wrap modes and texture environments: the top row shows uv in [-1, 2] under REPEAT,
+// MIRROR, CLAMP, CLAMP_TO_EDGE and CLAMP_TO_BORDER (magenta border); the bottom row the
+// same card in [0, 1] on an orange material under MODULATE, DECAL, BLEND (blue TexEnv
+// colour), REPLACE and ADD.
+osg::ref_ptr<osg::Node> buildWrapTexEnv(osg::Image* card) {
+    osg::ref_ptr<osg::Group> root = new osg::Group;
+    root->setName("WrapTexEnv");
+    osg::ref_ptr<osg::Geode> wall = new osg::Geode;
+    wall->setName("Wall");
+    auto back = patch("BackWall", osg::Vec3(-3.4f, 0.05f, -0.3f), osg::Vec3(6.8f, 0, 0), osg::Vec3(0, 0, 3.1f), 4, 2, 0, false);
+    back->setStateSet(material({0.3f, 0.3f, 0.3f}, {0.35f, 0.35f, 0.35f}, {0, 0, 0}, 1));
+    wall->addDrawable(back.get());
+    root->addChild(wall.get());
+    const osg::Texture::WrapMode wraps[5] = {osg::Texture::REPEAT, osg::Texture::MIRROR, osg::Texture::CLAMP,
+                                             osg::Texture::CLAMP_TO_EDGE, osg::Texture::CLAMP_TO_BORDER};
+    const char* wrapNames[5] = {"Repeat", "Mirror", "Clamp", "ClampToEdge", "ClampToBorder"};
+    const osg::TexEnv::Mode envs[5] = {osg::TexEnv::MODULATE, osg::TexEnv::DECAL, osg::TexEnv::BLEND,
+                                       osg::TexEnv::REPLACE, osg::TexEnv::ADD};
+    const char* envNames[5] = {"Modulate", "Decal", "Blend", "Replace", "Add"};
+    for (int row = 0; row < 2; ++row)
+        for (int i = 0; i < 5; ++i) {
+            const bool wrapRow = row == 0;
+            const std::string name = wrapRow ? std::string("Wrap") + wrapNames[i] : std::string("Env") + envNames[i];
+            const osg::Vec2 uv0 = wrapRow ? osg::Vec2(-1, -1) : osg::Vec2(0, 0), uv1 = wrapRow ? osg::Vec2(2, 2) : osg::Vec2(1, 1);
+            auto quad = uvQuad(name + ".mesh", osg::Vec3(-3.2f + 1.3f * i, 0, wrapRow ? 1.4f : 0), osg::Vec3(1.2f, 0, 0),
+                               osg::Vec3(0, 0, 1.2f), uv0, uv1);
+            auto ss = wrapRow ? material({0.9f, 0.9f, 0.9f}, {0.95f, 0.95f, 0.95f}, {0, 0, 0}, 1)
+                              : material({0.8f, 0.45f, 0.1f}, {0.9f, 0.5f, 0.12f}, {0, 0, 0}, 1);
+            osg::ref_ptr<osg::Texture2D> tex = new osg::Texture2D(card);
+            tex->setWrap(osg::Texture::WRAP_S, wrapRow ? wraps[i] : osg::Texture::REPEAT);
+            tex->setWrap(osg::Texture::WRAP_T, wrapRow ? wraps[i] : osg::Texture::REPEAT);
+            tex->setBorderColor(osg::Vec4(1, 0, 1, 1));
+            tex->setFilter(osg::Texture::MIN_FILTER, osg::Texture::LINEAR_MIPMAP_LINEAR);
+            tex->setFilter(osg::Texture::MAG_FILTER, osg::Texture::NEAREST);
+            ss->setTextureAttributeAndModes(0, tex.get(), osg::StateAttribute::ON);
+            osg::ref_ptr<osg::TexEnv> env = new osg::TexEnv(wrapRow ? osg::TexEnv::MODULATE : envs[i]);
+            env->setColor(osg::Vec4(0.2f, 0.4f, 1.0f, 1));
+            ss->setTextureAttribute(0, env.get());
+            root->addChild(object(name, quad, ss).get());
+        }
+    root->addChild(light(root.get(), "Key.directional", 0, osg::Vec4(0.2f, -1, 0.4f, 0), 0.8f, 0.2f).get());
+    return root;
+}
+
+// Glass: an upright slab, a sphere and a triangular prism (index 1.5) on the tiled floor
+// in front of a brick wall, lit by a point light and a directional light.
+osg::ref_ptr<osg::Node> buildGlass(const Textures& tx) {
+    osg::ref_ptr<osg::Group> root = new osg::Group;
+    root->setName("Glass");
+    osg::ref_ptr<osg::Geode> room = new osg::Geode;
+    room->setName("Room");
+    auto floor = patch("Floor", osg::Vec3(-2.5f, -1.5f, 0), osg::Vec3(5, 0, 0), osg::Vec3(0, 3, 0), 10, 6, 0.5f, true);
+    floor->setStateSet(textured(material({0.6f, 0.6f, 0.6f}, {0.8f, 0.8f, 0.8f}, {0.1f, 0.1f, 0.1f}, 16), tx.floor.get()));
+    auto back = patch("BackWall", osg::Vec3(-2.5f, 1.5f, 0), osg::Vec3(5, 0, 0), osg::Vec3(0, 0, 1.8f), 10, 4, 1.0f, true);
+    back->setStateSet(textured(material({0.7f, 0.7f, 0.7f}, {0.8f, 0.8f, 0.8f}, {0, 0, 0}, 1), tx.bricks.get()));
+    room->addDrawable(floor.get());
+    room->addDrawable(back.get());
+    root->addChild(room.get());
+
+    auto slab = object("GlassSlab", box("GlassSlab.mesh", osg::Vec3(0, 0, 0.4f), osg::Vec3(0.45f, 0.06f, 0.4f), 1, false), glassMaterial());
+    addGlassFlags(slab.get(), "0.92 0.96 0.94");
+    root->addChild(transform("GlassSlab.xform", turnZ(-20) * osg::Matrix::translate(-1.5f, -0.2f, 0), slab.get()).get());
+    auto ball = object("GlassSphere", sphere("GlassSphere.mesh", osg::Vec3(0, -0.3f, 0.45f), 0.45f, 64, 32), glassMaterial());
+    addGlassFlags(ball.get(), "0.95 0.95 0.95");
+    root->addChild(ball.get());
+    auto pr = object("GlassPrism", prism("GlassPrism.mesh", 0.7f, 0.9f), glassMaterial());
+    addGlassFlags(pr.get(), "0.9 0.95 1.0");
+    root->addChild(transform("GlassPrism.xform", turnZ(15) * osg::Matrix::translate(1.5f, 0, 0), pr.get()).get());
+
+    root->addChild(light(root.get(), "Light0.point", 0, osg::Vec4(-1, -2.5f, 2.2f, 1), 0.8f, 0.25f).get());
+    root->addChild(light(root.get(), "Light1.directional", 1, osg::Vec4(0.5f, -0.8f, 0.5f, 0), 0.55f, 0).get());
+    return root;
+}
+
+// Cornell-style box (2 m cube open at the front, red left and green right walls), a tall
+// mirror block at the back left and a glass ball at the front right, one ceiling light.
+osg::ref_ptr<osg::Node> buildCornellBox() {
+    osg::ref_ptr<osg::Group> root = new osg::Group;
+    root->setName("CornellBox");
+    osg::ref_ptr<osg::Geode> room = new osg::Geode;
+    room->setName("Room");
+    const osg::Vec3 white(0.73f, 0.73f, 0.7f), red(0.63f, 0.06f, 0.05f), green(0.12f, 0.45f, 0.09f);
+    struct Wall { const char* name; osg::Vec3 origin, U, V, colour; };
+    const Wall walls[5] = {
+        {"Floor", {-1, -1, 0}, {2, 0, 0}, {0, 2, 0}, white},
+        {"Ceiling", {-1, -1, 2}, {0, 2, 0}, {2, 0, 0}, white},
+        {"BackWall", {-1, 1, 0}, {2, 0, 0}, {0, 0, 2}, white},
+        {"LeftWall", {-1, -1, 0}, {0, 2, 0}, {0, 0, 2}, red},
+        {"RightWall", {1, 1, 0}, {0, -2, 0}, {0, 0, 2}, green}};
+    for (const Wall& w : walls) {
+        auto g = patch(w.name, w.origin, w.U, w.V, 4, 4, 0, false);
+        g->setStateSet(material(w.colour * 0.8f, w.colour, {0, 0, 0}, 1));
+        room->addDrawable(g.get());
+    }
+    root->addChild(room.get());
+    auto mirror = object("MirrorBlock", box("MirrorBlock.mesh", osg::Vec3(0, 0, 0.6f), osg::Vec3(0.3f, 0.3f, 0.6f), 1, false),
+                         material({0.05f, 0.05f, 0.05f}, {0.1f, 0.1f, 0.1f}, {0.6f, 0.6f, 0.6f}, 96));
+    mirror->addDescription(kMirror90);
+    root->addChild(transform("MirrorBlock.xform", turnZ(20) * osg::Matrix::translate(-0.4f, 0.35f, 0), mirror.get()).get());
+    auto ball = object("GlassBall", sphere("GlassBall.mesh", osg::Vec3(0.4f, -0.35f, 0.35f), 0.35f, 64, 32), glassMaterial());
+    addGlassFlags(ball.get(), "0.96 0.96 0.96");
+    root->addChild(ball.get());
+    auto l = light(root.get(), "CeilingLight", 0, osg::Vec4(0, 0, 1.9f, 1), 0.9f, 0.12f);
+    l->getLight()->setQuadraticAttenuation(0.15f);
+    root->addChild(l.get());
+    return root;
+}
+
+// A rippled height field of n x n cells (2 n^2 triangles) with analytic normals, one
+// DrawElementsUInt, for scaling measurements. n = 710 gives 1,008,200 triangles.
+osg::ref_ptr<osg::Node> buildLargeMesh(int n) {
+    osg::ref_ptr<osg::Geometry> geom = new osg::Geometry;
+    geom->setName("Ripples.mesh");
+    osg::ref_ptr<osg::Vec3Array> pos = new osg::Vec3Array, nrm = new osg::Vec3Array;
+    const float size = 8.0f, amp = 0.15f, k = 2 * kPi / 1.6f;
+    for (int j = 0; j <= n; ++j)
+        for (int i = 0; i <= n; ++i) {
+            const float x = size * (float(i) / n - 0.5f), y = size * (float(j) / n - 0.5f);
+            const float r = std::sqrt(x * x + y * y) + 1e-6f;
+            const float z = amp * std::cos(k * r) * std::exp(-0.15f * r);
+            const float dzdr = amp * std::exp(-0.15f * r) * (-k * std::sin(k * r) - 0.15f * std::cos(k * r));
+            osg::Vec3 nn(-dzdr * x / r, -dzdr * y / r, 1);
+            nn.normalize();
+            pos->push_back(osg::Vec3(x, y, z));
+            nrm->push_back(nn);
+        }
+    osg::ref_ptr<osg::DrawElementsUInt> tris = new osg::DrawElementsUInt(GL_TRIANGLES);
+    tris->reserve(size_t(6) * n * n);
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+            const unsigned a = j * (n + 1) + i, b = a + 1, d = a + (n + 1), e = d + 1;
+            for (unsigned idx : {a, b, e, a, e, d}) tris->push_back(idx);
+        }
+    geom->setVertexArray(pos.get());
+    geom->setNormalArray(nrm.get(), osg::Array::BIND_PER_VERTEX);
+    geom->addPrimitiveSet(tris.get());
+    osg::ref_ptr<osg::Group> root = new osg::Group;
+    root->setName("LargeMesh");
+    // Tilted 50 deg about X (back edge up), so the horizontal home view sees the ripples.
+    auto ripples = object("Ripples", geom, material({0.3f, 0.35f, 0.45f}, {0.45f, 0.55f, 0.7f}, {0.5f, 0.5f, 0.5f}, 40));
+    root->addChild(transform("Tilt", osg::Matrix::rotate(osg::DegreesToRadians(50.0), osg::Vec3(1, 0, 0)), ripples.get()).get());
+    root->addChild(light(root.get(), "Sun.directional", 0, osg::Vec4(-0.4f, -0.5f, 0.75f, 0), 0.85f, 0.15f).get());
+    return root;
+}
+
+void writeBinaryScene(const std::string& path, osg::Node* scene) {
+    osgDB::ReaderWriter* rw = pluginFor("osgb");
+    osg::ref_ptr<osgDB::Options> opt = new osgDB::Options;
+    opt->setPluginStringData("fileType", "Binary");
+    writeAtomically(path, [&](std::ostream& out) { return rw->writeNode(*scene, out, opt.get()).success(); });
 }
 
 // ---------------------------------------------------------------------------
@@ -785,8 +1070,9 @@ void verifyWritten(const std::string& file, unsigned expectedDescriptions) {
 
 int main(int argc, char** argv) {
     if (argc == 3 && std::string(argv[1]) == "--check") return runCheck(argv[2]);
-    if (argc != 2 || argv[1][0] == '-') {
-        std::cerr << "usage: " << argv[0] << " OUTDIR\n       " << argv[0] << " --check FILE.osgt\n";
+    const bool large = argc == 3 && std::string(argv[2]) == "--large";
+    if ((argc != 2 && !large) || argv[1][0] == '-') {
+        std::cerr << "usage: " << argv[0] << " OUTDIR [--large]\n       " << argv[0] << " --check FILE.osgt\n";
         return 2;
     }
     const std::string outdir = argv[1];
@@ -798,13 +1084,28 @@ int main(int argc, char** argv) {
     tx.floor = writeTexture(outdir, "floor-tiles", 512, floorTexel);
     tx.bricks = writeTexture(outdir, "bricks", 256, brickTexel);
     tx.wood = writeTexture(outdir, "wood", 256, woodTexel);
+    osg::ref_ptr<osg::Image> card = writeCard(outdir);
 
-    const std::string scene1 = osgDB::concatPaths(outdir, "mirror-lights.osgt");
-    const std::string scene2 = osgDB::concatPaths(outdir, "two-mirrors.osgt");
-    writeScene(scene1, buildMirrorLights(tx).get());
-    writeScene(scene2, buildTwoMirrors(tx).get());
-    verifyWritten(scene1, 2);
-    verifyWritten(scene2, 2);
-    std::cout << "wrote " << scene1 << ", " << scene2 << " and 3 textures in " << imagedir << "\n";
+    struct Output { std::string file; osg::ref_ptr<osg::Node> scene; unsigned descriptions; };
+    const std::vector<Output> outputs = {
+        {"mirror-lights.osgt", buildMirrorLights(tx), 2},
+        {"two-mirrors.osgt", buildTwoMirrors(tx), 2},
+        {"spot-attenuation.osgt", buildSpotAttenuation(), 0},
+        {"wrap-texenv.osgt", buildWrapTexEnv(card.get()), 0},
+        {"glass.osgt", buildGlass(tx), 6},
+        {"cornell-box.osgt", buildCornellBox(), 3}};
+    for (const Output& o : outputs) {
+        const std::string path = osgDB::concatPaths(outdir, o.file);
+        writeScene(path, o.scene.get());
+        verifyWritten(path, o.descriptions);
+        std::cout << "wrote " << path << "\n";
+    }
+    if (large) {
+        const std::string path = osgDB::concatPaths(outdir, "large-mesh.osgb");
+        writeBinaryScene(path, buildLargeMesh(710).get());
+        verifyWritten(path, 0);
+        std::cout << "wrote " << path << "\n";
+    }
+    std::cout << "and 4 textures in " << imagedir << "\n";
     return 0;
 }

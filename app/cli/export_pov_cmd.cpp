@@ -1,0 +1,37 @@
+// `specula export-pov SCENE [--preset ...] [render flags] --out FILE.pov`
+// Writes the scene as POV-Ray 3.7 input (core/povray_export.h), with its texture images
+// beside FILE.pov; the render flags decide the camera, resolution, depth and specular model.
+#include "app/cli/args.h"
+#include "app/cli/commands.h"
+#include "core/error.h"
+#include "core/loader.h"
+#include "core/povray_export.h"
+#include "core/renderer.h"
+
+#include <iostream>
+
+namespace specula::cli {
+
+int exportPovCommand(int argc, char** argv) {
+    std::set<std::string> valueFlags = renderValueFlags();
+    valueFlags.insert("--out");
+    Args a = parseArgs(argc, argv, 2, valueFlags, renderSwitchFlags());
+    if (a.positional.size() != 1) throw Error("export-pov: expected exactly one SCENE file");
+    const std::string* out = a.get("--out");
+    if (!out) throw Error("export-pov: --out FILE.pov is required");
+    RenderSettings s;
+    applyRenderFlags(a, s);
+    checkTextOutputPath(*out);  // refuse a bad path before loading the scene
+
+    std::vector<std::string> warnings;
+    osg::ref_ptr<osg::Node> root = loadSceneFile(a.positional[0], defaultLoadOptions(), &warnings);
+    RenderScene scene = extractScene(root.get(), a.positional[0], extractOptionsFor(s), warnings);
+    exportPov(scene, s, *out, warnings);
+    for (const auto& w : warnings) std::cerr << "warning: " << w << "\n";
+    std::cout << a.positional[0] << " -> " << *out << "  (" << scene.triangleCount() << " triangles, "
+              << scene.lights.size() << " lights, " << s.width << "x" << s.height << ", max_trace_level "
+              << s.depth + 1 << ")\n";
+    return 0;
+}
+
+}  // namespace specula::cli

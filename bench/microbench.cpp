@@ -1,0 +1,165 @@
+// Google Benchmark microbenchmarks of the hot paths (issue 4): primary and
+// shadow ray casting per accelerator, one local shading call, one texture
+// lookup per mip mode. All on the default scene, scenes/mirror-lights.osgt,
+// with the rays of a 510x302 render (the thesis's resolution).
+//
+//   build/specula_microbench                       everything
+//   build/specula_microbench --benchmark_filter=Primary
+//
+// items_per_second is rays (or calls) per second on one thread. `none` is
+// slow (tens of microseconds a ray): Google Benchmark runs it for fewer
+// iterations, not for less time.
+#include "core/loader.h"
+#include "core/renderer.h"
+#include "core/texture_sampling.h"
+
+#include <benchmark/benchmark.h>
+
+#include <map>
+#include <memory>
+#include <vector>
+
+using namespace specula;
+
+namespace {
+
+/// The scene, its accelerators and the rays, made once for all benchmarks.
+struct World {
+    RenderSettings settings;
+    PreparedScene ps;  // built with Embree
+    std::map<AccelKind, std::unique_ptr<Accelerator>> osgAccels;
+    std::unique_ptr<Tracer> tracer;
+    std::vector<Ray> primary;
+    std::vector<Ray> shadow;
+    std::vector<SurfaceHit> hits;          // primary hits, for shading
+    std::vector<float> coneWidths;         // the ray cone's width at each hit
+    std::vector<SurfaceHit> texturedHits;  // primary hits on textured triangles
+    std::vector<float> texturedCones;
+
+    World() {
+        settings.width = 510;
+        settings.height = 302;
+        settings.depth = 2;
+        settings.accel = AccelKind::Embree;
+        ps = prepareSceneFile(std::string(SPECULA_SOURCE_DIR) + "/scenes/mirror-lights.osgt", settings);
+        tracer = std::make_unique<Tracer>(ps.scene, *ps.accel, settings);
+        const float spread = tracer->camera().pixelSpread();
+        for (int y = 0; y < settings.height; ++y)
+            for (int x = 0; x < settings.width; ++x) {
+                Ray r = tracer->primaryRay(x, y);
+                primary.push_back(r);
+                Hit h;
+                if (!ps.accel->intersect(r, h)) continue;
+                SurfaceHit sh = tracer->surfaceHit(r, h);
+                hits.push_back(sh);
+                coneWidths.push_back(spread * h.t);
+                if (sh.material->texture >= 0) {
+                    texturedHits.push_back(sh);
+                    texturedCones.push_back(spread * h.t);
+                }
+                // The shadow rays the tracer would cast from this hit.
+                for (const Light& l : ps.scene.lights) {
+                    if (!(sh.material->lightMask & (1u << l.lightNum))) continue;
+                    Vec3 toLight = l.directional ? l.direction : normalize(l.position - sh.point.p);
+                    if (dot(sh.n, toLight) <= 0.f) continue;
+                    Ray s;
+                    s.origin = offsetRayOrigin(sh.point, sh.ng, toLight);
+                    if (l.directional) {
+                        s.dir = toLight;
+                    } else {
+                        s.dir = l.position - s.origin;
+                        s.tfar = 1.f - 1e-5f;
+                    }
+                    shadow.push_back(s);
+                }
+            }
+    }
+
+    const Accelerator& accel(AccelKind k) {
+        if (k == AccelKind::Embree) return *ps.accel;
+        auto& a = osgAccels[k];
+        if (!a) a = createAccelerator(k, ps.scene);
+        return *a;
+    }
+};
+
+World& world() {
+    static World w;
+    return w;
+}
+
+void primaryRays(benchmark::State& state, AccelKind kind) {
+    World& w = world();
+    const Accelerator& accel = w.accel(kind);
+    size_t i = 0, hits = 0;
+    for (auto _ : state) {
+        Hit h;
+        hits += accel.intersect(w.primary[i], h);
+        benchmark::DoNotOptimize(h);
+        if (++i == w.primary.size()) i = 0;
+    }
+    state.SetItemsProcessed(int64_t(state.iterations()));
+    state.counters["hit_fraction"] = state.iterations() ? double(hits) / double(state.iterations()) : 0.0;
+}
+
+void shadowRays(benchmark::State& state, AccelKind kind) {
+    World& w = world();
+    const Accelerator& accel = w.accel(kind);
+    size_t i = 0, blocked = 0;
+    for (auto _ : state) {
+        bool b = accel.occluded(w.shadow[i]);
+        benchmark::DoNotOptimize(b);
+        blocked += b;
+        if (++i == w.shadow.size()) i = 0;
+    }
+    state.SetItemsProcessed(int64_t(state.iterations()));
+    state.counters["blocked_fraction"] = state.iterations() ? double(blocked) / double(state.iterations()) : 0.0;
+}
+
+/// One GL 2.1 lighting evaluation with its shadow rays (Embree) and texture lookup.
+void shadeLocal(benchmark::State& state) {
+    World& w = world();
+    RayCounts counts;
+    size_t i = 0;
+    for (auto _ : state) {
+        const SurfaceHit& sh = w.hits[i];
+        Vec3 dir = normalize(sh.point.p - w.tracer->camera().eye());
+        Vec3 c = w.tracer->shadeLocal(sh, dir, w.coneWidths[i], counts);
+        benchmark::DoNotOptimize(c);
+        if (++i == w.hits.size()) i = 0;
+    }
+    state.SetItemsProcessed(int64_t(state.iterations()));
+}
+
+void textureLookup(benchmark::State& state, MipMode mode) {
+    World& w = world();
+    if (w.texturedHits.empty()) {
+        state.SkipWithError("the scene has no textured hits");
+        return;
+    }
+    size_t i = 0;
+    for (auto _ : state) {
+        const SurfaceHit& sh = w.texturedHits[i];
+        Vec3 dir = normalize(sh.point.p - w.tracer->camera().eye());
+        Vec4 texel = sampleTexture(w.ps.scene, sh, w.texturedCones[i], dir, mode);
+        benchmark::DoNotOptimize(texel);
+        if (++i == w.texturedHits.size()) i = 0;
+    }
+    state.SetItemsProcessed(int64_t(state.iterations()));
+}
+
+BENCHMARK_CAPTURE(primaryRays, embree, AccelKind::Embree);
+BENCHMARK_CAPTURE(primaryRays, kdtree, AccelKind::KdTree);
+BENCHMARK_CAPTURE(primaryRays, none, AccelKind::None);
+BENCHMARK_CAPTURE(shadowRays, embree, AccelKind::Embree);
+BENCHMARK_CAPTURE(shadowRays, kdtree, AccelKind::KdTree);
+BENCHMARK_CAPTURE(shadowRays, none, AccelKind::None);
+BENCHMARK(shadeLocal);
+BENCHMARK_CAPTURE(textureLookup, off, MipMode::Off);
+BENCHMARK_CAPTURE(textureLookup, nearest, MipMode::Nearest);
+BENCHMARK_CAPTURE(textureLookup, trilinear, MipMode::Trilinear);
+BENCHMARK_CAPTURE(textureLookup, aniso, MipMode::Aniso);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,372 @@
+// The three accelerators of issue 4 agree: `none` (OSG's IntersectionVisitor),
+// `kdtree` (the same after osg::KdTreeBuilder) and `embree` give the same
+// image on every bundled scene and the same hit for the same ray; OSG's
+// primitive numbering is mapped back to the right RenderScene triangle for
+// every primitive-set kind; shadow rays honour castShadow per instance.
+#include "core/loader.h"
+#include "core/osg_accel.h"
+#include "tests/test_util.h"
+
+#include <osg/KdTree>
+#include <osg/MatrixTransform>
+#include <osgDB/Registry>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <limits>
+
+using namespace specula;
+namespace fs = std::filesystem;
+
+namespace {
+
+const AccelKind kAll[] = {AccelKind::Embree, AccelKind::KdTree, AccelKind::None};
+
+/// scenes/*.osgt and the shared models, which need OSG_FILE_PATH for their images.
+std::vector<std::string> bundledScenes() {
+    std::string models = fs::path(SPECULA_MODELS_DIR).lexically_normal().string();
+    static bool pathSet = false;
+    if (!pathSet) {
+        pathSet = true;
+        setenv("OSG_FILE_PATH", models.c_str(), 1);
+        osgDB::Registry::instance()->getDataFilePathList().push_back(models);
+    }
+    std::vector<std::string> files;
+    for (const std::string& dir : {test::sourcePath("scenes"), models}) {
+        std::vector<std::string> here;
+        std::error_code ec;
+        for (const auto& e : fs::directory_iterator(dir, ec))
+            if (e.path().extension() == ".osgt") here.push_back(e.path().string());
+        std::sort(here.begin(), here.end());
+        files.insert(files.end(), here.begin(), here.end());
+    }
+    return files;
+}
+
+RenderSettings settingsFor(AccelKind accel, int w, int h, int threads = 2) {
+    RenderSettings s;
+    s.width = w;
+    s.height = h;
+    s.threads = threads;
+    s.accel = accel;
+    return s;
+}
+
+Image renderWith(osg::Node* root, const std::string& name, const RenderSettings& s, uint64_t* unmapped = nullptr) {
+    PreparedScene ps = prepareSceneGraph(root, name, s);
+    ThreadPool pool(s.threads);
+    RenderOutcome r = renderPrepared(ps, s, pool);
+    if (unmapped) {
+        auto* osgAccel = dynamic_cast<const OsgAccelerator*>(ps.accel.get());
+        *unmapped = osgAccel ? osgAccel->unmappedHits() : 0;
+    }
+    return r.image;
+}
+
+/// Pixels whose 8-bit value differs by more than one step in some channel.
+int differingPixels(const Image& a, const Image& b, int* firstX = nullptr, int* firstY = nullptr) {
+    int n = 0;
+    for (int y = 0; y < a.height; ++y)
+        for (int x = 0; x < a.width; ++x) {
+            const Vec3 &p = a.at(x, y), &q = b.at(x, y);
+            bool differs = false;
+            for (int c = 0; c < 3; ++c) differs |= std::abs(test::byteOf(p[c]) - test::byteOf(q[c])) > 1;
+            if (differs && n++ == 0 && firstX) {
+                *firstX = x;
+                *firstY = y;
+            }
+        }
+    return n;
+}
+
+/// A node carrying a Photorealism flag in its description list.
+void flag(osg::Node* n, const std::string& text) { n->addDescription("Photorealism: Material." + text); }
+
+}  // namespace
+
+// Tolerance: every pixel within one 8-bit step (the OSG paths recompute the
+// barycentrics in double, Embree in float), except at most 0.2% of the
+// pixels (and at least 2 are allowed), where a primary or shadow ray meets
+// a triangle edge or a corner and the intersectors break the tie differently.
+// At 96x57 the bundled scenes show 0-2 such pixels.
+TEST(Accel, SameImageOnEveryBundledScene) {
+    std::vector<std::string> scenes = bundledScenes();
+    ASSERT_GE(scenes.size(), 5u) << "expected scenes/*.osgt and the shared models";
+    for (const std::string& path : scenes) {
+        SCOPED_TRACE(path);
+        osg::ref_ptr<osg::Node> root = loadSceneFile(path);
+        Image reference = renderWith(root.get(), path, settingsFor(AccelKind::Embree, 96, 57));
+        for (AccelKind k : {AccelKind::KdTree, AccelKind::None}) {
+            uint64_t unmapped = 0;
+            Image img = renderWith(root.get(), path, settingsFor(k, 96, 57), &unmapped);
+            int x = -1, y = -1;
+            int bad = differingPixels(reference, img, &x, &y);
+            int allowed = std::max(2, int(0.002 * 96 * 57));
+            EXPECT_LE(bad, allowed) << toString(k) << " differs from embree in " << bad << " pixels, first at (" << x
+                                    << ", " << y << ")";
+            EXPECT_EQ(unmapped, 0u) << toString(k) << ": OSG hits the primitive table could not place";
+        }
+    }
+}
+
+TEST(Accel, SameHitForTheSameRay) {
+    // Primary rays over the image: hit or miss alike, and where both hit,
+    // the same triangle (or, at an edge tie, the same t) and barycentrics.
+    for (const std::string& path : bundledScenes()) {
+        SCOPED_TRACE(path);
+        osg::ref_ptr<osg::Node> root = loadSceneFile(path);
+        RenderSettings s = settingsFor(AccelKind::Embree, 40, 24);
+        PreparedScene em = prepareSceneGraph(root.get(), path, s);
+        Tracer tracer(em.scene, *em.accel, s);
+        for (AccelKind k : {AccelKind::KdTree, AccelKind::None}) {
+            std::unique_ptr<Accelerator> osgAccel = createAccelerator(k, em.scene);
+            int disagree = 0, hits = 0;
+            for (int y = 0; y < s.height; ++y)
+                for (int x = 0; x < s.width; ++x) {
+                    Ray ray = tracer.primaryRay(x, y);
+                    Hit a, b;
+                    bool ha = em.accel->intersect(ray, a), hb = osgAccel->intersect(ray, b);
+                    hits += ha;
+                    if (ha != hb) {
+                        ++disagree;
+                        continue;
+                    }
+                    if (!ha) continue;
+                    if (a.prim == b.prim) {
+                        EXPECT_NEAR(a.t, b.t, 1e-4f * std::max(1.f, a.t));
+                        EXPECT_NEAR(a.u, b.u, 1e-3f);
+                        EXPECT_NEAR(a.v, b.v, 1e-3f);
+                    } else if (std::fabs(a.t - b.t) > 1e-4f * std::max(1.f, a.t)) {
+                        ++disagree;  // a different surface, not an edge tie
+                    }
+                }
+            EXPECT_GT(hits, 0);
+            EXPECT_LE(disagree, 1) << toString(k);
+        }
+    }
+}
+
+namespace {
+
+/// One Geometry holding every primitive-set kind, side by side in z = 0,
+/// each quad planar, so that a ray down through the centroid of any
+/// extracted triangle hits exactly that triangle.
+osg::ref_ptr<osg::Geometry> everyPrimitiveKind() {
+    osg::ref_ptr<osg::Geometry> g = new osg::Geometry;
+    auto* v = new osg::Vec3Array;
+    auto add = [&](float x, float y) {
+        v->push_back({x, y, 0});
+        return unsigned(v->size() - 1);
+    };
+    auto arrays = [&](GLenum mode, std::vector<std::pair<float, float>> pts) {
+        unsigned first = unsigned(v->size());
+        for (auto [x, y] : pts) add(x, y);
+        g->addPrimitiveSet(new osg::DrawArrays(mode, first, unsigned(pts.size())));
+    };
+    arrays(GL_POINTS, {{-9, -9}, {-8, -9}});
+    arrays(GL_TRIANGLES, {{0, 0}, {1, 0}, {0, 1}, {2, 0}, {3, 0}, {3, 1}});
+    arrays(GL_LINES, {{-9, -8}, {-8, -8}});
+    arrays(GL_QUADS, {{4, 0}, {5, 0}, {5, 1}, {4, 1}, {6, 0}, {7.5f, 0}, {7, 1}, {6, 1.2f}});
+    arrays(GL_TRIANGLE_STRIP, {{0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 2}, {2, 3.5f}});
+    arrays(GL_TRIANGLE_FAN, {{4, 2.5f}, {5, 2}, {5.5f, 3}, {4.5f, 4}, {3.5f, 3.5f}});
+    arrays(GL_POLYGON, {{6, 2}, {7, 2}, {7.5f, 3}, {6.5f, 3.8f}, {5.8f, 3}});
+    arrays(GL_LINE_STRIP, {{-9, -7}, {-8, -7}, {-7, -7}});
+    // Indexed sets over shared vertices.
+    unsigned a = add(3, 5), b = add(4, 5), c = add(4, 6), d = add(3, 6), e = add(5, 5), f = add(5, 6);
+    auto* quads = new osg::DrawElementsUShort(GL_QUADS);
+    for (unsigned i : {a, b, c, d, b, e, f, c}) quads->push_back(i);
+    g->addPrimitiveSet(quads);
+    unsigned p = add(6, 5), q = add(7, 5), r = add(6.5f, 6), s = add(7.5f, 6);
+    auto* strip = new osg::DrawElementsUInt(GL_TRIANGLE_STRIP);
+    for (unsigned i : {p, q, r, s}) strip->push_back(i);
+    g->addPrimitiveSet(strip);
+    g->setVertexArray(v);
+    auto* n = new osg::Vec3Array;
+    n->push_back({0, 0, 1});
+    g->setNormalArray(n, osg::Array::BIND_OVERALL);
+    return g;
+}
+
+/// A quad strip on its own: OSG 3.6.5's kd-tree builder gets these wrong, so
+/// the kdtree accelerator must leave such geometry to OSG's plain path.
+osg::ref_ptr<osg::Geometry> quadStrip() {
+    osg::ref_ptr<osg::Geometry> g = new osg::Geometry;
+    auto* v = new osg::Vec3Array;
+    for (auto [x, y] : std::vector<std::pair<float, float>>{{0, 8}, {0, 9}, {1, 8}, {1, 9.2f}, {2, 8}, {2, 9}, {3, 8.1f},
+                                                            {3, 9}})
+        v->push_back({x, y, 0});
+    g->setVertexArray(v);
+    g->addPrimitiveSet(new osg::DrawArrays(GL_QUAD_STRIP, 0, 8));
+    return g;
+}
+
+Vec3 centroid(const RenderScene& s, uint32_t t) {
+    const auto& i = s.triangles[t];
+    return (s.positions[i[0]] + s.positions[i[1]] + s.positions[i[2]]) * (1.f / 3.f);
+}
+
+}  // namespace
+
+TEST(Accel, OsgPrimitivesMapToTheirTriangles) {
+    osg::ref_ptr<osg::Group> root = new osg::Group;
+    osg::ref_ptr<osg::Geode> geode = test::geodeOf(everyPrimitiveKind().get(), "kinds");
+    geode->addDrawable(quadStrip());
+    root->addChild(geode);
+    RenderSettings s = settingsFor(AccelKind::Embree, 8, 8);
+    PreparedScene ps = prepareSceneGraph(root.get(), "kinds", s);
+    ASSERT_GE(ps.scene.triangleCount(), 20u);
+    for (AccelKind k : kAll) {
+        SCOPED_TRACE(toString(k));
+        std::unique_ptr<Accelerator> accel = createAccelerator(k, ps.scene);
+        for (uint32_t t = 0; t < ps.scene.triangleCount(); ++t) {
+            Vec3 c = centroid(ps.scene, t);
+            Ray ray;
+            ray.origin = c + Vec3(0, 0, 2);
+            ray.dir = {0, 0, -4};  // not unit: t is in units of |dir|, the plane is at t = 0.5
+            Hit h;
+            ASSERT_TRUE(accel->intersect(ray, h)) << "triangle " << t;
+            EXPECT_EQ(h.prim, t);
+            EXPECT_NEAR(h.t, 0.5f, 1e-6f);
+            EXPECT_NEAR(h.u, 1.f / 3.f, 1e-5f);
+            EXPECT_NEAR(h.v, 1.f / 3.f, 1e-5f);
+        }
+        if (auto* o = dynamic_cast<const OsgAccelerator*>(accel.get())) {
+            EXPECT_EQ(o->unmappedHits(), 0u);
+            if (k == AccelKind::KdTree) {
+                EXPECT_EQ(o->kdTreeCount(), 1u) << "none for the quad strip";
+            }
+        }
+    }
+}
+
+TEST(Accel, RespectsTnearTfarAndUnboundedRays) {
+    osg::ref_ptr<osg::Group> root = new osg::Group;
+    root->addChild(test::geodeOf(test::makeQuad(-1, -1, 1, 1, 0).get(), "quad"));
+    PreparedScene ps = prepareSceneGraph(root.get(), "quad", settingsFor(AccelKind::Embree, 8, 8));
+    for (AccelKind k : kAll) {
+        SCOPED_TRACE(toString(k));
+        std::unique_ptr<Accelerator> accel = createAccelerator(k, ps.scene);
+        Ray ray;
+        ray.origin = {0.2f, 0.1f, 5};
+        ray.dir = {0, 0, -10};
+        Hit h;
+        ASSERT_TRUE(accel->intersect(ray, h));
+        EXPECT_NEAR(h.t, 0.5f, 1e-6f);
+        EXPECT_TRUE(accel->occluded(ray));
+        ray.tfar = 0.45f;
+        EXPECT_FALSE(accel->intersect(ray, h));
+        EXPECT_FALSE(accel->occluded(ray));
+        ray.tfar = 3.4e38f;
+        ray.tnear = 0.55f;
+        EXPECT_FALSE(accel->intersect(ray, h));
+        EXPECT_FALSE(accel->occluded(ray));
+        // An unbounded ray from far outside the scene's sphere.
+        Ray far;
+        far.origin = {0.3f, -0.2f, 1e5f};
+        far.dir = {0, 0, -1};
+        far.tfar = std::numeric_limits<float>::infinity();
+        ASSERT_TRUE(accel->intersect(far, h));
+        EXPECT_NEAR(h.t, 1e5f, 0.02f);
+        EXPECT_TRUE(accel->occluded(far));
+        // Pointing away, and a shadow ray that stops short of the quad.
+        far.dir = {0, 0, 1};
+        EXPECT_FALSE(accel->intersect(far, h));
+        Ray shadow;
+        shadow.origin = {0, 0, 3};
+        shadow.dir = Vec3(0, 0, 1) - shadow.origin;  // towards a light at z = 1, above the quad
+        shadow.tfar = 1.f - 1e-5f;
+        EXPECT_FALSE(accel->occluded(shadow));
+    }
+}
+
+TEST(Accel, ShadowRaysSkipNonCastingInstances) {
+    // One quad drawable instanced twice; only the instance under "caster"
+    // casts shadows. A floor below; shadow rays go up from the floor.
+    osg::ref_ptr<osg::Geode> quad = test::geodeOf(test::makeQuad(-0.5f, -0.5f, 0.5f, 0.5f, 0).get(), "quad");
+    osg::ref_ptr<osg::MatrixTransform> caster = new osg::MatrixTransform(osg::Matrix::translate(-2, 0, 2));
+    osg::ref_ptr<osg::MatrixTransform> ghost = new osg::MatrixTransform(osg::Matrix::translate(2, 0, 2));
+    caster->addChild(quad);
+    ghost->addChild(quad);
+    flag(ghost.get(), "castShadow 0");
+    osg::ref_ptr<osg::Group> root = new osg::Group;
+    root->addChild(caster);
+    root->addChild(ghost);
+    root->addChild(test::geodeOf(test::makeQuad(-5, -5, 5, 5, 0).get(), "floor"));
+    PreparedScene ps = prepareSceneGraph(root.get(), "instances", settingsFor(AccelKind::Embree, 8, 8));
+    ASSERT_EQ(ps.scene.drawables.size(), 3u);
+    for (AccelKind k : kAll) {
+        SCOPED_TRACE(toString(k));
+        std::unique_ptr<Accelerator> accel = createAccelerator(k, ps.scene);
+        auto shadowFrom = [&](float x) {
+            Ray r;
+            r.origin = {x, 0.1f, 0.001f};
+            r.dir = Vec3(x, 0.1f, 10) - r.origin;
+            r.tfar = 1.f - 1e-5f;
+            return accel->occluded(r);
+        };
+        EXPECT_TRUE(shadowFrom(-2));
+        EXPECT_FALSE(shadowFrom(2));
+        EXPECT_FALSE(shadowFrom(0));
+        // Closest-hit rays see both instances, each as its own record's triangle.
+        for (float x : {-2.f, 2.f}) {
+            Ray down;
+            down.origin = {x, 0.2f, 5};
+            down.dir = {0, 0, -1};
+            Hit h;
+            ASSERT_TRUE(accel->intersect(down, h));
+            EXPECT_NEAR(h.t, 3.f, 1e-5f);
+            const DrawableRecord& rec = ps.scene.drawables[ps.scene.triangleSource[h.prim].drawable];
+            EXPECT_EQ(ps.scene.materials[rec.material].castShadow, x < 0);
+        }
+    }
+}
+
+TEST(Accel, KdTreesAreBuiltOnceAndReleasedByTheLastUser) {
+    osg::ref_ptr<osg::Node> root = loadSceneFile(test::sourcePath("scenes/mirror-lights.osgt"));
+    PreparedScene ps = prepareSceneGraph(root.get(), "mirror-lights", settingsFor(AccelKind::Embree, 8, 8));
+    auto kdTrees = [&] {
+        size_t n = 0;
+        for (const auto& d : ps.scene.drawables) n += dynamic_cast<osg::KdTree*>(d.drawable->getShape()) != nullptr;
+        return n;
+    };
+    ASSERT_EQ(kdTrees(), 0u);
+    auto first = std::make_unique<OsgAccelerator>(ps.scene, OsgAccelerator::Mode::KdTree);
+    size_t built = kdTrees();
+    EXPECT_GT(built, 0u);
+    EXPECT_EQ(first->kdTreeCount(), built);
+    auto second = std::make_unique<OsgAccelerator>(ps.scene, OsgAccelerator::Mode::KdTree);
+    EXPECT_EQ(second->kdTreeCount(), built);
+    first.reset();
+    EXPECT_EQ(kdTrees(), built) << "the second accelerator still uses them";
+    Tracer tracer(ps.scene, *second, settingsFor(AccelKind::KdTree, 8, 8));
+    Hit h;
+    EXPECT_TRUE(second->intersect(tracer.primaryRay(4, 4), h));
+    second.reset();
+    EXPECT_EQ(kdTrees(), 0u) << "the graph is as it was";
+}
+
+TEST(Accel, OsgPathsGiveTheSameImageOnOneAndTwoThreads) {
+    osg::ref_ptr<osg::Node> root = loadSceneFile(test::sourcePath("scenes/mirror-lights.osgt"));
+    for (AccelKind k : {AccelKind::KdTree, AccelKind::None}) {
+        Image one = renderWith(root.get(), "mirror-lights", settingsFor(k, 64, 38, 1));
+        Image two = renderWith(root.get(), "mirror-lights", settingsFor(k, 64, 38, 2));
+        for (size_t i = 0; i < one.pixels.size(); ++i) ASSERT_EQ(one.pixels[i], two.pixels[i]) << toString(k);
+    }
+}
+
+TEST(Accel, CliRendersWithEveryAccelerator) {
+    test::TempDir dir;
+    for (AccelKind k : kAll) {
+        std::string out;
+        std::string png = dir.file(std::string(toString(k)) + ".png");
+        int rc = test::runSpecula("render " + test::shellQuote(test::sourcePath("scenes/two-mirrors.osgt")) +
+                                      " --width 24 --height 16 --accel " + toString(k) + " --out " +
+                                      test::shellQuote(png),
+                                  &out);
+        EXPECT_EQ(rc, 0) << out;
+        EXPECT_NE(out.find(toString(k)), std::string::npos) << out;
+        EXPECT_TRUE(test::fileExists(png));
+    }
+}

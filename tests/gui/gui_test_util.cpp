@@ -1,0 +1,125 @@
+#include "tests/gui/gui_test_util.h"
+
+#include "core/renderer.h"
+
+#include <GLFW/glfw3.h>
+#include <gtest/gtest.h>
+#include <imgui.h>
+#include <imgui_internal.h>
+
+#include <filesystem>
+#include <unistd.h>
+
+namespace specula::gui::test {
+
+HeadlessImGui::HeadlessImGui(float width, float height) {
+    ImGui::CreateContext();
+    ImGuiIO& io = ImGui::GetIO();
+    io.IniFilename = nullptr;
+    io.DisplaySize = ImVec2(width, height);
+    unsigned char* pixels = nullptr;
+    int w = 0, h = 0;
+    io.Fonts->GetTexDataAsRGBA32(&pixels, &w, &h);  // builds the atlas; no renderer uploads it
+}
+
+HeadlessImGui::~HeadlessImGui() { ImGui::DestroyContext(); }
+
+void HeadlessImGui::frame(const std::function<void()>& draw) {
+    ImGuiIO& io = ImGui::GetIO();
+    io.DeltaTime = 1.f / 60.f;
+    ImGui::NewFrame();
+    ImGuiContext& g = *ImGui::GetCurrentContext();
+    const int windows = g.CurrentWindowStack.Size;  // the implicit "Debug" window
+    draw();
+    EXPECT_EQ(g.CurrentWindowStack.Size, windows) << "a panel left a window open (Begin without End)";
+    if (g.CurrentWindow) {
+        EXPECT_EQ(g.CurrentWindow->IDStack.Size, 1) << "a panel left the ID stack unbalanced";
+    }
+    EXPECT_EQ(g.GroupStack.Size, 0) << "a panel left a group open";
+    ImGui::Render();
+}
+
+bool HeadlessImGui::windowDrawn(const char* name) const {
+    ImGuiWindow* w = ImGui::FindWindowByName(name);
+    return w && w->WasActive;
+}
+
+std::string defaultScene() { return std::string(SPECULA_SOURCE_DIR) + "/scenes/mirror-lights.osgt"; }
+
+std::vector<std::string> bundledScenes() {
+    std::vector<std::string> out;
+    for (const std::string& dir : {std::string(SPECULA_SOURCE_DIR) + "/scenes", std::string(SPECULA_MODELS_DIR)}) {
+        std::error_code ec;
+        std::vector<std::string> here;
+        for (const auto& e : std::filesystem::directory_iterator(dir, ec))
+            if (e.path().extension() == ".osgt") here.push_back(e.path().string());
+        std::sort(here.begin(), here.end());
+        out.insert(out.end(), here.begin(), here.end());
+    }
+    return out;
+}
+
+void loadAndRender(Session& s, const std::string& path) {
+    ASSERT_TRUE(s.loadScene(path)) << s.state().log.lastError();
+    ASSERT_TRUE(s.waitForRender(120)) << "the first render did not finish";
+    ASSERT_EQ(s.state().progress.state, RenderState::Done) << s.state().progress.error;
+}
+
+Image engineRender(osg::Node* root, const std::string& name, const RenderSettings& settings) {
+    PreparedScene ps = prepareSceneGraph(root, name, settings);
+    ThreadPool pool(settings.threads);
+    return renderPrepared(ps, settings, pool).image;
+}
+
+bool sameImage(const Image& a, const Image& b, std::string* why) {
+    if (a.width != b.width || a.height != b.height) {
+        if (why) *why = "sizes differ";
+        return false;
+    }
+    for (int y = 0; y < a.height; ++y)
+        for (int x = 0; x < a.width; ++x)
+            if (a.at(x, y) != b.at(x, y)) {
+                if (why)
+                    *why = "pixel (" + std::to_string(x) + ", " + std::to_string(y) + "): " +
+                           std::to_string(a.at(x, y).x) + " vs " + std::to_string(b.at(x, y).x);
+                return false;
+            }
+    return true;
+}
+
+GlContext::GlContext(int width, int height, bool visible) {
+    if (!std::getenv("DISPLAY")) {
+        m_error = "no X display: run the GUI tests under xvfb-run (ctest -L gui)";
+        return;
+    }
+    if (!glfwInit()) {
+        m_error = "GLFW could not initialise on DISPLAY=" + std::string(std::getenv("DISPLAY"));
+        return;
+    }
+    glfwWindowHint(GLFW_VISIBLE, visible ? GLFW_TRUE : GLFW_FALSE);
+    m_window = glfwCreateWindow(width, height, "specula test", nullptr, nullptr);
+    glfwDefaultWindowHints();
+    if (!m_window) {
+        m_error = "GLFW could not create a GL window";
+        glfwTerminate();
+        return;
+    }
+    glfwMakeContextCurrent(m_window);
+}
+
+GlContext::~GlContext() {
+    if (m_window) {
+        glfwDestroyWindow(m_window);
+        glfwTerminate();
+    }
+}
+
+std::string tempDir(const std::string& tag) {
+    std::string d = std::filesystem::temp_directory_path().string() + "/specula-gui-" + tag + "-" +
+                    std::to_string(getpid());
+    std::filesystem::remove_all(d);
+    std::filesystem::create_directories(d);
+    return d;
+}
+
+}  // namespace specula::gui::test

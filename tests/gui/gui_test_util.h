@@ -1,0 +1,60 @@
+#pragma once
+/// Helpers for the workbench's tests: a headless ImGui context, the bundled
+/// scenes, a hidden GLFW window for GL tests.
+#include "app/gui/session.h"
+#include "core/image.h"
+
+#include <functional>
+#include <string>
+#include <vector>
+
+struct GLFWwindow;
+
+namespace specula::gui::test {
+
+/// An ImGui context with no window and no renderer: frames are built
+/// (NewFrame ... Render) but never drawn.
+class HeadlessImGui {
+public:
+    HeadlessImGui(float width = 1280, float height = 800);
+    ~HeadlessImGui();
+    /// One frame around `draw`. Fails the test when `draw` leaves a window
+    /// open (Begin without End) or the ID stack unbalanced.
+    void frame(const std::function<void()>& draw);
+    /// True when a window of that name was drawn in the last frame.
+    bool windowDrawn(const char* name) const;
+};
+
+/// The bundled default scene.
+std::string defaultScene();
+/// Every bundled scene: scenes/*.osgt and the models in /work/shared/models.
+std::vector<std::string> bundledScenes();
+
+/// Loads a scene and waits for its first render; fails the test otherwise.
+void loadAndRender(Session& s, const std::string& path);
+
+/// The same render through the engine alone (prepareSceneGraph + renderPrepared).
+Image engineRender(osg::Node* root, const std::string& name, const RenderSettings& settings);
+
+/// Exactly equal floats, pixel by pixel; the first difference in `why`.
+bool sameImage(const Image& a, const Image& b, std::string* why = nullptr);
+
+/// A hidden GLFW window with a current GL context (no profile hints).
+/// `ok()` is false, with `error()` saying why, when there is no display.
+class GlContext {
+public:
+    GlContext(int width = 640, int height = 480, bool visible = false);
+    ~GlContext();
+    bool ok() const { return m_window != nullptr; }
+    const std::string& error() const { return m_error; }
+    GLFWwindow* window() const { return m_window; }
+
+private:
+    GLFWwindow* m_window = nullptr;
+    std::string m_error;
+};
+
+/// A fresh temporary directory under the build tree's /tmp.
+std::string tempDir(const std::string& tag);
+
+}  // namespace specula::gui::test
