@@ -2,6 +2,7 @@
 
 #include "core/error.h"
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
 #include <cerrno>
@@ -10,6 +11,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <fcntl.h>
 #include <unistd.h>
 
 namespace specula {
@@ -58,6 +60,30 @@ void commitTemp(const std::string& tmp, const std::string& path) {
     }
 }
 
+/// Writes `data` to a new file `tmp`; on any failure removes it and throws
+/// an Error naming `path`.
+void writeBytesChecked(const std::string& tmp, const std::string& path, const unsigned char* data, size_t size) {
+    int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd < 0) throw Error(path + ": cannot write: " + std::strerror(errno));
+    size_t done = 0;
+    while (done < size) {
+        ssize_t n = ::write(fd, data + done, size - done);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) {
+            int e = n < 0 ? errno : EIO;
+            ::close(fd);
+            std::remove(tmp.c_str());
+            throw Error(path + ": cannot write: " + std::strerror(e));
+        }
+        done += size_t(n);
+    }
+    if (::close(fd) != 0) {
+        int e = errno;
+        std::remove(tmp.c_str());
+        throw Error(path + ": cannot write: " + std::strerror(e));
+    }
+}
+
 }  // namespace
 
 void checkImageOutputPath(const std::string& path) {
@@ -80,6 +106,13 @@ void writeImage(const Image& img, const std::string& path) {
     if (!out) throw Error(path + ": cannot write: no image writer for '" + ext + "': " + OIIO::geterror());
     std::string tmp = tempNameFor(path);
     OIIO::ImageSpec spec(img.width, img.height, 3, isFloat ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8);
+    // Encode into memory and write the bytes here, checking every write:
+    // OIIO's PNG writer reports success when the disk fills (the truncated
+    // file then replaced the old one) and its JPEG writer hangs
+    // (tests/hardening_test.cpp, HardeningFaults).
+    std::vector<unsigned char> encoded;
+    OIIO::Filesystem::IOVecOutput memory(encoded);
+    const bool inMemory = out->supports("ioproxy") && out->set_ioproxy(&memory);
     bool ok = out->open(tmp, spec);
     if (ok) {
         if (isFloat) {
@@ -95,6 +128,7 @@ void writeImage(const Image& img, const std::string& path) {
         std::remove(tmp.c_str());
         throw Error(path + ": cannot write: " + (why.empty() ? std::string("write failed") : why));
     }
+    if (inMemory) writeBytesChecked(tmp, path, encoded.data(), encoded.size());
     commitTemp(tmp, path);
 }
 
