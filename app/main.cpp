@@ -29,7 +29,7 @@ void usage(std::ostream& o) {
          "                [--repeat N] [--out FILE.md|.csv|.json] [--with-thesis] [--none-budget SECONDS]\n"
          "  specula bench --scaling [--quick] [--accel LIST] [--threads LIST] [--out FILE.csv]\n"
          "  specula export-pov SCENE [render flags] --out FILE.pov   (POV-Ray 3.7 scene, textures beside it)\n"
-         "  specula gui [SCENE] [render flags] [--screenshot FILE --frames N] [--bench-edit]\n"
+         "  specula gui [SCENE] [render flags] [--screenshot FILE --frames N] [--pick X,Y] [--bench-edit]\n"
          "              (also `specula` with no verb: the workbench on the bundled default scene)\n"
          "  specula help\n";
 }

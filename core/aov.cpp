@@ -1,6 +1,7 @@
 #include "core/aov.h"
 
 #include "core/error.h"
+#include "core/texture_sampling.h"
 #include "core/tracer.h"
 
 #include <algorithm>
@@ -51,6 +52,8 @@ namespace {
 /// Keeps, for one pixel at a time, only what the AOVs need from the trace.
 class AovRecorder final : public TraceRecorder {
 public:
+    explicit AovRecorder(const RenderScene* scene = nullptr) : m_scene(scene) {}
+
     void reset() {
         m_generation.clear();
         m_firstRoot = -1;
@@ -94,7 +97,10 @@ public:
     void local(int rayId, const LocalTerms& t) override {
         if (!t.textured) return;
         if (mip < 0.f) mip = t.lod;
-        if (rayId == m_firstRoot) albedo = applyTexEnv(m_material->texEnv, m_albedo, t.texel, m_material->texEnvColor).xyz();
+        if (rayId == m_firstRoot) {
+            BaseFormat base = m_scene->textures[size_t(m_material->texture)].baseFormat;
+            albedo = applyTexEnv(m_material->texEnv, base, m_albedo, t.texel, m_material->texEnvColor).xyz();
+        }
     }
 
     void endRay(int, Vec3) override {}
@@ -106,6 +112,7 @@ public:
     uint32_t triangle = 0;
 
 private:
+    const RenderScene* m_scene;
     std::vector<int> m_generation;  // per ray id
     int m_firstRoot = -1;           // the primary ray of the pixel's first sample
     float m_primaryDirLength = 1.f;
@@ -131,7 +138,8 @@ bool computeAovs(const RenderScene& scene, const Accelerator& accel, const Rende
     out.recursion.assign(n, 0);
     out.mip.assign(n, -1.f);
     std::unordered_map<std::string, uint32_t> seen;
-    for (const DrawableRecord& d : scene.drawables) out.objectColors.push_back(objectIdColor(d.pathString, seen[d.pathString]++));
+    for (const DrawableRecord& d : scene.drawables)
+        out.objectColors.push_back(objectIdColor(d.pathString, seen[d.pathString]++));
 
     Tracer tracer(scene, accel, settings);
     std::vector<TileRect> tiles = centreFirstTiles(w, h, settings.tileSize);
@@ -140,6 +148,7 @@ bool computeAovs(const RenderScene& scene, const Accelerator& accel, const Rende
         RayCounts counts;
     };
     std::vector<Worker> workers(size_t(pool.size()));
+    for (Worker& wk : workers) wk.rec = AovRecorder(&scene);
     std::atomic<bool> stopped{false};
     pool.parallelFor(tiles.size(), [&](size_t i, int worker) {
         if (control.cancel && control.cancel->load(std::memory_order_relaxed)) {

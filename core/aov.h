@@ -11,22 +11,25 @@
 ///   Data    — the raw value, for float files (.exr, .hdr): what the numbers mean.
 ///   Display — a picture in [0, 1], for 8-bit files (.png, .jpg, .tif) and the GUI.
 ///
-/// | name       | Data (all three channels unless noted)                   | Display                                        |
-/// |------------|-----------------------------------------------------------|------------------------------------------------|
-/// | depth      | distance eye -> primary hit in scene units; +inf on a miss | grey: nearest hit 1, farthest hit 0.1, linear  |
-/// |            |                                                           | in distance between; miss 0                    |
-/// | normal     | unit shading normal at the primary hit, world space, XYZ  | 0.5 * n + 0.5 per channel; miss (0, 0, 0)      |
-/// |            | in RGB, components in [-1, 1]; miss (0, 0, 0)             |                                                |
-/// | albedo     | diffuse reflectance at the primary hit: the diffuse       | the same, clamped to [0, 1]                    |
-/// |            | colour (after ColorMode; the unlit colour with lighting   |                                                |
-/// |            | off) combined with the texel by the TexEnv; miss 0        |                                                |
-/// | object-id  | drawable index + 1 (RenderScene::drawables); miss 0       | objectIdColor(drawable path): a stable random  |
-/// |            |                                                           | colour, channels in [0.25, 1]; miss black      |
-/// | rays       | rays traced for the pixel, all kinds (>= 1)               | heatColor(rays / image maximum)                |
-/// | recursion  | bounces reached: 0 = primary only (or a miss), k = the    | grey: k / depth limit (0 when the limit is 0)  |
-/// |            | deepest secondary generation                              |                                                |
-/// | mip        | texture level of detail of the first textured hit in      | untextured black; else mipColor(lod)           |
-/// |            | trace order (primary first, then bounces); -1 if none     |                                                |
+/// name       Data                                                 Display
+/// depth      distance eye -> primary hit, scene units;            grey: nearest hit 1, farthest hit 0.1,
+///            +inf on a miss                                       linear in distance between; miss 0
+/// normal     unit shading normal at the primary hit, world        0.5 * n + 0.5 per channel;
+///            space, XYZ in RGB, components in [-1, 1]; miss 0     miss (0, 0, 0)
+/// albedo     diffuse reflectance at the primary hit: the diffuse  the same, clamped to [0, 1]
+///            colour (after ColorMode; the unlit colour with
+///            lighting off) combined with the texel by the TexEnv
+///            for the texture's base format; miss 0
+/// object-id  drawable index + 1 (RenderScene::drawables);         objectIdColor(drawable path): a stable
+///            miss 0                                               random colour, channels in [0.25, 1];
+///                                                                 miss black
+/// rays       rays traced for the pixel, all kinds (>= 1)          heatColor(rays / the image's maximum)
+/// recursion  bounces reached: 0 = primary only (or a miss),       grey: k / depth limit (0 if the limit is 0)
+///            k = the deepest secondary generation
+/// mip        texture level of detail of the first textured hit   untextured black; else mipColor(lod)
+///            in trace order (primary first, then bounces);
+///            -1 if none
+/// Data puts the value in all three channels where it is a scalar.
 ///
 /// With --spp N > 1, depth, normal, albedo and object-id describe the primary
 /// hit of the pixel's first sample; rays and recursion cover all samples; mip

@@ -12,6 +12,8 @@
 #include <sstream>
 #include <thread>
 
+#include <time.h>
+
 namespace specula {
 
 using nlohmann::json;
@@ -29,6 +31,19 @@ MachineInfo machineInfo() {
     if (m.cpu.empty()) m.cpu = "unknown";
     m.cores = int(std::thread::hardware_concurrency());
     return m;
+}
+
+double loadAverage() {
+    std::ifstream in("/proc/loadavg");
+    double v = -1;
+    if (!(in >> v)) return -1;
+    return v;
+}
+
+double processCpuSeconds() {
+    timespec t{};
+    if (clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t) != 0) return 0;
+    return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
 }
 
 BenchStat benchStat(std::vector<double> v) {
@@ -86,6 +101,12 @@ std::string fmtSeconds(double v) {
     return buf;
 }
 
+std::string fmtLoad(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.2f", v);
+    return buf;
+}
+
 std::string fmtFactor(double v) {
     char buf[32];
     if (!(v > 0)) return "—";
@@ -139,6 +160,7 @@ BenchRun benchRunOnce(osg::Node* root, const std::string& name, const RenderSett
     PreparedScene ps = prepareSceneGraph(root, name, s);
     BenchRun r;
     r.times = ps.times;
+    double cpu0 = processCpuSeconds();
     if (rowStride <= 1) {
         // The same path as `specula render`.
         RenderOutcome o = renderPrepared(ps, s, pool);
@@ -150,6 +172,7 @@ BenchRun benchRunOnce(osg::Node* root, const std::string& name, const RenderSett
         r.times.render = renderRows(tracer, pool, s.width, s.height, rowStride, r.rays, pixels);
         r.fraction = double(pixels) / (double(s.width) * double(s.height));
     }
+    r.renderCpu = processCpuSeconds() - cpu0;
     return r;
 }
 
@@ -209,6 +232,7 @@ BenchReport runBench(const BenchOptions& opt) {
     report.scenes = opt.scenes;
     report.repeat = opt.repeat;
     report.command = opt.command;
+    report.loadBefore = loadAverage();
 
     struct Config {
         AccelKind accel = AccelKind::Embree;
@@ -235,7 +259,7 @@ BenchReport runBench(const BenchOptions& opt) {
             for (int t : opt.threads) {
                 Config c;
                 c.accel = a;
-                c.threads = t;
+                c.threads = t > 0 ? t : ThreadPool::hardwareThreads();  // 0: all, as for render
                 configs.push_back(c);
             }
 
@@ -269,7 +293,7 @@ BenchReport runBench(const BenchOptions& opt) {
         std::vector<BenchRow> rows;
         if (opt.withThesis) {
             rows = thesisRows(opt.base.width, opt.base.height);
-            if (rows.empty())
+            if (rows.empty() && sceneName == opt.scenes.front())
                 report.notes.push_back("The thesis quoted no figures at " + std::to_string(opt.base.width) + "x" +
                                        std::to_string(opt.base.height) + " (only 510x302 and 1240x754).");
         }
@@ -282,18 +306,20 @@ BenchReport runBench(const BenchOptions& opt) {
             row.label = std::string(toString(c.accel)) + ", " + threadsLabel(c.threads);
             row.rowStride = c.stride;
             row.runs = int(c.runs.size());
-            std::vector<double> pre, bld, ren, tot;
+            std::vector<double> pre, bld, ren, tot, cpu;
             for (const BenchRun& r : c.runs) {
                 double render = r.times.render / r.fraction;
                 pre.push_back(r.times.prepare);
                 bld.push_back(r.times.build);
                 ren.push_back(render);
                 tot.push_back(r.times.prepare + r.times.build + render);
+                cpu.push_back(r.renderCpu / r.fraction);
             }
             row.prepare = benchStat(pre);
             row.build = benchStat(bld);
             row.render = benchStat(ren);
             row.total = benchStat(tot);
+            row.renderCpu = benchStat(cpu);
             const BenchRun& last = c.runs.back();
             row.tracedFraction = last.fraction;
             row.extrapolated = last.fraction < 1.0;
@@ -312,6 +338,11 @@ BenchReport runBench(const BenchOptions& opt) {
         report.notes.push_back("Extrapolated rows (`none`): to stay within " + fmtSeconds(opt.noneBudgetSeconds) +
                                " s per render, every k-th image row was traced (rows k/2, k/2+k, ...); render time "
                                "and ray counts are the traced part's divided by the traced fraction of pixels.");
+    report.loadAfter = loadAverage();
+    if (report.loadBefore > report.machine.cores || report.loadAfter > report.machine.cores)
+        report.notes.push_back("The machine was busy (load average " + fmtLoad(report.loadBefore) + " before, " +
+                               fmtLoad(report.loadAfter) + " after, on " + std::to_string(report.machine.cores) +
+                               " hardware threads): wall-clock times are stretched; render CPU seconds are not.");
     report.notes.push_back("Total = prepare + build + render; loading the file is not counted (as in the thesis). "
                            "Embree's BVH build uses all cores whatever the thread count; the thread count is the "
                            "render's.");
@@ -323,7 +354,10 @@ BenchReport runBench(const BenchOptions& opt) {
 json benchJson(const BenchReport& rep) {
     json j;
     j["tool"] = "specula bench";
-    j["machine"] = {{"cpu", rep.machine.cpu}, {"cores", rep.machine.cores}};
+    j["machine"] = {{"cpu", rep.machine.cpu},
+                    {"cores", rep.machine.cores},
+                    {"load_average_before", rep.loadBefore},
+                    {"load_average_after", rep.loadAfter}};
     j["scene"] = rep.scenes.empty() ? std::string() : rep.scenes.front();
     j["scenes"] = rep.scenes;
     j["repeat"] = rep.repeat;
@@ -349,6 +383,7 @@ json benchJson(const BenchReport& rep) {
                    {"render", statJson(r.render)},
                    {"total", statJson(r.total)}}},
                  {"speedup", r.speedup}};
+        row["render_cpu_s"] = r.quoted ? json(nullptr) : statJson(r.renderCpu);
         if (r.quoted) {
             row["rays"] = nullptr;  // the thesis gave none
             row["mrays_per_s"] = nullptr;
@@ -367,6 +402,7 @@ std::string benchCsv(const BenchReport& rep) {
     o << "scene,label,quoted,extrapolated,traced_fraction,accel,threads,width,height,depth,runs";
     for (const char* st : {"prepare", "build", "render", "total"})
         for (const char* k : {"median", "min", "max"}) o << "," << st << "_" << k;
+    o << ",render_cpu_median,render_cpu_min,render_cpu_max";
     o << ",rays_primary,rays_shadow,rays_reflection,rays_refraction,rays_total,mrays_per_s,speedup,cpu,cores\n";
     for (const BenchRow& r : rep.rows) {
         o << csvField(r.scene) << "," << csvField(r.label) << "," << (r.quoted ? 1 : 0) << ","
@@ -376,8 +412,9 @@ std::string benchCsv(const BenchReport& rep) {
         for (const BenchStat* s : {&r.prepare, &r.build, &r.render, &r.total})
             o << "," << num(s->median) << "," << num(s->min) << "," << num(s->max);
         if (r.quoted) {
-            o << ",,,,,,";  // the thesis gave no ray counts
+            o << ",,,,,,,,,";  // the thesis gave no CPU time or ray counts
         } else {
+            o << "," << num(r.renderCpu.median) << "," << num(r.renderCpu.min) << "," << num(r.renderCpu.max);
             o << "," << r.rays.primary << "," << r.rays.shadow << "," << r.rays.reflection << ","
               << r.rays.refraction << "," << r.rays.total() << "," << num(r.mraysPerSecond);
         }
@@ -398,9 +435,9 @@ std::string benchMarkdown(const BenchReport& rep) {
         o << "Machine: " << rep.machine.cpu << ", " << rep.machine.cores << " hardware threads. Each configuration "
           << "ran once as a warm-up, then " << rep.repeat << " times, interleaved; seconds as median (min–max).\n";
         if (!rep.command.empty()) o << "Command: `" << rep.command << "`\n";
-        o << "\n| configuration | prepare [s] | build [s] | render [s] | total [s] | rays primary / shadow / "
-             "reflection / refraction | Mrays/s | speed-up |\n";
-        o << "|---|---:|---:|---:|---:|---:|---:|---:|\n";
+        o << "\n| configuration | prepare [s] | build [s] | render [s] | total [s] | render CPU [s] | rays primary / "
+             "shadow / reflection / refraction | Mrays/s | speed-up |\n";
+        o << "|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
         for (const BenchRow* r : rows) {
             std::string label = r->label;
             if (r->extrapolated) {
@@ -411,16 +448,17 @@ std::string benchMarkdown(const BenchReport& rep) {
             o << "| " << label << " | " << fmtStat(r->prepare, r->quoted) << " | " << fmtStat(r->build, r->quoted)
               << " | " << fmtStat(r->render, r->quoted) << " | " << fmtStat(r->total, r->quoted) << " | ";
             if (r->quoted) {
-                o << "— | — | ";
+                o << "— | — | — | ";
             } else {
                 char mr[32];
                 std::snprintf(mr, sizeof mr, "%.3g", r->mraysPerSecond);
-                o << r->rays.primary << " / " << r->rays.shadow << " / " << r->rays.reflection << " / "
+                o << fmtSeconds(r->renderCpu.median) << " | " << r->rays.primary << " / " << r->rays.shadow << " / " << r->rays.reflection << " / "
                   << r->rays.refraction << " | " << mr << " | ";
             }
             o << fmtFactor(r->speedup) << " |\n";
         }
-        o << "\nSpeed-up: the first row's total median divided by the row's.\n";
+        o << "\nSpeed-up: the first row's total median divided by the row's. Render CPU: CPU seconds of all "
+             "render threads (median), which a busy machine does not stretch.\n";
         // The comparisons the issue asks for, when the rows are there.
         int maxThreads = 0;
         for (const BenchRow* r : rows) maxThreads = std::max(maxThreads, r->quoted ? 0 : r->threads);

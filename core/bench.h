@@ -34,6 +34,11 @@ struct MachineInfo {
     int cores = 0;    // hardware threads
 };
 MachineInfo machineInfo();
+/// The 1-minute load average (/proc/loadavg), -1 when unknown. On a shared
+/// machine a load above the core count stretches every wall-clock figure.
+double loadAverage();
+/// CPU seconds this process has used, all threads together.
+double processCpuSeconds();
 
 struct BenchStat {
     double median = 0, min = 0, max = 0;
@@ -51,6 +56,7 @@ struct BenchRow {
     RenderSettings settings;    // accel, width, height, depth, ...
     int threads = 1;
     BenchStat prepare, build, render, total;
+    BenchStat renderCpu;        // CPU seconds of the render, all threads (extrapolated when marked)
     RayCounts rays;             // per render (extrapolated when marked)
     double mraysPerSecond = 0;  // rays.total() / render.median
     double speedup = 0;         // first row's total median / this row's
@@ -62,6 +68,7 @@ struct BenchReport {
     std::vector<std::string> scenes;
     std::vector<BenchRow> rows;
     int repeat = 0;
+    double loadBefore = -1, loadAfter = -1;  // 1-minute load average around the runs
     std::string command;             // as given, for the table's caption
     std::vector<std::string> notes;  // what a reader must know (extrapolation, quoted rows)
 };
@@ -83,6 +90,7 @@ struct BenchOptions {
 /// `specula render`). `fraction` is the part of the pixels traced.
 struct BenchRun {
     StageTimes times;
+    double renderCpu = 0;  // CPU seconds of the render, all threads
     RayCounts rays;
     double fraction = 1;
 };
@@ -132,6 +140,7 @@ struct ScalingRow {
     int width = 0, height = 0, threads = 1;
     AccelKind accel = AccelKind::Embree;
     BenchStat prepare, build, render, total;
+    BenchStat renderCpu;  // CPU seconds of the render, all threads
     RayCounts rays;
     double mraysPerSecond = 0;
     bool extrapolated = false;
@@ -151,9 +160,11 @@ osg::ref_ptr<osg::Node> makeScalingScene(size_t triangles);
 
 ScalingReport runScaling(const ScalingOptions& options);
 std::string scalingCsv(const ScalingReport& report);
-/// How cost grows: least-squares exponents of render time against triangle
+/// How cost grows: least-squares exponents of render cost against triangle
 /// count and against pixel count, of build time against triangle count,
-/// and where the local slope bends most.
+/// and where the local slope bends most. Render cost is the render's CPU
+/// seconds (all threads), which a busy machine stretches far less than wall
+/// time; the CSV has both.
 std::string scalingMarkdown(const ScalingReport& report);
 
 /// Least-squares slope of log(y) on log(x) and its R² (for the summary and tests).

@@ -82,8 +82,8 @@ std::string fmt(const char* f, double v) {
 }
 
 std::string countLabel(double n) {
-    if (n >= 1e6) return fmt("%.3gM", n / 1e6);
-    if (n >= 1e3) return fmt("%.3gk", n / 1e3);
+    if (n >= 0.9995e6) return fmt("%.3gM", n / 1e6);
+    if (n >= 0.9995e3) return fmt("%.3gk", n / 1e3);
     return fmt("%.0f", n);
 }
 
@@ -219,19 +219,21 @@ ScalingReport runScaling(const ScalingOptions& opt) {
                                  fmt("%.4g", c.runs.back().times.total()) + " s");
             }
         for (Config& c : configs) {
-            std::vector<double> pre, bld, ren, tot;
+            std::vector<double> pre, bld, ren, tot, cpu;
             for (const BenchRun& r : c.runs) {
                 double render = r.times.render / r.fraction;
                 pre.push_back(r.times.prepare);
                 bld.push_back(r.times.build);
                 ren.push_back(render);
                 tot.push_back(r.times.prepare + r.times.build + render);
+                cpu.push_back(r.renderCpu / r.fraction);
             }
             ScalingRow& row = c.row;
             row.prepare = benchStat(pre);
             row.build = benchStat(bld);
             row.render = benchStat(ren);
             row.total = benchStat(tot);
+            row.renderCpu = benchStat(cpu);
             const BenchRun& last = c.runs.back();
             row.tracedFraction = last.fraction;
             row.extrapolated = last.fraction < 1.0;
@@ -282,6 +284,7 @@ std::string scalingCsv(const ScalingReport& rep) {
     o << "triangles,width,height,pixels,threads,accel,extrapolated,traced_fraction";
     for (const char* st : {"prepare", "build", "render", "total"})
         for (const char* k : {"median", "min", "max"}) o << "," << st << "_" << k;
+    o << ",render_cpu_median,render_cpu_min,render_cpu_max";
     o << ",rays_primary,rays_shadow,rays_reflection,rays_refraction,rays_total,mrays_per_s,depth,runs\n";
     for (const ScalingRow& r : rep.rows) {
         o << r.triangles << "," << r.width << "," << r.height << "," << size_t(r.width) * size_t(r.height) << ","
@@ -289,6 +292,8 @@ std::string scalingCsv(const ScalingReport& rep) {
           << fmt("%.6g", r.tracedFraction);
         for (const BenchStat* s : {&r.prepare, &r.build, &r.render, &r.total})
             o << "," << fmt("%.6g", s->median) << "," << fmt("%.6g", s->min) << "," << fmt("%.6g", s->max);
+        o << "," << fmt("%.6g", r.renderCpu.median) << "," << fmt("%.6g", r.renderCpu.min) << ","
+          << fmt("%.6g", r.renderCpu.max);
         o << "," << r.rays.primary << "," << r.rays.shadow << "," << r.rays.reflection << "," << r.rays.refraction
           << "," << r.rays.total() << "," << fmt("%.6g", r.mraysPerSecond) << "," << rep.depth << ","
           << rep.repeat << "\n";
@@ -302,7 +307,9 @@ std::string scalingMarkdown(const ScalingReport& rep) {
       << "Machine: " << rep.machine.cpu << ", " << rep.machine.cores << " hardware threads. Generated scenes "
       << "(makeScalingScene: a rippled wall, a mirror floor, two point lights), depth " << rep.depth
       << ", median of " << rep.repeat << " run(s) after a warm-up. Exponent b: least-squares fit of "
-      << "log(time) = a + b·log(x); b = 1 is linear growth, b near 0 is flat.\n\n";
+      << "log(cost) = a + b·log(x); b = 1 is linear growth, b near 0 is flat. Render cost is the render's CPU "
+      << "seconds (all threads), which a busy machine stretches far less than wall time; build time is wall "
+      << "time. Wall times are in the CSV.\n\n";
 
     // Group series by everything but the varied quantity.
     std::map<std::tuple<int, int, int, int>, Series> byTriangles;  // (accel, threads, w, h) -> render(N)
@@ -315,10 +322,10 @@ std::string scalingMarkdown(const ScalingReport& rep) {
         int a = int(r.accel);
         auto& s1 = byTriangles[{a, r.threads, r.width, r.height}];
         s1.x.push_back(double(r.triangles));
-        s1.y.push_back(r.render.median);
+        s1.y.push_back(r.renderCpu.median);
         auto& s2 = byPixels[{a, r.threads, r.triangles}];
         s2.x.push_back(double(r.width) * r.height);
-        s2.y.push_back(r.render.median);
+        s2.y.push_back(r.renderCpu.median);
         auto& s4 = raysByTriangles[{a, r.threads, r.width, r.height}];
         s4.x.push_back(double(r.triangles));
         s4.y.push_back(r.mraysPerSecond);
@@ -329,7 +336,7 @@ std::string scalingMarkdown(const ScalingReport& rep) {
         }
     }
 
-    o << "### Render time against triangle count (resolution fixed)\n\n"
+    o << "### Render cost against triangle count (resolution fixed)\n\n"
       << "| accel | threads | resolution | exponent b | R² | local slopes between sizes |\n|---|---:|---|---:|---:|---|\n";
     std::string bendText;
     double bendJump = -1;
@@ -356,7 +363,7 @@ std::string scalingMarkdown(const ScalingReport& rep) {
             }
         }
     }
-    o << "\n### Render time against pixel count (triangles fixed)\n\n"
+    o << "\n### Render cost against pixel count (triangles fixed)\n\n"
       << "| accel | threads | triangles | exponent b | R² |\n|---|---:|---:|---:|---:|\n";
     for (auto& [key, s] : byPixels) {
         s.sortByX();
@@ -377,7 +384,7 @@ std::string scalingMarkdown(const ScalingReport& rep) {
     else
         o << "Too few sizes to see a bend (three or more triangle counts are needed).\n";
 
-    o << "\n### Mrays/s\n\n| triangles |";
+    o << "\n### Mrays/s (wall time)\n\n| triangles |";
     std::vector<std::tuple<int, int, int, int>> cols;
     for (auto& [key, s] : raysByTriangles) cols.push_back(key);
     for (auto& k : cols)

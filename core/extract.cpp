@@ -451,8 +451,11 @@ private:
                 for (unsigned idx : t)
                     if (!isFinite(world[idx])) {
                         std::ostringstream msg;
-                        msg << at << ": vertex " << idx << " is not finite (" << world[idx].x << ", " << world[idx].y
-                            << ", " << world[idx].z << ")";
+                        // The file's own values: one NaN spreads to every world coordinate.
+                        Vec4 raw;
+                        readArray4(verts, idx, raw);
+                        msg << at << ": vertex " << idx << " is not finite (" << raw.x << ", " << raw.y << ", "
+                            << raw.z << (isFinite(raw.xyz()) ? ") after its node path's transforms" : ")");
                         throw Error(msg.str());
                     }
 
@@ -663,8 +666,12 @@ RenderScene extractScene(osg::Node* root, const std::string& sourceFile, const E
     if (cameraFinite) {
         osg::Vec3d eye(scene.camera.eye.x, scene.camera.eye.y, scene.camera.eye.z);
         osg::Vec3d center(scene.camera.center.x, scene.camera.center.y, scene.camera.center.z);
-        osg::Vec3d up(scene.camera.up.x, scene.camera.up.y, scene.camera.up.z);
-        view = osg::Matrixd::lookAt(eye, center, up);
+        // The tracer's own camera basis: its up is made perpendicular to the
+        // view and replaced when parallel to it (a top-down view with the
+        // default Z up), where lookAt with the raw up would be singular.
+        Vec3 right, camUp, back;
+        PinholeCamera(scene.camera, options.width, options.height).viewBasis(right, camUp, back);
+        view = osg::Matrixd::lookAt(eye, center, osg::Vec3d(camUp.x, camUp.y, camUp.z));
     }
 
     ExtractVisitor v(scene, options, warnings, view);

@@ -69,7 +69,12 @@ void RayTreeRecorder::hit(int rayId, const Hit& hit, const SurfaceHit& sh) {
     h.vertexColor = sh.color;
     h.materialIndex = m_scene.triangleMaterial[hit.prim];
     h.material = *sh.material;
-    if (h.material.texture >= 0) h.textureName = m_scene.textures[size_t(h.material.texture)].name;
+    if (h.material.texture >= 0) {
+        const Texture& tex = m_scene.textures[size_t(h.material.texture)];
+        h.textureName = tex.name;
+        h.textureFormat = tex.format;
+        h.textureBase = tex.baseFormat;
+    }
     m_tree.nodes[size_t(rayId)].hit = std::move(h);
 }
 
@@ -98,6 +103,7 @@ ShadowDiagnosis diagnoseShadowRay(const RenderScene& scene, const Accelerator& a
     const Vec3 o0 = shadow.origin, d0 = shadow.dir;
     const float dd = dot(d0, d0);
     Ray r = shadow;
+    Vec3 transmission(1.f);
     // Bounded like the tracer's own walk: a stack of coplanar pass-through
     // surfaces must not loop forever.
     for (int crossings = 0; crossings < 256; ++crossings) {
@@ -113,6 +119,12 @@ ShadowDiagnosis diagnoseShadowRay(const RenderScene& scene, const Accelerator& a
         const Material& m = scene.materials[scene.triangleMaterial[h.prim]];
         if (tintedGlass && m.refractiveIndex > 0.f) {
             c.tints = true;
+            // Glass of zero transmission stops the light like the tracer's walk.
+            transmission = transmission * m.transmissive;
+            if (maxComponent(transmission) <= 0.f) {
+                d.blocker = std::move(c);
+                break;
+            }
         } else if (m.castShadow) {
             d.blocker = std::move(c);
             break;
@@ -282,7 +294,8 @@ ojson materialJson(const HitRecord& h) {
     const Material& m = h.material;
     ojson tex = nullptr;
     if (m.texture >= 0)
-        tex = ojson{{"index", m.texture}, {"name", h.textureName}, {"tex_env", toString(m.texEnv)},
+        tex = ojson{{"index", m.texture}, {"name", h.textureName}, {"format", h.textureFormat},
+                    {"base_format", toString(h.textureBase)}, {"tex_env", toString(m.texEnv)},
                     {"tex_env_color", arr(m.texEnvColor)}};
     return ojson{{"index", h.materialIndex},
                  {"lighting", m.lighting},
@@ -398,9 +411,9 @@ nlohmann::ordered_json rayTreeJson(const RayTree& tree) {
                  {"color", arr(tree.color)},
                  {"color8", ojson::array({toByte(tree.color.x), toByte(tree.color.y), toByte(tree.color.z)})},
                  {"settings",
-                  ojson{{"width", s.width}, {"height", s.height}, {"depth", s.depth}, {"specular", toString(s.specular)},
-                        {"mip", toString(s.mip)}, {"accel", toString(s.accel)}, {"spp", s.spp},
-                        {"headlight", s.headlight}}},
+                  ojson{{"width", s.width}, {"height", s.height}, {"depth", s.depth},
+                        {"specular", toString(s.specular)}, {"mip", toString(s.mip)}, {"accel", toString(s.accel)},
+                        {"spp", s.spp}, {"headlight", s.headlight}}},
                  {"rays",
                   ojson{{"primary", c.primary}, {"shadow", c.shadow}, {"reflection", c.reflection},
                         {"refraction", c.refraction}, {"total", c.total()}}},
@@ -450,7 +463,8 @@ void nodeText(const RayTree& tree, const RayNode& n, const std::string& pad, std
       << (m.twoSided ? "  two-sided" : "") << "  castShadow " << (m.castShadow ? 1 : 0);
     if (m.isMirror()) o << "  mirror " << fmt(m.reflective);
     if (m.refractiveIndex > 0.f) o << "  glass n=" << fmt(m.refractiveIndex) << " tint " << fmt(m.transmissive);
-    if (m.texture >= 0) o << "  texture " << h.textureName << " (" << toString(m.texEnv) << ")";
+    if (m.texture >= 0)
+        o << "  texture " << h.textureName << " (" << h.textureFormat << ", " << toString(m.texEnv) << ")";
     o << "\n";
     if (n.local) {
         const LocalTerms& t = *n.local;
@@ -458,7 +472,8 @@ void nodeText(const RayTree& tree, const RayNode& n, const std::string& pad, std
     }
     for (const LightRecord& l : n.lights) {
         const LightTerm& t = l.term;
-        o << in << "light " << t.light << " " << l.name << (l.directional ? " [directional]" : (l.spot ? " [spot]" : " [point]"));
+        o << in << "light " << t.light << " " << l.name
+          << (l.directional ? " [directional]" : (l.spot ? " [spot]" : " [point]"));
         if (!t.enabled) {
             o << "  off for this material\n";
             continue;
@@ -470,7 +485,8 @@ void nodeText(const RayTree& tree, const RayNode& n, const std::string& pad, std
         const ShadowDiagnosis& d = l.diagnosis;
         if (d.blocker) o << " by " << d.blocker->object.path << " at t " << fmt(d.blocker->t);
         for (const auto& c : d.passedThrough)
-            o << (c.tints ? "; tinted by " : "; passed through ") << c.object.path << " (castShadow 0)";
+            o << (c.tints ? "; tinted by " + c.object.path + " (glass)"
+                          : "; passed through " + c.object.path + " (castShadow 0)");
         if (t.shadow != LightTerm::Shadow::NotTraced && !d.agreesWithTracer)
             o << "  [diagnostic walk disagrees with the tracer's verdict]";
         o << "\n" << in << "  ambient " << fmtRgb(t.ambient) << "  diffuse " << fmtRgb(t.diffuse) << "  specular "
@@ -493,8 +509,8 @@ void nodeText(const RayTree& tree, const RayNode& n, const std::string& pad, std
 std::string rayTreeText(const RayTree& tree) {
     std::ostringstream o;
     const RayCounts& c = tree.counts;
-    o << "pixel " << tree.x << "," << tree.y << "  colour " << fmt(tree.color) << "  bytes " << int(toByte(tree.color.x))
-      << " " << int(toByte(tree.color.y)) << " " << int(toByte(tree.color.z)) << "\n";
+    o << "pixel " << tree.x << "," << tree.y << "  colour " << fmt(tree.color) << "  bytes "
+      << int(toByte(tree.color.x)) << " " << int(toByte(tree.color.y)) << " " << int(toByte(tree.color.z)) << "\n";
     o << "rays: " << c.primary << " primary, " << c.shadow << " shadow, " << c.reflection << " reflection, "
       << c.refraction << " refraction; " << tree.generations() << " bounce(s) deep (limit " << tree.settings.depth
       << ")\n";

@@ -51,6 +51,8 @@ struct HitRecord {
     uint32_t materialIndex = 0;
     Material material;            // a copy of RenderScene::materials[materialIndex]
     std::string textureName;      // empty when untextured
+    std::string textureFormat;    // Texture::format ("RGB8", "L8", ...)
+    BaseFormat textureBase = BaseFormat::RGBA;  // GL base format, which the TexEnv table depends on
 };
 
 /// One crossing of a shadow ray with a surface, found by the diagnostic walk.
@@ -58,7 +60,8 @@ struct ShadowCrossing {
     ObjectRef object;
     float t = 0;                  // parameter along the recorded shadow ray
     Vec3 point;
-    bool tints = false;           // a dielectric crossed with --shadow-through-glass tinted
+    bool tints = false;           // a dielectric crossed with --shadow-through-glass tinted (or, as a
+                                  // blocker, glass whose transmission brought the light to zero)
 };
 
 /// What lies along one shadow ray. The lit/blocked verdict is the tracer's

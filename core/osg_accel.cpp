@@ -6,9 +6,10 @@
 // triangles (v0,v1,v3) and (v1,v2,v3). Extraction numbers triangles with
 // osg::TriangleIndexFunctor, which skips points and lines and splits a quad
 // into (v0,v1,v2) and (v0,v2,v3). So OSG's primitiveIndex equals the
-// extraction ordinal only for geometry made of triangles alone (the bundled
-// scenes; not torus.osgt or lz.osgt, which use GL_QUADS). Rather than rely on
-// that, each geometry gets a table built at construction: OSG primitive ->
+// extraction ordinal only for geometry made of triangles alone (not for
+// scenes/mirror-lights.osgt, torus.osgt or lz.osgt, which all use GL_QUADS;
+// tests/accel_test.cpp shows the difference). So each geometry gets a table
+// built at construction: OSG primitive ->
 // its vertex indices (replayed with the same functor OSG uses, or read from
 // the kd-tree's own records) -> the extraction triangles over those vertices.
 // The barycentrics and t are then recomputed in double precision against the
@@ -271,11 +272,13 @@ public:
         // path cannot tell, as for one drawable at several billboard positions).
         size_t n = h.nodePath.size();
         if (n > 0 && h.nodePath.back() == h.drawable.get()) --n;
-        std::vector<uint32_t> recs;
+        bool anyOnPath = false;
         if (g.records.size() > 1)
+            for (uint32_t r : g.records) anyOnPath |= samePath(m_scene.drawables[r].nodePath, h.nodePath, n);
+        auto forEachRecord = [&](auto&& fn) {
             for (uint32_t r : g.records)
-                if (samePath(m_scene.drawables[r].nodePath, h.nodePath, n)) recs.push_back(r);
-        if (recs.empty()) recs = g.records;
+                if (!anyOnPath || samePath(m_scene.drawables[r].nodePath, h.nodePath, n)) fn(m_scene.drawables[r]);
+        };
 
         Candidate best;
         uint32_t bestTri = Hit::kNone;
@@ -290,14 +293,16 @@ public:
         };
         const uint32_t p = h.primitiveIndex;
         if (p + 1 < g.primFirst.size())
-            for (uint32_t r : recs)
+            forEachRecord([&](const DrawableRecord& rec) {
                 for (uint32_t k = g.primFirst[p]; k < g.primFirst[p + 1]; ++k)
-                    consider(m_scene.drawables[r].firstTriangle + g.primOrdinals[k]);
+                    consider(rec.firstTriangle + g.primOrdinals[k]);
+            });
         if (bestTri == Hit::kNone) {
             // The table does not know this primitive: search the drawable.
             m_unmapped.fetch_add(1, std::memory_order_relaxed);
-            for (uint32_t r : recs)
-                for (uint32_t k = 0; k < g.triangleCount; ++k) consider(m_scene.drawables[r].firstTriangle + k);
+            forEachRecord([&](const DrawableRecord& rec) {
+                for (uint32_t k = 0; k < g.triangleCount; ++k) consider(rec.firstTriangle + k);
+            });
         }
         if (bestTri == Hit::kNone) return Resolved::Unknown;
         if (best.outside <= 1e-7 && best.t <= double(ray.tnear)) return Resolved::SelfHit;

@@ -38,7 +38,10 @@ public:
     /// kd-trees to the geometries (once; several accelerators over one
     /// graph share them, and the last one to go restores the graph).
     /// `scene` and its graph must outlive the accelerator, and nothing may
-    /// edit the graph while it traces. Throws specula::Error.
+    /// edit the graph while it traces. Constructing and destroying a KdTree
+    /// accelerator set Drawable shapes (osg::Drawable::setShape): no other
+    /// thread may walk the graph with OSG's own intersection visitor (GUI
+    /// picking) at those moments. Throws specula::Error.
     OsgAccelerator(const RenderScene& scene, Mode mode);
     ~OsgAccelerator() override;
 

@@ -34,7 +34,8 @@
 ///   hard edge becomes a 0.5 deg smooth band), tightness = GL exponent (POV scales by
 ///   cos(angle)^tightness, GL by cos(angle)^exponent: the same inside the cone). Colour =
 ///   the GL diffuse colour (GL's separate specular colour is lost). Per-material light masks
-///   (GL_LIGHTi off for some state) are not exported.
+///   (GL_LIGHTi off for some state) are not exported. POV lights both sides of a surface;
+///   GL's one-sided lighting leaves a face whose normal points away from the light dark.
 /// - Attenuation: GL's 1/(kc + kl d + kq d^2) becomes POV's colour * 2/(1 + (d/fade_distance)
 ///   ^fade_power): the light colour is scaled and fade_distance/fade_power are fitted (power
 ///   on a 0.05 grid in [0.5, 3], matched exactly at d = R/4 and d = R, R = scene radius). The

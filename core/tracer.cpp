@@ -38,12 +38,6 @@ MaterialSide applyColorMode(MaterialSide s, ColorMode mode, Vec4 c) {
     return s;
 }
 
-/// Kept for callers without the texture's base format (core/aov.cpp): exact
-/// for RGB and RGBA textures only. The GL table lives in core/texture_sampling.
-Vec4 applyTexEnv(TexEnvMode mode, Vec4 cf, Vec4 ct, Vec4 cc) {
-    return applyTexEnv(mode, BaseFormat::RGBA, cf, ct, cc);
-}
-
 bool MediumStack::contains(uint32_t m) const {
     for (int i = 0; i < count; ++i)
         if (material[i] == m) return true;

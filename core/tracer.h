@@ -112,8 +112,6 @@ bool refractDirection(Vec3 d, Vec3 n, float eta, Vec3& out);
 /// The geometry colour replaces the material component its ColorMode names
 /// (GL's glColorMaterial). Shared with the albedo AOV (core/aov.cpp).
 MaterialSide applyColorMode(MaterialSide s, ColorMode mode, Vec4 c);
-/// GL 2.1 texture environment of unit 0: fragment colour cf, texel ct, env colour cc.
-Vec4 applyTexEnv(TexEnvMode mode, Vec4 cf, Vec4 ct, Vec4 cc);
 
 class Tracer {
 public:

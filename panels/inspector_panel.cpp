@@ -83,7 +83,8 @@ void drawHit(const RayNode& n) {
             ImGui::Text("refractiveIndex %s", fnum(m.refractiveIndex).c_str());
             colorValue("transmissiveColor", m.transmissive);
         }
-        if (m.texture >= 0) ImGui::Text("texture %s (%s)", h.textureName.c_str(), toString(m.texEnv));
+        if (m.texture >= 0)
+            ImGui::Text("texture %s (%s, %s)", h.textureName.c_str(), h.textureFormat.c_str(), toString(m.texEnv));
         ImGui::TreePop();
     }
 }
@@ -136,7 +137,8 @@ void drawLights(const RayNode& n, InspectorView& view) {
             const ShadowDiagnosis& d = l.diagnosis;
             ImGui::Text("shadow ray from %s dir %s, t up to %s", f3(t.shadowRay.origin).c_str(),
                         f3(t.shadowRay.dir).c_str(), fnum(t.shadowRay.tfar).c_str());
-            if (d.blocker) ImGui::Text("blocked by %s at t %s", d.blocker->object.path.c_str(), fnum(d.blocker->t).c_str());
+            if (d.blocker)
+                ImGui::Text("blocked by %s at t %s", d.blocker->object.path.c_str(), fnum(d.blocker->t).c_str());
             for (const auto& c : d.passedThrough)
                 ImGui::Text("%s %s at t %s", c.tints ? "tinted by" : "passed through (castShadow 0)",
                             c.object.path.c_str(), fnum(c.t).c_str());

@@ -1,14 +1,14 @@
 #!/usr/bin/env bash
 # The hardening steps of CI (issue 9), run by scripts/test.sh when
 # SPECULA_CI_HARDENING=1 (.ci/run sets it), or by hand:
-#   1. ASan+UBSan build (build-asan), the whole test suite except the X-window
-#      GUI tests (label gui: Mesa/X under ASan is slow and its leak reports are
-#      Mesa's, not ours; the headless GUI tests do run).
-#   2. TSan build (build-tsan), the renderer's concurrency tests.
-#   3. libFuzzer build (build-fuzz, clang), SPECULA_FUZZ_SECONDS (60) of fuzzing
+#   1. The soak test, 1,000 frames, in the Release build ($SPECULA_BUILD_DIR or build).
+#   2. libFuzzer build (build-fuzz, clang), SPECULA_FUZZ_SECONDS (60) of fuzzing
 #      from the bundled scenes; every crash input is replayed through the guarded
 #      `specula info`, which must fail cleanly.
-#   4. The soak test, 1,000 frames, in the Release build ($SPECULA_BUILD_DIR or build).
+#   3. TSan build (build-tsan), the renderer's concurrency tests.
+#   4. ASan+UBSan build (build-asan), the whole test suite except the X-window
+#      GUI tests (label gui: Mesa/X under ASan is slow and its leak reports are
+#      Mesa's, not ours; the headless GUI tests do run).
 # Ends with one line "hardening: N passed, N failed" (one per step).
 # Environment: SPECULA_HARDENING_STEPS="asan tsan fuzz soak" picks steps;
 # SPECULA_FUZZ_SECONDS sets the fuzzing time.
@@ -19,10 +19,23 @@ JOBS=$(nproc)
 STEPS=${SPECULA_HARDENING_STEPS:-"asan tsan fuzz soak"}
 FUZZ_SECONDS=${SPECULA_FUZZ_SECONDS:-60}
 MAIN_BUILD=${SPECULA_BUILD_DIR:-build}
+# CI has 90 minutes for everything; the main build and suite take ~15. A step
+# that would start after the budget is skipped (reported, not failed), and
+# every build and test command is cut at the budget.
+BUDGET=${SPECULA_HARDENING_BUDGET_S:-2700}
 passed=0
 failed=0
+skipped=0
 summary=()
 T0=$(date +%s)
+left() { local l=$(( BUDGET - ($(date +%s) - T0) )); [ $l -gt 10 ] && echo $l || echo 10; }
+over_budget() {  # name
+    if [ $(( $(date +%s) - T0 )) -ge $(( BUDGET - 60 )) ]; then
+        skipped=$((skipped + 1)); summary+=("$(printf '%-5s %-6s' "$1" skipped) (time budget of ${BUDGET} s used up)")
+        return 0
+    fi
+    return 1
+}
 
 step_result() {  # name status seconds detail
     if [ "$2" -eq 0 ]; then passed=$((passed + 1)); s=ok; else failed=$((failed + 1)); s=FAILED; fi
@@ -31,63 +44,34 @@ step_result() {  # name status seconds detail
 
 configure_build() {  # dir targets... ; extra cmake args in CMAKE_EXTRA
     local dir=$1; shift
+    mkdir -p "$dir"
     # shellcheck disable=SC2086
-    cmake -S "$ROOT" -B "$dir" -DCMAKE_BUILD_TYPE=Release -DSPECULA_BUILD_BENCH=OFF $CMAKE_EXTRA >"$dir.configure.log" 2>&1 ||
-        { cat "$dir.configure.log"; return 1; }
+    timeout "$(left)" cmake -S "$ROOT" -B "$dir" -DCMAKE_BUILD_TYPE=Release -DSPECULA_BUILD_BENCH=OFF $CMAKE_EXTRA >"$dir/configure.log" 2>&1 ||
+        { cat "$dir/configure.log"; return 1; }
     local t
     for t in "$@"; do
-        cmake --build "$dir" -j"$JOBS" --target "$t" >"$dir.build.log" 2>&1 ||
-            { grep -E -B2 -A6 "error" "$dir.build.log" | head -60; return 1; }
+        timeout "$(left)" cmake --build "$dir" -j"$JOBS" --target "$t" >"$dir/build.log" 2>&1 ||
+            { grep -E -B2 -A6 "error" "$dir/build.log" | head -60; return 1; }
     done
 }
 
 export OSG_NOTIFY_LEVEL=FATAL
 export OSG_FILE_PATH="$ROOT/../shared/models"
 
-# ---- 1. AddressSanitizer + UndefinedBehaviorSanitizer --------------------------
-if [[ " $STEPS " == *" asan "* ]]; then
-    echo "== hardening 1/4: ASan+UBSan build (build-asan) and the test suite (ctest -LE gui)"
+# Cheapest first: on a slow machine the budget cuts the long ASan suite, not the rest.
+# ---- 1. Soak -------------------------------------------------------------------
+if [[ " $STEPS " == *" soak "* ]] && ! over_budget soak; then
+    echo "== hardening 1/4: soak, 1000 frames with random edits (Release build in $MAIN_BUILD)"
     t=$(date +%s)
-    CMAKE_EXTRA="-DSPECULA_SANITIZE=address,undefined" configure_build build-asan all
+    SPECULA_SOAK_FRAMES=1000 "$MAIN_BUILD/tests/specula_tests" --gtest_filter='Soak.*' >"$MAIN_BUILD/soak.log" 2>&1
     rc=$?
-    detail="build failed"
-    if [ $rc -eq 0 ]; then
-        export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:detect_stack_use_after_return=0"
-        export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-        export LSAN_OPTIONS="suppressions=$ROOT/scripts/lsan.supp:print_suppressions=0"
-        (cd build-asan && ctest -LE gui -j"$JOBS" --timeout 900 --output-on-failure) >build-asan.ctest.log 2>&1
-        rc=$?
-        unset ASAN_OPTIONS UBSAN_OPTIONS LSAN_OPTIONS
-        grep -E "tests passed|tests failed|\*\*\*Failed|\*\*\*Exception|Timeout" build-asan.ctest.log | tail -25
-        [ $rc -eq 0 ] || grep -E -A3 "ERROR: (Address|Leak)Sanitizer|runtime error:" build-asan.ctest.log | head -60
-        detail=$(grep -E "tests passed" build-asan.ctest.log | tail -1)
-    fi
-    step_result asan $rc $(( $(date +%s) - t )) "$detail"
+    grep -E "^soak:|OK|FAILED|Expected|Which is" "$MAIN_BUILD/soak.log"
+    step_result soak $rc $(( $(date +%s) - t )) "$(grep -E '^soak:' "$MAIN_BUILD/soak.log" | head -1 | cut -c1-100)"
 fi
 
-# ---- 2. ThreadSanitizer --------------------------------------------------------
-if [[ " $STEPS " == *" tsan "* ]]; then
-    echo "== hardening 2/4: TSan build (build-tsan) and the concurrency tests"
-    t=$(date +%s)
-    CMAKE_EXTRA="-DSPECULA_SANITIZE=thread -DSPECULA_BUILD_GUI=OFF" configure_build build-tsan specula_tests
-    rc=$?
-    detail="build failed"
-    if [ $rc -eq 0 ]; then
-        export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$ROOT/scripts/tsan.supp"
-        (cd build-tsan && ctest -R 'Concurrency|Determinism|Cancel|ThreadPool|Soak' -j"$JOBS" --timeout 900 \
-            --output-on-failure) >build-tsan.ctest.log 2>&1
-        rc=$?
-        unset TSAN_OPTIONS
-        grep -E "tests passed|tests failed|\*\*\*Failed|\*\*\*Exception|Timeout" build-tsan.ctest.log | tail -25
-        [ $rc -eq 0 ] || grep -E -A12 "WARNING: ThreadSanitizer" build-tsan.ctest.log | head -80
-        detail=$(grep -E "tests passed" build-tsan.ctest.log | tail -1)
-    fi
-    step_result tsan $rc $(( $(date +%s) - t )) "$detail"
-fi
-
-# ---- 3. libFuzzer --------------------------------------------------------------
-if [[ " $STEPS " == *" fuzz "* ]]; then
-    echo "== hardening 3/4: libFuzzer build (build-fuzz) and ${FUZZ_SECONDS} s of fuzzing"
+# ---- 2. libFuzzer --------------------------------------------------------------
+if [[ " $STEPS " == *" fuzz "* ]] && ! over_budget fuzz; then
+    echo "== hardening 2/4: libFuzzer build (build-fuzz) and ${FUZZ_SECONDS} s of fuzzing"
     t=$(date +%s)
     CMAKE_EXTRA="-DCMAKE_CXX_COMPILER=clang++ -DSPECULA_BUILD_FUZZ=ON -DSPECULA_SANITIZE=address,undefined \
         -DSPECULA_BUILD_TESTS=OFF -DSPECULA_BUILD_GUI=OFF" configure_build build-fuzz specula_fuzz_load
@@ -102,7 +86,7 @@ if [[ " $STEPS " == *" fuzz "* ]]; then
         # inputs: those are recorded and checked below, not fatal here).
         ASAN_OPTIONS="detect_leaks=0:halt_on_error=1" UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1" \
             build-fuzz/specula_fuzz_load "$corpus" scenes tests/fuzz/seeds -fork=1 -ignore_crashes=1 \
-            -ignore_timeouts=1 -ignore_ooms=1 -max_total_time="$FUZZ_SECONDS" -timeout=20 -rss_limit_mb=2048 \
+            -ignore_timeouts=1 -ignore_ooms=1 -max_total_time="$FUZZ_SECONDS" -timeout=5 -rss_limit_mb=2048 \
             -artifact_prefix="$artifacts/" -print_final_stats=1 >build-fuzz/fuzz.log 2>&1
         frc=$?
         execs=$(grep -oE "#[0-9]+" build-fuzz/fuzz.log | tail -1 | tr -d '#')
@@ -116,7 +100,7 @@ if [[ " $STEPS " == *" fuzz "* ]]; then
         inosg=0; inours=0; guarded_bad=0
         for a in "$artifacts"/crash-* "$artifacts"/oom-* "$artifacts"/timeout-*; do
             [ -e "$a" ] || continue
-            frames=$(ASAN_OPTIONS=detect_leaks=0 timeout 60 build-fuzz/specula_fuzz_load "$a" 2>&1 |
+            frames=$(ASAN_OPTIONS=detect_leaks=0 timeout 60 build-fuzz/specula_fuzz_load -timeout=5 -rss_limit_mb=2048 "$a" 2>&1 |
                 grep -E "^ +#[0-9]+ " | head -8)
             top=$(echo "$frames" | grep -vE "libc\.so|libstdc\+\+|asan|sanitizer|operator new|malloc" | head -1)
             if echo "$top" | grep -qE "osgPlugins|libosg|libOpenThreads"; then inosg=$((inosg + 1));
@@ -124,7 +108,7 @@ if [[ " $STEPS " == *" fuzz "* ]]; then
             ext=osgt; head -c 6 "$a" | grep -q "#Ascii" || ext=obj
             cp "$a" "build-fuzz/replay.$ext"
             if [ -x "$specula_bin" ]; then
-                timeout 300 "$specula_bin" info "build-fuzz/replay.$ext" >/dev/null 2>&1
+                SPECULA_LOAD_TIMEOUT=10 timeout 120 "$specula_bin" info "build-fuzz/replay.$ext" >/dev/null 2>&1
                 g=$?
                 if [ $g -ne 0 ] && [ $g -ne 1 ]; then guarded_bad=$((guarded_bad + 1));
                     echo "fuzz: the guarded CLI exited $g on $a"; fi
@@ -140,17 +124,49 @@ if [[ " $STEPS " == *" fuzz "* ]]; then
     step_result fuzz $rc $(( $(date +%s) - t )) "$detail"
 fi
 
-# ---- 4. Soak -------------------------------------------------------------------
-if [[ " $STEPS " == *" soak "* ]]; then
-    echo "== hardening 4/4: soak, 1000 frames with random edits (Release build in $MAIN_BUILD)"
+# ---- 3. ThreadSanitizer --------------------------------------------------------
+if [[ " $STEPS " == *" tsan "* ]] && ! over_budget tsan; then
+    echo "== hardening 3/4: TSan build (build-tsan) and the concurrency tests"
     t=$(date +%s)
-    SPECULA_SOAK_FRAMES=1000 "$MAIN_BUILD/tests/specula_tests" --gtest_filter='Soak.*' >"$MAIN_BUILD.soak.log" 2>&1
+    CMAKE_EXTRA="-DSPECULA_SANITIZE=thread -DSPECULA_BUILD_GUI=OFF" configure_build build-tsan specula_tests
     rc=$?
-    grep -E "^soak:|OK|FAILED|Expected|Which is" "$MAIN_BUILD.soak.log"
-    step_result soak $rc $(( $(date +%s) - t )) "$(grep -E '^soak:' "$MAIN_BUILD.soak.log" | head -1 | cut -c1-100)"
+    detail="build failed"
+    if [ $rc -eq 0 ]; then
+        export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$ROOT/scripts/tsan.supp"
+        (cd build-tsan && timeout "$(left)" ctest -R 'Concurrency|Determinism|Cancel|ThreadPool|Soak' -j"$JOBS" --timeout 900 \
+            --output-on-failure) >build-tsan/ctest.log 2>&1
+        rc=$?
+        unset TSAN_OPTIONS
+        grep -E "tests passed|tests failed|\*\*\*Failed|\*\*\*Exception|Timeout" build-tsan/ctest.log | tail -25
+        [ $rc -eq 0 ] || grep -E -A12 "WARNING: ThreadSanitizer" build-tsan/ctest.log | head -80
+        detail=$(grep -E "tests passed" build-tsan/ctest.log | tail -1)
+    fi
+    step_result tsan $rc $(( $(date +%s) - t )) "$detail"
+fi
+
+# ---- 4. AddressSanitizer + UndefinedBehaviorSanitizer --------------------------
+if [[ " $STEPS " == *" asan "* ]] && ! over_budget asan; then
+    echo "== hardening 4/4: ASan+UBSan build (build-asan) and the test suite (ctest -LE gui)"
+    t=$(date +%s)
+    CMAKE_EXTRA="-DSPECULA_SANITIZE=address,undefined" configure_build build-asan all
+    rc=$?
+    detail="build failed"
+    if [ $rc -eq 0 ]; then
+        export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:detect_stack_use_after_return=0"
+        export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+        export LSAN_OPTIONS="suppressions=$ROOT/scripts/lsan.supp:print_suppressions=0"
+        (cd build-asan && timeout "$(left)" ctest -LE gui -j"$JOBS" --timeout 900 --output-on-failure) >build-asan/ctest.log 2>&1
+        rc=$?
+        unset ASAN_OPTIONS UBSAN_OPTIONS LSAN_OPTIONS
+        grep -E "tests passed|tests failed|\*\*\*Failed|\*\*\*Exception|Timeout" build-asan/ctest.log | tail -25
+        [ $rc -eq 0 ] || grep -E -A3 "ERROR: (Address|Leak)Sanitizer|runtime error:" build-asan/ctest.log | head -60
+        detail=$(grep -E "tests passed" build-asan/ctest.log | tail -1)
+    fi
+    step_result asan $rc $(( $(date +%s) - t )) "$detail"
 fi
 
 echo "== hardening summary ($(( $(date +%s) - T0 )) s in all)"
 for s in "${summary[@]}"; do echo "   $s"; done
+[ "$skipped" -eq 0 ] || echo "   ($skipped step(s) skipped for time: run scripts/ci_hardening.sh by hand for them)"
 echo "hardening: $passed passed, $failed failed"
 [ "$failed" -eq 0 ]

@@ -10,12 +10,15 @@
 #include <osg/KdTree>
 #include <osg/MatrixTransform>
 #include <osgDB/Registry>
+#include <osgUtil/IntersectionVisitor>
+#include <osgUtil/LineSegmentIntersector>
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <filesystem>
 #include <limits>
+#include <map>
 
 using namespace specula;
 namespace fs = std::filesystem;
@@ -43,6 +46,14 @@ std::vector<std::string> bundledScenes() {
         files.insert(files.end(), here.begin(), here.end());
     }
     return files;
+}
+
+/// Each bundled scene loaded once for the whole file (loading dominates these tests).
+osg::Node* loaded(const std::string& path) {
+    static std::map<std::string, osg::ref_ptr<osg::Node>> cache;
+    osg::ref_ptr<osg::Node>& n = cache[path];
+    if (!n) n = loadSceneFile(path);
+    return n.get();
 }
 
 RenderSettings settingsFor(AccelKind accel, int w, int h, int threads = 2) {
@@ -96,11 +107,11 @@ TEST(Accel, SameImageOnEveryBundledScene) {
     ASSERT_GE(scenes.size(), 5u) << "expected scenes/*.osgt and the shared models";
     for (const std::string& path : scenes) {
         SCOPED_TRACE(path);
-        osg::ref_ptr<osg::Node> root = loadSceneFile(path);
-        Image reference = renderWith(root.get(), path, settingsFor(AccelKind::Embree, 96, 57));
+        osg::Node* root = loaded(path);
+        Image reference = renderWith(root, path, settingsFor(AccelKind::Embree, 96, 57));
         for (AccelKind k : {AccelKind::KdTree, AccelKind::None}) {
             uint64_t unmapped = 0;
-            Image img = renderWith(root.get(), path, settingsFor(k, 96, 57), &unmapped);
+            Image img = renderWith(root, path, settingsFor(k, 96, 57), &unmapped);
             int x = -1, y = -1;
             int bad = differingPixels(reference, img, &x, &y);
             int allowed = std::max(2, int(0.002 * 96 * 57));
@@ -116,9 +127,8 @@ TEST(Accel, SameHitForTheSameRay) {
     // the same triangle (or, at an edge tie, the same t) and barycentrics.
     for (const std::string& path : bundledScenes()) {
         SCOPED_TRACE(path);
-        osg::ref_ptr<osg::Node> root = loadSceneFile(path);
         RenderSettings s = settingsFor(AccelKind::Embree, 40, 24);
-        PreparedScene em = prepareSceneGraph(root.get(), path, s);
+        PreparedScene em = prepareSceneGraph(loaded(path), path, s);
         Tracer tracer(em.scene, *em.accel, s);
         for (AccelKind k : {AccelKind::KdTree, AccelKind::None}) {
             std::unique_ptr<Accelerator> osgAccel = createAccelerator(k, em.scene);
@@ -241,6 +251,41 @@ TEST(Accel, OsgPrimitivesMapToTheirTriangles) {
     }
 }
 
+TEST(Accel, OsgNumbersPrimitivesItsOwnWay) {
+    // Why core/osg_accel.cpp keeps its own table: OSG 3.6's
+    // LineSegmentIntersector counts points and lines and counts a quad once,
+    // so its primitiveIndex is not extraction's triangle ordinal.
+    osg::ref_ptr<osg::Geometry> g = new osg::Geometry;
+    auto* v = new osg::Vec3Array;
+    for (osg::Vec3 p : {osg::Vec3(-5, -5, 0), osg::Vec3(-4, -5, 0),                                 // 2 points
+                        osg::Vec3(0, 0, 0), osg::Vec3(1, 0, 0), osg::Vec3(1, 1, 0), osg::Vec3(0, 1, 0),  // a quad
+                        osg::Vec3(2, 0, 0), osg::Vec3(3, 0, 0), osg::Vec3(2, 1, 0)})                 // a triangle
+        v->push_back(p);
+    g->setVertexArray(v);
+    g->addPrimitiveSet(new osg::DrawArrays(GL_POINTS, 0, 2));
+    g->addPrimitiveSet(new osg::DrawArrays(GL_QUADS, 2, 4));
+    g->addPrimitiveSet(new osg::DrawArrays(GL_TRIANGLES, 6, 3));
+    osg::ref_ptr<osg::Geode> geode = test::geodeOf(g.get());
+    PreparedScene ps = prepareSceneGraph(geode.get(), "numbering", settingsFor(AccelKind::Embree, 8, 8));
+    ASSERT_EQ(ps.scene.triangleCount(), 3u);  // the quad's two halves, then the triangle
+    EXPECT_EQ(ps.scene.triangleSource[2].primitiveIndex, 2u);
+
+    osg::ref_ptr<osgUtil::LineSegmentIntersector> lsi =
+        new osgUtil::LineSegmentIntersector(osg::Vec3d(2.3, 0.3, 1), osg::Vec3d(2.3, 0.3, -1));
+    osgUtil::IntersectionVisitor iv(lsi.get());
+    geode->accept(iv);
+    ASSERT_TRUE(lsi->containsIntersections());
+    EXPECT_EQ(lsi->getFirstIntersection().primitiveIndex, 3u) << "2 points and 1 quad before it";
+
+    std::unique_ptr<Accelerator> plain = createAccelerator(AccelKind::None, ps.scene);
+    Ray ray;
+    ray.origin = {2.3f, 0.3f, 1};
+    ray.dir = {0, 0, -1};
+    Hit h;
+    ASSERT_TRUE(plain->intersect(ray, h));
+    EXPECT_EQ(h.prim, 2u);
+}
+
 TEST(Accel, RespectsTnearTfarAndUnboundedRays) {
     osg::ref_ptr<osg::Group> root = new osg::Group;
     root->addChild(test::geodeOf(test::makeQuad(-1, -1, 1, 1, 0).get(), "quad"));
@@ -324,8 +369,9 @@ TEST(Accel, ShadowRaysSkipNonCastingInstances) {
 }
 
 TEST(Accel, KdTreesAreBuiltOnceAndReleasedByTheLastUser) {
-    osg::ref_ptr<osg::Node> root = loadSceneFile(test::sourcePath("scenes/mirror-lights.osgt"));
-    PreparedScene ps = prepareSceneGraph(root.get(), "mirror-lights", settingsFor(AccelKind::Embree, 8, 8));
+    PreparedScene ps =
+        prepareSceneGraph(loaded(test::sourcePath("scenes/mirror-lights.osgt")), "mirror-lights",
+                          settingsFor(AccelKind::Embree, 8, 8));
     auto kdTrees = [&] {
         size_t n = 0;
         for (const auto& d : ps.scene.drawables) n += dynamic_cast<osg::KdTree*>(d.drawable->getShape()) != nullptr;
@@ -348,25 +394,23 @@ TEST(Accel, KdTreesAreBuiltOnceAndReleasedByTheLastUser) {
 }
 
 TEST(Accel, OsgPathsGiveTheSameImageOnOneAndTwoThreads) {
-    osg::ref_ptr<osg::Node> root = loadSceneFile(test::sourcePath("scenes/mirror-lights.osgt"));
+    osg::Node* root = loaded(test::sourcePath("scenes/mirror-lights.osgt"));
     for (AccelKind k : {AccelKind::KdTree, AccelKind::None}) {
-        Image one = renderWith(root.get(), "mirror-lights", settingsFor(k, 64, 38, 1));
-        Image two = renderWith(root.get(), "mirror-lights", settingsFor(k, 64, 38, 2));
+        Image one = renderWith(root, "mirror-lights", settingsFor(k, 64, 38, 1));
+        Image two = renderWith(root, "mirror-lights", settingsFor(k, 64, 38, 2));
         for (size_t i = 0; i < one.pixels.size(); ++i) ASSERT_EQ(one.pixels[i], two.pixels[i]) << toString(k);
     }
 }
 
-TEST(Accel, CliRendersWithEveryAccelerator) {
+TEST(Accel, CliRendersWithTheThesisAccelerator) {
+    // The in-process tests cover every kind; this checks `--accel` reaches them.
     test::TempDir dir;
-    for (AccelKind k : kAll) {
-        std::string out;
-        std::string png = dir.file(std::string(toString(k)) + ".png");
-        int rc = test::runSpecula("render " + test::shellQuote(test::sourcePath("scenes/two-mirrors.osgt")) +
-                                      " --width 24 --height 16 --accel " + toString(k) + " --out " +
-                                      test::shellQuote(png),
-                                  &out);
-        EXPECT_EQ(rc, 0) << out;
-        EXPECT_NE(out.find(toString(k)), std::string::npos) << out;
-        EXPECT_TRUE(test::fileExists(png));
-    }
+    std::string out;
+    std::string png = dir.file("kdtree.png");
+    int rc = test::runSpecula("render " + test::shellQuote(test::sourcePath("scenes/two-mirrors.osgt")) +
+                                  " --width 24 --height 16 --accel kdtree --out " + test::shellQuote(png),
+                              &out);
+    EXPECT_EQ(rc, 0) << out;
+    EXPECT_NE(out.find("kdtree"), std::string::npos) << out;
+    EXPECT_TRUE(test::fileExists(png));
 }

@@ -108,7 +108,8 @@ TEST(Aov, BuffersMatchInspectorAndDocumentedRanges) {
                     d = h.vertexColor;
                 Vec3 want = d.xyz();
                 if (m.texture >= 0) {
-                    want = want * root.local->texel.xyz();
+                    // MODULATE: colour times the texel's colour (an ALPHA texture has none).
+                    if (h.textureBase != BaseFormat::Alpha) want = want * root.local->texel.xyz();
                     ++textured;
                 }
                 EXPECT_NEAR(b.albedo[k].x, want.x, 1e-6f);

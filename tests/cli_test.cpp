@@ -16,7 +16,9 @@
 #include <cctype>
 #include <cmath>
 #include <filesystem>
+#include <future>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 using namespace specula;
@@ -33,6 +35,15 @@ CliRun cli(const std::string& args) {
     CliRun r;
     r.rc = test::runSpecula(args, &r.out);
     return r;
+}
+
+/// Runs several CLI commands at once (each is mostly process start-up).
+std::vector<CliRun> cliAll(const std::vector<std::string>& args) {
+    std::vector<std::future<CliRun>> running;
+    for (const auto& a : args) running.push_back(std::async(std::launch::async, [a] { return cli(a); }));
+    std::vector<CliRun> done;
+    for (auto& f : running) done.push_back(f.get());
+    return done;
 }
 
 std::string lower(std::string s) {
@@ -155,7 +166,7 @@ TEST(CliBadInput, NanVertices) {
     ASSERT_NE(test::readFileBytes(w.dir.file("nan.osgb")).find(std::string("\x00\x00\xc0\x7f", 4)), std::string::npos)
         << "the file holds the NaN";
     CliRun r = cli("render " + shellQuote(w.dir.file("nan.osgb")) + " --out " + shellQuote(w.out()));
-    expectCleanFailure(r, {"nan.osgb", "nanQuad", "not finite"}, "NaN vertex");
+    expectCleanFailure(r, {"nan.osgb", "nanQuad", "vertex 1 is not finite (nan, -1, 0)"}, "NaN vertex");
     EXPECT_TRUE(w.extra({"nan.osgb"}).empty()) << joined(w.extra({"nan.osgb"}));
 }
 
@@ -219,9 +230,23 @@ TEST(CliBadInput, UnknownVerbAndNoArguments) {
     CliRun r = cli("paint");
     EXPECT_EQ(r.rc, 2) << r.out;
     EXPECT_NE(r.out.find("unknown verb 'paint'"), std::string::npos) << r.out;
-    CliRun none = cli("");
-    EXPECT_EQ(none.rc, 2) << none.out;
-    EXPECT_NE(none.out.find("specula render"), std::string::npos) << "usage is printed: " << none.out;
+    // `specula help` prints the usage and succeeds.
+    CliRun help = cli("help");
+    EXPECT_EQ(help.rc, 0) << help.out;
+    EXPECT_NE(help.out.find("specula render"), std::string::npos) << "usage is printed: " << help.out;
+    // No verb opens the workbench (issue 6); without a display that is a clear
+    // error, never a hang (a build without the GUI prints the usage instead).
+    std::string out;
+    FILE* p = popen("env -u DISPLAY -u WAYLAND_DISPLAY " SPECULA_BINARY " 2>&1", "r");
+    ASSERT_NE(p, nullptr);
+    char buf[4096];
+    size_t n;
+    while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+    int status = pclose(p);
+    ASSERT_TRUE(WIFEXITED(status)) << out;
+    EXPECT_NE(WEXITSTATUS(status), 0) << out;
+    EXPECT_TRUE(out.find("needs a display") != std::string::npos || out.find("specula render") != std::string::npos)
+        << out;
 }
 
 // ---- unwritable output ---------------------------------------------------------------
@@ -279,14 +304,16 @@ TEST(CliBadOutput, ExistingOutputSurvivesAFailedRender) {
         "render " + shellQuote(w.scene) + " --width 8 --height 8 --out " + shellQuote(w.dir.file("missing/o.png")) +
             " --timings " + shellQuote(w.dir.file("t.json")),
     };
-    for (const auto& args : runs) {
-        CliRun r = cli(args);
-        EXPECT_EQ(r.rc, 1) << args << ": " << r.out;
-        EXPECT_EQ(test::readFileBytes(out), precious) << args;
-        EXPECT_EQ(test::readFileBytes(w.dir.file("t.json")), precious) << args;
-        EXPECT_TRUE(w.extra({"out.png", "t.json", "nan.osgb"}).empty())
-            << args << ": " << joined(w.extra({"out.png", "t.json", "nan.osgb"}));
+    // Run together: none of them may touch the files, so the order does not matter.
+    std::vector<CliRun> results = cliAll(std::vector<std::string>(std::begin(runs), std::end(runs)));
+    std::string all;
+    for (size_t i = 0; i < results.size(); ++i) {
+        EXPECT_EQ(results[i].rc, 1) << runs[i] << ": " << results[i].out;
+        all += runs[i] + "\n";
     }
+    EXPECT_EQ(test::readFileBytes(out), precious) << all;
+    EXPECT_EQ(test::readFileBytes(w.dir.file("t.json")), precious) << all;
+    EXPECT_TRUE(w.extra({"out.png", "t.json", "nan.osgb"}).empty()) << joined(w.extra({"out.png", "t.json", "nan.osgb"}));
 }
 
 // ---- good output ----------------------------------------------------------------------
@@ -295,11 +322,13 @@ TEST(CliRender, WritesPngJpegTiffAndFloatExr) {
     test::TempDir dir;
     const std::string scene = shellQuote(test::sourcePath("scenes/mirror-lights.osgt"));
     const char* exts[] = {"png", "jpg", "tif", "exr"};
-    for (const char* ext : exts) {
-        std::string out = dir.file(std::string("img.") + ext);
-        CliRun r = cli("render " + scene + " --width 40 --height 24 --out " + shellQuote(out));
-        ASSERT_EQ(r.rc, 0) << ext << ": " << r.out;
-        EXPECT_NE(r.out.find("render"), std::string::npos) << "the stage table is printed: " << r.out;
+    std::vector<std::string> args;
+    for (const char* ext : exts)
+        args.push_back("render " + scene + " --width 40 --height 24 --out " + shellQuote(dir.file(std::string("img.") + ext)));
+    std::vector<CliRun> results = cliAll(args);
+    for (size_t i = 0; i < results.size(); ++i) {
+        ASSERT_EQ(results[i].rc, 0) << exts[i] << ": " << results[i].out;
+        EXPECT_NE(results[i].out.find("render"), std::string::npos) << "the stage table is printed: " << results[i].out;
     }
     // Each file is what its extension says.
     auto magic = [&](const char* ext) { return test::readFileBytes(dir.file(std::string("img.") + ext)).substr(0, 4); };

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <future>
 
 using namespace specula;
 
@@ -87,14 +88,16 @@ TEST(Determinism, CliOneAndSevenThreadsWriteIdenticalFiles) {
     test::TempDir dir;
     const std::string scene = test::shellQuote(test::sourcePath("scenes/mirror-lights.osgt"));
     std::string out;
-    for (int threads : {1, 7}) {
-        std::string png = dir.file("t" + std::to_string(threads) + ".png");
-        ASSERT_EQ(test::runSpecula("render " + scene + " --width 120 --height 72 --threads " + std::to_string(threads) +
-                                       " --out " + test::shellQuote(png),
-                                   &out),
-                  0)
-            << out;
-    }
+    std::future<int> seven = std::async(std::launch::async, [&] {
+        return test::runSpecula("render " + scene + " --width 120 --height 72 --threads 7 --out " +
+                                test::shellQuote(dir.file("t7.png")));
+    });
+    ASSERT_EQ(test::runSpecula("render " + scene + " --width 120 --height 72 --threads 1 --out " +
+                                   test::shellQuote(dir.file("t1.png")),
+                               &out),
+              0)
+        << out;
+    ASSERT_EQ(seven.get(), 0);
     std::string a = test::readFileBytes(dir.file("t1.png")), b = test::readFileBytes(dir.file("t7.png"));
     EXPECT_GT(a.size(), 100u);
     EXPECT_EQ(a, b);

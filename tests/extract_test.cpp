@@ -330,7 +330,9 @@ TEST(Extract, TrianglesMapBackToDrawableNodePathAndPrimitive) {
         EXPECT_EQ(t - rec.firstTriangle, src.primitiveIndex);
         EXPECT_EQ(s.triangleMaterial[t], rec.material);
         byDrawable[rec.drawable.get()]++;
-        if (rec.drawable.get() == floor.get()) EXPECT_EQ(src.primitiveSet, src.primitiveIndex == 0 ? 0u : 1u);
+        if (rec.drawable.get() == floor.get()) {
+            EXPECT_EQ(src.primitiveSet, src.primitiveIndex == 0 ? 0u : 1u);
+        }
     }
     EXPECT_EQ(byDrawable[floor.get()], 7u);
     EXPECT_EQ(byDrawable[lamp.get()], 2u);
@@ -338,8 +340,11 @@ TEST(Extract, TrianglesMapBackToDrawableNodePathAndPrimitive) {
         ASSERT_FALSE(rec.nodePath.empty());
         EXPECT_EQ(rec.nodePath.front(), root.get());
         EXPECT_EQ(rec.nodePath.back(), rec.drawable.get());
-        if (rec.drawable.get() == floor.get()) EXPECT_NE(rec.pathString.find("root/room/floor"), std::string::npos);
-        else EXPECT_NE(rec.pathString.find("root/lamp/lampShade"), std::string::npos) << rec.pathString;
+        if (rec.drawable.get() == floor.get()) {
+            EXPECT_NE(rec.pathString.find("root/room/floor"), std::string::npos) << rec.pathString;
+        } else {
+            EXPECT_NE(rec.pathString.find("root/lamp/lampShade"), std::string::npos) << rec.pathString;
+        }
     }
 }
 
@@ -612,4 +617,68 @@ TEST(Extract, PhotorealismFlagsSurviveAnOsgtFile) {
     ASSERT_EQ(s.materials.size(), 1u);
     EXPECT_EQ(s.materials[0].reflective, Vec3(0.25f, 0.5f, 0.75f));
     EXPECT_FALSE(s.materials[0].castShadow);
+}
+
+TEST(Extract, TopDownCameraWithDefaultUp) {
+    // The view direction parallel to the default up (0,0,1): the view matrix
+    // billboards are placed with must stay well defined.
+    osg::ref_ptr<osg::Group> root = new osg::Group;
+    root->addChild(test::geodeOf(test::makeQuad(-5, -5, 5, 5, 0)));
+    osg::ref_ptr<osg::Billboard> bb = new osg::Billboard;
+    bb->addDrawable(test::makeQuad4({-1, 0, 0}, {1, 0, 0}, {1, 0, 2}, {-1, 0, 2}, {0, -1, 0}), osg::Vec3(2, 0, 0));
+    root->addChild(bb);
+    ExtractOptions opt;
+    opt.camera.eye = Vec3(0, 0, 20);
+    opt.camera.center = Vec3(0, 0, 0);
+    RenderScene s = extract(root, nullptr, opt);
+    EXPECT_EQ(s.triangleCount(), 4u);
+    for (Vec3 p : s.positions) EXPECT_TRUE(isFinite(p));
+    for (Vec3 n : s.normals) EXPECT_NEAR(length(n), 1.f, 1e-5f);
+    // The billboard keeps its place and its height along its axis.
+    float zmax = 0;
+    for (Vec3 p : s.positions) zmax = std::max(zmax, p.z);
+    EXPECT_NEAR(zmax, 2.f, 1e-5f);
+}
+
+TEST(Extract, AbsoluteReferenceFrameLightIsInEyeSpace) {
+    osg::ref_ptr<osg::Group> root = new osg::Group;
+    root->addChild(test::geodeOf(test::makeQuad(-1, -1, 1, 1, 0)));
+    osg::ref_ptr<osg::LightSource> ls =
+        test::makeLight(1, {0, 0, 0, 1}, {1, 1, 1, 1}, {1, 1, 1, 1}, {0, 0, 0, 1}, root->getOrCreateStateSet());
+    ls->setReferenceFrame(osg::LightSource::ABSOLUTE_RF);
+    osg::ref_ptr<osg::MatrixTransform> moved = new osg::MatrixTransform(osg::Matrix::translate(100, 0, 0));
+    moved->addChild(ls);  // ignored: ABSOLUTE_RF lights take no model matrix
+    root->addChild(moved);
+    ExtractOptions opt;
+    opt.headlight = false;
+    opt.camera.eye = Vec3(0, -3, 4);
+    opt.camera.center = Vec3(0, 0, 0);
+    RenderScene s = extract(root, nullptr, opt);
+    ASSERT_EQ(s.lights.size(), 1u);
+    expectVec(s.lights[0].position, {0, -3, 4}, 1e-5f, "eye-space origin = the eye");
+}
+
+TEST(Camera, PrimaryRaysThroughPixelCentres) {
+    // Eye at (0,0,3) looking along +Y, Z up, vertical field of view 40
+    // degrees, a 33x21 image: pixel (x, y) centre at tan-plane coordinates
+    // ((2(x+0.5)/W - 1) tan(20) W/H, (1 - 2(y+0.5)/H) tan(20)).
+    osg::ref_ptr<osg::Geode> root = test::geodeOf(test::makeQuad(-10, -10, 10, 10, 0));
+    RenderSettings s;
+    s.threads = 1;
+    s.width = 33;
+    s.height = 21;
+    s.camera.fovyDeg = 40.f;
+    s.camera.eye = Vec3(0, 0, 3);
+    s.camera.center = Vec3(0, 1, 3);
+    test::TraceScene ts(root, s);
+    const double t = std::tan(20 * osg::PI / 180), aspect = 33.0 / 21.0;
+    for (auto [x, y] : {std::pair{0, 0}, std::pair{32, 20}, std::pair{16, 10}, std::pair{5, 17}}) {
+        double sx = (2 * (x + 0.5) / 33 - 1) * t * aspect, sy = (1 - 2 * (y + 0.5) / 21) * t;
+        osg::Vec3d want = test::unit({sx, 1, sy});
+        Ray r = ts.tracer().primaryRay(x, y);
+        EXPECT_NEAR(r.origin.z, 3.f, 1e-6f);
+        EXPECT_NEAR(r.dir.x, want.x(), 1e-6) << x << "," << y;
+        EXPECT_NEAR(r.dir.y, want.y(), 1e-6) << x << "," << y;
+        EXPECT_NEAR(r.dir.z, want.z(), 1e-6) << x << "," << y;
+    }
 }

@@ -16,6 +16,7 @@
 #include <osgDB/WriteFile>
 
 #include <csignal>
+#include <cstdlib>
 #include <fstream>
 #include <functional>
 #include <filesystem>
@@ -155,7 +156,9 @@ TEST(HardeningScenes, HugeTinyCoordinatesAndBadNormalsRender) {
     for (const char* f : {"scenes/huge-coords.osgt", "scenes/tiny-coords.osgt", "scenes/nan-normal.osgb"}) {
         CliRun r = renderInto(bad(f));
         EXPECT_TRUE(r.code == 0 || r.code == 1) << f << ": exit " << r.code << "\n" << r.output;
-        if (r.code == 1) EXPECT_NE(r.output.find(fs::path(f).filename().string()), std::string::npos) << r.output;
+        if (r.code == 1) {
+            EXPECT_NE(r.output.find(fs::path(f).filename().string()), std::string::npos) << r.output;
+        }
     }
 }
 
@@ -173,7 +176,8 @@ TEST(HardeningScenes, MismatchedArraysWarnOrRefuse) {
 TEST(HardeningScenes, HugeArraysRunOutOfTheLoadersMemoryNotOurs) {
     // huge-primitive-list makes the osgt reader loop: the timeout stops it.
     setenv("SPECULA_LOAD_TIMEOUT", "2", 1);
-    for (const char* f : {"scenes/huge-array.osgt", "scenes/huge-primitive-list.osgt", "scenes/inline-image-huge.osgb"}) {
+    for (const char* f : {"scenes/huge-array.osgt", "scenes/huge-primitive-list.osgt", "scenes/inline-image-huge.osgb",
+                          "misc/unterminated-quote.osgt"}) {
         CliRun r = renderInto(bad(f), "");
         expectRefused(r, {fs::path(f).filename().string()}, f);
     }
@@ -185,12 +189,7 @@ TEST(HardeningScenes, HugeArraysRunOutOfTheLoadersMemoryNotOurs) {
 
 // ---- textures -----------------------------------------------------------------
 
-// DISABLED: a known gap. Images that the .osgt reader loads inline
-// (osgDB::InputStream::readImage) bypass the loader's image guard, so the
-// missing/corrupt texture is named only by OSG's own notify line, which CTest
-// silences with OSG_NOTIFY_LEVEL=FATAL. Re-enable once core/loader.cpp reports
-// these itself (the next session's first task on issue 9).
-TEST(HardeningTextures, DISABLED_MissingCorruptAndTruncatedTexturesAreNamed) {
+TEST(HardeningTextures, MissingCorruptAndTruncatedTexturesAreNamed) {
     for (auto [file, image] : {std::pair<const char*, const char*>{"scenes/missing-texture.osgt", "does-not-exist.png"},
                                {"scenes/corrupt-texture.osgt", "corrupt.png"},
                                {"scenes/truncated-texture.osgt", "truncated.png"},
@@ -413,59 +412,72 @@ TEST(HardeningFlags, BadFlagsNameTheFlag) {
 
 // ---- faults: out of memory, write failures ------------------------------------------
 
+// The out-of-memory BVH build runs in a fresh process (this binary again,
+// only the test below): TBB, which Embree builds with, does not survive a
+// fork once its workers exist, so a forked child of a process that has
+// rendered would hang rather than fail.
 TEST(HardeningFaults, BvhBuildOutOfMemoryIsAnErrorAndTheProgramGoesOn) {
 #ifdef SPECULA_TEST_SANITIZED
     GTEST_SKIP() << "RLIMIT_AS cannot be used under sanitizers (shadow memory)";
 #else
-    // In a child: a 1M-triangle scene built first, then the address space
-    // capped just above what is in use, then the Embree build.
-    int code = inChild([] {
-        RenderScene big;
-        const int n = 1000;
-        big.positions.reserve(size_t(n + 1) * (n + 1));
-        for (int y = 0; y <= n; ++y)
-            for (int x = 0; x <= n; ++x) big.positions.push_back(Vec3(float(x), float(y), float((x * y) % 7)));
-        for (int y = 0; y < n; ++y)
-            for (int x = 0; x < n; ++x) {
-                uint32_t a = uint32_t(y * (n + 1) + x);
-                big.triangles.push_back({a, a + 1, a + uint32_t(n) + 2});
-                big.triangles.push_back({a, a + uint32_t(n) + 2, a + uint32_t(n) + 1});
-            }
-        big.materials.resize(1);
-        big.triangleMaterial.assign(big.triangles.size(), 0);
-        std::ifstream status("/proc/self/status");
-        std::string line;
-        size_t vm = 0;
-        while (std::getline(status, line))
-            if (line.rfind("VmSize:", 0) == 0) vm = size_t(std::stoull(line.substr(7))) * 1024;
-        struct rlimit old {};
-        getrlimit(RLIMIT_AS, &old);
-        struct rlimit cap = old;
-        cap.rlim_cur = rlim_t(vm + (size_t(48) << 20));
-        setrlimit(RLIMIT_AS, &cap);
-        bool threw = false;
-        try {
-            createAccelerator(AccelKind::Embree, big);
-        } catch (const Error& e) {
-            threw = std::string(e.what()).find("memory") != std::string::npos ||
-                    std::string(e.what()).find("Embree") != std::string::npos;
-        } catch (const std::bad_alloc&) {
-            threw = true;  // std::bad_alloc reaches the front ends' catch-all
-        }
-        setrlimit(RLIMIT_AS, &old);
-        if (!threw) return 2;
-        // Usable afterwards: a small scene builds and renders.
-        osg::ref_ptr<osg::Geode> geode = new osg::Geode;
-        geode->addDrawable(test::makeQuad(-1, -1, 1, 1, 0));
-        RenderSettings s;
-        s.width = 8;
-        s.height = 8;
-        s.threads = 1;
-        Image img = test::renderGraph(geode.get(), s);
-        return img.pixels.size() == 64 ? 0 : 3;
-    });
-    EXPECT_EQ(code, 0) << "2: the out-of-memory build did not fail cleanly; 3: no render after it; >128: crashed";
+    std::string cmd = "SPECULA_BVH_OOM_CHILD=1 /proc/" + std::to_string(getpid()) +
+                      "/exe --gtest_filter=HardeningFaultsChild.BvhBuildUnderAnAddressSpaceCap 2>&1";
+    FILE* p = popen(cmd.c_str(), "r");
+    ASSERT_TRUE(p);
+    std::string out;
+    char buf[4096];
+    size_t n;
+    while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+    int status = pclose(p);
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << out;
+    EXPECT_NE(out.find("[  PASSED  ] 1 test"), std::string::npos) << out;
 #endif
+}
+
+TEST(HardeningFaultsChild, BvhBuildUnderAnAddressSpaceCap) {
+    if (!std::getenv("SPECULA_BVH_OOM_CHILD")) GTEST_SKIP() << "run by HardeningFaults.BvhBuildOutOfMemory...";
+    // A 2M-triangle scene built first, then the address space capped 400 MB
+    // above what is in use (the BVH needs more), then the Embree build.
+    RenderScene big;
+    const int n = 1000;
+    for (int y = 0; y <= n; ++y)
+        for (int x = 0; x <= n; ++x) big.positions.push_back(Vec3(float(x), float(y), float((x * y) % 7)));
+    for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x) {
+            uint32_t a = uint32_t(y * (n + 1) + x);
+            big.triangles.push_back({a, a + 1, a + uint32_t(n) + 2});
+            big.triangles.push_back({a, a + uint32_t(n) + 2, a + uint32_t(n) + 1});
+        }
+    big.materials.resize(1);
+    big.triangleMaterial.assign(big.triangles.size(), 0);
+    std::ifstream status("/proc/self/status");
+    std::string line;
+    size_t vm = 0;
+    while (std::getline(status, line))
+        if (line.rfind("VmSize:", 0) == 0) vm = size_t(std::stoull(line.substr(7))) * 1024;
+    ASSERT_GT(vm, 0u);
+    struct rlimit old {};
+    getrlimit(RLIMIT_AS, &old);
+    struct rlimit cap = old;
+    cap.rlim_cur = rlim_t(vm + (size_t(400) << 20));
+    ASSERT_EQ(setrlimit(RLIMIT_AS, &cap), 0);
+    std::string message;
+    try {
+        createAccelerator(AccelKind::Embree, big);
+    } catch (const Error& e) {
+        message = e.what();
+    }
+    setrlimit(RLIMIT_AS, &old);
+    EXPECT_NE(message.find("out of memory"), std::string::npos) << "'" << message << "'";
+    // Usable afterwards: a small scene builds and renders.
+    osg::ref_ptr<osg::Geode> geode = new osg::Geode;
+    geode->addDrawable(test::makeQuad(-1, -1, 1, 1, 0));
+    RenderSettings s;
+    s.width = 8;
+    s.height = 8;
+    s.threads = 1;
+    Image img = test::renderGraph(geode.get(), s);
+    EXPECT_EQ(img.pixels.size(), 64u);
 }
 
 namespace {

@@ -59,17 +59,49 @@ Vec4 clamp4(Vec4 c) {
     return {f(c.x), f(c.y), f(c.z), f(c.w)};
 }
 
-/// The GL 2.1 texture-environment table (glTexEnv, RGB/RGBA rows), written
-/// out here independently of the tracer's own implementation.
-Vec4 glTexEnv(TexEnvMode mode, Vec4 cf, Vec4 ct, Vec4 cc) {
-    switch (mode) {
-    case TexEnvMode::Modulate: return {cf.x * ct.x, cf.y * ct.y, cf.z * ct.z, cf.w * ct.w};
-    case TexEnvMode::Decal:
-        return {cf.x + (ct.x - cf.x) * ct.w, cf.y + (ct.y - cf.y) * ct.w, cf.z + (ct.z - cf.z) * ct.w, cf.w};
-    case TexEnvMode::Blend:
-        return {cf.x + (cc.x - cf.x) * ct.x, cf.y + (cc.y - cf.y) * ct.y, cf.z + (cc.z - cf.z) * ct.z, cf.w * ct.w};
-    case TexEnvMode::Replace: return ct;
-    case TexEnvMode::Add: return clamp4({cf.x + ct.x, cf.y + ct.y, cf.z + ct.z, cf.w * ct.w});
+/// The GL 2.1 texture-environment table (glTexEnv, tables 3.22 and 3.23),
+/// written out here independently of the tracer's implementation. Texels
+/// are in GL's source-colour form (core/texture.h): L and I in x, A in w.
+Vec4 glTexEnv(TexEnvMode mode, BaseFormat base, Vec4 cf, Vec4 ct, Vec4 cc) {
+    const Vec3 f = cf.xyz(), c = cc.xyz();
+    const float af = cf.w, at = ct.w;
+    const Vec3 t = (base == BaseFormat::Luminance || base == BaseFormat::LuminanceAlpha ||
+                    base == BaseFormat::Intensity)
+                       ? Vec3(ct.x)
+                       : ct.xyz();
+    auto out = [](Vec3 col, float a) { return Vec4(col, a); };
+    switch (base) {
+    case BaseFormat::Alpha:
+        return out(f, mode == TexEnvMode::Replace ? at : (mode == TexEnvMode::Decal ? af : af * at));
+    case BaseFormat::Luminance:
+    case BaseFormat::RGB:
+        switch (mode) {
+        case TexEnvMode::Replace: return out(t, af);
+        case TexEnvMode::Modulate: return out(f * t, af);
+        case TexEnvMode::Decal: return out(base == BaseFormat::RGB ? t : f, af);
+        case TexEnvMode::Blend: return out(f * (Vec3(1.f) - t) + c * t, af);
+        case TexEnvMode::Add: return out(clamp01(f + t), af);
+        }
+        break;
+    case BaseFormat::LuminanceAlpha:
+    case BaseFormat::RGBA:
+        switch (mode) {
+        case TexEnvMode::Replace: return out(t, at);
+        case TexEnvMode::Modulate: return out(f * t, af * at);
+        case TexEnvMode::Decal: return out(base == BaseFormat::RGBA ? f * (1.f - at) + t * at : f, af);
+        case TexEnvMode::Blend: return out(f * (Vec3(1.f) - t) + c * t, af * at);
+        case TexEnvMode::Add: return out(clamp01(f + t), af * at);
+        }
+        break;
+    case BaseFormat::Intensity:
+        switch (mode) {
+        case TexEnvMode::Replace: return out(t, t.x);
+        case TexEnvMode::Modulate: return out(f * t, af * t.x);
+        case TexEnvMode::Decal: return cf;
+        case TexEnvMode::Blend: return out(f * (Vec3(1.f) - t) + c * t, af * (1.f - t.x) + cc.w * t.x);
+        case TexEnvMode::Add: return out(clamp01(f + t), std::min(af + t.x, 1.f));
+        }
+        break;
     }
     return cf;
 }
@@ -118,7 +150,7 @@ void checkTerms(const RayTree& tree, const RayNode& n, size_t lightCount, const 
     }
     Vec3 local = t.lit.xyz();
     EXPECT_EQ(t.textured, m.texture >= 0) << where;
-    if (t.textured) local = clamp4(glTexEnv(m.texEnv, t.lit, t.texel, m.texEnvColor)).xyz();
+    if (t.textured) local = clamp4(glTexEnv(m.texEnv, n.hit->textureBase, t.lit, t.texel, m.texEnvColor)).xyz();
     if (m.separateSpecular) local = clamp01(local + spec);
     expectNear3(t.result, local, 2e-6f, where + ": local result = textured lit colour");
     Vec3 total = t.result;
@@ -291,6 +323,30 @@ TEST(Inspect, ShadowNamesBlockerAndCastShadowZeroPassesThrough) {
     EXPECT_NE(rayTreeText(tree).find("passed through " + blockerPath), std::string::npos) << rayTreeText(tree);
 }
 
+// With supersampling the tree holds one primary ray per sample, weighted
+// 1/spp, and the pixel is still the render's.
+TEST(Inspect, SupersampledPixelHasOneTreePerSample) {
+    RenderSettings s = smallSettings(24, 16);
+    s.spp = 4;
+    PreparedScene ps = prepareSceneFile(test::sourcePath("scenes/two-mirrors.osgt"), s);
+    ThreadPool pool(s.threads);
+    Image img = renderPrepared(ps, s, pool).image;
+    for (int y = 0; y < s.height; ++y)
+        for (int x = 0; x < s.width; ++x) {
+            RayTree tree = inspectPixel(ps.scene, *ps.accel, s, x, y);
+            ASSERT_EQ(tree.roots.size(), 4u);
+            ASSERT_EQ(tree.color, img.at(x, y)) << x << "," << y;
+            Vec3 sum(0.f);
+            for (int r : tree.roots) {
+                EXPECT_EQ(tree.nodes[size_t(r)].weight, Vec3(0.25f));
+                sum += tree.nodes[size_t(r)].weight * tree.nodes[size_t(r)].color;
+            }
+            expectNear3(tree.color, sum, 1e-5f, "pixel = mean of its samples");
+        }
+    RayTree tree = inspectPixel(ps.scene, *ps.accel, s, 12, 8);
+    EXPECT_EQ(rayTreeJson(tree)["samples"].size(), 4u);
+}
+
 TEST(Inspect, PixelOutsideImageIsAnError) {
     RenderSettings s = smallSettings(8, 6);
     PreparedScene ps = prepareSceneFile(test::sourcePath("scenes/two-mirrors.osgt"), s);
@@ -327,7 +383,16 @@ TEST(InspectCli, JsonHasTheContractFields) {
     PreparedScene ps = prepareSceneFile(scene, s);
     ThreadPool pool(2);
     Image img = renderPrepared(ps, s, pool).image;
-    for (auto [x, y] : {std::pair{24, 15}, std::pair{3, 28}}) {
+    // A pixel on a mirror, so the JSON has a child ray and a hit.
+    int x = -1, y = -1;
+    for (int py = 0; py < s.height && x < 0; ++py)
+        for (int px = 0; px < s.width && x < 0; ++px)
+            if (!inspectPixel(ps.scene, *ps.accel, s, px, py).root().children.empty()) {
+                x = px;
+                y = py;
+            }
+    ASSERT_GE(x, 0) << "no mirror pixel in two-mirrors.osgt";
+    {
         std::string out;
         std::string args = "inspect " + scene + " --pixel " + std::to_string(x) + "," + std::to_string(y) +
                            " --width 48 --height 30 --json";
@@ -338,20 +403,23 @@ TEST(InspectCli, JsonHasTheContractFields) {
         ASSERT_EQ(j["color"].size(), 3u);
         ASSERT_EQ(j["color8"].size(), 3u);
         Vec3 px = img.at(x, y);
-        EXPECT_EQ(j["color8"], nlohmann::json::array({toByte(px.x), toByte(px.y), toByte(px.z)})) << "the rendered bytes";
-        EXPECT_NEAR(j["color"][0].get<float>(), px.x, 1e-6f);
+        EXPECT_EQ(j["color8"], nlohmann::json::array({toByte(px.x), toByte(px.y), toByte(px.z)}))
+            << "the rendered bytes";
+        for (int c = 0; c < 3; ++c) EXPECT_EQ(j["color"][c].get<float>(), px[c]) << "the tracer's float, round-tripped";
         ASSERT_TRUE(j["ray"].is_object());
         EXPECT_EQ(j["ray"]["kind"], "primary");
         expectRayNode(j["ray"], "ray");
-        if (j["ray"]["hit"].is_object()) {
-            EXPECT_EQ(j["ray"]["lights"].size(), ps.scene.lights.size());
-            EXPECT_TRUE(j["ray"]["hit"]["node_path"].is_string());
-        }
+        ASSERT_TRUE(j["ray"]["hit"].is_object());
+        EXPECT_EQ(j["ray"]["lights"].size(), ps.scene.lights.size());
+        EXPECT_TRUE(j["ray"]["hit"]["node_path"].is_string());
+        ASSERT_EQ(j["ray"]["children"].size(), 1u);
+        EXPECT_EQ(j["ray"]["children"][0]["kind"], "reflection");
     }
     std::string text;
-    ASSERT_EQ(test::runSpecula("inspect " + scene + " --pixel 24,15 --width 48 --height 30", &text), 0) << text;
-    EXPECT_NE(text.find("pixel 24,15"), std::string::npos) << text;
-    EXPECT_NE(text.find("primary"), std::string::npos) << text;
+    const std::string pixel = std::to_string(x) + "," + std::to_string(y);
+    ASSERT_EQ(test::runSpecula("inspect " + scene + " --pixel " + pixel + " --width 48 --height 30", &text), 0) << text;
+    EXPECT_NE(text.find("pixel " + pixel), std::string::npos) << text;
+    EXPECT_NE(text.find("reflection"), std::string::npos) << text;
 }
 
 TEST(InspectCli, BadPixelIsAClearError) {

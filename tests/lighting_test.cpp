@@ -1,6 +1,6 @@
 // Analytic pixels: SPEC.md section 3 (GL 2.1 local lighting). Every expected
-// value is computed here, in double precision, from the formula of the spec
-// (referenceColor below), never by calling the engine's shading code.
+// value is computed in the test, in double precision, from the formula of the
+// spec (test::referenceColor), never by calling the engine's shading code.
 #include "tests/test_util.h"
 
 #include <gtest/gtest.h>
@@ -9,73 +9,17 @@
 #include <sstream>
 
 using namespace specula;
+using test::mul;
+using test::RefLight;
+using test::referenceColor;
+using test::RefSide;
 using test::TraceScene;
+using test::unit;
 
 namespace {
 
 constexpr double kTol = 1.0 / 255.0;
 constexpr double kPi = 3.14159265358979323846;
-
-struct RefLight {
-    osg::Vec4d position;  // w = 0: directional, (x, y, z) towards the light
-    osg::Vec3d ambient, diffuse{1, 1, 1}, specular{1, 1, 1};
-    double kc = 1, kl = 0, kq = 0;
-    osg::Vec3d spotDir{0, 0, -1};
-    double cutoffDeg = 180, exponent = 0;
-};
-
-struct RefSide {
-    osg::Vec3d emission, ambient, diffuse, specular;
-    double shininess = 0;
-};
-
-osg::Vec3d mul(const osg::Vec3d& a, const osg::Vec3d& b) { return {a.x() * b.x(), a.y() * b.y(), a.z() * b.z()}; }
-osg::Vec3d unit(osg::Vec3d v) {
-    v.normalize();
-    return v;
-}
-
-/// SPEC.md section 3: I = E + Ag*Am + sum att*spot*(Al*Am + Dl*Dm*max(N.L,0) + Sl*Sm*max(R.V,0)^s),
-/// with GL's rule that a light facing away (N.L <= 0) adds no specular; clamped per channel.
-osg::Vec3d referenceColor(osg::Vec3d p, osg::Vec3d n, osg::Vec3d eye, const RefSide& m, osg::Vec3d globalAmbient,
-                          const std::vector<RefLight>& lights, bool blinn = false) {
-    n = unit(n);
-    osg::Vec3d v = unit(eye - p);
-    osg::Vec3d c = m.emission + mul(globalAmbient, m.ambient);
-    for (const RefLight& l : lights) {
-        osg::Vec3d toL;
-        double att = 1;
-        if (l.position.w() == 0) {
-            toL = unit(osg::Vec3d(l.position.x(), l.position.y(), l.position.z()));
-        } else {
-            osg::Vec3d lp(l.position.x() / l.position.w(), l.position.y() / l.position.w(),
-                          l.position.z() / l.position.w());
-            double d = (lp - p).length();
-            toL = (lp - p) / d;
-            att = 1.0 / (l.kc + l.kl * d + l.kq * d * d);
-        }
-        double spot = 1;
-        if (l.cutoffDeg != 180) {
-            double cosAngle = -toL * unit(l.spotDir);
-            spot = cosAngle < std::cos(l.cutoffDeg * kPi / 180) ? 0.0 : std::pow(std::max(cosAngle, 0.0), l.exponent);
-        }
-        double nl = n * toL;
-        osg::Vec3d term = mul(l.ambient, m.ambient) + mul(l.diffuse, m.diffuse) * std::max(nl, 0.0);
-        if (nl > 0) {
-            double s;
-            if (blinn) {
-                s = n * unit(toL + v);
-            } else {
-                osg::Vec3d r = n * (2 * nl) - toL;
-                s = r * v;
-            }
-            term += mul(l.specular, m.specular) * std::pow(std::max(s, 0.0), m.shininess);
-        }
-        c += term * (att * spot);
-    }
-    for (int i = 0; i < 3; ++i) c[i] = std::min(1.0, std::max(0.0, c[i]));
-    return c;
-}
 
 std::string str(osg::Vec3d v) {
     std::ostringstream o;
@@ -93,7 +37,6 @@ double maxDiff(osg::Vec3d a, osg::Vec3d b) {
     return std::max({std::fabs(a.x() - b.x()), std::fabs(a.y() - b.y()), std::fabs(a.z() - b.z())});
 }
 
-osg::Vec3d d3(Vec3 v) { return {v.x, v.y, v.z}; }
 osg::Vec4 f4(osg::Vec3d v, double w = 1) { return osg::Vec4(float(v.x()), float(v.y()), float(v.z()), float(w)); }
 
 RenderSettings settingsFor(Vec3 eye, Vec3 center = {0, 0, 0}, Vec3 up = {0, 0, 1}) {
@@ -593,8 +536,9 @@ TEST_P(ColorModeTest, GeometryColourReplacesTheNamedComponent) {
     osg::Vec3d want = expected(mode);
     for (int i = 0; i < 3; ++i) EXPECT_LT(want[i], 1.0) << "no clamping in this set-up";
     expectColor(ts.towards(Vec3(0.1f, 0, 0)), want, "colour mode " + std::to_string(int(mode)));
-    if (mode != osg::Material::OFF)
+    if (mode != osg::Material::OFF) {
         EXPECT_GT(maxDiff(want, expected(osg::Material::OFF)), 5 * kTol) << "the mode must make a visible change";
+    }
 }
 
 INSTANTIATE_TEST_SUITE_P(Lighting, ColorModeTest,
@@ -653,8 +597,9 @@ TEST(Lighting, TwoSidedLightingUsesTheBackMaterial) {
     for (bool twoSided : {true, false}) {
         osg::ref_ptr<osg::Group> root = planeScene(mat, test::makeLightModel(f4(ga), twoSided));
         addLight(root, below);
-        RefLight above = below;
-        above.position = {0.5, 0, 3, 1};
+        RefLight above = below;  // placed and dimmed unlike `below`, so no symmetry hides a wrong normal
+        above.position = {-2, 1, 2, 1};
+        above.diffuse = {0.4, 0.4, 0.4};
         addLight(root, above, 2);
         TraceScene fromBelow(root, settingsFor(Vec3(0, -2, -4)));
         TraceScene fromAbove(root, settingsFor(Vec3(0, -2, 4)));
@@ -666,8 +611,11 @@ TEST(Lighting, TwoSidedLightingUsesTheBackMaterial) {
         expectColor(fromBelow.towards(Vec3(0.2f, 0.1f, 0)), wantBack, what + ", back face");
         expectColor(fromAbove.towards(Vec3(0.2f, 0.1f, 0)), wantFront, what + ", front face");
         // Two-sided: the back looks different; one-sided: GL lights both sides alike.
-        if (twoSided) EXPECT_GT(maxDiff(wantBack, wantFront), 0.1);
-        else EXPECT_LT(maxDiff(wantBack, wantFront), 1e-9);
+        if (twoSided) {
+            EXPECT_GT(maxDiff(wantBack, wantFront), 0.1);
+        } else {
+            EXPECT_LT(maxDiff(wantBack, wantFront), 1e-9);
+        }
     }
 }
 
@@ -790,5 +738,48 @@ TEST(Lighting, ModeInheritanceOverrideProtected) {
         expectColor(s.centre(), {0.1, 0.1, 0.1}, "GL_LIGHT0 OFF|OVERRIDE");
         s.geode->getOrCreateStateSet()->setMode(GL_LIGHT0, osg::StateAttribute::ON | osg::StateAttribute::PROTECTED);
         expectColor(s.centre(), {0.9, 0.9, 0.9}, "GL_LIGHT0 ON|PROTECTED");
+    }
+}
+
+// ---- interpolated shading normals ---------------------------------------------------
+
+TEST(Lighting, ShadingNormalIsInterpolatedBarycentrically) {
+    // One flat triangle with three different vertex normals (the thesis shaded
+    // flat; SPEC.md 3 interpolates): N = normalize(w n0 + u n1 + v n2).
+    const osg::Vec3 p0(-1, -1, 0), p1(1, -1, 0), p2(0, 1, 0);
+    const osg::Vec3d n0 = unit({-0.5, 0, 1}), n1 = unit({0.5, 0.2, 1}), n2 = unit({0, 0.7, 1});
+    osg::ref_ptr<osg::Geometry> g = new osg::Geometry;
+    auto* v = new osg::Vec3Array;
+    v->push_back(p0);
+    v->push_back(p1);
+    v->push_back(p2);
+    g->setVertexArray(v);
+    auto* n = new osg::Vec3Array;
+    n->push_back(osg::Vec3(n0));
+    n->push_back(osg::Vec3(n1));
+    n->push_back(osg::Vec3(n2));
+    g->setNormalArray(n, osg::Array::BIND_PER_VERTEX);
+    g->addPrimitiveSet(new osg::DrawArrays(GL_TRIANGLES, 0, 3));
+    RefSide m;
+    m.diffuse = {0.9, 0.9, 0.9};
+    RefLight l;
+    l.position = {0.6, -0.3, 1, 0};
+    l.specular = {0, 0, 0};
+    osg::ref_ptr<osg::Geode> geode = test::geodeOf(g);
+    geode->getOrCreateStateSet()->setAttribute(materialOf(m));
+    geode->getOrCreateStateSet()->setAttribute(test::makeLightModel({0, 0, 0, 1}));
+    osg::ref_ptr<osg::Group> root = new osg::Group;
+    root->addChild(geode);
+    addLight(root, l);
+    TraceScene ts(root, settingsFor(Vec3(0, -1, 5)));
+    const double weights[][3] = {{0.2, 0.3, 0.5}, {0.7, 0.2, 0.1}, {0.1, 0.8, 0.1}};
+    osg::Vec3d first;
+    for (const auto& w : weights) {
+        osg::Vec3d p = osg::Vec3d(p0) * w[0] + osg::Vec3d(p1) * w[1] + osg::Vec3d(p2) * w[2];
+        osg::Vec3d nn = n0 * w[0] + n1 * w[1] + n2 * w[2];
+        osg::Vec3d want = referenceColor(p, nn, {0, -1, 5}, m, kZero, {l});
+        expectColor(ts.towards(Vec3(float(p.x()), float(p.y()), 0)), want, "barycentric normal at " + str(p));
+        if (&w == &weights[0]) first = want;
+        else EXPECT_GT(maxDiff(want, first), 0.02) << "the normal varies across the triangle";
     }
 }

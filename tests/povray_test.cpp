@@ -73,17 +73,22 @@ TEST(PovFade, MixedAttenuationReportsItsError) {
         const double pov = f.colorScale * 2.0 / (1.0 + std::pow(d / f.fadeDistance, f.fadePower));
         worst = std::max(worst, std::fabs(pov - gl) / gl);
     }
+    std::cout << "attenuation 0.3/0.4/0.5 at R = 4: fade_power " << f.fadePower << ", max relative error "
+              << f.maxRelativeError << "\n";
     EXPECT_NEAR(worst, f.maxRelativeError, 1e-4);
     EXPECT_LT(f.maxRelativeError, 0.25f);  // the fit is usable, not exact
 }
 
-TEST(PovrayExport, BundledScenesParseAndRender) {
+class PovrayBundled : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(PovrayBundled, SceneParsesAndRenders) {
     if (!havePovray()) GTEST_SKIP() << "povray is not installed (scripts/setup.sh installs it)";
-    for (const char* name : {"mirror-lights", "two-mirrors", "spot-attenuation", "wrap-texenv", "glass", "cornell-box"}) {
+    const std::string name = GetParam();
+    {
         TempDir dir;
-        const std::string pov = dir.file(std::string(name) + ".pov"), png = dir.file(std::string(name) + ".png");
+        const std::string pov = dir.file(name + ".pov"), png = dir.file(name + ".png");
         std::string output;
-        ASSERT_EQ(runSpecula("export-pov " + shellQuote(sourcePath("scenes/" + std::string(name) + ".osgt")) +
+        ASSERT_EQ(runSpecula("export-pov " + shellQuote(sourcePath("scenes/" + name + ".osgt")) +
                                  " --width 64 --height 48 --out " + shellQuote(pov),
                              &output),
                   0)
@@ -98,10 +103,15 @@ TEST(PovrayExport, BundledScenesParseAndRender) {
     }
 }
 
+INSTANTIATE_TEST_SUITE_P(Scenes, PovrayBundled,
+                         ::testing::Values("mirror-lights", "two-mirrors", "spot-attenuation", "wrap-texenv", "glass",
+                                           "cornell-box"));
+
 // A lit plane and a box: diffuse and ambient only, one directional light (hard shadow), no
 // textures, no headlight. What differs by design and stays inside the tolerance: pixel
 // edges (both sample pixel centres, but silhouettes and the shadow edge can fall either way
-// in a pixel), and POV's shadow-ray offset. Gamma is out of the comparison (assumed_gamma
+// in a pixel), and POV's shadow-ray offset. Measured: 0.0006 mean absolute difference; the
+// tolerance is 0.02. Gamma is out of the comparison (assumed_gamma
 // 1.0 and File_Gamma=1.0 give linear output, as Specula writes), ambient is mapped exactly
 // (finish ambient = ambient_m * total ambient / diffuse_m with ambient_light 1) and a
 // directional light has no falloff in either.
@@ -149,7 +159,7 @@ TEST(PovrayExport, DiffuseSceneAgreesWithSpecula) {
     ASSERT_EQ(pov.height, s.height);
     const double mad = meanAbsDiff(specula, pov);
     std::cout << "diffuse scene: mean absolute difference POV-Ray vs Specula = " << mad << "\n";
-    EXPECT_LT(mad, 0.05);
+    EXPECT_LT(mad, 0.02);  // measured 0.0006 at 64x48
     // The image is not trivially dark or uniform: the comparison has something to compare.
     double lo = 1, hi = 0;
     for (const Vec3& p : specula.pixels) {

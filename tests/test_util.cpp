@@ -158,6 +158,54 @@ int runSpecula(const std::string& args, std::string* output) {
     return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
+// ---- reference lighting ---------------------------------------------------
+
+osg::Vec3d mul(const osg::Vec3d& a, const osg::Vec3d& b) { return {a.x() * b.x(), a.y() * b.y(), a.z() * b.z()}; }
+osg::Vec3d unit(osg::Vec3d v) {
+    v.normalize();
+    return v;
+}
+
+osg::Vec3d referenceColor(osg::Vec3d p, osg::Vec3d n, osg::Vec3d eye, const RefSide& m, osg::Vec3d globalAmbient,
+                          const std::vector<RefLight>& lights, bool blinn) {
+    n = unit(n);
+    osg::Vec3d v = unit(eye - p);
+    osg::Vec3d c = m.emission + mul(globalAmbient, m.ambient);
+    for (const RefLight& l : lights) {
+        osg::Vec3d toL;
+        double att = 1;
+        if (l.position.w() == 0) {
+            toL = unit(osg::Vec3d(l.position.x(), l.position.y(), l.position.z()));
+        } else {
+            osg::Vec3d lp(l.position.x() / l.position.w(), l.position.y() / l.position.w(),
+                          l.position.z() / l.position.w());
+            double d = (lp - p).length();
+            toL = (lp - p) / d;
+            att = 1.0 / (l.kc + l.kl * d + l.kq * d * d);
+        }
+        double spot = 1;
+        if (l.cutoffDeg != 180) {
+            double cosAngle = -toL * unit(l.spotDir);
+            spot = cosAngle < std::cos(l.cutoffDeg * 3.14159265358979323846 / 180) ? 0.0 : std::pow(std::max(cosAngle, 0.0), l.exponent);
+        }
+        double nl = n * toL;
+        osg::Vec3d term = mul(l.ambient, m.ambient) + mul(l.diffuse, m.diffuse) * std::max(nl, 0.0);
+        if (nl > 0) {
+            double s;
+            if (blinn) {
+                s = n * unit(toL + v);
+            } else {
+                osg::Vec3d r = n * (2 * nl) - toL;
+                s = r * v;
+            }
+            term += mul(l.specular, m.specular) * std::pow(std::max(s, 0.0), m.shininess);
+        }
+        c += term * (att * spot);
+    }
+    for (int i = 0; i < 3; ++i) c[i] = std::min(1.0, std::max(0.0, c[i]));
+    return c;
+}
+
 // ---- TraceScene -----------------------------------------------------------
 
 TraceScene::TraceScene(osg::Node* root, const RenderSettings& settings)

@@ -36,6 +36,27 @@ void setUnlit(osg::Node* n);
 /// A Geode holding `g`.
 osg::ref_ptr<osg::Geode> geodeOf(osg::Geometry* g, const std::string& name = "");
 
+/// The GL 2.1 lighting model of SPEC.md section 3, written out independently
+/// of the engine in double precision, for expected values in analytic tests.
+struct RefLight {
+    osg::Vec4d position;  // w = 0: directional, (x, y, z) towards the light
+    osg::Vec3d ambient, diffuse{1, 1, 1}, specular{1, 1, 1};
+    double kc = 1, kl = 0, kq = 0;
+    osg::Vec3d spotDir{0, 0, -1};
+    double cutoffDeg = 180, exponent = 0;
+};
+struct RefSide {
+    osg::Vec3d emission, ambient, diffuse, specular;
+    double shininess = 0;
+};
+osg::Vec3d mul(const osg::Vec3d& a, const osg::Vec3d& b);
+osg::Vec3d unit(osg::Vec3d v);
+/// I = E + Ag*Am + sum att*spot*(Al*Am + Dl*Dm*max(N.L,0) + Sl*Sm*max(R.V,0)^s) at point p with
+/// normal n seen from eye (Blinn: (N.H)^s), GL's rule that a light with N.L <= 0 adds no
+/// specular, clamped per channel.
+osg::Vec3d referenceColor(osg::Vec3d p, osg::Vec3d n, osg::Vec3d eye, const RefSide& m, osg::Vec3d globalAmbient,
+                          const std::vector<RefLight>& lights, bool blinn = false);
+
 /// Prepares and renders a graph; returns the image.
 Image renderGraph(osg::Node* root, const RenderSettings& s, RayCounts* rays = nullptr);
 /// The 8-bit value of a channel as the tracer writes it.

@@ -53,6 +53,8 @@ std::string commandLine(int argc, char** argv) {
 
 int scalingCommand(const Args& a, const RenderSettings& s, bool quiet) {
     if (!a.positional.empty()) throw Error("bench --scaling: generates its own scenes; give no SCENE");
+    if (a.has("--width") || a.has("--height") || a.has("--with-thesis"))
+        throw Error("bench --scaling: sizes come from --resolutions WxH,... (and there is no thesis row)");
     ScalingOptions o = a.has("--quick") ? ScalingOptions::quick() : ScalingOptions();
     if (auto v = a.get("--accel")) o.accels = parseAccelList(*v);
     if (auto v = a.get("--threads")) o.threads = parseThreadList(*v);

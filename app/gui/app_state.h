@@ -7,7 +7,9 @@
 #include "app/gui/log.h"
 #include "app/gui/render_controller.h"
 #include "app/gui/timing_history.h"
+#include "panels/inspector_panel.h"
 #include "core/image.h"
+#include "core/inspect.h"
 #include "core/renderer.h"
 #include "core/scene.h"
 #include "core/settings.h"
@@ -87,6 +89,10 @@ struct AppState {
     Selection selection;
     bool revealSelection = false;  // the tree panel opens and scrolls to the selection once
     std::optional<PickedPixel> picked;
+    /// The ray tree of the picked pixel, re-traced after every finished
+    /// render (the pin survives edits), and the one before the last edit.
+    std::shared_ptr<const RayTree> inspected, inspectedBefore;
+    inspector_panel::InspectorView inspectorView;
 
     /// The traced image as displayed (tiles copied in as they finish), and
     /// the rectangles changed since the GL texture was last updated.

@@ -6,6 +6,7 @@
 #include "core/error.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 namespace specula::gui {
@@ -84,6 +85,35 @@ int Workbench::runBenchmark() {
     }
     light->setDiffuse(original);
     const uint64_t builds = m_session.controller().buildCount() - buildsBefore;
+    const FrameStats editStats = m_stats;
+
+    // Camera moves: the preview pass, then the full image.
+    std::vector<double> preview, full;
+    CameraDef cam = app.scene->camera;
+    for (int i = 0; i < m_options.benchRepeat; ++i) {
+        const float a = 0.05f * float(i % 2 ? -1 : 1);
+        Vec3 d = cam.eye - cam.center;
+        cam.eye = cam.center + Vec3(d.x * std::cos(a) - d.y * std::sin(a), d.x * std::sin(a) + d.y * std::cos(a), d.z);
+        const double t0 = nowSeconds();
+        m_session.setUserCamera(cam);
+        const uint64_t job = m_session.lastJob();
+        bool sawPreview = false;
+        const double until = t0 + 60;
+        while (nowSeconds() < until) {
+            frame();
+            if (!sawPreview)
+                for (const TimingRecord& r : app.history.records())
+                    if (r.job == job && r.passScale > 1 && r.completed) {
+                        preview.push_back(nowSeconds() - t0);
+                        sawPreview = true;
+                    }
+            const RenderProgress& p = app.progress;
+            if (p.job == job && p.state == RenderState::Done && app.resultDirty.empty()) break;
+        }
+        full.push_back(nowSeconds() - t0);
+        frame();
+    }
+    m_stats = editStats;
 
     std::printf("bench-edit: %s at %dx%d, depth %d, %d render threads; %d edits of the diffuse colour of %s\n",
                 app.doc->path.c_str(), app.live.width, app.live.height, app.live.depth,
@@ -96,7 +126,16 @@ int Workbench::runBenchmark() {
     std::printf("  BVH: reused in %zu of %zu renders, %llu builds during the benchmark\n", reused, render.size(),
                 (unsigned long long)builds);
     print("UI frame work while rendering", summarize(m_stats.frameWork));
+    print("  input + panels (ImGui)", summarize(m_stats.panels));
+    print("  session (commands, extraction)", summarize(m_stats.session));
+    print("  GL view (OSG frame when needed)", summarize(m_stats.osg));
+    print("  tile uploads (glTexSubImage2D)", summarize(m_stats.upload));
+    print("  ImGui GL render + swap", summarize(m_stats.present));
     print("UI frame interval while rendering", summarize(m_stats.frameInterval));
+    print("UI frame applying the edit", summarize(m_stats.editFrames));
+    std::printf("camera moves (%d, about the centre):\n", m_options.benchRepeat);
+    print("  move -> 1/4-resolution preview", summarize(preview));
+    print("  move -> complete image on screen", summarize(full));
     app.doc->dirty = false;  // the benchmark's edits are not the user's
     return 0;
 }

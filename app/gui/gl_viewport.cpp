@@ -6,6 +6,7 @@
 #include <osg/LineWidth>
 #include <osg/Material>
 #include <osg/MatrixTransform>
+#include <osg/Point>
 #include <osg/PolygonMode>
 
 #include <algorithm>
@@ -66,6 +67,13 @@ GlViewport::GlViewport(int width, int height) : m_width(std::max(width, 1)), m_h
     m_overlay = new osg::Group;
     m_overlay->setStateSet(makeHighlightState());
     m_root->addChild(m_overlay);
+    m_rays = new osg::Group;
+    m_rays->setStateSet(makeHighlightState());
+    m_rays->getStateSet()->removeAttribute(osg::StateAttribute::POLYGONMODE);
+    m_rays->getStateSet()->removeAttribute(osg::StateAttribute::MATERIAL);
+    m_rays->getStateSet()->setMode(GL_LIGHTING, osg::StateAttribute::OFF | osg::StateAttribute::OVERRIDE |
+                                                    osg::StateAttribute::PROTECTED);
+    m_root->addChild(m_rays);
     m_viewer->setSceneData(m_root.get());
     attachTextures();
     setCamera(CameraDef{});
@@ -75,6 +83,7 @@ GlViewport::~GlViewport() {
     // The GL context is still current here (the workbench destroys the view
     // before the window): let OSG delete its GL objects now.
     m_overlay->removeChildren(0, m_overlay->getNumChildren());
+    m_rays->removeChildren(0, m_rays->getNumChildren());
     m_viewer->setSceneData(nullptr);
     m_viewer->releaseGLObjects(m_window->getState());
 }
@@ -111,6 +120,8 @@ void GlViewport::attachTextures() {
 void GlViewport::setScene(osg::Node* root, Vec3 background) {
     m_overlay->removeChildren(0, m_overlay->getNumChildren());
     m_highlighted.clear();
+    m_rays->removeChildren(0, m_rays->getNumChildren());
+    m_raysTree = nullptr;
     if (m_scene) m_root->removeChild(m_scene.get());
     m_scene = root;
     if (root) m_root->insertChild(0, root);
@@ -164,6 +175,70 @@ void GlViewport::setHighlight(const AppState& app) {
         xf->addChild(d.drawable.get());
         m_overlay->addChild(xf);
         if (++count >= kMaxHighlighted) break;
+    }
+}
+
+void GlViewport::setRays(const RayTree* tree, int hoveredRay, int hoveredLight, float sceneRadius) {
+    if (tree == m_raysTree && hoveredRay == m_raysHover && hoveredLight == m_raysHoverLight) return;
+    m_raysTree = tree;
+    m_raysHover = hoveredRay;
+    m_raysHoverLight = hoveredLight;
+    m_rays->removeChildren(0, m_rays->getNumChildren());
+    m_redraw = true;
+    if (!tree || tree->nodes.empty()) return;
+    const float r = sceneRadius > 0 ? sceneRadius : 1.f;
+    std::vector<RaySegment> segs = raySegments(*tree, 0.5f * r, 0.05f * r);
+    auto colorOf = [](RaySegment::Type t) {
+        switch (t) {
+        case RaySegment::Type::Primary: return osg::Vec4(1, 1, 1, 1);
+        case RaySegment::Type::Reflection: return osg::Vec4(0.2f, 0.9f, 1, 1);
+        case RaySegment::Type::Refraction: return osg::Vec4(0.75f, 0.4f, 1, 1);
+        case RaySegment::Type::ShadowLit: return osg::Vec4(1, 0.9f, 0.2f, 1);
+        case RaySegment::Type::ShadowBlocked: return osg::Vec4(1, 0.25f, 0.2f, 1);
+        case RaySegment::Type::Normal: return osg::Vec4(0.3f, 1, 0.3f, 1);
+        }
+        return osg::Vec4(1, 1, 1, 1);
+    };
+    // Two geometries: every segment thin, the hovered ones thick on top.
+    for (int pass = 0; pass < 2; ++pass) {
+        osg::ref_ptr<osg::Vec3Array> v = new osg::Vec3Array;
+        osg::ref_ptr<osg::Vec4Array> c = new osg::Vec4Array;
+        osg::ref_ptr<osg::Vec3Array> pts = new osg::Vec3Array;
+        for (const RaySegment& sg : segs) {
+            bool hovered = sg.ray == hoveredRay && (hoveredLight < 0 || sg.light == hoveredLight ||
+                                                    sg.type == RaySegment::Type::Primary ||
+                                                    sg.type == RaySegment::Type::Reflection ||
+                                                    sg.type == RaySegment::Type::Refraction);
+            if (pass == 1 && !hovered) continue;
+            v->push_back({sg.from.x, sg.from.y, sg.from.z});
+            v->push_back({sg.to.x, sg.to.y, sg.to.z});
+            c->push_back(colorOf(sg.type));
+            c->push_back(colorOf(sg.type));
+            bool ray = sg.type == RaySegment::Type::Primary || sg.type == RaySegment::Type::Reflection ||
+                       sg.type == RaySegment::Type::Refraction;
+            if (pass == 0 && ray && !sg.miss) pts->push_back({sg.to.x, sg.to.y, sg.to.z});
+        }
+        if (v->empty()) continue;
+        osg::ref_ptr<osg::Geometry> g = new osg::Geometry;
+        g->setUseDisplayList(false);
+        g->setVertexArray(v.get());
+        g->setColorArray(c.get(), osg::Array::BIND_PER_VERTEX);
+        g->addPrimitiveSet(new osg::DrawArrays(GL_LINES, 0, GLsizei(v->size())));
+        g->getOrCreateStateSet()->setAttribute(new osg::LineWidth(pass == 0 ? 1.5f : 4.f),
+                                               osg::StateAttribute::ON | osg::StateAttribute::OVERRIDE |
+                                                   osg::StateAttribute::PROTECTED);
+        m_rays->addChild(g);
+        if (!pts->empty()) {
+            osg::ref_ptr<osg::Geometry> p = new osg::Geometry;
+            p->setUseDisplayList(false);
+            p->setVertexArray(pts.get());
+            osg::ref_ptr<osg::Vec4Array> pc = new osg::Vec4Array;
+            pc->push_back({1, 0.4f, 0.9f, 1});
+            p->setColorArray(pc.get(), osg::Array::BIND_OVERALL);
+            p->addPrimitiveSet(new osg::DrawArrays(GL_POINTS, 0, GLsizei(pts->size())));
+            p->getOrCreateStateSet()->setAttribute(new osg::Point(6.f), osg::StateAttribute::ON);
+            m_rays->addChild(p);
+        }
     }
 }
 

@@ -12,6 +12,7 @@
 #include "app/gui/app_state.h"
 #include "app/gui/commands.h"
 #include "core/image.h"
+#include "core/inspect.h"
 
 #include <osg/Group>
 #include <osg/Texture2D>
@@ -36,6 +37,11 @@ public:
     void setHeadlight(bool on);
     /// Wireframe overlay on the drawables under the selection (none when empty).
     void setHighlight(const AppState& app);
+    /// The ray inspector's tree drawn over the scene as coloured segments
+    /// (primary white, reflection cyan, refraction violet, shadow lit yellow,
+    /// shadow blocked red, normals green) with the hit points; the hovered
+    /// ray (and light) drawn thick. Null: none.
+    void setRays(const RayTree* tree, int hoveredRay, int hoveredLight, float sceneRadius);
     void requestRedraw() { m_redraw = true; }
     bool pendingRedraw() const { return m_redraw; }
 
@@ -88,6 +94,9 @@ private:
     unsigned m_buttonsDown = 0;  // bit b: ImGui mouse button b was pressed over the image
     float m_lastMouseX = -1, m_lastMouseY = -1;
     std::vector<osg::Node*> m_highlighted;  // the selection the overlay was built for
+    osg::ref_ptr<osg::Group> m_rays;
+    const RayTree* m_raysTree = nullptr;
+    int m_raysHover = -2, m_raysHoverLight = -2;
 };
 
 }  // namespace specula::gui

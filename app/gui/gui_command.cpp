@@ -12,7 +12,7 @@ namespace specula::gui {
 int guiCommand(int argc, char** argv) {
     std::set<std::string> values = cli::renderValueFlags();
     values.insert({"--screenshot", "--frames", "--save-result", "--save-gl", "--layout-json", "--timeout", "--ini",
-                   "--window", "--bench-repeat"});
+                   "--window", "--bench-repeat", "--pick"});
     std::set<std::string> switches = cli::renderSwitchFlags();
     switches.insert({"--bench-edit", "--no-ini"});
     cli::Args a = cli::parseArgs(argc, argv, 2, values, switches);
@@ -41,6 +41,12 @@ int guiCommand(int argc, char** argv) {
     if (auto v = a.get("--frames")) o.frames = cli::parseInt("--frames", *v, 1, 100000);
     if (auto v = a.get("--timeout")) o.timeout = cli::parseInt("--timeout", *v, 1, 86400);
     if (auto v = a.get("--bench-repeat")) o.benchRepeat = cli::parseInt("--bench-repeat", *v, 1, 100000);
+    if (auto v = a.get("--pick")) {
+        size_t c = v->find(',');
+        if (c == std::string::npos) throw Error("--pick: '" + *v + "' is not X,Y");
+        o.pickX = cli::parseInt("--pick", v->substr(0, c), 0, kMaxImageSide - 1);
+        o.pickY = cli::parseInt("--pick", v->substr(c + 1), 0, kMaxImageSide - 1);
+    }
     if (auto v = a.get("--window")) {
         size_t x = v->find('x');
         if (x == std::string::npos) throw Error("--window: '" + *v + "' is not WIDTHxHEIGHT");

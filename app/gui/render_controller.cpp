@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <cstring>
 
 #ifdef __linux__
@@ -21,9 +22,12 @@ namespace {
 /// creates afterwards (the pool's workers, TBB's builders) inherit it, so on
 /// a machine with as many workers as cores the UI thread still gets the CPU
 /// when it needs it and keeps its frame rate while a render runs.
+/// $SPECULA_RENDER_NICE overrides the increment (0 keeps the UI's priority).
 void lowerThreadPriority() {
 #ifdef __linux__
-    setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 5);
+    int nice = 5;
+    if (const char* e = std::getenv("SPECULA_RENDER_NICE")) nice = std::atoi(e);
+    if (nice > 0) setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), std::min(nice, 19));
 #endif
 }
 
@@ -293,6 +297,7 @@ void RenderController::run(const std::shared_ptr<const RenderJob>& owner, uint64
             m_reports.push_back(r);
         }
         finish(id, RenderState::Failed, error);
+        if (m_wakeUi) m_wakeUi();
         return;
     }
     std::shared_ptr<const Accelerator> accel;
@@ -355,6 +360,7 @@ void RenderController::run(const std::shared_ptr<const RenderJob>& owner, uint64
             std::lock_guard<std::mutex> lock(m_mutex);
             m_reports.push_back(r);
         }
+        if (m_wakeUi) m_wakeUi();
         first = false;
         if (!completed) break;
         allDone = scale == 1;

@@ -26,6 +26,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -114,6 +115,10 @@ public:
     /// Releases the jobs and accelerators the render thread is done with.
     void releaseRetired();
 
+    /// Called on the render thread whenever a pass ends (done or cancelled),
+    /// so a UI waiting for events wakes at once. Set before the first submit.
+    void setWakeCallback(std::function<void()> wake) { m_wakeUi = std::move(wake); }
+
     /// Number of accelerators built since construction (tests: reuse means no new build).
     uint64_t buildCount() const { return m_builds.load(); }
 
@@ -151,6 +156,7 @@ private:
     uint64_t m_accelGeneration = 0;
     AccelKind m_accelKind = AccelKind::Embree;
     std::atomic<uint64_t> m_builds{0};
+    std::function<void()> m_wakeUi;
 
     std::vector<std::shared_ptr<const RenderJob>> m_retiredJobs;
     std::vector<std::shared_ptr<const Accelerator>> m_retiredAccels;

@@ -4,6 +4,7 @@
 #include "core/extract.h"
 
 #include <osg/Geometry>
+#include <osg/KdTree>
 #include <osg/Group>
 #include <osg/NodeVisitor>
 #include <osg/TriangleIndexFunctor>
@@ -198,6 +199,29 @@ void setPhotorealismValue(osg::Object& object, const std::string& key, const std
     object.getOrCreateUserDataContainer()->addDescription(kPrefix + key + " " + values);
 }
 
+namespace {
+
+/// Takes the osg::KdTree shapes off every drawable for as long as it lives:
+/// the kdtree accelerator attaches them to trace, they are not scene content.
+class KdTreesRemoved : public osg::NodeVisitor {
+public:
+    explicit KdTreesRemoved(osg::Node* root) : osg::NodeVisitor(TRAVERSE_ALL_CHILDREN) { root->accept(*this); }
+    ~KdTreesRemoved() override {
+        for (auto& [d, shape] : m_taken) d->setShape(shape.get());
+    }
+    void apply(osg::Drawable& d) override {
+        if (dynamic_cast<osg::KdTree*>(d.getShape())) {
+            m_taken.emplace_back(&d, d.getShape());
+            d.setShape(nullptr);
+        }
+    }
+
+private:
+    std::vector<std::pair<osg::ref_ptr<osg::Drawable>, osg::ref_ptr<osg::Shape>>> m_taken;
+};
+
+}  // namespace
+
 void saveSceneAtomic(osg::Node* root, const std::string& path) {
     if (!root) throw Error(path + ": nothing to save (no scene loaded)");
     if (osgDB::getLowerCaseFileExtension(path) != "osgt")
@@ -205,7 +229,12 @@ void saveSceneAtomic(osg::Node* root, const std::string& path) {
     std::string dir = osgDB::getFilePath(path);
     std::string tmp = (dir.empty() ? std::string() : dir + "/") + "." + osgDB::getSimpleFileName(path) + ".tmp" +
                       std::to_string(getpid()) + ".osgt";
-    if (!osgDB::writeNodeFile(*root, tmp)) {
+    bool written;
+    {
+        KdTreesRemoved noKdTrees(root);
+        written = osgDB::writeNodeFile(*root, tmp);
+    }
+    if (!written) {
         std::remove(tmp.c_str());
         throw Error(path + ": could not write the scene (osgDB's .osgt writer failed; is the folder writable?)");
     }

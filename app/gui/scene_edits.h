@@ -63,7 +63,9 @@ bool removePhotorealismValue(osg::Object& object, const std::string& key);
 
 /// Writes the graph as .osgt: to a temporary file in the same folder, then
 /// renamed over `path`. Throws specula::Error naming the file on failure,
-/// leaving any existing file untouched.
+/// leaving any existing file untouched. Kd-trees the kdtree accelerator
+/// attached to drawables are left out of the file (taken off while it is
+/// written: nothing may trace the graph meanwhile).
 void saveSceneAtomic(osg::Node* root, const std::string& path);
 
 /// Total triangles of a graph's drawables, counted the way extraction

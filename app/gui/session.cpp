@@ -81,6 +81,8 @@ bool Session::openGraph(osg::ref_ptr<osg::Node> root, const std::string& path, d
     m_state.userCamera = false;
     m_state.selection.clear();
     m_state.picked.reset();
+    m_state.inspected.reset();
+    m_state.inspectedBefore.reset();
     m_state.sceneWarnings = warnings;
     m_state.scene.reset();  // a new document: never the same geometry generation as the old one
     adopt(scene, t2 - t1);
@@ -176,6 +178,11 @@ bool Session::saveScene(const std::string& pathIn) {
         return false;
     }
     std::string path = pathIn.empty() ? m_state.savePath : pathIn;
+    if (m_state.live.accel != AccelKind::Embree) {
+        // Saving takes the kdtree accelerator's kd-trees off the graph for a moment.
+        m_controller.cancel();
+        m_controller.waitIdle(600.0);
+    }
     try {
         saveSceneAtomic(m_state.doc->root.get(), path);
     } catch (const std::exception& e) {
@@ -241,6 +248,27 @@ void Session::pickPixel(int x, int y) {
         }
     }
     m_state.picked = p;
+    m_state.inspectedBefore.reset();
+    m_state.inspected.reset();
+    inspectPicked();
+}
+
+void Session::inspectPicked() {
+    if (!m_state.scene || !m_state.picked) return;
+    const PickedPixel& p = *m_state.picked;
+    const RenderSettings& s = m_state.live;
+    if (p.width != s.width || p.height != s.height) return;  // picked at another resolution
+    AccelSnapshot snap = m_controller.snapshot();
+    if (!snap.accel || snap.geometryGeneration != m_state.geometryGeneration) return;
+    // The same code path as the render (core/inspect.h), on the UI thread:
+    // one pixel is microseconds. Accelerators may be traced by many threads.
+    try {
+        auto tree = std::make_shared<const RayTree>(inspectPixel(*m_state.scene, *snap.accel, s, p.x, p.y));
+        if (m_state.inspected) m_state.inspectedBefore = m_state.inspected;
+        m_state.inspected = std::move(tree);
+    } catch (const std::exception& e) {
+        m_state.log.error(std::string("inspector: ") + e.what());
+    }
 }
 
 void Session::applySettingsEdit() {
@@ -343,6 +371,7 @@ void Session::update() {
         t.rays = r.rays;
         if (r.completed && r.editTime > 0) t.editToImage = r.finishTime - r.editTime;
         m_state.history.add(t);
+        if (r.completed && r.passScale == 1 && r.job == m_lastJob) inspectPicked();
     }
     m_state.progress = m_controller.progress();
     m_controller.takeDirty(m_state.result, m_state.resultDirty);

@@ -51,6 +51,8 @@ public:
     bool exportTimings(const std::string& path);
     /// Traces the primary ray of pixel (x, y) and selects what it hits.
     void pickPixel(int x, int y);
+    /// Re-traces the picked pixel for the ray inspector with the live settings.
+    void inspectPicked();
 
     /// The id of the last job submitted (0: none).
     uint64_t lastJob() const { return m_lastJob; }

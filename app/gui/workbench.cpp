@@ -2,6 +2,7 @@
 
 #include "app/gui/widgets.h"
 #include "core/error.h"
+#include "panels/inspector_panel.h"
 #include "panels/light_panel.h"
 #include "panels/log_panel.h"
 #include "panels/material_panel.h"
@@ -108,6 +109,9 @@ Workbench::Workbench(const WorkbenchOptions& options) : m_options(options), m_se
     ImGui_ImplGlfw_InitForOpenGL(m_window, true);
     ImGui_ImplOpenGL3_Init("#version 130");
 
+    // A finished pass wakes the frame loop from its pacing wait at once
+    // (glfwPostEmptyEvent may be called from any thread).
+    m_session.controller().setWakeCallback([] { glfwPostEmptyEvent(); });
     m_glView = std::make_unique<GlViewport>(options.settings.width, options.settings.height);
     m_resultView = std::make_unique<ResultView>();
     m_startTime = nowSeconds();
@@ -115,7 +119,10 @@ Workbench::Workbench(const WorkbenchOptions& options) : m_options(options), m_se
 }
 
 Workbench::~Workbench() {
+    // The render thread must be quiet before the callback that pokes GLFW goes.
     m_session.controller().cancel();
+    m_session.controller().waitIdle(600.0);
+    m_session.controller().setWakeCallback(nullptr);
     // GL objects go while the context is current.
     m_resultView.reset();
     m_glView.reset();
@@ -139,8 +146,9 @@ void Workbench::defaultLayout(const char* name) {
     struct Rect { float x, y, w, h; };
     Rect r{0, top, 300, 300};
     std::string n = name;
-    if (n == "Scene") r = {0, top, left, std::floor(h * 0.55f)};
-    else if (n == "Material") r = {0, top + std::floor(h * 0.55f), left, h - std::floor(h * 0.55f)};
+    if (n == "Scene") r = {0, top, left, std::floor(h * 0.4f)};
+    else if (n == "Material") r = {0, top + std::floor(h * 0.4f), left, std::floor(h * 0.3f)};
+    else if (n == "Ray inspector") r = {0, top + std::floor(h * 0.7f), left, h - std::floor(h * 0.7f)};
     else if (n == "GL View") r = {left, top, mid, viewH};
     else if (n == "Result") r = {left, top + viewH, mid, viewH};
     else if (n == "Timings") r = {left, top + 2 * viewH, std::floor(mid * 0.55f), bottom};
@@ -184,6 +192,7 @@ void Workbench::drawMenu() {
         ImGui::MenuItem("Render settings", nullptr, &p.renderSettings);
         ImGui::MenuItem("Timings", nullptr, &p.timings);
         ImGui::MenuItem("Log", nullptr, &p.log);
+        ImGui::MenuItem("Ray inspector", nullptr, &p.inspector);
         ImGui::Separator();
         ImGui::MenuItem("ImGui demo", nullptr, &p.demo);
         ImGui::EndMenu();
@@ -222,6 +231,7 @@ void Workbench::drawStatusLine() {
 
 void Workbench::drawPopups() {
     AppState& app = m_session.state();
+    m_askingUnsaved = false;
     if (m_openPopup) {
         ImGui::OpenPopup("Open scene");
         if (m_openPath.empty()) m_openPath = app.doc ? app.doc->path : defaultScenePath();
@@ -259,6 +269,7 @@ void Workbench::drawPopups() {
         m_discardPrompt = false;
     }
     if (ImGui::BeginPopupModal("Discard edits?", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+        m_askingUnsaved = true;
         ImGui::Text("%s has unsaved edits.", app.doc ? app.doc->path.c_str() : "The scene");
         if (ImGui::Button("Save, then open")) {
             if (m_session.saveScene("")) m_commands.load(m_pendingLoad);
@@ -279,6 +290,7 @@ void Workbench::drawPopups() {
         m_quitPrompt = false;
     }
     if (ImGui::BeginPopupModal("Unsaved edits", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+        m_askingUnsaved = true;
         ImGui::Text("%s has unsaved edits.", app.doc ? app.doc->path.c_str() : "The scene");
         ImGui::SetNextItemWidth(420);
         ImGui::InputText("save as", &app.savePath);
@@ -327,6 +339,8 @@ void Workbench::syncGlView() {
         m_haveShownHome = true;
     }
     m_glView->setHighlight(app);
+    m_glView->setRays(app.inspected.get(), app.inspectorView.hoveredRay, app.inspectorView.hoveredLight,
+                      app.scene->boundRadius);
 }
 
 void Workbench::frame() {
@@ -355,13 +369,18 @@ void Workbench::frame() {
         defaultLayout("Result");
         m_resultView->drawWindow(app, m_commands, m_glView->textureId(), m_glView->width(), m_glView->height());
     }
-    // The ray inspector panel (issue 7) goes here, reading app.picked.
+    if (p.inspector) {
+        defaultLayout("Ray inspector");
+        inspector_panel::draw(app.inspected.get(), app.inspectorView, &p.inspector, app.inspectedBefore.get());
+    }
     if (p.demo) ImGui::ShowDemoWindow(&p.demo);
     drawPopups();
     ImGui::Render();
+    const double tPanels = nowSeconds();
 
     // Commands: the window's own first, then the session's.
     bool resetCamera = m_commands.has(Command::Kind::ResetCamera);
+    const bool editing = m_commands.has(Command::Kind::SceneEdited);
     std::vector<Command> cmds = m_commands.take();
     for (Command& c : cmds) {
         if (c.kind == Command::Kind::Quit) {
@@ -376,12 +395,15 @@ void Workbench::frame() {
     const RenderScene* before = app.scene.get();
     m_session.execute(m_commands);
     m_session.update();
+    const double tSession = nowSeconds();
     if (resetCamera) m_haveShownHome = false;
     syncGlView();
     if (app.scene.get() != before) m_glView->requestRedraw();  // an edit or a load changed the graph
     m_glView->render();
+    const double tOsg = nowSeconds();
     if (m_glView->takeCameraChange()) m_session.setUserCamera(m_glView->camera());
     m_resultView->upload(app);
+    const double tUpload = nowSeconds();
 
     int fbw = 0, fbh = 0;
     glfwGetFramebufferSize(m_window, &fbw, &fbh);
@@ -405,19 +427,28 @@ void Workbench::frame() {
 
     const double workEnd = nowSeconds();
     if (rendering) {
+        m_stats.panels.push_back(tPanels - start);
+        m_stats.session.push_back(tSession - tPanels);
+        m_stats.osg.push_back(tOsg - tSession);
+        m_stats.upload.push_back(tUpload - tOsg);
+        m_stats.present.push_back(workEnd - tUpload);
         m_stats.frameWork.push_back(workEnd - start);
         if (m_lastFrameStart > 0) m_stats.frameInterval.push_back(start - m_lastFrameStart);
     }
+    if (editing) m_stats.editFrames.push_back(workEnd - start);
     m_lastFrameStart = start;
     const bool automated = !m_options.screenshot.empty() || !m_options.saveResult.empty() ||
                            !m_options.saveGl.empty() || !m_options.layoutJson.empty() || m_options.benchEdit;
     const bool busy = m_session.controller().busy() || isRendering(app.progress) || !m_commands.empty();
     // Nothing to show: sleep until input (or a quarter second). Otherwise
     // pace to 60 Hz, as vsync does not under Xvfb.
-    m_idleWait = !busy && !automated && !m_glView->pendingRedraw() && app.resultDirty.empty();
+    m_idleWait = m_options.waitWhenIdle && !busy && !automated && !m_glView->pendingRedraw() &&
+                 app.resultDirty.empty();
     if (!m_idleWait) {
+        // Waiting for events rather than sleeping: input, or the end of a
+        // render pass, starts the next frame without waiting out the period.
         double left = kFramePeriod - (nowSeconds() - start);
-        if (left > 0.0005) std::this_thread::sleep_for(std::chrono::duration<double>(left));
+        if (left > 0.0005) glfwWaitEventsTimeout(left);
     }
 }
 
@@ -474,6 +505,13 @@ bool Workbench::automationStep() {
         return true;
     }
     if (p.state != RenderState::Done) return false;
+    if (m_options.pickX >= 0 && !m_picked) {
+        // Picks as a click in the result view does; the frames after it
+        // show the inspector (its re-trace needs no new render).
+        m_commands.pickPixel(m_options.pickX, m_options.pickY);
+        m_picked = true;
+        return false;
+    }
     ++m_framesAfterDone;
     // Frame N reads the screen back (before its swap); the files go after it.
     if (m_framesAfterDone == std::max(m_options.frames, 1)) {

@@ -23,6 +23,8 @@ struct WorkbenchOptions {
     RenderSettings settings;
     std::string iniPath;           // ImGui layout file; empty: none (automation)
     int windowWidth = 1280, windowHeight = 800;
+    /// Sleep in glfwWaitEvents when nothing changes (interactive use); tests turn it off.
+    bool waitWhenIdle = true;
 
     // Automation (tests): once the first render is complete and `frames`
     // more frames are drawn, write these files and exit.
@@ -31,6 +33,7 @@ struct WorkbenchOptions {
     std::string saveGl;            // the GL view's texture
     std::string layoutJson;        // where the two images are in the screenshot
     int frames = 3;
+    int pickX = -1, pickY = -1;    // pick this pixel once the first render is done (the ray inspector)
     double timeout = 120;          // seconds before giving up (exit code 1)
 
     // The edit-latency benchmark (prints medians, exits).
@@ -42,6 +45,13 @@ struct WorkbenchOptions {
 struct FrameStats {
     std::vector<double> frameWork;      // seconds of work per frame while a render ran (no pacing sleep)
     std::vector<double> frameInterval;  // seconds between frame starts while a render ran
+    // Where the work went, per frame while rendering:
+    std::vector<double> panels;   // ImGui: building every window's draw list
+    std::vector<double> session;  // commands, extraction after edits, taking finished tiles
+    std::vector<double> osg;      // the GL view's OSG frame (only when it must redraw)
+    std::vector<double> upload;   // glTexSubImage2D of the dirty tiles
+    std::vector<double> present;  // ImGui's GL renderer and the buffer swap
+    std::vector<double> editFrames;  // whole frames that applied an edit (re-extraction included)
 };
 
 class Workbench {
@@ -62,6 +72,9 @@ public:
     Commands& commands() { return m_commands; }
     const FrameStats& stats() const { return m_stats; }
     bool closing() const { return m_done; }
+    GLFWwindow* window() const { return m_window; }
+    /// The "unsaved edits" question is on screen (quit or open with a dirty scene).
+    bool askingAboutUnsavedEdits() const { return m_askingUnsaved; }
 
 private:
     void drawMenu();
@@ -90,6 +103,7 @@ private:
     bool m_openPopup = false;
     std::string m_openPath, m_pendingLoad;
     bool m_discardPrompt = false;
+    bool m_askingUnsaved = false;
     bool m_idleWait = false;
     double m_lastFrameStart = 0;
     int m_exitCode = 0;
@@ -97,6 +111,7 @@ private:
     double m_startTime = 0;
     std::vector<uint8_t> m_screenshot;  // RGB, top row first
     bool m_wantScreenshot = false;
+    bool m_picked = false;
 };
 
 /// The bundled default scene (scenes/mirror-lights.osgt), or "" when not found.

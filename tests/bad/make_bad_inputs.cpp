@@ -336,6 +336,12 @@ void misc() {
     writeBytes("misc/garbage.obj", "v 1 2\nf 1 2 3 4 5\nv nan nan nan\nf -7 0 99999999999\nvt x y\n");
     writeBytes("misc/binary-zeros.osgt", std::string(4096, '\0'));
     fs::create_directories(outPath("misc/folder.osgt/x"));
+    // An unterminated quoted string: OSG 3.6.5's osgt reader loops for ever at
+    // the end of the file (found by the fuzzer).
+    std::string t = readBytes(outPath("formats/good.osgt"));
+    size_t q = t.find("Name \"");
+    if (q == std::string::npos) fail("no Name in good.osgt");
+    writeBytes("misc/unterminated-quote.osgt", t.substr(0, q + 8));
 }
 
 void presets() {

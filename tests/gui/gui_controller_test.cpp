@@ -43,10 +43,23 @@ TEST(GuiController, TilesStreamInAndAssembleTheEngineImage) {
         c.takeDirty(img, rects);
         std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
-    c.takeDirty(img, rects);
     ASSERT_TRUE(c.waitIdle(10));
+    c.takeDirty(img, rects);
     EXPECT_EQ(c.progress().state, RenderState::Done);
-    EXPECT_GT(rects.size(), 1u);
+    // A loaded machine may finish the render before the first poll: the
+    // first take is then the whole (resized) image. A second pass at the same
+    // size streams tile by tile whatever the timing: every tile a rectangle.
+    std::vector<PassReport> firstReports = c.takeReports();
+    ASSERT_EQ(firstReports.size(), 1u);
+    job.geometryGeneration = 1;
+    c.submit(job);
+    ASSERT_TRUE(c.waitIdle(10));
+    std::vector<TileRect> second;
+    c.takeDirty(img, second);
+    const size_t tiles = size_t((s.width + s.tileSize - 1) / s.tileSize) * size_t((s.height + s.tileSize - 1) / s.tileSize);
+    EXPECT_EQ(second.size(), tiles);
+    for (const TileRect& r : second) EXPECT_LE((r.x1 - r.x0) * (r.y1 - r.y0), s.tileSize * s.tileSize);
+    rects.insert(rects.end(), second.begin(), second.end());
     // Every pixel covered by some rectangle, and the image is the engine's.
     std::vector<int> covered(size_t(s.width * s.height), 0);
     for (const TileRect& r : rects)
@@ -55,8 +68,7 @@ TEST(GuiController, TilesStreamInAndAssembleTheEngineImage) {
     EXPECT_EQ(std::count(covered.begin(), covered.end(), 0), 0);
     std::string why;
     EXPECT_TRUE(test::sameImage(img, test::engineRender(root.get(), test::defaultScene(), s), &why)) << why;
-    std::vector<PassReport> reports = c.takeReports();
-    ASSERT_EQ(reports.size(), 1u);
+    const std::vector<PassReport>& reports = firstReports;
     EXPECT_TRUE(reports[0].completed);
     EXPECT_FALSE(reports[0].accelReused);
     EXPECT_EQ(reports[0].rays.primary, uint64_t(s.width * s.height));
@@ -155,8 +167,8 @@ osg::ref_ptr<osg::Group> smallScene(osg::Light*& editable) {
 
 TEST(GuiController, EditDuringRenderCancelsAndRestarts200Times) {
     RenderSettings rs;
-    rs.width = 320;
-    rs.height = 180;
+    rs.width = 480;
+    rs.height = 270;
     Session s(rs);
     osg::Light* light = nullptr;
     ASSERT_TRUE(s.openGraph(smallScene(light), "small-scene"));
@@ -172,8 +184,20 @@ TEST(GuiController, EditDuringRenderCancelsAndRestarts200Times) {
         s.execute(cmd);
         scenes.push_back(app.scene);
         s.update();
-        // Edits land at random points: before the first tile, mid-render, after.
-        std::this_thread::sleep_for(std::chrono::microseconds(rng() % 3000));
+        if (i % 2 == 0) {
+            // Every other edit waits for tiles of this render to arrive, so
+            // the next one lands mid-render whatever the machine's speed.
+            const double until = nowSeconds() + 0.5;
+            for (;;) {
+                RenderProgress p = s.controller().progress();
+                if (p.job == s.lastJob() && (p.tilesDone > 0 || p.state == RenderState::Done)) break;
+                if (nowSeconds() > until) break;
+                std::this_thread::sleep_for(std::chrono::microseconds(100));
+            }
+        } else {
+            // The others at random points: before the first tile, mid-render, after.
+            std::this_thread::sleep_for(std::chrono::microseconds(rng() % 3000));
+        }
     }
     ASSERT_TRUE(s.waitForRender(60));
     EXPECT_EQ(app.progress.state, RenderState::Done);
@@ -181,7 +205,7 @@ TEST(GuiController, EditDuringRenderCancelsAndRestarts200Times) {
     EXPECT_EQ(s.controller().buildCount(), builds) << "light edits rebuilt the BVH";
     size_t cancelled = 0, completed = 0;
     for (const TimingRecord& r : app.history.records()) (r.completed ? completed : cancelled)++;
-    EXPECT_GT(cancelled, 0u) << "no edit landed during a render";
+    EXPECT_GE(cancelled, 20u) << "too few edits landed during a render";
     // The last image is exactly the engine's render of the final graph.
     std::string why;
     EXPECT_TRUE(test::sameImage(app.result, test::engineRender(app.doc->root.get(), app.doc->path, rs), &why)) << why;

@@ -1,6 +1,7 @@
 // Every panel draws for several frames in an ImGui context with no window,
 // with and without a scene, expanded and collapsed.
 #include "app/gui/scene_edits.h"
+#include "panels/inspector_panel.h"
 #include "panels/light_panel.h"
 #include "panels/log_panel.h"
 #include "panels/material_panel.h"
@@ -22,7 +23,7 @@ struct PanelInfo {
 
 const PanelInfo kPanels[] = {
     {"Scene", scene_tree_panel::draw},     {"Lights", light_panel::draw},   {"Material", material_panel::draw},
-    {"Render Settings", render_settings_panel::draw}, {"Timings", timings_panel::draw}, {"Log", log_panel::draw},
+    {"Render Settings", render_settings_panel::draw}, {"Timings", timings_panel::draw}, {"###Log", log_panel::draw},
 };
 
 void drawAll(test::HeadlessImGui& ui, AppState& app, Commands& cmd, int frames, bool collapsed = false) {
@@ -32,8 +33,13 @@ void drawAll(test::HeadlessImGui& ui, AppState& app, Commands& cmd, int frames, 
                 ImGui::SetNextWindowCollapsed(collapsed, ImGuiCond_Always);
                 p.draw(app, cmd);
             }
+            // The ray inspector (issue 7) takes its tree from the application.
+            ImGui::SetNextWindowCollapsed(collapsed, ImGuiCond_Always);
+            inspector_panel::draw(app.inspected.get(), app.inspectorView, &app.panels.inspector,
+                                  app.inspectedBefore.get());
         });
     for (const PanelInfo& p : kPanels) EXPECT_TRUE(ui.windowDrawn(p.window)) << p.window;
+    EXPECT_TRUE(ui.windowDrawn("Ray inspector"));
 }
 
 TEST(GuiPanels, DrawWithoutScene) {
@@ -66,6 +72,7 @@ TEST(GuiPanels, DrawWithSceneSelectionAndHistory) {
     ASSERT_FALSE(app.selection.empty());
     app.revealSelection = true;
     s.pickPixel(48, 27);
+    ASSERT_NE(app.inspected, nullptr);
     drawAll(ui, app, cmd, 5);
     std::vector<LightNode> lights = findLights(app.doc->root.get());
     ASSERT_FALSE(lights.empty());

@@ -187,6 +187,50 @@ TEST(GuiSession, AcceleratorErrorsAreShownNotFatal) {
     EXPECT_EQ(app.progress.state, RenderState::Done);
 }
 
+TEST(GuiSession, OsgAcceleratorsWorkInTheWorkbench) {
+    // kdtree and none trace the graph itself: rebuilt per render, stopped
+    // before structural edits, and the saved file must not carry their kd-trees.
+    RenderSettings rs;
+    rs.width = 48;
+    rs.height = 27;
+    Session s(rs);
+    test::loadAndRender(s, test::defaultScene());
+    AppState& app = s.state();
+    for (AccelKind kind : {AccelKind::KdTree, AccelKind::None}) {
+        app.edit.accel = kind;
+        s.update();
+        ASSERT_TRUE(s.waitForRender(120));
+        ASSERT_EQ(app.progress.state, RenderState::Done) << app.progress.error;
+        RenderSettings k = rs;
+        k.accel = kind;
+        std::string why;
+        EXPECT_TRUE(test::sameImage(app.result, test::engineRender(app.doc->root.get(), app.doc->path, k), &why))
+            << toString(kind) << ": " << why;
+    }
+    app.edit.accel = AccelKind::KdTree;
+    s.update();
+    Commands cmd;
+    cmd.addLight();
+    s.execute(cmd);  // waits for the kd-tree render to stop before the graph changes
+    ASSERT_TRUE(s.waitForRender(120));
+    EXPECT_EQ(app.progress.state, RenderState::Done);
+    std::string dir = test::tempDir("osgaccel");
+    ASSERT_TRUE(s.saveScene(dir + "/saved.osgt")) << app.log.lastError();
+    {
+        std::ifstream in(dir + "/saved.osgt");
+        std::stringstream text;
+        text << in.rdbuf();
+        EXPECT_EQ(text.str().find("osg::KdTree"), std::string::npos) << "the accelerator's kd-trees were saved";
+    }
+    // The graph keeps them for the accelerator, which still renders.
+    s.restart();
+    ASSERT_TRUE(s.waitForRender(120));
+    EXPECT_EQ(app.progress.state, RenderState::Done);
+    Session t(rs);
+    test::loadAndRender(t, dir + "/saved.osgt");
+    EXPECT_EQ(t.state().scene->lights.size(), app.scene->lights.size());
+}
+
 TEST(GuiSession, SettingsEditsRestartOnlyWhenValidAndDifferent) {
     Session s(small());
     test::loadAndRender(s, test::defaultScene());
@@ -334,6 +378,35 @@ TEST(GuiSession, TimingsExportAsMarkdownCsvAndJson) {
     EXPECT_EQ(first["bvh_reused"], false);
     EXPECT_EQ(j["renders"][1]["bvh_reused"], true);
     EXPECT_FALSE(s.exportTimings(dir + "/missing/t.json"));
+}
+
+TEST(GuiSession, PickedPixelIsInspectedAndStaysPinnedAcrossEdits) {
+    Session s(small());
+    test::loadAndRender(s, test::defaultScene());
+    AppState& app = s.state();
+    // A pixel on the sphere: the pick selects it and the inspector explains it.
+    const int x = 60, y = 40;
+    Commands cmd;
+    cmd.pickPixel(x, y);
+    s.execute(cmd);
+    ASSERT_TRUE(app.picked);
+    ASSERT_NE(app.inspected, nullptr);
+    EXPECT_EQ(app.inspected->x, x);
+    EXPECT_EQ(app.inspected->y, y);
+    EXPECT_EQ(app.inspected->color, app.result.at(x, y)) << "the inspector's colour is not the rendered pixel's";
+    EXPECT_EQ(app.inspectedBefore, nullptr);
+    if (app.picked->triangle >= 0) {
+        EXPECT_FALSE(app.selection.empty());
+        const DrawableRecord& d =
+            app.scene->drawables[app.scene->triangleSource[size_t(app.picked->triangle)].drawable];
+        EXPECT_EQ(app.selection.node(), d.nodePath.back());
+    }
+    // An edit: re-traced after the render, the previous tree kept for comparison.
+    lightNumber(app, 0)->setDiffuse({0.9f, 0.9f, 0.2f, 1});
+    s.sceneEdited(EditScope::Shading);
+    ASSERT_TRUE(s.waitForRender(60));
+    ASSERT_NE(app.inspectedBefore, nullptr);
+    EXPECT_EQ(app.inspected->color, app.result.at(x, y));
 }
 
 TEST(GuiSession, SameSettingsIgnoresOnlyTheCamera) {

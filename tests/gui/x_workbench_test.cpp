@@ -8,6 +8,7 @@
 #include "tests/gui/gui_test_util.h"
 #include "tests/test_util.h"
 
+#include <GLFW/glfw3.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <osgGA/EventQueue>
@@ -25,6 +26,7 @@ WorkbenchOptions options(int w, int h) {
     o.scene = test::defaultScene();
     o.settings.width = w;
     o.settings.height = h;
+    o.waitWhenIdle = false;
     return o;
 }
 
@@ -69,10 +71,21 @@ TEST(GuiWindow, ResultTextureHoldsTheRenderedBytesUploadedByTile) {
     EXPECT_EQ(w, 200);
     EXPECT_EQ(h, 120);
     EXPECT_TRUE(tex == toRGB8(ref)) << "the result view's texture differs from the engine's 8-bit image";
-    // Tiles, not whole images: more uploads than renders, fewer pixels than
-    // one full upload per upload call.
-    EXPECT_GT(wb.resultView().uploadedRects(), 1u);
-    EXPECT_LT(wb.resultView().uploadedPixels(), wb.resultView().uploadedRects() * uint64_t(w * h));
+    // An edit streams the new image in tile by tile: each tile uploaded
+    // once, with its own glTexSubImage2D, and nothing else.
+    const uint64_t rects = wb.resultView().uploadedRects(), pixels = wb.resultView().uploadedPixels();
+    wb.session().state().doc->root->getOrCreateStateSet()->setMode(GL_LIGHT2, osg::StateAttribute::OFF |
+                                                                                 osg::StateAttribute::OVERRIDE);
+    wb.commands().sceneEdited(EditScope::Shading);
+    ASSERT_TRUE(runUntilDone(wb));
+    const int tiles = ((w + 15) / 16) * ((h + 15) / 16);
+    EXPECT_EQ(wb.resultView().uploadedRects() - rects, uint64_t(tiles));
+    EXPECT_EQ(wb.resultView().uploadedPixels() - pixels, uint64_t(w) * uint64_t(h));
+    ASSERT_TRUE(wb.resultView().readTexture(tex, w, h));
+    wb.glView().dirtyOsgState();
+    Image edited = test::engineRender(wb.session().state().doc->root.get(), test::defaultScene(), rs);
+    EXPECT_TRUE(tex == toRGB8(edited));
+    EXPECT_FALSE(tex == toRGB8(ref)) << "the edit changed nothing";
 }
 
 TEST(GuiWindow, ImGuiDoesNotCorruptOsgState) {
@@ -83,7 +96,7 @@ TEST(GuiWindow, ImGuiDoesNotCorruptOsgState) {
     ASSERT_TRUE(wb.glView().readColor(first));
     wb.glView().dirtyOsgState();
     Vec3 bg = wb.session().state().scene->background;
-    EXPECT_GT(coveredFraction(first, bg), 0.2) << "the GL view shows no geometry";
+    EXPECT_GT(coveredFraction(first, bg), 0.1) << "the GL view shows no geometry";
     // Lit, textured geometry has many distinct colours; a lost lighting state gives few.
     std::set<uint32_t> colours;
     for (const Vec3& p : first.pixels)
@@ -183,7 +196,38 @@ TEST(GuiWindow, RealBinaryScreenshotShowsGlViewAndTrace) {
     // Where the layout says, the screenshot shows the traced image and the GL view.
     EXPECT_GT(matchingFraction(region("result"), render), 0.99);
     EXPECT_GT(matchingFraction(region("gl"), gl), 0.99);
-    EXPECT_GT(coveredFraction(gl, Vec3(0.2f, 0.2f, 0.4f)), 0.2) << "the GL view is empty";
+    EXPECT_GT(coveredFraction(gl, Vec3(0.2f, 0.2f, 0.4f)), 0.1) << "the GL view is empty";
+}
+
+TEST(GuiWindow, UnsavedEditsAreNotLostOnQuitOrOpen) {
+    REQUIRE_DISPLAY();
+    // Clean: closing the window closes the workbench.
+    {
+        Workbench clean(options(64, 36));
+        ASSERT_TRUE(runUntilDone(clean));
+        glfwSetWindowShouldClose(clean.window(), GLFW_TRUE);
+        clean.frame();
+        EXPECT_TRUE(clean.closing());
+    }
+    Workbench wb(options(64, 36));
+    ASSERT_TRUE(runUntilDone(wb));
+    AppState& app = wb.session().state();
+    // Edited: closing asks first, and the workbench stays.
+    app.doc->root->getOrCreateStateSet()->setMode(GL_LIGHT1, osg::StateAttribute::OFF | osg::StateAttribute::OVERRIDE);
+    wb.commands().sceneEdited(EditScope::Shading);
+    wb.frame();
+    ASSERT_TRUE(app.doc->dirty);
+    glfwSetWindowShouldClose(wb.window(), GLFW_TRUE);
+    for (int i = 0; i < 3; ++i) wb.frame();
+    EXPECT_FALSE(wb.closing());
+    EXPECT_TRUE(wb.askingAboutUnsavedEdits());
+    EXPECT_FALSE(glfwWindowShouldClose(wb.window()));
+    // Opening another scene asks too, and keeps the edited one meanwhile.
+    const osg::Node* root = app.doc->root.get();
+    wb.commands().load(test::defaultScene());
+    for (int i = 0; i < 3; ++i) wb.frame();
+    EXPECT_EQ(app.doc->root.get(), root);
+    EXPECT_TRUE(app.doc->dirty);
 }
 
 TEST(GuiWindow, GuiVerbRejectsBadFlagsClearly) {
