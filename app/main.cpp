@@ -26,7 +26,7 @@ void usage(std::ostream& o) {
          "  every rendering verb also takes --preset NAME|FILE (flags override it), --spp N,\n"
          "  --mip off|nearest|trilinear|aniso, --fresnel exact|schlick, --shadow-through-glass opaque|tinted\n"
          "  specula bench SCENE... [--accel LIST] [--threads LIST] [--width W --height H] [--depth D]\n"
-         "                [--repeat N] [--out FILE.md|.csv|.json] [--with-thesis] [--none-budget SECONDS]\n"
+         "                [--repeat N] [--out FILE.md|.csv|.json] [--with-thesis] [--vs-povray] [--none-budget SECONDS]\n"
          "  specula bench --scaling [--quick] [--accel LIST] [--threads LIST] [--out FILE.csv]\n"
          "  specula export-pov SCENE [render flags] --out FILE.pov   (POV-Ray 3.7 scene, textures beside it)\n"
          "  specula gui [SCENE] [render flags] [--screenshot FILE --frames N] [--pick X,Y] [--bench-edit]\n"

@@ -2,7 +2,10 @@
 
 #include "core/error.h"
 #include "core/image.h"
+#include "core/extract.h"
 #include "core/loader.h"
+#include "core/povray_export.h"
+#include "core/povray_run.h"
 #include "core/report.h"
 
 #include <algorithm>
@@ -149,7 +152,7 @@ bool endsWith(const std::string& s, const std::string& suffix) {
 /// The row of `accel` with `threads`, or null.
 const BenchRow* findRow(const std::vector<const BenchRow*>& rows, AccelKind accel, int threads) {
     for (const BenchRow* r : rows)
-        if (!r->quoted && r->settings.accel == accel && r->threads == threads) return r;
+        if (!r->quoted && !r->external && r->settings.accel == accel && r->threads == threads) return r;
     return nullptr;
 }
 
@@ -226,6 +229,8 @@ BenchReport runBench(const BenchOptions& opt) {
     if (opt.threads.empty()) throw Error("bench: --threads lists no thread count");
     if (opt.repeat < 1) throw Error("bench: --repeat must be at least 1");
     opt.base.validate();
+    // Before any measuring: --vs-povray needs povray.
+    const std::string povray = opt.vsPovray ? requirePovray("bench --vs-povray") : std::string();
 
     BenchReport report;
     report.machine = machineInfo();
@@ -269,6 +274,34 @@ BenchReport runBench(const BenchOptions& opt) {
             s.threads = c.threads;
             return s;
         };
+        // POV-Ray: the scene exported once (threads do not change the .pov), in a
+        // folder of its own that is removed afterwards.
+        struct PovConfig {
+            int threads = 1;
+            std::vector<PovrayRun> runs;
+        };
+        std::vector<PovConfig> povConfigs;
+        std::unique_ptr<ScratchDir> povDir;
+        const std::string povFile = "scene.pov";
+        double exportSeconds = 0;
+        if (opt.vsPovray) {
+            povDir = std::make_unique<ScratchDir>("specula-bench-pov");
+            double t0 = nowSeconds();
+            std::vector<std::string> warnings;
+            RenderScene scene = extractScene(root.get(), sceneName, extractOptionsFor(opt.base), warnings);
+            exportPov(scene, opt.base, povDir->path() + "/" + povFile, warnings);
+            exportSeconds = nowSeconds() - t0;
+            for (const std::string& w : warnings) report.notes.push_back("POV-Ray export of " + sceneName + ": " + w);
+            for (const Config& c : configs) {
+                bool seen = false;
+                for (const PovConfig& p : povConfigs) seen |= p.threads == c.threads;
+                if (!seen) povConfigs.push_back(PovConfig{c.threads, {}});
+            }
+        }
+        auto runPov = [&](const PovConfig& p) {
+            return runPovray(povray, povDir->path(), povFile, opt.base.width, opt.base.height, p.threads);
+        };
+
         // Warm-up; for `none` it doubles as the probe that picks the row stride.
         for (Config& c : configs) {
             RenderSettings s = settingsOf(c);
@@ -280,8 +313,12 @@ BenchReport runBench(const BenchOptions& opt) {
             say(sceneName + ": warm-up " + toString(c.accel) + ", " + threadsLabel(c.threads) +
                 (c.stride > 1 ? " (will trace every " + std::to_string(c.stride) + "th row)" : ""));
         }
+        for (PovConfig& p : povConfigs) {
+            (void)runPov(p);
+            say(sceneName + ": warm-up povray, " + threadsLabel(p.threads));
+        }
         // Measured runs, interleaved.
-        for (int rep = 0; rep < opt.repeat; ++rep)
+        for (int rep = 0; rep < opt.repeat; ++rep) {
             for (Config& c : configs) {
                 BenchRun r = benchRunOnce(root.get(), sceneName, settingsOf(c), poolFor(c.threads), c.stride);
                 c.runs.push_back(r);
@@ -289,6 +326,14 @@ BenchReport runBench(const BenchOptions& opt) {
                     toString(c.accel) + ", " + threadsLabel(c.threads) + ": total " +
                     fmtSeconds(r.times.total()) + " s");
             }
+            for (PovConfig& p : povConfigs) {
+                PovrayRun r = runPov(p);
+                p.runs.push_back(r);
+                say(sceneName + ": run " + std::to_string(rep + 1) + "/" + std::to_string(opt.repeat) +
+                    " povray, " + threadsLabel(p.threads) + ": trace " + fmtSeconds(r.stats.trace) + " s, wall " +
+                    fmtSeconds(r.wallSeconds) + " s");
+            }
+        }
 
         std::vector<BenchRow> rows;
         if (opt.withThesis) {
@@ -328,6 +373,43 @@ BenchReport runBench(const BenchOptions& opt) {
             row.mraysPerSecond = row.render.median > 0 ? double(row.rays.total()) / row.render.median / 1e6 : 0.0;
             rows.push_back(row);
         }
+        for (const PovConfig& p : povConfigs) {
+            BenchRow row;
+            row.scene = sceneName;
+            row.external = true;
+            row.settings = opt.base;
+            row.settings.threads = p.threads;
+            row.threads = p.threads;
+            row.label = "POV-Ray (external), " + threadsLabel(p.threads);
+            row.runs = int(p.runs.size());
+            std::vector<double> pre, bld, ren, tot, cpu, wall, pcpu;
+            for (const PovrayRun& r : p.runs) {
+                // A stage POV-Ray did not report counts as 0 (it always reports all three).
+                double parse = std::max(0.0, r.stats.parse), bounding = std::max(0.0, r.stats.bounding);
+                pre.push_back(parse);
+                bld.push_back(bounding);
+                ren.push_back(r.stats.trace);
+                tot.push_back(parse + bounding + r.stats.trace);
+                cpu.push_back(std::max(0.0, r.stats.traceCpu));
+                wall.push_back(r.wallSeconds);
+                pcpu.push_back(r.processCpuSeconds);
+            }
+            row.prepare = benchStat(pre);
+            row.build = benchStat(bld);
+            row.render = benchStat(ren);
+            row.total = benchStat(tot);
+            row.renderCpu = benchStat(cpu);
+            row.povray.executable = povray;
+            row.povray.wall = benchStat(wall);
+            row.povray.processCpu = benchStat(pcpu);
+            row.povray.exportSeconds = exportSeconds;
+            const PovrayStats& last = p.runs.back().stats;
+            row.povray.maxTraceLevel = last.maxTraceLevel;
+            row.povray.traceThreads = last.traceThreads;
+            row.povray.rays = last.rays;
+            row.povray.shadowTests = last.shadowTests;
+            rows.push_back(row);
+        }
         for (BenchRow& r : rows) r.speedup = r.total.median > 0 ? rows.front().total.median / r.total.median : 0;
         report.rows.insert(report.rows.end(), rows.begin(), rows.end());
     }
@@ -343,6 +425,18 @@ BenchReport runBench(const BenchOptions& opt) {
         report.notes.push_back("The machine was busy (load average " + fmtLoad(report.loadBefore) + " before, " +
                                fmtLoad(report.loadAfter) + " after, on " + std::to_string(report.machine.cores) +
                                " hardware threads): wall-clock times are stretched; render CPU seconds are not.");
+    if (opt.vsPovray)
+        report.notes.push_back(
+            "POV-Ray rows: the scene as `specula export-pov` writes it, rendered by " + povray +
+            " -F -D -A +W" + std::to_string(opt.base.width) + " +H" + std::to_string(opt.base.height) +
+            " +WT<threads> (no image file, no display, no antialiasing), max_trace_level = depth + 1 = " +
+            std::to_string(opt.base.depth + 1) + " (POV-Ray counts the primary ray as level 1). Its columns are "
+            "POV-Ray's own reported times: prepare = Parse Time, build = Bounding Time, render = Trace Time, "
+            "total = their sum; render CPU = the trace CPU seconds it reports. It counts no rays by kind (its own "
+            "Rays and Shadow Ray Tests counts are shown instead). Its process wall time (start-up to exit) is in the "
+            "line below the table and in the JSON/CSV; the .pov export by Specula is not counted. By design it "
+            "differs: two-sided lighting, shadows through glass tinted, its own bounding hierarchy (built on one "
+            "thread), and POV-Ray's full parse of a text file where Specula extracts from the loaded graph.");
     report.notes.push_back("Total = prepare + build + render; loading the file is not counted (as in the thesis). "
                            "Embree's BVH build uses all cores whatever the thread count; the thread count is the "
                            "render's.");
@@ -366,7 +460,21 @@ json benchJson(const BenchReport& rep) {
     j["notes"] = rep.notes;
     json rows = json::array();
     for (const BenchRow& r : rep.rows) {
-        json s = settingsJson(r.settings, r.threads);
+        json s;
+        if (r.external) {
+            // Only what applies to POV-Ray: Specula's own switches (mip, Fresnel, culling, ...) do not.
+            s = {{"accel", "povray"},
+                 {"renderer", "POV-Ray 3.7 (external)"},
+                 {"external", true},
+                 {"threads", r.threads},
+                 {"depth", r.settings.depth},
+                 {"max_trace_level", r.settings.depth + 1},
+                 {"antialias", false},
+                 {"specular", toString(r.settings.specular)},
+                 {"headlight", r.settings.headlight}};
+        } else {
+            s = settingsJson(r.settings, r.threads);
+        }
         s["width"] = r.settings.width;
         s["height"] = r.settings.height;
         json row{{"scene", r.scene},
@@ -382,9 +490,27 @@ json benchJson(const BenchReport& rep) {
                    {"build", statJson(r.build)},
                    {"render", statJson(r.render)},
                    {"total", statJson(r.total)}}},
-                 {"speedup", r.speedup}};
+                 {"speedup", r.speedup},
+                 {"external", r.external}};
         row["render_cpu_s"] = r.quoted ? json(nullptr) : statJson(r.renderCpu);
-        if (r.quoted) {
+        if (r.external) {
+            row["rays"] = nullptr;  // POV-Ray counts no rays by kind; its own counts are under "povray"
+            row["mrays_per_s"] = nullptr;
+            row["povray"] = {{"executable", r.povray.executable},
+                             {"stage_source",
+                              {{"prepare", "Parse Time"},
+                               {"build", "Bounding Time"},
+                               {"render", "Trace Time"},
+                               {"total", "Parse + Bounding + Trace"},
+                               {"render_cpu_s", "the Trace Time's CPU-seconds"}}},
+                             {"wall_s", statJson(r.povray.wall)},
+                             {"process_cpu_s", statJson(r.povray.processCpu)},
+                             {"export_s", r.povray.exportSeconds},
+                             {"rays", r.povray.rays},
+                             {"shadow_ray_tests", r.povray.shadowTests},
+                             {"max_trace_level", r.povray.maxTraceLevel},
+                             {"trace_threads", r.povray.traceThreads}};
+        } else if (r.quoted) {
             row["rays"] = nullptr;  // the thesis gave none
             row["mrays_per_s"] = nullptr;
         } else {
@@ -403,22 +529,34 @@ std::string benchCsv(const BenchReport& rep) {
     for (const char* st : {"prepare", "build", "render", "total"})
         for (const char* k : {"median", "min", "max"}) o << "," << st << "_" << k;
     o << ",render_cpu_median,render_cpu_min,render_cpu_max";
-    o << ",rays_primary,rays_shadow,rays_reflection,rays_refraction,rays_total,mrays_per_s,speedup,cpu,cores\n";
+    o << ",rays_primary,rays_shadow,rays_reflection,rays_refraction,rays_total,mrays_per_s,speedup,cpu,cores";
+    o << ",external,povray_wall_s,povray_wall_min_s,povray_wall_max_s,povray_rays,povray_shadow_ray_tests,"
+         "povray_export_s\n";
     for (const BenchRow& r : rep.rows) {
         o << csvField(r.scene) << "," << csvField(r.label) << "," << (r.quoted ? 1 : 0) << ","
-          << (r.extrapolated ? 1 : 0) << "," << num(r.tracedFraction) << "," << toString(r.settings.accel) << ","
+          << (r.extrapolated ? 1 : 0) << "," << num(r.tracedFraction) << ","
+          << (r.external ? "povray" : toString(r.settings.accel)) << ","
           << r.threads << "," << r.settings.width << "," << r.settings.height << "," << r.settings.depth << ","
           << r.runs;
         for (const BenchStat* s : {&r.prepare, &r.build, &r.render, &r.total})
             o << "," << num(s->median) << "," << num(s->min) << "," << num(s->max);
         if (r.quoted) {
             o << ",,,,,,,,,";  // the thesis gave no CPU time or ray counts
+        } else if (r.external) {
+            o << "," << num(r.renderCpu.median) << "," << num(r.renderCpu.min) << "," << num(r.renderCpu.max);
+            o << ",,,,,,";  // POV-Ray counts no rays by kind
         } else {
             o << "," << num(r.renderCpu.median) << "," << num(r.renderCpu.min) << "," << num(r.renderCpu.max);
             o << "," << r.rays.primary << "," << r.rays.shadow << "," << r.rays.reflection << ","
               << r.rays.refraction << "," << r.rays.total() << "," << num(r.mraysPerSecond);
         }
-        o << "," << num(r.speedup) << "," << csvField(rep.machine.cpu) << "," << rep.machine.cores << "\n";
+        o << "," << num(r.speedup) << "," << csvField(rep.machine.cpu) << "," << rep.machine.cores;
+        o << "," << (r.external ? 1 : 0);
+        if (r.external)
+            o << "," << num(r.povray.wall.median) << "," << num(r.povray.wall.min) << "," << num(r.povray.wall.max)
+              << "," << r.povray.rays << "," << r.povray.shadowTests << "," << num(r.povray.exportSeconds) << "\n";
+        else
+            o << ",,,,,,\n";
     }
     return o.str();
 }
@@ -449,6 +587,9 @@ std::string benchMarkdown(const BenchReport& rep) {
               << " | " << fmtStat(r->render, r->quoted) << " | " << fmtStat(r->total, r->quoted) << " | ";
             if (r->quoted) {
                 o << "— | — | — | ";
+            } else if (r->external) {
+                o << fmtSeconds(r->renderCpu.median) << " | POV-Ray's own count: " << r->povray.rays << " rays, "
+                  << r->povray.shadowTests << " shadow tests | — | ";
             } else {
                 char mr[32];
                 std::snprintf(mr, sizeof mr, "%.3g", r->mraysPerSecond);
@@ -475,6 +616,18 @@ std::string benchMarkdown(const BenchReport& rep) {
             o << "Embree with " << threadsLabel(maxThreads) << " against the thesis's quoted kd-tree time: "
               << fmtFactor(thesisKd->total.median / embree->total.median) << " in total, "
               << fmtFactor(thesisKd->render.median / embree->render.median) << " in render time.\n";
+        for (const BenchRow* r : rows) {
+            if (!r->external) continue;
+            o << "POV-Ray, " << threadsLabel(r->threads) << ": process wall time " << fmtStat(r->povray.wall, false)
+              << " s (start-up, parse, bounding, trace, exit), process CPU " << fmtSeconds(r->povray.processCpu.median)
+              << " s; max_trace_level " << r->povray.maxTraceLevel << ", traced with " << r->povray.traceThreads
+              << " thread(s) by its own report; .pov export " << fmtSeconds(r->povray.exportSeconds) << " s.\n";
+            const BenchRow* e = findRow(rows, AccelKind::Embree, r->threads);
+            if (e)
+                o << "Embree against POV-Ray, both " << threadsLabel(r->threads) << ": "
+                  << fmtFactor(r->total.median / e->total.median) << " in total, "
+                  << fmtFactor(r->render.median / e->render.median) << " in render (trace) time.\n";
+        }
         o << "\n";
     }
     for (const std::string& n : rep.notes) o << "- " << n << "\n";

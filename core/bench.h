@@ -12,6 +12,17 @@
 /// shared machine hits all configurations alike; each stage reports the
 /// median, min and max over the runs. Total = prepare + build + render.
 ///
+/// `--vs-povray` (BenchOptions::vsPovray) adds one POV-Ray row per thread
+/// count: the scene as `specula export-pov` writes it (same camera,
+/// resolution and depth), rendered by Debian's `povray` (core/povray_run.h)
+/// without antialiasing and with `+WT<threads>`. Its warm-up and measured runs
+/// are interleaved with Specula's. Its stages are POV-Ray's own reported
+/// times: prepare = "Parse Time", build = "Bounding Time", render = "Trace
+/// Time", total = their sum; render CPU = the trace CPU seconds POV-Ray
+/// reports. It reports no ray counts by kind: `rays` and `mrays_per_s` are
+/// null in the JSON (POV-Ray's own "Rays" and "Shadow Ray Tests" counts are
+/// under `povray`, with the process's wall and CPU time and the export time).
+///
 /// `none` (OSG without kd-trees) is so slow on big images that a full
 /// render can take hours. Its warm-up traces every 16th row; if the full
 /// image would then take longer than `noneBudgetSeconds`, its measured runs
@@ -61,6 +72,17 @@ struct BenchRow {
     double mraysPerSecond = 0;  // rays.total() / render.median
     double speedup = 0;         // first row's total median / this row's
     int runs = 0;
+    /// Set for a POV-Ray row (--vs-povray): the external renderer, not Specula.
+    bool external = false;
+    struct Povray {
+        std::string executable;
+        int maxTraceLevel = 0;     // as POV-Ray reports it (the export writes depth + 1)
+        int traceThreads = 0;      // as POV-Ray reports it
+        BenchStat wall;            // the povray process, start to exit
+        BenchStat processCpu;      // user + system seconds of the povray process
+        double exportSeconds = 0;  // Specula writing the .pov (not in total)
+        uint64_t rays = 0, shadowTests = 0;  // POV-Ray's own counts, last run
+    } povray;
 };
 
 struct BenchReport {
@@ -80,6 +102,7 @@ struct BenchOptions {
     RenderSettings base;  // width, height, depth and the other render settings
     int repeat = 3;
     bool withThesis = false;
+    bool vsPovray = false;  // add POV-Ray rows; runBench throws when povray is not on PATH
     double noneBudgetSeconds = 30;
     std::string command;
     std::function<void(const std::string&)> progress;  // one line per run; may be empty

@@ -1,5 +1,6 @@
 // `specula bench SCENE... [--accel LIST] [--threads LIST] [--width W --height H] [--depth D] [--repeat N]
-//                [--out FILE.md|.csv|.json] [--with-thesis] [--none-budget SECONDS] [render flags]`
+//                [--out FILE.md|.csv|.json] [--with-thesis] [--vs-povray] [--none-budget SECONDS] [render flags]`
+//                --vs-povray adds POV-Ray rows (core/bench.h, core/povray_run.h); it fails when povray is not on PATH
 // `specula bench --scaling [--quick] [--accel LIST] [--threads LIST] [--repeat N] [--depth D]
 //                [--triangles LIST] [--resolutions WxH,...] [--out FILE.csv|.md]`
 // The measurement itself is core/bench.h; this file parses flags and writes files.
@@ -8,6 +9,7 @@
 #include "core/bench.h"
 #include "core/error.h"
 #include "core/image.h"
+#include "core/povray_run.h"
 
 #include <iostream>
 #include <sstream>
@@ -53,6 +55,7 @@ std::string commandLine(int argc, char** argv) {
 
 int scalingCommand(const Args& a, const RenderSettings& s, bool quiet) {
     if (!a.positional.empty()) throw Error("bench --scaling: generates its own scenes; give no SCENE");
+    if (a.has("--vs-povray")) throw Error("bench --scaling: --vs-povray belongs to the table of given scenes");
     if (a.has("--width") || a.has("--height") || a.has("--with-thesis"))
         throw Error("bench --scaling: sizes come from --resolutions WxH,... (and there is no thesis row)");
     ScalingOptions o = a.has("--quick") ? ScalingOptions::quick() : ScalingOptions();
@@ -105,7 +108,7 @@ int benchCommand(int argc, char** argv) {
     std::set<std::string> valueFlags = renderValueFlags();
     valueFlags.insert({"--out", "--repeat", "--none-budget", "--triangles", "--resolutions"});
     std::set<std::string> switchFlags = renderSwitchFlags();
-    switchFlags.insert({"--with-thesis", "--scaling", "--quick", "--quiet"});
+    switchFlags.insert({"--with-thesis", "--vs-povray", "--scaling", "--quick", "--quiet"});
     Args a = parseArgs(argc, argv, 2, valueFlags, switchFlags);
 
     // --accel and --threads are lists here; every other render flag means what it means for `render`.
@@ -131,6 +134,8 @@ int benchCommand(int argc, char** argv) {
         if (!(o.noneBudgetSeconds > 0)) throw Error("--none-budget: must be positive seconds");
     }
     o.withThesis = a.has("--with-thesis");
+    o.vsPovray = a.has("--vs-povray");
+    if (o.vsPovray) requirePovray("bench --vs-povray");  // before loading or measuring anything
     o.command = commandLine(argc, argv);
     const std::string* out = a.get("--out");
     if (out) checkBenchOutputPath(*out);  // before the minutes of measuring
