@@ -434,7 +434,8 @@ BenchReport runBench(const BenchOptions& opt) {
             "POV-Ray's own reported times: prepare = Parse Time, build = Bounding Time, render = Trace Time, "
             "total = their sum; render CPU = the trace CPU seconds it reports. It counts no rays by kind (its own "
             "Rays and Shadow Ray Tests counts are shown instead). Its process wall time (start-up to exit) is in the "
-            "line below the table and in the JSON/CSV; the .pov export by Specula is not counted. By design it "
+            "lines below the table and in the JSON/CSV; the .pov export by Specula is not counted. POV-Ray reports "
+            "its times to the millisecond (a 0 there is under 0.5 ms). By design it "
             "differs: two-sided lighting, shadows through glass tinted, its own bounding hierarchy (built on one "
             "thread), and POV-Ray's full parse of a text file where Specula extracts from the loaded graph.");
     report.notes.push_back("Total = prepare + build + render; loading the file is not counted (as in the thesis). "
