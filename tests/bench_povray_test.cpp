@@ -21,7 +21,8 @@ std::string scene() { return test::sourcePath("scenes/mirror-lights.osgt"); }
 
 bool havePovray() { return !findPovray().empty(); }
 
-// The statistics block of a real POV-Ray 3.7.0.10 run (Debian 12), as it prints it on stderr.
+// A statistics block in the format POV-Ray 3.7.0.10 (Debian 12) prints on stderr, copied from a run,
+// with the trace time changed to over a minute (the seconds in parentheses are what counts).
 const char* kPovLog = R"(Parser Time
   Parse Time:       0 hours  0 minutes  0 seconds (0.004 seconds)
               using 1 thread(s) with 0.000 CPU-seconds total
