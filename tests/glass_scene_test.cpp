@@ -179,3 +179,33 @@ TEST(GlassScene, PrismDarkShareFallsWithDepth) {
     EXPECT_LT(share[4], 0.05);  // measured 2.3 %
     EXPECT_EQ(share[6], 0.0);
 }
+
+// The same from OSG's home view at the thesis's 510x302 (the view `specula render` uses).
+TEST(GlassScene, PrismDarkShareFromTheHomeView) {
+    osg::ref_ptr<osg::Node> root = glassScene();
+    double share[9] = {};
+    for (int depth : {2, 3, 4, 6}) {
+        RenderSettings s;
+        s.width = 510;
+        s.height = 302;
+        s.threads = 1;
+        s.depth = depth;
+        TraceScene ts(root.get(), s);
+        int prism = 0, dark = 0;
+        for (int y = 0; y < s.height; ++y)
+            for (int x = 0; x < s.width; ++x) {
+                Recorder rec;
+                const Vec3 c = ts.pixel(x, y, &rec);
+                if (rec.rays.empty() || !isPrism(rec.rays[0])) continue;
+                ++prism;
+                if (maxChannel(c) < 0.1f) ++dark;
+            }
+        ASSERT_GT(prism, 100);
+        share[depth] = double(dark) / prism;
+        std::printf("home view, depth %d: %d prism pixels, %.1f%% near-black\n", depth, prism, 100.0 * share[depth]);
+    }
+    EXPECT_GT(share[2], 0.9);   // measured 97.2 %
+    EXPECT_LT(share[3], share[2]);
+    EXPECT_LT(share[4], 0.05);  // measured 2.4 %
+    EXPECT_EQ(share[6], 0.0);
+}
