@@ -167,6 +167,10 @@ TEST(RenderCancel, CancelFromAnotherThreadWhileRendering) {
 TEST(LoaderConcurrency, GuardedLoadsFromTwoThreadsWhileRendering) {
     // The guarded loader forks while other threads run (the workbench loads
     // on the UI thread while its renderer works): both loads must succeed.
+#if defined(__SANITIZE_THREAD__)
+    GTEST_SKIP() << "ThreadSanitizer does not support fork() in a multi-threaded process: the child can "
+                    "deadlock inside TSan's runtime (the plain build runs this test)";
+#endif
     RenderSettings s = smallSettings(2);
     ThreadPool pool(2);
     std::atomic<bool> stop{false};
