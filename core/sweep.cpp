@@ -67,11 +67,13 @@ double median(std::vector<double> v) {
 /// Prepared scenes are shared by the rows that extract and build alike.
 struct SceneCache {
     std::string path;
+    osg::Node* graph = nullptr;  // prepared instead of reading `path` when set
     std::map<std::pair<int, bool>, PreparedScene> scenes;
     PreparedScene& get(const RenderSettings& s) {
         auto key = std::make_pair(int(s.accel), s.headlight);
         auto it = scenes.find(key);
-        if (it == scenes.end()) it = scenes.emplace(key, prepareSceneFile(path, s)).first;
+        if (it == scenes.end())
+            it = scenes.emplace(key, graph ? prepareSceneGraph(graph, path, s) : prepareSceneFile(path, s)).first;
         return it->second;
     }
 };
@@ -118,15 +120,21 @@ SweepResult runSweep(const SweepOptions& opt, const std::function<void(const std
         rows.swap(next);
     }
 
-    SceneCache cache{opt.scene, {}};
+    SceneCache cache{opt.scene, opt.graph.get(), {}};
     auto checkCancel = [&] {
         if (cancel && cancel->load()) throw Error("sweep: cancelled");
     };
+    const int totalRenders = int(rows.size() + 1) * (opt.repeat + 1);
+    int rendersDone = 0;
     auto renderOnce = [&](const RenderSettings& s, RayCounts* rays, Image* img) {
         checkCancel();
         PreparedScene& ps = cache.get(s);
         ThreadPool pool(s.threads);
-        RenderOutcome o = renderPrepared(ps, s, pool);
+        RenderControl control;
+        control.cancel = cancel;
+        RenderOutcome o = renderPrepared(ps, s, pool, control);
+        if (!o.completed) throw Error("sweep: cancelled");
+        if (opt.onRender) opt.onRender(++rendersDone, totalRenders);
         if (rays) *rays = o.rays;
         if (img) *img = std::move(o.image);
         return o.renderSeconds;

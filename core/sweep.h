@@ -7,6 +7,8 @@
 #include "core/renderer.h"
 
 #include <nlohmann/json.hpp>
+#include <osg/Node>
+#include <osg/ref_ptr>
 
 #include <atomic>
 #include <functional>
@@ -26,12 +28,19 @@ SweepAxis parseSweepAxis(const std::string& text);
 void applySettingValue(RenderSettings& s, const std::string& key, const std::string& value);
 
 struct SweepOptions {
-    std::string scene;
+    std::string scene;                // the file, or the name standing for `graph`
+    /// When set, the sweep prepares this graph instead of reading `scene`
+    /// (the workbench passes a deep copy of the graph being edited, so the
+    /// sweep thread shares no node with the UI thread).
+    osg::ref_ptr<osg::Node> graph;
     RenderSettings base;
     std::vector<SweepAxis> axes;
     RenderSettings reference;         // rendered at the base resolution
     std::string referenceLabel;
     int repeat = 3;
+    /// Optional: called after every render (warm-ups, the reference and the
+    /// timed repeats) with the number done and the total.
+    std::function<void(int done, int total)> onRender;
 };
 
 /// The default reference: the base settings with 16 samples per pixel,
@@ -60,7 +69,8 @@ struct SweepResult {
 };
 
 /// Runs the sweep; `progress` (optional) gets a line per finished render;
-/// `cancel` (optional) stops between renders (throws specula::Error).
+/// `cancel` (optional) stops between renders and between the tiles of a
+/// render (throws specula::Error "sweep: cancelled").
 SweepResult runSweep(const SweepOptions& opt, const std::function<void(const std::string&)>& progress = {},
                      const std::atomic<bool>* cancel = nullptr);
 /// Marks rows not dominated in (time, rmse).
