@@ -8,6 +8,7 @@
 #include "app/gui/render_controller.h"
 #include "app/gui/timing_history.h"
 #include "panels/inspector_panel.h"
+#include "panels/tradeoff_panel.h"
 #include "core/image.h"
 #include "core/inspect.h"
 #include "core/renderer.h"
@@ -68,6 +69,7 @@ struct PanelVisibility {
     bool sceneTree = true, lights = true, material = true, renderSettings = true, timings = true, log = true;
     bool glView = true, result = true;
     bool inspector = true;  // the ray-path inspector (issue 7)
+    bool tradeoff = false;  // the speed/accuracy sweep (issue 8); View > Trade-off
     bool demo = false;      // ImGui's demo window (debug aid)
 };
 
@@ -93,6 +95,8 @@ struct AppState {
     /// render (the pin survives edits), and the one before the last edit.
     std::shared_ptr<const RayTree> inspected, inspectedBefore;
     inspector_panel::InspectorView inspectorView;
+    /// The trade-off panel: what to sweep, the background sweep's status and its plot.
+    tradeoff_panel::TradeoffState tradeoff;
 
     /// The traced image as displayed (tiles copied in as they finish), and
     /// the rectangles changed since the GL texture was last updated.

@@ -23,7 +23,7 @@ enum class EditScope {
 struct Command {
     enum class Kind {
         Load, Save, SceneEdited, Restart, Cancel, SaveImage, ExportTimings, PickPixel, ResetCamera, Quit,
-        AddLight, RemoveLight,
+        AddLight, RemoveLight, StartSweep, CancelSweep,
     };
     Kind kind = Kind::Restart;
     std::string path;
@@ -70,6 +70,10 @@ public:
         c.node = lightSource;
         push(c);
     }
+
+    /// The trade-off panel's sweep (AppState::tradeoff's axes and repeat), in the background.
+    void startSweep() { push(Command::of(Command::Kind::StartSweep)); }
+    void cancelSweep() { push(Command::of(Command::Kind::CancelSweep)); }
 
     void push(const Command& c) { m_list.push_back(c); }
     bool empty() const { return m_list.empty(); }

@@ -7,7 +7,10 @@
 #include "core/loader.h"
 #include "core/tracer.h"
 
+#include <osg/Node>
 #include <osgDB/FileNameUtils>
+
+#include <sstream>
 
 #include <cstdio>
 
@@ -34,6 +37,7 @@ Session::Session(const RenderSettings& settings) {
 Session::~Session() {
     // The controller joins its thread in its destructor; what it retired is
     // released here, on the UI thread, before the scene goes.
+    m_sweep.cancel();
     m_controller.cancel();
     m_controller.waitIdle(60.0);
     m_controller.releaseRetired();
@@ -70,6 +74,7 @@ bool Session::openGraph(osg::ref_ptr<osg::Node> root, const std::string& path, d
     const double t2 = nowSeconds();
 
     m_controller.cancel();
+    m_sweep.cancel();  // a sweep of the old scene would offer its settings for the new one
     m_state.doc = std::make_unique<SceneDocument>();
     m_state.doc->root = root;
     m_state.doc->path = path;
@@ -317,6 +322,8 @@ void Session::execute(Commands& cmd) {
         case Command::Kind::PickPixel: pickPixel(c.x, c.y); break;
         case Command::Kind::ResetCamera: resetCamera(); break;
         case Command::Kind::Quit: break;  // the window's business
+        case Command::Kind::StartSweep: startSweep(); break;
+        case Command::Kind::CancelSweep: m_sweep.cancel(); break;
         case Command::Kind::AddLight:
         case Command::Kind::RemoveLight: {
             if (!m_state.doc) break;
@@ -374,6 +381,7 @@ void Session::update() {
         if (r.completed && r.passScale == 1 && r.job == m_lastJob) inspectPicked();
     }
     m_state.progress = m_controller.progress();
+    tradeoff_panel::setStatus(m_state.tradeoff, m_sweep.status());
     m_controller.takeDirty(m_state.result, m_state.resultDirty);
     // With no window taking them (headless use), keep the list bounded.
     if (m_state.resultDirty.size() > 8192) {
@@ -381,6 +389,48 @@ void Session::update() {
         m_state.resultDirty.push_back({0, 0, m_state.result.width, m_state.result.height});
     }
     applySettingsEdit();
+}
+
+bool Session::startSweep() {
+    tradeoff_panel::TradeoffState& t = m_state.tradeoff;
+    t.error.clear();
+    if (!m_state.doc || !m_state.scene) {
+        t.error = "no scene loaded";
+        return false;
+    }
+    SweepOptions opt;
+    try {
+        std::stringstream lines(t.axes);
+        std::string line;
+        while (std::getline(lines, line)) {
+            size_t a = line.find_first_not_of(" \t\r"), b = line.find_last_not_of(" \t\r");
+            if (a == std::string::npos) continue;
+            opt.axes.push_back(parseSweepAxis(line.substr(a, b - a + 1)));
+        }
+        if (opt.axes.empty()) throw Error("sweep: give at least one KEY=V1,V2,... line");
+        if (t.repeat < 1) throw Error("sweep: repeat must be at least 1");
+    } catch (const std::exception& e) {
+        t.error = e.what();
+        return false;
+    }
+    // The OSG accelerators change the graph while they build: stop them
+    // before copying it (Embree traces its own copy of the triangles).
+    const bool osgAccel = m_state.live.accel != AccelKind::Embree;
+    if (osgAccel) {
+        m_controller.cancel();
+        m_controller.waitIdle(600.0);
+    }
+    opt.scene = m_state.doc->path;
+    opt.graph = osg::clone(m_state.doc->root.get(), osg::CopyOp::DEEP_COPY_ALL);
+    opt.base = m_state.live;
+    opt.reference = defaultReference(m_state.live);
+    opt.referenceLabel = "the live settings with 16 spp, depth " + std::to_string(opt.reference.depth) +
+                         ", anisotropic filtering, embree";
+    opt.repeat = t.repeat;
+    if (osgAccel) restart("sweep");
+    m_sweep.start(std::move(opt));
+    m_state.log.info("trade-off sweep started (" + std::to_string(t.repeat) + " repeats)");
+    return true;
 }
 
 bool Session::waitForRender(double timeoutSeconds) {

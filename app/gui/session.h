@@ -7,6 +7,7 @@
 #include "app/gui/app_state.h"
 #include "app/gui/commands.h"
 #include "app/gui/render_controller.h"
+#include "app/gui/sweep_runner.h"
 
 #include <string>
 
@@ -23,6 +24,7 @@ public:
     AppState& state() { return m_state; }
     const AppState& state() const { return m_state; }
     RenderController& controller() { return m_controller; }
+    SweepRunner& sweep() { return m_sweep; }
 
     /// Loads a scene file and starts rendering it. On failure the error goes
     /// to the log, the previous scene stays, and false is returned.
@@ -54,6 +56,12 @@ public:
     /// Re-traces the picked pixel for the ray inspector with the live settings.
     void inspectPicked();
 
+    /// Starts the trade-off sweep (AppState::tradeoff's axes, repeat) on a
+    /// deep copy of the graph with the live settings as the base and
+    /// defaultReference(live) as the reference; false (and tradeoff.error)
+    /// when the axes do not parse or no scene is loaded.
+    bool startSweep();
+
     /// The id of the last job submitted (0: none).
     uint64_t lastJob() const { return m_lastJob; }
     /// Waits for the render thread to finish everything queued, then update()s.
@@ -67,6 +75,7 @@ private:
 
     AppState m_state;
     RenderController m_controller;
+    SweepRunner m_sweep;
     uint64_t m_lastJob = 0;
 };
 

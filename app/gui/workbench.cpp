@@ -3,6 +3,7 @@
 #include "app/gui/widgets.h"
 #include "core/error.h"
 #include "panels/inspector_panel.h"
+#include "panels/tradeoff_panel.h"
 #include "panels/light_panel.h"
 #include "panels/log_panel.h"
 #include "panels/material_panel.h"
@@ -112,6 +113,7 @@ Workbench::Workbench(const WorkbenchOptions& options) : m_options(options), m_se
     // A finished pass wakes the frame loop from its pacing wait at once
     // (glfwPostEmptyEvent may be called from any thread).
     m_session.controller().setWakeCallback([] { glfwPostEmptyEvent(); });
+    m_session.sweep().setWakeCallback([] { glfwPostEmptyEvent(); });
     m_glView = std::make_unique<GlViewport>(options.settings.width, options.settings.height);
     m_resultView = std::make_unique<ResultView>();
     m_startTime = nowSeconds();
@@ -123,6 +125,9 @@ Workbench::~Workbench() {
     m_session.controller().cancel();
     m_session.controller().waitIdle(600.0);
     m_session.controller().setWakeCallback(nullptr);
+    m_session.sweep().cancel();
+    m_session.sweep().wait(600.0);
+    m_session.sweep().setWakeCallback(nullptr);
     // GL objects go while the context is current.
     m_resultView.reset();
     m_glView.reset();
@@ -155,6 +160,7 @@ void Workbench::defaultLayout(const char* name) {
     else if (n == "Log") r = {left + std::floor(mid * 0.55f), top + 2 * viewH, mid - std::floor(mid * 0.55f), bottom};
     else if (n == "Lights") r = {left + mid, top, right, std::floor(h * 0.5f)};
     else if (n == "Render Settings") r = {left + mid, top + std::floor(h * 0.5f), right, h - std::floor(h * 0.5f)};
+    else if (n == "Trade-off") r = {left, top + viewH, mid, h - viewH};  // over the result and the timings
     ImGui::SetNextWindowPos(ImVec2(r.x, r.y), ImGuiCond_FirstUseEver);
     ImGui::SetNextWindowSize(ImVec2(r.w, r.h), ImGuiCond_FirstUseEver);
 }
@@ -193,6 +199,7 @@ void Workbench::drawMenu() {
         ImGui::MenuItem("Timings", nullptr, &p.timings);
         ImGui::MenuItem("Log", nullptr, &p.log);
         ImGui::MenuItem("Ray inspector", nullptr, &p.inspector);
+        ImGui::MenuItem("Trade-off", nullptr, &p.tradeoff);
         ImGui::Separator();
         ImGui::MenuItem("ImGui demo", nullptr, &p.demo);
         ImGui::EndMenu();
@@ -201,6 +208,7 @@ void Workbench::drawMenu() {
         if (ImGui::MenuItem("Restart", "F5", false, app.hasScene())) m_commands.restartRender();
         if (ImGui::MenuItem("Cancel", nullptr, false, isRendering(app.progress))) m_commands.cancelRender();
         if (ImGui::MenuItem("Home camera", nullptr, false, app.hasScene())) m_commands.resetCamera();
+        if (ImGui::MenuItem("Trade-off sweep...", nullptr, false, app.hasScene())) app.panels.tradeoff = true;
         ImGui::EndMenu();
     }
     drawStatusLine();
@@ -372,6 +380,10 @@ void Workbench::frame() {
     if (p.inspector) {
         defaultLayout("Ray inspector");
         inspector_panel::draw(app.inspected.get(), app.inspectorView, &p.inspector, app.inspectedBefore.get());
+    }
+    if (p.tradeoff) {
+        defaultLayout("Trade-off");
+        tradeoff_panel::draw(app, m_commands, &p.tradeoff);
     }
     if (p.demo) ImGui::ShowDemoWindow(&p.demo);
     drawPopups();
