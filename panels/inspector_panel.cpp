@@ -92,7 +92,16 @@ void drawHit(const RayNode& n) {
 void drawLights(const RayNode& n, InspectorView& view) {
     const ImGuiTableFlags flags =
         ImGuiTableFlags_Borders | ImGuiTableFlags_RowBg | ImGuiTableFlags_SizingFixedFit | ImGuiTableFlags_ScrollX;
-    if (n.lights.empty() || !ImGui::BeginTable("lights", 8, flags)) return;
+    if (n.lights.empty()) return;
+    // A scrolling table takes all the height left in the window unless told
+    // otherwise, which pushed the child rays a window's height down: size
+    // it to its rows (and the horizontal scroll bar).
+    int rows = 0;
+    for (const LightRecord& l : n.lights) rows += (l.term.enabled || view.showOffLights) ? 1 : 0;
+    const ImGuiStyle& st = ImGui::GetStyle();
+    const float rowH = ImGui::GetTextLineHeight() + 2 * st.CellPadding.y;
+    const ImVec2 outer(0.f, rowH * float(rows + 1) + st.ScrollbarSize + 4 * st.CellPadding.y);
+    if (!ImGui::BeginTable("lights", 8, flags, outer)) return;
     for (const char* c : {"light", "shadow", "att", "spot", "N.L", "ambient", "diffuse", "specular"})
         ImGui::TableSetupColumn(c);
     ImGui::TableHeadersRow();

@@ -8,10 +8,13 @@
 #include "panels/render_settings_panel.h"
 #include "panels/scene_tree_panel.h"
 #include "panels/timings_panel.h"
+#include "panels/tradeoff_panel.h"
 #include "tests/gui/gui_test_util.h"
 
 #include <gtest/gtest.h>
 #include <imgui.h>
+
+#include <set>
 
 namespace specula::gui {
 namespace {
@@ -37,9 +40,13 @@ void drawAll(test::HeadlessImGui& ui, AppState& app, Commands& cmd, int frames, 
             ImGui::SetNextWindowCollapsed(collapsed, ImGuiCond_Always);
             inspector_panel::draw(app.inspected.get(), app.inspectorView, &app.panels.inspector,
                                   app.inspectedBefore.get());
+            // The trade-off panel (issue 8), with or without a finished sweep.
+            ImGui::SetNextWindowCollapsed(collapsed, ImGuiCond_Always);
+            tradeoff_panel::draw(app, cmd);
         });
     for (const PanelInfo& p : kPanels) EXPECT_TRUE(ui.windowDrawn(p.window)) << p.window;
     EXPECT_TRUE(ui.windowDrawn("Ray inspector"));
+    EXPECT_TRUE(ui.windowDrawn("Trade-off"));
 }
 
 TEST(GuiPanels, DrawWithoutScene) {
@@ -90,6 +97,52 @@ TEST(GuiPanels, DrawWithSceneSelectionAndHistory) {
     // Drawing alone edits nothing.
     for (const Command& c : cmd.list()) EXPECT_NE(c.kind, Command::Kind::SceneEdited);
     EXPECT_FALSE(app.doc->dirty);
+}
+
+// Hovering a ray's node in the inspector's tree names that ray (and, over
+// a light's row, that light) for the GL view to thicken; nothing elsewhere.
+TEST(GuiPanels, HoveringAnInspectorNodeNamesItsRay) {
+    test::HeadlessImGui ui(1280, 1000);
+    RenderSettings rs;
+    rs.width = 96;
+    rs.height = 54;
+    Session s(rs);
+    test::loadAndRender(s, std::string(SPECULA_SOURCE_DIR) + "/scenes/two-mirrors.osgt");
+    AppState& app = s.state();
+    // A pixel with a secondary ray, so the tree has more than one node.
+    for (int y = 0; y < rs.height && !(app.inspected && app.inspected->nodes.size() > 1); ++y)
+        for (int x = 0; x < rs.width && !(app.inspected && app.inspected->nodes.size() > 1); ++x) s.pickPixel(x, y);
+    ASSERT_NE(app.inspected, nullptr);
+    ASSERT_GT(app.inspected->nodes.size(), 1u);
+    const RayTree& tree = *app.inspected;
+    std::set<int> rays, lightRows;
+    ImGuiIO& io = ImGui::GetIO();
+    auto draw = [&] {
+        ui.frame([&] {
+            ImGui::SetNextWindowPos(ImVec2(0, 0), ImGuiCond_Always);
+            ImGui::SetNextWindowSize(ImVec2(1200, 1000), ImGuiCond_Always);
+            inspector_panel::draw(&tree, app.inspectorView);
+        });
+    };
+    draw();
+    for (float x : {250.f, 450.f, 800.f})
+        for (float y = 0; y < 1000; y += 3) {
+            io.MousePos = ImVec2(x, y);
+            draw();
+            const auto& v = app.inspectorView;
+            if (v.hoveredRay < 0) continue;
+            ASSERT_LT(size_t(v.hoveredRay), tree.nodes.size());
+            if (v.hoveredLight < 0) rays.insert(v.hoveredRay);
+            else {
+                ASSERT_LT(size_t(v.hoveredLight), tree.nodes[size_t(v.hoveredRay)].lights.size());
+                lightRows.insert(v.hoveredRay);
+            }
+        }
+    for (const RayNode& n : tree.nodes) EXPECT_TRUE(rays.count(n.id)) << "hovering never named ray " << n.id;
+    EXPECT_FALSE(lightRows.empty()) << "hovering a light row never named its shadow ray";
+    io.MousePos = ImVec2(1250, 990);  // outside the window
+    draw();
+    EXPECT_EQ(app.inspectorView.hoveredRay, -1);
 }
 
 TEST(GuiPanels, SceneTreeShowsTriangleCounts) {
