@@ -42,6 +42,10 @@ public:
     /// shadow blocked red, normals green) with the hit points; the hovered
     /// ray (and light) drawn thick. Null: none.
     void setRays(const RayTree* tree, int hoveredRay, int hoveredLight, float sceneRadius);
+    /// What setRays() built, for tests: the tree it shows and the group of
+    /// its geometries (thin lines, hit points, then the hovered lines thick).
+    const RayTree* raysTree() const { return m_raysTree; }
+    const osg::Group* rayOverlay() const { return m_rays.get(); }
     void requestRedraw() { m_redraw = true; }
     bool pendingRedraw() const { return m_redraw; }
 
