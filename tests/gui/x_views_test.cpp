@@ -1,0 +1,106 @@
+// The result view's exposure and the GL view's selection highlight, in the
+// real window (Xvfb + Mesa).
+#include "app/gui/workbench.h"
+#include "tests/gui/gui_test_util.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+
+namespace specula::gui {
+namespace {
+
+bool runUntilDone(Workbench& wb, double timeout = 60) {
+    double end = nowSeconds() + timeout;
+    while (nowSeconds() < end) {
+        wb.frame();
+        const AppState& a = wb.session().state();
+        if (a.progress.job == wb.session().lastJob() && a.progress.state == RenderState::Done &&
+            a.resultDirty.empty())
+            return true;
+    }
+    return false;
+}
+
+WorkbenchOptions options() {
+    WorkbenchOptions o;
+    o.scene = test::defaultScene();
+    o.settings.width = 160;
+    o.settings.height = 90;
+    o.waitWhenIdle = false;
+    return o;
+}
+
+#define REQUIRE_DISPLAY() \
+    ASSERT_TRUE(std::getenv("DISPLAY")) << "no X display: run the GUI tests under xvfb-run (CTest label gui)"
+
+// +1 EV shows every value doubled (then clamped to a byte) with one full
+// re-upload; back at 0 EV the texture holds `specula render`'s bytes again.
+TEST(GuiViews, ExposureScalesTheShownBytes) {
+    REQUIRE_DISPLAY();
+    Workbench wb(options());
+    ASSERT_TRUE(runUntilDone(wb));
+    AppState& app = wb.session().state();
+    const Image img = app.result;
+    std::vector<uint8_t> expected;
+    for (const Vec3& v : img.pixels)
+        for (float c : {v.x, v.y, v.z}) expected.push_back(toByte(2.f * c));
+    const uint64_t rects = wb.resultView().uploadedRects();
+    app.view.exposure = 1.f;
+    wb.frame();
+    EXPECT_EQ(wb.resultView().uploadedRects() - rects, 1u) << "an exposure change is one full upload";
+    std::vector<uint8_t> tex;
+    int w = 0, h = 0;
+    ASSERT_TRUE(wb.resultView().readTexture(tex, w, h));
+    wb.glView().dirtyOsgState();
+    ASSERT_EQ(w, img.width);
+    EXPECT_TRUE(tex == expected) << "+1 EV is not the doubled value";
+    EXPECT_FALSE(tex == toRGB8(img));
+    app.view.exposure = 0.f;
+    wb.frame();
+    ASSERT_TRUE(wb.resultView().readTexture(tex, w, h));
+    wb.glView().dirtyOsgState();
+    EXPECT_TRUE(tex == toRGB8(img));
+}
+
+// Selecting a node draws its drawables as a yellow wireframe over the GL
+// view; clearing the selection gives back exactly the image before.
+TEST(GuiViews, SelectionIsHighlightedInTheGlView) {
+    REQUIRE_DISPLAY();
+    Workbench wb(options());
+    ASSERT_TRUE(runUntilDone(wb));
+    AppState& app = wb.session().state();
+    for (int i = 0; i < 3; ++i) wb.frame();
+    Image before;
+    ASSERT_TRUE(wb.glView().readColor(before));
+    wb.glView().dirtyOsgState();
+    const DrawableRecord* sphere = nullptr;
+    for (const DrawableRecord& d : app.scene->drawables)
+        if (d.pathString.find("ShinySphere") != std::string::npos) sphere = &d;
+    ASSERT_NE(sphere, nullptr);
+    app.selection.set(sphere->nodePath);
+    for (int i = 0; i < 2; ++i) wb.frame();
+    Image selected;
+    ASSERT_TRUE(wb.glView().readColor(selected));
+    wb.glView().dirtyOsgState();
+    size_t yellow = 0, changed = 0;
+    for (size_t i = 0; i < selected.pixels.size(); ++i) {
+        const Vec3 &a = before.pixels[i], &b = selected.pixels[i];
+        if (a == b) continue;
+        ++changed;
+        if (std::fabs(b.x - 1.f) < 0.05f && std::fabs(b.y - 0.85f) < 0.05f && b.z < 0.2f) ++yellow;
+    }
+    EXPECT_GT(yellow, 20u) << "no highlight wireframe";
+    EXPECT_EQ(yellow, changed) << "the highlight changed pixels to something else than its colour";
+    app.selection.clear();
+    for (int i = 0; i < 2; ++i) wb.frame();
+    Image after;
+    ASSERT_TRUE(wb.glView().readColor(after));
+    wb.glView().dirtyOsgState();
+    std::string why;
+    EXPECT_TRUE(test::sameImage(before, after, &why)) << why;
+}
+
+}  // namespace
+}  // namespace specula::gui
