@@ -9,7 +9,9 @@
 #include <imgui.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <thread>
 
 namespace specula::gui {
 namespace {
@@ -192,12 +194,41 @@ TEST(GuiTradeoff, RunsOffTheUiThreadCancelsAndRefusesBadAxes) {
     s.execute(cmd);
     const double t0 = nowSeconds();
     ASSERT_TRUE(s.sweep().wait(60));
-    EXPECT_LT(nowSeconds() - t0, 10.0) << "cancel did not stop the render in flight";
+    EXPECT_LT(nowSeconds() - t0, 10.0) << "cancel did not stop the sweep";
     s.update();
     EXPECT_EQ(app.tradeoff.status.state, SweepState::Cancelled);
     EXPECT_EQ(app.tradeoff.status.result, nullptr);
     EXPECT_TRUE(app.tradeoff.plot.points.empty());
     drawPanel(ui, app, cmd);
+}
+
+// Cancel stops the render in flight, not only between renders: the
+// reference (16 spp at 1280x720, ~15M primary rays: seconds on this
+// machine) is cut short.
+TEST(GuiTradeoff, CancelCutsTheRenderInFlightShort) {
+    RenderSettings rs;
+    rs.width = 1280;
+    rs.height = 720;
+    Session s(rs);
+    test::loadAndRender(s, test::defaultScene());
+    const TimingRecord* live = s.state().history.lastComplete();
+    ASSERT_NE(live, nullptr);
+    AppState& app = s.state();
+    app.tradeoff.axes = "depth=1,2";
+    ASSERT_TRUE(s.startSweep()) << app.tradeoff.error;
+    // Past the preparation (the live render's prepare and build, with margin), into the reference render.
+    const double tStart = nowSeconds();
+    const double margin = std::max(0.5, 3 * (live->times.prepare + live->times.build));
+    while (nowSeconds() - tStart < margin) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    ASSERT_EQ(s.sweep().status().rendersDone, 0);
+    s.sweep().cancel();
+    const double t0 = nowSeconds();
+    ASSERT_TRUE(s.sweep().wait(120));
+    const double stopped = nowSeconds() - t0;
+    // One 1 spp frame of this size takes `live->times.render`; the reference is 16 of them.
+    EXPECT_LT(stopped, std::max(1.0, 4 * live->times.render)) << "the reference render ran on after cancel";
+    EXPECT_EQ(s.sweep().status().state, SweepState::Cancelled);
+    EXPECT_EQ(s.sweep().status().rendersDone, 0);
 }
 
 }  // namespace
