@@ -4,9 +4,14 @@
 #include "tests/gui/gui_test_util.h"
 
 #include <gtest/gtest.h>
+#include <imgui.h>
+#include <imgui_internal.h>
 
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
+#include <regex>
+#include <sstream>
 
 namespace specula::gui {
 namespace {
@@ -100,6 +105,41 @@ TEST(GuiViews, SelectionIsHighlightedInTheGlView) {
     wb.glView().dirtyOsgState();
     std::string why;
     EXPECT_TRUE(test::sameImage(before, after, &why)) << why;
+}
+
+// The layout is kept in the ini file: written when the workbench closes,
+// and a window's position there is where the next session puts it.
+TEST(GuiViews, LayoutIsKeptInTheIniFile) {
+    REQUIRE_DISPLAY();
+    const std::string ini = test::tempDir("ini") + "/workbench.ini";
+    WorkbenchOptions o = options();
+    o.iniPath = ini;
+    {
+        Workbench wb(o);
+        ASSERT_TRUE(runUntilDone(wb));
+        for (int i = 0; i < 3; ++i) wb.frame();
+    }
+    std::stringstream text;
+    text << std::ifstream(ini).rdbuf();
+    std::string s = text.str();
+    for (const char* w : {"[Window][Timings]", "[Window][GL View]", "[Window][Result]", "[Window][Ray inspector]"})
+        EXPECT_NE(s.find(w), std::string::npos) << w << " not in " << ini;
+    // Move the timings window in the file.
+    std::regex timingsPos(R"((\[Window\]\[Timings\]\nPos=)-?\d+,-?\d+)");
+    ASSERT_TRUE(std::regex_search(s, timingsPos)) << s;
+    s = std::regex_replace(s, timingsPos, "$01123,456");
+    std::ofstream(ini) << s;
+    {
+        Workbench wb(o);
+        for (int i = 0; i < 3; ++i) wb.frame();
+        ImGuiWindow* timings = ImGui::FindWindowByName("Timings");
+        ASSERT_NE(timings, nullptr);
+        EXPECT_EQ(timings->Pos.x, 123.f);
+        EXPECT_EQ(timings->Pos.y, 456.f);
+        ImGuiWindow* scene = ImGui::FindWindowByName("Scene");
+        ASSERT_NE(scene, nullptr);
+        EXPECT_FALSE(scene->Pos.x == 123.f && scene->Pos.y == 456.f);
+    }
 }
 
 }  // namespace
