@@ -74,7 +74,7 @@ bool Session::openGraph(osg::ref_ptr<osg::Node> root, const std::string& path, d
     const double t2 = nowSeconds();
 
     m_controller.cancel();
-    m_sweep.cancel();  // a sweep of the old scene would offer its settings for the new one
+    m_sweep.reset();  // a sweep of the old scene must not offer its rows for the new one
     m_state.doc = std::make_unique<SceneDocument>();
     m_state.doc->root = root;
     m_state.doc->path = path;

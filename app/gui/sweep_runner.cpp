@@ -85,6 +85,13 @@ uint64_t SweepRunner::start(SweepOptions opt) {
 
 void SweepRunner::cancel() { m_cancel = true; }
 
+void SweepRunner::reset() {
+    cancel();
+    join();
+    std::lock_guard<std::mutex> lock(m_mutex);
+    m_status = SweepStatus{};
+}
+
 bool SweepRunner::wait(double timeoutSeconds) {
     auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeoutSeconds);
     while (running()) {

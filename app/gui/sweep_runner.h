@@ -37,6 +37,8 @@ public:
     /// Starts `opt` on the worker (cancelling and joining a running sweep first).
     uint64_t start(SweepOptions opt);
     void cancel();
+    /// Cancels, joins and forgets the last result (a new scene was opened).
+    void reset();
     /// Blocks until the worker is done (true) or the timeout passes (false).
     bool wait(double timeoutSeconds);
     SweepStatus status() const;

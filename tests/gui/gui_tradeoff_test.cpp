@@ -158,6 +158,13 @@ TEST(GuiTradeoff, SweepOfTheEditedScenePlotsEveryRowAndAClickedPointIsApplied) {
     EXPECT_EQ(after->settings.depth, settingValue(chosen, "depth"));
     EXPECT_EQ(after->settings.spp, settingValue(chosen, "spp"));
     EXPECT_EQ(after->rays.total(), chosen.rays.total());
+
+    // Opening another scene forgets the sweep: its rows belong to the old one.
+    ASSERT_TRUE(s.loadScene(std::string(SPECULA_SOURCE_DIR) + "/scenes/two-mirrors.osgt"));
+    s.update();
+    EXPECT_EQ(app.tradeoff.status.state, SweepState::Idle);
+    EXPECT_TRUE(app.tradeoff.plot.points.empty());
+    EXPECT_FALSE(tradeoff_panel::applyPoint(app, 0));
 }
 
 TEST(GuiTradeoff, RunsOffTheUiThreadCancelsAndRefusesBadAxes) {
