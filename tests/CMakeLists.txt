@@ -15,7 +15,8 @@ find_package(ZLIB REQUIRED)
 target_link_libraries(specula_make_bad_inputs PRIVATE PkgConfig::OSG ZLIB::ZLIB)
 set(SPECULA_BAD_INPUTS_DIR ${CMAKE_CURRENT_BINARY_DIR}/bad-inputs)
 add_custom_command(OUTPUT ${SPECULA_BAD_INPUTS_DIR}/STAMP
-  COMMAND ${CMAKE_COMMAND} -E env OSG_NOTIFY_LEVEL=FATAL $<TARGET_FILE:specula_make_bad_inputs> ${SPECULA_BAD_INPUTS_DIR}
+  COMMAND ${CMAKE_COMMAND} -E env OSG_NOTIFY_LEVEL=FATAL "LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/scripts/lsan.supp:print_suppressions=0"
+          $<TARGET_FILE:specula_make_bad_inputs> ${SPECULA_BAD_INPUTS_DIR}
   DEPENDS specula_make_bad_inputs
   COMMENT "Generating the bad-input catalogue")
 add_custom_target(specula_bad_inputs DEPENDS ${SPECULA_BAD_INPUTS_DIR}/STAMP)
