@@ -9,6 +9,7 @@
 #include "app/gui/timing_history.h"
 #include "panels/inspector_panel.h"
 #include "panels/tradeoff_panel.h"
+#include "core/aov.h"
 #include "core/image.h"
 #include "core/inspect.h"
 #include "core/renderer.h"
@@ -63,6 +64,29 @@ struct ViewOptions {
     float wipe = 0.5f;    // wipe position, 0..1 of the image width
     float zoom = 0;       // 0: fit the window; else screen pixels per image pixel
     float panX = 0, panY = 0;
+    /// The buffer shown instead of colour (issue 7's AOVs); empty: the colour.
+    std::optional<AovKind> buffer;
+};
+
+/// The selected AOV buffer of the current scene and settings, computed off
+/// the UI thread (AovRunner) and recomputed after every edit while a buffer
+/// is selected.
+struct AovView {
+    std::shared_ptr<const AovBuffers> buffers;  // the last complete computation (null: none yet)
+    std::shared_ptr<const RenderScene> scene;   // what `buffers` were computed for
+    RenderSettings settings;
+    bool computing = false;                     // a computation for the current scene is in flight
+    std::shared_ptr<const RenderScene> pendingScene;  // its inputs
+    RenderSettings pendingSettings;
+    /// `buffers` as the picture `specula render --aov` writes to an 8-bit
+    /// file (AovEncoding::Display) of kind `shownKind`; `version` changes
+    /// whenever it does (the result view re-uploads then).
+    Image shown;
+    AovKind shownKind = AovKind::Depth;
+    const AovBuffers* shownFrom = nullptr;
+    uint64_t version = 0;
+    /// `buffers` describe the current extraction and live settings.
+    bool current = false;
 };
 
 struct PanelVisibility {
@@ -103,6 +127,7 @@ struct AppState {
     Image result;
     std::vector<TileRect> resultDirty;
     RenderProgress progress;
+    AovView aov;
 
     Log log;
     TimingHistory history;

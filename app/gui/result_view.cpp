@@ -11,6 +11,42 @@
 
 namespace specula::gui {
 
+std::string aovValueText(const AovBuffers& b, AovKind kind, int x, int y, const RenderScene* scene) {
+    const size_t i = b.index(x, y);
+    char t[256];
+    switch (kind) {
+    case AovKind::Depth:
+        if (std::isinf(b.depth[i])) return "depth: miss";
+        std::snprintf(t, sizeof t, "depth %.6g", b.depth[i]);
+        return t;
+    case AovKind::Normal: {
+        const Vec3 n = b.normal[i];
+        std::snprintf(t, sizeof t, "normal %.4f %.4f %.4f", n.x, n.y, n.z);
+        return t;
+    }
+    case AovKind::Albedo: {
+        const Vec3 a = b.albedo[i];
+        std::snprintf(t, sizeof t, "albedo %.4f %.4f %.4f", a.x, a.y, a.z);
+        return t;
+    }
+    case AovKind::ObjectId: {
+        const int id = b.objectId[i];
+        if (id < 0) return "object-id 0 (miss)";
+        std::string s = "object-id " + std::to_string(id + 1);
+        if (scene && size_t(id) < scene->drawables.size()) s += " " + scene->drawables[size_t(id)].pathString;
+        return s;
+    }
+    case AovKind::Rays: return "rays " + std::to_string(b.rays[i]);
+    case AovKind::Recursion:
+        return "recursion " + std::to_string(b.recursion[i]) + " of " + std::to_string(b.depthLimit);
+    case AovKind::Mip:
+        if (b.mip[i] < 0) return "mip: no texture";
+        std::snprintf(t, sizeof t, "mip %.3f", b.mip[i]);
+        return t;
+    }
+    return "";
+}
+
 ResultView::~ResultView() {
     if (m_texture) {
         GLuint t = m_texture;
@@ -37,7 +73,10 @@ void ResultView::uploadRect(const Image& img, const TileRect& r, float gain) {
 }
 
 void ResultView::upload(AppState& app) {
-    const Image& img = app.result;
+    // The selected AOV buffer once it has been computed (the colour until
+    // then), else the colour with the exposure applied.
+    const bool aov = app.view.buffer && app.aov.shown.width > 0;
+    const Image& img = aov ? app.aov.shown : app.result;
     if (img.width == 0 || img.height == 0) {
         app.resultDirty.clear();
         return;
@@ -64,19 +103,30 @@ void ResultView::upload(AppState& app) {
         m_height = img.height;
         full = true;
     }
-    if (app.view.exposure != m_exposure) {
+    if (aov != m_showingAov) {
+        m_showingAov = aov;
+        full = true;
+    }
+    if (aov && app.aov.version != m_aovVersion) {
+        m_aovVersion = app.aov.version;
+        full = true;
+    }
+    if (!aov && app.view.exposure != m_exposure) {
         m_exposure = app.view.exposure;
         full = true;
     }
-    float gain = std::exp2(m_exposure);
+    // AOV pictures are shown as `specula render --aov` writes them (no exposure).
+    const float gain = aov ? 1.f : std::exp2(m_exposure);
     if (full) {
         uploadRect(img, {0, 0, img.width, img.height}, gain);
-    } else {
+    } else if (!aov) {
         for (const TileRect& r : app.resultDirty) {
             TileRect c{std::max(r.x0, 0), std::max(r.y0, 0), std::min(r.x1, img.width), std::min(r.y1, img.height)};
             uploadRect(img, c, gain);
         }
     }
+    // Colour tiles that arrive while a buffer is shown are uploaded in full
+    // when the colour comes back.
     app.resultDirty.clear();
     glBindTexture(GL_TEXTURE_2D, 0);
 }
@@ -103,6 +153,16 @@ void ResultView::drawWindow(AppState& app, Commands& cmd, unsigned glTexture, in
     int mode = int(v.compare);
     ImGui::SetNextItemWidth(110);
     if (ImGui::Combo("##mode", &mode, kModes, 4)) v.compare = CompareMode(mode);
+    ImGui::SameLine();
+    // Colour | depth | normal | albedo | object-id | rays | recursion | mip
+    int buffer = v.buffer ? 1 + int(*v.buffer) : 0;
+    ImGui::SetNextItemWidth(100);
+    if (ImGui::BeginCombo("##buffer", buffer ? toString(*v.buffer) : "Colour")) {
+        if (ImGui::Selectable("Colour", buffer == 0)) v.buffer.reset();
+        for (AovKind k : allAovs())
+            if (ImGui::Selectable(toString(k), buffer == 1 + int(k))) v.buffer = k;
+        ImGui::EndCombo();
+    }
     ImGui::SameLine();
     ImGui::SetNextItemWidth(110);
     ImGui::SliderFloat("EV", &v.exposure, -6.f, 6.f, "%.1f");
@@ -225,16 +285,40 @@ void ResultView::drawWindow(AppState& app, Commands& cmd, unsigned glTexture, in
         if (!ImGui::IsMouseDown(ImGuiMouseButton_Right) && !ImGui::IsMouseDown(ImGuiMouseButton_Middle))
             m_panDrag = false;
     }
-    // Value under the cursor: what the tracer produced and the byte written.
-    if (hovered && inside && app.result.width == m_width && app.result.height == m_height) {
-        Vec3 c = app.result.at(px, py);
-        char text[160];
-        std::snprintf(text, sizeof text, "(%d, %d)  %.4f %.4f %.4f  bytes %d %d %d", px, py, c.x, c.y, c.z,
-                      int(toByte(c.x)), int(toByte(c.y)), int(toByte(c.z)));
-        ImVec2 ts = ImGui::CalcTextSize(text);
-        ImVec2 at(start.x + 4, start.y + avail.y - ts.y - 6);
-        dl->AddRectFilled(ImVec2(at.x - 3, at.y - 2), ImVec2(at.x + ts.x + 3, at.y + ts.y + 2), IM_COL32(0, 0, 0, 180));
-        dl->AddText(at, IM_COL32(255, 255, 255, 255), text);
+    // Value under the cursor: what the tracer produced and the byte written,
+    // or the AOV's value (its Data encoding) and the byte shown.
+    hoverX = hoverY = -1;
+    readout.clear();
+    if (hovered && inside) {
+        const AovBuffers* b = app.aov.buffers.get();
+        if (m_showingAov && b && b->width == m_width && b->height == m_height &&
+            app.aov.shown.width == m_width && app.aov.shown.height == m_height) {
+            const RenderScene* scene = app.aov.scene.get();
+            readout = "(" + std::to_string(px) + ", " + std::to_string(py) + ")  " +
+                      aovValueText(*b, app.aov.shownKind, px, py, scene);
+            const Vec3 c = app.aov.shown.at(px, py);
+            readout += "  bytes " + std::to_string(int(toByte(c.x))) + " " + std::to_string(int(toByte(c.y))) + " " +
+                       std::to_string(int(toByte(c.z)));
+        } else if (!m_showingAov && app.result.width == m_width && app.result.height == m_height) {
+            Vec3 c = app.result.at(px, py);
+            char text[160];
+            std::snprintf(text, sizeof text, "(%d, %d)  %.4f %.4f %.4f  bytes %d %d %d", px, py, c.x, c.y, c.z,
+                          int(toByte(c.x)), int(toByte(c.y)), int(toByte(c.z)));
+            readout = text;
+        }
+        if (!readout.empty()) {
+            hoverX = px;
+            hoverY = py;
+            ImVec2 ts = ImGui::CalcTextSize(readout.c_str());
+            ImVec2 at(start.x + 4, start.y + avail.y - ts.y - 6);
+            dl->AddRectFilled(ImVec2(at.x - 3, at.y - 2), ImVec2(at.x + ts.x + 3, at.y + ts.y + 2), IM_COL32(0, 0, 0, 180));
+            dl->AddText(at, IM_COL32(255, 255, 255, 255), readout.c_str());
+        }
+    }
+    if (v.buffer && (!app.aov.current || !m_showingAov)) {
+        std::string note = std::string(app.aov.computing ? "computing " : "waiting for the render: ") + toString(*v.buffer) +
+                           (m_showingAov ? " (shown: before the last edit)" : "");
+        dl->AddText(ImVec2(start.x + 4, start.y + 4), IM_COL32(255, 200, 80, 255), note.c_str());
     }
     dl->PopClipRect();
     ImGui::End();

@@ -11,9 +11,15 @@
 #include "app/gui/commands.h"
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace specula::gui {
+
+/// The pixel readout's value of an AOV buffer (its Data encoding: what
+/// `specula render --aov NAME --out F.exr` writes; the object id with the
+/// drawable's node path when `scene` is the one it was computed for).
+std::string aovValueText(const AovBuffers& b, AovKind kind, int x, int y, const RenderScene* scene);
 
 class ResultView {
 public:
@@ -37,6 +43,12 @@ public:
 
     /// Where the result image was drawn last frame (screen pixels), for layout checks.
     float imageX = 0, imageY = 0, imageScale = 0;
+    /// The image pixel under the cursor last frame (-1: none) and the value
+    /// line shown for it (empty when none).
+    int hoverX = -1, hoverY = -1;
+    std::string readout;
+    /// The texture holds the selected AOV buffer (not the colour).
+    bool showingAov() const { return m_showingAov; }
 
 private:
     void uploadRect(const Image& img, const TileRect& r, float gain);
@@ -44,6 +56,8 @@ private:
     unsigned m_texture = 0;
     int m_width = 0, m_height = 0;
     float m_exposure = 0;
+    bool m_showingAov = false;
+    uint64_t m_aovVersion = 0;
     std::vector<uint8_t> m_staging;
     uint64_t m_uploadedRects = 0, m_uploadedPixels = 0;
     bool m_wipeDrag = false;

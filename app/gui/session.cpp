@@ -10,7 +10,10 @@
 #include <osg/Node>
 #include <osgDB/FileNameUtils>
 
+#include <algorithm>
+#include <chrono>
 #include <sstream>
+#include <thread>
 
 #include <cstdio>
 
@@ -38,6 +41,7 @@ Session::~Session() {
     // The controller joins its thread in its destructor; what it retired is
     // released here, on the UI thread, before the scene goes.
     m_sweep.cancel();
+    m_aov.reset();
     m_controller.cancel();
     m_controller.waitIdle(60.0);
     m_controller.releaseRetired();
@@ -75,6 +79,8 @@ bool Session::openGraph(osg::ref_ptr<osg::Node> root, const std::string& path, d
 
     m_controller.cancel();
     m_sweep.reset();  // a sweep of the old scene must not offer its rows for the new one
+    m_aov.reset();
+    m_state.aov = AovView{};
     m_state.doc = std::make_unique<SceneDocument>();
     m_state.doc->root = root;
     m_state.doc->path = path;
@@ -133,6 +139,12 @@ void Session::adopt(std::shared_ptr<const RenderScene> scene, double prepareSeco
 
 void Session::submit(const std::string& reason, bool lowResFirst, double editTime, StageTimes times) {
     if (!m_state.scene) return;
+    if (m_state.live.accel != AccelKind::Embree && m_aov.running()) {
+        // The OSG accelerators trace (and the new job rebuilds on) the graph
+        // itself: the AOV pass over the old one stops first.
+        m_aov.reset();
+        m_state.aov.computing = false;
+    }
     RenderJob job;
     job.scene = m_state.scene;
     job.settings = m_state.live;
@@ -202,17 +214,28 @@ bool Session::saveScene(const std::string& pathIn) {
 }
 
 bool Session::saveImage(const std::string& path) {
-    if (m_state.result.width == 0) {
+    const std::optional<AovKind> buffer = m_state.view.buffer;
+    if (buffer && !m_state.aov.buffers) {
+        m_state.log.error(std::string("save image: the ") + toString(*buffer) + " buffer is not computed yet");
+        return false;
+    }
+    if (!buffer && m_state.result.width == 0) {
         m_state.log.error("save image: nothing rendered yet");
         return false;
     }
     try {
-        writeImage(m_state.result, path);
+        if (buffer)
+            writeImage(aovImage(*m_state.aov.buffers, *buffer, aovEncodingForPath(path)), path);
+        else
+            writeImage(m_state.result, path);
     } catch (const std::exception& e) {
         m_state.log.error(e.what());
         return false;
     }
-    m_state.log.info("saved image " + path);
+    std::string what = buffer ? std::string(" (") + toString(*buffer) + (m_state.aov.current ? ")" : ", before the last edit)") : "";
+    if (!buffer && (m_state.progress.state == RenderState::Building || m_state.progress.state == RenderState::Rendering))
+        what = " (the render was still in progress)";
+    m_state.log.info("saved image " + path + what);
     return true;
 }
 
@@ -383,12 +406,62 @@ void Session::update() {
     m_state.progress = m_controller.progress();
     tradeoff_panel::setStatus(m_state.tradeoff, m_sweep.status());
     m_controller.takeDirty(m_state.result, m_state.resultDirty);
+    updateAov();
     // With no window taking them (headless use), keep the list bounded.
     if (m_state.resultDirty.size() > 8192) {
         m_state.resultDirty.clear();
         m_state.resultDirty.push_back({0, 0, m_state.result.width, m_state.result.height});
     }
     applySettingsEdit();
+}
+
+void Session::updateAov() {
+    AovView& a = m_state.aov;
+    if (std::shared_ptr<const AovBuffers> done = m_aov.take()) {
+        a.buffers = std::move(done);
+        a.scene = std::move(a.pendingScene);
+        a.settings = a.pendingSettings;
+        a.computing = false;
+    } else if (a.computing && !m_aov.running()) {
+        a.computing = false;  // cancelled or failed
+        a.pendingScene.reset();
+        if (std::string e = m_aov.error(); !e.empty()) m_state.log.error("AOV buffers: " + e);
+    }
+    const std::shared_ptr<const RenderScene>& scene = m_state.scene;
+    a.current = a.buffers && scene && a.scene == scene && sameSettings(a.settings, m_state.live);
+    if (!m_state.view.buffer || !scene) {
+        if (m_aov.running()) m_aov.reset();  // nobody looks at it: leave the CPU to the render
+        a.computing = false;
+        a.pendingScene.reset();
+    } else if (!a.current) {
+        const bool inFlight = a.computing && a.pendingScene == scene && sameSettings(a.pendingSettings, m_state.live);
+        if (!inFlight) {
+            if (a.computing) {
+                m_aov.reset();
+                a.computing = false;
+                a.pendingScene.reset();
+            }
+            // After the colour render (the two would share two cores), with
+            // the accelerator it built for these triangles.
+            AccelSnapshot snap = m_controller.snapshot();
+            if (!m_controller.busy() && snap.accel && snap.geometryGeneration == m_state.geometryGeneration) {
+                AovJob job;
+                job.scene = scene;
+                job.accel = snap.accel;
+                job.settings = m_state.live;
+                a.pendingScene = scene;
+                a.pendingSettings = m_state.live;
+                a.computing = true;
+                m_aov.start(std::move(job));
+            }
+        }
+    }
+    if (m_state.view.buffer && a.buffers && (a.shownFrom != a.buffers.get() || a.shownKind != *m_state.view.buffer)) {
+        a.shown = aovImage(*a.buffers, *m_state.view.buffer, AovEncoding::Display);
+        a.shownFrom = a.buffers.get();
+        a.shownKind = *m_state.view.buffer;
+        ++a.version;
+    }
 }
 
 bool Session::startSweep() {
@@ -437,6 +510,17 @@ bool Session::waitForRender(double timeoutSeconds) {
     bool ok = m_controller.waitIdle(timeoutSeconds);
     update();
     return ok;
+}
+
+bool Session::waitForAov(double timeoutSeconds) {
+    const double end = nowSeconds() + timeoutSeconds;
+    while (nowSeconds() < end) {
+        if (!waitForRender(std::max(0.0, end - nowSeconds()))) return false;
+        if (m_state.aov.current) return true;
+        if (!m_state.aov.computing && !m_state.view.buffer) return false;
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    return false;
 }
 
 }  // namespace specula::gui

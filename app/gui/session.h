@@ -4,6 +4,7 @@
 /// re-extracting after edits (reusing the BVH when the triangles did not
 /// change), restarting renders, saving. Everything here runs on the UI
 /// thread and needs no GL context, so headless tests drive it directly.
+#include "app/gui/aov_runner.h"
 #include "app/gui/app_state.h"
 #include "app/gui/commands.h"
 #include "app/gui/render_controller.h"
@@ -25,6 +26,7 @@ public:
     const AppState& state() const { return m_state; }
     RenderController& controller() { return m_controller; }
     SweepRunner& sweep() { return m_sweep; }
+    AovRunner& aovRunner() { return m_aov; }
 
     /// Loads a scene file and starts rendering it. On failure the error goes
     /// to the log, the previous scene stays, and false is returned.
@@ -49,6 +51,8 @@ public:
     void sceneEdited(EditScope scope);
     void restart(const std::string& reason = "restart");
     bool saveScene(const std::string& path);
+    /// Writes what the result view shows: the colour, or the selected AOV
+    /// buffer in the encoding `specula render --aov` uses for that extension.
     bool saveImage(const std::string& path);
     bool exportTimings(const std::string& path);
     /// Traces the primary ray of pixel (x, y) and selects what it hits.
@@ -66,16 +70,23 @@ public:
     uint64_t lastJob() const { return m_lastJob; }
     /// Waits for the render thread to finish everything queued, then update()s.
     bool waitForRender(double timeoutSeconds);
+    /// Waits for the render, then for the selected AOV buffer of the current
+    /// scene and settings (update()s meanwhile); false on timeout.
+    bool waitForAov(double timeoutSeconds);
 
 private:
     bool extract(std::shared_ptr<const RenderScene>& out, double& seconds);
     void adopt(std::shared_ptr<const RenderScene> scene, double prepareSeconds);
     void submit(const std::string& reason, bool lowResFirst, double editTime, StageTimes times);
     void applySettingsEdit();
+    /// Once a frame: takes a finished AOV computation, starts one when the
+    /// selected buffer is out of date and the render is done, rebuilds the shown picture.
+    void updateAov();
 
     AppState m_state;
     RenderController m_controller;
     SweepRunner m_sweep;
+    AovRunner m_aov;
     uint64_t m_lastJob = 0;
 };
 

@@ -114,6 +114,7 @@ Workbench::Workbench(const WorkbenchOptions& options) : m_options(options), m_se
     // (glfwPostEmptyEvent may be called from any thread).
     m_session.controller().setWakeCallback([] { glfwPostEmptyEvent(); });
     m_session.sweep().setWakeCallback([] { glfwPostEmptyEvent(); });
+    m_session.aovRunner().setWakeCallback([] { glfwPostEmptyEvent(); });
     m_glView = std::make_unique<GlViewport>(options.settings.width, options.settings.height);
     m_resultView = std::make_unique<ResultView>();
     m_startTime = nowSeconds();
@@ -128,6 +129,8 @@ Workbench::~Workbench() {
     m_session.sweep().cancel();
     m_session.sweep().wait(600.0);
     m_session.sweep().setWakeCallback(nullptr);
+    m_session.aovRunner().reset();
+    m_session.aovRunner().setWakeCallback(nullptr);
     // GL objects go while the context is current.
     m_resultView.reset();
     m_glView.reset();
@@ -451,7 +454,8 @@ void Workbench::frame() {
     m_lastFrameStart = start;
     const bool automated = !m_options.screenshot.empty() || !m_options.saveResult.empty() ||
                            !m_options.saveGl.empty() || !m_options.layoutJson.empty() || m_options.benchEdit;
-    const bool busy = m_session.controller().busy() || isRendering(app.progress) || !m_commands.empty();
+    const bool busy = m_session.controller().busy() || isRendering(app.progress) || !m_commands.empty() ||
+                      app.aov.computing;
     // Nothing to show: sleep until input (or a quarter second). Otherwise
     // pace to 60 Hz, as vsync does not under Xvfb.
     m_idleWait = m_options.waitWhenIdle && !busy && !automated && !m_glView->pendingRedraw() &&

@@ -73,6 +73,10 @@ public:
     const FrameStats& stats() const { return m_stats; }
     bool closing() const { return m_done; }
     GLFWwindow* window() const { return m_window; }
+    /// The next frame reads its back buffer (after ImGui drew, before the
+    /// swap) into capture(): RGB, top row first, framebuffer size.
+    void captureNextFrame() { m_wantScreenshot = true; }
+    const std::vector<uint8_t>& capture() const { return m_screenshot; }
     /// The "unsaved edits" question is on screen (quit or open with a dirty scene).
     bool askingAboutUnsavedEdits() const { return m_askingUnsaved; }
 
