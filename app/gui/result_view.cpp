@@ -262,7 +262,9 @@ void ResultView::drawWindow(AppState& app, Commands& cmd, unsigned glTexture, in
             float next = std::clamp(io.MouseWheel > 0 ? old * 2.f : old / 2.f, 0.125f, 32.f);
             float ox = (v.zoom > 0 ? v.panX : origin.x - start.x), oy = (v.zoom > 0 ? v.panY : origin.y - start.y);
             float cx = io.MousePos.x - start.x, cy = io.MousePos.y - start.y;
-            v.panX = cx - (cx - ox) * next / old;
+            // Over the right image of side by side, the gap does not scale.
+            const float g = side && io.MousePos.x - origin.x >= size.x + gap ? gap : 0.f;
+            v.panX = cx - g - (cx - g - ox) * next / old;
             v.panY = cy - (cy - oy) * next / old;
             v.zoom = next;
         }

@@ -267,6 +267,36 @@ TEST(GuiResultView, ReadoutAfterZoomAndPanIsTheHoveredPixel) {
     EXPECT_EQ(rv.readout, colourReadout(app.result, qx, qy));
 }
 
+// Side by side, the wheel zooms about the cursor over either image: the
+// pixel under it stays, also over the GL view on the right.
+TEST(GuiResultView, SideBySideZoomKeepsThePixelUnderTheCursorOnBothSides) {
+    REQUIRE_DISPLAY();
+    Workbench wb(options());
+    ASSERT_TRUE(runUntilDone(wb));
+    AppState& app = wb.session().state();
+    app.view.compare = CompareMode::SideBySide;
+    for (int i = 0; i < 2; ++i) wb.frame();
+    ResultView& rv = wb.resultView();
+    const float s0 = rv.imageScale;
+    ASSERT_GT(s0, 0.f);
+    for (bool right : {true, false}) {
+        SCOPED_TRACE(right ? "over the GL view" : "over the trace");
+        const int px = right ? 30 : 120, py = 40;
+        const float s = rv.imageScale;
+        const double left = rv.imageX + (right ? kW * s + 4 : 0);
+        hover(wb, left + (px + 0.5) * s, rv.imageY + (py + 0.5) * s);
+        ASSERT_EQ(rv.hoverX, px);
+        ASSERT_EQ(rv.hoverY, py);
+        ImGui_ImplGlfw_ScrollCallback(wb.window(), 0, 1);
+        for (int i = 0; i < 2; ++i) wb.frame();
+        EXPECT_FLOAT_EQ(rv.imageScale, 2 * s);
+        EXPECT_EQ(rv.hoverX, px);
+        EXPECT_EQ(rv.hoverY, py);
+        EXPECT_EQ(rv.readout, colourReadout(app.result, px, py));
+    }
+    EXPECT_FLOAT_EQ(rv.imageScale, 4 * s0);
+}
+
 /// The screen's bytes at (x, y) of a capture.
 const uint8_t* screenAt(const std::vector<uint8_t>& shot, int fbw, int x, int y) {
     return &shot[(size_t(y) * size_t(fbw) + size_t(x)) * 3];
