@@ -32,4 +32,8 @@ bool sameSettings(const RenderSettings& a, const RenderSettings& b) {
     return ja == jb;
 }
 
+bool AppState::aovCurrent() const {
+    return aov.buffers && scene && aov.scene == scene && sameSettings(aov.settings, live);
+}
+
 }  // namespace specula::gui

@@ -85,8 +85,6 @@ struct AovView {
     AovKind shownKind = AovKind::Depth;
     const AovBuffers* shownFrom = nullptr;
     uint64_t version = 0;
-    /// `buffers` describe the current extraction and live settings.
-    bool current = false;
 };
 
 struct PanelVisibility {
@@ -138,6 +136,8 @@ struct AppState {
     std::string savePath, imagePath = "specula-result.png", exportPath = "specula-timings.md";
 
     bool hasScene() const { return doc && scene; }
+    /// aov.buffers describe the current extraction and the live settings.
+    bool aovCurrent() const;
 };
 
 /// Every setting except the camera (which follows the GL view) is equal.

@@ -317,7 +317,7 @@ void ResultView::drawWindow(AppState& app, Commands& cmd, unsigned glTexture, in
             dl->AddText(at, IM_COL32(255, 255, 255, 255), readout.c_str());
         }
     }
-    if (v.buffer && (!app.aov.current || !m_showingAov)) {
+    if (v.buffer && (!app.aovCurrent() || !m_showingAov)) {
         std::string note = std::string(app.aov.computing ? "computing " : "waiting for the render: ") + toString(*v.buffer) +
                            (m_showingAov ? " (shown: before the last edit)" : "");
         dl->AddText(ImVec2(start.x + 4, start.y + 4), IM_COL32(255, 200, 80, 255), note.c_str());

@@ -142,8 +142,7 @@ void Session::submit(const std::string& reason, bool lowResFirst, double editTim
     if (m_state.live.accel != AccelKind::Embree && m_aov.running()) {
         // The OSG accelerators trace (and the new job rebuilds on) the graph
         // itself: the AOV pass over the old one stops first.
-        m_aov.reset();
-        m_state.aov.computing = false;
+        stopAov();
     }
     RenderJob job;
     job.scene = m_state.scene;
@@ -199,6 +198,7 @@ bool Session::saveScene(const std::string& pathIn) {
         // Saving takes the kdtree accelerator's kd-trees off the graph for a moment.
         m_controller.cancel();
         m_controller.waitIdle(600.0);
+        stopAov();  // it traces the graph too (the OSG accelerators)
     }
     try {
         saveSceneAtomic(m_state.doc->root.get(), path);
@@ -232,7 +232,7 @@ bool Session::saveImage(const std::string& path) {
         m_state.log.error(e.what());
         return false;
     }
-    std::string what = buffer ? std::string(" (") + toString(*buffer) + (m_state.aov.current ? ")" : ", before the last edit)") : "";
+    std::string what = buffer ? std::string(" (") + toString(*buffer) + (m_state.aovCurrent() ? ")" : ", before the last edit)") : "";
     if (!buffer && (m_state.progress.state == RenderState::Building || m_state.progress.state == RenderState::Rendering))
         what = " (the render was still in progress)";
     m_state.log.info("saved image " + path + what);
@@ -355,6 +355,7 @@ void Session::execute(Commands& cmd) {
             if (m_state.live.accel != AccelKind::Embree) {
                 m_controller.cancel();
                 m_controller.waitIdle(600.0);
+                stopAov();  // it traces the graph too (the OSG accelerators)
             }
             try {
                 if (c.kind == Command::Kind::AddLight) {
@@ -415,6 +416,12 @@ void Session::update() {
     applySettingsEdit();
 }
 
+void Session::stopAov() {
+    m_aov.reset();
+    m_state.aov.computing = false;
+    m_state.aov.pendingScene.reset();
+}
+
 void Session::updateAov() {
     AovView& a = m_state.aov;
     if (std::shared_ptr<const AovBuffers> done = m_aov.take()) {
@@ -428,12 +435,11 @@ void Session::updateAov() {
         if (std::string e = m_aov.error(); !e.empty()) m_state.log.error("AOV buffers: " + e);
     }
     const std::shared_ptr<const RenderScene>& scene = m_state.scene;
-    a.current = a.buffers && scene && a.scene == scene && sameSettings(a.settings, m_state.live);
     if (!m_state.view.buffer || !scene) {
         if (m_aov.running()) m_aov.reset();  // nobody looks at it: leave the CPU to the render
         a.computing = false;
         a.pendingScene.reset();
-    } else if (!a.current) {
+    } else if (!m_state.aovCurrent()) {
         const bool inFlight = a.computing && a.pendingScene == scene && sameSettings(a.pendingSettings, m_state.live);
         if (!inFlight) {
             if (a.computing) {
@@ -492,6 +498,7 @@ bool Session::startSweep() {
     if (osgAccel) {
         m_controller.cancel();
         m_controller.waitIdle(600.0);
+        stopAov();  // it traces the graph too (the OSG accelerators)
     }
     opt.scene = m_state.doc->path;
     opt.graph = osg::clone(m_state.doc->root.get(), osg::CopyOp::DEEP_COPY_ALL);
@@ -516,7 +523,7 @@ bool Session::waitForAov(double timeoutSeconds) {
     const double end = nowSeconds() + timeoutSeconds;
     while (nowSeconds() < end) {
         if (!waitForRender(std::max(0.0, end - nowSeconds()))) return false;
-        if (m_state.aov.current) return true;
+        if (m_state.aovCurrent()) return true;
         if (!m_state.aov.computing && !m_state.view.buffer) return false;
         std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }

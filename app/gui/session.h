@@ -82,6 +82,8 @@ private:
     /// Once a frame: takes a finished AOV computation, starts one when the
     /// selected buffer is out of date and the render is done, rebuilds the shown picture.
     void updateAov();
+    /// Cancels and joins the AOV computation in flight.
+    void stopAov();
 
     AppState m_state;
     RenderController m_controller;

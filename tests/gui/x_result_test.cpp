@@ -50,7 +50,7 @@ bool runUntilAovShown(Workbench& wb, double timeout = 60) {
     while (nowSeconds() < end) {
         wb.frame();
         const AppState& a = wb.session().state();
-        if (a.aov.current && !a.aov.computing && wb.resultView().showingAov() && a.aov.shownKind == *a.view.buffer &&
+        if (a.aovCurrent() && !a.aov.computing && wb.resultView().showingAov() && a.aov.shownKind == *a.view.buffer &&
             a.progress.state == RenderState::Done) {
             wb.frame();  // the upload of what the last frame's update() made
             return true;
