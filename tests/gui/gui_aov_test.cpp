@@ -81,9 +81,11 @@ INSTANTIATE_TEST_SUITE_P(Accels, GuiAov, ::testing::Values(AccelKind::Embree, Ac
                          [](const auto& i) { return std::string(toString(i.param)); });
 
 // Adding and removing lights while a buffer is being computed with the
-// kd-tree accelerator (which traces the graph itself): the AOV pass is
-// stopped before the graph changes (a race otherwise: run it under the
-// ThreadSanitizer build), and the buffers afterwards are the edited graph's.
+// kd-tree accelerator (which traces the graph's drawables itself): no pass
+// survives the edit and the buffers afterwards are the edited graph's.
+// (Ran clean under the ThreadSanitizer build. The stop before the graph
+// changes is not what this checks: the new render job stops the pass too,
+// and with it alone TSan reported nothing either.)
 TEST(GuiAovStructural, AddAndRemoveLightStopTheAovPassFirst) {
     Session s(small(AccelKind::KdTree));
     test::loadAndRender(s, test::defaultScene());
