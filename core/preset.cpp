@@ -73,6 +73,8 @@ void applyPresetJson(const json& j, const std::string& source, RenderSettings& s
         else if (key == "shadow_through_glass") out.glassShadows = parseGlassShadows(r.string(v, key), r.at(key));
         else if (key == "headlight") out.headlight = r.boolean(v, key);
         else if (key == "cull_exact") out.cullExact = r.boolean(v, key);
+        else if (key == "cull_spot_cone") out.cullSpotCone = r.boolean(v, key);
+        else if (key == "cull_back_facing") out.cullBackFacing = r.boolean(v, key);
         else if (key == "cull_threshold") out.cullThreshold = r.number(v, key);
         else if (key == "description") r.string(v, key);
         else if (key == "camera") {
@@ -113,6 +115,8 @@ json presetJson(const RenderSettings& s, const std::string& description) {
     j["shadow_through_glass"] = toString(s.glassShadows);
     j["headlight"] = s.headlight;
     j["cull_exact"] = s.cullExact;
+    j["cull_spot_cone"] = s.cullSpotCone;
+    j["cull_back_facing"] = s.cullBackFacing;
     j["cull_threshold"] = s.cullThreshold;
     json cam = json::object();
     auto v3 = [](Vec3 v) { return json::array({v.x, v.y, v.z}); };

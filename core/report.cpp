@@ -20,6 +20,8 @@ json settingsJson(const RenderSettings& s, int threads) {
                 {"tile_size", s.tileSize},
                 {"spp", s.spp},
                 {"cull_exact", s.cullExact},
+                {"cull_spot_cone", s.cullSpotCone},
+                {"cull_back_facing", s.cullBackFacing},
                 {"cull_threshold", s.cullThreshold}};
 }
 
@@ -37,6 +39,10 @@ json timingJson(const std::string& sceneName, const RenderSettings& s, const Sta
                  {"reflection", rays.reflection},
                  {"refraction", rays.refraction},
                  {"total", rays.total()}};
+    // Shadow rays the culling rules saved (not cast, not in `rays`).
+    j["shadow_rays_culled"] = {{"spot_cone", rays.culledSpotCone},
+                               {"back_facing", rays.culledBackFacing},
+                               {"threshold", rays.culledThreshold}};
     j["mrays_per_s"] = t.render > 0 ? double(rays.total()) / t.render / 1e6 : 0.0;
     return j;
 }

@@ -39,6 +39,10 @@ struct RenderSettings {
     /// Exact culling: no shadow ray for a light outside its spot cone or
     /// behind the surface (the image is the same either way).
     bool cullExact = true;
+    /// The exact rules one by one (each applies only while cullExact is on):
+    /// a light outside its spot cone, a light behind the surface (N.L <= 0).
+    bool cullSpotCone = true;
+    bool cullBackFacing = true;
     /// Approximate culling: drop a light whose unshadowed diffuse+specular at
     /// the hit stays below this (0 = off).
     float cullThreshold = 0;

@@ -235,13 +235,16 @@ Vec3 Tracer::shadeLocal(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, Ray
             };
             // With the exact culling rules off, the shadow rays they save are
             // still cast (and their answer ignored), to measure the saving.
-            auto castWasted = [&] {
-                if (m_settings.cullExact) return;
+            auto castWasted = [&](bool rule, uint64_t& culled) {
+                if (m_settings.cullExact && rule) {
+                    ++culled;
+                    return;
+                }
                 ++counts.shadow;
                 (void)shadowTransmission(makeShadowRay(), counts);
             };
             if (k == 0.f) {  // outside the spot cone
-                castWasted();
+                castWasted(m_settings.cullSpotCone, counts.culledSpotCone);
                 continue;
             }
             lt.ambient = (light.ambient * side.ambient) * k;
@@ -249,14 +252,17 @@ Vec3 Tracer::shadeLocal(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, Ray
             float ndotl = dot(n, l);
             lt.nDotL = ndotl;
             if (ndotl <= 0.f) {  // GL: no diffuse or specular facing away
-                castWasted();
+                castWasted(m_settings.cullBackFacing, counts.culledBackFacing);
                 continue;
             }
             // Approximate rule: a light whose unshadowed contribution would
             // stay below the threshold is dropped, shadow ray and all.
             if (m_settings.cullThreshold > 0.f) {
                 Vec4 most = light.diffuse * side.diffuse + light.specular * side.specular;
-                if (k * std::fmax(most.x, std::fmax(most.y, most.z)) < m_settings.cullThreshold) continue;
+                if (k * std::fmax(most.x, std::fmax(most.y, most.z)) < m_settings.cullThreshold) {
+                    ++counts.culledThreshold;
+                    continue;
+                }
             }
 
             Ray shadow = makeShadowRay();

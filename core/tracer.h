@@ -16,12 +16,17 @@ enum class RayKind { Primary, Shadow, Reflection, Refraction };
 
 struct RayCounts {
     uint64_t primary = 0, shadow = 0, reflection = 0, refraction = 0;
+    /// Shadow rays not cast, per culling rule (not part of total()).
+    uint64_t culledSpotCone = 0, culledBackFacing = 0, culledThreshold = 0;
     uint64_t total() const { return primary + shadow + reflection + refraction; }
     RayCounts& operator+=(const RayCounts& o) {
         primary += o.primary;
         shadow += o.shadow;
         reflection += o.reflection;
         refraction += o.refraction;
+        culledSpotCone += o.culledSpotCone;
+        culledBackFacing += o.culledBackFacing;
+        culledThreshold += o.culledThreshold;
         return *this;
     }
 };

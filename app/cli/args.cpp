@@ -81,7 +81,7 @@ const std::set<std::string>& renderValueFlags() {
     return f;
 }
 const std::set<std::string>& renderSwitchFlags() {
-    static const std::set<std::string> f{"--no-headlight", "--no-cull"};
+    static const std::set<std::string> f{"--no-headlight", "--no-cull", "--no-cull-spot", "--no-cull-back-facing"};
     return f;
 }
 
@@ -106,6 +106,8 @@ void applyRenderFlags(const Args& a, RenderSettings& s) {
         s.glassShadows = parseGlassShadows(*v, "--shadow-through-glass");
     if (a.has("--no-headlight")) s.headlight = false;
     if (a.has("--no-cull")) s.cullExact = false;
+    if (a.has("--no-cull-spot")) s.cullSpotCone = false;
+    if (a.has("--no-cull-back-facing")) s.cullBackFacing = false;
     if (auto v = a.get("--cull-threshold")) s.cullThreshold = parseFloat("--cull-threshold", *v);
     s.validate();
 }

@@ -3,10 +3,13 @@
 //                --vs-povray adds POV-Ray rows (core/bench.h, core/povray_run.h); it fails when povray is not on PATH
 // `specula bench --scaling [--quick] [--accel LIST] [--threads LIST] [--repeat N] [--depth D]
 //                [--triangles LIST] [--resolutions WxH,...] [--out FILE.csv|.md]`
+// `specula bench SCENE --culling [--thresholds LIST] [--threads N] [--repeat N] [--out FILE.md|.csv|.json]
+//                [render flags]`: rays and time saved per culling rule (core/bench_culling.h)
 // The measurement itself is core/bench.h; this file parses flags and writes files.
 #include "app/cli/args.h"
 #include "app/cli/commands.h"
 #include "core/bench.h"
+#include "core/bench_culling.h"
 #include "core/error.h"
 #include "core/image.h"
 #include "core/povray_run.h"
@@ -102,13 +105,48 @@ int scalingCommand(const Args& a, const RenderSettings& s, bool quiet) {
     return 0;
 }
 
+int cullingCommand(const Args& a, const RenderSettings& s, bool quiet, const std::string& command) {
+    if (a.has("--with-thesis") || a.has("--vs-povray") || (a.has("--accel") && a.get("--accel")->find(',') != std::string::npos))
+        throw Error("bench --culling: --with-thesis, --vs-povray and accelerator lists belong to the accelerator table");
+    if (a.positional.size() != 1) throw Error("bench --culling: expected exactly one SCENE file");
+    CullingOptions o;
+    o.scene = a.positional[0];
+    o.base = s;
+    if (auto v = a.get("--accel")) o.base.accel = parseAccel(*v, "--accel");
+    if (auto v = a.get("--threads")) o.base.threads = parseInt("--threads", *v, 0, kMaxThreads);
+    if (auto v = a.get("--repeat")) o.repeat = parseInt("--repeat", *v, 1, 1000);
+    if (auto v = a.get("--thresholds")) {
+        o.thresholds.clear();
+        for (const std::string& t : splitList("--thresholds", *v)) {
+            float f = parseFloat("--thresholds", t);
+            if (!(f > 0.f && f <= 1.f)) throw Error("--thresholds: '" + t + "' is out of range (0, 1]");
+            o.thresholds.push_back(f);
+        }
+    }
+    o.command = command;
+    const std::string* out = a.get("--out");
+    if (out) checkBenchOutputPath(*out);  // before measuring
+    if (!quiet) o.progress = [](const std::string& line) { std::cerr << line << "\n"; };
+    CullingReport rep = runCullingBench(o);
+    std::string md = cullingMarkdown(rep);
+    if (out) {
+        const std::string& p = *out;
+        writeTextFileAtomic(p, endsWith(p, ".json")  ? cullingJson(rep).dump(2) + "\n"
+                               : endsWith(p, ".csv") ? cullingCsv(rep)
+                                                     : md);
+    }
+    std::cout << md;
+    if (out) std::cout << "\nwrote " << *out << "\n";
+    return 0;
+}
+
 }  // namespace
 
 int benchCommand(int argc, char** argv) {
     std::set<std::string> valueFlags = renderValueFlags();
-    valueFlags.insert({"--out", "--repeat", "--none-budget", "--triangles", "--resolutions"});
+    valueFlags.insert({"--out", "--repeat", "--none-budget", "--triangles", "--resolutions", "--thresholds"});
     std::set<std::string> switchFlags = renderSwitchFlags();
-    switchFlags.insert({"--with-thesis", "--vs-povray", "--scaling", "--quick", "--quiet"});
+    switchFlags.insert({"--with-thesis", "--vs-povray", "--scaling", "--quick", "--quiet", "--culling"});
     Args a = parseArgs(argc, argv, 2, valueFlags, switchFlags);
 
     // --accel and --threads are lists here; every other render flag means what it means for `render`.
@@ -119,6 +157,8 @@ int benchCommand(int argc, char** argv) {
     applyRenderFlags(rest, s);
     const bool quiet = a.has("--quiet");
     if (a.has("--scaling")) return scalingCommand(a, s, quiet);
+    if (a.has("--culling")) return cullingCommand(a, s, quiet, commandLine(argc, argv));
+    if (a.has("--thresholds")) throw Error("bench: --thresholds belongs to --culling");
     if (a.has("--quick") || a.has("--triangles") || a.has("--resolutions"))
         throw Error("bench: --quick, --triangles and --resolutions belong to --scaling");
 
