@@ -60,6 +60,15 @@ std::string demangledTypeName(const std::type_info& t) {
     return s;
 }
 
+}  // namespace
+
+std::recursive_mutex& osgDbMutex() {
+    static std::recursive_mutex m;
+    return m;
+}
+
+namespace {
+
 std::string readerName(const std::string& ext) { return "the OSG reader for '." + ext + "'"; }
 
 /// The checks that need no plugin: the messages are the same whichever way
@@ -366,11 +375,13 @@ osg::ref_ptr<osg::Node> isolatedRead(const std::string& path, const std::string&
     osgDB::ReaderWriter* osgb = osgDB::Registry::instance()->getReaderWriterForExtension("osgb");
     if (!osgb) throw Error(path + ": OSG has no .osgb plugin, which the guarded loader needs");
     const size_t budget = o.memoryBudgetBytes ? o.memoryBudgetBytes : defaultBudget();
-    // One guarded load at a time: a fork copies only the calling thread, so a
-    // second loader thread inside osgDB (holding its registry or wrapper
-    // mutexes) at the moment of the fork would leave the child deadlocked.
-    static std::mutex loadMutex;
-    std::lock_guard<std::mutex> oneAtATime(loadMutex);
+    // One guarded load at a time, and no other osgDB use in this process
+    // while it forks: a fork copies only the calling thread, so another thread
+    // inside osgDB (holding the registry's plugin or wrapper mutexes) at the
+    // moment of the fork would leave the child deadlocked on them. The caller
+    // (loadSceneFile) already holds osgDbMutex(); taken again here for any
+    // other caller.
+    std::lock_guard<std::recursive_mutex> oneAtATime(osgDbMutex());
 
     // The child's result goes to an unlinked temporary file: nothing is left
     // behind whatever happens to either process.
@@ -498,6 +509,9 @@ osg::ref_ptr<osg::Node> loadSceneFile(const std::string& path) { return loadScen
 
 osg::ref_ptr<osg::Node> loadSceneFile(const std::string& path, const LoadOptions& options,
                                       std::vector<std::string>* warnings) {
+    // Every osgDB use of a load (the reader lookup, the fork, reading the
+    // child's result) under one lock: see osgDbMutex().
+    std::lock_guard<std::recursive_mutex> osgDb(osgDbMutex());
     std::string ext = checkSceneFile(path);
     std::vector<std::string> w;
     osg::ref_ptr<osg::Node> node = options.isolate ? isolatedRead(path, ext, options, w) : readWithOsg(path, options, w);
@@ -507,6 +521,7 @@ osg::ref_ptr<osg::Node> loadSceneFile(const std::string& path, const LoadOptions
 
 osg::ref_ptr<osg::Node> readSceneFromMemory(const std::string& bytes, const std::string& extension,
                                             const std::string& name) {
+    std::lock_guard<std::recursive_mutex> osgDb(osgDbMutex());
     osgDB::ReaderWriter* rw = osgDB::Registry::instance()->getReaderWriterForExtension(extension);
     if (!rw) throw Error(name + ": OSG has no reader for '." + extension + "' files");
     osg::ref_ptr<osgDB::Options> options = new osgDB::Options;

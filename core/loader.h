@@ -18,6 +18,7 @@
 #include <osg/ref_ptr>
 
 #include <cstddef>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,13 @@ LoadOptions defaultLoadOptions();
 /// Reads a scene file. Throws specula::Error on failure; never returns null.
 /// Texture images that could not be read are reported in `warnings` (the
 /// scene still loads, as OSG's viewer would show it, untextured there).
+/// Held by every load around its osgDB use, fork included. The guarded
+/// loader forks, and a fork copies only the calling thread: another thread
+/// inside osgDB at that moment (holding the registry's mutexes) would leave
+/// the child deadlocked. Code that uses osgDB on a thread that may run while
+/// another thread loads (a scene save, say) holds it too.
+std::recursive_mutex& osgDbMutex();
+
 osg::ref_ptr<osg::Node> loadSceneFile(const std::string& path);
 osg::ref_ptr<osg::Node> loadSceneFile(const std::string& path, const LoadOptions& options,
                                       std::vector<std::string>* warnings = nullptr);

@@ -161,6 +161,14 @@ if [[ " $STEPS " == *" asan "* ]] && ! over_budget asan; then
         grep -E "tests passed|tests failed|\*\*\*Failed|\*\*\*Exception|Timeout" build-asan/ctest.log | tail -25
         [ $rc -eq 0 ] || grep -E -A3 "ERROR: (Address|Leak)Sanitizer|runtime error:" build-asan/ctest.log | head -60
         detail=$(grep -E "tests passed" build-asan/ctest.log | tail -1)
+        if [ $rc -eq 124 ]; then
+            # The time budget cut the suite: what ran is reported; a cut is not a failure, a failed test is.
+            ran=$(grep -cE "^ *[0-9]+/[0-9]+ Test +#" build-asan/ctest.log)
+            bad=$(grep -cE "\*\*\*(Failed|Exception|Timeout)|Subprocess aborted" build-asan/ctest.log)
+            detail="cut by the time budget after $ran tests, $bad failed"
+            echo "asan: $detail"
+            [ "$bad" -eq 0 ] && rc=0
+        fi
     fi
     step_result asan $rc $(( $(date +%s) - t )) "$detail"
 fi

@@ -1,6 +1,7 @@
 #include "app/gui/scene_edits.h"
 
 #include "core/error.h"
+#include "core/loader.h"
 #include "core/extract.h"
 
 #include <osg/Geometry>
@@ -232,7 +233,10 @@ void saveSceneAtomic(osg::Node* root, const std::string& path) {
     bool written;
     {
         KdTreesRemoved noKdTrees(root);
-        written = osgDB::writeNodeFile(*root, tmp);
+        {
+            std::lock_guard<std::recursive_mutex> osgDb(osgDbMutex());  // see core/loader.h
+            written = osgDB::writeNodeFile(*root, tmp);
+        }
     }
     if (!written) {
         std::remove(tmp.c_str());

@@ -26,5 +26,9 @@ add_executable(specula_gui_xtests ${SPECULA_GUI_X_TESTS} ${CMAKE_CURRENT_SOURCE_
 target_link_libraries(specula_gui_xtests PRIVATE specula_gui GTest::gtest GTest::gtest_main)
 target_compile_definitions(specula_gui_xtests PRIVATE ${SPECULA_GUI_TEST_DEFS})
 add_dependencies(specula_gui_xtests specula)
+# One X window test at a time (RESOURCE_LOCK): they share one Xvfb display, and
+# tests that move the pointer or read the screen back would see each other's
+# windows; the headless tests still run beside them.
 gtest_discover_tests(specula_gui_xtests DISCOVERY_TIMEOUT 60
-  PROPERTIES LABELS gui ENVIRONMENT "OSG_NOTIFY_LEVEL=FATAL;OSG_FILE_PATH=${CMAKE_SOURCE_DIR}/../shared/models")
+  PROPERTIES LABELS gui RESOURCE_LOCK x_display
+             ENVIRONMENT "OSG_NOTIFY_LEVEL=FATAL;OSG_FILE_PATH=${CMAKE_SOURCE_DIR}/../shared/models")
