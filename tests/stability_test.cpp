@@ -122,7 +122,8 @@ TEST_P(ScaleStability, SameImageNoNaNNoAcne) {
 }
 
 INSTANTIATE_TEST_SUITE_P(BundledScenes, ScaleStability,
-                         ::testing::Combine(::testing::Values("mirror-lights.osgt", "two-mirrors.osgt"),
+                         ::testing::Combine(::testing::Values("mirror-lights.osgt", "two-mirrors.osgt", "spot-attenuation.osgt",
+                                                              "wrap-texenv.osgt", "glass.osgt", "cornell-box.osgt"),
                                             ::testing::Values(1e-4, 1e-2, 1e2, 1e4, 1e6)));
 
 // Translations far from the origin. Float coordinates near 1e5 are spaced
