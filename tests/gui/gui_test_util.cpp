@@ -1,5 +1,7 @@
 #include "tests/gui/gui_test_util.h"
 
+#include "app/gui/workbench.h"
+
 #include "core/renderer.h"
 
 #include <GLFW/glfw3.h>
@@ -11,6 +13,18 @@
 #include <unistd.h>
 
 namespace specula::gui::test {
+
+bool runUntilDone(Workbench& wb, double timeout) {
+    double end = nowSeconds() + timeout;
+    while (nowSeconds() < end) {
+        wb.frame();
+        const AppState& a = wb.session().state();
+        if (a.progress.job == wb.session().lastJob() && a.progress.state == RenderState::Done &&
+            a.resultDirty.empty())
+            return true;
+    }
+    return false;
+}
 
 HeadlessImGui::HeadlessImGui(float width, float height) {
     ImGui::CreateContext();

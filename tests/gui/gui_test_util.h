@@ -10,7 +10,15 @@
 
 struct GLFWwindow;
 
+namespace specula::gui {
+class Workbench;
+}
+
 namespace specula::gui::test {
+
+/// Runs workbench frames until the last render job is done and its tiles are
+/// shown, or `timeout` seconds pass (then false).
+bool runUntilDone(Workbench& wb, double timeout = 60);
 
 /// An ImGui context with no window and no renderer: frames are built
 /// (NewFrame ... Render) but never drawn.

@@ -24,17 +24,7 @@
 namespace specula::gui {
 namespace {
 
-bool runUntilDone(Workbench& wb, double timeout = 60) {
-    double end = nowSeconds() + timeout;
-    while (nowSeconds() < end) {
-        wb.frame();
-        const AppState& a = wb.session().state();
-        if (a.progress.job == wb.session().lastJob() && a.progress.state == RenderState::Done &&
-            a.resultDirty.empty())
-            return true;
-    }
-    return false;
-}
+using test::runUntilDone;
 
 std::string twoMirrors() { return std::string(SPECULA_SOURCE_DIR) + "/scenes/two-mirrors.osgt"; }
 

@@ -31,17 +31,7 @@ namespace {
 
 constexpr int kW = 160, kH = 90;
 
-bool runUntilDone(Workbench& wb, double timeout = 60) {
-    double end = nowSeconds() + timeout;
-    while (nowSeconds() < end) {
-        wb.frame();
-        const AppState& a = wb.session().state();
-        if (a.progress.job == wb.session().lastJob() && a.progress.state == RenderState::Done &&
-            a.resultDirty.empty())
-            return true;
-    }
-    return false;
-}
+using test::runUntilDone;
 
 /// Frames until the selected buffer is computed for the current scene and
 /// settings and the texture shows it.

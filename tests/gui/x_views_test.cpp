@@ -16,17 +16,7 @@
 namespace specula::gui {
 namespace {
 
-bool runUntilDone(Workbench& wb, double timeout = 60) {
-    double end = nowSeconds() + timeout;
-    while (nowSeconds() < end) {
-        wb.frame();
-        const AppState& a = wb.session().state();
-        if (a.progress.job == wb.session().lastJob() && a.progress.state == RenderState::Done &&
-            a.resultDirty.empty())
-            return true;
-    }
-    return false;
-}
+using test::runUntilDone;
 
 WorkbenchOptions options() {
     WorkbenchOptions o;

@@ -35,17 +35,7 @@ bool haveDisplay() { return std::getenv("DISPLAY") != nullptr; }
     ASSERT_TRUE(haveDisplay()) << "no X display: run the GUI tests under xvfb-run (they carry the CTest label gui)"
 
 /// Frames until the last job is done and its tiles are on screen.
-bool runUntilDone(Workbench& wb, double timeout = 60) {
-    double end = nowSeconds() + timeout;
-    while (nowSeconds() < end) {
-        wb.frame();
-        const AppState& a = wb.session().state();
-        if (a.progress.job == wb.session().lastJob() && a.progress.state == RenderState::Done &&
-            a.resultDirty.empty())
-            return true;
-    }
-    return false;
-}
+using test::runUntilDone;
 
 /// Fraction of pixels that differ from the clear colour by more than a step.
 double coveredFraction(const Image& img, Vec3 bg) {
