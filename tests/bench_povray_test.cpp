@@ -46,23 +46,6 @@ Render Time:
 POV-Ray finished
 )";
 
-std::vector<std::vector<std::string>> csvRows(const std::string& text) {
-    // No quoted commas in the fields read here except the CPU name, which is last but 8.
-    std::vector<std::vector<std::string>> rows;
-    std::istringstream in(text);
-    std::string line;
-    while (std::getline(in, line)) {
-        std::vector<std::string> f(1);
-        bool quoted = false;
-        for (char c : line) {
-            if (c == '"') quoted = !quoted;
-            else if (c == ',' && !quoted) f.emplace_back();
-            else f.back() += c;
-        }
-        rows.push_back(f);
-    }
-    return rows;
-}
 
 size_t column(const std::vector<std::string>& head, const std::string& name) {
     for (size_t i = 0; i < head.size(); ++i)
@@ -171,7 +154,7 @@ TEST(BenchPovray, RowInJsonCsvAndMarkdown) {
         EXPECT_EQ(j["rows"][k]["rays"]["primary"], 160u * 96u);
     }
 
-    auto csv = csvRows(benchCsv(rep));
+    auto csv = test::parseCsv(benchCsv(rep));
     ASSERT_EQ(csv.size(), 5u);
     const auto& head = csv[0];
     for (size_t r = 1; r < csv.size(); ++r) ASSERT_EQ(csv[r].size(), head.size()) << "row " << r;

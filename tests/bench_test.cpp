@@ -29,37 +29,6 @@ BenchOptions tinyOptions() {
     return o;
 }
 
-/// Splits CSV text into rows of fields (double-quoted fields may hold commas).
-std::vector<std::vector<std::string>> parseCsv(const std::string& text) {
-    std::vector<std::vector<std::string>> rows;
-    std::istringstream in(text);
-    std::string line;
-    while (std::getline(in, line)) {
-        std::vector<std::string> f(1);
-        bool quoted = false;
-        for (size_t i = 0; i < line.size(); ++i) {
-            char c = line[i];
-            if (quoted) {
-                if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
-                    f.back() += '"';
-                    ++i;
-                } else if (c == '"') {
-                    quoted = false;
-                } else {
-                    f.back() += c;
-                }
-            } else if (c == '"') {
-                quoted = true;
-            } else if (c == ',') {
-                f.emplace_back();
-            } else {
-                f.back() += c;
-            }
-        }
-        rows.push_back(f);
-    }
-    return rows;
-}
 
 /// The Markdown table rows (lines starting with '|') after the header and rule.
 std::vector<std::string> markdownRows(const std::string& md) {
@@ -146,7 +115,7 @@ TEST(Bench, ReportHoldsEveryFieldInAllThreeFormats) {
     for (const json& row : j["rows"]) EXPECT_EQ(row["rays"], j["rows"][0]["rays"]);
 
     // CSV: a header and one line per row, every field there and numeric where it should be.
-    auto csv = parseCsv(benchCsv(rep));
+    auto csv = test::parseCsv(benchCsv(rep));
     ASSERT_EQ(csv.size(), 7u);
     const auto& head = csv[0];
     for (const char* col : {"accel", "threads", "width", "height", "depth", "prepare_median", "build_min",
@@ -249,7 +218,7 @@ TEST(Bench, CliWritesEachFormat) {
             ASSERT_EQ(j["rows"].size(), 4u);
             for (const json& row : j["rows"]) expectContractRow(row);
         } else {
-            auto csv = parseCsv(text);
+            auto csv = test::parseCsv(text);
             ASSERT_EQ(csv.size(), 5u);
             for (const auto& r : csv) EXPECT_EQ(r.size(), csv[0].size());
         }
@@ -296,7 +265,7 @@ TEST(Bench, QuickScalingStudyWritesCsvAndSummary) {
     std::string out;
     int rc = test::runSpecula("bench --scaling --quick --quiet --out " + test::shellQuote(csvPath), &out);
     ASSERT_EQ(rc, 0) << out;
-    auto csv = parseCsv(test::readFileBytes(csvPath));
+    auto csv = test::parseCsv(test::readFileBytes(csvPath));
     ScalingOptions q = ScalingOptions::quick();
     ASSERT_EQ(csv.size(), 1 + q.triangles.size() * q.resolutions.size() * q.threads.size());
     const auto& head = csv[0];

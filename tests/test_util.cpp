@@ -145,6 +145,37 @@ int byteOf(float v) { return int(toByte(v)); }
 
 std::string sourcePath(const std::string& rel) { return std::string(SPECULA_SOURCE_DIR) + "/" + rel; }
 
+std::vector<std::vector<std::string>> parseCsv(const std::string& text) {
+    std::vector<std::vector<std::string>> rows;
+    std::istringstream in(text);
+    std::string line;
+    while (std::getline(in, line)) {
+        std::vector<std::string> f(1);
+        bool quoted = false;
+        for (size_t i = 0; i < line.size(); ++i) {
+            char c = line[i];
+            if (quoted) {
+                if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+                    f.back() += '"';
+                    ++i;
+                } else if (c == '"') {
+                    quoted = false;
+                } else {
+                    f.back() += c;
+                }
+            } else if (c == '"') {
+                quoted = true;
+            } else if (c == ',') {
+                f.emplace_back();
+            } else {
+                f.back() += c;
+            }
+        }
+        rows.push_back(f);
+    }
+    return rows;
+}
+
 int runSpecula(const std::string& args, std::string* output) {
     std::string cmd = std::string(SPECULA_BINARY) + " " + args + " 2>&1";
     FILE* p = popen(cmd.c_str(), "r");

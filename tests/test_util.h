@@ -129,6 +129,8 @@ private:
     std::string m_path;
 };
 
+/// Splits CSV text into rows of fields (double-quoted fields may hold commas; "" is a quote).
+std::vector<std::vector<std::string>> parseCsv(const std::string& text);
 bool fileExists(const std::string& path);
 std::string readFileBytes(const std::string& path);
 void writeFileBytes(const std::string& path, const std::string& bytes);
