@@ -60,6 +60,16 @@ BenchStat benchStat(std::vector<double> v) {
     return s;
 }
 
+json statJson(const BenchStat& s) { return {{"median", s.median}, {"min", s.min}, {"max", s.max}}; }
+
+json raysJson(const RayCounts& r) {
+    return {{"primary", r.primary},
+            {"shadow", r.shadow},
+            {"reflection", r.reflection},
+            {"refraction", r.refraction},
+            {"total", r.total()}};
+}
+
 namespace {
 
 /// Traces rows stride/2, stride/2 + stride, ... of the image; the rays go to
@@ -120,16 +130,6 @@ std::string fmtFactor(double v) {
 std::string fmtStat(const BenchStat& s, bool quoted) {
     if (quoted) return fmtSeconds(s.median);
     return fmtSeconds(s.median) + " (" + fmtSeconds(s.min) + "–" + fmtSeconds(s.max) + ")";
-}
-
-json statJson(const BenchStat& s) { return {{"median", s.median}, {"min", s.min}, {"max", s.max}}; }
-
-json raysJson(const RayCounts& r) {
-    return {{"primary", r.primary},
-            {"shadow", r.shadow},
-            {"reflection", r.reflection},
-            {"refraction", r.refraction},
-            {"total", r.total()}};
 }
 
 std::string csvField(const std::string& s) {

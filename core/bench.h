@@ -56,6 +56,10 @@ struct BenchStat {
 };
 /// Median (mean of the middle two for an even count), min and max.
 BenchStat benchStat(std::vector<double> values);
+/// {median, min, max} and {primary, shadow, reflection, refraction, total}:
+/// the JSON forms every bench report writes.
+nlohmann::json statJson(const BenchStat& s);
+nlohmann::json raysJson(const RayCounts& r);
 
 struct BenchRow {
     std::string scene;

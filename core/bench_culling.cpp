@@ -172,9 +172,8 @@ nlohmann::json cullingJson(const CullingReport& r) {
                          {"cull_spot_cone", s.cullSpotCone}, {"cull_back_facing", s.cullBackFacing},
                          {"cull_threshold", s.cullThreshold}};
         j["exact"] = row.exact;
-        j["render_s"] = {{"median", row.render.median}, {"min", row.render.min}, {"max", row.render.max}};
-        j["rays"] = {{"primary", row.rays.primary},   {"shadow", row.rays.shadow}, {"reflection", row.rays.reflection},
-                     {"refraction", row.rays.refraction}, {"total", row.rays.total()}};
+        j["render_s"] = statJson(row.render);
+        j["rays"] = raysJson(row.rays);
         j["shadow_rays_culled"] = {{"spot_cone", row.rays.culledSpotCone},
                                    {"back_facing", row.rays.culledBackFacing},
                                    {"threshold", row.rays.culledThreshold}};
