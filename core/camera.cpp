@@ -24,10 +24,10 @@ CameraDef homeCamera(Vec3 center, float radius, float aspect, float fovyDeg) {
     return cam;
 }
 
-CameraDef applyOverride(const CameraDef& base, const CameraOverride& o) {
+CameraDef applyOverride(const CameraDef& base, const CameraOverride& o, Vec3d origin) {
     CameraDef c = base;
-    if (o.eye) c.eye = *o.eye;
-    if (o.center) c.center = *o.center;
+    if (o.eye) c.eye = (*o.eye - origin).toFloat();
+    if (o.center) c.center = (*o.center - origin).toFloat();
     if (o.up) c.up = *o.up;
     if (o.fovyDeg) c.fovyDeg = *o.fovyDeg;
     return c;

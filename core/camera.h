@@ -12,8 +12,9 @@ namespace specula {
 /// field of view), looking at the centre, Z up.
 CameraDef homeCamera(Vec3 center, float radius, float aspect, float fovyDeg = 30.f);
 
-/// The camera after applying the user's overrides to `base`.
-CameraDef applyOverride(const CameraDef& base, const CameraOverride& o);
+/// The camera after applying the user's overrides (world coordinates) to
+/// `base` (scene frame, whose world position is `origin`).
+CameraDef applyOverride(const CameraDef& base, const CameraOverride& o, Vec3d origin = {});
 
 /// Precomputed ray generation for one image size.
 class PinholeCamera {

@@ -143,6 +143,29 @@ bool readArray4(const osg::Array* a, unsigned i, Vec4& out, float defaultW = 1.f
     }
 }
 
+/// A vertex position of any supported vertex array, in double (double
+/// arrays keep their digits; homogeneous w divided out).
+osg::Vec3d readPosition(const osg::Array* a, unsigned i) {
+    switch (a->getType()) {
+    case osg::Array::Vec2dArrayType: {
+        auto& v = (*static_cast<const osg::Vec2dArray*>(a))[i];
+        return {v.x(), v.y(), 0.0};
+    }
+    case osg::Array::Vec3dArrayType: return (*static_cast<const osg::Vec3dArray*>(a))[i];
+    case osg::Array::Vec4dArrayType: {
+        auto& v = (*static_cast<const osg::Vec4dArray*>(a))[i];
+        osg::Vec3d p(v.x(), v.y(), v.z());
+        return v.w() != 0.0 && v.w() != 1.0 ? p / v.w() : p;
+    }
+    default: {
+        Vec4 v;
+        readArray4(a, i, v);
+        osg::Vec3d p(v.x, v.y, v.z);
+        return a->getDataSize() == 4 && v.w != 0.f && v.w != 1.f ? p / double(v.w) : p;
+    }
+    }
+}
+
 bool isSupportedVertexArray(const osg::Array* a) {
     if (!a) return false;
     switch (a->getType()) {
@@ -322,7 +345,7 @@ private:
                 return;
             }
         } else {
-            l.position = {float(p.x() / p.w()), float(p.y() / p.w()), float(p.z() / p.w())};
+            l.position = m_scene.toScene({p.x() / p.w(), p.y() / p.w(), p.z() / p.w()});
         }
         osg::Vec3d sd = osg::Matrixd::transform3x3(osg::Vec3d(gl.getDirection()), m);
         l.spotDirection = normalize(Vec3(float(sd.x()), float(sd.y()), float(sd.z())));
@@ -439,12 +462,8 @@ private:
         // 2. World-space positions of the geometry's vertices.
         std::vector<Vec3> world(nv);
         for (unsigned i = 0; i < nv; ++i) {
-            Vec4 v;
-            readArray4(verts, i, v);
-            osg::Vec3d p(v.x, v.y, v.z);
-            if (verts->getDataSize() == 4 && v.w != 0.f && v.w != 1.f) p /= v.w;
-            osg::Vec3d w = p * toWorld;
-            world[i] = {float(w.x()), float(w.y()), float(w.z())};
+            osg::Vec3d w = readPosition(verts, i) * toWorld;
+            world[i] = m_scene.toScene({w.x(), w.y(), w.z()});
         }
         for (const auto& set : sets)
             for (const auto& t : set)
@@ -652,11 +671,22 @@ RenderScene extractScene(osg::Node* root, const std::string& sourceFile, const E
     root->accept(indexCheck);
     const osg::BoundingSphere& bs = root->getBound();
     if (bs.valid()) {
-        scene.boundCenter = {float(bs.center().x()), float(bs.center().y()), float(bs.center().z())};
+        // A scene far from the world origin (farther than 16 radii) gets its
+        // own frame, centred on its bound: float keeps ~7 digits, so world
+        // coordinates of 1e5 would round vertices of a 10-unit scene to
+        // 0.008 and at 1e7 to 1 unit, while the offsets from the bound
+        // centre keep full precision. Extraction computes world positions in
+        // double (osg::Matrixd) and subtracts the origin before rounding.
+        osg::Vec3d c = bs.center();
+        if (std::isfinite(c.length()) && std::isfinite(bs.radius()) && c.length() > 16.0 * double(bs.radius()) &&
+            c.length() > 1e3)
+            scene.origin = {std::round(c.x()), std::round(c.y()), std::round(c.z())};
+        scene.boundCenter = scene.toScene({c.x(), c.y(), c.z()});
         scene.boundRadius = float(bs.radius());
     }
     float aspect = float(options.width) / float(options.height);
-    scene.camera = applyOverride(homeCamera(scene.boundCenter, scene.boundRadius, aspect), options.camera);
+    scene.camera =
+        applyOverride(homeCamera(scene.boundCenter, scene.boundRadius, aspect), options.camera, scene.origin);
     // A non-finite vertex makes the bound, and so the home camera, non-finite.
     // Say so only after the traversal has had the chance to name the vertex.
     bool cameraFinite = isFinite(scene.camera.eye) && isFinite(scene.camera.center) && isFinite(scene.camera.up);
@@ -664,8 +694,10 @@ RenderScene extractScene(osg::Node* root, const std::string& sourceFile, const E
         throw Error(sourceFile + ": the camera's eye and centre coincide");
     osg::Matrixd view;  // identity while the camera is not finite (the scene is refused below)
     if (cameraFinite) {
-        osg::Vec3d eye(scene.camera.eye.x, scene.camera.eye.y, scene.camera.eye.z);
-        osg::Vec3d center(scene.camera.center.x, scene.camera.center.y, scene.camera.center.z);
+        // The view matrix works in world coordinates (billboards, ABSOLUTE_RF lights).
+        Vec3d e = options.camera.eye ? *options.camera.eye : scene.toWorld(scene.camera.eye);
+        Vec3d ce = options.camera.center ? *options.camera.center : scene.toWorld(scene.camera.center);
+        osg::Vec3d eye(e.x, e.y, e.z), center(ce.x, ce.y, ce.z);
         // The tracer's own camera basis: its up is made perpendicular to the
         // view and replaced when parallel to it (a top-down view with the
         // default Z up), where lookAt with the raw up would be singular.

@@ -419,6 +419,7 @@ nlohmann::ordered_json rayTreeJson(const RayTree& tree) {
                         {"refraction", c.refraction}, {"total", c.total()}}},
                  {"generations", tree.generations()},
                  {"background", arr(tree.background)},
+                 {"origin", ojson::array({tree.origin.x, tree.origin.y, tree.origin.z})},
                  {"ray", tree.roots.empty() ? ojson(nullptr) : nodeJson(tree, tree.root())}};
     if (tree.roots.size() > 1) {
         ojson samples = ojson::array();
@@ -514,6 +515,9 @@ std::string rayTreeText(const RayTree& tree) {
     o << "rays: " << c.primary << " primary, " << c.shadow << " shadow, " << c.reflection << " reflection, "
       << c.refraction << " refraction; " << tree.generations() << " bounce(s) deep (limit " << tree.settings.depth
       << ")\n";
+    if (tree.origin != Vec3d())
+        o << "points are in the scene frame: world = point + (" << tree.origin.x << ", " << tree.origin.y << ", "
+          << tree.origin.z << ")\n";
     for (size_t k = 0; k < tree.roots.size(); ++k) {
         if (tree.roots.size() > 1) o << "sample " << k << " of " << tree.roots.size() << "\n";
         nodeText(tree, tree.nodes[size_t(tree.roots[k])], tree.roots.size() > 1 ? "  " : "", o);

@@ -102,6 +102,9 @@ struct RayTree {
     RayCounts counts;             // rays the tracer counted for this pixel
     Vec3 background;
     std::string sceneName;
+    /// World position of the scene frame (RenderScene::origin): every point
+    /// in the tree is in the scene frame, world = point + origin.
+    Vec3d origin;
     RenderSettings settings;
     std::vector<RayNode> nodes;   // every ray; parents precede children
     /// The primary rays, one per sample (RenderSettings::spp), each with
@@ -117,7 +120,7 @@ struct RayTree {
 /// The TraceRecorder that builds a RayTree. One recorder per traced pixel.
 class RayTreeRecorder final : public TraceRecorder {
 public:
-    RayTreeRecorder(const RenderScene& scene, RayTree& out) : m_scene(scene), m_tree(out) {}
+    RayTreeRecorder(const RenderScene& scene, RayTree& out) : m_scene(scene), m_tree(out) { out.origin = scene.origin; }
     int beginRay(int parent, RayKind kind, const Ray& ray, Vec3 weight, int depthLeft) override;
     void hit(int rayId, const Hit& hit, const SurfaceHit& sh) override;
     void light(int rayId, const LightTerm& term) override;

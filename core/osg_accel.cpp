@@ -200,7 +200,11 @@ public:
 
         // The segment of an unbounded ray ends where it leaves a sphere around
         // both the graph's bound and the extracted triangles.
+        // In the scene frame, as the rays are; the graph's walk is in world
+        // coordinates, m_origin added in double.
+        m_origin = osg::Vec3d(scene.origin.x, scene.origin.y, scene.origin.z);
         osg::BoundingSphere bs = scene.root->getBound();
+        bs.center() = osg::Vec3d(bs.center()) - m_origin;
         osg::BoundingBox box;
         for (const Vec3& p : scene.positions) box.expandBy(p.x, p.y, p.z);
         bs.expandBy(box);
@@ -208,8 +212,8 @@ public:
         m_radius = double(bs.radius()) * 1.001 + 1e-6 * (m_center.length() + 1.0);
 
         // Billboards face the render camera exactly as extraction turned them.
-        osg::Vec3d eye(scene.camera.eye.x, scene.camera.eye.y, scene.camera.eye.z);
-        osg::Vec3d center(scene.camera.center.x, scene.camera.center.y, scene.camera.center.z);
+        osg::Vec3d eye = osg::Vec3d(scene.camera.eye.x, scene.camera.eye.y, scene.camera.eye.z) + m_origin;
+        osg::Vec3d center = osg::Vec3d(scene.camera.center.x, scene.camera.center.y, scene.camera.center.z) + m_origin;
         osg::Vec3d up(scene.camera.up.x, scene.camera.up.y, scene.camera.up.z);
         m_view = osg::Matrixd::lookAt(eye, center, up);
         m_inverseView = osg::Matrixd::inverse(m_view);
@@ -223,6 +227,8 @@ public:
     const osg::Matrixd& view() const { return m_view; }
     const osg::Matrixd& inverseView() const { return m_inverseView; }
     const osg::Vec3d& eye() const { return m_eye; }
+    /// World position of the scene frame's origin (RenderScene::origin).
+    const osg::Vec3d& origin() const { return m_origin; }
 
     /// Whether the walk should intersect `d`, reached through the first
     /// `parentLen` nodes of `path`.
@@ -449,6 +455,7 @@ private:
     std::unordered_map<const osg::Drawable*, uint32_t> m_byDrawable;
     size_t m_kdTrees = 0;
     osg::Vec3d m_center;
+    osg::Vec3d m_origin;
     double m_radius = 0;
     osg::Matrixd m_view, m_inverseView;
     osg::Vec3d m_eye;
@@ -531,7 +538,7 @@ template <class Read>
 auto walk(const Graph& g, const Ray& ray, double t0, double t1, bool shadow,
           osgUtil::Intersector::IntersectionLimit limit, Read&& read) {
     ThreadWalker& w = threadWalker();
-    osg::Vec3d o(ray.origin.x, ray.origin.y, ray.origin.z), d(ray.dir.x, ray.dir.y, ray.dir.z);
+    osg::Vec3d o = osg::Vec3d(ray.origin.x, ray.origin.y, ray.origin.z) + g.origin(), d(ray.dir.x, ray.dir.y, ray.dir.z);
     w.lsi->reset();
     w.lsi->setStart(o + d * t0);
     w.lsi->setEnd(o + d * t1);

@@ -51,6 +51,11 @@ struct Reader {
             throw Error(at(key) + ": expected [x, y, z] numbers, got " + v.dump());
         return {v[0].get<float>(), v[1].get<float>(), v[2].get<float>()};
     }
+    Vec3d point(const json& v, const std::string& key) const {
+        if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number())
+            throw Error(at(key) + ": expected [x, y, z] numbers, got " + v.dump());
+        return {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()};
+    }
 };
 
 }  // namespace
@@ -81,8 +86,8 @@ void applyPresetJson(const json& j, const std::string& source, RenderSettings& s
             if (!v.is_object()) throw Error(r.at(key) + ": expected an object {eye, center, up, fovy}");
             for (const auto& [ck, cv] : v.items()) {
                 std::string k = "camera." + ck;
-                if (ck == "eye") out.camera.eye = r.vec3(cv, k);
-                else if (ck == "center") out.camera.center = r.vec3(cv, k);
+                if (ck == "eye") out.camera.eye = r.point(cv, k);
+                else if (ck == "center") out.camera.center = r.point(cv, k);
                 else if (ck == "up") out.camera.up = r.vec3(cv, k);
                 else if (ck == "fovy") out.camera.fovyDeg = r.number(cv, k);
                 else throw Error(r.at(k) + ": unknown key (expected eye, center, up, fovy)");
@@ -120,8 +125,9 @@ json presetJson(const RenderSettings& s, const std::string& description) {
     j["cull_threshold"] = s.cullThreshold;
     json cam = json::object();
     auto v3 = [](Vec3 v) { return json::array({v.x, v.y, v.z}); };
-    if (s.camera.eye) cam["eye"] = v3(*s.camera.eye);
-    if (s.camera.center) cam["center"] = v3(*s.camera.center);
+    auto p3 = [](Vec3d v) { return json::array({v.x, v.y, v.z}); };
+    if (s.camera.eye) cam["eye"] = p3(*s.camera.eye);
+    if (s.camera.center) cam["center"] = p3(*s.camera.center);
     if (s.camera.up) cam["up"] = v3(*s.camera.up);
     if (s.camera.fovyDeg) cam["fovy"] = *s.camera.fovyDeg;
     if (!cam.empty()) j["camera"] = cam;

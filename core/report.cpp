@@ -110,10 +110,15 @@ json sceneInfoJson(const RenderScene& scene) {
                    {"lights", scene.lights.size()},
                    {"mirrors", mirrorDrawables.size()},
                    {"textures", scene.textures.size()}};
-    j["bounding_sphere"] = {{"center", {scene.boundCenter.x, scene.boundCenter.y, scene.boundCenter.z}},
-                            {"radius", scene.boundRadius}};
-    j["camera"] = {{"eye", {scene.camera.eye.x, scene.camera.eye.y, scene.camera.eye.z}},
-                   {"center", {scene.camera.center.x, scene.camera.center.y, scene.camera.center.z}},
+    // World coordinates; the tracer's scene frame is world - origin.
+    auto world = [&](Vec3 p) {
+        Vec3d w = scene.toWorld(p);
+        return json::array({w.x, w.y, w.z});
+    };
+    j["origin"] = {scene.origin.x, scene.origin.y, scene.origin.z};
+    j["bounding_sphere"] = {{"center", world(scene.boundCenter)}, {"radius", scene.boundRadius}};
+    j["camera"] = {{"eye", world(scene.camera.eye)},
+                   {"center", world(scene.camera.center)},
                    {"up", {scene.camera.up.x, scene.camera.up.y, scene.camera.up.z}},
                    {"fovy", scene.camera.fovyDeg}};
     j["background"] = {scene.background.x, scene.background.y, scene.background.z};

@@ -120,6 +120,11 @@ struct RenderScene {
     std::vector<Texture> textures;
     std::vector<Light> lights;
     std::vector<DrawableRecord> drawables;
+    /// The scene frame: every position here (vertices, lights, camera,
+    /// bound) is world minus `origin`, computed in double before rounding to
+    /// float. `origin` is the world origin unless the scene lies far from it
+    /// (see extractScene), so a scene at 1e7 traces as precisely as at 0.
+    Vec3d origin;
     CameraDef camera;
     Vec3 background{0.2f, 0.2f, 0.4f};
     Vec3 boundCenter;
@@ -128,6 +133,9 @@ struct RenderScene {
     size_t nodeCount = 0;
 
     size_t triangleCount() const { return triangles.size(); }
+    /// World coordinates of a scene-frame point, and back.
+    Vec3d toWorld(Vec3 p) const { return Vec3d(p) + origin; }
+    Vec3 toScene(Vec3d world) const { return (world - origin).toFloat(); }
     /// Geometric normal of triangle `tri`: (v1 - v0) x (v2 - v0), not normalised.
     Vec3 geometricNormal(uint32_t tri) const {
         const auto& t = triangles[tri];

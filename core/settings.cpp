@@ -22,13 +22,13 @@ void RenderSettings::validate() const {
         throw Error("cull threshold: " + std::to_string(cullThreshold) + " is out of range [0, 1]");
     if (camera.fovyDeg && !(*camera.fovyDeg > 0.f && *camera.fovyDeg < 180.f))
         throw Error("fovy: " + std::to_string(*camera.fovyDeg) + " is out of range (0, 180) degrees");
-    auto finite = [](const char* name, const std::optional<Vec3>& v) {
+    auto finite = [](const char* name, const auto& v) {
         if (v && !isFinite(*v)) throw Error(std::string(name) + ": not a finite vector");
     };
     finite("eye", camera.eye);
     finite("center", camera.center);
     finite("up", camera.up);
-    if (camera.eye && camera.center && length(*camera.center - *camera.eye) == 0.f)
+    if (camera.eye && camera.center && *camera.center == *camera.eye)
         throw Error("camera: eye and center are the same point");
     if (camera.up && length(*camera.up) == 0.f) throw Error("up: the zero vector has no direction");
 }

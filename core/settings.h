@@ -16,8 +16,12 @@ enum class FresnelModel { Exact, Schlick };
 /// straight through, multiplied by transmissiveColor at every crossing.
 enum class GlassShadows { Opaque, Tinted };
 
+/// A camera given by the user (flags, presets, the GUI), in world
+/// coordinates: positions in double so that a scene far from the origin can
+/// be looked at as precisely as one at it.
 struct CameraOverride {
-    std::optional<Vec3> eye, center, up;
+    std::optional<Vec3d> eye, center;
+    std::optional<Vec3> up;
     std::optional<float> fovyDeg;
 };
 

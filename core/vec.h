@@ -52,6 +52,24 @@ inline Vec3 clamp01(Vec3 a) {
 /// Mirror direction of d about the unit normal n (d points towards the surface).
 inline Vec3 reflect(Vec3 d, Vec3 n) { return d - n * (2.f * dot(d, n)); }
 
+/// A double-precision point, for world coordinates far from the origin: the
+/// scene frame's origin (RenderScene::origin) and camera positions given by
+/// the user. Converted to Vec3 only after the origin is subtracted.
+struct Vec3d {
+    double x = 0, y = 0, z = 0;
+    Vec3d() = default;
+    constexpr Vec3d(double x_, double y_, double z_) : x(x_), y(y_), z(z_) {}
+    constexpr Vec3d(Vec3 v) : x(v.x), y(v.y), z(v.z) {}  // exact
+    /// Rounded to float: only for values of scene-frame size.
+    Vec3 toFloat() const { return {float(x), float(y), float(z)}; }
+};
+inline Vec3d operator+(Vec3d a, Vec3d b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+inline Vec3d operator-(Vec3d a, Vec3d b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+inline bool operator==(Vec3d a, Vec3d b) { return a.x == b.x && a.y == b.y && a.z == b.z; }
+inline bool operator!=(Vec3d a, Vec3d b) { return !(a == b); }
+inline double length(Vec3d a) { return std::sqrt(a.x * a.x + a.y * a.y + a.z * a.z); }
+inline bool isFinite(Vec3d a) { return std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(a.z); }
+
 struct Vec4 {
     float x = 0, y = 0, z = 0, w = 0;
     Vec4() = default;

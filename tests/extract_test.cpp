@@ -141,7 +141,10 @@ TEST(Extract, DoubleVertexArrays) {
     g->addPrimitiveSet(new osg::DrawArrays(GL_TRIANGLES, 0, 3));
     RenderScene s = extract(test::geodeOf(g));
     ASSERT_EQ(s.triangleCount(), 1u);
-    EXPECT_EQ(s.positions[s.triangles[0][1]].x, 1000001.25f);
+    // Far from the origin (1e6, 1e6 radii away): the scene frame keeps the
+    // double array's digits, which world float (1000001.25f) would round.
+    EXPECT_EQ(s.toWorld(s.positions[s.triangles[0][1]]).x, 1e6 + 1.25);
+    EXPECT_EQ(s.toWorld(s.positions[s.triangles[0][0]]).x, 1e6 + 0.25);
 }
 
 TEST(Extract, WorldSpacePositionsAndNormals) {

@@ -4,6 +4,7 @@
 // Each case documents the behaviour a user should expect.
 #include "core/image_compare.h"
 #include "core/loader.h"
+#include "core/report.h"
 #include "tests/test_util.h"
 
 #include <osg/LightSource>
@@ -12,7 +13,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <cmath>
+#include <cstdio>
 
 using namespace specula;
 
@@ -69,9 +72,9 @@ Transformed renderTransformed(const std::string& file, const osg::Matrixd& xf, d
     base.threads = 2;
     PreparedScene original = prepareSceneGraph(scene.get(), file, base);
     const CameraDef& cam = original.scene.camera;
-    auto move = [&](Vec3 p) {
+    auto move = [&](Vec3 p) {  // in double: the camera is as far out as the scene
         osg::Vec3d q = osg::Vec3d(p.x, p.y, p.z) * xf;
-        return Vec3(float(q.x()), float(q.y()), float(q.z()));
+        return Vec3d(q.x(), q.y(), q.z());
     };
     RenderSettings s = base;
     s.camera.eye = move(cam.eye);
@@ -104,6 +107,18 @@ Transformed renderTransformed(const std::string& file, const osg::Matrixd& xf, d
 
 class ScaleStability : public ::testing::TestWithParam<std::tuple<const char*, double>> {};
 
+/// "mirror_lights_1e_05": the scene and the factor, for readable test names.
+std::string sceneAndFactor(const ::testing::TestParamInfo<std::tuple<const char*, double>>& info) {
+    std::string n = std::get<0>(info.param);
+    n = n.substr(0, n.find('.'));
+    char f[32];
+    std::snprintf(f, sizeof f, "_%g", std::get<1>(info.param));
+    n += f;
+    for (char& c : n)
+        if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+    return n;
+}
+
 }  // namespace
 
 // Uniform scales: positions, camera, lights and attenuation scale together,
@@ -124,29 +139,104 @@ TEST_P(ScaleStability, SameImageNoNaNNoAcne) {
 INSTANTIATE_TEST_SUITE_P(BundledScenes, ScaleStability,
                          ::testing::Combine(::testing::Values("mirror-lights.osgt", "two-mirrors.osgt", "spot-attenuation.osgt",
                                                               "wrap-texenv.osgt", "glass.osgt", "cornell-box.osgt"),
-                                            ::testing::Values(1e-4, 1e-2, 1e2, 1e4, 1e6)));
+                                            ::testing::Values(1e-4, 1e-2, 1e2, 1e4, 1e6)),
+                         sceneAndFactor);
 
 // Translations far from the origin. Float coordinates near 1e5 are spaced
-// 2^-7 ≈ 0.008 apart, so vertices of a 7-unit scene move by up to 0.4% of its
-// size and the surface offset grows with them: edges and shadow boundaries
-// shift by a fraction of a pixel at this resolution. Near 1e7 the spacing is
-// 1 unit, coarser than the scene's details: the bound there is only "finite
-// and bounded", not similarity.
-TEST(TranslationStability, FarFromTheOrigin) {
-    std::string file = test::sourcePath("scenes/mirror-lights.osgt");
+// 2^-7 ≈ 0.008 apart and near 1e7 a whole unit, coarser than these scenes'
+// details. Extraction therefore gives a scene that lies far from the world
+// origin its own frame (RenderScene::origin, the bound's centre): world
+// positions are computed in double and the origin subtracted before they
+// are rounded to float, and the camera is given in double. So the image is
+// the untransformed one up to the rounding of the offsets themselves.
+class TranslationStability : public ::testing::TestWithParam<std::tuple<const char*, double>> {};
+
+TEST_P(TranslationStability, SameImageNoNaNNoAcne) {
+    auto [name, offset] = GetParam();
+    std::string file = test::sourcePath(std::string("scenes/") + name);
     const int w = 96, h = 64;
     Transformed ref = renderTransformed(file, osg::Matrixd::identity(), 1.0, w, h);
-    Transformed t5 = renderTransformed(file, osg::Matrixd::translate(1e5, 1e5, 1e5), 1.0, w, h);
-    ImageError e5 = compareImages(t5.image, ref.image);
-    EXPECT_EQ(e5.nonFinite, 0u);
-    EXPECT_GE(e5.psnr, 25.0) << "rmse " << e5.rmse;
-    EXPECT_LT(t5.acneFraction, 0.001);
-    std::printf("translate 1e5: PSNR %.1f dB, acne %.4f%%\n", e5.psnr, 100 * t5.acneFraction);
-    Transformed t7 = renderTransformed(file, osg::Matrixd::translate(1e7, 1e7, 1e7), 1.0, w, h);
-    ImageError e7 = compareImages(t7.image, ref.image);
-    EXPECT_EQ(e7.nonFinite, 0u);
-    EXPECT_LT(t7.acneFraction, 0.001);
-    std::printf("translate 1e7: PSNR %.1f dB, acne %.4f%%\n", e7.psnr, 100 * t7.acneFraction);
+    Transformed t = renderTransformed(file, osg::Matrixd::translate(offset, -0.5 * offset, 0.25 * offset), 1.0, w, h);
+    ImageError e = compareImages(t.image, ref.image);
+    EXPECT_EQ(e.nonFinite, 0u);
+    EXPECT_GE(e.psnr, 40.0) << name << " translated by " << offset << ": rmse " << e.rmse;
+    EXPECT_LT(t.acneFraction, 0.001) << t.litPixels << " lit pixels";
+    EXPECT_GT(t.litPixels, size_t(w * h / 20));
+    std::printf("%s translated %g: PSNR %.1f dB, acne %.4f%%\n", name, offset, e.psnr, 100 * t.acneFraction);
+}
+
+INSTANTIATE_TEST_SUITE_P(BundledScenes, TranslationStability,
+                         ::testing::Combine(::testing::Values("mirror-lights.osgt", "two-mirrors.osgt", "spot-attenuation.osgt",
+                                                              "wrap-texenv.osgt", "glass.osgt", "cornell-box.osgt"),
+                                            ::testing::Values(1e5, 1e7)),
+                         sceneAndFactor);
+
+// The scene frame is what makes that work: the same far scene with its
+// positions rounded to float in world coordinates (origin forced to 0, as
+// before the frame existed) loses most of its precision at 1e5. This keeps
+// the test above honest: it must fail without the frame.
+TEST(TranslationStability, WorldFloatWouldNotBeEnough) {
+    std::string file = test::sourcePath("scenes/mirror-lights.osgt");
+    osg::ref_ptr<osg::MatrixTransform> root = new osg::MatrixTransform(osg::Matrixd::translate(1e5, -5e4, 2.5e4));
+    root->addChild(loadSceneFile(file));
+    RenderSettings s;
+    s.width = 32;
+    s.height = 24;
+    PreparedScene ps = prepareSceneGraph(root.get(), file, s);
+    const RenderScene& scene = ps.scene;
+    ASSERT_NE(scene.origin, Vec3d());
+    // Scene-frame positions are small; in world float they would be coarse.
+    double worst = 0;
+    for (const Vec3& p : scene.positions) {
+        Vec3d w = scene.toWorld(p);
+        Vec3 f = w.toFloat();
+        worst = std::max(worst, length(Vec3d(f) - w));
+        EXPECT_LT(length(Vec3d(p)), 4.0 * scene.boundRadius + 1.0);
+    }
+    EXPECT_GT(worst, 1e-3) << "world float at 1e5 rounds by ~0.004";
+    // `specula info --json` reports the frame, and the camera and bound in world coordinates.
+    nlohmann::json info = sceneInfoJson(scene);
+    EXPECT_EQ(info["origin"][0].get<double>(), scene.origin.x);
+    EXPECT_NEAR(info["bounding_sphere"]["center"][0].get<double>(), 1e5, 10.0);
+    EXPECT_GT(info["camera"]["eye"][0].get<double>(), 9e4);
+    // A scene at the origin keeps the world frame.
+    osg::ref_ptr<osg::Node> plain = loadSceneFile(file);
+    EXPECT_EQ(prepareSceneGraph(plain.get(), file, s).scene.origin, Vec3d());
+}
+
+// OSG's own intersection paths walk the graph in world coordinates: the
+// scene frame's origin goes back onto their rays in double, so all three
+// accelerators still agree far from the origin.
+TEST(TranslationStability, AcceleratorsAgreeFarFromTheOrigin) {
+    std::string file = test::sourcePath("scenes/mirror-lights.osgt");
+    osg::Matrixd xf = osg::Matrixd::translate(1e6, 2e6, -1e6);
+    RenderSettings s;
+    s.width = 48;
+    s.height = 32;
+    s.threads = 2;
+    osg::ref_ptr<osg::Node> plain = loadSceneFile(file);
+    CameraDef cam = prepareSceneGraph(plain.get(), file, s).scene.camera;
+    auto far = [&](Vec3 p) {
+        osg::Vec3d q = osg::Vec3d(p.x, p.y, p.z) * xf;
+        return Vec3d(q.x(), q.y(), q.z());
+    };
+    s.camera.eye = far(cam.eye);
+    s.camera.center = far(cam.center);
+    s.camera.up = cam.up;
+    osg::ref_ptr<osg::MatrixTransform> root = new osg::MatrixTransform(xf);
+    root->addChild(plain.get());
+    std::vector<Image> images;
+    for (AccelKind a : {AccelKind::Embree, AccelKind::KdTree, AccelKind::None}) {
+        s.accel = a;
+        PreparedScene ps = prepareSceneGraph(root.get(), file, s);
+        ThreadPool pool(2);
+        images.push_back(renderPrepared(ps, s, pool).image);
+    }
+    for (size_t k = 1; k < images.size(); ++k) {
+        ImageError e = compareImages(images[k], images[0]);
+        EXPECT_EQ(e.nonFinite, 0u);
+        EXPECT_GE(e.psnr, 40.0) << "accelerator " << k << " against embree: rmse " << e.rmse;
+    }
 }
 
 // Two facing mirrors at depth 64: the recursion stops at the depth limit, so

@@ -61,18 +61,24 @@ float parseFloat(const std::string& flag, const std::string& text) {
     return v;
 }
 
-Vec3 parseVec3(const std::string& flag, const std::string& text) {
+/// "X,Y,Z" in double: camera positions far from the origin keep their digits.
+Vec3d parsePoint(const std::string& flag, const std::string& text) {
     std::stringstream ss(text);
     std::string part;
-    float v[3];
+    double v[3];
     int n = 0;
     while (std::getline(ss, part, ',')) {
         if (n == 3) throw Error(flag + ": '" + text + "' needs exactly three numbers X,Y,Z");
-        v[n++] = parseFloat(flag, part);
+        char* end = nullptr;
+        v[n++] = std::strtod(part.c_str(), &end);
+        if (part.empty() || *end != '\0' || !std::isfinite(v[n - 1]))
+            throw Error(flag + ": '" + part + "' is not a finite number");
     }
     if (n != 3) throw Error(flag + ": '" + text + "' needs exactly three numbers X,Y,Z");
     return {v[0], v[1], v[2]};
 }
+
+Vec3 parseVec3(const std::string& flag, const std::string& text) { return parsePoint(flag, text).toFloat(); }
 
 const std::set<std::string>& renderValueFlags() {
     static const std::set<std::string> f{"--width", "--height", "--depth", "--threads", "--eye",  "--center",
@@ -94,8 +100,8 @@ void applyRenderFlags(const Args& a, RenderSettings& s) {
     if (auto v = a.get("--threads")) s.threads = parseInt("--threads", *v, 0, kMaxThreads);
     if (auto v = a.get("--tile")) s.tileSize = parseInt("--tile", *v, 1, 1024);
     if (auto v = a.get("--spp")) s.spp = parseInt("--spp", *v, 1, kMaxSpp);
-    if (auto v = a.get("--eye")) s.camera.eye = parseVec3("--eye", *v);
-    if (auto v = a.get("--center")) s.camera.center = parseVec3("--center", *v);
+    if (auto v = a.get("--eye")) s.camera.eye = parsePoint("--eye", *v);
+    if (auto v = a.get("--center")) s.camera.center = parsePoint("--center", *v);
     if (auto v = a.get("--up")) s.camera.up = parseVec3("--up", *v);
     if (auto v = a.get("--fovy")) s.camera.fovyDeg = parseFloat("--fovy", *v);
     if (auto v = a.get("--specular")) s.specular = parseSpecular(*v, "--specular");

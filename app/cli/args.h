@@ -30,6 +30,7 @@ Args parseArgs(int argc, char** argv, int first, const std::set<std::string>& va
 int parseInt(const std::string& flag, const std::string& text, long lo, long hi);
 float parseFloat(const std::string& flag, const std::string& text);
 Vec3 parseVec3(const std::string& flag, const std::string& text);
+Vec3d parsePoint(const std::string& flag, const std::string& text);
 
 /// The render flags every rendering verb accepts.
 const std::set<std::string>& renderValueFlags();

@@ -67,7 +67,7 @@ GlViewport::GlViewport(int width, int height) : m_width(std::max(width, 1)), m_h
     m_overlay = new osg::Group;
     m_overlay->setStateSet(makeHighlightState());
     m_root->addChild(m_overlay);
-    m_rays = new osg::Group;
+    m_rays = new osg::MatrixTransform;  // the tree's scene frame: translated to its origin
     m_rays->setStateSet(makeHighlightState());
     m_rays->getStateSet()->removeAttribute(osg::StateAttribute::POLYGONMODE);
     m_rays->getStateSet()->removeAttribute(osg::StateAttribute::MATERIAL);
@@ -139,12 +139,13 @@ void GlViewport::setSize(int width, int height) {
     m_viewer->getCamera()->setProjectionMatrixAsPerspective(m_fovy, double(m_width) / m_height, 0.1, 1000.0);
 }
 
-void GlViewport::setCamera(const CameraDef& c) {
+void GlViewport::setCamera(const CameraDef& c, Vec3d origin) {
     m_fovy = c.fovyDeg;
     // OSG's perspective: gluPerspective(fovy, width/height); near and far
     // are recomputed each frame from the bounds, which moves no pixel.
     m_viewer->getCamera()->setProjectionMatrixAsPerspective(m_fovy, double(m_width) / m_height, 0.1, 1000.0);
-    m_manipulator->setHomePosition(toOsg(c.eye), toOsg(c.center), toOsg(c.up));
+    const osg::Vec3d o(origin.x, origin.y, origin.z);
+    m_manipulator->setHomePosition(toOsg(c.eye) + o, toOsg(c.center) + o, toOsg(c.up));
     m_manipulator->home(0.0);
     m_ignoreCameraChange = true;
     m_redraw = true;
@@ -186,6 +187,7 @@ void GlViewport::setRays(const RayTree* tree, int hoveredRay, int hoveredLight, 
     m_rays->removeChildren(0, m_rays->getNumChildren());
     m_redraw = true;
     if (!tree || tree->nodes.empty()) return;
+    m_rays->setMatrix(osg::Matrixd::translate(tree->origin.x, tree->origin.y, tree->origin.z));
     const float r = sceneRadius > 0 ? sceneRadius : 1.f;
     std::vector<RaySegment> segs = raySegments(*tree, 0.5f * r, 0.05f * r);
     auto colorOf = [](RaySegment::Type t) {
@@ -268,12 +270,13 @@ bool GlViewport::takeCameraChange() {
     return c;
 }
 
-CameraDef GlViewport::camera() const {
+CameraDef GlViewport::camera(Vec3d origin) const {
     osg::Vec3d eye, center, up;
     m_manipulator->getTransformation(eye, center, up);
+    const osg::Vec3d o(origin.x, origin.y, origin.z);
     CameraDef c;
-    c.eye = fromOsg(eye);
-    c.center = fromOsg(center);
+    c.eye = fromOsg(eye - o);
+    c.center = fromOsg(center - o);
     c.up = fromOsg(up);
     c.fovyDeg = m_fovy;
     return c;

@@ -15,6 +15,7 @@
 #include "core/inspect.h"
 
 #include <osg/Group>
+#include <osg/MatrixTransform>
 #include <osg/Texture2D>
 #include <osgGA/TrackballManipulator>
 #include <osgViewer/Viewer>
@@ -33,7 +34,8 @@ public:
     /// Texture size = render resolution.
     void setSize(int width, int height);
     /// Puts the trackball at `camera` (its home position) and sets the projection.
-    void setCamera(const CameraDef& camera);
+    /// `camera` in the scene frame whose world position is `origin`.
+    void setCamera(const CameraDef& camera, Vec3d origin = {});
     void setHeadlight(bool on);
     /// Wireframe overlay on the drawables under the selection (none when empty).
     void setHighlight(const AppState& app);
@@ -54,8 +56,9 @@ public:
     bool render();
     /// After render(): the user moved the camera since the last call.
     bool takeCameraChange();
-    /// The camera the view shows now.
-    CameraDef camera() const;
+    /// The camera the view shows now, in the scene frame whose world
+    /// position is `origin` (RenderScene::origin).
+    CameraDef camera(Vec3d origin = {}) const;
 
     /// The "GL View" ImGui window: the image, trackball input, Home.
     void drawWindow(AppState& app, Commands& cmd);
@@ -98,7 +101,7 @@ private:
     unsigned m_buttonsDown = 0;  // bit b: ImGui mouse button b was pressed over the image
     float m_lastMouseX = -1, m_lastMouseY = -1;
     std::vector<osg::Node*> m_highlighted;  // the selection the overlay was built for
-    osg::ref_ptr<osg::Group> m_rays;
+    osg::ref_ptr<osg::MatrixTransform> m_rays;
     const RayTree* m_raysTree = nullptr;
     int m_raysHover = -2, m_raysHoverLight = -2;
 };

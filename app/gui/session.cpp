@@ -173,8 +173,9 @@ void Session::restart(const std::string& reason) { submit(reason, false, nowSeco
 
 void Session::setUserCamera(const CameraDef& c) {
     m_state.userCamera = true;
-    m_state.live.camera.eye = c.eye;
-    m_state.live.camera.center = c.center;
+    const Vec3d origin = m_state.scene ? m_state.scene->origin : Vec3d();  // c is in the scene frame
+    m_state.live.camera.eye = Vec3d(c.eye) + origin;
+    m_state.live.camera.center = Vec3d(c.center) + origin;
     m_state.live.camera.up = c.up;
     m_state.live.camera.fovyDeg = c.fovyDeg;
     m_state.edit.camera = m_state.live.camera;

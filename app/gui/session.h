@@ -43,6 +43,7 @@ public:
     void update();
 
     /// The GL view's camera moved: the trace follows it (low-resolution pass first).
+    /// `camera` is in the current scene's frame (RenderScene::origin added back here).
     void setUserCamera(const CameraDef& camera);
     /// Back to the scene's own camera (the command line's, or OSG's home position).
     void resetCamera();

@@ -345,7 +345,7 @@ void Workbench::syncGlView() {
     m_glView->setSize(app.live.width, app.live.height);
     m_glView->setHeadlight(app.live.headlight);
     if (!app.userCamera && (!m_haveShownHome || !sameCamera(app.scene->camera, m_shownHome))) {
-        m_glView->setCamera(app.scene->camera);
+        m_glView->setCamera(app.scene->camera, app.scene->origin);
         m_shownHome = app.scene->camera;
         m_haveShownHome = true;
     }
@@ -416,7 +416,7 @@ void Workbench::frame() {
     if (app.scene.get() != before) m_glView->requestRedraw();  // an edit or a load changed the graph
     m_glView->render();
     const double tOsg = nowSeconds();
-    if (m_glView->takeCameraChange()) m_session.setUserCamera(m_glView->camera());
+    if (m_glView->takeCameraChange()) m_session.setUserCamera(m_glView->camera(app.scene->origin));
     m_resultView->upload(app);
     const double tUpload = nowSeconds();
 
