@@ -605,6 +605,18 @@ public:
         for (unsigned s = 0; s < g->getNumPrimitiveSets(); ++s) {
             const osg::PrimitiveSet* ps = g->getPrimitiveSet(s);
             if (!ps) continue;
+            if (ps->getType() == osg::PrimitiveSet::DrawArraysPrimitiveType ||
+                ps->getType() == osg::PrimitiveSet::DrawArrayLengthsPrimitiveType) {
+                // Consecutive indices from first: check the last one, not a
+                // loop over a count a corrupt file may set to 2^31.
+                const uint64_t n = ps->getNumIndices();
+                const uint64_t last = n ? uint64_t(ps->index(0)) + n - 1 : 0;
+                if (n == 0 || last < nv) continue;
+                std::ostringstream msg;
+                msg << m_file << ": " << nodePathString(getNodePath()) << ": primitive set " << s << " draws vertices "
+                    << ps->index(0) << " to " << last << " but the vertex array has " << nv << " vertices";
+                throw Error(msg.str());
+            }
             for (unsigned i = 0, n = ps->getNumIndices(); i < n; ++i) {
                 unsigned idx = ps->index(i);
                 if (idx < nv) continue;

@@ -529,7 +529,13 @@ osg::ref_ptr<osg::Node> readSceneFromMemory(const std::string& bytes, const std:
     options->setReadFileCallback(new NoFiles);
     MemInBuf buf(bytes.data(), bytes.size());
     std::istream in(&buf);
-    osgDB::ReaderWriter::ReadResult rr = rw->readNode(in, options.get());
+    osgDB::ReaderWriter::ReadResult rr;
+    try {
+        rr = rw->readNode(in, options.get());
+    } catch (const std::exception& e) {
+        // OSG's serializers index vectors with at() on corrupt input.
+        throw Error(name + ": the OSG reader for '." + extension + "' failed with an uncaught exception: " + e.what());
+    }
     osg::ref_ptr<osg::Node> node = rr.getNode();
     if (!node) throw Error(name + ": OSG could not read the scene: " + readFailure(rr));
     return node;

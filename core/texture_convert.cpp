@@ -448,6 +448,11 @@ Texture convertTexture(const osg::Texture2D& tex, const std::string& where, size
                        const std::vector<Texture>& converted) {
     const osg::Image* img = tex.getImage();
     if (!img) throw Error(where + ": texture without an image");
+    // The .osgt reader resolves UniqueID references without checking the
+    // type: a corrupt file can make the Image field name a StateSet.
+    if (!dynamic_cast<const osg::Image*>(static_cast<const osg::Object*>(img)))
+        throw Error(where + ": the texture's image refers to a " + std::string(img->className()) +
+                    ", not an image (a corrupt object reference in the file)");
     Texture t;
     t.name = img->getFileName().empty() ? "<embedded>" : img->getFileName();
     const std::string what = where + ": texture image '" + t.name + "'";

@@ -101,10 +101,12 @@ if [[ " $STEPS " == *" fuzz "* ]] && ! over_budget fuzz; then
         for a in "$artifacts"/crash-* "$artifacts"/oom-* "$artifacts"/timeout-*; do
             [ -e "$a" ] || continue
             frames=$(ASAN_OPTIONS=detect_leaks=0 timeout 60 build-fuzz/specula_fuzz_load -timeout=5 -rss_limit_mb=2048 "$a" 2>&1 |
-                grep -E "^ +#[0-9]+ " | head -8)
-            top=$(echo "$frames" | grep -vE "libc\.so|libstdc\+\+|asan|sanitizer|operator new|malloc" | head -1)
+                grep -E "^ +#[0-9]+ " | head -60)
+            # The first frame that is neither the fuzzer, the sanitizer, libc
+            # nor the C++ runtime (an uncaught exception unwinds through it).
+            top=$(echo "$frames" | grep -vE "libc\.so|libstdc\+\+|libgcc|asan|sanitizer|fuzzer::|operator new|malloc|in (raise|abort|__pthread_kill)" | head -1)
             if echo "$top" | grep -qE "osgPlugins|libosg|libOpenThreads"; then inosg=$((inosg + 1));
-            else inours=$((inours + 1)); echo "fuzz: finding outside OSG's readers: $a"; echo "$frames"; fi
+            else inours=$((inours + 1)); echo "fuzz: finding outside OSG's readers: $a"; echo "$frames" | head -24; fi
             ext=osgt; head -c 6 "$a" | grep -q "#Ascii" || ext=obj
             cp "$a" "build-fuzz/replay.$ext"
             if [ -x "$specula_bin" ]; then
