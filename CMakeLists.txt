@@ -30,8 +30,12 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 set(SPECULA_SANITIZE "" CACHE STRING "Sanitizers to build with: address,undefined | thread | (empty)")
 option(SPECULA_BUILD_FUZZ "Build the libFuzzer target specula_fuzz_load (clang only)" OFF)
 if(SPECULA_SANITIZE)
-  add_compile_options(-fsanitize=${SPECULA_SANITIZE} -fno-omit-frame-pointer -g)
+  # Line tables (-g1) are all a sanitizer's stack trace needs, and -O1 keeps
+  # the instrumented build quick on CI's two cores: these builds check
+  # correctness, not speed.
+  add_compile_options(-fsanitize=${SPECULA_SANITIZE} -fno-omit-frame-pointer -g1)
   add_link_options(-fsanitize=${SPECULA_SANITIZE})
+  string(REPLACE "-O3" "-O1" CMAKE_CXX_FLAGS_RELEASE "${CMAKE_CXX_FLAGS_RELEASE}")
 endif()
 if(SPECULA_BUILD_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")

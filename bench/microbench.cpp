@@ -102,6 +102,27 @@ void primaryRays(benchmark::State& state, AccelKind kind) {
     state.counters["hit_fraction"] = state.iterations() ? double(hits) / double(state.iterations()) : 0.0;
 }
 
+/// The renderer's form: primary rays of 8 neighbouring pixels of a row in
+/// one Accelerator::intersectPacket call (Embree: rtcIntersect8). Items are
+/// rays, so the rate compares with primaryRays directly.
+void primaryPackets(benchmark::State& state, AccelKind kind) {
+    World& w = world();
+    const Accelerator& accel = w.accel(kind);
+    constexpr int P = Accelerator::kPacket;
+    const size_t rows = size_t(w.settings.height), cols = size_t(w.settings.width) / P * P;
+    size_t y = 0, x = 0, hits = 0;
+    Hit h[P];
+    bool found[P];
+    for (auto _ : state) {
+        accel.intersectPacket(&w.primary[y * size_t(w.settings.width) + x], h, found, P);
+        for (bool f : found) hits += f;
+        benchmark::DoNotOptimize(h);
+        if ((x += P) == cols) x = 0, y = (y + 1) % rows;
+    }
+    state.SetItemsProcessed(int64_t(state.iterations()) * P);
+    state.counters["hit_fraction"] = state.iterations() ? double(hits) / double(state.iterations() * P) : 0.0;
+}
+
 void shadowRays(benchmark::State& state, AccelKind kind) {
     World& w = world();
     const Accelerator& accel = w.accel(kind);
@@ -151,6 +172,8 @@ void textureLookup(benchmark::State& state, MipMode mode) {
 BENCHMARK_CAPTURE(primaryRays, embree, AccelKind::Embree);
 BENCHMARK_CAPTURE(primaryRays, kdtree, AccelKind::KdTree);
 BENCHMARK_CAPTURE(primaryRays, none, AccelKind::None);
+BENCHMARK_CAPTURE(primaryPackets, embree, AccelKind::Embree);
+BENCHMARK_CAPTURE(primaryPackets, kdtree, AccelKind::KdTree);
 BENCHMARK_CAPTURE(shadowRays, embree, AccelKind::Embree);
 BENCHMARK_CAPTURE(shadowRays, kdtree, AccelKind::KdTree);
 BENCHMARK_CAPTURE(shadowRays, none, AccelKind::None);

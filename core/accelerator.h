@@ -35,6 +35,15 @@ public:
     /// True when any triangle whose material casts shadows lies within
     /// [tnear, tfar]; triangles with `castShadow 0` are passed through. Thread-safe.
     virtual bool occluded(const Ray& ray) const = 0;
+    /// Closest hits of a packet of n <= kPacket rays that share an origin and
+    /// point alike (primary rays of neighbouring pixels); an accelerator may
+    /// trace them together. `found[i]` says whether ray i hit. The answer for
+    /// a ray may differ from intersect()'s in the last bit, but depends only
+    /// on the packet: the same rays give the same hits. Thread-safe.
+    static constexpr int kPacket = 8;
+    virtual void intersectPacket(const Ray* rays, Hit* hits, bool* found, int n) const {
+        for (int i = 0; i < n; ++i) found[i] = intersect(rays[i], hits[i]);
+    }
 };
 
 /// Builds the accelerator of the given kind over `scene` (which must outlive it).

@@ -4,6 +4,7 @@
 
 #include <embree3/rtcore.h>
 
+#include <algorithm>
 #include <limits>
 #include <vector>
 
@@ -80,6 +81,12 @@ public:
         RTCIntersectContext ctx;
         rtcInitIntersectContext(&ctx);
         RTCRayHit rh;
+        toEmbree(ray, rh);
+        rtcIntersect1(m_scene, &ctx, &rh);
+        return fromEmbree(rh, hit);
+    }
+
+    static void toEmbree(const Ray& ray, RTCRayHit& rh) {
         rh.ray.org_x = ray.origin.x;
         rh.ray.org_y = ray.origin.y;
         rh.ray.org_z = ray.origin.z;
@@ -94,7 +101,9 @@ public:
         rh.ray.flags = 0;
         rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
         rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-        rtcIntersect1(m_scene, &ctx, &rh);
+    }
+
+    bool fromEmbree(const RTCRayHit& rh, Hit& hit) const {
         if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) {
             hit.prim = Hit::kNone;
             return false;
@@ -104,6 +113,47 @@ public:
         hit.u = rh.hit.u;
         hit.v = rh.hit.v;
         return true;
+    }
+
+    /// Embree's 8-wide packet kernel, the inactive lanes masked off: for
+    /// coherent rays it traverses the BVH once for all of them.
+    void intersectPacket(const Ray* rays, Hit* hits, bool* found, int n) const override {
+        static_assert(kPacket == 8, "rtcIntersect8");
+        alignas(32) int valid[8];
+        alignas(32) RTCRayHit8 rh;
+        for (int i = 0; i < 8; ++i) {
+            const Ray& r = rays[i < n ? i : 0];
+            valid[i] = i < n ? -1 : 0;
+            rh.ray.org_x[i] = r.origin.x;
+            rh.ray.org_y[i] = r.origin.y;
+            rh.ray.org_z[i] = r.origin.z;
+            rh.ray.dir_x[i] = r.dir.x;
+            rh.ray.dir_y[i] = r.dir.y;
+            rh.ray.dir_z[i] = r.dir.z;
+            rh.ray.tnear[i] = r.tnear;
+            rh.ray.tfar[i] = r.tfar;
+            rh.ray.time[i] = 0;
+            rh.ray.mask[i] = ~0u;
+            rh.ray.id[i] = unsigned(i);
+            rh.ray.flags[i] = 0;
+            rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+            rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+        }
+        RTCIntersectContext ctx;
+        rtcInitIntersectContext(&ctx);
+        ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+        rtcIntersect8(valid, m_scene, &ctx, &rh);
+        for (int i = 0; i < n; ++i) {
+            found[i] = rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
+            if (!found[i]) {
+                hits[i].prim = Hit::kNone;
+                continue;
+            }
+            hits[i].prim = m_primOf[m_geomSlot[rh.hit.geomID[i]]][rh.hit.primID[i]];
+            hits[i].t = rh.ray.tfar[i];
+            hits[i].u = rh.hit.u[i];
+            hits[i].v = rh.hit.v[i];
+        }
     }
 
     bool occluded(const Ray& ray) const override {

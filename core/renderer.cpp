@@ -42,8 +42,7 @@ bool renderImage(const Tracer& tracer, ThreadPool& pool, int tileSize, Image& ou
         }
         const TileRect& t = tiles[i];
         RayCounts& rc = perWorker[size_t(worker)].c;
-        for (int y = t.y0; y < t.y1; ++y)
-            for (int x = t.x0; x < t.x1; ++x) out.at(x, y) = tracer.tracePixel(x, y, rc);
+        for (int y = t.y0; y < t.y1; ++y) tracer.traceSpan(t.x0, t.x1, y, &out.at(t.x0, y), rc);
         if (control.onTile) control.onTile(t, worker);
     });
     for (const auto& w : perWorker) rays += w.c;

@@ -321,7 +321,13 @@ Vec3 Tracer::shadeLocal(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, Ray
 Vec3 Tracer::trace(const Ray& ray, const RayCone& cone, int depth, RayCounts& counts, TraceRecorder* rec,
                    int recId, const MediumStack& media) const {
     Hit hit;
-    if (!m_accel.intersect(ray, hit)) {
+    bool found = m_accel.intersect(ray, hit);
+    return shade(ray, found, hit, cone, depth, counts, rec, recId, media);
+}
+
+Vec3 Tracer::shade(const Ray& ray, bool found, const Hit& hit, const RayCone& cone, int depth, RayCounts& counts,
+                   TraceRecorder* rec, int recId, const MediumStack& media) const {
+    if (!found) {
         if (rec) rec->endRay(recId, m_scene.background);
         return m_scene.background;
     }
@@ -430,19 +436,65 @@ Vec2 Tracer::samplePosition(int k, int n) {
     return {(float(k) + 0.5f) / float(n), float(b) * (1.f / 4294967296.f)};
 }
 
+Ray Tracer::sampleRay(int x, int y, int k, int n) const {
+    Vec2 sp = samplePosition(k, n);
+    Ray ray;
+    ray.origin = m_camera.eye();
+    ray.dir = m_camera.direction(float(x) + sp.x, float(y) + sp.y);
+    return ray;
+}
+
+void Tracer::primaryPacket(int y, int j0, Ray* rays, Hit* hits, bool* found, int& count) const {
+    const int n = m_settings.spp;
+    count = std::min(Accelerator::kPacket, m_settings.width * n - j0);
+    for (int i = 0; i < count; ++i) rays[i] = sampleRay((j0 + i) / n, y, (j0 + i) % n, n);
+    m_accel.intersectPacket(rays, hits, found, count);
+}
+
+void Tracer::traceSpan(int x0, int x1, int y, Vec3* out, RayCounts& counts) const {
+    const int n = m_settings.spp;
+    constexpr int P = Accelerator::kPacket;
+    const RayCone cone{0.f, m_camera.pixelSpread() / std::sqrt(float(n))};
+    Ray rays[P];
+    Hit hits[P];
+    bool found[P];
+    Vec3 sum(0.f);
+    // Sample j = x * spp + k of the row; packets start at multiples of P,
+    // whatever the span, so a pixel's packet never depends on the tiling.
+    const int jBegin = x0 * n, jEnd = x1 * n;
+    for (int p0 = jBegin - jBegin % P; p0 < jEnd; p0 += P) {
+        int count = 0;
+        primaryPacket(y, p0, rays, hits, found, count);
+        for (int i = 0; i < count; ++i) {
+            const int j = p0 + i;
+            if (j < jBegin || j >= jEnd) continue;
+            const int k = j % n;
+            if (k == 0) sum = Vec3(0.f);
+            ++counts.primary;
+            sum += shade(rays[i], found[i], hits[i], cone, m_settings.depth, counts, nullptr, -1, MediumStack());
+            if (k == n - 1) out[j / n - x0] = n == 1 ? sum : sum * (1.f / float(n));  // summed in sample order
+        }
+    }
+}
+
 Vec3 Tracer::tracePixel(int x, int y, RayCounts& counts, TraceRecorder* rec) const {
     const int n = m_settings.spp;
     // Each sample's cone covers its share of the pixel.
     RayCone cone{0.f, m_camera.pixelSpread() / std::sqrt(float(n))};
     Vec3 sum(0.f);
     for (int k = 0; k < n; ++k) {
-        Vec2 sp = samplePosition(k, n);
-        Ray ray;
-        ray.origin = m_camera.eye();
-        ray.dir = m_camera.direction(float(x) + sp.x, float(y) + sp.y);
+        // The primary hit from the sample's packet, exactly as traceSpan has it.
+        constexpr int P = Accelerator::kPacket;
+        Ray rays[P];
+        Hit hits[P];
+        bool found[P];
+        int count = 0;
+        const int j = x * n + k;
+        primaryPacket(y, j - j % P, rays, hits, found, count);
+        const Ray& ray = rays[j % P];
         ++counts.primary;
         int id = rec ? rec->beginRay(-1, RayKind::Primary, ray, Vec3(1.f / float(n)), m_settings.depth) : -1;
-        sum += trace(ray, cone, m_settings.depth, counts, rec, id);
+        sum += shade(ray, found[j % P], hits[j % P], cone, m_settings.depth, counts, rec, id, MediumStack());
     }
     return n == 1 ? sum : sum * (1.f / float(n));
 }

@@ -125,6 +125,10 @@ public:
     /// Colour of pixel (x, y), y = 0 the top row. Unclamped sum of the
     /// clamped local terms and the weighted bounces.
     Vec3 tracePixel(int x, int y, RayCounts& counts, TraceRecorder* rec = nullptr) const;
+    /// Pixels x0..x1-1 of row y into out[0..x1-x0): what tracePixel gives
+    /// each, with the primary rays of neighbouring pixels handed to the
+    /// accelerator together (Accelerator::intersectCoherent). The renderer's path.
+    void traceSpan(int x0, int x1, int y, Vec3* out, RayCounts& counts) const;
 
     /// The primary ray through the centre of pixel (x, y).
     Ray primaryRay(int x, int y) const;
@@ -153,6 +157,16 @@ public:
     const RenderScene& scene() const { return m_scene; }
 
 private:
+    /// The primary ray of sample k of n in pixel (x, y).
+    Ray sampleRay(int x, int y, int k, int n) const;
+    /// The packet of row y's primary rays that starts at sample j0 (a
+    /// multiple of Accelerator::kPacket; sample j is pixel j / spp, sample
+    /// j % spp), intersected together; `count` rays (fewer at the row's end).
+    void primaryPacket(int y, int j0, Ray* rays, Hit* hits, bool* found, int& count) const;
+    /// What trace() does after the intersection: `found` and `hit` are the
+    /// accelerator's answer for `ray`.
+    Vec3 shade(const Ray& ray, bool found, const Hit& hit, const RayCone& cone, int depth, RayCounts& counts,
+               TraceRecorder* rec, int recId, const MediumStack& media) const;
     Vec3 traceDielectric(const Ray& ray, const SurfaceHit& sh, const RayCone& cone, float coneWidth, int depth,
                          RayCounts& counts, TraceRecorder* rec, int recId, const MediumStack& media) const;
 

@@ -2,13 +2,15 @@
 # The hardening steps of CI (issue 9), run by scripts/test.sh when
 # SPECULA_CI_HARDENING=1 (.ci/run sets it), or by hand:
 #   1. The soak test, 1,000 frames, in the Release build ($SPECULA_BUILD_DIR or build).
-#   2. libFuzzer build (build-fuzz, clang), SPECULA_FUZZ_SECONDS (60) of fuzzing
-#      from the bundled scenes; every crash input is replayed through the guarded
-#      `specula info`, which must fail cleanly.
-#   3. TSan build (build-tsan), the renderer's concurrency tests.
-#   4. ASan+UBSan build (build-asan), the whole test suite except the X-window
-#      GUI tests (label gui: Mesa/X under ASan is slow and its leak reports are
-#      Mesa's, not ours; the headless GUI tests do run).
+#   2. TSan build (build-tsan, gcc), the renderer's concurrency tests.
+#   3. ASan+UBSan build (build-asan, clang, -O1): everything, the libFuzzer
+#      target included (one instrumented build serves both), then
+#      SPECULA_FUZZ_SECONDS (60) of fuzzing from the bundled scenes; every
+#      crash input is replayed through the guarded `specula info`, which must
+#      fail cleanly.
+#   4. The whole test suite in build-asan except the X-window GUI tests
+#      (label gui: Mesa/X under ASan is slow and its leak reports are Mesa's,
+#      not ours; the headless GUI tests do run).
 # Ends with one line "hardening: N passed, N failed" (one per step).
 # Environment: SPECULA_HARDENING_STEPS="asan tsan fuzz soak" picks steps;
 # SPECULA_FUZZ_SECONDS sets the fuzzing time.
@@ -16,7 +18,7 @@ set -uo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$(pwd)
 JOBS=$(nproc)
-STEPS=${SPECULA_HARDENING_STEPS:-"asan tsan fuzz soak"}
+STEPS=${SPECULA_HARDENING_STEPS:-"soak tsan fuzz asan"}
 FUZZ_SECONDS=${SPECULA_FUZZ_SECONDS:-60}
 MAIN_BUILD=${SPECULA_BUILD_DIR:-build}
 # CI has 90 minutes for everything; the main build and suite take ~15. A step
@@ -69,66 +71,9 @@ if [[ " $STEPS " == *" soak "* ]] && ! over_budget soak; then
     step_result soak $rc $(( $(date +%s) - t )) "$(grep -E '^soak:' "$MAIN_BUILD/soak.log" | head -1 | cut -c1-100)"
 fi
 
-# ---- 2. libFuzzer --------------------------------------------------------------
-if [[ " $STEPS " == *" fuzz "* ]] && ! over_budget fuzz; then
-    echo "== hardening 2/4: libFuzzer build (build-fuzz) and ${FUZZ_SECONDS} s of fuzzing"
-    t=$(date +%s)
-    CMAKE_EXTRA="-DCMAKE_CXX_COMPILER=clang++ -DSPECULA_BUILD_FUZZ=ON -DSPECULA_SANITIZE=address,undefined \
-        -DSPECULA_BUILD_TESTS=OFF -DSPECULA_BUILD_GUI=OFF" configure_build build-fuzz specula_fuzz_load
-    rc=$?
-    detail="build failed"
-    if [ $rc -eq 0 ]; then
-        corpus=build-fuzz/corpus
-        artifacts=build-fuzz/artifacts
-        rm -rf "$corpus" "$artifacts"
-        mkdir -p "$corpus" "$artifacts"
-        # Fork mode goes on after a crash (OSG's own readers crash on some
-        # inputs: those are recorded and checked below, not fatal here).
-        ASAN_OPTIONS="detect_leaks=0:halt_on_error=1" UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1" \
-            build-fuzz/specula_fuzz_load "$corpus" scenes tests/fuzz/seeds -fork=1 -ignore_crashes=1 \
-            -ignore_timeouts=1 -ignore_ooms=1 -max_total_time="$FUZZ_SECONDS" -timeout=5 -rss_limit_mb=2048 \
-            -artifact_prefix="$artifacts/" -print_final_stats=1 >build-fuzz/fuzz.log 2>&1
-        frc=$?
-        execs=$(grep -oE "#[0-9]+" build-fuzz/fuzz.log | tail -1 | tr -d '#')
-        ncrash=$(find "$artifacts" -name 'crash-*' | wc -l)
-        noom=$(find "$artifacts" -name 'oom-*' | wc -l)
-        ntimeout=$(find "$artifacts" -name 'timeout-*' | wc -l)
-        grep -E "^#[0-9]+.*(DONE|pulse)|stat::" build-fuzz/fuzz.log | tail -4
-        # Where did each crash happen, and does the guarded CLI survive it?
-        specula_bin=$MAIN_BUILD/specula
-        [ -x "$specula_bin" ] || specula_bin=build-asan/specula
-        inosg=0; inours=0; guarded_bad=0
-        for a in "$artifacts"/crash-* "$artifacts"/oom-* "$artifacts"/timeout-*; do
-            [ -e "$a" ] || continue
-            frames=$(ASAN_OPTIONS=detect_leaks=0 timeout 60 build-fuzz/specula_fuzz_load -timeout=5 -rss_limit_mb=2048 "$a" 2>&1 |
-                grep -E "^ +#[0-9]+ " | head -60)
-            # The first frame that is neither the fuzzer, the sanitizer, libc
-            # nor the C++ runtime (an uncaught exception unwinds through it).
-            top=$(echo "$frames" | grep -vE "libc\.so|libstdc\+\+|libgcc|asan|sanitizer|fuzzer::|operator new|malloc|in (raise|abort|__pthread_kill)" | head -1)
-            if echo "$top" | grep -qE "osgPlugins|libosg|libOpenThreads"; then inosg=$((inosg + 1));
-            else inours=$((inours + 1)); echo "fuzz: finding outside OSG's readers: $a"; echo "$frames" | head -24; fi
-            ext=osgt; head -c 6 "$a" | grep -q "#Ascii" || ext=obj
-            cp "$a" "build-fuzz/replay.$ext"
-            if [ -x "$specula_bin" ]; then
-                SPECULA_LOAD_TIMEOUT=10 timeout 120 "$specula_bin" info "build-fuzz/replay.$ext" >/dev/null 2>&1
-                g=$?
-                if [ $g -ne 0 ] && [ $g -ne 1 ]; then guarded_bad=$((guarded_bad + 1));
-                    echo "fuzz: the guarded CLI exited $g on $a"; fi
-            fi
-        done
-        echo "fuzz: $execs executions in ${FUZZ_SECONDS} s; crashes $ncrash, out-of-memory $noom, timeouts $ntimeout" \
-             "($inosg inside OSG's readers, $inours elsewhere); guarded CLI failed cleanly on all but $guarded_bad"
-        rc=0
-        [ "$inours" -eq 0 ] && [ "$guarded_bad" -eq 0 ] && [ -n "$execs" ] || rc=1
-        [ $frc -eq 0 ] || [ $frc -eq 1 ] || [ $ncrash -gt 0 ] || { echo "fuzz: libFuzzer exited $frc"; tail -20 build-fuzz/fuzz.log; rc=1; }
-        detail="$execs execs, $((ncrash + noom + ntimeout)) findings ($inosg in OSG readers, $inours elsewhere)"
-    fi
-    step_result fuzz $rc $(( $(date +%s) - t )) "$detail"
-fi
-
-# ---- 3. ThreadSanitizer --------------------------------------------------------
+# ---- 2. ThreadSanitizer --------------------------------------------------------
 if [[ " $STEPS " == *" tsan "* ]] && ! over_budget tsan; then
-    echo "== hardening 3/4: TSan build (build-tsan) and the concurrency tests"
+    echo "== hardening 2/4: TSan build (build-tsan) and the concurrency tests"
     t=$(date +%s)
     CMAKE_EXTRA="-DSPECULA_SANITIZE=thread -DSPECULA_BUILD_GUI=OFF" configure_build build-tsan specula_tests
     rc=$?
@@ -146,12 +91,77 @@ if [[ " $STEPS " == *" tsan "* ]] && ! over_budget tsan; then
     step_result tsan $rc $(( $(date +%s) - t )) "$detail"
 fi
 
-# ---- 4. AddressSanitizer + UndefinedBehaviorSanitizer --------------------------
-if [[ " $STEPS " == *" asan "* ]] && ! over_budget asan; then
-    echo "== hardening 4/4: ASan+UBSan build (build-asan) and the test suite (ctest -LE gui)"
+# ---- 3. ASan+UBSan build, and libFuzzer on it ------------------------------------
+# One clang build: ASan+UBSan everywhere plus libFuzzer's coverage hooks
+# (fuzzer-no-link), so the fuzz target and the test suite share it.
+asan_built=1
+if [[ " $STEPS " == *" fuzz "* || " $STEPS " == *" asan "* ]] && ! over_budget build; then
+    echo "== hardening 3/4: ASan+UBSan build (build-asan, clang), the fuzz target included"
     t=$(date +%s)
-    CMAKE_EXTRA="-DSPECULA_SANITIZE=address,undefined" configure_build build-asan all
-    rc=$?
+    CMAKE_EXTRA="-DCMAKE_CXX_COMPILER=clang++ -DSPECULA_BUILD_FUZZ=ON -DSPECULA_SANITIZE=address,undefined" \
+        configure_build build-asan all
+    asan_built=$?
+    step_result build $asan_built $(( $(date +%s) - t )) "$( [ $asan_built -eq 0 ] && echo "build-asan: everything, clang -O1 ASan+UBSan" || echo "build failed")"
+fi
+if [[ " $STEPS " == *" fuzz "* ]] && ! over_budget fuzz; then
+    echo "== hardening 3/4: ${FUZZ_SECONDS} s of fuzzing (build-asan/specula_fuzz_load)"
+    t=$(date +%s)
+    rc=$asan_built
+    detail="build failed"
+    if [ $rc -eq 0 ]; then
+        corpus=build-asan/fuzz-corpus
+        artifacts=build-asan/fuzz-artifacts
+        rm -rf "$corpus" "$artifacts"
+        mkdir -p "$corpus" "$artifacts"
+        # Fork mode goes on after a crash (OSG's own readers crash on some
+        # inputs: those are recorded and checked below, not fatal here).
+        ASAN_OPTIONS="detect_leaks=0:halt_on_error=1" UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1" \
+            build-asan/specula_fuzz_load "$corpus" scenes tests/fuzz/seeds -fork=1 -ignore_crashes=1 \
+            -ignore_timeouts=1 -ignore_ooms=1 -max_total_time="$FUZZ_SECONDS" -timeout=5 -rss_limit_mb=2048 \
+            -artifact_prefix="$artifacts/" -print_final_stats=1 >build-asan/fuzz.log 2>&1
+        frc=$?
+        execs=$(grep -oE "#[0-9]+" build-asan/fuzz.log | tail -1 | tr -d '#')
+        ncrash=$(find "$artifacts" -name 'crash-*' | wc -l)
+        noom=$(find "$artifacts" -name 'oom-*' | wc -l)
+        ntimeout=$(find "$artifacts" -name 'timeout-*' | wc -l)
+        grep -E "^#[0-9]+.*(DONE|pulse)|stat::" build-asan/fuzz.log | tail -4
+        # Where did each crash happen, and does the guarded CLI survive it?
+        specula_bin=$MAIN_BUILD/specula
+        [ -x "$specula_bin" ] || specula_bin=build-asan/specula
+        inosg=0; inours=0; guarded_bad=0
+        for a in "$artifacts"/crash-* "$artifacts"/oom-* "$artifacts"/timeout-*; do
+            [ -e "$a" ] || continue
+            frames=$(ASAN_OPTIONS=detect_leaks=0 timeout 60 build-asan/specula_fuzz_load -timeout=5 -rss_limit_mb=2048 "$a" 2>&1 |
+                grep -E "^ +#[0-9]+ " | head -60)
+            # The first frame that is neither the fuzzer, the sanitizer, libc
+            # nor the C++ runtime (an uncaught exception unwinds through it).
+            top=$(echo "$frames" | grep -vE "libc\.so|libstdc\+\+|libgcc|asan|sanitizer|fuzzer::|operator new|malloc|in (raise|abort|__pthread_kill)" | head -1)
+            if echo "$top" | grep -qE "osgPlugins|libosg|libOpenThreads"; then inosg=$((inosg + 1));
+            else inours=$((inours + 1)); echo "fuzz: finding outside OSG's readers: $a"; echo "$frames" | head -24; fi
+            ext=osgt; head -c 6 "$a" | grep -q "#Ascii" || ext=obj
+            cp "$a" "build-asan/fuzz-replay.$ext"
+            if [ -x "$specula_bin" ]; then
+                SPECULA_LOAD_TIMEOUT=10 timeout 120 "$specula_bin" info "build-asan/fuzz-replay.$ext" >/dev/null 2>&1
+                g=$?
+                if [ $g -ne 0 ] && [ $g -ne 1 ]; then guarded_bad=$((guarded_bad + 1));
+                    echo "fuzz: the guarded CLI exited $g on $a"; fi
+            fi
+        done
+        echo "fuzz: $execs executions in ${FUZZ_SECONDS} s; crashes $ncrash, out-of-memory $noom, timeouts $ntimeout" \
+             "($inosg inside OSG's readers, $inours elsewhere); guarded CLI failed cleanly on all but $guarded_bad"
+        rc=0
+        [ "$inours" -eq 0 ] && [ "$guarded_bad" -eq 0 ] && [ -n "$execs" ] || rc=1
+        [ $frc -eq 0 ] || [ $frc -eq 1 ] || [ $ncrash -gt 0 ] || { echo "fuzz: libFuzzer exited $frc"; tail -20 build-asan/fuzz.log; rc=1; }
+        detail="$execs execs, $((ncrash + noom + ntimeout)) findings ($inosg in OSG readers, $inours elsewhere)"
+    fi
+    step_result fuzz $rc $(( $(date +%s) - t )) "$detail"
+fi
+
+# ---- 4. The test suite under AddressSanitizer + UndefinedBehaviorSanitizer -------
+if [[ " $STEPS " == *" asan "* ]] && ! over_budget asan; then
+    echo "== hardening 4/4: the test suite in build-asan (ctest -LE gui)"
+    t=$(date +%s)
+    rc=$asan_built
     detail="build failed"
     if [ $rc -eq 0 ]; then
         export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:detect_stack_use_after_return=0"
