@@ -613,8 +613,9 @@ public:
                 const uint64_t last = n ? uint64_t(ps->index(0)) + n - 1 : 0;
                 if (n == 0 || last < nv) continue;
                 std::ostringstream msg;
-                msg << m_file << ": " << nodePathString(getNodePath()) << ": primitive set " << s << " draws vertices "
-                    << ps->index(0) << " to " << last << " but the vertex array has " << nv << " vertices";
+                msg << m_file << ": " << nodePathString(getNodePath()) << ": primitive set " << s
+                    << " uses vertex index " << last << " (it draws " << ps->index(0) << " to " << last
+                    << ") but the vertex array has " << nv << " vertices";
                 throw Error(msg.str());
             }
             for (unsigned i = 0, n = ps->getNumIndices(); i < n; ++i) {

@@ -86,7 +86,7 @@ TEST(FuzzFindings, AHugeDrawArraysCountIsRefusedAtOnce) {
         "      PrimitiveSetList 1 {\n        osg::DrawArrays {\n          UniqueID 6\n          Mode TRIANGLES\n"
         "          Count 2147483000\n        }\n      }\n";
     std::string e = errorOf(sceneText("", huge));
-    EXPECT_NE(e.find("draws vertices 0 to 2147482999 but the vertex array has 3 vertices"), std::string::npos) << e;
+    EXPECT_NE(e.find("uses vertex index 2147482999 (it draws 0 to 2147482999) but the vertex array has 3 vertices"), std::string::npos) << e;
     const std::string negativeFirst =
         "      PrimitiveSetList 1 {\n        osg::DrawArrays {\n          UniqueID 6\n          Mode TRIANGLES\n"
         "          First -5\n          Count 3\n        }\n      }\n";
