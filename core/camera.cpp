@@ -47,11 +47,15 @@ PinholeCamera::PinholeCamera(const CameraDef& def, int width, int height)
     m_tanHalfY = std::tan(radians(def.fovyDeg) * 0.5f);
     m_aspect = float(width) / float(height);
     m_pixelSpread = 2.f * m_tanHalfY / float(height);
+    m_invWidth2 = 2.f / float(width);
+    m_invHeight2 = 2.f / float(height);
+    m_halfX = m_tanHalfY * m_aspect;
 }
 
 Vec3 PinholeCamera::direction(float px, float py) const {
-    float sx = (2.f * px / float(m_width) - 1.f) * m_tanHalfY * m_aspect;
-    float sy = (1.f - 2.f * py / float(m_height)) * m_tanHalfY;
+    // Multiplications only: this runs once per primary ray.
+    float sx = (px * m_invWidth2 - 1.f) * m_halfX;
+    float sy = (1.f - py * m_invHeight2) * m_tanHalfY;
     return normalize(m_forward + m_right * sx + m_up * sy);
 }
 

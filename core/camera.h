@@ -32,6 +32,7 @@ public:
 private:
     Vec3 m_eye, m_forward, m_right, m_up;
     float m_tanHalfY = 0, m_aspect = 1, m_pixelSpread = 0;
+    float m_invWidth2 = 2, m_invHeight2 = 2, m_halfX = 0;  // 2 / width, 2 / height, tan(fovx / 2)
     int m_width = 1, m_height = 1;
 };
 

@@ -1,6 +1,8 @@
 #include "core/ray_offset.h"
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 
 namespace specula {
@@ -12,6 +14,20 @@ namespace {
 constexpr float kRelErr = 16.f * std::numeric_limits<float>::epsilon() * 0.5f;
 
 Vec3 absVec(Vec3 a) { return {std::fabs(a.x), std::fabs(a.y), std::fabs(a.z)}; }
+
+/// std::nextafter(v, +-inf) for the finite v an offset origin is, without
+/// the library call (this runs for every secondary and shadow ray).
+float nextToward(float v, bool up) {
+    if (!std::isfinite(v)) return v;
+    if (v == 0.f) return up ? std::numeric_limits<float>::denorm_min() : -std::numeric_limits<float>::denorm_min();
+    uint32_t b;
+    std::memcpy(&b, &v, sizeof b);
+    // Away from zero: one more ulp of magnitude; towards it: one less.
+    if ((v > 0.f) == up) ++b;
+    else --b;
+    std::memcpy(&v, &b, sizeof v);
+    return v;
+}
 }  // namespace
 
 SurfacePoint surfacePoint(Vec3 p0, Vec3 p1, Vec3 p2, float u, float v) {
@@ -36,8 +52,8 @@ Vec3 offsetRayOrigin(const SurfacePoint& sp, Vec3 ng, Vec3 dir) {
     Vec3 po = sp.p + offset;
     // Round away from the surface so the offset survives the addition.
     for (int i = 0; i < 3; ++i) {
-        if (offset[i] > 0) po[i] = std::nextafter(po[i], std::numeric_limits<float>::infinity());
-        else if (offset[i] < 0) po[i] = std::nextafter(po[i], -std::numeric_limits<float>::infinity());
+        if (offset[i] > 0) po[i] = nextToward(po[i], true);
+        else if (offset[i] < 0) po[i] = nextToward(po[i], false);
     }
     return po;
 }

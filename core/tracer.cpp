@@ -447,7 +447,17 @@ Ray Tracer::sampleRay(int x, int y, int k, int n) const {
 void Tracer::primaryPacket(int y, int j0, Ray* rays, Hit* hits, bool* found, int& count) const {
     const int n = m_settings.spp;
     count = std::min(Accelerator::kPacket, m_settings.width * n - j0);
-    for (int i = 0; i < count; ++i) rays[i] = sampleRay((j0 + i) / n, y, (j0 + i) % n, n);
+    if (n == 1) {
+        const Vec3 eye = m_camera.eye();
+        const float py = float(y) + 0.5f;
+        for (int i = 0; i < count; ++i) {
+            rays[i] = Ray();
+            rays[i].origin = eye;
+            rays[i].dir = m_camera.direction(float(j0 + i) + 0.5f, py);  // as sampleRay(x, y, 0, 1)
+        }
+    } else {
+        for (int i = 0; i < count; ++i) rays[i] = sampleRay((j0 + i) / n, y, (j0 + i) % n, n);
+    }
     m_accel.intersectPacket(rays, hits, found, count);
 }
 

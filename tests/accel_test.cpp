@@ -125,6 +125,13 @@ TEST(Accel, SameImageOnEveryBundledScene) {
 TEST(Accel, SameHitForTheSameRay) {
     // Primary rays over the image: hit or miss alike, and where both hit,
     // the same triangle (or, at an edge tie, the same t) and barycentrics.
+    // Edge ties are the one tolerated difference: a ray whose hit lies within
+    // 1e-5 (barycentric) of a triangle edge may be claimed by the neighbour,
+    // or by neither (OSG's intersector is not watertight across a shared
+    // edge); at most 3% of the hits may be such ties (the default scene has 3
+    // of 176 at 40x24: its tiled floor puts many edges under pixel centres),
+    // and no other ray may differ.
+    auto onEdge = [](const Hit& h) { return std::fmin(std::fmin(h.u, h.v), 1.f - h.u - h.v) < 1e-5f; };
     for (const std::string& path : bundledScenes()) {
         SCOPED_TRACE(path);
         RenderSettings s = settingsFor(AccelKind::Embree, 40, 24);
@@ -132,7 +139,7 @@ TEST(Accel, SameHitForTheSameRay) {
         Tracer tracer(em.scene, *em.accel, s);
         for (AccelKind k : {AccelKind::KdTree, AccelKind::None}) {
             std::unique_ptr<Accelerator> osgAccel = createAccelerator(k, em.scene);
-            int disagree = 0, hits = 0;
+            int disagree = 0, hits = 0, edgeTies = 0;
             for (int y = 0; y < s.height; ++y)
                 for (int x = 0; x < s.width; ++x) {
                     Ray ray = tracer.primaryRay(x, y);
@@ -140,7 +147,7 @@ TEST(Accel, SameHitForTheSameRay) {
                     bool ha = em.accel->intersect(ray, a), hb = osgAccel->intersect(ray, b);
                     hits += ha;
                     if (ha != hb) {
-                        ++disagree;
+                        ++(onEdge(ha ? a : b) ? edgeTies : disagree);
                         continue;
                     }
                     if (!ha) continue;
@@ -149,11 +156,12 @@ TEST(Accel, SameHitForTheSameRay) {
                         EXPECT_NEAR(a.u, b.u, 1e-3f);
                         EXPECT_NEAR(a.v, b.v, 1e-3f);
                     } else if (std::fabs(a.t - b.t) > 1e-4f * std::max(1.f, a.t)) {
-                        ++disagree;  // a different surface, not an edge tie
+                        ++(onEdge(a) || onEdge(b) ? edgeTies : disagree);  // a different surface
                     }
                 }
             EXPECT_GT(hits, 0);
-            EXPECT_LE(disagree, 1) << toString(k);
+            EXPECT_EQ(disagree, 0) << toString(k);
+            EXPECT_LE(edgeTies, hits * 3 / 100 + 1) << toString(k) << ": " << hits << " hits";
         }
     }
 }
