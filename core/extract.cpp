@@ -2,6 +2,7 @@
 
 #include "core/camera.h"
 #include "core/error.h"
+#include "core/loader.h"
 #include "core/photorealism.h"
 #include "core/texture_convert.h"
 
@@ -676,6 +677,7 @@ std::vector<std::string> SceneFeatures::list() const {
 RenderScene extractScene(osg::Node* root, const std::string& sourceFile, const ExtractOptions& options,
                          std::vector<std::string>& warnings) {
     if (!root) throw Error(sourceFile + ": no scene graph");
+    checkGraphStructure(root, sourceFile);  // OSG's traversals below recurse
     RenderScene scene;
     scene.root = root;
     scene.sourceFile = sourceFile;

@@ -1,6 +1,7 @@
 #include "core/loader.h"
 
 #include "core/error.h"
+#include "core/extract.h"
 
 #include <OpenImageIO/imageio.h>
 #include <osg/NodeVisitor>
@@ -18,6 +19,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <unordered_set>
 #include <cxxabi.h>
 #include <ext/stdio_filebuf.h>
 #include <fcntl.h>
@@ -227,6 +229,7 @@ osg::ref_ptr<osg::Node> readWithOsg(const std::string& path, const LoadOptions& 
     std::vector<std::string> refused = guard->refusals();
     if (!refused.empty()) throw Error(path + ": " + refused.front());
     if (!node) throw Error(path + ": OSG could not read the scene: " + readFailure(rr));
+    checkGraphStructure(node.get(), path);  // before any recursive traversal
     OversizeImageFinder finder(o.maxImageTexels);
     node->accept(finder);
     if (!finder.found.empty()) throw Error(path + ": " + finder.found);
@@ -538,7 +541,51 @@ osg::ref_ptr<osg::Node> readSceneFromMemory(const std::string& bytes, const std:
     }
     osg::ref_ptr<osg::Node> node = rr.getNode();
     if (!node) throw Error(name + ": OSG could not read the scene: " + readFailure(rr));
+    checkGraphStructure(node.get(), name);
     return node;
+}
+
+void checkGraphStructure(osg::Node* root, const std::string& file) {
+    if (!root) return;
+    struct Frame {
+        osg::Group* group;
+        unsigned next;
+    };
+    std::vector<Frame> stack;
+    std::unordered_set<const osg::Node*> onPath;
+    size_t instances = 1;
+    auto where = [&](osg::Node* last) {
+        osg::NodePath p;
+        for (const Frame& f : stack) p.push_back(f.group);
+        p.push_back(last);
+        return file + ": " + nodePathString(p);
+    };
+    auto enter = [&](osg::Node* n) {
+        if (osg::Group* g = n->asGroup()) {
+            stack.push_back({g, 0});
+            onPath.insert(g);
+        }
+    };
+    enter(root);
+    while (!stack.empty()) {
+        Frame& f = stack.back();
+        if (f.next >= f.group->getNumChildren()) {
+            onPath.erase(f.group);
+            stack.pop_back();
+            continue;
+        }
+        osg::Node* child = f.group->getChild(f.next++);
+        if (!child) continue;
+        if (onPath.count(child))
+            throw Error(where(child) + ": this " + std::string(child->className()) +
+                        " contains itself (the file's object references form a cycle)");
+        if (stack.size() >= kMaxGraphDepth)
+            throw Error(where(child) + ": nodes are nested more than " + std::to_string(kMaxGraphDepth) + " deep");
+        if (++instances > kMaxGraphInstances)
+            throw Error(file + ": the graph's shared subgraphs expand to more than " +
+                        std::to_string(kMaxGraphInstances) + " node instances");
+        enter(child);
+    }
 }
 
 }  // namespace specula

@@ -56,6 +56,17 @@ osg::ref_ptr<osg::Node> loadSceneFile(const std::string& path);
 osg::ref_ptr<osg::Node> loadSceneFile(const std::string& path, const LoadOptions& options,
                                       std::vector<std::string>* warnings = nullptr);
 
+/// Refuses a graph that OSG's own (recursive) traversals could not walk: a
+/// node that contains itself (the .osgt reader resolves UniqueID references
+/// without checking, so a corrupt file can make a group its own child),
+/// nesting deeper than kMaxGraphDepth, or shared subgraphs that expand to
+/// more than kMaxGraphInstances node instances. Iterative, so it cannot
+/// overflow the stack itself. Throws specula::Error naming the node path.
+/// Every load runs it; so does extraction.
+constexpr size_t kMaxGraphDepth = 1000;
+constexpr size_t kMaxGraphInstances = 10'000'000;
+void checkGraphStructure(osg::Node* root, const std::string& file);
+
 /// Reads a scene held in memory with the osgDB reader for `extension`
 /// ("osgt", "obj", ...), in this process and unguarded: for the fuzzer and
 /// for tests. `name` is used in messages. Throws specula::Error.

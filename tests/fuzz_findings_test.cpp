@@ -8,6 +8,8 @@
 #include "tests/test_util.h"
 
 #include <gtest/gtest.h>
+#include <osg/Geode>
+#include <osg/Group>
 
 #include <fstream>
 #include <iterator>
@@ -104,4 +106,39 @@ TEST(FuzzFindings, AnExceptionInsideOsgsReaderBecomesAnError) {
     std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     std::string e = errorOf(text);
     EXPECT_NE(e.find("failed with an uncaught exception"), std::string::npos) << e;
+}
+
+// crash-cf549a0e: a group whose child list names the group's own UniqueID
+// is its own child; every traversal (ours and OSG's getBound) recursed until
+// the stack overflowed. Also: nesting too deep for OSG's recursive visitors.
+TEST(FuzzFindings, AGroupThatContainsItselfIsRefused) {
+    const std::string text =
+        "#Ascii Scene\n#Version 161\n#Generator OpenSceneGraph 3.6.5\n\n"
+        "osg::Group {\n  UniqueID 1\n  Name \"Loop\"\n  Children 1 {\n    osg::Group {\n      UniqueID 1\n    }\n  }\n}\n";
+    std::string e = errorOf(text);
+    EXPECT_NE(e.find("contains itself"), std::string::npos) << e;
+    EXPECT_NE(e.find("Loop"), std::string::npos) << e;
+
+    osg::ref_ptr<osg::Group> root = new osg::Group;
+    osg::Group* g = root.get();
+    for (size_t i = 0; i < kMaxGraphDepth + 5; ++i) {
+        osg::ref_ptr<osg::Group> c = new osg::Group;
+        g->addChild(c);
+        g = c.get();
+    }
+    try {
+        checkGraphStructure(root.get(), "deep");
+        ADD_FAILURE() << "a graph nested deeper than the limit passed";
+    } catch (const Error& err) {
+        EXPECT_NE(std::string(err.what()).find("nested more than"), std::string::npos) << err.what();
+    }
+    // Shared instancing (a DAG) is fine: the same geode under two groups.
+    osg::ref_ptr<osg::Group> dag = new osg::Group;
+    osg::ref_ptr<osg::Group> a = new osg::Group, b = new osg::Group;
+    osg::ref_ptr<osg::Geode> shared = new osg::Geode;
+    a->addChild(shared);
+    b->addChild(shared);
+    dag->addChild(a);
+    dag->addChild(b);
+    EXPECT_NO_THROW(checkGraphStructure(dag.get(), "dag"));
 }
