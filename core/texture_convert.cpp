@@ -450,8 +450,12 @@ Texture convertTexture(const osg::Texture2D& tex, const std::string& where, size
     if (!img) throw Error(where + ": texture without an image");
     // The .osgt reader resolves UniqueID references without checking the
     // type: a corrupt file can make the Image field name a StateSet.
-    if (!dynamic_cast<const osg::Image*>(static_cast<const osg::Object*>(img)))
-        throw Error(where + ": the texture's image refers to a " + std::string(img->className()) +
+    // Looked at as the osg::Object it surely is (single inheritance: the
+    // Object is at offset 0), so no typed access happens through the
+    // possibly wrong Image pointer (UBSan's vptr check would rightly object).
+    const osg::Object* asObject = reinterpret_cast<const osg::Object*>(img);
+    if (!dynamic_cast<const osg::Image*>(asObject))
+        throw Error(where + ": the texture's image refers to a " + std::string(asObject->className()) +
                     ", not an image (a corrupt object reference in the file)");
     Texture t;
     t.name = img->getFileName().empty() ? "<embedded>" : img->getFileName();

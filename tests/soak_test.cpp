@@ -19,6 +19,14 @@
 #include <string>
 #include <vector>
 
+#if defined(__SANITIZE_ADDRESS__)
+#define SPECULA_TEST_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define SPECULA_TEST_ASAN 1
+#endif
+#endif
+
 using namespace specula;
 
 namespace {
@@ -98,6 +106,12 @@ TEST(Soak, FramesWithRandomEditsKeepMemoryFlat) {
     // caches) memory may move by allocator noise, not by frames. A leak of
     // one scene copy per frame would be megabytes by the end.
     const long boundKb = 8 * 1024;
+#ifdef SPECULA_TEST_ASAN
+    // ASan keeps freed blocks in quarantine (256 MB), so RSS grows by design;
+    // LeakSanitizer checks for leaks at exit instead. The frames still ran.
+    std::printf("soak: AddressSanitizer build, RSS flatness not asserted (quarantine); LeakSanitizer checks leaks\n");
+    return;
+#endif
     EXPECT_LE(rssEnd - rssWarm, boundKb) << "VmRSS grew from " << rssWarm << " to " << rssEnd << " kB";
     EXPECT_LE(hwmEnd - hwmWarm, boundKb) << "VmHWM grew from " << hwmWarm << " to " << hwmEnd << " kB";
 }
