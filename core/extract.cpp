@@ -19,6 +19,7 @@
 #include <osg/TriangleIndexFunctor>
 
 #include <cmath>
+#include <cstring>
 #include <map>
 #include <sstream>
 #include <tuple>
@@ -143,6 +144,20 @@ bool readArray4(const osg::Array* a, unsigned i, Vec4& out, float defaultW = 1.f
     default: return false;
     }
 }
+
+/// A LightSource's reference frame read as the integer it is stored as: a
+/// corrupt .ive can leave a value outside the enum, and loading that through
+/// the enum-typed getter is undefined behaviour (UBSan says so). Only
+/// RELATIVE_RF is relative: osgUtil::CullVisitor treats every other value
+/// as absolute.
+struct LightSourceFrame : osg::LightSource {
+    static bool relative(const osg::LightSource& ls) {
+        int v = 0;
+        static_assert(sizeof(v) == sizeof(ReferenceFrame), "enum stored as int");
+        std::memcpy(&v, &(ls.*(&LightSourceFrame::_referenceFrame)), sizeof v);
+        return v == int(RELATIVE_RF);
+    }
+};
 
 /// A vertex position of any supported vertex array, in double (double
 /// arrays keep their digits; homogeneous w divided out).
@@ -332,9 +347,7 @@ private:
         }
         // RELATIVE_RF lights follow their node path; ABSOLUTE_RF lights are
         // given in eye coordinates (the cull visitor applies no model matrix).
-        osg::Matrixd m = ls.getReferenceFrame() == osg::LightSource::RELATIVE_RF
-                             ? osg::computeLocalToWorld(getNodePath())
-                             : m_inverseView;
+        osg::Matrixd m = LightSourceFrame::relative(ls) ? osg::computeLocalToWorld(getNodePath()) : m_inverseView;
         osg::Vec4d p = osg::Vec4d(gl.getPosition()) * m;
         if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !std::isfinite(p.z()) || !std::isfinite(p.w()))
             throw Error(where(getNodePath()) + ": light position is not finite");
