@@ -554,6 +554,7 @@ void checkGraphStructure(osg::Node* root, const std::string& file) {
     std::vector<Frame> stack;
     std::unordered_set<const osg::Node*> onPath;
     size_t instances = 1;
+    std::string cycle;  // the first cycle found
     auto where = [&](osg::Node* last) {
         osg::NodePath p;
         for (const Frame& f : stack) p.push_back(f.group);
@@ -576,9 +577,15 @@ void checkGraphStructure(osg::Node* root, const std::string& file) {
         }
         osg::Node* child = f.group->getChild(f.next++);
         if (!child) continue;
-        if (onPath.count(child))
-            throw Error(where(child) + ": this " + std::string(child->className()) +
-                        " contains itself (the file's object references form a cycle)");
+        if (onPath.count(child)) {
+            // Reference counts never free a cycle: cut every back edge, so
+            // the refused graph is released, then say where the first was.
+            if (cycle.empty())
+                cycle = where(child) + ": this " + std::string(child->className()) +
+                        " contains itself (the file's object references form a cycle)";
+            f.group->removeChild(--f.next);
+            continue;
+        }
         if (stack.size() >= kMaxGraphDepth)
             throw Error(where(child) + ": nodes are nested more than " + std::to_string(kMaxGraphDepth) + " deep");
         if (++instances > kMaxGraphInstances)
@@ -586,6 +593,7 @@ void checkGraphStructure(osg::Node* root, const std::string& file) {
                         std::to_string(kMaxGraphInstances) + " node instances");
         enter(child);
     }
+    if (!cycle.empty()) throw Error(cycle);
 }
 
 }  // namespace specula

@@ -61,7 +61,8 @@ osg::ref_ptr<osg::Node> loadSceneFile(const std::string& path, const LoadOptions
 /// without checking, so a corrupt file can make a group its own child),
 /// nesting deeper than kMaxGraphDepth, or shared subgraphs that expand to
 /// more than kMaxGraphInstances node instances. Iterative, so it cannot
-/// overflow the stack itself. Throws specula::Error naming the node path.
+/// overflow the stack itself. A cyclic graph has its back edges cut before
+/// the error is thrown, so reference counting can free it. Throws specula::Error naming the node path.
 /// Every load runs it; so does extraction.
 constexpr size_t kMaxGraphDepth = 1000;
 constexpr size_t kMaxGraphInstances = 10'000'000;
