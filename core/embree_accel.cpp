@@ -4,7 +4,6 @@
 
 #include <embree3/rtcore.h>
 
-#include <algorithm>
 #include <limits>
 #include <vector>
 
@@ -81,12 +80,6 @@ public:
         RTCIntersectContext ctx;
         rtcInitIntersectContext(&ctx);
         RTCRayHit rh;
-        toEmbree(ray, rh);
-        rtcIntersect1(m_scene, &ctx, &rh);
-        return fromEmbree(rh, hit);
-    }
-
-    static void toEmbree(const Ray& ray, RTCRayHit& rh) {
         rh.ray.org_x = ray.origin.x;
         rh.ray.org_y = ray.origin.y;
         rh.ray.org_z = ray.origin.z;
@@ -101,17 +94,20 @@ public:
         rh.ray.flags = 0;
         rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
         rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+        rtcIntersect1(m_scene, &ctx, &rh);
+        return toHit(rh.hit.geomID, rh.hit.primID, rh.ray.tfar, rh.hit.u, rh.hit.v, hit);
     }
 
-    bool fromEmbree(const RTCRayHit& rh, Hit& hit) const {
-        if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) {
+    /// One of Embree's answers as a RenderScene hit (single ray or packet lane).
+    bool toHit(unsigned geomID, unsigned primID, float t, float u, float v, Hit& hit) const {
+        if (geomID == RTC_INVALID_GEOMETRY_ID) {
             hit.prim = Hit::kNone;
             return false;
         }
-        hit.prim = m_primOf[m_geomSlot[rh.hit.geomID]][rh.hit.primID];
-        hit.t = rh.ray.tfar;
-        hit.u = rh.hit.u;
-        hit.v = rh.hit.v;
+        hit.prim = m_primOf[m_geomSlot[geomID]][primID];
+        hit.t = t;
+        hit.u = u;
+        hit.v = v;
         return true;
     }
 
@@ -143,17 +139,8 @@ public:
         rtcInitIntersectContext(&ctx);
         ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
         rtcIntersect8(valid, m_scene, &ctx, &rh);
-        for (int i = 0; i < n; ++i) {
-            found[i] = rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
-            if (!found[i]) {
-                hits[i].prim = Hit::kNone;
-                continue;
-            }
-            hits[i].prim = m_primOf[m_geomSlot[rh.hit.geomID[i]]][rh.hit.primID[i]];
-            hits[i].t = rh.ray.tfar[i];
-            hits[i].u = rh.hit.u[i];
-            hits[i].v = rh.hit.v[i];
-        }
+        for (int i = 0; i < n; ++i)
+            found[i] = toHit(rh.hit.geomID[i], rh.hit.primID[i], rh.ray.tfar[i], rh.hit.u[i], rh.hit.v[i], hits[i]);
     }
 
     bool occluded(const Ray& ray) const override {

@@ -418,12 +418,7 @@ Vec3 Tracer::traceDielectric(const Ray& ray, const SurfaceHit& sh, const RayCone
     return result;
 }
 
-Ray Tracer::primaryRay(int x, int y) const {
-    Ray ray;
-    ray.origin = m_camera.eye();
-    ray.dir = m_camera.direction(float(x) + 0.5f, float(y) + 0.5f);
-    return ray;
-}
+Ray Tracer::primaryRay(int x, int y) const { return sampleRay(x, y, 0, 1); }
 
 Vec2 Tracer::samplePosition(int k, int n) {
     if (n <= 1) return {0.5f, 0.5f};
@@ -447,16 +442,9 @@ Ray Tracer::sampleRay(int x, int y, int k, int n) const {
 void Tracer::primaryPacket(int y, int j0, Ray* rays, Hit* hits, bool* found, int& count) const {
     const int n = m_settings.spp;
     count = std::min(Accelerator::kPacket, m_settings.width * n - j0);
-    if (n == 1) {
-        const Vec3 eye = m_camera.eye();
-        const float py = float(y) + 0.5f;
-        for (int i = 0; i < count; ++i) {
-            rays[i] = Ray();
-            rays[i].origin = eye;
-            rays[i].dir = m_camera.direction(float(j0 + i) + 0.5f, py);  // as sampleRay(x, y, 0, 1)
-        }
-    } else {
-        for (int i = 0; i < count; ++i) rays[i] = sampleRay((j0 + i) / n, y, (j0 + i) % n, n);
+    for (int i = 0; i < count; ++i) {
+        const int j = j0 + i;  // no division in the common one-sample case
+        rays[i] = n == 1 ? sampleRay(j, y, 0, 1) : sampleRay(j / n, y, j % n, n);
     }
     m_accel.intersectPacket(rays, hits, found, count);
 }

@@ -127,7 +127,7 @@ public:
     Vec3 tracePixel(int x, int y, RayCounts& counts, TraceRecorder* rec = nullptr) const;
     /// Pixels x0..x1-1 of row y into out[0..x1-x0): what tracePixel gives
     /// each, with the primary rays of neighbouring pixels handed to the
-    /// accelerator together (Accelerator::intersectCoherent). The renderer's path.
+    /// accelerator together (Accelerator::intersectPacket). The renderer's path.
     void traceSpan(int x0, int x1, int y, Vec3* out, RayCounts& counts) const;
 
     /// The primary ray through the centre of pixel (x, y).

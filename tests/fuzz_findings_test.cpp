@@ -34,12 +34,18 @@ const std::string kTriangles =
     "      PrimitiveSetList 1 {\n        osg::DrawArrays {\n          UniqueID 6\n          Mode TRIANGLES\n"
     "          Count 3\n        }\n      }\n";
 
-/// The error a fuzz input ends in; fails the test when it loads and renders.
-std::string errorOf(const std::string& text) {
+/// The fuzz target's settings: a tiny render on one thread.
+RenderSettings tinySettings() {
     RenderSettings s;
     s.width = 8;
     s.height = 6;
     s.threads = 1;
+    return s;
+}
+
+/// The error a fuzz input ends in; fails the test when it loads and renders.
+std::string errorOf(const std::string& text) {
+    const RenderSettings s = tinySettings();
     try {
         osg::ref_ptr<osg::Node> root = readSceneFromMemory(text, "osgt", "fuzz-input");
         PreparedScene ps = prepareSceneGraph(root.get(), "fuzz-input", s);
@@ -56,10 +62,7 @@ std::string errorOf(const std::string& text) {
 
 // The cut-down scene itself is fine: the findings below are the one change each.
 TEST(FuzzFindings, TheCutDownSceneRenders) {
-    RenderSettings s;
-    s.width = 8;
-    s.height = 6;
-    s.threads = 1;
+    const RenderSettings s = tinySettings();
     osg::ref_ptr<osg::Node> root = readSceneFromMemory(sceneText("", kTriangles), "osgt", "fuzz-input");
     PreparedScene ps = prepareSceneGraph(root.get(), "fuzz-input", s);
     EXPECT_EQ(ps.scene.triangleCount(), 1u);

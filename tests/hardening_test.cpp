@@ -29,13 +29,6 @@
 using namespace specula;
 namespace fs = std::filesystem;
 
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define SPECULA_TEST_SANITIZED 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
-#define SPECULA_TEST_SANITIZED 1
-#endif
-#endif
 
 namespace {
 

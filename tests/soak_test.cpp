@@ -19,14 +19,6 @@
 #include <string>
 #include <vector>
 
-#if defined(__SANITIZE_ADDRESS__)
-#define SPECULA_TEST_ASAN 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define SPECULA_TEST_ASAN 1
-#endif
-#endif
-
 using namespace specula;
 
 namespace {

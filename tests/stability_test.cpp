@@ -63,6 +63,20 @@ struct Transformed {
     size_t litPixels = 0;
 };
 
+/// The camera `cam` moved by `xf`, positions in double: it is as far out as the scene.
+CameraOverride movedCamera(const CameraDef& cam, const osg::Matrixd& xf) {
+    auto move = [&](Vec3 p) {
+        osg::Vec3d q = osg::Vec3d(p.x, p.y, p.z) * xf;
+        return Vec3d(q.x(), q.y(), q.z());
+    };
+    CameraOverride o;
+    o.eye = move(cam.eye);
+    o.center = move(cam.center);
+    o.up = cam.up;
+    o.fovyDeg = cam.fovyDeg;
+    return o;
+}
+
 /// Renders `file` wrapped in `xf`, the camera moved with it.
 Transformed renderTransformed(const std::string& file, const osg::Matrixd& xf, double scale, int w, int h) {
     osg::ref_ptr<osg::Node> scene = loadSceneFile(file);
@@ -71,16 +85,8 @@ Transformed renderTransformed(const std::string& file, const osg::Matrixd& xf, d
     base.height = h;
     base.threads = 2;
     PreparedScene original = prepareSceneGraph(scene.get(), file, base);
-    const CameraDef& cam = original.scene.camera;
-    auto move = [&](Vec3 p) {  // in double: the camera is as far out as the scene
-        osg::Vec3d q = osg::Vec3d(p.x, p.y, p.z) * xf;
-        return Vec3d(q.x(), q.y(), q.z());
-    };
     RenderSettings s = base;
-    s.camera.eye = move(cam.eye);
-    s.camera.center = move(cam.center);
-    s.camera.up = cam.up;
-    s.camera.fovyDeg = cam.fovyDeg;
+    s.camera = movedCamera(original.scene.camera, xf);
 
     osg::ref_ptr<osg::MatrixTransform> root = new osg::MatrixTransform(xf);
     root->addChild(loadSceneFile(file));
@@ -215,14 +221,7 @@ TEST(TranslationStability, AcceleratorsAgreeFarFromTheOrigin) {
     s.height = 32;
     s.threads = 2;
     osg::ref_ptr<osg::Node> plain = loadSceneFile(file);
-    CameraDef cam = prepareSceneGraph(plain.get(), file, s).scene.camera;
-    auto far = [&](Vec3 p) {
-        osg::Vec3d q = osg::Vec3d(p.x, p.y, p.z) * xf;
-        return Vec3d(q.x(), q.y(), q.z());
-    };
-    s.camera.eye = far(cam.eye);
-    s.camera.center = far(cam.center);
-    s.camera.up = cam.up;
+    s.camera = movedCamera(prepareSceneGraph(plain.get(), file, s).scene.camera, xf);
     osg::ref_ptr<osg::MatrixTransform> root = new osg::MatrixTransform(xf);
     root->addChild(plain.get());
     std::vector<Image> images;

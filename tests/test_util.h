@@ -13,6 +13,24 @@
 #include <string>
 #include <vector>
 
+// Which sanitizer the tests are built with (gcc defines __SANITIZE_*__,
+// clang answers __has_feature): SPECULA_TEST_ASAN under AddressSanitizer,
+// SPECULA_TEST_SANITIZED under it or ThreadSanitizer.
+#if defined(__SANITIZE_ADDRESS__)
+#define SPECULA_TEST_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define SPECULA_TEST_ASAN 1
+#endif
+#endif
+#if defined(SPECULA_TEST_ASAN) || defined(__SANITIZE_THREAD__)
+#define SPECULA_TEST_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+#define SPECULA_TEST_SANITIZED 1
+#endif
+#endif
+
 namespace specula::test {
 
 /// A quad in the plane z = `z`, from (x0,y0) to (x1,y1), normal +Z, CCW seen from above.
