@@ -4,7 +4,9 @@
 #include "core/extract.h"
 
 #include <OpenImageIO/imageio.h>
+#include <osg/Image>
 #include <osg/NodeVisitor>
+#include <osg/StateSet>
 #include <osg/Texture>
 #include <osgDB/Callbacks>
 #include <osgDB/FileNameUtils>
@@ -31,8 +33,10 @@
 #include <new>
 #include <ostream>
 #include <poll.h>
+#include <sstream>
 #include <streambuf>
 #include <sys/resource.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <typeinfo>
@@ -268,16 +272,37 @@ size_t currentAddressSpace() {
     return 0;
 }
 
+// ---- the loader process -----------------------------------------------------
+//
+// Each file is read in a worker process forked from the loader process: a
+// helper started once per program and kept (a fork server). A fork copies
+// only the calling thread, so a forked copy of a busy multi-threaded process
+// may inherit locks held by threads that do not exist in it (the
+// allocator's, the sanitizers', OSG's registry mutexes, TBB's) and may only
+// make async-signal-safe calls; reading a file with osgDB is far from that.
+// The loader process runs nothing on other threads (its only other threads
+// are the idle pool that log4cplus, linked in through OpenImageIO, starts in
+// every process at load time), so its forks are safe. It is this program
+// started afresh: a fork and an immediate exec of /proc/self/exe in loader
+// mode, recognised by an environment marker and an argument before main()
+// runs. That costs one program start (~0.4 s here, mostly dynamic linking
+// of OpenImageIO's dependencies), once per process.
+//
+// Protocol over a SOCK_SEQPACKET socket pair: a request is one message
+// "cwd\0path\0ext\0budget\0texels" carrying the result file's and the
+// message pipe's descriptors (SCM_RIGHTS); the loader process answers
+// "P<pid>" once the worker runs (or "F<errno>" if it could not fork) and
+// "S<wait status> <max RSS in kB>" when the worker has ended.
+constexpr const char* kServerMarkerEnv = "SPECULA_LOADER_CHILD";
+constexpr const char* kServerMarkerArg = "--specula-loader-server";
+
 [[noreturn]] void childMain(const std::string& path, const std::string& ext, const LoadOptions& o, size_t budget,
                             int dataFd, int msgFd) {
-    // Nothing of the reader's may reach our stdout (verbs print JSON there):
-    // OSG's notices go to stdout by default.
-    ::dup2(2, 1);
     struct rlimit noCore {0, 0};
     ::setrlimit(RLIMIT_CORE, &noCore);
 #ifndef SPECULA_SANITIZED
-    // The child inherits the parent's address space, so the limit is what
-    // it has plus the budget.
+    // The limit is what the worker already maps (the loader process's
+    // libraries) plus the budget.
     if (size_t have = currentAddressSpace()) {
         struct rlimit as {rlim_t(have + budget), rlim_t(have + budget)};
         ::setrlimit(RLIMIT_AS, &as);
@@ -317,9 +342,226 @@ size_t currentAddressSpace() {
         sendMessage(msgFd, 'E', path + ": " + readerName(ext) + " failed with an uncaught exception of unknown type");
         code = 2;
     }
-    // _exit: no atexit handlers, static destructors or stdio flushes of the
-    // parent's state copied into this process.
+    // _exit: the loader process does nothing but this read, so it skips
+    // static destructors and atexit handlers (LeakSanitizer's among them:
+    // the graph it read is still referenced here by design).
     ::_exit(code);
+}
+
+bool parseSize(const char* s, size_t& out) {
+    if (!s || !*s) return false;
+    char* end = nullptr;
+    errno = 0;
+    unsigned long long v = std::strtoull(s, &end, 10);
+    if (errno || *end) return false;
+    out = size_t(v);
+    return true;
+}
+
+bool sendPacket(int sock, const std::string& m, const int* fds = nullptr, int nfds = 0) {
+    iovec iov{const_cast<char*>(m.data()), m.size()};
+    msghdr msg{};
+    msg.msg_iov = &iov;
+    msg.msg_iovlen = 1;
+    alignas(cmsghdr) char control[CMSG_SPACE(2 * sizeof(int))] = {};
+    if (nfds > 0) {
+        msg.msg_control = control;
+        msg.msg_controllen = CMSG_SPACE(size_t(nfds) * sizeof(int));
+        cmsghdr* c = CMSG_FIRSTHDR(&msg);
+        c->cmsg_level = SOL_SOCKET;
+        c->cmsg_type = SCM_RIGHTS;
+        c->cmsg_len = CMSG_LEN(size_t(nfds) * sizeof(int));
+        std::memcpy(CMSG_DATA(c), fds, size_t(nfds) * sizeof(int));
+    }
+    for (;;) {
+        ssize_t n = ::sendmsg(sock, &msg, MSG_NOSIGNAL);
+        if (n < 0 && errno == EINTR) continue;
+        return n == ssize_t(m.size());
+    }
+}
+
+/// One message (and up to two descriptors). Returns its length, 0 at end of
+/// stream, -1 on error.
+ssize_t recvPacket(int sock, std::string& m, int* fds = nullptr, int* nfds = nullptr) {
+    char buf[16384];
+    iovec iov{buf, sizeof buf};
+    msghdr msg{};
+    msg.msg_iov = &iov;
+    msg.msg_iovlen = 1;
+    alignas(cmsghdr) char control[CMSG_SPACE(2 * sizeof(int))] = {};
+    msg.msg_control = control;
+    msg.msg_controllen = sizeof control;
+    ssize_t n;
+    do n = ::recvmsg(sock, &msg, MSG_CMSG_CLOEXEC);
+    while (n < 0 && errno == EINTR);
+    if (nfds) *nfds = 0;
+    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c; c = CMSG_NXTHDR(&msg, c))
+        if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_RIGHTS) {
+            int k = int((c->cmsg_len - CMSG_LEN(0)) / sizeof(int));
+            for (int i = 0; i < k; ++i) {
+                int fd;
+                std::memcpy(&fd, CMSG_DATA(c) + size_t(i) * sizeof(int), sizeof fd);
+                if (fds && nfds && *nfds < 2) fds[(*nfds)++] = fd;
+                else ::close(fd);
+            }
+        }
+    if (n > 0) m.assign(buf, size_t(n));
+    return n;
+}
+
+/// stdin from /dev/null, stdout onto stderr (OSG's notices go to stdout, and
+/// verbs print JSON there), and no other inherited descriptor but `keep`: an
+/// inherited pipe end would keep its reader waiting for an end of file for
+/// as long as this process lives. Async-signal-safe.
+void detachDescriptors(int keep) {
+    int devnull = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
+    if (devnull >= 0) {
+        ::dup2(devnull, 0);
+        if (devnull != 0) ::close(devnull);
+    }
+    ::dup2(2, 1);
+    if (keep > 3) ::close_range(3, unsigned(keep - 1), 0);
+    ::close_range(unsigned(keep + 1), ~0u, 0);
+}
+
+[[noreturn]] void serverMain(int sock) {
+    for (;;) {
+        std::string rq;
+        int fds[2] = {-1, -1}, nfds = 0;
+        ssize_t n = recvPacket(sock, rq, fds, &nfds);
+        if (n <= 0) ::_exit(0);  // the program closed its end (or ended)
+        std::vector<std::string> f;
+        for (size_t at = 0; at <= rq.size();) {
+            size_t end = rq.find('\0', at);
+            if (end == std::string::npos) end = rq.size();
+            f.push_back(rq.substr(at, end - at));
+            at = end + 1;
+        }
+        size_t budget = 0, texels = 0;
+        if (nfds != 2 || f.size() != 5 || !parseSize(f[3].c_str(), budget) || !parseSize(f[4].c_str(), texels)) {
+            for (int i = 0; i < nfds; ++i) ::close(fds[i]);
+            sendPacket(sock, "F" + std::to_string(EINVAL));
+            continue;
+        }
+        pid_t pid = ::fork();
+        if (pid == 0) {
+            ::close(sock);
+            if (::chdir(f[0].c_str()) != 0) {
+                sendMessage(fds[1], 'E', f[1] + ": cannot start the loader: cannot enter the working folder " + f[0] +
+                                             ": " + std::strerror(errno));
+                ::_exit(2);
+            }
+            LoadOptions o;
+            o.maxImageTexels = texels;
+            childMain(f[1], f[2], o, budget, fds[0], fds[1]);
+        }
+        const int forkErrno = errno;
+        ::close(fds[0]);
+        ::close(fds[1]);  // the worker holds the pipe: its exit ends the parent's read
+        if (pid < 0) {
+            sendPacket(sock, "F" + std::to_string(forkErrno));
+            continue;
+        }
+        sendPacket(sock, "P" + std::to_string(pid));
+        int status = 0;
+        struct rusage ru {};
+        while (::wait4(pid, &status, 0, &ru) < 0 && errno == EINTR) {
+        }
+        sendPacket(sock, "S" + std::to_string(status) + " " + std::to_string(ru.ru_maxrss));
+    }
+}
+
+/// The loader process's entry when started by exec, run by the C runtime
+/// before main() (glibc passes argc, argv and envp to constructors). In any
+/// other process the marker is absent and it returns at once.
+__attribute__((constructor)) void loaderProcessEntry(int argc, char** argv, char**) {
+    const char* marker = std::getenv(kServerMarkerEnv);
+    if (!marker || std::strcmp(marker, "1") != 0 || argc < 2 || std::strcmp(argv[1], kServerMarkerArg) != 0) return;
+    ::unsetenv(kServerMarkerEnv);
+    size_t sock = 0;
+    struct stat st {};
+    if (argc != 3 || !parseSize(argv[2], sock) || sock > 1u << 20 || ::fstat(int(sock), &st) != 0 ||
+        !S_ISSOCK(st.st_mode)) {
+        std::fprintf(stderr, "specula loader process: malformed arguments (it is started by the program itself)\n");
+        ::_exit(5);
+    }
+    ::fcntl(int(sock), F_SETFD, FD_CLOEXEC);
+    serverMain(int(sock));
+}
+
+/// This program's connection to its loader process.
+struct LoaderServer {
+    pid_t pid = -1;
+    int sock = -1;
+    pid_t owner = -1;  // the process that started it (a forked copy of us must start its own)
+};
+
+LoaderServer& loaderServer() {
+    static LoaderServer s;
+    return s;
+}
+
+void stopServer(LoaderServer& s, bool kill) {
+    if (s.owner != ::getpid()) {  // inherited through a fork: not ours to stop
+        if (s.sock >= 0) ::close(s.sock);
+        s = LoaderServer{};
+        return;
+    }
+    if (s.sock >= 0) ::close(s.sock);  // a live loader process ends on this
+    if (s.pid > 0) {
+        if (kill) ::kill(s.pid, SIGKILL);
+        while (::waitpid(s.pid, nullptr, 0) < 0 && errno == EINTR) {
+        }
+    }
+    s = LoaderServer{};
+}
+
+void startServer(LoaderServer& s, const std::string& path) {
+    int sv[2];
+    if (::socketpair(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0, sv) != 0)
+        throw Error(path + ": cannot start the loader process: " + std::strerror(errno));
+    // Everything the exec needs is made before the fork: the copy calls only
+    // async-signal-safe functions.
+    const std::string sockArg = std::to_string(sv[1]);
+    const char* argv[] = {"specula-loader", kServerMarkerArg, sockArg.c_str(), nullptr};
+    const std::string markerEntry = std::string(kServerMarkerEnv) + "=1";
+    std::vector<const char*> env;
+    for (char** e = environ; e && *e; ++e)
+        if (std::strncmp(*e, kServerMarkerEnv, std::strlen(kServerMarkerEnv)) != 0) env.push_back(*e);
+    env.push_back(markerEntry.c_str());
+    env.push_back(nullptr);
+
+    std::fflush(nullptr);  // nothing buffered is written twice
+    pid_t pid = ::fork();
+    if (pid == 0) {
+        ::close(sv[0]);
+        detachDescriptors(sv[1]);
+        ::fcntl(sv[1], F_SETFD, 0);  // survives the exec
+        ::execve("/proc/self/exe", const_cast<char* const*>(argv), const_cast<char* const*>(env.data()));
+        ::_exit(127);  // the parent sees the socket close
+    }
+    const int forkErrno = errno;
+    ::close(sv[1]);
+    if (pid < 0) {
+        ::close(sv[0]);
+        throw Error(path + ": cannot start the loader process: " + std::strerror(forkErrno));
+    }
+    s.pid = pid;
+    s.sock = sv[0];
+    s.owner = ::getpid();
+}
+
+/// Waits up to `ms` for one message from the loader process: 1 got it, 0
+/// timed out, -1 the loader process is gone.
+int awaitReply(int sock, std::string& m, int ms) {
+    pollfd pfd{sock, POLLIN, 0};
+    for (;;) {
+        int r = ::poll(&pfd, 1, ms);
+        if (r < 0 && errno == EINTR) continue;
+        if (r == 0) return 0;
+        if (r < 0) return -1;
+        return recvPacket(sock, m) > 0 ? 1 : -1;
+    }
 }
 
 // ---- the parent ------------------------------------------------------------
@@ -373,17 +615,13 @@ size_t defaultBudget() {
 
 osg::ref_ptr<osg::Node> isolatedRead(const std::string& path, const std::string& ext, const LoadOptions& o,
                                      std::vector<std::string>& warnings) {
-    // Load the .osgb plugin here, before forking, so the child does not
-    // dlopen after a fork and the parent can read what it sends.
+    // The parent reads what the child sends with the .osgb plugin: fail
+    // before starting a child if there is none.
     osgDB::ReaderWriter* osgb = osgDB::Registry::instance()->getReaderWriterForExtension("osgb");
     if (!osgb) throw Error(path + ": OSG has no .osgb plugin, which the guarded loader needs");
     const size_t budget = o.memoryBudgetBytes ? o.memoryBudgetBytes : defaultBudget();
-    // One guarded load at a time, and no other osgDB use in this process
-    // while it forks: a fork copies only the calling thread, so another thread
-    // inside osgDB (holding the registry's plugin or wrapper mutexes) at the
-    // moment of the fork would leave the child deadlocked on them. The caller
-    // (loadSceneFile) already holds osgDbMutex(); taken again here for any
-    // other caller.
+    // One guarded load at a time (the caller, loadSceneFile, already holds
+    // osgDbMutex(); taken again here for any other caller).
     std::lock_guard<std::recursive_mutex> oneAtATime(osgDbMutex());
 
     // The child's result goes to an unlinked temporary file: nothing is left
@@ -400,19 +638,44 @@ osg::ref_ptr<osg::Node> isolatedRead(const std::string& path, const std::string&
             if (fd >= 0) ::close(fd);
         }
     } dataGuard{dataFd};
-    int msgPipe[2];
-    if (::pipe2(msgPipe, O_CLOEXEC) != 0) throw Error(path + ": cannot start the loader: " + std::strerror(errno));
-    std::fflush(nullptr);  // so the child's copy of stdio buffers is empty
-    pid_t pid = ::fork();
-    if (pid == 0) {
-        ::close(msgPipe[0]);
-        childMain(path, ext, o, budget, dataFd, msgPipe[1]);
-    }
-    int forkErrno = errno;
-    ::close(msgPipe[1]);
-    if (pid < 0) {
-        ::close(msgPipe[0]);
-        throw Error(path + ": cannot start the loader process: " + std::strerror(forkErrno));
+    char cwdBuf[4096];
+    if (!::getcwd(cwdBuf, sizeof cwdBuf))
+        throw Error(path + ": cannot start the loader: the working folder is unknown: " + std::strerror(errno));
+    std::string request = std::string(cwdBuf) + '\0' + path + '\0' + ext + '\0' + std::to_string(budget) + '\0' +
+                          std::to_string(o.maxImageTexels);
+
+    // Hand the request to the loader process; start it (again) if there is
+    // none or it has gone (killed from outside, say), once.
+    LoaderServer& server = loaderServer();
+    int msgPipe[2] = {-1, -1};
+    pid_t pid = -1;
+    std::string reply;
+    for (int attempt = 0; attempt < 2 && pid < 0; ++attempt) {
+        if (server.sock >= 0 && server.owner != ::getpid()) stopServer(server, false);
+        if (server.sock < 0) startServer(server, path);
+        if (::pipe2(msgPipe, O_CLOEXEC) != 0)
+            throw Error(path + ": cannot start the loader: " + std::strerror(errno));
+        const int fds[2] = {dataFd, msgPipe[1]};
+        bool sent = sendPacket(server.sock, request, fds, 2);
+        ::close(msgPipe[1]);  // the worker's copy is the one that counts
+        int got = sent ? awaitReply(server.sock, reply, 60000) : -1;
+        if (got == 1 && reply[0] == 'P') {
+            size_t v = 0;
+            if (parseSize(reply.c_str() + 1, v)) pid = pid_t(v);
+        }
+        if (pid < 0) {
+            ::close(msgPipe[0]);
+            if (got == 1 && reply[0] == 'F') {
+                size_t e = 0;
+                parseSize(reply.c_str() + 1, e);
+                throw Error(path + ": cannot start the loader process: " + std::strerror(int(e)));
+            }
+            // Gone, or not answering: replace it.
+            stopServer(server, true);
+            if (attempt == 1)
+                throw Error(path + ": cannot start the loader process: this program (/proc/self/exe) did not "
+                                   "start in loader mode");
+        }
     }
 
     // Read the messages until the child closes its end (it exits) or the
@@ -441,9 +704,16 @@ osg::ref_ptr<osg::Node> isolatedRead(const std::string& path, const std::string&
     }
     if (timedOut) ::kill(pid, SIGKILL);
     ::close(msgPipe[0]);
+    // The worker's end, as its parent (the loader process) saw it.
     int status = 0;
-    struct rusage ru {};
-    while (::wait4(pid, &status, 0, &ru) < 0 && errno == EINTR) {
+    size_t maxRssKb = 0;
+    {
+        int got = awaitReply(server.sock, reply, 60000);
+        std::istringstream in(got == 1 && reply[0] == 'S' ? reply.substr(1) : std::string());
+        if (!(in >> status >> maxRssKb)) {
+            stopServer(server, true);
+            throw Error(path + ": the loader process ended before it reported how the read went");
+        }
     }
 
     std::string error;
@@ -466,7 +736,7 @@ osg::ref_ptr<osg::Node> isolatedRead(const std::string& path, const std::string&
         int sig = WTERMSIG(status);
         std::string what = sig == SIGABRT ? "aborted" : sig == SIGKILL ? "was killed" : "crashed";
         std::string memory;
-        size_t peak = size_t(ru.ru_maxrss) * 1024;
+        size_t peak = maxRssKb * 1024;
         if (sig == SIGKILL || peak > budget / 10 * 9)
             memory = "; it had used " + megabytes(peak) + " of its " + megabytes(budget) + " memory budget";
         throw Error(path + ": " + readerName(ext) + " " + what + " (" + signalDescription(sig) +
@@ -512,7 +782,7 @@ osg::ref_ptr<osg::Node> loadSceneFile(const std::string& path) { return loadScen
 
 osg::ref_ptr<osg::Node> loadSceneFile(const std::string& path, const LoadOptions& options,
                                       std::vector<std::string>* warnings) {
-    // Every osgDB use of a load (the reader lookup, the fork, reading the
+    // Every osgDB use of a load (the reader lookup, the child's start, reading the
     // child's result) under one lock: see osgDbMutex().
     std::lock_guard<std::recursive_mutex> osgDb(osgDbMutex());
     std::string ext = checkSceneFile(path);
@@ -545,6 +815,45 @@ osg::ref_ptr<osg::Node> readSceneFromMemory(const std::string& bytes, const std:
     return node;
 }
 
+namespace {
+
+/// Graphs refused because a texture's image reference names an object of
+/// another type. OSG's reader has already called Image::addClient through
+/// that pointer (writing into the other object), and destroying the graph
+/// would run Texture's destructor, which calls removeClient and a virtual of
+/// Image through it again: so such a graph is never destroyed but kept here,
+/// reachable, for the rest of the process (a corrupt file costs its size,
+/// once per load; a crash would cost the session).
+std::vector<osg::ref_ptr<osg::Node>>& corruptGraphs() {
+    static std::vector<osg::ref_ptr<osg::Node>> kept;
+    return kept;
+}
+std::mutex& corruptGraphsMutex() {
+    static std::mutex m;
+    return m;
+}
+
+/// The first texture image of `ss` that is not an osg::Image, as
+/// "a <class>", or empty. Looked at as the osg::Object it surely is (single
+/// inheritance puts the Object at offset 0), so nothing is called through
+/// the possibly mistyped Image pointer.
+std::string mistypedTextureImage(const osg::StateSet* ss) {
+    if (!ss) return {};
+    for (const auto& unit : ss->getTextureAttributeList())
+        for (const auto& attr : unit) {
+            const osg::Texture* tex = attr.second.first.valid() ? attr.second.first->asTexture() : nullptr;
+            for (unsigned i = 0; tex && i < tex->getNumImages(); ++i) {
+                const osg::Image* img = tex->getImage(i);
+                if (!img) continue;
+                const osg::Object* asObject = reinterpret_cast<const osg::Object*>(img);
+                if (!dynamic_cast<const osg::Image*>(asObject)) return "a " + std::string(asObject->className());
+            }
+        }
+    return {};
+}
+
+}  // namespace
+
 void checkGraphStructure(osg::Node* root, const std::string& file) {
     if (!root) return;
     struct Frame {
@@ -567,6 +876,15 @@ void checkGraphStructure(osg::Node* root, const std::string& file) {
             onPath.insert(g);
         }
     };
+    std::string mistyped;  // the first texture image that is not an image
+    auto checkImages = [&](osg::Node* n) {
+        if (!mistyped.empty()) return;
+        std::string what = mistypedTextureImage(n->getStateSet());
+        if (!what.empty())
+            mistyped = where(n) + ": its texture's image refers to " + what +
+                       ", not an image (a corrupt object reference in the file)";
+    };
+    checkImages(root);
     enter(root);
     while (!stack.empty()) {
         Frame& f = stack.back();
@@ -591,7 +909,13 @@ void checkGraphStructure(osg::Node* root, const std::string& file) {
         if (++instances > kMaxGraphInstances)
             throw Error(file + ": the graph's shared subgraphs expand to more than " +
                         std::to_string(kMaxGraphInstances) + " node instances");
+        checkImages(child);
         enter(child);
+    }
+    if (!mistyped.empty()) {
+        std::lock_guard<std::mutex> lock(corruptGraphsMutex());
+        corruptGraphs().push_back(root);
+        throw Error(mistyped);
     }
     if (!cycle.empty()) throw Error(cycle);
 }

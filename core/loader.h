@@ -4,8 +4,11 @@
 ///
 /// OSG's readers crash, hang and abort on corrupted input (PLATFORM.md,
 /// "Files that fight back"), and a try/catch cannot stop a segfault inside a
-/// plugin. So by default the file is read in a forked child process with a
-/// memory limit and a wall-clock timeout: the child reads it with osgDB,
+/// plugin. So by default the file is read in a child process with a
+/// memory limit and a wall-clock timeout. The child is this program
+/// re-executed in loader mode (fork, then exec at once, so none of this
+/// process's threads, locks or allocator state is copied into it; see
+/// loader.cpp). It reads the file with osgDB,
 /// checks the texture images against the budget, and sends the graph back as
 /// .osgb with the image data embedded; the parent reads that well-formed
 /// stream. A crash, hang, abort or out-of-memory in the child becomes a
@@ -26,7 +29,7 @@ namespace specula {
 
 struct LoadOptions {
     /// Read in a child process (the default). False reads in this process:
-    /// faster by a fork and a re-serialisation, but a crashing plugin crashes us.
+    /// faster by a process start and a re-serialisation, but a crashing plugin crashes us.
     bool isolate = true;
     double timeoutSeconds = 120;
     /// Address space the child may add to what it inherits (RLIMIT_AS). 0: the
@@ -45,11 +48,9 @@ LoadOptions defaultLoadOptions();
 /// Reads a scene file. Throws specula::Error on failure; never returns null.
 /// Texture images that could not be read are reported in `warnings` (the
 /// scene still loads, as OSG's viewer would show it, untextured there).
-/// Held by every load around its osgDB use, fork included. The guarded
-/// loader forks, and a fork copies only the calling thread: another thread
-/// inside osgDB at that moment (holding the registry's mutexes) would leave
-/// the child deadlocked. Code that uses osgDB on a thread that may run while
-/// another thread loads (a scene save, say) holds it too.
+/// Held by every load around its osgDB use, so loads run one at a time and
+/// never beside another thread's osgDB use. Code that uses osgDB on a thread
+/// that may run while another thread loads (a scene save, say) holds it too.
 std::recursive_mutex& osgDbMutex();
 
 osg::ref_ptr<osg::Node> loadSceneFile(const std::string& path);
@@ -60,7 +61,10 @@ osg::ref_ptr<osg::Node> loadSceneFile(const std::string& path, const LoadOptions
 /// node that contains itself (the .osgt reader resolves UniqueID references
 /// without checking, so a corrupt file can make a group its own child),
 /// nesting deeper than kMaxGraphDepth, or shared subgraphs that expand to
-/// more than kMaxGraphInstances node instances. Iterative, so it cannot
+/// more than kMaxGraphInstances node instances, or a texture whose image
+/// reference names an object of another type (the same reader's doing;
+/// such a graph cannot be destroyed safely, so it is kept alive, reachable,
+/// until the process ends). Iterative, so it cannot
 /// overflow the stack itself. A cyclic graph has its back edges cut before
 /// the error is thrown, so reference counting can free it. Throws specula::Error naming the node path.
 /// Every load runs it; so does extraction.

@@ -165,12 +165,11 @@ TEST(RenderCancel, CancelFromAnotherThreadWhileRendering) {
 }
 
 TEST(LoaderConcurrency, GuardedLoadsFromTwoThreadsWhileRendering) {
-    // The guarded loader forks while other threads run (the workbench loads
-    // on the UI thread while its renderer works): both loads must succeed.
-#if defined(__SANITIZE_THREAD__)
-    GTEST_SKIP() << "ThreadSanitizer does not support fork() in a multi-threaded process: the child can "
-                    "deadlock inside TSan's runtime (the plain build runs this test)";
-#endif
+    // The guarded loader starts its child while other threads run (the
+    // workbench loads on the UI thread while its renderer works): both loads
+    // must succeed. The child is re-executed at once after the fork, so this
+    // holds under the sanitizers too, whose runtimes' locks a bare forked
+    // copy could inherit held.
     RenderSettings s = smallSettings(2);
     ThreadPool pool(2);
     std::atomic<bool> stop{false};

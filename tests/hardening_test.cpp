@@ -15,10 +15,15 @@
 #include <osgDB/ReadFile>
 #include <osgDB/WriteFile>
 
+#include <algorithm>
+#include <chrono>
 #include <csignal>
 #include <cstdlib>
 #include <fstream>
 #include <functional>
+#include <iterator>
+#include <sstream>
+#include <thread>
 #include <filesystem>
 #include <sys/resource.h>
 #include <sys/stat.h>
@@ -262,14 +267,93 @@ TEST(HardeningLoader, AHangingReaderIsStoppedByTheTimeout) {
     ASSERT_TRUE(osgDB::writeNodeFile(*proxy, scene));
     LoadOptions o = defaultLoadOptions();
     o.timeoutSeconds = 1.5;
+    // While the worker hangs, look at the process it was forked from: the
+    // loader process, this program started afresh in loader mode (so it holds
+    // none of this multi-threaded process's locks), a child of this one.
+    std::string serverCmdline;
+    std::thread watcher([&] {
+        const std::string me = std::to_string(getpid());
+        for (int tries = 0; tries < 100 && serverCmdline.empty(); ++tries) {
+            std::this_thread::sleep_for(std::chrono::milliseconds(10));
+            for (const auto& entry : fs::directory_iterator("/proc")) {
+                const std::string pid = entry.path().filename().string();
+                if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
+                std::ifstream status(entry.path() / "status");
+                std::string line;
+                bool mine = false;
+                while (std::getline(status, line))
+                    if (line.rfind("PPid:", 0) == 0) mine = line.substr(line.find_first_of("0123456789")) == me;
+                if (!mine) continue;
+                std::ifstream cmd(entry.path() / "cmdline");
+                std::string all((std::istreambuf_iterator<char>(cmd)), std::istreambuf_iterator<char>());
+                if (all.find("--specula-loader-server") != std::string::npos) serverCmdline = all;
+            }
+        }
+    });
     double t0 = nowSeconds();
     std::string e = loadError(scene, o);
     double took = nowSeconds() - t0;
+    watcher.join();
+    std::replace(serverCmdline.begin(), serverCmdline.end(), '\0', ' ');
+    EXPECT_EQ(serverCmdline.rfind("specula-loader --specula-loader-server ", 0), 0u) << serverCmdline;
     EXPECT_NE(e.find("proxy.osgt"), std::string::npos) << e;
     EXPECT_NE(e.find("did not finish within 1.5 s"), std::string::npos) << e;
     EXPECT_LT(took, 10.0);
     // The process is fine afterwards.
     EXPECT_TRUE(loadSceneFile(test::sourcePath("scenes/two-mirrors.osgt")));
+}
+
+TEST(HardeningLoader, TheLoaderMarkerInTheUsersEnvironmentChangesNothing) {
+    // The loader process is recognised by an environment marker *and* its
+    // argument; a marker left in the environment alone is ignored, and the
+    // child does not pass it on.
+    std::string out;
+    EXPECT_EQ(test::runSpecula("info " + test::sourcePath("scenes/two-mirrors.osgt") + " --json", &out), 0) << out;
+    std::string withMarker;
+    EXPECT_EQ(test::runSpecula("info " + test::sourcePath("scenes/two-mirrors.osgt") + " --json", &withMarker,
+                               "SPECULA_LOADER_CHILD=1"),
+              0)
+        << withMarker;
+    auto untimed = [](const std::string& json) {  // without the lines that hold timings
+        std::istringstream in(json);
+        std::string line, kept;
+        while (std::getline(in, line))
+            if (line.find("_ms\"") == std::string::npos) kept += line + "\n";
+        return kept;
+    };
+    EXPECT_EQ(untimed(out), untimed(withMarker));
+    EXPECT_NE(untimed(out).find("\"triangles\": 2112"), std::string::npos) << out;
+    // Loader mode with arguments that do not parse fails at once and says so.
+    std::string bad;
+    EXPECT_EQ(test::runSpecula("--specula-loader-server 0", &bad, "SPECULA_LOADER_CHILD=1"), 5) << bad;
+    EXPECT_NE(bad.find("malformed arguments"), std::string::npos) << bad;
+}
+
+TEST(HardeningLoader, ALoaderProcessKilledFromOutsideIsReplaced) {
+    const std::string scene = test::sourcePath("scenes/two-mirrors.osgt");
+    ASSERT_TRUE(loadSceneFile(scene));
+    // Find the loader process (a child of this one) and kill it.
+    const std::string me = std::to_string(getpid());
+    int killed = 0;
+    for (const auto& entry : fs::directory_iterator("/proc")) {
+        const std::string pid = entry.path().filename().string();
+        if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
+        std::ifstream status(entry.path() / "status");
+        std::string line;
+        bool mine = false;
+        while (std::getline(status, line))
+            if (line.rfind("PPid:", 0) == 0) mine = line.substr(line.find_first_of("0123456789")) == me;
+        std::ifstream cmd(entry.path() / "cmdline");
+        std::string all((std::istreambuf_iterator<char>(cmd)), std::istreambuf_iterator<char>());
+        if (mine && all.find("--specula-loader-server") != std::string::npos && ::kill(std::stoi(pid), SIGKILL) == 0)
+            ++killed;
+    }
+    EXPECT_EQ(killed, 1);
+    // The next load notices, starts a new one and succeeds.
+    std::vector<std::string> warnings;
+    osg::ref_ptr<osg::Node> n = loadSceneFile(scene, defaultLoadOptions(), &warnings);
+    ASSERT_TRUE(n);
+    EXPECT_TRUE(warnings.empty());
 }
 
 TEST(HardeningLoader, GuardedLoadRendersTheBundledScenesIdentically) {

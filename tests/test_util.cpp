@@ -176,8 +176,8 @@ std::vector<std::vector<std::string>> parseCsv(const std::string& text) {
     return rows;
 }
 
-int runSpecula(const std::string& args, std::string* output) {
-    std::string cmd = std::string(SPECULA_BINARY) + " " + args + " 2>&1";
+int runSpecula(const std::string& args, std::string* output, const std::string& environment) {
+    std::string cmd = (environment.empty() ? std::string() : "env " + environment + " ") + SPECULA_BINARY + " " + args + " 2>&1";
     FILE* p = popen(cmd.c_str(), "r");
     if (!p) return -1;
     std::string out;

@@ -82,7 +82,8 @@ int byteOf(float v);
 /// Absolute path of a file in the repository.
 std::string sourcePath(const std::string& rel);
 /// Runs the CLI; returns its exit code and fills `output` with stdout+stderr.
-int runSpecula(const std::string& args, std::string* output = nullptr);
+/// `environment`: "NAME=value ..." set for that run only.
+int runSpecula(const std::string& args, std::string* output = nullptr, const std::string& environment = "");
 
 /// A graph prepared with `settings` and a Tracer over it, for tracing single
 /// rays and pixels without rendering whole images.
