@@ -4,7 +4,10 @@
 
 #include <embree3/rtcore.h>
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
+#include <utility>
 #include <vector>
 
 namespace specula {
@@ -71,6 +74,7 @@ public:
             throw Error("Embree: building the BVH failed (error " + std::to_string(int(err)) +
                         (err == RTC_ERROR_OUT_OF_MEMORY ? ", out of memory" : "") + ")");
         }
+        setPacketBounds(scene);
     }
     ~EmbreeAccelerator() override { release(); }
 
@@ -115,6 +119,18 @@ public:
     /// coherent rays it traverses the BVH once for all of them.
     void intersectPacket(const Ray* rays, Hit* hits, bool* found, int n) const override {
         static_assert(kPacket == 8, "rtcIntersect8");
+        // A packet none of whose rays comes near the scene's box misses
+        // everything: answered without the packet's set-up and Embree's call
+        // (most primary packets of a scene framed with sky around it).
+        bool any = false;
+        for (int i = 0; i < n && !any; ++i) any = mayEnterBounds(rays[i]);
+        if (!any) {
+            for (int i = 0; i < n; ++i) {
+                hits[i].prim = Hit::kNone;
+                found[i] = false;
+            }
+            return;
+        }
         alignas(32) int valid[8];
         alignas(32) RTCRayHit8 rh;
         for (int i = 0; i < 8; ++i) {
@@ -164,6 +180,47 @@ public:
     }
 
 private:
+    /// The box of all vertices, grown by 1e-3 of its largest extent plus
+    /// 1e-5 of its largest coordinate: far beyond the rounding of the slab
+    /// test below, so the test can only err towards "may enter".
+    void setPacketBounds(const RenderScene& scene) {
+        if (scene.positions.empty() || scene.triangles.empty()) return;  // m_lo > m_hi: nothing to enter
+        Vec3 lo = scene.positions[0], hi = lo;
+        for (const Vec3& p : scene.positions) {
+            lo = {std::fmin(lo.x, p.x), std::fmin(lo.y, p.y), std::fmin(lo.z, p.z)};
+            hi = {std::fmax(hi.x, p.x), std::fmax(hi.y, p.y), std::fmax(hi.z, p.z)};
+        }
+        const float extent = std::fmax(hi.x - lo.x, std::fmax(hi.y - lo.y, hi.z - lo.z));
+        const float size = std::fmax(std::fmax(std::fabs(lo.x), std::fabs(hi.x)),
+                                     std::fmax(std::fmax(std::fabs(lo.y), std::fabs(hi.y)),
+                                               std::fmax(std::fabs(lo.z), std::fabs(hi.z))));
+        const float pad = 1e-3f * extent + 1e-5f * size + 1e-30f;
+        if (!std::isfinite(pad)) {  // non-finite coordinates: never skip a packet
+            m_lo = Vec3(-std::numeric_limits<float>::infinity());
+            m_hi = Vec3(std::numeric_limits<float>::infinity());
+            return;
+        }
+        m_lo = lo - Vec3(pad);
+        m_hi = hi + Vec3(pad);
+    }
+
+    /// Slab test of the ray's [tnear, tfar] against the padded box. A NaN
+    /// in any step (a zero direction component on a slab plane) keeps the
+    /// interval as it was, so NaN never rejects.
+    bool mayEnterBounds(const Ray& r) const {
+        float t0 = r.tnear, t1 = r.tfar;
+        const float o[3] = {r.origin.x, r.origin.y, r.origin.z}, d[3] = {r.dir.x, r.dir.y, r.dir.z};
+        const float lo[3] = {m_lo.x, m_lo.y, m_lo.z}, hi[3] = {m_hi.x, m_hi.y, m_hi.z};
+        for (int a = 0; a < 3; ++a) {
+            const float inv = 1.f / d[a];
+            float tn = (lo[a] - o[a]) * inv, tf = (hi[a] - o[a]) * inv;
+            if (tn > tf) std::swap(tn, tf);
+            if (tn > t0) t0 = tn;
+            if (tf < t1) t1 = tf;
+        }
+        return !(t0 > t1);
+    }
+
     void release() {
         if (m_scene) rtcReleaseScene(m_scene);
         if (m_device) rtcReleaseDevice(m_device);
@@ -177,6 +234,7 @@ private:
     std::vector<uint32_t> m_indices[2];
     std::vector<uint32_t> m_primOf[2];  // Embree primID -> RenderScene triangle, per geometry
     int m_geomSlot[2] = {0, 1};
+    Vec3 m_lo{1.f}, m_hi{-1.f};  // the padded scene box (empty until set)
 };
 
 }  // namespace

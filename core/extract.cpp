@@ -145,11 +145,7 @@ bool readArray4(const osg::Array* a, unsigned i, Vec4& out, float defaultW = 1.f
     }
 }
 
-/// A LightSource's reference frame read as the integer it is stored as: a
-/// corrupt .ive can leave a value outside the enum, and loading that through
-/// the enum-typed getter is undefined behaviour (UBSan says so). Only
-/// RELATIVE_RF is relative: osgUtil::CullVisitor treats every other value
-/// as absolute.
+/// Reads the protected member as the int it is stored as.
 struct LightSourceFrame : osg::LightSource {
     static bool relative(const osg::LightSource& ls) {
         int v = 0;
@@ -347,7 +343,7 @@ private:
         }
         // RELATIVE_RF lights follow their node path; ABSOLUTE_RF lights are
         // given in eye coordinates (the cull visitor applies no model matrix).
-        osg::Matrixd m = LightSourceFrame::relative(ls) ? osg::computeLocalToWorld(getNodePath()) : m_inverseView;
+        osg::Matrixd m = lightSourceIsRelative(ls) ? osg::computeLocalToWorld(getNodePath()) : m_inverseView;
         osg::Vec4d p = osg::Vec4d(gl.getPosition()) * m;
         if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !std::isfinite(p.z()) || !std::isfinite(p.w()))
             throw Error(where(getNodePath()) + ": light position is not finite");
@@ -666,6 +662,8 @@ void computeFeatures(RenderScene& s) {
 }
 
 }  // namespace
+
+bool lightSourceIsRelative(const osg::LightSource& ls) { return LightSourceFrame::relative(ls); }
 
 std::vector<std::string> SceneFeatures::list() const {
     std::vector<std::string> v;

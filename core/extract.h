@@ -8,6 +8,7 @@
 #include "core/scene.h"
 #include "core/settings.h"
 
+#include <osg/LightSource>
 #include <osg/Node>
 
 #include <string>
@@ -32,5 +33,11 @@ RenderScene extractScene(osg::Node* root, const std::string& sourceFile, const E
 
 /// "root/room/floor[Geometry]": names along the path, class names where unnamed.
 std::string nodePathString(const osg::NodePath& path);
+
+/// Whether a LightSource follows its node path (RELATIVE_RF), read without
+/// OSG's enum-typed getter: a corrupt .ive can store a value outside the
+/// enum, and loading that as the enum is undefined behaviour (UBSan reports
+/// it). Every other value is absolute, as in osgUtil::CullVisitor.
+bool lightSourceIsRelative(const osg::LightSource& ls);
 
 }  // namespace specula

@@ -27,6 +27,9 @@ float wrapCoord(float s, Wrap wrap, int size) {
 }
 
 int wrapTexel(int i, int size, Wrap wrap) {
+    // Every mode leaves an index inside the level as it is: the common case,
+    // answered without the integer division below.
+    if (unsigned(i) < unsigned(size)) return i;
     switch (wrap) {
     case Wrap::Repeat: {
         int m = i % size;

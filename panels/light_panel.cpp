@@ -2,6 +2,7 @@
 
 #include "app/gui/scene_edits.h"
 #include "app/gui/widgets.h"
+#include "core/extract.h"
 
 #include <imgui.h>
 
@@ -90,7 +91,7 @@ bool drawLight(AppState& app, Commands& cmd, const LightNode& node) {
             changed = true;
         }
         ImGui::TextDisabled("reference frame: %s",
-                            node.source->getReferenceFrame() == osg::LightSource::RELATIVE_RF ? "relative" : "absolute");
+                            lightSourceIsRelative(*node.source) ? "relative" : "absolute");
         if (ImGui::SmallButton("Select")) app.selection.set(node.path);
         ImGui::SameLine();
         if (ImGui::SmallButton("Remove")) cmd.removeLight(node.source.get());

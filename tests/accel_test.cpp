@@ -122,6 +122,106 @@ TEST(Accel, SameImageOnEveryBundledScene) {
     }
 }
 
+TEST(Accel, PacketsAnswerAsSingleRaysDoEvenAtTheSceneBox) {
+    // Every accelerator's packet path against its single-ray path, for
+    // primary rays over the image and for rays aimed from outside at the
+    // triangles that touch the scene's box (where Embree's packet path
+    // decides without Embree that a packet misses the box), in packets that
+    // mix such rays with rays into the sky. Embree's 8-wide and single-ray
+    // kernels are separate code: the same triangle, t within 1e-5 relative.
+    for (const std::string& path : bundledScenes()) {
+        SCOPED_TRACE(path);
+        RenderSettings s = settingsFor(AccelKind::Embree, 48, 32);
+        PreparedScene ps = prepareSceneGraph(loaded(path), path, s);
+        const RenderScene& sc = ps.scene;
+        Tracer tracer(sc, *ps.accel, s);
+        std::vector<Ray> rays;
+        for (int y = 0; y < s.height; ++y)
+            for (int x = 0; x < s.width; ++x) rays.push_back(tracer.primaryRay(x, y));
+        // The box, and the triangles with a vertex on one of its faces.
+        Vec3 lo = sc.positions[0], hi = lo;
+        for (const Vec3& p : sc.positions) {
+            lo = {std::fmin(lo.x, p.x), std::fmin(lo.y, p.y), std::fmin(lo.z, p.z)};
+            hi = {std::fmax(hi.x, p.x), std::fmax(hi.y, p.y), std::fmax(hi.z, p.z)};
+        }
+        const Vec3 mid = (lo + hi) * 0.5f;
+        const float reach = length(hi - lo) + 1.f;
+        int aimed = 0;
+        for (uint32_t t = 0; t < sc.triangles.size() && aimed < 400; ++t) {
+            const auto& tri = sc.triangles[t];
+            bool onFace = false;
+            for (uint32_t k : tri)
+                for (int a = 0; a < 3; ++a) onFace |= sc.positions[k][a] == lo[a] || sc.positions[k][a] == hi[a];
+            if (!onFace) continue;
+            const Vec3 c = (sc.positions[tri[0]] + sc.positions[tri[1]] + sc.positions[tri[2]]) * (1.f / 3.f);
+            // From outside the box, straight at the centroid, and from the
+            // opposite side through the centre.
+            Vec3 away = normalize(c - mid);
+            if (!(length(c - mid) > 0.f)) away = Vec3(0, 0, 1);
+            const Vec3 nt = normalize(cross(sc.positions[tri[1]] - sc.positions[tri[0]],
+                                            sc.positions[tri[2]] - sc.positions[tri[0]]));
+            for (const Vec3& from : {c + away * reach, mid - away * reach}) {
+                // Not along the triangle's plane (a flat scene's box is flat):
+                // grazing rays are ties between the kernels, not a test of the box.
+                if (std::fabs(dot(nt, normalize(c - from))) < 0.05f) continue;
+                Ray r;
+                r.origin = from;
+                r.dir = c - from;
+                r.tfar = 2.f;  // the centroid is at t = 1
+                rays.push_back(r);
+                Ray sky = r;  // the same origin, turned away from the scene
+                sky.dir = from - c;
+                rays.push_back(sky);
+            }
+            ++aimed;
+        }
+        EXPECT_GT(aimed, 0);
+        for (AccelKind k : kAll) {
+            std::unique_ptr<Accelerator> accel = createAccelerator(k, sc);
+            // Where the kernels differ, the hit one of them reports must be
+            // a tie: within 1e-5 (barycentric) of an edge, or a ray grazing
+            // the triangle's plane (|cos| < 1e-3), which ROBUST traversal
+            // decides per kernel.
+            auto tie = [&](const Ray& r, const Hit& h) {
+                const auto& tri = sc.triangles[h.prim];
+                const Vec3 n = normalize(cross(sc.positions[tri[1]] - sc.positions[tri[0]],
+                                               sc.positions[tri[2]] - sc.positions[tri[0]]));
+                const bool grazing = std::fabs(dot(n, normalize(r.dir))) < 1e-3f;
+                return grazing || std::fmin(std::fmin(h.u, h.v), 1.f - h.u - h.v) < 1e-5f;
+            };
+            int hits = 0, missedByPacket = 0, ties = 0, other = 0;
+            for (size_t p0 = 0; p0 < rays.size(); p0 += Accelerator::kPacket) {
+                const int n = int(std::min<size_t>(Accelerator::kPacket, rays.size() - p0));
+                Hit packet[Accelerator::kPacket];
+                bool found[Accelerator::kPacket];
+                accel->intersectPacket(&rays[p0], packet, found, n);
+                for (int i = 0; i < n; ++i) {
+                    const Ray& r = rays[p0 + size_t(i)];
+                    Hit single;
+                    const bool hs = accel->intersect(r, single);
+                    hits += hs;
+                    if (hs && !found[i]) {
+                        if (tie(r, single)) ++ties;
+                        else ++missedByPacket;
+                    } else if (!hs && found[i]) {
+                        ++(tie(r, packet[i]) ? ties : other);
+                    } else if (hs && single.prim != packet[i].prim) {
+                        const bool sameT = std::fabs(single.t - packet[i].t) <= 1e-5f * std::max(1.f, single.t);
+                        ++(sameT || tie(r, single) || tie(r, packet[i]) ? ties : other);
+                    } else if (hs) {
+                        EXPECT_NEAR(single.t, packet[i].t, 1e-5f * std::max(1.f, single.t));
+                    }
+                }
+            }
+            SCOPED_TRACE(std::to_string(rays.size()) + " rays, " + std::to_string(hits) + " hits, " + std::to_string(ties) + " ties");
+            EXPECT_EQ(missedByPacket, 0) << toString(k);
+            EXPECT_EQ(other, 0) << toString(k);
+            EXPECT_LE(ties, hits * 5 / 100 + 1) << toString(k);
+            EXPECT_GT(hits, aimed) << toString(k);
+        }
+    }
+}
+
 TEST(Accel, SameHitForTheSameRay) {
     // Primary rays over the image: hit or miss alike, and where both hit,
     // the same triangle (or, at an edge tie, the same t) and barycentrics.
