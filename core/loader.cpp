@@ -174,6 +174,21 @@ private:
     std::vector<std::string> m_refusals, m_problems;
 };
 
+/// Calls `fn` with each texture image pointer of `ss` (every unit, every
+/// texture, every image slot), as OSG stores it: possibly of another type
+/// (see mistypedTextureImage). Stops when `fn` returns false.
+template <class Fn>
+void forEachTextureImage(const osg::StateSet* ss, Fn fn) {
+    if (!ss) return;
+    for (const auto& unit : ss->getTextureAttributeList())
+        for (const auto& attr : unit) {
+            const osg::Texture* tex = attr.second.first.valid() ? attr.second.first->asTexture() : nullptr;
+            for (unsigned i = 0; tex && i < tex->getNumImages(); ++i)
+                if (const osg::Image* img = tex->getImage(i))
+                    if (!fn(img)) return;
+        }
+}
+
 /// Finds texture images beyond the budget in a graph already read (images
 /// embedded in the scene file itself never pass through ImageGuard).
 class OversizeImageFinder : public osg::NodeVisitor {
@@ -189,24 +204,15 @@ public:
 
 private:
     void check(const osg::StateSet* ss) {
-        if (!ss || !found.empty()) return;
-        for (const auto& unit : ss->getTextureAttributeList())
-            for (const auto& attr : unit) {
-                const osg::Texture* tex = attr.second.first.valid() ? attr.second.first->asTexture() : nullptr;
-                for (unsigned i = 0; tex && i < tex->getNumImages(); ++i) {
-                    const osg::Image* img = tex->getImage(i);
-                    if (!img) continue;
-                    size_t n = size_t(std::max(img->s(), 0)) * size_t(std::max(img->t(), 0)) *
-                               size_t(std::max(img->r(), 1));
-                    if (n > m_maxTexels) {
-                        std::string name = img->getFileName().empty() ? "<embedded>" : img->getFileName();
-                        found = "texture image '" + name + "' is " + std::to_string(img->s()) + "x" +
-                                std::to_string(img->t()) + ", beyond the budget of " + std::to_string(m_maxTexels) +
-                                " texels";
-                        return;
-                    }
-                }
-            }
+        if (!found.empty()) return;
+        forEachTextureImage(ss, [&](const osg::Image* img) {
+            size_t n = size_t(std::max(img->s(), 0)) * size_t(std::max(img->t(), 0)) * size_t(std::max(img->r(), 1));
+            if (n <= m_maxTexels) return true;
+            std::string name = img->getFileName().empty() ? "<embedded>" : img->getFileName();
+            found = "texture image '" + name + "' is " + std::to_string(img->s()) + "x" + std::to_string(img->t()) +
+                    ", beyond the budget of " + std::to_string(m_maxTexels) + " texels";
+            return false;
+        });
     }
     size_t m_maxTexels;
 };
@@ -838,18 +844,13 @@ std::mutex& corruptGraphsMutex() {
 /// inheritance puts the Object at offset 0), so nothing is called through
 /// the possibly mistyped Image pointer.
 std::string mistypedTextureImage(const osg::StateSet* ss) {
-    if (!ss) return {};
-    for (const auto& unit : ss->getTextureAttributeList())
-        for (const auto& attr : unit) {
-            const osg::Texture* tex = attr.second.first.valid() ? attr.second.first->asTexture() : nullptr;
-            for (unsigned i = 0; tex && i < tex->getNumImages(); ++i) {
-                const osg::Image* img = tex->getImage(i);
-                if (!img) continue;
-                const osg::Object* asObject = reinterpret_cast<const osg::Object*>(img);
-                if (!dynamic_cast<const osg::Image*>(asObject)) return "a " + std::string(asObject->className());
-            }
-        }
-    return {};
+    std::string what;
+    forEachTextureImage(ss, [&](const osg::Image* img) {
+        const osg::Object* asObject = reinterpret_cast<const osg::Object*>(img);
+        if (!dynamic_cast<const osg::Image*>(asObject)) what = "a " + std::string(asObject->className());
+        return what.empty();
+    });
+    return what;
 }
 
 }  // namespace

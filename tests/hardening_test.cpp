@@ -63,6 +63,29 @@ CliRun renderInto(const std::string& file, const std::string& args = "") {
     return r;
 }
 
+/// The loader processes this process has started (children whose command
+/// line holds --specula-loader-server): pid and command line, NULs as spaces.
+std::vector<std::pair<pid_t, std::string>> loaderProcesses() {
+    std::vector<std::pair<pid_t, std::string>> found;
+    const std::string me = std::to_string(getpid());
+    std::error_code ec;
+    for (const auto& entry : fs::directory_iterator("/proc", ec)) {
+        const std::string pid = entry.path().filename().string();
+        if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
+        std::ifstream status(entry.path() / "status");
+        std::string line;
+        bool mine = false;
+        while (std::getline(status, line))
+            if (line.rfind("PPid:", 0) == 0) mine = line.substr(line.find_first_of("0123456789")) == me;
+        if (!mine) continue;
+        std::ifstream cmd(entry.path() / "cmdline");
+        std::string all((std::istreambuf_iterator<char>(cmd)), std::istreambuf_iterator<char>());
+        std::replace(all.begin(), all.end(), '\0', ' ');
+        if (all.find("--specula-loader-server") != std::string::npos) found.emplace_back(pid_t(std::stoi(pid)), all);
+    }
+    return found;
+}
+
 /// Expects exit code 1 and every fragment in the message.
 void expectRefused(const CliRun& r, const std::vector<std::string>& fragments, const std::string& what) {
     EXPECT_EQ(r.code, 1) << what << ":\n" << r.output;
@@ -272,29 +295,15 @@ TEST(HardeningLoader, AHangingReaderIsStoppedByTheTimeout) {
     // none of this multi-threaded process's locks), a child of this one.
     std::string serverCmdline;
     std::thread watcher([&] {
-        const std::string me = std::to_string(getpid());
         for (int tries = 0; tries < 100 && serverCmdline.empty(); ++tries) {
             std::this_thread::sleep_for(std::chrono::milliseconds(10));
-            for (const auto& entry : fs::directory_iterator("/proc")) {
-                const std::string pid = entry.path().filename().string();
-                if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
-                std::ifstream status(entry.path() / "status");
-                std::string line;
-                bool mine = false;
-                while (std::getline(status, line))
-                    if (line.rfind("PPid:", 0) == 0) mine = line.substr(line.find_first_of("0123456789")) == me;
-                if (!mine) continue;
-                std::ifstream cmd(entry.path() / "cmdline");
-                std::string all((std::istreambuf_iterator<char>(cmd)), std::istreambuf_iterator<char>());
-                if (all.find("--specula-loader-server") != std::string::npos) serverCmdline = all;
-            }
+            for (const auto& p : loaderProcesses()) serverCmdline = p.second;
         }
     });
     double t0 = nowSeconds();
     std::string e = loadError(scene, o);
     double took = nowSeconds() - t0;
     watcher.join();
-    std::replace(serverCmdline.begin(), serverCmdline.end(), '\0', ' ');
     EXPECT_EQ(serverCmdline.rfind("specula-loader --specula-loader-server ", 0), 0u) << serverCmdline;
     EXPECT_NE(e.find("proxy.osgt"), std::string::npos) << e;
     EXPECT_NE(e.find("did not finish within 1.5 s"), std::string::npos) << e;
@@ -333,21 +342,8 @@ TEST(HardeningLoader, ALoaderProcessKilledFromOutsideIsReplaced) {
     const std::string scene = test::sourcePath("scenes/two-mirrors.osgt");
     ASSERT_TRUE(loadSceneFile(scene));
     // Find the loader process (a child of this one) and kill it.
-    const std::string me = std::to_string(getpid());
     int killed = 0;
-    for (const auto& entry : fs::directory_iterator("/proc")) {
-        const std::string pid = entry.path().filename().string();
-        if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
-        std::ifstream status(entry.path() / "status");
-        std::string line;
-        bool mine = false;
-        while (std::getline(status, line))
-            if (line.rfind("PPid:", 0) == 0) mine = line.substr(line.find_first_of("0123456789")) == me;
-        std::ifstream cmd(entry.path() / "cmdline");
-        std::string all((std::istreambuf_iterator<char>(cmd)), std::istreambuf_iterator<char>());
-        if (mine && all.find("--specula-loader-server") != std::string::npos && ::kill(std::stoi(pid), SIGKILL) == 0)
-            ++killed;
-    }
+    for (const auto& p : loaderProcesses()) killed += ::kill(p.first, SIGKILL) == 0;
     EXPECT_EQ(killed, 1);
     // The next load notices, starts a new one and succeeds.
     std::vector<std::string> warnings;
