@@ -831,8 +831,11 @@ namespace {
 /// reachable, for the rest of the process (a corrupt file costs its size,
 /// once per load; a crash would cost the session).
 std::vector<osg::ref_ptr<osg::Node>>& corruptGraphs() {
-    static std::vector<osg::ref_ptr<osg::Node>> kept;
-    return kept;
+    // Never destroyed either (a static vector's destructor at exit would
+    // drop the references, and LeakSanitizer, which checks after the static
+    // destructors, would then see the graphs' cycle unreachable).
+    static auto* kept = new std::vector<osg::ref_ptr<osg::Node>>;
+    return *kept;
 }
 std::mutex& corruptGraphsMutex() {
     static std::mutex m;

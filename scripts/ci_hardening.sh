@@ -128,15 +128,20 @@ if [[ " $STEPS " == *" fuzz "* ]] && ! over_budget fuzz; then
         # Where did each crash happen, and does the guarded CLI survive it?
         specula_bin=$MAIN_BUILD/specula
         [ -x "$specula_bin" ] || specula_bin=build-asan/specula
-        inosg=0; inours=0; guarded_bad=0
+        inosg=0; inours=0; norepro=0; guarded_bad=0
         for a in "$artifacts"/crash-* "$artifacts"/oom-* "$artifacts"/timeout-*; do
             [ -e "$a" ] || continue
-            frames=$(ASAN_OPTIONS=detect_leaks=0 timeout 60 build-asan/specula_fuzz_load -timeout=5 -rss_limit_mb=2048 "$a" 2>&1 |
-                grep -E "^ +#[0-9]+ " | head -60)
+            replay=$(ASAN_OPTIONS=detect_leaks=0 timeout 60 build-asan/specula_fuzz_load -timeout=5 -rss_limit_mb=2048 "$a" 2>&1)
+            replay_rc=$?
+            frames=$(echo "$replay" | grep -E "^ +#[0-9]+ " | head -60)
             # The first frame that is neither the fuzzer, the sanitizer, libc
             # nor the C++ runtime (an uncaught exception unwinds through it).
             top=$(echo "$frames" | grep -vE "libc\.so|libstdc\+\+|libgcc|asan|sanitizer|fuzzer::|operator new|malloc|in (raise|abort|__pthread_kill)" | head -1)
-            if echo "$top" | grep -qE "osgPlugins|libosg|libOpenThreads"; then inosg=$((inosg + 1));
+            if [ $replay_rc -eq 0 ] && [ -z "$frames" ]; then
+                # Fork mode files a job that died without a known input as the
+                # empty input (crash-da39a3ee…); replayed alone it runs clean.
+                norepro=$((norepro + 1)); echo "fuzz: $a does not reproduce when replayed alone"
+            elif echo "$top" | grep -qE "osgPlugins|libosg|libOpenThreads"; then inosg=$((inosg + 1));
             else inours=$((inours + 1)); echo "fuzz: finding outside OSG's readers: $a"; echo "$frames" | head -24; fi
             ext=osgt; head -c 6 "$a" | grep -q "#Ascii" || ext=obj
             cp "$a" "build-asan/fuzz-replay.$ext"
@@ -148,11 +153,11 @@ if [[ " $STEPS " == *" fuzz "* ]] && ! over_budget fuzz; then
             fi
         done
         echo "fuzz: $execs executions in ${FUZZ_SECONDS} s; crashes $ncrash, out-of-memory $noom, timeouts $ntimeout" \
-             "($inosg inside OSG's readers, $inours elsewhere); guarded CLI failed cleanly on all but $guarded_bad"
+             "($inosg inside OSG's readers, $inours elsewhere, $norepro not reproducible alone); guarded CLI failed cleanly on all but $guarded_bad"
         rc=0
         [ "$inours" -eq 0 ] && [ "$guarded_bad" -eq 0 ] && [ -n "$execs" ] || rc=1
         [ $frc -eq 0 ] || [ $frc -eq 1 ] || [ $ncrash -gt 0 ] || { echo "fuzz: libFuzzer exited $frc"; tail -20 build-asan/fuzz.log; rc=1; }
-        detail="$execs execs, $((ncrash + noom + ntimeout)) findings ($inosg in OSG readers, $inours elsewhere)"
+        detail="$execs execs, $((ncrash + noom + ntimeout)) findings ($inosg in OSG readers, $inours elsewhere, $norepro not reproducible)"
     fi
     step_result fuzz $rc $(( $(date +%s) - t )) "$detail"
 fi

@@ -119,7 +119,9 @@ TEST(GuiTradeoff, SweepOfTheEditedScenePlotsEveryRowAndAClickedPointIsApplied) {
         }
 
     // Click the point of a row whose settings differ from the live ones, at
-    // a place no other point shares.
+    // a place no other point shares: ImGui floors the mouse position, so the
+    // mouse lands up to 1.42 px from the point, and no other point may be
+    // that close (3 px apart; under a sanitizer the rows' times crowd).
     int k = -1;
     for (size_t i = 0; i < t.plot.points.size() && k < 0; ++i) {
         const SweepRow& row = r.rows[t.plot.points[i].row];
@@ -127,7 +129,7 @@ TEST(GuiTradeoff, SweepOfTheEditedScenePlotsEveryRowAndAClickedPointIsApplied) {
         bool alone = true;
         for (size_t j = 0; j < t.plot.points.size(); ++j)
             if (j != i && std::hypot(t.plot.points[j].sx - t.plot.points[i].sx,
-                                     t.plot.points[j].sy - t.plot.points[i].sy) < 0.5f)
+                                     t.plot.points[j].sy - t.plot.points[i].sy) < 3.f)
                 alone = false;
         if (alone) k = int(i);
     }
