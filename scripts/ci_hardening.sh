@@ -9,16 +9,17 @@
 #      crash input is replayed through the guarded `specula info`, which must
 #      fail cleanly.
 #   4. The whole test suite in build-asan except the X-window GUI tests
-#      (label gui: Mesa/X under ASan is slow and its leak reports are Mesa's,
-#      not ours; the headless GUI tests do run).
+#      (label gui), with LeakSanitizer.
+#   5. The X-window GUI tests in build-asan under Xvfb, leak detection off
+#      (Mesa's and X's lifetime allocations are theirs, not ours).
 # Ends with one line "hardening: N passed, N failed" (one per step).
-# Environment: SPECULA_HARDENING_STEPS="asan tsan fuzz soak" picks steps;
+# Environment: SPECULA_HARDENING_STEPS="soak tsan fuzz asan asanx" picks steps;
 # SPECULA_FUZZ_SECONDS sets the fuzzing time.
 set -uo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$(pwd)
 JOBS=$(nproc)
-STEPS=${SPECULA_HARDENING_STEPS:-"soak tsan fuzz asan"}
+STEPS=${SPECULA_HARDENING_STEPS:-"soak tsan fuzz asan asanx"}
 FUZZ_SECONDS=${SPECULA_FUZZ_SECONDS:-60}
 MAIN_BUILD=${SPECULA_BUILD_DIR:-build}
 # CI has 90 minutes for everything; the main build and suite take ~15. A step
@@ -63,7 +64,7 @@ export OSG_FILE_PATH="$ROOT/../shared/models"
 # Cheapest first: on a slow machine the budget cuts the long ASan suite, not the rest.
 # ---- 1. Soak -------------------------------------------------------------------
 if [[ " $STEPS " == *" soak "* ]] && ! over_budget soak; then
-    echo "== hardening 1/4: soak, 1000 frames with random edits (Release build in $MAIN_BUILD)"
+    echo "== hardening 1/5: soak, 1000 frames with random edits (Release build in $MAIN_BUILD)"
     t=$(date +%s)
     SPECULA_SOAK_FRAMES=1000 "$MAIN_BUILD/tests/specula_tests" --gtest_filter='Soak.*' >"$MAIN_BUILD/soak.log" 2>&1
     rc=$?
@@ -73,7 +74,7 @@ fi
 
 # ---- 2. ThreadSanitizer --------------------------------------------------------
 if [[ " $STEPS " == *" tsan "* ]] && ! over_budget tsan; then
-    echo "== hardening 2/4: TSan build (build-tsan) and the concurrency tests"
+    echo "== hardening 2/5: TSan build (build-tsan) and the concurrency tests"
     t=$(date +%s)
     CMAKE_EXTRA="-DSPECULA_SANITIZE=thread -DSPECULA_BUILD_GUI=OFF" configure_build build-tsan specula_tests
     rc=$?
@@ -95,8 +96,8 @@ fi
 # One clang build: ASan+UBSan everywhere plus libFuzzer's coverage hooks
 # (fuzzer-no-link), so the fuzz target and the test suite share it.
 asan_built=1
-if [[ " $STEPS " == *" fuzz "* || " $STEPS " == *" asan "* ]] && ! over_budget build; then
-    echo "== hardening 3/4: ASan+UBSan build (build-asan, clang), the fuzz target included"
+if [[ " $STEPS " == *" fuzz "* || " $STEPS " == *" asan "* || " $STEPS " == *" asanx "* ]] && ! over_budget build; then
+    echo "== hardening 3/5: ASan+UBSan build (build-asan, clang), the fuzz target included"
     t=$(date +%s)
     CMAKE_EXTRA="-DCMAKE_CXX_COMPILER=clang++ -DSPECULA_BUILD_FUZZ=ON -DSPECULA_SANITIZE=address,undefined" \
         configure_build build-asan all
@@ -104,7 +105,7 @@ if [[ " $STEPS " == *" fuzz "* || " $STEPS " == *" asan "* ]] && ! over_budget b
     step_result build $asan_built $(( $(date +%s) - t )) "$( [ $asan_built -eq 0 ] && echo "build-asan: everything, clang -O1 ASan+UBSan" || echo "build failed")"
 fi
 if [[ " $STEPS " == *" fuzz "* ]] && ! over_budget fuzz; then
-    echo "== hardening 3/4: ${FUZZ_SECONDS} s of fuzzing (build-asan/specula_fuzz_load)"
+    echo "== hardening 3/5: ${FUZZ_SECONDS} s of fuzzing (build-asan/specula_fuzz_load)"
     t=$(date +%s)
     rc=$asan_built
     detail="build failed"
@@ -163,31 +164,47 @@ if [[ " $STEPS " == *" fuzz "* ]] && ! over_budget fuzz; then
 fi
 
 # ---- 4. The test suite under AddressSanitizer + UndefinedBehaviorSanitizer -------
-if [[ " $STEPS " == *" asan "* ]] && ! over_budget asan; then
-    echo "== hardening 4/4: the test suite in build-asan (ctest -LE gui)"
+# asan_suite NAME LOG ASAN_OPTIONS CTEST-ARGS...: one ctest run in build-asan,
+# its result recorded as step NAME. A run cut by the time budget is reported,
+# and fails only if a test failed before the cut.
+asan_suite() {
+    local name=$1 log=$2 asan_options=$3; shift 3
+    local t rc detail ran bad
     t=$(date +%s)
     rc=$asan_built
     detail="build failed"
     if [ $rc -eq 0 ]; then
-        export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:detect_stack_use_after_return=0"
+        export ASAN_OPTIONS="$asan_options"
         export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
         export LSAN_OPTIONS="suppressions=$ROOT/scripts/lsan.supp:print_suppressions=0"
-        (cd build-asan && timeout "$(left)" ctest -LE gui -j"$JOBS" --timeout 900 --output-on-failure) >build-asan/ctest.log 2>&1
+        (cd build-asan && timeout "$(left)" "$@" --timeout 900 --output-on-failure) >"build-asan/$log" 2>&1
         rc=$?
         unset ASAN_OPTIONS UBSAN_OPTIONS LSAN_OPTIONS
-        grep -E "tests passed|tests failed|\*\*\*Failed|\*\*\*Exception|Timeout" build-asan/ctest.log | tail -25
-        [ $rc -eq 0 ] || grep -E -A3 "ERROR: (Address|Leak)Sanitizer|runtime error:" build-asan/ctest.log | head -60
-        detail=$(grep -E "tests passed" build-asan/ctest.log | tail -1)
+        grep -E "tests passed|tests failed|\*\*\*Failed|\*\*\*Exception|Timeout" "build-asan/$log" | tail -25
+        [ $rc -eq 0 ] || grep -E -A3 "ERROR: (Address|Leak)Sanitizer|runtime error:" "build-asan/$log" | head -60
+        detail=$(grep -E "tests passed" "build-asan/$log" | tail -1)
         if [ $rc -eq 124 ]; then
-            # The time budget cut the suite: what ran is reported; a cut is not a failure, a failed test is.
-            ran=$(grep -cE "^ *[0-9]+/[0-9]+ Test +#" build-asan/ctest.log)
-            bad=$(grep -cE "\*\*\*(Failed|Exception|Timeout)|Subprocess aborted" build-asan/ctest.log)
+            ran=$(grep -cE "^ *[0-9]+/[0-9]+ Test +#" "build-asan/$log")
+            bad=$(grep -cE "\*\*\*(Failed|Exception|Timeout)|Subprocess aborted" "build-asan/$log")
             detail="cut by the time budget after $ran tests, $bad failed"
-            echo "asan: $detail"
+            echo "$name: $detail"
             [ "$bad" -eq 0 ] && rc=0
         fi
     fi
-    step_result asan $rc $(( $(date +%s) - t )) "$detail"
+    step_result "$name" $rc $(( $(date +%s) - t )) "$detail"
+}
+if [[ " $STEPS " == *" asan "* ]] && ! over_budget asan; then
+    echo "== hardening 4/5: the test suite in build-asan (ctest -LE gui)"
+    asan_suite asan ctest.log "detect_leaks=1:halt_on_error=1:detect_stack_use_after_return=0" ctest -LE gui -j"$JOBS"
+fi
+
+# ---- 5. The X-window GUI tests under ASan+UBSan, in Xvfb -----------------------------
+# Leak detection is off here: Mesa (llvmpipe) and X keep allocations for the
+# life of the process that are theirs, not ours; every other check is on.
+if [[ " $STEPS " == *" asanx "* ]] && ! over_budget asanx; then
+    echo "== hardening 5/5: the X-window GUI tests in build-asan (ctest -L gui, Xvfb)"
+    asan_suite asanx ctest-x.log "detect_leaks=0:halt_on_error=1:detect_stack_use_after_return=0" \
+        xvfb-run -a -s "-screen 0 1280x800x24" ctest -L gui -j"$JOBS"
 fi
 
 echo "== hardening summary ($(( $(date +%s) - T0 )) s in all)"
