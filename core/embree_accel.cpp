@@ -180,16 +180,15 @@ public:
     }
 
 private:
-    /// The box of all vertices, grown by 1e-3 of its largest extent plus
-    /// 1e-5 of its largest coordinate: far beyond the rounding of the slab
-    /// test below, so the test can only err towards "may enter".
+    /// The box of the committed scene (Embree's own bounds), grown by 1e-3
+    /// of its largest extent plus 1e-5 of its largest coordinate: far beyond
+    /// the rounding of the slab test below, so the test can only err towards
+    /// "may enter".
     void setPacketBounds(const RenderScene& scene) {
-        if (scene.positions.empty() || scene.triangles.empty()) return;  // m_lo > m_hi: nothing to enter
-        Vec3 lo = scene.positions[0], hi = lo;
-        for (const Vec3& p : scene.positions) {
-            lo = {std::fmin(lo.x, p.x), std::fmin(lo.y, p.y), std::fmin(lo.z, p.z)};
-            hi = {std::fmax(hi.x, p.x), std::fmax(hi.y, p.y), std::fmax(hi.z, p.z)};
-        }
+        if (scene.triangles.empty()) return;  // m_lo > m_hi: nothing to enter
+        RTCBounds b;
+        rtcGetSceneBounds(m_scene, &b);
+        const Vec3 lo{b.lower_x, b.lower_y, b.lower_z}, hi{b.upper_x, b.upper_y, b.upper_z};
         const float extent = std::fmax(hi.x - lo.x, std::fmax(hi.y - lo.y, hi.z - lo.z));
         const float size = std::fmax(std::fmax(std::fabs(lo.x), std::fabs(hi.x)),
                                      std::fmax(std::fmax(std::fabs(lo.y), std::fabs(hi.y)),

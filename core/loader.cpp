@@ -301,6 +301,9 @@ size_t currentAddressSpace() {
 // "S<wait status> <max RSS in kB>" when the worker has ended.
 constexpr const char* kServerMarkerEnv = "SPECULA_LOADER_CHILD";
 constexpr const char* kServerMarkerArg = "--specula-loader-server";
+// How long the parent waits for each of the loader process's answers (it
+// answers at once; the read itself has its own timeout).
+constexpr int kLoaderReplyMs = 60000;
 
 [[noreturn]] void childMain(const std::string& path, const std::string& ext, const LoadOptions& o, size_t budget,
                             int dataFd, int msgFd) {
@@ -348,7 +351,7 @@ constexpr const char* kServerMarkerArg = "--specula-loader-server";
         sendMessage(msgFd, 'E', path + ": " + readerName(ext) + " failed with an uncaught exception of unknown type");
         code = 2;
     }
-    // _exit: the loader process does nothing but this read, so it skips
+    // _exit: the worker does nothing but this read, so it skips
     // static destructors and atexit handlers (LeakSanitizer's among them:
     // the graph it read is still referenced here by design).
     ::_exit(code);
@@ -664,7 +667,7 @@ osg::ref_ptr<osg::Node> isolatedRead(const std::string& path, const std::string&
         const int fds[2] = {dataFd, msgPipe[1]};
         bool sent = sendPacket(server.sock, request, fds, 2);
         ::close(msgPipe[1]);  // the worker's copy is the one that counts
-        int got = sent ? awaitReply(server.sock, reply, 60000) : -1;
+        int got = sent ? awaitReply(server.sock, reply, kLoaderReplyMs) : -1;
         if (got == 1 && reply[0] == 'P') {
             size_t v = 0;
             if (parseSize(reply.c_str() + 1, v)) pid = pid_t(v);
@@ -714,7 +717,7 @@ osg::ref_ptr<osg::Node> isolatedRead(const std::string& path, const std::string&
     int status = 0;
     size_t maxRssKb = 0;
     {
-        int got = awaitReply(server.sock, reply, 60000);
+        int got = awaitReply(server.sock, reply, kLoaderReplyMs);
         std::istringstream in(got == 1 && reply[0] == 'S' ? reply.substr(1) : std::string());
         if (!(in >> status >> maxRssKb)) {
             stopServer(server, true);
