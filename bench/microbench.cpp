@@ -1,6 +1,6 @@
 // Google Benchmark microbenchmarks of the hot paths (issue 4): primary and
 // shadow ray casting per accelerator, one local shading call, one texture
-// lookup per mip mode. All on the default scene, scenes/mirror-lights.osgt,
+// lookup per mip mode; and one whole frame on one thread. All on the default scene, scenes/mirror-lights.osgt,
 // with the rays of a 510x302 render (the thesis's resolution).
 //
 //   build/specula_microbench                       everything
@@ -152,6 +152,22 @@ void shadeLocal(benchmark::State& state) {
     state.SetItemsProcessed(int64_t(state.iterations()));
 }
 
+/// A whole 510x302 frame on one thread, row by row as the renderer's tiles
+/// trace it (Tracer::traceSpan): what the pieces above add up to, with the
+/// loop around them. Items are pixels.
+void renderFrame(benchmark::State& state) {
+    World& w = world();
+    const int width = w.settings.width, height = w.settings.height;
+    std::vector<Vec3> row(static_cast<size_t>(width));
+    RayCounts counts;
+    for (auto _ : state) {
+        for (int y = 0; y < height; ++y) w.tracer->traceSpan(0, width, y, row.data(), counts);
+        benchmark::DoNotOptimize(row.data());
+    }
+    state.SetItemsProcessed(int64_t(state.iterations()) * width * height);
+    state.counters["rays_per_frame"] = state.iterations() ? double(counts.total()) / double(state.iterations()) : 0.0;
+}
+
 void textureLookup(benchmark::State& state, MipMode mode) {
     World& w = world();
     if (w.texturedHits.empty()) {
@@ -178,6 +194,7 @@ BENCHMARK_CAPTURE(shadowRays, embree, AccelKind::Embree);
 BENCHMARK_CAPTURE(shadowRays, kdtree, AccelKind::KdTree);
 BENCHMARK_CAPTURE(shadowRays, none, AccelKind::None);
 BENCHMARK(shadeLocal);
+BENCHMARK(renderFrame)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(textureLookup, off, MipMode::Off);
 BENCHMARK_CAPTURE(textureLookup, nearest, MipMode::Nearest);
 BENCHMARK_CAPTURE(textureLookup, trilinear, MipMode::Trilinear);

@@ -52,11 +52,4 @@ PinholeCamera::PinholeCamera(const CameraDef& def, int width, int height)
     m_halfX = m_tanHalfY * m_aspect;
 }
 
-Vec3 PinholeCamera::direction(float px, float py) const {
-    // Multiplications only: this runs once per primary ray.
-    float sx = (px * m_invWidth2 - 1.f) * m_halfX;
-    float sy = (1.f - py * m_invHeight2) * m_tanHalfY;
-    return normalize(m_forward + m_right * sx + m_up * sy);
-}
-
 }  // namespace specula

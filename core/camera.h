@@ -21,7 +21,14 @@ class PinholeCamera {
 public:
     PinholeCamera(const CameraDef& def, int width, int height);
     /// Unit direction through image point (px, py) in pixels, (0,0) the top-left corner.
-    Vec3 direction(float px, float py) const;
+    /// Inline, and multiplications only: this runs once per primary ray.
+    Vec3 direction(float px, float py) const {
+        const float sx = (px * m_invWidth2 - 1.f) * m_halfX;
+        const float sy = (1.f - py * m_invHeight2) * m_tanHalfY;
+        const Vec3 d = m_forward + m_right * sx + m_up * sy;
+        const float l = length(d);
+        return l > 0 ? d * (1.f / l) : d;  // one division, not normalize()'s three
+    }
     Vec3 eye() const { return m_eye; }
     Vec3 forward() const { return m_forward; }
     /// The spread angle of one pixel (for ray cones): 2 tan(fovy/2) / height.

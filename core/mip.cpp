@@ -43,6 +43,19 @@ TextureLevel reduceLevel(const TextureLevel& src) {
     dst.width = std::max(1, src.width / 2);
     dst.height = std::max(1, src.height / 2);
     dst.texels.resize(size_t(dst.width) * size_t(dst.height));
+    if (src.width == 2 * dst.width && src.height == 2 * dst.height) {
+        // Exact halving: every sample sits at the centre of a 2x2 block
+        // (a = b = 1/2 below), so it is the block's mean, summed in the same
+        // order with the same weights as the general case, bit for bit.
+        for (int y = 0; y < dst.height; ++y) {
+            const Vec4* r0 = &src.texels[size_t(2 * y) * size_t(src.width)];
+            const Vec4* r1 = r0 + src.width;
+            Vec4* out = &dst.texels[size_t(y) * size_t(dst.width)];
+            for (int x = 0; x < dst.width; ++x)
+                out[x] = r0[2 * x] * 0.25f + r0[2 * x + 1] * 0.25f + r1[2 * x] * 0.25f + r1[2 * x + 1] * 0.25f;
+        }
+        return dst;
+    }
     const float sx = float(src.width) / float(dst.width), sy = float(src.height) / float(dst.height);
     for (int y = 0; y < dst.height; ++y) {
         const float fv = (float(y) + 0.5f) * sy - 0.5f;

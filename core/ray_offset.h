@@ -24,4 +24,18 @@ SurfacePoint surfacePoint(Vec3 p0, Vec3 p1, Vec3 p2, float u, float v);
 /// `ng` is the geometric normal (any length, any orientation).
 Vec3 offsetRayOrigin(const SurfacePoint& sp, Vec3 ng, Vec3 dir);
 
+/// The two origins offsetRayOrigin gives at one point, one per side of the
+/// surface, made once for all the rays that leave it (a shadow ray per
+/// light): forDirection(dir) is offsetRayOrigin(sp, ng, dir), bit for bit.
+class OffsetOrigins {
+public:
+    OffsetOrigins(const SurfacePoint& sp, Vec3 ng);
+    Vec3 forDirection(Vec3 dir) const { return dot(m_n, dir) < 0 ? m_below : m_above; }
+
+private:
+    Vec3 m_n;       // the unit normal the side is decided by
+    Vec3 m_above;   // pushed along m_n
+    Vec3 m_below;   // pushed against it
+};
+
 }  // namespace specula

@@ -425,11 +425,30 @@ std::vector<TextureLevel> readImageLevels(const osg::Image& img, const InternalF
             const size_t need = rowStep * size_t(lv.height - 1) + size_t(reader.pixelBytes()) * size_t(lv.width);
             if (l > 0 && offset + need > totalBytes)
                 throw Error(what + ": mip level " + std::to_string(l) + " lies beyond the image data");
+            // 8-bit RGB(A) into a linear RGB(A) format, the common texture:
+            // each byte b becomes b * (1/255), as read() and toTexel() make
+            // it (already in [0, 1]: the clamp changes nothing), without their
+            // per-component dispatch.
+            const bool rgb8 = dt == gl::UNSIGNED_BYTE && (pf == gl::RGB || pf == gl::RGBA) && !fmt.isFloat &&
+                              !fmt.srgb &&
+                              ((fmt.base == BaseFormat::RGB && fmt.keepG && fmt.keepB) ||
+                               (fmt.base == BaseFormat::RGBA && pf == gl::RGBA));
             for (int y = 0; y < lv.height; ++y) {
                 const unsigned char* row = base + rowStep * size_t(y);
-                for (int x = 0; x < lv.width; ++x)
-                    lv.texels[size_t(y) * size_t(lv.width) + size_t(x)] =
-                        toTexel(reader.read(row + size_t(x) * size_t(reader.pixelBytes())), fmt);
+                Vec4* out = &lv.texels[size_t(y) * size_t(lv.width)];
+                if (rgb8 && pf == gl::RGB) {
+                    for (int x = 0; x < lv.width; ++x, row += 3)
+                        out[x] = {float(row[0]) * (1.f / 255.f), float(row[1]) * (1.f / 255.f),
+                                  float(row[2]) * (1.f / 255.f), 1.f};
+                } else if (rgb8) {  // RGBA into RGB drops the alpha: {r, g, b, 1}
+                    const bool keepAlpha = fmt.base == BaseFormat::RGBA;
+                    for (int x = 0; x < lv.width; ++x, row += 4)
+                        out[x] = {float(row[0]) * (1.f / 255.f), float(row[1]) * (1.f / 255.f),
+                                  float(row[2]) * (1.f / 255.f), keepAlpha ? float(row[3]) * (1.f / 255.f) : 1.f};
+                } else {
+                    for (int x = 0; x < lv.width; ++x)
+                        out[x] = toTexel(reader.read(row + size_t(x) * size_t(reader.pixelBytes())), fmt);
+                }
             }
         }
         out.push_back(std::move(lv));

@@ -18,9 +18,23 @@ Vec4 clamp01(Vec4 c) {
 }
 
 /// GL's lighting exponent: pow with 0^0 = 1 and negative bases clamped.
+/// Whole exponents up to 128 (GL's range; shininess is almost always one)
+/// by repeated squaring: at most 2 log2(e) roundings, a few ulp, against
+/// the ~20 ns of powf in every lit hit's specular term.
 float glPow(float base, float e) {
     if (e == 0.f) return 1.f;
-    return base <= 0.f ? 0.f : std::pow(base, e);
+    if (base <= 0.f) return 0.f;
+    if (e > 0.f && e <= 128.f && e == float(int(e))) {
+        unsigned k = unsigned(e);
+        float result = 1.f, b = base;
+        for (;;) {
+            if (k & 1u) result *= b;
+            k >>= 1;
+            if (!k) return result;
+            b *= b;
+        }
+    }
+    return std::pow(base, e);
 }
 
 }  // namespace
@@ -167,6 +181,15 @@ SurfaceHit Tracer::surfaceHit(const Ray& ray, const Hit& hit) const {
 
 Vec3 Tracer::shadeLocal(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, RayCounts& counts,
                         TraceRecorder* rec, int recId) const {
+    // One source, two instantiations: the render's drops the inspector's
+    // bookkeeping at compile time, the inspector's records every step.
+    return rec ? shadeLocalImpl<true>(sh, viewDir, coneWidth, counts, rec, recId)
+               : shadeLocalImpl<false>(sh, viewDir, coneWidth, counts, nullptr, -1);
+}
+
+template <bool kRecord>
+Vec3 Tracer::shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, RayCounts& counts,
+                            TraceRecorder* rec, int recId) const {
     const Material& mat = *sh.material;
     Vec4 primary, secondary{0, 0, 0, 0};
     LocalTerms terms;
@@ -182,11 +205,16 @@ Vec3 Tracer::shadeLocal(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, Ray
         Vec3 ng = sh.ng;
         Vec3 v = normalize(-viewDir);
         Vec4 sum = side.emission + mat.globalAmbient * side.ambient;
-        terms.emission = side.emission;
-        terms.globalAmbient = mat.globalAmbient * side.ambient;
+        if constexpr (kRecord) {
+            terms.emission = side.emission;
+            terms.globalAmbient = mat.globalAmbient * side.ambient;
+        }
         Vec4 spec{0, 0, 0, 0};
+        // Both sides' shadow-ray origins, made once for all the lights.
+        const OffsetOrigins origins(sh.point, ng);
         for (size_t li = 0; li < m_scene.lights.size(); ++li) {
             const Light& light = m_scene.lights[li];
+            // Unread (and so compiled away) in the render's instantiation.
             LightTerm lt;
             lt.light = int(li);
             // Reports the term to the recorder however the loop body ends.
@@ -195,7 +223,7 @@ Vec3 Tracer::shadeLocal(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, Ray
                 int id;
                 const LightTerm& term;
                 ~Report() {
-                    if (rec) rec->light(id, term);
+                    if constexpr (kRecord) rec->light(id, term);
                 }
             } report{rec, recId, lt};
             if (!(mat.lightMask & (1u << light.lightNum))) continue;
@@ -207,7 +235,7 @@ Vec3 Tracer::shadeLocal(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, Ray
             } else {
                 Vec3 toLight = light.position - sh.point.p;
                 dist = length(toLight);
-                l = dist > 0 ? toLight / dist : n;
+                l = dist > 0 ? toLight * (1.f / dist) : n;
                 float denom = light.constantAttenuation + light.linearAttenuation * dist +
                               light.quadraticAttenuation * dist * dist;
                 // All coefficients zero would divide by zero in GL; treat as no attenuation.
@@ -223,7 +251,7 @@ Vec3 Tracer::shadeLocal(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, Ray
             lt.spot = spot;
             auto makeShadowRay = [&] {
                 Ray r;
-                r.origin = offsetRayOrigin(sh.point, ng, l);
+                r.origin = origins.forDirection(l);
                 if (light.directional) {
                     r.dir = l;
                     r.tfar = kInf;
@@ -247,8 +275,9 @@ Vec3 Tracer::shadeLocal(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, Ray
                 castWasted(m_settings.cullSpotCone, counts.culledSpotCone);
                 continue;
             }
-            lt.ambient = (light.ambient * side.ambient) * k;
-            sum = sum + lt.ambient;
+            const Vec4 ambient = (light.ambient * side.ambient) * k;
+            lt.ambient = ambient;
+            sum = sum + ambient;
             float ndotl = dot(n, l);
             lt.nDotL = ndotl;
             if (ndotl <= 0.f) {  // GL: no diffuse or specular facing away
@@ -276,8 +305,9 @@ Vec3 Tracer::shadeLocal(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, Ray
             }
             lt.shadow = LightTerm::Shadow::Lit;
             Vec4 tr4{tr.x, tr.y, tr.z, 1.f};
-            lt.diffuse = (light.diffuse * side.diffuse) * tr4 * (k * ndotl);
-            sum = sum + lt.diffuse;
+            const Vec4 diffuse = (light.diffuse * side.diffuse) * tr4 * (k * ndotl);
+            lt.diffuse = diffuse;
+            sum = sum + diffuse;
             float s;
             if (m_settings.specular == SpecularModel::Phong) {
                 Vec3 r = n * (2.f * ndotl) - l;
@@ -287,8 +317,9 @@ Vec3 Tracer::shadeLocal(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, Ray
                 s = glPow(dot(n, h), side.shininess);
             }
             lt.specularFactor = s;
-            lt.specular = (light.specular * side.specular) * tr4 * (k * s);
-            spec = spec + lt.specular;
+            const Vec4 specular = (light.specular * side.specular) * tr4 * (k * s);
+            lt.specular = specular;
+            spec = spec + specular;
         }
         sum.w = side.diffuse.w;
         if (mat.separateSpecular) {
@@ -303,18 +334,22 @@ Vec3 Tracer::shadeLocal(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, Ray
     terms.lit = primary;
     if (mat.texture >= 0) {
         TextureLookupInfo info;
-        Vec4 texel = sampleTexture(m_scene, sh, coneWidth, normalize(viewDir), m_settings.mip, &info);
+        Vec4 texel = sampleTexture(m_scene, sh, coneWidth, normalize(viewDir), m_settings.mip, kRecord ? &info : nullptr);
         primary = clamp01(
             applyTexEnv(mat.texEnv, m_scene.textures[size_t(mat.texture)].baseFormat, primary, texel, mat.texEnvColor));
-        terms.textured = true;
-        terms.texel = texel;
-        terms.lod = info.lod;
-        terms.footprint = info.footprint;
+        if constexpr (kRecord) {
+            terms.textured = true;
+            terms.texel = texel;
+            terms.lod = info.lod;
+            terms.footprint = info.footprint;
+        }
     }
     Vec3 c = primary.xyz();
     if (mat.separateSpecular) c = clamp01(c + secondary.xyz());
-    terms.result = c;
-    if (rec) rec->local(recId, terms);
+    if constexpr (kRecord) {
+        terms.result = c;
+        rec->local(recId, terms);
+    }
     return c;
 }
 
@@ -442,9 +477,18 @@ Ray Tracer::sampleRay(int x, int y, int k, int n) const {
 void Tracer::primaryPacket(int y, int j0, Ray* rays, Hit* hits, bool* found, int& count) const {
     const int n = m_settings.spp;
     count = std::min(Accelerator::kPacket, m_settings.width * n - j0);
+    const Vec3 eye = m_camera.eye();
     for (int i = 0; i < count; ++i) {
         const int j = j0 + i;  // no division in the common one-sample case
-        rays[i] = n == 1 ? sampleRay(j, y, 0, 1) : sampleRay(j / n, y, j % n, n);
+        const Vec2 sp = n == 1 ? Vec2{0.5f, 0.5f} : samplePosition(j % n, n);
+        const int x = n == 1 ? j : j / n;
+        // Written field by field into the packet: a whole Ray built aside
+        // and copied in stalls on store forwarding, twice per ray.
+        Ray& r = rays[i];
+        r.origin = eye;
+        r.dir = m_camera.direction(float(x) + sp.x, float(y) + sp.y);
+        r.tnear = 0;
+        r.tfar = Ray().tfar;
     }
     m_accel.intersectPacket(rays, hits, found, count);
 }
@@ -463,14 +507,21 @@ void Tracer::traceSpan(int x0, int x1, int y, Vec3* out, RayCounts& counts) cons
     for (int p0 = jBegin - jBegin % P; p0 < jEnd; p0 += P) {
         int count = 0;
         primaryPacket(y, p0, rays, hits, found, count);
-        for (int i = 0; i < count; ++i) {
+        const int iBegin = std::max(0, jBegin - p0), iEnd = std::min(count, jEnd - p0);
+        counts.primary += uint64_t(iEnd - iBegin);
+        if (n == 1) {  // one sample a pixel: no divisions, and the sky without a call
+            for (int i = iBegin; i < iEnd; ++i)
+                out[p0 + i - x0] = found[i] ? shade(rays[i], true, hits[i], cone, m_settings.depth, counts, nullptr,
+                                                    -1, MediumStack())
+                                            : m_scene.background;
+            continue;
+        }
+        for (int i = iBegin; i < iEnd; ++i) {
             const int j = p0 + i;
-            if (j < jBegin || j >= jEnd) continue;
             const int k = j % n;
             if (k == 0) sum = Vec3(0.f);
-            ++counts.primary;
             sum += shade(rays[i], found[i], hits[i], cone, m_settings.depth, counts, nullptr, -1, MediumStack());
-            if (k == n - 1) out[j / n - x0] = n == 1 ? sum : sum * (1.f / float(n));  // summed in sample order
+            if (k == n - 1) out[j / n - x0] = sum * (1.f / float(n));  // summed in sample order
         }
     }
 }

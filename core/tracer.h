@@ -167,6 +167,9 @@ private:
     /// accelerator's answer for `ray`.
     Vec3 shade(const Ray& ray, bool found, const Hit& hit, const RayCone& cone, int depth, RayCounts& counts,
                TraceRecorder* rec, int recId, const MediumStack& media) const;
+    template <bool kRecord>
+    Vec3 shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, RayCounts& counts,
+                        TraceRecorder* rec, int recId) const;
     Vec3 traceDielectric(const Ray& ray, const SurfaceHit& sh, const RayCone& cone, float coneWidth, int depth,
                          RayCounts& counts, TraceRecorder* rec, int recId, const MediumStack& media) const;
 

@@ -44,7 +44,10 @@ inline Vec3 normalize(Vec3 a) {
     return l > 0 ? a / l : a;
 }
 inline bool isFinite(Vec3 a) { return std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(a.z); }
-inline float maxComponent(Vec3 a) { return std::fmax(a.x, std::fmax(a.y, a.z)); }
+/// std::fmax's answer (a NaN argument gives the other one) without its
+/// library call, which baseline x86-64 cannot inline.
+inline float fmaxInline(float a, float b) { return (a >= b || b != b) ? a : b; }
+inline float maxComponent(Vec3 a) { return fmaxInline(a.x, fmaxInline(a.y, a.z)); }
 inline Vec3 clamp01(Vec3 a) {
     auto c = [](float v) { return v < 0.f ? 0.f : (v > 1.f ? 1.f : v); };
     return {c(a.x), c(a.y), c(a.z)};

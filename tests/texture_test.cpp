@@ -401,6 +401,56 @@ TEST(TextureFormats, NonPowerOfTwoKeepsItsSizeAndMipsAsMesaDoes) {
         EXPECT_NEAR(t.sampleLevel(0, {(x + 0.5f) / 5.f, 0.5f}, Filter::Nearest).x, 50.f * x / 255.f, 1e-6f);
 }
 
+TEST(TextureFormats, EightBitRgbAndRgbaTakeTheShortPathToTheSameTexels) {
+    // RGB8 and RGBA8 images skip the per-component reader; BGR8 and BGRA8
+    // (the same bytes swapped) still go through it. Every texel of every
+    // level must agree bit for bit, under RGB and RGBA internal formats.
+    const int w = 6, h = 4;
+    std::vector<unsigned char> rgba, bgra, rgb, bgr;
+    for (int i = 0; i < w * h; ++i) {
+        const unsigned char c[4] = {(unsigned char)(37 * i + 11), (unsigned char)(91 * i + 3),
+                                    (unsigned char)(255 - 13 * i), (unsigned char)(i % 2 ? 255 : 17 * i)};
+        rgba.insert(rgba.end(), {c[0], c[1], c[2], c[3]});
+        bgra.insert(bgra.end(), {c[2], c[1], c[0], c[3]});
+        rgb.insert(rgb.end(), {c[0], c[1], c[2]});
+        bgr.insert(bgr.end(), {c[2], c[1], c[0]});
+    }
+    auto levels = [&](GLenum pf, const std::vector<unsigned char>& bytes, GLint internal) {
+        osg::ref_ptr<osg::Image> img = byteImage(w, h, pf, bytes);
+        img->setInternalTextureFormat(internal);
+        return convert(*makeTexture(img.get(), osg::Texture::LINEAR_MIPMAP_LINEAR, osg::Texture::LINEAR));
+    };
+    struct Case {
+        const char* name;
+        Texture fast, general;
+    } cases[] = {{"RGB8 as RGB", levels(GL_RGB, rgb, GL_RGB8), levels(GL_BGR, bgr, GL_RGB8)},
+                 {"RGBA8 as RGBA", levels(GL_RGBA, rgba, GL_RGBA8), levels(GL_BGRA, bgra, GL_RGBA8)},
+                 {"RGBA8 as RGB", levels(GL_RGBA, rgba, GL_RGB8), levels(GL_BGRA, bgra, GL_RGB8)}};
+    for (const Case& c : cases) {
+        ASSERT_EQ(c.fast.levelCount(), c.general.levelCount()) << c.name;
+        for (int l = 0; l < c.fast.levelCount(); ++l) {
+            const TextureLevel &a = c.fast.level(l), &b = c.general.level(l);
+            ASSERT_EQ(a.texels.size(), b.texels.size()) << c.name;
+            for (size_t i = 0; i < a.texels.size(); ++i)
+                EXPECT_TRUE(a.texels[i] == b.texels[i]) << c.name << " level " << l << " texel " << i;
+        }
+    }
+    // The texels themselves: byte / 255, alpha 1 where the format drops it.
+    expectTexel(cases[1].fast.level(0).at(1, 0), {48.f / 255, 94.f / 255, 242.f / 255, 1}, 1e-6f, "RGBA8 texel 1");
+    expectTexel(cases[2].fast.level(0).at(0, 0), {11.f / 255, 3.f / 255, 1, 1}, 1e-6f, "RGBA8 as RGB texel 0");
+    // Level 1 of an even level is the mean of each 2x2 block.
+    const TextureLevel& l0 = cases[0].fast.level(0);
+    const TextureLevel& l1 = cases[0].fast.level(1);
+    ASSERT_EQ(l1.width, 3);
+    ASSERT_EQ(l1.height, 2);
+    for (int y = 0; y < 2; ++y)
+        for (int x = 0; x < 3; ++x) {
+            Vec4 mean = l0.at(2 * x, 2 * y) * 0.25f + l0.at(2 * x + 1, 2 * y) * 0.25f +
+                        l0.at(2 * x, 2 * y + 1) * 0.25f + l0.at(2 * x + 1, 2 * y + 1) * 0.25f;
+            EXPECT_TRUE(l1.at(x, y) == mean) << x << "," << y;
+        }
+}
+
 TEST(TextureFormats, NonPowerOfTwoIsResizedLikeOsgByDefault) {
     // OSG's default ResizeNonPowerOfTwoHint: 3x1 -> 4x1 through gluScaleImage. Enlarging, each
     // output texel averages a one-texel box around x = .75 (j + .5), wrapping around:
