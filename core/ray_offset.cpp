@@ -43,22 +43,20 @@ SurfacePoint surfacePoint(Vec3 p0, Vec3 p1, Vec3 p2, float u, float v) {
     return sp;
 }
 
-OffsetOrigins::OffsetOrigins(const SurfacePoint& sp, Vec3 ng) {
+OffsetOrigins::OffsetOrigins(const SurfacePoint& sp, Vec3 ng) : m_p(sp.p) {
     float len = length(ng);
     m_n = len > 0 ? ng / len : Vec3(0, 0, 1);
-    float d = dot(absVec(m_n), sp.error);
-    const Vec3 offset = m_n * d;
+    m_offset = m_n * dot(absVec(m_n), sp.error);
+}
+
+Vec3 OffsetOrigins::pushed(Vec3 offset) const {
+    Vec3 po = m_p + offset;
     // Round away from the surface so the offset survives the addition.
-    auto pushed = [&](Vec3 off) {
-        Vec3 po = sp.p + off;
-        for (int i = 0; i < 3; ++i) {
-            if (off[i] > 0) po[i] = nextToward(po[i], true);
-            else if (off[i] < 0) po[i] = nextToward(po[i], false);
-        }
-        return po;
-    };
-    m_above = pushed(offset);
-    m_below = pushed(-offset);
+    for (int i = 0; i < 3; ++i) {
+        if (offset[i] > 0) po[i] = nextToward(po[i], true);
+        else if (offset[i] < 0) po[i] = nextToward(po[i], false);
+    }
+    return po;
 }
 
 Vec3 offsetRayOrigin(const SurfacePoint& sp, Vec3 ng, Vec3 dir) { return OffsetOrigins(sp, ng).forDirection(dir); }

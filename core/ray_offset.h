@@ -25,17 +25,29 @@ SurfacePoint surfacePoint(Vec3 p0, Vec3 p1, Vec3 p2, float u, float v);
 Vec3 offsetRayOrigin(const SurfacePoint& sp, Vec3 ng, Vec3 dir);
 
 /// The two origins offsetRayOrigin gives at one point, one per side of the
-/// surface, made once for all the rays that leave it (a shadow ray per
-/// light): forDirection(dir) is offsetRayOrigin(sp, ng, dir), bit for bit.
+/// surface, for all the rays that leave it (a shadow ray per light): each
+/// side is made the first time a ray leaves on it, and forDirection(dir) is
+/// offsetRayOrigin(sp, ng, dir), bit for bit.
 class OffsetOrigins {
 public:
     OffsetOrigins(const SurfacePoint& sp, Vec3 ng);
-    Vec3 forDirection(Vec3 dir) const { return dot(m_n, dir) < 0 ? m_below : m_above; }
+    Vec3 forDirection(Vec3 dir) {
+        const bool below = dot(m_n, dir) < 0;
+        if (!m_made[below]) {
+            m_origin[below] = pushed(below ? -m_offset : m_offset);
+            m_made[below] = true;
+        }
+        return m_origin[below];
+    }
 
 private:
-    Vec3 m_n;       // the unit normal the side is decided by
-    Vec3 m_above;   // pushed along m_n
-    Vec3 m_below;   // pushed against it
+    Vec3 pushed(Vec3 offset) const;
+
+    Vec3 m_p;         // the point
+    Vec3 m_n;         // the unit normal the side is decided by
+    Vec3 m_offset;    // the push along m_n
+    Vec3 m_origin[2]; // [0] pushed along m_n, [1] against it
+    bool m_made[2] = {false, false};
 };
 
 }  // namespace specula

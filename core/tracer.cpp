@@ -165,12 +165,14 @@ SurfaceHit Tracer::surfaceHit(const Ray& ray, const Hit& hit) const {
     const Vec3& p1 = m_scene.positions[tri[1]];
     const Vec3& p2 = m_scene.positions[tri[2]];
     sh.point = surfacePoint(p0, p1, p2, hit.u, hit.v);
-    sh.ng = normalize(cross(p1 - p0, p2 - p0));
+    const Vec3 c = cross(p1 - p0, p2 - p0);
+    const float clen = length(c);
+    sh.ng = clen > 0 ? c * (1.f / clen) : c;  // normalize(), one division
     sh.frontFace = dot(sh.ng, ray.dir) < 0.f;
     float w = 1.f - hit.u - hit.v;
     Vec3 n = m_scene.normals[tri[0]] * w + m_scene.normals[tri[1]] * hit.u + m_scene.normals[tri[2]] * hit.v;
     float len = length(n);
-    sh.n = (len > 1e-20f && std::isfinite(len)) ? n / len : sh.ng;
+    sh.n = (len > 1e-20f && std::isfinite(len)) ? n * (1.f / len) : sh.ng;
     const Vec2& t0 = m_scene.uvs[tri[0]];
     const Vec2& t1 = m_scene.uvs[tri[1]];
     const Vec2& t2 = m_scene.uvs[tri[2]];
@@ -211,7 +213,7 @@ Vec3 Tracer::shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth,
         }
         Vec4 spec{0, 0, 0, 0};
         // Both sides' shadow-ray origins, made once for all the lights.
-        const OffsetOrigins origins(sh.point, ng);
+        OffsetOrigins origins(sh.point, ng);
         for (size_t li = 0; li < m_scene.lights.size(); ++li) {
             const Light& light = m_scene.lights[li];
             // Unread (and so compiled away) in the render's instantiation.
