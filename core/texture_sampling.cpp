@@ -96,6 +96,11 @@ Ellipse footprintEllipse(const TriangleTexels& m, float coneWidth, Vec3 rayDir, 
 Vec4 sampleTexture(const RenderScene& scene, const SurfaceHit& sh, float coneWidth, Vec3 rayDir, MipMode mode,
                    TextureLookupInfo* info) {
     const Texture& tex = scene.textures[size_t(sh.material->texture)];
+    // Without mip-mapping, a texture whose minification and magnification
+    // filters agree samples level 0 with that filter whatever lambda is
+    // (Texture::sample): when nobody asks for the lambda, it is not computed.
+    if (!info && mode == MipMode::Off && tex.minFilter == tex.magFilter)
+        return tex.sample(sh.uv, 0.f, tex.minFilter, MipFilter::None);
     const TriangleTexels m = measure(scene, sh.prim, tex);
     TextureLookupInfo local;
     TextureLookupInfo& out = info ? *info : local;
