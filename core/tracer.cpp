@@ -212,7 +212,7 @@ Vec3 Tracer::shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth,
             terms.globalAmbient = mat.globalAmbient * side.ambient;
         }
         Vec4 spec{0, 0, 0, 0};
-        // Both sides' shadow-ray origins, made once for all the lights.
+        // The shadow-ray origins: each side made at most once, for all the lights.
         OffsetOrigins origins(sh.point, ng);
         for (size_t li = 0; li < m_scene.lights.size(); ++li) {
             const Light& light = m_scene.lights[li];
