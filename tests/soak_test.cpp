@@ -98,10 +98,15 @@ TEST(Soak, FramesWithRandomEditsKeepMemoryFlat) {
     // caches) memory may move by allocator noise, not by frames. A leak of
     // one scene copy per frame would be megabytes by the end.
     const long boundKb = 8 * 1024;
-#ifdef SPECULA_TEST_ASAN
+#ifdef SPECULA_TEST_SANITIZED
     // ASan keeps freed blocks in quarantine (256 MB), so RSS grows by design;
-    // LeakSanitizer checks for leaks at exit instead. The frames still ran.
-    std::printf("soak: AddressSanitizer build, RSS flatness not asserted (quarantine); LeakSanitizer checks leaks\n");
+    // LeakSanitizer checks for leaks at exit instead. TSan's shadow memory
+    // and access history grow with the address ranges touched, and it gives
+    // them back on a timer: its peak moves from run to run (seen: +22 MB
+    // after the warm-up in one run, -24 MB in the next). The frames still
+    // ran, under the sanitizer; flatness is asserted by the Release soak
+    // (1,000 frames, scripts/ci_hardening.sh step 1) and the plain suite.
+    std::printf("soak: sanitizer build, RSS flatness not asserted (quarantine, shadow memory)\n");
     return;
 #endif
     EXPECT_LE(rssEnd - rssWarm, boundKb) << "VmRSS grew from " << rssWarm << " to " << rssEnd << " kB";
