@@ -25,9 +25,7 @@ public:
     Vec3 direction(float px, float py) const {
         const float sx = (px * m_invWidth2 - 1.f) * m_halfX;
         const float sy = (1.f - py * m_invHeight2) * m_tanHalfY;
-        const Vec3 d = m_forward + m_right * sx + m_up * sy;
-        const float l = length(d);
-        return l > 0 ? d * (1.f / l) : d;  // one division, not normalize()'s three
+        return normalizeByReciprocal(m_forward + m_right * sx + m_up * sy);
     }
     Vec3 eye() const { return m_eye; }
     Vec3 forward() const { return m_forward; }

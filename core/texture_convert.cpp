@@ -428,7 +428,9 @@ std::vector<TextureLevel> readImageLevels(const osg::Image& img, const InternalF
             // 8-bit RGB(A) into a linear RGB(A) format, the common texture:
             // each byte b becomes b * (1/255), as read() and toTexel() make
             // it (already in [0, 1]: the clamp changes nothing), without their
-            // per-component dispatch.
+            // per-component dispatch. Two loops, each with a constant stride:
+            // one loop with the stride and alpha as variables made the default
+            // scene's prepare 1.3 -> 1.7 ms.
             const bool rgb8 = dt == gl::UNSIGNED_BYTE && (pf == gl::RGB || pf == gl::RGBA) && !fmt.isFloat &&
                               !fmt.srgb &&
                               ((fmt.base == BaseFormat::RGB && fmt.keepG && fmt.keepB) ||

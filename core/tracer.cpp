@@ -165,9 +165,7 @@ SurfaceHit Tracer::surfaceHit(const Ray& ray, const Hit& hit) const {
     const Vec3& p1 = m_scene.positions[tri[1]];
     const Vec3& p2 = m_scene.positions[tri[2]];
     sh.point = surfacePoint(p0, p1, p2, hit.u, hit.v);
-    const Vec3 c = cross(p1 - p0, p2 - p0);
-    const float clen = length(c);
-    sh.ng = clen > 0 ? c * (1.f / clen) : c;  // normalize(), one division
+    sh.ng = normalizeByReciprocal(cross(p1 - p0, p2 - p0));
     sh.frontFace = dot(sh.ng, ray.dir) < 0.f;
     float w = 1.f - hit.u - hit.v;
     Vec3 n = m_scene.normals[tri[0]] * w + m_scene.normals[tri[1]] * hit.u + m_scene.normals[tri[2]] * hit.v;
@@ -455,7 +453,11 @@ Vec3 Tracer::traceDielectric(const Ray& ray, const SurfaceHit& sh, const RayCone
     return result;
 }
 
-Ray Tracer::primaryRay(int x, int y) const { return sampleRay(x, y, 0, 1); }
+Ray Tracer::primaryRay(int x, int y) const {
+    Ray r;
+    sampleRay(x, y, 0, 1, r);
+    return r;
+}
 
 Vec2 Tracer::samplePosition(int k, int n) {
     if (n <= 1) return {0.5f, 0.5f};
@@ -468,29 +470,21 @@ Vec2 Tracer::samplePosition(int k, int n) {
     return {(float(k) + 0.5f) / float(n), float(b) * (1.f / 4294967296.f)};
 }
 
-Ray Tracer::sampleRay(int x, int y, int k, int n) const {
-    Vec2 sp = samplePosition(k, n);
-    Ray ray;
+void Tracer::sampleRay(int x, int y, int k, int n, Ray& ray) const {
+    const Vec2 sp = samplePosition(k, n);
     ray.origin = m_camera.eye();
     ray.dir = m_camera.direction(float(x) + sp.x, float(y) + sp.y);
-    return ray;
+    ray.tnear = 0;
+    ray.tfar = Ray().tfar;
 }
 
 void Tracer::primaryPacket(int y, int j0, Ray* rays, Hit* hits, bool* found, int& count) const {
     const int n = m_settings.spp;
     count = std::min(Accelerator::kPacket, m_settings.width * n - j0);
-    const Vec3 eye = m_camera.eye();
     for (int i = 0; i < count; ++i) {
         const int j = j0 + i;  // no division in the common one-sample case
-        const Vec2 sp = n == 1 ? Vec2{0.5f, 0.5f} : samplePosition(j % n, n);
-        const int x = n == 1 ? j : j / n;
-        // Written field by field into the packet: a whole Ray built aside
-        // and copied in stalls on store forwarding, twice per ray.
-        Ray& r = rays[i];
-        r.origin = eye;
-        r.dir = m_camera.direction(float(x) + sp.x, float(y) + sp.y);
-        r.tnear = 0;
-        r.tfar = Ray().tfar;
+        if (n == 1) sampleRay(j, y, 0, 1, rays[i]);
+        else sampleRay(j / n, y, j % n, n, rays[i]);
     }
     m_accel.intersectPacket(rays, hits, found, count);
 }

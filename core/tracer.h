@@ -157,8 +157,10 @@ public:
     const RenderScene& scene() const { return m_scene; }
 
 private:
-    /// The primary ray of sample k of n in pixel (x, y).
-    Ray sampleRay(int x, int y, int k, int n) const;
+    /// The primary ray of sample k of n in pixel (x, y), written field by
+    /// field into `ray` (a packet's slot: a Ray built aside and copied in
+    /// stalls on store forwarding, twice per ray).
+    void sampleRay(int x, int y, int k, int n, Ray& ray) const;
     /// The packet of row y's primary rays that starts at sample j0 (a
     /// multiple of Accelerator::kPacket; sample j is pixel j / spp, sample
     /// j % spp), intersected together; `count` rays (fewer at the row's end).

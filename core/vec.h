@@ -43,6 +43,12 @@ inline Vec3 normalize(Vec3 a) {
     float l = length(a);
     return l > 0 ? a / l : a;
 }
+/// normalize() with one division and three multiplications instead of three
+/// divisions (may differ from it in the last bit): for the per-ray hot paths.
+inline Vec3 normalizeByReciprocal(Vec3 a) {
+    float l = length(a);
+    return l > 0 ? a * (1.f / l) : a;
+}
 inline bool isFinite(Vec3 a) { return std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(a.z); }
 /// std::fmax's answer (a NaN argument gives the other one) without its
 /// library call, which baseline x86-64 cannot inline.
