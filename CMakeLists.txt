@@ -44,19 +44,27 @@ if(SPECULA_BUILD_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
-# ---- engine: no UI headers in here --------------------------------------
-file(GLOB SPECULA_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/core/*.cpp)
-add_library(specula_core STATIC ${SPECULA_CORE_SOURCES})
-target_include_directories(specula_core PUBLIC ${CMAKE_SOURCE_DIR})
-target_compile_definitions(specula_core PRIVATE SPECULA_BUNDLED_PRESETS="${CMAKE_SOURCE_DIR}/presets")
-target_link_libraries(specula_core
-  PUBLIC PkgConfig::OSG nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE embree TBB::tbb PkgConfig::OIIO)
+# ---- the layer check: an include that climbs a layer fails the build ----
+file(GLOB_RECURSE SPECULA_LAYERED_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_SOURCE_DIR}/core/*.h ${CMAKE_SOURCE_DIR}/core/*.cpp ${CMAKE_SOURCE_DIR}/eval/*.h ${CMAKE_SOURCE_DIR}/eval/*.cpp
+  ${CMAKE_SOURCE_DIR}/app/*.h ${CMAKE_SOURCE_DIR}/app/*.cpp ${CMAKE_SOURCE_DIR}/panels/*.h ${CMAKE_SOURCE_DIR}/panels/*.cpp
+  ${CMAKE_SOURCE_DIR}/bench/*.cpp)
+add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/layers.stamp
+  COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_SOURCE_DIR} -DSTAMP=${CMAKE_BINARY_DIR}/layers.stamp
+          -P ${CMAKE_SOURCE_DIR}/cmake/check_layers.cmake
+  DEPENDS ${CMAKE_SOURCE_DIR}/cmake/check_layers.cmake ${SPECULA_LAYERED_SOURCES}
+  COMMENT "Checking the layers' includes")
+add_custom_target(specula_layers ALL DEPENDS ${CMAKE_BINARY_DIR}/layers.stamp)
+
+# ---- the engine (core/, one library per layer) and evaluation (eval/) ----
+add_subdirectory(core)
+add_subdirectory(eval)
+add_dependencies(specula_base specula_layers)
 
 # ---- the CLI (and, when built, the workbench) ---------------------------
 file(GLOB SPECULA_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/app/cli/*.cpp)
 add_executable(specula ${CMAKE_SOURCE_DIR}/app/main.cpp ${SPECULA_CLI_SOURCES})
-target_link_libraries(specula PRIVATE specula_core)
+target_link_libraries(specula PRIVATE specula_core specula_eval)
 
 # ---- the generator of the bundled scenes --------------------------------
 add_executable(specula_make_scenes ${CMAKE_SOURCE_DIR}/scenes/generator/make_scenes.cpp)
@@ -74,7 +82,7 @@ if(SPECULA_BUILD_GUI)
     ${CMAKE_SOURCE_DIR}/app/gui/*.cpp ${CMAKE_SOURCE_DIR}/panels/*.cpp)
   add_library(specula_gui STATIC ${SPECULA_GUI_SOURCES})
   target_link_libraries(specula_gui
-    PUBLIC specula_core PkgConfig::IMGUI PkgConfig::GLFW PkgConfig::OSGVIEWER OpenGL::GL)
+    PUBLIC specula_core specula_eval PkgConfig::IMGUI PkgConfig::GLFW PkgConfig::OSGVIEWER OpenGL::GL)
   target_compile_definitions(specula_gui PRIVATE SPECULA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   target_link_libraries(specula PRIVATE specula_gui)
   target_compile_definitions(specula PRIVATE SPECULA_HAVE_GUI)
@@ -99,6 +107,6 @@ endif()
 if(SPECULA_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_executable(specula_microbench ${CMAKE_SOURCE_DIR}/bench/microbench.cpp)
-  target_link_libraries(specula_microbench PRIVATE specula_core benchmark::benchmark)
+  target_link_libraries(specula_microbench PRIVATE specula_core specula_eval benchmark::benchmark)
   target_compile_definitions(specula_microbench PRIVATE SPECULA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endif()

@@ -1,6 +1,6 @@
 // The `specula` executable: a verb per front-end task.
 #include "app/cli/commands.h"
-#include "core/error.h"
+#include "core/base/error.h"
 #ifdef SPECULA_HAVE_GUI
 #include "app/gui/gui_command.h"
 #endif

@@ -1,6 +1,6 @@
 #include "panels/inspector_panel.h"
 
-#include "core/image.h"
+#include "core/base/image.h"
 
 #include <imgui.h>
 
@@ -212,10 +212,13 @@ void drawNode(const RayTree& tree, const RayNode& n, InspectorView& view) {
 
 }  // namespace
 
-void draw(const RayTree* tree, InspectorView& view, bool* open, const RayTree* previous) {
+void draw(AppState& app, Commands&) {
+    const RayTree* tree = app.inspected.get();
+    const RayTree* previous = app.inspectedBefore.get();
+    InspectorView& view = app.inspectorView;
     view.hoveredRay = -1;
     view.hoveredLight = -1;
-    if (!ImGui::Begin("Ray inspector", open)) {
+    if (!ImGui::Begin("Ray inspector", &app.panels.inspector)) {
         ImGui::End();
         return;
     }

@@ -2,7 +2,7 @@
 
 #include "app/gui/scene_edits.h"
 #include "app/gui/widgets.h"
-#include "core/extract.h"
+#include "core/scene/extract.h"
 
 #include <imgui.h>
 

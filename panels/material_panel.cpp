@@ -2,7 +2,7 @@
 
 #include "app/gui/scene_edits.h"
 #include "app/gui/widgets.h"
-#include "core/photorealism.h"
+#include "core/scene/photorealism.h"
 
 #include <imgui.h>
 

@@ -1,8 +1,8 @@
 #include "panels/render_settings_panel.h"
 
 #include "app/gui/widgets.h"
-#include "core/preset.h"
-#include "core/thread_pool.h"
+#include "core/render/preset.h"
+#include "core/base/thread_pool.h"
 
 #include <imgui.h>
 

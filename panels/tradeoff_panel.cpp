@@ -147,50 +147,10 @@ void drawTable(AppState& app, TradeoffState& t, const SweepResult& r) {
 
 }  // namespace
 
-Plot plotOf(const SweepResult& r) {
-    Plot p;
-    for (size_t i = 0; i < r.rows.size(); ++i) {
-        PlotPoint q;
-        q.row = i;
-        q.time = r.rows[i].timeMedian;
-        q.rmse = r.rows[i].error.rmse;
-        q.pareto = r.rows[i].pareto;
-        p.points.push_back(q);
-        if (q.pareto) p.front.push_back(i);
-    }
-    std::sort(p.front.begin(), p.front.end(), [&](size_t a, size_t b) {
-        const PlotPoint &x = p.points[a], &y = p.points[b];
-        return x.time != y.time ? x.time < y.time : x.rmse < y.rmse;
-    });
-    return p;
-}
-
-void setStatus(TradeoffState& t, const SweepStatus& status) {
-    t.status = status;
-    if (status.result == t.plotted) return;
-    t.plotted = status.result;
-    t.plot = t.plotted ? plotOf(*t.plotted) : Plot{};
-    t.hovered = -1;
-    t.applied = -1;
-}
-
-bool applyPoint(AppState& app, size_t k) {
-    TradeoffState& t = app.tradeoff;
-    if (!t.plotted || k >= t.plot.points.size()) return false;
-    const SweepRow& row = t.plotted->rows[t.plot.points[k].row];
-    RenderSettings s = row.settings;
-    s.camera = app.edit.camera;  // the view stays where the user put it
-    app.edit = s;
-    t.applied = int(k);
-    app.log.info("trade-off: applied " + variedText(row) + " (" + num(row.timeMedian) + " s, RMSE " +
-                 num(row.error.rmse) + ")");
-    return true;
-}
-
-void draw(AppState& app, Commands& cmd, bool* open) {
+void draw(AppState& app, Commands& cmd) {
     TradeoffState& t = app.tradeoff;
     t.hovered = -1;
-    if (!ImGui::Begin("Trade-off", open)) {
+    if (!ImGui::Begin("Trade-off", &app.panels.tradeoff)) {
         ImGui::End();
         return;
     }

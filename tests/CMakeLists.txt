@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 file(GLOB SPECULA_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(specula_tests ${SPECULA_TEST_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/test_util.cpp)
-target_link_libraries(specula_tests PRIVATE specula_core GTest::gtest GTest::gtest_main)
+target_link_libraries(specula_tests PRIVATE specula_core specula_eval GTest::gtest GTest::gtest_main)
 target_compile_definitions(specula_tests PRIVATE
   SPECULA_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   SPECULA_BINARY="$<TARGET_FILE:specula>"
@@ -23,3 +23,12 @@ add_custom_target(specula_bad_inputs DEPENDS ${SPECULA_BAD_INPUTS_DIR}/STAMP)
 add_dependencies(specula_tests specula_bad_inputs)
 target_compile_definitions(specula_tests PRIVATE SPECULA_BAD_INPUTS_DIR="${SPECULA_BAD_INPUTS_DIR}")
 gtest_discover_tests(specula_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "OSG_NOTIFY_LEVEL=FATAL")
+
+# The layer check (cmake/check_layers.cmake) passes on this tree and refuses an
+# upward include: a base header including the renderer.
+add_test(NAME Layers.SourceTreeFollowsTheLayers
+  COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_SOURCE_DIR} -P ${CMAKE_SOURCE_DIR}/cmake/check_layers.cmake)
+add_test(NAME Layers.UpwardIncludeIsRefused
+  COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/layers/upward -P ${CMAKE_SOURCE_DIR}/cmake/check_layers.cmake)
+set_tests_properties(Layers.UpwardIncludeIsRefused PROPERTIES
+  PASS_REGULAR_EXPRESSION "core/base/climbs.h: #include \"core/render/tracer.h\" climbs out of core/base")

@@ -3,8 +3,8 @@
 // image on every bundled scene and the same hit for the same ray; OSG's
 // primitive numbering is mapped back to the right RenderScene triangle for
 // every primitive-set kind; shadow rays honour castShadow per instance.
-#include "core/loader.h"
-#include "core/osg_accel.h"
+#include "core/scene/loader.h"
+#include "core/accel/osg_accel.h"
 #include "tests/test_util.h"
 
 #include <osg/KdTree>
@@ -360,7 +360,7 @@ TEST(Accel, OsgPrimitivesMapToTheirTriangles) {
 }
 
 TEST(Accel, OsgNumbersPrimitivesItsOwnWay) {
-    // Why core/osg_accel.cpp keeps its own table: OSG 3.6's
+    // Why core/accel/osg_accel.cpp keeps its own table: OSG 3.6's
     // LineSegmentIntersector counts points and lines and counts a quad once,
     // so its primitiveIndex is not extraction's triangle ordinal.
     osg::ref_ptr<osg::Geometry> g = new osg::Geometry;

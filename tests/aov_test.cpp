@@ -1,9 +1,9 @@
-// The AOV buffers (issue 7): each has the range and encoding core/aov.h
+// The AOV buffers (issue 7): each has the range and encoding core/inspect/aov.h
 // documents, and agrees with the inspector's record of the same pixel.
-#include "core/aov.h"
-#include "core/error.h"
-#include "core/inspect.h"
-#include "core/renderer.h"
+#include "core/inspect/aov.h"
+#include "core/base/error.h"
+#include "core/inspect/inspect.h"
+#include "core/render/renderer.h"
 #include "tests/test_util.h"
 
 #include <gtest/gtest.h>

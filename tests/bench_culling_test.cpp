@@ -1,7 +1,7 @@
 // `specula bench --culling` (issue 8): the rays and time each culling rule
 // saves, with identical images for the exact rules and the threshold's error
 // measured.
-#include "core/bench_culling.h"
+#include "eval/bench_culling.h"
 #include "tests/test_util.h"
 
 #include <gtest/gtest.h>

@@ -1,9 +1,9 @@
 // `specula bench --vs-povray` (issue 5): the POV-Ray row in all three formats with
 // POV-Ray's own reported times, the statistics parser, and the clear failure when
 // povray is not on PATH. The tests that run POV-Ray skip when it is not installed.
-#include "core/bench.h"
-#include "core/error.h"
-#include "core/povray_run.h"
+#include "eval/bench.h"
+#include "core/base/error.h"
+#include "eval/povray_run.h"
 #include "tests/test_util.h"
 
 #include <gtest/gtest.h>

@@ -2,7 +2,7 @@
 // three formats, runs are interleaved, `none` extrapolates only when marked,
 // the thesis rows are quoted as such, and the scaling study writes its CSV
 // and summary.
-#include "core/bench.h"
+#include "eval/bench.h"
 #include "tests/test_util.h"
 
 #include <gtest/gtest.h>

@@ -2,7 +2,7 @@
 // clear message naming the file or flag, a non-zero exit, no crash and no
 // output file; good input writes every image format and the timing and info
 // JSON with their contract fields.
-#include "core/image.h"
+#include "core/base/image.h"
 #include "tests/test_util.h"
 
 #include <osg/Geode>

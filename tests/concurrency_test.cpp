@@ -3,8 +3,8 @@
 // ThreadSanitizer by scripts/ci_hardening.sh (ctest -R 'Concurrency|...').
 #include "tests/test_util.h"
 
-#include "core/error.h"
-#include "core/loader.h"
+#include "core/base/error.h"
+#include "core/scene/loader.h"
 
 #include <gtest/gtest.h>
 

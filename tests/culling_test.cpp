@@ -1,8 +1,8 @@
 // Model only what a scene requires (issue 8): the exact culling rules save
 // shadow rays without changing a single byte; the approximate threshold
 // saves more and its error is measured, never assumed.
-#include "core/image_compare.h"
-#include "core/loader.h"
+#include "eval/image_compare.h"
+#include "core/scene/loader.h"
 #include "tests/test_util.h"
 
 #include <gtest/gtest.h>

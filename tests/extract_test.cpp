@@ -1,9 +1,9 @@
 // Scene extraction (SPEC.md sections 1-2): triangles from every primitive-set
 // kind, world space, normals, the way back to OSG, lights, the camera, and
 // the Photorealism flags with their inheritance and their errors.
-#include "core/error.h"
-#include "core/extract.h"
-#include "core/loader.h"
+#include "core/base/error.h"
+#include "core/scene/extract.h"
+#include "core/scene/loader.h"
 #include "tests/test_util.h"
 
 #include <osg/Billboard>

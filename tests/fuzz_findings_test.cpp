@@ -2,9 +2,9 @@
 // each cut down by hand to the construct that triggered it. All go through
 // the fuzzer's own path: readSceneFromMemory (in-process), extraction, a
 // tiny render; each must end in a specula::Error that names the problem.
-#include "core/error.h"
-#include "core/loader.h"
-#include "core/renderer.h"
+#include "core/base/error.h"
+#include "core/scene/loader.h"
+#include "core/render/renderer.h"
 #include "tests/test_util.h"
 
 #include <gtest/gtest.h>

@@ -2,7 +2,7 @@
 // it meet the second face beyond the critical angle (total internal reflection) and the
 // depth runs out inside the glass; at depth 3 the same rays leave it and show what lies
 // behind, tinted by the prism's transmissiveColor once per crossing.
-#include "core/loader.h"
+#include "core/scene/loader.h"
 #include "tests/test_util.h"
 
 #include <gtest/gtest.h>

@@ -6,8 +6,8 @@
 // and that no output file was written or overwritten.
 #include "tests/test_util.h"
 
-#include "core/error.h"
-#include "core/loader.h"
+#include "core/base/error.h"
+#include "core/scene/loader.h"
 
 #include <gtest/gtest.h>
 

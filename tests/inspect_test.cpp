@@ -1,9 +1,9 @@
 // The pixel inspector (issue 7): its colour is the render's, its terms add
 // up to its colour, mirror chains stop at the depth limit, and shadow rays
 // name what blocks them.
-#include "core/error.h"
-#include "core/inspect.h"
-#include "core/renderer.h"
+#include "core/base/error.h"
+#include "core/inspect/inspect.h"
+#include "core/render/renderer.h"
 #include "tests/test_util.h"
 
 #include <osgDB/Registry>
@@ -61,7 +61,7 @@ Vec4 clamp4(Vec4 c) {
 
 /// The GL 2.1 texture-environment table (glTexEnv, tables 3.22 and 3.23),
 /// written out here independently of the tracer's implementation. Texels
-/// are in GL's source-colour form (core/texture.h): L and I in x, A in w.
+/// are in GL's source-colour form (core/texture/texture.h): L and I in x, A in w.
 Vec4 glTexEnv(TexEnvMode mode, BaseFormat base, Vec4 cf, Vec4 ct, Vec4 cc) {
     const Vec3 f = cf.xyz(), c = cc.xyz();
     const float af = cf.w, at = ct.w;

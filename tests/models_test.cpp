@@ -1,6 +1,6 @@
 // The real models in ../shared/models (OpenSceneGraph-Data, made by others,
 // not for this project) load, render and report without error.
-#include "core/loader.h"
+#include "core/scene/loader.h"
 #include "tests/test_util.h"
 
 #include <osg/NodeVisitor>

@@ -2,7 +2,7 @@
 // secondary-ray origins, tested like pbrt-v4's Triangle.Reintersect across
 // scales 1e-4 .. 1e6 and far from the origin, and end to end as "no shadow
 // acne" on a lit convex object at three scales.
-#include "core/ray_offset.h"
+#include "core/base/ray_offset.h"
 #include "tests/test_util.h"
 
 #include <gtest/gtest.h>

@@ -1,8 +1,8 @@
-// POV-Ray export (core/povray_export.h): the attenuation fit, the bundled scenes parse and
+// POV-Ray export (eval/povray_export.h): the attenuation fit, the bundled scenes parse and
 // render in Debian's povray, and on a diffuse-only scene POV-Ray's image matches Specula's.
 // The POV-Ray tests skip when `povray` is not installed (scripts/setup.sh installs it).
-#include "core/image.h"
-#include "core/povray_export.h"
+#include "core/base/image.h"
+#include "eval/povray_export.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>

@@ -1,7 +1,7 @@
 // Presets (issue 5): bundled presets load, bad presets are refused with the
 // key and the file named, flags override presets, `preset save` round-trips.
-#include "core/error.h"
-#include "core/preset.h"
+#include "core/base/error.h"
+#include "core/render/preset.h"
 #include "tests/test_util.h"
 
 #include <gtest/gtest.h>

@@ -4,7 +4,7 @@
 // suite; scripts/ci_hardening.sh runs 1000 in the Release build).
 #include "tests/test_util.h"
 
-#include "core/loader.h"
+#include "core/scene/loader.h"
 
 #include <gtest/gtest.h>
 

@@ -2,9 +2,9 @@
 // from 1e-4 to 1e6 and moved far from the origin, grazing mirrors, deep
 // mirror recursion, degenerate input and extreme material/light values.
 // Each case documents the behaviour a user should expect.
-#include "core/image_compare.h"
-#include "core/loader.h"
-#include "core/report.h"
+#include "eval/image_compare.h"
+#include "core/scene/loader.h"
+#include "eval/report.h"
 #include "tests/test_util.h"
 
 #include <osg/LightSource>

@@ -1,8 +1,8 @@
 // The speed/accuracy sweep (issue 8): image error metrics, Pareto marking,
 // and `specula sweep` output in its three formats.
-#include "core/error.h"
-#include "core/image_compare.h"
-#include "core/sweep.h"
+#include "core/base/error.h"
+#include "eval/image_compare.h"
+#include "eval/sweep.h"
 #include "tests/test_util.h"
 
 #include <nlohmann/json.hpp>

@@ -1,6 +1,6 @@
 #pragma once
 /// Helpers for building small analytic OSG scenes in tests and rendering them.
-#include "core/renderer.h"
+#include "core/render/renderer.h"
 
 #include <osg/Geode>
 #include <osg/Geometry>

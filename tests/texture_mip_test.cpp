@@ -1,7 +1,7 @@
-// Mip-mapping from ray cones (core/texture_sampling.h): GL's level selection,
+// Mip-mapping from ray cones (core/render/texture_sampling.h): GL's level selection,
 // the ray-cone level of detail against the formula, mirrors, anisotropy, and
 // a checkerboard receding to the horizon against a 64-sample reference.
-#include "core/texture_sampling.h"
+#include "core/render/texture_sampling.h"
 #include "tests/test_util.h"
 
 #include <osg/Texture2D>

@@ -2,10 +2,10 @@
 // the texture environment per base format, and every image layout OSG loads.
 // Expected values are worked out by hand in the comments, from the GL 2.1
 // spec (sections 3.8.7-3.8.8, tables 3.15, 3.22, 3.23), not from the code.
-#include "core/error.h"
-#include "core/report.h"
-#include "core/texture_convert.h"
-#include "core/texture_sampling.h"
+#include "core/base/error.h"
+#include "eval/report.h"
+#include "core/texture/texture_convert.h"
+#include "core/render/texture_sampling.h"
 #include "tests/test_util.h"
 
 #include <osg/TexEnv>

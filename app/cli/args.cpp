@@ -1,7 +1,7 @@
 #include "app/cli/args.h"
 
-#include "core/error.h"
-#include "core/preset.h"
+#include "core/base/error.h"
+#include "core/render/preset.h"
 
 #include <cerrno>
 #include <cmath>

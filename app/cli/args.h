@@ -1,7 +1,7 @@
 #pragma once
 /// Command-line parsing shared by the verbs: `--flag value` pairs, switches,
 /// positionals, and strict number parsing with messages that name the flag.
-#include "core/settings.h"
+#include "core/render/settings.h"
 
 #include <map>
 #include <set>

@@ -1,18 +1,18 @@
 // `specula bench SCENE... [--accel LIST] [--threads LIST] [--width W --height H] [--depth D] [--repeat N]
 //                [--out FILE.md|.csv|.json] [--with-thesis] [--vs-povray] [--none-budget SECONDS] [render flags]`
-//                --vs-povray adds POV-Ray rows (core/bench.h, core/povray_run.h); it fails when povray is not on PATH
+//                --vs-povray adds POV-Ray rows (eval/bench.h, eval/povray_run.h); it fails when povray is not on PATH
 // `specula bench --scaling [--quick] [--accel LIST] [--threads LIST] [--repeat N] [--depth D]
 //                [--triangles LIST] [--resolutions WxH,...] [--out FILE.csv|.md]`
 // `specula bench SCENE --culling [--thresholds LIST] [--threads N] [--repeat N] [--out FILE.md|.csv|.json]
-//                [render flags]`: rays and time saved per culling rule (core/bench_culling.h)
-// The measurement itself is core/bench.h; this file parses flags and writes files.
+//                [render flags]`: rays and time saved per culling rule (eval/bench_culling.h)
+// The measurement itself is eval/bench.h; this file parses flags and writes files.
 #include "app/cli/args.h"
 #include "app/cli/commands.h"
-#include "core/bench.h"
-#include "core/bench_culling.h"
-#include "core/error.h"
-#include "core/image.h"
-#include "core/povray_run.h"
+#include "eval/bench.h"
+#include "eval/bench_culling.h"
+#include "core/base/error.h"
+#include "core/base/image.h"
+#include "eval/povray_run.h"
 
 #include <iostream>
 #include <sstream>

@@ -1,12 +1,12 @@
 // `specula export-pov SCENE [--preset ...] [render flags] --out FILE.pov`
-// Writes the scene as POV-Ray 3.7 input (core/povray_export.h), with its texture images
+// Writes the scene as POV-Ray 3.7 input (eval/povray_export.h), with its texture images
 // beside FILE.pov; the render flags decide the camera, resolution, depth and specular model.
 #include "app/cli/args.h"
 #include "app/cli/commands.h"
-#include "core/error.h"
-#include "core/loader.h"
-#include "core/povray_export.h"
-#include "core/renderer.h"
+#include "core/base/error.h"
+#include "core/scene/loader.h"
+#include "eval/povray_export.h"
+#include "core/render/renderer.h"
 
 #include <iostream>
 

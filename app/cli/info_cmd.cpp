@@ -1,10 +1,10 @@
 // `specula info SCENE [--json]`
 #include "app/cli/args.h"
 #include "app/cli/commands.h"
-#include "core/error.h"
-#include "core/loader.h"
-#include "core/renderer.h"
-#include "core/report.h"
+#include "core/base/error.h"
+#include "core/scene/loader.h"
+#include "core/render/renderer.h"
+#include "eval/report.h"
 
 #include <iostream>
 

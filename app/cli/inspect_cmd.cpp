@@ -1,9 +1,9 @@
 // `specula inspect SCENE --pixel X,Y [render flags] [--json]`: why one pixel has its colour.
 #include "app/cli/args.h"
 #include "app/cli/commands.h"
-#include "core/error.h"
-#include "core/inspect.h"
-#include "core/renderer.h"
+#include "core/base/error.h"
+#include "core/inspect/inspect.h"
+#include "core/render/renderer.h"
 
 #include <iostream>
 #include <sstream>

@@ -2,9 +2,9 @@
 // `specula preset list`, `specula preset show NAME|FILE`.
 #include "app/cli/args.h"
 #include "app/cli/commands.h"
-#include "core/error.h"
-#include "core/image.h"
-#include "core/preset.h"
+#include "core/base/error.h"
+#include "core/base/image.h"
+#include "core/render/preset.h"
 
 #include <filesystem>
 #include <iostream>

@@ -1,13 +1,13 @@
 // `specula render SCENE --out IMAGE [render flags] [--timings FILE.json] [--aov NAME]`
-// With --aov the AOV buffer NAME (core/aov.h) is written to IMAGE instead of the
+// With --aov the AOV buffer NAME (core/inspect/aov.h) is written to IMAGE instead of the
 // colour image, raw values for .exr/.hdr and the display encoding otherwise.
 #include "app/cli/args.h"
 #include "app/cli/commands.h"
-#include "core/aov.h"
-#include "core/error.h"
-#include "core/image.h"
-#include "core/renderer.h"
-#include "core/report.h"
+#include "core/inspect/aov.h"
+#include "core/base/error.h"
+#include "core/base/image.h"
+#include "core/render/renderer.h"
+#include "eval/report.h"
 
 #include <iostream>
 

@@ -2,9 +2,9 @@
 //                [--repeat N] [--out FILE.md|.csv|.json] [render flags]`
 #include "app/cli/args.h"
 #include "app/cli/commands.h"
-#include "core/error.h"
-#include "core/preset.h"
-#include "core/sweep.h"
+#include "core/base/error.h"
+#include "core/render/preset.h"
+#include "eval/sweep.h"
 
 #include <iostream>
 #include <sstream>

@@ -1,7 +1,7 @@
 #include "app/gui/aov_runner.h"
 
-#include "core/renderer.h"
-#include "core/thread_pool.h"
+#include "core/render/renderer.h"
+#include "core/base/thread_pool.h"
 
 #include <sys/resource.h>
 #include <sys/syscall.h>

@@ -1,5 +1,5 @@
 #pragma once
-/// The result view's buffers (issue 7, core/aov.h) computed off the UI
+/// The result view's buffers (issue 7, core/inspect/aov.h) computed off the UI
 /// thread: one worker thread runs computeAovs on its own ThreadPool (niced
 /// like the render thread) over the scene and accelerator the render
 /// controller prepared. Starting a new computation cancels the one in
@@ -7,10 +7,10 @@
 /// reference to a scene or an accelerator (the OSG accelerators restore the
 /// graph when they go): the inputs are kept here and released by the UI
 /// thread (start, take, reset).
-#include "core/accelerator.h"
-#include "core/aov.h"
-#include "core/scene.h"
-#include "core/settings.h"
+#include "core/accel/accelerator.h"
+#include "core/inspect/aov.h"
+#include "core/scene/scene.h"
+#include "core/render/settings.h"
 
 #include <atomic>
 #include <functional>

@@ -1,6 +1,6 @@
 #include "app/gui/app_state.h"
 
-#include "core/preset.h"
+#include "core/render/preset.h"
 
 #include <algorithm>
 

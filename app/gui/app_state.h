@@ -7,14 +7,13 @@
 #include "app/gui/log.h"
 #include "app/gui/render_controller.h"
 #include "app/gui/timing_history.h"
-#include "panels/inspector_panel.h"
-#include "panels/tradeoff_panel.h"
-#include "core/aov.h"
-#include "core/image.h"
-#include "core/inspect.h"
-#include "core/renderer.h"
-#include "core/scene.h"
-#include "core/settings.h"
+#include "app/gui/tradeoff.h"
+#include "core/inspect/aov.h"
+#include "core/base/image.h"
+#include "core/inspect/inspect.h"
+#include "core/render/renderer.h"
+#include "core/scene/scene.h"
+#include "core/render/settings.h"
 
 #include <osg/Node>
 #include <osg/ref_ptr>
@@ -87,6 +86,13 @@ struct AovView {
     uint64_t version = 0;
 };
 
+/// What the ray inspector panel hands the GL viewport each frame.
+struct InspectorView {
+    int hoveredRay = -1;    // out: RayNode id under the mouse this frame, -1 none
+    int hoveredLight = -1;  // out: with hoveredRay, the index into RayNode::lights of a hovered shadow ray
+    bool showOffLights = false;  // in/out: also list lights that are off for the hit's material
+};
+
 struct PanelVisibility {
     bool sceneTree = true, lights = true, material = true, renderSettings = true, timings = true, log = true;
     bool glView = true, result = true;
@@ -116,9 +122,9 @@ struct AppState {
     /// The ray tree of the picked pixel, re-traced after every finished
     /// render (the pin survives edits), and the one before the last edit.
     std::shared_ptr<const RayTree> inspected, inspectedBefore;
-    inspector_panel::InspectorView inspectorView;
+    InspectorView inspectorView;
     /// The trade-off panel: what to sweep, the background sweep's status and its plot.
-    tradeoff_panel::TradeoffState tradeoff;
+    TradeoffState tradeoff;
 
     /// The traced image as displayed (tiles copied in as they finish), and
     /// the rectangles changed since the GL texture was last updated.

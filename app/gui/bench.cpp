@@ -3,7 +3,7 @@
 // (window, GL view, uploads and all), printed as medians.
 #include "app/gui/scene_edits.h"
 #include "app/gui/workbench.h"
-#include "core/error.h"
+#include "core/base/error.h"
 
 #include <algorithm>
 #include <cmath>

@@ -11,8 +11,8 @@
 /// Must be used on the thread that owns the GL context, with it current.
 #include "app/gui/app_state.h"
 #include "app/gui/commands.h"
-#include "core/image.h"
-#include "core/inspect.h"
+#include "core/base/image.h"
+#include "core/inspect/inspect.h"
 
 #include <osg/Group>
 #include <osg/MatrixTransform>

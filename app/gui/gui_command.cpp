@@ -3,7 +3,7 @@
 
 #include "app/cli/args.h"
 #include "app/gui/workbench.h"
-#include "core/error.h"
+#include "core/base/error.h"
 
 #include <cstdio>
 

@@ -1,6 +1,6 @@
 #include "app/gui/log.h"
 
-#include "core/renderer.h"
+#include "core/render/renderer.h"
 
 #include <cstdio>
 

@@ -1,7 +1,7 @@
 #include "app/gui/render_controller.h"
 
-#include "core/error.h"
-#include "core/tracer.h"
+#include "core/base/error.h"
+#include "core/render/tracer.h"
 
 #include <algorithm>
 #include <chrono>

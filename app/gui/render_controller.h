@@ -16,12 +16,12 @@
 /// RenderScene holds osg::ref_ptrs) and replaced accelerators (the OSG ones
 /// restore the graph when they go) are handed back to the UI thread, which
 /// releases them in releaseRetired.
-#include "core/accelerator.h"
-#include "core/image.h"
-#include "core/renderer.h"
-#include "core/scene.h"
-#include "core/settings.h"
-#include "core/thread_pool.h"
+#include "core/accel/accelerator.h"
+#include "core/base/image.h"
+#include "core/render/renderer.h"
+#include "core/scene/scene.h"
+#include "core/render/settings.h"
+#include "core/base/thread_pool.h"
 
 #include <atomic>
 #include <condition_variable>

@@ -1,8 +1,8 @@
 #include "app/gui/scene_edits.h"
 
-#include "core/error.h"
-#include "core/loader.h"
-#include "core/extract.h"
+#include "core/base/error.h"
+#include "core/scene/loader.h"
+#include "core/scene/extract.h"
 
 #include <osg/Geometry>
 #include <osg/KdTree>
@@ -234,7 +234,7 @@ void saveSceneAtomic(osg::Node* root, const std::string& path) {
     {
         KdTreesRemoved noKdTrees(root);
         {
-            std::lock_guard<std::recursive_mutex> osgDb(osgDbMutex());  // see core/loader.h
+            std::lock_guard<std::recursive_mutex> osgDb(osgDbMutex());  // see core/scene/loader.h
             written = osgDB::writeNodeFile(*root, tmp);
         }
     }

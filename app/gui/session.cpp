@@ -1,11 +1,11 @@
 #include "app/gui/session.h"
 
 #include "app/gui/scene_edits.h"
-#include "core/error.h"
-#include "core/extract.h"
-#include "core/image.h"
-#include "core/loader.h"
-#include "core/tracer.h"
+#include "core/base/error.h"
+#include "core/scene/extract.h"
+#include "core/base/image.h"
+#include "core/scene/loader.h"
+#include "core/render/tracer.h"
 
 #include <osg/Node>
 #include <osgDB/FileNameUtils>
@@ -289,7 +289,7 @@ void Session::inspectPicked() {
     if (p.width != s.width || p.height != s.height) return;  // picked at another resolution
     AccelSnapshot snap = m_controller.snapshot();
     if (!snap.accel || snap.geometryGeneration != m_state.geometryGeneration) return;
-    // The same code path as the render (core/inspect.h), on the UI thread:
+    // The same code path as the render (core/inspect/inspect.h), on the UI thread:
     // one pixel is microseconds. Accelerators may be traced by many threads.
     try {
         auto tree = std::make_shared<const RayTree>(inspectPixel(*m_state.scene, *snap.accel, s, p.x, p.y));
@@ -406,7 +406,7 @@ void Session::update() {
         if (r.completed && r.passScale == 1 && r.job == m_lastJob) inspectPicked();
     }
     m_state.progress = m_controller.progress();
-    tradeoff_panel::setStatus(m_state.tradeoff, m_sweep.status());
+    setStatus(m_state.tradeoff, m_sweep.status());
     m_controller.takeDirty(m_state.result, m_state.resultDirty);
     updateAov();
     // With no window taking them (headless use), keep the list bounded.
@@ -472,7 +472,7 @@ void Session::updateAov() {
 }
 
 bool Session::startSweep() {
-    tradeoff_panel::TradeoffState& t = m_state.tradeoff;
+    TradeoffState& t = m_state.tradeoff;
     t.error.clear();
     if (!m_state.doc || !m_state.scene) {
         t.error = "no scene loaded";

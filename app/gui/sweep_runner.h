@@ -1,11 +1,11 @@
 #pragma once
 /// The trade-off panel's background sweep (issue 8): one worker thread runs
-/// core/sweep.h's runSweep, never the UI thread. Starting a sweep while one
+/// eval/sweep.h's runSweep, never the UI thread. Starting a sweep while one
 /// runs cancels it first; cancel() stops it between the tiles of the render
 /// in flight. The worker owns everything it traces (the workbench hands it a
 /// deep copy of the graph), so nothing is shared with the UI thread except
 /// the status below, behind a mutex.
-#include "core/sweep.h"
+#include "eval/sweep.h"
 
 #include <atomic>
 #include <functional>

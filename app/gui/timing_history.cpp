@@ -1,6 +1,6 @@
 #include "app/gui/timing_history.h"
 
-#include "core/report.h"
+#include "eval/report.h"
 
 #include <cctype>
 #include <cstdio>

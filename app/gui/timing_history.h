@@ -4,8 +4,8 @@
 /// exported as Markdown, CSV or JSON (each JSON record is the same
 /// timingJson object `specula render --timings` writes, plus the workbench's
 /// own fields).
-#include "core/renderer.h"
-#include "core/settings.h"
+#include "core/render/renderer.h"
+#include "core/render/settings.h"
 
 #include <cstdint>
 #include <string>

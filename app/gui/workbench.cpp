@@ -1,7 +1,7 @@
 #include "app/gui/workbench.h"
 
 #include "app/gui/widgets.h"
-#include "core/error.h"
+#include "core/base/error.h"
 #include "panels/inspector_panel.h"
 #include "panels/tradeoff_panel.h"
 #include "panels/light_panel.h"
@@ -382,11 +382,11 @@ void Workbench::frame() {
     }
     if (p.inspector) {
         defaultLayout("Ray inspector");
-        inspector_panel::draw(app.inspected.get(), app.inspectorView, &p.inspector, app.inspectedBefore.get());
+        inspector_panel::draw(app, m_commands);
     }
     if (p.tradeoff) {
         defaultLayout("Trade-off");
-        tradeoff_panel::draw(app, m_commands, &p.tradeoff);
+        tradeoff_panel::draw(app, m_commands);
     }
     if (p.demo) ImGui::ShowDemoWindow(&p.demo);
     drawPopups();

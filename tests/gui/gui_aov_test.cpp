@@ -4,7 +4,7 @@
 // recomputed after an edit, dropped when no buffer is selected, and stopped
 // before a structural edit of the graph.
 #include "app/gui/scene_edits.h"
-#include "core/thread_pool.h"
+#include "core/base/thread_pool.h"
 #include "tests/gui/gui_test_util.h"
 
 #include <gtest/gtest.h>

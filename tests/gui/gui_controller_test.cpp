@@ -2,7 +2,7 @@
 // an edit during a render cancelling and restarting it 200 times with
 // nothing leaked (run under ThreadSanitizer too: see tests/gui/README).
 #include "app/gui/scene_edits.h"
-#include "core/loader.h"
+#include "core/scene/loader.h"
 #include "tests/gui/gui_test_util.h"
 #include "tests/test_util.h"
 

@@ -2,8 +2,8 @@
 // way (file size capped, as a full disk fails it) or a read-only folder must
 // throw, keep the old scene file byte for byte, and leave no temporary file.
 #include "app/gui/scene_edits.h"
-#include "core/error.h"
-#include "core/loader.h"
+#include "core/base/error.h"
+#include "core/scene/loader.h"
 #include "tests/test_util.h"
 
 #include <gtest/gtest.h>

@@ -38,8 +38,7 @@ void drawAll(test::HeadlessImGui& ui, AppState& app, Commands& cmd, int frames, 
             }
             // The ray inspector (issue 7) takes its tree from the application.
             ImGui::SetNextWindowCollapsed(collapsed, ImGuiCond_Always);
-            inspector_panel::draw(app.inspected.get(), app.inspectorView, &app.panels.inspector,
-                                  app.inspectedBefore.get());
+            inspector_panel::draw(app, cmd);
             // The trade-off panel (issue 8), with or without a finished sweep.
             ImGui::SetNextWindowCollapsed(collapsed, ImGuiCond_Always);
             tradeoff_panel::draw(app, cmd);
@@ -117,11 +116,12 @@ TEST(GuiPanels, HoveringAnInspectorNodeNamesItsRay) {
     const RayTree& tree = *app.inspected;
     std::set<int> rays, lightRows;
     ImGuiIO& io = ImGui::GetIO();
+    Commands cmd;
     auto draw = [&] {
         ui.frame([&] {
             ImGui::SetNextWindowPos(ImVec2(0, 0), ImGuiCond_Always);
             ImGui::SetNextWindowSize(ImVec2(1200, 1000), ImGuiCond_Always);
-            inspector_panel::draw(&tree, app.inspectorView);
+            inspector_panel::draw(app, cmd);  // draws app.inspected, the tree above
         });
     };
     draw();

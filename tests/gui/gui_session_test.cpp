@@ -2,7 +2,7 @@
 // redo (the BVH is kept for light and material edits), camera moves,
 // errors, saving, timing export.
 #include "app/gui/scene_edits.h"
-#include "core/loader.h"
+#include "core/scene/loader.h"
 #include "tests/gui/gui_test_util.h"
 
 #include <gtest/gtest.h>

@@ -2,7 +2,7 @@
 
 #include "app/gui/workbench.h"
 
-#include "core/renderer.h"
+#include "core/render/renderer.h"
 
 #include <GLFW/glfw3.h>
 #include <gtest/gtest.h>

@@ -2,7 +2,7 @@
 /// Helpers for the workbench's tests: a headless ImGui context, the bundled
 /// scenes, a hidden GLFW window for GL tests.
 #include "app/gui/session.h"
-#include "core/image.h"
+#include "core/base/image.h"
 
 #include <functional>
 #include <string>

@@ -16,7 +16,7 @@
 namespace specula::gui {
 namespace {
 
-using tradeoff_panel::PlotPoint;
+using gui::PlotPoint;
 
 void drawPanel(test::HeadlessImGui& ui, AppState& app, Commands& cmd) {
     ui.frame([&] {
@@ -77,7 +77,7 @@ TEST(GuiTradeoff, SweepOfTheEditedScenePlotsEveryRowAndAClickedPointIsApplied) {
     test::HeadlessImGui ui;
     for (int f = 0; f < 3; ++f) drawPanel(ui, app, cmd);
     EXPECT_TRUE(ui.windowDrawn("Trade-off"));
-    const tradeoff_panel::TradeoffState& t = app.tradeoff;
+    const TradeoffState& t = app.tradeoff;
 
     // One point per row, with the row's median time and RMSE; the front is
     // the set of rows no other row beats in both (computed here afresh).
@@ -166,7 +166,7 @@ TEST(GuiTradeoff, SweepOfTheEditedScenePlotsEveryRowAndAClickedPointIsApplied) {
     s.update();
     EXPECT_EQ(app.tradeoff.status.state, SweepState::Idle);
     EXPECT_TRUE(app.tradeoff.plot.points.empty());
-    EXPECT_FALSE(tradeoff_panel::applyPoint(app, 0));
+    EXPECT_FALSE(applyPoint(app, 0));
 }
 
 TEST(GuiTradeoff, RunsOffTheUiThreadCancelsAndRefusesBadAxes) {

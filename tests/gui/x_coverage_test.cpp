@@ -3,8 +3,8 @@
 // pixels whose primary ray hits a triangle differ in under 0.5% of the
 // image (edges), from the same camera: the scene's own and a turned one.
 #include "app/gui/gl_viewport.h"
-#include "core/loader.h"
-#include "core/tracer.h"
+#include "core/scene/loader.h"
+#include "core/render/tracer.h"
 #include "tests/gui/gui_test_util.h"
 
 #include <gtest/gtest.h>

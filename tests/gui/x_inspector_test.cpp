@@ -5,7 +5,7 @@
 // is re-inspected, with the colour before and after.
 #include "app/gui/scene_edits.h"
 #include "app/gui/workbench.h"
-#include "core/renderer.h"
+#include "core/render/renderer.h"
 #include "tests/gui/gui_test_util.h"
 
 #include <GLFW/glfw3.h>

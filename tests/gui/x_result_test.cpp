@@ -4,9 +4,9 @@
 // the value under the cursor after a zoom and a pan, wipe and side-by-side
 // against the GL view's own pixels, and Save image (issue 6).
 #include "app/gui/workbench.h"
-#include "core/aov.h"
-#include "core/image.h"
-#include "core/thread_pool.h"
+#include "core/inspect/aov.h"
+#include "core/base/image.h"
+#include "core/base/thread_pool.h"
 #include "tests/gui/gui_test_util.h"
 #include "tests/test_util.h"
 

@@ -4,7 +4,7 @@
 // not corrupt each other's GL state, the GL view's camera drives the trace;
 // and the real binary's screenshot shows the GL view and the traced image.
 #include "app/gui/workbench.h"
-#include "core/loader.h"
+#include "core/scene/loader.h"
 #include "tests/gui/gui_test_util.h"
 #include "tests/test_util.h"
 

@@ -1,0 +1,54 @@
+#pragma once
+/// The trade-off panel's state: the sweep axes the user typed, the sweep
+/// runner's status copied in every frame, and the plot of render time
+/// against error (RMSE against the reference) made from a finished sweep,
+/// one point per row with the Pareto front. The session owns it (AppState);
+/// panels/tradeoff_panel.cpp only draws it.
+#include "app/gui/sweep_runner.h"
+#include "eval/sweep.h"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace specula::gui {
+
+struct AppState;
+
+struct PlotPoint {
+    size_t row = 0;           // index into SweepResult::rows
+    double time = 0;          // the row's median render time [s]
+    double rmse = 0;          // the row's RMSE against the reference
+    bool pareto = false;      // on the front (SweepRow::pareto)
+    float sx = -1, sy = -1;   // where draw() put it last frame (screen pixels)
+};
+
+/// One point per row, in row order, and the front: the indices of the
+/// Pareto points sorted by time (then RMSE), as the polyline is drawn.
+struct Plot {
+    std::vector<PlotPoint> points;
+    std::vector<size_t> front;
+};
+Plot plotOf(const SweepResult& r);
+
+struct TradeoffState {
+    // In: one KEY=V1,V2,... per line (the keys of `specula sweep --vary`), repeats per row.
+    std::string axes = "depth=1,2,4\nspp=1,4";
+    int repeat = 1;
+    std::string error;  // why the last start was refused
+    // From the session, every frame.
+    SweepStatus status;
+    std::shared_ptr<const SweepResult> plotted;  // the result `plot` was made from
+    Plot plot;
+    int hovered = -1;  // out: the point under the mouse this frame
+    int applied = -1;  // the point last applied
+    float plotX0 = 0, plotY0 = 0, plotX1 = 0, plotY1 = 0;  // the plot area last frame (screen pixels)
+};
+
+/// Takes the runner's status; rebuilds the plot when the result changed.
+void setStatus(TradeoffState& t, const SweepStatus& status);
+/// Applies point k's row settings to AppState::edit (the camera stays as
+/// the user put it); the session applies and re-renders on its next update.
+bool applyPoint(AppState& app, size_t k);
+
+}  // namespace specula::gui

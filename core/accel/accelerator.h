@@ -1,0 +1,56 @@
+#pragma once
+/// The seam between the tracer and whatever finds ray-triangle hits.
+/// Embree sits behind it (core/accel/embree_accel.cpp holds every rtc* call); the
+/// OSG kd-tree and no-acceleration paths sit behind it too.
+#include "core/scene/scene.h"
+#include "core/base/options.h"
+
+#include <memory>
+#include <string>
+
+namespace specula {
+
+struct Ray {
+    Vec3 origin;
+    Vec3 dir;       // need not be unit length; t is in units of |dir|
+    float tnear = 0;
+    float tfar = 3.4e38f;
+};
+
+/// The closest hit: triangle `prim` of the RenderScene at parameter t, with
+/// barycentrics (u, v) of vertices 1 and 2 (vertex 0 has weight 1 - u - v).
+struct Hit {
+    static constexpr uint32_t kNone = ~0u;
+    uint32_t prim = kNone;
+    float t = 0, u = 0, v = 0;
+    bool valid() const { return prim != kNone; }
+};
+
+class Accelerator {
+public:
+    virtual ~Accelerator() = default;
+    virtual const char* name() const = 0;
+    /// Closest hit along the ray within [tnear, tfar]. Thread-safe.
+    virtual bool intersect(const Ray& ray, Hit& hit) const = 0;
+    /// True when any triangle whose material casts shadows lies within
+    /// [tnear, tfar]; triangles with `castShadow 0` are passed through. Thread-safe.
+    virtual bool occluded(const Ray& ray) const = 0;
+    /// Closest hits of a packet of n <= kPacket rays that share an origin and
+    /// point alike (primary rays of neighbouring pixels); an accelerator may
+    /// trace them together. `found[i]` says whether ray i hit. The answer for
+    /// a ray may differ from intersect()'s in the last bit, but depends only
+    /// on the packet: the same rays give the same hits. Thread-safe.
+    static constexpr int kPacket = 8;
+    virtual void intersectPacket(const Ray* rays, Hit* hits, bool* found, int n) const {
+        for (int i = 0; i < n; ++i) found[i] = intersect(rays[i], hits[i]);
+    }
+};
+
+/// Builds the accelerator of the given kind over `scene` (which must outlive it).
+/// Throws specula::Error when the kind is not available.
+std::unique_ptr<Accelerator> createAccelerator(AccelKind kind, const RenderScene& scene);
+
+/// The Embree BVH (core/accel/embree_accel.cpp).
+std::unique_ptr<Accelerator> createEmbreeAccelerator(const RenderScene& scene);
+
+}  // namespace specula

@@ -1,0 +1,245 @@
+// Every Embree call of Specula lives in this file (STYLE.md item 8).
+#include "core/accel/accelerator.h"
+#include "core/base/error.h"
+
+#include <embree3/rtcore.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <utility>
+#include <vector>
+
+namespace specula {
+
+namespace {
+
+void embreeError(void*, RTCError code, const char* str) {
+    // Errors surface through rtcGetDeviceError after each build step; this
+    // callback only keeps Embree from printing on its own.
+    (void)code;
+    (void)str;
+}
+
+/// Occlusion filter on the geometry of `castShadow 0` triangles: every
+/// candidate hit is rejected, so shadow rays pass through.
+void passThroughFilter(const RTCFilterFunctionNArguments* args) {
+    for (unsigned i = 0; i < args->N; ++i) args->valid[i] = 0;
+}
+
+class EmbreeAccelerator final : public Accelerator {
+public:
+    explicit EmbreeAccelerator(const RenderScene& scene) {
+        m_device = rtcNewDevice("verbose=0");
+        if (!m_device) throw Error("Embree: could not create a device");
+        rtcSetDeviceErrorFunction(m_device, embreeError, nullptr);
+        m_scene = rtcNewScene(m_device);
+        rtcSetSceneFlags(m_scene, RTC_SCENE_FLAG_ROBUST);
+        rtcSetSceneBuildQuality(m_scene, RTC_BUILD_QUALITY_HIGH);
+
+        // Vertex buffer shared by both geometries, padded so Embree may read
+        // 16 bytes past the last vertex.
+        m_vertices.resize(scene.positions.size() * 3 + 4);
+        for (size_t i = 0; i < scene.positions.size(); ++i) {
+            m_vertices[3 * i + 0] = scene.positions[i].x;
+            m_vertices[3 * i + 1] = scene.positions[i].y;
+            m_vertices[3 * i + 2] = scene.positions[i].z;
+        }
+        // Geometry 0: shadow casters; geometry 1: castShadow 0 (pass-through).
+        for (uint32_t t = 0; t < scene.triangles.size(); ++t) {
+            bool casts = scene.materials[scene.triangleMaterial[t]].castShadow;
+            m_primOf[casts ? 0 : 1].push_back(t);
+        }
+        for (int g = 0; g < 2; ++g) {
+            if (m_primOf[g].empty()) continue;
+            std::vector<uint32_t>& idx = m_indices[g];
+            idx.reserve(m_primOf[g].size() * 3);
+            for (uint32_t t : m_primOf[g])
+                for (uint32_t k : scene.triangles[t]) idx.push_back(k);
+            RTCGeometry geom = rtcNewGeometry(m_device, RTC_GEOMETRY_TYPE_TRIANGLE);
+            rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, m_vertices.data(), 0,
+                                       3 * sizeof(float), scene.positions.size());
+            rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, idx.data(), 0,
+                                       3 * sizeof(uint32_t), m_primOf[g].size());
+            if (g == 1) rtcSetGeometryOccludedFilterFunction(geom, passThroughFilter);
+            rtcCommitGeometry(geom);
+            unsigned id = rtcAttachGeometry(m_scene, geom);
+            m_geomSlot[id < 2 ? id : 0] = g;
+            rtcReleaseGeometry(geom);
+        }
+        rtcCommitScene(m_scene);
+        RTCError err = rtcGetDeviceError(m_device);
+        if (err != RTC_ERROR_NONE) {
+            release();
+            throw Error("Embree: building the BVH failed (error " + std::to_string(int(err)) +
+                        (err == RTC_ERROR_OUT_OF_MEMORY ? ", out of memory" : "") + ")");
+        }
+        setPacketBounds(scene);
+    }
+    ~EmbreeAccelerator() override { release(); }
+
+    const char* name() const override { return "embree"; }
+
+    bool intersect(const Ray& ray, Hit& hit) const override {
+        RTCIntersectContext ctx;
+        rtcInitIntersectContext(&ctx);
+        RTCRayHit rh;
+        rh.ray.org_x = ray.origin.x;
+        rh.ray.org_y = ray.origin.y;
+        rh.ray.org_z = ray.origin.z;
+        rh.ray.dir_x = ray.dir.x;
+        rh.ray.dir_y = ray.dir.y;
+        rh.ray.dir_z = ray.dir.z;
+        rh.ray.tnear = ray.tnear;
+        rh.ray.tfar = ray.tfar;
+        rh.ray.time = 0;
+        rh.ray.mask = ~0u;
+        rh.ray.id = 0;
+        rh.ray.flags = 0;
+        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+        rtcIntersect1(m_scene, &ctx, &rh);
+        return toHit(rh.hit.geomID, rh.hit.primID, rh.ray.tfar, rh.hit.u, rh.hit.v, hit);
+    }
+
+    /// One of Embree's answers as a RenderScene hit (single ray or packet lane).
+    bool toHit(unsigned geomID, unsigned primID, float t, float u, float v, Hit& hit) const {
+        if (geomID == RTC_INVALID_GEOMETRY_ID) {
+            hit.prim = Hit::kNone;
+            return false;
+        }
+        hit.prim = m_primOf[m_geomSlot[geomID]][primID];
+        hit.t = t;
+        hit.u = u;
+        hit.v = v;
+        return true;
+    }
+
+    /// Embree's 8-wide packet kernel, the inactive lanes masked off: for
+    /// coherent rays it traverses the BVH once for all of them.
+    void intersectPacket(const Ray* rays, Hit* hits, bool* found, int n) const override {
+        static_assert(kPacket == 8, "rtcIntersect8");
+        // A packet none of whose rays comes near the scene's box misses
+        // everything: answered without the packet's set-up and Embree's call
+        // (most primary packets of a scene framed with sky around it).
+        bool any = false;
+        for (int i = 0; i < n && !any; ++i) any = mayEnterBounds(rays[i]);
+        if (!any) {
+            for (int i = 0; i < n; ++i) {
+                hits[i].prim = Hit::kNone;
+                found[i] = false;
+            }
+            return;
+        }
+        alignas(32) int valid[8];
+        alignas(32) RTCRayHit8 rh;
+        for (int i = 0; i < 8; ++i) {
+            const Ray& r = rays[i < n ? i : 0];
+            valid[i] = i < n ? -1 : 0;
+            rh.ray.org_x[i] = r.origin.x;
+            rh.ray.org_y[i] = r.origin.y;
+            rh.ray.org_z[i] = r.origin.z;
+            rh.ray.dir_x[i] = r.dir.x;
+            rh.ray.dir_y[i] = r.dir.y;
+            rh.ray.dir_z[i] = r.dir.z;
+            rh.ray.tnear[i] = r.tnear;
+            rh.ray.tfar[i] = r.tfar;
+            rh.ray.time[i] = 0;
+            rh.ray.mask[i] = ~0u;
+            rh.ray.id[i] = unsigned(i);
+            rh.ray.flags[i] = 0;
+            rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+            rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+        }
+        RTCIntersectContext ctx;
+        rtcInitIntersectContext(&ctx);
+        ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+        rtcIntersect8(valid, m_scene, &ctx, &rh);
+        for (int i = 0; i < n; ++i)
+            found[i] = toHit(rh.hit.geomID[i], rh.hit.primID[i], rh.ray.tfar[i], rh.hit.u[i], rh.hit.v[i], hits[i]);
+    }
+
+    bool occluded(const Ray& ray) const override {
+        RTCIntersectContext ctx;
+        rtcInitIntersectContext(&ctx);
+        RTCRay r;
+        r.org_x = ray.origin.x;
+        r.org_y = ray.origin.y;
+        r.org_z = ray.origin.z;
+        r.dir_x = ray.dir.x;
+        r.dir_y = ray.dir.y;
+        r.dir_z = ray.dir.z;
+        r.tnear = ray.tnear;
+        r.tfar = ray.tfar;
+        r.time = 0;
+        r.mask = ~0u;
+        r.id = 0;
+        r.flags = 0;
+        rtcOccluded1(m_scene, &ctx, &r);
+        return r.tfar < 0;  // Embree sets tfar to -inf on a hit
+    }
+
+private:
+    /// The box of the committed scene (Embree's own bounds), grown by 1e-3
+    /// of its largest extent plus 1e-5 of its largest coordinate: far beyond
+    /// the rounding of the slab test below, so the test can only err towards
+    /// "may enter".
+    void setPacketBounds(const RenderScene& scene) {
+        if (scene.triangles.empty()) return;  // m_lo > m_hi: nothing to enter
+        RTCBounds b;
+        rtcGetSceneBounds(m_scene, &b);
+        const Vec3 lo{b.lower_x, b.lower_y, b.lower_z}, hi{b.upper_x, b.upper_y, b.upper_z};
+        const float extent = std::fmax(hi.x - lo.x, std::fmax(hi.y - lo.y, hi.z - lo.z));
+        const float size = std::fmax(std::fmax(std::fabs(lo.x), std::fabs(hi.x)),
+                                     std::fmax(std::fmax(std::fabs(lo.y), std::fabs(hi.y)),
+                                               std::fmax(std::fabs(lo.z), std::fabs(hi.z))));
+        const float pad = 1e-3f * extent + 1e-5f * size + 1e-30f;
+        if (!std::isfinite(pad)) {  // non-finite coordinates: never skip a packet
+            m_lo = Vec3(-std::numeric_limits<float>::infinity());
+            m_hi = Vec3(std::numeric_limits<float>::infinity());
+            return;
+        }
+        m_lo = lo - Vec3(pad);
+        m_hi = hi + Vec3(pad);
+    }
+
+    /// Slab test of the ray's [tnear, tfar] against the padded box. A NaN
+    /// in any step (a zero direction component on a slab plane) keeps the
+    /// interval as it was, so NaN never rejects.
+    bool mayEnterBounds(const Ray& r) const {
+        float t0 = r.tnear, t1 = r.tfar;
+        const float o[3] = {r.origin.x, r.origin.y, r.origin.z}, d[3] = {r.dir.x, r.dir.y, r.dir.z};
+        const float lo[3] = {m_lo.x, m_lo.y, m_lo.z}, hi[3] = {m_hi.x, m_hi.y, m_hi.z};
+        for (int a = 0; a < 3; ++a) {
+            const float inv = 1.f / d[a];
+            float tn = (lo[a] - o[a]) * inv, tf = (hi[a] - o[a]) * inv;
+            if (tn > tf) std::swap(tn, tf);
+            if (tn > t0) t0 = tn;
+            if (tf < t1) t1 = tf;
+        }
+        return !(t0 > t1);
+    }
+
+    void release() {
+        if (m_scene) rtcReleaseScene(m_scene);
+        if (m_device) rtcReleaseDevice(m_device);
+        m_scene = nullptr;
+        m_device = nullptr;
+    }
+
+    RTCDevice m_device = nullptr;
+    RTCScene m_scene = nullptr;
+    std::vector<float> m_vertices;
+    std::vector<uint32_t> m_indices[2];
+    std::vector<uint32_t> m_primOf[2];  // Embree primID -> RenderScene triangle, per geometry
+    int m_geomSlot[2] = {0, 1};
+    Vec3 m_lo{1.f}, m_hi{-1.f};  // the padded scene box (empty until set)
+};
+
+}  // namespace
+
+std::unique_ptr<Accelerator> createEmbreeAccelerator(const RenderScene& scene) {
+    return std::make_unique<EmbreeAccelerator>(scene);
+}
+
+}  // namespace specula

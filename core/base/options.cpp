@@ -1,0 +1,59 @@
+#include "core/base/options.h"
+
+#include "core/base/error.h"
+
+namespace specula {
+
+const char* toString(SpecularModel m) { return m == SpecularModel::Phong ? "phong" : "blinn"; }
+const char* toString(AccelKind a) {
+    switch (a) {
+    case AccelKind::Embree: return "embree";
+    case AccelKind::KdTree: return "kdtree";
+    case AccelKind::None: return "none";
+    }
+    return "?";
+}
+const char* toString(MipMode m) {
+    switch (m) {
+    case MipMode::Off: return "off";
+    case MipMode::Nearest: return "nearest";
+    case MipMode::Trilinear: return "trilinear";
+    case MipMode::Aniso: return "aniso";
+    }
+    return "?";
+}
+
+const char* toString(FresnelModel m) { return m == FresnelModel::Exact ? "exact" : "schlick"; }
+const char* toString(GlassShadows m) { return m == GlassShadows::Opaque ? "opaque" : "tinted"; }
+
+FresnelModel parseFresnel(const std::string& s, const std::string& what) {
+    if (s == "exact") return FresnelModel::Exact;
+    if (s == "schlick") return FresnelModel::Schlick;
+    throw Error(what + ": '" + s + "' is not one of exact, schlick");
+}
+GlassShadows parseGlassShadows(const std::string& s, const std::string& what) {
+    if (s == "opaque") return GlassShadows::Opaque;
+    if (s == "tinted") return GlassShadows::Tinted;
+    throw Error(what + ": '" + s + "' is not one of opaque, tinted");
+}
+
+SpecularModel parseSpecular(const std::string& s, const std::string& what) {
+    if (s == "phong") return SpecularModel::Phong;
+    if (s == "blinn") return SpecularModel::Blinn;
+    throw Error(what + ": '" + s + "' is not one of phong, blinn");
+}
+AccelKind parseAccel(const std::string& s, const std::string& what) {
+    if (s == "embree") return AccelKind::Embree;
+    if (s == "kdtree") return AccelKind::KdTree;
+    if (s == "none") return AccelKind::None;
+    throw Error(what + ": '" + s + "' is not one of embree, kdtree, none");
+}
+MipMode parseMip(const std::string& s, const std::string& what) {
+    if (s == "off") return MipMode::Off;
+    if (s == "nearest") return MipMode::Nearest;
+    if (s == "trilinear") return MipMode::Trilinear;
+    if (s == "aniso") return MipMode::Aniso;
+    throw Error(what + ": '" + s + "' is not one of off, nearest, trilinear, aniso");
+}
+
+}  // namespace specula

@@ -1,0 +1,49 @@
+#pragma once
+/// The small value types every layer shares: the render options' enums with
+/// their names (toString / parse*), the user's camera override and the
+/// settings' limits. They live at the bottom so the scene, texture and
+/// accelerator layers can name a mip mode or an accelerator kind without
+/// depending on the render settings.
+#include "core/base/vec.h"
+
+#include <optional>
+#include <string>
+
+namespace specula {
+
+enum class SpecularModel { Phong, Blinn };
+enum class AccelKind { Embree, KdTree, None };
+enum class MipMode { Off, Nearest, Trilinear, Aniso };
+enum class FresnelModel { Exact, Schlick };
+/// How shadow rays treat dielectrics: `Opaque` blocks, `Tinted` passes
+/// straight through, multiplied by transmissiveColor at every crossing.
+enum class GlassShadows { Opaque, Tinted };
+
+/// A camera given by the user (flags, presets, the GUI), in world
+/// coordinates: positions in double so that a scene far from the origin can
+/// be looked at as precisely as one at it.
+struct CameraOverride {
+    std::optional<Vec3d> eye, center;
+    std::optional<Vec3> up;
+    std::optional<float> fovyDeg;
+};
+
+const char* toString(SpecularModel m);
+const char* toString(AccelKind a);
+const char* toString(MipMode m);
+const char* toString(FresnelModel m);
+const char* toString(GlassShadows m);
+/// Parse helpers: throw specula::Error("<what>: '<text>' is not one of ...").
+SpecularModel parseSpecular(const std::string& s, const std::string& what);
+AccelKind parseAccel(const std::string& s, const std::string& what);
+MipMode parseMip(const std::string& s, const std::string& what);
+FresnelModel parseFresnel(const std::string& s, const std::string& what);
+GlassShadows parseGlassShadows(const std::string& s, const std::string& what);
+
+/// Limits shared by validation and the flag parsers.
+constexpr int kMaxImageSide = 16384;
+constexpr int kMaxDepth = 64;
+constexpr int kMaxThreads = 256;
+constexpr int kMaxSpp = 4096;
+
+}  // namespace specula

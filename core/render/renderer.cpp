@@ -1,0 +1,96 @@
+#include "core/render/renderer.h"
+
+#include "core/scene/loader.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace specula {
+
+double nowSeconds() {
+    using clock = std::chrono::steady_clock;
+    return std::chrono::duration<double>(clock::now().time_since_epoch()).count();
+}
+
+std::vector<TileRect> centreFirstTiles(int width, int height, int tileSize) {
+    std::vector<TileRect> tiles;
+    for (int y = 0; y < height; y += tileSize)
+        for (int x = 0; x < width; x += tileSize)
+            tiles.push_back({x, y, std::min(x + tileSize, width), std::min(y + tileSize, height)});
+    const double cx = width * 0.5, cy = height * 0.5;
+    auto dist2 = [&](const TileRect& t) {
+        double dx = (t.x0 + t.x1) * 0.5 - cx, dy = (t.y0 + t.y1) * 0.5 - cy;
+        return dx * dx + dy * dy;
+    };
+    std::stable_sort(tiles.begin(), tiles.end(),
+                     [&](const TileRect& a, const TileRect& b) { return dist2(a) < dist2(b); });
+    return tiles;
+}
+
+bool renderImage(const Tracer& tracer, ThreadPool& pool, int tileSize, Image& out, RayCounts& rays,
+                 const RenderControl& control) {
+    std::vector<TileRect> tiles = centreFirstTiles(out.width, out.height, tileSize);
+    // Per-worker counters, padded apart so workers do not share cache lines.
+    struct alignas(64) Counter { RayCounts c; };
+    std::vector<Counter> perWorker(size_t(pool.size()));
+    std::atomic<bool> stopped{false};
+    pool.parallelFor(tiles.size(), [&](size_t i, int worker) {
+        if (control.cancel && control.cancel->load(std::memory_order_relaxed)) {
+            stopped = true;
+            return;
+        }
+        const TileRect& t = tiles[i];
+        RayCounts& rc = perWorker[size_t(worker)].c;
+        for (int y = t.y0; y < t.y1; ++y) tracer.traceSpan(t.x0, t.x1, y, &out.at(t.x0, y), rc);
+        if (control.onTile) control.onTile(t, worker);
+    });
+    for (const auto& w : perWorker) rays += w.c;
+    return !stopped;
+}
+
+ExtractOptions extractOptionsFor(const RenderSettings& s) {
+    ExtractOptions o;
+    o.headlight = s.headlight;
+    o.camera = s.camera;
+    o.width = s.width;
+    o.height = s.height;
+    return o;
+}
+
+PreparedScene prepareSceneGraph(osg::Node* root, const std::string& name, const RenderSettings& settings) {
+    PreparedScene ps;
+    double t0 = nowSeconds();
+    ps.scene = extractScene(root, name, extractOptionsFor(settings), ps.warnings);
+    double t1 = nowSeconds();
+    ps.accel = createAccelerator(settings.accel, ps.scene);
+    double t2 = nowSeconds();
+    ps.times.prepare = t1 - t0;
+    ps.times.build = t2 - t1;
+    return ps;
+}
+
+PreparedScene prepareSceneFile(const std::string& path, const RenderSettings& settings) {
+    double t0 = nowSeconds();
+    std::vector<std::string> loadWarnings;  // texture images that could not be read
+    osg::ref_ptr<osg::Node> root = loadSceneFile(path, defaultLoadOptions(), &loadWarnings);
+    double t1 = nowSeconds();
+    PreparedScene ps = prepareSceneGraph(root.get(), path, settings);
+    ps.warnings.insert(ps.warnings.begin(), loadWarnings.begin(), loadWarnings.end());
+    ps.times.load = t1 - t0;
+    return ps;
+}
+
+RenderOutcome renderPrepared(const PreparedScene& ps, const RenderSettings& settings, ThreadPool& pool,
+                             const RenderControl& control) {
+    RenderOutcome r;
+    r.image = Image(settings.width, settings.height);
+    r.threads = pool.size();
+    Tracer tracer(ps.scene, *ps.accel, settings);
+    double t0 = nowSeconds();
+    r.completed = renderImage(tracer, pool, settings.tileSize, r.image, r.rays, control);
+    r.renderSeconds = nowSeconds() - t0;
+    return r;
+}
+
+}  // namespace specula

@@ -1,0 +1,74 @@
+#pragma once
+/// The render pipeline of one frame, stage by stage with the timings of
+/// SPEC.md section 8: load (osgDB), prepare (extraction: triangles, lights,
+/// mirrors, textures), build (the accelerator), render (all rays, in tiles
+/// on the thread pool, centre first).
+#include "core/accel/accelerator.h"
+#include "core/scene/extract.h"
+#include "core/base/image.h"
+#include "core/scene/scene.h"
+#include "core/render/settings.h"
+#include "core/base/thread_pool.h"
+#include "core/render/tracer.h"
+
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace specula {
+
+struct StageTimes {
+    double load = 0, prepare = 0, build = 0, render = 0;  // seconds
+    double total() const { return prepare + build + render; }  // as the thesis counts it
+};
+
+struct TileRect {
+    int x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // [x0,x1) x [y0,y1)
+};
+
+/// Tiles of the image ordered by distance of their centre from the image centre.
+std::vector<TileRect> centreFirstTiles(int width, int height, int tileSize);
+
+struct RenderControl {
+    const std::atomic<bool>* cancel = nullptr;             // checked between tiles
+    std::function<void(const TileRect&, int worker)> onTile;  // called on the worker when a tile is done
+};
+
+/// Renders every pixel of `out` (sized by the caller) with `tracer`.
+/// Returns false when cancelled (some tiles then stay unrendered).
+bool renderImage(const Tracer& tracer, ThreadPool& pool, int tileSize, Image& out, RayCounts& rays,
+                 const RenderControl& control = {});
+
+/// A loaded, prepared and built scene, ready to be rendered repeatedly.
+struct PreparedScene {
+    RenderScene scene;
+    std::unique_ptr<Accelerator> accel;
+    std::vector<std::string> warnings;
+    StageTimes times;  // load, prepare, build filled
+};
+
+ExtractOptions extractOptionsFor(const RenderSettings& s);
+
+/// Load + prepare + build. Throws specula::Error.
+PreparedScene prepareSceneFile(const std::string& path, const RenderSettings& settings);
+/// Prepare + build from a graph already in memory.
+PreparedScene prepareSceneGraph(osg::Node* root, const std::string& name, const RenderSettings& settings);
+
+struct RenderOutcome {
+    Image image;
+    RayCounts rays;
+    double renderSeconds = 0;
+    int threads = 0;
+    bool completed = true;
+};
+
+/// Renders a prepared scene with `settings` on `pool`.
+RenderOutcome renderPrepared(const PreparedScene& ps, const RenderSettings& settings, ThreadPool& pool,
+                             const RenderControl& control = {});
+
+/// Seconds on a monotonic clock.
+double nowSeconds();
+
+}  // namespace specula

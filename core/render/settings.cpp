@@ -1,0 +1,36 @@
+#include "core/render/settings.h"
+
+#include "core/base/error.h"
+
+#include <cmath>
+
+namespace specula {
+
+void RenderSettings::validate() const {
+    auto range = [](const char* name, long v, long lo, long hi) {
+        if (v < lo || v > hi)
+            throw Error(std::string(name) + ": " + std::to_string(v) + " is out of range [" + std::to_string(lo) +
+                        ", " + std::to_string(hi) + "]");
+    };
+    range("width", width, 1, kMaxImageSide);
+    range("height", height, 1, kMaxImageSide);
+    range("depth", depth, 0, kMaxDepth);
+    range("threads", threads, 0, kMaxThreads);
+    range("tile size", tileSize, 1, 1024);
+    range("spp", spp, 1, kMaxSpp);
+    if (!(cullThreshold >= 0.f && cullThreshold <= 1.f))
+        throw Error("cull threshold: " + std::to_string(cullThreshold) + " is out of range [0, 1]");
+    if (camera.fovyDeg && !(*camera.fovyDeg > 0.f && *camera.fovyDeg < 180.f))
+        throw Error("fovy: " + std::to_string(*camera.fovyDeg) + " is out of range (0, 180) degrees");
+    auto finite = [](const char* name, const auto& v) {
+        if (v && !isFinite(*v)) throw Error(std::string(name) + ": not a finite vector");
+    };
+    finite("eye", camera.eye);
+    finite("center", camera.center);
+    finite("up", camera.up);
+    if (camera.eye && camera.center && *camera.center == *camera.eye)
+        throw Error("camera: eye and center are the same point");
+    if (camera.up && length(*camera.up) == 0.f) throw Error("up: the zero vector has no direction");
+}
+
+}  // namespace specula

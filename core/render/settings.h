@@ -1,0 +1,38 @@
+#pragma once
+/// RenderSettings: the one settings struct. Command-line flags, presets and
+/// the GUI's widgets all read and write this; the renderer only reads it.
+#include "core/base/options.h"
+
+namespace specula {
+
+struct RenderSettings {
+    int width = 510;   // the thesis's resolution
+    int height = 302;
+    int depth = 2;     // bounces after the primary hit (SPEC.md section 6)
+    int threads = 0;   // 0: all hardware threads
+    SpecularModel specular = SpecularModel::Phong;
+    AccelKind accel = AccelKind::Embree;
+    MipMode mip = MipMode::Off;
+    FresnelModel fresnel = FresnelModel::Exact;
+    GlassShadows glassShadows = GlassShadows::Opaque;
+    bool headlight = true;
+    CameraOverride camera;
+    int tileSize = 16;
+    /// Samples per pixel on a fixed Hammersley pattern (deterministic): 1 = pixel centre.
+    int spp = 1;
+    /// Exact culling: no shadow ray for a light outside its spot cone or
+    /// behind the surface (the image is the same either way).
+    bool cullExact = true;
+    /// The exact rules one by one (each applies only while cullExact is on):
+    /// a light outside its spot cone, a light behind the surface (N.L <= 0).
+    bool cullSpotCone = true;
+    bool cullBackFacing = true;
+    /// Approximate culling: drop a light whose unshadowed diffuse+specular at
+    /// the hit stays below this (0 = off).
+    float cullThreshold = 0;
+
+    /// Throws specula::Error naming the setting when a value is out of range.
+    void validate() const;
+};
+
+}  // namespace specula

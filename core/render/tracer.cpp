@@ -1,0 +1,567 @@
+#include "core/render/tracer.h"
+
+#include "core/render/texture_sampling.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace specula {
+
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+Vec4 clamp01(Vec4 c) {
+    auto f = [](float v) { return v < 0.f ? 0.f : (v > 1.f ? 1.f : v); };
+    return {f(c.x), f(c.y), f(c.z), f(c.w)};
+}
+
+/// GL's lighting exponent: pow with 0^0 = 1 and negative bases clamped.
+/// Whole exponents up to 128 (GL's range; shininess is almost always one)
+/// by repeated squaring: at most 2 log2(e) roundings, a few ulp, against
+/// the ~20 ns of powf in every lit hit's specular term.
+float glPow(float base, float e) {
+    if (e == 0.f) return 1.f;
+    if (base <= 0.f) return 0.f;
+    if (e > 0.f && e <= 128.f && e == float(int(e))) {
+        unsigned k = unsigned(e);
+        float result = 1.f, b = base;
+        for (;;) {
+            if (k & 1u) result *= b;
+            k >>= 1;
+            if (!k) return result;
+            b *= b;
+        }
+    }
+    return std::pow(base, e);
+}
+
+}  // namespace
+
+/// The geometry colour replaces the material component its ColorMode names.
+MaterialSide applyColorMode(MaterialSide s, ColorMode mode, Vec4 c) {
+    switch (mode) {
+    case ColorMode::Ambient: s.ambient = c; break;
+    case ColorMode::Diffuse: s.diffuse = c; break;
+    case ColorMode::Specular: s.specular = c; break;
+    case ColorMode::Emission: s.emission = c; break;
+    case ColorMode::AmbientAndDiffuse: s.ambient = c; s.diffuse = c; break;
+    case ColorMode::Off: break;
+    }
+    return s;
+}
+
+bool MediumStack::contains(uint32_t m) const {
+    for (int i = 0; i < count; ++i)
+        if (material[i] == m) return true;
+    return false;
+}
+
+MediumStack MediumStack::entered(uint32_t m, float n) const {
+    MediumStack s = *this;
+    if (s.count == kMax) {  // deeper nesting than any sane scene: drop the outermost
+        for (int i = 1; i < kMax; ++i) {
+            s.material[i - 1] = s.material[i];
+            s.ior[i - 1] = s.ior[i];
+        }
+        --s.count;
+    }
+    s.material[s.count] = m;
+    s.ior[s.count] = n;
+    ++s.count;
+    return s;
+}
+
+MediumStack MediumStack::left(uint32_t m) const {
+    MediumStack s;
+    for (int i = 0; i < count; ++i)
+        if (material[i] != m) {
+            s.material[s.count] = material[i];
+            s.ior[s.count] = ior[i];
+            ++s.count;
+        }
+    return s;
+}
+
+float fresnelExact(float cosI, float n1, float n2) {
+    float eta = n1 / n2;
+    float sin2T = eta * eta * std::fmax(0.f, 1.f - cosI * cosI);
+    if (sin2T >= 1.f) return 1.f;
+    float cosT = std::sqrt(1.f - sin2T);
+    float rs = (n1 * cosI - n2 * cosT) / (n1 * cosI + n2 * cosT);
+    float rp = (n2 * cosI - n1 * cosT) / (n2 * cosI + n1 * cosT);
+    return 0.5f * (rs * rs + rp * rp);
+}
+
+float fresnelSchlick(float cosI, float n1, float n2) {
+    float r0 = (n1 - n2) / (n1 + n2);
+    r0 *= r0;
+    float c = cosI;
+    if (n1 > n2) {
+        // Schlick's form uses the angle on the less dense side.
+        float eta = n1 / n2;
+        float sin2T = eta * eta * std::fmax(0.f, 1.f - cosI * cosI);
+        if (sin2T >= 1.f) return 1.f;
+        c = std::sqrt(1.f - sin2T);
+    }
+    float m = 1.f - c;
+    return r0 + (1.f - r0) * m * m * m * m * m;
+}
+
+bool refractDirection(Vec3 d, Vec3 n, float eta, Vec3& out) {
+    float cosI = -dot(d, n);
+    float sin2T = eta * eta * std::fmax(0.f, 1.f - cosI * cosI);
+    if (sin2T >= 1.f) return false;
+    float cosT = std::sqrt(1.f - sin2T);
+    out = normalize(d * eta + n * (eta * cosI - cosT));
+    return true;
+}
+
+Tracer::Tracer(const RenderScene& scene, const Accelerator& accel, const RenderSettings& settings)
+    : m_scene(scene), m_accel(accel), m_settings(settings),
+      m_camera(scene.camera, settings.width, settings.height),
+      m_tintedGlassShadows(settings.glassShadows == GlassShadows::Tinted && scene.features.dielectrics) {}
+
+Vec3 Tracer::shadowTransmission(const Ray& shadow, RayCounts& counts) const {
+    if (!m_tintedGlassShadows) return m_accel.occluded(shadow) ? Vec3(0.f) : Vec3(1.f);
+    // Walk the segment hit by hit: opaque casters block, dielectrics tint,
+    // castShadow 0 surfaces are passed. Bounded so degenerate stacks of
+    // coplanar glass cannot loop forever.
+    Vec3 t(1.f);
+    Ray r = shadow;
+    for (int crossings = 0; crossings < 64; ++crossings) {
+        Hit h;
+        if (!m_accel.intersect(r, h)) return t;
+        const Material& m = m_scene.materials[m_scene.triangleMaterial[h.prim]];
+        if (m.refractiveIndex > 0.f) t = t * m.transmissive;
+        else if (m.castShadow) return Vec3(0.f);
+        if (maxComponent(t) <= 0.f) return t;
+        const auto& tri = m_scene.triangles[h.prim];
+        SurfacePoint sp = surfacePoint(m_scene.positions[tri[0]], m_scene.positions[tri[1]],
+                                       m_scene.positions[tri[2]], h.u, h.v);
+        Vec3 o = offsetRayOrigin(sp, m_scene.geometricNormal(h.prim), r.dir);
+        // Keep the far end fixed: the light is at origin + tfar * dir.
+        Vec3 end = r.origin + r.dir * r.tfar;
+        if (std::isfinite(r.tfar)) {
+            r.dir = end - o;
+            r.tfar = 1.f - 1e-5f;
+        }
+        r.origin = o;
+        ++counts.shadow;
+    }
+    return Vec3(0.f);
+}
+
+SurfaceHit Tracer::surfaceHit(const Ray& ray, const Hit& hit) const {
+    SurfaceHit sh;
+    sh.prim = hit.prim;
+    sh.u = hit.u;
+    sh.v = hit.v;
+    sh.t = hit.t;
+    const auto& tri = m_scene.triangles[hit.prim];
+    sh.material = &m_scene.materials[m_scene.triangleMaterial[hit.prim]];
+    const Vec3& p0 = m_scene.positions[tri[0]];
+    const Vec3& p1 = m_scene.positions[tri[1]];
+    const Vec3& p2 = m_scene.positions[tri[2]];
+    sh.point = surfacePoint(p0, p1, p2, hit.u, hit.v);
+    sh.ng = normalizeByReciprocal(cross(p1 - p0, p2 - p0));
+    sh.frontFace = dot(sh.ng, ray.dir) < 0.f;
+    float w = 1.f - hit.u - hit.v;
+    Vec3 n = m_scene.normals[tri[0]] * w + m_scene.normals[tri[1]] * hit.u + m_scene.normals[tri[2]] * hit.v;
+    float len = length(n);
+    sh.n = (len > 1e-20f && std::isfinite(len)) ? n * (1.f / len) : sh.ng;
+    const Vec2& t0 = m_scene.uvs[tri[0]];
+    const Vec2& t1 = m_scene.uvs[tri[1]];
+    const Vec2& t2 = m_scene.uvs[tri[2]];
+    sh.uv = {t0.x * w + t1.x * hit.u + t2.x * hit.v, t0.y * w + t1.y * hit.u + t2.y * hit.v};
+    sh.color = m_scene.colors[tri[0]] * w + m_scene.colors[tri[1]] * hit.u + m_scene.colors[tri[2]] * hit.v;
+    return sh;
+}
+
+Vec3 Tracer::shadeLocal(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, RayCounts& counts,
+                        TraceRecorder* rec, int recId) const {
+    // One source, two instantiations: the render's drops the inspector's
+    // bookkeeping at compile time, the inspector's records every step.
+    return rec ? shadeLocalImpl<true>(sh, viewDir, coneWidth, counts, rec, recId)
+               : shadeLocalImpl<false>(sh, viewDir, coneWidth, counts, nullptr, -1);
+}
+
+namespace {
+
+/// Where a light is, seen from point p with normal n: the unit direction
+/// towards it, and GL's attenuation and spot factors.
+struct LightGeometry {
+    Vec3 l;
+    float att = 1.f, spot = 1.f;
+};
+
+inline LightGeometry lightGeometry(const Light& light, Vec3 p, Vec3 n) {
+    LightGeometry g;
+    if (light.directional) {
+        g.l = light.direction;
+    } else {
+        Vec3 toLight = light.position - p;
+        float dist = length(toLight);
+        g.l = dist > 0 ? toLight * (1.f / dist) : n;
+        float denom = light.constantAttenuation + light.linearAttenuation * dist +
+                      light.quadraticAttenuation * dist * dist;
+        // All coefficients zero would divide by zero in GL; treat as no attenuation.
+        g.att = denom > 0.f ? 1.f / denom : 1.f;
+    }
+    if (light.isSpot()) {
+        float c = dot(-g.l, light.spotDirection);
+        g.spot = c < light.cosSpotCutoff ? 0.f : glPow(std::fmax(c, 0.f), light.spotExponent);
+    }
+    return g;
+}
+
+/// The shadow ray from the hit towards the light (t = 1 at a positional light).
+inline Ray shadowRayTo(const Light& light, const OffsetOrigins& origins, Vec3 l) {
+    Ray r;
+    r.origin = origins.forDirection(l);
+    if (light.directional) {
+        r.dir = l;
+        r.tfar = kInf;
+    } else {
+        r.dir = light.position - r.origin;
+        r.tfar = 1.f - 1e-5f;
+    }
+    return r;
+}
+
+/// GL's specular factor: (R.V)^s (Phong) or (N.H)^s (Blinn), 0^0 = 1.
+inline float specularFactor(SpecularModel model, Vec3 n, Vec3 l, Vec3 v, float ndotl, float shininess) {
+    if (model == SpecularModel::Phong) {
+        Vec3 r = n * (2.f * ndotl) - l;
+        return glPow(dot(r, v), shininess);
+    }
+    Vec3 h = normalize(l + v);
+    return glPow(dot(n, h), shininess);
+}
+
+}  // namespace
+
+template <bool kRecord>
+void Tracer::shadeLight(const SurfaceHit& sh, const MaterialSide& side, Vec3 n, Vec3 v, const OffsetOrigins& origins,
+                        size_t li, Vec4& sum, Vec4& spec, RayCounts& counts, TraceRecorder* rec, int recId) const {
+    const Material& mat = *sh.material;
+    const Light& light = m_scene.lights[li];
+    // Unread (and so compiled away) in the render's instantiation.
+    LightTerm lt;
+    lt.light = int(li);
+    // Reports the term to the recorder however the body ends.
+    struct Report {
+        TraceRecorder* rec;
+        int id;
+        const LightTerm& term;
+        ~Report() {
+            if constexpr (kRecord) rec->light(id, term);
+        }
+    } report{rec, recId, lt};
+    if (!(mat.lightMask & (1u << light.lightNum))) return;
+    lt.enabled = true;
+    const LightGeometry g = lightGeometry(light, sh.point.p, n);
+    const Vec3 l = g.l;
+    float k = g.att * g.spot;
+    lt.attenuation = g.att;
+    lt.spot = g.spot;
+    // With the exact culling rules off, the shadow rays they save are
+    // still cast (and their answer ignored), to measure the saving.
+    auto castWasted = [&](bool rule, uint64_t& culled) {
+        if (m_settings.cullExact && rule) {
+            ++culled;
+            return;
+        }
+        ++counts.shadow;
+        (void)shadowTransmission(shadowRayTo(light, origins, l), counts);
+    };
+    if (k == 0.f) {  // outside the spot cone
+        castWasted(m_settings.cullSpotCone, counts.culledSpotCone);
+        return;
+    }
+    const Vec4 ambient = (light.ambient * side.ambient) * k;
+    lt.ambient = ambient;
+    sum = sum + ambient;
+    float ndotl = dot(n, l);
+    lt.nDotL = ndotl;
+    if (ndotl <= 0.f) {  // GL: no diffuse or specular facing away
+        castWasted(m_settings.cullBackFacing, counts.culledBackFacing);
+        return;
+    }
+    // Approximate rule: a light whose unshadowed contribution would
+    // stay below the threshold is dropped, shadow ray and all.
+    if (m_settings.cullThreshold > 0.f) {
+        Vec4 most = light.diffuse * side.diffuse + light.specular * side.specular;
+        if (k * std::fmax(most.x, std::fmax(most.y, most.z)) < m_settings.cullThreshold) {
+            ++counts.culledThreshold;
+            return;
+        }
+    }
+
+    Ray shadow = shadowRayTo(light, origins, l);
+    ++counts.shadow;
+    lt.shadowRay = shadow;
+    Vec3 tr = shadowTransmission(shadow, counts);
+    lt.transmission = tr;
+    if (maxComponent(tr) <= 0.f) {
+        lt.shadow = LightTerm::Shadow::Blocked;
+        return;  // shadowed: ambient only
+    }
+    lt.shadow = LightTerm::Shadow::Lit;
+    Vec4 tr4{tr.x, tr.y, tr.z, 1.f};
+    const Vec4 diffuse = (light.diffuse * side.diffuse) * tr4 * (k * ndotl);
+    lt.diffuse = diffuse;
+    sum = sum + diffuse;
+    float s = specularFactor(m_settings.specular, n, l, v, ndotl, side.shininess);
+    lt.specularFactor = s;
+    const Vec4 specular = (light.specular * side.specular) * tr4 * (k * s);
+    lt.specular = specular;
+    spec = spec + specular;
+}
+
+template <bool kRecord>
+Vec3 Tracer::shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, RayCounts& counts,
+                            TraceRecorder* rec, int recId) const {
+    const Material& mat = *sh.material;
+    Vec4 primary, secondary{0, 0, 0, 0};
+    LocalTerms terms;
+    if (!mat.lighting) {
+        primary = sh.color;  // GL_LIGHTING off: the unlit geometry colour
+    } else {
+        // Two-sided lighting lights back faces with the back material and the
+        // flipped normal; one-sided lighting uses the front material and the
+        // normal as given, exactly as GL does.
+        bool back = mat.twoSided && !sh.frontFace;
+        MaterialSide side = applyColorMode(back ? mat.back : mat.front, mat.colorMode, sh.color);
+        Vec3 n = back ? -sh.n : sh.n;
+        Vec3 ng = sh.ng;
+        Vec3 v = normalize(-viewDir);
+        Vec4 sum = side.emission + mat.globalAmbient * side.ambient;
+        if constexpr (kRecord) {
+            terms.emission = side.emission;
+            terms.globalAmbient = mat.globalAmbient * side.ambient;
+        }
+        Vec4 spec{0, 0, 0, 0};
+        // The shadow-ray origins: each side made at most once, for all the lights.
+        OffsetOrigins origins(sh.point, ng);
+        for (size_t li = 0; li < m_scene.lights.size(); ++li)
+            shadeLight<kRecord>(sh, side, n, v, origins, li, sum, spec, counts, rec, recId);
+        sum.w = side.diffuse.w;
+        if (mat.separateSpecular) {
+            primary = sum;
+            secondary = spec;
+        } else {
+            primary = sum + spec;
+            primary.w = side.diffuse.w;
+        }
+    }
+    primary = clamp01(primary);
+    terms.lit = primary;
+    if (mat.texture >= 0) {
+        TextureLookupInfo info;
+        Vec4 texel = sampleTexture(m_scene, sh, coneWidth, normalize(viewDir), m_settings.mip, kRecord ? &info : nullptr);
+        primary = clamp01(
+            applyTexEnv(mat.texEnv, m_scene.textures[size_t(mat.texture)].baseFormat, primary, texel, mat.texEnvColor));
+        if constexpr (kRecord) {
+            terms.textured = true;
+            terms.texel = texel;
+            terms.lod = info.lod;
+            terms.footprint = info.footprint;
+        }
+    }
+    Vec3 c = primary.xyz();
+    if (mat.separateSpecular) c = clamp01(c + secondary.xyz());
+    if constexpr (kRecord) {
+        terms.result = c;
+        rec->local(recId, terms);
+    }
+    return c;
+}
+
+Vec3 Tracer::trace(const Ray& ray, const RayCone& cone, int depth, RayCounts& counts, TraceRecorder* rec,
+                   int recId, const MediumStack& media) const {
+    Hit hit;
+    bool found = m_accel.intersect(ray, hit);
+    return shade(ray, found, hit, cone, depth, counts, rec, recId, media);
+}
+
+Vec3 Tracer::shade(const Ray& ray, bool found, const Hit& hit, const RayCone& cone, int depth, RayCounts& counts,
+                   TraceRecorder* rec, int recId, const MediumStack& media) const {
+    if (!found) {
+        if (rec) rec->endRay(recId, m_scene.background);
+        return m_scene.background;
+    }
+    SurfaceHit sh = surfaceHit(ray, hit);
+    if (rec) rec->hit(recId, hit, sh);
+    float coneWidth = cone.widthAt(hit.t);
+    Vec3 color = shadeLocal(sh, ray.dir, coneWidth, counts, rec, recId);
+    const Material& mat = *sh.material;
+    if (depth > 0 && mat.refractiveIndex > 0.f) {
+        color += traceDielectric(ray, sh, cone, coneWidth, depth, counts, rec, recId, media);
+    } else if (depth > 0 && mat.isMirror()) {
+        Vec3 d = normalize(ray.dir);
+        // Reflect about the shading normal turned towards the viewer; fall
+        // back to the geometric normal if interpolation would send the ray
+        // into the surface.
+        Vec3 n = dot(sh.n, d) > 0.f ? -sh.n : sh.n;
+        Vec3 r = reflect(d, n);
+        Vec3 ngv = sh.frontFace ? sh.ng : -sh.ng;
+        if (dot(r, ngv) <= 0.f) r = reflect(d, ngv);
+        Ray refl = spawnRay(sh, r);
+        ++counts.reflection;
+        // A flat mirror keeps the cone's spread; its width carries on from the hit.
+        RayCone reflCone{coneWidth, cone.spread};
+        int childId = rec ? rec->beginRay(recId, RayKind::Reflection, refl, mat.reflective, depth - 1) : -1;
+        color += mat.reflective * trace(refl, reflCone, depth - 1, counts, rec, childId, media);
+    }
+    if (rec) rec->endRay(recId, color);
+    return color;
+}
+
+Vec3 Tracer::traceDielectric(const Ray& ray, const SurfaceHit& sh, const RayCone& cone, float coneWidth, int depth,
+                             RayCounts& counts, TraceRecorder* rec, int recId, const MediumStack& media) const {
+    const Material& mat = *sh.material;
+    const uint32_t matId = m_scene.triangleMaterial[sh.prim];
+    Vec3 d = normalize(ray.dir);
+    // Entering or leaving is decided by the geometric normal (SPEC.md 6):
+    // arriving on the side Ng points to enters the object.
+    bool entering = sh.frontFace;
+    float n1, n2;
+    MediumStack after;
+    if (entering) {
+        n1 = media.current();
+        n2 = mat.refractiveIndex;
+        after = media.entered(matId, mat.refractiveIndex);
+    } else {
+        // Leaving: the index is this object's own; beyond it lies whatever
+        // encloses it (air if the stack does not know the object).
+        n1 = mat.refractiveIndex;
+        after = media.left(matId);
+        n2 = after.current();
+    }
+    // Shading normal towards the incoming side, kept on the geometric side.
+    Vec3 ngIn = entering ? sh.ng : -sh.ng;
+    Vec3 n = dot(sh.n, ngIn) > 0.f ? sh.n : -sh.n;
+    float cosI = std::fmin(1.f, std::fmax(0.f, -dot(d, n)));
+    float fr = m_settings.fresnel == FresnelModel::Exact ? fresnelExact(cosI, n1, n2) : fresnelSchlick(cosI, n1, n2);
+    Vec3 reflWeight = (mat.isMirror() ? mat.reflective : Vec3(1.f)) * fr;
+    Vec3 result(0.f);
+    RayCone childCone{coneWidth, cone.spread};
+    Vec3 t;
+    bool refracts = fr < 1.f && refractDirection(d, n, n1 / n2, t);
+    if (refracts && dot(t, ngIn) >= 0.f) refracts = refractDirection(d, ngIn, n1 / n2, t);
+    if (refracts) {
+        Vec3 w = mat.transmissive * (1.f - fr);
+        if (maxComponent(w) > 0.f) {
+            Ray tr = spawnRay(sh, t);
+            ++counts.refraction;
+            int childId = rec ? rec->beginRay(recId, RayKind::Refraction, tr, w, depth - 1) : -1;
+            result += w * trace(tr, childCone, depth - 1, counts, rec, childId, after);
+        }
+    } else {
+        reflWeight = mat.isMirror() ? mat.reflective : Vec3(1.f);  // total internal reflection
+    }
+    if (maxComponent(reflWeight) > 0.f) {
+        Vec3 r = reflect(d, n);
+        if (dot(r, ngIn) <= 0.f) r = reflect(d, ngIn);
+        Ray refl = spawnRay(sh, r);
+        ++counts.reflection;
+        int childId = rec ? rec->beginRay(recId, RayKind::Reflection, refl, reflWeight, depth - 1) : -1;
+        result += reflWeight * trace(refl, childCone, depth - 1, counts, rec, childId, media);
+    }
+    return result;
+}
+
+Ray Tracer::primaryRay(int x, int y) const {
+    Ray r;
+    sampleRay(x, y, 0, 1, r);
+    return r;
+}
+
+Vec2 Tracer::samplePosition(int k, int n) {
+    if (n <= 1) return {0.5f, 0.5f};
+    uint32_t b = uint32_t(k);
+    b = (b << 16) | (b >> 16);
+    b = ((b & 0x00ff00ffu) << 8) | ((b & 0xff00ff00u) >> 8);
+    b = ((b & 0x0f0f0f0fu) << 4) | ((b & 0xf0f0f0f0u) >> 4);
+    b = ((b & 0x33333333u) << 2) | ((b & 0xccccccccu) >> 2);
+    b = ((b & 0x55555555u) << 1) | ((b & 0xaaaaaaaau) >> 1);
+    return {(float(k) + 0.5f) / float(n), float(b) * (1.f / 4294967296.f)};
+}
+
+void Tracer::sampleRay(int x, int y, int k, int n, Ray& ray) const {
+    const Vec2 sp = samplePosition(k, n);
+    ray.origin = m_camera.eye();
+    ray.dir = m_camera.direction(float(x) + sp.x, float(y) + sp.y);
+    ray.tnear = 0;
+    ray.tfar = Ray().tfar;
+}
+
+void Tracer::primaryPacket(int y, int j0, Ray* rays, Hit* hits, bool* found, int& count) const {
+    const int n = m_settings.spp;
+    count = std::min(Accelerator::kPacket, m_settings.width * n - j0);
+    for (int i = 0; i < count; ++i) {
+        const int j = j0 + i;  // no division in the common one-sample case
+        if (n == 1) sampleRay(j, y, 0, 1, rays[i]);
+        else sampleRay(j / n, y, j % n, n, rays[i]);
+    }
+    m_accel.intersectPacket(rays, hits, found, count);
+}
+
+void Tracer::traceSpan(int x0, int x1, int y, Vec3* out, RayCounts& counts) const {
+    const int n = m_settings.spp;
+    constexpr int P = Accelerator::kPacket;
+    const RayCone cone{0.f, m_camera.pixelSpread() / std::sqrt(float(n))};
+    Ray rays[P];
+    Hit hits[P];
+    bool found[P];
+    Vec3 sum(0.f);
+    // Sample j = x * spp + k of the row; packets start at multiples of P,
+    // whatever the span, so a pixel's packet never depends on the tiling.
+    const int jBegin = x0 * n, jEnd = x1 * n;
+    for (int p0 = jBegin - jBegin % P; p0 < jEnd; p0 += P) {
+        int count = 0;
+        primaryPacket(y, p0, rays, hits, found, count);
+        const int iBegin = std::max(0, jBegin - p0), iEnd = std::min(count, jEnd - p0);
+        counts.primary += uint64_t(iEnd - iBegin);
+        if (n == 1) {  // one sample a pixel: no divisions, and the sky without a call
+            for (int i = iBegin; i < iEnd; ++i)
+                out[p0 + i - x0] = found[i] ? shade(rays[i], true, hits[i], cone, m_settings.depth, counts, nullptr,
+                                                    -1, MediumStack())
+                                            : m_scene.background;
+            continue;
+        }
+        for (int i = iBegin; i < iEnd; ++i) {
+            const int j = p0 + i;
+            const int k = j % n;
+            if (k == 0) sum = Vec3(0.f);
+            sum += shade(rays[i], found[i], hits[i], cone, m_settings.depth, counts, nullptr, -1, MediumStack());
+            if (k == n - 1) out[j / n - x0] = sum * (1.f / float(n));  // summed in sample order
+        }
+    }
+}
+
+Vec3 Tracer::tracePixel(int x, int y, RayCounts& counts, TraceRecorder* rec) const {
+    const int n = m_settings.spp;
+    // Each sample's cone covers its share of the pixel.
+    RayCone cone{0.f, m_camera.pixelSpread() / std::sqrt(float(n))};
+    Vec3 sum(0.f);
+    for (int k = 0; k < n; ++k) {
+        // The primary hit from the sample's packet, exactly as traceSpan has it.
+        constexpr int P = Accelerator::kPacket;
+        Ray rays[P];
+        Hit hits[P];
+        bool found[P];
+        int count = 0;
+        const int j = x * n + k;
+        primaryPacket(y, j - j % P, rays, hits, found, count);
+        const Ray& ray = rays[j % P];
+        ++counts.primary;
+        int id = rec ? rec->beginRay(-1, RayKind::Primary, ray, Vec3(1.f / float(n)), m_settings.depth) : -1;
+        sum += shade(ray, found[j % P], hits[j % P], cone, m_settings.depth, counts, rec, id, MediumStack());
+    }
+    return n == 1 ? sum : sum * (1.f / float(n));
+}
+
+}  // namespace specula

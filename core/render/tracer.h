@@ -1,0 +1,178 @@
+#pragma once
+/// The Whitted tracer of SPEC.md sections 3, 4 and 6: GL 2.1 local lighting
+/// at every hit, one shadow ray per light, mirror bounces up to the depth.
+/// Stateless and thread-safe: every worker calls the same const Tracer.
+#include "core/accel/accelerator.h"
+#include "core/render/camera.h"
+#include "core/render/interaction.h"
+#include "core/scene/scene.h"
+#include "core/render/settings.h"
+
+#include <cstdint>
+
+namespace specula {
+
+enum class RayKind { Primary, Shadow, Reflection, Refraction };
+
+struct RayCounts {
+    uint64_t primary = 0, shadow = 0, reflection = 0, refraction = 0;
+    /// Shadow rays not cast, per culling rule (not part of total()).
+    uint64_t culledSpotCone = 0, culledBackFacing = 0, culledThreshold = 0;
+    uint64_t total() const { return primary + shadow + reflection + refraction; }
+    RayCounts& operator+=(const RayCounts& o) {
+        primary += o.primary;
+        shadow += o.shadow;
+        reflection += o.reflection;
+        refraction += o.refraction;
+        culledSpotCone += o.culledSpotCone;
+        culledBackFacing += o.culledBackFacing;
+        culledThreshold += o.culledThreshold;
+        return *this;
+    }
+};
+
+
+/// One light's part of the local lighting at a hit (for the inspector).
+struct LightTerm {
+    int light = -1;            // index into RenderScene::lights
+    bool enabled = false;      // GL_LIGHTi on for this material
+    float attenuation = 1, spot = 1, nDotL = 0, specularFactor = 0;
+    enum class Shadow { NotTraced, Lit, Blocked } shadow = Shadow::NotTraced;
+    Ray shadowRay;
+    Vec3 transmission{1, 1, 1};  // < 1 where a tinted shadow ray crossed glass
+    Vec4 ambient{0, 0, 0, 0}, diffuse{0, 0, 0, 0}, specular{0, 0, 0, 0};  // weighted terms added
+};
+
+/// The breakdown of one local shading evaluation (for the inspector).
+struct LocalTerms {
+    Vec4 emission{0, 0, 0, 0}, globalAmbient{0, 0, 0, 0};
+    Vec4 lit{0, 0, 0, 0};        // the clamped lighting result before texturing
+    bool textured = false;
+    Vec4 texel{0, 0, 0, 0};
+    float lod = 0, footprint = 0;
+    Vec3 result;                 // the local colour returned
+};
+
+/// Receives every step of a trace when the inspector re-traces one pixel;
+/// null during renders. The tracer calls it from its only code path, so what
+/// is recorded is what was computed.
+class TraceRecorder {
+public:
+    virtual ~TraceRecorder() = default;
+    /// A ray is cast; returns its id. `parent` is the id of the ray whose hit
+    /// spawned it (-1 for the primary ray); `weight` its factor in the parent's colour.
+    virtual int beginRay(int parent, RayKind kind, const Ray& ray, Vec3 weight, int depthLeft) = 0;
+    virtual void hit(int rayId, const Hit& hit, const SurfaceHit& sh) = 0;
+    virtual void light(int rayId, const LightTerm& term) = 0;
+    virtual void local(int rayId, const LocalTerms& terms) = 0;
+    /// The colour the ray returns (background on a miss).
+    virtual void endRay(int rayId, Vec3 color) = 0;
+};
+
+/// The width and spread of a ray cone (Akenine-Möller et al., "Texture Level
+/// of Detail Strategies for Real-Time Ray Tracing", 2019): the footprint of
+/// a pixel carried along the ray and through mirror bounces.
+struct RayCone {
+    float width = 0;   // world-space width at the ray origin
+    float spread = 0;  // angle, radians; width grows by spread per unit length
+    float widthAt(float t) const { return width + spread * t; }
+};
+
+/// The dielectric media a ray is inside, innermost last. Entering a
+/// dielectric pushes it, leaving removes it wherever it is in the stack, so
+/// nested media (glass in water) refract with the index ratio of the two
+/// media actually meeting at the surface; air (index 1) is the outermost.
+struct MediumStack {
+    static constexpr int kMax = 8;
+    uint32_t material[kMax] = {};
+    float ior[kMax] = {};
+    int count = 0;
+    float current() const { return count > 0 ? ior[count - 1] : 1.f; }
+    bool contains(uint32_t m) const;
+    MediumStack entered(uint32_t m, float n) const;
+    MediumStack left(uint32_t m) const;
+};
+
+/// Fresnel reflectance of unpolarised light from index n1 into n2 at
+/// incidence cosine cosI (> 0); 1 under total internal reflection.
+float fresnelExact(float cosI, float n1, float n2);
+float fresnelSchlick(float cosI, float n1, float n2);
+
+/// Refracted unit direction of unit `d` through unit normal `n` (facing the
+/// incoming side), eta = n1 / n2. False under total internal reflection.
+bool refractDirection(Vec3 d, Vec3 n, float eta, Vec3& out);
+
+/// The geometry colour replaces the material component its ColorMode names
+/// (GL's glColorMaterial). Shared with the albedo AOV (core/inspect/aov.cpp).
+MaterialSide applyColorMode(MaterialSide s, ColorMode mode, Vec4 c);
+
+class Tracer {
+public:
+    Tracer(const RenderScene& scene, const Accelerator& accel, const RenderSettings& settings);
+
+    /// Colour of pixel (x, y), y = 0 the top row. Unclamped sum of the
+    /// clamped local terms and the weighted bounces.
+    Vec3 tracePixel(int x, int y, RayCounts& counts, TraceRecorder* rec = nullptr) const;
+    /// Pixels x0..x1-1 of row y into out[0..x1-x0): what tracePixel gives
+    /// each, with the primary rays of neighbouring pixels handed to the
+    /// accelerator together (Accelerator::intersectPacket). The renderer's path.
+    void traceSpan(int x0, int x1, int y, Vec3* out, RayCounts& counts) const;
+
+    /// The primary ray through the centre of pixel (x, y).
+    Ray primaryRay(int x, int y) const;
+    /// Sub-pixel position of sample k of n: (0.5, 0.5) for n = 1, else the
+    /// Hammersley point ((k + 0.5) / n, radical inverse of k in base 2).
+    static Vec2 samplePosition(int k, int n);
+
+    /// Colour seen along `ray` (unit direction); `depth` bounces remain.
+    Vec3 trace(const Ray& ray, const RayCone& cone, int depth, RayCounts& counts, TraceRecorder* rec = nullptr,
+               int recId = -1, const MediumStack& media = MediumStack()) const;
+
+    /// Fraction of a light's direct contribution that reaches the surface
+    /// along `shadow`: 0 when blocked, 1 when free, the product of the
+    /// transmissive colours crossed with `--shadow-through-glass tinted`.
+    Vec3 shadowTransmission(const Ray& shadow, RayCounts& counts) const;
+
+    /// Interprets an accelerator hit: point, normals, uv, colour, material.
+    SurfaceHit surfaceHit(const Ray& ray, const Hit& hit) const;
+
+    /// GL 2.1 lighting plus texturing at a hit seen from direction -viewDir,
+    /// shadow rays included (SPEC.md 3-5); clamped to [0,1] like GL.
+    Vec3 shadeLocal(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, RayCounts& counts,
+                    TraceRecorder* rec = nullptr, int recId = -1) const;
+
+    const PinholeCamera& camera() const { return m_camera; }
+    const RenderScene& scene() const { return m_scene; }
+
+private:
+    /// The primary ray of sample k of n in pixel (x, y), written field by
+    /// field into `ray` (a packet's slot: a Ray built aside and copied in
+    /// stalls on store forwarding, twice per ray).
+    void sampleRay(int x, int y, int k, int n, Ray& ray) const;
+    /// The packet of row y's primary rays that starts at sample j0 (a
+    /// multiple of Accelerator::kPacket; sample j is pixel j / spp, sample
+    /// j % spp), intersected together; `count` rays (fewer at the row's end).
+    void primaryPacket(int y, int j0, Ray* rays, Hit* hits, bool* found, int& count) const;
+    /// What trace() does after the intersection: `found` and `hit` are the
+    /// accelerator's answer for `ray`.
+    Vec3 shade(const Ray& ray, bool found, const Hit& hit, const RayCone& cone, int depth, RayCounts& counts,
+               TraceRecorder* rec, int recId, const MediumStack& media) const;
+    /// One light's ambient, diffuse and specular terms at the hit, added to
+    /// `sum` and `spec`, with its shadow ray and culling rules.
+    template <bool kRecord>
+    void shadeLight(const SurfaceHit& sh, const MaterialSide& side, Vec3 n, Vec3 v, const OffsetOrigins& origins,
+                    size_t li, Vec4& sum, Vec4& spec, RayCounts& counts, TraceRecorder* rec, int recId) const;
+    template <bool kRecord>
+    Vec3 shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, RayCounts& counts,
+                        TraceRecorder* rec, int recId) const;
+    Vec3 traceDielectric(const Ray& ray, const SurfaceHit& sh, const RayCone& cone, float coneWidth, int depth,
+                         RayCounts& counts, TraceRecorder* rec, int recId, const MediumStack& media) const;
+
+    const RenderScene& m_scene;
+    const Accelerator& m_accel;
+    const RenderSettings& m_settings;
+    PinholeCamera m_camera;
+    bool m_tintedGlassShadows = false;
+};
+
+}  // namespace specula

@@ -1,0 +1,763 @@
+#include "core/scene/extract.h"
+
+#include "core/scene/home_camera.h"
+#include "core/base/error.h"
+#include "core/scene/loader.h"
+#include "core/scene/photorealism.h"
+#include "core/texture/texture_convert.h"
+
+#include <osg/Billboard>
+#include <osg/Camera>
+#include <osg/ClearNode>
+#include <osg/Geometry>
+#include <osg/LightModel>
+#include <osg/LightSource>
+#include <osg/Material>
+#include <osg/NodeVisitor>
+#include <osg/TexEnv>
+#include <osg/Texture2D>
+#include <osg/TriangleIndexFunctor>
+
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <sstream>
+#include <tuple>
+
+namespace specula {
+
+std::string nodePathString(const osg::NodePath& path) {
+    std::string s;
+    for (const osg::Node* n : path) {
+        if (!s.empty()) s += '/';
+        s += n->getName().empty() ? std::string("[") + n->className() + "]" : n->getName();
+    }
+    return s;
+}
+
+namespace {
+
+constexpr int kMaxLights = 8;
+
+/// One inherited state attribute or mode, with OSG's override bits.
+struct Slot {
+    const osg::StateAttribute* attr = nullptr;
+    bool on = false;           // for modes
+    unsigned int flags = 0;    // OVERRIDE / PROTECTED bits of the value that set it
+    bool set = false;
+};
+
+/// The state in effect at a node, as osg::State would compute it.
+struct StateFrame {
+    Slot material, lightModel, texture, texEnv;
+    Slot lighting, texture2D;
+    Slot light[kMaxLights];
+    PhotorealismFlags flags;
+};
+
+/// OSG's inheritance rule: a parent's OVERRIDE wins unless the child is PROTECTED.
+bool childWins(const Slot& parent, unsigned int childValue) {
+    if (!parent.set) return true;
+    bool parentOverrides = (parent.flags & osg::StateAttribute::OVERRIDE) != 0;
+    bool childProtected = (childValue & osg::StateAttribute::PROTECTED) != 0;
+    return !parentOverrides || childProtected;
+}
+
+void applyAttribute(Slot& slot, const osg::StateSet::RefAttributePair* pair) {
+    if (!pair || !pair->first.valid()) return;
+    if (!childWins(slot, pair->second)) return;
+    slot.attr = pair->first.get();
+    slot.flags = pair->second;
+    slot.set = true;
+}
+
+void applyMode(Slot& slot, unsigned int value) {
+    if (value & osg::StateAttribute::INHERIT) return;
+    if (!childWins(slot, value)) return;
+    slot.on = (value & osg::StateAttribute::ON) != 0;
+    slot.flags = value;
+    slot.set = true;
+}
+
+void applyStateSet(StateFrame& f, const osg::StateSet* ss) {
+    if (!ss) return;
+    applyAttribute(f.material, ss->getAttributePair(osg::StateAttribute::MATERIAL));
+    applyAttribute(f.lightModel, ss->getAttributePair(osg::StateAttribute::LIGHTMODEL));
+    applyAttribute(f.texture, ss->getTextureAttributePair(0, osg::StateAttribute::TEXTURE));
+    applyAttribute(f.texEnv, ss->getTextureAttributePair(0, osg::StateAttribute::TEXENV));
+    for (const auto& [mode, value] : ss->getModeList()) {
+        if (mode == GL_LIGHTING) applyMode(f.lighting, value);
+        else if (mode >= GL_LIGHT0 && mode < GL_LIGHT0 + kMaxLights) applyMode(f.light[mode - GL_LIGHT0], value);
+    }
+    const auto& tml = ss->getTextureModeList();
+    if (!tml.empty())
+        for (const auto& [mode, value] : tml[0])
+            if (mode == GL_TEXTURE_2D) applyMode(f.texture2D, value);
+}
+
+Vec4 toVec4(const osg::Vec4& v) { return {v.x(), v.y(), v.z(), v.w()}; }
+
+/// Reads element i of any vertex-like OSG array as a Vec4 (w = 1 for 3-vectors).
+bool readArray4(const osg::Array* a, unsigned i, Vec4& out, float defaultW = 1.f) {
+    if (!a || i >= a->getNumElements()) return false;
+    switch (a->getType()) {
+    case osg::Array::Vec2ArrayType: {
+        auto& v = (*static_cast<const osg::Vec2Array*>(a))[i];
+        out = {v.x(), v.y(), 0.f, defaultW};
+        return true;
+    }
+    case osg::Array::Vec3ArrayType: {
+        auto& v = (*static_cast<const osg::Vec3Array*>(a))[i];
+        out = {v.x(), v.y(), v.z(), defaultW};
+        return true;
+    }
+    case osg::Array::Vec4ArrayType: {
+        auto& v = (*static_cast<const osg::Vec4Array*>(a))[i];
+        out = {v.x(), v.y(), v.z(), v.w()};
+        return true;
+    }
+    case osg::Array::Vec2dArrayType: {
+        auto& v = (*static_cast<const osg::Vec2dArray*>(a))[i];
+        out = {float(v.x()), float(v.y()), 0.f, defaultW};
+        return true;
+    }
+    case osg::Array::Vec3dArrayType: {
+        auto& v = (*static_cast<const osg::Vec3dArray*>(a))[i];
+        out = {float(v.x()), float(v.y()), float(v.z()), defaultW};
+        return true;
+    }
+    case osg::Array::Vec4dArrayType: {
+        auto& v = (*static_cast<const osg::Vec4dArray*>(a))[i];
+        out = {float(v.x()), float(v.y()), float(v.z()), float(v.w())};
+        return true;
+    }
+    case osg::Array::Vec4ubArrayType: {
+        auto& v = (*static_cast<const osg::Vec4ubArray*>(a))[i];
+        out = {v.r() / 255.f, v.g() / 255.f, v.b() / 255.f, v.a() / 255.f};
+        return true;
+    }
+    case osg::Array::Vec3ubArrayType: {
+        auto& v = (*static_cast<const osg::Vec3ubArray*>(a))[i];
+        out = {v.x() / 255.f, v.y() / 255.f, v.z() / 255.f, 1.f};
+        return true;
+    }
+    default: return false;
+    }
+}
+
+/// Reads the protected member as the int it is stored as.
+struct LightSourceFrame : osg::LightSource {
+    static bool relative(const osg::LightSource& ls) {
+        int v = 0;
+        static_assert(sizeof(v) == sizeof(ReferenceFrame), "enum stored as int");
+        std::memcpy(&v, &(ls.*(&LightSourceFrame::_referenceFrame)), sizeof v);
+        return v == int(RELATIVE_RF);
+    }
+};
+
+/// A vertex position of any supported vertex array, in double (double
+/// arrays keep their digits; homogeneous w divided out).
+osg::Vec3d readPosition(const osg::Array* a, unsigned i) {
+    switch (a->getType()) {
+    case osg::Array::Vec2dArrayType: {
+        auto& v = (*static_cast<const osg::Vec2dArray*>(a))[i];
+        return {v.x(), v.y(), 0.0};
+    }
+    case osg::Array::Vec3dArrayType: return (*static_cast<const osg::Vec3dArray*>(a))[i];
+    case osg::Array::Vec4dArrayType: {
+        auto& v = (*static_cast<const osg::Vec4dArray*>(a))[i];
+        osg::Vec3d p(v.x(), v.y(), v.z());
+        return v.w() != 0.0 && v.w() != 1.0 ? p / v.w() : p;
+    }
+    default: {
+        Vec4 v;
+        readArray4(a, i, v);
+        osg::Vec3d p(v.x, v.y, v.z);
+        return a->getDataSize() == 4 && v.w != 0.f && v.w != 1.f ? p / double(v.w) : p;
+    }
+    }
+}
+
+bool isSupportedVertexArray(const osg::Array* a) {
+    if (!a) return false;
+    switch (a->getType()) {
+    case osg::Array::Vec2ArrayType:
+    case osg::Array::Vec3ArrayType:
+    case osg::Array::Vec4ArrayType:
+    case osg::Array::Vec2dArrayType:
+    case osg::Array::Vec3dArrayType:
+    case osg::Array::Vec4dArrayType: return true;
+    default: return false;
+    }
+}
+
+/// Collects the triangles of one primitive set as index triples.
+struct TriangleCollector {
+    std::vector<std::array<unsigned, 3>>* out = nullptr;
+    void operator()(unsigned a, unsigned b, unsigned c) { out->push_back({a, b, c}); }
+};
+
+ColorMode toColorMode(osg::Material::ColorMode m) {
+    switch (m) {
+    case osg::Material::AMBIENT: return ColorMode::Ambient;
+    case osg::Material::DIFFUSE: return ColorMode::Diffuse;
+    case osg::Material::SPECULAR: return ColorMode::Specular;
+    case osg::Material::EMISSION: return ColorMode::Emission;
+    case osg::Material::AMBIENT_AND_DIFFUSE: return ColorMode::AmbientAndDiffuse;
+    default: return ColorMode::Off;
+    }
+}
+
+TexEnvMode toTexEnvMode(osg::TexEnv::Mode m) {
+    switch (m) {
+    case osg::TexEnv::DECAL: return TexEnvMode::Decal;
+    case osg::TexEnv::BLEND: return TexEnvMode::Blend;
+    case osg::TexEnv::REPLACE: return TexEnvMode::Replace;
+    case osg::TexEnv::ADD: return TexEnvMode::Add;
+    default: return TexEnvMode::Modulate;
+    }
+}
+
+MaterialSide readSide(const osg::Material& m, osg::Material::Face face) {
+    MaterialSide s;
+    s.emission = toVec4(m.getEmission(face));
+    s.ambient = toVec4(m.getAmbient(face));
+    s.diffuse = toVec4(m.getDiffuse(face));
+    s.specular = toVec4(m.getSpecular(face));
+    s.shininess = m.getShininess(face);
+    return s;
+}
+
+class ExtractVisitor : public osg::NodeVisitor {
+public:
+    ExtractVisitor(RenderScene& scene, const ExtractOptions& opt, std::vector<std::string>& warnings,
+                   const osg::Matrixd& view)
+        : osg::NodeVisitor(TRAVERSE_ACTIVE_CHILDREN), m_scene(scene), m_opt(opt), m_warnings(warnings),
+          m_view(view), m_inverseView(osg::Matrixd::inverse(view)) {
+        // The viewer's global defaults (osg::StateSet::setGlobalDefaults and
+        // osgUtil::SceneView::setDefaults): a Material with colour mode
+        // AMBIENT_AND_DIFFUSE, a LightModel with ambient 0.1, GL_LIGHTING on,
+        // GL_LIGHT0 on for the headlight, TexEnv MODULATE.
+        m_defaultMaterial = new osg::Material;
+        m_defaultMaterial->setColorMode(osg::Material::AMBIENT_AND_DIFFUSE);
+        m_defaultLightModel = new osg::LightModel;
+        m_defaultLightModel->setAmbientIntensity(osg::Vec4(0.1f, 0.1f, 0.1f, 1.f));
+        StateFrame root;
+        root.material = {m_defaultMaterial.get(), false, 0, true};
+        root.lightModel = {m_defaultLightModel.get(), false, 0, true};
+        root.lighting = {nullptr, true, 0, true};
+        root.light[0] = {nullptr, opt.headlight, 0, true};
+        root.texture2D = {nullptr, false, 0, true};
+        m_stack.push_back(root);
+    }
+
+    void apply(osg::Node& node) override {
+        ++m_scene.nodeCount;
+        pushState(node);
+        traverse(node);
+        m_stack.pop_back();
+    }
+
+    void apply(osg::ClearNode& node) override {
+        if (node.getRequiresClear()) {
+            osg::Vec4 c = node.getClearColor();
+            m_scene.background = {c.r(), c.g(), c.b()};
+        }
+        apply(static_cast<osg::Node&>(node));
+    }
+
+    void apply(osg::Camera& cam) override {
+        // Nested cameras that render elsewhere (render-to-texture, HUDs in
+        // absolute frames) are not part of the 3D view the tracer reproduces.
+        bool nestedInView = cam.getReferenceFrame() == osg::Transform::RELATIVE_RF &&
+                            cam.getRenderOrder() == osg::Camera::NESTED_RENDER;
+        if (!nestedInView && getNodePath().size() > 1) {
+            m_warnings.push_back(nodePathString(getNodePath()) + ": skipped a camera that renders outside the view");
+            return;
+        }
+        apply(static_cast<osg::Node&>(cam));
+    }
+
+    void apply(osg::LightSource& ls) override {
+        if (const osg::Light* light = ls.getLight()) addLight(ls, *light);
+        apply(static_cast<osg::Node&>(ls));
+    }
+
+    void apply(osg::Drawable& drawable) override {
+        ++m_scene.nodeCount;
+        pushState(drawable);
+        if (osg::Geometry* g = drawable.asGeometry()) {
+            osg::Matrixd m = osg::computeLocalToWorld(getNodePath());
+            addGeometry(*g, m, getNodePath());
+        }
+        m_stack.pop_back();
+    }
+
+    void apply(osg::Billboard& bb) override {
+        ++m_scene.nodeCount;
+        pushState(bb);
+        osg::Matrixd localToWorld = osg::computeLocalToWorld(getNodePath());
+        osg::Matrixd worldToLocal = osg::Matrixd::inverse(localToWorld);
+        osg::Vec3d eyeWorld = osg::Vec3d(0, 0, 0) * m_inverseView;
+        osg::Vec3 eyeLocal = eyeWorld * worldToLocal;
+        for (unsigned i = 0; i < bb.getNumDrawables(); ++i) {
+            osg::Drawable* d = bb.getDrawable(i);
+            osg::Geometry* g = d ? d->asGeometry() : nullptr;
+            if (!g) continue;
+            // As the cull visitor does: the billboard's matrix premultiplies
+            // the model-view; back to world space through the inverse view.
+            osg::Matrix modelView = localToWorld * m_view;
+            bb.computeMatrix(modelView, eyeLocal, bb.getPosition(i));
+            osg::Matrixd world = osg::Matrixd(modelView) * m_inverseView;
+            osg::NodePath path = getNodePath();
+            path.push_back(d);
+            ++m_scene.nodeCount;
+            pushState(*d);
+            addGeometry(*g, world, path);
+            m_stack.pop_back();
+        }
+        m_stack.pop_back();
+    }
+
+    bool sawLight0() const { return m_sawLight0; }
+
+private:
+    void pushState(osg::Node& node) {
+        StateFrame f = m_stack.back();
+        applyStateSet(f, node.getStateSet());
+        PhotorealismFlags own = readPhotorealismFlags(node, where(getNodePath()), &m_warnings);
+        own.inheritFrom(f.flags);
+        f.flags = own;
+        m_stack.push_back(f);
+    }
+
+    std::string where(const osg::NodePath& path) const { return m_scene.sourceFile + ": " + nodePathString(path); }
+
+    void addLight(const osg::LightSource& ls, const osg::Light& gl) {
+        Light l;
+        l.name = nodePathString(getNodePath());
+        l.lightNum = gl.getLightNum();
+        if (l.lightNum < 0 || l.lightNum >= kMaxLights) {
+            m_warnings.push_back(l.name + ": light number " + std::to_string(l.lightNum) + " ignored (GL has 0-7)");
+            return;
+        }
+        // RELATIVE_RF lights follow their node path; ABSOLUTE_RF lights are
+        // given in eye coordinates (the cull visitor applies no model matrix).
+        osg::Matrixd m = lightSourceIsRelative(ls) ? osg::computeLocalToWorld(getNodePath()) : m_inverseView;
+        osg::Vec4d p = osg::Vec4d(gl.getPosition()) * m;
+        if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !std::isfinite(p.z()) || !std::isfinite(p.w()))
+            throw Error(where(getNodePath()) + ": light position is not finite");
+        if (p.w() == 0.0) {
+            l.directional = true;
+            l.direction = normalize(Vec3(float(p.x()), float(p.y()), float(p.z())));
+            if (length(l.direction) == 0.f) {
+                m_warnings.push_back(l.name + ": directional light with zero direction ignored");
+                return;
+            }
+        } else {
+            l.position = m_scene.toScene({p.x() / p.w(), p.y() / p.w(), p.z() / p.w()});
+        }
+        osg::Vec3d sd = osg::Matrixd::transform3x3(osg::Vec3d(gl.getDirection()), m);
+        l.spotDirection = normalize(Vec3(float(sd.x()), float(sd.y()), float(sd.z())));
+        l.spotExponent = gl.getSpotExponent();
+        l.spotCutoff = gl.getSpotCutoff();
+        if (l.spotCutoff != 180.f) l.spotCutoff = std::fmin(std::fmax(l.spotCutoff, 0.f), 90.f);
+        l.cosSpotCutoff = std::cos(l.spotCutoff * 3.14159265358979f / 180.f);
+        l.constantAttenuation = gl.getConstantAttenuation();
+        l.linearAttenuation = gl.getLinearAttenuation();
+        l.quadraticAttenuation = gl.getQuadraticAttenuation();
+        l.ambient = toVec4(gl.getAmbient());
+        l.diffuse = toVec4(gl.getDiffuse());
+        l.specular = toVec4(gl.getSpecular());
+        if (l.lightNum == 0) m_sawLight0 = true;
+        for (auto& existing : m_scene.lights) {
+            if (existing.lightNum == l.lightNum) {
+                m_warnings.push_back(l.name + ": light number " + std::to_string(l.lightNum) +
+                                     " is used twice; the later LightSource wins, as in GL");
+                existing = l;
+                return;
+            }
+        }
+        m_scene.lights.push_back(l);
+    }
+
+    int textureFor(const StateFrame& f, const std::string& at) {
+        if (!f.texture2D.on || !f.texture.attr) return -1;
+        auto* tex = dynamic_cast<const osg::Texture2D*>(f.texture.attr);
+        if (!tex || !tex->getImage()) return -1;
+        auto it = m_textureIds.find(tex);
+        if (it != m_textureIds.end()) return it->second;
+        // Images shared by several Texture2D objects share their pixels.
+        int id = int(m_scene.textures.size());
+        m_scene.textures.push_back(convertTexture(*tex, at, m_opt.maxTextureTexels, m_scene.textures));
+        m_textureIds[tex] = id;
+        return id;
+    }
+
+    uint32_t materialFor(const StateFrame& f, const std::string& at) {
+        int tex = textureFor(f, at);
+        const PhotorealismFlags& fl = f.flags;
+        uint32_t mask = 0;
+        for (int i = 0; i < kMaxLights; ++i)
+            if (f.light[i].on) mask |= 1u << i;
+        auto key = std::make_tuple(f.material.attr, f.lightModel.attr, tex, f.texEnv.attr, f.lighting.on, mask,
+                                   fl.reflectiveColor ? std::make_tuple(fl.reflectiveColor->x, fl.reflectiveColor->y,
+                                                                        fl.reflectiveColor->z)
+                                                      : std::make_tuple(0.f, 0.f, 0.f),
+                                   fl.castShadow.value_or(true), fl.refractiveIndex.value_or(0.f),
+                                   fl.transmissiveColor ? std::make_tuple(fl.transmissiveColor->x,
+                                                                          fl.transmissiveColor->y,
+                                                                          fl.transmissiveColor->z)
+                                                        : std::make_tuple(0.f, 0.f, 0.f));
+        auto it = m_materialIds.find(key);
+        if (it != m_materialIds.end()) return it->second;
+
+        Material m;
+        auto* mat = dynamic_cast<const osg::Material*>(f.material.attr);
+        if (!mat) mat = m_defaultMaterial.get();
+        m.front = readSide(*mat, osg::Material::FRONT);
+        m.back = readSide(*mat, osg::Material::BACK);
+        m.colorMode = toColorMode(mat->getColorMode());
+        auto* lm = dynamic_cast<const osg::LightModel*>(f.lightModel.attr);
+        if (!lm) lm = m_defaultLightModel.get();
+        m.globalAmbient = toVec4(lm->getAmbientIntensity());
+        m.twoSided = lm->getTwoSided();
+        m.separateSpecular = lm->getColorControl() == osg::LightModel::SEPARATE_SPECULAR_COLOR;
+        m.lighting = f.lighting.on;
+        m.lightMask = mask;
+        if (fl.reflectiveColor) m.reflective = *fl.reflectiveColor;
+        m.castShadow = fl.castShadow.value_or(true);
+        m.refractiveIndex = fl.refractiveIndex.value_or(0.f);
+        if (fl.transmissiveColor) m.transmissive = *fl.transmissiveColor;
+        else if (m.refractiveIndex > 0.f) m.transmissive = Vec3(1.f);  // clear glass unless tinted
+        m.texture = tex;
+        if (auto* te = dynamic_cast<const osg::TexEnv*>(f.texEnv.attr)) {
+            m.texEnv = toTexEnvMode(te->getMode());
+            m.texEnvColor = toVec4(te->getColor());
+        }
+        uint32_t id = uint32_t(m_scene.materials.size());
+        m_scene.materials.push_back(m);
+        m_materialIds[key] = id;
+        return id;
+    }
+
+    void addGeometry(osg::Geometry& g, const osg::Matrixd& toWorld, const osg::NodePath& path) {
+        if (g.containsDeprecatedData()) g.fixDeprecatedData();
+        const osg::Array* verts = g.getVertexArray();
+        if (!verts || verts->getNumElements() == 0 || g.getNumPrimitiveSets() == 0) return;
+        const std::string at = where(path);
+        if (!isSupportedVertexArray(verts))
+            throw Error(at + ": vertex array of type " + verts->className() + " is not supported");
+        const unsigned nv = verts->getNumElements();
+
+        // 1. Triangles of every primitive set, indices checked.
+        std::vector<std::vector<std::array<unsigned, 3>>> sets(g.getNumPrimitiveSets());
+        size_t total = 0;
+        for (unsigned s = 0; s < g.getNumPrimitiveSets(); ++s) {
+            osg::TriangleIndexFunctor<TriangleCollector> f;
+            f.out = &sets[s];
+            g.getPrimitiveSet(s)->accept(f);
+            for (const auto& t : sets[s])
+                for (unsigned idx : t)
+                    if (idx >= nv) {
+                        std::ostringstream msg;
+                        msg << at << ": primitive set " << s << " uses vertex index " << idx
+                            << " but the vertex array has " << nv << " vertices";
+                        throw Error(msg.str());
+                    }
+            total += sets[s].size();
+        }
+        if (total == 0) return;  // lines and points are not traced
+
+        // 2. World-space positions of the geometry's vertices.
+        std::vector<Vec3> world(nv);
+        for (unsigned i = 0; i < nv; ++i) {
+            osg::Vec3d w = readPosition(verts, i) * toWorld;
+            world[i] = m_scene.toScene({w.x(), w.y(), w.z()});
+        }
+        for (const auto& set : sets)
+            for (const auto& t : set)
+                for (unsigned idx : t)
+                    if (!isFinite(world[idx])) {
+                        std::ostringstream msg;
+                        // The file's own values: one NaN spreads to every world coordinate.
+                        Vec4 raw;
+                        readArray4(verts, idx, raw);
+                        msg << at << ": vertex " << idx << " is not finite (" << raw.x << ", " << raw.y << ", "
+                            << raw.z << (isFinite(raw.xyz()) ? ") after its node path's transforms" : ")");
+                        throw Error(msg.str());
+                    }
+
+        // 3. Normals: from the file with their binding, else smoothed here.
+        const osg::Array* normalArray = g.getNormalArray();
+        osg::Array::Binding nb = normalArray ? normalArray->getBinding() : osg::Array::BIND_OFF;
+        if (nb == osg::Array::BIND_UNDEFINED) nb = osg::Array::BIND_PER_VERTEX;
+        bool fileNormals = normalArray && nb != osg::Array::BIND_OFF && normalArray->getNumElements() > 0;
+        if (fileNormals && nb == osg::Array::BIND_PER_VERTEX && normalArray->getNumElements() < nv) {
+            m_warnings.push_back(at + ": normal array shorter than the vertex array; normals computed instead");
+            fileNormals = false;
+        }
+        osg::Matrixd normalMatrix = osg::Matrixd::inverse(toWorld);  // used transposed
+        auto toWorldNormal = [&](const Vec4& n) {
+            osg::Vec3d w = osg::Matrixd::transform3x3(normalMatrix, osg::Vec3d(n.x, n.y, n.z));
+            return normalize(Vec3(float(w.x()), float(w.y()), float(w.z())));
+        };
+        std::vector<Vec3> smooth;
+        if (!fileNormals) {
+            // Area-weighted average of the face normals of every triangle that
+            // shares the vertex index (vertices duplicated in the file keep
+            // their hard edge, as SmoothingVisitor's per-index mode does).
+            smooth.assign(nv, Vec3(0.f));
+            for (const auto& set : sets)
+                for (const auto& t : set) {
+                    Vec3 fn = cross(world[t[1]] - world[t[0]], world[t[2]] - world[t[0]]);
+                    for (unsigned idx : t) smooth[idx] += fn;
+                }
+            for (auto& n : smooth) n = normalize(n);
+            m_scene.features.computedNormals = true;
+        }
+
+        const osg::Array* colorArray = g.getColorArray();
+        osg::Array::Binding cb = colorArray ? colorArray->getBinding() : osg::Array::BIND_OFF;
+        if (cb == osg::Array::BIND_UNDEFINED) cb = osg::Array::BIND_PER_VERTEX;
+        if (colorArray && colorArray->getNumElements() == 0) cb = osg::Array::BIND_OFF;
+        const osg::Array* uvArray = g.getTexCoordArray(0);
+
+        const StateFrame& st = m_stack.back();
+        uint32_t material = materialFor(st, at);
+        if (cb == osg::Array::BIND_PER_VERTEX || cb == osg::Array::BIND_PER_PRIMITIVE_SET)
+            m_scene.features.vertexColors = true;
+
+        DrawableRecord rec;
+        rec.drawable = &g;
+        rec.nodePath = path;
+        rec.pathString = nodePathString(path);
+        rec.firstTriangle = uint32_t(m_scene.triangles.size());
+        rec.material = material;
+        uint32_t drawableId = uint32_t(m_scene.drawables.size());
+
+        // 4. Emit vertices lazily; PER_PRIMITIVE_SET bindings give each set its own copies.
+        bool perSet = nb == osg::Array::BIND_PER_PRIMITIVE_SET || cb == osg::Array::BIND_PER_PRIMITIVE_SET;
+        std::vector<uint32_t> remap(nv, ~0u);
+        uint32_t ordinal = 0;
+        for (unsigned s = 0; s < sets.size(); ++s) {
+            if (perSet) std::fill(remap.begin(), remap.end(), ~0u);
+            for (const auto& t : sets[s]) {
+                std::array<uint32_t, 3> out;
+                for (int k = 0; k < 3; ++k) {
+                    unsigned idx = t[k];
+                    if (remap[idx] == ~0u) {
+                        remap[idx] = uint32_t(m_scene.positions.size());
+                        m_scene.positions.push_back(world[idx]);
+                        Vec3 n;
+                        if (!fileNormals) {
+                            n = smooth[idx];
+                        } else {
+                            unsigned ni = nb == osg::Array::BIND_OVERALL ? 0
+                                          : nb == osg::Array::BIND_PER_PRIMITIVE_SET ? s
+                                                                                     : idx;
+                            Vec4 raw;
+                            n = readArray4(normalArray, ni, raw) ? toWorldNormal(raw) : Vec3(0.f);
+                        }
+                        m_scene.normals.push_back(n);  // zero/NaN normals fall back to Ng when shading
+                        Vec4 c{1, 1, 1, 1};  // GL's current colour when the geometry sets none
+                        if (cb != osg::Array::BIND_OFF) {
+                            unsigned ci = cb == osg::Array::BIND_OVERALL ? 0
+                                          : cb == osg::Array::BIND_PER_PRIMITIVE_SET ? s
+                                                                                     : idx;
+                            readArray4(colorArray, ci, c);
+                        }
+                        m_scene.colors.push_back(c);
+                        Vec4 uv{0, 0, 0, 1};
+                        readArray4(uvArray, idx, uv);
+                        m_scene.uvs.push_back({uv.x, uv.y});
+                    }
+                    out[k] = remap[idx];
+                }
+                m_scene.triangles.push_back(out);
+                m_scene.triangleMaterial.push_back(material);
+                m_scene.triangleSource.push_back({drawableId, s, ordinal++});
+            }
+        }
+        rec.triangleCount = uint32_t(m_scene.triangles.size()) - rec.firstTriangle;
+        m_scene.drawables.push_back(rec);
+    }
+
+    RenderScene& m_scene;
+    const ExtractOptions& m_opt;
+    std::vector<std::string>& m_warnings;
+    osg::Matrixd m_view, m_inverseView;
+    std::vector<StateFrame> m_stack;
+    osg::ref_ptr<osg::Material> m_defaultMaterial;
+    osg::ref_ptr<osg::LightModel> m_defaultLightModel;
+    std::map<const osg::Texture2D*, int> m_textureIds;
+    std::map<std::tuple<const void*, const void*, int, const void*, bool, uint32_t, std::tuple<float, float, float>,
+                        bool, float, std::tuple<float, float, float>>,
+             uint32_t>
+        m_materialIds;
+    bool m_sawLight0 = false;
+};
+
+/// Refuses vertex indices past the vertex array before anything computes a
+/// bound: OSG's own bound computation (ComputeBound, reached through the
+/// first getBound()) reads the vertex at every index unchecked, so a file
+/// with a bad index would crash there instead of getting an error message.
+/// All children are checked, active or not, because bounds include them all.
+class IndexCheckVisitor : public osg::NodeVisitor {
+public:
+    explicit IndexCheckVisitor(const std::string& file) : osg::NodeVisitor(TRAVERSE_ALL_CHILDREN), m_file(file) {}
+
+    void apply(osg::Drawable& d) override {
+        const osg::Geometry* g = d.asGeometry();
+        const osg::Array* verts = g ? g->getVertexArray() : nullptr;
+        if (!verts || verts->getNumElements() == 0) return;  // OSG draws and bounds nothing
+        const unsigned nv = verts->getNumElements();
+        for (unsigned s = 0; s < g->getNumPrimitiveSets(); ++s) {
+            const osg::PrimitiveSet* ps = g->getPrimitiveSet(s);
+            if (!ps) continue;
+            if (ps->getType() == osg::PrimitiveSet::DrawArraysPrimitiveType ||
+                ps->getType() == osg::PrimitiveSet::DrawArrayLengthsPrimitiveType) {
+                // Consecutive indices from first: check the last one, not a
+                // loop over a count a corrupt file may set to 2^31.
+                const uint64_t n = ps->getNumIndices();
+                const uint64_t last = n ? uint64_t(ps->index(0)) + n - 1 : 0;
+                if (n == 0 || last < nv) continue;
+                std::ostringstream msg;
+                msg << m_file << ": " << nodePathString(getNodePath()) << ": primitive set " << s
+                    << " uses vertex index " << last << " (it draws " << ps->index(0) << " to " << last
+                    << ") but the vertex array has " << nv << " vertices";
+                throw Error(msg.str());
+            }
+            for (unsigned i = 0, n = ps->getNumIndices(); i < n; ++i) {
+                unsigned idx = ps->index(i);
+                if (idx < nv) continue;
+                std::ostringstream msg;
+                msg << m_file << ": " << nodePathString(getNodePath()) << ": primitive set " << s
+                    << " uses vertex index " << idx << " but the vertex array has " << nv << " vertices";
+                throw Error(msg.str());
+            }
+        }
+    }
+
+private:
+    std::string m_file;
+};
+
+void computeFeatures(RenderScene& s) {
+    SceneFeatures& f = s.features;
+    f.textures = !s.textures.empty();
+    for (const auto& l : s.lights) {
+        f.spotLights |= l.isSpot();
+        f.attenuatedLights |= l.isAttenuated();
+        f.directionalLights |= l.directional;
+        f.headlight |= l.headlight;
+    }
+    for (const auto& m : s.materials) {
+        f.mirrors |= m.isMirror();
+        f.dielectrics |= m.refractiveIndex > 0.f;
+        f.twoSidedLighting |= m.twoSided;
+        f.unlitGeometry |= !m.lighting;
+        f.nonCastingShadows |= !m.castShadow;
+    }
+}
+
+}  // namespace
+
+bool lightSourceIsRelative(const osg::LightSource& ls) { return LightSourceFrame::relative(ls); }
+
+std::vector<std::string> SceneFeatures::list() const {
+    std::vector<std::string> v;
+    auto add = [&](bool b, const char* n) {
+        if (b) v.push_back(n);
+    };
+    add(textures, "textures");
+    add(spotLights, "spot-lights");
+    add(attenuatedLights, "attenuated-lights");
+    add(directionalLights, "directional-lights");
+    add(headlight, "headlight");
+    add(mirrors, "mirrors");
+    add(dielectrics, "dielectrics");
+    add(vertexColors, "vertex-colors");
+    add(twoSidedLighting, "two-sided-lighting");
+    add(unlitGeometry, "unlit-geometry");
+    add(nonCastingShadows, "non-casting-shadows");
+    add(computedNormals, "computed-normals");
+    return v;
+}
+
+RenderScene extractScene(osg::Node* root, const std::string& sourceFile, const ExtractOptions& options,
+                         std::vector<std::string>& warnings) {
+    if (!root) throw Error(sourceFile + ": no scene graph");
+    checkGraphStructure(root, sourceFile);  // OSG's traversals below recurse
+    RenderScene scene;
+    scene.root = root;
+    scene.sourceFile = sourceFile;
+
+    IndexCheckVisitor indexCheck(sourceFile);
+    root->accept(indexCheck);
+    const osg::BoundingSphere& bs = root->getBound();
+    if (bs.valid()) {
+        // A scene far from the world origin (farther than 16 radii) gets its
+        // own frame, centred on its bound: float keeps ~7 digits, so world
+        // coordinates of 1e5 would round vertices of a 10-unit scene to
+        // 0.008 and at 1e7 to 1 unit, while the offsets from the bound
+        // centre keep full precision. Extraction computes world positions in
+        // double (osg::Matrixd) and subtracts the origin before rounding.
+        osg::Vec3d c = bs.center();
+        if (std::isfinite(c.length()) && std::isfinite(bs.radius()) && c.length() > 16.0 * double(bs.radius()) &&
+            c.length() > 1e3)
+            scene.origin = {std::round(c.x()), std::round(c.y()), std::round(c.z())};
+        scene.boundCenter = scene.toScene({c.x(), c.y(), c.z()});
+        scene.boundRadius = float(bs.radius());
+    }
+    float aspect = float(options.width) / float(options.height);
+    scene.camera =
+        applyOverride(homeCamera(scene.boundCenter, scene.boundRadius, aspect), options.camera, scene.origin);
+    // A non-finite vertex makes the bound, and so the home camera, non-finite.
+    // Say so only after the traversal has had the chance to name the vertex.
+    bool cameraFinite = isFinite(scene.camera.eye) && isFinite(scene.camera.center) && isFinite(scene.camera.up);
+    if (cameraFinite && !(length(scene.camera.center - scene.camera.eye) > 0.f))
+        throw Error(sourceFile + ": the camera's eye and centre coincide");
+    osg::Matrixd view;  // identity while the camera is not finite (the scene is refused below)
+    if (cameraFinite) {
+        // The view matrix works in world coordinates (billboards, ABSOLUTE_RF lights).
+        Vec3d e = options.camera.eye ? *options.camera.eye : scene.toWorld(scene.camera.eye);
+        Vec3d ce = options.camera.center ? *options.camera.center : scene.toWorld(scene.camera.center);
+        osg::Vec3d eye(e.x, e.y, e.z), center(ce.x, ce.y, ce.z);
+        // The tracer's own camera basis: its up is made perpendicular to the
+        // view and replaced when parallel to it (a top-down view with the
+        // default Z up), where lookAt with the raw up would be singular.
+        Vec3 forward, right, camUp;
+        cameraBasis(scene.camera, forward, right, camUp);
+        view = osg::Matrixd::lookAt(eye, center, osg::Vec3d(camUp.x, camUp.y, camUp.z));
+    }
+
+    ExtractVisitor v(scene, options, warnings, view);
+    root->accept(v);
+    if (!cameraFinite)
+        throw Error(sourceFile + ": the scene's bounding sphere is not finite, so it has no home camera "
+                                 "(give one with --eye and --center)");
+
+    if (scene.triangles.empty())
+        throw Error(sourceFile + ": the scene has no triangles to trace (" + std::to_string(scene.nodeCount) +
+                    " nodes, no osg::Geometry with triangle primitives)");
+
+    if (options.headlight && !v.sawLight0()) {
+        // osg::View's HEADLIGHT: light 0 at (0,0,1,0) in eye space, ambient 0,
+        // diffuse 0.8, specular 1.
+        Light h;
+        h.name = "headlight";
+        h.lightNum = 0;
+        h.headlight = true;
+        h.directional = true;
+        h.direction = normalize(scene.camera.eye - scene.camera.center);
+        h.ambient = {0, 0, 0, 1};
+        h.diffuse = {0.8f, 0.8f, 0.8f, 1};
+        h.specular = {1, 1, 1, 1};
+        scene.lights.insert(scene.lights.begin(), h);
+    }
+    computeFeatures(scene);
+    return scene;
+}
+
+}  // namespace specula

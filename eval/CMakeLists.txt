@@ -1,0 +1,12 @@
+# Evaluation beside the engine: benchmarks, sweeps, image comparison, report
+# writers and the POV-Ray route. It links the engine; nothing in core/ links it.
+add_library(specula_eval STATIC
+  bench.cpp
+  bench_culling.cpp
+  bench_scaling.cpp
+  image_compare.cpp
+  povray_export.cpp
+  povray_run.cpp
+  report.cpp
+  sweep.cpp)
+target_link_libraries(specula_eval PUBLIC specula_core PRIVATE PkgConfig::OIIO)

@@ -1,0 +1,24 @@
+#pragma once
+/// Timing records and scene summaries as JSON (contract fields of issue 2)
+/// and as the readable tables the CLI prints.
+#include "core/render/renderer.h"
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+
+namespace specula {
+
+/// Fields: scene, width, height, settings{depth, accel, threads, ...},
+/// stages_s{load, prepare, build, render, total}, rays{primary, shadow,
+/// reflection, refraction, total}, mrays_per_s.
+nlohmann::json timingJson(const std::string& sceneName, const RenderSettings& s, const StageTimes& t,
+                          const RayCounts& rays, int threads);
+std::string timingTable(const StageTimes& t, const RayCounts& rays);
+nlohmann::json settingsJson(const RenderSettings& s, int threads);
+
+/// Counts, bound, features and texture list of `specula info`.
+nlohmann::json sceneInfoJson(const RenderScene& scene);
+std::string sceneInfoText(const RenderScene& scene);
+
+}  // namespace specula

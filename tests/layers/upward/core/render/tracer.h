@@ -1,0 +1,2 @@
+#pragma once
+// Fixture: the renderer header the base fixture wrongly includes.
