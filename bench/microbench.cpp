@@ -1,4 +1,4 @@
-// Google Benchmark microbenchmarks of the hot paths (issue 4): primary and
+// Google Benchmark microbenchmarks of the hot paths: primary and
 // shadow ray casting per accelerator, one local shading call, one texture
 // lookup per mip mode, and one whole frame on one thread. All on the default
 // scene, scenes/mirror-lights.osgt, with the rays of a 510x302 render (the

@@ -1,5 +1,5 @@
 #pragma once
-/// Arbitrary output variables (issue 7): per-pixel buffers the result view
+/// Arbitrary output variables: per-pixel buffers the result view
 /// can show instead of colour, and `specula render --aov NAME` writes.
 ///
 /// They are computed by re-tracing every pixel with Tracer::tracePixel — the

@@ -186,7 +186,7 @@ int chooseRowStride(double probeRender, double probeFraction, int height, double
 }
 
 std::vector<BenchRow> thesisRows(int width, int height) {
-    // SPEC.md section 8, thesis table 4.1: one thread, depth 2, scene
+    // The thesis's table 4.1: one thread, depth 2, scene
     // "Mirror light intensity" (recreated as scenes/mirror-lights.osgt).
     struct Quoted {
         const char* label;

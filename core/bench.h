@@ -1,5 +1,5 @@
 #pragma once
-/// `specula bench`: the thesis's table 4.1 measured again (SPEC.md section 8),
+/// `specula bench`: the thesis's table 4.1 measured again (docs/performance.md),
 /// for several accelerators and thread counts side by side, and the scaling
 /// study over generated scenes. The CLI verb (app/cli/bench_cmd.cpp) only
 /// parses flags and writes what these functions return.
@@ -136,7 +136,7 @@ BenchReport runBench(const BenchOptions& options);
 /// The thesis's table 4.1 rows quoted at this resolution (none for others).
 std::vector<BenchRow> thesisRows(int width, int height);
 
-/// The contract JSON of issue 4: machine, scene, rows[{settings, stages_s
+/// The contract JSON (fields are kept): machine, scene, rows[{settings, stages_s
 /// {prepare, build, render, total: {median, min, max}}, rays, mrays_per_s,
 /// speedup, ...}].
 nlohmann::json benchJson(const BenchReport& report);

@@ -1,6 +1,6 @@
 #pragma once
 /// `specula bench SCENE --culling`: what each shadow-ray culling rule saves
-/// (issue 8, "model only what a scene requires"), measured side by side.
+/// ("model only what a scene requires"), measured side by side.
 ///
 /// The scene is prepared once (extraction and BVH do not depend on culling),
 /// then every configuration renders it: no culling at all, each exact rule

@@ -1,4 +1,5 @@
-// Every Embree call of Specula lives in this file (STYLE.md item 8).
+// Every Embree call of Specula lives in this file, behind the Accelerator
+// seam, so the OSG paths and Embree share the rest.
 #include "core/accelerator.h"
 #include "core/error.h"
 

@@ -1,6 +1,6 @@
 #pragma once
 /// Scene extraction: turns an OSG scene graph into a RenderScene the way the
-/// GL view would draw it (SPEC.md sections 1-2): world-space triangles from
+/// GL view would draw it (docs/rendering-model.md, section 1): world-space triangles from
 /// every primitive-set kind, per-vertex normals (computed where the file has
 /// none), colours with their binding, unit-0 texture coordinates, one
 /// Material per drawable from the inherited state (OVERRIDE / PROTECTED

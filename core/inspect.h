@@ -1,5 +1,5 @@
 #pragma once
-/// The pixel inspector (issue 7): why a pixel has its colour.
+/// The pixel inspector: why a pixel has its colour.
 ///
 /// `inspectPixel` re-traces one pixel with Tracer::tracePixel — the render's
 /// own code path and settings — while a RayTreeRecorder keeps every step the
@@ -164,7 +164,7 @@ const char* toString(RayKind k);  // "primary", "shadow", "reflection", "refract
 const char* toString(LightTerm::Shadow s);  // "not-traced", "lit", "blocked"
 const char* toString(TexEnvMode m);         // "modulate", "decal", "blend", "replace", "add"
 
-/// The JSON of `specula inspect --json`. Contract (issue 7): top-level
+/// The JSON of `specula inspect --json`. Contract (fields are kept): top-level
 /// `pixel` [x, y], `color` [r, g, b] (tracer's values), `color8` (the bytes
 /// of an 8-bit image, toByte), `ray` (the primary ray node; with spp > 1
 /// the first sample's, and `samples` lists every sample's). Every ray node

@@ -59,7 +59,7 @@ bool parsePhotorealismString(const std::string& rawText, const std::string& wher
     const std::string prefix = "Photorealism";
     if (text.compare(0, prefix.size(), prefix) != 0) return false;
     size_t i = prefix.size();
-    // Accept "Photorealism: Material.key" (SPEC.md) and the thesis's
+    // Accept "Photorealism: Material.key" and the thesis's
     // "Photorealism::Material.key", with any spacing after the colons.
     while (i < text.size() && text[i] == ':') ++i;
     while (i < text.size() && (text[i] == ' ' || text[i] == '\t')) ++i;

@@ -1,5 +1,5 @@
 #pragma once
-/// The `Photorealism: Material.<key> <values>` flags of SPEC.md section 1,
+/// The `Photorealism: Material.<key> <values>` flags (docs/rendering-model.md, section 2),
 /// read from an OSG object's user-data container (its description list and
 /// its string user values). The nearest object on the path from the drawable
 /// up to the root that sets a key wins, key by key.

@@ -1,5 +1,6 @@
 #pragma once
-/// The one place that decides where a secondary ray starts (STYLE.md item 5).
+/// The one place that decides where a secondary ray starts: no scattered
+/// epsilons, one tested function.
 ///
 /// The hit point is recomputed from the barycentrics, together with a
 /// conservative bound on its rounding error that scales with the magnitude

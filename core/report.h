@@ -1,5 +1,5 @@
 #pragma once
-/// Timing records and scene summaries as JSON (contract fields of issue 2)
+/// Timing records and scene summaries as JSON (contract fields: README, Outputs)
 /// and as the readable tables the CLI prints.
 #include "core/renderer.h"
 

@@ -42,7 +42,7 @@ struct Material {
     Vec4 globalAmbient{0.1f, 0.1f, 0.1f, 1};
     uint32_t lightMask = 1;  // bit i: GL_LIGHTi is enabled for this state
 
-    // Photorealism flags (SPEC.md section 1).
+    // Photorealism flags (docs/rendering-model.md, section 2).
     Vec3 reflective{0, 0, 0};
     bool castShadow = true;
     float refractiveIndex = 0;  // 0: not a dielectric

@@ -1,5 +1,5 @@
 #pragma once
-/// The speed/accuracy sweep of issue 8: every combination of the varied
+/// The speed/accuracy sweep: every combination of the varied
 /// settings is rendered (timed over repeats, interleaved so machine drift
 /// hits all rows alike) and compared with a reference render; rows on the
 /// Pareto front of (time, RMSE) are marked.

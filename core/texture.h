@@ -1,5 +1,5 @@
 #pragma once
-/// A texture as the tracer samples it (SPEC.md section 5): the image
+/// A texture as the tracer samples it (docs/rendering-model.md, section 6): the image
 /// converted once to float texels as GL's texture unit sees them, its mip
 /// pyramid (shared by every texture made from the same osg::Image), the wrap
 /// mode per axis, the border colour, the min/mag filters, the LOD bias and

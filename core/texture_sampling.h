@@ -1,6 +1,6 @@
 #pragma once
 /// Texture lookup at a ray hit, with the level of detail chosen from the
-/// ray's footprint, and GL 2.1's texture environment (SPEC.md section 5).
+/// ray's footprint, and GL 2.1's texture environment (docs/rendering-model.md, section 6).
 /// The tracer calls only these two.
 ///
 /// Footprint: ray cones (Akenine-Möller et al., "Texture Level of Detail

@@ -400,7 +400,7 @@ Vec3 Tracer::traceDielectric(const Ray& ray, const SurfaceHit& sh, const RayCone
     const Material& mat = *sh.material;
     const uint32_t matId = m_scene.triangleMaterial[sh.prim];
     Vec3 d = normalize(ray.dir);
-    // Entering or leaving is decided by the geometric normal (SPEC.md 6):
+    // Entering or leaving is decided by the geometric normal:
     // arriving on the side Ng points to enters the object.
     bool entering = sh.frontFace;
     float n1, n2;

@@ -1,5 +1,5 @@
 #pragma once
-/// The Whitted tracer of SPEC.md sections 3, 4 and 6: GL 2.1 local lighting
+/// The Whitted tracer (docs/rendering-model.md, sections 3-5): GL 2.1 local lighting
 /// at every hit, one shadow ray per light, mirror bounces up to the depth.
 /// Stateless and thread-safe: every worker calls the same const Tracer.
 #include "core/accelerator.h"
@@ -149,7 +149,7 @@ public:
     SurfaceHit surfaceHit(const Ray& ray, const Hit& hit) const;
 
     /// GL 2.1 lighting plus texturing at a hit seen from direction -viewDir,
-    /// shadow rays included (SPEC.md 3-5); clamped to [0,1] like GL.
+    /// shadow rays included; clamped to [0,1] like GL.
     Vec3 shadeLocal(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, RayCounts& counts,
                     TraceRecorder* rec = nullptr, int recId = -1) const;
 

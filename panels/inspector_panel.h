@@ -1,5 +1,5 @@
 #pragma once
-/// The ray inspector panel (issue 7): the RayTree of the picked pixel as an
+/// The ray inspector panel: the RayTree of the picked pixel as an
 /// expandable tree — every ray with its hit, material, per-light terms and
 /// shadow verdicts, local terms and bounces, all numbers shown.
 ///

@@ -1,5 +1,5 @@
 #pragma once
-/// The trade-off panel (issue 8): runs `specula sweep`'s code (core/sweep.h)
+/// The trade-off panel: runs `specula sweep`'s code (core/sweep.h)
 /// in the background on the scene being edited, and plots render time
 /// against error (RMSE against the reference) with one point per row, the
 /// Pareto front highlighted and joined. Clicking a point (or its row in the

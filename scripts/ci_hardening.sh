@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The hardening steps of CI (issue 9), run by scripts/test.sh when
+# The hardening steps of CI (docs/hardening.md), run by scripts/test.sh when
 # SPECULA_CI_HARDENING=1 (.ci/run sets it), or by hand:
 #   1. The soak test, 1,000 frames, in the Release build ($SPECULA_BUILD_DIR or build).
 #   2. TSan build (build-tsan, gcc), the renderer's concurrency tests.

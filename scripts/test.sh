@@ -7,7 +7,7 @@ bash scripts/build.sh
 cd build
 # GUI tests need an X display; xvfb-run gives them one (no GPU: Mesa llvmpipe).
 xvfb-run -a -s "-screen 0 1280x800x24" ctest --output-on-failure -j"$(nproc)" --timeout 600
-# Sanitizer builds, the fuzzer and the soak (issue 9): CI only, they take ~30 minutes.
+# Sanitizer builds, the fuzzer and the soak (docs/hardening.md): CI only, they take ~35 minutes.
 if [ "${SPECULA_CI_HARDENING:-0}" = 1 ]; then
   cd ..
   bash scripts/ci_hardening.sh

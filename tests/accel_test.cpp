@@ -1,4 +1,4 @@
-// The three accelerators of issue 4 agree: `none` (OSG's IntersectionVisitor),
+// The three accelerators agree: `none` (OSG's IntersectionVisitor),
 // `kdtree` (the same after osg::KdTreeBuilder) and `embree` give the same
 // image on every bundled scene and the same hit for the same ray; OSG's
 // primitive numbering is mapped back to the right RenderScene triangle for

@@ -1,4 +1,4 @@
-// The AOV buffers (issue 7): each has the range and encoding core/aov.h
+// The AOV buffers: each has the range and encoding core/aov.h
 // documents, and agrees with the inspector's record of the same pixel.
 #include "core/aov.h"
 #include "core/error.h"

@@ -1,4 +1,4 @@
-// `specula bench --culling` (issue 8): the rays and time each culling rule
+// `specula bench --culling`: the rays and time each culling rule
 // saves, with identical images for the exact rules and the threshold's error
 // measured.
 #include "core/bench_culling.h"

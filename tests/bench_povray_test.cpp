@@ -1,4 +1,4 @@
-// `specula bench --vs-povray` (issue 5): the POV-Ray row in all three formats with
+// `specula bench --vs-povray`: the POV-Ray row in all three formats with
 // POV-Ray's own reported times, the statistics parser, and the clear failure when
 // povray is not on PATH. The tests that run POV-Ray skip when it is not installed.
 #include "core/bench.h"

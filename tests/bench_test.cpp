@@ -1,4 +1,4 @@
-// `specula bench` (issue 4): the report holds every contract field in all
+// `specula bench`: the report holds every contract field in all
 // three formats, runs are interleaved, `none` extrapolates only when marked,
 // the thesis rows are quoted as such, and the scaling study writes its CSV
 // and summary.

@@ -234,7 +234,7 @@ TEST(CliBadInput, UnknownVerbAndNoArguments) {
     CliRun help = cli("help");
     EXPECT_EQ(help.rc, 0) << help.out;
     EXPECT_NE(help.out.find("specula render"), std::string::npos) << "usage is printed: " << help.out;
-    // No verb opens the workbench (issue 6); without a display that is a clear
+    // No verb opens the workbench; without a display that is a clear
     // error, never a hang (a build without the GUI prints the usage instead).
     std::string out;
     FILE* p = popen("env -u DISPLAY -u WAYLAND_DISPLAY " SPECULA_BINARY " 2>&1", "r");

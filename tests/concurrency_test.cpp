@@ -89,7 +89,7 @@ TEST(RenderDeterminism, SameImageOnOneTwoAndFourThreads) {
 }
 
 TEST(RenderConcurrency, ThreeRendersOfOnePreparedSceneAtOnce) {
-    // "Many threads may trace a committed scene" (PLATFORM.md): three
+    // Embree lets many threads trace a committed scene at once: three
     // renders, each with its own pool, share the scene and its BVH.
     RenderSettings s = smallSettings(2);
     ThreadPool ref(1);

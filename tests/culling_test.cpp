@@ -1,4 +1,4 @@
-// Model only what a scene requires (issue 8): the exact culling rules save
+// Model only what a scene requires: the exact culling rules save
 // shadow rays without changing a single byte; the approximate threshold
 // saves more and its error is measured, never assumed.
 #include "core/image_compare.h"

@@ -1,4 +1,4 @@
-// Output is bit-identical for any thread count (issue 2, Tracer): tiles are
+// Output is bit-identical for any thread count (Tracer, renderImage): tiles are
 // independent and every pixel is traced by the same code whichever worker
 // takes it.
 #include "tests/test_util.h"

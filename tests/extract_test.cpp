@@ -1,4 +1,4 @@
-// Scene extraction (SPEC.md sections 1-2): triangles from every primitive-set
+// Scene extraction (docs/rendering-model.md, sections 1-2): triangles from every primitive-set
 // kind, world space, normals, the way back to OSG, lights, the camera, and
 // the Photorealism flags with their inheritance and their errors.
 #include "core/error.h"

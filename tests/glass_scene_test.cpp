@@ -1,4 +1,4 @@
-// The prism of scenes/glass.osgt (issue 5): black at depth 2 because most rays that enter
+// The prism of scenes/glass.osgt: black at depth 2 because most rays that enter
 // it meet the second face beyond the critical angle (total internal reflection) and the
 // depth runs out inside the glass; at depth 3 the same rays leave it and show what lies
 // behind, tinted by the prism's transmissiveColor once per crossing.

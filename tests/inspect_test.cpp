@@ -1,4 +1,4 @@
-// The pixel inspector (issue 7): its colour is the render's, its terms add
+// The pixel inspector: its colour is the render's, its terms add
 // up to its colour, mirror chains stop at the depth limit, and shadow rays
 // name what blocks them.
 #include "core/error.h"
@@ -36,7 +36,7 @@ std::vector<std::string> sceneFiles() {
     return files;
 }
 
-/// The models' images resolve through OSG_FILE_PATH (/work/shared/models/README.md).
+/// The models' images resolve through OSG_FILE_PATH set to the models folder.
 void useModelsFilePath() {
     static bool done = false;
     if (done) return;

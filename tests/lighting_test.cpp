@@ -1,6 +1,7 @@
-// Analytic pixels: SPEC.md section 3 (GL 2.1 local lighting). Every expected
-// value is computed in the test, in double precision, from the formula of the
-// spec (test::referenceColor), never by calling the engine's shading code.
+// Analytic pixels: GL 2.1 local lighting (docs/rendering-model.md,
+// section 3). Every expected value is computed in the test, in double
+// precision, from the formula (test::referenceColor), never by calling the
+// engine's shading code.
 #include "tests/test_util.h"
 
 #include <gtest/gtest.h>
@@ -745,7 +746,7 @@ TEST(Lighting, ModeInheritanceOverrideProtected) {
 
 TEST(Lighting, ShadingNormalIsInterpolatedBarycentrically) {
     // One flat triangle with three different vertex normals (the thesis shaded
-    // flat; SPEC.md 3 interpolates): N = normalize(w n0 + u n1 + v n2).
+    // flat; Specula interpolates): N = normalize(w n0 + u n1 + v n2).
     const osg::Vec3 p0(-1, -1, 0), p1(1, -1, 0), p2(0, 1, 0);
     const osg::Vec3d n0 = unit({-0.5, 0, 1}), n1 = unit({0.5, 0.2, 1}), n2 = unit({0, 0.7, 1});
     osg::ref_ptr<osg::Geometry> g = new osg::Geometry;

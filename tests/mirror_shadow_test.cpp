@@ -1,4 +1,4 @@
-// Mirrors (SPEC.md section 6), shadows (section 4) and their Photorealism
+// Mirrors, shadows (docs/rendering-model.md, sections 4-5) and their Photorealism
 // flags, on analytic scenes whose pixel values follow from the formulas.
 #include "tests/test_util.h"
 

@@ -1,5 +1,6 @@
-// The real models in ../shared/models (OpenSceneGraph-Data, made by others,
-// not for this project) load, render and report without error.
+// The real models in SPECULA_MODELS_DIR (OpenSceneGraph-Data, made by others,
+// not for this project, kept outside the repository; skipped without them)
+// load, render and report without error.
 #include "core/loader.h"
 #include "tests/test_util.h"
 

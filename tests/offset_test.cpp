@@ -1,4 +1,4 @@
-// Self-intersection (STYLE.md item 5): the one function that places
+// Self-intersection: the one function that places
 // secondary-ray origins, tested like pbrt-v4's Triangle.Reintersect across
 // scales 1e-4 .. 1e6 and far from the origin, and end to end as "no shadow
 // acne" on a lit convex object at three scales.

@@ -1,4 +1,4 @@
-// Presets (issue 5): bundled presets load, bad presets are refused with the
+// Presets: bundled presets load, bad presets are refused with the
 // key and the file named, flags override presets, `preset save` round-trips.
 #include "core/error.h"
 #include "core/preset.h"

@@ -1,4 +1,4 @@
-// Refraction (SPEC.md section 6, issue 5): Snell, Fresnel, total internal
+// Refraction (docs/rendering-model.md, section 4): Snell, Fresnel, total internal
 // reflection, nested media and shadows through glass.
 #include "tests/test_util.h"
 

@@ -105,7 +105,7 @@ TEST(Soak, FramesWithRandomEditsKeepMemoryFlat) {
     // them back on a timer: its peak moves from run to run (seen: +22 MB
     // after the warm-up in one run, -24 MB in the next). The frames still
     // ran, under the sanitizer; flatness is asserted by the Release soak
-    // (1,000 frames, scripts/ci_hardening.sh step 1) and the plain suite.
+    // (1,000 frames, the soak step of scripts/ci_hardening.sh) and the plain suite.
     std::printf("soak: sanitizer build, RSS flatness not asserted (quarantine, shadow memory)\n");
     return;
 #endif

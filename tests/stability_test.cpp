@@ -1,4 +1,4 @@
-// Numerical stability at the extremes (issue 8): the bundled scenes scaled
+// Numerical stability at the extremes: the bundled scenes scaled
 // from 1e-4 to 1e6 and moved far from the origin, grazing mirrors, deep
 // mirror recursion, degenerate input and extreme material/light values.
 // Each case documents the behaviour a user should expect.

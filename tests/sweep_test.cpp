@@ -1,4 +1,4 @@
-// The speed/accuracy sweep (issue 8): image error metrics, Pareto marking,
+// The speed/accuracy sweep: image error metrics, Pareto marking,
 // and `specula sweep` output in its three formats.
 #include "core/error.h"
 #include "core/image_compare.h"

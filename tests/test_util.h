@@ -54,7 +54,7 @@ void setUnlit(osg::Node* n);
 /// A Geode holding `g`.
 osg::ref_ptr<osg::Geode> geodeOf(osg::Geometry* g, const std::string& name = "");
 
-/// The GL 2.1 lighting model of SPEC.md section 3, written out independently
+/// The GL 2.1 lighting model (docs/rendering-model.md, section 3), written out independently
 /// of the engine in double precision, for expected values in analytic tests.
 struct RefLight {
     osg::Vec4d position;  // w = 0: directional, (x, y, z) towards the light

@@ -1,4 +1,4 @@
-// Textures as GL 2.1 shows them (SPEC.md section 5): wrap modes, filters,
+// Textures as GL 2.1 shows them (docs/rendering-model.md, section 6): wrap modes, filters,
 // the texture environment per base format, and every image layout OSG loads.
 // Expected values are worked out by hand in the comments, from the GL 2.1
 // spec (sections 3.8.7-3.8.8, tables 3.15, 3.22, 3.23), not from the code.

@@ -1,5 +1,5 @@
 #pragma once
-/// The result view's buffers (issue 7, core/aov.h) computed off the UI
+/// The result view's buffers (the AOVs of core/aov.h) computed off the UI
 /// thread: one worker thread runs computeAovs on its own ThreadPool (niced
 /// like the render thread) over the scene and accelerator the render
 /// controller prepared. Starting a new computation cancels the one in

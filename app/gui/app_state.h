@@ -47,7 +47,7 @@ struct Selection {
     void clear() { path.clear(); }
 };
 
-/// A pixel clicked in the result view: the ray inspector's input (issue 7).
+/// A pixel clicked in the result view: the ray inspector's input.
 /// It stays pinned across re-renders.
 struct PickedPixel {
     int x = 0, y = 0;
@@ -64,7 +64,7 @@ struct ViewOptions {
     float wipe = 0.5f;    // wipe position, 0..1 of the image width
     float zoom = 0;       // 0: fit the window; else screen pixels per image pixel
     float panX = 0, panY = 0;
-    /// The buffer shown instead of colour (issue 7's AOVs); empty: the colour.
+    /// The buffer shown instead of colour (an AOV, core/aov.h); empty: the colour.
     std::optional<AovKind> buffer;
 };
 
@@ -90,8 +90,8 @@ struct AovView {
 struct PanelVisibility {
     bool sceneTree = true, lights = true, material = true, renderSettings = true, timings = true, log = true;
     bool glView = true, result = true;
-    bool inspector = true;  // the ray-path inspector (issue 7)
-    bool tradeoff = false;  // the speed/accuracy sweep (issue 8); View > Trade-off
+    bool inspector = true;  // the ray-path inspector
+    bool tradeoff = false;  // the speed/accuracy sweep; View > Trade-off
     bool demo = false;      // ImGui's demo window (debug aid)
 };
 

@@ -1,7 +1,8 @@
 #pragma once
-/// Commands: the few requests panels make of the application (STYLE.md
-/// item 4): load, save, "the scene was edited", restart, cancel, save the
-/// image, export the timings, pick a pixel, reset the camera, quit.
+/// Commands: the few requests panels make of the application (panels
+/// reach the engine only through these): load, save, "the scene was
+/// edited", restart, cancel, save the image, export the timings, pick a
+/// pixel, reset the camera, quit.
 /// Panels queue them while drawing; the application runs them once a frame,
 /// after all panels have drawn. Panels may edit the OSG graph directly (on
 /// the UI thread) and then say so with sceneEdited().

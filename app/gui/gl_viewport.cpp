@@ -284,7 +284,7 @@ CameraDef GlViewport::camera(Vec3d origin) const {
 
 void GlViewport::dirtyOsgState() {
     osg::State* state = m_window->getState();
-    // Not dirtyAllModes() or reset(): those make OSG's lighting vanish (PLATFORM.md).
+    // Not dirtyAllModes() or reset(): called every frame, those make OSG's lighting vanish.
     state->dirtyAllAttributes();
     state->dirtyAllVertexArrays();
 }

@@ -21,7 +21,7 @@ int guiCommand(int argc, char** argv) {
     WorkbenchOptions o;
     o.benchEdit = a.has("--bench-edit");
     if (o.benchEdit) {
-        // The benchmark's defaults (issue 6): 640x360; flags still override.
+        // The edit benchmark's defaults: 640x360; flags still override.
         o.settings.width = 640;
         o.settings.height = 360;
     }

@@ -1,5 +1,5 @@
 #pragma once
-/// The trade-off panel's background sweep (issue 8): one worker thread runs
+/// The trade-off panel's background sweep: one worker thread runs
 /// core/sweep.h's runSweep, never the UI thread. Starting a sweep while one
 /// runs cancels it first; cancel() stops it between the tiles of the render
 /// in flight. The worker owns everything it traces (the workbench hands it a

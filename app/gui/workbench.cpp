@@ -93,7 +93,7 @@ Workbench::Workbench(const WorkbenchOptions& options) : m_options(options), m_se
         throw Error("the workbench needs a display: GLFW could not initialise (is DISPLAY set? "
                     "without a screen, run it under xvfb-run)");
     // No profile hints: Debian's OSG draws with the fixed-function pipeline,
-    // which a core profile does not have (PLATFORM.md).
+    // which a core profile does not have: in one it draws nothing.
     m_window = glfwCreateWindow(options.windowWidth, options.windowHeight, "Specula workbench", nullptr, nullptr);
     if (!m_window) {
         glfwTerminate();

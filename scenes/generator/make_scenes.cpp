@@ -656,7 +656,7 @@ osg::ref_ptr<osg::Node> buildTwoMirrors(const Textures& tx) {
 }
 
 // ---------------------------------------------------------------------------
-// Scene library (issue 5): spot/attenuation study, wrap/TexEnv showcase, glass,
+// Scene library: spot/attenuation study, wrap/TexEnv showcase, glass,
 // Cornell box, and (on request) a large mesh for scaling
 // ---------------------------------------------------------------------------
 

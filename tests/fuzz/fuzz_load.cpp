@@ -3,7 +3,7 @@
 //
 // The input is the file itself: "#Ascii" at the start selects the .osgt
 // reader, anything else the .obj reader (the two text formats whose readers
-// mostly hold up; see PLATFORM.md). Reading is in-process on purpose
+// mostly hold up where 3ds, osgb and ive crash or abort). Reading is in-process on purpose
 // (readSceneFromMemory): the guarded loader would hide crashes in a child
 // process, and a crash here is what the fuzzer is for. Crashes inside OSG's
 // own readers are expected and recorded separately by scripts/ci_hardening.sh

@@ -1,4 +1,4 @@
-// The workbench's scene save under faults (issue 9): a write that fails part
+// The workbench's scene save under faults: a write that fails part
 // way (file size capped, as a full disk fails it) or a read-only folder must
 // throw, keep the old scene file byte for byte, and leave no temporary file.
 #include "app/gui/scene_edits.h"

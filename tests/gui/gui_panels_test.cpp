@@ -36,11 +36,11 @@ void drawAll(test::HeadlessImGui& ui, AppState& app, Commands& cmd, int frames, 
                 ImGui::SetNextWindowCollapsed(collapsed, ImGuiCond_Always);
                 p.draw(app, cmd);
             }
-            // The ray inspector (issue 7) takes its tree from the application.
+            // The ray inspector takes its tree from the application.
             ImGui::SetNextWindowCollapsed(collapsed, ImGuiCond_Always);
             inspector_panel::draw(app.inspected.get(), app.inspectorView, &app.panels.inspector,
                                   app.inspectedBefore.get());
-            // The trade-off panel (issue 8), with or without a finished sweep.
+            // The trade-off panel, with or without a finished sweep.
             ImGui::SetNextWindowCollapsed(collapsed, ImGuiCond_Always);
             tradeoff_panel::draw(app, cmd);
         });

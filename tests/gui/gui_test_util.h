@@ -35,7 +35,7 @@ public:
 
 /// The bundled default scene.
 std::string defaultScene();
-/// Every bundled scene: scenes/*.osgt and the models in /work/shared/models.
+/// Every bundled scene: scenes/*.osgt and the models in SPECULA_MODELS_DIR.
 std::vector<std::string> bundledScenes();
 
 /// Loads a scene and waits for its first render; fails the test otherwise.

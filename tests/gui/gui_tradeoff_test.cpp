@@ -1,4 +1,4 @@
-// The trade-off panel (issue 8): a sweep in the background on the scene
+// The trade-off panel: a sweep in the background on the scene
 // being edited, one plotted point per row with the Pareto front, a click on
 // a point applies its settings and re-renders; cancel and bad input.
 #include "app/gui/scene_edits.h"

@@ -1,4 +1,4 @@
-// Issue 7 in the workbench window (Xvfb + Mesa): a click in the result view
+// The ray inspector in the workbench window (Xvfb + Mesa): a click in the result view
 // picks a pixel of the two-mirror scene; the GL view draws its ray tree as
 // coloured segments with hit points (and nothing else); hovering a ray
 // thickens exactly its segments; the pick stays pinned across an edit and

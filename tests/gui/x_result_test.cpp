@@ -1,8 +1,8 @@
 // The result view in the real window (Xvfb + Mesa), driven as a user does:
 // ImGui's GLFW back end callbacks for buttons and the wheel, glfwSetCursorPos
-// for the cursor. The AOV buffers (issue 7) against `specula render --aov`,
+// for the cursor. The AOV buffers against `specula render --aov`,
 // the value under the cursor after a zoom and a pan, wipe and side-by-side
-// against the GL view's own pixels, and Save image (issue 6).
+// against the GL view's own pixels, and Save image.
 #include "app/gui/workbench.h"
 #include "core/aov.h"
 #include "core/image.h"
