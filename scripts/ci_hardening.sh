@@ -59,7 +59,8 @@ configure_build() {  # dir targets... ; extra cmake args in CMAKE_EXTRA
 }
 
 export OSG_NOTIFY_LEVEL=FATAL
-export OSG_FILE_PATH="$ROOT/../shared/models"
+# No OSG_FILE_PATH here: the tests that read the external models set it
+# themselves from SPECULA_MODELS_DIR (as in the plain suite of scripts/test.sh).
 
 # Cheapest first: on a slow machine the budget cuts the long ASan suite, not the rest.
 # ---- 1. Soak -------------------------------------------------------------------

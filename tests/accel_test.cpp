@@ -27,7 +27,7 @@ namespace {
 
 const AccelKind kAll[] = {AccelKind::Embree, AccelKind::KdTree, AccelKind::None};
 
-/// scenes/*.osgt and the shared models, which need OSG_FILE_PATH for their images.
+/// scenes/*.osgt and the models in SPECULA_MODELS_DIR, which need OSG_FILE_PATH for their images.
 std::vector<std::string> bundledScenes() {
     std::string models = fs::path(SPECULA_MODELS_DIR).lexically_normal().string();
     static bool pathSet = false;
