@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The hardening steps of CI (issue 9), run by scripts/test.sh when
+# The hardening steps of CI (docs/hardening.md), run by scripts/test.sh when
 # SPECULA_CI_HARDENING=1 (.ci/run sets it), or by hand:
 #   1. The soak test, 1,000 frames, in the Release build ($SPECULA_BUILD_DIR or build).
 #   2. TSan build (build-tsan, gcc), the renderer's concurrency tests.
@@ -59,7 +59,8 @@ configure_build() {  # dir targets... ; extra cmake args in CMAKE_EXTRA
 }
 
 export OSG_NOTIFY_LEVEL=FATAL
-export OSG_FILE_PATH="$ROOT/../shared/models"
+# No OSG_FILE_PATH here: the tests that read the external models set it
+# themselves from SPECULA_MODELS_DIR (as in the plain suite of scripts/test.sh).
 
 # Cheapest first: on a slow machine the budget cuts the long ASan suite, not the rest.
 # ---- 1. Soak -------------------------------------------------------------------

@@ -1,4 +1,4 @@
-// The AOV buffers (issue 7): each has the range and encoding core/inspect/aov.h
+// The AOV buffers: each has the range and encoding core/inspect/aov.h
 // documents, and agrees with the inspector's record of the same pixel.
 #include "core/inspect/aov.h"
 #include "core/base/error.h"
