@@ -11,6 +11,11 @@ endif()
 option(SPECULA_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SPECULA_BUILD_GUI "Build the ImGui workbench" ON)
 option(SPECULA_BUILD_BENCH "Build the Google Benchmark microbenchmarks" ON)
+# The collection of real models the tests also load (OpenSceneGraph-Data and
+# everyday OBJ/PLY files, not part of this repository). Taken from the
+# environment at configure time; tests that need it skip, saying so, where it
+# is not given, and fail in CI (SPECULA_CI=1).
+set(SPECULA_MODELS_DIR "$ENV{SPECULA_MODELS_DIR}" CACHE PATH "Folder of external models for the tests")
 
 find_package(PkgConfig REQUIRED)
 find_package(embree 3 REQUIRED)

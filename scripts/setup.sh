@@ -17,6 +17,8 @@ PACKAGES=(
   # scripts/ci_hardening.sh: clang for the libFuzzer build; its sanitizer and
   # libFuzzer runtimes are only "Recommends" of clang, so named here.
   clang libclang-rt-14-dev
+  # scripts/check_format.sh (CI): the formatter the committed .clang-format is checked with.
+  clang-format
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -6,7 +6,7 @@ target_link_libraries(specula_tests PRIVATE specula_core specula_eval GTest::gte
 target_compile_definitions(specula_tests PRIVATE
   SPECULA_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   SPECULA_BINARY="$<TARGET_FILE:specula>"
-  SPECULA_MODELS_DIR="${CMAKE_SOURCE_DIR}/../shared/models")
+  SPECULA_MODELS_DIR="${SPECULA_MODELS_DIR}")
 add_dependencies(specula_tests specula)
 
 # The catalogue of bad inputs (tests/bad/README.md), generated at build time.

@@ -1,6 +1,6 @@
 #pragma once
 /// The thesis's two intersection paths behind the Accelerator seam
-/// (SPEC.md section 7, thesis 4.2.1): `none` runs osgUtil::IntersectionVisitor
+/// (the thesis's table 4.1 paths, its section 4.2.1): `none` runs osgUtil::IntersectionVisitor
 /// with a LineSegmentIntersector over the OSG graph as it is, `kdtree` does
 /// the same after osg::KdTreeBuilder has given every extracted geometry a
 /// kd-tree. Both intersect the graph itself (RenderScene::root), not the
@@ -22,7 +22,7 @@
 /// geometry whose vertex array is an osg::Vec3Array (extraction also reads
 /// Vec2/Vec4/double arrays), and LOD children are chosen by OSG's rule
 /// (highest detail) rather than by extraction's (range containing distance 0);
-/// neither occurs in the bundled scenes or /work/shared/models.
+/// neither occurs in the bundled scenes or the external models the tests load.
 #include "core/accel/accelerator.h"
 
 #include <cstdint>

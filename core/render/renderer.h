@@ -1,6 +1,6 @@
 #pragma once
-/// The render pipeline of one frame, stage by stage with the timings of
-/// SPEC.md section 8: load (osgDB), prepare (extraction: triangles, lights,
+/// The render pipeline of one frame, stage by stage with the timings the
+/// thesis reports (docs/performance.md): load (osgDB), prepare (extraction: triangles, lights,
 /// mirrors, textures), build (the accelerator), render (all rays, in tiles
 /// on the thread pool, centre first).
 #include "core/accel/accelerator.h"

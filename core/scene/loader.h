@@ -2,8 +2,8 @@
 /// Reading scene files through osgDB without letting a bad file take the
 /// program down.
 ///
-/// OSG's readers crash, hang and abort on corrupted input (PLATFORM.md,
-/// "Files that fight back"), and a try/catch cannot stop a segfault inside a
+/// OSG's readers crash, hang and abort on corrupted input (3ds, osgb, osgt,
+/// ive and dae all did when fed corrupted files), and a try/catch cannot stop a segfault inside a
 /// plugin. So by default the file is read in a child process with a
 /// memory limit and a wall-clock timeout. The child is this program
 /// re-executed in loader mode (fork, then exec at once, so none of this

@@ -9,7 +9,7 @@ include(GoogleTest)
 set(SPECULA_GUI_TEST_DEFS
   SPECULA_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   SPECULA_BINARY="$<TARGET_FILE:specula>"
-  SPECULA_MODELS_DIR="${CMAKE_SOURCE_DIR}/../shared/models")
+  SPECULA_MODELS_DIR="${SPECULA_MODELS_DIR}")
 
 file(GLOB SPECULA_GUI_HEADLESS_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/gui_*_test.cpp)
 add_executable(specula_gui_tests ${SPECULA_GUI_HEADLESS_TESTS} ${CMAKE_CURRENT_SOURCE_DIR}/gui_test_util.cpp
@@ -18,7 +18,7 @@ target_link_libraries(specula_gui_tests PRIVATE specula_gui GTest::gtest GTest::
 target_compile_definitions(specula_gui_tests PRIVATE ${SPECULA_GUI_TEST_DEFS})
 add_dependencies(specula_gui_tests specula)
 gtest_discover_tests(specula_gui_tests DISCOVERY_TIMEOUT 60
-  PROPERTIES ENVIRONMENT "OSG_NOTIFY_LEVEL=FATAL;OSG_FILE_PATH=${CMAKE_SOURCE_DIR}/../shared/models")
+  PROPERTIES ENVIRONMENT "OSG_NOTIFY_LEVEL=FATAL;OSG_FILE_PATH=${SPECULA_MODELS_DIR}")
 
 file(GLOB SPECULA_GUI_X_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/x_*_test.cpp)
 add_executable(specula_gui_xtests ${SPECULA_GUI_X_TESTS} ${CMAKE_CURRENT_SOURCE_DIR}/gui_test_util.cpp
@@ -31,4 +31,4 @@ add_dependencies(specula_gui_xtests specula)
 # windows; the headless tests still run beside them.
 gtest_discover_tests(specula_gui_xtests DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS gui RESOURCE_LOCK x_display
-             ENVIRONMENT "OSG_NOTIFY_LEVEL=FATAL;OSG_FILE_PATH=${CMAKE_SOURCE_DIR}/../shared/models")
+             ENVIRONMENT "OSG_NOTIFY_LEVEL=FATAL;OSG_FILE_PATH=${SPECULA_MODELS_DIR}")
