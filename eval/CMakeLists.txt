@@ -4,6 +4,7 @@ add_library(specula_eval STATIC
   bench.cpp
   bench_culling.cpp
   bench_scaling.cpp
+  format.cpp
   image_compare.cpp
   povray_export.cpp
   povray_run.cpp

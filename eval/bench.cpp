@@ -1,4 +1,5 @@
 #include "eval/bench.h"
+#include "eval/format.h"
 
 #include "core/base/error.h"
 #include "core/base/image.h"
@@ -18,6 +19,10 @@
 #include <time.h>
 
 namespace specula {
+
+using text::csvField;
+using text::fmtFactor;
+using text::fmtSeconds;
 
 using nlohmann::json;
 
@@ -104,46 +109,17 @@ RayCounts scaleRays(const RayCounts& r, double fraction) {
 
 std::string threadsLabel(int n) { return std::to_string(n) + (n == 1 ? " thread" : " threads"); }
 
-std::string fmtSeconds(double v) {
-    char buf[32];
-    if (v >= 100) std::snprintf(buf, sizeof buf, "%.1f", v);
-    else if (v >= 10) std::snprintf(buf, sizeof buf, "%.2f", v);
-    else if (v >= 1) std::snprintf(buf, sizeof buf, "%.3f", v);
-    else if (v >= 0.001) std::snprintf(buf, sizeof buf, "%.4f", v);
-    else std::snprintf(buf, sizeof buf, "%.2e", v);
-    return buf;
-}
 
-std::string fmtLoad(double v) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.2f", v);
-    return buf;
-}
+std::string fmtLoad(double v) { return text::fmt("%.2f", v); }
 
-std::string fmtFactor(double v) {
-    char buf[32];
-    if (!(v > 0)) return "—";
-    std::snprintf(buf, sizeof buf, v >= 100 ? "%.0f×" : v >= 10 ? "%.1f×" : "%.2f×", v);
-    return buf;
-}
 
 std::string fmtStat(const BenchStat& s, bool quoted) {
     if (quoted) return fmtSeconds(s.median);
     return fmtSeconds(s.median) + " (" + fmtSeconds(s.min) + "–" + fmtSeconds(s.max) + ")";
 }
 
-std::string csvField(const std::string& s) {
-    if (s.find_first_of(",\"\n") == std::string::npos) return s;
-    std::string o = "\"";
-    for (char c : s) o += c == '"' ? std::string("\"\"") : std::string(1, c);
-    return o + "\"";
-}
 
-std::string num(double v) {
-    char buf[40];
-    std::snprintf(buf, sizeof buf, "%.9g", v);
-    return buf;
-}
+std::string num(double v) { return text::fmt("%.9g", v); }
 
 bool endsWith(const std::string& s, const std::string& suffix) {
     return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;

@@ -1,5 +1,6 @@
 // `specula bench --culling`: the rays and time each culling rule saves.
 #include "eval/bench_culling.h"
+#include "eval/format.h"
 
 #include "core/base/error.h"
 #include "core/base/image.h"
@@ -13,6 +14,8 @@
 
 namespace specula {
 
+using text::fmt;
+
 namespace {
 
 struct Config {
@@ -21,11 +24,6 @@ struct Config {
     Image image;
 };
 
-std::string fmt(const char* f, double v) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, f, v);
-    return buf;
-}
 
 std::string fmtSeconds(double v) { return fmt(v < 0.01 ? "%.5f" : "%.4f", v); }
 

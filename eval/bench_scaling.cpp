@@ -1,5 +1,6 @@
 // The scaling study of `specula bench --scaling` (see eval/bench.h).
 #include "eval/bench.h"
+#include "eval/format.h"
 
 #include "core/base/error.h"
 
@@ -16,6 +17,8 @@
 #include <sstream>
 
 namespace specula {
+
+using text::fmt;
 
 ScalingOptions ScalingOptions::quick() {
     ScalingOptions o;
@@ -75,11 +78,6 @@ struct Series {
     }
 };
 
-std::string fmt(const char* f, double v) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, f, v);
-    return buf;
-}
 
 std::string countLabel(double n) {
     if (n >= 0.9995e6) return fmt("%.3gM", n / 1e6);

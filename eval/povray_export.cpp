@@ -1,5 +1,6 @@
 // POV-Ray export: see eval/povray_export.h for the mapping and its known differences.
 #include "eval/povray_export.h"
+#include "eval/format.h"
 
 #include "core/base/error.h"
 #include "core/base/image.h"
@@ -26,11 +27,7 @@ std::string rgb(Vec3 c) {
     std::snprintf(b, sizeof b, "rgb <%.6g,%.6g,%.6g>", double(c.x), double(c.y), double(c.z));
     return b;
 }
-std::string num(double v) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%.6g", v);
-    return b;
-}
+std::string num(double v) { return text::fmt("%.6g", v); }
 constexpr double kPi = 3.14159265358979323846;
 
 float mean(Vec3 c) { return (c.x + c.y + c.z) / 3.f; }

@@ -1,4 +1,5 @@
 #include "panels/tradeoff_panel.h"
+#include "eval/format.h"
 
 #include "app/gui/app_state.h"
 #include "app/gui/commands.h"
@@ -25,11 +26,7 @@ std::string variedText(const SweepRow& r) {
     return s.empty() ? "base" : s;
 }
 
-std::string num(double v) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%.4g", v);
-    return b;
-}
+std::string num(double v) { return text::fmt("%.4g", v); }
 
 void drawPlot(AppState& app, TradeoffState& t, const SweepResult& r) {
     ImVec2 avail = ImGui::GetContentRegionAvail();

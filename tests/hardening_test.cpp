@@ -92,25 +92,6 @@ void expectRefused(const CliRun& r, const std::vector<std::string>& fragments, c
     for (const auto& f : fragments) EXPECT_NE(r.output.find(f), std::string::npos) << what << ": no '" << f << "' in\n" << r.output;
 }
 
-/// Runs `fn` in a forked child; returns its exit code (128+signal if killed).
-template <class Fn>
-int inChild(Fn fn) {
-    std::fflush(nullptr);
-    pid_t pid = fork();
-    if (pid == 0) {
-        int code = 1;
-        try {
-            code = fn();
-        } catch (...) {
-            code = 99;
-        }
-        _exit(code);
-    }
-    int status = 0;
-    waitpid(pid, &status, 0);
-    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
-
 std::string loadError(const std::string& path, const LoadOptions& o = defaultLoadOptions()) {
     try {
         loadSceneFile(path, o);
@@ -254,7 +235,7 @@ TEST(HardeningLoader, ACrashingReaderBecomesAnError) {
                           "misc/garbage.obj"}) {
         LoadOptions direct;
         direct.isolate = false;
-        int code = inChild([&] {
+        int code = test::inChild([&] {
             alarm(5);
             try {
                 loadSceneFile(bad(f), direct);
@@ -560,7 +541,7 @@ namespace {
 /// must throw specula::Error naming the path and leave the old file intact
 /// and no temporary file; with the cap lifted the same write must succeed.
 int writeUnderFileSizeLimit(const std::string& dir, const std::string& path, const std::function<void()>& write) {
-    return inChild([&] {
+    return test::inChild([&] {
         signal(SIGXFSZ, SIG_IGN);
         struct rlimit old {};
         getrlimit(RLIMIT_FSIZE, &old);
@@ -627,7 +608,7 @@ TEST(HardeningFaults, ReadOnlyFolderRefusesWritesCleanly) {
     chmod(dir.path().c_str(), 0755);
     chmod(ro.c_str(), 0555);
     chmod(path.c_str(), 0644);
-    int code = inChild([&] {
+    int code = test::inChild([&] {
         if (geteuid() == 0 && (setgid(65534) != 0 || setuid(65534) != 0)) return 10;
         int bad = 0;
         try {

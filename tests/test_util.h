@@ -9,6 +9,10 @@
 #include <osg/LightSource>
 #include <osg/Material>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
 #include <memory>
 #include <string>
 #include <vector>
@@ -32,6 +36,27 @@
 #endif
 
 namespace specula::test {
+
+/// Runs `fn` in a forked child; returns its exit code (99 if it threw,
+/// 128 + the signal if it was killed).
+template <class Fn>
+int inChild(Fn fn) {
+    std::fflush(nullptr);
+    pid_t pid = fork();
+    if (pid == 0) {
+        int code = 1;
+        try {
+            code = fn();
+        } catch (...) {
+            code = 99;
+        }
+        _exit(code);
+    }
+    int status = 0;
+    waitpid(pid, &status, 0);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
 
 /// A quad in the plane z = `z`, from (x0,y0) to (x1,y1), normal +Z, CCW seen from above.
 osg::ref_ptr<osg::Geometry> makeQuad(float x0, float y0, float x1, float y1, float z, bool withNormals = true);

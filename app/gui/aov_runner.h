@@ -7,6 +7,7 @@
 /// reference to a scene or an accelerator (the OSG accelerators restore the
 /// graph when they go): the inputs are kept here and released by the UI
 /// thread (start, take, reset).
+#include "app/gui/background_job.h"
 #include "core/accel/accelerator.h"
 #include "core/inspect/aov.h"
 #include "core/scene/scene.h"
@@ -16,7 +17,6 @@
 #include <functional>
 #include <memory>
 #include <mutex>
-#include <thread>
 
 namespace specula::gui {
 
@@ -49,11 +49,8 @@ public:
     void setWakeCallback(std::function<void()> wake) { m_wake = std::move(wake); }
 
 private:
-    void join();
-
     mutable std::mutex m_mutex;
-    std::thread m_thread;
-    std::atomic<bool> m_cancel{false};
+    BackgroundJob m_worker;
     std::atomic<bool> m_running{false};
     AovJob m_job;  // the inputs of the computation in flight (released on the UI thread)
     std::shared_ptr<const AovBuffers> m_done;

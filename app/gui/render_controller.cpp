@@ -1,5 +1,7 @@
 #include "app/gui/render_controller.h"
 
+#include "app/gui/background_job.h"
+
 #include "core/base/error.h"
 #include "core/render/tracer.h"
 
@@ -8,28 +10,9 @@
 #include <cstdlib>
 #include <cstring>
 
-#ifdef __linux__
-#include <sys/resource.h>
-#include <sys/syscall.h>
-#include <unistd.h>
-#endif
-
 namespace specula::gui {
 
 namespace {
-
-/// Lowers the calling thread's scheduling priority a little. Threads it
-/// creates afterwards (the pool's workers, TBB's builders) inherit it, so on
-/// a machine with as many workers as cores the UI thread still gets the CPU
-/// when it needs it and keeps its frame rate while a render runs.
-/// $SPECULA_RENDER_NICE overrides the increment (0 keeps the UI's priority).
-void lowerThreadPriority() {
-#ifdef __linux__
-    int nice = 5;
-    if (const char* e = std::getenv("SPECULA_RENDER_NICE")) nice = std::atoi(e);
-    if (nice > 0) setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), std::min(nice, 19));
-#endif
-}
 
 int ceilDiv(int a, int b) { return (a + b - 1) / b; }
 
@@ -172,7 +155,7 @@ void RenderController::releaseRetired() {
 }
 
 void RenderController::threadMain() {
-    lowerThreadPriority();
+    lowerWorkerPriority();
     setFlushDenormals();
     for (;;) {
         std::shared_ptr<const RenderJob> job;

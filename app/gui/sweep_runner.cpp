@@ -1,11 +1,7 @@
 #include "app/gui/sweep_runner.h"
 
-#include <sys/resource.h>
-#include <sys/syscall.h>
-#include <unistd.h>
-
 #include <chrono>
-#include <cstdlib>
+#include <thread>
 
 namespace specula::gui {
 
@@ -21,12 +17,8 @@ const char* toString(SweepState s) {
 }
 
 SweepRunner::~SweepRunner() {
-    cancel();
-    join();
-}
-
-void SweepRunner::join() {
-    if (m_thread.joinable()) m_thread.join();
+    m_worker.cancel();
+    m_worker.join();
 }
 
 void SweepRunner::set(const std::function<void(SweepStatus&)>& f) {
@@ -38,9 +30,8 @@ void SweepRunner::set(const std::function<void(SweepStatus&)>& f) {
 }
 
 uint64_t SweepRunner::start(SweepOptions opt) {
-    cancel();
-    join();
-    m_cancel = false;
+    m_worker.cancel();
+    m_worker.join();
     const uint64_t id = m_nextId++;
     {
         std::lock_guard<std::mutex> lock(m_mutex);
@@ -55,23 +46,21 @@ uint64_t SweepRunner::start(SweepOptions opt) {
             s.rendersTotal = total;
         });
     };
-    m_thread = std::thread([this, opt = std::move(opt)]() mutable {
-        // Like the render thread (SPECULA_RENDER_NICE): leave the UI thread
-        // the CPU; the sweep's pool workers inherit the priority.
-        int nice = 5;
-        if (const char* e = std::getenv("SPECULA_RENDER_NICE")) nice = std::atoi(e);
-        if (nice > 0) setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), nice > 19 ? 19 : nice);
+    // The options move into a shared holder: BackgroundJob takes a copyable function.
+    auto held = std::make_shared<SweepOptions>(std::move(opt));
+    m_worker.start([this, held](const std::atomic<bool>& cancel) {
+        SweepOptions& opt = *held;
         try {
             auto result = std::make_shared<const SweepResult>(runSweep(
                 opt, [this](const std::string& line) { set([&](SweepStatus& s) { s.message = line; }); },
-                &m_cancel));
+                &cancel));
             set([&](SweepStatus& s) {
                 s.state = SweepState::Done;
                 s.message = "done";
                 s.result = result;
             });
         } catch (const std::exception& e) {
-            const bool cancelled = m_cancel.load();
+            const bool cancelled = cancel.load();
             std::string what = e.what();
             set([&](SweepStatus& s) {
                 s.state = cancelled ? SweepState::Cancelled : SweepState::Failed;
@@ -83,11 +72,11 @@ uint64_t SweepRunner::start(SweepOptions opt) {
     return id;
 }
 
-void SweepRunner::cancel() { m_cancel = true; }
+void SweepRunner::cancel() { m_worker.cancel(); }
 
 void SweepRunner::reset() {
-    cancel();
-    join();
+    m_worker.cancel();
+    m_worker.join();
     std::lock_guard<std::mutex> lock(m_mutex);
     m_status = SweepStatus{};
 }
@@ -98,7 +87,7 @@ bool SweepRunner::wait(double timeoutSeconds) {
         if (std::chrono::steady_clock::now() > until) return false;
         std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
-    join();
+    m_worker.join();
     return true;
 }
 

@@ -5,6 +5,7 @@
 /// in flight. The worker owns everything it traces (the workbench hands it a
 /// deep copy of the graph), so nothing is shared with the UI thread except
 /// the status below, behind a mutex.
+#include "app/gui/background_job.h"
 #include "eval/sweep.h"
 
 #include <atomic>
@@ -12,7 +13,6 @@
 #include <memory>
 #include <mutex>
 #include <string>
-#include <thread>
 
 namespace specula::gui {
 
@@ -47,13 +47,11 @@ public:
     void setWakeCallback(std::function<void()> wake) { m_wake = std::move(wake); }
 
 private:
-    void join();
     void set(const std::function<void(SweepStatus&)>& f);
 
     mutable std::mutex m_mutex;
     SweepStatus m_status;
-    std::atomic<bool> m_cancel{false};
-    std::thread m_thread;
+    BackgroundJob m_worker;
     uint64_t m_nextId = 1;
     std::function<void()> m_wake;
 };

@@ -1,4 +1,5 @@
 #include "app/gui/timing_history.h"
+#include "eval/format.h"
 
 #include "eval/report.h"
 
@@ -8,13 +9,11 @@
 
 namespace specula::gui {
 
+using text::csvField;
+using text::fmt;
+
 namespace {
 
-std::string fmt(const char* f, double v) {
-    char b[64];
-    std::snprintf(b, sizeof b, f, v);
-    return b;
-}
 
 /// One row of the Markdown and CSV exports, in column order.
 std::vector<std::string> row(const TimingRecord& r) {
@@ -51,15 +50,6 @@ const std::vector<std::string>& columns() {
     return c;
 }
 
-std::string csvField(const std::string& s) {
-    if (s.find_first_of(",\"\n") == std::string::npos) return s;
-    std::string q = "\"";
-    for (char c : s) {
-        if (c == '"') q += '"';
-        q += c;
-    }
-    return q + "\"";
-}
 
 std::string mdField(std::string s) {
     for (size_t i = 0; (i = s.find('|', i)) != std::string::npos; i += 2) s.replace(i, 1, "\\|");

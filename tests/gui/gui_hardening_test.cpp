@@ -22,24 +22,6 @@ namespace {
 
 const char kOld[] = "#Ascii Scene\n# the scene saved before, which must survive\n";
 
-template <class Fn>
-int inChild(Fn fn) {
-    std::fflush(nullptr);
-    pid_t pid = fork();
-    if (pid == 0) {
-        int code = 1;
-        try {
-            code = fn();
-        } catch (...) {
-            code = 99;
-        }
-        _exit(code);
-    }
-    int status = 0;
-    waitpid(pid, &status, 0);
-    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
-
 size_t entries(const std::string& dir) {
     size_t n = 0;
     for (auto& e : fs::directory_iterator(dir)) n += !e.path().empty();
@@ -53,7 +35,7 @@ TEST(GuiHardening, SceneSaveThatFailsPartWayKeepsTheOldFile) {
     test::TempDir dir;
     const std::string path = dir.file("scene.osgt");
     test::writeFileBytes(path, kOld);
-    int code = inChild([&] {
+    int code = test::inChild([&] {
         signal(SIGXFSZ, SIG_IGN);
         struct rlimit old {};
         getrlimit(RLIMIT_FSIZE, &old);
@@ -88,7 +70,7 @@ TEST(GuiHardening, SceneSaveIntoReadOnlyFolderKeepsTheOldFile) {
     chmod(dir.path().c_str(), 0755);
     chmod(ro.c_str(), 0555);
     chmod(path.c_str(), 0644);
-    int code = inChild([&] {
+    int code = test::inChild([&] {
         // As root, permissions do not stop writes: the child drops to 'nobody'.
         if (geteuid() == 0 && (setgid(65534) != 0 || setuid(65534) != 0)) return 10;
         try {
