@@ -58,6 +58,7 @@ TEST_P(ReferenceImage, MatchesTheStoredRender) {
 
     const std::string ref = referencePath(scene);
     if (const char* update = std::getenv("SPECULA_UPDATE_REFERENCES"); update && std::string(update) == "1") {
+        fs::create_directories(fs::path(ref).parent_path());
         writeImage(o.image, ref);
         GTEST_SKIP() << "reference regenerated: " << ref;
     }

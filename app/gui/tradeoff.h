@@ -51,4 +51,9 @@ void setStatus(TradeoffState& t, const SweepStatus& status);
 /// the user put it); the session applies and re-renders on its next update.
 bool applyPoint(AppState& app, size_t k);
 
+/// A row's varied settings as "key=value ...", "base" where none vary.
+std::string variedText(const SweepRow& r);
+/// A plotted figure (time, RMSE, PSNR) with four significant digits.
+std::string plotNumber(double v);
+
 }  // namespace specula::gui
