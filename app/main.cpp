@@ -1,5 +1,7 @@
 // The `specula` executable: a verb per front-end task.
+#include "app/cli/args.h"
 #include "app/cli/commands.h"
+#include "app/cli/flags.h"
 #include "core/error.h"
 #ifdef SPECULA_HAVE_GUI
 #include "app/gui/gui_command.h"
@@ -11,31 +13,8 @@
 
 namespace {
 
-void usage(std::ostream& o) {
-    o << "specula — a Whitted ray tracer over OpenSceneGraph scenes\n\n"
-         "  specula render SCENE --out IMAGE [--width W] [--height H] [--depth D] [--threads N]\n"
-         "                 [--eye X,Y,Z --center X,Y,Z --up X,Y,Z] [--fovy DEG]\n"
-         "                 [--specular phong|blinn] [--accel embree] [--no-headlight]\n"
-         "                 [--timings FILE.json] [--aov depth|normal|albedo|object-id|rays|recursion|mip]\n"
-         "  specula inspect SCENE --pixel X,Y [render flags] [--json]\n"
-         "  specula info SCENE [--json]\n"
-         "  specula preset save NAME [render flags] [--out FILE] [--description TEXT]\n"
-         "  specula preset list | specula preset show NAME|FILE\n"
-         "  specula sweep SCENE --vary KEY=V1,V2,... [--vary ...] [--reference PRESET|FLAGS] [--repeat N]\n"
-         "                [--out FILE.md|.csv|.json] [render flags]\n"
-         "  every rendering verb also takes --preset NAME|FILE (flags override it), --spp N,\n"
-         "  --mip off|nearest|trilinear|aniso, --fresnel exact|schlick, --shadow-through-glass opaque|tinted\n"
-         "  specula bench SCENE... [--accel LIST] [--threads LIST] [--width W --height H] [--depth D]\n"
-         "                [--repeat N] [--out FILE.md|.csv|.json] [--with-thesis] [--vs-povray] [--none-budget SECONDS]\n"
-         "  specula bench SCENE --culling [--thresholds LIST] [--threads N] [--repeat N] [--out FILE.md|.csv|.json]\n"
-         "              (rays and time saved per culling rule; --no-cull, --no-cull-spot, --no-cull-back-facing,\n"
-         "               --cull-threshold T are render flags)\n"
-         "  specula bench --scaling [--quick] [--accel LIST] [--threads LIST] [--out FILE.csv]\n"
-         "  specula export-pov SCENE [render flags] --out FILE.pov   (POV-Ray 3.7 scene, textures beside it)\n"
-         "  specula gui [SCENE] [render flags] [--screenshot FILE --frames N] [--pick X,Y] [--bench-edit]\n"
-         "              (also `specula` with no verb: the workbench on the bundled default scene)\n"
-         "  specula help\n";
-}
+/// The verb list, generated from the flag tables (app/cli/flags.h).
+void usage(std::ostream& o) { o << specula::cli::mainHelp(); }
 
 }  // namespace
 
@@ -52,6 +31,9 @@ int main(int argc, char** argv) {
 #ifdef SPECULA_HAVE_GUI
             return specula::gui::guiCommand(argc, argv);
 #else
+            // The flag table still answers --help (and refuses unknown flags) without the workbench.
+            const specula::cli::VerbSpec& flags = specula::cli::verbFlags("gui");
+            if (specula::cli::printHelp(specula::cli::parseArgs(argc, argv, 2, flags), flags)) return 0;
             std::cerr << "specula gui: this build has no workbench (configured with -DSPECULA_BUILD_GUI=OFF); "
                          "rebuild with -DSPECULA_BUILD_GUI=ON\n";
             return 2;
@@ -65,6 +47,17 @@ int main(int argc, char** argv) {
         if (verb == "bench") return specula::cli::benchCommand(argc, argv);
         if (verb == "export-pov") return specula::cli::exportPovCommand(argc, argv);
         if (verb == "help" || verb == "--help" || verb == "-h") {
+            // `specula help VERB`: that verb's flags.
+            if (argc >= 3) {
+                const specula::cli::VerbSpec* v = specula::cli::findVerb(argv[2]);
+                if (!v) {
+                    std::cerr << "specula help: unknown verb '" << argv[2] << "'\n";
+                    usage(std::cerr);
+                    return 2;
+                }
+                std::cout << specula::cli::verbHelp(*v);
+                return 0;
+            }
             usage(std::cout);
             return 0;
         }

@@ -1,7 +1,9 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 file(GLOB SPECULA_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
-add_executable(specula_tests ${SPECULA_TEST_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/test_util.cpp)
+# app/cli/flags.cpp: the CLI's flag tables (plain data), read by cli_help_test.cpp.
+add_executable(specula_tests ${SPECULA_TEST_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/test_util.cpp
+  ${CMAKE_SOURCE_DIR}/app/cli/flags.cpp)
 target_link_libraries(specula_tests PRIVATE specula_core GTest::gtest GTest::gtest_main)
 target_compile_definitions(specula_tests PRIVATE
   SPECULA_SOURCE_DIR="${CMAKE_SOURCE_DIR}"

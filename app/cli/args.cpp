@@ -6,15 +6,20 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <iostream>
 #include <sstream>
+#include <stdexcept>
 
 namespace specula::cli {
 
-Args parseArgs(int argc, char** argv, int first, const std::set<std::string>& valueFlags,
-               const std::set<std::string>& switchFlags) {
+Args parseArgs(int argc, char** argv, int first, const VerbSpec& verb) {
     Args a;
     for (int i = first; i < argc; ++i) {
         std::string s = argv[i];
+        if (isHelpFlag(s)) {
+            a.help = true;
+            return a;
+        }
         if (s.size() > 2 && s.compare(0, 2, "--") == 0) {
             std::string value;
             bool inlineValue = false;
@@ -24,23 +29,35 @@ Args parseArgs(int argc, char** argv, int first, const std::set<std::string>& va
                 s = s.substr(0, eq);
                 inlineValue = true;
             }
-            if (valueFlags.count(s)) {
-                if (!inlineValue) {
-                    if (i + 1 >= argc) throw Error(s + ": needs a value");
-                    value = argv[++i];
-                }
-                a.values[s] = value;
-            } else if (switchFlags.count(s)) {
+            const FlagSpec* f = verb.find(s);
+            if (!f) throw Error(s + ": unknown flag (`specula " + verb.name + " --help` lists them)");
+            if (f->kind == FlagKind::Switch) {
                 if (inlineValue) throw Error(s + ": takes no value");
                 a.switches.insert(s);
-            } else {
-                throw Error(s + ": unknown flag (see specula help)");
+                continue;
             }
+            if (!inlineValue) {
+                if (i + 1 >= argc) throw Error(s + ": needs a value (" + s + " " + f->value + ")");
+                value = argv[++i];
+            }
+            if (f->kind == FlagKind::Repeated) a.repeated[s].push_back(value);
+            else a.values[s] = value;
         } else {
             a.positional.push_back(s);
         }
     }
     return a;
+}
+
+const VerbSpec& verbFlags(const std::string& name) {
+    const VerbSpec* v = findVerb(name);
+    if (!v) throw std::logic_error("no flag table for verb '" + name + "'");
+    return *v;
+}
+
+bool printHelp(const Args& a, const VerbSpec& verb) {
+    if (a.help) std::cout << verbHelp(verb);
+    return a.help;
 }
 
 int parseInt(const std::string& flag, const std::string& text, long lo, long hi) {
@@ -79,17 +96,6 @@ Vec3d parsePoint(const std::string& flag, const std::string& text) {
 }
 
 Vec3 parseVec3(const std::string& flag, const std::string& text) { return parsePoint(flag, text).toFloat(); }
-
-const std::set<std::string>& renderValueFlags() {
-    static const std::set<std::string> f{"--width", "--height", "--depth", "--threads", "--eye",  "--center",
-                                         "--up",    "--fovy",   "--specular", "--accel", "--mip", "--tile",
-                                         "--fresnel", "--shadow-through-glass", "--spp", "--preset", "--cull-threshold"};
-    return f;
-}
-const std::set<std::string>& renderSwitchFlags() {
-    static const std::set<std::string> f{"--no-headlight", "--no-cull", "--no-cull-spot", "--no-cull-back-facing"};
-    return f;
-}
 
 void applyRenderFlags(const Args& a, RenderSettings& s) {
     // The preset first, so every other flag overrides it.

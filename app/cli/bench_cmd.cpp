@@ -143,11 +143,9 @@ int cullingCommand(const Args& a, const RenderSettings& s, bool quiet, const std
 }  // namespace
 
 int benchCommand(int argc, char** argv) {
-    std::set<std::string> valueFlags = renderValueFlags();
-    valueFlags.insert({"--out", "--repeat", "--none-budget", "--triangles", "--resolutions", "--thresholds"});
-    std::set<std::string> switchFlags = renderSwitchFlags();
-    switchFlags.insert({"--with-thesis", "--vs-povray", "--scaling", "--quick", "--quiet", "--culling"});
-    Args a = parseArgs(argc, argv, 2, valueFlags, switchFlags);
+    const VerbSpec& verb = verbFlags("bench");
+    Args a = parseArgs(argc, argv, 2, verb);
+    if (printHelp(a, verb)) return 0;
 
     // --accel and --threads are lists here; every other render flag means what it means for `render`.
     Args rest = a;

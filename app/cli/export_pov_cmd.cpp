@@ -13,9 +13,9 @@
 namespace specula::cli {
 
 int exportPovCommand(int argc, char** argv) {
-    std::set<std::string> valueFlags = renderValueFlags();
-    valueFlags.insert("--out");
-    Args a = parseArgs(argc, argv, 2, valueFlags, renderSwitchFlags());
+    const VerbSpec& verb = verbFlags("export-pov");
+    Args a = parseArgs(argc, argv, 2, verb);
+    if (printHelp(a, verb)) return 0;
     if (a.positional.size() != 1) throw Error("export-pov: expected exactly one SCENE file");
     const std::string* out = a.get("--out");
     if (!out) throw Error("export-pov: --out FILE.pov is required");

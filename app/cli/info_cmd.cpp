@@ -11,7 +11,9 @@
 namespace specula::cli {
 
 int infoCommand(int argc, char** argv) {
-    Args a = parseArgs(argc, argv, 2, renderValueFlags(), {"--json", "--no-headlight"});
+    const VerbSpec& verb = verbFlags("info");
+    Args a = parseArgs(argc, argv, 2, verb);
+    if (printHelp(a, verb)) return 0;
     if (a.positional.size() != 1) throw Error("info: expected exactly one SCENE file");
     RenderSettings s;
     applyRenderFlags(a, s);

@@ -24,11 +24,9 @@ void parsePixel(const std::string& text, int& x, int& y) {
 }  // namespace
 
 int inspectCommand(int argc, char** argv) {
-    std::set<std::string> valueFlags = renderValueFlags();
-    valueFlags.insert("--pixel");
-    std::set<std::string> switchFlags = renderSwitchFlags();
-    switchFlags.insert("--json");
-    Args a = parseArgs(argc, argv, 2, valueFlags, switchFlags);
+    const VerbSpec& verb = verbFlags("inspect");
+    Args a = parseArgs(argc, argv, 2, verb);
+    if (printHelp(a, verb)) return 0;
     if (a.positional.size() != 1) throw Error("inspect: expected exactly one SCENE file");
     const std::string* pixel = a.get("--pixel");
     if (!pixel) throw Error("inspect: --pixel X,Y is required");

@@ -12,6 +12,13 @@
 namespace specula::cli {
 
 int presetCommand(int argc, char** argv) {
+    const VerbSpec& verb = verbFlags("preset");
+    // `preset --help`, `preset list --help`, ...: the one help of the verb.
+    for (int i = 2; i < argc && i < 4; ++i)
+        if (isHelpFlag(argv[i])) {
+            std::cout << verbHelp(verb);
+            return 0;
+        }
     if (argc < 3) throw Error("preset: expected save, list or show");
     std::string sub = argv[2];
     if (sub == "list") {
@@ -26,9 +33,8 @@ int presetCommand(int argc, char** argv) {
         return 0;
     }
     if (sub != "save") throw Error("preset: unknown subcommand '" + sub + "' (expected save, list or show)");
-    std::set<std::string> valueFlags = renderValueFlags();
-    valueFlags.insert({"--out", "--description"});
-    Args a = parseArgs(argc, argv, 3, valueFlags, renderSwitchFlags());
+    Args a = parseArgs(argc, argv, 3, verb);
+    if (printHelp(a, verb)) return 0;
     if (a.positional.size() != 1) throw Error("preset save: expected exactly one NAME");
     const std::string& name = a.positional[0];
     if (name.empty() || name.find_first_of("/\\.") != std::string::npos)

@@ -14,9 +14,9 @@
 namespace specula::cli {
 
 int renderCommand(int argc, char** argv) {
-    std::set<std::string> valueFlags = renderValueFlags();
-    valueFlags.insert({"--out", "--timings", "--aov"});
-    Args a = parseArgs(argc, argv, 2, valueFlags, renderSwitchFlags());
+    const VerbSpec& verb = verbFlags("render");
+    Args a = parseArgs(argc, argv, 2, verb);
+    if (printHelp(a, verb)) return 0;
     if (a.positional.size() != 1) throw Error("render: expected exactly one SCENE file");
     const std::string* out = a.get("--out");
     if (!out) throw Error("render: --out IMAGE is required");

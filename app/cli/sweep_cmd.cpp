@@ -12,23 +12,11 @@
 namespace specula::cli {
 
 int sweepCommand(int argc, char** argv) {
-    std::set<std::string> valueFlags = renderValueFlags();
-    valueFlags.insert({"--reference", "--repeat", "--out"});
-    // --vary may repeat: collect them before the generic parser (which keeps one value per flag).
+    const VerbSpec& verb = verbFlags("sweep");
+    Args a = parseArgs(argc, argv, 2, verb);
+    if (printHelp(a, verb)) return 0;
     std::vector<SweepAxis> axes;
-    std::vector<char*> rest;
-    for (int i = 0; i < argc; ++i) {
-        std::string s = argv[i];
-        if (i >= 2 && s == "--vary") {
-            if (i + 1 >= argc) throw Error("--vary: needs KEY=V1,V2,...");
-            axes.push_back(parseSweepAxis(argv[++i]));
-        } else if (i >= 2 && s.rfind("--vary=", 0) == 0) {
-            axes.push_back(parseSweepAxis(s.substr(7)));
-        } else {
-            rest.push_back(argv[i]);
-        }
-    }
-    Args a = parseArgs(int(rest.size()), rest.data(), 2, valueFlags, renderSwitchFlags());
+    for (const std::string& v : a.repeated["--vary"]) axes.push_back(parseSweepAxis(v));
     if (a.positional.size() != 1) throw Error("sweep: expected exactly one SCENE file");
     if (axes.empty()) throw Error("sweep: give at least one --vary KEY=V1,V2,...");
     SweepOptions opt;
@@ -45,7 +33,8 @@ int sweepCommand(int argc, char** argv) {
             for (std::string w; in >> w;) words.push_back(w);
             std::vector<char*> ptrs;
             for (auto& w : words) ptrs.push_back(w.data());
-            Args ra = parseArgs(int(ptrs.size()), ptrs.data(), 2, renderValueFlags(), renderSwitchFlags());
+            Args ra = parseArgs(int(ptrs.size()), ptrs.data(), 2, renderFlagsSpec());
+            if (ra.help) throw Error("--reference: takes render flags, not --help");
             if (!ra.positional.empty()) throw Error("--reference: unexpected '" + ra.positional[0] + "'");
             applyRenderFlags(ra, opt.reference);
         } else {

@@ -10,12 +10,9 @@
 namespace specula::gui {
 
 int guiCommand(int argc, char** argv) {
-    std::set<std::string> values = cli::renderValueFlags();
-    values.insert({"--screenshot", "--frames", "--save-result", "--save-gl", "--layout-json", "--timeout", "--ini",
-                   "--window", "--bench-repeat", "--pick"});
-    std::set<std::string> switches = cli::renderSwitchFlags();
-    switches.insert({"--bench-edit", "--no-ini"});
-    cli::Args a = cli::parseArgs(argc, argv, 2, values, switches);
+    const cli::VerbSpec& verb = cli::verbFlags("gui");
+    cli::Args a = cli::parseArgs(argc, argv, 2, verb);
+    if (cli::printHelp(a, verb)) return 0;
     if (a.positional.size() > 1) throw Error("gui: expected at most one SCENE file");
 
     WorkbenchOptions o;
