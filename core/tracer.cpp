@@ -84,14 +84,19 @@ MediumStack MediumStack::left(uint32_t m) const {
     return s;
 }
 
-float fresnelExact(float cosI, float n1, float n2) {
+FresnelPolarised fresnelExactPolarised(float cosI, float n1, float n2) {
     float eta = n1 / n2;
     float sin2T = eta * eta * std::fmax(0.f, 1.f - cosI * cosI);
-    if (sin2T >= 1.f) return 1.f;
+    if (sin2T >= 1.f) return {};
     float cosT = std::sqrt(1.f - sin2T);
     float rs = (n1 * cosI - n2 * cosT) / (n1 * cosI + n2 * cosT);
     float rp = (n2 * cosI - n1 * cosT) / (n2 * cosI + n1 * cosT);
-    return 0.5f * (rs * rs + rp * rp);
+    return {rs * rs, rp * rp};
+}
+
+float fresnelExact(float cosI, float n1, float n2) {
+    const FresnelPolarised r = fresnelExactPolarised(cosI, n1, n2);
+    return 0.5f * (r.s + r.p);
 }
 
 float fresnelSchlick(float cosI, float n1, float n2) {

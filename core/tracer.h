@@ -108,6 +108,13 @@ struct MediumStack {
 /// Fresnel reflectance of unpolarised light from index n1 into n2 at
 /// incidence cosine cosI (> 0); 1 under total internal reflection.
 float fresnelExact(float cosI, float n1, float n2);
+/// fresnelExact's two polarisations: the reflectance of light polarised
+/// perpendicular (s) and parallel (p) to the plane of incidence, each 1
+/// under total internal reflection; fresnelExact is their mean.
+struct FresnelPolarised {
+    float s = 1, p = 1;
+};
+FresnelPolarised fresnelExactPolarised(float cosI, float n1, float n2);
 float fresnelSchlick(float cosI, float n1, float n2);
 
 /// Refracted unit direction of unit `d` through unit normal `n` (facing the

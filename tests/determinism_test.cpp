@@ -102,3 +102,45 @@ TEST(Determinism, CliOneAndSevenThreadsWriteIdenticalFiles) {
     EXPECT_GT(a.size(), 100u);
     EXPECT_EQ(a, b);
 }
+
+TEST(Determinism, FourSamplesPerPixelAcrossThreadsAndTileSizes) {
+    // The multi-sample path: every pixel's samples come from the fixed pattern and
+    // are summed in one order whichever worker takes its tile.
+    RenderSettings s;
+    s.width = 97;  // not a multiple of any tile size used
+    s.height = 61;
+    s.spp = 4;
+    PreparedScene ps = prepareSceneFile(test::sourcePath("scenes/mirror-lights.osgt"), s);
+    Image reference;
+    RayCounts referenceRays;
+    for (int threads : {1, 2, 7}) {
+        ThreadPool pool(threads);
+        ASSERT_EQ(pool.size(), threads);
+        for (int tile : {16, 7, 64}) {
+            s.threads = threads;
+            s.tileSize = tile;
+            RenderOutcome r = renderPrepared(ps, s, pool);
+            ASSERT_TRUE(r.completed);
+            if (threads == 1 && tile == 16) {
+                reference = r.image;
+                referenceRays = r.rays;
+                EXPECT_EQ(r.rays.primary, uint64_t(4) * uint64_t(s.width) * uint64_t(s.height));
+                continue;
+            }
+            size_t i = firstDifference(reference, r.image);
+            EXPECT_TRUE(sameFloats(reference, r.image))
+                << threads << " threads, tile " << tile << ": first differing pixel (" << i % size_t(s.width) << ", "
+                << i / size_t(s.width) << ")";
+            EXPECT_EQ(r.rays.primary, referenceRays.primary) << threads << " threads, tile " << tile;
+            EXPECT_EQ(r.rays.shadow, referenceRays.shadow) << threads << " threads, tile " << tile;
+            EXPECT_EQ(r.rays.reflection, referenceRays.reflection) << threads << " threads, tile " << tile;
+        }
+    }
+    // Four samples are not one: the image is not the pixel-centre render.
+    RenderSettings one = s;
+    one.spp = 1;
+    one.threads = 2;
+    ThreadPool pool(2);
+    RenderOutcome single = renderPrepared(ps, one, pool);
+    EXPECT_FALSE(sameFloats(reference, single.image)) << "spp 4 rendered the same floats as spp 1";
+}

@@ -783,3 +783,44 @@ TEST(Lighting, ShadingNormalIsInterpolatedBarycentrically) {
         else EXPECT_GT(maxDiff(want, first), 0.02) << "the normal varies across the triangle";
     }
 }
+
+TEST(Lighting, ShininessZeroGivesFullSpecularWhereRDotVIsZeroOrNegative) {
+    // GL 2.1 (section 2.14.1): the specular factor is max(R.V, 0)^s with 0^0 = 1, so with
+    // shininess 0 a lit point (N.L > 0) adds S_light * S_material in full, whatever R.V is.
+    // A directional light along (0, 1, 1): L = (0, a, a), a = 1/sqrt 2, R = 2(N.L)N - L = (0, -a, a).
+    // Seen from (0, k, k), V = (0, a, a) is perpendicular to R (R.V = 0); from (0, 3, 1),
+    // R.V = a (1 - 3) / sqrt 10 < 0. Diffuse, ambient and emission are zero, so the pixel is
+    // the specular term alone: (0.6, 0.5, 0.4).
+    RefSide m;
+    m.specular = {0.6, 0.5, 0.4};
+    m.shininess = 0;
+    RefLight l;
+    l.position = {0, 1, 1, 0};
+    l.diffuse = {0, 0, 0};
+    const osg::Vec3d want(0.6, 0.5, 0.4);
+    struct Case {
+        const char* what;
+        osg::Vec3d eye;
+        double rDotV;  // exact, from the geometry above
+    } cases[] = {{"R.V = 0", {0, 4, 4}, 0.0}, {"R.V < 0", {0, 3, 1}, -2 / std::sqrt(20.0)}};
+    for (const Case& c : cases) {
+        osg::ref_ptr<osg::Group> root = planeScene(materialOf(m), test::makeLightModel({0, 0, 0, 1}));
+        addLight(root, l);
+        TraceScene ts(root, settingsFor(Vec3(float(c.eye.x()), float(c.eye.y()), float(c.eye.z()))));
+        test::Recorder rec;
+        const Vec3 got = ts.towards(Vec3(0, 0, 0), &rec);
+        ASSERT_TRUE(rec.rays[0].hasHit) << c.what;
+        ASSERT_EQ(rec.rays[0].lights.size(), 1u) << c.what;
+        const LightTerm& lt = rec.rays[0].lights[0];
+        EXPECT_GT(lt.nDotL, 0.7f) << c.what << ": the point is lit";
+        // The case really is the one named, as the tracer computes it in float (Phong's R.V).
+        const Vec3 n = rec.rays[0].surface.n, L = normalize(Vec3(0, 1, 1));
+        const Vec3 r = n * (2.f * dot(n, L)) - L, v = normalize(-rec.rays[0].ray.dir);
+        if (c.rDotV == 0) EXPECT_LE(dot(r, v), 0.f) << c.what << ": the base must reach the clamp";
+        else EXPECT_NEAR(dot(r, v), c.rDotV, 1e-5) << c.what;
+        EXPECT_EQ(lt.specularFactor, 1.f) << c.what;
+        expectColor(got, want, c.what);
+        // The reference model agrees (its pow(0, 0) is C's, also 1).
+        expectColor(got, referenceColor(kZero, kUp, c.eye, m, kZero, {l}), std::string(c.what) + ", reference");
+    }
+}

@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -234,6 +235,103 @@ TEST(TextureMip, AnisoSeesAStretchedUvMapHeadOn) {
     EXPECT_NEAR(info.anisotropy, 2.f, 1e-3f);
     EXPECT_EQ(info.taps, 2);
     EXPECT_NEAR(info.lod, std::log2(w * 32.f), 1e-3f);  // minor axis: 32 texels per unit along t
+}
+
+namespace {
+
+/// A 16x16 RGB image of fixed pseudo-random bytes: every texel differs from its
+/// neighbours, so a bilinear lookup moves with any shift of its position.
+osg::ref_ptr<osg::Image> noiseImage() {
+    osg::ref_ptr<osg::Image> img = new osg::Image;
+    img->allocateImage(16, 16, 1, GL_RGB, GL_UNSIGNED_BYTE);
+    img->setInternalTextureFormat(GL_RGB);
+    uint32_t x = 12345;
+    for (int t = 0; t < 16; ++t)
+        for (int s = 0; s < 16; ++s)
+            for (int c = 0; c < 3; ++c) {
+                x = x * 1664525u + 1013904223u;  // Numerical Recipes' LCG
+                img->data(s, t)[c] = (unsigned char)(x >> 24);
+            }
+    return img;
+}
+
+/// GL 2.1's LINEAR filter on a REPEAT-wrapped level (section 3.8.8), written out
+/// here in double: texel centres at (i + 0.5) / size.
+osg::Vec3d bilinearRepeat(const TextureLevel& lv, double u, double v) {
+    const double x = u * lv.width - 0.5, y = v * lv.height - 0.5;
+    const double x0 = std::floor(x), y0 = std::floor(y), a = x - x0, b = y - y0;
+    auto texel = [&](double i, double j) {
+        const int s = int(((long(i) % lv.width) + lv.width) % lv.width);
+        const int t = int(((long(j) % lv.height) + lv.height) % lv.height);
+        const Vec4& c = lv.texels[size_t(t) * size_t(lv.width) + size_t(s)];
+        return osg::Vec3d(c.x, c.y, c.z);
+    };
+    return texel(x0, y0) * ((1 - a) * (1 - b)) + texel(x0 + 1, y0) * (a * (1 - b)) +
+           texel(x0, y0 + 1) * ((1 - a) * b) + texel(x0 + 1, y0 + 1) * (a * b);
+}
+
+/// The mean of bilinear lookups at centre + major * ((k + 0.5) / n - 0.5), k < n (uv units).
+osg::Vec3d tapMean(const TextureLevel& lv, osg::Vec2d centre, osg::Vec2d major, int n) {
+    osg::Vec3d sum;
+    for (int k = 0; k < n; ++k) {
+        const double f = (k + 0.5) / n - 0.5;
+        sum += bilinearRepeat(lv, centre.x() + major.x() * f, centre.y() + major.y() * f);
+    }
+    return sum / n;
+}
+
+double maxAbs(osg::Vec3d d) { return std::max({std::fabs(d.x()), std::fabs(d.y()), std::fabs(d.z())}); }
+
+}  // namespace
+
+TEST(TextureMip, AnisoTapPositionsAlongTheMajorAxis) {
+    // One texel per world unit (uv = xy / 16 on a 16-texel texture). The view comes
+    // in along the diagonal x = y, tilted so that 1 / cos(theta) = 3.5: the footprint
+    // of a cone of width W is W across and 3.5 W along the diagonal, so aniso takes
+    // ceil(3.5) = 4 taps spread over the 3.5 W long axis, each at lambda = log2(3.5 W / 4).
+    // W = 0.8 texel keeps lambda below 0, so every tap is a LINEAR magnification lookup on
+    // level 0 and the expected colour is four bilinear lookups written out here.
+    osg::ref_ptr<osg::Image> img = noiseImage();
+    osg::ref_ptr<osg::Geode> floor = floorGeode(-20, -20, 20, 20, 1.f / 16, 1.f / 16, img.get());
+    const double cosT = 1 / 3.5, sinT = std::sqrt(1 - cosT * cosT), d = 6;
+    const Vec3 target{8.3f, 7.9f, 0};  // uv near (0.52, 0.49), away from any texel centre
+    const Vec3 eye = target + Vec3(float(-d * sinT / std::sqrt(2.0)), float(-d * sinT / std::sqrt(2.0)), float(d * cosT));
+    test::TraceScene ts(floor.get(), viewFrom(eye, target, {0, 0, 1}, 64, MipMode::Aniso));
+    test::Recorder rec;
+    ts.towards(target, &rec);
+    ASSERT_TRUE(rec.rays[0].hasHit);
+    const SurfaceHit& sh = rec.rays[0].surface;
+    const Vec3 dir = rec.rays[0].ray.dir;
+    const float w = 0.8f;
+    TextureLookupInfo info;
+    const Vec4 got = sampleTexture(ts.scene(), sh, w, dir, MipMode::Aniso, &info);
+    ASSERT_EQ(info.taps, 4);
+    EXPECT_NEAR(info.anisotropy, 3.5f, 1e-3f);
+    ASSERT_LT(info.lod, 0.f) << "the taps must be magnified lookups for the expected values below";
+    EXPECT_NEAR(info.lod, std::log2(3.5 * 0.8 / 4), 1e-3);
+
+    // The major axis: the ray's direction projected into the floor, W / cos(theta) long, in uv.
+    const double dz = std::fabs(dir.z), len = std::hypot(double(dir.x), double(dir.y));
+    const double along = w / dz / 16;  // world units -> uv (one texel per unit, 16 texels)
+    const osg::Vec2d major(dir.x / len * along, dir.y / len * along);
+    const osg::Vec2d minor(-major.y() / 3.5, major.x() / 3.5);
+    const osg::Vec2d centre(sh.uv.x, sh.uv.y);
+    const TextureLevel& lv = ts.scene().textures[size_t(sh.material->texture)].level(0);
+    const osg::Vec3d want = tapMean(lv, centre, major, 4);
+    const osg::Vec3d have(got.x, got.y, got.z);
+    EXPECT_LT(maxAbs(have - want), 2e-5) << "got (" << got.x << ", " << got.y << ", " << got.z << "), want ("
+                                          << want.x() << ", " << want.y() << ", " << want.z() << ")";
+
+    // The expected value tells tap placements apart: all taps at the centre, spread
+    // along the minor axis, over half or twice the length, or shifted by half a step.
+    const double wrongs[] = {
+        maxAbs(want - bilinearRepeat(lv, centre.x(), centre.y())),
+        maxAbs(want - tapMean(lv, centre, minor * 3.5, 4)),
+        maxAbs(want - tapMean(lv, centre, major * 0.5, 4)),
+        maxAbs(want - tapMean(lv, centre, major * 2.0, 4)),
+        maxAbs(want - tapMean(lv, centre + major * (0.5 / 4), major, 4)),
+    };
+    for (double e : wrongs) EXPECT_GT(e, 5e-3);
 }
 
 // ---- the checkerboard to the horizon -------------------------------------------
