@@ -24,4 +24,6 @@ add_custom_command(OUTPUT ${SPECULA_BAD_INPUTS_DIR}/STAMP
 add_custom_target(specula_bad_inputs DEPENDS ${SPECULA_BAD_INPUTS_DIR}/STAMP)
 add_dependencies(specula_tests specula_bad_inputs)
 target_compile_definitions(specula_tests PRIVATE SPECULA_BAD_INPUTS_DIR="${SPECULA_BAD_INPUTS_DIR}")
+# Whether `specula` has the workbench, for the tests of what the bare binary does.
+target_compile_definitions(specula_tests PRIVATE SPECULA_TEST_HAVE_GUI=$<BOOL:${SPECULA_BUILD_GUI}>)
 gtest_discover_tests(specula_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "OSG_NOTIFY_LEVEL=FATAL")

@@ -120,6 +120,8 @@ TEST(Accel, SameImageOnEveryBundledScene) {
             EXPECT_EQ(unmapped, 0u) << toString(k) << ": OSG hits the primitive table could not place";
         }
     }
+    // The model half: a skip that says so without the models, a failure in CI.
+    SPECULA_REQUIRE_OR_SKIP(test::haveModels(), "no shared models at " SPECULA_MODELS_DIR ": only scenes/*.osgt were checked");
 }
 
 TEST(Accel, PacketsAnswerAsSingleRaysDoEvenAtTheSceneBox) {
@@ -220,6 +222,8 @@ TEST(Accel, PacketsAnswerAsSingleRaysDoEvenAtTheSceneBox) {
             EXPECT_GT(hits, aimed) << toString(k);
         }
     }
+    // The model half: a skip that says so without the models, a failure in CI.
+    SPECULA_REQUIRE_OR_SKIP(test::haveModels(), "no shared models at " SPECULA_MODELS_DIR ": only scenes/*.osgt were checked");
 }
 
 TEST(Accel, SameHitForTheSameRay) {
@@ -264,6 +268,8 @@ TEST(Accel, SameHitForTheSameRay) {
             EXPECT_LE(edgeTies, hits * 3 / 100 + 1) << toString(k) << ": " << hits << " hits";
         }
     }
+    // The model half: a skip that says so without the models, a failure in CI.
+    SPECULA_REQUIRE_OR_SKIP(test::haveModels(), "no shared models at " SPECULA_MODELS_DIR ": only scenes/*.osgt were checked");
 }
 
 namespace {

@@ -78,7 +78,7 @@ TEST(PovrayStats, NoTraceTimeIsAnError) {
 }
 
 TEST(BenchPovray, RowInJsonCsvAndMarkdown) {
-    if (!havePovray()) GTEST_SKIP() << "povray is not installed (apt-get install povray)";
+    SPECULA_REQUIRE_OR_SKIP(havePovray(), "povray is not installed (apt-get install povray)");
     BenchOptions o;
     o.scenes = {scene()};
     o.accels = {AccelKind::Embree};
@@ -183,7 +183,7 @@ TEST(BenchPovray, RowInJsonCsvAndMarkdown) {
 }
 
 TEST(BenchPovray, CliWritesTheRowAndCleansUp) {
-    if (!havePovray()) GTEST_SKIP() << "povray is not installed (apt-get install povray)";
+    SPECULA_REQUIRE_OR_SKIP(havePovray(), "povray is not installed (apt-get install povray)");
     test::TempDir dir, tmp;
     const std::string out = dir.file("b.json");
     // The POV-Ray scene and its log go to a folder under TMPDIR, removed afterwards.

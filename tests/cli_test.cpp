@@ -17,6 +17,9 @@
 #include <cmath>
 #include <filesystem>
 #include <future>
+#include <cerrno>
+#include <cstring>
+#include <grp.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -82,6 +85,45 @@ struct Workspace {
     }
 };
 
+constexpr uid_t kNobody = 65534;
+
+/// The CLI with `args` (no shell), as this user, or as uid and gid 65534 when
+/// this process is root, so that file permissions stop it as they stop a user.
+CliRun cliUnprivileged(const std::vector<std::string>& args) {
+    std::vector<std::string> words{SPECULA_BINARY};
+    words.insert(words.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (auto& w : words) argv.push_back(w.data());
+    argv.push_back(nullptr);
+    int fds[2];
+    CliRun r;
+    if (pipe(fds) != 0) return r;
+    std::fflush(nullptr);
+    const bool drop = geteuid() == 0;
+    pid_t pid = fork();
+    if (pid == 0) {
+        // Only async-signal-safe calls between fork and exec.
+        dup2(fds[1], 1);
+        dup2(fds[1], 2);
+        close(fds[0]);
+        close(fds[1]);
+        if (drop && (setgroups(0, nullptr) != 0 || setgid(kNobody) != 0 || setuid(kNobody) != 0)) _exit(120);
+        execv(argv[0], argv.data());
+        _exit(127);
+    }
+    close(fds[1]);
+    char buf[4096];
+    ssize_t n;
+    while ((n = read(fds[0], buf, sizeof buf)) > 0) r.out.append(buf, size_t(n));
+    close(fds[0]);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    if (r.rc == 120) r.out += "\n(the child could not drop to uid 65534)";
+    if (r.rc == 127) r.out += "\n(uid 65534 cannot run " SPECULA_BINARY ")";
+    return r;
+}
+
 std::string joined(const std::vector<std::string>& v) {
     std::string s;
     for (const auto& x : v) s += x + " ";
@@ -102,11 +144,14 @@ TEST(CliBadInput, MissingFile) {
 }
 
 TEST(CliBadInput, UnreadableFile) {
-    if (geteuid() == 0)
-        GTEST_SKIP() << "running as root: chmod 000 does not stop root from reading, so this case cannot fail here";
+    // Root reads a mode-000 file anyway: as root the CLI runs as nobody (65534)
+    // in a child that drops its privileges before exec, in a folder nobody owns.
     Workspace w;
     ASSERT_EQ(chmod(w.scene.c_str(), 0), 0);
-    CliRun r = cli("render " + shellQuote(w.scene) + " --out " + shellQuote(w.out()));
+    if (geteuid() == 0) {
+        ASSERT_EQ(chown(w.dir.path().c_str(), kNobody, kNobody), 0) << std::strerror(errno);
+    }
+    CliRun r = cliUnprivileged({"render", w.scene, "--out", w.out()});
     expectCleanFailure(r, {"quad.osgt", "cannot open"}, "unreadable file");
     EXPECT_TRUE(w.extra({}).empty()) << joined(w.extra({}));
 }
@@ -244,9 +289,13 @@ TEST(CliBadInput, UnknownVerbAndNoArguments) {
     while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
     int status = pclose(p);
     ASSERT_TRUE(WIFEXITED(status)) << out;
-    EXPECT_NE(WEXITSTATUS(status), 0) << out;
-    EXPECT_TRUE(out.find("needs a display") != std::string::npos || out.find("specula render") != std::string::npos)
-        << out;
+#if SPECULA_TEST_HAVE_GUI
+    EXPECT_EQ(WEXITSTATUS(status), 1) << out;
+    EXPECT_NE(out.find("specula gui: error: the workbench needs a display"), std::string::npos) << out;
+#else
+    EXPECT_EQ(WEXITSTATUS(status), 2) << out;
+    EXPECT_NE(out.find("specula render SCENE --out IMAGE"), std::string::npos) << "the usage: " << out;
+#endif
 }
 
 // ---- unwritable output ---------------------------------------------------------------

@@ -86,6 +86,13 @@ std::vector<std::pair<pid_t, std::string>> loaderProcesses() {
     return found;
 }
 
+/// Expects exit code 0, the render's "SCENE -> OUT" line and every fragment (warnings) in the output.
+void expectRendered(const CliRun& r, const std::string& file, const std::vector<std::string>& fragments) {
+    EXPECT_EQ(r.code, 0) << file << ":\n" << r.output;
+    EXPECT_NE(r.output.find(fs::path(file).filename().string() + " -> "), std::string::npos) << file << ":\n" << r.output;
+    for (const auto& f : fragments) EXPECT_NE(r.output.find(f), std::string::npos) << file << ": no '" << f << "' in\n" << r.output;
+}
+
 /// Expects exit code 1 and every fragment in the message.
 void expectRefused(const CliRun& r, const std::vector<std::string>& fragments, const std::string& what) {
     EXPECT_EQ(r.code, 1) << what << ":\n" << r.output;
@@ -138,17 +145,16 @@ TEST(HardeningFiles, MissingEmptyFolderFifoAndExtensions) {
 }
 
 TEST(HardeningFiles, WrongExtensions) {
-    // The osgt/osgb plugin reads both encodings whatever the name says; the
-    // other mismatches are refused by name.
+    // The mismatches are refused by name, except binary osgt content named
+    // .osgb, which the osgb reader takes (its image is then looked for by name).
     for (const char* f : {"misc/png-named.osgt", "misc/text-named.ive", "misc/osgt-named.3ds", "misc/binary-zeros.osgt",
                           "misc/whitespace.obj"}) {
         CliRun r = renderInto(bad(f));
         expectRefused(r, {fs::path(f).filename().string()}, f);
     }
-    for (const char* f : {"misc/osgb-named.osgt", "misc/osgt-named.osgb"}) {
-        CliRun r = renderInto(bad(f));
-        EXPECT_TRUE(r.code == 0 || r.code == 1) << f << ": exit " << r.code << "\n" << r.output;
-    }
+    expectRefused(renderInto(bad("misc/osgb-named.osgt")),
+                  {"osgb-named.osgt", "OSG could not read the scene: the reader did not handle it"}, "osgb named .osgt");
+    expectRendered(renderInto(bad("misc/osgt-named.osgb")), "misc/osgt-named.osgb", {});
 }
 
 // ---- scenes that read but cannot be rendered faithfully ----------------------
@@ -168,19 +174,16 @@ TEST(HardeningScenes, NoLightsRendersWithTheHeadlightOrBlack) {
 TEST(HardeningScenes, NonFiniteCoordinates) {
     expectRefused(renderInto(bad("scenes/nan-vertex.osgb")), {"nan-vertex.osgb", "not finite"}, "nan vertex");
     expectRefused(renderInto(bad("scenes/inf-vertex.osgb")), {"inf-vertex.osgb", "not finite"}, "inf vertex");
-    // The text writer prints "nan", which the osgt reader does not parse as a number.
-    CliRun t = renderInto(bad("scenes/nan-vertex.osgt"));
-    EXPECT_TRUE(t.code == 0 || t.code == 1) << t.output;
+    // The text writer prints "nan", which the osgt reader does not parse as a
+    // number: the vertex it reads is finite and the scene renders.
+    expectRendered(renderInto(bad("scenes/nan-vertex.osgt")), "scenes/nan-vertex.osgt", {});
 }
 
 TEST(HardeningScenes, HugeTinyCoordinatesAndBadNormalsRender) {
-    for (const char* f : {"scenes/huge-coords.osgt", "scenes/tiny-coords.osgt", "scenes/nan-normal.osgb"}) {
-        CliRun r = renderInto(bad(f));
-        EXPECT_TRUE(r.code == 0 || r.code == 1) << f << ": exit " << r.code << "\n" << r.output;
-        if (r.code == 1) {
-            EXPECT_NE(r.output.find(fs::path(f).filename().string()), std::string::npos) << r.output;
-        }
-    }
+    // Coordinates near FLT_MAX overflow the bounding sphere: no home camera, said so.
+    expectRefused(renderInto(bad("scenes/huge-coords.osgt")),
+                  {"huge-coords.osgt", "bounding sphere is not finite", "--eye and --center"}, "huge coordinates");
+    for (const char* f : {"scenes/tiny-coords.osgt", "scenes/nan-normal.osgb"}) expectRendered(renderInto(bad(f)), f, {});
 }
 
 TEST(HardeningScenes, IndicesPastTheVertexArray) {
@@ -189,9 +192,9 @@ TEST(HardeningScenes, IndicesPastTheVertexArray) {
 }
 
 TEST(HardeningScenes, MismatchedArraysWarnOrRefuse) {
-    CliRun r = renderInto(bad("scenes/mismatched-arrays.osgt"));
-    EXPECT_TRUE(r.code == 0 || r.code == 1) << r.output;
-    EXPECT_NE(r.output.find("mismatched-arrays.osgt"), std::string::npos) << r.output;
+    expectRendered(renderInto(bad("scenes/mismatched-arrays.osgt")), "scenes/mismatched-arrays.osgt",
+                   {"warning: ", "mismatched-arrays.osgt: [Group]/geode/[Geometry]: normal array shorter than the vertex "
+                                 "array; normals computed instead"});
 }
 
 TEST(HardeningScenes, HugeArraysRunOutOfTheLoadersMemoryNotOurs) {
@@ -211,13 +214,14 @@ TEST(HardeningScenes, HugeArraysRunOutOfTheLoadersMemoryNotOurs) {
 // ---- textures -----------------------------------------------------------------
 
 TEST(HardeningTextures, MissingCorruptAndTruncatedTexturesAreNamed) {
-    for (auto [file, image] : {std::pair<const char*, const char*>{"scenes/missing-texture.osgt", "does-not-exist.png"},
-                               {"scenes/corrupt-texture.osgt", "corrupt.png"},
-                               {"scenes/truncated-texture.osgt", "truncated.png"},
-                               {"scenes/texture-is-folder.osgt", "folder-texture"}}) {
-        CliRun r = renderInto(bad(file));
-        EXPECT_TRUE(r.code == 0 || r.code == 1) << file << "\n" << r.output;
-        EXPECT_NE(r.output.find(image), std::string::npos) << file << ": the texture is not named in\n" << r.output;
+    // The scene renders untextured, with a warning naming the scene and the image.
+    for (auto [file, warning] :
+         {std::pair<const char*, const char*>{"scenes/missing-texture.osgt", "texture image 'does-not-exist.png' was not found"},
+          {"scenes/corrupt-texture.osgt", "texture image 'corrupt.png' could not be read"},
+          {"scenes/truncated-texture.osgt", "texture image 'truncated.png' could not be read"},
+          {"scenes/texture-is-folder.osgt", "texture image 'folder-texture' is not a regular file; not read"}}) {
+        expectRendered(renderInto(bad(file)), file,
+                       {"warning: " + bad(file) + ": " + warning});
     }
 }
 
@@ -364,7 +368,8 @@ TEST(HardeningLoader, GuardedLoadRendersTheBundledScenesIdentically) {
     std::vector<std::string> files = {test::sourcePath("scenes/mirror-lights.osgt"),
                                       test::sourcePath("scenes/two-mirrors.osgt")};
     const std::string lz = std::string(SPECULA_MODELS_DIR) + "/lz.osgt";
-    if (fs::exists(lz)) files.push_back(lz);
+    const bool haveLz = fs::exists(lz);
+    if (haveLz) files.push_back(lz);
     ThreadPool pool(2);
     for (const auto& f : files) {
         std::vector<std::string> wDirect, wGuarded;
@@ -384,6 +389,7 @@ TEST(HardeningLoader, GuardedLoadRendersTheBundledScenesIdentically) {
         for (size_t i = 0; i < ia.pixels.size(); ++i) differing += !(ia.pixels[i] == ib.pixels[i]);
         EXPECT_EQ(differing, 0u) << f << ": the guarded load renders differently";
     }
+    SPECULA_REQUIRE_OR_SKIP(haveLz, "no " << lz << ": only the bundled scenes were compared");
 }
 
 // A sweep over every truncated and corrupted file of one format, loaded

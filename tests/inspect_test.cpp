@@ -209,6 +209,16 @@ TEST_P(InspectScene, ColourEqualsRenderAndTermsAddUp) {
     EXPECT_GT(hits, 0) << "no pixel of " << GetParam() << " hit anything: the test would prove nothing";
 }
 
+// The suite above is instantiated from whatever scene files exist; this says
+// when the shared models are not among them (a failure in CI).
+TEST(InspectSceneSet, IncludesTheSharedModels) {
+    SPECULA_REQUIRE_OR_SKIP(test::haveModels(), "no shared models at " SPECULA_MODELS_DIR
+                                                ": InspectScene covers only scenes/*.osgt");
+    size_t models = 0;
+    for (const std::string& f : sceneFiles()) models += f.find(fs::path(SPECULA_MODELS_DIR).filename().string()) != std::string::npos;
+    EXPECT_GT(models, 0u);
+}
+
 INSTANTIATE_TEST_SUITE_P(AllScenes, InspectScene, ::testing::ValuesIn(sceneFiles()),
                          [](const ::testing::TestParamInfo<std::string>& info) {
                              std::string n = fs::path(info.param).stem().string();

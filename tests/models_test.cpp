@@ -46,7 +46,7 @@ struct ModelCase {
 class Models : public ::testing::TestWithParam<ModelCase> {
 protected:
     void SetUp() override {
-        if (!std::filesystem::is_directory(kModels)) GTEST_SKIP() << "no models folder at " << kModels;
+        SPECULA_REQUIRE_OR_SKIP(std::filesystem::is_directory(kModels), "no models folder at " << kModels);
         // Images resolve through OSG_FILE_PATH, for this process and the CLI children.
         setenv("OSG_FILE_PATH", kModels.c_str(), 1);
         osgDB::Registry::instance()->initDataFilePathList();

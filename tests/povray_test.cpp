@@ -17,7 +17,6 @@ using namespace specula::test;
 
 namespace {
 
-bool havePovray() { return std::system("command -v povray > /dev/null 2>&1") == 0; }
 
 // Renders `pov` (in its own folder: Debian's povray.conf only permits I/O below the working
 // directory, /tmp and $HOME) without antialiasing and with linear output, like Specula's.
@@ -82,7 +81,7 @@ TEST(PovFade, MixedAttenuationReportsItsError) {
 class PovrayBundled : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(PovrayBundled, SceneParsesAndRenders) {
-    if (!havePovray()) GTEST_SKIP() << "povray is not installed (scripts/setup.sh installs it)";
+    SPECULA_REQUIRE_OR_SKIP(havePovray(), "povray is not installed (scripts/setup.sh installs it)");
     const std::string name = GetParam();
     {
         TempDir dir;
@@ -116,7 +115,7 @@ INSTANTIATE_TEST_SUITE_P(Scenes, PovrayBundled,
 // (finish ambient = ambient_m * total ambient / diffuse_m with ambient_light 1) and a
 // directional light has no falloff in either.
 TEST(PovrayExport, DiffuseSceneAgreesWithSpecula) {
-    if (!havePovray()) GTEST_SKIP() << "povray is not installed (scripts/setup.sh installs it)";
+    SPECULA_REQUIRE_OR_SKIP(havePovray(), "povray is not installed (scripts/setup.sh installs it)");
     osg::ref_ptr<osg::Group> root = new osg::Group;
     osg::ref_ptr<osg::Geode> plane = geodeOf(makeQuad(-3, -3, 3, 3, 0).get(), "Plane");
     plane->getOrCreateStateSet()->setAttribute(makeMaterial({0.6f, 0.6f, 0.6f, 1}, {0.7f, 0.65f, 0.6f, 1}).get());

@@ -176,6 +176,20 @@ std::vector<std::vector<std::string>> parseCsv(const std::string& text) {
     return rows;
 }
 
+bool inCi() {
+    const char* v = std::getenv("SPECULA_CI");
+    return v && std::string(v) == "1";
+}
+
+bool haveModels() {
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator(SPECULA_MODELS_DIR, ec))
+        if (e.path().extension() == ".osgt") return true;
+    return false;
+}
+
+bool havePovray() { return std::system("command -v povray > /dev/null 2>&1") == 0; }
+
 int runSpecula(const std::string& args, std::string* output, const std::string& environment) {
     std::string cmd = (environment.empty() ? std::string() : "env " + environment + " ") + SPECULA_BINARY + " " + args + " 2>&1";
     FILE* p = popen(cmd.c_str(), "r");

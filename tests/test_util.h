@@ -33,6 +33,24 @@
 
 namespace specula::test {
 
+/// True in CI (environment SPECULA_CI=1), where the shared models folder and
+/// povray are part of the machine: their absence is then a failure.
+bool inCi();
+/// Whether the shared models folder (SPECULA_MODELS_DIR) holds .osgt files.
+bool haveModels();
+/// Whether povray is on PATH.
+bool havePovray();
+
+/// A prerequisite the test needs: when `cond` is false, a skip that names
+/// `reason` (streamed), or in CI a failure with it. Use in a test body or SetUp.
+#define SPECULA_REQUIRE_OR_SKIP(cond, reason)                                                   \
+    do {                                                                                        \
+        if (!(cond)) {                                                                          \
+            if (::specula::test::inCi()) GTEST_FAIL() << reason << " (required in CI: SPECULA_CI=1)"; \
+            GTEST_SKIP() << reason;                                                             \
+        }                                                                                       \
+    } while (0)
+
 /// A quad in the plane z = `z`, from (x0,y0) to (x1,y1), normal +Z, CCW seen from above.
 osg::ref_ptr<osg::Geometry> makeQuad(float x0, float y0, float x1, float y1, float z, bool withNormals = true);
 /// A quad with corners a, b, c, d (CCW seen from the side its normal points to) and normal `n`.
