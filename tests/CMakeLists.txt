@@ -1,7 +1,9 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 file(GLOB SPECULA_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
-add_executable(specula_tests ${SPECULA_TEST_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/test_util.cpp)
+# app/cli/flags.cpp: the CLI's flag tables (plain data), read by cli_help_test.cpp.
+add_executable(specula_tests ${SPECULA_TEST_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/test_util.cpp
+  ${CMAKE_SOURCE_DIR}/app/cli/flags.cpp)
 target_link_libraries(specula_tests PRIVATE specula_core specula_eval GTest::gtest GTest::gtest_main)
 target_compile_definitions(specula_tests PRIVATE
   SPECULA_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
@@ -22,6 +24,8 @@ add_custom_command(OUTPUT ${SPECULA_BAD_INPUTS_DIR}/STAMP
 add_custom_target(specula_bad_inputs DEPENDS ${SPECULA_BAD_INPUTS_DIR}/STAMP)
 add_dependencies(specula_tests specula_bad_inputs)
 target_compile_definitions(specula_tests PRIVATE SPECULA_BAD_INPUTS_DIR="${SPECULA_BAD_INPUTS_DIR}")
+# Whether `specula` has the workbench, for the tests of what the bare binary does.
+target_compile_definitions(specula_tests PRIVATE SPECULA_TEST_HAVE_GUI=$<BOOL:${SPECULA_BUILD_GUI}>)
 gtest_discover_tests(specula_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "OSG_NOTIFY_LEVEL=FATAL")
 
 # The layer check (cmake/check_layers.cmake) passes on this tree and refuses an
