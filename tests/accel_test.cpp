@@ -108,6 +108,7 @@ TEST(Accel, SameImageOnEveryBundledScene) {
     for (const std::string& path : scenes) {
         SCOPED_TRACE(path);
         osg::Node* root = loaded(path);
+        if (!test::traceable(root, path)) continue;
         Image reference = renderWith(root, path, settingsFor(AccelKind::Embree, 96, 57));
         for (AccelKind k : {AccelKind::KdTree, AccelKind::None}) {
             uint64_t unmapped = 0;
@@ -133,6 +134,7 @@ TEST(Accel, PacketsAnswerAsSingleRaysDoEvenAtTheSceneBox) {
     // kernels are separate code: the same triangle, t within 1e-5 relative.
     for (const std::string& path : bundledScenes()) {
         SCOPED_TRACE(path);
+        if (!test::traceable(loaded(path), path)) continue;
         RenderSettings s = settingsFor(AccelKind::Embree, 48, 32);
         PreparedScene ps = prepareSceneGraph(loaded(path), path, s);
         const RenderScene& sc = ps.scene;
@@ -238,6 +240,7 @@ TEST(Accel, SameHitForTheSameRay) {
     auto onEdge = [](const Hit& h) { return std::fmin(std::fmin(h.u, h.v), 1.f - h.u - h.v) < 1e-5f; };
     for (const std::string& path : bundledScenes()) {
         SCOPED_TRACE(path);
+        if (!test::traceable(loaded(path), path)) continue;
         RenderSettings s = settingsFor(AccelKind::Embree, 40, 24);
         PreparedScene em = prepareSceneGraph(loaded(path), path, s);
         Tracer tracer(em.scene, *em.accel, s);

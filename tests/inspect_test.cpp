@@ -4,6 +4,7 @@
 #include "core/base/error.h"
 #include "core/inspect/inspect.h"
 #include "core/render/renderer.h"
+#include "core/scene/loader.h"
 #include "tests/test_util.h"
 
 #include <osgDB/Registry>
@@ -180,6 +181,8 @@ class InspectScene : public ::testing::TestWithParam<std::string> {};
 // (same bytes; in fact the same floats) and its terms add up to it.
 TEST_P(InspectScene, ColourEqualsRenderAndTermsAddUp) {
     useModelsFilePath();
+    if (!test::traceable(loadSceneFile(GetParam()).get(), GetParam()))
+        GTEST_SKIP() << GetParam() << " holds no triangles to trace (the refusal names it)";
     RenderSettings s = smallSettings(40, 24);
     PreparedScene ps = prepareSceneFile(GetParam(), s);
     ThreadPool pool(s.threads);

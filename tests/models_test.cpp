@@ -125,3 +125,25 @@ INSTANTIATE_TEST_SUITE_P(Shared, Models,
                              std::string n = info.param.file;
                              return n.substr(0, n.find('.'));
                          });
+
+// Files from elsewhere that hold nothing the tracer can trace: a particle
+// effect (its particles are drawn by osgParticle at cull time, no
+// osg::Geometry) and a PLY scan that OSG's reader loads as points only. The
+// tracer must refuse each with one line naming the file and why, exit 1, and
+// write no image.
+TEST(SharedModels, NothingToTraceIsNamed) {
+    SPECULA_REQUIRE_OR_SKIP(std::filesystem::is_directory(kModels), "no models folder at " << kModels);
+    test::TempDir dir;
+    for (const char* file : {"osgcool.osgt", "igea.ply"}) {
+        const std::string model = kModels + "/" + file;
+        SPECULA_REQUIRE_OR_SKIP(std::filesystem::exists(model), "no " << model);
+        const std::string out = dir.file(std::string(file) + ".png");
+        std::string text;
+        int rc = test::runSpecula("render " + test::shellQuote(model) + " --width 32 --height 24 --out " +
+                                      test::shellQuote(out),
+                                  &text, "OSG_FILE_PATH=" + test::shellQuote(kModels));
+        EXPECT_EQ(rc, 1) << text;
+        EXPECT_NE(text.find(model + ": the scene has no triangles to trace"), std::string::npos) << text;
+        EXPECT_FALSE(std::filesystem::exists(out)) << out;
+    }
+}

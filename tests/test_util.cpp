@@ -1,5 +1,8 @@
 #include "tests/test_util.h"
 
+#include "core/base/error.h"
+#include "core/scene/extract.h"
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -186,6 +189,20 @@ bool haveModels() {
     for (const auto& e : std::filesystem::directory_iterator(SPECULA_MODELS_DIR, ec))
         if (e.path().extension() == ".osgt") return true;
     return false;
+}
+
+bool traceable(osg::Node* root, const std::string& path) {
+    try {
+        std::vector<std::string> warnings;
+        extractScene(root, path, extractOptionsFor(RenderSettings{}), warnings);
+        return true;
+    } catch (const Error& e) {
+        const std::string what = e.what();
+        if (what.find("has no triangles to trace") == std::string::npos) throw;
+        EXPECT_NE(what.find(path), std::string::npos) << "the refusal does not name the file: " << what;
+        std::printf("note: passed over, nothing to trace: %s\n", what.c_str());
+        return false;
+    }
 }
 
 bool havePovray() { return std::system("command -v povray > /dev/null 2>&1") == 0; }

@@ -62,6 +62,12 @@ int inChild(Fn fn) {
 bool inCi();
 /// Whether the shared models folder (SPECULA_MODELS_DIR) holds .osgt files.
 bool haveModels();
+/// Whether `root` (read from `path`) has anything to trace. A scene that
+/// extraction refuses because it holds no triangles (a particle effect, a
+/// point cloud: files from elsewhere do) is not: the refusal must name the
+/// file, and the note is printed so a test that passes over it says so.
+/// Any other extraction error is thrown on.
+bool traceable(osg::Node* root, const std::string& path);
 /// Whether povray is on PATH.
 bool havePovray();
 

@@ -6,6 +6,7 @@
 #include "core/scene/loader.h"
 #include "core/render/tracer.h"
 #include "tests/gui/gui_test_util.h"
+#include "tests/test_util.h"
 
 #include <gtest/gtest.h>
 
@@ -74,6 +75,7 @@ TEST(GuiCoverage, GlAndTracerCoverTheSamePixels) {
     ASSERT_GE(scenes.size(), 2u);
     for (const std::string& path : scenes) {
         osg::ref_ptr<osg::Node> root = loadSceneFile(path);
+        if (!::specula::test::traceable(root.get(), path)) continue;
         RenderSettings s;
         s.width = 320;
         s.height = 240;
