@@ -46,7 +46,10 @@ public:
     }
 };
 
-/// Builds the accelerator of the given kind over `scene` (which must outlive it).
+/// Builds the accelerator of the given kind over `scene`. Every kind keeps
+/// what it traces (Embree and the OSG paths copy the triangles they need;
+/// the OSG paths also hold the graph), so `scene` may be moved (as a
+/// PreparedScene is) or destroyed once this returns.
 /// Throws specula::Error when the kind is not available.
 std::unique_ptr<Accelerator> createAccelerator(AccelKind kind, const RenderScene& scene);
 

@@ -178,8 +178,17 @@ namespace {
 
 class Graph {
 public:
-    Graph(const RenderScene& scene, OsgAccelerator::Mode mode) : m_scene(scene), m_mode(mode) {
+    Graph(const RenderScene& scene, OsgAccelerator::Mode mode) : m_root(scene.root), m_mode(mode) {
         if (!scene.root) throw Error(scene.sourceFile + ": the OSG accelerators need the scene graph");
+        // What tracing reads of the RenderScene is copied here (as Embree
+        // copies its vertices), so the accelerator does not depend on where
+        // the RenderScene object lives: a PreparedScene may be moved (into
+        // the sweep's cache, out of a function) or the scene dropped.
+        m_positions = scene.positions;
+        m_triangles = scene.triangles;
+        m_instances.reserve(scene.drawables.size());
+        for (const DrawableRecord& rec : scene.drawables)
+            m_instances.push_back({rec.nodePath, rec.firstTriangle, scene.materials[rec.material].castShadow});
         for (uint32_t r = 0; r < scene.drawables.size(); ++r) {
             const osg::Drawable* d = scene.drawables[r].drawable.get();
             auto [it, added] = m_byDrawable.emplace(d, uint32_t(m_geometries.size()));
@@ -193,7 +202,7 @@ public:
             osg::Geometry* geom = const_cast<osg::Drawable*>(g.drawable)->asGeometry();
             if (!geom) throw Error(scene.drawables[g.records[0]].pathString + ": not an osg::Geometry");
             if (mode == OsgAccelerator::Mode::KdTree) m_kdLease.attach(*geom);
-            buildTable(g, *geom);
+            buildTable(scene, g, *geom);
             m_kdTrees += g.kdTree ? 1 : 0;
         }
         precomputeBounds();
@@ -221,7 +230,7 @@ public:
     }
 
     bool useKdTrees() const { return m_mode == OsgAccelerator::Mode::KdTree; }
-    osg::Node* root() const { return m_scene.root.get(); }
+    osg::Node* root() const { return m_root.get(); }
     size_t kdTreeCount() const { return m_kdTrees; }
     uint64_t unmappedHits() const { return m_unmapped.load(std::memory_order_relaxed); }
     const osg::Matrixd& view() const { return m_view; }
@@ -239,8 +248,8 @@ public:
         if (!shadow || g.cast == Cast::All) return true;
         if (g.cast == Cast::None) return false;
         for (uint32_t r : g.records) {
-            const DrawableRecord& rec = m_scene.drawables[r];
-            if (samePath(rec.nodePath, path, parentLen)) return m_scene.materials[rec.material].castShadow;
+            const Instance& inst = m_instances[r];
+            if (samePath(inst.nodePath, path, parentLen)) return inst.castShadow;
         }
         return true;
     }
@@ -280,10 +289,10 @@ public:
         if (n > 0 && h.nodePath.back() == h.drawable.get()) --n;
         bool anyOnPath = false;
         if (g.records.size() > 1)
-            for (uint32_t r : g.records) anyOnPath |= samePath(m_scene.drawables[r].nodePath, h.nodePath, n);
+            for (uint32_t r : g.records) anyOnPath |= samePath(m_instances[r].nodePath, h.nodePath, n);
         auto forEachRecord = [&](auto&& fn) {
             for (uint32_t r : g.records)
-                if (!anyOnPath || samePath(m_scene.drawables[r].nodePath, h.nodePath, n)) fn(m_scene.drawables[r]);
+                if (!anyOnPath || samePath(m_instances[r].nodePath, h.nodePath, n)) fn(m_instances[r]);
         };
 
         Candidate best;
@@ -299,14 +308,14 @@ public:
         };
         const uint32_t p = h.primitiveIndex;
         if (p + 1 < g.primFirst.size())
-            forEachRecord([&](const DrawableRecord& rec) {
+            forEachRecord([&](const Instance& rec) {
                 for (uint32_t k = g.primFirst[p]; k < g.primFirst[p + 1]; ++k)
                     consider(rec.firstTriangle + g.primOrdinals[k]);
             });
         if (bestTri == Hit::kNone) {
             // The table does not know this primitive: search the drawable.
             m_unmapped.fetch_add(1, std::memory_order_relaxed);
-            forEachRecord([&](const DrawableRecord& rec) {
+            forEachRecord([&](const Instance& rec) {
                 for (uint32_t k = 0; k < g.triangleCount; ++k) consider(rec.firstTriangle + k);
             });
         }
@@ -330,10 +339,9 @@ private:
     /// Ray against the plane of RenderScene triangle `tri`, in double, with no
     /// rejection: `outside` says how far the barycentrics leave the triangle.
     Candidate solve(const Ray& ray, uint32_t tri) const {
-        const auto& idx = m_scene.triangles[tri];
+        const auto& idx = m_triangles[tri];
         auto dv = [](const Vec3& p) { return osg::Vec3d(p.x, p.y, p.z); };
-        osg::Vec3d p0 = dv(m_scene.positions[idx[0]]), p1 = dv(m_scene.positions[idx[1]]),
-                   p2 = dv(m_scene.positions[idx[2]]);
+        osg::Vec3d p0 = dv(m_positions[idx[0]]), p1 = dv(m_positions[idx[1]]), p2 = dv(m_positions[idx[2]]);
         osg::Vec3d o = dv(ray.origin), d = dv(ray.dir);
         osg::Vec3d e1 = p1 - p0, e2 = p2 - p0;
         osg::Vec3d pv = d ^ e2;
@@ -350,15 +358,15 @@ private:
         return c;
     }
 
-    void buildTable(GeometryInfo& g, osg::Geometry& geom) {
-        const DrawableRecord& first = m_scene.drawables[g.records[0]];
+    void buildTable(const RenderScene& scene, GeometryInfo& g, osg::Geometry& geom) {
+        const DrawableRecord& first = scene.drawables[g.records[0]];
         g.triangleCount = first.triangleCount;
         for (uint32_t r : g.records)
-            if (m_scene.drawables[r].triangleCount != g.triangleCount)
-                throw Error(m_scene.drawables[r].pathString + ": instances of one drawable differ in triangle count");
+            if (scene.drawables[r].triangleCount != g.triangleCount)
+                throw Error(scene.drawables[r].pathString + ": instances of one drawable differ in triangle count");
         bool castAll = true, castNone = true;
         for (uint32_t r : g.records) {
-            bool casts = m_scene.materials[m_scene.drawables[r].material].castShadow;
+            bool casts = m_instances[r].castShadow;
             castAll &= casts;
             castNone &= !casts;
         }
@@ -445,10 +453,20 @@ private:
                     if (osg::Drawable* d = g.getDrawable(i)) apply(*d);
             }
         } v;
-        m_scene.root->accept(v);
+        m_root->accept(v);
     }
 
-    const RenderScene& m_scene;
+    /// One DrawableRecord as tracing needs it (indexed alike).
+    struct Instance {
+        osg::NodePath nodePath;  // raw pointers into the graph m_root holds
+        uint32_t firstTriangle = 0;
+        bool castShadow = true;
+    };
+
+    osg::ref_ptr<osg::Node> m_root;  // the graph stays alive as long as the accelerator walks it
+    std::vector<Vec3> m_positions;                  // RenderScene::positions
+    std::vector<std::array<uint32_t, 3>> m_triangles;  // RenderScene::triangles
+    std::vector<Instance> m_instances;              // RenderScene::drawables
     OsgAccelerator::Mode m_mode;
     KdLease m_kdLease;  // before the tables, so a throwing constructor still releases the kd-trees
     std::vector<GeometryInfo> m_geometries;

@@ -37,8 +37,9 @@ public:
     /// Builds the per-geometry hit maps and, for Mode::KdTree, attaches
     /// kd-trees to the geometries (once; several accelerators over one
     /// graph share them, and the last one to go restores the graph).
-    /// `scene` and its graph must outlive the accelerator, and nothing may
-    /// edit the graph while it traces. Constructing and destroying a KdTree
+    /// What tracing reads of `scene` is copied and its graph referenced
+    /// (osg::ref_ptr), so the RenderScene may be moved or destroyed after
+    /// construction; nothing may edit the graph while it traces. Constructing and destroying a KdTree
     /// accelerator set Drawable shapes (osg::Drawable::setShape): no other
     /// thread may walk the graph with OSG's own intersection visitor (GUI
     /// picking) at those moments. Throws specula::Error.

@@ -42,6 +42,8 @@ bool renderImage(const Tracer& tracer, ThreadPool& pool, int tileSize, Image& ou
                  const RenderControl& control = {});
 
 /// A loaded, prepared and built scene, ready to be rendered repeatedly.
+/// Movable with any accelerator: none refers to `scene` by address
+/// (createAccelerator). A Tracer over it does, so make Tracers after moving.
 struct PreparedScene {
     RenderScene scene;
     std::unique_ptr<Accelerator> accel;

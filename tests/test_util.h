@@ -90,6 +90,9 @@ int runSpecula(const std::string& args, std::string* output = nullptr, const std
 class TraceScene {
 public:
     TraceScene(osg::Node* root, const RenderSettings& settings);
+    // The Tracer refers to m_ps.scene and m_settings by address: not movable.
+    TraceScene(const TraceScene&) = delete;
+    TraceScene& operator=(const TraceScene&) = delete;
     /// Colour of pixel (x, y), as the renderer computes it.
     Vec3 pixel(int x, int y, TraceRecorder* rec = nullptr);
     /// Colour seen along the ray from the camera's eye through world point `target`.
