@@ -427,6 +427,7 @@ TEST(VerbMatrixCoverage, EveryVerbOfTheHelpHasACase) {
     std::set<std::string> listed;
     std::istringstream in(r.out);
     for (std::string line; std::getline(in, line);) {
+        if (line.rfind("  specula ", 0) != 0) continue;  // the usage lines
         std::istringstream words(line);
         std::string first, verb;
         if (words >> first >> verb && first == "specula" && verb.rfind("--", 0) != 0) listed.insert(verb);
