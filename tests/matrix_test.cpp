@@ -8,8 +8,8 @@
 //  - VerbMatrix (the `specula` binary): every verb of `specula help` with
 //    every accelerator on every scene; exit code 0 and well-formed output,
 //    checked against the same computation in-process where there is one.
-// Scene, accelerator and verb are in each case's name (CTest runs the cases
-// in parallel); a failing flag combination is named in the failure.
+// Scene and accelerator are in each case's name (CTest runs the cases in
+// parallel); a failing flag combination or verb is named in the failure.
 #include "core/extract.h"
 #include "core/loader.h"
 #include "core/osg_accel.h"
@@ -283,14 +283,8 @@ Image inProcessRender(const std::string& path, const RenderSettings& s) {
     return renderPrepared(ps, s, pool).image;
 }
 
-using VerbCase = std::tuple<std::string, std::string, AccelKind>;
-
-class VerbMatrix : public ::testing::TestWithParam<VerbCase> {};
-
-}  // namespace
-
-TEST_P(VerbMatrix, ExitsZeroWithWellFormedOutput) {
-    const auto& [verb, path, accel] = GetParam();
+/// One verb on one scene with one accelerator: exit 0 and well-formed output.
+void checkVerb(const std::string& verb, const std::string& path, AccelKind accel) {
     test::TempDir dir;
     const std::string scene = test::shellQuote(path), flags = sizeFlags(accel);
     const std::string accelName = toString(accel);
@@ -380,13 +374,25 @@ TEST_P(VerbMatrix, ExitsZeroWithWellFormedOutput) {
     }
 }
 
-INSTANTIATE_TEST_SUITE_P(Verbs, VerbMatrix,
-                         ::testing::Combine(::testing::ValuesIn(kSceneVerbs), ::testing::ValuesIn(bundledScenes()),
-                                            ::testing::ValuesIn(kAccels)),
+using VerbCase = std::tuple<std::string, AccelKind>;
+class VerbMatrix : public ::testing::TestWithParam<VerbCase> {};
+
+}  // namespace
+
+// A case per scene and accelerator, the verbs inside it (a failure names
+// its verb): a case's process start costs as much as a verb's run.
+TEST_P(VerbMatrix, EveryVerbExitsZeroWithWellFormedOutput) {
+    const auto& [path, accel] = GetParam();
+    for (const std::string& verb : kSceneVerbs) {
+        SCOPED_TRACE("specula " + verb);
+        checkVerb(verb, path, accel);
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, VerbMatrix,
+                         ::testing::Combine(::testing::ValuesIn(bundledScenes()), ::testing::ValuesIn(kAccels)),
                          [](const ::testing::TestParamInfo<VerbCase>& i) {
-                             std::string verb = std::get<0>(i.param);
-                             std::replace(verb.begin(), verb.end(), '-', '_');
-                             return verb + "_" + caseName(std::get<1>(i.param)) + "_" + toString(std::get<2>(i.param));
+                             return caseName(std::get<0>(i.param)) + "_" + toString(std::get<1>(i.param));
                          });
 
 namespace {
