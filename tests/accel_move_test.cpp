@@ -6,8 +6,8 @@
 // that crashed: sweeps with the OSG accelerators (kdtree, none, and all
 // three as an axis) on the default scene, in-process and through the
 // `specula` binary.
-#include "core/loader.h"
-#include "core/sweep.h"
+#include "core/scene/loader.h"
+#include "eval/sweep.h"
 #include "tests/test_util.h"
 
 #include <nlohmann/json.hpp>

@@ -10,9 +10,9 @@
 //    checked against the same computation in-process where there is one.
 // Scene and accelerator are in each case's name (CTest runs the cases in
 // parallel); a failing flag combination or verb is named in the failure.
-#include "core/extract.h"
-#include "core/loader.h"
-#include "core/osg_accel.h"
+#include "core/scene/extract.h"
+#include "core/scene/loader.h"
+#include "core/accel/osg_accel.h"
 #include "tests/test_util.h"
 
 #include <nlohmann/json.hpp>

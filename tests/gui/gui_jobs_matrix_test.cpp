@@ -5,8 +5,8 @@
 // that killed the window: Run sweep with the accelerator set to kdtree or
 // none on the default scene (the sweep's scene cache moved prepared scenes
 // the OSG accelerators referred to by address).
-#include "core/loader.h"
-#include "core/thread_pool.h"
+#include "core/scene/loader.h"
+#include "core/base/thread_pool.h"
 #include "tests/gui/gui_test_util.h"
 
 #include <gtest/gtest.h>
