@@ -1,6 +1,7 @@
 #include "panels/light_panel.h"
 
 #include "app/gui/scene_edits.h"
+#include "app/gui/layout.h"
 #include "app/gui/widgets.h"
 #include "core/scene/extract.h"
 
@@ -122,13 +123,16 @@ void draw(AppState& app, Commands& cmd) {
     ImGui::SameLine();
     ImGui::TextDisabled(headlightUsed ? "(in use)" : "(not used)");
     if (ImGui::Button("Add light")) cmd.addLight();
+    noteControl("Add light");
     ImGui::SameLine();
     ImGui::TextDisabled("%zu LightSource nodes", lights.size());
     ImGui::Separator();
     if (lights.empty()) ImGui::TextDisabled("The scene has no LightSource.");
     bool changed = false;
+    pushItemWidthForLabel("attenuation c/l/q");
     for (const LightNode& n : lights) changed |= drawLight(app, cmd, n);
-    if (changed) cmd.sceneEdited(EditScope::Shading);
+    ImGui::PopItemWidth();
+    if (changed) cmd.sceneEdited(EditScope::Shading, "light");
     ImGui::End();
 }
 

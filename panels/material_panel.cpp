@@ -165,6 +165,7 @@ void draw(AppState& app, Commands& cmd) {
     osg::Node* node = path.back();
     ImGui::Text("%s  %s", nodeName(node).c_str(), node->className());
     bool changed = false;
+    pushItemWidthForLabel("transmissiveColor");
 
     MaterialSlot slot = effectiveMaterial(path);
     if (ImGui::CollapsingHeader("osg::Material", ImGuiTreeNodeFlags_DefaultOpen)) {
@@ -190,11 +191,13 @@ void draw(AppState& app, Commands& cmd) {
             changed |= drawMaterial(*slot.material);
         }
     }
+    const bool materialChanged = changed;
     if (ImGui::CollapsingHeader("Photorealism", ImGuiTreeNodeFlags_DefaultOpen)) {
         ImGui::TextDisabled("strings \"Photorealism: Material.<key> <values>\" on this node");
         changed |= drawPhotorealism(app, *node, path);
     }
-    if (changed) cmd.sceneEdited(EditScope::Shading);
+    ImGui::PopItemWidth();
+    if (changed) cmd.sceneEdited(EditScope::Shading, materialChanged ? "material" : "Photorealism");
     ImGui::End();
 }
 

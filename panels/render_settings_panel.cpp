@@ -1,5 +1,6 @@
 #include "panels/render_settings_panel.h"
 
+#include "app/gui/layout.h"
 #include "app/gui/widgets.h"
 #include "core/render/preset.h"
 #include "core/base/thread_pool.h"
@@ -62,7 +63,7 @@ void drawPresets(AppState& app) {
         if (g_presets.names.empty()) ImGui::TextDisabled("no presets found");
         ImGui::EndCombo();
     }
-    ImGui::SameLine();
+    sameLineIfFits(buttonWidth("Rescan"));
     if (ImGui::SmallButton("Rescan")) g_presets.loaded = false;
 }
 
@@ -76,7 +77,7 @@ void drawResolution(RenderSettings& s) {
     static const R kSizes[] = {{"320x180", 320, 180}, {"510x302 (thesis)", 510, 302}, {"640x360", 640, 360},
                                {"1280x720", 1280, 720}, {"1920x1080", 1920, 1080}};
     for (size_t i = 0; i < sizeof kSizes / sizeof kSizes[0]; ++i) {
-        if (i) ImGui::SameLine();
+        if (i) sameLineIfFits(buttonWidth(kSizes[i].name));
         if (ImGui::SmallButton(kSizes[i].name)) {
             s.width = kSizes[i].w;
             s.height = kSizes[i].h;
@@ -90,10 +91,16 @@ void drawStatus(AppState& app, Commands& cmd) {
     std::string text = std::string(toString(p.state));
     if (p.passScale > 1) text += " (1/" + std::to_string(p.passScale) + " preview)";
     ImGui::ProgressBar(p.state == RenderState::Done ? 1.f : f, ImVec2(-1, 0), text.c_str());
-    if (p.job) ImGui::TextDisabled("job %llu, BVH %s", (unsigned long long)p.job, p.accelReused ? "reused" : "built");
+    noteControl("render progress");
     if (ImGui::Button("Restart render")) cmd.restartRender();
+    noteControl("Restart render");
     ImGui::SameLine();
     if (ImGui::Button("Cancel")) cmd.cancelRender();
+    noteControl("Cancel render");
+    if (p.job) {
+        sameLineIfFits(ImGui::CalcTextSize("job 0000, BVH reused").x);
+        ImGui::TextDisabled("job %llu, BVH %s", (unsigned long long)p.job, p.accelReused ? "reused" : "built");
+    }
 }
 
 }  // namespace
@@ -104,6 +111,10 @@ void draw(AppState& app, Commands& cmd) {
         return;
     }
     RenderSettings& s = app.edit;
+    // Progress and restart first: they stay on screen however short the window.
+    drawStatus(app, cmd);
+    ImGui::Separator();
+    pushItemWidthForLabel("samples/pixel", true);
     drawPresets(app);
     drawResolution(s);
     ImGui::SliderInt("depth", &s.depth, 0, 16);
@@ -129,14 +140,17 @@ void draw(AppState& app, Commands& cmd) {
     enumCombo("glass shadows", s.glassShadows, kGlass);
     ImGui::Checkbox("headlight", &s.headlight);
 
-    if (!app.settingsError.empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", app.settingsError.c_str());
+    if (!app.settingsError.empty()) {
+        ImGui::PushTextWrapPos(0.f);
+        ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", app.settingsError.c_str());
+        ImGui::PopTextWrapPos();
+    }
     if (app.userCamera) {
         ImGui::TextDisabled("camera: follows the GL view");
         ImGui::SameLine();
         if (ImGui::SmallButton("Home")) cmd.resetCamera();
     }
-    ImGui::Separator();
-    drawStatus(app, cmd);
+    ImGui::PopItemWidth();
     ImGui::End();
 }
 

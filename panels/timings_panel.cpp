@@ -1,5 +1,6 @@
 #include "panels/timings_panel.h"
 
+#include "app/gui/layout.h"
 #include "app/gui/widgets.h"
 
 #include <imgui.h>
@@ -17,30 +18,32 @@ constexpr size_t kPlotPoints = 200;
 void drawLast(const TimingRecord& r) {
     ImGui::Text("%dx%d, depth %d, %s, %d threads", r.settings.width, r.settings.height, r.settings.depth,
                 toString(r.settings.accel), r.threads);
-    if (ImGui::BeginTable("stages", 2, ImGuiTableFlags_SizingFixedFit)) {
-        auto rowOf = [](const char* name, const std::string& value) {
-            ImGui::TableNextRow();
+    // Name/value pairs two to a row, so the figures fit a short panel.
+    std::vector<std::pair<const char*, std::string>> cells;
+    if (r.times.load > 0) cells.emplace_back("load", formatSeconds(r.times.load));
+    cells.emplace_back("prepare", formatSeconds(r.times.prepare));
+    cells.emplace_back("build", r.accelReused ? std::string("0 (reused)") : formatSeconds(r.times.build));
+    cells.emplace_back("render", formatSeconds(r.times.render));
+    cells.emplace_back("total", formatSeconds(r.times.total()));
+    char speed[32];
+    std::snprintf(speed, sizeof speed, "%.2f Mrays/s", r.mraysPerSecond());
+    cells.emplace_back("speed", speed);
+    if (r.editToImage > 0) cells.emplace_back("edit to image", formatSeconds(r.editToImage));
+    if (ImGui::BeginTable("stages", 4, ImGuiTableFlags_SizingFixedFit)) {
+        for (size_t i = 0; i < cells.size(); ++i) {
+            if (i % 2 == 0) ImGui::TableNextRow();
             ImGui::TableNextColumn();
-            ImGui::TextUnformatted(name);
+            ImGui::TextDisabled("%s", cells[i].first);
             ImGui::TableNextColumn();
-            ImGui::TextUnformatted(value.c_str());
-        };
-        if (r.times.load > 0) rowOf("load", formatSeconds(r.times.load));
-        rowOf("prepare", formatSeconds(r.times.prepare));
-        rowOf("build", r.accelReused ? std::string("0 (BVH reused)") : formatSeconds(r.times.build));
-        rowOf("render", formatSeconds(r.times.render));
-        rowOf("total", formatSeconds(r.times.total()));
-        if (r.editToImage > 0) rowOf("edit to image", formatSeconds(r.editToImage));
-        char rays[160];
-        std::snprintf(rays, sizeof rays, "%s primary, %s shadow, %s reflection, %s refraction",
-                      formatCount(r.rays.primary).c_str(), formatCount(r.rays.shadow).c_str(),
-                      formatCount(r.rays.reflection).c_str(), formatCount(r.rays.refraction).c_str());
-        rowOf("rays", rays);
-        char speed[32];
-        std::snprintf(speed, sizeof speed, "%.2f Mrays/s", r.mraysPerSecond());
-        rowOf("speed", speed);
+            ImGui::TextUnformatted(cells[i].second.c_str());
+        }
         ImGui::EndTable();
     }
+    ImGui::PushTextWrapPos(0.f);
+    ImGui::TextDisabled("rays: %s primary, %s shadow, %s reflection, %s refraction", formatCount(r.rays.primary).c_str(),
+                        formatCount(r.rays.shadow).c_str(), formatCount(r.rays.reflection).c_str(),
+                        formatCount(r.rays.refraction).c_str());
+    ImGui::PopTextWrapPos();
 }
 
 void drawPlot(const TimingHistory& h) {
@@ -112,22 +115,31 @@ void draw(AppState& app, Commands& cmd) {
         return;
     }
     // Export works on an empty history too (it writes the header).
-    ImGui::SetNextItemWidth(-170);
+    // The last render's figures first: they are what the panel is for.
+    const TimingRecord* last = app.history.lastComplete();
+    if (last) {
+        drawLast(*last);
+        noteControl("timing figures");
+    } else {
+        ImGui::TextDisabled(app.hasScene() ? "No completed render yet" : "No scene loaded");
+    }
+    ImGui::Separator();
+    // Export works on an empty history too (it writes the header).
+    const ImGuiStyle& st = ImGui::GetStyle();
+    ImGui::SetNextItemWidth(std::max(80.f, ImGui::GetContentRegionAvail().x - buttonWidth("Export") -
+                                               buttonWidth("Clear") - 2 * st.ItemSpacing.x));
     ImGui::InputText("##path", &app.exportPath);
+    if (ImGui::IsItemHovered())
+        ImGui::SetTooltip("format by extension: .md Markdown, .csv CSV, else JSON (now %s)",
+                          toString(exportFormatFor(app.exportPath)));
     ImGui::SameLine();
     if (ImGui::Button("Export")) cmd.exportTimings(app.exportPath);
     ImGui::SameLine();
     if (ImGui::Button("Clear")) app.history.clear();
-    ImGui::TextDisabled("format by extension: .md Markdown, .csv CSV, else JSON (%s)",
-                        toString(exportFormatFor(app.exportPath)));
-    ImGui::Separator();
-    const TimingRecord* last = app.history.lastComplete();
     if (!last) {
-        ImGui::TextDisabled(app.hasScene() ? "No completed render yet" : "No scene loaded");
         ImGui::End();
         return;
     }
-    drawLast(*last);
     drawPlot(app.history);
     drawTable(app.history);
     ImGui::End();

@@ -20,13 +20,7 @@ const ImU32 kFront = IM_COL32(255, 170, 40, 255), kOther = IM_COL32(150, 150, 16
             kAxis = IM_COL32(200, 200, 200, 255), kGrid = IM_COL32(90, 90, 100, 255),
             kApplied = IM_COL32(255, 255, 255, 255);
 
-std::string variedText(const SweepRow& r) {
-    std::string s;
-    for (const auto& [k, v] : r.varied) s += (s.empty() ? "" : " ") + k + "=" + v;
-    return s.empty() ? "base" : s;
-}
-
-std::string num(double v) { return text::fmt("%.4g", v); }
+std::string num(double v) { return plotNumber(v); }
 
 void drawPlot(AppState& app, TradeoffState& t, const SweepResult& r) {
     ImVec2 avail = ImGui::GetContentRegionAvail();

@@ -4,6 +4,7 @@
 /// extraction, the live render settings and the copy the settings panel
 /// edits, the selection, the traced image as displayed, the log, the timing
 /// history and the render progress. UI thread only; no GL, no Embree.
+#include "app/gui/edit_history.h"
 #include "app/gui/log.h"
 #include "app/gui/render_controller.h"
 #include "app/gui/timing_history.h"
@@ -115,6 +116,11 @@ struct AppState {
     std::string settingsError;    // why `edit` was not applied
     CameraOverride initialCamera; // from the command line; "Home" returns to it
     bool userCamera = false;      // the GL view's camera was moved; live.camera follows it
+    /// Changes when the session sets the camera itself (undo, a preset's
+    /// camera): the GL view takes live.camera (or the home camera) then.
+    uint64_t cameraVersion = 0;
+    /// Undo / redo: the graph and camera after every edit of the document.
+    EditHistory edits;
 
     Selection selection;
     bool revealSelection = false;  // the tree panel opens and scrolls to the selection once

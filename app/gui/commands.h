@@ -25,9 +25,10 @@ struct Command {
     enum class Kind {
         Load, Save, SceneEdited, Restart, Cancel, SaveImage, ExportTimings, PickPixel, ResetCamera, Quit,
         AddLight, RemoveLight, StartSweep, CancelSweep,
+        Undo, Redo, HistoryJump, RevertToFile,
     };
     Kind kind = Kind::Restart;
-    std::string path;
+    std::string path;  // Load, Save, ...; SceneEdited: what was edited, for the undo history
     EditScope scope = EditScope::Shading;
     int x = 0, y = 0;
     osg::ref_ptr<osg::Node> node;  // RemoveLight: the LightSource
@@ -45,11 +46,21 @@ public:
     void load(const std::string& path) { push(Command::of(Command::Kind::Load, path)); }
     /// Saves as .osgt; an empty path saves to the document's own path.
     void save(const std::string& path = "") { push(Command::of(Command::Kind::Save, path)); }
-    void sceneEdited(EditScope scope = EditScope::Shading) {
-        Command c = Command::of(Command::Kind::SceneEdited);
+    /// `what` names the edit in the undo history ("light", "material", ...).
+    void sceneEdited(EditScope scope = EditScope::Shading, const std::string& what = "") {
+        Command c = Command::of(Command::Kind::SceneEdited, what);
         c.scope = scope;
         push(c);
     }
+    /// Edit > Undo / Redo, a step of the history list, Revert to file.
+    void undo() { push(Command::of(Command::Kind::Undo)); }
+    void redo() { push(Command::of(Command::Kind::Redo)); }
+    void historyJump(int step) {
+        Command c = Command::of(Command::Kind::HistoryJump);
+        c.x = step;
+        push(c);
+    }
+    void revertToFile() { push(Command::of(Command::Kind::RevertToFile)); }
     void restartRender() { push(Command::of(Command::Kind::Restart)); }
     void cancelRender() { push(Command::of(Command::Kind::Cancel)); }
     void saveImage(const std::string& path) { push(Command::of(Command::Kind::SaveImage, path)); }

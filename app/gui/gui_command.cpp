@@ -14,16 +14,19 @@ int guiCommand(int argc, char** argv) {
     values.insert({"--screenshot", "--frames", "--save-result", "--save-gl", "--layout-json", "--timeout", "--ini",
                    "--window", "--bench-repeat", "--pick"});
     std::set<std::string> switches = cli::renderSwitchFlags();
-    switches.insert({"--bench-edit", "--no-ini"});
+    switches.insert({"--bench-edit", "--no-ini", "--debug-ui"});
     cli::Args a = cli::parseArgs(argc, argv, 2, values, switches);
     if (a.positional.size() > 1) throw Error("gui: expected at most one SCENE file");
 
     WorkbenchOptions o;
     o.benchEdit = a.has("--bench-edit");
+    o.debugMenu = a.has("--debug-ui");
     if (o.benchEdit) {
         // The edit benchmark's defaults: 640x360; flags still override.
         o.settings.width = 640;
         o.settings.height = 360;
+        o.windowWidth = 1280;  // the window its figures were measured with
+        o.windowHeight = 800;
     }
     cli::applyRenderFlags(a, o.settings);
     if (a.positional.empty()) {

@@ -96,6 +96,8 @@ bool Session::openGraph(osg::ref_ptr<osg::Node> root, const std::string& path, d
     m_state.inspectedBefore.reset();
     m_state.sceneWarnings = warnings;
     m_state.scene.reset();  // a new document: never the same geometry generation as the old one
+    m_state.edits.reset(root.get(), m_state.live.camera, false);
+    ++m_state.cameraVersion;
     adopt(scene, t2 - t1);
     for (size_t i = 0; i < warnings.size() && i < kMaxWarningsLogged; ++i) m_state.log.warning(warnings[i]);
     if (warnings.size() > kMaxWarningsLogged)
@@ -156,9 +158,12 @@ void Session::submit(const std::string& reason, bool lowResFirst, double editTim
     m_lastJob = m_controller.submit(std::move(job));
 }
 
-void Session::sceneEdited(EditScope scope) {
+void Session::sceneEdited(EditScope scope, const std::string& what) {
     if (!m_state.doc) return;
     double t0 = nowSeconds();
+    const char* fallback = scope == EditScope::Camera ? "camera" : scope == EditScope::Geometry ? "geometry" : "edit";
+    m_state.edits.record(what.empty() ? fallback : what, m_state.doc->root.get(), scope != EditScope::Camera,
+                         m_state.live.camera, m_state.userCamera, t0);
     if (scope != EditScope::Camera) m_state.doc->dirty = true;
     std::shared_ptr<const RenderScene> scene;
     double prep = 0;
@@ -179,14 +184,15 @@ void Session::setUserCamera(const CameraDef& c) {
     m_state.live.camera.up = c.up;
     m_state.live.camera.fovyDeg = c.fovyDeg;
     m_state.edit.camera = m_state.live.camera;
-    sceneEdited(EditScope::Camera);
+    sceneEdited(EditScope::Camera, "camera");
 }
 
 void Session::resetCamera() {
     m_state.userCamera = false;
     m_state.live.camera = m_state.initialCamera;
     m_state.edit.camera = m_state.initialCamera;
-    sceneEdited(EditScope::Camera);
+    ++m_state.cameraVersion;
+    sceneEdited(EditScope::Camera, "home camera");
 }
 
 bool Session::saveScene(const std::string& pathIn) {
@@ -209,6 +215,7 @@ bool Session::saveScene(const std::string& pathIn) {
     }
     m_state.doc->path = path;
     m_state.doc->dirty = false;
+    m_state.edits.markSaved();
     m_state.savePath = path;
     m_state.log.info("saved " + path);
     return true;
@@ -330,6 +337,7 @@ void Session::applySettingsEdit() {
 void Session::execute(Commands& cmd) {
     bool edited = false;
     EditScope scope = EditScope::Shading;
+    std::string what;
     for (const Command& c : cmd.take()) {
         switch (c.kind) {
         case Command::Kind::Load: loadScene(c.path); break;
@@ -337,8 +345,13 @@ void Session::execute(Commands& cmd) {
         case Command::Kind::SceneEdited:
             // Several edits in one frame: one extraction, the widest scope.
             if (!edited || c.scope == EditScope::Geometry) scope = c.scope;
+            if (!c.path.empty()) what = c.path;
             edited = true;
             break;
+        case Command::Kind::Undo: undo(); break;
+        case Command::Kind::Redo: redo(); break;
+        case Command::Kind::HistoryJump: jumpToHistory(size_t(std::max(c.x, 0))); break;
+        case Command::Kind::RevertToFile: revertToFile(); break;
         case Command::Kind::Restart: restart(); break;
         case Command::Kind::Cancel: m_controller.cancel(); break;
         case Command::Kind::SaveImage: saveImage(c.path); break;
@@ -375,12 +388,13 @@ void Session::execute(Commands& cmd) {
                 break;
             }
             if (!edited) scope = EditScope::Shading;
+            what = c.kind == Command::Kind::AddLight ? "add light" : "remove light";
             edited = true;
             break;
         }
         }
     }
-    if (edited) sceneEdited(scope);
+    if (edited) sceneEdited(scope, what);
 }
 
 void Session::update() {

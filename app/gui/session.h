@@ -48,8 +48,17 @@ public:
     /// Back to the scene's own camera (the command line's, or OSG's home position).
     void resetCamera();
 
-    /// Re-extracts after an edit of the graph and restarts the render.
-    void sceneEdited(EditScope scope);
+    /// Re-extracts after an edit of the graph and restarts the render;
+    /// records the edit (named `what`) in the undo history.
+    void sceneEdited(EditScope scope, const std::string& what = "");
+    /// Edit > Undo / Redo / a step of the history list: restores the graph
+    /// and camera of that step (the BVH is kept when the triangles are).
+    /// False when there is nothing to go back or forward to.
+    bool undo();
+    bool redo();
+    bool jumpToHistory(size_t step);
+    /// Reads the document's file again, as a new (undoable) step.
+    bool revertToFile();
     void restart(const std::string& reason = "restart");
     bool saveScene(const std::string& path);
     /// Writes what the result view shows: the colour, or the selected AOV
@@ -80,6 +89,11 @@ private:
     void adopt(std::shared_ptr<const RenderScene> scene, double prepareSeconds);
     void submit(const std::string& reason, bool lowResFirst, double editTime, StageTimes times);
     void applySettingsEdit();
+    /// Puts a history step's graph (a copy of it) and camera in place and re-renders.
+    void restore(const HistoryEntry& e, const osg::Node* currentGraph, const std::string& why);
+    /// Replaces the document's graph, keeping the selection where the same
+    /// child indices lead in the new one.
+    void replaceRoot(osg::ref_ptr<osg::Node> root);
     /// Once a frame: takes a finished AOV computation, starts one when the
     /// selected buffer is out of date and the render is done, rebuilds the shown picture.
     void updateAov();

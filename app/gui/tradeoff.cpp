@@ -1,10 +1,19 @@
 #include "app/gui/tradeoff.h"
 
 #include "app/gui/app_state.h"
+#include "eval/format.h"
 
 #include <algorithm>
 
 namespace specula::gui {
+
+std::string variedText(const SweepRow& r) {
+    std::string s;
+    for (const auto& [k, v] : r.varied) s += (s.empty() ? "" : " ") + k + "=" + v;
+    return s.empty() ? "base" : s;
+}
+
+std::string plotNumber(double v) { return text::fmt("%.4g", v); }
 
 Plot plotOf(const SweepResult& r) {
     Plot p;
@@ -41,8 +50,8 @@ bool applyPoint(AppState& app, size_t k) {
     s.camera = app.edit.camera;  // the view stays where the user put it
     app.edit = s;
     t.applied = int(k);
-    app.log.info("trade-off: applied " + variedText(row) + " (" + num(row.timeMedian) + " s, RMSE " +
-                 num(row.error.rmse) + ")");
+    app.log.info("trade-off: applied " + variedText(row) + " (" + plotNumber(row.timeMedian) + " s, RMSE " +
+                 plotNumber(row.error.rmse) + ")");
     return true;
 }
 

@@ -15,6 +15,11 @@ namespace specula::gui {
 
 struct AppState;
 
+/// A sweep row as the panel and the log name it: "depth=4 spp=1", or "base".
+std::string variedText(const SweepRow& r);
+/// A time or error figure, 4 significant digits.
+std::string plotNumber(double v);
+
 struct PlotPoint {
     size_t row = 0;           // index into SweepResult::rows
     double time = 0;          // the row's median render time [s]

@@ -2,6 +2,7 @@
 
 #include <imgui.h>
 
+#include <algorithm>
 #include <cstdio>
 
 namespace specula::gui {
@@ -25,6 +26,22 @@ bool dragVec4(const char* label, osg::Vec4& p, float speed) {
     if (!ImGui::DragFloat4(label, v, speed)) return false;
     p.set(v[0], v[1], v[2], v[3]);
     return true;
+}
+
+void pushItemWidthForLabel(const char* widestLabel, bool withHelpMarker) {
+    const ImGuiStyle& st = ImGui::GetStyle();
+    float label = ImGui::CalcTextSize(widestLabel).x + st.ItemInnerSpacing.x;
+    if (withHelpMarker) label += ImGui::CalcTextSize("(?)").x + st.ItemSpacing.x;
+    ImGui::PushItemWidth(std::max(60.f, ImGui::GetContentRegionAvail().x - label - 2.f));
+}
+
+void sameLineIfFits(float width) {
+    const float right = ImGui::GetWindowPos().x + ImGui::GetWindowContentRegionMax().x;
+    if (ImGui::GetItemRectMax().x + ImGui::GetStyle().ItemSpacing.x + width <= right) ImGui::SameLine();
+}
+
+float buttonWidth(const char* label) {
+    return ImGui::CalcTextSize(label, nullptr, true).x + 2 * ImGui::GetStyle().FramePadding.x;
 }
 
 void helpMarker(const char* text) {

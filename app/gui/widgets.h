@@ -14,6 +14,15 @@ bool dragVec3(const char* label, osg::Vec3& v, float speed = 0.01f);
 bool dragVec4(const char* label, osg::Vec4& v, float speed = 0.01f);
 /// A "(?)" marker showing `text` when hovered.
 void helpMarker(const char* text);
+/// Item width from the space left in the window: everything but room for
+/// `widestLabel` (and a "(?)" marker after it), so no label is cut at the
+/// right edge. Pair with ImGui::PopItemWidth().
+void pushItemWidthForLabel(const char* widestLabel, bool withHelpMarker = false);
+/// SameLine() when an item `width` wide still fits on the current line;
+/// otherwise the next item starts a new line.
+void sameLineIfFits(float width);
+/// The width of a (small) button labelled `label`.
+float buttonWidth(const char* label);
 /// "12.3 ms" below a second, "1.23 s" above.
 std::string formatSeconds(double s);
 /// "1.2M", "345k", "12".

@@ -33,6 +33,8 @@ namespace specula::gui {
 namespace {
 
 constexpr double kFramePeriod = 1.0 / 60.0;  // frame pacing while something changes
+constexpr double kIdleTimeout = 30.0;        // longest sleep while idle (a lost wake-up costs this much)
+constexpr int kSettleFrames = 2;             // frames drawn after an input before sleeping again
 
 void glfwError(int code, const char* text) { std::fprintf(stderr, "specula gui: GLFW error %d: %s\n", code, text); }
 
@@ -94,7 +96,18 @@ Workbench::Workbench(const WorkbenchOptions& options) : m_options(options), m_se
                     "without a screen, run it under xvfb-run)");
     // No profile hints: Debian's OSG draws with the fixed-function pipeline,
     // which a core profile does not have: in one it draws nothing.
-    m_window = glfwCreateWindow(options.windowWidth, options.windowHeight, "Specula workbench", nullptr, nullptr);
+    int width = options.windowWidth, height = options.windowHeight;
+    if (width <= 0 || height <= 0) {
+        // Fits the screen it opens on: 90 % of the primary monitor, at most 1600x1000.
+        width = 1280;
+        height = 800;
+        if (GLFWmonitor* m = glfwGetPrimaryMonitor())
+            if (const GLFWvidmode* mode = glfwGetVideoMode(m)) {
+                width = std::min(1600, std::max(320, int(mode->width * 0.9)));
+                height = std::min(1000, std::max(240, int(mode->height * 0.9)));
+            }
+    }
+    m_window = glfwCreateWindow(width, height, "Specula workbench", nullptr, nullptr);
     if (!m_window) {
         glfwTerminate();
         throw Error("the workbench could not create its OpenGL window (GLFW)");
@@ -107,6 +120,7 @@ Workbench::Workbench(const WorkbenchOptions& options) : m_options(options), m_se
     ImGuiIO& io = ImGui::GetIO();
     io.IniFilename = m_options.iniPath.empty() ? nullptr : m_options.iniPath.c_str();
     ImGui::StyleColorsDark();
+    m_layout.install();  // before the first frame reads the ini file
     ImGui_ImplGlfw_InitForOpenGL(m_window, true);
     ImGui_ImplOpenGL3_Init("#version 130");
 
@@ -141,37 +155,12 @@ Workbench::~Workbench() {
     glfwTerminate();
 }
 
-void Workbench::defaultLayout(const char* name) {
-    // The first-run layout (the ini file keeps the user's afterwards):
-    // tree and material on the left, GL view and result in the middle with
-    // timings and log below, lights and settings on the right.
-    ImVec2 d = ImGui::GetIO().DisplaySize;
-    const float top = ImGui::GetFrameHeight();
-    const float h = d.y - top;
-    const float left = std::floor(d.x * 0.22f), right = std::floor(d.x * 0.25f);
-    const float mid = d.x - left - right;
-    const float viewH = std::floor(h * 0.38f), bottom = h - 2 * viewH;
-    struct Rect { float x, y, w, h; };
-    Rect r{0, top, 300, 300};
-    std::string n = name;
-    if (n == "Scene") r = {0, top, left, std::floor(h * 0.4f)};
-    else if (n == "Material") r = {0, top + std::floor(h * 0.4f), left, std::floor(h * 0.3f)};
-    else if (n == "Ray inspector") r = {0, top + std::floor(h * 0.7f), left, h - std::floor(h * 0.7f)};
-    else if (n == "GL View") r = {left, top, mid, viewH};
-    else if (n == "Result") r = {left, top + viewH, mid, viewH};
-    else if (n == "Timings") r = {left, top + 2 * viewH, std::floor(mid * 0.55f), bottom};
-    else if (n == "Log") r = {left + std::floor(mid * 0.55f), top + 2 * viewH, mid - std::floor(mid * 0.55f), bottom};
-    else if (n == "Lights") r = {left + mid, top, right, std::floor(h * 0.5f)};
-    else if (n == "Render Settings") r = {left + mid, top + std::floor(h * 0.5f), right, h - std::floor(h * 0.5f)};
-    else if (n == "Trade-off") r = {left, top + viewH, mid, h - viewH};  // over the result and the timings
-    ImGui::SetNextWindowPos(ImVec2(r.x, r.y), ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowSize(ImVec2(r.w, r.h), ImGuiCond_FirstUseEver);
-}
-
 void Workbench::drawMenu() {
     AppState& app = m_session.state();
     ImGuiIO& io = ImGui::GetIO();
     if (!io.WantTextInput && io.KeyCtrl) {
+        if (ImGui::IsKeyPressed(GLFW_KEY_Z)) io.KeyShift ? m_commands.redo() : m_commands.undo();
+        if (ImGui::IsKeyPressed(GLFW_KEY_Y)) m_commands.redo();
         if (ImGui::IsKeyPressed(GLFW_KEY_O)) m_openPopup = true;
         if (ImGui::IsKeyPressed(GLFW_KEY_S) && app.doc) m_commands.save();
         if (ImGui::IsKeyPressed(GLFW_KEY_Q)) m_commands.quit();
@@ -191,6 +180,26 @@ void Workbench::drawMenu() {
         if (ImGui::MenuItem("Quit", "Ctrl+Q")) m_commands.quit();
         ImGui::EndMenu();
     }
+    if (ImGui::BeginMenu("Edit")) {
+        const EditHistory& h = app.edits;
+        const std::string undoLabel = h.canUndo() ? "Undo " + h.entries()[h.current()].label : "Undo";
+        const std::string redoLabel = h.canRedo() ? "Redo " + h.entries()[h.current() + 1].label : "Redo";
+        if (ImGui::MenuItem(undoLabel.c_str(), "Ctrl+Z", false, h.canUndo())) m_commands.undo();
+        if (ImGui::MenuItem(redoLabel.c_str(), "Ctrl+Shift+Z", false, h.canRedo())) m_commands.redo();
+        if (ImGui::BeginMenu("History", app.doc != nullptr)) {
+            // Newest first; clicking a step restores it (later steps stay, for redo).
+            for (size_t i = h.entries().size(); i-- > 0;) {
+                std::string item = std::to_string(i) + "  " + h.entries()[i].label;
+                if (ImGui::MenuItem(item.c_str(), nullptr, i == h.current())) m_commands.historyJump(int(i));
+            }
+            ImGui::EndMenu();
+        }
+        ImGui::Separator();
+        if (ImGui::MenuItem("Revert to file", nullptr, false, app.doc != nullptr)) m_commands.revertToFile();
+        if (ImGui::IsItemHovered() && app.doc)
+            ImGui::SetTooltip("Read %s again (undoable)", app.doc->path.c_str());
+        ImGui::EndMenu();
+    }
     if (ImGui::BeginMenu("View")) {
         PanelVisibility& p = app.panels;
         ImGui::MenuItem("GL view", nullptr, &p.glView);
@@ -204,7 +213,8 @@ void Workbench::drawMenu() {
         ImGui::MenuItem("Ray inspector", nullptr, &p.inspector);
         ImGui::MenuItem("Trade-off", nullptr, &p.tradeoff);
         ImGui::Separator();
-        ImGui::MenuItem("ImGui demo", nullptr, &p.demo);
+        if (ImGui::MenuItem("Reset layout")) m_layout.reset();
+        if (m_options.debugMenu) ImGui::MenuItem("ImGui demo", nullptr, &p.demo);
         ImGui::EndMenu();
     }
     if (ImGui::BeginMenu("Render")) {
@@ -344,6 +354,22 @@ void Workbench::syncGlView() {
     if (!app.scene) return;
     m_glView->setSize(app.live.width, app.live.height);
     m_glView->setHeadlight(app.live.headlight);
+    if (app.cameraVersion != m_shownCameraVersion) {
+        // The session set the camera (undo, a preset): the GL view follows.
+        m_shownCameraVersion = app.cameraVersion;
+        const CameraOverride& c = app.live.camera;
+        if (app.userCamera && c.eye && c.center && c.up && c.fovyDeg) {
+            const Vec3d o = app.scene->origin;
+            CameraDef d;
+            d.eye = (*c.eye - o).toFloat();
+            d.center = (*c.center - o).toFloat();
+            d.up = *c.up;
+            d.fovyDeg = *c.fovyDeg;
+            m_glView->setCamera(d, o);
+        } else {
+            m_haveShownHome = false;
+        }
+    }
     if (!app.userCamera && (!m_haveShownHome || !sameCamera(app.scene->camera, m_shownHome))) {
         m_glView->setCamera(app.scene->camera, app.scene->origin);
         m_shownHome = app.scene->camera;
@@ -355,13 +381,20 @@ void Workbench::syncGlView() {
 }
 
 void Workbench::frame() {
-    const double start = nowSeconds();
     AppState& app = m_session.state();
-    const bool rendering = isRendering(app.progress) || m_session.controller().busy();
-    if (m_idleWait)
-        glfwWaitEventsTimeout(0.25);
-    else
+    if (m_idleWait) {
+        // Nothing changes and nothing runs: sleep until input, or until a
+        // background job (render pass, AOV buffers, sweep) posts an empty
+        // event. The timeout only guards against a lost wake-up.
+        glfwWaitEventsTimeout(kIdleTimeout);
+        m_settleFrames = kSettleFrames;  // ImGui reacts to input over a frame or two
+    } else {
         glfwPollEvents();
+    }
+    const double start = nowSeconds();
+    ++m_framesDrawn;
+    m_lastDrawStart = start;
+    const bool rendering = isRendering(app.progress) || m_session.controller().busy();
     if (glfwWindowShouldClose(m_window)) handleQuit();
 
     ImGui_ImplOpenGL3_NewFrame();
@@ -369,26 +402,28 @@ void Workbench::frame() {
     ImGui::NewFrame();
     drawMenu();
     PanelVisibility& p = app.panels;
-    if (p.sceneTree) defaultLayout("Scene"), scene_tree_panel::draw(app, m_commands);
-    if (p.material) defaultLayout("Material"), material_panel::draw(app, m_commands);
-    if (p.lights) defaultLayout("Lights"), light_panel::draw(app, m_commands);
-    if (p.renderSettings) defaultLayout("Render Settings"), render_settings_panel::draw(app, m_commands);
-    if (p.timings) defaultLayout("Timings"), timings_panel::draw(app, m_commands);
-    if (p.log) defaultLayout("Log"), log_panel::draw(app, m_commands);
-    if (p.glView) defaultLayout("GL View"), m_glView->drawWindow(app, m_commands);
+    clearNotedControls();
+    if (p.sceneTree) m_layout.before("Scene"), scene_tree_panel::draw(app, m_commands);
+    if (p.material) m_layout.before("Material"), material_panel::draw(app, m_commands);
+    if (p.lights) m_layout.before("Lights"), light_panel::draw(app, m_commands);
+    if (p.renderSettings) m_layout.before("Render Settings"), render_settings_panel::draw(app, m_commands);
+    if (p.timings) m_layout.before("Timings"), timings_panel::draw(app, m_commands);
+    if (p.log) m_layout.before("Log"), log_panel::draw(app, m_commands);
+    if (p.glView) m_layout.before("GL View"), m_glView->drawWindow(app, m_commands);
     if (p.result) {
-        defaultLayout("Result");
+        m_layout.before("Result");
         m_resultView->drawWindow(app, m_commands, m_glView->textureId(), m_glView->width(), m_glView->height());
     }
     if (p.inspector) {
-        defaultLayout("Ray inspector");
+        m_layout.before("Ray inspector");
         inspector_panel::draw(app, m_commands);
     }
     if (p.tradeoff) {
-        defaultLayout("Trade-off");
+        m_layout.before("Trade-off");
         tradeoff_panel::draw(app, m_commands);
     }
-    if (p.demo) ImGui::ShowDemoWindow(&p.demo);
+    if (p.demo && m_options.debugMenu) ImGui::ShowDemoWindow(&p.demo);
+    m_layout.after();
     drawPopups();
     ImGui::Render();
     const double tPanels = nowSeconds();
@@ -458,8 +493,9 @@ void Workbench::frame() {
                       app.aov.computing;
     // Nothing to show: sleep until input (or a quarter second). Otherwise
     // pace to 60 Hz, as vsync does not under Xvfb.
+    if (m_settleFrames > 0) --m_settleFrames;
     m_idleWait = m_options.waitWhenIdle && !busy && !automated && !m_glView->pendingRedraw() &&
-                 app.resultDirty.empty();
+                 app.resultDirty.empty() && m_settleFrames == 0 && !ImGui::IsAnyMouseDown();
     if (!m_idleWait) {
         // Waiting for events rather than sleeping: input, or the end of a
         // render pass, starts the next frame without waiting out the period.

@@ -7,6 +7,7 @@
 /// edit-latency benchmark.
 #include "app/gui/commands.h"
 #include "app/gui/gl_viewport.h"
+#include "app/gui/layout.h"
 #include "app/gui/result_view.h"
 #include "app/gui/session.h"
 
@@ -22,7 +23,10 @@ struct WorkbenchOptions {
     std::string scene;             // empty: no scene
     RenderSettings settings;
     std::string iniPath;           // ImGui layout file; empty: none (automation)
-    int windowWidth = 1280, windowHeight = 800;
+    /// 0: fit the primary monitor (90 % of it, at most 1600x1000).
+    int windowWidth = 0, windowHeight = 0;
+    /// View > ImGui demo (a debug aid: `specula gui --debug-ui`).
+    bool debugMenu = false;
     /// Sleep in glfwWaitEvents when nothing changes (interactive use); tests turn it off.
     bool waitWhenIdle = true;
 
@@ -70,6 +74,7 @@ public:
     GlViewport& glView() { return *m_glView; }
     ResultView& resultView() { return *m_resultView; }
     Commands& commands() { return m_commands; }
+    Layout& layout() { return m_layout; }
     const FrameStats& stats() const { return m_stats; }
     bool closing() const { return m_done; }
     GLFWwindow* window() const { return m_window; }
@@ -79,12 +84,16 @@ public:
     const std::vector<uint8_t>& capture() const { return m_screenshot; }
     /// The "unsaved edits" question is on screen (quit or open with a dirty scene).
     bool askingAboutUnsavedEdits() const { return m_askingUnsaved; }
+    /// Frames drawn so far, and when the last one started (idle tests).
+    uint64_t framesDrawn() const { return m_framesDrawn; }
+    double lastDrawStart() const { return m_lastDrawStart; }
+    /// The next frame() sleeps until an event (nothing to redraw).
+    bool waitingForEvents() const { return m_idleWait; }
 
 private:
     void drawMenu();
     void drawPopups();
     void drawStatusLine();
-    void defaultLayout(const char* window);
     void syncGlView();
     void handleQuit();
     bool automationStep();  // true when the run should end
@@ -98,10 +107,12 @@ private:
     std::unique_ptr<ResultView> m_resultView;
     Commands m_commands;
     FrameStats m_stats;
+    Layout m_layout;
 
     osg::Node* m_shownRoot = nullptr;
     CameraDef m_shownHome;
     bool m_haveShownHome = false;
+    uint64_t m_shownCameraVersion = 0;
     bool m_done = false;
     bool m_quitPrompt = false, m_quitConfirmed = false;
     bool m_openPopup = false;
@@ -109,6 +120,9 @@ private:
     bool m_discardPrompt = false;
     bool m_askingUnsaved = false;
     bool m_idleWait = false;
+    int m_settleFrames = 0;
+    uint64_t m_framesDrawn = 0;
+    double m_lastDrawStart = 0;
     double m_lastFrameStart = 0;
     int m_exitCode = 0;
     int m_framesAfterDone = 0;

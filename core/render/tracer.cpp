@@ -217,7 +217,7 @@ inline LightGeometry lightGeometry(const Light& light, Vec3 p, Vec3 n) {
 }
 
 /// The shadow ray from the hit towards the light (t = 1 at a positional light).
-inline Ray shadowRayTo(const Light& light, const OffsetOrigins& origins, Vec3 l) {
+inline Ray shadowRayTo(const Light& light, OffsetOrigins& origins, Vec3 l) {
     Ray r;
     r.origin = origins.forDirection(l);
     if (light.directional) {
@@ -243,7 +243,7 @@ inline float specularFactor(SpecularModel model, Vec3 n, Vec3 l, Vec3 v, float n
 }  // namespace
 
 template <bool kRecord>
-void Tracer::shadeLight(const SurfaceHit& sh, const MaterialSide& side, Vec3 n, Vec3 v, const OffsetOrigins& origins,
+void Tracer::shadeLight(const SurfaceHit& sh, const MaterialSide& side, Vec3 n, Vec3 v, OffsetOrigins& origins,
                         size_t li, Vec4& sum, Vec4& spec, RayCounts& counts, TraceRecorder* rec, int recId) const {
     const Material& mat = *sh.material;
     const Light& light = m_scene.lights[li];

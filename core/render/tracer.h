@@ -160,7 +160,7 @@ private:
     /// One light's ambient, diffuse and specular terms at the hit, added to
     /// `sum` and `spec`, with its shadow ray and culling rules.
     template <bool kRecord>
-    void shadeLight(const SurfaceHit& sh, const MaterialSide& side, Vec3 n, Vec3 v, const OffsetOrigins& origins,
+    void shadeLight(const SurfaceHit& sh, const MaterialSide& side, Vec3 n, Vec3 v, OffsetOrigins& origins,
                     size_t li, Vec4& sum, Vec4& spec, RayCounts& counts, TraceRecorder* rec, int recId) const;
     template <bool kRecord>
     Vec3 shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, RayCounts& counts,

@@ -98,7 +98,8 @@ TEST(GuiViews, SelectionIsHighlightedInTheGlView) {
 }
 
 // The layout is kept in the ini file: written when the workbench closes,
-// and a window's position there is where the next session puts it.
+// and the position there of a window the user placed is where the next
+// session puts it.
 TEST(GuiViews, LayoutIsKeptInTheIniFile) {
     REQUIRE_DISPLAY();
     const std::string ini = test::tempDir("ini") + "/workbench.ini";
@@ -118,6 +119,8 @@ TEST(GuiViews, LayoutIsKeptInTheIniFile) {
     std::regex timingsPos(R"((\[Window\]\[Timings\]\nPos=)-?\d+,-?\d+)");
     ASSERT_TRUE(std::regex_search(s, timingsPos)) << s;
     s = std::regex_replace(s, timingsPos, "$01123,456");
+    // As if the user had placed it there (untouched panels follow the tiling).
+    s += "\n[SpeculaLayout][Placed]\nTimings=1\n";
     std::ofstream(ini) << s;
     {
         Workbench wb(o);

@@ -1,0 +1,71 @@
+#include "app/gui/edit_history.h"
+
+#include <osg/CopyOp>
+
+#include <cstdint>
+
+namespace specula::gui {
+
+osg::ref_ptr<osg::Node> snapshotGraph(osg::Node* root) {
+    if (!root) return nullptr;
+    // Everything an edit changes is copied; geometry data and images are shared.
+    const osg::CopyOp op(osg::CopyOp::DEEP_COPY_NODES | osg::CopyOp::DEEP_COPY_DRAWABLES |
+                         osg::CopyOp::DEEP_COPY_STATESETS | osg::CopyOp::DEEP_COPY_STATEATTRIBUTES |
+                         osg::CopyOp::DEEP_COPY_TEXTURES | osg::CopyOp::DEEP_COPY_USERDATA |
+                         osg::CopyOp::DEEP_COPY_CALLBACKS);
+    return static_cast<osg::Node*>(root->clone(op));
+}
+
+void EditHistory::reset(osg::Node* root, const CameraOverride& camera, bool userCamera, const std::string& label) {
+    m_entries.clear();
+    HistoryEntry e;
+    e.label = label;
+    e.graph = snapshotGraph(root);
+    e.camera = camera;
+    e.userCamera = userCamera;
+    m_entries.push_back(std::move(e));
+    m_current = 0;
+    m_saved = 0;
+}
+
+void EditHistory::record(const std::string& label, osg::Node* root, bool graphChanged, const CameraOverride& camera,
+                         bool userCamera, double now, double coalesceSeconds) {
+    if (m_entries.empty()) {
+        reset(root, camera, userCamera);
+        return;
+    }
+    m_entries.resize(m_current + 1);  // what could be redone goes
+    if (m_saved > m_current) m_saved = SIZE_MAX;
+    const bool coalesce = m_current > 0 && m_entries[m_current].label == label &&
+                          now - m_entries[m_current].time < coalesceSeconds && m_saved != m_current;
+    HistoryEntry e;
+    e.label = label;
+    // A camera move leaves the graph as the current step has it.
+    e.graph = graphChanged ? snapshotGraph(root) : m_entries[m_current].graph;
+    e.camera = camera;
+    e.userCamera = userCamera;
+    e.time = now;
+    if (coalesce) {
+        m_entries[m_current] = std::move(e);
+        return;
+    }
+    m_entries.push_back(std::move(e));
+    m_current = m_entries.size() - 1;
+    if (m_entries.size() > kMaxEntries) {
+        m_entries.erase(m_entries.begin());
+        --m_current;
+        m_saved = m_saved == 0 || m_saved == SIZE_MAX ? SIZE_MAX : m_saved - 1;
+    }
+}
+
+const HistoryEntry* EditHistory::undo() { return canUndo() ? &m_entries[--m_current] : nullptr; }
+
+const HistoryEntry* EditHistory::redo() { return canRedo() ? &m_entries[++m_current] : nullptr; }
+
+const HistoryEntry* EditHistory::jumpTo(size_t index) {
+    if (index >= m_entries.size() || index == m_current) return nullptr;
+    m_current = index;
+    return &m_entries[m_current];
+}
+
+}  // namespace specula::gui

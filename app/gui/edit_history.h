@@ -1,0 +1,62 @@
+#pragma once
+/// The workbench's undo history: after every scene edit (lights, materials,
+/// Photorealism keys, transforms, structural edits, the camera) a snapshot
+/// of the graph and the camera. Undo and redo restore a snapshot; the render
+/// scene is re-extracted from it, so an unchanged triangle set keeps the BVH
+/// as any edit does. A snapshot copies nodes, drawables, state sets, state
+/// attributes and user data (what edits change) and shares vertex arrays,
+/// primitive sets and images with the graph (which edits never change in
+/// place), so it costs little more than the node count.
+#include "core/base/options.h"
+
+#include <osg/Node>
+#include <osg/ref_ptr>
+
+#include <string>
+#include <vector>
+
+namespace specula::gui {
+
+struct HistoryEntry {
+    std::string label;               // what the edit was ("light", "material", "camera", ...)
+    osg::ref_ptr<osg::Node> graph;   // the graph after it (never edited itself)
+    CameraOverride camera;           // the render camera after it
+    bool userCamera = false;         // the GL view's camera (else the scene's own)
+    double time = 0;                 // when it was recorded (coalescing)
+};
+
+/// A copy of `root` an edit of the original cannot reach (see above).
+osg::ref_ptr<osg::Node> snapshotGraph(osg::Node* root);
+
+class EditHistory {
+public:
+    /// A new document: the history is its state as opened.
+    void reset(osg::Node* root, const CameraOverride& camera, bool userCamera, const std::string& label = "opened");
+    /// After an edit: drops what could be redone, then appends. An edit of
+    /// the same kind within `coalesceSeconds` of the last one (a slider being
+    /// dragged, the trackball moving) replaces it instead, so one gesture is
+    /// one step. A camera-only entry shares the graph of the one before.
+    void record(const std::string& label, osg::Node* root, bool graphChanged, const CameraOverride& camera,
+                bool userCamera, double now, double coalesceSeconds = 0.75);
+    bool canUndo() const { return m_current > 0; }
+    bool canRedo() const { return m_current + 1 < m_entries.size(); }
+    /// The entry to restore, or null at either end; the current step moves.
+    const HistoryEntry* undo();
+    const HistoryEntry* redo();
+    const HistoryEntry* jumpTo(size_t index);
+    const std::vector<HistoryEntry>& entries() const { return m_entries; }
+    size_t current() const { return m_current; }
+    const HistoryEntry* currentEntry() const { return m_entries.empty() ? nullptr : &m_entries[m_current]; }
+    /// The step the file on disk holds (saved or opened), for the dirty flag.
+    void markSaved() { m_saved = m_current; }
+    bool atSaved() const { return m_saved == m_current; }
+    /// Oldest entries go beyond this many steps.
+    static constexpr size_t kMaxEntries = 100;
+
+private:
+    std::vector<HistoryEntry> m_entries;
+    size_t m_current = 0;
+    size_t m_saved = 0;  // SIZE_MAX: no entry matches the file
+};
+
+}  // namespace specula::gui
