@@ -1,11 +1,13 @@
 #include "panels/render_settings_panel.h"
 
+#include "app/gui/command_line.h"
 #include "app/gui/layout.h"
 #include "app/gui/widgets.h"
 #include "core/render/preset.h"
 #include "core/base/thread_pool.h"
 
 #include <imgui.h>
+#include <imgui_stdlib.h>
 
 namespace specula::gui::render_settings_panel {
 
@@ -37,7 +39,7 @@ struct PresetList {
 };
 PresetList g_presets;  // read from disk on first use and on "Rescan"
 
-void drawPresets(AppState& app) {
+void drawPresets(AppState& app, Commands& cmd) {
     if (!g_presets.loaded) {
         try {
             g_presets.names = listPresets();
@@ -48,23 +50,32 @@ void drawPresets(AppState& app) {
     }
     if (ImGui::BeginCombo("preset", "apply a preset...")) {
         for (const std::string& n : g_presets.names)
-            if (ImGui::Selectable(n.c_str())) {
-                RenderSettings s = app.edit;
-                try {
-                    loadPreset(n, s);
-                    s.camera = app.edit.camera;  // the view stays where the user put it
-                    app.edit = s;
-                    app.log.info("preset " + n + " applied");
-                } catch (const std::exception& e) {
-                    app.settingsError = e.what();
-                    app.log.error(e.what());
-                }
-            }
+            if (ImGui::Selectable(n.c_str())) cmd.applyPreset(n);
         if (g_presets.names.empty()) ImGui::TextDisabled("no presets found");
         ImGui::EndCombo();
     }
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("--preset NAME; a preset with a camera also sets the view");
     sameLineIfFits(buttonWidth("Rescan"));
     if (ImGui::SmallButton("Rescan")) g_presets.loaded = false;
+    ImGui::InputText("##presetname", &app.presetName);
+    sameLineIfFits(buttonWidth("Save as preset"));
+    if (ImGui::SmallButton("Save as preset")) {
+        cmd.savePreset(app.presetName);
+        g_presets.loaded = false;
+    }
+    if (ImGui::IsItemHovered())
+        ImGui::SetTooltip("Every setting and the camera, as `specula preset save NAME` writes them");
+    if (ImGui::SmallButton("Copy as command line") && app.doc) {
+        app.commandLine = viewCommandLine(app, baseName(app.doc->path) + ".png");
+        ImGui::SetClipboardText(app.commandLine.c_str());
+    }
+    if (ImGui::IsItemHovered())
+        ImGui::SetTooltip("The view (camera and settings) as a `specula render` command, to the clipboard");
+    if (!app.commandLine.empty()) {
+        ImGui::PushTextWrapPos(0.f);
+        ImGui::TextDisabled("%s", app.commandLine.c_str());
+        ImGui::PopTextWrapPos();
+    }
 }
 
 void drawResolution(RenderSettings& s) {
@@ -115,7 +126,7 @@ void draw(AppState& app, Commands& cmd) {
     drawStatus(app, cmd);
     ImGui::Separator();
     pushItemWidthForLabel("samples/pixel", true);
-    drawPresets(app);
+    drawPresets(app, cmd);
     drawResolution(s);
     ImGui::SliderInt("depth", &s.depth, 0, 16);
     helpMarker("Bounces after the primary hit (mirror and glass). Default 2, as the thesis. Ctrl+click to type up to 64.");

@@ -146,6 +146,9 @@ struct AppState {
 
     // Text fields of the panels (kept here so they survive frames).
     std::string savePath, imagePath = "specula-result.png", exportPath = "specula-timings.md";
+    std::string presetName = "my-view";
+    std::string program = "specula";  // the first word of a copied command line (the workbench: its own binary)
+    std::string commandLine;  // the last "Copy as command line", shown under the button
 
     bool hasScene() const { return doc && scene; }
     /// aov.buffers describe the current extraction and the live settings.

@@ -25,7 +25,7 @@ struct Command {
     enum class Kind {
         Load, Save, SceneEdited, Restart, Cancel, SaveImage, ExportTimings, PickPixel, ResetCamera, Quit,
         AddLight, RemoveLight, StartSweep, CancelSweep,
-        Undo, Redo, HistoryJump, RevertToFile,
+        Undo, Redo, HistoryJump, RevertToFile, ApplyPreset, SavePreset,
     };
     Kind kind = Kind::Restart;
     std::string path;  // Load, Save, ...; SceneEdited: what was edited, for the undo history
@@ -61,6 +61,10 @@ public:
         push(c);
     }
     void revertToFile() { push(Command::of(Command::Kind::RevertToFile)); }
+    /// A preset (name or file): its settings, and its camera when it has one.
+    void applyPreset(const std::string& nameOrFile) { push(Command::of(Command::Kind::ApplyPreset, nameOrFile)); }
+    /// The live settings and camera as a preset NAME in the user's preset folder.
+    void savePreset(const std::string& name) { push(Command::of(Command::Kind::SavePreset, name)); }
     void restartRender() { push(Command::of(Command::Kind::Restart)); }
     void cancelRender() { push(Command::of(Command::Kind::Cancel)); }
     void saveImage(const std::string& path) { push(Command::of(Command::Kind::SaveImage, path)); }

@@ -352,6 +352,8 @@ void Session::execute(Commands& cmd) {
         case Command::Kind::Redo: redo(); break;
         case Command::Kind::HistoryJump: jumpToHistory(size_t(std::max(c.x, 0))); break;
         case Command::Kind::RevertToFile: revertToFile(); break;
+        case Command::Kind::ApplyPreset: applyPreset(c.path); break;
+        case Command::Kind::SavePreset: savePreset(c.path); break;
         case Command::Kind::Restart: restart(); break;
         case Command::Kind::Cancel: m_controller.cancel(); break;
         case Command::Kind::SaveImage: saveImage(c.path); break;

@@ -59,6 +59,14 @@ public:
     bool jumpToHistory(size_t step);
     /// Reads the document's file again, as a new (undoable) step.
     bool revertToFile();
+    /// Applies a preset's settings; a camera in it (any of eye, center, up,
+    /// fovy) replaces those of the current view, which the GL view then shows.
+    bool applyPreset(const std::string& nameOrFile);
+    /// Writes the live settings and camera as preset `name` (userPresetDir()).
+    bool savePreset(const std::string& name);
+    /// The current view as a `specula render` command line writing `out`
+    /// (the program word: AppState::program).
+    std::string commandLine(const std::string& out) const;
     void restart(const std::string& reason = "restart");
     bool saveScene(const std::string& path);
     /// Writes what the result view shows: the colour, or the selected AOV

@@ -132,6 +132,9 @@ Workbench::Workbench(const WorkbenchOptions& options) : m_options(options), m_se
     m_glView = std::make_unique<GlViewport>(options.settings.width, options.settings.height);
     m_resultView = std::make_unique<ResultView>();
     m_startTime = nowSeconds();
+    std::error_code ec;
+    const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+    if (!ec) m_session.state().program = exe.string();  // a copied command line runs this very binary
     if (!options.scene.empty()) m_session.loadScene(options.scene);
 }
 

@@ -1,0 +1,80 @@
+#include "app/gui/command_line.h"
+
+#include "app/gui/app_state.h"
+
+#include <cctype>
+#include <filesystem>
+#include <cstdio>
+
+namespace specula::gui {
+
+namespace {
+
+// %.17g gives back the same double, %.9g the same float.
+std::string point(Vec3d v) {
+    char b[96];
+    std::snprintf(b, sizeof b, "%.17g,%.17g,%.17g", v.x, v.y, v.z);
+    return b;
+}
+
+std::string vec(Vec3 v) {
+    char b[64];
+    std::snprintf(b, sizeof b, "%.9g,%.9g,%.9g", double(v.x), double(v.y), double(v.z));
+    return b;
+}
+
+std::string real(float f) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.9g", double(f));
+    return b;
+}
+
+}  // namespace
+
+std::string shellQuote(const std::string& w) {
+    bool plain = !w.empty();
+    for (char c : w)
+        if (!(std::isalnum(static_cast<unsigned char>(c)) || std::string("_./,=+-:@%").find(c) != std::string::npos))
+            plain = false;
+    if (plain) return w;
+    std::string q = "'";
+    for (char c : w) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return q + "'";
+}
+
+std::string renderCommandLine(const std::string& program, const std::string& scene, const RenderSettings& s,
+                              const std::string& out) {
+    std::string c = shellQuote(program) + " render " + shellQuote(scene);
+    auto flag = [&](const char* name, const std::string& value) { c += std::string(" ") + name + " " + shellQuote(value); };
+    flag("--width", std::to_string(s.width));
+    flag("--height", std::to_string(s.height));
+    flag("--depth", std::to_string(s.depth));
+    flag("--spp", std::to_string(s.spp));
+    flag("--tile", std::to_string(s.tileSize));
+    flag("--accel", toString(s.accel));
+    flag("--mip", toString(s.mip));
+    flag("--specular", toString(s.specular));
+    flag("--fresnel", toString(s.fresnel));
+    flag("--shadow-through-glass", toString(s.glassShadows));
+    if (!s.headlight) c += " --no-headlight";
+    if (!s.cullExact) c += " --no-cull";
+    if (!s.cullSpotCone) c += " --no-cull-spot";
+    if (!s.cullBackFacing) c += " --no-cull-back-facing";
+    if (s.cullThreshold != 0.f) flag("--cull-threshold", real(s.cullThreshold));
+    // The thread count changes no pixel (every pixel is computed on its own), so it is left out.
+    if (s.camera.eye) flag("--eye", point(*s.camera.eye));
+    if (s.camera.center) flag("--center", point(*s.camera.center));
+    if (s.camera.up) flag("--up", vec(*s.camera.up));
+    if (s.camera.fovyDeg) flag("--fovy", real(*s.camera.fovyDeg));
+    flag("--out", out);
+    return c;
+}
+
+std::string viewCommandLine(const AppState& app, const std::string& out) {
+    if (!app.doc) return "";
+    std::error_code ec;
+    const std::string scene = std::filesystem::absolute(app.doc->path, ec).string();
+    return renderCommandLine(app.program, ec ? app.doc->path : scene, app.live, out);
+}
+
+}  // namespace specula::gui

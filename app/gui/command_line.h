@@ -1,0 +1,25 @@
+#pragma once
+/// The workbench's view as a `specula render` command line: the scene file,
+/// every setting that changes the image and the camera (eye, center, up,
+/// fovy) with digits enough to give back the same doubles and floats, so
+/// the command writes exactly the image the workbench shows.
+#include "core/render/settings.h"
+
+#include <string>
+
+namespace specula::gui {
+
+/// `specula render SCENE --width .. --out OUT`, each word quoted for a
+/// POSIX shell where needed. `program` is the first word.
+std::string renderCommandLine(const std::string& program, const std::string& scene, const RenderSettings& s,
+                              const std::string& out);
+
+struct AppState;
+/// The workbench's current view (AppState::program, the document's file as
+/// an absolute path, the live settings and camera); "" with no scene.
+std::string viewCommandLine(const AppState& app, const std::string& out);
+
+/// A word as a POSIX shell reads it back unchanged ('…' when needed).
+std::string shellQuote(const std::string& word);
+
+}  // namespace specula::gui
