@@ -223,7 +223,9 @@ void draw(AppState& app, Commands&) {
         return;
     }
     if (!tree || tree->roots.empty()) {
+        ImGui::PushTextWrapPos(0.f);
         ImGui::TextDisabled("No pixel picked: click a pixel in the result view");
+        ImGui::PopTextWrapPos();
         ImGui::End();
         return;
     }

@@ -33,6 +33,11 @@ bool enumCombo(const char* label, E& value, const E (&values)[N]) {
     return changed;
 }
 
+/// The hovered setting's command-line flag (the same setting in `specula render`).
+void flagTip(const char* flag) {
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", flag);
+}
+
 struct PresetList {
     std::vector<std::string> names;
     bool loaded = false;
@@ -80,7 +85,9 @@ void drawPresets(AppState& app, Commands& cmd) {
 
 void drawResolution(RenderSettings& s) {
     int size[2] = {s.width, s.height};
-    if (ImGui::InputInt2("resolution", size, ImGuiInputTextFlags_EnterReturnsTrue)) {
+    const bool sizeEntered = ImGui::InputInt2("resolution", size, ImGuiInputTextFlags_EnterReturnsTrue);
+    flagTip("--width W --height H (Enter applies)");
+    if (sizeEntered) {
         s.width = size[0];
         s.height = size[1];
     }
@@ -129,27 +136,37 @@ void draw(AppState& app, Commands& cmd) {
     drawPresets(app, cmd);
     drawResolution(s);
     ImGui::SliderInt("depth", &s.depth, 0, 16);
+    flagTip("--depth N");
     helpMarker("Bounces after the primary hit (mirror and glass). Default 2, as the thesis. Ctrl+click to type up to 64.");
     ImGui::SliderInt("samples/pixel", &s.spp, 1, 64);
+    flagTip("--spp N");
     int hw = ThreadPool::hardwareThreads();
     ImGui::SliderInt("threads", &s.threads, 0, std::max(hw * 2, 2));
+    flagTip("--threads N");
     helpMarker("0: one per hardware thread.");
     ImGui::SliderInt("tile size", &s.tileSize, 4, 128);
+    flagTip("--tile N");
 
     static const AccelKind kAccels[] = {AccelKind::Embree, AccelKind::KdTree, AccelKind::None};
     enumCombo("accelerator", s.accel, kAccels);
+    flagTip("--accel embree|kdtree|none");
     helpMarker("embree: Embree BVH. kdtree / none: OSG's intersection visitor with or without kd-trees "
                "(the thesis's two paths; far slower).");
     static const MipMode kMips[] = {MipMode::Off, MipMode::Nearest, MipMode::Trilinear, MipMode::Aniso};
     enumCombo("mip mode", s.mip, kMips);
+    flagTip("--mip off|nearest|trilinear|aniso");
     static const SpecularModel kSpecs[] = {SpecularModel::Phong, SpecularModel::Blinn};
     enumCombo("specular", s.specular, kSpecs);
+    flagTip("--specular phong|blinn");
     helpMarker("phong: the thesis's reflection vector. blinn: GL's half vector, as the GL view shows.");
     static const FresnelModel kFresnel[] = {FresnelModel::Exact, FresnelModel::Schlick};
     enumCombo("fresnel", s.fresnel, kFresnel);
+    flagTip("--fresnel exact|schlick");
     static const GlassShadows kGlass[] = {GlassShadows::Opaque, GlassShadows::Tinted};
     enumCombo("glass shadows", s.glassShadows, kGlass);
+    flagTip("--shadow-through-glass opaque|tinted");
     ImGui::Checkbox("headlight", &s.headlight);
+    flagTip("--no-headlight turns it off");
 
     if (!app.settingsError.empty()) {
         ImGui::PushTextWrapPos(0.f);

@@ -117,6 +117,18 @@ void GlViewport::attachTextures() {
     m_redraw = true;
 }
 
+osg::Vec4 rayColour(RaySegment::Type t) {
+    switch (t) {
+    case RaySegment::Type::Primary: return osg::Vec4(1, 1, 1, 1);
+    case RaySegment::Type::Reflection: return osg::Vec4(0.2f, 0.9f, 1, 1);
+    case RaySegment::Type::Refraction: return osg::Vec4(0.75f, 0.4f, 1, 1);
+    case RaySegment::Type::ShadowLit: return osg::Vec4(1, 0.9f, 0.2f, 1);
+    case RaySegment::Type::ShadowBlocked: return osg::Vec4(1, 0.25f, 0.2f, 1);
+    case RaySegment::Type::Normal: return osg::Vec4(0.3f, 1, 0.3f, 1);
+    }
+    return osg::Vec4(1, 1, 1, 1);
+}
+
 void GlViewport::setScene(osg::Node* root, Vec3 background) {
     m_overlay->removeChildren(0, m_overlay->getNumChildren());
     m_highlighted.clear();
@@ -190,17 +202,7 @@ void GlViewport::setRays(const RayTree* tree, int hoveredRay, int hoveredLight, 
     m_rays->setMatrix(osg::Matrixd::translate(tree->origin.x, tree->origin.y, tree->origin.z));
     const float r = sceneRadius > 0 ? sceneRadius : 1.f;
     std::vector<RaySegment> segs = raySegments(*tree, 0.5f * r, 0.05f * r);
-    auto colorOf = [](RaySegment::Type t) {
-        switch (t) {
-        case RaySegment::Type::Primary: return osg::Vec4(1, 1, 1, 1);
-        case RaySegment::Type::Reflection: return osg::Vec4(0.2f, 0.9f, 1, 1);
-        case RaySegment::Type::Refraction: return osg::Vec4(0.75f, 0.4f, 1, 1);
-        case RaySegment::Type::ShadowLit: return osg::Vec4(1, 0.9f, 0.2f, 1);
-        case RaySegment::Type::ShadowBlocked: return osg::Vec4(1, 0.25f, 0.2f, 1);
-        case RaySegment::Type::Normal: return osg::Vec4(0.3f, 1, 0.3f, 1);
-        }
-        return osg::Vec4(1, 1, 1, 1);
-    };
+    auto colorOf = [](RaySegment::Type t) { return rayColour(t); };
     // Two geometries: every segment thin, the hovered ones thick on top.
     for (int pass = 0; pass < 2; ++pass) {
         osg::ref_ptr<osg::Vec3Array> v = new osg::Vec3Array;

@@ -24,6 +24,9 @@
 
 namespace specula::gui {
 
+/// The colour the GL view draws a ray of that kind in (also the Help menu's legend).
+osg::Vec4 rayColour(RaySegment::Type type);
+
 class GlViewport {
 public:
     GlViewport(int width, int height);

@@ -227,8 +227,54 @@ void Workbench::drawMenu() {
         if (ImGui::MenuItem("Trade-off sweep...", nullptr, false, app.hasScene())) app.panels.tradeoff = true;
         ImGui::EndMenu();
     }
+    if (ImGui::BeginMenu("Help")) {
+        drawHelp();
+        ImGui::EndMenu();
+    }
     drawStatusLine();
     ImGui::EndMainMenuBar();
+}
+
+void Workbench::drawHelp() {
+    ImGui::TextDisabled("Controls");
+    static const char* const kControls[][2] = {
+        {"GL view: left drag", "orbit (the trace follows)"},
+        {"GL view: middle drag", "pan"},
+        {"GL view: right drag, wheel", "zoom"},
+        {"Result: click", "pick a pixel: its ray tree in the Ray inspector"},
+        {"Result: wheel / right or middle drag", "zoom about the cursor / pan"},
+        {"Result: compare", "side by side, or wipe (drag the line) against the GL view"},
+        {"Result: second combo", "buffers: depth, normal, albedo, object id, rays, recursion, mip"},
+        {"Ctrl+Z / Ctrl+Shift+Z", "undo / redo an edit (Edit > History)"},
+        {"F5", "restart the render"},
+        {"Ctrl+O / Ctrl+S / Ctrl+Q", "open / save / quit"},
+    };
+    if (ImGui::BeginTable("controls", 2, ImGuiTableFlags_SizingFixedFit)) {
+        for (const auto& c : kControls) {
+            ImGui::TableNextRow();
+            ImGui::TableNextColumn();
+            ImGui::TextUnformatted(c[0]);
+            ImGui::TableNextColumn();
+            ImGui::TextDisabled("%s", c[1]);
+        }
+        ImGui::EndTable();
+    }
+    ImGui::Separator();
+    ImGui::TextDisabled("Rays drawn over the GL view (the picked pixel)");
+    static const std::pair<RaySegment::Type, const char*> kRays[] = {
+        {RaySegment::Type::Primary, "primary ray"},
+        {RaySegment::Type::Reflection, "reflection"},
+        {RaySegment::Type::Refraction, "refraction (glass)"},
+        {RaySegment::Type::ShadowLit, "shadow ray, light reached"},
+        {RaySegment::Type::ShadowBlocked, "shadow ray, blocked"},
+        {RaySegment::Type::Normal, "surface normal"},
+    };
+    for (const auto& [type, name] : kRays) {
+        const osg::Vec4 c = rayColour(type);
+        ImGui::ColorButton(name, ImVec4(c.r(), c.g(), c.b(), 1.f), ImGuiColorEditFlags_NoTooltip);
+        ImGui::SameLine();
+        ImGui::TextUnformatted(name);
+    }
 }
 
 void Workbench::drawStatusLine() {

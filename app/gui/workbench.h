@@ -94,6 +94,7 @@ private:
     void drawMenu();
     void drawPopups();
     void drawStatusLine();
+    void drawHelp();  // the Help menu: controls and the ray colours
     void syncGlView();
     void handleQuit();
     bool automationStep();  // true when the run should end
