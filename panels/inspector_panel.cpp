@@ -230,6 +230,21 @@ void draw(AppState& app, Commands&) {
         return;
     }
     ImGui::Text("Pixel %d, %d", tree->x, tree->y);
+    if (app.picked && app.picked->triangle >= 0 && app.scene &&
+        size_t(app.picked->triangle) < app.scene->triangleSource.size()) {
+        const DrawableRecord& d = app.scene->drawables[app.scene->triangleSource[size_t(app.picked->triangle)].drawable];
+        if (app.selection.node() != d.nodePath.back()) {
+            ImGui::SameLine();
+            if (ImGui::SmallButton("Select the object hit")) {
+                app.selection.set(d.nodePath);
+                app.revealSelection = true;
+            }
+        }
+    }
+    ImGui::SameLine();
+    ImGui::Checkbox("picks select", &app.pickSelects);
+    if (ImGui::IsItemHovered())
+        ImGui::SetTooltip("A click in the result view also selects what it hits (the material panel follows)");
     colorValue("colour", tree->color, true);
     if (previous && previous->x == tree->x && previous->y == tree->y && !previous->roots.empty()) {
         colorValue("before the edit", previous->color, true);

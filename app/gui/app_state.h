@@ -125,6 +125,9 @@ struct AppState {
     Selection selection;
     bool revealSelection = false;  // the tree panel opens and scrolls to the selection once
     std::optional<PickedPixel> picked;
+    /// A pick selects what it hits (and so changes the material panel) only
+    /// when this is on or nothing is selected; else the inspector offers to.
+    bool pickSelects = false;
     /// The ray tree of the picked pixel, re-traced after every finished
     /// render (the pin survives edits), and the one before the last edit.
     std::shared_ptr<const RayTree> inspected, inspectedBefore;

@@ -279,8 +279,10 @@ void Session::pickPixel(int x, int y) {
         if (snap.accel->intersect(tracer.primaryRay(x, y), hit)) {
             p.triangle = int(hit.prim);
             const DrawableRecord& d = m_state.scene->drawables[m_state.scene->triangleSource[hit.prim].drawable];
-            m_state.selection.set(d.nodePath);
-            m_state.revealSelection = true;
+            if (m_state.pickSelects || m_state.selection.empty()) {
+                m_state.selection.set(d.nodePath);
+                m_state.revealSelection = true;
+            }
         }
     }
     m_state.picked = p;

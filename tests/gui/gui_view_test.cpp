@@ -100,3 +100,38 @@ TEST(GuiView, APresetSavedFromTheViewRestoresItsCameraAndSettings) {
 
 }  // namespace
 }  // namespace specula::gui
+
+namespace specula::gui {
+namespace {
+
+// A pick explains a pixel without changing what the material panel edits,
+// unless nothing was selected or the user asks for picks to select.
+TEST(GuiView, APickKeepsTheSelectionUnlessAsked) {
+    Session s(small());
+    test::loadAndRender(s, test::defaultScene());
+    AppState& app = s.state();
+    const DrawableRecord* mirror = nullptr;
+    for (const DrawableRecord& d : app.scene->drawables)
+        if (d.pathString.find("Mirror") != std::string::npos) mirror = &d;
+    ASSERT_NE(mirror, nullptr);
+    // The pixel at the image centre hits something that is not the mirror.
+    int x = -1, y = -1;
+    for (int py = 0; py < small().height && x < 0; ++py)
+        for (int px = 0; px < small().width && x < 0; ++px) {
+            app.selection.clear();
+            s.pickPixel(px, py);
+            if (app.picked->triangle >= 0 && app.selection.node() != mirror->nodePath.back()) x = px, y = py;
+        }
+    ASSERT_GE(x, 0);
+    EXPECT_FALSE(app.selection.empty()) << "with nothing selected a pick selects";
+    app.selection.set(mirror->nodePath);
+    s.pickPixel(x, y);
+    EXPECT_EQ(app.selection.node(), mirror->nodePath.back()) << "the pick changed the selection";
+    ASSERT_NE(app.inspected, nullptr) << "the pick still feeds the inspector";
+    app.pickSelects = true;
+    s.pickPixel(x, y);
+    EXPECT_NE(app.selection.node(), mirror->nodePath.back()) << "picks select when asked to";
+}
+
+}  // namespace
+}  // namespace specula::gui
