@@ -1,10 +1,13 @@
 #include "panels/render_settings_panel.h"
 
+#include "app/gui/command_line.h"
+#include "app/gui/layout.h"
 #include "app/gui/widgets.h"
 #include "core/render/preset.h"
 #include "core/base/thread_pool.h"
 
 #include <imgui.h>
+#include <imgui_stdlib.h>
 
 namespace specula::gui::render_settings_panel {
 
@@ -30,13 +33,18 @@ bool enumCombo(const char* label, E& value, const E (&values)[N]) {
     return changed;
 }
 
+/// The hovered setting's command-line flag (the same setting in `specula render`).
+void flagTip(const char* flag) {
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", flag);
+}
+
 struct PresetList {
     std::vector<std::string> names;
     bool loaded = false;
 };
 PresetList g_presets;  // read from disk on first use and on "Rescan"
 
-void drawPresets(AppState& app) {
+void drawPresets(AppState& app, Commands& cmd) {
     if (!g_presets.loaded) {
         try {
             g_presets.names = listPresets();
@@ -47,28 +55,39 @@ void drawPresets(AppState& app) {
     }
     if (ImGui::BeginCombo("preset", "apply a preset...")) {
         for (const std::string& n : g_presets.names)
-            if (ImGui::Selectable(n.c_str())) {
-                RenderSettings s = app.edit;
-                try {
-                    loadPreset(n, s);
-                    s.camera = app.edit.camera;  // the view stays where the user put it
-                    app.edit = s;
-                    app.log.info("preset " + n + " applied");
-                } catch (const std::exception& e) {
-                    app.settingsError = e.what();
-                    app.log.error(e.what());
-                }
-            }
+            if (ImGui::Selectable(n.c_str())) cmd.applyPreset(n);
         if (g_presets.names.empty()) ImGui::TextDisabled("no presets found");
         ImGui::EndCombo();
     }
-    ImGui::SameLine();
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("--preset NAME; a preset with a camera also sets the view");
+    sameLineIfFits(buttonWidth("Rescan"));
     if (ImGui::SmallButton("Rescan")) g_presets.loaded = false;
+    ImGui::InputText("##presetname", &app.presetName);
+    sameLineIfFits(buttonWidth("Save as preset"));
+    if (ImGui::SmallButton("Save as preset")) {
+        cmd.savePreset(app.presetName);
+        g_presets.loaded = false;
+    }
+    if (ImGui::IsItemHovered())
+        ImGui::SetTooltip("Every setting and the camera, as `specula preset save NAME` writes them");
+    if (ImGui::SmallButton("Copy as command line") && app.doc) {
+        app.commandLine = viewCommandLine(app, baseName(app.doc->path) + ".png");
+        ImGui::SetClipboardText(app.commandLine.c_str());
+    }
+    if (ImGui::IsItemHovered())
+        ImGui::SetTooltip("The view (camera and settings) as a `specula render` command, to the clipboard");
+    if (!app.commandLine.empty()) {
+        ImGui::PushTextWrapPos(0.f);
+        ImGui::TextDisabled("%s", app.commandLine.c_str());
+        ImGui::PopTextWrapPos();
+    }
 }
 
 void drawResolution(RenderSettings& s) {
     int size[2] = {s.width, s.height};
-    if (ImGui::InputInt2("resolution", size, ImGuiInputTextFlags_EnterReturnsTrue)) {
+    const bool sizeEntered = ImGui::InputInt2("resolution", size, ImGuiInputTextFlags_EnterReturnsTrue);
+    flagTip("--width W --height H (Enter applies)");
+    if (sizeEntered) {
         s.width = size[0];
         s.height = size[1];
     }
@@ -76,7 +95,7 @@ void drawResolution(RenderSettings& s) {
     static const R kSizes[] = {{"320x180", 320, 180}, {"510x302 (thesis)", 510, 302}, {"640x360", 640, 360},
                                {"1280x720", 1280, 720}, {"1920x1080", 1920, 1080}};
     for (size_t i = 0; i < sizeof kSizes / sizeof kSizes[0]; ++i) {
-        if (i) ImGui::SameLine();
+        if (i) sameLineIfFits(buttonWidth(kSizes[i].name));
         if (ImGui::SmallButton(kSizes[i].name)) {
             s.width = kSizes[i].w;
             s.height = kSizes[i].h;
@@ -90,10 +109,16 @@ void drawStatus(AppState& app, Commands& cmd) {
     std::string text = std::string(toString(p.state));
     if (p.passScale > 1) text += " (1/" + std::to_string(p.passScale) + " preview)";
     ImGui::ProgressBar(p.state == RenderState::Done ? 1.f : f, ImVec2(-1, 0), text.c_str());
-    if (p.job) ImGui::TextDisabled("job %llu, BVH %s", (unsigned long long)p.job, p.accelReused ? "reused" : "built");
+    noteControl("render progress");
     if (ImGui::Button("Restart render")) cmd.restartRender();
+    noteControl("Restart render");
     ImGui::SameLine();
     if (ImGui::Button("Cancel")) cmd.cancelRender();
+    noteControl("Cancel render");
+    if (p.job) {
+        sameLineIfFits(ImGui::CalcTextSize("job 0000, BVH reused").x);
+        ImGui::TextDisabled("job %llu, BVH %s", (unsigned long long)p.job, p.accelReused ? "reused" : "built");
+    }
 }
 
 }  // namespace
@@ -104,39 +129,56 @@ void draw(AppState& app, Commands& cmd) {
         return;
     }
     RenderSettings& s = app.edit;
-    drawPresets(app);
+    // Progress and restart first: they stay on screen however short the window.
+    drawStatus(app, cmd);
+    ImGui::Separator();
+    pushItemWidthForLabel("samples/pixel", true);
+    drawPresets(app, cmd);
     drawResolution(s);
     ImGui::SliderInt("depth", &s.depth, 0, 16);
+    flagTip("--depth N");
     helpMarker("Bounces after the primary hit (mirror and glass). Default 2, as the thesis. Ctrl+click to type up to 64.");
     ImGui::SliderInt("samples/pixel", &s.spp, 1, 64);
+    flagTip("--spp N");
     int hw = ThreadPool::hardwareThreads();
     ImGui::SliderInt("threads", &s.threads, 0, std::max(hw * 2, 2));
+    flagTip("--threads N");
     helpMarker("0: one per hardware thread.");
     ImGui::SliderInt("tile size", &s.tileSize, 4, 128);
+    flagTip("--tile N");
 
     static const AccelKind kAccels[] = {AccelKind::Embree, AccelKind::KdTree, AccelKind::None};
     enumCombo("accelerator", s.accel, kAccels);
+    flagTip("--accel embree|kdtree|none");
     helpMarker("embree: Embree BVH. kdtree / none: OSG's intersection visitor with or without kd-trees "
                "(the thesis's two paths; far slower).");
     static const MipMode kMips[] = {MipMode::Off, MipMode::Nearest, MipMode::Trilinear, MipMode::Aniso};
     enumCombo("mip mode", s.mip, kMips);
+    flagTip("--mip off|nearest|trilinear|aniso");
     static const SpecularModel kSpecs[] = {SpecularModel::Phong, SpecularModel::Blinn};
     enumCombo("specular", s.specular, kSpecs);
+    flagTip("--specular phong|blinn");
     helpMarker("phong: the thesis's reflection vector. blinn: GL's half vector, as the GL view shows.");
     static const FresnelModel kFresnel[] = {FresnelModel::Exact, FresnelModel::Schlick};
     enumCombo("fresnel", s.fresnel, kFresnel);
+    flagTip("--fresnel exact|schlick");
     static const GlassShadows kGlass[] = {GlassShadows::Opaque, GlassShadows::Tinted};
     enumCombo("glass shadows", s.glassShadows, kGlass);
+    flagTip("--shadow-through-glass opaque|tinted");
     ImGui::Checkbox("headlight", &s.headlight);
+    flagTip("--no-headlight turns it off");
 
-    if (!app.settingsError.empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", app.settingsError.c_str());
+    if (!app.settingsError.empty()) {
+        ImGui::PushTextWrapPos(0.f);
+        ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", app.settingsError.c_str());
+        ImGui::PopTextWrapPos();
+    }
     if (app.userCamera) {
         ImGui::TextDisabled("camera: follows the GL view");
         ImGui::SameLine();
         if (ImGui::SmallButton("Home")) cmd.resetCamera();
     }
-    ImGui::Separator();
-    drawStatus(app, cmd);
+    ImGui::PopItemWidth();
     ImGui::End();
 }
 

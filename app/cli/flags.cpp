@@ -124,6 +124,7 @@ std::vector<VerbSpec> makeVerbs() {
                  withRender({
                      {"--ini", K::Value, "FILE", "window layout file (default: the user's)"},
                      {"--no-ini", K::Switch, "", "start from the built-in layout and save none"},
+                     {"--debug-ui", K::Switch, "", "add the ImGui demo window to the View menu (a debugging aid)"},
                      {"--window", K::Value, "WxH", "window size (default 1280x800)"},
                      {"--pick", K::Value, "X,Y", "inspect this pixel once the first render is done"},
                      {"--screenshot", K::Value, "FILE", "after the first render, save the window and exit"},

@@ -4,6 +4,7 @@
 /// extraction, the live render settings and the copy the settings panel
 /// edits, the selection, the traced image as displayed, the log, the timing
 /// history and the render progress. UI thread only; no GL, no Embree.
+#include "app/gui/edit_history.h"
 #include "app/gui/log.h"
 #include "app/gui/render_controller.h"
 #include "app/gui/timing_history.h"
@@ -115,10 +116,18 @@ struct AppState {
     std::string settingsError;    // why `edit` was not applied
     CameraOverride initialCamera; // from the command line; "Home" returns to it
     bool userCamera = false;      // the GL view's camera was moved; live.camera follows it
+    /// Changes when the session sets the camera itself (undo, a preset's
+    /// camera): the GL view takes live.camera (or the home camera) then.
+    uint64_t cameraVersion = 0;
+    /// Undo / redo: the graph and camera after every edit of the document.
+    EditHistory edits;
 
     Selection selection;
     bool revealSelection = false;  // the tree panel opens and scrolls to the selection once
     std::optional<PickedPixel> picked;
+    /// A pick selects what it hits (and so changes the material panel) only
+    /// when this is on or nothing is selected; else the inspector offers to.
+    bool pickSelects = false;
     /// The ray tree of the picked pixel, re-traced after every finished
     /// render (the pin survives edits), and the one before the last edit.
     std::shared_ptr<const RayTree> inspected, inspectedBefore;
@@ -140,6 +149,9 @@ struct AppState {
 
     // Text fields of the panels (kept here so they survive frames).
     std::string savePath, imagePath = "specula-result.png", exportPath = "specula-timings.md";
+    std::string presetName = "my-view";
+    std::string program = "specula";  // the first word of a copied command line (the workbench: its own binary)
+    std::string commandLine;  // the last "Copy as command line", shown under the button
 
     bool hasScene() const { return doc && scene; }
     /// aov.buffers describe the current extraction and the live settings.

@@ -17,10 +17,13 @@ int guiCommand(int argc, char** argv) {
 
     WorkbenchOptions o;
     o.benchEdit = a.has("--bench-edit");
+    o.debugMenu = a.has("--debug-ui");
     if (o.benchEdit) {
         // The edit benchmark's defaults: 640x360; flags still override.
         o.settings.width = 640;
         o.settings.height = 360;
+        o.windowWidth = 1280;  // the window its figures were measured with
+        o.windowHeight = 800;
     }
     cli::applyRenderFlags(a, o.settings);
     if (a.positional.empty()) {

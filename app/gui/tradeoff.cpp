@@ -1,6 +1,7 @@
 #include "app/gui/tradeoff.h"
 
 #include "app/gui/app_state.h"
+#include "eval/format.h"
 
 #include "eval/format.h"
 
