@@ -18,6 +18,8 @@ find_package(TBB REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)  # its CMake config names /usr/include/opencv4
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+# The loader worker's seccomp filter (core/sandbox.cpp).
+pkg_check_modules(SECCOMP REQUIRED IMPORTED_TARGET libseccomp)
 pkg_check_modules(OSG REQUIRED IMPORTED_TARGET
   openscenegraph-osg openscenegraph-osgDB openscenegraph-osgUtil openscenegraph-osgGA)
 
@@ -51,7 +53,7 @@ target_include_directories(specula_core PUBLIC ${CMAKE_SOURCE_DIR})
 target_compile_definitions(specula_core PRIVATE SPECULA_BUNDLED_PRESETS="${CMAKE_SOURCE_DIR}/presets")
 target_link_libraries(specula_core
   PUBLIC PkgConfig::OSG nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE embree TBB::tbb PkgConfig::OIIO)
+  PRIVATE embree TBB::tbb PkgConfig::OIIO PkgConfig::SECCOMP)
 
 # ---- the CLI (and, when built, the workbench) ---------------------------
 file(GLOB SPECULA_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/app/cli/*.cpp)

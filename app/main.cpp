@@ -18,7 +18,7 @@ void usage(std::ostream& o) {
          "                 [--specular phong|blinn] [--accel embree] [--no-headlight]\n"
          "                 [--timings FILE.json] [--aov depth|normal|albedo|object-id|rays|recursion|mip]\n"
          "  specula inspect SCENE --pixel X,Y [render flags] [--json]\n"
-         "  specula info SCENE [--json]\n"
+         "  specula info SCENE [--json]   (also lists the files the scene refers to)\n"
          "  specula preset save NAME [render flags] [--out FILE] [--description TEXT]\n"
          "  specula preset list | specula preset show NAME|FILE\n"
          "  specula sweep SCENE --vary KEY=V1,V2,... [--vary ...] [--reference PRESET|FLAGS] [--repeat N]\n"
@@ -34,6 +34,8 @@ void usage(std::ostream& o) {
          "  specula export-pov SCENE [render flags] --out FILE.pov   (POV-Ray 3.7 scene, textures beside it)\n"
          "  specula gui [SCENE] [render flags] [--screenshot FILE --frames N] [--pick X,Y] [--bench-edit]\n"
          "              (also `specula` with no verb: the workbench on the bundled default scene)\n"
+         "  every verb that opens a scene also takes --allow-external-refs: files the scene refers to\n"
+         "  (ProxyNode, PagedLOD, textures) may then lie outside its folder and OSG_FILE_PATH\n"
          "  specula help\n";
 }
 

@@ -2,6 +2,8 @@
 
 #include "core/error.h"
 #include "core/extract.h"
+#include "core/load_policy.h"
+#include "core/sandbox.h"
 
 #include <OpenImageIO/imageio.h>
 #include <osg/Image>
@@ -15,6 +17,7 @@
 #include <osgDB/Registry>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <csignal>
@@ -94,6 +97,9 @@ std::string checkSceneFile(const std::string& path) {
     if (st.st_size == 0) throw Error(path + ": the file is empty");
     std::string ext = osgDB::getLowerCaseFileExtension(path);
     if (ext.empty()) throw Error(path + ": no file extension, so no OSG reader can be chosen");
+    // Before any plugin is looked up (looking one up loads it).
+    std::string refused = sceneFormatRefusal(path);
+    if (!refused.empty()) throw Error(path + ": refused: " + refused);
     if (!osgDB::Registry::instance()->getReaderWriterForExtension(ext))
         throw Error(path + ": OSG has no reader for '." + ext + "' files");
     return ext;
@@ -112,12 +118,14 @@ bool imageHeaderSize(const std::string& file, size_t& w, size_t& h, size_t& d) {
     return true;
 }
 
-/// Sits between osgDB and every image file the scene refers to: refuses
-/// images whose header says they are beyond the texel budget before any
+/// Sits between osgDB and every file the scene refers to: the reference
+/// policy (core/load_policy.h) for all of them and, for images, refuses
+/// those whose header says they are beyond the texel budget before any
 /// plugin allocates them, and records images that could not be read.
-class ImageGuard : public osgDB::ReadFileCallback {
+class ImageGuard : public ReferencePolicy {
 public:
-    ImageGuard(size_t maxTexels, bool allowFiles) : m_maxTexels(maxTexels), m_allowFiles(allowFiles) {}
+    ImageGuard(size_t maxTexels, bool allowFiles, ReferenceRules rules)
+        : ReferencePolicy(std::move(rules)), m_maxTexels(maxTexels), m_allowFiles(allowFiles) {}
 
     osgDB::ReaderWriter::ReadResult readImage(const std::string& file, const osgDB::Options* options) override {
         using RR = osgDB::ReaderWriter::ReadResult;
@@ -125,7 +133,13 @@ public:
             note(m_problems, "texture image '" + file + "' not read (external files are not read here)");
             return RR(RR::FILE_NOT_HANDLED);
         }
-        std::string found = osgDB::findDataFile(file, options);
+        std::string found;
+        RR refusal;
+        if (!admit("image", file, options, found, refusal)) {
+            // Refusals are reported with the other references (referenceProblems).
+            if (refusal.status() == RR::FILE_NOT_FOUND) note(m_problems, "texture image '" + file + "' was not found");
+            return refusal;
+        }
         size_t w = 0, h = 0, d = 1;
         if (!found.empty() && !isRegularFile(found)) {
             note(m_problems, "texture image '" + file + "' is not a regular file; not read");
@@ -138,7 +152,13 @@ public:
             note(m_refusals, msg);
             return RR(msg);
         }
-        RR rr = osgDB::ReadFileCallback::readImage(file, options);
+        RR rr;
+        {
+            Reading reading(this, found);
+            rr = osgDB::Registry::instance()->readImageImplementation(found, options);
+        }
+        record({"image", file, found, currentFile(), "", rr.getImage() ? "loaded" : "failed",
+                rr.getImage() ? std::string() : readFailureText(rr)});
         if (!rr.getImage()) {
             std::string why = rr.message().empty() ? std::string() : ": " + rr.message();
             note(m_problems, "texture image '" + file + "' " +
@@ -146,9 +166,8 @@ public:
         }
         return rr;
     }
-    // Nested scene files (ProxyNode, PagedLOD) go through the same budget
-    // only in the sense that they are read with these options; they are
-    // not refused.
+    // Nested scene files (ProxyNode, PagedLOD) go through the reference
+    // policy (ReferencePolicy::readNode) and are read with these options.
 
     std::vector<std::string> refusals() const {
         std::lock_guard<std::mutex> lock(m_mutex);
@@ -160,6 +179,9 @@ public:
     }
 
 private:
+    static std::string readFailureText(const RR& rr) {
+        return rr.message().empty() ? "the reader could not read it" : rr.message();
+    }
     static bool isRegularFile(const std::string& f) {
         struct stat st {};
         return ::stat(f.c_str(), &st) == 0 && S_ISREG(st.st_mode);
@@ -228,22 +250,44 @@ std::string readFailure(const osgDB::ReaderWriter::ReadResult& rr) {
     }
 }
 
+/// Puts a callback on osgDB's registry for as long as it lives: plugins that
+/// read without passing their options on meet the load's policy too.
+struct RegistryCallbackScope {
+    osg::ref_ptr<osgDB::ReadFileCallback> previous;
+    explicit RegistryCallbackScope(osgDB::ReadFileCallback* cb)
+        : previous(osgDB::Registry::instance()->getReadFileCallback()) {
+        osgDB::Registry::instance()->setReadFileCallback(cb);
+    }
+    ~RegistryCallbackScope() { osgDB::Registry::instance()->setReadFileCallback(previous.get()); }
+};
+
 /// The osgDB read itself, shared by the child process and the in-process
 /// path. Throws specula::Error; lets std::bad_alloc through.
-osg::ref_ptr<osg::Node> readWithOsg(const std::string& path, const LoadOptions& o, std::vector<std::string>& warnings) {
-    osg::ref_ptr<ImageGuard> guard = new ImageGuard(o.maxImageTexels, true);
+osg::ref_ptr<osg::Node> readWithOsg(const std::string& path, const LoadOptions& o, std::vector<std::string>& warnings,
+                                    LoadReport& report) {
+    osg::ref_ptr<ImageGuard> guard =
+        new ImageGuard(o.maxImageTexels, true, rulesForScene(path, o.allowExternalRefs));
     osg::ref_ptr<osgDB::Options> options = new osgDB::Options;
     options->setReadFileCallback(guard.get());
+    RegistryCallbackScope registryPolicy(guard.get());
     osgDB::ReaderWriter::ReadResult rr = osgDB::Registry::instance()->readNode(path, options.get());
     osg::ref_ptr<osg::Node> node = rr.getNode();
     std::vector<std::string> refused = guard->refusals();
     if (!refused.empty()) throw Error(path + ": " + refused.front());
     if (!node) throw Error(path + ": OSG could not read the scene: " + readFailure(rr));
     checkGraphStructure(node.get(), path);  // before any recursive traversal
+    // ProxyNode and PagedLOD children read now, with the policy: nothing
+    // downstream (the .osgb stream back, extraction, the viewer) reads files.
+    node = resolveExternalChildren(node.get(), *guard, options.get(), path, report.scripts);
+    checkGraphStructure(node.get(), path);
     OversizeImageFinder finder(o.maxImageTexels);
     node->accept(finder);
+    refused = guard->refusals();
+    if (!refused.empty()) throw Error(path + ": " + refused.front());
     if (!finder.found.empty()) throw Error(path + ": " + finder.found);
     for (const auto& p : guard->problems()) warnings.push_back(path + ": " + p);
+    report.references = guard->references();
+    for (const auto& p : referenceProblems(path, report.references)) warnings.push_back(p);
     return node;
 }
 
@@ -295,7 +339,7 @@ size_t currentAddressSpace() {
 // of OpenImageIO's dependencies), once per process.
 //
 // Protocol over a SOCK_SEQPACKET socket pair: a request is one message
-// "cwd\0path\0ext\0budget\0texels" carrying the result file's and the
+// "cwd\0path\0ext\0budget\0texels\0allow-external" carrying the result file's and the
 // message pipe's descriptors (SCM_RIGHTS); the loader process answers
 // "P<pid>" once the worker runs (or "F<errno>" if it could not fork) and
 // "S<wait status> <max RSS in kB>" when the worker has ended.
@@ -304,6 +348,28 @@ constexpr const char* kServerMarkerArg = "--specula-loader-server";
 // How long the parent waits for each of the loader process's answers (it
 // answers at once; the read itself has its own timeout).
 constexpr int kLoaderReplyMs = 60000;
+
+// Test-only: with this set to a file name, the worker tries, once confined,
+// to run a shell that would create that file and to open a socket, and
+// fails the load with what happened (tests/security_test.cpp).
+constexpr const char* kSandboxProbeEnv = "SPECULA_TEST_SANDBOX_PROBE";
+
+void sandboxProbe(const std::string& path, const std::string& marker) {
+    std::string touch = "touch '" + marker + "'";
+    const char* argv[] = {"sh", "-c", touch.c_str(), nullptr};
+    const char* envp[] = {nullptr};
+    ::execve("/bin/sh", const_cast<char* const*>(argv), const_cast<char* const*>(envp));
+    std::string execResult = std::string("execve refused (") + std::strerror(errno) + ")";
+    int s = ::socket(AF_INET, SOCK_STREAM, 0);
+    std::string socketResult = s < 0 ? std::string("socket refused (") + std::strerror(errno) + ")" : "socket ALLOWED";
+    if (s >= 0) ::close(s);
+    int f = ::open((marker + ".direct").c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0600);
+    std::string fileResult =
+        f < 0 ? std::string("file creation refused (") + std::strerror(errno) + ")" : "file creation allowed";
+    if (f >= 0) ::close(f);
+    throw Error(path + ": sandbox probe: " + execResult + ", " + socketResult + ", " + fileResult +
+                " (landlock ABI " + std::to_string(landlockAbiVersion()) + ")");
+}
 
 [[noreturn]] void childMain(const std::string& path, const std::string& ext, const LoadOptions& o, size_t budget,
                             int dataFd, int msgFd) {
@@ -317,11 +383,25 @@ constexpr int kLoaderReplyMs = 60000;
         ::setrlimit(RLIMIT_AS, &as);
     }
 #endif
+    // Confinement before the file is opened (core/sandbox.h).
+    try {
+        SandboxRules rules;
+        rules.readAnywhere = o.allowExternalRefs;
+        rules.readRoots = rulesForScene(path, o.allowExternalRefs).roots;
+        enterSandbox(rules);
+    } catch (const Error& e) {
+        sendMessage(msgFd, 'E', path + ": cannot confine the loader's worker, so the file is not read: " + e.what());
+        ::_exit(2);
+    }
     int code = 0;
     try {
+        if (const char* marker = std::getenv(kSandboxProbeEnv)) sandboxProbe(path, marker);
         std::vector<std::string> warnings;
-        osg::ref_ptr<osg::Node> node = readWithOsg(path, o, warnings);
+        LoadReport report;
+        osg::ref_ptr<osg::Node> node = readWithOsg(path, o, warnings, report);
         for (const auto& w : warnings) sendMessage(msgFd, 'W', w);
+        for (const auto& r : report.references) sendMessage(msgFd, 'R', encodeReference(r));
+        for (const auto& c : report.scripts) sendMessage(msgFd, 'C', encodeScript(c));
         osgDB::ReaderWriter* rw = osgDB::Registry::instance()->getReaderWriterForExtension("osgb");
         if (!rw) throw Error(path + ": OSG has no .osgb writer to pass the scene back from the loader process");
         osg::ref_ptr<osgDB::Options> wo = new osgDB::Options("WriteImageHint=IncludeData");
@@ -447,7 +527,7 @@ void detachDescriptors(int keep) {
             at = end + 1;
         }
         size_t budget = 0, texels = 0;
-        if (nfds != 2 || f.size() != 5 || !parseSize(f[3].c_str(), budget) || !parseSize(f[4].c_str(), texels)) {
+        if (nfds != 2 || f.size() != 6 || !parseSize(f[3].c_str(), budget) || !parseSize(f[4].c_str(), texels)) {
             for (int i = 0; i < nfds; ++i) ::close(fds[i]);
             sendPacket(sock, "F" + std::to_string(EINVAL));
             continue;
@@ -462,6 +542,7 @@ void detachDescriptors(int keep) {
             }
             LoadOptions o;
             o.maxImageTexels = texels;
+            o.allowExternalRefs = f[5] == "1";
             childMain(f[1], f[2], o, budget, fds[0], fds[1]);
         }
         const int forkErrno = errno;
@@ -623,7 +704,7 @@ size_t defaultBudget() {
 }
 
 osg::ref_ptr<osg::Node> isolatedRead(const std::string& path, const std::string& ext, const LoadOptions& o,
-                                     std::vector<std::string>& warnings) {
+                                     std::vector<std::string>& warnings, LoadReport& report) {
     // The parent reads what the child sends with the .osgb plugin: fail
     // before starting a child if there is none.
     osgDB::ReaderWriter* osgb = osgDB::Registry::instance()->getReaderWriterForExtension("osgb");
@@ -651,7 +732,7 @@ osg::ref_ptr<osg::Node> isolatedRead(const std::string& path, const std::string&
     if (!::getcwd(cwdBuf, sizeof cwdBuf))
         throw Error(path + ": cannot start the loader: the working folder is unknown: " + std::strerror(errno));
     std::string request = std::string(cwdBuf) + '\0' + path + '\0' + ext + '\0' + std::to_string(budget) + '\0' +
-                          std::to_string(o.maxImageTexels);
+                          std::to_string(o.maxImageTexels) + '\0' + (o.allowExternalRefs ? "1" : "0");
 
     // Hand the request to the loader process; start it (again) if there is
     // none or it has gone (killed from outside, say), once.
@@ -733,6 +814,13 @@ osg::ref_ptr<osg::Node> isolatedRead(const std::string& path, const std::string&
         std::string text = messages.substr(at + 1, end - at - 1);
         if (kind == 'W') warnings.push_back(text);
         else if (kind == 'E' && error.empty()) error = text;
+        else if (kind == 'R') {
+            ExternalReference r;
+            if (decodeReference(text, r)) report.references.push_back(r);
+        } else if (kind == 'C') {
+            ScriptCallback c;
+            if (decodeScript(text, c)) report.scripts.push_back(c);
+        }
         at = end + 1;
     }
     if (timedOut) {
@@ -766,6 +854,8 @@ osg::ref_ptr<osg::Node> isolatedRead(const std::string& path, const std::string&
     osg::ref_ptr<osg::Node> node = rr.getNode();
     if (!node)
         throw Error(path + ": could not take over the scene from the loader process: " + readFailure(rr));
+    // The worker removed them; whatever it sent, none stays to be run here.
+    stripScriptCallbacks(node.get(), report.scripts);
     return node;
 }
 
@@ -782,6 +872,7 @@ double envNumber(const char* name, double fallback) {
 LoadOptions defaultLoadOptions() {
     LoadOptions o;
     if (const char* v = std::getenv("SPECULA_LOAD_IN_PROCESS")) o.isolate = !(v[0] == '1' && v[1] == '\0');
+    o.allowExternalRefs = allowExternalRefsDefault();
     o.timeoutSeconds = envNumber("SPECULA_LOAD_TIMEOUT", o.timeoutSeconds);
     o.memoryBudgetBytes = size_t(envNumber("SPECULA_LOAD_MEMORY_MB", 0) * 1024 * 1024);
     return o;
@@ -789,21 +880,36 @@ LoadOptions defaultLoadOptions() {
 
 osg::ref_ptr<osg::Node> loadSceneFile(const std::string& path) { return loadSceneFile(path, defaultLoadOptions()); }
 
+std::atomic<bool>& allowExternalRefsFlag() {
+    static std::atomic<bool> allow{false};
+    return allow;
+}
+
+void setAllowExternalRefsDefault(bool allow) { allowExternalRefsFlag() = allow; }
+bool allowExternalRefsDefault() { return allowExternalRefsFlag(); }
+
 osg::ref_ptr<osg::Node> loadSceneFile(const std::string& path, const LoadOptions& options,
-                                      std::vector<std::string>* warnings) {
+                                      std::vector<std::string>* warnings, LoadReport* report) {
     // Every osgDB use of a load (the reader lookup, the child's start, reading the
     // child's result) under one lock: see osgDbMutex().
     std::lock_guard<std::recursive_mutex> osgDb(osgDbMutex());
+    installRegistryPolicy();
     std::string ext = checkSceneFile(path);
     std::vector<std::string> w;
-    osg::ref_ptr<osg::Node> node = options.isolate ? isolatedRead(path, ext, options, w) : readWithOsg(path, options, w);
+    LoadReport r;
+    osg::ref_ptr<osg::Node> node =
+        options.isolate ? isolatedRead(path, ext, options, w, r) : readWithOsg(path, options, w, r);
     if (warnings) warnings->insert(warnings->end(), w.begin(), w.end());
+    if (report) *report = std::move(r);
     return node;
 }
 
 osg::ref_ptr<osg::Node> readSceneFromMemory(const std::string& bytes, const std::string& extension,
                                             const std::string& name) {
     std::lock_guard<std::recursive_mutex> osgDb(osgDbMutex());
+    installRegistryPolicy();
+    std::string refused = sceneFormatRefusal("x." + extension);
+    if (!refused.empty()) throw Error(name + ": refused: " + refused);
     osgDB::ReaderWriter* rw = osgDB::Registry::instance()->getReaderWriterForExtension(extension);
     if (!rw) throw Error(name + ": OSG has no reader for '." + extension + "' files");
     osg::ref_ptr<osgDB::Options> options = new osgDB::Options;

@@ -17,6 +17,8 @@
 /// Environment overrides (read by defaultLoadOptions): SPECULA_LOAD_IN_PROCESS=1
 /// (no child: for debuggers), SPECULA_LOAD_TIMEOUT (seconds),
 /// SPECULA_LOAD_MEMORY_MB (the child's memory budget).
+#include "core/load_policy.h"
+
 #include <osg/Node>
 #include <osg/ref_ptr>
 
@@ -40,7 +42,17 @@ struct LoadOptions {
     /// decodes them where their header can be read (the same budget as
     /// ExtractOptions::maxTextureTexels).
     size_t maxImageTexels = size_t(16384) * 16384;
+    /// References (ProxyNode, PagedLOD, images) may resolve outside the
+    /// scene's folder and the search path (--allow-external-refs); the
+    /// format allowlist applies either way (core/load_policy.h).
+    bool allowExternalRefs = false;
 };
+
+/// The process-wide default of LoadOptions::allowExternalRefs that
+/// defaultLoadOptions() uses (set once by the command line's
+/// --allow-external-refs).
+void setAllowExternalRefsDefault(bool allow);
+bool allowExternalRefsDefault();
 
 /// The defaults with the environment overrides applied.
 LoadOptions defaultLoadOptions();
@@ -54,8 +66,10 @@ LoadOptions defaultLoadOptions();
 std::recursive_mutex& osgDbMutex();
 
 osg::ref_ptr<osg::Node> loadSceneFile(const std::string& path);
+/// `report`, when given, receives every file the scene referred to (loaded
+/// or refused) and the script callbacks removed from it.
 osg::ref_ptr<osg::Node> loadSceneFile(const std::string& path, const LoadOptions& options,
-                                      std::vector<std::string>* warnings = nullptr);
+                                      std::vector<std::string>* warnings = nullptr, LoadReport* report = nullptr);
 
 /// Refuses a graph that OSG's own (recursive) traversals could not walk: a
 /// node that contains itself (the .osgt reader resolves UniqueID references

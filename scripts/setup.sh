@@ -8,6 +8,8 @@ PACKAGES=(
   libembree-dev libtbb-dev
   libopenimageio-dev openimageio-tools
   nlohmann-json3-dev
+  # core/sandbox.cpp: the loader worker's seccomp filter.
+  libseccomp-dev
   libgtest-dev libbenchmark-dev
   libimgui-dev libglfw3-dev libgl1-mesa-dev libgl1-mesa-dri
   xvfb xauth

@@ -1,6 +1,7 @@
 #include "app/cli/args.h"
 
 #include "core/error.h"
+#include "core/loader.h"
 #include "core/preset.h"
 
 #include <cerrno>
@@ -87,7 +88,8 @@ const std::set<std::string>& renderValueFlags() {
     return f;
 }
 const std::set<std::string>& renderSwitchFlags() {
-    static const std::set<std::string> f{"--no-headlight", "--no-cull", "--no-cull-spot", "--no-cull-back-facing"};
+    static const std::set<std::string> f{"--no-headlight", "--no-cull", "--no-cull-spot", "--no-cull-back-facing",
+                                         "--allow-external-refs"};
     return f;
 }
 
@@ -115,6 +117,9 @@ void applyRenderFlags(const Args& a, RenderSettings& s) {
     if (a.has("--no-cull-spot")) s.cullSpotCone = false;
     if (a.has("--no-cull-back-facing")) s.cullBackFacing = false;
     if (auto v = a.get("--cull-threshold")) s.cullThreshold = parseFloat("--cull-threshold", *v);
+    // A load option, not a render setting: every verb that loads a scene
+    // takes the render flags, so it is read here (only ever switched on).
+    if (a.has("--allow-external-refs")) setAllowExternalRefsDefault(true);
     s.validate();
 }
 

@@ -35,7 +35,8 @@ Vec3d parsePoint(const std::string& flag, const std::string& text);
 /// The render flags every rendering verb accepts.
 const std::set<std::string>& renderValueFlags();
 const std::set<std::string>& renderSwitchFlags();
-/// Applies them to `s` and validates the result.
+/// Applies them to `s` and validates the result. --allow-external-refs (a
+/// load option) sets the loader's process-wide default instead.
 void applyRenderFlags(const Args& a, RenderSettings& s);
 
 }  // namespace specula::cli

@@ -1,4 +1,4 @@
-// `specula info SCENE [--json]`
+// `specula info SCENE [--json] [--allow-external-refs]`
 #include "app/cli/args.h"
 #include "app/cli/commands.h"
 #include "core/error.h"
@@ -10,17 +10,65 @@
 
 namespace specula::cli {
 
+namespace {
+
+/// The files the scene referred to and the script callbacks removed from it.
+nlohmann::json referencesJson(const LoadReport& report) {
+    nlohmann::json refs = nlohmann::json::array();
+    for (const auto& r : report.references) {
+        nlohmann::json j{{"kind", r.kind}, {"name", r.name}, {"status", r.status}, {"loaded", r.status == "loaded"}};
+        j["resolved"] = r.resolved.empty() ? nlohmann::json() : nlohmann::json(r.resolved);
+        if (!r.referrer.empty()) j["referrer"] = r.referrer;
+        if (!r.node.empty()) j["node"] = r.node;
+        if (!r.reason.empty()) j["reason"] = r.reason;
+        refs.push_back(j);
+    }
+    return refs;
+}
+
+nlohmann::json scriptsJson(const LoadReport& report) {
+    nlohmann::json out = nlohmann::json::array();
+    for (const auto& s : report.scripts)
+        out.push_back({{"node", s.node}, {"slot", s.slot}, {"script", s.script}, {"removed", true}});
+    return out;
+}
+
+std::string referencesText(const LoadReport& report) {
+    std::string o = "external references\n";
+    for (const auto& r : report.references) {
+        o += "  " + r.status + "  " + r.kind + " '" + r.name + "'";
+        if (!r.resolved.empty()) o += " -> " + r.resolved;
+        if (!r.node.empty()) o += "  at " + r.node;
+        if (!r.reason.empty()) o += "  (" + r.reason + ")";
+        o += "\n";
+    }
+    if (!report.scripts.empty()) {
+        o += "script callbacks (removed, never run)\n";
+        for (const auto& s : report.scripts) o += "  " + s.slot + "  " + s.script + "  at " + s.node + "\n";
+    }
+    return o;
+}
+
+}  // namespace
+
 int infoCommand(int argc, char** argv) {
-    Args a = parseArgs(argc, argv, 2, renderValueFlags(), {"--json", "--no-headlight"});
+    Args a = parseArgs(argc, argv, 2, renderValueFlags(), {"--json", "--no-headlight", "--allow-external-refs"});
     if (a.positional.size() != 1) throw Error("info: expected exactly one SCENE file");
     RenderSettings s;
     applyRenderFlags(a, s);
-    osg::ref_ptr<osg::Node> root = loadSceneFile(a.positional[0]);
     std::vector<std::string> warnings;
+    LoadReport report;
+    osg::ref_ptr<osg::Node> root = loadSceneFile(a.positional[0], defaultLoadOptions(), &warnings, &report);
     RenderScene scene = extractScene(root.get(), a.positional[0], extractOptionsFor(s), warnings);
     for (const auto& w : warnings) std::cerr << "warning: " << w << "\n";
-    if (a.has("--json")) std::cout << sceneInfoJson(scene).dump(2) << "\n";
-    else std::cout << sceneInfoText(scene);
+    if (a.has("--json")) {
+        nlohmann::json j = sceneInfoJson(scene);
+        j["external_references"] = referencesJson(report);
+        j["script_callbacks"] = scriptsJson(report);
+        std::cout << j.dump(2) << "\n";
+    } else {
+        std::cout << sceneInfoText(scene) << referencesText(report);
+    }
     return 0;
 }
 
