@@ -59,6 +59,9 @@ int infoCommand(int argc, char** argv) {
     std::vector<std::string> warnings;
     LoadReport report;
     osg::ref_ptr<osg::Node> root = loadSceneFile(a.positional[0], defaultLoadOptions(), &warnings, &report);
+    // Before extraction, which may refuse a scene its refused references emptied.
+    for (const auto& w : warnings) std::cerr << "warning: " << w << "\n";
+    warnings.clear();
     RenderScene scene = extractScene(root.get(), a.positional[0], extractOptionsFor(s), warnings);
     for (const auto& w : warnings) std::cerr << "warning: " << w << "\n";
     if (a.has("--json")) {
