@@ -49,8 +49,8 @@ struct LoadOptions {
 };
 
 /// The process-wide default of LoadOptions::allowExternalRefs that
-/// defaultLoadOptions() uses (set once by the command line's
-/// --allow-external-refs).
+/// defaultLoadOptions() uses: the command line's --allow-external-refs, the
+/// workbench's open dialog.
 void setAllowExternalRefsDefault(bool allow);
 bool allowExternalRefsDefault();
 

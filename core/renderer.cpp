@@ -76,15 +76,20 @@ PreparedScene prepareSceneFile(const std::string& path, const RenderSettings& se
     std::vector<std::string> loadWarnings;  // texture images that could not be read
     osg::ref_ptr<osg::Node> root = loadSceneFile(path, defaultLoadOptions(), &loadWarnings);
     double t1 = nowSeconds();
-    PreparedScene ps;
-    try {
-        ps = prepareSceneGraph(root.get(), path, settings);
-    } catch (const Error& e) {
-        // A scene emptied by refused references says why.
-        if (loadWarnings.empty()) throw;
-        throw Error(std::string(e.what()) + " (the load warned: " + loadWarnings.front() +
-                    (loadWarnings.size() > 1 ? "; and " + std::to_string(loadWarnings.size() - 1) + " more" : "") + ")");
-    }
+    // Built in place (guaranteed elision): an accelerator may refer to the
+    // scene it was built over, so a PreparedScene is never moved.
+    auto prepare = [&]() -> PreparedScene {
+        try {
+            return prepareSceneGraph(root.get(), path, settings);
+        } catch (const Error& e) {
+            // A scene emptied by refused references says why.
+            if (loadWarnings.empty()) throw;
+            throw Error(std::string(e.what()) + " (the load warned: " + loadWarnings.front() +
+                        (loadWarnings.size() > 1 ? "; and " + std::to_string(loadWarnings.size() - 1) + " more" : "") +
+                        ")");
+        }
+    };
+    PreparedScene ps = prepare();
     ps.warnings.insert(ps.warnings.begin(), loadWarnings.begin(), loadWarnings.end());
     ps.times.load = t1 - t0;
     return ps;

@@ -2,6 +2,7 @@
 
 #include "app/gui/widgets.h"
 #include "core/error.h"
+#include "core/loader.h"
 #include "panels/inspector_panel.h"
 #include "panels/tradeoff_panel.h"
 #include "panels/light_panel.h"
@@ -267,6 +268,12 @@ void Workbench::drawPopups() {
                 }
             }
         ImGui::EndChild();
+        // The loader's default, so reloads and dropped files follow it too.
+        bool allowExternal = allowExternalRefsDefault();
+        if (ImGui::Checkbox("allow references outside the scene's folder", &allowExternal))
+            setAllowExternalRefsDefault(allowExternal);
+        if (ImGui::IsItemHovered())
+            ImGui::SetTooltip("ProxyNode, PagedLOD and texture files by absolute path or ../ (--allow-external-refs)");
         if (ImGui::Button("Open") || enter) {
             m_commands.load(m_openPath);
             ImGui::CloseCurrentPopup();
