@@ -134,6 +134,9 @@ ReferenceRules rulesForScene(const std::string& scenePath, bool allowExternal) {
     r.allowExternal = allowExternal;
     std::string folder = osgDB::getFilePath(scenePath);
     r.roots.push_back(folder.empty() ? "." : folder);
+    // A scene opened through a symbolic link: its real folder too.
+    std::string real = canonical(scenePath);
+    if (!real.empty()) r.roots.push_back(osgDB::getFilePath(real));
     for (const auto& p : osgDB::Registry::instance()->getDataFilePathList())
         if (!p.empty()) r.roots.push_back(p);
     return r;
@@ -167,6 +170,13 @@ void ReferencePolicy::record(ExternalReference r) {
     for (const auto& have : m_refs)
         if (have.kind == r.kind && have.name == r.name && have.referrer == r.referrer && have.status == r.status)
             return;  // OSG reads a shared image once per use
+    if (r.status == "loaded")  // found on a later try (a ProxyNode child read again from its file's real folder)
+        m_refs.erase(std::remove_if(m_refs.begin(), m_refs.end(),
+                                    [&](const ExternalReference& h) {
+                                        return h.kind == r.kind && h.name == r.name && h.referrer == r.referrer &&
+                                               h.status == "not found";
+                                    }),
+                     m_refs.end());
     m_refs.push_back(std::move(r));
 }
 
