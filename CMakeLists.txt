@@ -23,6 +23,8 @@ find_package(TBB REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)  # its CMake config names /usr/include/opencv4
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+# The loader worker's seccomp filter (core/scene/sandbox.cpp).
+pkg_check_modules(SECCOMP REQUIRED IMPORTED_TARGET libseccomp)
 pkg_check_modules(OSG REQUIRED IMPORTED_TARGET
   openscenegraph-osg openscenegraph-osgDB openscenegraph-osgUtil openscenegraph-osgGA)
 

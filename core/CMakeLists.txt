@@ -20,9 +20,11 @@ target_link_libraries(specula_texture PUBLIC specula_base PkgConfig::OSG)
 add_library(specula_scene STATIC
   scene/extract.cpp
   scene/home_camera.cpp
+  scene/load_policy.cpp
   scene/loader.cpp
-  scene/photorealism.cpp)
-target_link_libraries(specula_scene PUBLIC specula_texture PRIVATE PkgConfig::OIIO)
+  scene/photorealism.cpp
+  scene/sandbox.cpp)
+target_link_libraries(specula_scene PUBLIC specula_texture PRIVATE PkgConfig::OIIO PkgConfig::SECCOMP)
 
 add_library(specula_accel STATIC
   accel/accelerator.cpp

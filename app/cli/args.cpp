@@ -1,6 +1,7 @@
 #include "app/cli/args.h"
 
 #include "core/base/error.h"
+#include "core/scene/loader.h"
 #include "core/render/preset.h"
 
 #include <cerrno>
@@ -121,6 +122,9 @@ void applyRenderFlags(const Args& a, RenderSettings& s) {
     if (a.has("--no-cull-spot")) s.cullSpotCone = false;
     if (a.has("--no-cull-back-facing")) s.cullBackFacing = false;
     if (auto v = a.get("--cull-threshold")) s.cullThreshold = parseFloat("--cull-threshold", *v);
+    // A load option, not a render setting: every verb that loads a scene
+    // takes the render flags, so it is read here (only ever switched on).
+    if (a.has("--allow-external-refs")) setAllowExternalRefsDefault(true);
     s.validate();
 }
 

@@ -42,6 +42,8 @@ const VerbSpec& verbFlags(const std::string& name);
 bool printHelp(const Args& a, const VerbSpec& verb);
 
 /// Applies the render flags (renderFlagsSpec) to `s` and validates the result.
+/// --allow-external-refs (a load option) sets the loader's process-wide
+/// default instead.
 void applyRenderFlags(const Args& a, RenderSettings& s);
 
 }  // namespace specula::cli

@@ -33,6 +33,8 @@ std::vector<FlagSpec> renderFlags() {
         {"--no-cull-spot", K::Switch, "", "cast shadow rays to spot lights whose cone misses the point"},
         {"--no-cull-back-facing", K::Switch, "", "cast shadow rays to lights behind the surface"},
         {"--cull-threshold", K::Value, "T", "drop lights whose unshadowed contribution stays below T (default 0: off)"},
+        {"--allow-external-refs", K::Switch, "",
+         "let the scene refer to files outside its folder and OSG_FILE_PATH (absolute paths, ../)"},
     };
 }
 
