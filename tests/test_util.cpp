@@ -3,6 +3,8 @@
 #include "core/base/error.h"
 #include "core/scene/extract.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
