@@ -2,7 +2,7 @@
 
 #include "core/scene/home_camera.h"
 #include "core/base/error.h"
-#include "core/scene/loader.h"
+#include "core/scene/graph_checks.h"
 #include "core/scene/photorealism.h"
 #include "core/texture/texture_convert.h"
 
@@ -26,14 +26,6 @@
 
 namespace specula {
 
-std::string nodePathString(const osg::NodePath& path) {
-    std::string s;
-    for (const osg::Node* n : path) {
-        if (!s.empty()) s += '/';
-        s += n->getName().empty() ? std::string("[") + n->className() + "]" : n->getName();
-    }
-    return s;
-}
 
 namespace {
 

@@ -31,8 +31,6 @@ struct ExtractOptions {
 RenderScene extractScene(osg::Node* root, const std::string& sourceFile, const ExtractOptions& options,
                          std::vector<std::string>& warnings);
 
-/// "root/room/floor[Geometry]": names along the path, class names where unnamed.
-std::string nodePathString(const osg::NodePath& path);
 
 /// Whether a LightSource follows its node path (RELATIVE_RF), read without
 /// OSG's enum-typed getter: a corrupt .ive can store a value outside the

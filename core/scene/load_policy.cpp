@@ -1,7 +1,7 @@
 #include "core/scene/load_policy.h"
 
 #include "core/base/error.h"
-#include "core/scene/extract.h"
+#include "core/scene/graph_checks.h"
 #include "core/scene/loader.h"
 
 #include <osg/LOD>

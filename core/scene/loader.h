@@ -17,6 +17,7 @@
 /// Environment overrides (read by defaultLoadOptions): SPECULA_LOAD_IN_PROCESS=1
 /// (no child: for debuggers), SPECULA_LOAD_TIMEOUT (seconds),
 /// SPECULA_LOAD_MEMORY_MB (the child's memory budget).
+#include "core/scene/graph_checks.h"
 #include "core/scene/load_policy.h"
 
 #include <osg/Node>
@@ -71,20 +72,6 @@ osg::ref_ptr<osg::Node> loadSceneFile(const std::string& path);
 osg::ref_ptr<osg::Node> loadSceneFile(const std::string& path, const LoadOptions& options,
                                       std::vector<std::string>* warnings = nullptr, LoadReport* report = nullptr);
 
-/// Refuses a graph that OSG's own (recursive) traversals could not walk: a
-/// node that contains itself (the .osgt reader resolves UniqueID references
-/// without checking, so a corrupt file can make a group its own child),
-/// nesting deeper than kMaxGraphDepth, or shared subgraphs that expand to
-/// more than kMaxGraphInstances node instances, or a texture whose image
-/// reference names an object of another type (the same reader's doing;
-/// such a graph cannot be destroyed safely, so it is kept alive, reachable,
-/// until the process ends). Iterative, so it cannot
-/// overflow the stack itself. A cyclic graph has its back edges cut before
-/// the error is thrown, so reference counting can free it. Throws specula::Error naming the node path.
-/// Every load runs it; so does extraction.
-constexpr size_t kMaxGraphDepth = 1000;
-constexpr size_t kMaxGraphInstances = 10'000'000;
-void checkGraphStructure(osg::Node* root, const std::string& file);
 
 /// Reads a scene held in memory with the osgDB reader for `extension`
 /// ("osgt", "obj", ...), in this process and unguarded: for the fuzzer and
