@@ -14,7 +14,9 @@
 namespace {
 
 /// The verb list, generated from the flag tables (app/cli/flags.h).
-void usage(std::ostream& o) { o << specula::cli::mainHelp(); }
+void usage(std::ostream& o) {
+    o << specula::cli::mainHelp();
+}
 
 }  // namespace
 

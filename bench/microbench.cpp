@@ -10,15 +10,15 @@
 // items_per_second is rays (or calls) per second on one thread. `none` is
 // slow (tens of microseconds a ray): Google Benchmark runs it for fewer
 // iterations, not for less time.
-#include "core/scene/loader.h"
-#include "core/render/renderer.h"
-#include "core/render/texture_sampling.h"
-
 #include <benchmark/benchmark.h>
 
 #include <map>
 #include <memory>
 #include <vector>
+
+#include "core/render/renderer.h"
+#include "core/render/texture_sampling.h"
+#include "core/scene/loader.h"
 
 using namespace specula;
 

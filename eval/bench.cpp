@@ -1,13 +1,6 @@
 #include "eval/bench.h"
-#include "eval/format.h"
 
-#include "core/base/error.h"
-#include "core/base/image.h"
-#include "core/scene/extract.h"
-#include "core/scene/loader.h"
-#include "eval/povray_export.h"
-#include "eval/povray_run.h"
-#include "eval/report.h"
+#include <time.h>
 
 #include <algorithm>
 #include <cmath>
@@ -16,7 +9,14 @@
 #include <sstream>
 #include <thread>
 
-#include <time.h>
+#include "core/base/error.h"
+#include "core/base/image.h"
+#include "core/scene/extract.h"
+#include "core/scene/loader.h"
+#include "eval/format.h"
+#include "eval/povray_export.h"
+#include "eval/povray_run.h"
+#include "eval/report.h"
 
 namespace specula {
 
@@ -65,7 +65,9 @@ BenchStat benchStat(std::vector<double> v) {
     return s;
 }
 
-json statJson(const BenchStat& s) { return {{"median", s.median}, {"min", s.min}, {"max", s.max}}; }
+json statJson(const BenchStat& s) {
+    return {{"median", s.median}, {"min", s.min}, {"max", s.max}};
+}
 
 json raysJson(const RayCounts& r) {
     return {{"primary", r.primary},
@@ -107,19 +109,22 @@ RayCounts scaleRays(const RayCounts& r, double fraction) {
     return o;
 }
 
-std::string threadsLabel(int n) { return std::to_string(n) + (n == 1 ? " thread" : " threads"); }
+std::string threadsLabel(int n) {
+    return std::to_string(n) + (n == 1 ? " thread" : " threads");
+}
 
-
-std::string fmtLoad(double v) { return text::fmt("%.2f", v); }
-
+std::string fmtLoad(double v) {
+    return text::fmt("%.2f", v);
+}
 
 std::string fmtStat(const BenchStat& s, bool quoted) {
     if (quoted) return fmtSeconds(s.median);
     return fmtSeconds(s.median) + " (" + fmtSeconds(s.min) + "–" + fmtSeconds(s.max) + ")";
 }
 
-
-std::string num(double v) { return text::fmt("%.9g", v); }
+std::string num(double v) {
+    return text::fmt("%.9g", v);
+}
 
 bool endsWith(const std::string& s, const std::string& suffix) {
     return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
@@ -173,8 +178,7 @@ std::vector<BenchRow> thesisRows(int width, int height) {
     static const Quoted quoted[] = {
         {"thesis: with kd-trees (quoted, not measured)", AccelKind::KdTree, 510, 302, 0.31, 0.16, 353.23, 353.7},
         {"thesis: without kd-trees (quoted, not measured)", AccelKind::None, 510, 302, 0.29, 0.18, 404.78, 405.25},
-        {"thesis: with kd-trees (quoted, not measured)", AccelKind::KdTree, 1240, 754, 0.34, 0.8, 25383.56,
-         25384.7},
+        {"thesis: with kd-trees (quoted, not measured)", AccelKind::KdTree, 1240, 754, 0.34, 0.8, 25383.56, 25384.7},
     };
     std::vector<BenchRow> rows;
     for (const Quoted& q : quoted) {
@@ -306,8 +310,7 @@ void measureScene(const BenchOptions& opt, ScenePlan& plan, PoolSet& pools, cons
             BenchRun r = benchRunOnce(plan.root.get(), sceneName, settingsOf(opt, c), pools.get(c.threads), c.stride);
             c.runs.push_back(r);
             say(sceneName + ": run " + std::to_string(rep + 1) + "/" + std::to_string(opt.repeat) + " " +
-                toString(c.accel) + ", " + threadsLabel(c.threads) + ": total " + fmtSeconds(r.times.total()) +
-                " s");
+                toString(c.accel) + ", " + threadsLabel(c.threads) + ": total " + fmtSeconds(r.times.total()) + " s");
         }
         for (PovConfig& p : plan.povConfigs) {
             PovrayRun r = runPov(p);
@@ -349,8 +352,7 @@ BenchRow assembleRow(const BenchOptions& opt, const std::string& sceneName, cons
     return row;
 }
 
-BenchRow assemblePovRow(const BenchOptions& opt, const ScenePlan& plan, const PovConfig& p,
-                        const std::string& povray) {
+BenchRow assemblePovRow(const BenchOptions& opt, const ScenePlan& plan, const PovConfig& p, const std::string& povray) {
     BenchRow row;
     row.scene = plan.name;
     row.external = true;
@@ -412,8 +414,9 @@ std::vector<BenchRow> assembleScene(const BenchOptions& opt, const ScenePlan& pl
 /// What a reader of the table needs to know about how it was measured.
 void addNotes(const BenchOptions& opt, const std::string& povray, bool anyExtrapolated, BenchReport& report) {
     if (opt.withThesis)
-        report.notes.push_back("Quoted rows are the thesis's own figures (table 4.1: one thread, 2013 hardware, its "
-                               "scene \"Mirror light intensity\"), not measured here.");
+        report.notes.push_back(
+            "Quoted rows are the thesis's own figures (table 4.1: one thread, 2013 hardware, its "
+            "scene \"Mirror light intensity\"), not measured here.");
     if (anyExtrapolated)
         report.notes.push_back("Extrapolated rows (`none`): to stay within " + fmtSeconds(opt.noneBudgetSeconds) +
                                " s per render, every k-th image row was traced (rows k/2, k/2+k, ...); render time "
@@ -424,10 +427,11 @@ void addNotes(const BenchOptions& opt, const std::string& povray, bool anyExtrap
                                " hardware threads): wall-clock times are stretched; render CPU seconds are not.");
     if (opt.vsPovray)
         report.notes.push_back(
-            "POV-Ray rows: the scene as `specula export-pov` writes it, rendered by " + povray +
-            " -F -D -A +W" + std::to_string(opt.base.width) + " +H" + std::to_string(opt.base.height) +
+            "POV-Ray rows: the scene as `specula export-pov` writes it, rendered by " + povray + " -F -D -A +W" +
+            std::to_string(opt.base.width) + " +H" + std::to_string(opt.base.height) +
             " +WT<threads> (no image file, no display, no antialiasing), max_trace_level = depth + 1 = " +
-            std::to_string(opt.base.depth + 1) + " (POV-Ray counts the primary ray as level 1). Its columns are "
+            std::to_string(opt.base.depth + 1) +
+            " (POV-Ray counts the primary ray as level 1). Its columns are "
             "POV-Ray's own reported times: prepare = Parse Time, build = Bounding Time, render = Trace Time, "
             "total = their sum; render CPU = the trace CPU seconds it reports. It counts no rays by kind (its own "
             "Rays and Shadow Ray Tests counts are shown instead). Its process wall time (start-up to exit) is in the "
@@ -435,9 +439,10 @@ void addNotes(const BenchOptions& opt, const std::string& povray, bool anyExtrap
             "its times to the millisecond (a 0 there is under 0.5 ms). By design it "
             "differs: two-sided lighting, shadows through glass tinted, its own bounding hierarchy (built on one "
             "thread), and POV-Ray's full parse of a text file where Specula extracts from the loaded graph.");
-    report.notes.push_back("Total = prepare + build + render; loading the file is not counted (as in the thesis). "
-                           "Embree's BVH build uses all cores whatever the thread count; the thread count is the "
-                           "render's.");
+    report.notes.push_back(
+        "Total = prepare + build + render; loading the file is not counted (as in the thesis). "
+        "Embree's BVH build uses all cores whatever the thread count; the thread count is the "
+        "render's.");
 }
 
 }  // namespace
@@ -563,9 +568,8 @@ std::string benchCsv(const BenchReport& rep) {
     for (const BenchRow& r : rep.rows) {
         o << csvField(r.scene) << "," << csvField(r.label) << "," << (r.quoted ? 1 : 0) << ","
           << (r.extrapolated ? 1 : 0) << "," << num(r.tracedFraction) << ","
-          << (r.external ? "povray" : toString(r.settings.accel)) << ","
-          << r.threads << "," << r.settings.width << "," << r.settings.height << "," << r.settings.depth << ","
-          << r.runs;
+          << (r.external ? "povray" : toString(r.settings.accel)) << "," << r.threads << "," << r.settings.width << ","
+          << r.settings.height << "," << r.settings.depth << "," << r.runs;
         for (const BenchStat* s : {&r.prepare, &r.build, &r.render, &r.total})
             o << "," << num(s->median) << "," << num(s->min) << "," << num(s->max);
         if (r.quoted) {
@@ -575,8 +579,8 @@ std::string benchCsv(const BenchReport& rep) {
             o << ",,,,,,";  // POV-Ray counts no rays by kind
         } else {
             o << "," << num(r.renderCpu.median) << "," << num(r.renderCpu.min) << "," << num(r.renderCpu.max);
-            o << "," << r.rays.primary << "," << r.rays.shadow << "," << r.rays.reflection << ","
-              << r.rays.refraction << "," << r.rays.total() << "," << num(r.mraysPerSecond);
+            o << "," << r.rays.primary << "," << r.rays.shadow << "," << r.rays.reflection << "," << r.rays.refraction
+              << "," << r.rays.total() << "," << num(r.mraysPerSecond);
         }
         o << "," << num(r.speedup) << "," << csvField(rep.machine.cpu) << "," << rep.machine.cores;
         o << "," << (r.external ? 1 : 0);
@@ -621,8 +625,8 @@ std::string benchMarkdown(const BenchReport& rep) {
             } else {
                 char mr[32];
                 std::snprintf(mr, sizeof mr, "%.3g", r->mraysPerSecond);
-                o << fmtSeconds(r->renderCpu.median) << " | " << r->rays.primary << " / " << r->rays.shadow << " / " << r->rays.reflection << " / "
-                  << r->rays.refraction << " | " << mr << " | ";
+                o << fmtSeconds(r->renderCpu.median) << " | " << r->rays.primary << " / " << r->rays.shadow << " / "
+                  << r->rays.reflection << " / " << r->rays.refraction << " | " << mr << " | ";
             }
             o << fmtFactor(r->speedup) << " |\n";
         }
@@ -669,7 +673,7 @@ void checkBenchOutputPath(const std::string& path) {
 
 void writeBenchReport(const BenchReport& report, const std::string& path) {
     checkBenchOutputPath(path);
-    std::string text = endsWith(path, ".json") ? benchJson(report).dump(2) + "\n"
+    std::string text = endsWith(path, ".json")  ? benchJson(report).dump(2) + "\n"
                        : endsWith(path, ".csv") ? benchCsv(report)
                                                 : benchMarkdown(report);
     writeTextFileAtomic(path, text);

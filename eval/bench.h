@@ -29,14 +29,13 @@
 /// trace every k-th row (k chosen to fit the budget, rows k/2, k/2 + k, ...)
 /// and the row is marked extrapolated: render time and ray counts are the
 /// traced part's divided by the traced fraction of the pixels.
-#include "core/render/renderer.h"
-#include "core/render/settings.h"
-
-#include <nlohmann/json.hpp>
-
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
+
+#include "core/render/renderer.h"
+#include "core/render/settings.h"
 
 namespace specula {
 
@@ -80,11 +79,11 @@ struct BenchRow {
     bool external = false;
     struct Povray {
         std::string executable;
-        int maxTraceLevel = 0;     // as POV-Ray reports it (the export writes depth + 1)
-        int traceThreads = 0;      // as POV-Ray reports it
-        BenchStat wall;            // the povray process, start to exit
-        BenchStat processCpu;      // user + system seconds of the povray process
-        double exportSeconds = 0;  // Specula writing the .pov (not in total)
+        int maxTraceLevel = 0;               // as POV-Ray reports it (the export writes depth + 1)
+        int traceThreads = 0;                // as POV-Ray reports it
+        BenchStat wall;                      // the povray process, start to exit
+        BenchStat processCpu;                // user + system seconds of the povray process
+        double exportSeconds = 0;            // Specula writing the .pov (not in total)
         uint64_t rays = 0, shadowTests = 0;  // POV-Ray's own counts, last run
     } povray;
 };
@@ -95,8 +94,8 @@ struct BenchReport {
     std::vector<BenchRow> rows;
     int repeat = 0;
     double loadBefore = -1, loadAfter = -1;  // 1-minute load average around the runs
-    std::string command;             // as given, for the table's caption
-    std::vector<std::string> notes;  // what a reader must know (extrapolation, quoted rows)
+    std::string command;                     // as given, for the table's caption
+    std::vector<std::string> notes;          // what a reader must know (extrapolation, quoted rows)
 };
 
 struct BenchOptions {

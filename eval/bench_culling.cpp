@@ -1,16 +1,16 @@
 // `specula bench --culling`: the rays and time each culling rule saves.
 #include "eval/bench_culling.h"
-#include "eval/format.h"
-
-#include "core/base/error.h"
-#include "core/base/image.h"
-#include "core/scene/loader.h"
-#include "core/render/renderer.h"
-#include "core/base/thread_pool.h"
 
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+
+#include "core/base/error.h"
+#include "core/base/image.h"
+#include "core/base/thread_pool.h"
+#include "core/render/renderer.h"
+#include "core/scene/loader.h"
+#include "eval/format.h"
 
 namespace specula {
 
@@ -24,8 +24,9 @@ struct Config {
     Image image;
 };
 
-
-std::string fmtSeconds(double v) { return fmt(v < 0.01 ? "%.5f" : "%.4f", v); }
+std::string fmtSeconds(double v) {
+    return fmt(v < 0.01 ? "%.5f" : "%.4f", v);
+}
 
 std::string fmtError(const ImageError& e, bool identical8) {
     if (identical8 && e.maxError == 0) return "identical";
@@ -33,7 +34,9 @@ std::string fmtError(const ImageError& e, bool identical8) {
            fmt("%.2f", 100 * e.fracOver1_255) + "% > 1/255";
 }
 
-std::string fmtThreshold(float t) { return fmt("%g", double(t)); }
+std::string fmtThreshold(float t) {
+    return fmt("%g", double(t));
+}
 
 }  // namespace
 
@@ -128,8 +131,8 @@ std::string cullingMarkdown(const CullingReport& r) {
           << fmtSeconds(row.render.max) << ") | " << row.rays.shadow << " | " << fmt("%.0f", row.raysSaved) << " ("
           << fmt("%.1f", base > 0 ? 100 * row.raysSaved / base : 0) << "%) | " << fmtSeconds(row.secondsSaved) << " ("
           << fmt("%.1f", r.rows.front().render.median > 0 ? 100 * row.secondsSaved / r.rows.front().render.median : 0)
-          << "%) | " << row.rays.culledSpotCone << " / " << row.rays.culledBackFacing << " / " << row.rays.culledThreshold
-          << " | " << fmtError(row.error, row.identical8) << " |\n";
+          << "%) | " << row.rays.culledSpotCone << " / " << row.rays.culledBackFacing << " / "
+          << row.rays.culledThreshold << " | " << fmtError(row.error, row.identical8) << " |\n";
     }
     o << "\n- Exact rules skip shadow rays whose answer cannot change the pixel (a light outside its spot cone, a "
          "light behind the surface): their rows must read `identical`. The threshold drops a light whose "
@@ -165,9 +168,14 @@ nlohmann::json cullingJson(const CullingReport& r) {
         const RenderSettings& s = row.settings;
         json j;
         j["label"] = row.label;
-        j["settings"] = {{"accel", toString(s.accel)}, {"threads", r.threads},      {"width", s.width},
-                         {"height", s.height},         {"depth", s.depth},          {"cull_exact", s.cullExact},
-                         {"cull_spot_cone", s.cullSpotCone}, {"cull_back_facing", s.cullBackFacing},
+        j["settings"] = {{"accel", toString(s.accel)},
+                         {"threads", r.threads},
+                         {"width", s.width},
+                         {"height", s.height},
+                         {"depth", s.depth},
+                         {"cull_exact", s.cullExact},
+                         {"cull_spot_cone", s.cullSpotCone},
+                         {"cull_back_facing", s.cullBackFacing},
                          {"cull_threshold", s.cullThreshold}};
         j["exact"] = row.exact;
         j["render_s"] = statJson(row.render);

@@ -12,12 +12,12 @@
 /// time saved against the no-culling row, the shadow rays each rule skipped
 /// (RayCounts::culled*), and the image against the no-culling image: exact
 /// rules must give identical bytes, the threshold's error is measured.
-#include "eval/bench.h"
-#include "eval/image_compare.h"
-
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
+
+#include "eval/bench.h"
+#include "eval/image_compare.h"
 
 namespace specula {
 
@@ -27,10 +27,10 @@ struct CullingRow {
     bool exact = true;  // only exact rules: the image must not change
     BenchStat render;
     RayCounts rays;
-    double raysSaved = 0;      // shadow rays: no-culling row's minus this row's
-    double secondsSaved = 0;   // render median: no-culling row's minus this row's
-    ImageError error;          // against the no-culling image (float colour)
-    bool identical8 = false;   // the 8-bit images are the same bytes
+    double raysSaved = 0;     // shadow rays: no-culling row's minus this row's
+    double secondsSaved = 0;  // render median: no-culling row's minus this row's
+    ImageError error;         // against the no-culling image (float colour)
+    bool identical8 = false;  // the 8-bit images are the same bytes
 };
 
 struct CullingReport {

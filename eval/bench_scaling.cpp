@@ -1,20 +1,18 @@
 // The scaling study of `specula bench --scaling` (see eval/bench.h).
-#include "eval/bench.h"
-#include "eval/format.h"
-
-#include "core/base/error.h"
-
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
 #include <osg/Geode>
 #include <osg/Geometry>
 #include <osg/Group>
 #include <osg/LightSource>
 #include <osg/Material>
-
-#include <algorithm>
-#include <cmath>
-#include <cstdio>
-#include <map>
 #include <sstream>
+
+#include "core/base/error.h"
+#include "eval/bench.h"
+#include "eval/format.h"
 
 namespace specula {
 
@@ -52,7 +50,9 @@ osg::ref_ptr<osg::LightSource> light(int num, osg::Vec4 position, osg::StateSet*
     return ls;
 }
 
-std::string resolutionLabel(int w, int h) { return std::to_string(w) + "×" + std::to_string(h); }
+std::string resolutionLabel(int w, int h) {
+    return std::to_string(w) + "×" + std::to_string(h);
+}
 
 /// Fits and local slopes of one series, sorted by x.
 struct Series {
@@ -77,7 +77,6 @@ struct Series {
         return s;
     }
 };
-
 
 std::string countLabel(double n) {
     if (n >= 0.9995e6) return fmt("%.3gM", n / 1e6);
@@ -211,9 +210,8 @@ ScalingReport runScaling(const ScalingOptions& opt) {
             for (Config& c : configs) {
                 c.runs.push_back(benchRunOnce(root.get(), name, c.settings, poolFor(c.row.threads), c.stride));
                 if (opt.progress)
-                    opt.progress(name + " " + resolutionLabel(c.row.width, c.row.height) + " " +
-                                 toString(c.row.accel) + " " + std::to_string(c.row.threads) + "t run " +
-                                 std::to_string(rep + 1) + ": total " +
+                    opt.progress(name + " " + resolutionLabel(c.row.width, c.row.height) + " " + toString(c.row.accel) +
+                                 " " + std::to_string(c.row.threads) + "t run " + std::to_string(rep + 1) + ": total " +
                                  fmt("%.4g", c.runs.back().times.total()) + " s");
             }
         for (Config& c : configs) {
@@ -293,8 +291,8 @@ std::string scalingCsv(const ScalingReport& rep) {
         o << "," << fmt("%.6g", r.renderCpu.median) << "," << fmt("%.6g", r.renderCpu.min) << ","
           << fmt("%.6g", r.renderCpu.max);
         o << "," << r.rays.primary << "," << r.rays.shadow << "," << r.rays.reflection << "," << r.rays.refraction
-          << "," << r.rays.total() << "," << fmt("%.6g", r.mraysPerSecond) << "," << rep.depth << ","
-          << rep.repeat << "\n";
+          << "," << r.rays.total() << "," << fmt("%.6g", r.mraysPerSecond) << "," << rep.depth << "," << rep.repeat
+          << "\n";
     }
     return o.str();
 }
@@ -303,16 +301,16 @@ std::string scalingMarkdown(const ScalingReport& rep) {
     std::ostringstream o;
     o << "## Scaling study\n\n"
       << "Machine: " << rep.machine.cpu << ", " << rep.machine.cores << " hardware threads. Generated scenes "
-      << "(makeScalingScene: a rippled wall, a mirror floor, two point lights), depth " << rep.depth
-      << ", median of " << rep.repeat << " run(s) after a warm-up. Exponent b: least-squares fit of "
+      << "(makeScalingScene: a rippled wall, a mirror floor, two point lights), depth " << rep.depth << ", median of "
+      << rep.repeat << " run(s) after a warm-up. Exponent b: least-squares fit of "
       << "log(cost) = a + b·log(x); b = 1 is linear growth, b near 0 is flat. Render cost is the render's CPU "
       << "seconds (all threads), which a busy machine stretches far less than wall time; build time is wall "
       << "time. Wall times are in the CSV.\n\n";
 
     // Group series by everything but the varied quantity.
     std::map<std::tuple<int, int, int, int>, Series> byTriangles;  // (accel, threads, w, h) -> render(N)
-    std::map<std::tuple<int, int, size_t>, Series> byPixels;        // (accel, threads, N) -> render(P)
-    std::map<std::tuple<int, int>, Series> buildByTriangles;        // (accel, w*h of the first resolution)
+    std::map<std::tuple<int, int, size_t>, Series> byPixels;       // (accel, threads, N) -> render(P)
+    std::map<std::tuple<int, int>, Series> buildByTriangles;       // (accel, w*h of the first resolution)
     std::map<std::tuple<int, int, int, int>, Series> raysByTriangles;
     int firstW = rep.rows.empty() ? 0 : rep.rows.front().width, firstH = rep.rows.empty() ? 0 : rep.rows.front().height;
     int firstT = rep.rows.empty() ? 0 : rep.rows.front().threads;
@@ -335,7 +333,8 @@ std::string scalingMarkdown(const ScalingReport& rep) {
     }
 
     o << "### Render cost against triangle count (resolution fixed)\n\n"
-      << "| accel | threads | resolution | exponent b | R² | local slopes between sizes |\n|---|---:|---|---:|---:|---|\n";
+      << "| accel | threads | resolution | exponent b | R² | local slopes between sizes "
+         "|\n|---|---:|---|---:|---:|---|\n";
     std::string bendText;
     double bendJump = -1;
     for (auto& [key, s] : byTriangles) {
@@ -356,8 +355,8 @@ std::string scalingMarkdown(const ScalingReport& rep) {
                            std::to_string(std::get<1>(key)) + " thread(s), " +
                            resolutionLabel(std::get<2>(key), std::get<3>(key)) + ": the local exponent goes from " +
                            fmt("%.2f", slopes[i - 1]) + " (" + countLabel(s.x[i - 1]) + "→" + countLabel(s.x[i]) +
-                           ") to " + fmt("%.2f", slopes[i]) + " (" + countLabel(s.x[i]) + "→" +
-                           countLabel(s.x[i + 1]) + ")";
+                           ") to " + fmt("%.2f", slopes[i]) + " (" + countLabel(s.x[i]) + "→" + countLabel(s.x[i + 1]) +
+                           ")";
             }
         }
     }

@@ -1,10 +1,10 @@
 #include "eval/image_compare.h"
 
-#include "core/base/error.h"
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
+
+#include "core/base/error.h"
 
 namespace specula {
 

@@ -7,11 +7,11 @@
 namespace specula {
 
 struct ImageError {
-    double rmse = 0;            // over all channels
-    double psnr = 0;            // dB, peak 1; +inf for identical images
-    double maxError = 0;        // largest channel difference
-    double fracOver1_255 = 0;   // share of pixels with any channel off by > 1/255
-    size_t nonFinite = 0;       // pixels with NaN or Inf in `test`
+    double rmse = 0;           // over all channels
+    double psnr = 0;           // dB, peak 1; +inf for identical images
+    double maxError = 0;       // largest channel difference
+    double fracOver1_255 = 0;  // share of pixels with any channel off by > 1/255
+    size_t nonFinite = 0;      // pixels with NaN or Inf in `test`
 };
 
 /// Compares `test` against `reference` (same size, else specula::Error).

@@ -1,16 +1,16 @@
 // POV-Ray export: see eval/povray_export.h for the mapping and its known differences.
 #include "eval/povray_export.h"
-#include "eval/format.h"
-
-#include "core/base/error.h"
-#include "core/base/image.h"
-#include "core/render/texture_sampling.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <limits>
+
+#include "core/base/error.h"
+#include "core/base/image.h"
+#include "core/render/texture_sampling.h"
+#include "eval/format.h"
 
 namespace specula {
 
@@ -27,12 +27,20 @@ std::string rgb(Vec3 c) {
     std::snprintf(b, sizeof b, "rgb <%.6g,%.6g,%.6g>", double(c.x), double(c.y), double(c.z));
     return b;
 }
-std::string num(double v) { return text::fmt("%.6g", v); }
+std::string num(double v) {
+    return text::fmt("%.6g", v);
+}
 constexpr double kPi = 3.14159265358979323846;
 
-float mean(Vec3 c) { return (c.x + c.y + c.z) / 3.f; }
-float safeDiv(float a, float b) { return b > 1e-6f ? a / b : 0.f; }
-Vec3 divide(Vec3 a, Vec3 b) { return {safeDiv(a.x, b.x), safeDiv(a.y, b.y), safeDiv(a.z, b.z)}; }
+float mean(Vec3 c) {
+    return (c.x + c.y + c.z) / 3.f;
+}
+float safeDiv(float a, float b) {
+    return b > 1e-6f ? a / b : 0.f;
+}
+Vec3 divide(Vec3 a, Vec3 b) {
+    return {safeDiv(a.x, b.x), safeDiv(a.y, b.y), safeDiv(a.z, b.z)};
+}
 
 std::string stemOf(const std::string& path) {
     const size_t slash = path.find_last_of('/');
@@ -80,12 +88,24 @@ PovMaterial resolveMaterial(const RenderScene& scene, uint32_t mi, const std::ve
     if (hasColor[mi]) {
         const Vec3 c = meanColor[mi];
         switch (m.colorMode) {
-            case ColorMode::Ambient: p.ambient = c; break;
-            case ColorMode::Diffuse: p.diffuse = c; break;
-            case ColorMode::Specular: p.specular = c; break;
-            case ColorMode::Emission: p.emission = c; break;
-            case ColorMode::AmbientAndDiffuse: p.ambient = c; p.diffuse = c; break;
-            case ColorMode::Off: break;
+            case ColorMode::Ambient:
+                p.ambient = c;
+                break;
+            case ColorMode::Diffuse:
+                p.diffuse = c;
+                break;
+            case ColorMode::Specular:
+                p.specular = c;
+                break;
+            case ColorMode::Emission:
+                p.emission = c;
+                break;
+            case ColorMode::AmbientAndDiffuse:
+                p.ambient = c;
+                p.diffuse = c;
+                break;
+            case ColorMode::Off:
+                break;
         }
         if (!m.lighting) p.diffuse = c;  // unlit GL shows the current colour
     }
@@ -161,9 +181,9 @@ std::string lightBlock(const Light& l, const RenderScene& scene) {
     const PovFade f = fitPovFade(l.constantAttenuation, l.linearAttenuation, l.quadraticAttenuation, radius);
     colour = colour * f.colorScale;
     if (f.fade) {
-        extra += "  fade_distance " + num(f.fadeDistance) + " fade_power " + num(f.fadePower) +
-                 "  // GL 1/(" + num(l.constantAttenuation) + " + " + num(l.linearAttenuation) + " d + " +
-                 num(l.quadraticAttenuation) + " d^2); max relative error " + num(f.maxRelativeError) + "\n";
+        extra += "  fade_distance " + num(f.fadeDistance) + " fade_power " + num(f.fadePower) + "  // GL 1/(" +
+                 num(l.constantAttenuation) + " + " + num(l.linearAttenuation) + " d + " + num(l.quadraticAttenuation) +
+                 " d^2); max relative error " + num(f.maxRelativeError) + "\n";
     }
     out += "light_source { " + vec(l.position) + " color " + rgb(colour) + "\n";
     if (l.isSpot()) {
@@ -223,10 +243,12 @@ std::string povScene(const RenderScene& scene, const RenderSettings& s, const st
     std::string out;
     out.reserve(scene.triangleCount() * 120 + 4096);
     out += "// Exported by `specula export-pov` from " + scene.sourceFile + " (" + std::to_string(s.width) + "x" +
-           std::to_string(s.height) + ", depth " + std::to_string(s.depth) + ").\n"
+           std::to_string(s.height) + ", depth " + std::to_string(s.depth) +
+           ").\n"
            "// Coordinates: Specula's (x, y, z) written as <x, z, y> (POV is left-handed, Y up).\n"
-           "// Render: povray +I" + stemOf(povPath) + ".pov +W" + std::to_string(s.width) + " +H" +
-           std::to_string(s.height) + " -A File_Gamma=1.0\n#version 3.7;\n\n";
+           "// Render: povray +I" +
+           stemOf(povPath) + ".pov +W" + std::to_string(s.width) + " +H" + std::to_string(s.height) +
+           " -A File_Gamma=1.0\n#version 3.7;\n\n";
 
     // Ambient: GL sums the global ambient and every light's ambient; POV has one ambient_light.
     Vec3 ambientSum{0, 0, 0};

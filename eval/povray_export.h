@@ -43,18 +43,18 @@
 ///   error written beside the light in the .pov (measured on 64 distances in [R/20, 2R]).
 /// - Global: `assumed_gamma 1.0` (render with `File_Gamma=1.0` for linear output, as Specula
 ///   writes), `max_trace_level depth + 1`, `ambient_light 1`, the scene background.
-#include "core/scene/scene.h"
-#include "core/render/settings.h"
-
 #include <string>
 #include <vector>
+
+#include "core/render/settings.h"
+#include "core/scene/scene.h"
 
 namespace specula {
 
 /// GL attenuation 1/(kc + kl d + kq d^2) as POV's scale * 2/(1 + (d/fadeDistance)^fadePower).
 struct PovFade {
-    bool fade = false;       // false: no distance term (kl = kq = 0), colour scaled by 1/kc
-    float colorScale = 1;    // multiplies the light colour
+    bool fade = false;     // false: no distance term (kl = kq = 0), colour scaled by 1/kc
+    float colorScale = 1;  // multiplies the light colour
     float fadeDistance = 0, fadePower = 0;
     float maxRelativeError = 0;  // over the sampled distances
 };

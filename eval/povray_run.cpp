@@ -1,9 +1,13 @@
 #include "eval/povray_run.h"
 
-#include "core/base/error.h"
+#include <fcntl.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
-#include <chrono>
 #include <cerrno>
+#include <chrono>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -12,11 +16,7 @@
 #include <sstream>
 #include <vector>
 
-#include <fcntl.h>
-#include <sys/resource.h>
-#include <sys/stat.h>
-#include <sys/wait.h>
-#include <unistd.h>
+#include "core/base/error.h"
 
 namespace specula {
 
@@ -40,8 +40,9 @@ std::string findPovray() {
 std::string requirePovray(const std::string& who) {
     std::string p = findPovray();
     if (p.empty())
-        throw Error(who + ": povray (POV-Ray 3.7) was not found on PATH; install it with `apt-get install povray` "
-                          "(Debian) and run again");
+        throw Error(who +
+                    ": povray (POV-Ray 3.7) was not found on PATH; install it with `apt-get install povray` "
+                    "(Debian) and run again");
     return p;
 }
 
@@ -49,7 +50,9 @@ namespace {
 
 // "Parse Time:       0 hours  0 minutes  0 seconds (0.004 seconds)\n   using 1 thread(s) with 0.000 CPU-seconds total"
 bool timeLine(const std::string& log, const std::string& name, double& seconds, int* threads, double* cpu) {
-    const std::regex re(name + R"(:\s+\d+ hours\s+\d+ minutes\s+\d+ seconds \(([0-9.]+) seconds\)\s*\n\s*using (\d+) thread\(s\) with ([0-9.]+) CPU-seconds total)");
+    const std::regex re(
+        name +
+        R"(:\s+\d+ hours\s+\d+ minutes\s+\d+ seconds \(([0-9.]+) seconds\)\s*\n\s*using (\d+) thread\(s\) with ([0-9.]+) CPU-seconds total)");
     std::smatch m;
     if (!std::regex_search(log, m, re)) return false;
     seconds = std::stod(m[1].str());
@@ -149,8 +152,8 @@ PovrayRun runPovray(const std::string& povray, const std::string& dir, const std
         throw Error(std::string(e.what()) + " rendering " + povFile + "; its last output:\n" + tail(log, 8));
     }
     r.wallSeconds = std::chrono::duration<double>(t1 - t0).count();
-    r.processCpuSeconds = double(ru.ru_utime.tv_sec) + 1e-6 * double(ru.ru_utime.tv_usec) +
-                          double(ru.ru_stime.tv_sec) + 1e-6 * double(ru.ru_stime.tv_usec);
+    r.processCpuSeconds = double(ru.ru_utime.tv_sec) + 1e-6 * double(ru.ru_utime.tv_usec) + double(ru.ru_stime.tv_sec) +
+                          1e-6 * double(ru.ru_stime.tv_usec);
     return r;
 }
 
@@ -160,7 +163,8 @@ ScratchDir::ScratchDir(const std::string& prefix) {
     std::string tmpl = base + "/" + prefix + "-XXXXXX";
     std::vector<char> buf(tmpl.begin(), tmpl.end());
     buf.push_back('\0');
-    if (!::mkdtemp(buf.data())) throw Error("cannot create a temporary folder in " + base + ": " + std::strerror(errno));
+    if (!::mkdtemp(buf.data()))
+        throw Error("cannot create a temporary folder in " + base + ": " + std::strerror(errno));
     m_path = buf.data();
 }
 

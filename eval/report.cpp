@@ -32,8 +32,8 @@ json timingJson(const std::string& sceneName, const RenderSettings& s, const Sta
     j["width"] = s.width;
     j["height"] = s.height;
     j["settings"] = settingsJson(s, threads);
-    j["stages_s"] = {{"load", t.load}, {"prepare", t.prepare}, {"build", t.build}, {"render", t.render},
-                     {"total", t.total()}};
+    j["stages_s"] = {
+        {"load", t.load}, {"prepare", t.prepare}, {"build", t.build}, {"render", t.render}, {"total", t.total()}};
     j["rays"] = {{"primary", rays.primary},
                  {"shadow", rays.shadow},
                  {"reflection", rays.reflection},
@@ -125,11 +125,17 @@ json sceneInfoJson(const RenderScene& scene) {
     j["features"] = scene.features.list();
     json lights = json::array();
     for (const auto& l : scene.lights) {
-        json lj{{"name", l.name},     {"light_num", l.lightNum},           {"headlight", l.headlight},
-                {"directional", l.directional}, {"spot_cutoff", l.spotCutoff}, {"spot_exponent", l.spotExponent},
+        json lj{{"name", l.name},
+                {"light_num", l.lightNum},
+                {"headlight", l.headlight},
+                {"directional", l.directional},
+                {"spot_cutoff", l.spotCutoff},
+                {"spot_exponent", l.spotExponent},
                 {"attenuation", {l.constantAttenuation, l.linearAttenuation, l.quadraticAttenuation}}};
-        if (l.directional) lj["direction"] = {l.direction.x, l.direction.y, l.direction.z};
-        else lj["position"] = {l.position.x, l.position.y, l.position.z};
+        if (l.directional)
+            lj["direction"] = {l.direction.x, l.direction.y, l.direction.z};
+        else
+            lj["position"] = {l.position.x, l.position.y, l.position.z};
         lights.push_back(lj);
     }
     j["lights"] = lights;
@@ -157,7 +163,10 @@ std::string sceneInfoText(const RenderScene& scene) {
     for (const auto& f : j["features"]) o << " " << f.get<std::string>();
     o << "\nlights\n";
     for (const auto& l : scene.lights) {
-        o << "  GL_LIGHT" << l.lightNum << "  " << (l.directional ? "directional" : l.isSpot() ? "spot" : "point")
+        o << "  GL_LIGHT" << l.lightNum << "  "
+          << (l.directional ? "directional"
+              : l.isSpot()  ? "spot"
+                            : "point")
           << (l.isAttenuated() ? ", attenuated" : "") << "  " << l.name << "\n";
     }
     o << "textures\n";
@@ -167,8 +176,7 @@ std::string sceneInfoText(const RenderScene& scene) {
           << t["wrap_t"].get<std::string>() << " filter " << t["min_filter"].get<std::string>() << "/"
           << t["mag_filter"].get<std::string>() << " levels " << t["levels"]
           << (t["levels_from_image"].get<bool>() ? " (from image)" : "");
-        if (t.contains("resized_from"))
-            o << " resized from " << t["resized_from"][0] << "x" << t["resized_from"][1];
+        if (t.contains("resized_from")) o << " resized from " << t["resized_from"][0] << "x" << t["resized_from"][1];
         o << "  " << t["name"].get<std::string>() << "\n";
     }
     o << "mirrors\n";

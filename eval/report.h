@@ -1,11 +1,10 @@
 #pragma once
 /// Timing records and scene summaries as JSON (contract fields: README, Outputs)
 /// and as the readable tables the CLI prints.
-#include "core/render/renderer.h"
-
 #include <nlohmann/json.hpp>
-
 #include <string>
+
+#include "core/render/renderer.h"
 
 namespace specula {
 

@@ -1,14 +1,14 @@
 #include "eval/sweep.h"
 
-#include "core/base/error.h"
-#include "core/render/preset.h"
-#include "eval/report.h"
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
 #include <sstream>
+
+#include "core/base/error.h"
+#include "core/render/preset.h"
+#include "eval/report.h"
 
 namespace specula {
 
@@ -36,12 +36,16 @@ void applySettingValue(RenderSettings& s, const std::string& key, const std::str
     json v;
     char* end = nullptr;
     long i = std::strtol(value.c_str(), &end, 10);
-    if (!value.empty() && *end == '\0') v = i;
-    else if (value == "true" || value == "false") v = value == "true";
+    if (!value.empty() && *end == '\0')
+        v = i;
+    else if (value == "true" || value == "false")
+        v = value == "true";
     else {
         double d = std::strtod(value.c_str(), &end);
-        if (!value.empty() && *end == '\0') v = d;
-        else v = value;
+        if (!value.empty() && *end == '\0')
+            v = d;
+        else
+            v = value;
     }
     applyPresetJson(json{{key, v}}, "--vary " + key + "=" + value, s);
 }
@@ -172,7 +176,9 @@ SweepResult runSweep(const SweepOptions& opt, const std::function<void(const std
 }
 
 namespace {
-json finiteOrNull(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+json finiteOrNull(double v) {
+    return std::isfinite(v) ? json(v) : json(nullptr);
+}
 std::string variedText(const SweepRow& r) {
     std::string s;
     for (const auto& [k, v] : r.varied) s += (s.empty() ? "" : " ") + k + "=" + v;
@@ -232,9 +238,8 @@ std::string sweepCsv(const SweepResult& r) {
     o << "settings,time_s,speedup,rays,rmse,psnr,max_error,frac_over_1_255,pareto\n";
     for (const auto& row : r.rows)
         o << '"' << variedText(row) << "\"," << row.timeMedian << ',' << row.speedup << ',' << row.rays.total() << ','
-          << row.error.rmse << ','
-          << (std::isfinite(row.error.psnr) ? std::to_string(row.error.psnr) : "inf") << ',' << row.error.maxError
-          << ',' << row.error.fracOver1_255 << ',' << (row.pareto ? "true" : "false") << "\n";
+          << row.error.rmse << ',' << (std::isfinite(row.error.psnr) ? std::to_string(row.error.psnr) : "inf") << ','
+          << row.error.maxError << ',' << row.error.fracOver1_255 << ',' << (row.pareto ? "true" : "false") << "\n";
     return o.str();
 }
 

@@ -3,17 +3,16 @@
 /// settings is rendered (timed over repeats, interleaved so machine drift
 /// hits all rows alike) and compared with a reference render; rows on the
 /// Pareto front of (time, RMSE) are marked.
-#include "eval/image_compare.h"
-#include "core/render/renderer.h"
-
+#include <atomic>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <osg/Node>
 #include <osg/ref_ptr>
-
-#include <atomic>
-#include <functional>
 #include <string>
 #include <vector>
+
+#include "core/render/renderer.h"
+#include "eval/image_compare.h"
 
 namespace specula {
 
@@ -28,14 +27,14 @@ SweepAxis parseSweepAxis(const std::string& text);
 void applySettingValue(RenderSettings& s, const std::string& key, const std::string& value);
 
 struct SweepOptions {
-    std::string scene;                // the file, or the name standing for `graph`
+    std::string scene;  // the file, or the name standing for `graph`
     /// When set, the sweep prepares this graph instead of reading `scene`
     /// (the workbench passes a deep copy of the graph being edited, so the
     /// sweep thread shares no node with the UI thread).
     osg::ref_ptr<osg::Node> graph;
     RenderSettings base;
     std::vector<SweepAxis> axes;
-    RenderSettings reference;         // rendered at the base resolution
+    RenderSettings reference;  // rendered at the base resolution
     std::string referenceLabel;
     int repeat = 3;
     /// Optional: called after every render (warm-ups, the reference and the

@@ -1,13 +1,13 @@
 #include "panels/inspector_panel.h"
 
-#include "core/base/image.h"
-
 #include <imgui.h>
 
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <string>
+
+#include "core/base/image.h"
 
 namespace specula::gui::inspector_panel {
 
@@ -232,7 +232,8 @@ void draw(AppState& app, Commands&) {
     ImGui::Text("Pixel %d, %d", tree->x, tree->y);
     if (app.picked && app.picked->triangle >= 0 && app.scene &&
         size_t(app.picked->triangle) < app.scene->triangleSource.size()) {
-        const DrawableRecord& d = app.scene->drawables[app.scene->triangleSource[size_t(app.picked->triangle)].drawable];
+        const DrawableRecord& d =
+            app.scene->drawables[app.scene->triangleSource[size_t(app.picked->triangle)].drawable];
         if (app.selection.node() != d.nodePath.back()) {
             ImGui::SameLine();
             if (ImGui::SmallButton("Select the object hit")) {

@@ -20,7 +20,6 @@
 
 namespace specula::gui::inspector_panel {
 
-
 /// Draws the "Ray inspector" window. `open` as ImGui::Begin takes it.
 void draw(AppState& app, Commands& cmd);
 

@@ -1,13 +1,13 @@
 #include "panels/light_panel.h"
 
-#include "app/gui/scene_edits.h"
-#include "app/gui/layout.h"
-#include "app/gui/widgets.h"
-#include "core/scene/extract.h"
-
 #include <imgui.h>
 
 #include <algorithm>
+
+#include "app/gui/layout.h"
+#include "app/gui/scene_edits.h"
+#include "app/gui/widgets.h"
+#include "core/scene/extract.h"
 
 namespace specula::gui::light_panel {
 
@@ -48,8 +48,8 @@ bool drawLight(AppState& app, Commands& cmd, const LightNode& node) {
                 ImGui::TextDisabled("world: directional, towards (%.3g, %.3g, %.3g)", ex->direction.x, ex->direction.y,
                                     ex->direction.z);
             else
-                ImGui::TextDisabled("world: at (%.3g, %.3g, %.3g)%s", ex->position.x, ex->position.y,
-                                    ex->position.z, ex->isSpot() ? ", spot" : "");
+                ImGui::TextDisabled("world: at (%.3g, %.3g, %.3g)%s", ex->position.x, ex->position.y, ex->position.z,
+                                    ex->isSpot() ? ", spot" : "");
         } else {
             ImGui::TextDisabled("not in the traced scene (disabled, hidden or a duplicate number)");
         }
@@ -91,8 +91,7 @@ bool drawLight(AppState& app, Commands& cmd, const LightNode& node) {
             l->setQuadraticAttenuation(std::max(k[2], 0.f));
             changed = true;
         }
-        ImGui::TextDisabled("reference frame: %s",
-                            lightSourceIsRelative(*node.source) ? "relative" : "absolute");
+        ImGui::TextDisabled("reference frame: %s", lightSourceIsRelative(*node.source) ? "relative" : "absolute");
         if (ImGui::SmallButton("Select")) app.selection.set(node.path);
         ImGui::SameLine();
         if (ImGui::SmallButton("Remove")) cmd.removeLight(node.source.get());
@@ -110,8 +109,9 @@ void draw(AppState& app, Commands& cmd) {
         return;
     }
     ImGui::Checkbox("Headlight", &app.edit.headlight);
-    helpMarker("OSG's default light: GL_LIGHT0 at (0,0,1,0) in eye space, used when the scene has no light 0. "
-               "A render setting (--no-headlight).");
+    helpMarker(
+        "OSG's default light: GL_LIGHT0 at (0,0,1,0) in eye space, used when the scene has no light 0. "
+        "A render setting (--no-headlight).");
     if (!app.hasScene()) {
         ImGui::TextDisabled("No scene loaded");
         ImGui::End();

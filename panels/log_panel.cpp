@@ -14,9 +14,12 @@ Filter g_filter;
 
 ImVec4 colorOf(LogLevel l) {
     switch (l) {
-    case LogLevel::Error: return ImVec4(1.f, 0.45f, 0.45f, 1.f);
-    case LogLevel::Warning: return ImVec4(1.f, 0.85f, 0.4f, 1.f);
-    case LogLevel::Info: break;
+        case LogLevel::Error:
+            return ImVec4(1.f, 0.45f, 0.45f, 1.f);
+        case LogLevel::Warning:
+            return ImVec4(1.f, 0.85f, 0.4f, 1.f);
+        case LogLevel::Info:
+            break;
     }
     return ImGui::GetStyleColorVec4(ImGuiCol_Text);
 }

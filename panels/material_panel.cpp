@@ -1,13 +1,13 @@
 #include "panels/material_panel.h"
 
-#include "app/gui/scene_edits.h"
-#include "app/gui/widgets.h"
-#include "core/scene/photorealism.h"
-
 #include <imgui.h>
 
 #include <algorithm>
 #include <cstdio>
+
+#include "app/gui/scene_edits.h"
+#include "app/gui/widgets.h"
+#include "core/scene/photorealism.h"
 
 namespace specula::gui::material_panel {
 
@@ -34,7 +34,7 @@ int g_face = 0;  // 0 front and back, 1 front, 2 back
 bool drawMaterial(osg::Material& m) {
     static const char* faces[] = {"front and back", "front", "back"};
     ImGui::Combo("faces", &g_face, faces, 3);
-    osg::Material::Face face = g_face == 0 ? osg::Material::FRONT_AND_BACK
+    osg::Material::Face face = g_face == 0   ? osg::Material::FRONT_AND_BACK
                                : g_face == 1 ? osg::Material::FRONT
                                              : osg::Material::BACK;
     osg::Material::Face shown = g_face == 2 ? osg::Material::BACK : osg::Material::FRONT;
@@ -177,8 +177,8 @@ void draw(AppState& app, Commands& cmd) {
             }
         } else {
             if (slot.owner != node) {
-                ImGui::TextDisabled("inherited from %s%s: edits apply to everything under it", nodeName(slot.owner).c_str(),
-                                    slot.overridden ? " (OVERRIDE)" : "");
+                ImGui::TextDisabled("inherited from %s%s: edits apply to everything under it",
+                                    nodeName(slot.owner).c_str(), slot.overridden ? " (OVERRIDE)" : "");
                 if (ImGui::SmallButton("Give this node its own material")) {
                     addMaterial(path);
                     changed = true;

@@ -1,13 +1,13 @@
 #include "panels/render_settings_panel.h"
 
+#include <imgui.h>
+#include <imgui_stdlib.h>
+
 #include "app/gui/command_line.h"
 #include "app/gui/layout.h"
 #include "app/gui/widgets.h"
-#include "core/render/preset.h"
 #include "core/base/thread_pool.h"
-
-#include <imgui.h>
-#include <imgui_stdlib.h>
+#include "core/render/preset.h"
 
 namespace specula::gui::render_settings_panel {
 
@@ -91,9 +91,15 @@ void drawResolution(RenderSettings& s) {
         s.width = size[0];
         s.height = size[1];
     }
-    struct R { const char* name; int w, h; };
-    static const R kSizes[] = {{"320x180", 320, 180}, {"510x302 (thesis)", 510, 302}, {"640x360", 640, 360},
-                               {"1280x720", 1280, 720}, {"1920x1080", 1920, 1080}};
+    struct R {
+        const char* name;
+        int w, h;
+    };
+    static const R kSizes[] = {{"320x180", 320, 180},
+                               {"510x302 (thesis)", 510, 302},
+                               {"640x360", 640, 360},
+                               {"1280x720", 1280, 720},
+                               {"1920x1080", 1920, 1080}};
     for (size_t i = 0; i < sizeof kSizes / sizeof kSizes[0]; ++i) {
         if (i) sameLineIfFits(buttonWidth(kSizes[i].name));
         if (ImGui::SmallButton(kSizes[i].name)) {
@@ -137,7 +143,8 @@ void draw(AppState& app, Commands& cmd) {
     drawResolution(s);
     ImGui::SliderInt("depth", &s.depth, 0, 16);
     flagTip("--depth N");
-    helpMarker("Bounces after the primary hit (mirror and glass). Default 2, as the thesis. Ctrl+click to type up to 64.");
+    helpMarker(
+        "Bounces after the primary hit (mirror and glass). Default 2, as the thesis. Ctrl+click to type up to 64.");
     ImGui::SliderInt("samples/pixel", &s.spp, 1, 64);
     flagTip("--spp N");
     int hw = ThreadPool::hardwareThreads();
@@ -150,8 +157,9 @@ void draw(AppState& app, Commands& cmd) {
     static const AccelKind kAccels[] = {AccelKind::Embree, AccelKind::KdTree, AccelKind::None};
     enumCombo("accelerator", s.accel, kAccels);
     flagTip("--accel embree|kdtree|none");
-    helpMarker("embree: Embree BVH. kdtree / none: OSG's intersection visitor with or without kd-trees "
-               "(the thesis's two paths; far slower).");
+    helpMarker(
+        "embree: Embree BVH. kdtree / none: OSG's intersection visitor with or without kd-trees "
+        "(the thesis's two paths; far slower).");
     static const MipMode kMips[] = {MipMode::Off, MipMode::Nearest, MipMode::Trilinear, MipMode::Aniso};
     enumCombo("mip mode", s.mip, kMips);
     flagTip("--mip off|nearest|trilinear|aniso");

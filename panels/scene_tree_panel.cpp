@@ -1,10 +1,11 @@
 #include "panels/scene_tree_panel.h"
 
-#include "app/gui/widgets.h"
-
 #include <imgui.h>
+
 #include <osg/Geode>
 #include <osg/LightSource>
+
+#include "app/gui/widgets.h"
 
 namespace specula::gui::scene_tree_panel {
 
@@ -30,8 +31,8 @@ void drawNode(AppState& app, osg::Node* n, osg::NodePath& path, int depth) {
     path.push_back(n);
     osg::Group* g = n->asGroup();
     bool leaf = !g || g->getNumChildren() == 0;
-    ImGuiTreeNodeFlags flags = ImGuiTreeNodeFlags_OpenOnArrow | ImGuiTreeNodeFlags_OpenOnDoubleClick |
-                               ImGuiTreeNodeFlags_SpanAvailWidth;
+    ImGuiTreeNodeFlags flags =
+        ImGuiTreeNodeFlags_OpenOnArrow | ImGuiTreeNodeFlags_OpenOnDoubleClick | ImGuiTreeNodeFlags_SpanAvailWidth;
     if (leaf) flags |= ImGuiTreeNodeFlags_Leaf | ImGuiTreeNodeFlags_NoTreePushOnOpen;
     bool selected = app.selection.node() == n && app.selection.path.size() == path.size();
     if (selected) flags |= ImGuiTreeNodeFlags_Selected;
@@ -48,8 +49,7 @@ void drawNode(AppState& app, osg::Node* n, osg::NodePath& path, int depth) {
     if (open && !leaf) {
         unsigned shown = std::min(g->getNumChildren(), kMaxChildrenShown);
         for (unsigned i = 0; i < shown; ++i) drawNode(app, g->getChild(i), path, depth + 1);
-        if (g->getNumChildren() > shown)
-            ImGui::TextDisabled("... %u more children", g->getNumChildren() - shown);
+        if (g->getNumChildren() > shown) ImGui::TextDisabled("... %u more children", g->getNumChildren() - shown);
         ImGui::TreePop();
     }
     ImGui::PopID();
@@ -72,8 +72,7 @@ void draw(AppState& app, Commands& cmd) {
     const RenderScene& s = *app.scene;
     ImGui::Text("%s%s", baseName(app.doc->path).c_str(), app.doc->dirty ? "  (edited)" : "");
     ImGui::TextDisabled("%zu nodes, %zu drawables, %s triangles, %zu lights, %zu textures", s.nodeCount,
-                        s.drawables.size(), formatCount(s.triangleCount()).c_str(), s.lights.size(),
-                        s.textures.size());
+                        s.drawables.size(), formatCount(s.triangleCount()).c_str(), s.lights.size(), s.textures.size());
     if (!app.selection.empty()) {
         ImGui::SameLine();
         if (ImGui::SmallButton("Clear selection")) app.selection.clear();

@@ -1,13 +1,13 @@
 #include "panels/timings_panel.h"
 
-#include "app/gui/layout.h"
-#include "app/gui/widgets.h"
-
 #include <imgui.h>
 #include <imgui_stdlib.h>
 
 #include <algorithm>
 #include <vector>
+
+#include "app/gui/layout.h"
+#include "app/gui/widgets.h"
 
 namespace specula::gui::timings_panel {
 
@@ -40,9 +40,9 @@ void drawLast(const TimingRecord& r) {
         ImGui::EndTable();
     }
     ImGui::PushTextWrapPos(0.f);
-    ImGui::TextDisabled("rays: %s primary, %s shadow, %s reflection, %s refraction", formatCount(r.rays.primary).c_str(),
-                        formatCount(r.rays.shadow).c_str(), formatCount(r.rays.reflection).c_str(),
-                        formatCount(r.rays.refraction).c_str());
+    ImGui::TextDisabled("rays: %s primary, %s shadow, %s reflection, %s refraction",
+                        formatCount(r.rays.primary).c_str(), formatCount(r.rays.shadow).c_str(),
+                        formatCount(r.rays.reflection).c_str(), formatCount(r.rays.refraction).c_str());
     ImGui::PopTextWrapPos();
 }
 
@@ -126,8 +126,8 @@ void draw(AppState& app, Commands& cmd) {
     ImGui::Separator();
     // Export works on an empty history too (it writes the header).
     const ImGuiStyle& st = ImGui::GetStyle();
-    ImGui::SetNextItemWidth(std::max(80.f, ImGui::GetContentRegionAvail().x - buttonWidth("Export") -
-                                               buttonWidth("Clear") - 2 * st.ItemSpacing.x));
+    ImGui::SetNextItemWidth(std::max(
+        80.f, ImGui::GetContentRegionAvail().x - buttonWidth("Export") - buttonWidth("Clear") - 2 * st.ItemSpacing.x));
     ImGui::InputText("##path", &app.exportPath);
     if (ImGui::IsItemHovered())
         ImGui::SetTooltip("format by extension: .md Markdown, .csv CSV, else JSON (now %s)",

@@ -1,9 +1,4 @@
 #include "panels/tradeoff_panel.h"
-#include "eval/format.h"
-
-#include "app/gui/app_state.h"
-#include "app/gui/commands.h"
-#include "app/gui/widgets.h"
 
 #include <imgui.h>
 #include <imgui_stdlib.h>
@@ -11,6 +6,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+
+#include "app/gui/app_state.h"
+#include "app/gui/commands.h"
+#include "app/gui/widgets.h"
+#include "eval/format.h"
 
 namespace specula::gui::tradeoff_panel {
 
@@ -20,7 +20,9 @@ const ImU32 kFront = IM_COL32(255, 170, 40, 255), kOther = IM_COL32(150, 150, 16
             kAxis = IM_COL32(200, 200, 200, 255), kGrid = IM_COL32(90, 90, 100, 255),
             kApplied = IM_COL32(255, 255, 255, 255);
 
-std::string num(double v) { return plotNumber(v); }
+std::string num(double v) {
+    return plotNumber(v);
+}
 
 void drawPlot(AppState& app, TradeoffState& t, const SweepResult& r) {
     ImVec2 avail = ImGui::GetContentRegionAvail();
@@ -107,8 +109,7 @@ void drawPlot(AppState& app, TradeoffState& t, const SweepResult& r) {
 void drawTable(AppState& app, TradeoffState& t, const SweepResult& r) {
     const ImGuiTableFlags flags =
         ImGuiTableFlags_Borders | ImGuiTableFlags_RowBg | ImGuiTableFlags_SizingFixedFit | ImGuiTableFlags_ScrollY;
-    if (!ImGui::BeginTable("rows", 6, flags, ImVec2(0, std::max(80.f, ImGui::GetContentRegionAvail().y))))
-        return;
+    if (!ImGui::BeginTable("rows", 6, flags, ImVec2(0, std::max(80.f, ImGui::GetContentRegionAvail().y)))) return;
     ImGui::TableSetupScrollFreeze(0, 1);
     for (const char* c : {"settings", "time [s]", "speed-up", "RMSE", "PSNR [dB]", "front"}) ImGui::TableSetupColumn(c);
     ImGui::TableHeadersRow();
@@ -163,8 +164,7 @@ void draw(AppState& app, Commands& cmd) {
         const SweepStatus& s = t.status;
         char overlay[64];
         std::snprintf(overlay, sizeof overlay, "%d / %d renders", s.rendersDone, s.rendersTotal);
-        ImGui::ProgressBar(s.rendersTotal ? float(s.rendersDone) / float(s.rendersTotal) : 0.f, ImVec2(-1, 0),
-                           overlay);
+        ImGui::ProgressBar(s.rendersTotal ? float(s.rendersDone) / float(s.rendersTotal) : 0.f, ImVec2(-1, 0), overlay);
     } else if (t.status.state == SweepState::Failed || t.status.state == SweepState::Cancelled) {
         ImGui::TextDisabled("sweep %s: %s", toString(t.status.state), t.status.message.c_str());
     }

@@ -6,17 +6,16 @@
 // that crashed: sweeps with the OSG accelerators (kdtree, none, and all
 // three as an axis) on the default scene, in-process and through the
 // `specula` binary.
-#include "core/scene/loader.h"
-#include "eval/sweep.h"
-#include "tests/test_util.h"
-
-#include <nlohmann/json.hpp>
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
+
+#include "core/scene/loader.h"
+#include "eval/sweep.h"
+#include "tests/test_util.h"
 
 using namespace specula;
 
@@ -50,8 +49,8 @@ Image renderWith(const RenderScene& scene, const Accelerator& accel, const Rende
     for (int y = 0; y < a.height; ++y)
         for (int x = 0; x < a.width; ++x)
             if (a.at(x, y) != b.at(x, y))
-                return ::testing::AssertionFailure() << "pixel (" << x << ", " << y << ") differs: " << a.at(x, y).x
-                                                     << " vs " << b.at(x, y).x;
+                return ::testing::AssertionFailure()
+                       << "pixel (" << x << ", " << y << ") differs: " << a.at(x, y).x << " vs " << b.at(x, y).x;
     return ::testing::AssertionSuccess();
 }
 
@@ -121,8 +120,10 @@ TEST(SweepWithOsgAccelerators, EveryAcceleratorAsBaseAndAsAxis) {
         ASSERT_EQ(r.rows.size(), c.axis.values.size());
         for (size_t i = 0; i < r.rows.size(); ++i) {
             const SweepRow& row = r.rows[i];
-            if (c.axis.key == "accel") EXPECT_EQ(toString(row.settings.accel), c.axis.values[i]);
-            else EXPECT_EQ(row.settings.accel, c.base);
+            if (c.axis.key == "accel")
+                EXPECT_EQ(toString(row.settings.accel), c.axis.values[i]);
+            else
+                EXPECT_EQ(row.settings.accel, c.base);
             EXPECT_EQ(row.rays.primary, uint64_t(24 * 16));
             EXPECT_TRUE(std::isfinite(row.error.rmse));
             EXPECT_EQ(row.error.nonFinite, 0u);

@@ -3,22 +3,21 @@
 // image on every bundled scene and the same hit for the same ray; OSG's
 // primitive numbering is mapped back to the right RenderScene triangle for
 // every primitive-set kind; shadow rays honour castShadow per instance.
-#include "core/scene/loader.h"
-#include "core/accel/osg_accel.h"
-#include "tests/test_util.h"
-
-#include <osg/KdTree>
-#include <osg/MatrixTransform>
-#include <osgDB/Registry>
-#include <osgUtil/IntersectionVisitor>
-#include <osgUtil/LineSegmentIntersector>
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <filesystem>
 #include <limits>
 #include <map>
+#include <osg/KdTree>
+#include <osg/MatrixTransform>
+#include <osgDB/Registry>
+#include <osgUtil/IntersectionVisitor>
+#include <osgUtil/LineSegmentIntersector>
+
+#include "core/accel/osg_accel.h"
+#include "core/scene/loader.h"
+#include "tests/test_util.h"
 
 using namespace specula;
 namespace fs = std::filesystem;
@@ -93,7 +92,9 @@ int differingPixels(const Image& a, const Image& b, int* firstX = nullptr, int* 
 }
 
 /// A node carrying a Photorealism flag in its description list.
-void flag(osg::Node* n, const std::string& text) { n->addDescription("Photorealism: Material." + text); }
+void flag(osg::Node* n, const std::string& text) {
+    n->addDescription("Photorealism: Material." + text);
+}
 
 }  // namespace
 
@@ -122,7 +123,8 @@ TEST(Accel, SameImageOnEveryBundledScene) {
         }
     }
     // The model half: a skip that says so without the models, a failure in CI.
-    SPECULA_REQUIRE_OR_SKIP(test::haveModels(), "no shared models at " SPECULA_MODELS_DIR ": only scenes/*.osgt were checked");
+    SPECULA_REQUIRE_OR_SKIP(test::haveModels(),
+                            "no shared models at " SPECULA_MODELS_DIR ": only scenes/*.osgt were checked");
 }
 
 TEST(Accel, PacketsAnswerAsSingleRaysDoEvenAtTheSceneBox) {
@@ -162,8 +164,8 @@ TEST(Accel, PacketsAnswerAsSingleRaysDoEvenAtTheSceneBox) {
             // opposite side through the centre.
             Vec3 away = normalize(c - mid);
             if (!(length(c - mid) > 0.f)) away = Vec3(0, 0, 1);
-            const Vec3 nt = normalize(cross(sc.positions[tri[1]] - sc.positions[tri[0]],
-                                            sc.positions[tri[2]] - sc.positions[tri[0]]));
+            const Vec3 nt = normalize(
+                cross(sc.positions[tri[1]] - sc.positions[tri[0]], sc.positions[tri[2]] - sc.positions[tri[0]]));
             for (const Vec3& from : {c + away * reach, mid - away * reach}) {
                 // Not along the triangle's plane (a flat scene's box is flat):
                 // grazing rays are ties between the kernels, not a test of the box.
@@ -188,8 +190,8 @@ TEST(Accel, PacketsAnswerAsSingleRaysDoEvenAtTheSceneBox) {
             // decides per kernel.
             auto tie = [&](const Ray& r, const Hit& h) {
                 const auto& tri = sc.triangles[h.prim];
-                const Vec3 n = normalize(cross(sc.positions[tri[1]] - sc.positions[tri[0]],
-                                               sc.positions[tri[2]] - sc.positions[tri[0]]));
+                const Vec3 n = normalize(
+                    cross(sc.positions[tri[1]] - sc.positions[tri[0]], sc.positions[tri[2]] - sc.positions[tri[0]]));
                 const bool grazing = std::fabs(dot(n, normalize(r.dir))) < 1e-3f;
                 return grazing || std::fmin(std::fmin(h.u, h.v), 1.f - h.u - h.v) < 1e-5f;
             };
@@ -205,8 +207,10 @@ TEST(Accel, PacketsAnswerAsSingleRaysDoEvenAtTheSceneBox) {
                     const bool hs = accel->intersect(r, single);
                     hits += hs;
                     if (hs && !found[i]) {
-                        if (tie(r, single)) ++ties;
-                        else ++missedByPacket;
+                        if (tie(r, single))
+                            ++ties;
+                        else
+                            ++missedByPacket;
                     } else if (!hs && found[i]) {
                         ++(tie(r, packet[i]) ? ties : other);
                     } else if (hs && single.prim != packet[i].prim) {
@@ -217,7 +221,8 @@ TEST(Accel, PacketsAnswerAsSingleRaysDoEvenAtTheSceneBox) {
                     }
                 }
             }
-            SCOPED_TRACE(std::to_string(rays.size()) + " rays, " + std::to_string(hits) + " hits, " + std::to_string(ties) + " ties");
+            SCOPED_TRACE(std::to_string(rays.size()) + " rays, " + std::to_string(hits) + " hits, " +
+                         std::to_string(ties) + " ties");
             EXPECT_EQ(missedByPacket, 0) << toString(k);
             EXPECT_EQ(other, 0) << toString(k);
             EXPECT_LE(ties, hits * 5 / 100 + 1) << toString(k);
@@ -225,7 +230,8 @@ TEST(Accel, PacketsAnswerAsSingleRaysDoEvenAtTheSceneBox) {
         }
     }
     // The model half: a skip that says so without the models, a failure in CI.
-    SPECULA_REQUIRE_OR_SKIP(test::haveModels(), "no shared models at " SPECULA_MODELS_DIR ": only scenes/*.osgt were checked");
+    SPECULA_REQUIRE_OR_SKIP(test::haveModels(),
+                            "no shared models at " SPECULA_MODELS_DIR ": only scenes/*.osgt were checked");
 }
 
 TEST(Accel, SameHitForTheSameRay) {
@@ -272,7 +278,8 @@ TEST(Accel, SameHitForTheSameRay) {
         }
     }
     // The model half: a skip that says so without the models, a failure in CI.
-    SPECULA_REQUIRE_OR_SKIP(test::haveModels(), "no shared models at " SPECULA_MODELS_DIR ": only scenes/*.osgt were checked");
+    SPECULA_REQUIRE_OR_SKIP(test::haveModels(),
+                            "no shared models at " SPECULA_MODELS_DIR ": only scenes/*.osgt were checked");
 }
 
 namespace {
@@ -321,8 +328,8 @@ osg::ref_ptr<osg::Geometry> everyPrimitiveKind() {
 osg::ref_ptr<osg::Geometry> quadStrip() {
     osg::ref_ptr<osg::Geometry> g = new osg::Geometry;
     auto* v = new osg::Vec3Array;
-    for (auto [x, y] : std::vector<std::pair<float, float>>{{0, 8}, {0, 9}, {1, 8}, {1, 9.2f}, {2, 8}, {2, 9}, {3, 8.1f},
-                                                            {3, 9}})
+    for (auto [x, y] :
+         std::vector<std::pair<float, float>>{{0, 8}, {0, 9}, {1, 8}, {1, 9.2f}, {2, 8}, {2, 9}, {3, 8.1f}, {3, 9}})
         v->push_back({x, y, 0});
     g->setVertexArray(v);
     g->addPrimitiveSet(new osg::DrawArrays(GL_QUAD_STRIP, 0, 8));
@@ -374,9 +381,9 @@ TEST(Accel, OsgNumbersPrimitivesItsOwnWay) {
     // so its primitiveIndex is not extraction's triangle ordinal.
     osg::ref_ptr<osg::Geometry> g = new osg::Geometry;
     auto* v = new osg::Vec3Array;
-    for (osg::Vec3 p : {osg::Vec3(-5, -5, 0), osg::Vec3(-4, -5, 0),                                 // 2 points
+    for (osg::Vec3 p : {osg::Vec3(-5, -5, 0), osg::Vec3(-4, -5, 0),                                      // 2 points
                         osg::Vec3(0, 0, 0), osg::Vec3(1, 0, 0), osg::Vec3(1, 1, 0), osg::Vec3(0, 1, 0),  // a quad
-                        osg::Vec3(2, 0, 0), osg::Vec3(3, 0, 0), osg::Vec3(2, 1, 0)})                 // a triangle
+                        osg::Vec3(2, 0, 0), osg::Vec3(3, 0, 0), osg::Vec3(2, 1, 0)})                     // a triangle
         v->push_back(p);
     g->setVertexArray(v);
     g->addPrimitiveSet(new osg::DrawArrays(GL_POINTS, 0, 2));
@@ -486,9 +493,8 @@ TEST(Accel, ShadowRaysSkipNonCastingInstances) {
 }
 
 TEST(Accel, KdTreesAreBuiltOnceAndReleasedByTheLastUser) {
-    PreparedScene ps =
-        prepareSceneGraph(loaded(test::sourcePath("scenes/mirror-lights.osgt")), "mirror-lights",
-                          settingsFor(AccelKind::Embree, 8, 8));
+    PreparedScene ps = prepareSceneGraph(loaded(test::sourcePath("scenes/mirror-lights.osgt")), "mirror-lights",
+                                         settingsFor(AccelKind::Embree, 8, 8));
     auto kdTrees = [&] {
         size_t n = 0;
         for (const auto& d : ps.scene.drawables) n += dynamic_cast<osg::KdTree*>(d.drawable->getShape()) != nullptr;

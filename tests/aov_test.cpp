@@ -1,17 +1,18 @@
 // The AOV buffers: each has the range and encoding core/inspect/aov.h
 // documents, and agrees with the inspector's record of the same pixel.
 #include "core/inspect/aov.h"
-#include "core/base/error.h"
-#include "core/inspect/inspect.h"
-#include "core/render/renderer.h"
-#include "tests/test_util.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
 #include <set>
-#include <unistd.h>
+
+#include "core/base/error.h"
+#include "core/inspect/inspect.h"
+#include "core/render/renderer.h"
+#include "tests/test_util.h"
 
 using namespace specula;
 namespace fs = std::filesystem;
@@ -37,7 +38,9 @@ Fixture computeFor(const std::string& rel, int w, int h, int depth = 2) {
     return f;
 }
 
-bool inUnit(Vec3 v) { return v.x >= 0 && v.x <= 1 && v.y >= 0 && v.y <= 1 && v.z >= 0 && v.z <= 1; }
+bool inUnit(Vec3 v) {
+    return v.x >= 0 && v.x <= 1 && v.y >= 0 && v.y <= 1 && v.z >= 0 && v.z <= 1;
+}
 
 /// A per-test scratch folder under the build tree's temp area.
 fs::path scratchDir(const std::string& name) {
@@ -104,8 +107,7 @@ TEST(Aov, BuffersMatchInspectorAndDocumentedRanges) {
             const Material& m = h.material;
             if (m.lighting && !m.twoSided && (m.texture < 0 || m.texEnv == TexEnvMode::Modulate)) {
                 Vec4 d = m.front.diffuse;
-                if (m.colorMode == ColorMode::Diffuse || m.colorMode == ColorMode::AmbientAndDiffuse)
-                    d = h.vertexColor;
+                if (m.colorMode == ColorMode::Diffuse || m.colorMode == ColorMode::AmbientAndDiffuse) d = h.vertexColor;
                 Vec3 want = d.xyz();
                 if (m.texture >= 0) {
                     // MODULATE: colour times the texel's colour (an ALPHA texture has none).

@@ -2,13 +2,14 @@
 // saves, with identical images for the exact rules and the threshold's error
 // measured.
 #include "eval/bench_culling.h"
-#include "tests/test_util.h"
 
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "tests/test_util.h"
 
 using namespace specula;
 
@@ -83,11 +84,13 @@ TEST(BenchCulling, MarkdownCsvAndJsonHoldEveryRow) {
     nlohmann::json j = cullingJson(r);
     ASSERT_EQ(j["rows"].size(), r.rows.size());
     for (const auto& x : j["rows"]) {
-        for (const char* k : {"label", "settings", "exact", "render_s", "rays", "shadow_rays_culled", "shadow_rays_saved",
-                              "seconds_saved", "identical_8bit", "rmse", "psnr", "max_error", "frac_over_1_255"})
+        for (const char* k :
+             {"label", "settings", "exact", "render_s", "rays", "shadow_rays_culled", "shadow_rays_saved",
+              "seconds_saved", "identical_8bit", "rmse", "psnr", "max_error", "frac_over_1_255"})
             EXPECT_TRUE(x.contains(k)) << k;
         for (const char* k : {"median", "min", "max"}) EXPECT_TRUE(x["render_s"].contains(k)) << k;
-        for (const char* k : {"spot_cone", "back_facing", "threshold"}) EXPECT_TRUE(x["shadow_rays_culled"].contains(k));
+        for (const char* k : {"spot_cone", "back_facing", "threshold"})
+            EXPECT_TRUE(x["shadow_rays_culled"].contains(k));
     }
     EXPECT_TRUE(j["rows"][0]["psnr"].is_null()) << "identical images have infinite PSNR: null";
     EXPECT_TRUE(j.contains("machine"));
@@ -102,9 +105,9 @@ TEST(BenchCulling, CliWritesTheTableAndRefusesBadThresholds) {
     test::TempDir dir;
     const std::string scene = test::sourcePath("scenes/spot-attenuation.osgt");
     std::string out;
-    int rc = test::runSpecula("bench '" + scene + "' --culling --width 40 --height 24 --repeat 1 --quiet --out '" +
-                                  dir.file("c.json") + "'",
-                              &out);
+    int rc = test::runSpecula(
+        "bench '" + scene + "' --culling --width 40 --height 24 --repeat 1 --quiet --out '" + dir.file("c.json") + "'",
+        &out);
     ASSERT_EQ(rc, 0) << out;
     nlohmann::json j = nlohmann::json::parse(test::readFileBytes(dir.file("c.json")));
     EXPECT_EQ(j["rows"].size(), 7u);  // none, 2 single rules, exact, 3 default thresholds

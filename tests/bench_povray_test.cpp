@@ -1,25 +1,28 @@
 // `specula bench --vs-povray`: the POV-Ray row in all three formats with
 // POV-Ray's own reported times, the statistics parser, and the clear failure when
 // povray is not on PATH. The tests that run POV-Ray skip when it is not installed.
-#include "eval/bench.h"
-#include "core/base/error.h"
-#include "eval/povray_run.h"
-#include "tests/test_util.h"
-
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <sstream>
 
-#include <sys/wait.h>
+#include "core/base/error.h"
+#include "eval/bench.h"
+#include "eval/povray_run.h"
+#include "tests/test_util.h"
 
 using namespace specula;
 using nlohmann::json;
 
 namespace {
 
-std::string scene() { return test::sourcePath("scenes/mirror-lights.osgt"); }
+std::string scene() {
+    return test::sourcePath("scenes/mirror-lights.osgt");
+}
 
-bool havePovray() { return !findPovray().empty(); }
+bool havePovray() {
+    return !findPovray().empty();
+}
 
 // A statistics block in the format POV-Ray 3.7.0.10 (Debian 12) prints on stderr, copied from a run,
 // with the trace time changed to over a minute (the seconds in parentheses are what counts).
@@ -46,7 +49,6 @@ Render Time:
 POV-Ray finished
 )";
 
-
 size_t column(const std::vector<std::string>& head, const std::string& name) {
     for (size_t i = 0; i < head.size(); ++i)
         if (head[i] == name) return i;
@@ -70,7 +72,8 @@ TEST(PovrayStats, ParsesTheReportedTimesAndCounts) {
 }
 
 TEST(PovrayStats, NoTraceTimeIsAnError) {
-    std::string failed = "Parse Error: Cannot open input file.\nFatal error in parser: Cannot parse input.\nRender failed\n";
+    std::string failed =
+        "Parse Error: Cannot open input file.\nFatal error in parser: Cannot parse input.\nRender failed\n";
     EXPECT_THROW(parsePovrayStats(failed), Error);
     std::string log = kPovLog;
     log.erase(log.find("  Trace Time:"));
@@ -138,8 +141,8 @@ TEST(BenchPovray, RowInJsonCsvAndMarkdown) {
         // The same scene, resolution and depth: POV-Ray's "Rays" (camera + reflected +
         // refracted) match Specula's non-shadow rays (measured: 15606 = 15360 + 246 exactly).
         const json& sr = j["rows"][k]["rays"];
-        const double specula = double(sr["primary"].get<uint64_t>() + sr["reflection"].get<uint64_t>() +
-                                      sr["refraction"].get<uint64_t>());
+        const double specula =
+            double(sr["primary"].get<uint64_t>() + sr["reflection"].get<uint64_t>() + sr["refraction"].get<uint64_t>());
         EXPECT_NEAR(double(p["rays"].get<uint64_t>()), specula, 0.01 * specula);
         EXPECT_GT(p["shadow_ray_tests"].get<uint64_t>(), 0u);
         // The process lives longer than its trace.

@@ -3,19 +3,22 @@
 // the thesis rows are quoted as such, and the scaling study writes its CSV
 // and summary.
 #include "eval/bench.h"
-#include "tests/test_util.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <sstream>
 
+#include "tests/test_util.h"
+
 using namespace specula;
 using nlohmann::json;
 
 namespace {
 
-std::string scene() { return test::sourcePath("scenes/mirror-lights.osgt"); }
+std::string scene() {
+    return test::sourcePath("scenes/mirror-lights.osgt");
+}
 
 BenchOptions tinyOptions() {
     BenchOptions o;
@@ -28,7 +31,6 @@ BenchOptions tinyOptions() {
     o.repeat = 2;
     return o;
 }
-
 
 /// The Markdown table rows (lines starting with '|') after the header and rule.
 std::vector<std::string> markdownRows(const std::string& md) {
@@ -118,16 +120,15 @@ TEST(Bench, ReportHoldsEveryFieldInAllThreeFormats) {
     auto csv = test::parseCsv(benchCsv(rep));
     ASSERT_EQ(csv.size(), 7u);
     const auto& head = csv[0];
-    for (const char* col : {"accel", "threads", "width", "height", "depth", "prepare_median", "build_min",
-                            "render_max", "total_median", "rays_primary", "rays_shadow", "rays_reflection",
-                            "rays_refraction", "rays_total", "mrays_per_s", "speedup", "render_cpu_median", "cpu",
-                            "cores"})
+    for (const char* col : {"accel", "threads", "width", "height", "depth", "prepare_median", "build_min", "render_max",
+                            "total_median", "rays_primary", "rays_shadow", "rays_reflection", "rays_refraction",
+                            "rays_total", "mrays_per_s", "speedup", "render_cpu_median", "cpu", "cores"})
         EXPECT_NE(std::find(head.begin(), head.end(), col), head.end()) << col;
     for (size_t r = 1; r < csv.size(); ++r) {
         ASSERT_EQ(csv[r].size(), head.size()) << "row " << r;
         for (size_t c = 0; c < head.size(); ++c) {
-            bool positive = head[c].find("_median") != std::string::npos || head[c] == "mrays_per_s" ||
-                            head[c] == "speedup";
+            bool positive =
+                head[c].find("_median") != std::string::npos || head[c] == "mrays_per_s" || head[c] == "speedup";
             if (positive) {
                 EXPECT_GT(std::stod(csv[r][c]), 0) << head[c];
             }

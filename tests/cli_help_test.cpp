@@ -4,9 +4,6 @@
 // accepts every listed flag and refuses one that is not listed; and each
 // verb's source reads only flags of its table and every flag of it, so a
 // flag cannot be added to one without the other.
-#include "app/cli/flags.h"
-#include "tests/test_util.h"
-
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -15,6 +12,9 @@
 #include <regex>
 #include <set>
 #include <sstream>
+
+#include "app/cli/flags.h"
+#include "tests/test_util.h"
 
 using namespace specula;
 using cli::FlagKind;
@@ -33,7 +33,9 @@ HelpRun runCli(const std::string& args) {
     return r;
 }
 
-std::string prefixOf(const VerbSpec& v) { return v.name == "preset" ? std::string("preset save") : v.name; }
+std::string prefixOf(const VerbSpec& v) {
+    return v.name == "preset" ? std::string("preset save") : v.name;
+}
 
 /// Every flag of `verb` with a value where it needs one, then --help: the
 /// parser must accept all of them before it reaches --help.
@@ -100,14 +102,13 @@ std::set<std::string> flagsRead(const std::string& source) {
     return found;
 }
 
-
 }  // namespace
 
 TEST(CliHelp, TheTableHasEveryVerbAndOneEntryPerFlag) {
     std::vector<std::string> names;
     for (const VerbSpec& v : cli::verbs()) names.push_back(v.name);
-    EXPECT_EQ(names, (std::vector<std::string>{"render", "inspect", "info", "preset", "sweep", "bench", "export-pov",
-                                               "gui"}));
+    EXPECT_EQ(names,
+              (std::vector<std::string>{"render", "inspect", "info", "preset", "sweep", "bench", "export-pov", "gui"}));
     for (const VerbSpec& v : cli::verbs()) {
         std::set<std::string> seen;
         for (const cli::FlagSpec& f : v.flags) {
@@ -160,7 +161,8 @@ TEST(CliHelp, FlagsByName) {
     for (const auto& [verb, needles] : expected) {
         const HelpRun& r = run(verb + " --help");
         ASSERT_EQ(r.rc, 0) << verb << ": " << r.out;
-        for (const std::string& n : needles) EXPECT_NE(r.out.find(n), std::string::npos) << verb << ": no '" << n << "' in\n" << r.out;
+        for (const std::string& n : needles)
+            EXPECT_NE(r.out.find(n), std::string::npos) << verb << ": no '" << n << "' in\n" << r.out;
     }
     // `info` takes no culling switches (it renders nothing).
     EXPECT_EQ(run("info --help").out.find("--no-cull"), std::string::npos) << run("info --help").out;
@@ -172,7 +174,8 @@ TEST(CliHelp, TopLevelHelpListsEveryVerb) {
         const HelpRun& r = run(args);
         ASSERT_EQ(r.rc, 0) << args << ": " << r.out;
         for (const VerbSpec& v : cli::verbs())
-            EXPECT_NE(r.out.find("\n  " + v.name + " "), std::string::npos) << args << ": no verb " << v.name << " in\n" << r.out;
+            EXPECT_NE(r.out.find("\n  " + v.name + " "), std::string::npos) << args << ": no verb " << v.name << " in\n"
+                                                                            << r.out;
         EXPECT_NE(r.out.find("specula render SCENE --out IMAGE"), std::string::npos) << r.out;
     }
     const HelpRun& bad = run("help paint");
@@ -214,11 +217,14 @@ TEST(CliHelp, TheParserAcceptsEveryListedFlagAndRefusesOthers) {
 
 TEST(CliHelp, EachVerbReadsExactlyTheFlagsOfItsTable) {
     // The render flags are read by applyRenderFlags; each verb's own by its source.
-    const std::map<std::string, std::string> sources{
-        {"render", "app/cli/render_cmd.cpp"}, {"inspect", "app/cli/inspect_cmd.cpp"},
-        {"info", "app/cli/info_cmd.cpp"},     {"preset", "app/cli/preset_cmd.cpp"},
-        {"sweep", "app/cli/sweep_cmd.cpp"},   {"bench", "app/cli/bench_cmd.cpp"},
-        {"export-pov", "app/cli/export_pov_cmd.cpp"}, {"gui", "app/gui/gui_command.cpp"}};
+    const std::map<std::string, std::string> sources{{"render", "app/cli/render_cmd.cpp"},
+                                                     {"inspect", "app/cli/inspect_cmd.cpp"},
+                                                     {"info", "app/cli/info_cmd.cpp"},
+                                                     {"preset", "app/cli/preset_cmd.cpp"},
+                                                     {"sweep", "app/cli/sweep_cmd.cpp"},
+                                                     {"bench", "app/cli/bench_cmd.cpp"},
+                                                     {"export-pov", "app/cli/export_pov_cmd.cpp"},
+                                                     {"gui", "app/gui/gui_command.cpp"}};
     std::set<std::string> renderTable;
     for (const cli::FlagSpec& f : cli::renderFlagsSpec().flags) renderTable.insert(f.name);
     const std::set<std::string> renderRead = flagsRead(readSource("app/cli/args.cpp"));

@@ -2,27 +2,25 @@
 // clear message naming the file or flag, a non-zero exit, no crash and no
 // output file; good input writes every image format and the timing and info
 // JSON with their contract fields.
-#include "core/base/image.h"
-#include "tests/test_util.h"
-
-#include <osg/Geode>
-#include <osgDB/WriteFile>
-
-#include <nlohmann/json.hpp>
-
-#include <gtest/gtest.h>
-
-#include <algorithm>
-#include <cctype>
-#include <cmath>
-#include <filesystem>
-#include <future>
-#include <cerrno>
-#include <cstring>
 #include <grp.h>
+#include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <future>
+#include <nlohmann/json.hpp>
+#include <osg/Geode>
+#include <osgDB/WriteFile>
+
+#include "core/base/image.h"
+#include "tests/test_util.h"
 
 using namespace specula;
 using test::shellQuote;
@@ -61,7 +59,8 @@ void expectCleanFailure(const CliRun& r, const std::vector<std::string>& needles
     EXPECT_LT(r.rc, 128) << what << ": killed by a signal: " << r.out;
     EXPECT_EQ(r.rc, 1) << what << ": " << r.out;
     EXPECT_EQ(r.out.find("internal error"), std::string::npos) << what << ": " << r.out;
-    for (const auto& n : needles) EXPECT_NE(lower(r.out).find(lower(n)), std::string::npos) << what << ": no '" << n << "' in: " << r.out;
+    for (const auto& n : needles)
+        EXPECT_NE(lower(r.out).find(lower(n)), std::string::npos) << what << ": no '" << n << "' in: " << r.out;
 }
 
 /// Writes a small valid scene (a quad) to `path`.
@@ -330,7 +329,7 @@ TEST(CliBadOutput, UnwritableTimingsWritesNoImage) {
     Workspace w;
     std::string timings = w.dir.file("missing/t.json");
     CliRun r = cli("render " + shellQuote(w.scene) + " --width 8 --height 8 --out " + shellQuote(w.out()) +
-                    " --timings " + shellQuote(timings));
+                   " --timings " + shellQuote(timings));
     expectCleanFailure(r, {timings, "does not exist"}, "unwritable --timings");
     EXPECT_TRUE(w.extra({}).empty()) << joined(w.extra({}));
 }
@@ -362,7 +361,8 @@ TEST(CliBadOutput, ExistingOutputSurvivesAFailedRender) {
     }
     EXPECT_EQ(test::readFileBytes(out), precious) << all;
     EXPECT_EQ(test::readFileBytes(w.dir.file("t.json")), precious) << all;
-    EXPECT_TRUE(w.extra({"out.png", "t.json", "nan.osgb"}).empty()) << joined(w.extra({"out.png", "t.json", "nan.osgb"}));
+    EXPECT_TRUE(w.extra({"out.png", "t.json", "nan.osgb"}).empty())
+        << joined(w.extra({"out.png", "t.json", "nan.osgb"}));
 }
 
 // ---- good output ----------------------------------------------------------------------
@@ -373,7 +373,8 @@ TEST(CliRender, WritesPngJpegTiffAndFloatExr) {
     const char* exts[] = {"png", "jpg", "tif", "exr"};
     std::vector<std::string> args;
     for (const char* ext : exts)
-        args.push_back("render " + scene + " --width 40 --height 24 --out " + shellQuote(dir.file(std::string("img.") + ext)));
+        args.push_back("render " + scene + " --width 40 --height 24 --out " +
+                       shellQuote(dir.file(std::string("img.") + ext)));
     std::vector<CliRun> results = cliAll(args);
     for (size_t i = 0; i < results.size(); ++i) {
         ASSERT_EQ(results[i].rc, 0) << exts[i] << ": " << results[i].out;
@@ -414,7 +415,7 @@ TEST(CliRender, TimingsJsonHasTheContractFields) {
     test::TempDir dir;
     const std::string scene = test::sourcePath("scenes/mirror-lights.osgt");
     CliRun r = cli("render " + shellQuote(scene) + " --width 50 --height 30 --depth 3 --threads 2 --out " +
-                    shellQuote(dir.file("o.png")) + " --timings " + shellQuote(dir.file("t.json")));
+                   shellQuote(dir.file("o.png")) + " --timings " + shellQuote(dir.file("t.json")));
     ASSERT_EQ(r.rc, 0) << r.out;
     nlohmann::json j = nlohmann::json::parse(test::readFileBytes(dir.file("t.json")), nullptr, false);
     ASSERT_FALSE(j.is_discarded()) << test::readFileBytes(dir.file("t.json"));

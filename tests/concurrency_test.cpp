@@ -1,17 +1,16 @@
 // The renderer's concurrency: the thread pool, renders cancelled at every
 // point, and several renders of one prepared scene at once. Run under
 // ThreadSanitizer by scripts/ci_hardening.sh (ctest -R 'Concurrency|...').
-#include "tests/test_util.h"
-
-#include "core/base/error.h"
-#include "core/scene/loader.h"
-
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <chrono>
 #include <thread>
 #include <vector>
+
+#include "core/base/error.h"
+#include "core/scene/loader.h"
+#include "tests/test_util.h"
 
 using namespace specula;
 

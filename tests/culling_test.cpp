@@ -1,11 +1,11 @@
 // Model only what a scene requires: the exact culling rules save
 // shadow rays without changing a single byte; the approximate threshold
 // saves more and its error is measured, never assumed.
-#include "eval/image_compare.h"
-#include "core/scene/loader.h"
-#include "tests/test_util.h"
-
 #include <gtest/gtest.h>
+
+#include "core/scene/loader.h"
+#include "eval/image_compare.h"
+#include "tests/test_util.h"
 
 using namespace specula;
 
@@ -50,6 +50,6 @@ TEST(Culling, ThresholdTradesRaysForMeasuredError) {
     // Each dropped light contributed below the threshold (before clamping and texturing).
     EXPECT_GT(e.maxError, 0.0);
     EXPECT_LE(e.maxError, 2 * 0.1 + 1e-6);
-    std::printf("threshold 0.1: %llu -> %llu shadow rays, RMSE %.4f, max %.4f\n",
-                (unsigned long long)exact.rays.shadow, (unsigned long long)cut.rays.shadow, e.rmse, e.maxError);
+    std::printf("threshold 0.1: %llu -> %llu shadow rays, RMSE %.4f, max %.4f\n", (unsigned long long)exact.rays.shadow,
+                (unsigned long long)cut.rays.shadow, e.rmse, e.maxError);
 }

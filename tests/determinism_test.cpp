@@ -1,12 +1,12 @@
 // Output is bit-identical for any thread count (Tracer, renderImage): tiles are
 // independent and every pixel is traced by the same code whichever worker
 // takes it.
-#include "tests/test_util.h"
-
 #include <gtest/gtest.h>
 
 #include <cstring>
 #include <future>
+
+#include "tests/test_util.h"
 
 using namespace specula;
 
@@ -57,9 +57,8 @@ TEST(Determinism, OneTwoAndSevenThreadsGiveIdenticalBytes) {
             continue;
         }
         size_t i = firstDifference(reference, r.image);
-        EXPECT_TRUE(sameFloats(reference, r.image))
-            << threads << " threads: first differing pixel (" << i % size_t(s.width) << ", " << i / size_t(s.width)
-            << ")";
+        EXPECT_TRUE(sameFloats(reference, r.image)) << threads << " threads: first differing pixel ("
+                                                    << i % size_t(s.width) << ", " << i / size_t(s.width) << ")";
         EXPECT_EQ(test::readFileBytes(png), referencePng) << threads << " threads: PNG bytes differ";
         EXPECT_EQ(r.rays.primary, referenceRays.primary);
         EXPECT_EQ(r.rays.shadow, referenceRays.shadow);
@@ -79,8 +78,10 @@ TEST(Determinism, TileSizeDoesNotChangeTheImage) {
     for (int tile : {16, 7, 64}) {
         s.tileSize = tile;
         RenderOutcome r = renderPrepared(ps, s, pool);
-        if (tile == 16) reference = r.image;
-        else EXPECT_TRUE(sameFloats(reference, r.image)) << "tile size " << tile;
+        if (tile == 16)
+            reference = r.image;
+        else
+            EXPECT_TRUE(sameFloats(reference, r.image)) << "tile size " << tile;
     }
 }
 

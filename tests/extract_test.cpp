@@ -1,11 +1,12 @@
 // Scene extraction (docs/rendering-model.md, sections 1-2): triangles from every primitive-set
 // kind, world space, normals, the way back to OSG, lights, the camera, and
 // the Photorealism flags with their inheritance and their errors.
-#include "core/base/error.h"
 #include "core/scene/extract.h"
-#include "core/scene/loader.h"
-#include "tests/test_util.h"
 
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
 #include <osg/Billboard>
 #include <osg/ClearNode>
 #include <osg/MatrixTransform>
@@ -13,10 +14,9 @@
 #include <osg/ValueObject>
 #include <osgDB/WriteFile>
 
-#include <gtest/gtest.h>
-
-#include <cmath>
-#include <map>
+#include "core/base/error.h"
+#include "core/scene/loader.h"
+#include "tests/test_util.h"
 
 using namespace specula;
 
@@ -455,9 +455,8 @@ TEST(Extract, HomeCameraIsOsgsHomePosition) {
         double dist = bs.radius() / std::sin(std::atan(std::min(tanHalfX, tanHalfY)));
         expectVec(s.camera.center, Vec3(float(bs.center().x()), float(bs.center().y()), float(bs.center().z())), 1e-5f,
                   "centre");
-        expectVec(s.camera.eye,
-                  Vec3(float(bs.center().x()), float(bs.center().y() - dist), float(bs.center().z())), 1e-4f,
-                  "eye at width " + std::to_string(width));
+        expectVec(s.camera.eye, Vec3(float(bs.center().x()), float(bs.center().y() - dist), float(bs.center().z())),
+                  1e-4f, "eye at width " + std::to_string(width));
         expectVec(s.camera.up, {0, 0, 1}, 0, "up");
         EXPECT_FLOAT_EQ(s.camera.fovyDeg, 30.f);
         EXPECT_NEAR(s.boundRadius, bs.radius(), 1e-6);
@@ -560,27 +559,37 @@ TEST(Extract, UnknownPhotorealismKeyIsAWarning) {
     std::vector<std::string> warnings;
     RenderScene s = extract(g, &warnings);
     bool named = false;
-    for (const auto& w : warnings) named |= w.find("glossiness") != std::string::npos && w.find("shiny") != std::string::npos;
+    for (const auto& w : warnings)
+        named |= w.find("glossiness") != std::string::npos && w.find("shiny") != std::string::npos;
     EXPECT_TRUE(named) << "a warning naming the key and the node";
 }
 
 TEST(Extract, MalformedPhotorealismValuesNameTheNode) {
     const char* bad[] = {
-        "Photorealism: Material.reflectiveColor 1 0",       "Photorealism: Material.reflectiveColor 1 x 0",
-        "Photorealism: Material.reflectiveColor -1 0 0",    "Photorealism: Material.reflectiveColor 1 0 0 1",
-        "Photorealism: Material.reflectiveColor nan 0 0",   "Photorealism: Material.reflectiveColor",
-        "Photorealism: Material.castShadow 2",              "Photorealism: Material.castShadow yes",
-        "Photorealism: Material.castShadow",                "Photorealism: Material.castShadow 0 1",
-        "Photorealism: Material.refractiveIndex 0",         "Photorealism: Material.refractiveIndex -1.5",
-        "Photorealism: Material.refractiveIndex glass",     "Photorealism: Material.transmissiveColor 1 1",
+        "Photorealism: Material.reflectiveColor 1 0",
+        "Photorealism: Material.reflectiveColor 1 x 0",
+        "Photorealism: Material.reflectiveColor -1 0 0",
+        "Photorealism: Material.reflectiveColor 1 0 0 1",
+        "Photorealism: Material.reflectiveColor nan 0 0",
+        "Photorealism: Material.reflectiveColor",
+        "Photorealism: Material.castShadow 2",
+        "Photorealism: Material.castShadow yes",
+        "Photorealism: Material.castShadow",
+        "Photorealism: Material.castShadow 0 1",
+        "Photorealism: Material.refractiveIndex 0",
+        "Photorealism: Material.refractiveIndex -1.5",
+        "Photorealism: Material.refractiveIndex glass",
+        "Photorealism: Material.transmissiveColor 1 1",
     };
     for (const char* text : bad) {
         for (bool asUserValue : {false, true}) {
             osg::ref_ptr<osg::Group> root = new osg::Group;
             osg::ref_ptr<osg::Group> holder = new osg::Group;
             holder->setName("badNode");
-            if (asUserValue) holder->getOrCreateUserDataContainer()->addUserObject(new osg::StringValueObject("f", text));
-            else holder->addDescription(text);
+            if (asUserValue)
+                holder->getOrCreateUserDataContainer()->addUserObject(new osg::StringValueObject("f", text));
+            else
+                holder->addDescription(text);
             holder->addChild(test::geodeOf(test::makeQuad(0, 0, 1, 1, 0)));
             root->addChild(holder);
             std::string msg = extractError(root);

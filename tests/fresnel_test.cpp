@@ -22,11 +22,11 @@
 //   cos t = 0.661438, 0.04 + 0.96 (1 - 0.661438)^5 = 0.044270.
 // The test also recomputes every row from the sine and tangent forms, so a
 // mistyped table entry fails too.
-#include "core/render/tracer.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
+
+#include "core/render/tracer.h"
 
 using namespace specula;
 
@@ -62,7 +62,9 @@ const Row kRows[] = {
     {1.33, 1.5, 80, 0.270246948, 0.182070631, 0.387541065},
 };
 
-double rad(double deg) { return deg * kPi / 180; }
+double rad(double deg) {
+    return deg * kPi / 180;
+}
 
 /// The sine and tangent forms, in double, for the table's self-check.
 void sineTangentForms(double n1, double n2, double deg, double& rs, double& rp, double& schlick) {

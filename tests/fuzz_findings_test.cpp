@@ -2,18 +2,18 @@
 // each cut down by hand to the construct that triggered it. All go through
 // the fuzzer's own path: readSceneFromMemory (in-process), extraction, a
 // tiny render; each must end in a specula::Error that names the problem.
-#include "core/base/error.h"
-#include "core/scene/loader.h"
-#include "core/render/renderer.h"
-#include "tests/test_util.h"
-
 #include <gtest/gtest.h>
-#include <osg/Geode>
-#include <osg/Group>
 
 #include <fstream>
 #include <iterator>
+#include <osg/Geode>
+#include <osg/Group>
 #include <string>
+
+#include "core/base/error.h"
+#include "core/render/renderer.h"
+#include "core/scene/loader.h"
+#include "tests/test_util.h"
 
 using namespace specula;
 
@@ -74,7 +74,8 @@ TEST(FuzzFindings, TheCutDownSceneRenders) {
 TEST(FuzzFindings, ATextureImageThatIsAnotherObjectIsRefused) {
     const std::string stateSet =
         "      StateSet TRUE {\n        osg::StateSet {\n          UniqueID 3\n"
-        "          TextureModeList 1 {\n            Data 1 {\n              GL_TEXTURE_2D ON\n            }\n          }\n"
+        "          TextureModeList 1 {\n            Data 1 {\n              GL_TEXTURE_2D ON\n            }\n          "
+        "}\n"
         "          TextureAttributeList 1 {\n            Data 1 {\n              osg::Texture2D {\n"
         "                UniqueID 4\n                Image TRUE {\n                  ClassName osg::Image\n"
         "                  UniqueID 2\n                }\n              }\n              Value OFF\n"
@@ -91,7 +92,9 @@ TEST(FuzzFindings, AHugeDrawArraysCountIsRefusedAtOnce) {
         "      PrimitiveSetList 1 {\n        osg::DrawArrays {\n          UniqueID 6\n          Mode TRIANGLES\n"
         "          Count 2147483000\n        }\n      }\n";
     std::string e = errorOf(sceneText("", huge));
-    EXPECT_NE(e.find("uses vertex index 2147482999 (it draws 0 to 2147482999) but the vertex array has 3 vertices"), std::string::npos) << e;
+    EXPECT_NE(e.find("uses vertex index 2147482999 (it draws 0 to 2147482999) but the vertex array has 3 vertices"),
+              std::string::npos)
+        << e;
     const std::string negativeFirst =
         "      PrimitiveSetList 1 {\n        osg::DrawArrays {\n          UniqueID 6\n          Mode TRIANGLES\n"
         "          First -5\n          Count 3\n        }\n      }\n";
@@ -117,7 +120,8 @@ TEST(FuzzFindings, AnExceptionInsideOsgsReaderBecomesAnError) {
 TEST(FuzzFindings, AGroupThatContainsItselfIsRefused) {
     const std::string text =
         "#Ascii Scene\n#Version 161\n#Generator OpenSceneGraph 3.6.5\n\n"
-        "osg::Group {\n  UniqueID 1\n  Name \"Loop\"\n  Children 1 {\n    osg::Group {\n      UniqueID 1\n    }\n  }\n}\n";
+        "osg::Group {\n  UniqueID 1\n  Name \"Loop\"\n  Children 1 {\n    osg::Group {\n      UniqueID 1\n    }\n  "
+        "}\n}\n";
     std::string e = errorOf(text);
     EXPECT_NE(e.find("contains itself"), std::string::npos) << e;
     EXPECT_NE(e.find("Loop"), std::string::npos) << e;

@@ -2,13 +2,13 @@
 // it meet the second face beyond the critical angle (total internal reflection) and the
 // depth runs out inside the glass; at depth 3 the same rays leave it and show what lies
 // behind, tinted by the prism's transmissiveColor once per crossing.
-#include "core/scene/loader.h"
-#include "tests/test_util.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
+
+#include "core/scene/loader.h"
+#include "tests/test_util.h"
 
 using namespace specula;
 using namespace specula::test;
@@ -30,7 +30,9 @@ RenderSettings closeUp(int depth) {
     return s;
 }
 
-osg::ref_ptr<osg::Node> glassScene() { return loadSceneFile(sourcePath("scenes/glass.osgt")); }
+osg::ref_ptr<osg::Node> glassScene() {
+    return loadSceneFile(sourcePath("scenes/glass.osgt"));
+}
 
 bool isPrism(const RecordedRay& r) {
     if (!r.hasHit || !r.surface.material) return false;
@@ -61,7 +63,9 @@ double cosToNormal(const Ray& r, const SurfaceHit& sh) {
     return std::fabs(double(dot(d, normalize(sh.ng))));
 }
 
-float maxChannel(Vec3 c) { return std::max(c.x, std::max(c.y, c.z)); }
+float maxChannel(Vec3 c) {
+    return std::max(c.x, std::max(c.y, c.z));
+}
 
 const int kX = 105, kY = 70;  // a pixel in the middle of the prism's front face
 
@@ -148,9 +152,10 @@ TEST(GlassScene, PrismShowsWhatIsBehindItTintedAtDepthThree) {
         const double expected = t[k] * t[k] * (1 - f1) * (1 - f3) * b[k];
         EXPECT_NEAR(a[k], expected, 0.003) << "channel " << k;
     }
-    std::printf("prism pixel (%d,%d): depth 2 (%.4f %.4f %.4f), depth 3 (%.4f %.4f %.4f), behind (%.4f %.4f %.4f), "
-                "F_in %.4f F_out %.4f\n",
-                px, kY, c2.x, c2.y, c2.z, c3.x, c3.y, c3.z, behind.x, behind.y, behind.z, f1, f3);
+    std::printf(
+        "prism pixel (%d,%d): depth 2 (%.4f %.4f %.4f), depth 3 (%.4f %.4f %.4f), behind (%.4f %.4f %.4f), "
+        "F_in %.4f F_out %.4f\n",
+        px, kY, c2.x, c2.y, c2.z, c3.x, c3.y, c3.z, behind.x, behind.y, behind.z, f1, f3);
 }
 
 // Over the whole prism in the close-up: the share of its pixels left near-black per depth.
@@ -204,7 +209,7 @@ TEST(GlassScene, PrismDarkShareFromTheHomeView) {
         share[depth] = double(dark) / prism;
         std::printf("home view, depth %d: %d prism pixels, %.1f%% near-black\n", depth, prism, 100.0 * share[depth]);
     }
-    EXPECT_GT(share[2], 0.9);   // measured 97.2 %
+    EXPECT_GT(share[2], 0.9);  // measured 97.2 %
     EXPECT_LT(share[3], share[2]);
     EXPECT_LT(share[4], 0.05);  // measured 2.4 %
     EXPECT_EQ(share[6], 0.0);

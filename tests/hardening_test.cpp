@@ -4,40 +4,39 @@
 // the guarded loader, out-of-memory in the loader and the BVH build, and
 // write failures. Each case asserts a clear message, the exit code, no crash,
 // and that no output file was written or overwritten.
-#include "tests/test_util.h"
-
-#include "core/base/error.h"
-#include "core/scene/loader.h"
-
 #include <gtest/gtest.h>
-
-#include <osg/ProxyNode>
-#include <osgDB/ReadFile>
-#include <osgDB/WriteFile>
-
-#include <algorithm>
-#include <chrono>
-#include <csignal>
-#include <cstdlib>
-#include <fstream>
-#include <functional>
-#include <iterator>
-#include <sstream>
-#include <thread>
-#include <filesystem>
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/types.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
+#include <csignal>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iterator>
+#include <osg/ProxyNode>
+#include <osgDB/ReadFile>
+#include <osgDB/WriteFile>
+#include <sstream>
+#include <thread>
+
+#include "core/base/error.h"
+#include "core/scene/loader.h"
+#include "tests/test_util.h"
+
 using namespace specula;
 namespace fs = std::filesystem;
 
-
 namespace {
 
-std::string bad(const std::string& rel) { return std::string(SPECULA_BAD_INPUTS_DIR) + "/" + rel; }
+std::string bad(const std::string& rel) {
+    return std::string(SPECULA_BAD_INPUTS_DIR) + "/" + rel;
+}
 
 const char kSentinel[] = "an older image that must survive";
 
@@ -89,14 +88,17 @@ std::vector<std::pair<pid_t, std::string>> loaderProcesses() {
 /// Expects exit code 0, the render's "SCENE -> OUT" line and every fragment (warnings) in the output.
 void expectRendered(const CliRun& r, const std::string& file, const std::vector<std::string>& fragments) {
     EXPECT_EQ(r.code, 0) << file << ":\n" << r.output;
-    EXPECT_NE(r.output.find(fs::path(file).filename().string() + " -> "), std::string::npos) << file << ":\n" << r.output;
-    for (const auto& f : fragments) EXPECT_NE(r.output.find(f), std::string::npos) << file << ": no '" << f << "' in\n" << r.output;
+    EXPECT_NE(r.output.find(fs::path(file).filename().string() + " -> "), std::string::npos) << file << ":\n"
+                                                                                             << r.output;
+    for (const auto& f : fragments)
+        EXPECT_NE(r.output.find(f), std::string::npos) << file << ": no '" << f << "' in\n" << r.output;
 }
 
 /// Expects exit code 1 and every fragment in the message.
 void expectRefused(const CliRun& r, const std::vector<std::string>& fragments, const std::string& what) {
     EXPECT_EQ(r.code, 1) << what << ":\n" << r.output;
-    for (const auto& f : fragments) EXPECT_NE(r.output.find(f), std::string::npos) << what << ": no '" << f << "' in\n" << r.output;
+    for (const auto& f : fragments)
+        EXPECT_NE(r.output.find(f), std::string::npos) << what << ": no '" << f << "' in\n" << r.output;
 }
 
 std::string loadError(const std::string& path, const LoadOptions& o = defaultLoadOptions()) {
@@ -134,7 +136,8 @@ TEST(HardeningFiles, WrongExtensions) {
         expectRefused(r, {fs::path(f).filename().string()}, f);
     }
     expectRefused(renderInto(bad("misc/osgb-named.osgt")),
-                  {"osgb-named.osgt", "OSG could not read the scene: the reader did not handle it"}, "osgb named .osgt");
+                  {"osgb-named.osgt", "OSG could not read the scene: the reader did not handle it"},
+                  "osgb named .osgt");
     expectRendered(renderInto(bad("misc/osgt-named.osgb")), "misc/osgt-named.osgb", {});
 }
 
@@ -164,7 +167,8 @@ TEST(HardeningScenes, HugeTinyCoordinatesAndBadNormalsRender) {
     // Coordinates near FLT_MAX overflow the bounding sphere: no home camera, said so.
     expectRefused(renderInto(bad("scenes/huge-coords.osgt")),
                   {"huge-coords.osgt", "bounding sphere is not finite", "--eye and --center"}, "huge coordinates");
-    for (const char* f : {"scenes/tiny-coords.osgt", "scenes/nan-normal.osgb"}) expectRendered(renderInto(bad(f)), f, {});
+    for (const char* f : {"scenes/tiny-coords.osgt", "scenes/nan-normal.osgb"})
+        expectRendered(renderInto(bad(f)), f, {});
 }
 
 TEST(HardeningScenes, IndicesPastTheVertexArray) {
@@ -174,8 +178,9 @@ TEST(HardeningScenes, IndicesPastTheVertexArray) {
 
 TEST(HardeningScenes, MismatchedArraysWarnOrRefuse) {
     expectRendered(renderInto(bad("scenes/mismatched-arrays.osgt")), "scenes/mismatched-arrays.osgt",
-                   {"warning: ", "mismatched-arrays.osgt: [Group]/geode/[Geometry]: normal array shorter than the vertex "
-                                 "array; normals computed instead"});
+                   {"warning: ",
+                    "mismatched-arrays.osgt: [Group]/geode/[Geometry]: normal array shorter than the vertex "
+                    "array; normals computed instead"});
 }
 
 TEST(HardeningScenes, HugeArraysRunOutOfTheLoadersMemoryNotOurs) {
@@ -197,18 +202,18 @@ TEST(HardeningScenes, HugeArraysRunOutOfTheLoadersMemoryNotOurs) {
 TEST(HardeningTextures, MissingCorruptAndTruncatedTexturesAreNamed) {
     // The scene renders untextured, with a warning naming the scene and the image.
     for (auto [file, warning] :
-         {std::pair<const char*, const char*>{"scenes/missing-texture.osgt", "texture image 'does-not-exist.png' was not found"},
+         {std::pair<const char*, const char*>{"scenes/missing-texture.osgt",
+                                              "texture image 'does-not-exist.png' was not found"},
           {"scenes/corrupt-texture.osgt", "texture image 'corrupt.png' could not be read"},
           {"scenes/truncated-texture.osgt", "texture image 'truncated.png' could not be read"},
           {"scenes/texture-is-folder.osgt", "texture image 'folder-texture' is not a regular file; not read"}}) {
-        expectRendered(renderInto(bad(file)), file,
-                       {"warning: " + bad(file) + ": " + warning});
+        expectRendered(renderInto(bad(file)), file, {"warning: " + bad(file) + ": " + warning});
     }
 }
 
 TEST(HardeningTextures, BeyondTheBudgetRefusedBeforeDecoding) {
-    expectRefused(renderInto(bad("scenes/huge-texture.osgt")), {"huge-texture.osgt", "huge-16385.png", "16385x16384",
-                                                                 "beyond the budget"}, "16385x16384");
+    expectRefused(renderInto(bad("scenes/huge-texture.osgt")),
+                  {"huge-texture.osgt", "huge-16385.png", "16385x16384", "beyond the budget"}, "16385x16384");
     expectRefused(renderInto(bad("scenes/absurd-texture.osgt")), {"absurd.png", "1000000x1000000", "beyond the budget"},
                   "1e6 x 1e6");
 }
@@ -590,8 +595,9 @@ TEST(HardeningFaults, ImageWriteFailureKeepsTheOldFile) {
         test::writeFileBytes(path, kSentinel);
         Image img = noise(256, 256);  // far beyond 4 kB in every format
         int code = writeUnderFileSizeLimit(dir.path(), path, [&] { writeImage(img, path); });
-        EXPECT_EQ(code, 0) << ext << ": 2 no error naming the file, 3 old file damaged, 4 temporary left, "
-                                     "5 no write after the fault";
+        EXPECT_EQ(code, 0) << ext
+                           << ": 2 no error naming the file, 3 old file damaged, 4 temporary left, "
+                              "5 no write after the fault";
     }
 }
 
@@ -656,10 +662,10 @@ TEST(HardeningFaults, CliRenderIntoReadOnlyFolderKeepsTheOldImage) {
     test::writeFileBytes(path, kSentinel);
     chmod(dir.path().c_str(), 0555);
     std::string out;
-    EXPECT_EQ(test::runSpecula("render " + test::sourcePath("scenes/two-mirrors.osgt") + " --width 8 --height 8 --out " +
-                                   path,
-                               &out),
-              1)
+    EXPECT_EQ(
+        test::runSpecula(
+            "render " + test::sourcePath("scenes/two-mirrors.osgt") + " --width 8 --height 8 --out " + path, &out),
+        1)
         << out;
     EXPECT_EQ(test::readFileBytes(path), kSentinel);
 }

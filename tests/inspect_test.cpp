@@ -1,21 +1,21 @@
 // The pixel inspector: its colour is the render's, its terms add
 // up to its colour, mirror chains stop at the depth limit, and shadow rays
 // name what blocks them.
-#include "core/base/error.h"
 #include "core/inspect/inspect.h"
-#include "core/render/renderer.h"
-#include "core/scene/loader.h"
-#include "tests/test_util.h"
-
-#include <osgDB/Registry>
 
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
+#include <nlohmann/json.hpp>
+#include <osgDB/Registry>
+
+#include "core/base/error.h"
+#include "core/render/renderer.h"
+#include "core/scene/loader.h"
+#include "tests/test_util.h"
 
 using namespace specula;
 namespace fs = std::filesystem;
@@ -66,43 +66,58 @@ Vec4 clamp4(Vec4 c) {
 Vec4 glTexEnv(TexEnvMode mode, BaseFormat base, Vec4 cf, Vec4 ct, Vec4 cc) {
     const Vec3 f = cf.xyz(), c = cc.xyz();
     const float af = cf.w, at = ct.w;
-    const Vec3 t = (base == BaseFormat::Luminance || base == BaseFormat::LuminanceAlpha ||
-                    base == BaseFormat::Intensity)
-                       ? Vec3(ct.x)
-                       : ct.xyz();
+    const Vec3 t =
+        (base == BaseFormat::Luminance || base == BaseFormat::LuminanceAlpha || base == BaseFormat::Intensity)
+            ? Vec3(ct.x)
+            : ct.xyz();
     auto out = [](Vec3 col, float a) { return Vec4(col, a); };
     switch (base) {
-    case BaseFormat::Alpha:
-        return out(f, mode == TexEnvMode::Replace ? at : (mode == TexEnvMode::Decal ? af : af * at));
-    case BaseFormat::Luminance:
-    case BaseFormat::RGB:
-        switch (mode) {
-        case TexEnvMode::Replace: return out(t, af);
-        case TexEnvMode::Modulate: return out(f * t, af);
-        case TexEnvMode::Decal: return out(base == BaseFormat::RGB ? t : f, af);
-        case TexEnvMode::Blend: return out(f * (Vec3(1.f) - t) + c * t, af);
-        case TexEnvMode::Add: return out(clamp01(f + t), af);
-        }
-        break;
-    case BaseFormat::LuminanceAlpha:
-    case BaseFormat::RGBA:
-        switch (mode) {
-        case TexEnvMode::Replace: return out(t, at);
-        case TexEnvMode::Modulate: return out(f * t, af * at);
-        case TexEnvMode::Decal: return out(base == BaseFormat::RGBA ? f * (1.f - at) + t * at : f, af);
-        case TexEnvMode::Blend: return out(f * (Vec3(1.f) - t) + c * t, af * at);
-        case TexEnvMode::Add: return out(clamp01(f + t), af * at);
-        }
-        break;
-    case BaseFormat::Intensity:
-        switch (mode) {
-        case TexEnvMode::Replace: return out(t, t.x);
-        case TexEnvMode::Modulate: return out(f * t, af * t.x);
-        case TexEnvMode::Decal: return cf;
-        case TexEnvMode::Blend: return out(f * (Vec3(1.f) - t) + c * t, af * (1.f - t.x) + cc.w * t.x);
-        case TexEnvMode::Add: return out(clamp01(f + t), std::min(af + t.x, 1.f));
-        }
-        break;
+        case BaseFormat::Alpha:
+            return out(f, mode == TexEnvMode::Replace ? at : (mode == TexEnvMode::Decal ? af : af * at));
+        case BaseFormat::Luminance:
+        case BaseFormat::RGB:
+            switch (mode) {
+                case TexEnvMode::Replace:
+                    return out(t, af);
+                case TexEnvMode::Modulate:
+                    return out(f * t, af);
+                case TexEnvMode::Decal:
+                    return out(base == BaseFormat::RGB ? t : f, af);
+                case TexEnvMode::Blend:
+                    return out(f * (Vec3(1.f) - t) + c * t, af);
+                case TexEnvMode::Add:
+                    return out(clamp01(f + t), af);
+            }
+            break;
+        case BaseFormat::LuminanceAlpha:
+        case BaseFormat::RGBA:
+            switch (mode) {
+                case TexEnvMode::Replace:
+                    return out(t, at);
+                case TexEnvMode::Modulate:
+                    return out(f * t, af * at);
+                case TexEnvMode::Decal:
+                    return out(base == BaseFormat::RGBA ? f * (1.f - at) + t * at : f, af);
+                case TexEnvMode::Blend:
+                    return out(f * (Vec3(1.f) - t) + c * t, af * at);
+                case TexEnvMode::Add:
+                    return out(clamp01(f + t), af * at);
+            }
+            break;
+        case BaseFormat::Intensity:
+            switch (mode) {
+                case TexEnvMode::Replace:
+                    return out(t, t.x);
+                case TexEnvMode::Modulate:
+                    return out(f * t, af * t.x);
+                case TexEnvMode::Decal:
+                    return cf;
+                case TexEnvMode::Blend:
+                    return out(f * (Vec3(1.f) - t) + c * t, af * (1.f - t.x) + cc.w * t.x);
+                case TexEnvMode::Add:
+                    return out(clamp01(f + t), std::min(af + t.x, 1.f));
+            }
+            break;
     }
     return cf;
 }
@@ -215,10 +230,11 @@ TEST_P(InspectScene, ColourEqualsRenderAndTermsAddUp) {
 // The suite above is instantiated from whatever scene files exist; this says
 // when the shared models are not among them (a failure in CI).
 TEST(InspectSceneSet, IncludesTheSharedModels) {
-    SPECULA_REQUIRE_OR_SKIP(test::haveModels(), "no shared models at " SPECULA_MODELS_DIR
-                                                ": InspectScene covers only scenes/*.osgt");
+    SPECULA_REQUIRE_OR_SKIP(test::haveModels(),
+                            "no shared models at " SPECULA_MODELS_DIR ": InspectScene covers only scenes/*.osgt");
     size_t models = 0;
-    for (const std::string& f : sceneFiles()) models += f.find(fs::path(SPECULA_MODELS_DIR).filename().string()) != std::string::npos;
+    for (const std::string& f : sceneFiles())
+        models += f.find(fs::path(SPECULA_MODELS_DIR).filename().string()) != std::string::npos;
     EXPECT_GT(models, 0u);
 }
 
@@ -281,7 +297,9 @@ TEST(Inspect, MirrorChainStopsAtDepthLimit) {
 TEST(Inspect, ShadowNamesBlockerAndCastShadowZeroPassesThrough) {
     RenderSettings s = smallSettings(64, 40);
     PreparedScene ps = prepareSceneFile(test::sourcePath("scenes/mirror-lights.osgt"), s);
-    struct Candidate { int x, y, light; };
+    struct Candidate {
+        int x, y, light;
+    };
     std::map<uint32_t, std::vector<Candidate>> byBlocker;
     bool sawPassThrough = false;
     for (int y = 0; y < s.height; ++y)

@@ -2,17 +2,17 @@
 // section 3). Every expected value is computed in the test, in double
 // precision, from the formula (test::referenceColor), never by calling the
 // engine's shading code.
-#include "tests/test_util.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <sstream>
 
+#include "tests/test_util.h"
+
 using namespace specula;
 using test::mul;
-using test::RefLight;
 using test::referenceColor;
+using test::RefLight;
 using test::RefSide;
 using test::TraceScene;
 using test::unit;
@@ -38,7 +38,9 @@ double maxDiff(osg::Vec3d a, osg::Vec3d b) {
     return std::max({std::fabs(a.x() - b.x()), std::fabs(a.y() - b.y()), std::fabs(a.z() - b.z())});
 }
 
-osg::Vec4 f4(osg::Vec3d v, double w = 1) { return osg::Vec4(float(v.x()), float(v.y()), float(v.z()), float(w)); }
+osg::Vec4 f4(osg::Vec3d v, double w = 1) {
+    return osg::Vec4(float(v.x()), float(v.y()), float(v.z()), float(w));
+}
 
 RenderSettings settingsFor(Vec3 eye, Vec3 center = {0, 0, 0}, Vec3 up = {0, 0, 1}) {
     RenderSettings s;
@@ -66,9 +68,8 @@ osg::ref_ptr<osg::Group> planeScene(osg::Material* material, osg::LightModel* li
 
 /// Adds light 1 described by `l` to `root`, enabled on the root's state set.
 osg::Light* addLight(osg::Group* root, const RefLight& l, int num = 1) {
-    osg::ref_ptr<osg::LightSource> ls =
-        test::makeLight(num, osg::Vec4(l.position), f4(l.diffuse), f4(l.specular), f4(l.ambient),
-                        root->getOrCreateStateSet());
+    osg::ref_ptr<osg::LightSource> ls = test::makeLight(num, osg::Vec4(l.position), f4(l.diffuse), f4(l.specular),
+                                                        f4(l.ambient), root->getOrCreateStateSet());
     osg::Light* gl = ls->getLight();
     gl->setConstantAttenuation(float(l.kc));
     gl->setLinearAttenuation(float(l.kl));
@@ -375,9 +376,9 @@ TEST(Lighting, HeadlightSpecularIsOne) {
         expectColor(ts.towards(Vec3(float(p.x()), float(p.y()), 0)), want, "headlight at " + str(p));
     }
     // The highlight is visible: at R = V the specular adds the full 0.5.
-    EXPECT_NEAR(referenceColor({0, -6, 0}, kUp, eye, m, ga, {head}).x() -
-                    referenceColor(kZero, kUp, eye, m, ga, {head}).x(),
-                0.5, 0.01);
+    EXPECT_NEAR(
+        referenceColor({0, -6, 0}, kUp, eye, m, ga, {head}).x() - referenceColor(kZero, kUp, eye, m, ga, {head}).x(),
+        0.5, 0.01);
 }
 
 TEST(Lighting, SceneLightZeroReplacesTheHeadlight) {
@@ -406,7 +407,9 @@ RenderSettings topView() {
     s.headlight = true;
     return s;
 }
-osg::Vec3d lit(osg::Vec3d c) { return c * 0.9; }
+osg::Vec3d lit(osg::Vec3d c) {
+    return c * 0.9;
+}
 }  // namespace
 
 TEST(Lighting, ColorBindingOverall) {
@@ -512,12 +515,24 @@ TEST_P(ColorModeTest, GeometryColourReplacesTheNamedComponent) {
     auto expected = [&](osg::Material::ColorMode cm) {
         RefSide s = base;
         switch (cm) {
-        case osg::Material::AMBIENT: s.ambient = color; break;
-        case osg::Material::DIFFUSE: s.diffuse = color; break;
-        case osg::Material::SPECULAR: s.specular = color; break;
-        case osg::Material::EMISSION: s.emission = color; break;
-        case osg::Material::AMBIENT_AND_DIFFUSE: s.ambient = color; s.diffuse = color; break;
-        default: break;
+            case osg::Material::AMBIENT:
+                s.ambient = color;
+                break;
+            case osg::Material::DIFFUSE:
+                s.diffuse = color;
+                break;
+            case osg::Material::SPECULAR:
+                s.specular = color;
+                break;
+            case osg::Material::EMISSION:
+                s.emission = color;
+                break;
+            case osg::Material::AMBIENT_AND_DIFFUSE:
+                s.ambient = color;
+                s.diffuse = color;
+                break;
+            default:
+                break;
         }
         return referenceColor({0.1, 0, 0}, kUp, eye, s, ga, {l});
     };
@@ -675,7 +690,9 @@ struct InheritScene {
         return ts.towards(Vec3(0, 0, 0));
     }
 };
-osg::ref_ptr<osg::Material> diffuseOnly(osg::Vec4 d) { return test::makeMaterial({0, 0, 0, 1}, d); }
+osg::ref_ptr<osg::Material> diffuseOnly(osg::Vec4 d) {
+    return test::makeMaterial({0, 0, 0, 1}, d);
+}
 const osg::Vec4 kRed(0.5f, 0, 0, 1), kGreen(0, 0.5f, 0, 1), kBlue(0, 0, 0.5f, 1);
 }  // namespace
 
@@ -717,8 +734,7 @@ TEST(Lighting, MaterialInheritanceOverrideProtected) {
 TEST(Lighting, ModeInheritanceOverrideProtected) {
     {
         InheritScene s;
-        s.parent->getOrCreateStateSet()->setMode(GL_LIGHTING,
-                                                 osg::StateAttribute::OFF | osg::StateAttribute::OVERRIDE);
+        s.parent->getOrCreateStateSet()->setMode(GL_LIGHTING, osg::StateAttribute::OFF | osg::StateAttribute::OVERRIDE);
         s.geode->getOrCreateStateSet()->setMode(GL_LIGHTING, osg::StateAttribute::ON);
         expectColor(s.centre(), {1, 1, 1}, "GL_LIGHTING OFF|OVERRIDE beats the child's ON");
         s.geode->getOrCreateStateSet()->setMode(GL_LIGHTING, osg::StateAttribute::ON | osg::StateAttribute::PROTECTED);
@@ -780,8 +796,10 @@ TEST(Lighting, ShadingNormalIsInterpolatedBarycentrically) {
         osg::Vec3d nn = n0 * w[0] + n1 * w[1] + n2 * w[2];
         osg::Vec3d want = referenceColor(p, nn, {0, -1, 5}, m, kZero, {l});
         expectColor(ts.towards(Vec3(float(p.x()), float(p.y()), 0)), want, "barycentric normal at " + str(p));
-        if (&w == &weights[0]) first = want;
-        else EXPECT_GT(maxDiff(want, first), 0.02) << "the normal varies across the triangle";
+        if (&w == &weights[0])
+            first = want;
+        else
+            EXPECT_GT(maxDiff(want, first), 0.02) << "the normal varies across the triangle";
     }
 }
 
@@ -817,8 +835,10 @@ TEST(Lighting, ShininessZeroGivesFullSpecularWhereRDotVIsZeroOrNegative) {
         // The case really is the one named, as the tracer computes it in float (Phong's R.V).
         const Vec3 n = rec.rays[0].surface.n, L = normalize(Vec3(0, 1, 1));
         const Vec3 r = n * (2.f * dot(n, L)) - L, v = normalize(-rec.rays[0].ray.dir);
-        if (c.rDotV == 0) EXPECT_LE(dot(r, v), 0.f) << c.what << ": the base must reach the clamp";
-        else EXPECT_NEAR(dot(r, v), c.rDotV, 1e-5) << c.what;
+        if (c.rDotV == 0)
+            EXPECT_LE(dot(r, v), 0.f) << c.what << ": the base must reach the clamp";
+        else
+            EXPECT_NEAR(dot(r, v), c.rDotV, 1e-5) << c.what;
         EXPECT_EQ(lt.specularFactor, 1.f) << c.what;
         expectColor(got, want, c.what);
         // The reference model agrees (its pow(0, 0) is C's, also 1).

@@ -10,13 +10,6 @@
 //    checked against the same computation in-process where there is one.
 // Scene and accelerator are in each case's name (CTest runs the cases in
 // parallel); a failing flag combination or verb is named in the failure.
-#include "core/scene/extract.h"
-#include "core/scene/loader.h"
-#include "core/accel/osg_accel.h"
-#include "tests/test_util.h"
-
-#include <nlohmann/json.hpp>
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -26,9 +19,15 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 #include <tuple>
+
+#include "core/accel/osg_accel.h"
+#include "core/scene/extract.h"
+#include "core/scene/loader.h"
+#include "tests/test_util.h"
 
 using namespace specula;
 namespace fs = std::filesystem;
@@ -293,7 +292,7 @@ void checkVerb(const std::string& verb, const std::string& path, AccelKind accel
     if (verb == "render") {
         const std::string img = dir.file("out.png"), timings = dir.file("t.json"), aov = dir.file("normal.png");
         CliRun r = run("render " + scene + flags + " --out " + test::shellQuote(img) + " --timings " +
-                    test::shellQuote(timings));
+                       test::shellQuote(timings));
         ASSERT_EQ(r.rc, 0) << r.out;
         Image written = readImage(img);
         ASSERT_EQ(written.width, kWidth);
@@ -311,7 +310,8 @@ void checkVerb(const std::string& verb, const std::string& path, AccelKind accel
         EXPECT_EQ(n.height, kHeight);
     } else if (verb == "inspect") {
         const int px = kWidth / 2, py = kHeight / 2;
-        CliRun r = run("inspect " + scene + flags + " --pixel " + std::to_string(px) + "," + std::to_string(py) + " --json");
+        CliRun r =
+            run("inspect " + scene + flags + " --pixel " + std::to_string(px) + "," + std::to_string(py) + " --json");
         ASSERT_EQ(r.rc, 0) << r.out;
         json j = parseJson(r.out, "inspect --json");
         EXPECT_EQ(j["settings"]["accel"], accelName);
@@ -412,9 +412,9 @@ TEST_P(PresetMatrix, SavedShownAndRenderedFrom) {
     json shown = parseJson(show.out, "preset show");
     EXPECT_EQ(shown["accel"], accelName);
     EXPECT_EQ(shown["spp"], 4);
-    CliRun render = run("render " + test::shellQuote(test::sourcePath("scenes/mirror-lights.osgt")) + " --preset " +
-                     test::shellQuote(preset) + " --out " + test::shellQuote(img) + " --timings " +
-                     test::shellQuote(timings));
+    CliRun render =
+        run("render " + test::shellQuote(test::sourcePath("scenes/mirror-lights.osgt")) + " --preset " +
+            test::shellQuote(preset) + " --out " + test::shellQuote(img) + " --timings " + test::shellQuote(timings));
     ASSERT_EQ(render.rc, 0) << render.out;
     json t = parseJson(test::readFileBytes(timings), timings);
     EXPECT_EQ(t["settings"]["accel"], accelName);

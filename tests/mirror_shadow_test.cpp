@@ -1,13 +1,12 @@
 // Mirrors, shadows (docs/rendering-model.md, sections 4-5) and their Photorealism
 // flags, on analytic scenes whose pixel values follow from the formulas.
-#include "tests/test_util.h"
-
-#include <osg/ClearNode>
-
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <osg/ClearNode>
 #include <sstream>
+
+#include "tests/test_util.h"
 
 using namespace specula;
 using test::TraceScene;
@@ -141,8 +140,8 @@ TEST(Mirror, MirrorFlagInheritedFromAParent) {
         new osg::StringValueObject("flag", "Photorealism: Material.reflectiveColor 0.5 0.25 1"));
     mirrors->addChild(unlit(test::makeQuad(-1, -1, 1, 1, 0), {0.1f, 0.1f, 0.1f, 1}));
     root->addChild(mirrors);
-    root->addChild(unlit(test::makeQuad4({-3, 5, 0}, {3, 5, 0}, {3, 5, 10}, {-3, 5, 10}, {0, -1, 0}),
-                         {0.2f, 0.8f, 0.4f, 1}));
+    root->addChild(
+        unlit(test::makeQuad4({-3, 5, 0}, {3, 5, 0}, {3, 5, 10}, {-3, 5, 10}, {0, -1, 0}), {0.2f, 0.8f, 0.4f, 1}));
     TraceScene ts(root, settingsFor(kEye, kOrigin, 1));
     expectColor(ts.towards(kOrigin), {0.2f, 0.3f, 0.5f}, "inherited mirror");
 }
@@ -163,8 +162,8 @@ struct ShadowScene {
         ground->getOrCreateStateSet()->setAttribute(test::makeMaterial({0.5f, 0.5f, 0.5f, 1}, {0.8f, 0.8f, 0.8f, 1}));
         root->addChild(ground);
         root->getOrCreateStateSet()->setAttribute(test::makeLightModel({0.1f, 0.1f, 0.1f, 1}));
-        root->addChild(test::makeLight(1, light, {1, 1, 1, 1}, {0, 0, 0, 1}, {0.2f, 0.2f, 0.2f, 1},
-                                       root->getOrCreateStateSet()));
+        root->addChild(
+            test::makeLight(1, light, {1, 1, 1, 1}, {0, 0, 0, 1}, {0.2f, 0.2f, 0.2f, 1}, root->getOrCreateStateSet()));
         occluders->setName("occluders");
         root->addChild(occluders);
     }
@@ -177,7 +176,7 @@ struct ShadowScene {
     TraceScene trace() { return TraceScene(root, settingsFor(Vec3(8, 0, 3), kOrigin, 2)); }
 };
 
-const float kAmbientOnly = 0.05f + 0.1f;  // global 0.1*0.5 + light 0.2*0.5
+const float kAmbientOnly = 0.05f + 0.1f;      // global 0.1*0.5 + light 0.2*0.5
 const float kLitBelow = kAmbientOnly + 0.8f;  // N.L = 1 straight below the light
 
 }  // namespace
@@ -258,8 +257,9 @@ TEST(Shadow, MirrorSeesTheShadow) {
     sc.addOccluder(5);
     // A vertical mirror at x = -3 facing +x, seen from (8,0,3) looking at (-3,0,1.5):
     // the reflected ray comes back down towards the ground.
-    osg::ref_ptr<osg::Geode> m = unlit(test::makeQuad4({-3, -2, 0.5f}, {-3, 2, 0.5f}, {-3, 2, 4}, {-3, -2, 4}, {1, 0, 0}),
-                                       {0, 0, 0, 1}, "1 1 1", "mirror");
+    osg::ref_ptr<osg::Geode> m =
+        unlit(test::makeQuad4({-3, -2, 0.5f}, {-3, 2, 0.5f}, {-3, 2, 4}, {-3, -2, 4}, {1, 0, 0}), {0, 0, 0, 1}, "1 1 1",
+              "mirror");
     sc.root->addChild(m);
     TraceScene ts = sc.trace();
     // Aim so the reflection lands on the ground at the origin: mirror image of the origin is (-6,0,0).

@@ -1,20 +1,18 @@
 // The real models in SPECULA_MODELS_DIR (OpenSceneGraph-Data, made by others,
 // not for this project, kept outside the repository; skipped without them)
 // load, render and report without error.
-#include "core/scene/loader.h"
-#include "tests/test_util.h"
-
-#include <osg/NodeVisitor>
-#include <osg/TriangleFunctor>
-#include <osgDB/Registry>
-
-#include <nlohmann/json.hpp>
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <nlohmann/json.hpp>
+#include <osg/NodeVisitor>
+#include <osg/TriangleFunctor>
+#include <osgDB/Registry>
+
+#include "core/scene/loader.h"
+#include "tests/test_util.h"
 
 using namespace specula;
 
@@ -139,9 +137,9 @@ TEST(SharedModels, NothingToTraceIsNamed) {
         SPECULA_REQUIRE_OR_SKIP(std::filesystem::exists(model), "no " << model);
         const std::string out = dir.file(std::string(file) + ".png");
         std::string text;
-        int rc = test::runSpecula("render " + test::shellQuote(model) + " --width 32 --height 24 --out " +
-                                      test::shellQuote(out),
-                                  &text, "OSG_FILE_PATH=" + test::shellQuote(kModels));
+        int rc = test::runSpecula(
+            "render " + test::shellQuote(model) + " --width 32 --height 24 --out " + test::shellQuote(out), &text,
+            "OSG_FILE_PATH=" + test::shellQuote(kModels));
         EXPECT_EQ(rc, 1) << text;
         EXPECT_NE(text.find(model + ": the scene has no triangles to trace"), std::string::npos) << text;
         EXPECT_FALSE(std::filesystem::exists(out)) << out;

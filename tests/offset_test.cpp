@@ -2,14 +2,14 @@
 // secondary-ray origins, tested like pbrt-v4's Triangle.Reintersect across
 // scales 1e-4 .. 1e6 and far from the origin, and end to end as "no shadow
 // acne" on a lit convex object at three scales.
-#include "core/base/ray_offset.h"
-#include "tests/test_util.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 #include <sstream>
+
+#include "core/base/ray_offset.h"
+#include "tests/test_util.h"
 
 using namespace specula;
 
@@ -18,11 +18,21 @@ namespace {
 struct Dvec {
     double x, y, z;
 };
-Dvec dv(Vec3 v) { return {v.x, v.y, v.z}; }
-Dvec operator-(Dvec a, Dvec b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-double ddot(Dvec a, Dvec b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-Dvec dcross(Dvec a, Dvec b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
-double dlen(Dvec a) { return std::sqrt(ddot(a, a)); }
+Dvec dv(Vec3 v) {
+    return {v.x, v.y, v.z};
+}
+Dvec operator-(Dvec a, Dvec b) {
+    return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
+double ddot(Dvec a, Dvec b) {
+    return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+Dvec dcross(Dvec a, Dvec b) {
+    return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+double dlen(Dvec a) {
+    return std::sqrt(ddot(a, a));
+}
 
 /// A RenderScene holding one triangle, for the accelerator.
 RenderScene oneTriangle(Vec3 a, Vec3 b, Vec3 c) {
@@ -123,8 +133,8 @@ TEST(RayOffset, SpawnedRaysNeverReintersectTheirTriangle) {
         std::unique_ptr<Accelerator> accel = createEmbreeAccelerator(scene);
         ++triangles;
         double maxCoord = 0;
-        for (const auto& p : t.p) maxCoord = std::max({maxCoord, double(std::fabs(p.x)), double(std::fabs(p.y)),
-                                                       double(std::fabs(p.z))});
+        for (const auto& p : t.p)
+            maxCoord = std::max({maxCoord, double(std::fabs(p.x)), double(std::fabs(p.y)), double(std::fabs(p.z))});
         Dvec nUnit{nd.x / dlen(nd), nd.y / dlen(nd), nd.z / dlen(nd)};
         for (int j = 0; j < 100; ++j) {
             float u = float(rng.uniform()), v = float(rng.uniform());
@@ -222,8 +232,8 @@ AcneCount countAcne(double scale) {
     sphere->addDescription("Photorealism: Material.reflectiveColor 0.5 0.5 0.5");
     root->addChild(sphere);
     osg::Vec3 light = centre + at(4, -3, 3);
-    root->addChild(test::makeLight(1, osg::Vec4(light, 1), {1, 1, 1, 1}, {1, 1, 1, 1}, {0, 0, 0, 1},
-                                   root->getOrCreateStateSet()));
+    root->addChild(
+        test::makeLight(1, osg::Vec4(light, 1), {1, 1, 1, 1}, {1, 1, 1, 1}, {0, 0, 0, 1}, root->getOrCreateStateSet()));
     RenderSettings s;
     s.width = 64;
     s.height = 64;
@@ -276,6 +286,7 @@ TEST_P(NoAcne, LitConvexSphere) {
 
 INSTANTIATE_TEST_SUITE_P(Scales, NoAcne, ::testing::Values(1e-4, 1.0, 1e6),
                          [](const ::testing::TestParamInfo<double>& info) {
-                             return info.param < 1 ? std::string("Scale1em4")
-                                                   : info.param > 1 ? std::string("Scale1e6") : std::string("Scale1");
+                             return info.param < 1   ? std::string("Scale1em4")
+                                    : info.param > 1 ? std::string("Scale1e6")
+                                                     : std::string("Scale1");
                          });

@@ -1,27 +1,24 @@
 // POV-Ray export (eval/povray_export.h): the attenuation fit, the bundled scenes parse and
 // render in Debian's povray, and on a diffuse-only scene POV-Ray's image matches Specula's.
 // The POV-Ray tests skip when `povray` is not installed (scripts/setup.sh installs it).
-#include "core/base/image.h"
-#include "eval/povray_export.h"
-#include "test_util.h"
-
 #include <gtest/gtest.h>
-
 #include <sys/wait.h>
 
 #include <cmath>
 #include <cstdlib>
+
+#include "core/base/image.h"
+#include "eval/povray_export.h"
+#include "test_util.h"
 
 using namespace specula;
 using namespace specula::test;
 
 namespace {
 
-
 // Renders `pov` (in its own folder: Debian's povray.conf only permits I/O below the working
 // directory, /tmp and $HOME) without antialiasing and with linear output, like Specula's.
-int runPovray(const TempDir& dir, const std::string& pov, const std::string& png, int w, int h,
-              std::string* log) {
+int runPovray(const TempDir& dir, const std::string& pov, const std::string& png, int w, int h, std::string* log) {
     const std::string logFile = dir.file("povray.log");
     const std::string cmd = "cd " + shellQuote(dir.path()) + " && povray +I" + shellQuote(pov) + " +O" +
                             shellQuote(png) + " +W" + std::to_string(w) + " +H" + std::to_string(h) +
@@ -54,8 +51,8 @@ TEST(PovFade, ExactForPureLinearAndPureQuadratic) {
             EXPECT_NEAR(pov, gl, 1e-3 * gl) << "d = " << d;
         }
     };
-    check(1, 0.5f, 0);   // power 1, fade distance kc/kl
-    check(0.5f, 0, 2);   // power 2, fade distance sqrt(kc/kq)
+    check(1, 0.5f, 0);  // power 1, fade distance kc/kl
+    check(0.5f, 0, 2);  // power 2, fade distance sqrt(kc/kq)
     const PovFade none = fitPovFade(2, 0, 0, R);
     EXPECT_FALSE(none.fade);
     EXPECT_FLOAT_EQ(none.colorScale, 0.5f);
@@ -132,7 +129,8 @@ TEST(PovrayExport, DiffuseSceneAgreesWithSpecula) {
     root->addChild(box.get());
     osg::StateSet* rs = root->getOrCreateStateSet();
     rs->setAttribute(makeLightModel({0.1f, 0.1f, 0.1f, 1}).get());
-    root->addChild(makeLight(0, {0.5f, -0.4f, 0.75f, 0}, {0.8f, 0.8f, 0.8f, 1}, {0, 0, 0, 1}, {0.05f, 0.05f, 0.05f, 1}, rs).get());
+    root->addChild(
+        makeLight(0, {0.5f, -0.4f, 0.75f, 0}, {0.8f, 0.8f, 0.8f, 1}, {0, 0, 0, 1}, {0.05f, 0.05f, 0.05f, 1}, rs).get());
 
     RenderSettings s;
     s.width = 64;

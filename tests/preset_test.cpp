@@ -1,14 +1,15 @@
 // Presets: bundled presets load, bad presets are refused with the
 // key and the file named, flags override presets, `preset save` round-trips.
-#include "core/base/error.h"
 #include "core/render/preset.h"
-#include "tests/test_util.h"
 
 #include <gtest/gtest.h>
 
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+
+#include "core/base/error.h"
+#include "tests/test_util.h"
 
 using namespace specula;
 namespace fs = std::filesystem;

@@ -3,11 +3,6 @@
 // tolerance. A change that moves pixels fails here, writes the difference
 // image beside the test binary and says how to regenerate the references
 // after an intended change.
-#include "core/base/error.h"
-#include "core/base/image.h"
-#include "core/render/renderer.h"
-#include "tests/test_util.h"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -15,6 +10,11 @@
 #include <filesystem>
 #include <string>
 #include <vector>
+
+#include "core/base/error.h"
+#include "core/base/image.h"
+#include "core/render/renderer.h"
+#include "tests/test_util.h"
 
 namespace specula {
 namespace {

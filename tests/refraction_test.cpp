@@ -1,14 +1,13 @@
 // Refraction (docs/rendering-model.md, section 4): Snell, Fresnel, total internal
 // reflection, nested media and shadows through glass.
-#include "tests/test_util.h"
-
-#include <osg/Geode>
-#include <osg/Group>
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <map>
+#include <osg/Geode>
+#include <osg/Group>
+
+#include "tests/test_util.h"
 
 using namespace specula;
 
@@ -98,8 +97,7 @@ osg::ref_ptr<osg::Geode> glassGeode(osg::Geometry* g, float ior, bool blackMater
     osg::ref_ptr<osg::Geode> geode = new osg::Geode;
     geode->addDrawable(g);
     geode->addDescription("Photorealism: Material.refractiveIndex " + std::to_string(ior));
-    if (blackMaterial)
-        geode->getOrCreateStateSet()->setAttribute(test::makeMaterial({0, 0, 0, 1}, {0, 0, 0, 1}));
+    if (blackMaterial) geode->getOrCreateStateSet()->setAttribute(test::makeMaterial({0, 0, 0, 1}, {0, 0, 0, 1}));
     return geode;
 }
 
@@ -125,7 +123,7 @@ TEST(Fresnel, NormalIncidenceIsR0) {
         EXPECT_NEAR(fresnelSchlick(1.f, 1.f, n), r0, 1e-6f) << n;
     }
     EXPECT_NEAR(fresnelExact(0.f, 1.f, 1.5f), 1.f, 1e-6f);  // grazing
-    EXPECT_EQ(fresnelExact(0.7f, 1.3f, 1.3f), 0.f);          // index-matched: no reflection
+    EXPECT_EQ(fresnelExact(0.7f, 1.3f, 1.3f), 0.f);         // index-matched: no reflection
 }
 
 TEST(Fresnel, TotalInternalReflectionBeyondCriticalAngle) {
@@ -181,7 +179,8 @@ TEST(Refraction, GlassSlabLateralShift) {
     // ...displaced perpendicular to itself by the analytic amount.
     Vec3 rel = out.origin - ray.origin;
     Vec3 perp = rel - ray.dir * dot(rel, ray.dir);
-    float expected = h * std::sin(theta) * (1.f - std::cos(theta) / std::sqrt(n * n - std::sin(theta) * std::sin(theta)));
+    float expected =
+        h * std::sin(theta) * (1.f - std::cos(theta) / std::sqrt(n * n - std::sin(theta) * std::sin(theta)));
     EXPECT_NEAR(length(perp), expected, 1e-4f);
     EXPECT_NEAR(out.origin.z, -h, 1e-4f);
 }
@@ -276,8 +275,8 @@ TEST(Refraction, ShadowThroughGlassModes) {
     osg::ref_ptr<osg::Geode> pane = glassGeode(makeBox({-2, -2, 1}, {2, 2, 1.2f}), 1.5f);
     pane->addDescription("Photorealism: Material.transmissiveColor 0.5 0.8 1");
     root->addChild(pane);
-    root->addChild(test::makeLight(1, {0.5f, 0.5f, 5, 1}, {1, 1, 1, 1}, {0, 0, 0, 1}, {0, 0, 0, 1},
-                                   root->getOrCreateStateSet()));
+    root->addChild(
+        test::makeLight(1, {0.5f, 0.5f, 5, 1}, {1, 1, 1, 1}, {0, 0, 0, 1}, {0, 0, 0, 1}, root->getOrCreateStateSet()));
     RenderSettings s;
     s.depth = 0;
     s.headlight = false;

@@ -5,13 +5,17 @@
 // the attack is live (the marker appears, the connection arrives), so the
 // refusal is what stops it; where the plugin is absent, the refusal message
 // (produced before any plugin lookup) is what the test checks.
-#include "core/base/error.h"
-#include "core/scene/extract.h"
-#include "core/scene/load_policy.h"
-#include "core/scene/loader.h"
-#include "core/scene/sandbox.h"
-#include "tests/test_util.h"
+#include <arpa/inet.h>
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
+#include <atomic>
+#include <cstdlib>
+#include <filesystem>
+#include <nlohmann/json.hpp>
 #include <osg/Image>
 #include <osg/PagedLOD>
 #include <osg/ProxyNode>
@@ -19,20 +23,14 @@
 #include <osg/Texture2D>
 #include <osgDB/Registry>
 #include <osgDB/WriteFile>
-
-#include <nlohmann/json.hpp>
-
-#include <gtest/gtest.h>
-
-#include <arpa/inet.h>
-#include <atomic>
-#include <cstdlib>
-#include <filesystem>
-#include <netinet/in.h>
-#include <poll.h>
-#include <sys/socket.h>
 #include <thread>
-#include <unistd.h>
+
+#include "core/base/error.h"
+#include "core/scene/extract.h"
+#include "core/scene/load_policy.h"
+#include "core/scene/loader.h"
+#include "core/scene/sandbox.h"
+#include "tests/test_util.h"
 
 using namespace specula;
 namespace fs = std::filesystem;
@@ -40,11 +38,15 @@ namespace fs = std::filesystem;
 namespace {
 
 const std::string kPlugins = "/usr/lib/x86_64-linux-gnu/osgPlugins-3.6.5/";
-bool havePlugin(const std::string& name) { return fs::exists(kPlugins + "osgdb_" + name + ".so"); }
+bool havePlugin(const std::string& name) {
+    return fs::exists(kPlugins + "osgdb_" + name + ".so");
+}
 
 /// A quad (two triangles) the tracer can see, so a scene whose references
 /// are refused still loads and renders.
-osg::ref_ptr<osg::Node> quad(float z = 0) { return test::geodeOf(test::makeQuad(-1, -1, 1, 1, z).get(), "quad"); }
+osg::ref_ptr<osg::Node> quad(float z = 0) {
+    return test::geodeOf(test::makeQuad(-1, -1, 1, 1, z).get(), "quad");
+}
 
 void write(const osg::Node& n, const std::string& path) {
     ASSERT_TRUE(osgDB::writeNodeFile(n, path)) << path;
@@ -125,7 +127,9 @@ int runIn(const std::string& dir, const std::string& cmd, std::string* out = nul
     if (out) *out = s;
     return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
-std::string speculaBin() { return test::shellQuote(SPECULA_BINARY); }
+std::string speculaBin() {
+    return test::shellQuote(SPECULA_BINARY);
+}
 
 /// A loopback TCP listener that counts the connections it accepts.
 class Listener {
@@ -191,7 +195,8 @@ TEST(SecurityAttacks, ProxyNodeNamingALuaScriptRunsNothing) {
         EXPECT_FALSE(test::fileExists(marker)) << (isolate ? "worker" : "in process");
     }
     std::string out;
-    EXPECT_EQ(runIn(dir.path(), speculaBin() + " render scene.osgt --width 16 --height 16 --out out.png", &out), 0) << out;
+    EXPECT_EQ(runIn(dir.path(), speculaBin() + " render scene.osgt --width 16 --height 16 --out out.png", &out), 0)
+        << out;
     EXPECT_NE(out.find("'payload.lua' refused"), std::string::npos) << out;
     EXPECT_FALSE(test::fileExists(marker));
     if (!havePlugin("lua")) {
@@ -228,11 +233,13 @@ TEST(SecurityAttacks, ShellInjectionThroughATgzFileNameRunsNothing) {
     test::writeFileBytes(dir.file(name), "not really an archive\n");
     writeProxyScene(dir.file("scene.osgt"), name);
     std::string out;
-    EXPECT_EQ(runIn(dir.path(), speculaBin() + " render scene.osgt --width 16 --height 16 --out out.png", &out), 0) << out;
+    EXPECT_EQ(runIn(dir.path(), speculaBin() + " render scene.osgt --width 16 --height 16 --out out.png", &out), 0)
+        << out;
     EXPECT_NE(out.find("'" + name + "' refused"), std::string::npos) << out;
     EXPECT_NE(out.find("archive"), std::string::npos) << out;
-    EXPECT_EQ(runIn(dir.path(), speculaBin() + " info scene.osgt", &out, "OSG_NOTIFY_LEVEL=FATAL SPECULA_LOAD_IN_PROCESS=1"),
-              0)
+    EXPECT_EQ(
+        runIn(dir.path(), speculaBin() + " info scene.osgt", &out, "OSG_NOTIFY_LEVEL=FATAL SPECULA_LOAD_IN_PROCESS=1"),
+        0)
         << out;
     EXPECT_NE(out.find("'" + name + "' refused"), std::string::npos) << out;
     EXPECT_FALSE(test::fileExists(dir.file("pwned")));
@@ -271,7 +278,7 @@ TEST(SecurityAttacks, HttpReferenceSendsNoRequest) {
 
 TEST(SecurityAttacks, FormatAllowlist) {
     for (const char* ok : {"a.osgt", "a.osgb", "a.osg", "a.ive", "a.obj", "a.3ds", "a.ply", "a.stl", "a.dae", "a.flt",
-                           "a.lwo", "a.ac", "a.x", "a.dxf", "a.iv", "t.png", "t.JPG", "t.tga", "t.dds", "t.hdr"})
+                           "a.lwo",  "a.ac",   "a.x",   "a.dxf", "a.iv",  "t.png", "t.JPG", "t.tga", "t.dds", "t.hdr"})
         EXPECT_EQ(formatRefusal(ok), "") << ok;
     for (const char* bad : {"p.lua", "p.js", "p.py", "a.tgz", "a.osgtgz", "a.zip", "a.osga", "a.gz", "a.osgt.trans",
                             "x.osgt.10,0,0.rot", "a.curl", "noextension", "a.pdf", "a.svg", "a.gdal"})
@@ -292,7 +299,8 @@ TEST(SecuritySandbox, WorkerCannotExecOrOpenSockets) {
     int code = runIn(dir.path(), speculaBin() + " info scene.osgt", &out,
                      "OSG_NOTIFY_LEVEL=FATAL SPECULA_TEST_SANDBOX_PROBE=" + test::shellQuote(marker));
     EXPECT_EQ(code, 1) << "the load fails cleanly: " << out;
-    EXPECT_NE(out.find("scene.osgt: sandbox probe: execve refused (Operation not permitted)"), std::string::npos) << out;
+    EXPECT_NE(out.find("scene.osgt: sandbox probe: execve refused (Operation not permitted)"), std::string::npos)
+        << out;
     EXPECT_NE(out.find("socket refused (Operation not permitted)"), std::string::npos) << out;
     EXPECT_FALSE(test::fileExists(marker)) << "the shell never ran";
     if (landlockAbiVersion() > 0) {
@@ -336,8 +344,9 @@ TEST(SecurityReferences, ProxyNodeAndPagedLodNamingLocalFilesLoadAndRender) {
             }
             // Renders: the child's quad in front of the scene's shows in the image.
             std::string out;
-            EXPECT_EQ(runIn(dir.path(), speculaBin() + " render " + test::shellQuote(scene) +
-                                            " --width 24 --height 24 --eye 0,0,5 --center 0,0,0 --up 0,1,0 --out r.png",
+            EXPECT_EQ(runIn(dir.path(),
+                            speculaBin() + " render " + test::shellQuote(scene) +
+                                " --width 24 --height 24 --eye 0,0,5 --center 0,0,0 --up 0,1,0 --out r.png",
                             &out),
                       0)
                 << out;
@@ -404,13 +413,13 @@ TEST(SecurityReferences, OutsideTheScenesFolderOnlyWithAllowExternalRefs) {
     ASSERT_EQ(runIn(dir.path(), speculaBin() + " info absolute.osgt --json --allow-external-refs", &out), 0) << out;
     EXPECT_NE(out.find("\"triangles\": 4"), std::string::npos) << out;
     EXPECT_NE(out.find("\"resolved\": \"" + far + "\""), std::string::npos) << out;
-    for (const std::string verb : {"render --out o.png", "inspect --pixel 1,1", "export-pov --out o.pov",
-                                   "sweep --vary spp=1 --out o.md"}) {
+    for (const std::string verb :
+         {"render --out o.png", "inspect --pixel 1,1", "export-pov --out o.pov", "sweep --vary spp=1 --out o.md"}) {
         std::string v = verb.substr(0, verb.find(' ')), rest = verb.substr(verb.find(' '));
-        EXPECT_EQ(runIn(dir.path(), speculaBin() + " " + v + " absolute.osgt --width 8 --height 8 --allow-external-refs" +
-                                        rest,
-                        &out),
-                  0)
+        EXPECT_EQ(
+            runIn(dir.path(),
+                  speculaBin() + " " + v + " absolute.osgt --width 8 --height 8 --allow-external-refs" + rest, &out),
+            0)
             << verb << ": " << out;
         EXPECT_EQ(out.find("refused"), std::string::npos) << verb << ": " << out;
     }

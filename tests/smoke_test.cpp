@@ -1,6 +1,6 @@
-#include "tests/test_util.h"
-
 #include <gtest/gtest.h>
+
+#include "tests/test_util.h"
 
 using namespace specula;
 

@@ -2,22 +2,20 @@
 // between (re-extract, rebuild, re-render), checking that memory stays flat.
 // SPECULA_SOAK_FRAMES sets the number of frames (default 100 in the normal
 // suite; scripts/ci_hardening.sh runs 1000 in the Release build).
-#include "tests/test_util.h"
-
-#include "core/scene/loader.h"
-
 #include <gtest/gtest.h>
-
-#include <osg/LightSource>
-#include <osg/Material>
-#include <osg/NodeVisitor>
 
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <osg/LightSource>
+#include <osg/Material>
+#include <osg/NodeVisitor>
 #include <random>
 #include <string>
 #include <vector>
+
+#include "core/scene/loader.h"
+#include "tests/test_util.h"
 
 using namespace specula;
 
@@ -44,7 +42,8 @@ struct Editables : osg::NodeVisitor {
     void apply(osg::Drawable& d) override { collect(d.getStateSet()); }
     void collect(osg::StateSet* ss) {
         if (!ss) return;
-        if (auto* m = dynamic_cast<osg::Material*>(ss->getAttribute(osg::StateAttribute::MATERIAL))) materials.push_back(m);
+        if (auto* m = dynamic_cast<osg::Material*>(ss->getAttribute(osg::StateAttribute::MATERIAL)))
+            materials.push_back(m);
     }
     std::vector<osg::Light*> lights;
     std::vector<osg::Material*> materials;
@@ -90,9 +89,10 @@ TEST(Soak, FramesWithRandomEditsKeepMemoryFlat) {
         }
     }
     long rssEnd = procStatusKb("VmRSS"), hwmEnd = procStatusKb("VmHWM");
-    std::printf("soak: %d frames; VmRSS start %ld kB, after %d frames %ld kB, end %ld kB; "
-                "VmHWM start %ld kB, after %d frames %ld kB, end %ld kB\n",
-                frames, rssStart, warmUp, rssWarm, rssEnd, hwmStart, warmUp, hwmWarm, hwmEnd);
+    std::printf(
+        "soak: %d frames; VmRSS start %ld kB, after %d frames %ld kB, end %ld kB; "
+        "VmHWM start %ld kB, after %d frames %ld kB, end %ld kB\n",
+        frames, rssStart, warmUp, rssWarm, rssEnd, hwmStart, warmUp, hwmWarm, hwmEnd);
     ASSERT_GT(rssWarm, 0) << "no /proc/self/status";
     // Flat: after the warm-up (allocator pools, TBB's threads, Embree's
     // caches) memory may move by allocator noise, not by frames. A leak of

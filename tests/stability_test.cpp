@@ -2,20 +2,19 @@
 // from 1e-4 to 1e6 and moved far from the origin, grazing mirrors, deep
 // mirror recursion, degenerate input and extreme material/light values.
 // Each case documents the behaviour a user should expect.
-#include "eval/image_compare.h"
-#include "core/scene/loader.h"
-#include "eval/report.h"
-#include "tests/test_util.h"
-
-#include <osg/LightSource>
-#include <osg/MatrixTransform>
-#include <osg/NodeVisitor>
-
 #include <gtest/gtest.h>
 
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <osg/LightSource>
+#include <osg/MatrixTransform>
+#include <osg/NodeVisitor>
+
+#include "core/scene/loader.h"
+#include "eval/image_compare.h"
+#include "eval/report.h"
+#include "tests/test_util.h"
 
 using namespace specula;
 
@@ -143,8 +142,9 @@ TEST_P(ScaleStability, SameImageNoNaNNoAcne) {
 }
 
 INSTANTIATE_TEST_SUITE_P(BundledScenes, ScaleStability,
-                         ::testing::Combine(::testing::Values("mirror-lights.osgt", "two-mirrors.osgt", "spot-attenuation.osgt",
-                                                              "wrap-texenv.osgt", "glass.osgt", "cornell-box.osgt"),
+                         ::testing::Combine(::testing::Values("mirror-lights.osgt", "two-mirrors.osgt",
+                                                              "spot-attenuation.osgt", "wrap-texenv.osgt", "glass.osgt",
+                                                              "cornell-box.osgt"),
                                             ::testing::Values(1e-4, 1e-2, 1e2, 1e4, 1e6)),
                          sceneAndFactor);
 
@@ -172,8 +172,9 @@ TEST_P(TranslationStability, SameImageNoNaNNoAcne) {
 }
 
 INSTANTIATE_TEST_SUITE_P(BundledScenes, TranslationStability,
-                         ::testing::Combine(::testing::Values("mirror-lights.osgt", "two-mirrors.osgt", "spot-attenuation.osgt",
-                                                              "wrap-texenv.osgt", "glass.osgt", "cornell-box.osgt"),
+                         ::testing::Combine(::testing::Values("mirror-lights.osgt", "two-mirrors.osgt",
+                                                              "spot-attenuation.osgt", "wrap-texenv.osgt", "glass.osgt",
+                                                              "cornell-box.osgt"),
                                             ::testing::Values(1e5, 1e7)),
                          sceneAndFactor);
 
@@ -262,9 +263,8 @@ TEST(ExtremeCases, GrazingMirror) {
     mirror->addDescription("Photorealism: Material.reflectiveColor 1 1 1");
     mirror->getOrCreateStateSet()->setAttribute(test::makeMaterial({0, 0, 0, 1}, {0, 0, 0, 1}));
     root->addChild(mirror);
-    osg::ref_ptr<osg::Geode> wall = test::geodeOf(test::makeQuad4({-50, 40, 0}, {50, 40, 0}, {50, 40, 20}, {-50, 40, 20},
-                                                                  {0, -1, 0}),
-                                                  "wall");
+    osg::ref_ptr<osg::Geode> wall =
+        test::geodeOf(test::makeQuad4({-50, 40, 0}, {50, 40, 0}, {50, 40, 20}, {-50, 40, 20}, {0, -1, 0}), "wall");
     test::setOverallColor(static_cast<osg::Geometry*>(wall->getDrawable(0)), {0.2f, 0.9f, 0.3f, 1});
     test::setUnlit(wall.get());
     root->addChild(wall);
@@ -303,8 +303,8 @@ TEST(ExtremeCases, DegenerateTrianglesAndBadNormals) {
     n->push_back({0, 0, 0});
     n->push_back({0, 0, 0});
     // ...and degenerate triangles: repeated index, collinear, zero area at one point.
-    for (osg::Vec3 p : {osg::Vec3(0, 0, 0.5f), osg::Vec3(0.5f, 0, 0.5f), osg::Vec3(1, 0, 0.5f),
-                        osg::Vec3(0.2f, 0.2f, 0.7f)}) {
+    for (osg::Vec3 p :
+         {osg::Vec3(0, 0, 0.5f), osg::Vec3(0.5f, 0, 0.5f), osg::Vec3(1, 0, 0.5f), osg::Vec3(0.2f, 0.2f, 0.7f)}) {
         v->push_back(p);
         n->push_back({0, 0, 1});
     }

@@ -1,18 +1,18 @@
 // The speed/accuracy sweep: image error metrics, Pareto marking,
 // and `specula sweep` output in its three formats.
-#include "core/base/error.h"
-#include "eval/image_compare.h"
 #include "eval/sweep.h"
-#include "tests/test_util.h"
-
-#include <nlohmann/json.hpp>
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
+
+#include "core/base/error.h"
+#include "eval/image_compare.h"
+#include "tests/test_util.h"
 
 using namespace specula;
 namespace fs = std::filesystem;
@@ -37,10 +37,14 @@ TEST(ImageCompare, KnownDifferences) {
 
 TEST(Sweep, ParetoFront) {
     std::vector<SweepRow> rows(4);
-    rows[0].timeMedian = 1.0; rows[0].error.rmse = 0.10;  // fast, rough: front
-    rows[1].timeMedian = 2.0; rows[1].error.rmse = 0.01;  // slow, exact: front
-    rows[2].timeMedian = 2.5; rows[2].error.rmse = 0.05;  // dominated by row 1
-    rows[3].timeMedian = 1.5; rows[3].error.rmse = 0.05;  // front
+    rows[0].timeMedian = 1.0;
+    rows[0].error.rmse = 0.10;  // fast, rough: front
+    rows[1].timeMedian = 2.0;
+    rows[1].error.rmse = 0.01;  // slow, exact: front
+    rows[2].timeMedian = 2.5;
+    rows[2].error.rmse = 0.05;  // dominated by row 1
+    rows[3].timeMedian = 1.5;
+    rows[3].error.rmse = 0.05;  // front
     markPareto(rows);
     EXPECT_TRUE(rows[0].pareto);
     EXPECT_TRUE(rows[1].pareto);
@@ -67,8 +71,11 @@ TEST(Sweep, CliWritesAllFormatsWithContractFields) {
     for (const char* ext : {"json", "csv", "md"}) {
         std::string out = (dir / (std::string("s.") + ext)).string();
         std::string log;
-        int rc = test::runSpecula("sweep " + scene + " --width 48 --height 32 --vary depth=0,2 --vary spp=1,4 "
-                                  "--reference \"--spp 16 --depth 6\" --repeat 1 --out " + out, &log);
+        int rc = test::runSpecula("sweep " + scene +
+                                      " --width 48 --height 32 --vary depth=0,2 --vary spp=1,4 "
+                                      "--reference \"--spp 16 --depth 6\" --repeat 1 --out " +
+                                      out,
+                                  &log);
         ASSERT_EQ(rc, 0) << log;
         std::ifstream f(out);
         std::stringstream ss;
@@ -79,8 +86,8 @@ TEST(Sweep, CliWritesAllFormatsWithContractFields) {
             nlohmann::json j = nlohmann::json::parse(text);
             ASSERT_EQ(j["rows"].size(), 4u);
             for (const auto& row : j["rows"])
-                for (const char* k : {"settings", "time_s", "speedup", "rmse", "psnr", "max_error", "frac_over_1_255",
-                                      "pareto"})
+                for (const char* k :
+                     {"settings", "time_s", "speedup", "rmse", "psnr", "max_error", "frac_over_1_255", "pareto"})
                     EXPECT_TRUE(row.contains(k)) << k;
             EXPECT_TRUE(j.contains("reference"));
             EXPECT_EQ(j["reference"]["settings"]["spp"], 16);

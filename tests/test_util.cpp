@@ -1,18 +1,18 @@
 #include "tests/test_util.h"
 
-#include "core/base/error.h"
-#include "core/scene/extract.h"
-
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <sys/wait.h>
-#include <algorithm>
+
+#include "core/base/error.h"
+#include "core/scene/extract.h"
 
 namespace specula::test {
 
@@ -129,7 +129,9 @@ void setOverallColor(osg::Geometry* g, osg::Vec4 c) {
     g->setColorArray(ca, osg::Array::BIND_OVERALL);
 }
 
-void setUnlit(osg::Node* n) { n->getOrCreateStateSet()->setMode(GL_LIGHTING, osg::StateAttribute::OFF); }
+void setUnlit(osg::Node* n) {
+    n->getOrCreateStateSet()->setMode(GL_LIGHTING, osg::StateAttribute::OFF);
+}
 
 osg::ref_ptr<osg::Geode> geodeOf(osg::Geometry* g, const std::string& name) {
     osg::ref_ptr<osg::Geode> geode = new osg::Geode;
@@ -146,9 +148,13 @@ Image renderGraph(osg::Node* root, const RenderSettings& s, RayCounts* rays) {
     return r.image;
 }
 
-int byteOf(float v) { return int(toByte(v)); }
+int byteOf(float v) {
+    return int(toByte(v));
+}
 
-std::string sourcePath(const std::string& rel) { return std::string(SPECULA_SOURCE_DIR) + "/" + rel; }
+std::string sourcePath(const std::string& rel) {
+    return std::string(SPECULA_SOURCE_DIR) + "/" + rel;
+}
 
 std::vector<std::vector<std::string>> parseCsv(const std::string& text) {
     std::vector<std::vector<std::string>> rows;
@@ -207,10 +213,13 @@ bool traceable(osg::Node* root, const std::string& path) {
     }
 }
 
-bool havePovray() { return std::system("command -v povray > /dev/null 2>&1") == 0; }
+bool havePovray() {
+    return std::system("command -v povray > /dev/null 2>&1") == 0;
+}
 
 int runSpecula(const std::string& args, std::string* output, const std::string& environment) {
-    std::string cmd = (environment.empty() ? std::string() : "env " + environment + " ") + SPECULA_BINARY + " " + args + " 2>&1";
+    std::string cmd =
+        (environment.empty() ? std::string() : "env " + environment + " ") + SPECULA_BINARY + " " + args + " 2>&1";
     FILE* p = popen(cmd.c_str(), "r");
     if (!p) return -1;
     std::string out;
@@ -224,7 +233,9 @@ int runSpecula(const std::string& args, std::string* output, const std::string& 
 
 // ---- reference lighting ---------------------------------------------------
 
-osg::Vec3d mul(const osg::Vec3d& a, const osg::Vec3d& b) { return {a.x() * b.x(), a.y() * b.y(), a.z() * b.z()}; }
+osg::Vec3d mul(const osg::Vec3d& a, const osg::Vec3d& b) {
+    return {a.x() * b.x(), a.y() * b.y(), a.z() * b.z()};
+}
 osg::Vec3d unit(osg::Vec3d v) {
     v.normalize();
     return v;
@@ -250,7 +261,9 @@ osg::Vec3d referenceColor(osg::Vec3d p, osg::Vec3d n, osg::Vec3d eye, const RefS
         double spot = 1;
         if (l.cutoffDeg != 180) {
             double cosAngle = -toL * unit(l.spotDir);
-            spot = cosAngle < std::cos(l.cutoffDeg * 3.14159265358979323846 / 180) ? 0.0 : std::pow(std::max(cosAngle, 0.0), l.exponent);
+            spot = cosAngle < std::cos(l.cutoffDeg * 3.14159265358979323846 / 180)
+                       ? 0.0
+                       : std::pow(std::max(cosAngle, 0.0), l.exponent);
         }
         double nl = n * toL;
         osg::Vec3d term = mul(l.ambient, m.ambient) + mul(l.diffuse, m.diffuse) * std::max(nl, 0.0);
@@ -273,10 +286,13 @@ osg::Vec3d referenceColor(osg::Vec3d p, osg::Vec3d n, osg::Vec3d eye, const RefS
 // ---- TraceScene -----------------------------------------------------------
 
 TraceScene::TraceScene(osg::Node* root, const RenderSettings& settings)
-    : m_settings(settings), m_ps(prepareSceneGraph(root, "test-scene", m_settings)),
+    : m_settings(settings),
+      m_ps(prepareSceneGraph(root, "test-scene", m_settings)),
       m_tracer(std::make_unique<Tracer>(m_ps.scene, *m_ps.accel, m_settings)) {}
 
-Vec3 TraceScene::pixel(int x, int y, TraceRecorder* rec) { return m_tracer->tracePixel(x, y, counts, rec); }
+Vec3 TraceScene::pixel(int x, int y, TraceRecorder* rec) {
+    return m_tracer->tracePixel(x, y, counts, rec);
+}
 
 Vec3 TraceScene::towards(Vec3 target, TraceRecorder* rec) {
     Ray ray;
@@ -305,12 +321,16 @@ void Recorder::hit(int rayId, const Hit& hit, const SurfaceHit& sh) {
     rays.at(size_t(rayId)).hit = hit;
     rays.at(size_t(rayId)).surface = sh;
 }
-void Recorder::light(int rayId, const LightTerm& term) { rays.at(size_t(rayId)).lights.push_back(term); }
+void Recorder::light(int rayId, const LightTerm& term) {
+    rays.at(size_t(rayId)).lights.push_back(term);
+}
 void Recorder::local(int rayId, const LocalTerms& terms) {
     rays.at(size_t(rayId)).hasLocal = true;
     rays.at(size_t(rayId)).local = terms;
 }
-void Recorder::endRay(int rayId, Vec3 color) { rays.at(size_t(rayId)).color = color; }
+void Recorder::endRay(int rayId, Vec3 color) {
+    rays.at(size_t(rayId)).color = color;
+}
 
 // ---- files ----------------------------------------------------------------
 
@@ -358,8 +378,10 @@ void writeFileBytes(const std::string& path, const std::string& bytes) {
 std::string shellQuote(const std::string& s) {
     std::string q = "'";
     for (char c : s) {
-        if (c == '\'') q += "'\\''";
-        else q += c;
+        if (c == '\'')
+            q += "'\\''";
+        else
+            q += c;
     }
     return q + "'";
 }

@@ -1,21 +1,20 @@
 #pragma once
 /// Helpers for building small analytic OSG scenes in tests and rendering them.
-#include "core/render/renderer.h"
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <cstdio>
+#include <memory>
 #include <osg/Geode>
 #include <osg/Geometry>
 #include <osg/Group>
 #include <osg/LightModel>
 #include <osg/LightSource>
 #include <osg/Material>
-
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <cstdio>
-#include <memory>
 #include <string>
 #include <vector>
+
+#include "core/render/renderer.h"
 
 // Which sanitizer the tests are built with (gcc defines __SANITIZE_*__,
 // clang answers __has_feature): SPECULA_TEST_ASAN under AddressSanitizer,
@@ -73,12 +72,12 @@ bool havePovray();
 
 /// A prerequisite the test needs: when `cond` is false, a skip that names
 /// `reason` (streamed), or in CI a failure with it. Use in a test body or SetUp.
-#define SPECULA_REQUIRE_OR_SKIP(cond, reason)                                                   \
-    do {                                                                                        \
-        if (!(cond)) {                                                                          \
+#define SPECULA_REQUIRE_OR_SKIP(cond, reason)                                                         \
+    do {                                                                                              \
+        if (!(cond)) {                                                                                \
             if (::specula::test::inCi()) GTEST_FAIL() << reason << " (required in CI: SPECULA_CI=1)"; \
-            GTEST_SKIP() << reason;                                                             \
-        }                                                                                       \
+            GTEST_SKIP() << reason;                                                                   \
+        }                                                                                             \
     } while (0)
 
 /// A quad in the plane z = `z`, from (x0,y0) to (x1,y1), normal +Z, CCW seen from above.

@@ -1,17 +1,16 @@
 // Mip-mapping from ray cones (core/render/texture_sampling.h): GL's level selection,
 // the ray-cone level of detail against the formula, mirrors, anisotropy, and
 // a checkerboard receding to the horizon against a 64-sample reference.
-#include "core/render/texture_sampling.h"
-#include "tests/test_util.h"
-
-#include <osg/Texture2D>
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <osg/Texture2D>
+
+#include "core/render/texture_sampling.h"
+#include "tests/test_util.h"
 
 using namespace specula;
 
@@ -141,9 +140,13 @@ namespace {
 // A 40 x 40 floor, uv = 4 repeats per unit, a 16x16 texture: 64 texels per unit.
 constexpr float kTexelsPerUnit = 64.f;
 
-osg::ref_ptr<osg::Geode> standardFloor() { return floorGeode(-20, -20, 20, 20, 4, 4, checkerImage(16, 4).get()); }
+osg::ref_ptr<osg::Geode> standardFloor() {
+    return floorGeode(-20, -20, 20, 20, 4, 4, checkerImage(16, 4).get());
+}
 
-float pixelSpread(int size) { return 2.f * std::tan(15.f * 3.14159265358979f / 180.f) / float(size); }
+float pixelSpread(int size) {
+    return 2.f * std::tan(15.f * 3.14159265358979f / 180.f) / float(size);
+}
 
 }  // namespace
 
@@ -266,8 +269,8 @@ osg::Vec3d bilinearRepeat(const TextureLevel& lv, double u, double v) {
         const Vec4& c = lv.texels[size_t(t) * size_t(lv.width) + size_t(s)];
         return osg::Vec3d(c.x, c.y, c.z);
     };
-    return texel(x0, y0) * ((1 - a) * (1 - b)) + texel(x0 + 1, y0) * (a * (1 - b)) +
-           texel(x0, y0 + 1) * ((1 - a) * b) + texel(x0 + 1, y0 + 1) * (a * b);
+    return texel(x0, y0) * ((1 - a) * (1 - b)) + texel(x0 + 1, y0) * (a * (1 - b)) + texel(x0, y0 + 1) * ((1 - a) * b) +
+           texel(x0 + 1, y0 + 1) * (a * b);
 }
 
 /// The mean of bilinear lookups at centre + major * ((k + 0.5) / n - 0.5), k < n (uv units).
@@ -280,7 +283,9 @@ osg::Vec3d tapMean(const TextureLevel& lv, osg::Vec2d centre, osg::Vec2d major, 
     return sum / n;
 }
 
-double maxAbs(osg::Vec3d d) { return std::max({std::fabs(d.x()), std::fabs(d.y()), std::fabs(d.z())}); }
+double maxAbs(osg::Vec3d d) {
+    return std::max({std::fabs(d.x()), std::fabs(d.y()), std::fabs(d.z())});
+}
 
 }  // namespace
 
@@ -295,7 +300,8 @@ TEST(TextureMip, AnisoTapPositionsAlongTheMajorAxis) {
     osg::ref_ptr<osg::Geode> floor = floorGeode(-20, -20, 20, 20, 1.f / 16, 1.f / 16, img.get());
     const double cosT = 1 / 3.5, sinT = std::sqrt(1 - cosT * cosT), d = 6;
     const Vec3 target{8.3f, 7.9f, 0};  // uv near (0.52, 0.49), away from any texel centre
-    const Vec3 eye = target + Vec3(float(-d * sinT / std::sqrt(2.0)), float(-d * sinT / std::sqrt(2.0)), float(d * cosT));
+    const Vec3 eye =
+        target + Vec3(float(-d * sinT / std::sqrt(2.0)), float(-d * sinT / std::sqrt(2.0)), float(d * cosT));
     test::TraceScene ts(floor.get(), viewFrom(eye, target, {0, 0, 1}, 64, MipMode::Aniso));
     test::Recorder rec;
     ts.towards(target, &rec);
@@ -320,7 +326,7 @@ TEST(TextureMip, AnisoTapPositionsAlongTheMajorAxis) {
     const osg::Vec3d want = tapMean(lv, centre, major, 4);
     const osg::Vec3d have(got.x, got.y, got.z);
     EXPECT_LT(maxAbs(have - want), 2e-5) << "got (" << got.x << ", " << got.y << ", " << got.z << "), want ("
-                                          << want.x() << ", " << want.y() << ", " << want.z() << ")";
+                                         << want.x() << ", " << want.y() << ", " << want.z() << ")";
 
     // The expected value tells tap placements apart: all taps at the centre, spread
     // along the minor axis, over half or twice the length, or shifted by half a step.
@@ -402,9 +408,10 @@ TEST(TextureMip, CheckerboardToTheHorizonFiltersBetterWithEachMode) {
         sm.mip = modes[m];
         err[m] = rmse(renderPrepared(ps, sm, pool).image, ref);
     }
-    std::printf("checkerboard %dx%d, RMSE against 64 samples/pixel at level 0: off %.4f  nearest %.4f  "
-                "trilinear %.4f  aniso %.4f\n",
-                size, size, err[0], err[1], err[2], err[3]);
+    std::printf(
+        "checkerboard %dx%d, RMSE against 64 samples/pixel at level 0: off %.4f  nearest %.4f  "
+        "trilinear %.4f  aniso %.4f\n",
+        size, size, err[0], err[1], err[2], err[3]);
     EXPECT_LT(err[2], err[0]) << "trilinear must beat no mip-mapping";
     EXPECT_LT(err[3], err[2]) << "aniso must beat trilinear";
 }

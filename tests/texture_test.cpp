@@ -2,20 +2,19 @@
 // the texture environment per base format, and every image layout OSG loads.
 // Expected values are worked out by hand in the comments, from the GL 2.1
 // spec (sections 3.8.7-3.8.8, tables 3.15, 3.22, 3.23), not from the code.
-#include "core/base/error.h"
-#include "eval/report.h"
-#include "core/texture/texture_convert.h"
-#include "core/render/texture_sampling.h"
-#include "tests/test_util.h"
+#include <gtest/gtest.h>
 
+#include <cstring>
 #include <osg/TexEnv>
 #include <osg/Texture2D>
 #include <osgDB/ReadFile>
 #include <osgDB/WriteFile>
 
-#include <gtest/gtest.h>
-
-#include <cstring>
+#include "core/base/error.h"
+#include "core/render/texture_sampling.h"
+#include "core/texture/texture_convert.h"
+#include "eval/report.h"
+#include "tests/test_util.h"
 
 using namespace specula;
 
@@ -83,7 +82,9 @@ RenderSettings topView(int n) {
     return s;
 }
 
-Texture convert(const osg::Texture2D& t) { return convertTexture(t, "test", size_t(1) << 26); }
+Texture convert(const osg::Texture2D& t) {
+    return convertTexture(t, "test", size_t(1) << 26);
+}
 
 void expectTexel(const Vec4& got, Vec4 want, float tol, const std::string& what) {
     EXPECT_NEAR(got.x, want.x, tol) << what;
@@ -121,8 +122,9 @@ const WrapCase kWrapCases[] = {
     {osg::Texture::CLAMP, osg::Texture::NEAREST, {.1f, .1f, .1f, .1f, .1f, .9f, .9f, .9f, .9f, .9f}},
     // LINEAR reaches into the border: u=0 -> .5*b + .5*c0 = .075; .25 -> .25*b + .75*c0 = .0875;
     // 3.75 -> .75*c3 + .25*b = .6875; 4 -> .5*c3 + .5*b = .475
-    {osg::Texture::CLAMP, osg::Texture::LINEAR, {.075f, .075f, .075f, .0875f, .15f, .825f, .6875f, .475f, .475f,
-                                                 .475f}},
+    {osg::Texture::CLAMP,
+     osg::Texture::LINEAR,
+     {.075f, .075f, .075f, .0875f, .15f, .825f, .6875f, .475f, .475f, .475f}},
     // CLAMP_TO_EDGE to [1/8, 7/8]: u = .5 .5 .5 .5 .75 3.25 3.5 3.5 3.5 3.5
     {osg::Texture::CLAMP_TO_EDGE, osg::Texture::NEAREST, {.1f, .1f, .1f, .1f, .1f, .9f, .9f, .9f, .9f, .9f}},
     {osg::Texture::CLAMP_TO_EDGE, osg::Texture::LINEAR, {.1f, .1f, .1f, .1f, .15f, .825f, .9f, .9f, .9f, .9f}},
@@ -130,8 +132,9 @@ const WrapCase kWrapCases[] = {
     {osg::Texture::CLAMP_TO_BORDER, osg::Texture::NEAREST, {.05f, .05f, .05f, .1f, .1f, .9f, .9f, .05f, .05f, .05f}},
     // u=-.5 -> border; -.25 -> .75*b + .25*c0 = .0625; .25 -> .0875; 3.75 -> .6875;
     // 4.25 -> .25*c3 + .75*b = .2625; 4.5 -> border
-    {osg::Texture::CLAMP_TO_BORDER, osg::Texture::LINEAR, {.05f, .05f, .0625f, .0875f, .15f, .825f, .6875f, .2625f,
-                                                           .05f, .05f}},
+    {osg::Texture::CLAMP_TO_BORDER,
+     osg::Texture::LINEAR,
+     {.05f, .05f, .0625f, .0875f, .15f, .825f, .6875f, .2625f, .05f, .05f}},
 };
 
 osg::ref_ptr<osg::Image> wrapTestImage() {
@@ -150,7 +153,9 @@ Image renderWrap(osg::Texture::WrapMode s, osg::Texture::WrapMode t, osg::Textur
     return test::renderGraph(g.get(), topView(24));
 }
 
-const char* filterName(osg::Texture::FilterMode f) { return f == osg::Texture::NEAREST ? "NEAREST" : "LINEAR"; }
+const char* filterName(osg::Texture::FilterMode f) {
+    return f == osg::Texture::NEAREST ? "NEAREST" : "LINEAR";
+}
 
 }  // namespace
 
@@ -159,8 +164,7 @@ TEST(TextureWrap, EachModeAlongSMatchesHandComputedPixels) {
         Image img = renderWrap(c.mode, osg::Texture::REPEAT, c.filter);
         for (int k = 0; k < 10; ++k)
             EXPECT_NEAR(img.at(kCols[k], 11).x, c.expect[k], 1e-4f)
-                << "wrap_s mode " << int(c.mode) << " " << filterName(c.filter)
-                << " column " << kCols[k];
+                << "wrap_s mode " << int(c.mode) << " " << filterName(c.filter) << " column " << kCols[k];
     }
 }
 
@@ -245,9 +249,9 @@ const Vec3 kEnvRgb[6][5] = {
 };
 // Expected Av [format][mode]:
 const float kEnvAlpha[6][5] = {
-    {.5f, .5f, .5f, .5f, .5f},        // RGB: Af everywhere
+    {.5f, .5f, .5f, .5f, .5f},         // RGB: Af everywhere
     {.25f, .125f, .5f, .125f, .125f},  // RGBA: At; Af*At; Af; Af*At; Af*At
-    {.5f, .5f, .5f, .5f, .5f},        // L: Af
+    {.5f, .5f, .5f, .5f, .5f},         // L: Af
     {.25f, .125f, .5f, .125f, .125f},  // LA: At; Af*At; Af; Af*At; Af*At
     {.25f, .125f, .5f, .125f, .125f},  // A: At; Af*At; (undefined: Af); Af*At; Af*At
     {.3f, .15f, .5f, .53f, .8f},       // I: It; Af*It; Af; Af(1-It) + Ac*It = .35 + .18; Af + It
@@ -307,13 +311,13 @@ TEST(TextureFormats, TexelFormOfEachBaseFormat) {
     EXPECT_EQ(la.format, "LA8");
     expectTexel(la.level(0).at(0, 0), {0.2f, 0.2f, 0.2f, 0.8f}, 1e-6f, "LA8 texel 0");
     expectTexel(la.level(0).at(1, 0), {1, 1, 1, 0}, 1e-6f, "LA8 texel 1");
-    Texture a = convert(*makeTexture(byteImage(1, 1, GL_ALPHA, {102}).get(), osg::Texture::NEAREST,
-                                     osg::Texture::NEAREST));
+    Texture a =
+        convert(*makeTexture(byteImage(1, 1, GL_ALPHA, {102}).get(), osg::Texture::NEAREST, osg::Texture::NEAREST));
     EXPECT_EQ(a.baseFormat, BaseFormat::Alpha);
     expectTexel(a.level(0).at(0, 0), {0, 0, 0, 0.4f}, 1e-6f, "A8");  // (0,0,0,A), not OSG getColor's (1,1,1,A)
     // BGR swaps into RGB.
-    Texture bgr = convert(*makeTexture(byteImage(1, 1, GL_BGR, {255, 0, 51}).get(), osg::Texture::NEAREST,
-                                       osg::Texture::NEAREST));
+    Texture bgr = convert(
+        *makeTexture(byteImage(1, 1, GL_BGR, {255, 0, 51}).get(), osg::Texture::NEAREST, osg::Texture::NEAREST));
     expectTexel(bgr.level(0).at(0, 0), {0.2f, 0, 1, 1}, 1e-6f, "BGR8");
     // An RGB image under a LUMINANCE internal format keeps R only.
     osg::ref_ptr<osg::Image> rgb = byteImage(1, 1, GL_RGB, {51, 255, 255});
@@ -387,8 +391,8 @@ TEST(TextureFormats, NonPowerOfTwoKeepsItsSizeAndMipsAsMesaDoes) {
     std::vector<unsigned char> v;
     for (int y = 0; y < 3; ++y)
         for (int x = 0; x < 5; ++x) v.insert(v.end(), {(unsigned char)(50 * x), (unsigned char)(80 * y), 0});
-    Texture t = convert(*makeTexture(byteImage(5, 3, GL_RGB, v).get(), osg::Texture::LINEAR_MIPMAP_LINEAR,
-                                     osg::Texture::LINEAR));
+    Texture t = convert(
+        *makeTexture(byteImage(5, 3, GL_RGB, v).get(), osg::Texture::LINEAR_MIPMAP_LINEAR, osg::Texture::LINEAR));
     ASSERT_EQ(t.levelCount(), 3);  // 5x3, 2x1, 1x1
     EXPECT_EQ(t.level(1).width, 2);
     EXPECT_EQ(t.level(1).height, 1);
@@ -516,7 +520,7 @@ TEST(TextureFormats, Dxt1And5DecodeAsMesa) {
                 {0, 0, 0, 0}, 1e-6f, "DXT1A code 3");
     // DXT5 alpha: a0 = 200 > a1 = 100, every index 2 -> (200 * 6 + 100 * 1) / 7 = 185; colour code 0 (red).
     // Twelve bytes of 3-bit index 2 = bit pattern 010 repeated: 0x92 0x24 0x49 per three bytes.
-    auto* d5 = new unsigned char[16]{200, 100, 0x92, 0x24, 0x49, 0x92, 0x24, 0x49,
+    auto* d5 = new unsigned char[16]{200,  100,  0x92, 0x24, 0x49, 0x92, 0x24, 0x49,
                                      0x00, 0xF8, 0x1F, 0x00, 0x00, 0x00, 0x00, 0x00};
     osg::ref_ptr<osg::Image> img5 = new osg::Image;
     img5->setImage(4, 4, 1, GL_COMPRESSED_RGBA_S3TC_DXT5_EXT, GL_COMPRESSED_RGBA_S3TC_DXT5_EXT, GL_UNSIGNED_BYTE, d5,

@@ -1,15 +1,15 @@
 #include "app/cli/args.h"
 
-#include "core/base/error.h"
-#include "core/scene/loader.h"
-#include "core/render/preset.h"
-
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
 #include <sstream>
 #include <stdexcept>
+
+#include "core/base/error.h"
+#include "core/render/preset.h"
+#include "core/scene/loader.h"
 
 namespace specula::cli {
 
@@ -41,8 +41,10 @@ Args parseArgs(int argc, char** argv, int first, const VerbSpec& verb) {
                 if (i + 1 >= argc) throw Error(s + ": needs a value (" + s + " " + f->value + ")");
                 value = argv[++i];
             }
-            if (f->kind == FlagKind::Repeated) a.repeated[s].push_back(value);
-            else a.values[s] = value;
+            if (f->kind == FlagKind::Repeated)
+                a.repeated[s].push_back(value);
+            else
+                a.values[s] = value;
         } else {
             a.positional.push_back(s);
         }
@@ -65,8 +67,7 @@ int parseInt(const std::string& flag, const std::string& text, long lo, long hi)
     errno = 0;
     char* end = nullptr;
     long v = std::strtol(text.c_str(), &end, 10);
-    if (text.empty() || *end != '\0' || errno == ERANGE)
-        throw Error(flag + ": '" + text + "' is not an integer");
+    if (text.empty() || *end != '\0' || errno == ERANGE) throw Error(flag + ": '" + text + "' is not an integer");
     if (v < lo || v > hi)
         throw Error(flag + ": " + text + " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
     return int(v);
@@ -75,7 +76,8 @@ int parseInt(const std::string& flag, const std::string& text, long lo, long hi)
 float parseFloat(const std::string& flag, const std::string& text) {
     char* end = nullptr;
     float v = std::strtof(text.c_str(), &end);
-    if (text.empty() || *end != '\0' || !std::isfinite(v)) throw Error(flag + ": '" + text + "' is not a finite number");
+    if (text.empty() || *end != '\0' || !std::isfinite(v))
+        throw Error(flag + ": '" + text + "' is not a finite number");
     return v;
 }
 
@@ -96,7 +98,9 @@ Vec3d parsePoint(const std::string& flag, const std::string& text) {
     return {v[0], v[1], v[2]};
 }
 
-Vec3 parseVec3(const std::string& flag, const std::string& text) { return parsePoint(flag, text).toFloat(); }
+Vec3 parseVec3(const std::string& flag, const std::string& text) {
+    return parsePoint(flag, text).toFloat();
+}
 
 void applyRenderFlags(const Args& a, RenderSettings& s) {
     // The preset first, so every other flag overrides it.
@@ -115,8 +119,7 @@ void applyRenderFlags(const Args& a, RenderSettings& s) {
     if (auto v = a.get("--accel")) s.accel = parseAccel(*v, "--accel");
     if (auto v = a.get("--mip")) s.mip = parseMip(*v, "--mip");
     if (auto v = a.get("--fresnel")) s.fresnel = parseFresnel(*v, "--fresnel");
-    if (auto v = a.get("--shadow-through-glass"))
-        s.glassShadows = parseGlassShadows(*v, "--shadow-through-glass");
+    if (auto v = a.get("--shadow-through-glass")) s.glassShadows = parseGlassShadows(*v, "--shadow-through-glass");
     if (a.has("--no-headlight")) s.headlight = false;
     if (a.has("--no-cull")) s.cullExact = false;
     if (a.has("--no-cull-spot")) s.cullSpotCone = false;

@@ -2,22 +2,22 @@
 /// Command-line parsing shared by the verbs: `--flag value` pairs, switches,
 /// positionals, and strict number parsing with messages that name the flag.
 /// Which flags a verb takes is its table in app/cli/flags.h.
-#include "app/cli/flags.h"
-#include "core/render/settings.h"
-
 #include <map>
 #include <set>
 #include <string>
 #include <vector>
 
+#include "app/cli/flags.h"
+#include "core/render/settings.h"
+
 namespace specula::cli {
 
 struct Args {
     std::vector<std::string> positional;
-    std::map<std::string, std::string> values;  // --flag value
-    std::set<std::string> switches;             // --flag
+    std::map<std::string, std::string> values;                 // --flag value
+    std::set<std::string> switches;                            // --flag
     std::map<std::string, std::vector<std::string>> repeated;  // FlagKind::Repeated, in order
-    bool help = false;                          // --help or -h was given
+    bool help = false;                                         // --help or -h was given
 
     bool has(const std::string& f) const { return values.count(f) || switches.count(f); }
     const std::string* get(const std::string& f) const {

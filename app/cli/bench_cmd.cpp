@@ -6,16 +6,16 @@
 // `specula bench SCENE --culling [--thresholds LIST] [--threads N] [--repeat N] [--out FILE.md|.csv|.json]
 //                [render flags]`: rays and time saved per culling rule (eval/bench_culling.h)
 // The measurement itself is eval/bench.h; this file parses flags and writes files.
-#include "app/cli/args.h"
-#include "app/cli/commands.h"
-#include "eval/bench.h"
-#include "eval/bench_culling.h"
-#include "core/base/error.h"
-#include "core/base/image.h"
-#include "eval/povray_run.h"
-
 #include <iostream>
 #include <sstream>
+
+#include "app/cli/args.h"
+#include "app/cli/commands.h"
+#include "core/base/error.h"
+#include "core/base/image.h"
+#include "eval/bench.h"
+#include "eval/bench_culling.h"
+#include "eval/povray_run.h"
 
 namespace specula::cli {
 
@@ -106,8 +106,10 @@ int scalingCommand(const Args& a, const RenderSettings& s, bool quiet) {
 }
 
 int cullingCommand(const Args& a, const RenderSettings& s, bool quiet, const std::string& command) {
-    if (a.has("--with-thesis") || a.has("--vs-povray") || (a.has("--accel") && a.get("--accel")->find(',') != std::string::npos))
-        throw Error("bench --culling: --with-thesis, --vs-povray and accelerator lists belong to the accelerator table");
+    if (a.has("--with-thesis") || a.has("--vs-povray") ||
+        (a.has("--accel") && a.get("--accel")->find(',') != std::string::npos))
+        throw Error(
+            "bench --culling: --with-thesis, --vs-povray and accelerator lists belong to the accelerator table");
     if (a.positional.size() != 1) throw Error("bench --culling: expected exactly one SCENE file");
     CullingOptions o;
     o.scene = a.positional[0];

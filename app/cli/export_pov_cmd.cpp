@@ -1,14 +1,14 @@
 // `specula export-pov SCENE [--preset ...] [render flags] --out FILE.pov`
 // Writes the scene as POV-Ray 3.7 input (eval/povray_export.h), with its texture images
 // beside FILE.pov; the render flags decide the camera, resolution, depth and specular model.
+#include <iostream>
+
 #include "app/cli/args.h"
 #include "app/cli/commands.h"
 #include "core/base/error.h"
+#include "core/render/renderer.h"
 #include "core/scene/loader.h"
 #include "eval/povray_export.h"
-#include "core/render/renderer.h"
-
-#include <iostream>
 
 namespace specula::cli {
 
@@ -29,8 +29,8 @@ int exportPovCommand(int argc, char** argv) {
     exportPov(scene, s, *out, warnings);
     for (const auto& w : warnings) std::cerr << "warning: " << w << "\n";
     std::cout << a.positional[0] << " -> " << *out << "  (" << scene.triangleCount() << " triangles, "
-              << scene.lights.size() << " lights, " << s.width << "x" << s.height << ", max_trace_level "
-              << s.depth + 1 << ")\n";
+              << scene.lights.size() << " lights, " << s.width << "x" << s.height << ", max_trace_level " << s.depth + 1
+              << ")\n";
     return 0;
 }
 

@@ -165,7 +165,9 @@ const VerbSpec& renderFlagsSpec() {
     return v;
 }
 
-bool isHelpFlag(const std::string& arg) { return arg == "--help" || arg == "-h"; }
+bool isHelpFlag(const std::string& arg) {
+    return arg == "--help" || arg == "-h";
+}
 
 std::string verbHelp(const VerbSpec& verb) {
     std::string o;
@@ -173,8 +175,7 @@ std::string verbHelp(const VerbSpec& verb) {
         o += std::string(i == 0 ? "usage: " : "       ") + "specula " + verb.usage[i] + "\n";
     o += "\n" + verb.summary + "\n\nflags:\n";
     std::vector<std::pair<std::string, std::string>> lines;
-    for (const FlagSpec& f : verb.flags)
-        lines.emplace_back(f.name + (f.value.empty() ? "" : " " + f.value), f.help);
+    for (const FlagSpec& f : verb.flags) lines.emplace_back(f.name + (f.value.empty() ? "" : " " + f.value), f.help);
     lines.emplace_back("-h, --help", "print this help and exit");
     size_t width = 0;
     for (const auto& l : lines) width = std::max(width, l.first.size());

@@ -16,7 +16,7 @@ enum class FlagKind {
 };
 
 struct FlagSpec {
-    std::string name;   // "--width"
+    std::string name;  // "--width"
     FlagKind kind;
     std::string value;  // what the value looks like ("W", "FILE.json"); empty for a switch
     std::string help;   // one line

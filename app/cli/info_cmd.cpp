@@ -1,12 +1,12 @@
 // `specula info SCENE [--json] [--allow-external-refs]`
+#include <iostream>
+
 #include "app/cli/args.h"
 #include "app/cli/commands.h"
 #include "core/base/error.h"
-#include "core/scene/loader.h"
 #include "core/render/renderer.h"
+#include "core/scene/loader.h"
 #include "eval/report.h"
-
-#include <iostream>
 
 namespace specula::cli {
 

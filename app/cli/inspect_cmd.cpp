@@ -1,12 +1,12 @@
 // `specula inspect SCENE --pixel X,Y [render flags] [--json]`: why one pixel has its colour.
+#include <iostream>
+#include <sstream>
+
 #include "app/cli/args.h"
 #include "app/cli/commands.h"
 #include "core/base/error.h"
 #include "core/inspect/inspect.h"
 #include "core/render/renderer.h"
-
-#include <iostream>
-#include <sstream>
 
 namespace specula::cli {
 
@@ -42,8 +42,10 @@ int inspectCommand(int argc, char** argv) {
     PreparedScene ps = prepareSceneFile(a.positional[0], s);
     for (const auto& w : ps.warnings) std::cerr << "warning: " << w << "\n";
     RayTree tree = inspectPixel(ps.scene, *ps.accel, s, x, y);
-    if (a.has("--json")) std::cout << rayTreeJson(tree).dump(2) << "\n";
-    else std::cout << rayTreeText(tree);
+    if (a.has("--json"))
+        std::cout << rayTreeJson(tree).dump(2) << "\n";
+    else
+        std::cout << rayTreeText(tree);
     return 0;
 }
 

@@ -1,13 +1,13 @@
 // `specula preset save NAME [render flags] [--out FILE] [--description TEXT]`,
 // `specula preset list`, `specula preset show NAME|FILE`.
+#include <filesystem>
+#include <iostream>
+
 #include "app/cli/args.h"
 #include "app/cli/commands.h"
 #include "core/base/error.h"
 #include "core/base/image.h"
 #include "core/render/preset.h"
-
-#include <filesystem>
-#include <iostream>
 
 namespace specula::cli {
 

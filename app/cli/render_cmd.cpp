@@ -1,15 +1,15 @@
 // `specula render SCENE --out IMAGE [render flags] [--timings FILE.json] [--aov NAME]`
 // With --aov the AOV buffer NAME (core/inspect/aov.h) is written to IMAGE instead of the
 // colour image, raw values for .exr/.hdr and the display encoding otherwise.
+#include <iostream>
+
 #include "app/cli/args.h"
 #include "app/cli/commands.h"
-#include "core/inspect/aov.h"
 #include "core/base/error.h"
 #include "core/base/image.h"
+#include "core/inspect/aov.h"
 #include "core/render/renderer.h"
 #include "eval/report.h"
-
-#include <iostream>
 
 namespace specula::cli {
 
@@ -53,9 +53,9 @@ int renderCommand(int argc, char** argv) {
     if (const std::string* tf = a.get("--timings"))
         writeTextFileAtomic(*tf, timingJson(a.positional[0], s, t, r.rays, r.threads).dump(2) + "\n");
 
-    std::cout << a.positional[0] << " -> " << *out << (aovName ? "  [aov " + *aovName + "]" : std::string())
-              << "  (" << s.width << "x" << s.height << ", depth " << s.depth
-              << ", " << r.threads << " threads, " << toString(s.accel) << ")\n"
+    std::cout << a.positional[0] << " -> " << *out << (aovName ? "  [aov " + *aovName + "]" : std::string()) << "  ("
+              << s.width << "x" << s.height << ", depth " << s.depth << ", " << r.threads << " threads, "
+              << toString(s.accel) << ")\n"
               << timingTable(t, r.rays);
     return 0;
 }

@@ -1,13 +1,13 @@
 // `specula sweep SCENE --vary KEY=V1,V2,... [--vary ...] [--reference PRESET|FLAGS]
 //                [--repeat N] [--out FILE.md|.csv|.json] [render flags]`
+#include <iostream>
+#include <sstream>
+
 #include "app/cli/args.h"
 #include "app/cli/commands.h"
 #include "core/base/error.h"
 #include "core/render/preset.h"
 #include "eval/sweep.h"
-
-#include <iostream>
-#include <sstream>
 
 namespace specula::cli {
 
@@ -50,8 +50,7 @@ int sweepCommand(int argc, char** argv) {
     if (out) {
         auto dot = out->rfind('.');
         fmt = dot == std::string::npos ? "" : out->substr(dot + 1);
-        if (fmt != "md" && fmt != "csv" && fmt != "json")
-            throw Error(*out + ": --out must end in .md, .csv or .json");
+        if (fmt != "md" && fmt != "csv" && fmt != "json") throw Error(*out + ": --out must end in .md, .csv or .json");
     }
     SweepResult r = runSweep(opt, [](const std::string& line) { std::cerr << line << "\n"; });
     std::string text = fmt == "json" ? sweepJson(r).dump(2) + "\n" : fmt == "csv" ? sweepCsv(r) : sweepMarkdown(r);

@@ -1,11 +1,13 @@
 #include "app/gui/aov_runner.h"
 
-#include "core/render/renderer.h"
 #include "core/base/thread_pool.h"
+#include "core/render/renderer.h"
 
 namespace specula::gui {
 
-AovRunner::~AovRunner() { reset(); }
+AovRunner::~AovRunner() {
+    reset();
+}
 
 void AovRunner::reset() {
     m_worker.cancel();
@@ -45,7 +47,9 @@ uint64_t AovRunner::start(AovJob job) {
     return id;
 }
 
-bool AovRunner::running() const { return m_running.load(); }
+bool AovRunner::running() const {
+    return m_running.load();
+}
 
 std::shared_ptr<const AovBuffers> AovRunner::take() {
     if (m_running.load()) return nullptr;

@@ -7,16 +7,16 @@
 /// reference to a scene or an accelerator (the OSG accelerators restore the
 /// graph when they go): the inputs are kept here and released by the UI
 /// thread (start, take, reset).
-#include "app/gui/background_job.h"
-#include "core/accel/accelerator.h"
-#include "core/inspect/aov.h"
-#include "core/scene/scene.h"
-#include "core/render/settings.h"
-
 #include <atomic>
 #include <functional>
 #include <memory>
 #include <mutex>
+
+#include "app/gui/background_job.h"
+#include "core/accel/accelerator.h"
+#include "core/inspect/aov.h"
+#include "core/render/settings.h"
+#include "core/scene/scene.h"
 
 namespace specula::gui {
 

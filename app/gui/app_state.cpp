@@ -1,8 +1,8 @@
 #include "app/gui/app_state.h"
 
-#include "core/render/preset.h"
-
 #include <algorithm>
+
+#include "core/render/preset.h"
 
 namespace specula::gui {
 

@@ -4,34 +4,33 @@
 /// extraction, the live render settings and the copy the settings panel
 /// edits, the selection, the traced image as displayed, the log, the timing
 /// history and the render progress. UI thread only; no GL, no Embree.
+#include <memory>
+#include <optional>
+#include <osg/Node>
+#include <osg/ref_ptr>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
 #include "app/gui/edit_history.h"
 #include "app/gui/log.h"
 #include "app/gui/render_controller.h"
 #include "app/gui/timing_history.h"
 #include "app/gui/tradeoff.h"
-#include "core/inspect/aov.h"
 #include "core/base/image.h"
+#include "core/inspect/aov.h"
 #include "core/inspect/inspect.h"
 #include "core/render/renderer.h"
-#include "core/scene/scene.h"
 #include "core/render/settings.h"
-
-#include <osg/Node>
-#include <osg/ref_ptr>
-
-#include <memory>
-#include <optional>
-#include <string>
-#include <unordered_map>
-#include <vector>
+#include "core/scene/scene.h"
 
 namespace specula::gui {
 
 /// The OSG graph being edited.
 struct SceneDocument {
     osg::ref_ptr<osg::Node> root;
-    std::string path;   // the file it was loaded from or last saved to
-    bool dirty = false; // edited since loaded or saved
+    std::string path;    // the file it was loaded from or last saved to
+    bool dirty = false;  // edited since loaded or saved
 };
 
 /// The selected node, as the path from the root (holding references, so a
@@ -59,10 +58,10 @@ struct PickedPixel {
 enum class CompareMode { Result, GlView, SideBySide, Wipe };
 
 struct ViewOptions {
-    float exposure = 0;   // EV: shown value = traced value * 2^exposure (0 shows the bytes `render` writes)
+    float exposure = 0;  // EV: shown value = traced value * 2^exposure (0 shows the bytes `render` writes)
     CompareMode compare = CompareMode::Result;
-    float wipe = 0.5f;    // wipe position, 0..1 of the image width
-    float zoom = 0;       // 0: fit the window; else screen pixels per image pixel
+    float wipe = 0.5f;  // wipe position, 0..1 of the image width
+    float zoom = 0;     // 0: fit the window; else screen pixels per image pixel
     float panX = 0, panY = 0;
     /// The buffer shown instead of colour (an AOV, core/inspect/aov.h); empty: the colour.
     std::optional<AovKind> buffer;
@@ -75,7 +74,7 @@ struct AovView {
     std::shared_ptr<const AovBuffers> buffers;  // the last complete computation (null: none yet)
     std::shared_ptr<const RenderScene> scene;   // what `buffers` were computed for
     RenderSettings settings;
-    bool computing = false;                     // a computation for the current scene is in flight
+    bool computing = false;                           // a computation for the current scene is in flight
     std::shared_ptr<const RenderScene> pendingScene;  // its inputs
     RenderSettings pendingSettings;
     /// `buffers` as the picture `specula render --aov` writes to an 8-bit
@@ -89,8 +88,8 @@ struct AovView {
 
 /// What the ray inspector panel hands the GL viewport each frame.
 struct InspectorView {
-    int hoveredRay = -1;    // out: RayNode id under the mouse this frame, -1 none
-    int hoveredLight = -1;  // out: with hoveredRay, the index into RayNode::lights of a hovered shadow ray
+    int hoveredRay = -1;         // out: RayNode id under the mouse this frame, -1 none
+    int hoveredLight = -1;       // out: with hoveredRay, the index into RayNode::lights of a hovered shadow ray
     bool showOffLights = false;  // in/out: also list lights that are off for the hit's material
 };
 
@@ -103,19 +102,19 @@ struct PanelVisibility {
 };
 
 struct AppState {
-    std::unique_ptr<SceneDocument> doc;       // null: no scene loaded
-    std::shared_ptr<const RenderScene> scene; // the current extraction of doc (null when none)
-    uint64_t geometryGeneration = 0;          // changes when the extracted triangles change
-    double lastPrepareSeconds = 0;            // the last extraction's time
-    std::vector<std::string> sceneWarnings;   // of the last extraction
+    std::unique_ptr<SceneDocument> doc;        // null: no scene loaded
+    std::shared_ptr<const RenderScene> scene;  // the current extraction of doc (null when none)
+    uint64_t geometryGeneration = 0;           // changes when the extracted triangles change
+    double lastPrepareSeconds = 0;             // the last extraction's time
+    std::vector<std::string> sceneWarnings;    // of the last extraction
     /// Triangles under each node (drawables and their ancestors), from the extraction.
     std::unordered_map<const osg::Node*, uint32_t> subtreeTriangles;
 
-    RenderSettings live;          // what is rendering
-    RenderSettings edit;          // the render-settings panel edits this copy
-    std::string settingsError;    // why `edit` was not applied
-    CameraOverride initialCamera; // from the command line; "Home" returns to it
-    bool userCamera = false;      // the GL view's camera was moved; live.camera follows it
+    RenderSettings live;           // what is rendering
+    RenderSettings edit;           // the render-settings panel edits this copy
+    std::string settingsError;     // why `edit` was not applied
+    CameraOverride initialCamera;  // from the command line; "Home" returns to it
+    bool userCamera = false;       // the GL view's camera was moved; live.camera follows it
     /// Changes when the session sets the camera itself (undo, a preset's
     /// camera): the GL view takes live.camera (or the home camera) then.
     uint64_t cameraVersion = 0;
@@ -151,7 +150,7 @@ struct AppState {
     std::string savePath, imagePath = "specula-result.png", exportPath = "specula-timings.md";
     std::string presetName = "my-view";
     std::string program = "specula";  // the first word of a copied command line (the workbench: its own binary)
-    std::string commandLine;  // the last "Copy as command line", shown under the button
+    std::string commandLine;          // the last "Copy as command line", shown under the button
 
     bool hasScene() const { return doc && scene; }
     /// aov.buffers describe the current extraction and the live settings.

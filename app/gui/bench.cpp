@@ -1,13 +1,13 @@
 // `specula gui --bench-edit`: the edit-to-image latency of a light change
 // and the UI frame time while rendering, measured in the real workbench
 // (window, GL view, uploads and all), printed as medians.
-#include "app/gui/scene_edits.h"
-#include "app/gui/workbench.h"
-#include "core/base/error.h"
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+
+#include "app/gui/scene_edits.h"
+#include "app/gui/workbench.h"
+#include "core/base/error.h"
 
 namespace specula::gui {
 
@@ -117,8 +117,8 @@ int Workbench::runBenchmark() {
 
     std::printf("bench-edit: %s at %dx%d, depth %d, %d render threads; %d edits of the diffuse colour of %s\n",
                 app.doc->path.c_str(), app.live.width, app.live.height, app.live.depth,
-                app.history.lastComplete() ? app.history.lastComplete()->threads : 0,
-                m_options.benchRepeat, target->pathString.c_str());
+                app.history.lastComplete() ? app.history.lastComplete()->threads : 0, m_options.benchRepeat,
+                target->pathString.c_str());
     print("edit -> complete image on screen", summarize(latency));
     print("edit -> last tile (render thread)", summarize(threadLatency));
     print("  prepare (re-extraction)", summarize(prepare));

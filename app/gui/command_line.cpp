@@ -1,10 +1,10 @@
 #include "app/gui/command_line.h"
 
-#include "app/gui/app_state.h"
-
 #include <cctype>
-#include <filesystem>
 #include <cstdio>
+#include <filesystem>
+
+#include "app/gui/app_state.h"
 
 namespace specula::gui {
 
@@ -45,7 +45,9 @@ std::string shellQuote(const std::string& w) {
 std::string renderCommandLine(const std::string& program, const std::string& scene, const RenderSettings& s,
                               const std::string& out) {
     std::string c = shellQuote(program) + " render " + shellQuote(scene);
-    auto flag = [&](const char* name, const std::string& value) { c += std::string(" ") + name + " " + shellQuote(value); };
+    auto flag = [&](const char* name, const std::string& value) {
+        c += std::string(" ") + name + " " + shellQuote(value);
+    };
     flag("--width", std::to_string(s.width));
     flag("--height", std::to_string(s.height));
     flag("--depth", std::to_string(s.depth));

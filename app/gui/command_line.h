@@ -3,9 +3,9 @@
 /// every setting that changes the image and the camera (eye, center, up,
 /// fovy) with digits enough to give back the same doubles and floats, so
 /// the command writes exactly the image the workbench shows.
-#include "core/render/settings.h"
-
 #include <string>
+
+#include "core/render/settings.h"
 
 namespace specula::gui {
 

@@ -8,7 +8,6 @@
 /// the UI thread) and then say so with sceneEdited().
 #include <osg/Node>
 #include <osg/ref_ptr>
-
 #include <string>
 #include <vector>
 
@@ -23,9 +22,26 @@ enum class EditScope {
 
 struct Command {
     enum class Kind {
-        Load, Save, SceneEdited, Restart, Cancel, SaveImage, ExportTimings, PickPixel, ResetCamera, Quit,
-        AddLight, RemoveLight, StartSweep, CancelSweep,
-        Undo, Redo, HistoryJump, RevertToFile, ApplyPreset, SavePreset,
+        Load,
+        Save,
+        SceneEdited,
+        Restart,
+        Cancel,
+        SaveImage,
+        ExportTimings,
+        PickPixel,
+        ResetCamera,
+        Quit,
+        AddLight,
+        RemoveLight,
+        StartSweep,
+        CancelSweep,
+        Undo,
+        Redo,
+        HistoryJump,
+        RevertToFile,
+        ApplyPreset,
+        SavePreset,
     };
     Kind kind = Kind::Restart;
     std::string path;  // Load, Save, ...; SceneEdited: what was edited, for the undo history

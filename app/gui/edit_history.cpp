@@ -1,8 +1,7 @@
 #include "app/gui/edit_history.h"
 
-#include <osg/CopyOp>
-
 #include <cstdint>
+#include <osg/CopyOp>
 
 namespace specula::gui {
 
@@ -58,9 +57,13 @@ void EditHistory::record(const std::string& label, osg::Node* root, bool graphCh
     }
 }
 
-const HistoryEntry* EditHistory::undo() { return canUndo() ? &m_entries[--m_current] : nullptr; }
+const HistoryEntry* EditHistory::undo() {
+    return canUndo() ? &m_entries[--m_current] : nullptr;
+}
 
-const HistoryEntry* EditHistory::redo() { return canRedo() ? &m_entries[++m_current] : nullptr; }
+const HistoryEntry* EditHistory::redo() {
+    return canRedo() ? &m_entries[++m_current] : nullptr;
+}
 
 const HistoryEntry* EditHistory::jumpTo(size_t index) {
     if (index >= m_entries.size() || index == m_current) return nullptr;

@@ -7,22 +7,21 @@
 /// attributes and user data (what edits change) and shares vertex arrays,
 /// primitive sets and images with the graph (which edits never change in
 /// place), so it costs little more than the node count.
-#include "core/base/options.h"
-
 #include <osg/Node>
 #include <osg/ref_ptr>
-
 #include <string>
 #include <vector>
+
+#include "core/base/options.h"
 
 namespace specula::gui {
 
 struct HistoryEntry {
-    std::string label;               // what the edit was ("light", "material", "camera", ...)
-    osg::ref_ptr<osg::Node> graph;   // the graph after it (never edited itself)
-    CameraOverride camera;           // the render camera after it
-    bool userCamera = false;         // the GL view's camera (else the scene's own)
-    double time = 0;                 // when it was recorded (coalescing)
+    std::string label;              // what the edit was ("light", "material", "camera", ...)
+    osg::ref_ptr<osg::Node> graph;  // the graph after it (never edited itself)
+    CameraOverride camera;          // the render camera after it
+    bool userCamera = false;        // the GL view's camera (else the scene's own)
+    double time = 0;                // when it was recorded (coalescing)
 };
 
 /// A copy of `root` an edit of the original cannot reach (see above).

@@ -1,6 +1,9 @@
 #include "app/gui/gl_viewport.h"
 
 #include <imgui.h>
+
+#include <algorithm>
+#include <cmath>
 #include <osg/Depth>
 #include <osg/GLExtensions>
 #include <osg/LineWidth>
@@ -9,9 +12,6 @@
 #include <osg/Point>
 #include <osg/PolygonMode>
 
-#include <algorithm>
-#include <cmath>
-
 namespace specula::gui {
 
 namespace {
@@ -19,8 +19,12 @@ namespace {
 /// Drawables highlighted at most: a group with more shows the first ones.
 constexpr size_t kMaxHighlighted = 5000;
 
-osg::Vec3d toOsg(Vec3 v) { return {v.x, v.y, v.z}; }
-Vec3 fromOsg(const osg::Vec3d& v) { return {float(v.x()), float(v.y()), float(v.z())}; }
+osg::Vec3d toOsg(Vec3 v) {
+    return {v.x, v.y, v.z};
+}
+Vec3 fromOsg(const osg::Vec3d& v) {
+    return {float(v.x()), float(v.y()), float(v.z())};
+}
 
 /// Yellow wireframe, unlit, over everything: whatever state the drawable has.
 osg::StateSet* makeHighlightState() {
@@ -71,8 +75,8 @@ GlViewport::GlViewport(int width, int height) : m_width(std::max(width, 1)), m_h
     m_rays->setStateSet(makeHighlightState());
     m_rays->getStateSet()->removeAttribute(osg::StateAttribute::POLYGONMODE);
     m_rays->getStateSet()->removeAttribute(osg::StateAttribute::MATERIAL);
-    m_rays->getStateSet()->setMode(GL_LIGHTING, osg::StateAttribute::OFF | osg::StateAttribute::OVERRIDE |
-                                                    osg::StateAttribute::PROTECTED);
+    m_rays->getStateSet()->setMode(
+        GL_LIGHTING, osg::StateAttribute::OFF | osg::StateAttribute::OVERRIDE | osg::StateAttribute::PROTECTED);
     m_root->addChild(m_rays);
     m_viewer->setSceneData(m_root.get());
     attachTextures();
@@ -119,12 +123,18 @@ void GlViewport::attachTextures() {
 
 osg::Vec4 rayColour(RaySegment::Type t) {
     switch (t) {
-    case RaySegment::Type::Primary: return osg::Vec4(1, 1, 1, 1);
-    case RaySegment::Type::Reflection: return osg::Vec4(0.2f, 0.9f, 1, 1);
-    case RaySegment::Type::Refraction: return osg::Vec4(0.75f, 0.4f, 1, 1);
-    case RaySegment::Type::ShadowLit: return osg::Vec4(1, 0.9f, 0.2f, 1);
-    case RaySegment::Type::ShadowBlocked: return osg::Vec4(1, 0.25f, 0.2f, 1);
-    case RaySegment::Type::Normal: return osg::Vec4(0.3f, 1, 0.3f, 1);
+        case RaySegment::Type::Primary:
+            return osg::Vec4(1, 1, 1, 1);
+        case RaySegment::Type::Reflection:
+            return osg::Vec4(0.2f, 0.9f, 1, 1);
+        case RaySegment::Type::Refraction:
+            return osg::Vec4(0.75f, 0.4f, 1, 1);
+        case RaySegment::Type::ShadowLit:
+            return osg::Vec4(1, 0.9f, 0.2f, 1);
+        case RaySegment::Type::ShadowBlocked:
+            return osg::Vec4(1, 0.25f, 0.2f, 1);
+        case RaySegment::Type::Normal:
+            return osg::Vec4(0.3f, 1, 0.3f, 1);
     }
     return osg::Vec4(1, 1, 1, 1);
 }
@@ -209,10 +219,9 @@ void GlViewport::setRays(const RayTree* tree, int hoveredRay, int hoveredLight, 
         osg::ref_ptr<osg::Vec4Array> c = new osg::Vec4Array;
         osg::ref_ptr<osg::Vec3Array> pts = new osg::Vec3Array;
         for (const RaySegment& sg : segs) {
-            bool hovered = sg.ray == hoveredRay && (hoveredLight < 0 || sg.light == hoveredLight ||
-                                                    sg.type == RaySegment::Type::Primary ||
-                                                    sg.type == RaySegment::Type::Reflection ||
-                                                    sg.type == RaySegment::Type::Refraction);
+            bool hovered = sg.ray == hoveredRay &&
+                           (hoveredLight < 0 || sg.light == hoveredLight || sg.type == RaySegment::Type::Primary ||
+                            sg.type == RaySegment::Type::Reflection || sg.type == RaySegment::Type::Refraction);
             if (pass == 1 && !hovered) continue;
             v->push_back({sg.from.x, sg.from.y, sg.from.z});
             v->push_back({sg.to.x, sg.to.y, sg.to.z});
@@ -228,9 +237,9 @@ void GlViewport::setRays(const RayTree* tree, int hoveredRay, int hoveredLight, 
         g->setVertexArray(v.get());
         g->setColorArray(c.get(), osg::Array::BIND_PER_VERTEX);
         g->addPrimitiveSet(new osg::DrawArrays(GL_LINES, 0, GLsizei(v->size())));
-        g->getOrCreateStateSet()->setAttribute(new osg::LineWidth(pass == 0 ? 1.5f : 4.f),
-                                               osg::StateAttribute::ON | osg::StateAttribute::OVERRIDE |
-                                                   osg::StateAttribute::PROTECTED);
+        g->getOrCreateStateSet()->setAttribute(
+            new osg::LineWidth(pass == 0 ? 1.5f : 4.f),
+            osg::StateAttribute::ON | osg::StateAttribute::OVERRIDE | osg::StateAttribute::PROTECTED);
         m_rays->addChild(g);
         if (!pts->empty()) {
             osg::ref_ptr<osg::Geometry> p = new osg::Geometry;
@@ -386,9 +395,9 @@ void GlViewport::drawWindow(AppState& app, Commands& cmd) {
     ImGui::SetCursorScreenPos(p);
     // An invisible button takes the mouse, so drags turn the trackball
     // instead of moving the window.
-    ImGui::InvisibleButton("view", size,
-                           ImGuiButtonFlags_MouseButtonLeft | ImGuiButtonFlags_MouseButtonRight |
-                               ImGuiButtonFlags_MouseButtonMiddle);
+    ImGui::InvisibleButton(
+        "view", size,
+        ImGuiButtonFlags_MouseButtonLeft | ImGuiButtonFlags_MouseButtonRight | ImGuiButtonFlags_MouseButtonMiddle);
     bool hovered = ImGui::IsItemHovered();
     bool active = ImGui::IsItemActive();
     if (unsigned id = textureId())

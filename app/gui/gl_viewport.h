@@ -9,18 +9,17 @@
 /// side-by-side comparison, the coverage test).
 ///
 /// Must be used on the thread that owns the GL context, with it current.
-#include "app/gui/app_state.h"
-#include "app/gui/commands.h"
-#include "core/base/image.h"
-#include "core/inspect/inspect.h"
-
 #include <osg/Group>
 #include <osg/MatrixTransform>
 #include <osg/Texture2D>
 #include <osgGA/TrackballManipulator>
 #include <osgViewer/Viewer>
-
 #include <vector>
+
+#include "app/gui/app_state.h"
+#include "app/gui/commands.h"
+#include "core/base/image.h"
+#include "core/inspect/inspect.h"
 
 namespace specula::gui {
 

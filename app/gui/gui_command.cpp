@@ -1,11 +1,11 @@
 // `specula gui [SCENE] [render flags] [--screenshot FILE --frames N ...] [--bench-edit]`
 #include "app/gui/gui_command.h"
 
+#include <cstdio>
+
 #include "app/cli/args.h"
 #include "app/gui/workbench.h"
 #include "core/base/error.h"
-
-#include <cstdio>
 
 namespace specula::gui {
 
@@ -29,8 +29,9 @@ int guiCommand(int argc, char** argv) {
     if (a.positional.empty()) {
         o.scene = defaultScenePath();
         if (o.scene.empty())
-            std::fprintf(stderr, "specula gui: the bundled default scene (scenes/mirror-lights.osgt) was not found; "
-                                 "starting with no scene\n");
+            std::fprintf(stderr,
+                         "specula gui: the bundled default scene (scenes/mirror-lights.osgt) was not found; "
+                         "starting with no scene\n");
     } else {
         o.scene = a.positional[0];
     }

@@ -32,9 +32,13 @@ LayoutRect tileFor(const std::string& n, ImVec2 d, float top) {
 
 namespace {
 
-float menuHeight() { return ImGui::GetFrameHeight(); }
+float menuHeight() {
+    return ImGui::GetFrameHeight();
+}
 
-bool near(float a, float b) { return std::fabs(a - b) < 0.5f; }
+bool near(float a, float b) {
+    return std::fabs(a - b) < 0.5f;
+}
 
 /// A panel's window: by its title, or by its "###id" when the title changes (the log's error count).
 ImGuiWindow* windowNamed(const std::string& name) {
@@ -138,7 +142,11 @@ void noteControl(const char* name) {
     g_controls[name] = r;
 }
 
-const std::map<std::string, ControlRect>& notedControls() { return g_controls; }
-void clearNotedControls() { g_controls.clear(); }
+const std::map<std::string, ControlRect>& notedControls() {
+    return g_controls;
+}
+void clearNotedControls() {
+    g_controls.clear();
+}
 
 }  // namespace specula::gui

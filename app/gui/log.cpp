@@ -1,8 +1,8 @@
 #include "app/gui/log.h"
 
-#include "core/render/renderer.h"
-
 #include <cstdio>
+
+#include "core/render/renderer.h"
 
 namespace specula::gui {
 
@@ -28,9 +28,12 @@ void Log::clear() {
 
 const char* toString(LogLevel level) {
     switch (level) {
-    case LogLevel::Info: return "info";
-    case LogLevel::Warning: return "warning";
-    case LogLevel::Error: return "error";
+        case LogLevel::Info:
+            return "info";
+        case LogLevel::Warning:
+            return "warning";
+        case LogLevel::Error:
+            return "error";
     }
     return "?";
 }

@@ -1,31 +1,38 @@
 #include "app/gui/render_controller.h"
 
-#include "app/gui/background_job.h"
-
-#include "core/base/error.h"
-#include "core/render/tracer.h"
-
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
 
+#include "app/gui/background_job.h"
+#include "core/base/error.h"
+#include "core/render/tracer.h"
+
 namespace specula::gui {
 
 namespace {
 
-int ceilDiv(int a, int b) { return (a + b - 1) / b; }
+int ceilDiv(int a, int b) {
+    return (a + b - 1) / b;
+}
 
 }  // namespace
 
 const char* toString(RenderState s) {
     switch (s) {
-    case RenderState::Idle: return "idle";
-    case RenderState::Building: return "building BVH";
-    case RenderState::Rendering: return "rendering";
-    case RenderState::Done: return "done";
-    case RenderState::Cancelled: return "cancelled";
-    case RenderState::Failed: return "failed";
+        case RenderState::Idle:
+            return "idle";
+        case RenderState::Building:
+            return "building BVH";
+        case RenderState::Rendering:
+            return "rendering";
+        case RenderState::Done:
+            return "done";
+        case RenderState::Cancelled:
+            return "cancelled";
+        case RenderState::Failed:
+            return "failed";
     }
     return "?";
 }
@@ -49,7 +56,9 @@ bool sameGeometry(const RenderScene& a, const RenderScene& b) {
     return true;
 }
 
-RenderController::RenderController() { m_thread = std::thread([this] { threadMain(); }); }
+RenderController::RenderController() {
+    m_thread = std::thread([this] { threadMain(); });
+}
 
 RenderController::~RenderController() {
     {
@@ -234,7 +243,8 @@ void RenderController::resizeImage(int w, int h) {
 
 void RenderController::copyTile(const Image& pass, const TileRect& t, int scale) {
     std::lock_guard<std::mutex> lock(m_mutex);
-    TileRect d{t.x0 * scale, t.y0 * scale, std::min(t.x1 * scale, m_image.width), std::min(t.y1 * scale, m_image.height)};
+    TileRect d{t.x0 * scale, t.y0 * scale, std::min(t.x1 * scale, m_image.width),
+               std::min(t.y1 * scale, m_image.height)};
     if (d.x0 >= d.x1 || d.y0 >= d.y1) return;
     for (int y = d.y0; y < d.y1; ++y)
         for (int x = d.x0; x < d.x1; ++x) m_image.at(x, y) = pass.at(x / scale, y / scale);
@@ -259,8 +269,8 @@ void RenderController::finish(uint64_t id, RenderState state, const std::string&
 void RenderController::run(const std::shared_ptr<const RenderJob>& owner, uint64_t id) {
     const RenderJob& job = *owner;
     const RenderSettings& full = job.settings;
-    if (!m_pool || (full.threads > 0 ? m_pool->size() != full.threads
-                                     : m_pool->size() != ThreadPool::hardwareThreads()))
+    if (!m_pool ||
+        (full.threads > 0 ? m_pool->size() != full.threads : m_pool->size() != ThreadPool::hardwareThreads()))
         m_pool = std::make_unique<ThreadPool>(full.threads);
 
     bool reused = false;

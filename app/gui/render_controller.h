@@ -16,13 +16,6 @@
 /// RenderScene holds osg::ref_ptrs) and replaced accelerators (the OSG ones
 /// restore the graph when they go) are handed back to the UI thread, which
 /// releases them in releaseRetired.
-#include "core/accel/accelerator.h"
-#include "core/base/image.h"
-#include "core/render/renderer.h"
-#include "core/scene/scene.h"
-#include "core/render/settings.h"
-#include "core/base/thread_pool.h"
-
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
@@ -33,17 +26,24 @@
 #include <thread>
 #include <vector>
 
+#include "core/accel/accelerator.h"
+#include "core/base/image.h"
+#include "core/base/thread_pool.h"
+#include "core/render/renderer.h"
+#include "core/render/settings.h"
+#include "core/scene/scene.h"
+
 namespace specula::gui {
 
 struct RenderJob {
     std::shared_ptr<const RenderScene> scene;
-    RenderSettings settings;           // the camera override is already in scene.camera
-    uint64_t geometryGeneration = 0;   // equal generations: identical triangles (sameGeometry)
+    RenderSettings settings;          // the camera override is already in scene.camera
+    uint64_t geometryGeneration = 0;  // equal generations: identical triangles (sameGeometry)
     bool lowResFirst = false;
-    std::string reason;                // "load", "edit", "camera", "settings", "restart"
+    std::string reason;  // "load", "edit", "camera", "settings", "restart"
     std::string sceneName;
-    double editTime = 0;               // nowSeconds() when the edit was made
-    StageTimes times;                  // load and prepare, measured by the UI thread
+    double editTime = 0;  // nowSeconds() when the edit was made
+    StageTimes times;     // load and prepare, measured by the UI thread
 };
 
 enum class RenderState { Idle, Building, Rendering, Done, Cancelled, Failed };
@@ -51,13 +51,13 @@ const char* toString(RenderState s);
 
 struct RenderProgress {
     RenderState state = RenderState::Idle;
-    uint64_t job = 0;         // the job this describes (0: none yet)
+    uint64_t job = 0;  // the job this describes (0: none yet)
     int passScale = 1;
     size_t tilesDone = 0, tilesTotal = 0;
-    double startTime = 0;     // nowSeconds() when the job started
-    double finishTime = 0;    // when it stopped (Done, Cancelled, Failed)
+    double startTime = 0;   // nowSeconds() when the job started
+    double finishTime = 0;  // when it stopped (Done, Cancelled, Failed)
     bool accelReused = false;
-    std::string error;        // Failed: the specula::Error message
+    std::string error;  // Failed: the specula::Error message
 };
 
 /// One finished (or cancelled) pass of a job.
@@ -69,10 +69,10 @@ struct PassReport {
     int passScale = 1;
     bool completed = false;
     bool accelReused = false;
-    StageTimes times;         // load/prepare/build on the job's first pass only
+    StageTimes times;  // load/prepare/build on the job's first pass only
     RayCounts rays;
     double editTime = 0, finishTime = 0;
-    std::string error;        // non-empty: the job failed (accelerator could not be built)
+    std::string error;  // non-empty: the job failed (accelerator could not be built)
 };
 
 /// The accelerator the render thread holds, for picking on the UI thread;

@@ -1,13 +1,13 @@
 #include "app/gui/result_view.h"
 
-#include "app/gui/widgets.h"
-
 #include <imgui.h>
 #include <imgui_stdlib.h>
-#include <osg/GL>
 
 #include <algorithm>
 #include <cmath>
+#include <osg/GL>
+
+#include "app/gui/widgets.h"
 
 namespace specula::gui {
 
@@ -15,34 +15,35 @@ std::string aovValueText(const AovBuffers& b, AovKind kind, int x, int y, const 
     const size_t i = b.index(x, y);
     char t[256];
     switch (kind) {
-    case AovKind::Depth:
-        if (std::isinf(b.depth[i])) return "depth: miss";
-        std::snprintf(t, sizeof t, "depth %.6g", b.depth[i]);
-        return t;
-    case AovKind::Normal: {
-        const Vec3 n = b.normal[i];
-        std::snprintf(t, sizeof t, "normal %.4f %.4f %.4f", n.x, n.y, n.z);
-        return t;
-    }
-    case AovKind::Albedo: {
-        const Vec3 a = b.albedo[i];
-        std::snprintf(t, sizeof t, "albedo %.4f %.4f %.4f", a.x, a.y, a.z);
-        return t;
-    }
-    case AovKind::ObjectId: {
-        const int id = b.objectId[i];
-        if (id < 0) return "object-id 0 (miss)";
-        std::string s = "object-id " + std::to_string(id + 1);
-        if (scene && size_t(id) < scene->drawables.size()) s += " " + scene->drawables[size_t(id)].pathString;
-        return s;
-    }
-    case AovKind::Rays: return "rays " + std::to_string(b.rays[i]);
-    case AovKind::Recursion:
-        return "recursion " + std::to_string(b.recursion[i]) + " of " + std::to_string(b.depthLimit);
-    case AovKind::Mip:
-        if (b.mip[i] < 0) return "mip: no texture";
-        std::snprintf(t, sizeof t, "mip %.3f", b.mip[i]);
-        return t;
+        case AovKind::Depth:
+            if (std::isinf(b.depth[i])) return "depth: miss";
+            std::snprintf(t, sizeof t, "depth %.6g", b.depth[i]);
+            return t;
+        case AovKind::Normal: {
+            const Vec3 n = b.normal[i];
+            std::snprintf(t, sizeof t, "normal %.4f %.4f %.4f", n.x, n.y, n.z);
+            return t;
+        }
+        case AovKind::Albedo: {
+            const Vec3 a = b.albedo[i];
+            std::snprintf(t, sizeof t, "albedo %.4f %.4f %.4f", a.x, a.y, a.z);
+            return t;
+        }
+        case AovKind::ObjectId: {
+            const int id = b.objectId[i];
+            if (id < 0) return "object-id 0 (miss)";
+            std::string s = "object-id " + std::to_string(id + 1);
+            if (scene && size_t(id) < scene->drawables.size()) s += " " + scene->drawables[size_t(id)].pathString;
+            return s;
+        }
+        case AovKind::Rays:
+            return "rays " + std::to_string(b.rays[i]);
+        case AovKind::Recursion:
+            return "recursion " + std::to_string(b.recursion[i]) + " of " + std::to_string(b.depthLimit);
+        case AovKind::Mip:
+            if (b.mip[i] < 0) return "mip: no texture";
+            std::snprintf(t, sizeof t, "mip %.3f", b.mip[i]);
+            return t;
     }
     return "";
 }
@@ -202,9 +203,9 @@ void ResultView::drawWindow(AppState& app, Commands& cmd, unsigned glTexture, in
     ImVec2 start = ImGui::GetCursorScreenPos();
     ImVec2 origin(std::floor(start.x + (v.zoom > 0 ? v.panX : 0.f)), std::floor(start.y + (v.zoom > 0 ? v.panY : 0.f)));
     ImVec2 size(float(m_width) * scale, float(m_height) * scale);
-    ImGui::InvisibleButton("image", avail,
-                           ImGuiButtonFlags_MouseButtonLeft | ImGuiButtonFlags_MouseButtonRight |
-                               ImGuiButtonFlags_MouseButtonMiddle);
+    ImGui::InvisibleButton(
+        "image", avail,
+        ImGuiButtonFlags_MouseButtonLeft | ImGuiButtonFlags_MouseButtonRight | ImGuiButtonFlags_MouseButtonMiddle);
     const bool hovered = ImGui::IsItemHovered();
     ImDrawList* dl = ImGui::GetWindowDrawList();
     dl->PushClipRect(start, ImVec2(start.x + avail.x, start.y + avail.y), true);
@@ -213,26 +214,29 @@ void ResultView::drawWindow(AppState& app, Commands& cmd, unsigned glTexture, in
     const bool glOk = glTexture != 0 && glWidth == m_width && glHeight == m_height;
     ImVec2 end(origin.x + size.x, origin.y + size.y);
     switch (v.compare) {
-    case CompareMode::Result: dl->AddImage(res, origin, end); break;
-    case CompareMode::GlView:
-        if (glOk) dl->AddImage(gl, origin, end, ImVec2(0, 1), ImVec2(1, 0));
-        break;
-    case CompareMode::SideBySide: {
-        dl->AddImage(res, origin, end);
-        ImVec2 o2(origin.x + size.x + gap, origin.y);
-        if (glOk) dl->AddImage(gl, o2, ImVec2(o2.x + size.x, end.y), ImVec2(0, 1), ImVec2(1, 0));
-        break;
-    }
-    case CompareMode::Wipe: {
-        if (glOk) dl->AddImage(gl, origin, end, ImVec2(0, 1), ImVec2(1, 0));
-        float xw = origin.x + size.x * v.wipe;
-        dl->AddImage(res, origin, ImVec2(xw, end.y), ImVec2(0, 0), ImVec2(v.wipe, 1));
-        dl->AddLine(ImVec2(xw, origin.y), ImVec2(xw, end.y), IM_COL32(255, 220, 40, 255), 2.f);
-        break;
-    }
+        case CompareMode::Result:
+            dl->AddImage(res, origin, end);
+            break;
+        case CompareMode::GlView:
+            if (glOk) dl->AddImage(gl, origin, end, ImVec2(0, 1), ImVec2(1, 0));
+            break;
+        case CompareMode::SideBySide: {
+            dl->AddImage(res, origin, end);
+            ImVec2 o2(origin.x + size.x + gap, origin.y);
+            if (glOk) dl->AddImage(gl, o2, ImVec2(o2.x + size.x, end.y), ImVec2(0, 1), ImVec2(1, 0));
+            break;
+        }
+        case CompareMode::Wipe: {
+            if (glOk) dl->AddImage(gl, origin, end, ImVec2(0, 1), ImVec2(1, 0));
+            float xw = origin.x + size.x * v.wipe;
+            dl->AddImage(res, origin, ImVec2(xw, end.y), ImVec2(0, 0), ImVec2(v.wipe, 1));
+            dl->AddLine(ImVec2(xw, origin.y), ImVec2(xw, end.y), IM_COL32(255, 220, 40, 255), 2.f);
+            break;
+        }
     }
     if (!glOk && v.compare != CompareMode::Result)
-        dl->AddText(ImVec2(start.x + 4, start.y + 4), IM_COL32(255, 200, 80, 255), "GL view not available at this size");
+        dl->AddText(ImVec2(start.x + 4, start.y + 4), IM_COL32(255, 200, 80, 255),
+                    "GL view not available at this size");
     imageX = origin.x;
     imageY = origin.y;
     imageScale = scale;
@@ -254,7 +258,8 @@ void ResultView::drawWindow(AppState& app, Commands& cmd, unsigned glTexture, in
             std::fabs(io.MousePos.x - (origin.x + size.x * v.wipe)) < 8.f)
             m_wipeDrag = true;
         if (ImGui::IsMouseReleased(ImGuiMouseButton_Left) && !m_wipeDrag && inside &&
-            ImGui::GetMouseDragDelta(ImGuiMouseButton_Left).x == 0 && ImGui::GetMouseDragDelta(ImGuiMouseButton_Left).y == 0)
+            ImGui::GetMouseDragDelta(ImGuiMouseButton_Left).x == 0 &&
+            ImGui::GetMouseDragDelta(ImGuiMouseButton_Left).y == 0)
             cmd.pickPixel(px, py);
         if (io.MouseWheel != 0.f) {
             // Zoom about the cursor.
@@ -293,8 +298,8 @@ void ResultView::drawWindow(AppState& app, Commands& cmd, unsigned glTexture, in
     readout.clear();
     if (hovered && inside) {
         const AovBuffers* b = app.aov.buffers.get();
-        if (m_showingAov && b && b->width == m_width && b->height == m_height &&
-            app.aov.shown.width == m_width && app.aov.shown.height == m_height) {
+        if (m_showingAov && b && b->width == m_width && b->height == m_height && app.aov.shown.width == m_width &&
+            app.aov.shown.height == m_height) {
             const RenderScene* scene = app.aov.scene.get();
             readout = "(" + std::to_string(px) + ", " + std::to_string(py) + ")  " +
                       aovValueText(*b, app.aov.shownKind, px, py, scene);
@@ -313,13 +318,14 @@ void ResultView::drawWindow(AppState& app, Commands& cmd, unsigned glTexture, in
             hoverY = py;
             ImVec2 ts = ImGui::CalcTextSize(readout.c_str());
             ImVec2 at(start.x + 4, start.y + avail.y - ts.y - 6);
-            dl->AddRectFilled(ImVec2(at.x - 3, at.y - 2), ImVec2(at.x + ts.x + 3, at.y + ts.y + 2), IM_COL32(0, 0, 0, 180));
+            dl->AddRectFilled(ImVec2(at.x - 3, at.y - 2), ImVec2(at.x + ts.x + 3, at.y + ts.y + 2),
+                              IM_COL32(0, 0, 0, 180));
             dl->AddText(at, IM_COL32(255, 255, 255, 255), readout.c_str());
         }
     }
     if (v.buffer && (!app.aovCurrent() || !m_showingAov)) {
-        std::string note = std::string(app.aov.computing ? "computing " : "waiting for the render: ") + toString(*v.buffer) +
-                           (m_showingAov ? " (shown: before the last edit)" : "");
+        std::string note = std::string(app.aov.computing ? "computing " : "waiting for the render: ") +
+                           toString(*v.buffer) + (m_showingAov ? " (shown: before the last edit)" : "");
         dl->AddText(ImVec2(start.x + 4, start.y + 4), IM_COL32(255, 200, 80, 255), note.c_str());
     }
     dl->PopClipRect();

@@ -7,12 +7,12 @@
 ///
 /// GL calls happen in upload() and the destructor, on the thread that owns
 /// the context; drawWindow() only issues ImGui calls.
-#include "app/gui/app_state.h"
-#include "app/gui/commands.h"
-
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#include "app/gui/app_state.h"
+#include "app/gui/commands.h"
 
 namespace specula::gui {
 

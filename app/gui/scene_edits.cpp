@@ -1,12 +1,11 @@
 #include "app/gui/scene_edits.h"
 
-#include "core/base/error.h"
-#include "core/scene/loader.h"
-#include "core/scene/extract.h"
+#include <unistd.h>
 
+#include <cstdio>
 #include <osg/Geometry>
-#include <osg/KdTree>
 #include <osg/Group>
+#include <osg/KdTree>
 #include <osg/NodeVisitor>
 #include <osg/TriangleIndexFunctor>
 #include <osg/UserDataContainer>
@@ -14,8 +13,9 @@
 #include <osgDB/FileNameUtils>
 #include <osgDB/WriteFile>
 
-#include <cstdio>
-#include <unistd.h>
+#include "core/base/error.h"
+#include "core/scene/extract.h"
+#include "core/scene/loader.h"
 
 namespace specula::gui {
 

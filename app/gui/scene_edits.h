@@ -8,7 +8,6 @@
 #include <osg/Material>
 #include <osg/Node>
 #include <osg/StateSet>
-
 #include <string>
 #include <vector>
 
@@ -45,7 +44,7 @@ void removeLight(osg::Node* root, osg::LightSource* source);
 struct MaterialSlot {
     osg::Material* material = nullptr;  // null: GL's default material is in effect
     osg::Node* owner = nullptr;
-    bool overridden = false;            // a parent's OVERRIDE forces it
+    bool overridden = false;  // a parent's OVERRIDE forces it
 };
 MaterialSlot effectiveMaterial(const osg::NodePath& path);
 /// Gives `node` its own Material, initialised to the one in effect at `path`

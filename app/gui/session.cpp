@@ -1,21 +1,19 @@
 #include "app/gui/session.h"
 
-#include "app/gui/scene_edits.h"
-#include "core/base/error.h"
-#include "core/scene/extract.h"
-#include "core/base/image.h"
-#include "core/scene/loader.h"
-#include "core/render/tracer.h"
-
-#include <osg/Node>
-#include <osgDB/FileNameUtils>
-
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
+#include <osg/Node>
+#include <osgDB/FileNameUtils>
 #include <sstream>
 #include <thread>
 
-#include <cstdio>
+#include "app/gui/scene_edits.h"
+#include "core/base/error.h"
+#include "core/base/image.h"
+#include "core/render/tracer.h"
+#include "core/scene/extract.h"
+#include "core/scene/loader.h"
 
 namespace specula::gui {
 
@@ -70,7 +68,8 @@ bool Session::openGraph(osg::ref_ptr<osg::Node> root, const std::string& path, d
     std::shared_ptr<const RenderScene> scene;
     try {
         if (!root) throw Error(path + ": no scene graph");
-        scene = std::make_shared<const RenderScene>(extractScene(root.get(), path, extractOptionsFor(settings), warnings));
+        scene =
+            std::make_shared<const RenderScene>(extractScene(root.get(), path, extractOptionsFor(settings), warnings));
     } catch (const std::exception& e) {
         m_state.log.error(e.what());
         return false;
@@ -84,9 +83,8 @@ bool Session::openGraph(osg::ref_ptr<osg::Node> root, const std::string& path, d
     m_state.doc = std::make_unique<SceneDocument>();
     m_state.doc->root = root;
     m_state.doc->path = path;
-    m_state.savePath = osgDB::getLowerCaseFileExtension(path) == "osgt"
-                           ? path
-                           : osgDB::getNameLessExtension(path) + ".osgt";
+    m_state.savePath =
+        osgDB::getLowerCaseFileExtension(path) == "osgt" ? path : osgDB::getNameLessExtension(path) + ".osgt";
     m_state.live.camera = m_state.initialCamera;
     m_state.edit.camera = m_state.initialCamera;
     m_state.userCamera = false;
@@ -174,7 +172,9 @@ void Session::sceneEdited(EditScope scope, const std::string& what) {
     submit(scope == EditScope::Camera ? "camera" : "edit", scope == EditScope::Camera, t0, times);
 }
 
-void Session::restart(const std::string& reason) { submit(reason, false, nowSeconds(), StageTimes{}); }
+void Session::restart(const std::string& reason) {
+    submit(reason, false, nowSeconds(), StageTimes{});
+}
 
 void Session::setUserCamera(const CameraDef& c) {
     m_state.userCamera = true;
@@ -240,8 +240,10 @@ bool Session::saveImage(const std::string& path) {
         m_state.log.error(e.what());
         return false;
     }
-    std::string what = buffer ? std::string(" (") + toString(*buffer) + (m_state.aovCurrent() ? ")" : ", before the last edit)") : "";
-    if (!buffer && (m_state.progress.state == RenderState::Building || m_state.progress.state == RenderState::Rendering))
+    std::string what =
+        buffer ? std::string(" (") + toString(*buffer) + (m_state.aovCurrent() ? ")" : ", before the last edit)") : "";
+    if (!buffer &&
+        (m_state.progress.state == RenderState::Building || m_state.progress.state == RenderState::Rendering))
         what = " (the render was still in progress)";
     m_state.log.info("saved image " + path + what);
     return true;
@@ -342,60 +344,93 @@ void Session::execute(Commands& cmd) {
     std::string what;
     for (const Command& c : cmd.take()) {
         switch (c.kind) {
-        case Command::Kind::Load: loadScene(c.path); break;
-        case Command::Kind::Save: saveScene(c.path); break;
-        case Command::Kind::SceneEdited:
-            // Several edits in one frame: one extraction, the widest scope.
-            if (!edited || c.scope == EditScope::Geometry) scope = c.scope;
-            if (!c.path.empty()) what = c.path;
-            edited = true;
-            break;
-        case Command::Kind::Undo: undo(); break;
-        case Command::Kind::Redo: redo(); break;
-        case Command::Kind::HistoryJump: jumpToHistory(size_t(std::max(c.x, 0))); break;
-        case Command::Kind::RevertToFile: revertToFile(); break;
-        case Command::Kind::ApplyPreset: applyPreset(c.path); break;
-        case Command::Kind::SavePreset: savePreset(c.path); break;
-        case Command::Kind::Restart: restart(); break;
-        case Command::Kind::Cancel: m_controller.cancel(); break;
-        case Command::Kind::SaveImage: saveImage(c.path); break;
-        case Command::Kind::ExportTimings: exportTimings(c.path); break;
-        case Command::Kind::PickPixel: pickPixel(c.x, c.y); break;
-        case Command::Kind::ResetCamera: resetCamera(); break;
-        case Command::Kind::Quit: break;  // the window's business
-        case Command::Kind::StartSweep: startSweep(); break;
-        case Command::Kind::CancelSweep: m_sweep.cancel(); break;
-        case Command::Kind::AddLight:
-        case Command::Kind::RemoveLight: {
-            if (!m_state.doc) break;
-            // The OSG accelerators walk the graph while they trace: stop
-            // them before its structure changes. Embree traces its own copy.
-            if (m_state.live.accel != AccelKind::Embree) {
+            case Command::Kind::Load:
+                loadScene(c.path);
+                break;
+            case Command::Kind::Save:
+                saveScene(c.path);
+                break;
+            case Command::Kind::SceneEdited:
+                // Several edits in one frame: one extraction, the widest scope.
+                if (!edited || c.scope == EditScope::Geometry) scope = c.scope;
+                if (!c.path.empty()) what = c.path;
+                edited = true;
+                break;
+            case Command::Kind::Undo:
+                undo();
+                break;
+            case Command::Kind::Redo:
+                redo();
+                break;
+            case Command::Kind::HistoryJump:
+                jumpToHistory(size_t(std::max(c.x, 0)));
+                break;
+            case Command::Kind::RevertToFile:
+                revertToFile();
+                break;
+            case Command::Kind::ApplyPreset:
+                applyPreset(c.path);
+                break;
+            case Command::Kind::SavePreset:
+                savePreset(c.path);
+                break;
+            case Command::Kind::Restart:
+                restart();
+                break;
+            case Command::Kind::Cancel:
                 m_controller.cancel();
-                m_controller.waitIdle(600.0);
-                stopAov();  // it traces the graph too (the OSG accelerators)
-            }
-            try {
-                if (c.kind == Command::Kind::AddLight) {
-                    const RenderScene* s = m_state.scene.get();
-                    Vec3 p = s ? s->boundCenter + Vec3(0, 0, 0.6f * s->boundRadius) : Vec3(0, 0, 1);
-                    osg::LightSource* ls = addLight(m_state.doc->root.get(), osg::Vec4(p.x, p.y, p.z, 1.f));
-                    m_state.log.info("added " + ls->getName() + " (GL_LIGHT" +
-                                     std::to_string(ls->getLight()->getLightNum()) + ")");
-                } else if (auto* ls = dynamic_cast<osg::LightSource*>(c.node.get())) {
-                    if (m_state.selection.contains(ls)) m_state.selection.clear();
-                    removeLight(m_state.doc->root.get(), ls);
-                    m_state.log.info("removed " + ls->getName());
+                break;
+            case Command::Kind::SaveImage:
+                saveImage(c.path);
+                break;
+            case Command::Kind::ExportTimings:
+                exportTimings(c.path);
+                break;
+            case Command::Kind::PickPixel:
+                pickPixel(c.x, c.y);
+                break;
+            case Command::Kind::ResetCamera:
+                resetCamera();
+                break;
+            case Command::Kind::Quit:
+                break;  // the window's business
+            case Command::Kind::StartSweep:
+                startSweep();
+                break;
+            case Command::Kind::CancelSweep:
+                m_sweep.cancel();
+                break;
+            case Command::Kind::AddLight:
+            case Command::Kind::RemoveLight: {
+                if (!m_state.doc) break;
+                // The OSG accelerators walk the graph while they trace: stop
+                // them before its structure changes. Embree traces its own copy.
+                if (m_state.live.accel != AccelKind::Embree) {
+                    m_controller.cancel();
+                    m_controller.waitIdle(600.0);
+                    stopAov();  // it traces the graph too (the OSG accelerators)
                 }
-            } catch (const std::exception& e) {
-                m_state.log.error(e.what());
+                try {
+                    if (c.kind == Command::Kind::AddLight) {
+                        const RenderScene* s = m_state.scene.get();
+                        Vec3 p = s ? s->boundCenter + Vec3(0, 0, 0.6f * s->boundRadius) : Vec3(0, 0, 1);
+                        osg::LightSource* ls = addLight(m_state.doc->root.get(), osg::Vec4(p.x, p.y, p.z, 1.f));
+                        m_state.log.info("added " + ls->getName() + " (GL_LIGHT" +
+                                         std::to_string(ls->getLight()->getLightNum()) + ")");
+                    } else if (auto* ls = dynamic_cast<osg::LightSource*>(c.node.get())) {
+                        if (m_state.selection.contains(ls)) m_state.selection.clear();
+                        removeLight(m_state.doc->root.get(), ls);
+                        m_state.log.info("removed " + ls->getName());
+                    }
+                } catch (const std::exception& e) {
+                    m_state.log.error(e.what());
+                    break;
+                }
+                if (!edited) scope = EditScope::Shading;
+                what = c.kind == Command::Kind::AddLight ? "add light" : "remove light";
+                edited = true;
                 break;
             }
-            if (!edited) scope = EditScope::Shading;
-            what = c.kind == Command::Kind::AddLight ? "add light" : "remove light";
-            edited = true;
-            break;
-        }
         }
     }
     if (edited) sceneEdited(scope, what);

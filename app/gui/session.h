@@ -4,13 +4,13 @@
 /// re-extracting after edits (reusing the BVH when the triangles did not
 /// change), restarting renders, saving. Everything here runs on the UI
 /// thread and needs no GL context, so headless tests drive it directly.
+#include <string>
+
 #include "app/gui/aov_runner.h"
 #include "app/gui/app_state.h"
 #include "app/gui/commands.h"
 #include "app/gui/render_controller.h"
 #include "app/gui/sweep_runner.h"
-
-#include <string>
 
 namespace specula::gui {
 

@@ -1,9 +1,8 @@
 // Session: undo, redo, the history list and Revert to file (edit_history.h).
-#include "app/gui/session.h"
-
-#include "core/scene/loader.h"
-
 #include <osg/Group>
+
+#include "app/gui/session.h"
+#include "core/scene/loader.h"
 
 namespace specula::gui {
 

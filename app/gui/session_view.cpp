@@ -1,11 +1,10 @@
 // Session: reproducible views (presets with a camera, the view as a command line).
-#include "app/gui/session.h"
+#include <filesystem>
 
 #include "app/gui/command_line.h"
+#include "app/gui/session.h"
 #include "core/base/error.h"
 #include "core/render/preset.h"
-
-#include <filesystem>
 
 namespace specula::gui {
 
@@ -38,8 +37,8 @@ bool Session::applyPreset(const std::string& nameOrFile) {
     if (m_lastJob == job) {
         sceneEdited(EditScope::Camera, "preset camera");
     } else if (m_state.doc) {
-        m_state.edits.record("preset camera", m_state.doc->root.get(), false, m_state.live.camera,
-                             m_state.userCamera, nowSeconds());
+        m_state.edits.record("preset camera", m_state.doc->root.get(), false, m_state.live.camera, m_state.userCamera,
+                             nowSeconds());
     }
     return true;
 }

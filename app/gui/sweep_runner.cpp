@@ -7,11 +7,16 @@ namespace specula::gui {
 
 const char* toString(SweepState s) {
     switch (s) {
-    case SweepState::Idle: return "idle";
-    case SweepState::Running: return "running";
-    case SweepState::Done: return "done";
-    case SweepState::Cancelled: return "cancelled";
-    case SweepState::Failed: return "failed";
+        case SweepState::Idle:
+            return "idle";
+        case SweepState::Running:
+            return "running";
+        case SweepState::Done:
+            return "done";
+        case SweepState::Cancelled:
+            return "cancelled";
+        case SweepState::Failed:
+            return "failed";
     }
     return "?";
 }
@@ -52,8 +57,7 @@ uint64_t SweepRunner::start(SweepOptions opt) {
         SweepOptions& opt = *held;
         try {
             auto result = std::make_shared<const SweepResult>(runSweep(
-                opt, [this](const std::string& line) { set([&](SweepStatus& s) { s.message = line; }); },
-                &cancel));
+                opt, [this](const std::string& line) { set([&](SweepStatus& s) { s.message = line; }); }, &cancel));
             set([&](SweepStatus& s) {
                 s.state = SweepState::Done;
                 s.message = "done";
@@ -72,7 +76,9 @@ uint64_t SweepRunner::start(SweepOptions opt) {
     return id;
 }
 
-void SweepRunner::cancel() { m_worker.cancel(); }
+void SweepRunner::cancel() {
+    m_worker.cancel();
+}
 
 void SweepRunner::reset() {
     m_worker.cancel();

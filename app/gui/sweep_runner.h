@@ -5,14 +5,14 @@
 /// in flight. The worker owns everything it traces (the workbench hands it a
 /// deep copy of the graph), so nothing is shared with the UI thread except
 /// the status below, behind a mutex.
-#include "app/gui/background_job.h"
-#include "eval/sweep.h"
-
 #include <atomic>
 #include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
+
+#include "app/gui/background_job.h"
+#include "eval/sweep.h"
 
 namespace specula::gui {
 
@@ -21,9 +21,9 @@ const char* toString(SweepState s);
 
 struct SweepStatus {
     SweepState state = SweepState::Idle;
-    uint64_t id = 0;           // which start() this describes
+    uint64_t id = 0;  // which start() this describes
     int rendersDone = 0, rendersTotal = 0;
-    std::string message;       // the last progress line, or the error
+    std::string message;                        // the last progress line, or the error
     std::shared_ptr<const SweepResult> result;  // Done: the rows
 };
 

@@ -1,11 +1,11 @@
 #include "app/gui/timing_history.h"
-#include "eval/format.h"
-
-#include "eval/report.h"
 
 #include <cctype>
 #include <cstdio>
 #include <sstream>
+
+#include "eval/format.h"
+#include "eval/report.h"
 
 namespace specula::gui {
 
@@ -13,7 +13,6 @@ using text::csvField;
 using text::fmt;
 
 namespace {
-
 
 /// One row of the Markdown and CSV exports, in column order.
 std::vector<std::string> row(const TimingRecord& r) {
@@ -44,12 +43,11 @@ std::vector<std::string> row(const TimingRecord& r) {
 
 const std::vector<std::string>& columns() {
     static const std::vector<std::string> c{
-        "job",     "scene",    "reason",  "width",   "height",  "depth",     "accel",      "threads",
-        "pass",    "complete", "bvh_reused", "load_s", "prepare_s", "build_s", "render_s", "total_s",
+        "job",     "scene",    "reason",     "width",      "height",     "depth",       "accel",          "threads",
+        "pass",    "complete", "bvh_reused", "load_s",     "prepare_s",  "build_s",     "render_s",       "total_s",
         "primary", "shadow",   "reflection", "refraction", "rays_total", "mrays_per_s", "edit_to_image_s"};
     return c;
 }
-
 
 std::string mdField(std::string s) {
     for (size_t i = 0; (i = s.find('|', i)) != std::string::npos; i += 2) s.replace(i, 1, "\\|");
@@ -114,9 +112,12 @@ std::string TimingHistory::toJson() const {
 
 std::string TimingHistory::format(ExportFormat f) const {
     switch (f) {
-    case ExportFormat::Markdown: return toMarkdown();
-    case ExportFormat::Csv: return toCsv();
-    case ExportFormat::Json: return toJson();
+        case ExportFormat::Markdown:
+            return toMarkdown();
+        case ExportFormat::Csv:
+            return toCsv();
+        case ExportFormat::Json:
+            return toJson();
     }
     return toJson();
 }
@@ -136,9 +137,12 @@ ExportFormat exportFormatFor(const std::string& path) {
 
 const char* toString(ExportFormat f) {
     switch (f) {
-    case ExportFormat::Markdown: return "Markdown";
-    case ExportFormat::Csv: return "CSV";
-    case ExportFormat::Json: return "JSON";
+        case ExportFormat::Markdown:
+            return "Markdown";
+        case ExportFormat::Csv:
+            return "CSV";
+        case ExportFormat::Json:
+            return "JSON";
     }
     return "?";
 }

@@ -4,25 +4,25 @@
 /// exported as Markdown, CSV or JSON (each JSON record is the same
 /// timingJson object `specula render --timings` writes, plus the workbench's
 /// own fields).
-#include "core/render/renderer.h"
-#include "core/render/settings.h"
-
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#include "core/render/renderer.h"
+#include "core/render/settings.h"
 
 namespace specula::gui {
 
 struct TimingRecord {
     uint64_t job = 0;
     std::string scene;
-    std::string reason;      // what started it: "load", "edit", "camera", "settings", "restart"
-    RenderSettings settings; // as rendered (width/height of the pass)
+    std::string reason;       // what started it: "load", "edit", "camera", "settings", "restart"
+    RenderSettings settings;  // as rendered (width/height of the pass)
     int threads = 0;
-    int passScale = 1;       // > 1: the low-resolution first pass of a camera move
-    bool completed = true;   // false: cancelled by a newer edit
+    int passScale = 1;      // > 1: the low-resolution first pass of a camera move
+    bool completed = true;  // false: cancelled by a newer edit
     bool accelReused = false;
-    StageTimes times;        // load only on the render right after loading
+    StageTimes times;  // load only on the render right after loading
     RayCounts rays;
     double editToImage = 0;  // seconds from the edit to the pass's last tile; 0 when not measured
 

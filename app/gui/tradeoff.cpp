@@ -1,11 +1,9 @@
 #include "app/gui/tradeoff.h"
 
+#include <algorithm>
+
 #include "app/gui/app_state.h"
 #include "eval/format.h"
-
-#include "eval/format.h"
-
-#include <algorithm>
 
 namespace specula::gui {
 
@@ -15,7 +13,9 @@ std::string variedText(const SweepRow& r) {
     return s.empty() ? "base" : s;
 }
 
-std::string plotNumber(double v) { return text::fmt("%.4g", v); }
+std::string plotNumber(double v) {
+    return text::fmt("%.4g", v);
+}
 
 Plot plotOf(const SweepResult& r) {
     Plot p;

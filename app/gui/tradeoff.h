@@ -4,12 +4,12 @@
 /// against error (RMSE against the reference) made from a finished sweep,
 /// one point per row with the Pareto front. The session owns it (AppState);
 /// panels/tradeoff_panel.cpp only draws it.
-#include "app/gui/sweep_runner.h"
-#include "eval/sweep.h"
-
 #include <memory>
 #include <string>
 #include <vector>
+
+#include "app/gui/sweep_runner.h"
+#include "eval/sweep.h"
 
 namespace specula::gui {
 
@@ -21,11 +21,11 @@ std::string variedText(const SweepRow& r);
 std::string plotNumber(double v);
 
 struct PlotPoint {
-    size_t row = 0;           // index into SweepResult::rows
-    double time = 0;          // the row's median render time [s]
-    double rmse = 0;          // the row's RMSE against the reference
-    bool pareto = false;      // on the front (SweepRow::pareto)
-    float sx = -1, sy = -1;   // where draw() put it last frame (screen pixels)
+    size_t row = 0;          // index into SweepResult::rows
+    double time = 0;         // the row's median render time [s]
+    double rmse = 0;         // the row's RMSE against the reference
+    bool pareto = false;     // on the front (SweepRow::pareto)
+    float sx = -1, sy = -1;  // where draw() put it last frame (screen pixels)
 };
 
 /// One point per row, in row order, and the front: the indices of the
@@ -45,8 +45,8 @@ struct TradeoffState {
     SweepStatus status;
     std::shared_ptr<const SweepResult> plotted;  // the result `plot` was made from
     Plot plot;
-    int hovered = -1;  // out: the point under the mouse this frame
-    int applied = -1;  // the point last applied
+    int hovered = -1;                                      // out: the point under the mouse this frame
+    int applied = -1;                                      // the point last applied
     float plotX0 = 0, plotY0 = 0, plotX1 = 0, plotY1 = 0;  // the plot area last frame (screen pixels)
 };
 

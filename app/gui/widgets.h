@@ -3,7 +3,6 @@
 /// widgets, number formatting, help markers).
 #include <osg/Vec3>
 #include <osg/Vec4>
-
 #include <string>
 
 namespace specula::gui {

@@ -1,29 +1,29 @@
 #include "app/gui/workbench.h"
 
+#include <GLFW/glfw3.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+#include <imgui.h>
+#include <imgui_stdlib.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <thread>
+
 #include "app/gui/widgets.h"
 #include "core/base/error.h"
 #include "core/scene/loader.h"
 #include "panels/inspector_panel.h"
-#include "panels/tradeoff_panel.h"
 #include "panels/light_panel.h"
 #include "panels/log_panel.h"
 #include "panels/material_panel.h"
 #include "panels/render_settings_panel.h"
 #include "panels/scene_tree_panel.h"
 #include "panels/timings_panel.h"
-
-#include <GLFW/glfw3.h>
-#include <backends/imgui_impl_glfw.h>
-#include <backends/imgui_impl_opengl3.h>
-#include <imgui.h>
-#include <imgui_stdlib.h>
-#include <nlohmann/json.hpp>
-
-#include <algorithm>
-#include <chrono>
-#include <cstdlib>
-#include <filesystem>
-#include <thread>
+#include "panels/tradeoff_panel.h"
 
 #ifndef SPECULA_SOURCE_DIR
 #define SPECULA_SOURCE_DIR "."
@@ -37,7 +37,9 @@ constexpr double kFramePeriod = 1.0 / 60.0;  // frame pacing while something cha
 constexpr double kIdleTimeout = 30.0;        // longest sleep while idle (a lost wake-up costs this much)
 constexpr int kSettleFrames = 2;             // frames drawn after an input before sleeping again
 
-void glfwError(int code, const char* text) { std::fprintf(stderr, "specula gui: GLFW error %d: %s\n", code, text); }
+void glfwError(int code, const char* text) {
+    std::fprintf(stderr, "specula gui: GLFW error %d: %s\n", code, text);
+}
 
 bool sameCamera(const CameraDef& a, const CameraDef& b) {
     return a.eye == b.eye && a.center == b.center && a.up == b.up && a.fovyDeg == b.fovyDeg;
@@ -52,8 +54,8 @@ std::vector<std::string> sceneFilesIn(const std::string& dir) {
     std::error_code ec;
     for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
         std::string ext = e.path().extension().string();
-        for (const char* known : {".osgt", ".osg", ".osgb", ".ive", ".iv", ".obj", ".3ds", ".dae", ".ply", ".stl",
-                                  ".ac", ".lwo", ".x"})
+        for (const char* known :
+             {".osgt", ".osg", ".osgb", ".ive", ".iv", ".obj", ".3ds", ".dae", ".ply", ".stl", ".ac", ".lwo", ".x"})
             if (ext == known) out.push_back(e.path().string());
     }
     std::sort(out.begin(), out.end());
@@ -93,8 +95,9 @@ std::string defaultIniPath() {
 Workbench::Workbench(const WorkbenchOptions& options) : m_options(options), m_session(options.settings) {
     glfwSetErrorCallback(glfwError);
     if (!glfwInit())
-        throw Error("the workbench needs a display: GLFW could not initialise (is DISPLAY set? "
-                    "without a screen, run it under xvfb-run)");
+        throw Error(
+            "the workbench needs a display: GLFW could not initialise (is DISPLAY set? "
+            "without a screen, run it under xvfb-run)");
     // No profile hints: Debian's OSG draws with the fixed-function pipeline,
     // which a core profile does not have: in one it draws nothing.
     int width = options.windowWidth, height = options.windowHeight;
@@ -200,8 +203,7 @@ void Workbench::drawMenu() {
         }
         ImGui::Separator();
         if (ImGui::MenuItem("Revert to file", nullptr, false, app.doc != nullptr)) m_commands.revertToFile();
-        if (ImGui::IsItemHovered() && app.doc)
-            ImGui::SetTooltip("Read %s again (undoable)", app.doc->path.c_str());
+        if (ImGui::IsItemHovered() && app.doc) ImGui::SetTooltip("Read %s again (undoable)", app.doc->path.c_str());
         ImGui::EndMenu();
     }
     if (ImGui::BeginMenu("View")) {
@@ -296,7 +298,8 @@ void Workbench::drawStatusLine() {
     std::snprintf(fps, sizeof fps, "   %.0f fps", ImGui::GetIO().Framerate);
     s += fps;
     if (app.log.errorCount()) s += "   " + std::to_string(app.log.errorCount()) + " errors";
-    ImGui::SameLine(std::max(ImGui::GetCursorPosX() + 20.f, ImGui::GetWindowWidth() - ImGui::CalcTextSize(s.c_str()).x - 12.f));
+    ImGui::SameLine(
+        std::max(ImGui::GetCursorPosX() + 20.f, ImGui::GetWindowWidth() - ImGui::CalcTextSize(s.c_str()).x - 12.f));
     ImGui::TextDisabled("%s", s.c_str());
 }
 
@@ -545,8 +548,8 @@ void Workbench::frame() {
     m_lastFrameStart = start;
     const bool automated = !m_options.screenshot.empty() || !m_options.saveResult.empty() ||
                            !m_options.saveGl.empty() || !m_options.layoutJson.empty() || m_options.benchEdit;
-    const bool busy = m_session.controller().busy() || isRendering(app.progress) || !m_commands.empty() ||
-                      app.aov.computing;
+    const bool busy =
+        m_session.controller().busy() || isRendering(app.progress) || !m_commands.empty() || app.aov.computing;
     // Nothing to show: sleep until input (or a quarter second). Otherwise
     // pace to 60 Hz, as vsync does not under Xvfb.
     if (m_settleFrames > 0) --m_settleFrames;
@@ -583,10 +586,16 @@ void Workbench::writeAutomationOutputs() {
     if (!m_options.layoutJson.empty()) {
         nlohmann::json j;
         j["window"] = {fbw, fbh};
-        j["result"] = {{"x", m_resultView->imageX}, {"y", m_resultView->imageY}, {"scale", m_resultView->imageScale},
-                       {"width", app.result.width}, {"height", app.result.height}};
-        j["gl"] = {{"x", m_glView->imageX}, {"y", m_glView->imageY}, {"scale", m_glView->imageScale},
-                   {"width", m_glView->width()}, {"height", m_glView->height()}};
+        j["result"] = {{"x", m_resultView->imageX},
+                       {"y", m_resultView->imageY},
+                       {"scale", m_resultView->imageScale},
+                       {"width", app.result.width},
+                       {"height", app.result.height}};
+        j["gl"] = {{"x", m_glView->imageX},
+                   {"y", m_glView->imageY},
+                   {"scale", m_glView->imageScale},
+                   {"width", m_glView->width()},
+                   {"height", m_glView->height()}};
         j["job"] = m_session.lastJob();
         j["render_state"] = toString(app.progress.state);
         writeTextFileAtomic(m_options.layoutJson, j.dump(2) + "\n");

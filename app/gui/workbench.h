@@ -5,24 +5,24 @@
 /// frame loop that ties them to the Session. Also the automation used by
 /// tests and benchmarks: a screenshot after the render completes, and the
 /// edit-latency benchmark.
+#include <memory>
+#include <string>
+#include <vector>
+
 #include "app/gui/commands.h"
 #include "app/gui/gl_viewport.h"
 #include "app/gui/layout.h"
 #include "app/gui/result_view.h"
 #include "app/gui/session.h"
 
-#include <memory>
-#include <string>
-#include <vector>
-
 struct GLFWwindow;
 
 namespace specula::gui {
 
 struct WorkbenchOptions {
-    std::string scene;             // empty: no scene
+    std::string scene;  // empty: no scene
     RenderSettings settings;
-    std::string iniPath;           // ImGui layout file; empty: none (automation)
+    std::string iniPath;  // ImGui layout file; empty: none (automation)
     /// 0: fit the primary monitor (90 % of it, at most 1600x1000).
     int windowWidth = 0, windowHeight = 0;
     /// View > ImGui demo (a debug aid: `specula gui --debug-ui`).
@@ -32,13 +32,13 @@ struct WorkbenchOptions {
 
     // Automation (tests): once the first render is complete and `frames`
     // more frames are drawn, write these files and exit.
-    std::string screenshot;        // the whole window (PNG, via writeImage)
-    std::string saveResult;        // the traced image (the engine's Image)
-    std::string saveGl;            // the GL view's texture
-    std::string layoutJson;        // where the two images are in the screenshot
+    std::string screenshot;  // the whole window (PNG, via writeImage)
+    std::string saveResult;  // the traced image (the engine's Image)
+    std::string saveGl;      // the GL view's texture
+    std::string layoutJson;  // where the two images are in the screenshot
     int frames = 3;
-    int pickX = -1, pickY = -1;    // pick this pixel once the first render is done (the ray inspector)
-    double timeout = 120;          // seconds before giving up (exit code 1)
+    int pickX = -1, pickY = -1;  // pick this pixel once the first render is done (the ray inspector)
+    double timeout = 120;        // seconds before giving up (exit code 1)
 
     // The edit-latency benchmark (prints medians, exits).
     bool benchEdit = false;
@@ -50,11 +50,11 @@ struct FrameStats {
     std::vector<double> frameWork;      // seconds of work per frame while a render ran (no pacing sleep)
     std::vector<double> frameInterval;  // seconds between frame starts while a render ran
     // Where the work went, per frame while rendering:
-    std::vector<double> panels;   // ImGui: building every window's draw list
-    std::vector<double> session;  // commands, extraction after edits, taking finished tiles
-    std::vector<double> osg;      // the GL view's OSG frame (only when it must redraw)
-    std::vector<double> upload;   // glTexSubImage2D of the dirty tiles
-    std::vector<double> present;  // ImGui's GL renderer and the buffer swap
+    std::vector<double> panels;      // ImGui: building every window's draw list
+    std::vector<double> session;     // commands, extraction after edits, taking finished tiles
+    std::vector<double> osg;         // the GL view's OSG frame (only when it must redraw)
+    std::vector<double> upload;      // glTexSubImage2D of the dirty tiles
+    std::vector<double> present;     // ImGui's GL renderer and the buffer swap
     std::vector<double> editFrames;  // whole frames that applied an edit (re-extraction included)
 };
 

@@ -2,17 +2,17 @@
 /// The seam between the tracer and whatever finds ray-triangle hits.
 /// Embree sits behind it (core/accel/embree_accel.cpp holds every rtc* call); the
 /// OSG kd-tree and no-acceleration paths sit behind it too.
-#include "core/scene/scene.h"
-#include "core/base/options.h"
-
 #include <memory>
 #include <string>
+
+#include "core/base/options.h"
+#include "core/scene/scene.h"
 
 namespace specula {
 
 struct Ray {
     Vec3 origin;
-    Vec3 dir;       // need not be unit length; t is in units of |dir|
+    Vec3 dir;  // need not be unit length; t is in units of |dir|
     float tnear = 0;
     float tfar = 3.4e38f;
 };

@@ -1,8 +1,5 @@
 // Every Embree call of Specula lives in this file, behind the Accelerator
 // seam, so the OSG paths and Embree share the rest.
-#include "core/accel/accelerator.h"
-#include "core/base/error.h"
-
 #include <embree3/rtcore.h>
 
 #include <algorithm>
@@ -10,6 +7,9 @@
 #include <limits>
 #include <utility>
 #include <vector>
+
+#include "core/accel/accelerator.h"
+#include "core/base/error.h"
 
 namespace specula {
 
@@ -191,9 +191,9 @@ private:
         rtcGetSceneBounds(m_scene, &b);
         const Vec3 lo{b.lower_x, b.lower_y, b.lower_z}, hi{b.upper_x, b.upper_y, b.upper_z};
         const float extent = std::fmax(hi.x - lo.x, std::fmax(hi.y - lo.y, hi.z - lo.z));
-        const float size = std::fmax(std::fmax(std::fabs(lo.x), std::fabs(hi.x)),
-                                     std::fmax(std::fmax(std::fabs(lo.y), std::fabs(hi.y)),
-                                               std::fmax(std::fabs(lo.z), std::fabs(hi.z))));
+        const float size = std::fmax(
+            std::fmax(std::fabs(lo.x), std::fabs(hi.x)),
+            std::fmax(std::fmax(std::fabs(lo.y), std::fabs(hi.y)), std::fmax(std::fabs(lo.z), std::fabs(hi.z))));
         const float pad = 1e-3f * extent + 1e-5f * size + 1e-30f;
         if (!std::isfinite(pad)) {  // non-finite coordinates: never skip a packet
             m_lo = Vec3(-std::numeric_limits<float>::infinity());

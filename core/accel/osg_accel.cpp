@@ -17,8 +17,12 @@
 // Embree path would give for the same triangle.
 #include "core/accel/osg_accel.h"
 
-#include "core/base/error.h"
-
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cmath>
+#include <map>
+#include <mutex>
 #include <osg/Billboard>
 #include <osg/Camera>
 #include <osg/Geode>
@@ -29,15 +33,10 @@
 #include <osg/TriangleIndexFunctor>
 #include <osgUtil/IntersectionVisitor>
 #include <osgUtil/LineSegmentIntersector>
-
-#include <algorithm>
-#include <array>
-#include <atomic>
-#include <cmath>
-#include <map>
-#include <mutex>
 #include <unordered_map>
 #include <vector>
+
+#include "core/base/error.h"
 
 namespace specula {
 
@@ -463,10 +462,10 @@ private:
         bool castShadow = true;
     };
 
-    osg::ref_ptr<osg::Node> m_root;  // the graph stays alive as long as the accelerator walks it
-    std::vector<Vec3> m_positions;                  // RenderScene::positions
+    osg::ref_ptr<osg::Node> m_root;                    // the graph stays alive as long as the accelerator walks it
+    std::vector<Vec3> m_positions;                     // RenderScene::positions
     std::vector<std::array<uint32_t, 3>> m_triangles;  // RenderScene::triangles
-    std::vector<Instance> m_instances;              // RenderScene::drawables
+    std::vector<Instance> m_instances;                 // RenderScene::drawables
     OsgAccelerator::Mode m_mode;
     KdLease m_kdLease;  // before the tables, so a throwing constructor still releases the kd-trees
     std::vector<GeometryInfo> m_geometries;
@@ -493,8 +492,8 @@ public:
     void apply(osg::Camera& cam) override {
         // Extraction's rule: cameras rendering elsewhere are not in the view;
         // the rest are plain groups.
-        bool nestedInView =
-            cam.getReferenceFrame() == osg::Transform::RELATIVE_RF && cam.getRenderOrder() == osg::Camera::NESTED_RENDER;
+        bool nestedInView = cam.getReferenceFrame() == osg::Transform::RELATIVE_RF &&
+                            cam.getRenderOrder() == osg::Camera::NESTED_RENDER;
         if (!nestedInView && getNodePath().size() > 1) return;
         osgUtil::IntersectionVisitor::apply(static_cast<osg::Group&>(cam));
     }
@@ -556,7 +555,8 @@ template <class Read>
 auto walk(const Graph& g, const Ray& ray, double t0, double t1, bool shadow,
           osgUtil::Intersector::IntersectionLimit limit, Read&& read) {
     ThreadWalker& w = threadWalker();
-    osg::Vec3d o = osg::Vec3d(ray.origin.x, ray.origin.y, ray.origin.z) + g.origin(), d(ray.dir.x, ray.dir.y, ray.dir.z);
+    osg::Vec3d o = osg::Vec3d(ray.origin.x, ray.origin.y, ray.origin.z) + g.origin(),
+               d(ray.dir.x, ray.dir.y, ray.dir.z);
     w.lsi->reset();
     w.lsi->setStart(o + d * t0);
     w.lsi->setEnd(o + d * t1);
@@ -587,9 +587,15 @@ struct OsgAccelerator::Impl {
 OsgAccelerator::OsgAccelerator(const RenderScene& scene, Mode mode) : m(std::make_unique<Impl>(scene, mode)) {}
 OsgAccelerator::~OsgAccelerator() = default;
 
-const char* OsgAccelerator::name() const { return m->mode == Mode::KdTree ? "kdtree" : "none"; }
-size_t OsgAccelerator::kdTreeCount() const { return m->graph.kdTreeCount(); }
-uint64_t OsgAccelerator::unmappedHits() const { return m->graph.unmappedHits(); }
+const char* OsgAccelerator::name() const {
+    return m->mode == Mode::KdTree ? "kdtree" : "none";
+}
+size_t OsgAccelerator::kdTreeCount() const {
+    return m->graph.kdTreeCount();
+}
+uint64_t OsgAccelerator::unmappedHits() const {
+    return m->graph.unmappedHits();
+}
 
 bool OsgAccelerator::intersect(const Ray& ray, Hit& hit) const {
     hit.prim = Hit::kNone;

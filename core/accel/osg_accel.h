@@ -23,10 +23,10 @@
 /// Vec2/Vec4/double arrays), and LOD children are chosen by OSG's rule
 /// (highest detail) rather than by extraction's (range containing distance 0);
 /// neither occurs in the bundled scenes or the external models the tests load.
-#include "core/accel/accelerator.h"
-
 #include <cstdint>
 #include <memory>
+
+#include "core/accel/accelerator.h"
 
 namespace specula {
 

@@ -1,9 +1,9 @@
 #include "core/base/image.h"
 
-#include "core/base/error.h"
-
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
+#include <fcntl.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cmath>
@@ -11,8 +11,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <fcntl.h>
-#include <unistd.h>
+
+#include "core/base/error.h"
 
 namespace specula {
 
@@ -95,7 +95,9 @@ void checkImageOutputPath(const std::string& path) {
         throw Error(path + ": cannot write: unknown image extension '" + ext + "' (use .png, .jpg, .tif or .exr)");
 }
 
-void checkTextOutputPath(const std::string& path) { checkWritableTarget(path); }
+void checkTextOutputPath(const std::string& path) {
+    checkWritableTarget(path);
+}
 
 void writeImage(const Image& img, const std::string& path) {
     checkImageOutputPath(path);

@@ -2,11 +2,11 @@
 /// The float RGB image the tracer produces, its 8-bit form, and writing it
 /// atomically (temporary file in the same folder, then rename) through
 /// OpenImageIO: PNG, JPEG, TIFF, EXR (EXR keeps the float values).
-#include "core/base/vec.h"
-
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#include "core/base/vec.h"
 
 namespace specula {
 

@@ -4,27 +4,40 @@
 
 namespace specula {
 
-const char* toString(SpecularModel m) { return m == SpecularModel::Phong ? "phong" : "blinn"; }
+const char* toString(SpecularModel m) {
+    return m == SpecularModel::Phong ? "phong" : "blinn";
+}
 const char* toString(AccelKind a) {
     switch (a) {
-    case AccelKind::Embree: return "embree";
-    case AccelKind::KdTree: return "kdtree";
-    case AccelKind::None: return "none";
+        case AccelKind::Embree:
+            return "embree";
+        case AccelKind::KdTree:
+            return "kdtree";
+        case AccelKind::None:
+            return "none";
     }
     return "?";
 }
 const char* toString(MipMode m) {
     switch (m) {
-    case MipMode::Off: return "off";
-    case MipMode::Nearest: return "nearest";
-    case MipMode::Trilinear: return "trilinear";
-    case MipMode::Aniso: return "aniso";
+        case MipMode::Off:
+            return "off";
+        case MipMode::Nearest:
+            return "nearest";
+        case MipMode::Trilinear:
+            return "trilinear";
+        case MipMode::Aniso:
+            return "aniso";
     }
     return "?";
 }
 
-const char* toString(FresnelModel m) { return m == FresnelModel::Exact ? "exact" : "schlick"; }
-const char* toString(GlassShadows m) { return m == GlassShadows::Opaque ? "opaque" : "tinted"; }
+const char* toString(FresnelModel m) {
+    return m == FresnelModel::Exact ? "exact" : "schlick";
+}
+const char* toString(GlassShadows m) {
+    return m == GlassShadows::Opaque ? "opaque" : "tinted";
+}
 
 FresnelModel parseFresnel(const std::string& s, const std::string& what) {
     if (s == "exact") return FresnelModel::Exact;

@@ -4,10 +4,10 @@
 /// settings' limits. They live at the bottom so the scene, texture and
 /// accelerator layers can name a mip mode or an accelerator kind without
 /// depending on the render settings.
-#include "core/base/vec.h"
-
 #include <optional>
 #include <string>
+
+#include "core/base/vec.h"
 
 namespace specula {
 

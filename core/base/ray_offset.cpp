@@ -13,7 +13,9 @@ namespace {
 // intersector's own rounding when it re-tests the triangle.
 constexpr float kRelErr = 16.f * std::numeric_limits<float>::epsilon() * 0.5f;
 
-Vec3 absVec(Vec3 a) { return {std::fabs(a.x), std::fabs(a.y), std::fabs(a.z)}; }
+Vec3 absVec(Vec3 a) {
+    return {std::fabs(a.x), std::fabs(a.y), std::fabs(a.z)};
+}
 
 /// std::nextafter(v, +-inf) for the finite v an offset origin is, without
 /// the library call (this runs for every secondary and shadow ray).
@@ -23,8 +25,10 @@ float nextToward(float v, bool up) {
     uint32_t b;
     std::memcpy(&b, &v, sizeof b);
     // Away from zero: one more ulp of magnitude; towards it: one less.
-    if ((v > 0.f) == up) ++b;
-    else --b;
+    if ((v > 0.f) == up)
+        ++b;
+    else
+        --b;
     std::memcpy(&v, &b, sizeof v);
     return v;
 }
@@ -53,12 +57,16 @@ Vec3 OffsetOrigins::pushed(Vec3 offset) const {
     Vec3 po = m_p + offset;
     // Round away from the surface so the offset survives the addition.
     for (int i = 0; i < 3; ++i) {
-        if (offset[i] > 0) po[i] = nextToward(po[i], true);
-        else if (offset[i] < 0) po[i] = nextToward(po[i], false);
+        if (offset[i] > 0)
+            po[i] = nextToward(po[i], true);
+        else if (offset[i] < 0)
+            po[i] = nextToward(po[i], false);
     }
     return po;
 }
 
-Vec3 offsetRayOrigin(const SurfacePoint& sp, Vec3 ng, Vec3 dir) { return OffsetOrigins(sp, ng).forDirection(dir); }
+Vec3 offsetRayOrigin(const SurfacePoint& sp, Vec3 ng, Vec3 dir) {
+    return OffsetOrigins(sp, ng).forDirection(dir);
+}
 
 }  // namespace specula

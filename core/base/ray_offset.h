@@ -44,10 +44,10 @@ public:
 private:
     Vec3 pushed(Vec3 offset) const;
 
-    Vec3 m_p;         // the point
-    Vec3 m_n;         // the unit normal the side is decided by
-    Vec3 m_offset;    // the push along m_n
-    Vec3 m_origin[2]; // [0] pushed along m_n, [1] against it
+    Vec3 m_p;          // the point
+    Vec3 m_n;          // the unit normal the side is decided by
+    Vec3 m_offset;     // the push along m_n
+    Vec3 m_origin[2];  // [0] pushed along m_n, [1] against it
     bool m_made[2] = {false, false};
 };
 

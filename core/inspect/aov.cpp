@@ -1,9 +1,5 @@
 #include "core/inspect/aov.h"
 
-#include "core/base/error.h"
-#include "core/render/texture_sampling.h"
-#include "core/render/tracer.h"
-
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -11,17 +7,28 @@
 #include <limits>
 #include <unordered_map>
 
+#include "core/base/error.h"
+#include "core/render/texture_sampling.h"
+#include "core/render/tracer.h"
+
 namespace specula {
 
 const char* toString(AovKind k) {
     switch (k) {
-    case AovKind::Depth: return "depth";
-    case AovKind::Normal: return "normal";
-    case AovKind::Albedo: return "albedo";
-    case AovKind::ObjectId: return "object-id";
-    case AovKind::Rays: return "rays";
-    case AovKind::Recursion: return "recursion";
-    case AovKind::Mip: return "mip";
+        case AovKind::Depth:
+            return "depth";
+        case AovKind::Normal:
+            return "normal";
+        case AovKind::Albedo:
+            return "albedo";
+        case AovKind::ObjectId:
+            return "object-id";
+        case AovKind::Rays:
+            return "rays";
+        case AovKind::Recursion:
+            return "recursion";
+        case AovKind::Mip:
+            return "mip";
     }
     return "?";
 }
@@ -122,8 +129,8 @@ private:
 
 }  // namespace
 
-bool computeAovs(const RenderScene& scene, const Accelerator& accel, const RenderSettings& settings,
-                 ThreadPool& pool, AovBuffers& out, const RenderControl& control) {
+bool computeAovs(const RenderScene& scene, const Accelerator& accel, const RenderSettings& settings, ThreadPool& pool,
+                 AovBuffers& out, const RenderControl& control) {
     const int w = settings.width, h = settings.height;
     const size_t n = size_t(w) * size_t(h);
     out = AovBuffers();
@@ -182,7 +189,9 @@ bool computeAovs(const RenderScene& scene, const Accelerator& accel, const Rende
 
 namespace {
 
-Vec3 lerp(Vec3 a, Vec3 b, float t) { return a + (b - a) * t; }
+Vec3 lerp(Vec3 a, Vec3 b, float t) {
+    return a + (b - a) * t;
+}
 
 /// Piecewise-linear ramp through `stops` evenly spaced over [0, 1].
 Vec3 ramp(const Vec3* stops, int count, float v) {
@@ -196,14 +205,14 @@ Vec3 ramp(const Vec3* stops, int count, float v) {
 }  // namespace
 
 Vec3 heatColor(float v) {
-    static const Vec3 stops[] = {{0, 0, 0}, {0.1f, 0.05f, 0.55f}, {0.75f, 0.15f, 0.55f}, {1, 0.55f, 0.1f},
-                                 {1, 1, 0.75f}};
+    static const Vec3 stops[] = {
+        {0, 0, 0}, {0.1f, 0.05f, 0.55f}, {0.75f, 0.15f, 0.55f}, {1, 0.55f, 0.1f}, {1, 1, 0.75f}};
     return ramp(stops, 5, v);
 }
 
 Vec3 mipColor(float lod) {
-    static const Vec3 stops[] = {{0, 0, 1}, {0, 1, 1}, {0, 1, 0}, {1, 1, 0}, {1, 0.5f, 0}, {1, 0, 0}, {1, 0, 1},
-                                 {1, 1, 1}};
+    static const Vec3 stops[] = {{0, 0, 1},    {0, 1, 1}, {0, 1, 0}, {1, 1, 0},
+                                 {1, 0.5f, 0}, {1, 0, 0}, {1, 0, 1}, {1, 1, 1}};
     return ramp(stops, 8, lod / 7.f);
 }
 
@@ -229,57 +238,62 @@ Image aovImage(const AovBuffers& b, AovKind kind, AovEncoding enc) {
     const bool data = enc == AovEncoding::Data;
     const size_t n = img.pixels.size();
     switch (kind) {
-    case AovKind::Depth: {
-        float lo = std::numeric_limits<float>::infinity(), hi = 0.f;
-        for (float d : b.depth)
-            if (std::isfinite(d)) {
-                lo = std::min(lo, d);
-                hi = std::max(hi, d);
+        case AovKind::Depth: {
+            float lo = std::numeric_limits<float>::infinity(), hi = 0.f;
+            for (float d : b.depth)
+                if (std::isfinite(d)) {
+                    lo = std::min(lo, d);
+                    hi = std::max(hi, d);
+                }
+            for (size_t i = 0; i < n; ++i) {
+                float d = b.depth[i];
+                if (data)
+                    img.pixels[i] = Vec3(d);
+                else if (!std::isfinite(d))
+                    img.pixels[i] = Vec3(0.f);
+                else
+                    img.pixels[i] = Vec3(hi > lo ? 1.f - 0.9f * (d - lo) / (hi - lo) : 1.f);
             }
-        for (size_t i = 0; i < n; ++i) {
-            float d = b.depth[i];
-            if (data) img.pixels[i] = Vec3(d);
-            else if (!std::isfinite(d)) img.pixels[i] = Vec3(0.f);
-            else img.pixels[i] = Vec3(hi > lo ? 1.f - 0.9f * (d - lo) / (hi - lo) : 1.f);
+            break;
         }
-        break;
-    }
-    case AovKind::Normal:
-        for (size_t i = 0; i < n; ++i) {
-            Vec3 v = b.normal[i];
-            bool miss = b.objectId[i] < 0;
-            img.pixels[i] = data || miss ? v : v * 0.5f + Vec3(0.5f);
+        case AovKind::Normal:
+            for (size_t i = 0; i < n; ++i) {
+                Vec3 v = b.normal[i];
+                bool miss = b.objectId[i] < 0;
+                img.pixels[i] = data || miss ? v : v * 0.5f + Vec3(0.5f);
+            }
+            break;
+        case AovKind::Albedo:
+            for (size_t i = 0; i < n; ++i) img.pixels[i] = data ? b.albedo[i] : clamp01(b.albedo[i]);
+            break;
+        case AovKind::ObjectId:
+            for (size_t i = 0; i < n; ++i) {
+                int32_t id = b.objectId[i];
+                if (data)
+                    img.pixels[i] = Vec3(float(id + 1));
+                else
+                    img.pixels[i] = id < 0 ? Vec3(0.f) : b.objectColors[size_t(id)];
+            }
+            break;
+        case AovKind::Rays: {
+            uint32_t most = 1;
+            for (uint32_t r : b.rays) most = std::max(most, r);
+            for (size_t i = 0; i < n; ++i)
+                img.pixels[i] = data ? Vec3(float(b.rays[i])) : heatColor(float(b.rays[i]) / float(most));
+            break;
         }
-        break;
-    case AovKind::Albedo:
-        for (size_t i = 0; i < n; ++i) img.pixels[i] = data ? b.albedo[i] : clamp01(b.albedo[i]);
-        break;
-    case AovKind::ObjectId:
-        for (size_t i = 0; i < n; ++i) {
-            int32_t id = b.objectId[i];
-            if (data) img.pixels[i] = Vec3(float(id + 1));
-            else img.pixels[i] = id < 0 ? Vec3(0.f) : b.objectColors[size_t(id)];
-        }
-        break;
-    case AovKind::Rays: {
-        uint32_t most = 1;
-        for (uint32_t r : b.rays) most = std::max(most, r);
-        for (size_t i = 0; i < n; ++i)
-            img.pixels[i] = data ? Vec3(float(b.rays[i])) : heatColor(float(b.rays[i]) / float(most));
-        break;
-    }
-    case AovKind::Recursion:
-        for (size_t i = 0; i < n; ++i) {
-            float k = float(b.recursion[i]);
-            img.pixels[i] = Vec3(data ? k : (b.depthLimit > 0 ? k / float(b.depthLimit) : 0.f));
-        }
-        break;
-    case AovKind::Mip:
-        for (size_t i = 0; i < n; ++i) {
-            float lod = b.mip[i];
-            img.pixels[i] = data ? Vec3(lod) : (lod < 0.f ? Vec3(0.f) : mipColor(lod));
-        }
-        break;
+        case AovKind::Recursion:
+            for (size_t i = 0; i < n; ++i) {
+                float k = float(b.recursion[i]);
+                img.pixels[i] = Vec3(data ? k : (b.depthLimit > 0 ? k / float(b.depthLimit) : 0.f));
+            }
+            break;
+        case AovKind::Mip:
+            for (size_t i = 0; i < n; ++i) {
+                float lod = b.mip[i];
+                img.pixels[i] = data ? Vec3(lod) : (lod < 0.f ? Vec3(0.f) : mipColor(lod));
+            }
+            break;
     }
     return img;
 }

@@ -34,16 +34,16 @@
 /// With --spp N > 1, depth, normal, albedo and object-id describe the primary
 /// hit of the pixel's first sample; rays and recursion cover all samples; mip
 /// is the first textured hit over the samples in trace order.
-#include "core/accel/accelerator.h"
-#include "core/base/image.h"
-#include "core/render/renderer.h"
-#include "core/scene/scene.h"
-#include "core/render/settings.h"
-#include "core/base/thread_pool.h"
-
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#include "core/accel/accelerator.h"
+#include "core/base/image.h"
+#include "core/base/thread_pool.h"
+#include "core/render/renderer.h"
+#include "core/render/settings.h"
+#include "core/scene/scene.h"
 
 namespace specula {
 
@@ -60,24 +60,24 @@ AovEncoding aovEncodingForPath(const std::string& path);
 /// All AOVs of one image, raw values (see the table above).
 struct AovBuffers {
     int width = 0, height = 0;
-    int depthLimit = 0;                // RenderSettings::depth of the pass
-    std::vector<float> depth;          // +inf on a miss
+    int depthLimit = 0;        // RenderSettings::depth of the pass
+    std::vector<float> depth;  // +inf on a miss
     std::vector<Vec3> normal;
     std::vector<Vec3> albedo;
-    std::vector<int32_t> objectId;     // drawable index, -1 on a miss
+    std::vector<int32_t> objectId;  // drawable index, -1 on a miss
     std::vector<uint32_t> rays;
     std::vector<int32_t> recursion;
-    std::vector<float> mip;            // -1: no textured hit
-    std::vector<Vec3> objectColors;    // objectIdColor of every drawable, by index
-    RayCounts counts;                  // all rays of the pass
+    std::vector<float> mip;          // -1: no textured hit
+    std::vector<Vec3> objectColors;  // objectIdColor of every drawable, by index
+    RayCounts counts;                // all rays of the pass
     size_t index(int x, int y) const { return size_t(y) * size_t(width) + size_t(x); }
 };
 
 /// Re-traces every pixel of a settings.width x settings.height image on
 /// `pool`. Returns false when cancelled through `control` (unfinished tiles
 /// keep their miss values); `control.onTile` is called as tiles finish.
-bool computeAovs(const RenderScene& scene, const Accelerator& accel, const RenderSettings& settings,
-                 ThreadPool& pool, AovBuffers& out, const RenderControl& control = {});
+bool computeAovs(const RenderScene& scene, const Accelerator& accel, const RenderSettings& settings, ThreadPool& pool,
+                 AovBuffers& out, const RenderControl& control = {});
 
 /// The image of one AOV in the given encoding.
 Image aovImage(const AovBuffers& b, AovKind kind, AovEncoding encoding);

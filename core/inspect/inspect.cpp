@@ -1,10 +1,5 @@
 #include "core/inspect/inspect.h"
 
-#include "core/base/error.h"
-#include "core/base/image.h"
-#include "core/base/ray_offset.h"
-#include "core/base/thread_pool.h"
-
 #include <xmmintrin.h>
 
 #include <algorithm>
@@ -13,6 +8,11 @@
 #include <cstdlib>
 #include <iomanip>
 #include <sstream>
+
+#include "core/base/error.h"
+#include "core/base/image.h"
+#include "core/base/ray_offset.h"
+#include "core/base/thread_pool.h"
 
 namespace specula {
 
@@ -49,8 +49,10 @@ int RayTreeRecorder::beginRay(int parent, RayKind kind, const Ray& ray, Vec3 wei
     n.ray = ray;
     n.weight = weight;
     n.depthLeft = depthLeft;
-    if (parent >= 0) m_tree.nodes[size_t(parent)].children.push_back(n.id);
-    else m_tree.roots.push_back(n.id);
+    if (parent >= 0)
+        m_tree.nodes[size_t(parent)].children.push_back(n.id);
+    else
+        m_tree.roots.push_back(n.id);
     m_tree.nodes.push_back(std::move(n));
     return int(m_tree.nodes.size()) - 1;
 }
@@ -92,9 +94,13 @@ void RayTreeRecorder::light(int rayId, const LightTerm& term) {
     m_tree.nodes[size_t(rayId)].lights.push_back(std::move(r));
 }
 
-void RayTreeRecorder::local(int rayId, const LocalTerms& terms) { m_tree.nodes[size_t(rayId)].local = terms; }
+void RayTreeRecorder::local(int rayId, const LocalTerms& terms) {
+    m_tree.nodes[size_t(rayId)].local = terms;
+}
 
-void RayTreeRecorder::endRay(int rayId, Vec3 color) { m_tree.nodes[size_t(rayId)].color = color; }
+void RayTreeRecorder::endRay(int rayId, Vec3 color) {
+    m_tree.nodes[size_t(rayId)].color = color;
+}
 
 ShadowDiagnosis diagnoseShadowRay(const RenderScene& scene, const Accelerator& accel, const Ray& shadow,
                                   GlassShadows glassShadows) {
@@ -110,8 +116,8 @@ ShadowDiagnosis diagnoseShadowRay(const RenderScene& scene, const Accelerator& a
         Hit h;
         if (!accel.intersect(r, h)) break;
         const auto& tri = scene.triangles[h.prim];
-        SurfacePoint sp = surfacePoint(scene.positions[tri[0]], scene.positions[tri[1]], scene.positions[tri[2]],
-                                       h.u, h.v);
+        SurfacePoint sp =
+            surfacePoint(scene.positions[tri[0]], scene.positions[tri[1]], scene.positions[tri[2]], h.u, h.v);
         ShadowCrossing c;
         c.object = objectRef(scene, h.prim);
         c.point = sp.p;
@@ -165,8 +171,7 @@ private:
 
 }  // namespace
 
-RayTree inspectPixel(const RenderScene& scene, const Accelerator& accel, const RenderSettings& settings, int x,
-                     int y) {
+RayTree inspectPixel(const RenderScene& scene, const Accelerator& accel, const RenderSettings& settings, int x, int y) {
     if (x < 0 || y < 0 || x >= settings.width || y >= settings.height)
         throw Error("inspect: pixel " + std::to_string(x) + "," + std::to_string(y) + " lies outside the " +
                     std::to_string(settings.width) + "x" + std::to_string(settings.height) + " image");
@@ -206,8 +211,8 @@ std::vector<RaySegment> raySegments(const RayTree& tree, float missLength, float
         s.to = n.hit ? n.hit->point : n.ray.origin + unit * missLength;
         out.push_back(s);
         if (!n.hit) continue;
-        out.push_back({RaySegment::Type::Normal, n.hit->point, n.hit->point + n.hit->shadingNormal * normalLength,
-                       n.id, -1, false});
+        out.push_back({RaySegment::Type::Normal, n.hit->point, n.hit->point + n.hit->shadingNormal * normalLength, n.id,
+                       -1, false});
         for (size_t li = 0; li < n.lights.size(); ++li) {
             const LightRecord& l = n.lights[li];
             if (l.term.shadow == LightTerm::Shadow::NotTraced) continue;
@@ -221,7 +226,7 @@ std::vector<RaySegment> raySegments(const RayTree& tree, float missLength, float
                 sh.to = l.diagnosis.blocker->point;
             } else {
                 sh.type = l.term.shadow == LightTerm::Shadow::Blocked ? RaySegment::Type::ShadowBlocked
-                                                                       : RaySegment::Type::ShadowLit;
+                                                                      : RaySegment::Type::ShadowLit;
                 sh.to = std::isfinite(r.tfar) ? r.origin + r.dir * r.tfar : r.origin + normalize(r.dir) * missLength;
                 sh.miss = !std::isfinite(r.tfar);
             }
@@ -233,30 +238,42 @@ std::vector<RaySegment> raySegments(const RayTree& tree, float missLength, float
 
 const char* toString(RayKind k) {
     switch (k) {
-    case RayKind::Primary: return "primary";
-    case RayKind::Shadow: return "shadow";
-    case RayKind::Reflection: return "reflection";
-    case RayKind::Refraction: return "refraction";
+        case RayKind::Primary:
+            return "primary";
+        case RayKind::Shadow:
+            return "shadow";
+        case RayKind::Reflection:
+            return "reflection";
+        case RayKind::Refraction:
+            return "refraction";
     }
     return "?";
 }
 
 const char* toString(LightTerm::Shadow s) {
     switch (s) {
-    case LightTerm::Shadow::NotTraced: return "not-traced";
-    case LightTerm::Shadow::Lit: return "lit";
-    case LightTerm::Shadow::Blocked: return "blocked";
+        case LightTerm::Shadow::NotTraced:
+            return "not-traced";
+        case LightTerm::Shadow::Lit:
+            return "lit";
+        case LightTerm::Shadow::Blocked:
+            return "blocked";
     }
     return "?";
 }
 
 const char* toString(TexEnvMode m) {
     switch (m) {
-    case TexEnvMode::Modulate: return "modulate";
-    case TexEnvMode::Decal: return "decal";
-    case TexEnvMode::Blend: return "blend";
-    case TexEnvMode::Replace: return "replace";
-    case TexEnvMode::Add: return "add";
+        case TexEnvMode::Modulate:
+            return "modulate";
+        case TexEnvMode::Decal:
+            return "decal";
+        case TexEnvMode::Blend:
+            return "blend";
+        case TexEnvMode::Replace:
+            return "replace";
+        case TexEnvMode::Add:
+            return "add";
     }
     return "?";
 }
@@ -277,25 +294,41 @@ double tidy(float v) {
     *r.ptr = '\0';
     return std::strtod(buf, nullptr);
 }
-ojson arr(Vec2 v) { return ojson::array({tidy(v.x), tidy(v.y)}); }
-ojson arr(Vec3 v) { return ojson::array({tidy(v.x), tidy(v.y), tidy(v.z)}); }
-ojson arr(Vec4 v) { return ojson::array({tidy(v.x), tidy(v.y), tidy(v.z), tidy(v.w)}); }
-ojson rgb(Vec4 v) { return arr(v.xyz()); }
+ojson arr(Vec2 v) {
+    return ojson::array({tidy(v.x), tidy(v.y)});
+}
+ojson arr(Vec3 v) {
+    return ojson::array({tidy(v.x), tidy(v.y), tidy(v.z)});
+}
+ojson arr(Vec4 v) {
+    return ojson::array({tidy(v.x), tidy(v.y), tidy(v.z), tidy(v.w)});
+}
+ojson rgb(Vec4 v) {
+    return arr(v.xyz());
+}
 /// Unbounded parameters as null (JSON has no infinity).
-ojson num(float v) { return std::isfinite(v) ? ojson(tidy(v)) : ojson(nullptr); }
+ojson num(float v) {
+    return std::isfinite(v) ? ojson(tidy(v)) : ojson(nullptr);
+}
 
 ojson objectJson(const ObjectRef& o) {
-    return ojson{{"node_path", o.path},   {"names", o.names},
-                 {"drawable", o.drawable}, {"primitive_set", o.primitiveSet},
-                 {"primitive_index", o.primitiveIndex}, {"triangle", o.triangle}};
+    return ojson{{"node_path", o.path},
+                 {"names", o.names},
+                 {"drawable", o.drawable},
+                 {"primitive_set", o.primitiveSet},
+                 {"primitive_index", o.primitiveIndex},
+                 {"triangle", o.triangle}};
 }
 
 ojson materialJson(const HitRecord& h) {
     const Material& m = h.material;
     ojson tex = nullptr;
     if (m.texture >= 0)
-        tex = ojson{{"index", m.texture}, {"name", h.textureName}, {"format", h.textureFormat},
-                    {"base_format", toString(h.textureBase)}, {"tex_env", toString(m.texEnv)},
+        tex = ojson{{"index", m.texture},
+                    {"name", h.textureName},
+                    {"format", h.textureFormat},
+                    {"base_format", toString(h.textureBase)},
+                    {"tex_env", toString(m.texEnv)},
                     {"tex_env_color", arr(m.texEnvColor)}};
     return ojson{{"index", h.materialIndex},
                  {"lighting", m.lighting},
@@ -374,8 +407,10 @@ ojson lightJson(const LightRecord& l) {
 }
 
 ojson localJson(const LocalTerms& t) {
-    return ojson{{"emission", rgb(t.emission)}, {"global_ambient", rgb(t.globalAmbient)},
-                 {"lit", arr(t.lit)},           {"textured", t.textured},
+    return ojson{{"emission", rgb(t.emission)},
+                 {"global_ambient", rgb(t.globalAmbient)},
+                 {"lit", arr(t.lit)},
+                 {"textured", t.textured},
                  {"texel", t.textured ? arr(t.texel) : ojson(nullptr)},
                  {"lod", t.textured ? num(t.lod) : ojson(nullptr)},
                  {"footprint", t.textured ? num(t.footprint) : ojson(nullptr)},
@@ -407,20 +442,26 @@ nlohmann::ordered_json rayTreeJson(const RayTree& tree) {
     const RayCounts& c = tree.counts;
     const RenderSettings& s = tree.settings;
     ojson j{{"scene", tree.sceneName},
-                 {"pixel", ojson::array({tree.x, tree.y})},
-                 {"color", arr(tree.color)},
-                 {"color8", ojson::array({toByte(tree.color.x), toByte(tree.color.y), toByte(tree.color.z)})},
-                 {"settings",
-                  ojson{{"width", s.width}, {"height", s.height}, {"depth", s.depth},
-                        {"specular", toString(s.specular)}, {"mip", toString(s.mip)}, {"accel", toString(s.accel)},
-                        {"spp", s.spp}, {"headlight", s.headlight}}},
-                 {"rays",
-                  ojson{{"primary", c.primary}, {"shadow", c.shadow}, {"reflection", c.reflection},
-                        {"refraction", c.refraction}, {"total", c.total()}}},
-                 {"generations", tree.generations()},
-                 {"background", arr(tree.background)},
-                 {"origin", ojson::array({tree.origin.x, tree.origin.y, tree.origin.z})},
-                 {"ray", tree.roots.empty() ? ojson(nullptr) : nodeJson(tree, tree.root())}};
+            {"pixel", ojson::array({tree.x, tree.y})},
+            {"color", arr(tree.color)},
+            {"color8", ojson::array({toByte(tree.color.x), toByte(tree.color.y), toByte(tree.color.z)})},
+            {"settings", ojson{{"width", s.width},
+                               {"height", s.height},
+                               {"depth", s.depth},
+                               {"specular", toString(s.specular)},
+                               {"mip", toString(s.mip)},
+                               {"accel", toString(s.accel)},
+                               {"spp", s.spp},
+                               {"headlight", s.headlight}}},
+            {"rays", ojson{{"primary", c.primary},
+                           {"shadow", c.shadow},
+                           {"reflection", c.reflection},
+                           {"refraction", c.refraction},
+                           {"total", c.total()}}},
+            {"generations", tree.generations()},
+            {"background", arr(tree.background)},
+            {"origin", ojson::array({tree.origin.x, tree.origin.y, tree.origin.z})},
+            {"ray", tree.roots.empty() ? ojson(nullptr) : nodeJson(tree, tree.root())}};
     if (tree.roots.size() > 1) {
         ojson samples = ojson::array();
         for (int r : tree.roots) samples.push_back(nodeJson(tree, tree.nodes[size_t(r)]));
@@ -439,9 +480,15 @@ std::string fmt(float v) {
     o << std::setprecision(4) << v;
     return o.str();
 }
-std::string fmt(Vec2 v) { return "(" + fmt(v.x) + ", " + fmt(v.y) + ")"; }
-std::string fmt(Vec3 v) { return "(" + fmt(v.x) + ", " + fmt(v.y) + ", " + fmt(v.z) + ")"; }
-std::string fmtRgb(Vec4 v) { return fmt(v.xyz()); }
+std::string fmt(Vec2 v) {
+    return "(" + fmt(v.x) + ", " + fmt(v.y) + ")";
+}
+std::string fmt(Vec3 v) {
+    return "(" + fmt(v.x) + ", " + fmt(v.y) + ", " + fmt(v.z) + ")";
+}
+std::string fmtRgb(Vec4 v) {
+    return fmt(v.xyz());
+}
 
 void nodeText(const RayTree& tree, const RayNode& n, const std::string& pad, std::ostringstream& o) {
     o << pad << toString(n.kind);
@@ -490,7 +537,8 @@ void nodeText(const RayTree& tree, const RayNode& n, const std::string& pad, std
                           : "; passed through " + c.object.path + " (castShadow 0)");
         if (t.shadow != LightTerm::Shadow::NotTraced && !d.agreesWithTracer)
             o << "  [diagnostic walk disagrees with the tracer's verdict]";
-        o << "\n" << in << "  ambient " << fmtRgb(t.ambient) << "  diffuse " << fmtRgb(t.diffuse) << "  specular "
+        o << "\n"
+          << in << "  ambient " << fmtRgb(t.ambient) << "  diffuse " << fmtRgb(t.diffuse) << "  specular "
           << fmtRgb(t.specular) << "\n";
     }
     if (n.local) {

@@ -14,26 +14,25 @@
 /// A RayTree is plain data that owns copies of everything it shows (names,
 /// materials), so it stays valid after the scene it was traced on is gone —
 /// the GUI keeps one pinned across re-renders.
-#include "core/accel/accelerator.h"
-#include "core/scene/scene.h"
-#include "core/render/settings.h"
-#include "core/render/tracer.h"
-
 #include <nlohmann/json.hpp>
-
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "core/accel/accelerator.h"
+#include "core/render/settings.h"
+#include "core/render/tracer.h"
+#include "core/scene/scene.h"
 
 namespace specula {
 
 /// A render triangle resolved to the OSG object it came from.
 struct ObjectRef {
-    uint32_t triangle = 0;        // index into RenderScene::triangles
-    uint32_t drawable = 0;        // index into RenderScene::drawables
-    uint32_t primitiveSet = 0;    // osg::PrimitiveSet index within the geometry
-    uint32_t primitiveIndex = 0;  // triangle ordinal within the drawable
-    std::string path;             // DrawableRecord::pathString, "root/room/floor[Geometry]"
+    uint32_t triangle = 0;           // index into RenderScene::triangles
+    uint32_t drawable = 0;           // index into RenderScene::drawables
+    uint32_t primitiveSet = 0;       // osg::PrimitiveSet index within the geometry
+    uint32_t primitiveIndex = 0;     // triangle ordinal within the drawable
+    std::string path;                // DrawableRecord::pathString, "root/room/floor[Geometry]"
     std::vector<std::string> names;  // the node names along the path, root first ("[Class]" where unnamed)
 };
 
@@ -42,26 +41,26 @@ ObjectRef objectRef(const RenderScene& scene, uint32_t triangle);
 /// One surface hit as the tracer interpreted it (Tracer::surfaceHit).
 struct HitRecord {
     ObjectRef object;
-    float t = 0;                  // ray parameter (units of |direction|)
-    float u = 0, v = 0;           // barycentrics of vertices 1 and 2; vertex 0 has 1 - u - v
+    float t = 0;         // ray parameter (units of |direction|)
+    float u = 0, v = 0;  // barycentrics of vertices 1 and 2; vertex 0 has 1 - u - v
     Vec3 point, geometricNormal, shadingNormal;
     bool frontFace = true;
     Vec2 uv;
     Vec4 vertexColor;
     uint32_t materialIndex = 0;
-    Material material;            // a copy of RenderScene::materials[materialIndex]
-    std::string textureName;      // empty when untextured
-    std::string textureFormat;    // Texture::format ("RGB8", "L8", ...)
+    Material material;                          // a copy of RenderScene::materials[materialIndex]
+    std::string textureName;                    // empty when untextured
+    std::string textureFormat;                  // Texture::format ("RGB8", "L8", ...)
     BaseFormat textureBase = BaseFormat::RGBA;  // GL base format, which the TexEnv table depends on
 };
 
 /// One crossing of a shadow ray with a surface, found by the diagnostic walk.
 struct ShadowCrossing {
     ObjectRef object;
-    float t = 0;                  // parameter along the recorded shadow ray
+    float t = 0;  // parameter along the recorded shadow ray
     Vec3 point;
-    bool tints = false;           // a dielectric crossed with --shadow-through-glass tinted (or, as a
-                                  // blocker, glass whose transmission brought the light to zero)
+    bool tints = false;  // a dielectric crossed with --shadow-through-glass tinted (or, as a
+                         // blocker, glass whose transmission brought the light to zero)
 };
 
 /// What lies along one shadow ray. The lit/blocked verdict is the tracer's
@@ -76,37 +75,37 @@ struct ShadowDiagnosis {
 };
 
 struct LightRecord {
-    LightTerm term;               // exactly as the tracer reported it
-    std::string name;             // Light::name
+    LightTerm term;    // exactly as the tracer reported it
+    std::string name;  // Light::name
     int lightNum = 0;
     bool directional = false, spot = false, headlight = false;
-    ShadowDiagnosis diagnosis;    // meaningful when term.shadow != NotTraced
+    ShadowDiagnosis diagnosis;  // meaningful when term.shadow != NotTraced
 };
 
 struct RayNode {
     int id = 0, parent = -1;
     RayKind kind = RayKind::Primary;
     Ray ray;
-    Vec3 weight{1, 1, 1};         // factor of this ray's colour in its parent's colour
-    int depthLeft = 0;            // bounces still allowed after this ray's hit
-    std::optional<HitRecord> hit;  // empty on a miss
-    std::vector<LightRecord> lights;   // one per scene light, in RenderScene::lights order
-    std::optional<LocalTerms> local;   // the local shading at the hit
-    Vec3 color;                   // what the ray returned (background on a miss)
-    std::vector<int> children;    // ids of the secondary rays spawned at the hit
+    Vec3 weight{1, 1, 1};             // factor of this ray's colour in its parent's colour
+    int depthLeft = 0;                // bounces still allowed after this ray's hit
+    std::optional<HitRecord> hit;     // empty on a miss
+    std::vector<LightRecord> lights;  // one per scene light, in RenderScene::lights order
+    std::optional<LocalTerms> local;  // the local shading at the hit
+    Vec3 color;                       // what the ray returned (background on a miss)
+    std::vector<int> children;        // ids of the secondary rays spawned at the hit
 };
 
 struct RayTree {
     int x = 0, y = 0;
-    Vec3 color;                   // Tracer::tracePixel's result, unclamped
-    RayCounts counts;             // rays the tracer counted for this pixel
+    Vec3 color;        // Tracer::tracePixel's result, unclamped
+    RayCounts counts;  // rays the tracer counted for this pixel
     Vec3 background;
     std::string sceneName;
     /// World position of the scene frame (RenderScene::origin): every point
     /// in the tree is in the scene frame, world = point + origin.
     Vec3d origin;
     RenderSettings settings;
-    std::vector<RayNode> nodes;   // every ray; parents precede children
+    std::vector<RayNode> nodes;  // every ray; parents precede children
     /// The primary rays, one per sample (RenderSettings::spp), each with
     /// weight 1/spp; the pixel's colour is the sum of weight x colour.
     std::vector<int> roots;
@@ -141,16 +140,15 @@ ShadowDiagnosis diagnoseShadowRay(const RenderScene& scene, const Accelerator& a
 /// Re-traces pixel (x, y), y = 0 the top row, exactly as a render with
 /// `settings` would (same Tracer, same FTZ/DAZ mode as the render workers).
 /// Throws specula::Error when the pixel lies outside the image.
-RayTree inspectPixel(const RenderScene& scene, const Accelerator& accel, const RenderSettings& settings, int x,
-                     int y);
+RayTree inspectPixel(const RenderScene& scene, const Accelerator& accel, const RenderSettings& settings, int x, int y);
 
 /// One line segment of a RayTree for drawing over the scene (the GL viewport).
 struct RaySegment {
     enum class Type { Primary, Reflection, Refraction, ShadowLit, ShadowBlocked, Normal };
     Type type = Type::Primary;
     Vec3 from, to;
-    int ray = -1;    // RayNode id: the ray itself, or the ray whose hit owns the shadow ray / normal
-    int light = -1;  // for shadow segments, the index into RayNode::lights
+    int ray = -1;       // RayNode id: the ray itself, or the ray whose hit owns the shadow ray / normal
+    int light = -1;     // for shadow segments, the index into RayNode::lights
     bool miss = false;  // a ray that hit nothing, cut at `missLength`
 };
 
@@ -160,7 +158,7 @@ struct RaySegment {
 /// normals at hits) are `normalLength` long.
 std::vector<RaySegment> raySegments(const RayTree& tree, float missLength, float normalLength);
 
-const char* toString(RayKind k);  // "primary", "shadow", "reflection", "refraction"
+const char* toString(RayKind k);            // "primary", "shadow", "reflection", "refraction"
 const char* toString(LightTerm::Shadow s);  // "not-traced", "lit", "blocked"
 const char* toString(TexEnvMode m);         // "modulate", "decal", "blend", "replace", "add"
 

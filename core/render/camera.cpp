@@ -6,7 +6,9 @@ namespace specula {
 
 namespace {
 constexpr float kPi = 3.14159265358979323846f;
-float radians(float deg) { return deg * kPi / 180.f; }
+float radians(float deg) {
+    return deg * kPi / 180.f;
+}
 }  // namespace
 
 PinholeCamera::PinholeCamera(const CameraDef& def, int width, int height)

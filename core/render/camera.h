@@ -21,7 +21,11 @@ public:
     /// The spread angle of one pixel (for ray cones): 2 tan(fovy/2) / height.
     float pixelSpread() const { return m_pixelSpread; }
     /// The world-space view matrix, row-major, that maps world to eye space.
-    void viewBasis(Vec3& right, Vec3& up, Vec3& back) const { right = m_right; up = m_up; back = -m_forward; }
+    void viewBasis(Vec3& right, Vec3& up, Vec3& back) const {
+        right = m_right;
+        up = m_up;
+        back = -m_forward;
+    }
 
 private:
     Vec3 m_eye, m_forward, m_right, m_up;

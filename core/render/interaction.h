@@ -4,11 +4,11 @@
 /// refraction and the dielectric's reflection all start here, so the origin
 /// offset that keeps a ray off the surface it leaves (core/base/ray_offset.h)
 /// is applied in exactly one place.
+#include <cstdint>
+
 #include "core/accel/accelerator.h"
 #include "core/base/ray_offset.h"
 #include "core/scene/scene.h"
-
-#include <cstdint>
 
 namespace specula {
 
@@ -17,11 +17,11 @@ struct SurfaceHit {
     uint32_t prim = 0;
     const Material* material = nullptr;
     SurfacePoint point;
-    Vec3 ng;        // unit geometric normal, (v1-v0)x(v2-v0) orientation
-    Vec3 n;         // unit shading normal (interpolated; Ng where that is degenerate)
+    Vec3 ng;                // unit geometric normal, (v1-v0)x(v2-v0) orientation
+    Vec3 n;                 // unit shading normal (interpolated; Ng where that is degenerate)
     bool frontFace = true;  // the ray arrived on the side Ng points to (GL's CCW front)
     Vec2 uv;
-    Vec4 color;     // interpolated geometry colour
+    Vec4 color;  // interpolated geometry colour
     float u = 0, v = 0, t = 0;
 };
 

@@ -1,12 +1,12 @@
 #include "core/render/preset.h"
 
-#include "core/base/error.h"
-
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
+
+#include "core/base/error.h"
 
 #ifndef SPECULA_BUNDLED_PRESETS
 #define SPECULA_BUNDLED_PRESETS "presets"
@@ -19,7 +19,9 @@ using nlohmann::json;
 
 namespace {
 
-const char* typeName(const json& v) { return v.type_name(); }
+const char* typeName(const json& v) {
+    return v.type_name();
+}
 
 struct Reader {
     const std::string& source;
@@ -65,32 +67,54 @@ void applyPresetJson(const json& j, const std::string& source, RenderSettings& s
     Reader r{source};
     RenderSettings out = s;
     for (const auto& [key, v] : j.items()) {
-        if (key == "width") out.width = int(r.integer(v, key, 1, kMaxImageSide));
-        else if (key == "height") out.height = int(r.integer(v, key, 1, kMaxImageSide));
-        else if (key == "depth") out.depth = int(r.integer(v, key, 0, kMaxDepth));
-        else if (key == "threads") out.threads = int(r.integer(v, key, 0, kMaxThreads));
-        else if (key == "spp") out.spp = int(r.integer(v, key, 1, kMaxSpp));
-        else if (key == "tile_size") out.tileSize = int(r.integer(v, key, 1, 1024));
-        else if (key == "accel") out.accel = parseAccel(r.string(v, key), r.at(key));
-        else if (key == "mip") out.mip = parseMip(r.string(v, key), r.at(key));
-        else if (key == "specular") out.specular = parseSpecular(r.string(v, key), r.at(key));
-        else if (key == "fresnel") out.fresnel = parseFresnel(r.string(v, key), r.at(key));
-        else if (key == "shadow_through_glass") out.glassShadows = parseGlassShadows(r.string(v, key), r.at(key));
-        else if (key == "headlight") out.headlight = r.boolean(v, key);
-        else if (key == "cull_exact") out.cullExact = r.boolean(v, key);
-        else if (key == "cull_spot_cone") out.cullSpotCone = r.boolean(v, key);
-        else if (key == "cull_back_facing") out.cullBackFacing = r.boolean(v, key);
-        else if (key == "cull_threshold") out.cullThreshold = r.number(v, key);
-        else if (key == "description") r.string(v, key);
+        if (key == "width")
+            out.width = int(r.integer(v, key, 1, kMaxImageSide));
+        else if (key == "height")
+            out.height = int(r.integer(v, key, 1, kMaxImageSide));
+        else if (key == "depth")
+            out.depth = int(r.integer(v, key, 0, kMaxDepth));
+        else if (key == "threads")
+            out.threads = int(r.integer(v, key, 0, kMaxThreads));
+        else if (key == "spp")
+            out.spp = int(r.integer(v, key, 1, kMaxSpp));
+        else if (key == "tile_size")
+            out.tileSize = int(r.integer(v, key, 1, 1024));
+        else if (key == "accel")
+            out.accel = parseAccel(r.string(v, key), r.at(key));
+        else if (key == "mip")
+            out.mip = parseMip(r.string(v, key), r.at(key));
+        else if (key == "specular")
+            out.specular = parseSpecular(r.string(v, key), r.at(key));
+        else if (key == "fresnel")
+            out.fresnel = parseFresnel(r.string(v, key), r.at(key));
+        else if (key == "shadow_through_glass")
+            out.glassShadows = parseGlassShadows(r.string(v, key), r.at(key));
+        else if (key == "headlight")
+            out.headlight = r.boolean(v, key);
+        else if (key == "cull_exact")
+            out.cullExact = r.boolean(v, key);
+        else if (key == "cull_spot_cone")
+            out.cullSpotCone = r.boolean(v, key);
+        else if (key == "cull_back_facing")
+            out.cullBackFacing = r.boolean(v, key);
+        else if (key == "cull_threshold")
+            out.cullThreshold = r.number(v, key);
+        else if (key == "description")
+            r.string(v, key);
         else if (key == "camera") {
             if (!v.is_object()) throw Error(r.at(key) + ": expected an object {eye, center, up, fovy}");
             for (const auto& [ck, cv] : v.items()) {
                 std::string k = "camera." + ck;
-                if (ck == "eye") out.camera.eye = r.point(cv, k);
-                else if (ck == "center") out.camera.center = r.point(cv, k);
-                else if (ck == "up") out.camera.up = r.vec3(cv, k);
-                else if (ck == "fovy") out.camera.fovyDeg = r.number(cv, k);
-                else throw Error(r.at(k) + ": unknown key (expected eye, center, up, fovy)");
+                if (ck == "eye")
+                    out.camera.eye = r.point(cv, k);
+                else if (ck == "center")
+                    out.camera.center = r.point(cv, k);
+                else if (ck == "up")
+                    out.camera.up = r.vec3(cv, k);
+                else if (ck == "fovy")
+                    out.camera.fovyDeg = r.number(cv, k);
+                else
+                    throw Error(r.at(k) + ": unknown key (expected eye, center, up, fovy)");
             }
         } else {
             throw Error(r.at(key) + ": unknown key");
@@ -140,7 +164,9 @@ std::string userPresetDir() {
     return std::string(home ? home : ".") + "/.config/specula/presets";
 }
 
-std::vector<std::string> presetSearchPath() { return {userPresetDir(), SPECULA_BUNDLED_PRESETS}; }
+std::vector<std::string> presetSearchPath() {
+    return {userPresetDir(), SPECULA_BUNDLED_PRESETS};
+}
 
 std::string resolvePreset(const std::string& nameOrFile) {
     bool isFile = nameOrFile.find('/') != std::string::npos ||

@@ -1,11 +1,11 @@
 #include "core/render/renderer.h"
 
-#include "core/base/error.h"
-#include "core/scene/loader.h"
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+
+#include "core/base/error.h"
+#include "core/scene/loader.h"
 
 namespace specula {
 
@@ -33,7 +33,9 @@ bool renderImage(const Tracer& tracer, ThreadPool& pool, int tileSize, Image& ou
                  const RenderControl& control) {
     std::vector<TileRect> tiles = centreFirstTiles(out.width, out.height, tileSize);
     // Per-worker counters, padded apart so workers do not share cache lines.
-    struct alignas(64) Counter { RayCounts c; };
+    struct alignas(64) Counter {
+        RayCounts c;
+    };
     std::vector<Counter> perWorker(size_t(pool.size()));
     std::atomic<bool> stopped{false};
     pool.parallelFor(tiles.size(), [&](size_t i, int worker) {

@@ -3,24 +3,24 @@
 /// thesis reports (docs/performance.md): load (osgDB), prepare (extraction: triangles, lights,
 /// mirrors, textures), build (the accelerator), render (all rays, in tiles
 /// on the thread pool, centre first).
-#include "core/accel/accelerator.h"
-#include "core/scene/extract.h"
-#include "core/base/image.h"
-#include "core/scene/scene.h"
-#include "core/render/settings.h"
-#include "core/base/thread_pool.h"
-#include "core/render/tracer.h"
-
 #include <atomic>
 #include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "core/accel/accelerator.h"
+#include "core/base/image.h"
+#include "core/base/thread_pool.h"
+#include "core/render/settings.h"
+#include "core/render/tracer.h"
+#include "core/scene/extract.h"
+#include "core/scene/scene.h"
+
 namespace specula {
 
 struct StageTimes {
-    double load = 0, prepare = 0, build = 0, render = 0;  // seconds
+    double load = 0, prepare = 0, build = 0, render = 0;       // seconds
     double total() const { return prepare + build + render; }  // as the thesis counts it
 };
 
@@ -32,7 +32,7 @@ struct TileRect {
 std::vector<TileRect> centreFirstTiles(int width, int height, int tileSize);
 
 struct RenderControl {
-    const std::atomic<bool>* cancel = nullptr;             // checked between tiles
+    const std::atomic<bool>* cancel = nullptr;                // checked between tiles
     std::function<void(const TileRect&, int worker)> onTile;  // called on the worker when a tile is done
 };
 

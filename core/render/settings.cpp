@@ -1,8 +1,8 @@
 #include "core/render/settings.h"
 
-#include "core/base/error.h"
-
 #include <cmath>
+
+#include "core/base/error.h"
 
 namespace specula {
 

@@ -6,10 +6,10 @@
 namespace specula {
 
 struct RenderSettings {
-    int width = 510;   // the thesis's resolution
+    int width = 510;  // the thesis's resolution
     int height = 302;
-    int depth = 2;     // bounces after the primary hit (the thesis's default)
-    int threads = 0;   // 0: all hardware threads
+    int depth = 2;    // bounces after the primary hit (the thesis's default)
+    int threads = 0;  // 0: all hardware threads
     SpecularModel specular = SpecularModel::Phong;
     AccelKind accel = AccelKind::Embree;
     MipMode mip = MipMode::Off;

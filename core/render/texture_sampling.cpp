@@ -1,9 +1,9 @@
 #include "core/render/texture_sampling.h"
 
-#include "core/render/interaction.h"
-
 #include <algorithm>
 #include <cmath>
+
+#include "core/render/interaction.h"
 
 namespace specula {
 
@@ -41,7 +41,9 @@ TriangleTexels measure(const RenderScene& scene, uint32_t prim, const Texture& t
     return m;
 }
 
-float absCos(const TriangleTexels& m, Vec3 rayDir) { return std::max(std::fabs(dot(rayDir, m.n)), kMinCos); }
+float absCos(const TriangleTexels& m, Vec3 rayDir) {
+    return std::max(std::fabs(dot(rayDir, m.n)), kMinCos);
+}
 
 /// The ray-cone lambda of the header comment.
 float isotropicLambda(const TriangleTexels& m, float coneWidth, Vec3 rayDir) {
@@ -108,16 +110,17 @@ Vec4 sampleTexture(const RenderScene& scene, const SurfaceHit& sh, float coneWid
     out.footprint = coneWidth;
 
     switch (mode) {
-    case MipMode::Off:
-        out.lod = isotropicLambda(m, coneWidth, rayDir);
-        return tex.sample(sh.uv, out.lod, tex.minFilter, MipFilter::None, &out.level);
-    case MipMode::Nearest:
-        out.lod = isotropicLambda(m, coneWidth, rayDir);
-        return tex.sample(sh.uv, out.lod, tex.minFilter, MipFilter::Nearest, &out.level);
-    case MipMode::Trilinear:
-        out.lod = isotropicLambda(m, coneWidth, rayDir);
-        return tex.sample(sh.uv, out.lod, Filter::Linear, MipFilter::Linear, &out.level);
-    case MipMode::Aniso: break;
+        case MipMode::Off:
+            out.lod = isotropicLambda(m, coneWidth, rayDir);
+            return tex.sample(sh.uv, out.lod, tex.minFilter, MipFilter::None, &out.level);
+        case MipMode::Nearest:
+            out.lod = isotropicLambda(m, coneWidth, rayDir);
+            return tex.sample(sh.uv, out.lod, tex.minFilter, MipFilter::Nearest, &out.level);
+        case MipMode::Trilinear:
+            out.lod = isotropicLambda(m, coneWidth, rayDir);
+            return tex.sample(sh.uv, out.lod, Filter::Linear, MipFilter::Linear, &out.level);
+        case MipMode::Aniso:
+            break;
     }
 
     const Ellipse el = footprintEllipse(m, coneWidth, rayDir, tex);
@@ -151,28 +154,34 @@ Vec4 applyTexEnv(TexEnvMode mode, BaseFormat base, Vec4 cf, Vec4 ct, Vec4 cc) {
     Vec3 cv = f;
     float av = af;
     switch (mode) {
-    case TexEnvMode::Replace:
-        if (hasColor) cv = t;
-        if (hasAlpha) av = at;
-        break;
-    case TexEnvMode::Modulate:
-        if (hasColor) cv = f * t;
-        if (hasAlpha) av = af * at;
-        break;
-    case TexEnvMode::Decal:
-        if (base == BaseFormat::RGB) cv = t;
-        else if (base == BaseFormat::RGBA) cv = f * (1.f - at) + t * at;
-        break;  // alpha is Af for every format
-    case TexEnvMode::Blend:
-        if (hasColor) cv = f * (Vec3(1.f) - t) + c * t;
-        if (base == BaseFormat::Intensity) av = af * (1.f - at) + ac * at;
-        else if (hasAlpha) av = af * at;
-        break;
-    case TexEnvMode::Add:
-        if (hasColor) cv = clamp01(f + t);
-        if (base == BaseFormat::Intensity) av = std::min(af + at, 1.f);
-        else if (hasAlpha) av = af * at;
-        break;
+        case TexEnvMode::Replace:
+            if (hasColor) cv = t;
+            if (hasAlpha) av = at;
+            break;
+        case TexEnvMode::Modulate:
+            if (hasColor) cv = f * t;
+            if (hasAlpha) av = af * at;
+            break;
+        case TexEnvMode::Decal:
+            if (base == BaseFormat::RGB)
+                cv = t;
+            else if (base == BaseFormat::RGBA)
+                cv = f * (1.f - at) + t * at;
+            break;  // alpha is Af for every format
+        case TexEnvMode::Blend:
+            if (hasColor) cv = f * (Vec3(1.f) - t) + c * t;
+            if (base == BaseFormat::Intensity)
+                av = af * (1.f - at) + ac * at;
+            else if (hasAlpha)
+                av = af * at;
+            break;
+        case TexEnvMode::Add:
+            if (hasColor) cv = clamp01(f + t);
+            if (base == BaseFormat::Intensity)
+                av = std::min(af + at, 1.f);
+            else if (hasAlpha)
+                av = af * at;
+            break;
     }
     return {cv, av};
 }

@@ -46,8 +46,8 @@
 /// whose min filter is not mip-mapped: the flag chooses the filtering for the
 /// whole render, so its cost and look can be compared. The texture's LOD
 /// bias and min/max LOD apply in every mode.
-#include "core/scene/scene.h"
 #include "core/render/settings.h"
+#include "core/scene/scene.h"
 
 namespace specula {
 

@@ -1,10 +1,10 @@
 #include "core/render/tracer.h"
 
-#include "core/render/texture_sampling.h"
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
+
+#include "core/render/texture_sampling.h"
 
 namespace specula {
 
@@ -42,12 +42,24 @@ float glPow(float base, float e) {
 /// The geometry colour replaces the material component its ColorMode names.
 MaterialSide applyColorMode(MaterialSide s, ColorMode mode, Vec4 c) {
     switch (mode) {
-    case ColorMode::Ambient: s.ambient = c; break;
-    case ColorMode::Diffuse: s.diffuse = c; break;
-    case ColorMode::Specular: s.specular = c; break;
-    case ColorMode::Emission: s.emission = c; break;
-    case ColorMode::AmbientAndDiffuse: s.ambient = c; s.diffuse = c; break;
-    case ColorMode::Off: break;
+        case ColorMode::Ambient:
+            s.ambient = c;
+            break;
+        case ColorMode::Diffuse:
+            s.diffuse = c;
+            break;
+        case ColorMode::Specular:
+            s.specular = c;
+            break;
+        case ColorMode::Emission:
+            s.emission = c;
+            break;
+        case ColorMode::AmbientAndDiffuse:
+            s.ambient = c;
+            s.diffuse = c;
+            break;
+        case ColorMode::Off:
+            break;
     }
     return s;
 }
@@ -124,7 +136,9 @@ bool refractDirection(Vec3 d, Vec3 n, float eta, Vec3& out) {
 }
 
 Tracer::Tracer(const RenderScene& scene, const Accelerator& accel, const RenderSettings& settings)
-    : m_scene(scene), m_accel(accel), m_settings(settings),
+    : m_scene(scene),
+      m_accel(accel),
+      m_settings(settings),
       m_camera(scene.camera, settings.width, settings.height),
       m_tintedGlassShadows(settings.glassShadows == GlassShadows::Tinted && scene.features.dielectrics) {}
 
@@ -139,12 +153,14 @@ Vec3 Tracer::shadowTransmission(const Ray& shadow, RayCounts& counts) const {
         Hit h;
         if (!m_accel.intersect(r, h)) return t;
         const Material& m = m_scene.materials[m_scene.triangleMaterial[h.prim]];
-        if (m.refractiveIndex > 0.f) t = t * m.transmissive;
-        else if (m.castShadow) return Vec3(0.f);
+        if (m.refractiveIndex > 0.f)
+            t = t * m.transmissive;
+        else if (m.castShadow)
+            return Vec3(0.f);
         if (maxComponent(t) <= 0.f) return t;
         const auto& tri = m_scene.triangles[h.prim];
-        SurfacePoint sp = surfacePoint(m_scene.positions[tri[0]], m_scene.positions[tri[1]],
-                                       m_scene.positions[tri[2]], h.u, h.v);
+        SurfacePoint sp =
+            surfacePoint(m_scene.positions[tri[0]], m_scene.positions[tri[1]], m_scene.positions[tri[2]], h.u, h.v);
         Vec3 o = offsetRayOrigin(sp, m_scene.geometricNormal(h.prim), r.dir);
         // Keep the far end fixed: the light is at origin + tfar * dir.
         Vec3 end = r.origin + r.dir * r.tfar;
@@ -184,8 +200,8 @@ SurfaceHit Tracer::surfaceHit(const Ray& ray, const Hit& hit) const {
     return sh;
 }
 
-Vec3 Tracer::shadeLocal(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, RayCounts& counts,
-                        TraceRecorder* rec, int recId) const {
+Vec3 Tracer::shadeLocal(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, RayCounts& counts, TraceRecorder* rec,
+                        int recId) const {
     // One source, two instantiations: the render's drops the inspector's
     // bookkeeping at compile time, the inspector's records every step.
     return rec ? shadeLocalImpl<true>(sh, viewDir, coneWidth, counts, rec, recId)
@@ -209,8 +225,8 @@ inline LightGeometry lightGeometry(const Light& light, Vec3 p, Vec3 n) {
         Vec3 toLight = light.position - p;
         float dist = length(toLight);
         g.l = dist > 0 ? toLight * (1.f / dist) : n;
-        float denom = light.constantAttenuation + light.linearAttenuation * dist +
-                      light.quadraticAttenuation * dist * dist;
+        float denom =
+            light.constantAttenuation + light.linearAttenuation * dist + light.quadraticAttenuation * dist * dist;
         // All coefficients zero would divide by zero in GL; treat as no attenuation.
         g.att = denom > 0.f ? 1.f / denom : 1.f;
     }
@@ -326,8 +342,8 @@ void Tracer::shadeLight(const SurfaceHit& sh, const MaterialSide& side, Vec3 n, 
 }
 
 template <bool kRecord>
-Vec3 Tracer::shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, RayCounts& counts,
-                            TraceRecorder* rec, int recId) const {
+Vec3 Tracer::shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, RayCounts& counts, TraceRecorder* rec,
+                            int recId) const {
     const Material& mat = *sh.material;
     Vec4 primary, secondary{0, 0, 0, 0};
     LocalTerms terms;
@@ -365,7 +381,8 @@ Vec3 Tracer::shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth,
     terms.lit = primary;
     if (mat.texture >= 0) {
         TextureLookupInfo info;
-        Vec4 texel = sampleTexture(m_scene, sh, coneWidth, normalize(viewDir), m_settings.mip, kRecord ? &info : nullptr);
+        Vec4 texel =
+            sampleTexture(m_scene, sh, coneWidth, normalize(viewDir), m_settings.mip, kRecord ? &info : nullptr);
         primary = clamp01(
             applyTexEnv(mat.texEnv, m_scene.textures[size_t(mat.texture)].baseFormat, primary, texel, mat.texEnvColor));
         if constexpr (kRecord) {
@@ -384,8 +401,8 @@ Vec3 Tracer::shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth,
     return c;
 }
 
-Vec3 Tracer::trace(const Ray& ray, const RayCone& cone, int depth, RayCounts& counts, TraceRecorder* rec,
-                   int recId, const MediumStack& media) const {
+Vec3 Tracer::trace(const Ray& ray, const RayCone& cone, int depth, RayCounts& counts, TraceRecorder* rec, int recId,
+                   const MediumStack& media) const {
     Hit hit;
     bool found = m_accel.intersect(ray, hit);
     return shade(ray, found, hit, cone, depth, counts, rec, recId, media);
@@ -508,8 +525,10 @@ void Tracer::primaryPacket(int y, int j0, Ray* rays, Hit* hits, bool* found, int
     count = std::min(Accelerator::kPacket, m_settings.width * n - j0);
     for (int i = 0; i < count; ++i) {
         const int j = j0 + i;  // no division in the common one-sample case
-        if (n == 1) sampleRay(j, y, 0, 1, rays[i]);
-        else sampleRay(j / n, y, j % n, n, rays[i]);
+        if (n == 1)
+            sampleRay(j, y, 0, 1, rays[i]);
+        else
+            sampleRay(j / n, y, j % n, n, rays[i]);
     }
     m_accel.intersectPacket(rays, hits, found, count);
 }
@@ -532,9 +551,9 @@ void Tracer::traceSpan(int x0, int x1, int y, Vec3* out, RayCounts& counts) cons
         counts.primary += uint64_t(iEnd - iBegin);
         if (n == 1) {  // one sample a pixel: no divisions, and the sky without a call
             for (int i = iBegin; i < iEnd; ++i)
-                out[p0 + i - x0] = found[i] ? shade(rays[i], true, hits[i], cone, m_settings.depth, counts, nullptr,
-                                                    -1, MediumStack())
-                                            : m_scene.background;
+                out[p0 + i - x0] =
+                    found[i] ? shade(rays[i], true, hits[i], cone, m_settings.depth, counts, nullptr, -1, MediumStack())
+                             : m_scene.background;
             continue;
         }
         for (int i = iBegin; i < iEnd; ++i) {

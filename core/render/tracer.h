@@ -2,13 +2,13 @@
 /// The Whitted tracer (docs/rendering-model.md, sections 3-5): GL 2.1 local lighting
 /// at every hit, one shadow ray per light, mirror bounces up to the depth.
 /// Stateless and thread-safe: every worker calls the same const Tracer.
+#include <cstdint>
+
 #include "core/accel/accelerator.h"
 #include "core/render/camera.h"
 #include "core/render/interaction.h"
-#include "core/scene/scene.h"
 #include "core/render/settings.h"
-
-#include <cstdint>
+#include "core/scene/scene.h"
 
 namespace specula {
 
@@ -31,26 +31,25 @@ struct RayCounts {
     }
 };
 
-
 /// One light's part of the local lighting at a hit (for the inspector).
 struct LightTerm {
-    int light = -1;            // index into RenderScene::lights
-    bool enabled = false;      // GL_LIGHTi on for this material
+    int light = -1;        // index into RenderScene::lights
+    bool enabled = false;  // GL_LIGHTi on for this material
     float attenuation = 1, spot = 1, nDotL = 0, specularFactor = 0;
     enum class Shadow { NotTraced, Lit, Blocked } shadow = Shadow::NotTraced;
     Ray shadowRay;
-    Vec3 transmission{1, 1, 1};  // < 1 where a tinted shadow ray crossed glass
+    Vec3 transmission{1, 1, 1};                                           // < 1 where a tinted shadow ray crossed glass
     Vec4 ambient{0, 0, 0, 0}, diffuse{0, 0, 0, 0}, specular{0, 0, 0, 0};  // weighted terms added
 };
 
 /// The breakdown of one local shading evaluation (for the inspector).
 struct LocalTerms {
     Vec4 emission{0, 0, 0, 0}, globalAmbient{0, 0, 0, 0};
-    Vec4 lit{0, 0, 0, 0};        // the clamped lighting result before texturing
+    Vec4 lit{0, 0, 0, 0};  // the clamped lighting result before texturing
     bool textured = false;
     Vec4 texel{0, 0, 0, 0};
     float lod = 0, footprint = 0;
-    Vec3 result;                 // the local colour returned
+    Vec3 result;  // the local colour returned
 };
 
 /// Receives every step of a trace when the inspector re-traces one pixel;
@@ -167,11 +166,11 @@ private:
     /// One light's ambient, diffuse and specular terms at the hit, added to
     /// `sum` and `spec`, with its shadow ray and culling rules.
     template <bool kRecord>
-    void shadeLight(const SurfaceHit& sh, const MaterialSide& side, Vec3 n, Vec3 v, OffsetOrigins& origins,
-                    size_t li, Vec4& sum, Vec4& spec, RayCounts& counts, TraceRecorder* rec, int recId) const;
+    void shadeLight(const SurfaceHit& sh, const MaterialSide& side, Vec3 n, Vec3 v, OffsetOrigins& origins, size_t li,
+                    Vec4& sum, Vec4& spec, RayCounts& counts, TraceRecorder* rec, int recId) const;
     template <bool kRecord>
-    Vec3 shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, RayCounts& counts,
-                        TraceRecorder* rec, int recId) const;
+    Vec3 shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, RayCounts& counts, TraceRecorder* rec,
+                        int recId) const;
     Vec3 traceDielectric(const Ray& ray, const SurfaceHit& sh, const RayCone& cone, float coneWidth, int depth,
                          RayCounts& counts, TraceRecorder* rec, int recId, const MediumStack& media) const;
 

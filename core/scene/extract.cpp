@@ -1,11 +1,8 @@
 #include "core/scene/extract.h"
 
-#include "core/scene/home_camera.h"
-#include "core/base/error.h"
-#include "core/scene/graph_checks.h"
-#include "core/scene/photorealism.h"
-#include "core/texture/texture_convert.h"
-
+#include <cmath>
+#include <cstring>
+#include <map>
 #include <osg/Billboard>
 #include <osg/Camera>
 #include <osg/ClearNode>
@@ -17,15 +14,16 @@
 #include <osg/TexEnv>
 #include <osg/Texture2D>
 #include <osg/TriangleIndexFunctor>
-
-#include <cmath>
-#include <cstring>
-#include <map>
 #include <sstream>
 #include <tuple>
 
-namespace specula {
+#include "core/base/error.h"
+#include "core/scene/graph_checks.h"
+#include "core/scene/home_camera.h"
+#include "core/scene/photorealism.h"
+#include "core/texture/texture_convert.h"
 
+namespace specula {
 
 namespace {
 
@@ -34,8 +32,8 @@ constexpr int kMaxLights = 8;
 /// One inherited state attribute or mode, with OSG's override bits.
 struct Slot {
     const osg::StateAttribute* attr = nullptr;
-    bool on = false;           // for modes
-    unsigned int flags = 0;    // OVERRIDE / PROTECTED bits of the value that set it
+    bool on = false;         // for modes
+    unsigned int flags = 0;  // OVERRIDE / PROTECTED bits of the value that set it
     bool set = false;
 };
 
@@ -78,8 +76,10 @@ void applyStateSet(StateFrame& f, const osg::StateSet* ss) {
     applyAttribute(f.texture, ss->getTextureAttributePair(0, osg::StateAttribute::TEXTURE));
     applyAttribute(f.texEnv, ss->getTextureAttributePair(0, osg::StateAttribute::TEXENV));
     for (const auto& [mode, value] : ss->getModeList()) {
-        if (mode == GL_LIGHTING) applyMode(f.lighting, value);
-        else if (mode >= GL_LIGHT0 && mode < GL_LIGHT0 + kMaxLights) applyMode(f.light[mode - GL_LIGHT0], value);
+        if (mode == GL_LIGHTING)
+            applyMode(f.lighting, value);
+        else if (mode >= GL_LIGHT0 && mode < GL_LIGHT0 + kMaxLights)
+            applyMode(f.light[mode - GL_LIGHT0], value);
     }
     const auto& tml = ss->getTextureModeList();
     if (!tml.empty())
@@ -87,53 +87,56 @@ void applyStateSet(StateFrame& f, const osg::StateSet* ss) {
             if (mode == GL_TEXTURE_2D) applyMode(f.texture2D, value);
 }
 
-Vec4 toVec4(const osg::Vec4& v) { return {v.x(), v.y(), v.z(), v.w()}; }
+Vec4 toVec4(const osg::Vec4& v) {
+    return {v.x(), v.y(), v.z(), v.w()};
+}
 
 /// Reads element i of any vertex-like OSG array as a Vec4 (w = 1 for 3-vectors).
 bool readArray4(const osg::Array* a, unsigned i, Vec4& out, float defaultW = 1.f) {
     if (!a || i >= a->getNumElements()) return false;
     switch (a->getType()) {
-    case osg::Array::Vec2ArrayType: {
-        auto& v = (*static_cast<const osg::Vec2Array*>(a))[i];
-        out = {v.x(), v.y(), 0.f, defaultW};
-        return true;
-    }
-    case osg::Array::Vec3ArrayType: {
-        auto& v = (*static_cast<const osg::Vec3Array*>(a))[i];
-        out = {v.x(), v.y(), v.z(), defaultW};
-        return true;
-    }
-    case osg::Array::Vec4ArrayType: {
-        auto& v = (*static_cast<const osg::Vec4Array*>(a))[i];
-        out = {v.x(), v.y(), v.z(), v.w()};
-        return true;
-    }
-    case osg::Array::Vec2dArrayType: {
-        auto& v = (*static_cast<const osg::Vec2dArray*>(a))[i];
-        out = {float(v.x()), float(v.y()), 0.f, defaultW};
-        return true;
-    }
-    case osg::Array::Vec3dArrayType: {
-        auto& v = (*static_cast<const osg::Vec3dArray*>(a))[i];
-        out = {float(v.x()), float(v.y()), float(v.z()), defaultW};
-        return true;
-    }
-    case osg::Array::Vec4dArrayType: {
-        auto& v = (*static_cast<const osg::Vec4dArray*>(a))[i];
-        out = {float(v.x()), float(v.y()), float(v.z()), float(v.w())};
-        return true;
-    }
-    case osg::Array::Vec4ubArrayType: {
-        auto& v = (*static_cast<const osg::Vec4ubArray*>(a))[i];
-        out = {v.r() / 255.f, v.g() / 255.f, v.b() / 255.f, v.a() / 255.f};
-        return true;
-    }
-    case osg::Array::Vec3ubArrayType: {
-        auto& v = (*static_cast<const osg::Vec3ubArray*>(a))[i];
-        out = {v.x() / 255.f, v.y() / 255.f, v.z() / 255.f, 1.f};
-        return true;
-    }
-    default: return false;
+        case osg::Array::Vec2ArrayType: {
+            auto& v = (*static_cast<const osg::Vec2Array*>(a))[i];
+            out = {v.x(), v.y(), 0.f, defaultW};
+            return true;
+        }
+        case osg::Array::Vec3ArrayType: {
+            auto& v = (*static_cast<const osg::Vec3Array*>(a))[i];
+            out = {v.x(), v.y(), v.z(), defaultW};
+            return true;
+        }
+        case osg::Array::Vec4ArrayType: {
+            auto& v = (*static_cast<const osg::Vec4Array*>(a))[i];
+            out = {v.x(), v.y(), v.z(), v.w()};
+            return true;
+        }
+        case osg::Array::Vec2dArrayType: {
+            auto& v = (*static_cast<const osg::Vec2dArray*>(a))[i];
+            out = {float(v.x()), float(v.y()), 0.f, defaultW};
+            return true;
+        }
+        case osg::Array::Vec3dArrayType: {
+            auto& v = (*static_cast<const osg::Vec3dArray*>(a))[i];
+            out = {float(v.x()), float(v.y()), float(v.z()), defaultW};
+            return true;
+        }
+        case osg::Array::Vec4dArrayType: {
+            auto& v = (*static_cast<const osg::Vec4dArray*>(a))[i];
+            out = {float(v.x()), float(v.y()), float(v.z()), float(v.w())};
+            return true;
+        }
+        case osg::Array::Vec4ubArrayType: {
+            auto& v = (*static_cast<const osg::Vec4ubArray*>(a))[i];
+            out = {v.r() / 255.f, v.g() / 255.f, v.b() / 255.f, v.a() / 255.f};
+            return true;
+        }
+        case osg::Array::Vec3ubArrayType: {
+            auto& v = (*static_cast<const osg::Vec3ubArray*>(a))[i];
+            out = {v.x() / 255.f, v.y() / 255.f, v.z() / 255.f, 1.f};
+            return true;
+        }
+        default:
+            return false;
     }
 }
 
@@ -151,35 +154,38 @@ struct LightSourceFrame : osg::LightSource {
 /// arrays keep their digits; homogeneous w divided out).
 osg::Vec3d readPosition(const osg::Array* a, unsigned i) {
     switch (a->getType()) {
-    case osg::Array::Vec2dArrayType: {
-        auto& v = (*static_cast<const osg::Vec2dArray*>(a))[i];
-        return {v.x(), v.y(), 0.0};
-    }
-    case osg::Array::Vec3dArrayType: return (*static_cast<const osg::Vec3dArray*>(a))[i];
-    case osg::Array::Vec4dArrayType: {
-        auto& v = (*static_cast<const osg::Vec4dArray*>(a))[i];
-        osg::Vec3d p(v.x(), v.y(), v.z());
-        return v.w() != 0.0 && v.w() != 1.0 ? p / v.w() : p;
-    }
-    default: {
-        Vec4 v;
-        readArray4(a, i, v);
-        osg::Vec3d p(v.x, v.y, v.z);
-        return a->getDataSize() == 4 && v.w != 0.f && v.w != 1.f ? p / double(v.w) : p;
-    }
+        case osg::Array::Vec2dArrayType: {
+            auto& v = (*static_cast<const osg::Vec2dArray*>(a))[i];
+            return {v.x(), v.y(), 0.0};
+        }
+        case osg::Array::Vec3dArrayType:
+            return (*static_cast<const osg::Vec3dArray*>(a))[i];
+        case osg::Array::Vec4dArrayType: {
+            auto& v = (*static_cast<const osg::Vec4dArray*>(a))[i];
+            osg::Vec3d p(v.x(), v.y(), v.z());
+            return v.w() != 0.0 && v.w() != 1.0 ? p / v.w() : p;
+        }
+        default: {
+            Vec4 v;
+            readArray4(a, i, v);
+            osg::Vec3d p(v.x, v.y, v.z);
+            return a->getDataSize() == 4 && v.w != 0.f && v.w != 1.f ? p / double(v.w) : p;
+        }
     }
 }
 
 bool isSupportedVertexArray(const osg::Array* a) {
     if (!a) return false;
     switch (a->getType()) {
-    case osg::Array::Vec2ArrayType:
-    case osg::Array::Vec3ArrayType:
-    case osg::Array::Vec4ArrayType:
-    case osg::Array::Vec2dArrayType:
-    case osg::Array::Vec3dArrayType:
-    case osg::Array::Vec4dArrayType: return true;
-    default: return false;
+        case osg::Array::Vec2ArrayType:
+        case osg::Array::Vec3ArrayType:
+        case osg::Array::Vec4ArrayType:
+        case osg::Array::Vec2dArrayType:
+        case osg::Array::Vec3dArrayType:
+        case osg::Array::Vec4dArrayType:
+            return true;
+        default:
+            return false;
     }
 }
 
@@ -191,22 +197,33 @@ struct TriangleCollector {
 
 ColorMode toColorMode(osg::Material::ColorMode m) {
     switch (m) {
-    case osg::Material::AMBIENT: return ColorMode::Ambient;
-    case osg::Material::DIFFUSE: return ColorMode::Diffuse;
-    case osg::Material::SPECULAR: return ColorMode::Specular;
-    case osg::Material::EMISSION: return ColorMode::Emission;
-    case osg::Material::AMBIENT_AND_DIFFUSE: return ColorMode::AmbientAndDiffuse;
-    default: return ColorMode::Off;
+        case osg::Material::AMBIENT:
+            return ColorMode::Ambient;
+        case osg::Material::DIFFUSE:
+            return ColorMode::Diffuse;
+        case osg::Material::SPECULAR:
+            return ColorMode::Specular;
+        case osg::Material::EMISSION:
+            return ColorMode::Emission;
+        case osg::Material::AMBIENT_AND_DIFFUSE:
+            return ColorMode::AmbientAndDiffuse;
+        default:
+            return ColorMode::Off;
     }
 }
 
 TexEnvMode toTexEnvMode(osg::TexEnv::Mode m) {
     switch (m) {
-    case osg::TexEnv::DECAL: return TexEnvMode::Decal;
-    case osg::TexEnv::BLEND: return TexEnvMode::Blend;
-    case osg::TexEnv::REPLACE: return TexEnvMode::Replace;
-    case osg::TexEnv::ADD: return TexEnvMode::Add;
-    default: return TexEnvMode::Modulate;
+        case osg::TexEnv::DECAL:
+            return TexEnvMode::Decal;
+        case osg::TexEnv::BLEND:
+            return TexEnvMode::Blend;
+        case osg::TexEnv::REPLACE:
+            return TexEnvMode::Replace;
+        case osg::TexEnv::ADD:
+            return TexEnvMode::Add;
+        default:
+            return TexEnvMode::Modulate;
     }
 }
 
@@ -224,8 +241,12 @@ class ExtractVisitor : public osg::NodeVisitor {
 public:
     ExtractVisitor(RenderScene& scene, const ExtractOptions& opt, std::vector<std::string>& warnings,
                    const osg::Matrixd& view)
-        : osg::NodeVisitor(TRAVERSE_ACTIVE_CHILDREN), m_scene(scene), m_opt(opt), m_warnings(warnings),
-          m_view(view), m_inverseView(osg::Matrixd::inverse(view)) {
+        : osg::NodeVisitor(TRAVERSE_ACTIVE_CHILDREN),
+          m_scene(scene),
+          m_opt(opt),
+          m_warnings(warnings),
+          m_view(view),
+          m_inverseView(osg::Matrixd::inverse(view)) {
         // The viewer's global defaults (osg::StateSet::setGlobalDefaults and
         // osgUtil::SceneView::setDefaults): a Material with colour mode
         // AMBIENT_AND_DIFFUSE, a LightModel with ambient 0.1, GL_LIGHTING on,
@@ -392,15 +413,14 @@ private:
         uint32_t mask = 0;
         for (int i = 0; i < kMaxLights; ++i)
             if (f.light[i].on) mask |= 1u << i;
-        auto key = std::make_tuple(f.material.attr, f.lightModel.attr, tex, f.texEnv.attr, f.lighting.on, mask,
-                                   fl.reflectiveColor ? std::make_tuple(fl.reflectiveColor->x, fl.reflectiveColor->y,
-                                                                        fl.reflectiveColor->z)
-                                                      : std::make_tuple(0.f, 0.f, 0.f),
-                                   fl.castShadow.value_or(true), fl.refractiveIndex.value_or(0.f),
-                                   fl.transmissiveColor ? std::make_tuple(fl.transmissiveColor->x,
-                                                                          fl.transmissiveColor->y,
-                                                                          fl.transmissiveColor->z)
-                                                        : std::make_tuple(0.f, 0.f, 0.f));
+        auto key = std::make_tuple(
+            f.material.attr, f.lightModel.attr, tex, f.texEnv.attr, f.lighting.on, mask,
+            fl.reflectiveColor ? std::make_tuple(fl.reflectiveColor->x, fl.reflectiveColor->y, fl.reflectiveColor->z)
+                               : std::make_tuple(0.f, 0.f, 0.f),
+            fl.castShadow.value_or(true), fl.refractiveIndex.value_or(0.f),
+            fl.transmissiveColor
+                ? std::make_tuple(fl.transmissiveColor->x, fl.transmissiveColor->y, fl.transmissiveColor->z)
+                : std::make_tuple(0.f, 0.f, 0.f));
         auto it = m_materialIds.find(key);
         if (it != m_materialIds.end()) return it->second;
 
@@ -420,8 +440,10 @@ private:
         if (fl.reflectiveColor) m.reflective = *fl.reflectiveColor;
         m.castShadow = fl.castShadow.value_or(true);
         m.refractiveIndex = fl.refractiveIndex.value_or(0.f);
-        if (fl.transmissiveColor) m.transmissive = *fl.transmissiveColor;
-        else if (m.refractiveIndex > 0.f) m.transmissive = Vec3(1.f);  // clear glass unless tinted
+        if (fl.transmissiveColor)
+            m.transmissive = *fl.transmissiveColor;
+        else if (m.refractiveIndex > 0.f)
+            m.transmissive = Vec3(1.f);  // clear glass unless tinted
         m.texture = tex;
         if (auto* te = dynamic_cast<const osg::TexEnv*>(f.texEnv.attr)) {
             m.texEnv = toTexEnvMode(te->getMode());
@@ -475,8 +497,8 @@ private:
                         // The file's own values: one NaN spreads to every world coordinate.
                         Vec4 raw;
                         readArray4(verts, idx, raw);
-                        msg << at << ": vertex " << idx << " is not finite (" << raw.x << ", " << raw.y << ", "
-                            << raw.z << (isFinite(raw.xyz()) ? ") after its node path's transforms" : ")");
+                        msg << at << ": vertex " << idx << " is not finite (" << raw.x << ", " << raw.y << ", " << raw.z
+                            << (isFinite(raw.xyz()) ? ") after its node path's transforms" : ")");
                         throw Error(msg.str());
                     }
 
@@ -545,16 +567,16 @@ private:
                         if (!fileNormals) {
                             n = smooth[idx];
                         } else {
-                            unsigned ni = nb == osg::Array::BIND_OVERALL ? 0
+                            unsigned ni = nb == osg::Array::BIND_OVERALL             ? 0
                                           : nb == osg::Array::BIND_PER_PRIMITIVE_SET ? s
                                                                                      : idx;
                             Vec4 raw;
                             n = readArray4(normalArray, ni, raw) ? toWorldNormal(raw) : Vec3(0.f);
                         }
                         m_scene.normals.push_back(n);  // zero/NaN normals fall back to Ng when shading
-                        Vec4 c{1, 1, 1, 1};  // GL's current colour when the geometry sets none
+                        Vec4 c{1, 1, 1, 1};            // GL's current colour when the geometry sets none
                         if (cb != osg::Array::BIND_OFF) {
-                            unsigned ci = cb == osg::Array::BIND_OVERALL ? 0
+                            unsigned ci = cb == osg::Array::BIND_OVERALL             ? 0
                                           : cb == osg::Array::BIND_PER_PRIMITIVE_SET ? s
                                                                                      : idx;
                             readArray4(colorArray, ci, c);
@@ -655,7 +677,9 @@ void computeFeatures(RenderScene& s) {
 
 }  // namespace
 
-bool lightSourceIsRelative(const osg::LightSource& ls) { return LightSourceFrame::relative(ls); }
+bool lightSourceIsRelative(const osg::LightSource& ls) {
+    return LightSourceFrame::relative(ls);
+}
 
 std::vector<std::string> SceneFeatures::list() const {
     std::vector<std::string> v;
@@ -727,8 +751,9 @@ RenderScene extractScene(osg::Node* root, const std::string& sourceFile, const E
     ExtractVisitor v(scene, options, warnings, view);
     root->accept(v);
     if (!cameraFinite)
-        throw Error(sourceFile + ": the scene's bounding sphere is not finite, so it has no home camera "
-                                 "(give one with --eye and --center)");
+        throw Error(sourceFile +
+                    ": the scene's bounding sphere is not finite, so it has no home camera "
+                    "(give one with --eye and --center)");
 
     if (scene.triangles.empty())
         throw Error(sourceFile + ": the scene has no triangles to trace (" + std::to_string(scene.nodeCount) +

@@ -5,14 +5,13 @@
 /// none), colours with their binding, unit-0 texture coordinates, one
 /// Material per drawable from the inherited state (OVERRIDE / PROTECTED
 /// honoured), the Photorealism flags, the lights and the camera.
-#include "core/scene/scene.h"
-#include "core/base/options.h"
-
 #include <osg/LightSource>
 #include <osg/Node>
-
 #include <string>
 #include <vector>
+
+#include "core/base/options.h"
+#include "core/scene/scene.h"
 
 namespace specula {
 
@@ -30,7 +29,6 @@ struct ExtractOptions {
 /// with no triangles. Recoverable oddities go to `warnings`.
 RenderScene extractScene(osg::Node* root, const std::string& sourceFile, const ExtractOptions& options,
                          std::vector<std::string>& warnings);
-
 
 /// Whether a LightSource follows its node path (RELATIVE_RF), read without
 /// OSG's enum-typed getter: a corrupt .ive can store a value outside the

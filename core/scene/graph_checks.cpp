@@ -1,10 +1,10 @@
 #include "core/scene/graph_checks.h"
 
-#include "core/base/error.h"
-
 #include <mutex>
 #include <unordered_set>
 #include <vector>
+
+#include "core/base/error.h"
 
 namespace specula {
 

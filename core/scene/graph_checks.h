@@ -3,12 +3,11 @@
 /// it, and how a node is named in messages. Shared by the loader (every load
 /// checks the graph it read) and extraction (which checks again and names
 /// nodes in its warnings), so neither includes the other.
+#include <cstddef>
 #include <osg/Image>
 #include <osg/Node>
 #include <osg/StateSet>
 #include <osg/Texture>
-
-#include <cstddef>
 #include <string>
 
 namespace specula {

@@ -6,7 +6,9 @@ namespace specula {
 
 namespace {
 constexpr float kPi = 3.14159265358979323846f;
-float radians(float deg) { return deg * kPi / 180.f; }
+float radians(float deg) {
+    return deg * kPi / 180.f;
+}
 }  // namespace
 
 CameraDef homeCamera(Vec3 center, float radius, float aspect, float fovyDeg) {

@@ -1,9 +1,9 @@
 #include "core/scene/load_policy.h"
 
-#include "core/base/error.h"
-#include "core/scene/graph_checks.h"
-#include "core/scene/loader.h"
-
+#include <algorithm>
+#include <climits>
+#include <cstdlib>
+#include <map>
 #include <osg/LOD>
 #include <osg/NodeVisitor>
 #include <osg/PagedLOD>
@@ -13,13 +13,12 @@
 #include <osgDB/FileUtils>
 #include <osgDB/Options>
 #include <osgDB/Registry>
-
-#include <algorithm>
-#include <climits>
-#include <cstdlib>
-#include <map>
 #include <set>
 #include <unordered_set>
+
+#include "core/base/error.h"
+#include "core/scene/graph_checks.h"
+#include "core/scene/loader.h"
 
 namespace specula {
 
@@ -44,10 +43,10 @@ const std::set<std::string>& networkFormats() {
     return s;
 }
 const std::set<std::string>& pseudoLoaders() {
-    static const std::set<std::string> s{"trans",     "rot",       "scale",   "normals", "revisions", "osgviewer",
+    static const std::set<std::string> s{"trans",     "rot",        "scale",   "normals", "revisions", "osgviewer",
                                          "osgshadow", "osgterrain", "osgtext", "p3d",     "cfg",       "logo",
-                                         "osc",       "gdal",      "ogr",     "pdf",     "svg",       "osgjs",
-                                         "sgb",       "gles",      "dot",     "pov",     "tf",        "txp"};
+                                         "osc",       "gdal",       "ogr",     "pdf",     "svg",       "osgjs",
+                                         "sgb",       "gles",       "dot",     "pov",     "tf",        "txp"};
     return s;
 }
 
@@ -55,11 +54,13 @@ std::string refusalForExtension(const std::string& ext) {
     const std::string dotted = "'." + ext + "'";
     if (ext.empty()) return "the name has no extension, so its format cannot be checked";
     if (scriptFormats().count(ext))
-        return dotted + " is a script format (OSG's script plugins run the file's code, with the power to start "
-                        "programs)";
+        return dotted +
+               " is a script format (OSG's script plugins run the file's code, with the power to start "
+               "programs)";
     if (archiveFormats().count(ext))
-        return dotted + " is an archive format; archives are not opened (OSG's tgz and osgtgz plugins unpack by "
-                        "running a shell command built from the file name)";
+        return dotted +
+               " is an archive format; archives are not opened (OSG's tgz and osgtgz plugins unpack by "
+               "running a shell command built from the file name)";
     if (networkFormats().count(ext)) return dotted + " names a network reader; Specula reads local files only";
     if (pseudoLoaders().count(ext))
         return dotted + " is a pseudo-loader or a format whose reader reaches beyond the file (refused)";
@@ -105,12 +106,12 @@ bool inside(const std::string& path, const std::string& root) {
 const std::vector<std::string>& allowedSceneFormats() {
     // The native formats and the interchange formats whose plugins parse
     // the file and nothing else (lw/lwo: LightWave, flt: OpenFlight).
-    static const std::vector<std::string> f{"osg", "osgt", "osgb", "osgx", "ive", "obj", "3ds", "ply",
-                                            "stl", "dae", "iv",   "flt",  "lwo", "lw",  "ac",  "x",   "dxf"};
+    static const std::vector<std::string> f{"osg", "osgt", "osgb", "osgx", "ive", "obj", "3ds", "ply", "stl",
+                                            "dae", "iv",   "flt",  "lwo",  "lw",  "ac",  "x",   "dxf"};
     return f;
 }
 const std::vector<std::string>& allowedImageFormats() {
-    static const std::vector<std::string> f{"png", "jpg", "jpeg", "jpe", "bmp", "tga", "tif", "tiff",
+    static const std::vector<std::string> f{"png", "jpg", "jpeg", "jpe", "bmp", "tga",  "tif", "tiff",
                                             "gif", "rgb", "rgba", "sgi", "int", "inta", "bw",  "dds",
                                             "hdr", "pnm", "ppm",  "pgm", "pbm", "pic",  "ktx"};
     return f;
@@ -118,12 +119,14 @@ const std::vector<std::string>& allowedImageFormats() {
 const std::vector<std::string>& allowedOtherFormats() {
     // Shader sources (text handed to the GPU driver, never run here) and
     // fonts (osgText), both parsed as data.
-    static const std::vector<std::string> f{"glsl", "vert", "frag", "geom", "tctrl", "teval", "comp",
-                                            "gl",   "ttf",  "otf",  "ttc",  "txf"};
+    static const std::vector<std::string> f{"glsl", "vert", "frag", "geom", "tctrl", "teval",
+                                            "comp", "gl",   "ttf",  "otf",  "ttc",   "txf"};
     return f;
 }
 
-std::string sceneFormatRefusal(const std::string& fileName) { return refusalFor(fileName, {&allowedSceneFormats()}); }
+std::string sceneFormatRefusal(const std::string& fileName) {
+    return refusalFor(fileName, {&allowedSceneFormats()});
+}
 
 std::string formatRefusal(const std::string& fileName) {
     return refusalFor(fileName, {&allowedSceneFormats(), &allowedImageFormats(), &allowedOtherFormats()});
@@ -169,7 +172,7 @@ void ReferencePolicy::record(ExternalReference r) {
     std::lock_guard<std::recursive_mutex> lock(m_mutex);
     for (const auto& have : m_refs)
         if (have.kind == r.kind && have.name == r.name && have.referrer == r.referrer && have.status == r.status)
-            return;  // OSG reads a shared image once per use
+            return;            // OSG reads a shared image once per use
     if (r.status == "loaded")  // found on a later try (a ProxyNode child read again from its file's real folder)
         m_refs.erase(std::remove_if(m_refs.begin(), m_refs.end(),
                                     [&](const ExternalReference& h) {
@@ -196,10 +199,14 @@ bool ReferencePolicy::admit(const char* kind, const std::string& name, const osg
     std::lock_guard<std::recursive_mutex> lock(m_mutex);
     const std::string k = kind;
     std::vector<const std::vector<std::string>*> allowed;
-    if (k == "scene") allowed = {&allowedSceneFormats()};
-    else if (k == "image" || k == "heightfield") allowed = {&allowedImageFormats()};
-    else if (k == "shader") allowed = {&allowedOtherFormats()};
-    else if (k == "object") allowed = {&allowedSceneFormats(), &allowedImageFormats(), &allowedOtherFormats()};
+    if (k == "scene")
+        allowed = {&allowedSceneFormats()};
+    else if (k == "image" || k == "heightfield")
+        allowed = {&allowedImageFormats()};
+    else if (k == "shader")
+        allowed = {&allowedOtherFormats()};
+    else if (k == "object")
+        allowed = {&allowedSceneFormats(), &allowedImageFormats(), &allowedOtherFormats()};
     const bool top = !m_sawTop && m_stack.empty() && !m_rules.formatsOnly;
     std::string why = allowed.empty() ? "'" + k + "' files are never read" : refusalFor(name, allowed);
     if (top) {
@@ -285,8 +292,7 @@ osgDB::ReaderWriter::ReadResult ReferencePolicy::guardedRead(const char* kind, c
 osgDB::ReaderWriter::ReadResult ReferencePolicy::openArchive(const std::string& file,
                                                              osgDB::ReaderWriter::ArchiveStatus, unsigned int,
                                                              const osgDB::Options*) {
-    if (!m_rules.formatsOnly)
-        record({"archive", file, "", currentFile(), "", "refused", "archives are not opened"});
+    if (!m_rules.formatsOnly) record({"archive", file, "", currentFile(), "", "refused", "archives are not opened"});
     return RR("'" + file + "' refused: archives are not opened");
 }
 osgDB::ReaderWriter::ReadResult ReferencePolicy::readScript(const std::string& file, const osgDB::Options*) {
@@ -507,14 +513,17 @@ std::vector<std::string> referenceProblems(const std::string& sceneFile, const s
         if (r.status == "loaded") continue;
         // Images not found or unreadable are reported by the loader's image guard.
         if (r.kind == "image" && r.status != "refused") continue;
-        std::string where = !r.node.empty() ? r.node
+        std::string where = !r.node.empty()                                  ? r.node
                             : !r.referrer.empty() && r.referrer != sceneFile ? "in '" + r.referrer + "'"
-                                                                              : std::string("the scene");
+                                                                             : std::string("the scene");
         std::string what = r.kind == "image" ? "texture image" : r.kind == "scene" ? "reference" : r.kind;
         std::string line = sceneFile + ": " + where + ": " + what + " '" + r.name + "' ";
-        if (r.status == "refused") line += "refused: " + r.reason;
-        else if (r.status == "not found") line += "not found (" + r.reason + ")";
-        else line += "could not be read: " + r.reason;
+        if (r.status == "refused")
+            line += "refused: " + r.reason;
+        else if (r.status == "not found")
+            line += "not found (" + r.reason + ")";
+        else
+            line += "could not be read: " + r.reason;
         out.push_back(line + "; the rest of the scene loads");
     }
     return out;
@@ -544,7 +553,9 @@ bool decodeReference(const std::string& s, ExternalReference& r) {
     r = {f[0], f[1], f[2], f[3], f[4], f[5], f[6]};
     return true;
 }
-std::string encodeScript(const ScriptCallback& s) { return s.node + kSep + s.slot + kSep + s.script; }
+std::string encodeScript(const ScriptCallback& s) {
+    return s.node + kSep + s.slot + kSep + s.script;
+}
 bool decodeScript(const std::string& s, ScriptCallback& out) {
     auto f = splitFields(s);
     if (f.size() != 3) return false;

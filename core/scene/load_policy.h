@@ -17,11 +17,10 @@
 ///     are refused unless external references are allowed.
 /// Each reference is recorded (loaded, refused, not found) for `info` and
 /// for the load's warnings.
+#include <mutex>
 #include <osg/Node>
 #include <osg/ref_ptr>
 #include <osgDB/Callbacks>
-
-#include <mutex>
 #include <string>
 #include <vector>
 
@@ -139,9 +138,8 @@ void installRegistryPolicy();
 /// Nested files are resolved to at most kMaxReferenceDepth levels.
 /// Returns the new root (the old one if it was neither).
 constexpr int kMaxReferenceDepth = 16;
-osg::ref_ptr<osg::Node> resolveExternalChildren(osg::Node* root, ReferencePolicy& policy,
-                                                const osgDB::Options* options, const std::string& sceneFile,
-                                                std::vector<ScriptCallback>& scripts);
+osg::ref_ptr<osg::Node> resolveExternalChildren(osg::Node* root, ReferencePolicy& policy, const osgDB::Options* options,
+                                                const std::string& sceneFile, std::vector<ScriptCallback>& scripts);
 
 /// Removes the script callbacks of a graph and appends them to `scripts`.
 void stripScriptCallbacks(osg::Node* root, std::vector<ScriptCallback>& scripts);

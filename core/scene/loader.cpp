@@ -1,20 +1,14 @@
 #include "core/scene/loader.h"
 
-#include "core/base/error.h"
-#include "core/scene/graph_checks.h"
-#include "core/scene/load_policy.h"
-#include "core/scene/sandbox.h"
-
 #include <OpenImageIO/imageio.h>
-#include <osg/Image>
-#include <osg/NodeVisitor>
-#include <osg/StateSet>
-#include <osg/Texture>
-#include <osgDB/Callbacks>
-#include <osgDB/FileNameUtils>
-#include <osgDB/FileUtils>
-#include <osgDB/ReadFile>
-#include <osgDB/Registry>
+#include <cxxabi.h>
+#include <fcntl.h>
+#include <poll.h>
+#include <sys/resource.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -24,26 +18,32 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <unordered_set>
-#include <cxxabi.h>
 #include <ext/stdio_filebuf.h>
-#include <fcntl.h>
 #include <filesystem>
 #include <fstream>
 #include <istream>
 #include <memory>
 #include <mutex>
 #include <new>
+#include <osg/Image>
+#include <osg/NodeVisitor>
+#include <osg/StateSet>
+#include <osg/Texture>
+#include <osgDB/Callbacks>
+#include <osgDB/FileNameUtils>
+#include <osgDB/FileUtils>
+#include <osgDB/ReadFile>
+#include <osgDB/Registry>
 #include <ostream>
-#include <poll.h>
 #include <sstream>
 #include <streambuf>
-#include <sys/resource.h>
-#include <sys/socket.h>
-#include <sys/stat.h>
-#include <sys/wait.h>
 #include <typeinfo>
-#include <unistd.h>
+#include <unordered_set>
+
+#include "core/base/error.h"
+#include "core/scene/graph_checks.h"
+#include "core/scene/load_policy.h"
+#include "core/scene/sandbox.h"
 
 // RLIMIT_AS would starve the sanitizers' shadow memory (terabytes of
 // reserved address space), so sanitized builds run the child without it.
@@ -59,7 +59,9 @@ namespace specula {
 
 namespace {
 
-std::string megabytes(size_t bytes) { return std::to_string((bytes + (1u << 19)) >> 20) + " MB"; }
+std::string megabytes(size_t bytes) {
+    return std::to_string((bytes + (1u << 19)) >> 20) + " MB";
+}
 
 std::string demangledTypeName(const std::type_info& t) {
     int status = 0;
@@ -78,7 +80,9 @@ std::recursive_mutex& osgDbMutex() {
 
 namespace {
 
-std::string readerName(const std::string& ext) { return "the OSG reader for '." + ext + "'"; }
+std::string readerName(const std::string& ext) {
+    return "the OSG reader for '." + ext + "'";
+}
 
 /// The checks that need no plugin: the messages are the same whichever way
 /// the file is then read. Returns the lower-case extension.
@@ -161,8 +165,8 @@ public:
                 rr.getImage() ? std::string() : readFailureText(rr)});
         if (!rr.getImage()) {
             std::string why = rr.message().empty() ? std::string() : ": " + rr.message();
-            note(m_problems, "texture image '" + file + "' " +
-                                 (found.empty() ? "was not found" : "could not be read" + why));
+            note(m_problems,
+                 "texture image '" + file + "' " + (found.empty() ? "was not found" : "could not be read" + why));
         }
         return rr;
     }
@@ -196,13 +200,11 @@ private:
     std::vector<std::string> m_refusals, m_problems;
 };
 
-
 /// Finds texture images beyond the budget in a graph already read (images
 /// embedded in the scene file itself never pass through ImageGuard).
 class OversizeImageFinder : public osg::NodeVisitor {
 public:
-    explicit OversizeImageFinder(size_t maxTexels)
-        : osg::NodeVisitor(TRAVERSE_ALL_CHILDREN), m_maxTexels(maxTexels) {}
+    explicit OversizeImageFinder(size_t maxTexels) : osg::NodeVisitor(TRAVERSE_ALL_CHILDREN), m_maxTexels(maxTexels) {}
     void apply(osg::Node& node) override {
         check(node.getStateSet());
         traverse(node);
@@ -229,10 +231,14 @@ std::string readFailure(const osgDB::ReaderWriter::ReadResult& rr) {
     std::string why = rr.message();
     if (!why.empty()) return why;
     switch (rr.status()) {
-    case osgDB::ReaderWriter::ReadResult::FILE_NOT_HANDLED: return "the reader did not handle it";
-    case osgDB::ReaderWriter::ReadResult::FILE_NOT_FOUND: return "file not found";
-    case osgDB::ReaderWriter::ReadResult::ERROR_IN_READING_FILE: return "error while reading";
-    default: return "it holds no scene graph";
+        case osgDB::ReaderWriter::ReadResult::FILE_NOT_HANDLED:
+            return "the reader did not handle it";
+        case osgDB::ReaderWriter::ReadResult::FILE_NOT_FOUND:
+            return "file not found";
+        case osgDB::ReaderWriter::ReadResult::ERROR_IN_READING_FILE:
+            return "error while reading";
+        default:
+            return "it holds no scene graph";
     }
 }
 
@@ -251,8 +257,7 @@ struct RegistryCallbackScope {
 /// path. Throws specula::Error; lets std::bad_alloc through.
 osg::ref_ptr<osg::Node> readWithOsg(const std::string& path, const LoadOptions& o, std::vector<std::string>& warnings,
                                     LoadReport& report) {
-    osg::ref_ptr<ImageGuard> guard =
-        new ImageGuard(o.maxImageTexels, true, rulesForScene(path, o.allowExternalRefs));
+    osg::ref_ptr<ImageGuard> guard = new ImageGuard(o.maxImageTexels, true, rulesForScene(path, o.allowExternalRefs));
     osg::ref_ptr<osgDB::Options> options = new osgDB::Options;
     options->setReadFileCallback(guard.get());
     RegistryCallbackScope registryPolicy(guard.get());
@@ -353,19 +358,23 @@ void sandboxProbe(const std::string& path, const std::string& marker) {
     std::string fileResult =
         f < 0 ? std::string("file creation refused (") + std::strerror(errno) + ")" : "file creation allowed";
     if (f >= 0) ::close(f);
-    throw Error(path + ": sandbox probe: " + execResult + ", " + socketResult + ", " + fileResult +
-                " (landlock ABI " + std::to_string(landlockAbiVersion()) + ")");
+    throw Error(path + ": sandbox probe: " + execResult + ", " + socketResult + ", " + fileResult + " (landlock ABI " +
+                std::to_string(landlockAbiVersion()) + ")");
 }
 
 [[noreturn]] void childMain(const std::string& path, const std::string& ext, const LoadOptions& o, size_t budget,
                             int dataFd, int msgFd) {
-    struct rlimit noCore {0, 0};
+    struct rlimit noCore {
+        0, 0
+    };
     ::setrlimit(RLIMIT_CORE, &noCore);
 #ifndef SPECULA_SANITIZED
     // The limit is what the worker already maps (the loader process's
     // libraries) plus the budget.
     if (size_t have = currentAddressSpace()) {
-        struct rlimit as {rlim_t(have + budget), rlim_t(have + budget)};
+        struct rlimit as {
+            rlim_t(have + budget), rlim_t(have + budget)
+        };
         ::setrlimit(RLIMIT_AS, &as);
     }
 #endif
@@ -400,18 +409,21 @@ void sandboxProbe(const std::string& path, const std::string& marker) {
         os.flush();
         if (!wr.success() || !os.good())
             throw Error(path + ": could not pass the scene back from the loader process: " +
-                        (errno ? std::string(std::strerror(errno))
-                               : wr.message().empty() ? std::string("the .osgb writer failed") : wr.message()));
+                        (errno                  ? std::string(std::strerror(errno))
+                         : wr.message().empty() ? std::string("the .osgb writer failed")
+                                                : wr.message()));
     } catch (const Error& e) {
         sendMessage(msgFd, 'E', e.what());
         code = 2;
     } catch (const std::bad_alloc&) {
-        sendMessage(msgFd, 'E', path + ": " + readerName(ext) + " ran out of memory (the loader's budget is " +
-                                    megabytes(budget) + "; raise SPECULA_LOAD_MEMORY_MB if the file is sound)");
+        sendMessage(msgFd, 'E',
+                    path + ": " + readerName(ext) + " ran out of memory (the loader's budget is " + megabytes(budget) +
+                        "; raise SPECULA_LOAD_MEMORY_MB if the file is sound)");
         code = 3;
     } catch (const std::exception& e) {
-        sendMessage(msgFd, 'E', path + ": " + readerName(ext) + " failed with an uncaught " +
-                                    demangledTypeName(typeid(e)) + ": " + e.what());
+        sendMessage(msgFd, 'E',
+                    path + ": " + readerName(ext) + " failed with an uncaught " + demangledTypeName(typeid(e)) + ": " +
+                        e.what());
         code = 2;
     } catch (...) {
         sendMessage(msgFd, 'E', path + ": " + readerName(ext) + " failed with an uncaught exception of unknown type");
@@ -476,8 +488,10 @@ ssize_t recvPacket(int sock, std::string& m, int* fds = nullptr, int* nfds = nul
             for (int i = 0; i < k; ++i) {
                 int fd;
                 std::memcpy(&fd, CMSG_DATA(c) + size_t(i) * sizeof(int), sizeof fd);
-                if (fds && nfds && *nfds < 2) fds[(*nfds)++] = fd;
-                else ::close(fd);
+                if (fds && nfds && *nfds < 2)
+                    fds[(*nfds)++] = fd;
+                else
+                    ::close(fd);
             }
         }
     if (n > 0) m.assign(buf, size_t(n));
@@ -522,8 +536,9 @@ void detachDescriptors(int keep) {
         if (pid == 0) {
             ::close(sock);
             if (::chdir(f[0].c_str()) != 0) {
-                sendMessage(fds[1], 'E', f[1] + ": cannot start the loader: cannot enter the working folder " + f[0] +
-                                             ": " + std::strerror(errno));
+                sendMessage(fds[1], 'E',
+                            f[1] + ": cannot start the loader: cannot enter the working folder " + f[0] + ": " +
+                                std::strerror(errno));
                 ::_exit(2);
             }
             LoadOptions o;
@@ -647,7 +662,8 @@ int awaitReply(int sock, std::string& m, int ms) {
 class NoFiles : public osgDB::ReadFileCallback {
 public:
     using RR = osgDB::ReaderWriter::ReadResult;
-    RR openArchive(const std::string&, osgDB::ReaderWriter::ArchiveStatus, unsigned int, const osgDB::Options*) override {
+    RR openArchive(const std::string&, osgDB::ReaderWriter::ArchiveStatus, unsigned int,
+                   const osgDB::Options*) override {
         return RR(RR::FILE_NOT_HANDLED);
     }
     RR readObject(const std::string&, const osgDB::Options*) override { return RR(RR::FILE_NOT_HANDLED); }
@@ -667,7 +683,9 @@ public:
 
 protected:
     pos_type seekoff(off_type off, std::ios_base::seekdir dir, std::ios_base::openmode) override {
-        char* target = dir == std::ios_base::beg ? eback() + off : dir == std::ios_base::cur ? gptr() + off : egptr() + off;
+        char* target = dir == std::ios_base::beg   ? eback() + off
+                       : dir == std::ios_base::cur ? gptr() + off
+                                                   : egptr() + off;
         if (target < eback() || target > egptr()) return pos_type(off_type(-1));
         setg(eback(), target, egptr());
         return pos_type(target - eback());
@@ -729,8 +747,7 @@ osg::ref_ptr<osg::Node> isolatedRead(const std::string& path, const std::string&
     for (int attempt = 0; attempt < 2 && pid < 0; ++attempt) {
         if (server.sock >= 0 && server.owner != ::getpid()) stopServer(server, false);
         if (server.sock < 0) startServer(server, path);
-        if (::pipe2(msgPipe, O_CLOEXEC) != 0)
-            throw Error(path + ": cannot start the loader: " + std::strerror(errno));
+        if (::pipe2(msgPipe, O_CLOEXEC) != 0) throw Error(path + ": cannot start the loader: " + std::strerror(errno));
         const int fds[2] = {dataFd, msgPipe[1]};
         bool sent = sendPacket(server.sock, request, fds, 2);
         ::close(msgPipe[1]);  // the worker's copy is the one that counts
@@ -749,8 +766,9 @@ osg::ref_ptr<osg::Node> isolatedRead(const std::string& path, const std::string&
             // Gone, or not answering: replace it.
             stopServer(server, true);
             if (attempt == 1)
-                throw Error(path + ": cannot start the loader process: this program (/proc/self/exe) did not "
-                                   "start in loader mode");
+                throw Error(path +
+                            ": cannot start the loader process: this program (/proc/self/exe) did not "
+                            "start in loader mode");
         }
     }
 
@@ -798,8 +816,10 @@ osg::ref_ptr<osg::Node> isolatedRead(const std::string& path, const std::string&
         if (end == std::string::npos) end = messages.size();
         char kind = messages[at];
         std::string text = messages.substr(at + 1, end - at - 1);
-        if (kind == 'W') warnings.push_back(text);
-        else if (kind == 'E' && error.empty()) error = text;
+        if (kind == 'W')
+            warnings.push_back(text);
+        else if (kind == 'E' && error.empty())
+            error = text;
         else if (kind == 'R') {
             ExternalReference r;
             if (decodeReference(text, r)) report.references.push_back(r);
@@ -838,8 +858,7 @@ osg::ref_ptr<osg::Node> isolatedRead(const std::string& path, const std::string&
     std::istream in(&buf);
     osgDB::ReaderWriter::ReadResult rr = osgb->readNode(in, ro.get());
     osg::ref_ptr<osg::Node> node = rr.getNode();
-    if (!node)
-        throw Error(path + ": could not take over the scene from the loader process: " + readFailure(rr));
+    if (!node) throw Error(path + ": could not take over the scene from the loader process: " + readFailure(rr));
     // The worker removed them; whatever it sent, none stays to be run here.
     stripScriptCallbacks(node.get(), report.scripts);
     return node;
@@ -864,15 +883,21 @@ LoadOptions defaultLoadOptions() {
     return o;
 }
 
-osg::ref_ptr<osg::Node> loadSceneFile(const std::string& path) { return loadSceneFile(path, defaultLoadOptions()); }
+osg::ref_ptr<osg::Node> loadSceneFile(const std::string& path) {
+    return loadSceneFile(path, defaultLoadOptions());
+}
 
 std::atomic<bool>& allowExternalRefsFlag() {
     static std::atomic<bool> allow{false};
     return allow;
 }
 
-void setAllowExternalRefsDefault(bool allow) { allowExternalRefsFlag() = allow; }
-bool allowExternalRefsDefault() { return allowExternalRefsFlag(); }
+void setAllowExternalRefsDefault(bool allow) {
+    allowExternalRefsFlag() = allow;
+}
+bool allowExternalRefsDefault() {
+    return allowExternalRefsFlag();
+}
 
 osg::ref_ptr<osg::Node> loadSceneFile(const std::string& path, const LoadOptions& options,
                                       std::vector<std::string>* warnings, LoadReport* report) {

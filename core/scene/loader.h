@@ -17,16 +17,15 @@
 /// Environment overrides (read by defaultLoadOptions): SPECULA_LOAD_IN_PROCESS=1
 /// (no child: for debuggers), SPECULA_LOAD_TIMEOUT (seconds),
 /// SPECULA_LOAD_MEMORY_MB (the child's memory budget).
-#include "core/scene/graph_checks.h"
-#include "core/scene/load_policy.h"
-
-#include <osg/Node>
-#include <osg/ref_ptr>
-
 #include <cstddef>
 #include <mutex>
+#include <osg/Node>
+#include <osg/ref_ptr>
 #include <string>
 #include <vector>
+
+#include "core/scene/graph_checks.h"
+#include "core/scene/load_policy.h"
 
 namespace specula {
 
@@ -71,7 +70,6 @@ osg::ref_ptr<osg::Node> loadSceneFile(const std::string& path);
 /// or refused) and the script callbacks removed from it.
 osg::ref_ptr<osg::Node> loadSceneFile(const std::string& path, const LoadOptions& options,
                                       std::vector<std::string>* warnings = nullptr, LoadReport* report = nullptr);
-
 
 /// Reads a scene held in memory with the osgDB reader for `extension`
 /// ("osgt", "obj", ...), in this process and unguarded: for the fuzzer and

@@ -1,12 +1,11 @@
 #include "core/scene/photorealism.h"
 
-#include "core/base/error.h"
-
+#include <cmath>
 #include <osg/UserDataContainer>
 #include <osg/ValueObject>
-
-#include <cmath>
 #include <sstream>
+
+#include "core/base/error.h"
 
 namespace specula {
 
@@ -44,8 +43,7 @@ std::vector<float> parseNumbers(const std::string& text, bool& ok) {
 }
 
 Vec3 colorValue(const std::vector<float>& v, const std::string& where, const std::string& key, bool ok) {
-    if (!ok || v.size() != 3)
-        throw Error(where + ": Photorealism: Material." + key + " needs three numbers R G B");
+    if (!ok || v.size() != 3) throw Error(where + ": Photorealism: Material." + key + " needs three numbers R G B");
     for (float c : v)
         if (c < 0.f) throw Error(where + ": Photorealism: Material." + key + " has a negative component");
     return {v[0], v[1], v[2]};
@@ -112,7 +110,8 @@ PhotorealismFlags readPhotorealismFlags(const osg::Object& object, const std::st
 PhotorealismFlags effectivePhotorealismFlags(const osg::NodePath& path, const std::string& where,
                                              std::vector<std::string>* warnings) {
     PhotorealismFlags flags;
-    for (auto it = path.rbegin(); it != path.rend(); ++it) flags.inheritFrom(readPhotorealismFlags(**it, where, warnings));
+    for (auto it = path.rbegin(); it != path.rend(); ++it)
+        flags.inheritFrom(readPhotorealismFlags(**it, where, warnings));
     return flags;
 }
 

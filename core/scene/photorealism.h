@@ -3,13 +3,12 @@
 /// read from an OSG object's user-data container (its description list and
 /// its string user values). The nearest object on the path from the drawable
 /// up to the root that sets a key wins, key by key.
-#include "core/base/vec.h"
-
-#include <osg/Node>
-
 #include <optional>
+#include <osg/Node>
 #include <string>
 #include <vector>
+
+#include "core/base/vec.h"
 
 namespace specula {
 

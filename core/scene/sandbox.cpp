@@ -1,19 +1,19 @@
 #include "core/scene/sandbox.h"
 
-#include "core/base/error.h"
-
+#include <fcntl.h>
 #include <linux/landlock.h>
 #include <seccomp.h>
 #include <sys/prctl.h>
 #include <sys/stat.h>
 #include <sys/syscall.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
-#include <fcntl.h>
 #include <sstream>
-#include <unistd.h>
+
+#include "core/base/error.h"
 
 namespace specula {
 
@@ -41,7 +41,9 @@ constexpr unsigned long long kFsReadDir = LANDLOCK_ACCESS_FS_READ_DIR;
 constexpr unsigned long long kFsExecute = LANDLOCK_ACCESS_FS_EXECUTE;
 constexpr unsigned long long kFsV1 = (1ULL << 13) - 1;  // the thirteen rights of ABI 1
 
-unsigned long long fileRights() { return kFsReadFile | kFsExecute | LANDLOCK_ACCESS_FS_WRITE_FILE | kFsTruncate | kFsIoctlDev; }
+unsigned long long fileRights() {
+    return kFsReadFile | kFsExecute | LANDLOCK_ACCESS_FS_WRITE_FILE | kFsTruncate | kFsIoctlDev;
+}
 
 std::vector<std::string> splitPathList(const char* v) {
     std::vector<std::string> out;
@@ -59,11 +61,21 @@ void installSeccomp() {
         scmp_filter_ctx c;
         ~Freer() { seccomp_release(c); }
     } freer{ctx};
-    const int denied[] = {SCMP_SYS(execve),        SCMP_SYS(execveat),          SCMP_SYS(socket),
-                          SCMP_SYS(socketpair),    SCMP_SYS(ptrace),            SCMP_SYS(process_vm_readv),
-                          SCMP_SYS(process_vm_writev), SCMP_SYS(pidfd_getfd),   SCMP_SYS(io_uring_setup),
-                          SCMP_SYS(io_uring_enter), SCMP_SYS(io_uring_register), SCMP_SYS(bpf),
-                          SCMP_SYS(unshare),       SCMP_SYS(setns),             SCMP_SYS(mount)};
+    const int denied[] = {SCMP_SYS(execve),
+                          SCMP_SYS(execveat),
+                          SCMP_SYS(socket),
+                          SCMP_SYS(socketpair),
+                          SCMP_SYS(ptrace),
+                          SCMP_SYS(process_vm_readv),
+                          SCMP_SYS(process_vm_writev),
+                          SCMP_SYS(pidfd_getfd),
+                          SCMP_SYS(io_uring_setup),
+                          SCMP_SYS(io_uring_enter),
+                          SCMP_SYS(io_uring_register),
+                          SCMP_SYS(bpf),
+                          SCMP_SYS(unshare),
+                          SCMP_SYS(setns),
+                          SCMP_SYS(mount)};
     for (int sys : denied) {
         int rc = seccomp_rule_add(ctx, SCMP_ACT_ERRNO(EPERM), sys, 0);
         if (rc != 0) throw Error(std::string("seccomp_rule_add failed: ") + std::strerror(-rc));
@@ -137,8 +149,10 @@ SandboxState enterSandbox(const SandboxRules& rules) {
                 allow(sys, read);
             for (const char* var : {"OSG_LIBRARY_PATH", "LD_LIBRARY_PATH"})
                 for (const auto& p : splitPathList(std::getenv(var))) allow(p, read | kFsExecute);
-            if (::syscall(SYS_landlock_restrict_self, rs, 0) == 0) st.landlock = true;
-            else st.landlockNote = std::string("landlock_restrict_self failed: ") + std::strerror(errno);
+            if (::syscall(SYS_landlock_restrict_self, rs, 0) == 0)
+                st.landlock = true;
+            else
+                st.landlockNote = std::string("landlock_restrict_self failed: ") + std::strerror(errno);
             ::close(rs);
         }
     }

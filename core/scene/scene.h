@@ -4,17 +4,16 @@
 /// one material per triangle, lights in world space, the camera, the
 /// background, and the way back from every triangle to the OSG drawable,
 /// node path and primitive it came from (for the inspector and the GUI).
-#include "core/texture/texture.h"
-#include "core/base/vec.h"
-
+#include <array>
+#include <cstdint>
 #include <osg/Drawable>
 #include <osg/Node>
 #include <osg/ref_ptr>
-
-#include <array>
-#include <cstdint>
 #include <string>
 #include <vector>
+
+#include "core/base/vec.h"
+#include "core/texture/texture.h"
 
 namespace specula {
 
@@ -56,12 +55,12 @@ struct Material {
 };
 
 struct Light {
-    std::string name;       // node path of the LightSource, or "headlight"
-    int lightNum = 0;       // GL light number
+    std::string name;  // node path of the LightSource, or "headlight"
+    int lightNum = 0;  // GL light number
     bool headlight = false;
     bool directional = false;
-    Vec3 position;          // world space (positional lights)
-    Vec3 direction;         // world space, unit, towards the light (directional lights)
+    Vec3 position;                 // world space (positional lights)
+    Vec3 direction;                // world space, unit, towards the light (directional lights)
     Vec3 spotDirection{0, 0, -1};  // world space, unit
     float spotExponent = 0;
     float spotCutoff = 180;  // degrees; 180 = no spot
@@ -82,23 +81,23 @@ struct CameraDef {
 /// One osg::Drawable as extracted: the way back from render triangles to OSG.
 struct DrawableRecord {
     osg::ref_ptr<osg::Drawable> drawable;
-    osg::NodePath nodePath;     // root .. drawable (raw pointers; the scene holds the root)
-    std::string pathString;     // "root/room/floor[Geometry]"
+    osg::NodePath nodePath;  // root .. drawable (raw pointers; the scene holds the root)
+    std::string pathString;  // "root/room/floor[Geometry]"
     uint32_t firstTriangle = 0, triangleCount = 0;
     uint32_t material = 0;
 };
 
 /// Where one render triangle came from.
 struct TriangleSource {
-    uint32_t drawable = 0;       // index into RenderScene::drawables
-    uint32_t primitiveSet = 0;   // index of the osg::PrimitiveSet in its geometry
-    uint32_t primitiveIndex = 0; // triangle ordinal within the drawable
+    uint32_t drawable = 0;        // index into RenderScene::drawables
+    uint32_t primitiveSet = 0;    // index of the osg::PrimitiveSet in its geometry
+    uint32_t primitiveIndex = 0;  // triangle ordinal within the drawable
 };
 
 struct SceneFeatures {
-    bool textures = false, spotLights = false, attenuatedLights = false, directionalLights = false,
-         mirrors = false, dielectrics = false, vertexColors = false, twoSidedLighting = false,
-         unlitGeometry = false, nonCastingShadows = false, computedNormals = false, headlight = false;
+    bool textures = false, spotLights = false, attenuatedLights = false, directionalLights = false, mirrors = false,
+         dielectrics = false, vertexColors = false, twoSidedLighting = false, unlitGeometry = false,
+         nonCastingShadows = false, computedNormals = false, headlight = false;
     std::vector<std::string> list() const;  // the names of the features present
 };
 

@@ -68,8 +68,8 @@ TextureLevel reduceLevel(const TextureLevel& src) {
             const float a = fu - float(x0);
             const int xa = std::clamp(x0, 0, src.width - 1), xb = std::clamp(x0 + 1, 0, src.width - 1);
             dst.texels[size_t(y) * size_t(dst.width) + size_t(x)] =
-                src.at(xa, ya) * ((1 - a) * (1 - b)) + src.at(xb, ya) * (a * (1 - b)) +
-                src.at(xa, yb) * ((1 - a) * b) + src.at(xb, yb) * (a * b);
+                src.at(xa, ya) * ((1 - a) * (1 - b)) + src.at(xb, ya) * (a * (1 - b)) + src.at(xa, yb) * ((1 - a) * b) +
+                src.at(xb, yb) * (a * b);
         }
     }
     return dst;

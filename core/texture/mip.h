@@ -2,9 +2,9 @@
 /// Mip pyramids the way GL on this machine builds them for an OSG texture,
 /// and the power-of-two resize OSG applies to NPOT images first. Run once per
 /// image in the prepare stage (core/texture/texture_convert.cpp).
-#include "core/texture/texture.h"
-
 #include <vector>
+
+#include "core/texture/texture.h"
 
 namespace specula {
 

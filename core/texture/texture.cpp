@@ -8,20 +8,23 @@ namespace specula {
 float wrapCoord(float s, Wrap wrap, int size) {
     const float half = 0.5f / float(size);
     switch (wrap) {
-    case Wrap::Repeat:
-        // "The integer part of s is ignored": also keeps huge coordinates out of int range.
-        return s - std::floor(s);
-    case Wrap::Mirror: {
-        // ARB_texture_mirrored_repeat (core in GL 1.4): mirror the fractional
-        // part on odd periods, then clamp as CLAMP_TO_EDGE does.
-        float fl = std::floor(s);
-        float f = s - fl;
-        if (std::fmod(fl, 2.f) != 0.f) f = 1.f - f;
-        return std::clamp(f, half, 1.f - half);
-    }
-    case Wrap::Clamp: return std::clamp(s, 0.f, 1.f);
-    case Wrap::ClampToEdge: return std::clamp(s, half, 1.f - half);
-    case Wrap::ClampToBorder: return std::clamp(s, -half, 1.f + half);
+        case Wrap::Repeat:
+            // "The integer part of s is ignored": also keeps huge coordinates out of int range.
+            return s - std::floor(s);
+        case Wrap::Mirror: {
+            // ARB_texture_mirrored_repeat (core in GL 1.4): mirror the fractional
+            // part on odd periods, then clamp as CLAMP_TO_EDGE does.
+            float fl = std::floor(s);
+            float f = s - fl;
+            if (std::fmod(fl, 2.f) != 0.f) f = 1.f - f;
+            return std::clamp(f, half, 1.f - half);
+        }
+        case Wrap::Clamp:
+            return std::clamp(s, 0.f, 1.f);
+        case Wrap::ClampToEdge:
+            return std::clamp(s, half, 1.f - half);
+        case Wrap::ClampToBorder:
+            return std::clamp(s, -half, 1.f + half);
     }
     return s;
 }
@@ -31,20 +34,20 @@ int wrapTexel(int i, int size, Wrap wrap) {
     // answered without the integer division below.
     if (unsigned(i) < unsigned(size)) return i;
     switch (wrap) {
-    case Wrap::Repeat: {
-        int m = i % size;
-        return m < 0 ? m + size : m;
-    }
-    case Wrap::Mirror:
-    case Wrap::ClampToEdge:
-        // The coordinate clamp keeps every weighted texel inside; i0 + 1 can
-        // step past the edge only with weight 0 (or a rounding hair above it).
-        return std::clamp(i, 0, size - 1);
-    case Wrap::Clamp:
-    case Wrap::ClampToBorder:
-        // GL_CLAMP clamps s to [0,1], so a linear filter at the edge reaches
-        // half a texel into the border: those texels are the border colour.
-        return (i < 0 || i >= size) ? -1 : i;
+        case Wrap::Repeat: {
+            int m = i % size;
+            return m < 0 ? m + size : m;
+        }
+        case Wrap::Mirror:
+        case Wrap::ClampToEdge:
+            // The coordinate clamp keeps every weighted texel inside; i0 + 1 can
+            // step past the edge only with weight 0 (or a rounding hair above it).
+            return std::clamp(i, 0, size - 1);
+        case Wrap::Clamp:
+        case Wrap::ClampToBorder:
+            // GL_CLAMP clamps s to [0,1], so a linear filter at the edge reaches
+            // half a texel into the border: those texels are the border colour.
+            return (i < 0 || i >= size) ? -1 : i;
     }
     return 0;
 }
@@ -64,7 +67,9 @@ int nearestIndex(float s, float u, int size, Wrap wrap) {
     return int(std::floor(u));
 }
 
-Vec4 mix(Vec4 a, Vec4 b, float f) { return a * (1.f - f) + b * f; }
+Vec4 mix(Vec4 a, Vec4 b, float f) {
+    return a * (1.f - f) + b * f;
+}
 
 }  // namespace
 
@@ -93,7 +98,8 @@ Vec4 Texture::sample(Vec2 uv, float lambda, Filter minWithin, MipFilter mip, int
     lambda = std::min(lambda, 1000.f);  // keeps the level arithmetic in int range
     // Section 3.8.8: c = 0.5 for a LINEAR mag filter with NEAREST_MIPMAP_*,
     // so that the switch-over point does not depend on the direction.
-    const float c = (magFilter == Filter::Linear && mip != MipFilter::None && minWithin == Filter::Nearest) ? 0.5f : 0.f;
+    const float c =
+        (magFilter == Filter::Linear && mip != MipFilter::None && minWithin == Filter::Nearest) ? 0.5f : 0.f;
     if (!(lambda > c)) return sampleLevel(0, uv, magFilter);
     const int q = levelCount() - 1;
     if (mip == MipFilter::None || q == 0) return sampleLevel(0, uv, minWithin);
@@ -115,23 +121,34 @@ Vec4 Texture::sample(Vec2 uv, float lambda, Filter minWithin, MipFilter mip, int
 
 const char* toString(Wrap w) {
     switch (w) {
-    case Wrap::Repeat: return "REPEAT";
-    case Wrap::Mirror: return "MIRROR";
-    case Wrap::Clamp: return "CLAMP";
-    case Wrap::ClampToEdge: return "CLAMP_TO_EDGE";
-    case Wrap::ClampToBorder: return "CLAMP_TO_BORDER";
+        case Wrap::Repeat:
+            return "REPEAT";
+        case Wrap::Mirror:
+            return "MIRROR";
+        case Wrap::Clamp:
+            return "CLAMP";
+        case Wrap::ClampToEdge:
+            return "CLAMP_TO_EDGE";
+        case Wrap::ClampToBorder:
+            return "CLAMP_TO_BORDER";
     }
     return "?";
 }
 
 const char* toString(BaseFormat f) {
     switch (f) {
-    case BaseFormat::Alpha: return "ALPHA";
-    case BaseFormat::Luminance: return "LUMINANCE";
-    case BaseFormat::LuminanceAlpha: return "LUMINANCE_ALPHA";
-    case BaseFormat::Intensity: return "INTENSITY";
-    case BaseFormat::RGB: return "RGB";
-    case BaseFormat::RGBA: return "RGBA";
+        case BaseFormat::Alpha:
+            return "ALPHA";
+        case BaseFormat::Luminance:
+            return "LUMINANCE";
+        case BaseFormat::LuminanceAlpha:
+            return "LUMINANCE_ALPHA";
+        case BaseFormat::Intensity:
+            return "INTENSITY";
+        case BaseFormat::RGB:
+            return "RGB";
+        case BaseFormat::RGBA:
+            return "RGBA";
     }
     return "?";
 }

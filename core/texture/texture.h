@@ -11,11 +11,11 @@
 /// INTENSITY (I,I,I,I), RGB (R,G,B,1), RGBA as is. Filtering works on that
 /// form; applyTexEnv (core/render/texture_sampling.h) picks the components the GL
 /// 2.1 table uses for the base format.
-#include "core/base/vec.h"
-
 #include <memory>
 #include <string>
 #include <vector>
+
+#include "core/base/vec.h"
 
 namespace specula {
 

@@ -13,12 +13,11 @@
 /// texture's ResizeNonPowerOfTwoHint is on. Images that bring their own mip
 /// levels (DDS) keep them as given; others get a pyramid built as
 /// glGenerateMipmap builds it (core/texture/mip.h).
-#include "core/texture/texture.h"
-
 #include <osg/Texture2D>
-
 #include <string>
 #include <vector>
+
+#include "core/texture/texture.h"
 
 namespace specula {
 

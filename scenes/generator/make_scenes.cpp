@@ -15,6 +15,13 @@
 // bound.center() - (0, radius / sin(15 deg), 0); mirrors and shadow flags are
 // "Photorealism: Material.*" strings in the node's description list.
 
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <functional>
+#include <iostream>
 #include <osg/Geode>
 #include <osg/Geometry>
 #include <osg/Image>
@@ -29,14 +36,6 @@
 #include <osgDB/FileUtils>
 #include <osgDB/ReadFile>
 #include <osgDB/Registry>
-
-#include <cmath>
-#include <cstdint>
-#include <cstdio>
-#include <cstdlib>
-#include <fstream>
-#include <functional>
-#include <iostream>
 #include <string>
 #include <vector>
 
@@ -69,9 +68,15 @@ float hashUnit(int x, int y, uint32_t seed) {  // in [0,1)
     return static_cast<float>(hashInts(x, y, seed) >> 8) * (1.0f / 16777216.0f);
 }
 
-int wrap(int i, int n) { return ((i % n) + n) % n; }
-float smooth(float t) { return t * t * (3.0f - 2.0f * t); }
-float lerp(float a, float b, float t) { return a + (b - a) * t; }
+int wrap(int i, int n) {
+    return ((i % n) + n) % n;
+}
+float smooth(float t) {
+    return t * t * (3.0f - 2.0f * t);
+}
+float lerp(float a, float b, float t) {
+    return a + (b - a) * t;
+}
 
 // Value noise on a lattice that repeats every px x py cells.
 float valueNoise(float x, float y, int px, int py, uint32_t seed) {
@@ -98,9 +103,15 @@ float fbm(float u, float v, int px, int py, int octaves, uint32_t seed) {
 // Procedural textures
 // ---------------------------------------------------------------------------
 
-struct Rgb { float r, g, b; };
-Rgb mix(const Rgb& a, const Rgb& b, float t) { return {lerp(a.r, b.r, t), lerp(a.g, b.g, t), lerp(a.b, b.b, t)}; }
-Rgb scale(const Rgb& a, float s) { return {a.r * s, a.g * s, a.b * s}; }
+struct Rgb {
+    float r, g, b;
+};
+Rgb mix(const Rgb& a, const Rgb& b, float t) {
+    return {lerp(a.r, b.r, t), lerp(a.g, b.g, t), lerp(a.b, b.b, t)};
+}
+Rgb scale(const Rgb& a, float s) {
+    return {a.r * s, a.g * s, a.b * s};
+}
 
 osg::ref_ptr<osg::Image> makeImage(int size, const std::function<Rgb(int, int)>& texel) {
     osg::ref_ptr<osg::Image> img = new osg::Image;
@@ -247,7 +258,9 @@ struct Mesh {
         geom->addPrimitiveSet(de.get());
         return de;
     }
-    void drawArrays(GLenum mode, unsigned first, unsigned n) { geom->addPrimitiveSet(new osg::DrawArrays(mode, first, n)); }
+    void drawArrays(GLenum mode, unsigned first, unsigned n) {
+        geom->addPrimitiveSet(new osg::DrawArrays(mode, first, n));
+    }
     osg::ref_ptr<osg::Geometry> finish() {
         geom->setVertexArray(pos.get());
         geom->setNormalArray(nrm.get(), osg::Array::BIND_PER_VERTEX);
@@ -300,8 +313,8 @@ osg::ref_ptr<osg::Geometry> box(const std::string& name, const osg::Vec3& c, con
     Mesh m(name, textured);
     auto tris = m.elements(GL_TRIANGLES);
     const osg::Vec3 X(1, 0, 0), Y(0, 1, 0), Z(0, 0, 1);
-    const osg::Vec3 faces[6][3] = {  // normal, u, v with u x v = normal
-        {X, Y, Z}, {-X, -Y, Z}, {Y, -X, Z}, {-Y, X, Z}, {Z, X, Y}, {-Z, X, -Y}};
+    const osg::Vec3 faces[6][3] = {// normal, u, v with u x v = normal
+                                   {X, Y, Z}, {-X, -Y, Z}, {Y, -X, Z}, {-Y, X, Z}, {Z, X, Y}, {-Z, X, -Y}};
     for (const auto& f : faces) {
         const osg::Vec3 N = f[0], U = f[1], V = f[2];
         const float hn = std::fabs(N * h), hu = std::fabs(U * h), hv = std::fabs(V * h);
@@ -366,7 +379,8 @@ osg::ref_ptr<osg::Geometry> cylinder(const std::string& name, float r, float h, 
         const unsigned short centre = m.add(osg::Vec3(0, 0, z), n, osg::Vec2(0.5f, 0.5f));
         for (int i = 0; i < slices; ++i) {
             const float a = 2 * kPi * i / slices;
-            m.add(osg::Vec3(r * std::cos(a), r * std::sin(a), z), n, osg::Vec2(0.5f + 0.5f * std::cos(a), 0.5f + 0.5f * std::sin(a)));
+            m.add(osg::Vec3(r * std::cos(a), r * std::sin(a), z), n,
+                  osg::Vec2(0.5f + 0.5f * std::cos(a), 0.5f + 0.5f * std::sin(a)));
         }
         for (int i = 0; i < slices; ++i) {
             const unsigned short a = centre + 1 + i, b = centre + 1 + (i + 1) % slices;
@@ -383,7 +397,8 @@ osg::ref_ptr<osg::Geometry> torus(const std::string& name, float R, float r, int
         for (int j = 0; j <= nMinor; ++j) {
             const float phi = 2 * kPi * i / nMajor, th = 2 * kPi * j / nMinor;
             const osg::Vec3 n(std::cos(th) * std::cos(phi), std::cos(th) * std::sin(phi), std::sin(th));
-            const osg::Vec3 p((R + r * std::cos(th)) * std::cos(phi), (R + r * std::cos(th)) * std::sin(phi), r * std::sin(th));
+            const osg::Vec3 p((R + r * std::cos(th)) * std::cos(phi), (R + r * std::cos(th)) * std::sin(phi),
+                              r * std::sin(th));
             const osg::Vec4 colour(0.5f + 0.45f * std::cos(phi), 0.5f + 0.45f * std::cos(phi - 2.094f),
                                    0.5f + 0.45f * std::cos(phi + 2.094f), 1.0f);
             m.add(p, n, osg::Vec2(), colour);
@@ -457,7 +472,8 @@ osg::ref_ptr<osg::StateSet> textured(osg::ref_ptr<osg::StateSet> ss, osg::Image*
     return ss;
 }
 
-osg::ref_ptr<osg::Geode> object(const std::string& name, osg::ref_ptr<osg::Geometry> g, osg::ref_ptr<osg::StateSet> ss) {
+osg::ref_ptr<osg::Geode> object(const std::string& name, osg::ref_ptr<osg::Geometry> g,
+                                osg::ref_ptr<osg::StateSet> ss) {
     osg::ref_ptr<osg::Geode> geode = new osg::Geode;
     geode->setName(name);
     geode->addDrawable(g.get());
@@ -465,14 +481,17 @@ osg::ref_ptr<osg::Geode> object(const std::string& name, osg::ref_ptr<osg::Geome
     return geode;
 }
 
-osg::ref_ptr<osg::MatrixTransform> transform(const std::string& name, const osg::Matrix& m, osg::Node* child = nullptr) {
+osg::ref_ptr<osg::MatrixTransform> transform(const std::string& name, const osg::Matrix& m,
+                                             osg::Node* child = nullptr) {
     osg::ref_ptr<osg::MatrixTransform> xf = new osg::MatrixTransform(m);
     xf->setName(name);
     if (child) xf->addChild(child);
     return xf;
 }
 
-osg::Matrix turnZ(float degrees) { return osg::Matrix::rotate(osg::DegreesToRadians(degrees), osg::Vec3(0, 0, 1)); }
+osg::Matrix turnZ(float degrees) {
+    return osg::Matrix::rotate(osg::DegreesToRadians(degrees), osg::Vec3(0, 0, 1));
+}
 
 // A light with diffuse = specular = the given intensity; enabled on the root's StateSet.
 osg::ref_ptr<osg::LightSource> light(osg::Group* root, const std::string& name, int num, const osg::Vec4& position,
@@ -492,7 +511,9 @@ osg::ref_ptr<osg::LightSource> light(osg::Group* root, const std::string& name, 
     return ls;
 }
 
-struct Textures { osg::ref_ptr<osg::Image> floor, bricks, wood; };
+struct Textures {
+    osg::ref_ptr<osg::Image> floor, bricks, wood;
+};
 
 // ---------------------------------------------------------------------------
 // Scene 1: "Mirror light intensity" - one mirror, four lights, textures 512/256/256
@@ -506,8 +527,10 @@ osg::ref_ptr<osg::Node> buildMirrorLights(const Textures& tx) {
     osg::ref_ptr<osg::Geode> room = new osg::Geode;
     room->setName("Room");
     auto floor = patch("Floor", osg::Vec3(-2.5f, -2, 0), osg::Vec3(5, 0, 0), osg::Vec3(0, 4, 0), 10, 8, 0.5f, true);
-    floor->setStateSet(textured(material({0.6f, 0.6f, 0.6f}, {0.8f, 0.8f, 0.8f}, {0.15f, 0.15f, 0.15f}, 16), tx.floor.get()));
-    auto back = patch("BackWall", osg::Vec3(-2.5f, 2, 0), osg::Vec3(5, 0, 0), osg::Vec3(0, 0, 3), 10, 6, 0, false);  // normal -Y, towards the room
+    floor->setStateSet(
+        textured(material({0.6f, 0.6f, 0.6f}, {0.8f, 0.8f, 0.8f}, {0.15f, 0.15f, 0.15f}, 16), tx.floor.get()));
+    auto back = patch("BackWall", osg::Vec3(-2.5f, 2, 0), osg::Vec3(5, 0, 0), osg::Vec3(0, 0, 3), 10, 6, 0,
+                      false);  // normal -Y, towards the room
     back->setStateSet(material({0.72f, 0.69f, 0.63f}, {0.75f, 0.72f, 0.66f}, {0, 0, 0}, 1));
     auto left = patch("LeftWall", osg::Vec3(-2.5f, 2, 0), osg::Vec3(0, -4, 0), osg::Vec3(0, 0, 3), 8, 6, 0, false);
     left->setStateSet(material({0.52f, 0.58f, 0.66f}, {0.55f, 0.62f, 0.70f}, {0, 0, 0}, 1));
@@ -517,8 +540,9 @@ osg::ref_ptr<osg::Node> buildMirrorLights(const Textures& tx) {
     root->addChild(room.get());
 
     // Brick box (256 texture) turned 30 deg, with a brass cone on top (nested transforms).
-    auto brickBox = object("BrickBox", box("BrickBox.mesh", osg::Vec3(0, 0, 0.4f), osg::Vec3(0.4f, 0.4f, 0.4f), 8, true),
-                           textured(material({0.8f, 0.8f, 0.8f}, {0.85f, 0.85f, 0.85f}, {0.05f, 0.05f, 0.05f}, 8), tx.bricks.get()));
+    auto brickBox = object(
+        "BrickBox", box("BrickBox.mesh", osg::Vec3(0, 0, 0.4f), osg::Vec3(0.4f, 0.4f, 0.4f), 8, true),
+        textured(material({0.8f, 0.8f, 0.8f}, {0.85f, 0.85f, 0.85f}, {0.05f, 0.05f, 0.05f}, 8), tx.bricks.get()));
     auto brass = object("BrassCone", cone("BrassCone.mesh", 0.22f, 0.5f, 32),
                         material({0.25f, 0.2f, 0.07f}, {0.78f, 0.57f, 0.11f}, {0.99f, 0.94f, 0.81f}, 28));
     auto boxXf = transform("BrickBox.xform", turnZ(30) * osg::Matrix::translate(-1.4f, 0.4f, 0), brickBox.get());
@@ -526,8 +550,9 @@ osg::ref_ptr<osg::Node> buildMirrorLights(const Textures& tx) {
     root->addChild(boxXf.get());
 
     // Wood cylinder (256 texture).
-    auto wood = object("WoodCylinder", cylinder("WoodCylinder.mesh", 0.3f, 1.1f, 48, true),
-                       textured(material({0.85f, 0.85f, 0.85f}, {0.9f, 0.9f, 0.9f}, {0.3f, 0.3f, 0.3f}, 24), tx.wood.get()));
+    auto wood =
+        object("WoodCylinder", cylinder("WoodCylinder.mesh", 0.3f, 1.1f, 48, true),
+               textured(material({0.85f, 0.85f, 0.85f}, {0.9f, 0.9f, 0.9f}, {0.3f, 0.3f, 0.3f}, 24), tx.wood.get()));
     root->addChild(transform("WoodCylinder.xform", osg::Matrix::translate(-0.2f, 0.5f, 0), wood.get()));
 
     // Shiny red sphere: white specular, shininess 64 (vertices baked in world space).
@@ -543,15 +568,17 @@ osg::ref_ptr<osg::Node> buildMirrorLights(const Textures& tx) {
     auto mirror = object("Mirror", mirrorQuad("Mirror.mesh", 0.65f, 0.25f, 1.95f, -0.01f),
                          material({0.05f, 0.05f, 0.05f}, {0.1f, 0.1f, 0.1f}, {0.5f, 0.5f, 0.5f}, 96));
     mirror->addDescription(kMirror85);
-    auto frame = object("MirrorFrame", box("MirrorFrame.mesh", osg::Vec3(0, 0.03f, 1.1f), osg::Vec3(0.75f, 0.03f, 1.1f), 1, false),
+    auto frame = object("MirrorFrame",
+                        box("MirrorFrame.mesh", osg::Vec3(0, 0.03f, 1.1f), osg::Vec3(0.75f, 0.03f, 1.1f), 1, false),
                         material({0.3f, 0.18f, 0.1f}, {0.32f, 0.19f, 0.1f}, {0.1f, 0.1f, 0.1f}, 12));
     auto mirrorXf = transform("Mirror.xform", turnZ(-25) * osg::Matrix::translate(1.45f, 1.55f, 0), mirror.get());
     mirrorXf->addChild(frame.get());
     root->addChild(mirrorXf.get());
 
     // Thin glass-like pane that casts no shadow (stands between light 1 and the sphere).
-    auto pane = object("GlassPane", box("GlassPane.mesh", osg::Vec3(0, 0, 0.4f), osg::Vec3(0.3f, 0.01f, 0.4f), 1, false),
-                       material({0.5f, 0.65f, 0.7f}, {0.6f, 0.8f, 0.85f}, {0.8f, 0.8f, 0.8f}, 96));
+    auto pane =
+        object("GlassPane", box("GlassPane.mesh", osg::Vec3(0, 0, 0.4f), osg::Vec3(0.3f, 0.01f, 0.4f), 1, false),
+               material({0.5f, 0.65f, 0.7f}, {0.6f, 0.8f, 0.85f}, {0.8f, 0.8f, 0.8f}, 96));
     pane->addDescription(kNoShadow);
     root->addChild(transform("GlassPane.xform", turnZ(60) * osg::Matrix::translate(1.3f, -0.55f, 0), pane.get()));
 
@@ -576,7 +603,8 @@ osg::ref_ptr<osg::Node> buildMirrorLights(const Textures& tx) {
     l2->getLight()->setDirection(osg::Vec3(0, 0, -1));
     l2->getLight()->setSpotCutoff(30);
     l2->getLight()->setSpotExponent(10);
-    root->addChild(transform("Light2.xform", osg::Matrix::rotate(osg::Vec3(0, 0, -1), aim) * osg::Matrix::translate(p2), l2.get()));
+    root->addChild(transform("Light2.xform", osg::Matrix::rotate(osg::Vec3(0, 0, -1), aim) * osg::Matrix::translate(p2),
+                             l2.get()));
 
     // Light 3: dim directional light from the front right, above (w = 0).
     root->addChild(light(root.get(), "Light3.directional", 3, osg::Vec4(0.4f, -0.7f, 0.6f, 0), 0.12f, 0).get());
@@ -599,15 +627,18 @@ osg::ref_ptr<osg::Node> buildTwoMirrors(const Textures& tx) {
     const float gap = 1.3f;
     const osg::Matrix rot = turnZ(-22);
     const osg::Vec3 t = osg::Vec3(1, 0, 0) * rot, n = osg::Vec3(0, -1, 0) * rot;  // along / normal of MirrorA
-    const osg::Vec3 origin(0.9f, 1.2f, 0);                                          // a point on MirrorA's surface
+    const osg::Vec3 origin(0.9f, 1.2f, 0);                                        // a point on MirrorA's surface
     auto corridor = [&](float along, float across) { return origin + t * along + n * across; };
 
     // Floor and a back wall in one Geode, so the scene's bound (and home eye) sits at mid height.
     osg::ref_ptr<osg::Geode> room = new osg::Geode;
     room->setName("Room");
-    auto floor = patch("Floor", osg::Vec3(-2.2f, -1.3f, 0), osg::Vec3(5, 0, 0), osg::Vec3(0, 3.6f, 0), 10, 8, 0.5f, true);
-    floor->setStateSet(textured(material({0.6f, 0.6f, 0.6f}, {0.8f, 0.8f, 0.8f}, {0.15f, 0.15f, 0.15f}, 16), tx.floor.get()));
-    auto back = patch("BackWall", osg::Vec3(-2.2f, 2.3f, 0), osg::Vec3(5, 0, 0), osg::Vec3(0, 0, 2.6f), 10, 5, 0, false);  // normal -Y
+    auto floor =
+        patch("Floor", osg::Vec3(-2.2f, -1.3f, 0), osg::Vec3(5, 0, 0), osg::Vec3(0, 3.6f, 0), 10, 8, 0.5f, true);
+    floor->setStateSet(
+        textured(material({0.6f, 0.6f, 0.6f}, {0.8f, 0.8f, 0.8f}, {0.15f, 0.15f, 0.15f}, 16), tx.floor.get()));
+    auto back = patch("BackWall", osg::Vec3(-2.2f, 2.3f, 0), osg::Vec3(5, 0, 0), osg::Vec3(0, 0, 2.6f), 10, 5, 0,
+                      false);  // normal -Y
     back->setStateSet(material({0.62f, 0.66f, 0.72f}, {0.65f, 0.7f, 0.76f}, {0, 0, 0}, 1));
     room->addDrawable(floor.get());
     room->addDrawable(back.get());
@@ -620,9 +651,12 @@ osg::ref_ptr<osg::Node> buildTwoMirrors(const Textures& tx) {
         auto glass = object(name, mirrorQuad(name + ".mesh", halfLen, 0.05f, 2.25f, 0),
                             material({0.05f, 0.05f, 0.05f}, {0.1f, 0.1f, 0.1f}, {0.5f, 0.5f, 0.5f}, 96));
         glass->addDescription(kMirror90);
-        auto panel = object(name + "Backing", box(name + "Backing.mesh", osg::Vec3(0, 0.035f, 1.15f), osg::Vec3(halfLen + 0.05f, 0.03f, 1.15f), 1, false),
-                            material({0.55f, 0.52f, 0.46f}, {0.62f, 0.58f, 0.5f}, {0.1f, 0.1f, 0.1f}, 12));
-        const osg::Matrix place = (facingA ? turnZ(180) : osg::Matrix()) * rot * osg::Matrix::translate(corridor(0.5f * (from + to), across));
+        auto panel = object(
+            name + "Backing",
+            box(name + "Backing.mesh", osg::Vec3(0, 0.035f, 1.15f), osg::Vec3(halfLen + 0.05f, 0.03f, 1.15f), 1, false),
+            material({0.55f, 0.52f, 0.46f}, {0.62f, 0.58f, 0.5f}, {0.1f, 0.1f, 0.1f}, 12));
+        const osg::Matrix place =
+            (facingA ? turnZ(180) : osg::Matrix()) * rot * osg::Matrix::translate(corridor(0.5f * (from + to), across));
         auto xf = transform(name + ".xform", place, glass.get());
         xf->addChild(panel.get());
         root->addChild(xf.get());
@@ -632,11 +666,15 @@ osg::ref_ptr<osg::Node> buildTwoMirrors(const Textures& tx) {
 
     // Coloured objects between the mirrors; the green box is hidden behind MirrorB from the
     // home view and only shows up in the reflections.
-    root->addChild(object("RedSphere", sphere("RedSphere.mesh", corridor(0.45f, 0.55f) + osg::Vec3(0, 0, 0.3f), 0.3f, 40, 20),
-                          material({0.6f, 0.08f, 0.08f}, {0.75f, 0.1f, 0.1f}, {0.8f, 0.8f, 0.8f}, 48)).get());
-    auto greenBox = object("GreenBox", box("GreenBox.mesh", osg::Vec3(0, 0, 0.2f), osg::Vec3(0.2f, 0.2f, 0.2f), 2, false),
-                           material({0.1f, 0.45f, 0.15f}, {0.15f, 0.6f, 0.2f}, {0.1f, 0.1f, 0.1f}, 8));
-    root->addChild(transform("GreenBox.xform", turnZ(15) * osg::Matrix::translate(corridor(-0.6f, 0.7f)), greenBox.get()));
+    root->addChild(object("RedSphere",
+                          sphere("RedSphere.mesh", corridor(0.45f, 0.55f) + osg::Vec3(0, 0, 0.3f), 0.3f, 40, 20),
+                          material({0.6f, 0.08f, 0.08f}, {0.75f, 0.1f, 0.1f}, {0.8f, 0.8f, 0.8f}, 48))
+                       .get());
+    auto greenBox =
+        object("GreenBox", box("GreenBox.mesh", osg::Vec3(0, 0, 0.2f), osg::Vec3(0.2f, 0.2f, 0.2f), 2, false),
+               material({0.1f, 0.45f, 0.15f}, {0.15f, 0.6f, 0.2f}, {0.1f, 0.1f, 0.1f}, 8));
+    root->addChild(
+        transform("GreenBox.xform", turnZ(15) * osg::Matrix::translate(corridor(-0.6f, 0.7f)), greenBox.get()));
     auto blueCyl = object("BlueCylinder", cylinder("BlueCylinder.mesh", 0.14f, 0.9f, 32, false),
                           material({0.1f, 0.15f, 0.5f}, {0.15f, 0.25f, 0.75f}, {0.5f, 0.5f, 0.5f}, 32));
     root->addChild(transform("BlueCylinder.xform", osg::Matrix::translate(corridor(0.95f, 0.3f)), blueCyl.get()));
@@ -646,11 +684,16 @@ osg::ref_ptr<osg::Node> buildTwoMirrors(const Textures& tx) {
     auto column = object("WhiteColumn", cylinder("WhiteColumn.mesh", 0.1f, 1.8f, 24, false),
                          material({0.7f, 0.7f, 0.68f}, {0.85f, 0.85f, 0.82f}, {0.3f, 0.3f, 0.3f}, 24));
     root->addChild(transform("WhiteColumn.xform", osg::Matrix::translate(corridor(-1.25f, 0.6f)), column.get()));
-    root->addChild(object("EndWall", patch("EndWall.mesh", corridor(-2.05f, gap + 0.07f), n * -(gap + 0.14f), osg::Vec3(0, 0, 2.3f), 4, 4, 0, false),
-                          material({0.7f, 0.55f, 0.2f}, {0.8f, 0.65f, 0.25f}, {0, 0, 0}, 1)).get());
+    root->addChild(object("EndWall",
+                          patch("EndWall.mesh", corridor(-2.05f, gap + 0.07f), n * -(gap + 0.14f),
+                                osg::Vec3(0, 0, 2.3f), 4, 4, 0, false),
+                          material({0.7f, 0.55f, 0.2f}, {0.8f, 0.65f, 0.25f}, {0, 0, 0}, 1))
+                       .get());
 
     // Light 0: point light above the corridor; light 1: directional light from the front.
-    root->addChild(light(root.get(), "Light0.point", 0, osg::Vec4(corridor(0.0f, 0.65f) + osg::Vec3(0, 0, 2.1f), 1), 0.6f, 0.08f).get());
+    root->addChild(
+        light(root.get(), "Light0.point", 0, osg::Vec4(corridor(0.0f, 0.65f) + osg::Vec3(0, 0, 2.1f), 1), 0.6f, 0.08f)
+            .get());
     root->addChild(light(root.get(), "Light1.directional", 1, osg::Vec4(0.2f, -0.8f, 0.55f, 0), 0.45f, 0).get());
     return root;
 }
@@ -759,22 +802,27 @@ osg::ref_ptr<osg::Node> buildSpotAttenuation() {
     root->setName("SpotAttenuation");
     auto tilt = transform("Tilt", osg::Matrix::rotate(osg::DegreesToRadians(50.0), osg::Vec3(1, 0, 0)));
     root->addChild(tilt.get());
-    auto floor = object("Floor", patch("Floor.mesh", osg::Vec3(-4, -2.5f, 0), osg::Vec3(8, 0, 0), osg::Vec3(0, 5, 0), 16, 10, 0, true),
-                        material({0.5f, 0.5f, 0.5f}, {0.7f, 0.7f, 0.7f}, {0.1f, 0.1f, 0.1f}, 8));
+    auto floor = object(
+        "Floor", patch("Floor.mesh", osg::Vec3(-4, -2.5f, 0), osg::Vec3(8, 0, 0), osg::Vec3(0, 5, 0), 16, 10, 0, true),
+        material({0.5f, 0.5f, 0.5f}, {0.7f, 0.7f, 0.7f}, {0.1f, 0.1f, 0.1f}, 8));
     tilt->addChild(floor.get());
     const float cutoffs[4] = {15, 25, 35, 45}, exponents[4] = {0, 4, 16, 48};
     for (int i = 0; i < 4; ++i) {
         const float x = -3 + 2.0f * i;
         tilt->addChild(spotLight(root.get(), "Spot" + std::to_string(i), i, osg::Vec3(x, 1, 2.4f), osg::Vec3(0, 0, -1),
-                                 cutoffs[i], exponents[i], 0.9f).get());
-        tilt->addChild(object("Ball" + std::to_string(i), sphere("Ball" + std::to_string(i) + ".mesh", osg::Vec3(x, 1.2f, 0.15f), 0.15f, 24, 12),
-                              material({0.6f, 0.6f, 0.6f}, {0.85f, 0.85f, 0.85f}, {0.4f, 0.4f, 0.4f}, 32)).get());
+                                 cutoffs[i], exponents[i], 0.9f)
+                           .get());
+        tilt->addChild(object("Ball" + std::to_string(i),
+                              sphere("Ball" + std::to_string(i) + ".mesh", osg::Vec3(x, 1.2f, 0.15f), 0.15f, 24, 12),
+                              material({0.6f, 0.6f, 0.6f}, {0.85f, 0.85f, 0.85f}, {0.4f, 0.4f, 0.4f}, 32))
+                           .get());
     }
     // Positional lights 0.5 m above the floor; the attenuation factor is 1 / (kc + kl d + kq d^2).
     const float att[3][3] = {{1, 0, 0}, {0.25f, 1.5f, 0}, {0.25f, 0, 3}};
     const char* names[3] = {"Point.constant", "Point.linear", "Point.quadratic"};
     for (int i = 0; i < 3; ++i) {
-        auto l = light(root.get(), names[i], 4 + i, osg::Vec4(-2.6f + 2.6f * i, -1.2f, 0.5f, 1), i == 0 ? 0.25f : 0.6f, 0);
+        auto l =
+            light(root.get(), names[i], 4 + i, osg::Vec4(-2.6f + 2.6f * i, -1.2f, 0.5f, 1), i == 0 ? 0.25f : 0.6f, 0);
         l->getLight()->setConstantAttenuation(att[i][0]);
         l->getLight()->setLinearAttenuation(att[i][1]);
         l->getLight()->setQuadraticAttenuation(att[i][2]);
@@ -794,7 +842,8 @@ osg::ref_ptr<osg::Node> buildWrapTexEnv(osg::Image* card) {
     root->setName("WrapTexEnv");
     osg::ref_ptr<osg::Geode> wall = new osg::Geode;
     wall->setName("Wall");
-    auto back = patch("BackWall", osg::Vec3(-3.4f, 0.05f, -0.3f), osg::Vec3(6.8f, 0, 0), osg::Vec3(0, 0, 3.1f), 4, 2, 0, false);
+    auto back =
+        patch("BackWall", osg::Vec3(-3.4f, 0.05f, -0.3f), osg::Vec3(6.8f, 0, 0), osg::Vec3(0, 0, 3.1f), 4, 2, 0, false);
     back->setStateSet(material({0.3f, 0.3f, 0.3f}, {0.35f, 0.35f, 0.35f}, {0, 0, 0}, 1));
     wall->addDrawable(back.get());
     root->addChild(wall.get());
@@ -808,9 +857,10 @@ osg::ref_ptr<osg::Node> buildWrapTexEnv(osg::Image* card) {
         for (int i = 0; i < 5; ++i) {
             const bool wrapRow = row == 0;
             const std::string name = wrapRow ? std::string("Wrap") + wrapNames[i] : std::string("Env") + envNames[i];
-            const osg::Vec2 uv0 = wrapRow ? osg::Vec2(-1, -1) : osg::Vec2(0, 0), uv1 = wrapRow ? osg::Vec2(2, 2) : osg::Vec2(1, 1);
-            auto quad = uvQuad(name + ".mesh", osg::Vec3(-3.2f + 1.3f * i, 0, wrapRow ? 1.4f : 0), osg::Vec3(1.2f, 0, 0),
-                               osg::Vec3(0, 0, 1.2f), uv0, uv1);
+            const osg::Vec2 uv0 = wrapRow ? osg::Vec2(-1, -1) : osg::Vec2(0, 0),
+                            uv1 = wrapRow ? osg::Vec2(2, 2) : osg::Vec2(1, 1);
+            auto quad = uvQuad(name + ".mesh", osg::Vec3(-3.2f + 1.3f * i, 0, wrapRow ? 1.4f : 0),
+                               osg::Vec3(1.2f, 0, 0), osg::Vec3(0, 0, 1.2f), uv0, uv1);
             auto ss = wrapRow ? material({0.9f, 0.9f, 0.9f}, {0.95f, 0.95f, 0.95f}, {0, 0, 0}, 1)
                               : material({0.8f, 0.45f, 0.1f}, {0.9f, 0.5f, 0.12f}, {0, 0, 0}, 1);
             osg::ref_ptr<osg::Texture2D> tex = new osg::Texture2D(card);
@@ -837,17 +887,23 @@ osg::ref_ptr<osg::Node> buildGlass(const Textures& tx) {
     osg::ref_ptr<osg::Geode> room = new osg::Geode;
     room->setName("Room");
     auto floor = patch("Floor", osg::Vec3(-2.5f, -1.5f, 0), osg::Vec3(5, 0, 0), osg::Vec3(0, 3, 0), 10, 6, 0.5f, true);
-    floor->setStateSet(textured(material({0.6f, 0.6f, 0.6f}, {0.8f, 0.8f, 0.8f}, {0.1f, 0.1f, 0.1f}, 16), tx.floor.get()));
-    auto back = patch("BackWall", osg::Vec3(-2.5f, 1.5f, 0), osg::Vec3(5, 0, 0), osg::Vec3(0, 0, 1.8f), 10, 4, 1.0f, true);
+    floor->setStateSet(
+        textured(material({0.6f, 0.6f, 0.6f}, {0.8f, 0.8f, 0.8f}, {0.1f, 0.1f, 0.1f}, 16), tx.floor.get()));
+    auto back =
+        patch("BackWall", osg::Vec3(-2.5f, 1.5f, 0), osg::Vec3(5, 0, 0), osg::Vec3(0, 0, 1.8f), 10, 4, 1.0f, true);
     back->setStateSet(textured(material({0.7f, 0.7f, 0.7f}, {0.8f, 0.8f, 0.8f}, {0, 0, 0}, 1), tx.bricks.get()));
     room->addDrawable(floor.get());
     room->addDrawable(back.get());
     root->addChild(room.get());
 
-    auto slab = object("GlassSlab", box("GlassSlab.mesh", osg::Vec3(0, 0, 0.4f), osg::Vec3(0.45f, 0.06f, 0.4f), 1, false), glassMaterial());
+    auto slab =
+        object("GlassSlab", box("GlassSlab.mesh", osg::Vec3(0, 0, 0.4f), osg::Vec3(0.45f, 0.06f, 0.4f), 1, false),
+               glassMaterial());
     addGlassFlags(slab.get(), "0.92 0.96 0.94");
-    root->addChild(transform("GlassSlab.xform", turnZ(-20) * osg::Matrix::translate(-1.5f, -0.2f, 0), slab.get()).get());
-    auto ball = object("GlassSphere", sphere("GlassSphere.mesh", osg::Vec3(0, -0.3f, 0.45f), 0.45f, 64, 32), glassMaterial());
+    root->addChild(
+        transform("GlassSlab.xform", turnZ(-20) * osg::Matrix::translate(-1.5f, -0.2f, 0), slab.get()).get());
+    auto ball =
+        object("GlassSphere", sphere("GlassSphere.mesh", osg::Vec3(0, -0.3f, 0.45f), 0.45f, 64, 32), glassMaterial());
     addGlassFlags(ball.get(), "0.95 0.95 0.95");
     root->addChild(ball.get());
     auto pr = object("GlassPrism", prism("GlassPrism.mesh", 0.7f, 0.9f), glassMaterial());
@@ -867,24 +923,29 @@ osg::ref_ptr<osg::Node> buildCornellBox() {
     osg::ref_ptr<osg::Geode> room = new osg::Geode;
     room->setName("Room");
     const osg::Vec3 white(0.73f, 0.73f, 0.7f), red(0.63f, 0.06f, 0.05f), green(0.12f, 0.45f, 0.09f);
-    struct Wall { const char* name; osg::Vec3 origin, U, V, colour; };
-    const Wall walls[5] = {
-        {"Floor", {-1, -1, 0}, {2, 0, 0}, {0, 2, 0}, white},
-        {"Ceiling", {-1, -1, 2}, {0, 2, 0}, {2, 0, 0}, white},
-        {"BackWall", {-1, 1, 0}, {2, 0, 0}, {0, 0, 2}, white},
-        {"LeftWall", {-1, -1, 0}, {0, 2, 0}, {0, 0, 2}, red},
-        {"RightWall", {1, 1, 0}, {0, -2, 0}, {0, 0, 2}, green}};
+    struct Wall {
+        const char* name;
+        osg::Vec3 origin, U, V, colour;
+    };
+    const Wall walls[5] = {{"Floor", {-1, -1, 0}, {2, 0, 0}, {0, 2, 0}, white},
+                           {"Ceiling", {-1, -1, 2}, {0, 2, 0}, {2, 0, 0}, white},
+                           {"BackWall", {-1, 1, 0}, {2, 0, 0}, {0, 0, 2}, white},
+                           {"LeftWall", {-1, -1, 0}, {0, 2, 0}, {0, 0, 2}, red},
+                           {"RightWall", {1, 1, 0}, {0, -2, 0}, {0, 0, 2}, green}};
     for (const Wall& w : walls) {
         auto g = patch(w.name, w.origin, w.U, w.V, 4, 4, 0, false);
         g->setStateSet(material(w.colour * 0.8f, w.colour, {0, 0, 0}, 1));
         room->addDrawable(g.get());
     }
     root->addChild(room.get());
-    auto mirror = object("MirrorBlock", box("MirrorBlock.mesh", osg::Vec3(0, 0, 0.6f), osg::Vec3(0.3f, 0.3f, 0.6f), 1, false),
-                         material({0.05f, 0.05f, 0.05f}, {0.1f, 0.1f, 0.1f}, {0.6f, 0.6f, 0.6f}, 96));
+    auto mirror =
+        object("MirrorBlock", box("MirrorBlock.mesh", osg::Vec3(0, 0, 0.6f), osg::Vec3(0.3f, 0.3f, 0.6f), 1, false),
+               material({0.05f, 0.05f, 0.05f}, {0.1f, 0.1f, 0.1f}, {0.6f, 0.6f, 0.6f}, 96));
     mirror->addDescription(kMirror90);
-    root->addChild(transform("MirrorBlock.xform", turnZ(20) * osg::Matrix::translate(-0.4f, 0.35f, 0), mirror.get()).get());
-    auto ball = object("GlassBall", sphere("GlassBall.mesh", osg::Vec3(0.4f, -0.35f, 0.35f), 0.35f, 64, 32), glassMaterial());
+    root->addChild(
+        transform("MirrorBlock.xform", turnZ(20) * osg::Matrix::translate(-0.4f, 0.35f, 0), mirror.get()).get());
+    auto ball =
+        object("GlassBall", sphere("GlassBall.mesh", osg::Vec3(0.4f, -0.35f, 0.35f), 0.35f, 64, 32), glassMaterial());
     addGlassFlags(ball.get(), "0.96 0.96 0.96");
     root->addChild(ball.get());
     auto l = light(root.get(), "CeilingLight", 0, osg::Vec4(0, 0, 1.9f, 1), 0.9f, 0.12f);
@@ -924,8 +985,10 @@ osg::ref_ptr<osg::Node> buildLargeMesh(int n) {
     osg::ref_ptr<osg::Group> root = new osg::Group;
     root->setName("LargeMesh");
     // Tilted 50 deg about X (back edge up), so the horizontal home view sees the ripples.
-    auto ripples = object("Ripples", geom, material({0.3f, 0.35f, 0.45f}, {0.45f, 0.55f, 0.7f}, {0.5f, 0.5f, 0.5f}, 40));
-    root->addChild(transform("Tilt", osg::Matrix::rotate(osg::DegreesToRadians(50.0), osg::Vec3(1, 0, 0)), ripples.get()).get());
+    auto ripples =
+        object("Ripples", geom, material({0.3f, 0.35f, 0.45f}, {0.45f, 0.55f, 0.7f}, {0.5f, 0.5f, 0.5f}, 40));
+    root->addChild(
+        transform("Tilt", osg::Matrix::rotate(osg::DegreesToRadians(50.0), osg::Vec3(1, 0, 0)), ripples.get()).get());
     root->addChild(light(root.get(), "Sun.directional", 0, osg::Vec4(-0.4f, -0.5f, 0.75f, 0), 0.85f, 0.15f).get());
     return root;
 }
@@ -948,7 +1011,10 @@ struct TriangleCheck {
     void operator()(unsigned a, unsigned b, unsigned c) {
         ++count;
         const osg::Vec3 face = ((*v)[b] - (*v)[a]) ^ ((*v)[c] - (*v)[a]);
-        if (face.length() < 1e-9f) { ++degenerate; return; }
+        if (face.length() < 1e-9f) {
+            ++degenerate;
+            return;
+        }
         if (n && face * ((*n)[a] + (*n)[b] + (*n)[c]) <= 0) ++flipped;
     }
 };
@@ -978,7 +1044,11 @@ private:
         osg::TriangleIndexFunctor<TriangleCheck> tri;
         tri.v = dynamic_cast<const osg::Vec3Array*>(geom.getVertexArray());
         tri.n = dynamic_cast<const osg::Vec3Array*>(geom.getNormalArray());
-        if (!tri.v) { std::cout << " (no Vec3 vertex array!)"; ++problems; return; }
+        if (!tri.v) {
+            std::cout << " (no Vec3 vertex array!)";
+            ++problems;
+            return;
+        }
         geom.accept(tri);
         unsigned badLength = 0;
         if (tri.n)
@@ -986,15 +1056,23 @@ private:
         std::cout << " tris=" << tri.count << " verts=" << tri.v->size() << " prims=";
         for (unsigned i = 0; i < geom.getNumPrimitiveSets(); ++i) {
             const osg::PrimitiveSet* p = geom.getPrimitiveSet(i);
-            static const char* modes[] = {"POINTS", "LINES", "LINE_LOOP", "LINE_STRIP", "TRIANGLES", "TRIANGLE_STRIP", "TRIANGLE_FAN", "QUADS"};
+            static const char* modes[] = {"POINTS",    "LINES",          "LINE_LOOP",    "LINE_STRIP",
+                                          "TRIANGLES", "TRIANGLE_STRIP", "TRIANGLE_FAN", "QUADS"};
             std::cout << (i ? "," : "") << (p->getMode() < 8 ? modes[p->getMode()] : "?")
                       << (p->getType() == osg::PrimitiveSet::DrawArraysPrimitiveType ? "(arrays)" : "(elements)");
-            if (i >= 2 && geom.getNumPrimitiveSets() > 4) { std::cout << ",... x" << geom.getNumPrimitiveSets(); break; }
+            if (i >= 2 && geom.getNumPrimitiveSets() > 4) {
+                std::cout << ",... x" << geom.getNumPrimitiveSets();
+                break;
+            }
         }
         std::cout << (geom.getTexCoordArray(0) ? " uv0" : "") << (geom.getColorArray() ? " colours" : "");
-        if (!tri.n || geom.getNormalArray()->getBinding() != osg::Array::BIND_PER_VERTEX) { std::cout << " NO-PER-VERTEX-NORMALS"; ++problems; }
+        if (!tri.n || geom.getNormalArray()->getBinding() != osg::Array::BIND_PER_VERTEX) {
+            std::cout << " NO-PER-VERTEX-NORMALS";
+            ++problems;
+        }
         if (tri.flipped || tri.degenerate || badLength) {
-            std::cout << " PROBLEM flipped=" << tri.flipped << " degenerate=" << tri.degenerate << " non-unit-normals=" << badLength;
+            std::cout << " PROBLEM flipped=" << tri.flipped << " degenerate=" << tri.degenerate
+                      << " non-unit-normals=" << badLength;
             ++problems;
         }
         triangles += tri.count;
@@ -1004,9 +1082,11 @@ private:
         if (!l) return;
         const osg::Matrix toWorld = osg::computeLocalToWorld(getNodePath());
         const osg::Vec4 p = l->getPosition() * toWorld;
-        std::cout << "\n    light " << l->getLightNum() << " world position (" << p.x() << ", " << p.y() << ", " << p.z() << ", " << p.w() << ")"
-                  << " diffuse " << l->getDiffuse().r() << " ambient " << l->getAmbient().r()
-                  << " attenuation " << l->getConstantAttenuation() << "/" << l->getLinearAttenuation() << "/" << l->getQuadraticAttenuation();
+        std::cout << "\n    light " << l->getLightNum() << " world position (" << p.x() << ", " << p.y() << ", "
+                  << p.z() << ", " << p.w() << ")"
+                  << " diffuse " << l->getDiffuse().r() << " ambient " << l->getAmbient().r() << " attenuation "
+                  << l->getConstantAttenuation() << "/" << l->getLinearAttenuation() << "/"
+                  << l->getQuadraticAttenuation();
         if (l->getSpotCutoff() < 180.0f) {
             osg::Vec3 d = osg::Matrix::transform3x3(l->getDirection(), toWorld);
             d.normalize();
@@ -1017,9 +1097,9 @@ private:
     static void summarizeState(const std::string& indent, const osg::StateSet& ss) {
         if (auto* m = dynamic_cast<const osg::Material*>(ss.getAttribute(osg::StateAttribute::MATERIAL))) {
             const osg::Vec4 d = m->getDiffuse(osg::Material::FRONT), s = m->getSpecular(osg::Material::FRONT);
-            std::cout << indent << "  material diffuse (" << d.r() << " " << d.g() << " " << d.b() << ") specular (" << s.r() << " "
-                      << s.g() << " " << s.b() << ") shininess " << m->getShininess(osg::Material::FRONT)
-                      << " colorMode " << m->getColorMode() << "\n";
+            std::cout << indent << "  material diffuse (" << d.r() << " " << d.g() << " " << d.b() << ") specular ("
+                      << s.r() << " " << s.g() << " " << s.b() << ") shininess "
+                      << m->getShininess(osg::Material::FRONT) << " colorMode " << m->getColorMode() << "\n";
         }
         if (auto* t = dynamic_cast<const osg::Texture2D*>(ss.getTextureAttribute(0, osg::StateAttribute::TEXTURE))) {
             const osg::Image* img = t->getImage();
@@ -1037,9 +1117,9 @@ int runCheck(const std::string& file) {
     node->accept(cv);
     const osg::BoundingSphere& bs = node->getBound();
     const osg::Vec3 eye = bs.center() - osg::Vec3(0, bs.radius() / std::sin(osg::DegreesToRadians(15.0)), 0);
-    std::cout << "triangles: " << cv.triangles << "\nbound: centre (" << bs.center().x() << ", " << bs.center().y() << ", "
-              << bs.center().z() << ") radius " << bs.radius() << "\nhome eye: (" << eye.x() << ", " << eye.y() << ", "
-              << eye.z() << ") looking +Y\n";
+    std::cout << "triangles: " << cv.triangles << "\nbound: centre (" << bs.center().x() << ", " << bs.center().y()
+              << ", " << bs.center().z() << ") radius " << bs.radius() << "\nhome eye: (" << eye.x() << ", " << eye.y()
+              << ", " << eye.z() << ") looking +Y\n";
     if (cv.problems) std::cout << cv.problems << " geometry problem(s) found\n";
     return cv.problems ? 1 : 0;
 }
@@ -1054,7 +1134,8 @@ void verifyWritten(const std::string& file, unsigned expectedDescriptions) {
         void apply(osg::Node& n) override {
             for (const std::string& d : n.getDescriptions()) descriptions += d.rfind("Photorealism: ", 0) == 0;
             if (const osg::StateSet* ss = n.getStateSet())
-                if (auto* t = dynamic_cast<const osg::Texture2D*>(ss->getTextureAttribute(0, osg::StateAttribute::TEXTURE)))
+                if (auto* t =
+                        dynamic_cast<const osg::Texture2D*>(ss->getTextureAttribute(0, osg::StateAttribute::TEXTURE)))
                     missingImages += !(t->getImage() && t->getImage()->data());
             traverse(n);
         }
@@ -1063,7 +1144,8 @@ void verifyWritten(const std::string& file, unsigned expectedDescriptions) {
     if (v.descriptions != expectedDescriptions)
         fail("'" + file + "' has " + std::to_string(v.descriptions) + " descriptions after reading back, expected " +
              std::to_string(expectedDescriptions));
-    if (v.missingImages) fail("'" + file + "' references " + std::to_string(v.missingImages) + " texture image(s) that do not load");
+    if (v.missingImages)
+        fail("'" + file + "' references " + std::to_string(v.missingImages) + " texture image(s) that do not load");
 }
 
 }  // namespace
@@ -1086,14 +1168,17 @@ int main(int argc, char** argv) {
     tx.wood = writeTexture(outdir, "wood", 256, woodTexel);
     osg::ref_ptr<osg::Image> card = writeCard(outdir);
 
-    struct Output { std::string file; osg::ref_ptr<osg::Node> scene; unsigned descriptions; };
-    const std::vector<Output> outputs = {
-        {"mirror-lights.osgt", buildMirrorLights(tx), 2},
-        {"two-mirrors.osgt", buildTwoMirrors(tx), 2},
-        {"spot-attenuation.osgt", buildSpotAttenuation(), 0},
-        {"wrap-texenv.osgt", buildWrapTexEnv(card.get()), 0},
-        {"glass.osgt", buildGlass(tx), 6},
-        {"cornell-box.osgt", buildCornellBox(), 3}};
+    struct Output {
+        std::string file;
+        osg::ref_ptr<osg::Node> scene;
+        unsigned descriptions;
+    };
+    const std::vector<Output> outputs = {{"mirror-lights.osgt", buildMirrorLights(tx), 2},
+                                         {"two-mirrors.osgt", buildTwoMirrors(tx), 2},
+                                         {"spot-attenuation.osgt", buildSpotAttenuation(), 0},
+                                         {"wrap-texenv.osgt", buildWrapTexEnv(card.get()), 0},
+                                         {"glass.osgt", buildGlass(tx), 6},
+                                         {"cornell-box.osgt", buildCornellBox(), 3}};
     for (const Output& o : outputs) {
         const std::string path = osgDB::concatPaths(outdir, o.file);
         writeScene(path, o.scene.get());

@@ -12,16 +12,6 @@
 //   misc/*                 empty files, wrong extensions, no extension,
 //   presets/*.json         presets with bad syntax, types, ranges and keys.
 // Nothing here is large on disk: the "huge" inputs claim their size in headers and counts.
-#include <osg/Geode>
-#include <osg/Geometry>
-#include <osg/Image>
-#include <osg/LightSource>
-#include <osg/Material>
-#include <osg/Texture2D>
-#include <osgDB/ReadFile>
-#include <osgDB/Registry>
-#include <osgDB/WriteFile>
-
 #include <zlib.h>
 
 #include <cmath>
@@ -32,6 +22,15 @@
 #include <initializer_list>
 #include <iostream>
 #include <limits>
+#include <osg/Geode>
+#include <osg/Geometry>
+#include <osg/Image>
+#include <osg/LightSource>
+#include <osg/Material>
+#include <osg/Texture2D>
+#include <osgDB/ReadFile>
+#include <osgDB/Registry>
+#include <osgDB/WriteFile>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -110,7 +109,8 @@ std::string makePng(uint32_t w, uint32_t h, uint32_t rows) {
     s += pngChunk("IHDR", ihdr);
     std::string raw(size_t(rows) * (size_t(w) * 3 + 1), '\0');
     for (uint32_t y = 0; y < rows; ++y)
-        for (uint32_t x = 0; x < w; ++x) raw[size_t(y) * (size_t(w) * 3 + 1) + 1 + 3 * x] = char((x * 37 + y * 11) & 0xff);
+        for (uint32_t x = 0; x < w; ++x)
+            raw[size_t(y) * (size_t(w) * 3 + 1) + 1 + 3 * x] = char((x * 37 + y * 11) & 0xff);
     uLongf n = compressBound(uLong(raw.size()));
     std::string z(n, '\0');
     compress2(reinterpret_cast<Bytef*>(&z[0]), &n, reinterpret_cast<const Bytef*>(raw.data()), uLong(raw.size()), 9);
@@ -208,15 +208,19 @@ void formats() {
             size_t at = 8 + rng.below(b.size() - 16);
             size_t len = 1 + rng.below(std::min<size_t>(64, b.size() - at));
             switch (k % 4) {
-            case 0:
-                for (int i = 0; i < 12; ++i) b[8 + rng.below(b.size() - 8)] = char(rng.next());
-                break;
-            case 1: std::fill(b.begin() + long(at), b.begin() + long(at + len), '\0'); break;
-            case 2: std::fill(b.begin() + long(at), b.begin() + long(at + len), char(0xff)); break;
-            default: {
-                size_t from = rng.below(b.size() - len);
-                b.replace(at, len, bytes.substr(from, len));
-            }
+                case 0:
+                    for (int i = 0; i < 12; ++i) b[8 + rng.below(b.size() - 8)] = char(rng.next());
+                    break;
+                case 1:
+                    std::fill(b.begin() + long(at), b.begin() + long(at + len), '\0');
+                    break;
+                case 2:
+                    std::fill(b.begin() + long(at), b.begin() + long(at + len), char(0xff));
+                    break;
+                default: {
+                    size_t from = rng.below(b.size() - len);
+                    b.replace(at, len, bytes.substr(from, len));
+                }
             }
             char name[32];
             std::snprintf(name, sizeof name, "corrupt-%02d", k);

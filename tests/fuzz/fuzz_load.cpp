@@ -12,16 +12,15 @@
 // Build: cmake -DCMAKE_CXX_COMPILER=clang++ -DSPECULA_BUILD_FUZZ=ON
 //        -DSPECULA_SANITIZE=address,undefined -DSPECULA_BUILD_GUI=OFF ...
 // Run:   specula_fuzz_load CORPUS_DIR scenes/ tests/fuzz/seeds/ -max_total_time=600
-#include "core/base/error.h"
-#include "core/scene/loader.h"
-#include "core/render/renderer.h"
-
-#include <osg/Notify>
-
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <osg/Notify>
 #include <string>
+
+#include "core/base/error.h"
+#include "core/render/renderer.h"
+#include "core/scene/loader.h"
 
 namespace {
 

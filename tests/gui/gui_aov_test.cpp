@@ -3,12 +3,13 @@
 // OSG kd-tree), equal to core/aov's buffers of the same graph and settings,
 // recomputed after an edit, dropped when no buffer is selected, and stopped
 // before a structural edit of the graph.
+#include <gtest/gtest.h>
+
+#include <osg/LightSource>
+
 #include "app/gui/scene_edits.h"
 #include "core/base/thread_pool.h"
 #include "tests/gui/gui_test_util.h"
-
-#include <gtest/gtest.h>
-#include <osg/LightSource>
 
 namespace specula::gui {
 namespace {

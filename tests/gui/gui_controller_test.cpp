@@ -1,19 +1,18 @@
 // The background renderer: tiles stream in centre first, cancellation, and
 // an edit during a render cancelling and restarting it 200 times with
 // nothing leaked (run under ThreadSanitizer too: see tests/gui/README).
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <osg/Geode>
+#include <osg/MatrixTransform>
+#include <random>
+#include <thread>
+
 #include "app/gui/scene_edits.h"
 #include "core/scene/loader.h"
 #include "tests/gui/gui_test_util.h"
 #include "tests/test_util.h"
-
-#include <osg/Geode>
-#include <osg/MatrixTransform>
-
-#include <gtest/gtest.h>
-
-#include <chrono>
-#include <random>
-#include <thread>
 
 namespace specula::gui {
 namespace {
@@ -56,7 +55,8 @@ TEST(GuiController, TilesStreamInAndAssembleTheEngineImage) {
     ASSERT_TRUE(c.waitIdle(10));
     std::vector<TileRect> second;
     c.takeDirty(img, second);
-    const size_t tiles = size_t((s.width + s.tileSize - 1) / s.tileSize) * size_t((s.height + s.tileSize - 1) / s.tileSize);
+    const size_t tiles =
+        size_t((s.width + s.tileSize - 1) / s.tileSize) * size_t((s.height + s.tileSize - 1) / s.tileSize);
     EXPECT_EQ(second.size(), tiles);
     for (const TileRect& r : second) EXPECT_LE((r.x1 - r.x0) * (r.y1 - r.y0), s.tileSize * s.tileSize);
     rects.insert(rects.end(), second.begin(), second.end());
@@ -146,19 +146,21 @@ osg::ref_ptr<osg::Group> smallScene(osg::Light*& editable) {
         return geode;
     };
     addQuad(specula::test::makeQuad(-2, -2, 2, 2, 0), osg::Matrix::identity(), {0.8f, 0.8f, 0.8f, 1});
-    addQuad(specula::test::makeQuad(-2, -2, 2, 2, 0), osg::Matrix::rotate(osg::PI_2, 1, 0, 0) * osg::Matrix::translate(0, 2, 0),
-            {0.6f, 0.7f, 0.9f, 1});
-    osg::Geode* mirror = addQuad(specula::test::makeQuad(-0.8f, -0.8f, 0.8f, 0.8f, 0),
-                                 osg::Matrix::rotate(osg::PI_2, 0, 1, 0) * osg::Matrix::translate(1.5f, 0, 1),
-                                 {0.1f, 0.1f, 0.1f, 1});
+    addQuad(specula::test::makeQuad(-2, -2, 2, 2, 0),
+            osg::Matrix::rotate(osg::PI_2, 1, 0, 0) * osg::Matrix::translate(0, 2, 0), {0.6f, 0.7f, 0.9f, 1});
+    osg::Geode* mirror =
+        addQuad(specula::test::makeQuad(-0.8f, -0.8f, 0.8f, 0.8f, 0),
+                osg::Matrix::rotate(osg::PI_2, 0, 1, 0) * osg::Matrix::translate(1.5f, 0, 1), {0.1f, 0.1f, 0.1f, 1});
     setPhotorealismValue(*mirror, "reflectiveColor", "0.8 0.8 0.8");
     for (int k = 0; k < 4; ++k)
         addQuad(specula::test::makeQuad(-0.4f, -0.4f, 0.4f, 0.4f, 0.4f),
                 osg::Matrix::rotate(osg::PI_2 * k, 0, 0, 1) * osg::Matrix::translate(-0.5f, 0, 0.1f),
                 {0.9f, 0.3f, 0.2f, 1});
     osg::StateSet* ss = root->getOrCreateStateSet();
-    auto l1 = specula::test::makeLight(1, {1, -2, 3, 1}, {0.7f, 0.7f, 0.7f, 1}, {0.5f, 0.5f, 0.5f, 1}, {0, 0, 0, 1}, ss);
-    auto l2 = specula::test::makeLight(2, {-0.3f, 0.5f, 0.6f, 0}, {0.3f, 0.3f, 0.3f, 1}, {0, 0, 0, 1}, {0, 0, 0, 1}, ss);
+    auto l1 =
+        specula::test::makeLight(1, {1, -2, 3, 1}, {0.7f, 0.7f, 0.7f, 1}, {0.5f, 0.5f, 0.5f, 1}, {0, 0, 0, 1}, ss);
+    auto l2 =
+        specula::test::makeLight(2, {-0.3f, 0.5f, 0.6f, 0}, {0.3f, 0.3f, 0.3f, 1}, {0, 0, 0, 1}, {0, 0, 0, 1}, ss);
     root->addChild(l1);
     root->addChild(l2);
     editable = l1->getLight();

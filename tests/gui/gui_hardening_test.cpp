@@ -1,19 +1,19 @@
 // The workbench's scene save under faults: a write that fails part
 // way (file size capped, as a full disk fails it) or a read-only folder must
 // throw, keep the old scene file byte for byte, and leave no temporary file.
-#include "app/gui/scene_edits.h"
-#include "core/base/error.h"
-#include "core/scene/loader.h"
-#include "tests/test_util.h"
-
 #include <gtest/gtest.h>
-
-#include <csignal>
-#include <filesystem>
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
+
+#include <csignal>
+#include <filesystem>
+
+#include "app/gui/scene_edits.h"
+#include "core/base/error.h"
+#include "core/scene/loader.h"
+#include "tests/test_util.h"
 
 using namespace specula;
 namespace fs = std::filesystem;

@@ -5,15 +5,15 @@
 // that killed the window: Run sweep with the accelerator set to kdtree or
 // none on the default scene (the sweep's scene cache moved prepared scenes
 // the OSG accelerators referred to by address).
-#include "core/scene/loader.h"
-#include "core/base/thread_pool.h"
-#include "tests/gui/gui_test_util.h"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <filesystem>
 #include <tuple>
+
+#include "core/base/thread_pool.h"
+#include "core/scene/loader.h"
+#include "tests/gui/gui_test_util.h"
 
 namespace specula::gui {
 namespace {
@@ -69,9 +69,8 @@ TEST_P(GuiSweepCrash, RunSweepOnTheDefaultSceneFinishes) {
     }
     // The workbench lives on: the live render with the same accelerator still equals the engine's.
     std::string why;
-    EXPECT_TRUE(test::sameImage(s.state().result,
-                                test::engineRender(s.state().doc->root.get(), s.state().doc->path, s.state().live),
-                                &why))
+    EXPECT_TRUE(test::sameImage(
+        s.state().result, test::engineRender(s.state().doc->root.get(), s.state().doc->path, s.state().live), &why))
         << why;
 }
 

@@ -1,5 +1,10 @@
 // Every panel draws for several frames in an ImGui context with no window,
 // with and without a scene, expanded and collapsed.
+#include <gtest/gtest.h>
+#include <imgui.h>
+
+#include <set>
+
 #include "app/gui/scene_edits.h"
 #include "panels/inspector_panel.h"
 #include "panels/light_panel.h"
@@ -11,11 +16,6 @@
 #include "panels/tradeoff_panel.h"
 #include "tests/gui/gui_test_util.h"
 
-#include <gtest/gtest.h>
-#include <imgui.h>
-
-#include <set>
-
 namespace specula::gui {
 namespace {
 
@@ -25,8 +25,9 @@ struct PanelInfo {
 };
 
 const PanelInfo kPanels[] = {
-    {"Scene", scene_tree_panel::draw},     {"Lights", light_panel::draw},   {"Material", material_panel::draw},
-    {"Render Settings", render_settings_panel::draw}, {"Timings", timings_panel::draw}, {"###Log", log_panel::draw},
+    {"Scene", scene_tree_panel::draw},  {"Lights", light_panel::draw},
+    {"Material", material_panel::draw}, {"Render Settings", render_settings_panel::draw},
+    {"Timings", timings_panel::draw},   {"###Log", log_panel::draw},
 };
 
 void drawAll(test::HeadlessImGui& ui, AppState& app, Commands& cmd, int frames, bool collapsed = false) {
@@ -132,7 +133,8 @@ TEST(GuiPanels, HoveringAnInspectorNodeNamesItsRay) {
             const auto& v = app.inspectorView;
             if (v.hoveredRay < 0) continue;
             ASSERT_LT(size_t(v.hoveredRay), tree.nodes.size());
-            if (v.hoveredLight < 0) rays.insert(v.hoveredRay);
+            if (v.hoveredLight < 0)
+                rays.insert(v.hoveredRay);
             else {
                 ASSERT_LT(size_t(v.hoveredLight), tree.nodes[size_t(v.hoveredRay)].lights.size());
                 lightRows.insert(v.hoveredRay);

@@ -1,17 +1,17 @@
 // The workbench's session without a window: loading, edits and what they
 // redo (the BVH is kept for light and material edits), camera moves,
 // errors, saving, timing export.
-#include "app/gui/scene_edits.h"
-#include "core/scene/loader.h"
-#include "tests/gui/gui_test_util.h"
-
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
-#include <osg/LightSource>
 
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
+#include <osg/LightSource>
 #include <sstream>
+
+#include "app/gui/scene_edits.h"
+#include "core/scene/loader.h"
+#include "tests/gui/gui_test_util.h"
 
 namespace specula::gui {
 namespace {

@@ -1,16 +1,15 @@
 #include "tests/gui/gui_test_util.h"
 
-#include "app/gui/workbench.h"
-
-#include "core/render/renderer.h"
-
 #include <GLFW/glfw3.h>
 #include <gtest/gtest.h>
 #include <imgui.h>
 #include <imgui_internal.h>
+#include <unistd.h>
 
 #include <filesystem>
-#include <unistd.h>
+
+#include "app/gui/workbench.h"
+#include "core/render/renderer.h"
 
 namespace specula::gui::test {
 
@@ -19,8 +18,7 @@ bool runUntilDone(Workbench& wb, double timeout) {
     while (nowSeconds() < end) {
         wb.frame();
         const AppState& a = wb.session().state();
-        if (a.progress.job == wb.session().lastJob() && a.progress.state == RenderState::Done &&
-            a.resultDirty.empty())
+        if (a.progress.job == wb.session().lastJob() && a.progress.state == RenderState::Done && a.resultDirty.empty())
             return true;
     }
     return false;
@@ -36,7 +34,9 @@ HeadlessImGui::HeadlessImGui(float width, float height) {
     io.Fonts->GetTexDataAsRGBA32(&pixels, &w, &h);  // builds the atlas; no renderer uploads it
 }
 
-HeadlessImGui::~HeadlessImGui() { ImGui::DestroyContext(); }
+HeadlessImGui::~HeadlessImGui() {
+    ImGui::DestroyContext();
+}
 
 void HeadlessImGui::frame(const std::function<void()>& draw) {
     ImGuiIO& io = ImGui::GetIO();
@@ -58,7 +58,9 @@ bool HeadlessImGui::windowDrawn(const char* name) const {
     return w && w->WasActive;
 }
 
-std::string defaultScene() { return std::string(SPECULA_SOURCE_DIR) + "/scenes/mirror-lights.osgt"; }
+std::string defaultScene() {
+    return std::string(SPECULA_SOURCE_DIR) + "/scenes/mirror-lights.osgt";
+}
 
 std::vector<std::string> bundledScenes() {
     std::vector<std::string> out;
@@ -94,8 +96,8 @@ bool sameImage(const Image& a, const Image& b, std::string* why) {
         for (int x = 0; x < a.width; ++x)
             if (a.at(x, y) != b.at(x, y)) {
                 if (why)
-                    *why = "pixel (" + std::to_string(x) + ", " + std::to_string(y) + "): " +
-                           std::to_string(a.at(x, y).x) + " vs " + std::to_string(b.at(x, y).x);
+                    *why = "pixel (" + std::to_string(x) + ", " + std::to_string(y) +
+                           "): " + std::to_string(a.at(x, y).x) + " vs " + std::to_string(b.at(x, y).x);
                 return false;
             }
     return true;
@@ -129,8 +131,8 @@ GlContext::~GlContext() {
 }
 
 std::string tempDir(const std::string& tag) {
-    std::string d = std::filesystem::temp_directory_path().string() + "/specula-gui-" + tag + "-" +
-                    std::to_string(getpid());
+    std::string d =
+        std::filesystem::temp_directory_path().string() + "/specula-gui-" + tag + "-" + std::to_string(getpid());
     std::filesystem::remove_all(d);
     std::filesystem::create_directories(d);
     return d;

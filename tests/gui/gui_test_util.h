@@ -1,12 +1,12 @@
 #pragma once
 /// Helpers for the workbench's tests: a headless ImGui context, the bundled
 /// scenes, a hidden GLFW window for GL tests.
-#include "app/gui/session.h"
-#include "core/base/image.h"
-
 #include <functional>
 #include <string>
 #include <vector>
+
+#include "app/gui/session.h"
+#include "core/base/image.h"
 
 struct GLFWwindow;
 

@@ -1,10 +1,6 @@
 // The trade-off panel: a sweep in the background on the scene
 // being edited, one plotted point per row with the Pareto front, a click on
 // a point applies its settings and re-renders; cancel and bad input.
-#include "app/gui/scene_edits.h"
-#include "panels/tradeoff_panel.h"
-#include "tests/gui/gui_test_util.h"
-
 #include <gtest/gtest.h>
 #include <imgui.h>
 
@@ -12,6 +8,10 @@
 #include <chrono>
 #include <cmath>
 #include <thread>
+
+#include "app/gui/scene_edits.h"
+#include "panels/tradeoff_panel.h"
+#include "tests/gui/gui_test_util.h"
 
 namespace specula::gui {
 namespace {
@@ -128,8 +128,8 @@ TEST(GuiTradeoff, SweepOfTheEditedScenePlotsEveryRowAndAClickedPointIsApplied) {
         if (sameSettings(row.settings, app.live)) continue;
         bool alone = true;
         for (size_t j = 0; j < t.plot.points.size(); ++j)
-            if (j != i && std::hypot(t.plot.points[j].sx - t.plot.points[i].sx,
-                                     t.plot.points[j].sy - t.plot.points[i].sy) < 3.f)
+            if (j != i &&
+                std::hypot(t.plot.points[j].sx - t.plot.points[i].sx, t.plot.points[j].sy - t.plot.points[i].sy) < 3.f)
                 alone = false;
         if (alone) k = int(i);
     }

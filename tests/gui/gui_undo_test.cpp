@@ -2,14 +2,14 @@
 // renders exactly (float for float, so byte for byte) the image that step
 // rendered before; shading steps keep the BVH; Revert to file reads the
 // file again as an undoable step.
-#include "app/gui/scene_edits.h"
-#include "tests/gui/gui_test_util.h"
-
 #include <gtest/gtest.h>
+
+#include <functional>
 #include <osg/MatrixTransform>
 #include <osg/NodeVisitor>
 
-#include <functional>
+#include "app/gui/scene_edits.h"
+#include "tests/gui/gui_test_util.h"
 
 namespace specula::gui {
 namespace {

@@ -1,13 +1,13 @@
 // Reproducible views: the workbench's view copied as a `specula render`
 // command line writes exactly the image the workbench shows, and a preset
 // saved from it (settings and camera) restores that view.
-#include "app/gui/command_line.h"
-#include "tests/gui/gui_test_util.h"
-
 #include <gtest/gtest.h>
 
 #include <cstdlib>
 #include <filesystem>
+
+#include "app/gui/command_line.h"
+#include "tests/gui/gui_test_util.h"
 
 namespace specula::gui {
 namespace {

@@ -2,15 +2,15 @@
 // pixels OSG's GL view covers with geometry (its depth buffer) and the
 // pixels whose primary ray hits a triangle differ in under 0.5% of the
 // image (edges), from the same camera: the scene's own and a turned one.
-#include "app/gui/gl_viewport.h"
-#include "core/scene/loader.h"
-#include "core/render/tracer.h"
-#include "tests/gui/gui_test_util.h"
-#include "tests/test_util.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
+
+#include "app/gui/gl_viewport.h"
+#include "core/render/tracer.h"
+#include "core/scene/loader.h"
+#include "tests/gui/gui_test_util.h"
+#include "tests/test_util.h"
 
 namespace specula::gui {
 namespace {
@@ -19,8 +19,7 @@ struct Coverage {
     double glFraction = 0, traceFraction = 0, differ = 0;
 };
 
-void writeMasks(const std::vector<uint8_t>& gl, const std::vector<uint8_t>& tr, int w, int h,
-                const std::string& path) {
+void writeMasks(const std::vector<uint8_t>& gl, const std::vector<uint8_t>& tr, int w, int h, const std::string& path) {
     Image img(w, h);
     for (size_t i = 0; i < gl.size(); ++i) img.pixels[i] = Vec3(gl[i] ? 1.f : 0.f, tr[i] ? 1.f : 0.f, 0.f);
     writeImage(img, path);

@@ -1,15 +1,15 @@
 // Idle cost under X: with nothing changing and no render running, the
 // workbench sleeps in glfwWaitEventsTimeout instead of drawing frames; an
 // event (here an empty one, as the background jobs post) wakes it at once.
-#include "app/gui/workbench.h"
-#include "tests/gui/gui_test_util.h"
-
 #include <GLFW/glfw3.h>
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <cstdlib>
 #include <thread>
+
+#include "app/gui/workbench.h"
+#include "tests/gui/gui_test_util.h"
 
 namespace specula::gui {
 namespace {

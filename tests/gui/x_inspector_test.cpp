@@ -3,30 +3,32 @@
 // coloured segments with hit points (and nothing else); hovering a ray
 // thickens exactly its segments; the pick stays pinned across an edit and
 // is re-inspected, with the colour before and after.
-#include "app/gui/scene_edits.h"
-#include "app/gui/workbench.h"
-#include "core/render/renderer.h"
-#include "tests/gui/gui_test_util.h"
-
 #include <GLFW/glfw3.h>
 #include <backends/imgui_impl_glfw.h>
 #include <gtest/gtest.h>
 #include <imgui.h>
-#include <osg/Geometry>
-#include <osg/LightSource>
-#include <osg/LineWidth>
 
 #include <cmath>
 #include <cstdlib>
 #include <map>
+#include <osg/Geometry>
+#include <osg/LightSource>
+#include <osg/LineWidth>
 #include <set>
+
+#include "app/gui/scene_edits.h"
+#include "app/gui/workbench.h"
+#include "core/render/renderer.h"
+#include "tests/gui/gui_test_util.h"
 
 namespace specula::gui {
 namespace {
 
 using test::runUntilDone;
 
-std::string twoMirrors() { return std::string(SPECULA_SOURCE_DIR) + "/scenes/two-mirrors.osgt"; }
+std::string twoMirrors() {
+    return std::string(SPECULA_SOURCE_DIR) + "/scenes/two-mirrors.osgt";
+}
 
 /// A pixel whose primary ray hits a mirror and whose reflection hits the
 /// other mirror (searched with the engine alone, as `specula inspect` would).
@@ -56,20 +58,26 @@ bool isRay(RaySegment::Type t) {
 bool colourFits(RaySegment::Type t, const osg::Vec4& c) {
     const float r = c.r(), g = c.g(), b = c.b();
     switch (t) {
-    case RaySegment::Type::Primary: return r > 0.95f && g > 0.95f && b > 0.95f;
-    case RaySegment::Type::Reflection: return b > 0.8f && g > 0.7f && r < 0.4f;
-    case RaySegment::Type::Refraction: return r > 0.5f && b > 0.8f && g < 0.6f;
-    case RaySegment::Type::ShadowLit: return r > 0.8f && g > 0.7f && b < 0.4f;
-    case RaySegment::Type::ShadowBlocked: return r > 0.8f && g < 0.4f && b < 0.4f;
-    case RaySegment::Type::Normal: return g > 0.8f && r < 0.5f && b < 0.5f;
+        case RaySegment::Type::Primary:
+            return r > 0.95f && g > 0.95f && b > 0.95f;
+        case RaySegment::Type::Reflection:
+            return b > 0.8f && g > 0.7f && r < 0.4f;
+        case RaySegment::Type::Refraction:
+            return r > 0.5f && b > 0.8f && g < 0.6f;
+        case RaySegment::Type::ShadowLit:
+            return r > 0.8f && g > 0.7f && b < 0.4f;
+        case RaySegment::Type::ShadowBlocked:
+            return r > 0.8f && g < 0.4f && b < 0.4f;
+        case RaySegment::Type::Normal:
+            return g > 0.8f && r < 0.5f && b < 0.5f;
     }
     return false;
 }
 
 struct Overlay {
-    const osg::Geometry* lines = nullptr;  // every segment
-    const osg::Geometry* points = nullptr; // hit points
-    const osg::Geometry* thick = nullptr;  // the hovered ray's segments
+    const osg::Geometry* lines = nullptr;   // every segment
+    const osg::Geometry* points = nullptr;  // hit points
+    const osg::Geometry* thick = nullptr;   // the hovered ray's segments
 };
 
 Overlay overlayOf(const GlViewport& v) {
@@ -79,14 +87,19 @@ Overlay overlayOf(const GlViewport& v) {
         const auto* geom = dynamic_cast<const osg::Geometry*>(g->getChild(i));
         if (!geom || geom->getNumPrimitiveSets() != 1) continue;
         GLenum mode = geom->getPrimitiveSet(0)->getMode();
-        if (mode == GL_POINTS) o.points = geom;
-        else if (mode == GL_LINES && !o.lines) o.lines = geom;
-        else if (mode == GL_LINES) o.thick = geom;
+        if (mode == GL_POINTS)
+            o.points = geom;
+        else if (mode == GL_LINES && !o.lines)
+            o.lines = geom;
+        else if (mode == GL_LINES)
+            o.thick = geom;
     }
     return o;
 }
 
-size_t vertexCount(const osg::Geometry* g) { return g ? g->getVertexArray()->getNumElements() : 0; }
+size_t vertexCount(const osg::Geometry* g) {
+    return g ? g->getVertexArray()->getNumElements() : 0;
+}
 
 /// Pixels of the GL view within 0.04 of colour c.
 size_t pixelsNear(const Image& img, Vec3 c) {
@@ -182,8 +195,8 @@ TEST(GuiInspector, ClickedPixelDrawsItsRayTreeInTheGlViewAndStaysPinnedAcrossAnE
     size_t own = 0;
     for (const RaySegment& s : segs) own += s.ray == reflection;
     EXPECT_EQ(vertexCount(ov.thick), 2 * own);
-    const auto* lw = dynamic_cast<const osg::LineWidth*>(
-        ov.thick->getStateSet()->getAttribute(osg::StateAttribute::LINEWIDTH));
+    const auto* lw =
+        dynamic_cast<const osg::LineWidth*>(ov.thick->getStateSet()->getAttribute(osg::StateAttribute::LINEWIDTH));
     ASSERT_NE(lw, nullptr);
     EXPECT_GT(lw->getWidth(), 1.5f);
     Image hovered;

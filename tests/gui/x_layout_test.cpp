@@ -1,9 +1,6 @@
 // The layout under X (Xvfb + Mesa): panels tile the window at two screen
 // sizes, follow a resize until the user moves one, stay reachable when the
 // ini file puts them off-screen, and their main controls are on screen.
-#include "app/gui/workbench.h"
-#include "tests/gui/gui_test_util.h"
-
 #include <GLFW/glfw3.h>
 #include <gtest/gtest.h>
 #include <imgui.h>
@@ -13,14 +10,17 @@
 #include <fstream>
 #include <string>
 
+#include "app/gui/workbench.h"
+#include "tests/gui/gui_test_util.h"
+
 namespace specula::gui {
 namespace {
 
 #define REQUIRE_DISPLAY() \
     ASSERT_TRUE(std::getenv("DISPLAY")) << "no X display: run the GUI tests under xvfb-run (CTest label gui)"
 
-const char* const kPanels[] = {"Scene", "Material", "Ray inspector", "GL View", "Result",
-                               "Timings", "Log", "Lights", "Render Settings"};
+const char* const kPanels[] = {"Scene",   "Material", "Ray inspector", "GL View",        "Result",
+                               "Timings", "Log",      "Lights",        "Render Settings"};
 // The controls the panels report as their main ones (noteControl).
 const char* const kControls[] = {"render progress", "Restart render", "Cancel render", "timing figures", "Add light"};
 
@@ -41,8 +41,7 @@ ImGuiWindow* windowNamed(const std::string& name) {
 }
 
 bool inside(ImVec2 min, ImVec2 max, ImVec2 boxMin, ImVec2 boxMax) {
-    return min.x >= boxMin.x - 0.5f && min.y >= boxMin.y - 0.5f && max.x <= boxMax.x + 0.5f &&
-           max.y <= boxMax.y + 0.5f;
+    return min.x >= boxMin.x - 0.5f && min.y >= boxMin.y - 0.5f && max.x <= boxMax.x + 0.5f && max.y <= boxMax.y + 0.5f;
 }
 
 /// Frames until ImGui's display is w x h (a resize reaches GLFW asynchronously).
@@ -80,8 +79,8 @@ void expectReachable(const std::string& when) {
         const ControlRect& r = it->second;
         EXPECT_TRUE(inside(r.min, r.max, r.clipMin, r.clipMax))
             << c << " (" << r.min.x << "," << r.min.y << " - " << r.max.x << "," << r.max.y
-            << ") is scrolled or cut out of " << r.window << " (visible " << r.clipMin.x << "," << r.clipMin.y
-            << " - " << r.clipMax.x << "," << r.clipMax.y << ") " << when;
+            << ") is scrolled or cut out of " << r.window << " (visible " << r.clipMin.x << "," << r.clipMin.y << " - "
+            << r.clipMax.x << "," << r.clipMax.y << ") " << when;
         EXPECT_TRUE(inside(r.min, r.max, ImVec2(0, 0), d)) << c << " is off-screen " << when;
     }
     // No label cut at the right edge: the settings panels' content is no
@@ -168,8 +167,8 @@ TEST(GuiLayoutIni, OffScreenPanelsFromTheIniFileAreBroughtBack) {
         Workbench wb(o);
         ASSERT_TRUE(test::runUntilDone(wb));
         framesAt(wb, s.w, s.h);
-        const std::string when = "after loading an ini with off-screen panels at " + std::to_string(s.w) + "x" +
-                                 std::to_string(s.h);
+        const std::string when =
+            "after loading an ini with off-screen panels at " + std::to_string(s.w) + "x" + std::to_string(s.h);
         expectReachable(when);
         EXPECT_TRUE(wb.layout().userPlaced("Timings"));
         ImGuiWindow* timings = ImGui::FindWindowByName("Timings");

@@ -3,25 +3,25 @@
 // for the cursor. The AOV buffers against `specula render --aov`,
 // the value under the cursor after a zoom and a pan, wipe and side-by-side
 // against the GL view's own pixels, and Save image.
-#include "app/gui/workbench.h"
-#include "core/inspect/aov.h"
-#include "core/base/image.h"
-#include "core/base/thread_pool.h"
-#include "tests/gui/gui_test_util.h"
-#include "tests/test_util.h"
-
 #include <GLFW/glfw3.h>
 #include <backends/imgui_impl_glfw.h>
 #include <gtest/gtest.h>
 #include <imgui.h>
-#include <osg/Geometry>
-#include <osg/NodeVisitor>
 
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <osg/Geometry>
+#include <osg/NodeVisitor>
 #include <set>
+
+#include "app/gui/workbench.h"
+#include "core/base/image.h"
+#include "core/base/thread_pool.h"
+#include "core/inspect/aov.h"
+#include "tests/gui/gui_test_util.h"
+#include "tests/test_util.h"
 
 namespace specula::gui {
 namespace {
@@ -78,8 +78,8 @@ void hover(Workbench& wb, double x, double y, int frames = 2) {
 std::string colourReadout(const Image& img, int x, int y) {
     const Vec3 c = img.at(x, y);
     char text[160];
-    std::snprintf(text, sizeof text, "(%d, %d)  %.4f %.4f %.4f  bytes %d %d %d", x, y, c.x, c.y, c.z,
-                  int(toByte(c.x)), int(toByte(c.y)), int(toByte(c.z)));
+    std::snprintf(text, sizeof text, "(%d, %d)  %.4f %.4f %.4f  bytes %d %d %d", x, y, c.x, c.y, c.z, int(toByte(c.x)),
+                  int(toByte(c.y)), int(toByte(c.z)));
     return text;
 }
 
@@ -308,9 +308,12 @@ Split classify(const std::vector<uint8_t>& shot, int fbw, int ox, int oy, int x0
             const bool isW = p[0] == want[i] && p[1] == want[i + 1] && p[2] == want[i + 2];
             const bool isO = p[0] == other[i] && p[1] == other[i + 1] && p[2] == other[i + 2];
             if (isW && isO) continue;  // the two images agree here: says nothing
-            if (isW) ++s.want;
-            else if (isO) ++s.other;
-            else ++s.neither;
+            if (isW)
+                ++s.want;
+            else if (isO)
+                ++s.other;
+            else
+                ++s.neither;
         }
     return s;
 }
@@ -416,8 +419,8 @@ TEST(GuiResultView, SaveImageWritesTheResultAtomically) {
     wb.frame();
     EXPECT_EQ(app.log.errorCount(), 0u) << app.log.lastError();
     EXPECT_TRUE(toRGB8(readImage(dir + "/n.png")) == texture(wb));
-    EXPECT_TRUE(test::sameImage(readImage(dir + "/n.exr"), aovImage(*app.aov.buffers, AovKind::Normal, AovEncoding::Data),
-                                &why))
+    EXPECT_TRUE(test::sameImage(readImage(dir + "/n.exr"),
+                                aovImage(*app.aov.buffers, AovKind::Normal, AovEncoding::Data), &why))
         << why;
     app.view.buffer.reset();
     wb.frame();
@@ -429,7 +432,8 @@ TEST(GuiResultView, SaveImageWritesTheResultAtomically) {
     const std::string old = fileBytes(dir + "/r.png");
     const std::set<std::string> before = listing(dir);
     size_t errors = app.log.errorCount();
-    for (const std::string& bad : {dir + "/missing/x.png", dir + "/adir.png", dir + "/r.png/x.png", dir + "/r.nosuchformat"}) {
+    for (const std::string& bad :
+         {dir + "/missing/x.png", dir + "/adir.png", dir + "/r.png/x.png", dir + "/r.nosuchformat"}) {
         SCOPED_TRACE(bad);
         wb.commands().saveImage(bad);
         wb.frame();

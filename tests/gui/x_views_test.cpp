@@ -1,8 +1,5 @@
 // The result view's exposure and the GL view's selection highlight, in the
 // real window (Xvfb + Mesa).
-#include "app/gui/workbench.h"
-#include "tests/gui/gui_test_util.h"
-
 #include <gtest/gtest.h>
 #include <imgui.h>
 #include <imgui_internal.h>
@@ -12,6 +9,9 @@
 #include <fstream>
 #include <regex>
 #include <sstream>
+
+#include "app/gui/workbench.h"
+#include "tests/gui/gui_test_util.h"
 
 namespace specula::gui {
 namespace {

@@ -3,20 +3,20 @@
 // `specula render` writes, only dirty tiles are uploaded, ImGui and OSG do
 // not corrupt each other's GL state, the GL view's camera drives the trace;
 // and the real binary's screenshot shows the GL view and the traced image.
-#include "app/gui/workbench.h"
-#include "core/scene/loader.h"
-#include "tests/gui/gui_test_util.h"
-#include "tests/test_util.h"
-
 #include <GLFW/glfw3.h>
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
-#include <osgGA/EventQueue>
 
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
+#include <osgGA/EventQueue>
 #include <sstream>
+
+#include "app/gui/workbench.h"
+#include "core/scene/loader.h"
+#include "tests/gui/gui_test_util.h"
+#include "tests/test_util.h"
 
 namespace specula::gui {
 namespace {
@@ -30,7 +30,9 @@ WorkbenchOptions options(int w, int h) {
     return o;
 }
 
-bool haveDisplay() { return std::getenv("DISPLAY") != nullptr; }
+bool haveDisplay() {
+    return std::getenv("DISPLAY") != nullptr;
+}
 #define REQUIRE_DISPLAY() \
     ASSERT_TRUE(haveDisplay()) << "no X display: run the GUI tests under xvfb-run (they carry the CTest label gui)"
 
@@ -64,8 +66,8 @@ TEST(GuiWindow, ResultTextureHoldsTheRenderedBytesUploadedByTile) {
     // An edit streams the new image in tile by tile: each tile uploaded
     // once, with its own glTexSubImage2D, and nothing else.
     const uint64_t rects = wb.resultView().uploadedRects(), pixels = wb.resultView().uploadedPixels();
-    wb.session().state().doc->root->getOrCreateStateSet()->setMode(GL_LIGHT2, osg::StateAttribute::OFF |
-                                                                                 osg::StateAttribute::OVERRIDE);
+    wb.session().state().doc->root->getOrCreateStateSet()->setMode(
+        GL_LIGHT2, osg::StateAttribute::OFF | osg::StateAttribute::OVERRIDE);
     wb.commands().sceneEdited(EditScope::Shading);
     ASSERT_TRUE(runUntilDone(wb));
     const int tiles = ((w + 15) / 16) * ((h + 15) / 16);
@@ -123,8 +125,7 @@ TEST(GuiWindow, GlViewCameraDrivesTheTrace) {
     ASSERT_TRUE(app.userCamera);
     CameraDef c = wb.glView().camera();
     bool lowRes = false;
-    for (const TimingRecord& r : app.history.records())
-        lowRes |= r.job == wb.session().lastJob() && r.passScale > 1;
+    for (const TimingRecord& r : app.history.records()) lowRes |= r.job == wb.session().lastJob() && r.passScale > 1;
     EXPECT_TRUE(lowRes) << "a camera move did not start with a low-resolution pass";
     RenderSettings rs;
     rs.width = 160;
@@ -150,7 +151,8 @@ Image crop(const Image& shot, float x0, float y0, float scale, int w, int h) {
 double matchingFraction(const Image& a, const Image& b) {
     size_t same = 0;
     for (size_t i = 0; i < a.pixels.size(); ++i)
-        if (std::fabs(a.pixels[i].x - b.pixels[i].x) <= 1.5f / 255 && std::fabs(a.pixels[i].y - b.pixels[i].y) <= 1.5f / 255 &&
+        if (std::fabs(a.pixels[i].x - b.pixels[i].x) <= 1.5f / 255 &&
+            std::fabs(a.pixels[i].y - b.pixels[i].y) <= 1.5f / 255 &&
             std::fabs(a.pixels[i].z - b.pixels[i].z) <= 1.5f / 255)
             ++same;
     return double(same) / double(a.pixels.size());
