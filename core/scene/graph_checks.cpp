@@ -1,6 +1,7 @@
 #include "core/scene/graph_checks.h"
 
 #include <mutex>
+#include <osg/Group>
 #include <unordered_set>
 #include <vector>
 
