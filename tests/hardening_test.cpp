@@ -206,7 +206,7 @@ TEST(HardeningTextures, MissingCorruptAndTruncatedTexturesAreNamed) {
                                               "texture image 'does-not-exist.png' was not found"},
           {"scenes/corrupt-texture.osgt", "texture image 'corrupt.png' could not be read"},
           {"scenes/truncated-texture.osgt", "texture image 'truncated.png' could not be read"},
-          {"scenes/texture-is-folder.osgt", "texture image 'folder-texture' is not a regular file; not read"}}) {
+          {"scenes/texture-is-folder.osgt", "texture image 'folder-texture.png' is not a regular file; not read"}}) {
         expectRendered(renderInto(bad(file)), file, {"warning: " + bad(file) + ": " + warning});
     }
 }

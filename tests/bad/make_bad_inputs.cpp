@@ -287,8 +287,9 @@ void scenes() {
         writeNode(*texturedScene("huge-16385.png"), "scenes/huge-texture.osgt");
         writeBytes("scenes/absurd.png", makePng(1000000, 1000000, 1));
         writeNode(*texturedScene("absurd.png"), "scenes/absurd-texture.osgt");
-        writeNode(*texturedScene("folder-texture"), "scenes/texture-is-folder.osgt");
-        fs::create_directories(outPath("scenes/folder-texture/x"));
+        writeNode(*texturedScene("folder-texture.png"), "scenes/texture-is-folder.osgt");
+        // Named like an image, so the read policy lets it through to the check that it is a file.
+        fs::create_directories(outPath("scenes/folder-texture.png/x"));
     }
     {
         // An image embedded in the scene file with a huge size: osgDB allocates it
