@@ -433,8 +433,10 @@ TEST(VerbMatrixCoverage, EveryVerbOfTheHelpHasACase) {
     std::set<std::string> listed;
     std::istringstream in(r.out);
     for (std::string line; std::getline(in, line);) {
-        if (line.rfind("  specula ", 0) != 0) continue;  // the usage lines
-        std::istringstream words(line);
+        // The usage lines: indented, starting with "specula VERB".
+        const size_t start = line.find_first_not_of(' ');
+        if (start == 0 || start == std::string::npos || line.compare(start, 8, "specula ") != 0) continue;
+        std::istringstream words(line.substr(start));
         std::string first, verb;
         if (words >> first >> verb && first == "specula" && verb.rfind("--", 0) != 0) listed.insert(verb);
     }
