@@ -440,6 +440,7 @@ TEST(VerbMatrixCoverage, EveryVerbOfTheHelpHasACase) {
         std::string first, verb;
         if (words >> first >> verb && first == "specula" && verb.rfind("--", 0) != 0) listed.insert(verb);
     }
+    if (r.out.find("\n  help ") != std::string::npos) listed.insert("help");  // the verb list's own entry
     std::set<std::string> covered(kSceneVerbs.begin(), kSceneVerbs.end());
     covered.insert({"preset", "help", "gui"});  // PresetMatrix, this test, tests/gui
     EXPECT_EQ(listed, covered);
