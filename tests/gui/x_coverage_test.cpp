@@ -5,6 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <osg/NodeVisitor>
+#include <osg/Program>
 
 #include "app/gui/gl_viewport.h"
 #include "core/render/tracer.h"
@@ -67,6 +70,27 @@ Coverage compare(osg::Node* root, const std::string& scenePath, const RenderSett
     return c;
 }
 
+/// Whether any state set in the graph carries a GLSL program. The GL view
+/// then draws what the program computes (a vertex shader may move the
+/// geometry), while the tracer traces the fixed-function state beneath it, so
+/// their coverage need not agree.
+bool usesGlsl(osg::Node* root) {
+    struct Find : osg::NodeVisitor {
+        Find() : osg::NodeVisitor(TRAVERSE_ALL_CHILDREN) {}
+        bool found = false;
+        void check(const osg::StateSet* ss) {
+            if (ss && ss->getAttribute(osg::StateAttribute::PROGRAM)) found = true;
+        }
+        void apply(osg::Node& n) override {
+            check(n.getStateSet());
+            traverse(n);
+        }
+        void apply(osg::Drawable& d) override { check(d.getStateSet()); }
+    } f;
+    root->accept(f);
+    return f.found;
+}
+
 TEST(GuiCoverage, GlAndTracerCoverTheSamePixels) {
     test::GlContext ctx;
     ASSERT_TRUE(ctx.ok()) << ctx.error();
@@ -75,6 +99,10 @@ TEST(GuiCoverage, GlAndTracerCoverTheSamePixels) {
     for (const std::string& path : scenes) {
         osg::ref_ptr<osg::Node> root = loadSceneFile(path);
         if (!::specula::test::traceable(root.get(), path)) continue;
+        if (usesGlsl(root.get())) {
+            std::printf("note: passed over, drawn by a GLSL program in the GL view: %s\n", path.c_str());
+            continue;
+        }
         RenderSettings s;
         s.width = 320;
         s.height = 240;
