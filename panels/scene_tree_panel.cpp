@@ -2,6 +2,7 @@
 
 #include <imgui.h>
 
+#include <algorithm>
 #include <osg/Geode>
 #include <osg/LightSource>
 
@@ -56,7 +57,68 @@ void drawNode(AppState& app, osg::Node* n, osg::NodePath& path, int depth) {
     path.pop_back();
 }
 
+/// Rows shown before "... N more": a scene of thousands of paged tiles stays usable.
+constexpr size_t kMaxReferencesShown = 500;
+
+ImVec4 statusColour(const std::string& status) {
+    if (status == "loaded") return ImVec4(0.55f, 0.85f, 0.55f, 1);
+    if (status == "not found") return ImVec4(0.9f, 0.8f, 0.4f, 1);
+    return ImVec4(1.0f, 0.45f, 0.4f, 1);  // refused, failed, a removed script
+}
+
+void drawReferences(const AppState& app) {
+    const LoadReport& r = app.loadReport;
+    const size_t refused = std::count_if(r.references.begin(), r.references.end(),
+                                         [](const ExternalReference& e) { return e.status != "loaded"; });
+    std::string title = "External references (" + std::to_string(r.references.size());
+    if (refused) title += ", " + std::to_string(refused) + " not loaded";
+    if (!r.scripts.empty()) title += ", " + std::to_string(r.scripts.size()) + " scripts removed";
+    title += ")###references";
+    // Opened by itself the first time something is kept out, so a refusal is seen.
+    if (refused || !r.scripts.empty()) ImGui::SetNextItemOpen(true, ImGuiCond_Once);
+    if (!ImGui::CollapsingHeader(title.c_str())) return;
+    const std::vector<ReferenceRow> rows = referenceRows(r);
+    if (rows.empty()) ImGui::TextDisabled("The file names no other file.");
+    ImGui::PushID("references");
+    for (size_t i = 0; i < rows.size() && i < kMaxReferencesShown; ++i) {
+        const ReferenceRow& row = rows[i];
+        ImGui::PushID(static_cast<int>(i));
+        ImGui::TextColored(statusColour(row.status), "%s", row.status.c_str());
+        ImGui::SameLine();
+        ImGui::TextUnformatted(row.heading.c_str());
+        ImGui::Indent();
+        for (const std::string& d : row.details) ImGui::TextDisabled("%s", d.c_str());
+        ImGui::Unindent();
+        ImGui::PopID();
+    }
+    if (rows.size() > kMaxReferencesShown)
+        ImGui::TextDisabled("... %zu more (specula info --json lists them all)", rows.size() - kMaxReferencesShown);
+    ImGui::PopID();
+}
+
 }  // namespace
+
+std::vector<ReferenceRow> referenceRows(const LoadReport& report) {
+    std::vector<ReferenceRow> rows;
+    for (const ExternalReference& e : report.references) {
+        ReferenceRow row;
+        row.status = e.status;
+        row.heading = e.name + "  (" + e.kind + ")";
+        row.details.push_back("resolved: " + (e.resolved.empty() ? std::string("-") : e.resolved));
+        if (!e.node.empty()) row.details.push_back("node: " + e.node);
+        if (!e.referrer.empty()) row.details.push_back("named by: " + e.referrer);
+        if (!e.reason.empty()) row.details.push_back("reason: " + e.reason);
+        rows.push_back(std::move(row));
+    }
+    for (const ScriptCallback& c : report.scripts) {
+        ReferenceRow row;
+        row.status = "script removed";
+        row.heading = (c.script.empty() ? std::string("(unnamed script)") : c.script) + "  (" + c.slot + " callback)";
+        row.details.push_back("node: " + c.node);
+        rows.push_back(std::move(row));
+    }
+    return rows;
+}
 
 void draw(AppState& app, Commands& cmd) {
     if (!ImGui::Begin("Scene", &app.panels.sceneTree)) {
@@ -77,6 +139,7 @@ void draw(AppState& app, Commands& cmd) {
         ImGui::SameLine();
         if (ImGui::SmallButton("Clear selection")) app.selection.clear();
     }
+    drawReferences(app);
     ImGui::Separator();
     ImGui::BeginChild("tree");
     osg::NodePath path;

@@ -54,14 +54,7 @@ void write(const osg::Node& n, const std::string& path) {
 
 /// root { quad, ProxyNode naming `ref` }.
 void writeProxyScene(const std::string& path, const std::string& ref) {
-    osg::ref_ptr<osg::Group> root = new osg::Group;
-    root->setName("root");
-    root->addChild(quad());
-    osg::ref_ptr<osg::ProxyNode> proxy = new osg::ProxyNode;
-    proxy->setName("proxy");
-    proxy->setFileName(0, ref);
-    root->addChild(proxy);
-    write(*root, path);
+    ASSERT_TRUE(test::writeProxyScene(path, ref)) << path;
 }
 
 /// root { quad, PagedLOD whose only level (range 0..1e30) is `ref` }.
@@ -131,49 +124,7 @@ std::string speculaBin() {
     return test::shellQuote(SPECULA_BINARY);
 }
 
-/// A loopback TCP listener that counts the connections it accepts.
-class Listener {
-public:
-    Listener() {
-        m_fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
-        sockaddr_in a{};
-        a.sin_family = AF_INET;
-        a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-        int one = 1;
-        ::setsockopt(m_fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
-        if (::bind(m_fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 || ::listen(m_fd, 16) != 0) return;
-        socklen_t len = sizeof a;
-        ::getsockname(m_fd, reinterpret_cast<sockaddr*>(&a), &len);
-        m_port = ntohs(a.sin_port);
-        m_thread = std::thread([this] {
-            while (!m_stop) {
-                pollfd p{m_fd, POLLIN, 0};
-                if (::poll(&p, 1, 50) <= 0) continue;
-                int c = ::accept(m_fd, nullptr, nullptr);
-                if (c < 0) continue;
-                ++m_connections;
-                // A minimal answer, so a client does not wait for one.
-                const char reply[] = "HTTP/1.0 404 Not Found\r\nContent-Length: 0\r\n\r\n";
-                (void)!::write(c, reply, sizeof reply - 1);
-                ::close(c);
-            }
-        });
-    }
-    ~Listener() {
-        m_stop = true;
-        if (m_thread.joinable()) m_thread.join();
-        ::close(m_fd);
-    }
-    int port() const { return m_port; }
-    int connections() const { return m_connections; }
-
-private:
-    int m_fd = -1;
-    int m_port = 0;
-    std::atomic<bool> m_stop{false};
-    std::atomic<int> m_connections{0};
-    std::thread m_thread;
-};
+using Listener = test::LoopbackListener;
 
 }  // namespace
 

@@ -1,15 +1,24 @@
 #include "tests/test_util.h"
 
+#include <arpa/inet.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <osg/ProxyNode>
+#include <osgDB/WriteFile>
 #include <sstream>
+#include <thread>
 
 #include "core/base/error.h"
 #include "core/scene/extract.h"
@@ -384,6 +393,61 @@ std::string shellQuote(const std::string& s) {
             q += c;
     }
     return q + "'";
+}
+
+bool writeProxyScene(const std::string& path, const std::string& ref, float quadZ) {
+    osg::ref_ptr<osg::Group> root = new osg::Group;
+    root->setName("root");
+    root->addChild(geodeOf(makeQuad(-1, -1, 1, 1, quadZ).get(), "quad"));
+    osg::ref_ptr<osg::ProxyNode> proxy = new osg::ProxyNode;
+    proxy->setName("proxy");
+    proxy->setFileName(0, ref);
+    root->addChild(proxy);
+    return osgDB::writeNodeFile(*root, path);
+}
+
+struct LoopbackListener::Impl {
+    int fd = -1;
+    std::atomic<bool> stop{false};
+    std::atomic<int> connections{0};
+    std::thread thread;
+};
+
+LoopbackListener::LoopbackListener() : m_impl(std::make_unique<Impl>()) {
+    Impl& m = *m_impl;
+    m.fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    int one = 1;
+    ::setsockopt(m.fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
+    if (::bind(m.fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 || ::listen(m.fd, 16) != 0) return;
+    socklen_t len = sizeof a;
+    ::getsockname(m.fd, reinterpret_cast<sockaddr*>(&a), &len);
+    m_port = ntohs(a.sin_port);
+    m.thread = std::thread([&m] {
+        while (!m.stop) {
+            pollfd p{m.fd, POLLIN, 0};
+            if (::poll(&p, 1, 50) <= 0) continue;
+            int c = ::accept(m.fd, nullptr, nullptr);
+            if (c < 0) continue;
+            ++m.connections;
+            // A minimal answer, so a client does not wait for one.
+            const char reply[] = "HTTP/1.0 404 Not Found\r\nContent-Length: 0\r\n\r\n";
+            (void)!::write(c, reply, sizeof reply - 1);
+            ::close(c);
+        }
+    });
+}
+
+LoopbackListener::~LoopbackListener() {
+    m_impl->stop = true;
+    if (m_impl->thread.joinable()) m_impl->thread.join();
+    if (m_impl->fd >= 0) ::close(m_impl->fd);
+}
+
+int LoopbackListener::connections() const {
+    return m_impl->connections;
 }
 
 }  // namespace specula::test

@@ -206,4 +206,28 @@ void writeFileBytes(const std::string& path, const std::string& bytes);
 /// Double-quotes `s` for a shell command line.
 std::string shellQuote(const std::string& s);
 
+// ---- scene-file attack fixtures (the read policy's tests, CLI and workbench) ----
+
+/// Writes root { quad "quad" at `quadZ` (two triangles), ProxyNode "proxy"
+/// naming `ref` } to `path`; false when OSG cannot write it. The quad keeps
+/// the scene loadable when the reference is refused.
+bool writeProxyScene(const std::string& path, const std::string& ref, float quadZ = 0);
+
+/// A loopback TCP listener that counts the connections it accepts (answering
+/// each with an empty 404), so a test can prove a load reached no network.
+class LoopbackListener {
+public:
+    LoopbackListener();
+    ~LoopbackListener();
+    LoopbackListener(const LoopbackListener&) = delete;
+    LoopbackListener& operator=(const LoopbackListener&) = delete;
+    int port() const { return m_port; }  // 0 when it could not listen
+    int connections() const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> m_impl;
+    int m_port = 0;
+};
+
 }  // namespace specula::test

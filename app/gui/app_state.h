@@ -22,6 +22,7 @@
 #include "core/inspect/inspect.h"
 #include "core/render/renderer.h"
 #include "core/render/settings.h"
+#include "core/scene/load_policy.h"
 #include "core/scene/scene.h"
 
 namespace specula::gui {
@@ -107,6 +108,9 @@ struct AppState {
     uint64_t geometryGeneration = 0;           // changes when the extracted triangles change
     double lastPrepareSeconds = 0;             // the last extraction's time
     std::vector<std::string> sceneWarnings;    // of the last extraction
+    /// What the document's file referenced (loaded, refused, ...) and the script
+    /// callbacks removed, from its last read; empty for a graph not read from a file.
+    LoadReport loadReport;
     /// Triangles under each node (drawables and their ancestors), from the extraction.
     std::unordered_map<const osg::Node*, uint32_t> subtreeTriangles;
 

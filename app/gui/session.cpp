@@ -49,14 +49,17 @@ bool Session::loadScene(const std::string& path) {
     double t0 = nowSeconds();
     osg::ref_ptr<osg::Node> root;
     std::vector<std::string> imageWarnings;
+    LoadReport report;
     try {
-        root = loadSceneFile(path, defaultLoadOptions(), &imageWarnings);
+        root = loadSceneFile(path, defaultLoadOptions(), &imageWarnings, &report);
     } catch (const std::exception& e) {
         m_state.log.error(e.what());
         return false;
     }
     for (const auto& w : imageWarnings) m_state.log.warning(w);
-    return openGraph(root, path, nowSeconds() - t0);
+    if (!openGraph(root, path, nowSeconds() - t0)) return false;
+    m_state.loadReport = std::move(report);
+    return true;
 }
 
 bool Session::openGraph(osg::ref_ptr<osg::Node> root, const std::string& path, double loadSeconds) {
@@ -93,7 +96,8 @@ bool Session::openGraph(osg::ref_ptr<osg::Node> root, const std::string& path, d
     m_state.inspected.reset();
     m_state.inspectedBefore.reset();
     m_state.sceneWarnings = warnings;
-    m_state.scene.reset();  // a new document: never the same geometry generation as the old one
+    m_state.loadReport = LoadReport{};  // loadScene fills it for a file read
+    m_state.scene.reset();              // a new document: never the same geometry generation as the old one
     m_state.edits.reset(root.get(), m_state.live.camera, false);
     ++m_state.cameraVersion;
     adopt(scene, t2 - t1);

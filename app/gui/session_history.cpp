@@ -100,12 +100,15 @@ bool Session::revertToFile() {
     const std::string path = m_state.doc->path;
     osg::ref_ptr<osg::Node> root;
     std::vector<std::string> imageWarnings;
+    LoadReport report;
     try {
-        root = loadSceneFile(path, defaultLoadOptions(), &imageWarnings);
+        root = loadSceneFile(path, defaultLoadOptions(), &imageWarnings, &report);
     } catch (const std::exception& e) {
         m_state.log.error("revert: " + std::string(e.what()));
         return false;
     }
+    for (const auto& w : imageWarnings) m_state.log.warning(w);
+    m_state.loadReport = std::move(report);
     replaceRoot(root);
     // An undoable step like any edit; the camera stays where it is.
     sceneEdited(EditScope::Geometry, "revert to file");
