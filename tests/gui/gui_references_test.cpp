@@ -90,6 +90,17 @@ void expectRefused(const AppState& app, const std::string& ref, const std::strin
     EXPECT_TRUE(shown) << "the Scene panel lists " << ref;
 }
 
+/// Runs the test in `dir`: OSG's tgz plugin runs its shell command in the
+/// current folder, so that is where a marker would appear.
+class InFolder {
+public:
+    explicit InFolder(const std::string& dir) : m_old(fs::current_path()) { fs::current_path(dir); }
+    ~InFolder() { fs::current_path(m_old); }
+
+private:
+    fs::path m_old;
+};
+
 /// Draws the Scene panel (its references section opens by itself when
 /// something was refused) for a few frames.
 void drawScenePanel(AppState& app) {
@@ -123,11 +134,11 @@ TEST(GuiReferences, ShellInjectionThroughATgzFileNameRunsNothing) {
     const std::string name = "a;touch pwned;b.tgz";
     util::writeFileBytes(dir.file(name), "not really an archive\n");
     ASSERT_TRUE(util::writeProxyScene(dir.file("scene.osgt"), name));
+    InFolder here(dir.path());
     Session s(small());
     ASSERT_TRUE(openThroughWorkbench(s, dir.file("scene.osgt"))) << logText(s.state());
     expectRefused(s.state(), name, "archive");
     EXPECT_FALSE(util::fileExists(dir.file("pwned")));
-    EXPECT_FALSE(fs::exists(fs::current_path() / "pwned"));
 }
 
 TEST(GuiReferences, HttpReferenceSendsNoRequest) {
