@@ -415,5 +415,8 @@ TEST(SecurityReferences, ScriptCallbacksAreRemovedAndListed) {
     nlohmann::json j = nlohmann::json::parse(out.substr(out.find('{')));
     ASSERT_EQ(j["script_callbacks"].size(), 1u) << out;
     EXPECT_EQ(j["script_callbacks"][0]["removed"], true);
+    ASSERT_EQ(j["not_traced"].size(), 1u) << out;
+    EXPECT_EQ(j["not_traced"][0]["kind"], "script callback");
+    EXPECT_EQ(j["not_traced"][0]["node"], "root/quad");
     EXPECT_FALSE(test::fileExists(marker));
 }

@@ -33,6 +33,17 @@ nlohmann::json scriptsJson(const LoadReport& report) {
     return out;
 }
 
+/// What the scene holds that the tracer does not trace, by node path: today
+/// the script callbacks, which are removed so no traversal can run them.
+nlohmann::json notTracedJson(const LoadReport& report) {
+    nlohmann::json out = nlohmann::json::array();
+    for (const auto& s : report.scripts)
+        out.push_back({{"kind", "script callback"},
+                       {"node", s.node},
+                       {"what", s.script + " (" + s.slot + " callback, removed: scripts never run)"}});
+    return out;
+}
+
 std::string referencesText(const LoadReport& report) {
     std::string o = "external references\n";
     for (const auto& r : report.references) {
@@ -70,6 +81,7 @@ int infoCommand(int argc, char** argv) {
         nlohmann::json j = sceneInfoJson(scene);
         j["external_references"] = referencesJson(report);
         j["script_callbacks"] = scriptsJson(report);
+        j["not_traced"] = notTracedJson(report);
         std::cout << j.dump(2) << "\n";
     } else {
         std::cout << sceneInfoText(scene) << referencesText(report);
