@@ -4,13 +4,6 @@
 
 namespace specula {
 
-namespace {
-constexpr float kPi = 3.14159265358979323846f;
-float radians(float deg) {
-    return deg * kPi / 180.f;
-}
-}  // namespace
-
 PinholeCamera::PinholeCamera(const CameraDef& def, int width, int height)
     : m_eye(def.eye), m_width(width), m_height(height) {
     cameraBasis(def, m_forward, m_right, m_up);

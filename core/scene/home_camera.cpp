@@ -4,12 +4,10 @@
 
 namespace specula {
 
-namespace {
-constexpr float kPi = 3.14159265358979323846f;
 float radians(float deg) {
+    constexpr float kPi = 3.14159265358979323846f;
     return deg * kPi / 180.f;
 }
-}  // namespace
 
 CameraDef homeCamera(Vec3 center, float radius, float aspect, float fovyDeg) {
     // StandardManipulator derives the distance from the projection frustum:

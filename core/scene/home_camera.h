@@ -7,6 +7,9 @@
 
 namespace specula {
 
+/// Degrees to radians in float, as the camera's field of view is given.
+float radians(float deg);
+
 /// OSG's home position for a bounding sphere (osgGA::StandardManipulator::
 /// computeHomePosition with the viewer's default 30° vertical perspective):
 /// the eye at centre - (0, dist, 0) with dist = r / sin(half the narrower

@@ -8,6 +8,7 @@
 
 #include <filesystem>
 
+#include "app/gui/scene_edits.h"
 #include "app/gui/workbench.h"
 #include "core/render/renderer.h"
 
@@ -136,6 +137,18 @@ std::string tempDir(const std::string& tag) {
     std::filesystem::remove_all(d);
     std::filesystem::create_directories(d);
     return d;
+}
+
+osg::Light* lightNumber(AppState& app, int n) {
+    for (const LightNode& l : findLights(app.doc->root.get()))
+        if (l.source->getLight() && l.source->getLight()->getLightNum() == n) return l.source->getLight();
+    return nullptr;
+}
+
+const DrawableRecord* drawableNamed(const AppState& app, const std::string& part) {
+    for (const DrawableRecord& d : app.scene->drawables)
+        if (d.pathString.find(part) != std::string::npos) return &d;
+    return nullptr;
 }
 
 }  // namespace specula::gui::test

@@ -65,4 +65,9 @@ private:
 /// A fresh temporary directory under the build tree's /tmp.
 std::string tempDir(const std::string& tag);
 
+/// Light number `n` of the scene being edited, or null.
+osg::Light* lightNumber(AppState& app, int n);
+/// The first drawable whose node path contains `part`, or null.
+const DrawableRecord* drawableNamed(const AppState& app, const std::string& part);
+
 }  // namespace specula::gui::test

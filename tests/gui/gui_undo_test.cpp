@@ -14,23 +14,14 @@
 namespace specula::gui {
 namespace {
 
+using test::drawableNamed;
+using test::lightNumber;
+
 RenderSettings small() {
     RenderSettings s;
     s.width = 96;
     s.height = 54;
     return s;
-}
-
-osg::Light* lightNumber(AppState& app, int n) {
-    for (const LightNode& l : findLights(app.doc->root.get()))
-        if (l.source->getLight() && l.source->getLight()->getLightNum() == n) return l.source->getLight();
-    return nullptr;
-}
-
-const DrawableRecord* drawableNamed(const AppState& app, const std::string& part) {
-    for (const DrawableRecord& d : app.scene->drawables)
-        if (d.pathString.find(part) != std::string::npos) return &d;
-    return nullptr;
 }
 
 osg::MatrixTransform* firstTransform(osg::Node* root) {
