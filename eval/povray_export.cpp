@@ -5,7 +5,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <limits>
+#include <map>
 
 #include "core/base/error.h"
 #include "core/base/image.h"
@@ -75,18 +77,17 @@ struct PovMaterial {
     bool lit = true;
 };
 
-PovMaterial resolveMaterial(const RenderScene& scene, uint32_t mi, const std::vector<Vec3>& meanColor,
-                            const std::vector<bool>& hasColor) {
-    const Material& m = scene.materials[mi];
+// `color`: the vertex colour the colour mode takes, or null when the geometry has none.
+PovMaterial resolveMaterial(const Material& m, const MaterialSide& side, const Vec3* color) {
     PovMaterial p;
-    p.diffuse = m.front.diffuse.xyz();
-    p.ambient = m.front.ambient.xyz();
-    p.emission = m.front.emission.xyz();
-    p.specular = m.front.specular.xyz();
-    p.shininess = m.front.shininess;
+    p.diffuse = side.diffuse.xyz();
+    p.ambient = side.ambient.xyz();
+    p.emission = side.emission.xyz();
+    p.specular = side.specular.xyz();
+    p.shininess = side.shininess;
     p.lit = m.lighting;
-    if (hasColor[mi]) {
-        const Vec3 c = meanColor[mi];
+    if (color) {
+        const Vec3 c = *color;
         switch (m.colorMode) {
             case ColorMode::Ambient:
                 p.ambient = c;
@@ -129,8 +130,10 @@ Image bakeTexture(const Texture& t, const Material& m, Vec3 diffuse) {
     return img;
 }
 
+// `vertexTexture`: when set, the POV texture of each vertex (its colour through the colour
+// mode); mesh2 interpolates the textures of a face's three vertices, as GL interpolates colours.
 void appendMesh(std::string& out, const RenderScene& scene, const DrawableRecord& d, bool withUv,
-                std::vector<int64_t>& remap) {
+                std::vector<int64_t>& remap, const std::function<std::string(uint32_t)>& vertexTexture) {
     std::vector<uint32_t> verts;
     const uint32_t end = d.firstTriangle + d.triangleCount;
     for (uint32_t t = d.firstTriangle; t < end; ++t)
@@ -157,11 +160,29 @@ void appendMesh(std::string& out, const RenderScene& scene, const DrawableRecord
         }
         out += "\n  }\n";
     }
+    // Per-vertex textures, each written once (index into texture_list per remapped vertex).
+    std::vector<size_t> texOf;
+    if (vertexTexture) {
+        std::map<std::string, size_t> index;
+        std::vector<const std::string*> list;
+        texOf.reserve(verts.size());
+        for (uint32_t v : verts) {
+            auto it = index.emplace(vertexTexture(v), list.size()).first;
+            if (it->second == list.size()) list.push_back(&it->first);
+            texOf.push_back(it->second);
+        }
+        out += "  texture_list { " + std::to_string(list.size());
+        for (const std::string* t : list) out += ",\n    " + *t;
+        out += "\n  }\n";
+    }
     out += "  face_indices { " + std::to_string(d.triangleCount);
     for (uint32_t t = d.firstTriangle; t < end; ++t) {
         const auto& tri = scene.triangles[t];
         out += ",\n    <" + std::to_string(remap[tri[0]]) + "," + std::to_string(remap[tri[1]]) + "," +
                std::to_string(remap[tri[2]]) + ">";
+        if (vertexTexture)
+            out += ", " + std::to_string(texOf[size_t(remap[tri[0]])]) + ", " +
+                   std::to_string(texOf[size_t(remap[tri[1]])]) + ", " + std::to_string(texOf[size_t(remap[tri[2]])]);
     }
     out += "\n  }\n";
     for (uint32_t v : verts) remap[v] = -1;
@@ -290,19 +311,16 @@ std::string povScene(const RenderScene& scene, const RenderSettings& s, const st
         const DrawableRecord& d = scene.drawables[di];
         if (!d.triangleCount) continue;
         const Material& m = scene.materials[d.material];
-        const PovMaterial pm = resolveMaterial(scene, d.material, meanColor, hasColor);
+        const PovMaterial pm = resolveMaterial(m, m.front, hasColor[d.material] ? &meanColor[d.material] : nullptr);
         if (!maskWarned && (m.lightMask & allLights) != allLights) {
             warnings.push_back(d.pathString + ": some lights are disabled for this state; POV-Ray lights it with all");
             maskWarned = true;
         }
         const bool dielectric = m.refractiveIndex > 0;
         const bool textured = m.texture >= 0 && !dielectric && !scene.uvs.empty();
-        out += "// " + d.pathString + "\n";
-        appendMesh(out, scene, d, textured, remap);
 
-        std::string pigment, finish;
         const bool replace = textured && m.texEnv == TexEnvMode::Replace;
-        const bool lit = pm.lit && !replace;
+        std::string pigment;
         if (dielectric) {
             pigment = "pigment { rgbf <" + num(m.transmissive.x) + "," + num(m.transmissive.y) + "," +
                       num(m.transmissive.z) + ",1> }";
@@ -316,33 +334,58 @@ std::string povScene(const RenderScene& scene, const RenderSettings& s, const st
             const bool repeat = t.wrapS == Wrap::Repeat && t.wrapT == Wrap::Repeat;
             pigment = "uv_mapping pigment { image_map { png " + quoted(png) + " gamma 1.0" +
                       (t.magFilter == Filter::Linear ? " interpolate 2" : "") + (repeat ? "" : " once") + " } }";
-        } else {
-            pigment = "pigment { " + rgb(pm.diffuse) + " }";
         }
-        // The pigment already holds the diffuse colour (baked into textures), so the finish
-        // expresses GL's ambient and emission relative to it.
-        const Vec3 ambient = divide(pm.ambient, pm.diffuse) * (m.globalAmbient.xyz() + ambientSum);
-        if (dielectric) {
-            finish = "finish { ambient 0 diffuse 0";
-        } else if (!lit) {
-            finish = "finish { ambient 0 diffuse 0 emission 1";
-        } else {
-            finish = "finish { diffuse 1 ambient " + rgb(ambient);
-            if (mean(pm.emission) > 0) finish += " emission " + rgb(divide(pm.emission, pm.diffuse));
-        }
-        if (lit && mean(pm.specular) > 0 && pm.shininess >= 1) {
-            if (s.specular == SpecularModel::Phong)
-                finish += " phong " + num(mean(pm.specular)) + " phong_size " + num(pm.shininess);
-            else
-                finish += " specular " + num(mean(pm.specular)) + " roughness " + num(1.0 / pm.shininess);
-        }
-        if (dielectric)
-            finish += " reflection { 0, 1 fresnel on } conserve_energy";
-        else if (m.isMirror())
-            finish += " reflection { " + rgb(m.reflective) + " }";
-        finish += " }";
+        // One POV texture: `p` with the pigment above (or its own colour), `lightFacing` false for
+        // the unlit back of a one-sided surface (see interior_texture below).
+        auto textureOf = [&](const PovMaterial& p, bool lightFacing) {
+            const std::string pig = pigment.empty() ? "pigment { " + rgb(p.diffuse) + " }" : pigment;
+            const bool lit = p.lit && !replace;
+            // The pigment already holds the diffuse colour (baked into textures), so the finish
+            // expresses GL's ambient and emission relative to it.
+            const Vec3 ambient = divide(p.ambient, p.diffuse) * (m.globalAmbient.xyz() + ambientSum);
+            std::string finish;
+            if (dielectric) {
+                finish = "finish { ambient 0 diffuse 0";
+            } else if (!lit) {
+                finish = "finish { ambient 0 diffuse 0 emission 1";
+            } else {
+                finish = std::string("finish { diffuse ") + (lightFacing ? "1" : "0") + " ambient " + rgb(ambient);
+                if (mean(p.emission) > 0) finish += " emission " + rgb(divide(p.emission, p.diffuse));
+            }
+            if (lit && lightFacing && mean(p.specular) > 0 && p.shininess >= 1) {
+                if (s.specular == SpecularModel::Phong)
+                    finish += " phong " + num(mean(p.specular)) + " phong_size " + num(p.shininess);
+                else
+                    finish += " specular " + num(mean(p.specular)) + " roughness " + num(1.0 / p.shininess);
+            }
+            if (dielectric)
+                finish += " reflection { 0, 1 fresnel on } conserve_energy";
+            else if (m.isMirror())
+                finish += " reflection { " + rgb(m.reflective) + " }";
+            return pig + " " + finish + " } }";  // the body of a texture block
+        };
+        // Vertex colours: one texture per distinct colour, interpolated over each face (untextured,
+        // opaque materials; a textured or glass one keeps the mean colour).
+        std::function<std::string(uint32_t)> perVertex;
+        if (hasColor[d.material] && pigment.empty())
+            perVertex = [&](uint32_t v) {
+                const Vec3 c = scene.colors[v].xyz();
+                return "texture { " + textureOf(resolveMaterial(m, m.front, &c), true);
+            };
+        out += "// " + d.pathString + "\n";
+        appendMesh(out, scene, d, textured, remap, perVertex);
         if (dielectric) out += "  inside_vector <0,1,0>\n";  // POV's grammar wants it before the modifiers
-        out += "  texture { " + pigment + "\n    " + finish + " }\n";
+        out += "  texture { " + textureOf(pm, true) + "\n";  // faces without a texture_list entry
+        // POV lights a surface from whichever side the ray arrives on; GL lights the back of a
+        // one-sided surface with the front material and the normal as given, which faces away
+        // from every light in front of it: ambient and emission only. interior_texture is what
+        // POV shows on a face's back (the side its winding does not face); two-sided lighting
+        // uses the back material.
+        if (!dielectric) {
+            const Vec3* c = hasColor[d.material] ? &meanColor[d.material] : nullptr;
+            out += "  interior_texture { " +
+                   (m.twoSided ? textureOf(resolveMaterial(m, m.back, c), true) : textureOf(pm, false)) + "\n";
+        }
         if (dielectric) out += "  interior { ior " + num(m.refractiveIndex) + " }\n";
         if (!m.castShadow) out += "  no_shadow\n";
         out += "}\n";

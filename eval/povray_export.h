@@ -10,8 +10,10 @@
 /// - Camera: `perspective`, `location`/`look_at`/`sky` from RenderScene::camera, `right
 ///   x*W/H`, `up y`, and `angle` = the horizontal field of view 2 atan(tan(fovy/2) W/H).
 /// - Meshes: one `mesh2` per drawable (vertex_vectors, normal_vectors, uv_vectors when
-///   textured, face_indices), world space. Per-vertex colours are not exported: a material
-///   whose colour mode takes the vertex colour uses the mean vertex colour of its triangles.
+///   textured, face_indices), world space. Per-vertex colours on an untextured opaque material
+///   become a `texture_list` (one texture per distinct colour through the colour mode, three
+///   per face, which POV interpolates as GL interpolates colours); a textured or glass
+///   material with vertex colours uses their mean.
 /// - Materials: pigment = the GL diffuse colour; `finish { diffuse 1 ambient A emission E }`
 ///   with A = ambient_m * (global ambient + sum of light ambients) / diffuse_m per channel
 ///   (POV multiplies ambient by the pigment and `ambient_light 1`), so the ambient term equals
@@ -34,8 +36,12 @@
 ///   hard edge becomes a 0.5 deg smooth band), tightness = GL exponent (POV scales by
 ///   cos(angle)^tightness, GL by cos(angle)^exponent: the same inside the cone). Colour =
 ///   the GL diffuse colour (GL's separate specular colour is lost). Per-material light masks
-///   (GL_LIGHTi off for some state) are not exported. POV lights both sides of a surface;
-///   GL's one-sided lighting leaves a face whose normal points away from the light dark.
+///   (GL_LIGHTi off for some state) are not exported.
+/// - Back faces: POV lights a surface from the side the ray arrives on; GL's one-sided
+///   lighting shades a face's back with the normal as given (away from the lights in front):
+///   ambient and emission only. The export writes that as `interior_texture` (diffuse 0, no
+///   highlight), which POV shows on the side a face's winding does not face; two-sided
+///   lighting gets the back material there.
 /// - Attenuation: GL's 1/(kc + kl d + kq d^2) becomes POV's colour * 2/(1 + (d/fade_distance)
 ///   ^fade_power): the light colour is scaled and fade_distance/fade_power are fitted (power
 ///   on a 0.05 grid in [0.5, 3], matched exactly at d = R/4 and d = R, R = scene radius). The
