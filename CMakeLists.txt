@@ -51,6 +51,15 @@ if(SPECULA_BUILD_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
+# ---- the mutation check (scripts/mutants.sh) -------------------------------
+# SPECULA_MUTANTS compiles the deliberate bugs of core/base/mutant.h in, each
+# switched on by the environment variable SPECULA_MUTANT=name; off, they are
+# the constant false.
+option(SPECULA_MUTANTS "Build the env-switched deliberate bugs for scripts/mutants.sh" OFF)
+if(SPECULA_MUTANTS)
+  add_compile_definitions(SPECULA_MUTANTS=1)
+endif()
+
 # ---- the layer check: an include that climbs a layer fails the build ----
 file(GLOB_RECURSE SPECULA_LAYERED_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_SOURCE_DIR}/core/*.h ${CMAKE_SOURCE_DIR}/core/*.cpp ${CMAKE_SOURCE_DIR}/eval/*.h ${CMAKE_SOURCE_DIR}/eval/*.cpp

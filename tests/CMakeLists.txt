@@ -36,3 +36,6 @@ add_test(NAME Layers.UpwardIncludeIsRefused
   COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/layers/upward -P ${CMAKE_SOURCE_DIR}/cmake/check_layers.cmake)
 set_tests_properties(Layers.UpwardIncludeIsRefused PROPERTIES
   PASS_REGULAR_EXPRESSION "core/base/climbs.h: #include \"core/render/tracer.h\" climbs out of core/base")
+
+# scripts/mutants.sh's list of mutants names exactly the SPECULA_MUTANT hooks in the sources.
+add_test(NAME Mutants.ListMatchesTheHooks COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/mutants.sh --check-list)

@@ -10,6 +10,7 @@
 
 #include "core/accel/accelerator.h"
 #include "core/base/error.h"
+#include "core/base/mutant.h"
 
 namespace specula {
 
@@ -111,8 +112,8 @@ public:
         }
         hit.prim = m_primOf[m_geomSlot[geomID]][primID];
         hit.t = t;
-        hit.u = u;
-        hit.v = v;
+        hit.u = SPECULA_MUTANT("embree-uv-swapped") ? v : u;
+        hit.v = SPECULA_MUTANT("embree-uv-swapped") ? u : v;
         return true;
     }
 

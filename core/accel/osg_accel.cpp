@@ -37,6 +37,7 @@
 #include <vector>
 
 #include "core/base/error.h"
+#include "core/base/mutant.h"
 
 namespace specula {
 
@@ -329,8 +330,8 @@ public:
         }
         out.prim = bestTri;
         out.t = float(std::min(std::max(best.t, double(ray.tnear)), double(ray.tfar)));
-        out.u = float(u);
-        out.v = float(v);
+        out.u = float(SPECULA_MUTANT("osg-uv-swapped") ? v : u);
+        out.v = float(SPECULA_MUTANT("osg-uv-swapped") ? u : v);
         return Resolved::Ok;
     }
 

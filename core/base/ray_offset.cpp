@@ -5,6 +5,8 @@
 #include <cstring>
 #include <limits>
 
+#include "core/base/mutant.h"
+
 namespace specula {
 
 namespace {
@@ -50,7 +52,7 @@ SurfacePoint surfacePoint(Vec3 p0, Vec3 p1, Vec3 p2, float u, float v) {
 OffsetOrigins::OffsetOrigins(const SurfacePoint& sp, Vec3 ng) : m_p(sp.p) {
     float len = length(ng);
     m_n = len > 0 ? ng / len : Vec3(0, 0, 1);
-    m_offset = m_n * dot(absVec(m_n), sp.error);
+    m_offset = m_n * dot(absVec(m_n), sp.error) * (SPECULA_MUTANT("offset-none") ? 0.f : 1.f);
 }
 
 Vec3 OffsetOrigins::pushed(Vec3 offset) const {

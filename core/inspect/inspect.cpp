@@ -11,6 +11,7 @@
 
 #include "core/base/error.h"
 #include "core/base/image.h"
+#include "core/base/mutant.h"
 #include "core/base/ray_offset.h"
 #include "core/base/thread_pool.h"
 
@@ -131,7 +132,7 @@ ShadowDiagnosis diagnoseShadowRay(const RenderScene& scene, const Accelerator& a
                 d.blocker = std::move(c);
                 break;
             }
-        } else if (m.castShadow) {
+        } else if (m.castShadow || SPECULA_MUTANT("inspect-noncaster-blocks")) {
             d.blocker = std::move(c);
             break;
         }

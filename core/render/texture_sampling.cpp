@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/base/mutant.h"
 #include "core/render/interaction.h"
 
 namespace specula {
@@ -48,7 +49,8 @@ float absCos(const TriangleTexels& m, Vec3 rayDir) {
 /// The ray-cone lambda of the header comment.
 float isotropicLambda(const TriangleTexels& m, float coneWidth, Vec3 rayDir) {
     if (!(m.worldArea2 > 0.f)) return 0.f;  // a degenerate triangle cannot be hit; be safe
-    return std::log2(coneWidth / absCos(m, rayDir) * std::sqrt(m.texelArea2 / m.worldArea2));
+    return std::log2(coneWidth / absCos(m, rayDir) * std::sqrt(m.texelArea2 / m.worldArea2)) +
+           (SPECULA_MUTANT("mip-lambda-plus-one") ? 1.f : 0.f);
 }
 
 /// The footprint ellipse in texel space.
@@ -166,7 +168,7 @@ Vec4 applyTexEnv(TexEnvMode mode, BaseFormat base, Vec4 cf, Vec4 ct, Vec4 cc) {
             if (base == BaseFormat::RGB)
                 cv = t;
             else if (base == BaseFormat::RGBA)
-                cv = f * (1.f - at) + t * at;
+                cv = SPECULA_MUTANT("texenv-decal-ignores-alpha") ? t : f * (1.f - at) + t * at;
             break;  // alpha is Af for every format
         case TexEnvMode::Blend:
             if (hasColor) cv = f * (Vec3(1.f) - t) + c * t;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "core/base/mutant.h"
 #include "core/render/texture_sampling.h"
 
 namespace specula {
@@ -22,7 +23,7 @@ Vec4 clamp01(Vec4 c) {
 /// by repeated squaring: at most 2 log2(e) roundings, a few ulp, against
 /// the ~20 ns of powf in every lit hit's specular term.
 float glPow(float base, float e) {
-    if (e == 0.f) return 1.f;
+    if (e == 0.f && !(SPECULA_MUTANT("light-zero-pow-zero") && base <= 0.f)) return 1.f;
     if (base <= 0.f) return 0.f;
     if (e > 0.f && e <= 128.f && e == float(int(e))) {
         unsigned k = unsigned(e);
@@ -108,14 +109,14 @@ FresnelPolarised fresnelExactPolarised(float cosI, float n1, float n2) {
 
 float fresnelExact(float cosI, float n1, float n2) {
     const FresnelPolarised r = fresnelExactPolarised(cosI, n1, n2);
-    return 0.5f * (r.s + r.p);
+    return 0.5f * (r.s + (SPECULA_MUTANT("fresnel-no-p") ? r.s : r.p));
 }
 
 float fresnelSchlick(float cosI, float n1, float n2) {
     float r0 = (n1 - n2) / (n1 + n2);
     r0 *= r0;
     float c = cosI;
-    if (n1 > n2) {
+    if (n1 > n2 && !SPECULA_MUTANT("schlick-dense-side-angle")) {
         // Schlick's form uses the angle on the less dense side.
         float eta = n1 / n2;
         float sin2T = eta * eta * std::fmax(0.f, 1.f - cosI * cosI);
@@ -228,11 +229,13 @@ inline LightGeometry lightGeometry(const Light& light, Vec3 p, Vec3 n) {
         float denom =
             light.constantAttenuation + light.linearAttenuation * dist + light.quadraticAttenuation * dist * dist;
         // All coefficients zero would divide by zero in GL; treat as no attenuation.
-        g.att = denom > 0.f ? 1.f / denom : 1.f;
+        g.att = denom > 0.f && !SPECULA_MUTANT("light-no-attenuation") ? 1.f / denom : 1.f;
     }
     if (light.isSpot()) {
         float c = dot(-g.l, light.spotDirection);
-        g.spot = c < light.cosSpotCutoff ? 0.f : glPow(std::fmax(c, 0.f), light.spotExponent);
+        g.spot = c < light.cosSpotCutoff
+                     ? 0.f
+                     : glPow(std::fmax(c, 0.f), SPECULA_MUTANT("spot-no-exponent") ? 0.f : light.spotExponent);
     }
     return g;
 }
@@ -298,10 +301,11 @@ void Tracer::shadeLight(const SurfaceHit& sh, const MaterialSide& side, Vec3 n, 
         (void)shadowTransmission(shadowRayTo(light, origins, l), counts);
     };
     if (k == 0.f) {  // outside the spot cone
-        castWasted(m_settings.cullSpotCone, counts.culledSpotCone);
+        castWasted(SPECULA_MUTANT("cull-spot-reads-backfacing") ? m_settings.cullBackFacing : m_settings.cullSpotCone,
+                   counts.culledSpotCone);
         return;
     }
-    const Vec4 ambient = (light.ambient * side.ambient) * k;
+    const Vec4 ambient = (light.ambient * side.ambient) * (SPECULA_MUTANT("light-ambient-unattenuated") ? 1.f : k);
     lt.ambient = ambient;
     sum = sum + ambient;
     float ndotl = dot(n, l);
@@ -435,7 +439,8 @@ Vec3 Tracer::shade(const Ray& ray, bool found, const Hit& hit, const RayCone& co
         // A flat mirror keeps the cone's spread; its width carries on from the hit.
         RayCone reflCone{coneWidth, cone.spread};
         int childId = rec ? rec->beginRay(recId, RayKind::Reflection, refl, mat.reflective, depth - 1) : -1;
-        color += mat.reflective * trace(refl, reflCone, depth - 1, counts, rec, childId, media);
+        color += (SPECULA_MUTANT("mirror-untinted") ? Vec3(1.f) : mat.reflective) *
+                 trace(refl, reflCone, depth - 1, counts, rec, childId, media);
     }
     if (rec) rec->endRay(recId, color);
     return color;
@@ -471,8 +476,9 @@ Vec3 Tracer::traceDielectric(const Ray& ray, const SurfaceHit& sh, const RayCone
     Vec3 result(0.f);
     RayCone childCone{coneWidth, cone.spread};
     Vec3 t;
-    bool refracts = fr < 1.f && refractDirection(d, n, n1 / n2, t);
-    if (refracts && dot(t, ngIn) >= 0.f) refracts = refractDirection(d, ngIn, n1 / n2, t);
+    const float eta = SPECULA_MUTANT("refract-eta-inverted") ? n2 / n1 : n1 / n2;
+    bool refracts = fr < 1.f && refractDirection(d, n, eta, t);
+    if (refracts && dot(t, ngIn) >= 0.f) refracts = refractDirection(d, ngIn, eta, t);
     if (refracts) {
         Vec3 w = mat.transmissive * (1.f - fr);
         if (maxComponent(w) > 0.f) {

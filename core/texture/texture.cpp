@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/base/mutant.h"
+
 namespace specula {
 
 float wrapCoord(float s, Wrap wrap, int size) {
@@ -16,7 +18,7 @@ float wrapCoord(float s, Wrap wrap, int size) {
             // part on odd periods, then clamp as CLAMP_TO_EDGE does.
             float fl = std::floor(s);
             float f = s - fl;
-            if (std::fmod(fl, 2.f) != 0.f) f = 1.f - f;
+            if (std::fmod(fl, 2.f) != 0.f && !SPECULA_MUTANT("wrap-mirror-as-repeat")) f = 1.f - f;
             return std::clamp(f, half, 1.f - half);
         }
         case Wrap::Clamp:
@@ -81,7 +83,8 @@ Vec4 Texture::sampleLevel(int levelIndex, Vec2 uv, Filter filter) const {
     const float u = s * float(lv.width), v = t * float(lv.height);
     if (filter == Filter::Nearest)
         return fetch(*this, lv, nearestIndex(s, u, lv.width, wrapS), nearestIndex(t, v, lv.height, wrapT));
-    const float fu = u - 0.5f, fv = v - 0.5f;
+    const float half = SPECULA_MUTANT("bilinear-no-half-texel") ? 0.f : 0.5f;
+    const float fu = u - half, fv = v - half;
     const float x0f = std::floor(fu), y0f = std::floor(fv);
     const float a = fu - x0f, b = fv - y0f;
     const int x0 = int(x0f), y0 = int(y0f);
