@@ -240,7 +240,7 @@ RenderSettings settingsOf(const BenchOptions& opt, const BenchConfig& c) {
 ScenePlan planScene(const BenchOptions& opt, const std::string& sceneName, BenchReport& report) {
     ScenePlan plan;
     plan.name = sceneName;
-    plan.root = loadSceneFile(sceneName);
+    plan.root = opt.graph ? opt.graph : loadSceneFile(sceneName);
     for (AccelKind a : opt.accels)
         for (int t : opt.threads) {
             BenchConfig c;
@@ -449,6 +449,7 @@ void addNotes(const BenchOptions& opt, const std::string& povray, bool anyExtrap
 
 BenchReport runBench(const BenchOptions& opt) {
     if (opt.scenes.empty()) throw Error("bench: no SCENE given");
+    if (opt.graph && opt.scenes.size() != 1) throw Error("bench: a graph in memory stands for exactly one scene");
     if (opt.accels.empty()) throw Error("bench: --accel lists no accelerator");
     if (opt.threads.empty()) throw Error("bench: --threads lists no thread count");
     if (opt.repeat < 1) throw Error("bench: --repeat must be at least 1");
@@ -461,6 +462,7 @@ BenchReport runBench(const BenchOptions& opt) {
     report.scenes = opt.scenes;
     report.repeat = opt.repeat;
     report.command = opt.command;
+    report.notes = opt.notes;
     report.loadBefore = loadAverage();
 
     PoolSet pools;

@@ -31,6 +31,8 @@
 /// traced part's divided by the traced fraction of the pixels.
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <osg/Node>
+#include <osg/ref_ptr>
 #include <string>
 #include <vector>
 
@@ -100,6 +102,10 @@ struct BenchReport {
 
 struct BenchOptions {
     std::vector<std::string> scenes;
+    /// When set, the one scene in `scenes` is this graph (the name stands for
+    /// it) and no file is read: the workbench benches the graph being edited
+    /// (a deep copy of it, owned by the bench).
+    osg::ref_ptr<osg::Node> graph;
     std::vector<AccelKind> accels{AccelKind::Embree, AccelKind::KdTree, AccelKind::None};
     std::vector<int> threads{1, 2};
     RenderSettings base;  // width, height, depth and the other render settings
@@ -108,7 +114,11 @@ struct BenchOptions {
     bool vsPovray = false;  // add POV-Ray rows; runBench throws when povray is not on PATH
     double noneBudgetSeconds = 30;
     std::string command;
-    std::function<void(const std::string&)> progress;  // one line per run; may be empty
+    /// Put first in the report's notes (the workbench records its camera and settings there).
+    std::vector<std::string> notes;
+    /// One line per run; may be empty. It may throw to stop the bench
+    /// between runs (the workbench's Cancel does).
+    std::function<void(const std::string&)> progress;
 };
 
 /// One prepare + build + render of a loaded graph with `s`, tracing every

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <vector>
 
+#include "app/gui/file_actions.h"
 #include "app/gui/layout.h"
 #include "app/gui/widgets.h"
 
@@ -107,6 +108,68 @@ void drawTable(const TimingHistory& h) {
     ImGui::EndTable();
 }
 
+/// The benchmark: `specula bench`'s table for the chosen configurations,
+/// on the graph as edited, with the live settings and camera.
+void drawBench(AppState& app, Commands& cmd) {
+    BenchPanel& b = app.bench;
+    const bool running = b.status.state == BenchState::Running;
+    ImGui::TextDisabled("benchmark");
+    ImGui::SameLine();
+    ImGui::BeginDisabled(running);
+    ImGui::Checkbox("embree", &b.embree);
+    ImGui::SameLine();
+    ImGui::Checkbox("kdtree", &b.kdtree);
+    ImGui::SameLine();
+    ImGui::Checkbox("none", &b.none);
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("--accel LIST (none is slow: it may trace a subset of rows)");
+    ImGui::SetNextItemWidth(ImGui::CalcTextSize("1,2,4,8 ").x + 2 * ImGui::GetStyle().FramePadding.x);
+    ImGui::InputText("threads", &b.threads);
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("--threads LIST, e.g. 1,2; 0 = every hardware thread");
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(ImGui::CalcTextSize("000").x + 40.f);
+    ImGui::InputInt("repeat", &b.repeat, 1, 1);
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("--repeat N measured runs per configuration, after a warm-up");
+    ImGui::EndDisabled();
+    if (!running) {
+        if (ImGui::SmallButton("Run benchmark")) cmd.startBench();
+    } else {
+        if (ImGui::SmallButton("Cancel benchmark")) cmd.cancelBench();
+        ImGui::SameLine();
+        ImGui::ProgressBar(b.status.runsTotal ? float(b.status.runsDone) / float(b.status.runsTotal) : 0.f,
+                           ImVec2(-1, 0), b.status.message.c_str());
+    }
+    if (b.status.report) {
+        ImGui::SameLine();
+        if (ImGui::SmallButton("Export table...")) openFileDialog(app, FileAction::ExportBench);
+        if (ImGui::IsItemHovered())
+            ImGui::SetTooltip("the table `specula bench --out` writes: .md, .csv or .json by the extension");
+        if (ImGui::BeginTable("bench", 4, ImGuiTableFlags_SizingFixedFit | ImGuiTableFlags_RowBg)) {
+            for (const char* c : {"configuration", "total [s] median (min-max)", "render [s]", "Mrays/s"})
+                ImGui::TableSetupColumn(c);
+            ImGui::TableHeadersRow();
+            for (const BenchRow& r : b.status.report->rows) {
+                ImGui::TableNextRow();
+                ImGui::TableNextColumn();
+                ImGui::TextUnformatted(r.label.c_str());
+                ImGui::TableNextColumn();
+                ImGui::Text("%s (%s-%s)", formatSeconds(r.total.median).c_str(), formatSeconds(r.total.min).c_str(),
+                            formatSeconds(r.total.max).c_str());
+                ImGui::TableNextColumn();
+                ImGui::TextUnformatted(formatSeconds(r.render.median).c_str());
+                ImGui::TableNextColumn();
+                ImGui::Text("%.2f", r.mraysPerSecond);
+            }
+            ImGui::EndTable();
+        }
+    }
+    if (!b.error.empty() || b.status.state == BenchState::Failed) {
+        ImGui::PushTextWrapPos(0.f);
+        ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s",
+                           b.error.empty() ? b.status.message.c_str() : b.error.c_str());
+        ImGui::PopTextWrapPos();
+    }
+}
+
 }  // namespace
 
 void draw(AppState& app, Commands& cmd) {
@@ -124,18 +187,15 @@ void draw(AppState& app, Commands& cmd) {
         ImGui::TextDisabled(app.hasScene() ? "No completed render yet" : "No scene loaded");
     }
     ImGui::Separator();
-    // Export works on an empty history too (it writes the header).
-    const ImGuiStyle& st = ImGui::GetStyle();
-    ImGui::SetNextItemWidth(std::max(
-        80.f, ImGui::GetContentRegionAvail().x - buttonWidth("Export") - buttonWidth("Clear") - 2 * st.ItemSpacing.x));
-    ImGui::InputText("##path", &app.exportPath);
-    if (ImGui::IsItemHovered())
-        ImGui::SetTooltip("format by extension: .md Markdown, .csv CSV, else JSON (now %s)",
-                          toString(exportFormatFor(app.exportPath)));
+    drawBench(app, cmd);
+    ImGui::Separator();
+    // The job log: every pass the workbench ran (exported as it is, header only when empty).
+    ImGui::TextDisabled("job log: %zu passes", app.history.records().size());
     ImGui::SameLine();
-    if (ImGui::Button("Export")) cmd.exportTimings(app.exportPath);
+    if (ImGui::SmallButton("Export log...")) openFileDialog(app, FileAction::ExportJobLog);
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("every render pass, as .md, .csv or JSON (by the extension)");
     ImGui::SameLine();
-    if (ImGui::Button("Clear")) app.history.clear();
+    if (ImGui::SmallButton("Clear")) app.history.clear();
     if (!last) {
         ImGui::End();
         return;

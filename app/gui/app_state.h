@@ -12,7 +12,10 @@
 #include <unordered_map>
 #include <vector>
 
+#include "app/gui/bench_runner.h"
+#include "app/gui/depth_hint.h"
 #include "app/gui/edit_history.h"
+#include "app/gui/file_dialog.h"
 #include "app/gui/log.h"
 #include "app/gui/render_controller.h"
 #include "app/gui/timing_history.h"
@@ -94,6 +97,16 @@ struct InspectorView {
     bool showOffLights = false;  // in/out: also list lights that are off for the hit's material
 };
 
+/// The timings panel's benchmark: which configurations, how many repeats,
+/// and the background bench's status (Session::startBench).
+struct BenchPanel {
+    bool embree = true, kdtree = false, none = false;  // accelerators to compare
+    std::string threads = "1,2";                       // thread counts, as `specula bench --threads`
+    int repeat = 3;
+    std::string error;   // why the last start was refused
+    BenchStatus status;  // copied from the runner once a frame
+};
+
 struct PanelVisibility {
     bool sceneTree = true, lights = true, material = true, renderSettings = true, timings = true, log = true;
     bool glView = true, result = true;
@@ -150,8 +163,16 @@ struct AppState {
     ViewOptions view;
     PanelVisibility panels;
 
+    /// The in-app file dialog (Save image, Export, Open, Save as); the
+    /// workbench draws it and runs the chosen action (app/gui/file_actions.h).
+    FileDialog fileDialog;
+    std::string outputFolder;  // where the last image or table went (absolute); empty: the working folder
+    BenchPanel bench;
+    /// "Raise the depth to see through the glass", from the last finished render (empty: no hint).
+    std::optional<DepthHint> depthHint;
+
     // Text fields of the panels (kept here so they survive frames).
-    std::string savePath, imagePath = "specula-result.png", exportPath = "specula-timings.md";
+    std::string savePath;
     std::string presetName = "my-view";
     std::string program = "specula";  // the first word of a copied command line (the workbench: its own binary)
     std::string commandLine;          // the last "Copy as command line", shown under the button

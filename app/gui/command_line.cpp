@@ -42,9 +42,11 @@ std::string shellQuote(const std::string& w) {
     return q + "'";
 }
 
-std::string renderCommandLine(const std::string& program, const std::string& scene, const RenderSettings& s,
-                              const std::string& out) {
-    std::string c = shellQuote(program) + " render " + shellQuote(scene);
+namespace {
+
+/// Every setting that changes the image, and the camera, as flags.
+std::string settingsFlags(const RenderSettings& s) {
+    std::string c;
     auto flag = [&](const char* name, const std::string& value) {
         c += std::string(" ") + name + " " + shellQuote(value);
     };
@@ -53,7 +55,6 @@ std::string renderCommandLine(const std::string& program, const std::string& sce
     flag("--depth", std::to_string(s.depth));
     flag("--spp", std::to_string(s.spp));
     flag("--tile", std::to_string(s.tileSize));
-    flag("--accel", toString(s.accel));
     flag("--mip", toString(s.mip));
     flag("--specular", toString(s.specular));
     flag("--fresnel", toString(s.fresnel));
@@ -63,12 +64,31 @@ std::string renderCommandLine(const std::string& program, const std::string& sce
     if (!s.cullSpotCone) c += " --no-cull-spot";
     if (!s.cullBackFacing) c += " --no-cull-back-facing";
     if (s.cullThreshold != 0.f) flag("--cull-threshold", real(s.cullThreshold));
-    // The thread count changes no pixel (every pixel is computed on its own), so it is left out.
     if (s.camera.eye) flag("--eye", point(*s.camera.eye));
     if (s.camera.center) flag("--center", point(*s.camera.center));
     if (s.camera.up) flag("--up", vec(*s.camera.up));
     if (s.camera.fovyDeg) flag("--fovy", real(*s.camera.fovyDeg));
-    flag("--out", out);
+    return c;
+}
+
+}  // namespace
+
+std::string renderCommandLine(const std::string& program, const std::string& scene, const RenderSettings& s,
+                              const std::string& out) {
+    // The thread count changes no pixel (every pixel is computed on its own), so it is left out.
+    return shellQuote(program) + " render " + shellQuote(scene) + " --accel " + toString(s.accel) + settingsFlags(s) +
+           " --out " + shellQuote(out);
+}
+
+std::string benchCommandLine(const std::string& program, const std::string& scene, const RenderSettings& s,
+                             const std::vector<AccelKind>& accels, const std::vector<int>& threads, int repeat,
+                             const std::string& out) {
+    std::string a, t;
+    for (AccelKind k : accels) a += (a.empty() ? "" : ",") + std::string(toString(k));
+    for (int n : threads) t += (t.empty() ? "" : ",") + std::to_string(n);
+    std::string c = shellQuote(program) + " bench " + shellQuote(scene) + " --accel " + a + " --threads " + t +
+                    " --repeat " + std::to_string(repeat) + settingsFlags(s);
+    if (!out.empty()) c += " --out " + shellQuote(out);
     return c;
 }
 

@@ -4,6 +4,7 @@
 /// fovy) with digits enough to give back the same doubles and floats, so
 /// the command writes exactly the image the workbench shows.
 #include <string>
+#include <vector>
 
 #include "core/render/settings.h"
 
@@ -13,6 +14,12 @@ namespace specula::gui {
 /// POSIX shell where needed. `program` is the first word.
 std::string renderCommandLine(const std::string& program, const std::string& scene, const RenderSettings& s,
                               const std::string& out);
+
+/// `specula bench SCENE --accel A,B --threads 1,2 --repeat N <settings> [--out OUT]`:
+/// the same settings and camera as renderCommandLine.
+std::string benchCommandLine(const std::string& program, const std::string& scene, const RenderSettings& s,
+                             const std::vector<AccelKind>& accels, const std::vector<int>& threads, int repeat,
+                             const std::string& out);
 
 struct AppState;
 /// The workbench's current view (AppState::program, the document's file as

@@ -36,6 +36,8 @@ struct Command {
         RemoveLight,
         StartSweep,
         CancelSweep,
+        StartBench,
+        CancelBench,
         Undo,
         Redo,
         HistoryJump,
@@ -106,6 +108,9 @@ public:
     /// The trade-off panel's sweep (AppState::tradeoff's axes and repeat), in the background.
     void startSweep() { push(Command::of(Command::Kind::StartSweep)); }
     void cancelSweep() { push(Command::of(Command::Kind::CancelSweep)); }
+    /// The timings panel's benchmark (AppState::bench), in the background.
+    void startBench() { push(Command::of(Command::Kind::StartBench)); }
+    void cancelBench() { push(Command::of(Command::Kind::CancelBench)); }
 
     void push(const Command& c) { m_list.push_back(c); }
     bool empty() const { return m_list.empty(); }

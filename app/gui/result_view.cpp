@@ -7,6 +7,7 @@
 #include <cmath>
 #include <osg/GL>
 
+#include "app/gui/file_actions.h"
 #include "app/gui/widgets.h"
 
 namespace specula::gui {
@@ -175,10 +176,9 @@ void ResultView::drawWindow(AppState& app, Commands& cmd, unsigned glTexture, in
     ImGui::SameLine();
     if (ImGui::SmallButton("2:1")) v.zoom = 2;
     ImGui::SameLine();
-    ImGui::SetNextItemWidth(std::max(60.f, ImGui::GetContentRegionAvail().x - 90));
-    ImGui::InputText("##imgpath", &app.imagePath);
-    ImGui::SameLine();
-    if (ImGui::SmallButton("Save image")) cmd.saveImage(app.imagePath);
+    if (ImGui::SmallButton("Save image...")) openFileDialog(app, FileAction::SaveImage);
+    if (ImGui::IsItemHovered())
+        ImGui::SetTooltip("What the view shows (the colour or the buffer), to a file you choose");
 
     if (!app.hasScene()) {
         ImGui::TextDisabled("No scene loaded");
@@ -189,6 +189,17 @@ void ResultView::drawWindow(AppState& app, Commands& cmd, unsigned glTexture, in
         ImGui::TextDisabled("Waiting for the first tiles...");
         ImGui::End();
         return;
+    }
+    // Glass the depth limit blacks out (app/gui/depth_hint.h: found by tracing a grid of pixels).
+    hint.clear();
+    if (app.depthHint && app.depthHint->depth == app.live.depth && !v.buffer) {
+        hint = app.depthHint->text();
+        ImGui::PushTextWrapPos(std::max(ImGui::GetContentRegionAvail().x - buttonWidth("Set depth 00") - 8.f, 100.f));
+        ImGui::TextColored(ImVec4(1.f, 0.8f, 0.35f, 1.f), "%s", hint.c_str());
+        ImGui::PopTextWrapPos();
+        ImGui::SameLine();
+        const std::string set = "Set depth " + std::to_string(app.depthHint->suggested);
+        if (ImGui::SmallButton(set.c_str())) app.edit.depth = app.depthHint->suggested;
     }
     ImVec2 avail = ImGui::GetContentRegionAvail();
     if (avail.x < 4 || avail.y < 4) {

@@ -47,6 +47,8 @@ public:
     /// line shown for it (empty when none).
     int hoverX = -1, hoverY = -1;
     std::string readout;
+    /// The depth hint shown this frame ("" when none): app/gui/depth_hint.h.
+    std::string hint;
     /// The texture holds the selected AOV buffer (not the colour).
     bool showingAov() const { return m_showingAov; }
 

@@ -39,6 +39,7 @@ Session::~Session() {
     // The controller joins its thread in its destructor; what it retired is
     // released here, on the UI thread, before the scene goes.
     m_sweep.cancel();
+    m_bench.cancel();
     m_aov.reset();
     m_controller.cancel();
     m_controller.waitIdle(60.0);
@@ -81,6 +82,7 @@ bool Session::openGraph(osg::ref_ptr<osg::Node> root, const std::string& path, d
 
     m_controller.cancel();
     m_sweep.reset();  // a sweep of the old scene must not offer its rows for the new one
+    m_state.depthHint.reset();
     m_aov.reset();
     m_state.aov = AovView{};
     m_state.doc = std::make_unique<SceneDocument>();
@@ -404,6 +406,12 @@ void Session::execute(Commands& cmd) {
             case Command::Kind::CancelSweep:
                 m_sweep.cancel();
                 break;
+            case Command::Kind::StartBench:
+                startBench();
+                break;
+            case Command::Kind::CancelBench:
+                m_bench.cancel();
+                break;
             case Command::Kind::AddLight:
             case Command::Kind::RemoveLight: {
                 if (!m_state.doc) break;
@@ -460,10 +468,14 @@ void Session::update() {
         t.rays = r.rays;
         if (r.completed && r.editTime > 0) t.editToImage = r.finishTime - r.editTime;
         m_state.history.add(t);
-        if (r.completed && r.passScale == 1 && r.job == m_lastJob) inspectPicked();
+        if (r.completed && r.passScale == 1 && r.job == m_lastJob) {
+            inspectPicked();
+            updateDepthHint();
+        }
     }
     m_state.progress = m_controller.progress();
     setStatus(m_state.tradeoff, m_sweep.status());
+    m_state.bench.status = m_bench.status();
     m_controller.takeDirty(m_state.result, m_state.resultDirty);
     updateAov();
     // With no window taking them (headless use), keep the list bounded.

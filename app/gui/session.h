@@ -8,6 +8,7 @@
 
 #include "app/gui/aov_runner.h"
 #include "app/gui/app_state.h"
+#include "app/gui/bench_runner.h"
 #include "app/gui/commands.h"
 #include "app/gui/render_controller.h"
 #include "app/gui/sweep_runner.h"
@@ -27,6 +28,7 @@ public:
     RenderController& controller() { return m_controller; }
     SweepRunner& sweep() { return m_sweep; }
     AovRunner& aovRunner() { return m_aov; }
+    BenchRunner& benchRunner() { return m_bench; }
 
     /// Loads a scene file and starts rendering it. On failure the error goes
     /// to the log, the previous scene stays, and false is returned.
@@ -72,11 +74,23 @@ public:
     /// Writes what the result view shows: the colour, or the selected AOV
     /// buffer in the encoding `specula render --aov` uses for that extension.
     bool saveImage(const std::string& path);
+    /// The job log: every render pass (TimingHistory), as .md, .csv or JSON.
     bool exportTimings(const std::string& path);
+    /// Starts the timings panel's benchmark (AppState::bench: accelerators,
+    /// thread counts, repeats) with runBench on a deep copy of the graph and
+    /// the live settings and camera; false (and bench.error) when the choice
+    /// does not parse or no scene is loaded.
+    bool startBench();
+    /// Writes the last finished benchmark as `specula bench --out` does (.md, .csv, .json).
+    bool exportBench(const std::string& path);
+    /// The `specula bench` command line that measures what startBench measures.
+    std::string benchCommandLine(const std::string& out) const;
     /// Traces the primary ray of pixel (x, y) and selects what it hits.
     void pickPixel(int x, int y);
     /// Re-traces the picked pixel for the ray inspector with the live settings.
     void inspectPicked();
+    /// Recomputes AppState::depthHint for the finished render (app/gui/depth_hint.h).
+    void updateDepthHint();
 
     /// Starts the trade-off sweep (AppState::tradeoff's axes, repeat) on a
     /// deep copy of the graph with the live settings as the base and
@@ -112,7 +126,9 @@ private:
     RenderController m_controller;
     SweepRunner m_sweep;
     AovRunner m_aov;
+    BenchRunner m_bench;
     uint64_t m_lastJob = 0;
+    BenchOptions m_benchOptions;  // of the last startBench, without the graph (for the command line)
 };
 
 }  // namespace specula::gui

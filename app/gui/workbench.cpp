@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "app/gui/file_actions.h"
 #include "app/gui/widgets.h"
 #include "core/base/error.h"
 #include "core/scene/loader.h"
@@ -47,19 +48,6 @@ bool sameCamera(const CameraDef& a, const CameraDef& b) {
 
 bool isRendering(const RenderProgress& p) {
     return p.state == RenderState::Building || p.state == RenderState::Rendering;
-}
-
-std::vector<std::string> sceneFilesIn(const std::string& dir) {
-    std::vector<std::string> out;
-    std::error_code ec;
-    for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
-        std::string ext = e.path().extension().string();
-        for (const char* known :
-             {".osgt", ".osg", ".osgb", ".ive", ".iv", ".obj", ".3ds", ".dae", ".ply", ".stl", ".ac", ".lwo", ".x"})
-            if (ext == known) out.push_back(e.path().string());
-    }
-    std::sort(out.begin(), out.end());
-    return out;
 }
 
 }  // namespace
@@ -133,6 +121,7 @@ Workbench::Workbench(const WorkbenchOptions& options) : m_options(options), m_se
     m_session.controller().setWakeCallback([] { glfwPostEmptyEvent(); });
     m_session.sweep().setWakeCallback([] { glfwPostEmptyEvent(); });
     m_session.aovRunner().setWakeCallback([] { glfwPostEmptyEvent(); });
+    m_session.benchRunner().setWakeCallback([] { glfwPostEmptyEvent(); });
     m_glView = std::make_unique<GlViewport>(options.settings.width, options.settings.height);
     m_resultView = std::make_unique<ResultView>();
     m_startTime = nowSeconds();
@@ -152,6 +141,9 @@ Workbench::~Workbench() {
     m_session.sweep().setWakeCallback(nullptr);
     m_session.aovRunner().reset();
     m_session.aovRunner().setWakeCallback(nullptr);
+    m_session.benchRunner().cancel();
+    m_session.benchRunner().wait(600.0);
+    m_session.benchRunner().setWakeCallback(nullptr);
     // GL objects go while the context is current.
     m_resultView.reset();
     m_glView.reset();
@@ -177,12 +169,13 @@ void Workbench::drawMenu() {
     if (ImGui::BeginMenu("File")) {
         if (ImGui::MenuItem("Open...", "Ctrl+O")) m_openPopup = true;
         if (ImGui::MenuItem("Save", "Ctrl+S", false, app.doc != nullptr)) m_commands.save();
-        if (ImGui::BeginMenu("Save as", app.doc != nullptr)) {
-            ImGui::SetNextItemWidth(360);
-            ImGui::InputText("##saveas", &app.savePath);
-            if (ImGui::Button("Save .osgt")) m_commands.save(app.savePath);
-            ImGui::EndMenu();
-        }
+        if (ImGui::MenuItem("Save as...", nullptr, false, app.doc != nullptr))
+            openFileDialog(app, FileAction::SaveSceneAs);
+        if (ImGui::MenuItem("Save image...", nullptr, false, app.result.width > 0 || app.view.buffer.has_value()))
+            openFileDialog(app, FileAction::SaveImage);
+        if (ImGui::MenuItem("Export benchmark table...", nullptr, false, app.bench.status.report != nullptr))
+            openFileDialog(app, FileAction::ExportBench);
+        if (ImGui::MenuItem("Export job log...")) openFileDialog(app, FileAction::ExportJobLog);
         ImGui::Separator();
         if (ImGui::MenuItem("Quit", "Ctrl+Q")) m_commands.quit();
         ImGui::EndMenu();
@@ -307,42 +300,28 @@ void Workbench::drawPopups() {
     AppState& app = m_session.state();
     m_askingUnsaved = false;
     if (m_openPopup) {
-        ImGui::OpenPopup("Open scene");
-        if (m_openPath.empty()) m_openPath = app.doc ? app.doc->path : defaultScenePath();
+        openFileDialog(app, FileAction::OpenScene);
+        // The loader's default, so reloads and dropped files follow it too.
+        app.fileDialog.setExtras([] {
+            bool allowExternal = allowExternalRefsDefault();
+            if (ImGui::Checkbox("allow references outside the scene's folder", &allowExternal))
+                setAllowExternalRefsDefault(allowExternal);
+            if (ImGui::IsItemHovered())
+                ImGui::SetTooltip(
+                    "ProxyNode, PagedLOD and texture files by absolute path or ../ (--allow-external-refs)");
+        });
         m_openPopup = false;
     }
-    if (ImGui::BeginPopupModal("Open scene", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
-        ImGui::SetNextItemWidth(480);
-        bool enter = ImGui::InputText("file", &m_openPath, ImGuiInputTextFlags_EnterReturnsTrue);
-        std::vector<std::string> dirs;
-        if (app.doc) dirs.push_back(std::filesystem::path(app.doc->path).parent_path().string());
-        std::string def = defaultScenePath();
-        if (!def.empty()) dirs.push_back(std::filesystem::path(def).parent_path().string());
-        ImGui::BeginChild("files", ImVec2(480, 160), true);
-        std::vector<std::string> seen;
-        for (const auto& d : dirs)
-            for (const auto& f : sceneFilesIn(d.empty() ? "." : d)) {
-                if (std::find(seen.begin(), seen.end(), f) != seen.end()) continue;
-                seen.push_back(f);
-                if (ImGui::Selectable(f.c_str(), f == m_openPath, ImGuiSelectableFlags_AllowDoubleClick)) {
-                    m_openPath = f;
-                    if (ImGui::IsMouseDoubleClicked(0)) enter = true;
-                }
-            }
-        ImGui::EndChild();
-        // The loader's default, so reloads and dropped files follow it too.
-        bool allowExternal = allowExternalRefsDefault();
-        if (ImGui::Checkbox("allow references outside the scene's folder", &allowExternal))
-            setAllowExternalRefsDefault(allowExternal);
-        if (ImGui::IsItemHovered())
-            ImGui::SetTooltip("ProxyNode, PagedLOD and texture files by absolute path or ../ (--allow-external-refs)");
-        if (ImGui::Button("Open") || enter) {
-            m_commands.load(m_openPath);
-            ImGui::CloseCurrentPopup();
+    FileDialog& dialog = app.fileDialog;
+    if (dialog.draw()) {
+        if (dialog.action() == FileAction::OpenScene) {
+            m_commands.load(dialog.chosen());  // asks first when the scene has unsaved edits
+            dialog.close();
+        } else if (std::string error = runFileAction(m_session, dialog.action(), dialog.chosen()); error.empty()) {
+            dialog.close();
+        } else {
+            dialog.setError(error);  // stays open: pick another place
         }
-        ImGui::SameLine();
-        if (ImGui::Button("Cancel")) ImGui::CloseCurrentPopup();
-        ImGui::EndPopup();
     }
     if (m_discardPrompt) {
         ImGui::OpenPopup("Discard edits?");

@@ -117,7 +117,7 @@ private:
     bool m_done = false;
     bool m_quitPrompt = false, m_quitConfirmed = false;
     bool m_openPopup = false;
-    std::string m_openPath, m_pendingLoad;
+    std::string m_pendingLoad;
     bool m_discardPrompt = false;
     bool m_askingUnsaved = false;
     bool m_idleWait = false;
