@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "app/gui/layout.h"
 #include "app/gui/scene_edits.h"
+#include "app/gui/subtree_materials.h"
 #include "app/gui/widgets.h"
 #include "core/scene/photorealism.h"
 
@@ -60,10 +62,21 @@ bool drawMaterial(osg::Material& m) {
     return changed;
 }
 
+/// A key set above the selected node: in effect here, with the node path
+/// of the node that set it (the nearest one on the path).
+void inheritedLine(const char* key, const std::string& value, const osg::NodePath& path) {
+    const std::string from = photorealismSource(path, key);
+    const std::string text = "set: " + value + " (inherited from " + (from.empty() ? "?" : from) + ")";
+    ImGui::PushTextWrapPos(0.f);
+    ImGui::TextColored(ImVec4(0.55f, 0.8f, 1.f, 1.f), "%s", text.c_str());
+    ImGui::PopTextWrapPos();
+    noteText(std::string("Material.") + key, text);
+}
+
 /// A colour-valued Photorealism key on `node`: a checkbox for "set here",
 /// the colour when set, and what is inherited otherwise.
-bool drawColorKey(osg::Node& node, const char* key, const char* label, const std::optional<Vec3>& own,
-                  const std::optional<Vec3>& effective, Vec3 initial) {
+bool drawColorKey(osg::Node& node, const osg::NodePath& path, const char* key, const char* label,
+                  const std::optional<Vec3>& own, const std::optional<Vec3>& effective, Vec3 initial) {
     bool changed = false;
     bool set = own.has_value();
     ImGui::PushID(key);
@@ -82,8 +95,7 @@ bool drawColorKey(osg::Node& node, const char* key, const char* label, const std
             changed = true;
         }
     } else if (effective) {
-        ImGui::SameLine();
-        ImGui::TextDisabled("inherited: %s", rgb(*effective).c_str());
+        inheritedLine(key, rgb(*effective), path);
     }
     ImGui::PopID();
     return changed;
@@ -100,7 +112,7 @@ bool drawPhotorealism(AppState& app, osg::Node& node, const osg::NodePath& path)
         return false;
     }
     bool changed = false;
-    changed |= drawColorKey(node, "reflectiveColor", "mirror (reflectiveColor)", own.reflectiveColor,
+    changed |= drawColorKey(node, path, "reflectiveColor", "mirror (reflectiveColor)", own.reflectiveColor,
                             effective.reflectiveColor, Vec3(0.8f));
 
     int cast = own.castShadow ? (*own.castShadow ? 1 : 2) : 0;
@@ -113,8 +125,12 @@ bool drawPhotorealism(AppState& app, osg::Node& node, const osg::NodePath& path)
         changed = true;
     }
     if (!own.castShadow) {
-        ImGui::SameLine();
-        ImGui::TextDisabled("in effect: %d", effective.castShadow.value_or(true) ? 1 : 0);
+        if (effective.castShadow) {
+            inheritedLine("castShadow", *effective.castShadow ? "1" : "0", path);
+        } else {
+            ImGui::SameLine();
+            ImGui::TextDisabled("in effect: 1 (the default)");
+        }
     }
 
     bool refr = own.refractiveIndex.has_value();
@@ -134,13 +150,65 @@ bool drawPhotorealism(AppState& app, osg::Node& node, const osg::NodePath& path)
             changed = true;
         }
     } else if (effective.refractiveIndex) {
-        ImGui::SameLine();
-        ImGui::TextDisabled("inherited: %g", *effective.refractiveIndex);
+        char b[32];
+        std::snprintf(b, sizeof b, "%g", double(*effective.refractiveIndex));
+        inheritedLine("refractiveIndex", b, path);
     }
-    changed |= drawColorKey(node, "transmissiveColor", "transmissiveColor", own.transmissiveColor,
+    changed |= drawColorKey(node, path, "transmissiveColor", "transmissiveColor", own.transmissiveColor,
                             effective.transmissiveColor, Vec3(1.f));
     for (const auto& w : warnings) ImGui::TextDisabled("%s", w.c_str());
     return changed;
+}
+
+ImVec4 swatch(const Vec4& c) {
+    return ImVec4(c.x, c.y, c.z, 1.f);
+}
+
+/// The materials under `node` (everything when null): one row per render
+/// material with the drawables that use it; clicking a drawable selects it.
+void drawSubtreeMaterials(AppState& app, const osg::Node* node) {
+    const std::vector<SubtreeMaterial> list = subtreeMaterials(*app.scene, node);
+    ImGui::TextDisabled("%zu material%s under %s", list.size(), list.size() == 1 ? "" : "s",
+                        node ? "this node" : "the scene");
+    noteText("Material.subtree", std::to_string(list.size()));
+    osg::NodePath pick;
+    int row = 0;
+    for (const SubtreeMaterial& m : list) {
+        ImGui::PushID(int(m.index));
+        ImGui::ColorButton("##diffuse", swatch(m.material.front.diffuse), ImGuiColorEditFlags_NoTooltip);
+        ImGui::SameLine();
+        std::string what = "material " + std::to_string(m.index);
+        if (m.material.isMirror()) what += ", mirror " + rgb(m.material.reflective);
+        if (m.material.refractiveIndex > 0) {
+            char b[48];
+            std::snprintf(b, sizeof b, ", glass n=%g", double(m.material.refractiveIndex));
+            what += b;
+        }
+        if (m.material.texture >= 0) what += ", textured";
+        ImGui::TextUnformatted(what.c_str());
+        constexpr size_t kShown = 12;  // per material; a mesh of thousands of parts stays readable
+        for (size_t k = 0; k < m.drawables.size(); ++k) {
+            const SubtreeDrawable& d = m.drawables[k];
+            ImGui::Indent();
+            if (k == kShown) {
+                ImGui::TextDisabled("... and %zu more", m.drawables.size() - kShown);
+                ImGui::Unindent();
+                break;
+            }
+            const std::string label =
+                d.pathText + "  (" + formatCount(d.triangles) + " triangles)##" + std::to_string(row);
+            if (ImGui::Selectable(label.c_str(), false)) pick = d.path;
+            noteControl(("subtree material " + std::to_string(row)).c_str());
+            noteText("Material.subtree " + std::to_string(row), d.pathText);
+            ++row;
+            ImGui::Unindent();
+        }
+        ImGui::PopID();
+    }
+    if (!pick.empty()) {
+        app.selection.set(pick);
+        app.revealSelection = true;
+    }
 }
 
 }  // namespace
@@ -156,14 +224,17 @@ void draw(AppState& app, Commands& cmd) {
         return;
     }
     if (app.selection.empty()) {
-        ImGui::TextDisabled("Nothing selected");
-        ImGui::TextWrapped("Select a node in the Scene panel, or click the result view.");
+        ImGui::TextWrapped("Pick a drawable below, select a node in the Scene panel, or click the result view.");
+        drawSubtreeMaterials(app, nullptr);
         ImGui::End();
         return;
     }
     osg::NodePath path = app.selection.nodePath();
     osg::Node* node = path.back();
     ImGui::Text("%s  %s", nodeName(node).c_str(), node->className());
+    // A group (a Transform, a Geode): the materials of what is under it, to pick from.
+    if (node->asGroup() && ImGui::CollapsingHeader("Materials under this node", ImGuiTreeNodeFlags_DefaultOpen))
+        drawSubtreeMaterials(app, node);
     bool changed = false;
     pushItemWidthForLabel("transmissiveColor");
 

@@ -35,7 +35,7 @@ bool enumCombo(const char* label, E& value, const E (&values)[N]) {
 
 /// The hovered setting's command-line flag (the same setting in `specula render`).
 void flagTip(const char* flag) {
-    if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", flag);
+    settingTip(flag);
 }
 
 struct PresetList {
@@ -59,21 +59,25 @@ void drawPresets(AppState& app, Commands& cmd) {
         if (g_presets.names.empty()) ImGui::TextDisabled("no presets found");
         ImGui::EndCombo();
     }
-    if (ImGui::IsItemHovered()) ImGui::SetTooltip("--preset NAME; a preset with a camera also sets the view");
+    flagTip("--preset NAME; a preset with a camera also sets the view");
     sameLineIfFits(buttonWidth("Rescan"));
     if (ImGui::SmallButton("Rescan")) g_presets.loaded = false;
+    noteAction();
     ImGui::InputText("##presetname", &app.presetName);
+    noteAction();  // the name "Save as preset" writes
     sameLineIfFits(buttonWidth("Save as preset"));
     if (ImGui::SmallButton("Save as preset")) {
         cmd.savePreset(app.presetName);
         g_presets.loaded = false;
     }
+    noteAction();
     if (ImGui::IsItemHovered())
         ImGui::SetTooltip("Every setting and the camera, as `specula preset save NAME` writes them");
     if (ImGui::SmallButton("Copy as command line") && app.doc) {
         app.commandLine = viewCommandLine(app, baseName(app.doc->path) + ".png");
         ImGui::SetClipboardText(app.commandLine.c_str());
     }
+    noteAction();
     if (ImGui::IsItemHovered())
         ImGui::SetTooltip("The view (camera and settings) as a `specula render` command, to the clipboard");
     if (!app.commandLine.empty()) {
@@ -106,6 +110,8 @@ void drawResolution(RenderSettings& s) {
             s.width = kSizes[i].w;
             s.height = kSizes[i].h;
         }
+        const std::string tip = "--width " + std::to_string(kSizes[i].w) + " --height " + std::to_string(kSizes[i].h);
+        flagTip(tip.c_str());
     }
 }
 
@@ -118,9 +124,11 @@ void drawStatus(AppState& app, Commands& cmd) {
     noteControl("render progress");
     if (ImGui::Button("Restart render")) cmd.restartRender();
     noteControl("Restart render");
+    noteAction();
     ImGui::SameLine();
     if (ImGui::Button("Cancel")) cmd.cancelRender();
     noteControl("Cancel render");
+    noteAction();
     if (p.job) {
         sameLineIfFits(ImGui::CalcTextSize("job 0000, BVH reused").x);
         ImGui::TextDisabled("job %llu, BVH %s", (unsigned long long)p.job, p.accelReused ? "reused" : "built");
@@ -185,6 +193,7 @@ void draw(AppState& app, Commands& cmd) {
         ImGui::TextDisabled("camera: follows the GL view");
         ImGui::SameLine();
         if (ImGui::SmallButton("Home")) cmd.resetCamera();
+        noteAction();
     }
     ImGui::PopItemWidth();
     ImGui::End();

@@ -129,6 +129,29 @@ bool Layout::userPlaced(const std::string& window) const {
 
 namespace {
 std::map<std::string, ControlRect> g_controls;
+std::map<std::string, std::string> g_texts;
+std::vector<TipRect> g_tips;
+std::string g_shownTip;
+}  // namespace
+
+void settingTip(const char* text) {
+    g_tips.push_back({ImGui::GetItemRectMin(), ImGui::GetItemRectMax(), text});
+    if (ImGui::IsItemHovered()) {
+        ImGui::SetTooltip("%s", text);
+        g_shownTip = text;
+    }
+}
+
+void noteAction() {
+    g_tips.push_back({ImGui::GetItemRectMin(), ImGui::GetItemRectMax(), ""});
+}
+
+const std::vector<TipRect>& notedTips() {
+    return g_tips;
+}
+
+const std::string& shownTip() {
+    return g_shownTip;
 }
 
 void noteControl(const char* name) {
@@ -145,8 +168,19 @@ void noteControl(const char* name) {
 const std::map<std::string, ControlRect>& notedControls() {
     return g_controls;
 }
+void noteText(const std::string& key, const std::string& text) {
+    g_texts[key] = text;
+}
+
+const std::map<std::string, std::string>& notedTexts() {
+    return g_texts;
+}
+
 void clearNotedControls() {
     g_controls.clear();
+    g_texts.clear();
+    g_tips.clear();
+    g_shownTip.clear();
 }
 
 }  // namespace specula::gui

@@ -64,5 +64,21 @@ void noteControl(const char* name);
 /// The controls noted since the last clearNotedControls().
 const std::map<std::string, ControlRect>& notedControls();
 void clearNotedControls();
+/// A setting's tooltip naming its command-line flag ("--depth N"): shown
+/// while the last item is hovered, and recorded with the item's rectangle
+/// so the tests can check every setting has one.
+void settingTip(const char* text);
+/// The last item is an action (Restart, Save as preset), not a setting.
+void noteAction();
+struct TipRect {
+    ImVec2 min, max;
+    std::string text;  // empty for an action
+};
+/// Recorded since clearNotedControls(); the tip shown this frame ("" when none).
+const std::vector<TipRect>& notedTips();
+const std::string& shownTip();
+/// A line of text a panel shows, under a key (for the tests; cleared with the controls).
+void noteText(const std::string& key, const std::string& text);
+const std::map<std::string, std::string>& notedTexts();
 
 }  // namespace specula::gui

@@ -223,7 +223,9 @@ void Workbench::drawMenu() {
         if (ImGui::MenuItem("Trade-off sweep...", nullptr, false, app.hasScene())) app.panels.tradeoff = true;
         ImGui::EndMenu();
     }
-    if (ImGui::BeginMenu("Help")) {
+    const bool help = ImGui::BeginMenu("Help");
+    noteControl("Help menu");
+    if (help) {
         drawHelp();
         ImGui::EndMenu();
     }
@@ -245,6 +247,9 @@ void Workbench::drawHelp() {
         {"F5", "restart the render"},
         {"Ctrl+O / Ctrl+S / Ctrl+Q", "open / save / quit"},
     };
+    std::string shown;
+    for (const auto& c : kControls) shown += std::string(c[0]) + ": " + c[1] + "\n";
+    noteText("Help.controls", shown);
     if (ImGui::BeginTable("controls", 2, ImGuiTableFlags_SizingFixedFit)) {
         for (const auto& c : kControls) {
             ImGui::TableNextRow();
@@ -265,12 +270,17 @@ void Workbench::drawHelp() {
         {RaySegment::Type::ShadowBlocked, "shadow ray, blocked"},
         {RaySegment::Type::Normal, "surface normal"},
     };
+    std::string legend;
     for (const auto& [type, name] : kRays) {
         const osg::Vec4 c = rayColour(type);
+        char rgb[48];
+        std::snprintf(rgb, sizeof rgb, " %.2f %.2f %.2f\n", c.r(), c.g(), c.b());
+        legend += name + std::string(rgb);
         ImGui::ColorButton(name, ImVec4(c.r(), c.g(), c.b(), 1.f), ImGuiColorEditFlags_NoTooltip);
         ImGui::SameLine();
         ImGui::TextUnformatted(name);
     }
+    noteText("Help.legend", legend);
 }
 
 void Workbench::drawStatusLine() {
@@ -438,9 +448,9 @@ void Workbench::frame() {
     ImGui_ImplOpenGL3_NewFrame();
     ImGui_ImplGlfw_NewFrame();
     ImGui::NewFrame();
+    clearNotedControls();
     drawMenu();
     PanelVisibility& p = app.panels;
-    clearNotedControls();
     if (p.sceneTree) m_layout.before("Scene"), scene_tree_panel::draw(app, m_commands);
     if (p.material) m_layout.before("Material"), material_panel::draw(app, m_commands);
     if (p.lights) m_layout.before("Lights"), light_panel::draw(app, m_commands);

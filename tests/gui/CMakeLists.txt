@@ -12,8 +12,9 @@ set(SPECULA_GUI_TEST_DEFS
   SPECULA_MODELS_DIR="${SPECULA_MODELS_DIR}")
 
 file(GLOB SPECULA_GUI_HEADLESS_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/gui_*_test.cpp)
+# flags.cpp: the tooltip test checks the settings' flags against the CLI's table.
 add_executable(specula_gui_tests ${SPECULA_GUI_HEADLESS_TESTS} ${CMAKE_CURRENT_SOURCE_DIR}/gui_test_util.cpp
-  ${CMAKE_SOURCE_DIR}/tests/test_util.cpp)
+  ${CMAKE_SOURCE_DIR}/tests/test_util.cpp ${CMAKE_SOURCE_DIR}/app/cli/flags.cpp)
 target_link_libraries(specula_gui_tests PRIVATE specula_gui GTest::gtest GTest::gtest_main)
 target_compile_definitions(specula_gui_tests PRIVATE ${SPECULA_GUI_TEST_DEFS})
 add_dependencies(specula_gui_tests specula)
