@@ -56,6 +56,13 @@ TEST(GuiDepthHint, GlassCutByTheDepthLimitIsNamedWithTheDepthThatShowsIt) {
     EXPECT_GT(suggested, 2);
     EXPECT_LE(app.depthHint->cutPixels, h1.cutPixels);
 
+    // One less than it suggests still cuts the glass (the suggestion is the
+    // smallest depth that lets the glass pixels through), and says the same.
+    if (suggested - 1 > 2) {
+        renderAtDepth(s, suggested - 1);
+        ASSERT_TRUE(app.depthHint) << "depth " << suggested - 1 << " already shows the glass";
+        EXPECT_EQ(app.depthHint->suggested, suggested);
+    }
     // At the depth it suggests, the hint goes: that depth shows what lies behind the glass.
     renderAtDepth(s, suggested);
     EXPECT_FALSE(app.depthHint) << app.depthHint->text();
