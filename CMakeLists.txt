@@ -11,6 +11,7 @@ endif()
 option(SPECULA_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SPECULA_BUILD_GUI "Build the ImGui workbench" ON)
 option(SPECULA_BUILD_BENCH "Build the Google Benchmark microbenchmarks" ON)
+option(SPECULA_BUILD_PYTHON "Build the Python module when pybind11 is found" ON)
 # The collection of real models the tests also load (OpenSceneGraph-Data and
 # everyday OBJ/PLY files, not part of this repository). Taken from the
 # environment at configure time; tests that need it skip, saying so, where it
@@ -29,6 +30,30 @@ pkg_check_modules(OSG REQUIRED IMPORTED_TARGET
   openscenegraph-osg openscenegraph-osgDB openscenegraph-osgUtil openscenegraph-osgGA)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+# ---- Python: the module (python/, when pybind11 is found) and the interpreter
+# `--plot` runs the plot helpers with. Debian's interpreter is the one with
+# python3-numpy/-matplotlib/-pytest and pybind11-dev; another python3 earlier
+# on PATH (pyenv, a venv) is passed over unless named with -DPython3_EXECUTABLE.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python interpreter of the module, the plots and pytest")
+endif()
+set(SPECULA_PYTHON_MODULE OFF)
+if(SPECULA_BUILD_PYTHON)
+  find_package(Python3 COMPONENTS Interpreter Development)
+  if(Python3_Development_FOUND)
+    find_package(pybind11 CONFIG QUIET)
+  endif()
+  if(pybind11_FOUND)
+    set(SPECULA_PYTHON_MODULE ON)
+    # The engine's static libraries are linked into the extension module.
+    set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  else()
+    message(STATUS "Python module: not built (pybind11-dev or python3-dev not found)")
+  endif()
+else()
+  find_package(Python3 COMPONENTS Interpreter)
+endif()
 
 # ---- hardening builds (scripts/ci_hardening.sh) ---------------------------
 # SPECULA_SANITIZE=address,undefined or thread instruments everything built
@@ -72,6 +97,9 @@ add_dependencies(specula_base specula_layers)
 file(GLOB SPECULA_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/app/cli/*.cpp)
 add_executable(specula ${CMAKE_SOURCE_DIR}/app/main.cpp ${SPECULA_CLI_SOURCES})
 target_link_libraries(specula PRIVATE specula_core specula_eval)
+# `--plot` runs python/specula/plot.py with this interpreter (app/cli/plot_out.cpp).
+target_compile_definitions(specula PRIVATE SPECULA_PYTHON="${Python3_EXECUTABLE}"
+  SPECULA_PLOT_SCRIPT="${CMAKE_SOURCE_DIR}/python/specula/plot.py")
 
 # ---- the generator of the bundled scenes --------------------------------
 add_executable(specula_make_scenes ${CMAKE_SOURCE_DIR}/scenes/generator/make_scenes.cpp)
@@ -98,6 +126,11 @@ endif()
 if(SPECULA_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+# ---- the Python module: build/python/specula (PYTHONPATH=build/python) ----
+if(SPECULA_PYTHON_MODULE)
+  add_subdirectory(python)
 endif()
 
 if(SPECULA_BUILD_GUI AND SPECULA_BUILD_TESTS)

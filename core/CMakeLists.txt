@@ -20,6 +20,7 @@ target_link_libraries(specula_texture PUBLIC specula_base PkgConfig::OSG)
 add_library(specula_scene STATIC
   scene/extract.cpp
   scene/graph_checks.cpp
+  scene/graph_edits.cpp
   scene/home_camera.cpp
   scene/load_policy.cpp
   scene/loader.cpp

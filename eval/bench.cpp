@@ -282,8 +282,10 @@ private:
 };
 
 /// Warm-up, then the measured runs interleaved across the configurations.
-void measureScene(const BenchOptions& opt, ScenePlan& plan, PoolSet& pools, const std::string& povray) {
+void measureScene(const BenchOptions& opt, ScenePlan& plan, PoolSet& pools, const std::string& povray, int& done,
+                  int total) {
     auto say = [&](const std::string& s) {
+        if (opt.onRun) opt.onRun(++done, total);
         if (opt.progress) opt.progress(s);
     };
     auto runPov = [&](const PovConfig& p) {
@@ -465,9 +467,13 @@ BenchReport runBench(const BenchOptions& opt) {
 
     PoolSet pools;
     bool anyExtrapolated = false;
+    int runsDone = 0, runsTotal = 0;
     for (const std::string& sceneName : opt.scenes) {
         ScenePlan plan = planScene(opt, sceneName, report);
-        measureScene(opt, plan, pools, povray);
+        // Every scene has the same configurations: the first one's count gives the total.
+        if (runsTotal == 0)
+            runsTotal = int(opt.scenes.size() * (plan.configs.size() + plan.povConfigs.size())) * (opt.repeat + 1);
+        measureScene(opt, plan, pools, povray, runsDone, runsTotal);
         std::vector<BenchRow> rows = assembleScene(opt, plan, povray, report, anyExtrapolated);
         report.rows.insert(report.rows.end(), rows.begin(), rows.end());
     }

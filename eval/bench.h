@@ -109,6 +109,7 @@ struct BenchOptions {
     double noneBudgetSeconds = 30;
     std::string command;
     std::function<void(const std::string&)> progress;  // one line per run; may be empty
+    std::function<void(int done, int total)> onRun;    // after every run (warm-ups too); may be empty
 };
 
 /// One prepare + build + render of a loaded graph with `s`, tracing every
@@ -157,6 +158,7 @@ struct ScalingOptions {
     int repeat = 3;
     double noneBudgetSeconds = 30;
     std::function<void(const std::string&)> progress;
+    std::function<void(int done, int total)> onRun;  // after every run (warm-ups too); may be empty
     /// The bounded subset the tests use: 1k and 4k triangles, 64x64 and 96x54, 1 and 2 threads, one run.
     static ScalingOptions quick();
 };

@@ -171,6 +171,9 @@ ScalingReport runScaling(const ScalingOptions& opt) {
         if (!p) p = std::make_unique<ThreadPool>(n);
         return *p;
     };
+    const int runsTotal =
+        int(opt.triangles.size() * opt.accels.size() * opt.resolutions.size() * opt.threads.size()) * (opt.repeat + 1);
+    int runsDone = 0;
     for (size_t requested : opt.triangles) {
         osg::ref_ptr<osg::Node> root = makeScalingScene(requested);
         const int g = std::max(1, int(std::lround(std::sqrt(double(requested) / 2.0))));
@@ -205,10 +208,12 @@ ScalingReport runScaling(const ScalingOptions& opt) {
             BenchRun w = benchRunOnce(root.get(), name, c.settings, poolFor(c.row.threads), probe);
             if (c.row.accel == AccelKind::None)
                 c.stride = chooseRowStride(w.times.render, w.fraction, c.row.height, opt.noneBudgetSeconds);
+            if (opt.onRun) opt.onRun(++runsDone, runsTotal);
         }
         for (int rep = 0; rep < opt.repeat; ++rep)
             for (Config& c : configs) {
                 c.runs.push_back(benchRunOnce(root.get(), name, c.settings, poolFor(c.row.threads), c.stride));
+                if (opt.onRun) opt.onRun(++runsDone, runsTotal);
                 if (opt.progress)
                     opt.progress(name + " " + resolutionLabel(c.row.width, c.row.height) + " " + toString(c.row.accel) +
                                  " " + std::to_string(c.row.threads) + "t run " + std::to_string(rep + 1) + ": total " +

@@ -236,7 +236,7 @@ PovFade fitPovFade(float kc, float kl, float kq, float radius) {
 }
 
 std::string povScene(const RenderScene& scene, const RenderSettings& s, const std::string& povPath,
-                     std::vector<std::string>& warnings) {
+                     std::vector<std::string>& warnings, const PovProgress& onTriangles) {
     const float aspect = float(s.width) / float(s.height);
     const CameraDef& cam = scene.camera;
     const double hfov = 2.0 * std::atan(std::tan(double(cam.fovyDeg) * kPi / 360.0) * aspect) * 180.0 / kPi;
@@ -286,9 +286,12 @@ std::string povScene(const RenderScene& scene, const RenderSettings& s, const st
     std::vector<int> textureWritten(scene.materials.size(), 0);
     std::vector<int64_t> remap(scene.positions.size(), -1);
     const std::string stem = stemOf(povPath), dir = absoluteDirOf(povPath);
+    size_t trianglesDone = 0;
     for (size_t di = 0; di < scene.drawables.size(); ++di) {
         const DrawableRecord& d = scene.drawables[di];
         if (!d.triangleCount) continue;
+        if (onTriangles) onTriangles(trianglesDone, scene.triangleCount());
+        trianglesDone += d.triangleCount;
         const Material& m = scene.materials[d.material];
         const PovMaterial pm = resolveMaterial(scene, d.material, meanColor, hasColor);
         if (!maskWarned && (m.lightMask & allLights) != allLights) {
@@ -351,9 +354,9 @@ std::string povScene(const RenderScene& scene, const RenderSettings& s, const st
 }
 
 void exportPov(const RenderScene& scene, const RenderSettings& settings, const std::string& povPath,
-               std::vector<std::string>& warnings) {
+               std::vector<std::string>& warnings, const PovProgress& onTriangles) {
     checkTextOutputPath(povPath);
-    writeTextFileAtomic(povPath, povScene(scene, settings, povPath, warnings));
+    writeTextFileAtomic(povPath, povScene(scene, settings, povPath, warnings, onTriangles));
 }
 
 }  // namespace specula

@@ -43,6 +43,7 @@
 ///   error written beside the light in the .pov (measured on 64 distances in [R/20, 2R]).
 /// - Global: `assumed_gamma 1.0` (render with `File_Gamma=1.0` for linear output, as Specula
 ///   writes), `max_trace_level depth + 1`, `ambient_light 1`, the scene background.
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -63,11 +64,13 @@ PovFade fitPovFade(float kc, float kl, float kq, float radius);
 
 /// The .pov text for `scene` rendered with `settings`. Texture images are written beside
 /// `povPath` (STEM-matN.png, atomically) and referenced by name. Throws specula::Error.
+/// `onTriangles` (optional) is called after each drawable with the triangles written and the total.
+using PovProgress = std::function<void(size_t done, size_t total)>;
 std::string povScene(const RenderScene& scene, const RenderSettings& settings, const std::string& povPath,
-                     std::vector<std::string>& warnings);
+                     std::vector<std::string>& warnings, const PovProgress& onTriangles = {});
 
 /// povScene, written to `povPath` atomically.
 void exportPov(const RenderScene& scene, const RenderSettings& settings, const std::string& povPath,
-               std::vector<std::string>& warnings);
+               std::vector<std::string>& warnings, const PovProgress& onTriangles = {});
 
 }  // namespace specula

@@ -152,6 +152,50 @@ json sceneInfoJson(const RenderScene& scene) {
     return j;
 }
 
+namespace {
+
+/// The files the scene referred to and the script callbacks removed from it.
+nlohmann::json referencesJson(const LoadReport& report) {
+    nlohmann::json refs = nlohmann::json::array();
+    for (const auto& r : report.references) {
+        nlohmann::json j{{"kind", r.kind}, {"name", r.name}, {"status", r.status}, {"loaded", r.status == "loaded"}};
+        j["resolved"] = r.resolved.empty() ? nlohmann::json() : nlohmann::json(r.resolved);
+        if (!r.referrer.empty()) j["referrer"] = r.referrer;
+        if (!r.node.empty()) j["node"] = r.node;
+        if (!r.reason.empty()) j["reason"] = r.reason;
+        refs.push_back(j);
+    }
+    return refs;
+}
+
+nlohmann::json scriptsJson(const LoadReport& report) {
+    nlohmann::json out = nlohmann::json::array();
+    for (const auto& s : report.scripts)
+        out.push_back({{"node", s.node}, {"slot", s.slot}, {"script", s.script}, {"removed", true}});
+    return out;
+}
+
+/// What the scene holds that the tracer does not trace, by node path: today
+/// the script callbacks, which are removed so no traversal can run them.
+nlohmann::json notTracedJson(const LoadReport& report) {
+    nlohmann::json out = nlohmann::json::array();
+    for (const auto& s : report.scripts)
+        out.push_back({{"kind", "script callback"},
+                       {"node", s.node},
+                       {"what", s.script + " (" + s.slot + " callback, removed: scripts never run)"}});
+    return out;
+}
+
+}  // namespace
+
+json sceneInfoJson(const RenderScene& scene, const LoadReport& report) {
+    json j = sceneInfoJson(scene);
+    j["external_references"] = referencesJson(report);
+    j["script_callbacks"] = scriptsJson(report);
+    j["not_traced"] = notTracedJson(report);
+    return j;
+}
+
 std::string sceneInfoText(const RenderScene& scene) {
     json j = sceneInfoJson(scene);
     std::ostringstream o;

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "core/render/renderer.h"
+#include "core/scene/loader.h"
 
 namespace specula {
 
@@ -18,6 +19,9 @@ nlohmann::json settingsJson(const RenderSettings& s, int threads);
 
 /// Counts, bound, features and texture list of `specula info`.
 nlohmann::json sceneInfoJson(const RenderScene& scene);
+/// `specula info --json`: the above with what the load reported
+/// (external_references, script_callbacks, not_traced).
+nlohmann::json sceneInfoJson(const RenderScene& scene, const LoadReport& report);
 std::string sceneInfoText(const RenderScene& scene);
 
 }  // namespace specula

@@ -21,6 +21,8 @@ PACKAGES=(
   clang libclang-rt-14-dev
   # scripts/check_format.sh (CI): the formatter the committed .clang-format is checked with.
   clang-format
+  # The Python module (python/, pybind11), its plots and tests, and `--plot`.
+  python3 python3-dev pybind11-dev python3-numpy python3-matplotlib python3-pytest
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -11,6 +11,8 @@
 
 #include "app/cli/args.h"
 #include "app/cli/commands.h"
+#include "app/cli/plot_out.h"
+#include "app/cli/progress.h"
 #include "core/base/error.h"
 #include "core/base/image.h"
 #include "eval/bench.h"
@@ -93,13 +95,19 @@ int scalingCommand(const Args& a, const RenderSettings& s, bool quiet) {
             throw Error("--out " + *out + ": the scaling study writes FILE.csv and FILE.md; name one of them");
         }
     }
-    if (!quiet) o.progress = [](const std::string& line) { std::cerr << line << "\n"; };
+    const std::string* plot = a.get("--plot");
+    if (plot) checkPlotOutput(*plot);  // before measuring
+    Progress progress("bench --scaling", "runs", quiet);
+    o.progress = [&](const std::string& line) { progress.line(line); };
+    o.onRun = [&](int done, int total) { progress.update(size_t(done), size_t(total)); };
     ScalingReport rep = runScaling(o);
+    progress.finish();
     std::string summary = scalingMarkdown(rep);
     if (!csvPath.empty()) {
         writeTextFileAtomic(csvPath, scalingCsv(rep));
         writeTextFileAtomic(mdPath, summary);
     }
+    if (plot) writePlot("scaling", scalingCsv(rep), *plot);
     std::cout << summary;
     if (!csvPath.empty()) std::cout << "\nwrote " << csvPath << " and " << mdPath << "\n";
     return 0;
@@ -128,8 +136,11 @@ int cullingCommand(const Args& a, const RenderSettings& s, bool quiet, const std
     o.command = command;
     const std::string* out = a.get("--out");
     if (out) checkBenchOutputPath(*out);  // before measuring
-    if (!quiet) o.progress = [](const std::string& line) { std::cerr << line << "\n"; };
+    if (a.has("--plot")) throw Error("bench --culling: --plot belongs to the accelerator table and --scaling");
+    Progress progress("bench --culling", "runs", quiet);
+    o.progress = [&](const std::string& line) { progress.line(line); };
     CullingReport rep = runCullingBench(o);
+    progress.finish();
     std::string md = cullingMarkdown(rep);
     if (out) {
         const std::string& p = *out;
@@ -179,10 +190,16 @@ int benchCommand(int argc, char** argv) {
     o.command = commandLine(argc, argv);
     const std::string* out = a.get("--out");
     if (out) checkBenchOutputPath(*out);  // before the minutes of measuring
-    if (!quiet) o.progress = [](const std::string& line) { std::cerr << line << "\n"; };
+    const std::string* plot = a.get("--plot");
+    if (plot) checkPlotOutput(*plot);
+    Progress progress("bench", "runs", quiet);
+    o.progress = [&](const std::string& line) { progress.line(line); };
+    o.onRun = [&](int done, int total) { progress.update(size_t(done), size_t(total)); };
 
     BenchReport rep = runBench(o);
+    progress.finish();
     if (out) writeBenchReport(rep, *out);
+    if (plot) writePlot("bench", benchJson(rep).dump(), *plot);
     std::cout << benchMarkdown(rep);
     if (out) std::cout << "\nwrote " << *out << "\n";
     return 0;

@@ -5,6 +5,7 @@
 
 #include "app/cli/args.h"
 #include "app/cli/commands.h"
+#include "app/cli/progress.h"
 #include "core/base/error.h"
 #include "core/render/renderer.h"
 #include "core/scene/loader.h"
@@ -23,10 +24,12 @@ int exportPovCommand(int argc, char** argv) {
     applyRenderFlags(a, s);
     checkTextOutputPath(*out);  // refuse a bad path before loading the scene
 
+    Progress progress("export-pov", "triangles", a.has("--quiet"));  // from the load on
     std::vector<std::string> warnings;
     osg::ref_ptr<osg::Node> root = loadSceneFile(a.positional[0], defaultLoadOptions(), &warnings);
     RenderScene scene = extractScene(root.get(), a.positional[0], extractOptionsFor(s), warnings);
-    exportPov(scene, s, *out, warnings);
+    exportPov(scene, s, *out, warnings, [&](size_t done, size_t total) { progress.update(done, total); });
+    progress.finish();
     for (const auto& w : warnings) std::cerr << "warning: " << w << "\n";
     std::cout << a.positional[0] << " -> " << *out << "  (" << scene.triangleCount() << " triangles, "
               << scene.lights.size() << " lights, " << s.width << "x" << s.height << ", max_trace_level " << s.depth + 1

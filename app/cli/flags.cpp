@@ -66,6 +66,7 @@ std::vector<VerbSpec> makeVerbs() {
                      {"--timings", K::Value, "FILE.json", "also write the stage times and ray counts as JSON"},
                      {"--aov", K::Value, "depth|normal|albedo|object-id|rays|recursion|mip",
                       "write this per-pixel buffer instead of the colour image"},
+                     {"--quiet", K::Switch, "", "no progress on stderr"},
                  })});
     v.push_back({"inspect",
                  {"inspect SCENE --pixel X,Y [flags]"},
@@ -95,6 +96,8 @@ std::vector<VerbSpec> makeVerbs() {
                       "the reference render: a preset or \"--flag value ...\" (default spp 16, depth 8, mip aniso)"},
                      {"--repeat", K::Value, "N", "timed runs per combination (default 3)"},
                      {"--out", K::Value, "FILE.md|.csv|.json", "also write the table to this file"},
+                     {"--plot", K::Value, "FILE.svg|.png", "also plot time against RMSE with the Pareto front"},
+                     {"--quiet", K::Switch, "", "no progress on stderr"},
                  })});
     v.push_back({"bench",
                  {"bench SCENE... [flags]", "bench SCENE --culling [flags]", "bench --scaling [flags]"},
@@ -108,7 +111,9 @@ std::vector<VerbSpec> makeVerbs() {
                      {"--vs-povray", K::Switch, "", "add POV-Ray rows for the same scene (needs povray on PATH)"},
                      {"--none-budget", K::Value, "SECONDS",
                       "seconds a full 'none' render may take before its rows are extrapolated (default 30)"},
-                     {"--quiet", K::Switch, "", "no progress lines on stderr"},
+                     {"--plot", K::Value, "FILE.svg|.png",
+                      "also plot the table (stacked stage bars) or, with --scaling, the log-log fit"},
+                     {"--quiet", K::Switch, "", "no progress on stderr"},
                      {"--culling", K::Switch, "", "rays and time saved by each culling rule, for one SCENE"},
                      {"--thresholds", K::Value, "LIST", "with --culling: approximate-culling thresholds in (0, 1]"},
                      {"--scaling", K::Switch, "", "the scaling study over generated scenes (no SCENE)"},
@@ -119,7 +124,8 @@ std::vector<VerbSpec> makeVerbs() {
     v.push_back({"export-pov",
                  {"export-pov SCENE --out FILE.pov [flags]"},
                  "write the scene as POV-Ray 3.7 input, its textures beside it",
-                 withRender({{"--out", K::Value, "FILE.pov", "the POV-Ray scene to write (required)"}})});
+                 withRender({{"--out", K::Value, "FILE.pov", "the POV-Ray scene to write (required)"},
+                             {"--quiet", K::Switch, "", "no progress on stderr"}})});
     v.push_back({"gui",
                  {"gui [SCENE] [flags]"},
                  "the interactive workbench (also `specula` with no verb: on the bundled default scene)",

@@ -1,10 +1,12 @@
 // `specula render SCENE --out IMAGE [render flags] [--timings FILE.json] [--aov NAME]`
 // With --aov the AOV buffer NAME (core/inspect/aov.h) is written to IMAGE instead of the
 // colour image, raw values for .exr/.hdr and the display encoding otherwise.
+#include <atomic>
 #include <iostream>
 
 #include "app/cli/args.h"
 #include "app/cli/commands.h"
+#include "app/cli/progress.h"
 #include "core/base/error.h"
 #include "core/base/image.h"
 #include "core/inspect/aov.h"
@@ -29,23 +31,29 @@ int renderCommand(int argc, char** argv) {
     checkImageOutputPath(*out);
     if (const std::string* tf = a.get("--timings")) checkTextOutputPath(*tf);
 
+    Progress progress("render", "tiles", a.has("--quiet"));
     PreparedScene ps = prepareSceneFile(a.positional[0], s);
     for (const auto& w : ps.warnings) std::cerr << "warning: " << w << "\n";
     ThreadPool pool(s.threads);
+    RenderControl control;
+    std::atomic<size_t> tilesDone{0};
+    const size_t tilesTotal = centreFirstTiles(s.width, s.height, s.tileSize).size();
+    control.onTile = [&](const TileRect&, int) { progress.update(++tilesDone, tilesTotal); };
     RenderOutcome r;
     if (aovName) {
         // The AOV pass re-traces every pixel instead of the colour render; its
         // time and rays stand in for the render's in the timings.
         AovBuffers buffers;
         double t0 = nowSeconds();
-        computeAovs(ps.scene, *ps.accel, s, pool, buffers);
+        computeAovs(ps.scene, *ps.accel, s, pool, buffers, control);
         r.renderSeconds = nowSeconds() - t0;
         r.rays = buffers.counts;
         r.threads = pool.size();
         r.image = aovImage(buffers, aov, aovEncodingForPath(*out));
     } else {
-        r = renderPrepared(ps, s, pool);
+        r = renderPrepared(ps, s, pool, control);
     }
+    progress.finish();
     StageTimes t = ps.times;
     t.render = r.renderSeconds;
 

@@ -5,6 +5,8 @@
 
 #include "app/cli/args.h"
 #include "app/cli/commands.h"
+#include "app/cli/plot_out.h"
+#include "app/cli/progress.h"
 #include "core/base/error.h"
 #include "core/render/preset.h"
 #include "eval/sweep.h"
@@ -52,9 +54,15 @@ int sweepCommand(int argc, char** argv) {
         fmt = dot == std::string::npos ? "" : out->substr(dot + 1);
         if (fmt != "md" && fmt != "csv" && fmt != "json") throw Error(*out + ": --out must end in .md, .csv or .json");
     }
-    SweepResult r = runSweep(opt, [](const std::string& line) { std::cerr << line << "\n"; });
+    const std::string* plot = a.get("--plot");
+    if (plot) checkPlotOutput(*plot);  // before the renders
+    Progress progress("sweep", "renders", a.has("--quiet"));
+    opt.onRender = [&](int done, int total) { progress.update(size_t(done), size_t(total)); };
+    SweepResult r = runSweep(opt, [&](const std::string& line) { progress.line(line); });
+    progress.finish();
     std::string text = fmt == "json" ? sweepJson(r).dump(2) + "\n" : fmt == "csv" ? sweepCsv(r) : sweepMarkdown(r);
     if (out) writeTextFileAtomic(*out, text);
+    if (plot) writePlot("sweep", sweepJson(r).dump(), *plot);
     std::cout << sweepMarkdown(r);
     return 0;
 }

@@ -37,25 +37,6 @@ const char* toString(RenderState s) {
     return "?";
 }
 
-bool sameGeometry(const RenderScene& a, const RenderScene& b) {
-    if (a.positions.size() != b.positions.size() || a.triangles.size() != b.triangles.size()) return false;
-    if (!a.positions.empty() &&
-        std::memcmp(a.positions.data(), b.positions.data(), a.positions.size() * sizeof(Vec3)) != 0)
-        return false;
-    if (!a.triangles.empty() &&
-        std::memcmp(a.triangles.data(), b.triangles.data(), a.triangles.size() * sizeof(a.triangles[0])) != 0)
-        return false;
-    // Embree keeps shadow casters and `castShadow 0` triangles in separate
-    // geometries; dielectrics are compared too in case an accelerator
-    // treats them apart for shadow rays.
-    for (size_t t = 0; t < a.triangles.size(); ++t) {
-        const Material& ma = a.materials[a.triangleMaterial[t]];
-        const Material& mb = b.materials[b.triangleMaterial[t]];
-        if (ma.castShadow != mb.castShadow || (ma.refractiveIndex > 0.f) != (mb.refractiveIndex > 0.f)) return false;
-    }
-    return true;
-}
-
 RenderController::RenderController() {
     m_thread = std::thread([this] { threadMain(); });
 }

@@ -163,8 +163,6 @@ private:
     std::vector<std::shared_ptr<const RenderScene>> m_retiredScenes;
 };
 
-/// True when `a` and `b` have the same triangles at the same positions with
-/// the same shadow-casting flags: everything an accelerator is built from.
-bool sameGeometry(const RenderScene& a, const RenderScene& b);
+using specula::sameGeometry;  // core/accel/accelerator.h
 
 }  // namespace specula::gui

@@ -53,6 +53,13 @@ public:
 /// Throws specula::Error when the kind is not available.
 std::unique_ptr<Accelerator> createAccelerator(AccelKind kind, const RenderScene& scene);
 
+/// True when `a` and `b` have the same triangles at the same positions with
+/// the same shadow-casting flags: everything an accelerator is built from.
+/// An Embree BVH built over `a` then traces `b` exactly as one built over `b`
+/// (it keeps its own copy of the triangles); the workbench and the Python
+/// module reuse it across edits of lights and materials this way.
+bool sameGeometry(const RenderScene& a, const RenderScene& b);
+
 /// The Embree BVH (core/accel/embree_accel.cpp).
 std::unique_ptr<Accelerator> createEmbreeAccelerator(const RenderScene& scene);
 

@@ -607,7 +607,15 @@ void stopServer(LoaderServer& s, bool kill) {
     s = LoaderServer{};
 }
 
+std::string& loaderExecutable() {
+    static std::string exe;
+    return exe;
+}
+
 void startServer(LoaderServer& s, const std::string& path) {
+    const std::string exe = loaderExecutable().empty() ? std::string("/proc/self/exe") : loaderExecutable();
+    if (exe != "/proc/self/exe" && ::access(exe.c_str(), X_OK) != 0)
+        throw Error(path + ": cannot start the loader process: " + exe + " is not an executable");
     int sv[2];
     if (::socketpair(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0, sv) != 0)
         throw Error(path + ": cannot start the loader process: " + std::strerror(errno));
@@ -628,7 +636,7 @@ void startServer(LoaderServer& s, const std::string& path) {
         ::close(sv[0]);
         detachDescriptors(sv[1]);
         ::fcntl(sv[1], F_SETFD, 0);  // survives the exec
-        ::execve("/proc/self/exe", const_cast<char* const*>(argv), const_cast<char* const*>(env.data()));
+        ::execve(exe.c_str(), const_cast<char* const*>(argv), const_cast<char* const*>(env.data()));
         ::_exit(127);  // the parent sees the socket close
     }
     const int forkErrno = errno;
@@ -897,6 +905,9 @@ void setAllowExternalRefsDefault(bool allow) {
 }
 bool allowExternalRefsDefault() {
     return allowExternalRefsFlag();
+}
+void setLoaderExecutable(const std::string& path) {
+    loaderExecutable() = path;
 }
 
 osg::ref_ptr<osg::Node> loadSceneFile(const std::string& path, const LoadOptions& options,

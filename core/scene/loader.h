@@ -54,6 +54,12 @@ struct LoadOptions {
 void setAllowExternalRefsDefault(bool allow);
 bool allowExternalRefsDefault();
 
+/// The program the loader process is started from: empty (the default) is
+/// this program (/proc/self/exe). A host that is not a Specula program (the
+/// Python module inside python3) names the `specula` executable, which
+/// carries the loader process's entry.
+void setLoaderExecutable(const std::string& path);
+
 /// The defaults with the environment overrides applied.
 LoadOptions defaultLoadOptions();
 

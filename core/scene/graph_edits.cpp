@@ -1,4 +1,4 @@
-#include "app/gui/scene_edits.h"
+#include "core/scene/graph_edits.h"
 
 #include <unistd.h>
 
@@ -17,7 +17,7 @@
 #include "core/scene/extract.h"
 #include "core/scene/loader.h"
 
-namespace specula::gui {
+namespace specula {
 
 namespace {
 
@@ -255,4 +255,4 @@ size_t countTriangles(osg::Node* node) {
     return c.count;
 }
 
-}  // namespace specula::gui
+}  // namespace specula
