@@ -79,7 +79,7 @@ struct World {
     const Accelerator& accel(AccelKind k) {
         if (k == AccelKind::Embree) return *ps.accel;
         auto& a = osgAccels[k];
-        if (!a) a = createAccelerator(k, ps.scene);
+        if (!a) a = createAccelerator(k, ps.scene, ps.graph.get());
         return *a;
     }
 };

@@ -2,8 +2,9 @@ cmake_minimum_required(VERSION 3.20)
 # The layer check: every project include in a folder must point at that folder
 # or at a layer below it. Run by the build (target specula_layers) and by CTest.
 #   cmake -DROOT=<source dir> [-DSTAMP=<file>] -P check_layers.cmake
-# Exits non-zero, naming the file, the line and the include, on any upward
-# include or on a UI header inside the engine.
+# Exits non-zero, naming the file and the include, on any upward include, on
+# a UI header inside the engine, or on an OSG header in (or reached through a
+# project include of) a header the tracer compiles against.
 if(NOT ROOT)
   message(FATAL_ERROR "check_layers: pass -DROOT=<source dir>")
 endif()
@@ -24,6 +25,20 @@ set(ALLOW_app/gui ${ENGINE} eval app/cli/args.h)
 set(ALLOW_panels ${ENGINE} eval app/gui)
 set(ALLOW_bench ${ENGINE} eval)
 set(FOLDERS core/base core/texture core/scene core/accel core/render core/inspect eval app/cli app/gui panels bench)
+
+# The headers the tracer compiles against hold plain data: no OSG header,
+# directly or through a project header (which must then be one of these).
+# OSG stays in the loader, extraction and the graph checks (core/scene), the
+# texture conversion (core/texture/texture_convert.h) and the OSG
+# accelerator (core/accel/osg_accel.h), and in any .cpp file.
+set(OSG_FREE_FOLDERS core/base core/render core/inspect)
+set(OSG_FREE_HEADERS core/texture/texture.h core/texture/mip.h core/scene/scene.h core/scene/extract_options.h
+    core/scene/home_camera.h core/accel/accelerator.h)
+set(osgFree ${OSG_FREE_HEADERS})
+foreach(folder IN LISTS OSG_FREE_FOLDERS)
+  file(GLOB headers RELATIVE "${ROOT}" "${ROOT}/${folder}/*.h")
+  list(APPEND osgFree ${headers})
+endforeach()
 
 set(errors "")
 foreach(folder IN LISTS FOLDERS)
@@ -52,17 +67,25 @@ foreach(folder IN LISTS FOLDERS)
         if(NOT ok)
           string(APPEND errors "${rel}: #include \"${inc}\" climbs out of ${folder} (allowed: ${folder} ${ALLOW_${folder}})\n")
         endif()
+        if(rel IN_LIST osgFree AND inc MATCHES "\\.h$" AND NOT inc IN_LIST osgFree)
+          string(APPEND errors "${rel}: #include \"${inc}\": a header the tracer compiles against includes only OSG-free headers (${inc} is not one)\n")
+        endif()
       elseif(line MATCHES "#[ \t]*include[ \t]*<((imgui|GLFW/|GL/|osgViewer/)[^>]*)>")
         if(folder IN_LIST ENGINE OR folder STREQUAL "eval")
           string(APPEND errors "${rel}: #include <${CMAKE_MATCH_1}>: the engine and the evaluation code include no UI or GL header\n")
         endif()
+      endif()
+      if(rel IN_LIST osgFree AND line MATCHES "#[ \t]*include[ \t]*<((osg[A-Za-z]*|OpenThreads)/[^>]*)>")
+        string(APPEND errors "${rel}: #include <${CMAKE_MATCH_1}>: a header the tracer compiles against includes no OSG header (OSG objects live in core/scene/scene_graph_map.h)\n")
       endif()
     endforeach()
   endforeach()
 endforeach()
 
 if(errors)
-  message(FATAL_ERROR "Layer check failed:\n${errors}")
+  # Printed unwrapped (FATAL_ERROR wraps long lines), one problem a line.
+  message(NOTICE "${errors}")
+  message(FATAL_ERROR "Layer check failed (above)")
 endif()
 if(STAMP)
   file(TOUCH "${STAMP}")

@@ -31,6 +31,8 @@
 /// traced part's divided by the traced fraction of the pixels.
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <osg/Node>
+#include <osg/ref_ptr>
 #include <string>
 #include <vector>
 

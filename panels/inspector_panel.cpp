@@ -230,10 +230,9 @@ void draw(AppState& app, Commands&) {
         return;
     }
     ImGui::Text("Pixel %d, %d", tree->x, tree->y);
-    if (app.picked && app.picked->triangle >= 0 && app.scene &&
+    if (app.picked && app.picked->triangle >= 0 && app.scene && app.graph &&
         size_t(app.picked->triangle) < app.scene->triangleSource.size()) {
-        const DrawableRecord& d =
-            app.scene->drawables[app.scene->triangleSource[size_t(app.picked->triangle)].drawable];
+        const DrawableLink& d = app.graph->forTriangle(*app.scene, uint32_t(app.picked->triangle));
         if (app.selection.node() != d.nodePath.back()) {
             ImGui::SameLine();
             if (ImGui::SmallButton("Select the object hit")) {

@@ -36,3 +36,13 @@ add_test(NAME Layers.UpwardIncludeIsRefused
   COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/layers/upward -P ${CMAKE_SOURCE_DIR}/cmake/check_layers.cmake)
 set_tests_properties(Layers.UpwardIncludeIsRefused PROPERTIES
   PASS_REGULAR_EXPRESSION "core/base/climbs.h: #include \"core/render/tracer.h\" climbs out of core/base")
+# ... and refuses OSG in a header the tracer compiles against, directly or
+# through a project header that may include OSG.
+add_test(NAME Layers.OsgInATracerHeaderIsRefused
+  COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/layers/osg -P ${CMAKE_SOURCE_DIR}/cmake/check_layers.cmake)
+set_tests_properties(Layers.OsgInATracerHeaderIsRefused PROPERTIES
+  PASS_REGULAR_EXPRESSION "core/render/tracer.h: #include <osg/Node>: a header the tracer compiles against includes no OSG header")
+add_test(NAME Layers.OsgThroughAnIncludeIsRefused
+  COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/layers/osg-through -P ${CMAKE_SOURCE_DIR}/cmake/check_layers.cmake)
+set_tests_properties(Layers.OsgThroughAnIncludeIsRefused PROPERTIES
+  PASS_REGULAR_EXPRESSION "core/render/renderer.h: #include \"core/scene/extract.h\": a header the tracer compiles against includes only OSG-free headers")

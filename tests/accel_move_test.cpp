@@ -87,9 +87,9 @@ TEST_P(PreparedSceneMove, TracesAsBeforeAfterEveryMove) {
     EXPECT_TRUE(sameImage(before, renderWith(*scene, *accel, s))) << "after moving the RenderScene out";
 
     // Nobody but the accelerator (and the drawables' own references) keeps
-    // the graph's group nodes alive: the OSG paths walk them from the root.
+    // the graph's group nodes alive (the scene's SceneGraphBinding went with
+    // the PreparedScene above): the OSG paths walk them from the root.
     RenderScene copy = *scene;
-    copy.root = nullptr;
     scene.reset();
     root = nullptr;
     EXPECT_TRUE(sameImage(before, renderWith(copy, *accel, s))) << "with only the accelerator holding the graph";

@@ -17,6 +17,7 @@
 
 #include "core/accel/osg_accel.h"
 #include "core/scene/loader.h"
+#include "core/scene/scene_graph_map.h"
 #include "tests/test_util.h"
 
 using namespace specula;
@@ -183,7 +184,7 @@ TEST(Accel, PacketsAnswerAsSingleRaysDoEvenAtTheSceneBox) {
         }
         EXPECT_GT(aimed, 0);
         for (AccelKind k : kAll) {
-            std::unique_ptr<Accelerator> accel = createAccelerator(k, sc);
+            std::unique_ptr<Accelerator> accel = createAccelerator(k, sc, ps.graph.get());
             // Where the kernels differ, the hit one of them reports must be
             // a tie: within 1e-5 (barycentric) of an edge, or a ray grazing
             // the triangle's plane (|cos| < 1e-3), which ROBUST traversal
@@ -251,7 +252,7 @@ TEST(Accel, SameHitForTheSameRay) {
         PreparedScene em = prepareSceneGraph(loaded(path), path, s);
         Tracer tracer(em.scene, *em.accel, s);
         for (AccelKind k : {AccelKind::KdTree, AccelKind::None}) {
-            std::unique_ptr<Accelerator> osgAccel = createAccelerator(k, em.scene);
+            std::unique_ptr<Accelerator> osgAccel = createAccelerator(k, em.scene, em.graph.get());
             int disagree = 0, hits = 0, edgeTies = 0;
             for (int y = 0; y < s.height; ++y)
                 for (int x = 0; x < s.width; ++x) {
@@ -353,7 +354,7 @@ TEST(Accel, OsgPrimitivesMapToTheirTriangles) {
     ASSERT_GE(ps.scene.triangleCount(), 20u);
     for (AccelKind k : kAll) {
         SCOPED_TRACE(toString(k));
-        std::unique_ptr<Accelerator> accel = createAccelerator(k, ps.scene);
+        std::unique_ptr<Accelerator> accel = createAccelerator(k, ps.scene, ps.graph.get());
         for (uint32_t t = 0; t < ps.scene.triangleCount(); ++t) {
             Vec3 c = centroid(ps.scene, t);
             Ray ray;
@@ -401,7 +402,7 @@ TEST(Accel, OsgNumbersPrimitivesItsOwnWay) {
     ASSERT_TRUE(lsi->containsIntersections());
     EXPECT_EQ(lsi->getFirstIntersection().primitiveIndex, 3u) << "2 points and 1 quad before it";
 
-    std::unique_ptr<Accelerator> plain = createAccelerator(AccelKind::None, ps.scene);
+    std::unique_ptr<Accelerator> plain = createAccelerator(AccelKind::None, ps.scene, ps.graph.get());
     Ray ray;
     ray.origin = {2.3f, 0.3f, 1};
     ray.dir = {0, 0, -1};
@@ -416,7 +417,7 @@ TEST(Accel, RespectsTnearTfarAndUnboundedRays) {
     PreparedScene ps = prepareSceneGraph(root.get(), "quad", settingsFor(AccelKind::Embree, 8, 8));
     for (AccelKind k : kAll) {
         SCOPED_TRACE(toString(k));
-        std::unique_ptr<Accelerator> accel = createAccelerator(k, ps.scene);
+        std::unique_ptr<Accelerator> accel = createAccelerator(k, ps.scene, ps.graph.get());
         Ray ray;
         ray.origin = {0.2f, 0.1f, 5};
         ray.dir = {0, 0, -10};
@@ -467,7 +468,7 @@ TEST(Accel, ShadowRaysSkipNonCastingInstances) {
     ASSERT_EQ(ps.scene.drawables.size(), 3u);
     for (AccelKind k : kAll) {
         SCOPED_TRACE(toString(k));
-        std::unique_ptr<Accelerator> accel = createAccelerator(k, ps.scene);
+        std::unique_ptr<Accelerator> accel = createAccelerator(k, ps.scene, ps.graph.get());
         auto shadowFrom = [&](float x) {
             Ray r;
             r.origin = {x, 0.1f, 0.001f};
@@ -497,15 +498,15 @@ TEST(Accel, KdTreesAreBuiltOnceAndReleasedByTheLastUser) {
                                          settingsFor(AccelKind::Embree, 8, 8));
     auto kdTrees = [&] {
         size_t n = 0;
-        for (const auto& d : ps.scene.drawables) n += dynamic_cast<osg::KdTree*>(d.drawable->getShape()) != nullptr;
+        for (const auto& d : ps.graph->drawables) n += dynamic_cast<osg::KdTree*>(d.drawable->getShape()) != nullptr;
         return n;
     };
     ASSERT_EQ(kdTrees(), 0u);
-    auto first = std::make_unique<OsgAccelerator>(ps.scene, OsgAccelerator::Mode::KdTree);
+    auto first = std::make_unique<OsgAccelerator>(ps.scene, ps.graph.get(), OsgAccelerator::Mode::KdTree);
     size_t built = kdTrees();
     EXPECT_GT(built, 0u);
     EXPECT_EQ(first->kdTreeCount(), built);
-    auto second = std::make_unique<OsgAccelerator>(ps.scene, OsgAccelerator::Mode::KdTree);
+    auto second = std::make_unique<OsgAccelerator>(ps.scene, ps.graph.get(), OsgAccelerator::Mode::KdTree);
     EXPECT_EQ(second->kdTreeCount(), built);
     first.reset();
     EXPECT_EQ(kdTrees(), built) << "the second accelerator still uses them";

@@ -321,8 +321,12 @@ TEST(Extract, TrianglesMapBackToDrawableNodePathAndPrimitive) {
     osg::ref_ptr<osg::Geometry> lamp = test::makeQuad(0, 0, 1, 1, 2);
     lamp->setName("lampShade");
     root->addChild(test::geodeOf(lamp, "lamp"));
-    RenderScene s = extract(root);
+    std::vector<std::string> warnings;
+    SceneGraphBinding graph;
+    RenderScene s = extractScene(root, "test.osgt", ExtractOptions{}, warnings, &graph);
     ASSERT_EQ(s.drawables.size(), 2u);
+    ASSERT_EQ(graph.drawables.size(), 2u);
+    EXPECT_EQ(graph.root.get(), root.get());
     ASSERT_EQ(s.triangleCount(), 9u);
     std::map<const osg::Drawable*, size_t> byDrawable;
     for (uint32_t t = 0; t < s.triangleCount(); ++t) {
@@ -332,18 +336,28 @@ TEST(Extract, TrianglesMapBackToDrawableNodePathAndPrimitive) {
         EXPECT_LT(t, rec.firstTriangle + rec.triangleCount);
         EXPECT_EQ(t - rec.firstTriangle, src.primitiveIndex);
         EXPECT_EQ(s.triangleMaterial[t], rec.material);
-        byDrawable[rec.drawable.get()]++;
-        if (rec.drawable.get() == floor.get()) {
+        const osg::Drawable* d = graph.forTriangle(s, t).drawable.get();
+        byDrawable[d]++;
+        if (d == floor.get()) {
             EXPECT_EQ(src.primitiveSet, src.primitiveIndex == 0 ? 0u : 1u);
         }
     }
     EXPECT_EQ(byDrawable[floor.get()], 7u);
     EXPECT_EQ(byDrawable[lamp.get()], 2u);
-    for (const DrawableRecord& rec : s.drawables) {
-        ASSERT_FALSE(rec.nodePath.empty());
-        EXPECT_EQ(rec.nodePath.front(), root.get());
-        EXPECT_EQ(rec.nodePath.back(), rec.drawable.get());
-        if (rec.drawable.get() == floor.get()) {
+    for (size_t i = 0; i < s.drawables.size(); ++i) {
+        const DrawableRecord& rec = s.drawables[i];
+        const DrawableLink& link = graph.drawables[i];
+        ASSERT_FALSE(link.nodePath.empty());
+        EXPECT_EQ(link.nodePath.front(), root.get());
+        EXPECT_EQ(link.nodePath.back(), link.drawable.get());
+        // The plain names along the path are the nodes' own.
+        std::vector<std::string> names = rec.pathNames();
+        ASSERT_EQ(names.size(), link.nodePath.size()) << rec.pathString;
+        for (size_t k = 0; k < names.size(); ++k) {
+            const osg::Node* n = link.nodePath[k];
+            EXPECT_EQ(names[k], n->getName().empty() ? std::string("[") + n->className() + "]" : n->getName());
+        }
+        if (link.drawable.get() == floor.get()) {
             EXPECT_NE(rec.pathString.find("root/room/floor"), std::string::npos) << rec.pathString;
         } else {
             EXPECT_NE(rec.pathString.find("root/lamp/lampShade"), std::string::npos) << rec.pathString;
@@ -487,8 +501,8 @@ TEST(Extract, BackgroundFromClearNode) {
 namespace {
 const Material& materialOfDrawable(const RenderScene& s, const std::string& geodeName) {
     for (const DrawableRecord& d : s.drawables)
-        for (osg::Node* n : d.nodePath)
-            if (n->getName() == geodeName) return s.materials[d.material];
+        for (const std::string& name : d.pathNames())
+            if (name == geodeName) return s.materials[d.material];
     throw std::runtime_error("no drawable under " + geodeName);
 }
 }  // namespace

@@ -15,6 +15,7 @@
 #include "core/base/error.h"
 #include "core/render/renderer.h"
 #include "core/scene/loader.h"
+#include "core/scene/scene_graph_map.h"
 #include "tests/test_util.h"
 
 using namespace specula;
@@ -330,8 +331,8 @@ TEST(Inspect, ShadowNamesBlockerAndCastShadowZeroPassesThrough) {
         EXPECT_NE(rayTreeText(tree).find("blocked by " + blockerPath), std::string::npos) << rayTreeText(tree);
     }
 
-    ps.scene.drawables[blocker].drawable->addDescription("Photorealism: Material.castShadow 0");
-    PreparedScene edited = prepareSceneGraph(ps.scene.root.get(), "mirror-lights (edited)", s);
+    ps.graph->drawables[blocker].drawable->addDescription("Photorealism: Material.castShadow 0");
+    PreparedScene edited = prepareSceneGraph(ps.graph->root.get(), "mirror-lights (edited)", s);
     int nowLit = 0;
     for (const Candidate& c : most->second) {
         RayTree tree = inspectPixel(edited.scene, *edited.accel, s, c.x, c.y);

@@ -5,6 +5,7 @@
 #include "app/cli/commands.h"
 #include "core/base/error.h"
 #include "core/render/renderer.h"
+#include "core/scene/extract.h"
 #include "core/scene/loader.h"
 #include "eval/report.h"
 

@@ -24,6 +24,7 @@
 #include "core/render/settings.h"
 #include "core/scene/load_policy.h"
 #include "core/scene/scene.h"
+#include "core/scene/scene_graph_map.h"
 
 namespace specula::gui {
 
@@ -103,11 +104,12 @@ struct PanelVisibility {
 };
 
 struct AppState {
-    std::unique_ptr<SceneDocument> doc;        // null: no scene loaded
-    std::shared_ptr<const RenderScene> scene;  // the current extraction of doc (null when none)
-    uint64_t geometryGeneration = 0;           // changes when the extracted triangles change
-    double lastPrepareSeconds = 0;             // the last extraction's time
-    std::vector<std::string> sceneWarnings;    // of the last extraction
+    std::unique_ptr<SceneDocument> doc;              // null: no scene loaded
+    std::shared_ptr<const RenderScene> scene;        // the current extraction of doc (null when none)
+    std::shared_ptr<const SceneGraphBinding> graph;  // its drawables' OSG objects and node paths
+    uint64_t geometryGeneration = 0;                 // changes when the extracted triangles change
+    double lastPrepareSeconds = 0;                   // the last extraction's time
+    std::vector<std::string> sceneWarnings;          // of the last extraction
     /// What the document's file referenced (loaded, refused, ...) and the script
     /// callbacks removed, from its last read; empty for a graph not read from a file.
     LoadReport loadReport;

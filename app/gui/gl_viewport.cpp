@@ -187,10 +187,10 @@ void GlViewport::setHighlight(const AppState& app) {
     m_highlighted = sel;
     m_overlay->removeChildren(0, m_overlay->getNumChildren());
     m_redraw = true;
-    if (sel.empty() || !app.scene) return;
+    if (sel.empty() || !app.graph) return;
     const osg::Node* target = sel.back();
     size_t count = 0;
-    for (const DrawableRecord& d : app.scene->drawables) {
+    for (const DrawableLink& d : app.graph->drawables) {
         if (std::find(d.nodePath.begin(), d.nodePath.end(), target) == d.nodePath.end()) continue;
         // The drawable itself under a transform to its world matrix: the
         // overlay shares its geometry (billboards show unturned).

@@ -214,7 +214,7 @@ bool RenderController::ensureAccelerator(const RenderJob& job, const std::shared
     double t0 = nowSeconds();
     std::shared_ptr<const Accelerator> accel;
     try {
-        accel = createAccelerator(kind, *job.scene);
+        accel = createAccelerator(kind, *job.scene, job.graph.get());
     } catch (const std::exception& e) {
         error = e.what();
         return false;

@@ -32,13 +32,15 @@
 #include "core/render/renderer.h"
 #include "core/render/settings.h"
 #include "core/scene/scene.h"
+#include "core/scene/scene_graph_map.h"
 
 namespace specula::gui {
 
 struct RenderJob {
     std::shared_ptr<const RenderScene> scene;
-    RenderSettings settings;          // the camera override is already in scene.camera
-    uint64_t geometryGeneration = 0;  // equal generations: identical triangles (sameGeometry)
+    std::shared_ptr<const SceneGraphBinding> graph;  // what the OSG accelerators trace
+    RenderSettings settings;                         // the camera override is already in scene.camera
+    uint64_t geometryGeneration = 0;                 // equal generations: identical triangles (sameGeometry)
     bool lowResFirst = false;
     std::string reason;  // "load", "edit", "camera", "settings", "restart"
     std::string sceneName;

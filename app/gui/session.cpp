@@ -69,10 +69,11 @@ bool Session::openGraph(osg::ref_ptr<osg::Node> root, const std::string& path, d
     settings.camera = m_state.initialCamera;
     std::vector<std::string> warnings;
     std::shared_ptr<const RenderScene> scene;
+    auto graph = std::make_shared<SceneGraphBinding>();
     try {
         if (!root) throw Error(path + ": no scene graph");
-        scene =
-            std::make_shared<const RenderScene>(extractScene(root.get(), path, extractOptionsFor(settings), warnings));
+        scene = std::make_shared<const RenderScene>(
+            extractScene(root.get(), path, extractOptionsFor(settings), warnings, graph.get()));
     } catch (const std::exception& e) {
         m_state.log.error(e.what());
         return false;
@@ -100,7 +101,7 @@ bool Session::openGraph(osg::ref_ptr<osg::Node> root, const std::string& path, d
     m_state.scene.reset();              // a new document: never the same geometry generation as the old one
     m_state.edits.reset(root.get(), m_state.live.camera, false);
     ++m_state.cameraVersion;
-    adopt(scene, t2 - t1);
+    adopt(scene, graph, t2 - t1);
     for (size_t i = 0; i < warnings.size() && i < kMaxWarningsLogged; ++i) m_state.log.warning(warnings[i]);
     if (warnings.size() > kMaxWarningsLogged)
         m_state.log.warning(std::to_string(warnings.size() - kMaxWarningsLogged) + " more warnings not shown");
@@ -114,13 +115,16 @@ bool Session::openGraph(osg::ref_ptr<osg::Node> root, const std::string& path, d
     return true;
 }
 
-bool Session::extract(std::shared_ptr<const RenderScene>& out, double& secondsTaken) {
+bool Session::extract(std::shared_ptr<const RenderScene>& out, std::shared_ptr<const SceneGraphBinding>& graph,
+                      double& secondsTaken) {
     if (!m_state.doc) return false;
     std::vector<std::string> warnings;
     double t0 = nowSeconds();
     try {
-        out = std::make_shared<const RenderScene>(
-            extractScene(m_state.doc->root.get(), m_state.doc->path, extractOptionsFor(m_state.live), warnings));
+        auto g = std::make_shared<SceneGraphBinding>();
+        out = std::make_shared<const RenderScene>(extractScene(m_state.doc->root.get(), m_state.doc->path,
+                                                               extractOptionsFor(m_state.live), warnings, g.get()));
+        graph = std::move(g);
     } catch (const std::exception& e) {
         // The edit made the graph unrenderable (e.g. every triangle removed):
         // keep tracing the last good extraction and say why.
@@ -132,13 +136,16 @@ bool Session::extract(std::shared_ptr<const RenderScene>& out, double& secondsTa
     return true;
 }
 
-void Session::adopt(std::shared_ptr<const RenderScene> scene, double prepareSeconds) {
+void Session::adopt(std::shared_ptr<const RenderScene> scene, std::shared_ptr<const SceneGraphBinding> graph,
+                    double prepareSeconds) {
     if (!m_state.scene || !sameGeometry(*m_state.scene, *scene)) ++m_state.geometryGeneration;
     m_state.scene = std::move(scene);
+    m_state.graph = std::move(graph);
     m_state.lastPrepareSeconds = prepareSeconds;
     m_state.subtreeTriangles.clear();
-    for (const DrawableRecord& d : m_state.scene->drawables)
-        for (const osg::Node* n : d.nodePath) m_state.subtreeTriangles[n] += d.triangleCount;
+    for (size_t i = 0; i < m_state.graph->drawables.size(); ++i)
+        for (const osg::Node* n : m_state.graph->drawables[i].nodePath)
+            m_state.subtreeTriangles[n] += m_state.scene->drawables[i].triangleCount;
 }
 
 void Session::submit(const std::string& reason, bool lowResFirst, double editTime, StageTimes times) {
@@ -150,6 +157,7 @@ void Session::submit(const std::string& reason, bool lowResFirst, double editTim
     }
     RenderJob job;
     job.scene = m_state.scene;
+    job.graph = m_state.graph;
     job.settings = m_state.live;
     job.geometryGeneration = m_state.geometryGeneration;
     job.lowResFirst = lowResFirst;
@@ -168,9 +176,10 @@ void Session::sceneEdited(EditScope scope, const std::string& what) {
                          m_state.live.camera, m_state.userCamera, t0);
     if (scope != EditScope::Camera) m_state.doc->dirty = true;
     std::shared_ptr<const RenderScene> scene;
+    std::shared_ptr<const SceneGraphBinding> graph;
     double prep = 0;
-    if (!extract(scene, prep)) return;
-    adopt(scene, prep);
+    if (!extract(scene, graph, prep)) return;
+    adopt(scene, graph, prep);
     StageTimes times;
     times.prepare = prep;
     submit(scope == EditScope::Camera ? "camera" : "edit", scope == EditScope::Camera, t0, times);
@@ -284,7 +293,7 @@ void Session::pickPixel(int x, int y) {
         Hit hit;
         if (snap.accel->intersect(tracer.primaryRay(x, y), hit)) {
             p.triangle = int(hit.prim);
-            const DrawableRecord& d = m_state.scene->drawables[m_state.scene->triangleSource[hit.prim].drawable];
+            const DrawableLink& d = m_state.graph->forTriangle(*m_state.scene, hit.prim);
             if (m_state.pickSelects || m_state.selection.empty()) {
                 m_state.selection.set(d.nodePath);
                 m_state.revealSelection = true;
@@ -334,9 +343,10 @@ void Session::applySettingsEdit() {
     // one path. The BVH stays when the triangles do.
     double t0 = nowSeconds();
     std::shared_ptr<const RenderScene> scene;
+    std::shared_ptr<const SceneGraphBinding> graph;
     double prep = 0;
-    if (!extract(scene, prep)) return;
-    adopt(scene, prep);
+    if (!extract(scene, graph, prep)) return;
+    adopt(scene, graph, prep);
     StageTimes times;
     times.prepare = prep;
     submit("settings", false, t0, times);

@@ -93,8 +93,10 @@ public:
     bool waitForAov(double timeoutSeconds);
 
 private:
-    bool extract(std::shared_ptr<const RenderScene>& out, double& seconds);
-    void adopt(std::shared_ptr<const RenderScene> scene, double prepareSeconds);
+    bool extract(std::shared_ptr<const RenderScene>& out, std::shared_ptr<const SceneGraphBinding>& graph,
+                 double& seconds);
+    void adopt(std::shared_ptr<const RenderScene> scene, std::shared_ptr<const SceneGraphBinding> graph,
+               double prepareSeconds);
     void submit(const std::string& reason, bool lowResFirst, double editTime, StageTimes times);
     void applySettingsEdit();
     /// Puts a history step's graph (a copy of it) and camera in place and re-renders.

@@ -62,9 +62,10 @@ void Session::restore(const HistoryEntry& e, const osg::Node* current, const std
     ++m_state.cameraVersion;
     m_state.doc->dirty = !m_state.edits.atSaved();
     std::shared_ptr<const RenderScene> scene;
+    std::shared_ptr<const SceneGraphBinding> graph;
     double prep = 0;
-    if (!extract(scene, prep)) return;
-    adopt(scene, prep);
+    if (!extract(scene, graph, prep)) return;
+    adopt(scene, graph, prep);
     StageTimes times;
     times.prepare = prep;
     m_state.log.info(why + ": " + e.label);

@@ -5,14 +5,15 @@
 
 namespace specula {
 
-std::unique_ptr<Accelerator> createAccelerator(AccelKind kind, const RenderScene& scene) {
+std::unique_ptr<Accelerator> createAccelerator(AccelKind kind, const RenderScene& scene,
+                                               const SceneGraphBinding* graph) {
     switch (kind) {
         case AccelKind::Embree:
             return createEmbreeAccelerator(scene);
         case AccelKind::KdTree:
-            return createOsgAccelerator(scene, OsgAccelerator::Mode::KdTree);
+            return createOsgAccelerator(scene, graph, OsgAccelerator::Mode::KdTree);
         case AccelKind::None:
-            return createOsgAccelerator(scene, OsgAccelerator::Mode::Plain);
+            return createOsgAccelerator(scene, graph, OsgAccelerator::Mode::Plain);
         default:
             throw Error(std::string("accelerator '") + toString(kind) + "' is not available in this build");
     }

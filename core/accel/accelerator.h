@@ -10,6 +10,8 @@
 
 namespace specula {
 
+struct SceneGraphBinding;  // core/scene/scene_graph_map.h: the OSG side, for the OSG paths
+
 struct Ray {
     Vec3 origin;
     Vec3 dir;  // need not be unit length; t is in units of |dir|
@@ -46,12 +48,16 @@ public:
     }
 };
 
-/// Builds the accelerator of the given kind over `scene`. Every kind keeps
-/// what it traces (Embree and the OSG paths copy the triangles they need;
-/// the OSG paths also hold the graph), so `scene` may be moved (as a
+/// Builds the accelerator of the given kind over `scene`. The OSG paths
+/// (kdtree, none) trace the graph `scene` was extracted from and need its
+/// binding `graph`; Embree reads only `scene`. Every kind keeps what it
+/// traces (Embree and the OSG paths copy the triangles they need; the OSG
+/// paths also hold the graph), so `scene` and `graph` may be moved (as a
 /// PreparedScene is) or destroyed once this returns.
-/// Throws specula::Error when the kind is not available.
-std::unique_ptr<Accelerator> createAccelerator(AccelKind kind, const RenderScene& scene);
+/// Throws specula::Error when the kind is not available or an OSG kind has
+/// no graph.
+std::unique_ptr<Accelerator> createAccelerator(AccelKind kind, const RenderScene& scene,
+                                               const SceneGraphBinding* graph = nullptr);
 
 /// The Embree BVH (core/accel/embree_accel.cpp).
 std::unique_ptr<Accelerator> createEmbreeAccelerator(const RenderScene& scene);

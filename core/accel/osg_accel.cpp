@@ -177,8 +177,10 @@ namespace {
 
 class Graph {
 public:
-    Graph(const RenderScene& scene, OsgAccelerator::Mode mode) : m_root(scene.root), m_mode(mode) {
-        if (!scene.root) throw Error(scene.sourceFile + ": the OSG accelerators need the scene graph");
+    Graph(const RenderScene& scene, const SceneGraphBinding& graph, OsgAccelerator::Mode mode)
+        : m_root(graph.root), m_mode(mode) {
+        if (!graph.root || graph.drawables.size() != scene.drawables.size())
+            throw Error(scene.sourceFile + ": the OSG accelerators need the scene graph");
         // What tracing reads of the RenderScene is copied here (as Embree
         // copies its vertices), so the accelerator does not depend on where
         // the RenderScene object lives: a PreparedScene may be moved (into
@@ -186,10 +188,13 @@ public:
         m_positions = scene.positions;
         m_triangles = scene.triangles;
         m_instances.reserve(scene.drawables.size());
-        for (const DrawableRecord& rec : scene.drawables)
-            m_instances.push_back({rec.nodePath, rec.firstTriangle, scene.materials[rec.material].castShadow});
         for (uint32_t r = 0; r < scene.drawables.size(); ++r) {
-            const osg::Drawable* d = scene.drawables[r].drawable.get();
+            const DrawableRecord& rec = scene.drawables[r];
+            m_instances.push_back(
+                {graph.drawables[r].nodePath, rec.firstTriangle, scene.materials[rec.material].castShadow});
+        }
+        for (uint32_t r = 0; r < scene.drawables.size(); ++r) {
+            const osg::Drawable* d = graph.drawables[r].drawable.get();
             auto [it, added] = m_byDrawable.emplace(d, uint32_t(m_geometries.size()));
             if (added) {
                 m_geometries.emplace_back();
@@ -211,7 +216,7 @@ public:
         // In the scene frame, as the rays are; the graph's walk is in world
         // coordinates, m_origin added in double.
         m_origin = osg::Vec3d(scene.origin.x, scene.origin.y, scene.origin.z);
-        osg::BoundingSphere bs = scene.root->getBound();
+        osg::BoundingSphere bs = graph.root->getBound();
         bs.center() = osg::Vec3d(bs.center()) - m_origin;
         osg::BoundingBox box;
         for (const Vec3& p : scene.positions) box.expandBy(p.x, p.y, p.z);
@@ -579,12 +584,20 @@ auto walk(const Graph& g, const Ray& ray, double t0, double t1, bool shadow,
 }  // namespace
 
 struct OsgAccelerator::Impl {
-    Impl(const RenderScene& scene, Mode mode) : graph(scene, mode), mode(mode) {}
+    Impl(const RenderScene& scene, const SceneGraphBinding& g, Mode mode) : graph(scene, g, mode), mode(mode) {}
     Graph graph;
     Mode mode;
 };
 
-OsgAccelerator::OsgAccelerator(const RenderScene& scene, Mode mode) : m(std::make_unique<Impl>(scene, mode)) {}
+namespace {
+const SceneGraphBinding& requireGraph(const RenderScene& scene, const SceneGraphBinding* graph) {
+    if (!graph) throw Error(scene.sourceFile + ": the OSG accelerators need the scene graph");
+    return *graph;
+}
+}  // namespace
+
+OsgAccelerator::OsgAccelerator(const RenderScene& scene, const SceneGraphBinding* graph, Mode mode)
+    : m(std::make_unique<Impl>(scene, requireGraph(scene, graph), mode)) {}
 OsgAccelerator::~OsgAccelerator() = default;
 
 const char* OsgAccelerator::name() const {
@@ -640,8 +653,9 @@ bool OsgAccelerator::occluded(const Ray& ray) const {
     return walk(m->graph, ray, t0, t1, true, osgUtil::Intersector::NO_LIMIT, anyBlocker) == 1;
 }
 
-std::unique_ptr<Accelerator> createOsgAccelerator(const RenderScene& scene, OsgAccelerator::Mode mode) {
-    return std::make_unique<OsgAccelerator>(scene, mode);
+std::unique_ptr<Accelerator> createOsgAccelerator(const RenderScene& scene, const SceneGraphBinding* graph,
+                                                  OsgAccelerator::Mode mode) {
+    return std::make_unique<OsgAccelerator>(scene, graph, mode);
 }
 
 }  // namespace specula

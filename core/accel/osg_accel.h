@@ -3,7 +3,7 @@
 /// (the thesis's table 4.1 paths, its section 4.2.1): `none` runs osgUtil::IntersectionVisitor
 /// with a LineSegmentIntersector over the OSG graph as it is, `kdtree` does
 /// the same after osg::KdTreeBuilder has given every extracted geometry a
-/// kd-tree. Both intersect the graph itself (RenderScene::root), not the
+/// kd-tree. Both intersect the graph itself (SceneGraphBinding::root), not the
 /// extracted triangles, and map OSG's hit (drawable, primitive index, hit
 /// point) back to the RenderScene triangle and its barycentrics so the same
 /// Tracer shades every path alike.
@@ -27,6 +27,7 @@
 #include <memory>
 
 #include "core/accel/accelerator.h"
+#include "core/scene/scene_graph_map.h"
 
 namespace specula {
 
@@ -37,13 +38,14 @@ public:
     /// Builds the per-geometry hit maps and, for Mode::KdTree, attaches
     /// kd-trees to the geometries (once; several accelerators over one
     /// graph share them, and the last one to go restores the graph).
-    /// What tracing reads of `scene` is copied and its graph referenced
-    /// (osg::ref_ptr), so the RenderScene may be moved or destroyed after
+    /// What tracing reads of `scene` and `graph` is copied and the graph
+    /// referenced (osg::ref_ptr), so both may be moved or destroyed after
     /// construction; nothing may edit the graph while it traces. Constructing and destroying a KdTree
     /// accelerator set Drawable shapes (osg::Drawable::setShape): no other
     /// thread may walk the graph with OSG's own intersection visitor (GUI
     /// picking) at those moments. Throws specula::Error.
-    OsgAccelerator(const RenderScene& scene, Mode mode);
+    /// Throws specula::Error when `graph` is null.
+    OsgAccelerator(const RenderScene& scene, const SceneGraphBinding* graph, Mode mode);
     ~OsgAccelerator() override;
 
     const char* name() const override;
@@ -64,6 +66,7 @@ private:
 };
 
 /// The OSG paths as createAccelerator builds them.
-std::unique_ptr<Accelerator> createOsgAccelerator(const RenderScene& scene, OsgAccelerator::Mode mode);
+std::unique_ptr<Accelerator> createOsgAccelerator(const RenderScene& scene, const SceneGraphBinding* graph,
+                                                  OsgAccelerator::Mode mode);
 
 }  // namespace specula

@@ -25,8 +25,7 @@ ObjectRef objectRef(const RenderScene& scene, uint32_t triangle) {
     o.primitiveIndex = src.primitiveIndex;
     const DrawableRecord& d = scene.drawables[src.drawable];
     o.path = d.pathString;
-    for (const osg::Node* n : d.nodePath)
-        o.names.push_back(n->getName().empty() ? std::string("[") + n->className() + "]" : n->getName());
+    o.names = d.pathNames();
     return o;
 }
 

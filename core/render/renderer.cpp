@@ -5,7 +5,9 @@
 #include <cmath>
 
 #include "core/base/error.h"
+#include "core/scene/extract.h"
 #include "core/scene/loader.h"
+#include "core/scene/scene_graph_map.h"
 
 namespace specula {
 
@@ -64,9 +66,11 @@ ExtractOptions extractOptionsFor(const RenderSettings& s) {
 PreparedScene prepareSceneGraph(osg::Node* root, const std::string& name, const RenderSettings& settings) {
     PreparedScene ps;
     double t0 = nowSeconds();
-    ps.scene = extractScene(root, name, extractOptionsFor(settings), ps.warnings);
+    auto graph = std::make_shared<SceneGraphBinding>();
+    ps.scene = extractScene(root, name, extractOptionsFor(settings), ps.warnings, graph.get());
+    ps.graph = std::move(graph);
     double t1 = nowSeconds();
-    ps.accel = createAccelerator(settings.accel, ps.scene);
+    ps.accel = createAccelerator(settings.accel, ps.scene, ps.graph.get());
     double t2 = nowSeconds();
     ps.times.prepare = t1 - t0;
     ps.times.build = t2 - t1;

@@ -14,8 +14,12 @@
 #include "core/base/thread_pool.h"
 #include "core/render/settings.h"
 #include "core/render/tracer.h"
-#include "core/scene/extract.h"
+#include "core/scene/extract_options.h"
 #include "core/scene/scene.h"
+
+namespace osg {
+class Node;
+}
 
 namespace specula {
 
@@ -42,10 +46,14 @@ bool renderImage(const Tracer& tracer, ThreadPool& pool, int tileSize, Image& ou
                  const RenderControl& control = {});
 
 /// A loaded, prepared and built scene, ready to be rendered repeatedly.
-/// Movable with any accelerator: none refers to `scene` by address
-/// (createAccelerator). A Tracer over it does, so make Tracers after moving.
+/// Movable with any accelerator: none refers to `scene` or `graph` by
+/// address (createAccelerator). A Tracer over it does, so make Tracers after
+/// moving.
 struct PreparedScene {
     RenderScene scene;
+    /// The OSG graph `scene` came from, drawable by drawable
+    /// (core/scene/scene_graph_map.h; include it to read this).
+    std::shared_ptr<const SceneGraphBinding> graph;
     std::unique_ptr<Accelerator> accel;
     std::vector<std::string> warnings;
     StageTimes times;  // load, prepare, build filled

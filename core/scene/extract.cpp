@@ -239,10 +239,11 @@ MaterialSide readSide(const osg::Material& m, osg::Material::Face face) {
 
 class ExtractVisitor : public osg::NodeVisitor {
 public:
-    ExtractVisitor(RenderScene& scene, const ExtractOptions& opt, std::vector<std::string>& warnings,
-                   const osg::Matrixd& view)
+    ExtractVisitor(RenderScene& scene, SceneGraphBinding& graph, const ExtractOptions& opt,
+                   std::vector<std::string>& warnings, const osg::Matrixd& view)
         : osg::NodeVisitor(TRAVERSE_ACTIVE_CHILDREN),
           m_scene(scene),
+          m_graph(graph),
           m_opt(opt),
           m_warnings(warnings),
           m_view(view),
@@ -543,9 +544,7 @@ private:
             m_scene.features.vertexColors = true;
 
         DrawableRecord rec;
-        rec.drawable = &g;
-        rec.nodePath = path;
-        rec.pathString = nodePathString(path);
+        rec.pathString = nodePathString(path, &rec.nameEnds);
         rec.firstTriangle = uint32_t(m_scene.triangles.size());
         rec.material = material;
         uint32_t drawableId = uint32_t(m_scene.drawables.size());
@@ -595,9 +594,11 @@ private:
         }
         rec.triangleCount = uint32_t(m_scene.triangles.size()) - rec.firstTriangle;
         m_scene.drawables.push_back(rec);
+        m_graph.drawables.push_back({&g, path});
     }
 
     RenderScene& m_scene;
+    SceneGraphBinding& m_graph;
     const ExtractOptions& m_opt;
     std::vector<std::string>& m_warnings;
     osg::Matrixd m_view, m_inverseView;
@@ -702,11 +703,12 @@ std::vector<std::string> SceneFeatures::list() const {
 }
 
 RenderScene extractScene(osg::Node* root, const std::string& sourceFile, const ExtractOptions& options,
-                         std::vector<std::string>& warnings) {
+                         std::vector<std::string>& warnings, SceneGraphBinding* graph) {
     if (!root) throw Error(sourceFile + ": no scene graph");
     checkGraphStructure(root, sourceFile);  // OSG's traversals below recurse
     RenderScene scene;
-    scene.root = root;
+    SceneGraphBinding binding;
+    binding.root = root;
     scene.sourceFile = sourceFile;
 
     IndexCheckVisitor indexCheck(sourceFile);
@@ -748,7 +750,7 @@ RenderScene extractScene(osg::Node* root, const std::string& sourceFile, const E
         view = osg::Matrixd::lookAt(eye, center, osg::Vec3d(camUp.x, camUp.y, camUp.z));
     }
 
-    ExtractVisitor v(scene, options, warnings, view);
+    ExtractVisitor v(scene, binding, options, warnings, view);
     root->accept(v);
     if (!cameraFinite)
         throw Error(sourceFile +
@@ -774,6 +776,7 @@ RenderScene extractScene(osg::Node* root, const std::string& sourceFile, const E
         scene.lights.insert(scene.lights.begin(), h);
     }
     computeFeatures(scene);
+    if (graph) *graph = std::move(binding);
     return scene;
 }
 

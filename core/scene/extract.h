@@ -10,25 +10,20 @@
 #include <string>
 #include <vector>
 
-#include "core/base/options.h"
+#include "core/scene/extract_options.h"
 #include "core/scene/scene.h"
+#include "core/scene/scene_graph_map.h"
 
 namespace specula {
 
-struct ExtractOptions {
-    bool headlight = true;
-    CameraOverride camera;
-    int width = 510, height = 302;  // for the aspect ratio of OSG's home position
-    /// Refuse textures larger than this many texels (memory budget).
-    size_t maxTextureTexels = size_t(16384) * 16384;
-};
-
-/// Extracts `root` (kept alive by the result). Throws specula::Error, naming
-/// `sourceFile` and the node path, for input the tracer cannot render
-/// faithfully: non-finite vertices, indices past the vertex array, a scene
-/// with no triangles. Recoverable oddities go to `warnings`.
+/// Extracts `root`. Throws specula::Error, naming `sourceFile` and the node
+/// path, for input the tracer cannot render faithfully: non-finite vertices,
+/// indices past the vertex array, a scene with no triangles. Recoverable
+/// oddities go to `warnings`. When `graph` is given it receives the root and
+/// each drawable's OSG object and node path (it keeps `root` alive; the
+/// RenderScene does not refer to the graph).
 RenderScene extractScene(osg::Node* root, const std::string& sourceFile, const ExtractOptions& options,
-                         std::vector<std::string>& warnings);
+                         std::vector<std::string>& warnings, SceneGraphBinding* graph = nullptr);
 
 /// Whether a LightSource follows its node path (RELATIVE_RF), read without
 /// OSG's enum-typed getter: a corrupt .ive can store a value outside the

@@ -9,11 +9,13 @@
 
 namespace specula {
 
-std::string nodePathString(const osg::NodePath& path) {
+std::string nodePathString(const osg::NodePath& path, std::vector<uint32_t>* nameEnds) {
     std::string s;
-    for (const osg::Node* n : path) {
-        if (!s.empty()) s += '/';
+    for (size_t i = 0; i < path.size(); ++i) {
+        const osg::Node* n = path[i];
+        if (i > 0) s += '/';
         s += n->getName().empty() ? std::string("[") + n->className() + "]" : n->getName();
+        if (nameEnds) nameEnds->push_back(uint32_t(s.size()));
     }
     return s;
 }

@@ -4,16 +4,19 @@
 /// checks the graph it read) and extraction (which checks again and names
 /// nodes in its warnings), so neither includes the other.
 #include <cstddef>
+#include <cstdint>
 #include <osg/Image>
 #include <osg/Node>
 #include <osg/StateSet>
 #include <osg/Texture>
 #include <string>
+#include <vector>
 
 namespace specula {
 
-/// "root/room/floor[Geometry]": names along the path, class names where unnamed.
-std::string nodePathString(const osg::NodePath& path);
+/// "root/room/floor[Geometry]": names along the path, class names where
+/// unnamed. `nameEnds`, when given, receives where each name ends.
+std::string nodePathString(const osg::NodePath& path, std::vector<uint32_t>* nameEnds = nullptr);
 
 /// Calls `fn` with each texture image pointer of `ss` (every unit, every
 /// texture, every image slot), as OSG stores it: possibly of another type

@@ -2,13 +2,13 @@
 /// The render scene: what extraction (core/scene/extract.h) makes of an OSG graph,
 /// flattened for the tracer. World-space triangles with per-vertex attributes,
 /// one material per triangle, lights in world space, the camera, the
-/// background, and the way back from every triangle to the OSG drawable,
-/// node path and primitive it came from (for the inspector and the GUI).
+/// background, and for every triangle the drawable (by index and node path
+/// name) and primitive it came from. Plain data: no OSG type, so the tracer
+/// and its headers compile without OSG. The OSG objects those indices stand
+/// for (drawables, node paths, the root) live beside it in a
+/// SceneGraphBinding (core/scene/scene_graph_map.h).
 #include <array>
 #include <cstdint>
-#include <osg/Drawable>
-#include <osg/Node>
-#include <osg/ref_ptr>
 #include <string>
 #include <vector>
 
@@ -78,13 +78,24 @@ struct CameraDef {
     float fovyDeg = 30;
 };
 
-/// One osg::Drawable as extracted: the way back from render triangles to OSG.
+/// One osg::Drawable as extracted (its OSG object and node path: the
+/// SceneGraphBinding entry of the same index).
 struct DrawableRecord {
-    osg::ref_ptr<osg::Drawable> drawable;
-    osg::NodePath nodePath;  // root .. drawable (raw pointers; the scene holds the root)
     std::string pathString;  // "root/room/floor[Geometry]"
+    /// End of each node's name in pathString, root first (names may hold '/').
+    std::vector<uint32_t> nameEnds;
     uint32_t firstTriangle = 0, triangleCount = 0;
     uint32_t material = 0;
+    /// The node names along the path, root first ("[Class]" where unnamed).
+    std::vector<std::string> pathNames() const {
+        std::vector<std::string> names;
+        uint32_t start = 0;
+        for (uint32_t end : nameEnds) {
+            names.push_back(pathString.substr(start, end - start));
+            start = end + 1;  // past the '/'
+        }
+        return names;
+    }
 };
 
 /// Where one render triangle came from.
@@ -102,7 +113,6 @@ struct SceneFeatures {
 };
 
 struct RenderScene {
-    osg::ref_ptr<osg::Node> root;
     std::string sourceFile;
 
     // Per-vertex attributes, all the same length.

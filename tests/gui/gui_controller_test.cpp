@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "app/gui/scene_edits.h"
+#include "core/scene/extract.h"
 #include "core/scene/loader.h"
 #include "tests/gui/gui_test_util.h"
 #include "tests/test_util.h"

@@ -74,8 +74,9 @@ TEST(GuiPanels, DrawWithSceneSelectionAndHistory) {
     drawAll(ui, app, cmd, 5);
 
     // A selected drawable (the material panel's full form), a light, a picked pixel.
-    for (const DrawableRecord& d : app.scene->drawables)
-        if (d.pathString.find("Mirror") != std::string::npos) app.selection.set(d.nodePath);
+    for (size_t i = 0; i < app.scene->drawables.size(); ++i)
+        if (app.scene->drawables[i].pathString.find("Mirror") != std::string::npos)
+            app.selection.set(app.graph->drawables[i].nodePath);
     ASSERT_FALSE(app.selection.empty());
     app.revealSelection = true;
     s.pickPixel(48, 27);
@@ -158,8 +159,10 @@ TEST(GuiPanels, SceneTreeShowsTriangleCounts) {
     auto it = app.subtreeTriangles.find(app.doc->root.get());
     ASSERT_NE(it, app.subtreeTriangles.end());
     EXPECT_EQ(it->second, app.scene->triangleCount());
-    for (const DrawableRecord& d : app.scene->drawables)
-        EXPECT_EQ(app.subtreeTriangles.at(d.drawable.get()), d.triangleCount) << d.pathString;
+    for (size_t i = 0; i < app.scene->drawables.size(); ++i)
+        EXPECT_EQ(app.subtreeTriangles.at(app.graph->drawables[i].drawable.get()),
+                  app.scene->drawables[i].triangleCount)
+            << app.scene->drawables[i].pathString;
 }
 
 }  // namespace

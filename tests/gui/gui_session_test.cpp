@@ -18,6 +18,7 @@ namespace {
 
 using test::drawableNamed;
 using test::lightNumber;
+using test::linkOf;
 
 RenderSettings small() {
     RenderSettings s;
@@ -77,7 +78,7 @@ TEST(GuiSession, MaterialEditKeepsTheBvh) {
     AppState& app = s.state();
     const DrawableRecord* d = drawableNamed(app, "ShinySphere");
     ASSERT_NE(d, nullptr);
-    osg::Material* m = effectiveMaterial(d->nodePath).material;
+    osg::Material* m = effectiveMaterial(linkOf(app, d).nodePath).material;
     ASSERT_NE(m, nullptr);
     m->setDiffuse(osg::Material::FRONT_AND_BACK, {0.1f, 0.9f, 0.1f, 1});
     s.sceneEdited(EditScope::Shading);
@@ -97,7 +98,7 @@ TEST(GuiSession, CastShadowEditRebuildsTheBvh) {
     AppState& app = s.state();
     const DrawableRecord* d = drawableNamed(app, "ShinySphere");
     ASSERT_NE(d, nullptr);
-    setPhotorealismValue(*d->drawable, "castShadow", "0");
+    setPhotorealismValue(*linkOf(app, d).drawable, "castShadow", "0");
     s.sceneEdited(EditScope::Shading);
     ASSERT_TRUE(s.waitForRender(60));
     EXPECT_EQ(s.controller().buildCount(), 2u);
@@ -286,7 +287,7 @@ TEST(GuiSession, PhotorealismKeysEditTheMirror) {
     AppState& app = s.state();
     const DrawableRecord* d = drawableNamed(app, "ShinySphere");
     ASSERT_NE(d, nullptr);
-    osg::ref_ptr<osg::Drawable> sphere = d->drawable;
+    osg::ref_ptr<osg::Drawable> sphere = linkOf(app, d).drawable;
     EXPECT_FALSE(app.scene->materials[d->material].isMirror());
     setPhotorealismValue(*sphere, "reflectiveColor", "0.5 0.25 1");
     s.sceneEdited(EditScope::Shading);
@@ -388,8 +389,7 @@ TEST(GuiSession, PickedPixelIsInspectedAndStaysPinnedAcrossEdits) {
     EXPECT_EQ(app.inspectedBefore, nullptr);
     if (app.picked->triangle >= 0) {
         EXPECT_FALSE(app.selection.empty());
-        const DrawableRecord& d =
-            app.scene->drawables[app.scene->triangleSource[size_t(app.picked->triangle)].drawable];
+        const DrawableLink& d = app.graph->forTriangle(*app.scene, uint32_t(app.picked->triangle));
         EXPECT_EQ(app.selection.node(), d.nodePath.back());
     }
     // An edit: re-traced after the render, the previous tree kept for comparison.

@@ -151,4 +151,8 @@ const DrawableRecord* drawableNamed(const AppState& app, const std::string& part
     return nullptr;
 }
 
+const DrawableLink& linkOf(const AppState& app, const DrawableRecord* d) {
+    return app.graph->drawables.at(size_t(d - app.scene->drawables.data()));
+}
+
 }  // namespace specula::gui::test

@@ -69,5 +69,7 @@ std::string tempDir(const std::string& tag);
 osg::Light* lightNumber(AppState& app, int n);
 /// The first drawable whose node path contains `part`, or null.
 const DrawableRecord* drawableNamed(const AppState& app, const std::string& part);
+/// The OSG drawable and node path of `d`, a drawable of app.scene.
+const DrawableLink& linkOf(const AppState& app, const DrawableRecord* d);
 
 }  // namespace specula::gui::test

@@ -16,6 +16,7 @@ namespace {
 
 using test::drawableNamed;
 using test::lightNumber;
+using test::linkOf;
 
 RenderSettings small() {
     RenderSettings s;
@@ -57,8 +58,8 @@ TEST(GuiUndo, EveryKindOfEditIsUndoneAndRedoneToTheSameImage) {
          [](Session& s, Commands& cmd) {
              const DrawableRecord* d = drawableNamed(s.state(), "ShinySphere");
              ASSERT_NE(d, nullptr);
-             osg::Material* m = effectiveMaterial(d->nodePath).material;
-             if (!m) m = addMaterial(d->nodePath);
+             osg::Material* m = effectiveMaterial(linkOf(s.state(), d).nodePath).material;
+             if (!m) m = addMaterial(linkOf(s.state(), d).nodePath);
              m->setDiffuse(osg::Material::FRONT_AND_BACK, {0.1f, 0.9f, 0.3f, 1});
              cmd.sceneEdited(EditScope::Shading, "material");
          }},
@@ -66,7 +67,7 @@ TEST(GuiUndo, EveryKindOfEditIsUndoneAndRedoneToTheSameImage) {
          [](Session& s, Commands& cmd) {
              const DrawableRecord* d = drawableNamed(s.state(), "ShinySphere");
              ASSERT_NE(d, nullptr);
-             setPhotorealismValue(*d->nodePath.back(), "reflectiveColor", "0.2 0.9 0.2");
+             setPhotorealismValue(*linkOf(s.state(), d).nodePath.back(), "reflectiveColor", "0.2 0.9 0.2");
              cmd.sceneEdited(EditScope::Shading, "Photorealism");
          }},
         {"transform", false,

@@ -110,9 +110,9 @@ TEST(GuiView, APickKeepsTheSelectionUnlessAsked) {
     Session s(small());
     test::loadAndRender(s, test::defaultScene());
     AppState& app = s.state();
-    const DrawableRecord* mirror = nullptr;
-    for (const DrawableRecord& d : app.scene->drawables)
-        if (d.pathString.find("Mirror") != std::string::npos) mirror = &d;
+    const DrawableLink* mirror = nullptr;
+    for (size_t i = 0; i < app.scene->drawables.size(); ++i)
+        if (app.scene->drawables[i].pathString.find("Mirror") != std::string::npos) mirror = &app.graph->drawables[i];
     ASSERT_NE(mirror, nullptr);
     // The pixel at the image centre hits something that is not the mirror.
     int x = -1, y = -1;

@@ -11,6 +11,7 @@
 
 #include "app/gui/gl_viewport.h"
 #include "core/render/tracer.h"
+#include "core/scene/extract.h"
 #include "core/scene/loader.h"
 #include "tests/gui/gui_test_util.h"
 #include "tests/test_util.h"

@@ -70,11 +70,9 @@ TEST(GuiViews, SelectionIsHighlightedInTheGlView) {
     Image before;
     ASSERT_TRUE(wb.glView().readColor(before));
     wb.glView().dirtyOsgState();
-    const DrawableRecord* sphere = nullptr;
-    for (const DrawableRecord& d : app.scene->drawables)
-        if (d.pathString.find("ShinySphere") != std::string::npos) sphere = &d;
+    const DrawableRecord* sphere = test::drawableNamed(app, "ShinySphere");
     ASSERT_NE(sphere, nullptr);
-    app.selection.set(sphere->nodePath);
+    app.selection.set(test::linkOf(app, sphere).nodePath);
     for (int i = 0; i < 2; ++i) wb.frame();
     Image selected;
     ASSERT_TRUE(wb.glView().readColor(selected));

@@ -1,0 +1,18 @@
+#pragma once
+/// What extraction (core/scene/extract.h) is asked for, as plain data so the
+/// renderer's header can name it without OSG.
+#include <cstddef>
+
+#include "core/base/options.h"
+
+namespace specula {
+
+struct ExtractOptions {
+    bool headlight = true;
+    CameraOverride camera;
+    int width = 510, height = 302;  // for the aspect ratio of OSG's home position
+    /// Refuse textures larger than this many texels (memory budget).
+    size_t maxTextureTexels = size_t(16384) * 16384;
+};
+
+}  // namespace specula
