@@ -23,6 +23,12 @@ add_library(specula_scene STATIC
   scene/home_camera.cpp
   scene/load_policy.cpp
   scene/loader.cpp
+  scene/loader_isolated.cpp
+  scene/loader_messages.cpp
+  scene/loader_read.cpp
+  scene/loader_server.cpp
+  scene/loader_transfer.cpp
+  scene/loader_worker.cpp
   scene/photorealism.cpp
   scene/sandbox.cpp)
 target_link_libraries(specula_scene PUBLIC specula_texture PRIVATE PkgConfig::OIIO PkgConfig::SECCOMP)

@@ -8,11 +8,12 @@
 /// memory limit and a wall-clock timeout. The child is this program
 /// re-executed in loader mode (fork, then exec at once, so none of this
 /// process's threads, locks or allocator state is copied into it; see
-/// loader.cpp). It reads the file with osgDB,
+/// loader_server.cpp). It reads the file with osgDB,
 /// checks the texture images against the budget, and sends the graph back as
 /// .osgb with the image data embedded; the parent reads that well-formed
 /// stream. A crash, hang, abort or out-of-memory in the child becomes a
-/// specula::Error naming the file and what happened.
+/// specula::Error naming the file and what happened. The loader's files, one
+/// a role, are listed in core/scene/loader_parts.h.
 ///
 /// Environment overrides (read by defaultLoadOptions): SPECULA_LOAD_IN_PROCESS=1
 /// (no child: for debuggers), SPECULA_LOAD_TIMEOUT (seconds),
