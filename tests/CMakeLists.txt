@@ -39,3 +39,13 @@ set_tests_properties(Layers.UpwardIncludeIsRefused PROPERTIES
 
 # scripts/mutants.sh's list of mutants names exactly the SPECULA_MUTANT hooks in the sources.
 add_test(NAME Mutants.ListMatchesTheHooks COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/mutants.sh --check-list)
+# ... and refuses OSG in a header the tracer compiles against, directly or
+# through a project header that may include OSG.
+add_test(NAME Layers.OsgInATracerHeaderIsRefused
+  COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/layers/osg -P ${CMAKE_SOURCE_DIR}/cmake/check_layers.cmake)
+set_tests_properties(Layers.OsgInATracerHeaderIsRefused PROPERTIES
+  PASS_REGULAR_EXPRESSION "core/render/tracer.h: #include <osg/Node>: a header the tracer compiles against includes no OSG header")
+add_test(NAME Layers.OsgThroughAnIncludeIsRefused
+  COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/layers/osg-through -P ${CMAKE_SOURCE_DIR}/cmake/check_layers.cmake)
+set_tests_properties(Layers.OsgThroughAnIncludeIsRefused PROPERTIES
+  PASS_REGULAR_EXPRESSION "core/render/renderer.h: #include \"core/scene/extract.h\": a header the tracer compiles against includes only OSG-free headers")

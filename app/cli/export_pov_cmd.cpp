@@ -8,6 +8,7 @@
 #include "app/cli/progress.h"
 #include "core/base/error.h"
 #include "core/render/renderer.h"
+#include "core/scene/extract.h"
 #include "core/scene/loader.h"
 #include "eval/povray_export.h"
 
