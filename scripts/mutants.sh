@@ -33,6 +33,16 @@ MUTANTS=(
   embree-uv-swapped           # Embree's hit barycentrics mapped u <-> v
   osg-uv-swapped              # the OSG accelerators' hit barycentrics mapped u <-> v
   inspect-noncaster-blocks    # the inspector's shadow diagnosis stops at castShadow 0 surfaces
+  inspect-diffuse-untransmitted  # the inspector's diffuse term without the glass shadow's tint
+  cull-threshold-ignores-spot # the approximate culling threshold leaves out the spot factor
+  twosided-normal-unflipped   # two-sided lighting shades a back face with the unflipped normal
+  shadow-glass-untinted       # tinted glass shadows let the light through untinted
+  separate-specular-ignored   # GL_SEPARATE_SPECULAR_COLOR treated as a single colour
+  aniso-taps-uncentred        # the anisotropic taps shifted half a step along the major axis
+  texenv-blend-intensity-alpha  # BLEND on INTENSITY textures takes the modulated alpha
+  nearest-no-edge-rule        # NEAREST without GL's i = N-1 at s = 1 exactly
+  mip-nearest-level-up        # NEAREST_MIPMAP picks the next coarser level
+  osg-prim-neighbour          # the OSG accelerators map a primitive to its neighbouring triangle
 )
 
 # The subset: the engine's unit and image tests that run in about a minute on two cores

@@ -190,30 +190,25 @@ const LightRecord* findBlocked(const RayNode& n) {
 
 class InspectScene : public ::testing::TestWithParam<std::string> {};
 
-}  // namespace
-
-// Every pixel of a small render: the inspector's colour is the render's
-// (same bytes; in fact the same floats) and its terms add up to it.
-TEST_P(InspectScene, ColourEqualsRenderAndTermsAddUp) {
-    useModelsFilePath();
-    if (!test::traceable(loadSceneFile(GetParam()).get(), GetParam()))
-        GTEST_SKIP() << GetParam() << " holds no triangles to trace (the refusal names it)";
-    RenderSettings s = smallSettings(40, 24);
-    PreparedScene ps = prepareSceneFile(GetParam(), s);
+// Every pixel of a small render of `path` with `s`: the inspector's colour is the render's
+// (same bytes; in fact the same floats) and its terms add up to it. Returns how many light
+// terms came through tinted glass (a transmission strictly between 0 and 1).
+int checkEveryPixel(const std::string& path, const RenderSettings& s) {
+    PreparedScene ps = prepareSceneFile(path, s);
     ThreadPool pool(s.threads);
     RenderOutcome r = renderPrepared(ps, s, pool);
     std::vector<uint8_t> bytes = toRGB8(r.image);
-    int hits = 0;
+    int hits = 0, tinted = 0;
     for (int y = 0; y < s.height; ++y)
         for (int x = 0; x < s.width; ++x) {
             RayTree tree = inspectPixel(ps.scene, *ps.accel, s, x, y);
-            const std::string where = GetParam() + " pixel " + std::to_string(x) + "," + std::to_string(y);
+            const std::string where = path + " pixel " + std::to_string(x) + "," + std::to_string(y);
             size_t k = (size_t(y) * size_t(s.width) + size_t(x)) * 3;
-            ASSERT_EQ(int(toByte(tree.color.x)), int(bytes[k + 0])) << where;
-            ASSERT_EQ(int(toByte(tree.color.y)), int(bytes[k + 1])) << where;
-            ASSERT_EQ(int(toByte(tree.color.z)), int(bytes[k + 2])) << where;
-            ASSERT_EQ(tree.color, r.image.at(x, y)) << where << ": same code path, same floats";
-            ASSERT_EQ(tree.roots.size(), size_t(s.spp));
+            EXPECT_EQ(int(toByte(tree.color.x)), int(bytes[k + 0])) << where;
+            EXPECT_EQ(int(toByte(tree.color.y)), int(bytes[k + 1])) << where;
+            EXPECT_EQ(int(toByte(tree.color.z)), int(bytes[k + 2])) << where;
+            EXPECT_EQ(tree.color, r.image.at(x, y)) << where << ": same code path, same floats";
+            EXPECT_EQ(tree.roots.size(), size_t(s.spp));
             Vec3 sum(0.f);
             for (int root : tree.roots) {
                 const RayNode& n = tree.nodes[size_t(root)];
@@ -221,10 +216,37 @@ TEST_P(InspectScene, ColourEqualsRenderAndTermsAddUp) {
                 checkTerms(tree, n, ps.scene.lights.size(), where);
                 hits += n.hit.has_value();
             }
+            for (const RayNode& n : tree.nodes)
+                for (const LightRecord& l : n.lights) {
+                    const float t = maxComponent(l.term.transmission);
+                    tinted += l.term.shadow == LightTerm::Shadow::Lit && t > 0.f && t < 1.f;
+                }
             expectNear3(tree.color, sum, 1e-5f, where + ": pixel = weighted samples");
-            if (::testing::Test::HasFailure()) return;
+            if (::testing::Test::HasFailure()) return tinted;
         }
-    EXPECT_GT(hits, 0) << "no pixel of " << GetParam() << " hit anything: the test would prove nothing";
+    EXPECT_GT(hits, 0) << "no pixel of " << path << " hit anything: the test would prove nothing";
+    return tinted;
+}
+
+}  // namespace
+
+TEST_P(InspectScene, ColourEqualsRenderAndTermsAddUp) {
+    useModelsFilePath();
+    if (!test::traceable(loadSceneFile(GetParam()).get(), GetParam()))
+        GTEST_SKIP() << GetParam() << " holds no triangles to trace (the refusal names it)";
+    checkEveryPixel(GetParam(), smallSettings(40, 24));
+}
+
+// The same with shadow rays through glass tinted: the light terms carry the tint (their
+// transmission), and they still add up to the colour.
+TEST(Inspect, TintedGlassShadowTermsAddUp) {
+    RenderSettings s = smallSettings(40, 24);
+    s.glassShadows = GlassShadows::Tinted;
+    s.depth = 3;
+    for (const char* scene : {"scenes/glass.osgt", "scenes/cornell-box.osgt"}) {
+        const int tinted = checkEveryPixel(test::sourcePath(scene), s);
+        EXPECT_GT(tinted, 0) << scene << ": no light term came through glass, the test would prove nothing";
+    }
 }
 
 // The suite above is instantiated from whatever scene files exist; this says

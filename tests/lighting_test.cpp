@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <osg/Texture2D>
 #include <sstream>
 
 #include "tests/test_util.h"
@@ -843,5 +844,60 @@ TEST(Lighting, ShininessZeroGivesFullSpecularWhereRDotVIsZeroOrNegative) {
         expectColor(got, want, c.what);
         // The reference model agrees (its pow(0, 0) is C's, also 1).
         expectColor(got, referenceColor(kZero, kUp, c.eye, m, kZero, {l}), std::string(c.what) + ", reference");
+    }
+}
+
+// GL_SEPARATE_SPECULAR_COLOR: the texture modulates the primary colour (emission, ambient,
+// diffuse) and the specular is added after it; with SINGLE_COLOR the texture modulates the
+// sum. Expected values from the formula, per GL 2.1 section 3.9 (colour sum).
+TEST(Lighting, SeparateSpecularIsAddedAfterTheTexture) {
+    RefSide m;
+    m.ambient = {0.2, 0.2, 0.2};
+    m.diffuse = {0.7, 0.6, 0.5};
+    m.specular = {0.6, 0.6, 0.6};
+    m.shininess = 8;
+    RefLight l;
+    l.position = {0.5, 0, 2, 1};
+    l.diffuse = {0.8, 0.8, 0.8};
+    l.specular = {0.9, 0.9, 0.9};
+    const osg::Vec3d ga(0.1, 0.1, 0.1), eye(-0.5, 0, 2), p(0, 0, 0);
+    const osg::Vec3d texel(0.25, 0.5, 0.75);
+    // The two parts apart: primary without the specular, specular alone.
+    RefSide primaryOnly = m, specularOnly;
+    primaryOnly.specular = {0, 0, 0};
+    specularOnly.specular = m.specular;
+    specularOnly.shininess = m.shininess;
+    const osg::Vec3d primary = referenceColor(p, kUp, eye, primaryOnly, ga, {l});
+    const osg::Vec3d specular = referenceColor(p, kUp, eye, specularOnly, kZero, {l});
+    auto clamp = [](osg::Vec3d c) {
+        for (int i = 0; i < 3; ++i) c[i] = std::min(1.0, std::max(0.0, c[i]));
+        return c;
+    };
+    const osg::Vec3d separate = clamp(mul(primary, texel) + specular);
+    const osg::Vec3d single = mul(referenceColor(p, kUp, eye, m, ga, {l}), texel);
+    EXPECT_GT(specular.x(), 0.3) << "the highlight must be at p";
+    EXPECT_GT(maxDiff(separate, single), 0.2) << "the two colour controls must differ at p";
+
+    osg::ref_ptr<osg::Image> img = new osg::Image;
+    img->allocateImage(1, 1, 1, GL_RGB, GL_FLOAT);
+    auto* px = reinterpret_cast<float*>(img->data());
+    for (int i = 0; i < 3; ++i) px[i] = float(texel[i]);
+    img->setInternalTextureFormat(GL_RGB32F_ARB);
+    osg::ref_ptr<osg::Texture2D> tex = new osg::Texture2D(img);
+    tex->setFilter(osg::Texture::MIN_FILTER, osg::Texture::NEAREST);
+    tex->setFilter(osg::Texture::MAG_FILTER, osg::Texture::NEAREST);
+    tex->setWrap(osg::Texture::WRAP_S, osg::Texture::REPEAT);
+    tex->setWrap(osg::Texture::WRAP_T, osg::Texture::REPEAT);
+    for (bool separateSpecular : {true, false}) {
+        osg::ref_ptr<osg::LightModel> lm = test::makeLightModel(f4(ga));
+        lm->setColorControl(separateSpecular ? osg::LightModel::SEPARATE_SPECULAR_COLOR
+                                             : osg::LightModel::SINGLE_COLOR);
+        osg::Geode* geode = nullptr;
+        osg::ref_ptr<osg::Group> root = planeScene(materialOf(m), lm, &geode);
+        geode->getOrCreateStateSet()->setTextureAttributeAndModes(0, tex.get(), osg::StateAttribute::ON);
+        addLight(root, l);
+        TraceScene ts(root, settingsFor(Vec3(-0.5f, 0, 2)));
+        expectColor(ts.towards(Vec3(0, 0, 0)), separateSpecular ? separate : single,
+                    separateSpecular ? "separate specular" : "single colour");
     }
 }

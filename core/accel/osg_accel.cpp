@@ -310,7 +310,9 @@ public:
         if (p + 1 < g.primFirst.size())
             forEachRecord([&](const Instance& rec) {
                 for (uint32_t k = g.primFirst[p]; k < g.primFirst[p + 1]; ++k)
-                    consider(rec.firstTriangle + g.primOrdinals[k]);
+                    consider(rec.firstTriangle + (SPECULA_MUTANT("osg-prim-neighbour")
+                                                      ? std::min<uint32_t>(g.primOrdinals[k] + 1, g.triangleCount - 1)
+                                                      : g.primOrdinals[k]));
             });
         if (bestTri == Hit::kNone) {
             // The table does not know this primitive: search the drawable.

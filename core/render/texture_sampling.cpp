@@ -137,7 +137,7 @@ Vec4 sampleTexture(const RenderScene& scene, const SurfaceHit& sh, float coneWid
     if (n == 1) return tex.sample(sh.uv, out.lod, Filter::Linear, MipFilter::Linear, &out.level);
     Vec4 sum{0, 0, 0, 0};
     for (int k = 0; k < n; ++k) {
-        const float f = (float(k) + 0.5f) / float(n) - 0.5f;
+        const float f = (float(k) + (SPECULA_MUTANT("aniso-taps-uncentred") ? 0.f : 0.5f)) / float(n) - 0.5f;
         const Vec2 uv{sh.uv.x + el.majorUv.x * f, sh.uv.y + el.majorUv.y * f};
         int level = 0;
         sum = sum + tex.sample(uv, out.lod, Filter::Linear, MipFilter::Linear, &level);
@@ -173,7 +173,7 @@ Vec4 applyTexEnv(TexEnvMode mode, BaseFormat base, Vec4 cf, Vec4 ct, Vec4 cc) {
         case TexEnvMode::Blend:
             if (hasColor) cv = f * (Vec3(1.f) - t) + c * t;
             if (base == BaseFormat::Intensity)
-                av = af * (1.f - at) + ac * at;
+                av = SPECULA_MUTANT("texenv-blend-intensity-alpha") ? af * at : af * (1.f - at) + ac * at;
             else if (hasAlpha)
                 av = af * at;
             break;

@@ -155,7 +155,7 @@ Vec3 Tracer::shadowTransmission(const Ray& shadow, RayCounts& counts) const {
         if (!m_accel.intersect(r, h)) return t;
         const Material& m = m_scene.materials[m_scene.triangleMaterial[h.prim]];
         if (m.refractiveIndex > 0.f)
-            t = t * m.transmissive;
+            t = t * (SPECULA_MUTANT("shadow-glass-untinted") ? Vec3(1.f) : m.transmissive);
         else if (m.castShadow)
             return Vec3(0.f);
         if (maxComponent(t) <= 0.f) return t;
@@ -318,7 +318,8 @@ void Tracer::shadeLight(const SurfaceHit& sh, const MaterialSide& side, Vec3 n, 
     // stay below the threshold is dropped, shadow ray and all.
     if (m_settings.cullThreshold > 0.f) {
         Vec4 most = light.diffuse * side.diffuse + light.specular * side.specular;
-        if (k * std::fmax(most.x, std::fmax(most.y, most.z)) < m_settings.cullThreshold) {
+        if ((SPECULA_MUTANT("cull-threshold-ignores-spot") ? g.att : k) * std::fmax(most.x, std::fmax(most.y, most.z)) <
+            m_settings.cullThreshold) {
             ++counts.culledThreshold;
             return;
         }
@@ -336,7 +337,8 @@ void Tracer::shadeLight(const SurfaceHit& sh, const MaterialSide& side, Vec3 n, 
     lt.shadow = LightTerm::Shadow::Lit;
     Vec4 tr4{tr.x, tr.y, tr.z, 1.f};
     const Vec4 diffuse = (light.diffuse * side.diffuse) * tr4 * (k * ndotl);
-    lt.diffuse = diffuse;
+    lt.diffuse =
+        SPECULA_MUTANT("inspect-diffuse-untransmitted") ? (light.diffuse * side.diffuse) * (k * ndotl) : diffuse;
     sum = sum + diffuse;
     float s = specularFactor(m_settings.specular, n, l, v, ndotl, side.shininess);
     lt.specularFactor = s;
@@ -359,7 +361,7 @@ Vec3 Tracer::shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth,
         // normal as given, exactly as GL does.
         bool back = mat.twoSided && !sh.frontFace;
         MaterialSide side = applyColorMode(back ? mat.back : mat.front, mat.colorMode, sh.color);
-        Vec3 n = back ? -sh.n : sh.n;
+        Vec3 n = back && !SPECULA_MUTANT("twosided-normal-unflipped") ? -sh.n : sh.n;
         Vec3 ng = sh.ng;
         Vec3 v = normalize(-viewDir);
         Vec4 sum = side.emission + mat.globalAmbient * side.ambient;
@@ -373,7 +375,7 @@ Vec3 Tracer::shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth,
         for (size_t li = 0; li < m_scene.lights.size(); ++li)
             shadeLight<kRecord>(sh, side, n, v, origins, li, sum, spec, counts, rec, recId);
         sum.w = side.diffuse.w;
-        if (mat.separateSpecular) {
+        if (mat.separateSpecular && !SPECULA_MUTANT("separate-specular-ignored")) {
             primary = sum;
             secondary = spec;
         } else {

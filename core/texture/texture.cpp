@@ -65,7 +65,7 @@ Vec4 fetch(const Texture& tex, const TextureLevel& lv, int x, int y) {
 
 /// GL 2.1 eq. 3.23 for NEAREST: i = floor(u), except i = N-1 at s = 1 exactly.
 int nearestIndex(float s, float u, int size, Wrap wrap) {
-    if (s == 1.f && wrap != Wrap::Repeat) return size - 1;
+    if (s == 1.f && wrap != Wrap::Repeat && !SPECULA_MUTANT("nearest-no-edge-rule")) return size - 1;
     return int(std::floor(u));
 }
 
@@ -107,7 +107,7 @@ Vec4 Texture::sample(Vec2 uv, float lambda, Filter minWithin, MipFilter mip, int
     const int q = levelCount() - 1;
     if (mip == MipFilter::None || q == 0) return sampleLevel(0, uv, minWithin);
     if (mip == MipFilter::Nearest) {
-        int d = lambda <= 0.5f ? 0 : int(std::ceil(lambda + 0.5f)) - 1;
+        int d = lambda <= 0.5f ? 0 : int(std::ceil(lambda + 0.5f)) - (SPECULA_MUTANT("mip-nearest-level-up") ? 0 : 1);
         d = std::min(d, q);
         if (levelOut) *levelOut = d;
         return sampleLevel(d, uv, minWithin);
