@@ -49,8 +49,8 @@ float absCos(const TriangleTexels& m, Vec3 rayDir) {
 /// The ray-cone lambda of the header comment.
 float isotropicLambda(const TriangleTexels& m, float coneWidth, Vec3 rayDir) {
     if (!(m.worldArea2 > 0.f)) return 0.f;  // a degenerate triangle cannot be hit; be safe
-    return std::log2(coneWidth / absCos(m, rayDir) * std::sqrt(m.texelArea2 / m.worldArea2)) +
-           (SPECULA_MUTANT("mip-lambda-plus-one") ? 1.f : 0.f);
+    const float lambda = std::log2(coneWidth / absCos(m, rayDir) * std::sqrt(m.texelArea2 / m.worldArea2));
+    return SPECULA_MUTANT("mip-lambda-plus-one") ? lambda + 1.f : lambda;
 }
 
 /// The footprint ellipse in texel space.

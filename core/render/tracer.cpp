@@ -478,9 +478,9 @@ Vec3 Tracer::traceDielectric(const Ray& ray, const SurfaceHit& sh, const RayCone
     Vec3 result(0.f);
     RayCone childCone{coneWidth, cone.spread};
     Vec3 t;
-    const float eta = SPECULA_MUTANT("refract-eta-inverted") ? n2 / n1 : n1 / n2;
-    bool refracts = fr < 1.f && refractDirection(d, n, eta, t);
-    if (refracts && dot(t, ngIn) >= 0.f) refracts = refractDirection(d, ngIn, eta, t);
+    bool refracts = fr < 1.f && refractDirection(d, n, SPECULA_MUTANT("refract-eta-inverted") ? n2 / n1 : n1 / n2, t);
+    if (refracts && dot(t, ngIn) >= 0.f)
+        refracts = refractDirection(d, ngIn, SPECULA_MUTANT("refract-eta-inverted") ? n2 / n1 : n1 / n2, t);
     if (refracts) {
         Vec3 w = mat.transmissive * (1.f - fr);
         if (maxComponent(w) > 0.f) {
