@@ -1,8 +1,9 @@
 #pragma once
 /// What the workbench does with a path chosen in its file dialog: open a
 /// scene, save it under a new name, save the image shown, export the
-/// benchmark table or the job log. Every write goes through the engine's
-/// atomic writers (temporary file in the same folder, then rename), so a
+/// benchmark table or the job log. Every write goes to a temporary file in
+/// the same folder, checked, then renamed over the target (the engine's
+/// writeImage / writeTextFileAtomic, saveSceneAtomic for the scene), so a
 /// failed write leaves no partial file and keeps an existing one intact.
 #include <string>
 

@@ -1,5 +1,7 @@
 #include "app/gui/scene_edits.h"
 
+#include <unistd.h>
+
 #include <cstdio>
 #include <osg/Geometry>
 #include <osg/Group>
@@ -9,12 +11,9 @@
 #include <osg/UserDataContainer>
 #include <osg/ValueObject>
 #include <osgDB/FileNameUtils>
-#include <osgDB/Options>
-#include <osgDB/Registry>
-#include <sstream>
+#include <osgDB/WriteFile>
 
 #include "core/base/error.h"
-#include "core/base/image.h"
 #include "core/scene/extract.h"
 #include "core/scene/loader.h"
 
@@ -228,25 +227,25 @@ void saveSceneAtomic(osg::Node* root, const std::string& path) {
     if (!root) throw Error(path + ": nothing to save (no scene loaded)");
     if (osgDB::getLowerCaseFileExtension(path) != "osgt")
         throw Error(path + ": the workbench saves scenes as .osgt (other writers lose data)");
-    // osgDB's file writer does not check its stream: on a full disk it reports
-    // success for a truncated file. So the scene is written into memory and the
-    // bytes go through the engine's checked atomic writer (temporary, then rename).
-    std::ostringstream text;
-    bool written = false;
+    std::string dir = osgDB::getFilePath(path);
+    std::string tmp = (dir.empty() ? std::string() : dir + "/") + "." + osgDB::getSimpleFileName(path) + ".tmp" +
+                      std::to_string(getpid()) + ".osgt";
+    bool written;
     {
         KdTreesRemoved noKdTrees(root);
-        std::lock_guard<std::recursive_mutex> osgDb(osgDbMutex());  // see core/scene/loader.h
-        osgDB::ReaderWriter* rw = osgDB::Registry::instance()->getReaderWriterForExtension("osgt");
-        if (rw) {
-            // A stream has no extension to say "text": the .osgt writer reads it from here.
-            osg::ref_ptr<osgDB::Options> opts = new osgDB::Options;
-            opts->setPluginStringData("fileType", "Ascii");
-            opts->getDatabasePathList().push_front(osgDB::getFilePath(path));  // as the file writer sets it
-            written = rw->writeNode(*root, text, opts.get()).success();
+        {
+            std::lock_guard<std::recursive_mutex> osgDb(osgDbMutex());  // see core/scene/loader.h
+            written = osgDB::writeNodeFile(*root, tmp);
         }
     }
-    if (!written || !text) throw Error(path + ": could not write the scene (osgDB's .osgt writer failed)");
-    writeTextFileAtomic(path, text.str());
+    if (!written) {
+        std::remove(tmp.c_str());
+        throw Error(path + ": could not write the scene (osgDB's .osgt writer failed; is the folder writable?)");
+    }
+    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+        std::remove(tmp.c_str());
+        throw Error(path + ": could not replace the file (rename failed)");
+    }
 }
 
 size_t countTriangles(osg::Node* node) {

@@ -13,6 +13,7 @@
 #include "app/cli/flags.h"
 #include "app/gui/layout.h"
 #include "app/gui/subtree_materials.h"
+#include "core/inspect/inspect.h"
 #include "core/scene/graph_checks.h"
 #include "panels/material_panel.h"
 #include "panels/render_settings_panel.h"
@@ -23,6 +24,40 @@ namespace {
 
 std::string glassScene() {
     return std::string(SPECULA_SOURCE_DIR) + "/scenes/glass.osgt";
+}
+
+/// Of the sampled pixels whose primary ray hits glass, the fraction whose
+/// see-through path (refraction, or total reflection) is still inside the
+/// glass when a trace at `depth` stops: checked on trees traced at that
+/// depth, not by counting bounces as the hint does.
+double cutFraction(Session& s, int depth) {
+    const AppState& app = s.state();
+    AccelSnapshot snap = s.controller().snapshot();
+    EXPECT_TRUE(snap.accel);
+    if (!snap.accel) return -1;
+    RenderSettings rs = app.live;
+    rs.depth = depth;
+    rs.spp = 1;
+    int glass = 0, cut = 0;
+    auto inGlass = [](const RayNode& n) { return n.hit && n.hit->material.refractiveIndex > 0; };
+    for (int j = 0; j < kHintRows; ++j)
+        for (int i = 0; i < kHintColumns; ++i) {
+            const int x = int((i + 0.5) * rs.width / kHintColumns), y = int((j + 0.5) * rs.height / kHintRows);
+            const RayTree t = inspectPixel(*app.scene, *snap.accel, rs, x, y);
+            const RayNode* n = &t.root();
+            if (!inGlass(*n)) continue;
+            ++glass;
+            while (n && inGlass(*n)) {
+                const RayNode* next = nullptr;
+                for (int c : n->children)
+                    if (t.nodes[size_t(c)].kind == RayKind::Refraction ||
+                        (!next && t.nodes[size_t(c)].kind == RayKind::Reflection))
+                        next = &t.nodes[size_t(c)];
+                if (!next) ++cut;
+                n = next;
+            }
+        }
+    return glass ? double(cut) / glass : 0.0;
 }
 
 void renderAtDepth(Session& s, int depth) {
@@ -63,6 +98,11 @@ TEST(GuiDepthHint, GlassCutByTheDepthLimitIsNamedWithTheDepthThatShowsIt) {
         ASSERT_TRUE(app.depthHint) << "depth " << suggested - 1 << " already shows the glass";
         EXPECT_EQ(app.depthHint->suggested, suggested);
     }
+    // Checked on the traces themselves: at the suggested depth at most 10 %
+    // of the sampled glass pixels stop inside the glass, one less cuts more.
+    EXPECT_LE(cutFraction(s, suggested), 0.1);
+    EXPECT_GT(cutFraction(s, suggested - 1), 0.1);
+    EXPECT_NE(h1.glass.find("rism"), std::string::npos) << "the glass named is not the prism: " << h1.glass;
     // At the depth it suggests, the hint goes: that depth shows what lies behind the glass.
     renderAtDepth(s, suggested);
     EXPECT_FALSE(app.depthHint) << app.depthHint->text();

@@ -190,32 +190,37 @@ TEST(GuiFiles, SaveSceneAsIsCheckedAndAtomic) {
     test::loadAndRender(s, test::defaultScene());
     const Image before = s.state().result;
     const std::string dir = fs::canonical(test::tempDir("dialog-scene")).string();
+    const std::string first = dir + "/first.osgt";
+    ASSERT_EQ(runFileAction(s, FileAction::SaveSceneAs, first), "");
+    EXPECT_EQ(s.state().doc->path, first);
+    const auto size = fs::file_size(first);
+    // What was saved renders the same image.
+    {
+        Session again(rs);
+        test::loadAndRender(again, first);
+        std::string why;
+        EXPECT_TRUE(test::sameImage(again.state().result, before, &why)) << why;
+    }
+    // A disk that fills one byte before the end: only the last write fails
+    // (the flush at the end of the stream).
     const std::string path = dir + "/edited.osgt";
     const std::string sentinel = "the old scene";
     writeText(path, sentinel);
-    // osgDB's own file writer reports success for a truncated file on a full
-    // disk; the workbench's save must not.
     const int code = specula::test::inChild([&] {
         signal(SIGXFSZ, SIG_IGN);
         struct rlimit cap {};
         getrlimit(RLIMIT_FSIZE, &cap);
-        cap.rlim_cur = 4096;
+        cap.rlim_cur = rlim_t(size - 1);
         setrlimit(RLIMIT_FSIZE, &cap);
         const std::string error = runFileAction(s, FileAction::SaveSceneAs, path);
         if (error.empty() || error.find(path) == std::string::npos) return 2;
         if (readText(path) != sentinel) return 3;
         size_t entries = 0;
         for (const auto& e : fs::directory_iterator(dir)) entries += e.is_regular_file();
-        return entries == 1 ? 0 : 4;
+        return entries == 2 ? 0 : 4;
     });
     EXPECT_EQ(code, 0) << "2: no error naming the file, 3: old file damaged, 4: a temporary left behind";
-    ASSERT_EQ(runFileAction(s, FileAction::SaveSceneAs, path), "");
-    EXPECT_EQ(s.state().doc->path, path);
-    // What was saved renders the same image.
-    Session again(rs);
-    test::loadAndRender(again, path);
-    std::string why;
-    EXPECT_TRUE(test::sameImage(again.state().result, before, &why)) << why;
+    EXPECT_EQ(readText(path), sentinel);
 }
 
 }  // namespace
