@@ -200,7 +200,7 @@ def test_a_render_cancelled_from_another_thread_stops(specula):
     t.join(30)
     assert not t.is_alive()
     assert result.get("cancelled") == "render: cancelled", result
-    assert time.monotonic() - t_cancel < 5
+    assert time.monotonic() - t_cancel < 2  # the whole render takes ten times longer
     done, total = seen[-1]
     assert done < total  # it stopped before the end
 
@@ -226,7 +226,7 @@ except KeyboardInterrupt:
     p.send_signal(signal.SIGINT)
     out, _ = p.communicate(timeout=30)
     assert p.returncode == 7 and "interrupted" in out
-    assert time.monotonic() - t0 < 5
+    assert time.monotonic() - t0 < 2  # the whole render takes ten times longer
 
 
 BENCH_ROW_FIELDS = {"scene", "label", "settings", "stages_s", "rays", "mrays_per_s", "speedup", "runs", "quoted",
