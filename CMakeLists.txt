@@ -80,7 +80,7 @@ endif()
 file(GLOB_RECURSE SPECULA_LAYERED_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_SOURCE_DIR}/core/*.h ${CMAKE_SOURCE_DIR}/core/*.cpp ${CMAKE_SOURCE_DIR}/eval/*.h ${CMAKE_SOURCE_DIR}/eval/*.cpp
   ${CMAKE_SOURCE_DIR}/app/*.h ${CMAKE_SOURCE_DIR}/app/*.cpp ${CMAKE_SOURCE_DIR}/panels/*.h ${CMAKE_SOURCE_DIR}/panels/*.cpp
-  ${CMAKE_SOURCE_DIR}/bench/*.cpp)
+  ${CMAKE_SOURCE_DIR}/bench/*.cpp ${CMAKE_SOURCE_DIR}/python/src/*.cpp)
 add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/layers.stamp
   COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_SOURCE_DIR} -DSTAMP=${CMAKE_BINARY_DIR}/layers.stamp
           -P ${CMAKE_SOURCE_DIR}/cmake/check_layers.cmake

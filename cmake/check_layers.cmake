@@ -23,7 +23,10 @@ set(ALLOW_app/cli ${ENGINE} eval)
 set(ALLOW_app/gui ${ENGINE} eval app/cli/args.h)
 set(ALLOW_panels ${ENGINE} eval app/gui)
 set(ALLOW_bench ${ENGINE} eval)
-set(FOLDERS core/base core/texture core/scene core/accel core/render core/inspect eval app/cli app/gui panels bench)
+# The Python module is a front end beside the CLI: the engine and eval, no CLI or GUI code.
+set(ALLOW_python/src ${ENGINE} eval)
+set(FOLDERS core/base core/texture core/scene core/accel core/render core/inspect eval app/cli app/gui panels bench
+    python/src)
 
 set(errors "")
 foreach(folder IN LISTS FOLDERS)
