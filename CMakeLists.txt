@@ -48,6 +48,9 @@ if(SPECULA_BUILD_PYTHON)
     set(SPECULA_PYTHON_MODULE ON)
     # The engine's static libraries are linked into the extension module.
     set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  elseif("$ENV{SPECULA_CI}" STREQUAL "1")
+    # CI runs the Python tests: a missing prerequisite fails, as the tests' own do.
+    message(FATAL_ERROR "Python module: pybind11-dev or python3-dev not found (SPECULA_CI=1; scripts/setup.sh installs them)")
   else()
     message(STATUS "Python module: not built (pybind11-dev or python3-dev not found)")
   endif()
