@@ -48,6 +48,9 @@ if(SPECULA_BUILD_PYTHON)
     set(SPECULA_PYTHON_MODULE ON)
     # The engine's static libraries are linked into the extension module.
     set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  elseif("$ENV{SPECULA_CI}" STREQUAL "1")
+    # CI runs the Python tests: a missing prerequisite fails, as the tests' own do.
+    message(FATAL_ERROR "Python module: pybind11-dev or python3-dev not found (SPECULA_CI=1; scripts/setup.sh installs them)")
   else()
     message(STATUS "Python module: not built (pybind11-dev or python3-dev not found)")
   endif()
@@ -89,7 +92,7 @@ endif()
 file(GLOB_RECURSE SPECULA_LAYERED_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_SOURCE_DIR}/core/*.h ${CMAKE_SOURCE_DIR}/core/*.cpp ${CMAKE_SOURCE_DIR}/eval/*.h ${CMAKE_SOURCE_DIR}/eval/*.cpp
   ${CMAKE_SOURCE_DIR}/app/*.h ${CMAKE_SOURCE_DIR}/app/*.cpp ${CMAKE_SOURCE_DIR}/panels/*.h ${CMAKE_SOURCE_DIR}/panels/*.cpp
-  ${CMAKE_SOURCE_DIR}/bench/*.cpp)
+  ${CMAKE_SOURCE_DIR}/bench/*.cpp ${CMAKE_SOURCE_DIR}/python/src/*.cpp)
 add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/layers.stamp
   COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_SOURCE_DIR} -DSTAMP=${CMAKE_BINARY_DIR}/layers.stamp
           -P ${CMAKE_SOURCE_DIR}/cmake/check_layers.cmake
