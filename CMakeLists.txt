@@ -54,6 +54,7 @@ endif()
 # ---- the layer check: an include that climbs a layer fails the build ----
 file(GLOB_RECURSE SPECULA_LAYERED_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_SOURCE_DIR}/core/*.h ${CMAKE_SOURCE_DIR}/core/*.cpp ${CMAKE_SOURCE_DIR}/eval/*.h ${CMAKE_SOURCE_DIR}/eval/*.cpp
+  ${CMAKE_SOURCE_DIR}/dist/*.h ${CMAKE_SOURCE_DIR}/dist/*.cpp
   ${CMAKE_SOURCE_DIR}/app/*.h ${CMAKE_SOURCE_DIR}/app/*.cpp ${CMAKE_SOURCE_DIR}/panels/*.h ${CMAKE_SOURCE_DIR}/panels/*.cpp
   ${CMAKE_SOURCE_DIR}/bench/*.cpp)
 add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/layers.stamp
@@ -66,12 +67,13 @@ add_custom_target(specula_layers ALL DEPENDS ${CMAKE_BINARY_DIR}/layers.stamp)
 # ---- the engine (core/, one library per layer) and evaluation (eval/) ----
 add_subdirectory(core)
 add_subdirectory(eval)
+add_subdirectory(dist)
 add_dependencies(specula_base specula_layers)
 
 # ---- the CLI (and, when built, the workbench) ---------------------------
 file(GLOB SPECULA_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/app/cli/*.cpp)
 add_executable(specula ${CMAKE_SOURCE_DIR}/app/main.cpp ${SPECULA_CLI_SOURCES})
-target_link_libraries(specula PRIVATE specula_core specula_eval)
+target_link_libraries(specula PRIVATE specula_core specula_eval specula_dist)
 
 # ---- the generator of the bundled scenes --------------------------------
 add_executable(specula_make_scenes ${CMAKE_SOURCE_DIR}/scenes/generator/make_scenes.cpp)

@@ -3,6 +3,7 @@
 #include "app/cli/commands.h"
 #include "app/cli/flags.h"
 #include "core/base/error.h"
+#include "dist/comm.h"
 #ifdef SPECULA_HAVE_GUI
 #include "app/gui/gui_command.h"
 #endif
@@ -47,6 +48,7 @@ int main(int argc, char** argv) {
         if (verb == "preset") return specula::cli::presetCommand(argc, argv);
         if (verb == "sweep") return specula::cli::sweepCommand(argc, argv);
         if (verb == "bench") return specula::cli::benchCommand(argc, argv);
+        if (verb == "merge") return specula::cli::mergeCommand(argc, argv);
         if (verb == "export-pov") return specula::cli::exportPovCommand(argc, argv);
         if (verb == "help" || verb == "--help" || verb == "-h") {
             // `specula help VERB`: that verb's flags.
@@ -67,6 +69,8 @@ int main(int argc, char** argv) {
         usage(std::cerr);
         return 2;
     } catch (const specula::Error& e) {
+        // Under an MPI launcher every rank finds the same bad flag: rank 0 says it.
+        if (specula::dist::launchedWithRanks() && specula::dist::launcherRank() > 0) return 1;
         std::cerr << "specula " << verb << ": error: " << e.what() << "\n";
         return 1;
     } catch (const std::exception& e) {

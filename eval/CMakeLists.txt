@@ -9,5 +9,6 @@ add_library(specula_eval STATIC
   povray_export.cpp
   povray_run.cpp
   report.cpp
-  sweep.cpp)
+  sweep.cpp
+  sweep_rows.cpp)
 target_link_libraries(specula_eval PUBLIC specula_core PRIVATE PkgConfig::OIIO)

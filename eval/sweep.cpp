@@ -9,6 +9,7 @@
 #include "core/base/error.h"
 #include "core/render/preset.h"
 #include "eval/report.h"
+#include "eval/sweep_rows.h"
 
 namespace specula {
 
@@ -109,20 +110,7 @@ SweepResult runSweep(const SweepOptions& opt, const std::function<void(const std
     res.reference.height = opt.base.height;
     res.referenceLabel = opt.referenceLabel;
 
-    // Every combination of the axes, first axis slowest.
-    std::vector<SweepRow> rows(1);
-    rows[0].settings = opt.base;
-    for (const auto& axis : opt.axes) {
-        std::vector<SweepRow> next;
-        for (const auto& r : rows)
-            for (const auto& v : axis.values) {
-                SweepRow n = r;
-                applySettingValue(n.settings, axis.key, v);
-                n.varied.push_back({axis.key, v});
-                next.push_back(n);
-            }
-        rows.swap(next);
-    }
+    std::vector<SweepRow> rows = sweepCombinations(opt);  // every combination, first axis slowest
 
     SceneCache cache{opt.scene, opt.graph.get(), {}};
     auto checkCancel = [&] {
@@ -210,17 +198,32 @@ json sweepJson(const SweepResult& r) {
                         {"frac_over_1_255", row.error.fracOver1_255},
                         {"rays", row.rays.total()},
                         {"pareto", row.pareto}});
+        if (!row.host.empty()) {
+            rows.back()["rank"] = row.rank;
+            rows.back()["host"] = row.host;
+            rows.back()["machine"] = row.machine;
+        }
     }
     j["rows"] = rows;
     return j;
 }
 
+namespace {
+bool spread(const SweepResult& r) {
+    for (const auto& row : r.rows)
+        if (!row.host.empty()) return true;
+    return false;
+}
+}  // namespace
+
 std::string sweepMarkdown(const SweepResult& r) {
     std::ostringstream o;
+    const bool where = spread(r);  // rows run by several processes: say which
     o << "Sweep of `" << r.scene << "` at " << r.reference.width << "x" << r.reference.height
       << "; reference: " << r.referenceLabel << " (" << r.referenceTime << " s). Times are render-stage medians.\n\n";
-    o << "| settings | time [s] | speed-up | rays | RMSE | PSNR [dB] | max error | > 1/255 | Pareto |\n";
-    o << "|---|---|---|---|---|---|---|---|---|\n";
+    o << "| settings | time [s] | speed-up | rays | RMSE | PSNR [dB] | max error | > 1/255 | Pareto |"
+      << (where ? " rank | host |" : "") << "\n";
+    o << "|---|---|---|---|---|---|---|---|---|" << (where ? "---|---|" : "") << "\n";
     char buf[256];
     for (const auto& row : r.rows) {
         std::snprintf(buf, sizeof buf, "| %s | %.4f | %.2f | %llu | %.5f | %s | %.4f | %.2f%% | %s |\n",
@@ -229,17 +232,26 @@ std::string sweepMarkdown(const SweepResult& r) {
                       std::isfinite(row.error.psnr) ? std::to_string(row.error.psnr).substr(0, 6).c_str() : "inf",
                       row.error.maxError, 100.0 * row.error.fracOver1_255, row.pareto ? "yes" : "");
         o << buf;
+        if (where) {
+            o.seekp(-1, std::ios_base::cur);  // before the newline
+            o << " " << (row.rank >= 0 ? std::to_string(row.rank) : "shard") << " | " << row.host << " |\n";
+        }
     }
     return o.str();
 }
 
 std::string sweepCsv(const SweepResult& r) {
     std::ostringstream o;
-    o << "settings,time_s,speedup,rays,rmse,psnr,max_error,frac_over_1_255,pareto\n";
-    for (const auto& row : r.rows)
+    const bool where = spread(r);
+    o << "settings,time_s,speedup,rays,rmse,psnr,max_error,frac_over_1_255,pareto"
+      << (where ? ",rank,host,machine" : "") << "\n";
+    for (const auto& row : r.rows) {
         o << '"' << variedText(row) << "\"," << row.timeMedian << ',' << row.speedup << ',' << row.rays.total() << ','
           << row.error.rmse << ',' << (std::isfinite(row.error.psnr) ? std::to_string(row.error.psnr) : "inf") << ','
-          << row.error.maxError << ',' << row.error.fracOver1_255 << ',' << (row.pareto ? "true" : "false") << "\n";
+          << row.error.maxError << ',' << row.error.fracOver1_255 << ',' << (row.pareto ? "true" : "false");
+        if (where) o << ',' << row.rank << ",\"" << row.host << "\",\"" << row.machine << '"';
+        o << "\n";
+    }
     return o.str();
 }
 

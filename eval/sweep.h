@@ -56,6 +56,11 @@ struct SweepRow {
     RayCounts rays;
     ImageError error;
     bool pareto = false;
+    /// Where the row ran, when the sweep was spread over processes (dist/,
+    /// --shard): the MPI rank (-1 for a shard), the host, and the machine
+    /// (host: CPU, hardware threads). Empty host: this process.
+    int rank = -1;
+    std::string host, machine;
 };
 
 struct SweepResult {

@@ -14,6 +14,8 @@ PACKAGES=(
   libimgui-dev libglfw3-dev libgl1-mesa-dev libgl1-mesa-dri
   xvfb xauth
   zlib1g-dev
+  # dist/: frames, sweeps over MPI ranks (--distributed); the build works without them.
+  libopenmpi-dev openmpi-bin
   # tests/povray_test.cpp: renders the export-pov output (skipped when absent).
   povray
   # scripts/ci_hardening.sh: clang for the libFuzzer build; its sanitizer and

@@ -36,3 +36,5 @@ add_test(NAME Layers.UpwardIncludeIsRefused
   COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/layers/upward -P ${CMAKE_SOURCE_DIR}/cmake/check_layers.cmake)
 set_tests_properties(Layers.UpwardIncludeIsRefused PROPERTIES
   PASS_REGULAR_EXPRESSION "core/base/climbs.h: #include \"core/render/tracer.h\" climbs out of core/base")
+# Whether the build has MPI (dist/), for the distributed runs' tests.
+target_compile_definitions(specula_tests PRIVATE SPECULA_TEST_HAVE_MPI=$<BOOL:${SPECULA_HAVE_MPI}>)

@@ -9,6 +9,7 @@ int inspectCommand(int argc, char** argv);
 int presetCommand(int argc, char** argv);
 int sweepCommand(int argc, char** argv);
 int benchCommand(int argc, char** argv);
+int mergeCommand(int argc, char** argv);
 int exportPovCommand(int argc, char** argv);
 
 }  // namespace specula::cli

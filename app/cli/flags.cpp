@@ -66,6 +66,8 @@ std::vector<VerbSpec> makeVerbs() {
                      {"--timings", K::Value, "FILE.json", "also write the stage times and ray counts as JSON"},
                      {"--aov", K::Value, "depth|normal|albedo|object-id|rays|recursion|mip",
                       "write this per-pixel buffer instead of the colour image"},
+                     {"--distributed", K::Switch, "",
+                      "under mpirun: tiles over every rank from rank 0's queue; rank 0 writes (needs MPI)"},
                  })});
     v.push_back({"inspect",
                  {"inspect SCENE --pixel X,Y [flags]"},
@@ -95,6 +97,10 @@ std::vector<VerbSpec> makeVerbs() {
                       "the reference render: a preset or \"--flag value ...\" (default spp 16, depth 8, mip aniso)"},
                      {"--repeat", K::Value, "N", "timed runs per combination (default 3)"},
                      {"--out", K::Value, "FILE.md|.csv|.json", "also write the table to this file"},
+                     {"--distributed", K::Switch, "",
+                      "rows over the ranks of an MPI job (also implied by mpirun -n N with N > 1; needs MPI)"},
+                     {"--shard", K::Value, "I/N",
+                      "run only part I of N (0-based; rows I, I+N, ...) and write it with --out PART.json"},
                  })});
     v.push_back({"bench",
                  {"bench SCENE... [flags]", "bench SCENE --culling [flags]", "bench --scaling [flags]"},
@@ -116,6 +122,12 @@ std::vector<VerbSpec> makeVerbs() {
                      {"--triangles", K::Value, "LIST", "with --scaling: triangle counts to generate"},
                      {"--resolutions", K::Value, "WxH,...", "with --scaling: image sizes"},
                  })});
+    v.push_back({"merge",
+                 {"merge PART.json... --out TABLE.md|.csv|.json"},
+                 "join the part files of a sharded sweep (sweep --shard I/N) into its one table",
+                 {
+                     {"--out", K::Value, "TABLE.md|.csv|.json", "the table to write (required)"},
+                 }});
     v.push_back({"export-pov",
                  {"export-pov SCENE --out FILE.pov [flags]"},
                  "write the scene as POV-Ray 3.7 input, its textures beside it",

@@ -9,6 +9,8 @@
 #include "core/base/image.h"
 #include "core/inspect/aov.h"
 #include "core/render/renderer.h"
+#include "dist/comm.h"
+#include "dist/commands.h"
 #include "eval/report.h"
 
 namespace specula::cli {
@@ -28,6 +30,15 @@ int renderCommand(int argc, char** argv) {
     // image without its timings (and wastes no render on a typo).
     checkImageOutputPath(*out);
     if (const std::string* tf = a.get("--timings")) checkTextOutputPath(*tf);
+    if (a.has("--distributed")) {
+        if (aovName) throw Error("render: --aov is not distributed; render it without --distributed");
+        const std::string* tf = a.get("--timings");
+        return dist::renderDistributed({a.positional[0], *out, tf ? *tf : std::string(), s});
+    }
+    if (dist::launchedWithRanks())
+        throw Error(
+            "render: started as one of several MPI ranks: add --distributed (else every rank renders the "
+            "whole frame and writes the same file)");
 
     PreparedScene ps = prepareSceneFile(a.positional[0], s);
     for (const auto& w : ps.warnings) std::cerr << "warning: " << w << "\n";

@@ -1,5 +1,8 @@
 // `specula sweep SCENE --vary KEY=V1,V2,... [--vary ...] [--reference PRESET|FLAGS]
-//                [--repeat N] [--out FILE.md|.csv|.json] [render flags]`
+//                [--repeat N] [--out FILE.md|.csv|.json] [--distributed | --shard I/N] [render flags]`
+// Under mpirun (or with --distributed) the rows are spread over the ranks
+// (dist/commands.h); --shard runs one deterministic part for a batch
+// scheduler's array job (eval/sweep_rows.h), joined by `specula merge`.
 #include <iostream>
 #include <sstream>
 
@@ -7,7 +10,10 @@
 #include "app/cli/commands.h"
 #include "core/base/error.h"
 #include "core/render/preset.h"
+#include "dist/comm.h"
+#include "dist/commands.h"
 #include "eval/sweep.h"
+#include "eval/sweep_rows.h"
 
 namespace specula::cli {
 
@@ -52,10 +58,28 @@ int sweepCommand(int argc, char** argv) {
         fmt = dot == std::string::npos ? "" : out->substr(dot + 1);
         if (fmt != "md" && fmt != "csv" && fmt != "json") throw Error(*out + ": --out must end in .md, .csv or .json");
     }
-    SweepResult r = runSweep(opt, [](const std::string& line) { std::cerr << line << "\n"; });
-    std::string text = fmt == "json" ? sweepJson(r).dump(2) + "\n" : fmt == "csv" ? sweepCsv(r) : sweepMarkdown(r);
-    if (out) writeTextFileAtomic(*out, text);
-    std::cout << sweepMarkdown(r);
+    auto write = [&](const SweepResult& r) {
+        std::string text = fmt == "json" ? sweepJson(r).dump(2) + "\n" : fmt == "csv" ? sweepCsv(r) : sweepMarkdown(r);
+        if (out) writeTextFileAtomic(*out, text);
+        std::cout << sweepMarkdown(r);
+    };
+    if (const std::string* shard = a.get("--shard")) {
+        if (a.has("--distributed")) throw Error("sweep: --shard is one process's part; it takes no --distributed");
+        size_t slash = shard->find('/');
+        if (slash == std::string::npos) throw Error("--shard: '" + *shard + "' is not I/N");
+        int n = parseInt("--shard", shard->substr(slash + 1), 1, 1000000);
+        int i = parseInt("--shard", shard->substr(0, slash), 0, n - 1);
+        if (!out || fmt != "json") throw Error("sweep --shard: write the part with --out PART.json");
+        checkTextOutputPath(*out);
+        nlohmann::json part = runSweepShard(opt, i, n, [](const std::string& line) { std::cerr << line << "\n"; });
+        writeTextFileAtomic(*out, part.dump(1) + "\n");
+        std::cout << "shard " << i << "/" << n << ": " << part["rows"].size() << " of " << part["rows_total"]
+                  << " rows -> " << *out << " (join the parts with `specula merge`)\n";
+        return 0;
+    }
+    if (out) checkTextOutputPath(*out);
+    if (a.has("--distributed") || dist::launchedWithRanks()) return dist::sweepDistributed(opt, write);
+    write(runSweep(opt, [](const std::string& line) { std::cerr << line << "\n"; }));
     return 0;
 }
 

@@ -29,6 +29,10 @@ std::vector<TileRect> centreFirstTiles(int width, int height, int tileSize) {
     return tiles;
 }
 
+void renderTile(const Tracer& tracer, const TileRect& t, Vec3* dst, size_t stride, RayCounts& rays) {
+    for (int y = t.y0; y < t.y1; ++y) tracer.traceSpan(t.x0, t.x1, y, dst + size_t(y - t.y0) * stride, rays);
+}
+
 bool renderImage(const Tracer& tracer, ThreadPool& pool, int tileSize, Image& out, RayCounts& rays,
                  const RenderControl& control) {
     std::vector<TileRect> tiles = centreFirstTiles(out.width, out.height, tileSize);
@@ -45,7 +49,7 @@ bool renderImage(const Tracer& tracer, ThreadPool& pool, int tileSize, Image& ou
         }
         const TileRect& t = tiles[i];
         RayCounts& rc = perWorker[size_t(worker)].c;
-        for (int y = t.y0; y < t.y1; ++y) tracer.traceSpan(t.x0, t.x1, y, &out.at(t.x0, y), rc);
+        renderTile(tracer, t, &out.at(t.x0, t.y0), size_t(out.width), rc);
         if (control.onTile) control.onTile(t, worker);
     });
     for (const auto& w : perWorker) rays += w.c;

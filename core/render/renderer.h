@@ -36,6 +36,11 @@ struct RenderControl {
     std::function<void(const TileRect&, int worker)> onTile;  // called on the worker when a tile is done
 };
 
+/// Renders the pixels of tile `t` into dst (row y of the tile at dst + (y - t.y0) * stride):
+/// the per-tile step of renderImage, also used by the distributed render (dist/), so a
+/// tile's pixels are the same bytes whoever renders it.
+void renderTile(const Tracer& tracer, const TileRect& t, Vec3* dst, size_t stride, RayCounts& rays);
+
 /// Renders every pixel of `out` (sized by the caller) with `tracer`.
 /// Returns false when cancelled (some tiles then stay unrendered).
 bool renderImage(const Tracer& tracer, ThreadPool& pool, int tileSize, Image& out, RayCounts& rays,

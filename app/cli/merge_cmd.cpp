@@ -1,0 +1,46 @@
+// `specula merge PART.json... --out TABLE.md|.csv|.json`: the part files of a
+// sharded sweep (`sweep ... --shard I/N --out PART.json`) joined into the
+// sweep's one table (eval/sweep_rows.h).
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "app/cli/args.h"
+#include "app/cli/commands.h"
+#include "core/base/error.h"
+#include "core/base/image.h"
+#include "eval/sweep_rows.h"
+
+namespace specula::cli {
+
+int mergeCommand(int argc, char** argv) {
+    const VerbSpec& verb = verbFlags("merge");
+    Args a = parseArgs(argc, argv, 2, verb);
+    if (printHelp(a, verb)) return 0;
+    const std::string* out = a.get("--out");
+    if (!out) throw Error("merge: --out TABLE.md|.csv|.json is required");
+    auto dot = out->rfind('.');
+    const std::string fmt = dot == std::string::npos ? "" : out->substr(dot + 1);
+    if (fmt != "md" && fmt != "csv" && fmt != "json") throw Error(*out + ": --out must end in .md, .csv or .json");
+    if (a.positional.empty()) throw Error("merge: give the part files (PART.json...)");
+    checkTextOutputPath(*out);
+    std::vector<nlohmann::json> parts;
+    for (const std::string& path : a.positional) {
+        std::ifstream in(path);
+        if (!in) throw Error(path + ": cannot be read");
+        std::stringstream ss;
+        ss << in.rdbuf();
+        try {
+            parts.push_back(nlohmann::json::parse(ss.str()));
+        } catch (const nlohmann::json::exception& e) {
+            throw Error(path + ": not JSON (" + std::string(e.what()) + ")");
+        }
+    }
+    SweepResult r = mergeSweepParts(parts, a.positional);
+    std::string text = fmt == "json" ? sweepJson(r).dump(2) + "\n" : fmt == "csv" ? sweepCsv(r) : sweepMarkdown(r);
+    writeTextFileAtomic(*out, text);
+    std::cout << sweepMarkdown(r) << "\nwrote " << *out << "\n";
+    return 0;
+}
+
+}  // namespace specula::cli

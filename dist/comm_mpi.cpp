@@ -1,0 +1,121 @@
+// The message layer over MPI (built when the build found mpi.h).
+#include <mpi.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <list>
+#include <set>
+
+#include "core/base/error.h"
+#include "dist/comm.h"
+
+namespace specula::dist {
+
+bool haveMpi() {
+    return true;
+}
+
+bool launchedWithRanks() {
+    for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE", "MPI_LOCALNRANKS"})
+        if (const char* s = std::getenv(v))
+            if (std::atoi(s) > 1) return true;
+    return false;
+}
+
+int launcherRank() {
+    for (const char* v : {"OMPI_COMM_WORLD_RANK", "PMI_RANK", "PMIX_RANK"})
+        if (const char* s = std::getenv(v)) return std::atoi(s);
+    return -1;
+}
+
+struct Comm::Impl {
+    struct Pending {
+        int dest;
+        std::string bytes;
+        MPI_Request request;
+    };
+    std::list<Pending> pending;  // a list: the buffers must not move while MPI holds them
+    std::set<int> dead;
+    bool finalized = false;
+};
+
+Comm::Comm() : m_impl(new Impl) {
+    int initialized = 0;
+    MPI_Initialized(&initialized);
+    if (!initialized) {
+        int provided = 0;
+        if (MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided) != MPI_SUCCESS)
+            throw Error("MPI could not be started");
+    }
+    // Errors come back as codes instead of aborting the job: a dead peer is
+    // then handled by the heartbeat timeouts of the work queue.
+    MPI_Comm_set_errhandler(MPI_COMM_WORLD, MPI_ERRORS_RETURN);
+    MPI_Comm_rank(MPI_COMM_WORLD, &m_rank);
+    MPI_Comm_size(MPI_COMM_WORLD, &m_size);
+    char name[256] = {};
+    gethostname(name, sizeof name - 1);
+    m_host = name;
+}
+
+Comm& Comm::world() {
+    static Comm c;
+    return c;
+}
+
+void Comm::send(int dest, int tag, std::string bytes) {
+    if (m_impl->dead.count(dest)) return;
+    m_sent += bytes.size();
+    m_impl->pending.push_back({dest, std::move(bytes), MPI_REQUEST_NULL});
+    Impl::Pending& p = m_impl->pending.back();
+    if (MPI_Isend(p.bytes.data(), int(p.bytes.size()), MPI_BYTE, dest, tag, MPI_COMM_WORLD, &p.request) !=
+        MPI_SUCCESS) {
+        m_impl->pending.pop_back();  // the peer is gone; the queue's timeout notices
+        return;
+    }
+    progress();
+}
+
+bool Comm::poll(Message& out) {
+    progress();
+    int flag = 0;
+    MPI_Status st;
+    if (MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &st) != MPI_SUCCESS || !flag) return false;
+    int count = 0;
+    MPI_Get_count(&st, MPI_BYTE, &count);
+    out.source = st.MPI_SOURCE;
+    out.tag = st.MPI_TAG;
+    out.bytes.resize(size_t(count));
+    if (MPI_Recv(out.bytes.data(), count, MPI_BYTE, st.MPI_SOURCE, st.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE) !=
+        MPI_SUCCESS)
+        return false;
+    m_received += out.bytes.size();
+    return true;
+}
+
+void Comm::progress() {
+    for (auto it = m_impl->pending.begin(); it != m_impl->pending.end();) {
+        int done = 0;
+        if (m_impl->dead.count(it->dest) || MPI_Test(&it->request, &done, MPI_STATUS_IGNORE) != MPI_SUCCESS) done = 1;
+        it = done ? m_impl->pending.erase(it) : std::next(it);
+    }
+}
+
+void Comm::markDead(int rank) {
+    m_impl->dead.insert(rank);
+    for (auto& p : m_impl->pending)
+        if (p.dest == rank && p.request != MPI_REQUEST_NULL) MPI_Request_free(&p.request);
+}
+
+void Comm::finalize() {
+    if (m_impl->finalized) return;
+    m_impl->finalized = true;
+    // Sends still in flight to live peers are finished first (bounded: a peer
+    // that stopped reading is given a few seconds).
+    for (int i = 0; i < 3000 && !m_impl->pending.empty(); ++i) {
+        progress();
+        usleep(1000);
+    }
+    MPI_Finalize();
+}
+
+}  // namespace specula::dist

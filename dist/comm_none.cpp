@@ -1,0 +1,48 @@
+// The message layer of a build without MPI: one rank, and a distributed run
+// is refused with a message.
+#include <cstdlib>
+
+#include "core/base/error.h"
+#include "dist/comm.h"
+
+namespace specula::dist {
+
+bool haveMpi() {
+    return false;
+}
+
+bool launchedWithRanks() {
+    for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE", "MPI_LOCALNRANKS"})
+        if (const char* s = std::getenv(v))
+            if (std::atoi(s) > 1) return true;
+    return false;
+}
+
+int launcherRank() {
+    for (const char* v : {"OMPI_COMM_WORLD_RANK", "PMI_RANK", "PMIX_RANK"})
+        if (const char* s = std::getenv(v)) return std::atoi(s);
+    return -1;
+}
+
+struct Comm::Impl {};
+
+Comm::Comm() {
+    throw Error(
+        "this build has no MPI (mpi.h was not found when it was configured): install Open MPI "
+        "(libopenmpi-dev, openmpi-bin) and configure again, or run without --distributed");
+}
+
+Comm& Comm::world() {
+    static Comm c;
+    return c;
+}
+
+void Comm::send(int, int, std::string) {}
+bool Comm::poll(Message&) {
+    return false;
+}
+void Comm::progress() {}
+void Comm::markDead(int) {}
+void Comm::finalize() {}
+
+}  // namespace specula::dist
