@@ -91,6 +91,7 @@ endif()
 # ---- the layer check: an include that climbs a layer fails the build ----
 file(GLOB_RECURSE SPECULA_LAYERED_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_SOURCE_DIR}/core/*.h ${CMAKE_SOURCE_DIR}/core/*.cpp ${CMAKE_SOURCE_DIR}/eval/*.h ${CMAKE_SOURCE_DIR}/eval/*.cpp
+  ${CMAKE_SOURCE_DIR}/dist/*.h ${CMAKE_SOURCE_DIR}/dist/*.cpp
   ${CMAKE_SOURCE_DIR}/app/*.h ${CMAKE_SOURCE_DIR}/app/*.cpp ${CMAKE_SOURCE_DIR}/panels/*.h ${CMAKE_SOURCE_DIR}/panels/*.cpp
   ${CMAKE_SOURCE_DIR}/bench/*.cpp ${CMAKE_SOURCE_DIR}/python/src/*.cpp)
 add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/layers.stamp
@@ -103,12 +104,13 @@ add_custom_target(specula_layers ALL DEPENDS ${CMAKE_BINARY_DIR}/layers.stamp)
 # ---- the engine (core/, one library per layer) and evaluation (eval/) ----
 add_subdirectory(core)
 add_subdirectory(eval)
+add_subdirectory(dist)
 add_dependencies(specula_base specula_layers)
 
 # ---- the CLI (and, when built, the workbench) ---------------------------
 file(GLOB SPECULA_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/app/cli/*.cpp)
 add_executable(specula ${CMAKE_SOURCE_DIR}/app/main.cpp ${SPECULA_CLI_SOURCES})
-target_link_libraries(specula PRIVATE specula_core specula_eval)
+target_link_libraries(specula PRIVATE specula_core specula_eval specula_dist)
 # `--plot` runs python/specula/plot.py with this interpreter (app/cli/plot_out.cpp).
 target_compile_definitions(specula PRIVATE SPECULA_PYTHON="${Python3_EXECUTABLE}"
   SPECULA_PLOT_SCRIPT="${CMAKE_SOURCE_DIR}/python/specula/plot.py")

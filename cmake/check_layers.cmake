@@ -18,7 +18,9 @@ set(ALLOW_core/accel core/base core/texture core/scene)
 set(ALLOW_core/render core/base core/texture core/scene core/accel)
 set(ALLOW_core/inspect core/base core/texture core/scene core/accel core/render)
 set(ALLOW_eval ${ENGINE})
-set(ALLOW_app/cli ${ENGINE} eval)
+# dist/: the runs over MPI ranks, beside eval/ (docs/design.md); only the CLI uses it.
+set(ALLOW_dist ${ENGINE} eval)
+set(ALLOW_app/cli ${ENGINE} eval dist)
 # The workbench may use the CLI's argument parser (its own command line) and,
 # in workbench.cpp only, the panels it lays out.
 set(ALLOW_app/gui ${ENGINE} eval app/cli/args.h)
@@ -26,7 +28,7 @@ set(ALLOW_panels ${ENGINE} eval app/gui)
 set(ALLOW_bench ${ENGINE} eval)
 # The Python module is a front end beside the CLI: the engine and eval, no CLI or GUI code.
 set(ALLOW_python/src ${ENGINE} eval)
-set(FOLDERS core/base core/texture core/scene core/accel core/render core/inspect eval app/cli app/gui panels bench
+set(FOLDERS core/base core/texture core/scene core/accel core/render core/inspect eval dist app/cli app/gui panels bench
     python/src)
 
 # The headers the tracer compiles against hold plain data: no OSG header,
@@ -53,7 +55,7 @@ foreach(folder IN LISTS FOLDERS)
     foreach(line IN LISTS lines)
       if(line MATCHES "#[ \t]*include[ \t]*\"([^\"]+)\"")
         set(inc "${CMAKE_MATCH_1}")
-        if(NOT inc MATCHES "^(core|eval|app|panels|bench)/")
+        if(NOT inc MATCHES "^(core|eval|dist|app|panels|bench)/")
           continue()  # a header of this folder named relatively, or a third-party one
         endif()
         set(ok FALSE)
@@ -74,7 +76,7 @@ foreach(folder IN LISTS FOLDERS)
           string(APPEND errors "${rel}: #include \"${inc}\": a header the tracer compiles against includes only OSG-free headers (${inc} is not one)\n")
         endif()
       elseif(line MATCHES "#[ \t]*include[ \t]*<((imgui|GLFW/|GL/|osgViewer/)[^>]*)>")
-        if(folder IN_LIST ENGINE OR folder STREQUAL "eval")
+        if(folder IN_LIST ENGINE OR folder STREQUAL "eval" OR folder STREQUAL "dist")
           string(APPEND errors "${rel}: #include <${CMAKE_MATCH_1}>: the engine and the evaluation code include no UI or GL header\n")
         endif()
       endif()

@@ -49,3 +49,5 @@ add_test(NAME Layers.OsgThroughAnIncludeIsRefused
   COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/layers/osg-through -P ${CMAKE_SOURCE_DIR}/cmake/check_layers.cmake)
 set_tests_properties(Layers.OsgThroughAnIncludeIsRefused PROPERTIES
   PASS_REGULAR_EXPRESSION "core/render/renderer.h: #include \"core/scene/extract.h\": a header the tracer compiles against includes only OSG-free headers")
+# Whether the build has MPI (dist/), for the distributed runs' tests.
+target_compile_definitions(specula_tests PRIVATE SPECULA_TEST_HAVE_MPI=$<BOOL:${SPECULA_HAVE_MPI}>)

@@ -67,6 +67,8 @@ std::vector<VerbSpec> makeVerbs() {
                      {"--aov", K::Value, "depth|normal|albedo|object-id|rays|recursion|mip",
                       "write this per-pixel buffer instead of the colour image"},
                      {"--quiet", K::Switch, "", "no progress on stderr"},
+                     {"--distributed", K::Switch, "",
+                      "under mpirun: tiles over every rank from rank 0's queue; rank 0 writes (needs MPI)"},
                  })});
     v.push_back({"inspect",
                  {"inspect SCENE --pixel X,Y [flags]"},
@@ -98,6 +100,10 @@ std::vector<VerbSpec> makeVerbs() {
                      {"--out", K::Value, "FILE.md|.csv|.json", "also write the table to this file"},
                      {"--plot", K::Value, "FILE.svg|.png", "also plot time against RMSE with the Pareto front"},
                      {"--quiet", K::Switch, "", "no progress on stderr"},
+                     {"--distributed", K::Switch, "",
+                      "rows over the ranks of an MPI job (also implied by mpirun -n N with N > 1; needs MPI)"},
+                     {"--shard", K::Value, "I/N",
+                      "run only part I of N (0-based; rows I, I+N, ...) and write it with --out PART.json"},
                  })});
     v.push_back({"bench",
                  {"bench SCENE... [flags]", "bench SCENE --culling [flags]", "bench --scaling [flags]"},
@@ -121,6 +127,12 @@ std::vector<VerbSpec> makeVerbs() {
                      {"--triangles", K::Value, "LIST", "with --scaling: triangle counts to generate"},
                      {"--resolutions", K::Value, "WxH,...", "with --scaling: image sizes"},
                  })});
+    v.push_back({"merge",
+                 {"merge PART.json... --out TABLE.md|.csv|.json"},
+                 "join the part files of a sharded sweep (sweep --shard I/N) into its one table",
+                 {
+                     {"--out", K::Value, "TABLE.md|.csv|.json", "the table to write (required)"},
+                 }});
     v.push_back({"export-pov",
                  {"export-pov SCENE --out FILE.pov [flags]"},
                  "write the scene as POV-Ray 3.7 input, its textures beside it",

@@ -1,5 +1,8 @@
 // `specula sweep SCENE --vary KEY=V1,V2,... [--vary ...] [--reference PRESET|FLAGS]
-//                [--repeat N] [--out FILE.md|.csv|.json] [render flags]`
+//                [--repeat N] [--out FILE.md|.csv|.json] [--distributed | --shard I/N] [render flags]`
+// Under mpirun (or with --distributed) the rows are spread over the ranks
+// (dist/commands.h); --shard runs one deterministic part for a batch
+// scheduler's array job (eval/sweep_rows.h), joined by `specula merge`.
 #include <iostream>
 #include <sstream>
 
@@ -9,7 +12,10 @@
 #include "app/cli/progress.h"
 #include "core/base/error.h"
 #include "core/render/preset.h"
+#include "dist/comm.h"
+#include "dist/commands.h"
 #include "eval/sweep.h"
+#include "eval/sweep_rows.h"
 
 namespace specula::cli {
 
@@ -56,14 +62,36 @@ int sweepCommand(int argc, char** argv) {
     }
     const std::string* plot = a.get("--plot");
     if (plot) checkPlotOutput(*plot);  // before the renders
+    auto write = [&](const SweepResult& r) {
+        std::string text = fmt == "json" ? sweepJson(r).dump(2) + "\n" : fmt == "csv" ? sweepCsv(r) : sweepMarkdown(r);
+        if (out) writeTextFileAtomic(*out, text);
+        if (plot) writePlot("sweep", sweepJson(r).dump(), *plot);
+        std::cout << sweepMarkdown(r);
+    };
+    if (const std::string* shard = a.get("--shard")) {
+        if (a.has("--distributed")) throw Error("sweep: --shard is one process's part; it takes no --distributed");
+        size_t slash = shard->find('/');
+        if (slash == std::string::npos) throw Error("--shard: '" + *shard + "' is not I/N");
+        int n = parseInt("--shard", shard->substr(slash + 1), 1, 1000000);
+        int i = parseInt("--shard", shard->substr(0, slash), 0, n - 1);
+        if (!out || fmt != "json") throw Error("sweep --shard: write the part with --out PART.json");
+        checkTextOutputPath(*out);
+        Progress progress("sweep", "renders", a.has("--quiet"));
+        opt.onRender = [&](int done, int total) { progress.update(size_t(done), size_t(total)); };
+        nlohmann::json part = runSweepShard(opt, i, n, [&](const std::string& line) { progress.line(line); });
+        progress.finish();
+        writeTextFileAtomic(*out, part.dump(1) + "\n");
+        std::cout << "shard " << i << "/" << n << ": " << part["rows"].size() << " of " << part["rows_total"]
+                  << " rows -> " << *out << " (join the parts with `specula merge`)\n";
+        return 0;
+    }
+    if (out) checkTextOutputPath(*out);
+    if (a.has("--distributed") || dist::launchedWithRanks()) return dist::sweepDistributed(opt, write);
     Progress progress("sweep", "renders", a.has("--quiet"));
     opt.onRender = [&](int done, int total) { progress.update(size_t(done), size_t(total)); };
     SweepResult r = runSweep(opt, [&](const std::string& line) { progress.line(line); });
     progress.finish();
-    std::string text = fmt == "json" ? sweepJson(r).dump(2) + "\n" : fmt == "csv" ? sweepCsv(r) : sweepMarkdown(r);
-    if (out) writeTextFileAtomic(*out, text);
-    if (plot) writePlot("sweep", sweepJson(r).dump(), *plot);
-    std::cout << sweepMarkdown(r);
+    write(r);
     return 0;
 }
 

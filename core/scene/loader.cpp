@@ -115,7 +115,7 @@ bool allowExternalRefsDefault() {
     return allowExternalRefsFlag();
 }
 void setLoaderExecutable(const std::string& path) {
-    loaderExecutable() = path;
+    loading::loaderExecutable() = path;
 }
 
 osg::ref_ptr<osg::Node> loadSceneFile(const std::string& path, const LoadOptions& options,
