@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "core/inspect/inspect.h"
+#include "core/render/renderer.h"
 
 namespace specula::gui {
 
@@ -41,6 +42,7 @@ std::optional<DepthHint> computeDepthHint(const RenderScene& scene, const Accele
     RenderSettings probe = settings;
     probe.depth = std::max(settings.depth, kProbeDepth);
     probe.spp = 1;  // the pixel centre's primary ray
+    const double t0 = nowSeconds();
     DepthHint h;
     h.depth = settings.depth;
     std::vector<int> needed;                 // bounces, per resolved glass pixel
@@ -74,6 +76,7 @@ std::optional<DepthHint> computeDepthHint(const RenderScene& scene, const Accele
     std::sort(needed.begin(), needed.end());
     h.suggested = needed[std::min(needed.size() - 1, size_t(0.9 * double(needed.size())))];
     if (h.suggested <= settings.depth) return std::nullopt;
+    h.seconds = nowSeconds() - t0;
     int most = 0;
     for (const auto& [object, count] : cutByObject)
         if (count > most) most = count, h.glass = object;

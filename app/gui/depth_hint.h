@@ -28,6 +28,7 @@ struct DepthHint {
     int cutPixels = 0;    // of those, needing more than `depth` bounces
     int unresolved = 0;   // of those, still inside glass after kProbeDepth bounces
     std::string glass;    // the dielectric most often cut (its node path)
+    double seconds = 0;   // what tracing the grid took (on the UI thread)
     /// "Depth 2 stops the rays inside the glass (…prism…) at 7 of 96 sampled pixels: raise depth to 4 to see through
     /// it."
     std::string text() const;

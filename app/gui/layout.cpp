@@ -17,7 +17,7 @@ LayoutRect tileFor(const std::string& n, ImVec2 d, float top) {
     const float viewH = std::floor(h * 0.36f), bottom = h - 2 * viewH;
     const float timingsW = std::floor(mid * 0.55f);
     if (n == "Scene") return {0, top, left, std::floor(h * 0.34f)};
-    if (n == "Material") return {0, top + std::floor(h * 0.34f), left, std::floor(h * 0.33f)};
+    if (n == "Material") return {0, top + std::floor(h * 0.34f), left, std::floor(h * 0.67f) - std::floor(h * 0.34f)};
     if (n == "Ray inspector") return {0, top + std::floor(h * 0.67f), left, h - std::floor(h * 0.67f)};
     if (n == "GL View") return {left, top, mid, viewH};
     if (n == "Result") return {left, top + viewH, mid, viewH};

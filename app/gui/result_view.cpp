@@ -197,6 +197,10 @@ void ResultView::drawWindow(AppState& app, Commands& cmd, unsigned glTexture, in
         ImGui::PushTextWrapPos(std::max(ImGui::GetContentRegionAvail().x - buttonWidth("Set depth 00") - 8.f, 100.f));
         ImGui::TextColored(ImVec4(1.f, 0.8f, 0.35f, 1.f), "%s", hint.c_str());
         ImGui::PopTextWrapPos();
+        if (ImGui::IsItemHovered())
+            ImGui::SetTooltip("%d of the %d sampled pixels hit glass first; traced at depth %d in %s",
+                              app.depthHint->glassPixels, app.depthHint->sampled, kProbeDepth,
+                              formatSeconds(app.depthHint->seconds).c_str());
         ImGui::SameLine();
         const std::string set = "Set depth " + std::to_string(app.depthHint->suggested);
         if (ImGui::SmallButton(set.c_str())) app.edit.depth = app.depthHint->suggested;
