@@ -634,7 +634,7 @@ std::string benchMarkdown(const BenchReport& rep) {
         }
         o << "\nSpeed-up: the first row's total median divided by the row's. Render CPU: CPU seconds of all "
              "render threads (median), which a busy machine does not stretch.\n";
-        // The comparisons the issue asks for, when the rows are there.
+        // The comparisons a reader looks for first, when the rows are there.
         int maxThreads = 0;
         for (const BenchRow* r : rows) maxThreads = std::max(maxThreads, r->quoted ? 0 : r->threads);
         const BenchRow* embree = findRow(rows, AccelKind::Embree, maxThreads);
