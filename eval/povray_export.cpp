@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <functional>
@@ -113,27 +114,67 @@ PovMaterial resolveMaterial(const Material& m, const MaterialSide& side, const V
     return p;
 }
 
+// Texel (x, y) of level 0 through the texture environment, against the material's diffuse.
+Vec3 bakedTexel(const Texture& t, const Material& m, Vec3 diffuse, Vec4 texel) {
+    const Vec4 fragment = m.texEnv == TexEnvMode::Replace ? Vec4(1, 1, 1, 1) : Vec4(diffuse, 1.f);
+    return clamp01(applyTexEnv(m.texEnv, t.baseFormat, fragment, texel, m.texEnvColor).xyz());
+}
+
 // Level 0 of the material's texture with the texture environment applied against the
 // material's diffuse colour, rows flipped (PNG row 0 is the top, t = 1; GL's row 0 is t = 0).
 Image bakeTexture(const Texture& t, const Material& m, Vec3 diffuse) {
     if (!t.levelCount()) throw Error("export-pov: texture '" + t.name + "' has no decoded image");
     const TextureLevel& lv = t.level(0);
     Image img(lv.width, lv.height);
-    const Vec4 fragment(diffuse, 1.f);
     for (int y = 0; y < lv.height; ++y)
-        for (int x = 0; x < lv.width; ++x) {
-            const Vec4 c = m.texEnv == TexEnvMode::Replace
-                               ? applyTexEnv(m.texEnv, t.baseFormat, Vec4(1, 1, 1, 1), lv.at(x, y), m.texEnvColor)
-                               : applyTexEnv(m.texEnv, t.baseFormat, fragment, lv.at(x, y), m.texEnvColor);
-            img.at(x, lv.height - 1 - y) = clamp01(c.xyz());
+        for (int x = 0; x < lv.width; ++x) img.at(x, lv.height - 1 - y) = bakedTexel(t, m, diffuse, lv.at(x, y));
+    return img;
+}
+
+// A texture with a wrap mode POV lacks (clamp, mirror, border), baked over the whole-texel uv
+// range [u0, u1] x [v0, v1] that a drawable uses: texel by texel, each fetched at its centre
+// through the wrap with the minification filter (a texel centre gives the texel itself; past a
+// GL_CLAMP edge, LINEAR gives GL's half edge, half border colour). Between baked texels POV
+// interpolates as the magnification filter says.
+Image bakeWrapped(const Texture& t, const Material& m, Vec3 diffuse, int u0, int u1, int v0, int v1) {
+    if (!t.levelCount()) throw Error("export-pov: texture '" + t.name + "' has no decoded image");
+    const int w = t.width(), h = t.height(), W = w * (u1 - u0), H = h * (v1 - v0);
+    Image img(W, H);
+    for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x) {
+            const Vec2 uv{float(u0) + (float(x) + 0.5f) / float(w), float(v0) + (float(y) + 0.5f) / float(h)};
+            img.at(x, H - 1 - y) = bakedTexel(t, m, diffuse, t.sampleLevel(0, uv, t.minFilter));
         }
     return img;
 }
 
+// The drawable's uv range in whole texture periods, when a baked copy of it stays small
+// (at most 4096 texels a side): false otherwise.
+bool uvPeriods(const RenderScene& scene, const DrawableRecord& d, const Texture& t, int& u0, int& u1, int& v0,
+               int& v1) {
+    float lo[2] = {std::numeric_limits<float>::infinity(), std::numeric_limits<float>::infinity()};
+    float hi[2] = {-lo[0], -lo[1]};
+    for (uint32_t tr = d.firstTriangle; tr < d.firstTriangle + d.triangleCount; ++tr)
+        for (uint32_t v : scene.triangles[tr]) {
+            const Vec2 uv = scene.uvs[v];
+            if (!std::isfinite(uv.x) || !std::isfinite(uv.y)) return false;
+            lo[0] = std::min(lo[0], uv.x), hi[0] = std::max(hi[0], uv.x);
+            lo[1] = std::min(lo[1], uv.y), hi[1] = std::max(hi[1], uv.y);
+        }
+    if (!(hi[0] >= lo[0]) || std::fabs(lo[0]) > 1e4f || std::fabs(hi[0]) > 1e4f || std::fabs(lo[1]) > 1e4f ||
+        std::fabs(hi[1]) > 1e4f)
+        return false;
+    u0 = int(std::floor(lo[0])), u1 = std::max(int(std::ceil(hi[0])), u0 + 1);
+    v0 = int(std::floor(lo[1])), v1 = std::max(int(std::ceil(hi[1])), v0 + 1);
+    return int64_t(t.width()) * (u1 - u0) <= 4096 && int64_t(t.height()) * (v1 - v0) <= 4096;
+}
+
 // `vertexTexture`: when set, the POV texture of each vertex (its colour through the colour
 // mode); mesh2 interpolates the textures of a face's three vertices, as GL interpolates colours.
+// `uvBox` (u0, v0, u1, v1): when set, uvs are written relative to it (for a baked wrap).
 void appendMesh(std::string& out, const RenderScene& scene, const DrawableRecord& d, bool withUv,
-                std::vector<int64_t>& remap, const std::function<std::string(uint32_t)>& vertexTexture) {
+                std::vector<int64_t>& remap, const std::function<std::string(uint32_t)>& vertexTexture,
+                const int* uvBox) {
     std::vector<uint32_t> verts;
     const uint32_t end = d.firstTriangle + d.triangleCount;
     for (uint32_t t = d.firstTriangle; t < end; ++t)
@@ -155,7 +196,12 @@ void appendMesh(std::string& out, const RenderScene& scene, const DrawableRecord
         out += "  uv_vectors { " + std::to_string(verts.size());
         char b[64];
         for (uint32_t v : verts) {
-            std::snprintf(b, sizeof b, ",\n    <%.7g,%.7g>", double(scene.uvs[v].x), double(scene.uvs[v].y));
+            double u = scene.uvs[v].x, w = scene.uvs[v].y;
+            if (uvBox) {
+                u = (u - uvBox[0]) / double(uvBox[2] - uvBox[0]);
+                w = (w - uvBox[1]) / double(uvBox[3] - uvBox[1]);
+            }
+            std::snprintf(b, sizeof b, ",\n    <%.7g,%.7g>", u, w);
             out += b;
         }
         out += "\n  }\n";
@@ -311,7 +357,19 @@ std::string povScene(const RenderScene& scene, const RenderSettings& s, const st
         const DrawableRecord& d = scene.drawables[di];
         if (!d.triangleCount) continue;
         const Material& m = scene.materials[d.material];
-        const PovMaterial pm = resolveMaterial(m, m.front, hasColor[d.material] ? &meanColor[d.material] : nullptr);
+        // The colour the colour mode takes: the drawable's own when all its vertices share one,
+        // else the material's mean (replaced per vertex below where POV can interpolate).
+        const bool colorsVary = hasColor[d.material] && [&] {
+            const Vec4 first = scene.colors[scene.triangles[d.firstTriangle][0]];
+            for (uint32_t tr = d.firstTriangle; tr < d.firstTriangle + d.triangleCount; ++tr)
+                for (uint32_t v : scene.triangles[tr])
+                    if (!(scene.colors[v] == first)) return true;
+            return false;
+        }();
+        const Vec3 ownColor =
+            scene.colors.empty() ? Vec3{0, 0, 0} : scene.colors[scene.triangles[d.firstTriangle][0]].xyz();
+        const Vec3* color = !hasColor[d.material] ? nullptr : colorsVary ? &meanColor[d.material] : &ownColor;
+        const PovMaterial pm = resolveMaterial(m, m.front, color);
         if (!maskWarned && (m.lightMask & allLights) != allLights) {
             warnings.push_back(d.pathString + ": some lights are disabled for this state; POV-Ray lights it with all");
             maskWarned = true;
@@ -321,19 +379,29 @@ std::string povScene(const RenderScene& scene, const RenderSettings& s, const st
 
         const bool replace = textured && m.texEnv == TexEnvMode::Replace;
         std::string pigment;
+        int uvBox[4] = {0, 0, 1, 1};
+        bool baked = false;
         if (dielectric) {
             pigment = "pigment { rgbf <" + num(m.transmissive.x) + "," + num(m.transmissive.y) + "," +
                       num(m.transmissive.z) + ",1> }";
         } else if (textured) {
             const Texture& t = scene.textures[size_t(m.texture)];
-            const std::string png = dir + stem + "-mat" + std::to_string(d.material) + ".png";
-            if (!textureWritten[d.material]) {
-                writeImage(bakeTexture(t, m, pm.diffuse), png);
-                textureWritten[d.material] = 1;
-            }
             const bool repeat = t.wrapS == Wrap::Repeat && t.wrapT == Wrap::Repeat;
-            pigment = "uv_mapping pigment { image_map { png " + quoted(png) + " gamma 1.0" +
-                      (t.magFilter == Filter::Linear ? " interpolate 2" : "") + (repeat ? "" : " once") + " } }";
+            std::string png;
+            if (!repeat && uvPeriods(scene, d, t, uvBox[0], uvBox[2], uvBox[1], uvBox[3])) {
+                png = dir + stem + "-mat" + std::to_string(d.material) + "-d" + std::to_string(di) + ".png";
+                writeImage(bakeWrapped(t, m, pm.diffuse, uvBox[0], uvBox[2], uvBox[1], uvBox[3]), png);
+                baked = true;
+            } else {
+                png = dir + stem + "-mat" + std::to_string(d.material) + ".png";
+                if (!textureWritten[d.material]) {
+                    writeImage(bakeTexture(t, m, pm.diffuse), png);
+                    textureWritten[d.material] = 1;
+                }
+            }
+            pigment = "uv_mapping pigment { image_map { png " + specula::quoted(png) + " gamma 1.0" +
+                      (t.magFilter == Filter::Linear ? " interpolate 2" : "") + (repeat || baked ? "" : " once") +
+                      " } }";
         }
         // One POV texture: `p` with the pigment above (or its own colour), `lightFacing` false for
         // the unlit back of a one-sided surface (see interior_texture below).
@@ -364,16 +432,18 @@ std::string povScene(const RenderScene& scene, const RenderSettings& s, const st
                 finish += " reflection { " + rgb(m.reflective) + " }";
             return pig + " " + finish + " } }";  // the body of a texture block
         };
-        // Vertex colours: one texture per distinct colour, interpolated over each face (untextured,
-        // opaque materials; a textured or glass one keeps the mean colour).
+        // Vertex colours that vary over the drawable: one texture per distinct colour, interpolated
+        // over each face. Untextured, opaque, non-mirror materials only: a textured or glass one
+        // keeps the mean colour, and so does a mirror, since POV evaluates each vertex's texture
+        // with its own reflection ray (three per hit, which Specula's ray counts would not match).
         std::function<std::string(uint32_t)> perVertex;
-        if (hasColor[d.material] && pigment.empty())
+        if (colorsVary && pigment.empty() && !m.isMirror())
             perVertex = [&](uint32_t v) {
                 const Vec3 c = scene.colors[v].xyz();
                 return "texture { " + textureOf(resolveMaterial(m, m.front, &c), true);
             };
         out += "// " + d.pathString + "\n";
-        appendMesh(out, scene, d, textured, remap, perVertex);
+        appendMesh(out, scene, d, textured, remap, perVertex, baked ? uvBox : nullptr);
         if (dielectric) out += "  inside_vector <0,1,0>\n";  // POV's grammar wants it before the modifiers
         out += "  texture { " + textureOf(pm, true) + "\n";  // faces without a texture_list entry
         // POV lights a surface from whichever side the ray arrives on; GL lights the back of a
@@ -382,9 +452,8 @@ std::string povScene(const RenderScene& scene, const RenderSettings& s, const st
         // POV shows on a face's back (the side its winding does not face); two-sided lighting
         // uses the back material.
         if (!dielectric) {
-            const Vec3* c = hasColor[d.material] ? &meanColor[d.material] : nullptr;
             out += "  interior_texture { " +
-                   (m.twoSided ? textureOf(resolveMaterial(m, m.back, c), true) : textureOf(pm, false)) + "\n";
+                   (m.twoSided ? textureOf(resolveMaterial(m, m.back, color), true) : textureOf(pm, false)) + "\n";
         }
         if (dielectric) out += "  interior { ior " + num(m.refractiveIndex) + " }\n";
         if (!m.castShadow) out += "  no_shadow\n";

@@ -10,10 +10,12 @@
 /// - Camera: `perspective`, `location`/`look_at`/`sky` from RenderScene::camera, `right
 ///   x*W/H`, `up y`, and `angle` = the horizontal field of view 2 atan(tan(fovy/2) W/H).
 /// - Meshes: one `mesh2` per drawable (vertex_vectors, normal_vectors, uv_vectors when
-///   textured, face_indices), world space. Per-vertex colours on an untextured opaque material
-///   become a `texture_list` (one texture per distinct colour through the colour mode, three
-///   per face, which POV interpolates as GL interpolates colours); a textured or glass
-///   material with vertex colours uses their mean.
+///   textured, face_indices), world space. A drawable whose vertices share one colour uses it;
+///   varying vertex colours on an untextured, opaque, non-mirror material become a
+///   `texture_list` (one texture per distinct colour through the colour mode, three per face,
+///   which POV interpolates as GL interpolates colours); on a textured, glass or mirror
+///   material they become the material's mean colour (POV would trace one reflection ray per
+///   vertex texture).
 /// - Materials: pigment = the GL diffuse colour; `finish { diffuse 1 ambient A emission E }`
 ///   with A = ambient_m * (global ambient + sum of light ambients) / diffuse_m per channel
 ///   (POV multiplies ambient by the pigment and `ambient_light 1`), so the ambient term equals
@@ -30,7 +32,10 @@
 ///   (MODULATE exact for the diffuse term; DECAL, BLEND and ADD approximate since POV cannot
 ///   leave part of a texel unlit; REPLACE becomes an unlit `emission 1` pigment), and used as
 ///   `uv_mapping pigment { image_map { png ... gamma 1.0 interpolate 2 } }`. REPEAT wraps
-///   tile; every other wrap mode is written as `once` (POV has no clamp or mirror).
+///   tile. POV has no clamp, mirror or border: a texture with one of those is baked per drawable
+///   (STEM-matN-dK.png) over the whole texture periods its uvs span, through the wrap, and the
+///   uvs are written relative to that range; where that copy would exceed 4096 texels a side,
+///   the image is shown `once`.
 /// - Lights: positional -> `light_source`; directional -> `parallel` light 100 scene radii
 ///   away; spot -> `spotlight` with falloff = GL cutoff, radius = cutoff - 0.5 deg (GL's
 ///   hard edge becomes a 0.5 deg smooth band), tightness = GL exponent (POV scales by

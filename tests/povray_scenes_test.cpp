@@ -147,9 +147,9 @@ TEST_P(PovrayScenes, FaithfulWithinToleranceLostFeatureBeyond) {
 // Measured at 96x64 (RMSE; Debian's POV-Ray 3.7.0.10, one thread, no antialiasing). What the
 // faithful figure is made of, per scene: mirror-lights 0.0017 (the spot's hard GL edge against
 // POV's 0.5 deg band, silhouette pixels); two-mirrors 0.0005; spot-attenuation 0.012 (spot
-// edges); wrap-texenv 0.092 (POV has no clamp or mirror wrap: four of the ten cards show the
-// image once on grey); glass 0.024 (GL clamps the lit colour to 1 before modulating the brick
-// texture, POV does not: the wall is up to 20 % brighter where two lights add past 1);
+// edges); wrap-texenv 0.010 (texel edges of the 2-texel frame; the clamp and mirror wraps POV
+// lacks are baked over each card's uv range, without which it measured 0.092); glass 0.024 (GL clamps the lit colour to
+// 1 before modulating the brick texture, POV does not: the wall is up to 20 % brighter where two lights add past 1);
 // cornell-box 0.015 (attenuated light and glass-ball edges). The losses, same order:
 //   mirror-lights     no-mirror 0.027, no-texture 0.056, no-spot 0.088, no-attenuation 0.031
 //   two-mirrors       no-mirror 0.054
@@ -170,7 +170,7 @@ INSTANTIATE_TEST_SUITE_P(
               {"no-attenuation", constantAttenuation}}},
         Case{"two-mirrors", 6, 0.01, {{"no-mirror", zeroMirrors}}},
         Case{"spot-attenuation", 2, 0.03, {{"no-spot", spotsToPoints}, {"no-attenuation", constantAttenuation}}},
-        Case{"wrap-texenv", 2, 0.14, {{"no-texture", dropTextures}}},
+        Case{"wrap-texenv", 2, 0.04, {{"no-texture", dropTextures}}},
         Case{"glass", 4, 0.04, {{"opaque-glass", opaqueGlass}}},
         Case{"cornell-box",
              4,
