@@ -148,9 +148,11 @@ TEST_P(PovrayScenes, FaithfulWithinToleranceLostFeatureBeyond) {
 // faithful figure is made of, per scene: mirror-lights 0.0017 (the spot's hard GL edge against
 // POV's 0.5 deg band, silhouette pixels); two-mirrors 0.0005; spot-attenuation 0.012 (spot
 // edges); wrap-texenv 0.010 (texel edges of the 2-texel frame; the clamp and mirror wraps POV
-// lacks are baked over each card's uv range, without which it measured 0.092); glass 0.024 (GL clamps the lit colour to
-// 1 before modulating the brick texture, POV does not: the wall is up to 20 % brighter where two lights add past 1);
-// cornell-box 0.015 (attenuated light and glass-ball edges). The losses, same order:
+// lacks are baked over each card's uv range, without which it measured 0.092); glass 0.024
+// (GL clamps the lit colour to 1 before modulating the brick texture, POV does not: the wall
+// is up to 20 % brighter where two lights add past 1); cornell-box 0.015 (GL attenuates the
+// ceiling light's ambient term, x0.87 at the back wall, POV's ambient does not: up to 6/255
+// brighter). The losses, same order:
 //   mirror-lights     no-mirror 0.027, no-texture 0.056, no-spot 0.088, no-attenuation 0.031
 //   two-mirrors       no-mirror 0.054
 //   spot-attenuation  no-spot 0.33, no-attenuation 0.066
