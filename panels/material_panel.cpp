@@ -167,7 +167,8 @@ ImVec4 swatch(const Vec4& c) {
 /// The materials under `node` (everything when null): one row per render
 /// material with the drawables that use it; clicking a drawable selects it.
 void drawSubtreeMaterials(AppState& app, const osg::Node* node) {
-    const std::vector<SubtreeMaterial> list = subtreeMaterials(*app.scene, node);
+    if (!app.graph) return;
+    const std::vector<SubtreeMaterial> list = subtreeMaterials(*app.scene, *app.graph, node);
     ImGui::TextDisabled("%zu material%s under %s", list.size(), list.size() == 1 ? "" : "s",
                         node ? "this node" : "the scene");
     noteText("Material.subtree", std::to_string(list.size()));

@@ -7,10 +7,13 @@
 
 namespace specula::gui {
 
-std::vector<SubtreeMaterial> subtreeMaterials(const RenderScene& scene, const osg::Node* node) {
+std::vector<SubtreeMaterial> subtreeMaterials(const RenderScene& scene, const SceneGraphBinding& graph,
+                                              const osg::Node* node) {
     std::vector<SubtreeMaterial> out;
-    for (const DrawableRecord& d : scene.drawables) {
-        if (node && std::find(d.nodePath.begin(), d.nodePath.end(), node) == d.nodePath.end()) continue;
+    for (size_t i = 0; i < scene.drawables.size() && i < graph.drawables.size(); ++i) {
+        const DrawableRecord& d = scene.drawables[i];
+        const osg::NodePath& nodePath = graph.drawables[i].nodePath;
+        if (node && std::find(nodePath.begin(), nodePath.end(), node) == nodePath.end()) continue;
         auto it = std::find_if(out.begin(), out.end(), [&](const SubtreeMaterial& m) { return m.index == d.material; });
         if (it == out.end()) {
             SubtreeMaterial m;
@@ -19,7 +22,7 @@ std::vector<SubtreeMaterial> subtreeMaterials(const RenderScene& scene, const os
             out.push_back(m);
             it = out.end() - 1;
         }
-        it->drawables.push_back({d.nodePath, d.pathString, d.triangleCount});
+        it->drawables.push_back({nodePath, d.pathString, d.triangleCount});
     }
     return out;
 }

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/scene/scene.h"
+#include "core/scene/scene_graph_map.h"
 
 namespace specula::gui {
 
@@ -25,8 +26,10 @@ struct SubtreeMaterial {
 };
 
 /// The materials of the drawables whose node path passes through `node`
-/// (every drawable when `node` is null), in order of first use.
-std::vector<SubtreeMaterial> subtreeMaterials(const RenderScene& scene, const osg::Node* node);
+/// (every drawable when `node` is null), in order of first use; `graph`
+/// is the binding extracted with `scene`.
+std::vector<SubtreeMaterial> subtreeMaterials(const RenderScene& scene, const SceneGraphBinding& graph,
+                                              const osg::Node* node);
 
 /// The nearest node on `path` before its last whose own Photorealism
 /// strings set `key` ("reflectiveColor", ...), as a node path string

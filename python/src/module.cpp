@@ -30,9 +30,11 @@
 #include "core/inspect/inspect.h"
 #include "core/render/preset.h"
 #include "core/render/renderer.h"
+#include "core/scene/extract.h"
 #include "core/scene/graph_edits.h"
 #include "core/scene/loader.h"
 #include "core/scene/photorealism.h"
+#include "core/scene/scene_graph_map.h"
 #include "eval/bench.h"
 #include "eval/report.h"
 #include "eval/sweep.h"
@@ -473,7 +475,9 @@ private:
             if (old && !(m_preparedAccel == AccelKind::Embree && s.accel == AccelKind::Embree)) old.reset();
             auto ps = std::make_unique<PreparedScene>();
             double t0 = nowSeconds();
-            ps->scene = extractScene(m_root.get(), m_path, eo, ps->warnings);
+            auto graph = std::make_shared<SceneGraphBinding>();
+            ps->scene = extractScene(m_root.get(), m_path, eo, ps->warnings, graph.get());
+            ps->graph = std::move(graph);
             t.prepare = nowSeconds() - t0;
             if (old && old->accel && sameGeometry(old->scene, ps->scene)) {
                 ps->accel = std::move(old->accel);
@@ -486,7 +490,7 @@ private:
         }
         if (!m_prepared->accel) {
             double t0 = nowSeconds();
-            m_prepared->accel = createAccelerator(s.accel, m_prepared->scene);
+            m_prepared->accel = createAccelerator(s.accel, m_prepared->scene, m_prepared->graph.get());
             t.build = nowSeconds() - t0;
             ++m_builds;
         }

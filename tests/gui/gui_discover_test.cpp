@@ -197,11 +197,13 @@ TEST(GuiSelection, AMirrorSetOnAGeodeShowsOnTheDrawableWithItsSource) {
     test::loadAndRender(s, test::defaultScene());
     AppState& app = s.state();
     const DrawableRecord* mirror = nullptr;
-    for (const DrawableRecord& d : app.scene->drawables)
-        if (d.nodePath.size() >= 2 && d.nodePath[d.nodePath.size() - 2]->getName() == "Mirror") mirror = &d;
+    for (const DrawableRecord& d : app.scene->drawables) {
+        const osg::NodePath& p = test::linkOf(app, &d).nodePath;
+        if (p.size() >= 2 && p[p.size() - 2]->getName() == "Mirror") mirror = &d;
+    }
     ASSERT_NE(mirror, nullptr);
     // The key is on the Geode "Mirror" (scenes/generator), not on the drawable.
-    const osg::NodePath& path = mirror->nodePath;
+    const osg::NodePath& path = test::linkOf(app, mirror).nodePath;
     ASSERT_GE(path.size(), 2u);
     const osg::Node* geode = path[path.size() - 2];
     ASSERT_EQ(geode->getName(), "Mirror");
@@ -241,7 +243,7 @@ TEST(GuiSelection, ATransformListsItsSubtreesMaterialsToPickFrom) {
     const DrawableRecord* mirror = test::drawableNamed(app, "Mirror.xform");
     ASSERT_NE(mirror, nullptr);
     osg::NodePath xformPath;
-    for (osg::Node* n : mirror->nodePath) {
+    for (osg::Node* n : test::linkOf(app, mirror).nodePath) {
         xformPath.push_back(n);
         if (n->getName() == "Mirror.xform") break;
     }
@@ -251,7 +253,7 @@ TEST(GuiSelection, ATransformListsItsSubtreesMaterialsToPickFrom) {
     xformPath.back()->accept(c);
     std::set<uint32_t> materials;
     for (const DrawableRecord& d : app.scene->drawables)
-        if (c.found.count(d.drawable.get())) materials.insert(d.material);
+        if (c.found.count(test::linkOf(app, &d).drawable.get())) materials.insert(d.material);
     ASSERT_FALSE(materials.empty());
     app.selection.set(xformPath);
     Commands cmd;
@@ -285,7 +287,7 @@ TEST(GuiSelection, ATransformListsItsSubtreesMaterialsToPickFrom) {
     EXPECT_NE(app.selection.node(), xformPath.back()) << "clicking a listed drawable did not select it";
     const DrawableRecord* picked = nullptr;
     for (const DrawableRecord& d : app.scene->drawables)
-        if (d.nodePath == app.selection.nodePath()) picked = &d;
+        if (test::linkOf(app, &d).nodePath == app.selection.nodePath()) picked = &d;
     ASSERT_NE(picked, nullptr) << "the selection is not a drawable";
     EXPECT_EQ(picked->pathString, firstPath) << "selected another drawable than the one clicked";
     // Nothing selected: the whole scene's materials, not a bare "Nothing selected".
