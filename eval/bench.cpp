@@ -126,6 +126,10 @@ std::string num(double v) {
     return text::fmt("%.9g", v);
 }
 
+std::string statCells(const BenchStat& s) {
+    return text::csvStatCells("%.9g", s.median, s.min, s.max);
+}
+
 bool endsWith(const std::string& s, const std::string& suffix) {
     return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
@@ -558,10 +562,8 @@ json benchJson(const BenchReport& rep) {
 
 std::string benchCsv(const BenchReport& rep) {
     std::ostringstream o;
-    o << "scene,label,quoted,extrapolated,traced_fraction,accel,threads,width,height,depth,runs";
-    for (const char* st : {"prepare", "build", "render", "total"})
-        for (const char* k : {"median", "min", "max"}) o << "," << st << "_" << k;
-    o << ",render_cpu_median,render_cpu_min,render_cpu_max";
+    o << "scene,label,quoted,extrapolated,traced_fraction,accel,threads,width,height,depth,runs"
+      << text::csvStageColumns();
     o << ",rays_primary,rays_shadow,rays_reflection,rays_refraction,rays_total,mrays_per_s,speedup,cpu,cores";
     o << ",external,povray_wall_s,povray_wall_min_s,povray_wall_max_s,povray_rays,povray_shadow_ray_tests,"
          "povray_export_s\n";
@@ -570,15 +572,14 @@ std::string benchCsv(const BenchReport& rep) {
           << (r.extrapolated ? 1 : 0) << "," << num(r.tracedFraction) << ","
           << (r.external ? "povray" : toString(r.settings.accel)) << "," << r.threads << "," << r.settings.width << ","
           << r.settings.height << "," << r.settings.depth << "," << r.runs;
-        for (const BenchStat* s : {&r.prepare, &r.build, &r.render, &r.total})
-            o << "," << num(s->median) << "," << num(s->min) << "," << num(s->max);
+        for (const BenchStat* s : {&r.prepare, &r.build, &r.render, &r.total}) o << statCells(*s);
         if (r.quoted) {
             o << ",,,,,,,,,";  // the thesis gave no CPU time or ray counts
         } else if (r.external) {
-            o << "," << num(r.renderCpu.median) << "," << num(r.renderCpu.min) << "," << num(r.renderCpu.max);
+            o << statCells(r.renderCpu);
             o << ",,,,,,";  // POV-Ray counts no rays by kind
         } else {
-            o << "," << num(r.renderCpu.median) << "," << num(r.renderCpu.min) << "," << num(r.renderCpu.max);
+            o << statCells(r.renderCpu);
             o << "," << r.rays.primary << "," << r.rays.shadow << "," << r.rays.reflection << "," << r.rays.refraction
               << "," << r.rays.total() << "," << num(r.mraysPerSecond);
         }

@@ -277,19 +277,14 @@ PowerFit fitPowerLaw(const std::vector<double>& x, const std::vector<double>& y)
 
 std::string scalingCsv(const ScalingReport& rep) {
     std::ostringstream o;
-    o << "triangles,width,height,pixels,threads,accel,extrapolated,traced_fraction";
-    for (const char* st : {"prepare", "build", "render", "total"})
-        for (const char* k : {"median", "min", "max"}) o << "," << st << "_" << k;
-    o << ",render_cpu_median,render_cpu_min,render_cpu_max";
+    o << "triangles,width,height,pixels,threads,accel,extrapolated,traced_fraction" << text::csvStageColumns();
     o << ",rays_primary,rays_shadow,rays_reflection,rays_refraction,rays_total,mrays_per_s,depth,runs\n";
     for (const ScalingRow& r : rep.rows) {
         o << r.triangles << "," << r.width << "," << r.height << "," << size_t(r.width) * size_t(r.height) << ","
           << r.threads << "," << toString(r.accel) << "," << (r.extrapolated ? 1 : 0) << ","
           << fmt("%.6g", r.tracedFraction);
-        for (const BenchStat* s : {&r.prepare, &r.build, &r.render, &r.total})
-            o << "," << fmt("%.6g", s->median) << "," << fmt("%.6g", s->min) << "," << fmt("%.6g", s->max);
-        o << "," << fmt("%.6g", r.renderCpu.median) << "," << fmt("%.6g", r.renderCpu.min) << ","
-          << fmt("%.6g", r.renderCpu.max);
+        for (const BenchStat* s : {&r.prepare, &r.build, &r.render, &r.total, &r.renderCpu})
+            o << text::csvStatCells("%.6g", s->median, s->min, s->max);
         o << "," << r.rays.primary << "," << r.rays.shadow << "," << r.rays.reflection << "," << r.rays.refraction
           << "," << r.rays.total() << "," << fmt("%.6g", r.mraysPerSecond) << "," << rep.depth << "," << rep.repeat
           << "\n";

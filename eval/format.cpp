@@ -23,6 +23,28 @@ std::string fmtFactor(double v) {
     return fmt(v >= 100 ? "%.0f×" : v >= 10 ? "%.1f×" : "%.2f×", v);
 }
 
+std::string fmtList(const char* format, std::initializer_list<double> values) {
+    std::string s;
+    char buf[64];
+    for (double v : values) {
+        if (!s.empty()) s += ',';
+        std::snprintf(buf, sizeof buf, format, v);
+        s += buf;
+    }
+    return s;
+}
+
+std::string csvStageColumns() {
+    std::string s;
+    for (const char* st : {"prepare", "build", "render", "total", "render_cpu"})
+        for (const char* k : {"median", "min", "max"}) s += std::string(",") + st + "_" + k;
+    return s;
+}
+
+std::string csvStatCells(const char* format, double median, double min, double max) {
+    return "," + fmtList(format, {median, min, max});
+}
+
 std::string csvField(const std::string& s) {
     if (s.find_first_of(",\"\n") == std::string::npos) return s;
     std::string q = "\"";

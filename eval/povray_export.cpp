@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <limits>
 
@@ -18,14 +17,10 @@ namespace {
 
 // Specula (right-handed, Z up) -> POV (left-handed, Y up): swap y and z.
 std::string vec(Vec3 v) {
-    char b[96];
-    std::snprintf(b, sizeof b, "<%.7g,%.7g,%.7g>", double(v.x), double(v.z), double(v.y));
-    return b;
+    return "<" + text::fmtList("%.7g", {double(v.x), double(v.z), double(v.y)}) + ">";
 }
 std::string rgb(Vec3 c) {
-    char b[96];
-    std::snprintf(b, sizeof b, "rgb <%.6g,%.6g,%.6g>", double(c.x), double(c.y), double(c.z));
-    return b;
+    return "rgb <" + text::fmtList("%.6g", {double(c.x), double(c.y), double(c.z)}) + ">";
 }
 std::string num(double v) {
     return text::fmt("%.6g", v);
@@ -150,11 +145,8 @@ void appendMesh(std::string& out, const RenderScene& scene, const DrawableRecord
     out += "\n  }\n";
     if (withUv) {
         out += "  uv_vectors { " + std::to_string(verts.size());
-        char b[64];
-        for (uint32_t v : verts) {
-            std::snprintf(b, sizeof b, ",\n    <%.7g,%.7g>", double(scene.uvs[v].x), double(scene.uvs[v].y));
-            out += b;
-        }
+        for (uint32_t v : verts)
+            out += ",\n    <" + text::fmtList("%.7g", {double(scene.uvs[v].x), double(scene.uvs[v].y)}) + ">";
         out += "\n  }\n";
     }
     out += "  face_indices { " + std::to_string(d.triangleCount);

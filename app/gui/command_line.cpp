@@ -1,10 +1,10 @@
 #include "app/gui/command_line.h"
 
 #include <cctype>
-#include <cstdio>
 #include <filesystem>
 
 #include "app/gui/app_state.h"
+#include "eval/format.h"
 
 namespace specula::gui {
 
@@ -12,21 +12,15 @@ namespace {
 
 // %.17g gives back the same double, %.9g the same float.
 std::string point(Vec3d v) {
-    char b[96];
-    std::snprintf(b, sizeof b, "%.17g,%.17g,%.17g", v.x, v.y, v.z);
-    return b;
+    return text::fmtList("%.17g", {v.x, v.y, v.z});
 }
 
 std::string vec(Vec3 v) {
-    char b[64];
-    std::snprintf(b, sizeof b, "%.9g,%.9g,%.9g", double(v.x), double(v.y), double(v.z));
-    return b;
+    return text::fmtList("%.9g", {double(v.x), double(v.y), double(v.z)});
 }
 
 std::string real(float f) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%.9g", double(f));
-    return b;
+    return text::fmt("%.9g", double(f));
 }
 
 }  // namespace
