@@ -109,6 +109,34 @@ RayCounts scaleRays(const RayCounts& r, double fraction) {
     return o;
 }
 
+}  // namespace
+
+RunSummary summariseRuns(const std::vector<BenchRun>& runs) {
+    RunSummary sum;
+    std::vector<double> pre, bld, ren, tot, cpu;
+    for (const BenchRun& r : runs) {
+        double render = r.times.render / r.fraction;
+        pre.push_back(r.times.prepare);
+        bld.push_back(r.times.build);
+        ren.push_back(render);
+        tot.push_back(r.times.prepare + r.times.build + render);
+        cpu.push_back(r.renderCpu / r.fraction);
+    }
+    sum.prepare = benchStat(pre);
+    sum.build = benchStat(bld);
+    sum.render = benchStat(ren);
+    sum.total = benchStat(tot);
+    sum.renderCpu = benchStat(cpu);
+    const BenchRun& last = runs.back();
+    sum.tracedFraction = last.fraction;
+    sum.extrapolated = last.fraction < 1.0;
+    sum.rays = sum.extrapolated ? scaleRays(last.rays, last.fraction) : last.rays;
+    sum.mraysPerSecond = sum.render.median > 0 ? double(sum.rays.total()) / sum.render.median / 1e6 : 0.0;
+    return sum;
+}
+
+namespace {
+
 std::string threadsLabel(int n) {
     return std::to_string(n) + (n == 1 ? " thread" : " threads");
 }
@@ -334,25 +362,16 @@ BenchRow assembleRow(const BenchOptions& opt, const std::string& sceneName, cons
     row.label = std::string(toString(c.accel)) + ", " + threadsLabel(c.threads);
     row.rowStride = c.stride;
     row.runs = int(c.runs.size());
-    std::vector<double> pre, bld, ren, tot, cpu;
-    for (const BenchRun& r : c.runs) {
-        double render = r.times.render / r.fraction;
-        pre.push_back(r.times.prepare);
-        bld.push_back(r.times.build);
-        ren.push_back(render);
-        tot.push_back(r.times.prepare + r.times.build + render);
-        cpu.push_back(r.renderCpu / r.fraction);
-    }
-    row.prepare = benchStat(pre);
-    row.build = benchStat(bld);
-    row.render = benchStat(ren);
-    row.total = benchStat(tot);
-    row.renderCpu = benchStat(cpu);
-    const BenchRun& last = c.runs.back();
-    row.tracedFraction = last.fraction;
-    row.extrapolated = last.fraction < 1.0;
-    row.rays = row.extrapolated ? scaleRays(last.rays, last.fraction) : last.rays;
-    row.mraysPerSecond = row.render.median > 0 ? double(row.rays.total()) / row.render.median / 1e6 : 0.0;
+    RunSummary sum = summariseRuns(c.runs);
+    row.prepare = sum.prepare;
+    row.build = sum.build;
+    row.render = sum.render;
+    row.total = sum.total;
+    row.renderCpu = sum.renderCpu;
+    row.tracedFraction = sum.tracedFraction;
+    row.extrapolated = sum.extrapolated;
+    row.rays = sum.rays;
+    row.mraysPerSecond = sum.mraysPerSecond;
     return row;
 }
 

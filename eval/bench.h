@@ -128,6 +128,19 @@ BenchRun benchRunOnce(osg::Node* root, const std::string& name, const RenderSett
 /// that traced `probeFraction` of the pixels in `probeRender` seconds) fits
 /// the budget, else the smallest stride that does.
 int chooseRowStride(double probeRender, double probeFraction, int height, double budgetSeconds);
+
+/// What a bench or scaling row reports of its runs: the stage statistics
+/// (render, total and CPU scaled up by each run's traced fraction), the last
+/// run's traced fraction and rays (scaled likewise when extrapolated) and the
+/// rays per second of the median render.
+struct RunSummary {
+    BenchStat prepare, build, render, total, renderCpu;
+    double tracedFraction = 1;
+    bool extrapolated = false;
+    RayCounts rays;
+    double mraysPerSecond = 0;
+};
+RunSummary summariseRuns(const std::vector<BenchRun>& runs);
 /// The stride of the probe run (`none`'s warm-up).
 constexpr int kProbeRowStride = 16;
 

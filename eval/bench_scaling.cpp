@@ -215,34 +215,17 @@ ScalingReport runScaling(const ScalingOptions& opt) {
                                  fmt("%.4g", c.runs.back().times.total()) + " s");
             }
         for (Config& c : configs) {
-            std::vector<double> pre, bld, ren, tot, cpu;
-            for (const BenchRun& r : c.runs) {
-                double render = r.times.render / r.fraction;
-                pre.push_back(r.times.prepare);
-                bld.push_back(r.times.build);
-                ren.push_back(render);
-                tot.push_back(r.times.prepare + r.times.build + render);
-                cpu.push_back(r.renderCpu / r.fraction);
-            }
             ScalingRow& row = c.row;
-            row.prepare = benchStat(pre);
-            row.build = benchStat(bld);
-            row.render = benchStat(ren);
-            row.total = benchStat(tot);
-            row.renderCpu = benchStat(cpu);
-            const BenchRun& last = c.runs.back();
-            row.tracedFraction = last.fraction;
-            row.extrapolated = last.fraction < 1.0;
-            RayCounts r = last.rays;
-            if (row.extrapolated) {
-                auto sc = [&](uint64_t v) { return uint64_t(std::llround(double(v) / last.fraction)); };
-                r.primary = sc(r.primary);
-                r.shadow = sc(r.shadow);
-                r.reflection = sc(r.reflection);
-                r.refraction = sc(r.refraction);
-            }
-            row.rays = r;
-            row.mraysPerSecond = row.render.median > 0 ? double(r.total()) / row.render.median / 1e6 : 0.0;
+            RunSummary sum = summariseRuns(c.runs);
+            row.prepare = sum.prepare;
+            row.build = sum.build;
+            row.render = sum.render;
+            row.total = sum.total;
+            row.renderCpu = sum.renderCpu;
+            row.tracedFraction = sum.tracedFraction;
+            row.extrapolated = sum.extrapolated;
+            row.rays = sum.rays;
+            row.mraysPerSecond = sum.mraysPerSecond;
             report.rows.push_back(row);
         }
     }
