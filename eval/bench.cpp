@@ -362,16 +362,7 @@ BenchRow assembleRow(const BenchOptions& opt, const std::string& sceneName, cons
     row.label = std::string(toString(c.accel)) + ", " + threadsLabel(c.threads);
     row.rowStride = c.stride;
     row.runs = int(c.runs.size());
-    RunSummary sum = summariseRuns(c.runs);
-    row.prepare = sum.prepare;
-    row.build = sum.build;
-    row.render = sum.render;
-    row.total = sum.total;
-    row.renderCpu = sum.renderCpu;
-    row.tracedFraction = sum.tracedFraction;
-    row.extrapolated = sum.extrapolated;
-    row.rays = sum.rays;
-    row.mraysPerSecond = sum.mraysPerSecond;
+    setRunSummary(row, summariseRuns(c.runs));
     return row;
 }
 

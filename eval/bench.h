@@ -141,6 +141,19 @@ struct RunSummary {
     double mraysPerSecond = 0;
 };
 RunSummary summariseRuns(const std::vector<BenchRun>& runs);
+/// Sets those fields of a BenchRow or ScalingRow (they share the names).
+template <class Row>
+void setRunSummary(Row& row, const RunSummary& sum) {
+    row.prepare = sum.prepare;
+    row.build = sum.build;
+    row.render = sum.render;
+    row.total = sum.total;
+    row.renderCpu = sum.renderCpu;
+    row.tracedFraction = sum.tracedFraction;
+    row.extrapolated = sum.extrapolated;
+    row.rays = sum.rays;
+    row.mraysPerSecond = sum.mraysPerSecond;
+}
 /// The stride of the probe run (`none`'s warm-up).
 constexpr int kProbeRowStride = 16;
 

@@ -215,18 +215,8 @@ ScalingReport runScaling(const ScalingOptions& opt) {
                                  fmt("%.4g", c.runs.back().times.total()) + " s");
             }
         for (Config& c : configs) {
-            ScalingRow& row = c.row;
-            RunSummary sum = summariseRuns(c.runs);
-            row.prepare = sum.prepare;
-            row.build = sum.build;
-            row.render = sum.render;
-            row.total = sum.total;
-            row.renderCpu = sum.renderCpu;
-            row.tracedFraction = sum.tracedFraction;
-            row.extrapolated = sum.extrapolated;
-            row.rays = sum.rays;
-            row.mraysPerSecond = sum.mraysPerSecond;
-            report.rows.push_back(row);
+            setRunSummary(c.row, summariseRuns(c.runs));
+            report.rows.push_back(c.row);
         }
     }
     return report;
