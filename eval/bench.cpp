@@ -109,6 +109,34 @@ RayCounts scaleRays(const RayCounts& r, double fraction) {
     return o;
 }
 
+}  // namespace
+
+RunSummary summariseRuns(const std::vector<BenchRun>& runs) {
+    RunSummary sum;
+    std::vector<double> pre, bld, ren, tot, cpu;
+    for (const BenchRun& r : runs) {
+        double render = r.times.render / r.fraction;
+        pre.push_back(r.times.prepare);
+        bld.push_back(r.times.build);
+        ren.push_back(render);
+        tot.push_back(r.times.prepare + r.times.build + render);
+        cpu.push_back(r.renderCpu / r.fraction);
+    }
+    sum.prepare = benchStat(pre);
+    sum.build = benchStat(bld);
+    sum.render = benchStat(ren);
+    sum.total = benchStat(tot);
+    sum.renderCpu = benchStat(cpu);
+    const BenchRun& last = runs.back();
+    sum.tracedFraction = last.fraction;
+    sum.extrapolated = last.fraction < 1.0;
+    sum.rays = sum.extrapolated ? scaleRays(last.rays, last.fraction) : last.rays;
+    sum.mraysPerSecond = sum.render.median > 0 ? double(sum.rays.total()) / sum.render.median / 1e6 : 0.0;
+    return sum;
+}
+
+namespace {
+
 std::string threadsLabel(int n) {
     return std::to_string(n) + (n == 1 ? " thread" : " threads");
 }
@@ -124,6 +152,10 @@ std::string fmtStat(const BenchStat& s, bool quoted) {
 
 std::string num(double v) {
     return text::fmt("%.9g", v);
+}
+
+std::string statCells(const BenchStat& s) {
+    return text::csvStatCells("%.9g", s.median, s.min, s.max);
 }
 
 bool endsWith(const std::string& s, const std::string& suffix) {
@@ -332,25 +364,7 @@ BenchRow assembleRow(const BenchOptions& opt, const std::string& sceneName, cons
     row.label = std::string(toString(c.accel)) + ", " + threadsLabel(c.threads);
     row.rowStride = c.stride;
     row.runs = int(c.runs.size());
-    std::vector<double> pre, bld, ren, tot, cpu;
-    for (const BenchRun& r : c.runs) {
-        double render = r.times.render / r.fraction;
-        pre.push_back(r.times.prepare);
-        bld.push_back(r.times.build);
-        ren.push_back(render);
-        tot.push_back(r.times.prepare + r.times.build + render);
-        cpu.push_back(r.renderCpu / r.fraction);
-    }
-    row.prepare = benchStat(pre);
-    row.build = benchStat(bld);
-    row.render = benchStat(ren);
-    row.total = benchStat(tot);
-    row.renderCpu = benchStat(cpu);
-    const BenchRun& last = c.runs.back();
-    row.tracedFraction = last.fraction;
-    row.extrapolated = last.fraction < 1.0;
-    row.rays = row.extrapolated ? scaleRays(last.rays, last.fraction) : last.rays;
-    row.mraysPerSecond = row.render.median > 0 ? double(row.rays.total()) / row.render.median / 1e6 : 0.0;
+    setRunSummary(row, summariseRuns(c.runs));
     return row;
 }
 
@@ -566,10 +580,8 @@ json benchJson(const BenchReport& rep) {
 
 std::string benchCsv(const BenchReport& rep) {
     std::ostringstream o;
-    o << "scene,label,quoted,extrapolated,traced_fraction,accel,threads,width,height,depth,runs";
-    for (const char* st : {"prepare", "build", "render", "total"})
-        for (const char* k : {"median", "min", "max"}) o << "," << st << "_" << k;
-    o << ",render_cpu_median,render_cpu_min,render_cpu_max";
+    o << "scene,label,quoted,extrapolated,traced_fraction,accel,threads,width,height,depth,runs"
+      << text::csvStageColumns();
     o << ",rays_primary,rays_shadow,rays_reflection,rays_refraction,rays_total,mrays_per_s,speedup,cpu,cores";
     o << ",external,povray_wall_s,povray_wall_min_s,povray_wall_max_s,povray_rays,povray_shadow_ray_tests,"
          "povray_export_s\n";
@@ -578,15 +590,14 @@ std::string benchCsv(const BenchReport& rep) {
           << (r.extrapolated ? 1 : 0) << "," << num(r.tracedFraction) << ","
           << (r.external ? "povray" : toString(r.settings.accel)) << "," << r.threads << "," << r.settings.width << ","
           << r.settings.height << "," << r.settings.depth << "," << r.runs;
-        for (const BenchStat* s : {&r.prepare, &r.build, &r.render, &r.total})
-            o << "," << num(s->median) << "," << num(s->min) << "," << num(s->max);
+        for (const BenchStat* s : {&r.prepare, &r.build, &r.render, &r.total}) o << statCells(*s);
         if (r.quoted) {
             o << ",,,,,,,,,";  // the thesis gave no CPU time or ray counts
         } else if (r.external) {
-            o << "," << num(r.renderCpu.median) << "," << num(r.renderCpu.min) << "," << num(r.renderCpu.max);
+            o << statCells(r.renderCpu);
             o << ",,,,,,";  // POV-Ray counts no rays by kind
         } else {
-            o << "," << num(r.renderCpu.median) << "," << num(r.renderCpu.min) << "," << num(r.renderCpu.max);
+            o << statCells(r.renderCpu);
             o << "," << r.rays.primary << "," << r.rays.shadow << "," << r.rays.reflection << "," << r.rays.refraction
               << "," << r.rays.total() << "," << num(r.mraysPerSecond);
         }

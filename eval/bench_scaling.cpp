@@ -220,35 +220,8 @@ ScalingReport runScaling(const ScalingOptions& opt) {
                                  fmt("%.4g", c.runs.back().times.total()) + " s");
             }
         for (Config& c : configs) {
-            std::vector<double> pre, bld, ren, tot, cpu;
-            for (const BenchRun& r : c.runs) {
-                double render = r.times.render / r.fraction;
-                pre.push_back(r.times.prepare);
-                bld.push_back(r.times.build);
-                ren.push_back(render);
-                tot.push_back(r.times.prepare + r.times.build + render);
-                cpu.push_back(r.renderCpu / r.fraction);
-            }
-            ScalingRow& row = c.row;
-            row.prepare = benchStat(pre);
-            row.build = benchStat(bld);
-            row.render = benchStat(ren);
-            row.total = benchStat(tot);
-            row.renderCpu = benchStat(cpu);
-            const BenchRun& last = c.runs.back();
-            row.tracedFraction = last.fraction;
-            row.extrapolated = last.fraction < 1.0;
-            RayCounts r = last.rays;
-            if (row.extrapolated) {
-                auto sc = [&](uint64_t v) { return uint64_t(std::llround(double(v) / last.fraction)); };
-                r.primary = sc(r.primary);
-                r.shadow = sc(r.shadow);
-                r.reflection = sc(r.reflection);
-                r.refraction = sc(r.refraction);
-            }
-            row.rays = r;
-            row.mraysPerSecond = row.render.median > 0 ? double(r.total()) / row.render.median / 1e6 : 0.0;
-            report.rows.push_back(row);
+            setRunSummary(c.row, summariseRuns(c.runs));
+            report.rows.push_back(c.row);
         }
     }
     return report;
@@ -282,19 +255,14 @@ PowerFit fitPowerLaw(const std::vector<double>& x, const std::vector<double>& y)
 
 std::string scalingCsv(const ScalingReport& rep) {
     std::ostringstream o;
-    o << "triangles,width,height,pixels,threads,accel,extrapolated,traced_fraction";
-    for (const char* st : {"prepare", "build", "render", "total"})
-        for (const char* k : {"median", "min", "max"}) o << "," << st << "_" << k;
-    o << ",render_cpu_median,render_cpu_min,render_cpu_max";
+    o << "triangles,width,height,pixels,threads,accel,extrapolated,traced_fraction" << text::csvStageColumns();
     o << ",rays_primary,rays_shadow,rays_reflection,rays_refraction,rays_total,mrays_per_s,depth,runs\n";
     for (const ScalingRow& r : rep.rows) {
         o << r.triangles << "," << r.width << "," << r.height << "," << size_t(r.width) * size_t(r.height) << ","
           << r.threads << "," << toString(r.accel) << "," << (r.extrapolated ? 1 : 0) << ","
           << fmt("%.6g", r.tracedFraction);
-        for (const BenchStat* s : {&r.prepare, &r.build, &r.render, &r.total})
-            o << "," << fmt("%.6g", s->median) << "," << fmt("%.6g", s->min) << "," << fmt("%.6g", s->max);
-        o << "," << fmt("%.6g", r.renderCpu.median) << "," << fmt("%.6g", r.renderCpu.min) << ","
-          << fmt("%.6g", r.renderCpu.max);
+        for (const BenchStat* s : {&r.prepare, &r.build, &r.render, &r.total, &r.renderCpu})
+            o << text::csvStatCells("%.6g", s->median, s->min, s->max);
         o << "," << r.rays.primary << "," << r.rays.shadow << "," << r.rays.reflection << "," << r.rays.refraction
           << "," << r.rays.total() << "," << fmt("%.6g", r.mraysPerSecond) << "," << rep.depth << "," << rep.repeat
           << "\n";

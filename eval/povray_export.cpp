@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
 #include <filesystem>
 #include <functional>
 #include <limits>
@@ -21,14 +20,10 @@ namespace {
 
 // Specula (right-handed, Z up) -> POV (left-handed, Y up): swap y and z.
 std::string vec(Vec3 v) {
-    char b[96];
-    std::snprintf(b, sizeof b, "<%.7g,%.7g,%.7g>", double(v.x), double(v.z), double(v.y));
-    return b;
+    return "<" + text::fmtList("%.7g", {double(v.x), double(v.z), double(v.y)}) + ">";
 }
 std::string rgb(Vec3 c) {
-    char b[96];
-    std::snprintf(b, sizeof b, "rgb <%.6g,%.6g,%.6g>", double(c.x), double(c.y), double(c.z));
-    return b;
+    return "rgb <" + text::fmtList("%.6g", {double(c.x), double(c.y), double(c.z)}) + ">";
 }
 std::string num(double v) {
     return text::fmt("%.6g", v);
@@ -194,15 +189,13 @@ void appendMesh(std::string& out, const RenderScene& scene, const DrawableRecord
     out += "\n  }\n";
     if (withUv) {
         out += "  uv_vectors { " + std::to_string(verts.size());
-        char b[64];
         for (uint32_t v : verts) {
             double u = scene.uvs[v].x, w = scene.uvs[v].y;
             if (uvBox) {
                 u = (u - uvBox[0]) / double(uvBox[2] - uvBox[0]);
                 w = (w - uvBox[1]) / double(uvBox[3] - uvBox[1]);
             }
-            std::snprintf(b, sizeof b, ",\n    <%.7g,%.7g>", u, w);
-            out += b;
+            out += ",\n    <" + text::fmtList("%.7g", {u, w}) + ">";
         }
         out += "\n  }\n";
     }
