@@ -35,6 +35,10 @@ enum Tag : int {
     kItemError = 10,
 };
 
+/// The most items one guided answer hands out: a slow rank then holds at
+/// most this many when the queue runs dry (the frame's tail).
+constexpr int64_t kGuidedCap = 64;
+
 /// How long the main thread sleeps when a poll found nothing: short against
 /// a tile's time, long enough not to take a core from the slots.
 void idlePause() {
@@ -383,7 +387,8 @@ QueueOutcome Session::runQueue(const QueueJob& job) {
                 {
                     std::lock_guard<std::mutex> lk(st.mu);
                     int64_t count = credit[size_t(r)];
-                    if (job.guided) count = std::max(count, int64_t(st.inbox.size()) / (4 * totalSlots));
+                    if (job.guided)
+                        count = std::max(count, std::min(kGuidedCap, int64_t(st.inbox.size()) / (4 * totalSlots)));
                     while (count-- > 0 && !st.inbox.empty()) {
                         give.push_back(st.inbox.front());
                         held[size_t(r)].insert(st.inbox.front());
@@ -466,7 +471,7 @@ QueueOutcome Session::runQueue(const QueueJob& job) {
 
     // A worker: ask for items, run them on the slots, send the results back.
     Slots slots(st, job, rank(), m_queues, {}, delivered);
-    int64_t requested = 0;
+    int64_t requested = 0, lastAssigned = 0;
     double askedAt = -1;
     RankQueueFigures mine;
     const int64_t want = std::max(1, job.slots) + std::max(0, job.prefetch);
@@ -492,7 +497,8 @@ QueueOutcome Session::runQueue(const QueueJob& job) {
                     for (uint64_t i = 0; i < k; ++i) st.inbox.push_back(size_t(rd.get<uint64_t>()));
                 }
                 st.wake.notify_all();
-                requested = std::max<int64_t>(0, requested - int64_t(k));  // guided: may be more than asked
+                requested = std::max<int64_t>(0, requested - int64_t(k));
+                lastAssigned = int64_t(k);  // guided: may be more than asked
                 if (askedAt >= 0) {
                     mine.requestSeconds += m_lastFromRoot - askedAt;
                     ++mine.requests;
@@ -531,8 +537,11 @@ QueueOutcome Session::runQueue(const QueueJob& job) {
             }
             exitRank(1);
         }
-        if (outstanding + requested < want) {
-            int32_t ask = int32_t(want - outstanding - requested);
+        // Ask again while half of the last hand-out is still in hand, so the
+        // round trip is hidden behind those items.
+        const int64_t low = std::max(want, lastAssigned / 2);
+        if (outstanding + requested < low) {
+            int32_t ask = int32_t(low - outstanding - requested);
             m_comm.send(0, kRequest, Writer().put(int32_t(phase)).put(ask).take());
             if (requested == 0) askedAt = nowSeconds();
             requested += ask;

@@ -33,10 +33,10 @@ struct QueueJob {
     size_t items = 0;
     int slots = 1;     // items a rank works on at once (a thread each)
     int prefetch = 0;  // items a worker asks for beyond its free slots (hides the round trip)
-    /// Guided self-scheduling: a request is answered with up to
-    /// remaining / (4 x all slots) items (at least what was asked), so the
-    /// first hand-outs are big and the last ones single items (frames: many
-    /// short tiles; rows are handed out one at a time).
+    /// Guided self-scheduling: a request is answered with
+    /// min(64, remaining / (4 x all slots)) items (at least what was asked),
+    /// so hand-outs shrink to single items as the queue empties (frames:
+    /// many short tiles; rows are handed out one at a time).
     bool guided = false;
     /// Runs one item on any rank, on a slot thread; returns its result bytes.
     std::function<std::string(size_t item, int slot)> run;

@@ -78,19 +78,15 @@ protected:
     /// One process and 3 ranks render `scene`; the images must be the same
     /// bytes and floats, the ray counts the same, and the workers must have
     /// rendered tiles (else the comparison would prove nothing).
-    void expectSameFrame(const std::string& scene, const std::string& flags, const std::string& env = "") {
+    void expectSameFrame(const std::string& scene, const std::string& flags) {
         ShellRun one = sh(kBin + " render " + kScenes + scene + " " + flags + " --threads 2 --out " + at("one.exr") +
                           " --timings " + at("one.json"));
         ASSERT_EQ(one.rc, 0) << one.out;
-        ASSERT_EQ(sh(kBin + " render " + kScenes + scene + " " + flags + " --out " + at("one.png")).rc, 0);
-        ShellRun many = sh(kMpirun + env + kBin + " render " + kScenes + scene + " " + flags +
+        ShellRun many = sh(kMpirun + kBin + " render " + kScenes + scene + " " + flags +
                            " --threads 1 --distributed --out " + at("many.exr") + " --timings " + at("many.json"));
         ASSERT_EQ(many.rc, 0) << many.out;
-        ASSERT_EQ(sh(kMpirun + kBin + " render " + kScenes + scene + " " + flags + " --threads 1 --distributed --out " +
-                     at("many.png"))
-                      .rc,
-                  0);
-        EXPECT_EQ(slurp(at("one.png")), slurp(at("many.png"))) << scene << ": the PNG bytes differ";
+        // EXR keeps the floats (its header has a time stamp, so the files are compared pixel by pixel):
+        // equal floats are equal bytes in any format written from them.
         specula::Image a = specula::readImage(at("one.exr")), b = specula::readImage(at("many.exr"));
         ASSERT_EQ(a.pixels.size(), b.pixels.size());
         size_t differ = 0;
@@ -109,7 +105,7 @@ protected:
                 EXPECT_TRUE(r.contains(k)) << k;
         }
         EXPECT_EQ(tiles, j3["distributed"]["tiles"].get<uint64_t>());
-        EXPECT_GT(workerTiles, 0u) << "rank 0 rendered every tile; the test would not test the gather";
+        EXPECT_GT(workerTiles, 0u) << "rank 0 rendered every tile; the test would not test the gather\n" << many.out;
         for (const char* k : {"queue_wait_s", "gather_s", "bytes_moved", "ranks", "reissued_tiles", "lost_ranks"})
             EXPECT_TRUE(j3["distributed"].contains(k)) << k;
     }
@@ -178,14 +174,14 @@ TEST_F(Distributed, SweepRowsEqualTheSingleProcessAndTheShards) {
 }
 
 TEST_F(Distributed, ARankKilledMidFrameLosesNoTile) {
-    const std::string flags = "--width 320 --height 200 --spp 4";
+    const std::string flags = "--width 480 --height 300 --spp 4";
     ASSERT_EQ(sh(kBin + " render " + kScenes + "glass.osgt " + flags + " --out " + at("one.png")).rc, 0);
     ShellRun r = sh(kMpirun + "-x SPECULA_DIST_TEST_SIGKILL_RANK=2 -x SPECULA_DIST_TIMEOUT=3 " + kBin + " render " +
                     kScenes + "glass.osgt " + flags + " --threads 1 --distributed --out " + at("many.png") +
                     " --timings " + at("many.json"));
     ASSERT_EQ(r.rc, 0) << r.out;
     EXPECT_NE(r.out.find("killing myself"), std::string::npos) << "the test hook did not fire:\n" << r.out;
-    EXPECT_EQ(slurp(at("one.png")), slurp(at("many.png")));
+    EXPECT_EQ(slurp(at("one.png")), slurp(at("many.png"))) << r.out;
     json j = json::parse(slurp(at("many.json")));
     EXPECT_EQ(j["distributed"]["lost_ranks"], json::array({2}));
     EXPECT_GT(j["distributed"]["reissued_tiles"].size(), 0u);
