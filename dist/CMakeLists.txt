@@ -5,7 +5,7 @@
 # Only the C API is used; the deprecated C++ bindings are not linked.
 set(MPI_CXX_SKIP_MPICXX ON)
 find_package(MPI COMPONENTS CXX QUIET)
-set(SPECULA_DIST_SOURCES frame.cpp render_dist.cpp run.cpp session.cpp sweep_dist.cpp)
+set(SPECULA_DIST_SOURCES bench_dist.cpp frame.cpp render_dist.cpp run.cpp session.cpp sweep_dist.cpp)
 if(MPI_CXX_FOUND)
   add_library(specula_dist STATIC ${SPECULA_DIST_SOURCES} comm_mpi.cpp)
   target_link_libraries(specula_dist PUBLIC specula_eval specula_core PRIVATE MPI::MPI_CXX)

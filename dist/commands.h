@@ -9,6 +9,7 @@
 #include <string>
 
 #include "core/render/settings.h"
+#include "eval/bench.h"
 #include "eval/sweep.h"
 
 namespace specula::dist {
@@ -25,5 +26,12 @@ int renderDistributed(const RenderRequest& request);
 /// the rows (and the reference's timed runs) from the work queue; rank 0
 /// calls `write` with the gathered result.
 int sweepDistributed(const SweepOptions& opt, const std::function<void(const SweepResult&)>& write);
+
+/// `specula bench SCENE...` over the ranks: each rank measures whole
+/// configurations (eval/bench_rows.h) from the work queue; rank 0 calls
+/// `write` with the joined report and each measured row's host and rank.
+int benchDistributed(const BenchOptions& opt,
+                     const std::function<void(const BenchReport&, const std::vector<std::string>& hosts,
+                                              const std::vector<int>& ranks)>& write);
 
 }  // namespace specula::dist

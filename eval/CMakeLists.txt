@@ -10,5 +10,6 @@ add_library(specula_eval STATIC
   povray_run.cpp
   report.cpp
   sweep.cpp
-  sweep_rows.cpp)
+  sweep_rows.cpp
+  bench_rows.cpp)
 target_link_libraries(specula_eval PUBLIC specula_core PRIVATE PkgConfig::OIIO)

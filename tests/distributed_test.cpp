@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <string>
 
@@ -171,6 +172,38 @@ TEST_F(Distributed, SweepRowsEqualTheSingleProcessAndTheShards) {
     EXPECT_EQ(missing.rc, 1);
     EXPECT_NE(missing.out.find("shard 1 of 3 is missing"), std::string::npos) << missing.out;
     EXPECT_FALSE(fs::exists(at("bad.md")));
+}
+
+TEST_F(Distributed, BenchRowsEqualTheSingleProcessAndTheShards) {
+    const std::string args = " bench " + kScenes + "mirror-lights.osgt " + kScenes +
+                             "glass.osgt --accel embree,kdtree --threads 1 --width 96 --height 64 --repeat 1 --quiet";
+    ShellRun one = sh(kBin + args + " --out " + at("one.json"));
+    ASSERT_EQ(one.rc, 0) << one.out;
+    ShellRun many = sh(kMpirun + kBin + args + " --out " + at("many.json"));
+    ASSERT_EQ(many.rc, 0) << many.out;
+    for (int i = 0; i < 2; ++i) {
+        ShellRun s =
+            sh(kBin + args + " --shard " + std::to_string(i) + "/2 --out " + at("part-" + std::to_string(i) + ".json"));
+        ASSERT_EQ(s.rc, 0) << s.out;
+    }
+    ShellRun merge = sh(kBin + " merge " + at("part-0.json") + " " + at("part-1.json") + " --out " + at("merged.json"));
+    ASSERT_EQ(merge.rc, 0) << merge.out;
+    json j1 = json::parse(slurp(at("one.json")));
+    for (const char* f : {"many.json", "merged.json"}) {
+        json j = json::parse(slurp(at(f)));
+        ASSERT_EQ(j["rows"].size(), 4u) << f;
+        std::set<int> ranks;
+        for (size_t i = 0; i < 4; ++i) {
+            const json &a = j1["rows"][i], &b = j["rows"][i];
+            EXPECT_EQ(a["scene"], b["scene"]) << f << " row " << i;
+            EXPECT_EQ(a["settings"], b["settings"]) << f << " row " << i;
+            EXPECT_EQ(a["rays"], b["rays"]) << f << " row " << i;
+            EXPECT_EQ(b["label"].get<std::string>().rfind(a["label"].get<std::string>(), 0), 0u) << b["label"];
+            EXPECT_FALSE(b["host"].get<std::string>().empty());
+            ranks.insert(b["rank"].get<int>());
+        }
+        if (std::string(f) == "many.json") EXPECT_GT(ranks.size(), 1u) << "one rank measured every row";
+    }
 }
 
 TEST_F(Distributed, ARankKilledMidFrameLosesNoTile) {

@@ -13,8 +13,11 @@
 #include "app/cli/commands.h"
 #include "core/base/error.h"
 #include "core/base/image.h"
+#include "dist/comm.h"
+#include "dist/commands.h"
 #include "eval/bench.h"
 #include "eval/bench_culling.h"
+#include "eval/bench_rows.h"
 #include "eval/povray_run.h"
 
 namespace specula::cli {
@@ -181,6 +184,27 @@ int benchCommand(int argc, char** argv) {
     if (out) checkBenchOutputPath(*out);  // before the minutes of measuring
     if (!quiet) o.progress = [](const std::string& line) { std::cerr << line << "\n"; };
 
+    if (const std::string* shard = a.get("--shard")) {
+        // One deterministic part for a batch scheduler's array job; `specula merge` joins the parts.
+        size_t slash = shard->find('/');
+        if (slash == std::string::npos) throw Error("--shard: '" + *shard + "' is not I/N");
+        int n = parseInt("--shard", shard->substr(slash + 1), 1, 1000000);
+        int i = parseInt("--shard", shard->substr(0, slash), 0, n - 1);
+        if (!out || !endsWith(*out, ".json")) throw Error("bench --shard: write the part with --out PART.json");
+        nlohmann::json part = runBenchShard(o, i, n);
+        writeTextFileAtomic(*out, part.dump(1) + "\n");
+        std::cout << "shard " << i << "/" << n << ": " << part["rows"].size() << " of " << part["rows_total"]
+                  << " configurations -> " << *out << " (join the parts with `specula merge`)\n";
+        return 0;
+    }
+    if (a.has("--distributed") || dist::launchedWithRanks()) {
+        return dist::benchDistributed(
+            o, [&](const BenchReport& rep, const std::vector<std::string>& hosts, const std::vector<int>& ranks) {
+                if (out) writeSpreadBenchReport(rep, hosts, ranks, *out);
+                std::cout << benchMarkdown(rep);
+                if (out) std::cout << "\nwrote " << *out << "\n";
+            });
+    }
     BenchReport rep = runBench(o);
     if (out) writeBenchReport(rep, *out);
     std::cout << benchMarkdown(rep);

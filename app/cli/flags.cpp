@@ -115,6 +115,10 @@ std::vector<VerbSpec> makeVerbs() {
                      {"--none-budget", K::Value, "SECONDS",
                       "seconds a full 'none' render may take before its rows are extrapolated (default 30)"},
                      {"--quiet", K::Switch, "", "no progress lines on stderr"},
+                     {"--distributed", K::Switch, "",
+                      "the table's configurations over the ranks of an MPI job (also implied by mpirun -n N > 1)"},
+                     {"--shard", K::Value, "I/N",
+                      "measure only part I of N of the table (0-based) and write it with --out PART.json"},
                      {"--culling", K::Switch, "", "rays and time saved by each culling rule, for one SCENE"},
                      {"--thresholds", K::Value, "LIST", "with --culling: approximate-culling thresholds in (0, 1]"},
                      {"--scaling", K::Switch, "", "the scaling study over generated scenes (no SCENE)"},
@@ -124,7 +128,7 @@ std::vector<VerbSpec> makeVerbs() {
                  })});
     v.push_back({"merge",
                  {"merge PART.json... --out TABLE.md|.csv|.json"},
-                 "join the part files of a sharded sweep (sweep --shard I/N) into its one table",
+                 "join the part files of a sharded sweep or bench (--shard I/N) into its one table",
                  {
                      {"--out", K::Value, "TABLE.md|.csv|.json", "the table to write (required)"},
                  }});

@@ -1,5 +1,5 @@
 // `specula merge PART.json... --out TABLE.md|.csv|.json`: the part files of a
-// sharded sweep (`sweep ... --shard I/N --out PART.json`) joined into the
+// sharded sweep or bench (`sweep ... --shard I/N --out PART.json`) joined into the
 // sweep's one table (eval/sweep_rows.h).
 #include <fstream>
 #include <iostream>
@@ -9,6 +9,8 @@
 #include "app/cli/commands.h"
 #include "core/base/error.h"
 #include "core/base/image.h"
+#include "eval/bench.h"
+#include "eval/bench_rows.h"
 #include "eval/sweep_rows.h"
 
 namespace specula::cli {
@@ -35,6 +37,14 @@ int mergeCommand(int argc, char** argv) {
         } catch (const nlohmann::json::exception& e) {
             throw Error(path + ": not JSON (" + std::string(e.what()) + ")");
         }
+    }
+    if (parts.front().is_object() && parts.front().value("specula_part", "") == "bench") {
+        std::vector<std::string> hosts;
+        std::vector<int> ranks;
+        BenchReport rep = mergeBenchParts(parts, a.positional, hosts, ranks);
+        writeSpreadBenchReport(rep, hosts, ranks, *out);
+        std::cout << benchMarkdown(rep) << "\nwrote " << *out << "\n";
+        return 0;
     }
     SweepResult r = mergeSweepParts(parts, a.positional);
     std::string text = fmt == "json" ? sweepJson(r).dump(2) + "\n" : fmt == "csv" ? sweepCsv(r) : sweepMarkdown(r);

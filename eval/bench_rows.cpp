@@ -1,0 +1,230 @@
+#include "eval/bench_rows.h"
+
+#include <map>
+
+#include "core/base/error.h"
+#include "core/base/image.h"
+#include "core/render/preset.h"
+#include "eval/sweep_rows.h"
+
+namespace specula {
+
+using nlohmann::json;
+
+std::vector<BenchUnit> benchUnits(const BenchOptions& opt) {
+    if (opt.vsPovray) throw Error("bench: --vs-povray rows are not spread over processes; run them in one");
+    std::vector<BenchUnit> units;
+    for (const std::string& s : opt.scenes)
+        for (AccelKind a : opt.accels)
+            for (int t : opt.threads) units.push_back({s, a, t > 0 ? t : ThreadPool::hardwareThreads()});
+    return units;
+}
+
+BenchRow runBenchUnit(const BenchOptions& opt, const BenchUnit& unit, int rank) {
+    BenchOptions one = opt;
+    one.scenes = {unit.scene};
+    one.accels = {unit.accel};
+    one.threads = {unit.threads};
+    one.withThesis = false;
+    BenchReport r = runBench(one);
+    if (r.rows.size() != 1) throw Error("bench: a unit gave " + std::to_string(r.rows.size()) + " rows");
+    BenchRow row = r.rows[0];
+    row.label += rank >= 0 ? " — rank " + std::to_string(rank) + ", " + hostName() : " — " + hostName();
+    return row;
+}
+
+namespace {
+json stat(const BenchStat& s) {
+    return {s.median, s.min, s.max};
+}
+BenchStat stat(const json& j) {
+    return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()};
+}
+}  // namespace
+
+json benchRowRecord(const BenchRow& r, size_t index, int rank, const std::string& host) {
+    return {{"index", index},
+            {"rank", rank},
+            {"host", host},
+            {"machine", machineLabel()},
+            {"scene", r.scene},
+            {"label", r.label},
+            {"extrapolated", r.extrapolated},
+            {"traced_fraction", r.tracedFraction},
+            {"row_stride", r.rowStride},
+            {"settings", presetJson(r.settings)},
+            {"threads", r.threads},
+            {"stats", {stat(r.prepare), stat(r.build), stat(r.render), stat(r.total), stat(r.renderCpu)}},
+            {"rays",
+             {r.rays.primary, r.rays.shadow, r.rays.reflection, r.rays.refraction, r.rays.culledSpotCone,
+              r.rays.culledBackFacing, r.rays.culledThreshold}},
+            {"mrays_per_s", r.mraysPerSecond},
+            {"runs", r.runs}};
+}
+
+BenchRow benchRowFromRecord(const json& j, size_t* index, int* rank, std::string* host) {
+    BenchRow r;
+    if (index) *index = j.at("index");
+    if (rank) *rank = j.at("rank");
+    if (host) *host = j.at("host");
+    r.scene = j.at("scene");
+    r.label = j.at("label");
+    r.extrapolated = j.at("extrapolated");
+    r.tracedFraction = j.at("traced_fraction");
+    r.rowStride = j.at("row_stride");
+    applyPresetJson(j.at("settings"), "a bench row's settings", r.settings);
+    r.threads = j.at("threads");
+    const json& s = j.at("stats");
+    r.prepare = stat(s.at(0));
+    r.build = stat(s.at(1));
+    r.render = stat(s.at(2));
+    r.total = stat(s.at(3));
+    r.renderCpu = stat(s.at(4));
+    const json& y = j.at("rays");
+    r.rays.primary = y.at(0);
+    r.rays.shadow = y.at(1);
+    r.rays.reflection = y.at(2);
+    r.rays.refraction = y.at(3);
+    r.rays.culledSpotCone = y.at(4);
+    r.rays.culledBackFacing = y.at(5);
+    r.rays.culledThreshold = y.at(6);
+    r.mraysPerSecond = j.at("mrays_per_s");
+    r.runs = j.at("runs");
+    return r;
+}
+
+BenchReport assembleSpreadBench(const BenchOptions& opt, std::vector<BenchRow> rows,
+                                const std::vector<std::string>& hosts, const std::vector<int>& ranks,
+                                const std::string& how) {
+    BenchReport rep;
+    rep.machine = machineInfo();
+    rep.scenes = opt.scenes;
+    rep.repeat = opt.repeat;
+    rep.command = opt.command;
+    std::vector<BenchRow> out;
+    for (const std::string& scene : opt.scenes) {
+        std::vector<BenchRow> mine;
+        if (opt.withThesis) {
+            mine = thesisRows(opt.base.width, opt.base.height);
+            for (BenchRow& t : mine) t.scene = scene;
+        }
+        std::map<std::string, double> firstByHost;  // speed-ups within a host
+        for (size_t i = 0; i < rows.size(); ++i) {
+            if (rows[i].scene != scene) continue;
+            if (!firstByHost.count(hosts[i])) firstByHost[hosts[i]] = rows[i].total.median;
+            double first = firstByHost[hosts[i]];
+            rows[i].speedup = rows[i].total.median > 0 ? first / rows[i].total.median : 0;
+            mine.push_back(rows[i]);
+        }
+        out.insert(out.end(), mine.begin(), mine.end());
+    }
+    rep.rows = std::move(out);
+    rep.notes.push_back(how +
+                        " Each configuration ran its warm-up and its runs back to back (not interleaved with the "
+                        "others); speed-ups compare rows measured on one host only (the first such row of the "
+                        "scene); each row's label names the rank and host that measured it.");
+    rep.notes.push_back("Total = prepare + build + render; loading the file is not counted (as in the thesis).");
+    return rep;
+}
+
+void writeSpreadBenchReport(const BenchReport& rep, const std::vector<std::string>& hosts,
+                            const std::vector<int>& ranks, const std::string& path) {
+    if (path.size() < 5 || path.compare(path.size() - 5, 5, ".json") != 0) return writeBenchReport(rep, path);
+    json j = benchJson(rep);
+    size_t measured = 0;
+    for (json& row : j["rows"]) {
+        if (row["quoted"].get<bool>()) continue;
+        if (measured < hosts.size()) {
+            row["rank"] = ranks[measured];
+            row["host"] = hosts[measured];
+        }
+        ++measured;
+    }
+    writeTextFileAtomic(path, j.dump(2) + "\n");
+}
+
+json runBenchShard(const BenchOptions& opt, int shard, int shards) {
+    if (shards < 1 || shard < 0 || shard >= shards) throw Error("--shard: I/N needs 0 <= I < N");
+    std::vector<BenchUnit> units = benchUnits(opt);
+    json rows = json::array();
+    for (size_t i = 0; i < units.size(); ++i)
+        if (int(i % size_t(shards)) == shard)
+            rows.push_back(benchRowRecord(runBenchUnit(opt, units[i], -1), i, -1, hostName()));
+    json scenes = opt.scenes;
+    std::vector<std::string> accels;
+    for (AccelKind a : opt.accels) accels.push_back(toString(a));
+    return {{"specula_part", "bench"},
+            {"shard", shard},
+            {"shards", shards},
+            {"rows_total", units.size()},
+            {"identity",
+             {{"scenes", scenes},
+              {"accels", accels},
+              {"threads", opt.threads},
+              {"base", presetJson(opt.base)},
+              {"repeat", opt.repeat},
+              {"with_thesis", opt.withThesis}}},
+            {"command", opt.command},
+            {"rows", rows}};
+}
+
+BenchReport mergeBenchParts(const std::vector<json>& parts, const std::vector<std::string>& names,
+                            std::vector<std::string>& hosts, std::vector<int>& ranks) {
+    auto where = [&](size_t p) { return names.size() > p ? names[p] : "part " + std::to_string(p); };
+    int shards = -1;
+    size_t total = 0;
+    json identity;
+    std::map<int, size_t> shardFile;
+    std::vector<bool> have;
+    std::vector<BenchRow> rows;
+    BenchOptions opt;
+    for (size_t p = 0; p < parts.size(); ++p) {
+        const json& j = parts[p];
+        try {
+            if (!j.is_object() || j.value("specula_part", "") != "bench")
+                throw Error("not a bench part file (written by `specula bench ... --shard I/N --out FILE.json`)");
+            int n = j.at("shards"), i = j.at("shard");
+            if (p == 0) {
+                shards = n;
+                total = j.at("rows_total");
+                identity = j.at("identity");
+                have.assign(total, false);
+                rows.resize(total);
+                hosts.assign(total, "");
+                ranks.assign(total, -1);
+                opt.scenes = identity.at("scenes").get<std::vector<std::string>>();
+                opt.repeat = identity.at("repeat");
+                opt.withThesis = identity.at("with_thesis");
+                applyPresetJson(identity.at("base"), where(p), opt.base);
+                opt.command = j.value("command", "");
+            } else if (n != shards || j.at("identity") != identity) {
+                throw Error("is a part of another bench than " + where(0));
+            }
+            if (i < 0 || i >= shards) throw Error("shard " + std::to_string(i) + " is out of range");
+            if (shardFile.count(i)) throw Error("repeats shard " + std::to_string(i) + " of " + where(shardFile[i]));
+            shardFile[i] = p;
+            for (const json& rec : j.at("rows")) {
+                size_t index = 0;
+                int rank = -1;
+                std::string host;
+                BenchRow row = benchRowFromRecord(rec, &index, &rank, &host);
+                if (index >= total || have[index]) throw Error("row " + std::to_string(index) + " is out of place");
+                have[index] = true;
+                rows[index] = row;
+                hosts[index] = host;
+                ranks[index] = rank;
+            }
+        } catch (const Error& e) {
+            throw Error(where(p) + ": " + e.what());
+        } catch (const json::exception& e) {
+            throw Error(where(p) + ": not a bench part file (" + e.what() + ")");
+        }
+    }
+    for (int i = 0; i < shards; ++i)
+        if (!shardFile.count(i))
+            throw Error("merge: shard " + std::to_string(i) + " of " + std::to_string(shards) + " is missing");
+    return assembleSpreadBench(opt, rows, hosts, ranks,
+                               "Rows measured by " + std::to_string(shards) + " shards (`--shard I/N`), merged.");
+}
+
+}  // namespace specula
