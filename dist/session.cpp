@@ -39,10 +39,11 @@ enum Tag : int {
 /// most this many when the queue runs dry (the frame's tail).
 constexpr int64_t kGuidedCap = 64;
 
-/// How long the main thread sleeps when a poll found nothing: short against
-/// a tile's time, long enough not to take a core from the slots.
+/// How long the main thread sleeps when a poll found nothing: 1 ms, hidden
+/// behind the half hand-out a worker still holds when it asks again, and
+/// few enough wake-ups (1000/s) to cost the slots about 1% of a core.
 void idlePause() {
-    usleep(300);
+    usleep(1000);
 }
 
 std::string errorText(const std::exception_ptr& e) {

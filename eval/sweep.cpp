@@ -221,21 +221,28 @@ std::string sweepMarkdown(const SweepResult& r) {
     const bool where = spread(r);  // rows run by several processes: say which
     o << "Sweep of `" << r.scene << "` at " << r.reference.width << "x" << r.reference.height
       << "; reference: " << r.referenceLabel << " (" << r.referenceTime << " s). Times are render-stage medians.\n\n";
-    o << "| settings | time [s] | speed-up | rays | RMSE | PSNR [dB] | max error | > 1/255 | Pareto |"
-      << (where ? " rank | host |" : "") << "\n";
-    o << "|---|---|---|---|---|---|---|---|---|" << (where ? "---|---|" : "") << "\n";
-    char buf[256];
-    for (const auto& row : r.rows) {
-        std::snprintf(buf, sizeof buf, "| %s | %.4f | %.2f | %llu | %.5f | %s | %.4f | %.2f%% | %s |\n",
-                      variedText(row).c_str(), row.timeMedian, row.speedup, (unsigned long long)row.rays.total(),
-                      row.error.rmse,
-                      std::isfinite(row.error.psnr) ? std::to_string(row.error.psnr).substr(0, 6).c_str() : "inf",
-                      row.error.maxError, 100.0 * row.error.fracOver1_255, row.pareto ? "yes" : "");
-        o << buf;
-        if (where) {
-            o.seekp(-1, std::ios_base::cur);  // before the newline
-            o << " " << (row.rank >= 0 ? std::to_string(row.rank) : "shard") << " | " << row.host << " |\n";
+    // Rows timed on different hosts go in separate tables: their times are not comparable.
+    std::vector<std::string> hosts;
+    for (const auto& row : r.rows)
+        if (std::find(hosts.begin(), hosts.end(), row.host) == hosts.end()) hosts.push_back(row.host);
+    for (const std::string& host : hosts) {
+        if (hosts.size() > 1) o << "Rows timed on " << host << ":\n\n";
+        o << "| settings | time [s] | speed-up | rays | RMSE | PSNR [dB] | max error | > 1/255 | Pareto |"
+          << (where ? " rank | host |" : "") << "\n";
+        o << "|---|---|---|---|---|---|---|---|---|" << (where ? "---|---|" : "") << "\n";
+        char buf[256];
+        for (const auto& row : r.rows) {
+            if (row.host != host) continue;
+            std::snprintf(buf, sizeof buf, "| %s | %.4f | %.2f | %llu | %.5f | %s | %.4f | %.2f%% | %s |",
+                          variedText(row).c_str(), row.timeMedian, row.speedup, (unsigned long long)row.rays.total(),
+                          row.error.rmse,
+                          std::isfinite(row.error.psnr) ? std::to_string(row.error.psnr).substr(0, 6).c_str() : "inf",
+                          row.error.maxError, 100.0 * row.error.fracOver1_255, row.pareto ? "yes" : "");
+            o << buf;
+            if (where) o << " " << (row.rank >= 0 ? std::to_string(row.rank) : "shard") << " | " << row.host << " |";
+            o << "\n";
         }
+        if (hosts.size() > 1) o << "\n";
     }
     return o.str();
 }
