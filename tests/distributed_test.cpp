@@ -63,6 +63,11 @@ protected:
 #if !SPECULA_TEST_HAVE_MPI
         GTEST_SKIP() << "this build has no MPI (mpi.h not found at configure time)";
 #endif
+#ifdef SPECULA_TEST_SANITIZED
+        // Open MPI's own start-up allocations and shared-memory transport are not instrumented and
+        // would be reported as Specula's; the plain build runs these tests.
+        GTEST_SKIP() << "MPI runs are not tested under the sanitizers";
+#endif
         SPECULA_REQUIRE_OR_SKIP(sh("command -v mpirun").rc == 0, "mpirun is not on PATH (openmpi-bin)");
         dir = fs::temp_directory_path() / ("specula-dist-" + std::to_string(getpid()) + "-" +
                                            ::testing::UnitTest::GetInstance()->current_test_info()->name());
