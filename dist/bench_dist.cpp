@@ -11,9 +11,8 @@ namespace specula::dist {
 
 using nlohmann::json;
 
-int benchDistributed(
-    const BenchOptions& opt,
-    const std::function<void(const BenchReport&, const std::vector<std::string>&, const std::vector<int>&)>& write) {
+int benchDistributed(const BenchOptions& opt,
+                     const std::function<void(const BenchReport&, const std::vector<RowOrigin>&)>& write) {
     const std::vector<BenchUnit> units = benchUnits(opt);
     return runRanks("bench", [&](Session& session) {
         // Every rank reads each scene once before any unit: a file unreadable on one rank is one message.
@@ -22,8 +21,7 @@ int benchDistributed(
             return std::string();
         });
         std::vector<BenchRow> rows(units.size());
-        std::vector<std::string> hosts(units.size());
-        std::vector<int> ranks(units.size(), -1);
+        std::vector<RowOrigin> origins(units.size());
         size_t done = 0;
         QueueJob job;
         job.items = units.size();
@@ -36,7 +34,7 @@ int benchDistributed(
         };
         job.collect = [&](size_t item, int rank, const std::string& bytes) {
             size_t index = 0;
-            rows[item] = benchRowFromRecord(json::parse(bytes), &index, &ranks[item], &hosts[item]);
+            rows[item] = benchRowFromRecord(json::parse(bytes), &index, &origins[item]);
             if (opt.progress)
                 opt.progress("bench: " + rows[item].label + " done (" + std::to_string(++done) + "/" +
                              std::to_string(units.size()) + ")");
@@ -44,9 +42,9 @@ int benchDistributed(
         QueueOutcome q = session.runQueue(job);
         session.finish();
         if (!session.isRoot()) return 0;
-        BenchReport rep = assembleSpreadBench(opt, rows, hosts, ranks,
+        BenchReport rep = assembleSpreadBench(opt, rows, origins,
                                               "Rows measured by " + std::to_string(session.size()) + " MPI ranks.");
-        write(rep, hosts, ranks);
+        write(rep, origins);
         if (!q.reissued.empty()) {
             std::cout << "re-run after a rank was lost:";
             for (const auto& [item, rank] : q.reissued)

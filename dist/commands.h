@@ -10,6 +10,7 @@
 
 #include "core/render/settings.h"
 #include "eval/bench.h"
+#include "eval/bench_rows.h"
 #include "eval/sweep.h"
 
 namespace specula::dist {
@@ -29,9 +30,8 @@ int sweepDistributed(const SweepOptions& opt, const std::function<void(const Swe
 
 /// `specula bench SCENE...` over the ranks: each rank measures whole
 /// configurations (eval/bench_rows.h) from the work queue; rank 0 calls
-/// `write` with the joined report and each measured row's host and rank.
+/// `write` with the joined report and where each measured row ran.
 int benchDistributed(const BenchOptions& opt,
-                     const std::function<void(const BenchReport&, const std::vector<std::string>& hosts,
-                                              const std::vector<int>& ranks)>& write);
+                     const std::function<void(const BenchReport&, const std::vector<RowOrigin>& origins)>& write);
 
 }  // namespace specula::dist

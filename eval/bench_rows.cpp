@@ -62,11 +62,11 @@ json benchRowRecord(const BenchRow& r, size_t index, int rank, const std::string
             {"runs", r.runs}};
 }
 
-BenchRow benchRowFromRecord(const json& j, size_t* index, int* rank, std::string* host) {
+BenchRow benchRowFromRecord(const json& j, size_t* index, RowOrigin* origin) {
     BenchRow r;
     if (index) *index = j.at("index");
-    if (rank) *rank = j.at("rank");
-    if (host) *host = j.at("host");
+    if (origin)
+        *origin = {j.at("rank").get<int>(), j.at("host").get<std::string>(), j.at("machine").get<std::string>()};
     r.scene = j.at("scene");
     r.label = j.at("label");
     r.extrapolated = j.at("extrapolated");
@@ -94,8 +94,7 @@ BenchRow benchRowFromRecord(const json& j, size_t* index, int* rank, std::string
 }
 
 BenchReport assembleSpreadBench(const BenchOptions& opt, std::vector<BenchRow> rows,
-                                const std::vector<std::string>& hosts, const std::vector<int>& ranks,
-                                const std::string& how) {
+                                const std::vector<RowOrigin>& origins, const std::string& how) {
     BenchReport rep;
     rep.machine = machineInfo();
     rep.scenes = opt.scenes;
@@ -111,8 +110,9 @@ BenchReport assembleSpreadBench(const BenchOptions& opt, std::vector<BenchRow> r
         std::map<std::string, double> firstByHost;  // speed-ups within a host
         for (size_t i = 0; i < rows.size(); ++i) {
             if (rows[i].scene != scene) continue;
-            if (!firstByHost.count(hosts[i])) firstByHost[hosts[i]] = rows[i].total.median;
-            double first = firstByHost[hosts[i]];
+            const std::string& host = origins[i].host;
+            if (!firstByHost.count(host)) firstByHost[host] = rows[i].total.median;
+            double first = firstByHost[host];
             rows[i].speedup = rows[i].total.median > 0 ? first / rows[i].total.median : 0;
             mine.push_back(rows[i]);
         }
@@ -127,16 +127,16 @@ BenchReport assembleSpreadBench(const BenchOptions& opt, std::vector<BenchRow> r
     return rep;
 }
 
-void writeSpreadBenchReport(const BenchReport& rep, const std::vector<std::string>& hosts,
-                            const std::vector<int>& ranks, const std::string& path) {
+void writeSpreadBenchReport(const BenchReport& rep, const std::vector<RowOrigin>& origins, const std::string& path) {
     if (path.size() < 5 || path.compare(path.size() - 5, 5, ".json") != 0) return writeBenchReport(rep, path);
     json j = benchJson(rep);
     size_t measured = 0;
     for (json& row : j["rows"]) {
         if (row["quoted"].get<bool>()) continue;
-        if (measured < hosts.size()) {
-            row["rank"] = ranks[measured];
-            row["host"] = hosts[measured];
+        if (measured < origins.size()) {
+            row["rank"] = origins[measured].rank;
+            row["host"] = origins[measured].host;
+            row["machine"] = origins[measured].machine;
         }
         ++measured;
     }
@@ -169,7 +169,7 @@ json runBenchShard(const BenchOptions& opt, int shard, int shards) {
 }
 
 BenchReport mergeBenchParts(const std::vector<json>& parts, const std::vector<std::string>& names,
-                            std::vector<std::string>& hosts, std::vector<int>& ranks) {
+                            std::vector<RowOrigin>& origins) {
     auto where = [&](size_t p) { return names.size() > p ? names[p] : "part " + std::to_string(p); };
     int shards = -1;
     size_t total = 0;
@@ -190,8 +190,7 @@ BenchReport mergeBenchParts(const std::vector<json>& parts, const std::vector<st
                 identity = j.at("identity");
                 have.assign(total, false);
                 rows.resize(total);
-                hosts.assign(total, "");
-                ranks.assign(total, -1);
+                origins.assign(total, RowOrigin());
                 opt.scenes = identity.at("scenes").get<std::vector<std::string>>();
                 opt.repeat = identity.at("repeat");
                 opt.withThesis = identity.at("with_thesis");
@@ -205,14 +204,12 @@ BenchReport mergeBenchParts(const std::vector<json>& parts, const std::vector<st
             shardFile[i] = p;
             for (const json& rec : j.at("rows")) {
                 size_t index = 0;
-                int rank = -1;
-                std::string host;
-                BenchRow row = benchRowFromRecord(rec, &index, &rank, &host);
+                RowOrigin origin;
+                BenchRow row = benchRowFromRecord(rec, &index, &origin);
                 if (index >= total || have[index]) throw Error("row " + std::to_string(index) + " is out of place");
                 have[index] = true;
                 rows[index] = row;
-                hosts[index] = host;
-                ranks[index] = rank;
+                origins[index] = origin;
             }
         } catch (const Error& e) {
             throw Error(where(p) + ": " + e.what());
@@ -223,7 +220,7 @@ BenchReport mergeBenchParts(const std::vector<json>& parts, const std::vector<st
     for (int i = 0; i < shards; ++i)
         if (!shardFile.count(i))
             throw Error("merge: shard " + std::to_string(i) + " of " + std::to_string(shards) + " is missing");
-    return assembleSpreadBench(opt, rows, hosts, ranks,
+    return assembleSpreadBench(opt, rows, origins,
                                "Rows measured by " + std::to_string(shards) + " shards (`--shard I/N`), merged.");
 }
 

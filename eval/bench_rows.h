@@ -15,6 +15,12 @@
 
 namespace specula {
 
+/// Where a spread row was measured.
+struct RowOrigin {
+    int rank = -1;  // MPI rank; -1 for a shard
+    std::string host, machine;
+};
+
 struct BenchUnit {
     std::string scene;
     AccelKind accel = AccelKind::Embree;
@@ -27,21 +33,19 @@ std::vector<BenchUnit> benchUnits(const BenchOptions& opt);
 BenchRow runBenchUnit(const BenchOptions& opt, const BenchUnit& unit, int rank);
 
 nlohmann::json benchRowRecord(const BenchRow& row, size_t index, int rank, const std::string& host);
-BenchRow benchRowFromRecord(const nlohmann::json& j, size_t* index, int* rank, std::string* host);
+BenchRow benchRowFromRecord(const nlohmann::json& j, size_t* index, RowOrigin* origin);
 
 /// The report from the units' rows (in unit order): thesis rows when asked,
-/// per-host speed-ups, notes. `hosts` and `ranks` are per row.
+/// per-host speed-ups, notes. `origins` are per row.
 BenchReport assembleSpreadBench(const BenchOptions& opt, std::vector<BenchRow> rows,
-                                const std::vector<std::string>& hosts, const std::vector<int>& ranks,
-                                const std::string& how);
+                                const std::vector<RowOrigin>& origins, const std::string& how);
 /// Writes the report as writeBenchReport does; JSON rows gain rank, host, machine.
-void writeSpreadBenchReport(const BenchReport& rep, const std::vector<std::string>& hosts,
-                            const std::vector<int>& ranks, const std::string& path);
+void writeSpreadBenchReport(const BenchReport& rep, const std::vector<RowOrigin>& origins, const std::string& path);
 
 /// Shard `shard` of `shards` (0-based): units shard, shard + shards, ...
 nlohmann::json runBenchShard(const BenchOptions& opt, int shard, int shards);
-/// Joins bench part files; `rows`' hosts and ranks are returned beside.
+/// Joins bench part files; where each measured row ran is returned beside.
 BenchReport mergeBenchParts(const std::vector<nlohmann::json>& parts, const std::vector<std::string>& names,
-                            std::vector<std::string>& hosts, std::vector<int>& ranks);
+                            std::vector<RowOrigin>& origins);
 
 }  // namespace specula

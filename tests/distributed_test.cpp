@@ -205,6 +205,7 @@ TEST_F(Distributed, BenchRowsEqualTheSingleProcessAndTheShards) {
             EXPECT_EQ(a["rays"], b["rays"]) << f << " row " << i;
             EXPECT_EQ(b["label"].get<std::string>().rfind(a["label"].get<std::string>(), 0), 0u) << b["label"];
             EXPECT_FALSE(b["host"].get<std::string>().empty());
+            EXPECT_FALSE(b["machine"].get<std::string>().empty());
             ranks.insert(b["rank"].get<int>());
         }
         if (std::string(f) == "many.json") EXPECT_GT(ranks.size(), 1u) << "one rank measured every row";

@@ -198,12 +198,11 @@ int benchCommand(int argc, char** argv) {
         return 0;
     }
     if (a.has("--distributed") || dist::launchedWithRanks()) {
-        return dist::benchDistributed(
-            o, [&](const BenchReport& rep, const std::vector<std::string>& hosts, const std::vector<int>& ranks) {
-                if (out) writeSpreadBenchReport(rep, hosts, ranks, *out);
-                std::cout << benchMarkdown(rep);
-                if (out) std::cout << "\nwrote " << *out << "\n";
-            });
+        return dist::benchDistributed(o, [&](const BenchReport& rep, const std::vector<RowOrigin>& origins) {
+            if (out) writeSpreadBenchReport(rep, origins, *out);
+            std::cout << benchMarkdown(rep);
+            if (out) std::cout << "\nwrote " << *out << "\n";
+        });
     }
     BenchReport rep = runBench(o);
     if (out) writeBenchReport(rep, *out);

@@ -39,10 +39,9 @@ int mergeCommand(int argc, char** argv) {
         }
     }
     if (parts.front().is_object() && parts.front().value("specula_part", "") == "bench") {
-        std::vector<std::string> hosts;
-        std::vector<int> ranks;
-        BenchReport rep = mergeBenchParts(parts, a.positional, hosts, ranks);
-        writeSpreadBenchReport(rep, hosts, ranks, *out);
+        std::vector<RowOrigin> origins;
+        BenchReport rep = mergeBenchParts(parts, a.positional, origins);
+        writeSpreadBenchReport(rep, origins, *out);
         std::cout << benchMarkdown(rep) << "\nwrote " << *out << "\n";
         return 0;
     }
