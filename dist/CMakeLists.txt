@@ -2,8 +2,7 @@
 # not engine code. It may use the engine and eval/; nothing below it includes
 # it. Built over MPI when mpi.h is found, else with comm_none.cpp, whose
 # distributed runs stop with a message; every other path works either way.
-# Only the C API is used; the deprecated C++ bindings are not linked.
-set(MPI_CXX_SKIP_MPICXX ON)
+# Only MPI's C API is called (from C++, hence the CXX component).
 find_package(MPI COMPONENTS CXX QUIET)
 set(SPECULA_DIST_SOURCES bench_dist.cpp frame.cpp render_dist.cpp run.cpp session.cpp sweep_dist.cpp)
 if(MPI_CXX_FOUND)
