@@ -9,6 +9,8 @@
 #include <string>
 
 #include "core/render/settings.h"
+#include "eval/bench.h"
+#include "eval/bench_rows.h"
 #include "eval/sweep.h"
 
 namespace specula::dist {
@@ -25,5 +27,11 @@ int renderDistributed(const RenderRequest& request);
 /// the rows (and the reference's timed runs) from the work queue; rank 0
 /// calls `write` with the gathered result.
 int sweepDistributed(const SweepOptions& opt, const std::function<void(const SweepResult&)>& write);
+
+/// `specula bench SCENE...` over the ranks: each rank measures whole
+/// configurations (eval/bench_rows.h) from the work queue; rank 0 calls
+/// `write` with the joined report and where each measured row ran.
+int benchDistributed(const BenchOptions& opt,
+                     const std::function<void(const BenchReport&, const std::vector<RowOrigin>& origins)>& write);
 
 }  // namespace specula::dist

@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <string>
 
@@ -62,6 +63,11 @@ protected:
 #if !SPECULA_TEST_HAVE_MPI
         GTEST_SKIP() << "this build has no MPI (mpi.h not found at configure time)";
 #endif
+#ifdef SPECULA_TEST_SANITIZED
+        // Open MPI's own start-up allocations and shared-memory transport are not instrumented and
+        // would be reported as Specula's; the plain build runs these tests.
+        GTEST_SKIP() << "MPI runs are not tested under the sanitizers";
+#endif
         SPECULA_REQUIRE_OR_SKIP(sh("command -v mpirun").rc == 0, "mpirun is not on PATH (openmpi-bin)");
         dir = fs::temp_directory_path() / ("specula-dist-" + std::to_string(getpid()) + "-" +
                                            ::testing::UnitTest::GetInstance()->current_test_info()->name());
@@ -78,19 +84,15 @@ protected:
     /// One process and 3 ranks render `scene`; the images must be the same
     /// bytes and floats, the ray counts the same, and the workers must have
     /// rendered tiles (else the comparison would prove nothing).
-    void expectSameFrame(const std::string& scene, const std::string& flags, const std::string& env = "") {
+    void expectSameFrame(const std::string& scene, const std::string& flags) {
         ShellRun one = sh(kBin + " render " + kScenes + scene + " " + flags + " --threads 2 --out " + at("one.exr") +
                           " --timings " + at("one.json"));
         ASSERT_EQ(one.rc, 0) << one.out;
-        ASSERT_EQ(sh(kBin + " render " + kScenes + scene + " " + flags + " --out " + at("one.png")).rc, 0);
-        ShellRun many = sh(kMpirun + env + kBin + " render " + kScenes + scene + " " + flags +
+        ShellRun many = sh(kMpirun + kBin + " render " + kScenes + scene + " " + flags +
                            " --threads 1 --distributed --out " + at("many.exr") + " --timings " + at("many.json"));
         ASSERT_EQ(many.rc, 0) << many.out;
-        ASSERT_EQ(sh(kMpirun + kBin + " render " + kScenes + scene + " " + flags + " --threads 1 --distributed --out " +
-                     at("many.png"))
-                      .rc,
-                  0);
-        EXPECT_EQ(slurp(at("one.png")), slurp(at("many.png"))) << scene << ": the PNG bytes differ";
+        // EXR keeps the floats (its header has a time stamp, so the files are compared pixel by pixel):
+        // equal floats are equal bytes in any format written from them.
         specula::Image a = specula::readImage(at("one.exr")), b = specula::readImage(at("many.exr"));
         ASSERT_EQ(a.pixels.size(), b.pixels.size());
         size_t differ = 0;
@@ -109,7 +111,7 @@ protected:
                 EXPECT_TRUE(r.contains(k)) << k;
         }
         EXPECT_EQ(tiles, j3["distributed"]["tiles"].get<uint64_t>());
-        EXPECT_GT(workerTiles, 0u) << "rank 0 rendered every tile; the test would not test the gather";
+        EXPECT_GT(workerTiles, 0u) << "rank 0 rendered every tile; the test would not test the gather\n" << many.out;
         for (const char* k : {"queue_wait_s", "gather_s", "bytes_moved", "ranks", "reissued_tiles", "lost_ranks"})
             EXPECT_TRUE(j3["distributed"].contains(k)) << k;
     }
@@ -177,15 +179,48 @@ TEST_F(Distributed, SweepRowsEqualTheSingleProcessAndTheShards) {
     EXPECT_FALSE(fs::exists(at("bad.md")));
 }
 
+TEST_F(Distributed, BenchRowsEqualTheSingleProcessAndTheShards) {
+    const std::string args = " bench " + kScenes + "mirror-lights.osgt " + kScenes +
+                             "glass.osgt --accel embree,kdtree --threads 1 --width 96 --height 64 --repeat 1 --quiet";
+    ShellRun one = sh(kBin + args + " --out " + at("one.json"));
+    ASSERT_EQ(one.rc, 0) << one.out;
+    ShellRun many = sh(kMpirun + kBin + args + " --out " + at("many.json"));
+    ASSERT_EQ(many.rc, 0) << many.out;
+    for (int i = 0; i < 2; ++i) {
+        ShellRun s =
+            sh(kBin + args + " --shard " + std::to_string(i) + "/2 --out " + at("part-" + std::to_string(i) + ".json"));
+        ASSERT_EQ(s.rc, 0) << s.out;
+    }
+    ShellRun merge = sh(kBin + " merge " + at("part-0.json") + " " + at("part-1.json") + " --out " + at("merged.json"));
+    ASSERT_EQ(merge.rc, 0) << merge.out;
+    json j1 = json::parse(slurp(at("one.json")));
+    for (const char* f : {"many.json", "merged.json"}) {
+        json j = json::parse(slurp(at(f)));
+        ASSERT_EQ(j["rows"].size(), 4u) << f;
+        std::set<int> ranks;
+        for (size_t i = 0; i < 4; ++i) {
+            const json &a = j1["rows"][i], &b = j["rows"][i];
+            EXPECT_EQ(a["scene"], b["scene"]) << f << " row " << i;
+            EXPECT_EQ(a["settings"], b["settings"]) << f << " row " << i;
+            EXPECT_EQ(a["rays"], b["rays"]) << f << " row " << i;
+            EXPECT_EQ(b["label"].get<std::string>().rfind(a["label"].get<std::string>(), 0), 0u) << b["label"];
+            EXPECT_FALSE(b["host"].get<std::string>().empty());
+            EXPECT_FALSE(b["machine"].get<std::string>().empty());
+            ranks.insert(b["rank"].get<int>());
+        }
+        if (std::string(f) == "many.json") EXPECT_GT(ranks.size(), 1u) << "one rank measured every row";
+    }
+}
+
 TEST_F(Distributed, ARankKilledMidFrameLosesNoTile) {
-    const std::string flags = "--width 320 --height 200 --spp 4";
+    const std::string flags = "--width 480 --height 300 --spp 4";
     ASSERT_EQ(sh(kBin + " render " + kScenes + "glass.osgt " + flags + " --out " + at("one.png")).rc, 0);
     ShellRun r = sh(kMpirun + "-x SPECULA_DIST_TEST_SIGKILL_RANK=2 -x SPECULA_DIST_TIMEOUT=3 " + kBin + " render " +
                     kScenes + "glass.osgt " + flags + " --threads 1 --distributed --out " + at("many.png") +
                     " --timings " + at("many.json"));
     ASSERT_EQ(r.rc, 0) << r.out;
     EXPECT_NE(r.out.find("killing myself"), std::string::npos) << "the test hook did not fire:\n" << r.out;
-    EXPECT_EQ(slurp(at("one.png")), slurp(at("many.png")));
+    EXPECT_EQ(slurp(at("one.png")), slurp(at("many.png"))) << r.out;
     json j = json::parse(slurp(at("many.json")));
     EXPECT_EQ(j["distributed"]["lost_ranks"], json::array({2}));
     EXPECT_GT(j["distributed"]["reissued_tiles"].size(), 0u);
