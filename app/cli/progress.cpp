@@ -112,7 +112,8 @@ void Progress::clearBar() {
 
 void Progress::draw(bool force) {
     const double t = elapsed();
-    if (!force && t < m_delay) return;
+    // The delay counts from the start of the count, not from the load before it.
+    if (!force && t - m_countStart < m_delay) return;
     // Nothing to report for a count that is complete before anything was shown (a slow load, a quick job).
     if (!force && !m_shown && !m_anyPlain && m_total > 0 && m_done >= m_total) return;
     if (m_tty) {
@@ -145,7 +146,7 @@ void Progress::line(const std::string& text) {
         clearBar();
         writeErr(text + "\n");
         m_lastDraw = -1e9;
-        if (elapsed() >= m_delay) draw(false);
+        draw(false);
     } else {
         std::string head;
         if (m_total > 0) {

@@ -3,8 +3,9 @@
 /// file). On a terminal: one line redrawn in place, at most ten times a
 /// second, with a bar, the units done, the elapsed time and an ETA, erased
 /// when the job ends. Otherwise (a log, a pipe): a plain line every few
-/// seconds. Nothing at all for a job that ends within the first second
-/// (SPECULA_PROGRESS_DELAY seconds), or with --quiet.
+/// seconds. Nothing at all for a count that ends within its first second
+/// (SPECULA_PROGRESS_DELAY seconds; a scene's load before the count does not
+/// count), or with --quiet.
 ///
 /// update() may be called from any thread (render workers call it per tile).
 #include <chrono>
