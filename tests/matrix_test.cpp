@@ -425,6 +425,43 @@ TEST_P(PresetMatrix, SavedShownAndRenderedFrom) {
 INSTANTIATE_TEST_SUITE_P(Accels, PresetMatrix, ::testing::ValuesIn(kAccels),
                          [](const ::testing::TestParamInfo<AccelKind>& i) { return std::string(toString(i.param)); });
 
+namespace {
+class MergeMatrix : public ::testing::TestWithParam<AccelKind> {};
+}  // namespace
+
+// `sweep --shard I/2` twice with the accelerator and `merge` of the parts:
+// exit 0, every row once, and the rows' errors those of the unsharded sweep.
+TEST_P(MergeMatrix, ShardsMergeIntoTheWholeSweep) {
+    const std::string accelName = toString(GetParam());
+    test::TempDir dir;
+    const std::string scene = test::shellQuote(test::sourcePath("scenes/mirror-lights.osgt"));
+    const std::string sweep = scene + sizeFlags(GetParam()) + " --vary spp=1,4 --vary depth=1,2 --repeat 1";
+    const std::string whole = dir.file("whole.json"), merged = dir.file("merged.json"), md = dir.file("merged.md");
+    ASSERT_EQ(run("sweep " + sweep + " --out " + test::shellQuote(whole)).rc, 0);
+    std::string parts;
+    for (int i = 0; i < 2; ++i) {
+        const std::string part = dir.file("part-" + std::to_string(i) + ".json");
+        CliRun r = run("sweep " + sweep + " --shard " + std::to_string(i) + "/2 --out " + test::shellQuote(part));
+        ASSERT_EQ(r.rc, 0) << r.out;
+        parts += " " + test::shellQuote(part);
+    }
+    CliRun m = run("merge" + parts + " --out " + test::shellQuote(merged));
+    ASSERT_EQ(m.rc, 0) << m.out;
+    ASSERT_EQ(run("merge" + parts + " --out " + test::shellQuote(md)).rc, 0);
+    EXPECT_NE(test::readFileBytes(md).find("| "), std::string::npos) << "the merged Markdown has no table";
+    json a = parseJson(test::readFileBytes(whole), whole), b = parseJson(test::readFileBytes(merged), merged);
+    ASSERT_EQ(a["rows"].size(), 4u);
+    ASSERT_EQ(b["rows"].size(), a["rows"].size());
+    for (size_t i = 0; i < a["rows"].size(); ++i) {
+        EXPECT_EQ(b["rows"][i]["settings"], a["rows"][i]["settings"]) << "row " << i;
+        EXPECT_EQ(b["rows"][i]["settings"]["accel"], accelName);
+        EXPECT_EQ(b["rows"][i]["rmse"], a["rows"][i]["rmse"]) << "row " << i;
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Accels, MergeMatrix, ::testing::ValuesIn(kAccels),
+                         [](const ::testing::TestParamInfo<AccelKind>& i) { return std::string(toString(i.param)); });
+
 // The matrix covers every verb `specula help` lists: a new verb fails here
 // until it has a case above.
 TEST(VerbMatrixCoverage, EveryVerbOfTheHelpHasACase) {
@@ -442,6 +479,6 @@ TEST(VerbMatrixCoverage, EveryVerbOfTheHelpHasACase) {
     }
     if (r.out.find("\n  help ") != std::string::npos) listed.insert("help");  // the verb list's own entry
     std::set<std::string> covered(kSceneVerbs.begin(), kSceneVerbs.end());
-    covered.insert({"preset", "help", "gui"});  // PresetMatrix, this test, tests/gui
+    covered.insert({"preset", "merge", "help", "gui"});  // PresetMatrix, MergeMatrix, this test, tests/gui
     EXPECT_EQ(listed, covered);
 }
