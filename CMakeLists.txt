@@ -39,7 +39,10 @@ if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
   set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python interpreter of the module, the plots and pytest")
 endif()
 set(SPECULA_PYTHON_MODULE OFF)
-if(SPECULA_BUILD_PYTHON)
+# Not in the sanitizer builds: an instrumented extension needs the sanitizer's
+# runtime preloaded into python3; the engine code it wraps runs instrumented
+# in the C++ suite there.
+if(SPECULA_BUILD_PYTHON AND NOT SPECULA_SANITIZE)
   find_package(Python3 COMPONENTS Interpreter Development)
   if(Python3_Development_FOUND)
     find_package(pybind11 CONFIG QUIET)
