@@ -15,6 +15,22 @@ void lowerWorkerPriority() {
     if (nice > 0) setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), std::min(nice, 19));
 }
 
+const char* toString(JobState s) {
+    switch (s) {
+        case JobState::Idle:
+            return "idle";
+        case JobState::Running:
+            return "running";
+        case JobState::Done:
+            return "done";
+        case JobState::Cancelled:
+            return "cancelled";
+        case JobState::Failed:
+            return "failed";
+    }
+    return "?";
+}
+
 BackgroundJob::~BackgroundJob() {
     cancel();
     join();

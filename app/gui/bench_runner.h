@@ -4,10 +4,7 @@
 /// interleaved repeats, median and min-max of every stage) on a deep copy
 /// of the graph being edited, with the live settings and camera, on one
 /// worker thread. Cancel stops it after the run in flight.
-#include <atomic>
-#include <functional>
 #include <memory>
-#include <mutex>
 #include <string>
 
 #include "app/gui/background_job.h"
@@ -15,8 +12,7 @@
 
 namespace specula::gui {
 
-enum class BenchState { Idle, Running, Done, Cancelled, Failed };
-const char* toString(BenchState s);
+using BenchState = JobState;
 
 struct BenchStatus {
     BenchState state = BenchState::Idle;
@@ -26,29 +22,10 @@ struct BenchStatus {
     std::shared_ptr<const BenchReport> report;  // Done
 };
 
-class BenchRunner {
+class BenchRunner : public JobRunner<BenchStatus> {
 public:
-    BenchRunner() = default;
-    ~BenchRunner();
-    BenchRunner(const BenchRunner&) = delete;
-    BenchRunner& operator=(const BenchRunner&) = delete;
-
     /// Starts `opt` (cancelling and joining a running bench first).
     uint64_t start(BenchOptions opt);
-    void cancel() { m_worker.cancel(); }
-    bool wait(double timeoutSeconds);
-    BenchStatus status() const;
-    bool running() const;
-    void setWakeCallback(std::function<void()> wake) { m_wake = std::move(wake); }
-
-private:
-    void set(const std::function<void(BenchStatus&)>& f);
-
-    mutable std::mutex m_mutex;
-    BenchStatus m_status;
-    BackgroundJob m_worker;
-    uint64_t m_nextId = 1;
-    std::function<void()> m_wake;
 };
 
 }  // namespace specula::gui
