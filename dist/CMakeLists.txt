@@ -4,7 +4,7 @@
 # distributed runs stop with a message; every other path works either way.
 # Only MPI's C API is called (from C++, hence the CXX component).
 find_package(MPI COMPONENTS CXX QUIET)
-set(SPECULA_DIST_SOURCES bench_dist.cpp frame.cpp render_dist.cpp run.cpp session.cpp sweep_dist.cpp)
+set(SPECULA_DIST_SOURCES bench_dist.cpp frame.cpp launcher.cpp render_dist.cpp run.cpp session.cpp sweep_dist.cpp)
 if(MPI_CXX_FOUND)
   add_library(specula_dist STATIC ${SPECULA_DIST_SOURCES} comm_mpi.cpp)
   target_link_libraries(specula_dist PUBLIC specula_eval specula_core PRIVATE MPI::MPI_CXX)

@@ -11,19 +11,6 @@ bool haveMpi() {
     return false;
 }
 
-bool launchedWithRanks() {
-    for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE", "MPI_LOCALNRANKS"})
-        if (const char* s = std::getenv(v))
-            if (std::atoi(s) > 1) return true;
-    return false;
-}
-
-int launcherRank() {
-    for (const char* v : {"OMPI_COMM_WORLD_RANK", "PMI_RANK", "PMIX_RANK"})
-        if (const char* s = std::getenv(v)) return std::atoi(s);
-    return -1;
-}
-
 struct Comm::Impl {};
 
 Comm::Comm() {
