@@ -10,6 +10,7 @@ add_library(specula_eval STATIC
   povray_run.cpp
   report.cpp
   sweep.cpp
+  shard_parts.cpp
   sweep_rows.cpp
   bench_rows.cpp)
 target_link_libraries(specula_eval PUBLIC specula_core PRIVATE PkgConfig::OIIO)

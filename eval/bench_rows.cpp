@@ -5,6 +5,7 @@
 #include "core/base/error.h"
 #include "core/base/image.h"
 #include "core/render/preset.h"
+#include "eval/shard_parts.h"
 #include "eval/sweep_rows.h"
 
 namespace specula {
@@ -170,56 +171,24 @@ json runBenchShard(const BenchOptions& opt, int shard, int shards) {
 
 BenchReport mergeBenchParts(const std::vector<json>& parts, const std::vector<std::string>& names,
                             std::vector<RowOrigin>& origins) {
-    auto where = [&](size_t p) { return names.size() > p ? names[p] : "part " + std::to_string(p); };
-    int shards = -1;
-    size_t total = 0;
-    json identity;
-    std::map<int, size_t> shardFile;
-    std::vector<bool> have;
     std::vector<BenchRow> rows;
     BenchOptions opt;
-    for (size_t p = 0; p < parts.size(); ++p) {
-        const json& j = parts[p];
-        try {
-            if (!j.is_object() || j.value("specula_part", "") != "bench")
-                throw Error("not a bench part file (written by `specula bench ... --shard I/N --out FILE.json`)");
-            int n = j.at("shards"), i = j.at("shard");
-            if (p == 0) {
-                shards = n;
-                total = j.at("rows_total");
-                identity = j.at("identity");
-                have.assign(total, false);
-                rows.resize(total);
-                origins.assign(total, RowOrigin());
-                opt.scenes = identity.at("scenes").get<std::vector<std::string>>();
-                opt.repeat = identity.at("repeat");
-                opt.withThesis = identity.at("with_thesis");
-                applyPresetJson(identity.at("base"), where(p), opt.base);
-                opt.command = j.value("command", "");
-            } else if (n != shards || j.at("identity") != identity) {
-                throw Error("is a part of another bench than " + where(0));
-            }
-            if (i < 0 || i >= shards) throw Error("shard " + std::to_string(i) + " is out of range");
-            if (shardFile.count(i)) throw Error("repeats shard " + std::to_string(i) + " of " + where(shardFile[i]));
-            shardFile[i] = p;
-            for (const json& rec : j.at("rows")) {
-                size_t index = 0;
-                RowOrigin origin;
-                BenchRow row = benchRowFromRecord(rec, &index, &origin);
-                if (index >= total || have[index]) throw Error("row " + std::to_string(index) + " is out of place");
-                have[index] = true;
-                rows[index] = row;
-                origins[index] = origin;
-            }
-        } catch (const Error& e) {
-            throw Error(where(p) + ": " + e.what());
-        } catch (const json::exception& e) {
-            throw Error(where(p) + ": not a bench part file (" + e.what() + ")");
-        }
-    }
-    for (int i = 0; i < shards; ++i)
-        if (!shardFile.count(i))
-            throw Error("merge: shard " + std::to_string(i) + " of " + std::to_string(shards) + " is missing");
+    auto onPart = [&](const json& j, size_t p, const std::string& where) {
+        if (p != 0) return;
+        const size_t total = j.at("rows_total");
+        const json& identity = j.at("identity");
+        rows.resize(total);
+        origins.assign(total, RowOrigin());
+        opt.scenes = identity.at("scenes").get<std::vector<std::string>>();
+        opt.repeat = identity.at("repeat");
+        opt.withThesis = identity.at("with_thesis");
+        applyPresetJson(identity.at("base"), where, opt.base);
+        opt.command = j.value("command", "");
+    };
+    auto onRow = [&](const json& rec, size_t index) {
+        rows[index] = benchRowFromRecord(rec, nullptr, &origins[index]);
+    };
+    const int shards = walkShardParts("bench", parts, names, onPart, onRow);
     return assembleSpreadBench(opt, rows, origins,
                                "Rows measured by " + std::to_string(shards) + " shards (`--shard I/N`), merged.");
 }

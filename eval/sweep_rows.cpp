@@ -9,6 +9,7 @@
 #include "core/base/error.h"
 #include "core/render/preset.h"
 #include "eval/bench.h"
+#include "eval/shard_parts.h"
 
 namespace specula {
 
@@ -195,71 +196,31 @@ json runSweepShard(const SweepOptions& opt, int shard, int shards,
 }
 
 SweepResult mergeSweepParts(const std::vector<json>& parts, const std::vector<std::string>& names) {
-    if (parts.empty()) throw Error("merge: no part files given");
-    auto where = [&](size_t p) { return names.size() > p ? names[p] : "part " + std::to_string(p); };
-    int shards = -1;
-    size_t total = 0;
-    json identity;
-    std::map<int, size_t> shardFile;
-    std::vector<bool> have;
     SweepResult r;
     std::vector<SweepRow> rows;
     std::map<std::string, double> refTime;
-    for (size_t p = 0; p < parts.size(); ++p) {
-        const json& j = parts[p];
-        try {
-            if (!j.is_object() || j.value("specula_part", "") != "sweep")
-                throw Error("not a sweep part file (written by `specula sweep ... --shard I/N --out FILE.json`)");
-            int n = j.at("shards"), i = j.at("shard");
-            if (p == 0) {
-                shards = n;
-                total = j.at("rows_total");
-                identity = j.at("identity");
-                have.assign(total, false);
-                rows.resize(total);
-                r.scene = identity.at("scene");
-                r.referenceLabel = identity.at("reference_label");
-                applyPresetJson(identity.at("reference"), where(p), r.reference);
-            } else {
-                if (n != shards || j.at("rows_total").get<size_t>() != total)
-                    throw Error("is a shard of " + std::to_string(n) + ", but " + where(0) + " of " +
-                                std::to_string(shards));
-                if (j.at("identity") != identity) throw Error("is a part of another sweep than " + where(0));
-            }
-            if (i < 0 || i >= shards) throw Error("shard " + std::to_string(i) + " is out of range");
-            if (shardFile.count(i)) throw Error("repeats shard " + std::to_string(i) + " of " + where(shardFile[i]));
-            shardFile[i] = p;
-            const json& ref = j.at("reference");
-            std::vector<double> rt = ref.at("times_s").get<std::vector<double>>();
-            std::sort(rt.begin(), rt.end());
-            double med = rt.empty()      ? 0
-                         : rt.size() % 2 ? rt[rt.size() / 2]
-                                         : 0.5 * (rt[rt.size() / 2 - 1] + rt[rt.size() / 2]);
-            refTime.emplace(ref.at("host").get<std::string>(), med);
-            if (i == 0) {
-                r.referenceTime = med;
-                r.referenceRays = raysFromArray(ref.at("rays"));
-            }
-            for (const json& rec : j.at("rows")) {
-                size_t index = 0;
-                SweepRow row = sweepRowFromRecord(rec, &index);
-                if (index >= total || have[index]) throw Error("row " + std::to_string(index) + " is out of place");
-                if (int(index % size_t(shards)) != i)
-                    throw Error("row " + std::to_string(index) + " is not of its shard");
-                have[index] = true;
-                rows[index] = std::move(row);
-            }
-        } catch (const Error& e) {
-            throw Error(where(p) + ": " + e.what());
-        } catch (const json::exception& e) {
-            throw Error(where(p) + ": not a sweep part file (" + e.what() + ")");
+    auto onPart = [&](const json& j, size_t p, const std::string& where) {
+        if (p == 0) {
+            const json& identity = j.at("identity");
+            rows.resize(j.at("rows_total").get<size_t>());
+            r.scene = identity.at("scene");
+            r.referenceLabel = identity.at("reference_label");
+            applyPresetJson(identity.at("reference"), where, r.reference);
         }
-    }
-    for (int i = 0; i < shards; ++i)
-        if (!shardFile.count(i))
-            throw Error("merge: shard " + std::to_string(i) + " of " + std::to_string(shards) + " is missing");
-    for (size_t i = 0; i < total; ++i)
-        if (!have[i]) throw Error("merge: row " + std::to_string(i) + " is in no part file");
+        const json& ref = j.at("reference");
+        std::vector<double> rt = ref.at("times_s").get<std::vector<double>>();
+        std::sort(rt.begin(), rt.end());
+        double med = rt.empty()      ? 0
+                     : rt.size() % 2 ? rt[rt.size() / 2]
+                                     : 0.5 * (rt[rt.size() / 2 - 1] + rt[rt.size() / 2]);
+        refTime.emplace(ref.at("host").get<std::string>(), med);
+        if (j.at("shard").get<int>() == 0) {
+            r.referenceTime = med;
+            r.referenceRays = raysFromArray(ref.at("rays"));
+        }
+    };
+    auto onRow = [&](const json& rec, size_t index) { rows[index] = sweepRowFromRecord(rec, nullptr); };
+    walkShardParts("sweep", parts, names, onPart, onRow);
     r.rows = std::move(rows);
     finishSweepRows(r, refTime);
     return r;

@@ -459,6 +459,30 @@ TEST_P(MergeMatrix, ShardsMergeIntoTheWholeSweep) {
     }
 }
 
+// Bench parts go through the same checks as a sweep's: a repeated or missing
+// shard is refused, naming the file and the shard.
+TEST(MergeParts, BenchShardsRepeatedOrMissingAreRefused) {
+    test::TempDir dir;
+    const std::string scene = test::shellQuote(test::sourcePath("scenes/mirror-lights.osgt"));
+    const std::string part0 = dir.file("part-0.json"), part1 = dir.file("part-1.json"), out = dir.file("t.md");
+    for (const auto& [i, part] : {std::pair{0, part0}, std::pair{1, part1}}) {
+        CliRun r = run("bench " + scene + sizeFlags(AccelKind::Embree) + " --threads 1,2 --repeat 1 --quiet --shard " +
+                       std::to_string(i) + "/2 --out " + test::shellQuote(part));
+        ASSERT_EQ(r.rc, 0) << r.out;
+    }
+    ASSERT_EQ(
+        run("merge " + test::shellQuote(part0) + " " + test::shellQuote(part1) + " --out " + test::shellQuote(out)).rc,
+        0);
+    CliRun twice = run("merge " + test::shellQuote(part0) + " " + test::shellQuote(part0) + " --out " +
+                       test::shellQuote(dir.file("twice.md")));
+    EXPECT_EQ(twice.rc, 1) << twice.out;
+    EXPECT_NE(twice.out.find("repeats shard 0"), std::string::npos) << twice.out;
+    CliRun missing = run("merge " + test::shellQuote(part0) + " --out " + test::shellQuote(dir.file("missing.md")));
+    EXPECT_EQ(missing.rc, 1) << missing.out;
+    EXPECT_NE(missing.out.find("shard 1 of 2 is missing"), std::string::npos) << missing.out;
+    EXPECT_FALSE(std::filesystem::exists(dir.file("missing.md"))) << "a refused merge wrote its table";
+}
+
 INSTANTIATE_TEST_SUITE_P(Accels, MergeMatrix, ::testing::ValuesIn(kAccels),
                          [](const ::testing::TestParamInfo<AccelKind>& i) { return std::string(toString(i.param)); });
 
