@@ -22,6 +22,7 @@ add_library(specula_scene STATIC
   scene/extract.cpp
   scene/extract_units.cpp
   scene/extract_raster.cpp
+  scene/not_traced.cpp
   scene/graph_checks.cpp
   scene/graph_edits.cpp
   scene/home_camera.cpp

@@ -36,9 +36,9 @@ void expectVec(Vec3 got, Vec3 want, float tol, const std::string& what) {
 }
 
 /// The error message extraction throws for `root`, or "" when it throws none.
-std::string extractError(osg::Node* root) {
+std::string extractError(osg::Node* root, const ExtractOptions& opt = {}) {
     try {
-        extract(root);
+        extract(root, nullptr, opt);
     } catch (const Error& e) {
         return e.what();
     }
@@ -112,7 +112,7 @@ TEST(Extract, EveryPrimitiveSetKind) {
     }
 }
 
-TEST(Extract, LinesAndPointsAreNotTraced) {
+TEST(Extract, LinesAndPointsFollowTheTriangles) {
     osg::ref_ptr<osg::Geometry> g = new osg::Geometry;
     g->setVertexArray(circle());
     g->addPrimitiveSet(new osg::DrawArrays(GL_LINES, 0, 8));
@@ -120,8 +120,11 @@ TEST(Extract, LinesAndPointsAreNotTraced) {
     g->addPrimitiveSet(new osg::DrawArrays(GL_POINTS, 0, 8));
     osg::ref_ptr<osg::Group> root = new osg::Group;
     root->addChild(test::geodeOf(g));
-    EXPECT_NE(extractError(root).find("no triangles"), std::string::npos) << extractError(root);
-    // With one triangle set beside them, only its triangles are taken.
+    // Points and lines alone are a scene: 4 + 7 segments, 8 points, no triangle.
+    RenderScene lines = extract(root);
+    EXPECT_EQ(lines.triangleCount(), 0u);
+    EXPECT_EQ(lines.widePrims.size(), 19u);
+    // With one triangle set beside them, the triangles come first.
     osg::ref_ptr<osg::Geometry> g2 = new osg::Geometry;
     g2->setVertexArray(circle());
     g2->addPrimitiveSet(new osg::DrawArrays(GL_LINES, 0, 8));
@@ -129,6 +132,22 @@ TEST(Extract, LinesAndPointsAreNotTraced) {
     RenderScene s = extract(test::geodeOf(g2));
     EXPECT_EQ(s.triangleCount(), 1u);
     EXPECT_EQ(s.triangleSource[0].primitiveSet, 1u);
+}
+
+// GL_TRIANGLES elements of 4 and 5 indices: GL draws one triangle and
+// ignores the rest. OSG's triangle functors would read a whole triangle
+// past the array (found by the structure-aware fuzz target under ASan).
+TEST(Extract, IncompleteTriangleOfElementsIsDropped) {
+    for (unsigned n : {4u, 5u, 7u}) {
+        osg::ref_ptr<osg::Geometry> g = new osg::Geometry;
+        g->setVertexArray(zigzag());
+        auto* e = new osg::DrawElementsUByte(GL_TRIANGLES);
+        for (unsigned i = 0; i < n; ++i) e->push_back(GLubyte(i));
+        g->addPrimitiveSet(e);
+        RenderScene s = extract(test::geodeOf(g));
+        EXPECT_EQ(s.triangleCount(), n / 3) << n << " indices";
+        EXPECT_EQ(e->getNumIndices(), n - n % 3) << n << " indices";
+    }
 }
 
 TEST(Extract, DoubleVertexArrays) {
@@ -231,18 +250,19 @@ TEST(Extract, NonFiniteAndOutOfRangeVerticesAreErrors) {
         EXPECT_NE(msg.find("not finite"), std::string::npos) << msg;
     }
     {
-        // An infinite vertex used only by lines (not traced) makes the bound
-        // infinite: no home camera, said so; with a camera given, the scene renders.
+        // An infinite vertex used only by lines makes the bound infinite: no
+        // home camera, said so; with a camera given, the line's vertex is named.
         osg::ref_ptr<osg::Geometry> g = test::makeQuad(-1, -1, 1, 1, 0);
         static_cast<osg::Vec3Array*>(g->getVertexArray())->push_back({INFINITY, 0, 0});
         g->addPrimitiveSet(new osg::DrawArrays(GL_LINES, 3, 2));
         osg::ref_ptr<osg::Geode> geode = test::geodeOf(g);
         std::string msg = extractError(geode);
-        EXPECT_NE(msg.find("bounding sphere is not finite"), std::string::npos) << msg;
+        EXPECT_NE(msg.find("vertex 4 is not finite"), std::string::npos) << msg;
         ExtractOptions opt;
         opt.camera.eye = Vec3(0, -5, 0);
         opt.camera.center = Vec3(0, 0, 0);
-        EXPECT_EQ(extract(geode, nullptr, opt).triangleCount(), 2u);
+        EXPECT_NE(extractError(geode, opt).find("vertex 4 is not finite"), std::string::npos)
+            << extractError(geode, opt);
     }
     {
         // An index far past the array: OSG's bound computation would read there and crash.

@@ -61,11 +61,12 @@ const std::vector<GlScene> kGlScenes = {
      "explained further"},
     {"scenes/glass.osgt"},
     {"scenes/mirror-lights.osgt"},
-    {"scenes/spot-attenuation.osgt", 12.0, 0.08,
-     "GL lights per vertex: the spot pools (radius 0.6 m) are about one cell of the 0.5 m floor grid"},
-    {"scenes/texture-units.osgt", 9.0, kMaxDirectShareOver48,
+    {"scenes/spot-attenuation.osgt", 5.0, 0.02,
+     "GL lights per vertex: the spot pools (radius 0.6 m) span about five cells of the 0.125 m floor grid "
+     "(measured 4.0/255, 0.96% beyond 48/255)"},
+    {"scenes/texture-units.osgt", 4.0, kMaxDirectShareOver48,
      "GL interpolates sphere- and cube-map coordinates per vertex, the tracer computes them per pixel (measured "
-     "7.0/255)",
+     "3.2/255)",
      " --eye 0.3,-4.2,2.0 --center 0.3,0.6,0.8"},
     {"scenes/two-mirrors.osgt"},
     {"scenes/wrap-texenv.osgt"},

@@ -146,7 +146,8 @@ Tracer::Tracer(const RenderScene& scene, const Accelerator& accel, const RenderS
       m_filtered(scene.features.alphaTest || scene.features.faceCulling),
       m_transmitBlend(settings.alphaShadows == AlphaShadows::Transmit && scene.features.blending),
       m_fragmentOps(scene.features.blending || scene.features.fog),
-      m_flatShading(scene.features.flatShading) {
+      m_flatShading(scene.features.flatShading),
+      m_hasWide(!scene.widePrims.empty()) {
     // subtreeBound's factors: the largest sum of child weights at any bounce
     // (F w_r + (1 - F) T <= max(w_r, T) per channel at a dielectric), and the
     // largest radiance a ray can return from one hit (local terms are clamped).
@@ -205,6 +206,10 @@ Vec3 Tracer::shadowTransmission(const Ray& shadow, RayCounts& counts) const {
     for (int crossings = 0; crossings < 64; ++crossings) {
         Hit h;
         if (!(m_filtered ? m_accel.intersectFiltered(r, h, query) : m_accel.intersect(r, h))) return t;
+        if (m_scene.isWide(h.prim)) {  // points and lines cast no shadows: step past
+            r.tnear = std::nextafter(h.t, kInf);
+            continue;
+        }
         const Material& m = m_scene.materials[m_scene.triangleMaterial[h.prim]];
         if (m.refractiveIndex > 0.f && m_tintedGlassShadows) {
             t = t * (SPECULA_MUTANT("shadow-glass-untinted") ? Vec3(1.f) : m.transmissive);
@@ -256,6 +261,15 @@ SurfaceHit Tracer::surfaceHit(const Ray& ray, const Hit& hit) const {
     sh.uv = {t0.x * w + t1.x * hit.u + t2.x * hit.v, t0.y * w + t1.y * hit.u + t2.y * hit.v};
     sh.color = m_scene.colors[tri[0]] * w + m_scene.colors[tri[1]] * hit.u + m_scene.colors[tri[2]] * hit.v;
     if (m_flatShading && sh.material->flat) sh.color = m_scene.flatColors[hit.prim];
+    if (m_hasWide && m_scene.isWide(hit.prim)) {
+        // A point or segment faces the ray; GL lights it with its normal as
+        // given (points and lines have no back face).
+        sh.wide = true;
+        sh.ng = normalize(-ray.dir);
+        sh.frontFace = true;
+        sh.point.p = ray.origin + ray.dir * hit.t;
+        if (!(len > 1e-20f && std::isfinite(len))) sh.n = sh.ng;
+    }
     return sh;
 }
 
@@ -351,6 +365,7 @@ void Tracer::shadeLight(const SurfaceHit& sh, const MaterialSide& side, Vec3 n, 
     // With the exact culling rules off, the shadow rays they save are
     // still cast (and their answer ignored), to measure the saving.
     auto castWasted = [&](bool rule, uint64_t& culled) {
+        if (sh.wide) return;  // no shadow rays for points and lines
         if (m_settings.cullExact && rule) {
             ++culled;
             return;
@@ -383,11 +398,14 @@ void Tracer::shadeLight(const SurfaceHit& sh, const MaterialSide& side, Vec3 n, 
         }
     }
 
-    Ray shadow = shadowRayTo(light, origins, l);
-    ++counts.shadow;
-    lt.shadowRay = shadow;
-    Vec3 tr = shadowTransmission(shadow, counts);
-    lt.transmission = tr;
+    Vec3 tr(1.f);
+    if (!sh.wide) {
+        Ray shadow = shadowRayTo(light, origins, l);
+        ++counts.shadow;
+        lt.shadowRay = shadow;
+        tr = shadowTransmission(shadow, counts);
+        lt.transmission = tr;
+    }
     if (maxComponent(tr) <= 0.f) {
         lt.shadow = LightTerm::Shadow::Blocked;
         return;  // shadowed: ambient only
@@ -530,7 +548,8 @@ Vec3 Tracer::shade(const Ray& ray, bool found, const Hit& hit, const RayCone& co
     float coneWidth = cone.widthAt(hit.t);
     Vec3 color = shadeLocal(sh, ray.dir, coneWidth, counts, rec, recId);
     const Material& mat = *sh.material;
-    if (depth > 0 && mat.refractiveIndex > 0.f) {
+    if (sh.wide) {  // points and lines: their local colour only
+    } else if (depth > 0 && mat.refractiveIndex > 0.f) {
         color += traceDielectric(ray, sh, cone, coneWidth, depth, counts, rec, recId, media, pathWeight);
     } else if (depth > 0 && mat.isMirror()) {
         Vec3 d = normalize(ray.dir);

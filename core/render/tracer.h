@@ -241,6 +241,7 @@ private:
     bool m_transmitBlend = false;  // --shadow-through-alpha transmit in a scene with blending
     bool m_fragmentOps = false;    // some material blends or fogs
     bool m_flatShading = false;
+    bool m_hasWide = false;  // the scene has points or lines
 };
 
 }  // namespace specula

@@ -813,7 +813,7 @@ osg::ref_ptr<osg::Node> buildSpotAttenuation() {
     auto tilt = transform("Tilt", osg::Matrix::rotate(osg::DegreesToRadians(50.0), osg::Vec3(1, 0, 0)));
     root->addChild(tilt.get());
     auto floor = object(
-        "Floor", patch("Floor.mesh", osg::Vec3(-4, -2.5f, 0), osg::Vec3(8, 0, 0), osg::Vec3(0, 5, 0), 16, 10, 0, true),
+        "Floor", patch("Floor.mesh", osg::Vec3(-4, -2.5f, 0), osg::Vec3(8, 0, 0), osg::Vec3(0, 5, 0), 64, 40, 0, true),
         material({0.5f, 0.5f, 0.5f}, {0.7f, 0.7f, 0.7f}, {0.1f, 0.1f, 0.1f}, 8));
     tilt->addChild(floor.get());
     const float cutoffs[4] = {15, 25, 35, 45}, exponents[4] = {0, 4, 16, 48};
@@ -1323,11 +1323,12 @@ osg::ref_ptr<osg::Node> buildTextureUnits(const std::string& outdir, const Textu
     osg::ref_ptr<osg::Image> lightmap = writeTexture(outdir, "floor-lightmap", 64, lightmapTexel);
     static const char* faceNames[6] = {"px", "nx", "py", "ny", "pz", "nz"};
 
-    // Floor: tiles on unit 0 (4 repeats), the light map on unit 1 over the whole floor.
-    auto floor = uvQuad("Floor.mesh", osg::Vec3(-3, -2, 0), osg::Vec3(6, 0, 0), osg::Vec3(0, 5, 0), osg::Vec2(0, 0),
-                        osg::Vec2(4, 4));
+    // Floor: tiles on unit 0 (4 repeats), the light map on unit 1 over the whole floor. A 48 x 40 grid,
+    // so GL's per-vertex lighting of the near key light matches the per-pixel trace.
+    auto floor = patch("Floor.mesh", osg::Vec3(-3, -2, 0), osg::Vec3(6, 0, 0), osg::Vec3(0, 5, 0), 48, 40, 1, true);
     {
         auto* uv0 = static_cast<osg::Vec2Array*>(floor->getTexCoordArray(0));
+        for (osg::Vec2& t : *uv0) t = osg::Vec2(t.x() * 4 / 6, t.y() * 4 / 5);  // metres to 4 repeats
         osg::ref_ptr<osg::Vec2Array> uv1 = new osg::Vec2Array;
         for (const osg::Vec2& t : *uv0) uv1->push_back(t * 0.25f);
         floor->setTexCoordArray(1, uv1.get(), osg::Array::BIND_PER_VERTEX);
@@ -1347,7 +1348,7 @@ osg::ref_ptr<osg::Node> buildTextureUnits(const std::string& outdir, const Textu
     root->addChild(
         transform("ChromeTorus.xf",
                   osg::Matrix::rotate(kPi / 2.6f, osg::Vec3(1, 0, 0)) * osg::Matrix::translate(-1.5f, 0.5f, 1.0f),
-                  object("ChromeTorus", torus("ChromeTorus.mesh", 0.6f, 0.22f, 48, 24), chromeSs).get())
+                  object("ChromeTorus", torus("ChromeTorus.mesh", 0.6f, 0.22f, 128, 64), chromeSs).get())
             .get());
 
     // Cube-mapped sphere: REFLECTION_MAP texgen, six gridded faces, REPLACE.
@@ -1366,7 +1367,7 @@ osg::ref_ptr<osg::Node> buildTextureUnits(const std::string& outdir, const Textu
     cubeSs->setTextureAttributeAndModes(0, reflGen.get());
     cubeSs->setTextureAttribute(0, new osg::TexEnv(osg::TexEnv::REPLACE));
     root->addChild(
-        object("CubeSphere", sphere("CubeSphere.mesh", osg::Vec3(0.4f, 0.6f, 0.8f), 0.7f, 48, 24), cubeSs).get());
+        object("CubeSphere", sphere("CubeSphere.mesh", osg::Vec3(0.4f, 0.6f, 0.8f), 0.7f, 128, 64), cubeSs).get());
 
     // Bump-lit wood: DOT3 of the normal map with the light (0.3, 0.5, 0.81) in texture space.
     auto panel = uvQuad("BumpPanel.mesh", osg::Vec3(1.5f, -0.2f, 0.2f), osg::Vec3(1.4f, 0, 0), osg::Vec3(0, 0, 1.4f),
