@@ -167,10 +167,15 @@ TEST(Accel, PacketsAnswerAsSingleRaysDoEvenAtTheSceneBox) {
             if (!(length(c - mid) > 0.f)) away = Vec3(0, 0, 1);
             const Vec3 nt = normalize(
                 cross(sc.positions[tri[1]] - sc.positions[tri[0]], sc.positions[tri[2]] - sc.positions[tri[0]]));
+            // Not along the triangle's plane (a flat scene's box is flat, and
+            // a finely cut floor's corner triangles lie in it): grazing rays
+            // are ties between the kernels, not a test of the box, so such a
+            // triangle is aimed at along its normal instead.
+            if (std::fabs(dot(nt, away)) < 0.05f) away = dot(nt, away) < 0.f ? -nt : nt;
+            bool pushed = false;  // a degenerate triangle gets no ray
             for (const Vec3& from : {c + away * reach, mid - away * reach}) {
-                // Not along the triangle's plane (a flat scene's box is flat):
-                // grazing rays are ties between the kernels, not a test of the box.
-                if (std::fabs(dot(nt, normalize(c - from))) < 0.05f) continue;
+                if (!(std::fabs(dot(nt, normalize(c - from))) >= 0.05f)) continue;
+                pushed = true;
                 Ray r;
                 r.origin = from;
                 r.dir = c - from;
@@ -180,7 +185,7 @@ TEST(Accel, PacketsAnswerAsSingleRaysDoEvenAtTheSceneBox) {
                 sky.dir = from - c;
                 rays.push_back(sky);
             }
-            ++aimed;
+            aimed += pushed;
         }
         EXPECT_GT(aimed, 0);
         for (AccelKind k : kAll) {

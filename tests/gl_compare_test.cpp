@@ -11,6 +11,8 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <osg/Geode>
+#include <osg/LineWidth>
+#include <osg/Point>
 #include <osgDB/WriteFile>
 #include <set>
 #include <utility>
@@ -265,4 +267,77 @@ TEST(GlCompareDefaultState, ObjWithoutMaterialFile) {
                             "no ogre.obj in SPECULA_MODELS_DIR ('" << models << "')");
     Figures f = compareGl(models + "/ogre.obj");
     expectWithinTolerance("ogre.obj", f.j);
+}
+
+namespace {
+
+/// One primitive set over `pts` with one colour, GL_LIGHTING off, and the
+/// given point size or line width (set without modes: osg::Point's mode
+/// usage would turn GL_POINT_SMOOTH on).
+osg::ref_ptr<osg::Geode> unlitPrimitive(GLenum mode, const std::vector<osg::Vec3>& pts, osg::Vec4 color, float size) {
+    osg::ref_ptr<osg::Geometry> g = new osg::Geometry;
+    auto* v = new osg::Vec3Array;
+    for (const auto& p : pts) v->push_back(p);
+    g->setVertexArray(v);
+    auto* c = new osg::Vec4Array;
+    c->push_back(color);
+    g->setColorArray(c, osg::Array::BIND_OVERALL);
+    g->addPrimitiveSet(new osg::DrawArrays(mode, 0, GLsizei(pts.size())));
+    osg::ref_ptr<osg::Geode> geode = test::geodeOf(g.get());
+    osg::StateSet* ss = geode->getOrCreateStateSet();
+    ss->setMode(GL_LIGHTING, osg::StateAttribute::OFF);
+    if (mode == GL_POINTS)
+        ss->setAttribute(new osg::Point(size));
+    else
+        ss->setAttribute(new osg::LineWidth(size));
+    return geode;
+}
+
+}  // namespace
+
+// Points and lines (traced as ray-facing discs and ribbons of GL's pixel
+// width at their distance) against GL's rasterisation, in front of a lit
+// backdrop so every pixel is covered in both: lines of width 1, 3 and 6, a
+// strip and a loop, aliased square points of size 4 and 9.
+TEST(GlComparePrimitives, PointsAndLinesAgainstGl) {
+    SPECULA_SKIP_UNDER_NO_GL();
+    SPECULA_REQUIRE_OR_SKIP(SPECULA_TEST_HAVE_GUI, "this build has no GL renderer (SPECULA_BUILD_GUI=OFF)");
+    test::TempDir dir;
+    const std::string scene = dir.file("points-lines.osgt");
+    osg::ref_ptr<osg::Group> root = new osg::Group;
+    root->addChild(test::geodeOf(test::makeQuad4({-2, 0, -1.5f}, {2, 0, -1.5f}, {2, 0, 1.5f}, {-2, 0, 1.5f}, {0, -1, 0})
+                                     .get(),
+                                 "backdrop"));
+    const float y = -0.2f;
+    root->addChild(unlitPrimitive(GL_LINES, {{-1.8f, y, 1.2f}, {1.8f, y, 1.0f}}, {1, 0.2f, 0.2f, 1}, 1));
+    root->addChild(unlitPrimitive(GL_LINES, {{-1.8f, y, 0.8f}, {1.8f, y, 0.5f}}, {0.2f, 1, 0.2f, 1}, 3));
+    root->addChild(unlitPrimitive(GL_LINES, {{-1.8f, y, 0.2f}, {1.8f, y, 0.3f}}, {0.2f, 0.4f, 1, 1}, 6));
+    root->addChild(unlitPrimitive(GL_LINE_STRIP, {{-1.8f, y, -0.2f}, {-0.9f, y, -0.6f}, {0, y, -0.2f}, {0.9f, y, -0.6f}},
+                                  {1, 1, 0.2f, 1}, 2));
+    root->addChild(unlitPrimitive(GL_LINE_LOOP, {{1.1f, y, -0.3f}, {1.7f, y, -0.3f}, {1.7f, y, -0.9f}, {1.1f, y, -0.9f}},
+                                  {1, 0.5f, 0, 1}, 2));
+    root->addChild(unlitPrimitive(GL_POINTS, {{-1.5f, y, -1.1f}, {-1.0f, y, -1.1f}, {-0.5f, y, -1.1f}},
+                                  {1, 0, 1, 1}, 4));
+    root->addChild(unlitPrimitive(GL_POINTS, {{0.2f, y, -1.1f}, {0.8f, y, -1.1f}}, {0, 1, 1, 1}, 9));
+    ASSERT_TRUE(osgDB::writeNodeFile(*root, scene));
+    const std::string prefix = dir.file("pl");
+    Figures f = compareGl(scene, " --out " + test::shellQuote(prefix));
+    expectWithinTolerance("points and lines", f.j);
+    // Both images draw them (an image without them would agree just as well
+    // on the backdrop): the pixels of each primitive's colour, counted.
+    const std::vector<uint8_t> tr = bytesOf(prefix + "-traced.png"), gl = bytesOf(prefix + "-gl.png");
+    ASSERT_EQ(tr.size(), gl.size());
+    auto count = [](const std::vector<uint8_t>& b, int r, int g, int bl) {
+        int n = 0;
+        for (size_t i = 0; i + 2 < b.size(); i += 3)
+            n += std::abs(b[i] - r) < 8 && std::abs(b[i + 1] - g) < 8 && std::abs(b[i + 2] - bl) < 8;
+        return n;
+    };
+    const int colours[][3] = {{255, 51, 51}, {51, 255, 51}, {51, 102, 255}, {255, 255, 51}, {255, 128, 0},
+                              {255, 0, 255}, {0, 255, 255}};
+    for (const auto& c : colours) {
+        const int nt = count(tr, c[0], c[1], c[2]), ng = count(gl, c[0], c[1], c[2]);
+        EXPECT_GT(ng, 8) << "GL pixels of colour " << c[0] << "," << c[1] << "," << c[2];
+        EXPECT_NEAR(nt, ng, 0.25 * ng + 4) << "traced against GL pixels of colour " << c[0] << "," << c[1] << "," << c[2];
+    }
 }

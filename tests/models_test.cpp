@@ -6,11 +6,13 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <osg/NodeVisitor>
 #include <osg/TriangleFunctor>
 #include <osgDB/Registry>
 
+#include "core/base/image.h"
 #include "core/scene/loader.h"
 #include "tests/test_util.h"
 
@@ -124,24 +126,45 @@ INSTANTIATE_TEST_SUITE_P(Shared, Models,
                              return n.substr(0, n.find('.'));
                          });
 
-// Files from elsewhere that hold nothing the tracer can trace: a particle
+// A file from elsewhere that holds nothing the tracer can trace: a particle
 // effect (its particles are drawn by osgParticle at cull time, no
-// osg::Geometry) and a PLY scan that OSG's reader loads as points only. The
-// tracer must refuse each with one line naming the file and why, exit 1, and
-// write no image.
+// osg::Geometry). The tracer must refuse it with one line naming the file
+// and why, exit 1, and write no image.
 TEST(SharedModels, NothingToTraceIsNamed) {
     SPECULA_REQUIRE_OR_SKIP(std::filesystem::is_directory(kModels), "no models folder at " << kModels);
     test::TempDir dir;
-    for (const char* file : {"osgcool.osgt", "igea.ply"}) {
-        const std::string model = kModels + "/" + file;
-        SPECULA_REQUIRE_OR_SKIP(std::filesystem::exists(model), "no " << model);
-        const std::string out = dir.file(std::string(file) + ".png");
-        std::string text;
-        int rc = test::runSpecula(
-            "render " + test::shellQuote(model) + " --width 32 --height 24 --out " + test::shellQuote(out), &text,
-            "OSG_FILE_PATH=" + test::shellQuote(kModels));
-        EXPECT_EQ(rc, 1) << text;
-        EXPECT_NE(text.find(model + ": the scene has no triangles to trace"), std::string::npos) << text;
-        EXPECT_FALSE(std::filesystem::exists(out)) << out;
-    }
+    const std::string model = kModels + "/osgcool.osgt";
+    SPECULA_REQUIRE_OR_SKIP(std::filesystem::exists(model), "no " << model);
+    const std::string out = dir.file("osgcool.png");
+    std::string text;
+    int rc = test::runSpecula(
+        "render " + test::shellQuote(model) + " --width 32 --height 24 --out " + test::shellQuote(out), &text,
+        "OSG_FILE_PATH=" + test::shellQuote(kModels));
+    EXPECT_EQ(rc, 1) << text;
+    EXPECT_NE(text.find(model + ": the scene has no triangles to trace"), std::string::npos) << text;
+    EXPECT_NE(text.find("particle system"), std::string::npos) << text;
+    EXPECT_FALSE(std::filesystem::exists(out)) << out;
+}
+
+// A PLY scan that OSG's reader loads as points only: traced as GL's points.
+TEST(SharedModels, PointCloudIsTracedAsPoints) {
+    SPECULA_REQUIRE_OR_SKIP(std::filesystem::is_directory(kModels), "no models folder at " << kModels);
+    test::TempDir dir;
+    const std::string model = kModels + "/igea.ply";
+    SPECULA_REQUIRE_OR_SKIP(std::filesystem::exists(model), "no " << model);
+    std::string text;
+    const std::string out = dir.file("igea.png");
+    int rc = test::runSpecula("render " + test::shellQuote(model) + " --width 64 --height 48 --out " +
+                                  test::shellQuote(out) + " --timings " + test::shellQuote(dir.file("t.json")),
+                              &text);
+    ASSERT_EQ(rc, 0) << text;
+    ASSERT_TRUE(std::filesystem::exists(out)) << out;
+    std::ifstream in(dir.file("t.json"));
+    nlohmann::json j = nlohmann::json::parse(in);
+    EXPECT_GT(j["rays"]["primary"].get<double>(), 0) << j.dump();
+    Image img = readImage(out);
+    int lit = 0;
+    const Vec3 bg = img.pixels.front();  // a corner: the background
+    for (const Vec3& p : img.pixels) lit += std::fabs(p.x - bg.x) + std::fabs(p.y - bg.y) + std::fabs(p.z - bg.z) > 0.05f;
+    EXPECT_GT(lit, 64 * 48 / 50) << "the scan's points should cover some of the frame";
 }
