@@ -18,8 +18,11 @@ add_library(specula_texture STATIC
 target_link_libraries(specula_texture PUBLIC specula_base PkgConfig::OSG)
 
 add_library(specula_scene STATIC
+  scene/animate.cpp
   scene/extract.cpp
   scene/not_traced.cpp
+  scene/extract_units.cpp
+  scene/extract_raster.cpp
   scene/graph_checks.cpp
   scene/graph_edits.cpp
   scene/home_camera.cpp
@@ -47,7 +50,10 @@ add_library(specula_render STATIC
   render/renderer.cpp
   render/settings.cpp
   render/texture_sampling.cpp
-  render/tracer.cpp)
+  render/tex_units.cpp
+  render/tracer.cpp
+  render/adaptive_aa.cpp
+  render/fragment_state.cpp)
 target_link_libraries(specula_render PUBLIC specula_accel nlohmann_json::nlohmann_json)
 set_source_files_properties(render/preset.cpp PROPERTIES
   COMPILE_DEFINITIONS SPECULA_BUNDLED_PRESETS="${PROJECT_SOURCE_DIR}/presets")

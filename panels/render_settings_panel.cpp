@@ -183,6 +183,33 @@ void draw(AppState& app, Commands& cmd) {
     flagTip("--shadow-through-glass opaque|tinted");
     ImGui::Checkbox("headlight", &s.headlight);
     flagTip("--no-headlight turns it off");
+    static const AaMode kAa[] = {AaMode::Fixed, AaMode::Adaptive};
+    enumCombo("antialiasing", s.aa, kAa);
+    flagTip("--aa fixed|adaptive");
+    helpMarker(
+        "fixed: samples/pixel on a fixed pattern. adaptive: one sample per pixel corner, squares whose corners "
+        "differ subdivided (POV-Ray's method 2).");
+    if (s.aa == AaMode::Adaptive) {
+        ImGui::SliderFloat("aa threshold", &s.aaThreshold, 0.f, 1.f, "%.3f");
+        flagTip("--aa-threshold T");
+        ImGui::SliderInt("aa depth", &s.aaDepth, 0, kMaxAaDepth);
+        flagTip("--aa-depth D");
+    }
+    ImGui::SliderFloat("min weight", &s.minWeight, 0.f, 0.2f, "%.4f");
+    flagTip("--min-weight W");
+    helpMarker("Adaptive depth: a mirror or glass ray whose path weight is below this is not traced. 0: off.");
+    ImGui::InputDouble("budget [ms]", &app.budgetMs, 0, 0, "%.1f");
+    flagTip("--budget-ms B (0: off)");
+    helpMarker(
+        "Picks depth, samples or adaptive antialiasing, mip mode, culling and min weight predicted to give the least "
+        "error within B ms (a calibration, "
+        "cached per scene), previews, then refines until B ms are spent, keeping the best image so far.");
+    if (!app.progress.budget.empty()) {
+        ImGui::PushTextWrapPos(0.f);
+        ImGui::TextDisabled("budget: %s%s", app.progress.budget.c_str(),
+                            app.progress.budgetStopped ? "; stopped at the budget" : "");
+        ImGui::PopTextWrapPos();
+    }
 
     if (!app.settingsError.empty()) {
         ImGui::PushTextWrapPos(0.f);

@@ -120,14 +120,26 @@ void applyRenderFlags(const Args& a, RenderSettings& s) {
     if (auto v = a.get("--mip")) s.mip = parseMip(*v, "--mip");
     if (auto v = a.get("--fresnel")) s.fresnel = parseFresnel(*v, "--fresnel");
     if (auto v = a.get("--shadow-through-glass")) s.glassShadows = parseGlassShadows(*v, "--shadow-through-glass");
+    if (auto v = a.get("--shadow-through-alpha")) s.alphaShadows = parseAlphaShadows(*v, "--shadow-through-alpha");
     if (a.has("--no-headlight")) s.headlight = false;
     if (a.has("--no-cull")) s.cullExact = false;
     if (a.has("--no-cull-spot")) s.cullSpotCone = false;
     if (a.has("--no-cull-back-facing")) s.cullBackFacing = false;
     if (auto v = a.get("--cull-threshold")) s.cullThreshold = parseFloat("--cull-threshold", *v);
+    if (auto v = a.get("--min-weight")) s.minWeight = parseFloat("--min-weight", *v);
+    if (auto v = a.get("--aa")) s.aa = parseAa(*v, "--aa");
+    if (auto v = a.get("--aa-threshold")) s.aaThreshold = parseFloat("--aa-threshold", *v);
+    if (auto v = a.get("--aa-depth")) s.aaDepth = parseInt("--aa-depth", *v, 0, kMaxAaDepth);
     // A load option, not a render setting: every verb that loads a scene
     // takes the render flags, so it is read here (only ever switched on).
     if (a.has("--allow-external-refs")) setAllowExternalRefsDefault(true);
+    if (auto v = a.get("--time")) {
+        char* end = nullptr;
+        s.time = std::strtod(v->c_str(), &end);
+        if (v->empty() || *end != '\0' || !std::isfinite(s.time) || s.time < 0 || s.time > kMaxSimulationTime)
+            throw Error("--time: '" + *v + "' is not a number of seconds in [0, " +
+                        std::to_string(long(kMaxSimulationTime)) + "]");
+    }
     s.validate();
 }
 

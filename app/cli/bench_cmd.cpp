@@ -136,6 +136,12 @@ int cullingCommand(const Args& a, const RenderSettings& s, bool quiet, const std
             o.thresholds.push_back(f);
         }
     }
+    if (auto v = a.get("--min-weights"))
+        for (const std::string& t : splitList("--min-weights", *v)) {
+            float f = parseFloat("--min-weights", t);
+            if (!(f > 0.f && f <= 1.f)) throw Error("--min-weights: '" + t + "' is out of range (0, 1]");
+            o.minWeights.push_back(f);
+        }
     o.command = command;
     const std::string* out = a.get("--out");
     if (out) checkBenchOutputPath(*out);  // before measuring
@@ -170,6 +176,8 @@ int benchCommand(int argc, char** argv) {
     RenderSettings s;
     applyRenderFlags(rest, s);
     const bool quiet = a.has("--quiet");
+    if (a.has("--floor") && (a.has("--scaling") || a.has("--culling")))
+        throw Error("bench --floor: belongs to the accelerator table, not --scaling or --culling");
     if (a.has("--scaling")) return scalingCommand(a, s, quiet);
     if (a.has("--culling")) return cullingCommand(a, s, quiet, commandLine(argc, argv));
     if (a.has("--thresholds")) throw Error("bench: --thresholds belongs to --culling");
@@ -188,6 +196,11 @@ int benchCommand(int argc, char** argv) {
         if (!(o.noneBudgetSeconds > 0)) throw Error("--none-budget: must be positive seconds");
     }
     o.withThesis = a.has("--with-thesis");
+    o.floor = a.has("--floor");
+    if (o.floor && (a.has("--shard") || a.has("--distributed") || dist::launchedWithRanks()))
+        throw Error(
+            "bench --floor: the floor row is measured beside its tracer rows in one process; drop --shard "
+            "and --distributed");
     o.vsPovray = a.has("--vs-povray");
     if (o.vsPovray) requirePovray("bench --vs-povray");  // before loading or measuring anything
     o.command = commandLine(argc, argv);

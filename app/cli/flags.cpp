@@ -28,6 +28,8 @@ std::vector<FlagSpec> renderFlags() {
         {"--fresnel", K::Value, "exact|schlick", "Fresnel reflectance of glass (default exact)"},
         {"--shadow-through-glass", K::Value, "opaque|tinted",
          "shadow rays stop at glass, or pass tinted by its colour (default opaque)"},
+        {"--shadow-through-alpha", K::Value, "opaque|transmit",
+         "shadow rays stop at blended surfaces, or pass scaled by 1 - alpha (default transmit)"},
         {"--no-headlight", K::Switch, "", "no headlight when the scene has no lights of its own"},
         {"--no-cull", K::Switch, "", "cast the shadow rays the exact culling rules would save"},
         {"--no-cull-spot", K::Switch, "", "cast shadow rays to spot lights whose cone misses the point"},
@@ -35,6 +37,14 @@ std::vector<FlagSpec> renderFlags() {
         {"--cull-threshold", K::Value, "T", "drop lights whose unshadowed contribution stays below T (default 0: off)"},
         {"--allow-external-refs", K::Switch, "",
          "let the scene refer to files outside its folder and OSG_FILE_PATH (absolute paths, ../)"},
+        {"--min-weight", K::Value, "W", "do not cast a secondary ray whose path weight falls below W (default 0: off)"},
+        {"--aa", K::Value, "fixed|adaptive",
+         "antialiasing: --spp on a fixed pattern, or adaptive corner subdivision (default fixed)"},
+        {"--aa-threshold", K::Value, "T",
+         "with --aa adaptive: subdivide where corner colours differ by more than T (default 0.1; 0: always)"},
+        {"--aa-depth", K::Value, "D", "with --aa adaptive: subdivisions per pixel at most, 0-6 (default 2)"},
+        {"--time", K::Value, "SECONDS",
+         "simulation time the scene is posed at by OSG's update traversal (default 0: the viewer's first frame)"},
     };
 }
 
@@ -64,11 +74,13 @@ std::vector<VerbSpec> makeVerbs() {
                  withRender({
                      {"--out", K::Value, "IMAGE", "the image to write (required)"},
                      {"--timings", K::Value, "FILE.json", "also write the stage times and ray counts as JSON"},
-                     {"--aov", K::Value, "depth|normal|albedo|object-id|rays|recursion|mip",
+                     {"--aov", K::Value, "depth|normal|albedo|object-id|rays|recursion|mip|time",
                       "write this per-pixel buffer instead of the colour image"},
                      {"--quiet", K::Switch, "", "no progress on stderr"},
                      {"--distributed", K::Switch, "",
                       "under mpirun: tiles over every rank from rank 0's queue; rank 0 writes (needs MPI)"},
+                     {"--budget-ms", K::Value, "B",
+                      "pick depth, spp, mip and culling predicted to give the least error within B ms, then render"},
                  })});
     v.push_back({"inspect",
                  {"inspect SCENE --pixel X,Y [flags]"},
@@ -104,6 +116,10 @@ std::vector<VerbSpec> makeVerbs() {
                       "rows over the ranks of an MPI job (also implied by mpirun -n N with N > 1; needs MPI)"},
                      {"--shard", K::Value, "I/N",
                       "run only part I of N (0-based; rows I, I+N, ...) and write it with --out PART.json"},
+                     {"--metric", K::Value, "rmse|psnr|ssim|flip",
+                      "the error the Pareto front is taken on (default rmse; higher PSNR and SSIM are better)"},
+                     {"--error-maps", K::Value, "DIR",
+                      "also write each row's FLIP heat map into DIR (PNG, one file per row, named by its settings)"},
                  })});
     v.push_back({"bench",
                  {"bench SCENE... [flags]", "bench SCENE --culling [flags]", "bench --scaling [flags]"},
@@ -126,22 +142,37 @@ std::vector<VerbSpec> makeVerbs() {
                       "measure only part I of N of the table (0-based) and write it with --out PART.json"},
                      {"--culling", K::Switch, "", "rays and time saved by each culling rule, for one SCENE"},
                      {"--thresholds", K::Value, "LIST", "with --culling: approximate-culling thresholds in (0, 1]"},
+                     {"--min-weights", K::Value, "LIST",
+                      "with --culling: also a row per --min-weight value in (0, 1] (secondary rays cut)"},
                      {"--scaling", K::Switch, "", "the scaling study over generated scenes (no SCENE)"},
                      {"--quick", K::Switch, "", "with --scaling: the small subset the tests use"},
                      {"--triangles", K::Value, "LIST", "with --scaling: triangle counts to generate"},
                      {"--resolutions", K::Value, "WxH,...", "with --scaling: image sizes"},
+                     {"--floor", K::Switch, "",
+                      "add a row casting the frame's primary and shadow rays with no shading, and the ratio to it"},
                  })});
     v.push_back({"merge",
                  {"merge PART.json... --out TABLE.md|.csv|.json"},
                  "join the part files of a sharded sweep or bench (--shard I/N) into its one table",
                  {
                      {"--out", K::Value, "TABLE.md|.csv|.json", "the table to write (required)"},
+                     {"--metric", K::Value, "rmse|psnr|ssim|flip",
+                      "a sweep's Pareto front on this error (default: the metric the shards were run with)"},
                  }});
     v.push_back({"export-pov",
                  {"export-pov SCENE --out FILE.pov [flags]"},
                  "write the scene as POV-Ray 3.7 input, its textures beside it",
                  withRender({{"--out", K::Value, "FILE.pov", "the POV-Ray scene to write (required)"},
                              {"--quiet", K::Switch, "", "no progress on stderr"}})});
+    v.push_back({"compare-gl",
+                 {"compare-gl SCENE [flags]"},
+                 "draw a scene with OSG's GL pipeline and trace it from the same camera; measure the difference",
+                 withRender({
+                     {"--mip", K::Value, "off|nearest|trilinear|aniso",
+                      "texture minification filtering (default trilinear, as GL filters mip-mapped textures)"},
+                     {"--out", K::Value, "PREFIX", "write PREFIX-gl.png, PREFIX-traced.png and PREFIX-diff.png"},
+                     {"--json", K::Switch, "", "print the figures as JSON"},
+                 })});
     v.push_back({"gui",
                  {"gui [SCENE] [flags]"},
                  "the interactive workbench (also `specula` with no verb: on the bundled default scene)",

@@ -60,7 +60,8 @@ struct PickedPixel {
     Vec3 color;                 // the traced value when it was picked
 };
 
-enum class CompareMode { Result, GlView, SideBySide, Wipe };
+/// HeatMap: the GL comparison's difference heat map (eval/gl_compare.h) of the GL view against the trace.
+enum class CompareMode { Result, GlView, SideBySide, Wipe, HeatMap };
 
 struct ViewOptions {
     float exposure = 0;  // EV: shown value = traced value * 2^exposure (0 shows the bytes `render` writes)
@@ -70,6 +71,10 @@ struct ViewOptions {
     float panX = 0, panY = 0;
     /// The buffer shown instead of colour (an AOV, core/inspect/aov.h); empty: the colour.
     std::optional<AovKind> buffer;
+    /// The GL view's play / pause: while playing, the simulation time
+    /// (RenderSettings::time of `edit`, then `live`) follows the wall clock.
+    bool playing = false;
+    float timeRange = 10.f;  // the time slider's end, seconds (grows when the time passes it)
 };
 
 /// The selected AOV buffer of the current scene and settings, computed off
@@ -129,9 +134,12 @@ struct AppState {
     /// Triangles under each node (drawables and their ancestors), from the extraction.
     std::unordered_map<const osg::Node*, uint32_t> subtreeTriangles;
 
-    RenderSettings live;           // what is rendering
-    RenderSettings edit;           // the render-settings panel edits this copy
-    std::string settingsError;     // why `edit` was not applied
+    RenderSettings live;        // what is rendering
+    RenderSettings edit;        // the render-settings panel edits this copy
+    std::string settingsError;  // why `edit` was not applied
+    /// The render-time budget in ms (--budget-ms; 0: off): the panel edits
+    /// budgetMs, the render uses liveBudgetMs (eval/budget.h).
+    double budgetMs = 0, liveBudgetMs = 0;
     CameraOverride initialCamera;  // from the command line; "Home" returns to it
     bool userCamera = false;       // the GL view's camera was moved; live.camera follows it
     /// Changes when the session sets the camera itself (undo, a preset's

@@ -53,15 +53,23 @@ std::string settingsFlags(const RenderSettings& s) {
     flag("--specular", toString(s.specular));
     flag("--fresnel", toString(s.fresnel));
     flag("--shadow-through-glass", toString(s.glassShadows));
+    flag("--shadow-through-alpha", toString(s.alphaShadows));
     if (!s.headlight) c += " --no-headlight";
     if (!s.cullExact) c += " --no-cull";
     if (!s.cullSpotCone) c += " --no-cull-spot";
     if (!s.cullBackFacing) c += " --no-cull-back-facing";
     if (s.cullThreshold != 0.f) flag("--cull-threshold", real(s.cullThreshold));
+    if (s.minWeight != 0.f) flag("--min-weight", real(s.minWeight));
+    if (s.aa != AaMode::Fixed) {
+        flag("--aa", toString(s.aa));
+        flag("--aa-threshold", real(s.aaThreshold));
+        flag("--aa-depth", std::to_string(s.aaDepth));
+    }
     if (s.camera.eye) flag("--eye", point(*s.camera.eye));
     if (s.camera.center) flag("--center", point(*s.camera.center));
     if (s.camera.up) flag("--up", vec(*s.camera.up));
     if (s.camera.fovyDeg) flag("--fovy", real(*s.camera.fovyDeg));
+    if (s.time != 0) flag("--time", text::fmt("%.17g", s.time));
     return c;
 }
 

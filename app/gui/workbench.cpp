@@ -241,7 +241,7 @@ void Workbench::drawHelp() {
         {"GL view: right drag, wheel", "zoom"},
         {"Result: click", "pick a pixel: its ray tree in the Ray inspector"},
         {"Result: wheel / right or middle drag", "zoom about the cursor / pan"},
-        {"Result: compare", "side by side, or wipe (drag the line) against the GL view"},
+        {"Result: compare", "side by side, wipe (drag the line) or the difference heat map against the GL view"},
         {"Result: second combo", "buffers: depth, normal, albedo, object id, rays, recursion, mip"},
         {"Ctrl+Z / Ctrl+Shift+Z", "undo / redo an edit (Edit > History)"},
         {"F5", "restart the render"},
@@ -273,6 +273,16 @@ void Workbench::drawHelp() {
     std::string legend;
     for (const auto& [type, name] : kRays) {
         const osg::Vec4 c = rayColour(type);
+        char rgb[48];
+        std::snprintf(rgb, sizeof rgb, " %.2f %.2f %.2f\n", c.r(), c.g(), c.b());
+        legend += name + std::string(rgb);
+        ImGui::ColorButton(name, ImVec4(c.r(), c.g(), c.b(), 1.f), ImGuiColorEditFlags_NoTooltip);
+        ImGui::SameLine();
+        ImGui::TextUnformatted(name);
+    }
+    {
+        const osg::Vec4 c = cutRayColour();
+        const char* name = "ray not traced (--min-weight), a short stub";
         char rgb[48];
         std::snprintf(rgb, sizeof rgb, " %.2f %.2f %.2f\n", c.r(), c.g(), c.b());
         legend += name + std::string(rgb);
@@ -402,6 +412,7 @@ void Workbench::syncGlView() {
     if (!app.scene) return;
     m_glView->setSize(app.live.width, app.live.height);
     m_glView->setHeadlight(app.live.headlight);
+    m_glView->setSimulationTime(app.live.time);
     if (app.cameraVersion != m_shownCameraVersion) {
         // The session set the camera (undo, a preset): the GL view follows.
         m_shownCameraVersion = app.cameraVersion;
@@ -490,6 +501,11 @@ void Workbench::frame() {
             m_commands.push(c);
         }
     }
+    if (app.view.playing) {
+        // The wall clock drives the simulation; each step re-poses, re-extracts and restarts the trace.
+        app.edit.time = std::min(kMaxSimulationTime, app.edit.time + double(ImGui::GetIO().DeltaTime));
+        if (app.edit.time >= kMaxSimulationTime) app.view.playing = false;
+    }
     const RenderScene* before = app.scene.get();
     m_session.execute(m_commands);
     m_session.update();
@@ -497,10 +513,11 @@ void Workbench::frame() {
     if (resetCamera) m_haveShownHome = false;
     syncGlView();
     if (app.scene.get() != before) m_glView->requestRedraw();  // an edit or a load changed the graph
-    m_glView->render();
+    const bool glDrew = m_glView->render();
     const double tOsg = nowSeconds();
     if (m_glView->takeCameraChange()) m_session.setUserCamera(m_glView->camera(app.scene->origin));
     m_resultView->upload(app);
+    m_resultView->uploadHeatMap(app, *m_glView, glDrew);
     const double tUpload = nowSeconds();
 
     int fbw = 0, fbh = 0;
@@ -542,7 +559,7 @@ void Workbench::frame() {
     // Nothing to show: sleep until input (or a quarter second). Otherwise
     // pace to 60 Hz, as vsync does not under Xvfb.
     if (m_settleFrames > 0) --m_settleFrames;
-    m_idleWait = m_options.waitWhenIdle && !busy && !automated && !m_glView->pendingRedraw() &&
+    m_idleWait = m_options.waitWhenIdle && !busy && !automated && !m_glView->pendingRedraw() && !app.view.playing &&
                  app.resultDirty.empty() && m_settleFrames == 0 && !ImGui::IsAnyMouseDown();
     if (!m_idleWait) {
         // Waiting for events rather than sleeping: input, or the end of a

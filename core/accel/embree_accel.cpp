@@ -54,6 +54,37 @@ void squarePointFilter(const RTCFilterFunctionNArguments* args) {
     }
 }
 
+/// Every query's context: Embree's, then the query the hit filter needs
+/// (null: accept every candidate).
+struct FilterContext {
+    RTCIntersectContext ctx;
+    const HitQuery* query = nullptr;
+};
+
+/// Intersection (and, for casters, occlusion) filter on the geometries of
+/// filtered materials: asks the query's HitFilter about each candidate. The
+/// geometry's user data is its primID -> RenderScene triangle table.
+void hitFilter(const RTCFilterFunctionNArguments* args) {
+    const HitQuery* q = reinterpret_cast<const FilterContext*>(args->context)->query;
+    if (!q || !q->filter) return;
+    const auto& primOf = *static_cast<const std::vector<uint32_t>*>(args->geometryUserPtr);
+    const unsigned N = args->N;
+    for (unsigned i = 0; i < N; ++i) {
+        if (args->valid[i] == 0) continue;
+        Ray r;
+        r.origin = {RTCRayN_org_x(args->ray, N, i), RTCRayN_org_y(args->ray, N, i), RTCRayN_org_z(args->ray, N, i)};
+        r.dir = {RTCRayN_dir_x(args->ray, N, i), RTCRayN_dir_y(args->ray, N, i), RTCRayN_dir_z(args->ray, N, i)};
+        r.tnear = RTCRayN_tnear(args->ray, N, i);
+        Hit h;
+        h.prim = primOf[RTCHitN_primID(args->hit, N, i)];
+        h.t = RTCRayN_tfar(args->ray, N, i);  // the candidate's distance, during the filter
+        h.u = RTCHitN_u(args->hit, N, i);
+        h.v = RTCHitN_v(args->hit, N, i);
+        r.tfar = h.t;
+        if (!q->filter->accept(r, h, *q)) args->valid[i] = 0;
+    }
+}
+
 class EmbreeAccelerator final : public Accelerator {
 public:
     explicit EmbreeAccelerator(const RenderScene& scene) {
@@ -72,12 +103,14 @@ public:
             m_vertices[3 * i + 1] = scene.positions[i].y;
             m_vertices[3 * i + 2] = scene.positions[i].z;
         }
-        // Geometry 0: shadow casters; geometry 1: castShadow 0 (pass-through).
+        // Geometry 0: shadow casters; geometry 1: castShadow 0 (pass-through);
+        // 2 and 3 the same for filtered materials (alpha test, face culling),
+        // the only ones with a hit filter. Points and lines follow (addWide).
         for (uint32_t t = 0; t < scene.triangleCount(); ++t) {
-            bool casts = scene.materials[scene.triangleMaterial[t]].castShadow;
-            m_primOf[casts ? 0 : 1].push_back(t);
+            const Material& m = scene.materials[scene.triangleMaterial[t]];
+            m_primOf[(m.castShadow ? 0 : 1) + (m.filtered() ? 2 : 0)].push_back(t);
         }
-        for (int g = 0; g < 2; ++g) {
+        for (int g = 0; g < kTriSlots; ++g) {
             if (m_primOf[g].empty()) continue;
             std::vector<uint32_t>& idx = m_indices[g];
             idx.reserve(m_primOf[g].size() * 3);
@@ -88,7 +121,12 @@ public:
                                        3 * sizeof(float), scene.positions.size());
             rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, idx.data(), 0,
                                        3 * sizeof(uint32_t), m_primOf[g].size());
-            if (g == 1) rtcSetGeometryOccludedFilterFunction(geom, passThroughFilter);
+            if (g == 1 || g == 3) rtcSetGeometryOccludedFilterFunction(geom, passThroughFilter);
+            if (g >= 2) {
+                rtcSetGeometryUserData(geom, &m_primOf[g]);
+                rtcSetGeometryIntersectFilterFunction(geom, hitFilter);
+                if (g == 2) rtcSetGeometryOccludedFilterFunction(geom, hitFilter);
+            }
             rtcCommitGeometry(geom);
             unsigned id = rtcAttachGeometry(m_scene, geom);
             m_geomSlot[id < kSlots ? id : 0] = g;
@@ -108,9 +146,16 @@ public:
 
     const char* name() const override { return "embree"; }
 
-    bool intersect(const Ray& ray, Hit& hit) const override {
-        RTCIntersectContext ctx;
-        rtcInitIntersectContext(&ctx);
+    bool intersect(const Ray& ray, Hit& hit) const override { return intersectFiltered(ray, hit, HitQuery()); }
+    bool occluded(const Ray& ray) const override { return occludedFiltered(ray, HitQuery()); }
+    void intersectPacket(const Ray* rays, Hit* hits, bool* found, int n) const override {
+        intersectPacketFiltered(rays, hits, found, n, HitQuery());
+    }
+
+    bool intersectFiltered(const Ray& ray, Hit& hit, const HitQuery& query) const override {
+        FilterContext fc;
+        rtcInitIntersectContext(&fc.ctx);
+        fc.query = &query;
         RTCRayHit rh;
         rh.ray.org_x = ray.origin.x;
         rh.ray.org_y = ray.origin.y;
@@ -126,7 +171,7 @@ public:
         rh.ray.flags = 0;
         rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
         rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-        rtcIntersect1(m_scene, &ctx, &rh);
+        rtcIntersect1(m_scene, &fc.ctx, &rh);
         return toHit(rh.hit.geomID, rh.hit.primID, rh.ray.tfar, rh.hit.u, rh.hit.v, hit);
     }
 
@@ -139,8 +184,8 @@ public:
         const int slot = m_geomSlot[geomID < kSlots ? geomID : 0];
         hit.prim = m_primOf[slot][primID];
         hit.t = t;
-        if (slot >= 2) {  // a segment's u runs from vertex a to b; a point has one vertex
-            hit.u = slot == 2 ? u : 0.f;
+        if (slot >= kTriSlots) {  // a segment's u runs from vertex a to b; a point has one vertex
+            hit.u = slot == kTriSlots ? u : 0.f;
             hit.v = 0.f;
             return true;
         }
@@ -151,7 +196,7 @@ public:
 
     /// Embree's 8-wide packet kernel, the inactive lanes masked off: for
     /// coherent rays it traverses the BVH once for all of them.
-    void intersectPacket(const Ray* rays, Hit* hits, bool* found, int n) const override {
+    void intersectPacketFiltered(const Ray* rays, Hit* hits, bool* found, int n, const HitQuery& query) const override {
         static_assert(kPacket == 8, "rtcIntersect8");
         // A packet none of whose rays comes near the scene's box misses
         // everything: answered without the packet's set-up and Embree's call
@@ -185,17 +230,19 @@ public:
             rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
             rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
         }
-        RTCIntersectContext ctx;
-        rtcInitIntersectContext(&ctx);
-        ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-        rtcIntersect8(valid, m_scene, &ctx, &rh);
+        FilterContext fc;
+        rtcInitIntersectContext(&fc.ctx);
+        fc.ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+        fc.query = &query;
+        rtcIntersect8(valid, m_scene, &fc.ctx, &rh);
         for (int i = 0; i < n; ++i)
             found[i] = toHit(rh.hit.geomID[i], rh.hit.primID[i], rh.ray.tfar[i], rh.hit.u[i], rh.hit.v[i], hits[i]);
     }
 
-    bool occluded(const Ray& ray) const override {
-        RTCIntersectContext ctx;
-        rtcInitIntersectContext(&ctx);
+    bool occludedFiltered(const Ray& ray, const HitQuery& query) const override {
+        FilterContext fc;
+        rtcInitIntersectContext(&fc.ctx);
+        fc.query = &query;
         RTCRay r;
         r.org_x = ray.origin.x;
         r.org_y = ray.origin.y;
@@ -209,18 +256,19 @@ public:
         r.mask = ~0u;
         r.id = 0;
         r.flags = 0;
-        rtcOccluded1(m_scene, &ctx, &r);
+        rtcOccluded1(m_scene, &fc.ctx, &r);
         return r.tfar < 0;  // Embree sets tfar to -inf on a hit
     }
 
 private:
-    static constexpr int kSlots = 4;
+    static constexpr int kTriSlots = 4;  // triangle geometries; then segments (4) and points (5)
+    static constexpr int kSlots = 6;
 
-    /// Geometry 2: line segments as flat linear curves, ribbons that face
+    /// Geometry 4: line segments as flat linear curves, ribbons that face
     /// the ray (a GL line is a screen-space band, and for camera rays a
     /// ray-facing ribbon of the same world width is that band; a round
     /// curve would add caps and a tube's shading GL does not have). Geometry
-    /// 3: points as ray-facing discs (GL's smooth points), cut to squares by
+    /// 5: points as ray-facing discs (GL's smooth points), cut to squares by
     /// squarePointFilter for aliased points. Neither casts shadows: the
     /// occlusion filter passes every shadow ray.
     void addWide(const RenderScene& scene) {
@@ -234,23 +282,23 @@ private:
                 m_pointVerts.insert(m_pointVerts.end(), {p.x, p.y, p.z, disc});
                 m_square.centreHalf.insert(m_square.centreHalf.end(),
                                            {p.x, p.y, p.z, w.square ? w.radius[0] : 3.4e38f});
-                m_primOf[3].push_back(first + k);
+                m_primOf[kTriSlots + 1].push_back(first + k);
             } else {
                 const Vec3& a = scene.positions[tri[0]];
                 const Vec3& b = scene.positions[tri[1]];
                 m_curveIndex.push_back(uint32_t(m_curveVerts.size() / 4));
                 m_curveVerts.insert(m_curveVerts.end(), {a.x, a.y, a.z, w.radius[0], b.x, b.y, b.z, w.radius[1]});
-                m_primOf[2].push_back(first + k);
+                m_primOf[kTriSlots].push_back(first + k);
             }
         }
         Vec3 forward;
         cameraBasis(scene.camera, forward, m_square.right, m_square.up);
         m_curveVerts.resize(m_curveVerts.size() + 4);  // Embree may read 16 bytes past the last vertex
         m_pointVerts.resize(m_pointVerts.size() + 4);
-        for (int slot = 2; slot < kSlots; ++slot) {
+        for (int slot = kTriSlots; slot < kSlots; ++slot) {
             if (m_primOf[slot].empty()) continue;
             RTCGeometry geom;
-            if (slot == 2) {
+            if (slot == kTriSlots) {
                 geom = rtcNewGeometry(m_device, RTC_GEOMETRY_TYPE_FLAT_LINEAR_CURVE);
                 rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, m_curveVerts.data(), 0,
                                            4 * sizeof(float), m_curveVerts.size() / 4 - 1);
@@ -259,7 +307,7 @@ private:
             } else {
                 geom = rtcNewGeometry(m_device, RTC_GEOMETRY_TYPE_DISC_POINT);
                 rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, m_pointVerts.data(), 0,
-                                           4 * sizeof(float), m_primOf[3].size());
+                                           4 * sizeof(float), m_primOf[kTriSlots + 1].size());
                 rtcSetGeometryUserData(geom, &m_square);
                 rtcSetGeometryIntersectFilterFunction(geom, squarePointFilter);
             }
@@ -322,9 +370,9 @@ private:
     RTCDevice m_device = nullptr;
     RTCScene m_scene = nullptr;
     std::vector<float> m_vertices;
-    std::vector<uint32_t> m_indices[2];
+    std::vector<uint32_t> m_indices[kTriSlots];
     std::vector<uint32_t> m_primOf[kSlots];         // Embree primID -> RenderScene record, per geometry
-    int m_geomSlot[kSlots] = {0, 1, 2, 3};          // Embree geomID -> index of m_primOf
+    int m_geomSlot[kSlots] = {0, 1, 2, 3, 4, 5};    // Embree geomID -> index of m_primOf
     std::vector<float> m_curveVerts, m_pointVerts;  // x, y, z, radius
     std::vector<uint32_t> m_curveIndex;
     SquarePoints m_square;

@@ -49,6 +49,14 @@ GlassShadows parseGlassShadows(const std::string& s, const std::string& what) {
     if (s == "tinted") return GlassShadows::Tinted;
     throw Error(what + ": '" + s + "' is not one of opaque, tinted");
 }
+const char* toString(AlphaShadows m) {
+    return m == AlphaShadows::Opaque ? "opaque" : "transmit";
+}
+AlphaShadows parseAlphaShadows(const std::string& s, const std::string& what) {
+    if (s == "opaque") return AlphaShadows::Opaque;
+    if (s == "transmit") return AlphaShadows::Transmit;
+    throw Error(what + ": '" + s + "' is not one of opaque, transmit");
+}
 
 SpecularModel parseSpecular(const std::string& s, const std::string& what) {
     if (s == "phong") return SpecularModel::Phong;
@@ -67,6 +75,15 @@ MipMode parseMip(const std::string& s, const std::string& what) {
     if (s == "trilinear") return MipMode::Trilinear;
     if (s == "aniso") return MipMode::Aniso;
     throw Error(what + ": '" + s + "' is not one of off, nearest, trilinear, aniso");
+}
+
+const char* toString(AaMode m) {
+    return m == AaMode::Fixed ? "fixed" : "adaptive";
+}
+AaMode parseAa(const std::string& s, const std::string& what) {
+    if (s == "fixed") return AaMode::Fixed;
+    if (s == "adaptive") return AaMode::Adaptive;
+    throw Error(what + ": '" + s + "' is not one of fixed, adaptive");
 }
 
 }  // namespace specula

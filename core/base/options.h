@@ -18,6 +18,8 @@ enum class FresnelModel { Exact, Schlick };
 /// How shadow rays treat dielectrics: `Opaque` blocks, `Tinted` passes
 /// straight through, multiplied by transmissiveColor at every crossing.
 enum class GlassShadows { Opaque, Tinted };
+/// Shadow rays at blended (GL_BLEND) surfaces: block, or pass scaled by 1 - alpha.
+enum class AlphaShadows { Opaque, Transmit };
 
 /// A camera given by the user (flags, presets, the GUI), in world
 /// coordinates: positions in double so that a scene far from the origin can
@@ -39,11 +41,24 @@ AccelKind parseAccel(const std::string& s, const std::string& what);
 MipMode parseMip(const std::string& s, const std::string& what);
 FresnelModel parseFresnel(const std::string& s, const std::string& what);
 GlassShadows parseGlassShadows(const std::string& s, const std::string& what);
+const char* toString(AlphaShadows m);
+AlphaShadows parseAlphaShadows(const std::string& s, const std::string& what);
 
 /// Limits shared by validation and the flag parsers.
 constexpr int kMaxImageSide = 16384;
 constexpr int kMaxDepth = 64;
 constexpr int kMaxThreads = 256;
 constexpr int kMaxSpp = 4096;
+/// The largest simulation time (--time) in seconds: a day of 60 Hz frames.
+constexpr double kMaxSimulationTime = 86400.0;
+
+/// How a pixel's samples are placed: `Fixed` is --spp on the Hammersley
+/// pattern; `Adaptive` samples pixel corners and subdivides where they differ
+/// (docs/rendering-model.md, "Adaptive antialiasing").
+enum class AaMode { Fixed, Adaptive };
+const char* toString(AaMode m);
+AaMode parseAa(const std::string& s, const std::string& what);
+/// Deepest subdivision of adaptive antialiasing: a (2^6 + 1)^2 corner lattice per pixel.
+constexpr int kMaxAaDepth = 6;
 
 }  // namespace specula

@@ -23,6 +23,7 @@ struct SurfaceHit {
     Vec2 uv;
     Vec4 color;  // interpolated geometry colour
     float u = 0, v = 0, t = 0;
+    float coneSpread = 0;  // the spread angle of the ray cone that hit (texture units' directional lookups)
     /// A point or line segment (RenderScene::widePrims): lit with GL's
     /// equation but no shadow rays, and no bounces.
     bool wide = false;

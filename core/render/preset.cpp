@@ -89,6 +89,8 @@ void applyPresetJson(const json& j, const std::string& source, RenderSettings& s
             out.fresnel = parseFresnel(r.string(v, key), r.at(key));
         else if (key == "shadow_through_glass")
             out.glassShadows = parseGlassShadows(r.string(v, key), r.at(key));
+        else if (key == "shadow_through_alpha")
+            out.alphaShadows = parseAlphaShadows(r.string(v, key), r.at(key));
         else if (key == "headlight")
             out.headlight = r.boolean(v, key);
         else if (key == "cull_exact")
@@ -99,7 +101,18 @@ void applyPresetJson(const json& j, const std::string& source, RenderSettings& s
             out.cullBackFacing = r.boolean(v, key);
         else if (key == "cull_threshold")
             out.cullThreshold = r.number(v, key);
-        else if (key == "description")
+        else if (key == "min_weight")
+            out.minWeight = r.number(v, key);
+        else if (key == "aa")
+            out.aa = parseAa(r.string(v, key), r.at(key));
+        else if (key == "aa_threshold")
+            out.aaThreshold = r.number(v, key);
+        else if (key == "aa_depth")
+            out.aaDepth = int(r.integer(v, key, 0, kMaxAaDepth));
+        else if (key == "time") {
+            if (!v.is_number()) throw Error(r.at(key) + ": expected a number of seconds");
+            out.time = v.get<double>();
+        } else if (key == "description")
             r.string(v, key);
         else if (key == "camera") {
             if (!v.is_object()) throw Error(r.at(key) + ": expected an object {eye, center, up, fovy}");
@@ -142,11 +155,17 @@ json presetJson(const RenderSettings& s, const std::string& description) {
     j["specular"] = toString(s.specular);
     j["fresnel"] = toString(s.fresnel);
     j["shadow_through_glass"] = toString(s.glassShadows);
+    j["shadow_through_alpha"] = toString(s.alphaShadows);
     j["headlight"] = s.headlight;
     j["cull_exact"] = s.cullExact;
     j["cull_spot_cone"] = s.cullSpotCone;
     j["cull_back_facing"] = s.cullBackFacing;
     j["cull_threshold"] = s.cullThreshold;
+    j["min_weight"] = s.minWeight;
+    j["aa"] = toString(s.aa);
+    j["aa_threshold"] = s.aaThreshold;
+    j["aa_depth"] = s.aaDepth;
+    if (s.time != 0) j["time"] = s.time;
     json cam = json::object();
     auto v3 = [](Vec3 v) { return json::array({v.x, v.y, v.z}); };
     auto p3 = [](Vec3d v) { return json::array({v.x, v.y, v.z}); };

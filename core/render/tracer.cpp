@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "core/base/mutant.h"
+#include "core/render/adaptive_aa.h"
 #include "core/render/texture_sampling.h"
 
 namespace specula {
@@ -142,27 +143,82 @@ Tracer::Tracer(const RenderScene& scene, const Accelerator& accel, const RenderS
       m_settings(settings),
       m_camera(scene.camera, settings.width, settings.height),
       m_tintedGlassShadows(settings.glassShadows == GlassShadows::Tinted && scene.features.dielectrics),
-      m_hasWide(!scene.widePrims.empty()) {}
+      m_filtered(scene.features.alphaTest || scene.features.faceCulling),
+      m_transmitBlend(settings.alphaShadows == AlphaShadows::Transmit && scene.features.blending),
+      m_fragmentOps(scene.features.blending || scene.features.fog),
+      m_flatShading(scene.features.flatShading),
+      m_hasWide(!scene.widePrims.empty()) {
+    // subtreeBound's factors: the largest sum of child weights at any bounce
+    // (F w_r + (1 - F) T <= max(w_r, T) per channel at a dielectric), and the
+    // largest radiance a ray can return from one hit (local terms are clamped).
+    for (const Material& m : scene.materials) {
+        if (m.refractiveIndex > 0.f) {
+            const Vec3 wr = m.isMirror() ? m.reflective : Vec3(1.f);
+            m_rho = std::fmax(m_rho, std::fmax(maxComponent(wr), maxComponent(m.transmissive)));
+        } else if (m.isMirror()) {
+            m_rho = std::fmax(m_rho, maxComponent(m.reflective));
+        }
+    }
+    m_radianceMax = std::fmax(1.f, maxComponent(scene.background));
+    m_camera.viewBasis(m_eyeFrame.right, m_eyeFrame.up, m_eyeFrame.back);
+}
+
+float Tracer::subtreeBound(int depthLeft) const {
+    double sum = 0, term = 1;
+    for (int k = 0; k <= depthLeft; ++k, term *= m_rho) sum += term;
+    return float(std::fmin(double(m_radianceMax) * sum, 1e9));
+}
+
+bool Tracer::cutByWeight(const Ray& child, RayKind kind, Vec3 weight, Vec3 childPath, int depthLeft, RayCounts& counts,
+                         TraceRecorder* rec, int recId) const {
+    const float w = maxComponent(childPath);
+    if (!(w < m_settings.minWeight)) return false;
+    ++counts.cutMinWeight;
+    // Rounded up, so the sum stays a bound.
+    counts.cutBoundFixed += uint64_t(std::ceil(std::ldexp(double(w) * double(subtreeBound(depthLeft)), 32)));
+    if (rec) rec->cut(recId, kind, child, weight, depthLeft, "min-weight");
+    return true;
+}
+
+Vec3 Tracer::traceSample(const Ray& ray, const RayCone& cone, RayCounts& counts, int32_t& object, TraceRecorder* rec,
+                         int recId) const {
+    Hit hit;
+    const bool found = findHit(ray, hit, cone, true);
+    ++counts.primary;
+    object = found ? int32_t(m_scene.triangleSource[hit.prim].drawable) : -1;
+    return shade(ray, found, hit, cone, m_settings.depth, counts, rec, recId, MediumStack(), Vec3(1.f),
+                 RayPass{true, 0, 0.f});
+}
 
 Vec3 Tracer::shadowTransmission(const Ray& shadow, RayCounts& counts) const {
-    if (!m_tintedGlassShadows) return m_accel.occluded(shadow) ? Vec3(0.f) : Vec3(1.f);
-    // Walk the segment hit by hit: opaque casters block, dielectrics tint,
-    // castShadow 0 surfaces are passed. Bounded so degenerate stacks of
-    // coplanar glass cannot loop forever.
+    // Shadow rays have no footprint: an alpha test samples level 0 with the magnification filter.
+    const HitQuery query{&m_filter, 0.f, 0.f, false};
+    if (!m_tintedGlassShadows && !m_transmitBlend) {
+        const bool blocked = m_filtered ? m_accel.occludedFiltered(shadow, query) : m_accel.occluded(shadow);
+        return blocked ? Vec3(0.f) : Vec3(1.f);
+    }
+    // Walk the segment hit by hit: opaque casters block, dielectrics tint
+    // (--shadow-through-glass tinted), blended surfaces pass 1 - alpha
+    // (--shadow-through-alpha transmit), castShadow 0 surfaces are passed.
+    // Bounded so degenerate stacks of coplanar glass cannot loop forever.
     Vec3 t(1.f);
     Ray r = shadow;
     for (int crossings = 0; crossings < 64; ++crossings) {
         Hit h;
-        if (!m_accel.intersect(r, h)) return t;
+        if (!(m_filtered ? m_accel.intersectFiltered(r, h, query) : m_accel.intersect(r, h))) return t;
         if (m_scene.isWide(h.prim)) {  // points and lines cast no shadows: step past
             r.tnear = std::nextafter(h.t, kInf);
             continue;
         }
         const Material& m = m_scene.materials[m_scene.triangleMaterial[h.prim]];
-        if (m.refractiveIndex > 0.f)
+        if (m.refractiveIndex > 0.f && m_tintedGlassShadows) {
             t = t * (SPECULA_MUTANT("shadow-glass-untinted") ? Vec3(1.f) : m.transmissive);
-        else if (m.castShadow)
+        } else if (m.blend.enabled && m_transmitBlend && m.castShadow) {
+            const float a = fragmentAlpha(m_scene, surfaceHit(r, h), 0.f, normalize(r.dir), m_settings.mip);
+            t = t * (1.f - a);
+        } else if (m.castShadow) {
             return Vec3(0.f);
+        }
         if (maxComponent(t) <= 0.f) return t;
         const auto& tri = m_scene.triangles[h.prim];
         SurfacePoint sp =
@@ -196,6 +252,8 @@ SurfaceHit Tracer::surfaceHit(const Ray& ray, const Hit& hit) const {
     sh.frontFace = dot(sh.ng, ray.dir) < 0.f;
     float w = 1.f - hit.u - hit.v;
     Vec3 n = m_scene.normals[tri[0]] * w + m_scene.normals[tri[1]] * hit.u + m_scene.normals[tri[2]] * hit.v;
+    if (m_flatShading && sh.material->flat && hit.prim < m_scene.flatNormals.size())
+        n = m_scene.flatNormals[hit.prim];  // GL_FLAT: the provoking vertex's
     float len = length(n);
     sh.n = (len > 1e-20f && std::isfinite(len)) ? n * (1.f / len) : sh.ng;
     const Vec2& t0 = m_scene.uvs[tri[0]];
@@ -212,6 +270,8 @@ SurfaceHit Tracer::surfaceHit(const Ray& ray, const Hit& hit) const {
         sh.point.p = ray.origin + ray.dir * hit.t;
         if (!(len > 1e-20f && std::isfinite(len))) sh.n = sh.ng;
     }
+    if (m_flatShading && sh.material->flat && hit.prim < m_scene.flatColors.size())
+        sh.color = m_scene.flatColors[hit.prim];  // points and lines keep their interpolated colour
     return sh;
 }
 
@@ -377,7 +437,7 @@ Vec3 Tracer::shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth,
         // Two-sided lighting lights back faces with the back material and the
         // flipped normal; one-sided lighting uses the front material and the
         // normal as given, exactly as GL does.
-        bool back = mat.twoSided && !sh.frontFace;
+        bool back = mat.twoSided && (sh.frontFace == mat.frontFaceCW);  // FrontFace CW swaps the sides
         MaterialSide side = applyColorMode(back ? mat.back : mat.front, mat.colorMode, sh.color);
         Vec3 n = back && !SPECULA_MUTANT("twosided-normal-unflipped") ? -sh.n : sh.n;
         Vec3 ng = sh.ng;
@@ -403,7 +463,19 @@ Vec3 Tracer::shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth,
     }
     primary = clamp01(primary);
     terms.lit = primary;
-    if (mat.texture >= 0) {
+    if (mat.unitCount) {  // texgen, cube maps, several units, combiners
+        TextureLookupInfo info;
+        Vec4 texel{0, 0, 0, 0};
+        primary =
+            applyTextureUnits(m_scene, m_eyeFrame, sh, primary, UnitRay{normalize(viewDir), coneWidth, sh.coneSpread},
+                              m_settings.mip, kRecord ? &info : nullptr, kRecord ? &texel : nullptr);
+        if constexpr (kRecord) {
+            terms.textured = true;
+            terms.texel = texel;
+            terms.lod = info.lod;
+            terms.footprint = info.footprint;
+        }
+    } else if (mat.texture >= 0) {
         TextureLookupInfo info;
         Vec4 texel =
             sampleTexture(m_scene, sh, coneWidth, normalize(viewDir), m_settings.mip, kRecord ? &info : nullptr);
@@ -426,26 +498,61 @@ Vec3 Tracer::shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth,
 }
 
 Vec3 Tracer::trace(const Ray& ray, const RayCone& cone, int depth, RayCounts& counts, TraceRecorder* rec, int recId,
-                   const MediumStack& media) const {
+                   const MediumStack& media, Vec3 pathWeight) const {
     Hit hit;
-    bool found = m_accel.intersect(ray, hit);
-    return shade(ray, found, hit, cone, depth, counts, rec, recId, media);
+    bool found = findHit(ray, hit, cone, false);
+    return shade(ray, found, hit, cone, depth, counts, rec, recId, media, pathWeight);
+}
+
+bool Tracer::findHit(const Ray& ray, Hit& hit, const RayCone& cone, bool camera) const {
+    if (!m_filtered) return m_accel.intersect(ray, hit);
+    return m_accel.intersectFiltered(ray, hit, HitQuery{&m_filter, cone.width, cone.spread, camera});
+}
+
+Vec3 Tracer::fragmentOps(const Ray& ray, const SurfaceHit& sh, Vec3 color, const RayCone& cone, float coneWidth,
+                         int depth, RayCounts& counts, TraceRecorder* rec, int recId, const MediumStack& media,
+                         const RayPass& pass, Vec3 pathWeight) const {
+    const Material& mat = *sh.material;
+    const float segment = pass.travelled + sh.t * length(ray.dir);
+    if (mat.fog.enabled) {
+        // Camera rays: GL's (Mesa's) fog coordinate |z_eye|; other rays: the length of their segment.
+        const float z = pass.camera ? std::fabs(dot(sh.point.p - m_camera.eye(), m_camera.forward())) : segment;
+        const float f = fogFactor(mat.fog, z);
+        color = color * f + mat.fog.color * (1.f - f);
+    }
+    if (!mat.blend.enabled) return color;
+    const float alpha = fragmentAlpha(m_scene, sh, coneWidth, normalize(ray.dir), m_settings.mip);
+    Vec3 behind = m_scene.background;
+    if (pass.layer < kMaxBlendLayers) {
+        // The ray goes on through the surface, spending no depth.
+        Ray next = spawnRay(sh, ray.dir);
+        ++counts.transparent;
+        RayPass nextPass{pass.camera, pass.layer + 1, segment};
+        RayCone nextCone{coneWidth, cone.spread};
+        int childId = rec ? rec->beginRay(recId, RayKind::Transparent, next, Vec3(1.f), depth) : -1;
+        Hit h;
+        bool found = findHit(next, h, nextCone, pass.camera);
+        behind = shade(next, found, h, nextCone, depth, counts, rec, childId, media, pathWeight, nextPass);
+    }
+    return blendColors(mat.blend, color, alpha, behind);
 }
 
 Vec3 Tracer::shade(const Ray& ray, bool found, const Hit& hit, const RayCone& cone, int depth, RayCounts& counts,
-                   TraceRecorder* rec, int recId, const MediumStack& media) const {
+                   TraceRecorder* rec, int recId, const MediumStack& media, Vec3 pathWeight,
+                   const RayPass& pass) const {
     if (!found) {
         if (rec) rec->endRay(recId, m_scene.background);
         return m_scene.background;
     }
     SurfaceHit sh = surfaceHit(ray, hit);
+    sh.coneSpread = cone.spread;
     if (rec) rec->hit(recId, hit, sh);
     float coneWidth = cone.widthAt(hit.t);
     Vec3 color = shadeLocal(sh, ray.dir, coneWidth, counts, rec, recId);
     const Material& mat = *sh.material;
     if (sh.wide) {  // points and lines: their local colour only
     } else if (depth > 0 && mat.refractiveIndex > 0.f) {
-        color += traceDielectric(ray, sh, cone, coneWidth, depth, counts, rec, recId, media);
+        color += traceDielectric(ray, sh, cone, coneWidth, depth, counts, rec, recId, media, pathWeight);
     } else if (depth > 0 && mat.isMirror()) {
         Vec3 d = normalize(ray.dir);
         // Reflect about the shading normal turned towards the viewer; fall
@@ -456,20 +563,30 @@ Vec3 Tracer::shade(const Ray& ray, bool found, const Hit& hit, const RayCone& co
         Vec3 ngv = sh.frontFace ? sh.ng : -sh.ng;
         if (dot(r, ngv) <= 0.f) r = reflect(d, ngv);
         Ray refl = spawnRay(sh, r);
-        ++counts.reflection;
-        // A flat mirror keeps the cone's spread; its width carries on from the hit.
-        RayCone reflCone{coneWidth, cone.spread};
-        int childId = rec ? rec->beginRay(recId, RayKind::Reflection, refl, mat.reflective, depth - 1) : -1;
-        color += (SPECULA_MUTANT("mirror-untinted") ? Vec3(1.f) : mat.reflective) *
-                 trace(refl, reflCone, depth - 1, counts, rec, childId, media);
+        // Adaptive depth: the path weight is carried (and compared) only when it is on.
+        const bool weighed = m_settings.minWeight > 0.f;
+        const Vec3 childPath = weighed ? pathWeight * mat.reflective : pathWeight;
+        if (!weighed ||
+            !cutByWeight(refl, RayKind::Reflection, mat.reflective, childPath, depth - 1, counts, rec, recId)) {
+            ++counts.reflection;
+            // A flat mirror keeps the cone's spread; its width carries on from the hit.
+            RayCone reflCone{coneWidth, cone.spread};
+            int childId = rec ? rec->beginRay(recId, RayKind::Reflection, refl, mat.reflective, depth - 1) : -1;
+            color += (SPECULA_MUTANT("mirror-untinted") ? Vec3(1.f) : mat.reflective) *
+                     trace(refl, reflCone, depth - 1, counts, rec, childId, media, childPath);
+        }
     }
+    if (m_fragmentOps)
+        color = fragmentOps(ray, sh, color, cone, coneWidth, depth, counts, rec, recId, media, pass, pathWeight);
     if (rec) rec->endRay(recId, color);
     return color;
 }
 
 Vec3 Tracer::traceDielectric(const Ray& ray, const SurfaceHit& sh, const RayCone& cone, float coneWidth, int depth,
-                             RayCounts& counts, TraceRecorder* rec, int recId, const MediumStack& media) const {
+                             RayCounts& counts, TraceRecorder* rec, int recId, const MediumStack& media,
+                             Vec3 pathWeight) const {
     const Material& mat = *sh.material;
+    const bool weighed = m_settings.minWeight > 0.f;
     const uint32_t matId = m_scene.triangleMaterial[sh.prim];
     Vec3 d = normalize(ray.dir);
     // Entering or leaving is decided by the geometric normal:
@@ -504,9 +621,12 @@ Vec3 Tracer::traceDielectric(const Ray& ray, const SurfaceHit& sh, const RayCone
         Vec3 w = mat.transmissive * (1.f - fr);
         if (maxComponent(w) > 0.f) {
             Ray tr = spawnRay(sh, t);
-            ++counts.refraction;
-            int childId = rec ? rec->beginRay(recId, RayKind::Refraction, tr, w, depth - 1) : -1;
-            result += w * trace(tr, childCone, depth - 1, counts, rec, childId, after);
+            const Vec3 childPath = weighed ? pathWeight * w : pathWeight;
+            if (!weighed || !cutByWeight(tr, RayKind::Refraction, w, childPath, depth - 1, counts, rec, recId)) {
+                ++counts.refraction;
+                int childId = rec ? rec->beginRay(recId, RayKind::Refraction, tr, w, depth - 1) : -1;
+                result += w * trace(tr, childCone, depth - 1, counts, rec, childId, after, childPath);
+            }
         }
     } else {
         reflWeight = mat.isMirror() ? mat.reflective : Vec3(1.f);  // total internal reflection
@@ -515,11 +635,27 @@ Vec3 Tracer::traceDielectric(const Ray& ray, const SurfaceHit& sh, const RayCone
         Vec3 r = reflect(d, n);
         if (dot(r, ngIn) <= 0.f) r = reflect(d, ngIn);
         Ray refl = spawnRay(sh, r);
-        ++counts.reflection;
-        int childId = rec ? rec->beginRay(recId, RayKind::Reflection, refl, reflWeight, depth - 1) : -1;
-        result += reflWeight * trace(refl, childCone, depth - 1, counts, rec, childId, media);
+        const Vec3 childPath = weighed ? pathWeight * reflWeight : pathWeight;
+        if (!weighed || !cutByWeight(refl, RayKind::Reflection, reflWeight, childPath, depth - 1, counts, rec, recId)) {
+            ++counts.reflection;
+            int childId = rec ? rec->beginRay(recId, RayKind::Reflection, refl, reflWeight, depth - 1) : -1;
+            result += reflWeight * trace(refl, childCone, depth - 1, counts, rec, childId, media, childPath);
+        }
     }
     return result;
+}
+
+Vec4 Tracer::texturedColor(const SurfaceHit& sh, Vec4 primary, Vec3 viewDir, float coneWidth, TextureLookupInfo* info,
+                           Vec4* texel) const {
+    const Material& mat = *sh.material;
+    if (mat.unitCount)
+        return applyTextureUnits(m_scene, m_eyeFrame, sh, primary,
+                                 UnitRay{normalize(viewDir), coneWidth, sh.coneSpread}, m_settings.mip, info, texel);
+    if (mat.texture < 0) return primary;
+    const Vec4 t = sampleTexture(m_scene, sh, coneWidth, normalize(viewDir), m_settings.mip, info);
+    if (texel) *texel = t;
+    return clamp01(
+        applyTexEnv(mat.texEnv, m_scene.textures[size_t(mat.texture)].baseFormat, primary, t, mat.texEnvColor));
 }
 
 Ray Tracer::primaryRay(int x, int y) const {
@@ -557,10 +693,18 @@ void Tracer::primaryPacket(int y, int j0, Ray* rays, Hit* hits, bool* found, int
         else
             sampleRay(j / n, y, j % n, n, rays[i]);
     }
-    m_accel.intersectPacket(rays, hits, found, count);
+    if (m_filtered)
+        m_accel.intersectPacketFiltered(rays, hits, found, count,
+                                        HitQuery{&m_filter, 0.f, m_camera.pixelSpread() / std::sqrt(float(n)), true});
+    else
+        m_accel.intersectPacket(rays, hits, found, count);
 }
 
 void Tracer::traceSpan(int x0, int x1, int y, Vec3* out, RayCounts& counts) const {
+    if (m_settings.aa == AaMode::Adaptive) {
+        adaptiveSpan(*this, x0, x1, y, y + 1, out, 0, counts);
+        return;
+    }
     const int n = m_settings.spp;
     constexpr int P = Accelerator::kPacket;
     const RayCone cone{0.f, m_camera.pixelSpread() / std::sqrt(float(n))};
@@ -578,22 +722,24 @@ void Tracer::traceSpan(int x0, int x1, int y, Vec3* out, RayCounts& counts) cons
         counts.primary += uint64_t(iEnd - iBegin);
         if (n == 1) {  // one sample a pixel: no divisions, and the sky without a call
             for (int i = iBegin; i < iEnd; ++i)
-                out[p0 + i - x0] =
-                    found[i] ? shade(rays[i], true, hits[i], cone, m_settings.depth, counts, nullptr, -1, MediumStack())
-                             : m_scene.background;
+                out[p0 + i - x0] = found[i] ? shade(rays[i], true, hits[i], cone, m_settings.depth, counts, nullptr, -1,
+                                                    MediumStack(), Vec3(1.f), RayPass{true, 0, 0.f})
+                                            : m_scene.background;
             continue;
         }
         for (int i = iBegin; i < iEnd; ++i) {
             const int j = p0 + i;
             const int k = j % n;
             if (k == 0) sum = Vec3(0.f);
-            sum += shade(rays[i], found[i], hits[i], cone, m_settings.depth, counts, nullptr, -1, MediumStack());
+            sum += shade(rays[i], found[i], hits[i], cone, m_settings.depth, counts, nullptr, -1, MediumStack(),
+                         Vec3(1.f), RayPass{true, 0, 0.f});
             if (k == n - 1) out[j / n - x0] = sum * (1.f / float(n));  // summed in sample order
         }
     }
 }
 
 Vec3 Tracer::tracePixel(int x, int y, RayCounts& counts, TraceRecorder* rec) const {
+    if (m_settings.aa == AaMode::Adaptive) return adaptivePixel(*this, x, y, counts, rec);
     const int n = m_settings.spp;
     // Each sample's cone covers its share of the pixel.
     RayCone cone{0.f, m_camera.pixelSpread() / std::sqrt(float(n))};
@@ -610,7 +756,8 @@ Vec3 Tracer::tracePixel(int x, int y, RayCounts& counts, TraceRecorder* rec) con
         const Ray& ray = rays[j % P];
         ++counts.primary;
         int id = rec ? rec->beginRay(-1, RayKind::Primary, ray, Vec3(1.f / float(n)), m_settings.depth) : -1;
-        sum += shade(ray, found[j % P], hits[j % P], cone, m_settings.depth, counts, rec, id, MediumStack());
+        sum += shade(ray, found[j % P], hits[j % P], cone, m_settings.depth, counts, rec, id, MediumStack(), Vec3(1.f),
+                     RayPass{true, 0, 0.f});
     }
     return n == 1 ? sum : sum * (1.f / float(n));
 }

@@ -6,19 +6,30 @@
 
 #include "core/accel/accelerator.h"
 #include "core/render/camera.h"
+#include "core/render/fragment_state.h"
 #include "core/render/interaction.h"
 #include "core/render/settings.h"
+#include "core/render/tex_units.h"
 #include "core/scene/scene.h"
 
 namespace specula {
 
-enum class RayKind { Primary, Shadow, Reflection, Refraction };
+enum class RayKind { Primary, Shadow, Reflection, Refraction, Transparent };
 
 struct RayCounts {
     uint64_t primary = 0, shadow = 0, reflection = 0, refraction = 0;
     /// Shadow rays not cast, per culling rule (not part of total()).
     uint64_t culledSpotCone = 0, culledBackFacing = 0, culledThreshold = 0;
-    uint64_t total() const { return primary + shadow + reflection + refraction; }
+    /// Secondary rays not cast because their path weight fell below
+    /// RenderSettings::minWeight (not part of total()), and the sum over them
+    /// of the bound on the colour each would have added (its path weight times
+    /// Tracer::subtreeBound), in units of 2^-32 so the sum is exact and does
+    /// not depend on the order workers add it in.
+    uint64_t cutMinWeight = 0, cutBoundFixed = 0;
+    double cutBound() const { return double(cutBoundFixed) / 4294967296.0; }
+    /// Rays that go on behind a blended surface (docs/rendering-model.md, "Transparency").
+    uint64_t transparent = 0;
+    uint64_t total() const { return primary + shadow + reflection + refraction + transparent; }
     RayCounts& operator+=(const RayCounts& o) {
         primary += o.primary;
         shadow += o.shadow;
@@ -27,6 +38,9 @@ struct RayCounts {
         culledSpotCone += o.culledSpotCone;
         culledBackFacing += o.culledBackFacing;
         culledThreshold += o.culledThreshold;
+        cutMinWeight += o.cutMinWeight;
+        cutBoundFixed += o.cutBoundFixed;
+        transparent += o.transparent;
         return *this;
     }
 };
@@ -66,6 +80,12 @@ public:
     virtual void local(int rayId, const LocalTerms& terms) = 0;
     /// The colour the ray returns (background on a miss).
     virtual void endRay(int rayId, Vec3 color) = 0;
+    /// A secondary ray the tracer did not cast, and why ("min-weight": its
+    /// path weight fell below RenderSettings::minWeight); `weight` is its
+    /// factor in the parent's colour, as beginRay would have had it.
+    virtual void cut(int parent, RayKind kind, const Ray& ray, Vec3 weight, int depthLeft, const char* reason) {
+        (void)parent, (void)kind, (void)ray, (void)weight, (void)depthLeft, (void)reason;
+    }
 };
 
 /// The width and spread of a ray cone (Akenine-Möller et al., "Texture Level
@@ -131,8 +151,10 @@ public:
     static Vec2 samplePosition(int k, int n);
 
     /// Colour seen along `ray` (unit direction); `depth` bounces remain.
+    /// `pathWeight` is the product of the weights from the primary ray to this
+    /// one (for RenderSettings::minWeight).
     Vec3 trace(const Ray& ray, const RayCone& cone, int depth, RayCounts& counts, TraceRecorder* rec = nullptr,
-               int recId = -1, const MediumStack& media = MediumStack()) const;
+               int recId = -1, const MediumStack& media = MediumStack(), Vec3 pathWeight = Vec3(1.f)) const;
 
     /// Fraction of a light's direct contribution that reaches the surface
     /// along `shadow`: 0 when blocked, 1 when free, the product of the
@@ -147,8 +169,27 @@ public:
     Vec3 shadeLocal(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, RayCounts& counts,
                     TraceRecorder* rec = nullptr, int recId = -1) const;
 
+    /// The fragment colour after texturing (RGBA, alpha kept) of a hit whose
+    /// lit (or unlit) colour is `primary`: the one-unit path or every unit
+    /// in order (core/render/tex_units.h); `primary` unchanged when untextured.
+    Vec4 texturedColor(const SurfaceHit& sh, Vec4 primary, Vec3 viewDir, float coneWidth,
+                       TextureLookupInfo* info = nullptr, Vec4* texel = nullptr) const;
+
     const PinholeCamera& camera() const { return m_camera; }
     const RenderScene& scene() const { return m_scene; }
+    const RenderSettings& settings() const { return m_settings; }
+
+    /// A primary sample along `ray`, traced with the settings' depth: its
+    /// colour, and in `object` the drawable of its primary hit (-1 on a miss).
+    /// Adaptive antialiasing's corner samples (core/render/adaptive_aa.h).
+    Vec3 traceSample(const Ray& ray, const RayCone& cone, RayCounts& counts, int32_t& object,
+                     TraceRecorder* rec = nullptr, int recId = -1) const;
+    /// An upper bound on the colour (any channel) a ray with `depthLeft`
+    /// bounces left can return: Lmax * (1 + rho + ... + rho^depthLeft), Lmax =
+    /// max(1, background), rho the largest per-bounce weight of any material
+    /// (docs/rendering-model.md, "Adaptive depth").
+    float subtreeBound(int depthLeft) const;
+    MipMode mipMode() const { return m_settings.mip; }
 
 private:
     /// The primary ray of sample k of n in pixel (x, y), written field by
@@ -162,7 +203,19 @@ private:
     /// What trace() does after the intersection: `found` and `hit` are the
     /// accelerator's answer for `ray`.
     Vec3 shade(const Ray& ray, bool found, const Hit& hit, const RayCone& cone, int depth, RayCounts& counts,
-               TraceRecorder* rec, int recId, const MediumStack& media) const;
+               TraceRecorder* rec, int recId, const MediumStack& media, Vec3 pathWeight = Vec3(1.f),
+               const RayPass& pass = RayPass()) const;
+    /// True (and the cut counted and recorded) when a child ray of path
+    /// weight `childPath` falls below RenderSettings::minWeight.
+    bool cutByWeight(const Ray& child, RayKind kind, Vec3 weight, Vec3 childPath, int depthLeft, RayCounts& counts,
+                     TraceRecorder* rec, int recId) const;
+    /// The closest hit along `ray`, through the hit filter in scenes with filtered materials.
+    bool findHit(const Ray& ray, Hit& hit, const RayCone& cone, bool camera) const;
+    /// Fog, then blending with what lies behind (docs/rendering-model.md,
+    /// "Transparency", "Fog") of `color`, the surface's own colour.
+    Vec3 fragmentOps(const Ray& ray, const SurfaceHit& sh, Vec3 color, const RayCone& cone, float coneWidth, int depth,
+                     RayCounts& counts, TraceRecorder* rec, int recId, const MediumStack& media, const RayPass& pass,
+                     Vec3 pathWeight) const;
     /// One light's ambient, diffuse and specular terms at the hit, added to
     /// `sum` and `spec`, with its shadow ray and culling rules.
     template <bool kRecord>
@@ -172,13 +225,22 @@ private:
     Vec3 shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, RayCounts& counts, TraceRecorder* rec,
                         int recId) const;
     Vec3 traceDielectric(const Ray& ray, const SurfaceHit& sh, const RayCone& cone, float coneWidth, int depth,
-                         RayCounts& counts, TraceRecorder* rec, int recId, const MediumStack& media) const;
+                         RayCounts& counts, TraceRecorder* rec, int recId, const MediumStack& media,
+                         Vec3 pathWeight) const;
 
     const RenderScene& m_scene;
     const Accelerator& m_accel;
     const RenderSettings& m_settings;
     PinholeCamera m_camera;
     bool m_tintedGlassShadows = false;
+    float m_rho = 0.f, m_radianceMax = 1.f;  // subtreeBound's factors, from the scene's materials
+    EyeFrame m_eyeFrame;                     // the camera's eye space, for texgen
+    // Fragment state the scene uses (Material: blend, alphaTest, cull, flat, fog).
+    FragmentFilter m_filter{*this};
+    bool m_filtered = false;       // some material has an alpha test or face culling
+    bool m_transmitBlend = false;  // --shadow-through-alpha transmit in a scene with blending
+    bool m_fragmentOps = false;    // some material blends or fogs
+    bool m_flatShading = false;
     bool m_hasWide = false;  // the scene has points or lines
 };
 

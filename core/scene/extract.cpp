@@ -21,6 +21,9 @@
 #include <tuple>
 
 #include "core/base/error.h"
+#include "core/scene/animate.h"
+#include "core/scene/extract_raster.h"
+#include "core/scene/extract_units.h"
 #include "core/scene/graph_checks.h"
 #include "core/scene/home_camera.h"
 #include "core/scene/not_traced.h"
@@ -47,6 +50,10 @@ struct StateFrame {
     Slot lighting, texture2D;
     Slot light[kMaxLights];
     PhotorealismFlags flags;
+    TexUnitsFrame units;
+    // Fragment state (core/scene/extract_raster.h).
+    Slot blendFunc, blendEquation, blendColor, alphaFunc, cullFace, frontFace, shadeModel, fog;
+    Slot blend, alphaTest, culling, fogOn;
     Slot point, lineWidth, pointSmooth, lineSmooth;  // points and lines
 };
 
@@ -80,10 +87,26 @@ void applyStateSet(StateFrame& f, const osg::StateSet* ss) {
     applyAttribute(f.lightModel, ss->getAttributePair(osg::StateAttribute::LIGHTMODEL));
     applyAttribute(f.texture, ss->getTextureAttributePair(0, osg::StateAttribute::TEXTURE));
     applyAttribute(f.texEnv, ss->getTextureAttributePair(0, osg::StateAttribute::TEXENV));
+    applyAttribute(f.blendFunc, ss->getAttributePair(osg::StateAttribute::BLENDFUNC));
+    applyAttribute(f.blendEquation, ss->getAttributePair(osg::StateAttribute::BLENDEQUATION));
+    applyAttribute(f.blendColor, ss->getAttributePair(osg::StateAttribute::BLENDCOLOR));
+    applyAttribute(f.alphaFunc, ss->getAttributePair(osg::StateAttribute::ALPHAFUNC));
+    applyAttribute(f.cullFace, ss->getAttributePair(osg::StateAttribute::CULLFACE));
+    applyAttribute(f.frontFace, ss->getAttributePair(osg::StateAttribute::FRONTFACE));
+    applyAttribute(f.shadeModel, ss->getAttributePair(osg::StateAttribute::SHADEMODEL));
+    applyAttribute(f.fog, ss->getAttributePair(osg::StateAttribute::FOG));
     applyAttribute(f.point, ss->getAttributePair(osg::StateAttribute::POINT));
     applyAttribute(f.lineWidth, ss->getAttributePair(osg::StateAttribute::LINEWIDTH));
     for (const auto& [mode, value] : ss->getModeList()) {
-        if (mode == GL_LIGHTING)
+        if (mode == GL_BLEND)
+            applyMode(f.blend, value);
+        else if (mode == GL_ALPHA_TEST)
+            applyMode(f.alphaTest, value);
+        else if (mode == GL_CULL_FACE)
+            applyMode(f.culling, value);
+        else if (mode == GL_FOG)
+            applyMode(f.fogOn, value);
+        else if (mode == GL_LIGHTING)
             applyMode(f.lighting, value);
         else if (mode == GL_POINT_SMOOTH)
             applyMode(f.pointSmooth, value);
@@ -96,6 +119,7 @@ void applyStateSet(StateFrame& f, const osg::StateSet* ss) {
     if (!tml.empty())
         for (const auto& [mode, value] : tml[0])
             if (mode == GL_TEXTURE_2D) applyMode(f.texture2D, value);
+    applyTexUnits(f.units, ss);
 }
 
 Vec4 toVec4(const osg::Vec4& v) {
@@ -282,18 +306,19 @@ ColorMode toColorMode(osg::Material::ColorMode m) {
     }
 }
 
-TexEnvMode toTexEnvMode(osg::TexEnv::Mode m) {
-    switch (m) {
-        case osg::TexEnv::DECAL:
-            return TexEnvMode::Decal;
-        case osg::TexEnv::BLEND:
-            return TexEnvMode::Blend;
-        case osg::TexEnv::REPLACE:
-            return TexEnvMode::Replace;
-        case osg::TexEnv::ADD:
-            return TexEnvMode::Add;
+/// GL's current colour for geometry without colours: osg::Material::apply
+/// sets it (glColor) to the front component its ColorMode names, the diffuse
+/// one when the mode is OFF (docs/rendering-model.md, section 1).
+Vec4 currentColorAfter(const osg::Material& m) {
+    switch (m.getColorMode()) {
+        case osg::Material::AMBIENT:
+            return toVec4(m.getAmbient(osg::Material::FRONT));
+        case osg::Material::SPECULAR:
+            return toVec4(m.getSpecular(osg::Material::FRONT));
+        case osg::Material::EMISSION:
+            return toVec4(m.getEmission(osg::Material::FRONT));
         default:
-            return TexEnvMode::Modulate;
+            return toVec4(m.getDiffuse(osg::Material::FRONT));
     }
 }
 
@@ -510,8 +535,22 @@ private:
         return id;
     }
 
-    uint32_t materialFor(const StateFrame& f, const std::string& at) {
-        int tex = textureFor(f, at);
+    /// `uncoloured`: the geometry has no colours. Under the viewer's global
+    /// Material (none in the graph) GL then lights it with its initial
+    /// material, no colour tracking (docs/rendering-model.md, section 1).
+    uint32_t materialFor(const StateFrame& f, const std::string& at, bool uncoloured = false) {
+        const auto* own = dynamic_cast<const osg::Material*>(f.material.attr);
+        const bool defaultUncoloured = uncoloured && (!own || own == m_defaultMaterial.get());
+        // More than one plain 2D unit: the units' own path (extract_units.h).
+        const bool units = m_units.needsUnits(f.units);
+        int unitsId = -1;
+        if (units) unitsId = m_unitKeys.emplace(m_units.key(f.units), int(m_unitKeys.size())).first->second;
+        int tex = units ? -1 : textureFor(f, at);
+        Material raster;
+        readRasterState(
+            {f.blendFunc.attr, f.blendEquation.attr, f.blendColor.attr, f.alphaFunc.attr, f.cullFace.attr,
+             f.frontFace.attr, f.shadeModel.attr, f.fog.attr, f.blend.on, f.alphaTest.on, f.culling.on, f.fogOn.on},
+            raster);
         const PhotorealismFlags& fl = f.flags;
         uint32_t mask = 0;
         for (int i = 0; i < kMaxLights; ++i)
@@ -523,16 +562,17 @@ private:
             fl.castShadow.value_or(true), fl.refractiveIndex.value_or(0.f),
             fl.transmissiveColor
                 ? std::make_tuple(fl.transmissiveColor->x, fl.transmissiveColor->y, fl.transmissiveColor->z)
-                : std::make_tuple(0.f, 0.f, 0.f));
+                : std::make_tuple(0.f, 0.f, 0.f),
+            unitsId, defaultUncoloured, rasterKey(raster));
         auto it = m_materialIds.find(key);
         if (it != m_materialIds.end()) return it->second;
 
-        Material m;
+        Material m = raster;
         auto* mat = dynamic_cast<const osg::Material*>(f.material.attr);
         if (!mat) mat = m_defaultMaterial.get();
         m.front = readSide(*mat, osg::Material::FRONT);
         m.back = readSide(*mat, osg::Material::BACK);
-        m.colorMode = toColorMode(mat->getColorMode());
+        m.colorMode = defaultUncoloured ? ColorMode::Off : toColorMode(mat->getColorMode());
         auto* lm = dynamic_cast<const osg::LightModel*>(f.lightModel.attr);
         if (!lm) lm = m_defaultLightModel.get();
         m.globalAmbient = toVec4(lm->getAmbientIntensity());
@@ -552,6 +592,7 @@ private:
             m.texEnv = toTexEnvMode(te->getMode());
             m.texEnvColor = toVec4(te->getColor());
         }
+        if (units) m_units.build(f.units, m, at);
         uint32_t id = uint32_t(m_scene.materials.size());
         m_scene.materials.push_back(m);
         m_materialIds[key] = id;
@@ -659,7 +700,9 @@ private:
         const osg::Array* uvArray = g.getTexCoordArray(0);
 
         const StateFrame& st = m_stack.back();
-        uint32_t material = materialFor(st, at);
+        uint32_t material = materialFor(st, at, cb == osg::Array::BIND_OFF);
+        auto* stMat = dynamic_cast<const osg::Material*>(st.material.attr);
+        const Vec4 current = currentColorAfter(stMat ? *stMat : *m_defaultMaterial);
         if (cb == osg::Array::BIND_PER_VERTEX || cb == osg::Array::BIND_PER_PRIMITIVE_SET)
             m_scene.features.vertexColors = true;
 
@@ -673,37 +716,57 @@ private:
         bool perSet = nb == osg::Array::BIND_PER_PRIMITIVE_SET || cb == osg::Array::BIND_PER_PRIMITIVE_SET;
         // GL's current normal, (0, 0, 1), lights points and lines drawn without normals.
         const Vec3 currentNormal = toWorldNormal({0, 0, 1, 0});
+        // Vertex v's normal and colour under the geometry's bindings in set s
+        // (colour: `c` where the geometry sets none).
+        auto normalOf = [&](unsigned v, unsigned s, bool isWide) -> Vec3 {
+            if (!fileNormals) return isWide ? currentNormal : smooth[v];
+            unsigned ni = nb == osg::Array::BIND_OVERALL ? 0 : nb == osg::Array::BIND_PER_PRIMITIVE_SET ? s : v;
+            Vec4 raw;
+            return readArray4(normalArray, ni, raw) ? toWorldNormal(raw) : Vec3(0.f);
+        };
+        auto colorOf = [&](unsigned v, unsigned s, Vec4 c) -> Vec4 {
+            if (cb == osg::Array::BIND_OFF) return c;
+            unsigned ci = cb == osg::Array::BIND_OVERALL ? 0 : cb == osg::Array::BIND_PER_PRIMITIVE_SET ? s : v;
+            readArray4(colorArray, ci, c);
+            return c;
+        };
         auto vertexOf = [&](unsigned idx, unsigned s, std::vector<uint32_t>& remap, bool isWide) {
             if (remap[idx] != ~0u) return remap[idx];
             remap[idx] = uint32_t(m_scene.positions.size());
             m_scene.positions.push_back(world[idx]);
-            Vec3 n;
-            if (!fileNormals) {
-                n = isWide ? currentNormal : smooth[idx];
-            } else {
-                unsigned ni = nb == osg::Array::BIND_OVERALL ? 0 : nb == osg::Array::BIND_PER_PRIMITIVE_SET ? s : idx;
-                Vec4 raw;
-                n = readArray4(normalArray, ni, raw) ? toWorldNormal(raw) : Vec3(0.f);
-            }
-            m_scene.normals.push_back(n);  // zero/NaN normals fall back to Ng when shading
-            Vec4 c{1, 1, 1, 1};            // GL's current colour when the geometry sets none
-            if (cb != osg::Array::BIND_OFF) {
-                unsigned ci = cb == osg::Array::BIND_OVERALL ? 0 : cb == osg::Array::BIND_PER_PRIMITIVE_SET ? s : idx;
-                readArray4(colorArray, ci, c);
-            }
-            m_scene.colors.push_back(c);
+            m_scene.normals.push_back(normalOf(idx, s, isWide));  // zero/NaN normals fall back to Ng when shading
+            m_scene.colors.push_back(colorOf(idx, s, current));   // GL's current colour when the geometry sets none
             Vec4 uv{0, 0, 0, 1};
             readArray4(uvArray, idx, uv);
             m_scene.uvs.push_back({uv.x, uv.y});
+            if (m_scene.materials[material].unitCount)
+                m_units.emitVertex(m_scene.materials[material], g, idx, readPosition(verts, idx));
             return remap[idx];
         };
         std::vector<uint32_t> remap(nv, ~0u);
         uint32_t ordinal = 0;
+        const bool flat = m_scene.materials[material].flat;
+        std::vector<unsigned> provoking;
         for (unsigned s = 0; s < sets.size(); ++s) {
             if (perSet) std::fill(remap.begin(), remap.end(), ~0u);
-            for (const auto& t : sets[s]) {
+            if (flat) {
+                provoking.clear();
+                provokingVertices(*g.getPrimitiveSet(s), provoking);
+                if (provoking.size() != sets[s].size()) provoking.clear();  // unknown mode: the last vertex
+            }
+            for (size_t ti = 0; ti < sets[s].size(); ++ti) {
+                const auto& t = sets[s][ti];
                 std::array<uint32_t, 3> out;
                 for (int k = 0; k < 3; ++k) out[k] = vertexOf(t[k], s, remap, false);
+                if (flat) {
+                    // GL's flat shading: the provoking vertex's normal and colour for the whole triangle.
+                    const unsigned pv = ti < provoking.size() && provoking[ti] < nv ? provoking[ti] : t[2];
+                    const size_t tri = m_scene.triangles.size();
+                    m_scene.flatNormals.resize(tri + 1, Vec3(0.f));
+                    m_scene.flatColors.resize(tri + 1, Vec4{1, 1, 1, 1});
+                    m_scene.flatNormals[tri] = normalOf(pv, s, false);
+                    m_scene.flatColors[tri] = colorOf(pv, s, Vec4{1, 1, 1, 1});
+                }
                 m_scene.triangles.push_back(out);
                 m_scene.triangleMaterial.push_back(material);
                 m_scene.triangleSource.push_back({drawableId, s, ordinal++});
@@ -788,13 +851,18 @@ private:
     osg::ref_ptr<osg::LightModel> m_defaultLightModel;
     std::map<const osg::Texture2D*, int> m_textureIds;
     std::map<std::tuple<const void*, const void*, int, const void*, bool, uint32_t, std::tuple<float, float, float>,
-                        bool, float, std::tuple<float, float, float>>,
+                        bool, float, std::tuple<float, float, float>, int, bool, std::string>,
              uint32_t>
         m_materialIds;
     bool m_sawLight0 = false;
     Vec3 m_forward, m_right, m_up;  // the camera's basis, for the widths of points and lines
     float m_pixelSpread = 0;        // a pixel's angle at the image centre: 2 tan(fovy / 2) / height
     std::vector<PendingWide> m_wide;
+    TexUnitExtractor m_units{m_scene, m_opt.maxTextureTexels};
+    std::map<std::vector<const void*>, int> m_unitKeys;
+
+public:
+    void finishUnits() { m_units.finish(); }
 };
 
 /// Refuses vertex indices past the vertex array before anything computes a
@@ -859,6 +927,7 @@ void computeFeatures(RenderScene& s) {
         f.unlitGeometry |= !m.lighting;
         f.nonCastingShadows |= !m.castShadow;
     }
+    finishRasterState(s);
 }
 
 }  // namespace
@@ -883,7 +952,16 @@ std::vector<std::string> SceneFeatures::list() const {
     add(twoSidedLighting, "two-sided-lighting");
     add(unlitGeometry, "unlit-geometry");
     add(nonCastingShadows, "non-casting-shadows");
+    add(texGen, "texgen");
+    add(multiTexture, "multi-texture");
+    add(cubeMaps, "cube-maps");
+    add(texCombine, "texture-combiners");
     add(computedNormals, "computed-normals");
+    add(blending, "blending");
+    add(alphaTest, "alpha-test");
+    add(faceCulling, "face-culling");
+    add(flatShading, "flat-shading");
+    add(fog, "fog");
     add(pointsLines, "points-lines");
     return v;
 }
@@ -892,6 +970,7 @@ RenderScene extractScene(osg::Node* root, const std::string& sourceFile, const E
                          std::vector<std::string>& warnings, SceneGraphBinding* graph) {
     if (!root) throw Error(sourceFile + ": no scene graph");
     checkGraphStructure(root, sourceFile);  // OSG's traversals below recurse
+    poseSceneAtTime(root, options.time);    // what the viewer's update traversal shows at that time
     RenderScene scene;
     SceneGraphBinding binding;
     binding.root = root;
@@ -938,6 +1017,10 @@ RenderScene extractScene(osg::Node* root, const std::string& sourceFile, const E
 
     ExtractVisitor v(scene, binding, options, warnings, view);
     root->accept(v);
+    v.finishUnits();
+    std::vector<std::string> particles;
+    listUntracedParticleSystems(root, particles);
+    warnings.insert(warnings.end(), particles.begin(), particles.end());
     v.appendWide();
     if (!cameraFinite)
         throw Error(sourceFile +
@@ -946,7 +1029,8 @@ RenderScene extractScene(osg::Node* root, const std::string& sourceFile, const E
 
     if (scene.triangles.empty())
         throw Error(sourceFile + ": the scene has no triangles to trace (" + std::to_string(scene.nodeCount) +
-                    " nodes, no osg::Geometry with triangle, line or point primitives)");
+                    " nodes, no osg::Geometry with triangle, line or point primitives" +
+                    (particles.empty() ? std::string() : "; " + particles.front()) + ")");
 
     if (options.headlight && !v.sawLight0()) {
         // osg::View's HEADLIGHT: light 0 at (0,0,1,0) in eye space, ambient 0,

@@ -29,6 +29,70 @@ struct MaterialSide {
     float shininess = 0;
 };
 
+/// GL's per-fragment state beyond lighting and texturing (docs/rendering-model.md,
+/// "Transparency", "Alpha test", "Culling and flat shading", "Fog"), with GL's defaults.
+enum class BlendFactor {
+    Zero,
+    One,
+    SrcColor,
+    OneMinusSrcColor,
+    DstColor,
+    OneMinusDstColor,
+    SrcAlpha,
+    OneMinusSrcAlpha,
+    DstAlpha,
+    OneMinusDstAlpha,
+    ConstantColor,
+    OneMinusConstantColor,
+    ConstantAlpha,
+    OneMinusConstantAlpha,
+    SrcAlphaSaturate
+};
+enum class BlendEquation { Add, Subtract, ReverseSubtract, Min, Max };
+struct BlendState {
+    bool enabled = false;  // GL_BLEND
+    BlendFactor srcRGB = BlendFactor::One, dstRGB = BlendFactor::Zero;
+    BlendFactor srcAlpha = BlendFactor::One, dstAlpha = BlendFactor::Zero;
+    BlendEquation eqRGB = BlendEquation::Add, eqAlpha = BlendEquation::Add;
+    Vec4 color{0, 0, 0, 0};  // BlendColor
+};
+enum class AlphaCompare { Never, Less, Equal, LEqual, Greater, NotEqual, GEqual, Always };
+struct AlphaTest {
+    bool enabled = false;  // GL_ALPHA_TEST, kept only where the test can fail (extraction decides)
+    AlphaCompare func = AlphaCompare::Always;
+    float ref = 0;  // clamped to [0, 1]
+    /// Whether fragment alpha `a` passes (GL's AlphaFunc compare).
+    bool passes(float a) const {
+        switch (func) {
+            case AlphaCompare::Never:
+                return false;
+            case AlphaCompare::Less:
+                return a < ref;
+            case AlphaCompare::Equal:
+                return a == ref;
+            case AlphaCompare::LEqual:
+                return a <= ref;
+            case AlphaCompare::Greater:
+                return a > ref;
+            case AlphaCompare::NotEqual:
+                return a != ref;
+            case AlphaCompare::GEqual:
+                return a >= ref;
+            case AlphaCompare::Always:
+                return true;
+        }
+        return true;
+    }
+};
+enum class CullMode { None, Front, Back, FrontAndBack };
+enum class FogMode { Linear, Exp, Exp2 };
+struct FogState {
+    bool enabled = false;  // GL_FOG
+    FogMode mode = FogMode::Exp;
+    float density = 1, start = 0, end = 1;
+    Vec3 color{0, 0, 0};
+};
+
 /// Everything the shading of one triangle depends on besides its vertices:
 /// the inherited GL state (Material, LightModel, GL_LIGHTING, GL_LIGHTi,
 /// texture unit 0 and TexEnv) and the `Photorealism: Material.*` flags.
@@ -52,6 +116,68 @@ struct Material {
     Vec4 texEnvColor{0, 0, 0, 0};
 
     bool isMirror() const { return reflective.x > 0 || reflective.y > 0 || reflective.z > 0; }
+
+    /// Texturing beyond one plain 2D unit (texgen, TexMat, cube maps, more
+    /// units, TexEnvCombine): RenderScene::texUnits[firstUnit, +unitCount),
+    /// in unit order; `texture` is then -1. unitCount 0: the one-unit path above.
+    uint32_t firstUnit = 0;
+    uint8_t unitCount = 0;
+
+    // Fixed-function fragment state (GL defaults: all off).
+    BlendState blend;
+    AlphaTest alphaTest;
+    CullMode cull = CullMode::None;  // GL_CULL_FACE with CullFace's mode; camera rays only
+    bool frontFaceCW = false;        // FrontFace CLOCKWISE: the front side is the one Ng points away from
+    bool flat = false;               // ShadeModel FLAT: RenderScene::flatNormals/flatColors of the triangle
+    FogState fog;
+    /// Candidate hits on this material go through the accelerator's hit filter.
+    bool filtered() const { return alphaTest.enabled || cull != CullMode::None; }
+};
+
+/// Where a texture unit's (s, t, r, q) come from (GL's texgen modes, or a
+/// texture coordinate array). docs/rendering-model.md, section 6.
+enum class TexCoordSource : uint8_t { Array, ObjectLinear, EyeLinear, SphereMap, NormalMap, ReflectionMap };
+
+/// One argument of a TexEnvCombine function: its source and operand.
+enum class CombineSource : uint8_t { Texture, Constant, Primary, Previous, Texture0 /* + n: TEXTUREn */ };
+enum class CombineOperand : uint8_t { SrcColor, OneMinusSrcColor, SrcAlpha, OneMinusSrcAlpha };
+enum class CombineFunc : uint8_t { Replace, Modulate, Add, AddSigned, Interpolate, Subtract, Dot3Rgb, Dot3Rgba };
+
+struct CombineArg {
+    uint8_t source = uint8_t(CombineSource::Texture);  // CombineSource, or Texture0 + n
+    CombineOperand operand = CombineOperand::SrcColor;
+};
+
+/// GL 2.1's COMBINE texture environment (table 3.24 and 3.25).
+struct TexCombine {
+    CombineFunc rgb = CombineFunc::Modulate, alpha = CombineFunc::Modulate;
+    CombineArg rgbArg[3], alphaArg[3];
+    float rgbScale = 1, alphaScale = 1;
+};
+
+/// One enabled texture unit of a material with Material::unitCount > 0.
+struct TexUnit {
+    uint8_t unit = 0;      // GL texture unit number
+    bool cube = false;     // a TextureCubeMap: textures texture .. texture+5 are its faces +X -X +Y -Y +Z -Z
+    bool combine = false;  // TexEnv COMBINE (`comb`), else `env`
+    bool hasTexMat = false;
+    int texture = -1;  // index into RenderScene::textures
+    TexCoordSource source[4] = {TexCoordSource::Array, TexCoordSource::Array, TexCoordSource::Array,
+                                TexCoordSource::Array};  // s, t, r, q
+    /// osg::TexMat, row-major as OSG stores it (row vector times matrix),
+    /// applied at the hit for view-dependent units; for the others it is
+    /// already in RenderScene::texCoords (and hasTexMat is false).
+    float texMat[16] = {};
+    TexEnvMode env = TexEnvMode::Modulate;
+    Vec4 envColor{0, 0, 0, 0};
+    TexCombine comb;
+    /// Generated coordinates that depend on the view: computed per hit.
+    bool viewDependent() const {
+        for (auto s : source)
+            if (s == TexCoordSource::SphereMap || s == TexCoordSource::NormalMap || s == TexCoordSource::ReflectionMap)
+                return true;
+        return false;
+    }
 };
 
 struct Light {
@@ -113,6 +239,8 @@ struct SceneFeatures {
     bool textures = false, spotLights = false, attenuatedLights = false, directionalLights = false, mirrors = false,
          dielectrics = false, vertexColors = false, twoSidedLighting = false, unlitGeometry = false,
          nonCastingShadows = false, computedNormals = false, headlight = false;
+    bool texGen = false, multiTexture = false, cubeMaps = false, texCombine = false;
+    bool blending = false, alphaTest = false, faceCulling = false, flatShading = false, fog = false;
     bool pointsLines = false;               // GL_POINTS or GL_LINE* primitives (RenderScene::widePrims)
     std::vector<std::string> list() const;  // the names of the features present
 };
@@ -167,6 +295,19 @@ struct RenderScene {
     float boundRadius = 0;
     SceneFeatures features;
     size_t nodeCount = 0;
+    /// The units of materials with unitCount > 0 (Material::firstUnit).
+    std::vector<TexUnit> texUnits;
+    /// texCoords[u]: per vertex, the (s, t, r, q) unit u of its material
+    /// reads, with OBJECT/EYE_LINEAR texgen and the TexMat of units that are
+    /// not view-dependent already applied (both are linear in the vertex, so
+    /// interpolating them is exact). Filled only for units some material
+    /// with unitCount > 0 uses (else empty).
+    std::vector<std::vector<Vec4>> texCoords;
+    /// The provoking vertex's normal and colour per triangle, for flat-shaded
+    /// materials (GL's rule, docs/rendering-model.md); empty unless the scene has
+    /// one, and then at least as long as the last flat triangle's index.
+    std::vector<Vec3> flatNormals;
+    std::vector<Vec4> flatColors;
 
     size_t triangleCount() const { return triangles.size() - widePrims.size(); }
     /// World coordinates of a scene-frame point, and back.

@@ -179,9 +179,15 @@ class Scene:
     given; edits of lights and materials change the graph, and the next call
     re-extracts, keeping the Embree BVH when the triangles did not change."""
 
-    def __init__(self, path):
+    def __init__(self, path, time=0.0):
         self._core = _specula.Scene(str(path))
+        # The simulation time renders, inspections and info use unless given time=.
+        self.time = float(time)
         _warn(self._core.load_warnings)
+
+    def _timed(self, settings):
+        settings.setdefault("time", self.time)
+        return settings
 
     @property
     def path(self):
@@ -196,7 +202,7 @@ class Scene:
 
     def info(self, **settings):
         """The dict `specula info --json` prints."""
-        return _json.loads(self._core.info(_settings_json(settings)))
+        return _json.loads(self._core.info(_settings_json(self._timed(settings))))
 
     def render(self, progress=None, **settings):
         """Renders with the given settings (the CLI's render flags by their
@@ -204,8 +210,9 @@ class Scene:
         eye, center, up, fovy, ...). `progress(done, total)` is called with
         tiles done about every 50 ms on this thread. Ctrl-C or
         Scene.cancel() from another thread stops the render (KeyboardInterrupt
-        / specula.Cancelled)."""
-        js = _settings_json(settings)
+        / specula.Cancelled). ``time`` (seconds, default the scene's ``time``)
+        poses the scene by OSG's update traversal, as ``--time`` does."""
+        js = _settings_json(self._timed(settings))
         array, timings, warnings, reused = self._core.render(js, progress)
         _warn(warnings)
         img = array.view(RenderedImage)
@@ -218,7 +225,7 @@ class Scene:
 
     def inspect(self, x, y, **settings):
         """Pixel (x, y)'s ray tree (y = 0 the top row) as `specula inspect --json` prints it."""
-        return _json.loads(self._core.inspect(int(x), int(y), _settings_json(settings)))
+        return _json.loads(self._core.inspect(int(x), int(y), _settings_json(self._timed(settings))))
 
     def cancel(self):
         """Stops the render in flight on another thread (it raises specula.Cancelled)."""
@@ -232,9 +239,10 @@ class Scene:
         return f"<specula.Scene {self.path!r}>"
 
 
-def load(path):
-    """Loads a scene file; raises specula.Error with the CLI's message on a bad one."""
-    return Scene(path)
+def load(path, time=0.0):
+    """Loads a scene file; raises specula.Error with the CLI's message on a bad one.
+    ``time``: the simulation time (seconds) its renders pose it at unless they say otherwise."""
+    return Scene(path, time)
 
 
 class Rows(list):
@@ -269,14 +277,17 @@ def bench(scenes, *, accel=("embree", "kdtree", "none"), threads=(1, 2), repeat=
     return _rows(_json.loads(_specula.bench(_json.dumps(opts))))
 
 
-def sweep(scene, vary, *, reference=None, repeat=3, **settings):
+def sweep(scene, vary, *, reference=None, repeat=3, metric="rmse", **settings):
     """`specula sweep`: vary = {"mip": ["off", "aniso"], "spp": [1, 4]}; reference a
-    preset name or a dict of settings (default spp 16, depth >= 8, aniso, Embree)."""
+    preset name or a dict of settings (default spp 16, depth >= 8, aniso, Embree);
+    metric the error the Pareto front is taken on: "rmse", "psnr", "ssim" or "flip"
+    (`--metric`). Every row has rmse, psnr, ssim and flip."""
     if reference is not None and not isinstance(reference, str):
         reference = _json.loads(_settings_json(dict(reference)))
     opts = {"scene": str(scene), "vary": {k: [str(v).lower() if isinstance(v, bool) else str(v) for v in vals]
                                           for k, vals in vary.items()},
-            "reference": reference, "repeat": int(repeat), "settings": _json.loads(_settings_json(settings))}
+            "reference": reference, "repeat": int(repeat), "settings": _json.loads(_settings_json(settings)),
+            "metric": str(metric)}
     return _rows(_json.loads(_specula.sweep(_json.dumps(opts))))
 
 

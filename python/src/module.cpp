@@ -464,6 +464,7 @@ private:
         const bool sameExtraction = m_prepared && m_preparedGeneration == m_generation &&
                                     m_preparedOptions.headlight == eo.headlight &&
                                     m_preparedOptions.width == eo.width && m_preparedOptions.height == eo.height &&
+                                    m_preparedOptions.time == eo.time &&
                                     std::memcmp(&m_preparedOptions.camera, &eo.camera, sizeof eo.camera) == 0;
         if (sameExtraction && m_preparedAccel == s.accel) {
             reused = true;
@@ -574,6 +575,7 @@ std::string sweepRun(const std::string& optionsText) {
     }
     if (o.axes.empty()) throw Error("sweep: give at least one setting to vary");
     o.repeat = j.value("repeat", 3);
+    o.metric = parseErrorMetric(j.value("metric", std::string("rmse")), "sweep: metric");
     if (j.contains("reference") && !j["reference"].is_null()) {
         const json& r = j["reference"];
         o.reference = o.base;

@@ -9,7 +9,7 @@ import time
 import numpy as np
 import pytest
 
-from conftest import BINARY, MIRROR, SCENES, SMALL, cli, cli_error, cli_json
+from conftest import BINARY, MIRROR, SCENES, SMALL, SOURCE_DIR, cli, cli_error, cli_json
 
 
 def bits(a):
@@ -262,7 +262,7 @@ def test_bench_rows_hold_every_contract_field(specula, tmp_path):
 
 
 SWEEP_ROW_FIELDS = {"settings", "time_s", "speedup", "rmse", "psnr", "max_error", "frac_over_1_255", "pareto", "varied",
-                    "rays"}
+                    "rays", "ssim", "flip"}
 
 
 def test_sweep_rows_hold_every_contract_field(specula, tmp_path):
@@ -279,8 +279,21 @@ def test_sweep_rows_hold_every_contract_field(specula, tmp_path):
         assert set(row) == set(ref_row)
         assert row["varied"] == ref_row["varied"]
         assert row["rmse"] == ref_row["rmse"]  # the same images against the same reference
+        assert row["ssim"] == ref_row["ssim"] and row["flip"] == ref_row["flip"]
+        assert 0 < row["ssim"] <= 1 and 0 <= row["flip"] <= 1
     assert any(r["pareto"] for r in rows)
     assert rows.report["reference"]["label"] == ref["reference"]["label"]
+
+
+def test_sweep_front_on_a_chosen_metric(specula):
+    rows = specula.sweep(MIRROR, {"spp": [1, 2], "depth": [0, 2]}, repeat=1, metric="ssim", **SMALL)
+    assert rows.report["metric"] == "ssim"
+    for r in rows:  # the front on (time, SSIM), higher SSIM better, recomputed from the rows
+        dominated = any(o is not r and o["time_s"] <= r["time_s"] and o["ssim"] >= r["ssim"] and
+                        (o["time_s"] < r["time_s"] or o["ssim"] > r["ssim"]) for o in rows)
+        assert r["pareto"] == (not dominated)
+    with pytest.raises(Exception, match="not a metric"):
+        specula.sweep(MIRROR, {"spp": [1]}, repeat=1, metric="mse", **SMALL)
 
 
 def test_scaling_rows_are_the_csv(specula):
@@ -289,3 +302,24 @@ def test_scaling_rows_are_the_csv(specula):
     assert {"triangles", "width", "height", "threads", "accel", "render_median", "render_cpu_median"} <= set(rows[0])
     assert rows[0]["width"] == 32 and isinstance(rows[0]["render_median"], float)
     assert "Scaling study" in rows.summary
+
+
+ANIMATED = os.path.join(SOURCE_DIR, "tests", "animated.osgt")
+ANIMATED_VIEW = dict(width=64, height=48, eye=(0, 0, 10), center=(0, 0, 0), up=(0, 1, 0), fovy=40, depth=1)
+
+
+def test_time_poses_the_scene_as_the_cli_does(specula, tmp_path):
+    """load(time=) and render(time=) pose the graph by OSG's update traversal as --time does."""
+    flags = ["--width", 64, "--height", 48, "--eye", "0,0,10", "--center", "0,0,0", "--up", "0,1,0", "--fovy", 40,
+             "--depth", 1]
+    later = specula.load(ANIMATED, time=1.25).render(**ANIMATED_VIEW)
+    ref = cli_exr(specula, tmp_path, ANIMATED, "--time", 1.25, *flags)
+    assert np.array_equal(bits(later[:, :, :3]), bits(ref[:, :, :3]))
+    assert later.timings["settings"]["time"] == 1.25
+    early = specula.load(ANIMATED).render(**ANIMATED_VIEW)
+    assert not np.array_equal(bits(early[:, :, :3]), bits(later[:, :, :3]))
+    # render(time=) overrides the scene's time, on a fresh graph as on the CLI.
+    assert np.array_equal(bits(specula.load(ANIMATED).render(time=1.25, **ANIMATED_VIEW)[:, :, :3]),
+                          bits(ref[:, :, :3]))
+    with pytest.raises(specula.Error, match="time"):
+        specula.load(ANIMATED).render(time=-1, **ANIMATED_VIEW)
