@@ -23,6 +23,7 @@ add_library(specula_scene STATIC
   scene/not_traced.cpp
   scene/extract_units.cpp
   scene/extract_raster.cpp
+  scene/extract_text.cpp
   scene/graph_checks.cpp
   scene/graph_edits.cpp
   scene/home_camera.cpp
@@ -36,7 +37,9 @@ add_library(specula_scene STATIC
   scene/loader_worker.cpp
   scene/photorealism.cpp
   scene/sandbox.cpp)
-target_link_libraries(specula_scene PUBLIC specula_texture PRIVATE PkgConfig::OIIO PkgConfig::SECCOMP)
+# osgText: labels traced as GL draws them (scene/extract_text.cpp).
+pkg_check_modules(OSGTEXT REQUIRED IMPORTED_TARGET openscenegraph-osgText)
+target_link_libraries(specula_scene PUBLIC specula_texture PRIVATE PkgConfig::OIIO PkgConfig::SECCOMP PkgConfig::OSGTEXT)
 
 add_library(specula_accel STATIC
   accel/accelerator.cpp

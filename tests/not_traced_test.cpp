@@ -14,6 +14,7 @@
 #include <osgFX/Scribe>
 #include <osgParticle/ParticleSystem>
 #include <osgShadow/ShadowedScene>
+#include <osgText/Text3D>
 #include <osgText/Text>
 
 #include "core/scene/extract.h"
@@ -85,6 +86,15 @@ TEST(NotTraced, EveryKindOfTheTableIsFound) {
     text->setName("label");
     text->setText("hello");
     texts->addDrawable(text.get());
+    osg::ref_ptr<osgText::Text> shadowed_label = new osgText::Text;
+    shadowed_label->setName("shadowed-label");
+    shadowed_label->setText("hello");
+    shadowed_label->setBackdropType(osgText::Text::DROP_SHADOW_BOTTOM_RIGHT);
+    texts->addDrawable(shadowed_label.get());
+    osg::ref_ptr<osgText::Text3D> text3d = new osgText::Text3D;
+    text3d->setName("label3d");
+    text3d->setText("hello");
+    texts->addDrawable(text3d.get());
     osg::ref_ptr<OwnDrawable> own = new OwnDrawable;
     own->setName("own");
     texts->addDrawable(own.get());
@@ -109,7 +119,10 @@ TEST(NotTraced, EveryKindOfTheTableIsFound) {
 
     std::vector<std::string> w;
     RenderScene s = extractScene(root.get(), "t", ExtractOptions{}, w);
-    EXPECT_EQ(kindsAt(s, "root/labels/label"), std::vector<std::string>{"osgtext"});
+    // osgText::Text is traced (text_test.cpp); its backdrop is not, nor is Text3D.
+    EXPECT_TRUE(kindsAt(s, "root/labels/label").empty());
+    EXPECT_EQ(kindsAt(s, "root/labels/shadowed-label"), std::vector<std::string>{"osgtext-effect"});
+    EXPECT_EQ(kindsAt(s, "root/labels/label3d"), std::vector<std::string>{"osgtext"});
     EXPECT_EQ(kindsAt(s, "root/labels/own"), std::vector<std::string>{"drawable-not-geometry"});
     EXPECT_EQ(kindsAt(s, "root/labels/fire"), std::vector<std::string>{"osgparticle-system"});
     EXPECT_EQ(kindsAt(s, "root/scribe"), std::vector<std::string>{"osgfx-effect"});

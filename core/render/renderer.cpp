@@ -85,6 +85,17 @@ PreparedScene prepareSceneGraph(osg::Node* root, const std::string& name, const 
         ps.warnings.push_back(std::string("not traced (points-lines): ") + std::to_string(ps.scene.widePrims.size()) +
                               " points and line segments are drawn by the embree accelerator only; " +
                               toString(settings.accel) + " does not trace them");
+    if (settings.accel != AccelKind::Embree) {
+        // A text label's glyph quads are bound to a geometry of their own,
+        // not the osgText drawable the OSG accelerators' graph walk meets.
+        size_t labels = 0;
+        for (const DrawableLink& d : ps.graph->drawables)
+            labels += !d.nodePath.empty() && d.nodePath.back() != d.drawable.get();
+        if (labels)
+            ps.warnings.push_back("not traced (text-labels): " + std::to_string(labels) +
+                                  " osgText label parts are drawn by the embree accelerator only; " +
+                                  toString(settings.accel) + " does not trace them");
+    }
     ps.times.prepare = t1 - t0;
     ps.times.build = t2 - t1;
     return ps;

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <map>
 #include <osg/Billboard>
+#include <osg/BlendFunc>
 #include <osg/Camera>
 #include <osg/ClearNode>
 #include <osg/Geometry>
@@ -23,6 +24,7 @@
 #include "core/base/error.h"
 #include "core/scene/animate.h"
 #include "core/scene/extract_raster.h"
+#include "core/scene/extract_text.h"
 #include "core/scene/extract_units.h"
 #include "core/scene/graph_checks.h"
 #include "core/scene/home_camera.h"
@@ -360,6 +362,11 @@ public:
         root.lighting = {nullptr, true, 0, true};
         root.light[0] = {nullptr, opt.headlight, 0, true};
         root.texture2D = {nullptr, false, 0, true};
+        // setGlobalDefaults also sets a BlendFunc (SRC_ALPHA, ONE_MINUS_SRC_ALPHA)
+        // with GL_BLEND off: what GL_BLEND on without a BlendFunc blends with
+        // (osgText labels, whose state set turns blending on and sets none).
+        m_defaultBlendFunc = new osg::BlendFunc;
+        root.blendFunc = {m_defaultBlendFunc.get(), false, 0, true};
         m_stack.push_back(root);
     }
 
@@ -411,6 +418,8 @@ public:
         if (osg::Geometry* g = drawable.asGeometry()) {
             osg::Matrixd m = osg::computeLocalToWorld(getNodePath());
             addGeometry(*g, m, getNodePath());
+        } else if (isTracedText(drawable)) {
+            addText(drawable);
         }
         m_stack.pop_back();
     }
@@ -430,7 +439,14 @@ public:
                 dp.push_back(d);
                 noteNotTracedNode(m_scene.notTraced, *d, dp);
             }
-            if (!g) continue;
+            if (!g) {
+                if (d && isTracedText(*d)) {
+                    osg::NodePath dp = getNodePath();
+                    dp.push_back(d);
+                    noteNotTraced(m_scene.notTraced, "osgtext", dp);
+                }
+                continue;
+            }
             // As the cull visitor does: the billboard's matrix premultiplies
             // the model-view; back to world space through the inverse view.
             osg::Matrix modelView = localToWorld * m_view;
@@ -447,6 +463,25 @@ public:
     }
 
     bool sawLight0() const { return m_sawLight0; }
+
+    /// An osgText label's glyph quads (core/scene/extract_text.h) from the
+    /// render camera, each glyph texture's part under its own state. Labels
+    /// cast no shadow unless the scene says so: GL draws none.
+    void addText(osg::Drawable& d) {
+        const osg::Matrixd localToWorld = osg::computeLocalToWorld(getNodePath());
+        TextCamera cam;
+        cam.modelView = localToWorld * m_view;
+        cam.width = std::max(1, m_opt.width);
+        cam.height = std::max(1, m_opt.height);
+        cam.projection = osg::Matrixd::perspective(m_scene.camera.fovyDeg, cam.width / cam.height, 1.0, 1e4);
+        TextGeometry text = textGeometry(d, cam);
+        for (auto& part : text.parts) {
+            pushState(*part);
+            if (!m_stack.back().flags.castShadow) m_stack.back().flags.castShadow = false;
+            addGeometry(*part, text.matrix * localToWorld, getNodePath());
+            m_stack.pop_back();
+        }
+    }
 
     /// Appends the points and segments after every triangle (WidePrimitive).
     void appendWide() {
@@ -858,6 +893,7 @@ private:
     Vec3 m_forward, m_right, m_up;  // the camera's basis, for the widths of points and lines
     float m_pixelSpread = 0;        // a pixel's angle at the image centre: 2 tan(fovy / 2) / height
     std::vector<PendingWide> m_wide;
+    osg::ref_ptr<osg::BlendFunc> m_defaultBlendFunc;
     TexUnitExtractor m_units{m_scene, m_opt.maxTextureTexels};
     std::map<std::vector<const void*>, int> m_unitKeys;
 

@@ -6,6 +6,7 @@
 #include <osg/Program>
 
 #include "core/base/error.h"
+#include "core/scene/extract_text.h"
 #include "core/scene/graph_checks.h"
 
 namespace specula {
@@ -14,7 +15,7 @@ namespace {
 
 // One line per kind. Kinds are matched by the OSG library and class names
 // (Object::libraryName / className), so extraction needs no link to osgFX,
-// osgShadow, osgParticle or osgText.
+// osgShadow or osgParticle (osgText::Text is traced: core/scene/extract_text.h).
 const std::vector<NotTracedKind> kKinds = {
     {"glsl-program", "GLSL program (osg::Program): traced with the fixed-function state beneath it"},
     {"osgfx-effect", "osgFX effect: its children are traced without the effect's passes"},
@@ -22,7 +23,9 @@ const std::vector<NotTracedKind> kKinds = {
      "osgShadow scene: its children are traced with the tracer's own shadow rays, not the "
      "technique's shadow maps or volumes"},
     {"osgparticle-system", "osgParticle system: its particles are not drawn"},
-    {"osgtext", "osgText label: its glyph quads are not drawn"},
+    {"osgtext", "osgText drawable other than osgText::Text (Text3D, FadeText) or a label under a Billboard: not drawn"},
+    {"osgtext-effect",
+     "osgText backdrop (shadow, outline) or bounding-box decoration: the label's glyphs are traced without it"},
     {"drawable-not-geometry", "drawable that is not an osg::Geometry: not drawn"},
     {"primitive-mode", "primitive set of a mode the tracer has no primitive for (adjacency, patches): not drawn"},
     {"camera-outside-view", "camera that renders outside the view (render to texture, absolute-frame HUD): skipped"},
@@ -63,6 +66,11 @@ void noteNotTraced(std::vector<NotTraced>& out, const char* kind, const osg::Nod
 }
 
 void noteNotTracedNode(std::vector<NotTraced>& out, const osg::Node& node, const osg::NodePath& path) {
+    if (const osg::Drawable* d = node.asDrawable(); d && isTracedText(*d)) {
+        // Its own shader is what the traced glyphs reproduce.
+        if (textOmission(*d)) noteNotTraced(out, "osgtext-effect", path);
+        return;
+    }
     const char* lib = node.libraryName();
     const char* cls = node.className();
     for (const auto& b : kByLibrary)
