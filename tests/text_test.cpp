@@ -226,10 +226,11 @@ TEST(TextLabel, AgreesWithGl) {
                 100 * j["coverage_mismatch"].get<double>(), j["direct_pixels"].dump().c_str(),
                 j["direct_mean_abs_diff"].get<double>(), 100 * j["direct_share_over_48"].get<double>());
     EXPECT_EQ(out.find("not traced"), std::string::npos) << out;
-    EXPECT_LT(j["coverage_mismatch"].get<double>(), 0.005);
+    // The GL comparison's tightened tolerances (docs/testing.md); measured 0.000 %, 0.64/255, 0.02 %.
+    EXPECT_LT(j["coverage_mismatch"].get<double>(), 0.003);
     EXPECT_GT(j["direct_pixels"].get<double>(), 1000);
-    EXPECT_LT(j["direct_mean_abs_diff"].get<double>(), 6.0);
-    EXPECT_LT(j["direct_share_over_48"].get<double>(), 0.04);
+    EXPECT_LT(j["direct_mean_abs_diff"].get<double>(), 3.0);
+    EXPECT_LT(j["direct_share_over_48"].get<double>(), 0.01);
     // The labels' own pixels: red-orange and blue where each image shows text.
     const std::vector<uint8_t> gl = toRGB8(readImage(prefix + "-gl.png")),
                                tr = toRGB8(readImage(prefix + "-traced.png"));
