@@ -252,7 +252,8 @@ SurfaceHit Tracer::surfaceHit(const Ray& ray, const Hit& hit) const {
     sh.frontFace = dot(sh.ng, ray.dir) < 0.f;
     float w = 1.f - hit.u - hit.v;
     Vec3 n = m_scene.normals[tri[0]] * w + m_scene.normals[tri[1]] * hit.u + m_scene.normals[tri[2]] * hit.v;
-    if (m_flatShading && sh.material->flat) n = m_scene.flatNormals[hit.prim];  // GL_FLAT: the provoking vertex's
+    if (m_flatShading && sh.material->flat && hit.prim < m_scene.flatNormals.size())
+        n = m_scene.flatNormals[hit.prim];  // GL_FLAT: the provoking vertex's
     float len = length(n);
     sh.n = (len > 1e-20f && std::isfinite(len)) ? n * (1.f / len) : sh.ng;
     const Vec2& t0 = m_scene.uvs[tri[0]];
@@ -260,7 +261,8 @@ SurfaceHit Tracer::surfaceHit(const Ray& ray, const Hit& hit) const {
     const Vec2& t2 = m_scene.uvs[tri[2]];
     sh.uv = {t0.x * w + t1.x * hit.u + t2.x * hit.v, t0.y * w + t1.y * hit.u + t2.y * hit.v};
     sh.color = m_scene.colors[tri[0]] * w + m_scene.colors[tri[1]] * hit.u + m_scene.colors[tri[2]] * hit.v;
-    if (m_flatShading && sh.material->flat) sh.color = m_scene.flatColors[hit.prim];
+    if (m_flatShading && sh.material->flat && hit.prim < m_scene.flatColors.size())
+        sh.color = m_scene.flatColors[hit.prim];
     if (m_hasWide && m_scene.isWide(hit.prim)) {
         // A point or segment faces the ray; GL lights it with its normal as
         // given (points and lines have no back face).

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <map>
 #include <osg/Billboard>
+#include <osg/BlendFunc>
 #include <osg/Camera>
 #include <osg/ClearNode>
 #include <osg/Geometry>
@@ -23,6 +24,7 @@
 #include "core/base/error.h"
 #include "core/scene/animate.h"
 #include "core/scene/extract_raster.h"
+#include "core/scene/extract_text.h"
 #include "core/scene/extract_units.h"
 #include "core/scene/graph_checks.h"
 #include "core/scene/home_camera.h"
@@ -360,6 +362,11 @@ public:
         root.lighting = {nullptr, true, 0, true};
         root.light[0] = {nullptr, opt.headlight, 0, true};
         root.texture2D = {nullptr, false, 0, true};
+        // setGlobalDefaults also sets a BlendFunc (SRC_ALPHA, ONE_MINUS_SRC_ALPHA)
+        // with GL_BLEND off: what GL_BLEND on without a BlendFunc blends with
+        // (osgText labels, whose state set turns blending on and sets none).
+        m_defaultBlendFunc = new osg::BlendFunc;
+        root.blendFunc = {m_defaultBlendFunc.get(), false, 0, true};
         m_stack.push_back(root);
     }
 
@@ -411,6 +418,8 @@ public:
         if (osg::Geometry* g = drawable.asGeometry()) {
             osg::Matrixd m = osg::computeLocalToWorld(getNodePath());
             addGeometry(*g, m, getNodePath());
+        } else if (isTracedText(drawable)) {
+            addText(drawable);
         }
         m_stack.pop_back();
     }
@@ -430,7 +439,14 @@ public:
                 dp.push_back(d);
                 noteNotTracedNode(m_scene.notTraced, *d, dp);
             }
-            if (!g) continue;
+            if (!g) {
+                if (d && isTracedText(*d)) {
+                    osg::NodePath dp = getNodePath();
+                    dp.push_back(d);
+                    noteNotTraced(m_scene.notTraced, "osgtext", dp);
+                }
+                continue;
+            }
             // As the cull visitor does: the billboard's matrix premultiplies
             // the model-view; back to world space through the inverse view.
             osg::Matrix modelView = localToWorld * m_view;
@@ -447,6 +463,25 @@ public:
     }
 
     bool sawLight0() const { return m_sawLight0; }
+
+    /// An osgText label's glyph quads (core/scene/extract_text.h) from the
+    /// render camera, each glyph texture's part under its own state. Labels
+    /// cast no shadow unless the scene says so: GL draws none.
+    void addText(osg::Drawable& d) {
+        const osg::Matrixd localToWorld = osg::computeLocalToWorld(getNodePath());
+        TextCamera cam;
+        cam.modelView = localToWorld * m_view;
+        cam.width = std::max(1, m_opt.width);
+        cam.height = std::max(1, m_opt.height);
+        cam.projection = osg::Matrixd::perspective(m_scene.camera.fovyDeg, cam.width / cam.height, 1.0, 1e4);
+        TextGeometry text = textGeometry(d, cam);
+        for (auto& part : text.parts) {
+            pushState(*part);
+            if (!m_stack.back().flags.castShadow) m_stack.back().flags.castShadow = false;
+            addGeometry(*part, text.matrix * localToWorld, getNodePath());
+            m_stack.pop_back();
+        }
+    }
 
     /// Appends the points and segments after every triangle (WidePrimitive).
     void appendWide() {
@@ -724,25 +759,26 @@ private:
         bool perSet = nb == osg::Array::BIND_PER_PRIMITIVE_SET || cb == osg::Array::BIND_PER_PRIMITIVE_SET;
         // GL's current normal, (0, 0, 1), lights points and lines drawn without normals.
         const Vec3 currentNormal = toWorldNormal({0, 0, 1, 0});
+        // Vertex v's normal and colour under the geometry's bindings in set s
+        // (colour: `c` where the geometry sets none).
+        auto normalOf = [&](unsigned v, unsigned s, bool isWide) -> Vec3 {
+            if (!fileNormals) return isWide ? currentNormal : smooth[v];
+            unsigned ni = nb == osg::Array::BIND_OVERALL ? 0 : nb == osg::Array::BIND_PER_PRIMITIVE_SET ? s : v;
+            Vec4 raw;
+            return readArray4(normalArray, ni, raw) ? toWorldNormal(raw) : Vec3(0.f);
+        };
+        auto colorOf = [&](unsigned v, unsigned s, Vec4 c) -> Vec4 {
+            if (cb == osg::Array::BIND_OFF) return c;
+            unsigned ci = cb == osg::Array::BIND_OVERALL ? 0 : cb == osg::Array::BIND_PER_PRIMITIVE_SET ? s : v;
+            readArray4(colorArray, ci, c);
+            return c;
+        };
         auto vertexOf = [&](unsigned idx, unsigned s, std::vector<uint32_t>& remap, bool isWide) {
             if (remap[idx] != ~0u) return remap[idx];
             remap[idx] = uint32_t(m_scene.positions.size());
             m_scene.positions.push_back(world[idx]);
-            Vec3 n;
-            if (!fileNormals) {
-                n = isWide ? currentNormal : smooth[idx];
-            } else {
-                unsigned ni = nb == osg::Array::BIND_OVERALL ? 0 : nb == osg::Array::BIND_PER_PRIMITIVE_SET ? s : idx;
-                Vec4 raw;
-                n = readArray4(normalArray, ni, raw) ? toWorldNormal(raw) : Vec3(0.f);
-            }
-            m_scene.normals.push_back(n);  // zero/NaN normals fall back to Ng when shading
-            Vec4 c = current;              // GL's current colour when the geometry sets none
-            if (cb != osg::Array::BIND_OFF) {
-                unsigned ci = cb == osg::Array::BIND_OVERALL ? 0 : cb == osg::Array::BIND_PER_PRIMITIVE_SET ? s : idx;
-                readArray4(colorArray, ci, c);
-            }
-            m_scene.colors.push_back(c);
+            m_scene.normals.push_back(normalOf(idx, s, isWide));  // zero/NaN normals fall back to Ng when shading
+            m_scene.colors.push_back(colorOf(idx, s, current));   // GL's current colour when the geometry sets none
             Vec4 uv{0, 0, 0, 1};
             readArray4(uvArray, idx, uv);
             m_scene.uvs.push_back({uv.x, uv.y});
@@ -761,20 +797,6 @@ private:
                 provokingVertices(*g.getPrimitiveSet(s), provoking);
                 if (provoking.size() != sets[s].size()) provoking.clear();  // unknown mode: the last vertex
             }
-            // Vertex v's normal and colour under the geometry's bindings (colour:
-            // `c` where the geometry sets none).
-            auto normalOf = [&](unsigned v) -> Vec3 {
-                if (!fileNormals) return smooth[v];
-                unsigned ni = nb == osg::Array::BIND_OVERALL ? 0 : nb == osg::Array::BIND_PER_PRIMITIVE_SET ? s : v;
-                Vec4 raw;
-                return readArray4(normalArray, ni, raw) ? toWorldNormal(raw) : Vec3(0.f);
-            };
-            auto colorOf = [&](unsigned v, Vec4 c) -> Vec4 {
-                if (cb == osg::Array::BIND_OFF) return c;
-                unsigned ci = cb == osg::Array::BIND_OVERALL ? 0 : cb == osg::Array::BIND_PER_PRIMITIVE_SET ? s : v;
-                readArray4(colorArray, ci, c);
-                return c;
-            };
             for (size_t ti = 0; ti < sets[s].size(); ++ti) {
                 const auto& t = sets[s][ti];
                 std::array<uint32_t, 3> out;
@@ -785,8 +807,8 @@ private:
                     const size_t tri = m_scene.triangles.size();
                     m_scene.flatNormals.resize(tri + 1, Vec3(0.f));
                     m_scene.flatColors.resize(tri + 1, Vec4{1, 1, 1, 1});
-                    m_scene.flatNormals[tri] = normalOf(pv);
-                    m_scene.flatColors[tri] = colorOf(pv, Vec4{1, 1, 1, 1});
+                    m_scene.flatNormals[tri] = normalOf(pv, s, false);
+                    m_scene.flatColors[tri] = colorOf(pv, s, Vec4{1, 1, 1, 1});
                 }
                 m_scene.triangles.push_back(out);
                 m_scene.triangleMaterial.push_back(material);
@@ -876,14 +898,15 @@ private:
              uint32_t>
         m_materialIds;
     bool m_sawLight0 = false;
+    Vec3 m_forward, m_right, m_up;  // the camera's basis, for the widths of points and lines
+    float m_pixelSpread = 0;        // a pixel's angle at the image centre: 2 tan(fovy / 2) / height
+    std::vector<PendingWide> m_wide;
+    osg::ref_ptr<osg::BlendFunc> m_defaultBlendFunc;
     TexUnitExtractor m_units{m_scene, m_opt.maxTextureTexels};
     std::map<std::vector<const void*>, int> m_unitKeys;
 
 public:
     void finishUnits() { m_units.finish(); }
-    Vec3 m_forward, m_right, m_up;  // the camera's basis, for the widths of points and lines
-    float m_pixelSpread = 0;        // a pixel's angle at the image centre: 2 tan(fovy / 2) / height
-    std::vector<PendingWide> m_wide;
 };
 
 /// Refuses vertex indices past the vertex array before anything computes a
