@@ -140,6 +140,49 @@ TEST(FragmentBlend, EquationsAndFactorsOverWhatLiesBehind) {
     }
 }
 
+/// A 1x1 texture of RGBA bytes (NEAREST, so the texel is exact).
+osg::ref_ptr<osg::Texture2D> solidRgba(unsigned char r, unsigned char g, unsigned char b, unsigned char a) {
+    osg::ref_ptr<osg::Image> img = new osg::Image;
+    img->allocateImage(1, 1, 1, GL_RGBA, GL_UNSIGNED_BYTE);
+    unsigned char* p = img->data();
+    p[0] = r;
+    p[1] = g;
+    p[2] = b;
+    p[3] = a;
+    osg::ref_ptr<osg::Texture2D> t = new osg::Texture2D(img.get());
+    t->setFilter(osg::Texture::MIN_FILTER, osg::Texture::NEAREST);
+    t->setFilter(osg::Texture::MAG_FILTER, osg::Texture::NEAREST);
+    return t;
+}
+
+// Alpha from a second texture unit feeds blending and the alpha test as GL's
+// fragment alpha does: unit 0 white (MODULATE), unit 1 alpha 64/255
+// (MODULATE), so the fragment's alpha is 1 * 1 * 64/255.
+TEST(FragmentBlend, AlphaOfEveryTextureUnit) {
+    const double a = 64.0 / 255.0;
+    for (int alphaTest = 0; alphaTest < 2; ++alphaTest) {
+        osg::ref_ptr<osg::Group> root = new osg::Group;
+        root->addChild(unlitQuad(-5, -5, 5, 5, 0, osg::Vec4(kB.r, kB.g, kB.b, 1), "back"));
+        osg::ref_ptr<osg::Geode> front = unlitQuad(-2, -2, 2, 2, 1, osg::Vec4(kS.r, kS.g, kS.b, 1), "front");
+        osg::StateSet* ss = front->getOrCreateStateSet();
+        ss->setTextureAttributeAndModes(0, solidRgba(255, 255, 255, 255).get());
+        ss->setTextureAttributeAndModes(1, solidRgba(255, 255, 255, 64).get());
+        if (alphaTest)
+            ss->setAttributeAndModes(new osg::AlphaFunc(osg::AlphaFunc::GREATER, 0.5f), osg::StateAttribute::ON);
+        else
+            setBlend(ss, GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+        root->addChild(front);
+        TraceScene ts(root.get(), topView());
+        if (alphaTest) {
+            ASSERT_TRUE(ts.scene().features.alphaTest);
+            expectColor(ts.pixel(16, 16), kB, "alpha test GREATER 0.5 on unit 1's alpha 0.25: cut out");
+        } else {
+            ASSERT_TRUE(ts.scene().features.blending);
+            expectColor(ts.pixel(16, 16), add(kS, all(a), kB, all(1 - a)), "blended with unit 1's alpha");
+        }
+    }
+}
+
 TEST(FragmentBlend, StacksInDepthOrderWithoutSpendingDepth) {
     // Two alpha-blended quads over the plane, drawn in the wrong order in the
     // graph (near one first): the ray composites them per pixel by depth.

@@ -305,19 +305,18 @@ TEST(GlComparePrimitives, PointsAndLinesAgainstGl) {
     test::TempDir dir;
     const std::string scene = dir.file("points-lines.osgt");
     osg::ref_ptr<osg::Group> root = new osg::Group;
-    root->addChild(test::geodeOf(test::makeQuad4({-2, 0, -1.5f}, {2, 0, -1.5f}, {2, 0, 1.5f}, {-2, 0, 1.5f}, {0, -1, 0})
-                                     .get(),
-                                 "backdrop"));
+    root->addChild(test::geodeOf(
+        test::makeQuad4({-2, 0, -1.5f}, {2, 0, -1.5f}, {2, 0, 1.5f}, {-2, 0, 1.5f}, {0, -1, 0}).get(), "backdrop"));
     const float y = -0.2f;
     root->addChild(unlitPrimitive(GL_LINES, {{-1.8f, y, 1.2f}, {1.8f, y, 1.0f}}, {1, 0.2f, 0.2f, 1}, 1));
     root->addChild(unlitPrimitive(GL_LINES, {{-1.8f, y, 0.8f}, {1.8f, y, 0.5f}}, {0.2f, 1, 0.2f, 1}, 3));
     root->addChild(unlitPrimitive(GL_LINES, {{-1.8f, y, 0.2f}, {1.8f, y, 0.3f}}, {0.2f, 0.4f, 1, 1}, 6));
-    root->addChild(unlitPrimitive(GL_LINE_STRIP, {{-1.8f, y, -0.2f}, {-0.9f, y, -0.6f}, {0, y, -0.2f}, {0.9f, y, -0.6f}},
-                                  {1, 1, 0.2f, 1}, 2));
-    root->addChild(unlitPrimitive(GL_LINE_LOOP, {{1.1f, y, -0.3f}, {1.7f, y, -0.3f}, {1.7f, y, -0.9f}, {1.1f, y, -0.9f}},
-                                  {1, 0.5f, 0, 1}, 2));
-    root->addChild(unlitPrimitive(GL_POINTS, {{-1.5f, y, -1.1f}, {-1.0f, y, -1.1f}, {-0.5f, y, -1.1f}},
-                                  {1, 0, 1, 1}, 4));
+    root->addChild(unlitPrimitive(
+        GL_LINE_STRIP, {{-1.8f, y, -0.2f}, {-0.9f, y, -0.6f}, {0, y, -0.2f}, {0.9f, y, -0.6f}}, {1, 1, 0.2f, 1}, 2));
+    root->addChild(unlitPrimitive(
+        GL_LINE_LOOP, {{1.1f, y, -0.3f}, {1.7f, y, -0.3f}, {1.7f, y, -0.9f}, {1.1f, y, -0.9f}}, {1, 0.5f, 0, 1}, 2));
+    root->addChild(
+        unlitPrimitive(GL_POINTS, {{-1.5f, y, -1.1f}, {-1.0f, y, -1.1f}, {-0.5f, y, -1.1f}}, {1, 0, 1, 1}, 4));
     root->addChild(unlitPrimitive(GL_POINTS, {{0.2f, y, -1.1f}, {0.8f, y, -1.1f}}, {0, 1, 1, 1}, 9));
     ASSERT_TRUE(osgDB::writeNodeFile(*root, scene));
     const std::string prefix = dir.file("pl");
@@ -333,11 +332,12 @@ TEST(GlComparePrimitives, PointsAndLinesAgainstGl) {
             n += std::abs(b[i] - r) < 8 && std::abs(b[i + 1] - g) < 8 && std::abs(b[i + 2] - bl) < 8;
         return n;
     };
-    const int colours[][3] = {{255, 51, 51}, {51, 255, 51}, {51, 102, 255}, {255, 255, 51}, {255, 128, 0},
-                              {255, 0, 255}, {0, 255, 255}};
+    const int colours[][3] = {{255, 51, 51}, {51, 255, 51}, {51, 102, 255}, {255, 255, 51},
+                              {255, 128, 0}, {255, 0, 255}, {0, 255, 255}};
     for (const auto& c : colours) {
         const int nt = count(tr, c[0], c[1], c[2]), ng = count(gl, c[0], c[1], c[2]);
         EXPECT_GT(ng, 8) << "GL pixels of colour " << c[0] << "," << c[1] << "," << c[2];
-        EXPECT_NEAR(nt, ng, 0.25 * ng + 4) << "traced against GL pixels of colour " << c[0] << "," << c[1] << "," << c[2];
+        EXPECT_NEAR(nt, ng, 0.25 * ng + 4)
+            << "traced against GL pixels of colour " << c[0] << "," << c[1] << "," << c[2];
     }
 }

@@ -137,9 +137,9 @@ TEST(SharedModels, NothingToTraceIsNamed) {
     SPECULA_REQUIRE_OR_SKIP(std::filesystem::exists(model), "no " << model);
     const std::string out = dir.file("osgcool.png");
     std::string text;
-    int rc = test::runSpecula(
-        "render " + test::shellQuote(model) + " --width 32 --height 24 --out " + test::shellQuote(out), &text,
-        "OSG_FILE_PATH=" + test::shellQuote(kModels));
+    int rc =
+        test::runSpecula("render " + test::shellQuote(model) + " --width 32 --height 24 --out " + test::shellQuote(out),
+                         &text, "OSG_FILE_PATH=" + test::shellQuote(kModels));
     EXPECT_EQ(rc, 1) << text;
     EXPECT_NE(text.find(model + ": the scene has no triangles to trace"), std::string::npos) << text;
     EXPECT_NE(text.find("particle system"), std::string::npos) << text;
@@ -165,6 +165,7 @@ TEST(SharedModels, PointCloudIsTracedAsPoints) {
     Image img = readImage(out);
     int lit = 0;
     const Vec3 bg = img.pixels.front();  // a corner: the background
-    for (const Vec3& p : img.pixels) lit += std::fabs(p.x - bg.x) + std::fabs(p.y - bg.y) + std::fabs(p.z - bg.z) > 0.05f;
+    for (const Vec3& p : img.pixels)
+        lit += std::fabs(p.x - bg.x) + std::fabs(p.y - bg.y) + std::fabs(p.z - bg.z) > 0.05f;
     EXPECT_GT(lit, 64 * 48 / 50) << "the scan's points should cover some of the frame";
 }

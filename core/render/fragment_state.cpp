@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/render/tex_units.h"
 #include "core/render/texture_sampling.h"
 #include "core/render/tracer.h"
 
@@ -54,16 +55,24 @@ Vec3 factor(BlendFactor f, Vec3 s, float as, Vec3 d, Vec4 c) {
 
 }  // namespace
 
-float fragmentAlpha(const RenderScene& scene, const SurfaceHit& sh, float coneWidth, Vec3 rayDir, MipMode mip) {
+float fragmentAlpha(const RenderScene& scene, const SurfaceHit& sh, float coneWidth, Vec3 rayDir, MipMode mip,
+                    const EyeFrame* eye) {
     const Material& m = *sh.material;
-    float a;
+    Vec4 c;
     if (!m.lighting) {
-        a = sh.color.w;
+        c = sh.color;
     } else {
         const bool back = m.twoSided && (sh.frontFace == m.frontFaceCW);
-        a = applyColorMode(back ? m.back : m.front, m.colorMode, sh.color).diffuse.w;
+        c = applyColorMode(back ? m.back : m.front, m.colorMode, sh.color).diffuse;
     }
-    a = clamp1(a);
+    float a = clamp1(c.w);
+    if (m.unitCount && eye) {
+        // Every unit in order. The RGB a combiner may fold into alpha
+        // (DOT3_RGBA of PRIMARY_COLOR) is the unlit colour's: lighting is
+        // not evaluated for a hit filter.
+        const Vec4 primary{clamp1(c.x), clamp1(c.y), clamp1(c.z), a};
+        return clamp1(applyTextureUnits(scene, *eye, sh, primary, UnitRay{rayDir, coneWidth, sh.coneSpread}, mip).w);
+    }
     if (m.texture >= 0) {
         const Vec4 texel = sampleTexture(scene, sh, coneWidth, rayDir, mip);
         const Vec4 f{0, 0, 0, a};
@@ -140,7 +149,8 @@ bool FragmentFilter::accept(const Ray& ray, const Hit& candidate, const HitQuery
     if (!m.alphaTest.enabled) return true;
     const SurfaceHit sh = m_tracer.surfaceHit(ray, candidate);
     const float width = query.coneWidth + query.coneSpread * candidate.t;
-    return m.alphaTest.passes(fragmentAlpha(scene, sh, width, normalize(ray.dir), m_tracer.mipMode()));
+    return m.alphaTest.passes(
+        fragmentAlpha(scene, sh, width, normalize(ray.dir), m_tracer.mipMode(), &m_tracer.eyeFrame()));
 }
 
 }  // namespace specula

@@ -32,8 +32,12 @@ struct RayPass {
 /// and blending: the diffuse alpha of the lit material side (or the
 /// geometry colour's alpha where ColorMaterial or unlit geometry supplies
 /// it), then the texture environment with the texel's alpha. The one place
-/// the tracer reads a fragment's alpha.
-float fragmentAlpha(const RenderScene& scene, const SurfaceHit& sh, float coneWidth, Vec3 rayDir, MipMode mip);
+/// the tracer reads a fragment's alpha. A material with texture units
+/// (texgen, several units, combiners) takes the alpha after all its units,
+/// in the eye frame `eye`.
+struct EyeFrame;
+float fragmentAlpha(const RenderScene& scene, const SurfaceHit& sh, float coneWidth, Vec3 rayDir, MipMode mip,
+                    const EyeFrame* eye = nullptr);
 
 /// GL_CULL_FACE at a hit: whether the face the ray sees is culled.
 /// `ngTowardsRay`: the ray arrives on the side Ng points to (CCW front).

@@ -214,7 +214,8 @@ Vec3 Tracer::shadowTransmission(const Ray& shadow, RayCounts& counts) const {
         if (m.refractiveIndex > 0.f && m_tintedGlassShadows) {
             t = t * (SPECULA_MUTANT("shadow-glass-untinted") ? Vec3(1.f) : m.transmissive);
         } else if (m.blend.enabled && m_transmitBlend && m.castShadow) {
-            const float a = fragmentAlpha(m_scene, surfaceHit(r, h), 0.f, normalize(r.dir), m_settings.mip);
+            const float a =
+                fragmentAlpha(m_scene, surfaceHit(r, h), 0.f, normalize(r.dir), m_settings.mip, &m_eyeFrame);
             t = t * (1.f - a);
         } else if (m.castShadow) {
             return Vec3(0.f);
@@ -521,7 +522,7 @@ Vec3 Tracer::fragmentOps(const Ray& ray, const SurfaceHit& sh, Vec3 color, const
         color = color * f + mat.fog.color * (1.f - f);
     }
     if (!mat.blend.enabled) return color;
-    const float alpha = fragmentAlpha(m_scene, sh, coneWidth, normalize(ray.dir), m_settings.mip);
+    const float alpha = fragmentAlpha(m_scene, sh, coneWidth, normalize(ray.dir), m_settings.mip, &m_eyeFrame);
     Vec3 behind = m_scene.background;
     if (pass.layer < kMaxBlendLayers) {
         // The ray goes on through the surface, spending no depth.

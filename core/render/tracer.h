@@ -190,6 +190,7 @@ public:
     /// (docs/rendering-model.md, "Adaptive depth").
     float subtreeBound(int depthLeft) const;
     MipMode mipMode() const { return m_settings.mip; }
+    const EyeFrame& eyeFrame() const { return m_eyeFrame; }
 
 private:
     /// The primary ray of sample k of n in pixel (x, y), written field by

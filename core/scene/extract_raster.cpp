@@ -279,6 +279,7 @@ void finishRasterState(RenderScene& scene) {
     for (size_t mi = 0; mi < nm; ++mi) {
         Material& m = scene.materials[mi];
         if (!m.alphaTest.enabled) continue;
+        if (m.unitCount) continue;  // alpha after several units and combiners: tested per hit
         const bool fromColor =
             !m.lighting || m.colorMode == ColorMode::Diffuse || m.colorMode == ColorMode::AmbientAndDiffuse;
         float aLo = lo[mi], aHi = hi[mi];
