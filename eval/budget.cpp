@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -158,23 +159,49 @@ std::string hex(uint64_t v) {
     return b;
 }
 
-/// Fastest of `runs` renders, in milliseconds; the first run's image and rays are kept.
-double renderMs(const RenderScene& scene, const Accelerator& accel, const RenderSettings& s, ThreadPool& pool, int runs,
-                Image* image, RayCounts* rays) {
-    double best = 1e300;
+double threadCpuMs() {
+    timespec t{};
+    if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t) != 0) return 0;
+    return 1e3 * double(t.tv_sec) + 1e-6 * double(t.tv_nsec);
+}
+
+struct Timed {
+    double wallMs = 0;
+    double cpuMs = 0;  // the workers' thread time over the tiles: what the load does not stretch
+};
+
+/// One render as renderImage does it, timed on the wall and in CPU.
+Timed timedRender(const RenderScene& scene, const Accelerator& accel, const RenderSettings& s, ThreadPool& pool,
+                  Image* image, RayCounts* rays) {
     Tracer tracer(scene, accel, s);
-    for (int i = 0; i < runs; ++i) {
-        Image img(s.width, s.height);
-        RayCounts rc;
-        const double t0 = nowSeconds();
-        renderImage(tracer, pool, s.tileSize, img, rc);
-        best = std::min(best, (nowSeconds() - t0) * 1e3);
-        if (i == 0) {
-            if (image) *image = std::move(img);
-            if (rays) *rays = rc;
-        }
+    Image img(s.width, s.height);
+    const std::vector<TileRect> tiles = centreFirstTiles(s.width, s.height, s.tileSize);
+    struct alignas(64) Worker {
+        RayCounts rays;
+        double cpuMs = 0;
+    };
+    std::vector<Worker> per(size_t(pool.size()));
+    const double t0 = nowSeconds();
+    pool.parallelFor(tiles.size(), [&](size_t i, int w) {
+        const double c0 = threadCpuMs();
+        const TileRect& t = tiles[i];
+        renderTile(tracer, t, &img.at(t.x0, t.y0), size_t(img.width), per[size_t(w)].rays);
+        per[size_t(w)].cpuMs += threadCpuMs() - c0;
+    });
+    Timed r;
+    r.wallMs = (nowSeconds() - t0) * 1e3;
+    RayCounts rc;
+    for (const Worker& w : per) {
+        rc += w.rays;
+        r.cpuMs += w.cpuMs;
     }
-    return best;
+    if (rays) *rays = rc;
+    if (image) *image = std::move(img);
+    return r;
+}
+
+double secondaryRays(const RayCounts& r) {
+    return double(r.reflection + r.refraction + r.transparent);
 }
 
 }  // namespace
@@ -241,32 +268,43 @@ uint64_t sceneContentHash(const RenderScene& sc) {
     return h.h;
 }
 
-std::vector<double> fitRayCosts(const std::vector<BudgetCandidate>& cand, const std::vector<RayCounts>& rays,
-                                const std::vector<double>& ms) {
-    const size_t n = cand.size();
-    if (n == 0 || rays.size() != n || ms.size() != n) return {};
+double BudgetCostModel::at(MipMode mip, double pixels, const RayCounts& r) const {
+    const double p = double(r.primary), sec = secondaryRays(r);
+    return fixed + perPixel * pixels + perPrimary * p + perShadow * double(r.shadow) + perSecondary * sec +
+           perTexturedRay[int(mip) & 3] * (p + sec);
+}
+
+BudgetCostModel fitCostModel(const std::vector<BudgetCostSample>& samples) {
+    BudgetCostModel model;
+    const size_t n = samples.size();
+    if (n == 0) return model;
     auto features = [&](size_t i) {
-        const RayCounts& r = rays[i];
-        const double p = double(r.primary), sec = double(r.reflection + r.refraction);
+        const BudgetCostSample& x = samples[i];
+        const double p = double(x.rays.primary), sec = secondaryRays(x.rays);
         return std::vector<double>{1.0,
+                                   x.pixels,
                                    p,
-                                   double(r.shadow),
+                                   double(x.rays.shadow),
                                    sec,
-                                   cand[i].mip == MipMode::Nearest ? p + sec : 0.0,
-                                   cand[i].mip == MipMode::Trilinear ? p + sec : 0.0,
-                                   cand[i].mip == MipMode::Aniso ? p + sec : 0.0};
+                                   x.mip == MipMode::Nearest ? p + sec : 0.0,
+                                   x.mip == MipMode::Trilinear ? p + sec : 0.0,
+                                   x.mip == MipMode::Aniso ? p + sec : 0.0};
     };
-    const size_t kAll = features(0).size();
+    constexpr size_t kAll = 8;  // the features above
     std::vector<bool> used(kAll, false);
     for (size_t i = 0; i < n; ++i) {
         const std::vector<double> f = features(i);
         for (size_t k = 0; k < kAll; ++k) used[k] = used[k] || f[k] != 0.0;
     }
+    // One size only: the pixels are the fixed part again.
+    bool pixelsVary = false;
+    for (size_t i = 1; i < n; ++i) pixelsVary = pixelsVary || samples[i].pixels != samples[0].pixels;
+    used[1] = used[1] && pixelsVary;
     std::vector<size_t> cols;
     for (size_t k = 0; k < kAll; ++k)
         if (used[k]) cols.push_back(k);
     const size_t m = cols.size();
-    if (m == 0 || m > kAll || n < m) return {};
+    if (m == 0 || m > kAll || n < m) return model;
     // Normal equations, columns scaled to unit size so the pivots compare.
     std::vector<double> scale(m, 0.0);
     for (size_t i = 0; i < n; ++i) {
@@ -279,14 +317,14 @@ std::vector<double> fitRayCosts(const std::vector<BudgetCandidate>& cand, const 
         for (size_t a = 0; a < m; ++a) {
             const double fa = f[cols[a]] / scale[a];
             for (size_t b = 0; b < m; ++b) A[a][b] += fa * f[cols[b]] / scale[b];
-            A[a][m] += fa * ms[i];
+            A[a][m] += fa * samples[i].ms;
         }
     }
     for (size_t c = 0; c < m; ++c) {
         size_t piv = c;
         for (size_t r = c + 1; r < m; ++r)
             if (std::fabs(A[r][c]) > std::fabs(A[piv][c])) piv = r;
-        if (std::fabs(A[piv][c]) < 1e-9 * double(n)) return {};
+        if (std::fabs(A[piv][c]) < 1e-9 * double(n)) return model;
         std::swap(A[c], A[piv]);
         for (size_t r = 0; r < m; ++r) {
             if (r == c) continue;
@@ -298,23 +336,75 @@ std::vector<double> fitRayCosts(const std::vector<BudgetCandidate>& cand, const 
     for (size_t c = 0; c < m; ++c) {
         coef[cols[c]] = A[c][m] / A[c][c] / scale[c];
         // A negative fixed part is allowed (an affine fit); a negative cost per ray is noise winning.
-        if (cols[c] != 0 && coef[cols[c]] < 0) return {};
+        if (cols[c] != 0 && coef[cols[c]] < 0) return model;
     }
+    model.ok = true;
+    model.fixed = coef[0];
+    model.perPixel = coef[1];
+    model.perPrimary = coef[2];
+    model.perShadow = coef[3];
+    model.perSecondary = coef[4];
+    model.perTexturedRay[int(MipMode::Nearest)] = coef[5];
+    model.perTexturedRay[int(MipMode::Trilinear)] = coef[6];
+    model.perTexturedRay[int(MipMode::Aniso)] = coef[7];
+    return model;
+}
+
+std::vector<double> fitRayCosts(const std::vector<BudgetCandidate>& cand, const std::vector<RayCounts>& rays,
+                                const std::vector<double>& ms) {
+    const size_t n = cand.size();
+    if (n == 0 || rays.size() != n || ms.size() != n) return {};
+    std::vector<BudgetCostSample> samples;
+    for (size_t i = 0; i < n; ++i) samples.push_back({cand[i].mip, 0.0, rays[i], ms[i]});
+    const BudgetCostModel model = fitCostModel(samples);
+    if (!model.ok) return {};
     std::vector<double> fitted;
-    for (size_t i = 0; i < n; ++i) {
-        const std::vector<double> f = features(i);
-        double t = 0;
-        for (size_t k = 0; k < kAll; ++k) t += coef[k] * f[k];
-        fitted.push_back(std::max(1e-4, t));
-    }
+    for (size_t i = 0; i < n; ++i) fitted.push_back(std::max(1e-4, model.at(cand[i].mip, 0.0, rays[i])));
     return fitted;
 }
 
+RayCounts extrapolateRays(const RayCounts& a, double pixelsA, const RayCounts* b, double pixelsB, double pixels) {
+    auto grow = [&](double ca, double cb) {
+        double v;
+        if (b && pixelsB > pixelsA && ca > 0 && cb > 0) {
+            // Between the two sizes the count grew as pixels^e; assumed to go on so.
+            const double e = std::clamp(std::log(cb / ca) / std::log(pixelsB / pixelsA), 0.0, 1.25);
+            v = cb * std::pow(pixels / pixelsB, e);
+        } else if (b && pixelsB > 0) {
+            v = cb * pixels / pixelsB;
+        } else {
+            v = pixelsA > 0 ? ca * pixels / pixelsA : 0.0;
+        }
+        return std::max(0.0, v);
+    };
+    auto whole = [](double v) { return uint64_t(std::llround(v)); };
+    RayCounts r;
+    const double pa = double(a.primary), pb = b ? double(b->primary) : 0.0;
+    if (b && pa > pixelsA && pb > pixelsB)
+        r.primary = whole(pixels + grow(pa - pixelsA, pb - pixelsB));
+    else
+        r.primary = whole(grow(pa, pb));
+    r.shadow = whole(grow(double(a.shadow), b ? double(b->shadow) : 0.0));
+    r.reflection = whole(grow(double(a.reflection), b ? double(b->reflection) : 0.0));
+    r.refraction = whole(grow(double(a.refraction), b ? double(b->refraction) : 0.0));
+    r.transparent = whole(grow(double(a.transparent), b ? double(b->transparent) : 0.0));
+    return r;
+}
+
 std::vector<double> BudgetCalibration::predictedMs() const {
-    std::vector<double> p;
-    for (double t : modelMs.size() == lowMs.size() ? modelMs : lowMs)
-        p.push_back(std::max(1e-3, fixedMs + (t - fixedMs) * pixelRatio));
-    return p;
+    return fullCpuMs;
+}
+
+double BudgetProbe::wallPerCpu() const {
+    if (!(modelCpuMs > 0) || runs == 0) return 0;
+    return std::max(0.5 / std::max(1, threads), (wallMs - dispatchMs) / modelCpuMs);
+}
+
+std::vector<double> predictWallMs(const std::vector<double>& cpuMs, const BudgetProbe& probe) {
+    const double k = probe.wallPerCpu();
+    std::vector<double> w;
+    for (double c : cpuMs) w.push_back(k > 0 ? probe.dispatchMs + c * k : c);
+    return w;
 }
 
 std::string budgetCacheDir() {
@@ -332,7 +422,7 @@ std::string budgetCacheDir() {
 std::string budgetCacheKey(const RenderScene& scene, const RenderSettings& s, int threads, const BudgetSpace& sp) {
     const MachineInfo m = machineInfo();
     std::ostringstream k;
-    k << "v2;scene=" << hex(sceneContentHash(scene)) << ";size=" << s.width << "x" << s.height << ";threads=" << threads
+    k << "v3;scene=" << hex(sceneContentHash(scene)) << ";size=" << s.width << "x" << s.height << ";threads=" << threads
       << ";accel=" << toString(s.accel) << ";specular=" << toString(s.specular) << ";fresnel=" << toString(s.fresnel)
       << ";glass=" << toString(s.glassShadows) << ";tile=" << s.tileSize << ";cull=" << s.cullExact << s.cullSpotCone
       << s.cullBackFacing << ";depths=";
@@ -353,6 +443,33 @@ std::string budgetCacheKey(const RenderScene& scene, const RenderSettings& s, in
 
 namespace {
 
+json raysCacheJson(const RayCounts& r) {
+    json j = raysJson(r);
+    j["transparent"] = r.transparent;
+    return j;
+}
+
+RayCounts raysFromJson(const json& ry) {
+    RayCounts rc;
+    rc.primary = ry.at("primary");
+    rc.shadow = ry.at("shadow");
+    rc.reflection = ry.at("reflection");
+    rc.refraction = ry.at("refraction");
+    rc.transparent = ry.at("transparent");
+    return rc;
+}
+
+json modelJson(const BudgetCostModel& m) {
+    return {
+        {"ok", m.ok},
+        {"fixed_ms", m.fixed},
+        {"per_pixel_ms", m.perPixel},
+        {"per_primary_ms", m.perPrimary},
+        {"per_shadow_ms", m.perShadow},
+        {"per_secondary_ms", m.perSecondary},
+        {"per_textured_ray_ms", {m.perTexturedRay[0], m.perTexturedRay[1], m.perTexturedRay[2], m.perTexturedRay[3]}}};
+}
+
 json calibrationJson(const BudgetCalibration& c) {
     json rows = json::array();
     for (size_t i = 0; i < c.candidates.size(); ++i) {
@@ -360,12 +477,22 @@ json calibrationJson(const BudgetCalibration& c) {
         r["low_ms"] = c.lowMs[i];
         r["model_ms"] = c.modelMs.size() == c.lowMs.size() ? json(c.modelMs[i]) : json(nullptr);
         r["rmse"] = c.error[i];
-        r["rays"] = raysJson(c.rays[i]);
+        r["rays"] = raysCacheJson(c.rays[i]);
+        r["half_ms"] = c.halfMs[i];
+        r["half_rays"] = raysCacheJson(c.halfRays[i]);
+        r["full_cpu_ms"] = c.fullCpuMs[i];
         rows.push_back(r);
     }
-    return {
-        {"key", c.key},          {"seconds", c.seconds},        {"low_width", c.lowWidth}, {"low_height", c.lowHeight},
-        {"fixed_ms", c.fixedMs}, {"pixel_ratio", c.pixelRatio}, {"candidates", rows}};
+    return {{"key", c.key},
+            {"seconds", c.seconds},
+            {"low_width", c.lowWidth},
+            {"low_height", c.lowHeight},
+            {"half_width", c.halfWidth},
+            {"half_height", c.halfHeight},
+            {"fixed_ms", c.fixedMs},
+            {"pixel_ratio", c.pixelRatio},
+            {"model", modelJson(c.model)},
+            {"candidates", rows}};
 }
 
 bool readCalibration(const std::string& file, const std::string& key, BudgetCalibration& c) {
@@ -377,8 +504,18 @@ bool readCalibration(const std::string& file, const std::string& key, BudgetCali
         c.seconds = j.at("seconds");
         c.lowWidth = j.at("low_width");
         c.lowHeight = j.at("low_height");
+        c.halfWidth = j.at("half_width");
+        c.halfHeight = j.at("half_height");
         c.fixedMs = j.at("fixed_ms");
         c.pixelRatio = j.at("pixel_ratio");
+        const json& m = j.at("model");
+        c.model.ok = m.at("ok");
+        c.model.fixed = m.at("fixed_ms");
+        c.model.perPixel = m.at("per_pixel_ms");
+        c.model.perPrimary = m.at("per_primary_ms");
+        c.model.perShadow = m.at("per_shadow_ms");
+        c.model.perSecondary = m.at("per_secondary_ms");
+        for (int k = 0; k < 4; ++k) c.model.perTexturedRay[k] = m.at("per_textured_ray_ms").at(size_t(k));
         for (const json& r : j.at("candidates")) {
             BudgetCandidate k;
             k.depth = r.at("depth");
@@ -393,18 +530,22 @@ bool readCalibration(const std::string& file, const std::string& key, BudgetCali
             c.lowMs.push_back(r.at("low_ms"));
             if (!r.at("model_ms").is_null()) c.modelMs.push_back(r.at("model_ms"));
             c.error.push_back(r.at("rmse"));
-            RayCounts rc;
-            const json& ry = r.at("rays");
-            rc.primary = ry.at("primary");
-            rc.shadow = ry.at("shadow");
-            rc.reflection = ry.at("reflection");
-            rc.refraction = ry.at("refraction");
-            c.rays.push_back(rc);
+            c.rays.push_back(raysFromJson(r.at("rays")));
+            c.halfMs.push_back(r.at("half_ms"));
+            c.halfRays.push_back(raysFromJson(r.at("half_rays")));
+            c.fullCpuMs.push_back(r.at("full_cpu_ms"));
         }
     } catch (const std::exception&) {
         return false;  // unreadable or from another version: measured again and replaced
     }
-    return !c.candidates.empty();
+    return !c.candidates.empty() && (c.modelMs.empty() || c.modelMs.size() == c.candidates.size());
+}
+
+double loadAverage1() {
+    std::ifstream in("/proc/loadavg");
+    double v = -1;
+    if (!(in >> v)) return -1;
+    return v;
 }
 
 }  // namespace
@@ -428,11 +569,23 @@ BudgetCalibration calibrateBudget(const RenderScene& scene, const Accelerator& a
     }
     const double t0 = nowSeconds();
     c.candidates = budgetCandidates(space);
-    RenderSettings low = s;
-    low.width = std::min(s.width, std::max(16, int(std::lround(s.width / 4.0))));
-    low.height = std::min(s.height, std::max(16, int(std::lround(s.height / 4.0))));
+    auto sized = [&](double divisor) {
+        RenderSettings r = s;
+        r.width = std::min(s.width, std::max(16, int(std::lround(s.width / divisor))));
+        r.height = std::min(s.height, std::max(16, int(std::lround(s.height / divisor))));
+        return r;
+    };
+    const RenderSettings low = sized(4.0), half = sized(2.0);
     c.lowWidth = low.width;
     c.lowHeight = low.height;
+    const double fullPixels = double(s.width) * s.height, lowPixels = double(low.width) * low.height;
+    const double halfPixels = double(half.width) * half.height;
+    // A second size only between the low one and the full one.
+    const bool twoSizes = halfPixels > lowPixels && halfPixels < fullPixels;
+    if (twoSizes) {
+        c.halfWidth = half.width;
+        c.halfHeight = half.height;
+    }
     // The reference: more samples and bounces than any candidate, the best filter.
     RenderSettings ref = low;
     ref.spp = 16;
@@ -442,24 +595,48 @@ BudgetCalibration calibrateBudget(const RenderScene& scene, const Accelerator& a
     ref.minWeight = 0;
     ref.aa = AaMode::Fixed;
     Image refImage;
-    (void)renderMs(scene, accel, ref, pool, 1, &refImage, nullptr);
+    (void)timedRender(scene, accel, ref, pool, &refImage, nullptr);  // also warms the caches
+    std::vector<BudgetCostSample> samples;
     for (const BudgetCandidate& k : c.candidates) {
         Image img;
         RayCounts rc;
-        c.lowMs.push_back(renderMs(scene, accel, applyCandidate(low, k), pool, 1, &img, &rc));
+        const Timed t = timedRender(scene, accel, applyCandidate(low, k), pool, &img, &rc);
+        c.lowMs.push_back(t.cpuMs);
         c.error.push_back(compareImages(img, refImage).rmse);
         c.rays.push_back(rc);
+        samples.push_back({k.mip, lowPixels, rc, t.cpuMs});
+        // Adaptive antialiasing's samples do not grow with the pixels: a second size measures how they do.
+        RayCounts hr;
+        double hms = -1;
+        if (twoSizes && k.aa == AaMode::Adaptive) {
+            hms = timedRender(scene, accel, applyCandidate(half, k), pool, nullptr, &hr).cpuMs;
+            samples.push_back({k.mip, halfPixels, hr, hms});
+        }
+        c.halfMs.push_back(hms);
+        c.halfRays.push_back(hr);
     }
-    // One timed run each is noisy; the fit over all candidates is not.
-    c.modelMs = fitRayCosts(c.candidates, c.rays, c.lowMs);
-    const std::vector<double>& lowFit = c.modelMs.empty() ? c.lowMs : c.modelMs;
-    // One full-size render of the cheapest candidate fits the fixed part F.
-    const size_t cheapest = size_t(std::min_element(lowFit.begin(), lowFit.end()) - lowFit.begin());
-    c.pixelRatio = double(s.width) * s.height / (double(low.width) * low.height);
-    if (c.pixelRatio > 1.0) {
-        const double fullMs =
-            renderMs(scene, accel, applyCandidate(s, c.candidates[cheapest]), pool, 3, nullptr, nullptr);
-        c.fixedMs = (c.pixelRatio * lowFit[cheapest] - fullMs) / (c.pixelRatio - 1.0);
+    // One timed run each is noisy; the fit over all of them is not.
+    c.model = fitCostModel(samples);
+    if (c.model.ok) {
+        // The fitted cost model is linear in the pixels and rays, so it can be asked at the full size.
+        for (size_t i = 0; i < c.candidates.size(); ++i)
+            c.modelMs.push_back(std::max(1e-4, c.model.at(c.candidates[i].mip, lowPixels, c.rays[i])));
+    }
+    c.fixedMs = c.model.ok ? c.model.fixed : 0;
+    c.pixelRatio = fullPixels / lowPixels;
+    for (size_t i = 0; i < c.candidates.size(); ++i) {
+        const bool second = c.halfMs[i] >= 0;
+        const RayCounts full = extrapolateRays(c.rays[i], lowPixels, second ? &c.halfRays[i] : nullptr,
+                                               second ? halfPixels : 0.0, fullPixels);
+        double ms;
+        if (c.model.ok) {
+            ms = c.model.at(c.candidates[i].mip, fullPixels, full);
+        } else {
+            // No usable fit: the measured time scaled as the rays are.
+            const double lowRays = double(c.rays[i].total()), fullRays = double(full.total());
+            ms = lowRays > 0 ? c.lowMs[i] * fullRays / lowRays : c.lowMs[i] * c.pixelRatio;
+        }
+        c.fullCpuMs.push_back(std::max(1e-3, ms));
     }
     c.seconds = nowSeconds() - t0;
     std::error_code ec;
@@ -474,10 +651,37 @@ BudgetResult chooseForBudget(const RenderScene& scene, const Accelerator& accel,
     BudgetResult r;
     r.budgetMs = budgetMs;
     r.calibration = calibrateBudget(scene, accel, s, pool, cacheDir);
-    const std::vector<double> predicted = r.calibration.predictedMs();
+    const std::vector<double> cpu = r.calibration.predictedMs();
+    // The probe: the cheapest candidate at the full size, as the load is now. Short renders
+    // are scheduled more favourably on a busy machine, so it runs for at least ~50 ms.
+    BudgetProbe& p = r.probe;
+    p.threads = pool.size();
+    std::vector<double> dispatch;
+    for (int i = 0; i < 7; ++i) {
+        const double t0 = nowSeconds();
+        pool.parallelFor(size_t(pool.size()), [](size_t, int) {});
+        dispatch.push_back((nowSeconds() - t0) * 1e3);
+    }
+    std::nth_element(dispatch.begin(), dispatch.begin() + 3, dispatch.end());
+    p.dispatchMs = dispatch[3];
+    p.candidate = size_t(std::min_element(cpu.begin(), cpu.end()) - cpu.begin());
+    p.modelCpuMs = cpu[p.candidate];
+    const RenderSettings probe = applyCandidate(s, r.calibration.candidates[p.candidate]);
+    double wall = 0, used = 0;
+    while (p.runs < 3 || (wall < 50.0 && p.runs < 10)) {
+        const Timed t = timedRender(scene, accel, probe, pool, nullptr, nullptr);
+        wall += t.wallMs;
+        used += t.cpuMs;
+        ++p.runs;
+    }
+    p.wallMs = wall / p.runs;
+    p.cpuMs = used / p.runs;
+    r.loadAverage = loadAverage1();
+    const std::vector<double> predicted = predictWallMs(cpu, p);
     r.choice = chooseWithinBudget(predicted, r.calibration.error, budgetMs);
     r.chosen = r.calibration.candidates[r.choice.index];
     r.predictedMs = predicted[r.choice.index];
+    r.predictedCpuMs = cpu[r.choice.index];
     r.predictedError = r.calibration.error[r.choice.index];
     r.settings = applyCandidate(s, r.chosen);
     return r;
@@ -498,15 +702,32 @@ void addBudgetJson(json& j, const BudgetResult& r) {
                                {"low_height", r.calibration.lowHeight},
                                {"candidates", r.calibration.candidates.size()},
                                {"fixed_ms", r.calibration.fixedMs},
-                               {"error_metric", "rmse against spp 16, depth >= 8, aniso at the low resolution"}};
+                               {"error_metric", "rmse against spp 16, depth >= 8, aniso at the low resolution"},
+                               {"half_width", r.calibration.halfWidth},
+                               {"half_height", r.calibration.halfHeight},
+                               {"time", "cpu ms of the workers"}};
+    j["predicted_cpu_ms"] = r.predictedCpuMs;
+    j["measured_cpu_ms"] = r.measuredCpuMs;
+    j["budget_probe"] = {{"candidate", candidateJson(r.calibration.candidates[r.probe.candidate])},
+                         {"runs", r.probe.runs},
+                         {"wall_ms", r.probe.wallMs},
+                         {"cpu_ms", r.probe.cpuMs},
+                         {"model_cpu_ms", r.probe.modelCpuMs},
+                         {"dispatch_ms", r.probe.dispatchMs},
+                         {"wall_per_cpu", r.probe.wallPerCpu()}};
+    j["load_average"] = r.loadAverage;
 }
 
 std::string budgetLine(const BudgetResult& r) {
     return "budget " + text::fmt("%g", r.budgetMs) + " ms: chose " + candidateText(r.chosen) + "; predicted " +
            text::fmt("%.2f", r.predictedMs) + " ms, RMSE " + text::fmt("%.4g", r.predictedError) + "; measured " +
-           text::fmt("%.2f", r.measuredMs) + " ms (calibration " +
+           text::fmt("%.2f", r.measuredMs) + " ms" +
+           (r.choice.fits ? std::string() : " (nothing is predicted to fit: the cheapest was rendered)") +
+           " (calibration " +
            (r.calibration.cached ? std::string("cached") : text::fmt("%.2f s", r.calibration.seconds)) + ", " +
-           std::to_string(r.calibration.candidates.size()) + " candidates, " + r.calibration.file + ")";
+           std::to_string(r.calibration.candidates.size()) + " candidates, " + r.calibration.file + "; probe " +
+           text::fmt("%.3f", r.probe.wallPerCpu()) + " wall ms per CPU ms, load " + text::fmt("%.2f", r.loadAverage) +
+           ")";
 }
 
 }  // namespace specula

@@ -6,12 +6,19 @@
 /// The candidate space is data (BudgetSpace): the values of each varied
 /// setting, crossed; a setting the scene cannot use is not varied (depth
 /// without mirrors or glass, mip without textures, the culling threshold
-/// with one light). The calibration renders every candidate at a low
-/// resolution (a quarter of each side), times it (fastest of two runs) and
-/// measures its RMSE against a high-quality render at that resolution; one
-/// render of the cheapest candidate at the full size fits the affine model
-/// full_ms = F + (low_ms - F) * pixel ratio. It is cached per scene content,
-/// settings and machine (budgetCacheDir()).
+/// with one light).
+/// The calibration renders every candidate at a low resolution (a quarter
+/// of each side) and the adaptive-antialiasing candidates also at half of
+/// each side; it measures each one's CPU milliseconds (the workers' thread
+/// time over its tiles, which the machine's load does not stretch), its rays
+/// and its RMSE against a high-quality render at the quarter size. A least-
+/// squares cost per pixel and per ray (BudgetCostModel) and the rays
+/// extrapolated to the full size (extrapolateRays) predict each candidate's
+/// full-size CPU time; that is cached per scene content, settings and
+/// machine (budgetCacheDir()). What the cache cannot hold is the load: before
+/// each choice a probe renders the cheapest candidate at the full size and
+/// its wall time per predicted CPU millisecond converts every prediction to
+/// wall-clock time now (BudgetProbe).
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -76,31 +83,91 @@ BudgetChoice chooseWithinBudget(const std::vector<double>& costMs, const std::ve
 /// FNV-1a 64 of everything in the render scene that can change an image.
 uint64_t sceneContentHash(const RenderScene& scene);
 
+/// One timed calibration render: its size, texture mode, rays and CPU milliseconds.
+struct BudgetCostSample {
+    MipMode mip = MipMode::Off;
+    double pixels = 0;
+    RayCounts rays;
+    double ms = 0;
+};
+/// CPU ms = fixed + perPixel * pixels + perPrimary * primary + perShadow * shadow
+///   + perSecondary * secondary + perTexturedRay[mip] * (primary + secondary);
+/// secondary counts reflection, refraction and transparent rays.
+struct BudgetCostModel {
+    bool ok = false;
+    double fixed = 0, perPixel = 0, perPrimary = 0, perShadow = 0, perSecondary = 0;
+    double perTexturedRay[4] = {0, 0, 0, 0};  // by MipMode: off, nearest, trilinear, aniso
+    double at(MipMode mip, double pixels, const RayCounts& rays) const;
+};
+/// The least-squares fit over `samples`; columns that are zero everywhere
+/// (or, for the pixels, the same everywhere) are left out. `ok` is false when
+/// the system is singular or a cost per pixel or per ray comes out negative.
+BudgetCostModel fitCostModel(const std::vector<BudgetCostSample>& samples);
+
+/// A candidate's rays at `pixels`, from its rays `a` at `pixelsA` and, when
+/// `b` is given, `b` at a second size `pixelsB` (pixelsA < pixelsB < pixels).
+/// With one size, every count in proportion to the pixels. With two (adaptive
+/// antialiasing, whose refined samples follow edges, which grow slower than
+/// the area), each count grows as pixels^e, e measured between the two sizes;
+/// the primaries beyond one per pixel (the corner samples) grow so, the
+/// one per pixel with the pixels. Rounded to whole rays.
+RayCounts extrapolateRays(const RayCounts& a, double pixelsA, const RayCounts* b, double pixelsB, double pixels);
+
 struct BudgetCalibration {
     std::string key;   // the cache key: scene hash, settings, machine
     std::string file;  // the cache file
     bool cached = false;
     double seconds = 0;  // what calibrating took (0 when read from the cache)
     int lowWidth = 0, lowHeight = 0;
+    int halfWidth = 0, halfHeight = 0;  // 0 when the image is too small for a second size
     std::vector<BudgetCandidate> candidates;
-    std::vector<double> lowMs;  // per candidate, at the low resolution, as measured (one run)
-    /// The same from the fitted cost per ray (fitRayCosts); empty when the fit failed.
+    std::vector<double> lowMs;  // per candidate, CPU ms at the low resolution, as measured (one run)
+    /// The same from the fitted cost model; empty when the fit failed.
     std::vector<double> modelMs;
     std::vector<double> error;    // RMSE against the reference at the low resolution
     std::vector<RayCounts> rays;  // per candidate, at the low resolution
-    double fixedMs = 0, pixelRatio = 1;
-    /// Predicted full-size render milliseconds per candidate.
+    /// Per candidate at the half size: CPU ms (-1 when not rendered there) and rays.
+    std::vector<double> halfMs;
+    std::vector<RayCounts> halfRays;
+    BudgetCostModel model;
+    double fixedMs = 0, pixelRatio = 1;  // the model's fixed CPU ms; full pixels / low pixels
+    std::vector<double> fullCpuMs;       // predicted full-size CPU ms per candidate
+    /// Predicted full-size render CPU milliseconds per candidate (fullCpuMs).
     std::vector<double> predictedMs() const;
 };
+
+/// The load now, measured just before the choice (never cached): the wall
+/// time of handing the pool empty work (`dispatchMs`, what a frame costs
+/// before any pixel: waking the workers, which a busy machine stretches) and
+/// the cheapest candidate rendered at the full size `runs` times. Wall
+/// milliseconds per predicted CPU millisecond beyond the dispatch: about
+/// 1/threads on an idle machine, more when other processes take the cores;
+/// never below half of 1/threads (a model off by more than that is not
+/// trusted to go faster).
+struct BudgetProbe {
+    size_t candidate = 0;
+    int runs = 0, threads = 1;
+    double wallMs = 0;      // mean wall time of one run
+    double cpuMs = 0;       // mean measured CPU time of one run
+    double modelCpuMs = 0;  // the calibration's prediction for it
+    double dispatchMs = 0;  // median wall time of an empty parallelFor on the pool
+    double wallPerCpu() const;
+};
+/// Predicted wall milliseconds: the dispatch plus each CPU prediction times the probe's wall per CPU millisecond
+/// (the CPU predictions themselves when there was no probe).
+std::vector<double> predictWallMs(const std::vector<double>& cpuMs, const BudgetProbe& probe);
 
 /// A budget render: the choice, what it predicted and what it measured.
 struct BudgetResult {
     double budgetMs = 0;
     BudgetCalibration calibration;
+    BudgetProbe probe;
     BudgetChoice choice;
     BudgetCandidate chosen;
     double predictedMs = 0, predictedError = 0, measuredMs = 0;
-    RenderSettings settings;  // what was rendered
+    double predictedCpuMs = 0, measuredCpuMs = 0;  // CPU of the render's process (the CLI fills it in)
+    double loadAverage = -1;                       // /proc/loadavg's 1-minute figure at the choice; -1 when unknown
+    RenderSettings settings;                       // what was rendered
 };
 /// Least squares of `ms` on each candidate's rays: a fixed part, cost per
 /// primary, per shadow, per secondary ray, and per primary + secondary ray
@@ -121,12 +188,13 @@ std::string budgetCacheKey(const RenderScene& scene, const RenderSettings& s, in
 /// when the folder cannot be written.
 BudgetCalibration calibrateBudget(const RenderScene& scene, const Accelerator& accel, const RenderSettings& s,
                                   ThreadPool& pool, const std::string& cacheDir);
-/// Calibrates (or reads the cache) and picks: `result` gets everything but measuredMs.
+/// Calibrates (or reads the cache), probes the load and picks: `result` gets everything but measuredMs.
 BudgetResult chooseForBudget(const RenderScene& scene, const Accelerator& accel, const RenderSettings& s,
                              ThreadPool& pool, double budgetMs, const std::string& cacheDir);
 
 /// The timings JSON fields: budget_ms, predicted_ms, measured_ms, predicted_error,
-/// chosen{depth, spp, mip, cull_threshold}, fits, warning, calibration{...}.
+/// predicted_cpu_ms, chosen{...}, budget_fits, budget_warning, budget_calibration{...},
+/// budget_probe{...}, load_average.
 void addBudgetJson(nlohmann::json& j, const BudgetResult& r);
 /// The stdout line.
 std::string budgetLine(const BudgetResult& r);

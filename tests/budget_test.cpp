@@ -166,6 +166,17 @@ TEST(BudgetCache, HitMissAndInvalidatedWhenTheSceneChanges) {
     };
     EXPECT_LT(errorOf(16), errorOf(1));
     for (double ms : first.predictedMs()) EXPECT_GT(ms, 0);
+    // Adaptive candidates were measured at a second size too; their full-size
+    // rays then grow slower than the pixels (the refined samples follow edges).
+    ASSERT_EQ(first.halfWidth, 32);
+    ASSERT_EQ(first.halfMs.size(), first.candidates.size());
+    for (size_t i = 0; i < first.candidates.size(); ++i) {
+        const bool adaptive = first.candidates[i].aa == AaMode::Adaptive;
+        EXPECT_EQ(first.halfMs[i] >= 0, adaptive) << candidateText(first.candidates[i]);
+        if (adaptive) {
+            EXPECT_GT(first.halfRays[i].primary, first.rays[i].primary);
+        }
+    }
 
     BudgetCalibration again = calibrateBudget(ps.scene, *ps.accel, s, pool, dir.path());
     EXPECT_TRUE(again.cached);
@@ -174,6 +185,8 @@ TEST(BudgetCache, HitMissAndInvalidatedWhenTheSceneChanges) {
     EXPECT_EQ(again.lowMs, first.lowMs);
     EXPECT_EQ(again.error, first.error);
     EXPECT_EQ(again.predictedMs(), first.predictedMs());
+    EXPECT_EQ(again.halfMs, first.halfMs);
+    EXPECT_EQ(again.model.perPrimary, first.model.perPrimary);
 
     // Another size is another key.
     RenderSettings bigger = s;
@@ -231,6 +244,17 @@ TEST(BudgetCli, RenderReportsPredictedAndMeasured) {
                 EXPECT_EQ(j["settings"]["aa"], j["chosen"]["aa"]);
             }
             EXPECT_TRUE(j["budget_calibration"]["file"].is_string());
+            // The load probe and the CPU the model predicted and the render used.
+            EXPECT_GT(j["budget_probe"]["wall_per_cpu"].get<double>(), 0);
+            EXPECT_GE(j["budget_probe"]["runs"].get<int>(), 3);
+            EXPECT_GT(j["predicted_cpu_ms"].get<double>(), 0);
+            EXPECT_GT(j["measured_cpu_ms"].get<double>(), 0);
+            const json& probe = j["budget_probe"];
+            EXPECT_NEAR(j["predicted_ms"].get<double>(),
+                        probe["dispatch_ms"].get<double>() +
+                            j["predicted_cpu_ms"].get<double>() * probe["wall_per_cpu"].get<double>(),
+                        1e-6 * j["predicted_ms"].get<double>());
+            EXPECT_TRUE(j.contains("load_average"));
             // Reported, not asserted: timing on a shared machine is no test.
             std::cout << "[budget] " << scene << " 96x60 budget " << budget << " ms: predicted " << j["predicted_ms"]
                       << " ms, measured " << j["measured_ms"] << " ms, fits " << j["budget_fits"] << "\n";
@@ -271,4 +295,129 @@ TEST(BudgetCostFit, RecoversTheCostPerRayOfASyntheticModel) {
     std::vector<double> backwards = ms;
     for (size_t i = 0; i < ms.size(); ++i) backwards[i] = 10.0 - 1e-3 * double(rays[i].primary);
     EXPECT_TRUE(fitRayCosts(cand, rays, backwards).empty());
+}
+
+namespace {
+
+/// A synthetic renderer's rays at `pixels`: fixed sampling grows with the
+/// area; adaptive antialiasing's refined samples grow as pixels^0.6 (edges).
+RayCounts syntheticRays(bool adaptive, int depth, double pixels) {
+    RayCounts r;
+    const double primary = pixels + (adaptive ? 40.0 * std::pow(pixels, 0.6) : 0.0);
+    r.primary = uint64_t(std::llround(primary));
+    r.shadow = uint64_t(std::llround(0.5 * pixels + (0.3 + 0.02 * depth * depth) * primary));
+    r.reflection = uint64_t(std::llround(0.3 * depth * primary));
+    return r;
+}
+
+/// Its CPU milliseconds: a fixed part, a cost per pixel and per ray.
+double syntheticCpu(const RayCounts& r, double pixels, MipMode mip) {
+    return 0.3 + 2e-5 * pixels + 1e-4 * double(r.primary) + 2e-4 * double(r.shadow) + 3e-4 * double(r.reflection) +
+           (mip == MipMode::Aniso ? 6e-5 * double(r.primary + r.reflection) : 0.0);
+}
+
+}  // namespace
+
+TEST(BudgetCostFit, RecoversTheCostPerPixelFromTwoSizes) {
+    const double low = 32 * 19, half = 64 * 38, full = 128 * 76;
+    std::vector<BudgetCostSample> samples;
+    for (bool adaptive : {false, true})
+        for (int d : {0, 1, 4})
+            for (MipMode m : {MipMode::Off, MipMode::Aniso})
+                for (double px : {low, half}) {
+                    if (!adaptive && px == half) continue;  // the calibration's second size is adaptive only
+                    const RayCounts r = syntheticRays(adaptive, d, px);
+                    samples.push_back({m, px, r, syntheticCpu(r, px, m)});
+                }
+    const BudgetCostModel model = fitCostModel(samples);
+    ASSERT_TRUE(model.ok);
+    EXPECT_NEAR(model.fixed, 0.3, 1e-6);
+    EXPECT_NEAR(model.perPixel, 2e-5, 1e-9);
+    EXPECT_NEAR(model.perPrimary, 1e-4, 1e-9);
+    EXPECT_NEAR(model.perShadow, 2e-4, 1e-9);
+    EXPECT_NEAR(model.perSecondary, 3e-4, 1e-9);
+    EXPECT_NEAR(model.perTexturedRay[int(MipMode::Aniso)], 6e-5, 1e-9);
+    // Asked at a size it never saw, it gives the synthetic cost there.
+    for (bool adaptive : {false, true}) {
+        const RayCounts r = syntheticRays(adaptive, 4, full);
+        EXPECT_NEAR(model.at(MipMode::Aniso, full, r), syntheticCpu(r, full, MipMode::Aniso), 1e-6);
+    }
+    // One size only: the pixels are not separable from the fixed part and are left out.
+    std::vector<BudgetCostSample> one;
+    for (const BudgetCostSample& x : samples)
+        if (x.pixels == low) one.push_back(x);
+    const BudgetCostModel single = fitCostModel(one);
+    ASSERT_TRUE(single.ok);
+    EXPECT_EQ(single.perPixel, 0.0);
+    EXPECT_NEAR(single.fixed, 0.3 + 2e-5 * low, 1e-6);
+    // A negative cost per ray is refused.
+    std::vector<BudgetCostSample> backwards = samples;
+    for (BudgetCostSample& x : backwards) x.ms = 50.0 - 1e-3 * double(x.rays.primary);
+    EXPECT_FALSE(fitCostModel(backwards).ok);
+}
+
+TEST(BudgetRays, AdaptiveSamplesGrowByTheirOwnExponent) {
+    const double low = 128 * 76, half = 255 * 151, full = 510 * 302;
+    // Fixed sampling from one size: in proportion to the pixels.
+    const RayCounts fixedLow = syntheticRays(false, 2, low);
+    const RayCounts fixedFull = extrapolateRays(fixedLow, low, nullptr, 0, full);
+    EXPECT_NEAR(double(fixedFull.primary), full, 1.0);
+    EXPECT_NEAR(double(fixedFull.reflection), double(fixedLow.reflection) * full / low, 1.0);
+    EXPECT_NEAR(double(fixedFull.shadow), double(fixedLow.shadow) * full / low, 1.0);
+    // Adaptive: a pure power law between the sizes is followed to the full size; for the
+    // primaries, the ones beyond one per pixel.
+    RayCounts a, b;
+    a.primary = uint64_t(low) + 1000;
+    b.primary = uint64_t(half + std::llround(1000 * std::pow(half / low, 0.6)));
+    a.shadow = 800;
+    b.shadow = 800 * 4;  // grows with the area
+    a.refraction = 0;    // none at either size stays none
+    const RayCounts f = extrapolateRays(a, low, &b, half, full);
+    EXPECT_NEAR(double(f.primary), full + 1000 * std::pow(full / low, 0.6), 2.0);
+    EXPECT_NEAR(double(f.shadow), 800.0 * 4 * std::pow(full / half, std::log(4.0) / std::log(half / low)), 2.0);
+    EXPECT_EQ(f.refraction, 0u);
+    // The synthetic adaptive renderer: its full-size rays from the two low sizes, within 0.1 %,
+    // where scaling the quarter size by the pixels (the old model) is far off.
+    const RayCounts ql = syntheticRays(true, 2, low), qh = syntheticRays(true, 2, half);
+    const RayCounts truth = syntheticRays(true, 2, full);
+    const RayCounts two = extrapolateRays(ql, low, &qh, half, full);
+    EXPECT_NEAR(double(two.primary), double(truth.primary), 1e-3 * double(truth.primary));
+    const RayCounts linear = extrapolateRays(ql, low, nullptr, 0, full);
+    EXPECT_GT(std::fabs(double(linear.primary) - double(truth.primary)), 0.1 * double(truth.primary));
+}
+
+TEST(BudgetProbe, TheLoadNowScalesThePredictionsAndTheChoice) {
+    const auto t = syntheticTable();
+    const auto cpu = syntheticCost(t), err = syntheticError(t);
+    BudgetProbe idle, busy;
+    idle.modelCpuMs = busy.modelCpuMs = cpu[0];
+    idle.runs = busy.runs = 3;
+    idle.threads = busy.threads = 2;
+    idle.dispatchMs = 0.02;
+    busy.dispatchMs = 0.5;                         // waking the workers takes longer too
+    idle.wallMs = idle.dispatchMs + 0.5 * cpu[0];  // two threads on an idle machine
+    busy.wallMs = busy.dispatchMs + 2.0 * cpu[0];  // other processes take three quarters of the cores
+    EXPECT_DOUBLE_EQ(idle.wallPerCpu(), 0.5);
+    EXPECT_DOUBLE_EQ(busy.wallPerCpu(), 2.0);
+    const std::vector<double> wIdle = predictWallMs(cpu, idle), wBusy = predictWallMs(cpu, busy);
+    for (size_t i = 0; i < cpu.size(); ++i) {
+        EXPECT_DOUBLE_EQ(wIdle[i], 0.02 + 0.5 * cpu[i]);
+        EXPECT_DOUBLE_EQ(wBusy[i], 0.5 + 2.0 * cpu[i]);
+    }
+    // A probe that went faster than two threads can (the model overpredicted it) is held at half of that.
+    BudgetProbe odd = idle;
+    odd.wallMs = 0.05 * cpu[0];
+    EXPECT_DOUBLE_EQ(odd.wallPerCpu(), 0.25);
+    // The same budget buys less on the busy machine: a cheaper, worse choice, still within it.
+    const double budget = 30;
+    const BudgetChoice ci = chooseWithinBudget(wIdle, err, budget), cb = chooseWithinBudget(wBusy, err, budget);
+    ASSERT_TRUE(ci.fits);
+    ASSERT_TRUE(cb.fits);
+    EXPECT_LE(wBusy[cb.index], budget);
+    EXPECT_LT(cpu[cb.index], cpu[ci.index]);
+    EXPECT_GT(err[cb.index], err[ci.index]);
+    // And a budget the busy machine cannot meet says so.
+    EXPECT_FALSE(chooseWithinBudget(wBusy, err, 0.9 * wBusy[0]).fits);
+    // No probe: the CPU prediction stands.
+    EXPECT_EQ(predictWallMs(cpu, BudgetProbe{}), cpu);
 }

@@ -13,6 +13,7 @@
 #include "core/render/renderer.h"
 #include "dist/comm.h"
 #include "dist/commands.h"
+#include "eval/bench.h"
 #include "eval/budget.h"
 #include "eval/report.h"
 
@@ -80,7 +81,9 @@ int renderCommand(int argc, char** argv) {
         r.threads = pool.size();
         r.image = aovImage(buffers, aov, aovEncodingForPath(*out));
     } else {
+        const double cpu0 = processCpuSeconds();
         r = renderPrepared(ps, s, pool, control);
+        budget.measuredCpuMs = (processCpuSeconds() - cpu0) * 1e3;
     }
     progress.finish();
     StageTimes t = ps.times;
