@@ -647,7 +647,7 @@ BudgetCalibration calibrateBudget(const RenderScene& scene, const Accelerator& a
 }
 
 BudgetResult chooseForBudget(const RenderScene& scene, const Accelerator& accel, const RenderSettings& s,
-                             ThreadPool& pool, double budgetMs, const std::string& cacheDir) {
+                             ThreadPool& pool, double budgetMs, const std::string& cacheDir, int previewScale) {
     BudgetResult r;
     r.budgetMs = budgetMs;
     r.calibration = calibrateBudget(scene, accel, s, pool, cacheDir);
@@ -677,7 +677,18 @@ BudgetResult chooseForBudget(const RenderScene& scene, const Accelerator& accel,
     p.wallMs = wall / p.runs;
     p.cpuMs = used / p.runs;
     r.loadAverage = loadAverage1();
-    const std::vector<double> predicted = predictWallMs(cpu, p);
+    std::vector<double> predicted = predictWallMs(cpu, p);
+    if (previewScale > 1) {
+        // The preview costs what the candidate cost at the calibration's low size, scaled to the preview's pixels.
+        const BudgetCalibration& c = r.calibration;
+        const double previewPixels =
+            double((s.width + previewScale - 1) / previewScale) * double((s.height + previewScale - 1) / previewScale);
+        const double lowPixels = double(c.lowWidth) * c.lowHeight;
+        std::vector<double> preview;
+        for (double ms : c.lowMs) preview.push_back(ms * previewPixels / lowPixels);
+        const std::vector<double> previewWall = predictWallMs(preview, p);
+        for (size_t i = 0; i < predicted.size(); ++i) predicted[i] += previewWall[i];
+    }
     r.choice = chooseWithinBudget(predicted, r.calibration.error, budgetMs);
     r.chosen = r.calibration.candidates[r.choice.index];
     r.predictedMs = predicted[r.choice.index];

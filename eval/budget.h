@@ -189,8 +189,10 @@ std::string budgetCacheKey(const RenderScene& scene, const RenderSettings& s, in
 BudgetCalibration calibrateBudget(const RenderScene& scene, const Accelerator& accel, const RenderSettings& s,
                                   ThreadPool& pool, const std::string& cacheDir);
 /// Calibrates (or reads the cache), probes the load and picks: `result` gets everything but measuredMs.
+/// `previewScale` > 1: the render is preceded by a preview at 1/previewScale of each side within
+/// the same budget (the workbench), whose predicted time is added to each candidate's.
 BudgetResult chooseForBudget(const RenderScene& scene, const Accelerator& accel, const RenderSettings& s,
-                             ThreadPool& pool, double budgetMs, const std::string& cacheDir);
+                             ThreadPool& pool, double budgetMs, const std::string& cacheDir, int previewScale = 0);
 
 /// The timings JSON fields: budget_ms, predicted_ms, measured_ms, predicted_error,
 /// predicted_cpu_ms, chosen{...}, budget_fits, budget_warning, budget_calibration{...},

@@ -76,10 +76,16 @@ std::string settingsFlags(const RenderSettings& s) {
 }  // namespace
 
 std::string renderCommandLine(const std::string& program, const std::string& scene, const RenderSettings& s,
-                              const std::string& out) {
-    // The thread count changes no pixel (every pixel is computed on its own), so it is left out.
+                              const std::string& out, double budgetMs) {
+    // The thread count changes no pixel (every pixel is computed on its own), so it is left out
+    // unless a budget's choice depends on it.
+    std::string budget;
+    if (budgetMs > 0) {
+        budget = " --budget-ms " + text::fmt("%.17g", budgetMs);
+        if (s.threads > 0) budget += " --threads " + std::to_string(s.threads);
+    }
     return shellQuote(program) + " render " + shellQuote(scene) + " --accel " + toString(s.accel) + settingsFlags(s) +
-           " --out " + shellQuote(out);
+           budget + " --out " + shellQuote(out);
 }
 
 std::string benchCommandLine(const std::string& program, const std::string& scene, const RenderSettings& s,
@@ -98,7 +104,7 @@ std::string viewCommandLine(const AppState& app, const std::string& out) {
     if (!app.doc) return "";
     std::error_code ec;
     const std::string scene = std::filesystem::absolute(app.doc->path, ec).string();
-    return renderCommandLine(app.program, ec ? app.doc->path : scene, app.live, out);
+    return renderCommandLine(app.program, ec ? app.doc->path : scene, app.live, out, app.liveBudgetMs);
 }
 
 }  // namespace specula::gui

@@ -11,9 +11,12 @@
 namespace specula::gui {
 
 /// `specula render SCENE --width .. --out OUT`, each word quoted for a
-/// POSIX shell where needed. `program` is the first word.
+/// POSIX shell where needed. `program` is the first word. `budgetMs` > 0
+/// adds `--budget-ms` (which then chooses the depth, sampling, mip, culling
+/// threshold and min weight afresh, as the workbench did) and, when the
+/// settings name a thread count, `--threads` (the choice depends on it).
 std::string renderCommandLine(const std::string& program, const std::string& scene, const RenderSettings& s,
-                              const std::string& out);
+                              const std::string& out, double budgetMs = 0);
 
 /// `specula bench SCENE --accel A,B --threads 1,2 --repeat N <settings> [--out OUT]`:
 /// the same settings and camera as renderCommandLine.
@@ -23,7 +26,7 @@ std::string benchCommandLine(const std::string& program, const std::string& scen
 
 struct AppState;
 /// The workbench's current view (AppState::program, the document's file as
-/// an absolute path, the live settings and camera); "" with no scene.
+/// an absolute path, the live settings, camera and budget); "" with no scene.
 std::string viewCommandLine(const AppState& app, const std::string& out);
 
 /// A word as a POSIX shell reads it back unchanged ('…' when needed).

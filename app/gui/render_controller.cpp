@@ -290,7 +290,9 @@ void RenderController::run(const std::shared_ptr<const RenderJob>& owner, uint64
         // The calibration is cached per scene and settings: after the first
         // render of a scene it is a file read.
         try {
-            BudgetResult b = chooseForBudget(*job.scene, *accel, full, *m_pool, job.budgetMs, budgetCacheDir());
+            // The preview below is part of the budget: its time is in the prediction.
+            BudgetResult b =
+                chooseForBudget(*job.scene, *accel, full, *m_pool, job.budgetMs, budgetCacheDir(), kLowResScale);
             full = b.settings;
             std::lock_guard<std::mutex> lock(m_mutex);
             m_progress.budget = candidateText(b.chosen) + ", predicted " + text::fmt("%.1f", b.predictedMs) +
