@@ -29,11 +29,10 @@ BudgetSpace budgetSpaceFor(const RenderScene& scene, const RenderSettings& base)
     const bool bounces = scene.features.mirrors || scene.features.dielectrics;
     sp.depths = bounces ? std::vector<int>{0, 1, 2, 4, 8} : std::vector<int>{base.depth};
     sp.minWeights = bounces ? std::vector<float>{0.f, 0.02f} : std::vector<float>{base.minWeight};
-    sp.samplings = {{AaMode::Fixed, 1, 0.1f, 2},
-                    {AaMode::Fixed, 4, 0.1f, 2},
-                    {AaMode::Fixed, 16, 0.1f, 2},
-                    {AaMode::Adaptive, 1, 0.1f, 1},
-                    {AaMode::Adaptive, 1, 0.03f, 2}};
+    // Fixed patterns at most 2x apart in cost (1.5x above 2 spp), so some candidate comes close to any budget.
+    for (int n : {1, 2, 3, 4, 6, 8, 11, 16}) sp.samplings.push_back({AaMode::Fixed, n, 0.1f, 2});
+    sp.samplings.push_back({AaMode::Adaptive, 1, 0.1f, 1});
+    sp.samplings.push_back({AaMode::Adaptive, 1, 0.03f, 2});
     sp.mips = scene.features.textures ? std::vector<MipMode>{MipMode::Off, MipMode::Trilinear, MipMode::Aniso}
                                       : std::vector<MipMode>{base.mip};
     sp.cullThresholds =
@@ -653,7 +652,7 @@ BudgetResult chooseForBudget(const RenderScene& scene, const Accelerator& accel,
     r.calibration = calibrateBudget(scene, accel, s, pool, cacheDir);
     const std::vector<double> cpu = r.calibration.predictedMs();
     // The probe: the cheapest candidate at the full size, as the load is now. Short renders
-    // are scheduled more favourably on a busy machine, so it runs for at least ~50 ms.
+    // are scheduled more favourably on a busy machine, so it runs for at least ~60 ms.
     BudgetProbe& p = r.probe;
     p.threads = pool.size();
     std::vector<double> dispatch;
@@ -667,15 +666,20 @@ BudgetResult chooseForBudget(const RenderScene& scene, const Accelerator& accel,
     p.candidate = size_t(std::min_element(cpu.begin(), cpu.end()) - cpu.begin());
     p.modelCpuMs = cpu[p.candidate];
     const RenderSettings probe = applyCandidate(s, r.calibration.candidates[p.candidate]);
-    double wall = 0, used = 0;
-    while (p.runs < 3 || (wall < 50.0 && p.runs < 10)) {
+    // The median run: one run that another process interrupted does not stand for the load.
+    std::vector<double> walls, cpus;
+    double total = 0;
+    while (p.runs < 5 || (total < 60.0 && p.runs < 12)) {
         const Timed t = timedRender(scene, accel, probe, pool, nullptr, nullptr);
-        wall += t.wallMs;
-        used += t.cpuMs;
+        walls.push_back(t.wallMs);
+        cpus.push_back(t.cpuMs);
+        total += t.wallMs;
         ++p.runs;
     }
-    p.wallMs = wall / p.runs;
-    p.cpuMs = used / p.runs;
+    std::sort(walls.begin(), walls.end());
+    std::sort(cpus.begin(), cpus.end());
+    p.wallMs = walls[walls.size() / 2];
+    p.cpuMs = cpus[cpus.size() / 2];
     r.loadAverage = loadAverage1();
     std::vector<double> predicted = predictWallMs(cpu, p);
     if (previewScale > 1) {

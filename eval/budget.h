@@ -147,8 +147,8 @@ struct BudgetCalibration {
 struct BudgetProbe {
     size_t candidate = 0;
     int runs = 0, threads = 1;
-    double wallMs = 0;      // mean wall time of one run
-    double cpuMs = 0;       // mean measured CPU time of one run
+    double wallMs = 0;      // median wall time of a run
+    double cpuMs = 0;       // median measured CPU time of a run
     double modelCpuMs = 0;  // the calibration's prediction for it
     double dispatchMs = 0;  // median wall time of an empty parallelFor on the pool
     double wallPerCpu() const;

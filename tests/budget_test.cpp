@@ -139,6 +139,18 @@ TEST(BudgetSpace, VariesOnlyWhatTheSceneUses) {
     bool adaptive = false;
     for (const BudgetCandidate& c : budgetCandidates(sp)) adaptive |= c.aa == AaMode::Adaptive;
     EXPECT_TRUE(adaptive);
+    // Fixed patterns from 1 to 16 spp, each at most twice the one before: a budget between two
+    // of them is not left half spent for want of a candidate.
+    std::vector<int> fixedSpp;
+    for (const BudgetSampling& a : sp.samplings)
+        if (a.aa == AaMode::Fixed) fixedSpp.push_back(a.spp);
+    ASSERT_GE(fixedSpp.size(), 5u);
+    EXPECT_EQ(fixedSpp.front(), 1);
+    EXPECT_EQ(fixedSpp.back(), 16);
+    for (size_t i = 1; i < fixedSpp.size(); ++i) {
+        EXPECT_GT(fixedSpp[i], fixedSpp[i - 1]);
+        EXPECT_LE(fixedSpp[i], 2 * fixedSpp[i - 1]);
+    }
 }
 
 TEST(BudgetCache, HitMissAndInvalidatedWhenTheSceneChanges) {
@@ -246,7 +258,7 @@ TEST(BudgetCli, RenderReportsPredictedAndMeasured) {
             EXPECT_TRUE(j["budget_calibration"]["file"].is_string());
             // The load probe and the CPU the model predicted and the render used.
             EXPECT_GT(j["budget_probe"]["wall_per_cpu"].get<double>(), 0);
-            EXPECT_GE(j["budget_probe"]["runs"].get<int>(), 3);
+            EXPECT_GE(j["budget_probe"]["runs"].get<int>(), 5);
             EXPECT_GT(j["predicted_cpu_ms"].get<double>(), 0);
             EXPECT_GT(j["measured_cpu_ms"].get<double>(), 0);
             const json& probe = j["budget_probe"];
