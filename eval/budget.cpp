@@ -267,10 +267,10 @@ uint64_t sceneContentHash(const RenderScene& sc) {
     return h.h;
 }
 
-double BudgetCostModel::at(MipMode mip, double pixels, const RayCounts& r) const {
+double BudgetCostModel::at(MipMode mip, double pixels, const RayCounts& r, bool adaptive) const {
     const double p = double(r.primary), sec = secondaryRays(r);
-    return fixed + perPixel * pixels + perPrimary * p + perShadow * double(r.shadow) + perSecondary * sec +
-           perTexturedRay[int(mip) & 3] * (p + sec);
+    return fixed + perPixel * pixels + (adaptive ? perAdaptivePixel * pixels : 0.0) + perPrimary * p +
+           perShadow * double(r.shadow) + perSecondary * sec + perTexturedRay[int(mip) & 3] * (p + sec);
 }
 
 BudgetCostModel fitCostModel(const std::vector<BudgetCostSample>& samples) {
@@ -287,9 +287,10 @@ BudgetCostModel fitCostModel(const std::vector<BudgetCostSample>& samples) {
                                    sec,
                                    x.mip == MipMode::Nearest ? p + sec : 0.0,
                                    x.mip == MipMode::Trilinear ? p + sec : 0.0,
-                                   x.mip == MipMode::Aniso ? p + sec : 0.0};
+                                   x.mip == MipMode::Aniso ? p + sec : 0.0,
+                                   x.adaptive ? x.pixels : 0.0};
     };
-    constexpr size_t kAll = 8;  // the features above
+    constexpr size_t kAll = 9;  // the features above
     std::vector<bool> used(kAll, false);
     for (size_t i = 0; i < n; ++i) {
         const std::vector<double> f = features(i);
@@ -346,6 +347,7 @@ BudgetCostModel fitCostModel(const std::vector<BudgetCostSample>& samples) {
     model.perTexturedRay[int(MipMode::Nearest)] = coef[5];
     model.perTexturedRay[int(MipMode::Trilinear)] = coef[6];
     model.perTexturedRay[int(MipMode::Aniso)] = coef[7];
+    model.perAdaptivePixel = coef[8];
     return model;
 }
 
@@ -466,7 +468,8 @@ json modelJson(const BudgetCostModel& m) {
         {"per_primary_ms", m.perPrimary},
         {"per_shadow_ms", m.perShadow},
         {"per_secondary_ms", m.perSecondary},
-        {"per_textured_ray_ms", {m.perTexturedRay[0], m.perTexturedRay[1], m.perTexturedRay[2], m.perTexturedRay[3]}}};
+        {"per_textured_ray_ms", {m.perTexturedRay[0], m.perTexturedRay[1], m.perTexturedRay[2], m.perTexturedRay[3]}},
+        {"per_adaptive_pixel_ms", m.perAdaptivePixel}};
 }
 
 json calibrationJson(const BudgetCalibration& c) {
@@ -515,6 +518,7 @@ bool readCalibration(const std::string& file, const std::string& key, BudgetCali
         c.model.perShadow = m.at("per_shadow_ms");
         c.model.perSecondary = m.at("per_secondary_ms");
         for (int k = 0; k < 4; ++k) c.model.perTexturedRay[k] = m.at("per_textured_ray_ms").at(size_t(k));
+        c.model.perAdaptivePixel = m.at("per_adaptive_pixel_ms");
         for (const json& r : j.at("candidates")) {
             BudgetCandidate k;
             k.depth = r.at("depth");
@@ -603,13 +607,15 @@ BudgetCalibration calibrateBudget(const RenderScene& scene, const Accelerator& a
         c.lowMs.push_back(t.cpuMs);
         c.error.push_back(compareImages(img, refImage).rmse);
         c.rays.push_back(rc);
-        samples.push_back({k.mip, lowPixels, rc, t.cpuMs});
-        // Adaptive antialiasing's samples do not grow with the pixels: a second size measures how they do.
+        const bool adaptive = k.aa == AaMode::Adaptive;
+        samples.push_back({k.mip, lowPixels, rc, t.cpuMs, adaptive});
+        // Adaptive antialiasing's samples do not grow with the pixels: a second size measures how
+        // they do. The 1-spp candidates there too separate the cost per pixel from the fixed part.
         RayCounts hr;
         double hms = -1;
-        if (twoSizes && k.aa == AaMode::Adaptive) {
+        if (twoSizes && (adaptive || k.spp == 1)) {
             hms = timedRender(scene, accel, applyCandidate(half, k), pool, nullptr, &hr).cpuMs;
-            samples.push_back({k.mip, halfPixels, hr, hms});
+            samples.push_back({k.mip, halfPixels, hr, hms, adaptive});
         }
         c.halfMs.push_back(hms);
         c.halfRays.push_back(hr);
@@ -619,7 +625,8 @@ BudgetCalibration calibrateBudget(const RenderScene& scene, const Accelerator& a
     if (c.model.ok) {
         // The fitted cost model is linear in the pixels and rays, so it can be asked at the full size.
         for (size_t i = 0; i < c.candidates.size(); ++i)
-            c.modelMs.push_back(std::max(1e-4, c.model.at(c.candidates[i].mip, lowPixels, c.rays[i])));
+            c.modelMs.push_back(std::max(
+                1e-4, c.model.at(c.candidates[i].mip, lowPixels, c.rays[i], c.candidates[i].aa == AaMode::Adaptive)));
     }
     c.fixedMs = c.model.ok ? c.model.fixed : 0;
     c.pixelRatio = fullPixels / lowPixels;
@@ -629,7 +636,7 @@ BudgetCalibration calibrateBudget(const RenderScene& scene, const Accelerator& a
                                                second ? halfPixels : 0.0, fullPixels);
         double ms;
         if (c.model.ok) {
-            ms = c.model.at(c.candidates[i].mip, fullPixels, full);
+            ms = c.model.at(c.candidates[i].mip, fullPixels, full, c.candidates[i].aa == AaMode::Adaptive);
         } else {
             // No usable fit: the measured time scaled as the rays are.
             const double lowRays = double(c.rays[i].total()), fullRays = double(full.total());

@@ -8,8 +8,8 @@
 /// without mirrors or glass, mip without textures, the culling threshold
 /// with one light).
 /// The calibration renders every candidate at a low resolution (a quarter
-/// of each side) and the adaptive-antialiasing candidates also at half of
-/// each side; it measures each one's CPU milliseconds (the workers' thread
+/// of each side) and the adaptive-antialiasing and 1-spp candidates also at
+/// half of each side; it measures each one's CPU milliseconds (the workers' thread
 /// time over its tiles, which the machine's load does not stretch), its rays
 /// and its RMSE against a high-quality render at the quarter size. A least-
 /// squares cost per pixel and per ray (BudgetCostModel) and the rays
@@ -89,15 +89,18 @@ struct BudgetCostSample {
     double pixels = 0;
     RayCounts rays;
     double ms = 0;
+    bool adaptive = false;  // adaptive antialiasing: its corner grid costs per pixel beyond the rays
 };
-/// CPU ms = fixed + perPixel * pixels + perPrimary * primary + perShadow * shadow
-///   + perSecondary * secondary + perTexturedRay[mip] * (primary + secondary);
+/// CPU ms = fixed + perPixel * pixels (+ perAdaptivePixel * pixels when adaptive)
+///   + perPrimary * primary + perShadow * shadow + perSecondary * secondary
+///   + perTexturedRay[mip] * (primary + secondary);
 /// secondary counts reflection, refraction and transparent rays.
 struct BudgetCostModel {
     bool ok = false;
     double fixed = 0, perPixel = 0, perPrimary = 0, perShadow = 0, perSecondary = 0;
     double perTexturedRay[4] = {0, 0, 0, 0};  // by MipMode: off, nearest, trilinear, aniso
-    double at(MipMode mip, double pixels, const RayCounts& rays) const;
+    double perAdaptivePixel = 0;
+    double at(MipMode mip, double pixels, const RayCounts& rays, bool adaptive = false) const;
 };
 /// The least-squares fit over `samples`; columns that are zero everywhere
 /// (or, for the pixels, the same everywhere) are left out. `ok` is false when

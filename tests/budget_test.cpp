@@ -178,13 +178,12 @@ TEST(BudgetCache, HitMissAndInvalidatedWhenTheSceneChanges) {
     };
     EXPECT_LT(errorOf(16), errorOf(1));
     for (double ms : first.predictedMs()) EXPECT_GT(ms, 0);
-    // Adaptive candidates were measured at a second size too; their full-size
-    // rays then grow slower than the pixels (the refined samples follow edges).
+    // Adaptive and 1-spp candidates were measured at a second size too.
     ASSERT_EQ(first.halfWidth, 32);
     ASSERT_EQ(first.halfMs.size(), first.candidates.size());
     for (size_t i = 0; i < first.candidates.size(); ++i) {
         const bool adaptive = first.candidates[i].aa == AaMode::Adaptive;
-        EXPECT_EQ(first.halfMs[i] >= 0, adaptive) << candidateText(first.candidates[i]);
+        EXPECT_EQ(first.halfMs[i] >= 0, adaptive || first.candidates[i].spp == 1) << candidateText(first.candidates[i]);
         if (adaptive) {
             EXPECT_GT(first.halfRays[i].primary, first.rays[i].primary);
         }
@@ -323,9 +322,9 @@ RayCounts syntheticRays(bool adaptive, int depth, double pixels) {
 }
 
 /// Its CPU milliseconds: a fixed part, a cost per pixel and per ray.
-double syntheticCpu(const RayCounts& r, double pixels, MipMode mip) {
-    return 0.3 + 2e-5 * pixels + 1e-4 * double(r.primary) + 2e-4 * double(r.shadow) + 3e-4 * double(r.reflection) +
-           (mip == MipMode::Aniso ? 6e-5 * double(r.primary + r.reflection) : 0.0);
+double syntheticCpu(const RayCounts& r, double pixels, MipMode mip, bool adaptive) {
+    return 0.3 + 2e-5 * pixels + (adaptive ? 7e-5 * pixels : 0.0) + 1e-4 * double(r.primary) + 2e-4 * double(r.shadow) +
+           3e-4 * double(r.reflection) + (mip == MipMode::Aniso ? 6e-5 * double(r.primary + r.reflection) : 0.0);
 }
 
 }  // namespace
@@ -337,9 +336,9 @@ TEST(BudgetCostFit, RecoversTheCostPerPixelFromTwoSizes) {
         for (int d : {0, 1, 4})
             for (MipMode m : {MipMode::Off, MipMode::Aniso})
                 for (double px : {low, half}) {
-                    if (!adaptive && px == half) continue;  // the calibration's second size is adaptive only
+                    if (!adaptive && d != 0 && px == half) continue;  // as the calibration: a few at the second size
                     const RayCounts r = syntheticRays(adaptive, d, px);
-                    samples.push_back({m, px, r, syntheticCpu(r, px, m)});
+                    samples.push_back({m, px, r, syntheticCpu(r, px, m, adaptive), adaptive});
                 }
     const BudgetCostModel model = fitCostModel(samples);
     ASSERT_TRUE(model.ok);
@@ -349,19 +348,12 @@ TEST(BudgetCostFit, RecoversTheCostPerPixelFromTwoSizes) {
     EXPECT_NEAR(model.perShadow, 2e-4, 1e-9);
     EXPECT_NEAR(model.perSecondary, 3e-4, 1e-9);
     EXPECT_NEAR(model.perTexturedRay[int(MipMode::Aniso)], 6e-5, 1e-9);
+    EXPECT_NEAR(model.perAdaptivePixel, 7e-5, 1e-9);
     // Asked at a size it never saw, it gives the synthetic cost there.
     for (bool adaptive : {false, true}) {
         const RayCounts r = syntheticRays(adaptive, 4, full);
-        EXPECT_NEAR(model.at(MipMode::Aniso, full, r), syntheticCpu(r, full, MipMode::Aniso), 1e-6);
+        EXPECT_NEAR(model.at(MipMode::Aniso, full, r, adaptive), syntheticCpu(r, full, MipMode::Aniso, adaptive), 1e-6);
     }
-    // One size only: the pixels are not separable from the fixed part and are left out.
-    std::vector<BudgetCostSample> one;
-    for (const BudgetCostSample& x : samples)
-        if (x.pixels == low) one.push_back(x);
-    const BudgetCostModel single = fitCostModel(one);
-    ASSERT_TRUE(single.ok);
-    EXPECT_EQ(single.perPixel, 0.0);
-    EXPECT_NEAR(single.fixed, 0.3 + 2e-5 * low, 1e-6);
     // A negative cost per ray is refused.
     std::vector<BudgetCostSample> backwards = samples;
     for (BudgetCostSample& x : backwards) x.ms = 50.0 - 1e-3 * double(x.rays.primary);
