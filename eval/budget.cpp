@@ -171,7 +171,7 @@ struct Timed {
 
 /// One render as renderImage does it, timed on the wall and in CPU.
 Timed timedRender(const RenderScene& scene, const Accelerator& accel, const RenderSettings& s, ThreadPool& pool,
-                  Image* image, RayCounts* rays) {
+                  Image* image, RayCounts* rays, int repeat = 1) {
     Tracer tracer(scene, accel, s);
     Image img(s.width, s.height);
     const std::vector<TileRect> tiles = centreFirstTiles(s.width, s.height, s.tileSize);
@@ -184,7 +184,8 @@ Timed timedRender(const RenderScene& scene, const Accelerator& accel, const Rend
     pool.parallelFor(tiles.size(), [&](size_t i, int w) {
         const double c0 = threadCpuMs();
         const TileRect& t = tiles[i];
-        renderTile(tracer, t, &img.at(t.x0, t.y0), size_t(img.width), per[size_t(w)].rays);
+        for (int k = 0; k < repeat; ++k)
+            renderTile(tracer, t, &img.at(t.x0, t.y0), size_t(img.width), per[size_t(w)].rays);
         per[size_t(w)].cpuMs += threadCpuMs() - c0;
     });
     Timed r;
@@ -398,13 +399,21 @@ std::vector<double> BudgetCalibration::predictedMs() const {
 
 double BudgetProbe::wallPerCpu() const {
     if (!(modelCpuMs > 0) || runs == 0) return 0;
-    return std::max(0.5 / std::max(1, threads), (wallMs - dispatchMs) / modelCpuMs);
+    // The frame with every tile twice costs one more probe's CPU: the difference is the wall per CPU
+    // ms, free of what a frame costs whatever its work (waking the workers, waiting for the last tile).
+    const double k = doubleWallMs > 0 ? (doubleWallMs - wallMs) / modelCpuMs : (wallMs - dispatchMs) / modelCpuMs;
+    return std::max(0.5 / std::max(1, threads), k);
+}
+
+double BudgetProbe::fixedWallMs() const {
+    if (!(modelCpuMs > 0) || runs == 0) return 0;
+    return doubleWallMs > 0 ? std::max(0.0, wallMs - wallPerCpu() * modelCpuMs) : dispatchMs;
 }
 
 std::vector<double> predictWallMs(const std::vector<double>& cpuMs, const BudgetProbe& probe) {
-    const double k = probe.wallPerCpu();
+    const double k = probe.wallPerCpu(), f = probe.fixedWallMs();
     std::vector<double> w;
-    for (double c : cpuMs) w.push_back(k > 0 ? probe.dispatchMs + c * k : c);
+    for (double c : cpuMs) w.push_back(k > 0 ? f + c * k : c);
     return w;
 }
 
@@ -591,7 +600,7 @@ BudgetCalibration calibrateBudget(const RenderScene& scene, const Accelerator& a
     }
     // The reference: more samples and bounces than any candidate, the best filter.
     RenderSettings ref = low;
-    ref.spp = 16;
+    ref.spp = 64;  // no candidate's pattern: a 16-spp reference would favour the 16-spp candidates
     ref.depth = std::max(8, *std::max_element(space.depths.begin(), space.depths.end()));
     if (scene.features.textures) ref.mip = MipMode::Aniso;
     ref.cullThreshold = 0;
@@ -659,7 +668,7 @@ BudgetResult chooseForBudget(const RenderScene& scene, const Accelerator& accel,
     r.calibration = calibrateBudget(scene, accel, s, pool, cacheDir);
     const std::vector<double> cpu = r.calibration.predictedMs();
     // The probe: the cheapest candidate at the full size, as the load is now. Short renders
-    // are scheduled more favourably on a busy machine, so it runs for at least ~60 ms.
+    // are scheduled differently on a busy machine, so it runs for at least ~90 ms.
     BudgetProbe& p = r.probe;
     p.threads = pool.size();
     std::vector<double> dispatch;
@@ -673,20 +682,26 @@ BudgetResult chooseForBudget(const RenderScene& scene, const Accelerator& accel,
     p.candidate = size_t(std::min_element(cpu.begin(), cpu.end()) - cpu.begin());
     p.modelCpuMs = cpu[p.candidate];
     const RenderSettings probe = applyCandidate(s, r.calibration.candidates[p.candidate]);
-    // The median run: one run that another process interrupted does not stand for the load.
-    std::vector<double> walls, cpus;
+    // Runs of the frame once and with every tile twice, alternated; the median of each: one run
+    // that another process interrupted does not stand for the load.
+    std::vector<double> once, twice, cpus;
     double total = 0;
-    while (p.runs < 5 || (total < 60.0 && p.runs < 12)) {
-        const Timed t = timedRender(scene, accel, probe, pool, nullptr, nullptr);
-        walls.push_back(t.wallMs);
-        cpus.push_back(t.cpuMs);
-        total += t.wallMs;
+    while (p.runs < 5 || (total < 90.0 && p.runs < 12)) {
+        const Timed a = timedRender(scene, accel, probe, pool, nullptr, nullptr, 1);
+        const Timed b = timedRender(scene, accel, probe, pool, nullptr, nullptr, 2);
+        once.push_back(a.wallMs);
+        twice.push_back(b.wallMs);
+        cpus.push_back(a.cpuMs);
+        total += a.wallMs + b.wallMs;
         ++p.runs;
     }
-    std::sort(walls.begin(), walls.end());
-    std::sort(cpus.begin(), cpus.end());
-    p.wallMs = walls[walls.size() / 2];
-    p.cpuMs = cpus[cpus.size() / 2];
+    auto median = [](std::vector<double> v) {
+        std::sort(v.begin(), v.end());
+        return v[v.size() / 2];
+    };
+    p.wallMs = median(once);
+    p.doubleWallMs = median(twice);
+    p.cpuMs = median(cpus);
     r.loadAverage = loadAverage1();
     std::vector<double> predicted = predictWallMs(cpu, p);
     if (previewScale > 1) {
@@ -736,6 +751,8 @@ void addBudgetJson(json& j, const BudgetResult& r) {
                          {"cpu_ms", r.probe.cpuMs},
                          {"model_cpu_ms", r.probe.modelCpuMs},
                          {"dispatch_ms", r.probe.dispatchMs},
+                         {"double_wall_ms", r.probe.doubleWallMs},
+                         {"fixed_wall_ms", r.probe.fixedWallMs()},
                          {"wall_per_cpu", r.probe.wallPerCpu()}};
     j["load_average"] = r.loadAverage;
 }

@@ -139,25 +139,28 @@ struct BudgetCalibration {
     std::vector<double> predictedMs() const;
 };
 
-/// The load now, measured just before the choice (never cached): the wall
-/// time of handing the pool empty work (`dispatchMs`, what a frame costs
-/// before any pixel: waking the workers, which a busy machine stretches) and
-/// the cheapest candidate rendered at the full size `runs` times. Wall
-/// milliseconds per predicted CPU millisecond beyond the dispatch: about
-/// 1/threads on an idle machine, more when other processes take the cores;
-/// never below half of 1/threads (a model off by more than that is not
-/// trusted to go faster).
+/// The load now, measured just before the choice (never cached): the
+/// cheapest candidate rendered at the full size, alternately as it is and
+/// with every tile traced twice, `runs` times each. The difference of the two
+/// median wall times per predicted CPU millisecond is the wall per CPU ms
+/// (about 1/threads on an idle machine, more when other processes take the
+/// cores; never below half of 1/threads: a model off by more than that is
+/// not trusted to go faster); what remains of the single frame is a frame's
+/// fixed wall cost (waking the workers, waiting for the last tile).
 struct BudgetProbe {
     size_t candidate = 0;
     int runs = 0, threads = 1;
-    double wallMs = 0;      // median wall time of a run
-    double cpuMs = 0;       // median measured CPU time of a run
-    double modelCpuMs = 0;  // the calibration's prediction for it
-    double dispatchMs = 0;  // median wall time of an empty parallelFor on the pool
+    double wallMs = 0;        // median wall time of the frame
+    double doubleWallMs = 0;  // median wall time of the frame with every tile twice (0: not measured)
+    double cpuMs = 0;         // median measured CPU time of the frame
+    double modelCpuMs = 0;    // the calibration's prediction for it
+    double dispatchMs = 0;    // median wall time of an empty parallelFor on the pool
     double wallPerCpu() const;
+    /// Without doubleWallMs: the dispatch.
+    double fixedWallMs() const;
 };
-/// Predicted wall milliseconds: the dispatch plus each CPU prediction times the probe's wall per CPU millisecond
-/// (the CPU predictions themselves when there was no probe).
+/// Predicted wall milliseconds: the fixed wall cost plus each CPU prediction times the wall per CPU
+/// millisecond (the CPU predictions themselves when there was no probe).
 std::vector<double> predictWallMs(const std::vector<double>& cpuMs, const BudgetProbe& probe);
 
 /// A budget render: the choice, what it predicted and what it measured.

@@ -262,7 +262,7 @@ TEST(BudgetCli, RenderReportsPredictedAndMeasured) {
             EXPECT_GT(j["measured_cpu_ms"].get<double>(), 0);
             const json& probe = j["budget_probe"];
             EXPECT_NEAR(j["predicted_ms"].get<double>(),
-                        probe["dispatch_ms"].get<double>() +
+                        probe["fixed_wall_ms"].get<double>() +
                             j["predicted_cpu_ms"].get<double>() * probe["wall_per_cpu"].get<double>(),
                         1e-6 * j["predicted_ms"].get<double>());
             EXPECT_TRUE(j.contains("load_average"));
@@ -397,20 +397,30 @@ TEST(BudgetProbe, TheLoadNowScalesThePredictionsAndTheChoice) {
     idle.modelCpuMs = busy.modelCpuMs = cpu[0];
     idle.runs = busy.runs = 3;
     idle.threads = busy.threads = 2;
-    idle.dispatchMs = 0.02;
-    busy.dispatchMs = 0.5;                         // waking the workers takes longer too
-    idle.wallMs = idle.dispatchMs + 0.5 * cpu[0];  // two threads on an idle machine
-    busy.wallMs = busy.dispatchMs + 2.0 * cpu[0];  // other processes take three quarters of the cores
-    EXPECT_DOUBLE_EQ(idle.wallPerCpu(), 0.5);
-    EXPECT_DOUBLE_EQ(busy.wallPerCpu(), 2.0);
+    // A frame costs 0.02 ms whatever its work on the idle machine, 0.5 ms on the busy one (waking
+    // the workers, waiting for the last tile); the frame with every tile twice costs one more frame's CPU.
+    idle.wallMs = 0.02 + 0.5 * cpu[0];  // two threads on an idle machine
+    idle.doubleWallMs = 0.02 + 1.0 * cpu[0];
+    busy.wallMs = 0.5 + 2.0 * cpu[0];  // other processes take three quarters of the cores
+    busy.doubleWallMs = 0.5 + 4.0 * cpu[0];
+    EXPECT_NEAR(idle.wallPerCpu(), 0.5, 1e-12);
+    EXPECT_NEAR(busy.wallPerCpu(), 2.0, 1e-12);
+    EXPECT_NEAR(idle.fixedWallMs(), 0.02, 1e-12);
+    EXPECT_NEAR(busy.fixedWallMs(), 0.5, 1e-12);
+    // Without the doubled frame, the empty dispatch stands for the fixed part.
+    BudgetProbe single = busy;
+    single.doubleWallMs = 0;
+    single.dispatchMs = 0.5;
+    EXPECT_NEAR(single.wallPerCpu(), 2.0, 1e-12);
+    EXPECT_DOUBLE_EQ(single.fixedWallMs(), 0.5);
     const std::vector<double> wIdle = predictWallMs(cpu, idle), wBusy = predictWallMs(cpu, busy);
     for (size_t i = 0; i < cpu.size(); ++i) {
-        EXPECT_DOUBLE_EQ(wIdle[i], 0.02 + 0.5 * cpu[i]);
-        EXPECT_DOUBLE_EQ(wBusy[i], 0.5 + 2.0 * cpu[i]);
+        EXPECT_NEAR(wIdle[i], 0.02 + 0.5 * cpu[i], 1e-9);
+        EXPECT_NEAR(wBusy[i], 0.5 + 2.0 * cpu[i], 1e-9);
     }
     // A probe that went faster than two threads can (the model overpredicted it) is held at half of that.
     BudgetProbe odd = idle;
-    odd.wallMs = 0.05 * cpu[0];
+    odd.doubleWallMs = odd.wallMs + 0.05 * cpu[0];
     EXPECT_DOUBLE_EQ(odd.wallPerCpu(), 0.25);
     // The same budget buys less on the busy machine: a cheaper, worse choice, still within it.
     const double budget = 30;
