@@ -402,7 +402,7 @@ double BudgetProbe::wallPerCpu() const {
     // The frame with every tile twice costs one more probe's CPU: the difference is the wall per CPU
     // ms, free of what a frame costs whatever its work (waking the workers, waiting for the last tile).
     const double k = doubleWallMs > 0 ? (doubleWallMs - wallMs) / modelCpuMs : (wallMs - dispatchMs) / modelCpuMs;
-    return std::max(0.5 / std::max(1, threads), k);
+    return std::max(0.75 / std::max(1, threads), k);
 }
 
 double BudgetProbe::fixedWallMs() const {

@@ -144,8 +144,8 @@ struct BudgetCalibration {
 /// with every tile traced twice, `runs` times each. The difference of the two
 /// median wall times per predicted CPU millisecond is the wall per CPU ms
 /// (about 1/threads on an idle machine, more when other processes take the
-/// cores; never below half of 1/threads: a model off by more than that is
-/// not trusted to go faster); what remains of the single frame is a frame's
+/// cores; never below 3/4 of 1/threads: the model overpredicts CPU by up to
+/// a quarter, so a probe that seems faster than that is noise); what remains of the single frame is a frame's
 /// fixed wall cost (waking the workers, waiting for the last tile).
 struct BudgetProbe {
     size_t candidate = 0;

@@ -418,10 +418,10 @@ TEST(BudgetProbe, TheLoadNowScalesThePredictionsAndTheChoice) {
         EXPECT_NEAR(wIdle[i], 0.02 + 0.5 * cpu[i], 1e-9);
         EXPECT_NEAR(wBusy[i], 0.5 + 2.0 * cpu[i], 1e-9);
     }
-    // A probe that went faster than two threads can (the model overpredicted it) is held at half of that.
+    // A probe that went faster than two threads can (the model overpredicts by up to a quarter) is held at 3/4 of that.
     BudgetProbe odd = idle;
     odd.doubleWallMs = odd.wallMs + 0.05 * cpu[0];
-    EXPECT_DOUBLE_EQ(odd.wallPerCpu(), 0.25);
+    EXPECT_DOUBLE_EQ(odd.wallPerCpu(), 0.375);
     // The same budget buys less on the busy machine: a cheaper, worse choice, still within it.
     const double budget = 30;
     const BudgetChoice ci = chooseWithinBudget(wIdle, err, budget), cb = chooseWithinBudget(wBusy, err, budget);
