@@ -139,6 +139,18 @@ TEST(BudgetSpace, VariesOnlyWhatTheSceneUses) {
     bool adaptive = false;
     for (const BudgetCandidate& c : budgetCandidates(sp)) adaptive |= c.aa == AaMode::Adaptive;
     EXPECT_TRUE(adaptive);
+    // Fixed patterns from 1 to 16 spp, each at most twice the one before: a budget between two
+    // of them is not left half spent for want of a candidate.
+    std::vector<int> fixedSpp;
+    for (const BudgetSampling& a : sp.samplings)
+        if (a.aa == AaMode::Fixed) fixedSpp.push_back(a.spp);
+    ASSERT_GE(fixedSpp.size(), 5u);
+    EXPECT_EQ(fixedSpp.front(), 1);
+    EXPECT_EQ(fixedSpp.back(), 16);
+    for (size_t i = 1; i < fixedSpp.size(); ++i) {
+        EXPECT_GT(fixedSpp[i], fixedSpp[i - 1]);
+        EXPECT_LE(fixedSpp[i], 2 * fixedSpp[i - 1]);
+    }
 }
 
 TEST(BudgetCache, HitMissAndInvalidatedWhenTheSceneChanges) {
@@ -166,6 +178,16 @@ TEST(BudgetCache, HitMissAndInvalidatedWhenTheSceneChanges) {
     };
     EXPECT_LT(errorOf(16), errorOf(1));
     for (double ms : first.predictedMs()) EXPECT_GT(ms, 0);
+    // Adaptive and 1-spp candidates were measured at a second size too.
+    ASSERT_EQ(first.halfWidth, 32);
+    ASSERT_EQ(first.halfMs.size(), first.candidates.size());
+    for (size_t i = 0; i < first.candidates.size(); ++i) {
+        const bool adaptive = first.candidates[i].aa == AaMode::Adaptive;
+        EXPECT_EQ(first.halfMs[i] >= 0, adaptive || first.candidates[i].spp == 1) << candidateText(first.candidates[i]);
+        if (adaptive) {
+            EXPECT_GT(first.halfRays[i].primary, first.rays[i].primary);
+        }
+    }
 
     BudgetCalibration again = calibrateBudget(ps.scene, *ps.accel, s, pool, dir.path());
     EXPECT_TRUE(again.cached);
@@ -174,6 +196,8 @@ TEST(BudgetCache, HitMissAndInvalidatedWhenTheSceneChanges) {
     EXPECT_EQ(again.lowMs, first.lowMs);
     EXPECT_EQ(again.error, first.error);
     EXPECT_EQ(again.predictedMs(), first.predictedMs());
+    EXPECT_EQ(again.halfMs, first.halfMs);
+    EXPECT_EQ(again.model.perPrimary, first.model.perPrimary);
 
     // Another size is another key.
     RenderSettings bigger = s;
@@ -231,6 +255,17 @@ TEST(BudgetCli, RenderReportsPredictedAndMeasured) {
                 EXPECT_EQ(j["settings"]["aa"], j["chosen"]["aa"]);
             }
             EXPECT_TRUE(j["budget_calibration"]["file"].is_string());
+            // The load probe and the CPU the model predicted and the render used.
+            EXPECT_GT(j["budget_probe"]["wall_per_cpu"].get<double>(), 0);
+            EXPECT_GE(j["budget_probe"]["runs"].get<int>(), 5);
+            EXPECT_GT(j["predicted_cpu_ms"].get<double>(), 0);
+            EXPECT_GT(j["measured_cpu_ms"].get<double>(), 0);
+            const json& probe = j["budget_probe"];
+            EXPECT_NEAR(j["predicted_ms"].get<double>(),
+                        probe["fixed_wall_ms"].get<double>() +
+                            j["predicted_cpu_ms"].get<double>() * probe["wall_per_cpu"].get<double>(),
+                        1e-6 * j["predicted_ms"].get<double>());
+            EXPECT_TRUE(j.contains("load_average"));
             // Reported, not asserted: timing on a shared machine is no test.
             std::cout << "[budget] " << scene << " 96x60 budget " << budget << " ms: predicted " << j["predicted_ms"]
                       << " ms, measured " << j["measured_ms"] << " ms, fits " << j["budget_fits"] << "\n";
@@ -271,4 +306,132 @@ TEST(BudgetCostFit, RecoversTheCostPerRayOfASyntheticModel) {
     std::vector<double> backwards = ms;
     for (size_t i = 0; i < ms.size(); ++i) backwards[i] = 10.0 - 1e-3 * double(rays[i].primary);
     EXPECT_TRUE(fitRayCosts(cand, rays, backwards).empty());
+}
+
+namespace {
+
+/// A synthetic renderer's rays at `pixels`: fixed sampling grows with the
+/// area; adaptive antialiasing's refined samples grow as pixels^0.6 (edges).
+RayCounts syntheticRays(bool adaptive, int depth, double pixels) {
+    RayCounts r;
+    const double primary = pixels + (adaptive ? 40.0 * std::pow(pixels, 0.6) : 0.0);
+    r.primary = uint64_t(std::llround(primary));
+    r.shadow = uint64_t(std::llround(0.5 * pixels + (0.3 + 0.02 * depth * depth) * primary));
+    r.reflection = uint64_t(std::llround(0.3 * depth * primary));
+    return r;
+}
+
+/// Its CPU milliseconds: a fixed part, a cost per pixel and per ray.
+double syntheticCpu(const RayCounts& r, double pixels, MipMode mip, bool adaptive) {
+    return 0.3 + 2e-5 * pixels + (adaptive ? 7e-5 * pixels : 0.0) + 1e-4 * double(r.primary) + 2e-4 * double(r.shadow) +
+           3e-4 * double(r.reflection) + (mip == MipMode::Aniso ? 6e-5 * double(r.primary + r.reflection) : 0.0);
+}
+
+}  // namespace
+
+TEST(BudgetCostFit, RecoversTheCostPerPixelFromTwoSizes) {
+    const double low = 32 * 19, half = 64 * 38, full = 128 * 76;
+    std::vector<BudgetCostSample> samples;
+    for (bool adaptive : {false, true})
+        for (int d : {0, 1, 4})
+            for (MipMode m : {MipMode::Off, MipMode::Aniso})
+                for (double px : {low, half}) {
+                    if (!adaptive && d != 0 && px == half) continue;  // as the calibration: a few at the second size
+                    const RayCounts r = syntheticRays(adaptive, d, px);
+                    samples.push_back({m, px, r, syntheticCpu(r, px, m, adaptive), adaptive});
+                }
+    const BudgetCostModel model = fitCostModel(samples);
+    ASSERT_TRUE(model.ok);
+    EXPECT_NEAR(model.fixed, 0.3, 1e-6);
+    EXPECT_NEAR(model.perPixel, 2e-5, 1e-9);
+    EXPECT_NEAR(model.perPrimary, 1e-4, 1e-9);
+    EXPECT_NEAR(model.perShadow, 2e-4, 1e-9);
+    EXPECT_NEAR(model.perSecondary, 3e-4, 1e-9);
+    EXPECT_NEAR(model.perTexturedRay[int(MipMode::Aniso)], 6e-5, 1e-9);
+    EXPECT_NEAR(model.perAdaptivePixel, 7e-5, 1e-9);
+    // Asked at a size it never saw, it gives the synthetic cost there.
+    for (bool adaptive : {false, true}) {
+        const RayCounts r = syntheticRays(adaptive, 4, full);
+        EXPECT_NEAR(model.at(MipMode::Aniso, full, r, adaptive), syntheticCpu(r, full, MipMode::Aniso, adaptive), 1e-6);
+    }
+    // A negative cost per ray is refused.
+    std::vector<BudgetCostSample> backwards = samples;
+    for (BudgetCostSample& x : backwards) x.ms = 50.0 - 1e-3 * double(x.rays.primary);
+    EXPECT_FALSE(fitCostModel(backwards).ok);
+}
+
+TEST(BudgetRays, AdaptiveSamplesGrowByTheirOwnExponent) {
+    const double low = 128 * 76, half = 255 * 151, full = 510 * 302;
+    // Fixed sampling from one size: in proportion to the pixels.
+    const RayCounts fixedLow = syntheticRays(false, 2, low);
+    const RayCounts fixedFull = extrapolateRays(fixedLow, low, nullptr, 0, full);
+    EXPECT_NEAR(double(fixedFull.primary), full, 1.0);
+    EXPECT_NEAR(double(fixedFull.reflection), double(fixedLow.reflection) * full / low, 1.0);
+    EXPECT_NEAR(double(fixedFull.shadow), double(fixedLow.shadow) * full / low, 1.0);
+    // Adaptive: a pure power law between the sizes is followed to the full size; for the
+    // primaries, the ones beyond one per pixel.
+    RayCounts a, b;
+    a.primary = uint64_t(low) + 1000;
+    b.primary = uint64_t(half + std::llround(1000 * std::pow(half / low, 0.6)));
+    a.shadow = 800;
+    b.shadow = 800 * 4;  // grows with the area
+    a.refraction = 0;    // none at either size stays none
+    const RayCounts f = extrapolateRays(a, low, &b, half, full);
+    EXPECT_NEAR(double(f.primary), full + 1000 * std::pow(full / low, 0.6), 2.0);
+    EXPECT_NEAR(double(f.shadow), 800.0 * 4 * std::pow(full / half, std::log(4.0) / std::log(half / low)), 2.0);
+    EXPECT_EQ(f.refraction, 0u);
+    // The synthetic adaptive renderer: its full-size rays from the two low sizes, within 0.1 %,
+    // where scaling the quarter size by the pixels (the old model) is far off.
+    const RayCounts ql = syntheticRays(true, 2, low), qh = syntheticRays(true, 2, half);
+    const RayCounts truth = syntheticRays(true, 2, full);
+    const RayCounts two = extrapolateRays(ql, low, &qh, half, full);
+    EXPECT_NEAR(double(two.primary), double(truth.primary), 1e-3 * double(truth.primary));
+    const RayCounts linear = extrapolateRays(ql, low, nullptr, 0, full);
+    EXPECT_GT(std::fabs(double(linear.primary) - double(truth.primary)), 0.1 * double(truth.primary));
+}
+
+TEST(BudgetProbe, TheLoadNowScalesThePredictionsAndTheChoice) {
+    const auto t = syntheticTable();
+    const auto cpu = syntheticCost(t), err = syntheticError(t);
+    BudgetProbe idle, busy;
+    idle.modelCpuMs = busy.modelCpuMs = cpu[0];
+    idle.runs = busy.runs = 3;
+    idle.threads = busy.threads = 2;
+    // A frame costs 0.02 ms whatever its work on the idle machine, 0.5 ms on the busy one (waking
+    // the workers, waiting for the last tile); the frame with every tile twice costs one more frame's CPU.
+    idle.wallMs = 0.02 + 0.5 * cpu[0];  // two threads on an idle machine
+    idle.doubleWallMs = 0.02 + 1.0 * cpu[0];
+    busy.wallMs = 0.5 + 2.0 * cpu[0];  // other processes take three quarters of the cores
+    busy.doubleWallMs = 0.5 + 4.0 * cpu[0];
+    EXPECT_NEAR(idle.wallPerCpu(), 0.5, 1e-12);
+    EXPECT_NEAR(busy.wallPerCpu(), 2.0, 1e-12);
+    EXPECT_NEAR(idle.fixedWallMs(), 0.02, 1e-12);
+    EXPECT_NEAR(busy.fixedWallMs(), 0.5, 1e-12);
+    // Without the doubled frame, the empty dispatch stands for the fixed part.
+    BudgetProbe single = busy;
+    single.doubleWallMs = 0;
+    single.dispatchMs = 0.5;
+    EXPECT_NEAR(single.wallPerCpu(), 2.0, 1e-12);
+    EXPECT_DOUBLE_EQ(single.fixedWallMs(), 0.5);
+    const std::vector<double> wIdle = predictWallMs(cpu, idle), wBusy = predictWallMs(cpu, busy);
+    for (size_t i = 0; i < cpu.size(); ++i) {
+        EXPECT_NEAR(wIdle[i], 0.02 + 0.5 * cpu[i], 1e-9);
+        EXPECT_NEAR(wBusy[i], 0.5 + 2.0 * cpu[i], 1e-9);
+    }
+    // A probe that went faster than two threads can (the model overpredicts by up to a quarter) is held at 3/4 of that.
+    BudgetProbe odd = idle;
+    odd.doubleWallMs = odd.wallMs + 0.05 * cpu[0];
+    EXPECT_DOUBLE_EQ(odd.wallPerCpu(), 0.375);
+    // The same budget buys less on the busy machine: a cheaper, worse choice, still within it.
+    const double budget = 30;
+    const BudgetChoice ci = chooseWithinBudget(wIdle, err, budget), cb = chooseWithinBudget(wBusy, err, budget);
+    ASSERT_TRUE(ci.fits);
+    ASSERT_TRUE(cb.fits);
+    EXPECT_LE(wBusy[cb.index], budget);
+    EXPECT_LT(cpu[cb.index], cpu[ci.index]);
+    EXPECT_GT(err[cb.index], err[ci.index]);
+    // And a budget the busy machine cannot meet says so.
+    EXPECT_FALSE(chooseWithinBudget(wBusy, err, 0.9 * wBusy[0]).fits);
+    // No probe: the CPU prediction stands.
+    EXPECT_EQ(predictWallMs(cpu, BudgetProbe{}), cpu);
 }
