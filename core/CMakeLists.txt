@@ -7,7 +7,8 @@ add_library(specula_base STATIC
   base/image.cpp
   base/options.cpp
   base/ray_offset.cpp
-  base/thread_pool.cpp)
+  base/thread_pool.cpp
+  base/process_memory.cpp)
 target_include_directories(specula_base PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(specula_base PUBLIC Threads::Threads PRIVATE PkgConfig::OIIO)
 
@@ -34,7 +35,8 @@ add_library(specula_scene STATIC
   scene/loader_transfer.cpp
   scene/loader_worker.cpp
   scene/photorealism.cpp
-  scene/sandbox.cpp)
+  scene/sandbox.cpp
+  scene/graph_counts.cpp)
 target_link_libraries(specula_scene PUBLIC specula_texture PRIVATE PkgConfig::OIIO PkgConfig::SECCOMP)
 
 add_library(specula_accel STATIC
@@ -52,14 +54,16 @@ add_library(specula_render STATIC
   render/tex_units.cpp
   render/tracer.cpp
   render/adaptive_aa.cpp
-  render/fragment_state.cpp)
+  render/fragment_state.cpp
+  render/memory.cpp)
 target_link_libraries(specula_render PUBLIC specula_accel nlohmann_json::nlohmann_json)
 set_source_files_properties(render/preset.cpp PROPERTIES
   COMPILE_DEFINITIONS SPECULA_BUNDLED_PRESETS="${PROJECT_SOURCE_DIR}/presets")
 
 add_library(specula_inspect STATIC
   inspect/aov.cpp
-  inspect/inspect.cpp)
+  inspect/inspect.cpp
+  inspect/aov_memory.cpp)
 target_link_libraries(specula_inspect PUBLIC specula_render)
 
 # The whole engine, for the front ends and the tests.

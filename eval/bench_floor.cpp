@@ -32,6 +32,7 @@ public:
     void intersectPacketFiltered(const Ray* rays, Hit* hits, bool* found, int n, const HitQuery& query) const override {
         m_inner.intersectPacketFiltered(rays, hits, found, n, query);
     }
+    uint64_t memoryBytes() const override { return m_inner.memoryBytes(); }
     mutable std::vector<Ray>* sink = nullptr;
 
 private:

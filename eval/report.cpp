@@ -4,6 +4,8 @@
 #include <set>
 #include <sstream>
 
+#include "core/scene/graph_counts.h"
+
 namespace specula {
 
 using nlohmann::json;
@@ -234,6 +236,18 @@ std::string sceneInfoText(const RenderScene& scene) {
     o << "mirrors\n";
     for (const auto& m : j["mirrors"]) o << "  " << m["drawable"].get<std::string>() << "\n";
     return o.str();
+}
+
+json memoryJson(const MemoryUsage& m) {
+    return {{"geometry_bytes", m.geometryBytes},     {"bvh_bytes", m.bvhBytes},
+            {"texture_bytes", m.textureBytes},       {"framebuffer_bytes", m.framebufferBytes},
+            {"accounted_bytes", m.accountedBytes()}, {"peak_rss_bytes", m.peakRssBytes}};
+}
+
+std::string memoryLine(const MemoryUsage& m) {
+    return "memory     geometry " + formatBytes(m.geometryBytes) + "  bvh " + formatBytes(m.bvhBytes) + "  textures " +
+           formatBytes(m.textureBytes) + "  frame " + formatBytes(m.framebufferBytes) + "  peak RSS " +
+           formatBytes(m.peakRssBytes) + "\n";
 }
 
 }  // namespace specula

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "core/render/memory.h"
 #include "core/render/renderer.h"
 #include "core/scene/loader.h"
 
@@ -23,5 +24,12 @@ nlohmann::json sceneInfoJson(const RenderScene& scene);
 /// (external_references, script_callbacks, not_traced).
 nlohmann::json sceneInfoJson(const RenderScene& scene, const LoadReport& report);
 std::string sceneInfoText(const RenderScene& scene);
+
+/// The timings' `memory` object: geometry_bytes, bvh_bytes, texture_bytes,
+/// framebuffer_bytes, accounted_bytes (their sum), peak_rss_bytes
+/// (docs/performance.md, "Memory").
+nlohmann::json memoryJson(const MemoryUsage& m);
+/// "memory     geometry 1.20 MB  bvh ...  peak RSS 80.1 MB", for the CLI's table.
+std::string memoryLine(const MemoryUsage& m);
 
 }  // namespace specula

@@ -9,6 +9,7 @@
 
 #include "core/base/error.h"
 #include "core/render/preset.h"
+#include "core/scene/graph_counts.h"
 #include "core/scene/loader.h"
 
 namespace specula::cli {
@@ -133,6 +134,12 @@ void applyRenderFlags(const Args& a, RenderSettings& s) {
     // A load option, not a render setting: every verb that loads a scene
     // takes the render flags, so it is read here (only ever switched on).
     if (a.has("--allow-external-refs")) setAllowExternalRefsDefault(true);
+    // Also a load option: the flattening budget every extraction checks.
+    if (auto v = a.get("--memory-budget-mb")) {
+        const float mb = parseFloat("--memory-budget-mb", *v);
+        if (!(mb > 0 && mb < 1e12f)) throw Error("--memory-budget-mb: '" + *v + "' is not a positive number of MB");
+        setMemoryBudgetDefault(uint64_t(double(mb) * 1e6));
+    }
     if (auto v = a.get("--time")) {
         char* end = nullptr;
         s.time = std::strtod(v->c_str(), &end);

@@ -45,6 +45,8 @@ std::vector<FlagSpec> renderFlags() {
         {"--aa-depth", K::Value, "D", "with --aa adaptive: subdivisions per pixel at most, 0-6 (default 2)"},
         {"--time", K::Value, "SECONDS",
          "simulation time the scene is posed at by OSG's update traversal (default 0: the viewer's first frame)"},
+        {"--memory-budget-mb", K::Value, "MB",
+         "refuse a scene whose flattened triangles are estimated above MB megabytes (default: 3/4 of physical memory)"},
     };
 }
 

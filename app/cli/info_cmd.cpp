@@ -6,6 +6,7 @@
 #include "core/base/error.h"
 #include "core/render/renderer.h"
 #include "core/scene/extract.h"
+#include "core/scene/graph_counts.h"
 #include "core/scene/loader.h"
 #include "eval/report.h"
 
@@ -29,6 +30,13 @@ std::string referencesText(const LoadReport& report) {
     return o;
 }
 
+std::string sharingText(const GraphCounts& c) {
+    return "sharing    " + std::to_string(c.trianglesUnique) + " unique / " + std::to_string(c.trianglesDrawn) +
+           " drawn triangles, " + std::to_string(c.drawablesUnique) + " unique / " + std::to_string(c.drawablesDrawn) +
+           " drawn geometries, " + std::to_string(c.instances) + " instances of " + std::to_string(c.sharedSubgraphs) +
+           " shared subgraphs (" + std::to_string(c.instancesNested) + " with nested sharing kept)\n";
+}
+
 }  // namespace
 
 int infoCommand(int argc, char** argv) {
@@ -46,10 +54,20 @@ int infoCommand(int argc, char** argv) {
     warnings.clear();
     RenderScene scene = extractScene(root.get(), a.positional[0], extractOptionsFor(s), warnings);
     for (const auto& w : warnings) std::cerr << "warning: " << w << "\n";
+    // On the graph as extraction posed and walked it (core/scene/graph_counts.h).
+    const GraphCounts sharing = countGraph(root.get());
     if (a.has("--json")) {
-        std::cout << sceneInfoJson(scene, report).dump(2) << "\n";
+        nlohmann::json j = sceneInfoJson(scene, report);
+        j["counts"]["triangles_drawn"] = sharing.trianglesDrawn;
+        j["counts"]["triangles_unique"] = sharing.trianglesUnique;
+        j["counts"]["drawables_drawn"] = sharing.drawablesDrawn;
+        j["counts"]["drawables_unique"] = sharing.drawablesUnique;
+        j["counts"]["instances"] = sharing.instances;
+        j["counts"]["shared_subgraphs"] = sharing.sharedSubgraphs;
+        j["counts"]["instances_nested"] = sharing.instancesNested;
+        std::cout << j.dump(2) << "\n";
     } else {
-        std::cout << sceneInfoText(scene) << referencesText(report);
+        std::cout << sceneInfoText(scene) << sharingText(sharing) << referencesText(report);
     }
     return 0;
 }

@@ -10,6 +10,8 @@
 #include "core/base/error.h"
 #include "core/base/image.h"
 #include "core/inspect/aov.h"
+#include "core/inspect/aov_memory.h"
+#include "core/render/memory.h"
 #include "core/render/renderer.h"
 #include "dist/comm.h"
 #include "dist/commands.h"
@@ -62,6 +64,7 @@ int renderCommand(int argc, char** argv) {
     const size_t tilesTotal = centreFirstTiles(s.width, s.height, s.tileSize).size();
     control.onTile = [&](const TileRect&, int) { progress.update(++tilesDone, tilesTotal); };
     RenderOutcome r;
+    uint64_t frameBytes = 0;  // the frame's pixel buffers, for the memory figures
     BudgetResult budget;
     if (budgetFlag) {
         // Calibrated (or read from the cache) before the render; not part of its time.
@@ -79,8 +82,10 @@ int renderCommand(int argc, char** argv) {
         r.rays = buffers.counts;
         r.threads = pool.size();
         r.image = aovImage(buffers, aov, aovEncodingForPath(*out));
+        frameBytes = aovBufferBytes(buffers) + imageBytes(r.image);
     } else {
         r = renderPrepared(ps, s, pool, control);
+        frameBytes = imageBytes(r.image);
     }
     progress.finish();
     StageTimes t = ps.times;
@@ -88,8 +93,10 @@ int renderCommand(int argc, char** argv) {
 
     writeImage(r.image, *out);
     budget.measuredMs = r.renderSeconds * 1e3;
+    const MemoryUsage memory = measureMemory(ps.scene, *ps.accel, frameBytes);
     if (const std::string* tf = a.get("--timings")) {
         nlohmann::json j = timingJson(a.positional[0], s, t, r.rays, r.threads);
+        j["memory"] = memoryJson(memory);
         if (budgetFlag) addBudgetJson(j, budget);
         writeTextFileAtomic(*tf, j.dump(2) + "\n");
     }
@@ -98,7 +105,7 @@ int renderCommand(int argc, char** argv) {
     std::cout << a.positional[0] << " -> " << *out << (aovName ? "  [aov " + *aovName + "]" : std::string()) << "  ("
               << s.width << "x" << s.height << ", depth " << s.depth << ", " << r.threads << " threads, "
               << toString(s.accel) << ")\n"
-              << timingTable(t, r.rays);
+              << timingTable(t, r.rays) << memoryLine(memory);
     return 0;
 }
 

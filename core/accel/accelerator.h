@@ -2,6 +2,7 @@
 /// The seam between the tracer and whatever finds ray-triangle hits.
 /// Embree sits behind it (core/accel/embree_accel.cpp holds every rtc* call); the
 /// OSG kd-tree and no-acceleration paths sit behind it too.
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -76,6 +77,10 @@ public:
     virtual void intersectPacketFiltered(const Ray* rays, Hit* hits, bool* found, int n, const HitQuery& query) const {
         for (int i = 0; i < n; ++i) found[i] = intersectFiltered(rays[i], hits[i], query);
     }
+    /// Bytes this accelerator holds beyond the RenderScene it was built over:
+    /// its index structure and its own copies of what it traces (the timings'
+    /// `memory.bvh_bytes`; what each kind counts: docs/performance.md, "Memory").
+    virtual uint64_t memoryBytes() const = 0;
 };
 
 /// Builds the accelerator of the given kind over `scene`. The OSG paths

@@ -3,6 +3,7 @@
 #include <embree3/rtcore.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <utility>
@@ -60,12 +61,20 @@ void hitFilter(const RTCFilterFunctionNArguments* args) {
     }
 }
 
+/// Embree's memory monitor: `bytes` > 0 allocated, < 0 freed; never refuses.
+bool countEmbreeBytes(void* user, ssize_t bytes, bool) {
+    static_cast<std::atomic<int64_t>*>(user)->fetch_add(int64_t(bytes), std::memory_order_relaxed);
+    return true;
+}
+
 class EmbreeAccelerator final : public Accelerator {
 public:
     explicit EmbreeAccelerator(const RenderScene& scene) {
         m_device = rtcNewDevice("verbose=0");
         if (!m_device) throw Error("Embree: could not create a device");
         rtcSetDeviceErrorFunction(m_device, embreeError, nullptr);
+        // Counts what Embree allocates for this device (BVH, build buffers).
+        rtcSetDeviceMemoryMonitorFunction(m_device, countEmbreeBytes, &m_embreeBytes);
         m_scene = rtcNewScene(m_device);
         rtcSetSceneFlags(m_scene, RTC_SCENE_FLAG_ROBUST);
         rtcSetSceneBuildQuality(m_scene, RTC_BUILD_QUALITY_HIGH);
@@ -228,6 +237,15 @@ public:
         return r.tfar < 0;  // Embree sets tfar to -inf on a hit
     }
 
+    /// What Embree holds now (its count, after the build's temporary buffers
+    /// are freed) plus the vertex, index and primitive tables given to it.
+    uint64_t memoryBytes() const override {
+        const int64_t embree = m_embreeBytes.load(std::memory_order_relaxed);
+        uint64_t own = m_vertices.capacity() * sizeof(float);
+        for (int g = 0; g < kSlots; ++g) own += (m_indices[g].capacity() + m_primOf[g].capacity()) * sizeof(uint32_t);
+        return own + uint64_t(embree > 0 ? embree : 0);
+    }
+
 private:
     /// The box of the committed scene (Embree's own bounds), grown by 1e-3
     /// of its largest extent plus 1e-5 of its largest coordinate: far beyond
@@ -276,6 +294,7 @@ private:
         m_device = nullptr;
     }
 
+    std::atomic<int64_t> m_embreeBytes{0};  // Embree's allocations on m_device, net
     RTCDevice m_device = nullptr;
     RTCScene m_scene = nullptr;
     std::vector<float> m_vertices;

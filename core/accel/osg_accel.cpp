@@ -244,6 +244,24 @@ public:
     }
     osg::Node* root() const { return m_root.get(); }
     size_t kdTreeCount() const { return m_kdTrees; }
+    /// The copies and tables above plus, for kdtree, the kd-trees' nodes and
+    /// index arrays (the graph's own vertex arrays are the scene's, not counted).
+    uint64_t memoryBytes() const {
+        uint64_t b = m_positions.capacity() * sizeof(Vec3) + m_triangles.capacity() * sizeof(m_triangles[0]) +
+                     m_filtered.capacity() / 8 + m_instances.capacity() * sizeof(Instance) +
+                     m_geometries.capacity() * sizeof(GeometryInfo) +
+                     m_byDrawable.size() * (sizeof(void*) * 2 + sizeof(uint32_t) + sizeof(void*));
+        for (const Instance& i : m_instances) b += i.nodePath.capacity() * sizeof(osg::Node*);
+        for (const GeometryInfo& g : m_geometries) {
+            b += (g.records.capacity() + g.primFirst.capacity() + g.primOrdinals.capacity()) * sizeof(uint32_t);
+            if (!g.kdTree) continue;
+            const auto* geom = g.drawable->asGeometry();
+            if (const auto* kd = geom ? dynamic_cast<const osg::KdTree*>(geom->getShape()) : nullptr)
+                b += kd->getNodes().capacity() * sizeof(osg::KdTree::KdNode) +
+                     (kd->getVertexIndices().capacity() + kd->getPrimitiveIndices().capacity()) * sizeof(unsigned);
+        }
+        return b;
+    }
     uint64_t unmappedHits() const { return m_unmapped.load(std::memory_order_relaxed); }
     const osg::Matrixd& view() const { return m_view; }
     const osg::Matrixd& inverseView() const { return m_inverseView; }
@@ -619,6 +637,9 @@ size_t OsgAccelerator::kdTreeCount() const {
 }
 uint64_t OsgAccelerator::unmappedHits() const {
     return m->graph.unmappedHits();
+}
+uint64_t OsgAccelerator::memoryBytes() const {
+    return m->graph.memoryBytes();
 }
 
 bool OsgAccelerator::intersect(const Ray& ray, Hit& hit) const {

@@ -53,6 +53,7 @@ public:
     bool occluded(const Ray& ray) const override;
     bool intersectFiltered(const Ray& ray, Hit& hit, const HitQuery& query) const override;
     bool occludedFiltered(const Ray& ray, const HitQuery& query) const override;
+    uint64_t memoryBytes() const override;
 
     /// Geometries that intersect through a kd-tree (OSG builds none for
     /// geometries of at most 4 vertices; those use the plain path).

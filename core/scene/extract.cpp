@@ -22,6 +22,7 @@
 #include "core/scene/extract_raster.h"
 #include "core/scene/extract_units.h"
 #include "core/scene/graph_checks.h"
+#include "core/scene/graph_counts.h"
 #include "core/scene/home_camera.h"
 #include "core/scene/photorealism.h"
 #include "core/texture/texture_convert.h"
@@ -782,6 +783,7 @@ RenderScene extractScene(osg::Node* root, const std::string& sourceFile, const E
     if (!root) throw Error(sourceFile + ": no scene graph");
     checkGraphStructure(root, sourceFile);  // OSG's traversals below recurse
     poseSceneAtTime(root, options.time);    // what the viewer's update traversal shows at that time
+    checkFlattenBudget(root, sourceFile, options.memoryBudgetBytes);  // before flattening allocates it
     RenderScene scene;
     SceneGraphBinding binding;
     binding.root = root;

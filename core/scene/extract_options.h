@@ -2,6 +2,7 @@
 /// What extraction (core/scene/extract.h) is asked for, as plain data so the
 /// renderer's header can name it without OSG.
 #include <cstddef>
+#include <cstdint>
 
 #include "core/base/options.h"
 
@@ -15,6 +16,9 @@ struct ExtractOptions {
     size_t maxTextureTexels = size_t(16384) * 16384;
     /// Simulation time the graph is posed at first (core/scene/animate.h).
     double time = 0;
+    /// Refuse a scene whose flattened form is estimated above this many bytes
+    /// (core/scene/graph_counts.h); 0: memoryBudgetDefault().
+    uint64_t memoryBudgetBytes = 0;
 };
 
 }  // namespace specula

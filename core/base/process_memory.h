@@ -1,0 +1,18 @@
+#pragma once
+/// What the operating system says about this process's memory and the
+/// machine's: the peak resident set (the timings JSON's `memory.peak_rss_bytes`)
+/// and the physical memory the default flattening budget is a share of
+/// (docs/performance.md, "Memory").
+#include <cstdint>
+
+namespace specula {
+
+/// The largest resident set this process has had so far, in bytes
+/// (/proc/self/status VmHWM; getrusage's ru_maxrss where that is missing). 0 if unknown.
+uint64_t peakRssBytes();
+/// The resident set now, in bytes (/proc/self/status VmRSS). 0 if unknown.
+uint64_t currentRssBytes();
+/// Physical memory of the machine (sysconf pages times page size). 0 if unknown.
+uint64_t physicalMemoryBytes();
+
+}  // namespace specula
