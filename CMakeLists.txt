@@ -122,6 +122,9 @@ target_compile_definitions(specula PRIVATE SPECULA_PYTHON="${Python3_EXECUTABLE}
 # ---- the generator of the bundled scenes --------------------------------
 add_executable(specula_make_scenes ${CMAKE_SOURCE_DIR}/scenes/generator/make_scenes.cpp)
 target_link_libraries(specula_make_scenes PRIVATE PkgConfig::OSG)
+# The scale study's scenes: N transforms over one shared mesh (scripts/scale_study.py).
+add_executable(specula_make_instanced ${CMAKE_SOURCE_DIR}/scenes/generator/make_instanced.cpp)
+target_link_libraries(specula_make_instanced PRIVATE PkgConfig::OSG)
 
 # ---- the workbench: ImGui + GLFW + osgViewer (app/gui, panels) ----------
 # A separate static library linked into `specula`, so the CLI still builds
