@@ -4,7 +4,7 @@
 #include <set>
 #include <sstream>
 
-#include "core/scene/graph_counts.h"
+#include "core/base/process_memory.h"
 
 namespace specula {
 

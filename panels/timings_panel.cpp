@@ -9,12 +9,31 @@
 #include "app/gui/file_actions.h"
 #include "app/gui/layout.h"
 #include "app/gui/widgets.h"
+#include "core/base/process_memory.h"
 
 namespace specula::gui::timings_panel {
 
 namespace {
 
 constexpr size_t kPlotPoints = 200;
+
+/// Bytes per part of the scene being traced, as `--timings` writes them
+/// (docs/performance.md, "Memory").
+void drawMemory(const MemoryUsage& m) {
+    if (!ImGui::BeginTable("memory", 4, ImGuiTableFlags_SizingFixedFit)) return;
+    const std::pair<const char*, uint64_t> cells[] = {
+        {"geometry", m.geometryBytes},     {"BVH", m.bvhBytes},
+        {"textures", m.textureBytes},      {"frame buffers", m.framebufferBytes},
+        {"accounted", m.accountedBytes()}, {"peak RSS", m.peakRssBytes}};
+    for (size_t i = 0; i < std::size(cells); ++i) {
+        if (i % 2 == 0) ImGui::TableNextRow();
+        ImGui::TableNextColumn();
+        ImGui::TextDisabled("%s", cells[i].first);
+        ImGui::TableNextColumn();
+        ImGui::TextUnformatted(formatBytes(cells[i].second).c_str());
+    }
+    ImGui::EndTable();
+}
 
 void drawLast(const TimingRecord& r) {
     ImGui::Text("%dx%d, depth %d, %s, %d threads", r.settings.width, r.settings.height, r.settings.depth,
@@ -48,6 +67,7 @@ void drawLast(const TimingRecord& r) {
         ImGui::TextDisabled("%s secondary rays cut by --min-weight (error bound summed %.4g)",
                             formatCount(r.rays.cutMinWeight).c_str(), r.rays.cutBound());
     ImGui::PopTextWrapPos();
+    drawMemory(r.memory);
 }
 
 void drawPlot(const TimingHistory& h) {

@@ -136,9 +136,11 @@ void applyRenderFlags(const Args& a, RenderSettings& s) {
     if (a.has("--allow-external-refs")) setAllowExternalRefsDefault(true);
     // Also a load option: the flattening budget every extraction checks.
     if (auto v = a.get("--memory-budget-mb")) {
-        const float mb = parseFloat("--memory-budget-mb", *v);
-        if (!(mb > 0 && mb < 1e12f)) throw Error("--memory-budget-mb: '" + *v + "' is not a positive number of MB");
-        setMemoryBudgetDefault(uint64_t(double(mb) * 1e6));
+        char* end = nullptr;
+        const double mb = std::strtod(v->c_str(), &end);
+        if (v->empty() || *end != '\0' || !(mb > 0 && mb < 1e12))
+            throw Error("--memory-budget-mb: '" + *v + "' is not a positive number of megabytes");
+        setMemoryBudgetDefault(uint64_t(std::llround(mb * 1e6)));
     }
     if (auto v = a.get("--time")) {
         char* end = nullptr;

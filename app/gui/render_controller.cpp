@@ -359,6 +359,10 @@ void RenderController::run(const std::shared_ptr<const RenderJob>& owner, uint64
         r.finishTime = t1;
         {
             std::lock_guard<std::mutex> lock(m_mutex);
+            r.memory = measureMemory(*job.scene, *accel, imageBytes(pass) + imageBytes(m_image));
+        }
+        {
+            std::lock_guard<std::mutex> lock(m_mutex);
             m_reports.push_back(r);
         }
         if (m_wakeUi) m_wakeUi();

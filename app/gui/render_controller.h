@@ -29,6 +29,7 @@
 #include "core/accel/accelerator.h"
 #include "core/base/image.h"
 #include "core/base/thread_pool.h"
+#include "core/render/memory.h"
 #include "core/render/renderer.h"
 #include "core/render/settings.h"
 #include "core/scene/scene.h"
@@ -82,7 +83,8 @@ struct PassReport {
     StageTimes times;  // load/prepare/build on the job's first pass only
     RayCounts rays;
     double editTime = 0, finishTime = 0;
-    std::string error;  // non-empty: the job failed (accelerator could not be built)
+    std::string error;   // non-empty: the job failed (accelerator could not be built)
+    MemoryUsage memory;  // bytes per part after the pass (frame buffers: the view's image and the pass's)
 };
 
 /// The accelerator the render thread holds, for picking on the UI thread;

@@ -481,6 +481,7 @@ void Session::update() {
         t.times = r.times;
         t.rays = r.rays;
         if (r.completed && r.editTime > 0) t.editToImage = r.finishTime - r.editTime;
+        t.memory = r.memory;
         m_state.history.add(t);
         if (r.completed && r.passScale == 1 && r.job == m_lastJob) {
             inspectPicked();

@@ -105,6 +105,7 @@ std::string TimingHistory::toJson() const {
         j["completed"] = r.completed;
         j["bvh_reused"] = r.accelReused;
         j["edit_to_image_s"] = r.editToImage;
+        j["memory"] = memoryJson(r.memory);
         renders.push_back(std::move(j));
     }
     return nlohmann::json{{"renders", renders}}.dump(2) + "\n";

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "core/render/memory.h"
 #include "core/render/renderer.h"
 #include "core/render/settings.h"
 
@@ -25,6 +26,7 @@ struct TimingRecord {
     StageTimes times;  // load only on the render right after loading
     RayCounts rays;
     double editToImage = 0;  // seconds from the edit to the pass's last tile; 0 when not measured
+    MemoryUsage memory;      // bytes per part after the pass (core/render/memory.h)
 
     double mraysPerSecond() const { return times.render > 0 ? double(rays.total()) / times.render / 1e6 : 0.0; }
 };

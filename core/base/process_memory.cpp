@@ -46,4 +46,20 @@ uint64_t physicalMemoryBytes() {
     return uint64_t(pages) * uint64_t(page);
 }
 
+std::string formatBytes(uint64_t bytes) {
+    static const char* units[] = {"bytes", "kB", "MB", "GB", "TB", "PB", "EB"};
+    double v = double(bytes);
+    int u = 0;
+    while (v >= 1000.0 && u < 6) {
+        v /= 1000.0;
+        ++u;
+    }
+    char buf[32];
+    if (u == 0)
+        std::snprintf(buf, sizeof buf, "%llu bytes", (unsigned long long)bytes);
+    else
+        std::snprintf(buf, sizeof buf, v < 10 ? "%.2f %s" : v < 100 ? "%.1f %s" : "%.0f %s", v, units[u]);
+    return buf;
+}
+
 }  // namespace specula

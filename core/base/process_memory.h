@@ -4,6 +4,7 @@
 /// and the physical memory the default flattening budget is a share of
 /// (docs/performance.md, "Memory").
 #include <cstdint>
+#include <string>
 
 namespace specula {
 
@@ -14,5 +15,8 @@ uint64_t peakRssBytes();
 uint64_t currentRssBytes();
 /// Physical memory of the machine (sysconf pages times page size). 0 if unknown.
 uint64_t physicalMemoryBytes();
+
+/// "12.3 GB", "640 kB", "17 bytes": decimal units, three significant digits.
+std::string formatBytes(uint64_t bytes);
 
 }  // namespace specula

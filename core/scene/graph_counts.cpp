@@ -1,7 +1,6 @@
 #include "core/scene/graph_counts.h"
 
 #include <atomic>
-#include <cstdio>
 #include <osg/Billboard>
 #include <osg/Camera>
 #include <osg/Geometry>
@@ -190,22 +189,6 @@ GraphCounts checkFlattenBudget(osg::Node* root, const std::string& file, uint64_
                 " bytes each; " + std::to_string(c.trianglesUnique) + " unique, " + std::to_string(c.instances) +
                 " instances), above the memory budget of " + formatBytes(budget) +
                 "; raise it with --memory-budget-mb MB (default: 3/4 of physical memory)");
-}
-
-std::string formatBytes(uint64_t bytes) {
-    static const char* units[] = {"bytes", "kB", "MB", "GB", "TB", "PB", "EB"};
-    double v = double(bytes);
-    int u = 0;
-    while (v >= 1000.0 && u < 6) {
-        v /= 1000.0;
-        ++u;
-    }
-    char buf[32];
-    if (u == 0)
-        std::snprintf(buf, sizeof buf, "%llu bytes", (unsigned long long)bytes);
-    else
-        std::snprintf(buf, sizeof buf, v < 10 ? "%.2f %s" : v < 100 ? "%.1f %s" : "%.0f %s", v, units[u]);
-    return buf;
 }
 
 }  // namespace specula

@@ -65,7 +65,4 @@ uint64_t defaultMemoryBudgetBytes();
 /// the counts otherwise.
 GraphCounts checkFlattenBudget(osg::Node* root, const std::string& file, uint64_t budgetBytes = 0);
 
-/// "12.3 GB", "640 kB", "17 bytes": decimal units, three significant digits.
-std::string formatBytes(uint64_t bytes);
-
 }  // namespace specula
