@@ -116,6 +116,8 @@ TEST(Memory, BvhBytesGrowWithTheTrianglesForEveryAccelerator) {
             // At least the copy of the positions it traces.
             EXPECT_GE(b, ps.scene.positions.size() * sizeof(Vec3)) << toString(kind);
             EXPECT_GT(b, previous) << toString(kind) << " n=" << n;
+            if (kind == AccelKind::Embree)  // Embree's own allocations beyond the tables it is given
+                EXPECT_GT(b, ps.scene.positions.size() * 12 + ps.scene.triangles.size() * (16 + 16));
             previous = b;
         }
     }

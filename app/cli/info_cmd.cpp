@@ -52,7 +52,19 @@ int infoCommand(int argc, char** argv) {
     // Before extraction, which may refuse a scene its refused references emptied.
     for (const auto& w : warnings) std::cerr << "warning: " << w << "\n";
     warnings.clear();
-    RenderScene scene = extractScene(root.get(), a.positional[0], extractOptionsFor(s), warnings);
+    RenderScene scene;
+    try {
+        scene = extractScene(root.get(), a.positional[0], extractOptionsFor(s), warnings);
+    } catch (const Error&) {
+        // A scene refused (by the memory budget, say) still says how much of it is shared.
+        if (!a.has("--json")) {
+            try {
+                std::cout << sharingText(countGraph(root.get()));
+            } catch (const Error&) {  // the first error is the one to report
+            }
+        }
+        throw;
+    }
     for (const auto& w : warnings) std::cerr << "warning: " << w << "\n";
     // On the graph as extraction posed and walked it (core/scene/graph_counts.h).
     const GraphCounts sharing = countGraph(root.get());
