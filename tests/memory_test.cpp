@@ -154,7 +154,8 @@ TEST(Memory, TimingsJsonReportsEveryPart) {
     EXPECT_EQ(m["framebuffer_bytes"].get<uint64_t>(), uint64_t(w) * h * 12);  // three floats a pixel
     EXPECT_GT(m["geometry_bytes"].get<uint64_t>(), 0u);
     EXPECT_GT(m["bvh_bytes"].get<uint64_t>(), 0u);
-    EXPECT_GT(m["texture_bytes"].get<uint64_t>(), 0u);  // the scene has three textures
+    // Its three textures (256², 256², 512²), each with its full pyramid.
+    EXPECT_EQ(m["texture_bytes"].get<uint64_t>(), 16 * (2 * chainTexels(256, 256) + chainTexels(512, 512)));
     const uint64_t sum = m["geometry_bytes"].get<uint64_t>() + m["bvh_bytes"].get<uint64_t>() +
                          m["texture_bytes"].get<uint64_t>() + m["framebuffer_bytes"].get<uint64_t>();
     EXPECT_EQ(m["accounted_bytes"].get<uint64_t>(), sum);
