@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "core/base/process_memory.h"
+#include "core/scene/graph_counts.h"
 
 namespace specula {
 
@@ -236,6 +237,17 @@ std::string sceneInfoText(const RenderScene& scene) {
     o << "mirrors\n";
     for (const auto& m : j["mirrors"]) o << "  " << m["drawable"].get<std::string>() << "\n";
     return o.str();
+}
+
+void addSharingJson(json& info, const GraphCounts& c) {
+    json& counts = info["counts"];
+    counts["triangles_drawn"] = c.trianglesDrawn;
+    counts["triangles_unique"] = c.trianglesUnique;
+    counts["drawables_drawn"] = c.drawablesDrawn;
+    counts["drawables_unique"] = c.drawablesUnique;
+    counts["instances"] = c.instances;
+    counts["shared_subgraphs"] = c.sharedSubgraphs;
+    counts["instances_nested"] = c.instancesNested;
 }
 
 json memoryJson(const MemoryUsage& m) {

@@ -25,6 +25,12 @@ nlohmann::json sceneInfoJson(const RenderScene& scene);
 nlohmann::json sceneInfoJson(const RenderScene& scene, const LoadReport& report);
 std::string sceneInfoText(const RenderScene& scene);
 
+struct GraphCounts;  // core/scene/graph_counts.h
+/// Adds the sharing counts to `info`'s `counts` (`specula info --json`):
+/// triangles_drawn, triangles_unique, drawables_drawn, drawables_unique,
+/// instances, shared_subgraphs, instances_nested.
+void addSharingJson(nlohmann::json& info, const GraphCounts& c);
+
 /// The timings' `memory` object: geometry_bytes, bvh_bytes, texture_bytes,
 /// framebuffer_bytes, accounted_bytes (their sum), peak_rss_bytes
 /// (docs/performance.md, "Memory").

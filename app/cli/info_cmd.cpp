@@ -70,13 +70,7 @@ int infoCommand(int argc, char** argv) {
     const GraphCounts sharing = countGraph(root.get());
     if (a.has("--json")) {
         nlohmann::json j = sceneInfoJson(scene, report);
-        j["counts"]["triangles_drawn"] = sharing.trianglesDrawn;
-        j["counts"]["triangles_unique"] = sharing.trianglesUnique;
-        j["counts"]["drawables_drawn"] = sharing.drawablesDrawn;
-        j["counts"]["drawables_unique"] = sharing.drawablesUnique;
-        j["counts"]["instances"] = sharing.instances;
-        j["counts"]["shared_subgraphs"] = sharing.sharedSubgraphs;
-        j["counts"]["instances_nested"] = sharing.instancesNested;
+        addSharingJson(j, sharing);
         std::cout << j.dump(2) << "\n";
     } else {
         std::cout << sceneInfoText(scene) << sharingText(sharing) << referencesText(report);

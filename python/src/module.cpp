@@ -31,6 +31,7 @@
 #include "core/render/preset.h"
 #include "core/render/renderer.h"
 #include "core/scene/extract.h"
+#include "core/scene/graph_counts.h"
 #include "core/scene/graph_edits.h"
 #include "core/scene/loader.h"
 #include "core/scene/photorealism.h"
@@ -220,7 +221,9 @@ public:
         SceneLock lock(m_mutex);
         std::vector<std::string> warnings;
         RenderScene scene = extractScene(m_root.get(), m_path, extractOptionsFor(s), warnings);
-        return sceneInfoJson(scene, m_report).dump();
+        json j = sceneInfoJson(scene, m_report);
+        addSharingJson(j, countGraph(m_root.get()));  // as `specula info --json` adds them
+        return j.dump();
     }
 
     /// Returns (image, timings JSON, warnings, accel reused).
@@ -251,7 +254,9 @@ public:
         t.render = r.renderSeconds;
         t.load = m_loadSeconds;
         m_lastRenderSettings = s;
-        const std::string timings = timingJson(m_path, s, t, r.rays, r.threads).dump();
+        nlohmann::json tj = timingJson(m_path, s, t, r.rays, r.threads);
+        tj["memory"] = memoryJson(measureMemory(m_prepared->scene, *m_prepared->accel, imageBytes(r.image)));
+        const std::string timings = tj.dump();
         return py::make_tuple(imageArray(r.image), timings, warnings, reused);
     }
 

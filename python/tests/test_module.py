@@ -51,6 +51,10 @@ def test_render_shares_its_buffer_and_carries_the_timings(mirror_scene, tmp_path
     assert set(t["stages_s"]) == set(ref["stages_s"]) and set(t["settings"]) == set(ref["settings"])
     assert t["rays"] == ref["rays"]  # the same rays, counted the same way
     assert t["settings"] == ref["settings"] and t["width"] == 64 and t["scene"] == MIRROR
+    # The same bytes per part: the frame 64 x 38 pixels of three floats, the scene's arrays alike.
+    assert set(t["memory"]) == set(ref["memory"])
+    assert t["memory"]["framebuffer_bytes"] == ref["memory"]["framebuffer_bytes"] == 64 * 38 * 12
+    assert t["memory"]["geometry_bytes"] == ref["memory"]["geometry_bytes"] > 0
 
 
 def test_aov_equals_the_cli_aov(specula, mirror_scene, tmp_path):
