@@ -18,21 +18,14 @@ namespace {
 constexpr size_t kPlotPoints = 200;
 
 /// Bytes per part of the scene being traced, as `--timings` writes them
-/// (docs/performance.md, "Memory").
+/// (docs/performance.md, "Memory"): one wrapped line under the figures.
 void drawMemory(const MemoryUsage& m) {
-    if (!ImGui::BeginTable("memory", 4, ImGuiTableFlags_SizingFixedFit)) return;
-    const std::pair<const char*, uint64_t> cells[] = {
-        {"geometry", m.geometryBytes},     {"BVH", m.bvhBytes},
-        {"textures", m.textureBytes},      {"frame buffers", m.framebufferBytes},
-        {"accounted", m.accountedBytes()}, {"peak RSS", m.peakRssBytes}};
-    for (size_t i = 0; i < std::size(cells); ++i) {
-        if (i % 2 == 0) ImGui::TableNextRow();
-        ImGui::TableNextColumn();
-        ImGui::TextDisabled("%s", cells[i].first);
-        ImGui::TableNextColumn();
-        ImGui::TextUnformatted(formatBytes(cells[i].second).c_str());
-    }
-    ImGui::EndTable();
+    ImGui::PushTextWrapPos(0.f);
+    ImGui::TextDisabled("memory: geometry %s, BVH %s, textures %s, frame buffers %s; %s accounted; peak RSS %s",
+                        formatBytes(m.geometryBytes).c_str(), formatBytes(m.bvhBytes).c_str(),
+                        formatBytes(m.textureBytes).c_str(), formatBytes(m.framebufferBytes).c_str(),
+                        formatBytes(m.accountedBytes()).c_str(), formatBytes(m.peakRssBytes).c_str());
+    ImGui::PopTextWrapPos();
 }
 
 void drawLast(const TimingRecord& r) {
@@ -67,7 +60,6 @@ void drawLast(const TimingRecord& r) {
         ImGui::TextDisabled("%s secondary rays cut by --min-weight (error bound summed %.4g)",
                             formatCount(r.rays.cutMinWeight).c_str(), r.rays.cutBound());
     ImGui::PopTextWrapPos();
-    drawMemory(r.memory);
 }
 
 void drawPlot(const TimingHistory& h) {
@@ -206,6 +198,7 @@ void draw(AppState& app, Commands& cmd) {
     if (last) {
         drawLast(*last);
         noteControl("timing figures");
+        drawMemory(last->memory);
     } else {
         ImGui::TextDisabled(app.hasScene() ? "No completed render yet" : "No scene loaded");
     }
