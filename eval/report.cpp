@@ -4,6 +4,9 @@
 #include <set>
 #include <sstream>
 
+#include "core/base/process_memory.h"
+#include "core/scene/graph_counts.h"
+
 namespace specula {
 
 using nlohmann::json;
@@ -251,6 +254,29 @@ std::string sceneInfoText(const RenderScene& scene) {
         for (const auto& n : scene.notTraced) o << "  " << n.kind << "  " << n.path << "\n";
     }
     return o.str();
+}
+
+void addSharingJson(json& info, const GraphCounts& c) {
+    json& counts = info["counts"];
+    counts["triangles_drawn"] = c.trianglesDrawn;
+    counts["triangles_unique"] = c.trianglesUnique;
+    counts["drawables_drawn"] = c.drawablesDrawn;
+    counts["drawables_unique"] = c.drawablesUnique;
+    counts["instances"] = c.instances;
+    counts["shared_subgraphs"] = c.sharedSubgraphs;
+    counts["instances_nested"] = c.instancesNested;
+}
+
+json memoryJson(const MemoryUsage& m) {
+    return {{"geometry_bytes", m.geometryBytes},     {"bvh_bytes", m.bvhBytes},
+            {"texture_bytes", m.textureBytes},       {"framebuffer_bytes", m.framebufferBytes},
+            {"accounted_bytes", m.accountedBytes()}, {"peak_rss_bytes", m.peakRssBytes}};
+}
+
+std::string memoryLine(const MemoryUsage& m) {
+    return "memory     geometry " + formatBytes(m.geometryBytes) + "  bvh " + formatBytes(m.bvhBytes) + "  textures " +
+           formatBytes(m.textureBytes) + "  frame " + formatBytes(m.framebufferBytes) + "  peak RSS " +
+           formatBytes(m.peakRssBytes) + "\n";
 }
 
 }  // namespace specula

@@ -9,12 +9,24 @@
 #include "app/gui/file_actions.h"
 #include "app/gui/layout.h"
 #include "app/gui/widgets.h"
+#include "core/base/process_memory.h"
 
 namespace specula::gui::timings_panel {
 
 namespace {
 
 constexpr size_t kPlotPoints = 200;
+
+/// Bytes per part of the scene being traced, as `--timings` writes them
+/// (docs/performance.md, "Memory"): one wrapped line under the figures.
+void drawMemory(const MemoryUsage& m) {
+    ImGui::PushTextWrapPos(0.f);
+    ImGui::TextDisabled("memory: geometry %s, BVH %s, textures %s, frame buffers %s; %s accounted; peak RSS %s",
+                        formatBytes(m.geometryBytes).c_str(), formatBytes(m.bvhBytes).c_str(),
+                        formatBytes(m.textureBytes).c_str(), formatBytes(m.framebufferBytes).c_str(),
+                        formatBytes(m.accountedBytes()).c_str(), formatBytes(m.peakRssBytes).c_str());
+    ImGui::PopTextWrapPos();
+}
 
 void drawLast(const TimingRecord& r) {
     ImGui::Text("%dx%d, depth %d, %s, %d threads", r.settings.width, r.settings.height, r.settings.depth,
@@ -186,6 +198,7 @@ void draw(AppState& app, Commands& cmd) {
     if (last) {
         drawLast(*last);
         noteControl("timing figures");
+        drawMemory(last->memory);
     } else {
         ImGui::TextDisabled(app.hasScene() ? "No completed render yet" : "No scene loaded");
     }

@@ -6,6 +6,7 @@
 #include "core/base/error.h"
 #include "core/render/renderer.h"
 #include "core/scene/extract.h"
+#include "core/scene/graph_counts.h"
 #include "core/scene/loader.h"
 #include "eval/report.h"
 
@@ -29,6 +30,13 @@ std::string referencesText(const LoadReport& report) {
     return o;
 }
 
+std::string sharingText(const GraphCounts& c) {
+    return "sharing    " + std::to_string(c.trianglesUnique) + " unique / " + std::to_string(c.trianglesDrawn) +
+           " drawn triangles, " + std::to_string(c.drawablesUnique) + " unique / " + std::to_string(c.drawablesDrawn) +
+           " drawn geometries, " + std::to_string(c.instances) + " instances of " + std::to_string(c.sharedSubgraphs) +
+           " shared subgraphs (" + std::to_string(c.instancesNested) + " with nested sharing kept)\n";
+}
+
 }  // namespace
 
 int infoCommand(int argc, char** argv) {
@@ -44,12 +52,28 @@ int infoCommand(int argc, char** argv) {
     // Before extraction, which may refuse a scene its refused references emptied.
     for (const auto& w : warnings) std::cerr << "warning: " << w << "\n";
     warnings.clear();
-    RenderScene scene = extractScene(root.get(), a.positional[0], extractOptionsFor(s), warnings);
+    RenderScene scene;
+    try {
+        scene = extractScene(root.get(), a.positional[0], extractOptionsFor(s), warnings);
+    } catch (const Error&) {
+        // A scene refused (by the memory budget, say) still says how much of it is shared.
+        if (!a.has("--json")) {
+            try {
+                std::cout << sharingText(countGraph(root.get()));
+            } catch (const Error&) {  // the first error is the one to report
+            }
+        }
+        throw;
+    }
     for (const auto& w : warnings) std::cerr << "warning: " << w << "\n";
+    // On the graph as extraction posed and walked it (core/scene/graph_counts.h).
+    const GraphCounts sharing = countGraph(root.get());
     if (a.has("--json")) {
-        std::cout << sceneInfoJson(scene, report).dump(2) << "\n";
+        nlohmann::json j = sceneInfoJson(scene, report);
+        addSharingJson(j, sharing);
+        std::cout << j.dump(2) << "\n";
     } else {
-        std::cout << sceneInfoText(scene) << referencesText(report);
+        std::cout << sceneInfoText(scene) << sharingText(sharing) << referencesText(report);
     }
     return 0;
 }

@@ -3,6 +3,7 @@
 #include <embree3/rtcore.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <utility>
@@ -85,12 +86,20 @@ void squarePointFilter(const RTCFilterFunctionNArguments* args) {
     }
 }
 
+/// Embree's memory monitor: `bytes` > 0 allocated, < 0 freed; never refuses.
+bool countEmbreeBytes(void* user, ssize_t bytes, bool) {
+    static_cast<std::atomic<int64_t>*>(user)->fetch_add(int64_t(bytes), std::memory_order_relaxed);
+    return true;
+}
+
 class EmbreeAccelerator final : public Accelerator {
 public:
     explicit EmbreeAccelerator(const RenderScene& scene) {
         m_device = rtcNewDevice("verbose=0");
         if (!m_device) throw Error("Embree: could not create a device");
         rtcSetDeviceErrorFunction(m_device, embreeError, nullptr);
+        // Counts what Embree allocates for this device (BVH, build buffers).
+        rtcSetDeviceMemoryMonitorFunction(m_device, countEmbreeBytes, &m_embreeBytes);
         m_scene = rtcNewScene(m_device);
         rtcSetSceneFlags(m_scene, RTC_SCENE_FLAG_ROBUST);
         rtcSetSceneBuildQuality(m_scene, RTC_BUILD_QUALITY_HIGH);
@@ -260,6 +269,18 @@ public:
         return r.tfar < 0;  // Embree sets tfar to -inf on a hit
     }
 
+    /// What Embree holds now (its count, after the build's temporary buffers
+    /// are freed) plus the vertex, index and primitive tables given to it.
+    uint64_t memoryBytes() const override {
+        const int64_t embree = m_embreeBytes.load(std::memory_order_relaxed);
+        uint64_t own = m_vertices.capacity() * sizeof(float);
+        for (int g = 0; g < kTriSlots; ++g) own += m_indices[g].capacity() * sizeof(uint32_t);
+        for (int g = 0; g < kSlots; ++g) own += m_primOf[g].capacity() * sizeof(uint32_t);
+        own += (m_curveVerts.capacity() + m_pointVerts.capacity() + m_square.centreHalf.capacity()) * sizeof(float) +
+               m_curveIndex.capacity() * sizeof(uint32_t);
+        return own + uint64_t(embree > 0 ? embree : 0);
+    }
+
 private:
     // Triangle geometries 0-3 (see the constructor); 4 lines, 5 points.
     static constexpr int kTriSlots = 4, kLineSlot = 4, kPointSlot = 5, kSlots = 6;
@@ -367,6 +388,7 @@ private:
         m_device = nullptr;
     }
 
+    std::atomic<int64_t> m_embreeBytes{0};  // Embree's allocations on m_device, net
     RTCDevice m_device = nullptr;
     RTCScene m_scene = nullptr;
     std::vector<float> m_vertices;
