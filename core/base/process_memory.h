@@ -16,6 +16,12 @@ uint64_t currentRssBytes();
 /// Physical memory of the machine (sysconf pages times page size). 0 if unknown.
 uint64_t physicalMemoryBytes();
 
+/// The bytes a vector's elements take (its size, not its capacity).
+template <class V>
+uint64_t elementBytes(const V& v) {
+    return uint64_t(v.size()) * sizeof(typename V::value_type);
+}
+
 /// "12.3 GB", "640 kB", "17 bytes": decimal units, three significant digits.
 std::string formatBytes(uint64_t bytes);
 

@@ -1,17 +1,13 @@
 #include "core/inspect/aov_memory.h"
 
+#include "core/base/process_memory.h"
+
 namespace specula {
 
-namespace {
-template <class V>
-uint64_t bytesOf(const V& v) {
-    return uint64_t(v.size()) * sizeof(typename V::value_type);
-}
-}  // namespace
-
 uint64_t aovBufferBytes(const AovBuffers& b) {
-    return bytesOf(b.depth) + bytesOf(b.normal) + bytesOf(b.albedo) + bytesOf(b.objectId) + bytesOf(b.rays) +
-           bytesOf(b.recursion) + bytesOf(b.mip) + bytesOf(b.objectColors) + bytesOf(b.timeNs);
+    return elementBytes(b.depth) + elementBytes(b.normal) + elementBytes(b.albedo) + elementBytes(b.objectId) +
+           elementBytes(b.rays) + elementBytes(b.recursion) + elementBytes(b.mip) + elementBytes(b.objectColors) +
+           elementBytes(b.timeNs);
 }
 
 }  // namespace specula

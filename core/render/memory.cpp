@@ -6,18 +6,11 @@
 
 namespace specula {
 
-namespace {
-template <class V>
-uint64_t bytesOf(const V& v) {
-    return uint64_t(v.size()) * sizeof(typename V::value_type);
-}
-}  // namespace
-
 uint64_t sceneGeometryBytes(const RenderScene& s) {
-    uint64_t b = bytesOf(s.positions) + bytesOf(s.normals) + bytesOf(s.uvs) + bytesOf(s.colors) + bytesOf(s.triangles) +
-                 bytesOf(s.triangleMaterial) + bytesOf(s.triangleSource) + bytesOf(s.flatNormals) +
-                 bytesOf(s.flatColors);
-    for (const auto& unit : s.texCoords) b += bytesOf(unit);
+    uint64_t b = elementBytes(s.positions) + elementBytes(s.normals) + elementBytes(s.uvs) + elementBytes(s.colors) +
+                 elementBytes(s.triangles) + elementBytes(s.triangleMaterial) + elementBytes(s.triangleSource) +
+                 elementBytes(s.flatNormals) + elementBytes(s.flatColors);
+    for (const auto& unit : s.texCoords) b += elementBytes(unit);
     return b;
 }
 
@@ -26,13 +19,13 @@ uint64_t sceneTextureBytes(const RenderScene& s) {
     uint64_t b = 0;
     for (const Texture& t : s.textures) {
         if (!t.pyramid || !seen.insert(t.pyramid.get()).second) continue;
-        for (const TextureLevel& level : t.pyramid->levels) b += bytesOf(level.texels);
+        for (const TextureLevel& level : t.pyramid->levels) b += elementBytes(level.texels);
     }
     return b;
 }
 
 uint64_t imageBytes(const Image& image) {
-    return bytesOf(image.pixels);
+    return elementBytes(image.pixels);
 }
 
 MemoryUsage measureMemory(const RenderScene& scene, const Accelerator& accel, uint64_t framebufferBytes) {
