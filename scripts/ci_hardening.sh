@@ -177,13 +177,24 @@ if [[ " $STEPS " == *" fuzz "* ]] && ! over_budget fuzzs; then
         artifacts=build-asan/fuzz-scene-artifacts
         rm -rf "$corpus" "$artifacts"
         mkdir -p "$corpus" "$artifacts"
-        ASAN_OPTIONS="detect_leaks=1:halt_on_error=1" UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1" \
-        LSAN_OPTIONS="suppressions=$ROOT/scripts/lsan.supp:print_suppressions=0" \
+        # Leak checks per input would run LeakSanitizer after nearly every
+        # input (OSG's caches grow, so mallocs outnumber frees) and cut the
+        # rate about thirtyfold: the fuzzing runs without them, then every
+        # input it kept is replayed once with them.
+        ASAN_OPTIONS="detect_leaks=0:halt_on_error=1" UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1" \
             build-asan/specula_fuzz_scene "$corpus" tests/fuzz/scene_findings -max_total_time="$FUZZ_SECONDS" \
-            -timeout=5 -rss_limit_mb=2048 -artifact_prefix="$artifacts/" -print_final_stats=1 \
+            -timeout=5 -rss_limit_mb=2048 -detect_leaks=0 -artifact_prefix="$artifacts/" -print_final_stats=1 \
             >build-asan/fuzz-scene.log 2>&1
         frc=$?
         execs=$(grep -oE "stat::number_of_executed_units: *[0-9]+" build-asan/fuzz-scene.log | grep -oE "[0-9]+$")
+        if [ $frc -eq 0 ]; then
+            ASAN_OPTIONS="detect_leaks=1:halt_on_error=1" UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1" \
+            LSAN_OPTIONS="suppressions=$ROOT/scripts/lsan.supp:print_suppressions=0" \
+                build-asan/specula_fuzz_scene "$corpus" -runs=0 -timeout=5 -rss_limit_mb=2048 \
+                -artifact_prefix="$artifacts/" >>build-asan/fuzz-scene.log 2>&1
+            frc=$?
+            echo "fuzz-scene: $(find "$corpus" -type f | wc -l) kept inputs replayed with leak checks (exit $frc)"
+        fi
         nfind=$(find "$artifacts" -type f | wc -l)
         grep -E "^#[0-9]+.*(DONE|pulse)|stat::" build-asan/fuzz-scene.log | tail -4
         for a in "$artifacts"/*; do

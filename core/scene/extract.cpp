@@ -1030,7 +1030,6 @@ RenderScene extractScene(osg::Node* root, const std::string& sourceFile, const E
     if (!root) throw Error(sourceFile + ": no scene graph");
     checkGraphStructure(root, sourceFile);  // OSG's traversals below recurse
     poseSceneAtTime(root, options.time);    // what the viewer's update traversal shows at that time
-    checkFlattenBudget(root, sourceFile, options.memoryBudgetBytes);  // before flattening allocates it
     RenderScene scene;
     SceneGraphBinding binding;
     binding.root = root;
@@ -1038,6 +1037,9 @@ RenderScene extractScene(osg::Node* root, const std::string& sourceFile, const E
 
     IndexCheckVisitor indexCheck(sourceFile);
     root->accept(indexCheck);
+    // Before flattening allocates it, and after the index check: counting
+    // runs OSG's triangle functors, which trust a primitive set's count.
+    checkFlattenBudget(root, sourceFile, options.memoryBudgetBytes);
     const osg::BoundingSphere& bs = root->getBound();
     if (bs.valid()) {
         // A scene far from the world origin (farther than 16 radii) gets its

@@ -5,7 +5,7 @@
 #include <osg/Camera>
 #include <osg/Geometry>
 #include <osg/NodeVisitor>
-#include <osg/TriangleIndexFunctor>
+#include <osg/PrimitiveSet>
 #include <unordered_map>
 #include <vector>
 
@@ -17,10 +17,27 @@ namespace specula {
 
 namespace {
 
-struct TriangleCounter {
-    uint64_t* n = nullptr;
-    void operator()(unsigned, unsigned, unsigned) { ++*n; }
-};
+/// Triangles osg::TriangleIndexFunctor makes of `count` indices in `mode`,
+/// by its loops' arithmetic: the indices themselves are never read, so a
+/// count no array backs (a file's, a fuzzer's) costs nothing and reads
+/// nothing. GL_TRIANGLES drops an incomplete last triangle, as GL and
+/// extraction do.
+uint64_t trianglesFor(GLenum mode, uint64_t count) {
+    switch (mode) {
+        case GL_TRIANGLES:
+            return count / 3;
+        case GL_TRIANGLE_STRIP:
+        case GL_TRIANGLE_FAN:
+        case GL_POLYGON:
+            return count > 2 ? count - 2 : 0;
+        case GL_QUADS:
+            return count / 4 * 2;
+        case GL_QUAD_STRIP:
+            return count > 3 ? (count - 2) / 2 * 2 : 0;
+        default:
+            return 0;
+    }
+}
 
 /// Triangles extraction makes of `d` (core/scene/extract.cpp, addGeometry).
 uint64_t trianglesOf(const osg::Drawable& d) {
@@ -30,9 +47,16 @@ uint64_t trianglesOf(const osg::Drawable& d) {
     if (!verts || verts->getNumElements() == 0) return 0;
     uint64_t n = 0;
     for (unsigned s = 0; s < g->getNumPrimitiveSets(); ++s) {
-        osg::TriangleIndexFunctor<TriangleCounter> f;
-        f.n = &n;
-        if (const osg::PrimitiveSet* ps = g->getPrimitiveSet(s)) ps->accept(f);
+        const osg::PrimitiveSet* ps = g->getPrimitiveSet(s);
+        if (!ps) continue;
+        const GLenum mode = ps->getMode();
+        if (auto* lengths = dynamic_cast<const osg::DrawArrayLengths*>(ps)) {
+            for (GLsizei len : *lengths) n += len > 0 ? trianglesFor(mode, uint64_t(len)) : 0;
+        } else if (auto* multi = dynamic_cast<const osg::MultiDrawArrays*>(ps)) {
+            for (GLsizei len : multi->getCounts()) n += len > 0 ? trianglesFor(mode, uint64_t(len)) : 0;
+        } else {
+            n += trianglesFor(mode, ps->getNumIndices());
+        }
     }
     return n;
 }
