@@ -208,6 +208,42 @@ TEST(Sharing, AGeodeUnderSeveralTransforms) {
     EXPECT_EQ(extract(root.get()).triangleCount(), c.trianglesDrawn);  // what is traced today
 }
 
+// Counting reads no index and trusts no count: a DrawArrays of 2^31 - 1
+// vertices over a 3-vertex array (which extraction refuses) is counted by
+// arithmetic at once, and every mode gives what OSG's triangle functor and
+// so extraction make (an incomplete last GL_TRIANGLES triangle dropped).
+TEST(Sharing, CountsFromEachSetsCountWithoutReadingIt) {
+    struct Case {
+        GLenum mode;
+        unsigned count;
+        uint64_t triangles;
+    };
+    const Case cases[] = {{GL_TRIANGLES, 7, 2},  {GL_TRIANGLE_STRIP, 7, 5}, {GL_TRIANGLE_FAN, 6, 4},
+                          {GL_POLYGON, 5, 3},    {GL_QUADS, 11, 4},         {GL_QUAD_STRIP, 8, 6},
+                          {GL_QUAD_STRIP, 7, 4}, {GL_LINES, 8, 0},          {GL_TRIANGLES, 2, 0}};
+    for (const Case& c : cases) {
+        osg::ref_ptr<osg::Geometry> g = new osg::Geometry;
+        auto* v = new osg::Vec3Array;
+        for (unsigned i = 0; i < 12; ++i) v->push_back({float(i % 4), float(i / 4), float((i * 7) % 3)});
+        g->setVertexArray(v);
+        auto* e = new osg::DrawElementsUShort(c.mode);
+        for (unsigned i = 0; i < c.count; ++i) e->push_back(GLushort(i));
+        g->addPrimitiveSet(e);
+        osg::ref_ptr<osg::Geode> geode = test::geodeOf(g.get());
+        EXPECT_EQ(countGraph(geode.get()).trianglesDrawn, c.triangles) << "mode " << c.mode << ", " << c.count;
+        if (c.triangles > 0)
+            EXPECT_EQ(extract(geode.get()).triangleCount(), c.triangles) << "mode " << c.mode << ", " << c.count;
+    }
+    osg::ref_ptr<osg::Geometry> g = new osg::Geometry;
+    auto* v = new osg::Vec3Array;
+    v->push_back({0, 0, 0});
+    v->push_back({1, 0, 0});
+    v->push_back({0, 1, 0});
+    g->setVertexArray(v);
+    g->addPrimitiveSet(new osg::DrawArrays(GL_TRIANGLES, 0, 2147483647));
+    EXPECT_EQ(countGraph(test::geodeOf(g.get()).get()).trianglesDrawn, 2147483647u / 3);
+}
+
 TEST(Sharing, NestedSharingAndASharedGeometry) {
     // A block of 4 copies of a tree, the block itself copied 3 times; beside
     // it one unshared ground, and one geometry shared by two Geodes.
