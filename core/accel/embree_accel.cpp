@@ -92,6 +92,17 @@ bool countEmbreeBytes(void* user, ssize_t bytes, bool) {
     return true;
 }
 
+/// Embree's own test of a ray it can traverse (RayK::valid, asserted in
+/// Debian's build): origin and direction within 1.844e18 (FLT_LARGE), a
+/// segment that is not NaN. Other rays (a scene of 1e30 coordinates, a NaN
+/// from degenerate input) are answered as misses instead of reaching it.
+bool embreeCanTrace(const Ray& r) {
+    constexpr float kLarge = 1.844e18f;
+    return std::fabs(r.origin.x) <= kLarge && std::fabs(r.origin.y) <= kLarge && std::fabs(r.origin.z) <= kLarge &&
+           std::fabs(r.dir.x) <= kLarge && std::fabs(r.dir.y) <= kLarge && std::fabs(r.dir.z) <= kLarge &&
+           !std::isnan(r.tnear) && !std::isnan(r.tfar);
+}
+
 class EmbreeAccelerator final : public Accelerator {
 public:
     explicit EmbreeAccelerator(const RenderScene& scene) {
@@ -162,6 +173,10 @@ public:
     }
 
     bool intersectFiltered(const Ray& ray, Hit& hit, const HitQuery& query) const override {
+        if (!embreeCanTrace(ray)) {
+            hit.prim = Hit::kNone;
+            return false;
+        }
         FilterContext fc;
         rtcInitIntersectContext(&fc.ctx);
         fc.query = &query;
@@ -223,7 +238,7 @@ public:
         alignas(32) RTCRayHit8 rh;
         for (int i = 0; i < 8; ++i) {
             const Ray& r = rays[i < n ? i : 0];
-            valid[i] = i < n ? -1 : 0;
+            valid[i] = i < n && embreeCanTrace(r) ? -1 : 0;
             rh.ray.org_x[i] = r.origin.x;
             rh.ray.org_y[i] = r.origin.y;
             rh.ray.org_z[i] = r.origin.z;
@@ -249,6 +264,7 @@ public:
     }
 
     bool occludedFiltered(const Ray& ray, const HitQuery& query) const override {
+        if (!embreeCanTrace(ray)) return false;
         FilterContext fc;
         rtcInitIntersectContext(&fc.ctx);
         fc.query = &query;
