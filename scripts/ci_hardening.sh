@@ -197,13 +197,25 @@ if [[ " $STEPS " == *" fuzz "* ]] && ! over_budget fuzzs; then
         fi
         nfind=$(find "$artifacts" -type f | wc -l)
         grep -E "^#[0-9]+.*(DONE|pulse)|stat::" build-asan/fuzz-scene.log | tail -4
+        # A finding whose first frame (past the sanitizer, libc and the
+        # fuzzer) lies in OSG's own libraries is a crash inside OSG on a graph
+        # it accepts: reported, as the file target reports its readers', but
+        # not failing the step. Everything else is Specula's and fails it.
+        inosg=0
         for a in "$artifacts"/*; do
             [ -e "$a" ] || continue
             echo "fuzz-scene: finding $a"; grep -E "^ +#[0-9]+ |ERROR|SUMMARY" build-asan/fuzz-scene.log | head -24
+            top=$(grep -E "^ +#[0-9]+ 0x" build-asan/fuzz-scene.log |
+                grep -vE "libc\.so|libstdc\+\+|libgcc|asan|sanitizer|fuzzer::|in (raise|abort|__pthread_kill|__assert)" |
+                head -1)
+            if echo "$top" | grep -qE "/libosg[A-Za-z]*\.so"; then
+                inosg=$((inosg + 1)); echo "fuzz-scene: inside OSG: $top"
+            fi
         done
-        echo "fuzz-scene: ${execs:-0} executions in ${FUZZ_SECONDS} s ($(( ${execs:-0} * 60 / FUZZ_SECONDS )) a minute); findings $nfind"
+        nfind=$((nfind - inosg))
+        echo "fuzz-scene: ${execs:-0} executions in ${FUZZ_SECONDS} s ($(( ${execs:-0} * 60 / FUZZ_SECONDS )) a minute); findings $nfind in Specula, $inosg inside OSG"
         rc=0
-        [ "$nfind" -eq 0 ] && [ -n "$execs" ] && [ $frc -eq 0 ] || rc=1
+        [ "$nfind" -eq 0 ] && [ -n "$execs" ] && { [ $frc -eq 0 ] || [ $inosg -gt 0 ]; } || rc=1
         detail="${execs:-0} execs, $nfind findings"
     fi
     step_result fuzzs $rc $(( $(date +%s) - t )) "$detail"

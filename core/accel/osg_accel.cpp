@@ -149,6 +149,20 @@ TriKey sortedKey(uint32_t a, uint32_t b, uint32_t c) {
 
 enum class Cast { All, None, Mixed };
 
+}  // namespace
+
+/// Whether OSG's intersectors and kd-tree can read the geometry's vertices:
+/// a non-empty Vec3Array (osg::KdTree builds on nothing else, and the line
+/// segment intersector was seen to dereference null on the other types).
+bool osgTraversalReads(const osg::Drawable* d) {
+    const osg::Geometry* g = d ? d->asGeometry() : nullptr;
+    const osg::Array* v = g ? g->getVertexArray() : nullptr;
+    if (!v || v->getNumElements() == 0 || !v->getDataPointer()) return false;
+    return v->getType() == osg::Array::Vec3ArrayType;
+}
+
+namespace {
+
 /// One osg::Drawable of the graph that extraction kept, with every
 /// DrawableRecord that instances it and its primitive -> triangle table.
 struct GeometryInfo {
@@ -199,6 +213,9 @@ public:
         }
         for (uint32_t r = 0; r < scene.drawables.size(); ++r) {
             const osg::Drawable* d = graph.drawables[r].drawable.get();
+            // A geometry OSG's own traversal cannot read is left out of it
+            // (found by fuzzing: a null dereference inside OSG's intersector).
+            if (!osgTraversalReads(d)) continue;
             auto [it, added] = m_byDrawable.emplace(d, uint32_t(m_geometries.size()));
             if (added) {
                 m_geometries.emplace_back();

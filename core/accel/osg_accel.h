@@ -31,6 +31,11 @@
 
 namespace specula {
 
+/// Whether OSG's intersectors and kd-tree can read the geometry's vertices:
+/// a non-empty Vec3Array. The OSG accelerators leave other geometries out
+/// (OSG 3.6.5's line segment intersector dereferences null on a Vec3dArray).
+bool osgTraversalReads(const osg::Drawable* d);
+
 class OsgAccelerator final : public Accelerator {
 public:
     enum class Mode { Plain, KdTree };

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "core/accel/osg_accel.h"
 #include "core/base/error.h"
 #include "core/render/adaptive_aa.h"
 #include "core/scene/extract.h"
@@ -91,6 +92,14 @@ PreparedScene prepareSceneGraph(osg::Node* root, const std::string& name, const 
         size_t labels = 0;
         for (const DrawableLink& d : ps.graph->drawables)
             labels += !d.nodePath.empty() && d.nodePath.back() != d.drawable.get();
+        size_t unreadable = 0;
+        for (const DrawableLink& d : ps.graph->drawables)
+            unreadable += d.drawable && d.drawable->asGeometry() && !osgTraversalReads(d.drawable.get());
+        if (unreadable)
+            ps.warnings.push_back("not traced (vertex-arrays): " + std::to_string(unreadable) +
+                                  " geometries with vertex arrays other than float Vec3Array are drawn by the embree "
+                                  "accelerator only; OSG's intersector and kd-tree, used by " +
+                                  toString(settings.accel) + ", cannot read them");
         if (labels)
             ps.warnings.push_back("not traced (text-labels): " + std::to_string(labels) +
                                   " osgText label parts are drawn by the embree accelerator only; " +
