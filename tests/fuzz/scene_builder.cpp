@@ -39,6 +39,26 @@ namespace specula::fuzz {
 
 namespace {
 
+// OSG's setters take a raw pointer and, for a value with INHERIT, drop the
+// attribute without ever holding a reference to it: each call holds one
+// here, so an attribute nothing keeps is freed, not leaked.
+void setAttrModes(osg::StateSet& ss, osg::StateAttribute* a, unsigned v) {
+    osg::ref_ptr<osg::StateAttribute> keep = a;
+    ss.setAttributeAndModes(a, v);
+}
+void setAttr(osg::StateSet& ss, osg::StateAttribute* a, unsigned v) {
+    osg::ref_ptr<osg::StateAttribute> keep = a;
+    ss.setAttribute(a, v);
+}
+void setTexAttrModes(osg::StateSet& ss, unsigned unit, osg::StateAttribute* a, unsigned v) {
+    osg::ref_ptr<osg::StateAttribute> keep = a;
+    ss.setTextureAttributeAndModes(unit, a, v);
+}
+void setTexAttr(osg::StateSet& ss, unsigned unit, osg::StateAttribute* a, unsigned v) {
+    osg::ref_ptr<osg::StateAttribute> keep = a;
+    ss.setTextureAttribute(unit, a, v);
+}
+
 /// Reads the fuzz bytes; past the end every read is 0, so any input builds a graph.
 class Bytes {
 public:
@@ -145,7 +165,7 @@ void texture2D(Bytes& b, osg::StateSet& ss) {
     t->setMinLOD(b.f());
     t->setMaxLOD(b.f());
     t->setResizeNonPowerOfTwoHint(b.flag());
-    ss.setTextureAttributeAndModes(unit(b), t.get(), stateValue(b));
+    setTexAttrModes(ss, unit(b), t.get(), stateValue(b));
 }
 
 // The state attribute table: one line (a function) per attribute or mode.
@@ -164,7 +184,7 @@ const Maker kAttributes[] = {
             m->setEmission(face, b.v4());
             m->setShininess(face, b.f());
         }
-        ss.setAttribute(m.get(), stateValue(b));
+        setAttr(ss, m.get(), stateValue(b));
     },
     [](Bytes& b, osg::StateSet& ss) {
         osg::ref_ptr<osg::LightModel> lm = new osg::LightModel;
@@ -172,7 +192,7 @@ const Maker kAttributes[] = {
         lm->setTwoSided(b.flag());
         lm->setLocalViewer(b.flag());
         lm->setColorControl(b.flag() ? osg::LightModel::SEPARATE_SPECULAR_COLOR : osg::LightModel::SINGLE_COLOR);
-        ss.setAttribute(lm.get(), stateValue(b));
+        setAttr(ss, lm.get(), stateValue(b));
     },
     [](Bytes& b, osg::StateSet& ss) { ss.setMode(GL_LIGHTING, stateValue(b)); },
     [](Bytes& b, osg::StateSet& ss) { ss.setMode(GL_LIGHT0 + b.u8() % 9, stateValue(b)); },
@@ -183,35 +203,35 @@ const Maker kAttributes[] = {
                                                    osg::TexEnv::REPLACE, osg::TexEnv::ADD};
         osg::ref_ptr<osg::TexEnv> te = new osg::TexEnv(kModes[b.u8() % 5]);
         te->setColor(b.v4());
-        ss.setTextureAttribute(unit(b), te.get(), stateValue(b));
+        setTexAttr(ss, unit(b), te.get(), stateValue(b));
     },
     [](Bytes& b, osg::StateSet& ss) {
         static const osg::CullFace::Mode kModes[] = {osg::CullFace::FRONT, osg::CullFace::BACK,
                                                      osg::CullFace::FRONT_AND_BACK};
-        ss.setAttributeAndModes(new osg::CullFace(kModes[b.u8() % 3]), stateValue(b));
+        setAttrModes(ss, new osg::CullFace(kModes[b.u8() % 3]), stateValue(b));
     },
     [](Bytes& b, osg::StateSet& ss) {
-        ss.setAttribute(new osg::FrontFace(b.flag() ? osg::FrontFace::CLOCKWISE : osg::FrontFace::COUNTER_CLOCKWISE),
-                        stateValue(b));
+        setAttr(ss, new osg::FrontFace(b.flag() ? osg::FrontFace::CLOCKWISE : osg::FrontFace::COUNTER_CLOCKWISE),
+                stateValue(b));
     },
-    [](Bytes& b, osg::StateSet& ss) { ss.setAttributeAndModes(new osg::Point(b.f()), stateValue(b)); },
-    [](Bytes& b, osg::StateSet& ss) { ss.setAttributeAndModes(new osg::LineWidth(b.f()), stateValue(b)); },
+    [](Bytes& b, osg::StateSet& ss) { setAttrModes(ss, new osg::Point(b.f()), stateValue(b)); },
+    [](Bytes& b, osg::StateSet& ss) { setAttrModes(ss, new osg::LineWidth(b.f()), stateValue(b)); },
     [](Bytes& b, osg::StateSet& ss) { ss.setMode(GL_POINT_SMOOTH, stateValue(b)); },
     [](Bytes& b, osg::StateSet& ss) { ss.setMode(GL_LINE_SMOOTH, stateValue(b)); },
-    [](Bytes& b, osg::StateSet& ss) { ss.setAttribute(new osg::Program, stateValue(b)); },
+    [](Bytes& b, osg::StateSet& ss) { setAttr(ss, new osg::Program, stateValue(b)); },
     [](Bytes& b, osg::StateSet& ss) {
-        ss.setAttributeAndModes(new osg::BlendFunc(GL_ZERO + b.u8() % 2, GL_SRC_COLOR + b.u8() % 9), stateValue(b));
+        setAttrModes(ss, new osg::BlendFunc(GL_ZERO + b.u8() % 2, GL_SRC_COLOR + b.u8() % 9), stateValue(b));
     },
-    [](Bytes& b, osg::StateSet& ss) { ss.setAttribute(new osg::BlendColor(b.v4()), stateValue(b)); },
+    [](Bytes& b, osg::StateSet& ss) { setAttr(ss, new osg::BlendColor(b.v4()), stateValue(b)); },
     [](Bytes& b, osg::StateSet& ss) {
         static const osg::BlendEquation::Equation kEq[] = {
             osg::BlendEquation::FUNC_ADD, osg::BlendEquation::FUNC_SUBTRACT, osg::BlendEquation::FUNC_REVERSE_SUBTRACT,
             osg::BlendEquation::RGBA_MIN, osg::BlendEquation::RGBA_MAX};
-        ss.setAttribute(new osg::BlendEquation(kEq[b.u8() % 5]), stateValue(b));
+        setAttr(ss, new osg::BlendEquation(kEq[b.u8() % 5]), stateValue(b));
     },
     [](Bytes& b, osg::StateSet& ss) {
-        ss.setAttributeAndModes(new osg::AlphaFunc(osg::AlphaFunc::ComparisonFunction(GL_NEVER + b.u8() % 8), b.f()),
-                                stateValue(b));
+        setAttrModes(ss, new osg::AlphaFunc(osg::AlphaFunc::ComparisonFunction(GL_NEVER + b.u8() % 8), b.f()),
+                     stateValue(b));
     },
     [](Bytes& b, osg::StateSet& ss) {
         osg::ref_ptr<osg::Fog> fog = new osg::Fog;
@@ -221,10 +241,10 @@ const Maker kAttributes[] = {
         fog->setStart(b.f());
         fog->setEnd(b.f());
         fog->setColor(b.v4());
-        ss.setAttributeAndModes(fog.get(), stateValue(b));
+        setAttrModes(ss, fog.get(), stateValue(b));
     },
     [](Bytes& b, osg::StateSet& ss) {
-        ss.setAttribute(new osg::ShadeModel(b.flag() ? osg::ShadeModel::FLAT : osg::ShadeModel::SMOOTH), stateValue(b));
+        setAttr(ss, new osg::ShadeModel(b.flag() ? osg::ShadeModel::FLAT : osg::ShadeModel::SMOOTH), stateValue(b));
     },
     [](Bytes& b, osg::StateSet& ss) {
         osg::ref_ptr<osg::TexGen> tg = new osg::TexGen;
@@ -235,14 +255,14 @@ const Maker kAttributes[] = {
         tg->setPlane(osg::TexGen::S, osg::Plane(b.f(), b.f(), b.f(), b.f()));
         tg->setPlane(osg::TexGen::T, osg::Plane(b.f(), b.f(), b.f(), b.f()));
         const unsigned u = unit(b);
-        ss.setTextureAttribute(u, tg.get(), stateValue(b));
+        setTexAttr(ss, u, tg.get(), stateValue(b));
         ss.setTextureMode(u, GL_TEXTURE_GEN_S, stateValue(b));
         ss.setTextureMode(u, GL_TEXTURE_GEN_T, stateValue(b));
     },
     [](Bytes& b, osg::StateSet& ss) {
         osg::Matrixd m;
         for (int i = 0; i < 16; ++i) m.ptr()[i] = b.f();
-        ss.setTextureAttribute(unit(b), new osg::TexMat(m), stateValue(b));
+        setTexAttr(ss, unit(b), new osg::TexMat(m), stateValue(b));
     },
     [](Bytes& b, osg::StateSet& ss) {
         osg::ref_ptr<osg::TexEnvCombine> c = new osg::TexEnvCombine;
@@ -260,13 +280,13 @@ const Maker kAttributes[] = {
         c->setScale_RGB(b.f());
         c->setScale_Alpha(b.f());
         c->setConstantColor(b.v4());
-        ss.setTextureAttribute(unit(b), c.get(), stateValue(b));
+        setTexAttr(ss, unit(b), c.get(), stateValue(b));
     },
     [](Bytes& b, osg::StateSet& ss) {
         osg::ref_ptr<osg::TextureCubeMap> cm = new osg::TextureCubeMap;
         for (unsigned face = 0; face < 6; ++face)
             if (b.u8() < 230) cm->setImage(face, tinyImage(b).get());
-        ss.setTextureAttributeAndModes(unit(b), cm.get(), stateValue(b));
+        setTexAttrModes(ss, unit(b), cm.get(), stateValue(b));
     },
     [](Bytes& b, osg::StateSet& ss) { ss.setMode(GL_BLEND, stateValue(b)); },
     [](Bytes& b, osg::StateSet& ss) {
