@@ -123,8 +123,21 @@ void GlSceneView::setHeadlight(bool on) {
 void GlSceneView::drawFrame(double simulationTime) {
     if (m_scene) poseSceneAtTime(m_scene.get(), simulationTime);
     m_viewer->frame(simulationTime);
-    osg::GLExtensions* ext = m_window->getState()->get<osg::GLExtensions>();
+    osg::State* state = m_window->getState();
+    osg::GLExtensions* ext = state->get<osg::GLExtensions>();
     if (ext && ext->glBindFramebuffer) ext->glBindFramebuffer(GL_FRAMEBUFFER_EXT, 0);
+    // Hand the context back with GL's default client-array state. OSG leaves
+    // the last geometry's arrays enabled and its client texture unit active;
+    // the next osg::State on this context (another view, a compare-gl pass)
+    // assumes the defaults, never disables them, and Mesa then reads a stale
+    // texture-coordinate array with another geometry's indices, past its end.
+    if (state->getCurrentVertexArrayState()) {
+        state->disableAllVertexArrays();
+        state->unbindVertexBufferObject();
+        state->unbindElementBufferObject();
+    }
+    state->setClientActiveTextureUnit(0);
+    state->setActiveTextureUnit(0);
 }
 
 CameraDef GlSceneView::camera(Vec3d origin) const {
