@@ -30,7 +30,8 @@ BudgetSpace budgetSpaceFor(const RenderScene& scene, const RenderSettings& base)
     sp.depths = bounces ? std::vector<int>{0, 1, 2, 4, 8} : std::vector<int>{base.depth};
     sp.minWeights = bounces ? std::vector<float>{0.f, 0.02f} : std::vector<float>{base.minWeight};
     // Fixed patterns at most 2x apart in cost (1.5x above 2 spp), so some candidate comes close to any budget.
-    for (int n : {1, 2, 3, 4, 6, 8, 11, 16}) sp.samplings.push_back({AaMode::Fixed, n, 0.1f, 2});
+    // Up to 32 spp (half the reference's 64), so a large budget on a cheap scene still buys a better image.
+    for (int n : {1, 2, 3, 4, 6, 8, 11, 16, 23, 32}) sp.samplings.push_back({AaMode::Fixed, n, 0.1f, 2});
     sp.samplings.push_back({AaMode::Adaptive, 1, 0.1f, 1});
     sp.samplings.push_back({AaMode::Adaptive, 1, 0.03f, 2});
     sp.mips = scene.features.textures ? std::vector<MipMode>{MipMode::Off, MipMode::Trilinear, MipMode::Aniso}
@@ -402,7 +403,10 @@ double BudgetProbe::wallPerCpu() const {
     // The frame with every tile twice costs one more probe's CPU: the difference is the wall per CPU
     // ms, free of what a frame costs whatever its work (waking the workers, waiting for the last tile).
     const double k = doubleWallMs > 0 ? (doubleWallMs - wallMs) / modelCpuMs : (wallMs - dispatchMs) / modelCpuMs;
-    return std::max(0.75 / std::max(1, threads), k);
+    // Wall time cannot fall below the CPU time spread over every thread. A probe that seems faster
+    // (its second pass finds the tiles in cache; the model overpredicts the CPU by up to a quarter)
+    // is held there, which errs towards finishing under the budget.
+    return std::max(1.0 / std::max(1, threads), k);
 }
 
 double BudgetProbe::fixedWallMs() const {

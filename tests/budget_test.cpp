@@ -139,14 +139,14 @@ TEST(BudgetSpace, VariesOnlyWhatTheSceneUses) {
     bool adaptive = false;
     for (const BudgetCandidate& c : budgetCandidates(sp)) adaptive |= c.aa == AaMode::Adaptive;
     EXPECT_TRUE(adaptive);
-    // Fixed patterns from 1 to 16 spp, each at most twice the one before: a budget between two
-    // of them is not left half spent for want of a candidate.
+    // Fixed patterns from 1 to 32 spp (below the reference's 64), each at most twice the one before: a budget between
+    // two of them is not left half spent for want of a candidate.
     std::vector<int> fixedSpp;
     for (const BudgetSampling& a : sp.samplings)
         if (a.aa == AaMode::Fixed) fixedSpp.push_back(a.spp);
     ASSERT_GE(fixedSpp.size(), 5u);
     EXPECT_EQ(fixedSpp.front(), 1);
-    EXPECT_EQ(fixedSpp.back(), 16);
+    EXPECT_EQ(fixedSpp.back(), 32);
     for (size_t i = 1; i < fixedSpp.size(); ++i) {
         EXPECT_GT(fixedSpp[i], fixedSpp[i - 1]);
         EXPECT_LE(fixedSpp[i], 2 * fixedSpp[i - 1]);
@@ -418,10 +418,10 @@ TEST(BudgetProbe, TheLoadNowScalesThePredictionsAndTheChoice) {
         EXPECT_NEAR(wIdle[i], 0.02 + 0.5 * cpu[i], 1e-9);
         EXPECT_NEAR(wBusy[i], 0.5 + 2.0 * cpu[i], 1e-9);
     }
-    // A probe that went faster than two threads can (the model overpredicts by up to a quarter) is held at 3/4 of that.
+    // A probe that went faster than two threads can is held at what two threads can.
     BudgetProbe odd = idle;
     odd.doubleWallMs = odd.wallMs + 0.05 * cpu[0];
-    EXPECT_DOUBLE_EQ(odd.wallPerCpu(), 0.375);
+    EXPECT_DOUBLE_EQ(odd.wallPerCpu(), 0.5);
     // The same budget buys less on the busy machine: a cheaper, worse choice, still within it.
     const double budget = 30;
     const BudgetChoice ci = chooseWithinBudget(wIdle, err, budget), cb = chooseWithinBudget(wBusy, err, budget);
