@@ -10,8 +10,12 @@
 #include <cstdlib>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <osg/CullFace>
 #include <osg/Geode>
+#include <osg/LightModel>
 #include <osg/LineWidth>
+#include <osg/Material>
+#include <osg/MatrixTransform>
 #include <osg/Point>
 #include <osgDB/WriteFile>
 #include <set>
@@ -339,5 +343,94 @@ TEST(GlComparePrimitives, PointsAndLinesAgainstGl) {
         EXPECT_GT(ng, 8) << "GL pixels of colour " << c[0] << "," << c[1] << "," << c[2];
         EXPECT_NEAR(nt, ng, 0.25 * ng + 4)
             << "traced against GL pixels of colour " << c[0] << "," << c[1] << "," << c[2];
+    }
+}
+
+namespace {
+
+osg::ref_ptr<osg::MatrixTransform> placed(osg::Node* child, const osg::Matrix& m, const std::string& name) {
+    osg::ref_ptr<osg::MatrixTransform> t = new osg::MatrixTransform(m);
+    t->setName(name);
+    t->addChild(child);
+    return t;
+}
+
+osg::ref_ptr<osg::Material> material(osg::Vec4 frontDiffuse, osg::Vec4 backEmission) {
+    osg::ref_ptr<osg::Material> m = new osg::Material;
+    m->setColorMode(osg::Material::OFF);
+    m->setDiffuse(osg::Material::FRONT, frontDiffuse);
+    m->setAmbient(osg::Material::FRONT_AND_BACK, {0.1f, 0.1f, 0.1f, 1});
+    m->setDiffuse(osg::Material::BACK, {0.1f, 0.1f, 0.1f, 1});
+    m->setEmission(osg::Material::BACK, backEmission);
+    return m;
+}
+
+}  // namespace
+
+// Transforms that mirror (negative determinant) or stretch (non-uniform
+// scale) the geometry under them, against GL. A mirror turns a quad that
+// winds counter-clockwise towards the camera clockwise on the screen, so GL
+// takes it as a back face: two-sided lighting gives it the back material
+// (green emission here, not the front's red) and CullFace BACK removes it.
+// Normals go through the inverse transpose: the mirrored and the stretched
+// spheres are lit as GL lights them. Each colour's pixels are counted in
+// both images, so a wrong winding (a red mirrored quad, a drawn culled one)
+// fails even where the image-wide figures would pass.
+TEST(GlCompareTransforms, MirroredAndStretchedAgainstGl) {
+    SPECULA_SKIP_UNDER_NO_GL();
+    SPECULA_REQUIRE_OR_SKIP(SPECULA_TEST_HAVE_GUI, "this build has no GL renderer (SPECULA_BUILD_GUI=OFF)");
+    test::TempDir dir;
+    const std::string scene = dir.file("transforms.osgt");
+    osg::ref_ptr<osg::Group> root = new osg::Group;
+    osg::ref_ptr<osg::Geode> backdrop = test::geodeOf(
+        test::makeQuad4({-3.5f, 1, -2.5f}, {3.5f, 1, -2.5f}, {3.5f, 1, 2.5f}, {-3.5f, 1, 2.5f}, {0, -1, 0}).get(),
+        "backdrop");
+    backdrop->getOrCreateStateSet()->setAttribute(material({0.45f, 0.45f, 0.5f, 1}, {0, 0, 0, 1}));
+    root->addChild(backdrop);
+    // A quad centred on the origin, facing -y (the camera), counter-clockwise seen from there.
+    osg::ref_ptr<osg::Geode> quad = test::geodeOf(
+        test::makeQuad4({-0.6f, 0, -0.6f}, {0.6f, 0, -0.6f}, {0.6f, 0, 0.6f}, {-0.6f, 0, 0.6f}, {0, -1, 0}).get(),
+        "quad");
+    osg::StateSet* qs = quad->getOrCreateStateSet();
+    qs->setAttribute(material({0.9f, 0.1f, 0.1f, 1}, {0, 0.75f, 0, 1}));
+    osg::ref_ptr<osg::LightModel> twoSided = new osg::LightModel;
+    twoSided->setTwoSided(true);
+    qs->setAttribute(twoSided.get());
+    const osg::Matrix mirror = osg::Matrix::scale(-1, 1, 1);
+    root->addChild(placed(quad.get(), osg::Matrix::translate(-1.9f, 0, 0.8f), "front"));
+    root->addChild(placed(quad.get(), mirror * osg::Matrix::translate(0, 0, 0.8f), "mirrored"));
+    osg::ref_ptr<osg::MatrixTransform> culled =
+        placed(quad.get(), mirror * osg::Matrix::translate(1.9f, 0, 0.8f), "culled");
+    culled->getOrCreateStateSet()->setAttributeAndModes(new osg::CullFace(osg::CullFace::BACK));
+    root->addChild(culled);
+    osg::ref_ptr<osg::Geode> ball = test::geodeOf(test::makeSphere({0, 0, 0}, 0.55f, 48, 24).get(), "ball");
+    ball->getOrCreateStateSet()->setAttribute(material({0.85f, 0.8f, 0.1f, 1}, {0, 0, 0, 1}));
+    root->addChild(placed(ball.get(), mirror * osg::Matrix::translate(-1.4f, 0, -0.9f), "mirrored-ball"));
+    root->addChild(placed(ball.get(), osg::Matrix::scale(1.7f, 1.0f, 0.6f) * osg::Matrix::translate(1.3f, 0, -0.9f),
+                          "stretched-ball"));
+    ASSERT_TRUE(osgDB::writeNodeFile(*root, scene));
+    const std::string prefix = dir.file("tf");
+    Figures f = compareGl(scene, " --eye 0,-8,0 --center 0,0,0 --up 0,0,1 --out " + test::shellQuote(prefix));
+    expectWithinTolerance("mirrored and stretched transforms", f.j);
+    const std::vector<uint8_t> tr = bytesOf(prefix + "-traced.png"), gl = bytesOf(prefix + "-gl.png");
+    ASSERT_EQ(tr.size(), gl.size());
+    auto count = [](const std::vector<uint8_t>& b, auto is) {
+        int n = 0;
+        for (size_t i = 0; i + 2 < b.size(); i += 3) n += is(b[i], b[i + 1], b[i + 2]) ? 1 : 0;
+        return n;
+    };
+    auto red = [](int r, int g, int b) { return r > 110 && g < 60 && b < 60; };
+    auto green = [](int r, int g, int b) { return g > 120 && r < 80 && b < 80; };
+    auto yellow = [](int r, int g, int b) { return r > 90 && g > 80 && b < 50; };
+    const struct {
+        const char* what;
+        int traced, gl;
+    } counts[] = {{"red (the front quad only: the culled one is gone)", count(tr, red), count(gl, red)},
+                  {"green (the mirrored quad's back material)", count(tr, green), count(gl, green)},
+                  {"yellow (the mirrored and stretched balls)", count(tr, yellow), count(gl, yellow)}};
+    for (const auto& c : counts) {
+        std::printf("[   info   ] %s: traced %d, GL %d pixels\n", c.what, c.traced, c.gl);
+        EXPECT_GT(c.gl, 800) << c.what;
+        EXPECT_NEAR(c.traced, c.gl, 0.08 * c.gl + 10) << c.what;
     }
 }
