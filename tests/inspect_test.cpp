@@ -388,6 +388,40 @@ TEST(Inspect, ShadowNamesBlockerAndCastShadowZeroPassesThrough) {
 
 // With supersampling the tree holds one primary ray per sample, weighted
 // 1/spp, and the pixel is still the render's.
+// The diagnostic walk decides as the tracer's shadow query does on a scene with
+// an alpha-tested cut-out and blended stacks: through the alpha test's filter,
+// and under --shadow-through-alpha transmit through the blended surfaces, each
+// listed with its alpha. It agrees with the tracer's verdict on every pixel.
+TEST(Inspect, ShadowDiagnosisFollowsTheAlphaTestAndBlending) {
+    for (AlphaShadows mode : {AlphaShadows::Opaque, AlphaShadows::Transmit}) {
+        RenderSettings s = smallSettings(64, 40);
+        s.alphaShadows = mode;
+        PreparedScene ps = prepareSceneFile(test::sourcePath("scenes/fragment-state.osgt"), s);
+        int traced = 0, blendedCrossings = 0;
+        for (int y = 0; y < s.height; ++y)
+            for (int x = 0; x < s.width; ++x) {
+                RayTree tree = inspectPixel(ps.scene, *ps.accel, s, x, y);
+                for (const RayNode& n : tree.nodes)
+                    for (const LightRecord& l : n.lights) {
+                        if (l.term.shadow == LightTerm::Shadow::NotTraced) continue;
+                        ++traced;
+                        EXPECT_TRUE(l.diagnosis.agreesWithTracer)
+                            << toString(mode) << ": pixel " << x << "," << y << " light " << l.term.light;
+                        bool blended = false;
+                        for (const auto& c : l.diagnosis.passedThrough) blended |= c.alpha >= 0.f;
+                        blendedCrossings += blended;
+                        if (mode == AlphaShadows::Opaque) EXPECT_FALSE(blended) << "pixel " << x << "," << y;
+                        // A light the tracer let through partly names what dimmed it.
+                        if (l.term.shadow == LightTerm::Shadow::Lit && maxComponent(l.term.transmission) < 1.f)
+                            EXPECT_FALSE(l.diagnosis.passedThrough.empty()) << "pixel " << x << "," << y;
+                    }
+            }
+        EXPECT_GT(traced, 1000) << toString(mode);
+        if (mode == AlphaShadows::Transmit)
+            EXPECT_GT(blendedCrossings, 0) << "no shadow ray crossed a blended surface: the test would prove nothing";
+    }
+}
+
 TEST(Inspect, SupersampledPixelHasOneTreePerSample) {
     RenderSettings s = smallSettings(24, 16);
     s.spp = 4;

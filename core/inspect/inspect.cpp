@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <iomanip>
+#include <limits>
 #include <sstream>
 
 #include "core/base/error.h"
@@ -14,6 +15,7 @@
 #include "core/base/mutant.h"
 #include "core/base/ray_offset.h"
 #include "core/base/thread_pool.h"
+#include "core/render/fragment_state.h"
 
 namespace specula {
 
@@ -108,10 +110,12 @@ void RayTreeRecorder::endRay(int rayId, Vec3 color) {
     m_tree.nodes[size_t(rayId)].color = color;
 }
 
-ShadowDiagnosis diagnoseShadowRay(const RenderScene& scene, const Accelerator& accel, const Ray& shadow,
-                                  GlassShadows glassShadows) {
+ShadowDiagnosis diagnoseShadowRay(const Tracer& tracer, const Accelerator& accel, const Ray& shadow) {
     ShadowDiagnosis d;
-    const bool tintedGlass = glassShadows == GlassShadows::Tinted && scene.features.dielectrics;
+    const RenderScene& scene = tracer.scene();
+    const bool tintedGlass = tracer.settings().glassShadows == GlassShadows::Tinted && scene.features.dielectrics;
+    // The tracer's own shadow query: no footprint, the alpha test's filter.
+    const HitQuery query{tracer.shadowFilter(), 0.f, 0.f, false};
     const Vec3 o0 = shadow.origin, d0 = shadow.dir;
     const float dd = dot(d0, d0);
     Ray r = shadow;
@@ -120,7 +124,11 @@ ShadowDiagnosis diagnoseShadowRay(const RenderScene& scene, const Accelerator& a
     // surfaces must not loop forever.
     for (int crossings = 0; crossings < 256; ++crossings) {
         Hit h;
-        if (!accel.intersect(r, h)) break;
+        if (!(query.filter ? accel.intersectFiltered(r, h, query) : accel.intersect(r, h))) break;
+        if (scene.isWide(h.prim)) {  // points and lines cast no shadows
+            r.tnear = std::nextafter(h.t, std::numeric_limits<float>::infinity());
+            continue;
+        }
         const auto& tri = scene.triangles[h.prim];
         SurfacePoint sp =
             surfacePoint(scene.positions[tri[0]], scene.positions[tri[1]], scene.positions[tri[2]], h.u, h.v);
@@ -133,6 +141,14 @@ ShadowDiagnosis diagnoseShadowRay(const RenderScene& scene, const Accelerator& a
             c.tints = true;
             // Glass of zero transmission stops the light like the tracer's walk.
             transmission = transmission * m.transmissive;
+            if (maxComponent(transmission) <= 0.f) {
+                d.blocker = std::move(c);
+                break;
+            }
+        } else if (m.blend.enabled && tracer.transmitsThroughBlend() && m.castShadow) {
+            c.alpha = fragmentAlpha(scene, tracer.surfaceHit(r, h), 0.f, normalize(r.dir), tracer.mipMode(),
+                                    &tracer.eyeFrame());
+            transmission = transmission * (1.f - c.alpha);
             if (maxComponent(transmission) <= 0.f) {
                 d.blocker = std::move(c);
                 break;
@@ -196,7 +212,7 @@ RayTree inspectPixel(const RenderScene& scene, const Accelerator& accel, const R
     for (RayNode& n : tree.nodes)
         for (LightRecord& l : n.lights) {
             if (l.term.shadow == LightTerm::Shadow::NotTraced) continue;
-            l.diagnosis = diagnoseShadowRay(scene, accel, l.term.shadowRay, settings.glassShadows);
+            l.diagnosis = diagnoseShadowRay(tracer, accel, l.term.shadowRay);
             bool blocked = l.term.shadow == LightTerm::Shadow::Blocked;
             l.diagnosis.agreesWithTracer = blocked == l.diagnosis.blocker.has_value();
         }
@@ -373,6 +389,7 @@ ojson crossingJson(const ShadowCrossing& c) {
     j["t"] = num(c.t);
     j["point"] = arr(c.point);
     j["tints"] = c.tints;
+    if (c.alpha >= 0.f) j["alpha"] = num(c.alpha);
     return j;
 }
 
@@ -564,7 +581,9 @@ void nodeText(const RayTree& tree, const RayNode& n, const std::string& pad, std
         if (d.blocker) o << " by " << d.blocker->object.path << " at t " << fmt(d.blocker->t);
         for (const auto& c : d.passedThrough)
             o << (c.tints ? "; tinted by " + c.object.path + " (glass)"
-                          : "; passed through " + c.object.path + " (castShadow 0)");
+                  : c.alpha >= 0.f
+                      ? "; through " + c.object.path + " (blended, alpha " + fmt(c.alpha) + ": passes 1 - alpha)"
+                      : "; passed through " + c.object.path + " (castShadow 0)");
         if (t.shadow != LightTerm::Shadow::NotTraced && !d.agreesWithTracer)
             o << "  [diagnostic walk disagrees with the tracer's verdict]";
         o << "\n"

@@ -61,6 +61,9 @@ struct ShadowCrossing {
     Vec3 point;
     bool tints = false;  // a dielectric crossed with --shadow-through-glass tinted (or, as a
                          // blocker, glass whose transmission brought the light to zero)
+    /// A blended surface crossed with --shadow-through-alpha transmit: its
+    /// fragment alpha (the light goes on scaled by 1 - alpha); -1 otherwise.
+    float alpha = -1;
 };
 
 /// What lies along one shadow ray. The lit/blocked verdict is the tracer's
@@ -137,10 +140,12 @@ private:
 };
 
 /// Walks `shadow` with Accelerator::intersect from its origin and names what
-/// it crosses, skipping (and listing) `castShadow 0` surfaces — and
-/// dielectrics when `glassShadows` is Tinted — up to the first caster.
-ShadowDiagnosis diagnoseShadowRay(const RenderScene& scene, const Accelerator& accel, const Ray& shadow,
-                                  GlassShadows glassShadows);
+/// it crosses, as the tracer's shadow query decides: through its alpha-test
+/// filter, past points and lines, skipping (and listing) `castShadow 0`
+/// surfaces, dielectrics under `--shadow-through-glass tinted` and blended
+/// surfaces under `--shadow-through-alpha transmit`, up to the first caster
+/// (or the crossing that brings the light to zero).
+ShadowDiagnosis diagnoseShadowRay(const Tracer& tracer, const Accelerator& accel, const Ray& shadow);
 
 /// Re-traces pixel (x, y), y = 0 the top row, exactly as a render with
 /// `settings` would (same Tracer, same FTZ/DAZ mode as the render workers).

@@ -191,6 +191,11 @@ public:
     float subtreeBound(int depthLeft) const;
     MipMode mipMode() const { return m_settings.mip; }
     const EyeFrame& eyeFrame() const { return m_eyeFrame; }
+    /// The filter shadow rays are asked through (GL's alpha test), null when
+    /// no material has one; and whether blended surfaces pass 1 - alpha of a
+    /// shadow ray (--shadow-through-alpha transmit in a scene with blending).
+    const HitFilter* shadowFilter() const { return m_filtered ? &m_filter : nullptr; }
+    bool transmitsThroughBlend() const { return m_transmitBlend; }
 
 private:
     /// The primary ray of sample k of n in pixel (x, y), written field by

@@ -5,9 +5,9 @@
 // disabled them and Mesa read a stale texture-coordinate array with another
 // geometry's indices, past its end (AddressSanitizer caught it on the second
 // view of the texture-units scene).
+#include <GL/gl.h>
 #include <gtest/gtest.h>
 
-#include <GL/gl.h>
 #include <string>
 #include <vector>
 
