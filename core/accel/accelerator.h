@@ -81,6 +81,16 @@ public:
     /// its index structure and its own copies of what it traces (the timings'
     /// `memory.bvh_bytes`; what each kind counts: docs/performance.md, "Memory").
     virtual uint64_t memoryBytes() const = 0;
+    /// occluded() of each ray i < n <= kPacket with active[i] (occludedFiltered
+    /// with `*query` when query is not null) into blocked[i]; false where
+    /// inactive. An accelerator may trace them together, answering each ray
+    /// as occluded() does. The tracer hands it a primary packet's shadow rays
+    /// to one light. Thread-safe.
+    virtual void occludedPacket(const Ray* rays, const bool* active, bool* blocked, int n,
+                                const HitQuery* query) const {
+        for (int i = 0; i < n; ++i)
+            blocked[i] = active[i] && (query ? occludedFiltered(rays[i], *query) : occluded(rays[i]));
+    }
 };
 
 /// Builds the accelerator of the given kind over `scene`. The OSG paths

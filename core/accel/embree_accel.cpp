@@ -297,6 +297,45 @@ public:
         return own + uint64_t(embree > 0 ? embree : 0);
     }
 
+    /// Embree's 8-wide occlusion kernel over the active lanes; rays it
+    /// cannot trace are unblocked, as in occludedFiltered.
+    void occludedPacket(const Ray* rays, const bool* active, bool* blocked, int n,
+                        const HitQuery* query) const override {
+        static_assert(kPacket == 8, "rtcOccluded8");
+        alignas(32) int valid[8];
+        alignas(32) RTCRay8 r;
+        int first = -1;
+        for (int i = 0; i < 8; ++i) {
+            valid[i] = i < n && active[i] && embreeCanTrace(rays[i]) ? -1 : 0;
+            if (valid[i] && first < 0) first = i;
+        }
+        if (first < 0) {
+            for (int i = 0; i < n; ++i) blocked[i] = false;
+            return;
+        }
+        for (int i = 0; i < 8; ++i) {
+            const Ray& s = rays[valid[i] ? i : first];  // inactive lanes copy an active one
+            r.org_x[i] = s.origin.x;
+            r.org_y[i] = s.origin.y;
+            r.org_z[i] = s.origin.z;
+            r.dir_x[i] = s.dir.x;
+            r.dir_y[i] = s.dir.y;
+            r.dir_z[i] = s.dir.z;
+            r.tnear[i] = s.tnear;
+            r.tfar[i] = s.tfar;
+            r.time[i] = 0;
+            r.mask[i] = ~0u;
+            r.id[i] = unsigned(i);
+            r.flags[i] = 0;
+        }
+        const HitQuery none;
+        FilterContext fc;
+        rtcInitIntersectContext(&fc.ctx);
+        fc.query = query ? query : &none;
+        rtcOccluded8(valid, m_scene, &fc.ctx, &r);
+        for (int i = 0; i < n; ++i) blocked[i] = valid[i] && r.tfar[i] < 0;
+    }
+
 private:
     // Triangle geometries 0-3 (see the constructor); 4 lines, 5 points.
     static constexpr int kTriSlots = 4, kLineSlot = 4, kPointSlot = 5, kSlots = 6;

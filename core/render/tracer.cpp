@@ -339,11 +339,41 @@ inline float specularFactor(SpecularModel model, Vec3 n, Vec3 l, Vec3 v, float n
     return glPow(dot(n, h), shininess);
 }
 
+/// Two-sided lighting lights back faces with the back material and the
+/// flipped normal; one-sided lighting uses the front material and the
+/// normal as given, exactly as GL does. FrontFace CW swaps the sides.
+inline bool litFromBack(const SurfaceHit& sh, const Material& mat) {
+    return mat.twoSided && (sh.frontFace == mat.frontFaceCW);
+}
+inline Vec3 lightingNormal(const SurfaceHit& sh, bool back) {
+    return back && !SPECULA_MUTANT("twosided-normal-unflipped") ? -sh.n : sh.n;
+}
+
+/// The approximate culling rule: a light whose unshadowed contribution would
+/// stay below the threshold is dropped, shadow ray and all.
+inline bool belowThreshold(const Light& light, const MaterialSide& side, const LightGeometry& g, float k,
+                           float threshold) {
+    Vec4 most = light.diffuse * side.diffuse + light.specular * side.specular;
+    return (SPECULA_MUTANT("cull-threshold-ignores-spot") ? g.att : k) * std::fmax(most.x, std::fmax(most.y, most.z)) <
+           threshold;
+}
+
+/// Lights whose shadow answers a packet works out ahead (GL has 8).
+constexpr size_t kPreLights = 8;
+
 }  // namespace
+
+struct Tracer::PreLit {
+    /// Per light: 0 nothing ahead; 1 the geometry g; 2 also its shadow ray
+    /// cast, unblocked; 3 cast and blocked.
+    uint8_t state[kPreLights] = {};
+    LightGeometry g[kPreLights];
+};
 
 template <bool kRecord>
 void Tracer::shadeLight(const SurfaceHit& sh, const MaterialSide& side, Vec3 n, Vec3 v, OffsetOrigins& origins,
-                        size_t li, Vec4& sum, Vec4& spec, RayCounts& counts, TraceRecorder* rec, int recId) const {
+                        size_t li, Vec4& sum, Vec4& spec, RayCounts& counts, TraceRecorder* rec, int recId,
+                        const PreLit* pre) const {
     const Material& mat = *sh.material;
     const Light& light = m_scene.lights[li];
     // Unread (and so compiled away) in the render's instantiation.
@@ -360,7 +390,8 @@ void Tracer::shadeLight(const SurfaceHit& sh, const MaterialSide& side, Vec3 n, 
     } report{rec, recId, lt};
     if (!(mat.lightMask & (1u << light.lightNum))) return;
     lt.enabled = true;
-    const LightGeometry g = lightGeometry(light, sh.point.p, n);
+    const int ahead = pre && li < kPreLights ? pre->state[li] : 0;
+    const LightGeometry g = ahead ? pre->g[li] : lightGeometry(light, sh.point.p, n);
     const Vec3 l = g.l;
     float k = g.att * g.spot;
     lt.attenuation = g.att;
@@ -390,19 +421,16 @@ void Tracer::shadeLight(const SurfaceHit& sh, const MaterialSide& side, Vec3 n, 
         castWasted(m_settings.cullBackFacing, counts.culledBackFacing);
         return;
     }
-    // Approximate rule: a light whose unshadowed contribution would
-    // stay below the threshold is dropped, shadow ray and all.
-    if (m_settings.cullThreshold > 0.f) {
-        Vec4 most = light.diffuse * side.diffuse + light.specular * side.specular;
-        if ((SPECULA_MUTANT("cull-threshold-ignores-spot") ? g.att : k) * std::fmax(most.x, std::fmax(most.y, most.z)) <
-            m_settings.cullThreshold) {
-            ++counts.culledThreshold;
-            return;
-        }
+    if (m_settings.cullThreshold > 0.f && belowThreshold(light, side, g, k, m_settings.cullThreshold)) {
+        ++counts.culledThreshold;
+        return;
     }
 
     Vec3 tr(1.f);
-    if (!sh.wide) {
+    if (!kRecord && ahead >= 2 && !sh.wide) {  // cast with its packet's (shadePrimaryPacket)
+        ++counts.shadow;
+        tr = Vec3(ahead == 3 ? 0.f : 1.f);
+    } else if (!sh.wide) {
         Ray shadow = shadowRayTo(light, origins, l);
         ++counts.shadow;
         lt.shadowRay = shadow;
@@ -428,19 +456,16 @@ void Tracer::shadeLight(const SurfaceHit& sh, const MaterialSide& side, Vec3 n, 
 
 template <bool kRecord>
 Vec3 Tracer::shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, RayCounts& counts, TraceRecorder* rec,
-                            int recId) const {
+                            int recId, const PreLit* pre) const {
     const Material& mat = *sh.material;
     Vec4 primary, secondary{0, 0, 0, 0};
     LocalTerms terms;
     if (!mat.lighting) {
         primary = sh.color;  // GL_LIGHTING off: the unlit geometry colour
     } else {
-        // Two-sided lighting lights back faces with the back material and the
-        // flipped normal; one-sided lighting uses the front material and the
-        // normal as given, exactly as GL does.
-        bool back = mat.twoSided && (sh.frontFace == mat.frontFaceCW);  // FrontFace CW swaps the sides
+        bool back = litFromBack(sh, mat);
         MaterialSide side = applyColorMode(back ? mat.back : mat.front, mat.colorMode, sh.color);
-        Vec3 n = back && !SPECULA_MUTANT("twosided-normal-unflipped") ? -sh.n : sh.n;
+        Vec3 n = lightingNormal(sh, back);
         Vec3 ng = sh.ng;
         Vec3 v = normalize(-viewDir);
         Vec4 sum = side.emission + mat.globalAmbient * side.ambient;
@@ -452,7 +477,7 @@ Vec3 Tracer::shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth,
         // The shadow-ray origins: each side made at most once, for all the lights.
         OffsetOrigins origins(sh.point, ng);
         for (size_t li = 0; li < m_scene.lights.size(); ++li)
-            shadeLight<kRecord>(sh, side, n, v, origins, li, sum, spec, counts, rec, recId);
+            shadeLight<kRecord>(sh, side, n, v, origins, li, sum, spec, counts, rec, recId, pre);
         sum.w = side.diffuse.w;
         if (mat.separateSpecular && !SPECULA_MUTANT("separate-specular-ignored")) {
             primary = sum;
@@ -548,8 +573,15 @@ Vec3 Tracer::shade(const Ray& ray, bool found, const Hit& hit, const RayCone& co
     SurfaceHit sh = surfaceHit(ray, hit);
     sh.coneSpread = cone.spread;
     if (rec) rec->hit(recId, hit, sh);
-    float coneWidth = cone.widthAt(hit.t);
-    Vec3 color = shadeLocal(sh, ray.dir, coneWidth, counts, rec, recId);
+    return shadeSurface(ray, sh, cone, depth, counts, rec, recId, media, pathWeight, pass, nullptr);
+}
+
+Vec3 Tracer::shadeSurface(const Ray& ray, const SurfaceHit& sh, const RayCone& cone, int depth, RayCounts& counts,
+                          TraceRecorder* rec, int recId, const MediumStack& media, Vec3 pathWeight, const RayPass& pass,
+                          const PreLit* pre) const {
+    float coneWidth = cone.widthAt(sh.t);
+    Vec3 color = pre ? shadeLocalImpl<false>(sh, ray.dir, coneWidth, counts, nullptr, -1, pre)
+                     : shadeLocal(sh, ray.dir, coneWidth, counts, rec, recId);
     const Material& mat = *sh.material;
     if (sh.wide) {  // points and lines: their local colour only
     } else if (depth > 0 && mat.refractiveIndex > 0.f) {
@@ -721,19 +753,17 @@ void Tracer::traceSpan(int x0, int x1, int y, Vec3* out, RayCounts& counts) cons
         primaryPacket(y, p0, rays, hits, found, count);
         const int iBegin = std::max(0, jBegin - p0), iEnd = std::min(count, jEnd - p0);
         counts.primary += uint64_t(iEnd - iBegin);
-        if (n == 1) {  // one sample a pixel: no divisions, and the sky without a call
-            for (int i = iBegin; i < iEnd; ++i)
-                out[p0 + i - x0] = found[i] ? shade(rays[i], true, hits[i], cone, m_settings.depth, counts, nullptr, -1,
-                                                    MediumStack(), Vec3(1.f), RayPass{true, 0, 0.f})
-                                            : m_scene.background;
+        Vec3 colors[P];
+        shadePrimaryPacket(rays, hits, found, iBegin, iEnd, cone, colors, counts);
+        if (n == 1) {  // one sample a pixel: no divisions
+            for (int i = iBegin; i < iEnd; ++i) out[p0 + i - x0] = colors[i];
             continue;
         }
         for (int i = iBegin; i < iEnd; ++i) {
             const int j = p0 + i;
             const int k = j % n;
             if (k == 0) sum = Vec3(0.f);
-            sum += shade(rays[i], found[i], hits[i], cone, m_settings.depth, counts, nullptr, -1, MediumStack(),
-                         Vec3(1.f), RayPass{true, 0, 0.f});
+            sum += colors[i];
             if (k == n - 1) out[j / n - x0] = sum * (1.f / float(n));  // summed in sample order
         }
     }
@@ -761,6 +791,63 @@ Vec3 Tracer::tracePixel(int x, int y, RayCounts& counts, TraceRecorder* rec) con
                      RayPass{true, 0, 0.f});
     }
     return n == 1 ? sum : sum * (1.f / float(n));
+}
+
+void Tracer::shadePrimaryPacket(const Ray* rays, const Hit* hits, const bool* found, int iBegin, int iEnd,
+                                const RayCone& cone, Vec3* colors, RayCounts& counts) const {
+    constexpr int P = Accelerator::kPacket;
+    const size_t lights = m_scene.lights.size();
+    // Shadow rays are answered ahead only where shadowTransmission is one
+    // occlusion query; each light's rays from the packet's hits go together
+    // (neighbouring pixels' rays to one light are coherent).
+    const bool ahead = lights <= kPreLights && !m_tintedGlassShadows && !m_transmitBlend;
+    SurfaceHit sh[P];
+    PreLit pre[P];
+    Ray shadow[kPreLights][P];
+    bool active[kPreLights][P] = {};
+    bool anyRay[kPreLights] = {};
+    for (int i = iBegin; i < iEnd; ++i) {
+        if (!found[i]) continue;
+        sh[i] = surfaceHit(rays[i], hits[i]);
+        sh[i].coneSpread = cone.spread;
+        const Material& mat = *sh[i].material;
+        if (!ahead || !mat.lighting || sh[i].wide) continue;
+        // What shadeLocalImpl and shadeLight compute, up to each light's shadow ray.
+        const bool back = litFromBack(sh[i], mat);
+        const Vec3 n = lightingNormal(sh[i], back);
+        MaterialSide side;
+        if (m_settings.cullThreshold > 0.f)
+            side = applyColorMode(back ? mat.back : mat.front, mat.colorMode, sh[i].color);
+        OffsetOrigins origins(sh[i].point, sh[i].ng);
+        for (size_t li = 0; li < lights; ++li) {
+            const Light& light = m_scene.lights[li];
+            if (!(mat.lightMask & (1u << light.lightNum))) continue;
+            const LightGeometry g = lightGeometry(light, sh[i].point.p, n);
+            pre[i].g[li] = g;
+            pre[i].state[li] = 1;
+            const float k = g.att * g.spot;
+            if (k == 0.f || dot(n, g.l) <= 0.f) continue;
+            if (m_settings.cullThreshold > 0.f && belowThreshold(light, side, g, k, m_settings.cullThreshold)) continue;
+            shadow[li][i] = shadowRayTo(light, origins, g.l);
+            active[li][i] = true;
+            anyRay[li] = true;
+            pre[i].state[li] = 2;
+        }
+    }
+    if (ahead) {
+        const HitQuery query{&m_filter, 0.f, 0.f, false};  // as shadowTransmission's
+        for (size_t li = 0; li < lights; ++li) {
+            if (!anyRay[li]) continue;
+            bool blocked[P] = {};
+            m_accel.occludedPacket(shadow[li], active[li], blocked, P, m_filtered ? &query : nullptr);
+            for (int i = iBegin; i < iEnd; ++i)
+                if (active[li][i] && blocked[i]) pre[i].state[li] = 3;
+        }
+    }
+    for (int i = iBegin; i < iEnd; ++i)
+        colors[i] = found[i] ? shadeSurface(rays[i], sh[i], cone, m_settings.depth, counts, nullptr, -1, MediumStack(),
+                                            Vec3(1.f), RayPass{true, 0, 0.f}, ahead ? &pre[i] : nullptr)
+                             : m_scene.background;
 }
 
 }  // namespace specula

@@ -219,15 +219,28 @@ private:
                      Vec3 pathWeight) const;
     /// One light's ambient, diffuse and specular terms at the hit, added to
     /// `sum` and `spec`, with its shadow ray and culling rules.
+    /// A hit's light geometry and shadow answers worked out ahead, for a
+    /// packet's hits together (core/render/tracer.cpp).
+    struct PreLit;
     template <bool kRecord>
     void shadeLight(const SurfaceHit& sh, const MaterialSide& side, Vec3 n, Vec3 v, OffsetOrigins& origins, size_t li,
-                    Vec4& sum, Vec4& spec, RayCounts& counts, TraceRecorder* rec, int recId) const;
+                    Vec4& sum, Vec4& spec, RayCounts& counts, TraceRecorder* rec, int recId,
+                    const PreLit* pre = nullptr) const;
     template <bool kRecord>
     Vec3 shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, RayCounts& counts, TraceRecorder* rec,
-                        int recId) const;
+                        int recId, const PreLit* pre = nullptr) const;
     Vec3 traceDielectric(const Ray& ray, const SurfaceHit& sh, const RayCone& cone, float coneWidth, int depth,
                          RayCounts& counts, TraceRecorder* rec, int recId, const MediumStack& media,
                          Vec3 pathWeight) const;
+
+    /// shade() after surfaceHit: `pre` (render only) holds the hit's shadow answers.
+    Vec3 shadeSurface(const Ray& ray, const SurfaceHit& sh, const RayCone& cone, int depth, RayCounts& counts,
+                      TraceRecorder* rec, int recId, const MediumStack& media, Vec3 pathWeight, const RayPass& pass,
+                      const PreLit* pre) const;
+    /// shade() of samples iBegin..iEnd-1 of a primary packet into colors[],
+    /// each light's shadow rays from their hits cast together.
+    void shadePrimaryPacket(const Ray* rays, const Hit* hits, const bool* found, int iBegin, int iEnd,
+                            const RayCone& cone, Vec3* colors, RayCounts& counts) const;
 
     const RenderScene& m_scene;
     const Accelerator& m_accel;
