@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "core/base/mutant.h"
 #include "core/render/adaptive_aa.h"
@@ -364,10 +365,30 @@ constexpr size_t kPreLights = 8;
 }  // namespace
 
 struct Tracer::PreLit {
-    /// Per light: 0 nothing ahead; 1 the geometry g; 2 also its shadow ray
-    /// cast, unblocked; 3 cast and blocked.
+    /// Per light: 0 nothing ahead; 1 its geometry below; 2 also its shadow
+    /// ray cast, unblocked; 3 cast and blocked.
     uint8_t state[kPreLights] = {};
-    LightGeometry g[kPreLights];
+    // LightGeometry's fields as plain floats: a packet's worth of these is
+    // made per packet, and most are never written.
+    float l[kPreLights][3], att[kPreLights], spot[kPreLights];
+    std::optional<OffsetOrigins> origins;  // the shadow rays' origins
+    Vec3 n;                                // the normal the hit is lit with
+    bool lit = false;                      // worked out ahead at all
+    LightGeometry g(size_t li) const {
+        LightGeometry r;
+        r.l = {l[li][0], l[li][1], l[li][2]};
+        r.att = att[li];
+        r.spot = spot[li];
+        return r;
+    }
+    void set(size_t li, const LightGeometry& r) {
+        l[li][0] = r.l.x;
+        l[li][1] = r.l.y;
+        l[li][2] = r.l.z;
+        att[li] = r.att;
+        spot[li] = r.spot;
+        state[li] = 1;
+    }
 };
 
 template <bool kRecord>
@@ -391,7 +412,7 @@ void Tracer::shadeLight(const SurfaceHit& sh, const MaterialSide& side, Vec3 n, 
     if (!(mat.lightMask & (1u << light.lightNum))) return;
     lt.enabled = true;
     const int ahead = pre && li < kPreLights ? pre->state[li] : 0;
-    const LightGeometry g = ahead ? pre->g[li] : lightGeometry(light, sh.point.p, n);
+    const LightGeometry g = ahead ? pre->g(li) : lightGeometry(light, sh.point.p, n);
     const Vec3 l = g.l;
     float k = g.att * g.spot;
     lt.attenuation = g.att;
@@ -475,7 +496,7 @@ Vec3 Tracer::shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth,
         }
         Vec4 spec{0, 0, 0, 0};
         // The shadow-ray origins: each side made at most once, for all the lights.
-        OffsetOrigins origins(sh.point, ng);
+        OffsetOrigins origins = pre && pre->origins ? *pre->origins : OffsetOrigins(sh.point, ng);
         for (size_t li = 0; li < m_scene.lights.size(); ++li)
             shadeLight<kRecord>(sh, side, n, v, origins, li, sum, spec, counts, rec, recId, pre);
         sum.w = side.diffuse.w;
@@ -801,48 +822,55 @@ void Tracer::shadePrimaryPacket(const Ray* rays, const Hit* hits, const bool* fo
     // occlusion query; each light's rays from the packet's hits go together
     // (neighbouring pixels' rays to one light are coherent).
     const bool ahead = lights <= kPreLights && !m_tintedGlassShadows && !m_transmitBlend;
+    bool anyHit = false;
+    for (int i = iBegin; i < iEnd; ++i) anyHit |= found[i];
+    if (!anyHit) {  // the sky: nothing to set up
+        for (int i = iBegin; i < iEnd; ++i) colors[i] = m_scene.background;
+        return;
+    }
     SurfaceHit sh[P];
     PreLit pre[P];
-    Ray shadow[kPreLights][P];
-    bool active[kPreLights][P] = {};
-    bool anyRay[kPreLights] = {};
+    bool anyLit = false;
     for (int i = iBegin; i < iEnd; ++i) {
         if (!found[i]) continue;
         sh[i] = surfaceHit(rays[i], hits[i]);
         sh[i].coneSpread = cone.spread;
         const Material& mat = *sh[i].material;
         if (!ahead || !mat.lighting || sh[i].wide) continue;
-        // What shadeLocalImpl and shadeLight compute, up to each light's shadow ray.
-        const bool back = litFromBack(sh[i], mat);
-        const Vec3 n = lightingNormal(sh[i], back);
-        MaterialSide side;
-        if (m_settings.cullThreshold > 0.f)
-            side = applyColorMode(back ? mat.back : mat.front, mat.colorMode, sh[i].color);
-        OffsetOrigins origins(sh[i].point, sh[i].ng);
-        for (size_t li = 0; li < lights; ++li) {
-            const Light& light = m_scene.lights[li];
+        // What shadeLocalImpl computes before its lights.
+        pre[i].n = lightingNormal(sh[i], litFromBack(sh[i], mat));
+        pre[i].origins.emplace(sh[i].point, sh[i].ng);
+        pre[i].lit = anyLit = true;
+    }
+    const HitQuery query{&m_filter, 0.f, 0.f, false};  // as shadowTransmission's
+    for (size_t li = 0; li < lights && anyLit; ++li) {
+        // What shadeLight computes up to the shadow ray, for each hit.
+        const Light& light = m_scene.lights[li];
+        Ray shadow[P];
+        bool active[P] = {}, any = false;
+        for (int i = iBegin; i < iEnd; ++i) {
+            if (!pre[i].lit) continue;
+            const Material& mat = *sh[i].material;
             if (!(mat.lightMask & (1u << light.lightNum))) continue;
+            const Vec3 n = pre[i].n;
             const LightGeometry g = lightGeometry(light, sh[i].point.p, n);
-            pre[i].g[li] = g;
-            pre[i].state[li] = 1;
+            pre[i].set(li, g);
             const float k = g.att * g.spot;
             if (k == 0.f || dot(n, g.l) <= 0.f) continue;
-            if (m_settings.cullThreshold > 0.f && belowThreshold(light, side, g, k, m_settings.cullThreshold)) continue;
-            shadow[li][i] = shadowRayTo(light, origins, g.l);
-            active[li][i] = true;
-            anyRay[li] = true;
+            if (m_settings.cullThreshold > 0.f) {
+                const MaterialSide side =
+                    applyColorMode(litFromBack(sh[i], mat) ? mat.back : mat.front, mat.colorMode, sh[i].color);
+                if (belowThreshold(light, side, g, k, m_settings.cullThreshold)) continue;
+            }
+            shadow[i] = shadowRayTo(light, *pre[i].origins, g.l);
+            active[i] = any = true;
             pre[i].state[li] = 2;
         }
-    }
-    if (ahead) {
-        const HitQuery query{&m_filter, 0.f, 0.f, false};  // as shadowTransmission's
-        for (size_t li = 0; li < lights; ++li) {
-            if (!anyRay[li]) continue;
-            bool blocked[P] = {};
-            m_accel.occludedPacket(shadow[li], active[li], blocked, P, m_filtered ? &query : nullptr);
-            for (int i = iBegin; i < iEnd; ++i)
-                if (active[li][i] && blocked[i]) pre[i].state[li] = 3;
-        }
+        if (!any) continue;
+        bool blocked[P] = {};
+        m_accel.occludedPacket(shadow, active, blocked, P, m_filtered ? &query : nullptr);
+        for (int i = iBegin; i < iEnd; ++i)
+            if (active[i] && blocked[i]) pre[i].state[li] = 3;
     }
     for (int i = iBegin; i < iEnd; ++i)
         colors[i] = found[i] ? shadeSurface(rays[i], sh[i], cone, m_settings.depth, counts, nullptr, -1, MediumStack(),
