@@ -6,6 +6,7 @@
 /// history and the render progress. UI thread only; no GL, no Embree.
 #include <memory>
 #include <optional>
+#include <osg/Matrixd>
 #include <osg/Node>
 #include <osg/ref_ptr>
 #include <string>
@@ -113,12 +114,44 @@ struct BenchPanel {
     BenchStatus status;  // copied from the runner once a frame
 };
 
+/// What the last scene edit re-prepared (Session::sceneEdited), so tests can
+/// hold an edit to what it should cost ("a transform edit rebuilds no
+/// bottom-level BVH" once transforms are instances).
+struct EditCost {
+    std::string what;                // the edit's history label
+    uint64_t job = 0;                // the render job it submitted (0: none)
+    bool reextracted = false;        // the render scene was extracted again from the graph
+    size_t triangles = 0;            // triangles that extraction produced
+    bool geometryChanged = false;    // a new geometry generation: the BVH cannot be reused
+    bool known = false;              // the job's accelerator step has run; the counts below are set
+    uint32_t bvhBuilds = 0;          // acceleration structures built for the job
+    uint32_t bottomLevelBuilds = 0;  // of them over triangles (today's one flat BVH over all of them counts here)
+    uint32_t topLevelCommits = 0;    // re-commits of an instance level alone (none without instancing)
+    double buildSeconds = 0;
+};
+
+/// The transform panel's fields (kept across frames: Euler angles are not a
+/// function of the matrix at +-90 degrees, and a refused value stays shown).
+/// Refilled from the node whenever its matrix is not the one they were filled from.
+struct TransformFields {
+    const osg::Node* node = nullptr;
+    osg::Matrixd filledFrom;
+    bool decomposable = true;  // the matrix is scale * rotation * translation (no shear)
+    double translation[3] = {0, 0, 0};
+    double euler[3] = {0, 0, 0};  // degrees about X, then Y, then Z
+    double axis[3] = {0, 0, 1};
+    double angle = 0;  // degrees about `axis`
+    double scale[3] = {1, 1, 1};
+    bool axisAngle = false;  // the rotation is edited as axis and angle
+};
+
 struct PanelVisibility {
     bool sceneTree = true, lights = true, material = true, renderSettings = true, timings = true, log = true;
     bool glView = true, result = true;
     bool inspector = true;  // the ray-path inspector
     bool tradeoff = false;  // the speed/accuracy sweep; View > Trade-off
     bool demo = false;      // ImGui's demo window (debug aid)
+    bool transform = true;  // the selected transform's translation, rotation, scale
 };
 
 struct AppState {
@@ -186,6 +219,12 @@ struct AppState {
     std::string presetName = "my-view";
     std::string program = "specula";  // the first word of a copied command line (the workbench: its own binary)
     std::string commandLine;          // the last "Copy as command line", shown under the button
+
+    /// What the last edit re-prepared and rebuilt.
+    EditCost lastEdit;
+    /// Why the last transform edit was refused ("" when it was applied).
+    std::string transformError;
+    TransformFields transformFields;
 
     bool hasScene() const { return doc && scene; }
     /// aov.buffers describe the current extraction and the live settings.

@@ -1,13 +1,17 @@
-// `specula gui --bench-edit`: the edit-to-image latency of a light change
-// and the UI frame time while rendering, measured in the real workbench
-// (window, GL view, uploads and all), printed as medians.
+// `specula gui --bench-edit [--bench-edit-mode light|transform]`: the
+// edit-to-image latency of a light change (or of a transform moved, as the
+// transform panel moves it) and the UI frame time while rendering, measured
+// in the real workbench (window, GL view, uploads and all), printed as medians.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
+#include <osg/NodeVisitor>
 
 #include "app/gui/scene_edits.h"
 #include "app/gui/workbench.h"
 #include "core/base/error.h"
+#include "core/scene/graph_checks.h"
 
 namespace specula::gui {
 
@@ -35,6 +39,28 @@ void print(const char* what, const Summary& s) {
                 s.p90 * 1e3, s.min * 1e3, s.max * 1e3, s.n);
 }
 
+/// The transform the transform benchmark moves: "Mirror.xform" when the scene
+/// has it (a mirror moved, as the scaling aims name), else the first editable one.
+osg::Transform* benchTransform(osg::Node* root, osg::NodePath& path) {
+    struct Finder : osg::NodeVisitor {
+        Finder() : osg::NodeVisitor(TRAVERSE_ACTIVE_CHILDREN) {}
+        void apply(osg::Transform& t) override {
+            if (specula::isEditableTransform(&t) && (!found || (t.getName() == "Mirror.xform" && !named))) {
+                found = &t;
+                path = getNodePath();
+                named = t.getName() == "Mirror.xform";
+            }
+            traverse(t);
+        }
+        osg::Transform* found = nullptr;
+        osg::NodePath path;
+        bool named = false;
+    } f;
+    root->accept(f);
+    path = f.path;
+    return f.found;
+}
+
 }  // namespace
 
 int Workbench::runBenchmark() {
@@ -53,24 +79,53 @@ int Workbench::runBenchmark() {
     if (!waitDone(300)) throw Error("bench-edit: the first render did not finish");
     for (int i = 0; i < 5; ++i) frame();
 
+    const bool transformMode = m_options.benchEditMode == "transform";
+    std::function<void(int)> edit;
+    std::function<void()> undoEdits;
+    std::string what;
     std::vector<LightNode> lights = findLights(app.doc->root.get());
-    if (lights.empty()) throw Error("bench-edit: the scene has no LightSource to edit");
-    const LightNode* target = &lights[0];
-    for (const auto& l : lights)
-        if (l.source->getLight() && l.source->getLight()->getLightNum() == 1) target = &l;
-    osg::Light* light = target->source->getLight();
-    const osg::Vec4 original = light->getDiffuse();
+    if (transformMode) {
+        osg::NodePath path;
+        osg::ref_ptr<osg::Transform> t = benchTransform(app.doc->root.get(), path);
+        if (!t) throw Error("bench-edit: the scene has no MatrixTransform or PositionAttitudeTransform to move");
+        const osg::Matrixd original = specula::localMatrix(*t);
+        const double d = 0.02 * double(app.scene->boundRadius);
+        edit = [this, t, original, d](int i) {
+            // The transform panel's path: a new local matrix, as a command.
+            m_commands.editTransform(t.get(), original * osg::Matrixd::translate((i % 2) ? d : -d, 0, 0), "transform");
+        };
+        undoEdits = [this, t, original] {
+            TransformEdit e;
+            e.node = t;
+            e.matrix = original;
+            m_session.applyTransformEdit(e, "bench restore");
+        };
+        what = "moves of " + nodePathString(path);
+    } else {
+        if (lights.empty()) throw Error("bench-edit: the scene has no LightSource to edit");
+        const LightNode* target = &lights[0];
+        for (const auto& l : lights)
+            if (l.source->getLight() && l.source->getLight()->getLightNum() == 1) target = &l;
+        osg::ref_ptr<osg::Light> light = target->source->getLight();
+        const osg::Vec4 original = light->getDiffuse();
+        edit = [this, light, original](int i) {
+            // The same path as the light panel: edit the osg::Light, say so.
+            float k = (i % 2) ? 1.0f : 0.6f;
+            light->setDiffuse(osg::Vec4(original.r() * k + 0.1f, original.g() * k, original.b() * k, original.a()));
+            m_commands.sceneEdited(EditScope::Shading);
+        };
+        undoEdits = [light, original] { light->setDiffuse(original); };
+        what = "edits of the diffuse colour of " + target->pathString;
+    }
 
     m_stats = {};
     std::vector<double> latency, threadLatency, prepare, render;
     size_t reused = 0;
+    uint64_t editBuilds = 0, editBottomLevel = 0, editTopLevel = 0;  // AppState::lastEdit, summed
     const uint64_t buildsBefore = m_session.controller().buildCount();
     for (int i = 0; i < m_options.benchRepeat; ++i) {
-        // The same path as the light panel: edit the osg::Light, say so.
-        float k = (i % 2) ? 1.0f : 0.6f;
-        light->setDiffuse(osg::Vec4(original.r() * k + 0.1f, original.g() * k, original.b() * k, original.a()));
         const double tEdit = nowSeconds();
-        m_commands.sceneEdited(EditScope::Shading);
+        edit(i);
         if (!waitDone(60)) throw Error("bench-edit: an edit's render did not finish");
         // waitDone returns after the frame that uploaded the last tiles and swapped.
         latency.push_back(nowSeconds() - tEdit);
@@ -81,9 +136,15 @@ int Workbench::runBenchmark() {
                 render.push_back(r.times.render);
                 reused += r.accelReused ? 1 : 0;
             }
+        if (app.lastEdit.job == m_session.lastJob() && app.lastEdit.known) {
+            editBuilds += app.lastEdit.bvhBuilds;
+            editBottomLevel += app.lastEdit.bottomLevelBuilds;
+            editTopLevel += app.lastEdit.topLevelCommits;
+        }
         frame();  // one quiet frame between edits
     }
-    light->setDiffuse(original);
+    undoEdits();
+    if (!waitDone(60)) throw Error("bench-edit: the render after restoring the scene did not finish");
     const uint64_t builds = m_session.controller().buildCount() - buildsBefore;
     const FrameStats editStats = m_stats;
 
@@ -115,16 +176,17 @@ int Workbench::runBenchmark() {
     }
     m_stats = editStats;
 
-    std::printf("bench-edit: %s at %dx%d, depth %d, %d render threads; %d edits of the diffuse colour of %s\n",
-                app.doc->path.c_str(), app.live.width, app.live.height, app.live.depth,
-                app.history.lastComplete() ? app.history.lastComplete()->threads : 0, m_options.benchRepeat,
-                target->pathString.c_str());
+    std::printf("bench-edit: %s at %dx%d, depth %d, %d render threads; %d %s\n", app.doc->path.c_str(), app.live.width,
+                app.live.height, app.live.depth, app.history.lastComplete() ? app.history.lastComplete()->threads : 0,
+                m_options.benchRepeat, what.c_str());
     print("edit -> complete image on screen", summarize(latency));
     print("edit -> last tile (render thread)", summarize(threadLatency));
     print("  prepare (re-extraction)", summarize(prepare));
     print("  render", summarize(render));
     std::printf("  BVH: reused in %zu of %zu renders, %llu builds during the benchmark\n", reused, render.size(),
                 (unsigned long long)builds);
+    std::printf("  per edit (AppState::lastEdit): %llu BVH builds, %llu bottom-level, %llu top-level re-commits\n",
+                (unsigned long long)editBuilds, (unsigned long long)editBottomLevel, (unsigned long long)editTopLevel);
     print("UI frame work while rendering", summarize(m_stats.frameWork));
     print("  input + panels (ImGui)", summarize(m_stats.panels));
     print("  session (commands, extraction)", summarize(m_stats.session));

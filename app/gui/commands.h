@@ -6,6 +6,7 @@
 /// Panels queue them while drawing; the application runs them once a frame,
 /// after all panels have drawn. Panels may edit the OSG graph directly (on
 /// the UI thread) and then say so with sceneEdited().
+#include <osg/Matrixd>
 #include <osg/Node>
 #include <osg/ref_ptr>
 #include <string>
@@ -44,12 +45,14 @@ struct Command {
         RevertToFile,
         ApplyPreset,
         SavePreset,
+        EditTransform,
     };
     Kind kind = Kind::Restart;
     std::string path;  // Load, Save, ...; SceneEdited: what was edited, for the undo history
     EditScope scope = EditScope::Shading;
     int x = 0, y = 0;
-    osg::ref_ptr<osg::Node> node;  // RemoveLight: the LightSource
+    osg::ref_ptr<osg::Node> node;  // RemoveLight: the LightSource; EditTransform: the transform
+    osg::Matrixd matrix;           // EditTransform: its new local matrix
 
     static Command of(Kind k, const std::string& path = "") {
         Command c;
@@ -102,6 +105,14 @@ public:
     void removeLight(osg::Node* lightSource) {
         Command c = Command::of(Command::Kind::RemoveLight);
         c.node = lightSource;
+        push(c);
+    }
+    /// A transform node gets a new local matrix (Session::applyTransformEdit:
+    /// refused with a message when the matrix is not a valid transform).
+    void editTransform(osg::Node* transform, const osg::Matrixd& matrix, const std::string& what = "transform") {
+        Command c = Command::of(Command::Kind::EditTransform, what);
+        c.node = transform;
+        c.matrix = matrix;
         push(c);
     }
 

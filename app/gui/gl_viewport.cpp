@@ -13,6 +13,7 @@
 #include <osg/PolygonMode>
 
 #include "app/gui/layout.h"
+#include "app/gui/scene_edits.h"
 
 namespace specula::gui {
 
@@ -207,11 +208,60 @@ void GlViewport::dirtyOsgState() {
     state->dirtyAllVertexArrays();
 }
 
-void GlViewport::forwardInput(float x0, float y0, float scale, bool hovered, bool active) {
+osg::Vec3d GlViewport::unproject(double x, double y, double z) const {
+    const osg::Camera* cam = m_viewer->getCamera();
+    const osg::Matrixd vpw =
+        cam->getViewMatrix() * cam->getProjectionMatrix() * cam->getViewport()->computeWindowMatrix();
+    return osg::Vec3d(x, y, z) * osg::Matrixd::inverse(vpw);
+}
+
+bool GlViewport::startMove(AppState& app, float x, float y) {
+    if (app.selection.empty()) return false;
+    osg::NodePath path;
+    osg::Transform* t = specula::nearestEditableTransform(app.selection.nodePath(), &path);
+    if (!t) return false;
+    // The depth of the pixel grabbed; over the background, the transform's bound centre's.
+    double z = 1;
+    std::vector<float> depth;
+    const int col = std::min(std::max(int(x), 0), m_width - 1),
+              row = std::min(std::max(int(float(m_height) - y), 0), m_height - 1);
+    if (readDepth(depth) && !depth.empty()) z = depth[size_t(row) * size_t(m_width) + size_t(col)];
+    if (!(z < 1)) {
+        const osg::Camera* cam = m_viewer->getCamera();
+        const osg::Vec3d c =
+            t->getBound().center() * osg::computeLocalToWorld(osg::NodePath(path.begin(), path.end() - 1));
+        z = (c * cam->getViewMatrix() * cam->getProjectionMatrix() * cam->getViewport()->computeWindowMatrix()).z();
+        if (!(z > 0 && z < 1)) z = 0.5;
+    }
+    m_move = MoveDrag{};
+    m_move.active = true;
+    for (osg::Node* n : path) m_move.path.push_back(n);
+    m_move.startLocal = specula::localMatrix(*t);
+    m_move.depth = z;
+    m_move.x0 = m_move.lastX = x;
+    m_move.y0 = m_move.lastY = y;
+    return true;
+}
+
+void GlViewport::forwardInput(AppState& app, Commands& cmd, float x0, float y0, float scale, bool hovered) {
     ImGuiIO& io = ImGui::GetIO();
     osgGA::EventQueue* q = m_window->getEventQueue();
     float x = (io.MousePos.x - x0) / scale;
     float y = float(m_height) - (io.MousePos.y - y0) / scale;  // OSG: y up
+    if (m_move.active) {
+        if (!ImGui::IsMouseDown(0)) {
+            m_move = MoveDrag{};
+        } else if (x != m_move.lastX || y != m_move.lastY) {
+            m_move.lastX = x;
+            m_move.lastY = y;
+            const osg::Vec3d d = unproject(x, y, m_move.depth) - unproject(m_move.x0, m_move.y0, m_move.depth);
+            osg::NodePath path;
+            for (const auto& n : m_move.path) path.push_back(n.get());
+            cmd.editTransform(path.back(), specula::translatedInWorld(path, m_move.startLocal, d), "move transform");
+        }
+        return;  // the trackball sees none of the drag
+    }
+    if (hovered && io.KeyCtrl && ImGui::IsMouseClicked(0) && startMove(app, x, y)) return;
     bool any = false;
     if ((hovered || m_buttonsDown) && (x != m_lastMouseX || y != m_lastMouseY)) {
         q->mouseMotion(x, y);
@@ -236,7 +286,6 @@ void GlViewport::forwardInput(float x0, float y0, float scale, bool hovered, boo
         q->mouseScroll(io.MouseWheel > 0 ? osgGA::GUIEventAdapter::SCROLL_UP : osgGA::GUIEventAdapter::SCROLL_DOWN);
         any = true;
     }
-    (void)active;
     if (any) m_redraw = true;
 }
 
@@ -259,8 +308,13 @@ void GlViewport::drawWindow(AppState& app, Commands& cmd) {
     }
     settingTip("--time SECONDS: the simulation time OSG's update traversal poses the scene at (the trace follows)");
     ImGui::SameLine();
-    ImGui::TextDisabled("%dx%d  left: rotate  middle: pan  right/wheel: zoom%s", m_width, m_height,
-                        app.userCamera ? "  (the trace follows this camera)" : "");
+    ImGui::TextDisabled("%dx%d  left: rotate  middle: pan  right/wheel: zoom  Ctrl+left: move transform%s", m_width,
+                        m_height, app.userCamera ? "  (the trace follows this camera)" : "");
+    if (ImGui::IsItemHovered())
+        ImGui::SetTooltip(
+            "Ctrl + left drag over the image moves the selected transform (or the nearest MatrixTransform or "
+            "PositionAttitudeTransform above the selected node) in the view plane, at the depth of the point "
+            "grabbed; the trace follows. One drag is one undo step (Ctrl+Z).");
     if (!app.hasScene()) {
         ImGui::TextDisabled("No scene loaded");
         ImGui::End();
@@ -281,14 +335,13 @@ void GlViewport::drawWindow(AppState& app, Commands& cmd) {
         "view", size,
         ImGuiButtonFlags_MouseButtonLeft | ImGuiButtonFlags_MouseButtonRight | ImGuiButtonFlags_MouseButtonMiddle);
     bool hovered = ImGui::IsItemHovered();
-    bool active = ImGui::IsItemActive();
     if (unsigned id = textureId())
         ImGui::GetWindowDrawList()->AddImage((ImTextureID)(intptr_t)id, p, ImVec2(p.x + size.x, p.y + size.y),
                                              ImVec2(0, 1), ImVec2(1, 0));
     imageX = p.x;
     imageY = p.y;
     imageScale = scale;
-    forwardInput(p.x, p.y, scale, hovered, active);
+    forwardInput(app, cmd, p.x, p.y, scale, hovered);
     ImGui::End();
 }
 

@@ -69,8 +69,16 @@ public:
     /// The queue drawWindow() forwards mouse events to (window pixels, y up).
     osgGA::EventQueue* eventQueue() { return m_window->getEventQueue(); }
 
+    /// Ctrl + left drag over the image: the selection's transform follows the
+    /// mouse in the view plane (at the depth of the point grabbed), as
+    /// "move transform" edits; the trackball gets none of it.
+    bool movingTransform() const { return m_move.active; }
+
 private:
-    void forwardInput(float x0, float y0, float scale, bool hovered, bool active);
+    void forwardInput(AppState& app, Commands& cmd, float x0, float y0, float scale, bool hovered);
+    /// The GL view's point at window pixel (x, y up) and depth z (0..1).
+    osg::Vec3d unproject(double x, double y, double z) const;
+    bool startMove(AppState& app, float x, float y);
 
     osg::ref_ptr<osg::Group> m_overlay;
     int m_framesDrawn = 0;
@@ -83,6 +91,13 @@ private:
     const RayTree* m_raysTree = nullptr;
     int m_raysHover = -2, m_raysHoverLight = -2;
     double m_simTime = 0;
+    struct MoveDrag {
+        bool active = false;
+        std::vector<osg::ref_ptr<osg::Node>> path;  // root .. the transform
+        osg::Matrixd startLocal;
+        double depth = 0.5;  // window depth of the grabbed point
+        float x0 = 0, y0 = 0, lastX = 0, lastY = 0;
+    } m_move;
 };
 
 }  // namespace specula::gui

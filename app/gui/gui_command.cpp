@@ -42,6 +42,11 @@ int guiCommand(int argc, char** argv) {
     if (auto v = a.get("--frames")) o.frames = cli::parseInt("--frames", *v, 1, 100000);
     if (auto v = a.get("--timeout")) o.timeout = cli::parseInt("--timeout", *v, 1, 86400);
     if (auto v = a.get("--bench-repeat")) o.benchRepeat = cli::parseInt("--bench-repeat", *v, 1, 100000);
+    if (auto v = a.get("--bench-edit-mode")) {
+        if (*v != "light" && *v != "transform")
+            throw Error("--bench-edit-mode: '" + *v + "' is not light or transform");
+        o.benchEditMode = *v;
+    }
     if (auto v = a.get("--pick")) {
         size_t c = v->find(',');
         if (c == std::string::npos) throw Error("--pick: '" + *v + "' is not X,Y");

@@ -23,8 +23,10 @@ LayoutRect tileFor(const std::string& n, ImVec2 d, float top) {
     if (n == "Result") return {left, top + viewH, mid, viewH};
     if (n == "Timings") return {left, top + 2 * viewH, timingsW, bottom};
     if (n == "Log") return {left + timingsW, top + 2 * viewH, mid - timingsW, bottom};
-    if (n == "Lights") return {left + mid, top, right, std::floor(h * 0.45f)};
-    if (n == "Render Settings") return {left + mid, top + std::floor(h * 0.45f), right, h - std::floor(h * 0.45f)};
+    if (n == "Lights") return {left + mid, top, right, std::floor(h * 0.3f)};
+    if (n == "Transform")
+        return {left + mid, top + std::floor(h * 0.3f), right, std::floor(h * 0.5f) - std::floor(h * 0.3f)};
+    if (n == "Render Settings") return {left + mid, top + std::floor(h * 0.5f), right, h - std::floor(h * 0.5f)};
     if (n == "Trade-off") return {left, top + viewH, mid, h - viewH};  // over the result and the timings
     // Anything else (help, demo): centred, half the viewport.
     return {std::floor(d.x * 0.25f), top + std::floor(h * 0.25f), std::floor(d.x * 0.5f), std::floor(h * 0.5f)};

@@ -20,5 +20,7 @@ using specula::removePhotorealismValue;
 using specula::saveSceneAtomic;
 using specula::setLightEnabledAtRoot;
 using specula::setPhotorealismValue;
+using specula::TransformEdit;
+using specula::TransformParts;
 
 }  // namespace specula::gui

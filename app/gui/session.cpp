@@ -182,10 +182,43 @@ void Session::sceneEdited(EditScope scope, const std::string& what) {
     std::shared_ptr<const SceneGraphBinding> graph;
     double prep = 0;
     if (!extract(scene, graph, prep)) return;
+    const uint64_t generation = m_state.geometryGeneration;
     adopt(scene, graph, prep);
     StageTimes times;
     times.prepare = prep;
     submit(scope == EditScope::Camera ? "camera" : "edit", scope == EditScope::Camera, t0, times);
+    EditCost& cost = m_state.lastEdit;
+    cost = EditCost{};
+    cost.what = m_state.edits.entries().empty() ? what : m_state.edits.entries()[m_state.edits.current()].label;
+    cost.job = m_lastJob;
+    cost.reextracted = true;
+    cost.triangles = m_state.scene->triangleCount();
+    cost.geometryChanged = m_state.geometryGeneration != generation;
+}
+
+bool Session::applyTransformEdit(const TransformEdit& edit, const std::string& what) {
+    if (!m_state.doc) return false;
+    try {
+        validateTransformEdit(edit);
+    } catch (const std::exception& e) {
+        m_state.transformError = e.what();
+        m_state.log.error(e.what());
+        return false;
+    }
+    m_state.transformError.clear();
+    if (m_state.live.accel != AccelKind::Embree) {
+        // The OSG accelerators walk the graph's matrices while they trace.
+        m_controller.cancel();
+        m_controller.waitIdle(600.0);
+        stopAov();
+    }
+    specula::applyTransformEdit(edit);
+    // What a moved transform re-prepares. The render scene holds world-space
+    // triangles in one flat BVH, so the whole graph is re-extracted and the
+    // BVH rebuilt. With instancing, an edit that only changes instance
+    // transforms would update them here and re-commit the top level alone.
+    sceneEdited(EditScope::Geometry, what);
+    return true;
 }
 
 void Session::restart(const std::string& reason) {
@@ -426,6 +459,13 @@ void Session::execute(Commands& cmd) {
             case Command::Kind::CancelBench:
                 m_bench.cancel();
                 break;
+            case Command::Kind::EditTransform: {
+                TransformEdit e;
+                e.node = c.node ? c.node->asTransform() : nullptr;
+                e.matrix = c.matrix;
+                applyTransformEdit(e, c.path);
+                break;
+            }
             case Command::Kind::AddLight:
             case Command::Kind::RemoveLight: {
                 if (!m_state.doc) break;
@@ -482,6 +522,14 @@ void Session::update() {
         t.rays = r.rays;
         if (r.completed && r.editTime > 0) t.editToImage = r.finishTime - r.editTime;
         t.memory = r.memory;
+        EditCost& cost = m_state.lastEdit;
+        if (r.job == cost.job && !cost.known) {
+            // The job's first pass report carries its accelerator step.
+            cost.known = true;
+            cost.bvhBuilds = r.accelReused ? 0 : 1;
+            cost.bottomLevelBuilds = cost.bvhBuilds;  // one flat BVH over every triangle
+            cost.buildSeconds = r.times.build;
+        }
         m_state.history.add(t);
         if (r.completed && r.passScale == 1 && r.job == m_lastJob) {
             inspectPicked();

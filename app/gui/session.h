@@ -11,6 +11,7 @@
 #include "app/gui/bench_runner.h"
 #include "app/gui/commands.h"
 #include "app/gui/render_controller.h"
+#include "app/gui/scene_edits.h"
 #include "app/gui/sweep_runner.h"
 
 namespace specula::gui {
@@ -53,6 +54,14 @@ public:
     /// Re-extracts after an edit of the graph and restarts the render;
     /// records the edit (named `what`) in the undo history.
     void sceneEdited(EditScope scope, const std::string& what = "");
+    /// A transform edit (core/scene/graph_edits.h): validated (a refused
+    /// edit changes nothing; its message goes to the log and
+    /// AppState::transformError), applied to the graph, recorded for undo
+    /// (`what` names the step) and re-prepared. The one place that decides
+    /// what a moved transform re-prepares: today the whole scene is
+    /// re-extracted and, its triangles having moved, the BVH rebuilt
+    /// (AppState::lastEdit counts it).
+    bool applyTransformEdit(const TransformEdit& edit, const std::string& what = "transform");
     /// Edit > Undo / Redo / a step of the history list: restores the graph
     /// and camera of that step (the BVH is kept when the triangles are).
     /// False when there is nothing to go back or forward to.

@@ -25,6 +25,7 @@
 #include "panels/scene_tree_panel.h"
 #include "panels/timings_panel.h"
 #include "panels/tradeoff_panel.h"
+#include "panels/transform_panel.h"
 
 #ifndef SPECULA_SOURCE_DIR
 #define SPECULA_SOURCE_DIR "."
@@ -206,6 +207,7 @@ void Workbench::drawMenu() {
         ImGui::MenuItem("Scene", nullptr, &p.sceneTree);
         ImGui::MenuItem("Lights", nullptr, &p.lights);
         ImGui::MenuItem("Material", nullptr, &p.material);
+        ImGui::MenuItem("Transform", nullptr, &p.transform);
         ImGui::MenuItem("Render settings", nullptr, &p.renderSettings);
         ImGui::MenuItem("Timings", nullptr, &p.timings);
         ImGui::MenuItem("Log", nullptr, &p.log);
@@ -239,6 +241,8 @@ void Workbench::drawHelp() {
         {"GL view: left drag", "orbit (the trace follows)"},
         {"GL view: middle drag", "pan"},
         {"GL view: right drag, wheel", "zoom"},
+        {"GL view: Ctrl + left drag",
+         "move the selected transform in the view plane, at the depth of the point grabbed"},
         {"Result: click", "pick a pixel: its ray tree in the Ray inspector"},
         {"Result: wheel / right or middle drag", "zoom about the cursor / pan"},
         {"Result: compare", "side by side, wipe (drag the line) or the difference heat map against the GL view"},
@@ -465,6 +469,7 @@ void Workbench::frame() {
     if (p.sceneTree) m_layout.before("Scene"), scene_tree_panel::draw(app, m_commands);
     if (p.material) m_layout.before("Material"), material_panel::draw(app, m_commands);
     if (p.lights) m_layout.before("Lights"), light_panel::draw(app, m_commands);
+    if (p.transform) m_layout.before("Transform"), transform_panel::draw(app, m_commands);
     if (p.renderSettings) m_layout.before("Render Settings"), render_settings_panel::draw(app, m_commands);
     if (p.timings) m_layout.before("Timings"), timings_panel::draw(app, m_commands);
     if (p.log) m_layout.before("Log"), log_panel::draw(app, m_commands);

@@ -43,6 +43,8 @@ struct WorkbenchOptions {
     // The edit-latency benchmark (prints medians, exits).
     bool benchEdit = false;
     int benchRepeat = 20;
+    /// "light": light 1's diffuse colour; "transform": the mirror's (or the first) transform moved.
+    std::string benchEditMode = "light";
 };
 
 /// Frame-time and latency samples of a run (benchmark output).

@@ -2,11 +2,14 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <osg/Geometry>
 #include <osg/Group>
 #include <osg/KdTree>
+#include <osg/MatrixTransform>
 #include <osg/NodeVisitor>
+#include <osg/PositionAttitudeTransform>
 #include <osg/TriangleIndexFunctor>
 #include <osg/UserDataContainer>
 #include <osg/ValueObject>
@@ -253,6 +256,143 @@ size_t countTriangles(osg::Node* node) {
     TriangleCounter c;
     node->accept(c);
     return c.count;
+}
+
+namespace {
+
+std::string transformName(const osg::Node& n) {
+    return std::string(n.className()) + " \"" + n.getName() + "\"";
+}
+
+double maxAbs(const osg::Matrixd& m) {
+    double a = 0;
+    for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c) a = std::max(a, std::fabs(m(r, c)));
+    return a;
+}
+
+/// Equal to a few ulps of the matrix's largest element (what a compose of
+/// decomposed parts gives back for an S * R * T matrix).
+bool nearlyEqual(const osg::Matrixd& a, const osg::Matrixd& b) {
+    const double tol = 1e-9 * std::max(1.0, std::max(maxAbs(a), maxAbs(b)));
+    for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c)
+            if (!(std::fabs(a(r, c) - b(r, c)) <= tol)) return false;
+    return true;
+}
+
+}  // namespace
+
+bool isEditableTransform(const osg::Node* node) {
+    return dynamic_cast<const osg::MatrixTransform*>(node) || dynamic_cast<const osg::PositionAttitudeTransform*>(node);
+}
+
+osg::Transform* nearestEditableTransform(const osg::NodePath& path, osg::NodePath* pathToIt) {
+    for (size_t i = path.size(); i-- > 0;)
+        if (isEditableTransform(path[i])) {
+            if (pathToIt) pathToIt->assign(path.begin(), path.begin() + long(i) + 1);
+            return path[i]->asTransform();
+        }
+    if (pathToIt) pathToIt->clear();
+    return nullptr;
+}
+
+osg::Matrixd localMatrix(const osg::Transform& t) {
+    osg::Matrixd m;  // identity: the parent's part of the product drops out
+    t.computeLocalToWorldMatrix(m, nullptr);
+    return m;
+}
+
+osg::Matrixd composeTransform(const TransformParts& p) {
+    return osg::Matrixd::scale(p.scale) * osg::Matrixd::rotate(p.rotation) * osg::Matrixd::translate(p.translation);
+}
+
+bool decomposeTransform(const osg::Matrixd& m, TransformParts& out) {
+    osg::Vec3d t, s;
+    osg::Quat r, so;
+    m.decompose(t, r, s, so);
+    TransformParts p;
+    p.translation = t;
+    p.rotation = r;
+    p.scale = s;
+    if (!nearlyEqual(composeTransform(p), m)) return false;
+    out = p;
+    return true;
+}
+
+osg::Quat rotationFromEuler(const osg::Vec3d& d) {
+    return osg::Quat(osg::DegreesToRadians(d.x()), osg::X_AXIS, osg::DegreesToRadians(d.y()), osg::Y_AXIS,
+                     osg::DegreesToRadians(d.z()), osg::Z_AXIS);
+}
+
+osg::Vec3d eulerFromRotation(const osg::Quat& q) {
+    // Row vectors: the matrix is Rx * Ry * Rz, the column-vector Rz * Ry * Rx transposed.
+    const osg::Matrixd r(q);
+    const double sy = std::max(-1.0, std::min(1.0, -r(0, 2)));
+    double x, z;
+    const double y = std::asin(sy);
+    if (std::fabs(sy) < 1 - 1e-12) {
+        x = std::atan2(r(1, 2), r(2, 2));
+        z = std::atan2(r(0, 1), r(0, 0));
+    } else {  // gimbal lock: X and Z turn about the same axis; all of it in Z
+        x = 0;
+        z = std::atan2(-r(1, 0), r(1, 1));
+    }
+    return {osg::RadiansToDegrees(x), osg::RadiansToDegrees(y), osg::RadiansToDegrees(z)};
+}
+
+void validateTransformEdit(const TransformEdit& e) {
+    if (!e.node) throw Error("transform edit: no node given");
+    const std::string name = transformName(*e.node);
+    if (!isEditableTransform(e.node.get()))
+        throw Error(name + ": only a MatrixTransform or a PositionAttitudeTransform can be moved here");
+    const osg::Matrixd& m = e.matrix;
+    for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c)
+            if (!std::isfinite(m(r, c)))
+                throw Error(name + ": matrix element (" + std::to_string(r) + ", " + std::to_string(c) + ") is " +
+                            std::to_string(m(r, c)) + ", not a number; the transform is unchanged");
+    if (m(0, 3) != 0 || m(1, 3) != 0 || m(2, 3) != 0 || m(3, 3) != 1)
+        throw Error(name + ": the matrix is projective (its last column is not 0 0 0 1); the transform is unchanged");
+    double rows[3];
+    for (int r = 0; r < 3; ++r) rows[r] = std::sqrt(m(r, 0) * m(r, 0) + m(r, 1) * m(r, 1) + m(r, 2) * m(r, 2));
+    const double det = m(0, 0) * (m(1, 1) * m(2, 2) - m(1, 2) * m(2, 1)) -
+                       m(0, 1) * (m(1, 0) * m(2, 2) - m(1, 2) * m(2, 0)) +
+                       m(0, 2) * (m(1, 0) * m(2, 1) - m(1, 1) * m(2, 0));
+    if (!(std::fabs(det) > 1e-12 * rows[0] * rows[1] * rows[2]) || rows[0] == 0 || rows[1] == 0 || rows[2] == 0)
+        throw Error(name +
+                    ": the matrix is singular (a scale of 0 flattens the subtree, which could not be "
+                    "undone by another edit); the transform is unchanged");
+    if (auto* pat = dynamic_cast<const osg::PositionAttitudeTransform*>(e.node.get())) {
+        TransformParts p;
+        if (!decomposeTransform(osg::Matrixd::translate(pat->getPivotPoint()) * m, p))
+            throw Error(name +
+                        ": a PositionAttitudeTransform holds scale, rotation and position only, not this "
+                        "sheared matrix; the transform is unchanged");
+    }
+}
+
+void applyTransformEdit(const TransformEdit& e) {
+    validateTransformEdit(e);
+    if (auto* mt = dynamic_cast<osg::MatrixTransform*>(e.node.get())) {
+        mt->setMatrix(e.matrix);
+    } else if (auto* pat = dynamic_cast<osg::PositionAttitudeTransform*>(e.node.get())) {
+        // L = T(-pivot) * S * R * T(position): the pivot stays, the rest comes from M.
+        TransformParts p;
+        decomposeTransform(osg::Matrixd::translate(pat->getPivotPoint()) * e.matrix, p);
+        pat->setScale(p.scale);
+        pat->setAttitude(p.rotation);
+        pat->setPosition(p.translation);
+    }
+}
+
+osg::Matrixd translatedInWorld(const osg::NodePath& path, const osg::Matrixd& local, const osg::Vec3d& d) {
+    const osg::Transform* t = path.empty() ? nullptr : path.back()->asTransform();
+    if (!t) return local * osg::Matrixd::translate(d);
+    if (t->getReferenceFrame() != osg::Transform::RELATIVE_RF) return local * osg::Matrixd::translate(d);
+    // World = local * parent; moving the world by d: local' = local * parent * T(d) * parent^-1.
+    const osg::Matrixd parent = osg::computeLocalToWorld(osg::NodePath(path.begin(), path.end() - 1));
+    return local * parent * osg::Matrixd::translate(d) * osg::Matrixd::inverse(parent);
 }
 
 }  // namespace specula

@@ -6,8 +6,11 @@
 /// the same graph, so one edit changes both.
 #include <osg/LightSource>
 #include <osg/Material>
+#include <osg/Matrixd>
 #include <osg/Node>
+#include <osg/Quat>
 #include <osg/StateSet>
+#include <osg/Transform>
 #include <string>
 #include <vector>
 
@@ -70,5 +73,52 @@ void saveSceneAtomic(osg::Node* root, const std::string& path);
 /// Total triangles of a graph's drawables, counted the way extraction
 /// counts them (TriangleIndexFunctor), for nodes outside the extraction.
 size_t countTriangles(osg::Node* node);
+
+/// Transform edits. An edit is a description, "transform node X gets local
+/// matrix M", applied to the graph by applyTransformEdit; a front end then
+/// decides what to re-prepare (the workbench: Session::applyTransformEdit).
+/// Editable: osg::MatrixTransform (the matrix is set) and
+/// osg::PositionAttitudeTransform (position, attitude and scale are set from
+/// M, its pivot kept). Matrices are OSG's: row vectors, v' = v * M.
+struct TransformEdit {
+    osg::ref_ptr<osg::Transform> node;
+    osg::Matrixd matrix;  // the new local matrix (its parent's frame, or the world for ABSOLUTE_RF)
+};
+
+/// A MatrixTransform or PositionAttitudeTransform (what applyTransformEdit can set).
+bool isEditableTransform(const osg::Node* node);
+/// The nearest editable transform on `path` at or above its end (null: none),
+/// and the path from the root to it.
+osg::Transform* nearestEditableTransform(const osg::NodePath& path, osg::NodePath* pathToIt = nullptr);
+/// The transform's own local matrix (for ABSOLUTE_RF: its world matrix).
+osg::Matrixd localMatrix(const osg::Transform& t);
+
+/// A local matrix as scale, then rotation, then translation (M = S * R * T).
+struct TransformParts {
+    osg::Vec3d translation;
+    osg::Quat rotation;
+    osg::Vec3d scale{1, 1, 1};
+};
+/// Splits M into parts; false when it is not S * R * T (a shear, or a
+/// non-uniform scale along turned axes), which the parts cannot hold.
+bool decomposeTransform(const osg::Matrixd& m, TransformParts& out);
+osg::Matrixd composeTransform(const TransformParts& parts);
+/// Rotation from degrees about X, then Y, then Z (each about the parent's
+/// fixed axes: osg::Matrix::rotate(x, X_AXIS, y, Y_AXIS, z, Z_AXIS)), and back
+/// (Y in [-90, 90]; at +-90 the X angle is 0).
+osg::Quat rotationFromEuler(const osg::Vec3d& degrees);
+osg::Vec3d eulerFromRotation(const osg::Quat& q);
+
+/// Throws specula::Error naming the node and the problem when `edit` cannot
+/// be applied: not an editable transform, a non-finite element, a singular
+/// matrix (a scale of 0), or a sheared matrix for a PositionAttitudeTransform.
+void validateTransformEdit(const TransformEdit& edit);
+/// Validates, then sets the node's matrix. Nothing changes when it throws.
+void applyTransformEdit(const TransformEdit& edit);
+/// The local matrix that moves the subtree of the transform at the end of
+/// `pathToTransform`, whose local matrix is `local`, by `worldDelta` in world
+/// coordinates (a drag in a view).
+osg::Matrixd translatedInWorld(const osg::NodePath& pathToTransform, const osg::Matrixd& local,
+                               const osg::Vec3d& worldDelta);
 
 }  // namespace specula

@@ -8,8 +8,8 @@
 namespace specula::gui {
 namespace {
 
-const char* const kTiled[] = {"Scene",   "Material", "Ray inspector", "GL View",        "Result",
-                              "Timings", "Log",      "Lights",        "Render Settings"};
+const char* const kTiled[] = {"Scene",   "Material", "Ray inspector", "GL View",         "Result",
+                              "Timings", "Log",      "Lights",        "Render Settings", "Transform"};
 
 TEST(GuiLayoutTiles, PanelsDoNotCoverEachOtherAndFillTheViewport) {
     for (ImVec2 d : {ImVec2(1280, 720), ImVec2(1920, 1080), ImVec2(1024, 600)}) {

@@ -19,8 +19,8 @@ namespace {
 #define REQUIRE_DISPLAY() \
     ASSERT_TRUE(std::getenv("DISPLAY")) << "no X display: run the GUI tests under xvfb-run (CTest label gui)"
 
-const char* const kPanels[] = {"Scene",   "Material", "Ray inspector", "GL View",        "Result",
-                               "Timings", "Log",      "Lights",        "Render Settings"};
+const char* const kPanels[] = {"Scene",   "Material", "Ray inspector", "GL View",         "Result",
+                               "Timings", "Log",      "Lights",        "Render Settings", "Transform"};
 // The controls the panels report as their main ones (noteControl).
 const char* const kControls[] = {"render progress", "Restart render", "Cancel render", "timing figures", "Add light"};
 
