@@ -65,13 +65,9 @@ void fillFields(TransformFields& f, const osg::Transform& t) {
     setRotationFields(f, p.rotation);
 }
 
-osg::Matrixd fieldsMatrix(const TransformFields& f, const osg::Transform& t) {
-    if (!f.decomposable) {
-        // Only the translation row changes; the sheared upper 3x3 stays as it is.
-        osg::Matrixd m = osg::Matrixd::inverse(pivotOf(t)) * specula::localMatrix(t);
-        m.setTrans(f.translation[0], f.translation[1], f.translation[2]);
-        return pivotOf(t) * m;
-    }
+namespace {
+
+TransformParts fieldsParts(const TransformFields& f) {
     TransformParts p;
     p.translation.set(f.translation[0], f.translation[1], f.translation[2]);
     p.scale.set(f.scale[0], f.scale[1], f.scale[2]);
@@ -83,7 +79,40 @@ osg::Matrixd fieldsMatrix(const TransformFields& f, const osg::Transform& t) {
     } else {
         p.rotation = specula::rotationFromEuler(osg::Vec3d(f.euler[0], f.euler[1], f.euler[2]));
     }
-    return pivotOf(t) * specula::composeTransform(p);
+    return p;
+}
+
+}  // namespace
+
+osg::Matrixd fieldsMatrix(const TransformFields& f, const osg::Transform& t) {
+    if (!f.decomposable) {
+        // Only the translation row changes; the sheared upper 3x3 stays as it is.
+        osg::Matrixd m = osg::Matrixd::inverse(pivotOf(t)) * specula::localMatrix(t);
+        m.setTrans(f.translation[0], f.translation[1], f.translation[2]);
+        return pivotOf(t) * m;
+    }
+    return pivotOf(t) * specula::composeTransform(fieldsParts(f));
+}
+
+bool submitFields(AppState& app, Commands& cmd, osg::Transform& t) {
+    TransformFields& f = app.transformFields;
+    try {
+        TransformParts p = fieldsParts(f);
+        if (!f.decomposable) {  // only the translation is edited
+            p.scale.set(1, 1, 1);
+            p.rotation = osg::Quat();
+        }
+        specula::checkTransformParts(t, p);
+    } catch (const std::exception& e) {
+        app.transformError = e.what();
+        app.log.error(e.what());
+        return false;
+    }
+    // The fields stay as typed while the node takes them; a refused matrix
+    // leaves the node's unequal to them, so the next frame shows the node's.
+    f.filledFrom = fieldsMatrix(f, t);
+    cmd.editTransform(&t, f.filledFrom, "transform");
+    return true;
 }
 
 void draw(AppState& app, Commands& cmd) {
@@ -157,12 +186,7 @@ void draw(AppState& app, Commands& cmd) {
         ImGui::PopTextWrapPos();
         noteText("Transform.error", app.transformError);
     }
-    if (changed) {
-        // The fields stay as typed while the node takes them; a refused value
-        // leaves the node's matrix unequal, so the next frame shows the node's.
-        f.filledFrom = fieldsMatrix(f, *t);
-        cmd.editTransform(t, f.filledFrom, "transform");
-    }
+    if (changed) submitFields(app, cmd, *t);
     ImGui::End();
 }
 

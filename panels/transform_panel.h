@@ -21,5 +21,9 @@ void fillFields(TransformFields& f, const osg::Transform& t);
 /// The local matrix the fields stand for (not validated: NaN or a scale of 0
 /// give a matrix Session::applyTransformEdit refuses).
 osg::Matrixd fieldsMatrix(const TransformFields& f, const osg::Transform& t);
+/// What the panel does with edited fields: a non-finite value or a scale of
+/// 0 is refused here, named by field (AppState::transformError and the log);
+/// else the fields' matrix is queued as an edit. False when refused.
+bool submitFields(AppState& app, Commands& cmd, osg::Transform& t);
 
 }  // namespace specula::gui::transform_panel

@@ -341,6 +341,26 @@ osg::Vec3d eulerFromRotation(const osg::Quat& q) {
     return {osg::RadiansToDegrees(x), osg::RadiansToDegrees(y), osg::RadiansToDegrees(z)};
 }
 
+void checkTransformParts(const osg::Node& node, const TransformParts& p) {
+    const std::string name = transformName(node);
+    const char* axes = "xyz";
+    auto problem = [&](const char* part, int i, double v, const char* why) {
+        char value[32];
+        std::snprintf(value, sizeof value, "%g", v);
+        throw Error(name + ": " + part + " " + axes[i] + " is " + value + why + "; the transform is unchanged");
+    };
+    for (int i = 0; i < 3; ++i) {
+        if (!std::isfinite(p.translation[i])) problem("translation", i, p.translation[i], ", not a finite number");
+        if (!std::isfinite(p.scale[i])) problem("scale", i, p.scale[i], ", not a finite number");
+        if (p.scale[i] == 0) problem("scale", i, 0, ": a scale of 0 flattens the subtree");
+    }
+    for (int i = 0; i < 4; ++i)
+        if (!std::isfinite(p.rotation[i]))
+            throw Error(name +
+                        ": the rotation is not a number (an angle or axis is NaN or infinite); the transform "
+                        "is unchanged");
+}
+
 void validateTransformEdit(const TransformEdit& e) {
     if (!e.node) throw Error("transform edit: no node given");
     const std::string name = transformName(*e.node);
@@ -351,7 +371,7 @@ void validateTransformEdit(const TransformEdit& e) {
         for (int c = 0; c < 4; ++c)
             if (!std::isfinite(m(r, c)))
                 throw Error(name + ": matrix element (" + std::to_string(r) + ", " + std::to_string(c) + ") is " +
-                            std::to_string(m(r, c)) + ", not a number; the transform is unchanged");
+                            std::to_string(m(r, c)) + ", not a finite number; the transform is unchanged");
     if (m(0, 3) != 0 || m(1, 3) != 0 || m(2, 3) != 0 || m(3, 3) != 1)
         throw Error(name + ": the matrix is projective (its last column is not 0 0 0 1); the transform is unchanged");
     double rows[3];

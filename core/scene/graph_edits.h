@@ -109,6 +109,9 @@ osg::Matrixd composeTransform(const TransformParts& parts);
 osg::Quat rotationFromEuler(const osg::Vec3d& degrees);
 osg::Vec3d eulerFromRotation(const osg::Quat& q);
 
+/// Throws specula::Error naming the node and the part ("scale z is 0") when
+/// the parts cannot make a transform: a non-finite value or a scale of 0.
+void checkTransformParts(const osg::Node& node, const TransformParts& parts);
 /// Throws specula::Error naming the node and the problem when `edit` cannot
 /// be applied: not an editable transform, a non-finite element, a singular
 /// matrix (a scale of 0), or a sheared matrix for a PositionAttitudeTransform.
