@@ -357,7 +357,7 @@ void checkTransformParts(const osg::Node& node, const TransformParts& p) {
     for (int i = 0; i < 4; ++i)
         if (!std::isfinite(p.rotation[i]))
             throw Error(name +
-                        ": the rotation is not a number (an angle or axis is NaN or infinite); the transform "
+                        ": the rotation is not a finite number (an angle or axis is NaN or infinite); the transform "
                         "is unchanged");
 }
 
