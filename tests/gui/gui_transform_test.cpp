@@ -398,6 +398,9 @@ TEST(GuiTransform, NanZeroScaleAndShearAreRefusedAndChangeNothing) {
         s.execute(cmd);
         EXPECT_TRUE(app.transformError.empty()) << app.transformError;
         ASSERT_TRUE(s.undo());
+        t = transformNamed(app.doc->root.get(), "Mirror.xform");  // undo put a copy of the graph in place
+        ASSERT_NE(t, nullptr);
+        EXPECT_EQ(t->getMatrix(), original);
     }
     // Not a transform at all, and a PositionAttitudeTransform given a shear.
     TransformEdit geode;
