@@ -119,7 +119,7 @@ int Workbench::runBenchmark() {
     }
 
     m_stats = {};
-    std::vector<double> latency, threadLatency, prepare, render;
+    std::vector<double> latency, threadLatency, prepare, build, render;
     size_t reused = 0;
     uint64_t editBuilds = 0, editBottomLevel = 0, editTopLevel = 0;  // AppState::lastEdit, summed
     const uint64_t buildsBefore = m_session.controller().buildCount();
@@ -133,6 +133,7 @@ int Workbench::runBenchmark() {
             if (r.job == m_session.lastJob() && r.completed && r.passScale == 1) {
                 threadLatency.push_back(r.editToImage);
                 prepare.push_back(r.times.prepare);
+                build.push_back(r.times.build);
                 render.push_back(r.times.render);
                 reused += r.accelReused ? 1 : 0;
             }
@@ -182,6 +183,7 @@ int Workbench::runBenchmark() {
     print("edit -> complete image on screen", summarize(latency));
     print("edit -> last tile (render thread)", summarize(threadLatency));
     print("  prepare (re-extraction)", summarize(prepare));
+    print("  BVH build", summarize(build));
     print("  render", summarize(render));
     std::printf("  BVH: reused in %zu of %zu renders, %llu builds during the benchmark\n", reused, render.size(),
                 (unsigned long long)builds);

@@ -99,8 +99,10 @@ void GlViewport::setScene(osg::Node* root, Vec3 background) {
 void GlViewport::setHighlight(const AppState& app) {
     std::vector<osg::Node*> sel;
     for (const auto& n : app.selection.path) sel.push_back(n.get());
-    if (sel == m_highlighted) return;
+    // Rebuilt after every extraction too: a moved transform moves the drawables' world matrices.
+    if (sel == m_highlighted && app.graph.get() == m_highlightedGraph) return;
     m_highlighted = sel;
+    m_highlightedGraph = app.graph.get();
     m_overlay->removeChildren(0, m_overlay->getNumChildren());
     m_redraw = true;
     if (sel.empty() || !app.graph) return;

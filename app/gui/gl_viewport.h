@@ -86,7 +86,8 @@ private:
     osg::Matrixd m_lastView;
     unsigned m_buttonsDown = 0;  // bit b: ImGui mouse button b was pressed over the image
     float m_lastMouseX = -1, m_lastMouseY = -1;
-    std::vector<osg::Node*> m_highlighted;  // the selection the overlay was built for
+    std::vector<osg::Node*> m_highlighted;                  // the selection the overlay was built for
+    const SceneGraphBinding* m_highlightedGraph = nullptr;  // and the extraction
     osg::ref_ptr<osg::MatrixTransform> m_rays;
     const RayTree* m_raysTree = nullptr;
     int m_raysHover = -2, m_raysHoverLight = -2;

@@ -494,7 +494,7 @@ void Workbench::frame() {
 
     // Commands: the window's own first, then the session's.
     bool resetCamera = m_commands.has(Command::Kind::ResetCamera);
-    const bool editing = m_commands.has(Command::Kind::SceneEdited);
+    const bool editing = m_commands.has(Command::Kind::SceneEdited) || m_commands.has(Command::Kind::EditTransform);
     std::vector<Command> cmds = m_commands.take();
     for (Command& c : cmds) {
         if (c.kind == Command::Kind::Quit) {
