@@ -199,6 +199,14 @@ void draw(AppState& app, Commands& cmd) {
         drawLast(*last);
         noteControl("timing figures");
         drawMemory(last->memory);
+        const EditCost& e = app.lastEdit;
+        if (e.job && e.known) {
+            const std::string text = "last edit (" + e.what + "): " + std::to_string(e.bvhBuilds) + " BVH builds, " +
+                                     std::to_string(e.bottomLevelBuilds) + " bottom-level, " +
+                                     std::to_string(e.topLevelCommits) + " top-level re-commits";
+            ImGui::TextDisabled("%s", text.c_str());
+            noteText("Timings.lastEdit", text);
+        }
     } else {
         ImGui::TextDisabled(app.hasScene() ? "No completed render yet" : "No scene loaded");
     }

@@ -16,10 +16,12 @@
 #include <osg/NodeVisitor>
 #include <osg/PositionAttitudeTransform>
 
+#include "app/gui/layout.h"
 #include "app/gui/scene_edits.h"
 #include "core/base/error.h"
 #include "core/render/tracer.h"
 #include "core/scene/loader.h"
+#include "panels/timings_panel.h"
 #include "panels/transform_panel.h"
 #include "tests/gui/gui_test_util.h"
 
@@ -174,6 +176,16 @@ TEST(GuiTransform, AMoveShowsWhereItsProjectionSaysAndUndoRedoGiveTheImagesBack)
     EXPECT_EQ(app.lastEdit.bottomLevelBuilds, 1u);
     EXPECT_EQ(app.lastEdit.topLevelCommits, 0u);
     EXPECT_EQ(app.lastEdit.triangles, app.scene->triangleCount());
+    {
+        // The Timings panel says so.
+        test::HeadlessImGui ui(900, 900);
+        Commands none;
+        clearNotedControls();
+        ui.frame([&] { timings_panel::draw(app, none); });
+        auto it = notedTexts().find("Timings.lastEdit");
+        ASSERT_NE(it, notedTexts().end());
+        EXPECT_EQ(it->second, "last edit (transform): 1 BVH builds, 1 bottom-level, 0 top-level re-commits");
+    }
     const Image edited = app.result;
 
     std::string why;
@@ -371,6 +383,18 @@ TEST(GuiTransform, NanZeroScaleAndShearAreRefusedAndChangeNothing) {
         EXPECT_NE(app.transformError.find("unchanged"), std::string::npos) << app.transformError;
         EXPECT_EQ(app.log.errorCount(), errors + 1) << b.what << ": not in the log";
         unchanged(b.what);
+    }
+    {
+        // The panel shows the last refusal.
+        test::HeadlessImGui ui(900, 900);
+        Commands none;
+        app.selection.set(osg::NodePath{app.doc->root.get(), t});
+        clearNotedControls();
+        ui.frame([&] { transform_panel::draw(app, none); });
+        auto it = notedTexts().find("Transform.error");
+        ASSERT_NE(it, notedTexts().end()) << "the panel does not show why the edit was refused";
+        EXPECT_EQ(it->second, app.transformError);
+        EXPECT_TRUE(none.empty());
     }
     // The same values as a matrix (a drag, an API call): refused by the session.
     for (const Bad& b : bad) {
