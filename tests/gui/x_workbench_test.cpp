@@ -227,6 +227,9 @@ TEST(GuiWindow, GuiVerbRejectsBadFlagsClearly) {
     int rc = specula::test::runSpecula("gui --frames nope", &out);
     EXPECT_EQ(rc, 1);
     EXPECT_NE(out.find("--frames"), std::string::npos) << out;
+    rc = specula::test::runSpecula("gui --bench-edit --bench-edit-mode rotate", &out);
+    EXPECT_EQ(rc, 1);
+    EXPECT_NE(out.find("--bench-edit-mode: 'rotate' is not light or transform"), std::string::npos) << out;
 }
 
 }  // namespace
