@@ -175,27 +175,25 @@ std::vector<VerbSpec> makeVerbs() {
                      {"--out", K::Value, "PREFIX", "write PREFIX-gl.png, PREFIX-traced.png and PREFIX-diff.png"},
                      {"--json", K::Switch, "", "print the figures as JSON"},
                  })});
-    v.push_back(
-        {"gui",
-         {"gui [SCENE] [flags]"},
-         "the interactive workbench (also `specula` with no verb: on the bundled default scene)",
-         withRender({
-             {"--ini", K::Value, "FILE", "window layout file (default: the user's)"},
-             {"--no-ini", K::Switch, "", "start from the built-in layout and save none"},
-             {"--debug-ui", K::Switch, "", "add the ImGui demo window to the View menu (a debugging aid)"},
-             {"--window", K::Value, "WxH", "window size (default 1280x800)"},
-             {"--pick", K::Value, "X,Y", "inspect this pixel once the first render is done"},
-             {"--screenshot", K::Value, "FILE", "after the first render, save the window and exit"},
-             {"--save-result", K::Value, "FILE", "after the first render, save the traced image and exit"},
-             {"--save-gl", K::Value, "FILE", "after the first render, save the GL view and exit"},
-             {"--layout-json", K::Value, "FILE", "after the first render, save where the views are and exit"},
-             {"--frames", K::Value, "N", "frames to draw after the first render before saving (default 3)"},
-             {"--timeout", K::Value, "SECONDS", "give up (exit 1) after this long (default 120)"},
-             {"--bench-edit", K::Switch, "", "measure edit-to-image latency, print medians, exit"},
-             {"--bench-repeat", K::Value, "N", "with --bench-edit: edits to time (default 20)"},
-             {"--bench-edit-mode", K::Value, "light|transform",
-              "with --bench-edit: what is edited: light 1's diffuse colour (default) or the mirror's transform"},
-         })});
+    v.push_back({"gui",
+                 {"gui [SCENE] [flags]"},
+                 "the interactive workbench (also `specula` with no verb: on the bundled default scene)",
+                 withRender({
+                     {"--ini", K::Value, "FILE", "window layout file (default: the user's)"},
+                     {"--no-ini", K::Switch, "", "start from the built-in layout and save none"},
+                     {"--debug-ui", K::Switch, "", "add the ImGui demo window to the View menu (a debugging aid)"},
+                     {"--window", K::Value, "WxH", "window size (default 1280x800)"},
+                     {"--pick", K::Value, "X,Y", "inspect this pixel once the first render is done"},
+                     {"--screenshot", K::Value, "FILE", "after the first render, save the window and exit"},
+                     {"--save-result", K::Value, "FILE", "after the first render, save the traced image and exit"},
+                     {"--save-gl", K::Value, "FILE", "after the first render, save the GL view and exit"},
+                     {"--layout-json", K::Value, "FILE", "after the first render, save where the views are and exit"},
+                     {"--frames", K::Value, "N", "frames to draw after the first render before saving (default 3)"},
+                     {"--timeout", K::Value, "SECONDS", "give up (exit 1) after this long (default 120)"},
+                     {"--bench-edit", K::Switch, "", "measure edit-to-image latency, print medians, exit"},
+                     {"--bench-repeat", K::Value, "N", "with --bench-edit: edits to time (default 20)"},
+                     {"--bench-edit-mode", K::Value, "light|transform", "with --bench-edit: the edit timed (light)"},
+                 })});
     return v;
 }
 
