@@ -192,6 +192,7 @@ std::vector<VerbSpec> makeVerbs() {
                      {"--timeout", K::Value, "SECONDS", "give up (exit 1) after this long (default 120)"},
                      {"--bench-edit", K::Switch, "", "measure edit-to-image latency, print medians, exit"},
                      {"--bench-repeat", K::Value, "N", "with --bench-edit: edits to time (default 20)"},
+                     {"--bench-edit-mode", K::Value, "light|transform", "with --bench-edit: the edit timed (light)"},
                  })});
     return v;
 }
