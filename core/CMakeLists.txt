@@ -38,7 +38,8 @@ add_library(specula_scene STATIC
   scene/loader_worker.cpp
   scene/photorealism.cpp
   scene/sandbox.cpp
-  scene/graph_counts.cpp)
+  scene/graph_counts.cpp
+  scene/instancing.cpp)
 # osgText: labels traced as GL draws them (scene/extract_text.cpp).
 pkg_check_modules(OSGTEXT REQUIRED IMPORTED_TARGET openscenegraph-osgText)
 target_link_libraries(specula_scene PUBLIC specula_texture PRIVATE PkgConfig::OIIO PkgConfig::SECCOMP PkgConfig::OSGTEXT)
@@ -57,6 +58,7 @@ add_library(specula_render STATIC
   render/texture_sampling.cpp
   render/tex_units.cpp
   render/tracer.cpp
+  render/instance_hit.cpp
   render/adaptive_aa.cpp
   render/fragment_state.cpp
   render/memory.cpp)

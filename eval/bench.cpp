@@ -296,7 +296,9 @@ ScenePlan planScene(const BenchOptions& opt, const std::string& sceneName, Bench
         plan.povDir = std::make_unique<ScratchDir>("specula-bench-pov");
         double t0 = nowSeconds();
         std::vector<std::string> warnings;
-        RenderScene scene = extractScene(plan.root.get(), sceneName, extractOptionsFor(opt.base), warnings);
+        ExtractOptions eo = extractOptionsFor(opt.base);
+        eo.instancing = false;  // POV-Ray gets every path's triangles
+        RenderScene scene = extractScene(plan.root.get(), sceneName, eo, warnings);
         exportPov(scene, opt.base, plan.povDir->path() + "/" + plan.povFile, warnings);
         plan.exportSeconds = nowSeconds() - t0;
         for (const std::string& w : warnings) report.notes.push_back("POV-Ray export of " + sceneName + ": " + w);

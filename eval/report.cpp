@@ -31,7 +31,8 @@ json settingsJson(const RenderSettings& s, int threads) {
                 {"aa_threshold", s.aaThreshold},
                 {"aa_depth", s.aaDepth},
                 {"time", s.time},
-                {"shadow_through_alpha", toString(s.alphaShadows)}};
+                {"shadow_through_alpha", toString(s.alphaShadows)},
+                {"instancing", toString(s.instancing)}};
 }
 
 json timingJson(const std::string& sceneName, const RenderSettings& s, const StageTimes& t, const RayCounts& rays,
@@ -105,6 +106,20 @@ json textureJson(const Texture& t) {
 }
 }  // namespace
 
+/// Triangles traced, instanced ones counted once per instance (what flattening would make).
+static uint64_t tracedTriangles(const RenderScene& scene) {
+    uint64_t n = scene.triangleCount();
+    for (const InstanceRecord& in : scene.instances) n += scene.prototypes[in.prototype].triangleCount;
+    return n;
+}
+
+/// Vertices, an instance's counted once per instance.
+static uint64_t tracedVertices(const RenderScene& scene) {
+    uint64_t n = scene.positions.size();
+    for (const InstanceRecord& in : scene.instances) n += scene.prototypes[in.prototype].vertexCount;
+    return n;
+}
+
 json sceneInfoJson(const RenderScene& scene) {
     json j;
     j["scene"] = scene.sourceFile;
@@ -115,12 +130,15 @@ json sceneInfoJson(const RenderScene& scene) {
     for (const auto& m : scene.materials) mirrors += m.isMirror() ? 1 : 0;
     j["counts"] = {{"nodes", scene.nodeCount},
                    {"drawables", scene.drawables.size()},
-                   {"triangles", scene.triangleCount()},
-                   {"vertices", scene.positions.size()},
+                   {"triangles", tracedTriangles(scene)},
+                   {"vertices", tracedVertices(scene)},
                    {"materials", scene.materials.size()},
                    {"lights", scene.lights.size()},
                    {"mirrors", mirrorDrawables.size()},
-                   {"textures", scene.textures.size()}};
+                   {"textures", scene.textures.size()},
+                   {"prototypes", scene.prototypes.size()},
+                   {"instances_traced", scene.instances.size()},
+                   {"prototype_triangles", scene.protoTriangles.size()}};
     // World coordinates; the tracer's scene frame is world - origin.
     auto world = [&](Vec3 p) {
         Vec3d w = scene.toWorld(p);

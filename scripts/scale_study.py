@@ -54,6 +54,8 @@ def run_one(args, tmp, copies, triangles):
         cmd += ["--threads", str(args.threads)]
     if args.memory_budget_mb:
         cmd += ["--memory-budget-mb", str(args.memory_budget_mb)]
+    if args.instancing:
+        cmd += ["--instancing", args.instancing]
     info = subprocess.run([os.path.join(args.build, "specula"), "info", scene, "--json", "--memory-budget-mb",
                            "1e9"], capture_output=True, text=True)
     counts = json.loads(info.stdout)["counts"] if info.returncode == 0 else {}
@@ -113,6 +115,7 @@ def main():
     p.add_argument("--height", type=int, default=480)
     p.add_argument("--threads", type=int)
     p.add_argument("--memory-budget-mb", type=float, help="passed to specula render")
+    p.add_argument("--instancing", choices=["auto", "off"], help="passed to specula render (default: its own, auto)")
     p.add_argument("--out", help="also write the Markdown tables here")
     args = p.parse_args()
     parts = []

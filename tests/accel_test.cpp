@@ -139,6 +139,7 @@ TEST(Accel, PacketsAnswerAsSingleRaysDoEvenAtTheSceneBox) {
         SCOPED_TRACE(path);
         if (!test::traceable(loaded(path), path)) continue;
         RenderSettings s = settingsFor(AccelKind::Embree, 48, 32);
+        s.instancing = InstancingMode::Off;  // aims at the flattened triangles (instanced packets: instancing_test.cpp)
         PreparedScene ps = prepareSceneGraph(loaded(path), path, s);
         const RenderScene& sc = ps.scene;
         Tracer tracer(sc, *ps.accel, s);

@@ -122,6 +122,7 @@ void applyRenderFlags(const Args& a, RenderSettings& s) {
     if (auto v = a.get("--fresnel")) s.fresnel = parseFresnel(*v, "--fresnel");
     if (auto v = a.get("--shadow-through-glass")) s.glassShadows = parseGlassShadows(*v, "--shadow-through-glass");
     if (auto v = a.get("--shadow-through-alpha")) s.alphaShadows = parseAlphaShadows(*v, "--shadow-through-alpha");
+    if (auto v = a.get("--instancing")) s.instancing = parseInstancing(*v, "--instancing");
     if (a.has("--no-headlight")) s.headlight = false;
     if (a.has("--no-cull")) s.cullExact = false;
     if (a.has("--no-cull-spot")) s.cullSpotCone = false;

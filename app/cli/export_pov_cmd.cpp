@@ -28,7 +28,9 @@ int exportPovCommand(int argc, char** argv) {
     Progress progress("export-pov", "triangles", a.has("--quiet"));  // from the load on
     std::vector<std::string> warnings;
     osg::ref_ptr<osg::Node> root = loadSceneFile(a.positional[0], defaultLoadOptions(), &warnings);
-    RenderScene scene = extractScene(root.get(), a.positional[0], extractOptionsFor(s), warnings);
+    ExtractOptions eo = extractOptionsFor(s);
+    eo.instancing = false;  // POV-Ray gets every path's triangles
+    RenderScene scene = extractScene(root.get(), a.positional[0], eo, warnings);
     exportPov(scene, s, *out, warnings, [&](size_t done, size_t total) { progress.update(done, total); });
     progress.finish();
     for (const auto& w : warnings) std::cerr << "warning: " << w << "\n";

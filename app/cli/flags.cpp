@@ -30,6 +30,9 @@ std::vector<FlagSpec> renderFlags() {
          "shadow rays stop at glass, or pass tinted by its colour (default opaque)"},
         {"--shadow-through-alpha", K::Value, "opaque|transmit",
          "shadow rays stop at blended surfaces, or pass scaled by 1 - alpha (default transmit)"},
+        {"--instancing", K::Value, "auto|off",
+         "trace geometry shared by several node paths once, through instances (auto: with embree), or "
+         "flatten every path (off; the OSG accelerators always flatten) (default auto)"},
         {"--no-headlight", K::Switch, "", "no headlight when the scene has no lights of its own"},
         {"--no-cull", K::Switch, "", "cast the shadow rays the exact culling rules would save"},
         {"--no-cull-spot", K::Switch, "", "cast shadow rays to spot lights whose cone misses the point"},

@@ -296,7 +296,7 @@ void Session::pickPixel(int x, int y) {
         Hit hit;
         if (snap.accel->intersect(tracer.primaryRay(x, y), hit)) {
             p.triangle = int(hit.prim);
-            const DrawableLink& d = m_state.graph->forTriangle(*m_state.scene, hit.prim);
+            const DrawableLink& d = m_state.graph->forHit(*m_state.scene, hit.prim, hit.instance);
             if (m_state.pickSelects || m_state.selection.empty()) {
                 m_state.selection.set(d.nodePath);
                 m_state.revealSelection = true;

@@ -7,7 +7,38 @@
 
 namespace specula {
 
+namespace {
+
+/// The prototypes and instances an accelerator is built from (Embree keeps
+/// each instance's transform and its material's shadow and filter flags).
+bool sameInstances(const RenderScene& a, const RenderScene& b) {
+    if (a.instancing != b.instancing || a.instances.size() != b.instances.size() ||
+        a.prototypes.size() != b.prototypes.size() || a.protoPositions.size() != b.protoPositions.size() ||
+        a.protoTriangles.size() != b.protoTriangles.size() || a.origin != b.origin)
+        return false;
+    if (a.instances.empty()) return true;
+    if (std::memcmp(a.protoPositions.data(), b.protoPositions.data(), a.protoPositions.size() * sizeof(Vec3d)) != 0 ||
+        std::memcmp(a.protoTriangles.data(), b.protoTriangles.data(),
+                    a.protoTriangles.size() * sizeof(a.protoTriangles[0])) != 0)
+        return false;
+    for (size_t i = 0; i < a.instances.size(); ++i) {
+        const InstanceRecord &ia = a.instances[i], &ib = b.instances[i];
+        const Material &ma = a.materials[ia.material], &mb = b.materials[ib.material];
+        if (ia.prototype != ib.prototype || std::memcmp(ia.toWorld, ib.toWorld, sizeof ia.toWorld) != 0 ||
+            ma.castShadow != mb.castShadow || ma.filtered() != mb.filtered())
+            return false;
+    }
+    for (size_t p = 0; p < a.prototypes.size(); ++p)
+        if (a.prototypes[p].firstTriangle != b.prototypes[p].firstTriangle ||
+            a.prototypes[p].triangleCount != b.prototypes[p].triangleCount)
+            return false;
+    return true;
+}
+
+}  // namespace
+
 bool sameGeometry(const RenderScene& a, const RenderScene& b) {
+    if (!sameInstances(a, b)) return false;
     if (a.positions.size() != b.positions.size() || a.triangles.size() != b.triangles.size()) return false;
     if (!a.positions.empty() &&
         std::memcmp(a.positions.data(), b.positions.data(), a.positions.size() * sizeof(Vec3)) != 0)
@@ -41,6 +72,19 @@ bool sameGeometry(const RenderScene& a, const RenderScene& b) {
 
 std::unique_ptr<Accelerator> createAccelerator(AccelKind kind, const RenderScene& scene,
                                                const SceneGraphBinding* graph) {
+    switch (kind) {
+        case AccelKind::Embree:
+            return createEmbreeAccelerator(scene);
+        case AccelKind::KdTree:
+        case AccelKind::None:
+            if (!scene.instances.empty())
+                throw Error(scene.sourceFile + ": the " + toString(kind) +
+                            " accelerator traces the OSG graph and needs the scene flattened; it was extracted "
+                            "with instances (extract it for this accelerator, or with --instancing off)");
+            break;
+        default:
+            break;
+    }
     switch (kind) {
         case AccelKind::Embree:
             return createEmbreeAccelerator(scene);

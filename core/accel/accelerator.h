@@ -27,6 +27,9 @@ struct Hit {
     uint32_t prim = kNone;
     float t = 0, u = 0, v = 0;
     bool valid() const { return prim != kNone; }
+    /// RenderScene::instances index of an instanced hit (prim then indexes
+    /// RenderScene::protoTriangles), else kNone.
+    uint32_t instance = kNone;
 };
 
 class HitFilter;

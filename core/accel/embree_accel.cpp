@@ -13,6 +13,7 @@
 #include "core/base/error.h"
 #include "core/base/mutant.h"
 #include "core/scene/home_camera.h"
+#include "core/scene/instancing.h"
 
 namespace specula {
 
@@ -36,31 +37,24 @@ void passThroughFilter(const RTCFilterFunctionNArguments* args) {
 struct FilterContext {
     RTCIntersectContext ctx;
     const HitQuery* query = nullptr;
+    /// The query's rays in the scene frame, by ray id: inside an instance
+    /// the filters see the ray in the instance's object space.
+    const Ray* worldRays = nullptr;
 };
 
-/// Intersection (and, for casters, occlusion) filter on the geometries of
-/// filtered materials: asks the query's HitFilter about each candidate. The
-/// geometry's user data is its primID -> RenderScene triangle table.
-void hitFilter(const RTCFilterFunctionNArguments* args) {
-    const HitQuery* q = reinterpret_cast<const FilterContext*>(args->context)->query;
-    if (!q || !q->filter) return;
-    const auto& primOf = *static_cast<const std::vector<uint32_t>*>(args->geometryUserPtr);
-    const unsigned N = args->N;
-    for (unsigned i = 0; i < N; ++i) {
-        if (args->valid[i] == 0) continue;
-        Ray r;
-        r.origin = {RTCRayN_org_x(args->ray, N, i), RTCRayN_org_y(args->ray, N, i), RTCRayN_org_z(args->ray, N, i)};
-        r.dir = {RTCRayN_dir_x(args->ray, N, i), RTCRayN_dir_y(args->ray, N, i), RTCRayN_dir_z(args->ray, N, i)};
-        r.tnear = RTCRayN_tnear(args->ray, N, i);
-        Hit h;
-        h.prim = primOf[RTCHitN_primID(args->hit, N, i)];
-        h.t = RTCRayN_tfar(args->ray, N, i);  // the candidate's distance, during the filter
-        h.u = RTCHitN_u(args->hit, N, i);
-        h.v = RTCHitN_v(args->hit, N, i);
-        r.tfar = h.t;
-        if (!q->filter->accept(r, h, *q)) args->valid[i] = 0;
-    }
-}
+/// What a filtered geometry's user data tells the filters: the
+/// accelerator (which makes the candidate's Hit) and the geometry's slot,
+/// or for a prototype's bottom-level geometry its prototype.
+class EmbreeAccelerator;
+struct FilterUser {
+    const EmbreeAccelerator* accel = nullptr;
+    int slot = 0;            // flat geometries: index of m_primOf
+    int prototype = -1;      // bottom-level geometry of this prototype
+    bool materials = false;  // some instance of the prototype casts no shadow or is filtered
+};
+void hitFilter(const RTCFilterFunctionNArguments* args);
+void instanceIntersectFilter(const RTCFilterFunctionNArguments* args);
+void instanceOccludedFilter(const RTCFilterFunctionNArguments* args);
 
 /// GL's aliased points are screen-aligned squares: the disc Embree
 /// intersects circumscribes the square, and this filter keeps only hits
@@ -123,6 +117,12 @@ public:
             m_vertices[3 * i + 1] = scene.positions[i].y;
             m_vertices[3 * i + 2] = scene.positions[i].z;
         }
+        m_flatTriangles = uint32_t(scene.triangleCount());
+        if (scene.instancing) {
+            m_flatIndex.reserve(size_t(m_flatTriangles) * 3);
+            for (uint32_t t = 0; t < m_flatTriangles; ++t)
+                for (uint32_t k : scene.triangles[t]) m_flatIndex.push_back(k);
+        }
         // Geometry 0: shadow casters; geometry 1: castShadow 0 (pass-through);
         // 2 and 3 the same for filtered materials (alpha test, face culling),
         // the only ones with a hit filter.
@@ -143,7 +143,8 @@ public:
                                        3 * sizeof(uint32_t), m_primOf[g].size());
             if (g == 1 || g == 3) rtcSetGeometryOccludedFilterFunction(geom, passThroughFilter);
             if (g >= 2) {
-                rtcSetGeometryUserData(geom, &m_primOf[g]);
+                m_flatUser[g] = {this, g, -1};
+                rtcSetGeometryUserData(geom, &m_flatUser[g]);
                 rtcSetGeometryIntersectFilterFunction(geom, hitFilter);
                 if (g == 2) rtcSetGeometryOccludedFilterFunction(geom, hitFilter);
             }
@@ -153,6 +154,9 @@ public:
             rtcReleaseGeometry(geom);
         }
         if (!scene.widePrims.empty()) addWide(scene);
+        m_refine = scene.instancing;
+        m_origin = scene.origin;  // before addInstances, which moves the instances into the scene frame
+        if (!scene.instances.empty()) addInstances(scene);
         rtcCommitScene(m_scene);
         RTCError err = rtcGetDeviceError(m_device);
         if (err != RTC_ERROR_NONE) {
@@ -180,6 +184,7 @@ public:
         FilterContext fc;
         rtcInitIntersectContext(&fc.ctx);
         fc.query = &query;
+        fc.worldRays = &ray;
         RTCRayHit rh;
         rh.ray.org_x = ray.origin.x;
         rh.ray.org_y = ray.origin.y;
@@ -196,14 +201,80 @@ public:
         rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
         rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
         rtcIntersect1(m_scene, &fc.ctx, &rh);
-        return toHit(rh.hit.geomID, rh.hit.primID, rh.ray.tfar, rh.hit.u, rh.hit.v, hit);
+        if (!toHit(rh.hit.geomID, rh.hit.instID[0], rh.hit.primID, rh.ray.tfar, rh.hit.u, rh.hit.v, hit)) return false;
+        if (m_refine) refine(ray.origin, ray.dir, hit);
+        return true;
     }
 
+    /// Scene-frame vertices of a flat or instanced triangle hit.
+    void hitVertices(const Hit& h, Vec3 p[3]) const {
+        if (h.instance == Hit::kNone) {
+            for (int k = 0; k < 3; ++k) {
+                const float* v = &m_vertices[3 * size_t(m_flatIndex[3 * size_t(h.prim) + k])];
+                p[k] = {v[0], v[1], v[2]};
+            }
+            return;
+        }
+        const Instance& in = m_instances[h.instance];
+        for (int k = 0; k < 3; ++k)
+            p[k] = instancePoint(in.toWorld, m_protoPositions[m_protoIndex[3 * size_t(h.prim) + k]], m_origin);
+    }
+
+    /// t, u, v by the one formula of refineHit (RenderScene::instancing).
+    void refine(Vec3 org, Vec3 dir, Hit& h) const {
+        if (h.prim >= m_flatTriangles && h.instance == Hit::kNone) return;  // a point or segment
+        Vec3 p[3];
+        hitVertices(h, p);
+        refineHit(p[0], p[1], p[2], org, dir, h.t, h.u, h.v);
+    }
+
+    /// A filter's candidate as a RenderScene hit.
+    Hit candidate(const FilterUser& fu, const RTCFilterFunctionNArguments* args, unsigned i, Ray& r) const {
+        const unsigned N = args->N;
+        r.origin = {RTCRayN_org_x(args->ray, N, i), RTCRayN_org_y(args->ray, N, i), RTCRayN_org_z(args->ray, N, i)};
+        r.dir = {RTCRayN_dir_x(args->ray, N, i), RTCRayN_dir_y(args->ray, N, i), RTCRayN_dir_z(args->ray, N, i)};
+        r.tnear = RTCRayN_tnear(args->ray, N, i);
+        if (fu.prototype >= 0) {  // t is the same along the object-space ray
+            const Ray& w =
+                reinterpret_cast<const FilterContext*>(args->context)->worldRays[RTCRayN_id(args->ray, N, i)];
+            r.origin = w.origin;
+            r.dir = w.dir;
+        }
+        Hit h;
+        const unsigned primID = RTCHitN_primID(args->hit, N, i);
+        if (fu.prototype >= 0) {
+            h.prim = m_protoFirst[size_t(fu.prototype)] + primID;
+            h.instance = m_instanceOfGeom[args->context->instID[0]];
+        } else {
+            h.prim = m_primOf[fu.slot][primID];
+        }
+        h.t = RTCRayN_tfar(args->ray, N, i);  // the candidate's distance, during the filter
+        h.u = RTCHitN_u(args->hit, N, i);
+        h.v = RTCHitN_v(args->hit, N, i);
+        r.tfar = h.t;
+        if (m_refine || fu.prototype >= 0) refine(r.origin, r.dir, h);
+        return h;
+    }
+    /// Whether instance `i`'s material casts shadows / is filtered.
+    bool instanceCasts(uint32_t i) const { return m_instances[i].castShadow; }
+    bool instanceFiltered(uint32_t i) const { return m_instances[i].filtered; }
+    uint32_t instanceOfGeom(unsigned geomID) const { return m_instanceOfGeom[geomID]; }
+
     /// One of Embree's answers as a RenderScene hit (single ray or packet lane).
-    bool toHit(unsigned geomID, unsigned primID, float t, float u, float v, Hit& hit) const {
+    bool toHit(unsigned geomID, unsigned instID, unsigned primID, float t, float u, float v, Hit& hit) const {
         if (geomID == RTC_INVALID_GEOMETRY_ID) {
             hit.prim = Hit::kNone;
+            hit.instance = Hit::kNone;
             return false;
+        }
+        hit.instance = Hit::kNone;
+        if (instID != RTC_INVALID_GEOMETRY_ID) {
+            hit.instance = m_instanceOfGeom[instID];
+            hit.prim = m_protoFirst[m_instances[hit.instance].prototype] + primID;
+            hit.t = t;
+            hit.u = u;
+            hit.v = v;
+            return true;
         }
         const int slot = m_geomSlot[geomID < kSlots ? geomID : 0];
         hit.prim = m_primOf[slot][primID];
@@ -258,9 +329,13 @@ public:
         rtcInitIntersectContext(&fc.ctx);
         fc.ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
         fc.query = &query;
+        fc.worldRays = rays;
         rtcIntersect8(valid, m_scene, &fc.ctx, &rh);
-        for (int i = 0; i < n; ++i)
-            found[i] = toHit(rh.hit.geomID[i], rh.hit.primID[i], rh.ray.tfar[i], rh.hit.u[i], rh.hit.v[i], hits[i]);
+        for (int i = 0; i < n; ++i) {
+            found[i] = toHit(rh.hit.geomID[i], rh.hit.instID[0][i], rh.hit.primID[i], rh.ray.tfar[i], rh.hit.u[i],
+                             rh.hit.v[i], hits[i]);
+            if (found[i] && m_refine) refine(rays[i].origin, rays[i].dir, hits[i]);
+        }
     }
 
     bool occludedFiltered(const Ray& ray, const HitQuery& query) const override {
@@ -268,6 +343,7 @@ public:
         FilterContext fc;
         rtcInitIntersectContext(&fc.ctx);
         fc.query = &query;
+        fc.worldRays = &ray;
         RTCRay r;
         r.org_x = ray.origin.x;
         r.org_y = ray.origin.y;
@@ -294,6 +370,10 @@ public:
         for (int g = 0; g < kSlots; ++g) own += m_primOf[g].capacity() * sizeof(uint32_t);
         own += (m_curveVerts.capacity() + m_pointVerts.capacity() + m_square.centreHalf.capacity()) * sizeof(float) +
                m_curveIndex.capacity() * sizeof(uint32_t);
+        own += m_flatIndex.capacity() * sizeof(uint32_t) + m_protoPositions.capacity() * sizeof(Vec3d) +
+               m_protoIndex.capacity() * sizeof(uint32_t) + m_protoVerts.capacity() * sizeof(float) +
+               m_instances.capacity() * sizeof(Instance) + m_instanceOfGeom.capacity() * sizeof(uint32_t) +
+               m_protoFirst.capacity() * sizeof(uint32_t) + m_protoUser.capacity() * sizeof(FilterUser);
         return own + uint64_t(embree > 0 ? embree : 0);
     }
 
@@ -357,12 +437,88 @@ private:
         }
     }
 
+    /// One bottom-level scene per prototype (its triangles in object
+    /// coordinates) and an instance geometry per instance in the top level,
+    /// with its local-to-scene transform. A prototype some instance of which
+    /// casts no shadow or has a filtered material gets the filters; they
+    /// read the instance's material (docs/rendering-model.md, "Instances").
+    void addInstances(const RenderScene& scene) {
+        m_protoPositions = scene.protoPositions;
+        m_protoIndex.reserve(scene.protoTriangles.size() * 3);
+        for (const auto& t : scene.protoTriangles)
+            for (uint32_t k : t) m_protoIndex.push_back(k);
+        m_protoVerts.resize(scene.protoPositions.size() * 3 + 4);
+        for (size_t i = 0; i < scene.protoPositions.size(); ++i) {
+            const Vec3 p = scene.protoPositions[i].toFloat();
+            m_protoVerts[3 * i + 0] = p.x;
+            m_protoVerts[3 * i + 1] = p.y;
+            m_protoVerts[3 * i + 2] = p.z;
+        }
+        std::vector<bool> needsFilter(scene.prototypes.size(), false);
+        for (const InstanceRecord& r : scene.instances) {
+            const Material& m = scene.materials[r.material];
+            Instance in;
+            std::copy(r.toWorld, r.toWorld + 16, in.toWorld);
+            in.prototype = r.prototype;
+            in.castShadow = m.castShadow;
+            in.filtered = m.filtered();
+            if (!in.castShadow || in.filtered) needsFilter[r.prototype] = true;
+            m_instances.push_back(in);
+        }
+        m_protoUser.resize(scene.prototypes.size());
+        std::vector<RTCScene> blas(scene.prototypes.size(), nullptr);
+        for (size_t p = 0; p < scene.prototypes.size(); ++p) {
+            const Prototype& pr = scene.prototypes[p];
+            m_protoFirst.push_back(pr.firstTriangle);
+            blas[p] = rtcNewScene(m_device);
+            if (!blas[p]) return;  // the device error is reported after the commit
+            rtcSetSceneFlags(blas[p], RTC_SCENE_FLAG_ROBUST);
+            rtcSetSceneBuildQuality(blas[p], RTC_BUILD_QUALITY_HIGH);
+            RTCGeometry geom = rtcNewGeometry(m_device, RTC_GEOMETRY_TYPE_TRIANGLE);
+            if (!geom) return;
+            rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, m_protoVerts.data(), 0,
+                                       3 * sizeof(float), scene.protoPositions.size());
+            rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                       m_protoIndex.data() + 3 * size_t(pr.firstTriangle), 0, 3 * sizeof(uint32_t),
+                                       pr.triangleCount);
+            m_protoUser[p] = {this, 0, int(p), needsFilter[p]};
+            rtcSetGeometryUserData(geom, &m_protoUser[p]);
+            rtcSetGeometryIntersectFilterFunction(geom, instanceIntersectFilter);
+            rtcSetGeometryOccludedFilterFunction(geom, instanceOccludedFilter);
+            rtcCommitGeometry(geom);
+            rtcAttachGeometry(blas[p], geom);
+            rtcReleaseGeometry(geom);
+            rtcCommitScene(blas[p]);
+        }
+        for (uint32_t i = 0; i < m_instances.size(); ++i) {
+            const Instance& in = m_instances[i];
+            RTCGeometry geom = rtcNewGeometry(m_device, RTC_GEOMETRY_TYPE_INSTANCE);
+            if (!geom) break;
+            rtcSetGeometryInstancedScene(geom, blas[in.prototype]);
+            // OSG's row-major row-vector matrix is the column-major
+            // column-vector one; its translation moves to the scene frame.
+            float xfm[16];
+            for (int k = 0; k < 16; ++k) xfm[k] = float(in.toWorld[k]);
+            xfm[12] = float(in.toWorld[12] - m_origin.x);
+            xfm[13] = float(in.toWorld[13] - m_origin.y);
+            xfm[14] = float(in.toWorld[14] - m_origin.z);
+            rtcSetGeometryTransform(geom, 0, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, xfm);
+            rtcCommitGeometry(geom);
+            const unsigned id = rtcAttachGeometry(m_scene, geom);
+            if (id >= m_instanceOfGeom.size()) m_instanceOfGeom.resize(id + 1, Hit::kNone);
+            m_instanceOfGeom[id] = i;
+            rtcReleaseGeometry(geom);
+        }
+        for (RTCScene b : blas)
+            if (b) rtcReleaseScene(b);  // the instances hold them
+    }
+
     /// The box of the committed scene (Embree's own bounds), grown by 1e-3
     /// of its largest extent plus 1e-5 of its largest coordinate: far beyond
     /// the rounding of the slab test below, so the test can only err towards
     /// "may enter".
     void setPacketBounds(const RenderScene& scene) {
-        if (scene.triangles.empty()) return;  // m_lo > m_hi: nothing to enter
+        if (scene.triangles.empty() && scene.instances.empty()) return;  // m_lo > m_hi: nothing to enter
         RTCBounds b;
         rtcGetSceneBounds(m_scene, &b);
         const Vec3 lo{b.lower_x, b.lower_y, b.lower_z}, hi{b.upper_x, b.upper_y, b.upper_z};
@@ -415,7 +571,69 @@ private:
     std::vector<uint32_t> m_curveIndex;
     SquarePoints m_square;
     Vec3 m_lo{1.f}, m_hi{-1.f};  // the padded scene box (empty until set)
+    // Instancing (addInstances) and the refinement of hits (refine).
+    struct Instance {
+        double toWorld[16];
+        uint32_t prototype = 0;
+        bool castShadow = true, filtered = false;
+    };
+    bool m_refine = false;
+    Vec3d m_origin;
+    uint32_t m_flatTriangles = 0;       // RenderScene::triangleCount()
+    std::vector<uint32_t> m_flatIndex;  // RenderScene::triangles, flattened, for refine
+    std::vector<Vec3d> m_protoPositions;
+    std::vector<uint32_t> m_protoIndex, m_protoFirst;
+    std::vector<float> m_protoVerts;
+    std::vector<Instance> m_instances;
+    std::vector<uint32_t> m_instanceOfGeom;  // top-level geomID -> instance
+    FilterUser m_flatUser[kTriSlots];
+    std::vector<FilterUser> m_protoUser;
 };
+
+/// Intersection (and, for casters, occlusion) filter on the flat geometries
+/// of filtered materials: asks the query's HitFilter about each candidate.
+void hitFilter(const RTCFilterFunctionNArguments* args) {
+    const HitQuery* q = reinterpret_cast<const FilterContext*>(args->context)->query;
+    if (!q || !q->filter) return;
+    const FilterUser& fu = *static_cast<const FilterUser*>(args->geometryUserPtr);
+    for (unsigned i = 0; i < args->N; ++i) {
+        if (args->valid[i] == 0) continue;
+        Ray r;
+        const Hit h = fu.accel->candidate(fu, args, i, r);
+        if (!q->filter->accept(r, h, *q)) args->valid[i] = 0;
+    }
+}
+
+/// Embree intersects an instance in its object space, through a float
+/// transform: a triangle a little off the one flattening makes (the one the
+/// tracer shades). Candidates whose t on the scene-frame triangle
+/// (refineHit) lies before the ray's start are rejected, so a ray leaving
+/// an instance's surface does not hit it again however far the instance
+/// is scaled; the rest as hitFilter.
+void instanceIntersectFilter(const RTCFilterFunctionNArguments* args) {
+    const FilterUser& fu = *static_cast<const FilterUser*>(args->geometryUserPtr);
+    const HitQuery* q = reinterpret_cast<const FilterContext*>(args->context)->query;
+    const bool filtered = fu.materials && q && q->filter &&
+                          fu.accel->instanceFiltered(fu.accel->instanceOfGeom(args->context->instID[0]));
+    for (unsigned i = 0; i < args->N; ++i) {
+        if (args->valid[i] == 0) continue;
+        Ray r;
+        const Hit h = fu.accel->candidate(fu, args, i, r);
+        if (!(h.t >= r.tnear) || (filtered && !q->filter->accept(r, h, *q))) args->valid[i] = 0;
+    }
+}
+
+/// Occlusion filter of a prototype's geometry: an instance that casts no
+/// shadow passes shadow rays; otherwise as instanceIntersectFilter.
+void instanceOccludedFilter(const RTCFilterFunctionNArguments* args) {
+    const FilterUser& fu = *static_cast<const FilterUser*>(args->geometryUserPtr);
+    const uint32_t inst = fu.accel->instanceOfGeom(args->context->instID[0]);
+    if (!fu.accel->instanceCasts(inst)) {
+        for (unsigned i = 0; i < args->N; ++i) args->valid[i] = 0;
+        return;
+    }
+    instanceIntersectFilter(args);
+}
 
 }  // namespace
 

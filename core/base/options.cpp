@@ -86,4 +86,13 @@ AaMode parseAa(const std::string& s, const std::string& what) {
     throw Error(what + ": '" + s + "' is not one of fixed, adaptive");
 }
 
+const char* toString(InstancingMode m) {
+    return m == InstancingMode::Auto ? "auto" : "off";
+}
+InstancingMode parseInstancing(const std::string& s, const std::string& what) {
+    if (s == "auto") return InstancingMode::Auto;
+    if (s == "off") return InstancingMode::Off;
+    throw Error(what + ": '" + s + "' is not one of auto, off");
+}
+
 }  // namespace specula

@@ -61,4 +61,10 @@ AaMode parseAa(const std::string& s, const std::string& what);
 /// Deepest subdivision of adaptive antialiasing: a (2^6 + 1)^2 corner lattice per pixel.
 constexpr int kMaxAaDepth = 6;
 
+/// Shared geometry traced through instances (`Auto`, with Embree) or
+/// flattened into world-space triangles (docs/rendering-model.md, "Instances").
+enum class InstancingMode { Auto, Off };
+const char* toString(InstancingMode m);
+InstancingMode parseInstancing(const std::string& s, const std::string& what);
+
 }  // namespace specula

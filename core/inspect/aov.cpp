@@ -11,6 +11,7 @@
 #include "core/base/error.h"
 #include "core/render/texture_sampling.h"
 #include "core/render/tracer.h"
+#include "core/scene/instancing.h"
 
 namespace specula {
 
@@ -90,6 +91,7 @@ public:
         distance = h.t * m_primaryDirLength;
         normal = sh.n;
         triangle = h.prim;
+        instance = h.instance;
         m_material = sh.material;
         const Material& m = *sh.material;
         if (!m.lighting) {
@@ -121,6 +123,7 @@ public:
     float distance = 0, mip = -1.f;
     Vec3 normal, albedo;
     uint32_t triangle = 0;
+    uint32_t instance = ~0u;
 
 private:
     const RenderScene* m_scene;
@@ -186,7 +189,7 @@ bool computeAovs(const RenderScene& scene, const Accelerator& accel, const Rende
                     out.depth[k] = wk.rec.distance;
                     out.normal[k] = wk.rec.normal;
                     out.albedo[k] = wk.rec.albedo;
-                    out.objectId[k] = int32_t(scene.triangleSource[wk.rec.triangle].drawable);
+                    out.objectId[k] = int32_t(hitDrawable(scene, wk.rec.triangle, wk.rec.instance));
                 }
             }
         if (control.onTile) control.onTile(t, worker);

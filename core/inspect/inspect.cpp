@@ -14,13 +14,14 @@
 #include "core/base/mutant.h"
 #include "core/base/ray_offset.h"
 #include "core/base/thread_pool.h"
+#include "core/scene/instancing.h"
 
 namespace specula {
 
-ObjectRef objectRef(const RenderScene& scene, uint32_t triangle) {
+ObjectRef objectRef(const RenderScene& scene, uint32_t triangle, uint32_t instance) {
     ObjectRef o;
     o.triangle = triangle;
-    const TriangleSource& src = scene.triangleSource[triangle];
+    const TriangleSource src = hitSource(scene, triangle, instance);
     o.drawable = src.drawable;
     o.primitiveSet = src.primitiveSet;
     o.primitiveIndex = src.primitiveIndex;
@@ -65,7 +66,7 @@ void RayTreeRecorder::cut(int parent, RayKind kind, const Ray& ray, Vec3 weight,
 
 void RayTreeRecorder::hit(int rayId, const Hit& hit, const SurfaceHit& sh) {
     HitRecord h;
-    h.object = objectRef(m_scene, hit.prim);
+    h.object = objectRef(m_scene, hit.prim, hit.instance);
     h.t = hit.t;
     h.u = hit.u;
     h.v = hit.v;
@@ -75,7 +76,7 @@ void RayTreeRecorder::hit(int rayId, const Hit& hit, const SurfaceHit& sh) {
     h.frontFace = sh.frontFace;
     h.uv = sh.uv;
     h.vertexColor = sh.color;
-    h.materialIndex = m_scene.triangleMaterial[hit.prim];
+    h.materialIndex = hitMaterial(m_scene, hit.prim, hit.instance);
     h.material = *sh.material;
     if (h.material.texture >= 0) {
         const Texture& tex = m_scene.textures[size_t(h.material.texture)];
@@ -121,14 +122,14 @@ ShadowDiagnosis diagnoseShadowRay(const RenderScene& scene, const Accelerator& a
     for (int crossings = 0; crossings < 256; ++crossings) {
         Hit h;
         if (!accel.intersect(r, h)) break;
-        const auto& tri = scene.triangles[h.prim];
-        SurfacePoint sp =
-            surfacePoint(scene.positions[tri[0]], scene.positions[tri[1]], scene.positions[tri[2]], h.u, h.v);
+        Vec3 tp[3];
+        trianglePositions(scene, h.prim, h.instance, tp);
+        SurfacePoint sp = surfacePoint(tp[0], tp[1], tp[2], h.u, h.v);
         ShadowCrossing c;
-        c.object = objectRef(scene, h.prim);
+        c.object = objectRef(scene, h.prim, h.instance);
         c.point = sp.p;
         c.t = dd > 0.f ? dot(sp.p - o0, d0) / dd : 0.f;
-        const Material& m = scene.materials[scene.triangleMaterial[h.prim]];
+        const Material& m = scene.materials[hitMaterial(scene, h.prim, h.instance)];
         if (tintedGlass && m.refractiveIndex > 0.f) {
             c.tints = true;
             // Glass of zero transmission stops the light like the tracer's walk.
@@ -146,7 +147,7 @@ ShadowDiagnosis diagnoseShadowRay(const RenderScene& scene, const Accelerator& a
             d.passedThrough.push_back(std::move(c));
         // Step past the surface with the one origin-offset function; the far
         // end (the light) stays where the recorded ray put it.
-        Vec3 o = offsetRayOrigin(sp, scene.geometricNormal(h.prim), r.dir);
+        Vec3 o = offsetRayOrigin(sp, cross(tp[1] - tp[0], tp[2] - tp[0]), r.dir);
         if (std::isfinite(r.tfar)) {
             Vec3 end = r.origin + r.dir * r.tfar;
             r.dir = end - o;

@@ -36,7 +36,7 @@ struct ObjectRef {
     std::vector<std::string> names;  // the node names along the path, root first ("[Class]" where unnamed)
 };
 
-ObjectRef objectRef(const RenderScene& scene, uint32_t triangle);
+ObjectRef objectRef(const RenderScene& scene, uint32_t triangle, uint32_t instance = ~0u);
 
 /// One surface hit as the tracer interpreted it (Tracer::surfaceHit).
 struct HitRecord {

@@ -6,6 +6,7 @@
 #include "core/render/tex_units.h"
 #include "core/render/texture_sampling.h"
 #include "core/render/tracer.h"
+#include "core/scene/instancing.h"
 
 namespace specula {
 
@@ -142,9 +143,9 @@ Vec3 blendColors(const BlendState& b, Vec3 src, float srcAlpha, Vec3 dst) {
 
 bool FragmentFilter::accept(const Ray& ray, const Hit& candidate, const HitQuery& query) const {
     const RenderScene& scene = m_tracer.scene();
-    const Material& m = scene.materials[scene.triangleMaterial[candidate.prim]];
+    const Material& m = scene.materials[hitMaterial(scene, candidate.prim, candidate.instance)];
     if (query.camera && m.cull != CullMode::None &&
-        faceCulled(m, dot(scene.geometricNormal(candidate.prim), ray.dir) < 0.f))
+        faceCulled(m, dot(hitGeometricNormal(scene, candidate.prim, candidate.instance), ray.dir) < 0.f))
         return false;
     if (!m.alphaTest.enabled) return true;
     const SurfaceHit sh = m_tracer.surfaceHit(ray, candidate);

@@ -27,6 +27,7 @@ struct SurfaceHit {
     /// A point or line segment (RenderScene::widePrims): lit with GL's
     /// equation but no shadow rays, and no bounces.
     bool wide = false;
+    uint32_t instance = ~0u;  // as Hit::instance
 };
 
 /// A ray leaving the hit in direction `dir` (any length: t is in units of

@@ -3,6 +3,7 @@
 #include <set>
 
 #include "core/base/process_memory.h"
+#include "core/scene/instancing.h"
 
 namespace specula {
 
@@ -11,7 +12,7 @@ uint64_t sceneGeometryBytes(const RenderScene& s) {
                  elementBytes(s.triangles) + elementBytes(s.triangleMaterial) + elementBytes(s.triangleSource) +
                  elementBytes(s.flatNormals) + elementBytes(s.flatColors);
     for (const auto& unit : s.texCoords) b += elementBytes(unit);
-    return b;
+    return b + instancingBytes(s);
 }
 
 uint64_t sceneTextureBytes(const RenderScene& s) {

@@ -91,6 +91,8 @@ void applyPresetJson(const json& j, const std::string& source, RenderSettings& s
             out.glassShadows = parseGlassShadows(r.string(v, key), r.at(key));
         else if (key == "shadow_through_alpha")
             out.alphaShadows = parseAlphaShadows(r.string(v, key), r.at(key));
+        else if (key == "instancing")
+            out.instancing = parseInstancing(r.string(v, key), r.at(key));
         else if (key == "headlight")
             out.headlight = r.boolean(v, key);
         else if (key == "cull_exact")

@@ -70,6 +70,7 @@ ExtractOptions extractOptionsFor(const RenderSettings& s) {
     o.width = s.width;
     o.height = s.height;
     o.time = s.time;
+    o.instancing = s.instancing == InstancingMode::Auto && s.accel == AccelKind::Embree;
     return o;
 }
 

@@ -44,6 +44,8 @@ struct RenderSettings {
     double time = 0;
     /// Shadow rays at blended surfaces: pass scaled by 1 - alpha (default), or block.
     AlphaShadows alphaShadows = AlphaShadows::Transmit;
+    /// Shared geometry as instances (with Embree) or flattened.
+    InstancingMode instancing = InstancingMode::Auto;
 
     /// Throws specula::Error naming the setting when a value is out of range.
     void validate() const;

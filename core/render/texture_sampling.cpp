@@ -5,6 +5,7 @@
 
 #include "core/base/mutant.h"
 #include "core/render/interaction.h"
+#include "core/scene/instancing.h"
 
 namespace specula {
 
@@ -23,13 +24,13 @@ struct TriangleTexels {
     float texelArea2 = 0;
 };
 
-TriangleTexels measure(const RenderScene& scene, uint32_t prim, const Texture& tex, const Vec2& t0, const Vec2& t1,
-                       const Vec2& t2) {
+TriangleTexels measure(const RenderScene& scene, uint32_t prim, uint32_t instance, const Texture& tex, const Vec2& t0,
+                       const Vec2& t1, const Vec2& t2) {
     TriangleTexels m;
-    const auto& tri = scene.triangles[prim];
-    const Vec3& p0 = scene.positions[tri[0]];
-    m.e1 = scene.positions[tri[1]] - p0;
-    m.e2 = scene.positions[tri[2]] - p0;
+    Vec3 p[3];
+    trianglePositions(scene, prim, instance, p);
+    m.e1 = p[1] - p[0];
+    m.e2 = p[2] - p[0];
     Vec3 c = cross(m.e1, m.e2);
     m.worldArea2 = length(c);
     m.n = m.worldArea2 > 0.f ? c / m.worldArea2 : Vec3(0, 0, 1);
@@ -99,14 +100,14 @@ namespace {
 
 /// The lookup of the header comment, for texture coordinates tc[] at the
 /// triangle's vertices and `uv` at the hit.
-inline Vec4 sampleAt(const RenderScene& scene, const Texture& tex, uint32_t prim, const Vec2* tc, Vec2 hitUv,
-                     float coneWidth, Vec3 rayDir, MipMode mode, TextureLookupInfo* info) {
+inline Vec4 sampleAt(const RenderScene& scene, const Texture& tex, uint32_t prim, uint32_t instance, const Vec2* tc,
+                     Vec2 hitUv, float coneWidth, Vec3 rayDir, MipMode mode, TextureLookupInfo* info) {
     // Without mip-mapping, a texture whose minification and magnification
     // filters agree samples level 0 with that filter whatever lambda is
     // (Texture::sample): when nobody asks for the lambda, it is not computed.
     if (!info && mode == MipMode::Off && tex.minFilter == tex.magFilter)
         return tex.sample(hitUv, 0.f, tex.minFilter, MipFilter::None);
-    const TriangleTexels m = measure(scene, prim, tex, tc[0], tc[1], tc[2]);
+    const TriangleTexels m = measure(scene, prim, instance, tex, tc[0], tc[1], tc[2]);
     TextureLookupInfo local;
     TextureLookupInfo& out = info ? *info : local;
     out = TextureLookupInfo{};
@@ -154,14 +155,19 @@ Vec4 sampleTexture(const RenderScene& scene, const SurfaceHit& sh, float coneWid
     const Texture& tex = scene.textures[size_t(sh.material->texture)];
     if (!info && mode == MipMode::Off && tex.minFilter == tex.magFilter)
         return tex.sample(sh.uv, 0.f, tex.minFilter, MipFilter::None);
+    if (sh.instance != kNoInstance) {
+        const auto& tri = scene.protoTriangles[sh.prim];
+        const Vec2 tc[3] = {scene.protoUvs[tri[0]], scene.protoUvs[tri[1]], scene.protoUvs[tri[2]]};
+        return sampleAt(scene, tex, sh.prim, sh.instance, tc, sh.uv, coneWidth, rayDir, mode, info);
+    }
     const auto& tri = scene.triangles[sh.prim];
     const Vec2 tc[3] = {scene.uvs[tri[0]], scene.uvs[tri[1]], scene.uvs[tri[2]]};
-    return sampleAt(scene, tex, sh.prim, tc, sh.uv, coneWidth, rayDir, mode, info);
+    return sampleAt(scene, tex, sh.prim, kNoInstance, tc, sh.uv, coneWidth, rayDir, mode, info);
 }
 
 Vec4 sampleTextureCoords(const RenderScene& scene, const Texture& tex, uint32_t prim, const Vec2 tc[3], Vec2 uv,
                          float coneWidth, Vec3 rayDir, MipMode mode, TextureLookupInfo* info) {
-    return sampleAt(scene, tex, prim, tc, uv, coneWidth, rayDir, mode, info);
+    return sampleAt(scene, tex, prim, kNoInstance, tc, uv, coneWidth, rayDir, mode, info);
 }
 
 Vec4 sampleTextureFootprint(const Texture& tex, Vec2 st, float texels, MipMode mode, TextureLookupInfo* info) {

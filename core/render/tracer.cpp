@@ -7,6 +7,7 @@
 #include "core/base/mutant.h"
 #include "core/render/adaptive_aa.h"
 #include "core/render/texture_sampling.h"
+#include "core/scene/instancing.h"
 
 namespace specula {
 
@@ -185,7 +186,7 @@ Vec3 Tracer::traceSample(const Ray& ray, const RayCone& cone, RayCounts& counts,
     Hit hit;
     const bool found = findHit(ray, hit, cone, true);
     ++counts.primary;
-    object = found ? int32_t(m_scene.triangleSource[hit.prim].drawable) : -1;
+    object = found ? int32_t(hitDrawable(m_scene, hit.prim, hit.instance)) : -1;
     return shade(ray, found, hit, cone, m_settings.depth, counts, rec, recId, MediumStack(), Vec3(1.f),
                  RayPass{true, 0, 0.f});
 }
@@ -206,11 +207,11 @@ Vec3 Tracer::shadowTransmission(const Ray& shadow, RayCounts& counts) const {
     for (int crossings = 0; crossings < 64; ++crossings) {
         Hit h;
         if (!(m_filtered ? m_accel.intersectFiltered(r, h, query) : m_accel.intersect(r, h))) return t;
-        if (m_scene.isWide(h.prim)) {  // points and lines cast no shadows: step past
+        if (h.instance == Hit::kNone && m_scene.isWide(h.prim)) {  // points and lines cast no shadows: step past
             r.tnear = std::nextafter(h.t, kInf);
             continue;
         }
-        const Material& m = m_scene.materials[m_scene.triangleMaterial[h.prim]];
+        const Material& m = m_scene.materials[hitMaterial(m_scene, h.prim, h.instance)];
         if (m.refractiveIndex > 0.f && m_tintedGlassShadows) {
             t = t * (SPECULA_MUTANT("shadow-glass-untinted") ? Vec3(1.f) : m.transmissive);
         } else if (m.blend.enabled && m_transmitBlend && m.castShadow) {
@@ -221,10 +222,10 @@ Vec3 Tracer::shadowTransmission(const Ray& shadow, RayCounts& counts) const {
             return Vec3(0.f);
         }
         if (maxComponent(t) <= 0.f) return t;
-        const auto& tri = m_scene.triangles[h.prim];
-        SurfacePoint sp =
-            surfacePoint(m_scene.positions[tri[0]], m_scene.positions[tri[1]], m_scene.positions[tri[2]], h.u, h.v);
-        Vec3 o = offsetRayOrigin(sp, m_scene.geometricNormal(h.prim), r.dir);
+        Vec3 tp[3];
+        trianglePositions(m_scene, h.prim, h.instance, tp);
+        SurfacePoint sp = surfacePoint(tp[0], tp[1], tp[2], h.u, h.v);
+        Vec3 o = offsetRayOrigin(sp, cross(tp[1] - tp[0], tp[2] - tp[0]), r.dir);
         // Keep the far end fixed: the light is at origin + tfar * dir.
         Vec3 end = r.origin + r.dir * r.tfar;
         if (std::isfinite(r.tfar)) {
@@ -238,6 +239,7 @@ Vec3 Tracer::shadowTransmission(const Ray& shadow, RayCounts& counts) const {
 }
 
 SurfaceHit Tracer::surfaceHit(const Ray& ray, const Hit& hit) const {
+    if (hit.instance != Hit::kNone) return instanceSurfaceHit(ray, hit);
     SurfaceHit sh;
     sh.prim = hit.prim;
     sh.u = hit.u;
@@ -588,7 +590,7 @@ Vec3 Tracer::traceDielectric(const Ray& ray, const SurfaceHit& sh, const RayCone
                              Vec3 pathWeight) const {
     const Material& mat = *sh.material;
     const bool weighed = m_settings.minWeight > 0.f;
-    const uint32_t matId = m_scene.triangleMaterial[sh.prim];
+    const uint32_t matId = hitMaterial(m_scene, sh.prim, sh.instance);
     Vec3 d = normalize(ray.dir);
     // Entering or leaving is decided by the geometric normal:
     // arriving on the side Ng points to enters the object.

@@ -228,6 +228,9 @@ private:
     Vec3 traceDielectric(const Ray& ray, const SurfaceHit& sh, const RayCone& cone, float coneWidth, int depth,
                          RayCounts& counts, TraceRecorder* rec, int recId, const MediumStack& media,
                          Vec3 pathWeight) const;
+    /// surfaceHit of a hit on an instance: its vertices through the
+    /// instance's transform (core/render/instance_hit.cpp).
+    SurfaceHit instanceSurfaceHit(const Ray& ray, const Hit& hit) const;
 
     const RenderScene& m_scene;
     const Accelerator& m_accel;

@@ -29,6 +29,7 @@
 #include "core/scene/graph_checks.h"
 #include "core/scene/graph_counts.h"
 #include "core/scene/home_camera.h"
+#include "core/scene/instancing.h"
 #include "core/scene/not_traced.h"
 #include "core/scene/photorealism.h"
 #include "core/texture/texture_convert.h"
@@ -418,7 +419,7 @@ public:
         pushState(drawable);
         if (osg::Geometry* g = drawable.asGeometry()) {
             osg::Matrixd m = osg::computeLocalToWorld(getNodePath());
-            addGeometry(*g, m, getNodePath());
+            if (!(m_opt.instancing && addInstance(*g, m, getNodePath()))) addGeometry(*g, m, getNodePath());
         } else if (isTracedText(drawable)) {
             addText(drawable);
         }
@@ -905,9 +906,179 @@ private:
     osg::ref_ptr<osg::BlendFunc> m_defaultBlendFunc;
     TexUnitExtractor m_units{m_scene, m_opt.maxTextureTexels};
     std::map<std::vector<const void*>, int> m_unitKeys;
+    /// Instancing: paths to each geometry (counted before the walk), and the
+    /// prototype made of it (kFlatten: traced flattened).
+    static constexpr uint32_t kFlatten = ~0u;
+    std::map<const osg::Geometry*, uint32_t> m_pathCount, m_prototypeOf;
+
+public:
+    void setPathCounts(std::map<const osg::Geometry*, uint32_t> counts) { m_pathCount = std::move(counts); }
+
+private:
+    /// Traces path `path` to `g` as an instance of g's prototype (made on the
+    /// first such path) when g is reached by more than one path and both the
+    /// geometry and the path's state allow it (docs/rendering-model.md,
+    /// "Instances"); false: the caller flattens it.
+    bool addInstance(osg::Geometry& g, const osg::Matrixd& toWorld, const osg::NodePath& path) {
+        auto count = m_pathCount.find(&g);
+        if (count == m_pathCount.end() || count->second < 2) return false;
+        // Embree's instances are affine; a projective matrix is flattened.
+        const double* m = toWorld.ptr();
+        if (m[3] != 0.0 || m[7] != 0.0 || m[11] != 0.0 || m[15] != 1.0) return false;
+        for (int k = 0; k < 16; ++k)
+            if (!std::isfinite(m[k])) return false;
+        auto it = m_prototypeOf.find(&g);
+        const uint32_t proto = it != m_prototypeOf.end() ? it->second : makePrototype(g, where(path));
+        if (it == m_prototypeOf.end()) m_prototypeOf[&g] = proto;
+        if (proto == kFlatten) return false;
+        const Prototype& pr = m_scene.prototypes[proto];
+        const StateFrame& st = m_stack.back();
+        const std::string at = where(path);
+        const uint32_t material = materialFor(st, at, !pr.colored);
+        const Material& mat = m_scene.materials[material];
+        if (mat.unitCount > 0 || mat.flat) return false;  // per-vertex texgen, provoking vertices: flattened
+        // The box of the prototype in the scene frame must be finite (it
+        // holds every vertex of an affine instance).
+        InstanceRecord in;
+        std::copy(m, m + 16, in.toWorld);
+        const osg::Matrixd inverse = osg::Matrixd::inverse(toWorld);
+        std::copy(inverse.ptr(), inverse.ptr() + 16, in.inverse);
+        for (int c = 0; c < 8; ++c) {
+            const Vec3d& lo = m_protoBox[proto].first;
+            const Vec3d& hi = m_protoBox[proto].second;
+            const Vec3d corner{c & 1 ? hi.x : lo.x, c & 2 ? hi.y : lo.y, c & 4 ? hi.z : lo.z};
+            if (!isFinite(instancePoint(in.toWorld, corner, m_scene.origin)))
+                throw Error(at + ": vertices are not finite after the node path's transforms");
+        }
+        auto* stMat = dynamic_cast<const osg::Material*>(st.material.attr);
+        in.color = currentColorAfter(stMat ? *stMat : *m_defaultMaterial);
+        in.prototype = proto;
+        in.material = material;
+        in.drawable = uint32_t(m_scene.drawables.size());
+        DrawableRecord rec;
+        rec.pathString = nodePathString(path, &rec.nameEnds);
+        rec.firstTriangle = uint32_t(m_scene.triangles.size());
+        rec.material = material;
+        rec.instance = uint32_t(m_scene.instances.size());
+        m_scene.instances.push_back(in);
+        m_scene.drawables.push_back(rec);
+        m_graph.drawables.push_back({&g, path});
+        return true;
+    }
+
+    /// g in its own coordinates, or kFlatten where flattening must trace it:
+    /// points or lines, normals computed from world positions, bindings per
+    /// primitive set, arrays too short for their binding.
+    uint32_t makePrototype(osg::Geometry& g, const std::string& at) {
+        if (g.containsDeprecatedData()) g.fixDeprecatedData();
+        const osg::Array* verts = g.getVertexArray();
+        if (!verts || verts->getNumElements() == 0 || g.getNumPrimitiveSets() == 0 || !isSupportedVertexArray(verts))
+            return kFlatten;
+        const unsigned nv = verts->getNumElements();
+        const osg::Array* normalArray = g.getNormalArray();
+        osg::Array::Binding nb = normalArray ? normalArray->getBinding() : osg::Array::BIND_OFF;
+        if (nb == osg::Array::BIND_UNDEFINED) nb = osg::Array::BIND_PER_VERTEX;
+        Vec4 probe;
+        if (!normalArray || !readArray4(normalArray, 0, probe)) return kFlatten;
+        if (nb != osg::Array::BIND_OVERALL &&
+            !(nb == osg::Array::BIND_PER_VERTEX && normalArray->getNumElements() >= nv))
+            return kFlatten;
+        const osg::Array* colorArray = g.getColorArray();
+        osg::Array::Binding cb = colorArray ? colorArray->getBinding() : osg::Array::BIND_OFF;
+        if (cb == osg::Array::BIND_UNDEFINED) cb = osg::Array::BIND_PER_VERTEX;
+        if (colorArray && colorArray->getNumElements() == 0) cb = osg::Array::BIND_OFF;
+        if (cb != osg::Array::BIND_OFF && !readArray4(colorArray, 0, probe)) return kFlatten;
+        if (cb == osg::Array::BIND_PER_PRIMITIVE_SET ||
+            (cb == osg::Array::BIND_PER_VERTEX && colorArray->getNumElements() < nv))
+            return kFlatten;
+        std::vector<std::array<unsigned, 3>> tris;
+        std::vector<TriangleSource> src;
+        for (unsigned s = 0; s < g.getNumPrimitiveSets(); ++s) {
+            const osg::PrimitiveSet* ps = g.getPrimitiveSet(s);
+            if (!ps) continue;
+            WideCollector wide;
+            ps->accept(wide);
+            if (!wide.points.empty() || !wide.segments.empty() || wide.otherMode) return kFlatten;
+            const size_t before = tris.size();
+            osg::TriangleIndexFunctor<TriangleCollector> f;
+            f.out = &tris;
+            ps->accept(f);
+            for (size_t k = before; k < tris.size(); ++k) {
+                for (unsigned idx : tris[k])
+                    if (idx >= nv) return kFlatten;  // addGeometry names the bad index
+                src.push_back({0, s, uint32_t(src.size())});
+            }
+        }
+        if (tris.empty()) return kFlatten;
+        Prototype p;
+        p.firstTriangle = uint32_t(m_scene.protoTriangles.size());
+        p.triangleCount = uint32_t(tris.size());
+        p.firstVertex = uint32_t(m_scene.protoPositions.size());
+        p.vertexCount = nv;
+        p.colored = cb != osg::Array::BIND_OFF;
+        const osg::Array* uvArray = g.getTexCoordArray(0);
+        Vec3d lo{1e308, 1e308, 1e308}, hi{-1e308, -1e308, -1e308};
+        for (unsigned i = 0; i < nv; ++i) {
+            const osg::Vec3d pos = readPosition(verts, i);
+            const Vec3d l{pos.x(), pos.y(), pos.z()};
+            if (!isFinite(l)) {
+                Vec4 raw;
+                readArray4(verts, i, raw);
+                std::ostringstream msg;
+                msg << at << ": vertex " << i << " is not finite (" << raw.x << ", " << raw.y << ", " << raw.z << ")";
+                throw Error(msg.str());
+            }
+            lo = {std::min(lo.x, l.x), std::min(lo.y, l.y), std::min(lo.z, l.z)};
+            hi = {std::max(hi.x, l.x), std::max(hi.y, l.y), std::max(hi.z, l.z)};
+            m_scene.protoPositions.push_back(l);
+            Vec4 n;
+            readArray4(normalArray, nb == osg::Array::BIND_OVERALL ? 0 : i, n);
+            m_scene.protoNormals.push_back(n.xyz());
+            Vec4 uv{0, 0, 0, 1};
+            readArray4(uvArray, i, uv);
+            m_scene.protoUvs.push_back({uv.x, uv.y});
+            Vec4 c{1, 1, 1, 1};
+            if (p.colored) readArray4(colorArray, cb == osg::Array::BIND_OVERALL ? 0 : i, c);
+            m_scene.protoColors.push_back(c);
+        }
+        if (cb == osg::Array::BIND_PER_VERTEX) m_scene.features.vertexColors = true;
+        for (const auto& t : tris)
+            m_scene.protoTriangles.push_back({p.firstVertex + t[0], p.firstVertex + t[1], p.firstVertex + t[2]});
+        m_scene.protoSource.insert(m_scene.protoSource.end(), src.begin(), src.end());
+        m_protoBox.push_back({lo, hi});
+        m_scene.prototypes.push_back(p);
+        return uint32_t(m_scene.prototypes.size() - 1);
+    }
+    std::vector<std::pair<Vec3d, Vec3d>> m_protoBox;  // object-space box per prototype
 
 public:
     void finishUnits() { m_units.finish(); }
+};
+
+/// The node paths extraction's walk takes to each osg::Geometry (billboards'
+/// drawables, oriented per eye, are not counted: they are always flattened).
+class GeometryPathCounter : public osg::NodeVisitor {
+public:
+    GeometryPathCounter() : osg::NodeVisitor(TRAVERSE_ACTIVE_CHILDREN) {}
+    void apply(osg::Node& node) override {
+        osg::Group* fx = std::strcmp(node.libraryName(), "osgFX") == 0 ? node.asGroup() : nullptr;
+        if (fx) {
+            for (unsigned i = 0; i < fx->getNumChildren(); ++i) fx->getChild(i)->accept(*this);
+        } else {
+            traverse(node);
+        }
+    }
+    void apply(osg::Camera& cam) override {
+        bool nestedInView = cam.getReferenceFrame() == osg::Transform::RELATIVE_RF &&
+                            cam.getRenderOrder() == osg::Camera::NESTED_RENDER;
+        if (!nestedInView && getNodePath().size() > 1) return;
+        apply(static_cast<osg::Node&>(cam));
+    }
+    void apply(osg::Billboard&) override {}
+    void apply(osg::Drawable& d) override {
+        if (const osg::Geometry* g = d.asGeometry()) ++counts[g];
+    }
+    std::map<const osg::Geometry*, uint32_t> counts;
 };
 
 /// Refuses vertex indices past the vertex array before anything computes a
@@ -1039,7 +1210,7 @@ RenderScene extractScene(osg::Node* root, const std::string& sourceFile, const E
     root->accept(indexCheck);
     // Before flattening allocates it, and after the index check: counting
     // runs OSG's triangle functors, which trust a primitive set's count.
-    checkFlattenBudget(root, sourceFile, options.memoryBudgetBytes);
+    checkFlattenBudget(root, sourceFile, options.memoryBudgetBytes, options.instancing);
     const osg::BoundingSphere& bs = root->getBound();
     if (bs.valid()) {
         // A scene far from the world origin (farther than 16 radii) gets its
@@ -1078,6 +1249,12 @@ RenderScene extractScene(osg::Node* root, const std::string& sourceFile, const E
     }
 
     ExtractVisitor v(scene, binding, options, warnings, view);
+    scene.instancing = options.instancing;
+    if (options.instancing) {
+        GeometryPathCounter counter;
+        root->accept(counter);
+        v.setPathCounts(std::move(counter.counts));
+    }
     root->accept(v);
     v.finishUnits();
     v.appendWide();
@@ -1090,7 +1267,7 @@ RenderScene extractScene(osg::Node* root, const std::string& sourceFile, const E
                     ": the scene's bounding sphere is not finite, so it has no home camera "
                     "(give one with --eye and --center)");
 
-    if (scene.triangles.empty())
+    if (scene.triangles.empty() && scene.instances.empty())
         throw Error(sourceFile + ": the scene has no triangles to trace (" + std::to_string(scene.nodeCount) +
                     " nodes, no osg::Geometry with triangle, line or point primitives" +
                     (particles.empty() ? std::string() : "; " + particles.front()) + ")");

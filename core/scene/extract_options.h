@@ -19,6 +19,10 @@ struct ExtractOptions {
     /// Refuse a scene whose flattened form is estimated above this many bytes
     /// (core/scene/graph_counts.h); 0: memoryBudgetDefault().
     uint64_t memoryBudgetBytes = 0;
+    /// Extract each osg::Geometry reached by several node paths once, as a
+    /// prototype traced through instances (docs/rendering-model.md,
+    /// "Instances"); else flatten every path.
+    bool instancing = false;
 };
 
 }  // namespace specula

@@ -190,6 +190,11 @@ uint64_t estimateFlattenedBytes(const GraphCounts& c) {
     return saturatingMul(c.trianglesDrawn, kFlattenedBytesPerTriangle);
 }
 
+uint64_t estimateInstancedBytes(const GraphCounts& c) {
+    return saturatingAdd(saturatingMul(c.trianglesUnique, kFlattenedBytesPerTriangle),
+                         saturatingMul(c.drawablesDrawn, kInstanceBytes));
+}
+
 void setMemoryBudgetDefault(uint64_t bytes) {
     budgetOverride() = bytes;
 }
@@ -203,11 +208,17 @@ uint64_t defaultMemoryBudgetBytes() {
     return physicalMemoryBytes() / 4 * 3;
 }
 
-GraphCounts checkFlattenBudget(osg::Node* root, const std::string& file, uint64_t budgetBytes) {
+GraphCounts checkFlattenBudget(osg::Node* root, const std::string& file, uint64_t budgetBytes, bool instancing) {
     GraphCounts c = countGraph(root);
     const uint64_t budget = budgetBytes ? budgetBytes : memoryBudgetDefault();
-    const uint64_t need = estimateFlattenedBytes(c);
+    const uint64_t need = instancing ? estimateInstancedBytes(c) : estimateFlattenedBytes(c);
     if (budget == 0 || need <= budget) return c;
+    if (instancing)
+        throw Error(file + ": the scene would need about " + formatBytes(need) + " traced with instances (" +
+                    std::to_string(c.trianglesUnique) + " unique triangles at " +
+                    std::to_string(kFlattenedBytesPerTriangle) + " bytes each, " + std::to_string(c.drawablesDrawn) +
+                    " drawn geometries at " + std::to_string(kInstanceBytes) + "), above the memory budget of " +
+                    formatBytes(budget) + "; raise it with --memory-budget-mb MB (default: 3/4 of physical memory)");
     throw Error(file + ": flattening the scene would need about " + formatBytes(need) + " (" +
                 std::to_string(c.trianglesDrawn) + " drawn triangles at " + std::to_string(kFlattenedBytesPerTriangle) +
                 " bytes each; " + std::to_string(c.trianglesUnique) + " unique, " + std::to_string(c.instances) +

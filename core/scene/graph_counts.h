@@ -50,6 +50,13 @@ GraphCounts countGraph(osg::Node* root);
 constexpr uint64_t kFlattenedBytesPerTriangle = 200;
 /// trianglesDrawn * kFlattenedBytesPerTriangle.
 uint64_t estimateFlattenedBytes(const GraphCounts& c);
+/// Bytes per instance of an instancing build: its record, its drawable
+/// record and path, Embree's instance (docs/performance.md, "Scale").
+constexpr uint64_t kInstanceBytes = 1024;
+/// An instancing build: the unique triangles at kFlattenedBytesPerTriangle
+/// and kInstanceBytes per drawn geometry (geometry reached once, billboards
+/// and geometry instancing cannot take are flattened, counted as unique).
+uint64_t estimateInstancedBytes(const GraphCounts& c);
 
 /// The budget flattening may use when ExtractOptions::memoryBudgetBytes is
 /// 0: set by `--memory-budget-mb`, else defaultMemoryBudgetBytes(). 0 here
@@ -63,6 +70,8 @@ uint64_t defaultMemoryBudgetBytes();
 /// estimate, the budget and the flag that raises it when the flattened form
 /// of `root` would exceed `budgetBytes` (0: memoryBudgetDefault()). Returns
 /// the counts otherwise.
-GraphCounts checkFlattenBudget(osg::Node* root, const std::string& file, uint64_t budgetBytes = 0);
+/// With `instancing`, the estimate is estimateInstancedBytes.
+GraphCounts checkFlattenBudget(osg::Node* root, const std::string& file, uint64_t budgetBytes = 0,
+                               bool instancing = false);
 
 }  // namespace specula

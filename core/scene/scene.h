@@ -225,7 +225,10 @@ struct DrawableRecord {
             start = end + 1;  // past the '/'
         }
         return names;
-    }
+    }  /// RenderScene::instances index when this path traces a prototype
+    /// (triangleCount is then 0), else kNotInstanced.
+    static constexpr uint32_t kNotInstanced = ~0u;
+    uint32_t instance = kNotInstanced;
 };
 
 /// Where one render triangle came from.
@@ -265,6 +268,29 @@ struct WidePrimitive {
 struct NotTraced {
     std::string kind;  // "glsl-program", "osgtext", ...
     std::string path;  // node path, as DrawableRecord::pathString
+};
+
+/// One osg::Geometry reached by several node paths, extracted once in its
+/// own (object) coordinates and traced through instances
+/// (docs/rendering-model.md, "Instances"): triangles firstTriangle ..
+/// +triangleCount of RenderScene::protoTriangles, whose indices point into
+/// the proto* vertex arrays.
+struct Prototype {
+    uint32_t firstTriangle = 0, triangleCount = 0;
+    uint32_t firstVertex = 0, vertexCount = 0;
+    bool colored = false;  // protoColors hold the geometry's colours, else InstanceRecord::color
+};
+
+/// One node path to a prototype: its local-to-world matrix as OSG computes
+/// it (row-major, row vector times matrix), the inverse flattening
+/// transposes for normals, and its own drawable record and material.
+struct InstanceRecord {
+    uint32_t prototype = 0;
+    uint32_t drawable = 0;  // RenderScene::drawables
+    uint32_t material = 0;
+    Vec4 color{1, 1, 1, 1};  // GL's current colour, for prototypes without colours
+    double toWorld[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+    double inverse[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
 };
 
 struct RenderScene {
@@ -324,6 +350,21 @@ struct RenderScene {
     /// What is in the graph but not traced as GL draws it, in graph order.
     std::vector<NotTraced> notTraced;
     bool isWide(uint32_t tri) const { return tri >= triangleCount(); }
+
+    /// Instancing (docs/rendering-model.md, "Instances"): extraction asked to
+    /// instance (ExtractOptions::instancing), so hits are refined by one
+    /// formula whether flat or instanced (core/scene/instancing.h).
+    bool instancing = false;
+    std::vector<Prototype> prototypes;
+    std::vector<InstanceRecord> instances;
+    /// Prototype vertices in object coordinates: positions as extraction
+    /// reads them (double), the file's normals untransformed, uvs, colours.
+    std::vector<Vec3d> protoPositions;
+    std::vector<Vec3> protoNormals;
+    std::vector<Vec2> protoUvs;
+    std::vector<Vec4> protoColors;
+    std::vector<std::array<uint32_t, 3>> protoTriangles;
+    std::vector<TriangleSource> protoSource;  // drawable: unused (the instance's)
 };
 
 }  // namespace specula

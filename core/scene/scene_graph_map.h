@@ -29,6 +29,10 @@ struct SceneGraphBinding {
     const DrawableLink& forTriangle(const RenderScene& scene, uint32_t tri) const {
         return drawables[scene.triangleSource[tri].drawable];
     }
+    /// The drawable of a hit on triangle `tri` of instance `instance` (~0u: flat).
+    const DrawableLink& forHit(const RenderScene& scene, uint32_t tri, uint32_t instance) const {
+        return instance == ~0u ? forTriangle(scene, tri) : drawables[scene.instances[instance].drawable];
+    }
 };
 
 }  // namespace specula

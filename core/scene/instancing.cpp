@@ -1,0 +1,84 @@
+#include "core/scene/instancing.h"
+
+#include <cmath>
+
+namespace specula {
+
+Vec3 instancePoint(const double m[16], Vec3d l, Vec3d origin) {
+    // osg::Matrixd::preMult, term for term (m[4 * row + col] is _mat[row][col]).
+    const double d = 1.0 / (m[3] * l.x + m[7] * l.y + m[11] * l.z + m[15]);
+    const Vec3d w{(m[0] * l.x + m[4] * l.y + m[8] * l.z + m[12]) * d,
+                  (m[1] * l.x + m[5] * l.y + m[9] * l.z + m[13]) * d,
+                  (m[2] * l.x + m[6] * l.y + m[10] * l.z + m[14]) * d};
+    return (w - origin).toFloat();
+}
+
+Vec3 instanceNormal(const double inv[16], Vec3 n) {
+    // osg::Matrixd::transform3x3(inverse, n): the inverse transposed.
+    const double x = n.x, y = n.y, z = n.z;
+    const double wx = inv[0] * x + inv[1] * y + inv[2] * z;
+    const double wy = inv[4] * x + inv[5] * y + inv[6] * z;
+    const double wz = inv[8] * x + inv[9] * y + inv[10] * z;
+    return normalize(Vec3(float(wx), float(wy), float(wz)));
+}
+
+void trianglePositions(const RenderScene& s, uint32_t prim, uint32_t instance, Vec3 p[3]) {
+    if (instance == kNoInstance) {
+        const auto& tri = s.triangles[prim];
+        for (int k = 0; k < 3; ++k) p[k] = s.positions[tri[k]];
+        return;
+    }
+    const InstanceRecord& in = s.instances[instance];
+    const auto& tri = s.protoTriangles[prim];
+    for (int k = 0; k < 3; ++k) p[k] = instancePoint(in.toWorld, s.protoPositions[tri[k]], s.origin);
+}
+
+Vec3 hitGeometricNormal(const RenderScene& s, uint32_t prim, uint32_t instance) {
+    if (instance == kNoInstance) return s.geometricNormal(prim);
+    Vec3 p[3];
+    trianglePositions(s, prim, instance, p);
+    return cross(p[1] - p[0], p[2] - p[0]);
+}
+
+void fetchInstanceTriangle(const RenderScene& s, uint32_t prim, uint32_t instance, HitTriangle& out) {
+    const InstanceRecord& in = s.instances[instance];
+    const bool colored = s.prototypes[in.prototype].colored;
+    const auto& tri = s.protoTriangles[prim];
+    for (int k = 0; k < 3; ++k) {
+        const uint32_t v = tri[k];
+        out.p[k] = instancePoint(in.toWorld, s.protoPositions[v], s.origin);
+        out.n[k] = instanceNormal(in.inverse, s.protoNormals[v]);
+        out.uv[k] = s.protoUvs[v];
+        out.c[k] = colored ? s.protoColors[v] : in.color;
+    }
+}
+
+void refineHit(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& org, const Vec3& dir, float& t, float& u,
+               float& v) {
+    const double e1x = double(p1.x) - p0.x, e1y = double(p1.y) - p0.y, e1z = double(p1.z) - p0.z;
+    const double e2x = double(p2.x) - p0.x, e2y = double(p2.y) - p0.y, e2z = double(p2.z) - p0.z;
+    const double dx = dir.x, dy = dir.y, dz = dir.z;
+    // p = d x e2, det = e1 . p
+    const double px = dy * e2z - dz * e2y, py = dz * e2x - dx * e2z, pz = dx * e2y - dy * e2x;
+    const double det = e1x * px + e1y * py + e1z * pz;
+    if (!(std::fabs(det) > 0.0) || !std::isfinite(det)) return;
+    const double inv = 1.0 / det;
+    const double sx = double(org.x) - p0.x, sy = double(org.y) - p0.y, sz = double(org.z) - p0.z;
+    const double uu = (sx * px + sy * py + sz * pz) * inv;
+    // q = s x e1
+    const double qx = sy * e1z - sz * e1y, qy = sz * e1x - sx * e1z, qz = sx * e1y - sy * e1x;
+    const double vv = (dx * qx + dy * qy + dz * qz) * inv;
+    const double tt = (e2x * qx + e2y * qy + e2z * qz) * inv;
+    if (!std::isfinite(uu) || !std::isfinite(vv) || !std::isfinite(tt)) return;
+    u = float(uu);
+    v = float(vv);
+    t = float(tt);
+}
+
+uint64_t instancingBytes(const RenderScene& s) {
+    auto bytes = [](const auto& v) { return uint64_t(v.size()) * sizeof(v[0]); };
+    return bytes(s.prototypes) + bytes(s.instances) + bytes(s.protoPositions) + bytes(s.protoNormals) +
+           bytes(s.protoUvs) + bytes(s.protoColors) + bytes(s.protoTriangles) + bytes(s.protoSource);
+}
+
+}  // namespace specula

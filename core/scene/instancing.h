@@ -1,0 +1,61 @@
+#pragma once
+/// Hits on instanced geometry (docs/rendering-model.md, "Instances"): a hit
+/// with an instance reads its prototype's vertices through the instance's
+/// transform, computed exactly as flattening computes them, so a traced
+/// instance and its flattened copy give the same bits. Plain data: no OSG.
+#include <cstdint>
+
+#include "core/scene/scene.h"
+
+namespace specula {
+
+constexpr uint32_t kNoInstance = ~0u;
+
+/// `local` times the row-major matrix `m` (OSG's row vector times matrix,
+/// divided by w as osg::Matrixd::preMult does), minus `origin`, rounded to
+/// float: the scene-frame point flattening makes of the vertex.
+Vec3 instancePoint(const double m[16], Vec3d local, Vec3d origin);
+/// A file normal under the inverse `inv` of the local-to-world matrix, used
+/// transposed (flattening's normal matrix), normalised.
+Vec3 instanceNormal(const double inv[16], Vec3 n);
+
+/// The three scene-frame vertices of triangle `prim` (flat: of
+/// RenderScene::triangles; instanced: of RenderScene::protoTriangles).
+void trianglePositions(const RenderScene& s, uint32_t prim, uint32_t instance, Vec3 p[3]);
+/// (v1 - v0) x (v2 - v0) of those vertices, not normalised: a
+/// negative-determinant instance flips it as GL's winding flips.
+Vec3 hitGeometricNormal(const RenderScene& s, uint32_t prim, uint32_t instance);
+
+/// Everything surfaceHit reads of a hit triangle, in the scene frame.
+struct HitTriangle {
+    Vec3 p[3], n[3];
+    Vec2 uv[3];
+    Vec4 c[3];
+};
+void fetchInstanceTriangle(const RenderScene& s, uint32_t prim, uint32_t instance, HitTriangle& out);
+
+inline uint32_t hitMaterial(const RenderScene& s, uint32_t prim, uint32_t instance) {
+    return instance == kNoInstance ? s.triangleMaterial[prim] : s.instances[instance].material;
+}
+inline uint32_t hitDrawable(const RenderScene& s, uint32_t prim, uint32_t instance) {
+    return instance == kNoInstance ? s.triangleSource[prim].drawable : s.instances[instance].drawable;
+}
+/// The triangle's source with the drawable of its path.
+inline TriangleSource hitSource(const RenderScene& s, uint32_t prim, uint32_t instance) {
+    if (instance == kNoInstance) return s.triangleSource[prim];
+    TriangleSource src = s.protoSource[prim];
+    src.drawable = s.instances[instance].drawable;
+    return src;
+}
+
+/// The hit's t, u, v recomputed from the scene-frame vertices in double
+/// (Moller-Trumbore), the one formula for flat and instanced hits, so the
+/// two give the same answer whatever frame the accelerator intersected in.
+/// Leaves them as they are for a degenerate triangle.
+void refineHit(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& org, const Vec3& dir, float& t, float& u,
+               float& v);
+
+/// Bytes of the prototype and instance arrays (geometry_bytes).
+uint64_t instancingBytes(const RenderScene& s);
+
+}  // namespace specula
