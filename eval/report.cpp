@@ -242,7 +242,8 @@ std::string sceneInfoText(const RenderScene& scene) {
     json j = sceneInfoJson(scene);
     std::ostringstream o;
     o << "scene      " << scene.sourceFile << "\n";
-    for (const auto& [k, v] : j["counts"].items()) o << "  " << k << std::string(12 - k.size(), ' ') << v << "\n";
+    for (const auto& [k, v] : j["counts"].items())
+        o << "  " << k << std::string(k.size() < 12 ? 12 - k.size() : 1, ' ') << v << "\n";
     o << "bound      centre (" << scene.boundCenter.x << ", " << scene.boundCenter.y << ", " << scene.boundCenter.z
       << ") radius " << scene.boundRadius << "\n";
     o << "features  ";

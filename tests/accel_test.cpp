@@ -16,6 +16,7 @@
 #include <osgUtil/LineSegmentIntersector>
 
 #include "core/accel/osg_accel.h"
+#include "core/scene/instancing.h"
 #include "core/scene/loader.h"
 #include "core/scene/scene_graph_map.h"
 #include "tests/test_util.h"
@@ -255,6 +256,7 @@ TEST(Accel, SameHitForTheSameRay) {
         SCOPED_TRACE(path);
         if (!test::traceable(loaded(path), path)) continue;
         RenderSettings s = settingsFor(AccelKind::Embree, 40, 24);
+        s.instancing = InstancingMode::Off;  // one flattened scene for all three: the same triangle numbers
         PreparedScene em = prepareSceneGraph(loaded(path), path, s);
         Tracer tracer(em.scene, *em.accel, s);
         for (AccelKind k : {AccelKind::KdTree, AccelKind::None}) {
@@ -470,11 +472,13 @@ TEST(Accel, ShadowRaysSkipNonCastingInstances) {
     root->addChild(caster);
     root->addChild(ghost);
     root->addChild(test::geodeOf(test::makeQuad(-5, -5, 5, 5, 0).get(), "floor"));
-    PreparedScene ps = prepareSceneGraph(root.get(), "instances", settingsFor(AccelKind::Embree, 8, 8));
-    ASSERT_EQ(ps.scene.drawables.size(), 3u);
     for (AccelKind k : kAll) {
         SCOPED_TRACE(toString(k));
-        std::unique_ptr<Accelerator> accel = createAccelerator(k, ps.scene, ps.graph.get());
+        // Embree traces the shared quad through two instances, the OSG paths flattened.
+        PreparedScene ps = prepareSceneGraph(root.get(), "instances", settingsFor(k, 8, 8));
+        ASSERT_EQ(ps.scene.drawables.size(), 3u);
+        EXPECT_EQ(ps.scene.instances.size(), k == AccelKind::Embree ? 2u : 0u);
+        const Accelerator* accel = ps.accel.get();
         auto shadowFrom = [&](float x) {
             Ray r;
             r.origin = {x, 0.1f, 0.001f};
@@ -493,7 +497,7 @@ TEST(Accel, ShadowRaysSkipNonCastingInstances) {
             Hit h;
             ASSERT_TRUE(accel->intersect(down, h));
             EXPECT_NEAR(h.t, 3.f, 1e-5f);
-            const DrawableRecord& rec = ps.scene.drawables[ps.scene.triangleSource[h.prim].drawable];
+            const DrawableRecord& rec = ps.scene.drawables[hitDrawable(ps.scene, h.prim, h.instance)];
             EXPECT_EQ(ps.scene.materials[rec.material].castShadow, x < 0);
         }
     }
