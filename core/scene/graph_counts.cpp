@@ -192,7 +192,7 @@ uint64_t estimateFlattenedBytes(const GraphCounts& c) {
 
 uint64_t estimateInstancedBytes(const GraphCounts& c) {
     return saturatingAdd(saturatingMul(c.trianglesUnique, kFlattenedBytesPerTriangle),
-                         saturatingMul(c.drawablesDrawn, kInstanceBytes));
+                         saturatingMul(c.drawablesDrawn - c.drawablesUnique, kInstanceBytes));
 }
 
 void setMemoryBudgetDefault(uint64_t bytes) {
@@ -213,12 +213,14 @@ GraphCounts checkFlattenBudget(osg::Node* root, const std::string& file, uint64_
     const uint64_t budget = budgetBytes ? budgetBytes : memoryBudgetDefault();
     const uint64_t need = instancing ? estimateInstancedBytes(c) : estimateFlattenedBytes(c);
     if (budget == 0 || need <= budget) return c;
-    if (instancing)
+    if (instancing && c.trianglesDrawn != c.trianglesUnique)
         throw Error(file + ": the scene would need about " + formatBytes(need) + " traced with instances (" +
                     std::to_string(c.trianglesUnique) + " unique triangles at " +
-                    std::to_string(kFlattenedBytesPerTriangle) + " bytes each, " + std::to_string(c.drawablesDrawn) +
-                    " drawn geometries at " + std::to_string(kInstanceBytes) + "), above the memory budget of " +
-                    formatBytes(budget) + "; raise it with --memory-budget-mb MB (default: 3/4 of physical memory)");
+                    std::to_string(kFlattenedBytesPerTriangle) + " bytes each and " +
+                    std::to_string(c.drawablesDrawn - c.drawablesUnique) + " instances at " +
+                    std::to_string(kInstanceBytes) + "; " + std::to_string(c.trianglesDrawn) +
+                    " drawn triangles flattened), above the memory budget of " + formatBytes(budget) +
+                    "; raise it with --memory-budget-mb MB (default: 3/4 of physical memory)");
     throw Error(file + ": flattening the scene would need about " + formatBytes(need) + " (" +
                 std::to_string(c.trianglesDrawn) + " drawn triangles at " + std::to_string(kFlattenedBytesPerTriangle) +
                 " bytes each; " + std::to_string(c.trianglesUnique) + " unique, " + std::to_string(c.instances) +

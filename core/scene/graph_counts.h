@@ -54,8 +54,9 @@ uint64_t estimateFlattenedBytes(const GraphCounts& c);
 /// record and path, Embree's instance (docs/performance.md, "Scale").
 constexpr uint64_t kInstanceBytes = 1024;
 /// An instancing build: the unique triangles at kFlattenedBytesPerTriangle
-/// and kInstanceBytes per drawn geometry (geometry reached once, billboards
-/// and geometry instancing cannot take are flattened, counted as unique).
+/// and kInstanceBytes per path to a shared geometry beyond its first
+/// (drawablesDrawn - drawablesUnique); billboards and geometry instancing
+/// cannot take are flattened all the same, so this is a lower bound there.
 uint64_t estimateInstancedBytes(const GraphCounts& c);
 
 /// The budget flattening may use when ExtractOptions::memoryBudgetBytes is
