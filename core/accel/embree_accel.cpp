@@ -226,6 +226,7 @@ public:
         Vec3 p[3];
         hitVertices(h, p);
         refineHit(p[0], p[1], p[2], org, dir, h.t, h.u, h.v);
+        if (SPECULA_MUTANT("embree-uv-swapped")) std::swap(h.u, h.v);  // as toHit's, which this replaces
     }
 
     /// A filter's candidate as a RenderScene hit.
