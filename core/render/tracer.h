@@ -237,6 +237,9 @@ private:
     Vec3 traceDielectric(const Ray& ray, const SurfaceHit& sh, const RayCone& cone, float coneWidth, int depth,
                          RayCounts& counts, TraceRecorder* rec, int recId, const MediumStack& media,
                          Vec3 pathWeight) const;
+    /// surfaceHit of a hit on an instance: its vertices through the
+    /// instance's transform (core/render/instance_hit.cpp).
+    SurfaceHit instanceSurfaceHit(const Ray& ray, const Hit& hit) const;
 
     /// shade() after surfaceHit: `pre` (render only) holds the hit's shadow answers.
     Vec3 shadeSurface(const Ray& ray, const SurfaceHit& sh, const RayCone& cone, int depth, RayCounts& counts,
