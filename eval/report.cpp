@@ -286,6 +286,13 @@ void addSharingJson(json& info, const GraphCounts& c) {
     counts["instances_nested"] = c.instancesNested;
 }
 
+json instancingJson(const RenderScene& scene) {
+    return {{"prototypes", scene.prototypes.size()},
+            {"instances_traced", scene.instances.size()},
+            {"prototype_triangles", scene.protoTriangles.size()},
+            {"flat_triangles", scene.triangleCount()}};
+}
+
 json memoryJson(const MemoryUsage& m) {
     return {{"geometry_bytes", m.geometryBytes},     {"bvh_bytes", m.bvhBytes},
             {"texture_bytes", m.textureBytes},       {"framebuffer_bytes", m.framebufferBytes},

@@ -35,6 +35,9 @@ void addSharingJson(nlohmann::json& info, const GraphCounts& c);
 /// framebuffer_bytes, accounted_bytes (their sum), peak_rss_bytes
 /// (docs/performance.md, "Memory").
 nlohmann::json memoryJson(const MemoryUsage& m);
+/// The timings' `instancing` object: what instancing made of the shared
+/// geometry (docs/rendering-model.md, "Instances").
+nlohmann::json instancingJson(const RenderScene& scene);
 /// "memory     geometry 1.20 MB  bvh ...  peak RSS 80.1 MB", for the CLI's table.
 std::string memoryLine(const MemoryUsage& m);
 

@@ -560,73 +560,92 @@ TEST(Accel, OcclusionPacketsAnswerAsSingleRaysDo) {
         bool accept(const Ray&, const Hit& h, const HitQuery&) const override { return h.prim % 2 == 1; }
     } oddOnly;
     const HitQuery filtered{&oddOnly, 0.f, 0.f, false};
-    for (const std::string& path : bundledScenes()) {
-        SCOPED_TRACE(path);
-        if (!test::traceable(loaded(path), path)) continue;
-        RenderSettings s = settingsFor(AccelKind::Embree, 48, 32);
-        PreparedScene ps = prepareSceneGraph(loaded(path), path, s);
-        const RenderScene& sc = ps.scene;
-        Tracer tracer(sc, *ps.accel, s);
-        std::vector<Ray> rays;
-        for (int y = 0; y < s.height; ++y)
-            for (int x = 0; x < s.width; ++x) {
-                const Ray pr = tracer.primaryRay(x, y);
-                Hit h;
-                if (!ps.accel->intersect(pr, h)) continue;
-                const SurfaceHit sh = tracer.surfaceHit(pr, h);
-                for (const Light& light : sc.lights) {
-                    Ray r;
-                    const Vec3 towards = light.directional ? light.direction : light.position - sh.point.p;
-                    r.origin = offsetRayOrigin(sh.point, sh.ng, towards);
-                    r.dir = light.directional ? light.direction : light.position - r.origin;
-                    r.tfar = light.directional ? std::numeric_limits<float>::infinity() : 1.f - 1e-5f;
-                    rays.push_back(r);
-                }
-            }
-        uint32_t seed = 12345;
-        auto next = [&] { return (seed = seed * 1664525u + 1013904223u) >> 8; };
-        for (int k = 0; k < 800 && sc.triangleCount() > 0; ++k) {
-            auto centroid = [&](uint32_t t) {
-                const auto& tri = sc.triangles[t];
-                return (sc.positions[tri[0]] + sc.positions[tri[1]] + sc.positions[tri[2]]) * (1.f / 3.f);
-            };
-            const Vec3 a = centroid(uint32_t(next() % sc.triangleCount()));
-            const Vec3 b = centroid(uint32_t(next() % sc.triangleCount()));
-            Ray r;
-            r.origin = a;
-            r.dir = b - a;
-            r.tnear = 1e-3f;
-            r.tfar = 1.f - 1e-3f;
-            rays.push_back(r);
-        }
-        ASSERT_GT(rays.size(), 100u);
-        for (AccelKind kind : kAll) {
-            SCOPED_TRACE(toString(kind));
-            std::unique_ptr<Accelerator> accel = createAccelerator(kind, sc, ps.graph.get());
-            int blockedCount = 0, differ = 0, lanes = 0;
-            for (const HitQuery* q : {static_cast<const HitQuery*>(nullptr), &filtered}) {
-                for (size_t p0 = 0; p0 < rays.size(); p0 += Accelerator::kPacket) {
-                    const int n = int(std::min<size_t>(Accelerator::kPacket, rays.size() - p0));
-                    bool active[Accelerator::kPacket], blocked[Accelerator::kPacket];
-                    for (int i = 0; i < n; ++i) {
-                        active[i] = (p0 / Accelerator::kPacket + size_t(i)) % 5 != 3;
-                        blocked[i] = !active[i];  // must come back false
-                    }
-                    accel->occludedPacket(&rays[p0], active, blocked, n, q);
-                    for (int i = 0; i < n; ++i) {
-                        const Ray& r = rays[p0 + size_t(i)];
-                        const bool single = active[i] && (q ? accel->occludedFiltered(r, *q) : accel->occluded(r));
-                        differ += blocked[i] != single;
-                        blockedCount += single;
-                        lanes += active[i];
+    int instanced = 0;
+    for (const std::string& path : bundledScenes())
+        for (InstancingMode mode : {InstancingMode::Off, InstancingMode::Auto}) {
+            SCOPED_TRACE(path + (mode == InstancingMode::Auto ? " (instanced)" : " (flattened)"));
+            if (!test::traceable(loaded(path), path)) continue;
+            RenderSettings s = settingsFor(AccelKind::Embree, 48, 32);
+            s.instancing = mode;
+            PreparedScene ps = prepareSceneGraph(loaded(path), path, s);
+            const RenderScene& sc = ps.scene;
+            // Flattened, one extraction serves every accelerator; instanced, only Embree traces it.
+            if (mode == InstancingMode::Auto && sc.instances.empty()) continue;
+            instanced += mode == InstancingMode::Auto;
+            Tracer tracer(sc, *ps.accel, s);
+            std::vector<Ray> rays;
+            std::vector<Vec3> hitPoints;  // scene-frame, instanced surfaces included
+            for (int y = 0; y < s.height; ++y)
+                for (int x = 0; x < s.width; ++x) {
+                    const Ray pr = tracer.primaryRay(x, y);
+                    Hit h;
+                    if (!ps.accel->intersect(pr, h)) continue;
+                    const SurfaceHit sh = tracer.surfaceHit(pr, h);
+                    hitPoints.push_back(sh.point.p);
+                    for (const Light& light : sc.lights) {
+                        Ray r;
+                        const Vec3 towards = light.directional ? light.direction : light.position - sh.point.p;
+                        r.origin = offsetRayOrigin(sh.point, sh.ng, towards);
+                        r.dir = light.directional ? light.direction : light.position - r.origin;
+                        r.tfar = light.directional ? std::numeric_limits<float>::infinity() : 1.f - 1e-5f;
+                        rays.push_back(r);
                     }
                 }
+            uint32_t seed = 12345;
+            auto next = [&] { return (seed = seed * 1664525u + 1013904223u) >> 8; };
+            // Segments between primary hits, which cross instanced geometry as well as flat.
+            for (int k = 0; k < 400 && hitPoints.size() > 1; ++k) {
+                Ray r;
+                r.origin = hitPoints[next() % hitPoints.size()];
+                r.dir = hitPoints[next() % hitPoints.size()] - r.origin;
+                r.tnear = 1e-3f;
+                r.tfar = 1.f - 1e-3f;
+                rays.push_back(r);
             }
-            EXPECT_EQ(differ, 0) << "of " << lanes << " rays, " << blockedCount << " blocked";
-            EXPECT_GT(blockedCount, 0);
-            EXPECT_LT(blockedCount, lanes);
+            for (int k = 0; k < 800 && sc.triangleCount() > 0; ++k) {
+                auto centroid = [&](uint32_t t) {
+                    const auto& tri = sc.triangles[t];
+                    return (sc.positions[tri[0]] + sc.positions[tri[1]] + sc.positions[tri[2]]) * (1.f / 3.f);
+                };
+                const Vec3 a = centroid(uint32_t(next() % sc.triangleCount()));
+                const Vec3 b = centroid(uint32_t(next() % sc.triangleCount()));
+                Ray r;
+                r.origin = a;
+                r.dir = b - a;
+                r.tnear = 1e-3f;
+                r.tfar = 1.f - 1e-3f;
+                rays.push_back(r);
+            }
+            ASSERT_GT(rays.size(), 100u);
+            for (AccelKind kind : kAll) {
+                if (mode == InstancingMode::Auto && kind != AccelKind::Embree) continue;
+                SCOPED_TRACE(toString(kind));
+                std::unique_ptr<Accelerator> accel = createAccelerator(kind, sc, ps.graph.get());
+                int blockedCount = 0, differ = 0, lanes = 0;
+                for (const HitQuery* q : {static_cast<const HitQuery*>(nullptr), &filtered}) {
+                    for (size_t p0 = 0; p0 < rays.size(); p0 += Accelerator::kPacket) {
+                        const int n = int(std::min<size_t>(Accelerator::kPacket, rays.size() - p0));
+                        bool active[Accelerator::kPacket], blocked[Accelerator::kPacket];
+                        for (int i = 0; i < n; ++i) {
+                            active[i] = (p0 / Accelerator::kPacket + size_t(i)) % 5 != 3;
+                            blocked[i] = !active[i];  // must come back false
+                        }
+                        accel->occludedPacket(&rays[p0], active, blocked, n, q);
+                        for (int i = 0; i < n; ++i) {
+                            const Ray& r = rays[p0 + size_t(i)];
+                            const bool single = active[i] && (q ? accel->occludedFiltered(r, *q) : accel->occluded(r));
+                            differ += blocked[i] != single;
+                            blockedCount += single;
+                            lanes += active[i];
+                        }
+                    }
+                }
+                EXPECT_EQ(differ, 0) << "of " << lanes << " rays, " << blockedCount << " blocked";
+                EXPECT_GT(blockedCount, 0);
+                EXPECT_LT(blockedCount, lanes);
+            }
         }
-    }
     SPECULA_REQUIRE_OR_SKIP(test::haveModels(),
                             "no shared models at " SPECULA_MODELS_DIR ": only scenes/*.osgt were checked");
+    EXPECT_GT(instanced, 0) << "no shared model has shared geometry: the instanced pass checked nothing";
 }

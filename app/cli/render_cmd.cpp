@@ -100,11 +100,7 @@ int renderCommand(int argc, char** argv) {
     if (const std::string* tf = a.get("--timings")) {
         nlohmann::json j = timingJson(a.positional[0], s, t, r.rays, r.threads);
         j["memory"] = memoryJson(memory);
-        // What instancing made of the shared geometry (docs/rendering-model.md, "Instances").
-        j["instancing"] = {{"prototypes", ps.scene.prototypes.size()},
-                           {"instances_traced", ps.scene.instances.size()},
-                           {"prototype_triangles", ps.scene.protoTriangles.size()},
-                           {"flat_triangles", ps.scene.triangleCount()}};
+        j["instancing"] = instancingJson(ps.scene);
         if (budgetFlag) addBudgetJson(j, budget);
         writeTextFileAtomic(*tf, j.dump(2) + "\n");
     }

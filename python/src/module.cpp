@@ -256,6 +256,7 @@ public:
         m_lastRenderSettings = s;
         nlohmann::json tj = timingJson(m_path, s, t, r.rays, r.threads);
         tj["memory"] = memoryJson(measureMemory(m_prepared->scene, *m_prepared->accel, imageBytes(r.image)));
+        tj["instancing"] = instancingJson(m_prepared->scene);
         const std::string timings = tj.dump();
         return py::make_tuple(imageArray(r.image), timings, warnings, reused);
     }
