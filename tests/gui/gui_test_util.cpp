@@ -155,4 +155,24 @@ const DrawableLink& linkOf(const AppState& app, const DrawableRecord* d) {
     return app.graph->drawables.at(size_t(d - app.scene->drawables.data()));
 }
 
+osg::MatrixTransform* transformNamed(osg::Node* root, const std::string& name, osg::NodePath* path) {
+    struct Finder : osg::NodeVisitor {
+        Finder() : osg::NodeVisitor(TRAVERSE_ACTIVE_CHILDREN) {}
+        void apply(osg::MatrixTransform& t) override {
+            if (!found && t.getName() == want) {
+                found = &t;
+                path = getNodePath();
+            }
+            traverse(t);
+        }
+        std::string want;
+        osg::MatrixTransform* found = nullptr;
+        osg::NodePath path;
+    } f;
+    f.want = name;
+    root->accept(f);
+    if (path) *path = f.path;
+    return f.found;
+}
+
 }  // namespace specula::gui::test

@@ -2,6 +2,7 @@
 /// Helpers for the workbench's tests: a headless ImGui context, the bundled
 /// scenes, a hidden GLFW window for GL tests.
 #include <functional>
+#include <osg/MatrixTransform>
 #include <string>
 #include <vector>
 
@@ -71,5 +72,7 @@ osg::Light* lightNumber(AppState& app, int n);
 const DrawableRecord* drawableNamed(const AppState& app, const std::string& part);
 /// The OSG drawable and node path of `d`, a drawable of app.scene.
 const DrawableLink& linkOf(const AppState& app, const DrawableRecord* d);
+/// The first MatrixTransform named `name` under `root` (its node path in `path`), or null.
+osg::MatrixTransform* transformNamed(osg::Node* root, const std::string& name, osg::NodePath* path = nullptr);
 
 }  // namespace specula::gui::test

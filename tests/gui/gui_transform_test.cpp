@@ -35,26 +35,6 @@ RenderSettings small() {
     return s;
 }
 
-osg::MatrixTransform* transformNamed(osg::Node* root, const std::string& name, osg::NodePath* path = nullptr) {
-    struct Finder : osg::NodeVisitor {
-        Finder() : osg::NodeVisitor(TRAVERSE_ACTIVE_CHILDREN) {}
-        void apply(osg::MatrixTransform& t) override {
-            if (!found && t.getName() == want) {
-                found = &t;
-                path = getNodePath();
-            }
-            traverse(t);
-        }
-        std::string want;
-        osg::MatrixTransform* found = nullptr;
-        osg::NodePath path;
-    } f;
-    f.want = name;
-    root->accept(f);
-    if (path) *path = f.path;
-    return f.found;
-}
-
 /// The pixels whose primary ray hits a drawable under `node`, through the
 /// accelerator the render thread built for the current scene.
 std::vector<uint8_t> maskUnder(Session& s, const osg::Node* node) {
@@ -114,7 +94,7 @@ TEST(GuiTransform, AMoveShowsWhereItsProjectionSaysAndUndoRedoGiveTheImagesBack)
     test::loadAndRender(s, test::defaultScene());
     AppState& app = s.state();
     osg::NodePath path;
-    osg::MatrixTransform* t = transformNamed(app.doc->root.get(), "ColorTorus.xform", &path);
+    osg::MatrixTransform* t = test::transformNamed(app.doc->root.get(), "ColorTorus.xform", &path);
     ASSERT_NE(t, nullptr);
     const Image before = app.result;
     const std::vector<uint8_t> maskBefore = maskUnder(s, t);
@@ -192,13 +172,13 @@ TEST(GuiTransform, AMoveShowsWhereItsProjectionSaysAndUndoRedoGiveTheImagesBack)
     ASSERT_TRUE(s.undo());
     ASSERT_TRUE(s.waitForRender(60));
     EXPECT_TRUE(test::sameImage(app.result, before, &why)) << "undo: " << why;
-    t = transformNamed(app.doc->root.get(), "ColorTorus.xform");  // undo put a copy of the graph in place
+    t = test::transformNamed(app.doc->root.get(), "ColorTorus.xform");  // undo put a copy of the graph in place
     ASSERT_NE(t, nullptr);
     EXPECT_NE(t->getMatrix(), moved);
     ASSERT_TRUE(s.redo());
     ASSERT_TRUE(s.waitForRender(60));
     EXPECT_TRUE(test::sameImage(app.result, edited, &why)) << "redo: " << why;
-    t = transformNamed(app.doc->root.get(), "ColorTorus.xform");
+    t = test::transformNamed(app.doc->root.get(), "ColorTorus.xform");
     ASSERT_NE(t, nullptr);
     EXPECT_EQ(t->getMatrix(), moved);
 
@@ -222,7 +202,7 @@ TEST(GuiTransform, PanelFieldsComposeWhatOsgComposes) {
     test::loadAndRender(s, test::defaultScene());
     AppState& app = s.state();
     osg::NodePath path;
-    osg::MatrixTransform* t = transformNamed(app.doc->root.get(), "Mirror.xform", &path);
+    osg::MatrixTransform* t = test::transformNamed(app.doc->root.get(), "Mirror.xform", &path);
     ASSERT_NE(t, nullptr);
     // Selecting a drawable under it: the panel edits the nearest transform above.
     const DrawableRecord* d = test::drawableNamed(app, "Mirror.xform");
@@ -291,7 +271,7 @@ TEST(GuiTransform, APositionAttitudeTransformIsEditedAroundItsPivotAndUndone) {
     // The torus under a PositionAttitudeTransform with a pivot: pivot and
     // position equal, so the scene starts as the file has it.
     osg::ref_ptr<osg::Node> root = loadSceneFile(test::defaultScene());
-    osg::MatrixTransform* mt = transformNamed(root.get(), "ColorTorus.xform");
+    osg::MatrixTransform* mt = test::transformNamed(root.get(), "ColorTorus.xform");
     ASSERT_NE(mt, nullptr);
     osg::ref_ptr<osg::PositionAttitudeTransform> pat = new osg::PositionAttitudeTransform;
     pat->setName("Torus.pat");
@@ -341,7 +321,7 @@ TEST(GuiTransform, NanZeroScaleAndShearAreRefusedAndChangeNothing) {
     Session s(small());
     test::loadAndRender(s, test::defaultScene());
     AppState& app = s.state();
-    osg::MatrixTransform* t = transformNamed(app.doc->root.get(), "Mirror.xform");
+    osg::MatrixTransform* t = test::transformNamed(app.doc->root.get(), "Mirror.xform");
     ASSERT_NE(t, nullptr);
     const osg::Matrixd original = t->getMatrix();
     const Image before = app.result;
@@ -422,7 +402,7 @@ TEST(GuiTransform, NanZeroScaleAndShearAreRefusedAndChangeNothing) {
         s.execute(cmd);
         EXPECT_TRUE(app.transformError.empty()) << app.transformError;
         ASSERT_TRUE(s.undo());
-        t = transformNamed(app.doc->root.get(), "Mirror.xform");  // undo put a copy of the graph in place
+        t = test::transformNamed(app.doc->root.get(), "Mirror.xform");  // undo put a copy of the graph in place
         ASSERT_NE(t, nullptr);
         EXPECT_EQ(t->getMatrix(), original);
     }

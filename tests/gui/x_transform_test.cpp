@@ -25,26 +25,6 @@ namespace {
 #define REQUIRE_DISPLAY() \
     ASSERT_TRUE(std::getenv("DISPLAY")) << "no X display: run the GUI tests under xvfb-run (CTest label gui)"
 
-osg::MatrixTransform* transformNamed(osg::Node* root, const std::string& name, osg::NodePath* path = nullptr) {
-    struct Finder : osg::NodeVisitor {
-        Finder() : osg::NodeVisitor(TRAVERSE_ACTIVE_CHILDREN) {}
-        void apply(osg::MatrixTransform& t) override {
-            if (!found && t.getName() == want) {
-                found = &t;
-                path = getNodePath();
-            }
-            traverse(t);
-        }
-        std::string want;
-        osg::MatrixTransform* found = nullptr;
-        osg::NodePath path;
-    } f;
-    f.want = name;
-    root->accept(f);
-    if (path) *path = f.path;
-    return f.found;
-}
-
 /// Per pixel: 1 where the primary ray hits anything (`under` null) or a drawable under `under`.
 std::vector<uint8_t> traceMask(Session& s, const osg::Node* under = nullptr) {
     const AppState& app = s.state();
@@ -85,7 +65,7 @@ TEST(GuiTransformGl, AfterAMoveGlAndTheTraceCoverTheSamePixels) {
     test::loadAndRender(s, test::defaultScene());
     AppState& app = s.state();
     osg::NodePath path;
-    osg::MatrixTransform* t = transformNamed(app.doc->root.get(), "ColorTorus.xform", &path);
+    osg::MatrixTransform* t = test::transformNamed(app.doc->root.get(), "ColorTorus.xform", &path);
     ASSERT_NE(t, nullptr);
     const glview::GlReference glBefore = glview::renderGlReference(app.doc->root.get(), *app.scene, app.live, 0);
     const std::vector<uint8_t> torusBefore = traceMask(s, t);
@@ -138,7 +118,7 @@ TEST(GuiTransformGl, CtrlDragInTheGlViewMovesTheSelectedTransformAtTheGrabbedDep
     Session& s = wb.session();
     AppState& app = s.state();
     osg::NodePath path;
-    osg::MatrixTransform* t = transformNamed(app.doc->root.get(), "ColorTorus.xform", &path);
+    osg::MatrixTransform* t = test::transformNamed(app.doc->root.get(), "ColorTorus.xform", &path);
     ASSERT_NE(t, nullptr);
     // A drawable under it is selected (as a click in the result view selects): the drag moves the transform above.
     const DrawableRecord* d = test::drawableNamed(app, "ColorTorus.xform");
@@ -224,7 +204,7 @@ TEST(GuiTransformGl, CtrlDragInTheGlViewMovesTheSelectedTransformAtTheGrabbedDep
     Commands& cmd = wb.commands();
     cmd.undo();
     ASSERT_TRUE(test::runUntilDone(wb));
-    t = transformNamed(app.doc->root.get(), "ColorTorus.xform");
+    t = test::transformNamed(app.doc->root.get(), "ColorTorus.xform");
     ASSERT_NE(t, nullptr);
     EXPECT_EQ(t->getMatrix().getTrans(), before);
 }
