@@ -467,11 +467,11 @@ private:
     /// rebuilt. Called with the lock held and the GIL released.
     void prepare(const RenderSettings& s, std::vector<std::string>& warnings, bool& reused, StageTimes& t) {
         ExtractOptions eo = extractOptionsFor(s);
-        const bool sameExtraction = m_prepared && m_preparedGeneration == m_generation &&
-                                    m_preparedOptions.headlight == eo.headlight &&
-                                    m_preparedOptions.width == eo.width && m_preparedOptions.height == eo.height &&
-                                    m_preparedOptions.time == eo.time &&
-                                    std::memcmp(&m_preparedOptions.camera, &eo.camera, sizeof eo.camera) == 0;
+        const bool sameExtraction =
+            m_prepared && m_preparedGeneration == m_generation && m_preparedOptions.headlight == eo.headlight &&
+            m_preparedOptions.width == eo.width && m_preparedOptions.height == eo.height &&
+            m_preparedOptions.time == eo.time && m_preparedOptions.instancing == eo.instancing &&
+            std::memcmp(&m_preparedOptions.camera, &eo.camera, sizeof eo.camera) == 0;
         if (sameExtraction && m_preparedAccel == s.accel) {
             reused = true;
             return;

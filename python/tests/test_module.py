@@ -327,3 +327,17 @@ def test_time_poses_the_scene_as_the_cli_does(specula, tmp_path):
                           bits(ref[:, :, :3]))
     with pytest.raises(specula.Error, match="time"):
         specula.load(ANIMATED).render(time=-1, **ANIMATED_VIEW)
+
+
+def test_switching_to_an_osg_accelerator_extracts_the_shared_geometry_flattened(specula, tmp_path):
+    # Embree traces shared geometry through instances, the OSG accelerators need it flattened:
+    # one scene object renders with each, as the CLI does, and back again.
+    scene_file = tmp_path / "copies.osgt"
+    maker = os.path.join(os.path.dirname(BINARY), "specula_make_instanced")
+    subprocess.run([maker, "--out", str(scene_file), "--copies", "4", "--triangles", "200"], check=True,
+                   capture_output=True)
+    scene = specula.load(str(scene_file))
+    for accel in ("embree", "kdtree", "embree"):
+        img = scene.render(accel=accel, **SMALL)
+        ref = cli_exr(specula, tmp_path, scene_file, "--accel", accel, "--width", 64, "--height", 38)
+        assert np.array_equal(bits(img[:, :, :3]), bits(ref[:, :, :3])), accel
