@@ -73,9 +73,11 @@ TEST(Preset, RoundTripsEverySetting) {
     s.headlight = false;
     s.camera.eye = Vec3(1, 2, 3);
     s.camera.fovyDeg = 45.f;
+    s.instancing = InstancingMode::Off;
     RenderSettings t;
     applyPresetJson(presetJson(s), "mem", t);
     EXPECT_EQ(presetJson(t), presetJson(s));
+    EXPECT_EQ(t.instancing, InstancingMode::Off);
 }
 
 TEST(Preset, BadPresetsNameKeyAndFile) {

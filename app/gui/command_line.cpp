@@ -70,6 +70,7 @@ std::string settingsFlags(const RenderSettings& s) {
     if (s.camera.up) flag("--up", vec(*s.camera.up));
     if (s.camera.fovyDeg) flag("--fovy", real(*s.camera.fovyDeg));
     if (s.time != 0) flag("--time", text::fmt("%.17g", s.time));
+    if (s.instancing != InstancingMode::Auto) flag("--instancing", toString(s.instancing));
     return c;
 }
 

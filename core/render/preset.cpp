@@ -168,6 +168,7 @@ json presetJson(const RenderSettings& s, const std::string& description) {
     j["aa_threshold"] = s.aaThreshold;
     j["aa_depth"] = s.aaDepth;
     if (s.time != 0) j["time"] = s.time;
+    if (s.instancing != InstancingMode::Auto) j["instancing"] = toString(s.instancing);
     json cam = json::object();
     auto v3 = [](Vec3 v) { return json::array({v.x, v.y, v.z}); };
     auto p3 = [](Vec3d v) { return json::array({v.x, v.y, v.z}); };
