@@ -6,11 +6,13 @@
 #include <imgui_internal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "app/gui/scene_edits.h"
 #include "app/gui/workbench.h"
 #include "core/render/renderer.h"
+#include "core/render/tracer.h"
 
 namespace specula::gui::test {
 
@@ -173,6 +175,23 @@ osg::MatrixTransform* transformNamed(osg::Node* root, const std::string& name, o
     root->accept(f);
     if (path) *path = f.path;
     return f.found;
+}
+
+std::vector<uint8_t> traceMask(Session& s, const osg::Node* under) {
+    const AppState& app = s.state();
+    AccelSnapshot snap = s.controller().snapshot();
+    EXPECT_TRUE(snap.accel && snap.geometryGeneration == app.geometryGeneration);
+    std::vector<uint8_t> mask(size_t(app.live.width * app.live.height), 0);
+    if (!snap.accel) return mask;
+    Tracer tracer(*app.scene, *snap.accel, app.live);
+    for (int y = 0; y < app.live.height; ++y)
+        for (int x = 0; x < app.live.width; ++x) {
+            Hit hit;
+            if (!snap.accel->intersect(tracer.primaryRay(x, y), hit)) continue;
+            const osg::NodePath& p = app.graph->forHit(*app.scene, hit.prim, hit.instance).nodePath;
+            if (!under || std::find(p.begin(), p.end(), under) != p.end()) mask[size_t(y * app.live.width + x)] = 1;
+        }
+    return mask;
 }
 
 }  // namespace specula::gui::test

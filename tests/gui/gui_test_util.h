@@ -74,5 +74,8 @@ const DrawableRecord* drawableNamed(const AppState& app, const std::string& part
 const DrawableLink& linkOf(const AppState& app, const DrawableRecord* d);
 /// The first MatrixTransform named `name` under `root` (its node path in `path`), or null.
 osg::MatrixTransform* transformNamed(osg::Node* root, const std::string& name, osg::NodePath* path = nullptr);
+/// Per pixel of the live settings: 1 where the primary ray, through the accelerator the render
+/// thread built for the current scene, hits anything (`under` null) or a drawable under `under`.
+std::vector<uint8_t> traceMask(Session& s, const osg::Node* under = nullptr);
 
 }  // namespace specula::gui::test

@@ -35,25 +35,6 @@ RenderSettings small() {
     return s;
 }
 
-/// The pixels whose primary ray hits a drawable under `node`, through the
-/// accelerator the render thread built for the current scene.
-std::vector<uint8_t> maskUnder(Session& s, const osg::Node* node) {
-    const AppState& app = s.state();
-    AccelSnapshot snap = s.controller().snapshot();
-    EXPECT_TRUE(snap.accel && snap.geometryGeneration == app.geometryGeneration);
-    std::vector<uint8_t> mask(size_t(app.live.width * app.live.height), 0);
-    if (!snap.accel) return mask;
-    Tracer tracer(*app.scene, *snap.accel, app.live);
-    for (int y = 0; y < app.live.height; ++y)
-        for (int x = 0; x < app.live.width; ++x) {
-            Hit hit;
-            if (!snap.accel->intersect(tracer.primaryRay(x, y), hit)) continue;
-            const osg::NodePath& p = app.graph->forTriangle(*app.scene, hit.prim).nodePath;
-            if (std::find(p.begin(), p.end(), node) != p.end()) mask[size_t(y * app.live.width + x)] = 1;
-        }
-    return mask;
-}
-
 struct Centroid {
     double x = 0, y = 0;
     size_t n = 0;
@@ -97,7 +78,7 @@ TEST(GuiTransform, AMoveShowsWhereItsProjectionSaysAndUndoRedoGiveTheImagesBack)
     osg::MatrixTransform* t = test::transformNamed(app.doc->root.get(), "ColorTorus.xform", &path);
     ASSERT_NE(t, nullptr);
     const Image before = app.result;
-    const std::vector<uint8_t> maskBefore = maskUnder(s, t);
+    const std::vector<uint8_t> maskBefore = test::traceMask(s, t);
     const Centroid c0 = centroid(maskBefore, app.live.width);
     ASSERT_GT(c0.n, 30u) << "the torus is hardly in view";
     const size_t steps = app.edits.entries().size();
@@ -124,7 +105,7 @@ TEST(GuiTransform, AMoveShowsWhereItsProjectionSaysAndUndoRedoGiveTheImagesBack)
         << "the subtree did not move by the world delta";
 
     // The object's pixels moved as its centre's projection did.
-    const std::vector<uint8_t> maskAfter = maskUnder(s, t);
+    const std::vector<uint8_t> maskAfter = test::traceMask(s, t);
     const Centroid c1 = centroid(maskAfter, app.live.width);
     const osg::Vec2d p0 = project(cam, app.live.width, app.live.height, centreBefore);
     const osg::Vec2d p1 = project(cam, app.live.width, app.live.height, centreAfter);

@@ -25,24 +25,6 @@ namespace {
 #define REQUIRE_DISPLAY() \
     ASSERT_TRUE(std::getenv("DISPLAY")) << "no X display: run the GUI tests under xvfb-run (CTest label gui)"
 
-/// Per pixel: 1 where the primary ray hits anything (`under` null) or a drawable under `under`.
-std::vector<uint8_t> traceMask(Session& s, const osg::Node* under = nullptr) {
-    const AppState& app = s.state();
-    AccelSnapshot snap = s.controller().snapshot();
-    EXPECT_TRUE(snap.accel && snap.geometryGeneration == app.geometryGeneration);
-    std::vector<uint8_t> mask(size_t(app.live.width * app.live.height), 0);
-    if (!snap.accel) return mask;
-    Tracer tracer(*app.scene, *snap.accel, app.live);
-    for (int y = 0; y < app.live.height; ++y)
-        for (int x = 0; x < app.live.width; ++x) {
-            Hit hit;
-            if (!snap.accel->intersect(tracer.primaryRay(x, y), hit)) continue;
-            const osg::NodePath& p = app.graph->forTriangle(*app.scene, hit.prim).nodePath;
-            if (!under || std::find(p.begin(), p.end(), under) != p.end()) mask[size_t(y * app.live.width + x)] = 1;
-        }
-    return mask;
-}
-
 double differ(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b) {
     size_t n = 0;
     for (size_t i = 0; i < a.size(); ++i) n += a[i] != b[i];
@@ -68,8 +50,8 @@ TEST(GuiTransformGl, AfterAMoveGlAndTheTraceCoverTheSamePixels) {
     osg::MatrixTransform* t = test::transformNamed(app.doc->root.get(), "ColorTorus.xform", &path);
     ASSERT_NE(t, nullptr);
     const glview::GlReference glBefore = glview::renderGlReference(app.doc->root.get(), *app.scene, app.live, 0);
-    const std::vector<uint8_t> torusBefore = traceMask(s, t);
-    EXPECT_LT(differ(glBefore.coverage, traceMask(s)), 0.005);
+    const std::vector<uint8_t> torusBefore = test::traceMask(s, t);
+    EXPECT_LT(differ(glBefore.coverage, test::traceMask(s)), 0.005);
 
     // Moved up and turned: the torus's pixels change in both views.
     Commands cmd;
@@ -79,8 +61,8 @@ TEST(GuiTransformGl, AfterAMoveGlAndTheTraceCoverTheSamePixels) {
     ASSERT_TRUE(s.waitForRender(60));
     ASSERT_TRUE(app.transformError.empty()) << app.transformError;
     const glview::GlReference glAfter = glview::renderGlReference(app.doc->root.get(), *app.scene, app.live, 0);
-    const std::vector<uint8_t> torusAfter = traceMask(s, t);
-    EXPECT_LT(differ(glAfter.coverage, traceMask(s)), 0.005) << "GL and the trace disagree after the edit";
+    const std::vector<uint8_t> torusAfter = test::traceMask(s, t);
+    EXPECT_LT(differ(glAfter.coverage, test::traceMask(s)), 0.005) << "GL and the trace disagree after the edit";
 
     // The GL view's pixels changed where the trace's torus was or is now, and
     // where the trace's torus left or arrived, the GL view changed too (GL
@@ -127,7 +109,7 @@ TEST(GuiTransformGl, CtrlDragInTheGlViewMovesTheSelectedTransformAtTheGrabbedDep
     for (int i = 0; i < 3; ++i) wb.frame();
 
     // Grab the torus at the pixel nearest its mask's centre.
-    const std::vector<uint8_t> torus = traceMask(s, t);
+    const std::vector<uint8_t> torus = test::traceMask(s, t);
     ASSERT_GT(count(torus), 20u);
     const int w = app.live.width;
     double sx = 0, sy = 0;
@@ -200,7 +182,7 @@ TEST(GuiTransformGl, CtrlDragInTheGlViewMovesTheSelectedTransformAtTheGrabbedDep
     gl.dirtyOsgState();
     std::vector<uint8_t> glCover(glDepth.size());
     for (size_t i = 0; i < glDepth.size(); ++i) glCover[i] = glDepth[i] < 1.f;
-    EXPECT_LT(differ(glCover, traceMask(s)), 0.005);
+    EXPECT_LT(differ(glCover, test::traceMask(s)), 0.005);
     Commands& cmd = wb.commands();
     cmd.undo();
     ASSERT_TRUE(test::runUntilDone(wb));
