@@ -125,6 +125,9 @@ target_link_libraries(specula_make_scenes PRIVATE PkgConfig::OSG)
 # The scale study's scenes: N transforms over one shared mesh (scripts/scale_study.py).
 add_executable(specula_make_instanced ${CMAKE_SOURCE_DIR}/scenes/generator/make_instanced.cpp)
 target_link_libraries(specula_make_instanced PRIVATE PkgConfig::OSG)
+# Bytes per unique triangle, Specula's against a bare Embree build of the same scene.
+add_executable(specula_embree_memory ${CMAKE_SOURCE_DIR}/bench/embree_memory.cpp)
+target_link_libraries(specula_embree_memory PRIVATE specula_core embree nlohmann_json::nlohmann_json)
 
 # ---- the workbench: ImGui + GLFW + osgViewer (app/gui, panels) ----------
 # A separate static library linked into `specula`, so the CLI still builds

@@ -20,6 +20,7 @@
 #include <osg/TriangleIndexFunctor>
 #include <sstream>
 #include <tuple>
+#include <unordered_set>
 
 #include "core/base/error.h"
 #include "core/scene/animate.h"
@@ -1094,6 +1095,9 @@ public:
         osg::Geometry* g = d.asGeometry();
         const osg::Array* verts = g ? g->getVertexArray() : nullptr;
         if (!verts || verts->getNumElements() == 0) return;  // OSG draws and bounds nothing
+        // A geometry shared by many paths is checked on its first (the error
+        // names that path), not once per copy.
+        if (!m_checked.insert(g).second) return;
         const unsigned nv = verts->getNumElements();
         for (unsigned s = 0; s < g->getNumPrimitiveSets(); ++s) {
             osg::PrimitiveSet* ps = g->getPrimitiveSet(s);
@@ -1138,6 +1142,7 @@ private:
     }
 
     std::string m_file;
+    std::unordered_set<const osg::Geometry*> m_checked;
 };
 
 void computeFeatures(RenderScene& s) {
