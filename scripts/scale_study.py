@@ -64,13 +64,19 @@ def run_one(args, tmp, copies, triangles):
     wall = time.monotonic() - t0
     row = {"copies": copies, "file_bytes": os.path.getsize(scene), "wall_s": wall,
            "triangles_unique": counts.get("triangles_unique"), "triangles_drawn": counts.get("triangles_drawn")}
-    os.remove(scene)
     if r.returncode != 0:
+        os.remove(scene)
         row["refused"] = r.stderr.strip().splitlines()[-1] if r.stderr.strip() else f"exit {r.returncode}"
         return row
     j = json.load(open(timings))
     row.update(j["stages_s"])
     row.update(j["memory"])
+    if args.embree_memory:
+        m = subprocess.run([os.path.join(args.build, "specula_embree_memory"), scene] +
+                           (["--instancing", args.instancing] if args.instancing else []),
+                           capture_output=True, text=True, check=True)
+        row["bare"] = json.loads(m.stdout)
+    os.remove(scene)
     return row
 
 
@@ -78,11 +84,25 @@ def mb(b):
     return f"{b / 1e6:.1f}" if b is not None else ""
 
 
-def table(title, rows):
+def per_unique(r):
+    """Specula's counted bytes (geometry + BVH) per unique triangle, and bare Embree's."""
+    u = r.get("triangles_unique") or 0
+    if not u:
+        return "| |"
+    bare = r.get("bare")
+    cells = f"| {(r['geometry_bytes'] + r['bvh_bytes']) / u:.0f} |"
+    if bare:
+        cells += f" {bare['embree_bytes_per_unique_triangle']:.0f} | {bare['ratio']:.2f} |"
+    return cells
+
+
+def table(title, rows, against="triangles_drawn", against_name="drawn triangles"):
+    bare = any("bare" in r for r in rows)
     out = [f"**{title}**", "",
            "| copies | unique triangles | drawn triangles | file MB | load s | prepare s | build s | render s "
-           "| whole run s | geometry MB | BVH MB | peak RSS MB |",
-           "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+           "| whole run s | geometry MB | BVH MB | peak RSS MB | counted B / unique tri |"
+           + (" bare Embree B / tri | counted / bare Embree |" if bare else ""),
+           "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|" + ("---:|---:|" if bare else "")]
     for r in rows:
         if "refused" in r:
             out.append(f"| {r['copies']} | {r['triangles_unique'] or ''} | {r['triangles_drawn'] or ''} | "
@@ -91,16 +111,16 @@ def table(title, rows):
         out.append(f"| {r['copies']} | {r['triangles_unique']} | {r['triangles_drawn']} | {mb(r['file_bytes'])} | "
                    f"{r['load']:.2f} | {r['prepare']:.2f} | {r['build']:.2f} | {r['render']:.3f} | "
                    f"{r['wall_s']:.2f} | {mb(r['geometry_bytes'])} | {mb(r['bvh_bytes'])} | "
-                   f"{mb(r['peak_rss_bytes'])} |")
+                   f"{mb(r['peak_rss_bytes'])} " + per_unique(r))
     done = [r for r in rows if "refused" not in r]
-    xs = [r["triangles_drawn"] for r in done]
+    xs = [r[against] for r in done]
     exps = []
     for key, name in (("prepare", "prepare"), ("build", "build"), ("render", "render"), ("wall_s", "whole run"),
                       ("bvh_bytes", "BVH bytes"), ("peak_rss_bytes", "peak RSS")):
         e = fit_exponent(xs, [r[key] for r in done])
         if e is not None:
             exps.append(f"{name} {e:.2f}")
-    out += ["", "Fitted exponents against drawn triangles: " + (", ".join(exps) if exps else "(too few sizes)"), ""]
+    out += ["", f"Fitted exponents against {against_name}: " + (", ".join(exps) if exps else "(too few sizes)"), ""]
     return "\n".join(out)
 
 
@@ -116,6 +136,8 @@ def main():
     p.add_argument("--threads", type=int)
     p.add_argument("--memory-budget-mb", type=float, help="passed to specula render")
     p.add_argument("--instancing", choices=["auto", "off"], help="passed to specula render (default: its own, auto)")
+    p.add_argument("--embree-memory", action="store_true",
+                   help="also build each scene bare with Embree (build/specula_embree_memory) for bytes per triangle")
     p.add_argument("--out", help="also write the Markdown tables here")
     args = p.parse_args()
     parts = []
@@ -124,7 +146,9 @@ def main():
         for n in parse_list(args.copies):
             rows.append(run_one(args, tmp, n, args.triangles))
             print(json.dumps(rows[-1]), file=sys.stderr)
-        parts.append(table(f"Copies of one {'model' if args.model else f'{args.triangles}-triangle torus'}", rows))
+        # With instancing the drawn triangles are copies x unique: the exponents are the same either way.
+        parts.append(table(f"Copies of one {'model' if args.model else f'{args.triangles}-triangle torus'}", rows,
+                           "copies", "copies"))
         rows = []
         if not args.model:
             for t in parse_list(args.unique):
