@@ -225,7 +225,8 @@ struct DrawableRecord {
             start = end + 1;  // past the '/'
         }
         return names;
-    }  /// RenderScene::instances index when this path traces a prototype
+    }
+    /// RenderScene::instances index when this path traces a prototype
     /// (triangleCount is then 0), else kNotInstanced.
     static constexpr uint32_t kNotInstanced = ~0u;
     uint32_t instance = kNotInstanced;
