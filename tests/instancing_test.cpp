@@ -226,3 +226,26 @@ TEST(Instancing, PacketsAnswerAsSingleRays) {
         }
     EXPECT_GT(onInstances, s.width * s.height / 4);
 }
+
+TEST(Instancing, CullingRulesCullWhatTheyCullOnTheDeepCopies) {
+    // The back-facing rule reads each instance's scene-frame normal, the
+    // threshold its distance to the light: the same shadow rays are culled
+    // as on the deep copies, and the image stays theirs.
+    osg::ref_ptr<osg::Node> root = instancedScene();
+    // A second light, attenuated with distance: the far copies fall below the threshold.
+    osg::ref_ptr<osg::LightSource> near =
+        test::makeLight(1, {-2, -4, 1, 1}, {1, 1, 1, 1}, {0, 0, 0, 1}, {0, 0, 0, 1}, root->getOrCreateStateSet());
+    near->getLight()->setQuadraticAttenuation(0.1f);
+    root->asGroup()->addChild(near.get());
+    RenderSettings s = settingsFor(AccelKind::Embree);
+    s.cullThreshold = 0.1f;
+    osg::ref_ptr<osg::Node> flat = osg::clone(root.get(), osg::CopyOp::DEEP_COPY_ALL);
+    RayCounts a, b;
+    const Image ia = test::renderGraph(root.get(), s, &a), ib = test::renderGraph(flat.get(), s, &b);
+    EXPECT_TRUE(toRGB8(ia) == toRGB8(ib));
+    EXPECT_GT(a.culledBackFacing, 0u);
+    EXPECT_GT(a.culledThreshold, 0u) << "shadow rays " << a.shadow << ", culled back-facing " << a.culledBackFacing;
+    EXPECT_EQ(a.culledBackFacing, b.culledBackFacing);
+    EXPECT_EQ(a.culledThreshold, b.culledThreshold);
+    EXPECT_EQ(a.shadow, b.shadow);
+}
