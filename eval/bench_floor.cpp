@@ -9,15 +9,32 @@ namespace specula {
 namespace {
 
 /// Forwards every query to the real accelerator and keeps each occluded()
-/// ray: what the tracer casts as shadow rays. One thread only.
+/// ray: what the tracer casts as shadow rays, and how it hands them over (one
+/// by one, or a packet's active lanes together). One thread only.
 class RecordingAccelerator final : public Accelerator {
 public:
     explicit RecordingAccelerator(const Accelerator& inner) : m_inner(inner) {}
     const char* name() const override { return m_inner.name(); }
     bool intersect(const Ray& ray, Hit& hit) const override { return m_inner.intersect(ray, hit); }
     bool occluded(const Ray& ray) const override {
-        if (sink) sink->push_back(ray);
+        if (sink) {
+            sink->push_back(ray);
+            groups->push_back(0);
+        }
         return m_inner.occluded(ray);
+    }
+    void occludedPacket(const Ray* rays, const bool* active, bool* blocked, int n,
+                        const HitQuery* query) const override {
+        if (sink) {
+            uint8_t mask = 0;
+            for (int i = 0; i < n; ++i)
+                if (active[i]) {
+                    sink->push_back(rays[i]);
+                    mask = uint8_t(mask | (1u << i));
+                }
+            groups->push_back(mask);
+        }
+        m_inner.occludedPacket(rays, active, blocked, n, query);
     }
     void intersectPacket(const Ray* rays, Hit* hits, bool* found, int n) const override {
         m_inner.intersectPacket(rays, hits, found, n);
@@ -26,7 +43,10 @@ public:
         return m_inner.intersectFiltered(ray, hit, query);
     }
     bool occludedFiltered(const Ray& ray, const HitQuery& query) const override {
-        if (sink) sink->push_back(ray);
+        if (sink) {
+            sink->push_back(ray);
+            groups->push_back(0);
+        }
         return m_inner.occludedFiltered(ray, query);
     }
     void intersectPacketFiltered(const Ray* rays, Hit* hits, bool* found, int n, const HitQuery& query) const override {
@@ -34,6 +54,7 @@ public:
     }
     uint64_t memoryBytes() const override { return m_inner.memoryBytes(); }
     mutable std::vector<Ray>* sink = nullptr;
+    mutable std::vector<uint8_t>* groups = nullptr;
 
 private:
     const Accelerator& m_inner;
@@ -64,6 +85,25 @@ inline void castPrimaries(const Accelerator& accel, const PinholeCamera& cam, in
     }
 }
 
+/// A tile's recorded shadow rays, handed over as the tracer handed them.
+inline void castShadows(const Accelerator& accel, const std::vector<Ray>& rays, const std::vector<uint8_t>& groups) {
+    constexpr int P = Accelerator::kPacket;
+    const Ray* next = rays.data();
+    Ray packet[P];
+    for (uint8_t mask : groups) {
+        if (!mask) {
+            (void)accel.occluded(*next++);
+            continue;
+        }
+        bool active[P], blocked[P];
+        for (int i = 0; i < P; ++i) {
+            active[i] = (mask >> i) & 1u;
+            if (active[i]) packet[i] = *next++;
+        }
+        accel.occludedPacket(packet, active, blocked, P, nullptr);
+    }
+}
+
 /// Primary rays the floor casts in tile `t` (whole packets, as the tracer casts them).
 uint64_t primariesOf(int width, int spp, const TileRect& t) {
     constexpr int P = Accelerator::kPacket;
@@ -79,12 +119,14 @@ FloorRays collectFloorRays(const PreparedScene& ps, const RenderSettings& s) {
     FloorRays fr;
     fr.tiles = centreFirstTiles(s.width, s.height, s.tileSize);
     fr.shadow.resize(fr.tiles.size());
+    fr.shadowGroups.resize(fr.tiles.size());
     RecordingAccelerator rec(*ps.accel);
     Tracer tracer(ps.scene, rec, s);
     std::vector<Vec3> pixels(size_t(s.tileSize) * size_t(s.tileSize));
     for (size_t i = 0; i < fr.tiles.size(); ++i) {
         const TileRect& t = fr.tiles[i];
         rec.sink = &fr.shadow[i];
+        rec.groups = &fr.shadowGroups[i];
         renderTile(tracer, t, pixels.data(), size_t(t.x1 - t.x0), fr.tracer);
         fr.counts.primary += primariesOf(s.width, s.spp, t);
         fr.counts.shadow += fr.shadow[i].size();
@@ -100,7 +142,7 @@ double castFloorRays(const PreparedScene& ps, const RenderSettings& s, const Flo
     const double t0 = nowSeconds();
     pool.parallelFor(rays.tiles.size(), [&](size_t i, int) {
         (void)castPrimaries(accel, cam, s.width, s.spp, rays.tiles[i]);
-        for (const Ray& r : rays.shadow[i]) (void)accel.occluded(r);
+        castShadows(accel, rays.shadow[i], rays.shadowGroups[i]);
     });
     const double seconds = nowSeconds() - t0;
     cpuSeconds = processCpuSeconds() - cpu0;

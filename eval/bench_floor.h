@@ -5,9 +5,10 @@
 /// regenerated exactly as Tracer::traceSpan makes them (the same packets of 8,
 /// handed to Accelerator::intersectPacket as the tracer does); the shadow rays are
 /// recorded once from a real render of the frame (an Accelerator that records every
-/// occluded() call and forwards it), tile by tile. The measured loop then casts,
-/// per tile in the renderer's centre-first order on the same thread pool, the
-/// tile's primary packets and then its shadow rays. It lives in eval/ because it
+/// occluded() call and occludedPacket() packet and forwards it), tile by tile. The
+/// measured loop then casts, per tile in the renderer's centre-first order on the
+/// same thread pool, the tile's primary packets and then its shadow rays, each
+/// one alone or in its packet as the tracer handed it over. It lives in eval/ because it
 /// needs nothing of the engine but its public interfaces (docs/performance.md).
 #include <cstdint>
 #include <vector>
@@ -19,8 +20,12 @@ namespace specula {
 struct FloorRays {
     std::vector<TileRect> tiles;           // centre-first, as renderImage takes them
     std::vector<std::vector<Ray>> shadow;  // per tile: the shadow rays its pixels cast, in order
-    RayCounts counts;                      // primary and shadow rays the floor casts
-    RayCounts tracer;                      // what the recording render counted (all kinds)
+    /// Per tile, how those rays reached the accelerator, in order: 0 one ray
+    /// (occluded), else a packet (occludedPacket) whose active lanes are the
+    /// mask's bits, taking that many rays of `shadow`.
+    std::vector<std::vector<uint8_t>> shadowGroups;
+    RayCounts counts;  // primary and shadow rays the floor casts
+    RayCounts tracer;  // what the recording render counted (all kinds)
 };
 
 /// Renders the frame once on this thread with a recording accelerator and

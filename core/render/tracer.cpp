@@ -240,8 +240,21 @@ Vec3 Tracer::shadowTransmission(const Ray& shadow, RayCounts& counts) const {
 }
 
 SurfaceHit Tracer::surfaceHit(const Ray& ray, const Hit& hit) const {
-    if (hit.instance != Hit::kNone) return instanceSurfaceHit(ray, hit);
     SurfaceHit sh;
+    surfaceHitInto(ray, hit, sh);
+    return sh;
+}
+
+void Tracer::surfaceHitInto(const Ray& ray, const Hit& hit, SurfaceHit& sh) const {
+    if (hit.instance != Hit::kNone) {
+        sh = instanceSurfaceHit(ray, hit);
+        return;
+    }
+    // Every field written where it lives (a record built aside and copied
+    // in stalls on store forwarding: its scalar stores, read back 16 bytes at a time).
+    sh.instance = Hit::kNone;
+    sh.coneSpread = 0.f;
+    sh.wide = false;
     sh.prim = hit.prim;
     sh.u = hit.u;
     sh.v = hit.v;
@@ -276,7 +289,6 @@ SurfaceHit Tracer::surfaceHit(const Ray& ray, const Hit& hit) const {
         sh.point.p = ray.origin + ray.dir * hit.t;
         if (!(len > 1e-20f && std::isfinite(len))) sh.n = sh.ng;
     }
-    return sh;
 }
 
 Vec3 Tracer::shadeLocal(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, RayCounts& counts, TraceRecorder* rec,
@@ -318,10 +330,11 @@ inline LightGeometry lightGeometry(const Light& light, Vec3 p, Vec3 n) {
     return g;
 }
 
-/// The shadow ray from the hit towards the light (t = 1 at a positional light).
-inline Ray shadowRayTo(const Light& light, OffsetOrigins& origins, Vec3 l) {
-    Ray r;
+/// The shadow ray from the hit towards the light (t = 1 at a positional
+/// light), written field by field into `r` (a packet's slot: see surfaceHitInto).
+inline void shadowRayInto(const Light& light, OffsetOrigins& origins, Vec3 l, Ray& r) {
     r.origin = origins.forDirection(l);
+    r.tnear = 0.f;
     if (light.directional) {
         r.dir = l;
         r.tfar = kInf;
@@ -329,6 +342,10 @@ inline Ray shadowRayTo(const Light& light, OffsetOrigins& origins, Vec3 l) {
         r.dir = light.position - r.origin;
         r.tfar = 1.f - 1e-5f;
     }
+}
+inline Ray shadowRayTo(const Light& light, OffsetOrigins& origins, Vec3 l) {
+    Ray r;
+    shadowRayInto(light, origins, l, r);
     return r;
 }
 
@@ -835,7 +852,7 @@ void Tracer::shadePrimaryPacket(const Ray* rays, const Hit* hits, const bool* fo
     bool anyLit = false;
     for (int i = iBegin; i < iEnd; ++i) {
         if (!found[i]) continue;
-        sh[i] = surfaceHit(rays[i], hits[i]);
+        surfaceHitInto(rays[i], hits[i], sh[i]);
         sh[i].coneSpread = cone.spread;
         const Material& mat = *sh[i].material;
         if (!ahead || !mat.lighting || sh[i].wide) continue;
@@ -864,7 +881,7 @@ void Tracer::shadePrimaryPacket(const Ray* rays, const Hit* hits, const bool* fo
                     applyColorMode(litFromBack(sh[i], mat) ? mat.back : mat.front, mat.colorMode, sh[i].color);
                 if (belowThreshold(light, side, g, k, m_settings.cullThreshold)) continue;
             }
-            shadow[i] = shadowRayTo(light, *pre[i].origins, g.l);
+            shadowRayInto(light, *pre[i].origins, g.l, shadow[i]);
             active[i] = any = true;
             pre[i].state[li] = 2;
         }

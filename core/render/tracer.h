@@ -240,6 +240,8 @@ private:
     /// surfaceHit of a hit on an instance: its vertices through the
     /// instance's transform (core/render/instance_hit.cpp).
     SurfaceHit instanceSurfaceHit(const Ray& ray, const Hit& hit) const;
+    /// surfaceHit written into `sh` in place (a primary packet's records).
+    void surfaceHitInto(const Ray& ray, const Hit& hit, SurfaceHit& sh) const;
 
     /// shade() after surfaceHit: `pre` (render only) holds the hit's shadow answers.
     Vec3 shadeSurface(const Ray& ray, const SurfaceHit& sh, const RayCone& cone, int depth, RayCounts& counts,
