@@ -390,9 +390,9 @@ struct Tracer::PreLit {
     // LightGeometry's fields as plain floats: a packet's worth of these is
     // made per packet, and most are never written.
     float l[kPreLights][3], att[kPreLights], spot[kPreLights];
-    std::optional<OffsetOrigins> origins;  // the shadow rays' origins
-    Vec3 n;                                // the normal the hit is lit with
-    bool lit = false;                      // worked out ahead at all
+    mutable std::optional<OffsetOrigins> origins;  // the shadow rays' origins (the shading reuses them)
+    Vec3 n;                                        // the normal the hit is lit with
+    bool lit = false;                              // worked out ahead at all
     LightGeometry g(size_t li) const {
         LightGeometry r;
         r.l = {l[li][0], l[li][1], l[li][2]};
@@ -500,6 +500,7 @@ Vec3 Tracer::shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth,
     const Material& mat = *sh.material;
     Vec4 primary, secondary{0, 0, 0, 0};
     LocalTerms terms;
+    Vec3 toEye;  // normalize(-viewDir) where lit: the texture's direction is its negation, bit for bit
     if (!mat.lighting) {
         primary = sh.color;  // GL_LIGHTING off: the unlit geometry colour
     } else {
@@ -508,6 +509,7 @@ Vec3 Tracer::shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth,
         Vec3 n = lightingNormal(sh, back);
         Vec3 ng = sh.ng;
         Vec3 v = normalize(-viewDir);
+        toEye = v;
         Vec4 sum = side.emission + mat.globalAmbient * side.ambient;
         if constexpr (kRecord) {
             terms.emission = side.emission;
@@ -515,7 +517,9 @@ Vec3 Tracer::shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth,
         }
         Vec4 spec{0, 0, 0, 0};
         // The shadow-ray origins: each side made at most once, for all the lights.
-        OffsetOrigins origins = pre && pre->origins ? *pre->origins : OffsetOrigins(sh.point, ng);
+        // A packet's hit uses the origins its shadow rays were made from, in place.
+        std::optional<OffsetOrigins> own;
+        OffsetOrigins& origins = pre && pre->origins ? *pre->origins : own.emplace(sh.point, ng);
         for (size_t li = 0; li < m_scene.lights.size(); ++li)
             shadeLight<kRecord>(sh, side, n, v, origins, li, sum, spec, counts, rec, recId, pre);
         sum.w = side.diffuse.w;
@@ -529,12 +533,12 @@ Vec3 Tracer::shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth,
     }
     primary = clamp01(primary);
     terms.lit = primary;
+    auto rayDir = [&] { return mat.lighting ? -toEye : normalize(viewDir); };
     if (mat.unitCount) {  // texgen, cube maps, several units, combiners
         TextureLookupInfo info;
         Vec4 texel{0, 0, 0, 0};
-        primary =
-            applyTextureUnits(m_scene, m_eyeFrame, sh, primary, UnitRay{normalize(viewDir), coneWidth, sh.coneSpread},
-                              m_settings.mip, kRecord ? &info : nullptr, kRecord ? &texel : nullptr);
+        primary = applyTextureUnits(m_scene, m_eyeFrame, sh, primary, UnitRay{rayDir(), coneWidth, sh.coneSpread},
+                                    m_settings.mip, kRecord ? &info : nullptr, kRecord ? &texel : nullptr);
         if constexpr (kRecord) {
             terms.textured = true;
             terms.texel = texel;
@@ -543,8 +547,7 @@ Vec3 Tracer::shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth,
         }
     } else if (mat.texture >= 0) {
         TextureLookupInfo info;
-        Vec4 texel =
-            sampleTexture(m_scene, sh, coneWidth, normalize(viewDir), m_settings.mip, kRecord ? &info : nullptr);
+        Vec4 texel = sampleTexture(m_scene, sh, coneWidth, rayDir(), m_settings.mip, kRecord ? &info : nullptr);
         primary = clamp01(
             applyTexEnv(mat.texEnv, m_scene.textures[size_t(mat.texture)].baseFormat, primary, texel, mat.texEnvColor));
         if constexpr (kRecord) {
@@ -847,7 +850,12 @@ void Tracer::shadePrimaryPacket(const Ray* rays, const Hit* hits, const bool* fo
         for (int i = iBegin; i < iEnd; ++i) colors[i] = m_scene.background;
         return;
     }
-    SurfaceHit sh[P];
+    // Left unset: surfaceHitInto writes every field of the lanes that are read.
+    union Records {
+        SurfaceHit at[P];
+        Records() {}
+    } records;
+    SurfaceHit* sh = records.at;
     PreLit pre[P];
     bool anyLit = false;
     for (int i = iBegin; i < iEnd; ++i) {
