@@ -85,6 +85,84 @@ TEST(BenchFloor, RecordedShadowRaysAreTheRendersOwn) {
     EXPECT_GT(castFloorRays(ps, s, fr, pool, cpu), 0);
 }
 
+namespace {
+
+/// Forwards to the real accelerator, counting how shadow rays arrive.
+class CountingAccelerator final : public Accelerator {
+public:
+    explicit CountingAccelerator(std::unique_ptr<Accelerator> inner) : m_inner(std::move(inner)) {}
+    const char* name() const override { return m_inner->name(); }
+    bool intersect(const Ray& ray, Hit& hit) const override { return m_inner->intersect(ray, hit); }
+    bool occluded(const Ray& ray) const override {
+        ++singles;
+        return m_inner->occluded(ray);
+    }
+    void intersectPacket(const Ray* rays, Hit* hits, bool* found, int n) const override {
+        m_inner->intersectPacket(rays, hits, found, n);
+    }
+    bool intersectFiltered(const Ray& ray, Hit& hit, const HitQuery& query) const override {
+        return m_inner->intersectFiltered(ray, hit, query);
+    }
+    bool occludedFiltered(const Ray& ray, const HitQuery& query) const override {
+        ++singles;
+        return m_inner->occludedFiltered(ray, query);
+    }
+    void intersectPacketFiltered(const Ray* rays, Hit* hits, bool* found, int n, const HitQuery& query) const override {
+        m_inner->intersectPacketFiltered(rays, hits, found, n, query);
+    }
+    void occludedPacket(const Ray* rays, const bool* active, bool* blocked, int n,
+                        const HitQuery* query) const override {
+        ++packets;
+        for (int i = 0; i < n; ++i) packetRays += active[i];
+        m_inner->occludedPacket(rays, active, blocked, n, query);
+    }
+    uint64_t memoryBytes() const override { return m_inner->memoryBytes(); }
+    mutable uint64_t singles = 0, packets = 0, packetRays = 0;
+
+private:
+    std::unique_ptr<Accelerator> m_inner;
+};
+
+}  // namespace
+
+TEST(BenchFloor, ShadowRaysReachTheAcceleratorAsTheTracerHandsThemOver) {
+    // The tracer hands a primary packet's shadow rays to a light to occludedPacket
+    // together and a mirror hit's one by one; the floor records which and casts them
+    // the same way (a floor of single rays would be slower than the tracer's own casts).
+    RenderSettings s;
+    s.width = 40;
+    s.height = 24;
+    s.tileSize = 16;
+    PreparedScene ps = prepareSceneFile(test::sourcePath("scenes/two-mirrors.osgt"), s);
+    auto* counting = new CountingAccelerator(std::move(ps.accel));
+    ps.accel.reset(counting);
+    ThreadPool pool(1);
+    RenderOutcome r = renderPrepared(ps, s, pool);
+    const uint64_t singles = counting->singles, packets = counting->packets, packetRays = counting->packetRays;
+    EXPECT_GT(packets, 0u);
+    EXPECT_GT(singles, 0u);  // the mirror hits' shadow rays
+    EXPECT_EQ(singles + packetRays, r.rays.shadow);
+    FloorRays fr = collectFloorRays(ps, s);
+    ASSERT_EQ(fr.tiles.size(), fr.shadowGroups.size());
+    uint64_t groupsSingle = 0, groupsPacket = 0;
+    for (size_t i = 0; i < fr.tiles.size(); ++i) {
+        size_t rays = 0;
+        for (uint8_t m : fr.shadowGroups[i]) {
+            rays += m ? size_t(__builtin_popcount(m)) : 1u;
+            (m ? groupsPacket : groupsSingle) += 1;
+        }
+        EXPECT_EQ(rays, fr.shadow[i].size()) << "tile " << i;
+    }
+    EXPECT_EQ(groupsSingle, singles);
+    EXPECT_EQ(groupsPacket, packets);
+    counting->singles = counting->packets = counting->packetRays = 0;
+    double cpu = 0;
+    (void)castFloorRays(ps, s, fr, pool, cpu);
+    EXPECT_EQ(counting->singles, singles);
+    EXPECT_EQ(counting->packets, packets);
+    EXPECT_EQ(counting->packetRays, packetRays);
+}
+
 TEST(BenchFloor, RefusedWithoutEmbree) {
     BenchOptions o = floorOptions("scenes/glass.osgt");
     o.accels = {AccelKind::KdTree};
