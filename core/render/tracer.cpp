@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <new>
 #include <optional>
 
 #include "core/base/mutant.h"
@@ -856,9 +857,15 @@ void Tracer::shadePrimaryPacket(const Ray* rays, const Hit* hits, const bool* fo
         Records() {}
     } records;
     SurfaceHit* sh = records.at;
-    PreLit pre[P];
+    // Constructed lane by lane: the array's zero fill (a rep stos of 2 kB) cost more than the lanes' few fields.
+    union Ahead {
+        PreLit at[P];
+        Ahead() {}
+    } ahead8;
+    PreLit* pre = ahead8.at;
     bool anyLit = false;
     for (int i = iBegin; i < iEnd; ++i) {
+        new (&pre[i]) PreLit;
         if (!found[i]) continue;
         surfaceHitInto(rays[i], hits[i], sh[i]);
         sh[i].coneSpread = cone.spread;
@@ -873,7 +880,12 @@ void Tracer::shadePrimaryPacket(const Ray* rays, const Hit* hits, const bool* fo
     for (size_t li = 0; li < lights && anyLit; ++li) {
         // What shadeLight computes up to the shadow ray, for each hit.
         const Light& light = m_scene.lights[li];
-        Ray shadow[P];
+        // Only the active lanes are written and read (Accelerator::occludedPacket).
+        union Slots {
+            Ray at[P];
+            Slots() {}
+        } slots;
+        Ray* shadow = slots.at;
         bool active[P] = {}, any = false;
         for (int i = iBegin; i < iEnd; ++i) {
             if (!pre[i].lit) continue;
