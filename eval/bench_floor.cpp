@@ -32,7 +32,7 @@ public:
                     sink->push_back(rays[i]);
                     mask = uint8_t(mask | (1u << i));
                 }
-            groups->push_back(mask);
+            if (mask) groups->push_back(mask);  // 0 stands for a single ray
         }
         m_inner.occludedPacket(rays, active, blocked, n, query);
     }
