@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <new>
 #include <optional>
 
 #include "core/base/mutant.h"
@@ -240,8 +241,21 @@ Vec3 Tracer::shadowTransmission(const Ray& shadow, RayCounts& counts) const {
 }
 
 SurfaceHit Tracer::surfaceHit(const Ray& ray, const Hit& hit) const {
-    if (hit.instance != Hit::kNone) return instanceSurfaceHit(ray, hit);
     SurfaceHit sh;
+    surfaceHitInto(ray, hit, sh);
+    return sh;
+}
+
+void Tracer::surfaceHitInto(const Ray& ray, const Hit& hit, SurfaceHit& sh) const {
+    if (hit.instance != Hit::kNone) {
+        sh = instanceSurfaceHit(ray, hit);
+        return;
+    }
+    // Every field written where it lives (a record built aside and copied
+    // in stalls on store forwarding: its scalar stores, read back 16 bytes at a time).
+    sh.instance = Hit::kNone;
+    sh.coneSpread = 0.f;
+    sh.wide = false;
     sh.prim = hit.prim;
     sh.u = hit.u;
     sh.v = hit.v;
@@ -276,7 +290,6 @@ SurfaceHit Tracer::surfaceHit(const Ray& ray, const Hit& hit) const {
         sh.point.p = ray.origin + ray.dir * hit.t;
         if (!(len > 1e-20f && std::isfinite(len))) sh.n = sh.ng;
     }
-    return sh;
 }
 
 Vec3 Tracer::shadeLocal(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, RayCounts& counts, TraceRecorder* rec,
@@ -318,10 +331,11 @@ inline LightGeometry lightGeometry(const Light& light, Vec3 p, Vec3 n) {
     return g;
 }
 
-/// The shadow ray from the hit towards the light (t = 1 at a positional light).
-inline Ray shadowRayTo(const Light& light, OffsetOrigins& origins, Vec3 l) {
-    Ray r;
+/// The shadow ray from the hit towards the light (t = 1 at a positional
+/// light), written field by field into `r` (a packet's slot: see surfaceHitInto).
+inline void shadowRayInto(const Light& light, OffsetOrigins& origins, Vec3 l, Ray& r) {
     r.origin = origins.forDirection(l);
+    r.tnear = 0.f;
     if (light.directional) {
         r.dir = l;
         r.tfar = kInf;
@@ -329,6 +343,10 @@ inline Ray shadowRayTo(const Light& light, OffsetOrigins& origins, Vec3 l) {
         r.dir = light.position - r.origin;
         r.tfar = 1.f - 1e-5f;
     }
+}
+inline Ray shadowRayTo(const Light& light, OffsetOrigins& origins, Vec3 l) {
+    Ray r;
+    shadowRayInto(light, origins, l, r);
     return r;
 }
 
@@ -373,9 +391,9 @@ struct Tracer::PreLit {
     // LightGeometry's fields as plain floats: a packet's worth of these is
     // made per packet, and most are never written.
     float l[kPreLights][3], att[kPreLights], spot[kPreLights];
-    std::optional<OffsetOrigins> origins;  // the shadow rays' origins
-    Vec3 n;                                // the normal the hit is lit with
-    bool lit = false;                      // worked out ahead at all
+    mutable std::optional<OffsetOrigins> origins;  // the shadow rays' origins (the shading reuses them)
+    Vec3 n;                                        // the normal the hit is lit with
+    bool lit = false;                              // worked out ahead at all
     LightGeometry g(size_t li) const {
         LightGeometry r;
         r.l = {l[li][0], l[li][1], l[li][2]};
@@ -483,6 +501,7 @@ Vec3 Tracer::shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth,
     const Material& mat = *sh.material;
     Vec4 primary, secondary{0, 0, 0, 0};
     LocalTerms terms;
+    Vec3 toEye;  // normalize(-viewDir) where lit: the texture's direction is its negation, bit for bit
     if (!mat.lighting) {
         primary = sh.color;  // GL_LIGHTING off: the unlit geometry colour
     } else {
@@ -491,6 +510,7 @@ Vec3 Tracer::shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth,
         Vec3 n = lightingNormal(sh, back);
         Vec3 ng = sh.ng;
         Vec3 v = normalize(-viewDir);
+        toEye = v;
         Vec4 sum = side.emission + mat.globalAmbient * side.ambient;
         if constexpr (kRecord) {
             terms.emission = side.emission;
@@ -498,7 +518,9 @@ Vec3 Tracer::shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth,
         }
         Vec4 spec{0, 0, 0, 0};
         // The shadow-ray origins: each side made at most once, for all the lights.
-        OffsetOrigins origins = pre && pre->origins ? *pre->origins : OffsetOrigins(sh.point, ng);
+        // A packet's hit uses the origins its shadow rays were made from, in place.
+        std::optional<OffsetOrigins> own;
+        OffsetOrigins& origins = pre && pre->origins ? *pre->origins : own.emplace(sh.point, ng);
         for (size_t li = 0; li < m_scene.lights.size(); ++li)
             shadeLight<kRecord>(sh, side, n, v, origins, li, sum, spec, counts, rec, recId, pre);
         sum.w = side.diffuse.w;
@@ -512,12 +534,12 @@ Vec3 Tracer::shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth,
     }
     primary = clamp01(primary);
     terms.lit = primary;
+    auto rayDir = [&] { return mat.lighting ? -toEye : normalize(viewDir); };
     if (mat.unitCount) {  // texgen, cube maps, several units, combiners
         TextureLookupInfo info;
         Vec4 texel{0, 0, 0, 0};
-        primary =
-            applyTextureUnits(m_scene, m_eyeFrame, sh, primary, UnitRay{normalize(viewDir), coneWidth, sh.coneSpread},
-                              m_settings.mip, kRecord ? &info : nullptr, kRecord ? &texel : nullptr);
+        primary = applyTextureUnits(m_scene, m_eyeFrame, sh, primary, UnitRay{rayDir(), coneWidth, sh.coneSpread},
+                                    m_settings.mip, kRecord ? &info : nullptr, kRecord ? &texel : nullptr);
         if constexpr (kRecord) {
             terms.textured = true;
             terms.texel = texel;
@@ -526,8 +548,7 @@ Vec3 Tracer::shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth,
         }
     } else if (mat.texture >= 0) {
         TextureLookupInfo info;
-        Vec4 texel =
-            sampleTexture(m_scene, sh, coneWidth, normalize(viewDir), m_settings.mip, kRecord ? &info : nullptr);
+        Vec4 texel = sampleTexture(m_scene, sh, coneWidth, rayDir(), m_settings.mip, kRecord ? &info : nullptr);
         primary = clamp01(
             applyTexEnv(mat.texEnv, m_scene.textures[size_t(mat.texture)].baseFormat, primary, texel, mat.texEnvColor));
         if constexpr (kRecord) {
@@ -830,12 +851,23 @@ void Tracer::shadePrimaryPacket(const Ray* rays, const Hit* hits, const bool* fo
         for (int i = iBegin; i < iEnd; ++i) colors[i] = m_scene.background;
         return;
     }
-    SurfaceHit sh[P];
-    PreLit pre[P];
+    // Left unset: surfaceHitInto writes every field of the lanes that are read.
+    union Records {
+        SurfaceHit at[P];
+        Records() {}
+    } records;
+    SurfaceHit* sh = records.at;
+    // Constructed lane by lane: the array's zero fill (a rep stos of 2 kB) cost more than the lanes' few fields.
+    union Ahead {
+        PreLit at[P];
+        Ahead() {}
+    } ahead8;
+    PreLit* pre = ahead8.at;
     bool anyLit = false;
     for (int i = iBegin; i < iEnd; ++i) {
+        new (&pre[i]) PreLit;
         if (!found[i]) continue;
-        sh[i] = surfaceHit(rays[i], hits[i]);
+        surfaceHitInto(rays[i], hits[i], sh[i]);
         sh[i].coneSpread = cone.spread;
         const Material& mat = *sh[i].material;
         if (!ahead || !mat.lighting || sh[i].wide) continue;
@@ -848,7 +880,12 @@ void Tracer::shadePrimaryPacket(const Ray* rays, const Hit* hits, const bool* fo
     for (size_t li = 0; li < lights && anyLit; ++li) {
         // What shadeLight computes up to the shadow ray, for each hit.
         const Light& light = m_scene.lights[li];
-        Ray shadow[P];
+        // Only the active lanes are written and read (Accelerator::occludedPacket).
+        union Slots {
+            Ray at[P];
+            Slots() {}
+        } slots;
+        Ray* shadow = slots.at;
         bool active[P] = {}, any = false;
         for (int i = iBegin; i < iEnd; ++i) {
             if (!pre[i].lit) continue;
@@ -864,7 +901,7 @@ void Tracer::shadePrimaryPacket(const Ray* rays, const Hit* hits, const bool* fo
                     applyColorMode(litFromBack(sh[i], mat) ? mat.back : mat.front, mat.colorMode, sh[i].color);
                 if (belowThreshold(light, side, g, k, m_settings.cullThreshold)) continue;
             }
-            shadow[i] = shadowRayTo(light, *pre[i].origins, g.l);
+            shadowRayInto(light, *pre[i].origins, g.l, shadow[i]);
             active[i] = any = true;
             pre[i].state[li] = 2;
         }
