@@ -39,7 +39,8 @@ add_library(specula_scene STATIC
   scene/photorealism.cpp
   scene/sandbox.cpp
   scene/graph_counts.cpp
-  scene/instancing.cpp)
+  scene/instancing.cpp
+  scene/instance_moves.cpp)
 # osgText: labels traced as GL draws them (scene/extract_text.cpp).
 pkg_check_modules(OSGTEXT REQUIRED IMPORTED_TARGET openscenegraph-osgText)
 target_link_libraries(specula_scene PUBLIC specula_texture PRIVATE PkgConfig::OIIO PkgConfig::SECCOMP PkgConfig::OSGTEXT)

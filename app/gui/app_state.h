@@ -8,6 +8,7 @@
 #include <optional>
 #include <osg/Matrixd>
 #include <osg/Node>
+#include <osg/observer_ptr>
 #include <osg/ref_ptr>
 #include <string>
 #include <unordered_map>
@@ -128,6 +129,11 @@ struct EditCost {
     uint32_t bottomLevelBuilds = 0;  // of them over triangles (today's one flat BVH over all of them counts here)
     uint32_t topLevelCommits = 0;    // re-commits of an instance level alone (none without instancing)
     double buildSeconds = 0;
+    /// The render scene was not re-extracted: the instances below a moved
+    /// transform got their new matrices (moveInstances, core/scene/instance_moves.h).
+    bool instanceUpdate = false;
+    /// Why a transform edit re-extracted everything instead ("" otherwise).
+    std::string fullReason;
 };
 
 /// The transform panel's fields (kept across frames: Euler angles are not a
@@ -225,6 +231,15 @@ struct AppState {
     /// Why the last transform edit was refused ("" when it was applied).
     std::string transformError;
     TransformFields transformFields;
+
+    /// Changes when what the bottom levels of an instanced BVH are built from
+    /// changes (sameBottomLevels); equal with another geometryGeneration:
+    /// only instance transforms moved, and the render thread builds a new top level alone.
+    uint64_t bottomLevelGeneration = 0;
+    /// Transforms the user has edited: extraction instances their subtrees'
+    /// geometry even where one path reaches it (ExtractOptions::instancedSubgraphs),
+    /// so the next edits of them are instance moves.
+    std::vector<osg::observer_ptr<osg::Node>> instancedNodes;
 
     bool hasScene() const { return doc && scene; }
     /// aov.buffers describe the current extraction and the live settings.

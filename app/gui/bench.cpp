@@ -122,6 +122,8 @@ int Workbench::runBenchmark() {
     std::vector<double> latency, threadLatency, prepare, build, render;
     size_t reused = 0;
     uint64_t editBuilds = 0, editBottomLevel = 0, editTopLevel = 0;  // AppState::lastEdit, summed
+    uint64_t instanceUpdates = 0;
+    std::string fullReason;
     const uint64_t buildsBefore = m_session.controller().buildCount();
     for (int i = 0; i < m_options.benchRepeat; ++i) {
         const double tEdit = nowSeconds();
@@ -141,6 +143,8 @@ int Workbench::runBenchmark() {
             editBuilds += app.lastEdit.bvhBuilds;
             editBottomLevel += app.lastEdit.bottomLevelBuilds;
             editTopLevel += app.lastEdit.topLevelCommits;
+            instanceUpdates += app.lastEdit.instanceUpdate ? 1 : 0;
+            if (!app.lastEdit.fullReason.empty()) fullReason = app.lastEdit.fullReason;
         }
         frame();  // one quiet frame between edits
     }
@@ -189,6 +193,10 @@ int Workbench::runBenchmark() {
                 (unsigned long long)builds);
     std::printf("  per edit (AppState::lastEdit): %llu BVH builds, %llu bottom-level, %llu top-level re-commits\n",
                 (unsigned long long)editBuilds, (unsigned long long)editBottomLevel, (unsigned long long)editTopLevel);
+    if (transformMode)
+        std::printf("  instance updates (no re-extraction): %llu of %d edits%s%s\n",
+                    (unsigned long long)instanceUpdates, m_options.benchRepeat,
+                    fullReason.empty() ? "" : "; last full re-extraction: ", fullReason.c_str());
     print("UI frame work while rendering", summarize(m_stats.frameWork));
     print("  input + panels (ImGui)", summarize(m_stats.panels));
     print("  session (commands, extraction)", summarize(m_stats.session));

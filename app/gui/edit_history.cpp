@@ -2,6 +2,8 @@
 
 #include <cstdint>
 #include <osg/CopyOp>
+#include <osg/MatrixTransform>
+#include <osg/PositionAttitudeTransform>
 
 namespace specula::gui {
 
@@ -13,6 +15,31 @@ osg::ref_ptr<osg::Node> snapshotGraph(osg::Node* root) {
                          osg::CopyOp::DEEP_COPY_TEXTURES | osg::CopyOp::DEEP_COPY_USERDATA |
                          osg::CopyOp::DEEP_COPY_CALLBACKS);
     return static_cast<osg::Node*>(root->clone(op));
+}
+
+TransformState captureTransform(const osg::Transform& t) {
+    TransformState s;
+    if (const auto* pat = dynamic_cast<const osg::PositionAttitudeTransform*>(&t)) {
+        s.pat = true;
+        s.position = pat->getPosition();
+        s.attitude = pat->getAttitude();
+        s.scale = pat->getScale();
+        s.pivot = pat->getPivotPoint();
+    } else if (const auto* mt = dynamic_cast<const osg::MatrixTransform*>(&t)) {
+        s.matrix = mt->getMatrix();
+    }
+    return s;
+}
+
+void restoreTransform(osg::Transform& t, const TransformState& s) {
+    if (auto* pat = dynamic_cast<osg::PositionAttitudeTransform*>(&t)) {
+        pat->setPosition(s.position);
+        pat->setAttitude(s.attitude);
+        pat->setScale(s.scale);
+        pat->setPivotPoint(s.pivot);
+    } else if (auto* mt = dynamic_cast<osg::MatrixTransform*>(&t)) {
+        mt->setMatrix(s.matrix);
+    }
 }
 
 void EditHistory::reset(osg::Node* root, const CameraOverride& camera, bool userCamera, const std::string& label) {
@@ -28,7 +55,7 @@ void EditHistory::reset(osg::Node* root, const CameraOverride& camera, bool user
 }
 
 void EditHistory::record(const std::string& label, osg::Node* root, bool graphChanged, const CameraOverride& camera,
-                         bool userCamera, double now, double coalesceSeconds) {
+                         bool userCamera, double now, double coalesceSeconds, const TransformStep* step) {
     if (m_entries.empty()) {
         reset(root, camera, userCamera);
         return;
@@ -44,7 +71,13 @@ void EditHistory::record(const std::string& label, osg::Node* root, bool graphCh
     e.camera = camera;
     e.userCamera = userCamera;
     e.time = now;
+    if (step) e.transform = *step;
     if (coalesce) {
+        const TransformStep& old = m_entries[m_current].transform;
+        if (step && old.node.valid() && old.node == step->node)
+            e.transform.before = old.before;  // the gesture's start
+        else
+            e.transform = TransformStep{};  // more than one transform in the step
         m_entries[m_current] = std::move(e);
         return;
     }

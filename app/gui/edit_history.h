@@ -8,6 +8,9 @@
 /// primitive sets and images with the graph (which edits never change in
 /// place), so it costs little more than the node count.
 #include <osg/Node>
+#include <osg/Quat>
+#include <osg/Transform>
+#include <osg/observer_ptr>
 #include <osg/ref_ptr>
 #include <string>
 #include <vector>
@@ -16,12 +19,35 @@
 
 namespace specula::gui {
 
+/// What a transform edit sets: a MatrixTransform's matrix, or a
+/// PositionAttitudeTransform's position, attitude, scale and pivot.
+struct TransformState {
+    bool pat = false;
+    osg::Matrixd matrix;
+    osg::Vec3d position, scale{1, 1, 1}, pivot;
+    osg::Quat attitude;
+};
+TransformState captureTransform(const osg::Transform& t);
+/// Puts `s` back on `t` (of the kind it was captured from).
+void restoreTransform(osg::Transform& t, const TransformState& s);
+
+/// A step that only changed one transform of the live graph: undo and redo
+/// set it back instead of restoring the graph snapshot, which keeps the
+/// live graph (and so the instancing of its subtrees) and lets the session
+/// move instances only (Session::undo).
+struct TransformStep {
+    osg::observer_ptr<osg::Transform> node;
+    TransformState before, after;
+};
+
 struct HistoryEntry {
     std::string label;              // what the edit was ("light", "material", "camera", ...)
     osg::ref_ptr<osg::Node> graph;  // the graph after it (never edited itself)
     CameraOverride camera;          // the render camera after it
     bool userCamera = false;        // the GL view's camera (else the scene's own)
     double time = 0;                // when it was recorded (coalescing)
+    /// Set (node valid) when the step only changed one transform.
+    TransformStep transform;
 };
 
 /// A copy of `root` an edit of the original cannot reach (see above).
@@ -35,8 +61,10 @@ public:
     /// the same kind within `coalesceSeconds` of the last one (a slider being
     /// dragged, the trackball moving) replaces it instead, so one gesture is
     /// one step. A camera-only entry shares the graph of the one before.
+    /// `step`: the edit changed that one transform only (a coalesced step
+    /// keeps the first edit's `before`; two transforms in one step have none).
     void record(const std::string& label, osg::Node* root, bool graphChanged, const CameraOverride& camera,
-                bool userCamera, double now, double coalesceSeconds = 0.75);
+                bool userCamera, double now, double coalesceSeconds = 0.75, const TransformStep* step = nullptr);
     bool canUndo() const { return m_current > 0; }
     bool canRedo() const { return m_current + 1 < m_entries.size(); }
     /// The entry to restore, or null at either end; the current step moves.

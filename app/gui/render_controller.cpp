@@ -197,7 +197,12 @@ bool RenderController::ensureAccelerator(const RenderJob& job, const std::shared
     double t0 = nowSeconds();
     std::shared_ptr<const Accelerator> accel;
     try {
-        accel = createAccelerator(kind, *job.scene, job.graph.get());
+        // Only instance transforms moved: a new top level over the bottom
+        // levels of the BVH in use, which stays valid for whoever traces it.
+        if (m_accel && kind == AccelKind::Embree && m_accelKind == kind &&
+            m_accelBottomGeneration == job.bottomLevelGeneration)
+            accel = withMovedInstances(*m_accel, *job.scene);
+        if (!accel) accel = createAccelerator(kind, *job.scene, job.graph.get());
     } catch (const std::exception& e) {
         error = e.what();
         return false;
@@ -212,6 +217,7 @@ bool RenderController::ensureAccelerator(const RenderJob& job, const std::shared
     // accelerators trace its graph, so it stays alive with them.
     m_accelScene = kind == AccelKind::Embree ? nullptr : owner->scene;
     m_accelGeneration = job.geometryGeneration;
+    m_accelBottomGeneration = job.bottomLevelGeneration;
     m_accelKind = kind;
     return true;
 }
@@ -354,6 +360,7 @@ void RenderController::run(const std::shared_ptr<const RenderJob>& owner, uint64
         if (first) {
             r.times = job.times;
             r.times.build = buildSeconds;
+            if (!reused) r.built = accel->buildCounts();
         }
         r.times.render = t1 - t0;
         r.rays = rays;

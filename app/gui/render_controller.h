@@ -50,6 +50,10 @@ struct RenderJob {
     /// > 0: the settings are chosen for this render-time budget (eval/budget.h), and
     /// refinement stops when it is spent, keeping the best image so far.
     double budgetMs = 0;
+    /// Equal to the accelerator's with a different geometryGeneration: only
+    /// instance transforms differ (AppState::bottomLevelGeneration), so an
+    /// Embree BVH gets a new top level over the same bottom levels.
+    uint64_t bottomLevelGeneration = 0;
 };
 
 enum class RenderState { Idle, Building, Rendering, Done, Cancelled, Failed };
@@ -85,6 +89,9 @@ struct PassReport {
     double editTime = 0, finishTime = 0;
     std::string error;   // non-empty: the job failed (accelerator could not be built)
     MemoryUsage memory;  // bytes per part after the pass (frame buffers: the view's image and the pass's)
+    /// What the job's accelerator step built (the accelerator's own count;
+    /// zero when it was reused), on the job's first pass.
+    AccelBuildCounts built;
 };
 
 /// The accelerator the render thread holds, for picking on the UI thread;
@@ -166,6 +173,7 @@ private:
     std::shared_ptr<const Accelerator> m_accel;
     std::shared_ptr<const RenderScene> m_accelScene;
     uint64_t m_accelGeneration = 0;
+    uint64_t m_accelBottomGeneration = 0;  // RenderJob::bottomLevelGeneration of m_accel
     AccelKind m_accelKind = AccelKind::Embree;
     std::atomic<uint64_t> m_builds{0};
     std::function<void()> m_wakeUi;

@@ -13,6 +13,7 @@
 #include "core/base/image.h"
 #include "core/render/tracer.h"
 #include "core/scene/extract.h"
+#include "core/scene/instance_moves.h"
 #include "core/scene/loader.h"
 
 namespace specula::gui {
@@ -71,6 +72,7 @@ bool Session::openGraph(osg::ref_ptr<osg::Node> root, const std::string& path, d
     std::vector<std::string> warnings;
     std::shared_ptr<const RenderScene> scene;
     auto graph = std::make_shared<SceneGraphBinding>();
+    m_state.instancedNodes.clear();  // the last document's transforms
     try {
         if (!root) throw Error(path + ": no scene graph");
         scene = std::make_shared<const RenderScene>(
@@ -124,8 +126,8 @@ bool Session::extract(std::shared_ptr<const RenderScene>& out, std::shared_ptr<c
     double t0 = nowSeconds();
     try {
         auto g = std::make_shared<SceneGraphBinding>();
-        out = std::make_shared<const RenderScene>(extractScene(m_state.doc->root.get(), m_state.doc->path,
-                                                               extractOptionsFor(m_state.live), warnings, g.get()));
+        out = std::make_shared<const RenderScene>(
+            extractScene(m_state.doc->root.get(), m_state.doc->path, extractOptions(), warnings, g.get()));
         graph = std::move(g);
     } catch (const std::exception& e) {
         // The edit made the graph unrenderable (e.g. every triangle removed):
@@ -138,9 +140,22 @@ bool Session::extract(std::shared_ptr<const RenderScene>& out, std::shared_ptr<c
     return true;
 }
 
+ExtractOptions Session::extractOptions() {
+    ExtractOptions o = extractOptionsFor(m_state.live);
+    auto& nodes = m_state.instancedNodes;
+    nodes.erase(std::remove_if(nodes.begin(), nodes.end(), [](const auto& n) { return !n.valid(); }), nodes.end());
+    for (const auto& n : nodes) o.instancedSubgraphs.push_back(n.get());
+    return o;
+}
+
 void Session::adopt(std::shared_ptr<const RenderScene> scene, std::shared_ptr<const SceneGraphBinding> graph,
                     double prepareSeconds) {
-    if (!m_state.scene || !sameGeometry(*m_state.scene, *scene)) ++m_state.geometryGeneration;
+    if (!m_state.scene || !sameBottomLevels(*m_state.scene, *scene)) {
+        ++m_state.bottomLevelGeneration;
+        ++m_state.geometryGeneration;
+    } else if (!sameGeometry(*m_state.scene, *scene)) {
+        ++m_state.geometryGeneration;  // instance transforms alone
+    }
     m_state.scene = std::move(scene);
     m_state.graph = std::move(graph);
     m_state.lastPrepareSeconds = prepareSeconds;
@@ -168,6 +183,7 @@ void Session::submit(const std::string& reason, bool lowResFirst, double editTim
     job.editTime = editTime;
     job.times = times;
     job.budgetMs = m_state.liveBudgetMs;
+    job.bottomLevelGeneration = m_state.bottomLevelGeneration;
     m_lastJob = m_controller.submit(std::move(job));
 }
 
@@ -176,7 +192,7 @@ void Session::sceneEdited(EditScope scope, const std::string& what) {
     double t0 = nowSeconds();
     const char* fallback = scope == EditScope::Camera ? "camera" : scope == EditScope::Geometry ? "geometry" : "edit";
     m_state.edits.record(what.empty() ? fallback : what, m_state.doc->root.get(), scope != EditScope::Camera,
-                         m_state.live.camera, m_state.userCamera, t0);
+                         m_state.live.camera, m_state.userCamera, t0, 0.75, m_step ? &*m_step : nullptr);
     if (scope != EditScope::Camera) m_state.doc->dirty = true;
     std::shared_ptr<const RenderScene> scene;
     std::shared_ptr<const SceneGraphBinding> graph;
@@ -212,12 +228,65 @@ bool Session::applyTransformEdit(const TransformEdit& edit, const std::string& w
         m_controller.waitIdle(600.0);
         stopAov();
     }
+    TransformStep step;
+    step.node = edit.node.get();
+    step.before = captureTransform(*edit.node);
     specula::applyTransformEdit(edit);
-    // What a moved transform re-prepares. The render scene holds world-space
-    // triangles in one flat BVH, so the whole graph is re-extracted and the
-    // BVH rebuilt. With instancing, an edit that only changes instance
-    // transforms would update them here and re-commit the top level alone.
+    step.after = captureTransform(*edit.node);
+    m_step = step;  // for the undo step recorded below
+    struct Clear {
+        std::optional<TransformStep>& s;
+        ~Clear() { s.reset(); }
+    } clear{m_step};
+    // What a moved transform re-prepares: when everything below it is traced
+    // through instances, their matrices alone (and the render thread builds
+    // a new top level over the same bottom levels); else the whole graph is
+    // re-extracted, with the node's subtree instanced from now on so that
+    // its next moves (a drag) take the first way.
+    std::string why;
+    if (moveTransform(*edit.node, what, why, true)) return true;
+    const bool instancing = extractOptionsFor(m_state.live).instancing;
+    auto& nodes = m_state.instancedNodes;
+    if (instancing &&
+        std::none_of(nodes.begin(), nodes.end(), [&](const auto& n) { return n.get() == edit.node.get(); }))
+        nodes.emplace_back(edit.node.get());
     sceneEdited(EditScope::Geometry, what);
+    m_state.lastEdit.fullReason = why;
+    return true;
+}
+
+bool Session::moveTransform(const osg::Transform& node, const std::string& what, std::string& why, bool record) {
+    if (!m_state.hasScene() || !m_state.graph) {
+        why = "no scene";
+        return false;
+    }
+    if (m_state.live.accel != AccelKind::Embree) {
+        why = std::string("the ") + toString(m_state.live.accel) + " accelerator traces the graph itself";
+        return false;
+    }
+    const double t0 = nowSeconds();
+    auto moved = std::make_shared<RenderScene>();
+    if (!moveInstances(*m_state.scene, *m_state.graph, node, extractOptions(), *moved, why)) return false;
+    if (record) {
+        m_state.edits.record(what.empty() ? "geometry" : what, m_state.doc->root.get(), true, m_state.live.camera,
+                             m_state.userCamera, t0, 0.75, m_step ? &*m_step : nullptr);
+        m_state.doc->dirty = true;
+    }
+    const uint64_t generation = m_state.geometryGeneration;
+    const double prep = nowSeconds() - t0;
+    adopt(moved, m_state.graph, prep);
+    StageTimes times;
+    times.prepare = prep;
+    submit(record ? "edit" : what, false, t0, times);
+    EditCost& cost = m_state.lastEdit;
+    cost = EditCost{};
+    cost.what =
+        !record || m_state.edits.entries().empty() ? what : m_state.edits.entries()[m_state.edits.current()].label;
+    cost.job = m_lastJob;
+    cost.reextracted = false;
+    cost.instanceUpdate = true;
+    cost.triangles = m_state.scene->triangleCount();
+    cost.geometryChanged = m_state.geometryGeneration != generation;
     return true;
 }
 
@@ -525,9 +594,11 @@ void Session::update() {
         EditCost& cost = m_state.lastEdit;
         if (r.job == cost.job && !cost.known) {
             // The job's first pass report carries its accelerator step.
+            // The accelerator's own count of what it built (0 when reused).
             cost.known = true;
-            cost.bvhBuilds = r.accelReused ? 0 : 1;
-            cost.bottomLevelBuilds = cost.bvhBuilds;  // one flat BVH over every triangle
+            cost.bvhBuilds = r.built.bottomLevel + r.built.topLevel;
+            cost.bottomLevelBuilds = r.built.bottomLevel;
+            cost.topLevelCommits = r.built.topLevel;
             cost.buildSeconds = r.times.build;
         }
         m_state.history.add(t);

@@ -4,6 +4,7 @@
 /// re-extracting after edits (reusing the BVH when the triangles did not
 /// change), restarting renders, saving. Everything here runs on the UI
 /// thread and needs no GL context, so headless tests drive it directly.
+#include <optional>
 #include <string>
 
 #include "app/gui/aov_runner.h"
@@ -58,9 +59,10 @@ public:
     /// edit changes nothing; its message goes to the log and
     /// AppState::transformError), applied to the graph, recorded for undo
     /// (`what` names the step) and re-prepared. The one place that decides
-    /// what a moved transform re-prepares: today the whole scene is
-    /// re-extracted and, its triangles having moved, the BVH rebuilt
-    /// (AppState::lastEdit counts it).
+    /// what a moved transform re-prepares: when only instances lie below it,
+    /// their matrices (moveInstances) and a new top level of the BVH; else
+    /// the whole scene is re-extracted, with the node's subtree instanced
+    /// from then on (AppState::instancedNodes). AppState::lastEdit counts it.
     bool applyTransformEdit(const TransformEdit& edit, const std::string& what = "transform");
     /// Edit > Undo / Redo / a step of the history list: restores the graph
     /// and camera of that step (the BVH is kept when the triangles are).
@@ -116,6 +118,17 @@ public:
     bool waitForAov(double timeoutSeconds);
 
 private:
+    /// extractOptionsFor the live settings, with AppState::instancedNodes.
+    ExtractOptions extractOptions();
+    /// The instance-move way of applyTransformEdit (the graph already
+    /// edited); false, with `why`, when only a re-extraction will do.
+    /// `record`: an edit (recorded for undo); else an undo or redo step.
+    bool moveTransform(const osg::Transform& node, const std::string& what, std::string& why, bool record);
+    /// Undo or redo of a step that only changed one transform: `state` set
+    /// back on the live graph's node and the scene re-prepared as an edit of
+    /// it is. False (nothing done) when the step cannot be replayed that way.
+    bool replayTransform(const HistoryEntry& target, const TransformStep& step, const TransformState& state,
+                         const std::string& why);
     bool extract(std::shared_ptr<const RenderScene>& out, std::shared_ptr<const SceneGraphBinding>& graph,
                  double& seconds);
     void adopt(std::shared_ptr<const RenderScene> scene, std::shared_ptr<const SceneGraphBinding> graph,
@@ -139,7 +152,8 @@ private:
     AovRunner m_aov;
     BenchRunner m_bench;
     uint64_t m_lastJob = 0;
-    BenchOptions m_benchOptions;  // of the last startBench, without the graph (for the command line)
+    BenchOptions m_benchOptions;          // of the last startBench, without the graph (for the command line)
+    std::optional<TransformStep> m_step;  // the transform edit being recorded (applyTransformEdit)
 };
 
 }  // namespace specula::gui

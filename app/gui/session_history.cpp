@@ -72,8 +72,64 @@ void Session::restore(const HistoryEntry& e, const osg::Node* current, const std
     submit(why, false, t0, times);
 }
 
+namespace {
+
+bool sameCamera(const CameraOverride& a, const CameraOverride& b) {
+    return a.eye == b.eye && a.center == b.center && a.up == b.up && a.fovyDeg == b.fovyDeg;
+}
+
+}  // namespace
+
+bool Session::replayTransform(const HistoryEntry& target, const TransformStep& step, const TransformState& state,
+                              const std::string& why) {
+    osg::ref_ptr<osg::Transform> node;
+    if (!m_state.doc || !step.node.lock(node)) return false;
+    // Only on the live graph the step was made on, with the camera as it is.
+    bool live = false;
+    for (const osg::NodePath& p : node->getParentalNodePaths())
+        live |= !p.empty() && p.front() == m_state.doc->root.get();
+    if (!live || !sameCamera(target.camera, m_state.live.camera) || target.userCamera != m_state.userCamera)
+        return false;
+    if (m_state.live.accel != AccelKind::Embree) {
+        // The OSG accelerators walk the graph's matrices while they trace.
+        m_controller.cancel();
+        m_controller.waitIdle(600.0);
+        stopAov();
+    }
+    const double t0 = nowSeconds();
+    restoreTransform(*node, state);
+    m_state.log.info(why + ": " + target.label);
+    std::string full;
+    if (moveTransform(*node, why, full, false)) return true;
+    std::shared_ptr<const RenderScene> scene;
+    std::shared_ptr<const SceneGraphBinding> graph;
+    double prep = 0;
+    if (!extract(scene, graph, prep)) return true;  // the graph is as the step has it; the error is logged
+    adopt(scene, graph, prep);
+    StageTimes times;
+    times.prepare = prep;
+    submit(why, false, t0, times);
+    EditCost& cost = m_state.lastEdit;
+    cost = EditCost{};
+    cost.what = why;
+    cost.job = m_lastJob;
+    cost.reextracted = true;
+    cost.triangles = m_state.scene->triangleCount();
+    cost.fullReason = full;
+    return true;
+}
+
 bool Session::undo() {
     const osg::Node* current = m_state.edits.currentEntry() ? m_state.edits.currentEntry()->graph.get() : nullptr;
+    if (m_state.edits.canUndo()) {
+        const TransformStep step = m_state.edits.currentEntry()->transform;
+        const HistoryEntry& target = m_state.edits.entries()[m_state.edits.current() - 1];
+        if (step.node.valid() && replayTransform(target, step, step.before, "undo")) {
+            m_state.edits.undo();
+            m_state.doc->dirty = !m_state.edits.atSaved();
+            return true;
+        }
+    }
     const HistoryEntry* e = m_state.edits.undo();
     if (!e) return false;
     restore(*e, current, "undo");
@@ -82,6 +138,15 @@ bool Session::undo() {
 
 bool Session::redo() {
     const osg::Node* current = m_state.edits.currentEntry() ? m_state.edits.currentEntry()->graph.get() : nullptr;
+    if (m_state.edits.canRedo()) {
+        const HistoryEntry& target = m_state.edits.entries()[m_state.edits.current() + 1];
+        const TransformStep step = target.transform;
+        if (step.node.valid() && replayTransform(target, step, step.after, "redo")) {
+            m_state.edits.redo();
+            m_state.doc->dirty = !m_state.edits.atSaved();
+            return true;
+        }
+    }
     const HistoryEntry* e = m_state.edits.redo();
     if (!e) return false;
     restore(*e, current, "redo");

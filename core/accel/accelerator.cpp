@@ -11,7 +11,7 @@ namespace {
 
 /// The prototypes and instances an accelerator is built from (Embree keeps
 /// each instance's transform and its material's shadow and filter flags).
-bool sameInstances(const RenderScene& a, const RenderScene& b) {
+bool sameInstances(const RenderScene& a, const RenderScene& b, bool transforms = true) {
     if (a.instancing != b.instancing || a.instances.size() != b.instances.size() ||
         a.prototypes.size() != b.prototypes.size() || a.protoPositions.size() != b.protoPositions.size() ||
         a.protoTriangles.size() != b.protoTriangles.size() || a.origin != b.origin)
@@ -24,7 +24,8 @@ bool sameInstances(const RenderScene& a, const RenderScene& b) {
     for (size_t i = 0; i < a.instances.size(); ++i) {
         const InstanceRecord &ia = a.instances[i], &ib = b.instances[i];
         const Material &ma = a.materials[ia.material], &mb = b.materials[ib.material];
-        if (ia.prototype != ib.prototype || std::memcmp(ia.toWorld, ib.toWorld, sizeof ia.toWorld) != 0 ||
+        if (ia.prototype != ib.prototype ||
+            (transforms && std::memcmp(ia.toWorld, ib.toWorld, sizeof ia.toWorld) != 0) ||
             ma.castShadow != mb.castShadow || ma.filtered() != mb.filtered())
             return false;
     }
@@ -38,7 +39,15 @@ bool sameInstances(const RenderScene& a, const RenderScene& b) {
 }  // namespace
 
 bool sameGeometry(const RenderScene& a, const RenderScene& b) {
-    if (!sameInstances(a, b)) return false;
+    if (!sameBottomLevels(a, b)) return false;
+    for (size_t i = 0; i < a.instances.size(); ++i)
+        if (std::memcmp(a.instances[i].toWorld, b.instances[i].toWorld, sizeof a.instances[i].toWorld) != 0)
+            return false;
+    return true;
+}
+
+bool sameBottomLevels(const RenderScene& a, const RenderScene& b) {
+    if (!sameInstances(a, b, false)) return false;
     if (a.positions.size() != b.positions.size() || a.triangles.size() != b.triangles.size()) return false;
     if (!a.positions.empty() &&
         std::memcmp(a.positions.data(), b.positions.data(), a.positions.size() * sizeof(Vec3)) != 0)

@@ -34,6 +34,14 @@ struct Hit {
 
 class HitFilter;
 
+/// What building an accelerator object built (Accelerator::buildCounts):
+/// structures over triangles and other primitives (a one-level BVH, a
+/// prototype's or the flat geometry's bottom level), and top levels over
+/// instances alone.
+struct AccelBuildCounts {
+    uint32_t bottomLevel = 0, topLevel = 0;
+};
+
 /// What a filtered query (Accelerator::intersectFiltered) passes to the
 /// hit filter about its ray: the ray cone (for the alpha test's texture
 /// level of detail) and whether the ray is the camera's (face culling).
@@ -94,6 +102,10 @@ public:
         for (int i = 0; i < n; ++i)
             blocked[i] = active[i] && (query ? occludedFiltered(rays[i], *query) : occluded(rays[i]));
     }
+    /// What this object's construction built (the engine's own count, for
+    /// the workbench's EditCost). The default: one structure over every
+    /// triangle (the OSG paths).
+    virtual AccelBuildCounts buildCounts() const { return {1, 0}; }
 };
 
 /// Builds the accelerator of the given kind over `scene`. The OSG paths
@@ -116,5 +128,18 @@ bool sameGeometry(const RenderScene& a, const RenderScene& b);
 
 /// The Embree BVH (core/accel/embree_accel.cpp).
 std::unique_ptr<Accelerator> createEmbreeAccelerator(const RenderScene& scene);
+
+/// sameGeometry but for the instances' transforms: what the bottom levels
+/// of an instanced Embree BVH are built from is the same in `a` and `b`.
+bool sameBottomLevels(const RenderScene& a, const RenderScene& b);
+
+/// A new Embree accelerator for `moved`, whose instances may have other
+/// transforms than those `built` was built over, sharing every bottom level
+/// (prototypes and the flat geometry), the device and the buffers with
+/// `built`: only a top level is built (buildCounts() {0, 1}). `built` stays
+/// valid and unchanged for whoever still traces it. Null when it cannot: not
+/// Embree, a scene without instances (one level), or bottom levels that are
+/// not exactly `moved`'s (checked against the accelerator's own copies).
+std::unique_ptr<Accelerator> withMovedInstances(const Accelerator& built, const RenderScene& moved);
 
 }  // namespace specula

@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <memory>
 #include <utility>
 #include <vector>
 
@@ -40,14 +42,16 @@ struct FilterContext {
     /// The query's rays in the scene frame, by ray id: inside an instance
     /// the filters see the ray in the instance's object space.
     const Ray* worldRays = nullptr;
+    /// The accelerator asked: its top level's instances (the bottom levels,
+    /// and so the geometries' user data, may be shared by several).
+    const class EmbreeAccelerator* accel = nullptr;
 };
 
-/// What a filtered geometry's user data tells the filters: the
-/// accelerator (which makes the candidate's Hit) and the geometry's slot,
-/// or for a prototype's bottom-level geometry its prototype.
+/// What a filtered geometry's user data tells the filters: the geometry's
+/// slot, or for a prototype's bottom-level geometry its prototype (the
+/// accelerator that makes the candidate's Hit comes with the query context).
 class EmbreeAccelerator;
 struct FilterUser {
-    const EmbreeAccelerator* accel = nullptr;
     int slot = 0;            // flat geometries: index of m_primOf
     int prototype = -1;      // bottom-level geometry of this prototype
     bool materials = false;  // some instance of the prototype casts no shadow or is filtered
@@ -97,78 +101,139 @@ bool embreeCanTrace(const Ray& r) {
            !std::isnan(r.tnear) && !std::isnan(r.tfar);
 }
 
+// Triangle geometries 0-3 (see buildFlat); 4 lines, 5 points.
+constexpr int kTriSlots = 4, kLineSlot = 4, kPointSlot = 5, kSlots = 6;
+
+/// What accelerators over the same bottom levels share, reference counted:
+/// the device, the copies of vertices and indices Embree reads, the
+/// bottom-level scenes (one per prototype, one for the flat geometry) and
+/// the geometries' filter data. An accelerator made for moved instances
+/// (withMovedInstances) holds the same part and builds only its own top
+/// level, so the accelerator it was made from stays valid for whoever still
+/// traces it.
+struct EmbreeShared {
+    ~EmbreeShared() {
+        for (RTCScene b : blas)
+            if (b) rtcReleaseScene(b);
+        if (flat) rtcReleaseScene(flat);
+        if (device) rtcReleaseDevice(device);
+    }
+    std::atomic<int64_t> embreeBytes{0};  // Embree's allocations on the device, net
+    RTCDevice device = nullptr;
+    std::vector<float> vertices;
+    std::vector<uint32_t> indices[kTriSlots];
+    std::vector<uint32_t> primOf[kSlots];       // Embree primID -> RenderScene record, per geometry
+    int geomSlot[kSlots] = {0, 1, 2, 3, 4, 5};  // Embree geomID (of the flat geometries) -> index of primOf
+    std::vector<float> curveVerts, pointVerts;  // x, y, z, radius
+    std::vector<uint32_t> curveIndex;
+    SquarePoints square;
+    FilterUser flatUser[kTriSlots];
+    /// Two levels (the scene has instances): the flat geometries are a
+    /// bottom-level scene of their own, instanced once with the identity, so
+    /// the top level holds instances only.
+    bool twoLevel = false;
+    RTCScene flat = nullptr;  // null: no flat geometry, or (one level) attached to the top level
+    // The refinement of hits (refine).
+    bool refine = false;
+    Vec3d origin;
+    uint32_t flatTriangles = 0;       // RenderScene::triangleCount()
+    std::vector<uint32_t> flatIndex;  // RenderScene::triangles, flattened, for refine
+    std::vector<Vec3d> protoPositions;
+    std::vector<uint32_t> protoIndex, protoFirst, protoCount;
+    std::vector<float> protoVerts;
+    std::vector<FilterUser> protoUser;
+    std::vector<RTCScene> blas;  // per prototype
+    // What the flat part was built from besides positions and triangles.
+    std::vector<WidePrimitive> wide;
+    CameraDef camera;
+
+    uint64_t bytes() const {
+        uint64_t own = vertices.capacity() * sizeof(float);
+        for (int g = 0; g < kTriSlots; ++g) own += indices[g].capacity() * sizeof(uint32_t);
+        for (int g = 0; g < kSlots; ++g) own += primOf[g].capacity() * sizeof(uint32_t);
+        own += (curveVerts.capacity() + pointVerts.capacity() + square.centreHalf.capacity()) * sizeof(float) +
+               curveIndex.capacity() * sizeof(uint32_t);
+        own += flatIndex.capacity() * sizeof(uint32_t) + protoPositions.capacity() * sizeof(Vec3d) +
+               protoIndex.capacity() * sizeof(uint32_t) + protoVerts.capacity() * sizeof(float) +
+               (protoFirst.capacity() + protoCount.capacity()) * sizeof(uint32_t) +
+               protoUser.capacity() * sizeof(FilterUser) + wide.capacity() * sizeof(WidePrimitive);
+        const int64_t embree = embreeBytes.load(std::memory_order_relaxed);
+        return own + uint64_t(embree > 0 ? embree : 0);
+    }
+};
+
+/// Whether a prototype's geometry needs the filters' per-instance material
+/// tests: some instance of it casts no shadow or has a filtered material.
+std::vector<bool> prototypesNeedingFilters(const RenderScene& scene) {
+    std::vector<bool> needs(scene.prototypes.size(), false);
+    for (const InstanceRecord& r : scene.instances) {
+        const Material& m = scene.materials[r.material];
+        if (r.prototype < needs.size() && (!m.castShadow || m.filtered())) needs[r.prototype] = true;
+    }
+    return needs;
+}
+
+/// Flat triangle t's geometry slot (see buildFlat).
+int flatSlot(const RenderScene& scene, uint32_t t) {
+    const Material& m = scene.materials[scene.triangleMaterial[t]];
+    return (m.castShadow ? 0 : 1) + (m.filtered() ? 2 : 0);
+}
+
 class EmbreeAccelerator final : public Accelerator {
 public:
-    explicit EmbreeAccelerator(const RenderScene& scene) {
-        m_device = rtcNewDevice("verbose=0");
-        if (!m_device) throw Error("Embree: could not create a device");
-        rtcSetDeviceErrorFunction(m_device, embreeError, nullptr);
+    /// Builds everything: the bottom levels and the top level.
+    explicit EmbreeAccelerator(const RenderScene& scene) : m_s(std::make_shared<EmbreeShared>()) {
+        EmbreeShared& s = *m_s;
+        s.device = rtcNewDevice("verbose=0");
+        if (!s.device) throw Error("Embree: could not create a device");
+        rtcSetDeviceErrorFunction(s.device, embreeError, nullptr);
         // Counts what Embree allocates for this device (BVH, build buffers).
-        rtcSetDeviceMemoryMonitorFunction(m_device, countEmbreeBytes, &m_embreeBytes);
-        m_scene = rtcNewScene(m_device);
-        rtcSetSceneFlags(m_scene, RTC_SCENE_FLAG_ROBUST);
-        rtcSetSceneBuildQuality(m_scene, RTC_BUILD_QUALITY_HIGH);
-
-        // Vertex buffer shared by both geometries, padded so Embree may read
-        // 16 bytes past the last vertex.
-        m_vertices.resize(scene.positions.size() * 3 + 4);
-        for (size_t i = 0; i < scene.positions.size(); ++i) {
-            m_vertices[3 * i + 0] = scene.positions[i].x;
-            m_vertices[3 * i + 1] = scene.positions[i].y;
-            m_vertices[3 * i + 2] = scene.positions[i].z;
-        }
-        m_flatTriangles = uint32_t(scene.triangleCount());
-        if (scene.instancing) {
-            m_flatIndex.reserve(size_t(m_flatTriangles) * 3);
-            for (uint32_t t = 0; t < m_flatTriangles; ++t)
-                for (uint32_t k : scene.triangles[t]) m_flatIndex.push_back(k);
-        }
-        // Geometry 0: shadow casters; geometry 1: castShadow 0 (pass-through);
-        // 2 and 3 the same for filtered materials (alpha test, face culling),
-        // the only ones with a hit filter.
-        for (uint32_t t = 0; t < scene.triangleCount(); ++t) {
-            const Material& m = scene.materials[scene.triangleMaterial[t]];
-            m_primOf[(m.castShadow ? 0 : 1) + (m.filtered() ? 2 : 0)].push_back(t);
-        }
-        for (int g = 0; g < kTriSlots; ++g) {
-            if (m_primOf[g].empty()) continue;
-            std::vector<uint32_t>& idx = m_indices[g];
-            idx.reserve(m_primOf[g].size() * 3);
-            for (uint32_t t : m_primOf[g])
-                for (uint32_t k : scene.triangles[t]) idx.push_back(k);
-            RTCGeometry geom = rtcNewGeometry(m_device, RTC_GEOMETRY_TYPE_TRIANGLE);
-            rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, m_vertices.data(), 0,
-                                       3 * sizeof(float), scene.positions.size());
-            rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, idx.data(), 0,
-                                       3 * sizeof(uint32_t), m_primOf[g].size());
-            if (g == 1 || g == 3) rtcSetGeometryOccludedFilterFunction(geom, passThroughFilter);
-            if (g >= 2) {
-                m_flatUser[g] = {this, g, -1};
-                rtcSetGeometryUserData(geom, &m_flatUser[g]);
-                rtcSetGeometryIntersectFilterFunction(geom, hitFilter);
-                if (g == 2) rtcSetGeometryOccludedFilterFunction(geom, hitFilter);
+        rtcSetDeviceMemoryMonitorFunction(s.device, countEmbreeBytes, &s.embreeBytes);
+        m_scene = newScene();
+        s.twoLevel = !scene.instances.empty();
+        s.refine = scene.instancing;
+        s.origin = scene.origin;  // before the instances, which move into the scene frame
+        if (s.twoLevel) s.flat = newScene();
+        buildFlat(scene, s.twoLevel ? s.flat : m_scene);
+        bool anyFlat = false;
+        for (int g = 0; g < kSlots; ++g) anyFlat |= !s.primOf[g].empty();
+        if (s.twoLevel) {
+            if (anyFlat) {
+                rtcCommitScene(s.flat);
+                ++m_built.bottomLevel;
+            } else {
+                rtcReleaseScene(s.flat);
+                s.flat = nullptr;
             }
-            rtcCommitGeometry(geom);
-            unsigned id = rtcAttachGeometry(m_scene, geom);
-            m_geomSlot[id < kSlots ? id : 0] = g;
-            rtcReleaseGeometry(geom);
+            addInstances(scene);
+            addTopLevelInstances(scene);
+            rtcCommitScene(m_scene);
+            ++m_built.topLevel;
+        } else {
+            rtcCommitScene(m_scene);
+            ++m_built.bottomLevel;  // one BVH over every triangle
         }
-        if (!scene.widePrims.empty()) addWide(scene);
-        m_refine = scene.instancing;
-        m_origin = scene.origin;  // before addInstances, which moves the instances into the scene frame
-        if (!scene.instances.empty()) addInstances(scene);
-        rtcCommitScene(m_scene);
-        RTCError err = rtcGetDeviceError(m_device);
-        if (err != RTC_ERROR_NONE) {
-            release();
-            throw Error("Embree: building the BVH failed (error " + std::to_string(int(err)) +
-                        (err == RTC_ERROR_OUT_OF_MEMORY ? ", out of memory" : "") + ")");
-        }
+        checkBuilt();
         setPacketBounds(scene);
     }
-    ~EmbreeAccelerator() override { release(); }
+
+    /// A top level of its own over `moved`'s instances, on the bottom levels
+    /// of `shared` (withMovedInstances has checked they are `moved`'s).
+    EmbreeAccelerator(std::shared_ptr<EmbreeShared> shared, const RenderScene& moved) : m_s(std::move(shared)) {
+        m_scene = newScene();
+        addTopLevelInstances(moved);
+        rtcCommitScene(m_scene);
+        ++m_built.topLevel;
+        checkBuilt();
+        setPacketBounds(moved);
+    }
+    ~EmbreeAccelerator() override {
+        if (m_scene) rtcReleaseScene(m_scene);
+    }
 
     const char* name() const override { return "embree"; }
+    AccelBuildCounts buildCounts() const override { return m_built; }
+    const std::shared_ptr<EmbreeShared>& shared() const { return m_s; }
 
     bool intersect(const Ray& ray, Hit& hit) const override { return intersectFiltered(ray, hit, HitQuery()); }
     bool occluded(const Ray& ray) const override { return occludedFiltered(ray, HitQuery()); }
@@ -185,6 +250,7 @@ public:
         rtcInitIntersectContext(&fc.ctx);
         fc.query = &query;
         fc.worldRays = &ray;
+        fc.accel = this;
         RTCRayHit rh;
         rh.ray.org_x = ray.origin.x;
         rh.ray.org_y = ray.origin.y;
@@ -202,27 +268,28 @@ public:
         rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
         rtcIntersect1(m_scene, &fc.ctx, &rh);
         if (!toHit(rh.hit.geomID, rh.hit.instID[0], rh.hit.primID, rh.ray.tfar, rh.hit.u, rh.hit.v, hit)) return false;
-        if (m_refine) refine(ray.origin, ray.dir, hit);
+        if (m_s->refine) refine(ray.origin, ray.dir, hit);
         return true;
     }
 
     /// Scene-frame vertices of a flat or instanced triangle hit.
     void hitVertices(const Hit& h, Vec3 p[3]) const {
+        const EmbreeShared& s = *m_s;
         if (h.instance == Hit::kNone) {
             for (int k = 0; k < 3; ++k) {
-                const float* v = &m_vertices[3 * size_t(m_flatIndex[3 * size_t(h.prim) + k])];
+                const float* v = &s.vertices[3 * size_t(s.flatIndex[3 * size_t(h.prim) + k])];
                 p[k] = {v[0], v[1], v[2]};
             }
             return;
         }
         const Instance& in = m_instances[h.instance];
         for (int k = 0; k < 3; ++k)
-            p[k] = instancePoint(in.toWorld, m_protoPositions[m_protoIndex[3 * size_t(h.prim) + k]], m_origin);
+            p[k] = instancePoint(in.toWorld, s.protoPositions[s.protoIndex[3 * size_t(h.prim) + k]], s.origin);
     }
 
     /// t, u, v by the one formula of refineHit (RenderScene::instancing).
     void refine(Vec3 org, Vec3 dir, Hit& h) const {
-        if (h.prim >= m_flatTriangles && h.instance == Hit::kNone) return;  // a point or segment
+        if (h.prim >= m_s->flatTriangles && h.instance == Hit::kNone) return;  // a point or segment
         Vec3 p[3];
         hitVertices(h, p);
         refineHit(p[0], p[1], p[2], org, dir, h.t, h.u, h.v);
@@ -235,7 +302,7 @@ public:
         r.origin = {RTCRayN_org_x(args->ray, N, i), RTCRayN_org_y(args->ray, N, i), RTCRayN_org_z(args->ray, N, i)};
         r.dir = {RTCRayN_dir_x(args->ray, N, i), RTCRayN_dir_y(args->ray, N, i), RTCRayN_dir_z(args->ray, N, i)};
         r.tnear = RTCRayN_tnear(args->ray, N, i);
-        if (fu.prototype >= 0) {  // t is the same along the object-space ray
+        if (fu.prototype >= 0 || m_s->twoLevel) {  // t is the same along the object-space ray
             const Ray& w =
                 reinterpret_cast<const FilterContext*>(args->context)->worldRays[RTCRayN_id(args->ray, N, i)];
             r.origin = w.origin;
@@ -244,16 +311,16 @@ public:
         Hit h;
         const unsigned primID = RTCHitN_primID(args->hit, N, i);
         if (fu.prototype >= 0) {
-            h.prim = m_protoFirst[size_t(fu.prototype)] + primID;
+            h.prim = m_s->protoFirst[size_t(fu.prototype)] + primID;
             h.instance = m_instanceOfGeom[args->context->instID[0]];
         } else {
-            h.prim = m_primOf[fu.slot][primID];
+            h.prim = m_s->primOf[fu.slot][primID];
         }
         h.t = RTCRayN_tfar(args->ray, N, i);  // the candidate's distance, during the filter
         h.u = RTCHitN_u(args->hit, N, i);
         h.v = RTCHitN_v(args->hit, N, i);
         r.tfar = h.t;
-        if (m_refine || fu.prototype >= 0) refine(r.origin, r.dir, h);
+        if (m_s->refine || fu.prototype >= 0) refine(r.origin, r.dir, h);
         return h;
     }
     /// Whether instance `i`'s material casts shadows / is filtered.
@@ -269,16 +336,16 @@ public:
             return false;
         }
         hit.instance = Hit::kNone;
-        if (instID != RTC_INVALID_GEOMETRY_ID) {
+        if (instID != RTC_INVALID_GEOMETRY_ID && instID != m_flatInstance) {
             hit.instance = m_instanceOfGeom[instID];
-            hit.prim = m_protoFirst[m_instances[hit.instance].prototype] + primID;
+            hit.prim = m_s->protoFirst[m_instances[hit.instance].prototype] + primID;
             hit.t = t;
             hit.u = u;
             hit.v = v;
             return true;
         }
-        const int slot = m_geomSlot[geomID < kSlots ? geomID : 0];
-        hit.prim = m_primOf[slot][primID];
+        const int slot = m_s->geomSlot[geomID < kSlots ? geomID : 0];
+        hit.prim = m_s->primOf[slot][primID];
         hit.t = t;
         if (slot >= kLineSlot) {  // a segment's u runs from vertex a to b; a point has one vertex
             hit.u = slot == kLineSlot ? u : 0.f;
@@ -331,11 +398,12 @@ public:
         fc.ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
         fc.query = &query;
         fc.worldRays = rays;
+        fc.accel = this;
         rtcIntersect8(valid, m_scene, &fc.ctx, &rh);
         for (int i = 0; i < n; ++i) {
             found[i] = toHit(rh.hit.geomID[i], rh.hit.instID[0][i], rh.hit.primID[i], rh.ray.tfar[i], rh.hit.u[i],
                              rh.hit.v[i], hits[i]);
-            if (found[i] && m_refine) refine(rays[i].origin, rays[i].dir, hits[i]);
+            if (found[i] && m_s->refine) refine(rays[i].origin, rays[i].dir, hits[i]);
         }
     }
 
@@ -345,6 +413,7 @@ public:
         rtcInitIntersectContext(&fc.ctx);
         fc.query = &query;
         fc.worldRays = &ray;
+        fc.accel = this;
         RTCRay r;
         r.org_x = ray.origin.x;
         r.org_y = ray.origin.y;
@@ -362,20 +431,12 @@ public:
         return r.tfar < 0;  // Embree sets tfar to -inf on a hit
     }
 
-    /// What Embree holds now (its count, after the build's temporary buffers
-    /// are freed) plus the vertex, index and primitive tables given to it.
+    /// What Embree holds now on the device (its count, after the build's
+    /// temporary buffers are freed: the bottom levels and every top level
+    /// alive on it) plus the vertex, index and primitive tables given to it.
     uint64_t memoryBytes() const override {
-        const int64_t embree = m_embreeBytes.load(std::memory_order_relaxed);
-        uint64_t own = m_vertices.capacity() * sizeof(float);
-        for (int g = 0; g < kTriSlots; ++g) own += m_indices[g].capacity() * sizeof(uint32_t);
-        for (int g = 0; g < kSlots; ++g) own += m_primOf[g].capacity() * sizeof(uint32_t);
-        own += (m_curveVerts.capacity() + m_pointVerts.capacity() + m_square.centreHalf.capacity()) * sizeof(float) +
-               m_curveIndex.capacity() * sizeof(uint32_t);
-        own += m_flatIndex.capacity() * sizeof(uint32_t) + m_protoPositions.capacity() * sizeof(Vec3d) +
-               m_protoIndex.capacity() * sizeof(uint32_t) + m_protoVerts.capacity() * sizeof(float) +
-               m_instances.capacity() * sizeof(Instance) + m_instanceOfGeom.capacity() * sizeof(uint32_t) +
-               m_protoFirst.capacity() * sizeof(uint32_t) + m_protoUser.capacity() * sizeof(FilterUser);
-        return own + uint64_t(embree > 0 ? embree : 0);
+        return m_s->bytes() + m_instances.capacity() * sizeof(Instance) +
+               m_instanceOfGeom.capacity() * sizeof(uint32_t);
     }
 
     /// Embree's 8-wide occlusion kernel over the active lanes; rays it
@@ -414,13 +475,80 @@ public:
         rtcInitIntersectContext(&fc.ctx);
         fc.query = query ? query : &none;
         fc.worldRays = rays;  // only active lanes are read, by ray id
+        fc.accel = this;
         rtcOccluded8(valid, m_scene, &fc.ctx, &r);
         for (int i = 0; i < n; ++i) blocked[i] = valid[i] && r.tfar[i] < 0;
     }
 
 private:
-    // Triangle geometries 0-3 (see the constructor); 4 lines, 5 points.
-    static constexpr int kTriSlots = 4, kLineSlot = 4, kPointSlot = 5, kSlots = 6;
+    RTCScene newScene() {
+        RTCScene sc = rtcNewScene(m_s->device);
+        if (!sc)
+            throw Error("Embree: could not create a scene (error " +
+                        std::to_string(int(rtcGetDeviceError(m_s->device))) + ")");
+        rtcSetSceneFlags(sc, RTC_SCENE_FLAG_ROBUST);
+        rtcSetSceneBuildQuality(sc, RTC_BUILD_QUALITY_HIGH);
+        return sc;
+    }
+
+    /// The device's error after the commits, as an exception (the top level
+    /// is released here; the shared part goes with its last holder).
+    void checkBuilt() {
+        RTCError err = rtcGetDeviceError(m_s->device);
+        if (err == RTC_ERROR_NONE) return;
+        rtcReleaseScene(m_scene);
+        m_scene = nullptr;
+        throw Error("Embree: building the BVH failed (error " + std::to_string(int(err)) +
+                    (err == RTC_ERROR_OUT_OF_MEMORY ? ", out of memory" : "") + ")");
+    }
+
+    /// The flat triangles, lines and points into `target`: the top level of
+    /// a scene without instances, else the flat bottom level.
+    void buildFlat(const RenderScene& scene, RTCScene target) {
+        EmbreeShared& s = *m_s;
+        // Vertex buffer shared by both geometries, padded so Embree may read
+        // 16 bytes past the last vertex.
+        s.vertices.resize(scene.positions.size() * 3 + 4);
+        for (size_t i = 0; i < scene.positions.size(); ++i) {
+            s.vertices[3 * i + 0] = scene.positions[i].x;
+            s.vertices[3 * i + 1] = scene.positions[i].y;
+            s.vertices[3 * i + 2] = scene.positions[i].z;
+        }
+        s.flatTriangles = uint32_t(scene.triangleCount());
+        if (scene.instancing) {
+            s.flatIndex.reserve(size_t(s.flatTriangles) * 3);
+            for (uint32_t t = 0; t < s.flatTriangles; ++t)
+                for (uint32_t k : scene.triangles[t]) s.flatIndex.push_back(k);
+        }
+        // Geometry 0: shadow casters; geometry 1: castShadow 0 (pass-through);
+        // 2 and 3 the same for filtered materials (alpha test, face culling),
+        // the only ones with a hit filter.
+        for (uint32_t t = 0; t < scene.triangleCount(); ++t) s.primOf[flatSlot(scene, t)].push_back(t);
+        for (int g = 0; g < kTriSlots; ++g) {
+            if (s.primOf[g].empty()) continue;
+            std::vector<uint32_t>& idx = s.indices[g];
+            idx.reserve(s.primOf[g].size() * 3);
+            for (uint32_t t : s.primOf[g])
+                for (uint32_t k : scene.triangles[t]) idx.push_back(k);
+            RTCGeometry geom = rtcNewGeometry(s.device, RTC_GEOMETRY_TYPE_TRIANGLE);
+            rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, s.vertices.data(), 0,
+                                       3 * sizeof(float), scene.positions.size());
+            rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, idx.data(), 0,
+                                       3 * sizeof(uint32_t), s.primOf[g].size());
+            if (g == 1 || g == 3) rtcSetGeometryOccludedFilterFunction(geom, passThroughFilter);
+            if (g >= 2) {
+                s.flatUser[g] = {g, -1};
+                rtcSetGeometryUserData(geom, &s.flatUser[g]);
+                rtcSetGeometryIntersectFilterFunction(geom, hitFilter);
+                if (g == 2) rtcSetGeometryOccludedFilterFunction(geom, hitFilter);
+            }
+            rtcCommitGeometry(geom);
+            unsigned id = rtcAttachGeometry(target, geom);
+            s.geomSlot[id < kSlots ? id : 0] = g;
+            rtcReleaseGeometry(geom);
+        }
+        if (!scene.widePrims.empty()) addWide(scene, target);
+    }
 
     /// Geometry 4: line segments as flat linear curves, ribbons that face
     /// the ray (a GL line is a screen-space band, and for camera rays a
@@ -429,7 +557,10 @@ private:
     /// 5: points as ray-facing discs (GL's smooth points), cut to squares by
     /// squarePointFilter for aliased points. Neither casts shadows: the
     /// occlusion filter passes every shadow ray.
-    void addWide(const RenderScene& scene) {
+    void addWide(const RenderScene& scene, RTCScene target) {
+        EmbreeShared& s = *m_s;
+        s.wide = scene.widePrims;
+        s.camera = scene.camera;
         const uint32_t first = uint32_t(scene.triangleCount());
         for (uint32_t k = 0; k < scene.widePrims.size(); ++k) {
             const WidePrimitive& w = scene.widePrims[k];
@@ -437,65 +568,111 @@ private:
             if (w.point) {
                 const Vec3& p = scene.positions[tri[0]];
                 const float disc = w.square ? w.radius[0] * 1.41421356f : w.radius[0];
-                m_pointVerts.insert(m_pointVerts.end(), {p.x, p.y, p.z, disc});
-                m_square.centreHalf.insert(m_square.centreHalf.end(),
+                s.pointVerts.insert(s.pointVerts.end(), {p.x, p.y, p.z, disc});
+                s.square.centreHalf.insert(s.square.centreHalf.end(),
                                            {p.x, p.y, p.z, w.square ? w.radius[0] : 3.4e38f});
-                m_primOf[kPointSlot].push_back(first + k);
+                s.primOf[kPointSlot].push_back(first + k);
             } else {
                 const Vec3& a = scene.positions[tri[0]];
                 const Vec3& b = scene.positions[tri[1]];
-                m_curveIndex.push_back(uint32_t(m_curveVerts.size() / 4));
-                m_curveVerts.insert(m_curveVerts.end(), {a.x, a.y, a.z, w.radius[0], b.x, b.y, b.z, w.radius[1]});
-                m_primOf[kLineSlot].push_back(first + k);
+                s.curveIndex.push_back(uint32_t(s.curveVerts.size() / 4));
+                s.curveVerts.insert(s.curveVerts.end(), {a.x, a.y, a.z, w.radius[0], b.x, b.y, b.z, w.radius[1]});
+                s.primOf[kLineSlot].push_back(first + k);
             }
         }
         Vec3 forward;
-        cameraBasis(scene.camera, forward, m_square.right, m_square.up);
-        m_curveVerts.resize(m_curveVerts.size() + 4);  // Embree may read 16 bytes past the last vertex
-        m_pointVerts.resize(m_pointVerts.size() + 4);
+        cameraBasis(scene.camera, forward, s.square.right, s.square.up);
+        s.curveVerts.resize(s.curveVerts.size() + 4);  // Embree may read 16 bytes past the last vertex
+        s.pointVerts.resize(s.pointVerts.size() + 4);
         for (int slot = kLineSlot; slot < kSlots; ++slot) {
-            if (m_primOf[slot].empty()) continue;
+            if (s.primOf[slot].empty()) continue;
             RTCGeometry geom;
             if (slot == kLineSlot) {
-                geom = rtcNewGeometry(m_device, RTC_GEOMETRY_TYPE_FLAT_LINEAR_CURVE);
-                rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, m_curveVerts.data(), 0,
-                                           4 * sizeof(float), m_curveVerts.size() / 4 - 1);
-                rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT, m_curveIndex.data(), 0,
-                                           sizeof(uint32_t), m_curveIndex.size());
+                geom = rtcNewGeometry(s.device, RTC_GEOMETRY_TYPE_FLAT_LINEAR_CURVE);
+                rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, s.curveVerts.data(), 0,
+                                           4 * sizeof(float), s.curveVerts.size() / 4 - 1);
+                rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT, s.curveIndex.data(), 0,
+                                           sizeof(uint32_t), s.curveIndex.size());
             } else {
-                geom = rtcNewGeometry(m_device, RTC_GEOMETRY_TYPE_DISC_POINT);
-                rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, m_pointVerts.data(), 0,
-                                           4 * sizeof(float), m_primOf[kPointSlot].size());
-                rtcSetGeometryUserData(geom, &m_square);
+                geom = rtcNewGeometry(s.device, RTC_GEOMETRY_TYPE_DISC_POINT);
+                rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, s.pointVerts.data(), 0,
+                                           4 * sizeof(float), s.primOf[kPointSlot].size());
+                rtcSetGeometryUserData(geom, &s.square);
                 rtcSetGeometryIntersectFilterFunction(geom, squarePointFilter);
             }
             if (!geom) break;  // the device error is reported after the commit
             rtcSetGeometryOccludedFilterFunction(geom, passThroughFilter);
             rtcCommitGeometry(geom);
-            unsigned id = rtcAttachGeometry(m_scene, geom);
-            if (id < kSlots) m_geomSlot[id] = slot;
+            unsigned id = rtcAttachGeometry(target, geom);
+            if (id < kSlots) s.geomSlot[id] = slot;
             rtcReleaseGeometry(geom);
         }
     }
 
     /// One bottom-level scene per prototype (its triangles in object
-    /// coordinates) and an instance geometry per instance in the top level,
-    /// with its local-to-scene transform. A prototype some instance of which
-    /// casts no shadow or has a filtered material gets the filters; they
-    /// read the instance's material (docs/rendering-model.md, "Instances").
+    /// coordinates). A prototype some instance of which casts no shadow or
+    /// has a filtered material gets the filters; they read the instance's
+    /// material (docs/rendering-model.md, "Instances").
     void addInstances(const RenderScene& scene) {
-        m_protoPositions = scene.protoPositions;
-        m_protoIndex.reserve(scene.protoTriangles.size() * 3);
+        EmbreeShared& s = *m_s;
+        s.protoPositions = scene.protoPositions;
+        s.protoIndex.reserve(scene.protoTriangles.size() * 3);
         for (const auto& t : scene.protoTriangles)
-            for (uint32_t k : t) m_protoIndex.push_back(k);
-        m_protoVerts.resize(scene.protoPositions.size() * 3 + 4);
+            for (uint32_t k : t) s.protoIndex.push_back(k);
+        s.protoVerts.resize(scene.protoPositions.size() * 3 + 4);
         for (size_t i = 0; i < scene.protoPositions.size(); ++i) {
             const Vec3 p = scene.protoPositions[i].toFloat();
-            m_protoVerts[3 * i + 0] = p.x;
-            m_protoVerts[3 * i + 1] = p.y;
-            m_protoVerts[3 * i + 2] = p.z;
+            s.protoVerts[3 * i + 0] = p.x;
+            s.protoVerts[3 * i + 1] = p.y;
+            s.protoVerts[3 * i + 2] = p.z;
         }
-        std::vector<bool> needsFilter(scene.prototypes.size(), false);
+        const std::vector<bool> needsFilter = prototypesNeedingFilters(scene);
+        s.protoUser.resize(scene.prototypes.size());
+        s.blas.assign(scene.prototypes.size(), nullptr);
+        std::vector<RTCScene>& blas = s.blas;
+        for (size_t p = 0; p < scene.prototypes.size(); ++p) {
+            const Prototype& pr = scene.prototypes[p];
+            s.protoFirst.push_back(pr.firstTriangle);
+            s.protoCount.push_back(pr.triangleCount);
+            blas[p] = rtcNewScene(s.device);
+            if (!blas[p]) return;  // the device error is reported after the commit
+            rtcSetSceneFlags(blas[p], RTC_SCENE_FLAG_ROBUST);
+            rtcSetSceneBuildQuality(blas[p], RTC_BUILD_QUALITY_HIGH);
+            RTCGeometry geom = rtcNewGeometry(s.device, RTC_GEOMETRY_TYPE_TRIANGLE);
+            if (!geom) return;
+            rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, s.protoVerts.data(), 0,
+                                       3 * sizeof(float), scene.protoPositions.size());
+            rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                       s.protoIndex.data() + 3 * size_t(pr.firstTriangle), 0, 3 * sizeof(uint32_t),
+                                       pr.triangleCount);
+            s.protoUser[p] = {0, int(p), needsFilter[p]};
+            rtcSetGeometryUserData(geom, &s.protoUser[p]);
+            rtcSetGeometryIntersectFilterFunction(geom, instanceIntersectFilter);
+            rtcSetGeometryOccludedFilterFunction(geom, instanceOccludedFilter);
+            rtcCommitGeometry(geom);
+            rtcAttachGeometry(blas[p], geom);
+            rtcReleaseGeometry(geom);
+            rtcCommitScene(blas[p]);
+            ++m_built.bottomLevel;
+        }
+    }
+
+    /// The top level: the flat bottom level through the identity (when there
+    /// is one), then an instance geometry per instance with its
+    /// local-to-scene transform. All this accelerator builds after a move.
+    void addTopLevelInstances(const RenderScene& scene) {
+        const EmbreeShared& s = *m_s;
+        if (s.flat) {
+            RTCGeometry geom = rtcNewGeometry(s.device, RTC_GEOMETRY_TYPE_INSTANCE);
+            if (!geom) return;  // the device error is reported after the commit
+            rtcSetGeometryInstancedScene(geom, s.flat);
+            const float identity[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+            rtcSetGeometryTransform(geom, 0, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, identity);
+            rtcCommitGeometry(geom);
+            m_flatInstance = rtcAttachGeometry(m_scene, geom);
+            if (m_flatInstance >= m_instanceOfGeom.size()) m_instanceOfGeom.resize(m_flatInstance + 1, Hit::kNone);
+            rtcReleaseGeometry(geom);
+        }
         for (const InstanceRecord& r : scene.instances) {
             const Material& m = scene.materials[r.material];
             Instance in;
@@ -503,46 +680,21 @@ private:
             in.prototype = r.prototype;
             in.castShadow = m.castShadow;
             in.filtered = m.filtered();
-            if (!in.castShadow || in.filtered) needsFilter[r.prototype] = true;
             m_instances.push_back(in);
-        }
-        m_protoUser.resize(scene.prototypes.size());
-        std::vector<RTCScene> blas(scene.prototypes.size(), nullptr);
-        for (size_t p = 0; p < scene.prototypes.size(); ++p) {
-            const Prototype& pr = scene.prototypes[p];
-            m_protoFirst.push_back(pr.firstTriangle);
-            blas[p] = rtcNewScene(m_device);
-            if (!blas[p]) return;  // the device error is reported after the commit
-            rtcSetSceneFlags(blas[p], RTC_SCENE_FLAG_ROBUST);
-            rtcSetSceneBuildQuality(blas[p], RTC_BUILD_QUALITY_HIGH);
-            RTCGeometry geom = rtcNewGeometry(m_device, RTC_GEOMETRY_TYPE_TRIANGLE);
-            if (!geom) return;
-            rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, m_protoVerts.data(), 0,
-                                       3 * sizeof(float), scene.protoPositions.size());
-            rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                       m_protoIndex.data() + 3 * size_t(pr.firstTriangle), 0, 3 * sizeof(uint32_t),
-                                       pr.triangleCount);
-            m_protoUser[p] = {this, 0, int(p), needsFilter[p]};
-            rtcSetGeometryUserData(geom, &m_protoUser[p]);
-            rtcSetGeometryIntersectFilterFunction(geom, instanceIntersectFilter);
-            rtcSetGeometryOccludedFilterFunction(geom, instanceOccludedFilter);
-            rtcCommitGeometry(geom);
-            rtcAttachGeometry(blas[p], geom);
-            rtcReleaseGeometry(geom);
-            rtcCommitScene(blas[p]);
         }
         for (uint32_t i = 0; i < m_instances.size(); ++i) {
             const Instance& in = m_instances[i];
-            RTCGeometry geom = rtcNewGeometry(m_device, RTC_GEOMETRY_TYPE_INSTANCE);
+            if (in.prototype >= s.blas.size() || !s.blas[in.prototype]) return;
+            RTCGeometry geom = rtcNewGeometry(s.device, RTC_GEOMETRY_TYPE_INSTANCE);
             if (!geom) break;
-            rtcSetGeometryInstancedScene(geom, blas[in.prototype]);
+            rtcSetGeometryInstancedScene(geom, s.blas[in.prototype]);
             // OSG's row-major row-vector matrix is the column-major
             // column-vector one; its translation moves to the scene frame.
             float xfm[16];
             for (int k = 0; k < 16; ++k) xfm[k] = float(in.toWorld[k]);
-            xfm[12] = float(in.toWorld[12] - m_origin.x);
-            xfm[13] = float(in.toWorld[13] - m_origin.y);
-            xfm[14] = float(in.toWorld[14] - m_origin.z);
+            xfm[12] = float(in.toWorld[12] - s.origin.x);
+            xfm[13] = float(in.toWorld[13] - s.origin.y);
+            xfm[14] = float(in.toWorld[14] - s.origin.z);
             rtcSetGeometryTransform(geom, 0, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, xfm);
             rtcCommitGeometry(geom);
             const unsigned id = rtcAttachGeometry(m_scene, geom);
@@ -550,8 +702,6 @@ private:
             m_instanceOfGeom[id] = i;
             rtcReleaseGeometry(geom);
         }
-        for (RTCScene b : blas)
-            if (b) rtcReleaseScene(b);  // the instances hold them
     }
 
     /// The box of the committed scene (Embree's own bounds), grown by 1e-3
@@ -594,42 +744,23 @@ private:
         return !(t0 > t1);
     }
 
-    void release() {
-        if (m_scene) rtcReleaseScene(m_scene);
-        if (m_device) rtcReleaseDevice(m_device);
-        m_scene = nullptr;
-        m_device = nullptr;
-    }
-
-    std::atomic<int64_t> m_embreeBytes{0};  // Embree's allocations on m_device, net
-    RTCDevice m_device = nullptr;
-    RTCScene m_scene = nullptr;
-    std::vector<float> m_vertices;
-    std::vector<uint32_t> m_indices[kTriSlots];
-    std::vector<uint32_t> m_primOf[kSlots];         // Embree primID -> RenderScene record, per geometry
-    int m_geomSlot[kSlots] = {0, 1, 2, 3, 4, 5};    // Embree geomID -> index of m_primOf
-    std::vector<float> m_curveVerts, m_pointVerts;  // x, y, z, radius
-    std::vector<uint32_t> m_curveIndex;
-    SquarePoints m_square;
+    std::shared_ptr<EmbreeShared> m_s;
+    RTCScene m_scene = nullptr;  // the top level (one level: the flat geometries themselves)
     Vec3 m_lo{1.f}, m_hi{-1.f};  // the padded scene box (empty until set)
-    // Instancing (addInstances) and the refinement of hits (refine).
     struct Instance {
         double toWorld[16];
         uint32_t prototype = 0;
         bool castShadow = true, filtered = false;
     };
-    bool m_refine = false;
-    Vec3d m_origin;
-    uint32_t m_flatTriangles = 0;       // RenderScene::triangleCount()
-    std::vector<uint32_t> m_flatIndex;  // RenderScene::triangles, flattened, for refine
-    std::vector<Vec3d> m_protoPositions;
-    std::vector<uint32_t> m_protoIndex, m_protoFirst;
-    std::vector<float> m_protoVerts;
     std::vector<Instance> m_instances;
-    std::vector<uint32_t> m_instanceOfGeom;  // top-level geomID -> instance
-    FilterUser m_flatUser[kTriSlots];
-    std::vector<FilterUser> m_protoUser;
+    std::vector<uint32_t> m_instanceOfGeom;             // top-level geomID -> instance (kNone: the flat one)
+    unsigned m_flatInstance = RTC_INVALID_GEOMETRY_ID;  // top-level geomID of the flat bottom level
+    AccelBuildCounts m_built;                           // what this object built
 };
+
+const EmbreeAccelerator& contextAccel(const RTCFilterFunctionNArguments* args) {
+    return *reinterpret_cast<const FilterContext*>(args->context)->accel;
+}
 
 /// Intersection (and, for casters, occlusion) filter on the flat geometries
 /// of filtered materials: asks the query's HitFilter about each candidate.
@@ -637,10 +768,11 @@ void hitFilter(const RTCFilterFunctionNArguments* args) {
     const HitQuery* q = reinterpret_cast<const FilterContext*>(args->context)->query;
     if (!q || !q->filter) return;
     const FilterUser& fu = *static_cast<const FilterUser*>(args->geometryUserPtr);
+    const EmbreeAccelerator& accel = contextAccel(args);
     for (unsigned i = 0; i < args->N; ++i) {
         if (args->valid[i] == 0) continue;
         Ray r;
-        const Hit h = fu.accel->candidate(fu, args, i, r);
+        const Hit h = accel.candidate(fu, args, i, r);
         if (!q->filter->accept(r, h, *q)) args->valid[i] = 0;
     }
 }
@@ -654,12 +786,13 @@ void hitFilter(const RTCFilterFunctionNArguments* args) {
 void instanceIntersectFilter(const RTCFilterFunctionNArguments* args) {
     const FilterUser& fu = *static_cast<const FilterUser*>(args->geometryUserPtr);
     const HitQuery* q = reinterpret_cast<const FilterContext*>(args->context)->query;
-    const bool filtered = fu.materials && q && q->filter &&
-                          fu.accel->instanceFiltered(fu.accel->instanceOfGeom(args->context->instID[0]));
+    const EmbreeAccelerator& accel = contextAccel(args);
+    const bool filtered =
+        fu.materials && q && q->filter && accel.instanceFiltered(accel.instanceOfGeom(args->context->instID[0]));
     for (unsigned i = 0; i < args->N; ++i) {
         if (args->valid[i] == 0) continue;
         Ray r;
-        const Hit h = fu.accel->candidate(fu, args, i, r);
+        const Hit h = accel.candidate(fu, args, i, r);
         if (!(h.t >= r.tnear) || (filtered && !q->filter->accept(r, h, *q))) args->valid[i] = 0;
     }
 }
@@ -667,19 +800,78 @@ void instanceIntersectFilter(const RTCFilterFunctionNArguments* args) {
 /// Occlusion filter of a prototype's geometry: an instance that casts no
 /// shadow passes shadow rays; otherwise as instanceIntersectFilter.
 void instanceOccludedFilter(const RTCFilterFunctionNArguments* args) {
-    const FilterUser& fu = *static_cast<const FilterUser*>(args->geometryUserPtr);
-    const uint32_t inst = fu.accel->instanceOfGeom(args->context->instID[0]);
-    if (!fu.accel->instanceCasts(inst)) {
+    const EmbreeAccelerator& accel = contextAccel(args);
+    const uint32_t inst = accel.instanceOfGeom(args->context->instID[0]);
+    if (!accel.instanceCasts(inst)) {
         for (unsigned i = 0; i < args->N; ++i) args->valid[i] = 0;
         return;
     }
     instanceIntersectFilter(args);
 }
 
+/// Whether `moved` has exactly the bottom levels `s` was built from: flat
+/// positions, triangles and their geometry slots, points and lines (and the
+/// camera their filter reads), prototypes and which of them need the
+/// per-instance filters. Only the instances' transforms may differ.
+bool sameBottomLevels(const EmbreeShared& s, const RenderScene& moved) {
+    if (!s.twoLevel || moved.instances.empty() || moved.instancing != s.refine || moved.origin != s.origin)
+        return false;
+    if (moved.positions.size() * 3 + 4 != s.vertices.size() || moved.triangleCount() != s.flatTriangles) return false;
+    for (size_t i = 0; i < moved.positions.size(); ++i) {
+        const Vec3& p = moved.positions[i];
+        if (p.x != s.vertices[3 * i] || p.y != s.vertices[3 * i + 1] || p.z != s.vertices[3 * i + 2]) return false;
+    }
+    if (moved.instancing) {
+        for (uint32_t t = 0; t < s.flatTriangles; ++t)
+            for (int k = 0; k < 3; ++k)
+                if (moved.triangles[t][k] != s.flatIndex[3 * size_t(t) + k]) return false;
+    }
+    size_t cursor[kTriSlots] = {0, 0, 0, 0};
+    for (uint32_t t = 0; t < s.flatTriangles; ++t) {
+        const int g = flatSlot(moved, t);
+        if (cursor[g] >= s.primOf[g].size() || s.primOf[g][cursor[g]] != t) return false;
+        ++cursor[g];
+    }
+    for (int g = 0; g < kTriSlots; ++g)
+        if (cursor[g] != s.primOf[g].size()) return false;
+    if (moved.widePrims.size() != s.wide.size()) return false;
+    for (size_t k = 0; k < s.wide.size(); ++k) {
+        const WidePrimitive &a = moved.widePrims[k], &b = s.wide[k];
+        if (a.radius[0] != b.radius[0] || a.radius[1] != b.radius[1] || a.point != b.point || a.square != b.square)
+            return false;
+    }
+    if (!s.wide.empty() &&
+        !(moved.camera.eye == s.camera.eye && moved.camera.center == s.camera.center && moved.camera.up == s.camera.up))
+        return false;
+    if (moved.prototypes.size() != s.blas.size() || moved.protoPositions.size() != s.protoPositions.size() ||
+        moved.protoTriangles.size() * 3 != s.protoIndex.size())
+        return false;
+    if (!moved.protoPositions.empty() && std::memcmp(moved.protoPositions.data(), s.protoPositions.data(),
+                                                     moved.protoPositions.size() * sizeof(Vec3d)) != 0)
+        return false;
+    for (size_t t = 0; t < moved.protoTriangles.size(); ++t)
+        for (int k = 0; k < 3; ++k)
+            if (moved.protoTriangles[t][k] != s.protoIndex[3 * t + k]) return false;
+    const std::vector<bool> needs = prototypesNeedingFilters(moved);
+    for (size_t p = 0; p < s.blas.size(); ++p)
+        if (!s.blas[p] || moved.prototypes[p].firstTriangle != s.protoFirst[p] ||
+            moved.prototypes[p].triangleCount != s.protoCount[p] || needs[p] != s.protoUser[p].materials)
+            return false;
+    for (const InstanceRecord& r : moved.instances)
+        if (r.prototype >= s.blas.size()) return false;
+    return true;
+}
+
 }  // namespace
 
 std::unique_ptr<Accelerator> createEmbreeAccelerator(const RenderScene& scene) {
     return std::make_unique<EmbreeAccelerator>(scene);
+}
+
+std::unique_ptr<Accelerator> withMovedInstances(const Accelerator& built, const RenderScene& moved) {
+    const auto* embree = dynamic_cast<const EmbreeAccelerator*>(&built);
+    if (!embree || !sameBottomLevels(*embree->shared(), moved)) return nullptr;
+    return std::make_unique<EmbreeAccelerator>(embree->shared(), moved);
 }
 
 }  // namespace specula

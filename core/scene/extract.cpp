@@ -1076,9 +1076,19 @@ public:
     }
     void apply(osg::Billboard&) override {}
     void apply(osg::Drawable& d) override {
-        if (const osg::Geometry* g = d.asGeometry()) ++counts[g];
+        const osg::Geometry* g = d.asGeometry();
+        if (!g) return;
+        ++counts[g];
+        // A path through a node of ExtractOptions::instancedSubgraphs counts
+        // twice: its geometry becomes a prototype even when reached once.
+        for (const osg::Node* n : getNodePath())
+            if (std::find(forced.begin(), forced.end(), static_cast<const void*>(n)) != forced.end()) {
+                ++counts[g];
+                break;
+            }
     }
     std::map<const osg::Geometry*, uint32_t> counts;
+    std::vector<const void*> forced;
 };
 
 /// Refuses vertex indices past the vertex array before anything computes a
@@ -1252,6 +1262,7 @@ RenderScene extractScene(osg::Node* root, const std::string& sourceFile, const E
     scene.instancing = options.instancing;
     if (options.instancing) {
         GeometryPathCounter counter;
+        counter.forced = options.instancedSubgraphs;
         root->accept(counter);
         v.setPathCounts(std::move(counter.counts));
     }

@@ -3,6 +3,7 @@
 /// renderer's header can name it without OSG.
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 #include "core/base/options.h"
 
@@ -23,6 +24,11 @@ struct ExtractOptions {
     /// prototype traced through instances (docs/rendering-model.md,
     /// "Instances"); else flatten every path.
     bool instancing = false;
+    /// With instancing: nodes (osg::Node pointers, opaque here) whose
+    /// subtree's geometries are instanced even where one path reaches them,
+    /// so a transform above them moves instances only (the workbench adds
+    /// the transforms it edits; docs/rendering-model.md, "Instances").
+    std::vector<const void*> instancedSubgraphs;
 };
 
 }  // namespace specula

@@ -127,15 +127,20 @@ TEST(GuiTransform, AMoveShowsWhereItsProjectionSaysAndUndoRedoGiveTheImagesBack)
     ASSERT_GT(uncovered, 20u);
     EXPECT_GE(double(changed), 0.95 * double(uncovered)) << changed << " of " << uncovered;
 
-    // What it re-prepared: everything, today (one flat BVH over world-space triangles).
+    // What it re-prepared: everything, the first time (the torus was
+    // flattened); its subtree is instanced from now on, so the BVH has a
+    // bottom level per prototype and one for the flat triangles, and a top level.
     EXPECT_EQ(app.lastEdit.what, "transform");
     EXPECT_EQ(app.lastEdit.job, s.lastJob());
     EXPECT_TRUE(app.lastEdit.reextracted);
+    EXPECT_FALSE(app.lastEdit.instanceUpdate);
     EXPECT_TRUE(app.lastEdit.geometryChanged);
     ASSERT_TRUE(app.lastEdit.known);
-    EXPECT_EQ(app.lastEdit.bvhBuilds, 1u);
-    EXPECT_EQ(app.lastEdit.bottomLevelBuilds, 1u);
-    EXPECT_EQ(app.lastEdit.topLevelCommits, 0u);
+    ASSERT_FALSE(app.scene->prototypes.empty()) << "the edited subtree was not instanced";
+    const uint32_t bottom = uint32_t(app.scene->prototypes.size()) + 1;
+    EXPECT_EQ(app.lastEdit.bottomLevelBuilds, bottom);
+    EXPECT_EQ(app.lastEdit.topLevelCommits, 1u);
+    EXPECT_EQ(app.lastEdit.bvhBuilds, bottom + 1);
     EXPECT_EQ(app.lastEdit.triangles, app.scene->triangleCount());
     {
         // The Timings panel says so.
@@ -145,7 +150,8 @@ TEST(GuiTransform, AMoveShowsWhereItsProjectionSaysAndUndoRedoGiveTheImagesBack)
         ui.frame([&] { timings_panel::draw(app, none); });
         auto it = notedTexts().find("Timings.lastEdit");
         ASSERT_NE(it, notedTexts().end());
-        EXPECT_EQ(it->second, "last edit (transform): 1 BVH builds, 1 bottom-level, 0 top-level re-commits");
+        EXPECT_EQ(it->second, "last edit (transform): " + std::to_string(bottom + 1) + " BVH builds, " +
+                                  std::to_string(bottom) + " bottom-level, 1 top-level re-commits");
     }
     const Image edited = app.result;
 
