@@ -2,17 +2,22 @@
 // N osg::MatrixTransform copies, on a square grid, of one shared Geode.
 //
 //   specula_make_instanced --out FILE.osgt|.osgb [--copies N] [--triangles T] [--model FILE]
+//                          [--light] [--mirror]
 //
 // The shared mesh is a torus of about T triangles (default 69,120: 240 x 144 quads, indexed,
 // with per-vertex normals), or the model FILE (read with osgDB, e.g. an .obj). Every copy
 // refers to the same Geode, so the file stays the size of one mesh while the flattened
 // scene grows with N. The torus is deterministic: two runs give the same bytes.
+// --light adds a positional LightSource (GL light 1) above the grid, --mirror a mirror quad
+// under "Mirror.xform" beside it: what `specula gui --bench-edit` edits (docs/performance.md,
+// "Transform edits on instances").
 
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
 #include <osg/Geode>
 #include <osg/Geometry>
+#include <osg/LightSource>
 #include <osg/MatrixTransform>
 #include <osgDB/ReadFile>
 #include <osgDB/WriteFile>
@@ -74,6 +79,7 @@ osg::ref_ptr<osg::Geode> torus(long triangles) {
 int main(int argc, char** argv) {
     long copies = 1, triangles = 69120;
     std::string out, model;
+    bool light = false, mirror = false;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         auto value = [&]() -> const char* {
@@ -88,9 +94,14 @@ int main(int argc, char** argv) {
             model = value();
         else if (a == "--out")
             out = value();
+        else if (a == "--light")
+            light = true;
+        else if (a == "--mirror")
+            mirror = true;
         else
             fail("unknown argument '" + a +
-                 "' (usage: specula_make_instanced --out FILE.osgt [--copies N] [--triangles T] [--model FILE])");
+                 "' (usage: specula_make_instanced --out FILE.osgt [--copies N] [--triangles T] [--model FILE] "
+                 "[--light] [--mirror])");
     }
     if (out.empty()) fail("--out FILE is required");
     osg::ref_ptr<osg::Node> mesh;
@@ -112,6 +123,41 @@ int main(int argc, char** argv) {
         mt->setMatrix(osg::Matrixd::translate(at - osg::Vec3d(bs.center())));
         mt->setName("copy" + std::to_string(k));
         mt->addChild(mesh);  // the same node every time: shared, not copied
+        root->addChild(mt);
+    }
+    const double extent = double(side - 1) * spacing, r = double(bs.radius());
+    if (light) {
+        osg::ref_ptr<osg::Light> l = new osg::Light(1);
+        l->setPosition(osg::Vec4(float(0.3 * extent), float(-0.4 * extent), float(0.5 * extent + 4 * r), 1.f));
+        l->setDiffuse(osg::Vec4(0.8f, 0.8f, 0.75f, 1.f));
+        l->setSpecular(osg::Vec4(1, 1, 1, 1));
+        osg::ref_ptr<osg::LightSource> ls = new osg::LightSource;
+        ls->setLight(l);
+        ls->setName("light1");
+        root->addChild(ls);
+        root->getOrCreateStateSet()->setMode(GL_LIGHT1, osg::StateAttribute::ON);
+    }
+    if (mirror) {
+        // A quad standing at the grid's far edge, facing it.
+        osg::ref_ptr<osg::Geometry> q = new osg::Geometry;
+        osg::ref_ptr<osg::Vec3Array> v = new osg::Vec3Array;
+        const float x0 = float(-r), x1 = float(extent + r), z1 = float(3 * r), y = float(extent + 1.5 * r);
+        v->push_back({x0, y, float(-r)});
+        v->push_back({x1, y, float(-r)});
+        v->push_back({x1, y, z1});
+        v->push_back({x0, y, z1});
+        osg::ref_ptr<osg::Vec3Array> n = new osg::Vec3Array;
+        n->push_back({0, -1, 0});
+        q->setVertexArray(v);
+        q->setNormalArray(n, osg::Array::BIND_OVERALL);
+        q->addPrimitiveSet(new osg::DrawArrays(GL_QUADS, 0, 4));
+        osg::ref_ptr<osg::Geode> geode = new osg::Geode;
+        geode->addDrawable(q);
+        geode->setName("Mirror");
+        geode->addDescription("Photorealism: Material.reflectiveColor 0.8 0.8 0.8");
+        osg::ref_ptr<osg::MatrixTransform> mt = new osg::MatrixTransform;
+        mt->setName("Mirror.xform");
+        mt->addChild(geode);
         root->addChild(mt);
     }
     if (!osgDB::writeNodeFile(*root, out)) fail(out + ": could not be written");
