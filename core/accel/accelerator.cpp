@@ -70,11 +70,11 @@ bool sameGeometry(const RenderScene& a, const RenderScene& b) {
     return a.camera.eye == b.camera.eye && a.camera.center == b.camera.center && a.camera.up == b.camera.up;
 }
 
-std::unique_ptr<Accelerator> createAccelerator(AccelKind kind, const RenderScene& scene,
-                                               const SceneGraphBinding* graph) {
+std::unique_ptr<Accelerator> createAccelerator(AccelKind kind, const RenderScene& scene, const SceneGraphBinding* graph,
+                                               int buildThreads) {
     switch (kind) {
         case AccelKind::Embree:
-            return createEmbreeAccelerator(scene);
+            return createEmbreeAccelerator(scene, buildThreads);
         case AccelKind::KdTree:
         case AccelKind::None:
             if (!scene.instances.empty())
@@ -87,7 +87,7 @@ std::unique_ptr<Accelerator> createAccelerator(AccelKind kind, const RenderScene
     }
     switch (kind) {
         case AccelKind::Embree:
-            return createEmbreeAccelerator(scene);
+            return createEmbreeAccelerator(scene, buildThreads);
         case AccelKind::KdTree:
             return createOsgAccelerator(scene, graph, OsgAccelerator::Mode::KdTree);
         case AccelKind::None:

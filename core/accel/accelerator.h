@@ -104,8 +104,11 @@ public:
 /// PreparedScene is) or destroyed once this returns.
 /// Throws specula::Error when the kind is not available or an OSG kind has
 /// no graph.
+/// `buildThreads`: how many of Embree's bottom-level structures (one per
+/// prototype) may build at once (0: one per core, 1: one after the other);
+/// the BVHs are the same either way.
 std::unique_ptr<Accelerator> createAccelerator(AccelKind kind, const RenderScene& scene,
-                                               const SceneGraphBinding* graph = nullptr);
+                                               const SceneGraphBinding* graph = nullptr, int buildThreads = 0);
 
 /// True when `a` and `b` have the same triangles at the same positions with
 /// the same shadow-casting flags: everything an accelerator is built from.
@@ -115,6 +118,6 @@ std::unique_ptr<Accelerator> createAccelerator(AccelKind kind, const RenderScene
 bool sameGeometry(const RenderScene& a, const RenderScene& b);
 
 /// The Embree BVH (core/accel/embree_accel.cpp).
-std::unique_ptr<Accelerator> createEmbreeAccelerator(const RenderScene& scene);
+std::unique_ptr<Accelerator> createEmbreeAccelerator(const RenderScene& scene, int buildThreads = 0);
 
 }  // namespace specula

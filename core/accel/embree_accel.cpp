@@ -1,6 +1,8 @@
 // Every Embree call of Specula lives in this file, behind the Accelerator
 // seam, so the OSG paths and Embree share the rest.
 #include <embree3/rtcore.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <atomic>
@@ -99,7 +101,7 @@ bool embreeCanTrace(const Ray& r) {
 
 class EmbreeAccelerator final : public Accelerator {
 public:
-    explicit EmbreeAccelerator(const RenderScene& scene) {
+    explicit EmbreeAccelerator(const RenderScene& scene, int buildThreads = 0) : m_buildThreads(buildThreads) {
         m_device = rtcNewDevice("verbose=0");
         if (!m_device) throw Error("Embree: could not create a device");
         rtcSetDeviceErrorFunction(m_device, embreeError, nullptr);
@@ -159,6 +161,7 @@ public:
         if (!scene.instances.empty()) addInstances(scene);
         rtcCommitScene(m_scene);
         RTCError err = rtcGetDeviceError(m_device);
+        if (err == RTC_ERROR_NONE) err = m_blasError;  // raised on a builder thread (errors are per thread)
         if (err != RTC_ERROR_NONE) {
             release();
             throw Error("Embree: building the BVH failed (error " + std::to_string(int(err)) +
@@ -478,6 +481,73 @@ private:
         }
     }
 
+    /// The bottom-level scene of prototype `p`: its triangles in object
+    /// coordinates over the shared prototype vertices, with the instance
+    /// filters. Touches only what belongs to `p` (m_protoUser[p]), so
+    /// prototypes build concurrently. Null when Embree refused an object.
+    RTCScene buildPrototypeBlas(const RenderScene& scene, size_t p, bool needsFilter) {
+        const Prototype& pr = scene.prototypes[p];
+        RTCScene blas = rtcNewScene(m_device);
+        if (!blas) return nullptr;
+        rtcSetSceneFlags(blas, RTC_SCENE_FLAG_ROBUST);
+        rtcSetSceneBuildQuality(blas, RTC_BUILD_QUALITY_HIGH);
+        RTCGeometry geom = rtcNewGeometry(m_device, RTC_GEOMETRY_TYPE_TRIANGLE);
+        if (!geom) {
+            rtcReleaseScene(blas);
+            return nullptr;
+        }
+        rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, m_protoVerts.data(), 0,
+                                   3 * sizeof(float), scene.protoPositions.size());
+        rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                   m_protoIndex.data() + 3 * size_t(pr.firstTriangle), 0, 3 * sizeof(uint32_t),
+                                   pr.triangleCount);
+        m_protoUser[p] = {this, 0, int(p), needsFilter};
+        rtcSetGeometryUserData(geom, &m_protoUser[p]);
+        rtcSetGeometryIntersectFilterFunction(geom, instanceIntersectFilter);
+        rtcSetGeometryOccludedFilterFunction(geom, instanceOccludedFilter);
+        rtcCommitGeometry(geom);
+        rtcAttachGeometry(blas, geom);
+        rtcReleaseGeometry(geom);
+        rtcCommitScene(blas);
+        return blas;
+    }
+
+    /// Every prototype's BLAS (buildPrototypeBlas). They are independent, so
+    /// with more than one build thread they are built as TBB tasks, which
+    /// Embree requires of concurrent commits and whose workers its own
+    /// builders share: a single large BLAS still gets every worker inside
+    /// its build, many moderate ones one worker each (docs/performance.md,
+    /// "Parallel prepare and build"). One thread: one after the other, each
+    /// build parallel inside as before. An error on a worker is kept in
+    /// m_blasError: Embree keeps error codes per thread.
+    void buildPrototypeBlases(const RenderScene& scene, const std::vector<bool>& needsFilter,
+                              std::vector<RTCScene>& blas) {
+        const size_t n = scene.prototypes.size();
+        if (m_buildThreads == 1 || n < 2) {
+            for (size_t p = 0; p < n; ++p) {
+                blas[p] = buildPrototypeBlas(scene, p, needsFilter[p]);
+                if (!blas[p]) return;
+            }
+            return;
+        }
+        std::vector<RTCError> errors(n, RTC_ERROR_NONE);
+        // More than the cores would only oversubscribe them (and TBB warns).
+        const int cores = tbb::this_task_arena::max_concurrency();
+        tbb::task_arena arena(m_buildThreads > 0 ? std::min(m_buildThreads, cores) : tbb::task_arena::automatic);
+        arena.execute([&] {
+            tbb::parallel_for(size_t(0), n, [&](size_t p) {
+                blas[p] = buildPrototypeBlas(scene, p, needsFilter[p]);
+                errors[p] = rtcGetDeviceError(m_device);
+                if (!blas[p] && errors[p] == RTC_ERROR_NONE) errors[p] = RTC_ERROR_UNKNOWN;
+            });
+        });
+        for (RTCError e : errors)
+            if (e != RTC_ERROR_NONE) {
+                m_blasError = e;  // the first in prototype order, as the serial loop reports
+                break;
+            }
+    }
+
     /// One bottom-level scene per prototype (its triangles in object
     /// coordinates) and an instance geometry per instance in the top level,
     /// with its local-to-scene transform. A prototype some instance of which
@@ -507,30 +577,15 @@ private:
             m_instances.push_back(in);
         }
         m_protoUser.resize(scene.prototypes.size());
+        for (const Prototype& pr : scene.prototypes) m_protoFirst.push_back(pr.firstTriangle);
         std::vector<RTCScene> blas(scene.prototypes.size(), nullptr);
-        for (size_t p = 0; p < scene.prototypes.size(); ++p) {
-            const Prototype& pr = scene.prototypes[p];
-            m_protoFirst.push_back(pr.firstTriangle);
-            blas[p] = rtcNewScene(m_device);
-            if (!blas[p]) return;  // the device error is reported after the commit
-            rtcSetSceneFlags(blas[p], RTC_SCENE_FLAG_ROBUST);
-            rtcSetSceneBuildQuality(blas[p], RTC_BUILD_QUALITY_HIGH);
-            RTCGeometry geom = rtcNewGeometry(m_device, RTC_GEOMETRY_TYPE_TRIANGLE);
-            if (!geom) return;
-            rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, m_protoVerts.data(), 0,
-                                       3 * sizeof(float), scene.protoPositions.size());
-            rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                       m_protoIndex.data() + 3 * size_t(pr.firstTriangle), 0, 3 * sizeof(uint32_t),
-                                       pr.triangleCount);
-            m_protoUser[p] = {this, 0, int(p), needsFilter[p]};
-            rtcSetGeometryUserData(geom, &m_protoUser[p]);
-            rtcSetGeometryIntersectFilterFunction(geom, instanceIntersectFilter);
-            rtcSetGeometryOccludedFilterFunction(geom, instanceOccludedFilter);
-            rtcCommitGeometry(geom);
-            rtcAttachGeometry(blas[p], geom);
-            rtcReleaseGeometry(geom);
-            rtcCommitScene(blas[p]);
-        }
+        buildPrototypeBlases(scene, needsFilter, blas);
+        for (RTCScene b : blas)
+            if (!b) {  // the device error is reported after the commit
+                for (RTCScene r : blas)
+                    if (r) rtcReleaseScene(r);
+                return;
+            }
         for (uint32_t i = 0; i < m_instances.size(); ++i) {
             const Instance& in = m_instances[i];
             RTCGeometry geom = rtcNewGeometry(m_device, RTC_GEOMETRY_TYPE_INSTANCE);
@@ -602,6 +657,8 @@ private:
     }
 
     std::atomic<int64_t> m_embreeBytes{0};  // Embree's allocations on m_device, net
+    int m_buildThreads = 0;                 // concurrent BLAS builds (0: TBB's default, every core)
+    RTCError m_blasError = RTC_ERROR_NONE;
     RTCDevice m_device = nullptr;
     RTCScene m_scene = nullptr;
     std::vector<float> m_vertices;
@@ -678,8 +735,8 @@ void instanceOccludedFilter(const RTCFilterFunctionNArguments* args) {
 
 }  // namespace
 
-std::unique_ptr<Accelerator> createEmbreeAccelerator(const RenderScene& scene) {
-    return std::make_unique<EmbreeAccelerator>(scene);
+std::unique_ptr<Accelerator> createEmbreeAccelerator(const RenderScene& scene, int buildThreads) {
+    return std::make_unique<EmbreeAccelerator>(scene, buildThreads);
 }
 
 }  // namespace specula

@@ -71,6 +71,7 @@ ExtractOptions extractOptionsFor(const RenderSettings& s) {
     o.height = s.height;
     o.time = s.time;
     o.instancing = s.instancing == InstancingMode::Auto && s.accel == AccelKind::Embree;
+    o.threads = s.threads;
     return o;
 }
 
@@ -81,7 +82,7 @@ PreparedScene prepareSceneGraph(osg::Node* root, const std::string& name, const 
     ps.scene = extractScene(root, name, extractOptionsFor(settings), ps.warnings, graph.get());
     ps.graph = std::move(graph);
     double t1 = nowSeconds();
-    ps.accel = createAccelerator(settings.accel, ps.scene, ps.graph.get());
+    ps.accel = createAccelerator(settings.accel, ps.scene, ps.graph.get(), settings.threads);
     double t2 = nowSeconds();
     if (settings.accel != AccelKind::Embree && !ps.scene.widePrims.empty())
         ps.warnings.push_back(std::string("not traced (points-lines): ") + std::to_string(ps.scene.widePrims.size()) +

@@ -1,9 +1,14 @@
 #include "core/scene/extract.h"
 
+#include <xmmintrin.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <exception>
+#include <functional>
 #include <map>
+#include <memory>
 #include <osg/Billboard>
 #include <osg/BlendFunc>
 #include <osg/Camera>
@@ -18,10 +23,12 @@
 #include <osg/TexEnv>
 #include <osg/Texture2D>
 #include <osg/TriangleIndexFunctor>
+#include <set>
 #include <sstream>
 #include <tuple>
 
 #include "core/base/error.h"
+#include "core/base/thread_pool.h"
 #include "core/scene/animate.h"
 #include "core/scene/extract_raster.h"
 #include "core/scene/extract_text.h"
@@ -39,6 +46,25 @@ namespace specula {
 namespace {
 
 constexpr int kMaxLights = 8;
+
+/// Runs fn(i) for every i in [0, n) on `pool`, or on the caller without one.
+/// Each task runs in the caller's floating-point mode (the pool's workers
+/// flush denormals; extraction computes exactly what the caller would).
+/// fn must not throw: tasks keep their errors for the caller to raise in
+/// walk order.
+void runTasks(ThreadPool* pool, size_t n, const std::function<void(size_t)>& fn) {
+    if (!pool || n < 2) {
+        for (size_t i = 0; i < n; ++i) fn(i);
+        return;
+    }
+    const unsigned csr = _mm_getcsr();
+    pool->parallelFor(n, [&](size_t i, int) {
+        const unsigned own = _mm_getcsr();
+        _mm_setcsr(csr);
+        fn(i);
+        _mm_setcsr(own);
+    });
+}
 
 /// One inherited state attribute or mode, with OSG's override bits.
 struct Slot {
@@ -370,6 +396,7 @@ public:
         m_defaultBlendFunc = new osg::BlendFunc;
         root.blendFunc = {m_defaultBlendFunc.get(), false, 0, true};
         m_stack.push_back(root);
+        m_frames.push_back(nullptr);
     }
 
     void apply(osg::Node& node) override {
@@ -384,7 +411,7 @@ public:
         } else {
             traverse(node);
         }
-        m_stack.pop_back();
+        popFrame();
     }
 
     void apply(osg::ClearNode& node) override {
@@ -419,11 +446,16 @@ public:
         pushState(drawable);
         if (osg::Geometry* g = drawable.asGeometry()) {
             osg::Matrixd m = osg::computeLocalToWorld(getNodePath());
-            if (!(m_opt.instancing && addInstance(*g, m, getNodePath()))) addGeometry(*g, m, getNodePath());
+            if (m_opt.instancing && instanceCandidate(*g, m)) {
+                if (g->containsDeprecatedData()) g->fixDeprecatedData();
+                queue(*g, m, getNodePath(), true);
+            } else {
+                addGeometry(*g, m, getNodePath());
+            }
         } else if (isTracedText(drawable)) {
             addText(drawable);
         }
-        m_stack.pop_back();
+        popFrame();
     }
 
     void apply(osg::Billboard& bb) override {
@@ -459,9 +491,9 @@ public:
             ++m_scene.nodeCount;
             pushState(*d);
             addGeometry(*g, world, path);
-            m_stack.pop_back();
+            popFrame();
         }
-        m_stack.pop_back();
+        popFrame();
     }
 
     bool sawLight0() const { return m_sawLight0; }
@@ -479,9 +511,12 @@ public:
         TextGeometry text = textGeometry(d, cam);
         for (auto& part : text.parts) {
             pushState(*part);
-            if (!m_stack.back().flags.castShadow) m_stack.back().flags.castShadow = false;
+            if (!m_stack.back().flags.castShadow) {
+                m_stack.back().flags.castShadow = false;
+                m_frames.back().reset();  // no longer the frame pushState shared
+            }
             addGeometry(*part, text.matrix * localToWorld, getNodePath());
-            m_stack.pop_back();
+            popFrame();
         }
     }
 
@@ -512,9 +547,23 @@ private:
         StateFrame f = m_stack.back();
         applyStateSet(f, node.getStateSet());
         PhotorealismFlags own = readPhotorealismFlags(node, where(getNodePath()), &m_warnings);
+        // Nothing of its own: the parent's frame, shared by the items queued under both.
+        const bool same = !node.getStateSet() && own.empty();
         own.inheritFrom(f.flags);
         f.flags = own;
         m_stack.push_back(f);
+        m_frames.push_back(same ? m_frames.back() : nullptr);
+    }
+
+    void popFrame() {
+        m_stack.pop_back();
+        m_frames.pop_back();
+    }
+
+    /// The current frame, copied once for every item queued under it.
+    std::shared_ptr<const StateFrame> sharedFrame() {
+        if (!m_frames.back()) m_frames.back() = std::make_shared<const StateFrame>(m_stack.back());
+        return m_frames.back();
     }
 
     std::string where(const osg::NodePath& path) const { return m_scene.sourceFile + ": " + nodePathString(path); }
@@ -644,8 +693,85 @@ private:
         return id;
     }
 
+    struct PendingWide {
+        std::array<uint32_t, 3> indices;
+        uint32_t material = 0;
+        TriangleSource source;
+        WidePrimitive prim;
+    };
+
+    /// One geometry on one node path, as the walk met it. Flattened items are
+    /// finished after the walk (finishItems) in three steps: the work that
+    /// needs no material on the thread pool (prepareFlat), materials and
+    /// places in walk order on the caller, then the scene's arrays filled in
+    /// place on the pool (emitFlat). Instance items go through addInstance
+    /// in walk order. Errors and messages stay with their item, so the
+    /// scene, the first error and the warnings are those of one serial walk.
+    struct Item {
+        bool instance = false;  // try addInstance first (instanceCandidate said yes)
+        bool flat = false;      // flattened: prepareFlat ran
+        osg::ref_ptr<osg::Geometry> g;
+        osg::Matrixd toWorld;
+        osg::NodePath path;
+        std::shared_ptr<const StateFrame> st;
+        size_t warnAt = 0, notTracedAt = 0;  // where its messages go among the walk's
+        // prepareFlat
+        std::exception_ptr error;
+        std::vector<std::string> warnings;
+        std::vector<NotTraced> notTraced;
+        bool empty = true;  // nothing to trace: no drawable record
+        std::string at;
+        DrawableRecord rec;
+        std::vector<std::vector<std::array<unsigned, 3>>> sets;
+        std::vector<WideCollector> wide;
+        size_t total = 0, totalWide = 0;
+        std::vector<Vec3> world, smooth;
+        osg::Matrixd normalMatrix;  // used transposed
+        bool fileNormals = false, perSet = false;
+        osg::Array::Binding nb = osg::Array::BIND_OFF, cb = osg::Array::BIND_OFF;
+        Vec4 current;
+        uint32_t vertexCount = 0;
+        // finishItems
+        uint32_t material = 0, drawableId = 0, firstVertex = 0;
+        // emitFlat
+        std::vector<PendingWide> wideOut;
+        std::vector<unsigned> emitted;  // each emitted vertex's index in g, for materials with units
+    };
+
+    void queue(osg::Geometry& g, const osg::Matrixd& toWorld, const osg::NodePath& path, bool instance) {
+        Item it;
+        it.instance = instance;
+        it.flat = !instance;
+        it.g = &g;
+        it.toWorld = toWorld;
+        it.path = path;
+        it.st = sharedFrame();
+        it.warnAt = m_warnings.size();
+        it.notTracedAt = m_scene.notTraced.size();
+        m_items.push_back(std::move(it));
+    }
+
     void addGeometry(osg::Geometry& g, const osg::Matrixd& toWorld, const osg::NodePath& path) {
+        // A change to the graph: made here, before any task reads it.
         if (g.containsDeprecatedData()) g.fixDeprecatedData();
+        queue(g, toWorld, path, false);
+    }
+
+    /// Steps 1-3 of flattening one item (triangles, world positions, normals),
+    /// everything that needs neither a material nor a place in the scene.
+    /// Reads the graph only; safe on any thread.
+    void prepareFlat(Item& it) const {
+        try {
+            prepareFlatSteps(it);
+        } catch (...) {
+            it.error = std::current_exception();
+        }
+    }
+
+    void prepareFlatSteps(Item& it) const {
+        osg::Geometry& g = *it.g;
+        const osg::Matrixd& toWorld = it.toWorld;
+        const osg::NodePath& path = it.path;
         const osg::Array* verts = g.getVertexArray();
         if (!verts || verts->getNumElements() == 0 || g.getNumPrimitiveSets() == 0) return;
         const std::string at = where(path);
@@ -654,8 +780,10 @@ private:
         const unsigned nv = verts->getNumElements();
 
         // 1. Triangles of every primitive set, indices checked.
-        std::vector<std::vector<std::array<unsigned, 3>>> sets(g.getNumPrimitiveSets());
-        std::vector<WideCollector> wide(g.getNumPrimitiveSets());
+        auto& sets = it.sets;
+        auto& wide = it.wide;
+        sets.resize(g.getNumPrimitiveSets());
+        wide.resize(g.getNumPrimitiveSets());
         size_t total = 0, totalWide = 0;
         auto checkIndex = [&](unsigned s, unsigned idx) {
             if (idx < nv) return;
@@ -679,12 +807,15 @@ private:
             for (const auto& seg : wide[s].segments)
                 for (unsigned idx : seg) checkIndex(s, idx);
             totalWide += wide[s].points.size() + wide[s].segments.size();
-            if (wide[s].otherMode) noteNotTraced(m_scene.notTraced, "primitive-mode", path);
+            if (wide[s].otherMode) noteNotTraced(it.notTraced, "primitive-mode", path);
         }
+        it.total = total;
+        it.totalWide = totalWide;
         if (total == 0 && totalWide == 0) return;
 
         // 2. World-space positions of the geometry's vertices.
-        std::vector<Vec3> world(nv);
+        std::vector<Vec3>& world = it.world;
+        world.resize(nv);
         for (unsigned i = 0; i < nv; ++i) {
             osg::Vec3d w = readPosition(verts, i) * toWorld;
             world[i] = m_scene.toScene({w.x(), w.y(), w.z()});
@@ -715,56 +846,104 @@ private:
         if (nb == osg::Array::BIND_UNDEFINED) nb = osg::Array::BIND_PER_VERTEX;
         bool fileNormals = normalArray && nb != osg::Array::BIND_OFF && normalArray->getNumElements() > 0;
         if (fileNormals && nb == osg::Array::BIND_PER_VERTEX && normalArray->getNumElements() < nv) {
-            m_warnings.push_back(at + ": normal array shorter than the vertex array; normals computed instead");
+            it.warnings.push_back(at + ": normal array shorter than the vertex array; normals computed instead");
             fileNormals = false;
         }
-        osg::Matrixd normalMatrix = osg::Matrixd::inverse(toWorld);  // used transposed
-        auto toWorldNormal = [&](const Vec4& n) {
-            osg::Vec3d w = osg::Matrixd::transform3x3(normalMatrix, osg::Vec3d(n.x, n.y, n.z));
-            return normalize(Vec3(float(w.x()), float(w.y()), float(w.z())));
-        };
-        std::vector<Vec3> smooth;
+        it.normalMatrix = osg::Matrixd::inverse(toWorld);
         if (!fileNormals) {
             // Area-weighted average of the face normals of every triangle that
             // shares the vertex index (vertices duplicated in the file keep
             // their hard edge, as SmoothingVisitor's per-index mode does).
-            smooth.assign(nv, Vec3(0.f));
+            it.smooth.assign(nv, Vec3(0.f));
             for (const auto& set : sets)
                 for (const auto& t : set) {
                     Vec3 fn = cross(world[t[1]] - world[t[0]], world[t[2]] - world[t[0]]);
-                    for (unsigned idx : t) smooth[idx] += fn;
+                    for (unsigned idx : t) it.smooth[idx] += fn;
                 }
-            for (auto& n : smooth) n = normalize(n);
-            if (total > 0) m_scene.features.computedNormals = true;
+            for (auto& n : it.smooth) n = normalize(n);
         }
+        it.fileNormals = fileNormals;
+        it.nb = nb;
 
         const osg::Array* colorArray = g.getColorArray();
         osg::Array::Binding cb = colorArray ? colorArray->getBinding() : osg::Array::BIND_OFF;
         if (cb == osg::Array::BIND_UNDEFINED) cb = osg::Array::BIND_PER_VERTEX;
         if (colorArray && colorArray->getNumElements() == 0) cb = osg::Array::BIND_OFF;
+        it.cb = cb;
+        auto* stMat = dynamic_cast<const osg::Material*>(it.st->material.attr);
+        it.current = currentColorAfter(stMat ? *stMat : *m_defaultMaterial);
+        // PER_PRIMITIVE_SET bindings give each set its own copies of the vertices.
+        it.perSet = nb == osg::Array::BIND_PER_PRIMITIVE_SET || cb == osg::Array::BIND_PER_PRIMITIVE_SET;
+        it.at = at;
+        it.rec.pathString = nodePathString(path, &it.rec.nameEnds);
+        uint32_t count = 0;
+        emissionOrder(
+            it, [&](uint32_t, unsigned, unsigned, bool) { ++count; },
+            [](unsigned, size_t, const std::array<uint32_t, 3>&) {}, [](unsigned, unsigned, uint32_t) {},
+            [](unsigned, const std::array<unsigned, 2>&, uint32_t, uint32_t) {});
+        it.vertexCount = count;
+        it.empty = false;
+    }
+
+    /// The order in which flattening emits an item's vertices and records:
+    /// a vertex when a triangle first uses it (again per primitive set under
+    /// PER_PRIMITIVE_SET bindings), then the points' and segments' vertices
+    /// afresh. Calls vertex(local index, index in g, set, wide), then
+    /// triangle(set, ordinal, local indices), point(set, index in g, local),
+    /// segment(set, indices in g, local a, local b).
+    template <typename OnVertex, typename OnTriangle, typename OnPoint, typename OnSegment>
+    static void emissionOrder(const Item& it, OnVertex&& vertex, OnTriangle&& triangle, OnPoint&& point,
+                              OnSegment&& segment) {
+        std::vector<uint32_t> remap(it.world.size(), ~0u);
+        uint32_t next = 0;
+        auto vertexOf = [&](unsigned idx, unsigned s, bool isWide) {
+            if (remap[idx] != ~0u) return remap[idx];
+            remap[idx] = next;
+            vertex(next, idx, s, isWide);
+            return next++;
+        };
+        size_t ordinal = 0;
+        for (unsigned s = 0; s < it.sets.size(); ++s) {
+            if (it.perSet) std::fill(remap.begin(), remap.end(), ~0u);
+            for (const auto& t : it.sets[s]) {
+                std::array<uint32_t, 3> out;
+                for (int k = 0; k < 3; ++k) out[k] = vertexOf(t[k], s, false);
+                triangle(s, ordinal++, out);
+            }
+        }
+        if (it.totalWide == 0) return;
+        std::fill(remap.begin(), remap.end(), ~0u);
+        for (unsigned s = 0; s < it.wide.size(); ++s) {
+            if (it.perSet) std::fill(remap.begin(), remap.end(), ~0u);
+            for (unsigned idx : it.wide[s].points) point(s, idx, vertexOf(idx, s, true));
+            for (const auto& seg : it.wide[s].segments) {
+                const uint32_t a = vertexOf(seg[0], s, true), b = vertexOf(seg[1], s, true);
+                segment(s, seg, a, b);
+            }
+        }
+    }
+
+    /// Step 4: writes the item's vertices and triangles at the places
+    /// finishItems gave it (the arrays are sized), and its points and
+    /// segments (queued for appendWide). Each item writes only its own
+    /// ranges; safe on any thread.
+    void emitFlat(Item& it) {
+        const osg::Geometry& g = *it.g;
+        const osg::Array* normalArray = g.getNormalArray();
+        const osg::Array* colorArray = g.getColorArray();
         const osg::Array* uvArray = g.getTexCoordArray(0);
-
-        const StateFrame& st = m_stack.back();
-        uint32_t material = materialFor(st, at, cb == osg::Array::BIND_OFF);
-        auto* stMat = dynamic_cast<const osg::Material*>(st.material.attr);
-        const Vec4 current = currentColorAfter(stMat ? *stMat : *m_defaultMaterial);
-        if (cb == osg::Array::BIND_PER_VERTEX || cb == osg::Array::BIND_PER_PRIMITIVE_SET)
-            m_scene.features.vertexColors = true;
-
-        DrawableRecord rec;
-        rec.pathString = nodePathString(path, &rec.nameEnds);
-        rec.firstTriangle = uint32_t(m_scene.triangles.size());
-        rec.material = material;
-        uint32_t drawableId = uint32_t(m_scene.drawables.size());
-
-        // 4. Emit vertices lazily; PER_PRIMITIVE_SET bindings give each set its own copies.
-        bool perSet = nb == osg::Array::BIND_PER_PRIMITIVE_SET || cb == osg::Array::BIND_PER_PRIMITIVE_SET;
+        const Material& mat = m_scene.materials[it.material];
+        const osg::Array::Binding nb = it.nb, cb = it.cb;
+        auto toWorldNormal = [&](const Vec4& n) {
+            osg::Vec3d w = osg::Matrixd::transform3x3(it.normalMatrix, osg::Vec3d(n.x, n.y, n.z));
+            return normalize(Vec3(float(w.x()), float(w.y()), float(w.z())));
+        };
         // GL's current normal, (0, 0, 1), lights points and lines drawn without normals.
         const Vec3 currentNormal = toWorldNormal({0, 0, 1, 0});
         // Vertex v's normal and colour under the geometry's bindings in set s
         // (colour: `c` where the geometry sets none).
         auto normalOf = [&](unsigned v, unsigned s, bool isWide) -> Vec3 {
-            if (!fileNormals) return isWide ? currentNormal : smooth[v];
+            if (!it.fileNormals) return isWide ? currentNormal : it.smooth[v];
             unsigned ni = nb == osg::Array::BIND_OVERALL ? 0 : nb == osg::Array::BIND_PER_PRIMITIVE_SET ? s : v;
             Vec4 raw;
             return readArray4(normalArray, ni, raw) ? toWorldNormal(raw) : Vec3(0.f);
@@ -775,61 +954,44 @@ private:
             readArray4(colorArray, ci, c);
             return c;
         };
-        auto vertexOf = [&](unsigned idx, unsigned s, std::vector<uint32_t>& remap, bool isWide) {
-            if (remap[idx] != ~0u) return remap[idx];
-            remap[idx] = uint32_t(m_scene.positions.size());
-            m_scene.positions.push_back(world[idx]);
-            m_scene.normals.push_back(normalOf(idx, s, isWide));  // zero/NaN normals fall back to Ng when shading
-            m_scene.colors.push_back(colorOf(idx, s, current));   // GL's current colour when the geometry sets none
+        const uint32_t fv = it.firstVertex, ft = it.rec.firstTriangle;
+        const unsigned nv = unsigned(it.world.size());
+        auto vertex = [&](uint32_t local, unsigned idx, unsigned s, bool isWide) {
+            const size_t v = size_t(fv) + local;
+            m_scene.positions[v] = it.world[idx];
+            m_scene.normals[v] = normalOf(idx, s, isWide);    // zero/NaN normals fall back to Ng when shading
+            m_scene.colors[v] = colorOf(idx, s, it.current);  // GL's current colour when the geometry sets none
             Vec4 uv{0, 0, 0, 1};
             readArray4(uvArray, idx, uv);
-            m_scene.uvs.push_back({uv.x, uv.y});
-            if (m_scene.materials[material].unitCount)
-                m_units.emitVertex(m_scene.materials[material], g, idx, readPosition(verts, idx));
-            return remap[idx];
+            m_scene.uvs[v] = {uv.x, uv.y};
+            if (mat.unitCount) it.emitted.push_back(idx);
         };
-        std::vector<uint32_t> remap(nv, ~0u);
-        uint32_t ordinal = 0;
-        const bool flat = m_scene.materials[material].flat;
         std::vector<unsigned> provoking;
-        for (unsigned s = 0; s < sets.size(); ++s) {
-            if (perSet) std::fill(remap.begin(), remap.end(), ~0u);
-            if (flat) {
+        unsigned provokingSet = ~0u;
+        size_t setStart = 0;
+        auto triangle = [&](unsigned s, size_t ordinal, const std::array<uint32_t, 3>& local) {
+            const size_t tri = ft + ordinal;
+            m_scene.triangles[tri] = {fv + local[0], fv + local[1], fv + local[2]};
+            m_scene.triangleMaterial[tri] = it.material;
+            m_scene.triangleSource[tri] = {it.drawableId, s, uint32_t(ordinal)};
+            if (!mat.flat) return;
+            if (s != provokingSet) {
+                provokingSet = s;
+                setStart = ordinal;
                 provoking.clear();
                 provokingVertices(*g.getPrimitiveSet(s), provoking);
-                if (provoking.size() != sets[s].size()) provoking.clear();  // unknown mode: the last vertex
+                if (provoking.size() != it.sets[s].size()) provoking.clear();  // unknown mode: the last vertex
             }
-            for (size_t ti = 0; ti < sets[s].size(); ++ti) {
-                const auto& t = sets[s][ti];
-                std::array<uint32_t, 3> out;
-                for (int k = 0; k < 3; ++k) out[k] = vertexOf(t[k], s, remap, false);
-                if (flat) {
-                    // GL's flat shading: the provoking vertex's normal and colour for the whole triangle.
-                    const unsigned pv = ti < provoking.size() && provoking[ti] < nv ? provoking[ti] : t[2];
-                    const size_t tri = m_scene.triangles.size();
-                    m_scene.flatNormals.resize(tri + 1, Vec3(0.f));
-                    m_scene.flatColors.resize(tri + 1, Vec4{1, 1, 1, 1});
-                    m_scene.flatNormals[tri] = normalOf(pv, s, false);
-                    m_scene.flatColors[tri] = colorOf(pv, s, Vec4{1, 1, 1, 1});
-                }
-                m_scene.triangles.push_back(out);
-                m_scene.triangleMaterial.push_back(material);
-                m_scene.triangleSource.push_back({drawableId, s, ordinal++});
-            }
-        }
-        if (totalWide > 0) addWide(wide, st, drawableId, material, perSet, nv, world, vertexOf);
-        rec.triangleCount = uint32_t(m_scene.triangles.size()) - rec.firstTriangle;
-        m_scene.drawables.push_back(rec);
-        m_graph.drawables.push_back({&g, path});
-    }
-
-    /// Queues the points and segments of one geometry (appendWide adds
-    /// them after every triangle), each with its world radii: half of GL's
-    /// pixel width times the pixel footprint at the camera's view depth,
-    /// z * 2 tan(fovy / 2) / height.
-    template <typename VertexOf>
-    void addWide(const std::vector<WideCollector>& wide, const StateFrame& st, uint32_t drawableId, uint32_t material,
-                 bool perSet, unsigned nv, const std::vector<Vec3>& world, VertexOf& vertexOf) {
+            // GL's flat shading: the provoking vertex's normal and colour for the whole triangle.
+            const size_t ti = ordinal - setStart;
+            const unsigned pv = ti < provoking.size() && provoking[ti] < nv ? provoking[ti] : it.sets[s][ti][2];
+            m_scene.flatNormals[tri] = normalOf(pv, s, false);
+            m_scene.flatColors[tri] = colorOf(pv, s, Vec4{1, 1, 1, 1});
+        };
+        // Points and segments, each with its world radii: half of GL's pixel
+        // width times the pixel footprint at the camera's view depth,
+        // z * 2 tan(fovy / 2) / height.
+        const StateFrame& st = *it.st;
         const bool pointSmooth = st.pointSmooth.on, lineSmooth = st.lineSmooth.on;
         auto* pt = dynamic_cast<const osg::Point*>(st.point.attr);
         auto* lw = dynamic_cast<const osg::LineWidth*>(st.lineWidth.attr);
@@ -837,54 +999,147 @@ private:
         const float linePx = glPixelWidth(lw ? lw->getWidth() : 1.f, lineSmooth);
         const Vec3 eye = m_scene.camera.eye;
         auto depth = [&](const Vec3& p) { return std::fabs(dot(p - eye, m_forward)); };
-        std::vector<uint32_t> remap(nv, ~0u);
-        uint32_t ordinal = 0;
-        for (unsigned s = 0; s < wide.size(); ++s) {
-            if (perSet) std::fill(remap.begin(), remap.end(), ~0u);
-            for (unsigned idx : wide[s].points) {
-                PendingWide w;
-                uint32_t v = vertexOf(idx, s, remap, true);
-                w.indices = {v, v, v};
-                w.material = material;
-                w.source = {drawableId, s, ordinal++};
-                w.prim.point = true;
-                w.prim.square = !pointSmooth;
-                w.prim.radius[0] = w.prim.radius[1] = 0.5f * pointPx * m_pixelSpread * depth(world[idx]);
-                m_wide.push_back(w);
-            }
-            for (const auto& seg : wide[s].segments) {
-                PendingWide w;
-                uint32_t a = vertexOf(seg[0], s, remap, true), b = vertexOf(seg[1], s, remap, true);
-                w.indices = {a, b, b};
-                w.material = material;
-                w.source = {drawableId, s, ordinal++};
-                float px = linePx;
-                if (!lineSmooth) {
-                    // An aliased wide line is `width` pixels across its minor
-                    // axis (GL 2.1, 3.4.2): x-major lines are that tall, so
-                    // their perpendicular width is width * cos(slope).
-                    const Vec3 da = world[seg[0]] - eye, db = world[seg[1]] - eye;
-                    const float za = dot(da, m_forward), zb = dot(db, m_forward);
-                    if (za > 0.f && zb > 0.f) {
-                        const float dx = dot(db, m_right) / zb - dot(da, m_right) / za;
-                        const float dy = dot(db, m_up) / zb - dot(da, m_up) / za;
-                        const float len = std::sqrt(dx * dx + dy * dy);
-                        if (len > 0.f && std::isfinite(len)) px *= std::fmax(std::fabs(dx), std::fabs(dy)) / len;
-                    }
+        const std::vector<Vec3>& world = it.world;
+        uint32_t wideOrdinal = 0;
+        auto point = [&](unsigned s, unsigned idx, uint32_t local) {
+            PendingWide w;
+            const uint32_t v = fv + local;
+            w.indices = {v, v, v};
+            w.material = it.material;
+            w.source = {it.drawableId, s, wideOrdinal++};
+            w.prim.point = true;
+            w.prim.square = !pointSmooth;
+            w.prim.radius[0] = w.prim.radius[1] = 0.5f * pointPx * m_pixelSpread * depth(world[idx]);
+            it.wideOut.push_back(w);
+        };
+        auto segment = [&](unsigned s, const std::array<unsigned, 2>& seg, uint32_t a, uint32_t b) {
+            PendingWide w;
+            w.indices = {fv + a, fv + b, fv + b};
+            w.material = it.material;
+            w.source = {it.drawableId, s, wideOrdinal++};
+            float px = linePx;
+            if (!lineSmooth) {
+                // An aliased wide line is `width` pixels across its minor
+                // axis (GL 2.1, 3.4.2): x-major lines are that tall, so
+                // their perpendicular width is width * cos(slope).
+                const Vec3 da = world[seg[0]] - eye, db = world[seg[1]] - eye;
+                const float za = dot(da, m_forward), zb = dot(db, m_forward);
+                if (za > 0.f && zb > 0.f) {
+                    const float dx = dot(db, m_right) / zb - dot(da, m_right) / za;
+                    const float dy = dot(db, m_up) / zb - dot(da, m_up) / za;
+                    const float len = std::sqrt(dx * dx + dy * dy);
+                    if (len > 0.f && std::isfinite(len)) px *= std::fmax(std::fabs(dx), std::fabs(dy)) / len;
                 }
-                w.prim.radius[0] = 0.5f * px * m_pixelSpread * depth(world[seg[0]]);
-                w.prim.radius[1] = 0.5f * px * m_pixelSpread * depth(world[seg[1]]);
-                m_wide.push_back(w);
             }
-        }
+            w.prim.radius[0] = 0.5f * px * m_pixelSpread * depth(world[seg[0]]);
+            w.prim.radius[1] = 0.5f * px * m_pixelSpread * depth(world[seg[1]]);
+            it.wideOut.push_back(w);
+        };
+        emissionOrder(it, vertex, triangle, point, segment);
     }
 
-    struct PendingWide {
-        std::array<uint32_t, 3> indices;
-        uint32_t material = 0;
-        TriangleSource source;
-        WidePrimitive prim;
-    };
+public:
+    /// Finishes every item the walk queued, in walk order (see Item), on
+    /// `pool` where the work is per item. Throws the first error in walk order.
+    void finishItems(ThreadPool* pool) {
+        runTasks(pool, m_items.size(), [&](size_t i) {
+            if (m_items[i].flat) prepareFlat(m_items[i]);
+        });
+        // Walk order: instances, materials, drawable ids, places.
+        uint32_t vertices = uint32_t(m_scene.positions.size());
+        m_nextTriangle = uint32_t(m_scene.triangles.size());
+        size_t flatEnd = m_scene.flatNormals.size();
+        size_t done = 0;
+        try {
+            for (Item& it : m_items) {
+                ++done;
+                if (it.instance) {
+                    if (addInstance(*it.g, it.toWorld, it.path, *it.st)) continue;
+                    it.flat = true;  // as addInstance's caller: flattened instead
+                    prepareFlat(it);
+                }
+                if (it.error) std::rethrow_exception(it.error);
+                if (it.empty) continue;
+                if (!it.fileNormals && it.total > 0) m_scene.features.computedNormals = true;
+                it.material = materialFor(*it.st, it.at, it.cb == osg::Array::BIND_OFF);
+                if (it.cb == osg::Array::BIND_PER_VERTEX || it.cb == osg::Array::BIND_PER_PRIMITIVE_SET)
+                    m_scene.features.vertexColors = true;
+                it.firstVertex = vertices;
+                vertices += it.vertexCount;
+                it.rec.firstTriangle = m_nextTriangle;
+                it.rec.triangleCount = uint32_t(it.total);
+                m_nextTriangle += uint32_t(it.total);
+                it.rec.material = it.material;
+                if (m_scene.materials[it.material].flat && it.total > 0) flatEnd = m_nextTriangle;
+                it.drawableId = uint32_t(m_scene.drawables.size());
+                m_scene.drawables.push_back(it.rec);
+                m_graph.drawables.push_back({it.g.get(), it.path});
+            }
+        } catch (...) {
+            mergeMessages(done);
+            throw;
+        }
+        // Sized once (not grown vertex by vertex), then filled in place.
+        const size_t tris = m_nextTriangle;
+        std::function<void()> grow[] = {[&] { m_scene.positions.resize(vertices); },
+                                        [&] { m_scene.normals.resize(vertices); },
+                                        [&] { m_scene.colors.resize(vertices); },
+                                        [&] { m_scene.uvs.resize(vertices); },
+                                        [&] { m_scene.triangles.resize(tris); },
+                                        [&] { m_scene.triangleMaterial.resize(tris); },
+                                        [&] { m_scene.triangleSource.resize(tris); },
+                                        [&] {
+                                            m_scene.flatNormals.resize(flatEnd, Vec3(0.f));
+                                            m_scene.flatColors.resize(flatEnd, Vec4{1, 1, 1, 1});
+                                        }};
+        runTasks(pool, std::size(grow), [&](size_t k) { grow[k](); });
+        runTasks(pool, m_items.size(), [&](size_t i) {
+            Item& it = m_items[i];
+            if (it.flat && !it.empty) emitFlat(it);
+            it.world = {};
+            it.smooth = {};
+            it.sets = {};
+        });
+        for (Item& it : m_items) {
+            if (!it.flat || it.empty) continue;
+            const Material& mat = m_scene.materials[it.material];
+            if (mat.unitCount)
+                for (size_t k = 0; k < it.emitted.size(); ++k)
+                    m_units.emitVertexAt(mat, *it.g, it.emitted[k], readPosition(it.g->getVertexArray(), it.emitted[k]),
+                                         it.firstVertex + k);
+            m_wide.insert(m_wide.end(), it.wideOut.begin(), it.wideOut.end());
+        }
+        mergeMessages(m_items.size());
+        m_items.clear();
+    }
+
+private:
+    /// The walk's warnings and not-traced entries with those of the first
+    /// `count` items at the places the walk met them.
+    void mergeMessages(size_t count) {
+        std::vector<std::string> warnings;
+        std::vector<NotTraced> notTraced;
+        size_t w = 0, n = 0;
+        for (size_t i = 0; i < count && i < m_items.size(); ++i) {
+            Item& it = m_items[i];
+            for (; w < it.warnAt; ++w) warnings.push_back(std::move(m_warnings[w]));
+            for (; n < it.notTracedAt; ++n) notTraced.push_back(std::move(m_scene.notTraced[n]));
+            for (auto& s : it.warnings) warnings.push_back(std::move(s));
+            for (auto& t : it.notTraced) notTraced.push_back(std::move(t));
+            it.warnings.clear();
+            it.notTraced.clear();
+        }
+        // After an error only what a serial walk had said by then.
+        const bool all = count >= m_items.size();
+        const size_t wEnd = all ? m_warnings.size() : w, nEnd = all ? m_scene.notTraced.size() : n;
+        for (; w < wEnd; ++w) warnings.push_back(std::move(m_warnings[w]));
+        for (; n < nEnd; ++n) notTraced.push_back(std::move(m_scene.notTraced[n]));
+        m_warnings = std::move(warnings);
+        m_scene.notTraced = std::move(notTraced);
+    }
+
+    std::vector<Item> m_items;
+    uint32_t m_nextTriangle = 0;  // the next flattened triangle's index, while finishItems places items
 
     RenderScene& m_scene;
     SceneGraphBinding& m_graph;
@@ -892,6 +1147,7 @@ private:
     std::vector<std::string>& m_warnings;
     osg::Matrixd m_view, m_inverseView;
     std::vector<StateFrame> m_stack;
+    std::vector<std::shared_ptr<const StateFrame>> m_frames;  // beside m_stack: its copy for queued items (or null)
     osg::ref_ptr<osg::Material> m_defaultMaterial;
     osg::ref_ptr<osg::LightModel> m_defaultLightModel;
     std::map<const osg::Texture2D*, int> m_textureIds;
@@ -919,7 +1175,7 @@ private:
     /// first such path) when g is reached by more than one path and both the
     /// geometry and the path's state allow it (docs/rendering-model.md,
     /// "Instances"); false: the caller flattens it.
-    bool addInstance(osg::Geometry& g, const osg::Matrixd& toWorld, const osg::NodePath& path) {
+    bool instanceCandidate(const osg::Geometry& g, const osg::Matrixd& toWorld) const {
         auto count = m_pathCount.find(&g);
         if (count == m_pathCount.end() || count->second < 2) return false;
         // Embree's instances are affine; a projective matrix is flattened.
@@ -927,12 +1183,19 @@ private:
         if (m[3] != 0.0 || m[7] != 0.0 || m[11] != 0.0 || m[15] != 1.0) return false;
         for (int k = 0; k < 16; ++k)
             if (!std::isfinite(m[k])) return false;
+        return true;
+    }
+
+    /// Called in walk order by finishItems, with the state the walk met
+    /// `path` in, for paths instanceCandidate accepted.
+    bool addInstance(osg::Geometry& g, const osg::Matrixd& toWorld, const osg::NodePath& path, const StateFrame& st) {
+        if (!instanceCandidate(g, toWorld)) return false;
+        const double* m = toWorld.ptr();
         auto it = m_prototypeOf.find(&g);
         const uint32_t proto = it != m_prototypeOf.end() ? it->second : makePrototype(g, where(path));
         if (it == m_prototypeOf.end()) m_prototypeOf[&g] = proto;
         if (proto == kFlatten) return false;
         const Prototype& pr = m_scene.prototypes[proto];
-        const StateFrame& st = m_stack.back();
         const std::string at = where(path);
         const uint32_t material = materialFor(st, at, !pr.colored);
         const Material& mat = m_scene.materials[material];
@@ -957,7 +1220,7 @@ private:
         in.drawable = uint32_t(m_scene.drawables.size());
         DrawableRecord rec;
         rec.pathString = nodePathString(path, &rec.nameEnds);
-        rec.firstTriangle = uint32_t(m_scene.triangles.size());
+        rec.firstTriangle = m_nextTriangle;
         rec.material = material;
         rec.instance = uint32_t(m_scene.instances.size());
         m_scene.instances.push_back(in);
@@ -1090,15 +1353,34 @@ class IndexCheckVisitor : public osg::NodeVisitor {
 public:
     explicit IndexCheckVisitor(const std::string& file) : osg::NodeVisitor(TRAVERSE_ALL_CHILDREN), m_file(file) {}
 
+    /// Each geometry is checked once, on its first path (the one a serial
+    /// check names): a shared mesh is not read again for every copy.
     void apply(osg::Drawable& d) override {
         osg::Geometry* g = d.asGeometry();
         const osg::Array* verts = g ? g->getVertexArray() : nullptr;
         if (!verts || verts->getNumElements() == 0) return;  // OSG draws and bounds nothing
-        const unsigned nv = verts->getNumElements();
-        for (unsigned s = 0; s < g->getNumPrimitiveSets(); ++s) {
-            osg::PrimitiveSet* ps = g->getPrimitiveSet(s);
+        if (!m_seen.insert(g).second) return;
+        for (unsigned s = 0; s < g->getNumPrimitiveSets(); ++s)
+            if (osg::PrimitiveSet* ps = g->getPrimitiveSet(s)) trimPartialTriangle(ps);
+        m_found.push_back({g, getNodePath()});
+    }
+
+    /// Checks what the walk found, on `pool`; throws the first error in walk order.
+    void check(ThreadPool* pool) const {
+        std::vector<std::string> errors(m_found.size());
+        runTasks(pool, m_found.size(),
+                 [&](size_t i) { errors[i] = checkGeometry(*m_found[i].first, m_found[i].second); });
+        for (const std::string& e : errors)
+            if (!e.empty()) throw Error(e);
+    }
+
+private:
+    /// The message for g's first index past its vertex array, or empty.
+    std::string checkGeometry(const osg::Geometry& g, const osg::NodePath& path) const {
+        const unsigned nv = g.getVertexArray()->getNumElements();
+        for (unsigned s = 0; s < g.getNumPrimitiveSets(); ++s) {
+            const osg::PrimitiveSet* ps = g.getPrimitiveSet(s);
             if (!ps) continue;
-            trimPartialTriangle(ps);
             if (ps->getType() == osg::PrimitiveSet::DrawArraysPrimitiveType ||
                 ps->getType() == osg::PrimitiveSet::DrawArrayLengthsPrimitiveType) {
                 // Consecutive indices from first: check the last one, not a
@@ -1107,23 +1389,26 @@ public:
                 const uint64_t last = n ? uint64_t(ps->index(0)) + n - 1 : 0;
                 if (n == 0 || last < nv) continue;
                 std::ostringstream msg;
-                msg << m_file << ": " << nodePathString(getNodePath()) << ": primitive set " << s
-                    << " uses vertex index " << last << " (it draws " << ps->index(0) << " to " << last
-                    << ") but the vertex array has " << nv << " vertices";
-                throw Error(msg.str());
+                msg << m_file << ": " << nodePathString(path) << ": primitive set " << s << " uses vertex index "
+                    << last << " (it draws " << ps->index(0) << " to " << last << ") but the vertex array has " << nv
+                    << " vertices";
+                return msg.str();
             }
             for (unsigned i = 0, n = ps->getNumIndices(); i < n; ++i) {
                 unsigned idx = ps->index(i);
                 if (idx < nv) continue;
                 std::ostringstream msg;
-                msg << m_file << ": " << nodePathString(getNodePath()) << ": primitive set " << s
-                    << " uses vertex index " << idx << " but the vertex array has " << nv << " vertices";
-                throw Error(msg.str());
+                msg << m_file << ": " << nodePathString(path) << ": primitive set " << s << " uses vertex index " << idx
+                    << " but the vertex array has " << nv << " vertices";
+                return msg.str();
             }
         }
+        return {};
     }
 
-private:
+    std::set<const osg::Geometry*> m_seen;
+    std::vector<std::pair<const osg::Geometry*, osg::NodePath>> m_found;
+
     /// GL_TRIANGLES elements whose count is no multiple of 3: GL draws the
     /// complete triangles and ignores the rest, but OSG's triangle functors
     /// (extraction, its kd-tree, its intersectors) read a whole triangle past
@@ -1206,8 +1491,14 @@ RenderScene extractScene(osg::Node* root, const std::string& sourceFile, const E
     binding.root = root;
     scene.sourceFile = sourceFile;
 
+    // Per-geometry work runs on a pool of the render's thread count (the
+    // OSG walks themselves stay serial: each node's state depends on its
+    // parents'); the scene is the same for any count.
+    const int threads = options.threads > 0 ? options.threads : ThreadPool::hardwareThreads();
+    std::unique_ptr<ThreadPool> pool = threads > 1 ? std::make_unique<ThreadPool>(threads) : nullptr;
     IndexCheckVisitor indexCheck(sourceFile);
     root->accept(indexCheck);
+    indexCheck.check(pool.get());
     // Before flattening allocates it, and after the index check: counting
     // runs OSG's triangle functors, which trust a primitive set's count.
     checkFlattenBudget(root, sourceFile, options.memoryBudgetBytes, options.instancing);
@@ -1255,7 +1546,14 @@ RenderScene extractScene(osg::Node* root, const std::string& sourceFile, const E
         root->accept(counter);
         v.setPathCounts(std::move(counter.counts));
     }
-    root->accept(v);
+    std::exception_ptr walkError;  // raised after the items queued before it, which come first
+    try {
+        root->accept(v);
+    } catch (...) {
+        walkError = std::current_exception();
+    }
+    v.finishItems(pool.get());
+    if (walkError) std::rethrow_exception(walkError);
     v.finishUnits();
     v.appendWide();
     // Particle systems are listed under not_traced (and warned about once);

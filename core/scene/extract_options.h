@@ -23,6 +23,10 @@ struct ExtractOptions {
     /// prototype traced through instances (docs/rendering-model.md,
     /// "Instances"); else flatten every path.
     bool instancing = false;
+    /// Threads for the per-geometry work (index checks, flattening): 0 one
+    /// per hardware thread, 1 none besides the caller. The RenderScene is the
+    /// same for every count (docs/performance.md, "Parallel prepare and build").
+    int threads = 0;
 };
 
 }  // namespace specula

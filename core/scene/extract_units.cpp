@@ -290,7 +290,11 @@ void TexUnitExtractor::build(const TexUnitsFrame& f, Material& m, const std::str
 }
 
 void TexUnitExtractor::emitVertex(const Material& m, const osg::Geometry& g, unsigned idx, const osg::Vec3d& obj) {
-    const size_t vertex = m_scene.positions.size() - 1;  // the vertex just appended
+    emitVertexAt(m, g, idx, obj, m_scene.positions.size() - 1);  // the vertex just appended
+}
+
+void TexUnitExtractor::emitVertexAt(const Material& m, const osg::Geometry& g, unsigned idx, const osg::Vec3d& obj,
+                                    size_t vertex) {
     for (uint32_t k = 0; k < m.unitCount; ++k) {
         TexUnit& tu = m_scene.texUnits[m.firstUnit + k];
         Vec4 c{0, 0, 0, 1};

@@ -56,6 +56,9 @@ public:
     /// After a vertex of geometry `g` (vertex index `idx`, object-space
     /// position `obj`) with material `m` was appended to the scene.
     void emitVertex(const Material& m, const osg::Geometry& g, unsigned idx, const osg::Vec3d& obj);
+    /// The same for scene vertex `vertex` (increasing from call to call),
+    /// for vertices written in place rather than appended.
+    void emitVertexAt(const Material& m, const osg::Geometry& g, unsigned idx, const osg::Vec3d& obj, size_t vertex);
     /// Pads every filled coordinate array to the vertex count.
     void finish();
 

@@ -1,12 +1,14 @@
 // make_instanced.cpp - writes the scenes of the scale study (docs/performance.md, "Scale"):
 // N osg::MatrixTransform copies, on a square grid, of one shared Geode.
 //
-//   specula_make_instanced --out FILE.osgt|.osgb [--copies N] [--triangles T] [--model FILE]
+//   specula_make_instanced --out FILE.osgt|.osgb [--copies N] [--triangles T] [--model FILE] [--meshes M]
 //
 // The shared mesh is a torus of about T triangles (default 69,120: 240 x 144 quads, indexed,
 // with per-vertex normals), or the model FILE (read with osgDB, e.g. an .obj). Every copy
 // refers to the same Geode, so the file stays the size of one mesh while the flattened
-// scene grows with N. The torus is deterministic: two runs give the same bytes.
+// scene grows with N. The torus is deterministic: two runs give the same bytes. --meshes M
+// makes M different tori (each of about T triangles, its own ring count) that the copies
+// take in turn: M unique meshes, M bottom-level BVHs when instanced.
 
 #include <cmath>
 #include <cstdlib>
@@ -17,6 +19,7 @@
 #include <osgDB/ReadFile>
 #include <osgDB/WriteFile>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -36,10 +39,10 @@ long parseCount(const char* flag, const char* text, long lo, long hi) {
 
 /// A torus (major radius 1, minor 0.35) of rings x sides quads, two triangles
 /// each, the seams shared (rings * sides vertices).
-osg::ref_ptr<osg::Geode> torus(long triangles) {
+osg::ref_ptr<osg::Geode> torus(long triangles, long variant = 0) {
     // About 5:3 rings to sides, as a torus's circumferences go.
     long sides = std::max(3L, std::lround(std::sqrt(double(triangles) * 0.3)));
-    long rings = std::max(3L, (triangles + 2 * sides - 1) / (2 * sides));
+    long rings = std::max(3L, (triangles + 2 * sides - 1) / (2 * sides)) + variant;
     auto* v = new osg::Vec3Array;
     auto* n = new osg::Vec3Array;
     const double kPi = 3.14159265358979323846, R = 1.0, r = 0.35;
@@ -72,7 +75,7 @@ osg::ref_ptr<osg::Geode> torus(long triangles) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    long copies = 1, triangles = 69120;
+    long copies = 1, triangles = 69120, meshes = 1;
     std::string out, model;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
@@ -84,15 +87,19 @@ int main(int argc, char** argv) {
             copies = parseCount("--copies", value(), 1, 10'000'000);
         else if (a == "--triangles")
             triangles = parseCount("--triangles", value(), 2, 100'000'000);
+        else if (a == "--meshes")
+            meshes = parseCount("--meshes", value(), 1, 100'000);
         else if (a == "--model")
             model = value();
         else if (a == "--out")
             out = value();
         else
             fail("unknown argument '" + a +
-                 "' (usage: specula_make_instanced --out FILE.osgt [--copies N] [--triangles T] [--model FILE])");
+                 "' (usage: specula_make_instanced --out FILE.osgt [--copies N] [--triangles T] [--model FILE] "
+                 "[--meshes M])");
     }
     if (out.empty()) fail("--out FILE is required");
+    if (meshes > 1 && !model.empty()) fail("--meshes makes tori; it cannot be given with --model");
     osg::ref_ptr<osg::Node> mesh;
     if (!model.empty()) {
         mesh = osgDB::readRefNodeFile(model);
@@ -100,6 +107,8 @@ int main(int argc, char** argv) {
     } else {
         mesh = torus(triangles);
     }
+    std::vector<osg::ref_ptr<osg::Node>> shapes{mesh};
+    for (long m = 1; m < meshes; ++m) shapes.push_back(torus(triangles, m));
     const osg::BoundingSphere bs = mesh->getBound();
     if (!bs.valid()) fail("the mesh has no bound");
     const double spacing = 2.5 * double(bs.radius());
@@ -111,7 +120,7 @@ int main(int argc, char** argv) {
         const osg::Vec3d at(double(k % side) * spacing, double(k / side) * spacing, 0);
         mt->setMatrix(osg::Matrixd::translate(at - osg::Vec3d(bs.center())));
         mt->setName("copy" + std::to_string(k));
-        mt->addChild(mesh);  // the same node every time: shared, not copied
+        mt->addChild(shapes[size_t(k % meshes)].get());  // the same node every time: shared, not copied
         root->addChild(mt);
     }
     if (!osgDB::writeNodeFile(*root, out)) fail(out + ": could not be written");
