@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <osg/Image>
 #include <osg/LineWidth>
 #include <osg/MatrixTransform>
@@ -301,7 +302,7 @@ osg::ref_ptr<osg::Group> manyDrawables(int count) {
         if (i % 7 == 3) t->addDescription("Photorealism: Material.reflectiveColor 0.3 0.3 0.3");
         root->addChild(t.get());
     }
-    osg::ref_ptr<osg::MatrixTransform> tiny = new osg::MatrixTransform(osg::Matrixd::scale(1e-36, 1e-36, 1e-36));
+    osg::ref_ptr<osg::MatrixTransform> tiny = new osg::MatrixTransform(osg::Matrixd::scale(1e-39, 1e-39, 1e-39));
     tiny->setName("tiny");
     tiny->addChild(test::geodeOf(test::makeQuad(1, 1, 3, 3, 1).get(), "denormal"));
     root->addChild(tiny.get());
@@ -405,7 +406,7 @@ TEST(ParallelPrepare, ManyDrawablesExtractTheSameForOneTwoAndSevenThreads) {
         if (d.pathString.find("denormal") != std::string::npos) tiny = &d;
     ASSERT_NE(tiny, nullptr);
     const Vec3 p = s.positions[s.triangles[tiny->firstTriangle][0]];
-    EXPECT_TRUE(p.x != 0.f && std::fabs(p.x) < 1e-30f) << p.x;
+    EXPECT_TRUE(p.x != 0.f && std::fabs(p.x) < std::numeric_limits<float>::min()) << p.x;
     expectSameForThreadCounts(root.get(), true, "many drawables");
     expectSameForThreadCounts(root.get(), false, "many drawables, flattened");
 }
