@@ -1042,8 +1042,26 @@ public:
     /// Finishes every item the walk queued, in walk order (see Item), on
     /// `pool` where the work is per item. Throws the first error in walk order.
     void finishItems(ThreadPool* pool) {
-        runTasks(pool, m_items.size(), [&](size_t i) {
-            if (m_items[i].flat) prepareFlat(m_items[i]);
+        // Each shared geometry's prototype, built by the task of its first instance item.
+        std::vector<std::pair<const Item*, ProtoData*>> protos;
+        for (const Item& it : m_items) {
+            if (!it.instance || m_prototypeOf.count(it.g.get())) continue;
+            auto& d = m_protoData[it.g.get()];
+            if (d) continue;
+            d = std::make_unique<ProtoData>();
+            protos.push_back({&it, d.get()});
+        }
+        runTasks(pool, m_items.size() + protos.size(), [&](size_t i) {
+            if (i < m_items.size()) {
+                if (m_items[i].flat) prepareFlat(m_items[i]);
+                return;
+            }
+            const auto& [it, d] = protos[i - m_items.size()];
+            try {
+                buildPrototype(*it->g, where(it->path), *d);
+            } catch (...) {
+                d->error = std::current_exception();
+            }
         });
         // Walk order: instances, materials, drawable ids, places.
         uint32_t vertices = uint32_t(m_scene.positions.size());
@@ -1233,27 +1251,73 @@ private:
     /// points or lines, normals computed from world positions, bindings per
     /// primitive set, arrays too short for their binding.
     uint32_t makePrototype(osg::Geometry& g, const std::string& at) {
-        if (g.containsDeprecatedData()) g.fixDeprecatedData();
+        auto pre = m_protoData.find(&g);
+        if (pre != m_protoData.end()) {  // built by finishItems' tasks
+            if (pre->second->error) std::rethrow_exception(pre->second->error);
+            return appendPrototype(*pre->second);
+        }
+        ProtoData d;
+        buildPrototype(g, at, d);
+        return appendPrototype(d);
+    }
+
+    /// A prototype's arrays before it has a place in the scene (indices from 0).
+    struct ProtoData {
+        std::exception_ptr error;
+        bool flatten = true;
+        Prototype p;
+        std::vector<Vec3d> positions;
+        std::vector<Vec3> normals;
+        std::vector<Vec2> uvs;
+        std::vector<Vec4> colors;
+        std::vector<std::array<unsigned, 3>> tris;
+        std::vector<TriangleSource> src;
+        Vec3d lo, hi;
+        bool vertexColors = false;
+    };
+
+    uint32_t appendPrototype(ProtoData& d) {
+        if (d.flatten) return kFlatten;
+        Prototype p = d.p;
+        p.firstTriangle = uint32_t(m_scene.protoTriangles.size());
+        p.firstVertex = uint32_t(m_scene.protoPositions.size());
+        m_scene.protoPositions.insert(m_scene.protoPositions.end(), d.positions.begin(), d.positions.end());
+        m_scene.protoNormals.insert(m_scene.protoNormals.end(), d.normals.begin(), d.normals.end());
+        m_scene.protoUvs.insert(m_scene.protoUvs.end(), d.uvs.begin(), d.uvs.end());
+        m_scene.protoColors.insert(m_scene.protoColors.end(), d.colors.begin(), d.colors.end());
+        if (d.vertexColors) m_scene.features.vertexColors = true;
+        for (const auto& t : d.tris)
+            m_scene.protoTriangles.push_back({p.firstVertex + t[0], p.firstVertex + t[1], p.firstVertex + t[2]});
+        m_scene.protoSource.insert(m_scene.protoSource.end(), d.src.begin(), d.src.end());
+        m_protoBox.push_back({d.lo, d.hi});
+        m_scene.prototypes.push_back(p);
+        d = ProtoData();
+        return uint32_t(m_scene.prototypes.size() - 1);
+    }
+
+    /// makePrototype's reading of g (fixDeprecatedData already applied by
+    /// the walk); d.flatten stays true for kFlatten. Reads the graph only.
+    void buildPrototype(const osg::Geometry& g, const std::string& at, ProtoData& d) const {
         const osg::Array* verts = g.getVertexArray();
         if (!verts || verts->getNumElements() == 0 || g.getNumPrimitiveSets() == 0 || !isSupportedVertexArray(verts))
-            return kFlatten;
+            return;
         const unsigned nv = verts->getNumElements();
         const osg::Array* normalArray = g.getNormalArray();
         osg::Array::Binding nb = normalArray ? normalArray->getBinding() : osg::Array::BIND_OFF;
         if (nb == osg::Array::BIND_UNDEFINED) nb = osg::Array::BIND_PER_VERTEX;
         Vec4 probe;
-        if (!normalArray || !readArray4(normalArray, 0, probe)) return kFlatten;
+        if (!normalArray || !readArray4(normalArray, 0, probe)) return;
         if (nb != osg::Array::BIND_OVERALL &&
             !(nb == osg::Array::BIND_PER_VERTEX && normalArray->getNumElements() >= nv))
-            return kFlatten;
+            return;
         const osg::Array* colorArray = g.getColorArray();
         osg::Array::Binding cb = colorArray ? colorArray->getBinding() : osg::Array::BIND_OFF;
         if (cb == osg::Array::BIND_UNDEFINED) cb = osg::Array::BIND_PER_VERTEX;
         if (colorArray && colorArray->getNumElements() == 0) cb = osg::Array::BIND_OFF;
-        if (cb != osg::Array::BIND_OFF && !readArray4(colorArray, 0, probe)) return kFlatten;
+        if (cb != osg::Array::BIND_OFF && !readArray4(colorArray, 0, probe)) return;
         if (cb == osg::Array::BIND_PER_PRIMITIVE_SET ||
             (cb == osg::Array::BIND_PER_VERTEX && colorArray->getNumElements() < nv))
-            return kFlatten;
+            return;
         std::vector<std::array<unsigned, 3>> tris;
         std::vector<TriangleSource> src;
         for (unsigned s = 0; s < g.getNumPrimitiveSets(); ++s) {
@@ -1261,22 +1325,20 @@ private:
             if (!ps) continue;
             WideCollector wide;
             ps->accept(wide);
-            if (!wide.points.empty() || !wide.segments.empty() || wide.otherMode) return kFlatten;
+            if (!wide.points.empty() || !wide.segments.empty() || wide.otherMode) return;
             const size_t before = tris.size();
             osg::TriangleIndexFunctor<TriangleCollector> f;
             f.out = &tris;
             ps->accept(f);
             for (size_t k = before; k < tris.size(); ++k) {
                 for (unsigned idx : tris[k])
-                    if (idx >= nv) return kFlatten;  // addGeometry names the bad index
+                    if (idx >= nv) return;  // addGeometry names the bad index
                 src.push_back({0, s, uint32_t(src.size())});
             }
         }
-        if (tris.empty()) return kFlatten;
-        Prototype p;
-        p.firstTriangle = uint32_t(m_scene.protoTriangles.size());
+        if (tris.empty()) return;
+        Prototype& p = d.p;
         p.triangleCount = uint32_t(tris.size());
-        p.firstVertex = uint32_t(m_scene.protoPositions.size());
         p.vertexCount = nv;
         p.colored = cb != osg::Array::BIND_OFF;
         const osg::Array* uvArray = g.getTexCoordArray(0);
@@ -1293,26 +1355,27 @@ private:
             }
             lo = {std::min(lo.x, l.x), std::min(lo.y, l.y), std::min(lo.z, l.z)};
             hi = {std::max(hi.x, l.x), std::max(hi.y, l.y), std::max(hi.z, l.z)};
-            m_scene.protoPositions.push_back(l);
+            d.positions.push_back(l);
             Vec4 n;
             readArray4(normalArray, nb == osg::Array::BIND_OVERALL ? 0 : i, n);
-            m_scene.protoNormals.push_back(n.xyz());
+            d.normals.push_back(n.xyz());
             Vec4 uv{0, 0, 0, 1};
             readArray4(uvArray, i, uv);
-            m_scene.protoUvs.push_back({uv.x, uv.y});
+            d.uvs.push_back({uv.x, uv.y});
             Vec4 c{1, 1, 1, 1};
             if (p.colored) readArray4(colorArray, cb == osg::Array::BIND_OVERALL ? 0 : i, c);
-            m_scene.protoColors.push_back(c);
+            d.colors.push_back(c);
         }
-        if (cb == osg::Array::BIND_PER_VERTEX) m_scene.features.vertexColors = true;
-        for (const auto& t : tris)
-            m_scene.protoTriangles.push_back({p.firstVertex + t[0], p.firstVertex + t[1], p.firstVertex + t[2]});
-        m_scene.protoSource.insert(m_scene.protoSource.end(), src.begin(), src.end());
-        m_protoBox.push_back({lo, hi});
-        m_scene.prototypes.push_back(p);
-        return uint32_t(m_scene.prototypes.size() - 1);
+        d.vertexColors = cb == osg::Array::BIND_PER_VERTEX;
+        d.tris = std::move(tris);
+        d.src = std::move(src);
+        d.lo = lo;
+        d.hi = hi;
+        d.flatten = false;
     }
     std::vector<std::pair<Vec3d, Vec3d>> m_protoBox;  // object-space box per prototype
+    /// Prototypes finishItems' tasks built, by geometry, until makePrototype takes them.
+    std::map<const osg::Geometry*, std::unique_ptr<ProtoData>> m_protoData;
 
 public:
     void finishUnits() { m_units.finish(); }
