@@ -154,6 +154,7 @@ RenderScene extractWith(osg::Node* root, int threads, bool instancing, std::vect
                         const std::string& name = "scene") {
     ExtractOptions o;
     o.threads = threads;
+    o.minParallelWork = 0;  // every batch on the pool, however small the scene
     o.instancing = instancing;
     o.width = 96;
     o.height = 64;
@@ -431,8 +432,13 @@ TEST(ParallelPrepare, ImagesAreTheSameBytesForOneTwoAndSevenPrepareThreads) {
         }
         std::vector<uint8_t> reference;
         for (int threads : {1, 2, 7}) {
-            s.threads = threads;  // extraction's tasks and the BLAS builds
-            PreparedScene ps = prepareSceneGraph(c.root.get(), c.name, s);
+            s.threads = threads;
+            // As prepareSceneGraph, with every batch of extraction's tasks on the pool.
+            PreparedScene ps;
+            ExtractOptions eo = extractOptionsFor(s);
+            eo.minParallelWork = 0;
+            ps.scene = extractScene(c.root.get(), c.name, eo, ps.warnings);
+            ps.accel = createAccelerator(s.accel, ps.scene, nullptr, threads);  // BLASes built concurrently
             if (c.name == "many prototypes") EXPECT_EQ(ps.scene.prototypes.size(), 12u);
             ThreadPool pool(2);  // the render itself on the same threads every time
             RenderOutcome r = renderPrepared(ps, s, pool);

@@ -66,6 +66,25 @@ void runTasks(ThreadPool* pool, size_t n, const std::function<void(size_t)>& fn)
     });
 }
 
+/// Extraction's pool, made the first time a batch of tasks is worth it:
+/// waking workers costs more than a small scene's whole extraction, so
+/// batches under ExtractOptions::minParallelWork elements (vertices,
+/// indices) run on the caller, as do all with one thread.
+class LazyPool {
+public:
+    LazyPool(int threads, size_t minWork) : m_threads(threads), m_minWork(minWork) {}
+    ThreadPool* forWork(size_t work) {
+        if (m_threads < 2 || work < m_minWork) return nullptr;
+        if (!m_pool) m_pool = std::make_unique<ThreadPool>(m_threads);
+        return m_pool.get();
+    }
+
+private:
+    int m_threads;
+    size_t m_minWork;
+    std::unique_ptr<ThreadPool> m_pool;
+};
+
 /// One inherited state attribute or mode, with OSG's override bits.
 struct Slot {
     const osg::StateAttribute* attr = nullptr;
@@ -797,6 +816,7 @@ private:
             if (!ps) continue;
             osg::TriangleIndexFunctor<TriangleCollector> f;
             f.out = &sets[s];
+            sets[s].reserve(ps->getNumIndices());  // at most; untouched pages cost nothing
             ps->accept(f);
             for (const auto& t : sets[s])
                 for (unsigned idx : t) checkIndex(s, idx);
@@ -1041,7 +1061,7 @@ private:
 public:
     /// Finishes every item the walk queued, in walk order (see Item), on
     /// `pool` where the work is per item. Throws the first error in walk order.
-    void finishItems(ThreadPool* pool) {
+    void finishItems(LazyPool& pools) {
         // Each shared geometry's prototype, built by the task of its first instance item.
         std::vector<std::pair<const Item*, ProtoData*>> protos;
         for (const Item& it : m_items) {
@@ -1051,18 +1071,41 @@ public:
             d = std::make_unique<ProtoData>();
             protos.push_back({&it, d.get()});
         }
-        runTasks(pool, m_items.size() + protos.size(), [&](size_t i) {
-            if (i < m_items.size()) {
-                if (m_items[i].flat) prepareFlat(m_items[i]);
+        std::vector<Item*> flat;
+        size_t work = 0;
+        for (Item& it : m_items)
+            if (it.flat) {
+                flat.push_back(&it);
+                const osg::Array* v = it.g->getVertexArray();
+                work += v ? v->getNumElements() : 0;
+            }
+        for (const auto& pr : protos) {
+            const osg::Array* v = pr.first->g->getVertexArray();
+            work += v ? v->getNumElements() : 0;
+        }
+        runTasks(pools.forWork(work), flat.size() + protos.size(), [&](size_t i) {
+            if (i < flat.size()) {
+                prepareFlat(*flat[i]);
                 return;
             }
-            const auto& [it, d] = protos[i - m_items.size()];
+            const auto& [it, d] = protos[i - flat.size()];
             try {
                 buildPrototype(*it->g, where(it->path), *d);
             } catch (...) {
                 d->error = std::current_exception();
             }
         });
+        size_t protoVertices = m_scene.protoPositions.size(), protoTriangles = m_scene.protoTriangles.size();
+        for (const auto& pr : protos) {
+            protoVertices += pr.second->positions.size();
+            protoTriangles += pr.second->tris.size();
+        }
+        m_scene.protoPositions.reserve(protoVertices);
+        m_scene.protoNormals.reserve(protoVertices);
+        m_scene.protoUvs.reserve(protoVertices);
+        m_scene.protoColors.reserve(protoVertices);
+        m_scene.protoTriangles.reserve(protoTriangles);
+        m_scene.protoSource.reserve(protoTriangles);
         // Walk order: instances, materials, drawable ids, places.
         uint32_t vertices = uint32_t(m_scene.positions.size());
         m_nextTriangle = uint32_t(m_scene.triangles.size());
@@ -1110,10 +1153,14 @@ public:
                                             m_scene.flatNormals.resize(flatEnd, Vec3(0.f));
                                             m_scene.flatColors.resize(flatEnd, Vec4{1, 1, 1, 1});
                                         }};
+        ThreadPool* pool = pools.forWork(vertices + tris);
         runTasks(pool, std::size(grow), [&](size_t k) { grow[k](); });
-        runTasks(pool, m_items.size(), [&](size_t i) {
-            Item& it = m_items[i];
-            if (it.flat && !it.empty) emitFlat(it);
+        std::vector<Item*> emit;
+        for (Item& it : m_items)
+            if (it.flat && !it.empty) emit.push_back(&it);
+        runTasks(pool, emit.size(), [&](size_t i) {
+            Item& it = *emit[i];
+            emitFlat(it);
             it.world = {};
             it.smooth = {};
             it.sets = {};
@@ -1320,6 +1367,15 @@ private:
             return;
         std::vector<std::array<unsigned, 3>> tris;
         std::vector<TriangleSource> src;
+        size_t indices = 0;
+        for (unsigned s = 0; s < g.getNumPrimitiveSets(); ++s)
+            if (const osg::PrimitiveSet* ps = g.getPrimitiveSet(s)) indices += ps->getNumIndices();
+        tris.reserve(indices);  // at most; untouched pages cost nothing
+        src.reserve(indices);
+        d.positions.reserve(nv);
+        d.normals.reserve(nv);
+        d.uvs.reserve(nv);
+        d.colors.reserve(nv);
         for (unsigned s = 0; s < g.getNumPrimitiveSets(); ++s) {
             const osg::PrimitiveSet* ps = g.getPrimitiveSet(s);
             if (!ps) continue;
@@ -1426,12 +1482,14 @@ public:
         for (unsigned s = 0; s < g->getNumPrimitiveSets(); ++s)
             if (osg::PrimitiveSet* ps = g->getPrimitiveSet(s)) trimPartialTriangle(ps);
         m_found.push_back({g, getNodePath()});
+        for (unsigned s = 0; s < g->getNumPrimitiveSets(); ++s)
+            if (const osg::PrimitiveSet* ps = g->getPrimitiveSet(s)) m_indices += ps->getNumIndices();
     }
 
     /// Checks what the walk found, on `pool`; throws the first error in walk order.
-    void check(ThreadPool* pool) const {
+    void check(LazyPool& pools) const {
         std::vector<std::string> errors(m_found.size());
-        runTasks(pool, m_found.size(),
+        runTasks(pools.forWork(m_indices), m_found.size(),
                  [&](size_t i) { errors[i] = checkGeometry(*m_found[i].first, m_found[i].second); });
         for (const std::string& e : errors)
             if (!e.empty()) throw Error(e);
@@ -1471,6 +1529,7 @@ private:
 
     std::set<const osg::Geometry*> m_seen;
     std::vector<std::pair<const osg::Geometry*, osg::NodePath>> m_found;
+    size_t m_indices = 0;
 
     /// GL_TRIANGLES elements whose count is no multiple of 3: GL draws the
     /// complete triangles and ignores the rest, but OSG's triangle functors
@@ -1558,10 +1617,10 @@ RenderScene extractScene(osg::Node* root, const std::string& sourceFile, const E
     // OSG walks themselves stay serial: each node's state depends on its
     // parents'); the scene is the same for any count.
     const int threads = options.threads > 0 ? options.threads : ThreadPool::hardwareThreads();
-    std::unique_ptr<ThreadPool> pool = threads > 1 ? std::make_unique<ThreadPool>(threads) : nullptr;
+    LazyPool pool(threads, options.minParallelWork);
     IndexCheckVisitor indexCheck(sourceFile);
     root->accept(indexCheck);
-    indexCheck.check(pool.get());
+    indexCheck.check(pool);
     // Before flattening allocates it, and after the index check: counting
     // runs OSG's triangle functors, which trust a primitive set's count.
     checkFlattenBudget(root, sourceFile, options.memoryBudgetBytes, options.instancing);
@@ -1615,7 +1674,7 @@ RenderScene extractScene(osg::Node* root, const std::string& sourceFile, const E
     } catch (...) {
         walkError = std::current_exception();
     }
-    v.finishItems(pool.get());
+    v.finishItems(pool);
     if (walkError) std::rethrow_exception(walkError);
     v.finishUnits();
     v.appendWide();

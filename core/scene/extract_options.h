@@ -27,6 +27,10 @@ struct ExtractOptions {
     /// per hardware thread, 1 none besides the caller. The RenderScene is the
     /// same for every count (docs/performance.md, "Parallel prepare and build").
     int threads = 0;
+    /// The smallest batch of per-geometry work (vertices or indices) handed
+    /// to the pool; smaller ones run on the caller, since waking workers
+    /// costs more than they take. 0: every batch (the tests use it).
+    size_t minParallelWork = 32768;
 };
 
 }  // namespace specula
