@@ -1062,15 +1062,6 @@ public:
     /// Finishes every item the walk queued, in walk order (see Item), on
     /// `pool` where the work is per item. Throws the first error in walk order.
     void finishItems(LazyPool& pools) {
-        // Each shared geometry's prototype, built by the task of its first instance item.
-        std::vector<std::pair<const Item*, ProtoData*>> protos;
-        for (const Item& it : m_items) {
-            if (!it.instance || m_prototypeOf.count(it.g.get())) continue;
-            auto& d = m_protoData[it.g.get()];
-            if (d) continue;
-            d = std::make_unique<ProtoData>();
-            protos.push_back({&it, d.get()});
-        }
         std::vector<Item*> flat;
         size_t work = 0;
         for (Item& it : m_items)
@@ -1079,33 +1070,7 @@ public:
                 const osg::Array* v = it.g->getVertexArray();
                 work += v ? v->getNumElements() : 0;
             }
-        for (const auto& pr : protos) {
-            const osg::Array* v = pr.first->g->getVertexArray();
-            work += v ? v->getNumElements() : 0;
-        }
-        runTasks(pools.forWork(work), flat.size() + protos.size(), [&](size_t i) {
-            if (i < flat.size()) {
-                prepareFlat(*flat[i]);
-                return;
-            }
-            const auto& [it, d] = protos[i - flat.size()];
-            try {
-                buildPrototype(*it->g, where(it->path), *d);
-            } catch (...) {
-                d->error = std::current_exception();
-            }
-        });
-        size_t protoVertices = m_scene.protoPositions.size(), protoTriangles = m_scene.protoTriangles.size();
-        for (const auto& pr : protos) {
-            protoVertices += pr.second->positions.size();
-            protoTriangles += pr.second->tris.size();
-        }
-        m_scene.protoPositions.reserve(protoVertices);
-        m_scene.protoNormals.reserve(protoVertices);
-        m_scene.protoUvs.reserve(protoVertices);
-        m_scene.protoColors.reserve(protoVertices);
-        m_scene.protoTriangles.reserve(protoTriangles);
-        m_scene.protoSource.reserve(protoTriangles);
+        runTasks(pools.forWork(work), flat.size(), [&](size_t i) { prepareFlat(*flat[i]); });
         // Walk order: instances, materials, drawable ids, places.
         uint32_t vertices = uint32_t(m_scene.positions.size());
         m_nextTriangle = uint32_t(m_scene.triangles.size());
@@ -1298,103 +1263,50 @@ private:
     /// points or lines, normals computed from world positions, bindings per
     /// primitive set, arrays too short for their binding.
     uint32_t makePrototype(osg::Geometry& g, const std::string& at) {
-        auto pre = m_protoData.find(&g);
-        if (pre != m_protoData.end()) {  // built by finishItems' tasks
-            if (pre->second->error) std::rethrow_exception(pre->second->error);
-            return appendPrototype(*pre->second);
-        }
-        ProtoData d;
-        buildPrototype(g, at, d);
-        return appendPrototype(d);
-    }
-
-    /// A prototype's arrays before it has a place in the scene (indices from 0).
-    struct ProtoData {
-        std::exception_ptr error;
-        bool flatten = true;
-        Prototype p;
-        std::vector<Vec3d> positions;
-        std::vector<Vec3> normals;
-        std::vector<Vec2> uvs;
-        std::vector<Vec4> colors;
-        std::vector<std::array<unsigned, 3>> tris;
-        std::vector<TriangleSource> src;
-        Vec3d lo, hi;
-        bool vertexColors = false;
-    };
-
-    uint32_t appendPrototype(ProtoData& d) {
-        if (d.flatten) return kFlatten;
-        Prototype p = d.p;
-        p.firstTriangle = uint32_t(m_scene.protoTriangles.size());
-        p.firstVertex = uint32_t(m_scene.protoPositions.size());
-        m_scene.protoPositions.insert(m_scene.protoPositions.end(), d.positions.begin(), d.positions.end());
-        m_scene.protoNormals.insert(m_scene.protoNormals.end(), d.normals.begin(), d.normals.end());
-        m_scene.protoUvs.insert(m_scene.protoUvs.end(), d.uvs.begin(), d.uvs.end());
-        m_scene.protoColors.insert(m_scene.protoColors.end(), d.colors.begin(), d.colors.end());
-        if (d.vertexColors) m_scene.features.vertexColors = true;
-        for (const auto& t : d.tris)
-            m_scene.protoTriangles.push_back({p.firstVertex + t[0], p.firstVertex + t[1], p.firstVertex + t[2]});
-        m_scene.protoSource.insert(m_scene.protoSource.end(), d.src.begin(), d.src.end());
-        m_protoBox.push_back({d.lo, d.hi});
-        m_scene.prototypes.push_back(p);
-        d = ProtoData();
-        return uint32_t(m_scene.prototypes.size() - 1);
-    }
-
-    /// makePrototype's reading of g (fixDeprecatedData already applied by
-    /// the walk); d.flatten stays true for kFlatten. Reads the graph only.
-    void buildPrototype(const osg::Geometry& g, const std::string& at, ProtoData& d) const {
+        if (g.containsDeprecatedData()) g.fixDeprecatedData();
         const osg::Array* verts = g.getVertexArray();
         if (!verts || verts->getNumElements() == 0 || g.getNumPrimitiveSets() == 0 || !isSupportedVertexArray(verts))
-            return;
+            return kFlatten;
         const unsigned nv = verts->getNumElements();
         const osg::Array* normalArray = g.getNormalArray();
         osg::Array::Binding nb = normalArray ? normalArray->getBinding() : osg::Array::BIND_OFF;
         if (nb == osg::Array::BIND_UNDEFINED) nb = osg::Array::BIND_PER_VERTEX;
         Vec4 probe;
-        if (!normalArray || !readArray4(normalArray, 0, probe)) return;
+        if (!normalArray || !readArray4(normalArray, 0, probe)) return kFlatten;
         if (nb != osg::Array::BIND_OVERALL &&
             !(nb == osg::Array::BIND_PER_VERTEX && normalArray->getNumElements() >= nv))
-            return;
+            return kFlatten;
         const osg::Array* colorArray = g.getColorArray();
         osg::Array::Binding cb = colorArray ? colorArray->getBinding() : osg::Array::BIND_OFF;
         if (cb == osg::Array::BIND_UNDEFINED) cb = osg::Array::BIND_PER_VERTEX;
         if (colorArray && colorArray->getNumElements() == 0) cb = osg::Array::BIND_OFF;
-        if (cb != osg::Array::BIND_OFF && !readArray4(colorArray, 0, probe)) return;
+        if (cb != osg::Array::BIND_OFF && !readArray4(colorArray, 0, probe)) return kFlatten;
         if (cb == osg::Array::BIND_PER_PRIMITIVE_SET ||
             (cb == osg::Array::BIND_PER_VERTEX && colorArray->getNumElements() < nv))
-            return;
+            return kFlatten;
         std::vector<std::array<unsigned, 3>> tris;
         std::vector<TriangleSource> src;
-        size_t indices = 0;
-        for (unsigned s = 0; s < g.getNumPrimitiveSets(); ++s)
-            if (const osg::PrimitiveSet* ps = g.getPrimitiveSet(s)) indices += ps->getNumIndices();
-        tris.reserve(indices);  // at most; untouched pages cost nothing
-        src.reserve(indices);
-        d.positions.reserve(nv);
-        d.normals.reserve(nv);
-        d.uvs.reserve(nv);
-        d.colors.reserve(nv);
         for (unsigned s = 0; s < g.getNumPrimitiveSets(); ++s) {
             const osg::PrimitiveSet* ps = g.getPrimitiveSet(s);
             if (!ps) continue;
             WideCollector wide;
             ps->accept(wide);
-            if (!wide.points.empty() || !wide.segments.empty() || wide.otherMode) return;
+            if (!wide.points.empty() || !wide.segments.empty() || wide.otherMode) return kFlatten;
             const size_t before = tris.size();
             osg::TriangleIndexFunctor<TriangleCollector> f;
             f.out = &tris;
             ps->accept(f);
             for (size_t k = before; k < tris.size(); ++k) {
                 for (unsigned idx : tris[k])
-                    if (idx >= nv) return;  // addGeometry names the bad index
+                    if (idx >= nv) return kFlatten;  // addGeometry names the bad index
                 src.push_back({0, s, uint32_t(src.size())});
             }
         }
-        if (tris.empty()) return;
-        Prototype& p = d.p;
+        if (tris.empty()) return kFlatten;
+        Prototype p;
+        p.firstTriangle = uint32_t(m_scene.protoTriangles.size());
         p.triangleCount = uint32_t(tris.size());
+        p.firstVertex = uint32_t(m_scene.protoPositions.size());
         p.vertexCount = nv;
         p.colored = cb != osg::Array::BIND_OFF;
         const osg::Array* uvArray = g.getTexCoordArray(0);
@@ -1411,27 +1323,26 @@ private:
             }
             lo = {std::min(lo.x, l.x), std::min(lo.y, l.y), std::min(lo.z, l.z)};
             hi = {std::max(hi.x, l.x), std::max(hi.y, l.y), std::max(hi.z, l.z)};
-            d.positions.push_back(l);
+            m_scene.protoPositions.push_back(l);
             Vec4 n;
             readArray4(normalArray, nb == osg::Array::BIND_OVERALL ? 0 : i, n);
-            d.normals.push_back(n.xyz());
+            m_scene.protoNormals.push_back(n.xyz());
             Vec4 uv{0, 0, 0, 1};
             readArray4(uvArray, i, uv);
-            d.uvs.push_back({uv.x, uv.y});
+            m_scene.protoUvs.push_back({uv.x, uv.y});
             Vec4 c{1, 1, 1, 1};
             if (p.colored) readArray4(colorArray, cb == osg::Array::BIND_OVERALL ? 0 : i, c);
-            d.colors.push_back(c);
+            m_scene.protoColors.push_back(c);
         }
-        d.vertexColors = cb == osg::Array::BIND_PER_VERTEX;
-        d.tris = std::move(tris);
-        d.src = std::move(src);
-        d.lo = lo;
-        d.hi = hi;
-        d.flatten = false;
+        if (cb == osg::Array::BIND_PER_VERTEX) m_scene.features.vertexColors = true;
+        for (const auto& t : tris)
+            m_scene.protoTriangles.push_back({p.firstVertex + t[0], p.firstVertex + t[1], p.firstVertex + t[2]});
+        m_scene.protoSource.insert(m_scene.protoSource.end(), src.begin(), src.end());
+        m_protoBox.push_back({lo, hi});
+        m_scene.prototypes.push_back(p);
+        return uint32_t(m_scene.prototypes.size() - 1);
     }
     std::vector<std::pair<Vec3d, Vec3d>> m_protoBox;  // object-space box per prototype
-    /// Prototypes finishItems' tasks built, by geometry, until makePrototype takes them.
-    std::map<const osg::Geometry*, std::unique_ptr<ProtoData>> m_protoData;
 
 public:
     void finishUnits() { m_units.finish(); }
