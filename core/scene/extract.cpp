@@ -50,20 +50,28 @@ constexpr int kMaxLights = 8;
 /// Runs fn(i) for every i in [0, n) on `pool`, or on the caller without one.
 /// Each task runs in the caller's floating-point mode (the pool's workers
 /// flush denormals; extraction computes exactly what the caller would).
-/// fn must not throw: tasks keep their errors for the caller to raise in
-/// walk order.
+/// Tasks keep the errors of their input for the caller to raise in walk
+/// order; anything else a task throws (out of memory) is rethrown here, the
+/// lowest index's, once every task has finished.
 void runTasks(ThreadPool* pool, size_t n, const std::function<void(size_t)>& fn) {
     if (!pool || n < 2) {
         for (size_t i = 0; i < n; ++i) fn(i);
         return;
     }
     const unsigned csr = _mm_getcsr();
+    std::vector<std::exception_ptr> failed(n);
     pool->parallelFor(n, [&](size_t i, int) {
         const unsigned own = _mm_getcsr();
         _mm_setcsr(csr);
-        fn(i);
+        try {
+            fn(i);
+        } catch (...) {
+            failed[i] = std::current_exception();
+        }
         _mm_setcsr(own);
     });
+    for (const std::exception_ptr& e : failed)
+        if (e) std::rethrow_exception(e);
 }
 
 /// Extraction's pool, made the first time a batch of tasks is worth it:
