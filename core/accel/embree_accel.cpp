@@ -1,6 +1,8 @@
 // Every Embree call of Specula lives in this file, behind the Accelerator
 // seam, so the OSG paths and Embree share the rest.
 #include <embree3/rtcore.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <atomic>
@@ -182,7 +184,8 @@ int flatSlot(const RenderScene& scene, uint32_t t) {
 class EmbreeAccelerator final : public Accelerator {
 public:
     /// Builds everything: the bottom levels and the top level.
-    explicit EmbreeAccelerator(const RenderScene& scene) : m_s(std::make_shared<EmbreeShared>()) {
+    explicit EmbreeAccelerator(const RenderScene& scene, int buildThreads = 0)
+        : m_s(std::make_shared<EmbreeShared>()), m_buildThreads(buildThreads) {
         EmbreeShared& s = *m_s;
         s.device = rtcNewDevice("verbose=0");
         if (!s.device) throw Error("Embree: could not create a device");
@@ -495,6 +498,7 @@ private:
     /// is released here; the shared part goes with its last holder).
     void checkBuilt() {
         RTCError err = rtcGetDeviceError(m_s->device);
+        if (err == RTC_ERROR_NONE) err = m_blasError;  // raised on a builder thread (errors are per thread)
         if (err == RTC_ERROR_NONE) return;
         rtcReleaseScene(m_scene);
         m_scene = nullptr;
@@ -629,32 +633,77 @@ private:
         const std::vector<bool> needsFilter = prototypesNeedingFilters(scene);
         s.protoUser.resize(scene.prototypes.size());
         s.blas.assign(scene.prototypes.size(), nullptr);
-        std::vector<RTCScene>& blas = s.blas;
-        for (size_t p = 0; p < scene.prototypes.size(); ++p) {
-            const Prototype& pr = scene.prototypes[p];
+        for (const Prototype& pr : scene.prototypes) {
             s.protoFirst.push_back(pr.firstTriangle);
             s.protoCount.push_back(pr.triangleCount);
-            blas[p] = rtcNewScene(s.device);
-            if (!blas[p]) return;  // the device error is reported after the commit
-            rtcSetSceneFlags(blas[p], RTC_SCENE_FLAG_ROBUST);
-            rtcSetSceneBuildQuality(blas[p], RTC_BUILD_QUALITY_HIGH);
-            RTCGeometry geom = rtcNewGeometry(s.device, RTC_GEOMETRY_TYPE_TRIANGLE);
-            if (!geom) return;
-            rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, s.protoVerts.data(), 0,
-                                       3 * sizeof(float), scene.protoPositions.size());
-            rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                       s.protoIndex.data() + 3 * size_t(pr.firstTriangle), 0, 3 * sizeof(uint32_t),
-                                       pr.triangleCount);
-            s.protoUser[p] = {0, int(p), needsFilter[p]};
-            rtcSetGeometryUserData(geom, &s.protoUser[p]);
-            rtcSetGeometryIntersectFilterFunction(geom, instanceIntersectFilter);
-            rtcSetGeometryOccludedFilterFunction(geom, instanceOccludedFilter);
-            rtcCommitGeometry(geom);
-            rtcAttachGeometry(blas[p], geom);
-            rtcReleaseGeometry(geom);
-            rtcCommitScene(blas[p]);
-            ++m_built.bottomLevel;
         }
+        buildPrototypeBlases(scene, needsFilter);
+        for (RTCScene b : s.blas) m_built.bottomLevel += b ? 1 : 0;
+    }
+
+    /// Prototype p's bottom-level scene, committed; null when Embree could
+    /// not make it (the device error is reported after the commit).
+    RTCScene buildPrototypeBlas(const RenderScene& scene, size_t p, bool needsFilter) {
+        EmbreeShared& s = *m_s;
+        const Prototype& pr = scene.prototypes[p];
+        RTCScene blas = rtcNewScene(s.device);
+        if (!blas) return nullptr;
+        rtcSetSceneFlags(blas, RTC_SCENE_FLAG_ROBUST);
+        rtcSetSceneBuildQuality(blas, RTC_BUILD_QUALITY_HIGH);
+        RTCGeometry geom = rtcNewGeometry(s.device, RTC_GEOMETRY_TYPE_TRIANGLE);
+        if (!geom) {
+            rtcReleaseScene(blas);
+            return nullptr;
+        }
+        rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, s.protoVerts.data(), 0,
+                                   3 * sizeof(float), scene.protoPositions.size());
+        rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                   s.protoIndex.data() + 3 * size_t(pr.firstTriangle), 0, 3 * sizeof(uint32_t),
+                                   pr.triangleCount);
+        s.protoUser[p] = {0, int(p), needsFilter};
+        rtcSetGeometryUserData(geom, &s.protoUser[p]);
+        rtcSetGeometryIntersectFilterFunction(geom, instanceIntersectFilter);
+        rtcSetGeometryOccludedFilterFunction(geom, instanceOccludedFilter);
+        rtcCommitGeometry(geom);
+        rtcAttachGeometry(blas, geom);
+        rtcReleaseGeometry(geom);
+        rtcCommitScene(blas);
+        return blas;
+    }
+
+    /// Every prototype's BLAS (buildPrototypeBlas) into m_s->blas. They are
+    /// independent, so with more than one build thread they are built as
+    /// concurrent TBB tasks (Embree allows concurrent commits from TBB
+    /// workers; docs/performance.md, "Parallel prepare and build"). One
+    /// thread: one after the other, each build parallel inside as before.
+    /// An error on a worker is kept in m_blasError: Embree keeps error codes
+    /// per thread.
+    void buildPrototypeBlases(const RenderScene& scene, const std::vector<bool>& needsFilter) {
+        std::vector<RTCScene>& blas = m_s->blas;
+        const size_t n = scene.prototypes.size();
+        if (m_buildThreads == 1 || n < 2) {
+            for (size_t p = 0; p < n; ++p) {
+                blas[p] = buildPrototypeBlas(scene, p, needsFilter[p]);
+                if (!blas[p]) return;
+            }
+            return;
+        }
+        std::vector<RTCError> errors(n, RTC_ERROR_NONE);
+        // More than the cores would only oversubscribe them (and TBB warns).
+        const int cores = tbb::this_task_arena::max_concurrency();
+        tbb::task_arena arena(m_buildThreads > 0 ? std::min(m_buildThreads, cores) : tbb::task_arena::automatic);
+        arena.execute([&] {
+            tbb::parallel_for(size_t(0), n, [&](size_t p) {
+                blas[p] = buildPrototypeBlas(scene, p, needsFilter[p]);
+                errors[p] = rtcGetDeviceError(m_s->device);
+                if (!blas[p] && errors[p] == RTC_ERROR_NONE) errors[p] = RTC_ERROR_UNKNOWN;
+            });
+        });
+        for (RTCError e : errors)
+            if (e != RTC_ERROR_NONE) {
+                m_blasError = e;  // the first in prototype order, as the serial loop reports
+                break;
+            }
     }
 
     /// The top level: the flat bottom level through the identity (when there
@@ -746,6 +795,8 @@ private:
 
     std::shared_ptr<EmbreeShared> m_s;
     RTCScene m_scene = nullptr;  // the top level (one level: the flat geometries themselves)
+    int m_buildThreads = 0;      // concurrent BLAS builds (0: TBB's default, every core)
+    RTCError m_blasError = RTC_ERROR_NONE;
     Vec3 m_lo{1.f}, m_hi{-1.f};  // the padded scene box (empty until set)
     struct Instance {
         double toWorld[16];
@@ -864,8 +915,8 @@ bool sameBottomLevels(const EmbreeShared& s, const RenderScene& moved) {
 
 }  // namespace
 
-std::unique_ptr<Accelerator> createEmbreeAccelerator(const RenderScene& scene) {
-    return std::make_unique<EmbreeAccelerator>(scene);
+std::unique_ptr<Accelerator> createEmbreeAccelerator(const RenderScene& scene, int buildThreads) {
+    return std::make_unique<EmbreeAccelerator>(scene, buildThreads);
 }
 
 std::unique_ptr<Accelerator> withMovedInstances(const Accelerator& built, const RenderScene& moved) {
