@@ -711,6 +711,10 @@ private:
     /// local-to-scene transform. All this accelerator builds after a move.
     void addTopLevelInstances(const RenderScene& scene) {
         const EmbreeShared& s = *m_s;
+        // Sized once: with 10,000 copies the spare capacity of grown vectors
+        // was a sixth of the per-instance bytes.
+        m_instances.reserve(scene.instances.size());
+        m_instanceOfGeom.reserve(scene.instances.size() + 1);
         if (s.flat) {
             RTCGeometry geom = rtcNewGeometry(s.device, RTC_GEOMETRY_TYPE_INSTANCE);
             if (!geom) return;  // the device error is reported after the commit
