@@ -259,7 +259,8 @@ osg::ref_ptr<osg::Geometry> geometryOfKind(int k, float x, float y) {
         case 7: {
             g = new osg::Geometry;  // double vertices, a fan
             osg::ref_ptr<osg::Vec3dArray> v = new osg::Vec3dArray;
-            for (const auto& p : *quadVerts(x, y, 0.8f)) v->push_back(osg::Vec3d(p) + osg::Vec3d(1e-9, 0, 0));
+            const osg::ref_ptr<osg::Vec3Array> quad = quadVerts(x, y, 0.8f);  // alive through the loop
+            for (const auto& p : *quad) v->push_back(osg::Vec3d(p) + osg::Vec3d(1e-9, 0, 0));
             g->setVertexArray(v.get());
             g->addPrimitiveSet(new osg::DrawArrays(GL_TRIANGLE_FAN, 0, 4));
             return g;
