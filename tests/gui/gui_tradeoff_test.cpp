@@ -213,12 +213,13 @@ TEST(GuiTradeoff, RunsOffTheUiThreadCancelsAndRefusesBadAxes) {
 }
 
 // Cancel stops the render in flight, not only between renders: the
-// reference (16 spp at 1280x720, ~15M primary rays: seconds on this
-// machine) is cut short.
+// reference (16 spp at 2560x1440, ~59M primary rays: more than a second
+// on this machine even when it is idle; at 1280x720 a quiet machine
+// finished it inside the wait below) is cut short.
 TEST(GuiTradeoff, CancelCutsTheRenderInFlightShort) {
     RenderSettings rs;
-    rs.width = 1280;
-    rs.height = 720;
+    rs.width = 2560;
+    rs.height = 1440;
     Session s(rs);
     test::loadAndRender(s, test::defaultScene());
     const TimingRecord* live = s.state().history.lastComplete();
