@@ -533,8 +533,8 @@ void addNotes(const BenchOptions& opt, const std::string& povray, bool anyExtrap
             "median over the floor's at the same thread count (render CPU in brackets).");
     report.notes.push_back(
         "Total = prepare + build + render; loading the file is not counted (as in the thesis). "
-        "Embree's BVH build uses all cores whatever the thread count; the thread count is the "
-        "render's.");
+        "Each Embree BVH build uses all cores whatever the thread count; the thread count is the "
+        "render's, and also that of prepare and of concurrent bottom-level builds of instanced scenes.");
 }
 
 }  // namespace
