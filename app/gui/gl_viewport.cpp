@@ -14,6 +14,7 @@
 
 #include "app/gui/layout.h"
 #include "app/gui/scene_edits.h"
+#include "core/render/renderer.h"
 
 namespace specula::gui {
 
@@ -176,7 +177,9 @@ void GlViewport::setRays(const RayTree* tree, int hoveredRay, int hoveredLight, 
 bool GlViewport::render() {
     if (!m_redraw) return false;
     m_redraw = false;
+    const double t0 = nowSeconds();
     drawFrame(m_simTime);
+    m_lastDrawSeconds = nowSeconds() - t0;
     ++m_framesDrawn;
     osg::Matrixd view = m_viewer->getCamera()->getViewMatrix();
     if (m_ignoreCameraChange) {

@@ -50,6 +50,10 @@ public:
     /// Renders with OSG when something changed (input, scene, size, edits).
     /// Returns true when it drew. Leaves framebuffer 0 bound.
     bool render();
+    /// Wall seconds the last render() spent drawing (0 before the first).
+    double lastDrawSeconds() const { return m_lastDrawSeconds; }
+    /// How many times render() drew.
+    int framesDrawn() const { return m_framesDrawn; }
     /// After render(): the user moved the camera since the last call.
     bool takeCameraChange();
 
@@ -92,6 +96,7 @@ private:
     const RayTree* m_raysTree = nullptr;
     int m_raysHover = -2, m_raysHoverLight = -2;
     double m_simTime = 0;
+    double m_lastDrawSeconds = 0;
     struct MoveDrag {
         bool active = false;
         std::vector<osg::ref_ptr<osg::Node>> path;  // root .. the transform

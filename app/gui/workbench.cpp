@@ -38,6 +38,8 @@ namespace {
 constexpr double kFramePeriod = 1.0 / 60.0;  // frame pacing while something changes
 constexpr double kIdleTimeout = 30.0;        // longest sleep while idle (a lost wake-up costs this much)
 constexpr int kSettleFrames = 2;             // frames drawn after an input before sleeping again
+// How long a slow GL redraw (WorkbenchOptions::slowGlRedraw) waits at most.
+constexpr double kMaxGlDefer = 2.0;
 
 void glfwError(int code, const char* text) {
     std::fprintf(stderr, "specula gui: GLFW error %d: %s\n", code, text);
@@ -518,7 +520,15 @@ void Workbench::frame() {
     if (resetCamera) m_haveShownHome = false;
     syncGlView();
     if (app.scene.get() != before) m_glView->requestRedraw();  // an edit or a load changed the graph
-    const bool glDrew = m_glView->render();
+    bool deferGl = false;
+    if (m_glView->pendingRedraw() && m_glView->lastDrawSeconds() > m_options.slowGlRedraw &&
+        (isRendering(app.progress) || m_session.controller().busy() || !app.resultDirty.empty())) {
+        if (m_glDeferredSince < 0) m_glDeferredSince = tSession;
+        deferGl = tSession - m_glDeferredSince < kMaxGlDefer;
+    }
+    if (!deferGl) m_glDeferredSince = -1;
+    if (deferGl) ++m_glDeferrals;
+    const bool glDrew = !deferGl && m_glView->render();
     const double tOsg = nowSeconds();
     if (m_glView->takeCameraChange()) m_session.setUserCamera(m_glView->camera(app.scene->origin));
     m_resultView->upload(app);
@@ -633,6 +643,7 @@ bool Workbench::automationStep() {
         return true;
     }
     if (p.state != RenderState::Done) return false;
+    if (m_glView->pendingRedraw()) return false;  // a slow GL view draws after the traced image
     if (m_options.pickX >= 0 && !m_picked) {
         // Picks as a click in the result view does; the frames after it
         // show the inspector (its re-trace needs no new render).

@@ -45,6 +45,11 @@ struct WorkbenchOptions {
     int benchRepeat = 20;
     /// "light": light 1's diffuse colour; "transform": the mirror's (or the first) transform moved.
     std::string benchEditMode = "light";
+
+    /// A GL view redraw that took longer than this many seconds (software GL
+    /// on millions of triangles) waits for the render in flight to reach the
+    /// screen, for at most two seconds (app/gui/README.md, "A slow GL view waits").
+    double slowGlRedraw = 0.1;
 };
 
 /// Frame-time and latency samples of a run (benchmark output).
@@ -91,6 +96,8 @@ public:
     double lastDrawStart() const { return m_lastDrawStart; }
     /// The next frame() sleeps until an event (nothing to redraw).
     bool waitingForEvents() const { return m_idleWait; }
+    /// Frames in which a pending GL view redraw waited for the traced image.
+    uint64_t glDeferrals() const { return m_glDeferrals; }
 
 private:
     void drawMenu();
@@ -133,6 +140,8 @@ private:
     std::vector<uint8_t> m_screenshot;  // RGB, top row first
     bool m_wantScreenshot = false;
     bool m_picked = false;
+    double m_glDeferredSince = -1;  // when the pending GL redraw started waiting (-1: none waits)
+    uint64_t m_glDeferrals = 0;
 };
 
 /// The bundled default scene (scenes/mirror-lights.osgt), or "" when not found.
