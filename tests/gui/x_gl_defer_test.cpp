@@ -39,11 +39,11 @@ EditFrames editAndWatch(double slowGlRedraw) {
     wb.commands().sceneEdited(EditScope::Shading);
     const int gl0 = wb.glView().framesDrawn();
     const uint64_t job0 = wb.session().lastJob();
+    // Shown: every pixel of the edit's job uploaded (one full-resolution pass).
+    const uint64_t pixels0 = wb.resultView().uploadedPixels(), all = uint64_t(o.settings.width) * o.settings.height;
     for (int i = 0; i < 2000 && !r.imageShown; ++i) {
         wb.frame();
-        const RenderProgress& p = app.progress;
-        r.imageShown = wb.session().lastJob() != job0 && p.job == wb.session().lastJob() &&
-                       p.state == RenderState::Done && app.resultDirty.empty();
+        r.imageShown = wb.session().lastJob() != job0 && wb.resultView().uploadedPixels() - pixels0 >= all;
     }
     r.glDrawsBeforeImage = wb.glView().framesDrawn() - gl0;
     const int gl1 = wb.glView().framesDrawn();
