@@ -83,7 +83,7 @@ if [[ " $STEPS " == *" tsan "* ]] && ! over_budget tsan; then
     detail="build failed"
     if [ $rc -eq 0 ]; then
         export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$ROOT/scripts/tsan.supp"
-        (cd build-tsan && timeout "$(left)" ctest -R 'Concurrency|Determinism|Cancel|ThreadPool|Soak' -j"$JOBS" --timeout 900 \
+        (cd build-tsan && timeout "$(left)" ctest -R 'Concurrency|Determinism|Cancel|ThreadPool|Soak|ParallelPrepare' -j"$JOBS" --timeout 900 \
             --output-on-failure) >build-tsan/ctest.log 2>&1
         rc=$?
         unset TSAN_OPTIONS

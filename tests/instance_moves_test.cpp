@@ -7,8 +7,10 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cstring>
 #include <osg/MatrixTransform>
+#include <thread>
 
 #include "core/accel/accelerator.h"
 #include "core/render/renderer.h"
@@ -219,4 +221,48 @@ TEST(InstanceMoves, WhereMoreThanInstancesMoveTheUpdateRefuses) {
     // A bottom level that differs (another prototype set) is no top-level-only build.
     EXPECT_EQ(withMovedInstances(*a, moved), nullptr);
     EXPECT_NE(withMovedInstances(*b, moved), nullptr);
+}
+
+// The workbench traces an old BVH on the render thread while the UI thread
+// builds the next top levels over the same bottom levels (and drops
+// earlier successors): the old one keeps giving its bytes throughout, and
+// the last successor gives a fresh build's. In the TSan step's list.
+TEST(ConcurrencyInstanceMoves, AnOldBvhTracesWhileTopLevelsOverItsBottomLevelsAreBuiltAndDropped) {
+    Scene sc = makeScene();
+    const RenderSettings s = settingsFor(true);
+    const ExtractOptions o = extractOptionsFor(s);
+    SceneGraphBinding g;
+    const RenderScene before = extract(sc.root.get(), o, &g);
+    const std::unique_ptr<Accelerator> built = createAccelerator(AccelKind::Embree, before);
+    const Image imageBefore = render(before, *built, s);
+
+    std::atomic<bool> stop{false};
+    std::atomic<int> traced{0}, differed{0};
+    std::thread tracer([&] {
+        while (!stop.load() || traced.load() < 3) {
+            if (!sameImage(render(before, *built, s), imageBefore)) ++differed;
+            ++traced;
+        }
+    });
+    std::unique_ptr<Accelerator> last;
+    RenderScene moved;
+    for (int k = 1; k <= 6; ++k) {
+        // A drag of copy 0: each step's matrices are the graph's, the rest before's.
+        sc.copy[0]->setMatrix(sc.copy[0]->getMatrix() * osg::Matrixd::translate(0.4, 0.0, 0.1));
+        std::string why;
+        ASSERT_TRUE(moveInstances(before, g, *sc.copy[0], o, moved, why)) << why;
+        // Alternately from the first BVH and from the previous successor, which then goes.
+        std::unique_ptr<Accelerator> next = withMovedInstances(k % 2 ? *built : (last ? *last : *built), moved);
+        ASSERT_NE(next, nullptr);
+        EXPECT_EQ(next->buildCounts().bottomLevel, 0u);
+        last = std::move(next);
+    }
+    stop = true;
+    tracer.join();
+    EXPECT_GE(traced.load(), 3);
+    EXPECT_EQ(differed.load(), 0) << "the old BVH changed while successors were built";
+    SceneGraphBinding g2;
+    const RenderScene fresh = extract(sc.root.get(), o, &g2);
+    const std::unique_ptr<Accelerator> rebuilt = createAccelerator(AccelKind::Embree, fresh);
+    EXPECT_TRUE(sameImage(render(moved, *last, s), render(fresh, *rebuilt, s)));
 }
