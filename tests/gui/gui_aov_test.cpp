@@ -15,9 +15,7 @@ namespace specula::gui {
 namespace {
 
 RenderSettings small(AccelKind accel = AccelKind::Embree) {
-    RenderSettings s;
-    s.width = 120;
-    s.height = 68;
+    RenderSettings s = test::sized(120, 68);
     s.accel = accel;
     return s;
 }

@@ -17,10 +17,7 @@ namespace specula::gui {
 namespace {
 
 RenderSettings small() {
-    RenderSettings s;
-    s.width = 160;
-    s.height = 90;
-    return s;
+    return test::sized(160, 90);
 }
 
 /// Eight copies of one sphere ("copy0" .. "copy7") over a floor, with a light.

@@ -21,10 +21,7 @@ using test::lightNumber;
 using test::linkOf;
 
 RenderSettings small() {
-    RenderSettings s;
-    s.width = 120;
-    s.height = 68;
-    return s;
+    return test::sized(120, 68);
 }
 
 const TimingRecord& lastFull(const AppState& app) {

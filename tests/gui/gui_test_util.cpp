@@ -84,6 +84,13 @@ void loadAndRender(Session& s, const std::string& path) {
     ASSERT_EQ(s.state().progress.state, RenderState::Done) << s.state().progress.error;
 }
 
+RenderSettings sized(int width, int height) {
+    RenderSettings s;
+    s.width = width;
+    s.height = height;
+    return s;
+}
+
 Image engineRender(osg::Node* root, const std::string& name, const RenderSettings& settings) {
     PreparedScene ps = prepareSceneGraph(root, name, settings);
     ThreadPool pool(settings.threads);

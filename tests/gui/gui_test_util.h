@@ -42,6 +42,9 @@ std::vector<std::string> bundledScenes();
 /// Loads a scene and waits for its first render; fails the test otherwise.
 void loadAndRender(Session& s, const std::string& path);
 
+/// Default settings at a small image size (tests keep images small).
+RenderSettings sized(int width, int height);
+
 /// The same render through the engine alone (prepareSceneGraph + renderPrepared).
 Image engineRender(osg::Node* root, const std::string& name, const RenderSettings& settings);
 
