@@ -39,6 +39,7 @@ add_library(specula_scene STATIC
   scene/photorealism.cpp
   scene/sandbox.cpp
   scene/graph_counts.cpp
+  scene/graph_copy.cpp
   scene/instancing.cpp
   scene/instance_moves.cpp)
 # osgText: labels traced as GL draws them (scene/extract_text.cpp).

@@ -1,20 +1,18 @@
 #include "app/gui/edit_history.h"
 
 #include <cstdint>
-#include <osg/CopyOp>
 #include <osg/MatrixTransform>
 #include <osg/PositionAttitudeTransform>
+
+#include "core/scene/graph_copy.h"
 
 namespace specula::gui {
 
 osg::ref_ptr<osg::Node> snapshotGraph(osg::Node* root) {
-    if (!root) return nullptr;
-    // Everything an edit changes is copied; geometry data and images are shared.
-    const osg::CopyOp op(osg::CopyOp::DEEP_COPY_NODES | osg::CopyOp::DEEP_COPY_DRAWABLES |
-                         osg::CopyOp::DEEP_COPY_STATESETS | osg::CopyOp::DEEP_COPY_STATEATTRIBUTES |
-                         osg::CopyOp::DEEP_COPY_TEXTURES | osg::CopyOp::DEEP_COPY_USERDATA |
-                         osg::CopyOp::DEEP_COPY_CALLBACKS);
-    return static_cast<osg::Node*>(root->clone(op));
+    // Everything an edit changes is copied, once per object however many
+    // paths reach it (an instanced scene stays instanced); geometry data and
+    // images are shared.
+    return copySharedGraph(root, kEditableCopyFlags);
 }
 
 TransformState captureTransform(const osg::Transform& t) {

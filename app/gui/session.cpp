@@ -13,6 +13,7 @@
 #include "core/base/image.h"
 #include "core/render/tracer.h"
 #include "core/scene/extract.h"
+#include "core/scene/graph_copy.h"
 #include "core/scene/instance_moves.h"
 #include "core/scene/loader.h"
 
@@ -705,7 +706,7 @@ bool Session::startSweep() {
         stopAov();  // it traces the graph too (the OSG accelerators)
     }
     opt.scene = m_state.doc->path;
-    opt.graph = osg::clone(m_state.doc->root.get(), osg::CopyOp::DEEP_COPY_ALL);
+    opt.graph = copySharedGraph(m_state.doc->root.get(), osg::CopyOp::DEEP_COPY_ALL);  // instances stay
     opt.base = m_state.live;
     opt.reference = defaultReference(m_state.live);
     opt.referenceLabel = "the live settings with 16 spp, depth " + std::to_string(opt.reference.depth) +

@@ -10,6 +10,7 @@
 #include "core/base/error.h"
 #include "core/base/image.h"
 #include "core/base/thread_pool.h"
+#include "core/scene/graph_copy.h"
 #include "eval/report.h"
 
 namespace fs = std::filesystem;
@@ -158,7 +159,7 @@ bool Session::startBench() {
         m_controller.waitIdle(600.0);
         stopAov();
     }
-    opt.graph = osg::clone(m_state.doc->root.get(), osg::CopyOp::DEEP_COPY_ALL);
+    opt.graph = copySharedGraph(m_state.doc->root.get(), osg::CopyOp::DEEP_COPY_ALL);  // instances stay
     if (osgAccel) restart("bench");
     m_benchOptions = opt;
     m_benchOptions.graph = nullptr;
