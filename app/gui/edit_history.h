@@ -6,7 +6,9 @@
 /// as any edit does. A snapshot copies nodes, drawables, state sets, state
 /// attributes and user data (what edits change) and shares vertex arrays,
 /// primitive sets and images with the graph (which edits never change in
-/// place), so it costs little more than the node count.
+/// place), so it costs little more than the node count. Each object is
+/// copied once however many paths reach it (core/scene/graph_copy.h): the
+/// snapshot of an instanced scene is instanced.
 #include <osg/Node>
 #include <osg/Quat>
 #include <osg/Transform>
