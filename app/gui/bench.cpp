@@ -66,11 +66,16 @@ osg::Transform* benchTransform(osg::Node* root, osg::NodePath& path) {
 int Workbench::runBenchmark() {
     AppState& app = m_session.state();
     if (!app.hasScene()) throw Error("bench-edit: no scene loaded");
-    auto waitDone = [&](double timeout) {
+    // Frames until the latest job is Done; `shown`: when its image was all on
+    // screen (the frame that uploaded its last tiles, which can be a frame
+    // before the progress says Done).
+    auto waitDone = [&](double timeout, double* shown = nullptr) {
         double t0 = nowSeconds();
         while (nowSeconds() - t0 < timeout) {
             frame();
             const RenderProgress& p = app.progress;
+            if (shown && *shown == 0 && imageDelivered(p, m_session.lastJob(), !app.resultDirty.empty()))
+                *shown = nowSeconds();
             if (p.job == m_session.lastJob() && p.state == RenderState::Done && app.resultDirty.empty()) return true;
             if (p.state == RenderState::Failed) throw Error("bench-edit: render failed: " + p.error);
         }
@@ -128,9 +133,9 @@ int Workbench::runBenchmark() {
     for (int i = 0; i < m_options.benchRepeat; ++i) {
         const double tEdit = nowSeconds();
         edit(i);
-        if (!waitDone(60)) throw Error("bench-edit: an edit's render did not finish");
-        // waitDone returns after the frame that uploaded the last tiles and swapped.
-        latency.push_back(nowSeconds() - tEdit);
+        double shown = 0;
+        if (!waitDone(60, &shown)) throw Error("bench-edit: an edit's render did not finish");
+        latency.push_back(shown - tEdit);  // after the frame that uploaded the last tiles and swapped
         for (const TimingRecord& r : app.history.records())
             if (r.job == m_session.lastJob() && r.completed && r.passScale == 1) {
                 threadLatency.push_back(r.editToImage);
@@ -164,6 +169,7 @@ int Workbench::runBenchmark() {
         m_session.setUserCamera(cam);
         const uint64_t job = m_session.lastJob();
         bool sawPreview = false;
+        double shown = 0;
         const double until = t0 + 60;
         while (nowSeconds() < until) {
             frame();
@@ -174,9 +180,10 @@ int Workbench::runBenchmark() {
                         sawPreview = true;
                     }
             const RenderProgress& p = app.progress;
+            if (shown == 0 && imageDelivered(p, job, !app.resultDirty.empty())) shown = nowSeconds();
             if (p.job == job && p.state == RenderState::Done && app.resultDirty.empty()) break;
         }
-        full.push_back(nowSeconds() - t0);
+        full.push_back((shown > 0 ? shown : nowSeconds()) - t0);
         frame();
     }
     m_stats = editStats;

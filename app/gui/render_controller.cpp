@@ -81,6 +81,13 @@ void RenderController::cancel() {
     m_wake.notify_all();
 }
 
+bool imageDelivered(const RenderProgress& p, uint64_t job, bool tilesWaiting) {
+    if (p.job != job || tilesWaiting) return false;
+    if (p.state == RenderState::Done || p.state == RenderState::Cancelled || p.state == RenderState::Failed)
+        return true;
+    return p.state == RenderState::Rendering && p.passScale == 1 && p.tilesTotal > 0 && p.tilesDone >= p.tilesTotal;
+}
+
 RenderProgress RenderController::progress() const {
     std::lock_guard<std::mutex> lock(m_mutex);
     RenderProgress p = m_progress;
@@ -106,8 +113,12 @@ std::vector<PassReport> RenderController::takeReports() {
     return r;
 }
 
-bool RenderController::takeDirty(Image& image, std::vector<TileRect>& rects) {
+bool RenderController::takeDirty(Image& image, std::vector<TileRect>& rects, RenderProgress* progress) {
     std::lock_guard<std::mutex> lock(m_mutex);
+    if (progress) {
+        *progress = m_progress;
+        progress->tilesDone = m_tilesDone.load();
+    }
     if (m_resized || image.width != m_image.width || image.height != m_image.height) {
         image = m_image;
         rects.push_back({0, 0, m_image.width, m_image.height});

@@ -75,6 +75,11 @@ struct RenderProgress {
     bool budgetStopped = false;
 };
 
+/// Whether job `job`'s image is all delivered: its full-resolution pass has
+/// every tile in the view's image (the progress may still say Rendering for
+/// a moment), or the job ended; `tilesWaiting`: tiles taken, not yet shown.
+bool imageDelivered(const RenderProgress& p, uint64_t job, bool tilesWaiting);
+
 /// One finished (or cancelled) pass of a job.
 struct PassReport {
     uint64_t job = 0;
@@ -128,7 +133,9 @@ public:
     /// `image` and appends their rectangles to `rects`. When the render size
     /// changed, `image` is resized and one rectangle covers it all.
     /// Returns false when nothing changed.
-    bool takeDirty(Image& image, std::vector<TileRect>& rects);
+    /// With `progress`, also the progress, read under the same lock: when it
+    /// says Done, every tile of the job is in `image` (none still queued).
+    bool takeDirty(Image& image, std::vector<TileRect>& rects, RenderProgress* progress = nullptr);
 
     AccelSnapshot snapshot() const;
     /// Releases the jobs and accelerators the render thread is done with.

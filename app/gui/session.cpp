@@ -607,10 +607,12 @@ void Session::update() {
             updateDepthHint();
         }
     }
-    m_state.progress = m_controller.progress();
+    // One read of both: a job that finishes between two reads would show
+    // Done before its last tiles are taken (the image "complete" a frame early)
+    // or its last tiles taken while the progress still says Rendering.
+    m_controller.takeDirty(m_state.result, m_state.resultDirty, &m_state.progress);
     setStatus(m_state.tradeoff, m_sweep.status());
     m_state.bench.status = m_bench.status();
-    m_controller.takeDirty(m_state.result, m_state.resultDirty);
     updateAov();
     // With no window taking them (headless use), keep the list bounded.
     if (m_state.resultDirty.size() > 8192) {

@@ -521,11 +521,8 @@ void Workbench::frame() {
     syncGlView();
     if (app.scene.get() != before) m_glView->requestRedraw();  // an edit or a load changed the graph
     bool deferGl = false;
-    // The latest job's image is not all on screen yet (a short job may finish
-    // between the session's update and here, before its tiles are taken).
-    const RenderProgress& lp = app.progress;
-    const bool imagePending = m_session.lastJob() != 0 && (lp.job != m_session.lastJob() || isRendering(lp) ||
-                                                           m_session.controller().busy() || !app.resultDirty.empty());
+    const bool imagePending =
+        m_session.lastJob() != 0 && !imageDelivered(app.progress, m_session.lastJob(), !app.resultDirty.empty());
     if (m_glView->pendingRedraw() && m_glView->lastDrawSeconds() > m_options.slowGlRedraw && imagePending) {
         if (m_glDeferredSince < 0) m_glDeferredSince = tSession;
         deferGl = tSession - m_glDeferredSince < kMaxGlDefer;
