@@ -8,6 +8,7 @@
 
 #include "core/base/mutant.h"
 #include "core/render/adaptive_aa.h"
+#include "core/render/lanes.h"
 #include "core/render/texture_sampling.h"
 #include "core/scene/instancing.h"
 
@@ -40,6 +41,34 @@ float glPow(float base, float e) {
         }
     }
     return std::pow(base, e);
+}
+
+/// glPow on four lanes: a whole exponent in (0, 128] squares as glPow does
+/// (the same products in the same order), any other lane takes glPow itself.
+lanes::F4 glPow4(lanes::F4 base, lanes::F4 e) {
+    using namespace lanes;
+    const M4 whole = gt(e, F4(0.f)) & le(e, F4(128.f)) & eq(F4(_mm_cvtepi32_ps(_mm_cvttps_epi32(e.v))), e);
+    __m128i k = _mm_and_si128(_mm_cvttps_epi32(e.v), _mm_castps_si128(whole.v));
+    const __m128i one = _mm_set1_epi32(1), zero = _mm_setzero_si128();
+    F4 result(1.f), b = base;
+    while (_mm_movemask_epi8(_mm_cmpeq_epi32(k, zero)) != 0xffff) {
+        const M4 bit = _mm_castsi128_ps(_mm_cmpeq_epi32(_mm_and_si128(k, one), one));
+        result = select(bit, result * b, result);
+        k = _mm_srli_epi32(k, 1);
+        b = b * b;
+    }
+    result = select(le(base, F4(0.f)), F4(0.f), result);
+    result = select(eq(e, F4(0.f)), F4(1.f), result);
+    if (const int slow = andNot(ne(e, F4(0.f)), whole).bits()) {
+        alignas(16) float bv[4], ev[4], rv[4];
+        base.store(bv);
+        e.store(ev);
+        result.store(rv);
+        for (int j = 0; j < 4; ++j)
+            if (slow & (1 << j)) rv[j] = glPow(bv[j], ev[j]);
+        result = F4::load(rv);
+    }
+    return result;
 }
 
 }  // namespace
@@ -382,6 +411,14 @@ inline bool belowThreshold(const Light& light, const MaterialSide& side, const L
 /// Lights whose shadow answers a packet works out ahead (GL has 8).
 constexpr size_t kPreLights = 8;
 
+/// A deliberate bug of the scalar lighting is switched on (scripts/mutants.sh):
+/// the packet's lanes leave the lighting to the scalar code that carries it.
+bool lightingMutated() {
+    return SPECULA_MUTANT("light-zero-pow-zero") || SPECULA_MUTANT("spot-no-exponent") ||
+           SPECULA_MUTANT("light-no-attenuation") || SPECULA_MUTANT("light-ambient-unattenuated") ||
+           SPECULA_MUTANT("separate-specular-ignored");
+}
+
 }  // namespace
 
 struct Tracer::PreLit {
@@ -394,6 +431,11 @@ struct Tracer::PreLit {
     mutable std::optional<OffsetOrigins> origins;  // the shadow rays' origins (the shading reuses them)
     Vec3 n;                                        // the normal the hit is lit with
     bool lit = false;                              // worked out ahead at all
+    /// The lighting itself done with the packet's (shadePrimaryPacket's lanes):
+    /// shadeLocalImpl's sum and separate specular before clamping, and its view vector.
+    bool shaded = false;
+    Vec4 primary, secondary;
+    Vec3 toEye;
     LightGeometry g(size_t li) const {
         LightGeometry r;
         r.l = {l[li][0], l[li][1], l[li][2]};
@@ -503,7 +545,11 @@ Vec3 Tracer::shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth,
     LocalTerms terms;
     Vec3 toEye;  // normalize(-viewDir) where lit: the texture's direction is its negation, bit for bit
     if (!mat.lighting) {
-        primary = sh.color;  // GL_LIGHTING off: the unlit geometry colour
+        primary = sh.color;                       // GL_LIGHTING off: the unlit geometry colour
+    } else if (!kRecord && pre && pre->shaded) {  // lit with its packet's lanes
+        primary = pre->primary;
+        secondary = pre->secondary;
+        toEye = pre->toEye;
     } else {
         bool back = litFromBack(sh, mat);
         MaterialSide side = applyColorMode(back ? mat.back : mat.front, mat.colorMode, sh.color);
@@ -877,6 +923,14 @@ void Tracer::shadePrimaryPacket(const Ray* rays, const Hit* hits, const bool* fo
         pre[i].lit = anyLit = true;
     }
     const HitQuery query{&m_filter, 0.f, 0.f, false};  // as shadowTransmission's
+    // The lit hits' whole lighting on the packet's lanes, where that is shadeLight's
+    // for every light: the exact culling rules on, no threshold (lanes.h).
+    const bool laned = ahead && m_settings.cullExact && m_settings.cullSpotCone && m_settings.cullBackFacing &&
+                       !(m_settings.cullThreshold > 0.f) && !lightingMutated();
+    if (laned && anyLit) {
+        shadeLitLanes(rays, sh, pre, iBegin, iEnd, query, counts);
+        anyLit = false;  // nothing left for the loop below
+    }
     for (size_t li = 0; li < lights && anyLit; ++li) {
         // What shadeLight computes up to the shadow ray, for each hit.
         const Light& light = m_scene.lights[li];
@@ -915,6 +969,164 @@ void Tracer::shadePrimaryPacket(const Ray* rays, const Hit* hits, const bool* fo
         colors[i] = found[i] ? shadeSurface(rays[i], sh[i], cone, m_settings.depth, counts, nullptr, -1, MediumStack(),
                                             Vec3(1.f), RayPass{true, 0, 0.f}, ahead ? &pre[i] : nullptr)
                              : m_scene.background;
+}
+
+}  // namespace specula
+
+namespace specula {
+
+void Tracer::shadeLitLanes(const Ray* rays, const SurfaceHit* sh, PreLit* pre, int iBegin, int iEnd,
+                           const HitQuery& query, RayCounts& counts) const {
+    using namespace lanes;
+    constexpr int P = Accelerator::kPacket;
+    static_assert(P % 4 == 0, "the packet is whole groups of four lanes");
+    // The lit hits' inputs as structures of arrays; the other lanes are zeros, masked off.
+    alignas(16) float px[P] = {}, py[P] = {}, pz[P] = {}, nx[P] = {}, ny[P] = {}, nz[P] = {};
+    alignas(16) float vx[P] = {}, vy[P] = {}, vz[P] = {}, shin[P] = {};
+    alignas(16) float amb[3][P] = {}, dif[3][P] = {}, spc[3][P] = {}, sum[3][P] = {}, spec[3][P] = {};
+    float alpha[P] = {};
+    uint32_t mask[P] = {};
+    int litBits = 0;
+    for (int i = iBegin; i < iEnd; ++i) {
+        if (!pre[i].lit) continue;
+        const Material& mat = *sh[i].material;
+        // What shadeLocalImpl sets up before its lights.
+        const MaterialSide side =
+            applyColorMode(litFromBack(sh[i], mat) ? mat.back : mat.front, mat.colorMode, sh[i].color);
+        px[i] = sh[i].point.p.x, py[i] = sh[i].point.p.y, pz[i] = sh[i].point.p.z;
+        nx[i] = pre[i].n.x, ny[i] = pre[i].n.y, nz[i] = pre[i].n.z;
+        vx[i] = -rays[i].dir.x, vy[i] = -rays[i].dir.y, vz[i] = -rays[i].dir.z;
+        const Vec4 start = side.emission + mat.globalAmbient * side.ambient;
+        const float a[3] = {side.ambient.x, side.ambient.y, side.ambient.z};
+        const float d[3] = {side.diffuse.x, side.diffuse.y, side.diffuse.z};
+        const float s[3] = {side.specular.x, side.specular.y, side.specular.z};
+        const float s0[3] = {start.x, start.y, start.z};
+        for (int c = 0; c < 3; ++c) amb[c][i] = a[c], dif[c][i] = d[c], spc[c][i] = s[c], sum[c][i] = s0[c];
+        shin[i] = side.shininess;
+        alpha[i] = side.diffuse.w;
+        mask[i] = mat.lightMask;
+        litBits |= 1 << i;
+    }
+    for (int g = 0; g < P; g += 4) {  // v = normalize(-viewDir)
+        const F4 x = F4::load(vx + g), y = F4::load(vy + g), z = F4::load(vz + g);
+        const F4 l = sqrt((x * x + y * y) + z * z);
+        const M4 pos = gt(l, F4(0.f));
+        select(pos, x / l, x).store(vx + g);
+        select(pos, y / l, y).store(vy + g);
+        select(pos, z / l, z).store(vz + g);
+    }
+    const bool phong = m_settings.specular == SpecularModel::Phong;
+    for (size_t li = 0; li < m_scene.lights.size(); ++li) {
+        const Light& light = m_scene.lights[li];
+        int on = 0;
+        for (int i = iBegin; i < iEnd; ++i)
+            if ((litBits >> i & 1) && (mask[i] & (1u << light.lightNum))) on |= 1 << i;
+        if (!on) continue;
+        // lightGeometry, the ambient term and the culling tests of shadeLight.
+        alignas(16) float lx[P], ly[P], lz[P], kk[P], nl[P];
+        int facing = 0;
+        const float la[3] = {light.ambient.x, light.ambient.y, light.ambient.z};
+        for (int g = 0; g < P; g += 4) {
+            const M4 lane = fromBits(on >> g & 15);
+            if (!lane.any()) continue;
+            const F4 Nx = F4::load(nx + g), Ny = F4::load(ny + g), Nz = F4::load(nz + g);
+            F4 Lx, Ly, Lz, att(1.f), spot(1.f);
+            if (light.directional) {
+                Lx = F4(light.direction.x), Ly = F4(light.direction.y), Lz = F4(light.direction.z);
+            } else {
+                const F4 tx = F4(light.position.x) - F4::load(px + g);
+                const F4 ty = F4(light.position.y) - F4::load(py + g);
+                const F4 tz = F4(light.position.z) - F4::load(pz + g);
+                const F4 dist = sqrt((tx * tx + ty * ty) + tz * tz);
+                const M4 away = gt(dist, F4(0.f));
+                const F4 inv = F4(1.f) / dist;
+                Lx = select(away, tx * inv, Nx), Ly = select(away, ty * inv, Ny), Lz = select(away, tz * inv, Nz);
+                const F4 denom = (F4(light.constantAttenuation) + F4(light.linearAttenuation) * dist) +
+                                 (F4(light.quadraticAttenuation) * dist) * dist;
+                att = select(gt(denom, F4(0.f)), F4(1.f) / denom, F4(1.f));
+            }
+            if (light.isSpot()) {
+                const Vec3 sd = light.spotDirection;
+                const F4 c = (neg(Lx) * F4(sd.x) + neg(Ly) * F4(sd.y)) + neg(Lz) * F4(sd.z);
+                spot = select(lt(c, F4(light.cosSpotCutoff)), F4(0.f), glPow4(maxZero(c), F4(light.spotExponent)));
+            }
+            const F4 k = att * spot;
+            const M4 live = lane & ne(k, F4(0.f));
+            counts.culledSpotCone += unsigned(__builtin_popcount(andNot(lane, live).bits()));
+            for (int c = 0; c < 3; ++c) {
+                const F4 S = F4::load(sum[c] + g);
+                select(live, S + (F4(la[c]) * F4::load(amb[c] + g)) * k, S).store(sum[c] + g);
+            }
+            const F4 ndotl = (Nx * Lx + Ny * Ly) + Nz * Lz;
+            const M4 faces = live & notLe(ndotl, F4(0.f));
+            counts.culledBackFacing += unsigned(__builtin_popcount(andNot(live, faces).bits()));
+            facing |= faces.bits() << g;
+            Lx.store(lx + g), Ly.store(ly + g), Lz.store(lz + g), k.store(kk + g), ndotl.store(nl + g);
+        }
+        if (!facing) continue;
+        // The shadow rays, from the origins the hits' records made.
+        union Slots {
+            Ray at[P];
+            Slots() {}
+        } slots;
+        bool active[P] = {}, blocked[P] = {};
+        for (int i = iBegin; i < iEnd; ++i)
+            if (facing >> i & 1) {
+                shadowRayInto(light, *pre[i].origins, Vec3(lx[i], ly[i], lz[i]), slots.at[i]);
+                active[i] = true;
+            }
+        counts.shadow += unsigned(__builtin_popcount(unsigned(facing)));
+        m_accel.occludedPacket(slots.at, active, blocked, P, m_filtered ? &query : nullptr);
+        int lit = facing;
+        for (int i = iBegin; i < iEnd; ++i)
+            if (active[i] && blocked[i]) lit &= ~(1 << i);
+        if (!lit) continue;
+        // Unshadowed: the diffuse and specular terms (the transmission is 1: no product).
+        const float ld[3] = {light.diffuse.x, light.diffuse.y, light.diffuse.z};
+        const float ls[3] = {light.specular.x, light.specular.y, light.specular.z};
+        for (int g = 0; g < P; g += 4) {
+            const M4 lane = fromBits(lit >> g & 15);
+            if (!lane.any()) continue;
+            const F4 Nx = F4::load(nx + g), Ny = F4::load(ny + g), Nz = F4::load(nz + g);
+            const F4 Lx = F4::load(lx + g), Ly = F4::load(ly + g), Lz = F4::load(lz + g);
+            const F4 Vx = F4::load(vx + g), Vy = F4::load(vy + g), Vz = F4::load(vz + g);
+            const F4 k = F4::load(kk + g), ndotl = F4::load(nl + g);
+            const F4 kd = k * ndotl;
+            for (int c = 0; c < 3; ++c) {
+                const F4 S = F4::load(sum[c] + g);
+                select(lane, S + (F4(ld[c]) * F4::load(dif[c] + g)) * kd, S).store(sum[c] + g);
+            }
+            F4 base;
+            if (phong) {  // (R.V), R = N (2 N.L) - L
+                const F4 twice = F4(2.f) * ndotl;
+                const F4 rx = Nx * twice - Lx, ry = Ny * twice - Ly, rz = Nz * twice - Lz;
+                base = (rx * Vx + ry * Vy) + rz * Vz;
+            } else {  // (N.H), H = normalize(L + V)
+                F4 hx = Lx + Vx, hy = Ly + Vy, hz = Lz + Vz;
+                const F4 len = sqrt((hx * hx + hy * hy) + hz * hz);
+                const M4 pos = gt(len, F4(0.f));
+                hx = select(pos, hx / len, hx), hy = select(pos, hy / len, hy), hz = select(pos, hz / len, hz);
+                base = (Nx * hx + Ny * hy) + Nz * hz;
+            }
+            const F4 ks = k * glPow4(base, F4::load(shin + g));
+            for (int c = 0; c < 3; ++c) {
+                const F4 S = F4::load(spec[c] + g);
+                select(lane, S + (F4(ls[c]) * F4::load(spc[c] + g)) * ks, S).store(spec[c] + g);
+            }
+        }
+    }
+    for (int i = iBegin; i < iEnd; ++i) {
+        if (!(litBits >> i & 1)) continue;
+        PreLit& q = pre[i];
+        if (sh[i].material->separateSpecular) {
+            q.primary = {sum[0][i], sum[1][i], sum[2][i], alpha[i]};
+            q.secondary = {spec[0][i], spec[1][i], spec[2][i], 0.f};
+        } else {
+            q.primary = {sum[0][i] + spec[0][i], sum[1][i] + spec[1][i], sum[2][i] + spec[2][i], alpha[i]};
+        }
+        q.toEye = {vx[i], vy[i], vz[i]};
+        q.shaded = true;
+    }
 }
 
 }  // namespace specula

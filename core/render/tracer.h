@@ -266,6 +266,12 @@ private:
     bool m_fragmentOps = false;    // some material blends or fogs
     bool m_flatShading = false;
     bool m_hasWide = false;  // the scene has points or lines
+
+    /// shadePrimaryPacket's lit hits (pre[i].lit) lit for every light four
+    /// lanes at a time, each light's shadow rays cast together: what
+    /// shadeLight gives each, bit for bit, into pre[i].primary / secondary.
+    void shadeLitLanes(const Ray* rays, const SurfaceHit* sh, PreLit* pre, int iBegin, int iEnd, const HitQuery& query,
+                       RayCounts& counts) const;
 };
 
 }  // namespace specula
