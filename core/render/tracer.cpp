@@ -413,6 +413,13 @@ constexpr size_t kPreLights = 8;
 
 /// A deliberate bug of the scalar lighting is switched on (scripts/mutants.sh):
 /// the packet's lanes leave the lighting to the scalar code that carries it.
+/// Lanes set in a packet's mask (baseline x86-64 has no popcnt: __builtin_popcount is a call).
+inline unsigned laneCount(int bits) {
+    unsigned n = 0;
+    for (unsigned b = unsigned(bits); b; b &= b - 1) ++n;
+    return n;
+}
+
 bool lightingMutated() {
     return SPECULA_MUTANT("light-zero-pow-zero") || SPECULA_MUTANT("spot-no-exponent") ||
            SPECULA_MUTANT("light-no-attenuation") || SPECULA_MUTANT("light-ambient-unattenuated") ||
@@ -1052,14 +1059,14 @@ void Tracer::shadeLitLanes(const Ray* rays, const SurfaceHit* sh, PreLit* pre, i
             }
             const F4 k = att * spot;
             const M4 live = lane & ne(k, F4(0.f));
-            counts.culledSpotCone += unsigned(__builtin_popcount(andNot(lane, live).bits()));
+            counts.culledSpotCone += laneCount(andNot(lane, live).bits());
             for (int c = 0; c < 3; ++c) {
                 const F4 S = F4::load(sum[c] + g);
                 select(live, S + (F4(la[c]) * F4::load(amb[c] + g)) * k, S).store(sum[c] + g);
             }
             const F4 ndotl = (Nx * Lx + Ny * Ly) + Nz * Lz;
             const M4 faces = live & notLe(ndotl, F4(0.f));
-            counts.culledBackFacing += unsigned(__builtin_popcount(andNot(live, faces).bits()));
+            counts.culledBackFacing += laneCount(andNot(live, faces).bits());
             facing |= faces.bits() << g;
             Lx.store(lx + g), Ly.store(ly + g), Lz.store(lz + g), k.store(kk + g), ndotl.store(nl + g);
         }
@@ -1075,7 +1082,7 @@ void Tracer::shadeLitLanes(const Ray* rays, const SurfaceHit* sh, PreLit* pre, i
                 shadowRayInto(light, *pre[i].origins, Vec3(lx[i], ly[i], lz[i]), slots.at[i]);
                 active[i] = true;
             }
-        counts.shadow += unsigned(__builtin_popcount(unsigned(facing)));
+        counts.shadow += laneCount(facing);
         m_accel.occludedPacket(slots.at, active, blocked, P, m_filtered ? &query : nullptr);
         int lit = facing;
         for (int i = iBegin; i < iEnd; ++i)
