@@ -81,6 +81,28 @@ inline M4 notLe(F4 a, F4 b) {
 inline F4 select(M4 m, F4 a, F4 b) {
     return _mm_or_ps(_mm_and_ps(m.v, a.v), _mm_andnot_ps(m.v, b.v));
 }
+inline M4 operator|(M4 a, M4 b) {
+    return _mm_or_ps(a.v, b.v);
+}
+inline F4 abs(F4 a) {
+    return _mm_andnot_ps(_mm_set1_ps(-0.f), a.v);
+}
+/// ray_offset.cpp's nextToward on each lane: one ulp up where `up`, down
+/// where `down`, unchanged elsewhere and where v is not finite; a zero goes
+/// to the smallest denormal of the direction's sign.
+inline F4 nextToward(F4 v, M4 up, M4 down) {
+    const __m128i bits = _mm_castps_si128(v.v), one = _mm_set1_epi32(1);
+    const M4 finite = _mm_cmplt_ps(abs(v).v, _mm_set1_ps(__builtin_inff()));
+    const M4 positive = _mm_cmpgt_ps(v.v, _mm_setzero_ps());
+    // Away from zero (one more ulp of magnitude) where the sign and the direction agree.
+    const M4 away = (positive & up) | andNot(down, positive);
+    const F4 stepped =
+        select(away, F4(_mm_castsi128_ps(_mm_add_epi32(bits, one))), F4(_mm_castsi128_ps(_mm_sub_epi32(bits, one))));
+    const F4 tiny = select(up, F4(_mm_castsi128_ps(one)), F4(_mm_castsi128_ps(_mm_set1_epi32(int(0x80000001u)))));
+    const M4 zero = _mm_cmpeq_ps(v.v, _mm_setzero_ps());
+    return select((up | down) & finite, select(zero, tiny, stepped), v);
+}
+
 /// The mask of lanes whose bit is set in `bits` (bit i: lane i).
 inline M4 fromBits(int bits) {
     const __m128i lane = _mm_set_epi32(8, 4, 2, 1);

@@ -423,7 +423,7 @@ inline unsigned laneCount(int bits) {
 bool lightingMutated() {
     return SPECULA_MUTANT("light-zero-pow-zero") || SPECULA_MUTANT("spot-no-exponent") ||
            SPECULA_MUTANT("light-no-attenuation") || SPECULA_MUTANT("light-ambient-unattenuated") ||
-           SPECULA_MUTANT("separate-specular-ignored");
+           SPECULA_MUTANT("separate-specular-ignored") || SPECULA_MUTANT("offset-none");
 }
 
 }  // namespace
@@ -916,6 +916,10 @@ void Tracer::shadePrimaryPacket(const Ray* rays, const Hit* hits, const bool* fo
         Ahead() {}
     } ahead8;
     PreLit* pre = ahead8.at;
+    // The lit hits' whole lighting on the packet's lanes, where that is shadeLight's
+    // for every light: the exact culling rules on, no threshold (lanes.h).
+    const bool laned = ahead && m_settings.cullExact && m_settings.cullSpotCone && m_settings.cullBackFacing &&
+                       !(m_settings.cullThreshold > 0.f) && !lightingMutated();
     bool anyLit = false;
     for (int i = iBegin; i < iEnd; ++i) {
         new (&pre[i]) PreLit;
@@ -926,14 +930,10 @@ void Tracer::shadePrimaryPacket(const Ray* rays, const Hit* hits, const bool* fo
         if (!ahead || !mat.lighting || sh[i].wide) continue;
         // What shadeLocalImpl computes before its lights.
         pre[i].n = lightingNormal(sh[i], litFromBack(sh[i], mat));
-        pre[i].origins.emplace(sh[i].point, sh[i].ng);
+        if (!laned) pre[i].origins.emplace(sh[i].point, sh[i].ng);  // the lanes make their own
         pre[i].lit = anyLit = true;
     }
     const HitQuery query{&m_filter, 0.f, 0.f, false};  // as shadowTransmission's
-    // The lit hits' whole lighting on the packet's lanes, where that is shadeLight's
-    // for every light: the exact culling rules on, no threshold (lanes.h).
-    const bool laned = ahead && m_settings.cullExact && m_settings.cullSpotCone && m_settings.cullBackFacing &&
-                       !(m_settings.cullThreshold > 0.f) && !lightingMutated();
     if (laned && anyLit) {
         shadeLitLanes(rays, sh, pre, iBegin, iEnd, query, counts);
         anyLit = false;  // nothing left for the loop below
@@ -990,6 +990,7 @@ void Tracer::shadeLitLanes(const Ray* rays, const SurfaceHit* sh, PreLit* pre, i
     // The lit hits' inputs as structures of arrays; the other lanes are zeros, masked off.
     alignas(16) float px[P] = {}, py[P] = {}, pz[P] = {}, nx[P] = {}, ny[P] = {}, nz[P] = {};
     alignas(16) float vx[P] = {}, vy[P] = {}, vz[P] = {}, shin[P] = {};
+    alignas(16) float gx[P] = {}, gy[P] = {}, gz[P] = {}, ex[P] = {}, ey[P] = {}, ez[P] = {};
     alignas(16) float amb[3][P] = {}, dif[3][P] = {}, spc[3][P] = {}, sum[3][P] = {}, spec[3][P] = {};
     float alpha[P] = {};
     uint32_t mask[P] = {};
@@ -1001,6 +1002,8 @@ void Tracer::shadeLitLanes(const Ray* rays, const SurfaceHit* sh, PreLit* pre, i
         const MaterialSide side =
             applyColorMode(litFromBack(sh[i], mat) ? mat.back : mat.front, mat.colorMode, sh[i].color);
         px[i] = sh[i].point.p.x, py[i] = sh[i].point.p.y, pz[i] = sh[i].point.p.z;
+        gx[i] = sh[i].ng.x, gy[i] = sh[i].ng.y, gz[i] = sh[i].ng.z;
+        ex[i] = sh[i].point.error.x, ey[i] = sh[i].point.error.y, ez[i] = sh[i].point.error.z;
         nx[i] = pre[i].n.x, ny[i] = pre[i].n.y, nz[i] = pre[i].n.z;
         vx[i] = -rays[i].dir.x, vy[i] = -rays[i].dir.y, vz[i] = -rays[i].dir.z;
         const Vec4 start = side.emission + mat.globalAmbient * side.ambient;
@@ -1022,6 +1025,24 @@ void Tracer::shadeLitLanes(const Ray* rays, const SurfaceHit* sh, PreLit* pre, i
         select(pos, y / l, y).store(vy + g);
         select(pos, z / l, z).store(vz + g);
     }
+    // The shadow rays' two origins per hit (OffsetOrigins, both sides made).
+    alignas(16) float mx[P], my[P], mz[P], up[3][P], down[3][P];
+    for (int g = 0; g < P; g += 4) {
+        const F4 x = F4::load(gx + g), y = F4::load(gy + g), z = F4::load(gz + g);
+        const F4 len = sqrt((x * x + y * y) + z * z);
+        const M4 pos = gt(len, F4(0.f));
+        const F4 Mx = select(pos, x / len, F4(0.f)), My = select(pos, y / len, F4(0.f)),
+                 Mz = select(pos, z / len, F4(1.f));
+        const F4 push = (abs(Mx) * F4::load(ex + g) + abs(My) * F4::load(ey + g)) + abs(Mz) * F4::load(ez + g);
+        const F4 off[3] = {Mx * push, My * push, Mz * push};
+        const F4 p[3] = {F4::load(px + g), F4::load(py + g), F4::load(pz + g)};
+        for (int c = 0; c < 3; ++c) {
+            const F4 o = off[c], no = neg(o), zero(0.f);
+            nextToward(p[c] + o, gt(o, zero), lt(o, zero)).store(up[c] + g);
+            nextToward(p[c] + no, gt(no, zero), lt(no, zero)).store(down[c] + g);
+        }
+        Mx.store(mx + g), My.store(my + g), Mz.store(mz + g);
+    }
     const bool phong = m_settings.specular == SpecularModel::Phong;
     for (size_t li = 0; li < m_scene.lights.size(); ++li) {
         const Light& light = m_scene.lights[li];
@@ -1030,7 +1051,7 @@ void Tracer::shadeLitLanes(const Ray* rays, const SurfaceHit* sh, PreLit* pre, i
             if ((litBits >> i & 1) && (mask[i] & (1u << light.lightNum))) on |= 1 << i;
         if (!on) continue;
         // lightGeometry, the ambient term and the culling tests of shadeLight.
-        alignas(16) float lx[P], ly[P], lz[P], kk[P], nl[P];
+        alignas(16) float lx[P], ly[P], lz[P], kk[P], nl[P], ox[P], oy[P], oz[P], dx[P], dy[P], dz[P];
         int facing = 0;
         const float la[3] = {light.ambient.x, light.ambient.y, light.ambient.z};
         for (int g = 0; g < P; g += 4) {
@@ -1069,6 +1090,20 @@ void Tracer::shadeLitLanes(const Ray* rays, const SurfaceHit* sh, PreLit* pre, i
             counts.culledBackFacing += laneCount(andNot(live, faces).bits());
             facing |= faces.bits() << g;
             Lx.store(lx + g), Ly.store(ly + g), Lz.store(lz + g), k.store(kk + g), ndotl.store(nl + g);
+            if (!faces.any()) continue;
+            // shadowRayInto: the origin on the side the ray leaves, the direction to the light.
+            const M4 below = lt((F4::load(mx + g) * Lx + F4::load(my + g) * Ly) + F4::load(mz + g) * Lz, F4(0.f));
+            const F4 Ox = select(below, F4::load(down[0] + g), F4::load(up[0] + g));
+            const F4 Oy = select(below, F4::load(down[1] + g), F4::load(up[1] + g));
+            const F4 Oz = select(below, F4::load(down[2] + g), F4::load(up[2] + g));
+            Ox.store(ox + g), Oy.store(oy + g), Oz.store(oz + g);
+            if (light.directional) {
+                Lx.store(dx + g), Ly.store(dy + g), Lz.store(dz + g);
+            } else {
+                (F4(light.position.x) - Ox).store(dx + g);
+                (F4(light.position.y) - Oy).store(dy + g);
+                (F4(light.position.z) - Oz).store(dz + g);
+            }
         }
         if (!facing) continue;
         // The shadow rays, from the origins the hits' records made.
@@ -1079,7 +1114,11 @@ void Tracer::shadeLitLanes(const Ray* rays, const SurfaceHit* sh, PreLit* pre, i
         bool active[P] = {}, blocked[P] = {};
         for (int i = iBegin; i < iEnd; ++i)
             if (facing >> i & 1) {
-                shadowRayInto(light, *pre[i].origins, Vec3(lx[i], ly[i], lz[i]), slots.at[i]);
+                Ray& r = slots.at[i];
+                r.origin = {ox[i], oy[i], oz[i]};
+                r.dir = {dx[i], dy[i], dz[i]};
+                r.tnear = 0.f;
+                r.tfar = light.directional ? kInf : 1.f - 1e-5f;
                 active[i] = true;
             }
         counts.shadow += laneCount(facing);
