@@ -12,7 +12,8 @@
 // indices for the flat triangles, and for an instanced scene one bottom-level
 // scene per prototype with one instance per copy. Its bytes are what
 // Embree's memory monitor counts after the commit plus the two buffers.
-// Prints one JSON object.
+// Prints one JSON object; it also gives the bytes of the drawable records
+// (path names), which no `memory` part counts, and the ratio with them.
 #include <embree3/rtcore.h>
 
 #include <atomic>
@@ -99,12 +100,12 @@ Bare bareEmbree(const RenderScene& scene) {
         rtcCommitScene(s);
         blas.push_back(s);
     }
-    for (const InstanceRecord& in : scene.instances) {
+    for (uint32_t i = 0; i < scene.instances.size(); ++i) {
         RTCGeometry g = rtcNewGeometry(d, RTC_GEOMETRY_TYPE_INSTANCE);
-        rtcSetGeometryInstancedScene(g, blas[in.prototype]);
-        float xfm[16];
-        for (int k = 0; k < 16; ++k) xfm[k] = float(in.toWorld[k]);
-        rtcSetGeometryTransform(g, 0, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, xfm);
+        rtcSetGeometryInstancedScene(g, blas[scene.instances[i].prototype]);
+        float xfm[12];
+        for (int k = 0; k < 12; ++k) xfm[k] = float(scene.instanceMatrix(i)[k]);
+        rtcSetGeometryTransform(g, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, xfm);
         rtcCommitGeometry(g);
         rtcAttachGeometry(top, g);
         rtcReleaseGeometry(g);
@@ -118,6 +119,19 @@ Bare bareEmbree(const RenderScene& scene) {
     for (RTCScene s : blas) rtcReleaseScene(s);
     rtcReleaseScene(top);
     rtcReleaseDevice(d);
+    return b;
+}
+
+/// The drawable records (node path strings and name ends): per drawn
+/// geometry, so per instance too, but in none of the `memory` parts (which
+/// count the traced arrays, not the names). Printed beside them.
+uint64_t drawableRecordBytes(const RenderScene& scene) {
+    uint64_t b = scene.drawables.capacity() * sizeof(DrawableRecord);
+    for (const DrawableRecord& d : scene.drawables) {
+        // A string beyond its short-string buffer has a heap block of capacity + 1.
+        if (d.pathString.capacity() > std::string().capacity()) b += d.pathString.capacity() + 1;
+        b += d.nameEnds.capacity() * sizeof(uint32_t);
+    }
     return b;
 }
 
@@ -167,6 +181,9 @@ int main(int argc, char** argv) {
         j["specula_bytes_per_unique_triangle"] = unique ? double(specula) / double(unique) : 0.0;
         j["embree_bytes_per_unique_triangle"] = unique ? double(embree) / double(unique) : 0.0;
         j["ratio"] = embree ? double(specula) / double(embree) : 0.0;
+        const uint64_t records = drawableRecordBytes(ps.scene);
+        j["specula_drawable_record_bytes"] = records;
+        j["ratio_with_drawable_records"] = embree ? double(specula + records) / double(embree) : 0.0;
         std::cout << j.dump(2) << std::endl;
     } catch (const std::exception& e) {
         std::cerr << "specula_embree_memory: error: " << e.what() << std::endl;

@@ -85,7 +85,8 @@ void expectSameScene(const RenderScene& a, const RenderScene& b, const std::stri
     ASSERT_EQ(a.instances.size(), b.instances.size()) << what;
     for (size_t i = 0; i < a.instances.size(); ++i) {
         const InstanceRecord &x = a.instances[i], &y = b.instances[i];
-        EXPECT_EQ(std::memcmp(x.toWorld, y.toWorld, sizeof x.toWorld), 0) << what << ": instance " << i;
+        EXPECT_EQ(std::memcmp(a.instanceMatrix(uint32_t(i)), b.instanceMatrix(uint32_t(i)), sizeof(AffineMatrix)), 0)
+            << what << ": instance " << i;
         EXPECT_EQ(std::memcmp(x.inverse, y.inverse, sizeof x.inverse), 0) << what << ": inverse " << i;
         EXPECT_EQ(x.prototype, y.prototype) << what;
         EXPECT_EQ(x.drawable, y.drawable) << what;

@@ -330,6 +330,70 @@ TEST(Sharing, InfoReportsUniqueDrawnAndInstances) {
 
 // ---- the flattening budget -------------------------------------------------------
 
+// ---- instances: bytes per copy, and accelerators sharing bottom levels --------
+
+/// `copies` translated copies of one 16 x 16 grid (512 triangles), instanced with Embree.
+PreparedScene gridCopies(int copies) {
+    osg::ref_ptr<osg::Geode> mesh = test::geodeOf(grid(16).get(), "mesh");
+    osg::ref_ptr<osg::Group> root = new osg::Group;
+    for (int k = 0; k < copies; ++k) root->addChild(at(float(k % 32) * 2, float(k / 32) * 2, mesh.get()));
+    RenderSettings rs;
+    rs.accel = AccelKind::Embree;
+    rs.threads = 2;
+    return prepareSceneGraph(root.get(), "copies", rs);
+}
+
+TEST(Memory, EachInstanceCostsItsRecordItsMatrixAndEmbreesInstance) {
+    PreparedScene a = gridCopies(64), b = gridCopies(64 + 960);
+    ASSERT_EQ(a.scene.instances.size(), 64u);
+    ASSERT_EQ(b.scene.instances.size(), 1024u);
+    const MemoryUsage ma = measureMemory(a.scene, *a.accel, 0), mb = measureMemory(b.scene, *b.accel, 0);
+    // The scene: one record and one affine double matrix per instance, nothing
+    // else grows with the copies (no spare capacity either).
+    EXPECT_EQ(mb.geometryBytes - ma.geometryBytes, 960 * (sizeof(InstanceRecord) + sizeof(AffineMatrix)));
+    EXPECT_LE(sizeof(InstanceRecord) + sizeof(AffineMatrix), 200u);
+    // The accelerator: Embree's instance geometry and top-level BVH (153
+    // bytes a copy here, measured) and 8 bytes of flags; no copy of the
+    // matrix (it reads the scene's array, 96 bytes a copy more) and no
+    // lookup table.
+    const double bvhPerCopy = double(mb.bvhBytes - ma.bvhBytes) / 960.0;
+    EXPECT_LE(bvhPerCopy, 200.0);
+    EXPECT_GE(bvhPerCopy, 8.0);
+    EXPECT_EQ(a.scene.instanceToWorld.use_count(), 2) << "the scene and the accelerator hold one array";
+}
+
+TEST(Memory, AnAcceleratorKeepingAnotherScenesMatricesCountsThem) {
+    PreparedScene ps = gridCopies(100);
+    RenderScene copy = ps.scene;  // the same geometry, its own matrix array (as a new extraction has)
+    copy.instanceToWorld = std::make_shared<const std::vector<AffineMatrix>>(*ps.scene.instanceToWorld);
+    ASSERT_TRUE(sameGeometry(ps.scene, copy));
+    const uint64_t own = measureMemory(ps.scene, *ps.accel, 0).bvhBytes;
+    EXPECT_EQ(measureMemory(copy, *ps.accel, 0).bvhBytes, own + 100 * sizeof(AffineMatrix));
+}
+
+TEST(Memory, AcceleratorsSharingBottomLevelsEachCountTheirOwnTopLevel) {
+    PreparedScene ps = gridCopies(300);
+    const uint64_t before = ps.accel->memoryBytes();
+    RenderScene moved = ps.scene;
+    auto matrices = std::make_shared<std::vector<AffineMatrix>>(*ps.scene.instanceToWorld);
+    (*matrices)[7][9] += 0.5;  // copy 7 moves along x
+    moved.instanceToWorld = std::move(matrices);
+    std::unique_ptr<Accelerator> top = withMovedInstances(*ps.accel, moved);
+    ASSERT_NE(top, nullptr);
+    EXPECT_EQ(top->buildCounts().bottomLevel, 0u);
+    // The first accelerator's report does not grow by the second's top level
+    // on the device they share, and the second's reports the shared part
+    // once plus its own top level: about the first's, and unchanged when the
+    // first goes away (it never included the first's top level).
+    EXPECT_EQ(ps.accel->memoryBytes(), before);
+    const uint64_t second = top->memoryBytes();
+    EXPECT_NEAR(double(second), double(before), 0.05 * double(before));
+    ps.accel.reset();
+    EXPECT_EQ(top->memoryBytes(), second);
+    // It still traces: the moved copy's matrix is read from `moved`'s array.
+    EXPECT_EQ(moved.instanceToWorld.use_count(), 2);
+}
+
 TEST(MemoryBudget, ExtractionRefusesAboveTheBudget) {
     osg::ref_ptr<osg::Geode> mesh = test::geodeOf(grid(10).get(), "mesh");  // 200 triangles
     osg::ref_ptr<osg::Group> root = new osg::Group;

@@ -133,7 +133,8 @@ void expectSameScene(const RenderScene& a, const RenderScene& b, const std::stri
         EXPECT_EQ(x.drawable, y.drawable) << what;
         EXPECT_EQ(x.material, y.material) << what;
         EXPECT_TRUE(sameVec(x.color, y.color)) << what;
-        EXPECT_EQ(std::memcmp(x.toWorld, y.toWorld, sizeof x.toWorld), 0) << what;
+        EXPECT_EQ(std::memcmp(a.instanceMatrix(uint32_t(i)), b.instanceMatrix(uint32_t(i)), sizeof(AffineMatrix)), 0)
+            << what;
         EXPECT_EQ(std::memcmp(x.inverse, y.inverse, sizeof x.inverse), 0) << what;
     }
     EXPECT_TRUE(sameBytes(a.protoPositions, b.protoPositions)) << what;

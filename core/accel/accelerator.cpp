@@ -9,6 +9,15 @@ namespace specula {
 
 namespace {
 
+/// The instances' local-to-world matrices, bit for bit (a shared array is the same).
+bool sameMatrices(const RenderScene& a, const RenderScene& b) {
+    if (a.instanceToWorld == b.instanceToWorld) return true;
+    if (!a.instanceToWorld || !b.instanceToWorld || a.instanceToWorld->size() != b.instanceToWorld->size())
+        return false;
+    return a.instanceToWorld->empty() || std::memcmp(a.instanceToWorld->data(), b.instanceToWorld->data(),
+                                                     a.instanceToWorld->size() * sizeof(AffineMatrix)) == 0;
+}
+
 /// The prototypes and instances an accelerator is built from (Embree keeps
 /// each instance's transform and its material's shadow and filter flags).
 bool sameInstances(const RenderScene& a, const RenderScene& b, bool transforms = true) {
@@ -24,11 +33,10 @@ bool sameInstances(const RenderScene& a, const RenderScene& b, bool transforms =
     for (size_t i = 0; i < a.instances.size(); ++i) {
         const InstanceRecord &ia = a.instances[i], &ib = b.instances[i];
         const Material &ma = a.materials[ia.material], &mb = b.materials[ib.material];
-        if (ia.prototype != ib.prototype ||
-            (transforms && std::memcmp(ia.toWorld, ib.toWorld, sizeof ia.toWorld) != 0) ||
-            ma.castShadow != mb.castShadow || ma.filtered() != mb.filtered())
+        if (ia.prototype != ib.prototype || ma.castShadow != mb.castShadow || ma.filtered() != mb.filtered())
             return false;
     }
+    if (transforms && !sameMatrices(a, b)) return false;
     for (size_t p = 0; p < a.prototypes.size(); ++p)
         if (a.prototypes[p].firstTriangle != b.prototypes[p].firstTriangle ||
             a.prototypes[p].triangleCount != b.prototypes[p].triangleCount)
@@ -39,11 +47,7 @@ bool sameInstances(const RenderScene& a, const RenderScene& b, bool transforms =
 }  // namespace
 
 bool sameGeometry(const RenderScene& a, const RenderScene& b) {
-    if (!sameBottomLevels(a, b)) return false;
-    for (size_t i = 0; i < a.instances.size(); ++i)
-        if (std::memcmp(a.instances[i].toWorld, b.instances[i].toWorld, sizeof a.instances[i].toWorld) != 0)
-            return false;
-    return true;
+    return sameBottomLevels(a, b) && sameMatrices(a, b);
 }
 
 bool sameBottomLevels(const RenderScene& a, const RenderScene& b) {

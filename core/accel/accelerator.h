@@ -92,6 +92,12 @@ public:
     /// its index structure and its own copies of what it traces (the timings'
     /// `memory.bvh_bytes`; what each kind counts: docs/performance.md, "Memory").
     virtual uint64_t memoryBytes() const = 0;
+    /// memoryBytes() plus what the accelerator keeps alive that `scene`, the
+    /// one it traces now, does not hold (measureMemory's `bvh_bytes`).
+    virtual uint64_t memoryBytesBeside(const RenderScene& scene) const {
+        (void)scene;
+        return memoryBytes();
+    }
     /// occluded() of each ray i < n <= kPacket with active[i] (occludedFiltered
     /// with `*query` when query is not null) into blocked[i]; false where
     /// inactive. An accelerator may trace them together, answering each ray

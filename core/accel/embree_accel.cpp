@@ -10,6 +10,7 @@
 #include <cstring>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <utility>
 #include <vector>
 
@@ -121,6 +122,13 @@ struct EmbreeShared {
         if (device) rtcReleaseDevice(device);
     }
     std::atomic<int64_t> embreeBytes{0};  // Embree's allocations on the device, net
+    /// Device bytes of the top levels alive on the device, each measured
+    /// around its build (EmbreeAccelerator::m_topBytes), so an accelerator
+    /// reports the shared part and its own top level but not another's.
+    /// Top levels are built and released under topMutex, so each
+    /// measurement sees only its own allocations.
+    int64_t topLevelBytes = 0;
+    std::mutex topMutex;
     RTCDevice device = nullptr;
     std::vector<float> vertices;
     std::vector<uint32_t> indices[kTriSlots];
@@ -159,10 +167,15 @@ struct EmbreeShared {
                protoIndex.capacity() * sizeof(uint32_t) + protoVerts.capacity() * sizeof(float) +
                (protoFirst.capacity() + protoCount.capacity()) * sizeof(uint32_t) +
                protoUser.capacity() * sizeof(FilterUser) + wide.capacity() * sizeof(WidePrimitive);
-        const int64_t embree = embreeBytes.load(std::memory_order_relaxed);
-        return own + uint64_t(embree > 0 ? embree : 0);
+        return own;  // Embree's own: EmbreeAccelerator::memoryBytes
     }
 };
+
+/// Whether every instance of `scene` has its matrix (RenderScene::instanceToWorld).
+bool hasMatrices(const RenderScene& scene) {
+    return scene.instances.empty() ||
+           (scene.instanceToWorld && scene.instanceToWorld->size() == scene.instances.size());
+}
 
 /// Whether a prototype's geometry needs the filters' per-instance material
 /// tests: some instance of it casts no shadow or has a filtered material.
@@ -186,6 +199,7 @@ public:
     /// Builds everything: the bottom levels and the top level.
     explicit EmbreeAccelerator(const RenderScene& scene, int buildThreads = 0)
         : m_s(std::make_shared<EmbreeShared>()), m_buildThreads(buildThreads) {
+        if (!hasMatrices(scene)) throw Error("Embree: the scene's instances have no matrices");
         EmbreeShared& s = *m_s;
         s.device = rtcNewDevice("verbose=0");
         if (!s.device) throw Error("Embree: could not create a device");
@@ -209,9 +223,7 @@ public:
                 s.flat = nullptr;
             }
             addInstances(scene);
-            addTopLevelInstances(scene);
-            rtcCommitScene(m_scene);
-            ++m_built.topLevel;
+            buildTopLevel(scene);
         } else {
             rtcCommitScene(m_scene);
             ++m_built.bottomLevel;  // one BVH over every triangle
@@ -224,15 +236,11 @@ public:
     /// of `shared` (withMovedInstances has checked they are `moved`'s).
     EmbreeAccelerator(std::shared_ptr<EmbreeShared> shared, const RenderScene& moved) : m_s(std::move(shared)) {
         m_scene = newScene();
-        addTopLevelInstances(moved);
-        rtcCommitScene(m_scene);
-        ++m_built.topLevel;
+        buildTopLevel(moved);
         checkBuilt();
         setPacketBounds(moved);
     }
-    ~EmbreeAccelerator() override {
-        if (m_scene) rtcReleaseScene(m_scene);
-    }
+    ~EmbreeAccelerator() override { releaseTopLevel(); }
 
     const char* name() const override { return "embree"; }
     AccelBuildCounts buildCounts() const override { return m_built; }
@@ -285,9 +293,9 @@ public:
             }
             return;
         }
-        const Instance& in = m_instances[h.instance];
+        const double* toWorld = (*m_toWorld)[h.instance].data();
         for (int k = 0; k < 3; ++k)
-            p[k] = instancePoint(in.toWorld, s.protoPositions[s.protoIndex[3 * size_t(h.prim) + k]], s.origin);
+            p[k] = instancePoint(toWorld, s.protoPositions[s.protoIndex[3 * size_t(h.prim) + k]], s.origin);
     }
 
     /// t, u, v by the one formula of refineHit (RenderScene::instancing).
@@ -315,7 +323,7 @@ public:
         const unsigned primID = RTCHitN_primID(args->hit, N, i);
         if (fu.prototype >= 0) {
             h.prim = m_s->protoFirst[size_t(fu.prototype)] + primID;
-            h.instance = m_instanceOfGeom[args->context->instID[0]];
+            h.instance = instanceOfGeom(args->context->instID[0]);
         } else {
             h.prim = m_s->primOf[fu.slot][primID];
         }
@@ -329,7 +337,8 @@ public:
     /// Whether instance `i`'s material casts shadows / is filtered.
     bool instanceCasts(uint32_t i) const { return m_instances[i].castShadow; }
     bool instanceFiltered(uint32_t i) const { return m_instances[i].filtered; }
-    uint32_t instanceOfGeom(unsigned geomID) const { return m_instanceOfGeom[geomID]; }
+    /// Instance i is top-level geometry m_firstInstance + i (attached by id).
+    uint32_t instanceOfGeom(unsigned geomID) const { return geomID - m_firstInstance; }
 
     /// One of Embree's answers as a RenderScene hit (single ray or packet lane).
     bool toHit(unsigned geomID, unsigned instID, unsigned primID, float t, float u, float v, Hit& hit) const {
@@ -340,7 +349,7 @@ public:
         }
         hit.instance = Hit::kNone;
         if (instID != RTC_INVALID_GEOMETRY_ID && instID != m_flatInstance) {
-            hit.instance = m_instanceOfGeom[instID];
+            hit.instance = instanceOfGeom(instID);
             hit.prim = m_s->protoFirst[m_instances[hit.instance].prototype] + primID;
             hit.t = t;
             hit.u = u;
@@ -435,11 +444,26 @@ public:
     }
 
     /// What Embree holds now on the device (its count, after the build's
-    /// temporary buffers are freed: the bottom levels and every top level
-    /// alive on it) plus the vertex, index and primitive tables given to it.
+    /// temporary buffers are freed) but the top levels of other accelerators
+    /// sharing these bottom levels (withMovedInstances), plus the vertex,
+    /// index and primitive tables given to it and the per-instance flags.
+    /// The shared part is in the report of every accelerator sharing it: two
+    /// such reports are not to be added up. The instance matrices are the
+    /// scene's (RenderScene::instanceToWorld), not counted here.
     uint64_t memoryBytes() const override {
-        return m_s->bytes() + m_instances.capacity() * sizeof(Instance) +
-               m_instanceOfGeom.capacity() * sizeof(uint32_t);
+        int64_t device;
+        {
+            std::lock_guard<std::mutex> lock(m_s->topMutex);
+            device = m_s->embreeBytes.load(std::memory_order_relaxed) - m_s->topLevelBytes + m_topBytes;
+        }
+        return m_s->bytes() + uint64_t(device > 0 ? device : 0) + m_instances.capacity() * sizeof(Instance);
+    }
+    /// The matrices too when `scene` does not hold the array this
+    /// accelerator reads (it was built over another scene with the same
+    /// geometry, which sameGeometry allows): then they are its own.
+    uint64_t memoryBytesBeside(const RenderScene& scene) const override {
+        const bool own = m_toWorld && m_toWorld != scene.instanceToWorld;
+        return memoryBytes() + (own ? m_toWorld->capacity() * sizeof(AffineMatrix) : 0);
     }
 
     /// Embree's 8-wide occlusion kernel over the active lanes; rays it
@@ -484,6 +508,27 @@ public:
     }
 
 private:
+    void releaseTopLevel() {
+        if (!m_scene) return;
+        std::lock_guard<std::mutex> lock(m_s->topMutex);
+        rtcReleaseScene(m_scene);
+        m_scene = nullptr;
+        m_s->topLevelBytes -= m_topBytes;
+        m_topBytes = 0;
+    }
+
+    /// addTopLevelInstances and the commit, its device bytes measured
+    /// (m_topBytes; see EmbreeShared::topLevelBytes).
+    void buildTopLevel(const RenderScene& scene) {
+        std::lock_guard<std::mutex> lock(m_s->topMutex);
+        const int64_t before = m_s->embreeBytes.load(std::memory_order_relaxed);
+        addTopLevelInstances(scene);
+        rtcCommitScene(m_scene);
+        m_topBytes = m_s->embreeBytes.load(std::memory_order_relaxed) - before;
+        m_s->topLevelBytes += m_topBytes;
+        ++m_built.topLevel;
+    }
+
     RTCScene newScene() {
         RTCScene sc = rtcNewScene(m_s->device);
         if (!sc)
@@ -500,8 +545,7 @@ private:
         RTCError err = rtcGetDeviceError(m_s->device);
         if (err == RTC_ERROR_NONE) err = m_blasError;  // raised on a builder thread (errors are per thread)
         if (err == RTC_ERROR_NONE) return;
-        rtcReleaseScene(m_scene);
-        m_scene = nullptr;
+        releaseTopLevel();
         throw Error("Embree: building the BVH failed (error " + std::to_string(int(err)) +
                     (err == RTC_ERROR_OUT_OF_MEMORY ? ", out of memory" : "") + ")");
     }
@@ -711,10 +755,14 @@ private:
     /// local-to-scene transform. All this accelerator builds after a move.
     void addTopLevelInstances(const RenderScene& scene) {
         const EmbreeShared& s = *m_s;
-        // Sized once: with 10,000 copies the spare capacity of grown vectors
-        // was a sixth of the per-instance bytes.
+        // Sized once: with 10,000 copies the spare capacity of a grown
+        // vector was a sixth of the per-instance bytes.
         m_instances.reserve(scene.instances.size());
-        m_instanceOfGeom.reserve(scene.instances.size() + 1);
+        m_toWorld = scene.instanceToWorld;  // shared, not copied (RenderScene::instanceToWorld)
+        // Geometry ids as rtcAttachGeometry gives them in a new scene (the
+        // flat bottom level 0, then the instances in order), attached by id
+        // so that instance i is geometry m_firstInstance + i without a table.
+        m_firstInstance = s.flat ? 1 : 0;
         if (s.flat) {
             RTCGeometry geom = rtcNewGeometry(s.device, RTC_GEOMETRY_TYPE_INSTANCE);
             if (!geom) return;  // the device error is reported after the commit
@@ -722,18 +770,13 @@ private:
             const float identity[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
             rtcSetGeometryTransform(geom, 0, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, identity);
             rtcCommitGeometry(geom);
-            m_flatInstance = rtcAttachGeometry(m_scene, geom);
-            if (m_flatInstance >= m_instanceOfGeom.size()) m_instanceOfGeom.resize(m_flatInstance + 1, Hit::kNone);
+            rtcAttachGeometryByID(m_scene, geom, 0);
+            m_flatInstance = 0;
             rtcReleaseGeometry(geom);
         }
         for (const InstanceRecord& r : scene.instances) {
             const Material& m = scene.materials[r.material];
-            Instance in;
-            std::copy(r.toWorld, r.toWorld + 16, in.toWorld);
-            in.prototype = r.prototype;
-            in.castShadow = m.castShadow;
-            in.filtered = m.filtered();
-            m_instances.push_back(in);
+            m_instances.push_back({r.prototype, m.castShadow, m.filtered()});
         }
         for (uint32_t i = 0; i < m_instances.size(); ++i) {
             const Instance& in = m_instances[i];
@@ -743,16 +786,15 @@ private:
             rtcSetGeometryInstancedScene(geom, s.blas[in.prototype]);
             // OSG's row-major row-vector matrix is the column-major
             // column-vector one; its translation moves to the scene frame.
-            float xfm[16];
-            for (int k = 0; k < 16; ++k) xfm[k] = float(in.toWorld[k]);
-            xfm[12] = float(in.toWorld[12] - s.origin.x);
-            xfm[13] = float(in.toWorld[13] - s.origin.y);
-            xfm[14] = float(in.toWorld[14] - s.origin.z);
-            rtcSetGeometryTransform(geom, 0, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, xfm);
+            const AffineMatrix& toWorld = (*m_toWorld)[i];
+            float xfm[12];
+            for (int k = 0; k < 12; ++k) xfm[k] = float(toWorld[k]);
+            xfm[9] = float(toWorld[9] - s.origin.x);
+            xfm[10] = float(toWorld[10] - s.origin.y);
+            xfm[11] = float(toWorld[11] - s.origin.z);
+            rtcSetGeometryTransform(geom, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, xfm);
             rtcCommitGeometry(geom);
-            const unsigned id = rtcAttachGeometry(m_scene, geom);
-            if (id >= m_instanceOfGeom.size()) m_instanceOfGeom.resize(id + 1, Hit::kNone);
-            m_instanceOfGeom[id] = i;
+            rtcAttachGeometryByID(m_scene, geom, m_firstInstance + i);
             rtcReleaseGeometry(geom);
         }
     }
@@ -803,13 +845,16 @@ private:
     RTCError m_blasError = RTC_ERROR_NONE;
     Vec3 m_lo{1.f}, m_hi{-1.f};  // the padded scene box (empty until set)
     struct Instance {
-        double toWorld[16];
         uint32_t prototype = 0;
         bool castShadow = true, filtered = false;
     };
     std::vector<Instance> m_instances;
-    std::vector<uint32_t> m_instanceOfGeom;             // top-level geomID -> instance (kNone: the flat one)
+    /// The instances' matrices, the scene's own array (hits are refined
+    /// through them); holding it keeps it valid after the scene is gone.
+    std::shared_ptr<const std::vector<AffineMatrix>> m_toWorld;
+    unsigned m_firstInstance = 0;                       // top-level geomID of instance 0
     unsigned m_flatInstance = RTC_INVALID_GEOMETRY_ID;  // top-level geomID of the flat bottom level
+    int64_t m_topBytes = 0;                             // device bytes of this top level (buildTopLevel)
     AccelBuildCounts m_built;                           // what this object built
 };
 
@@ -869,7 +914,8 @@ void instanceOccludedFilter(const RTCFilterFunctionNArguments* args) {
 /// camera their filter reads), prototypes and which of them need the
 /// per-instance filters. Only the instances' transforms may differ.
 bool sameBottomLevels(const EmbreeShared& s, const RenderScene& moved) {
-    if (!s.twoLevel || moved.instances.empty() || moved.instancing != s.refine || moved.origin != s.origin)
+    if (!s.twoLevel || moved.instances.empty() || moved.instancing != s.refine || moved.origin != s.origin ||
+        !hasMatrices(moved))
         return false;
     if (moved.positions.size() * 3 + 4 != s.vertices.size() || moved.triangleCount() != s.flatTriangles) return false;
     for (size_t i = 0; i < moved.positions.size(); ++i) {

@@ -32,7 +32,7 @@ uint64_t imageBytes(const Image& image) {
 MemoryUsage measureMemory(const RenderScene& scene, const Accelerator& accel, uint64_t framebufferBytes) {
     MemoryUsage m;
     m.geometryBytes = sceneGeometryBytes(scene);
-    m.bvhBytes = accel.memoryBytes();
+    m.bvhBytes = accel.memoryBytesBeside(scene);
     m.textureBytes = sceneTextureBytes(scene);
     m.framebufferBytes = framebufferBytes;
     m.peakRssBytes = peakRssBytes();

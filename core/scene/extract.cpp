@@ -1113,6 +1113,11 @@ public:
             mergeMessages(done);
             throw;
         }
+        if (!m_instanceMatrices.empty()) {  // without the spare capacity of growing (10,000 copies)
+            m_scene.instances.shrink_to_fit();
+            m_instanceMatrices.shrink_to_fit();
+            m_scene.instanceToWorld = std::make_shared<const std::vector<AffineMatrix>>(std::move(m_instanceMatrices));
+        }
         // Sized once (not grown vertex by vertex), then filled in place.
         const size_t tris = m_nextTriangle;
         std::function<void()> grow[] = {[&] { m_scene.positions.resize(vertices); },
@@ -1204,6 +1209,7 @@ private:
     /// prototype made of it (kFlatten: traced flattened).
     static constexpr uint32_t kFlatten = ~0u;
     std::map<const osg::Geometry*, uint32_t> m_pathCount, m_prototypeOf;
+    std::vector<AffineMatrix> m_instanceMatrices;  // RenderScene::instanceToWorld, while finishItems adds instances
 
 public:
     void setPathCounts(std::map<const osg::Geometry*, uint32_t> counts) { m_pathCount = std::move(counts); }
@@ -1241,14 +1247,14 @@ private:
         // The box of the prototype in the scene frame must be finite (it
         // holds every vertex of an affine instance).
         InstanceRecord in;
-        std::copy(m, m + 16, in.toWorld);
+        const AffineMatrix affine = affinePart(m);
         const osg::Matrixd inverse = osg::Matrixd::inverse(toWorld);
-        std::copy(inverse.ptr(), inverse.ptr() + 16, in.inverse);
+        linearPart(inverse.ptr(), in.inverse);
         for (int c = 0; c < 8; ++c) {
             const Vec3d& lo = m_protoBox[proto].first;
             const Vec3d& hi = m_protoBox[proto].second;
             const Vec3d corner{c & 1 ? hi.x : lo.x, c & 2 ? hi.y : lo.y, c & 4 ? hi.z : lo.z};
-            if (!isFinite(instancePoint(in.toWorld, corner, m_scene.origin)))
+            if (!isFinite(instancePoint(affine.data(), corner, m_scene.origin)))
                 throw Error(at + ": vertices are not finite after the node path's transforms");
         }
         auto* stMat = dynamic_cast<const osg::Material*>(st.material.attr);
@@ -1262,6 +1268,7 @@ private:
         rec.material = material;
         rec.instance = uint32_t(m_scene.instances.size());
         m_scene.instances.push_back(in);
+        m_instanceMatrices.push_back(affine);
         m_scene.drawables.push_back(rec);
         m_graph.drawables.push_back({&g, path});
         return true;

@@ -175,7 +175,7 @@ bool moveInstances(const RenderScene& scene, const SceneGraphBinding& graph, con
             const Vec3d& lo = box->second.first;
             const Vec3d& hi = box->second.second;
             const Vec3d corner{k & 1 ? hi.x : lo.x, k & 2 ? hi.y : lo.y, k & 4 ? hi.z : lo.z};
-            if (!isFinite(instancePoint(e, corner, origin))) {
+            if (!isFinite(instancePoint(affinePart(e).data(), corner, origin))) {
                 why = "vertices are not finite after the new matrix";  // extraction says where
                 return false;
             }
@@ -184,11 +184,13 @@ bool moveInstances(const RenderScene& scene, const SceneGraphBinding& graph, con
     }
 
     out = scene;
+    // A new matrix array: the old one stays with `scene` and the accelerators built over it.
+    auto toWorld = std::make_shared<std::vector<AffineMatrix>>(*scene.instanceToWorld);
     for (const NewMatrix& nm : matrices) {
-        InstanceRecord& in = out.instances[nm.instance];
-        std::copy(nm.toWorld.ptr(), nm.toWorld.ptr() + 16, in.toWorld);
-        std::copy(nm.inverse.ptr(), nm.inverse.ptr() + 16, in.inverse);
+        (*toWorld)[nm.instance] = affinePart(nm.toWorld.ptr());
+        linearPart(nm.inverse.ptr(), out.instances[nm.instance].inverse);
     }
+    out.instanceToWorld = std::move(toWorld);
     out.boundCenter = boundCenter;
     out.boundRadius = boundRadius;
     out.camera = camera;

@@ -4,22 +4,33 @@
 
 namespace specula {
 
-Vec3 instancePoint(const double m[16], Vec3d l, Vec3d origin) {
-    // osg::Matrixd::preMult, term for term (m[4 * row + col] is _mat[row][col]).
-    const double d = 1.0 / (m[3] * l.x + m[7] * l.y + m[11] * l.z + m[15]);
-    const Vec3d w{(m[0] * l.x + m[4] * l.y + m[8] * l.z + m[12]) * d,
-                  (m[1] * l.x + m[5] * l.y + m[9] * l.z + m[13]) * d,
-                  (m[2] * l.x + m[6] * l.y + m[10] * l.z + m[14]) * d};
+Vec3 instancePoint(const double m[12], Vec3d l, Vec3d origin) {
+    // osg::Matrixd::preMult, term for term (m[3 * row + col] is _mat[row][col]);
+    // its w is 0 * x + 0 * y + 0 * z + 1, exactly 1, so the division is left out.
+    const Vec3d w{m[0] * l.x + m[3] * l.y + m[6] * l.z + m[9], m[1] * l.x + m[4] * l.y + m[7] * l.z + m[10],
+                  m[2] * l.x + m[5] * l.y + m[8] * l.z + m[11]};
     return (w - origin).toFloat();
 }
 
-Vec3 instanceNormal(const double inv[16], Vec3 n) {
+Vec3 instanceNormal(const double inv[9], Vec3 n) {
     // osg::Matrixd::transform3x3(inverse, n): the inverse transposed.
     const double x = n.x, y = n.y, z = n.z;
     const double wx = inv[0] * x + inv[1] * y + inv[2] * z;
-    const double wy = inv[4] * x + inv[5] * y + inv[6] * z;
-    const double wz = inv[8] * x + inv[9] * y + inv[10] * z;
+    const double wy = inv[3] * x + inv[4] * y + inv[5] * z;
+    const double wz = inv[6] * x + inv[7] * y + inv[8] * z;
     return normalize(Vec3(float(wx), float(wy), float(wz)));
+}
+
+AffineMatrix affinePart(const double m[16]) {
+    AffineMatrix a;
+    for (int row = 0; row < 4; ++row)
+        for (int col = 0; col < 3; ++col) a[3 * size_t(row) + col] = m[4 * row + col];
+    return a;
+}
+
+void linearPart(const double m[16], double out[9]) {
+    for (int row = 0; row < 3; ++row)
+        for (int col = 0; col < 3; ++col) out[3 * row + col] = m[4 * row + col];
 }
 
 void trianglePositions(const RenderScene& s, uint32_t prim, uint32_t instance, Vec3 p[3]) {
@@ -28,9 +39,8 @@ void trianglePositions(const RenderScene& s, uint32_t prim, uint32_t instance, V
         for (int k = 0; k < 3; ++k) p[k] = s.positions[tri[k]];
         return;
     }
-    const InstanceRecord& in = s.instances[instance];
     const auto& tri = s.protoTriangles[prim];
-    for (int k = 0; k < 3; ++k) p[k] = instancePoint(in.toWorld, s.protoPositions[tri[k]], s.origin);
+    for (int k = 0; k < 3; ++k) p[k] = instancePoint(s.instanceMatrix(instance), s.protoPositions[tri[k]], s.origin);
 }
 
 Vec3 hitGeometricNormal(const RenderScene& s, uint32_t prim, uint32_t instance) {
@@ -44,9 +54,10 @@ void fetchInstanceTriangle(const RenderScene& s, uint32_t prim, uint32_t instanc
     const InstanceRecord& in = s.instances[instance];
     const bool colored = s.prototypes[in.prototype].colored;
     const auto& tri = s.protoTriangles[prim];
+    const double* toWorld = s.instanceMatrix(instance);
     for (int k = 0; k < 3; ++k) {
         const uint32_t v = tri[k];
-        out.p[k] = instancePoint(in.toWorld, s.protoPositions[v], s.origin);
+        out.p[k] = instancePoint(toWorld, s.protoPositions[v], s.origin);
         out.n[k] = instanceNormal(in.inverse, s.protoNormals[v]);
         out.uv[k] = s.protoUvs[v];
         out.c[k] = colored ? s.protoColors[v] : in.color;
@@ -78,7 +89,8 @@ void refineHit(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& org, 
 uint64_t instancingBytes(const RenderScene& s) {
     auto bytes = [](const auto& v) { return uint64_t(v.size()) * sizeof(v[0]); };
     return bytes(s.prototypes) + bytes(s.instances) + bytes(s.protoPositions) + bytes(s.protoNormals) +
-           bytes(s.protoUvs) + bytes(s.protoColors) + bytes(s.protoTriangles) + bytes(s.protoSource);
+           bytes(s.protoUvs) + bytes(s.protoColors) + bytes(s.protoTriangles) + bytes(s.protoSource) +
+           (s.instanceToWorld ? bytes(*s.instanceToWorld) : 0);
 }
 
 }  // namespace specula

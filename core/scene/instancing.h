@@ -11,13 +11,19 @@ namespace specula {
 
 constexpr uint32_t kNoInstance = ~0u;
 
-/// `local` times the row-major matrix `m` (OSG's row vector times matrix,
-/// divided by w as osg::Matrixd::preMult does), minus `origin`, rounded to
-/// float: the scene-frame point flattening makes of the vertex.
-Vec3 instancePoint(const double m[16], Vec3d local, Vec3d origin);
-/// A file normal under the inverse `inv` of the local-to-world matrix, used
-/// transposed (flattening's normal matrix), normalised.
-Vec3 instanceNormal(const double inv[16], Vec3 n);
+/// `local` times the affine matrix `m` (AffineMatrix: OSG's row vector
+/// times matrix, as osg::Matrixd::preMult computes it; its division by w is
+/// by exactly 1 for an affine matrix), minus `origin`, rounded to float: the
+/// scene-frame point flattening makes of the vertex.
+Vec3 instancePoint(const double m[12], Vec3d local, Vec3d origin);
+/// A file normal under the linear part `inv` (InstanceRecord::inverse) of
+/// the inverse of the local-to-world matrix, used transposed (flattening's
+/// normal matrix), normalised.
+Vec3 instanceNormal(const double inv[9], Vec3 n);
+/// The AffineMatrix of an OSG matrix `m` (row-major, 16 elements) whose
+/// last column is (0, 0, 0, 1), and the 3 x 3 linear part of one.
+AffineMatrix affinePart(const double m[16]);
+void linearPart(const double m[16], double out[9]);
 
 /// The three scene-frame vertices of triangle `prim` (flat: of
 /// RenderScene::triangles; instanced: of RenderScene::protoTriangles).
@@ -55,7 +61,8 @@ inline TriangleSource hitSource(const RenderScene& s, uint32_t prim, uint32_t in
 void refineHit(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& org, const Vec3& dir, float& t, float& u,
                float& v);
 
-/// Bytes of the prototype and instance arrays (geometry_bytes).
+/// Bytes of the prototype and instance arrays, the instance matrices
+/// included (geometry_bytes).
 uint64_t instancingBytes(const RenderScene& s);
 
 }  // namespace specula

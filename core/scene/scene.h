@@ -9,6 +9,7 @@
 /// SceneGraphBinding (core/scene/scene_graph_map.h).
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -282,16 +283,25 @@ struct Prototype {
     bool colored = false;  // protoColors hold the geometry's colours, else InstanceRecord::color
 };
 
-/// One node path to a prototype: its local-to-world matrix as OSG computes
-/// it (row-major, row vector times matrix), the inverse flattening
-/// transposes for normals, and its own drawable record and material.
+/// An instance's local-to-world matrix as OSG computes it (row-major, row
+/// vector times matrix) without its last column, which is (0, 0, 0, 1) for
+/// every instance (extraction flattens paths with projective matrices):
+/// element 3 * row + col is OSG's _mat[row][col], rows 0-2 the linear part,
+/// row 3 the translation. Also Embree's FLOAT3X4_COLUMN_MAJOR layout.
+using AffineMatrix = std::array<double, 12>;
+
+/// One node path to a prototype: the linear part of the inverse of its
+/// local-to-world matrix (all flattening reads of the inverse: it transposes
+/// it for normals), its own drawable record and material. Its matrix is
+/// RenderScene::instanceMatrix(i).
 struct InstanceRecord {
     uint32_t prototype = 0;
     uint32_t drawable = 0;  // RenderScene::drawables
     uint32_t material = 0;
     Vec4 color{1, 1, 1, 1};  // GL's current colour, for prototypes without colours
-    double toWorld[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
-    double inverse[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+    /// osg::Matrixd::inverse of the local-to-world matrix, rows 0-2 and
+    /// columns 0-2: element 3 * row + col.
+    double inverse[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
 };
 
 struct RenderScene {
@@ -366,6 +376,13 @@ struct RenderScene {
     std::vector<Vec4> protoColors;
     std::vector<std::array<uint32_t, 3>> protoTriangles;
     std::vector<TriangleSource> protoSource;  // drawable: unused (the instance's)
+    /// instanceToWorld[i]: instance i's local-to-world matrix. Immutable and
+    /// shared: copies of the scene and the Embree accelerators built over it
+    /// hold the same array (so no accelerator copies the matrices), and
+    /// whoever changes a matrix (moveInstances) makes a new array. Null when
+    /// there are no instances.
+    std::shared_ptr<const std::vector<AffineMatrix>> instanceToWorld;
+    const double* instanceMatrix(uint32_t i) const { return (*instanceToWorld)[i].data(); }
 };
 
 }  // namespace specula
