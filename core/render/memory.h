@@ -13,7 +13,7 @@ namespace specula {
 struct MemoryUsage {
     /// The traced scene's per-vertex and per-triangle arrays (sceneGeometryBytes).
     uint64_t geometryBytes = 0;
-    /// What the accelerator holds beyond the scene (Accelerator::memoryBytes).
+    /// What the accelerator holds beyond the scene (Accelerator::memoryBytesBeside).
     uint64_t bvhBytes = 0;
     /// Texels of every mip level of every texture, a shared pyramid once (sceneTextureBytes).
     uint64_t textureBytes = 0;
