@@ -88,11 +88,15 @@ bool imageDelivered(const RenderProgress& p, uint64_t job, bool tilesWaiting) {
     return p.state == RenderState::Rendering && p.passScale == 1 && p.tilesTotal > 0 && p.tilesDone >= p.tilesTotal;
 }
 
-RenderProgress RenderController::progress() const {
-    std::lock_guard<std::mutex> lock(m_mutex);
+RenderProgress RenderController::progressLocked() const {
     RenderProgress p = m_progress;
     p.tilesDone = m_tilesDone.load();
     return p;
+}
+
+RenderProgress RenderController::progress() const {
+    std::lock_guard<std::mutex> lock(m_mutex);
+    return progressLocked();
 }
 
 bool RenderController::busy() const {
@@ -115,10 +119,7 @@ std::vector<PassReport> RenderController::takeReports() {
 
 bool RenderController::takeDirty(Image& image, std::vector<TileRect>& rects, RenderProgress* progress) {
     std::lock_guard<std::mutex> lock(m_mutex);
-    if (progress) {
-        *progress = m_progress;
-        progress->tilesDone = m_tilesDone.load();
-    }
+    if (progress) *progress = progressLocked();
     if (m_resized || image.width != m_image.width || image.height != m_image.height) {
         image = m_image;
         rects.push_back({0, 0, m_image.width, m_image.height});

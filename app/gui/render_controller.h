@@ -156,6 +156,8 @@ private:
     void resizeImage(int w, int h);
     void copyTile(const Image& pass, const TileRect& t, int scale);
     void finish(uint64_t id, RenderState state, const std::string& error);
+    /// The progress with the live tile count; the caller holds m_mutex.
+    RenderProgress progressLocked() const;
 
     mutable std::mutex m_mutex;
     mutable std::condition_variable m_wake, m_idle;
