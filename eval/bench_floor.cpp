@@ -53,6 +53,8 @@ public:
         m_inner.intersectPacketFiltered(rays, hits, found, n, query);
     }
     uint64_t memoryBytes() const override { return m_inner.memoryBytes(); }
+    uint64_t memoryBytesBeside(const RenderScene& scene) const override { return m_inner.memoryBytesBeside(scene); }
+    AccelBuildCounts buildCounts() const override { return m_inner.buildCounts(); }
     mutable std::vector<Ray>* sink = nullptr;
     mutable std::vector<uint8_t>* groups = nullptr;
 

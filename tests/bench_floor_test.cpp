@@ -117,6 +117,8 @@ public:
         m_inner->occludedPacket(rays, active, blocked, n, query);
     }
     uint64_t memoryBytes() const override { return m_inner->memoryBytes(); }
+    uint64_t memoryBytesBeside(const RenderScene& scene) const override { return m_inner->memoryBytesBeside(scene); }
+    AccelBuildCounts buildCounts() const override { return m_inner->buildCounts(); }
     mutable uint64_t singles = 0, packets = 0, packetRays = 0;
 
 private:

@@ -260,3 +260,25 @@ TEST(GraphCopy, NullAndUnflaggedKindsStayShared) {
     EXPECT_EQ(root->getStateSet(), s.root->getStateSet());
     expectSameCounts(s.root.get(), copy.get(), "nodes only");
 }
+
+TEST(GraphCopy, FollowedNodesAreTheirCopiesInTheCopiedGraph) {
+    Scene s = makeScene();
+    osg::Node* third = s.root->getChild(3);  // "copy3", over the shared ball
+    osg::ref_ptr<osg::Group> elsewhere = new osg::Group;
+    const std::vector<const osg::Node*> follow = {third, s.ball.get(), s.root.get(), elsewhere.get(), nullptr};
+    std::vector<osg::ref_ptr<osg::Node>> followed;
+    osg::ref_ptr<osg::Node> copy = copySharedGraph(s.root.get(), kEditableCopyFlags, follow, followed);
+    ASSERT_EQ(followed.size(), follow.size());
+    osg::Group* root = copy->asGroup();
+    ASSERT_NE(root, nullptr);
+    EXPECT_EQ(followed[0].get(), root->getChild(3));
+    EXPECT_EQ(followed[0]->getName(), "copy3");
+    // The shared Geode's one copy, under every copied transform of it.
+    ASSERT_TRUE(followed[1].valid());
+    EXPECT_NE(followed[1].get(), s.ball.get());
+    EXPECT_EQ(followed[1].get(), root->getChild(0)->asGroup()->getChild(0));
+    EXPECT_EQ(followed[1].get(), root->getChild(5)->asGroup()->getChild(0));
+    EXPECT_EQ(followed[2].get(), copy.get());  // the root, cloned outside the memo
+    EXPECT_FALSE(followed[3].valid()) << "a node outside the graph has no copy";
+    EXPECT_FALSE(followed[4].valid());
+}

@@ -1,5 +1,6 @@
 #include "app/gui/edit_history.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <osg/MatrixTransform>
 #include <osg/PositionAttitudeTransform>
@@ -13,6 +14,13 @@ osg::ref_ptr<osg::Node> snapshotGraph(osg::Node* root) {
     // paths reach it (an instanced scene stays instanced); geometry data and
     // images are shared.
     return copySharedGraph(root, kEditableCopyFlags);
+}
+
+osg::ref_ptr<osg::Node> snapshotGraph(osg::Node* root, const std::vector<const osg::Node*>& follow,
+                                      std::vector<osg::ref_ptr<osg::Node>>& followed) {
+    osg::ref_ptr<osg::Node> copy = copySharedGraph(root, kEditableCopyFlags, follow, followed);
+    followed.erase(std::remove(followed.begin(), followed.end(), nullptr), followed.end());
+    return copy;
 }
 
 TransformState captureTransform(const osg::Transform& t) {
@@ -40,11 +48,12 @@ void restoreTransform(osg::Transform& t, const TransformState& s) {
     }
 }
 
-void EditHistory::reset(osg::Node* root, const CameraOverride& camera, bool userCamera, const std::string& label) {
+void EditHistory::reset(osg::Node* root, const CameraOverride& camera, bool userCamera, const std::string& label,
+                        const std::vector<const osg::Node*>& instanced) {
     m_entries.clear();
     HistoryEntry e;
     e.label = label;
-    e.graph = snapshotGraph(root);
+    e.graph = snapshotGraph(root, instanced, e.instanced);
     e.camera = camera;
     e.userCamera = userCamera;
     m_entries.push_back(std::move(e));
@@ -53,9 +62,10 @@ void EditHistory::reset(osg::Node* root, const CameraOverride& camera, bool user
 }
 
 void EditHistory::record(const std::string& label, osg::Node* root, bool graphChanged, const CameraOverride& camera,
-                         bool userCamera, double now, double coalesceSeconds, const TransformStep* step) {
+                         bool userCamera, double now, double coalesceSeconds, const TransformStep* step,
+                         const std::vector<const osg::Node*>& instanced) {
     if (m_entries.empty()) {
-        reset(root, camera, userCamera);
+        reset(root, camera, userCamera, "opened", instanced);
         return;
     }
     m_entries.resize(m_current + 1);  // what could be redone goes
@@ -65,7 +75,12 @@ void EditHistory::record(const std::string& label, osg::Node* root, bool graphCh
     HistoryEntry e;
     e.label = label;
     // A camera move leaves the graph as the current step has it.
-    e.graph = graphChanged ? snapshotGraph(root) : m_entries[m_current].graph;
+    if (graphChanged) {
+        e.graph = snapshotGraph(root, instanced, e.instanced);
+    } else {
+        e.graph = m_entries[m_current].graph;
+        e.instanced = m_entries[m_current].instanced;
+    }
     e.camera = camera;
     e.userCamera = userCamera;
     e.time = now;

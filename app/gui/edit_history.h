@@ -50,15 +50,24 @@ struct HistoryEntry {
     double time = 0;                // when it was recorded (coalescing)
     /// Set (node valid) when the step only changed one transform.
     TransformStep transform;
+    /// The nodes of `graph` whose subtrees extraction instanced because the
+    /// user had edited them (AppState::instancedNodes) when it was recorded:
+    /// a restore instances the same ones, so the step traces as it did.
+    std::vector<osg::ref_ptr<osg::Node>> instanced;
 };
 
 /// A copy of `root` an edit of the original cannot reach (see above).
 osg::ref_ptr<osg::Node> snapshotGraph(osg::Node* root);
+/// The same, and `followed[i]` the copy of `follow[i]` (null when not below `root`).
+osg::ref_ptr<osg::Node> snapshotGraph(osg::Node* root, const std::vector<const osg::Node*>& follow,
+                                      std::vector<osg::ref_ptr<osg::Node>>& followed);
 
 class EditHistory {
 public:
     /// A new document: the history is its state as opened.
-    void reset(osg::Node* root, const CameraOverride& camera, bool userCamera, const std::string& label = "opened");
+    /// `instanced`: the nodes of `root` extraction instances (HistoryEntry::instanced).
+    void reset(osg::Node* root, const CameraOverride& camera, bool userCamera, const std::string& label = "opened",
+               const std::vector<const osg::Node*>& instanced = {});
     /// After an edit: drops what could be redone, then appends. An edit of
     /// the same kind within `coalesceSeconds` of the last one (a slider being
     /// dragged, the trackball moving) replaces it instead, so one gesture is
@@ -66,7 +75,8 @@ public:
     /// `step`: the edit changed that one transform only (a coalesced step
     /// keeps the first edit's `before`; two transforms in one step have none).
     void record(const std::string& label, osg::Node* root, bool graphChanged, const CameraOverride& camera,
-                bool userCamera, double now, double coalesceSeconds = 0.75, const TransformStep* step = nullptr);
+                bool userCamera, double now, double coalesceSeconds = 0.75, const TransformStep* step = nullptr,
+                const std::vector<const osg::Node*>& instanced = {});
     bool canUndo() const { return m_current > 0; }
     bool canRedo() const { return m_current + 1 < m_entries.size(); }
     /// The entry to restore, or null at either end; the current step moves.

@@ -149,6 +149,13 @@ ExtractOptions Session::extractOptions() {
     return o;
 }
 
+std::vector<const osg::Node*> Session::instancedLive() const {
+    std::vector<const osg::Node*> nodes;
+    for (const auto& n : m_state.instancedNodes)
+        if (n.valid()) nodes.push_back(n.get());
+    return nodes;
+}
+
 void Session::adopt(std::shared_ptr<const RenderScene> scene, std::shared_ptr<const SceneGraphBinding> graph,
                     double prepareSeconds) {
     if (!m_state.scene || !sameBottomLevels(*m_state.scene, *scene)) {
@@ -193,7 +200,8 @@ void Session::sceneEdited(EditScope scope, const std::string& what) {
     double t0 = nowSeconds();
     const char* fallback = scope == EditScope::Camera ? "camera" : scope == EditScope::Geometry ? "geometry" : "edit";
     m_state.edits.record(what.empty() ? fallback : what, m_state.doc->root.get(), scope != EditScope::Camera,
-                         m_state.live.camera, m_state.userCamera, t0, 0.75, m_step ? &*m_step : nullptr);
+                         m_state.live.camera, m_state.userCamera, t0, 0.75, m_step ? &*m_step : nullptr,
+                         instancedLive());
     if (scope != EditScope::Camera) m_state.doc->dirty = true;
     std::shared_ptr<const RenderScene> scene;
     std::shared_ptr<const SceneGraphBinding> graph;
@@ -270,7 +278,7 @@ bool Session::moveTransform(const osg::Transform& node, const std::string& what,
     if (!moveInstances(*m_state.scene, *m_state.graph, node, extractOptions(), *moved, why)) return false;
     if (record) {
         m_state.edits.record(what.empty() ? "geometry" : what, m_state.doc->root.get(), true, m_state.live.camera,
-                             m_state.userCamera, t0, 0.75, m_step ? &*m_step : nullptr);
+                             m_state.userCamera, t0, 0.75, m_step ? &*m_step : nullptr, instancedLive());
         m_state.doc->dirty = true;
     }
     const uint64_t generation = m_state.geometryGeneration;

@@ -120,6 +120,8 @@ public:
 private:
     /// extractOptionsFor the live settings, with AppState::instancedNodes.
     ExtractOptions extractOptions();
+    /// The live graph's nodes in AppState::instancedNodes, for the undo history.
+    std::vector<const osg::Node*> instancedLive() const;
     /// The instance-move way of applyTransformEdit (the graph already
     /// edited); false, with `why`, when only a re-extraction will do.
     /// `record`: an edit (recorded for undo); else an undo or redo step.

@@ -55,7 +55,16 @@ void Session::restore(const HistoryEntry& e, const osg::Node* current, const std
     const double t0 = nowSeconds();
     // The live graph is always as the current step left it; between steps
     // that share a graph (camera moves) it stays, else a copy of the step's.
-    if (e.graph.get() != current) replaceRoot(snapshotGraph(e.graph.get()));
+    if (e.graph.get() != current) {
+        // The step's graph traces as it did: its edited transforms' copies
+        // stay instanced (else their next move would re-extract once).
+        std::vector<const osg::Node*> instanced;
+        for (const auto& n : e.instanced) instanced.push_back(n.get());
+        std::vector<osg::ref_ptr<osg::Node>> copies;
+        replaceRoot(snapshotGraph(e.graph.get(), instanced, copies));
+        m_state.instancedNodes.clear();
+        for (const auto& n : copies) m_state.instancedNodes.emplace_back(n.get());
+    }
     m_state.live.camera = e.camera;
     m_state.edit.camera = e.camera;
     m_state.userCamera = e.userCamera;

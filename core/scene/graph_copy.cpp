@@ -69,4 +69,20 @@ osg::ref_ptr<osg::Node> copySharedGraph(const osg::Node* root, osg::CopyOp::Copy
     return osg::clone(root, op);
 }
 
+osg::ref_ptr<osg::Node> copySharedGraph(const osg::Node* root, osg::CopyOp::CopyFlags flags,
+                                        const std::vector<const osg::Node*>& follow,
+                                        std::vector<osg::ref_ptr<osg::Node>>& followed) {
+    followed.assign(follow.size(), nullptr);
+    if (!root) return nullptr;
+    const SharingCopyOp op(flags);
+    osg::ref_ptr<osg::Node> copy = osg::clone(root, op);
+    for (size_t i = 0; i < follow.size(); ++i) {
+        if (follow[i] == root)
+            followed[i] = copy;  // cloned directly, not through the memo
+        else if (follow[i])
+            followed[i] = dynamic_cast<osg::Node*>(op.copyOf(follow[i]));
+    }
+    return copy;
+}
+
 }  // namespace specula

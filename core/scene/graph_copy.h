@@ -9,6 +9,7 @@
 #include <osg/Node>
 #include <osg/ref_ptr>
 #include <unordered_map>
+#include <vector>
 
 namespace specula {
 
@@ -65,5 +66,10 @@ constexpr osg::CopyOp::CopyFlags kEditableCopyFlags =
 /// set, texture ... reached by several references in `root` is one object
 /// reached by as many in the copy.
 osg::ref_ptr<osg::Node> copySharedGraph(const osg::Node* root, osg::CopyOp::CopyFlags flags);
+/// The same, and `followed[i]` the copy of `follow[i]` (null when the copy
+/// does not hold one: a node not below `root`, or one the flags share).
+osg::ref_ptr<osg::Node> copySharedGraph(const osg::Node* root, osg::CopyOp::CopyFlags flags,
+                                        const std::vector<const osg::Node*>& follow,
+                                        std::vector<osg::ref_ptr<osg::Node>>& followed);
 
 }  // namespace specula

@@ -147,5 +147,44 @@ TEST(GuiInstanceMove, WithoutInstancesEveryMoveReextractsAndIsCountedSo) {
     }
 }
 
+// An undo restores a snapshot of the graph (a new live graph): the copy of a
+// transform the user had edited stays instanced, so the restored step traces
+// as it did and the transform's next move is again an instance move.
+TEST(GuiInstanceMove, AnEditedTransformStaysInstancedThroughAnUndoOfALaterEdit) {
+    Session s(small());
+    test::loadAndRender(s, test::defaultScene());
+    AppState& app = s.state();
+    osg::MatrixTransform* t = test::transformNamed(app.doc->root.get(), "Mirror.xform");
+    ASSERT_NE(t, nullptr);
+    const double d = 0.02 * double(app.scene->boundRadius);
+    move(s, t, osg::Vec3d(d, 0, 0));
+    ASSERT_TRUE(app.lastEdit.reextracted);
+    const size_t instances = app.scene->instances.size();
+    ASSERT_GT(instances, 0u) << "the moved mirror should be traced as an instance";
+    const Image moved = app.result;
+    // A light edit, then its undo: back to the moved step's snapshot.
+    test::lightNumber(app, 1)->setDiffuse({1.0f, 0.2f, 0.1f, 1});
+    Commands cmd;
+    cmd.sceneEdited(EditScope::Shading, "light");
+    s.execute(cmd);
+    ASSERT_TRUE(s.waitForRender(60));
+    const osg::Node* before = app.doc->root.get();
+    Commands undo;
+    undo.undo();
+    s.execute(undo);
+    ASSERT_TRUE(s.waitForRender(60));
+    ASSERT_NE(app.doc->root.get(), before) << "the undo should restore the snapshot, not edit in place";
+    EXPECT_EQ(app.scene->instances.size(), instances) << "the restored step lost the mirror's instancing";
+    std::string why;
+    EXPECT_TRUE(test::sameImage(app.result, moved, &why)) << "the restored step traces differently: " << why;
+    osg::MatrixTransform* again = test::transformNamed(app.doc->root.get(), "Mirror.xform");
+    ASSERT_NE(again, nullptr);
+    ASSERT_NE(again, t);
+    move(s, again, osg::Vec3d(-d, 0, 0));
+    EXPECT_TRUE(app.lastEdit.instanceUpdate) << "re-extracted: " << app.lastEdit.fullReason;
+    EXPECT_FALSE(app.lastEdit.reextracted);
+    expectFreshImage(s, "the move after the undo");
+}
+
 }  // namespace
 }  // namespace specula::gui
