@@ -531,3 +531,68 @@ TEST(TexUnits, MirroredCubeMapGetsTheConeFootprint) {
     EXPECT_NEAR(mirrored, expected(4.5), 0.05);
     EXPECT_GT(mirrored, direct + 0.5f);
 }
+
+// A sphere-mapped ball seen in a flat mirror shows what a camera at the
+// mirror image of the eye (looking along the reflected view, with the
+// reflected up) sees of it, flipped left to right: pixel (i, j) through the
+// mirror is pixel (n - 1 - i, j) of that camera's own render. With the
+// camera's frame instead, the reflected rays arrive looking back at the
+// camera and the lookups fall on the map's rim.
+TEST(TexUnits, SphereMapSeenInAMirrorIsTheMirrorImageCamerasView) {
+    osg::ref_ptr<osg::Group> root = new osg::Group;
+    osg::ref_ptr<osg::Geode> ball = test::geodeOf(test::makeSphere({0, 0, 0}, 0.5f, 64, 32).get());
+    test::setUnlit(ball.get());
+    osg::StateSet* ss = ball->getOrCreateStateSet();
+    osg::ref_ptr<osg::Texture2D> ramp =
+        new osg::Texture2D(image(64, 64, [](int x, int y) { return osg::Vec3(x / 63.f, y / 63.f, 0.5f); }));
+    ramp->setFilter(osg::Texture::MIN_FILTER, osg::Texture::LINEAR);
+    ramp->setFilter(osg::Texture::MAG_FILTER, osg::Texture::LINEAR);
+    ramp->setWrap(osg::Texture::WRAP_S, osg::Texture::CLAMP_TO_EDGE);
+    ramp->setWrap(osg::Texture::WRAP_T, osg::Texture::CLAMP_TO_EDGE);
+    ss->setTextureAttributeAndModes(0, ramp.get());
+    osg::ref_ptr<osg::TexGen> tg = new osg::TexGen;
+    tg->setMode(osg::TexGen::SPHERE_MAP);
+    ss->setTextureAttributeAndModes(0, tg.get());
+    ss->setTextureAttribute(0, new osg::TexEnv(osg::TexEnv::REPLACE));
+    osg::ref_ptr<osg::Group> direct = new osg::Group;
+    direct->addChild(ball.get());
+    root->addChild(ball.get());
+    // A black mirror in the plane y = 4 facing the camera: it adds nothing of its own.
+    osg::ref_ptr<osg::Geode> mirror =
+        test::geodeOf(test::makeQuad4({-6, 4, -6}, {-6, 4, 6}, {6, 4, 6}, {6, 4, -6}, {0, -1, 0}).get());
+    mirror->getOrCreateStateSet()->setAttributeAndModes(test::makeMaterial({0, 0, 0, 1}, {0, 0, 0, 1}).get());
+    mirror->addDescription("Photorealism: Material.reflectiveColor 1 1 1");
+    root->addChild(mirror.get());
+    const int n = 48;
+    auto view = [&](Vec3 eye, Vec3 center, int depth) {
+        RenderSettings s;
+        s.width = s.height = n;
+        s.threads = 1;
+        s.depth = depth;
+        s.mip = MipMode::Off;
+        s.camera.eye = Vec3d(eye.x, eye.y, eye.z);
+        s.camera.center = Vec3d(center.x, center.y, center.z);
+        s.camera.up = Vec3(0, 0, 1);
+        s.camera.fovyDeg = 20;
+        return s;
+    };
+    // The eye at y = 1 looks at the mirror; its mirror image is at y = 7, looking back at the ball.
+    test::TraceScene inMirror(root.get(), view({0, 1, 0}, {0, 4, 0}, 1));
+    test::TraceScene virtualCamera(direct.get(), view({0, 7, 0}, {0, 0, 0}, 0));
+    int onBall = 0, differ = 0;
+    float worst = 0;
+    const Vec3 bg = virtualCamera.scene().background;
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+            const Vec3 want = virtualCamera.pixel(n - 1 - i, j), got = inMirror.pixel(i, j);
+            if (length(want - bg) < 1e-6f) continue;
+            ++onBall;
+            const Vec3 e = got - want;
+            const float d = std::max(std::fabs(e.x), std::max(std::fabs(e.y), std::fabs(e.z)));
+            if (d > 0.02f) ++differ;
+            worst = std::max(worst, d);
+        }
+    ASSERT_GT(onBall, n * n / 10) << "the ball should fill a good part of the view";
+    EXPECT_LE(differ, onBall / 50) << differ << " of " << onBall << " ball pixels differ by more than 0.02 (worst "
+                                   << worst << ")";
+}

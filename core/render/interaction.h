@@ -12,6 +12,8 @@
 
 namespace specula {
 
+struct EyeFrame;
+
 /// Everything shading needs to know about one hit.
 struct SurfaceHit {
     uint32_t prim = 0;
@@ -27,7 +29,8 @@ struct SurfaceHit {
     /// A point or line segment (RenderScene::widePrims): lit with GL's
     /// equation but no shadow rays, and no bounces.
     bool wide = false;
-    uint32_t instance = ~0u;  // as Hit::instance
+    uint32_t instance = ~0u;        // as Hit::instance
+    const EyeFrame* eye = nullptr;  // as RayCone::eye of the ray that hit
 };
 
 /// A ray leaving the hit in direction `dir` (any length: t is in units of

@@ -20,6 +20,16 @@ struct EyeFrame {
     Vec3 toEye(Vec3 w) const { return {dot(w, right), dot(w, up), dot(w, back)}; }
 };
 
+/// The eye frame of a camera at the mirror image of the eye through a
+/// mirror of unit normal `m`, looking along the reflected view with the
+/// reflected up: back and up reflected, right their cross product again (so
+/// minus the reflected right). The mirror shows that camera's image flipped
+/// left to right (docs/rendering-model.md, "What eye means").
+inline EyeFrame mirrorImageFrame(const EyeFrame& f, Vec3 m) {
+    auto mirror = [&](Vec3 a) { return a - m * (2.f * dot(a, m)); };
+    return {-mirror(f.right), mirror(f.up), mirror(f.back)};
+}
+
 /// What the units see of the ray that hit.
 struct UnitRay {
     Vec3 dir;              // unit direction of the incoming ray (world)

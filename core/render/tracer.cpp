@@ -284,6 +284,7 @@ void Tracer::surfaceHitInto(const Ray& ray, const Hit& hit, SurfaceHit& sh) cons
     // in stalls on store forwarding: its scalar stores, read back 16 bytes at a time).
     sh.instance = Hit::kNone;
     sh.coneSpread = 0.f;
+    sh.eye = nullptr;
     sh.wide = false;
     sh.prim = hit.prim;
     sh.u = hit.u;
@@ -591,8 +592,9 @@ Vec3 Tracer::shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth,
     if (mat.unitCount) {  // texgen, cube maps, several units, combiners
         TextureLookupInfo info;
         Vec4 texel{0, 0, 0, 0};
-        primary = applyTextureUnits(m_scene, m_eyeFrame, sh, primary, UnitRay{rayDir(), coneWidth, sh.coneSpread},
-                                    m_settings.mip, kRecord ? &info : nullptr, kRecord ? &texel : nullptr);
+        primary = applyTextureUnits(m_scene, sh.eye ? *sh.eye : m_eyeFrame, sh, primary,
+                                    UnitRay{rayDir(), coneWidth, sh.coneSpread}, m_settings.mip,
+                                    kRecord ? &info : nullptr, kRecord ? &texel : nullptr);
         if constexpr (kRecord) {
             terms.textured = true;
             terms.texel = texel;
@@ -644,14 +646,15 @@ Vec3 Tracer::fragmentOps(const Ray& ray, const SurfaceHit& sh, Vec3 color, const
         color = color * f + mat.fog.color * (1.f - f);
     }
     if (!mat.blend.enabled) return color;
-    const float alpha = fragmentAlpha(m_scene, sh, coneWidth, normalize(ray.dir), m_settings.mip, &m_eyeFrame);
+    const float alpha =
+        fragmentAlpha(m_scene, sh, coneWidth, normalize(ray.dir), m_settings.mip, sh.eye ? sh.eye : &m_eyeFrame);
     Vec3 behind = m_scene.background;
     if (pass.layer < kMaxBlendLayers) {
         // The ray goes on through the surface, spending no depth.
         Ray next = spawnRay(sh, ray.dir);
         ++counts.transparent;
         RayPass nextPass{pass.camera, pass.layer + 1, segment};
-        RayCone nextCone{coneWidth, cone.spread};
+        RayCone nextCone{coneWidth, cone.spread, cone.eye};
         int childId = rec ? rec->beginRay(recId, RayKind::Transparent, next, Vec3(1.f), depth) : -1;
         Hit h;
         bool found = findHit(next, h, nextCone, pass.camera);
@@ -669,6 +672,7 @@ Vec3 Tracer::shade(const Ray& ray, bool found, const Hit& hit, const RayCone& co
     }
     SurfaceHit sh = surfaceHit(ray, hit);
     sh.coneSpread = cone.spread;
+    sh.eye = cone.eye;
     if (rec) rec->hit(recId, hit, sh);
     return shadeSurface(ray, sh, cone, depth, counts, rec, recId, media, pathWeight, pass, nullptr);
 }
@@ -691,7 +695,10 @@ Vec3 Tracer::shadeSurface(const Ray& ray, const SurfaceHit& sh, const RayCone& c
         Vec3 n = dot(sh.n, d) > 0.f ? -sh.n : sh.n;
         Vec3 r = reflect(d, n);
         Vec3 ngv = sh.frontFace ? sh.ng : -sh.ng;
-        if (dot(r, ngv) <= 0.f) r = reflect(d, ngv);
+        if (dot(r, ngv) <= 0.f) {
+            r = reflect(d, ngv);
+            n = ngv;
+        }
         Ray refl = spawnRay(sh, r);
         // Adaptive depth: the path weight is carried (and compared) only when it is on.
         const bool weighed = m_settings.minWeight > 0.f;
@@ -700,7 +707,13 @@ Vec3 Tracer::shadeSurface(const Ray& ray, const SurfaceHit& sh, const RayCone& c
             !cutByWeight(refl, RayKind::Reflection, mat.reflective, childPath, depth - 1, counts, rec, recId)) {
             ++counts.reflection;
             // A flat mirror keeps the cone's spread; its width carries on from the hit.
-            RayCone reflCone{coneWidth, cone.spread};
+            // View-dependent texgen beyond it sees the mirror image's eye frame.
+            RayCone reflCone{coneWidth, cone.spread, cone.eye};
+            EyeFrame mirrored;
+            if (m_scene.features.texGen) {
+                mirrored = mirrorImageFrame(cone.eye ? *cone.eye : m_eyeFrame, n);
+                reflCone.eye = &mirrored;
+            }
             int childId = rec ? rec->beginRay(recId, RayKind::Reflection, refl, mat.reflective, depth - 1) : -1;
             color += (SPECULA_MUTANT("mirror-untinted") ? Vec3(1.f) : mat.reflective) *
                      trace(refl, reflCone, depth - 1, counts, rec, childId, media, childPath);
@@ -742,7 +755,7 @@ Vec3 Tracer::traceDielectric(const Ray& ray, const SurfaceHit& sh, const RayCone
     float fr = m_settings.fresnel == FresnelModel::Exact ? fresnelExact(cosI, n1, n2) : fresnelSchlick(cosI, n1, n2);
     Vec3 reflWeight = (mat.isMirror() ? mat.reflective : Vec3(1.f)) * fr;
     Vec3 result(0.f);
-    RayCone childCone{coneWidth, cone.spread};
+    RayCone childCone{coneWidth, cone.spread, cone.eye};  // refraction keeps the frame
     Vec3 t;
     bool refracts = fr < 1.f && refractDirection(d, n, SPECULA_MUTANT("refract-eta-inverted") ? n2 / n1 : n1 / n2, t);
     if (refracts && dot(t, ngIn) >= 0.f)
@@ -763,13 +776,23 @@ Vec3 Tracer::traceDielectric(const Ray& ray, const SurfaceHit& sh, const RayCone
     }
     if (maxComponent(reflWeight) > 0.f) {
         Vec3 r = reflect(d, n);
-        if (dot(r, ngIn) <= 0.f) r = reflect(d, ngIn);
+        Vec3 m = n;
+        if (dot(r, ngIn) <= 0.f) {
+            r = reflect(d, ngIn);
+            m = ngIn;
+        }
         Ray refl = spawnRay(sh, r);
+        EyeFrame mirrored;
+        RayCone reflCone = childCone;
+        if (m_scene.features.texGen) {
+            mirrored = mirrorImageFrame(cone.eye ? *cone.eye : m_eyeFrame, m);
+            reflCone.eye = &mirrored;
+        }
         const Vec3 childPath = weighed ? pathWeight * reflWeight : pathWeight;
         if (!weighed || !cutByWeight(refl, RayKind::Reflection, reflWeight, childPath, depth - 1, counts, rec, recId)) {
             ++counts.reflection;
             int childId = rec ? rec->beginRay(recId, RayKind::Reflection, refl, reflWeight, depth - 1) : -1;
-            result += reflWeight * trace(refl, childCone, depth - 1, counts, rec, childId, media, childPath);
+            result += reflWeight * trace(refl, reflCone, depth - 1, counts, rec, childId, media, childPath);
         }
     }
     return result;
@@ -779,7 +802,7 @@ Vec4 Tracer::texturedColor(const SurfaceHit& sh, Vec4 primary, Vec3 viewDir, flo
                            Vec4* texel) const {
     const Material& mat = *sh.material;
     if (mat.unitCount)
-        return applyTextureUnits(m_scene, m_eyeFrame, sh, primary,
+        return applyTextureUnits(m_scene, sh.eye ? *sh.eye : m_eyeFrame, sh, primary,
                                  UnitRay{normalize(viewDir), coneWidth, sh.coneSpread}, m_settings.mip, info, texel);
     if (mat.texture < 0) return primary;
     const Vec4 t = sampleTexture(m_scene, sh, coneWidth, normalize(viewDir), m_settings.mip, info);

@@ -94,6 +94,9 @@ public:
 struct RayCone {
     float width = 0;   // world-space width at the ray origin
     float spread = 0;  // angle, radians; width grows by spread per unit length
+    /// The eye frame of the mirror image the ray's path sees the scene in
+    /// (view-dependent texgen; null: the camera's, Tracer::eyeFrame).
+    const EyeFrame* eye = nullptr;
     float widthAt(float t) const { return width + spread * t; }
 };
 
