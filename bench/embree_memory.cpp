@@ -13,7 +13,9 @@
 // scene per prototype with one instance per copy. Its bytes are what
 // Embree's memory monitor counts after the commit plus the two buffers.
 // Prints one JSON object; it also gives the bytes of the drawable records
-// (path names), which no `memory` part counts, and the ratio with them.
+// and their node paths (sceneDrawableBytes, part of the geometry bytes, so
+// of `ratio`; `ratio_with_drawable_records` is now the same figure) and the
+// ratio without them.
 #include <embree3/rtcore.h>
 
 #include <atomic>
@@ -87,7 +89,7 @@ Bare bareEmbree(const RenderScene& scene) {
         for (uint32_t k : scene.triangles[t]) index.push_back(k);
     if (flat) attachTriangles(d, top, verts, scene.positions.size(), index.data(), flat);
     // Prototypes and their instances.
-    std::vector<float> protoVerts = packed(scene.protoPositions);
+    std::vector<float> protoVerts = packed(scene.protoPositions.get());
     std::vector<uint32_t> protoIndex;
     protoIndex.reserve(scene.protoTriangles.size() * 3);
     for (const auto& t : scene.protoTriangles)
@@ -119,19 +121,6 @@ Bare bareEmbree(const RenderScene& scene) {
     for (RTCScene s : blas) rtcReleaseScene(s);
     rtcReleaseScene(top);
     rtcReleaseDevice(d);
-    return b;
-}
-
-/// The drawable records (node path strings and name ends): per drawn
-/// geometry, so per instance too, but in none of the `memory` parts (which
-/// count the traced arrays, not the names). Printed beside them.
-uint64_t drawableRecordBytes(const RenderScene& scene) {
-    uint64_t b = scene.drawables.capacity() * sizeof(DrawableRecord);
-    for (const DrawableRecord& d : scene.drawables) {
-        // A string beyond its short-string buffer has a heap block of capacity + 1.
-        if (d.pathString.capacity() > std::string().capacity()) b += d.pathString.capacity() + 1;
-        b += d.nameEnds.capacity() * sizeof(uint32_t);
-    }
     return b;
 }
 
@@ -181,9 +170,10 @@ int main(int argc, char** argv) {
         j["specula_bytes_per_unique_triangle"] = unique ? double(specula) / double(unique) : 0.0;
         j["embree_bytes_per_unique_triangle"] = unique ? double(embree) / double(unique) : 0.0;
         j["ratio"] = embree ? double(specula) / double(embree) : 0.0;
-        const uint64_t records = drawableRecordBytes(ps.scene);
+        const uint64_t records = sceneDrawableBytes(ps.scene);  // within specula_geometry_bytes
         j["specula_drawable_record_bytes"] = records;
-        j["ratio_with_drawable_records"] = embree ? double(specula + records) / double(embree) : 0.0;
+        j["ratio_with_drawable_records"] = embree ? double(specula) / double(embree) : 0.0;
+        j["ratio_without_drawable_records"] = embree ? double(specula - records) / double(embree) : 0.0;
         std::cout << j.dump(2) << std::endl;
     } catch (const std::exception& e) {
         std::cerr << "specula_embree_memory: error: " << e.what() << std::endl;

@@ -41,7 +41,8 @@ add_library(specula_scene STATIC
   scene/graph_counts.cpp
   scene/graph_copy.cpp
   scene/instancing.cpp
-  scene/instance_moves.cpp)
+  scene/instance_moves.cpp
+  scene/node_paths.cpp)
 # osgText: labels traced as GL draws them (scene/extract_text.cpp).
 pkg_check_modules(OSGTEXT REQUIRED IMPORTED_TARGET openscenegraph-osgText)
 target_link_libraries(specula_scene PUBLIC specula_texture PRIVATE PkgConfig::OIIO PkgConfig::SECCOMP PkgConfig::OSGTEXT)

@@ -368,12 +368,13 @@ std::string povScene(const RenderScene& scene, const RenderSettings& s, const st
         const Vec3* color = !hasColor[d.material] ? nullptr : colorsVary ? &meanColor[d.material] : &ownColor;
         const PovMaterial pm = resolveMaterial(m, m.front, color);
         if (!maskWarned && (m.lightMask & allLights) != allLights) {
-            warnings.push_back(d.pathString + ": some lights are disabled for this state; POV-Ray lights it with all");
+            warnings.push_back(d.pathString() +
+                               ": some lights are disabled for this state; POV-Ray lights it with all");
             maskWarned = true;
         }
         if (m.unitCount && !unitsWarned[d.material]) {  // exported untextured, named once per material
             unitsWarned[d.material] = true;
-            warnings.push_back(d.pathString +
+            warnings.push_back(d.pathString() +
                                ": texture units with texgen, a TexMat, a cube map, more than one unit or a "
                                "TexEnvCombine are not exported; POV-Ray draws it untextured");
         }
@@ -445,7 +446,7 @@ std::string povScene(const RenderScene& scene, const RenderSettings& s, const st
                 const Vec3 c = scene.colors[v].xyz();
                 return "texture { " + textureOf(resolveMaterial(m, m.front, &c), true);
             };
-        out += "// " + d.pathString + "\n";
+        out += "// " + d.pathString() + "\n";
         appendMesh(out, scene, d, textured, remap, perVertex, baked ? uvBox : nullptr);
         if (dielectric) out += "  inside_vector <0,1,0>\n";  // POV's grammar wants it before the modifiers
         out += "  texture { " + textureOf(pm, true) + "\n";  // faces without a texture_list entry

@@ -174,7 +174,7 @@ json sceneInfoJson(const RenderScene& scene) {
     json mirrorsJ = json::array();
     for (uint32_t d : mirrorDrawables) {
         const Material& m = scene.materials[scene.drawables[d].material];
-        mirrorsJ.push_back({{"drawable", scene.drawables[d].pathString},
+        mirrorsJ.push_back({{"drawable", scene.drawables[d].pathString()},
                             {"reflective_color", {m.reflective.x, m.reflective.y, m.reflective.z}}});
     }
     j["mirrors"] = mirrorsJ;

@@ -201,7 +201,7 @@ TEST(Aov, ObjectColoursAreStable) {
     ASSERT_EQ(a.aov.objectColors.size(), a.ps.scene.drawables.size());
     for (size_t i = 0; i < a.aov.objectColors.size(); ++i) {
         EXPECT_EQ(a.aov.objectColors[i], b.aov.objectColors[i]);
-        EXPECT_EQ(a.aov.objectColors[i], objectIdColor(a.ps.scene.drawables[i].pathString));
+        EXPECT_EQ(a.aov.objectColors[i], objectIdColor(a.ps.scene.drawables[i].pathString()));
     }
     EXPECT_EQ(objectIdColor("root/a"), objectIdColor("root/a"));
     EXPECT_NE(objectIdColor("root/a"), objectIdColor("root/b"));

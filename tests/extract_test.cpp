@@ -372,15 +372,15 @@ TEST(Extract, TrianglesMapBackToDrawableNodePathAndPrimitive) {
         EXPECT_EQ(link.nodePath.back(), link.drawable.get());
         // The plain names along the path are the nodes' own.
         std::vector<std::string> names = rec.pathNames();
-        ASSERT_EQ(names.size(), link.nodePath.size()) << rec.pathString;
+        ASSERT_EQ(names.size(), link.nodePath.size()) << rec.pathString();
         for (size_t k = 0; k < names.size(); ++k) {
             const osg::Node* n = link.nodePath[k];
             EXPECT_EQ(names[k], n->getName().empty() ? std::string("[") + n->className() + "]" : n->getName());
         }
         if (link.drawable.get() == floor.get()) {
-            EXPECT_NE(rec.pathString.find("root/room/floor"), std::string::npos) << rec.pathString;
+            EXPECT_NE(rec.pathString().find("root/room/floor"), std::string::npos) << rec.pathString();
         } else {
-            EXPECT_NE(rec.pathString.find("root/lamp/lampShade"), std::string::npos) << rec.pathString;
+            EXPECT_NE(rec.pathString().find("root/lamp/lampShade"), std::string::npos) << rec.pathString();
         }
     }
 }

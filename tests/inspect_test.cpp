@@ -355,7 +355,7 @@ TEST(Inspect, ShadowNamesBlockerAndCastShadowZeroPassesThrough) {
     auto most = std::max_element(byBlocker.begin(), byBlocker.end(),
                                  [](const auto& a, const auto& b) { return a.second.size() < b.second.size(); });
     const uint32_t blocker = most->first;
-    const std::string blockerPath = ps.scene.drawables[blocker].pathString;
+    const std::string blockerPath = ps.scene.drawables[blocker].pathString();
     const Candidate first = most->second.front();
     {
         RayTree tree = inspectPixel(ps.scene, *ps.accel, s, first.x, first.y);

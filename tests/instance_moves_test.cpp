@@ -98,8 +98,8 @@ void expectSameScene(const RenderScene& a, const RenderScene& b, const std::stri
     EXPECT_TRUE(sameBytes(a.positions, b.positions)) << what;
     EXPECT_TRUE(sameBytes(a.normals, b.normals)) << what;
     EXPECT_TRUE(sameBytes(a.triangles, b.triangles)) << what;
-    EXPECT_TRUE(sameBytes(a.protoPositions, b.protoPositions)) << what;
-    EXPECT_TRUE(sameBytes(a.protoTriangles, b.protoTriangles)) << what;
+    EXPECT_TRUE(sameBytes(a.protoPositions.get(), b.protoPositions.get())) << what;
+    EXPECT_TRUE(sameBytes(a.protoTriangles.get(), b.protoTriangles.get())) << what;
     EXPECT_EQ(a.prototypes.size(), b.prototypes.size()) << what;
     EXPECT_EQ(a.materials.size(), b.materials.size()) << what;
     EXPECT_EQ(a.drawables.size(), b.drawables.size()) << what;

@@ -193,7 +193,7 @@ TEST(Instancing, InspectorAndObjectIdsNameTheInstancesPath) {
     int32_t object = -1;
     tracer.traceSample(tracer.primaryRay(s.width / 2, s.height / 2), RayCone{0.f, 0.f}, counts, object);
     EXPECT_EQ(object, int32_t(o.drawable));
-    EXPECT_EQ(ps.scene.drawables[size_t(object)].pathString, o.path);
+    EXPECT_EQ(ps.scene.drawables[size_t(object)].pathString(), o.path);
 }
 
 TEST(Instancing, PacketsAnswerAsSingleRays) {

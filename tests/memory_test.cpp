@@ -348,9 +348,12 @@ TEST(Memory, EachInstanceCostsItsRecordItsMatrixAndEmbreesInstance) {
     ASSERT_EQ(a.scene.instances.size(), 64u);
     ASSERT_EQ(b.scene.instances.size(), 1024u);
     const MemoryUsage ma = measureMemory(a.scene, *a.accel, 0), mb = measureMemory(b.scene, *b.accel, 0);
-    // The scene: one record and one affine double matrix per instance, nothing
-    // else grows with the copies (no spare capacity either).
-    EXPECT_EQ(mb.geometryBytes - ma.geometryBytes, 960 * (sizeof(InstanceRecord) + sizeof(AffineMatrix)));
+    // The scene: one instance record, one affine double matrix and one
+    // drawable record with its node path's share per instance, nothing else
+    // grows with the copies (no spare capacity either; the paths:
+    // tests/memory_paths_test.cpp).
+    EXPECT_EQ(mb.geometryBytes - ma.geometryBytes, 960 * (sizeof(InstanceRecord) + sizeof(AffineMatrix)) +
+                                                       sceneDrawableBytes(b.scene) - sceneDrawableBytes(a.scene));
     EXPECT_LE(sizeof(InstanceRecord) + sizeof(AffineMatrix), 200u);
     // The accelerator: Embree's instance geometry and top-level BVH (153
     // bytes a copy here, measured) and 8 bytes of flags; no copy of the

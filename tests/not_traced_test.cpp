@@ -139,7 +139,7 @@ TEST(NotTraced, EveryKindOfTheTableIsFound) {
     }
     // The scribe's child is traced.
     bool inner = false;
-    for (const auto& d : s.drawables) inner |= d.pathString.find("root/scribe/inner") == 0;
+    for (const auto& d : s.drawables) inner |= d.pathString().find("root/scribe/inner") == 0;
     EXPECT_TRUE(inner);
 }
 

@@ -27,10 +27,14 @@ TEST(Layers, TracerHeadersHoldPlainData) {
     // What the tracer reads is copyable plain data, with no graph inside.
     EXPECT_TRUE(std::is_copy_constructible_v<RenderScene>);
     RenderScene s;
+    auto paths = std::make_shared<NodePathTable>();
     DrawableRecord d;
-    d.pathString = "root/a/b/[Geometry]";
-    d.nameEnds = {4, 8, 19};
+    d.path = paths->child(paths->child(paths->child(NodePathTable::kTop, "root"), "a/b"), "[Geometry]");
+    d.paths = paths.get();
+    s.nodePaths = paths;
     s.drawables.push_back(d);
+    EXPECT_EQ(s.drawables[0].pathString(), "root/a/b/[Geometry]");
+    EXPECT_EQ(s.drawables[0].nameEnds(), (std::vector<uint32_t>{4, 8, 19}));
     EXPECT_EQ(s.drawables[0].pathNames(), (std::vector<std::string>{"root", "a/b", "[Geometry]"}))
         << "names may hold '/': they are cut where extraction recorded their ends";
 }

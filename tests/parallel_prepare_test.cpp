@@ -97,8 +97,8 @@ void expectSameScene(const RenderScene& a, const RenderScene& b, const std::stri
     ASSERT_EQ(a.drawables.size(), b.drawables.size()) << what;
     for (size_t d = 0; d < a.drawables.size(); ++d) {
         const DrawableRecord &x = a.drawables[d], &y = b.drawables[d];
-        EXPECT_EQ(x.pathString, y.pathString) << what << ": drawable " << d;
-        EXPECT_EQ(x.nameEnds, y.nameEnds) << what << ": drawable " << d;
+        EXPECT_EQ(x.pathString(), y.pathString()) << what << ": drawable " << d;
+        EXPECT_EQ(x.nameEnds(), y.nameEnds()) << what << ": drawable " << d;
         EXPECT_EQ(x.firstTriangle, y.firstTriangle) << what << ": drawable " << d;
         EXPECT_EQ(x.triangleCount, y.triangleCount) << what << ": drawable " << d;
         EXPECT_EQ(x.material, y.material) << what << ": drawable " << d;
@@ -137,12 +137,12 @@ void expectSameScene(const RenderScene& a, const RenderScene& b, const std::stri
             << what;
         EXPECT_EQ(std::memcmp(x.inverse, y.inverse, sizeof x.inverse), 0) << what;
     }
-    EXPECT_TRUE(sameBytes(a.protoPositions, b.protoPositions)) << what;
+    EXPECT_TRUE(sameBytes(a.protoPositions.get(), b.protoPositions.get())) << what;
     EXPECT_TRUE(sameBytes(a.protoNormals, b.protoNormals)) << what;
     EXPECT_TRUE(sameBytes(a.protoUvs, b.protoUvs)) << what;
     EXPECT_TRUE(sameBytes(a.protoColors, b.protoColors)) << what;
-    EXPECT_TRUE(sameBytes(a.protoTriangles, b.protoTriangles)) << what;
-    EXPECT_TRUE(sameBytes(a.protoSource, b.protoSource)) << what;
+    EXPECT_TRUE(sameBytes(a.protoTriangles.get(), b.protoTriangles.get())) << what;
+    EXPECT_TRUE(sameBytes(a.protoSetRuns, b.protoSetRuns)) << what;
     EXPECT_EQ(std::memcmp(&a.origin, &b.origin, sizeof a.origin), 0) << what;
     EXPECT_TRUE(sameVec(a.camera.eye, b.camera.eye) && sameVec(a.camera.center, b.camera.center)) << what;
     EXPECT_TRUE(sameVec(a.background, b.background)) << what;
@@ -406,7 +406,7 @@ TEST(ParallelPrepare, ManyDrawablesExtractTheSameForOneTwoAndSevenThreads) {
     // The denormal copy keeps its digits (a flush to zero would make it 0).
     const DrawableRecord* tiny = nullptr;
     for (const DrawableRecord& d : s.drawables)
-        if (d.pathString.find("denormal") != std::string::npos) tiny = &d;
+        if (d.pathString().find("denormal") != std::string::npos) tiny = &d;
     ASSERT_NE(tiny, nullptr);
     const Vec3 p = s.positions[s.triangles[tiny->firstTriangle][0]];
     EXPECT_TRUE(p.x != 0.f && std::fabs(p.x) < std::numeric_limits<float>::min()) << p.x;

@@ -35,7 +35,7 @@ std::string aovValueText(const AovBuffers& b, AovKind kind, int x, int y, const 
             const int id = b.objectId[i];
             if (id < 0) return "object-id 0 (miss)";
             std::string s = "object-id " + std::to_string(id + 1);
-            if (scene && size_t(id) < scene->drawables.size()) s += " " + scene->drawables[size_t(id)].pathString;
+            if (scene && size_t(id) < scene->drawables.size()) s += " " + scene->drawables[size_t(id)].pathString();
             return s;
         }
         case AovKind::Rays:

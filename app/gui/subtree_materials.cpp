@@ -22,7 +22,7 @@ std::vector<SubtreeMaterial> subtreeMaterials(const RenderScene& scene, const Sc
             out.push_back(m);
             it = out.end() - 1;
         }
-        it->drawables.push_back({nodePath, d.pathString, d.triangleCount});
+        it->drawables.push_back({nodePath, d.pathString(), d.triangleCount});
     }
     return out;
 }

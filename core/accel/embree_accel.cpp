@@ -148,8 +148,16 @@ struct EmbreeShared {
     Vec3d origin;
     uint32_t flatTriangles = 0;       // RenderScene::triangleCount()
     std::vector<uint32_t> flatIndex;  // RenderScene::triangles, flattened, for refine
-    std::vector<Vec3d> protoPositions;
-    std::vector<uint32_t> protoIndex, protoFirst, protoCount;
+    /// What refine reads as RenderScene::triangles: flatIndex, or the one
+    /// geometry's index buffer when a single geometry holds every flat
+    /// triangle in order (the usual case: then there is no second copy).
+    const uint32_t* flatIdx = nullptr;
+    /// The scene's prototype positions and triangles, shared, not copied
+    /// (RenderScene::protoPositions, protoTriangles): Embree reads the
+    /// triangles as its index buffer, refine both.
+    std::shared_ptr<const std::vector<Vec3d>> protoPositions;
+    std::shared_ptr<const std::vector<std::array<uint32_t, 3>>> protoTriangles;
+    std::vector<uint32_t> protoFirst, protoCount;
     std::vector<float> protoVerts;
     std::vector<FilterUser> protoUser;
     std::vector<RTCScene> blas;  // per prototype
@@ -163,11 +171,19 @@ struct EmbreeShared {
         for (int g = 0; g < kSlots; ++g) own += primOf[g].capacity() * sizeof(uint32_t);
         own += (curveVerts.capacity() + pointVerts.capacity() + square.centreHalf.capacity()) * sizeof(float) +
                curveIndex.capacity() * sizeof(uint32_t);
-        own += flatIndex.capacity() * sizeof(uint32_t) + protoPositions.capacity() * sizeof(Vec3d) +
-               protoIndex.capacity() * sizeof(uint32_t) + protoVerts.capacity() * sizeof(float) +
+        own += flatIndex.capacity() * sizeof(uint32_t) + protoVerts.capacity() * sizeof(float) +
                (protoFirst.capacity() + protoCount.capacity()) * sizeof(uint32_t) +
                protoUser.capacity() * sizeof(FilterUser) + wide.capacity() * sizeof(WidePrimitive);
         return own;  // Embree's own: EmbreeAccelerator::memoryBytes
+    }
+    /// The prototype arrays it reads, unless `scene` holds these very ones.
+    uint64_t protoBytesBeside(const RenderScene& scene) const {
+        uint64_t b = 0;
+        if (protoPositions && !scene.protoPositions.sharesWith(protoPositions))
+            b += protoPositions->capacity() * sizeof(Vec3d);
+        if (protoTriangles && !scene.protoTriangles.sharesWith(protoTriangles))
+            b += protoTriangles->capacity() * sizeof(protoTriangles->front());
+        return b;
     }
 };
 
@@ -288,14 +304,14 @@ public:
         const EmbreeShared& s = *m_s;
         if (h.instance == Hit::kNone) {
             for (int k = 0; k < 3; ++k) {
-                const float* v = &s.vertices[3 * size_t(s.flatIndex[3 * size_t(h.prim) + k])];
+                const float* v = &s.vertices[3 * size_t(s.flatIdx[3 * size_t(h.prim) + k])];
                 p[k] = {v[0], v[1], v[2]};
             }
             return;
         }
         const double* toWorld = (*m_toWorld)[h.instance].data();
         for (int k = 0; k < 3; ++k)
-            p[k] = instancePoint(toWorld, s.protoPositions[s.protoIndex[3 * size_t(h.prim) + k]], s.origin);
+            p[k] = instancePoint(toWorld, (*s.protoPositions)[(*s.protoTriangles)[h.prim][k]], s.origin);
     }
 
     /// t, u, v by the one formula of refineHit (RenderScene::instancing).
@@ -458,12 +474,12 @@ public:
         }
         return m_s->bytes() + uint64_t(device > 0 ? device : 0) + m_instances.capacity() * sizeof(Instance);
     }
-    /// The matrices too when `scene` does not hold the array this
-    /// accelerator reads (it was built over another scene with the same
-    /// geometry, which sameGeometry allows): then they are its own.
+    /// The matrices and the prototype arrays too when `scene` does not hold
+    /// the arrays this accelerator reads (it was built over another scene
+    /// with the same geometry, which sameGeometry allows): then they are its own.
     uint64_t memoryBytesBeside(const RenderScene& scene) const override {
         const bool own = m_toWorld && m_toWorld != scene.instanceToWorld;
-        return memoryBytes() + (own ? m_toWorld->capacity() * sizeof(AffineMatrix) : 0);
+        return memoryBytes() + (own ? m_toWorld->capacity() * sizeof(AffineMatrix) : 0) + m_s->protoBytesBeside(scene);
     }
 
     /// Embree's 8-wide occlusion kernel over the active lanes; rays it
@@ -563,15 +579,19 @@ private:
             s.vertices[3 * i + 2] = scene.positions[i].z;
         }
         s.flatTriangles = uint32_t(scene.triangleCount());
-        if (scene.instancing) {
-            s.flatIndex.reserve(size_t(s.flatTriangles) * 3);
-            for (uint32_t t = 0; t < s.flatTriangles; ++t)
-                for (uint32_t k : scene.triangles[t]) s.flatIndex.push_back(k);
-        }
         // Geometry 0: shadow casters; geometry 1: castShadow 0 (pass-through);
         // 2 and 3 the same for filtered materials (alpha test, face culling),
         // the only ones with a hit filter.
         for (uint32_t t = 0; t < scene.triangleCount(); ++t) s.primOf[flatSlot(scene, t)].push_back(t);
+        int whole = -1;  // the geometry holding every flat triangle (in order), if one does
+        for (int g = 0; g < kTriSlots; ++g)
+            if (s.flatTriangles > 0 && s.primOf[g].size() == s.flatTriangles) whole = g;
+        if (scene.instancing && whole < 0) {
+            s.flatIndex.reserve(size_t(s.flatTriangles) * 3);
+            for (uint32_t t = 0; t < s.flatTriangles; ++t)
+                for (uint32_t k : scene.triangles[t]) s.flatIndex.push_back(k);
+        }
+        s.flatIdx = s.flatIndex.data();
         for (int g = 0; g < kTriSlots; ++g) {
             if (s.primOf[g].empty()) continue;
             std::vector<uint32_t>& idx = s.indices[g];
@@ -583,6 +603,7 @@ private:
                                        3 * sizeof(float), scene.positions.size());
             rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, idx.data(), 0,
                                        3 * sizeof(uint32_t), s.primOf[g].size());
+            if (g == whole) s.flatIdx = idx.data();  // primOf[g] is t -> t: its indices are the triangles'
             if (g == 1 || g == 3) rtcSetGeometryOccludedFilterFunction(geom, passThroughFilter);
             if (g >= 2) {
                 s.flatUser[g] = {g, -1};
@@ -663,10 +684,8 @@ private:
     /// material (docs/rendering-model.md, "Instances").
     void addInstances(const RenderScene& scene) {
         EmbreeShared& s = *m_s;
-        s.protoPositions = scene.protoPositions;
-        s.protoIndex.reserve(scene.protoTriangles.size() * 3);
-        for (const auto& t : scene.protoTriangles)
-            for (uint32_t k : t) s.protoIndex.push_back(k);
+        s.protoPositions = scene.protoPositions.share();
+        s.protoTriangles = scene.protoTriangles.share();
         s.protoVerts.resize(scene.protoPositions.size() * 3 + 4);
         for (size_t i = 0; i < scene.protoPositions.size(); ++i) {
             const Vec3 p = scene.protoPositions[i].toFloat();
@@ -701,8 +720,10 @@ private:
         }
         rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, s.protoVerts.data(), 0,
                                    3 * sizeof(float), scene.protoPositions.size());
+        // std::array<uint32_t, 3> is Embree's uint3: the scene's triangles are the index buffer.
+        static_assert(sizeof(std::array<uint32_t, 3>) == 3 * sizeof(uint32_t), "uint3");
         rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                   s.protoIndex.data() + 3 * size_t(pr.firstTriangle), 0, 3 * sizeof(uint32_t),
+                                   s.protoTriangles->data() + pr.firstTriangle, 0, 3 * sizeof(uint32_t),
                                    pr.triangleCount);
         s.protoUser[p] = {0, int(p), needsFilter};
         rtcSetGeometryUserData(geom, &s.protoUser[p]);
@@ -925,7 +946,7 @@ bool sameBottomLevels(const EmbreeShared& s, const RenderScene& moved) {
     if (moved.instancing) {
         for (uint32_t t = 0; t < s.flatTriangles; ++t)
             for (int k = 0; k < 3; ++k)
-                if (moved.triangles[t][k] != s.flatIndex[3 * size_t(t) + k]) return false;
+                if (moved.triangles[t][k] != s.flatIdx[3 * size_t(t) + k]) return false;
     }
     size_t cursor[kTriSlots] = {0, 0, 0, 0};
     for (uint32_t t = 0; t < s.flatTriangles; ++t) {
@@ -944,15 +965,19 @@ bool sameBottomLevels(const EmbreeShared& s, const RenderScene& moved) {
     if (!s.wide.empty() &&
         !(moved.camera.eye == s.camera.eye && moved.camera.center == s.camera.center && moved.camera.up == s.camera.up))
         return false;
-    if (moved.prototypes.size() != s.blas.size() || moved.protoPositions.size() != s.protoPositions.size() ||
-        moved.protoTriangles.size() * 3 != s.protoIndex.size())
+    if (moved.prototypes.size() != s.blas.size() || !s.protoPositions || !s.protoTriangles ||
+        moved.protoPositions.size() != s.protoPositions->size() ||
+        moved.protoTriangles.size() != s.protoTriangles->size())
         return false;
-    if (!moved.protoPositions.empty() && std::memcmp(moved.protoPositions.data(), s.protoPositions.data(),
-                                                     moved.protoPositions.size() * sizeof(Vec3d)) != 0)
+    // A moved scene usually holds the very arrays (copies share them); else compared.
+    if (!moved.protoPositions.sharesWith(s.protoPositions) && !moved.protoPositions.empty() &&
+        std::memcmp(moved.protoPositions.data(), s.protoPositions->data(),
+                    moved.protoPositions.size() * sizeof(Vec3d)) != 0)
         return false;
-    for (size_t t = 0; t < moved.protoTriangles.size(); ++t)
-        for (int k = 0; k < 3; ++k)
-            if (moved.protoTriangles[t][k] != s.protoIndex[3 * t + k]) return false;
+    if (!moved.protoTriangles.sharesWith(s.protoTriangles) && !moved.protoTriangles.empty() &&
+        std::memcmp(moved.protoTriangles.data(), s.protoTriangles->data(),
+                    moved.protoTriangles.size() * sizeof(moved.protoTriangles[0])) != 0)
+        return false;
     const std::vector<bool> needs = prototypesNeedingFilters(moved);
     for (size_t p = 0; p < s.blas.size(); ++p)
         if (!s.blas[p] || moved.prototypes[p].firstTriangle != s.protoFirst[p] ||

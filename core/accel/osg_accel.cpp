@@ -225,7 +225,7 @@ public:
         }
         for (GeometryInfo& g : m_geometries) {
             osg::Geometry* geom = const_cast<osg::Drawable*>(g.drawable)->asGeometry();
-            if (!geom) throw Error(scene.drawables[g.records[0]].pathString + ": not an osg::Geometry");
+            if (!geom) throw Error(scene.drawables[g.records[0]].pathString() + ": not an osg::Geometry");
             if (mode == OsgAccelerator::Mode::KdTree) m_kdLease.attach(*geom);
             buildTable(scene, g, *geom);
             m_kdTrees += g.kdTree ? 1 : 0;
@@ -412,7 +412,7 @@ private:
         g.triangleCount = first.triangleCount;
         for (uint32_t r : g.records)
             if (scene.drawables[r].triangleCount != g.triangleCount)
-                throw Error(scene.drawables[r].pathString + ": instances of one drawable differ in triangle count");
+                throw Error(scene.drawables[r].pathString() + ": instances of one drawable differ in triangle count");
         bool castAll = true, castNone = true;
         for (uint32_t r : g.records) {
             bool casts = m_instances[r].castShadow;
@@ -429,7 +429,7 @@ private:
             geom.getPrimitiveSet(s)->accept(f);
         }
         if (tris.size() != g.triangleCount)
-            throw Error(first.pathString + ": the geometry has " + std::to_string(tris.size()) +
+            throw Error(first.pathString() + ": the geometry has " + std::to_string(tris.size()) +
                         " triangles but extraction recorded " + std::to_string(g.triangleCount) +
                         " (was the graph edited after extraction?)");
         std::vector<std::pair<TriKey, uint32_t>> byKey(tris.size());

@@ -153,8 +153,10 @@ bool computeAovs(const RenderScene& scene, const Accelerator& accel, const Rende
     out.mip.assign(n, -1.f);
     out.timeNs.assign(n, 0.f);
     std::unordered_map<std::string, uint32_t> seen;
-    for (const DrawableRecord& d : scene.drawables)
-        out.objectColors.push_back(objectIdColor(d.pathString, seen[d.pathString]++));
+    for (const DrawableRecord& d : scene.drawables) {
+        const std::string path = d.pathString();
+        out.objectColors.push_back(objectIdColor(path, seen[path]++));
+    }
 
     Tracer tracer(scene, accel, settings);
     std::vector<TileRect> tiles = centreFirstTiles(w, h, settings.tileSize);

@@ -28,7 +28,7 @@ ObjectRef objectRef(const RenderScene& scene, uint32_t triangle, uint32_t instan
     o.primitiveSet = src.primitiveSet;
     o.primitiveIndex = src.primitiveIndex;
     const DrawableRecord& d = scene.drawables[src.drawable];
-    o.path = d.pathString;
+    o.path = d.pathString();
     o.names = d.pathNames();
     return o;
 }

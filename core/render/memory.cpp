@@ -12,7 +12,11 @@ uint64_t sceneGeometryBytes(const RenderScene& s) {
                  elementBytes(s.triangles) + elementBytes(s.triangleMaterial) + elementBytes(s.triangleSource) +
                  elementBytes(s.flatNormals) + elementBytes(s.flatColors);
     for (const auto& unit : s.texCoords) b += elementBytes(unit);
-    return b + instancingBytes(s);
+    return b + instancingBytes(s) + sceneDrawableBytes(s);
+}
+
+uint64_t sceneDrawableBytes(const RenderScene& s) {
+    return elementBytes(s.drawables) + (s.nodePaths ? s.nodePaths->bytes() : 0);
 }
 
 uint64_t sceneTextureBytes(const RenderScene& s) {

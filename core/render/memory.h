@@ -27,8 +27,13 @@ struct MemoryUsage {
 
 /// 48 bytes per vertex (position 12, normal 12, uv 8, colour 16), 28 per
 /// triangle (indices 12, material 4, source 12), 16 per vertex per entry of
-/// texCoords, 12 + 16 per flat-shading entry (flatNormals, flatColors).
+/// texCoords, 12 + 16 per flat-shading entry (flatNormals, flatColors), the
+/// prototype and instance arrays, and sceneDrawableBytes.
 uint64_t sceneGeometryBytes(const RenderScene& scene);
+/// The drawable records (sizeof(DrawableRecord) each: one per drawn
+/// geometry, so one per instance) and the node path table they share
+/// (NodePathTable::bytes).
+uint64_t sceneDrawableBytes(const RenderScene& scene);
 /// 16 bytes (four floats) per texel of every level; textures sharing a
 /// pyramid count it once.
 uint64_t sceneTextureBytes(const RenderScene& scene);

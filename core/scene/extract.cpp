@@ -903,7 +903,6 @@ private:
         // PER_PRIMITIVE_SET bindings give each set its own copies of the vertices.
         it.perSet = nb == osg::Array::BIND_PER_PRIMITIVE_SET || cb == osg::Array::BIND_PER_PRIMITIVE_SET;
         it.at = at;
-        it.rec.pathString = nodePathString(path, &it.rec.nameEnds);
         uint32_t count = 0;
         emissionOrder(
             it, [&](uint32_t, unsigned, unsigned, bool) { ++count; },
@@ -1106,6 +1105,7 @@ public:
                 it.rec.material = it.material;
                 if (m_scene.materials[it.material].flat && it.total > 0) flatEnd = m_nextTriangle;
                 it.drawableId = uint32_t(m_scene.drawables.size());
+                setPath(it.rec, it.path);
                 m_scene.drawables.push_back(it.rec);
                 m_graph.drawables.push_back({it.g.get(), it.path});
             }
@@ -1113,6 +1113,9 @@ public:
             mergeMessages(done);
             throw;
         }
+        m_paths->seal();  // the records' paths, without the lookup that built them
+        m_scene.nodePaths = m_paths;
+        m_scene.drawables.shrink_to_fit();
         if (!m_instanceMatrices.empty()) {  // without the spare capacity of growing (10,000 copies)
             m_scene.instances.shrink_to_fit();
             m_instanceMatrices.shrink_to_fit();
@@ -1210,6 +1213,14 @@ private:
     static constexpr uint32_t kFlatten = ~0u;
     std::map<const osg::Geometry*, uint32_t> m_pathCount, m_prototypeOf;
     std::vector<AffineMatrix> m_instanceMatrices;  // RenderScene::instanceToWorld, while finishItems adds instances
+    /// RenderScene::nodePaths while the records are added (on the walk's thread, in walk order).
+    std::shared_ptr<NodePathTable> m_paths = std::make_shared<NodePathTable>();
+    void setPath(DrawableRecord& rec, const osg::NodePath& path) {
+        uint32_t e = NodePathTable::kTop;
+        for (const osg::Node* n : path) e = m_paths->child(e, nodeName(*n));
+        rec.path = e;
+        rec.paths = m_paths.get();
+    }
 
 public:
     void setPathCounts(std::map<const osg::Geometry*, uint32_t> counts) { m_pathCount = std::move(counts); }
@@ -1263,7 +1274,7 @@ private:
         in.material = material;
         in.drawable = uint32_t(m_scene.drawables.size());
         DrawableRecord rec;
-        rec.pathString = nodePathString(path, &rec.nameEnds);
+        setPath(rec, path);
         rec.firstTriangle = m_nextTriangle;
         rec.material = material;
         rec.instance = uint32_t(m_scene.instances.size());
@@ -1300,7 +1311,7 @@ private:
             (cb == osg::Array::BIND_PER_VERTEX && colorArray->getNumElements() < nv))
             return kFlatten;
         std::vector<std::array<unsigned, 3>> tris;
-        std::vector<TriangleSource> src;
+        std::vector<ProtoSetRun> runs;  // RenderScene::protoSetRuns, relative to the prototype's first triangle
         for (unsigned s = 0; s < g.getNumPrimitiveSets(); ++s) {
             const osg::PrimitiveSet* ps = g.getPrimitiveSet(s);
             if (!ps) continue;
@@ -1311,11 +1322,10 @@ private:
             osg::TriangleIndexFunctor<TriangleCollector> f;
             f.out = &tris;
             ps->accept(f);
-            for (size_t k = before; k < tris.size(); ++k) {
+            for (size_t k = before; k < tris.size(); ++k)
                 for (unsigned idx : tris[k])
                     if (idx >= nv) return kFlatten;  // addGeometry names the bad index
-                src.push_back({0, s, uint32_t(src.size())});
-            }
+            if (tris.size() > before) runs.push_back({uint32_t(before), s});
         }
         if (tris.empty()) return kFlatten;
         Prototype p;
@@ -1326,6 +1336,7 @@ private:
         p.colored = cb != osg::Array::BIND_OFF;
         const osg::Array* uvArray = g.getTexCoordArray(0);
         Vec3d lo{1e308, 1e308, 1e308}, hi{-1e308, -1e308, -1e308};
+        std::vector<Vec3d>& protoPositions = m_scene.protoPositions.mut();
         for (unsigned i = 0; i < nv; ++i) {
             const osg::Vec3d pos = readPosition(verts, i);
             const Vec3d l{pos.x(), pos.y(), pos.z()};
@@ -1338,7 +1349,7 @@ private:
             }
             lo = {std::min(lo.x, l.x), std::min(lo.y, l.y), std::min(lo.z, l.z)};
             hi = {std::max(hi.x, l.x), std::max(hi.y, l.y), std::max(hi.z, l.z)};
-            m_scene.protoPositions.push_back(l);
+            protoPositions.push_back(l);
             Vec4 n;
             readArray4(normalArray, nb == osg::Array::BIND_OVERALL ? 0 : i, n);
             m_scene.protoNormals.push_back(n.xyz());
@@ -1350,9 +1361,10 @@ private:
             m_scene.protoColors.push_back(c);
         }
         if (cb == osg::Array::BIND_PER_VERTEX) m_scene.features.vertexColors = true;
+        std::vector<std::array<uint32_t, 3>>& protoTriangles = m_scene.protoTriangles.mut();
         for (const auto& t : tris)
-            m_scene.protoTriangles.push_back({p.firstVertex + t[0], p.firstVertex + t[1], p.firstVertex + t[2]});
-        m_scene.protoSource.insert(m_scene.protoSource.end(), src.begin(), src.end());
+            protoTriangles.push_back({p.firstVertex + t[0], p.firstVertex + t[1], p.firstVertex + t[2]});
+        for (ProtoSetRun r : runs) m_scene.protoSetRuns.push_back({p.firstTriangle + r.firstTriangle, r.primitiveSet});
         m_protoBox.push_back({lo, hi});
         m_scene.prototypes.push_back(p);
         return uint32_t(m_scene.prototypes.size() - 1);

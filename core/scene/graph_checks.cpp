@@ -14,10 +14,14 @@ std::string nodePathString(const osg::NodePath& path, std::vector<uint32_t>* nam
     for (size_t i = 0; i < path.size(); ++i) {
         const osg::Node* n = path[i];
         if (i > 0) s += '/';
-        s += n->getName().empty() ? std::string("[") + n->className() + "]" : n->getName();
+        s += nodeName(*n);
         if (nameEnds) nameEnds->push_back(uint32_t(s.size()));
     }
     return s;
+}
+
+std::string nodeName(const osg::Node& n) {
+    return n.getName().empty() ? std::string("[") + n.className() + "]" : n.getName();
 }
 
 namespace {

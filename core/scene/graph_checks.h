@@ -17,6 +17,8 @@ namespace specula {
 /// "root/room/floor[Geometry]": names along the path, class names where
 /// unnamed. `nameEnds`, when given, receives where each name ends.
 std::string nodePathString(const osg::NodePath& path, std::vector<uint32_t>* nameEnds = nullptr);
+/// One node's name in those paths: its name, or "[Class]" when unnamed.
+std::string nodeName(const osg::Node& n);
 
 /// Calls `fn` with each texture image pointer of `ss` (every unit, every
 /// texture, every image slot), as OSG stores it: possibly of another type

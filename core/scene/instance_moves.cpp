@@ -101,7 +101,7 @@ bool moveInstances(const RenderScene& scene, const SceneGraphBinding& graph, con
         if (!onPath(graph.drawables[i].nodePath, &edited)) continue;
         const DrawableRecord& rec = scene.drawables[i];
         if (rec.instance == DrawableRecord::kNotInstanced) {
-            why = "flattened geometry below the node (" + rec.pathString + ")";
+            why = "flattened geometry below the node (" + rec.pathString() + ")";
             return false;
         }
         moved.push_back(rec.instance);

@@ -1,6 +1,8 @@
 #include "core/scene/instancing.h"
 
+#include <algorithm>
 #include <cmath>
+#include <iterator>
 
 namespace specula {
 
@@ -86,10 +88,22 @@ void refineHit(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& org, 
     t = float(tt);
 }
 
+TriangleSource hitSource(const RenderScene& s, uint32_t prim, uint32_t instance) {
+    if (instance == kNoInstance) return s.triangleSource[prim];
+    const InstanceRecord& in = s.instances[instance];
+    TriangleSource src;
+    src.drawable = in.drawable;
+    src.primitiveIndex = prim - s.prototypes[in.prototype].firstTriangle;
+    const auto run = std::upper_bound(s.protoSetRuns.begin(), s.protoSetRuns.end(), prim,
+                                      [](uint32_t t, const ProtoSetRun& r) { return t < r.firstTriangle; });
+    src.primitiveSet = run == s.protoSetRuns.begin() ? 0 : std::prev(run)->primitiveSet;
+    return src;
+}
+
 uint64_t instancingBytes(const RenderScene& s) {
     auto bytes = [](const auto& v) { return uint64_t(v.size()) * sizeof(v[0]); };
     return bytes(s.prototypes) + bytes(s.instances) + bytes(s.protoPositions) + bytes(s.protoNormals) +
-           bytes(s.protoUvs) + bytes(s.protoColors) + bytes(s.protoTriangles) + bytes(s.protoSource) +
+           bytes(s.protoUvs) + bytes(s.protoColors) + bytes(s.protoTriangles) + bytes(s.protoSetRuns) +
            (s.instanceToWorld ? bytes(*s.instanceToWorld) : 0);
 }
 

@@ -47,12 +47,9 @@ inline uint32_t hitDrawable(const RenderScene& s, uint32_t prim, uint32_t instan
     return instance == kNoInstance ? s.triangleSource[prim].drawable : s.instances[instance].drawable;
 }
 /// The triangle's source with the drawable of its path.
-inline TriangleSource hitSource(const RenderScene& s, uint32_t prim, uint32_t instance) {
-    if (instance == kNoInstance) return s.triangleSource[prim];
-    TriangleSource src = s.protoSource[prim];
-    src.drawable = s.instances[instance].drawable;
-    return src;
-}
+/// (An instance's: the primitive set from RenderScene::protoSetRuns, the
+/// index its ordinal in the prototype.)
+TriangleSource hitSource(const RenderScene& s, uint32_t prim, uint32_t instance);
 
 /// The hit's t, u, v recomputed from the scene-frame vertices in double
 /// (Moller-Trumbore), the one formula for flat and instanced hits, so the

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "core/base/shared_array.h"
 #include "core/base/vec.h"
 #include "core/texture/texture.h"
 
@@ -205,12 +206,16 @@ struct CameraDef {
     float fovyDeg = 30;
 };
 
+class NodePathTable;
+
 /// One osg::Drawable as extracted (its OSG object and node path: the
 /// SceneGraphBinding entry of the same index).
 struct DrawableRecord {
-    std::string pathString;  // "root/room/floor[Geometry]"
-    /// End of each node's name in pathString, root first (names may hold '/').
-    std::vector<uint32_t> nameEnds;
+    /// "root/room/floor[Geometry]": the node names along the path, root
+    /// first, joined by '/' (made from `paths`, not stored per record).
+    std::string pathString() const;
+    /// End of each node's name in pathString(), root first (names may hold '/').
+    std::vector<uint32_t> nameEnds() const;
     uint32_t firstTriangle = 0, triangleCount = 0;
     uint32_t material = 0;
     /// Points and line segments of the drawable: records firstWide ..
@@ -218,19 +223,16 @@ struct DrawableRecord {
     /// records follow every triangle; see WidePrimitive).
     uint32_t firstWide = 0, wideCount = 0;
     /// The node names along the path, root first ("[Class]" where unnamed).
-    std::vector<std::string> pathNames() const {
-        std::vector<std::string> names;
-        uint32_t start = 0;
-        for (uint32_t end : nameEnds) {
-            names.push_back(pathString.substr(start, end - start));
-            start = end + 1;  // past the '/'
-        }
-        return names;
-    }
+    std::vector<std::string> pathNames() const;
     /// RenderScene::instances index when this path traces a prototype
     /// (triangleCount is then 0), else kNotInstanced.
     static constexpr uint32_t kNotInstanced = ~0u;
     uint32_t instance = kNotInstanced;
+    /// The node path: entry `path` of the table `paths` points at, which is
+    /// RenderScene::nodePaths of the scene holding the record (shared by its
+    /// copies and kept alive by them). Null: no path ("").
+    uint32_t path = ~0u;
+    const NodePathTable* paths = nullptr;
 };
 
 /// Where one render triangle came from.
@@ -281,6 +283,12 @@ struct Prototype {
     uint32_t firstTriangle = 0, triangleCount = 0;
     uint32_t firstVertex = 0, vertexCount = 0;
     bool colored = false;  // protoColors hold the geometry's colours, else InstanceRecord::color
+};
+
+/// Prototype triangles firstTriangle .. up to the next run's came from
+/// primitive set `primitiveSet` of their geometry (RenderScene::protoSetRuns).
+struct ProtoSetRun {
+    uint32_t firstTriangle = 0, primitiveSet = 0;
 };
 
 /// An instance's local-to-world matrix as OSG computes it (row-major, row
@@ -370,12 +378,19 @@ struct RenderScene {
     std::vector<InstanceRecord> instances;
     /// Prototype vertices in object coordinates: positions as extraction
     /// reads them (double), the file's normals untransformed, uvs, colours.
-    std::vector<Vec3d> protoPositions;
+    /// protoPositions and protoTriangles are shared (copy on write) with the
+    /// scene's copies and the Embree accelerators built over it, which read
+    /// them to refine hits and give the indices to Embree as they are.
+    SharedArray<Vec3d> protoPositions;
     std::vector<Vec3> protoNormals;
     std::vector<Vec2> protoUvs;
     std::vector<Vec4> protoColors;
-    std::vector<std::array<uint32_t, 3>> protoTriangles;
-    std::vector<TriangleSource> protoSource;  // drawable: unused (the instance's)
+    SharedArray<std::array<uint32_t, 3>> protoTriangles;
+    /// Where prototype triangles came from, without a record per triangle:
+    /// their ordinal in the prototype is the primitive index, and a run of
+    /// consecutive triangles from one primitive set starts at each entry
+    /// (ascending firstTriangle); the drawable is the instance's (hitSource).
+    std::vector<ProtoSetRun> protoSetRuns;
     /// instanceToWorld[i]: instance i's local-to-world matrix. Immutable and
     /// shared: copies of the scene and the Embree accelerators built over it
     /// hold the same array (so no accelerator copies the matrices), and
@@ -383,6 +398,46 @@ struct RenderScene {
     /// there are no instances.
     std::shared_ptr<const std::vector<AffineMatrix>> instanceToWorld;
     const double* instanceMatrix(uint32_t i) const { return (*instanceToWorld)[i].data(); }
+    /// The node paths the drawable records name (DrawableRecord::paths),
+    /// immutable and shared by the scene's copies. Null when no record has a path.
+    std::shared_ptr<const NodePathTable> nodePaths;
+};
+
+/// The node paths of a scene's drawables, each stored once as a trie: an
+/// entry is (parent entry, name), names are kept once each, so the paths of
+/// 10,000 copies under one group share their prefix and each copy adds
+/// three entries and its transform's name (docs/performance.md, "Memory per
+/// unique triangle"). Built by extraction, then immutable.
+class NodePathTable {
+public:
+    static constexpr uint32_t kTop = ~0u;  // the parent of a path's first node
+    NodePathTable();
+    ~NodePathTable();
+    NodePathTable(const NodePathTable& other);
+    NodePathTable& operator=(const NodePathTable& other);
+
+    /// The entry of `name` below `parent` (kTop: a path's first node), added when new.
+    uint32_t child(uint32_t parent, const std::string& name);
+    /// The path of `entry` as DrawableRecord::pathString, with the names' ends.
+    std::string pathString(uint32_t entry, std::vector<uint32_t>* nameEnds = nullptr) const;
+    std::vector<std::string> names(uint32_t entry) const;
+    size_t entryCount() const { return m_entries.size(); }
+    size_t nameCount() const { return m_nameEnd.size(); }
+    /// Drops the lookup child() builds and every spare capacity: what is
+    /// left is bytes(). child() still works after (and rebuilds the lookup).
+    void seal();
+    /// The entries (8 bytes each), the names' characters and their ends.
+    uint64_t bytes() const;
+
+private:
+    struct Entry {
+        uint32_t parent = kTop, name = 0;
+    };
+    std::vector<Entry> m_entries;
+    std::string m_chars;              // every name once, back to back
+    std::vector<uint32_t> m_nameEnd;  // name i: m_chars[i ? m_nameEnd[i - 1] : 0, m_nameEnd[i])
+    struct Lookup;
+    std::unique_ptr<Lookup> m_lookup;  // while building
 };
 
 }  // namespace specula

@@ -289,7 +289,7 @@ TEST(GuiSelection, ATransformListsItsSubtreesMaterialsToPickFrom) {
     for (const DrawableRecord& d : app.scene->drawables)
         if (test::linkOf(app, &d).nodePath == app.selection.nodePath()) picked = &d;
     ASSERT_NE(picked, nullptr) << "the selection is not a drawable";
-    EXPECT_EQ(picked->pathString, firstPath) << "selected another drawable than the one clicked";
+    EXPECT_EQ(picked->pathString(), firstPath) << "selected another drawable than the one clicked";
     // Nothing selected: the whole scene's materials, not a bare "Nothing selected".
     app.selection.clear();
     io.MousePos = ImVec2(-100, -100);

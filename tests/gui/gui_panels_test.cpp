@@ -75,7 +75,7 @@ TEST(GuiPanels, DrawWithSceneSelectionAndHistory) {
 
     // A selected drawable (the material panel's full form), a light, a picked pixel.
     for (size_t i = 0; i < app.scene->drawables.size(); ++i)
-        if (app.scene->drawables[i].pathString.find("Mirror") != std::string::npos)
+        if (app.scene->drawables[i].pathString().find("Mirror") != std::string::npos)
             app.selection.set(app.graph->drawables[i].nodePath);
     ASSERT_FALSE(app.selection.empty());
     app.revealSelection = true;
@@ -162,7 +162,7 @@ TEST(GuiPanels, SceneTreeShowsTriangleCounts) {
     for (size_t i = 0; i < app.scene->drawables.size(); ++i)
         EXPECT_EQ(app.subtreeTriangles.at(app.graph->drawables[i].drawable.get()),
                   app.scene->drawables[i].triangleCount)
-            << app.scene->drawables[i].pathString;
+            << app.scene->drawables[i].pathString();
 }
 
 }  // namespace

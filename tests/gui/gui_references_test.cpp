@@ -168,7 +168,7 @@ TEST(GuiReferences, LocalProxyNodeLoadsAndRenders) {
     EXPECT_EQ(app.scene->triangleCount(), 4u) << logText(app);
     bool childDrawn = false;
     for (const DrawableRecord& d : app.scene->drawables)
-        childDrawn |= d.pathString.find("proxy") != std::string::npos && d.triangleCount == 2;
+        childDrawn |= d.pathString().find("proxy") != std::string::npos && d.triangleCount == 2;
     EXPECT_TRUE(childDrawn) << "the child's triangles are under the ProxyNode";
     EXPECT_EQ(warningNaming(app, "parts/child.osgt"), "") << logText(app);
     const ExternalReference* r = reportEntry(app, "parts/child.osgt");

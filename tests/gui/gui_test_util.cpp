@@ -156,7 +156,7 @@ osg::Light* lightNumber(AppState& app, int n) {
 
 const DrawableRecord* drawableNamed(const AppState& app, const std::string& part) {
     for (const DrawableRecord& d : app.scene->drawables)
-        if (d.pathString.find(part) != std::string::npos) return &d;
+        if (d.pathString().find(part) != std::string::npos) return &d;
     return nullptr;
 }
 

@@ -112,7 +112,7 @@ TEST(GuiView, APickKeepsTheSelectionUnlessAsked) {
     AppState& app = s.state();
     const DrawableLink* mirror = nullptr;
     for (size_t i = 0; i < app.scene->drawables.size(); ++i)
-        if (app.scene->drawables[i].pathString.find("Mirror") != std::string::npos) mirror = &app.graph->drawables[i];
+        if (app.scene->drawables[i].pathString().find("Mirror") != std::string::npos) mirror = &app.graph->drawables[i];
     ASSERT_NE(mirror, nullptr);
     // The pixel at the image centre hits something that is not the mirror.
     int x = -1, y = -1;

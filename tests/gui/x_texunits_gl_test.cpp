@@ -62,7 +62,7 @@ TEST(GuiTexUnits, TracedTextureUnitsMatchGl) {
         for (int x = 0; x < s.width; ++x) {
             Hit hit;
             if (!accel->intersect(tracer.primaryRay(x, y), hit)) continue;
-            const std::string& at = scene.drawables[scene.triangleSource[hit.prim].drawable].pathString;
+            const std::string& at = scene.drawables[scene.triangleSource[hit.prim].drawable].pathString();
             for (Stat& st : stats) {
                 if (at.find(st.drawable) == std::string::npos) continue;
                 // Skip the silhouette: a pixel whose neighbours are not all the object.
