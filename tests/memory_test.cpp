@@ -81,7 +81,10 @@ TEST(Memory, GeometryBytesFollowTheFormula) {
     const uint64_t v = uint64_t(n + 1) * uint64_t(n + 1), t = 2ull * uint64_t(n) * uint64_t(n);
     ASSERT_EQ(s.positions.size(), v);
     ASSERT_EQ(s.triangles.size(), t);
-    EXPECT_EQ(sceneGeometryBytes(s), 48 * v + 28 * t);  // the documented formula
+    // The documented formula, and the one drawable record with its path
+    // ([Group]/[Geode]/[Geometry]: three entries, three names and their ends).
+    EXPECT_EQ(sceneDrawableBytes(s), sizeof(DrawableRecord) + 3 * 8 + (7 + 7 + 10) + 3 * 4);
+    EXPECT_EQ(sceneGeometryBytes(s), 48 * v + 28 * t + sceneDrawableBytes(s));
 }
 
 TEST(Memory, TextureBytesCountTheMipPyramidAndSharedImagesOnce) {

@@ -1116,6 +1116,13 @@ public:
         m_paths->seal();  // the records' paths, without the lookup that built them
         m_scene.nodePaths = m_paths;
         m_scene.drawables.shrink_to_fit();
+        // Without the spare capacity of growing prototype by prototype: the
+        // Embree accelerator keeps these very arrays (RenderScene::protoPositions).
+        m_scene.protoPositions.shrink_to_fit();
+        m_scene.protoTriangles.shrink_to_fit();
+        m_scene.protoNormals.shrink_to_fit();
+        m_scene.protoUvs.shrink_to_fit();
+        m_scene.protoColors.shrink_to_fit();
         if (!m_instanceMatrices.empty()) {  // without the spare capacity of growing (10,000 copies)
             m_scene.instances.shrink_to_fit();
             m_instanceMatrices.shrink_to_fit();
