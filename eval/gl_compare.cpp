@@ -11,25 +11,27 @@ namespace specula {
 
 namespace {
 
-/// Watches one pixel's trace for the effects that make it not direct:
-/// a primary hit on a mirror or dielectric, or a light shadowed or tinted
-/// at a primary hit. Secondary rays can only start at such hits.
+/// Watches one pixel's trace for the effects that make it not direct: a
+/// mirror or dielectric, or a light shadowed or tinted, at any surface the
+/// camera sees directly or through blended layers (the primary ray and the
+/// transparent rays that go on from its hits). Secondary rays can only
+/// start at such surfaces.
 class EffectRecorder final : public TraceRecorder {
 public:
     bool hitSomething = false, effect = false;
     int beginRay(int parent, RayKind kind, const Ray&, Vec3, int) override {
         const int id = m_next++;
-        if (parent < 0) m_primary.push_back(id);
+        if (parent < 0 || (kind == RayKind::Transparent && seen(parent))) m_seen.push_back(id);
         if (kind == RayKind::Reflection || kind == RayKind::Refraction) effect = true;
         return id;
     }
     void hit(int rayId, const Hit&, const SurfaceHit& sh) override {
-        if (!isPrimary(rayId)) return;
+        if (!seen(rayId)) return;
         hitSomething = true;
         if (sh.material && (sh.material->isMirror() || sh.material->refractiveIndex > 0)) effect = true;
     }
     void light(int rayId, const LightTerm& term) override {
-        if (!isPrimary(rayId)) return;
+        if (!seen(rayId)) return;
         const bool tinted = term.transmission.x < 1 || term.transmission.y < 1 || term.transmission.z < 1;
         if (term.shadow == LightTerm::Shadow::Blocked || (term.shadow == LightTerm::Shadow::Lit && tinted))
             effect = true;
@@ -38,9 +40,9 @@ public:
     void endRay(int, Vec3) override {}
 
 private:
-    bool isPrimary(int id) const { return std::find(m_primary.begin(), m_primary.end(), id) != m_primary.end(); }
+    bool seen(int id) const { return std::find(m_seen.begin(), m_seen.end(), id) != m_seen.end(); }
     int m_next = 0;
-    std::vector<int> m_primary;
+    std::vector<int> m_seen;  // the primary rays and the transparent rays along their blend stacks
 };
 
 }  // namespace
@@ -54,12 +56,20 @@ TracedPixelClasses classifyTracedPixels(const RenderScene& scene, const Accelera
     c.coverage.assign(n, 0);
     c.direct.assign(n, 0);
     Tracer tracer(scene, accel, settings);
+    // Coverage as GL's depth buffer has it: the camera ray's query the
+    // tracer makes (alpha-tested fragments and culled faces write no depth;
+    // blended ones do, even fully transparent). The filter is the one the
+    // tracer asks for every ray, the camera's included (null: none needed).
+    const HitFilter* filter = tracer.shadowFilter();
+    const HitQuery cameraQuery{filter, 0.f, tracer.camera().pixelSpread(), true};
     pool.parallelFor(size_t(c.height), [&](size_t row, int) {
         const int y = int(row);
         for (int x = 0; x < c.width; ++x) {
             const size_t i = size_t(y) * size_t(c.width) + size_t(x);
             Hit hit;
-            c.coverage[i] = accel.intersect(tracer.primaryRay(x, y), hit) ? 1 : 0;
+            const Ray ray = tracer.primaryRay(x, y);
+            c.coverage[i] =
+                (filter ? accel.intersectFiltered(ray, hit, cameraQuery) : accel.intersect(ray, hit)) ? 1 : 0;
             if (!c.coverage[i]) continue;
             EffectRecorder rec;
             RayCounts counts;

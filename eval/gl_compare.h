@@ -5,10 +5,11 @@
 /// image as an 8-bit file stores it (toByte).
 ///
 /// A pixel is *direct* when both show geometry there and the tracer's
-/// shading of it used no secondary effect: the primary hit of every sample
-/// is no mirror and no dielectric, and no light's shadow ray at it was
-/// blocked or passed through glass (shadow rays the culling rules skip count
-/// as unshadowed: they could not change the pixel). There the two renderers
+/// shading of it used no secondary effect: no surface the camera sees there,
+/// first or through blended layers, is a mirror or a dielectric, and no
+/// light's shadow ray at one of them was blocked or passed through glass
+/// (shadow rays the culling rules skip count as unshadowed: they could not
+/// change the pixel). There the two renderers
 /// should agree up to per-vertex (GL) against per-pixel (tracer) lighting.
 #include <cstdint>
 #include <nlohmann/json.hpp>
@@ -25,7 +26,8 @@ namespace specula {
 /// What the tracer knows of each pixel for the comparison, row 0 at the top.
 struct TracedPixelClasses {
     int width = 0, height = 0;
-    std::vector<uint8_t> coverage;  // 1: the primary ray through the pixel centre hits a triangle
+    std::vector<uint8_t> coverage;  // 1: the camera ray through the pixel centre hits a surface GL writes depth for
+                                    // (the tracer's filtered camera query: alpha test, face culling)
     std::vector<uint8_t> direct;    // 1: covered, and no shadow, mirror or glass effect (above)
 };
 

@@ -6,16 +6,49 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <functional>
 #include <nlohmann/json.hpp>
+#include <osg/AutoTransform>
+#include <osg/BlendFunc>
 #include <osg/Camera>
+#include <osg/ClipNode>
+#include <osg/ClipPlane>
+#include <osg/ColorMask>
+#include <osg/Depth>
+#include <osg/Fog>
+#include <osg/FragmentProgram>
 #include <osg/Geode>
+#include <osg/Hint>
+#include <osg/LOD>
+#include <osg/Light>
+#include <osg/LineStipple>
+#include <osg/LineWidth>
+#include <osg/LogicOp>
+#include <osg/Point>
+#include <osg/PointSprite>
+#include <osg/PolygonMode>
+#include <osg/PolygonOffset>
+#include <osg/PolygonStipple>
+#include <osg/PrimitiveRestartIndex>
 #include <osg/Program>
+#include <osg/Projection>
+#include <osg/Sampler>
+#include <osg/Scissor>
+#include <osg/Stencil>
+#include <osg/TexEnvFilter>
+#include <osg/TexGenNode>
+#include <osg/Texture1D>
+#include <osg/Texture2D>
+#include <osg/Texture3D>
+#include <osg/TextureRectangle>
+#include <osg/Viewport>
 #include <osgDB/WriteFile>
 #include <osgFX/Scribe>
 #include <osgParticle/ParticleSystem>
 #include <osgShadow/ShadowedScene>
 #include <osgText/Text3D>
 #include <osgText/Text>
+#include <set>
 
 #include "core/scene/extract.h"
 #include "tests/test_util.h"
@@ -178,6 +211,297 @@ TEST(NotTraced, CliWarnsOncePerKindAndInfoListsThem) {
     std::string text;
     ASSERT_EQ(test::runSpecula("info " + test::shellQuote(file), &text), 0);
     EXPECT_NE(text.find("not_traced\n  glsl-program  root/shaded\n"), std::string::npos) << text;
+}
+
+/// One state (or node) per kind of fixed-function GL the tracer does not
+/// reproduce, each on its own group "root/<kind>" over a quad.
+struct StateCase {
+    const char* kind;
+    std::function<osg::ref_ptr<osg::Group>()> make;  // the group, its state set filled
+};
+
+osg::ref_ptr<osg::Group> withState(const std::function<void(osg::StateSet&)>& fill) {
+    osg::ref_ptr<osg::Group> g = new osg::Group;
+    fill(*g->getOrCreateStateSet());
+    return g;
+}
+
+osg::ref_ptr<osg::Image> image1x1() {
+    osg::ref_ptr<osg::Image> im = new osg::Image;
+    im->allocateImage(1, 1, 1, GL_RGBA, GL_UNSIGNED_BYTE);
+    std::fill_n(im->data(), 4, 255);
+    return im;
+}
+
+const std::vector<StateCase>& stateCases() {
+    using SA = osg::StateAttribute;
+    static const std::vector<StateCase> cases = {
+        {"polygon-mode",
+         [] {
+             return withState([](osg::StateSet& ss) {
+                 ss.setAttribute(new osg::PolygonMode(osg::PolygonMode::FRONT_AND_BACK, osg::PolygonMode::LINE));
+             });
+         }},
+        {"clip-plane",
+         [] {
+             return withState([](osg::StateSet& ss) { ss.setAttributeAndModes(new osg::ClipPlane(0, 1, 0, 0, 0)); });
+         }},
+        {"clip-plane",
+         [] {
+             osg::ref_ptr<osg::ClipNode> c = new osg::ClipNode;
+             c->addClipPlane(new osg::ClipPlane(0, 1, 0, 0, 0));
+             return osg::ref_ptr<osg::Group>(c.get());
+         }},
+        {"texgen-node", [] { return osg::ref_ptr<osg::Group>(new osg::TexGenNode); }},
+        {"texture-target",
+         [] {
+             return withState([](osg::StateSet& ss) {
+                 osg::ref_ptr<osg::Texture1D> t = new osg::Texture1D;
+                 t->setImage(image1x1());
+                 ss.setTextureAttributeAndModes(0, t.get());
+             });
+         }},
+        {"texture-target",
+         [] { return withState([](osg::StateSet& ss) { ss.setTextureAttributeAndModes(1, new osg::Texture3D); }); }},
+        {"texture-target",
+         [] {
+             return withState([](osg::StateSet& ss) { ss.setTextureAttributeAndModes(0, new osg::TextureRectangle); });
+         }},
+        {"texture-sampler",
+         [] { return withState([](osg::StateSet& ss) { ss.setTextureAttribute(0, new osg::TexEnvFilter(0.5f)); }); }},
+        {"texture-sampler",
+         [] { return withState([](osg::StateSet& ss) { ss.setTextureAttribute(0, new osg::Sampler); }); }},
+        {"depth-state",
+         [] {
+             return withState([](osg::StateSet& ss) { ss.setAttributeAndModes(new osg::Depth(osg::Depth::ALWAYS)); });
+         }},
+        {"depth-state",
+         [] {
+             return withState(
+                 [](osg::StateSet& ss) { ss.setAttributeAndModes(new osg::Depth(osg::Depth::LESS, 0.0, 1.0, false)); });
+         }},
+        {"depth-state", [] { return withState([](osg::StateSet& ss) { ss.setMode(GL_DEPTH_TEST, SA::OFF); }); }},
+        {"color-mask",
+         [] {
+             return withState([](osg::StateSet& ss) { ss.setAttribute(new osg::ColorMask(true, false, true, true)); });
+         }},
+        {"stencil",
+         [] {
+             return withState([](osg::StateSet& ss) {
+                 osg::ref_ptr<osg::Stencil> st = new osg::Stencil;
+                 st->setFunction(osg::Stencil::EQUAL, 1, ~0u);
+                 ss.setAttributeAndModes(st.get());
+             });
+         }},
+        {"stipple",
+         [] { return withState([](osg::StateSet& ss) { ss.setAttributeAndModes(new osg::LineStipple(1, 0x0f0f)); }); }},
+        {"stipple",
+         [] { return withState([](osg::StateSet& ss) { ss.setAttributeAndModes(new osg::PolygonStipple); }); }},
+        {"logic-op",
+         [] {
+             return withState([](osg::StateSet& ss) { ss.setAttributeAndModes(new osg::LogicOp(osg::LogicOp::XOR)); });
+         }},
+        {"point-state",
+         [] { return withState([](osg::StateSet& ss) { ss.setTextureAttributeAndModes(0, new osg::PointSprite); }); }},
+        {"view-state",
+         [] { return withState([](osg::StateSet& ss) { ss.setAttribute(new osg::Viewport(0, 0, 8, 8)); }); }},
+        {"view-state",
+         [] { return withState([](osg::StateSet& ss) { ss.setAttributeAndModes(new osg::Scissor(0, 0, 8, 8)); }); }},
+        {"light-state",
+         [] { return withState([](osg::StateSet& ss) { ss.setAttributeAndModes(new osg::Light(1)); }); }},
+        {"arb-program",
+         [] { return withState([](osg::StateSet& ss) { ss.setAttributeAndModes(new osg::FragmentProgram); }); }},
+        {"fog-coordinate",
+         [] {
+             return withState([](osg::StateSet& ss) {
+                 osg::ref_ptr<osg::Fog> f = new osg::Fog;
+                 f->setFogCoordinateSource(osg::Fog::FOG_COORDINATE);
+                 ss.setAttributeAndModes(f.get());
+             });
+         }},
+        {"auto-transform",
+         [] {
+             osg::ref_ptr<osg::AutoTransform> a = new osg::AutoTransform;
+             a->setAutoRotateMode(osg::AutoTransform::ROTATE_TO_SCREEN);
+             return osg::ref_ptr<osg::Group>(a.get());
+         }},
+        {"projection-node", [] { return osg::ref_ptr<osg::Group>(new osg::Projection); }},
+        {"primitive-restart",
+         [] {
+             return withState([](osg::StateSet& ss) { ss.setAttributeAndModes(new osg::PrimitiveRestartIndex(7)); });
+         }},
+    };
+    return cases;
+}
+
+/// root { "<kind>-<i>" (case i) { quad } } for every case; the secondary
+/// colour and pixel-size LOD cases are a drawable and an LOD of their own.
+osg::ref_ptr<osg::Group> everyStateScene() {
+    osg::ref_ptr<osg::Group> root = named(new osg::Group, "root");
+    root->addChild(test::geodeOf(test::makeQuad(-1, -1, 1, 1, 0).get(), "plain"));
+    const auto& cases = stateCases();
+    for (size_t i = 0; i < cases.size(); ++i) {
+        osg::ref_ptr<osg::Group> g = cases[i].make();
+        g->setName(std::string(cases[i].kind) + "-" + std::to_string(i));
+        g->addChild(test::geodeOf(test::makeQuad(-1, -1, 1, 1, float(i + 1)).get(), "quad"));
+        root->addChild(g);
+    }
+    osg::ref_ptr<osg::Geometry> sc = test::makeQuad(-1, -1, 1, 1, -1);
+    auto* colours = new osg::Vec3Array(4);
+    sc->setSecondaryColorArray(colours, osg::Array::BIND_PER_VERTEX);
+    sc->setName("shiny");
+    root->addChild(test::geodeOf(sc.get(), "secondary-color"));
+    osg::ref_ptr<osg::LOD> lod = new osg::LOD;
+    lod->setName("lod-pixel-size");
+    lod->setRangeMode(osg::LOD::PIXEL_SIZE_ON_SCREEN);
+    lod->addChild(test::geodeOf(test::makeQuad(-1, -1, 1, 1, -2).get(), "fine"), 0, 1e6);
+    root->addChild(lod);
+    return root;
+}
+
+TEST(NotTraced, EveryFixedFunctionKindIsListedWithItsPath) {
+    std::vector<std::string> w;
+    RenderScene s = extractScene(everyStateScene().get(), "t", ExtractOptions{}, w);
+    const auto& cases = stateCases();
+    for (size_t i = 0; i < cases.size(); ++i) {
+        const std::string path = "root/" + std::string(cases[i].kind) + "-" + std::to_string(i);
+        EXPECT_EQ(kindsAt(s, path), std::vector<std::string>{cases[i].kind}) << path;
+    }
+    EXPECT_EQ(kindsAt(s, "root/secondary-color/shiny"), std::vector<std::string>{"secondary-color"});
+    EXPECT_EQ(kindsAt(s, "root/lod-pixel-size"), std::vector<std::string>{"lod-pixel-size"});
+    EXPECT_TRUE(kindsAt(s, "root/plain").empty());
+    // Each kind once among the warnings, naming its first path.
+    for (const auto& k : notTracedKinds()) {
+        int n = 0;
+        for (const auto& x : w) n += x.find("not traced (" + std::string(k.kind) + ")") != std::string::npos;
+        const bool present =
+            std::any_of(s.notTraced.begin(), s.notTraced.end(), [&](const NotTraced& t) { return t.kind == k.kind; });
+        EXPECT_EQ(n, present ? 1 : 0) << k.kind;
+    }
+    // Named, still traced: every quad is drawn.
+    EXPECT_GE(s.drawables.size(), cases.size());
+}
+
+// What changes nothing GL draws (or what the tracer reproduces) is not listed:
+// default-valued attributes, PolygonOffset, Hint, LineWidth on triangles,
+// LEQUAL depth, depth writes off under sorted blending, attributes whose
+// mode the same state set switches off.
+TEST(NotTraced, HarmlessAndDefaultStateIsNotListed) {
+    using SA = osg::StateAttribute;
+    const std::vector<std::function<void(osg::StateSet&)>> harmless = {
+        [](osg::StateSet& ss) { ss.setAttribute(new osg::PolygonMode); },
+        [](osg::StateSet& ss) {
+            ss.setAttribute(new osg::PolygonMode(osg::PolygonMode::FRONT_AND_BACK, osg::PolygonMode::FILL));
+        },
+        [](osg::StateSet& ss) { ss.setAttributeAndModes(new osg::PolygonOffset(1, 1)); },
+        [](osg::StateSet& ss) { ss.setAttribute(new osg::Hint(GL_LINE_SMOOTH_HINT, GL_NICEST)); },
+        [](osg::StateSet& ss) { ss.setAttribute(new osg::LineWidth(4)); },
+        [](osg::StateSet& ss) { ss.setAttributeAndModes(new osg::Depth); },
+        [](osg::StateSet& ss) { ss.setAttributeAndModes(new osg::Depth(osg::Depth::LEQUAL)); },
+        [](osg::StateSet& ss) {
+            ss.setAttributeAndModes(new osg::Depth(osg::Depth::LESS, 0.0, 1.0, false));
+            ss.setAttributeAndModes(new osg::BlendFunc);
+            ss.setRenderingHint(osg::StateSet::TRANSPARENT_BIN);
+        },
+        [](osg::StateSet& ss) { ss.setMode(GL_DEPTH_TEST, SA::ON); },
+        [](osg::StateSet& ss) { ss.setAttribute(new osg::ColorMask(true, true, true, true)); },
+        [](osg::StateSet& ss) {
+            osg::ref_ptr<osg::Stencil> st = new osg::Stencil;
+            st->setFunction(osg::Stencil::EQUAL, 1, ~0u);
+            ss.setAttributeAndModes(st.get(), SA::OFF);
+        },
+        [](osg::StateSet& ss) { ss.setAttributeAndModes(new osg::Stencil); },
+        [](osg::StateSet& ss) { ss.setMode(GL_CLIP_PLANE0, SA::ON); },
+        [](osg::StateSet& ss) { ss.setAttributeAndModes(new osg::LogicOp(osg::LogicOp::COPY)); },
+        [](osg::StateSet& ss) { ss.setAttributeAndModes(new osg::LineStipple(1, 0xffff)); },
+        [](osg::StateSet& ss) { ss.setAttributeAndModes(new osg::ClipPlane(0, 1, 0, 0, 0), SA::OFF); },
+        [](osg::StateSet& ss) { ss.setAttribute(new osg::Point(3)); },
+        [](osg::StateSet& ss) { ss.setTextureAttribute(0, new osg::TexEnvFilter(0.f)); },
+        [](osg::StateSet& ss) { ss.setAttributeAndModes(new osg::Fog); },
+        [](osg::StateSet& ss) {
+            osg::ref_ptr<osg::Texture2D> t = new osg::Texture2D(image1x1().get());
+            ss.setTextureAttributeAndModes(0, t.get());
+        },
+        [](osg::StateSet& ss) { ss.setTextureAttributeAndModes(0, new osg::Texture1D, SA::OFF); },
+    };
+    osg::ref_ptr<osg::Group> root = named(new osg::Group, "root");
+    for (size_t i = 0; i < harmless.size(); ++i) {
+        osg::ref_ptr<osg::Group> g = withState(harmless[i]);
+        g->setName("harmless-" + std::to_string(i));
+        g->addChild(test::geodeOf(test::makeQuad(-1, -1, 1, 1, float(i)).get(), "quad"));
+        root->addChild(g);
+    }
+    osg::ref_ptr<osg::AutoTransform> still = new osg::AutoTransform;  // no rotation, no screen scale: a transform
+    still->setName("still");
+    still->addChild(test::geodeOf(test::makeQuad(-1, -1, 1, 1, -1).get(), "quad"));
+    root->addChild(still);
+    std::vector<std::string> w;
+    RenderScene s = extractScene(root.get(), "t", ExtractOptions{}, w);
+    for (const auto& n : s.notTraced) ADD_FAILURE() << n.kind << " at " << n.path;
+    for (const auto& x : w) EXPECT_EQ(x.find("not traced"), std::string::npos) << x;
+}
+
+TEST(NotTraced, CliListsFixedFunctionKindsAndWarnsOncePerKind) {
+    test::TempDir dir;
+    const std::string file = dir.file("state.osgt");
+    osg::ref_ptr<osg::Group> root = named(new osg::Group, "root");
+    root->addChild(test::geodeOf(test::makeQuad(-1, -1, 1, 1, 0).get(), "plain"));
+    const char* names[] = {"wire", "wire2", "clipped"};
+    for (int i = 0; i < 3; ++i) {
+        osg::ref_ptr<osg::Group> g = named(new osg::Group, names[i]);
+        if (i < 2)
+            g->getOrCreateStateSet()->setAttribute(
+                new osg::PolygonMode(osg::PolygonMode::FRONT_AND_BACK, osg::PolygonMode::LINE));
+        else
+            g->getOrCreateStateSet()->setAttributeAndModes(new osg::ClipPlane(0, 1, 0, 0, 0));
+        g->addChild(test::geodeOf(test::makeQuad(-1, -1, 1, 1, float(i + 1)).get(), "quad"));
+        root->addChild(g);
+    }
+    ASSERT_TRUE(osgDB::writeNodeFile(*root, file));
+    std::string out;
+    ASSERT_EQ(test::runSpecula("render " + test::shellQuote(file) + " --width 16 --height 12 --out " +
+                                   test::shellQuote(dir.file("o.png")),
+                               &out),
+              0)
+        << out;
+    for (const char* kind : {"polygon-mode", "clip-plane"}) {
+        const std::string tag = "not traced (" + std::string(kind) + ")";
+        size_t n = 0;
+        for (size_t at = out.find(tag); at != std::string::npos; at = out.find(tag, at + 1)) ++n;
+        EXPECT_EQ(n, 1u) << kind << ": " << out;
+    }
+    std::string json;
+    ASSERT_EQ(test::runSpecula("info " + test::shellQuote(file) + " --json", &json), 0) << json;
+    nlohmann::json j = nlohmann::json::parse(json.substr(json.find('{')));
+    std::set<std::string> listed;
+    for (const auto& e : j["not_traced"])
+        listed.insert(e["kind"].get<std::string>() + " " + e["path"].get<std::string>());
+    EXPECT_EQ(listed,
+              (std::set<std::string>{"polygon-mode root/wire", "polygon-mode root/wire2", "clip-plane root/clipped"}))
+        << j["not_traced"].dump();
+}
+
+// LOD levels are chosen by the eye's distance, as the GL view's cull
+// visitor chooses them: a camera 20 units away draws the far level only.
+TEST(NotTraced, LodLevelFollowsTheEyeDistance) {
+    osg::ref_ptr<osg::LOD> lod = new osg::LOD;
+    lod->setName("lod");
+    lod->addChild(test::geodeOf(test::makeQuad(-1, -1, 1, 1, 0).get(), "near"), 0, 10);
+    lod->addChild(test::geodeOf(test::makeQuad(-1, -1, 1, 1, 0).get(), "far"), 10, 1e6);
+    auto levels = [&](double distance) {
+        ExtractOptions o;
+        o.camera.eye = Vec3d{0, 0, distance};
+        o.camera.center = Vec3d{0, 0, 0};
+        o.camera.up = Vec3{0, 1, 0};
+        std::vector<std::string> w;
+        RenderScene s = extractScene(lod.get(), "t", o, w);
+        std::set<std::string> drawn;
+        for (const auto& d : s.drawables) drawn.insert(d.pathString);
+        EXPECT_TRUE(s.notTraced.empty());
+        return drawn;
+    };
+    EXPECT_EQ(levels(20), std::set<std::string>{"lod/far/[Geometry]"});
+    EXPECT_EQ(levels(3), std::set<std::string>{"lod/near/[Geometry]"});
 }
 
 }  // namespace

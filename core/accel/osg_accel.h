@@ -21,7 +21,7 @@
 /// Known differences that remain: OSG's LineSegmentIntersector only tests
 /// geometry whose vertex array is an osg::Vec3Array (extraction also reads
 /// Vec2/Vec4/double arrays), and LOD children are chosen by OSG's rule
-/// (highest detail) rather than by extraction's (range containing distance 0);
+/// (highest detail) rather than by extraction's (the range holding the eye distance);
 /// neither occurs in the bundled scenes or the external models the tests load.
 #include <cstdint>
 #include <memory>

@@ -525,6 +525,15 @@ public:
 
     bool sawLight0() const { return m_sawLight0; }
 
+    /// An LOD's distance, as the cull visitor measures it (osg::CullStack,
+    /// LOD scale 1): from the camera's eye in the LOD's own coordinates, so
+    /// the tracer draws the level the GL view draws.
+    float getDistanceToViewPoint(const osg::Vec3& pos, bool) const override {
+        const osg::Matrixd toLocal = osg::computeWorldToLocal(getNodePath());
+        const osg::Vec3d eyeLocal = (osg::Vec3d(0, 0, 0) * m_inverseView) * toLocal;
+        return float((osg::Vec3d(pos) - eyeLocal).length());
+    }
+
     /// An osgText label's glyph quads (core/scene/extract_text.h) from the
     /// render camera, each glyph texture's part under its own state. Labels
     /// cast no shadow unless the scene says so: GL draws none.
