@@ -1,9 +1,10 @@
 // `specula compare-gl`: the tracer agrees with OSG's own GL pipeline
 // (docs/testing.md, "The GL comparison"). Every scene of kGlScenes — every
 // bundled scene, and the feature scenes — drawn by GL and traced from the
-// same camera: coverage mismatch under 0.3%, and on the pixels no shadow,
-// mirror or glass ray reached a mean absolute difference under 3/255 with
-// under 1% of them beyond 48/255 (one scene, named with its reason, gets more). The binary starts its own Xvfb where
+// same camera: coverage mismatch under 0.1%, and on the pixels no shadow,
+// mirror or glass ray reached, along the whole blend stack, a mean absolute
+// difference under 3/255 with under 1% of them beyond 48/255 (two scenes,
+// named with their reasons, get more). The binary starts its own Xvfb where
 // there is no display, so these run in the headless suite too.
 #include <gtest/gtest.h>
 
@@ -39,8 +40,10 @@ using nlohmann::json;
 namespace {
 
 // The tolerances, tightened from 0.5%, 6/255 and 4% to about the largest
-// measured figure plus margin (docs/testing.md states them per scene).
-constexpr double kMaxCoverageMismatch = 0.003;
+// measured figure plus margin (docs/testing.md states them per scene). The
+// coverage is GL's depth test on both sides (alpha-tested cut-outs cover
+// nothing), so the largest mismatch is a few edge pixels (0.008%).
+constexpr double kMaxCoverageMismatch = 0.001;
 constexpr double kMaxDirectMeanAbsDiff = 3.0;  // 8-bit steps
 constexpr double kMaxDirectShareOver48 = 0.01;
 
@@ -62,9 +65,7 @@ struct GlScene {
 /// (GlCompareList checks that every bundled scene is listed).
 const std::vector<GlScene> kGlScenes = {
     {"scenes/cornell-box.osgt"},
-    {"scenes/fragment-state.osgt", kMaxDirectMeanAbsDiff, 0.03,
-     "measured 1.9% of direct pixels beyond 48/255 (edges of the cut-out leaf and the blended stacks); not yet "
-     "explained further"},
+    {"scenes/fragment-state.osgt"},
     {"scenes/glass.osgt"},
     {"scenes/mirror-lights.osgt"},
     {"scenes/spot-attenuation.osgt", 5.0, 0.02,
@@ -271,6 +272,19 @@ TEST(GlCompareDefaultState, ObjWithoutMaterialFile) {
                             "no ogre.obj in SPECULA_MODELS_DIR ('" << models << "')");
     Figures f = compareGl(models + "/ogre.obj");
     expectWithinTolerance("ogre.obj", f.j);
+}
+
+// A terrain with textured tree billboards (alpha-tested and blended) from
+// the shared models, seen from above its lake: the cut-outs of every tree
+// quad must neither cover nor shade.
+TEST(GlCompareDefaultState, TerrainWithTreeBillboards) {
+    SPECULA_SKIP_UNDER_NO_GL();
+    SPECULA_REQUIRE_OR_SKIP(SPECULA_TEST_HAVE_GUI, "this build has no GL renderer (SPECULA_BUILD_GUI=OFF)");
+    const std::string models = SPECULA_MODELS_DIR;
+    SPECULA_REQUIRE_OR_SKIP(!models.empty() && fs::exists(models + "/lz.osgt"),
+                            "no lz.osgt in SPECULA_MODELS_DIR ('" << models << "')");
+    Figures f = compareGl(models + "/lz.osgt", " --eye 22,-600,450 --center 22,40,40");
+    expectWithinTolerance("lz.osgt", f.j);
 }
 
 namespace {
