@@ -284,7 +284,9 @@ TEST(GlCompareDefaultState, TerrainWithTreeBillboards) {
     SPECULA_REQUIRE_OR_SKIP(!models.empty() && fs::exists(models + "/lz.osgt"),
                             "no lz.osgt in SPECULA_MODELS_DIR ('" << models << "')");
     Figures f = compareGl(models + "/lz.osgt", " --eye 22,-600,450 --center 22,40,40");
-    expectWithinTolerance("lz.osgt", f.j);
+    // Tighter than the defaults (measured 0.14/255, 0.00 %): the trees are
+    // small here, and billboards left unturned measure 0.51/255, 0.29 %.
+    expectWithinTolerance("lz.osgt", f.j, 0.4, 0.001);
 }
 
 namespace {
