@@ -14,6 +14,7 @@
 #include <osg/ClipNode>
 #include <osg/ClipPlane>
 #include <osg/ColorMask>
+#include <osg/CullFace>
 #include <osg/Depth>
 #include <osg/Fog>
 #include <osg/FragmentProgram>
@@ -242,6 +243,12 @@ const std::vector<StateCase>& stateCases() {
                  ss.setAttribute(new osg::PolygonMode(osg::PolygonMode::FRONT_AND_BACK, osg::PolygonMode::LINE));
              });
          }},
+        {"polygon-mode",
+         [] {
+             return withState([](osg::StateSet& ss) {
+                 ss.setAttribute(new osg::PolygonMode(osg::PolygonMode::BACK, osg::PolygonMode::POINT));
+             });
+         }},
         {"clip-plane",
          [] {
              return withState([](osg::StateSet& ss) { ss.setAttributeAndModes(new osg::ClipPlane(0, 1, 0, 0, 0)); });
@@ -392,6 +399,10 @@ TEST(NotTraced, HarmlessAndDefaultStateIsNotListed) {
         [](osg::StateSet& ss) { ss.setAttribute(new osg::PolygonMode); },
         [](osg::StateSet& ss) {
             ss.setAttribute(new osg::PolygonMode(osg::PolygonMode::FRONT_AND_BACK, osg::PolygonMode::FILL));
+        },
+        [](osg::StateSet& ss) {
+            ss.setAttribute(new osg::PolygonMode(osg::PolygonMode::BACK, osg::PolygonMode::LINE));
+            ss.setAttributeAndModes(new osg::CullFace(osg::CullFace::BACK));
         },
         [](osg::StateSet& ss) { ss.setAttributeAndModes(new osg::PolygonOffset(1, 1)); },
         [](osg::StateSet& ss) { ss.setAttribute(new osg::Hint(GL_LINE_SMOOTH_HINT, GL_NICEST)); },

@@ -4,6 +4,7 @@
 #include <cstring>
 #include <osg/AutoTransform>
 #include <osg/ColorMask>
+#include <osg/CullFace>
 #include <osg/Depth>
 #include <osg/Drawable>
 #include <osg/Fog>
@@ -124,10 +125,14 @@ bool isClass(const osg::Object* o, const char* cls) {
 /// only attributes and modes whose values change what GL draws.
 void noteState(std::vector<NotTraced>& out, const osg::StateSet& ss, const osg::NodePath& path) {
     using SA = osg::StateAttribute;
-    if (auto* pm = dynamic_cast<const osg::PolygonMode*>(ss.getAttribute(SA::POLYGONMODE)))
+    if (auto* pm = dynamic_cast<const osg::PolygonMode*>(ss.getAttribute(SA::POLYGONMODE))) {
+        // Back faces culled by the same state set are never drawn in any mode.
+        auto* cf = dynamic_cast<const osg::CullFace*>(ss.getAttribute(SA::CULLFACE));
+        const bool backCulled = modeOn(ss, GL_CULL_FACE) && cf && cf->getMode() == osg::CullFace::BACK;
         if (pm->getMode(osg::PolygonMode::FRONT) != osg::PolygonMode::FILL ||
-            pm->getMode(osg::PolygonMode::BACK) != osg::PolygonMode::FILL)
+            (pm->getMode(osg::PolygonMode::BACK) != osg::PolygonMode::FILL && !backCulled))
             noteNotTraced(out, "polygon-mode", path);
+    }
     // Modes alone: GL's default plane (0, 0, 0, 0), stencil (ALWAYS),
     // stipples (solid), scissor box (the window) and logic op (COPY) change
     // nothing; the state set with the attribute is named.
