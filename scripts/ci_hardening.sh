@@ -14,7 +14,8 @@
 #   5. The X-window GUI tests in build-asan under Xvfb, leak detection off
 #      (Mesa's and X's lifetime allocations are theirs, not ours).
 # Ends with one line "hardening: N passed, N failed" (one per step).
-# Environment: SPECULA_HARDENING_STEPS="soak tsan fuzz asan asanx" picks steps;
+# Environment: SPECULA_HARDENING_STEPS="soak tsan fuzz asan asanx" picks steps
+# ("fuzzs" alone: only the structure-aware target, building only it);
 # SPECULA_FUZZ_SECONDS sets the fuzzing time.
 set -uo pipefail
 cd "$(dirname "$0")/.."
@@ -98,13 +99,16 @@ fi
 # One clang build: ASan+UBSan everywhere plus libFuzzer's coverage hooks
 # (fuzzer-no-link), so the fuzz target and the test suite share it.
 asan_built=1
-if [[ " $STEPS " == *" fuzz "* || " $STEPS " == *" asan "* || " $STEPS " == *" asanx "* ]] && ! over_budget build; then
+if [[ " $STEPS " == *" fuzz "* || " $STEPS " == *" fuzzs "* || " $STEPS " == *" asan "* || " $STEPS " == *" asanx "* ]] &&
+    ! over_budget build; then
     echo "== hardening 3/5: ASan+UBSan build (build-asan, clang), the fuzz target included"
     t=$(date +%s)
+    asan_targets=all
+    [[ " $STEPS " == *" fuzz "* || " $STEPS " == *" asan "* || " $STEPS " == *" asanx "* ]] || asan_targets=specula_fuzz_scene
     CMAKE_EXTRA="-DCMAKE_CXX_COMPILER=clang++ -DSPECULA_BUILD_FUZZ=ON -DSPECULA_SANITIZE=address,undefined" \
-        configure_build build-asan all
+        configure_build build-asan $asan_targets
     asan_built=$?
-    step_result build $asan_built $(( $(date +%s) - t )) "$( [ $asan_built -eq 0 ] && echo "build-asan: everything, clang -O1 ASan+UBSan" || echo "build failed")"
+    step_result build $asan_built $(( $(date +%s) - t )) "$( [ $asan_built -eq 0 ] && echo "build-asan: ${asan_targets/all/everything}, clang -O1 ASan+UBSan" || echo "build failed")"
 fi
 if [[ " $STEPS " == *" fuzz "* ]] && ! over_budget fuzz; then
     echo "== hardening 3/5: ${FUZZ_SECONDS} s of fuzzing (build-asan/specula_fuzz_load)"
@@ -167,7 +171,7 @@ fi
 # The structure-aware target (tests/fuzz/fuzz_scene.cpp): scene graphs built
 # in memory, no file reader, so every crash, timeout or out-of-memory is a
 # finding in Specula's own handling (extraction, accelerators, tracer).
-if [[ " $STEPS " == *" fuzz "* ]] && ! over_budget fuzzs; then
+if [[ " $STEPS " == *" fuzz "* || " $STEPS " == *" fuzzs "* ]] && ! over_budget fuzzs; then
     echo "== hardening 3/5: ${FUZZ_SECONDS} s of structure-aware fuzzing (build-asan/specula_fuzz_scene)"
     t=$(date +%s)
     rc=$asan_built
@@ -180,9 +184,13 @@ if [[ " $STEPS " == *" fuzz "* ]] && ! over_budget fuzzs; then
         # Leak checks per input would run LeakSanitizer after nearly every
         # input (OSG's caches grow, so mallocs outnumber frees) and cut the
         # rate about thirtyfold: the fuzzing runs without them, then every
-        # input it kept is replayed once with them.
+        # input it kept is replayed once with them. -entropic=0: clang 14's
+        # entropic schedule spent about half of the time in its own
+        # bookkeeping (InputCorpus::UpdateFeatureFrequency, optimised in
+        # later LLVM); without it the minute runs four to five times as many
+        # inputs and reaches more coverage (docs/hardening.md).
         ASAN_OPTIONS="detect_leaks=0:halt_on_error=1" UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1" \
-            build-asan/specula_fuzz_scene "$corpus" tests/fuzz/scene_findings -max_total_time="$FUZZ_SECONDS" \
+            build-asan/specula_fuzz_scene "$corpus" tests/fuzz/scene_findings -entropic=0 -max_total_time="$FUZZ_SECONDS" \
             -timeout=5 -rss_limit_mb=2048 -detect_leaks=0 -artifact_prefix="$artifacts/" -print_final_stats=1 \
             >build-asan/fuzz-scene.log 2>&1
         frc=$?

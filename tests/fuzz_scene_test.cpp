@@ -71,5 +71,22 @@ TEST(FuzzScene, RandomGraphsRenderOrAreRefused) {
     EXPECT_GT(fuzz::attributeKinds(), 20u);
 }
 
+// Every maker of the builder builds something for some of the fixed
+// inputs above, so RandomGraphsRenderOrAreRefused (and the fuzzer's first
+// inputs) exercise each: a maker no input reaches fails here.
+TEST(FuzzScene, EveryMakerIsReached) {
+    std::vector<unsigned> attributes(fuzz::attributeKinds(), 0), nodes(fuzz::nodeKinds(), 0);
+    for (uint32_t seed = 0; seed < 400; ++seed) {
+        std::vector<uint8_t> b = randomBytes(seed, 64 + seed % 512);
+        fuzz::FuzzScene fs = fuzz::buildScene(b.data(), b.size());
+        ASSERT_EQ(fs.attributesMade.size(), attributes.size());
+        ASSERT_EQ(fs.nodesMade.size(), nodes.size());
+        for (size_t k = 0; k < attributes.size(); ++k) attributes[k] += fs.attributesMade[k];
+        for (size_t k = 0; k < nodes.size(); ++k) nodes[k] += fs.nodesMade[k];
+    }
+    for (size_t k = 0; k < attributes.size(); ++k) EXPECT_GT(attributes[k], 0u) << "state attribute maker " << k;
+    for (size_t k = 0; k < nodes.size(); ++k) EXPECT_GT(nodes[k], 0u) << "node maker " << k;
+}
+
 }  // namespace
 }  // namespace specula

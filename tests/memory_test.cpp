@@ -11,6 +11,7 @@
 #include <osg/Texture2D>
 #include <osgDB/WriteFile>
 
+#include "core/accel/embree_devices.h"
 #include "core/base/error.h"
 #include "core/base/process_memory.h"
 #include "core/scene/extract.h"
@@ -444,6 +445,40 @@ TEST(MemoryBudget, RenderRefusesWithATinyBudgetAndWritesNothing) {
         << out;
     EXPECT_NE(test::runSpecula("render " + scene + " --out " + dir.file("b.png") + " --memory-budget-mb -3", &out), 0);
     EXPECT_NE(out.find("--memory-budget-mb"), std::string::npos) << out;
+}
+
+// Accelerators reuse an idle Embree device (core/accel/embree_devices.h):
+// each still reports its own bytes, exactly what it reports on a new device.
+TEST(Memory, AReusedEmbreeDeviceCountsOnlyItsAcceleratorsBytes) {
+    auto prepared = [](int n) {
+        osg::ref_ptr<osg::Group> root = new osg::Group;
+        root->addChild(test::geodeOf(grid(n).get()));
+        RenderSettings rs;
+        rs.accel = AccelKind::Embree;
+        return prepareSceneGraph(root.get(), "grid", rs);
+    };
+    PreparedScene small = prepared(8);
+    const uint64_t alone = small.accel->memoryBytes();
+    {
+        // A second accelerator while the first lives gets a device of its own.
+        const uint64_t created = embreeDevicesCreated();
+        PreparedScene large = prepared(64);
+        EXPECT_EQ(embreeDevicesCreated(), created + 1);
+        EXPECT_GT(large.accel->memoryBytes(), alone);
+        EXPECT_EQ(small.accel->memoryBytes(), alone) << "the first counts nothing of the second's build";
+    }
+    small.accel.reset();
+    // The large scene's device is idle now: the next accelerator takes it,
+    // and counts from zero, not from what the large scene allocated there.
+    const uint64_t created = embreeDevicesCreated();
+    PreparedScene again = prepared(8);
+    EXPECT_EQ(embreeDevicesCreated(), created) << "the idle device is reused";
+    EXPECT_EQ(again.accel->memoryBytes(), alone);
+    PreparedScene third = prepared(8);
+    EXPECT_EQ(embreeDevicesCreated(), created + 1);
+    EXPECT_EQ(third.accel->memoryBytes(), alone);
+    again.accel.reset();
+    EXPECT_EQ(third.accel->memoryBytes(), alone);
 }
 
 }  // namespace

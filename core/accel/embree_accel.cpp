@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "core/accel/accelerator.h"
+#include "core/accel/embree_devices.h"
 #include "core/base/error.h"
 #include "core/base/mutant.h"
 #include "core/scene/home_camera.h"
@@ -104,6 +105,64 @@ bool embreeCanTrace(const Ray& r) {
            !std::isnan(r.tnear) && !std::isnan(r.tfar);
 }
 
+/// Creating an Embree device costs a tenth of a millisecond or more (its
+/// task scheduler and allocators are set up), far more than building the
+/// BVH of a small scene: the device of the last accelerator released is
+/// kept, idle, for the next one. A device serves one EmbreeShared at a time,
+/// so its memory monitor still counts that accelerator's bytes alone: it
+/// goes back only when Embree's count on it is zero again (every scene
+/// released) and no error was raised on it, and starts its next use at zero.
+class IdleDevice {
+public:
+    ~IdleDevice() {
+        if (m_device) rtcReleaseDevice(m_device);
+    }
+    /// The idle device, or a new one; its monitor counts into `bytes`.
+    RTCDevice take(std::atomic<int64_t>* bytes) {
+        RTCDevice d = nullptr;
+        {
+            std::lock_guard<std::mutex> lock(m_mutex);
+            std::swap(d, m_device);
+        }
+        if (d) {
+            rtcGetDeviceError(d);  // this thread's code, NONE when the last use read its own
+        } else {
+            d = rtcNewDevice("verbose=0");
+            if (!d) return nullptr;
+            m_created.fetch_add(1, std::memory_order_relaxed);
+            rtcSetDeviceErrorFunction(d, embreeError, nullptr);
+        }
+        // Counts what Embree allocates for this device (BVH, build buffers).
+        rtcSetDeviceMemoryMonitorFunction(d, countEmbreeBytes, bytes);
+        return d;
+    }
+    /// `d` done with: kept when `reusable` and none is kept yet, else released.
+    void give(RTCDevice d, bool reusable) {
+        if (!d) return;
+        rtcSetDeviceMemoryMonitorFunction(d, nullptr, nullptr);
+        if (reusable) {
+            std::lock_guard<std::mutex> lock(m_mutex);
+            if (!m_device) {
+                m_device = d;
+                return;
+            }
+        }
+        rtcReleaseDevice(d);
+    }
+
+    uint64_t created() const { return m_created.load(std::memory_order_relaxed); }
+
+private:
+    std::mutex m_mutex;
+    RTCDevice m_device = nullptr;
+    std::atomic<uint64_t> m_created{0};
+};
+
+IdleDevice& idleDevice() {
+    static IdleDevice idle;  // constructed after Embree's own statics, so released before them
+    return idle;
+}
+
 // Triangle geometries 0-3 (see buildFlat); 4 lines, 5 points.
 constexpr int kTriSlots = 4, kLineSlot = 4, kPointSlot = 5, kSlots = 6;
 
@@ -119,7 +178,7 @@ struct EmbreeShared {
         for (RTCScene b : blas)
             if (b) rtcReleaseScene(b);
         if (flat) rtcReleaseScene(flat);
-        if (device) rtcReleaseDevice(device);
+        idleDevice().give(device, built && embreeBytes.load(std::memory_order_relaxed) == 0);
     }
     std::atomic<int64_t> embreeBytes{0};  // Embree's allocations on the device, net
     /// Device bytes of the top levels alive on the device, each measured
@@ -130,6 +189,9 @@ struct EmbreeShared {
     int64_t topLevelBytes = 0;
     std::mutex topMutex;
     RTCDevice device = nullptr;
+    /// Built without an error (none raised on the device since): only then
+    /// is the device reused (IdleDevice).
+    bool built = false;
     std::vector<float> vertices;
     std::vector<uint32_t> indices[kTriSlots];
     std::vector<uint32_t> primOf[kSlots];       // Embree primID -> RenderScene record, per geometry
@@ -201,11 +263,8 @@ public:
         : m_s(std::make_shared<EmbreeShared>()), m_buildThreads(buildThreads) {
         if (!hasMatrices(scene)) throw Error("Embree: the scene's instances have no matrices");
         EmbreeShared& s = *m_s;
-        s.device = rtcNewDevice("verbose=0");
+        s.device = idleDevice().take(&s.embreeBytes);
         if (!s.device) throw Error("Embree: could not create a device");
-        rtcSetDeviceErrorFunction(s.device, embreeError, nullptr);
-        // Counts what Embree allocates for this device (BVH, build buffers).
-        rtcSetDeviceMemoryMonitorFunction(s.device, countEmbreeBytes, &s.embreeBytes);
         m_scene = newScene();
         s.twoLevel = !scene.instances.empty();
         s.refine = scene.instancing;
@@ -230,6 +289,7 @@ public:
         }
         checkBuilt();
         setPacketBounds(scene);
+        s.built = true;
     }
 
     /// A top level of its own over `moved`'s instances, on the bottom levels
@@ -545,6 +605,7 @@ private:
         RTCError err = rtcGetDeviceError(m_s->device);
         if (err == RTC_ERROR_NONE) err = m_blasError;  // raised on a builder thread (errors are per thread)
         if (err == RTC_ERROR_NONE) return;
+        m_s->built = false;
         releaseTopLevel();
         throw Error("Embree: building the BVH failed (error " + std::to_string(int(err)) +
                     (err == RTC_ERROR_OUT_OF_MEMORY ? ", out of memory" : "") + ")");
@@ -973,6 +1034,10 @@ std::unique_ptr<Accelerator> withMovedInstances(const Accelerator& built, const 
     const auto* embree = dynamic_cast<const EmbreeAccelerator*>(&built);
     if (!embree || !sameBottomLevels(*embree->shared(), moved)) return nullptr;
     return std::make_unique<EmbreeAccelerator>(embree->shared(), moved);
+}
+
+uint64_t embreeDevicesCreated() {
+    return idleDevice().created();
 }
 
 }  // namespace specula

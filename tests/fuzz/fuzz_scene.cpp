@@ -10,11 +10,17 @@
 #include <cstddef>
 #include <cstdint>
 #include <osg/Notify>
+#include <osgText/Font>
 
 #include "tests/fuzz/scene_builder.h"
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
     osg::setNotifyLevel(osg::FATAL);
+    // The default font packs its glyphs into 1024x1024 textures: converting
+    // and scanning one (with its mip pyramid) took two thirds of the fuzzing
+    // time. 64x64 ones hold nine glyphs each, so a label spans one or more
+    // textures; the label code traced is the same.
+    osgText::Font::getDefaultFont()->setTextureSizeHint(64, 64);
     return 0;
 }
 

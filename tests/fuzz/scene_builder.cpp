@@ -4,12 +4,14 @@
 #include <cstring>
 #include <limits>
 #include <osg/AlphaFunc>
+#include <osg/AnimationPath>
 #include <osg/Billboard>
 #include <osg/BlendColor>
 #include <osg/BlendEquation>
 #include <osg/BlendFunc>
 #include <osg/CullFace>
 #include <osg/Fog>
+#include <osg/FrameStamp>
 #include <osg/FrontFace>
 #include <osg/Geode>
 #include <osg/Geometry>
@@ -19,8 +21,11 @@
 #include <osg/LineWidth>
 #include <osg/Material>
 #include <osg/MatrixTransform>
+#include <osg/NodeCallback>
 #include <osg/Point>
+#include <osg/PositionAttitudeTransform>
 #include <osg/Program>
+#include <osg/Sequence>
 #include <osg/ShadeModel>
 #include <osg/Switch>
 #include <osg/TexEnv>
@@ -29,6 +34,8 @@
 #include <osg/TexMat>
 #include <osg/Texture2D>
 #include <osg/TextureCubeMap>
+#include <osgText/Text>
+#include <string>
 #include <vector>
 
 #include "core/base/error.h"
@@ -58,6 +65,9 @@ void setTexAttr(osg::StateSet& ss, unsigned unit, osg::StateAttribute* a, unsign
     osg::ref_ptr<osg::StateAttribute> keep = a;
     ss.setTextureAttribute(unit, a, v);
 }
+
+// buildScene's node makers: 0-15 (see its switch).
+constexpr unsigned kNodeKinds = 16;
 
 /// Reads the fuzz bytes; past the end every read is 0, so any input builds a graph.
 class Bytes {
@@ -103,6 +113,8 @@ public:
     /// Vertex positions: special values rarely, so most graphs get past
     /// the finiteness checks to the state handling behind them.
     void tame(bool on) { m_tame = on; }
+    /// Where the makers count what they built (FuzzScene::attributesMade, nodesMade).
+    FuzzScene* made = nullptr;
 
 private:
     const uint8_t* m_p;
@@ -166,6 +178,45 @@ void texture2D(Bytes& b, osg::StateSet& ss) {
     t->setMaxLOD(b.f());
     t->setResizeNonPowerOfTwoHint(b.flag());
     setTexAttrModes(ss, unit(b), t.get(), stateValue(b));
+}
+
+GLenum blendFactor(Bytes& b) {
+    static const GLenum kFactors[] = {GL_ZERO,
+                                      GL_ONE,
+                                      GL_SRC_COLOR,
+                                      GL_ONE_MINUS_SRC_COLOR,
+                                      GL_SRC_ALPHA,
+                                      GL_ONE_MINUS_SRC_ALPHA,
+                                      GL_DST_ALPHA,
+                                      GL_ONE_MINUS_DST_ALPHA,
+                                      GL_DST_COLOR,
+                                      GL_ONE_MINUS_DST_COLOR,
+                                      GL_SRC_ALPHA_SATURATE,
+                                      GL_CONSTANT_COLOR,
+                                      GL_ONE_MINUS_CONSTANT_COLOR,
+                                      GL_CONSTANT_ALPHA,
+                                      GL_ONE_MINUS_CONSTANT_ALPHA};
+    const uint8_t k = b.u8();
+    return k < 250 ? kFactors[k % 15] : GLenum(b.u32());  // sometimes no factor at all
+}
+
+const osg::TexGen::Mode kTexGenModes[] = {osg::TexGen::OBJECT_LINEAR, osg::TexGen::EYE_LINEAR, osg::TexGen::SPHERE_MAP,
+                                          osg::TexGen::NORMAL_MAP, osg::TexGen::REFLECTION_MAP};
+const GLint kOperands[] = {GL_SRC_COLOR, GL_ONE_MINUS_SRC_COLOR, GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA};
+
+GLint combineFunc(Bytes& b) {
+    static const GLint kCombine[] = {GL_REPLACE,     GL_MODULATE, GL_ADD,      GL_ADD_SIGNED,
+                                     GL_INTERPOLATE, GL_SUBTRACT, GL_DOT3_RGB, GL_DOT3_RGBA};
+    const uint8_t k = b.u8();
+    return k < 250 ? kCombine[k % 8] : GLint(b.u32());
+}
+
+GLint combineSource(Bytes& b) {
+    static const GLint kSource[] = {GL_TEXTURE, GL_CONSTANT, GL_PRIMARY_COLOR, GL_PREVIOUS};
+    const uint8_t k = b.u8();
+    if (k < 160) return kSource[k % 4];
+    if (k < 250) return GL_TEXTURE0 + k % 8;  // any unit, set or not
+    return GLint(b.u32());
 }
 
 // The state attribute table: one line (a function) per attribute or mode.
@@ -292,12 +343,61 @@ const Maker kAttributes[] = {
     [](Bytes& b, osg::StateSet& ss) {
         ss.setRenderingHint(b.flag() ? osg::StateSet::TRANSPARENT_BIN : osg::StateSet::OPAQUE_BIN);
     },
+    // BlendFuncSeparate: four factors of their own, the constant ones with a BlendColor.
+    [](Bytes& b, osg::StateSet& ss) {
+        osg::ref_ptr<osg::BlendFunc> bf = new osg::BlendFunc;
+        bf->setSourceRGB(blendFactor(b));
+        bf->setDestinationRGB(blendFactor(b));
+        bf->setSourceAlpha(blendFactor(b));
+        bf->setDestinationAlpha(blendFactor(b));
+        setAttrModes(ss, bf.get(), stateValue(b));
+        if (b.flag()) setAttr(ss, new osg::BlendColor(b.v4()), stateValue(b));
+        if (b.flag()) ss.setMode(GL_BLEND, stateValue(b));
+    },
+    // TexGen with all four planes (R and Q too) and each coordinate's mode.
+    [](Bytes& b, osg::StateSet& ss) {
+        osg::ref_ptr<osg::TexGen> tg = new osg::TexGen;
+        tg->setMode(kTexGenModes[b.u8() % 5]);
+        for (auto c : {osg::TexGen::S, osg::TexGen::T, osg::TexGen::R, osg::TexGen::Q})
+            tg->setPlane(c, osg::Plane(b.f(), b.f(), b.f(), b.f()));
+        const unsigned u = unit(b);
+        setTexAttr(ss, u, tg.get(), stateValue(b));
+        for (GLenum m : {GL_TEXTURE_GEN_S, GL_TEXTURE_GEN_T, GL_TEXTURE_GEN_R, GL_TEXTURE_GEN_Q})
+            if (b.u8() > 60) ss.setTextureMode(u, m, stateValue(b));
+    },
+    // TexEnvCombine with every source and operand, alpha ones included,
+    // sources naming any texture unit.
+    [](Bytes& b, osg::StateSet& ss) {
+        osg::ref_ptr<osg::TexEnvCombine> c = new osg::TexEnvCombine;
+        c->setCombine_RGB(combineFunc(b));
+        c->setCombine_Alpha(combineFunc(b));
+        c->setSource0_RGB(combineSource(b));
+        c->setSource1_RGB(combineSource(b));
+        c->setSource2_RGB(combineSource(b));
+        c->setSource0_Alpha(combineSource(b));
+        c->setSource1_Alpha(combineSource(b));
+        c->setSource2_Alpha(combineSource(b));
+        c->setOperand0_RGB(kOperands[b.u8() % 4]);
+        c->setOperand1_RGB(kOperands[b.u8() % 4]);
+        c->setOperand2_RGB(kOperands[b.u8() % 4]);
+        c->setOperand0_Alpha(kOperands[2 + b.u8() % 2]);
+        c->setOperand1_Alpha(kOperands[2 + b.u8() % 2]);
+        c->setOperand2_Alpha(kOperands[2 + b.u8() % 2]);
+        c->setScale_RGB(b.f());
+        c->setScale_Alpha(b.f());
+        c->setConstantColor(b.v4());
+        setTexAttr(ss, unit(b), c.get(), stateValue(b));
+    },
 };
 
 osg::ref_ptr<osg::StateSet> stateSet(Bytes& b) {
     osg::ref_ptr<osg::StateSet> ss = new osg::StateSet;
     const int n = 1 + b.u8() % 4;
-    for (int i = 0; i < n; ++i) kAttributes[b.u8() % (sizeof kAttributes / sizeof kAttributes[0])](b, *ss);
+    for (int i = 0; i < n; ++i) {
+        const size_t k = b.u8() % (sizeof kAttributes / sizeof kAttributes[0]);
+        kAttributes[k](b, *ss);
+        if (b.made) ++b.made->attributesMade[k];
+    }
     return ss;
 }
 
@@ -440,15 +540,123 @@ osg::Matrixd matrix(Bytes& b) {
     }
 }
 
+/// An AnimationPathCallback on a MatrixTransform or a
+/// PositionAttitudeTransform: control points at any times (none, one,
+/// equal or NaN ones), any loop mode, offset, multiplier and pivot.
+osg::ref_ptr<osg::Group> animatedTransform(Bytes& b) {
+    static const osg::AnimationPath::LoopMode kLoops[] = {osg::AnimationPath::SWING, osg::AnimationPath::LOOP,
+                                                          osg::AnimationPath::NO_LOOPING};
+    osg::ref_ptr<osg::AnimationPath> path = new osg::AnimationPath;
+    path->setLoopMode(kLoops[b.u8() % 3]);
+    for (int i = 0, n = b.u8() % 5; i < n; ++i)
+        path->insert(b.f(), osg::AnimationPath::ControlPoint(b.v3(), osg::Quat(b.f(), b.f(), b.f(), b.f()), b.v3()));
+    osg::ref_ptr<osg::AnimationPathCallback> cb = new osg::AnimationPathCallback(path.get(), b.f(), b.f());
+    if (b.flag()) cb->setPivotPoint(b.v3());
+    if (b.flag()) cb->setUseInverseMatrix(true);
+    if (b.u8() > 230) cb->setPause(true);
+    osg::ref_ptr<osg::Group> t;
+    if (b.flag())
+        t = new osg::MatrixTransform(matrix(b));
+    else
+        t = new osg::PositionAttitudeTransform;
+    t->setUpdateCallback(cb.get());
+    return t;
+}
+
+/// A Sequence: interval (ends counted from either side, past the
+/// children too), duration, repeats and mode; its children's times are set
+/// as they come (case 11 of buildScene).
+osg::ref_ptr<osg::Sequence> sequence(Bytes& b) {
+    osg::ref_ptr<osg::Sequence> seq = new osg::Sequence;
+    static const osg::Sequence::LoopMode kLoops[] = {osg::Sequence::LOOP, osg::Sequence::SWING};
+    static const osg::Sequence::SequenceMode kModes[] = {osg::Sequence::START, osg::Sequence::STOP,
+                                                         osg::Sequence::PAUSE, osg::Sequence::RESUME};
+    seq->setInterval(kLoops[b.u8() % 2], int(b.u8() % 5) - 2, int(b.u8() % 5) - 2);
+    seq->setDuration(b.f(), int(b.u8() % 5) - 1);
+    if (b.flag()) seq->setDefaultTime(b.f());
+    seq->setClearOnStop(b.flag());
+    seq->setMode(kModes[b.u8() % 4]);
+    return seq;
+}
+
+/// A Switch an update callback toggles: at simulation time t it shows
+/// child floor(t / period) modulo the children, as a file's own callback
+/// (a toggling light, a blinking sign) would.
+class ToggleByTime : public osg::NodeCallback {
+public:
+    explicit ToggleByTime(double period) : m_period(period) {}
+    void operator()(osg::Node* node, osg::NodeVisitor* nv) override {
+        auto* sw = node->asSwitch();
+        const osg::FrameStamp* fs = nv ? nv->getFrameStamp() : nullptr;
+        if (sw && fs && sw->getNumChildren()) {
+            const double k = std::floor(fs->getSimulationTime() / m_period);
+            const unsigned n = sw->getNumChildren();
+            sw->setSingleChildOn(std::isfinite(k) && k >= 0 && k < 1e9 ? unsigned(k) % n : 0);
+        }
+        traverse(node, nv);
+    }
+
+private:
+    double m_period;
+};
+
+/// An osgText label with the default font: any characters (control ones
+/// and line breaks too), size, position, rotation, alignment, axis, size
+/// mode, layout, colours, limits and decorations.
+osg::ref_ptr<osgText::Text> label(Bytes& b) {
+    osg::ref_ptr<osgText::Text> t = new osgText::Text;
+    std::string text;
+    for (int i = 0, n = b.u8() % 7; i < n; ++i) {
+        const uint8_t c = b.u8();
+        text.push_back(c < 200 ? char(' ' + c % 95) : c < 210 ? '\n' : char(c));
+    }
+    t->setCharacterSize(b.f(), b.flag() ? 1.f : b.f());
+    t->setPosition(b.v3());
+    if (b.flag()) t->setRotation(osg::Quat(b.f(), b.f(), b.f(), b.f()));
+    t->setAlignment(osgText::TextBase::AlignmentType(b.u8() % 15));
+    t->setAxisAlignment(osgText::TextBase::AxisAlignment(b.u8() % 8));
+    t->setCharacterSizeMode(osgText::TextBase::CharacterSizeMode(b.u8() % 3));
+    if (b.flag()) t->setAutoRotateToScreen(true);
+    t->setLayout(osgText::TextBase::Layout(b.u8() % 3));
+    t->setColor(b.v4());
+    if (b.u8() > 200) t->setMaximumWidth(b.f());
+    if (b.u8() > 200) t->setMaximumHeight(b.f());
+    if (b.u8() > 200) t->setLineSpacing(b.f());
+    if (b.u8() > 220) t->setDrawMode(b.u8() % 16);
+    if (b.u8() > 220) t->setBackdropType(osgText::Text::BackdropType(b.u8() % 10));
+    if (b.u8() > 200) {
+        t->setColorGradientMode(osgText::Text::ColorGradientMode(b.u8() % 3));
+        t->setColorGradientCorners(b.v4(), b.v4(), b.v4(), b.v4());
+    }
+    t->setText(text);
+    return t;
+}
+
+/// The simulation time the graph is posed at: mostly a few seconds, often
+/// zero or a special value (negative, NaN, huge).
+double simulationTime(Bytes& b) {
+    const uint8_t k = b.u8();
+    if (k < 40) return 0;
+    if (k < 200) return double(b.u8()) / 16.0 + double(b.u8()) / 4096.0;  // 0 .. 16 s, off the 60 Hz grid
+    return b.f();
+}
+
 }  // namespace
 
 size_t attributeKinds() {
     return sizeof kAttributes / sizeof kAttributes[0];
 }
 
+size_t nodeKinds() {
+    return kNodeKinds;
+}
+
 FuzzScene buildScene(const uint8_t* data, size_t size) {
     Bytes b(data, size);
     FuzzScene out;
+    out.attributesMade.assign(attributeKinds(), 0);
+    out.nodesMade.assign(kNodeKinds, 0);
+    b.made = &out;
     RenderSettings& s = out.settings;
     s.width = 8;
     s.height = 8;
@@ -460,6 +668,7 @@ FuzzScene buildScene(const uint8_t* data, size_t size) {
     s.headlight = !(head & 1) || head < 128;
     if (b.u8() > 220) s.spp = 2;
     if (b.u8() > 200) s.mip = MipMode(b.u8() % 4);
+    s.time = simulationTime(b);
 
     osg::ref_ptr<osg::Group> root = new osg::Group;
     std::vector<osg::Group*> open{root.get()};
@@ -470,7 +679,9 @@ FuzzScene buildScene(const uint8_t* data, size_t size) {
         osg::ref_ptr<osg::Node> n;
         osg::Group* group = nullptr;
         const uint8_t op = b.u8();
-        switch (op < 64 ? 2 : op % 12) {  // geodes most often
+        const unsigned kind = op < 64 ? 2 : op % kNodeKinds;  // geodes most often
+        ++out.nodesMade[kind];
+        switch (kind) {
             case 0:
                 group = new osg::Group;
                 break;
@@ -494,7 +705,7 @@ FuzzScene buildScene(const uint8_t* data, size_t size) {
                 break;
             }
             case 5:
-                group = new osg::LOD;  // its children's ranges: the default case below
+                group = new osg::LOD;  // its children's ranges: case 11
                 break;
             case 6: {
                 auto* sw = new osg::Switch;
@@ -519,12 +730,32 @@ FuzzScene buildScene(const uint8_t* data, size_t size) {
             case 10:
                 if (!made.empty()) parent->addChild(made[b.u8() % made.size()].get());
                 continue;
-            default:
+            case 11:
                 if (auto* lod = dynamic_cast<osg::LOD*>(parent))
                     lod->setRange(lod->getNumChildren() ? lod->getNumChildren() - 1 : 0, b.f(), b.f());
-                else if (auto* sw = dynamic_cast<osg::Switch*>(parent))
+                else if (auto* sw = dynamic_cast<osg::Switch*>(parent)) {
                     if (sw->getNumChildren()) sw->setValue(b.u8() % sw->getNumChildren(), b.flag());
+                } else if (auto* seq = dynamic_cast<osg::Sequence*>(parent))
+                    seq->setTime(seq->getNumChildren() ? seq->getNumChildren() - 1 : 0, b.f());
                 continue;
+            case 12:
+                group = animatedTransform(b).release();
+                break;
+            case 13:
+                group = sequence(b).release();
+                break;
+            case 14: {
+                auto* sw = new osg::Switch;
+                sw->setUpdateCallback(new ToggleByTime(b.flag() ? 0.25 : double(b.f())));
+                group = sw;
+                break;
+            }
+            default: {
+                osg::ref_ptr<osg::Geode> geode = new osg::Geode;
+                geode->addDrawable(label(b).get());
+                n = geode;
+                break;
+            }
         }
         if (group) {
             n = group;
