@@ -6,7 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <osg/MatrixTransform>
 #include <osgDB/ReadFile>
@@ -296,4 +298,21 @@ TEST_F(AnimatedModels, ParticlesAreNotAdvancedByTheUpdateTraversal) {
     root->accept(c);
     EXPECT_EQ(c.systems, 1);
     EXPECT_EQ(c.particles, 0);
+}
+
+// The engine refuses a time beyond the longest simulation time itself (the
+// front ends' flag checks aside): a stepped graph would run a frame count
+// that no long holds. NaN and negative times pose at 0.
+TEST(AnimationTime, PosingBeyondTheLongestTimeIsRefused) {
+    osg::ref_ptr<osg::Group> root = test::makeAnimatedScene();
+    ASSERT_TRUE(integratesOverTime(root.get()));
+    EXPECT_THROW(poseSceneAtTime(root.get(), 1.06e21), Error);
+    EXPECT_THROW(poseSceneAtTime(root.get(), std::numeric_limits<double>::infinity()), Error);
+    EXPECT_THROW(poseSceneAtTime(root.get(), kMaxSimulationTime * 2), Error);
+    poseSceneAtTime(root.get(), std::nan(""));
+    EXPECT_EQ(posedTime(root.get()), 0.0);
+    ExtractOptions o;
+    o.time = 1e30;
+    std::vector<std::string> warnings;
+    EXPECT_THROW(extractScene(root.get(), "animated", o, warnings), Error);
 }

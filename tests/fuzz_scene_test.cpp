@@ -49,7 +49,7 @@ TEST(FuzzScene, RecordedFindingsReplayCleanly) {
 
 TEST(FuzzScene, RandomGraphsRenderOrAreRefused) {
     int rendered = 0, refused = 0, withWide = 0, withNotTraced = 0;
-    for (uint32_t seed = 0; seed < 400; ++seed) {
+    for (uint32_t seed = 0; seed < 700; ++seed) {
         std::vector<uint8_t> b = randomBytes(seed, 64 + seed % 512);
         fuzz::FuzzScene fs = fuzz::buildScene(b.data(), b.size());
         ASSERT_TRUE(fs.root.valid());
@@ -63,6 +63,8 @@ TEST(FuzzScene, RandomGraphsRenderOrAreRefused) {
         }
         (fuzz::runScene(b.data(), b.size()) ? rendered : refused)++;
     }
+    std::cout << "rendered " << rendered << " refused " << refused << " wide " << withWide << " not traced "
+              << withNotTraced << "\n";
     // The builder reaches both outcomes and the new primitives and kinds.
     EXPECT_GT(rendered, 10);
     EXPECT_GT(refused, 100);

@@ -459,6 +459,8 @@ TEST(Memory, AReusedEmbreeDeviceCountsOnlyItsAcceleratorsBytes) {
     };
     PreparedScene small = prepared(8);
     const uint64_t alone = small.accel->memoryBytes();
+    // Embree's own allocations beyond the tables it is given (as above).
+    EXPECT_GT(alone, small.scene.positions.size() * 12 + small.scene.triangles.size() * (16 + 16));
     {
         // A second accelerator while the first lives gets a device of its own.
         const uint64_t created = embreeDevicesCreated();

@@ -11,8 +11,10 @@
 #include <osg/Sequence>
 #include <osg/observer_ptr>
 #include <osgUtil/UpdateVisitor>
+#include <string>
 #include <vector>
 
+#include "core/base/error.h"
 #include "core/scene/graph_checks.h"
 
 namespace specula {
@@ -139,6 +141,11 @@ double posedTime(const osg::Node* root) {
 void poseSceneAtTime(osg::Node* root, double seconds) {
     if (!root) return;
     if (!(seconds >= 0)) seconds = 0;
+    // A stepped graph runs a frame per 1/60 s: beyond the limit the frame
+    // count leaves the range of a long (and the steps would never end).
+    if (seconds > kMaxSimulationTime)
+        throw Error("time: " + std::to_string(seconds) + " s is beyond the longest simulation time, " +
+                    std::to_string(long(kMaxSimulationTime)) + " s");
     std::lock_guard<std::mutex> lock(posedMutex());
     Posed& p = entryFor(root);
     const bool first = p.time < 0;

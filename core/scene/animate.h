@@ -24,7 +24,9 @@ constexpr double kSimulationStep = 1.0 / 60.0;
 /// Sequence, in one traversal otherwise. A later call
 /// continues from the time the graph was last posed at. A time before it:
 /// one traversal at that time for time-absolute animation; the Sequences
-/// restarted and the frames run again from 0 for a stepped graph.
+/// restarted and the frames run again from 0 for a stepped graph. NaN and
+/// negative times pose at 0; a time above kMaxSimulationTime is refused
+/// with an Error.
 /// Thread: the one that owns the graph.
 void poseSceneAtTime(osg::Node* root, double seconds);
 
