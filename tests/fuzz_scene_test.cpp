@@ -49,7 +49,7 @@ TEST(FuzzScene, RecordedFindingsReplayCleanly) {
 
 TEST(FuzzScene, RandomGraphsRenderOrAreRefused) {
     int rendered = 0, refused = 0, withWide = 0, withNotTraced = 0;
-    for (uint32_t seed = 0; seed < 400; ++seed) {
+    for (uint32_t seed = 0; seed < 700; ++seed) {
         std::vector<uint8_t> b = randomBytes(seed, 64 + seed % 512);
         fuzz::FuzzScene fs = fuzz::buildScene(b.data(), b.size());
         ASSERT_TRUE(fs.root.valid());
@@ -63,12 +63,31 @@ TEST(FuzzScene, RandomGraphsRenderOrAreRefused) {
         }
         (fuzz::runScene(b.data(), b.size()) ? rendered : refused)++;
     }
+    std::cout << "rendered " << rendered << " refused " << refused << " wide " << withWide << " not traced "
+              << withNotTraced << "\n";
     // The builder reaches both outcomes and the new primitives and kinds.
     EXPECT_GT(rendered, 10);
     EXPECT_GT(refused, 100);
     EXPECT_GT(withWide, 5);
     EXPECT_GT(withNotTraced, 5);
     EXPECT_GT(fuzz::attributeKinds(), 20u);
+}
+
+// Every maker of the builder builds something for some of the fixed
+// inputs above, so RandomGraphsRenderOrAreRefused (and the fuzzer's first
+// inputs) exercise each: a maker no input reaches fails here.
+TEST(FuzzScene, EveryMakerIsReached) {
+    std::vector<unsigned> attributes(fuzz::attributeKinds(), 0), nodes(fuzz::nodeKinds(), 0);
+    for (uint32_t seed = 0; seed < 400; ++seed) {
+        std::vector<uint8_t> b = randomBytes(seed, 64 + seed % 512);
+        fuzz::FuzzScene fs = fuzz::buildScene(b.data(), b.size());
+        ASSERT_EQ(fs.attributesMade.size(), attributes.size());
+        ASSERT_EQ(fs.nodesMade.size(), nodes.size());
+        for (size_t k = 0; k < attributes.size(); ++k) attributes[k] += fs.attributesMade[k];
+        for (size_t k = 0; k < nodes.size(); ++k) nodes[k] += fs.nodesMade[k];
+    }
+    for (size_t k = 0; k < attributes.size(); ++k) EXPECT_GT(attributes[k], 0u) << "state attribute maker " << k;
+    for (size_t k = 0; k < nodes.size(); ++k) EXPECT_GT(nodes[k], 0u) << "node maker " << k;
 }
 
 }  // namespace
