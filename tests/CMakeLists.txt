@@ -6,9 +6,10 @@ add_executable(specula_tests ${SPECULA_TEST_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}
   ${CMAKE_CURRENT_SOURCE_DIR}/animated_scene.cpp
   ${CMAKE_SOURCE_DIR}/app/cli/flags.cpp ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/scene_builder.cpp)
 # osgText, osgFX, osgShadow, osgParticle: test scenes with what is not traced (not_traced_test.cpp), and
-# the animation tests count the particles a pose leaves (the engine never links them).
+# the animation tests count the particles a pose leaves and build osgAnimation callbacks (the engine never
+# links them).
 pkg_check_modules(OSGEXTRA REQUIRED IMPORTED_TARGET openscenegraph-osgText openscenegraph-osgFX
-  openscenegraph-osgShadow openscenegraph-osgParticle)
+  openscenegraph-osgShadow openscenegraph-osgParticle openscenegraph-osgAnimation)
 target_link_libraries(specula_tests PRIVATE specula_core specula_eval GTest::gtest GTest::gtest_main
   PkgConfig::OSGEXTRA)
 target_compile_definitions(specula_tests PRIVATE

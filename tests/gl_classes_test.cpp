@@ -54,7 +54,7 @@ std::vector<int> firstDrawable(const test::TraceScene& ts) {
 
 int drawableNamed(const RenderScene& s, const std::string& name) {
     for (size_t i = 0; i < s.drawables.size(); ++i)
-        if (s.drawables[i].pathString.find(name) != std::string::npos) return int(i);
+        if (s.drawables[i].pathString().find(name) != std::string::npos) return int(i);
     return -1;
 }
 

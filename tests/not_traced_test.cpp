@@ -507,7 +507,7 @@ TEST(NotTraced, LodLevelFollowsTheEyeDistance) {
         std::vector<std::string> w;
         RenderScene s = extractScene(lod.get(), "t", o, w);
         std::set<std::string> drawn;
-        for (const auto& d : s.drawables) drawn.insert(d.pathString);
+        for (const auto& d : s.drawables) drawn.insert(d.pathString());
         EXPECT_TRUE(s.notTraced.empty());
         return drawn;
     };
