@@ -1,10 +1,12 @@
 // Hand-computed cases of the fixed-function fragment state beyond the
 // camera ray (docs/rendering-model.md, "Transparency" to "Fog"): fog on a
 // mirror's ray by the length of its own segment, BlendFuncSeparate's colour
-// factors, a lit material's diffuse alpha, and the blend stack's depth limit.
+// factors, a lit material's diffuse alpha, the blend stack's depth limit, and
+// the alpha test on a mirror's ray.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <osg/AlphaFunc>
 #include <osg/BlendFunc>
 #include <osg/Fog>
 #include <osg/Group>
@@ -149,4 +151,39 @@ TEST(FragmentBlend, TheBlendStackEndsAfterItsLayerLimit) {
     const Vec3 bg = ts.scene().background;
     expectColor(ts.pixel(16, 16), bg + step * 65.f, "65 layers over the background");
     EXPECT_EQ(ts.counts.transparent, 64u);
+}
+
+// The alpha test is a hit filter for a mirror's rays too: the camera at
+// (-5, 0, 5) sees a black mirror at the origin, whose ray meets a wall in
+// x = 3 at (3, 0, 3) and, behind it, a back wall in x = 5. The wall's alpha
+// runs linearly from a0 at z = 0.5 to a1 at z = 6, so at z = 3 it is
+// a0 + (a1 - a0) * 2.5 / 5.5: under GREATER 0.5 a ramp 0 -> 1 (0.45) is no
+// hit there and the back wall shows, a ramp 1 -> 0 (0.55) is drawn.
+TEST(FragmentAlphaTest, AMirrorsRayPassesThroughACutOut) {
+    const Vec3 wall{0.8f, 0.4f, 0.2f}, back{0.1f, 0.7f, 0.3f};
+    for (bool rising : {true, false}) {
+        const float a0 = rising ? 0.f : 1.f, a1 = rising ? 1.f : 0.f;
+        osg::ref_ptr<osg::Group> root = new osg::Group;
+        osg::ref_ptr<osg::Geode> mirror = unlit(test::makeQuad(-4, -4, 4, 4, 0), osg::Vec4(0, 0, 0, 1), "mirror");
+        mirror->addDescription("Photorealism: Material.reflectiveColor 1 1 1");
+        root->addChild(mirror);
+        osg::ref_ptr<osg::Geometry> g = test::makeQuad4({3, -3, 0.5f}, {3, 3, 0.5f}, {3, 3, 6}, {3, -3, 6}, {-1, 0, 0});
+        osg::ref_ptr<osg::Vec4Array> colors = new osg::Vec4Array;
+        for (float a : {a0, a0, a1, a1}) colors->push_back(osg::Vec4(wall.x, wall.y, wall.z, a));
+        g->setColorArray(colors.get(), osg::Array::BIND_PER_VERTEX);
+        osg::ref_ptr<osg::Geode> cut = test::geodeOf(g.get(), "cut-out");
+        test::setUnlit(cut.get());
+        cut->getOrCreateStateSet()->setAttributeAndModes(new osg::AlphaFunc(osg::AlphaFunc::GREATER, 0.5f),
+                                                         osg::StateAttribute::ON);
+        root->addChild(cut);
+        root->addChild(unlit(test::makeQuad4({5, -9, -4}, {5, 9, -4}, {5, 9, 12}, {5, -9, 12}, {-1, 0, 0}),
+                             osg::Vec4(back.x, back.y, back.z, 1), "back wall"));
+        RenderSettings s = topView();
+        s.camera.eye = Vec3d{-5, 0, 5};
+        s.camera.up = Vec3{0, 0, 1};
+        TraceScene ts(root.get(), s);
+        ASSERT_TRUE(ts.scene().features.alphaTest);
+        expectColor(ts.pixel(16, 16), rising ? back : wall, rising ? "alpha 0.45 at the hit" : "alpha 0.55 at the hit");
+        EXPECT_EQ(ts.counts.reflection, 1u);
+    }
 }
