@@ -677,6 +677,16 @@ Vec3 Tracer::shade(const Ray& ray, bool found, const Hit& hit, const RayCone& co
     return shadeSurface(ray, sh, cone, depth, counts, rec, recId, media, pathWeight, pass, nullptr);
 }
 
+RayCone Tracer::reflectedCone(const RayCone& cone, float width, Vec3 normal, EyeFrame& frame) const {
+    // A flat mirror keeps the cone's spread; its width carries on from the hit.
+    RayCone r{width, cone.spread, cone.eye};
+    if (m_scene.features.texGen) {  // view-dependent texgen beyond it sees the mirror image's eye frame
+        frame = mirrorImageFrame(cone.eye ? *cone.eye : m_eyeFrame, normal);
+        r.eye = &frame;
+    }
+    return r;
+}
+
 Vec3 Tracer::shadeSurface(const Ray& ray, const SurfaceHit& sh, const RayCone& cone, int depth, RayCounts& counts,
                           TraceRecorder* rec, int recId, const MediumStack& media, Vec3 pathWeight, const RayPass& pass,
                           const PreLit* pre) const {
@@ -706,14 +716,8 @@ Vec3 Tracer::shadeSurface(const Ray& ray, const SurfaceHit& sh, const RayCone& c
         if (!weighed ||
             !cutByWeight(refl, RayKind::Reflection, mat.reflective, childPath, depth - 1, counts, rec, recId)) {
             ++counts.reflection;
-            // A flat mirror keeps the cone's spread; its width carries on from the hit.
-            // View-dependent texgen beyond it sees the mirror image's eye frame.
-            RayCone reflCone{coneWidth, cone.spread, cone.eye};
             EyeFrame mirrored;
-            if (m_scene.features.texGen) {
-                mirrored = mirrorImageFrame(cone.eye ? *cone.eye : m_eyeFrame, n);
-                reflCone.eye = &mirrored;
-            }
+            const RayCone reflCone = reflectedCone(cone, coneWidth, n, mirrored);
             int childId = rec ? rec->beginRay(recId, RayKind::Reflection, refl, mat.reflective, depth - 1) : -1;
             color += (SPECULA_MUTANT("mirror-untinted") ? Vec3(1.f) : mat.reflective) *
                      trace(refl, reflCone, depth - 1, counts, rec, childId, media, childPath);
@@ -782,15 +786,11 @@ Vec3 Tracer::traceDielectric(const Ray& ray, const SurfaceHit& sh, const RayCone
             m = ngIn;
         }
         Ray refl = spawnRay(sh, r);
-        EyeFrame mirrored;
-        RayCone reflCone = childCone;
-        if (m_scene.features.texGen) {
-            mirrored = mirrorImageFrame(cone.eye ? *cone.eye : m_eyeFrame, m);
-            reflCone.eye = &mirrored;
-        }
         const Vec3 childPath = weighed ? pathWeight * reflWeight : pathWeight;
         if (!weighed || !cutByWeight(refl, RayKind::Reflection, reflWeight, childPath, depth - 1, counts, rec, recId)) {
             ++counts.reflection;
+            EyeFrame mirrored;
+            const RayCone reflCone = reflectedCone(cone, coneWidth, m, mirrored);
             int childId = rec ? rec->beginRay(recId, RayKind::Reflection, refl, reflWeight, depth - 1) : -1;
             result += reflWeight * trace(refl, reflCone, depth - 1, counts, rec, childId, media, childPath);
         }

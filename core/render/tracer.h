@@ -247,6 +247,10 @@ private:
     void surfaceHitInto(const Ray& ray, const Hit& hit, SurfaceHit& sh) const;
 
     /// shade() after surfaceHit: `pre` (render only) holds the hit's shadow answers.
+    /// The cone of a ray reflected about `normal` at a hit `width` wide:
+    /// the spread kept and, with texgen, the eye frame of the mirror image
+    /// (kept in `frame`, which must outlive the cone's use).
+    RayCone reflectedCone(const RayCone& cone, float width, Vec3 normal, EyeFrame& frame) const;
     Vec3 shadeSurface(const Ray& ray, const SurfaceHit& sh, const RayCone& cone, int depth, RayCounts& counts,
                       TraceRecorder* rec, int recId, const MediumStack& media, Vec3 pathWeight, const RayPass& pass,
                       const PreLit* pre) const;
