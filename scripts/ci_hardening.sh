@@ -8,7 +8,8 @@
 #      SPECULA_FUZZ_SECONDS (60) of fuzzing from the bundled scenes; every
 #      crash input is replayed through the guarded `specula info`, which must
 #      fail cleanly. Then as long of the structure-aware target
-#      (specula_fuzz_scene: graphs built in memory), where any finding fails.
+#      (specula_fuzz_scene: graphs built in memory) in one process per core,
+#      where any finding fails.
 #   4. The whole test suite in build-asan except the X-window GUI tests
 #      (label gui), with LeakSanitizer.
 #   5. The X-window GUI tests in build-asan under Xvfb, leak detection off
@@ -16,7 +17,8 @@
 # Ends with one line "hardening: N passed, N failed" (one per step).
 # Environment: SPECULA_HARDENING_STEPS="soak tsan fuzz asan asanx" picks steps
 # ("fuzzs" alone: only the structure-aware target, building only it);
-# SPECULA_FUZZ_SECONDS sets the fuzzing time.
+# SPECULA_FUZZ_SECONDS sets the fuzzing time; SPECULA_FUZZ_JOBS the
+# structure-aware target's processes (default: the core count).
 set -uo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$(pwd)
@@ -189,12 +191,26 @@ if [[ " $STEPS " == *" fuzz "* || " $STEPS " == *" fuzzs "* ]] && ! over_budget 
         # bookkeeping (InputCorpus::UpdateFeatureFrequency, optimised in
         # later LLVM); without it the minute runs four to five times as many
         # inputs and reaches more coverage (docs/hardening.md).
-        ASAN_OPTIONS="detect_leaks=0:halt_on_error=1" UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1" \
-            build-asan/specula_fuzz_scene "$corpus" tests/fuzz/scene_findings -entropic=0 -max_total_time="$FUZZ_SECONDS" \
-            -timeout=5 -rss_limit_mb=2048 -detect_leaks=0 -artifact_prefix="$artifacts/" -print_final_stats=1 \
-            >build-asan/fuzz-scene.log 2>&1
+        # One fuzzing process per core (-jobs): they share the corpus
+        # directory, each reloading what the other adds. A smaller quarantine
+        # and allocation stacks of 5 frames (ASan keeps 30) take about a
+        # fifth off each input's CPU; use-after-free and overflows are
+        # caught as before, the report names fewer callers of the malloc.
+        jobs=${SPECULA_FUZZ_JOBS:-$(nproc)}
+        rm -rf build-asan/fuzz-scene-jobs && mkdir -p build-asan/fuzz-scene-jobs
+        (cd build-asan/fuzz-scene-jobs &&
+            ASAN_OPTIONS="detect_leaks=0:halt_on_error=1:malloc_context_size=5:quarantine_size_mb=64" \
+            UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1" \
+                ../specula_fuzz_scene "$ROOT/$corpus" "$ROOT/tests/fuzz/scene_findings" -jobs="$jobs" -workers="$jobs" \
+                -entropic=0 -max_total_time="$FUZZ_SECONDS" -timeout=5 -rss_limit_mb=2048 -detect_leaks=0 \
+                -artifact_prefix="$ROOT/$artifacts/" -print_final_stats=1) >build-asan/fuzz-scene.log 2>&1
         frc=$?
-        execs=$(grep -oE "stat::number_of_executed_units: *[0-9]+" build-asan/fuzz-scene.log | grep -oE "[0-9]+$")
+        # Each job writes its own log (fuzz-N.log); their findings and
+        # counts are read from there.
+        cat build-asan/fuzz-scene-jobs/fuzz-*.log >>build-asan/fuzz-scene.log 2>/dev/null
+        if grep -qE "^(==[0-9]+== ?ERROR|SUMMARY|.*runtime error)" build-asan/fuzz-scene-jobs/fuzz-*.log 2>/dev/null; then frc=1; fi
+        execs=$(grep -ohE "stat::number_of_executed_units: *[0-9]+" build-asan/fuzz-scene-jobs/fuzz-*.log |
+            grep -oE "[0-9]+$" | awk '{ n += $1 } END { if (NR) print n }')
         if [ $frc -eq 0 ]; then
             ASAN_OPTIONS="detect_leaks=1:halt_on_error=1" UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1" \
             LSAN_OPTIONS="suppressions=$ROOT/scripts/lsan.supp:print_suppressions=0" \
@@ -204,7 +220,7 @@ if [[ " $STEPS " == *" fuzz "* || " $STEPS " == *" fuzzs "* ]] && ! over_budget 
             echo "fuzz-scene: $(find "$corpus" -type f | wc -l) kept inputs replayed with leak checks (exit $frc)"
         fi
         nfind=$(find "$artifacts" -type f | wc -l)
-        grep -E "^#[0-9]+.*(DONE|pulse)|stat::" build-asan/fuzz-scene.log | tail -4
+        grep -hE "^#[0-9]+.*DONE" build-asan/fuzz-scene-jobs/fuzz-*.log 2>/dev/null
         # A finding whose first frame (past the sanitizer, libc and the
         # fuzzer) lies in OSG's own libraries is a crash inside OSG on a graph
         # it accepts: reported, as the file target reports its readers', but
