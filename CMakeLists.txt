@@ -128,6 +128,9 @@ target_link_libraries(specula_make_instanced PRIVATE PkgConfig::OSG)
 # Bytes per unique triangle, Specula's against a bare Embree build of the same scene.
 add_executable(specula_embree_memory ${CMAKE_SOURCE_DIR}/bench/embree_memory.cpp)
 target_link_libraries(specula_embree_memory PRIVATE specula_core embree nlohmann_json::nlohmann_json)
+# A scene without one of its GL features, for benches of what each costs (scripts/feature_costs.sh).
+add_executable(specula_feature_strip ${CMAKE_SOURCE_DIR}/bench/feature_strip_main.cpp)
+target_link_libraries(specula_feature_strip PRIVATE specula_eval)
 
 # ---- the workbench: ImGui + GLFW + osgViewer (app/gui, panels) ----------
 # A separate static library linked into `specula`, so the CLI still builds

@@ -16,5 +16,6 @@ add_library(specula_eval STATIC
   sweep_rows.cpp
   bench_rows.cpp
   bench_floor.cpp
-  budget.cpp)
+  budget.cpp
+  feature_strip.cpp)
 target_link_libraries(specula_eval PUBLIC specula_core PRIVATE PkgConfig::OIIO)
