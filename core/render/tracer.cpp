@@ -222,12 +222,16 @@ Vec3 Tracer::traceSample(const Ray& ray, const RayCone& cone, RayCounts& counts,
                  RayPass{true, 0, 0.f});
 }
 
-Vec3 Tracer::shadowTransmission(const Ray& shadow, RayCounts& counts) const {
+Vec3 Tracer::shadowTransmission(const Ray& shadow, RayCounts& counts, bool blocked) const {
     // Shadow rays have no footprint: an alpha test samples level 0 with the magnification filter.
     const HitQuery query{&m_filter, 0.f, 0.f, false};
-    if (!m_tintedGlassShadows && !m_transmitBlend) {
-        const bool blocked = m_filtered ? m_accel.occludedFiltered(shadow, query) : m_accel.occluded(shadow);
-        return blocked ? Vec3(0.f) : Vec3(1.f);
+    if (!m_tintedGlassShadows && (!m_transmitBlend || !blocked)) {
+        blocked = m_filtered ? m_accel.occludedFiltered(shadow, query) : m_accel.occluded(shadow);
+        // Only a blended caster can pass light on a blocked segment; one
+        // the query finds unblocked meets no caster, and the walk would
+        // return 1 (glass with castShadow 0 tints unblocking: tinted
+        // shadows walk every segment).
+        if (!blocked || !m_transmitBlend) return blocked ? Vec3(0.f) : Vec3(1.f);
     }
     // Walk the segment hit by hit: opaque casters block, dielectrics tint
     // (--shadow-through-glass tinted), blended surfaces pass 1 - alpha
@@ -431,7 +435,8 @@ bool lightingMutated() {
 
 struct Tracer::PreLit {
     /// Per light: 0 nothing ahead; 1 its geometry below; 2 also its shadow
-    /// ray cast, unblocked; 3 cast and blocked.
+    /// ray cast, unblocked; 3 cast and blocked; 4 cast and blocked, the
+    /// walk through blended surfaces to follow (--shadow-through-alpha transmit).
     uint8_t state[kPreLights] = {};
     // LightGeometry's fields as plain floats: a packet's worth of these is
     // made per packet, and most are never written.
@@ -518,14 +523,14 @@ void Tracer::shadeLight(const SurfaceHit& sh, const MaterialSide& side, Vec3 n, 
     }
 
     Vec3 tr(1.f);
-    if (!kRecord && ahead >= 2 && !sh.wide) {  // cast with its packet's (shadePrimaryPacket)
+    if (!kRecord && (ahead == 2 || ahead == 3) && !sh.wide) {  // cast with its packet's (shadePrimaryPacket)
         ++counts.shadow;
         tr = Vec3(ahead == 3 ? 0.f : 1.f);
     } else if (!sh.wide) {
         Ray shadow = shadowRayTo(light, origins, l);
         ++counts.shadow;
         lt.shadowRay = shadow;
-        tr = shadowTransmission(shadow, counts);
+        tr = shadowTransmission(shadow, counts, !kRecord && ahead == 4);
         lt.transmission = tr;
     }
     if (maxComponent(tr) <= 0.f) {
@@ -920,7 +925,11 @@ void Tracer::shadePrimaryPacket(const Ray* rays, const Hit* hits, const bool* fo
     // Shadow rays are answered ahead only where shadowTransmission is one
     // occlusion query; each light's rays from the packet's hits go together
     // (neighbouring pixels' rays to one light are coherent).
-    const bool ahead = lights <= kPreLights && !m_tintedGlassShadows && !m_transmitBlend;
+    // With --shadow-through-alpha transmit a blocked answer is not the whole
+    // answer: those lanes' rays are walked by shadowTransmission (state 4),
+    // and an unblocked one is exact, as in shadowTransmission. Tinted glass
+    // shadows walk every segment.
+    const bool ahead = lights <= kPreLights && !m_tintedGlassShadows;
     bool anyHit = false;
     for (int i = iBegin; i < iEnd; ++i) anyHit |= found[i];
     if (!anyHit) {  // the sky: nothing to set up
@@ -941,8 +950,8 @@ void Tracer::shadePrimaryPacket(const Ray* rays, const Hit* hits, const bool* fo
     PreLit* pre = ahead8.at;
     // The lit hits' whole lighting on the packet's lanes, where that is shadeLight's
     // for every light: the exact culling rules on, no threshold (lanes.h).
-    const bool laned = ahead && m_settings.cullExact && m_settings.cullSpotCone && m_settings.cullBackFacing &&
-                       !(m_settings.cullThreshold > 0.f) && !lightingMutated();
+    const bool laned = ahead && !m_transmitBlend && m_settings.cullExact && m_settings.cullSpotCone &&
+                       m_settings.cullBackFacing && !(m_settings.cullThreshold > 0.f) && !lightingMutated();
     bool anyLit = false;
     for (int i = iBegin; i < iEnd; ++i) {
         new (&pre[i]) PreLit;
@@ -993,7 +1002,7 @@ void Tracer::shadePrimaryPacket(const Ray* rays, const Hit* hits, const bool* fo
         bool blocked[P] = {};
         m_accel.occludedPacket(shadow, active, blocked, P, m_filtered ? &query : nullptr);
         for (int i = iBegin; i < iEnd; ++i)
-            if (active[i] && blocked[i]) pre[i].state[li] = 3;
+            if (active[i] && blocked[i]) pre[i].state[li] = m_transmitBlend ? 4 : 3;
     }
     for (int i = iBegin; i < iEnd; ++i)
         colors[i] = found[i] ? shadeSurface(rays[i], sh[i], cone, m_settings.depth, counts, nullptr, -1, MediumStack(),

@@ -162,7 +162,9 @@ public:
     /// Fraction of a light's direct contribution that reaches the surface
     /// along `shadow`: 0 when blocked, 1 when free, the product of the
     /// transmissive colours crossed with `--shadow-through-glass tinted`.
-    Vec3 shadowTransmission(const Ray& shadow, RayCounts& counts) const;
+    /// `blocked`: an occlusion query has already answered the segment blocked
+    /// (a packet's), so only the walk is left.
+    Vec3 shadowTransmission(const Ray& shadow, RayCounts& counts, bool blocked = false) const;
 
     /// Interprets an accelerator hit: point, normals, uv, colour, material.
     SurfaceHit surfaceHit(const Ray& ray, const Hit& hit) const;
