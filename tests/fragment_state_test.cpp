@@ -18,62 +18,15 @@
 #include <osg/ShadeModel>
 #include <osg/Texture2D>
 
+#include "tests/fragment_test_util.h"
 #include "tests/test_util.h"
 
 using namespace specula;
 using test::TraceScene;
 
+using namespace test::fragment;
+
 namespace {
-
-constexpr double kTol = 1.0 / 255.0;
-
-struct C3 {
-    double r, g, b;
-};
-
-void expectColor(Vec3 got, C3 want, const std::string& what, double tol = kTol) {
-    EXPECT_NEAR(got.x, want.r, tol) << what << ": red";
-    EXPECT_NEAR(got.y, want.g, tol) << what << ": green";
-    EXPECT_NEAR(got.z, want.b, tol) << what << ": blue";
-}
-
-double clamp1(double v) {
-    return v < 0 ? 0 : (v > 1 ? 1 : v);
-}
-
-/// Looking straight down -Z from (0, 0, 10) onto the origin, 33x33 pixels.
-RenderSettings topView(int depth = 2) {
-    RenderSettings s;
-    s.width = 33;
-    s.height = 33;
-    s.threads = 1;
-    s.depth = depth;
-    s.headlight = false;
-    s.camera.eye = Vec3d{0, 0, 10};
-    s.camera.center = Vec3d{0, 0, 0};
-    s.camera.up = Vec3{0, 1, 0};
-    return s;
-}
-
-/// An unlit quad [x0,x1]x[y0,y1] at height z with one colour.
-osg::ref_ptr<osg::Geode> unlitQuad(float x0, float y0, float x1, float y1, float z, osg::Vec4 color,
-                                   const std::string& name) {
-    osg::ref_ptr<osg::Geometry> g = test::makeQuad(x0, y0, x1, y1, z);
-    test::setOverallColor(g.get(), color);
-    osg::ref_ptr<osg::Geode> geode = test::geodeOf(g.get(), name);
-    test::setUnlit(geode.get());
-    return geode;
-}
-
-void setBlend(osg::StateSet* ss, GLenum src, GLenum dst, GLenum eq = GL_FUNC_ADD) {
-    ss->setAttributeAndModes(new osg::BlendFunc(src, dst), osg::StateAttribute::ON);
-    ss->setAttribute(new osg::BlendEquation(osg::BlendEquation::Equation(eq)));
-}
-
-// Back plane colour B and front colour S with alpha a.
-constexpr C3 kB{0.2, 0.6, 0.4};
-constexpr C3 kS{0.9, 0.3, 0.1};
-constexpr double kA = 0.25;
 
 struct BlendCase {
     const char* name;
@@ -94,41 +47,43 @@ TEST(FragmentBlend, EquationsAndFactorsOverWhatLiesBehind) {
     const C3 bc{0.5, 0.25, 1.0};  // BlendColor rgb, alpha 0.5
     const BlendCase cases[] = {
         {"SRC_ALPHA/ONE_MINUS_SRC_ALPHA", GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_FUNC_ADD,
-         add(kS, all(kA), kB, all(1 - kA))},
-        {"ONE/ONE additive", GL_ONE, GL_ONE, GL_FUNC_ADD, add(kS, all(1), kB, all(1))},
+         add(kFront, all(kAlpha), kBack, all(1 - kAlpha))},
+        {"ONE/ONE additive", GL_ONE, GL_ONE, GL_FUNC_ADD, add(kFront, all(1), kBack, all(1))},
         {"ONE/ONE SUBTRACT",
          GL_ONE,
          GL_ONE,
          GL_FUNC_SUBTRACT,
-         {clamp1(kS.r - kB.r), clamp1(kS.g - kB.g), clamp1(kS.b - kB.b)}},
+         {clamp1(kFront.r - kBack.r), clamp1(kFront.g - kBack.g), clamp1(kFront.b - kBack.b)}},
         {"ONE/ONE REVERSE_SUBTRACT",
          GL_ONE,
          GL_ONE,
          GL_FUNC_REVERSE_SUBTRACT,
-         {clamp1(kB.r - kS.r), clamp1(kB.g - kS.g), clamp1(kB.b - kS.b)}},
+         {clamp1(kBack.r - kFront.r), clamp1(kBack.g - kFront.g), clamp1(kBack.b - kFront.b)}},
         {"MIN (factors ignored)",
          GL_ZERO,
          GL_ZERO,
          GL_MIN,
-         {std::min(kS.r, kB.r), std::min(kS.g, kB.g), std::min(kS.b, kB.b)}},
+         {std::min(kFront.r, kBack.r), std::min(kFront.g, kBack.g), std::min(kFront.b, kBack.b)}},
         {"MAX (factors ignored)",
          GL_ZERO,
          GL_ZERO,
          GL_MAX,
-         {std::max(kS.r, kB.r), std::max(kS.g, kB.g), std::max(kS.b, kB.b)}},
-        {"DST_COLOR/ZERO multiply", GL_DST_COLOR, GL_ZERO, GL_FUNC_ADD, add(kS, kB, kB, all(0))},
+         {std::max(kFront.r, kBack.r), std::max(kFront.g, kBack.g), std::max(kFront.b, kBack.b)}},
+        {"DST_COLOR/ZERO multiply", GL_DST_COLOR, GL_ZERO, GL_FUNC_ADD, add(kFront, kBack, kBack, all(0))},
         {"ONE_MINUS_DST_COLOR/SRC_COLOR", GL_ONE_MINUS_DST_COLOR, GL_SRC_COLOR, GL_FUNC_ADD,
-         add(kS, {1 - kB.r, 1 - kB.g, 1 - kB.b}, kB, kS)},
+         add(kFront, {1 - kBack.r, 1 - kBack.g, 1 - kBack.b}, kBack, kFront)},
         {"CONSTANT_COLOR/ONE_MINUS_CONSTANT_ALPHA", GL_CONSTANT_COLOR, GL_ONE_MINUS_CONSTANT_ALPHA, GL_FUNC_ADD,
-         add(kS, bc, kB, all(0.5))},
-        {"DST_ALPHA/ONE_MINUS_DST_ALPHA (no alpha channel: 1)", GL_DST_ALPHA, GL_ONE_MINUS_DST_ALPHA, GL_FUNC_ADD, kS},
-        {"SRC_ALPHA_SATURATE/ONE", GL_SRC_ALPHA_SATURATE, GL_ONE, GL_FUNC_ADD, kB},
-        {"ONE/ZERO (GL's default)", GL_ONE, GL_ZERO, GL_FUNC_ADD, kS},
+         add(kFront, bc, kBack, all(0.5))},
+        {"DST_ALPHA/ONE_MINUS_DST_ALPHA (no alpha channel: 1)", GL_DST_ALPHA, GL_ONE_MINUS_DST_ALPHA, GL_FUNC_ADD,
+         kFront},
+        {"SRC_ALPHA_SATURATE/ONE", GL_SRC_ALPHA_SATURATE, GL_ONE, GL_FUNC_ADD, kBack},
+        {"ONE/ZERO (GL's default)", GL_ONE, GL_ZERO, GL_FUNC_ADD, kFront},
     };
     for (const BlendCase& c : cases) {
         osg::ref_ptr<osg::Group> root = new osg::Group;
-        root->addChild(unlitQuad(-5, -5, 5, 5, 0, osg::Vec4(kB.r, kB.g, kB.b, 1), "back"));
-        osg::ref_ptr<osg::Geode> front = unlitQuad(-2, -2, 2, 2, 1, osg::Vec4(kS.r, kS.g, kS.b, kA), "front");
+        root->addChild(backPlane());
+        osg::ref_ptr<osg::Geode> front =
+            unlitQuad(-2, -2, 2, 2, 1, osg::Vec4(kFront.r, kFront.g, kFront.b, kAlpha), "front");
         setBlend(front->getOrCreateStateSet(), c.src, c.dst, c.eq);
         front->getOrCreateStateSet()->setAttribute(new osg::BlendColor(osg::Vec4(0.5f, 0.25f, 1.f, 0.5f)));
         root->addChild(front);
@@ -136,7 +91,7 @@ TEST(FragmentBlend, EquationsAndFactorsOverWhatLiesBehind) {
         ASSERT_TRUE(ts.scene().features.blending) << c.name;
         expectColor(ts.pixel(16, 16), c.want, c.name);
         // Outside the quad only the back plane.
-        expectColor(ts.pixel(2, 2), kB, std::string(c.name) + ", beside the quad");
+        expectColor(ts.pixel(2, 2), kBack, std::string(c.name) + ", beside the quad");
     }
 }
 
@@ -162,8 +117,9 @@ TEST(FragmentBlend, AlphaOfEveryTextureUnit) {
     const double a = 64.0 / 255.0;
     for (int alphaTest = 0; alphaTest < 2; ++alphaTest) {
         osg::ref_ptr<osg::Group> root = new osg::Group;
-        root->addChild(unlitQuad(-5, -5, 5, 5, 0, osg::Vec4(kB.r, kB.g, kB.b, 1), "back"));
-        osg::ref_ptr<osg::Geode> front = unlitQuad(-2, -2, 2, 2, 1, osg::Vec4(kS.r, kS.g, kS.b, 1), "front");
+        root->addChild(backPlane());
+        osg::ref_ptr<osg::Geode> front =
+            unlitQuad(-2, -2, 2, 2, 1, osg::Vec4(kFront.r, kFront.g, kFront.b, 1), "front");
         osg::StateSet* ss = front->getOrCreateStateSet();
         ss->setTextureAttributeAndModes(0, solidRgba(255, 255, 255, 255).get());
         ss->setTextureAttributeAndModes(1, solidRgba(255, 255, 255, 64).get());
@@ -175,10 +131,10 @@ TEST(FragmentBlend, AlphaOfEveryTextureUnit) {
         TraceScene ts(root.get(), topView());
         if (alphaTest) {
             ASSERT_TRUE(ts.scene().features.alphaTest);
-            expectColor(ts.pixel(16, 16), kB, "alpha test GREATER 0.5 on unit 1's alpha 0.25: cut out");
+            expectColor(ts.pixel(16, 16), kBack, "alpha test GREATER 0.5 on unit 1's alpha 0.25: cut out");
         } else {
             ASSERT_TRUE(ts.scene().features.blending);
-            expectColor(ts.pixel(16, 16), add(kS, all(a), kB, all(1 - a)), "blended with unit 1's alpha");
+            expectColor(ts.pixel(16, 16), add(kFront, all(a), kBack, all(1 - a)), "blended with unit 1's alpha");
         }
     }
 }
@@ -196,9 +152,9 @@ TEST(FragmentBlend, StacksInDepthOrderWithoutSpendingDepth) {
         setBlend(farQ->getOrCreateStateSet(), GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
         root->addChild(nearQ);
         root->addChild(farQ);
-        root->addChild(unlitQuad(-5, -5, 5, 5, 0, osg::Vec4(kB.r, kB.g, kB.b, 1), "back"));
+        root->addChild(backPlane());
         TraceScene ts(root.get(), topView(depth));
-        const C3 mid = add(s1, all(a1), kB, all(1 - a1));
+        const C3 mid = add(s1, all(a1), kBack, all(1 - a1));
         const C3 want = add(s2, all(a2), mid, all(1 - a2));
         expectColor(ts.pixel(16, 16), want, "two alpha-blended layers, depth " + std::to_string(depth));
         EXPECT_EQ(ts.counts.transparent, 2u) << "one pass behind each blended layer";
@@ -237,21 +193,6 @@ TEST(FragmentBlend, NearlyTransparentQuadShowsTheFigureBehind) {
 }
 
 namespace {
-
-/// A 2x1 RGBA texture: left texel alpha 0, right alpha 1 (white), NEAREST.
-osg::ref_ptr<osg::Texture2D> cutoutTexture() {
-    osg::ref_ptr<osg::Image> img = new osg::Image;
-    img->allocateImage(2, 1, 1, GL_RGBA, GL_UNSIGNED_BYTE);
-    unsigned char* p = img->data();
-    const unsigned char px[8] = {255, 255, 255, 0, 255, 255, 255, 255};
-    std::copy(px, px + 8, p);
-    osg::ref_ptr<osg::Texture2D> t = new osg::Texture2D(img.get());
-    t->setFilter(osg::Texture::MIN_FILTER, osg::Texture::NEAREST);
-    t->setFilter(osg::Texture::MAG_FILTER, osg::Texture::NEAREST);
-    t->setWrap(osg::Texture::WRAP_S, osg::Texture::CLAMP_TO_EDGE);
-    t->setWrap(osg::Texture::WRAP_T, osg::Texture::CLAMP_TO_EDGE);
-    return t;
-}
 
 /// A lit floor (diffuse 1, no ambient) at z = 0 and, above it at z = 2, a
 /// "leaf" quad over x in [-2, 2] whose left half is cut out by the alpha
@@ -342,8 +283,9 @@ TEST(FragmentAlphaTest, EveryCompareFunction) {
     for (const Case& c : cases) {
         for (float ref : {0.25f, 0.5f}) {
             osg::ref_ptr<osg::Group> root = new osg::Group;
-            root->addChild(unlitQuad(-5, -5, 5, 5, 0, osg::Vec4(kB.r, kB.g, kB.b, 1), "back"));
-            osg::ref_ptr<osg::Geode> q = unlitQuad(-2, -2, 2, 2, 1, osg::Vec4(kS.r, kS.g, kS.b, 0.25f), "tested");
+            root->addChild(backPlane());
+            osg::ref_ptr<osg::Geode> q =
+                unlitQuad(-2, -2, 2, 2, 1, osg::Vec4(kFront.r, kFront.g, kFront.b, 0.25f), "tested");
             q->getOrCreateStateSet()->setAttributeAndModes(new osg::AlphaFunc(c.f, ref), osg::StateAttribute::ON);
             root->addChild(q);
             TraceScene ts(root.get(), topView());
@@ -353,7 +295,7 @@ TEST(FragmentAlphaTest, EveryCompareFunction) {
                 passes = c.f == osg::AlphaFunc::LESS || c.f == osg::AlphaFunc::LEQUAL ||
                          c.f == osg::AlphaFunc::NOTEQUAL || c.f == osg::AlphaFunc::ALWAYS;
             const std::string what = "compare function " + std::to_string(int(c.f)) + " ref " + std::to_string(ref);
-            expectColor(ts.pixel(16, 16), passes ? kS : kB, what);
+            expectColor(ts.pixel(16, 16), passes ? kFront : kBack, what);
             // A test that cannot fail costs nothing: no filter at all.
             EXPECT_EQ(ts.scene().features.alphaTest, !passes) << what;
         }
@@ -486,6 +428,75 @@ TEST(FragmentFlat, ProvokingVertexColourAsGL) {
         const Vec3 s = smooth.pixel(24, 20);
         EXPECT_GT(s.x + s.y, 0.1f) << "smooth shading mixes the vertex colours";
     }
+}
+
+namespace {
+
+/// Two lit GL_TRIANGLES covering [-4,4]^2 at z = 0, each vertex with its own
+/// unit normal (all facing up), diffuse-only material; flat or smooth.
+osg::ref_ptr<osg::Group> litTriangles(const osg::Vec3 (&normals)[6], osg::Vec4 diffuse, osg::Vec3 towardsLight,
+                                      bool flat) {
+    osg::ref_ptr<osg::Geometry> g = new osg::Geometry;
+    auto* v = new osg::Vec3Array;
+    // Triangle A, below the diagonal y = x; triangle B above it. Both CCW from above.
+    for (osg::Vec3 p : {osg::Vec3(-4, -4, 0), osg::Vec3(4, -4, 0), osg::Vec3(4, 4, 0), osg::Vec3(4, 4, 0),
+                        osg::Vec3(-4, 4, 0), osg::Vec3(-4, -4, 0)})
+        v->push_back(p);
+    g->setVertexArray(v);
+    g->setNormalArray(new osg::Vec3Array(std::begin(normals), std::end(normals)), osg::Array::BIND_PER_VERTEX);
+    g->addPrimitiveSet(new osg::DrawArrays(GL_TRIANGLES, 0, 6));
+    osg::ref_ptr<osg::Geode> geode = test::geodeOf(g.get(), "lit flat");
+    osg::StateSet* ss = geode->getOrCreateStateSet();
+    ss->setAttribute(test::makeMaterial({0, 0, 0, 1}, diffuse));
+    if (flat) ss->setAttribute(new osg::ShadeModel(osg::ShadeModel::FLAT));
+    osg::ref_ptr<osg::Group> root = new osg::Group;
+    root->addChild(geode);
+    root->addChild(test::makeLight(1, osg::Vec4(towardsLight, 0), {1, 1, 1, 1}, {0, 0, 0, 1}, {0, 0, 0, 1},
+                                   root->getOrCreateStateSet()));
+    return root;
+}
+
+}  // namespace
+
+// GL lights a flat-shaded triangle with its provoking vertex's normal, for
+// GL_TRIANGLES the last one (GL 2.1 table 2.12). A directional light of
+// diffuse 1 towards L = (0, 0.6, 0.8), material diffuse D = (0.9, 0.7, 0.5),
+// no ambient, emission or specular: the colour is D * N.L, constant over the
+// face. Triangle A's normals give N.L = 0.8, 0.96 and 0.64 (its provoking
+// vertex), triangle B's 0.48, 0.28 and 0.936.
+TEST(FragmentFlat, LitTriangleUsesTheProvokingVertexNormal) {
+    const osg::Vec3 normals[6] = {{0, 0, 1},       {0, 0.8f, 0.6f},  {0.6f, 0, 0.8f},
+                                  {0.8f, 0, 0.6f}, {0, -0.6f, 0.8f}, {0, 0.28f, 0.96f}};
+    const C3 D{0.9, 0.7, 0.5};
+    const double ndotlA[3] = {0.8, 0.96, 0.64}, ndotlB[3] = {0.48, 0.28, 0.936};
+    const osg::Vec3 L(0, 0.6f, 0.8f);
+    for (int i = 0; i < 3; ++i) {
+        ASSERT_NEAR(normals[i] * L, ndotlA[i], 1e-6);
+        ASSERT_NEAR(normals[3 + i] * L, ndotlB[i], 1e-6);
+    }
+    TraceScene ts(litTriangles(normals, rgba(D), L, true).get(), topView());
+    ASSERT_TRUE(ts.scene().features.flatShading);
+    int samplesA = 0, samplesB = 0;
+    for (float y = -3.75f; y <= 3.75f; y += 0.5f)
+        for (float x = -3.75f; x <= 3.75f; x += 0.5f) {
+            if (std::fabs(x - y) < 0.3f) continue;  // the shared edge
+            const bool a = y < x;
+            const Vec3 got = ts.towards({x, y, 0});
+            expectColor(got, D * (a ? ndotlA[2] : ndotlB[2]),
+                        std::string(a ? "triangle A" : "triangle B") + " at (" + std::to_string(x) + ", " +
+                            std::to_string(y) + ")");
+            // Not what the other vertices' normals give.
+            for (int k = 0; k < 2; ++k)
+                EXPECT_GT(std::fabs(got.x - D.r * (a ? ndotlA[k] : ndotlB[k])), 0.1) << "vertex " << k;
+            (a ? samplesA : samplesB)++;
+        }
+    EXPECT_GT(samplesA, 50);
+    EXPECT_GT(samplesB, 50);
+    // Smooth shading, the same scene: the interpolated normal's N.L varies over the face.
+    TraceScene smooth(litTriangles(normals, rgba(D), L, false).get(), topView());
+    EXPECT_FALSE(smooth.scene().features.flatShading);
+    EXPECT_GT(std::fabs(smooth.towards({3, -3, 0}).x - smooth.towards({-3, -3.5f, 0}).x), 0.05)
+        << "smooth shading is constant over triangle A: the scene cannot tell the normals apart";
 }
 
 TEST(FragmentFog, FactorsForEveryModeByEyeDepth) {
