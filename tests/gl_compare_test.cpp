@@ -23,6 +23,7 @@
 #include <utility>
 
 #include "core/base/image.h"
+#include "tests/animated_scene.h"
 #include "tests/test_util.h"
 
 using namespace specula;
@@ -449,4 +450,59 @@ TEST(GlCompareTransforms, MirroredAndStretchedAgainstGl) {
         EXPECT_GT(c.gl, 800) << c.what;
         EXPECT_NEAR(c.traced, c.gl, 0.08 * c.gl + 10) << c.what;
     }
+}
+
+// compare-gl --time: the committed animated scene (tests/animated.osgt, the
+// AnimationPath and Sequence of tests/animated_scene.h) compared at two
+// times. Each run agrees with GL within the limits and reports the time it
+// was given; the two times give different images, in GL and traced alike,
+// each the pose worked out by hand: the red mover centred at x = -2 + 2t on
+// y = 1.5, and the Sequence's green frame 0 (at x = -2) at t = 0, its blue
+// frame 1 (at x = 2) at t = 0.75.
+TEST(GlCompareTime, AnimatedSceneAtTwoTimes) {
+    SPECULA_SKIP_UNDER_NO_GL();
+    SPECULA_REQUIRE_OR_SKIP(SPECULA_TEST_HAVE_GUI, "this build has no GL renderer (SPECULA_BUILD_GUI=OFF)");
+    test::TempDir dir;
+    RenderSettings s = test::animatedSceneSettings(0);
+    s.width = 320;  // compareGl's size
+    s.height = 240;
+    const std::string camera = " --eye 0,0,10 --center 0,0,0 --up 0,1,0 --fovy 40 --depth 1";
+    auto at = [&](const std::vector<uint8_t>& b, double x, double y) {
+        const size_t i = (size_t(test::pixelRow(s, y)) * size_t(s.width) + size_t(test::pixelColumn(s, x))) * 3;
+        return std::vector<int>{b[i], b[i + 1], b[i + 2]};
+    };
+    auto expectByte = [](const std::vector<int>& got, std::vector<int> want, const std::string& what) {
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR(got[size_t(c)], want[size_t(c)], 2) << what << ", channel " << c;
+    };
+    const std::vector<int> red{255, 0, 0}, green{0, 255, 0}, blue{0, 0, 255}, grey(3, test::byteOf(0.3f));
+    std::vector<uint8_t> gl[2], traced[2];
+    const double times[2] = {0.0, 0.75};
+    for (int k = 0; k < 2; ++k) {
+        const double t = times[k];
+        const std::string name = "animated scene at --time " + std::string(k ? "0.75" : "0");
+        const std::string prefix = dir.file("t" + std::to_string(k));
+        Figures f = compareGl(test::sourcePath("tests/animated.osgt"),
+                              camera + " --time " + (k ? "0.75" : "0") + " --out " + test::shellQuote(prefix));
+        expectWithinTolerance(name, f.j);
+        ASSERT_TRUE(f.j.contains("simulation_time")) << f.out;
+        EXPECT_EQ(f.j["simulation_time"].get<double>(), t) << name;
+        gl[k] = bytesOf(prefix + "-gl.png");
+        traced[k] = bytesOf(prefix + "-traced.png");
+        ASSERT_EQ(gl[k].size(), size_t(s.width * s.height * 3)) << name;
+        ASSERT_EQ(traced[k].size(), gl[k].size()) << name;
+        for (const auto* img : {&gl[k], &traced[k]}) {
+            const std::string what = name + (img == &gl[k] ? ", GL" : ", traced");
+            expectByte(at(*img, test::moverX(t), 1.5), red, what + ": the mover");
+            expectByte(at(*img, -2.0, 0.0), k ? grey : green, what + ": Sequence frame 0's place");
+            expectByte(at(*img, 2.0, 0.0), k ? blue : grey, what + ": Sequence frame 1's place");
+        }
+    }
+    auto differing = [](const std::vector<uint8_t>& a, const std::vector<uint8_t>& b) {
+        size_t n = 0;
+        for (size_t i = 0; i + 2 < a.size(); i += 3)
+            n += std::abs(a[i] - b[i]) > 48 || std::abs(a[i + 1] - b[i + 1]) > 48 || std::abs(a[i + 2] - b[i + 2]) > 48;
+        return double(n) / double(a.size() / 3);
+    };
+    EXPECT_GT(differing(gl[0], gl[1]), 0.02) << "GL drew the same picture at both times";
+    EXPECT_GT(differing(traced[0], traced[1]), 0.02) << "the tracer drew the same picture at both times";
 }
