@@ -303,6 +303,7 @@ void GlViewport::drawWindow(AppState& app, Commands& cmd) {
     ImGui::SameLine();
     if (ImGui::SmallButton(app.view.playing ? "Pause" : "Play")) app.view.playing = !app.view.playing;
     noteAction();
+    noteControl("Play / Pause");
     ImGui::SameLine();
     float t = float(app.edit.time);
     app.view.timeRange = std::max(app.view.timeRange, t);

@@ -1,6 +1,7 @@
 #include "tests/gui/gui_test_util.h"
 
 #include <GLFW/glfw3.h>
+#include <backends/imgui_impl_glfw.h>
 #include <gtest/gtest.h>
 #include <imgui.h>
 #include <imgui_internal.h>
@@ -25,6 +26,16 @@ bool runUntilDone(Workbench& wb, double timeout) {
             return true;
     }
     return false;
+}
+
+void click(Workbench& wb, const ControlRect& r) {
+    glfwFocusWindow(wb.window());
+    glfwSetCursorPos(wb.window(), 0.5 * (r.min.x + r.max.x), 0.5 * (r.min.y + r.max.y));
+    wb.frame();
+    ImGui_ImplGlfw_MouseButtonCallback(wb.window(), GLFW_MOUSE_BUTTON_LEFT, GLFW_PRESS, 0);
+    wb.frame();
+    ImGui_ImplGlfw_MouseButtonCallback(wb.window(), GLFW_MOUSE_BUTTON_LEFT, GLFW_RELEASE, 0);
+    for (int i = 0; i < 3; ++i) wb.frame();
 }
 
 HeadlessImGui::HeadlessImGui(float width, float height) {

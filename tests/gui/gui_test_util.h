@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "app/gui/layout.h"
 #include "app/gui/session.h"
 #include "core/base/image.h"
 
@@ -20,6 +21,9 @@ namespace specula::gui::test {
 /// Runs workbench frames until the last render job is done and its tiles are
 /// shown, or `timeout` seconds pass (then false).
 bool runUntilDone(Workbench& wb, double timeout = 60);
+/// A left click in the middle of `r` (a control noted by noteControl) through
+/// ImGui's GLFW back end, as a pointer does, with the frames around it.
+void click(Workbench& wb, const ControlRect& r);
 
 /// An ImGui context with no window and no renderer: frames are built
 /// (NewFrame ... Render) but never drawn.

@@ -29,15 +29,7 @@ WorkbenchOptions options(const std::string& scene = test::defaultScene()) {
     return o;
 }
 
-void click(Workbench& wb, const ControlRect& r) {
-    glfwFocusWindow(wb.window());
-    glfwSetCursorPos(wb.window(), 0.5 * (r.min.x + r.max.x), 0.5 * (r.min.y + r.max.y));
-    wb.frame();
-    ImGui_ImplGlfw_MouseButtonCallback(wb.window(), GLFW_MOUSE_BUTTON_LEFT, GLFW_PRESS, 0);
-    wb.frame();
-    ImGui_ImplGlfw_MouseButtonCallback(wb.window(), GLFW_MOUSE_BUTTON_LEFT, GLFW_RELEASE, 0);
-    for (int i = 0; i < 3; ++i) wb.frame();
-}
+using test::click;
 
 TEST(XDiscover, HelpMenuShowsTheControlsAndTheRayColours) {
     REQUIRE_DISPLAY();
