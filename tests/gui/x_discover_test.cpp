@@ -1,8 +1,6 @@
 // Discoverability under X (Xvfb + Mesa): the Help menu opens with the
 // controls and the ray colours, `--debug-ui` alone brings the ImGui demo,
 // and the result view shows the depth hint on the glass scene.
-#include <GLFW/glfw3.h>
-#include <backends/imgui_impl_glfw.h>
 #include <gtest/gtest.h>
 #include <imgui.h>
 #include <imgui_internal.h>
