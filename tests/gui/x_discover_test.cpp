@@ -1,8 +1,6 @@
 // Discoverability under X (Xvfb + Mesa): the Help menu opens with the
 // controls and the ray colours, `--debug-ui` alone brings the ImGui demo,
 // and the result view shows the depth hint on the glass scene.
-#include <GLFW/glfw3.h>
-#include <backends/imgui_impl_glfw.h>
 #include <gtest/gtest.h>
 #include <imgui.h>
 #include <imgui_internal.h>
@@ -29,15 +27,7 @@ WorkbenchOptions options(const std::string& scene = test::defaultScene()) {
     return o;
 }
 
-void click(Workbench& wb, const ControlRect& r) {
-    glfwFocusWindow(wb.window());
-    glfwSetCursorPos(wb.window(), 0.5 * (r.min.x + r.max.x), 0.5 * (r.min.y + r.max.y));
-    wb.frame();
-    ImGui_ImplGlfw_MouseButtonCallback(wb.window(), GLFW_MOUSE_BUTTON_LEFT, GLFW_PRESS, 0);
-    wb.frame();
-    ImGui_ImplGlfw_MouseButtonCallback(wb.window(), GLFW_MOUSE_BUTTON_LEFT, GLFW_RELEASE, 0);
-    for (int i = 0; i < 3; ++i) wb.frame();
-}
+using test::click;
 
 TEST(XDiscover, HelpMenuShowsTheControlsAndTheRayColours) {
     REQUIRE_DISPLAY();
