@@ -52,6 +52,7 @@
 #include <set>
 
 #include "core/scene/extract.h"
+#include "tests/not_traced_cases.h"
 #include "tests/test_util.h"
 
 namespace specula {
@@ -69,7 +70,7 @@ osg::ref_ptr<osg::Group> named(osg::Group* g, const std::string& name) {
     return g;
 }
 
-/// root { "shaded" (GLSL program) { quad }, "plain" { quad } }
+/// root { "shaded" (GLSL program) { quad }, "plain" { quad2, "shaded2" (GLSL program) { quad3 } } }
 osg::ref_ptr<osg::Group> programScene() {
     osg::ref_ptr<osg::Group> root = named(new osg::Group, "root");
     osg::ref_ptr<osg::Group> shaded = named(new osg::Group, "shaded");
@@ -79,6 +80,7 @@ osg::ref_ptr<osg::Group> programScene() {
     plain->addChild(test::geodeOf(test::makeQuad(-1, -1, 1, 1, -1).get(), "quad2"));
     osg::ref_ptr<osg::Group> shaded2 = named(new osg::Group, "shaded2");
     shaded2->getOrCreateStateSet()->setAttributeAndModes(new osg::Program);
+    shaded2->addChild(test::geodeOf(test::makeQuad(-1, -1, 1, 1, -2).get(), "quad3"));
     plain->addChild(shaded2);
     root->addChild(shaded);
     root->addChild(plain);
@@ -95,20 +97,21 @@ std::vector<std::string> kindsAt(const RenderScene& s, const std::string& path) 
 TEST(NotTraced, GlslProgramIsListedWithItsPath) {
     std::vector<std::string> w;
     RenderScene s = extractScene(programScene().get(), "t", ExtractOptions{}, w);
+    // Named at the drawables it is drawn with, not at the groups that hold it.
     ASSERT_EQ(s.notTraced.size(), 2u);
-    EXPECT_EQ(kindsAt(s, "root/shaded"), std::vector<std::string>{"glsl-program"});
-    EXPECT_EQ(kindsAt(s, "root/plain/shaded2"), std::vector<std::string>{"glsl-program"});
+    EXPECT_EQ(kindsAt(s, "root/shaded/quad/[Geometry]"), std::vector<std::string>{"glsl-program"});
+    EXPECT_EQ(kindsAt(s, "root/plain/shaded2/quad3/[Geometry]"), std::vector<std::string>{"glsl-program"});
     // One warning for the kind, naming both paths.
     int lines = 0;
     for (const auto& x : w)
         if (x.find("not traced (glsl-program)") != std::string::npos) {
             ++lines;
-            EXPECT_NE(x.find("root/shaded"), std::string::npos) << x;
-            EXPECT_NE(x.find("root/plain/shaded2"), std::string::npos) << x;
+            EXPECT_NE(x.find("root/shaded/quad/[Geometry]"), std::string::npos) << x;
+            EXPECT_NE(x.find("root/plain/shaded2/quad3/[Geometry]"), std::string::npos) << x;
         }
     EXPECT_EQ(lines, 1);
     // The geometry beneath the program is still traced (with the fixed-function state).
-    EXPECT_EQ(s.triangleCount(), 4u);
+    EXPECT_EQ(s.triangleCount(), 6u);
 }
 
 TEST(NotTraced, EveryKindOfTheTableIsFound) {
@@ -207,11 +210,11 @@ TEST(NotTraced, CliWarnsOncePerKindAndInfoListsThem) {
     ASSERT_TRUE(j["not_traced"].is_array());
     bool found = false;
     for (const auto& e : j["not_traced"])
-        if (e["kind"] == "glsl-program" && e["path"] == "root/shaded") found = true;
+        if (e["kind"] == "glsl-program" && e["path"] == "root/shaded/quad/[Geometry]") found = true;
     EXPECT_TRUE(found) << j["not_traced"].dump();
     std::string text;
     ASSERT_EQ(test::runSpecula("info " + test::shellQuote(file), &text), 0);
-    EXPECT_NE(text.find("not_traced\n  glsl-program  root/shaded\n"), std::string::npos) << text;
+    EXPECT_NE(text.find("not_traced\n  glsl-program  root/shaded/quad/[Geometry]\n"), std::string::npos) << text;
 }
 
 /// One state (or node) per kind of fixed-function GL the tracer does not
@@ -335,7 +338,10 @@ const std::vector<StateCase>& stateCases() {
         {"projection-node", [] { return osg::ref_ptr<osg::Group>(new osg::Projection); }},
         {"primitive-restart",
          [] {
-             return withState([](osg::StateSet& ss) { ss.setAttributeAndModes(new osg::PrimitiveRestartIndex(7)); });
+             return withState([](osg::StateSet& ss) {
+                 ss.setAttribute(new osg::PrimitiveRestartIndex(7));
+                 ss.setMode(GL_PRIMITIVE_RESTART, SA::ON);  // the attribute sets the index only
+             });
          }},
     };
     return cases;
@@ -371,8 +377,13 @@ TEST(NotTraced, EveryFixedFunctionKindIsListedWithItsPath) {
     RenderScene s = extractScene(everyStateScene().get(), "t", ExtractOptions{}, w);
     const auto& cases = stateCases();
     for (size_t i = 0; i < cases.size(); ++i) {
-        const std::string path = "root/" + std::string(cases[i].kind) + "-" + std::to_string(i);
+        // A node's kind at the node; a state's at the drawable GL draws with it.
+        const std::string group = "root/" + std::string(cases[i].kind) + "-" + std::to_string(i);
+        const bool node =
+            std::set<std::string>{"texgen-node", "auto-transform", "projection-node"}.count(cases[i].kind);
+        const std::string path = node ? group : group + "/quad/[Geometry]";
         EXPECT_EQ(kindsAt(s, path), std::vector<std::string>{cases[i].kind}) << path;
+        if (!node) EXPECT_TRUE(kindsAt(s, group).empty()) << group;
     }
     EXPECT_EQ(kindsAt(s, "root/secondary-color/shiny"), std::vector<std::string>{"secondary-color"});
     EXPECT_EQ(kindsAt(s, "root/lod-pixel-size"), std::vector<std::string>{"lod-pixel-size"});
@@ -392,7 +403,7 @@ TEST(NotTraced, EveryFixedFunctionKindIsListedWithItsPath) {
 // What changes nothing GL draws (or what the tracer reproduces) is not listed:
 // default-valued attributes, PolygonOffset, Hint, LineWidth on triangles,
 // LEQUAL depth, depth writes off under sorted blending, attributes whose
-// mode the same state set switches off.
+// mode is off (switched off, or left at GL's default).
 TEST(NotTraced, HarmlessAndDefaultStateIsNotListed) {
     using SA = osg::StateAttribute;
     const std::vector<std::function<void(osg::StateSet&)>> harmless = {
@@ -434,6 +445,11 @@ TEST(NotTraced, HarmlessAndDefaultStateIsNotListed) {
             ss.setTextureAttributeAndModes(0, t.get());
         },
         [](osg::StateSet& ss) { ss.setTextureAttributeAndModes(0, new osg::Texture1D, SA::OFF); },
+        // Attributes alone, their modes at GL's default (off): GL does not apply them.
+        [](osg::StateSet& ss) { ss.setAttribute(new osg::ClipPlane(0, 1, 0, 0, 0)); },
+        [](osg::StateSet& ss) { ss.setAttribute(new osg::LogicOp(osg::LogicOp::XOR)); },
+        [](osg::StateSet& ss) { ss.setTextureAttribute(0, new osg::Texture3D); },
+        [](osg::StateSet& ss) { ss.setAttributeAndModes(new osg::PrimitiveRestartIndex(7)); },
     };
     osg::ref_ptr<osg::Group> root = named(new osg::Group, "root");
     for (size_t i = 0; i < harmless.size(); ++i) {
@@ -487,9 +503,45 @@ TEST(NotTraced, CliListsFixedFunctionKindsAndWarnsOncePerKind) {
     std::set<std::string> listed;
     for (const auto& e : j["not_traced"])
         listed.insert(e["kind"].get<std::string>() + " " + e["path"].get<std::string>());
-    EXPECT_EQ(listed,
-              (std::set<std::string>{"polygon-mode root/wire", "polygon-mode root/wire2", "clip-plane root/clipped"}))
+    EXPECT_EQ(listed, (std::set<std::string>{"polygon-mode root/wire/quad/[Geometry]",
+                                             "polygon-mode root/wire2/quad/[Geometry]",
+                                             "clip-plane root/clipped/quad/[Geometry]"}))
         << j["not_traced"].dump();
+}
+
+// Named as osg::State applies the state to each drawable: inherited along the
+// path, a parent's OVERRIDE over its children, a PROTECTED child over that,
+// the Geode's state set under the Drawable's; and only at the drawable GL
+// draws with it, never at the group that holds the state set.
+TEST(NotTraced, StateIsNamedWhereInheritanceAppliesIt) {
+    for (const auto& c : test::inheritanceCases()) {
+        std::vector<std::string> w;
+        osg::ref_ptr<osg::Node> root = c.make();
+        RenderScene s = extractScene(root.get(), "t", ExtractOptions{}, w);
+        std::vector<std::string> listed;
+        for (const auto& n : s.notTraced) listed.push_back(n.kind + " " + n.path);
+        std::vector<std::string> expected;
+        if (c.named) expected.push_back(std::string(c.kind) + " " + test::kInheritanceQuadPath);
+        EXPECT_EQ(listed, expected) << c.name;
+        EXPECT_EQ(s.triangleCount(), 2u) << c.name;  // named or not, traced
+    }
+}
+
+// One state set over many drawables: each is named once, however many
+// drawables share a path's name (a Geode of unnamed Geometries).
+TEST(NotTraced, InheritedStateIsNamedOncePerDrawablePath) {
+    osg::ref_ptr<osg::Group> root = named(new osg::Group, "root");
+    root->getOrCreateStateSet()->setAttribute(
+        new osg::PolygonMode(osg::PolygonMode::FRONT_AND_BACK, osg::PolygonMode::LINE));
+    osg::ref_ptr<osg::Geode> a = test::geodeOf(test::makeQuad(-1, -1, 1, 1, 0).get(), "a");
+    a->addDrawable(test::makeQuad(-1, -1, 1, 1, 1).get());
+    root->addChild(a);
+    root->addChild(test::geodeOf(test::makeQuad(-1, -1, 1, 1, 2).get(), "b"));
+    std::vector<std::string> w;
+    RenderScene s = extractScene(root.get(), "t", ExtractOptions{}, w);
+    std::vector<std::string> listed;
+    for (const auto& n : s.notTraced) listed.push_back(n.kind + " " + n.path);
+    EXPECT_EQ(listed, (std::vector<std::string>{"polygon-mode root/a/[Geometry]", "polygon-mode root/b/[Geometry]"}));
 }
 
 // LOD levels are chosen by the eye's distance, as the GL view's cull

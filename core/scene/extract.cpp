@@ -39,6 +39,7 @@
 #include "core/scene/instancing.h"
 #include "core/scene/not_traced.h"
 #include "core/scene/photorealism.h"
+#include "core/scene/state_inherit.h"
 #include "core/texture/texture_convert.h"
 
 namespace specula {
@@ -93,13 +94,7 @@ private:
     std::unique_ptr<ThreadPool> m_pool;
 };
 
-/// One inherited state attribute or mode, with OSG's override bits.
-struct Slot {
-    const osg::StateAttribute* attr = nullptr;
-    bool on = false;         // for modes
-    unsigned int flags = 0;  // OVERRIDE / PROTECTED bits of the value that set it
-    bool set = false;
-};
+using Slot = StateSlot;  // core/scene/state_inherit.h
 
 /// The state in effect at a node, as osg::State would compute it.
 struct StateFrame {
@@ -111,32 +106,9 @@ struct StateFrame {
     // Fragment state (core/scene/extract_raster.h).
     Slot blendFunc, blendEquation, blendColor, alphaFunc, cullFace, frontFace, shadeModel, fog;
     Slot blend, alphaTest, culling, fogOn;
-    Slot point, lineWidth, pointSmooth, lineSmooth;  // points and lines
+    Slot point, lineWidth, pointSmooth, lineSmooth;   // points and lines
+    std::shared_ptr<const NotTracedState> notTraced;  // what GL draws and the tracer does not (not_traced.h)
 };
-
-/// OSG's inheritance rule: a parent's OVERRIDE wins unless the child is PROTECTED.
-bool childWins(const Slot& parent, unsigned int childValue) {
-    if (!parent.set) return true;
-    bool parentOverrides = (parent.flags & osg::StateAttribute::OVERRIDE) != 0;
-    bool childProtected = (childValue & osg::StateAttribute::PROTECTED) != 0;
-    return !parentOverrides || childProtected;
-}
-
-void applyAttribute(Slot& slot, const osg::StateSet::RefAttributePair* pair) {
-    if (!pair || !pair->first.valid()) return;
-    if (!childWins(slot, pair->second)) return;
-    slot.attr = pair->first.get();
-    slot.flags = pair->second;
-    slot.set = true;
-}
-
-void applyMode(Slot& slot, unsigned int value) {
-    if (value & osg::StateAttribute::INHERIT) return;
-    if (!childWins(slot, value)) return;
-    slot.on = (value & osg::StateAttribute::ON) != 0;
-    slot.flags = value;
-    slot.set = true;
-}
 
 void applyStateSet(StateFrame& f, const osg::StateSet* ss) {
     if (!ss) return;
@@ -422,6 +394,7 @@ public:
         // (osgText labels, whose state set turns blending on and sets none).
         m_defaultBlendFunc = new osg::BlendFunc;
         root.blendFunc = {m_defaultBlendFunc.get(), false, 0, true};
+        root.notTraced = NotTracedState::viewerDefaults(opt.headlight);
         m_stack.push_back(root);
         m_frames.push_back(nullptr);
     }
@@ -471,6 +444,8 @@ public:
         ++m_scene.nodeCount;
         noteNotTracedNode(m_scene.notTraced, drawable, getNodePath());
         pushState(drawable);
+        if (drawable.asGeometry() || isTracedText(drawable))
+            noteNotTracedState(m_scene.notTraced, m_notTracedSeen, *m_stack.back().notTraced, drawable, getNodePath());
         if (osg::Geometry* g = drawable.asGeometry()) {
             osg::Matrixd m = osg::computeLocalToWorld(getNodePath());
             if (m_opt.instancing && instanceCandidate(*g, m)) {
@@ -517,6 +492,7 @@ public:
             path.push_back(d);
             ++m_scene.nodeCount;
             pushState(*d);
+            noteNotTracedState(m_scene.notTraced, m_notTracedSeen, *m_stack.back().notTraced, *d, path);
             addGeometry(*g, world, path);
             popFrame();
         }
@@ -582,6 +558,7 @@ private:
     void pushState(osg::Node& node) {
         StateFrame f = m_stack.back();
         applyStateSet(f, node.getStateSet());
+        f.notTraced = NotTracedState::inherit(f.notTraced, node);
         PhotorealismFlags own = readPhotorealismFlags(node, where(getNodePath()), &m_warnings);
         // Nothing of its own: the parent's frame, shared by the items queued under both.
         const bool same = !node.getStateSet() && own.empty();
@@ -1237,6 +1214,7 @@ private:
         rec.path = e;
         rec.paths = m_paths.get();
     }
+    NotTracedSeen m_notTracedSeen;  // the state kinds noted, by kind and path
 
 public:
     void setPathCounts(std::map<const osg::Geometry*, uint32_t> counts) { m_pathCount = std::move(counts); }

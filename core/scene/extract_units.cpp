@@ -21,26 +21,6 @@ namespace {
 
 using Slot = TexUnitsFrame::Slot;
 
-/// OSG's inheritance rule: a parent's OVERRIDE wins unless the child is PROTECTED.
-bool childWins(const Slot& parent, unsigned childValue) {
-    if (!parent.set) return true;
-    return !(parent.flags & osg::StateAttribute::OVERRIDE) || (childValue & osg::StateAttribute::PROTECTED);
-}
-
-void applyAttr(Slot& slot, const osg::StateSet::RefAttributePair* pair) {
-    if (!pair || !pair->first.valid() || !childWins(slot, pair->second)) return;
-    slot.attr = pair->first.get();
-    slot.flags = pair->second;
-    slot.set = true;
-}
-
-void applyMode(Slot& slot, unsigned value) {
-    if ((value & osg::StateAttribute::INHERIT) || !childWins(slot, value)) return;
-    slot.on = (value & osg::StateAttribute::ON) != 0;
-    slot.flags = value;
-    slot.set = true;
-}
-
 /// The unit's texture as GL samples it: a cube map when GL_TEXTURE_CUBE_MAP
 /// is on (it takes precedence over 2D), else a 2D texture; null when none.
 const osg::Texture* activeTexture(const TexUnitsFrame::Unit& u, bool& cube) {
@@ -159,10 +139,10 @@ void applyTexUnits(TexUnitsFrame& f, const osg::StateSet* ss) {
     for (size_t i = 0; i < n; ++i) {
         TexUnitsFrame::Unit& u = f.unit[i];
         const unsigned ui = unsigned(i);
-        applyAttr(u.texture, ss->getTextureAttributePair(ui, osg::StateAttribute::TEXTURE));
-        applyAttr(u.texEnv, ss->getTextureAttributePair(ui, osg::StateAttribute::TEXENV));
-        applyAttr(u.texGen, ss->getTextureAttributePair(ui, osg::StateAttribute::TEXGEN));
-        applyAttr(u.texMat, ss->getTextureAttributePair(ui, osg::StateAttribute::TEXMAT));
+        applyAttribute(u.texture, ss->getTextureAttributePair(ui, osg::StateAttribute::TEXTURE));
+        applyAttribute(u.texEnv, ss->getTextureAttributePair(ui, osg::StateAttribute::TEXENV));
+        applyAttribute(u.texGen, ss->getTextureAttributePair(ui, osg::StateAttribute::TEXGEN));
+        applyAttribute(u.texMat, ss->getTextureAttributePair(ui, osg::StateAttribute::TEXMAT));
         if (i < tml.size())
             for (const auto& [mode, value] : tml[i]) {
                 if (mode == GL_TEXTURE_2D) applyMode(u.tex2D, value);

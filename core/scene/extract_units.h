@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "core/scene/scene.h"
+#include "core/scene/state_inherit.h"
 
 namespace specula {
 
@@ -25,12 +26,7 @@ TexEnvMode toTexEnvMode(osg::TexEnv::Mode m);
 /// The texture state of every unit in effect at a node, with OSG's
 /// OVERRIDE / PROTECTED inheritance.
 struct TexUnitsFrame {
-    struct Slot {
-        const osg::StateAttribute* attr = nullptr;
-        bool on = false;
-        unsigned flags = 0;
-        bool set = false;
-    };
+    using Slot = StateSlot;
     struct Unit {
         Slot texture, texEnv, texGen, texMat;
         Slot tex2D, cube, genS, genT, genR, genQ;

@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cstring>
 #include <osg/AutoTransform>
+#include <osg/ClipNode>
 #include <osg/ColorMask>
 #include <osg/CullFace>
 #include <osg/Depth>
 #include <osg/Drawable>
 #include <osg/Fog>
+#include <osg/FragmentProgram>
 #include <osg/Geometry>
 #include <osg/LOD>
 #include <osg/LineStipple>
@@ -19,6 +21,7 @@
 #include <osg/Stencil>
 #include <osg/StencilTwoSided>
 #include <osg/TexEnvFilter>
+#include <osg/VertexProgram>
 
 #include "core/base/error.h"
 #include "core/scene/extract_text.h"
@@ -86,24 +89,6 @@ const ByLibrary kByLibrary[] = {
     {"osgText", nullptr, "osgtext"},
 };
 
-// State-set checks. A mode is "on" or "off" only where this state set sets
-// it; an attribute counts unless the same state set switches its mode off.
-bool modeSet(const osg::StateSet& ss, GLenum mode, bool on) {
-    const unsigned v = ss.getMode(mode);
-    if (v & osg::StateAttribute::INHERIT) return false;
-    return ((v & osg::StateAttribute::ON) != 0) == on;
-}
-bool modeOn(const osg::StateSet& ss, GLenum mode) {
-    return modeSet(ss, mode, true);
-}
-bool modeOff(const osg::StateSet& ss, GLenum mode) {
-    return modeSet(ss, mode, false);
-}
-bool textureModeSet(const osg::StateSet& ss, unsigned unit, GLenum mode, bool on) {
-    const unsigned v = ss.getTextureMode(unit, mode);
-    if (v & osg::StateAttribute::INHERIT) return false;
-    return ((v & osg::StateAttribute::ON) != 0) == on;
-}
 bool isClass(const osg::Object* o, const char* cls) {
     return o && std::strcmp(o->libraryName(), "osg") == 0 && std::strcmp(o->className(), cls) == 0;
 }
@@ -121,94 +106,92 @@ bool isClass(const osg::Object* o, const char* cls) {
 #define GL_CLIP_PLANE0 0x3000
 #endif
 
-/// The kinds one state set holds (docs/rendering-model.md, section 22):
-/// only attributes and modes whose values change what GL draws.
-void noteState(std::vector<NotTraced>& out, const osg::StateSet& ss, const osg::NodePath& path) {
+// Keys of NotTracedState's slots: what kind of entry, the texture unit, the
+// attribute's member (light or plane number) and the type or GL mode.
+enum SlotClass : uint64_t { kAttr = 0, kMode = 1, kTexAttr = 2, kTexMode = 3 };
+
+uint64_t slotKey(SlotClass c, unsigned unit, unsigned member, unsigned typeOrMode) {
+    return (uint64_t(c) << 60) | (uint64_t(unit & 0xfffu) << 48) | (uint64_t(member & 0xffffu) << 32) | typeOrMode;
+}
+
+// What the kinds read; every other attribute and mode is left out of the
+// state, so a state set of traced state only (a Material) shares its parent's.
+bool trackedAttribute(osg::StateAttribute::Type t) {
     using SA = osg::StateAttribute;
-    if (auto* pm = dynamic_cast<const osg::PolygonMode*>(ss.getAttribute(SA::POLYGONMODE))) {
-        // Back faces culled by the same state set are never drawn in any mode.
-        auto* cf = dynamic_cast<const osg::CullFace*>(ss.getAttribute(SA::CULLFACE));
-        const bool backCulled = modeOn(ss, GL_CULL_FACE) && cf && cf->getMode() == osg::CullFace::BACK;
-        if (pm->getMode(osg::PolygonMode::FRONT) != osg::PolygonMode::FILL ||
-            (pm->getMode(osg::PolygonMode::BACK) != osg::PolygonMode::FILL && !backCulled))
-            noteNotTraced(out, "polygon-mode", path);
+    switch (t) {
+        case SA::PROGRAM:
+        case SA::POLYGONMODE:
+        case SA::CULLFACE:
+        case SA::CLIPPLANE:
+        case SA::DEPTH:
+        case SA::COLORMASK:
+        case SA::STENCIL:
+        case SA::LINESTIPPLE:
+        case SA::POLYGONSTIPPLE:
+        case SA::LOGICOP:
+        case SA::POINT:
+        case SA::VIEWPORT:
+        case SA::SCISSOR:
+        case SA::CLIPCONTROL:
+        case SA::VIEWPORTINDEXED:
+        case SA::SCISSORINDEXED:
+        case SA::DEPTHRANGEINDEXED:
+        case SA::FRAME_BUFFER_OBJECT:
+        case SA::LIGHT:
+        case SA::VERTEXPROGRAM:
+        case SA::FRAGMENTPROGRAM:
+        case SA::FOG:
+        case SA::PRIMITIVERESTARTINDEX:
+            return true;
+        default:
+            return false;
     }
-    // Modes alone: GL's default plane (0, 0, 0, 0), stencil (ALWAYS),
-    // stipples (solid), scissor box (the window) and logic op (COPY) change
-    // nothing; the state set with the attribute is named.
-    bool clip = false;
-    for (unsigned i = 0; i < 8; ++i) clip |= ss.getAttribute(SA::CLIPPLANE, i) && !modeOff(ss, GL_CLIP_PLANE0 + i);
-    if (clip) noteNotTraced(out, "clip-plane", path);
-    const unsigned units = unsigned(std::max(ss.getTextureAttributeList().size(), ss.getTextureModeList().size()));
-    bool target = false, sampler = false;
-    for (unsigned u = 0; u < units; ++u) {
-        const SA* tex = ss.getTextureAttribute(u, SA::TEXTURE);
-        const struct {
-            const char* cls;
-            GLenum mode;
-        } fixedTargets[] = {
-            {"Texture1D", GL_TEXTURE_1D}, {"Texture3D", GL_TEXTURE_3D}, {"TextureRectangle", GL_TEXTURE_RECTANGLE}};
-        for (const auto& t : fixedTargets) target |= isClass(tex, t.cls) && !textureModeSet(ss, u, t.mode, false);
-        sampler |= ss.getTextureAttribute(u, SA::SAMPLER) != nullptr;
-        if (auto* f = dynamic_cast<const osg::TexEnvFilter*>(ss.getTextureAttribute(u, SA::TEXENVFILTER)))
-            sampler |= f->getLodBias() != 0.f;
+}
+
+bool trackedMode(GLenum m) {
+    switch (m) {
+        case GL_CULL_FACE:
+        case GL_DEPTH_TEST:
+        case GL_BLEND:
+        case GL_STENCIL_TEST:
+        case GL_LINE_STIPPLE:
+        case GL_POLYGON_STIPPLE:
+        case GL_COLOR_LOGIC_OP:
+        case GL_POINT_SPRITE_ARB:
+        case GL_SCISSOR_TEST:
+        case GL_FOG:
+        case GL_PRIMITIVE_RESTART:
+        case GL_VERTEX_PROGRAM_ARB:
+        case GL_FRAGMENT_PROGRAM_ARB:
+            return true;
+        default:
+            return (m >= GL_CLIP_PLANE0 && m < GL_CLIP_PLANE0 + 8) || (m >= GL_LIGHT0 && m < GL_LIGHT0 + 8);
     }
-    if (target) noteNotTraced(out, "texture-target", path);
-    if (sampler) noteNotTraced(out, "texture-sampler", path);
-    bool depth = modeOff(ss, GL_DEPTH_TEST);
-    if (auto* d = dynamic_cast<const osg::Depth*>(ss.getAttribute(SA::DEPTH))) {
-        // LEQUAL differs from LESS only between surfaces at equal depth,
-        // where GL's choice is draw order and rounding, not the image's.
-        depth |= d->getFunction() != osg::Depth::LESS && d->getFunction() != osg::Depth::LEQUAL;
-        depth |= d->getZNear() != 0.0 || d->getZFar() != 1.0;
-        // Writes off under blending in the depth-sorted transparent bin: GL
-        // blends back to front, as the tracer does along the ray.
-        const bool sortedBlend = modeOn(ss, GL_BLEND) && ss.getRenderingHint() == osg::StateSet::TRANSPARENT_BIN;
-        depth |= !d->getWriteMask() && !sortedBlend;
-    }
-    if (depth) noteNotTraced(out, "depth-state", path);
-    if (auto* m = dynamic_cast<const osg::ColorMask*>(ss.getAttribute(SA::COLORMASK)))
-        if (!m->getRedMask() || !m->getGreenMask() || !m->getBlueMask() || !m->getAlphaMask())
-            noteNotTraced(out, "color-mask", path);
-    // A stencil test that always passes changes nothing drawn (what it
-    // writes matters only to a later test, which is named where it is).
-    bool stencil = false;
-    if (auto* st = dynamic_cast<const osg::Stencil*>(ss.getAttribute(SA::STENCIL)))
-        stencil = st->getFunction() != osg::Stencil::ALWAYS;
-    if (auto* st = dynamic_cast<const osg::StencilTwoSided*>(ss.getAttribute(SA::STENCIL)))
-        stencil = st->getFunction(osg::StencilTwoSided::FRONT) != osg::StencilTwoSided::ALWAYS ||
-                  st->getFunction(osg::StencilTwoSided::BACK) != osg::StencilTwoSided::ALWAYS;
-    if (stencil && !modeOff(ss, GL_STENCIL_TEST)) noteNotTraced(out, "stencil", path);
-    const auto* ls = dynamic_cast<const osg::LineStipple*>(ss.getAttribute(SA::LINESTIPPLE));
-    if ((ls && ls->getPattern() != 0xffff && !modeOff(ss, GL_LINE_STIPPLE)) ||
-        (ss.getAttribute(SA::POLYGONSTIPPLE) && !modeOff(ss, GL_POLYGON_STIPPLE)))
-        noteNotTraced(out, "stipple", path);
-    if (auto* op = dynamic_cast<const osg::LogicOp*>(ss.getAttribute(SA::LOGICOP)))
-        if (op->getOpcode() != osg::LogicOp::COPY && !modeOff(ss, GL_COLOR_LOGIC_OP))
-            noteNotTraced(out, "logic-op", path);
-    bool points = modeOn(ss, GL_POINT_SPRITE_ARB) ||
-                  (ss.getTextureAttribute(0, SA::POINTSPRITE) && !modeOff(ss, GL_POINT_SPRITE_ARB));
-    if (auto* p = dynamic_cast<const osg::Point*>(ss.getAttribute(SA::POINT)))
-        points |= p->getDistanceAttenuation() != osg::Vec3(1, 0, 0);
-    if (points) noteNotTraced(out, "point-state", path);
-    if (ss.getAttribute(SA::VIEWPORT) || ss.getAttribute(SA::CLIPCONTROL) || ss.getAttribute(SA::VIEWPORTINDEXED) ||
-        ss.getAttribute(SA::SCISSORINDEXED) || ss.getAttribute(SA::DEPTHRANGEINDEXED) ||
-        ss.getAttribute(SA::FRAME_BUFFER_OBJECT) || (ss.getAttribute(SA::SCISSOR) && !modeOff(ss, GL_SCISSOR_TEST)))
-        noteNotTraced(out, "view-state", path);
+}
+
+bool trackedTextureAttribute(osg::StateAttribute::Type t) {
+    using SA = osg::StateAttribute;
+    return t == SA::TEXTURE || t == SA::SAMPLER || t == SA::TEXENVFILTER;
+}
+
+bool trackedTextureMode(GLenum m) {
+    return m == GL_TEXTURE_1D || m == GL_TEXTURE_3D || m == GL_TEXTURE_RECTANGLE;
+}
+
+/// Whether `ss` holds anything NotTracedState keeps.
+bool touches(const osg::StateSet& ss) {
+    if (ss.useRenderBinDetails()) return true;
     for (const auto& [key, pair] : ss.getAttributeList())
-        if (key.first == SA::LIGHT && pair.first.valid()) {
-            noteNotTraced(out, "light-state", path);
-            break;
-        }
-    if (ss.getAttribute(SA::VERTEXPROGRAM) || ss.getAttribute(SA::FRAGMENTPROGRAM))
-        noteNotTraced(out, "arb-program", path);
-    if (auto* fog = dynamic_cast<const osg::Fog*>(ss.getAttribute(SA::FOG)))
-        if (fog->getFogCoordinateSource() == osg::Fog::FOG_COORDINATE && !modeOff(ss, GL_FOG))
-            noteNotTraced(out, "fog-coordinate", path);
-    // GL's default restart index is 0: the mode alone cuts strips.
-    if (modeOn(ss, GL_PRIMITIVE_RESTART) ||
-        (ss.getAttribute(SA::PRIMITIVERESTARTINDEX) && !modeOff(ss, GL_PRIMITIVE_RESTART)))
-        noteNotTraced(out, "primitive-restart", path);
+        if (trackedAttribute(key.first)) return true;
+    for (const auto& [mode, value] : ss.getModeList())
+        if (trackedMode(mode)) return true;
+    for (const auto& unit : ss.getTextureAttributeList())
+        for (const auto& [key, pair] : unit)
+            if (trackedTextureAttribute(key.first)) return true;
+    for (const auto& unit : ss.getTextureModeList())
+        for (const auto& [mode, value] : unit)
+            if (trackedTextureMode(mode)) return true;
+    return false;
 }
 
 bool known(const char* kind) {
@@ -244,17 +227,12 @@ void noteNotTracedNode(std::vector<NotTraced>& out, const osg::Node& node, const
             noteNotTraced(out, b.kind, path);  // its own shaders (osgText's) are part of that kind
             return;
         }
-    if (const osg::StateSet* ss = node.getStateSet()) {
-        if (ss->getAttribute(osg::StateAttribute::PROGRAM)) noteNotTraced(out, "glsl-program", path);
-        noteState(out, *ss, path);
-    }
     const osg::Drawable* d = node.asDrawable();
     if (d && !d->asGeometry()) noteNotTraced(out, "drawable-not-geometry", path);
     if (const osg::Geometry* g = d ? d->asGeometry() : nullptr)
         if (const osg::Array* sc = g->getSecondaryColorArray(); sc && sc->getNumElements() > 0)
             noteNotTraced(out, "secondary-color", path);
     if (std::strcmp(lib, "osg") != 0) return;
-    if (std::strcmp(cls, "ClipNode") == 0) noteNotTraced(out, "clip-plane", path);
     if (std::strcmp(cls, "TexGenNode") == 0) noteNotTraced(out, "texgen-node", path);
     if (std::strcmp(cls, "Projection") == 0) noteNotTraced(out, "projection-node", path);
     if (auto* at = dynamic_cast<const osg::AutoTransform*>(&node))
@@ -279,6 +257,207 @@ std::vector<std::string> notTracedWarnings(const std::vector<NotTraced>& items) 
         lines.push_back(line);
     }
     return lines;
+}
+
+std::shared_ptr<const NotTracedState> NotTracedState::viewerDefaults(bool headlight) {
+    auto s = std::make_shared<NotTracedState>();
+    osg::ref_ptr<osg::StateSet> defaults = new osg::StateSet;
+    defaults->setMode(GL_DEPTH_TEST, osg::StateAttribute::ON);
+    defaults->setMode(GL_LIGHT0, headlight ? osg::StateAttribute::ON : osg::StateAttribute::OFF);
+    s->applyStateSet(*defaults);  // modes only: no attribute outlives `defaults`
+    s->findKinds();
+    return s;
+}
+
+std::shared_ptr<const NotTracedState> NotTracedState::inherit(const std::shared_ptr<const NotTracedState>& parent,
+                                                              const osg::Node& node) {
+    const osg::StateSet* ss = node.getStateSet();
+    // An osg::ClipNode's planes are positional state: the cull visitor
+    // applies them for the whole stage, its own state set turns them on.
+    unsigned planes = 0;
+    if (auto* cn = dynamic_cast<const osg::ClipNode*>(&node))
+        for (const auto& p : cn->getClipPlaneList())
+            if (p.valid() && p->getClipPlaneNum() < 8) planes |= 1u << p->getClipPlaneNum();
+    const bool newPlanes = (planes & ~parent->m_clipNodePlanes) != 0;
+    if (!newPlanes && (!ss || !touches(*ss))) return parent;
+    auto s = std::make_shared<NotTracedState>(*parent);
+    s->m_clipNodePlanes |= planes;
+    if (ss) s->applyStateSet(*ss);
+    s->findKinds();
+    return s;
+}
+
+const StateSlot* NotTracedState::find(uint64_t key) const {
+    auto it = std::lower_bound(m_slots.begin(), m_slots.end(), key,
+                               [](const std::pair<uint64_t, StateSlot>& e, uint64_t k) { return e.first < k; });
+    return it != m_slots.end() && it->first == key ? &it->second : nullptr;
+}
+
+void NotTracedState::applyStateSet(const osg::StateSet& ss) {
+    auto slot = [&](uint64_t key) -> StateSlot& {
+        auto it = std::lower_bound(m_slots.begin(), m_slots.end(), key,
+                                   [](const std::pair<uint64_t, StateSlot>& e, uint64_t k) { return e.first < k; });
+        if (it == m_slots.end() || it->first != key) it = m_slots.insert(it, {key, StateSlot{}});
+        return it->second;
+    };
+    for (const auto& [key, pair] : ss.getAttributeList())
+        if (trackedAttribute(key.first)) applyAttribute(slot(slotKey(kAttr, 0, key.second, key.first)), &pair);
+    for (const auto& [mode, value] : ss.getModeList())
+        if (trackedMode(mode)) applyMode(slot(slotKey(kMode, 0, 0, mode)), value);
+    const auto& tal = ss.getTextureAttributeList();
+    for (unsigned u = 0; u < tal.size(); ++u)
+        for (const auto& [key, pair] : tal[u])
+            if (trackedTextureAttribute(key.first)) {
+                applyAttribute(slot(slotKey(kTexAttr, u, 0, key.first)), &pair);
+                m_units = std::max(m_units, u + 1);
+            }
+    const auto& tml = ss.getTextureModeList();
+    for (unsigned u = 0; u < tml.size(); ++u)
+        for (const auto& [mode, value] : tml[u])
+            if (trackedTextureMode(mode)) {
+                applyMode(slot(slotKey(kTexMode, u, 0, mode)), value);
+                m_units = std::max(m_units, u + 1);
+            }
+    // The bin as osgUtil::CullVisitor::pushStateSet picks it: a state set's
+    // bin details count unless an enclosing one overrides them (and it is
+    // not protected).
+    const unsigned binMode = ss.getRenderBinMode();
+    if (ss.useRenderBinDetails() && !ss.getBinName().empty() &&
+        (m_binOverrides == 0 || (binMode & osg::StateSet::PROTECTED_RENDERBIN_DETAILS)))
+        m_depthSortedBin = ss.getBinName() == "DepthSortedBin";
+    if (binMode & osg::StateSet::OVERRIDE_RENDERBIN_DETAILS) ++m_binOverrides;
+}
+
+const osg::StateAttribute* NotTracedState::attribute(osg::StateAttribute::Type type, unsigned member) const {
+    const StateSlot* s = find(slotKey(kAttr, 0, member, type));
+    return s ? s->attr : nullptr;
+}
+
+const osg::StateAttribute* NotTracedState::textureAttribute(unsigned unit, osg::StateAttribute::Type type) const {
+    const StateSlot* s = find(slotKey(kTexAttr, unit, 0, type));
+    return s ? s->attr : nullptr;
+}
+
+bool NotTracedState::modeOn(GLenum mode) const {
+    const StateSlot* s = find(slotKey(kMode, 0, 0, mode));
+    return s && s->on;
+}
+
+bool NotTracedState::textureModeOn(unsigned unit, GLenum mode) const {
+    const StateSlot* s = find(slotKey(kTexMode, unit, 0, mode));
+    return s && s->on;
+}
+
+const osg::StateAttribute* NotTracedState::program() const {
+    return attribute(osg::StateAttribute::PROGRAM);
+}
+
+/// The kinds of docs/rendering-model.md, section 22, as GL applies the
+/// state: an attribute acts where it is in effect and, if it has a mode,
+/// that mode is on in effect (GL's default is off for all of them).
+void NotTracedState::findKinds() {
+    using SA = osg::StateAttribute;
+    m_kinds.clear();
+    auto note = [&](const char* kind) { m_kinds.push_back(kind); };
+    if (program()) note("glsl-program");
+    if (auto* pm = dynamic_cast<const osg::PolygonMode*>(attribute(SA::POLYGONMODE))) {
+        // A face culled is never drawn in any mode (GL's cull face is BACK).
+        auto* cf = dynamic_cast<const osg::CullFace*>(attribute(SA::CULLFACE));
+        const osg::CullFace::Mode culled = cf ? cf->getMode() : osg::CullFace::BACK;
+        const bool culling = modeOn(GL_CULL_FACE);
+        const bool frontCulled = culling && culled != osg::CullFace::BACK;
+        const bool backCulled = culling && culled != osg::CullFace::FRONT;
+        if ((pm->getMode(osg::PolygonMode::FRONT) != osg::PolygonMode::FILL && !frontCulled) ||
+            (pm->getMode(osg::PolygonMode::BACK) != osg::PolygonMode::FILL && !backCulled))
+            note("polygon-mode");
+    }
+    // Modes alone: GL's default plane (0, 0, 0, 0), stencil (ALWAYS),
+    // stipples (solid), scissor box (the window) and logic op (COPY) change
+    // nothing.
+    bool clip = false;
+    for (unsigned i = 0; i < 8; ++i)
+        clip |= modeOn(GL_CLIP_PLANE0 + i) && (attribute(SA::CLIPPLANE, i) || (m_clipNodePlanes >> i & 1u));
+    if (clip) note("clip-plane");
+    bool target = false, sampler = false;
+    for (unsigned u = 0; u < m_units; ++u) {
+        const SA* tex = textureAttribute(u, SA::TEXTURE);
+        const struct {
+            const char* cls;
+            GLenum mode;
+        } fixedTargets[] = {
+            {"Texture1D", GL_TEXTURE_1D}, {"Texture3D", GL_TEXTURE_3D}, {"TextureRectangle", GL_TEXTURE_RECTANGLE}};
+        for (const auto& t : fixedTargets) target |= isClass(tex, t.cls) && textureModeOn(u, t.mode);
+        sampler |= textureAttribute(u, SA::SAMPLER) != nullptr;
+        if (auto* f = dynamic_cast<const osg::TexEnvFilter*>(textureAttribute(u, SA::TEXENVFILTER)))
+            sampler |= f->getLodBias() != 0.f;
+    }
+    if (target) note("texture-target");
+    if (sampler) note("texture-sampler");
+    const bool depthTest = modeOn(GL_DEPTH_TEST);
+    bool depth = !depthTest;
+    if (auto* d = dynamic_cast<const osg::Depth*>(attribute(SA::DEPTH))) {
+        // LEQUAL differs from LESS only between surfaces at equal depth,
+        // where GL's choice is draw order and rounding, not the image's.
+        depth |= d->getFunction() != osg::Depth::LESS && d->getFunction() != osg::Depth::LEQUAL;
+        depth |= d->getZNear() != 0.0 || d->getZFar() != 1.0;
+        // Writes off under blending in the depth-sorted transparent bin: GL
+        // blends back to front, as the tracer does along the ray.
+        depth |= !d->getWriteMask() && !(modeOn(GL_BLEND) && m_depthSortedBin);
+    }
+    if (depth) note("depth-state");
+    if (auto* m = dynamic_cast<const osg::ColorMask*>(attribute(SA::COLORMASK)))
+        if (!m->getRedMask() || !m->getGreenMask() || !m->getBlueMask() || !m->getAlphaMask()) note("color-mask");
+    // A stencil test that always passes changes nothing drawn (what it
+    // writes matters only to a later test, which is named where it is).
+    bool stencil = false;
+    if (auto* st = dynamic_cast<const osg::Stencil*>(attribute(SA::STENCIL)))
+        stencil = st->getFunction() != osg::Stencil::ALWAYS;
+    if (auto* st = dynamic_cast<const osg::StencilTwoSided*>(attribute(SA::STENCIL)))
+        stencil = st->getFunction(osg::StencilTwoSided::FRONT) != osg::StencilTwoSided::ALWAYS ||
+                  st->getFunction(osg::StencilTwoSided::BACK) != osg::StencilTwoSided::ALWAYS;
+    if (stencil && modeOn(GL_STENCIL_TEST)) note("stencil");
+    const auto* ls = dynamic_cast<const osg::LineStipple*>(attribute(SA::LINESTIPPLE));
+    if ((ls && ls->getPattern() != 0xffff && modeOn(GL_LINE_STIPPLE)) ||
+        (attribute(SA::POLYGONSTIPPLE) && modeOn(GL_POLYGON_STIPPLE)))
+        note("stipple");
+    if (auto* op = dynamic_cast<const osg::LogicOp*>(attribute(SA::LOGICOP)))
+        if (op->getOpcode() != osg::LogicOp::COPY && modeOn(GL_COLOR_LOGIC_OP)) note("logic-op");
+    bool points = modeOn(GL_POINT_SPRITE_ARB);
+    if (auto* p = dynamic_cast<const osg::Point*>(attribute(SA::POINT)))
+        points |= p->getDistanceAttenuation() != osg::Vec3(1, 0, 0);
+    if (points) note("point-state");
+    bool view = attribute(SA::VIEWPORT) || attribute(SA::CLIPCONTROL) || attribute(SA::FRAME_BUFFER_OBJECT) ||
+                (attribute(SA::SCISSOR) && modeOn(GL_SCISSOR_TEST));
+    bool light = false;
+    for (const auto& [key, slot] : m_slots) {
+        if ((key >> 60) != kAttr || !slot.attr) continue;
+        const auto type = SA::Type(key & 0xffffffffu);
+        const unsigned member = unsigned(key >> 32) & 0xffffu;
+        view |= type == SA::VIEWPORTINDEXED || type == SA::SCISSORINDEXED || type == SA::DEPTHRANGEINDEXED;
+        light |= type == SA::LIGHT && member < 8 && modeOn(GL_LIGHT0 + member);
+    }
+    if (view) note("view-state");
+    if (light) note("light-state");
+    if ((attribute(SA::VERTEXPROGRAM) && modeOn(GL_VERTEX_PROGRAM_ARB)) ||
+        (attribute(SA::FRAGMENTPROGRAM) && modeOn(GL_FRAGMENT_PROGRAM_ARB)))
+        note("arb-program");
+    if (auto* fog = dynamic_cast<const osg::Fog*>(attribute(SA::FOG)))
+        if (fog->getFogCoordinateSource() == osg::Fog::FOG_COORDINATE && modeOn(GL_FOG)) note("fog-coordinate");
+    // GL's default restart index is 0: the mode alone cuts strips.
+    if (modeOn(GL_PRIMITIVE_RESTART)) note("primitive-restart");
+}
+
+void noteNotTracedState(std::vector<NotTraced>& out, NotTracedSeen& seen, const NotTracedState& state,
+                        const osg::Drawable& drawable, const osg::NodePath& path) {
+    if (state.kinds().empty()) return;
+    std::string where;
+    for (const char* kind : state.kinds()) {
+        if (std::strcmp(kind, "glsl-program") == 0 && isTracedText(drawable) && drawable.getStateSet() &&
+            state.program() == drawable.getStateSet()->getAttribute(osg::StateAttribute::PROGRAM))
+            continue;
+        if (where.empty()) where = nodePathString(path);
+        if (seen.insert(std::string(kind) + '\n' + where).second) out.push_back({kind, where});
+    }
 }
 
 }  // namespace specula

@@ -3,12 +3,17 @@
 /// dropped silently (docs/rendering-model.md, "What is not traced"). One
 /// table of kinds (not_traced.cpp): a new kind is one line there plus a
 /// call of noteNotTraced where extraction meets it.
+#include <cstdint>
+#include <memory>
 #include <osg/Node>
 #include <osg/StateSet>
 #include <string>
+#include <unordered_set>
+#include <utility>
 #include <vector>
 
 #include "core/scene/scene.h"
+#include "core/scene/state_inherit.h"
 
 namespace specula {
 
@@ -25,9 +30,56 @@ void noteNotTraced(std::vector<NotTraced>& out, const char* kind, const osg::Nod
 
 /// Checks one node for the kinds a node is (osgFX effects, osgShadow
 /// scenes, osgParticle systems, osgText labels, other drawables that are
-/// not osg::Geometry, ...) and its state set for the kinds state is
-/// (GLSL programs). `path` ends at `node`.
+/// not osg::Geometry, ...). `path` ends at `node`. The kinds state is are
+/// found by noteNotTracedState, where the state takes effect.
 void noteNotTracedNode(std::vector<NotTraced>& out, const osg::Node& node, const osg::NodePath& path);
+
+/// The part of the GL state the not-traced kinds depend on, as osg::State
+/// applies it to a drawable: every state set on the path from the root
+/// (the viewer's defaults) down to the drawable's own, inherited with
+/// OVERRIDE / PROTECTED (core/scene/state_inherit.h), and the render bin
+/// as the cull visitor picks it. Immutable and shared: a state set that
+/// holds nothing checked here shares its parent's.
+class NotTracedState {
+public:
+    /// The viewer's starting state (osg::StateSet::setGlobalDefaults,
+    /// osgUtil::SceneView): GL_DEPTH_TEST on, GL_LIGHT0 on with the headlight.
+    static std::shared_ptr<const NotTracedState> viewerDefaults(bool headlight);
+    /// `parent` with `node`'s state set (and an osg::ClipNode's planes) on top.
+    static std::shared_ptr<const NotTracedState> inherit(const std::shared_ptr<const NotTracedState>& parent,
+                                                         const osg::Node& node);
+
+    /// What GL draws with this state and the tracer does not: kinds of the table.
+    const std::vector<const char*>& kinds() const { return m_kinds; }
+    /// The GLSL program in effect (glsl-program), or null.
+    const osg::StateAttribute* program() const;
+
+    const osg::StateAttribute* attribute(osg::StateAttribute::Type type, unsigned member = 0) const;
+    const osg::StateAttribute* textureAttribute(unsigned unit, osg::StateAttribute::Type type) const;
+    bool modeOn(GLenum mode) const;  // unset: off (the viewer's defaults are set)
+    bool textureModeOn(unsigned unit, GLenum mode) const;
+
+private:
+    const StateSlot* find(uint64_t key) const;
+    void applyStateSet(const osg::StateSet& ss);
+    void findKinds();
+
+    std::vector<std::pair<uint64_t, StateSlot>> m_slots;  // by key, sorted
+    unsigned m_units = 0;                                 // texture units any slot names
+    unsigned m_clipNodePlanes = 0;  // bit i: an osg::ClipNode above gives plane i (positional state)
+    bool m_depthSortedBin = false;  // in the depth-sorted (transparent) bin
+    int m_binOverrides = 0;         // enclosing state sets with OVERRIDE_RENDERBIN_DETAILS
+    std::vector<const char*> m_kinds;
+};
+
+/// The (kind, path) pairs a walk has noted, so each is noted once in constant time.
+using NotTracedSeen = std::unordered_set<std::string>;
+
+/// Records the kinds of `state` at the drawable `path` ends at (once per
+/// kind and path). An osgText label's own GLSL program is what its traced
+/// glyphs reproduce: not named.
+void noteNotTracedState(std::vector<NotTraced>& out, NotTracedSeen& seen, const NotTracedState& state,
+                        const osg::Drawable& drawable, const osg::NodePath& path);
 
 /// One warning per kind present: "not traced: 2 GLSL programs (osg::Program) at root/a, root/b: ...".
 std::vector<std::string> notTracedWarnings(const std::vector<NotTraced>& items);

@@ -1,5 +1,6 @@
 // The workbench names what the tracer does not trace: the scene tree marks
-// the node ("[not traced: glsl-program]") and the log has the warning.
+// the drawable GL draws with it ("[not traced: glsl-program]") and the log
+// has the warning.
 #include <gtest/gtest.h>
 
 #include <osg/Program>
@@ -33,16 +34,20 @@ TEST(GuiNotTraced, SceneTreeMarksTheNodeAndTheLogSaysSo) {
     osg::Group* loaded = app.doc->root->asGroup();
     ASSERT_NE(loaded, nullptr);
     osg::Node* shadedNode = loaded->getChild(0);
+    // The drawable GL draws with the program is marked, not the groups above it.
+    osg::Node* quadGeode = shadedNode->asGroup()->getChild(0);
+    osg::NodePath drawablePath{loaded, shadedNode, quadGeode, quadGeode->asGroup()->getChild(0)};
+    EXPECT_EQ(scene_tree_panel::notTracedMark(app, drawablePath), "  [not traced: glsl-program]");
     osg::NodePath path{loaded, shadedNode};
-    EXPECT_EQ(scene_tree_panel::notTracedMark(app, path), "  [not traced: glsl-program]");
-    osg::NodePath quadPath{loaded, shadedNode, shadedNode->asGroup()->getChild(0)};
+    EXPECT_EQ(scene_tree_panel::notTracedMark(app, path), "");
+    osg::NodePath quadPath{loaded, shadedNode, quadGeode};
     EXPECT_EQ(scene_tree_panel::notTracedMark(app, quadPath), "");
     osg::NodePath rootPath{loaded};
     EXPECT_EQ(scene_tree_panel::notTracedMark(app, rootPath), "");
     bool logged = false;
     for (const LogEntry& e : app.log.entries())
         logged |= e.level == LogLevel::Warning && e.text.find("not traced (glsl-program)") != std::string::npos &&
-                  e.text.find("root/shaded") != std::string::npos;
+                  e.text.find("root/shaded/quad/[Geometry]") != std::string::npos;
     EXPECT_TRUE(logged);
 }
 
