@@ -103,6 +103,20 @@ const std::vector<InheritanceCase>& inheritanceCases() {
              cn->addClipPlane(new osg::ClipPlane(0, 1, 0, 0, 0));
              return chain({}, clipMode(OFF), {}, {}, cn.get());
          }},
+        {"clip: a ClipNode in another branch, plane 0 turned on by the child", "clip-plane", true, true,
+         [=] {
+             // Its plane is positional state of the whole view; its own
+             // small quad (outside the big one) switches the plane off.
+             osg::ref_ptr<osg::Node> root = chain({}, clipMode(ON), {}, {});
+             osg::ref_ptr<osg::ClipNode> cn = new osg::ClipNode;
+             cn->setName("clipper");
+             cn->addClipPlane(new osg::ClipPlane(0, 1, 0, 0, 0));
+             osg::ref_ptr<osg::Geometry> small = makeQuad(1.1f, 0.5f, 1.3f, 0.7f, 0);
+             small->getOrCreateStateSet()->setMode(GL_CLIP_PLANE0, SA::OFF);
+             cn->addChild(geodeOf(small.get(), "small"));
+             root->asGroup()->addChild(cn);
+             return root;
+         }},
         // An attribute: PolygonMode.
         {"polygon mode: parent fill, child line", "polygon-mode", true, true,
          [=] { return chain(polygonMode(PM::FILL), polygonMode(PM::LINE), {}, {}); }},

@@ -383,7 +383,9 @@ TEST(NotTraced, EveryFixedFunctionKindIsListedWithItsPath) {
             std::set<std::string>{"texgen-node", "auto-transform", "projection-node"}.count(cases[i].kind);
         const std::string path = node ? group : group + "/quad/[Geometry]";
         EXPECT_EQ(kindsAt(s, path), std::vector<std::string>{cases[i].kind}) << path;
-        if (!node) EXPECT_TRUE(kindsAt(s, group).empty()) << group;
+        if (!node) {
+            EXPECT_TRUE(kindsAt(s, group).empty()) << group;
+        }
     }
     EXPECT_EQ(kindsAt(s, "root/secondary-color/shiny"), std::vector<std::string>{"secondary-color"});
     EXPECT_EQ(kindsAt(s, "root/lod-pixel-size"), std::vector<std::string>{"lod-pixel-size"});
@@ -523,7 +525,7 @@ TEST(NotTraced, StateIsNamedWhereInheritanceAppliesIt) {
         std::vector<std::string> expected;
         if (c.named) expected.push_back(std::string(c.kind) + " " + test::kInheritanceQuadPath);
         EXPECT_EQ(listed, expected) << c.name;
-        EXPECT_EQ(s.triangleCount(), 2u) << c.name;  // named or not, traced
+        EXPECT_GE(s.triangleCount(), 2u) << c.name;  // named or not, traced
     }
 }
 

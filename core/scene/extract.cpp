@@ -445,7 +445,7 @@ public:
         noteNotTracedNode(m_scene.notTraced, drawable, getNodePath());
         pushState(drawable);
         if (drawable.asGeometry() || isTracedText(drawable))
-            noteNotTracedState(m_scene.notTraced, m_notTracedSeen, *m_stack.back().notTraced, drawable, getNodePath());
+            noteNotTracedState(m_scene.notTraced, m_notTracedWalk, *m_stack.back().notTraced, drawable, getNodePath());
         if (osg::Geometry* g = drawable.asGeometry()) {
             osg::Matrixd m = osg::computeLocalToWorld(getNodePath());
             if (m_opt.instancing && instanceCandidate(*g, m)) {
@@ -492,7 +492,7 @@ public:
             path.push_back(d);
             ++m_scene.nodeCount;
             pushState(*d);
-            noteNotTracedState(m_scene.notTraced, m_notTracedSeen, *m_stack.back().notTraced, *d, path);
+            noteNotTracedState(m_scene.notTraced, m_notTracedWalk, *m_stack.back().notTraced, *d, path);
             addGeometry(*g, world, path);
             popFrame();
         }
@@ -558,7 +558,7 @@ private:
     void pushState(osg::Node& node) {
         StateFrame f = m_stack.back();
         applyStateSet(f, node.getStateSet());
-        f.notTraced = NotTracedState::inherit(f.notTraced, node);
+        f.notTraced = inheritNotTraced(f.notTraced, node, m_notTracedWalk);
         PhotorealismFlags own = readPhotorealismFlags(node, where(getNodePath()), &m_warnings);
         // Nothing of its own: the parent's frame, shared by the items queued under both.
         const bool same = !node.getStateSet() && own.empty();
@@ -1214,10 +1214,11 @@ private:
         rec.path = e;
         rec.paths = m_paths.get();
     }
-    NotTracedSeen m_notTracedSeen;  // the state kinds noted, by kind and path
+    NotTracedWalk m_notTracedWalk;  // what naming the state kinds keeps (core/scene/not_traced.h)
 
 public:
     void setPathCounts(std::map<const osg::Geometry*, uint32_t> counts) { m_pathCount = std::move(counts); }
+    void finishNotTracedState() { finishNotTraced(m_scene.notTraced, m_notTracedWalk); }
 
 private:
     /// Traces path `path` to `g` as an instance of g's prototype (made on the
@@ -1621,6 +1622,7 @@ RenderScene extractScene(osg::Node* root, const std::string& sourceFile, const E
     if (walkError) std::rethrow_exception(walkError);
     v.finishUnits();
     v.appendWide();
+    v.finishNotTracedState();
     // Particle systems are listed under not_traced (and warned about once);
     // a scene of nothing else says so in its error.
     std::vector<std::string> particles;

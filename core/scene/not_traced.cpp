@@ -375,8 +375,13 @@ void NotTracedState::findKinds() {
     // stipples (solid), scissor box (the window) and logic op (COPY) change
     // nothing.
     bool clip = false;
+    m_bareClipPlanes = 0;
     for (unsigned i = 0; i < 8; ++i)
-        clip |= modeOn(GL_CLIP_PLANE0 + i) && (attribute(SA::CLIPPLANE, i) || (m_clipNodePlanes >> i & 1u));
+        if (modeOn(GL_CLIP_PLANE0 + i)) {
+            const bool plane = attribute(SA::CLIPPLANE, i) || (m_clipNodePlanes >> i & 1u);
+            clip |= plane;
+            if (!plane) m_bareClipPlanes |= 1u << i;
+        }
     if (clip) note("clip-plane");
     bool target = false, sampler = false;
     for (unsigned u = 0; u < m_units; ++u) {
@@ -447,9 +452,19 @@ void NotTracedState::findKinds() {
     if (modeOn(GL_PRIMITIVE_RESTART)) note("primitive-restart");
 }
 
-void noteNotTracedState(std::vector<NotTraced>& out, NotTracedSeen& seen, const NotTracedState& state,
+std::shared_ptr<const NotTracedState> inheritNotTraced(const std::shared_ptr<const NotTracedState>& parent,
+                                                       const osg::Node& node, NotTracedWalk& walk) {
+    if (auto* cn = dynamic_cast<const osg::ClipNode*>(&node))
+        for (const auto& p : cn->getClipPlaneList())
+            if (p.valid() && p->getClipPlaneNum() < 8) walk.stagePlanes |= 1u << p->getClipPlaneNum();
+    return NotTracedState::inherit(parent, node);
+}
+
+void noteNotTracedState(std::vector<NotTraced>& out, NotTracedWalk& walk, const NotTracedState& state,
                         const osg::Drawable& drawable, const osg::NodePath& path) {
+    if (state.bareClipPlanes()) walk.bare.push_back({nodePathString(path), state.bareClipPlanes()});
     if (state.kinds().empty()) return;
+    auto& seen = walk.seen;
     std::string where;
     for (const char* kind : state.kinds()) {
         if (std::strcmp(kind, "glsl-program") == 0 && isTracedText(drawable) && drawable.getStateSet() &&
@@ -458,6 +473,13 @@ void noteNotTracedState(std::vector<NotTraced>& out, NotTracedSeen& seen, const 
         if (where.empty()) where = nodePathString(path);
         if (seen.insert(std::string(kind) + '\n' + where).second) out.push_back({kind, where});
     }
+}
+
+void finishNotTraced(std::vector<NotTraced>& out, NotTracedWalk& walk) {
+    for (auto& [where, planes] : walk.bare)
+        if ((planes & walk.stagePlanes) && walk.seen.insert(std::string("clip-plane\n") + where).second)
+            out.push_back({"clip-plane", where});
+    walk.bare.clear();
 }
 
 }  // namespace specula

@@ -51,6 +51,8 @@ public:
 
     /// What GL draws with this state and the tracer does not: kinds of the table.
     const std::vector<const char*>& kinds() const { return m_kinds; }
+    /// Bit i: GL_CLIP_PLANEi on with no plane set on the path (a ClipNode elsewhere may give one).
+    unsigned bareClipPlanes() const { return m_bareClipPlanes; }
     /// The GLSL program in effect (glsl-program), or null.
     const osg::StateAttribute* program() const;
 
@@ -67,19 +69,35 @@ private:
     std::vector<std::pair<uint64_t, StateSlot>> m_slots;  // by key, sorted
     unsigned m_units = 0;                                 // texture units any slot names
     unsigned m_clipNodePlanes = 0;  // bit i: an osg::ClipNode above gives plane i (positional state)
+    unsigned m_bareClipPlanes = 0;
     bool m_depthSortedBin = false;  // in the depth-sorted (transparent) bin
     int m_binOverrides = 0;         // enclosing state sets with OVERRIDE_RENDERBIN_DETAILS
     std::vector<const char*> m_kinds;
 };
 
-/// The (kind, path) pairs a walk has noted, so each is noted once in constant time.
-using NotTracedSeen = std::unordered_set<std::string>;
+/// What one extraction walk keeps for naming state: the (kind, path) pairs
+/// noted, so each is noted once in constant time, and the clip planes of
+/// the whole view.
+struct NotTracedWalk {
+    std::unordered_set<std::string> seen;
+    unsigned stagePlanes = 0;                            // bit i: a ClipNode of the view gives plane i
+    std::vector<std::pair<std::string, unsigned>> bare;  // drawables with GL_CLIP_PLANEi on and no plane of their own
+};
+
+/// `parent` with `node`'s state on top (NotTracedState::inherit); a ClipNode's planes go to `walk`.
+std::shared_ptr<const NotTracedState> inheritNotTraced(const std::shared_ptr<const NotTracedState>& parent,
+                                                       const osg::Node& node, NotTracedWalk& walk);
 
 /// Records the kinds of `state` at the drawable `path` ends at (once per
 /// kind and path). An osgText label's own GLSL program is what its traced
 /// glyphs reproduce: not named.
-void noteNotTracedState(std::vector<NotTraced>& out, NotTracedSeen& seen, const NotTracedState& state,
+void noteNotTracedState(std::vector<NotTraced>& out, NotTracedWalk& walk, const NotTracedState& state,
                         const osg::Drawable& drawable, const osg::NodePath& path);
+
+/// After the walk: a ClipNode's planes are positional state of the whole
+/// view (osgUtil::CullVisitor::apply(ClipNode&)), so GL clips every drawable
+/// whose GL_CLIP_PLANEi is on, under the ClipNode or not.
+void finishNotTraced(std::vector<NotTraced>& out, NotTracedWalk& walk);
 
 /// One warning per kind present: "not traced: 2 GLSL programs (osg::Program) at root/a, root/b: ...".
 std::vector<std::string> notTracedWarnings(const std::vector<NotTraced>& items);
