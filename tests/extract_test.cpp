@@ -150,6 +150,52 @@ TEST(Extract, IncompleteTriangleOfElementsIsDropped) {
     }
 }
 
+// An empty GL_LINE_LOOP (DrawArrays of count 0, a zero length of
+// DrawArrayLengths) draws nothing; OSG's index functor closed it with the
+// segment (first - 1, first), and the kd-tree builder read vertex 2^32 - 1
+// (the structure-aware fuzz target, a SEGV in osg::KdTree's
+// PrimitiveIndicesCollector). Both now reach no functor as a loop.
+TEST(Extract, EmptyLineLoopsReachNoFunctor) {
+    struct Closing : osg::PrimitiveIndexFunctor {
+        unsigned segments = 0, beyond = 0;
+        unsigned nv = 0;
+        void setVertexArray(unsigned, const osg::Vec2*) override {}
+        void setVertexArray(unsigned n, const osg::Vec3*) override { nv = n; }
+        void setVertexArray(unsigned, const osg::Vec4*) override {}
+        void setVertexArray(unsigned, const osg::Vec2d*) override {}
+        void setVertexArray(unsigned, const osg::Vec3d*) override {}
+        void setVertexArray(unsigned, const osg::Vec4d*) override {}
+        void drawArrays(GLenum mode, GLint first, GLsizei count) override {
+            if (mode != GL_LINE_LOOP) return;
+            ++segments;  // OSG's template functor closes every loop, however short
+            if (count == 0 || unsigned(first + count - 1) >= nv) ++beyond;
+        }
+        void drawElements(GLenum, GLsizei, const GLubyte*) override {}
+        void drawElements(GLenum, GLsizei, const GLushort*) override {}
+        void drawElements(GLenum, GLsizei, const GLuint*) override {}
+    };
+    osg::ref_ptr<osg::Geometry> g = new osg::Geometry;
+    g->setVertexArray(zigzag());
+    g->addPrimitiveSet(new osg::DrawArrays(GL_LINE_LOOP, 0, 0));
+    osg::ref_ptr<osg::DrawArrayLengths> lengths = new osg::DrawArrayLengths(GL_LINE_LOOP, 0);
+    lengths->push_back(0);
+    lengths->push_back(3);
+    lengths->push_back(0);
+    g->addPrimitiveSet(lengths.get());
+    g->addPrimitiveSet(new osg::DrawArrays(GL_TRIANGLES, 4, 3));
+    Closing before;
+    g->accept(before);
+    EXPECT_EQ(before.beyond, 3u);  // the control: the graph as built closes three empty loops
+    RenderScene s = extract(test::geodeOf(g));
+    Closing after;
+    g->accept(after);
+    EXPECT_EQ(after.beyond, 0u);
+    EXPECT_EQ(after.segments, 1u);  // the loop of three remains
+    EXPECT_EQ(s.triangleCount(), 1u);
+    EXPECT_EQ(s.triangleSource[0].primitiveSet, 2u);  // no primitive set was removed
+    EXPECT_EQ(s.widePrims.size(), 3u);                // the three segments of the loop of three
+}
+
 TEST(Extract, DoubleVertexArrays) {
     osg::ref_ptr<osg::Geometry> g = new osg::Geometry;
     auto* v = new osg::Vec3dArray;

@@ -1423,7 +1423,10 @@ public:
         if (!verts || verts->getNumElements() == 0) return;  // OSG draws and bounds nothing
         if (!m_seen.insert(g).second) return;
         for (unsigned s = 0; s < g->getNumPrimitiveSets(); ++s)
-            if (osg::PrimitiveSet* ps = g->getPrimitiveSet(s)) trimPartialTriangle(ps);
+            if (osg::PrimitiveSet* ps = g->getPrimitiveSet(s)) {
+                trimPartialTriangle(ps);
+                dropEmptyLineLoops(ps);
+            }
         m_found.push_back({g, getNodePath()});
         for (unsigned s = 0; s < g->getNumPrimitiveSets(); ++s)
             if (const osg::PrimitiveSet* ps = g->getPrimitiveSet(s)) m_indices += ps->getNumIndices();
@@ -1478,6 +1481,22 @@ private:
     /// complete triangles and ignores the rest, but OSG's triangle functors
     /// (extraction, its kd-tree, its intersectors) read a whole triangle past
     /// the last index. Dropping the incomplete one changes nothing GL draws.
+    /// An empty GL_LINE_LOOP run draws nothing, but OSG's functors close it
+    /// with the segment (first - 1, first): the kd-tree builder then reads
+    /// vertex 2^32 - 1. A loop of DrawArrays with count 0 becomes the empty
+    /// strip it draws as, and zero lengths leave a DrawArrayLengths loop;
+    /// neither changes what GL draws or any index.
+    static void dropEmptyLineLoops(osg::PrimitiveSet* ps) {
+        if (ps->getMode() != GL_LINE_LOOP) return;
+        if (auto* da = dynamic_cast<osg::DrawArrays*>(ps)) {
+            if (da->getCount() == 0) da->setMode(GL_LINE_STRIP);
+        } else if (auto* dl = dynamic_cast<osg::DrawArrayLengths*>(ps)) {
+            const size_t n = dl->size();
+            dl->erase(std::remove(dl->begin(), dl->end(), GLsizei(0)), dl->end());
+            if (dl->size() != n) dl->dirty();
+        }
+    }
+
     static void trimPartialTriangle(osg::PrimitiveSet* ps) {
         osg::DrawElements* de = ps->getDrawElements();
         if (!de || ps->getMode() != GL_TRIANGLES) return;
