@@ -150,6 +150,22 @@ TEST(Extract, IncompleteTriangleOfElementsIsDropped) {
     }
 }
 
+// GL_LINES elements of an odd count: GL draws the complete lines; OSG's
+// index functor read the last line's second index past the array, and the
+// kd-tree builder the vertex at it (the structure-aware fuzz target).
+TEST(Extract, IncompleteLineOfElementsIsDropped) {
+    for (unsigned n : {3u, 5u, 7u}) {
+        osg::ref_ptr<osg::Geometry> g = new osg::Geometry;
+        g->setVertexArray(zigzag());
+        auto* e = new osg::DrawElementsUByte(GL_LINES);
+        for (unsigned i = 0; i < n; ++i) e->push_back(GLubyte(i));
+        g->addPrimitiveSet(e);
+        RenderScene s = extract(test::geodeOf(g));
+        EXPECT_EQ(s.widePrims.size(), n / 2) << n << " indices";
+        EXPECT_EQ(e->getNumIndices(), n - n % 2) << n << " indices";
+    }
+}
+
 // An empty GL_LINE_LOOP (DrawArrays of count 0, a zero length of
 // DrawArrayLengths) draws nothing; OSG's index functor closed it with the
 // segment (first - 1, first), and the kd-tree builder read vertex 2^32 - 1

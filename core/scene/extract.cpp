@@ -1424,7 +1424,7 @@ public:
         if (!m_seen.insert(g).second) return;
         for (unsigned s = 0; s < g->getNumPrimitiveSets(); ++s)
             if (osg::PrimitiveSet* ps = g->getPrimitiveSet(s)) {
-                trimPartialTriangle(ps);
+                trimPartialPrimitive(ps);
                 dropEmptyLineLoops(ps);
             }
         m_found.push_back({g, getNodePath()});
@@ -1497,12 +1497,16 @@ private:
         }
     }
 
-    static void trimPartialTriangle(osg::PrimitiveSet* ps) {
+    /// GL ignores an incomplete last triangle or line; OSG's index functors
+    /// read a whole one past the array (for a line the kd-tree builder then
+    /// reads the vertex at that garbage index).
+    static void trimPartialPrimitive(osg::PrimitiveSet* ps) {
         osg::DrawElements* de = ps->getDrawElements();
-        if (!de || ps->getMode() != GL_TRIANGLES) return;
+        const unsigned size = ps->getMode() == GL_TRIANGLES ? 3u : ps->getMode() == GL_LINES ? 2u : 0u;
+        if (!de || size == 0) return;
         const unsigned n = de->getNumIndices();
-        if (n % 3 == 0) return;
-        de->resizeElements(n - n % 3);
+        if (n % size == 0) return;
+        de->resizeElements(n - n % size);
         de->dirty();
     }
 
