@@ -225,13 +225,14 @@ Vec3 Tracer::traceSample(const Ray& ray, const RayCone& cone, RayCounts& counts,
 Vec3 Tracer::shadowTransmission(const Ray& shadow, RayCounts& counts, bool blocked) const {
     // Shadow rays have no footprint: an alpha test samples level 0 with the magnification filter.
     const HitQuery query{&m_filter, 0.f, 0.f, false};
-    if (!m_tintedGlassShadows && (!m_transmitBlend || !blocked)) {
-        blocked = m_filtered ? m_accel.occludedFiltered(shadow, query) : m_accel.occluded(shadow);
+    if (!m_tintedGlassShadows) {
+        if (!blocked) blocked = m_filtered ? m_accel.occludedFiltered(shadow, query) : m_accel.occluded(shadow);
         // Only a blended caster can pass light on a blocked segment; one
         // the query finds unblocked meets no caster, and the walk would
         // return 1 (glass with castShadow 0 tints unblocking: tinted
         // shadows walk every segment).
-        if (!blocked || !m_transmitBlend) return blocked ? Vec3(0.f) : Vec3(1.f);
+        if (!blocked) return Vec3(1.f);
+        if (!m_transmitBlend) return Vec3(0.f);
     }
     // Walk the segment hit by hit: opaque casters block, dielectrics tint
     // (--shadow-through-glass tinted), blended surfaces pass 1 - alpha

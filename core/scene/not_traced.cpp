@@ -270,14 +270,8 @@ std::shared_ptr<const NotTracedState> NotTracedState::viewerDefaults(bool headli
 }
 
 std::shared_ptr<const NotTracedState> NotTracedState::inherit(const std::shared_ptr<const NotTracedState>& parent,
-                                                              const osg::Node& node) {
+                                                              const osg::Node& node, unsigned planes) {
     const osg::StateSet* ss = node.getStateSet();
-    // An osg::ClipNode's planes are positional state: the cull visitor
-    // applies them for the whole stage, its own state set turns them on.
-    unsigned planes = 0;
-    if (auto* cn = dynamic_cast<const osg::ClipNode*>(&node))
-        for (const auto& p : cn->getClipPlaneList())
-            if (p.valid() && p->getClipPlaneNum() < 8) planes |= 1u << p->getClipPlaneNum();
     const bool newPlanes = (planes & ~parent->m_clipNodePlanes) != 0;
     if (!newPlanes && (!ss || !touches(*ss))) return parent;
     auto s = std::make_shared<NotTracedState>(*parent);
@@ -287,16 +281,22 @@ std::shared_ptr<const NotTracedState> NotTracedState::inherit(const std::shared_
     return s;
 }
 
+namespace {
+template <class Slots>
+auto slotAt(Slots& slots, uint64_t key) {
+    return std::lower_bound(slots.begin(), slots.end(), key,
+                            [](const std::pair<uint64_t, StateSlot>& e, uint64_t k) { return e.first < k; });
+}
+}  // namespace
+
 const StateSlot* NotTracedState::find(uint64_t key) const {
-    auto it = std::lower_bound(m_slots.begin(), m_slots.end(), key,
-                               [](const std::pair<uint64_t, StateSlot>& e, uint64_t k) { return e.first < k; });
+    auto it = slotAt(m_slots, key);
     return it != m_slots.end() && it->first == key ? &it->second : nullptr;
 }
 
 void NotTracedState::applyStateSet(const osg::StateSet& ss) {
     auto slot = [&](uint64_t key) -> StateSlot& {
-        auto it = std::lower_bound(m_slots.begin(), m_slots.end(), key,
-                                   [](const std::pair<uint64_t, StateSlot>& e, uint64_t k) { return e.first < k; });
+        auto it = slotAt(m_slots, key);
         if (it == m_slots.end() || it->first != key) it = m_slots.insert(it, {key, StateSlot{}});
         return it->second;
     };
@@ -454,10 +454,14 @@ void NotTracedState::findKinds() {
 
 std::shared_ptr<const NotTracedState> inheritNotTraced(const std::shared_ptr<const NotTracedState>& parent,
                                                        const osg::Node& node, NotTracedWalk& walk) {
+    // An osg::ClipNode's planes are positional state: the cull visitor
+    // applies them for the whole stage, its own state set turns them on.
+    unsigned planes = 0;
     if (auto* cn = dynamic_cast<const osg::ClipNode*>(&node))
         for (const auto& p : cn->getClipPlaneList())
-            if (p.valid() && p->getClipPlaneNum() < 8) walk.stagePlanes |= 1u << p->getClipPlaneNum();
-    return NotTracedState::inherit(parent, node);
+            if (p.valid() && p->getClipPlaneNum() < 8) planes |= 1u << p->getClipPlaneNum();
+    walk.stagePlanes |= planes;
+    return NotTracedState::inherit(parent, node, planes);
 }
 
 void noteNotTracedState(std::vector<NotTraced>& out, NotTracedWalk& walk, const NotTracedState& state,

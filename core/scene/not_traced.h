@@ -45,9 +45,10 @@ public:
     /// The viewer's starting state (osg::StateSet::setGlobalDefaults,
     /// osgUtil::SceneView): GL_DEPTH_TEST on, GL_LIGHT0 on with the headlight.
     static std::shared_ptr<const NotTracedState> viewerDefaults(bool headlight);
-    /// `parent` with `node`'s state set (and an osg::ClipNode's planes) on top.
+    /// `parent` with `node`'s state set and `clipNodePlanes` (bit i: the node
+    /// is an osg::ClipNode giving plane i) on top.
     static std::shared_ptr<const NotTracedState> inherit(const std::shared_ptr<const NotTracedState>& parent,
-                                                         const osg::Node& node);
+                                                         const osg::Node& node, unsigned clipNodePlanes);
 
     /// What GL draws with this state and the tracer does not: kinds of the table.
     const std::vector<const char*>& kinds() const { return m_kinds; }
