@@ -193,6 +193,16 @@ TEST(InstanceMoves, WhereMoreThanInstancesMoveTheUpdateRefuses) {
     EXPECT_NE(why.find("LightSource"), std::string::npos) << why;
     EXPECT_TRUE(moved.instances.empty()) << "a refused update wrote its output";
     sc.lamp->setMatrix(osg::Matrixd());
+    // A singular copy, or one Embree's float inverse cannot trace, is no
+    // instance (extraction flattens it): the update refuses.
+    const osg::Matrixd asExtracted = sc.copy[1]->getMatrix();
+    for (const osg::Matrixd& m : {osg::Matrixd::scale(0, 1, 1), osg::Matrixd::scale(1e-12, 1e-12, 1e-12)}) {
+        sc.copy[1]->setMatrix(m * asExtracted);
+        EXPECT_FALSE(moveInstances(before, g, *sc.copy[1], o, moved, why));
+        EXPECT_NE(why.find("singular or scaled beyond"), std::string::npos) << why;
+        EXPECT_TRUE(moved.instances.empty()) << "a refused update wrote its output";
+    }
+    sc.copy[1]->setMatrix(asExtracted);
     sc.single->setMatrix(osg::Matrixd::translate(0, -2, -2.5));  // as extracted
     // Without instancing nothing is an instance.
     ExtractOptions flat = o;

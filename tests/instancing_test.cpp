@@ -249,3 +249,80 @@ TEST(Instancing, CullingRulesCullWhatTheyCullOnTheDeepCopies) {
     EXPECT_EQ(a.culledThreshold, b.culledThreshold);
     EXPECT_EQ(a.shadow, b.shadow);
 }
+
+TEST(Instancing, CopiesEmbreeCannotInvertInFloatAreFlattened) {
+    // Embree inverts an instance's matrix in float and traces the ray it
+    // makes in the prototype's frame, asserting (in Debian's build) that it
+    // is one it can traverse: a singular copy gave NaN rays, a copy shrunk
+    // 1e-30 rays beyond its 1.8e18, a copy grown 1e30 in every axis a
+    // determinant past float's range. Such copies are traced flattened, the
+    // rest stay instances, and the image is the deep copy's.
+    struct Case {
+        osg::Vec3d scale;
+        const char* what;
+    };
+    for (const Case& c : {Case{{0, 1, 1}, "singular (x scale 0)"}, Case{{1e-30, 1, 1}, "x shrunk 1e-30"},
+                          Case{{1e-13, 1e-13, 1e-13}, "shrunk 1e-13"}, Case{{1e30, 1e30, 1e30}, "grown 1e30"}}) {
+        osg::ref_ptr<osg::Node> root = instancedScene();
+        auto* copy2 = dynamic_cast<osg::MatrixTransform*>(root->asGroup()->getChild(2));
+        ASSERT_TRUE(copy2 && copy2->getName() == "copy2");
+        copy2->setMatrix(osg::Matrixd::scale(c.scale) * copyMatrix(2));
+        RenderSettings s = settingsFor(AccelKind::Embree);
+        s.width = 48;
+        s.height = 36;
+        PreparedScene ps = prepareSceneGraph(root.get(), c.what, s);
+        EXPECT_EQ(ps.scene.instances.size(), 8u) << c.what;
+        osg::ref_ptr<osg::Node> flat = osg::clone(root.get(), osg::CopyOp::DEEP_COPY_ALL);
+        const Image a = test::renderGraph(root.get(), s), b = test::renderGraph(flat.get(), s);
+        EXPECT_TRUE(toRGB8(a) == toRGB8(b)) << c.what;
+        // The packet and single-ray kernels meet every copy, the odd one too.
+        Tracer tracer(ps.scene, *ps.accel, s);
+        for (int y = 0; y < s.height; ++y)
+            for (int x0 = 0; x0 < s.width; x0 += Accelerator::kPacket) {
+                Ray rays[Accelerator::kPacket];
+                Hit packet[Accelerator::kPacket];
+                bool found[Accelerator::kPacket];
+                const int n = std::min(Accelerator::kPacket, s.width - x0);
+                for (int i = 0; i < n; ++i) rays[i] = tracer.primaryRay(x0 + i, y);
+                ps.accel->intersectPacket(rays, packet, found, n);
+                for (int i = 0; i < n; ++i) {
+                    Hit single;
+                    EXPECT_EQ(ps.accel->intersect(rays[i], single), found[i]) << c.what << " " << x0 + i << "," << y;
+                }
+            }
+    }
+}
+
+TEST(Instancing, ARayWhoseFrameInACopyLeavesEmbreesRangeIsAMiss) {
+    // A copy shrunk 1e-6 stays an instance: its reach is 1e6, so a world
+    // ray from 1e13 away would start 1e19 away in its frame, beyond the
+    // 1.844e18 Embree asserts. The accelerator answers such a ray
+    // as a miss, single or in a packet, shadow or not; nearer rays trace.
+    osg::ref_ptr<osg::Node> root = instancedScene();
+    auto* copy2 = dynamic_cast<osg::MatrixTransform*>(root->asGroup()->getChild(2));
+    ASSERT_TRUE(copy2 && copy2->getName() == "copy2");
+    copy2->setMatrix(osg::Matrixd::scale(1e-6, 1e-6, 1e-6) * copyMatrix(2));
+    RenderSettings s = settingsFor(AccelKind::Embree);
+    PreparedScene ps = prepareSceneGraph(root.get(), "shrunk 1e-6", s);
+    ASSERT_EQ(ps.scene.instances.size(), 9u);
+    for (float from : {-1e3f, -1e13f}) {
+        Ray rays[Accelerator::kPacket];
+        for (int i = 0; i < Accelerator::kPacket; ++i) {
+            // Through the shrunk copy's centre (3, 0, -3) and copy 4's; the mirror behind both.
+            rays[i].origin = i % 2 ? Vec3(3.f, from, -3.f) : Vec3(0.f, from, 0.f);
+            rays[i].dir = Vec3(0, 1, 0);
+        }
+        Hit hits[Accelerator::kPacket], single;
+        bool found[Accelerator::kPacket], active[Accelerator::kPacket], blocked[Accelerator::kPacket];
+        std::fill(active, active + Accelerator::kPacket, true);
+        ps.accel->intersectPacket(rays, hits, found, Accelerator::kPacket);
+        ps.accel->occludedPacket(rays, active, blocked, Accelerator::kPacket, nullptr);
+        const bool near = from > -1e4f;
+        for (int i = 0; i < Accelerator::kPacket; ++i) {
+            EXPECT_EQ(found[i], near) << from << " lane " << i;
+            EXPECT_EQ(blocked[i], near) << from << " lane " << i;
+            EXPECT_EQ(ps.accel->intersect(rays[i], single), near) << from << " lane " << i;
+            EXPECT_EQ(ps.accel->occluded(rays[i]), near) << from << " lane " << i;
+        }
+    }
+}

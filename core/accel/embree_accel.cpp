@@ -328,8 +328,22 @@ public:
         intersectPacketFiltered(rays, hits, found, n, HitQuery());
     }
 
+    /// embreeCanTrace, and in every instance's frame: the ray Embree makes
+    /// there (L^-1 (o - T), L^-1 d) within its 1.844e18 too, bounded through
+    /// the instances' largest reach (instanceReach). Extraction flattens a
+    /// copy whose reach would bound world rays nearer than about 5e8 from
+    /// the scene origin; a ray beyond is a miss, as one beyond 1.8e18 is.
+    bool canTrace(const Ray& r) const {
+        if (!embreeCanTrace(r)) return false;
+        if (m_reach == 0) return true;
+        constexpr double kLocal = 0.5 * 1.844e18;  // margin for Embree's float inverse
+        const double o = std::fmax(std::fabs(r.origin.x), std::fmax(std::fabs(r.origin.y), std::fabs(r.origin.z)));
+        const double d = std::fmax(std::fabs(r.dir.x), std::fmax(std::fabs(r.dir.y), std::fabs(r.dir.z)));
+        return m_reach * o + m_reachOffset <= kLocal && m_reach * d <= kLocal;
+    }
+
     bool intersectFiltered(const Ray& ray, Hit& hit, const HitQuery& query) const override {
-        if (!embreeCanTrace(ray)) {
+        if (!canTrace(ray)) {
             hit.prim = Hit::kNone;
             return false;
         }
@@ -465,7 +479,7 @@ public:
         alignas(32) RTCRayHit8 rh;
         for (int i = 0; i < 8; ++i) {
             const Ray& r = rays[i < n ? i : 0];
-            valid[i] = i < n && embreeCanTrace(r) ? -1 : 0;
+            valid[i] = i < n && canTrace(r) ? -1 : 0;
             rh.ray.org_x[i] = r.origin.x;
             rh.ray.org_y[i] = r.origin.y;
             rh.ray.org_z[i] = r.origin.z;
@@ -496,7 +510,7 @@ public:
     }
 
     bool occludedFiltered(const Ray& ray, const HitQuery& query) const override {
-        if (!embreeCanTrace(ray)) return false;
+        if (!canTrace(ray)) return false;
         FilterContext fc;
         rtcInitIntersectContext(&fc.ctx);
         fc.query = &query;
@@ -551,7 +565,7 @@ public:
         alignas(32) RTCRay8 r;
         int first = -1;
         for (int i = 0; i < 8; ++i) {
-            valid[i] = i < n && active[i] && embreeCanTrace(rays[i]) ? -1 : 0;
+            valid[i] = i < n && active[i] && canTrace(rays[i]) ? -1 : 0;
             if (valid[i] && first < 0) first = i;
         }
         if (first < 0) {
@@ -851,6 +865,7 @@ private:
             rtcSetGeometryInstancedScene(geom, s.flat);
             const float identity[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
             rtcSetGeometryTransform(geom, 0, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, identity);
+            m_reach = 1;
             rtcCommitGeometry(geom);
             rtcAttachGeometryByID(m_scene, geom, 0);
             m_flatInstance = 0;
@@ -869,6 +884,9 @@ private:
             // OSG's row-major row-vector matrix is the column-major
             // column-vector one; its translation moves to the scene frame.
             const AffineMatrix& toWorld = (*m_toWorld)[i];
+            const InstanceReach reach = instanceReach(toWorld, s.origin);
+            m_reach = std::fmax(m_reach, reach.linear);
+            m_reachOffset = std::fmax(m_reachOffset, reach.offset);
             float xfm[12];
             for (int k = 0; k < 12; ++k) xfm[k] = float(toWorld[k]);
             xfm[9] = float(toWorld[9] - s.origin.x);
@@ -934,6 +952,7 @@ private:
     /// The instances' matrices, the scene's own array (hits are refined
     /// through them); holding it keeps it valid after the scene is gone.
     std::shared_ptr<const std::vector<AffineMatrix>> m_toWorld;
+    double m_reach = 0, m_reachOffset = 0;              // the instances' largest reach (canTrace); 0: one level
     unsigned m_firstInstance = 0;                       // top-level geomID of instance 0
     unsigned m_flatInstance = RTC_INVALID_GEOMETRY_ID;  // top-level geomID of the flat bottom level
     int64_t m_topBytes = 0;                             // device bytes of this top level (buildTopLevel)

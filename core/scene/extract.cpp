@@ -1233,7 +1233,9 @@ private:
         if (m[3] != 0.0 || m[7] != 0.0 || m[11] != 0.0 || m[15] != 1.0) return false;
         for (int k = 0; k < 16; ++k)
             if (!std::isfinite(m[k])) return false;
-        return true;
+        // A copy Embree's float inverse cannot trace (singular, or scaled
+        // past 1e9 either way) is flattened, as GL draws it.
+        return instanceTraceable(instanceReach(affinePart(m), m_scene.origin));
     }
 
     /// Called in walk order by finishItems, with the state the walk met

@@ -160,6 +160,10 @@ bool moveInstances(const RenderScene& scene, const SceneGraphBinding& graph, con
             why = "a new matrix is projective or not finite";
             return false;
         }
+        if (!instanceTraceable(instanceReach(affinePart(e), origin))) {
+            why = "a new matrix is singular or scaled beyond what an instance traces";  // extraction flattens it
+            return false;
+        }
         auto box = boxes.find(in.prototype);
         if (box == boxes.end()) {
             const Prototype& pr = scene.prototypes[in.prototype];

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <limits>
 
 namespace specula {
 
@@ -33,6 +34,42 @@ AffineMatrix affinePart(const double m[16]) {
 void linearPart(const double m[16], double out[9]) {
     for (int row = 0; row < 3; ++row)
         for (int col = 0; col < 3; ++col) out[3 * row + col] = m[4 * row + col];
+}
+
+InstanceReach instanceReach(const AffineMatrix& a, Vec3d origin) {
+    // Embree's column-major L: column k is a[3k .. 3k + 2], as passed.
+    double l[3][3];
+    for (int k = 0; k < 3; ++k)
+        for (int r = 0; r < 3; ++r) l[r][k] = double(float(a[3 * size_t(k) + size_t(r)]));
+    const double c00 = l[1][1] * l[2][2] - l[1][2] * l[2][1], c01 = l[1][2] * l[2][0] - l[1][0] * l[2][2],
+                 c02 = l[1][0] * l[2][1] - l[1][1] * l[2][0];
+    const double det = l[0][0] * c00 + l[0][1] * c01 + l[0][2] * c02;
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    InstanceReach out{kInf, kInf, kInf};
+    if (!(std::isfinite(det) && det != 0.0)) return out;
+    // The adjugate over the determinant, row by row.
+    const double inv[3][3] = {
+        {c00 / det, (l[0][2] * l[2][1] - l[0][1] * l[2][2]) / det, (l[0][1] * l[1][2] - l[0][2] * l[1][1]) / det},
+        {c01 / det, (l[0][0] * l[2][2] - l[0][2] * l[2][0]) / det, (l[0][2] * l[1][0] - l[0][0] * l[1][2]) / det},
+        {c02 / det, (l[0][1] * l[2][0] - l[0][0] * l[2][1]) / det, (l[0][0] * l[1][1] - l[0][1] * l[1][0]) / det}};
+    double linear = 0, largest = 0;
+    for (int r = 0; r < 3; ++r) {
+        double sum = 0;
+        for (int k = 0; k < 3; ++k) {
+            sum += std::fabs(inv[r][k]);
+            largest = std::fmax(largest, std::fmax(std::fabs(inv[r][k]), std::fabs(l[r][k])));
+        }
+        linear = std::fmax(linear, sum);
+    }
+    const double t =
+        std::fmax(std::fabs(double(float(a[9] - origin.x))),
+                  std::fmax(std::fabs(double(float(a[10] - origin.y))), std::fabs(double(float(a[11] - origin.z)))));
+    if (!(std::isfinite(linear) && std::isfinite(largest) && std::isfinite(t))) return out;
+    return {linear, linear * t, largest};
+}
+
+bool instanceTraceable(const InstanceReach& r) {
+    return r.largest <= 1e9 && r.offset <= 1e17;
 }
 
 void trianglePositions(const RenderScene& s, uint32_t prim, uint32_t instance, Vec3 p[3]) {

@@ -25,6 +25,25 @@ Vec3 instanceNormal(const double inv[9], Vec3 n);
 AffineMatrix affinePart(const double m[16]);
 void linearPart(const double m[16], double out[9]);
 
+/// What Embree makes of an instance's matrix: it rounds the affine matrix
+/// to float, inverts its linear part L in float, and traces each world ray
+/// in the prototype's frame as (L^-1 (o - T), L^-1 d), asserting (in
+/// Debian's build) that this ray is one it can traverse, within 1.844e18.
+/// `linear` is the largest row sum of |L^-1| (computed in double from the
+/// float L), `offset` that times the translation's largest scene-frame
+/// component, `largest` the largest element of L and of L^-1; all
+/// infinite for a singular L.
+struct InstanceReach {
+    double linear = 0, offset = 0, largest = 0;
+};
+InstanceReach instanceReach(const AffineMatrix& toWorld, Vec3d origin);
+/// Whether a matrix of that reach is traced as an instance: L and L^-1
+/// within 1e9 (so Embree's float determinant, cofactors and inverse stay
+/// in range) and `offset` within 1e17 (world rays out to about 5e8 from the
+/// scene origin stay traceable in its frame). Extraction and moveInstances
+/// flatten any other copy (docs/rendering-model.md, "Instances").
+bool instanceTraceable(const InstanceReach& r);
+
 /// The three scene-frame vertices of triangle `prim` (flat: of
 /// RenderScene::triangles; instanced: of RenderScene::protoTriangles).
 void trianglePositions(const RenderScene& s, uint32_t prim, uint32_t instance, Vec3 p[3]);
