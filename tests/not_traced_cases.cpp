@@ -8,6 +8,7 @@
 #include <osg/Depth>
 #include <osg/Geode>
 #include <osg/PolygonMode>
+#include <osg/Program>
 #include <osg/Stencil>
 
 #include "tests/test_util.h"
@@ -61,6 +62,15 @@ Fill stencil(unsigned value) {
 }
 Fill stencilMode(unsigned value) {
     return [value](osg::StateSet& ss) { ss.setMode(GL_STENCIL_TEST, value); };
+}
+// A fragment shader that discards everything (GL draws nothing of the
+// quad), or an empty Program: OSG's fixed function (glUseProgram(0)).
+Fill program(bool discarding, unsigned value = SA::ON) {
+    return [discarding, value](osg::StateSet& ss) {
+        osg::ref_ptr<osg::Program> p = new osg::Program;
+        if (discarding) p->addShader(new osg::Shader(osg::Shader::FRAGMENT, "void main() { discard; }\n"));
+        ss.setAttribute(p.get(), value);
+    };
 }
 Fill colorMask(bool on, unsigned value = SA::ON) {
     return [on, value](osg::StateSet& ss) { ss.setAttribute(new osg::ColorMask(on, on, on, on), value); };
@@ -137,6 +147,15 @@ const std::vector<InheritanceCase>& inheritanceCases() {
              return chain([](osg::StateSet& ss) { ss.setAttribute(new osg::PolygonMode(PM::BACK, PM::LINE)); },
                           [](osg::StateSet& ss) { ss.setMode(GL_CULL_FACE, SA::ON); }, {}, {});
          }},
+        // An attribute without a mode: osg::Program, where one without shaders is fixed function.
+        {"program: parent discarding, child an empty program", "glsl-program", false, true,
+         [=] { return chain(program(true), program(false), {}, {}); }},
+        {"program: parent an empty program, child discarding", "glsl-program", true, true,
+         [=] { return chain(program(false), program(true), {}, {}); }},
+        {"program: parent override discarding, drawable empty", "glsl-program", true, true,
+         [=] { return chain(program(true, SA::ON | OVERRIDE), {}, {}, program(false)); }},
+        {"program: protected empty drawable beats the parent's override", "glsl-program", false, true,
+         [=] { return chain(program(true, SA::ON | OVERRIDE), {}, {}, program(false, SA::ON | PROTECTED)); }},
         // A mode with a test that always passes where GL has no stencil buffer: named only.
         {"stencil: parent off, child on", "stencil", true, false,
          [=] { return chain(stencil(OFF), stencilMode(ON), {}, {}); }},

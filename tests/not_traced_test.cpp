@@ -74,12 +74,12 @@ osg::ref_ptr<osg::Group> named(osg::Group* g, const std::string& name) {
 osg::ref_ptr<osg::Group> programScene() {
     osg::ref_ptr<osg::Group> root = named(new osg::Group, "root");
     osg::ref_ptr<osg::Group> shaded = named(new osg::Group, "shaded");
-    shaded->getOrCreateStateSet()->setAttributeAndModes(new osg::Program);
+    shaded->getOrCreateStateSet()->setAttributeAndModes(test::makeShadedProgram().get());
     shaded->addChild(test::geodeOf(test::makeQuad(-1, -1, 1, 1, 0).get(), "quad"));
     osg::ref_ptr<osg::Group> plain = named(new osg::Group, "plain");
     plain->addChild(test::geodeOf(test::makeQuad(-1, -1, 1, 1, -1).get(), "quad2"));
     osg::ref_ptr<osg::Group> shaded2 = named(new osg::Group, "shaded2");
-    shaded2->getOrCreateStateSet()->setAttributeAndModes(new osg::Program);
+    shaded2->getOrCreateStateSet()->setAttributeAndModes(test::makeShadedProgram().get());
     shaded2->addChild(test::geodeOf(test::makeQuad(-1, -1, 1, 1, -2).get(), "quad3"));
     plain->addChild(shaded2);
     root->addChild(shaded);

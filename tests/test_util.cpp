@@ -117,6 +117,12 @@ osg::ref_ptr<osg::Material> makeMaterial(osg::Vec4 ambient, osg::Vec4 diffuse, o
     return m;
 }
 
+osg::ref_ptr<osg::Program> makeShadedProgram() {
+    osg::ref_ptr<osg::Program> p = new osg::Program;
+    p->addShader(new osg::Shader(osg::Shader::FRAGMENT, "void main() { gl_FragColor = gl_Color; }\n"));
+    return p;
+}
+
 osg::ref_ptr<osg::LightSource> makeLight(int num, osg::Vec4 pos, osg::Vec4 diffuse, osg::Vec4 specular,
                                          osg::Vec4 ambient, osg::StateSet* enableOn) {
     osg::ref_ptr<osg::LightSource> ls = new osg::LightSource;

@@ -11,6 +11,7 @@
 #include <osg/LightModel>
 #include <osg/LightSource>
 #include <osg/Material>
+#include <osg/Program>
 #include <string>
 #include <vector>
 
@@ -94,6 +95,9 @@ osg::ref_ptr<osg::LightSource> makeLight(int num, osg::Vec4 pos, osg::Vec4 diffu
                                          osg::Vec4 ambient, osg::StateSet* enableOn);
 /// A LightModel with the given global ambient (one-sided unless `twoSided`).
 osg::ref_ptr<osg::LightModel> makeLightModel(osg::Vec4 ambient, bool twoSided = false);
+/// A GLSL program with a fragment shader (gl_FragColor = gl_Color): one
+/// osg::Program GL shades with (an empty one is OSG's fixed function).
+osg::ref_ptr<osg::Program> makeShadedProgram();
 /// Sets an OVERALL colour on `g`.
 void setOverallColor(osg::Geometry* g, osg::Vec4 c);
 /// Turns GL_LIGHTING off on the node's state set.

@@ -359,7 +359,9 @@ void NotTracedState::findKinds() {
     using SA = osg::StateAttribute;
     m_kinds.clear();
     auto note = [&](const char* kind) { m_kinds.push_back(kind); };
-    if (program()) note("glsl-program");
+    // A Program with no shaders is OSG's way to switch shading off beneath a
+    // shaded parent (osg::Program::isFixedFunction: glUseProgram(0)).
+    if (auto* p = dynamic_cast<const osg::Program*>(program()); p && !p->isFixedFunction()) note("glsl-program");
     if (auto* pm = dynamic_cast<const osg::PolygonMode*>(attribute(SA::POLYGONMODE))) {
         // A face culled is never drawn in any mode (GL's cull face is BACK).
         auto* cf = dynamic_cast<const osg::CullFace*>(attribute(SA::CULLFACE));

@@ -18,7 +18,7 @@ TEST(GuiNotTraced, SceneTreeMarksTheNodeAndTheLogSaysSo) {
     root->setName("root");
     osg::ref_ptr<osg::Group> shaded = new osg::Group;
     shaded->setName("shaded");
-    shaded->getOrCreateStateSet()->setAttributeAndModes(new osg::Program);
+    shaded->getOrCreateStateSet()->setAttributeAndModes(::specula::test::makeShadedProgram().get());
     shaded->addChild(::specula::test::geodeOf(::specula::test::makeQuad(-1, -1, 1, 1, 0).get(), "quad"));
     root->addChild(shaded);
     ::specula::test::TempDir dir;

@@ -1,6 +1,6 @@
 // What not_traced names follows OSG's state inheritance as the GL view
 // applies it: on each scene of tests/not_traced_cases.h whose state shows in
-// the depth buffer (clip planes, polygon modes), the GL view's coverage
+// the depth buffer (clip planes, polygon modes, a discarding shader), the GL view's coverage
 // differs from the tracer's exactly where the quad is named.
 #include <gtest/gtest.h>
 
