@@ -4,6 +4,7 @@
 /// refraction and the dielectric's reflection all start here, so the origin
 /// offset that keeps a ray off the surface it leaves (core/base/ray_offset.h)
 /// is applied in exactly one place.
+#include <cmath>
 #include <cstdint>
 
 #include "core/accel/accelerator.h"
@@ -32,6 +33,32 @@ struct SurfaceHit {
     uint32_t instance = ~0u;        // as Hit::instance
     const EyeFrame* eye = nullptr;  // as RayCone::eye of the ray that hit
 };
+
+/// The parts of a triangle hit both hit paths compute (flat triangles and
+/// instances, core/render/tracer.cpp and instance_hit.cpp), one formula
+/// term for term, so an instance and its flattened copy give the same bits.
+/// The surface point of the scene-frame vertices at (u, v), the unit
+/// geometric normal, and the face the ray meets.
+inline void setHitGeometry(SurfaceHit& sh, Vec3 dir, const Vec3& p0, const Vec3& p1, const Vec3& p2) {
+    sh.point = surfacePoint(p0, p1, p2, sh.u, sh.v);
+    sh.ng = normalizeByReciprocal(cross(p1 - p0, p2 - p0));
+    sh.frontFace = dot(sh.ng, dir) < 0.f;
+}
+/// a w + b u + c v, the hit's barycentric mix (w = 1 - u - v).
+template <class T>
+inline T barycentric(const T& a, const T& b, const T& c, float w, float u, float v) {
+    return a * w + b * u + c * v;
+}
+inline Vec2 barycentric(const Vec2& a, const Vec2& b, const Vec2& c, float w, float u, float v) {
+    return {a.x * w + b.x * u + c.x * v, a.y * w + b.y * u + c.y * v};
+}
+/// The unit shading normal of the interpolated `n`, Ng where n is
+/// degenerate; returns n's length.
+inline float setShadingNormal(SurfaceHit& sh, Vec3 n) {
+    const float len = length(n);
+    sh.n = (len > 1e-20f && std::isfinite(len)) ? n * (1.f / len) : sh.ng;
+    return len;
+}
 
 /// A ray leaving the hit in direction `dir` (any length: t is in units of
 /// |dir|), its origin pushed off the surface to the side `dir` points to.

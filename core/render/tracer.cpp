@@ -281,13 +281,9 @@ SurfaceHit Tracer::surfaceHit(const Ray& ray, const Hit& hit) const {
 }
 
 void Tracer::surfaceHitInto(const Ray& ray, const Hit& hit, SurfaceHit& sh) const {
-    if (hit.instance != Hit::kNone) {
-        sh = instanceSurfaceHit(ray, hit);
-        return;
-    }
     // Every field written where it lives (a record built aside and copied
     // in stalls on store forwarding: its scalar stores, read back 16 bytes at a time).
-    sh.instance = Hit::kNone;
+    sh.instance = hit.instance;
     sh.coneSpread = 0.f;
     sh.eye = nullptr;
     sh.wide = false;
@@ -295,25 +291,20 @@ void Tracer::surfaceHitInto(const Ray& ray, const Hit& hit, SurfaceHit& sh) cons
     sh.u = hit.u;
     sh.v = hit.v;
     sh.t = hit.t;
+    if (hit.instance != Hit::kNone) {
+        instanceSurfaceHitInto(ray, hit, sh);
+        return;
+    }
     const auto& tri = m_scene.triangles[hit.prim];
     sh.material = &m_scene.materials[m_scene.triangleMaterial[hit.prim]];
-    const Vec3& p0 = m_scene.positions[tri[0]];
-    const Vec3& p1 = m_scene.positions[tri[1]];
-    const Vec3& p2 = m_scene.positions[tri[2]];
-    sh.point = surfacePoint(p0, p1, p2, hit.u, hit.v);
-    sh.ng = normalizeByReciprocal(cross(p1 - p0, p2 - p0));
-    sh.frontFace = dot(sh.ng, ray.dir) < 0.f;
-    float w = 1.f - hit.u - hit.v;
-    Vec3 n = m_scene.normals[tri[0]] * w + m_scene.normals[tri[1]] * hit.u + m_scene.normals[tri[2]] * hit.v;
+    setHitGeometry(sh, ray.dir, m_scene.positions[tri[0]], m_scene.positions[tri[1]], m_scene.positions[tri[2]]);
+    const float w = 1.f - hit.u - hit.v;
+    Vec3 n = barycentric(m_scene.normals[tri[0]], m_scene.normals[tri[1]], m_scene.normals[tri[2]], w, hit.u, hit.v);
     if (m_flatShading && sh.material->flat && hit.prim < m_scene.flatNormals.size())
         n = m_scene.flatNormals[hit.prim];  // GL_FLAT: the provoking vertex's
-    float len = length(n);
-    sh.n = (len > 1e-20f && std::isfinite(len)) ? n * (1.f / len) : sh.ng;
-    const Vec2& t0 = m_scene.uvs[tri[0]];
-    const Vec2& t1 = m_scene.uvs[tri[1]];
-    const Vec2& t2 = m_scene.uvs[tri[2]];
-    sh.uv = {t0.x * w + t1.x * hit.u + t2.x * hit.v, t0.y * w + t1.y * hit.u + t2.y * hit.v};
-    sh.color = m_scene.colors[tri[0]] * w + m_scene.colors[tri[1]] * hit.u + m_scene.colors[tri[2]] * hit.v;
+    const float len = setShadingNormal(sh, n);
+    sh.uv = barycentric(m_scene.uvs[tri[0]], m_scene.uvs[tri[1]], m_scene.uvs[tri[2]], w, hit.u, hit.v);
+    sh.color = barycentric(m_scene.colors[tri[0]], m_scene.colors[tri[1]], m_scene.colors[tri[2]], w, hit.u, hit.v);
     if (m_flatShading && sh.material->flat && hit.prim < m_scene.flatColors.size())
         sh.color = m_scene.flatColors[hit.prim];
     if (m_hasWide && m_scene.isWide(hit.prim)) {

@@ -242,9 +242,10 @@ private:
     Vec3 traceDielectric(const Ray& ray, const SurfaceHit& sh, const RayCone& cone, float coneWidth, int depth,
                          RayCounts& counts, TraceRecorder* rec, int recId, const MediumStack& media,
                          Vec3 pathWeight) const;
-    /// surfaceHit of a hit on an instance: its vertices through the
-    /// instance's transform (core/render/instance_hit.cpp).
-    SurfaceHit instanceSurfaceHit(const Ray& ray, const Hit& hit) const;
+    /// surfaceHitInto of a hit on an instance, past the fields both paths
+    /// copy from the hit: its vertices through the instance's transform
+    /// (core/render/instance_hit.cpp).
+    void instanceSurfaceHitInto(const Ray& ray, const Hit& hit, SurfaceHit& sh) const;
     /// surfaceHit written into `sh` in place (a primary packet's records).
     void surfaceHitInto(const Ray& ray, const Hit& hit, SurfaceHit& sh) const;
 
