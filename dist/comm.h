@@ -47,8 +47,13 @@ public:
     /// Bytes sent and received by this rank so far.
     uint64_t bytesSent() const { return m_sent; }
     uint64_t bytesReceived() const { return m_received; }
-    /// MPI_Finalize (after the last message); safe to call twice.
-    void finalize();
+    /// MPI_Finalize (after the last message); safe to call twice. Returns
+    /// false, and leaves MPI as it is, once a rank has been marked dead:
+    /// Open MPI's finalize waits on every rank of the job, the dead one
+    /// included, and under --enable-recovery it did not always return (about
+    /// one run in three under load, docs/distributed.md); such a process
+    /// leaves by exitRank instead, which the launcher accepts under recovery.
+    bool finalize();
 
 private:
     Comm();

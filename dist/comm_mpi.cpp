@@ -93,8 +93,8 @@ void Comm::markDead(int rank) {
         if (p.dest == rank && p.request != MPI_REQUEST_NULL) MPI_Request_free(&p.request);
 }
 
-void Comm::finalize() {
-    if (m_impl->finalized) return;
+bool Comm::finalize() {
+    if (m_impl->finalized) return true;
     m_impl->finalized = true;
     // Sends still in flight to live peers are finished first (bounded: a peer
     // that stopped reading is given a few seconds).
@@ -102,7 +102,9 @@ void Comm::finalize() {
         progress();
         usleep(1000);
     }
+    if (!m_impl->dead.empty()) return false;
     MPI_Finalize();
+    return true;
 }
 
 }  // namespace specula::dist

@@ -30,6 +30,8 @@ bool Comm::poll(Message&) {
 }
 void Comm::progress() {}
 void Comm::markDead(int) {}
-void Comm::finalize() {}
+bool Comm::finalize() {
+    return true;
+}
 
 }  // namespace specula::dist

@@ -12,7 +12,7 @@ int runRanks(const char* verb, const std::function<int(Session&)>& body) {
     Comm& comm = Comm::world();
     Session session(comm, verb);
     int code = body(session);
-    comm.finalize();
+    if (!comm.finalize()) exitRank(code);  // a rank was lost: MPI_Finalize could wait on it
     return code;
 }
 

@@ -568,8 +568,14 @@ QueueOutcome Session::runQueue(const QueueJob& job) {
 
 void Session::finish() {
     if (isRoot()) {
+        // The ranks lost, so that every survivor knows (Comm::finalize).
+        Writer w;
+        w.put(int32_t(std::count(m_lost.begin(), m_lost.end(), true)));
         for (int r = 1; r < size(); ++r)
-            if (!m_lost[size_t(r)]) m_comm.send(r, kFinish, {});
+            if (m_lost[size_t(r)]) w.put(int32_t(r));
+        const std::string lost = w.take();
+        for (int r = 1; r < size(); ++r)
+            if (!m_lost[size_t(r)]) m_comm.send(r, kFinish, lost);
         return;
     }
     Message m;
@@ -579,7 +585,15 @@ void Session::finish() {
             any = true;
             if (m.source != 0) continue;
             m_lastFromRoot = nowSeconds();
-            if (m.tag == kFinish) return;
+            if (m.tag == kFinish) {
+                Reader in(m.bytes);
+                const int32_t n = in.get<int32_t>();
+                for (int32_t i = 0; i < n && i < size(); ++i) {
+                    const int32_t r = in.get<int32_t>();
+                    if (r > 0 && r < size()) m_comm.markDead(r);
+                }
+                return;
+            }
             if (m.tag == kAbort) exitRank(1);
         }
         const double now = nowSeconds();

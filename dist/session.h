@@ -88,8 +88,8 @@ public:
     /// One work-queue phase; every rank calls it with the same job.
     QueueOutcome runQueue(const QueueJob& job);
 
-    /// Rank 0: tells the workers the run is over (they return from finish()
-    /// and exit 0). Workers: wait for that.
+    /// Rank 0: tells the workers the run is over and which ranks were lost
+    /// (they return from finish() and exit 0). Workers: wait for that.
     void finish();
 
     /// Ranks declared dead so far.
