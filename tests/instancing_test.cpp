@@ -196,12 +196,12 @@ TEST(Instancing, InspectorAndObjectIdsNameTheInstancesPath) {
     EXPECT_EQ(ps.scene.drawables[size_t(object)].pathString(), o.path);
 }
 
-TEST(Instancing, PacketsAnswerAsSingleRays) {
-    // Refined hits are a function of the triangle and the ray alone, so
-    // Embree's packet and single-ray kernels agree to the bit on instances.
-    osg::ref_ptr<osg::Node> root = instancedScene();
-    RenderSettings s = settingsFor(AccelKind::Embree);
-    PreparedScene ps = prepareSceneGraph(root.get(), "instanced", s);
+namespace {
+
+/// Every primary ray of `s` through the packet and the single-ray kernels:
+/// the same answers to the bit (refined hits are a function of the triangle
+/// and the ray alone). Returns the hits on instances.
+int expectPacketsAnswerAsSingleRays(const PreparedScene& ps, const RenderSettings& s, const std::string& what) {
     Tracer tracer(ps.scene, *ps.accel, s);
     int onInstances = 0;
     for (int y = 0; y < s.height; ++y)
@@ -214,17 +214,26 @@ TEST(Instancing, PacketsAnswerAsSingleRays) {
             ps.accel->intersectPacket(rays, packet, found, n);
             for (int i = 0; i < n; ++i) {
                 Hit single;
-                ASSERT_EQ(ps.accel->intersect(rays[i], single), found[i]) << x0 + i << "," << y;
+                EXPECT_EQ(ps.accel->intersect(rays[i], single), found[i]) << what << " " << x0 + i << "," << y;
                 if (!found[i]) continue;
                 onInstances += single.instance != Hit::kNone;
-                EXPECT_EQ(single.instance, packet[i].instance);
-                EXPECT_EQ(single.prim, packet[i].prim);
-                EXPECT_EQ(single.t, packet[i].t);
-                EXPECT_EQ(single.u, packet[i].u);
-                EXPECT_EQ(single.v, packet[i].v);
+                EXPECT_EQ(single.instance, packet[i].instance) << what;
+                EXPECT_EQ(single.prim, packet[i].prim) << what;
+                EXPECT_EQ(single.t, packet[i].t) << what;
+                EXPECT_EQ(single.u, packet[i].u) << what;
+                EXPECT_EQ(single.v, packet[i].v) << what;
             }
         }
-    EXPECT_GT(onInstances, s.width * s.height / 4);
+    return onInstances;
+}
+
+}  // namespace
+
+TEST(Instancing, PacketsAnswerAsSingleRays) {
+    osg::ref_ptr<osg::Node> root = instancedScene();
+    RenderSettings s = settingsFor(AccelKind::Embree);
+    PreparedScene ps = prepareSceneGraph(root.get(), "instanced", s);
+    EXPECT_GT(expectPacketsAnswerAsSingleRays(ps, s, "instanced"), s.width * s.height / 4);
 }
 
 TEST(Instancing, CullingRulesCullWhatTheyCullOnTheDeepCopies) {
@@ -276,20 +285,7 @@ TEST(Instancing, CopiesEmbreeCannotInvertInFloatAreFlattened) {
         const Image a = test::renderGraph(root.get(), s), b = test::renderGraph(flat.get(), s);
         EXPECT_TRUE(toRGB8(a) == toRGB8(b)) << c.what;
         // The packet and single-ray kernels meet every copy, the odd one too.
-        Tracer tracer(ps.scene, *ps.accel, s);
-        for (int y = 0; y < s.height; ++y)
-            for (int x0 = 0; x0 < s.width; x0 += Accelerator::kPacket) {
-                Ray rays[Accelerator::kPacket];
-                Hit packet[Accelerator::kPacket];
-                bool found[Accelerator::kPacket];
-                const int n = std::min(Accelerator::kPacket, s.width - x0);
-                for (int i = 0; i < n; ++i) rays[i] = tracer.primaryRay(x0 + i, y);
-                ps.accel->intersectPacket(rays, packet, found, n);
-                for (int i = 0; i < n; ++i) {
-                    Hit single;
-                    EXPECT_EQ(ps.accel->intersect(rays[i], single), found[i]) << c.what << " " << x0 + i << "," << y;
-                }
-            }
+        EXPECT_GT(expectPacketsAnswerAsSingleRays(ps, s, c.what), 0) << c.what;
     }
 }
 
