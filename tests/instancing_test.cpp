@@ -200,8 +200,11 @@ namespace {
 
 /// Every primary ray of `s` through the packet and the single-ray kernels:
 /// the same answers to the bit (refined hits are a function of the triangle
-/// and the ray alone). Returns the hits on instances.
-int expectPacketsAnswerAsSingleRays(const PreparedScene& ps, const RenderSettings& s, const std::string& what) {
+/// and the ray alone). `ties`: the scene holds coincident triangles, where
+/// the kernels may each take another at the same distance (only the hit and
+/// its t are compared). Returns the hits on instances.
+int expectPacketsAnswerAsSingleRays(const PreparedScene& ps, const RenderSettings& s, const std::string& what,
+                                    bool ties = false) {
     Tracer tracer(ps.scene, *ps.accel, s);
     int onInstances = 0;
     for (int y = 0; y < s.height; ++y)
@@ -217,9 +220,10 @@ int expectPacketsAnswerAsSingleRays(const PreparedScene& ps, const RenderSetting
                 EXPECT_EQ(ps.accel->intersect(rays[i], single), found[i]) << what << " " << x0 + i << "," << y;
                 if (!found[i]) continue;
                 onInstances += single.instance != Hit::kNone;
+                EXPECT_EQ(single.t, packet[i].t) << what;
+                if (ties) continue;
                 EXPECT_EQ(single.instance, packet[i].instance) << what;
                 EXPECT_EQ(single.prim, packet[i].prim) << what;
-                EXPECT_EQ(single.t, packet[i].t) << what;
                 EXPECT_EQ(single.u, packet[i].u) << what;
                 EXPECT_EQ(single.v, packet[i].v) << what;
             }
@@ -284,8 +288,10 @@ TEST(Instancing, CopiesEmbreeCannotInvertInFloatAreFlattened) {
         osg::ref_ptr<osg::Node> flat = osg::clone(root.get(), osg::CopyOp::DEEP_COPY_ALL);
         const Image a = test::renderGraph(root.get(), s), b = test::renderGraph(flat.get(), s);
         EXPECT_TRUE(toRGB8(a) == toRGB8(b)) << c.what;
-        // The packet and single-ray kernels meet every copy, the odd one too.
-        EXPECT_GT(expectPacketsAnswerAsSingleRays(ps, s, c.what), 0) << c.what;
+        // The packet and single-ray kernels meet every copy, the odd one too
+        // (a copy flattened in x is coincident triangles: the sphere's two
+        // halves on one plane).
+        EXPECT_GT(expectPacketsAnswerAsSingleRays(ps, s, c.what, c.scale.x() <= 1e-30), 0) << c.what;
     }
 }
 
