@@ -217,8 +217,9 @@ int expectPacketsAnswerAsSingleRays(const PreparedScene& ps, const RenderSetting
             ps.accel->intersectPacket(rays, packet, found, n);
             for (int i = 0; i < n; ++i) {
                 Hit single;
-                EXPECT_EQ(ps.accel->intersect(rays[i], single), found[i]) << what << " " << x0 + i << "," << y;
-                if (!found[i]) continue;
+                const bool hit = ps.accel->intersect(rays[i], single);
+                EXPECT_EQ(hit, found[i]) << what << " " << x0 + i << "," << y;
+                if (!hit || !found[i]) continue;
                 onInstances += single.instance != Hit::kNone;
                 EXPECT_EQ(single.t, packet[i].t) << what;
                 if (ties) continue;

@@ -1228,14 +1228,9 @@ private:
     bool instanceCandidate(const osg::Geometry& g, const osg::Matrixd& toWorld) const {
         auto count = m_pathCount.find(&g);
         if (count == m_pathCount.end() || count->second < 2) return false;
-        // Embree's instances are affine; a projective matrix is flattened.
-        const double* m = toWorld.ptr();
-        if (m[3] != 0.0 || m[7] != 0.0 || m[11] != 0.0 || m[15] != 1.0) return false;
-        for (int k = 0; k < 16; ++k)
-            if (!std::isfinite(m[k])) return false;
-        // A copy Embree's float inverse cannot trace (singular, or scaled
-        // past 1e9 either way) is flattened, as GL draws it.
-        return instanceTraceable(instanceReach(affinePart(m), m_scene.origin));
+        // A projective matrix, or one Embree's float inverse cannot trace
+        // (singular, or scaled past 1e9 either way): flattened, as GL draws it.
+        return instanceMatrixRefusal(toWorld.ptr(), m_scene.origin) == nullptr;
     }
 
     /// Called in walk order by finishItems, with the state the walk met

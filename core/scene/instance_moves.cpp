@@ -154,14 +154,8 @@ bool moveInstances(const RenderScene& scene, const SceneGraphBinding& graph, con
         const InstanceRecord& in = scene.instances[i];
         const osg::Matrixd m = osg::computeLocalToWorld(graph.drawables[in.drawable].nodePath);
         const double* e = m.ptr();
-        bool ok = e[3] == 0.0 && e[7] == 0.0 && e[11] == 0.0 && e[15] == 1.0;
-        for (int k = 0; k < 16 && ok; ++k) ok = std::isfinite(e[k]);
-        if (!ok) {
-            why = "a new matrix is projective or not finite";
-            return false;
-        }
-        if (!instanceTraceable(instanceReach(affinePart(e), origin))) {
-            why = "a new matrix is singular or scaled beyond what an instance traces";  // extraction flattens it
+        if (const char* refusal = instanceMatrixRefusal(e, origin)) {  // extraction flattens such a path
+            why = std::string("a new matrix ") + refusal;
             return false;
         }
         auto box = boxes.find(in.prototype);

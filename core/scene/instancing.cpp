@@ -72,6 +72,16 @@ bool instanceTraceable(const InstanceReach& r) {
     return r.largest <= 1e9 && r.offset <= 1e17;
 }
 
+const char* instanceMatrixRefusal(const double m[16], Vec3d origin) {
+    // Embree's instances are affine; a projective matrix is flattened.
+    bool ok = m[3] == 0.0 && m[7] == 0.0 && m[11] == 0.0 && m[15] == 1.0;
+    for (int k = 0; k < 16 && ok; ++k) ok = std::isfinite(m[k]);
+    if (!ok) return "is projective or not finite";
+    if (!instanceTraceable(instanceReach(affinePart(m), origin)))
+        return "is singular or scaled beyond what an instance traces";
+    return nullptr;
+}
+
 void trianglePositions(const RenderScene& s, uint32_t prim, uint32_t instance, Vec3 p[3]) {
     if (instance == kNoInstance) {
         const auto& tri = s.triangles[prim];

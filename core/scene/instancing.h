@@ -40,9 +40,14 @@ InstanceReach instanceReach(const AffineMatrix& toWorld, Vec3d origin);
 /// Whether a matrix of that reach is traced as an instance: L and L^-1
 /// within 1e9 (so Embree's float determinant, cofactors and inverse stay
 /// in range) and `offset` within 1e17 (world rays out to about 5e8 from the
-/// scene origin stay traceable in its frame). Extraction and moveInstances
-/// flatten any other copy (docs/rendering-model.md, "Instances").
+/// scene origin stay traceable in its frame).
 bool instanceTraceable(const InstanceReach& r);
+/// Why the local-to-world matrix `m` (OSG's, 16 elements) of a path cannot
+/// be an instance's ("is projective or not finite", "is singular or scaled
+/// beyond what an instance traces"), or null when it can: the one rule of
+/// extraction, which flattens such a path, and of moveInstances, which then
+/// refuses (docs/rendering-model.md, "Instances").
+const char* instanceMatrixRefusal(const double m[16], Vec3d origin);
 
 /// The three scene-frame vertices of triangle `prim` (flat: of
 /// RenderScene::triangles; instanced: of RenderScene::protoTriangles).
