@@ -258,6 +258,7 @@ struct FloorConfig {
     std::unique_ptr<PreparedScene> ps;
     FloorRays rays;
     std::vector<double> wall, cpu;
+    std::vector<double> allWall, allCpu;  // with the secondary rays
 };
 
 /// The plan for one scene: what to measure, and the POV-Ray export when asked.
@@ -365,11 +366,14 @@ void measureScene(const BenchOptions& opt, ScenePlan& plan, PoolSet& pools, cons
         RenderSettings s = opt.base;
         s.accel = AccelKind::Embree;
         s.threads = f.threads;
-        double cpu = 0;
+        double cpu = 0, allCpu = 0;
         double wall = castFloorRays(*f.ps, s, f.rays, pools.get(f.threads), cpu);
+        double allWall = castFloorRays(*f.ps, s, f.rays, pools.get(f.threads), allCpu, true);
         if (keep) {
             f.wall.push_back(wall);
             f.cpu.push_back(cpu);
+            f.allWall.push_back(allWall);
+            f.allCpu.push_back(allCpu);
         }
         return wall;
     };
@@ -414,6 +418,9 @@ BenchRow assembleFloorRow(const BenchOptions& opt, const std::string& sceneName,
     row.renderCpu = benchStat(f.cpu);
     row.rays = f.rays.counts;
     row.mraysPerSecond = row.render.median > 0 ? double(row.rays.total()) / row.render.median / 1e6 : 0.0;
+    row.secondaryRays = f.rays.secondaryCount;
+    row.withSecondary = benchStat(f.allWall);
+    row.withSecondaryCpu = benchStat(f.allCpu);
     return row;
 }
 
@@ -530,7 +537,11 @@ void addNotes(const BenchOptions& opt, const std::string& povray, bool anyExtrap
             "Floor rows: the frame's own primary rays (the tracer's packets of 8) and shadow rays (recorded from "
             "one render of the frame) cast through the same Embree scene with no shading, per tile on the same "
             "threads; prepare and build are not repeated (0), total = render. Floor ratio: an Embree row's render "
-            "median over the floor's at the same thread count (render CPU in brackets).");
+            "median over the floor's at the same thread count (render CPU in brackets). Every ray bare: the floor "
+            "cast again with the frame's secondary rays (every single-ray intersection of the same render: "
+            "reflection, refraction, behind blended surfaces, shadow walks through glass or blended surfaces; cast "
+            "one by one with no hit filter) after each tile's shadow rays, measured "
+            "beside it: its ratio to the floor is the floor ratio of a tracer whose shading took no time.");
     report.notes.push_back(
         "Total = prepare + build + render; loading the file is not counted (as in the thesis). "
         "Each Embree BVH build uses all cores whatever the thread count; the thread count is the "
@@ -632,6 +643,11 @@ json benchJson(const BenchReport& rep) {
                  {"floor", r.floor}};
         row["floor_ratio"] = r.floorRatio > 0 ? json(r.floorRatio) : json(nullptr);
         row["floor_ratio_cpu"] = r.floorRatioCpu > 0 ? json(r.floorRatioCpu) : json(nullptr);
+        if (r.floor) {
+            row["secondary_rays"] = r.secondaryRays;
+            row["with_secondary_s"] = statJson(r.withSecondary);
+            row["with_secondary_cpu_s"] = statJson(r.withSecondaryCpu);
+        }
         row["render_cpu_s"] = r.quoted ? json(nullptr) : statJson(r.renderCpu);
         if (r.external) {
             row["rays"] = nullptr;  // POV-Ray counts no rays by kind; its own counts are under "povray"
@@ -669,7 +685,8 @@ std::string benchCsv(const BenchReport& rep) {
       << text::csvStageColumns();
     o << ",rays_primary,rays_shadow,rays_reflection,rays_refraction,rays_total,mrays_per_s,speedup,cpu,cores";
     o << ",external,povray_wall_s,povray_wall_min_s,povray_wall_max_s,povray_rays,povray_shadow_ray_tests,"
-         "povray_export_s,floor,floor_ratio,floor_ratio_cpu\n";
+         "povray_export_s,floor,floor_ratio,floor_ratio_cpu,floor_secondary_rays,floor_with_secondary_s,"
+         "floor_with_secondary_cpu_s\n";
     for (const BenchRow& r : rep.rows) {
         o << csvField(r.scene) << "," << csvField(r.label) << "," << (r.quoted ? 1 : 0) << ","
           << (r.extrapolated ? 1 : 0) << "," << num(r.tracedFraction) << ","
@@ -694,7 +711,12 @@ std::string benchCsv(const BenchReport& rep) {
         else
             o << ",,,,,,";
         o << "," << (r.floor ? 1 : 0) << "," << (r.floorRatio > 0 ? num(r.floorRatio) : std::string()) << ","
-          << (r.floorRatioCpu > 0 ? num(r.floorRatioCpu) : std::string()) << "\n";
+          << (r.floorRatioCpu > 0 ? num(r.floorRatioCpu) : std::string());
+        if (r.floor)
+            o << "," << r.secondaryRays << "," << num(r.withSecondary.median) << "," << num(r.withSecondaryCpu.median)
+              << "\n";
+        else
+            o << ",,,\n";
     }
     return o.str();
 }
@@ -759,6 +781,13 @@ std::string benchMarkdown(const BenchReport& rep) {
             if (r->floorRatio > 0)
                 o << "Floor ratio, " << r->label << ": " << text::fmt("%.2f", r->floorRatio)
                   << "× the floor's render time (" << text::fmt("%.2f", r->floorRatioCpu) << "× in render CPU).\n";
+        for (const BenchRow* r : rows)
+            if (r->floor && r->render.median > 0 && r->renderCpu.median > 0)
+                o << "Every ray bare, " << threadsLabel(r->threads) << ": " << fmtSeconds(r->withSecondary.median)
+                  << " s (the floor and its " << r->secondaryRays << " secondary rays), "
+                  << text::fmt("%.2f", r->withSecondary.median / r->render.median) << "× the floor ("
+                  << text::fmt("%.2f", r->withSecondaryCpu.median / r->renderCpu.median)
+                  << "× in render CPU): the floor ratio of a tracer whose shading took no time.\n";
         for (const BenchRow* r : rows) {
             if (!r->external) continue;
             o << "POV-Ray, " << threadsLabel(r->threads) << ": process wall time " << fmtStat(r->povray.wall, false)

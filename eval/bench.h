@@ -91,6 +91,11 @@ struct BenchRow {
     /// Set for a floor row (--floor, eval/bench_floor.h): the frame's primary and
     /// shadow rays cast with no shading; prepare and build are 0, total = render.
     bool floor = false;
+    /// On a floor row: the frame's secondary rays (its single-ray intersections:
+    /// reflection, refraction, behind blended surfaces, shadow walks) and the
+    /// floor cast with them, wall and CPU: every ray the tracer casts, bare.
+    uint64_t secondaryRays = 0;
+    BenchStat withSecondary, withSecondaryCpu;
     /// On Embree rows with a floor row at the same thread count: render median
     /// over the floor's, and the same of render CPU seconds; 0 elsewhere.
     double floorRatio = 0, floorRatioCpu = 0;

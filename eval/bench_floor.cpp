@@ -10,12 +10,16 @@ namespace {
 
 /// Forwards every query to the real accelerator and keeps each occluded()
 /// ray: what the tracer casts as shadow rays, and how it hands them over (one
-/// by one, or a packet's active lanes together). One thread only.
+/// by one, or a packet's active lanes together); and each single intersect()
+/// ray (the primary rays go as packets). One thread only.
 class RecordingAccelerator final : public Accelerator {
 public:
     explicit RecordingAccelerator(const Accelerator& inner) : m_inner(inner) {}
     const char* name() const override { return m_inner.name(); }
-    bool intersect(const Ray& ray, Hit& hit) const override { return m_inner.intersect(ray, hit); }
+    bool intersect(const Ray& ray, Hit& hit) const override {
+        if (secondary) secondary->push_back(ray);
+        return m_inner.intersect(ray, hit);
+    }
     bool occluded(const Ray& ray) const override {
         if (sink) {
             sink->push_back(ray);
@@ -40,6 +44,7 @@ public:
         m_inner.intersectPacket(rays, hits, found, n);
     }
     bool intersectFiltered(const Ray& ray, Hit& hit, const HitQuery& query) const override {
+        if (secondary) secondary->push_back(ray);
         return m_inner.intersectFiltered(ray, hit, query);
     }
     bool occludedFiltered(const Ray& ray, const HitQuery& query) const override {
@@ -57,6 +62,7 @@ public:
     AccelBuildCounts buildCounts() const override { return m_inner.buildCounts(); }
     mutable std::vector<Ray>* sink = nullptr;
     mutable std::vector<uint8_t>* groups = nullptr;
+    mutable std::vector<Ray>* secondary = nullptr;
 
 private:
     const Accelerator& m_inner;
@@ -106,6 +112,12 @@ inline void castShadows(const Accelerator& accel, const std::vector<Ray>& rays, 
     }
 }
 
+/// A tile's recorded secondary rays, one by one as the tracer casts them (bare: no hit filter).
+inline void castSecondaries(const Accelerator& accel, const std::vector<Ray>& rays) {
+    Hit hit;
+    for (const Ray& r : rays) (void)accel.intersect(r, hit);
+}
+
 /// Primary rays the floor casts in tile `t` (whole packets, as the tracer casts them).
 uint64_t primariesOf(int width, int spp, const TileRect& t) {
     constexpr int P = Accelerator::kPacket;
@@ -122,6 +134,7 @@ FloorRays collectFloorRays(const PreparedScene& ps, const RenderSettings& s) {
     fr.tiles = centreFirstTiles(s.width, s.height, s.tileSize);
     fr.shadow.resize(fr.tiles.size());
     fr.shadowGroups.resize(fr.tiles.size());
+    fr.secondary.resize(fr.tiles.size());
     RecordingAccelerator rec(*ps.accel);
     Tracer tracer(ps.scene, rec, s);
     std::vector<Vec3> pixels(size_t(s.tileSize) * size_t(s.tileSize));
@@ -129,15 +142,17 @@ FloorRays collectFloorRays(const PreparedScene& ps, const RenderSettings& s) {
         const TileRect& t = fr.tiles[i];
         rec.sink = &fr.shadow[i];
         rec.groups = &fr.shadowGroups[i];
+        rec.secondary = &fr.secondary[i];
         renderTile(tracer, t, pixels.data(), size_t(t.x1 - t.x0), fr.tracer);
         fr.counts.primary += primariesOf(s.width, s.spp, t);
         fr.counts.shadow += fr.shadow[i].size();
+        fr.secondaryCount += fr.secondary[i].size();
     }
     return fr;
 }
 
 double castFloorRays(const PreparedScene& ps, const RenderSettings& s, const FloorRays& rays, ThreadPool& pool,
-                     double& cpuSeconds) {
+                     double& cpuSeconds, bool withSecondary) {
     const Accelerator& accel = *ps.accel;
     const PinholeCamera cam(ps.scene.camera, s.width, s.height);
     const double cpu0 = processCpuSeconds();
@@ -145,6 +160,7 @@ double castFloorRays(const PreparedScene& ps, const RenderSettings& s, const Flo
     pool.parallelFor(rays.tiles.size(), [&](size_t i, int) {
         (void)castPrimaries(accel, cam, s.width, s.spp, rays.tiles[i]);
         castShadows(accel, rays.shadow[i], rays.shadowGroups[i]);
+        if (withSecondary) castSecondaries(accel, rays.secondary[i]);
     });
     const double seconds = nowSeconds() - t0;
     cpuSeconds = processCpuSeconds() - cpu0;

@@ -58,11 +58,20 @@ TEST(BenchFloor, RowCastsTheTracersPrimaryAndShadowRays) {
             EXPECT_GT(row["floor_ratio"].get<double>(), 0);
             EXPECT_GT(row["floor_ratio_cpu"].get<double>(), 0);
             EXPECT_GT((*f)["stages_s"]["render"]["median"].get<double>(), 0);
+            // Every ray bare: the floor's and the tracer's secondary rays (these scenes blend nothing).
+            EXPECT_EQ((*f)["secondary_rays"].get<uint64_t>(),
+                      row["rays"]["reflection"].get<uint64_t>() + row["rays"]["refraction"].get<uint64_t>())
+                << scene;
+            EXPECT_GT((*f)["with_secondary_s"]["median"].get<double>(), 0);
+            EXPECT_GT((*f)["with_secondary_cpu_s"]["median"].get<double>(), 0);
+            EXPECT_FALSE(row.contains("secondary_rays"));
         }
         EXPECT_EQ(floors, 2) << scene;
         std::string csv = benchCsv(rep);
-        EXPECT_NE(csv.find("floor,floor_ratio,floor_ratio_cpu"), std::string::npos);
+        EXPECT_NE(csv.find("floor,floor_ratio,floor_ratio_cpu,floor_secondary_rays,floor_with_secondary_s"),
+                  std::string::npos);
         EXPECT_NE(benchMarkdown(rep).find("Floor ratio, embree, 2 threads"), std::string::npos);
+        EXPECT_NE(benchMarkdown(rep).find("Every ray bare, 2 threads"), std::string::npos);
     }
 }
 
@@ -92,7 +101,10 @@ class CountingAccelerator final : public Accelerator {
 public:
     explicit CountingAccelerator(std::unique_ptr<Accelerator> inner) : m_inner(std::move(inner)) {}
     const char* name() const override { return m_inner->name(); }
-    bool intersect(const Ray& ray, Hit& hit) const override { return m_inner->intersect(ray, hit); }
+    bool intersect(const Ray& ray, Hit& hit) const override {
+        ++intersects;
+        return m_inner->intersect(ray, hit);
+    }
     bool occluded(const Ray& ray) const override {
         ++singles;
         return m_inner->occluded(ray);
@@ -101,6 +113,7 @@ public:
         m_inner->intersectPacket(rays, hits, found, n);
     }
     bool intersectFiltered(const Ray& ray, Hit& hit, const HitQuery& query) const override {
+        ++intersects;
         return m_inner->intersectFiltered(ray, hit, query);
     }
     bool occludedFiltered(const Ray& ray, const HitQuery& query) const override {
@@ -119,7 +132,7 @@ public:
     uint64_t memoryBytes() const override { return m_inner->memoryBytes(); }
     uint64_t memoryBytesBeside(const RenderScene& scene) const override { return m_inner->memoryBytesBeside(scene); }
     AccelBuildCounts buildCounts() const override { return m_inner->buildCounts(); }
-    mutable uint64_t singles = 0, packets = 0, packetRays = 0;
+    mutable uint64_t singles = 0, packets = 0, packetRays = 0, intersects = 0;
 
 private:
     std::unique_ptr<Accelerator> m_inner;
@@ -157,12 +170,59 @@ TEST(BenchFloor, ShadowRaysReachTheAcceleratorAsTheTracerHandsThemOver) {
     }
     EXPECT_EQ(groupsSingle, singles);
     EXPECT_EQ(groupsPacket, packets);
-    counting->singles = counting->packets = counting->packetRays = 0;
+    counting->singles = counting->packets = counting->packetRays = counting->intersects = 0;
     double cpu = 0;
     (void)castFloorRays(ps, s, fr, pool, cpu);
     EXPECT_EQ(counting->singles, singles);
     EXPECT_EQ(counting->packets, packets);
     EXPECT_EQ(counting->packetRays, packetRays);
+    EXPECT_EQ(counting->intersects, 0u);  // the floor casts no secondary ray
+}
+
+TEST(BenchFloor, EveryRayBareAddsTheRendersSecondaryRays) {
+    // Every ray the render casts through intersect() — the mirrors' reflection
+    // rays, the glass's refraction rays, the rays behind blended surfaces and the
+    // walks of shadow rays through blended surfaces (--shadow-through-alpha
+    // transmit, the default) — is recorded tile by tile and cast one by one after
+    // the tile's shadow rays; the floor's own cast leaves them out.
+    struct Case {
+        const char* scene;
+        int spp;
+        bool shadowWalks;  // shadow rays that meet a blended surface go on through intersect()
+    };
+    for (const Case& c : {Case{"scenes/two-mirrors.osgt", 1, false}, Case{"scenes/glass.osgt", 3, false},
+                          Case{"scenes/fragment-state.osgt", 1, true}}) {
+        RenderSettings s;
+        s.width = 40;
+        s.height = 24;
+        s.tileSize = 16;
+        s.spp = c.spp;
+        PreparedScene ps = prepareSceneFile(test::sourcePath(c.scene), s);
+        auto* counting = new CountingAccelerator(std::move(ps.accel));
+        ps.accel.reset(counting);
+        ThreadPool pool(1);  // the counters are plain integers
+        RenderOutcome r = renderPrepared(ps, s, pool);
+        const uint64_t secondary = r.rays.reflection + r.rays.refraction + r.rays.transparent;
+        const uint64_t intersects = counting->intersects;
+        EXPECT_GT(secondary, 0u) << c.scene;
+        if (c.shadowWalks)
+            EXPECT_GT(intersects, secondary) << c.scene;
+        else
+            EXPECT_EQ(intersects, secondary) << c.scene;
+        FloorRays fr = collectFloorRays(ps, s);
+        EXPECT_EQ(fr.secondaryCount, intersects) << c.scene;
+        ASSERT_EQ(fr.secondary.size(), fr.tiles.size());
+        size_t inTiles = 0;
+        for (const auto& t : fr.secondary) inTiles += t.size();
+        EXPECT_EQ(inTiles, fr.secondaryCount);
+        const uint64_t shadowSingles = counting->singles, shadowPackets = counting->packets;
+        counting->intersects = counting->singles = counting->packets = 0;
+        double cpu = 0;
+        EXPECT_GT(castFloorRays(ps, s, fr, pool, cpu, true), 0);
+        EXPECT_EQ(counting->intersects, intersects) << c.scene;
+        EXPECT_EQ(counting->singles * 2, shadowSingles) << c.scene;  // the recording render cast them too
+        EXPECT_EQ(counting->packets * 2, shadowPackets) << c.scene;
+    }
 }
 
 TEST(BenchFloor, RefusedWithoutEmbree) {
