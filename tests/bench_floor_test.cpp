@@ -205,10 +205,11 @@ TEST(BenchFloor, EveryRayBareAddsTheRendersSecondaryRays) {
         const uint64_t secondary = r.rays.reflection + r.rays.refraction + r.rays.transparent;
         const uint64_t intersects = counting->intersects;
         EXPECT_GT(secondary, 0u) << c.scene;
-        if (c.shadowWalks)
+        if (c.shadowWalks) {
             EXPECT_GT(intersects, secondary) << c.scene;
-        else
+        } else {
             EXPECT_EQ(intersects, secondary) << c.scene;
+        }
         FloorRays fr = collectFloorRays(ps, s);
         EXPECT_EQ(fr.secondaryCount, intersects) << c.scene;
         ASSERT_EQ(fr.secondary.size(), fr.tiles.size());

@@ -45,8 +45,22 @@ float glPow(float base, float e) {
 
 /// glPow on four lanes: a whole exponent in (0, 128] squares as glPow does
 /// (the same products in the same order), any other lane takes glPow itself.
-lanes::F4 glPow4(lanes::F4 base, lanes::F4 e) {
+inline lanes::F4 glPow4(lanes::F4 base, lanes::F4 e) {
     using namespace lanes;
+    // One whole exponent on every lane (one material's shininess, a light's spot
+    // exponent): the same squarings, steered by a scalar count.
+    const float e0 = _mm_cvtss_f32(e.v);
+    if (eq(e, F4(e0)).bits() == 15 && e0 > 0.f && e0 <= 128.f && e0 == float(int(e0))) {
+        unsigned k = unsigned(e0);
+        F4 result(1.f), b = base;
+        for (;;) {
+            if (k & 1u) result = result * b;
+            k >>= 1;
+            if (!k) break;
+            b = b * b;
+        }
+        return select(le(base, F4(0.f)), F4(0.f), result);
+    }
     const M4 whole = gt(e, F4(0.f)) & le(e, F4(128.f)) & eq(F4(_mm_cvtepi32_ps(_mm_cvttps_epi32(e.v))), e);
     __m128i k = _mm_and_si128(_mm_cvttps_epi32(e.v), _mm_castps_si128(whole.v));
     const __m128i one = _mm_set1_epi32(1), zero = _mm_setzero_si128();
@@ -75,26 +89,11 @@ lanes::F4 glPow4(lanes::F4 base, lanes::F4 e) {
 
 /// The geometry colour replaces the material component its ColorMode names.
 MaterialSide applyColorMode(MaterialSide s, ColorMode mode, Vec4 c) {
-    switch (mode) {
-        case ColorMode::Ambient:
-            s.ambient = c;
-            break;
-        case ColorMode::Diffuse:
-            s.diffuse = c;
-            break;
-        case ColorMode::Specular:
-            s.specular = c;
-            break;
-        case ColorMode::Emission:
-            s.emission = c;
-            break;
-        case ColorMode::AmbientAndDiffuse:
-            s.ambient = c;
-            s.diffuse = c;
-            break;
-        case ColorMode::Off:
-            break;
-    }
+    const ColorModeTakes takes = colorModeTakes(mode);
+    if (takes.emission) s.emission = c;
+    if (takes.ambient) s.ambient = c;
+    if (takes.diffuse) s.diffuse = c;
+    if (takes.specular) s.specular = c;
     return s;
 }
 
@@ -1011,33 +1010,46 @@ void Tracer::shadeLitLanes(const Ray* rays, const SurfaceHit* sh, PreLit* pre, i
     using namespace lanes;
     constexpr int P = Accelerator::kPacket;
     static_assert(P % 4 == 0, "the packet is whole groups of four lanes");
-    // The lit hits' inputs as structures of arrays; the other lanes are zeros, masked off.
-    alignas(16) float px[P] = {}, py[P] = {}, pz[P] = {}, nx[P] = {}, ny[P] = {}, nz[P] = {};
-    alignas(16) float vx[P] = {}, vy[P] = {}, vz[P] = {}, shin[P] = {};
-    alignas(16) float gx[P] = {}, gy[P] = {}, gz[P] = {}, ex[P] = {}, ey[P] = {}, ez[P] = {};
-    alignas(16) float amb[3][P] = {}, dif[3][P] = {}, spc[3][P] = {}, sum[3][P] = {}, spec[3][P] = {};
-    float alpha[P] = {};
-    uint32_t mask[P] = {};
+    // The lit hits' inputs as structures of arrays; the other lanes are zeros, masked off
+    // (written lane by lane: zero-filling every array first cost a kilobyte of stores a packet).
+    alignas(16) float px[P], py[P], pz[P], nx[P], ny[P], nz[P];
+    alignas(16) float vx[P], vy[P], vz[P], shin[P];
+    alignas(16) float gx[P], gy[P], gz[P], ex[P], ey[P], ez[P];
+    alignas(16) float amb[3][P], dif[3][P], spc[3][P], sum[3][P], spec[3][P];
+    float alpha[P];
+    uint32_t mask[P];
     int litBits = 0;
-    for (int i = iBegin; i < iEnd; ++i) {
-        if (!pre[i].lit) continue;
+    for (int i = 0; i < P; ++i) {
+        if (i < iBegin || i >= iEnd || !pre[i].lit) {
+            px[i] = py[i] = pz[i] = nx[i] = ny[i] = nz[i] = vx[i] = vy[i] = vz[i] = shin[i] = 0.f;
+            gx[i] = gy[i] = gz[i] = ex[i] = ey[i] = ez[i] = alpha[i] = 0.f;
+            for (int c = 0; c < 3; ++c) amb[c][i] = dif[c][i] = spc[c][i] = sum[c][i] = spec[c][i] = 0.f;
+            mask[i] = 0;
+            continue;
+        }
         const Material& mat = *sh[i].material;
-        // What shadeLocalImpl sets up before its lights.
-        const MaterialSide side =
-            applyColorMode(litFromBack(sh[i], mat) ? mat.back : mat.front, mat.colorMode, sh[i].color);
+        // What shadeLocalImpl sets up before its lights: applyColorMode's side, read in place.
+        const MaterialSide& base = litFromBack(sh[i], mat) ? mat.back : mat.front;
+        const ColorModeTakes takes = colorModeTakes(mat.colorMode);
+        const Vec4& color = sh[i].color;
+        const Vec4& emission = takes.emission ? color : base.emission;
+        const Vec4& ambient = takes.ambient ? color : base.ambient;
+        const Vec4& diffuse = takes.diffuse ? color : base.diffuse;
+        const Vec4& specular = takes.specular ? color : base.specular;
         px[i] = sh[i].point.p.x, py[i] = sh[i].point.p.y, pz[i] = sh[i].point.p.z;
         gx[i] = sh[i].ng.x, gy[i] = sh[i].ng.y, gz[i] = sh[i].ng.z;
         ex[i] = sh[i].point.error.x, ey[i] = sh[i].point.error.y, ez[i] = sh[i].point.error.z;
         nx[i] = pre[i].n.x, ny[i] = pre[i].n.y, nz[i] = pre[i].n.z;
         vx[i] = -rays[i].dir.x, vy[i] = -rays[i].dir.y, vz[i] = -rays[i].dir.z;
-        const Vec4 start = side.emission + mat.globalAmbient * side.ambient;
-        const float a[3] = {side.ambient.x, side.ambient.y, side.ambient.z};
-        const float d[3] = {side.diffuse.x, side.diffuse.y, side.diffuse.z};
-        const float s[3] = {side.specular.x, side.specular.y, side.specular.z};
+        const Vec4 start = emission + mat.globalAmbient * ambient;
+        const float a[3] = {ambient.x, ambient.y, ambient.z};
+        const float d[3] = {diffuse.x, diffuse.y, diffuse.z};
+        const float sp[3] = {specular.x, specular.y, specular.z};
         const float s0[3] = {start.x, start.y, start.z};
-        for (int c = 0; c < 3; ++c) amb[c][i] = a[c], dif[c][i] = d[c], spc[c][i] = s[c], sum[c][i] = s0[c];
-        shin[i] = side.shininess;
-        alpha[i] = side.diffuse.w;
+        for (int c = 0; c < 3; ++c)
+            amb[c][i] = a[c], dif[c][i] = d[c], spc[c][i] = sp[c], sum[c][i] = s0[c], spec[c][i] = 0.f;
+        shin[i] = base.shininess;
+        alpha[i] = diffuse.w;
         mask[i] = mat.lightMask;
         litBits |= 1 << i;
     }

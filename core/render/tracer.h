@@ -134,6 +134,18 @@ bool refractDirection(Vec3 d, Vec3 n, float eta, Vec3& out);
 /// The geometry colour replaces the material component its ColorMode names
 /// (GL's glColorMaterial). Shared with the albedo AOV (core/inspect/aov.cpp).
 MaterialSide applyColorMode(MaterialSide s, ColorMode mode, Vec4 c);
+/// Which components applyColorMode replaces (a packet's lanes read the rest in place).
+struct ColorModeTakes {
+    bool emission = false, ambient = false, diffuse = false, specular = false;
+};
+inline ColorModeTakes colorModeTakes(ColorMode mode) {
+    ColorModeTakes t;
+    t.emission = mode == ColorMode::Emission;
+    t.ambient = mode == ColorMode::Ambient || mode == ColorMode::AmbientAndDiffuse;
+    t.diffuse = mode == ColorMode::Diffuse || mode == ColorMode::AmbientAndDiffuse;
+    t.specular = mode == ColorMode::Specular;
+    return t;
+}
 
 class Tracer {
 public:
