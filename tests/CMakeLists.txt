@@ -4,7 +4,8 @@ file(GLOB SPECULA_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_t
 # app/cli/flags.cpp: the CLI's flag tables (plain data), read by cli_help_test.cpp.
 add_executable(specula_tests ${SPECULA_TEST_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/test_util.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/animated_scene.cpp ${CMAKE_CURRENT_SOURCE_DIR}/not_traced_cases.cpp
-  ${CMAKE_SOURCE_DIR}/app/cli/flags.cpp ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/scene_builder.cpp)
+  ${CMAKE_SOURCE_DIR}/app/cli/flags.cpp ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/scene_builder.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/normal_length_cases.cpp)
 # osgText, osgFX, osgShadow, osgParticle: test scenes with what is not traced (not_traced_test.cpp), and
 # the animation tests count the particles a pose leaves and build osgAnimation callbacks (the engine never
 # links them).

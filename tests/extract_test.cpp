@@ -250,9 +250,12 @@ TEST(Extract, WorldSpacePositionsAndNormals) {
     expectVec(s.positions[t[0]], {5, 0, 1}, 1e-6f, "v0");
     expectVec(s.positions[t[1]], {7, 0, 0}, 1e-6f, "v1");
     expectVec(s.positions[t[2]], {5, 1, 1}, 1e-6f, "v2");
-    // Normals go through the inverse transpose: (1,0,1) under scale (2,1,1) -> (0.5,0,1).
+    // Normals go through the inverse transpose: (1,0,1)/sqrt(2) under scale (2,1,1) -> (0.5,0,1)/sqrt(2),
+    // which GL (GL_NORMALIZE off) lights at its length, sqrt(1.25 / 2).
     Vec3 want = normalize(Vec3(0.5f, 0, 1));
-    for (int k = 0; k < 3; ++k) expectVec(s.normals[t[k]], want, 1e-6f, "normal " + std::to_string(k));
+    EXPECT_TRUE(s.features.scaledNormals);
+    for (int k = 0; k < 3; ++k)
+        expectVec(s.normals[t[k]], want * std::sqrt(1.25f / 2.f), 1e-6f, "normal " + std::to_string(k));
     // ... which is still perpendicular to the transformed triangle.
     EXPECT_NEAR(std::fabs(dot(normalize(s.geometricNormal(0)), want)), 1.f, 1e-6f);
 }

@@ -89,6 +89,9 @@ Transformed renderTransformed(const std::string& file, const osg::Matrixd& xf, d
 
     osg::ref_ptr<osg::MatrixTransform> root = new osg::MatrixTransform(xf);
     root->addChild(loadSceneFile(file));
+    // GL lights a scaled scene's normals at 1/scale of their length unless they are
+    // normalized (docs/rendering-model.md, "Normal lengths"): as a scaled scene is shown.
+    root->getOrCreateStateSet()->setMode(GL_NORMALIZE, osg::StateAttribute::ON);
     ScaleAttenuation sa(scale);
     root->accept(sa);
     PreparedScene ps = prepareSceneGraph(root.get(), file, s);

@@ -13,6 +13,7 @@ void Tracer::instanceSurfaceHitInto(const Ray& ray, const Hit& hit, SurfaceHit& 
     setHitGeometry(sh, ray.dir, tri.p[0], tri.p[1], tri.p[2]);
     const float w = 1.f - hit.u - hit.v;
     setShadingNormal(sh, barycentric(tri.n[0], tri.n[1], tri.n[2], w, hit.u, hit.v));
+    if (m_scaledNormals) sh.normalScale = glNormalScale(tri.n[0], tri.n[1], tri.n[2], w, hit.u, hit.v);
     sh.uv = barycentric(tri.uv[0], tri.uv[1], tri.uv[2], w, hit.u, hit.v);
     sh.color = barycentric(tri.c[0], tri.c[1], tri.c[2], w, hit.u, hit.v);
 }

@@ -20,8 +20,11 @@ struct SurfaceHit {
     uint32_t prim = 0;
     const Material* material = nullptr;
     SurfacePoint point;
-    Vec3 ng;                // unit geometric normal, (v1-v0)x(v2-v0) orientation
-    Vec3 n;                 // unit shading normal (interpolated; Ng where that is degenerate)
+    Vec3 ng;  // unit geometric normal, (v1-v0)x(v2-v0) orientation
+    Vec3 n;   // unit shading normal (interpolated; Ng where that is degenerate)
+    /// The length GL lights with: 1, or where SceneFeatures::scaledNormals the
+    /// vertices' normal lengths interpolated (0 for zero normals: no diffuse or specular term).
+    float normalScale = 1;
     bool frontFace = true;  // the ray arrived on the side Ng points to (GL's CCW front)
     Vec2 uv;
     Vec4 color;  // interpolated geometry colour
@@ -58,6 +61,14 @@ inline float setShadingNormal(SurfaceHit& sh, Vec3 n) {
     const float len = length(n);
     sh.n = (len > 1e-20f && std::isfinite(len)) ? n * (1.f / len) : sh.ng;
     return len;
+}
+
+/// SurfaceHit::normalScale of a hit whose vertex normals (at GL's lengths,
+/// RenderScene::normals) are n0..n2: their lengths interpolated, 1 where that
+/// is 1 within 1e-4 (instancing.h's unitLength) or not finite.
+inline float glNormalScale(Vec3 n0, Vec3 n1, Vec3 n2, float w, float u, float v) {
+    const float s = barycentric(length(n0), length(n1), length(n2), w, u, v);
+    return std::isfinite(s) && std::fabs(s - 1.f) > 1e-4f ? s : 1.f;
 }
 
 /// A ray leaving the hit in direction `dir` (any length: t is in units of

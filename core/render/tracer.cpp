@@ -178,6 +178,7 @@ Tracer::Tracer(const RenderScene& scene, const Accelerator& accel, const RenderS
       m_transmitBlend(settings.alphaShadows == AlphaShadows::Transmit && scene.features.blending),
       m_fragmentOps(scene.features.blending || scene.features.fog),
       m_flatShading(scene.features.flatShading),
+      m_scaledNormals(scene.features.scaledNormals),
       m_hasWide(!scene.widePrims.empty()) {
     // subtreeBound's factors: the largest sum of child weights at any bounce
     // (F w_r + (1 - F) T <= max(w_r, T) per channel at a dielectric), and the
@@ -284,6 +285,7 @@ void Tracer::surfaceHitInto(const Ray& ray, const Hit& hit, SurfaceHit& sh) cons
     // in stalls on store forwarding: its scalar stores, read back 16 bytes at a time).
     sh.instance = hit.instance;
     sh.coneSpread = 0.f;
+    sh.normalScale = 1.f;
     sh.eye = nullptr;
     sh.wide = false;
     sh.prim = hit.prim;
@@ -302,6 +304,12 @@ void Tracer::surfaceHitInto(const Ray& ray, const Hit& hit, SurfaceHit& sh) cons
     if (m_flatShading && sh.material->flat && hit.prim < m_scene.flatNormals.size())
         n = m_scene.flatNormals[hit.prim];  // GL_FLAT: the provoking vertex's
     const float len = setShadingNormal(sh, n);
+    if (m_scaledNormals) {  // GL lights with the normal's length (docs/rendering-model.md, "Normal lengths")
+        const bool flat = m_flatShading && sh.material->flat && hit.prim < m_scene.flatNormals.size();
+        sh.normalScale = flat ? glNormalScale(n, n, n, 1.f, 0.f, 0.f)
+                              : glNormalScale(m_scene.normals[tri[0]], m_scene.normals[tri[1]], m_scene.normals[tri[2]],
+                                              w, hit.u, hit.v);
+    }
     sh.uv = barycentric(m_scene.uvs[tri[0]], m_scene.uvs[tri[1]], m_scene.uvs[tri[2]], w, hit.u, hit.v);
     sh.color = barycentric(m_scene.colors[tri[0]], m_scene.colors[tri[1]], m_scene.colors[tri[2]], w, hit.u, hit.v);
     if (m_flatShading && sh.material->flat && hit.prim < m_scene.flatColors.size())
@@ -392,7 +400,8 @@ inline bool litFromBack(const SurfaceHit& sh, const Material& mat) {
     return mat.twoSided && (sh.frontFace == mat.frontFaceCW);
 }
 inline Vec3 lightingNormal(const SurfaceHit& sh, bool back) {
-    return back && !SPECULA_MUTANT("twosided-normal-unflipped") ? -sh.n : sh.n;
+    // x * 1 is x: scenes whose normals GL lights at unit length keep their bits.
+    return (back && !SPECULA_MUTANT("twosided-normal-unflipped") ? -sh.n : sh.n) * sh.normalScale;
 }
 
 /// The approximate culling rule: a light whose unshadowed contribution would

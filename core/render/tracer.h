@@ -287,7 +287,8 @@ private:
     bool m_transmitBlend = false;  // --shadow-through-alpha transmit in a scene with blending
     bool m_fragmentOps = false;    // some material blends or fogs
     bool m_flatShading = false;
-    bool m_hasWide = false;  // the scene has points or lines
+    bool m_scaledNormals = false;  // SurfaceHit::normalScale is worked out
+    bool m_hasWide = false;        // the scene has points or lines
 
     /// shadePrimaryPacket's lit hits (pre[i].lit) lit for every light four
     /// lanes at a time, each light's shadow rays cast together: what

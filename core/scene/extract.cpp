@@ -42,6 +42,10 @@
 #include "core/scene/state_inherit.h"
 #include "core/texture/texture_convert.h"
 
+#ifndef GL_RESCALE_NORMAL
+#define GL_RESCALE_NORMAL 0x803A  // GL 1.2
+#endif
+
 namespace specula {
 
 namespace {
@@ -100,6 +104,7 @@ using Slot = StateSlot;  // core/scene/state_inherit.h
 struct StateFrame {
     Slot material, lightModel, texture, texEnv;
     Slot lighting, texture2D;
+    Slot normalize, rescaleNormal;  // GL_NORMALIZE, GL_RESCALE_NORMAL (Material::normals)
     Slot light[kMaxLights];
     PhotorealismFlags flags;
     TexUnitsFrame units;
@@ -137,6 +142,10 @@ void applyStateSet(StateFrame& f, const osg::StateSet* ss) {
             applyMode(f.fogOn, value);
         else if (mode == GL_LIGHTING)
             applyMode(f.lighting, value);
+        else if (mode == GL_NORMALIZE)
+            applyMode(f.normalize, value);
+        else if (mode == GL_RESCALE_NORMAL)
+            applyMode(f.rescaleNormal, value);
         else if (mode == GL_POINT_SMOOTH)
             applyMode(f.pointSmooth, value);
         else if (mode == GL_LINE_SMOOTH)
@@ -387,6 +396,8 @@ public:
         root.material = {m_defaultMaterial.get(), false, 0, true};
         root.lightModel = {m_defaultLightModel.get(), false, 0, true};
         root.lighting = {nullptr, true, 0, true};
+        root.normalize = {nullptr, false, 0, true};  // GL's defaults; the viewer sets neither
+        root.rescaleNormal = {nullptr, false, 0, true};
         root.light[0] = {nullptr, opt.headlight, 0, true};
         root.texture2D = {nullptr, false, 0, true};
         // setGlobalDefaults also sets a BlendFunc (SRC_ALPHA, ONE_MINUS_SRC_ALPHA)
@@ -670,7 +681,7 @@ private:
             fl.transmissiveColor
                 ? std::make_tuple(fl.transmissiveColor->x, fl.transmissiveColor->y, fl.transmissiveColor->z)
                 : std::make_tuple(0.f, 0.f, 0.f),
-            unitsId, defaultUncoloured, rasterKey(raster));
+            unitsId, defaultUncoloured, rasterKey(raster), f.normalize.on, f.rescaleNormal.on);
         auto it = m_materialIds.find(key);
         if (it != m_materialIds.end()) return it->second;
 
@@ -687,6 +698,9 @@ private:
         m.separateSpecular = lm->getColorControl() == osg::LightModel::SEPARATE_SPECULAR_COLOR;
         m.lighting = f.lighting.on;
         m.lightMask = mask;
+        m.normals = f.normalize.on       ? NormalSizing::Normalized
+                    : f.rescaleNormal.on ? NormalSizing::Rescaled
+                                         : NormalSizing::Transformed;
         if (fl.reflectiveColor) m.reflective = *fl.reflectiveColor;
         m.castShadow = fl.castShadow.value_or(true);
         m.refractiveIndex = fl.refractiveIndex.value_or(0.f);
@@ -741,6 +755,7 @@ private:
         std::vector<Vec3> world, smooth;
         osg::Matrixd normalMatrix;  // used transposed
         bool fileNormals = false, perSet = false;
+        bool scaledNormals = false;  // emitFlat stored a normal GL lights at a length other than 1
         osg::Array::Binding nb = osg::Array::BIND_OFF, cb = osg::Array::BIND_OFF;
         Vec4 current;
         uint32_t vertexCount = 0;
@@ -947,16 +962,27 @@ private:
         const osg::Array* uvArray = g.getTexCoordArray(0);
         const Material& mat = m_scene.materials[it.material];
         const osg::Array::Binding nb = it.nb, cb = it.cb;
-        auto toWorldNormal = [&](const Vec4& n) {
+        // The unit world normal, times the length GL lights it with where that is
+        // not 1 (docs/rendering-model.md, "Normal lengths"): the eye-space normal's
+        // (the view is rigid: the world normal's) with GL_NORMALIZE and
+        // GL_RESCALE_NORMAL off, the file's own under GL_RESCALE_NORMAL.
+        auto glNormal = [&](const Vec4& n, bool& scaled) {
             osg::Vec3d w = osg::Matrixd::transform3x3(it.normalMatrix, osg::Vec3d(n.x, n.y, n.z));
-            return normalize(Vec3(float(w.x()), float(w.y()), float(w.z())));
+            const Vec3 unit = normalize(Vec3(float(w.x()), float(w.y()), float(w.z())));
+            return atGlLength(unit, w.x(), w.y(), w.z(), n.xyz(), mat.normals, scaled);
         };
+        auto toWorldNormal = [&](const Vec4& n) { return glNormal(n, it.scaledNormals); };
         // GL's current normal, (0, 0, 1), lights points and lines drawn without normals.
-        const Vec3 currentNormal = toWorldNormal({0, 0, 1, 0});
+        bool currentScaled = false;
+        const Vec3 currentNormal = glNormal({0, 0, 1, 0}, currentScaled);
         // Vertex v's normal and colour under the geometry's bindings in set s
         // (colour: `c` where the geometry sets none).
         auto normalOf = [&](unsigned v, unsigned s, bool isWide) -> Vec3 {
-            if (!it.fileNormals) return isWide ? currentNormal : it.smooth[v];
+            if (!it.fileNormals) {
+                if (!isWide) return it.smooth[v];
+                it.scaledNormals |= currentScaled;
+                return currentNormal;
+            }
             unsigned ni = nb == osg::Array::BIND_OVERALL ? 0 : nb == osg::Array::BIND_PER_PRIMITIVE_SET ? s : v;
             Vec4 raw;
             return readArray4(normalArray, ni, raw) ? toWorldNormal(raw) : Vec3(0.f);
@@ -1141,6 +1167,7 @@ public:
         });
         for (Item& it : m_items) {
             if (!it.flat || it.empty) continue;
+            m_scene.features.scaledNormals |= it.scaledNormals;
             const Material& mat = m_scene.materials[it.material];
             if (mat.unitCount)
                 for (size_t k = 0; k < it.emitted.size(); ++k)
@@ -1191,7 +1218,7 @@ private:
     osg::ref_ptr<osg::LightModel> m_defaultLightModel;
     std::map<const osg::Texture2D*, int> m_textureIds;
     std::map<std::tuple<const void*, const void*, int, const void*, bool, uint32_t, std::tuple<float, float, float>,
-                        bool, float, std::tuple<float, float, float>, int, bool, std::string>,
+                        bool, float, std::tuple<float, float, float>, int, bool, std::string, bool, bool>,
              uint32_t>
         m_materialIds;
     bool m_sawLight0 = false;
@@ -1247,6 +1274,8 @@ private:
         const uint32_t material = materialFor(st, at, !pr.colored);
         const Material& mat = m_scene.materials[material];
         if (mat.unitCount > 0 || mat.flat) return false;  // per-vertex texgen, provoking vertices: flattened
+        // A copy whose normals GL lights at another length than 1 (instance hits work the length out).
+        if (!instanceNormalsUnit(toWorld.ptr(), mat.normals, pr.unitNormals)) m_scene.features.scaledNormals = true;
         // The box of the prototype in the scene frame must be finite (it
         // holds every vertex of an affine instance).
         InstanceRecord in;
@@ -1345,6 +1374,8 @@ private:
             Vec4 n;
             readArray4(normalArray, nb == osg::Array::BIND_OVERALL ? 0 : i, n);
             m_scene.protoNormals.push_back(n.xyz());
+            p.unitNormals =
+                p.unitNormals && unitLength(std::sqrt(double(n.x) * n.x + double(n.y) * n.y + double(n.z) * n.z));
             Vec4 uv{0, 0, 0, 1};
             readArray4(uvArray, i, uv);
             m_scene.protoUvs.push_back({uv.x, uv.y});
@@ -1557,6 +1588,7 @@ std::vector<std::string> SceneFeatures::list() const {
     add(cubeMaps, "cube-maps");
     add(texCombine, "texture-combiners");
     add(computedNormals, "computed-normals");
+    add(scaledNormals, "scaled-normals");
     add(blending, "blending");
     add(alphaTest, "alpha-test");
     add(faceCulling, "face-culling");

@@ -182,6 +182,12 @@ bool moveInstances(const RenderScene& scene, const SceneGraphBinding& graph, con
     }
 
     out = scene;
+    for (const NewMatrix& nm : matrices) {  // as extraction's addInstance: the hits work GL's length out
+        const InstanceRecord& in = scene.instances[nm.instance];
+        if (!instanceNormalsUnit(nm.toWorld.ptr(), scene.materials[in.material].normals,
+                                 scene.prototypes[in.prototype].unitNormals))
+            out.features.scaledNormals = true;
+    }
     // A new matrix array: the old one stays with `scene` and the accelerators built over it.
     auto toWorld = std::make_shared<std::vector<AffineMatrix>>(*scene.instanceToWorld);
     for (const NewMatrix& nm : matrices) {

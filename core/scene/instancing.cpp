@@ -15,13 +15,14 @@ Vec3 instancePoint(const double m[12], Vec3d l, Vec3d origin) {
     return (w - origin).toFloat();
 }
 
-Vec3 instanceNormal(const double inv[9], Vec3 n) {
+Vec3 instanceNormal(const double inv[9], Vec3 n, NormalSizing sizing) {
     // osg::Matrixd::transform3x3(inverse, n): the inverse transposed.
     const double x = n.x, y = n.y, z = n.z;
     const double wx = inv[0] * x + inv[1] * y + inv[2] * z;
     const double wy = inv[3] * x + inv[4] * y + inv[5] * z;
     const double wz = inv[6] * x + inv[7] * y + inv[8] * z;
-    return normalize(Vec3(float(wx), float(wy), float(wz)));
+    bool scaled = false;  // the scene's flag was set by extraction (instanceNormalsUnit)
+    return atGlLength(normalize(Vec3(float(wx), float(wy), float(wz))), wx, wy, wz, n, sizing, scaled);
 }
 
 AffineMatrix affinePart(const double m[16]) {
@@ -82,6 +83,25 @@ const char* instanceMatrixRefusal(const double m[16], Vec3d origin) {
     return nullptr;
 }
 
+bool instanceNormalsUnit(const double m[16], NormalSizing sizing, bool unitFileNormals) {
+    if (sizing == NormalSizing::Normalized) return true;
+    if (!unitFileNormals) return false;
+    // Rows 0-2 of the linear part: orthogonal, and of unit length (or, rescaled, of one length).
+    double len2[3];
+    for (int r = 0; r < 3; ++r)
+        len2[r] = m[4 * r] * m[4 * r] + m[4 * r + 1] * m[4 * r + 1] + m[4 * r + 2] * m[4 * r + 2];
+    const double scale2 = sizing == NormalSizing::Rescaled ? len2[0] : 1.0;
+    if (!(scale2 > 0.0)) return false;
+    for (int r = 0; r < 3; ++r) {
+        if (!unitLength(len2[r] / scale2)) return false;
+        for (int c = r + 1; c < 3; ++c) {
+            const double d = m[4 * r] * m[4 * c] + m[4 * r + 1] * m[4 * c + 1] + m[4 * r + 2] * m[4 * c + 2];
+            if (!(std::fabs(d) <= 1e-4 * scale2)) return false;
+        }
+    }
+    return true;
+}
+
 void trianglePositions(const RenderScene& s, uint32_t prim, uint32_t instance, Vec3 p[3]) {
     if (instance == kNoInstance) {
         const auto& tri = s.triangles[prim];
@@ -107,7 +127,7 @@ void fetchInstanceTriangle(const RenderScene& s, uint32_t prim, uint32_t instanc
     for (int k = 0; k < 3; ++k) {
         const uint32_t v = tri[k];
         out.p[k] = instancePoint(toWorld, s.protoPositions[v], s.origin);
-        out.n[k] = instanceNormal(in.inverse, s.protoNormals[v]);
+        out.n[k] = instanceNormal(in.inverse, s.protoNormals[v], s.materials[in.material].normals);
         out.uv[k] = s.protoUvs[v];
         out.c[k] = colored ? s.protoColors[v] : in.color;
     }

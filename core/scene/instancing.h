@@ -3,6 +3,7 @@
 /// with an instance reads its prototype's vertices through the instance's
 /// transform, computed exactly as flattening computes them, so a traced
 /// instance and its flattened copy give the same bits. Plain data: no OSG.
+#include <cmath>
 #include <cstdint>
 
 #include "core/scene/scene.h"
@@ -19,7 +20,7 @@ Vec3 instancePoint(const double m[12], Vec3d local, Vec3d origin);
 /// A file normal under the linear part `inv` (InstanceRecord::inverse) of
 /// the inverse of the local-to-world matrix, used transposed (flattening's
 /// normal matrix), normalised.
-Vec3 instanceNormal(const double inv[9], Vec3 n);
+Vec3 instanceNormal(const double inv[9], Vec3 n, NormalSizing sizing = NormalSizing::Normalized);
 /// The AffineMatrix of an OSG matrix `m` (row-major, 16 elements) whose
 /// last column is (0, 0, 0, 1), and the 3 x 3 linear part of one.
 AffineMatrix affinePart(const double m[16]);
@@ -48,6 +49,32 @@ bool instanceTraceable(const InstanceReach& r);
 /// extraction, which flattens such a path, and of moveInstances, which then
 /// refuses (docs/rendering-model.md, "Instances").
 const char* instanceMatrixRefusal(const double m[16], Vec3d origin);
+
+/// Whether GL lights every vertex of a copy under local-to-world `m` (OSG's,
+/// 16 elements) with a unit normal: GL_NORMALIZE on; or unit file normals
+/// (`unitFileNormals`) under GL_RESCALE_NORMAL and a uniformly scaled linear
+/// part, or under an orthonormal one (no scale). Where not, the scene has
+/// SceneFeatures::scaledNormals (docs/rendering-model.md, "Normal lengths").
+bool instanceNormalsUnit(const double m[16], NormalSizing sizing, bool unitFileNormals);
+/// A normal length GL's lighting cannot tell from 1 (1e-4 of a 255 step is 0.03).
+inline bool unitLength(double len) {
+    return std::fabs(len - 1.0) <= 1e-4;
+}
+/// The lighting normal GL uses for file normal `n` whose transformed normal
+/// (the inverse's linear part, transposed, in double) is (wx, wy, wz), given
+/// its unit direction `unit`: `unit` where GL's length is 1 (or not finite: Ng
+/// when shading), else `unit` times that length (0 for a zero normal), and
+/// `scaled` set. The one rule of flattening and of instance hits, so both
+/// give the same bits.
+inline Vec3 atGlLength(Vec3 unit, double wx, double wy, double wz, Vec3 n, NormalSizing sizing, bool& scaled) {
+    const double len = sizing == NormalSizing::Normalized ? 1.0
+                       : sizing == NormalSizing::Rescaled
+                           ? std::sqrt(double(n.x) * n.x + double(n.y) * n.y + double(n.z) * n.z)
+                           : std::sqrt(wx * wx + wy * wy + wz * wz);
+    if (!std::isfinite(len) || unitLength(len)) return unit;
+    scaled = true;
+    return len > 0.0 ? unit * float(len) : Vec3(0.f);
+}
 
 /// The three scene-frame vertices of triangle `prim` (flat: of
 /// RenderScene::triangles; instanced: of RenderScene::protoTriangles).

@@ -95,6 +95,11 @@ struct FogState {
     Vec3 color{0, 0, 0};
 };
 
+/// How GL sizes the normal it lights with (GL_NORMALIZE, GL_RESCALE_NORMAL; both
+/// off by default): as transformed into eye space, its length scaling the diffuse
+/// and specular terms; normalized; or rescaled by the modelview's uniform scale.
+enum class NormalSizing { Transformed, Normalized, Rescaled };
+
 /// Everything the shading of one triangle depends on besides its vertices:
 /// the inherited GL state (Material, LightModel, GL_LIGHTING, GL_LIGHTi,
 /// texture unit 0 and TexEnv) and the `Photorealism: Material.*` flags.
@@ -106,6 +111,7 @@ struct Material {
     bool separateSpecular = false;
     Vec4 globalAmbient{0.1f, 0.1f, 0.1f, 1};
     uint32_t lightMask = 1;  // bit i: GL_LIGHTi is enabled for this state
+    NormalSizing normals = NormalSizing::Transformed;
 
     // Photorealism flags (docs/rendering-model.md, section 2).
     Vec3 reflective{0, 0, 0};
@@ -246,6 +252,9 @@ struct SceneFeatures {
     bool textures = false, spotLights = false, attenuatedLights = false, directionalLights = false, mirrors = false,
          dielectrics = false, vertexColors = false, twoSidedLighting = false, unlitGeometry = false,
          nonCastingShadows = false, computedNormals = false, headlight = false;
+    /// Some vertex normal GL lights at a length other than 1 (docs/rendering-model.md,
+    /// "Normal lengths"): RenderScene::normals then hold that length.
+    bool scaledNormals = false;
     bool texGen = false, multiTexture = false, cubeMaps = false, texCombine = false;
     bool blending = false, alphaTest = false, faceCulling = false, flatShading = false, fog = false;
     bool pointsLines = false;               // GL_POINTS or GL_LINE* primitives (RenderScene::widePrims)
@@ -282,7 +291,8 @@ struct NotTraced {
 struct Prototype {
     uint32_t firstTriangle = 0, triangleCount = 0;
     uint32_t firstVertex = 0, vertexCount = 0;
-    bool colored = false;  // protoColors hold the geometry's colours, else InstanceRecord::color
+    bool colored = false;     // protoColors hold the geometry's colours, else InstanceRecord::color
+    bool unitNormals = true;  // every file normal is of unit length (instanceNormalsUnit)
 };
 
 /// Prototype triangles firstTriangle .. up to the next run's came from

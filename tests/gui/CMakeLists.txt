@@ -25,7 +25,7 @@ gtest_discover_tests(specula_gui_tests DISCOVERY_TIMEOUT 60
 file(GLOB SPECULA_GUI_X_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/x_*_test.cpp)
 add_executable(specula_gui_xtests ${SPECULA_GUI_X_TESTS} ${CMAKE_CURRENT_SOURCE_DIR}/gui_test_util.cpp
   ${CMAKE_SOURCE_DIR}/tests/test_util.cpp ${CMAKE_SOURCE_DIR}/tests/animated_scene.cpp
-  ${CMAKE_SOURCE_DIR}/tests/not_traced_cases.cpp)
+  ${CMAKE_SOURCE_DIR}/tests/not_traced_cases.cpp ${CMAKE_SOURCE_DIR}/tests/normal_length_cases.cpp)
 target_link_libraries(specula_gui_xtests PRIVATE specula_gui GTest::gtest GTest::gtest_main)
 target_compile_definitions(specula_gui_xtests PRIVATE ${SPECULA_GUI_TEST_DEFS})
 add_dependencies(specula_gui_xtests specula)
