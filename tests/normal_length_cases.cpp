@@ -1,8 +1,8 @@
 #include "tests/normal_length_cases.h"
 
 #include <osg/Geode>
-#include <osg/Group>
 #include <osg/Geometry>
+#include <osg/Group>
 #include <osg/Material>
 #include <osg/MatrixTransform>
 #include <osg/Point>

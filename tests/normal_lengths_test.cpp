@@ -6,7 +6,6 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
-
 #include <osg/MatrixTransform>
 
 #include "core/accel/accelerator.h"
@@ -81,7 +80,8 @@ TEST(NormalLengths, InstancesLightAtTheLengthOfTheirOwnTransform) {
     osg::ref_ptr<osg::Geode> ball = test::geodeOf(test::makeSphere({0, 0, 0}, 0.5f, 24, 16).get(), "ball");
     ball->getOrCreateStateSet()->setAttribute(test::makeMaterial({0, 0, 0, 1}, {1, 1, 1, 1}));
     osg::ref_ptr<osg::MatrixTransform> plain = new osg::MatrixTransform(osg::Matrixd::translate(-1.5, 0, 0));
-    osg::ref_ptr<osg::MatrixTransform> turned = new osg::MatrixTransform(osg::Matrixd::rotate(0.7, osg::Vec3d(0, 0, 1)));
+    osg::ref_ptr<osg::MatrixTransform> turned =
+        new osg::MatrixTransform(osg::Matrixd::rotate(0.7, osg::Vec3d(0, 0, 1)));
     osg::ref_ptr<osg::MatrixTransform> scaled =
         new osg::MatrixTransform(osg::Matrixd::scale(2, 2, 2) * osg::Matrixd::translate(1.5, 0, -1));
     for (auto* t : {plain.get(), turned.get(), scaled.get()}) {
