@@ -38,6 +38,11 @@ GlSceneView::GlSceneView(int width, int height) : m_width(std::max(width, 1)), m
     m_viewer->setCameraManipulator(m_manipulator.get(), false);
     m_root = new osg::Group;
     m_viewer->setSceneData(m_root.get());
+    // osg::View's NO_LIGHT (the headlight off) also takes GL_LIGHTING out of
+    // the viewer's defaults, so a scene with lights of its own that never
+    // enables lighting would draw unlit; the headlight switch means the
+    // headlight only, in both views (docs/rendering-model.md, "The headlight").
+    m_root->getOrCreateStateSet()->setMode(GL_LIGHTING, osg::StateAttribute::ON);
     // drawFrame() poses the scene; the viewer's update visitor stops at the
     // root, so the camera manipulator still updates.
     osg::ref_ptr<osgUtil::UpdateVisitor> update = new osgUtil::UpdateVisitor;
