@@ -137,6 +137,11 @@ void drawStatus(AppState& app, Commands& cmd) {
 
 }  // namespace
 
+std::string specularNote(const AppState& app) {
+    if (app.edit.specular != SpecularModel::Phong || app.phongSpecularNote.empty()) return {};
+    return "the GL view draws this scene's broad highlights differently (blinn draws them as it does)";
+}
+
 void draw(AppState& app, Commands& cmd) {
     if (!ImGui::Begin("Render Settings", &app.panels.renderSettings)) {
         ImGui::End();
@@ -175,6 +180,12 @@ void draw(AppState& app, Commands& cmd) {
     enumCombo("specular", s.specular, kSpecs);
     flagTip("--specular phong|blinn");
     helpMarker("phong: the thesis's reflection vector. blinn: GL's half vector, as the GL view shows.");
+    if (const std::string note = specularNote(app); !note.empty()) {
+        ImGui::PushTextWrapPos(0.f);
+        ImGui::TextColored(ImVec4(1, 0.75f, 0.3f, 1), "%s", note.c_str());
+        ImGui::PopTextWrapPos();
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", app.phongSpecularNote.c_str());
+    }
     static const FresnelModel kFresnel[] = {FresnelModel::Exact, FresnelModel::Schlick};
     enumCombo("fresnel", s.fresnel, kFresnel);
     flagTip("--fresnel exact|schlick");

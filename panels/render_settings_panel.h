@@ -9,4 +9,8 @@ namespace specula::gui::render_settings_panel {
 
 void draw(AppState& app, Commands& cmd);
 
+/// The note shown beside the specular model: what AppState::phongSpecularNote
+/// says, in short, while the edited model is phong; empty otherwise.
+std::string specularNote(const AppState& app);
+
 }  // namespace specula::gui::render_settings_panel

@@ -5,6 +5,7 @@
 #include "app/cli/commands.h"
 #include "core/base/error.h"
 #include "core/render/renderer.h"
+#include "core/render/specular_models.h"
 #include "core/scene/extract.h"
 #include "core/scene/graph_counts.h"
 #include "core/scene/loader.h"
@@ -65,6 +66,7 @@ int infoCommand(int argc, char** argv) {
         }
         throw;
     }
+    for (auto& w : specularModelWarnings(scene, s.specular)) warnings.push_back(std::move(w));
     for (const auto& w : warnings) std::cerr << "warning: " << w << "\n";
     // On the graph as extraction posed and walked it (core/scene/graph_counts.h).
     const GraphCounts sharing = countGraph(root.get());

@@ -167,6 +167,9 @@ struct AppState {
     uint64_t geometryGeneration = 0;                 // changes when the extracted triangles change
     double lastPrepareSeconds = 0;                   // the last extraction's time
     std::vector<std::string> sceneWarnings;          // of the last extraction
+    /// specularModelWarnings(scene, Phong) (core/render/specular_models.h), or empty:
+    /// the render settings panel's note beside the specular model while it is phong.
+    std::string phongSpecularNote;
     /// What the document's file referenced (loaded, refused, ...) and the script
     /// callbacks removed, from its last read; empty for a graph not read from a file.
     LoadReport loadReport;

@@ -11,6 +11,7 @@
 #include "app/gui/scene_edits.h"
 #include "core/base/error.h"
 #include "core/base/image.h"
+#include "core/render/specular_models.h"
 #include "core/render/tracer.h"
 #include "core/scene/extract.h"
 #include "core/scene/graph_copy.h"
@@ -110,6 +111,8 @@ bool Session::openGraph(osg::ref_ptr<osg::Node> root, const std::string& path, d
     for (size_t i = 0; i < warnings.size() && i < kMaxWarningsLogged; ++i) m_state.log.warning(warnings[i]);
     if (warnings.size() > kMaxWarningsLogged)
         m_state.log.warning(std::to_string(warnings.size() - kMaxWarningsLogged) + " more warnings not shown");
+    if (m_state.live.specular == SpecularModel::Phong && !m_state.phongSpecularNote.empty())
+        m_state.log.warning(m_state.phongSpecularNote);
     m_state.log.info("loaded " + path + ": " + std::to_string(scene->triangleCount()) + " triangles, " +
                      std::to_string(scene->lights.size()) + " lights, " + std::to_string(scene->textures.size()) +
                      " textures (load " + seconds(loadSeconds) + ", prepare " + seconds(t2 - t1) + ")");
@@ -167,6 +170,8 @@ void Session::adopt(std::shared_ptr<const RenderScene> scene, std::shared_ptr<co
     m_state.scene = std::move(scene);
     m_state.graph = std::move(graph);
     m_state.lastPrepareSeconds = prepareSeconds;
+    const std::vector<std::string> phong = specularModelWarnings(*m_state.scene, SpecularModel::Phong);
+    m_state.phongSpecularNote = phong.empty() ? std::string() : phong.front();
     m_state.subtreeTriangles.clear();
     for (size_t i = 0; i < m_state.graph->drawables.size(); ++i)
         for (const osg::Node* n : m_state.graph->drawables[i].nodePath)

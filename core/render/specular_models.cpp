@@ -1,0 +1,119 @@
+#include "core/render/specular_models.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+
+#include "core/render/tracer.h"
+
+namespace specula {
+
+namespace {
+
+// The tracer's power rule (glPow), in double.
+double lightingPow(double base, double e) {
+    if (e == 0.0) return 1.0;
+    if (base <= 0.0) return 0.0;
+    return std::pow(base, e);
+}
+
+float maxRgb(const Vec4& c) {
+    return std::max({c.x, c.y, c.z});
+}
+
+}  // namespace
+
+double phongBlinnMeanDifference(float shininess) {
+    if (!(shininess > 0.f) || !std::isfinite(shininess)) return 0.0;  // x^0 = 1 in both forms
+    const double n = shininess;
+    // Midpoints in cos(elevation) and azimuth: equal solid angle per cell.
+    constexpr int kL = 32, kCos = 32, kPhi = 64;
+    constexpr double kPi = 3.14159265358979323846;
+    double sum = 0.0;
+    for (int i = 0; i < kL; ++i) {
+        const double lz = (i + 0.5) / kL, lx = std::sqrt(1.0 - lz * lz);  // L = (lx, 0, lz), N = (0, 0, 1)
+        const double rx = -lx, rz = lz;                                   // R = 2 (N.L) N - L
+        for (int j = 0; j < kCos; ++j) {
+            const double vz = (j + 0.5) / kCos, vr = std::sqrt(1.0 - vz * vz);
+            for (int k = 0; k < kPhi; ++k) {
+                const double phi = 2.0 * kPi * (k + 0.5) / kPhi;
+                const double vx = vr * std::cos(phi), vy = vr * std::sin(phi);
+                const double phong = lightingPow(rx * vx + rz * vz, n);
+                const double hx = lx + vx, hy = vy, hz = lz + vz;
+                const double blinn = lightingPow(hz / std::sqrt(hx * hx + hy * hy + hz * hz), n);
+                sum += std::fabs(phong - blinn);
+            }
+        }
+    }
+    return sum / (double(kL) * kCos * kPhi);
+}
+
+namespace {
+
+double sideDifference(const RenderScene& scene, const Material& m, const MaterialSide& side,
+                      std::map<float, double>& memo) {
+    if (!m.lighting) return 0.0;
+    float lightSpecular = 0.f;
+    for (const Light& l : scene.lights)
+        if (l.lightNum >= 0 && l.lightNum < 32 && (m.lightMask >> l.lightNum) & 1u)
+            lightSpecular = std::max(lightSpecular, maxRgb(l.specular));
+    const float specular = colorModeTakes(m.colorMode).specular ? 1.f : maxRgb(side.specular);
+    const double strength = double(specular) * lightSpecular;
+    if (!(strength > 0.0)) return 0.0;
+    auto it = memo.find(side.shininess);
+    if (it == memo.end()) it = memo.emplace(side.shininess, phongBlinnMeanDifference(side.shininess)).first;
+    return strength * it->second;
+}
+
+}  // namespace
+
+double phongBlinnDifference(const RenderScene& scene, const Material& m, const MaterialSide& side) {
+    std::map<float, double> memo;
+    return sideDifference(scene, m, side, memo);
+}
+
+std::vector<std::string> specularModelWarnings(const RenderScene& scene, SpecularModel model) {
+    if (model != SpecularModel::Phong) return {};
+    std::map<float, double> memo;
+    std::vector<double> materialDiff(scene.materials.size(), -1.0);
+    auto differenceOf = [&](uint32_t mi) {
+        if (mi >= materialDiff.size()) return 0.0;
+        if (materialDiff[mi] < 0.0) {
+            const Material& m = scene.materials[mi];
+            double d = sideDifference(scene, m, m.front, memo);
+            if (m.twoSided) d = std::max(d, sideDifference(scene, m, m.back, memo));
+            materialDiff[mi] = d;
+        }
+        return materialDiff[mi];
+    };
+    size_t count = 0;
+    double worst = 0.0;
+    const DrawableRecord* worstAt = nullptr;
+    uint32_t worstMaterial = 0;
+    for (const DrawableRecord& d : scene.drawables) {
+        const bool instanced = d.instance != DrawableRecord::kNotInstanced && d.instance < scene.instances.size();
+        if (!instanced && d.triangleCount == 0) continue;  // points and lines light as GL does too, but are few
+        const uint32_t mi = instanced ? scene.instances[d.instance].material : d.material;
+        const double diff = differenceOf(mi);
+        if (!(diff > kPhongBlinnWarnAbove)) continue;
+        ++count;
+        if (diff > worst) worst = diff, worstAt = &d, worstMaterial = mi;
+    }
+    if (!count) return {};
+    const Material& m = scene.materials[worstMaterial];
+    const MaterialSide& side =
+        m.twoSided && sideDifference(scene, m, m.back, memo) > sideDifference(scene, m, m.front, memo) ? m.back
+                                                                                                       : m.front;
+    char figures[160];
+    std::snprintf(figures, sizeof figures,
+                  "%.0f/255 on average over light and view directions (shininess %g, specular %.2f", worst * 255.0,
+                  double(side.shininess), double(maxRgb(side.specular)));
+    return {"differs from GL (phong-specular): " + std::to_string(count) +
+            (count == 1 ? " drawable's" : " drawables'") +
+            " highlights are drawn with the reflection vector (--specular phong, the default), the GL view draws "
+            "GL's half-vector form; they differ by up to " +
+            figures + ", at " + worstAt->pathString() + "); --specular blinn draws them as the GL view does"};
+}
+
+}  // namespace specula
