@@ -20,14 +20,7 @@ using namespace specula;
 namespace {
 
 RenderSettings topView() {
-    RenderSettings s;
-    s.width = 64;
-    s.height = 48;
-    s.camera.eye = Vec3d{0, 0, 4};
-    s.camera.center = Vec3d{0, 0, 0};
-    s.camera.up = Vec3{0, 1, 0};
-    s.threads = 1;
-    return s;
+    return test::viewDownZ(64, 48);
 }
 
 RenderScene extract(osg::Node* root, const RenderSettings& s, SceneGraphBinding* graph = nullptr) {

@@ -160,6 +160,17 @@ osg::ref_ptr<osg::Geode> geodeOf(osg::Geometry* g, const std::string& name) {
     return geode;
 }
 
+RenderSettings viewDownZ(int width, int height, double distance) {
+    RenderSettings s;
+    s.width = width;
+    s.height = height;
+    s.camera.eye = Vec3d{0, 0, distance};
+    s.camera.center = Vec3d{0, 0, 0};
+    s.camera.up = Vec3{0, 1, 0};
+    s.threads = 1;
+    return s;
+}
+
 Image renderGraph(osg::Node* root, const RenderSettings& s, RayCounts* rays) {
     PreparedScene ps = prepareSceneGraph(root, "test-scene", s);
     ThreadPool pool(s.threads);

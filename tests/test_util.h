@@ -126,6 +126,9 @@ osg::Vec3d unit(osg::Vec3d v);
 osg::Vec3d referenceColor(osg::Vec3d p, osg::Vec3d n, osg::Vec3d eye, const RefSide& m, osg::Vec3d globalAmbient,
                           const std::vector<RefLight>& lights, bool blinn = false);
 
+/// w x h pixels, one thread, the camera on +z at `distance` looking at the
+/// origin with y up: the view of the small analytic and GL cases.
+RenderSettings viewDownZ(int width, int height, double distance = 4);
 /// Prepares and renders a graph; returns the image.
 Image renderGraph(osg::Node* root, const RenderSettings& s, RayCounts* rays = nullptr);
 /// The 8-bit value of a channel as the tracer writes it.

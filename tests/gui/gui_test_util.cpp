@@ -12,8 +12,12 @@
 
 #include "app/gui/scene_edits.h"
 #include "app/gui/workbench.h"
+#include "core/accel/accelerator.h"
 #include "core/render/renderer.h"
 #include "core/render/tracer.h"
+#include "core/scene/extract.h"
+#include "glview/gl_reference.h"
+#include "tests/test_util.h"
 
 namespace specula::gui::test {
 
@@ -149,6 +153,29 @@ GlContext::~GlContext() {
         glfwDestroyWindow(m_window);
         glfwTerminate();
     }
+}
+
+TracedAgainstGl traceAgainstGl(osg::Node* root, const RenderSettings& settings) {
+    TracedAgainstGl out;
+    std::vector<std::string> warnings;
+    out.scene = extractScene(root, "t", extractOptionsFor(settings), warnings);
+    std::unique_ptr<Accelerator> accel = createAccelerator(AccelKind::Embree, out.scene);
+    Tracer tracer(out.scene, *accel, settings);
+    const glview::GlReference ref = glview::renderGlReference(root, out.scene, settings, 0.0);
+    double sum = 0;
+    for (int y = 0; y < settings.height; ++y)
+        for (int x = 0; x < settings.width; ++x) {
+            const size_t i = size_t(y * settings.width + x);
+            if (!ref.coverage[i]) continue;
+            RayCounts rc;
+            const Vec3 t = tracer.tracePixel(x, y, rc);
+            const float c[3] = {t.x, t.y, t.z};
+            for (int k = 0; k < 3; ++k) sum += std::abs(::specula::test::byteOf(c[k]) - int(ref.rgb[3 * i + k]));
+            ++out.pixels;
+        }
+    out.meanDiff = out.pixels ? sum / (3.0 * out.pixels) : 0;
+    out.glRgb = ref.rgb;
+    return out;
 }
 
 std::string tempDir(const std::string& tag) {

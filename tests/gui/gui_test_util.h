@@ -70,6 +70,17 @@ private:
     std::string m_error;
 };
 
+/// `root` traced pixel by pixel (Embree) against OSG's GL rendering of it
+/// (glview::renderGlReference), both with `settings`; needs a current GL
+/// context (GlContext).
+struct TracedAgainstGl {
+    RenderScene scene;           // as extracted for the trace
+    std::vector<uint8_t> glRgb;  // GL's framebuffer, 8-bit RGB, row 0 at the top
+    double meanDiff = 0;         // mean |traced - GL| per channel, 8-bit steps, over the pixels GL covers
+    int pixels = 0;              // how many GL covers
+};
+TracedAgainstGl traceAgainstGl(osg::Node* root, const RenderSettings& settings);
+
 /// A fresh temporary directory under the build tree's /tmp.
 std::string tempDir(const std::string& tag);
 

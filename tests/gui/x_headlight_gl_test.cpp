@@ -9,10 +9,6 @@
 #include <osg/Group>
 #include <osg/LightSource>
 
-#include "core/accel/accelerator.h"
-#include "core/render/tracer.h"
-#include "core/scene/extract.h"
-#include "glview/gl_reference.h"
 #include "tests/gui/gui_test_util.h"
 #include "tests/test_util.h"
 
@@ -39,34 +35,14 @@ struct Views {
 };
 
 Views compare(osg::Node* root, bool headlight) {
-    RenderSettings s;
-    s.width = 80;
-    s.height = 80;
-    s.camera.eye = Vec3d{0, 0, 4};
-    s.camera.center = Vec3d{0, 0, 0};
-    s.camera.up = Vec3{0, 1, 0};
-    s.threads = 1;
+    RenderSettings s = ::specula::test::viewDownZ(80, 80);
     s.headlight = headlight;
-    std::vector<std::string> warnings;
-    RenderScene scene = extractScene(root, "t", extractOptionsFor(s), warnings);
-    std::unique_ptr<Accelerator> accel = createAccelerator(AccelKind::Embree, scene);
-    Tracer tracer(scene, *accel, s);
-    const glview::GlReference ref = glview::renderGlReference(root, scene, s, 0.0);
+    const test::TracedAgainstGl t = test::traceAgainstGl(root, s);
     Views v;
-    double sum = 0;
-    for (int y = 0; y < s.height; ++y)
-        for (int x = 0; x < s.width; ++x) {
-            const size_t i = size_t(y * s.width + x);
-            if (!ref.coverage[i]) continue;
-            RayCounts rc;
-            const Vec3 t = tracer.tracePixel(x, y, rc);
-            const float c[3] = {t.x, t.y, t.z};
-            for (int k = 0; k < 3; ++k) sum += std::abs(::specula::test::byteOf(c[k]) - int(ref.rgb[3 * i + k]));
-            ++v.pixels;
-        }
-    v.meanDiff = v.pixels ? sum / (3.0 * v.pixels) : 0;
-    v.glCentre = ref.rgb[3 * size_t(40 * s.width + 40)];
-    v.glRim = ref.rgb[3 * size_t(52 * s.width + 52)];
+    v.meanDiff = t.meanDiff;
+    v.pixels = t.pixels;
+    v.glCentre = t.glRgb[3 * size_t(40 * s.width + 40)];
+    v.glRim = t.glRgb[3 * size_t(52 * s.width + 52)];
     return v;
 }
 

@@ -20,13 +20,7 @@ namespace {
 TEST(GuiNormalLengthsGl, TheTracerLightsEachCaseAsTheGlViewDoes) {
     test::GlContext ctx;
     ASSERT_TRUE(ctx.ok()) << ctx.error();
-    RenderSettings s;
-    s.width = 64;
-    s.height = 48;
-    s.camera.eye = Vec3d{0, 0, 4};
-    s.camera.center = Vec3d{0, 0, 0};
-    s.camera.up = Vec3{0, 1, 0};
-    s.threads = 1;
+    const RenderSettings s = ::specula::test::viewDownZ(64, 48);
     int checked = 0;
     for (const auto& c : ::specula::test::normalLengthCases()) {
         osg::ref_ptr<osg::Node> root = c.make();

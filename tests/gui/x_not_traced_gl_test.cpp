@@ -19,12 +19,7 @@ namespace {
 TEST(GuiNotTracedGl, NamedExactlyWhereTheGlViewDrawsOtherwise) {
     test::GlContext ctx;
     ASSERT_TRUE(ctx.ok()) << ctx.error();
-    RenderSettings s;
-    s.width = 64;
-    s.height = 48;
-    s.camera.eye = Vec3d{0, 0, 4};
-    s.camera.center = Vec3d{0, 0, 0};
-    s.camera.up = Vec3{0, 1, 0};
+    const RenderSettings s = ::specula::test::viewDownZ(64, 48);
     int checked = 0;
     for (const auto& c : ::specula::test::inheritanceCases()) {
         if (!c.glVisible) continue;

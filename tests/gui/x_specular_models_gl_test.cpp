@@ -10,11 +10,7 @@
 #include <osg/Group>
 #include <osg/LightSource>
 
-#include "core/accel/accelerator.h"
 #include "core/render/specular_models.h"
-#include "core/render/tracer.h"
-#include "core/scene/extract.h"
-#include "glview/gl_reference.h"
 #include "tests/gui/gui_test_util.h"
 #include "tests/test_util.h"
 
@@ -43,34 +39,14 @@ struct Agreement {
 };
 
 Agreement against(osg::Node* root, SpecularModel model) {
-    RenderSettings s;
-    s.width = 96;
-    s.height = 96;
-    s.camera.eye = Vec3d{0, 0, 4};
-    s.camera.center = Vec3d{0, 0, 0};
-    s.camera.up = Vec3{0, 1, 0};
-    s.threads = 1;
+    RenderSettings s = ::specula::test::viewDownZ(96, 96);
     s.specular = model;
     s.headlight = false;
-    std::vector<std::string> warnings;
-    RenderScene scene = extractScene(root, "t", extractOptionsFor(s), warnings);
-    std::unique_ptr<Accelerator> accel = createAccelerator(AccelKind::Embree, scene);
-    Tracer tracer(scene, *accel, s);
-    const glview::GlReference ref = glview::renderGlReference(root, scene, s, 0.0);
+    const test::TracedAgainstGl t = test::traceAgainstGl(root, s);
     Agreement a;
-    a.warnings = specularModelWarnings(scene, model).size();
-    double sum = 0;
-    for (int y = 0; y < s.height; ++y)
-        for (int x = 0; x < s.width; ++x) {
-            const size_t i = size_t(y * s.width + x);
-            RayCounts rc;
-            if (!ref.coverage[i]) continue;
-            const Vec3 traced = tracer.tracePixel(x, y, rc);
-            const float c[3] = {traced.x, traced.y, traced.z};
-            for (int k = 0; k < 3; ++k) sum += std::abs(::specula::test::byteOf(c[k]) - int(ref.rgb[3 * i + k]));
-            ++a.pixels;
-        }
-    a.meanDiff = a.pixels ? sum / (3.0 * a.pixels) : 0;
+    a.meanDiff = t.meanDiff;
+    a.pixels = t.pixels;
+    a.warnings = specularModelWarnings(t.scene, model).size();
     return a;
 }
 
