@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
-# Fails when a tracked C++ file differs from the committed .clang-format
+# Fails when a C++ file git tracks, or one not yet added that it does not
+# ignore (what the next commit may hold), differs from the committed .clang-format
 # (clang-format 14, Debian 12's). Fix with: bash scripts/check_format.sh --fix
 set -euo pipefail
 cd "$(dirname "$0")/.."
 command -v clang-format >/dev/null || bash scripts/setup.sh
-mapfile -t files < <(git ls-files '*.cpp' '*.h' | grep -v '^third_party/')
+mapfile -t files < <(git ls-files --cached --others --exclude-standard '*.cpp' '*.h' | grep -v '^third_party/' | sort -u)
 if [ "${1:-}" = "--fix" ]; then
   clang-format -i "${files[@]}"
   echo "format: ${#files[@]} files formatted"
