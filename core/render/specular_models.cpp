@@ -68,43 +68,43 @@ double sideDifference(const RenderScene& scene, const Material& m, const Materia
 
 }  // namespace
 
-double phongBlinnDifference(const RenderScene& scene, const Material& m, const MaterialSide& side) {
-    std::map<float, double> memo;
-    return sideDifference(scene, m, side, memo);
-}
-
 std::vector<std::string> specularModelWarnings(const RenderScene& scene, SpecularModel model) {
     if (model != SpecularModel::Phong) return {};
     std::map<float, double> memo;
-    std::vector<double> materialDiff(scene.materials.size(), -1.0);
-    auto differenceOf = [&](uint32_t mi) {
-        if (mi >= materialDiff.size()) return 0.0;
-        if (materialDiff[mi] < 0.0) {
+    // Per material: the larger of its lit sides' differences, and that side.
+    struct Difference {
+        double value = -1.0;  // not yet worked out
+        const MaterialSide* side = nullptr;
+    };
+    std::vector<Difference> materialDiff(scene.materials.size());
+    auto differenceOf = [&](uint32_t mi) -> const Difference& {
+        Difference& d = materialDiff[mi];
+        if (d.value < 0.0) {
             const Material& m = scene.materials[mi];
-            double d = sideDifference(scene, m, m.front, memo);
-            if (m.twoSided) d = std::max(d, sideDifference(scene, m, m.back, memo));
-            materialDiff[mi] = d;
+            d = {sideDifference(scene, m, m.front, memo), &m.front};
+            if (m.twoSided) {
+                const double back = sideDifference(scene, m, m.back, memo);
+                if (back > d.value) d = {back, &m.back};
+            }
         }
-        return materialDiff[mi];
+        return d;
     };
     size_t count = 0;
     double worst = 0.0;
     const DrawableRecord* worstAt = nullptr;
-    uint32_t worstMaterial = 0;
+    const MaterialSide* worstSide = nullptr;
     for (const DrawableRecord& d : scene.drawables) {
         const bool instanced = d.instance != DrawableRecord::kNotInstanced && d.instance < scene.instances.size();
         if (!instanced && d.triangleCount == 0) continue;  // points and lines light as GL does too, but are few
         const uint32_t mi = instanced ? scene.instances[d.instance].material : d.material;
-        const double diff = differenceOf(mi);
-        if (!(diff > kPhongBlinnWarnAbove)) continue;
+        if (mi >= materialDiff.size()) continue;
+        const Difference& diff = differenceOf(mi);
+        if (!(diff.value > kPhongBlinnWarnAbove)) continue;
         ++count;
-        if (diff > worst) worst = diff, worstAt = &d, worstMaterial = mi;
+        if (diff.value > worst) worst = diff.value, worstAt = &d, worstSide = diff.side;
     }
     if (!count) return {};
-    const Material& m = scene.materials[worstMaterial];
-    const MaterialSide& side =
-        m.twoSided && sideDifference(scene, m, m.back, memo) > sideDifference(scene, m, m.front, memo) ? m.back
-                                                                                                       : m.front;
+    const MaterialSide& side = *worstSide;
     char figures[160];
     std::snprintf(figures, sizeof figures,
                   "%.0f/255 on average over light and view directions (shininess %g, specular %.2f", worst * 255.0,

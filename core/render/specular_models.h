@@ -21,20 +21,17 @@ namespace specula {
 /// as 0 by symmetry): deterministic, about a millisecond.
 double phongBlinnMeanDifference(float shininess);
 
-/// A lit material side's expected specular difference between the two forms:
-/// its specular colour (1 where the colour material tracks specular) times the
-/// strongest specular of the lights enabled for it, times
-/// phongBlinnMeanDifference(shininess). 0 when the side is unlit.
-double phongBlinnDifference(const RenderScene& scene, const Material& m, const MaterialSide& side);
-
 /// A difference above which the warning below is given: 0.05, about 13 of
 /// 255 steps over the average direction (the bundled scenes stay below it).
 constexpr double kPhongBlinnWarnAbove = 0.05;
 
 /// Under `model` Phong, one line naming the drawables whose material's
-/// phongBlinnDifference exceeds kPhongBlinnWarnAbove (how many, the largest
-/// with its shininess, specular and path) and the flag that draws them as the
-/// GL view does; empty otherwise and under Blinn.
+/// expected specular difference between the two forms exceeds
+/// kPhongBlinnWarnAbove (how many, the largest with its shininess, specular
+/// and path) and the flag that draws them as the GL view does; empty
+/// otherwise and under Blinn. A lit side's expected difference: its specular
+/// colour (1 where the colour material tracks specular) times the strongest
+/// specular of the lights enabled for it, times phongBlinnMeanDifference.
 std::vector<std::string> specularModelWarnings(const RenderScene& scene, SpecularModel model);
 
 }  // namespace specula

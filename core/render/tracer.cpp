@@ -301,15 +301,13 @@ void Tracer::surfaceHitInto(const Ray& ray, const Hit& hit, SurfaceHit& sh) cons
     setHitGeometry(sh, ray.dir, m_scene.positions[tri[0]], m_scene.positions[tri[1]], m_scene.positions[tri[2]]);
     const float w = 1.f - hit.u - hit.v;
     Vec3 n = barycentric(m_scene.normals[tri[0]], m_scene.normals[tri[1]], m_scene.normals[tri[2]], w, hit.u, hit.v);
-    if (m_flatShading && sh.material->flat && hit.prim < m_scene.flatNormals.size())
-        n = m_scene.flatNormals[hit.prim];  // GL_FLAT: the provoking vertex's
+    const bool flat = m_flatShading && sh.material->flat && hit.prim < m_scene.flatNormals.size();
+    if (flat) n = m_scene.flatNormals[hit.prim];  // GL_FLAT: the provoking vertex's
     const float len = setShadingNormal(sh, n);
-    if (m_scaledNormals) {  // GL lights with the normal's length (docs/rendering-model.md, "Normal lengths")
-        const bool flat = m_flatShading && sh.material->flat && hit.prim < m_scene.flatNormals.size();
+    if (m_scaledNormals)  // GL lights with the normal's length (docs/rendering-model.md, "Normal lengths")
         sh.normalScale = flat ? glNormalScale(n, n, n, 1.f, 0.f, 0.f)
                               : glNormalScale(m_scene.normals[tri[0]], m_scene.normals[tri[1]], m_scene.normals[tri[2]],
                                               w, hit.u, hit.v);
-    }
     sh.uv = barycentric(m_scene.uvs[tri[0]], m_scene.uvs[tri[1]], m_scene.uvs[tri[2]], w, hit.u, hit.v);
     sh.color = barycentric(m_scene.colors[tri[0]], m_scene.colors[tri[1]], m_scene.colors[tri[2]], w, hit.u, hit.v);
     if (m_flatShading && sh.material->flat && hit.prim < m_scene.flatColors.size())

@@ -1374,8 +1374,7 @@ private:
             Vec4 n;
             readArray4(normalArray, nb == osg::Array::BIND_OVERALL ? 0 : i, n);
             m_scene.protoNormals.push_back(n.xyz());
-            p.unitNormals =
-                p.unitNormals && unitLength(std::sqrt(double(n.x) * n.x + double(n.y) * n.y + double(n.z) * n.z));
+            p.unitNormals = p.unitNormals && unitLength(length(Vec3d(n.xyz())));
             Vec4 uv{0, 0, 0, 1};
             readArray4(uvArray, i, uv);
             m_scene.protoUvs.push_back({uv.x, uv.y});

@@ -68,9 +68,8 @@ inline bool unitLength(double len) {
 /// give the same bits.
 inline Vec3 atGlLength(Vec3 unit, double wx, double wy, double wz, Vec3 n, NormalSizing sizing, bool& scaled) {
     const double len = sizing == NormalSizing::Normalized ? 1.0
-                       : sizing == NormalSizing::Rescaled
-                           ? std::sqrt(double(n.x) * n.x + double(n.y) * n.y + double(n.z) * n.z)
-                           : std::sqrt(wx * wx + wy * wy + wz * wz);
+                       : sizing == NormalSizing::Rescaled ? length(Vec3d(n))
+                                                          : length(Vec3d(wx, wy, wz));
     if (!std::isfinite(len) || unitLength(len)) return unit;
     scaled = true;
     return len > 0.0 ? unit * float(len) : Vec3(0.f);
