@@ -18,7 +18,8 @@ namespace specula {
 /// the tracer's power rule (x^0 = 1, a negative base gives 0): 0 at n = 0,
 /// about 0.34 at n = 0.34, 0.13 at 8, 0.011 at 128. A fixed quadrature
 /// (32 light elevations by 32 x 64 view directions, the azimuth of L taken
-/// as 0 by symmetry): deterministic, about a millisecond.
+/// as 0 by symmetry): deterministic, about a millisecond the first time a
+/// shininess is asked for, then kept for the process.
 double phongBlinnMeanDifference(float shininess);
 
 /// A difference above which the warning below is given: 0.05, about 13 of
