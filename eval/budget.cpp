@@ -438,8 +438,8 @@ std::string budgetCacheKey(const RenderScene& scene, const RenderSettings& s, in
     std::ostringstream k;
     k << "v3;scene=" << hex(sceneContentHash(scene)) << ";size=" << s.width << "x" << s.height << ";threads=" << threads
       << ";accel=" << toString(s.accel) << ";specular=" << toString(s.specular) << ";fresnel=" << toString(s.fresnel)
-      << ";glass=" << toString(s.glassShadows) << ";tile=" << s.tileSize << ";cull=" << s.cullExact << s.cullSpotCone
-      << s.cullBackFacing << ";depths=";
+      << ";lighting=" << toString(s.lighting) << ";glass=" << toString(s.glassShadows) << ";tile=" << s.tileSize
+      << ";cull=" << s.cullExact << s.cullSpotCone << s.cullBackFacing << ";depths=";
     for (int d : sp.depths) k << d << ",";
     k << ";weights=";
     for (float w : sp.minWeights) k << text::fmt("%.9g", double(w)) << ",";

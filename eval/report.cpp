@@ -18,6 +18,7 @@ json settingsJson(const RenderSettings& s, int threads) {
                 {"mip", toString(s.mip)},
                 {"specular", toString(s.specular)},
                 {"fresnel", toString(s.fresnel)},
+                {"lighting", toString(s.lighting)},
                 {"shadow_through_glass", toString(s.glassShadows)},
                 {"headlight", s.headlight},
                 {"tile_size", s.tileSize},

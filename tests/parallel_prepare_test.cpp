@@ -68,6 +68,7 @@ void expectSameScene(const RenderScene& a, const RenderScene& b, const std::stri
     EXPECT_TRUE(sameBytes(a.triangleSource, b.triangleSource)) << what << ": triangle sources";
     EXPECT_TRUE(sameBytes(a.flatNormals, b.flatNormals)) << what << ": flat normals";
     EXPECT_TRUE(sameBytes(a.flatColors, b.flatColors)) << what << ": flat colours";
+    EXPECT_TRUE(sameBytes(a.flatCorners, b.flatCorners)) << what << ": flat corners";
     ASSERT_EQ(a.texCoords.size(), b.texCoords.size()) << what;
     for (size_t u = 0; u < a.texCoords.size(); ++u)
         EXPECT_TRUE(sameBytes(a.texCoords[u], b.texCoords[u])) << what << ": texture coordinates of unit " << u;

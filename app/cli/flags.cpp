@@ -23,6 +23,9 @@ std::vector<FlagSpec> renderFlags() {
         {"--up", K::Value, "X,Y,Z", "camera up direction"},
         {"--fovy", K::Value, "DEG", "vertical field of view in degrees"},
         {"--specular", K::Value, "phong|blinn", "specular model (default phong, GL's)"},
+        {"--lighting", K::Value, "pixel|vertex",
+         "evaluate the lighting at every hit, or at the triangle's vertices and interpolate, as GL does (default "
+         "pixel)"},
         {"--accel", K::Value, "embree|kdtree|none", "ray accelerator (default embree)"},
         {"--mip", K::Value, "off|nearest|trilinear|aniso", "texture minification filtering (default off)"},
         {"--fresnel", K::Value, "exact|schlick", "Fresnel reflectance of glass (default exact)"},

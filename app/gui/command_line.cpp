@@ -52,6 +52,7 @@ std::string settingsFlags(const RenderSettings& s) {
     flag("--mip", toString(s.mip));
     flag("--specular", toString(s.specular));
     flag("--fresnel", toString(s.fresnel));
+    flag("--lighting", toString(s.lighting));
     flag("--shadow-through-glass", toString(s.glassShadows));
     flag("--shadow-through-alpha", toString(s.alphaShadows));
     if (!s.headlight) c += " --no-headlight";

@@ -86,6 +86,15 @@ AaMode parseAa(const std::string& s, const std::string& what) {
     throw Error(what + ": '" + s + "' is not one of fixed, adaptive");
 }
 
+const char* toString(LightingAt m) {
+    return m == LightingAt::Pixel ? "pixel" : "vertex";
+}
+LightingAt parseLighting(const std::string& s, const std::string& what) {
+    if (s == "pixel") return LightingAt::Pixel;
+    if (s == "vertex") return LightingAt::Vertex;
+    throw Error(what + ": '" + s + "' is not one of pixel, vertex");
+}
+
 const char* toString(InstancingMode m) {
     return m == InstancingMode::Auto ? "auto" : "off";
 }

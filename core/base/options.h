@@ -61,6 +61,14 @@ AaMode parseAa(const std::string& s, const std::string& what);
 /// Deepest subdivision of adaptive antialiasing: a (2^6 + 1)^2 corner lattice per pixel.
 constexpr int kMaxAaDepth = 6;
 
+/// Where GL's lighting equation is evaluated: at every hit (`Pixel`, the
+/// thesis's per-pixel lighting) or, as GL's fixed function does, at the
+/// triangle's vertices with the colours interpolated (`Vertex`, Gouraud;
+/// docs/rendering-model.md, "Per-vertex lighting").
+enum class LightingAt { Pixel, Vertex };
+const char* toString(LightingAt m);
+LightingAt parseLighting(const std::string& s, const std::string& what);
+
 /// Shared geometry traced through instances (`Auto`, with Embree) or
 /// flattened into world-space triangles (docs/rendering-model.md, "Instances").
 enum class InstancingMode { Auto, Off };

@@ -490,6 +490,7 @@ nlohmann::ordered_json rayTreeJson(const RayTree& tree) {
                                {"height", s.height},
                                {"depth", s.depth},
                                {"specular", toString(s.specular)},
+                               {"lighting", toString(s.lighting)},
                                {"mip", toString(s.mip)},
                                {"accel", toString(s.accel)},
                                {"spp", s.spp},

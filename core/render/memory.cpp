@@ -10,7 +10,7 @@ namespace specula {
 uint64_t sceneGeometryBytes(const RenderScene& s) {
     uint64_t b = elementBytes(s.positions) + elementBytes(s.normals) + elementBytes(s.uvs) + elementBytes(s.colors) +
                  elementBytes(s.triangles) + elementBytes(s.triangleMaterial) + elementBytes(s.triangleSource) +
-                 elementBytes(s.flatNormals) + elementBytes(s.flatColors);
+                 elementBytes(s.flatNormals) + elementBytes(s.flatColors) + elementBytes(s.flatCorners);
     for (const auto& unit : s.texCoords) b += elementBytes(unit);
     return b + instancingBytes(s) + sceneDrawableBytes(s);
 }

@@ -27,7 +27,7 @@ struct MemoryUsage {
 
 /// 48 bytes per vertex (position 12, normal 12, uv 8, colour 16), 28 per
 /// triangle (indices 12, material 4, source 12), 16 per vertex per entry of
-/// texCoords, 12 + 16 per flat-shading entry (flatNormals, flatColors), the
+/// texCoords, 12 + 16 + 1 per flat-shading entry (flatNormals, flatColors, flatCorners), the
 /// prototype and instance arrays, and sceneDrawableBytes.
 uint64_t sceneGeometryBytes(const RenderScene& scene);
 /// The drawable records (sizeof(DrawableRecord) each: one per drawn

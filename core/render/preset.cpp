@@ -87,6 +87,8 @@ void applyPresetJson(const json& j, const std::string& source, RenderSettings& s
             out.specular = parseSpecular(r.string(v, key), r.at(key));
         else if (key == "fresnel")
             out.fresnel = parseFresnel(r.string(v, key), r.at(key));
+        else if (key == "lighting")
+            out.lighting = parseLighting(r.string(v, key), r.at(key));
         else if (key == "shadow_through_glass")
             out.glassShadows = parseGlassShadows(r.string(v, key), r.at(key));
         else if (key == "shadow_through_alpha")
@@ -156,6 +158,7 @@ json presetJson(const RenderSettings& s, const std::string& description) {
     j["mip"] = toString(s.mip);
     j["specular"] = toString(s.specular);
     j["fresnel"] = toString(s.fresnel);
+    j["lighting"] = toString(s.lighting);
     j["shadow_through_glass"] = toString(s.glassShadows);
     j["shadow_through_alpha"] = toString(s.alphaShadows);
     j["headlight"] = s.headlight;

@@ -11,6 +11,8 @@ struct RenderSettings {
     int depth = 2;    // bounces after the primary hit (the thesis's default)
     int threads = 0;  // 0: all hardware threads
     SpecularModel specular = SpecularModel::Phong;
+    /// Lighting per hit (the thesis's) or per vertex, interpolated (GL's).
+    LightingAt lighting = LightingAt::Pixel;
     AccelKind accel = AccelKind::Embree;
     MipMode mip = MipMode::Off;
     FresnelModel fresnel = FresnelModel::Exact;

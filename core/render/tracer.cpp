@@ -179,7 +179,8 @@ Tracer::Tracer(const RenderScene& scene, const Accelerator& accel, const RenderS
       m_fragmentOps(scene.features.blending || scene.features.fog),
       m_flatShading(scene.features.flatShading),
       m_scaledNormals(scene.features.scaledNormals),
-      m_hasWide(!scene.widePrims.empty()) {
+      m_hasWide(!scene.widePrims.empty()),
+      m_vertexLighting(settings.lighting == LightingAt::Vertex) {
     // subtreeBound's factors: the largest sum of child weights at any bounce
     // (F w_r + (1 - F) T <= max(w_r, T) per channel at a dielectric), and the
     // largest radiance a ray can return from one hit (local terms are clamped).
@@ -549,6 +550,147 @@ void Tracer::shadeLight(const SurfaceHit& sh, const MaterialSide& side, Vec3 n, 
 }
 
 template <bool kRecord>
+void Tracer::vertexLit(const SurfaceHit& sh, Vec3 viewDir, RayCounts& counts, TraceRecorder* rec, int recId,
+                       Vec4& primary, Vec4& secondary, LocalTerms& terms) const {
+    const Material& mat = *sh.material;
+    const bool back = litFromBack(sh, mat);
+    const MaterialSide& base = back ? mat.back : mat.front;
+    HitTriangle tri;
+    if (sh.instance != Hit::kNone) {
+        fetchInstanceTriangle(m_scene, sh.prim, sh.instance, tri);
+    } else {
+        const auto& t = m_scene.triangles[sh.prim];
+        for (int j = 0; j < 3; ++j)
+            tri.p[j] = m_scene.positions[t[j]], tri.n[j] = m_scene.normals[t[j]], tri.c[j] = m_scene.colors[t[j]];
+    }
+    float weight[3] = {1.f - sh.u - sh.v, sh.u, sh.v};
+    int corners = 3;
+    if (m_flatShading && mat.flat && sh.instance == Hit::kNone && sh.prim < m_scene.flatCorners.size()) {
+        // GL_FLAT: the provoking vertex's lit colour for the whole triangle.
+        tri.p[0] = tri.p[m_scene.flatCorners[sh.prim]];
+        tri.n[0] = m_scene.flatNormals[sh.prim];
+        tri.c[0] = m_scene.flatColors[sh.prim];
+        weight[0] = 1.f, corners = 1;
+    }
+    const Vec3 from = sh.point.p - viewDir * sh.t;  // the ray's origin: the local viewer
+    MaterialSide side[3];
+    Vec3 n[3], v[3];
+    Vec4 sum[3], spec[3];
+    auto mix = [&](const Vec4* x) {
+        Vec4 r = x[0] * weight[0];
+        for (int j = 1; j < corners; ++j) r = r + x[j] * weight[j];
+        return r;
+    };
+    for (int j = 0; j < corners; ++j) {
+        side[j] = applyColorMode(base, mat.colorMode, tri.c[j]);
+        // The normal as GL lights it: the vertex's, at its length (a NaN one: Ng's).
+        const Vec3 nj = std::isfinite(tri.n[j].x + tri.n[j].y + tri.n[j].z) ? tri.n[j] : sh.ng;
+        n[j] = back ? -nj : nj;
+        v[j] = normalize(from - tri.p[j]);
+        sum[j] = side[j].emission + mat.globalAmbient * side[j].ambient;
+        spec[j] = Vec4{0, 0, 0, 0};
+    }
+    if constexpr (kRecord) {
+        Vec4 e[3], a[3];
+        for (int j = 0; j < corners; ++j) e[j] = side[j].emission, a[j] = mat.globalAmbient * side[j].ambient;
+        terms.emission = mix(e);
+        terms.globalAmbient = mix(a);
+    }
+    std::optional<OffsetOrigins> origins;  // the hit's shadow-ray origins, made once
+    for (size_t li = 0; li < m_scene.lights.size(); ++li) {
+        const Light& light = m_scene.lights[li];
+        LightTerm lt;
+        lt.light = int(li);
+        if (!(mat.lightMask & (1u << light.lightNum))) {
+            if constexpr (kRecord) rec->light(recId, lt);
+            continue;
+        }
+        lt.enabled = true;
+        LightGeometry g[3];
+        float k[3], ndotl[3];
+        Vec4 ambient[3], diffuse[3], specular[3];
+        bool lights = false, inCone = false, threshold = m_settings.cullThreshold > 0.f;
+        for (int j = 0; j < corners; ++j) {
+            g[j] = lightGeometry(light, tri.p[j], n[j]);
+            k[j] = g[j].att * g[j].spot;
+            ndotl[j] = dot(n[j], g[j].l);
+            ambient[j] = (light.ambient * side[j].ambient) * k[j];
+            diffuse[j] = specular[j] = Vec4{0, 0, 0, 0};
+            sum[j] = sum[j] + ambient[j];
+            inCone |= k[j] != 0.f;
+            const bool faces = k[j] != 0.f && ndotl[j] > 0.f;
+            lights |= faces;
+            if (faces && threshold) threshold = belowThreshold(light, side[j], g[j], k[j], m_settings.cullThreshold);
+        }
+        // The hit's shadow ray, towards the light from the hit itself.
+        const Vec3 l = lightGeometry(light, sh.point.p, sh.ng).l;
+        if (!origins) origins.emplace(sh.point, sh.ng);
+        Vec3 tr(0.f);
+        if (!lights) {  // no vertex lit by it: the exact rules save the ray
+            if (m_settings.cullExact) {
+                ++(inCone ? counts.culledBackFacing : counts.culledSpotCone);
+            } else {
+                ++counts.shadow;
+                (void)shadowTransmission(shadowRayTo(light, *origins, l), counts);
+            }
+        } else if (threshold) {
+            ++counts.culledThreshold;
+        } else {
+            const Ray shadow = shadowRayTo(light, *origins, l);
+            ++counts.shadow;
+            tr = shadowTransmission(shadow, counts);
+            lt.shadowRay = shadow;
+            lt.transmission = tr;
+            lt.shadow = maxComponent(tr) > 0.f ? LightTerm::Shadow::Lit : LightTerm::Shadow::Blocked;
+        }
+        if (maxComponent(tr) > 0.f) {
+            const Vec4 tr4{tr.x, tr.y, tr.z, 1.f};
+            for (int j = 0; j < corners; ++j) {
+                if (!(k[j] != 0.f && ndotl[j] > 0.f)) continue;
+                diffuse[j] = (light.diffuse * side[j].diffuse) * tr4 * (k[j] * ndotl[j]);
+                const float s = specularFactor(m_settings.specular, n[j], g[j].l, v[j], ndotl[j], side[j].shininess);
+                specular[j] = (light.specular * side[j].specular) * tr4 * (k[j] * s);
+                sum[j] = sum[j] + diffuse[j];
+                spec[j] = spec[j] + specular[j];
+            }
+        }
+        if constexpr (kRecord) {  // the light's terms at the hit, mixed from its vertices
+            float att[3], spot[3], nl[3];
+            for (int j = 0; j < corners; ++j) att[j] = g[j].att, spot[j] = g[j].spot, nl[j] = ndotl[j];
+            auto mixf = [&](const float* x) {
+                float r = x[0] * weight[0];
+                for (int j = 1; j < corners; ++j) r += x[j] * weight[j];
+                return r;
+            };
+            lt.attenuation = mixf(att);
+            lt.spot = mixf(spot);
+            lt.nDotL = mixf(nl);
+            lt.ambient = mix(ambient);
+            lt.diffuse = mix(diffuse);
+            lt.specular = mix(specular);
+            rec->light(recId, lt);
+        }
+    }
+    // GL clamps each vertex's colours before they are interpolated.
+    Vec4 p[3], s[3];
+    for (int j = 0; j < corners; ++j) {
+        const float alpha = side[j].diffuse.w;
+        if (mat.separateSpecular) {
+            sum[j].w = alpha;
+            p[j] = clamp01(sum[j]);
+            s[j] = clamp01(spec[j]);
+        } else {
+            p[j] = sum[j] + spec[j];
+            p[j].w = alpha;
+            p[j] = clamp01(p[j]);
+            s[j] = Vec4{0, 0, 0, 0};
+        }
+    }
+    primary = mix(p);
+    secondary = mix(s);
+}
+
+template <bool kRecord>
 Vec3 Tracer::shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, RayCounts& counts, TraceRecorder* rec,
                             int recId, const PreLit* pre) const {
     const Material& mat = *sh.material;
@@ -561,6 +703,9 @@ Vec3 Tracer::shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth,
         primary = pre->primary;
         secondary = pre->secondary;
         toEye = pre->toEye;
+    } else if (m_vertexLighting && !sh.wide) {  // points and lines stay lit at the hit
+        vertexLit<kRecord>(sh, viewDir, counts, rec, recId, primary, secondary, terms);
+        toEye = normalize(-viewDir);
     } else {
         bool back = litFromBack(sh, mat);
         MaterialSide side = applyColorMode(back ? mat.back : mat.front, mat.colorMode, sh.color);
@@ -927,7 +1072,7 @@ void Tracer::shadePrimaryPacket(const Ray* rays, const Hit* hits, const bool* fo
     // answer: those lanes' rays are walked by shadowTransmission (state 4),
     // and an unblocked one is exact, as in shadowTransmission. Tinted glass
     // shadows walk every segment.
-    const bool ahead = lights <= kPreLights && !m_tintedGlassShadows;
+    const bool ahead = lights <= kPreLights && !m_tintedGlassShadows && !m_vertexLighting;
     bool anyHit = false;
     for (int i = iBegin; i < iEnd; ++i) anyHit |= found[i];
     if (!anyHit) {  // the sky: nothing to set up

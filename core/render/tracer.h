@@ -248,6 +248,13 @@ private:
     void shadeLight(const SurfaceHit& sh, const MaterialSide& side, Vec3 n, Vec3 v, OffsetOrigins& origins, size_t li,
                     Vec4& sum, Vec4& spec, RayCounts& counts, TraceRecorder* rec, int recId,
                     const PreLit* pre = nullptr) const;
+    /// GL's per-vertex lighting (--lighting vertex): the equation at the
+    /// triangle's vertices (the provoking one alone under GL_FLAT), each
+    /// vertex's colours clamped, mixed with the hit's barycentrics; each
+    /// light's shadow answer is the hit's, applied at every vertex.
+    template <bool kRecord>
+    void vertexLit(const SurfaceHit& sh, Vec3 viewDir, RayCounts& counts, TraceRecorder* rec, int recId, Vec4& primary,
+                   Vec4& secondary, LocalTerms& terms) const;
     template <bool kRecord>
     Vec3 shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, RayCounts& counts, TraceRecorder* rec,
                         int recId, const PreLit* pre = nullptr) const;
@@ -287,8 +294,9 @@ private:
     bool m_transmitBlend = false;  // --shadow-through-alpha transmit in a scene with blending
     bool m_fragmentOps = false;    // some material blends or fogs
     bool m_flatShading = false;
-    bool m_scaledNormals = false;  // SurfaceHit::normalScale is worked out
-    bool m_hasWide = false;        // the scene has points or lines
+    bool m_scaledNormals = false;   // SurfaceHit::normalScale is worked out
+    bool m_hasWide = false;         // the scene has points or lines
+    bool m_vertexLighting = false;  // --lighting vertex
 
     /// shadePrimaryPacket's lit hits (pre[i].lit) lit for every light four
     /// lanes at a time, each light's shadow rays cast together: what

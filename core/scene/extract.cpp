@@ -558,8 +558,10 @@ public:
                 const size_t tri = m_scene.triangles.size() - 1;
                 m_scene.flatNormals.resize(tri + 1, Vec3(0.f));
                 m_scene.flatColors.resize(tri + 1, Vec4{1, 1, 1, 1});
+                m_scene.flatCorners.resize(tri + 1, 2);
                 m_scene.flatNormals[tri] = m_scene.normals[w.indices[1]];
                 m_scene.flatColors[tri] = m_scene.colors[w.indices[1]];
+                m_scene.flatCorners[tri] = 1;
             }
         }
         m_wide.clear();
@@ -1026,6 +1028,7 @@ private:
             const unsigned pv = ti < provoking.size() && provoking[ti] < nv ? provoking[ti] : it.sets[s][ti][2];
             m_scene.flatNormals[tri] = normalOf(pv, s, false);
             m_scene.flatColors[tri] = colorOf(pv, s, Vec4{1, 1, 1, 1});
+            m_scene.flatCorners[tri] = uint8_t(pv == local[0] ? 0 : pv == local[1] ? 1 : 2);
         };
         // Points and segments, each with its world radii: half of GL's pixel
         // width times the pixel footprint at the camera's view depth,
@@ -1152,6 +1155,7 @@ public:
                                         [&] {
                                             m_scene.flatNormals.resize(flatEnd, Vec3(0.f));
                                             m_scene.flatColors.resize(flatEnd, Vec4{1, 1, 1, 1});
+                                            m_scene.flatCorners.resize(flatEnd, 2);
                                         }};
         ThreadPool* pool = pools.forWork(vertices + tris);
         runTasks(pool, std::size(grow), [&](size_t k) { grow[k](); });

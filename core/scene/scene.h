@@ -363,6 +363,9 @@ struct RenderScene {
     /// one, and then at least as long as the last flat triangle's index.
     std::vector<Vec3> flatNormals;
     std::vector<Vec4> flatColors;
+    /// Which of the triangle's three vertices is the provoking one (0-2), where
+    /// per-vertex lighting (--lighting vertex) lights a flat triangle.
+    std::vector<uint8_t> flatCorners;
 
     size_t triangleCount() const { return triangles.size() - widePrims.size(); }
     /// World coordinates of a scene-frame point, and back.
