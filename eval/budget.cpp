@@ -220,7 +220,8 @@ uint64_t sceneContentHash(const RenderScene& sc) {
         side(h, m.front);
         side(h, m.back);
         h.pod(int(m.colorMode));
-        h.pod(int(m.lighting) | int(m.twoSided) << 1 | int(m.separateSpecular) << 2 | int(m.castShadow) << 3);
+        h.pod(int(m.lighting) | int(m.twoSided) << 1 | int(m.separateSpecular) << 2 | int(m.castShadow) << 3 |
+              int(m.localViewer) << 4);
         h.v4(m.globalAmbient);
         h.pod(m.lightMask);
         h.v3(m.reflective);
@@ -438,8 +439,9 @@ std::string budgetCacheKey(const RenderScene& scene, const RenderSettings& s, in
     std::ostringstream k;
     k << "v3;scene=" << hex(sceneContentHash(scene)) << ";size=" << s.width << "x" << s.height << ";threads=" << threads
       << ";accel=" << toString(s.accel) << ";specular=" << toString(s.specular) << ";fresnel=" << toString(s.fresnel)
-      << ";lighting=" << toString(s.lighting) << ";glass=" << toString(s.glassShadows) << ";tile=" << s.tileSize
-      << ";cull=" << s.cullExact << s.cullSpotCone << s.cullBackFacing << ";depths=";
+      << ";lighting=" << toString(s.lighting) << ";viewer=" << toString(s.viewer)
+      << ";glass=" << toString(s.glassShadows) << ";tile=" << s.tileSize << ";cull=" << s.cullExact << s.cullSpotCone
+      << s.cullBackFacing << ";depths=";
     for (int d : sp.depths) k << d << ",";
     k << ";weights=";
     for (float w : sp.minWeights) k << text::fmt("%.9g", double(w)) << ",";

@@ -19,6 +19,7 @@ json settingsJson(const RenderSettings& s, int threads) {
                 {"specular", toString(s.specular)},
                 {"fresnel", toString(s.fresnel)},
                 {"lighting", toString(s.lighting)},
+                {"viewer", toString(s.viewer)},
                 {"shadow_through_glass", toString(s.glassShadows)},
                 {"headlight", s.headlight},
                 {"tile_size", s.tileSize},

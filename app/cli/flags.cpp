@@ -26,6 +26,9 @@ std::vector<FlagSpec> renderFlags() {
         {"--lighting", K::Value, "pixel|vertex",
          "evaluate the lighting at every hit, or at the triangle's vertices and interpolate, as GL does (default "
          "pixel)"},
+        {"--viewer", K::Value, "local|gl",
+         "the specular term's viewer: back along the ray, or GL's (the LightModel's local viewer, else infinite) "
+         "(default local)"},
         {"--accel", K::Value, "embree|kdtree|none", "ray accelerator (default embree)"},
         {"--mip", K::Value, "off|nearest|trilinear|aniso", "texture minification filtering (default off)"},
         {"--fresnel", K::Value, "exact|schlick", "Fresnel reflectance of glass (default exact)"},

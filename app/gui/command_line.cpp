@@ -53,6 +53,7 @@ std::string settingsFlags(const RenderSettings& s) {
     flag("--specular", toString(s.specular));
     flag("--fresnel", toString(s.fresnel));
     flag("--lighting", toString(s.lighting));
+    flag("--viewer", toString(s.viewer));
     flag("--shadow-through-glass", toString(s.glassShadows));
     flag("--shadow-through-alpha", toString(s.alphaShadows));
     if (!s.headlight) c += " --no-headlight";

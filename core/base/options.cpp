@@ -95,6 +95,15 @@ LightingAt parseLighting(const std::string& s, const std::string& what) {
     throw Error(what + ": '" + s + "' is not one of pixel, vertex");
 }
 
+const char* toString(ViewerModel m) {
+    return m == ViewerModel::Local ? "local" : "gl";
+}
+ViewerModel parseViewer(const std::string& s, const std::string& what) {
+    if (s == "local") return ViewerModel::Local;
+    if (s == "gl") return ViewerModel::Gl;
+    throw Error(what + ": '" + s + "' is not one of local, gl");
+}
+
 const char* toString(InstancingMode m) {
     return m == InstancingMode::Auto ? "auto" : "off";
 }

@@ -69,6 +69,14 @@ enum class LightingAt { Pixel, Vertex };
 const char* toString(LightingAt m);
 LightingAt parseLighting(const std::string& s, const std::string& what);
 
+/// The viewer the specular term looks from: the true direction back along
+/// the ray (`Local`, the thesis's), or GL's rule (`Gl`): the LightModel's
+/// local-viewer flag, else GL's default infinite viewer, eye-space (0, 0, 1),
+/// for the camera's rays (docs/rendering-model.md, "The viewer").
+enum class ViewerModel { Local, Gl };
+const char* toString(ViewerModel m);
+ViewerModel parseViewer(const std::string& s, const std::string& what);
+
 /// Shared geometry traced through instances (`Auto`, with Embree) or
 /// flattened into world-space triangles (docs/rendering-model.md, "Instances").
 enum class InstancingMode { Auto, Off };

@@ -491,6 +491,7 @@ nlohmann::ordered_json rayTreeJson(const RayTree& tree) {
                                {"depth", s.depth},
                                {"specular", toString(s.specular)},
                                {"lighting", toString(s.lighting)},
+                               {"viewer", toString(s.viewer)},
                                {"mip", toString(s.mip)},
                                {"accel", toString(s.accel)},
                                {"spp", s.spp},

@@ -13,6 +13,8 @@ struct RenderSettings {
     SpecularModel specular = SpecularModel::Phong;
     /// Lighting per hit (the thesis's) or per vertex, interpolated (GL's).
     LightingAt lighting = LightingAt::Pixel;
+    /// The specular term's viewer: the ray's origin, or GL's (LightModel).
+    ViewerModel viewer = ViewerModel::Local;
     AccelKind accel = AccelKind::Embree;
     MipMode mip = MipMode::Off;
     FresnelModel fresnel = FresnelModel::Exact;

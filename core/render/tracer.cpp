@@ -180,7 +180,8 @@ Tracer::Tracer(const RenderScene& scene, const Accelerator& accel, const RenderS
       m_flatShading(scene.features.flatShading),
       m_scaledNormals(scene.features.scaledNormals),
       m_hasWide(!scene.widePrims.empty()),
-      m_vertexLighting(settings.lighting == LightingAt::Vertex) {
+      m_vertexLighting(settings.lighting == LightingAt::Vertex),
+      m_glViewer(settings.viewer == ViewerModel::Gl) {
     // subtreeBound's factors: the largest sum of child weights at any bounce
     // (F w_r + (1 - F) T <= max(w_r, T) per channel at a dielectric), and the
     // largest radiance a ray can return from one hit (local terms are clamped).
@@ -325,11 +326,11 @@ void Tracer::surfaceHitInto(const Ray& ray, const Hit& hit, SurfaceHit& sh) cons
 }
 
 Vec3 Tracer::shadeLocal(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, RayCounts& counts, TraceRecorder* rec,
-                        int recId) const {
+                        int recId, bool cameraRay) const {
     // One source, two instantiations: the render's drops the inspector's
     // bookkeeping at compile time, the inspector's records every step.
-    return rec ? shadeLocalImpl<true>(sh, viewDir, coneWidth, counts, rec, recId)
-               : shadeLocalImpl<false>(sh, viewDir, coneWidth, counts, nullptr, -1);
+    return rec ? shadeLocalImpl<true>(sh, viewDir, coneWidth, counts, rec, recId, nullptr, cameraRay)
+               : shadeLocalImpl<false>(sh, viewDir, coneWidth, counts, nullptr, -1, nullptr, cameraRay);
 }
 
 namespace {
@@ -550,8 +551,8 @@ void Tracer::shadeLight(const SurfaceHit& sh, const MaterialSide& side, Vec3 n, 
 }
 
 template <bool kRecord>
-void Tracer::vertexLit(const SurfaceHit& sh, Vec3 viewDir, RayCounts& counts, TraceRecorder* rec, int recId,
-                       Vec4& primary, Vec4& secondary, LocalTerms& terms) const {
+void Tracer::vertexLit(const SurfaceHit& sh, Vec3 viewDir, bool cameraRay, RayCounts& counts, TraceRecorder* rec,
+                       int recId, Vec4& primary, Vec4& secondary, LocalTerms& terms) const {
     const Material& mat = *sh.material;
     const bool back = litFromBack(sh, mat);
     const MaterialSide& base = back ? mat.back : mat.front;
@@ -586,7 +587,7 @@ void Tracer::vertexLit(const SurfaceHit& sh, Vec3 viewDir, RayCounts& counts, Tr
         // The normal as GL lights it: the vertex's, at its length (a NaN one: Ng's).
         const Vec3 nj = std::isfinite(tri.n[j].x + tri.n[j].y + tri.n[j].z) ? tri.n[j] : sh.ng;
         n[j] = back ? -nj : nj;
-        v[j] = normalize(from - tri.p[j]);
+        v[j] = specularViewer(mat, cameraRay, normalize(from - tri.p[j]));
         sum[j] = side[j].emission + mat.globalAmbient * side[j].ambient;
         spec[j] = Vec4{0, 0, 0, 0};
     }
@@ -692,7 +693,7 @@ void Tracer::vertexLit(const SurfaceHit& sh, Vec3 viewDir, RayCounts& counts, Tr
 
 template <bool kRecord>
 Vec3 Tracer::shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, RayCounts& counts, TraceRecorder* rec,
-                            int recId, const PreLit* pre) const {
+                            int recId, const PreLit* pre, bool cameraRay) const {
     const Material& mat = *sh.material;
     Vec4 primary, secondary{0, 0, 0, 0};
     LocalTerms terms;
@@ -704,15 +705,15 @@ Vec3 Tracer::shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth,
         secondary = pre->secondary;
         toEye = pre->toEye;
     } else if (m_vertexLighting && !sh.wide) {  // points and lines stay lit at the hit
-        vertexLit<kRecord>(sh, viewDir, counts, rec, recId, primary, secondary, terms);
+        vertexLit<kRecord>(sh, viewDir, cameraRay, counts, rec, recId, primary, secondary, terms);
         toEye = normalize(-viewDir);
     } else {
         bool back = litFromBack(sh, mat);
         MaterialSide side = applyColorMode(back ? mat.back : mat.front, mat.colorMode, sh.color);
         Vec3 n = lightingNormal(sh, back);
         Vec3 ng = sh.ng;
-        Vec3 v = normalize(-viewDir);
-        toEye = v;
+        toEye = normalize(-viewDir);
+        const Vec3 v = specularViewer(mat, cameraRay, toEye);
         Vec4 sum = side.emission + mat.globalAmbient * side.ambient;
         if constexpr (kRecord) {
             terms.emission = side.emission;
@@ -839,8 +840,8 @@ Vec3 Tracer::shadeSurface(const Ray& ray, const SurfaceHit& sh, const RayCone& c
                           TraceRecorder* rec, int recId, const MediumStack& media, Vec3 pathWeight, const RayPass& pass,
                           const PreLit* pre) const {
     float coneWidth = cone.widthAt(sh.t);
-    Vec3 color = pre ? shadeLocalImpl<false>(sh, ray.dir, coneWidth, counts, nullptr, -1, pre)
-                     : shadeLocal(sh, ray.dir, coneWidth, counts, rec, recId);
+    Vec3 color = pre ? shadeLocalImpl<false>(sh, ray.dir, coneWidth, counts, nullptr, -1, pre, pass.camera)
+                     : shadeLocal(sh, ray.dir, coneWidth, counts, rec, recId, pass.camera);
     const Material& mat = *sh.material;
     if (sh.wide) {  // points and lines: their local colour only
     } else if (depth > 0 && mat.refractiveIndex > 0.f) {
@@ -1072,7 +1073,7 @@ void Tracer::shadePrimaryPacket(const Ray* rays, const Hit* hits, const bool* fo
     // answer: those lanes' rays are walked by shadowTransmission (state 4),
     // and an unblocked one is exact, as in shadowTransmission. Tinted glass
     // shadows walk every segment.
-    const bool ahead = lights <= kPreLights && !m_tintedGlassShadows && !m_vertexLighting;
+    const bool ahead = lights <= kPreLights && !m_tintedGlassShadows && !m_vertexLighting && !m_glViewer;
     bool anyHit = false;
     for (int i = iBegin; i < iEnd; ++i) anyHit |= found[i];
     if (!anyHit) {  // the sky: nothing to set up

@@ -182,9 +182,10 @@ public:
     SurfaceHit surfaceHit(const Ray& ray, const Hit& hit) const;
 
     /// GL 2.1 lighting plus texturing at a hit seen from direction -viewDir,
-    /// shadow rays included; clamped to [0,1] like GL.
+    /// shadow rays included; clamped to [0,1] like GL. `cameraRay`: the hit
+    /// is seen along a camera ray (--viewer gl looks from GL's viewer there).
     Vec3 shadeLocal(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, RayCounts& counts,
-                    TraceRecorder* rec = nullptr, int recId = -1) const;
+                    TraceRecorder* rec = nullptr, int recId = -1, bool cameraRay = false) const;
 
     /// The fragment colour after texturing (RGBA, alpha kept) of a hit whose
     /// lit (or unlit) colour is `primary`: the one-unit path or every unit
@@ -253,11 +254,11 @@ private:
     /// vertex's colours clamped, mixed with the hit's barycentrics; each
     /// light's shadow answer is the hit's, applied at every vertex.
     template <bool kRecord>
-    void vertexLit(const SurfaceHit& sh, Vec3 viewDir, RayCounts& counts, TraceRecorder* rec, int recId, Vec4& primary,
-                   Vec4& secondary, LocalTerms& terms) const;
+    void vertexLit(const SurfaceHit& sh, Vec3 viewDir, bool cameraRay, RayCounts& counts, TraceRecorder* rec, int recId,
+                   Vec4& primary, Vec4& secondary, LocalTerms& terms) const;
     template <bool kRecord>
     Vec3 shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, RayCounts& counts, TraceRecorder* rec,
-                        int recId, const PreLit* pre = nullptr) const;
+                        int recId, const PreLit* pre, bool cameraRay) const;
     Vec3 traceDielectric(const Ray& ray, const SurfaceHit& sh, const RayCone& cone, float coneWidth, int depth,
                          RayCounts& counts, TraceRecorder* rec, int recId, const MediumStack& media,
                          Vec3 pathWeight) const;
@@ -297,6 +298,13 @@ private:
     bool m_scaledNormals = false;   // SurfaceHit::normalScale is worked out
     bool m_hasWide = false;         // the scene has points or lines
     bool m_vertexLighting = false;  // --lighting vertex
+    bool m_glViewer = false;        // --viewer gl
+    /// The specular term's view vector at a point seen along a camera ray or
+    /// not: GL's infinite viewer where --viewer gl and the LightModel is not
+    /// local, else `local` (the unit direction back to the ray's origin).
+    Vec3 specularViewer(const Material& mat, bool cameraRay, Vec3 local) const {
+        return m_glViewer && cameraRay && !mat.localViewer ? m_eyeFrame.back : local;
+    }
 
     /// shadePrimaryPacket's lit hits (pre[i].lit) lit for every light four
     /// lanes at a time, each light's shadow rays cast together: what

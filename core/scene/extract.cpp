@@ -698,6 +698,7 @@ private:
         m.globalAmbient = toVec4(lm->getAmbientIntensity());
         m.twoSided = lm->getTwoSided();
         m.separateSpecular = lm->getColorControl() == osg::LightModel::SEPARATE_SPECULAR_COLOR;
+        m.localViewer = lm->getLocalViewer();
         m.lighting = f.lighting.on;
         m.lightMask = mask;
         m.normals = f.normalize.on       ? NormalSizing::Normalized

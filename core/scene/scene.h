@@ -109,6 +109,7 @@ struct Material {
     bool lighting = true;
     bool twoSided = false;
     bool separateSpecular = false;
+    bool localViewer = false;  // LightModel GL_LIGHT_MODEL_LOCAL_VIEWER (GL's default: infinite)
     Vec4 globalAmbient{0.1f, 0.1f, 0.1f, 1};
     uint32_t lightMask = 1;  // bit i: GL_LIGHTi is enabled for this state
     NormalSizing normals = NormalSizing::Transformed;
