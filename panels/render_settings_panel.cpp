@@ -186,6 +186,18 @@ void draw(AppState& app, Commands& cmd) {
         ImGui::PopTextWrapPos();
         if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", app.phongSpecularNote.c_str());
     }
+    static const LightingAt kLighting[] = {LightingAt::Pixel, LightingAt::Vertex};
+    enumCombo("lighting at", s.lighting, kLighting);
+    flagTip("--lighting pixel|vertex");
+    helpMarker(
+        "pixel: the lighting equation at every hit (the thesis's). vertex: at the triangle's vertices, the "
+        "colours interpolated, as the GL view draws (Gouraud); shadows still per hit.");
+    static const ViewerModel kViewers[] = {ViewerModel::Local, ViewerModel::Gl};
+    enumCombo("viewer", s.viewer, kViewers);
+    flagTip("--viewer local|gl");
+    helpMarker(
+        "local: highlights seen from the ray's origin. gl: GL's viewer, infinite unless the scene's LightModel "
+        "says local, for what the camera sees. With vertex and blinn the trace draws as the GL view does.");
     static const FresnelModel kFresnel[] = {FresnelModel::Exact, FresnelModel::Schlick};
     enumCombo("fresnel", s.fresnel, kFresnel);
     flagTip("--fresnel exact|schlick");

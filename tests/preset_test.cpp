@@ -74,10 +74,14 @@ TEST(Preset, RoundTripsEverySetting) {
     s.camera.eye = Vec3(1, 2, 3);
     s.camera.fovyDeg = 45.f;
     s.instancing = InstancingMode::Off;
+    s.lighting = LightingAt::Vertex;
+    s.viewer = ViewerModel::Gl;
     RenderSettings t;
     applyPresetJson(presetJson(s), "mem", t);
     EXPECT_EQ(presetJson(t), presetJson(s));
     EXPECT_EQ(t.instancing, InstancingMode::Off);
+    EXPECT_EQ(t.lighting, LightingAt::Vertex);
+    EXPECT_EQ(t.viewer, ViewerModel::Gl);
 }
 
 TEST(Preset, BadPresetsNameKeyAndFile) {
@@ -89,6 +93,10 @@ TEST(Preset, BadPresetsNameKeyAndFile) {
     e = errorOf(R"({"depth": "two"})");
     EXPECT_NE(e.find("'depth'"), std::string::npos) << e;
     EXPECT_NE(e.find("expected an integer"), std::string::npos) << e;
+
+    e = errorOf(R"({"lighting": "fragment"})");
+    EXPECT_NE(e.find("lighting"), std::string::npos) << e;
+    EXPECT_NE(e.find("is not one of pixel, vertex"), std::string::npos) << e;
 
     e = errorOf(R"({"depth": -1})");
     EXPECT_NE(e.find("'depth'"), std::string::npos) << e;

@@ -11,6 +11,7 @@
 #include <osg/LightModel>
 #include <osg/MatrixTransform>
 #include <osg/ShadeModel>
+#include <tuple>
 
 #include "core/render/tracer.h"
 #include "tests/test_util.h"
@@ -251,4 +252,29 @@ TEST(VertexLighting, TheInspectorShowsEachLightsTermsMixedFromTheVertices) {
     const Vec4 sum = primary.local.emission + primary.local.globalAmbient + t.ambient + t.diffuse + t.specular;
     EXPECT_NEAR(sum.x, primary.local.result.x, 1e-5);
     EXPECT_NEAR(sum.z, primary.local.result.z, 1e-5);
+}
+
+TEST(VertexLighting, TheCliTakesBothFlagsAndRefusesOtherValues) {
+    test::TempDir dir;
+    const std::string scene = test::shellQuote(test::sourcePath("scenes/cornell-box.osgt"));
+    std::string out;
+    const std::string good = dir.file("gl.png");
+    EXPECT_EQ(test::runSpecula("render " + scene +
+                                   " --lighting vertex --viewer gl --specular blinn --width 64 "
+                                   "--height 48 --quiet --out " +
+                                   test::shellQuote(good),
+                               &out),
+              0)
+        << out;
+    EXPECT_TRUE(test::fileExists(good));
+    for (const auto& [flag, value, names] :
+         {std::tuple{"--lighting", "gouraud", "pixel, vertex"}, std::tuple{"--viewer", "eye", "local, gl"}}) {
+        const std::string bad = dir.file(std::string(value) + ".png");
+        EXPECT_NE(
+            test::runSpecula("render " + scene + " " + flag + " " + value + " --out " + test::shellQuote(bad), &out),
+            0);
+        EXPECT_NE(out.find(flag), std::string::npos) << out;
+        EXPECT_NE(out.find(std::string("is not one of ") + names), std::string::npos) << out;
+        EXPECT_FALSE(test::fileExists(bad)) << flag;
+    }
 }
