@@ -57,6 +57,17 @@ def test_render_shares_its_buffer_and_carries_the_timings(mirror_scene, tmp_path
     assert t["memory"]["geometry_bytes"] == ref["memory"]["geometry_bytes"] > 0
 
 
+def test_lighting_and_viewer_equal_the_clis(specula, mirror_scene, tmp_path):
+    # GL's per-vertex lighting and viewer, as keywords and as flags: the same bits, and not the defaults'.
+    img = mirror_scene.render(lighting="vertex", viewer="gl", specular="blinn", threads=2, **SMALL)
+    ref = cli_exr(specula, tmp_path, MIRROR, "--lighting", "vertex", "--viewer", "gl", "--specular", "blinn",
+                  "--threads", 2, "--width", 64, "--height", 38)
+    assert np.array_equal(bits(img[:, :, :3]), bits(ref[:, :, :3]))
+    assert not np.array_equal(bits(img[:, :, :3]), bits(mirror_scene.render(threads=2, **SMALL)[:, :, :3]))
+    with pytest.raises(specula.Error, match="is not one of pixel, vertex"):
+        mirror_scene.render(lighting="gouraud", **SMALL)
+
+
 def test_aov_equals_the_cli_aov(specula, mirror_scene, tmp_path):
     img = mirror_scene.render(**SMALL)
     for name in ("depth", "object-id"):
