@@ -4,8 +4,9 @@
 // (3.6) numbers "primitives" with osg::TemplatePrimitiveFunctor: every point,
 // line, triangle and quad counts once, and a quad is intersected as the two
 // triangles (v0,v1,v3) and (v1,v2,v3). Extraction numbers triangles with
-// osg::TriangleIndexFunctor, which skips points and lines and splits a quad
-// into (v0,v1,v2) and (v0,v2,v3). So OSG's primitiveIndex equals the
+// GlTriangleIndexFunctor (core/scene/gl_triangles.h), which skips points and
+// lines and splits a quad the same way but counts its two triangles apart.
+// So OSG's primitiveIndex equals the
 // extraction ordinal only for geometry made of triangles alone (not for
 // scenes/mirror-lights.osgt, torus.osgt or lz.osgt, which all use GL_QUADS;
 // tests/accel_test.cpp shows the difference). So each geometry gets a table
@@ -38,6 +39,7 @@
 
 #include "core/base/error.h"
 #include "core/base/mutant.h"
+#include "core/scene/gl_triangles.h"
 
 namespace specula {
 
@@ -424,7 +426,7 @@ private:
         // 1. The extraction's triangles, replayed exactly as core/scene/extract.cpp makes them.
         std::vector<std::array<uint32_t, 3>> tris;
         for (unsigned s = 0; s < geom.getNumPrimitiveSets(); ++s) {
-            osg::TriangleIndexFunctor<TriangleCollector> f;
+            GlTriangleIndexFunctor<TriangleCollector> f;
             f.out = &tris;
             geom.getPrimitiveSet(s)->accept(f);
         }

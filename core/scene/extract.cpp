@@ -33,6 +33,7 @@
 #include "core/scene/extract_raster.h"
 #include "core/scene/extract_text.h"
 #include "core/scene/extract_units.h"
+#include "core/scene/gl_triangles.h"
 #include "core/scene/graph_checks.h"
 #include "core/scene/graph_counts.h"
 #include "core/scene/home_camera.h"
@@ -826,7 +827,7 @@ private:
         for (unsigned s = 0; s < g.getNumPrimitiveSets(); ++s) {
             const osg::PrimitiveSet* ps = g.getPrimitiveSet(s);
             if (!ps) continue;
-            osg::TriangleIndexFunctor<TriangleCollector> f;
+            GlTriangleIndexFunctor<TriangleCollector> f;
             f.out = &sets[s];
             sets[s].reserve(ps->getNumIndices());  // at most; untouched pages cost nothing
             ps->accept(f);
@@ -1345,7 +1346,7 @@ private:
             ps->accept(wide);
             if (!wide.points.empty() || !wide.segments.empty() || wide.otherMode) return kFlatten;
             const size_t before = tris.size();
-            osg::TriangleIndexFunctor<TriangleCollector> f;
+            GlTriangleIndexFunctor<TriangleCollector> f;
             f.out = &tris;
             ps->accept(f);
             for (size_t k = before; k < tris.size(); ++k)
