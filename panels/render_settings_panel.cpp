@@ -142,6 +142,11 @@ std::string specularNote(const AppState& app) {
     return "the GL view draws this scene's broad highlights differently (blinn draws them as it does)";
 }
 
+std::string lightingNote(const AppState& app) {
+    if (app.edit.lighting != LightingAt::Pixel || app.perPixelLightingNote.empty()) return {};
+    return "the GL view lights this scene's coarse triangles at their vertices (vertex draws them as it does)";
+}
+
 void draw(AppState& app, Commands& cmd) {
     if (!ImGui::Begin("Render Settings", &app.panels.renderSettings)) {
         ImGui::End();
@@ -192,6 +197,12 @@ void draw(AppState& app, Commands& cmd) {
     helpMarker(
         "pixel: the lighting equation at every hit (the thesis's). vertex: at the triangle's vertices, the "
         "colours interpolated, as the GL view draws (Gouraud); shadows still per hit.");
+    if (const std::string note = lightingNote(app); !note.empty()) {
+        ImGui::PushTextWrapPos(0.f);
+        ImGui::TextColored(ImVec4(1, 0.75f, 0.3f, 1), "%s", note.c_str());
+        ImGui::PopTextWrapPos();
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", app.perPixelLightingNote.c_str());
+    }
     static const ViewerModel kViewers[] = {ViewerModel::Local, ViewerModel::Gl};
     enumCombo("viewer", s.viewer, kViewers);
     flagTip("--viewer local|gl");

@@ -12,5 +12,8 @@ void draw(AppState& app, Commands& cmd);
 /// The note shown beside the specular model: what AppState::phongSpecularNote
 /// says, in short, while the edited model is phong; empty otherwise.
 std::string specularNote(const AppState& app);
+/// The note shown beside "lighting at": what AppState::perPixelLightingNote
+/// says, while the edited lighting is pixel; empty otherwise.
+std::string lightingNote(const AppState& app);
 
 }  // namespace specula::gui::render_settings_panel

@@ -170,6 +170,9 @@ struct AppState {
     /// specularModelWarnings(scene, Phong) (core/render/specular_models.h), or empty:
     /// the render settings panel's note beside the specular model while it is phong.
     std::string phongSpecularNote;
+    /// lightingAtWarnings(scene, Pixel) (core/render/gouraud_difference.h), or empty:
+    /// the note beside "lighting at" while it is pixel.
+    std::string perPixelLightingNote;
     /// What the document's file referenced (loaded, refused, ...) and the script
     /// callbacks removed, from its last read; empty for a graph not read from a file.
     LoadReport loadReport;

@@ -11,6 +11,7 @@
 #include "app/gui/scene_edits.h"
 #include "core/base/error.h"
 #include "core/base/image.h"
+#include "core/render/gouraud_difference.h"
 #include "core/render/specular_models.h"
 #include "core/render/tracer.h"
 #include "core/scene/extract.h"
@@ -113,6 +114,8 @@ bool Session::openGraph(osg::ref_ptr<osg::Node> root, const std::string& path, d
         m_state.log.warning(std::to_string(warnings.size() - kMaxWarningsLogged) + " more warnings not shown");
     if (m_state.live.specular == SpecularModel::Phong && !m_state.phongSpecularNote.empty())
         m_state.log.warning(m_state.phongSpecularNote);
+    if (m_state.live.lighting == LightingAt::Pixel && !m_state.perPixelLightingNote.empty())
+        m_state.log.warning(m_state.perPixelLightingNote);
     m_state.log.info("loaded " + path + ": " + std::to_string(scene->triangleCount()) + " triangles, " +
                      std::to_string(scene->lights.size()) + " lights, " + std::to_string(scene->textures.size()) +
                      " textures (load " + seconds(loadSeconds) + ", prepare " + seconds(t2 - t1) + ")");
@@ -172,6 +175,8 @@ void Session::adopt(std::shared_ptr<const RenderScene> scene, std::shared_ptr<co
     m_state.lastPrepareSeconds = prepareSeconds;
     const std::vector<std::string> phong = specularModelWarnings(*m_state.scene, SpecularModel::Phong);
     m_state.phongSpecularNote = phong.empty() ? std::string() : phong.front();
+    const std::vector<std::string> gouraud = lightingAtWarnings(*m_state.scene, LightingAt::Pixel);
+    m_state.perPixelLightingNote = gouraud.empty() ? std::string() : gouraud.front();
     m_state.subtreeTriangles.clear();
     for (size_t i = 0; i < m_state.graph->drawables.size(); ++i)
         for (const osg::Node* n : m_state.graph->drawables[i].nodePath)
