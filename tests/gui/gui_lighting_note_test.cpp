@@ -1,0 +1,72 @@
+// The workbench names coarse lit geometry whose lighting the GL view blends
+// from the vertices (core/render/gouraud_difference.h): the log has the
+// warning on load, and the render settings panel notes it beside "lighting
+// at" while that is pixel, none under vertex or for fine geometry.
+#include <gtest/gtest.h>
+
+#include <osg/Group>
+#include <osgDB/WriteFile>
+
+#include "panels/render_settings_panel.h"
+#include "tests/gui/gui_test_util.h"
+#include "tests/test_util.h"
+
+namespace specula::gui {
+namespace {
+
+namespace t = ::specula::test;
+
+std::string writeBall(const t::TempDir& dir, int slices, int stacks) {
+    osg::ref_ptr<osg::Group> root = new osg::Group;
+    root->setName("room");
+    osg::ref_ptr<osg::Geode> ball = t::geodeOf(t::makeSphere({0, 0, 0}, 1.2f, slices, stacks).get(), "ball");
+    ball->getOrCreateStateSet()->setAttribute(
+        t::makeMaterial({0.1f, 0.1f, 0.1f, 1}, {0.3f, 0.4f, 0.8f, 1}, {0.7f, 0.7f, 0.7f, 1}, 12).get());
+    root->addChild(ball.get());
+    root->addChild(t::makeLight(0, {-2.f, 1.5f, 3.f, 1}, {0.9f, 0.9f, 0.9f, 1}, {1, 1, 1, 1}, {0, 0, 0, 1},
+                                root->getOrCreateStateSet())
+                       .get());
+    const std::string file = dir.file("ball-" + std::to_string(slices) + ".osgt");
+    EXPECT_TRUE(osgDB::writeNodeFile(*root, file));
+    return file;
+}
+
+int lightingWarnings(const AppState& app) {
+    int n = 0;
+    for (const LogEntry& e : app.log.entries())
+        n += e.level == LogLevel::Warning && e.text.find("differs from GL (per-pixel-lighting)") != std::string::npos &&
+             e.text.find("room/ball") != std::string::npos;
+    return n;
+}
+
+TEST(GuiLightingNote, LoadWarnsAndThePanelNotesItUnderPixelLightingOnly) {
+    t::TempDir dir;
+    RenderSettings rs;
+    rs.width = 32;
+    rs.height = 24;
+    Session s(rs);
+    test::loadAndRender(s, writeBall(dir, 8, 4));
+    AppState& app = s.state();
+    EXPECT_EQ(lightingWarnings(app), 1);
+    EXPECT_NE(app.perPixelLightingNote.find("room/ball"), std::string::npos) << app.perPixelLightingNote;
+    EXPECT_NE(render_settings_panel::lightingNote(app).find("vertex"), std::string::npos);
+    app.edit.lighting = LightingAt::Vertex;
+    EXPECT_EQ(render_settings_panel::lightingNote(app), "");
+    test::HeadlessImGui ui;
+    Commands cmd;
+    for (LightingAt at : {LightingAt::Pixel, LightingAt::Vertex}) {
+        app.edit.lighting = at;
+        for (int f = 0; f < 3; ++f) ui.frame([&] { render_settings_panel::draw(app, cmd); });
+        EXPECT_TRUE(ui.windowDrawn("Render Settings"));
+    }
+
+    // Fine geometry: no warning, no note.
+    Session fine(rs);
+    test::loadAndRender(fine, writeBall(dir, 96, 48));
+    EXPECT_EQ(lightingWarnings(fine.state()), 0);
+    EXPECT_EQ(fine.state().perPixelLightingNote, "");
+    EXPECT_EQ(render_settings_panel::lightingNote(fine.state()), "");
+}
+
+}  // namespace
+}  // namespace specula::gui
