@@ -135,6 +135,15 @@ void drawStatus(AppState& app, Commands& cmd) {
     }
 }
 
+/// A short note in the warning colour, the whole warning as its tooltip; nothing when empty.
+void drawNote(const std::string& note, const std::string& warning) {
+    if (note.empty()) return;
+    ImGui::PushTextWrapPos(0.f);
+    ImGui::TextColored(ImVec4(1, 0.75f, 0.3f, 1), "%s", note.c_str());
+    ImGui::PopTextWrapPos();
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", warning.c_str());
+}
+
 }  // namespace
 
 std::string specularNote(const AppState& app) {
@@ -185,24 +194,14 @@ void draw(AppState& app, Commands& cmd) {
     enumCombo("specular", s.specular, kSpecs);
     flagTip("--specular phong|blinn");
     helpMarker("phong: the thesis's reflection vector. blinn: GL's half vector, as the GL view shows.");
-    if (const std::string note = specularNote(app); !note.empty()) {
-        ImGui::PushTextWrapPos(0.f);
-        ImGui::TextColored(ImVec4(1, 0.75f, 0.3f, 1), "%s", note.c_str());
-        ImGui::PopTextWrapPos();
-        if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", app.phongSpecularNote.c_str());
-    }
+    drawNote(specularNote(app), app.phongSpecularNote);
     static const LightingAt kLighting[] = {LightingAt::Pixel, LightingAt::Vertex};
     enumCombo("lighting at", s.lighting, kLighting);
     flagTip("--lighting pixel|vertex");
     helpMarker(
         "pixel: the lighting equation at every hit (the thesis's). vertex: at the triangle's vertices, the "
         "colours interpolated, as the GL view draws (Gouraud); shadows still per hit.");
-    if (const std::string note = lightingNote(app); !note.empty()) {
-        ImGui::PushTextWrapPos(0.f);
-        ImGui::TextColored(ImVec4(1, 0.75f, 0.3f, 1), "%s", note.c_str());
-        ImGui::PopTextWrapPos();
-        if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", app.perPixelLightingNote.c_str());
-    }
+    drawNote(lightingNote(app), app.perPixelLightingNote);
     static const ViewerModel kViewers[] = {ViewerModel::Local, ViewerModel::Gl};
     enumCombo("viewer", s.viewer, kViewers);
     flagTip("--viewer local|gl");
