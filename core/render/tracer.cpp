@@ -610,7 +610,7 @@ void Tracer::vertexLit(const SurfaceHit& sh, Vec3 viewDir, bool cameraRay, RayCo
         LightGeometry g[3];
         float k[3], ndotl[3];
         Vec4 ambient[3], diffuse[3], specular[3];
-        bool lights = false, inCone = false, threshold = m_settings.cullThreshold > 0.f;
+        bool litSomewhere = false, inCone = false, threshold = m_settings.cullThreshold > 0.f;
         for (int j = 0; j < corners; ++j) {
             g[j] = lightGeometry(light, tri.p[j], n[j]);
             k[j] = g[j].att * g[j].spot;
@@ -620,14 +620,14 @@ void Tracer::vertexLit(const SurfaceHit& sh, Vec3 viewDir, bool cameraRay, RayCo
             sum[j] = sum[j] + ambient[j];
             inCone |= k[j] != 0.f;
             const bool faces = k[j] != 0.f && ndotl[j] > 0.f;
-            lights |= faces;
+            litSomewhere |= faces;
             if (faces && threshold) threshold = belowThreshold(light, side[j], g[j], k[j], m_settings.cullThreshold);
         }
         // The hit's shadow ray, towards the light from the hit itself.
         const Vec3 l = lightGeometry(light, sh.point.p, sh.ng).l;
         if (!origins) origins.emplace(sh.point, sh.ng);
         Vec3 tr(0.f);
-        if (!lights) {  // no vertex lit by it: the exact rules save the ray
+        if (!litSomewhere) {  // no vertex lit by it: the exact rules save the ray
             if (m_settings.cullExact) {
                 ++(inCone ? counts.culledBackFacing : counts.culledSpotCone);
             } else {
