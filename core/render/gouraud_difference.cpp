@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "core/render/light_terms.h"
 #include "core/render/tracer.h"
 
 namespace specula {
@@ -15,39 +16,24 @@ struct Vertex {
     Vec4 c;
 };
 
-double power(double base, double e) {
-    if (e == 0.0) return 1.0;
-    return base <= 0.0 ? 0.0 : std::pow(base, e);
-}
-
-/// GL's equation at one point, unshadowed, clamped: the largest-channel figure
-/// only needs the three colour channels.
+/// GL's equation at one point, unshadowed, clamped, with the tracer's own
+/// light geometry and specular factor (light_terms.h): the largest-channel
+/// figure only needs the three colour channels.
 Vec3 litAt(const RenderScene& scene, const Material& m, const Vertex& at, Vec3 infiniteViewer) {
     const MaterialSide s = applyColorMode(m.front, m.colorMode, at.c);
     const Vec3 v = m.localViewer ? normalize(scene.camera.eye - at.p) : infiniteViewer;
-    Vec3 sum = s.emission.xyz() + (m.globalAmbient * s.ambient).xyz();
+    Vec4 sum = s.emission + m.globalAmbient * s.ambient;
     for (const Light& l : scene.lights) {
-        if (l.lightNum < 0 || l.lightNum >= 32 || !((m.lightMask >> l.lightNum) & 1u)) continue;
-        Vec3 dir = l.direction;
-        double k = 1.0;
-        if (!l.directional) {
-            const Vec3 to = l.position - at.p;
-            const float d = length(to);
-            dir = d > 0.f ? to * (1.f / d) : at.n;
-            const double denom = l.constantAttenuation + l.linearAttenuation * d + l.quadraticAttenuation * d * d;
-            if (denom > 0.0) k = 1.0 / denom;
-        }
-        if (l.isSpot()) {
-            const float c = -dot(dir, l.spotDirection);
-            k *= c < l.cosSpotCutoff ? 0.0 : power(std::max(c, 0.f), l.spotExponent);
-        }
-        if (k == 0.0) continue;
-        sum = sum + (l.ambient * s.ambient).xyz() * float(k);
-        const float ndotl = dot(at.n, dir);
+        if (!lightEnabled(m, l)) continue;
+        const LightGeometry g = lightGeometry(l, at.p, at.n);
+        const float k = g.att * g.spot;
+        if (k == 0.f) continue;
+        sum = sum + (l.ambient * s.ambient) * k;
+        const float ndotl = dot(at.n, g.l);
         if (ndotl <= 0.f) continue;
-        sum = sum + (l.diffuse * s.diffuse).xyz() * float(k * ndotl);
-        const Vec3 h = normalize(dir + v);
-        sum = sum + (l.specular * s.specular).xyz() * float(k * power(dot(at.n, h), s.shininess));
+        sum = sum + (l.diffuse * s.diffuse) * (k * ndotl);
+        sum = sum +
+              (l.specular * s.specular) * (k * specularFactor(SpecularModel::Blinn, at.n, g.l, v, ndotl, s.shininess));
     }
     return {std::clamp(sum.x, 0.f, 1.f), std::clamp(sum.y, 0.f, 1.f), std::clamp(sum.z, 0.f, 1.f)};
 }

@@ -8,6 +8,7 @@
 #include <mutex>
 #include <utility>
 
+#include "core/render/light_terms.h"
 #include "core/render/tracer.h"
 
 namespace specula {
@@ -86,8 +87,7 @@ double sideDifference(const RenderScene& scene, const Material& m, const Materia
     if (!m.lighting) return 0.0;
     float lightSpecular = 0.f;
     for (const Light& l : scene.lights)
-        if (l.lightNum >= 0 && l.lightNum < 32 && (m.lightMask >> l.lightNum) & 1u)
-            lightSpecular = std::max(lightSpecular, maxRgb(l.specular));
+        if (lightEnabled(m, l)) lightSpecular = std::max(lightSpecular, maxRgb(l.specular));
     const float specular = colorModeTakes(m.colorMode).specular ? 1.f : maxRgb(side.specular);
     const double strength = double(specular) * lightSpecular;
     if (!(strength > 0.0)) return 0.0;

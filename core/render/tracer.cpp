@@ -9,6 +9,7 @@
 #include "core/base/mutant.h"
 #include "core/render/adaptive_aa.h"
 #include "core/render/lanes.h"
+#include "core/render/light_terms.h"
 #include "core/render/texture_sampling.h"
 #include "core/scene/instancing.h"
 
@@ -21,26 +22,6 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 Vec4 clamp01(Vec4 c) {
     auto f = [](float v) { return v < 0.f ? 0.f : (v > 1.f ? 1.f : v); };
     return {f(c.x), f(c.y), f(c.z), f(c.w)};
-}
-
-/// GL's lighting exponent: pow with 0^0 = 1 and negative bases clamped.
-/// Whole exponents up to 128 (GL's range; shininess is almost always one)
-/// by repeated squaring: at most 2 log2(e) roundings, a few ulp, against
-/// the ~20 ns of powf in every lit hit's specular term.
-float glPow(float base, float e) {
-    if (e == 0.f && !(SPECULA_MUTANT("light-zero-pow-zero") && base <= 0.f)) return 1.f;
-    if (base <= 0.f) return 0.f;
-    if (e > 0.f && e <= 128.f && e == float(int(e))) {
-        unsigned k = unsigned(e);
-        float result = 1.f, b = base;
-        for (;;) {
-            if (k & 1u) result *= b;
-            k >>= 1;
-            if (!k) return result;
-            b *= b;
-        }
-    }
-    return std::pow(base, e);
 }
 
 /// glPow on four lanes: a whole exponent in (0, 128] squares as glPow does
@@ -335,35 +316,6 @@ Vec3 Tracer::shadeLocal(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, Ray
 
 namespace {
 
-/// Where a light is, seen from point p with normal n: the unit direction
-/// towards it, and GL's attenuation and spot factors.
-struct LightGeometry {
-    Vec3 l;
-    float att = 1.f, spot = 1.f;
-};
-
-inline LightGeometry lightGeometry(const Light& light, Vec3 p, Vec3 n) {
-    LightGeometry g;
-    if (light.directional) {
-        g.l = light.direction;
-    } else {
-        Vec3 toLight = light.position - p;
-        float dist = length(toLight);
-        g.l = dist > 0 ? toLight * (1.f / dist) : n;
-        float denom =
-            light.constantAttenuation + light.linearAttenuation * dist + light.quadraticAttenuation * dist * dist;
-        // All coefficients zero would divide by zero in GL; treat as no attenuation.
-        g.att = denom > 0.f && !SPECULA_MUTANT("light-no-attenuation") ? 1.f / denom : 1.f;
-    }
-    if (light.isSpot()) {
-        float c = dot(-g.l, light.spotDirection);
-        g.spot = c < light.cosSpotCutoff
-                     ? 0.f
-                     : glPow(std::fmax(c, 0.f), SPECULA_MUTANT("spot-no-exponent") ? 0.f : light.spotExponent);
-    }
-    return g;
-}
-
 /// The shadow ray from the hit towards the light (t = 1 at a positional
 /// light), written field by field into `r` (a packet's slot: see surfaceHitInto).
 inline void shadowRayInto(const Light& light, OffsetOrigins& origins, Vec3 l, Ray& r) {
@@ -381,16 +333,6 @@ inline Ray shadowRayTo(const Light& light, OffsetOrigins& origins, Vec3 l) {
     Ray r;
     shadowRayInto(light, origins, l, r);
     return r;
-}
-
-/// GL's specular factor: (R.V)^s (Phong) or (N.H)^s (Blinn), 0^0 = 1.
-inline float specularFactor(SpecularModel model, Vec3 n, Vec3 l, Vec3 v, float ndotl, float shininess) {
-    if (model == SpecularModel::Phong) {
-        Vec3 r = n * (2.f * ndotl) - l;
-        return glPow(dot(r, v), shininess);
-    }
-    Vec3 h = normalize(l + v);
-    return glPow(dot(n, h), shininess);
 }
 
 /// Two-sided lighting lights back faces with the back material and the
@@ -577,8 +519,8 @@ void Tracer::vertexLit(const SurfaceHit& sh, Vec3 viewDir, bool cameraRay, RayCo
     MaterialSide side[3];
     Vec3 n[3], v[3];
     Vec4 sum[3], spec[3];
-    auto mix = [&](const Vec4* x) {
-        Vec4 r = x[0] * weight[0];
+    auto mix = [&](const auto* x) {  // the corners' values (Vec4 or float) by their weights
+        auto r = x[0] * weight[0];
         for (int j = 1; j < corners; ++j) r = r + x[j] * weight[j];
         return r;
     };
@@ -658,14 +600,9 @@ void Tracer::vertexLit(const SurfaceHit& sh, Vec3 viewDir, bool cameraRay, RayCo
         if constexpr (kRecord) {  // the light's terms at the hit, mixed from its vertices
             float att[3], spot[3], nl[3];
             for (int j = 0; j < corners; ++j) att[j] = g[j].att, spot[j] = g[j].spot, nl[j] = ndotl[j];
-            auto mixf = [&](const float* x) {
-                float r = x[0] * weight[0];
-                for (int j = 1; j < corners; ++j) r += x[j] * weight[j];
-                return r;
-            };
-            lt.attenuation = mixf(att);
-            lt.spot = mixf(spot);
-            lt.nDotL = mixf(nl);
+            lt.attenuation = mix(att);
+            lt.spot = mix(spot);
+            lt.nDotL = mix(nl);
             lt.ambient = mix(ambient);
             lt.diffuse = mix(diffuse);
             lt.specular = mix(specular);
