@@ -32,11 +32,7 @@ std::string writeBall(const t::TempDir& dir, int slices, int stacks) {
 }
 
 int lightingWarnings(const AppState& app) {
-    int n = 0;
-    for (const LogEntry& e : app.log.entries())
-        n += e.level == LogLevel::Warning && e.text.find("differs from GL (per-pixel-lighting)") != std::string::npos &&
-             e.text.find("room/ball") != std::string::npos;
-    return n;
+    return test::loggedWarnings(app, "differs from GL (per-pixel-lighting)", "room/ball");
 }
 
 TEST(GuiLightingNote, LoadWarnsAndThePanelNotesItUnderPixelLightingOnly) {

@@ -28,11 +28,7 @@ std::string writeQuad(const ::specula::test::TempDir& dir, float specular, float
 }
 
 int phongWarnings(const AppState& app) {
-    int n = 0;
-    for (const LogEntry& e : app.log.entries())
-        n += e.level == LogLevel::Warning && e.text.find("differs from GL (phong-specular)") != std::string::npos &&
-             e.text.find("room/satin") != std::string::npos;
-    return n;
+    return test::loggedWarnings(app, "differs from GL (phong-specular)", "room/satin");
 }
 
 TEST(GuiSpecularNote, LoadWarnsAndThePanelNotesItUnderPhongOnly) {

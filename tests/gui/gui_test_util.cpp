@@ -178,6 +178,14 @@ TracedAgainstGl traceAgainstGl(osg::Node* root, const RenderSettings& settings) 
     return out;
 }
 
+int loggedWarnings(const AppState& app, const std::string& kind, const std::string& path) {
+    int n = 0;
+    for (const LogEntry& e : app.log.entries())
+        n += e.level == LogLevel::Warning && e.text.find(kind) != std::string::npos &&
+             e.text.find(path) != std::string::npos;
+    return n;
+}
+
 std::string tempDir(const std::string& tag) {
     std::string d =
         std::filesystem::temp_directory_path().string() + "/specula-gui-" + tag + "-" + std::to_string(getpid());

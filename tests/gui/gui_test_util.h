@@ -84,6 +84,9 @@ TracedAgainstGl traceAgainstGl(osg::Node* root, const RenderSettings& settings);
 /// A fresh temporary directory under the build tree's /tmp.
 std::string tempDir(const std::string& tag);
 
+/// How many warnings in the workbench's log contain both `kind` and `path`.
+int loggedWarnings(const AppState& app, const std::string& kind, const std::string& path);
+
 /// Light number `n` of the scene being edited, or null.
 osg::Light* lightNumber(AppState& app, int n);
 /// The first drawable whose node path contains `part`, or null.
