@@ -65,7 +65,7 @@ add_library(specula_render STATIC
   render/adaptive_aa.cpp
   render/fragment_state.cpp
   render/specular_models.cpp
-  render/gouraud_difference.cpp
+  render/gl_lighting_difference.cpp
   render/memory.cpp)
 target_link_libraries(specula_render PUBLIC specula_accel nlohmann_json::nlohmann_json)
 set_source_files_properties(render/preset.cpp PROPERTIES

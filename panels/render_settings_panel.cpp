@@ -156,6 +156,11 @@ std::string lightingNote(const AppState& app) {
     return "the GL view lights this scene's coarse triangles at their vertices (vertex draws them as it does)";
 }
 
+std::string viewerNote(const AppState& app) {
+    if (app.edit.viewer != ViewerModel::Local || app.localViewerNote.empty()) return {};
+    return "the GL view sees this scene's highlights from afar (gl draws them as it does)";
+}
+
 void draw(AppState& app, Commands& cmd) {
     if (!ImGui::Begin("Render Settings", &app.panels.renderSettings)) {
         ImGui::End();
@@ -208,6 +213,7 @@ void draw(AppState& app, Commands& cmd) {
     helpMarker(
         "local: highlights seen from the ray's origin. gl: GL's viewer, infinite unless the scene's LightModel "
         "says local, for what the camera sees. With vertex and blinn the trace draws as the GL view does.");
+    drawNote(viewerNote(app), app.localViewerNote);
     static const FresnelModel kFresnel[] = {FresnelModel::Exact, FresnelModel::Schlick};
     enumCombo("fresnel", s.fresnel, kFresnel);
     flagTip("--fresnel exact|schlick");

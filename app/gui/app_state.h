@@ -170,9 +170,11 @@ struct AppState {
     /// specularModelWarnings(scene, Phong) (core/render/specular_models.h), or empty:
     /// the render settings panel's note beside the specular model while it is phong.
     std::string phongSpecularNote;
-    /// lightingAtWarnings(scene, Pixel) (core/render/gouraud_difference.h), or empty:
-    /// the note beside "lighting at" while it is pixel.
+    /// glLightingWarnings(scene, Pixel, Local) (core/render/gl_lighting_difference.h),
+    /// each or empty: the notes beside "lighting at" while it is pixel and
+    /// beside "viewer" while it is local.
     std::string perPixelLightingNote;
+    std::string localViewerNote;
     /// What the document's file referenced (loaded, refused, ...) and the script
     /// callbacks removed, from its last read; empty for a graph not read from a file.
     LoadReport loadReport;

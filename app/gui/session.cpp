@@ -11,7 +11,7 @@
 #include "app/gui/scene_edits.h"
 #include "core/base/error.h"
 #include "core/base/image.h"
-#include "core/render/gouraud_difference.h"
+#include "core/render/gl_lighting_difference.h"
 #include "core/render/specular_models.h"
 #include "core/render/tracer.h"
 #include "core/scene/extract.h"
@@ -116,6 +116,8 @@ bool Session::openGraph(osg::ref_ptr<osg::Node> root, const std::string& path, d
         m_state.log.warning(m_state.phongSpecularNote);
     if (m_state.live.lighting == LightingAt::Pixel && !m_state.perPixelLightingNote.empty())
         m_state.log.warning(m_state.perPixelLightingNote);
+    if (m_state.live.viewer == ViewerModel::Local && !m_state.localViewerNote.empty())
+        m_state.log.warning(m_state.localViewerNote);
     m_state.log.info("loaded " + path + ": " + std::to_string(scene->triangleCount()) + " triangles, " +
                      std::to_string(scene->lights.size()) + " lights, " + std::to_string(scene->textures.size()) +
                      " textures (load " + seconds(loadSeconds) + ", prepare " + seconds(t2 - t1) + ")");
@@ -175,8 +177,11 @@ void Session::adopt(std::shared_ptr<const RenderScene> scene, std::shared_ptr<co
     m_state.lastPrepareSeconds = prepareSeconds;
     const std::vector<std::string> phong = specularModelWarnings(*m_state.scene, SpecularModel::Phong);
     m_state.phongSpecularNote = phong.empty() ? std::string() : phong.front();
-    const std::vector<std::string> gouraud = lightingAtWarnings(*m_state.scene, LightingAt::Pixel);
-    m_state.perPixelLightingNote = gouraud.empty() ? std::string() : gouraud.front();
+    m_state.perPixelLightingNote.clear();
+    m_state.localViewerNote.clear();
+    for (std::string& w : glLightingWarnings(*m_state.scene, LightingAt::Pixel, ViewerModel::Local))
+        (w.find("(local-viewer)") != std::string::npos ? m_state.localViewerNote : m_state.perPixelLightingNote) =
+            std::move(w);
     m_state.subtreeTriangles.clear();
     for (size_t i = 0; i < m_state.graph->drawables.size(); ++i)
         for (const osg::Node* n : m_state.graph->drawables[i].nodePath)

@@ -2,7 +2,7 @@
 /// The parts of GL's lighting equation (docs/rendering-model.md, section 3)
 /// that more than the tracer evaluates: the power rule, where a light is seen
 /// from a point, and the specular factor. The tracer lights hits with them;
-/// the per-pixel-lighting warning (gouraud_difference.h) lights centroids and
+/// the per-pixel-lighting warning (gl_lighting_difference.h) lights centroids and
 /// vertices with the same code.
 #include <cmath>
 

@@ -1,7 +1,9 @@
 // The workbench names coarse lit geometry whose lighting the GL view blends
-// from the vertices (core/render/gouraud_difference.h): the log has the
-// warning on load, and the render settings panel notes it beside "lighting
-// at" while that is pixel, none under vertex or for fine geometry.
+// from the vertices, and shiny faces whose highlights it sees from an infinite
+// viewer (core/render/gl_lighting_difference.h): the log has each warning on
+// load, and the render settings panel notes it beside "lighting at" while that
+// is pixel, beside "viewer" while that is local; none under vertex or gl, or
+// for fine geometry.
 #include <gtest/gtest.h>
 
 #include <osg/Group>
@@ -62,6 +64,49 @@ TEST(GuiLightingNote, LoadWarnsAndThePanelNotesItUnderPixelLightingOnly) {
     EXPECT_EQ(lightingWarnings(fine.state()), 0);
     EXPECT_EQ(fine.state().perPixelLightingNote, "");
     EXPECT_EQ(render_settings_panel::lightingNote(fine.state()), "");
+}
+
+TEST(GuiLightingNote, ShinyPanelSeenHeadOnIsNotedBesideTheViewerWhileLocal) {
+    t::TempDir dir;
+    osg::ref_ptr<osg::Group> root = new osg::Group;
+    root->setName("room");
+    // Faces the home view (which looks along +y) and is lit along its axis.
+    osg::ref_ptr<osg::Geode> panel =
+        t::geodeOf(t::makeQuad4({-2, 0, -2}, {2, 0, -2}, {2, 0, 2}, {-2, 0, 2}, {0, -1, 0}).get(), "panel");
+    panel->getOrCreateStateSet()->setAttribute(
+        t::makeMaterial({0, 0, 0, 1}, {0.2f, 0.2f, 0.2f, 1}, {0.6f, 0.6f, 0.6f, 1}, 64).get());
+    root->addChild(panel.get());
+    root->addChild(
+        t::makeLight(0, {0, -1, 0, 0}, {0.5f, 0.5f, 0.5f, 1}, {1, 1, 1, 1}, {0, 0, 0, 1}, root->getOrCreateStateSet())
+            .get());
+    const std::string file = dir.file("panel.osgt");
+    ASSERT_TRUE(osgDB::writeNodeFile(*root, file));
+    RenderSettings rs;
+    rs.width = 32;
+    rs.height = 24;
+    Session s(rs);
+    test::loadAndRender(s, file);
+    AppState& app = s.state();
+    EXPECT_EQ(test::loggedWarnings(app, "differs from GL (local-viewer)", "room/panel"), 1);
+    EXPECT_EQ(lightingWarnings(app), 0);
+    EXPECT_EQ(app.perPixelLightingNote, "");
+    EXPECT_NE(app.localViewerNote.find("--viewer gl"), std::string::npos) << app.localViewerNote;
+    EXPECT_NE(render_settings_panel::viewerNote(app).find("gl"), std::string::npos);
+    app.edit.viewer = ViewerModel::Gl;
+    EXPECT_EQ(render_settings_panel::viewerNote(app), "");
+    test::HeadlessImGui ui;
+    Commands cmd;
+    for (ViewerModel v : {ViewerModel::Local, ViewerModel::Gl}) {
+        app.edit.viewer = v;
+        for (int f = 0; f < 3; ++f) ui.frame([&] { render_settings_panel::draw(app, cmd); });
+        EXPECT_TRUE(ui.windowDrawn("Render Settings"));
+    }
+
+    // The coarse ball is not shiny enough at its distance to be named for its viewer.
+    Session ball(rs);
+    test::loadAndRender(ball, writeBall(dir, 8, 4));
+    EXPECT_EQ(ball.state().localViewerNote, "");
+    EXPECT_EQ(render_settings_panel::viewerNote(ball.state()), "");
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include <osg/LightSource>
 #include <osg/ShadeModel>
 
+#include "core/render/gl_lighting_difference.h"
 #include "tests/gui/gui_test_util.h"
 #include "tests/test_util.h"
 
@@ -108,6 +109,39 @@ TEST(GuiVertexLightingGl, CoarseGeometryIsDrawnAsTheGlViewDrawsIt) {
         EXPECT_LT(m.asGl, 1.0) << c.name;
         EXPECT_GT(m.asTraced, c.defaultsAbove) << c.name;
     }
+}
+
+TEST(GuiViewerGl, ShinyPanelSeenHeadOnIsNamedAndDrawnAsTheGlViewDrawsItUnderGl) {
+    // A 4 x 4 shiny panel facing the camera, lit along the view axis (the
+    // headlight's case): GL's infinite viewer puts the highlight's peak on all
+    // of it, the eye's viewer only at its centre. Uniform under GL's viewer, so
+    // per-pixel lighting is GL's there: only the viewer differs.
+    test::GlContext ctx;
+    ASSERT_TRUE(ctx.ok()) << ctx.error();
+    osg::ref_ptr<osg::Group> root = new osg::Group;
+    osg::ref_ptr<osg::Geode> panel = t::geodeOf(t::makeQuad(-2, -2, 2, 2, 0).get(), "panel");
+    panel->getOrCreateStateSet()->setAttribute(
+        t::makeMaterial({0, 0, 0, 1}, {0.2f, 0.2f, 0.2f, 1}, {0.6f, 0.6f, 0.6f, 1}, 64).get());
+    root->addChild(panel.get());
+    root->addChild(
+        t::makeLight(0, {0, 0, 1, 0}, {0.5f, 0.5f, 0.5f, 1}, {1, 1, 1, 1}, {0, 0, 0, 1}, root->getOrCreateStateSet())
+            .get());
+    RenderSettings s = t::viewDownZ(128, 96, 8);
+    s.headlight = false;
+    s.specular = SpecularModel::Blinn;
+    const test::TracedAgainstGl local = test::traceAgainstGl(root.get(), s);
+    s.viewer = ViewerModel::Gl;
+    const test::TracedAgainstGl gl = test::traceAgainstGl(root.get(), s);
+    const double figure = localViewerDifference(local.scene, local.scene.drawables.at(0));
+    // Measured (Mesa llvmpipe): --viewer local 40.7/255, gl 0.00/255 over the GL-covered pixels; the
+    // warning's figure 73/255 (it weighs the whole panel, corners included, by area).
+    std::printf("[   info   ] panel: --viewer local %.2f/255, --viewer gl %.2f/255 over %d pixels; figure %.1f/255\n",
+                local.meanDiff, gl.meanDiff, gl.pixels, figure * 255);
+    EXPECT_GT(gl.pixels, 2000);
+    EXPECT_LT(gl.meanDiff, 0.5);
+    EXPECT_GT(local.meanDiff, 10.0);
+    EXPECT_GT(figure, kLocalViewerWarnAbove);
+    EXPECT_EQ(viewerWarnings(local.scene, ViewerModel::Local).size(), 1u);
 }
 
 }  // namespace
