@@ -177,3 +177,45 @@ TEST(LocalViewerWarning, FarAwayLocalModelOrDullFacesAreNotNamed) {
     const RenderScene ds = extract(dull.get(), 5);
     EXPECT_EQ(localViewerDifference(ds, ds.drawables.at(0)), 0.0);
 }
+
+TEST(GlLightingWarnings, ManyDrawablesAreSampledAtOneStrideWithinTheSceneBound) {
+    // 160 lit balls of 2,208 triangles each (353,280, over kSceneSamples):
+    // each is sampled at the scene's stride, not at its own up to 4096, so the
+    // whole pass takes about kSceneSamples triangles; the figures barely move.
+    osg::ref_ptr<osg::Group> root = new osg::Group;
+    for (int i = 0; i < 160; ++i) {
+        osg::ref_ptr<osg::Geode> g = test::geodeOf(
+            test::makeSphere({float(i % 16) * 3.f - 22.f, float(i / 16) * 3.f - 13.f, 0}, 1.2f, 48, 24).get(),
+            "ball" + std::to_string(i));
+        g->getOrCreateStateSet()->setAttribute(
+            test::makeMaterial({0.1f, 0.1f, 0.1f, 1}, {0.3f, 0.4f, 0.8f, 1}, {0.7f, 0.7f, 0.7f, 1}, 40).get());
+        root->addChild(g.get());
+    }
+    root->addChild(test::makeLight(0, {-2.f, 1.5f, 3.f, 1}, {0.9f, 0.9f, 0.9f, 1}, {1, 1, 1, 1}, {0, 0, 0, 1},
+                                   root->getOrCreateStateSet())
+                       .get());
+    const RenderScene s = extract(root.get(), 40);
+    ASSERT_EQ(s.drawables.size(), 160u);
+    uint64_t triangles = 0;
+    for (const DrawableRecord& d : s.drawables) triangles += d.triangleCount;
+    const uint32_t stride = sceneSampleStride(s);
+    EXPECT_EQ(stride, uint32_t((triangles + kSceneSamples - 1) / kSceneSamples));
+    uint64_t samples = 0;
+    double worstMove = 0.0;
+    for (const DrawableRecord& d : s.drawables) {
+        const GlLightingDifference strided = glLightingDifference(s, d, true, stride);
+        const GlLightingDifference whole = glLightingDifference(s, d, true, 1);
+        EXPECT_EQ(whole.samples, d.triangleCount);  // under 4096: every triangle
+        samples += strided.samples;
+        worstMove = std::max({worstMove, std::fabs(strided.perVertex - whole.perVertex),
+                              std::fabs(strided.viewer - whole.viewer)});
+    }
+    std::printf("[   info   ] %llu triangles, stride %u: %llu sampled; figures moved by %.2f/255 at most\n",
+                (unsigned long long)triangles, stride, (unsigned long long)samples, worstMove * 255);
+    EXPECT_LE(samples, kSceneSamples + s.drawables.size());
+    EXPECT_GE(samples, kSceneSamples / 2);
+    EXPECT_LT(worstMove, 1.0 / 255);
+    // A small scene keeps every triangle.
+    osg::ref_ptr<osg::Node> one = ball(8, 4);
+    EXPECT_EQ(sceneSampleStride(extract(one.get())), 1u);
+}

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 
 #include "core/render/light_terms.h"
@@ -61,7 +62,8 @@ struct Named {
 
 }  // namespace
 
-GlLightingDifference glLightingDifference(const RenderScene& scene, const DrawableRecord& d, bool withViewer) {
+GlLightingDifference glLightingDifference(const RenderScene& scene, const DrawableRecord& d, bool withViewer,
+                                          uint32_t minStep) {
     GlLightingDifference r;
     if (d.instance != DrawableRecord::kNotInstanced || d.triangleCount == 0 || d.material >= scene.materials.size())
         return r;
@@ -71,7 +73,7 @@ GlLightingDifference glLightingDifference(const RenderScene& scene, const Drawab
     const Vec3 infinite = normalize(eye - scene.camera.center);
     auto glViewer = [&](Vec3 p) { return m.localViewer ? normalize(eye - p) : infinite; };
     constexpr uint32_t kAtMost = 4096;
-    const uint32_t step = std::max<uint32_t>(1, d.triangleCount / kAtMost);
+    const uint32_t step = std::max({1u, d.triangleCount / kAtMost, minStep});
     double vertexSum = 0.0, viewerSum = 0.0, area = 0.0;
     for (uint32_t i = 0; i < d.triangleCount; i += step) {
         const auto& t = scene.triangles[d.firstTriangle + i];
@@ -94,20 +96,29 @@ GlLightingDifference glLightingDifference(const RenderScene& scene, const Drawab
                 viewer += 0.25f * maxAbs(litAt(scene, m, v[j], normalize(eye - v[j].p)) - gl[j]);
         // A point at the eye has no direction to it: its triangle tells nothing.
         if (!std::isfinite(vertex) || !std::isfinite(viewer)) continue;
+        ++r.samples;
         vertexSum += double(a) * vertex;
         viewerSum += double(a) * viewer;
         area += a;
     }
-    if (area > 0.0) r = {vertexSum / area, viewerSum / area};
+    if (area > 0.0) r.perVertex = vertexSum / area, r.viewer = viewerSum / area;
     return r;
+}
+
+uint32_t sceneSampleStride(const RenderScene& scene) {
+    uint64_t total = 0;
+    for (const DrawableRecord& d : scene.drawables)
+        if (d.instance == DrawableRecord::kNotInstanced) total += d.triangleCount;
+    return uint32_t(std::min<uint64_t>(UINT32_MAX, std::max<uint64_t>(1, (total + kSceneSamples - 1) / kSceneSamples)));
 }
 
 std::vector<std::string> glLightingWarnings(const RenderScene& scene, LightingAt at, ViewerModel viewer) {
     const bool pixel = at == LightingAt::Pixel, local = viewer == ViewerModel::Local;
     if (!pixel && !local) return {};
+    const uint32_t stride = sceneSampleStride(scene);
     Named vertexNamed, viewerNamed;
     for (const DrawableRecord& d : scene.drawables) {
-        const GlLightingDifference diff = glLightingDifference(scene, d, local);
+        const GlLightingDifference diff = glLightingDifference(scene, d, local, stride);
         vertexNamed.add(diff.perVertex, kPerVertexWarnAbove, d);
         viewerNamed.add(diff.viewer, kLocalViewerWarnAbove, d);
     }

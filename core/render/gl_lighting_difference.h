@@ -10,6 +10,7 @@
 ///   ray's origin, GL from an infinite viewer unless the LightModel says local;
 ///   on a large shiny face seen head-on (the headlight's common case) GL's
 ///   highlight covers the face, the tracer's falls off towards its edges.
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -29,9 +30,14 @@ struct GlLightingDifference {
     /// viewer at the camera's eye - lit with GL's viewer|; 0 where the
     /// material's LightModel asks for a local viewer (GL's is the tracer's then).
     double viewer = 0.0;
+    /// The triangles the figures were worked out on.
+    uint32_t samples = 0;
 };
-/// `withViewer` false leaves `viewer` 0 and saves its half of the work.
-GlLightingDifference glLightingDifference(const RenderScene& scene, const DrawableRecord& d, bool withViewer = true);
+/// `withViewer` false leaves `viewer` 0 and saves its half of the work;
+/// `minStep` takes every minStep-th triangle at least (glLightingWarnings'
+/// stride over a large scene).
+GlLightingDifference glLightingDifference(const RenderScene& scene, const DrawableRecord& d, bool withViewer = true,
+                                          uint32_t minStep = 1);
 inline double perVertexLightingDifference(const RenderScene& scene, const DrawableRecord& d) {
     return glLightingDifference(scene, d, false).perVertex;
 }
@@ -45,6 +51,13 @@ inline double localViewerDifference(const RenderScene& scene, const DrawableReco
 constexpr double kPerVertexWarnAbove = 0.04;
 /// The same for the local-viewer warning (10/255).
 constexpr double kLocalViewerWarnAbove = 0.04;
+
+/// The triangles glLightingWarnings samples over a whole scene, about: above
+/// it every drawable's triangles are taken at one stride (total / this), its
+/// first always, so a scene of many drawables costs no more than one of a few.
+constexpr uint64_t kSceneSamples = 65536;
+/// That stride: the scene's uninstanced triangles over kSceneSamples, rounded up.
+uint32_t sceneSampleStride(const RenderScene& scene);
 
 /// The warnings for these settings, from one pass over the scene: under
 /// `--lighting pixel`, one line naming the drawables whose per-vertex figure
