@@ -207,8 +207,8 @@ TEST(GlLightingWarnings, ManyDrawablesAreSampledAtOneStrideWithinTheSceneBound) 
         const GlLightingDifference whole = glLightingDifference(s, d, true, 1);
         EXPECT_EQ(whole.samples, d.triangleCount);  // under 4096: every triangle
         samples += strided.samples;
-        worstMove = std::max({worstMove, std::fabs(strided.perVertex - whole.perVertex),
-                              std::fabs(strided.viewer - whole.viewer)});
+        worstMove = std::max(
+            {worstMove, std::fabs(strided.perVertex - whole.perVertex), std::fabs(strided.viewer - whole.viewer)});
     }
     std::printf("[   info   ] %llu triangles, stride %u: %llu sampled; figures moved by %.2f/255 at most\n",
                 (unsigned long long)triangles, stride, (unsigned long long)samples, worstMove * 255);
