@@ -6,6 +6,7 @@
 #include <cstring>
 #include <vector>
 
+#include "tests/fragment_test_util.h"
 #include "tests/test_util.h"
 
 using namespace specula;
@@ -62,4 +63,50 @@ TEST(TracerPacketLanes, SpansShadeEveryBundledSceneAsTracePixelDoes) {
             EXPECT_EQ(span.culledBackFacing, single.culledBackFacing) << name << " (" << v.name << ")";
         }
     }
+}
+
+TEST(TracerPacketLanes, ShadowRaysWalkedThroughBlendedSurfacesLightAsTracePixelDoes) {
+    // A shiny floor under a point light with a blended pane (alpha 0.25)
+    // between: under --shadow-through-alpha transmit the lanes' blocked rays
+    // are walked and their diffuse and specular terms scaled by 0.75, as the
+    // scalar code scales them; under opaque the same rays only block.
+    osg::ref_ptr<osg::Group> root = new osg::Group;
+    osg::ref_ptr<osg::Geode> floor = test::geodeOf(test::makeQuad(-4, -4, 4, 4, 0).get(), "floor");
+    floor->getOrCreateStateSet()->setAttribute(
+        test::makeMaterial({0.1f, 0.1f, 0.1f, 1}, {0.7f, 0.6f, 0.5f, 1}, {0.6f, 0.6f, 0.6f, 1}, 20).get());
+    root->addChild(floor.get());
+    namespace fr = test::fragment;
+    osg::ref_ptr<osg::Geode> pane = fr::unlitQuad(-1, -1.5f, 1.5f, 1.5f, 1.2f, osg::Vec4(1, 1, 1, 0.25f), "pane");
+    fr::setBlend(pane->getOrCreateStateSet(), GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+    root->addChild(pane.get());
+    root->addChild(
+        test::makeLight(0, {0.5f, 0, 3, 1}, {1, 1, 1, 1}, {1, 1, 1, 1}, {0, 0, 0, 1}, root->getOrCreateStateSet())
+            .get());
+    std::vector<Vec3> frames[2];
+    for (AlphaShadows mode : {AlphaShadows::Transmit, AlphaShadows::Opaque}) {
+        RenderSettings s = test::viewDownZ(61, 37, 9);
+        s.alphaShadows = mode;
+        PreparedScene ps = prepareSceneGraph(root.get(), "pane-over-floor", s);
+        ASSERT_TRUE(ps.scene.features.blending);
+        const Tracer tracer(ps.scene, *ps.accel, s);
+        RayCounts span, single;
+        std::vector<Vec3> row(size_t(s.width));
+        size_t differing = 0;
+        for (int y = 0; y < s.height; ++y) {
+            tracer.traceSpan(0, s.width, y, row.data(), span);
+            for (int x = 0; x < s.width; ++x) {
+                const Vec3 want = tracer.tracePixel(x, y, single);
+                if (std::memcmp(&want, &row[size_t(x)], sizeof(Vec3)) != 0 && differing++ == 0)
+                    ADD_FAILURE() << toString(mode) << ": pixel (" << x << ", " << y << ")";
+                frames[mode == AlphaShadows::Opaque].push_back(row[size_t(x)]);
+            }
+        }
+        EXPECT_EQ(differing, 0u) << toString(mode);
+        EXPECT_EQ(span.shadow, single.shadow) << toString(mode);
+        EXPECT_EQ(span.culledBackFacing, single.culledBackFacing) << toString(mode);
+    }
+    // The walk passed light where the opaque answer blocked it: the pane's shadow is lighter.
+    size_t lighter = 0;
+    for (size_t i = 0; i < frames[0].size(); ++i) lighter += frames[0][i].x > frames[1][i].x;
+    EXPECT_GT(lighter, frames[0].size() / 20);
 }

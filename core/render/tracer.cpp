@@ -1031,8 +1031,8 @@ void Tracer::shadePrimaryPacket(const Ray* rays, const Hit* hits, const bool* fo
     PreLit* pre = ahead8.at;
     // The lit hits' whole lighting on the packet's lanes, where that is shadeLight's
     // for every light: the exact culling rules on, no threshold (lanes.h).
-    const bool laned = ahead && !m_transmitBlend && m_settings.cullExact && m_settings.cullSpotCone &&
-                       m_settings.cullBackFacing && !(m_settings.cullThreshold > 0.f) && !lightingMutated();
+    const bool laned = ahead && m_settings.cullExact && m_settings.cullSpotCone && m_settings.cullBackFacing &&
+                       !(m_settings.cullThreshold > 0.f) && !lightingMutated();
     bool anyLit = false;
     for (int i = iBegin; i < iEnd; ++i) {
         new (&pre[i]) PreLit;
@@ -1249,11 +1249,27 @@ void Tracer::shadeLitLanes(const Ray* rays, const SurfaceHit* sh, PreLit* pre, i
             }
         counts.shadow += laneCount(facing);
         m_accel.occludedPacket(slots.at, active, blocked, P, m_filtered ? &query : nullptr);
-        int lit = facing;
-        for (int i = iBegin; i < iEnd; ++i)
-            if (active[i] && blocked[i]) lit &= ~(1 << i);
+        int lit = facing, passed = 0;
+        // A blocked ray's light may pass blended surfaces (--shadow-through-alpha
+        // transmit): shadowTransmission walks it, as shadeLight does with state 4.
+        alignas(16) float tr[3][P];
+        for (int i = iBegin; i < iEnd; ++i) {
+            if (!(active[i] && blocked[i])) continue;
+            lit &= ~(1 << i);
+            if (!m_transmitBlend) continue;
+            const Vec3 t = shadowTransmission(slots.at[i], counts, true);
+            if (maxComponent(t) <= 0.f) continue;
+            tr[0][i] = t.x, tr[1][i] = t.y, tr[2][i] = t.z;
+            passed |= 1 << i;
+        }
+        if (passed) {  // 1 on the free lanes (x * 1 is x: their terms keep their bits)
+            for (int i = 0; i < P; ++i)
+                if (!(passed >> i & 1)) tr[0][i] = tr[1][i] = tr[2][i] = 1.f;
+            lit |= passed;
+        }
         if (!lit) continue;
-        // Unshadowed: the diffuse and specular terms (the transmission is 1: no product).
+        // The diffuse and specular terms; a walked ray's transmission multiplies
+        // them where shadeLight has it, none where the ray was free.
         const float ld[3] = {light.diffuse.x, light.diffuse.y, light.diffuse.z};
         const float ls[3] = {light.specular.x, light.specular.y, light.specular.z};
         for (int g = 0; g < P; g += 4) {
@@ -1266,7 +1282,9 @@ void Tracer::shadeLitLanes(const Ray* rays, const SurfaceHit* sh, PreLit* pre, i
             const F4 kd = k * ndotl;
             for (int c = 0; c < 3; ++c) {
                 const F4 S = F4::load(sum[c] + g);
-                select(lane, S + (F4(ld[c]) * F4::load(dif[c] + g)) * kd, S).store(sum[c] + g);
+                F4 term = F4(ld[c]) * F4::load(dif[c] + g);
+                if (passed) term = term * F4::load(tr[c] + g);
+                select(lane, S + term * kd, S).store(sum[c] + g);
             }
             F4 base;
             if (phong) {  // (R.V), R = N (2 N.L) - L
@@ -1283,7 +1301,9 @@ void Tracer::shadeLitLanes(const Ray* rays, const SurfaceHit* sh, PreLit* pre, i
             const F4 ks = k * glPow4(base, F4::load(shin + g));
             for (int c = 0; c < 3; ++c) {
                 const F4 S = F4::load(spec[c] + g);
-                select(lane, S + (F4(ls[c]) * F4::load(spc[c] + g)) * ks, S).store(spec[c] + g);
+                F4 term = F4(ls[c]) * F4::load(spc[c] + g);
+                if (passed) term = term * F4::load(tr[c] + g);
+                select(lane, S + term * ks, S).store(spec[c] + g);
             }
         }
     }
