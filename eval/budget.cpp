@@ -273,7 +273,8 @@ uint64_t sceneContentHash(const RenderScene& sc) {
 double BudgetCostModel::at(MipMode mip, double pixels, const RayCounts& r, bool adaptive) const {
     const double p = double(r.primary), sec = secondaryRays(r);
     return fixed + perPixel * pixels + (adaptive ? perAdaptivePixel * pixels : 0.0) + perPrimary * p +
-           perShadow * double(r.shadow) + perSecondary * sec + perTexturedRay[int(mip) & 3] * (p + sec);
+           perShadow * double(r.shadow) + perSecondary * sec +
+           perTexturedRay[mip == MipMode::Gl ? int(MipMode::Trilinear) : int(mip) & 3] * (p + sec);
 }
 
 BudgetCostModel fitCostModel(const std::vector<BudgetCostSample>& samples) {

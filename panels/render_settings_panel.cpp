@@ -192,9 +192,12 @@ void draw(AppState& app, Commands& cmd) {
     helpMarker(
         "embree: Embree BVH. kdtree / none: OSG's intersection visitor with or without kd-trees "
         "(the thesis's two paths; far slower).");
-    static const MipMode kMips[] = {MipMode::Off, MipMode::Nearest, MipMode::Trilinear, MipMode::Aniso};
+    static const MipMode kMips[] = {MipMode::Off, MipMode::Nearest, MipMode::Trilinear, MipMode::Aniso, MipMode::Gl};
     enumCombo("mip mode", s.mip, kMips);
-    flagTip("--mip off|nearest|trilinear|aniso");
+    flagTip("--mip off|nearest|trilinear|aniso|gl");
+    helpMarker(
+        "One filter for every texture, to compare their cost and look; gl: each texture's own min filter, as the "
+        "GL view draws it.");
     static const SpecularModel kSpecs[] = {SpecularModel::Phong, SpecularModel::Blinn};
     enumCombo("specular", s.specular, kSpecs);
     flagTip("--specular phong|blinn");

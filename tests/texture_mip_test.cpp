@@ -415,3 +415,44 @@ TEST(TextureMip, CheckerboardToTheHorizonFiltersBetterWithEachMode) {
     EXPECT_LT(err[2], err[0]) << "trilinear must beat no mip-mapping";
     EXPECT_LT(err[3], err[2]) << "aniso must beat trilinear";
 }
+
+// ---- --mip gl: each texture's own min filter ------------------------------------
+
+TEST(TextureMip, GlModeIsTheModeThatMatchesEachTexturesOwnMinFilter) {
+    // A receding floor (levels from 0 to past the smallest) rendered under
+    // --mip gl is bit for bit the render under the mode that is the texture's
+    // own min filter, and differs from the others: gl imposes nothing.
+    struct Case {
+        osg::Texture::FilterMode filter;
+        MipMode same;
+        MipMode other;
+    };
+    const Case cases[] = {
+        {osg::Texture::LINEAR, MipMode::Off, MipMode::Trilinear},
+        {osg::Texture::NEAREST, MipMode::Off, MipMode::Nearest},
+        {osg::Texture::LINEAR_MIPMAP_NEAREST, MipMode::Nearest, MipMode::Trilinear},
+        {osg::Texture::NEAREST_MIPMAP_NEAREST, MipMode::Nearest, MipMode::Off},
+        {osg::Texture::LINEAR_MIPMAP_LINEAR, MipMode::Trilinear, MipMode::Nearest},
+    };
+    for (const Case& c : cases) {
+        osg::ref_ptr<osg::Geode> floor = floorGeode(-20, -2, 20, 60, 1, 1, checkerImage(64, 4).get());
+        auto* tex =
+            dynamic_cast<osg::Texture2D*>(floor->getStateSet()->getTextureAttribute(0, osg::StateAttribute::TEXTURE));
+        ASSERT_NE(tex, nullptr);
+        tex->setFilter(osg::Texture::MIN_FILTER, c.filter);
+        auto render = [&](MipMode m) {
+            return test::renderGraph(floor.get(), viewFrom({0, -4, 1.5f}, {0, 10, 0}, {0, 0, 1}, 64, m));
+        };
+        const Image gl = render(MipMode::Gl), same = render(c.same), other = render(c.other);
+        size_t differ = 0, differOther = 0;
+        for (int y = 0; y < gl.height; ++y)
+            for (int x = 0; x < gl.width; ++x) {
+                differ += std::memcmp(&gl.at(x, y), &same.at(x, y), sizeof(Vec3)) != 0;
+                differOther += std::memcmp(&gl.at(x, y), &other.at(x, y), sizeof(Vec3)) != 0;
+            }
+        EXPECT_EQ(differ, 0u) << "min filter " << int(c.filter) << " against --mip " << toString(c.same);
+        EXPECT_GT(differOther, 64u) << "min filter " << int(c.filter) << " against --mip " << toString(c.other);
+    }
+    EXPECT_EQ(parseMip("gl", "--mip"), MipMode::Gl);
+    EXPECT_STREQ(toString(MipMode::Gl), "gl");
+}

@@ -30,7 +30,9 @@ std::vector<FlagSpec> renderFlags() {
          "the specular term's viewer: back along the ray, or GL's (the LightModel's local viewer, else infinite) "
          "(default local)"},
         {"--accel", K::Value, "embree|kdtree|none", "ray accelerator (default embree)"},
-        {"--mip", K::Value, "off|nearest|trilinear|aniso", "texture minification filtering (default off)"},
+        {"--mip", K::Value, "off|nearest|trilinear|aniso|gl",
+         "texture minification filtering for every texture, or gl: each texture's own min filter, as the GL view "
+         "(default off)"},
         {"--fresnel", K::Value, "exact|schlick", "Fresnel reflectance of glass (default exact)"},
         {"--shadow-through-glass", K::Value, "opaque|tinted",
          "shadow rays stop at glass, or pass tinted by its colour (default opaque)"},
@@ -179,8 +181,9 @@ std::vector<VerbSpec> makeVerbs() {
                  {"compare-gl SCENE [flags]"},
                  "draw a scene with OSG's GL pipeline and trace it from the same camera; measure the difference",
                  withRender({
-                     {"--mip", K::Value, "off|nearest|trilinear|aniso",
-                      "texture minification filtering (default trilinear, as GL filters mip-mapped textures)"},
+                     {"--mip", K::Value, "off|nearest|trilinear|aniso|gl",
+                      "texture minification filtering (default trilinear, as GL filters mip-mapped textures; gl: "
+                      "each texture's own min filter)"},
                      {"--out", K::Value, "PREFIX", "write PREFIX-gl.png, PREFIX-traced.png and PREFIX-diff.png"},
                      {"--json", K::Switch, "", "print the figures as JSON"},
                  })});

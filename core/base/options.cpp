@@ -28,6 +28,8 @@ const char* toString(MipMode m) {
             return "trilinear";
         case MipMode::Aniso:
             return "aniso";
+        case MipMode::Gl:
+            return "gl";
     }
     return "?";
 }
@@ -74,7 +76,8 @@ MipMode parseMip(const std::string& s, const std::string& what) {
     if (s == "nearest") return MipMode::Nearest;
     if (s == "trilinear") return MipMode::Trilinear;
     if (s == "aniso") return MipMode::Aniso;
-    throw Error(what + ": '" + s + "' is not one of off, nearest, trilinear, aniso");
+    if (s == "gl") return MipMode::Gl;
+    throw Error(what + ": '" + s + "' is not one of off, nearest, trilinear, aniso, gl");
 }
 
 const char* toString(AaMode m) {

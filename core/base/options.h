@@ -13,7 +13,9 @@ namespace specula {
 
 enum class SpecularModel { Phong, Blinn };
 enum class AccelKind { Embree, KdTree, None };
-enum class MipMode { Off, Nearest, Trilinear, Aniso };
+/// Texture minification for the whole render (core/render/texture_sampling.h);
+/// `Gl`: each texture's own min filter, as the GL view draws it.
+enum class MipMode { Off, Nearest, Trilinear, Aniso, Gl };
 enum class FresnelModel { Exact, Schlick };
 /// How shadow rays treat dielectrics: `Opaque` blocks, `Tinted` passes
 /// straight through, multiplied by transmissiveColor at every crossing.

@@ -4,7 +4,7 @@
 /// and command-line flags applied afterwards override it.
 ///
 /// Keys: width, height, depth, threads, spp, tile_size (integers); accel
-/// (embree|kdtree|none), mip (off|nearest|trilinear|aniso), specular
+/// (embree|kdtree|none), mip (off|nearest|trilinear|aniso|gl), specular
 /// (phong|blinn), lighting (pixel|vertex), viewer (local|gl), fresnel (exact|schlick), shadow_through_glass
 /// (opaque|tinted) (strings); headlight, cull_exact, cull_spot_cone, cull_back_facing (booleans); cull_threshold
 /// (number in [0,1]); camera {eye, center, up: [x, y, z], fovy: number}; description (string, ignored by the renderer).

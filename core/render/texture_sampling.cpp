@@ -98,6 +98,12 @@ Ellipse footprintEllipse(const TriangleTexels& m, float coneWidth, Vec3 rayDir, 
 
 namespace {
 
+/// Level 0 alone whatever lambda is: --mip off, or --mip gl on a texture
+/// whose own min filter is not mip-mapped.
+inline bool unmipped(const Texture& tex, MipMode mode) {
+    return mode == MipMode::Off || (mode == MipMode::Gl && tex.minMip == MipFilter::None);
+}
+
 /// The lookup of the header comment, for texture coordinates tc[] at the
 /// triangle's vertices and `uv` at the hit.
 inline Vec4 sampleAt(const RenderScene& scene, const Texture& tex, uint32_t prim, uint32_t instance, const Vec2* tc,
@@ -105,7 +111,7 @@ inline Vec4 sampleAt(const RenderScene& scene, const Texture& tex, uint32_t prim
     // Without mip-mapping, a texture whose minification and magnification
     // filters agree samples level 0 with that filter whatever lambda is
     // (Texture::sample): when nobody asks for the lambda, it is not computed.
-    if (!info && mode == MipMode::Off && tex.minFilter == tex.magFilter)
+    if (!info && unmipped(tex, mode) && tex.minFilter == tex.magFilter)
         return tex.sample(hitUv, 0.f, tex.minFilter, MipFilter::None);
     const TriangleTexels m = measure(scene, prim, instance, tex, tc[0], tc[1], tc[2]);
     TextureLookupInfo local;
@@ -123,6 +129,9 @@ inline Vec4 sampleAt(const RenderScene& scene, const Texture& tex, uint32_t prim
         case MipMode::Trilinear:
             out.lod = isotropicLambda(m, coneWidth, rayDir);
             return tex.sample(hitUv, out.lod, Filter::Linear, MipFilter::Linear, &out.level);
+        case MipMode::Gl:
+            out.lod = isotropicLambda(m, coneWidth, rayDir);
+            return tex.sample(hitUv, out.lod, tex.minFilter, tex.minMip, &out.level);
         case MipMode::Aniso:
             break;
     }
@@ -153,7 +162,7 @@ inline Vec4 sampleAt(const RenderScene& scene, const Texture& tex, uint32_t prim
 Vec4 sampleTexture(const RenderScene& scene, const SurfaceHit& sh, float coneWidth, Vec3 rayDir, MipMode mode,
                    TextureLookupInfo* info) {
     const Texture& tex = scene.textures[size_t(sh.material->texture)];
-    if (!info && mode == MipMode::Off && tex.minFilter == tex.magFilter)
+    if (!info && unmipped(tex, mode) && tex.minFilter == tex.magFilter)
         return tex.sample(sh.uv, 0.f, tex.minFilter, MipFilter::None);
     if (sh.instance != kNoInstance) {
         const auto& tri = scene.protoTriangles[sh.prim];
@@ -180,6 +189,8 @@ Vec4 sampleTextureFootprint(const Texture& tex, Vec2 st, float texels, MipMode m
             return tex.sample(st, out.lod, tex.minFilter, MipFilter::None, &out.level);
         case MipMode::Nearest:
             return tex.sample(st, out.lod, tex.minFilter, MipFilter::Nearest, &out.level);
+        case MipMode::Gl:
+            return tex.sample(st, out.lod, tex.minFilter, tex.minMip, &out.level);
         default:
             return tex.sample(st, out.lod, Filter::Linear, MipFilter::Linear, &out.level);
     }

@@ -40,9 +40,11 @@
 ///   nearest    the texture's within-level min filter, nearest level
 ///              (<within>_MIPMAP_NEAREST);
 ///   trilinear  LINEAR_MIPMAP_LINEAR;
-///   aniso      N LINEAR_MIPMAP_LINEAR taps as above.
+///   aniso      N LINEAR_MIPMAP_LINEAR taps as above;
+///   gl         the texture's own min filter (its within-level and
+///              between-level parts, or none), as the GL view draws it.
 /// The mag filter is always the texture's own (GL's lambda <= c rule). The
-/// mip modes override the texture's own min filter, also for a texture
+/// mip modes but gl override the texture's own min filter, also for a texture
 /// whose min filter is not mip-mapped: the flag chooses the filtering for the
 /// whole render, so its cost and look can be compared. The texture's LOD
 /// bias and min/max LOD apply in every mode.
