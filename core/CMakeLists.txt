@@ -66,6 +66,7 @@ add_library(specula_render STATIC
   render/fragment_state.cpp
   render/specular_models.cpp
   render/gl_lighting_difference.cpp
+  render/mip_difference.cpp
   render/memory.cpp)
 target_link_libraries(specula_render PUBLIC specula_accel nlohmann_json::nlohmann_json)
 set_source_files_properties(render/preset.cpp PROPERTIES

@@ -156,6 +156,11 @@ std::string lightingNote(const AppState& app) {
     return "the GL view lights this scene's coarse triangles at their vertices (vertex draws them as it does)";
 }
 
+std::string mipNote(const AppState& app) {
+    if (app.edit.mip != MipMode::Off || app.mipFilterNote.empty()) return {};
+    return "the GL view filters this scene's minified textures with their own min filter (gl does as it does)";
+}
+
 std::string viewerNote(const AppState& app) {
     if (app.edit.viewer != ViewerModel::Local || app.localViewerNote.empty()) return {};
     return "the GL view sees this scene's highlights from afar (gl draws them as it does)";
@@ -198,6 +203,7 @@ void draw(AppState& app, Commands& cmd) {
     helpMarker(
         "One filter for every texture, to compare their cost and look; gl: each texture's own min filter, as the "
         "GL view draws it.");
+    drawNote(mipNote(app), app.mipFilterNote);
     static const SpecularModel kSpecs[] = {SpecularModel::Phong, SpecularModel::Blinn};
     enumCombo("specular", s.specular, kSpecs);
     flagTip("--specular phong|blinn");

@@ -15,6 +15,9 @@ std::string specularNote(const AppState& app);
 /// The note shown beside "lighting at": what AppState::perPixelLightingNote
 /// says, while the edited lighting is pixel; empty otherwise.
 std::string lightingNote(const AppState& app);
+/// The note shown beside "mip mode": what AppState::mipFilterNote says,
+/// while the edited mode is off; empty otherwise.
+std::string mipNote(const AppState& app);
 /// The note shown beside "viewer": what AppState::localViewerNote says,
 /// while the edited viewer is local; empty otherwise.
 std::string viewerNote(const AppState& app);

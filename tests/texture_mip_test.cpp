@@ -456,3 +456,77 @@ TEST(TextureMip, GlModeIsTheModeThatMatchesEachTexturesOwnMinFilter) {
     EXPECT_EQ(parseMip("gl", "--mip"), MipMode::Gl);
     EXPECT_STREQ(toString(MipMode::Gl), "gl");
 }
+
+// ---- The mip-filter warning --------------------------------------------------------
+
+#include "core/render/mip_difference.h"
+
+TEST(MipFilterWarning, NamesMinifiedTexturesAnImposedModeFiltersOtherwiseThanTheirOwn) {
+    // The receding checker floor: minified with LINEAR_MIPMAP_LINEAR, it is
+    // named under off (level 0 against GL's trilinear), not under
+    // trilinear or gl; with min filter LINEAR it is named under trilinear,
+    // not under off. Seen head-on from close by it is magnified: nothing differs.
+    auto scene = [](osg::Texture::FilterMode filter, Vec3 eye, Vec3 center, Vec3 up, RenderScene& out) {
+        osg::ref_ptr<osg::Geode> floor = floorGeode(-20, -2, 20, 60, 1, 1, checkerImage(64, 4).get());
+        auto* tex =
+            dynamic_cast<osg::Texture2D*>(floor->getStateSet()->getTextureAttribute(0, osg::StateAttribute::TEXTURE));
+        tex->setFilter(osg::Texture::MIN_FILTER, filter);
+        PreparedScene ps = prepareSceneGraph(floor.get(), "floor", viewFrom(eye, center, up, 64, MipMode::Off));
+        out = std::move(ps.scene);
+    };
+    RenderScene far, linear, near;
+    scene(osg::Texture::LINEAR_MIPMAP_LINEAR, {0, -4, 1.5f}, {0, 10, 0}, {0, 0, 1}, far);
+    scene(osg::Texture::LINEAR, {0, -4, 1.5f}, {0, 10, 0}, {0, 0, 1}, linear);
+    scene(osg::Texture::LINEAR_MIPMAP_LINEAR, {0.3f, 0.2f, 0.5f}, {0.3f, 0.2f, 0}, {0, 1, 0}, near);
+    const DrawableRecord& d = far.drawables.at(0);
+    const double off = mipFilterDifference(far, d, MipMode::Off, 64, 64);
+    std::printf(
+        "[   info   ] receding checker: off %.1f/255; LINEAR under trilinear %.1f/255; "
+        "head-on from close by %.2f/255\n",
+        off * 255, mipFilterDifference(linear, linear.drawables.at(0), MipMode::Trilinear, 64, 64) * 255,
+        mipFilterDifference(near, near.drawables.at(0), MipMode::Off, 64, 64) * 255);
+    EXPECT_GT(off, kMipFilterWarnAbove);
+    EXPECT_EQ(mipFilterDifference(far, d, MipMode::Trilinear, 64, 64), 0.0);
+    EXPECT_EQ(mipFilterDifference(far, d, MipMode::Gl, 64, 64), 0.0);
+    EXPECT_GT(mipFilterDifference(linear, linear.drawables.at(0), MipMode::Trilinear, 64, 64), kMipFilterWarnAbove);
+    EXPECT_EQ(mipFilterDifference(linear, linear.drawables.at(0), MipMode::Off, 64, 64), 0.0);
+    EXPECT_LT(mipFilterDifference(near, near.drawables.at(0), MipMode::Off, 64, 64), 1.0 / 255);
+
+    const std::vector<std::string> w = mipFilterWarnings(far, MipMode::Off, 64, 64);
+    ASSERT_EQ(w.size(), 1u);
+    EXPECT_NE(w[0].find("differs from GL (mip-filter)"), std::string::npos) << w[0];
+    EXPECT_NE(w[0].find("floor"), std::string::npos) << w[0];
+    EXPECT_NE(w[0].find("LINEAR_MIPMAP_LINEAR"), std::string::npos) << w[0];
+    EXPECT_NE(w[0].find("--mip gl"), std::string::npos) << w[0];
+    EXPECT_TRUE(mipFilterWarnings(far, MipMode::Gl, 64, 64).empty());
+    EXPECT_TRUE(mipFilterWarnings(near, MipMode::Off, 64, 64).empty());
+}
+
+TEST(MipFilterWarning, TheFigureFollowsTheRendersOwnDifference) {
+    // What the figure estimates, measured: the mean over the floor's pixels of
+    // the largest channel of |render under off - render under gl| (unlit,
+    // REPLACE-like MODULATE with white: the texel is the colour). The estimate
+    // ignores occlusion and samples 16 points a triangle; within a factor of 2.
+    osg::ref_ptr<osg::Geode> floor = floorGeode(-20, -2, 20, 60, 1, 1, checkerImage(64, 4).get());
+    const RenderSettings off = viewFrom({0, -4, 1.5f}, {0, 10, 0}, {0, 0, 1}, 64, MipMode::Off);
+    RenderSettings gl = off;
+    gl.mip = MipMode::Gl;
+    const Image a = test::renderGraph(floor.get(), off), b = test::renderGraph(floor.get(), gl);
+    PreparedScene ps = prepareSceneGraph(floor.get(), "floor", off);
+    double sum = 0;
+    int n = 0;
+    const Vec3 bg = ps.scene.background;
+    for (size_t i = 0; i < a.pixels.size(); ++i) {
+        if (a.pixels[i] == bg && b.pixels[i] == bg) continue;
+        const Vec3 d = a.pixels[i] - b.pixels[i];
+        sum += std::max({std::fabs(d.x), std::fabs(d.y), std::fabs(d.z)});
+        ++n;
+    }
+    ASSERT_GT(n, 500);
+    const double measured = sum / n;
+    const double figure = mipFilterDifference(ps.scene, ps.scene.drawables.at(0), MipMode::Off, 64, 64);
+    std::printf("[   info   ] floor: rendered %.1f/255 over %d pixels, figure %.1f/255\n", measured * 255, n,
+                figure * 255);
+    EXPECT_GT(figure, 0.5 * measured);
+    EXPECT_LT(figure, 2.0 * measured);
+}

@@ -175,6 +175,9 @@ struct AppState {
     /// beside "viewer" while it is local.
     std::string perPixelLightingNote;
     std::string localViewerNote;
+    /// mipFilterWarnings(scene, Off, ...) (core/render/mip_difference.h), or empty:
+    /// the note beside "mip mode" while it is off.
+    std::string mipFilterNote;
     /// What the document's file referenced (loaded, refused, ...) and the script
     /// callbacks removed, from its last read; empty for a graph not read from a file.
     LoadReport loadReport;

@@ -12,6 +12,7 @@
 #include "core/base/error.h"
 #include "core/base/image.h"
 #include "core/render/gl_lighting_difference.h"
+#include "core/render/mip_difference.h"
 #include "core/render/specular_models.h"
 #include "core/render/tracer.h"
 #include "core/scene/extract.h"
@@ -118,6 +119,7 @@ bool Session::openGraph(osg::ref_ptr<osg::Node> root, const std::string& path, d
         m_state.log.warning(m_state.perPixelLightingNote);
     if (m_state.live.viewer == ViewerModel::Local && !m_state.localViewerNote.empty())
         m_state.log.warning(m_state.localViewerNote);
+    if (m_state.live.mip == MipMode::Off && !m_state.mipFilterNote.empty()) m_state.log.warning(m_state.mipFilterNote);
     m_state.log.info("loaded " + path + ": " + std::to_string(scene->triangleCount()) + " triangles, " +
                      std::to_string(scene->lights.size()) + " lights, " + std::to_string(scene->textures.size()) +
                      " textures (load " + seconds(loadSeconds) + ", prepare " + seconds(t2 - t1) + ")");
@@ -179,6 +181,9 @@ void Session::adopt(std::shared_ptr<const RenderScene> scene, std::shared_ptr<co
     m_state.phongSpecularNote = phong.empty() ? std::string() : phong.front();
     m_state.perPixelLightingNote.clear();
     m_state.localViewerNote.clear();
+    const std::vector<std::string> mip =
+        mipFilterWarnings(*m_state.scene, MipMode::Off, m_state.live.width, m_state.live.height);
+    m_state.mipFilterNote = mip.empty() ? std::string() : mip.front();
     for (std::string& w : glLightingWarnings(*m_state.scene, LightingAt::Pixel, ViewerModel::Local))
         (w.find("(local-viewer)") != std::string::npos ? m_state.localViewerNote : m_state.perPixelLightingNote) =
             std::move(w);

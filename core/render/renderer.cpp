@@ -8,6 +8,7 @@
 #include "core/base/error.h"
 #include "core/render/adaptive_aa.h"
 #include "core/render/gl_lighting_difference.h"
+#include "core/render/mip_difference.h"
 #include "core/render/specular_models.h"
 #include "core/scene/extract.h"
 #include "core/scene/loader.h"
@@ -111,6 +112,8 @@ PreparedScene prepareSceneGraph(osg::Node* root, const std::string& name, const 
     }
     for (auto& w : specularModelWarnings(ps.scene, settings.specular)) ps.warnings.push_back(std::move(w));
     for (auto& w : glLightingWarnings(ps.scene, settings.lighting, settings.viewer))
+        ps.warnings.push_back(std::move(w));
+    for (auto& w : mipFilterWarnings(ps.scene, settings.mip, settings.width, settings.height))
         ps.warnings.push_back(std::move(w));
     ps.times.prepare = t1 - t0;
     ps.times.build = t2 - t1;
