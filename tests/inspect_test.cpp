@@ -493,7 +493,8 @@ TEST(InspectCli, JsonHasTheContractFields) {
         std::string out;
         std::string args = "inspect " + scene + " --pixel " + std::to_string(x) + "," + std::to_string(y) +
                            " --width 48 --height 30 --json";
-        ASSERT_EQ(test::runSpecula(args, &out), 0) << out;
+        std::string err;
+        ASSERT_EQ(test::runSpeculaSplit(args, &out, &err), 0) << out << err;
         nlohmann::json j = nlohmann::json::parse(out, nullptr, false);
         ASSERT_FALSE(j.is_discarded()) << out;
         EXPECT_EQ(j["pixel"], nlohmann::json::array({x, y}));

@@ -254,12 +254,15 @@ const std::vector<std::string> kSceneVerbs = {"render", "inspect",    "info",   
 
 struct CliRun {
     int rc = -1;
-    std::string out;
+    std::string out;     // stdout, then stderr (messages, warnings)
+    std::string stdOut;  // stdout alone: what --json writes
 };
 
 CliRun run(const std::string& args) {
     CliRun r;
-    r.rc = test::runSpecula(args, &r.out);
+    std::string err;
+    r.rc = test::runSpeculaSplit(args, &r.stdOut, &err);
+    r.out = r.stdOut + err;
     return r;
 }
 
@@ -315,7 +318,7 @@ void checkVerb(const std::string& verb, const std::string& path, AccelKind accel
         CliRun r =
             run("inspect " + scene + flags + " --pixel " + std::to_string(px) + "," + std::to_string(py) + " --json");
         ASSERT_EQ(r.rc, 0) << r.out;
-        json j = parseJson(r.out, "inspect --json");
+        json j = parseJson(r.stdOut, "inspect --json");
         EXPECT_EQ(j["settings"]["accel"], accelName);
         EXPECT_EQ(j["pixel"], json::array({px, py}));
         EXPECT_EQ(j["rays"]["primary"], 1);
@@ -327,7 +330,7 @@ void checkVerb(const std::string& verb, const std::string& path, AccelKind accel
     } else if (verb == "info") {
         CliRun r = run("info " + scene + flags + " --json");
         ASSERT_EQ(r.rc, 0) << r.out;
-        json j = parseJson(r.out, "info --json");
+        json j = parseJson(r.stdOut, "info --json");
         std::vector<std::string> warnings;
         RenderScene rs = extractScene(loaded(path), path, extractOptionsFor(s), warnings);
         EXPECT_EQ(j["scene"], path);
@@ -378,7 +381,7 @@ void checkVerb(const std::string& verb, const std::string& path, AccelKind accel
         const std::string prefix = dir.file("cmp");
         CliRun r = run("compare-gl " + scene + flags + " --json --out " + test::shellQuote(prefix));
         ASSERT_EQ(r.rc, 0) << r.out;
-        json j = parseJson(r.out.substr(r.out.find('{')), "compare-gl --json");
+        json j = parseJson(r.stdOut, "compare-gl --json");
         EXPECT_EQ(j["width"], kWidth);
         EXPECT_EQ(j["height"], kHeight);
         const double mismatch = j["coverage_mismatch"].get<double>();
@@ -435,7 +438,7 @@ TEST_P(PresetMatrix, SavedShownAndRenderedFrom) {
     EXPECT_EQ(parseJson(test::readFileBytes(preset), preset)["accel"], accelName);
     CliRun show = run("preset show " + test::shellQuote(preset));
     ASSERT_EQ(show.rc, 0) << show.out;
-    json shown = parseJson(show.out, "preset show");
+    json shown = parseJson(show.stdOut, "preset show");
     EXPECT_EQ(shown["accel"], accelName);
     EXPECT_EQ(shown["spp"], 4);
     CliRun render =

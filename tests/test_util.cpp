@@ -262,6 +262,28 @@ int runSpecula(const std::string& args, std::string* output, const std::string& 
     return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
+int runSpeculaSplit(const std::string& args, std::string* out, std::string* err) {
+    char path[] = "/tmp/specula-stderr-XXXXXX";
+    const int fd = mkstemp(path);
+    if (fd < 0) return -1;
+    close(fd);
+    const std::string cmd = std::string(SPECULA_BINARY) + " " + args + " 2>" + shellQuote(path);
+    FILE* p = popen(cmd.c_str(), "r");
+    if (!p) {
+        std::remove(path);
+        return -1;
+    }
+    std::string text;
+    char buf[4096];
+    size_t n;
+    while ((n = fread(buf, 1, sizeof buf, p)) > 0) text.append(buf, n);
+    const int status = pclose(p);
+    if (out) *out = text;
+    if (err) *err = readFileBytes(path);
+    std::remove(path);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
 // ---- reference lighting ---------------------------------------------------
 
 osg::Vec3d mul(const osg::Vec3d& a, const osg::Vec3d& b) {

@@ -138,6 +138,8 @@ std::string sourcePath(const std::string& rel);
 /// Runs the CLI; returns its exit code and fills `output` with stdout+stderr.
 /// `environment`: "NAME=value ..." set for that run only.
 int runSpecula(const std::string& args, std::string* output = nullptr, const std::string& environment = "");
+/// The same, stdout and stderr apart (JSON on stdout, warnings on stderr).
+int runSpeculaSplit(const std::string& args, std::string* out, std::string* err);
 
 /// A graph prepared with `settings` and a Tracer over it, for tracing single
 /// rays and pixels without rendering whole images.

@@ -60,12 +60,19 @@ def test_render_draws_a_bar_on_a_terminal_and_keeps_stdout_clean(tmp_path):
     assert open(out_png, "rb").read(4) == b"\x89PNG"
 
 
+def only_warnings(tty):
+    # --quiet silences the progress; the scene's warnings (differs from GL, ...) still reach stderr.
+    return all(line.startswith("warning: ") for line in tty.replace("\r", "").splitlines() if line)
+
+
 def test_quiet_silences_it(tmp_path):
     rc, out, tty = run_on_pty(["render", MIRROR, "--out", tmp_path / "x.png", *SLOW_RENDER, "--quiet"])
-    assert rc == 0 and tty == ""
+    assert rc == 0 and only_warnings(tty) and not BAR.findall(tty) and "ETA" not in tty, repr(tty[-500:])
+    rc, out, tty = run_on_pty(["render", MIRROR, "--out", tmp_path / "y.png", *SLOW_RENDER, "--quiet", "--mip", "gl"])
+    assert rc == 0 and tty == ""  # a render the tracer has nothing to say about: nothing at all
     rc, out, tty = run_on_pty(["bench", MIRROR, "--accel", "embree", "--threads", 1, "--repeat", 1, "--width", 32,
                                "--height", 18, "--quiet"])
-    assert rc == 0 and tty == ""
+    assert rc == 0 and only_warnings(tty) and not BAR.findall(tty), repr(tty[-500:])
 
 
 def test_plain_lines_when_not_a_terminal(tmp_path):
