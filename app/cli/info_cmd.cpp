@@ -4,10 +4,7 @@
 #include "app/cli/args.h"
 #include "app/cli/commands.h"
 #include "core/base/error.h"
-#include "core/render/gl_lighting_difference.h"
-#include "core/render/mip_difference.h"
 #include "core/render/renderer.h"
-#include "core/render/specular_models.h"
 #include "core/scene/extract.h"
 #include "core/scene/graph_counts.h"
 #include "core/scene/loader.h"
@@ -68,9 +65,7 @@ int infoCommand(int argc, char** argv) {
         }
         throw;
     }
-    for (auto& w : specularModelWarnings(scene, s.specular)) warnings.push_back(std::move(w));
-    for (auto& w : glLightingWarnings(scene, s.lighting, s.viewer)) warnings.push_back(std::move(w));
-    for (auto& w : mipFilterWarnings(scene, s.mip, s.width, s.height)) warnings.push_back(std::move(w));
+    for (auto& w : glDifferenceWarnings(scene, s)) warnings.push_back(std::move(w));
     for (const auto& w : warnings) std::cerr << "warning: " << w << "\n";
     // On the graph as extraction posed and walked it (core/scene/graph_counts.h).
     const GraphCounts sharing = countGraph(root.get());

@@ -170,7 +170,7 @@ struct AppState {
     /// specularModelWarnings(scene, Phong) (core/render/specular_models.h), or empty:
     /// the render settings panel's note beside the specular model while it is phong.
     std::string phongSpecularNote;
-    /// glLightingWarnings(scene, Pixel, Local) (core/render/gl_lighting_difference.h),
+    /// glLightingNotes(scene, Pixel, Local) (core/render/gl_lighting_difference.h),
     /// each or empty: the notes beside "lighting at" while it is pixel and
     /// beside "viewer" while it is local.
     std::string perPixelLightingNote;

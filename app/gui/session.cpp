@@ -179,14 +179,12 @@ void Session::adopt(std::shared_ptr<const RenderScene> scene, std::shared_ptr<co
     m_state.lastPrepareSeconds = prepareSeconds;
     const std::vector<std::string> phong = specularModelWarnings(*m_state.scene, SpecularModel::Phong);
     m_state.phongSpecularNote = phong.empty() ? std::string() : phong.front();
-    m_state.perPixelLightingNote.clear();
-    m_state.localViewerNote.clear();
+    GlLightingNotes lighting = glLightingNotes(*m_state.scene, LightingAt::Pixel, ViewerModel::Local);
+    m_state.perPixelLightingNote = std::move(lighting.perPixelLighting);
+    m_state.localViewerNote = std::move(lighting.localViewer);
     const std::vector<std::string> mip =
         mipFilterWarnings(*m_state.scene, MipMode::Off, m_state.live.width, m_state.live.height);
     m_state.mipFilterNote = mip.empty() ? std::string() : mip.front();
-    for (std::string& w : glLightingWarnings(*m_state.scene, LightingAt::Pixel, ViewerModel::Local))
-        (w.find("(local-viewer)") != std::string::npos ? m_state.localViewerNote : m_state.perPixelLightingNote) =
-            std::move(w);
     m_state.subtreeTriangles.clear();
     for (size_t i = 0; i < m_state.graph->drawables.size(); ++i)
         for (const osg::Node* n : m_state.graph->drawables[i].nodePath)

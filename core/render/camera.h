@@ -20,6 +20,9 @@ public:
     Vec3 forward() const { return m_forward; }
     /// The spread angle of one pixel (for ray cones): 2 tan(fovy/2) / height.
     float pixelSpread() const { return m_pixelSpread; }
+    /// tan of half the vertical and the horizontal field of view: the frustum's slopes.
+    float tanHalfY() const { return m_tanHalfY; }
+    float tanHalfX() const { return m_halfX; }
     /// The world-space view matrix, row-major, that maps world to eye space.
     void viewBasis(Vec3& right, Vec3& up, Vec3& back) const {
         right = m_right;

@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
 
 #include "core/render/light_terms.h"
+#include "core/render/named_drawables.h"
 #include "core/render/tracer.h"
 
 namespace specula {
@@ -41,24 +41,6 @@ Vec3 litAt(const RenderScene& scene, const Material& m, const Vertex& at, Vec3 v
 float maxAbs(Vec3 d) {
     return std::max({std::fabs(d.x), std::fabs(d.y), std::fabs(d.z)});
 }
-
-std::string figureOf(double d) {
-    char figure[64];
-    std::snprintf(figure, sizeof figure, "%.0f/255", d * 255.0);
-    return figure;
-}
-
-/// How many drawables exceed `above` on one of the figures, and the largest.
-struct Named {
-    size_t count = 0;
-    double worst = 0.0;
-    const DrawableRecord* at = nullptr;
-    void add(double diff, double above, const DrawableRecord& d) {
-        if (!(diff > above)) return;
-        ++count;
-        if (diff > worst) worst = diff, at = &d;
-    }
-};
 
 }  // namespace
 
@@ -112,31 +94,39 @@ uint32_t sceneSampleStride(const RenderScene& scene) {
     return uint32_t(std::min<uint64_t>(UINT32_MAX, std::max<uint64_t>(1, (total + kSceneSamples - 1) / kSceneSamples)));
 }
 
-std::vector<std::string> glLightingWarnings(const RenderScene& scene, LightingAt at, ViewerModel viewer) {
+GlLightingNotes glLightingNotes(const RenderScene& scene, LightingAt at, ViewerModel viewer) {
     const bool pixel = at == LightingAt::Pixel, local = viewer == ViewerModel::Local;
-    if (!pixel && !local) return {};
+    GlLightingNotes notes;
+    if (!pixel && !local) return notes;
     const uint32_t stride = sceneSampleStride(scene);
-    Named vertexNamed, viewerNamed;
+    NamedDrawables vertexNamed, viewerNamed;
     for (const DrawableRecord& d : scene.drawables) {
         const GlLightingDifference diff = glLightingDifference(scene, d, local, stride);
         vertexNamed.add(diff.perVertex, kPerVertexWarnAbove, d);
         viewerNamed.add(diff.viewer, kLocalViewerWarnAbove, d);
     }
-    std::vector<std::string> out;
     if (pixel && vertexNamed.count)
-        out.push_back("differs from GL (per-pixel-lighting): " + std::to_string(vertexNamed.count) +
-                      (vertexNamed.count == 1 ? " drawable's lighting varies inside its triangles"
-                                              : " drawables' lighting varies inside their triangles") +
-                      ", which the GL view lights at the vertices only and blends; they differ by up to " +
-                      figureOf(vertexNamed.worst) + " on average at the triangles' centres (at " +
-                      vertexNamed.at->pathString() + "); --lighting vertex draws them as the GL view does");
+        notes.perPixelLighting = "differs from GL (per-pixel-lighting): " + std::to_string(vertexNamed.count) +
+                                 (vertexNamed.count == 1 ? " drawable's lighting varies inside its triangles"
+                                                         : " drawables' lighting varies inside their triangles") +
+                                 ", which the GL view lights at the vertices only and blends; they differ by up to " +
+                                 vertexNamed.worstFigure() + " on average at the triangles' centres (at " +
+                                 vertexNamed.at->pathString() + "); --lighting vertex draws them as the GL view does";
     if (local && viewerNamed.count)
-        out.push_back("differs from GL (local-viewer): " + std::to_string(viewerNamed.count) +
-                      (viewerNamed.count == 1 ? " drawable's highlights are" : " drawables' highlights are") +
-                      " seen from the camera's eye (--viewer local, the default), the GL view sees them from an "
-                      "infinite viewer (its LightModel does not ask for a local one); they differ by up to " +
-                      figureOf(viewerNamed.worst) + " on average at the triangles' vertices and centres (at " +
-                      viewerNamed.at->pathString() + "); --viewer gl draws them as the GL view does");
+        notes.localViewer = "differs from GL (local-viewer): " + std::to_string(viewerNamed.count) +
+                            (viewerNamed.count == 1 ? " drawable's highlights are" : " drawables' highlights are") +
+                            " seen from the camera's eye (--viewer local, the default), the GL view sees them from an "
+                            "infinite viewer (its LightModel does not ask for a local one); they differ by up to " +
+                            viewerNamed.worstFigure() + " on average at the triangles' vertices and centres (at " +
+                            viewerNamed.at->pathString() + "); --viewer gl draws them as the GL view does";
+    return notes;
+}
+
+std::vector<std::string> glLightingWarnings(const RenderScene& scene, LightingAt at, ViewerModel viewer) {
+    GlLightingNotes notes = glLightingNotes(scene, at, viewer);
+    std::vector<std::string> out;
+    for (std::string* w : {&notes.perPixelLighting, &notes.localViewer})
+        if (!w->empty()) out.push_back(std::move(*w));
     return out;
 }
 

@@ -68,6 +68,11 @@ uint32_t sceneSampleStride(const RenderScene& scene);
 /// view does. The figures use the scene's camera (its home view, or the one
 /// the settings gave when it was prepared).
 std::vector<std::string> glLightingWarnings(const RenderScene& scene, LightingAt at, ViewerModel viewer);
+/// The same two lines apart (each empty when not given): the workbench's notes.
+struct GlLightingNotes {
+    std::string perPixelLighting, localViewer;
+};
+GlLightingNotes glLightingNotes(const RenderScene& scene, LightingAt at, ViewerModel viewer);
 /// Each warning alone.
 std::vector<std::string> lightingAtWarnings(const RenderScene& scene, LightingAt at);
 std::vector<std::string> viewerWarnings(const RenderScene& scene, ViewerModel viewer);

@@ -2,9 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 
+#include "core/render/camera.h"
 #include "core/render/gl_lighting_difference.h"
+#include "core/render/named_drawables.h"
 #include "core/render/texture_sampling.h"
 
 namespace specula {
@@ -38,14 +39,12 @@ double mipFilterDifference(const RenderScene& scene, const DrawableRecord& d, Mi
     if (m.texture < 0 || size_t(m.texture) >= scene.textures.size() || m.unitCount > 0) return 0.0;
     const Texture& tex = scene.textures[size_t(m.texture)];
     if (ownFilter(tex, mode) || width <= 0 || height <= 0) return 0.0;
-    // The camera's frame, for what lies in the view and how large it looks.
-    const Vec3 eye = scene.camera.eye;
-    const Vec3 forward = normalize(scene.camera.center - eye);
-    const Vec3 right = normalize(cross(forward, scene.camera.up));
-    const Vec3 up = cross(right, forward);
-    const float tanY = std::tan(scene.camera.fovyDeg * 0.5f * 3.14159265358979f / 180.f);
-    const float tanX = tanY * float(width) / float(height);
-    const float spread = 2.f * tanY / float(height);
+    // The render's camera, for what lies in the view and how large it looks.
+    const PinholeCamera camera(scene.camera, width, height);
+    const Vec3 eye = camera.eye(), forward = camera.forward();
+    Vec3 right, up, back;
+    camera.viewBasis(right, up, back);
+    const float tanX = camera.tanHalfX(), tanY = camera.tanHalfY(), spread = camera.pixelSpread();
     constexpr uint32_t kAtMost = 1024;
     const uint32_t step = std::max({1u, d.triangleCount / kAtMost, minStep});
     double sum = 0.0, weight = 0.0;
@@ -99,25 +98,17 @@ std::vector<std::string> mipFilterWarnings(const RenderScene& scene, MipMode mod
     if (mode == MipMode::Gl) return {};
     // The lighting warnings' stride, four times as coarse: each triangle here is 16 points.
     const uint32_t stride = sceneSampleStride(scene) * 4;
-    size_t count = 0;
-    double worst = 0.0;
-    const DrawableRecord* worstAt = nullptr;
-    for (const DrawableRecord& d : scene.drawables) {
-        const double diff = mipFilterDifference(scene, d, mode, width, height, stride);
-        if (!(diff > kMipFilterWarnAbove)) continue;
-        ++count;
-        if (diff > worst) worst = diff, worstAt = &d;
-    }
-    if (!count) return {};
-    const Texture& tex = scene.textures[size_t(scene.materials[worstAt->material].texture)];
-    char figure[64];
-    std::snprintf(figure, sizeof figure, "%.0f/255", worst * 255.0);
-    return {"differs from GL (mip-filter): " + std::to_string(count) +
-            (count == 1 ? " drawable's texture is" : " drawables' textures are") + " minified with --mip " +
+    NamedDrawables named;
+    for (const DrawableRecord& d : scene.drawables)
+        named.add(mipFilterDifference(scene, d, mode, width, height, stride), kMipFilterWarnAbove, d);
+    if (!named.count) return {};
+    const Texture& tex = scene.textures[size_t(scene.materials[named.at->material].texture)];
+    return {"differs from GL (mip-filter): " + std::to_string(named.count) +
+            (named.count == 1 ? " drawable's texture is" : " drawables' textures are") + " minified with --mip " +
             toString(mode) + (mode == MipMode::Off ? " (the default)" : "") +
-            ", the GL view with each texture's own min filter; they differ by up to " + figure +
+            ", the GL view with each texture's own min filter; they differ by up to " + named.worstFigure() +
             " on average over what the camera sees of them, before the texture environment (at " +
-            worstAt->pathString() + ", min filter " + minFilterName(tex.minFilter, tex.minMip) +
+            named.at->pathString() + ", min filter " + minFilterName(tex.minFilter, tex.minMip) +
             "); --mip gl draws them as the GL view does"};
 }
 

@@ -78,6 +78,13 @@ ExtractOptions extractOptionsFor(const RenderSettings& s) {
     return o;
 }
 
+std::vector<std::string> glDifferenceWarnings(const RenderScene& scene, const RenderSettings& settings) {
+    std::vector<std::string> out = specularModelWarnings(scene, settings.specular);
+    for (auto& w : glLightingWarnings(scene, settings.lighting, settings.viewer)) out.push_back(std::move(w));
+    for (auto& w : mipFilterWarnings(scene, settings.mip, settings.width, settings.height)) out.push_back(std::move(w));
+    return out;
+}
+
 PreparedScene prepareSceneGraph(osg::Node* root, const std::string& name, const RenderSettings& settings) {
     PreparedScene ps;
     double t0 = nowSeconds();
@@ -110,11 +117,7 @@ PreparedScene prepareSceneGraph(osg::Node* root, const std::string& name, const 
                                   " osgText label parts are drawn by the embree accelerator only; " +
                                   toString(settings.accel) + " does not trace them");
     }
-    for (auto& w : specularModelWarnings(ps.scene, settings.specular)) ps.warnings.push_back(std::move(w));
-    for (auto& w : glLightingWarnings(ps.scene, settings.lighting, settings.viewer))
-        ps.warnings.push_back(std::move(w));
-    for (auto& w : mipFilterWarnings(ps.scene, settings.mip, settings.width, settings.height))
-        ps.warnings.push_back(std::move(w));
+    for (auto& w : glDifferenceWarnings(ps.scene, settings)) ps.warnings.push_back(std::move(w));
     ps.times.prepare = t1 - t0;
     ps.times.build = t2 - t1;
     return ps;

@@ -71,6 +71,12 @@ PreparedScene prepareSceneFile(const std::string& path, const RenderSettings& se
 /// Prepare + build from a graph already in memory.
 PreparedScene prepareSceneGraph(osg::Node* root, const std::string& name, const RenderSettings& settings);
 
+/// What the settings draw differently from the GL view on this scene, each a
+/// "differs from GL (...)" line: the specular model, per-pixel lighting, the
+/// local viewer and the mip mode (specular_models.h, gl_lighting_difference.h,
+/// mip_difference.h). prepareSceneGraph adds them to its warnings.
+std::vector<std::string> glDifferenceWarnings(const RenderScene& scene, const RenderSettings& settings);
+
 struct RenderOutcome {
     Image image;
     RayCounts rays;
