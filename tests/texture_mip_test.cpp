@@ -440,18 +440,25 @@ TEST(TextureMip, GlModeIsTheModeThatMatchesEachTexturesOwnMinFilter) {
             dynamic_cast<osg::Texture2D*>(floor->getStateSet()->getTextureAttribute(0, osg::StateAttribute::TEXTURE));
         ASSERT_NE(tex, nullptr);
         tex->setFilter(osg::Texture::MIN_FILTER, c.filter);
-        auto render = [&](MipMode m) {
-            return test::renderGraph(floor.get(), viewFrom({0, -4, 1.5f}, {0, 10, 0}, {0, 0, 1}, 64, m));
-        };
-        const Image gl = render(MipMode::Gl), same = render(c.same), other = render(c.other);
-        size_t differ = 0, differOther = 0;
-        for (int y = 0; y < gl.height; ++y)
-            for (int x = 0; x < gl.width; ++x) {
-                differ += std::memcmp(&gl.at(x, y), &same.at(x, y), sizeof(Vec3)) != 0;
-                differOther += std::memcmp(&gl.at(x, y), &other.at(x, y), sizeof(Vec3)) != 0;
-            }
-        EXPECT_EQ(differ, 0u) << "min filter " << int(c.filter) << " against --mip " << toString(c.same);
-        EXPECT_GT(differOther, 64u) << "min filter " << int(c.filter) << " against --mip " << toString(c.other);
+        // Every accelerator: the filter is the texture's, whichever finds the hit.
+        for (AccelKind accel : {AccelKind::Embree, AccelKind::KdTree, AccelKind::None}) {
+            auto render = [&](MipMode m) {
+                RenderSettings s = viewFrom({0, -4, 1.5f}, {0, 10, 0}, {0, 0, 1}, 64, m);
+                s.accel = accel;
+                return test::renderGraph(floor.get(), s);
+            };
+            const Image gl = render(MipMode::Gl), same = render(c.same), other = render(c.other);
+            size_t differ = 0, differOther = 0;
+            for (int y = 0; y < gl.height; ++y)
+                for (int x = 0; x < gl.width; ++x) {
+                    differ += std::memcmp(&gl.at(x, y), &same.at(x, y), sizeof(Vec3)) != 0;
+                    differOther += std::memcmp(&gl.at(x, y), &other.at(x, y), sizeof(Vec3)) != 0;
+                }
+            EXPECT_EQ(differ, 0u) << toString(accel) << ", min filter " << int(c.filter) << " against --mip "
+                                  << toString(c.same);
+            EXPECT_GT(differOther, 64u) << toString(accel) << ", min filter " << int(c.filter) << " against --mip "
+                                        << toString(c.other);
+        }
     }
     EXPECT_EQ(parseMip("gl", "--mip"), MipMode::Gl);
     EXPECT_STREQ(toString(MipMode::Gl), "gl");
