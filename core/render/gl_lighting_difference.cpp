@@ -7,6 +7,7 @@
 #include "core/render/light_terms.h"
 #include "core/render/named_drawables.h"
 #include "core/render/tracer.h"
+#include "core/scene/instancing.h"
 
 namespace specula {
 
@@ -47,20 +48,22 @@ float maxAbs(Vec3 d) {
 GlLightingDifference glLightingDifference(const RenderScene& scene, const DrawableRecord& d, bool withViewer,
                                           uint32_t minStep) {
     GlLightingDifference r;
-    if (d.instance != DrawableRecord::kNotInstanced || d.triangleCount == 0 || d.material >= scene.materials.size())
-        return r;
+    const uint32_t count = drawableTriangleCount(scene, d);
+    if (count == 0 || d.material >= scene.materials.size()) return r;
     const Material& m = scene.materials[d.material];
     if (!m.lighting || scene.lights.empty()) return r;
     const Vec3 eye = scene.camera.eye;
     const Vec3 infinite = normalize(eye - scene.camera.center);
     auto glViewer = [&](Vec3 p) { return m.localViewer ? normalize(eye - p) : infinite; };
     constexpr uint32_t kAtMost = 4096;
-    const uint32_t step = std::max({1u, d.triangleCount / kAtMost, minStep});
+    const uint32_t step = std::max({1u, count / kAtMost, minStep});
     double vertexSum = 0.0, viewerSum = 0.0, area = 0.0;
-    for (uint32_t i = 0; i < d.triangleCount; i += step) {
-        const auto& t = scene.triangles[d.firstTriangle + i];
+    HitTriangle t;
+    uint32_t prim = 0, instance = 0;
+    for (uint32_t i = 0; i < count; i += step) {
+        fetchDrawableTriangle(scene, d, i, t, prim, instance);
         Vertex v[4];
-        for (int j = 0; j < 3; ++j) v[j] = {scene.positions[t[j]], scene.normals[t[j]], scene.colors[t[j]]};
+        for (int j = 0; j < 3; ++j) v[j] = {t.p[j], t.n[j], t.c[j]};
         const float a = 0.5f * length(cross(v[1].p - v[0].p, v[2].p - v[0].p));
         if (!(a > 0.f) || !std::isfinite(a)) continue;
         // The centroid: the normal interpolated, at its interpolated length (as the tracer lights it).
@@ -90,7 +93,7 @@ GlLightingDifference glLightingDifference(const RenderScene& scene, const Drawab
 uint32_t sceneSampleStride(const RenderScene& scene) {
     uint64_t total = 0;
     for (const DrawableRecord& d : scene.drawables)
-        if (d.instance == DrawableRecord::kNotInstanced) total += d.triangleCount;
+        total += drawableTriangleCount(scene, d);
     return uint32_t(std::min<uint64_t>(UINT32_MAX, std::max<uint64_t>(1, (total + kSceneSamples - 1) / kSceneSamples)));
 }
 

@@ -22,7 +22,8 @@ namespace specula {
 /// A drawable's two expected differences, from one pass over its triangles (at
 /// most 4096 of them, evenly spaced), each weighted by area, as the largest
 /// channel of a difference of GL's lighting equation unshadowed (front side,
-/// ColorMaterial, Blinn) clamped to [0, 1]. 0 for unlit or instanced drawables.
+/// ColorMaterial, Blinn) clamped to [0, 1]. 0 for unlit drawables. An instanced
+/// drawable is sampled over its prototype's triangles placed by its instance.
 struct GlLightingDifference {
     /// |lit(centroid) - mean of lit(vertex)|, both with GL's viewer.
     double perVertex = 0.0;
@@ -56,7 +57,8 @@ constexpr double kLocalViewerWarnAbove = 0.04;
 /// it every drawable's triangles are taken at one stride (total / this), its
 /// first always, so a scene of many drawables costs no more than one of a few.
 constexpr uint64_t kSceneSamples = 65536;
-/// That stride: the scene's uninstanced triangles over kSceneSamples, rounded up.
+/// That stride: the scene's triangles (an instance's counted as its
+/// prototype's) over kSceneSamples, rounded up.
 uint32_t sceneSampleStride(const RenderScene& scene);
 
 /// The warnings for these settings, from one pass over the scene: under

@@ -20,8 +20,10 @@ namespace specula {
 /// occlusion), the mean of the largest channel of |texel under mode - texel
 /// under gl|, each looked up as a primary ray would (its cone from the
 /// camera). The texel before the texture environment: a modulated texture's
-/// difference shrinks with its lighting. 0 for drawables without a texture on
-/// the one-unit path, instanced ones, and textures whose own min filter is the mode's.
+/// difference shrinks with its lighting. On the multi-unit path each unit's
+/// texel at its own coordinates (texgen, TexMat, cube maps), the largest of
+/// the units; an instanced drawable over its prototype placed by its instance.
+/// 0 for untextured drawables and textures whose own min filter is the mode's.
 double mipFilterDifference(const RenderScene& scene, const DrawableRecord& d, MipMode mode, int width, int height,
                            uint32_t minStep = 1);
 

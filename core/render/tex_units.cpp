@@ -5,6 +5,7 @@
 
 #include "core/base/mutant.h"
 #include "core/render/interaction.h"
+#include "core/scene/instancing.h"
 
 namespace specula {
 
@@ -116,8 +117,8 @@ Vec4 lookup(const RenderScene& scene, const EyeFrame& eye, const SurfaceHit& sh,
         // Linear coordinates: the ray-cone footprint against the unit's own
         // per-vertex coordinates, exactly as the one-unit path.
         const Vec2 tc[3] = {project(c0), project(c1), project(c2)};
-        return sampleTextureCoords(scene, scene.textures[size_t(tu.texture)], sh.prim, tc, project(c), ray.coneWidth,
-                                   ray.dir, mode, info);
+        return sampleTextureCoords(scene, scene.textures[size_t(tu.texture)], sh.prim, kNoInstance, tc, project(c),
+                                   ray.coneWidth, ray.dir, mode, info);
     }
     // Directional lookups: the coordinates at the hit, and the angular width
     // of the direction they come from, from the ray cone (docs/rendering-model.md, section 6).
@@ -308,6 +309,11 @@ Vec4 applyCombine(const TexCombine& c, Vec4 primary, Vec4 previous, Vec4 texel, 
     }
     const float rs = SPECULA_MUTANT("combine-rgb-scale-ignored") ? 1.f : c.rgbScale;
     return {clamp1(rgb.x * rs), clamp1(rgb.y * rs), clamp1(rgb.z * rs), clamp1(alpha * c.alphaScale)};
+}
+
+Vec4 unitTexel(const RenderScene& scene, const EyeFrame& eye, const SurfaceHit& sh, const TexUnit& tu,
+               const UnitRay& ray, MipMode mode) {
+    return lookup(scene, eye, sh, tu, ray, mode, nullptr);
 }
 
 Vec4 applyTextureUnits(const RenderScene& scene, const EyeFrame& eye, const SurfaceHit& sh, Vec4 primary,

@@ -52,6 +52,11 @@ Vec2 sphereMapCoords(Vec3 u, Vec3 n);
 /// `texels[n]` is unit n's texel for TEXTUREn sources (0 where unit n has none).
 Vec4 applyCombine(const TexCombine& c, Vec4 primary, Vec4 previous, Vec4 texel, Vec4 constant, const Vec4* texels);
 
+/// Unit `tu`'s texel at the hit, at its own coordinates and level of detail
+/// under `mode` (before its environment): what applyTextureUnits reads of it.
+Vec4 unitTexel(const RenderScene& scene, const EyeFrame& eye, const SurfaceHit& sh, const TexUnit& tu,
+               const UnitRay& ray, MipMode mode);
+
 /// The fragment colour after every unit of `sh.material`, from the lit
 /// (or unlit) colour `primary`: each unit's texel at its own coordinates
 /// and level of detail, through its environment, in unit order.

@@ -174,9 +174,10 @@ Vec4 sampleTexture(const RenderScene& scene, const SurfaceHit& sh, float coneWid
     return sampleAt(scene, tex, sh.prim, kNoInstance, tc, sh.uv, coneWidth, rayDir, mode, info);
 }
 
-Vec4 sampleTextureCoords(const RenderScene& scene, const Texture& tex, uint32_t prim, const Vec2 tc[3], Vec2 uv,
-                         float coneWidth, Vec3 rayDir, MipMode mode, TextureLookupInfo* info) {
-    return sampleAt(scene, tex, prim, kNoInstance, tc, uv, coneWidth, rayDir, mode, info);
+Vec4 sampleTextureCoords(const RenderScene& scene, const Texture& tex, uint32_t prim, uint32_t instance,
+                         const Vec2 tc[3], Vec2 uv, float coneWidth, Vec3 rayDir, MipMode mode,
+                         TextureLookupInfo* info) {
+    return sampleAt(scene, tex, prim, instance, tc, uv, coneWidth, rayDir, mode, info);
 }
 
 Vec4 sampleTextureFootprint(const Texture& tex, Vec2 st, float texels, MipMode mode, TextureLookupInfo* info) {

@@ -74,9 +74,11 @@ Vec4 sampleTexture(const RenderScene& scene, const SurfaceHit& sh, float coneWid
                    TextureLookupInfo* info = nullptr);
 
 /// The same lookup for any texture, with coordinates tc[] at the vertices
-/// of triangle `prim` and `uv` at the hit (a unit's own coordinates).
-Vec4 sampleTextureCoords(const RenderScene& scene, const Texture& tex, uint32_t prim, const Vec2 tc[3], Vec2 uv,
-                         float coneWidth, Vec3 rayDir, MipMode mode, TextureLookupInfo* info = nullptr);
+/// of triangle `prim` (of `instance`'s prototype, or kNoInstance: of the
+/// flat triangles) and `uv` at the hit (a unit's own coordinates).
+Vec4 sampleTextureCoords(const RenderScene& scene, const Texture& tex, uint32_t prim, uint32_t instance,
+                         const Vec2 tc[3], Vec2 uv, float coneWidth, Vec3 rayDir, MipMode mode,
+                         TextureLookupInfo* info = nullptr);
 
 /// A lookup at `st` whose footprint is `texels` level-0 texels wide (from
 /// the angular width of a direction: sphere and cube maps). `aniso` filters

@@ -133,6 +133,30 @@ void fetchInstanceTriangle(const RenderScene& s, uint32_t prim, uint32_t instanc
     }
 }
 
+uint32_t drawableTriangleCount(const RenderScene& s, const DrawableRecord& d) {
+    if (d.instance == DrawableRecord::kNotInstanced) return d.triangleCount;
+    return d.instance < s.instances.size() ? s.prototypes[s.instances[d.instance].prototype].triangleCount : 0;
+}
+
+void fetchDrawableTriangle(const RenderScene& s, const DrawableRecord& d, uint32_t i, HitTriangle& out, uint32_t& prim,
+                           uint32_t& instance) {
+    if (d.instance != DrawableRecord::kNotInstanced) {
+        instance = d.instance;
+        prim = s.prototypes[s.instances[d.instance].prototype].firstTriangle + i;
+        fetchInstanceTriangle(s, prim, instance, out);
+        return;
+    }
+    instance = kNoInstance;
+    prim = d.firstTriangle + i;
+    const auto& tri = s.triangles[prim];
+    for (int k = 0; k < 3; ++k) {
+        out.p[k] = s.positions[tri[k]];
+        out.n[k] = s.normals[tri[k]];
+        out.uv[k] = s.uvs[tri[k]];
+        out.c[k] = s.colors[tri[k]];
+    }
+}
+
 void refineHit(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& org, const Vec3& dir, float& t, float& u,
                float& v) {
     const double e1x = double(p1.x) - p0.x, e1y = double(p1.y) - p0.y, e1z = double(p1.z) - p0.z;

@@ -90,6 +90,14 @@ struct HitTriangle {
 };
 void fetchInstanceTriangle(const RenderScene& s, uint32_t prim, uint32_t instance, HitTriangle& out);
 
+/// The triangles of drawable `d`, flat or instanced (its prototype's, through
+/// its instance): how many, and triangle i in the scene frame with the prim
+/// and instance a hit on it carries. What a figure sampled over a drawable's
+/// triangles reads (the GL-difference warnings).
+uint32_t drawableTriangleCount(const RenderScene& s, const DrawableRecord& d);
+void fetchDrawableTriangle(const RenderScene& s, const DrawableRecord& d, uint32_t i, HitTriangle& out, uint32_t& prim,
+                           uint32_t& instance);
+
 inline uint32_t hitMaterial(const RenderScene& s, uint32_t prim, uint32_t instance) {
     return instance == kNoInstance ? s.triangleMaterial[prim] : s.instances[instance].material;
 }
