@@ -92,8 +92,7 @@ GlLightingDifference glLightingDifference(const RenderScene& scene, const Drawab
 
 uint32_t sceneSampleStride(const RenderScene& scene) {
     uint64_t total = 0;
-    for (const DrawableRecord& d : scene.drawables)
-        total += drawableTriangleCount(scene, d);
+    for (const DrawableRecord& d : scene.drawables) total += drawableTriangleCount(scene, d);
     return uint32_t(std::min<uint64_t>(UINT32_MAX, std::max<uint64_t>(1, (total + kSceneSamples - 1) / kSceneSamples)));
 }
 

@@ -4,8 +4,8 @@
 #include <cmath>
 
 #include "core/render/camera.h"
-#include "core/render/interaction.h"
 #include "core/render/gl_lighting_difference.h"
+#include "core/render/interaction.h"
 #include "core/render/named_drawables.h"
 #include "core/render/tex_units.h"
 #include "core/render/texture_sampling.h"
@@ -106,9 +106,9 @@ double mipFilterDifference(const RenderScene& scene, const DrawableRecord& d, Mi
             if (m.unitCount == 0) {
                 const Texture& tex = scene.textures[size_t(m.texture)];
                 const Vec2 uv{tc[0].x * bw + tc[1].x * bu + tc[2].x * bv, tc[0].y * bw + tc[1].y * bu + tc[2].y * bv};
-                diff = largestChannel(sampleTextureCoords(scene, tex, prim, instance, tc, uv, spread * dist, dir, mode),
-                                      sampleTextureCoords(scene, tex, prim, instance, tc, uv, spread * dist, dir,
-                                                          MipMode::Gl));
+                diff = largestChannel(
+                    sampleTextureCoords(scene, tex, prim, instance, tc, uv, spread * dist, dir, mode),
+                    sampleTextureCoords(scene, tex, prim, instance, tc, uv, spread * dist, dir, MipMode::Gl));
             } else {
                 // Each unit at its own coordinates (texgen, TexMat, cube maps
                 // included), as a camera ray meets the point; the largest.
