@@ -40,5 +40,29 @@ TEST(GuiMipNote, MinifiedTexturesAreNotedBesideTheMipModeWhileOff) {
     EXPECT_EQ(render_settings_panel::mipNote(plain.state()), "");
 }
 
+TEST(GuiMipNote, TheNoteFollowsTheCameraTheUserMoves) {
+    // The figure is what the camera sees: turned to the sky (straight up
+    // from the home eye, nothing textured in view) the note goes; home again,
+    // it is back as it was.
+    RenderSettings rs;
+    rs.width = 64;
+    rs.height = 40;
+    Session s(rs);
+    test::loadAndRender(s, t::sourcePath("scenes/mirror-lights.osgt"));
+    AppState& app = s.state();
+    const std::string home = app.mipFilterNote;
+    ASSERT_FALSE(home.empty());
+    CameraDef c = app.scene->camera;
+    c.center = c.eye + Vec3(0, 0, 10);
+    c.up = Vec3(0, 1, 0);
+    s.setUserCamera(c);
+    ASSERT_TRUE(s.waitForRender(60));
+    EXPECT_EQ(app.mipFilterNote, "") << "looking at the sky";
+    EXPECT_EQ(render_settings_panel::mipNote(app), "");
+    s.resetCamera();
+    ASSERT_TRUE(s.waitForRender(60));
+    EXPECT_EQ(app.mipFilterNote, home);
+}
+
 }  // namespace
 }  // namespace specula::gui
