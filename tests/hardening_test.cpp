@@ -576,6 +576,25 @@ int writeUnderFileSizeLimit(const std::string& dir, const std::string& path, con
     });
 }
 
+/// Expects `body` to return 0 in a fresh run of this test binary (gtest's
+/// threadsafe death-test style starts the binary again and runs this test
+/// up to here), which removes `dir` before it exits. A plain fork of a
+/// process that earlier tests of the same run left worker threads in can
+/// wait forever: after an EXR write, OpenEXR's pool in the child waits for
+/// threads the child does not have (a whole-binary run hung here).
+void expectZeroInFreshProcess(const std::string& dir, const std::function<int()>& body, const std::string& meaning) {
+    GTEST_FLAG_SET(death_test_style, "threadsafe");
+    EXPECT_EXIT(
+        {
+            const int code = body();
+            std::error_code ec;
+            fs::remove_all(dir, ec);  // _Exit runs no destructors
+            std::_Exit(code);
+        },
+        ::testing::ExitedWithCode(0), "")
+        << meaning;
+}
+
 Image noise(int w, int h) {
     Image img(w, h);
     uint32_t x = 1;
@@ -594,10 +613,10 @@ TEST(HardeningFaults, ImageWriteFailureKeepsTheOldFile) {
         const std::string path = dir.file(std::string("render.") + ext);
         test::writeFileBytes(path, kSentinel);
         Image img = noise(256, 256);  // far beyond 4 kB in every format
-        int code = writeUnderFileSizeLimit(dir.path(), path, [&] { writeImage(img, path); });
-        EXPECT_EQ(code, 0) << ext
-                           << ": 2 no error naming the file, 3 old file damaged, 4 temporary left, "
-                              "5 no write after the fault";
+        expectZeroInFreshProcess(
+            dir.path(), [&] { return writeUnderFileSizeLimit(dir.path(), path, [&] { writeImage(img, path); }); },
+            std::string(ext) + ": 2 no error naming the file, 3 old file damaged, 4 temporary left, "
+                               "5 no write after the fault");
     }
 }
 
@@ -606,8 +625,9 @@ TEST(HardeningFaults, TextWriteFailureKeepsTheOldFile) {
     const std::string path = dir.file("timings.json");
     test::writeFileBytes(path, kSentinel);
     std::string text(20000, 'x');
-    int code = writeUnderFileSizeLimit(dir.path(), path, [&] { writeTextFileAtomic(path, text); });
-    EXPECT_EQ(code, 0) << "2 no error naming the file, 3 old file damaged, 4 temporary left, 5 no write after";
+    expectZeroInFreshProcess(
+        dir.path(), [&] { return writeUnderFileSizeLimit(dir.path(), path, [&] { writeTextFileAtomic(path, text); }); },
+        "2 no error naming the file, 3 old file damaged, 4 temporary left, 5 no write after");
 }
 
 TEST(HardeningFaults, ReadOnlyFolderRefusesWritesCleanly) {

@@ -38,7 +38,10 @@
 namespace specula::test {
 
 /// Runs `fn` in a forked child; returns its exit code (99 if it threw,
-/// 128 + the signal if it was killed).
+/// 128 + the signal if it was killed). The child has only the forking
+/// thread: code that hands work to a pool made earlier in the process
+/// (OpenEXR's, after any EXR write) waits there forever. Such code runs in a
+/// fresh process instead (gtest's threadsafe death tests; hardening_test.cpp).
 template <class Fn>
 int inChild(Fn fn) {
     std::fflush(nullptr);
