@@ -615,8 +615,9 @@ TEST(HardeningFaults, ImageWriteFailureKeepsTheOldFile) {
         Image img = noise(256, 256);  // far beyond 4 kB in every format
         expectZeroInFreshProcess(
             dir.path(), [&] { return writeUnderFileSizeLimit(dir.path(), path, [&] { writeImage(img, path); }); },
-            std::string(ext) + ": 2 no error naming the file, 3 old file damaged, 4 temporary left, "
-                               "5 no write after the fault");
+            std::string(ext) +
+                ": 2 no error naming the file, 3 old file damaged, 4 temporary left, "
+                "5 no write after the fault");
     }
 }
 
