@@ -85,24 +85,9 @@ TEST(PerPixelLightingWarning, NoBundledSceneIsNamed) {
 
 namespace {
 
-/// A 4 x 4 shiny grey quad facing the camera on the z axis, lit along the
-/// axis by a directional light (the headlight's case): GL's infinite viewer
-/// sees the highlight's peak everywhere on it, a viewer at the eye only at its centre.
+/// The shiny panel (test::shinyPanel) of exponent 16.
 osg::ref_ptr<osg::Group> shinyQuad(bool localViewerModel) {
-    osg::ref_ptr<osg::Group> root = new osg::Group;
-    osg::ref_ptr<osg::Geode> q = test::geodeOf(test::makeQuad(-2, -2, 2, 2, 0).get(), "panel");
-    q->getOrCreateStateSet()->setAttribute(
-        test::makeMaterial({0, 0, 0, 1}, {0.2f, 0.2f, 0.2f, 1}, {0.6f, 0.6f, 0.6f, 1}, 16).get());
-    root->addChild(q.get());
-    root->addChild(
-        test::makeLight(0, {0, 0, 1, 0}, {0.5f, 0.5f, 0.5f, 1}, {1, 1, 1, 1}, {0, 0, 0, 1}, root->getOrCreateStateSet())
-            .get());
-    if (localViewerModel) {
-        osg::ref_ptr<osg::LightModel> lm = test::makeLightModel({0, 0, 0, 1});
-        lm->setLocalViewer(true);
-        root->getOrCreateStateSet()->setAttribute(lm.get());
-    }
-    return root;
+    return test::shinyPanel(16, localViewerModel);
 }
 
 }  // namespace

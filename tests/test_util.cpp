@@ -143,6 +143,23 @@ osg::ref_ptr<osg::LightModel> makeLightModel(osg::Vec4 ambient, bool twoSided) {
     return lm;
 }
 
+osg::ref_ptr<osg::Group> shinyPanel(float shininess, bool localViewerModel) {
+    osg::ref_ptr<osg::Group> root = new osg::Group;
+    osg::ref_ptr<osg::Geode> q = geodeOf(makeQuad(-2, -2, 2, 2, 0).get(), "panel");
+    q->getOrCreateStateSet()->setAttribute(
+        makeMaterial({0, 0, 0, 1}, {0.2f, 0.2f, 0.2f, 1}, {0.6f, 0.6f, 0.6f, 1}, shininess).get());
+    root->addChild(q.get());
+    root->addChild(
+        makeLight(0, {0, 0, 1, 0}, {0.5f, 0.5f, 0.5f, 1}, {1, 1, 1, 1}, {0, 0, 0, 1}, root->getOrCreateStateSet())
+            .get());
+    if (localViewerModel) {
+        osg::ref_ptr<osg::LightModel> lm = makeLightModel({0, 0, 0, 1});
+        lm->setLocalViewer(true);
+        root->getOrCreateStateSet()->setAttribute(lm.get());
+    }
+    return root;
+}
+
 void setOverallColor(osg::Geometry* g, osg::Vec4 c) {
     auto* ca = new osg::Vec4Array;
     ca->push_back(c);

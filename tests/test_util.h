@@ -98,6 +98,12 @@ osg::ref_ptr<osg::LightSource> makeLight(int num, osg::Vec4 pos, osg::Vec4 diffu
                                          osg::Vec4 ambient, osg::StateSet* enableOn);
 /// A LightModel with the given global ambient (one-sided unless `twoSided`).
 osg::ref_ptr<osg::LightModel> makeLightModel(osg::Vec4 ambient, bool twoSided = false);
+/// A 4 x 4 grey panel of Phong exponent `shininess` facing the camera on the
+/// z axis (z = 0, named "panel"), lit along the axis by a directional light
+/// (the headlight's case): GL's infinite viewer puts the highlight's peak all
+/// over it, a viewer at the eye only at its centre. `localViewerModel` adds a
+/// LightModel that asks for a local viewer.
+osg::ref_ptr<osg::Group> shinyPanel(float shininess, bool localViewerModel = false);
 /// A GLSL program with a fragment shader (gl_FragColor = gl_Color): one
 /// osg::Program GL shades with (an empty one is OSG's fixed function).
 osg::ref_ptr<osg::Program> makeShadedProgram();

@@ -118,14 +118,7 @@ TEST(GuiViewerGl, ShinyPanelSeenHeadOnIsNamedAndDrawnAsTheGlViewDrawsItUnderGl) 
     // per-pixel lighting is GL's there: only the viewer differs.
     test::GlContext ctx;
     ASSERT_TRUE(ctx.ok()) << ctx.error();
-    osg::ref_ptr<osg::Group> root = new osg::Group;
-    osg::ref_ptr<osg::Geode> panel = t::geodeOf(t::makeQuad(-2, -2, 2, 2, 0).get(), "panel");
-    panel->getOrCreateStateSet()->setAttribute(
-        t::makeMaterial({0, 0, 0, 1}, {0.2f, 0.2f, 0.2f, 1}, {0.6f, 0.6f, 0.6f, 1}, 64).get());
-    root->addChild(panel.get());
-    root->addChild(
-        t::makeLight(0, {0, 0, 1, 0}, {0.5f, 0.5f, 0.5f, 1}, {1, 1, 1, 1}, {0, 0, 0, 1}, root->getOrCreateStateSet())
-            .get());
+    osg::ref_ptr<osg::Group> root = t::shinyPanel(64);
     RenderSettings s = t::viewDownZ(128, 96, 8);
     s.headlight = false;
     s.specular = SpecularModel::Blinn;
