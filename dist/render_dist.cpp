@@ -39,7 +39,7 @@ int renderDistributed(const RenderRequest& q) {
             return Writer().put(ps->times.load).put(ps->times.prepare).put(ps->times.build).take();
         });
         if (session.isRoot())
-            for (const auto& w : ps->warnings) std::cerr << "warning: " << w << "\n";
+            for (const auto& w : ps->warnings) printLine("warning: " + w);
         FrameOutcome f = renderFrame(session, *ps, q.settings);
         session.finish();
         if (!session.isRoot()) return 0;

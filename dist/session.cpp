@@ -5,12 +5,14 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <condition_variable>
 #include <cstdlib>
 #include <deque>
 #include <iostream>
 #include <mutex>
 #include <set>
+#include <sstream>
 #include <thread>
 
 #include "core/base/error.h"
@@ -144,6 +146,17 @@ double envSeconds(const char* name, double fallback) {
 
 }  // namespace
 
+void printLine(const std::string& line) {
+    const std::string text = line.empty() || line.back() != '\n' ? line + "\n" : line;
+    std::cerr.flush();
+    for (size_t at = 0; at < text.size();) {
+        const ssize_t n = ::write(STDERR_FILENO, text.data() + at, text.size() - at);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) return;
+        at += size_t(n);
+    }
+}
+
 void exitRank(int code) {
     std::cout.flush();
     std::cerr.flush();
@@ -158,8 +171,8 @@ void testKillPoint(int rank, int queue, uint64_t delivered) {
     static const char* after = std::getenv("SPECULA_DIST_TEST_SIGKILL_AFTER");
     uint64_t n = after ? uint64_t(std::atoll(after)) : 1;
     if (delivered >= n) {
-        std::cerr << "rank " << rank << ": SPECULA_DIST_TEST_SIGKILL_RANK: killing myself (SIGKILL) after " << delivered
-                  << " results\n";
+        printLine("rank " + std::to_string(rank) + ": SPECULA_DIST_TEST_SIGKILL_RANK: killing myself (SIGKILL) after " +
+                  std::to_string(delivered) + " results");
         kill(getpid(), SIGKILL);
     }
 }
@@ -192,21 +205,23 @@ void Session::heartbeat(double now) {
 
 void Session::checkRootAlive(double now) {
     if (now - m_lastFromRoot <= m_timeout) return;
-    std::cerr << "specula " << m_verb << ": rank " << rank() << " on " << m_comm.host()
-              << ": rank 0 has sent nothing for " << m_timeout << " s (it died or hangs); stopping\n";
+    std::ostringstream line;
+    line << "specula " << m_verb << ": rank " << rank() << " on " << m_comm.host() << ": rank 0 has sent nothing for "
+         << m_timeout << " s (it died or hangs); stopping";
+    printLine(line.str());
     exitRank(1);
 }
 
 void Session::declareLost(int r, const std::string& why) {
     m_lost[size_t(r)] = true;
     m_comm.markDead(r);
-    std::cerr << "specula " << m_verb << ": rank " << r << " " << why << "; going on without it\n";
+    printLine("specula " + m_verb + ": rank " + std::to_string(r) + " " + why + "; going on without it");
 }
 
 void Session::abortAll(const std::string& message) {
     // The one message of the run, printed before the workers are told to
     // stop: the launcher may kill this rank as soon as they exit.
-    std::cerr << "specula " << m_verb << ": error: " << message << std::endl;
+    printLine("specula " + m_verb + ": error: " + message);
     for (int r = 1; r < size(); ++r)
         if (!m_lost[size_t(r)]) m_comm.send(r, kAbort, message);
     for (int i = 0; i < 200; ++i) {  // let the aborts leave (bounded)

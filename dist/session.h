@@ -21,6 +21,9 @@ namespace specula::dist {
 /// printed), without MPI_Finalize, whose closing handshake would wait for a
 /// rank 0 that is gone, and without waiting for its slots.
 [[noreturn]] void exitRank(int code);
+/// One line to stderr in one write(): ranks share the launcher's stderr,
+/// and a line written piecemeal interleaves with another rank's.
+void printLine(const std::string& line);
 
 /// The outcome of the preparation on one rank.
 struct RankReady {

@@ -59,8 +59,9 @@ int sweepDistributed(const SweepOptions& opt, const std::function<void(const Swe
                 size_t index = 0;
                 rows[item - 1] = sweepRowFromRecord(j, &index);
             }
-            std::cerr << "sweep: " << (item == 0 ? std::string("reference timing") : "row " + std::to_string(item))
-                      << " done on rank " << rank << " (" << ++done << "/" << job.items << ")\n";
+            printLine("sweep: " + (item == 0 ? std::string("reference timing") : "row " + std::to_string(item)) +
+                      " done on rank " + std::to_string(rank) + " (" + std::to_string(++done) + "/" +
+                      std::to_string(job.items) + ")");
         };
         QueueOutcome q = session.runQueue(job);
         session.finish();
