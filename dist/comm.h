@@ -1,6 +1,6 @@
 #pragma once
 /// The message layer under the distributed runs: MPI point-to-point messages
-/// of bytes, only ever nonblocking probes and sends, so no rank waits forever
+/// of bytes, only ever nonblocking probes, receives and sends, so no rank waits forever
 /// on one that died (docs/distributed.md). Only the process's main thread
 /// calls it (MPI_THREAD_FUNNELED). Built over MPI when the build found mpi.h
 /// (comm_mpi.cpp), else comm_none.cpp, whose world has one rank and refuses

@@ -22,8 +22,24 @@ struct Comm::Impl {
         MPI_Request request;
     };
     std::list<Pending> pending;  // a list: the buffers must not move while MPI holds them
+    /// A probed message still arriving (the front, when `active`), and those
+    /// whose sender died before the end: MPI may still write into their
+    /// buffers, so they are kept, never freed or moved.
+    struct Receiving {
+        int source = -1, tag = 0;
+        std::string bytes;
+        MPI_Request request = MPI_REQUEST_NULL;
+    };
+    std::list<Receiving> receiving;
+    bool active = false;
     std::set<int> dead;
     bool finalized = false;
+    /// Gives up the message being received (its sender is dead).
+    void abandon() {
+        if (!active) return;
+        active = false;
+        receiving.emplace_front();  // the abandoned one stays behind it, untouched
+    }
 };
 
 Comm::Comm() : m_impl(new Impl) {
@@ -64,17 +80,40 @@ void Comm::send(int dest, int tag, std::string bytes) {
 
 bool Comm::poll(Message& out) {
     progress();
-    int flag = 0;
-    MPI_Status st;
-    if (MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &st) != MPI_SUCCESS || !flag) return false;
-    int count = 0;
-    MPI_Get_count(&st, MPI_BYTE, &count);
-    out.source = st.MPI_SOURCE;
-    out.tag = st.MPI_TAG;
-    out.bytes.resize(size_t(count));
-    if (MPI_Recv(out.bytes.data(), count, MPI_BYTE, st.MPI_SOURCE, st.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE) !=
-        MPI_SUCCESS)
+    // A matched probe and a nonblocking receive: a large message arrives in
+    // pieces, and a blocking MPI_Recv of one whose sender dies half-way
+    // would wait forever; this one is tested again on the next poll.
+    if (m_impl->receiving.empty()) m_impl->receiving.emplace_front();
+    Impl::Receiving& rx = m_impl->receiving.front();
+    if (!m_impl->active) {
+        int flag = 0;
+        MPI_Message message;
+        MPI_Status st;
+        if (MPI_Improbe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &message, &st) != MPI_SUCCESS || !flag)
+            return false;
+        int count = 0;
+        if (MPI_Get_count(&st, MPI_BYTE, &count) != MPI_SUCCESS || count < 0) count = 0;
+        rx.source = st.MPI_SOURCE;
+        rx.tag = st.MPI_TAG;
+        rx.bytes.assign(size_t(count), '\0');
+        if (MPI_Imrecv(rx.bytes.data(), count, MPI_BYTE, &message, &rx.request) != MPI_SUCCESS) return false;
+        m_impl->active = true;
+    }
+    if (m_impl->dead.count(rx.source)) {
+        m_impl->abandon();
         return false;
+    }
+    int done = 0;
+    if (MPI_Test(&rx.request, &done, MPI_STATUS_IGNORE) != MPI_SUCCESS) {
+        m_impl->abandon();  // the peer is gone; the queue's timeout notices
+        return false;
+    }
+    if (!done) return false;
+    m_impl->active = false;
+    out.source = rx.source;
+    out.tag = rx.tag;
+    out.bytes = std::move(rx.bytes);
+    rx.bytes.clear();
     m_received += out.bytes.size();
     return true;
 }
@@ -89,6 +128,7 @@ void Comm::progress() {
 
 void Comm::markDead(int rank) {
     m_impl->dead.insert(rank);
+    if (m_impl->active && m_impl->receiving.front().source == rank) m_impl->abandon();
     for (auto& p : m_impl->pending)
         if (p.dest == rank && p.request != MPI_REQUEST_NULL) MPI_Request_free(&p.request);
 }

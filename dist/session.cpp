@@ -136,6 +136,10 @@ private:
     std::vector<std::thread> m_threads;
 };
 
+/// Messages handled before the loop around them sends its heartbeats and
+/// checks the timeouts again: a flood from one rank never silences a rank.
+constexpr int kMessagesPerRound = 64;
+
 double envSeconds(const char* name, double fallback) {
     const char* v = std::getenv(name);
     if (!v || !*v) return fallback;
@@ -258,7 +262,7 @@ std::vector<RankReady> Session::prepare(const std::function<std::string()>& fn) 
     Message m;
     for (;;) {
         bool any = false;
-        while (m_comm.poll(m)) {
+        for (int k = 0; k < kMessagesPerRound && m_comm.poll(m); ++k) {
             any = true;
             double now = nowSeconds();
             if (isRoot()) {
@@ -357,7 +361,7 @@ QueueOutcome Session::runQueue(const QueueJob& job) {
         std::exception_ptr rootError;
         while (doneCount < n) {
             bool any = false;
-            while (m_comm.poll(m)) {
+            for (int k = 0; k < kMessagesPerRound && m_comm.poll(m); ++k) {
                 any = true;
                 const size_t src = size_t(m.source);
                 m_lastHeard[src] = nowSeconds();
@@ -452,7 +456,7 @@ QueueOutcome Session::runQueue(const QueueJob& job) {
             for (int r = 1; r < size(); ++r) everyone = everyone && (final[size_t(r)] || m_lost[size_t(r)]);
             if (everyone) break;
             bool any = false;
-            while (m_comm.poll(m)) {
+            for (int k = 0; k < kMessagesPerRound && m_comm.poll(m); ++k) {
                 any = true;
                 const size_t src = size_t(m.source);
                 m_lastHeard[src] = nowSeconds();
@@ -496,7 +500,7 @@ QueueOutcome Session::runQueue(const QueueJob& job) {
     std::exception_ptr slotError;
     while (!finished) {
         bool any = false;
-        while (m_comm.poll(m)) {
+        for (int k = 0; k < kMessagesPerRound && m_comm.poll(m); ++k) {
             any = true;
             if (m.source != 0) continue;
             m_lastFromRoot = nowSeconds();
@@ -596,7 +600,7 @@ void Session::finish() {
     Message m;
     for (;;) {
         bool any = false;
-        while (m_comm.poll(m)) {
+        for (int k = 0; k < kMessagesPerRound && m_comm.poll(m); ++k) {
             any = true;
             if (m.source != 0) continue;
             m_lastFromRoot = nowSeconds();
