@@ -21,15 +21,6 @@ using namespace specula;
 
 namespace {
 
-osg::ref_ptr<osg::Image> checker(int size, int check) {
-    osg::ref_ptr<osg::Image> img = new osg::Image;
-    img->allocateImage(size, size, 1, GL_LUMINANCE, GL_UNSIGNED_BYTE);
-    img->setInternalTextureFormat(GL_LUMINANCE);
-    for (int y = 0; y < size; ++y)
-        for (int x = 0; x < size; ++x) img->data(x, y)[0] = ((x / check + y / check) % 2) ? 255 : 0;
-    return img;
-}
-
 osg::ref_ptr<osg::Texture2D> mipmapped(osg::Image* img) {
     osg::ref_ptr<osg::Texture2D> tex = new osg::Texture2D(img);
     tex->setFilter(osg::Texture::MIN_FILTER, osg::Texture::LINEAR_MIPMAP_LINEAR);
@@ -47,7 +38,7 @@ osg::ref_ptr<osg::Geode> floor(bool secondUnit) {
     auto* uv = new osg::Vec2Array;
     for (osg::Vec2 c : {osg::Vec2(-20, -2), osg::Vec2(20, -2), osg::Vec2(20, 60), osg::Vec2(-20, 60)}) uv->push_back(c);
     g->setTexCoordArray(0, uv);
-    osg::ref_ptr<osg::Texture2D> tex = mipmapped(checker(64, 4).get());
+    osg::ref_ptr<osg::Texture2D> tex = mipmapped(test::checkerImage(64, 4).get());
     osg::ref_ptr<osg::Geode> geode = test::geodeOf(g.get(), "floor");
     osg::StateSet* ss = geode->getOrCreateStateSet();
     ss->setTextureAttributeAndModes(0, tex.get(), osg::StateAttribute::ON);

@@ -143,6 +143,15 @@ osg::ref_ptr<osg::LightModel> makeLightModel(osg::Vec4 ambient, bool twoSided) {
     return lm;
 }
 
+osg::ref_ptr<osg::Image> checkerImage(int size, int check) {
+    osg::ref_ptr<osg::Image> img = new osg::Image;
+    img->allocateImage(size, size, 1, GL_LUMINANCE, GL_UNSIGNED_BYTE);
+    img->setInternalTextureFormat(GL_LUMINANCE);
+    for (int y = 0; y < size; ++y)
+        for (int x = 0; x < size; ++x) img->data(x, y)[0] = ((x / check + y / check) % 2) ? 255 : 0;
+    return img;
+}
+
 osg::ref_ptr<osg::Group> shinyPanel(float shininess, bool localViewerModel) {
     osg::ref_ptr<osg::Group> root = new osg::Group;
     osg::ref_ptr<osg::Geode> q = geodeOf(makeQuad(-2, -2, 2, 2, 0).get(), "panel");

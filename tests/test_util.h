@@ -98,6 +98,8 @@ osg::ref_ptr<osg::LightSource> makeLight(int num, osg::Vec4 pos, osg::Vec4 diffu
                                          osg::Vec4 ambient, osg::StateSet* enableOn);
 /// A LightModel with the given global ambient (one-sided unless `twoSided`).
 osg::ref_ptr<osg::LightModel> makeLightModel(osg::Vec4 ambient, bool twoSided = false);
+/// A size x size GL_LUMINANCE checkerboard of check x check texel squares, 0 and 255.
+osg::ref_ptr<osg::Image> checkerImage(int size, int check);
 /// A 4 x 4 grey panel of Phong exponent `shininess` facing the camera on the
 /// z axis (z = 0, named "panel"), lit along the axis by a directional light
 /// (the headlight's case): GL's infinite viewer puts the highlight's peak all

@@ -32,14 +32,7 @@ Texture levelTexture(int levels, Filter mag = Filter::Linear) {
 }
 
 /// A 2^n checkerboard texture image, `check` texels per square, values 0 and 1.
-osg::ref_ptr<osg::Image> checkerImage(int size, int check) {
-    osg::ref_ptr<osg::Image> img = new osg::Image;
-    img->allocateImage(size, size, 1, GL_LUMINANCE, GL_UNSIGNED_BYTE);
-    img->setInternalTextureFormat(GL_LUMINANCE);
-    for (int y = 0; y < size; ++y)
-        for (int x = 0; x < size; ++x) img->data(x, y)[0] = ((x / check + y / check) % 2) ? 255 : 0;
-    return img;
-}
+using test::checkerImage;
 
 /// A floor quad at z = 0 over [x0,x1] x [y0,y1] with uv = (x * su, y * sv), textured, unlit.
 osg::ref_ptr<osg::Geode> floorGeode(float x0, float y0, float x1, float y1, float su, float sv, osg::Image* img) {
