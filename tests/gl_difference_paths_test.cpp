@@ -21,46 +21,26 @@ using namespace specula;
 
 namespace {
 
-osg::ref_ptr<osg::Texture2D> mipmapped(osg::Image* img) {
-    osg::ref_ptr<osg::Texture2D> tex = new osg::Texture2D(img);
-    tex->setFilter(osg::Texture::MIN_FILTER, osg::Texture::LINEAR_MIPMAP_LINEAR);
-    tex->setFilter(osg::Texture::MAG_FILTER, osg::Texture::LINEAR);
-    tex->setWrap(osg::Texture::WRAP_S, osg::Texture::REPEAT);
-    tex->setWrap(osg::Texture::WRAP_T, osg::Texture::REPEAT);
-    return tex;
-}
-
-/// An unlit floor at z = 0 over [-20, 20] x [-2, 60], uv = (x, y), with a
-/// mip-mapped checker on unit 0 and, if `secondUnit`, the same texture and
-/// coordinates on unit 1 (MODULATE: the multi-unit path).
+/// The receding floor of the mip tests (test::floorGeode, uv = (x, y), a
+/// mip-mapped checker on unit 0) over [-20, 20] x [-2, 60] and, if
+/// `secondUnit`, the same texture and coordinates on unit 1 (MODULATE: the
+/// multi-unit path).
 osg::ref_ptr<osg::Geode> floor(bool secondUnit) {
-    osg::ref_ptr<osg::Geometry> g = test::makeQuad(-20, -2, 20, 60, 0);
-    auto* uv = new osg::Vec2Array;
-    for (osg::Vec2 c : {osg::Vec2(-20, -2), osg::Vec2(20, -2), osg::Vec2(20, 60), osg::Vec2(-20, 60)}) uv->push_back(c);
-    g->setTexCoordArray(0, uv);
-    osg::ref_ptr<osg::Texture2D> tex = mipmapped(test::checkerImage(64, 4).get());
-    osg::ref_ptr<osg::Geode> geode = test::geodeOf(g.get(), "floor");
-    osg::StateSet* ss = geode->getOrCreateStateSet();
-    ss->setTextureAttributeAndModes(0, tex.get(), osg::StateAttribute::ON);
+    osg::ref_ptr<osg::Geode> geode = test::floorGeode(-20, -2, 20, 60, 1, 1, test::checkerImage(64, 4).get());
     if (secondUnit) {
-        g->setTexCoordArray(1, uv);
-        ss->setTextureAttributeAndModes(1, tex.get(), osg::StateAttribute::ON);
+        osg::Geometry* g = geode->getDrawable(0)->asGeometry();
+        g->setTexCoordArray(1, g->getTexCoordArray(0));
+        osg::StateSet* ss = geode->getStateSet();
+        ss->setTextureAttributeAndModes(1, ss->getTextureAttribute(0, osg::StateAttribute::TEXTURE),
+                                        osg::StateAttribute::ON);
         ss->setTextureAttribute(1, new osg::TexEnv(osg::TexEnv::MODULATE));
     }
-    test::setUnlit(geode.get());
     return geode;
 }
 
 RenderSettings receding(InstancingMode instancing) {
-    RenderSettings s;
-    s.width = s.height = 64;
-    s.threads = 1;
-    s.mip = MipMode::Off;
+    RenderSettings s = test::viewFrom({0, -4, 1.5f}, {0, 10, 0}, {0, 0, 1}, 64, MipMode::Off);
     s.instancing = instancing;
-    s.camera.eye = {0, -4, 1.5f};
-    s.camera.center = {0, 10, 0};
-    s.camera.up = {0, 0, 1};
-    s.camera.fovyDeg = 30;
     return s;
 }
 

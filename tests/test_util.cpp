@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <fstream>
 #include <osg/ProxyNode>
+#include <osg/Texture2D>
 #include <osgDB/WriteFile>
 #include <sstream>
 #include <thread>
@@ -150,6 +151,37 @@ osg::ref_ptr<osg::Image> checkerImage(int size, int check) {
     for (int y = 0; y < size; ++y)
         for (int x = 0; x < size; ++x) img->data(x, y)[0] = ((x / check + y / check) % 2) ? 255 : 0;
     return img;
+}
+
+osg::ref_ptr<osg::Geode> floorGeode(float x0, float y0, float x1, float y1, float su, float sv, osg::Image* img) {
+    osg::ref_ptr<osg::Geometry> g = makeQuad(x0, y0, x1, y1, 0);
+    auto* uv = new osg::Vec2Array;
+    uv->push_back({x0 * su, y0 * sv});
+    uv->push_back({x1 * su, y0 * sv});
+    uv->push_back({x1 * su, y1 * sv});
+    uv->push_back({x0 * su, y1 * sv});
+    g->setTexCoordArray(0, uv);
+    osg::ref_ptr<osg::Texture2D> tex = new osg::Texture2D(img);
+    tex->setFilter(osg::Texture::MIN_FILTER, osg::Texture::LINEAR_MIPMAP_LINEAR);
+    tex->setFilter(osg::Texture::MAG_FILTER, osg::Texture::LINEAR);
+    tex->setWrap(osg::Texture::WRAP_S, osg::Texture::REPEAT);
+    tex->setWrap(osg::Texture::WRAP_T, osg::Texture::REPEAT);
+    osg::ref_ptr<osg::Geode> geode = geodeOf(g.get(), "floor");
+    geode->getOrCreateStateSet()->setTextureAttributeAndModes(0, tex.get(), osg::StateAttribute::ON);
+    setUnlit(geode.get());
+    return geode;
+}
+
+RenderSettings viewFrom(Vec3 eye, Vec3 center, Vec3 up, int size, MipMode mip) {
+    RenderSettings s;
+    s.width = s.height = size;
+    s.threads = 1;
+    s.mip = mip;
+    s.camera.eye = eye;
+    s.camera.center = center;
+    s.camera.up = up;
+    s.camera.fovyDeg = 30;
+    return s;
 }
 
 osg::ref_ptr<osg::Group> shinyPanel(float shininess, bool localViewerModel) {

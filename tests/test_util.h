@@ -100,6 +100,11 @@ osg::ref_ptr<osg::LightSource> makeLight(int num, osg::Vec4 pos, osg::Vec4 diffu
 osg::ref_ptr<osg::LightModel> makeLightModel(osg::Vec4 ambient, bool twoSided = false);
 /// A size x size GL_LUMINANCE checkerboard of check x check texel squares, 0 and 255.
 osg::ref_ptr<osg::Image> checkerImage(int size, int check);
+/// An unlit floor quad at z = 0 (named "floor") over [x0,x1] x [y0,y1] with uv = (x * su, y * sv),
+/// `img` on unit 0 as a LINEAR_MIPMAP_LINEAR, LINEAR, REPEAT texture.
+osg::ref_ptr<osg::Geode> floorGeode(float x0, float y0, float x1, float y1, float su, float sv, osg::Image* img);
+/// Settings for a size x size image (1 thread, fovy 30) seen from `eye` towards `center`, under `mip`.
+RenderSettings viewFrom(Vec3 eye, Vec3 center, Vec3 up, int size, MipMode mip);
 /// A 4 x 4 grey panel of Phong exponent `shininess` facing the camera on the
 /// z axis (z = 0, named "panel"), lit along the axis by a directional light
 /// (the headlight's case): GL's infinite viewer puts the highlight's peak all

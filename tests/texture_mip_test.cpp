@@ -31,40 +31,9 @@ Texture levelTexture(int levels, Filter mag = Filter::Linear) {
     return t;
 }
 
-/// A 2^n checkerboard texture image, `check` texels per square, values 0 and 1.
 using test::checkerImage;
-
-/// A floor quad at z = 0 over [x0,x1] x [y0,y1] with uv = (x * su, y * sv), textured, unlit.
-osg::ref_ptr<osg::Geode> floorGeode(float x0, float y0, float x1, float y1, float su, float sv, osg::Image* img) {
-    osg::ref_ptr<osg::Geometry> g = test::makeQuad(x0, y0, x1, y1, 0);
-    auto* uv = new osg::Vec2Array;
-    uv->push_back({x0 * su, y0 * sv});
-    uv->push_back({x1 * su, y0 * sv});
-    uv->push_back({x1 * su, y1 * sv});
-    uv->push_back({x0 * su, y1 * sv});
-    g->setTexCoordArray(0, uv);
-    osg::ref_ptr<osg::Texture2D> tex = new osg::Texture2D(img);
-    tex->setFilter(osg::Texture::MIN_FILTER, osg::Texture::LINEAR_MIPMAP_LINEAR);
-    tex->setFilter(osg::Texture::MAG_FILTER, osg::Texture::LINEAR);
-    tex->setWrap(osg::Texture::WRAP_S, osg::Texture::REPEAT);
-    tex->setWrap(osg::Texture::WRAP_T, osg::Texture::REPEAT);
-    osg::ref_ptr<osg::Geode> geode = test::geodeOf(g.get(), "floor");
-    geode->getOrCreateStateSet()->setTextureAttributeAndModes(0, tex.get(), osg::StateAttribute::ON);
-    test::setUnlit(geode.get());
-    return geode;
-}
-
-RenderSettings viewFrom(Vec3 eye, Vec3 center, Vec3 up, int size, MipMode mip) {
-    RenderSettings s;
-    s.width = s.height = size;
-    s.threads = 1;
-    s.mip = mip;
-    s.camera.eye = eye;
-    s.camera.center = center;
-    s.camera.up = up;
-    s.camera.fovyDeg = 30;
-    return s;
-}
+using test::floorGeode;
+using test::viewFrom;
 
 /// The lod the tracer reported for the first textured hit of a recorded trace.
 bool texturedLod(const test::Recorder& rec, float& lod, float& footprint) {

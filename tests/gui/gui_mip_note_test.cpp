@@ -14,9 +14,7 @@ namespace {
 namespace t = ::specula::test;
 
 TEST(GuiMipNote, MinifiedTexturesAreNotedBesideTheMipModeWhileOff) {
-    RenderSettings rs;
-    rs.width = 64;
-    rs.height = 40;
+    const RenderSettings rs = test::sized(64, 40);
     Session s(rs);
     test::loadAndRender(s, t::sourcePath("scenes/mirror-lights.osgt"));
     AppState& app = s.state();
@@ -44,9 +42,7 @@ TEST(GuiMipNote, TheNoteFollowsTheCameraTheUserMoves) {
     // The figure is what the camera sees: turned to the sky (straight up
     // from the home eye, nothing textured in view) the note goes; home again,
     // it is back as it was.
-    RenderSettings rs;
-    rs.width = 64;
-    rs.height = 40;
+    const RenderSettings rs = test::sized(64, 40);
     Session s(rs);
     test::loadAndRender(s, t::sourcePath("scenes/mirror-lights.osgt"));
     AppState& app = s.state();
