@@ -499,13 +499,7 @@ void Tracer::vertexLit(const SurfaceHit& sh, Vec3 viewDir, bool cameraRay, RayCo
     const bool back = litFromBack(sh, mat);
     const MaterialSide& base = back ? mat.back : mat.front;
     HitTriangle tri;
-    if (sh.instance != Hit::kNone) {
-        fetchInstanceTriangle(m_scene, sh.prim, sh.instance, tri);
-    } else {
-        const auto& t = m_scene.triangles[sh.prim];
-        for (int j = 0; j < 3; ++j)
-            tri.p[j] = m_scene.positions[t[j]], tri.n[j] = m_scene.normals[t[j]], tri.c[j] = m_scene.colors[t[j]];
-    }
+    fetchTriangle(m_scene, sh.prim, sh.instance == Hit::kNone ? kNoInstance : sh.instance, tri);
     float weight[3] = {1.f - sh.u - sh.v, sh.u, sh.v};
     int corners = 3;
     if (m_flatShading && mat.flat && sh.instance == Hit::kNone && sh.prim < m_scene.flatCorners.size()) {

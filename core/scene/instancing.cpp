@@ -138,16 +138,11 @@ uint32_t drawableTriangleCount(const RenderScene& s, const DrawableRecord& d) {
     return d.instance < s.instances.size() ? s.prototypes[s.instances[d.instance].prototype].triangleCount : 0;
 }
 
-void fetchDrawableTriangle(const RenderScene& s, const DrawableRecord& d, uint32_t i, HitTriangle& out, uint32_t& prim,
-                           uint32_t& instance) {
-    if (d.instance != DrawableRecord::kNotInstanced) {
-        instance = d.instance;
-        prim = s.prototypes[s.instances[d.instance].prototype].firstTriangle + i;
+void fetchTriangle(const RenderScene& s, uint32_t prim, uint32_t instance, HitTriangle& out) {
+    if (instance != kNoInstance) {
         fetchInstanceTriangle(s, prim, instance, out);
         return;
     }
-    instance = kNoInstance;
-    prim = d.firstTriangle + i;
     const auto& tri = s.triangles[prim];
     for (int k = 0; k < 3; ++k) {
         out.p[k] = s.positions[tri[k]];
@@ -155,6 +150,14 @@ void fetchDrawableTriangle(const RenderScene& s, const DrawableRecord& d, uint32
         out.uv[k] = s.uvs[tri[k]];
         out.c[k] = s.colors[tri[k]];
     }
+}
+
+void fetchDrawableTriangle(const RenderScene& s, const DrawableRecord& d, uint32_t i, HitTriangle& out, uint32_t& prim,
+                           uint32_t& instance) {
+    const bool instanced = d.instance != DrawableRecord::kNotInstanced;
+    instance = instanced ? d.instance : kNoInstance;
+    prim = (instanced ? s.prototypes[s.instances[d.instance].prototype].firstTriangle : d.firstTriangle) + i;
+    fetchTriangle(s, prim, instance, out);
 }
 
 void refineHit(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& org, const Vec3& dir, float& t, float& u,

@@ -89,6 +89,9 @@ struct HitTriangle {
     Vec4 c[3];
 };
 void fetchInstanceTriangle(const RenderScene& s, uint32_t prim, uint32_t instance, HitTriangle& out);
+/// The same for either kind: fetchInstanceTriangle, or with kNoInstance
+/// flat triangle `prim`'s vertices as RenderScene holds them.
+void fetchTriangle(const RenderScene& s, uint32_t prim, uint32_t instance, HitTriangle& out);
 
 /// The triangles of drawable `d`, flat or instanced (its prototype's, through
 /// its instance): how many, and triangle i in the scene frame with the prim
