@@ -22,23 +22,22 @@ struct Comm::Impl {
         MPI_Request request;
     };
     std::list<Pending> pending;  // a list: the buffers must not move while MPI holds them
-    /// A probed message still arriving (the front, when `active`), and those
-    /// whose sender died before the end: MPI may still write into their
-    /// buffers, so they are kept, never freed or moved.
+    /// The front: a probed message still arriving while its request is set
+    /// (MPI sets a completed one to MPI_REQUEST_NULL). Behind it, those whose
+    /// sender died before the end: MPI may still write into their buffers,
+    /// so they are kept, never freed or moved.
     struct Receiving {
         int source = -1, tag = 0;
         std::string bytes;
         MPI_Request request = MPI_REQUEST_NULL;
     };
-    std::list<Receiving> receiving;
-    bool active = false;
+    std::list<Receiving> receiving = std::list<Receiving>(1);
     std::set<int> dead;
     bool finalized = false;
+    bool receivingActive() const { return receiving.front().request != MPI_REQUEST_NULL; }
     /// Gives up the message being received (its sender is dead).
     void abandon() {
-        if (!active) return;
-        active = false;
-        receiving.emplace_front();  // the abandoned one stays behind it, untouched
+        if (receivingActive()) receiving.emplace_front();  // the abandoned one stays behind it, untouched
     }
 };
 
@@ -83,9 +82,8 @@ bool Comm::poll(Message& out) {
     // A matched probe and a nonblocking receive: a large message arrives in
     // pieces, and a blocking MPI_Recv of one whose sender dies half-way
     // would wait forever; this one is tested again on the next poll.
-    if (m_impl->receiving.empty()) m_impl->receiving.emplace_front();
     Impl::Receiving& rx = m_impl->receiving.front();
-    if (!m_impl->active) {
+    if (!m_impl->receivingActive()) {
         int flag = 0;
         MPI_Message message;
         MPI_Status st;
@@ -96,8 +94,10 @@ bool Comm::poll(Message& out) {
         rx.source = st.MPI_SOURCE;
         rx.tag = st.MPI_TAG;
         rx.bytes.assign(size_t(count), '\0');
-        if (MPI_Imrecv(rx.bytes.data(), count, MPI_BYTE, &message, &rx.request) != MPI_SUCCESS) return false;
-        m_impl->active = true;
+        if (MPI_Imrecv(rx.bytes.data(), count, MPI_BYTE, &message, &rx.request) != MPI_SUCCESS) {
+            rx.request = MPI_REQUEST_NULL;
+            return false;
+        }
     }
     if (m_impl->dead.count(rx.source)) {
         m_impl->abandon();
@@ -109,7 +109,6 @@ bool Comm::poll(Message& out) {
         return false;
     }
     if (!done) return false;
-    m_impl->active = false;
     out.source = rx.source;
     out.tag = rx.tag;
     out.bytes = std::move(rx.bytes);
@@ -128,7 +127,7 @@ void Comm::progress() {
 
 void Comm::markDead(int rank) {
     m_impl->dead.insert(rank);
-    if (m_impl->active && m_impl->receiving.front().source == rank) m_impl->abandon();
+    if (m_impl->receiving.front().source == rank) m_impl->abandon();
     for (auto& p : m_impl->pending)
         if (p.dest == rank && p.request != MPI_REQUEST_NULL) MPI_Request_free(&p.request);
 }
