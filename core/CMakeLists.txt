@@ -67,6 +67,8 @@ add_library(specula_render STATIC
   render/specular_models.cpp
   render/gl_lighting_difference.cpp
   render/mip_difference.cpp
+  render/texgen_difference.cpp
+  render/view_points.cpp
   render/memory.cpp)
 target_link_libraries(specula_render PUBLIC specula_accel nlohmann_json::nlohmann_json)
 set_source_files_properties(render/preset.cpp PROPERTIES

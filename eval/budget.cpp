@@ -440,7 +440,7 @@ std::string budgetCacheKey(const RenderScene& scene, const RenderSettings& s, in
     std::ostringstream k;
     k << "v3;scene=" << hex(sceneContentHash(scene)) << ";size=" << s.width << "x" << s.height << ";threads=" << threads
       << ";accel=" << toString(s.accel) << ";specular=" << toString(s.specular) << ";fresnel=" << toString(s.fresnel)
-      << ";lighting=" << toString(s.lighting) << ";viewer=" << toString(s.viewer)
+      << ";lighting=" << toString(s.lighting) << ";viewer=" << toString(s.viewer) << ";texgen=" << toString(s.texgen)
       << ";glass=" << toString(s.glassShadows) << ";tile=" << s.tileSize << ";cull=" << s.cullExact << s.cullSpotCone
       << s.cullBackFacing << ";depths=";
     for (int d : sp.depths) k << d << ",";

@@ -20,6 +20,7 @@ json settingsJson(const RenderSettings& s, int threads) {
                 {"fresnel", toString(s.fresnel)},
                 {"lighting", toString(s.lighting)},
                 {"viewer", toString(s.viewer)},
+                {"texgen", toString(s.texgen)},
                 {"shadow_through_glass", toString(s.glassShadows)},
                 {"headlight", s.headlight},
                 {"tile_size", s.tileSize},

@@ -119,6 +119,7 @@ void applyRenderFlags(const Args& a, RenderSettings& s) {
     if (auto v = a.get("--specular")) s.specular = parseSpecular(*v, "--specular");
     if (auto v = a.get("--lighting")) s.lighting = parseLighting(*v, "--lighting");
     if (auto v = a.get("--viewer")) s.viewer = parseViewer(*v, "--viewer");
+    if (auto v = a.get("--texgen")) s.texgen = parseTexgen(*v, "--texgen");
     if (auto v = a.get("--accel")) s.accel = parseAccel(*v, "--accel");
     if (auto v = a.get("--mip")) s.mip = parseMip(*v, "--mip");
     if (auto v = a.get("--fresnel")) s.fresnel = parseFresnel(*v, "--fresnel");

@@ -29,6 +29,9 @@ std::vector<FlagSpec> renderFlags() {
         {"--viewer", K::Value, "local|gl",
          "the specular term's viewer: back along the ray, or GL's (the LightModel's local viewer, else infinite) "
          "(default local)"},
+        {"--texgen", K::Value, "hit|vertex",
+         "evaluate view-dependent texgen (sphere, reflection and normal maps) at every hit, or at the triangle's "
+         "vertices and interpolate, as GL does, for the camera's rays (default hit)"},
         {"--accel", K::Value, "embree|kdtree|none", "ray accelerator (default embree)"},
         {"--mip", K::Value, "off|nearest|trilinear|aniso|gl",
          "texture minification filtering for every texture, or gl: each texture's own min filter, as the GL view "

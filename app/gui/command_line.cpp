@@ -54,6 +54,7 @@ std::string settingsFlags(const RenderSettings& s) {
     flag("--fresnel", toString(s.fresnel));
     flag("--lighting", toString(s.lighting));
     flag("--viewer", toString(s.viewer));
+    flag("--texgen", toString(s.texgen));
     flag("--shadow-through-glass", toString(s.glassShadows));
     flag("--shadow-through-alpha", toString(s.alphaShadows));
     if (!s.headlight) c += " --no-headlight";

@@ -107,6 +107,15 @@ ViewerModel parseViewer(const std::string& s, const std::string& what) {
     throw Error(what + ": '" + s + "' is not one of local, gl");
 }
 
+const char* toString(TexgenAt m) {
+    return m == TexgenAt::Hit ? "hit" : "vertex";
+}
+TexgenAt parseTexgen(const std::string& s, const std::string& what) {
+    if (s == "hit") return TexgenAt::Hit;
+    if (s == "vertex") return TexgenAt::Vertex;
+    throw Error(what + ": '" + s + "' is not one of hit, vertex");
+}
+
 const char* toString(InstancingMode m) {
     return m == InstancingMode::Auto ? "auto" : "off";
 }

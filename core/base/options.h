@@ -79,6 +79,15 @@ enum class ViewerModel { Local, Gl };
 const char* toString(ViewerModel m);
 ViewerModel parseViewer(const std::string& s, const std::string& what);
 
+/// Where the view-dependent texgen modes (SPHERE_MAP, REFLECTION_MAP,
+/// NORMAL_MAP) are evaluated for the camera's rays: at every hit (`Hit`, the
+/// true reflection per pixel) or, as GL's fixed function does, at the
+/// triangle's vertices with the coordinates interpolated (`Vertex`;
+/// docs/rendering-model.md, "Per hit, not per vertex").
+enum class TexgenAt { Hit, Vertex };
+const char* toString(TexgenAt m);
+TexgenAt parseTexgen(const std::string& s, const std::string& what);
+
 /// Shared geometry traced through instances (`Auto`, with Embree) or
 /// flattened into world-space triangles (docs/rendering-model.md, "Instances").
 enum class InstancingMode { Auto, Off };

@@ -57,7 +57,7 @@ Vec3 factor(BlendFactor f, Vec3 s, float as, Vec3 d, Vec4 c) {
 }  // namespace
 
 float fragmentAlpha(const RenderScene& scene, const SurfaceHit& sh, float coneWidth, Vec3 rayDir, MipMode mip,
-                    const EyeFrame* eye) {
+                    const EyeFrame* eye, const Vec3* vertexEye) {
     const Material& m = *sh.material;
     Vec4 c;
     if (!m.lighting) {
@@ -72,7 +72,8 @@ float fragmentAlpha(const RenderScene& scene, const SurfaceHit& sh, float coneWi
         // (DOT3_RGBA of PRIMARY_COLOR) is the unlit colour's: lighting is
         // not evaluated for a hit filter.
         const Vec4 primary{clamp1(c.x), clamp1(c.y), clamp1(c.z), a};
-        return clamp1(applyTextureUnits(scene, *eye, sh, primary, UnitRay{rayDir, coneWidth, sh.coneSpread}, mip).w);
+        return clamp1(
+            applyTextureUnits(scene, *eye, sh, primary, UnitRay{rayDir, coneWidth, sh.coneSpread, vertexEye}, mip).w);
     }
     if (m.texture >= 0) {
         const Vec4 texel = sampleTexture(scene, sh, coneWidth, rayDir, mip);
@@ -150,8 +151,8 @@ bool FragmentFilter::accept(const Ray& ray, const Hit& candidate, const HitQuery
     if (!m.alphaTest.enabled) return true;
     const SurfaceHit sh = m_tracer.surfaceHit(ray, candidate);
     const float width = query.coneWidth + query.coneSpread * candidate.t;
-    return m.alphaTest.passes(
-        fragmentAlpha(scene, sh, width, normalize(ray.dir), m_tracer.mipMode(), &m_tracer.eyeFrame()));
+    return m.alphaTest.passes(fragmentAlpha(scene, sh, width, normalize(ray.dir), m_tracer.mipMode(),
+                                            &m_tracer.eyeFrame(), m_tracer.texgenEye(query.camera)));
 }
 
 }  // namespace specula

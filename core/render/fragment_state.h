@@ -34,10 +34,11 @@ struct RayPass {
 /// it), then the texture environment with the texel's alpha. The one place
 /// the tracer reads a fragment's alpha. A material with texture units
 /// (texgen, several units, combiners) takes the alpha after all its units,
-/// in the eye frame `eye`.
+/// in the eye frame `eye`, its view-dependent texgen per vertex from
+/// `vertexEye` where set (UnitRay::vertexEye).
 struct EyeFrame;
 float fragmentAlpha(const RenderScene& scene, const SurfaceHit& sh, float coneWidth, Vec3 rayDir, MipMode mip,
-                    const EyeFrame* eye = nullptr);
+                    const EyeFrame* eye = nullptr, const Vec3* vertexEye = nullptr);
 
 /// GL_CULL_FACE at a hit: whether the face the ray sees is culled.
 /// `ngTowardsRay`: the ray arrives on the side Ng points to (CCW front).

@@ -3,12 +3,12 @@
 #include <algorithm>
 #include <cmath>
 
-#include "core/render/camera.h"
 #include "core/render/gl_lighting_difference.h"
 #include "core/render/interaction.h"
 #include "core/render/named_drawables.h"
 #include "core/render/tex_units.h"
 #include "core/render/texture_sampling.h"
+#include "core/render/view_points.h"
 #include "core/scene/instancing.h"
 
 namespace specula {
@@ -54,86 +54,33 @@ float largestChannel(Vec4 a, Vec4 b) {
 
 double mipFilterDifference(const RenderScene& scene, const DrawableRecord& d, MipMode mode, int width, int height,
                            uint32_t minStep) {
-    const uint32_t count = drawableTriangleCount(scene, d);
-    if (count == 0 || d.material >= scene.materials.size() || width <= 0 || height <= 0) return 0.0;
+    if (d.material >= scene.materials.size()) return 0.0;
     const Material& m = scene.materials[d.material];
     if (!imposedTexture(scene, m, mode)) return 0.0;
-    // The render's camera, for what lies in the view and how large it looks.
-    const PinholeCamera camera(scene.camera, width, height);
-    const Vec3 eye = camera.eye(), forward = camera.forward();
-    EyeFrame frame;  // the units' eye space, as the tracer's camera rays have it
-    camera.viewBasis(frame.right, frame.up, frame.back);
-    const float tanX = camera.tanHalfX(), tanY = camera.tanHalfY(), spread = camera.pixelSpread();
-    constexpr uint32_t kAtMost = 1024;
-    const uint32_t step = std::max({1u, count / kAtMost, minStep});
-    double sum = 0.0, weight = 0.0;
-    HitTriangle tri;
-    uint32_t prim = 0, instance = 0;
-    for (uint32_t i = 0; i < count; i += step) {
-        fetchDrawableTriangle(scene, d, i, tri, prim, instance);
-        const Vec3* p = tri.p;
-        const Vec2* tc = tri.uv;
-        const Vec3 ng = cross(p[1] - p[0], p[2] - p[0]);
-        const float a = 0.5f * length(ng);
-        if (!(a > 0.f) || !std::isfinite(a)) continue;
-        const Vec3 n = ng * (0.5f / a);
-        // The centroids of the triangle's 16 sub-triangles (a 4 x 4 split), each
-        // weighted by the solid angle it shows the camera: large triangles
-        // vary in minification from end to end.
-        for (int k = 0; k < 16; ++k) {
-            const int row = k < 10 ? 0 : 1;  // 10 upright sub-triangles, then 6 inverted
-            int idx = row ? k - 10 : k, ii = 0, jj = 0;
-            for (int r = 0, n4 = row ? 3 : 4; r < n4; ++r) {
-                if (idx < n4 - r) {
-                    ii = r, jj = idx;
-                    break;
-                }
-                idx -= n4 - r;
-            }
-            const float off = row ? 2.f / 3.f : 1.f / 3.f;
-            const float bu = (float(ii) + off) / 4.f, bv = (float(jj) + off) / 4.f, bw = 1.f - bu - bv;
-            const Vec3 at = p[0] * bw + p[1] * bu + p[2] * bv;
-            const Vec3 toward = at - eye;
-            const float z = dot(toward, forward);
-            if (!(z > 0.f) || std::fabs(dot(toward, frame.right)) > tanX * z ||
-                std::fabs(dot(toward, frame.up)) > tanY * z)
-                continue;  // outside the view
-            const float dist2 = dot(toward, toward), dist = std::sqrt(dist2);
-            const Vec3 dir = toward * (1.f / dist);
-            const double w = double(a) / 16.0 * std::fabs(dot(dir, n)) / double(dist2);
-            if (!(w > 0.0) || !std::isfinite(w)) continue;
-            float diff = 0.f;
-            if (m.unitCount == 0) {
-                const Texture& tex = scene.textures[size_t(m.texture)];
-                const Vec2 uv{tc[0].x * bw + tc[1].x * bu + tc[2].x * bv, tc[0].y * bw + tc[1].y * bu + tc[2].y * bv};
-                diff = largestChannel(
-                    sampleTextureCoords(scene, tex, prim, instance, tc, uv, spread * dist, dir, mode),
-                    sampleTextureCoords(scene, tex, prim, instance, tc, uv, spread * dist, dir, MipMode::Gl));
-            } else {
-                // Each unit at its own coordinates (texgen, TexMat, cube maps
-                // included), as a camera ray meets the point; the largest.
-                SurfaceHit sh;
-                sh.prim = prim;
-                sh.material = &m;
-                sh.u = bu, sh.v = bv;
-                sh.ng = n;
-                setShadingNormal(sh, barycentric(tri.n[0], tri.n[1], tri.n[2], bw, bu, bv));
-                sh.coneSpread = spread;
-                sh.eye = &frame;
-                const UnitRay ray{dir, spread * dist, spread};
-                for (uint32_t u = 0; u < m.unitCount; ++u) {
-                    const TexUnit& tu = scene.texUnits[m.firstUnit + u];
-                    if (ownFilter(scene.textures[size_t(tu.texture)], mode)) continue;
-                    diff = std::max(diff, largestChannel(unitTexel(scene, frame, sh, tu, ray, mode),
-                                                         unitTexel(scene, frame, sh, tu, ray, MipMode::Gl)));
-                }
-            }
-            if (!std::isfinite(diff)) continue;
-            sum += w * diff;
-            weight += w;
+    return meanOverViewPoints(scene, d, width, height, 1024, minStep, [&](const ViewPoint& p) {
+        const float coneWidth = p.spread * p.dist;
+        if (m.unitCount == 0) {
+            const Texture& tex = scene.textures[size_t(m.texture)];
+            const Vec2* tc = p.tri->uv;
+            const Vec2 uv{tc[0].x * p.bw + tc[1].x * p.bu + tc[2].x * p.bv,
+                          tc[0].y * p.bw + tc[1].y * p.bu + tc[2].y * p.bv};
+            return largestChannel(
+                sampleTextureCoords(scene, tex, p.prim, p.instance, tc, uv, coneWidth, p.dir, mode),
+                sampleTextureCoords(scene, tex, p.prim, p.instance, tc, uv, coneWidth, p.dir, MipMode::Gl));
         }
-    }
-    return weight > 0.0 ? sum / weight : 0.0;
+        // Each unit at its own coordinates (texgen, TexMat, cube maps
+        // included), as a camera ray meets the point; the largest.
+        const SurfaceHit sh = viewPointHit(p, m);
+        const UnitRay ray{p.dir, coneWidth, p.spread};
+        float diff = 0.f;
+        for (uint32_t u = 0; u < m.unitCount; ++u) {
+            const TexUnit& tu = scene.texUnits[m.firstUnit + u];
+            if (ownFilter(scene.textures[size_t(tu.texture)], mode)) continue;
+            diff = std::max(diff, largestChannel(unitTexel(scene, *p.frame, sh, tu, ray, mode),
+                                                 unitTexel(scene, *p.frame, sh, tu, ray, MipMode::Gl)));
+        }
+        return diff;
+    });
 }
 
 std::vector<std::string> mipFilterWarnings(const RenderScene& scene, MipMode mode, int width, int height) {

@@ -91,6 +91,8 @@ void applyPresetJson(const json& j, const std::string& source, RenderSettings& s
             out.lighting = parseLighting(r.string(v, key), r.at(key));
         else if (key == "viewer")
             out.viewer = parseViewer(r.string(v, key), r.at(key));
+        else if (key == "texgen")
+            out.texgen = parseTexgen(r.string(v, key), r.at(key));
         else if (key == "shadow_through_glass")
             out.glassShadows = parseGlassShadows(r.string(v, key), r.at(key));
         else if (key == "shadow_through_alpha")
@@ -162,6 +164,7 @@ json presetJson(const RenderSettings& s, const std::string& description) {
     j["fresnel"] = toString(s.fresnel);
     j["lighting"] = toString(s.lighting);
     j["viewer"] = toString(s.viewer);
+    j["texgen"] = toString(s.texgen);
     j["shadow_through_glass"] = toString(s.glassShadows);
     j["shadow_through_alpha"] = toString(s.alphaShadows);
     j["headlight"] = s.headlight;

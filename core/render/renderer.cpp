@@ -10,6 +10,7 @@
 #include "core/render/gl_lighting_difference.h"
 #include "core/render/mip_difference.h"
 #include "core/render/specular_models.h"
+#include "core/render/texgen_difference.h"
 #include "core/scene/extract.h"
 #include "core/scene/loader.h"
 #include "core/scene/scene_graph_map.h"
@@ -82,6 +83,8 @@ std::vector<std::string> glDifferenceWarnings(const RenderScene& scene, const Re
     std::vector<std::string> out = specularModelWarnings(scene, settings.specular);
     for (auto& w : glLightingWarnings(scene, settings.lighting, settings.viewer)) out.push_back(std::move(w));
     for (auto& w : mipFilterWarnings(scene, settings.mip, settings.width, settings.height)) out.push_back(std::move(w));
+    for (auto& w : texgenWarnings(scene, settings.texgen, settings.mip, settings.width, settings.height))
+        out.push_back(std::move(w));
     return out;
 }
 

@@ -15,6 +15,8 @@ struct RenderSettings {
     LightingAt lighting = LightingAt::Pixel;
     /// The specular term's viewer: the ray's origin, or GL's (LightModel).
     ViewerModel viewer = ViewerModel::Local;
+    /// View-dependent texgen for the camera's rays per hit, or per vertex (GL's).
+    TexgenAt texgen = TexgenAt::Hit;
     AccelKind accel = AccelKind::Embree;
     MipMode mip = MipMode::Off;
     FresnelModel fresnel = FresnelModel::Exact;

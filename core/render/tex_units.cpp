@@ -110,9 +110,25 @@ Vec4 lookup(const RenderScene& scene, const EyeFrame& eye, const SurfaceHit& sh,
     const auto& tri = scene.triangles[sh.prim];
     const auto& arr = scene.texCoords[tu.unit];
     const float w = 1.f - sh.u - sh.v;
-    const Vec4 c0 = arr[tri[0]], c1 = arr[tri[1]], c2 = arr[tri[2]];
+    Vec4 c0 = arr[tri[0]], c1 = arr[tri[1]], c2 = arr[tri[2]];
+    bool viewDependent = tu.viewDependent();
+    if (viewDependent && ray.vertexEye) {
+        // GL's vertex stage: each vertex's coordinates from its own eye-space
+        // direction and unit normal; then they are linear across the triangle,
+        // and are read as the linear modes are (the one-unit path's footprint,
+        // or the cube map's per-vertex directions).
+        // A vertex without a usable normal takes the hit's (as the per-hit
+        // evaluation falls back to the geometric normal).
+        Vec4* cs[3] = {&c0, &c1, &c2};
+        for (int k = 0; k < 3; ++k) {
+            const Vec3 u = normalize(eye.toEye(scene.positions[tri[k]] - *ray.vertexEye));
+            Vec3 n = normalize(eye.toEye(scene.normals[tri[k]]));
+            if (!(dot(n, n) > 0.5f)) n = eye.toEye(sh.n);
+            *cs[k] = generate(tu, *cs[k], u - n * (2.f * dot(n, u)), n);
+        }
+        viewDependent = false;
+    }
     const Vec4 c = c0 * w + c1 * sh.u + c2 * sh.v;
-    const bool viewDependent = tu.viewDependent();
     if (!viewDependent && !tu.cube) {
         // Linear coordinates: the ray-cone footprint against the unit's own
         // per-vertex coordinates, exactly as the one-unit path.

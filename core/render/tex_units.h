@@ -35,6 +35,11 @@ struct UnitRay {
     Vec3 dir;              // unit direction of the incoming ray (world)
     float coneWidth = 0;   // the ray cone's width at the hit
     float coneSpread = 0;  // and its spread angle
+    /// Where set, the eye (world) the view-dependent modes are evaluated
+    /// from at the triangle's vertices, the coordinates interpolated, as GL
+    /// does (a camera ray under --texgen vertex); else they are evaluated at
+    /// the hit with `dir`.
+    const Vec3* vertexEye = nullptr;
 };
 
 /// GL 2.1 table 3.21: the face (0..5: +X -X +Y -Y +Z -Z) a direction

@@ -162,7 +162,8 @@ Tracer::Tracer(const RenderScene& scene, const Accelerator& accel, const RenderS
       m_scaledNormals(scene.features.scaledNormals),
       m_hasWide(!scene.widePrims.empty()),
       m_vertexLighting(settings.lighting == LightingAt::Vertex),
-      m_glViewer(settings.viewer == ViewerModel::Gl) {
+      m_glViewer(settings.viewer == ViewerModel::Gl),
+      m_texgenVertex(settings.texgen == TexgenAt::Vertex && scene.features.texGen) {
     // subtreeBound's factors: the largest sum of child weights at any bounce
     // (F w_r + (1 - F) T <= max(w_r, T) per channel at a dielectric), and the
     // largest radiance a ray can return from one hit (local terms are clamped).
@@ -176,6 +177,7 @@ Tracer::Tracer(const RenderScene& scene, const Accelerator& accel, const RenderS
     }
     m_radianceMax = std::fmax(1.f, maxComponent(scene.background));
     m_camera.viewBasis(m_eyeFrame.right, m_eyeFrame.up, m_eyeFrame.back);
+    m_eye = m_camera.eye();
 }
 
 float Tracer::subtreeBound(int depthLeft) const {
@@ -673,7 +675,7 @@ Vec3 Tracer::shadeLocalImpl(const SurfaceHit& sh, Vec3 viewDir, float coneWidth,
         TextureLookupInfo info;
         Vec4 texel{0, 0, 0, 0};
         primary = applyTextureUnits(m_scene, sh.eye ? *sh.eye : m_eyeFrame, sh, primary,
-                                    UnitRay{rayDir(), coneWidth, sh.coneSpread}, m_settings.mip,
+                                    UnitRay{rayDir(), coneWidth, sh.coneSpread, texgenEye(cameraRay)}, m_settings.mip,
                                     kRecord ? &info : nullptr, kRecord ? &texel : nullptr);
         if constexpr (kRecord) {
             terms.textured = true;
@@ -726,8 +728,8 @@ Vec3 Tracer::fragmentOps(const Ray& ray, const SurfaceHit& sh, Vec3 color, const
         color = color * f + mat.fog.color * (1.f - f);
     }
     if (!mat.blend.enabled) return color;
-    const float alpha =
-        fragmentAlpha(m_scene, sh, coneWidth, normalize(ray.dir), m_settings.mip, sh.eye ? sh.eye : &m_eyeFrame);
+    const float alpha = fragmentAlpha(m_scene, sh, coneWidth, normalize(ray.dir), m_settings.mip,
+                                      sh.eye ? sh.eye : &m_eyeFrame, texgenEye(pass.camera));
     Vec3 behind = m_scene.background;
     if (pass.layer < kMaxBlendLayers) {
         // The ray goes on through the surface, spending no depth.
@@ -876,19 +878,6 @@ Vec3 Tracer::traceDielectric(const Ray& ray, const SurfaceHit& sh, const RayCone
         }
     }
     return result;
-}
-
-Vec4 Tracer::texturedColor(const SurfaceHit& sh, Vec4 primary, Vec3 viewDir, float coneWidth, TextureLookupInfo* info,
-                           Vec4* texel) const {
-    const Material& mat = *sh.material;
-    if (mat.unitCount)
-        return applyTextureUnits(m_scene, sh.eye ? *sh.eye : m_eyeFrame, sh, primary,
-                                 UnitRay{normalize(viewDir), coneWidth, sh.coneSpread}, m_settings.mip, info, texel);
-    if (mat.texture < 0) return primary;
-    const Vec4 t = sampleTexture(m_scene, sh, coneWidth, normalize(viewDir), m_settings.mip, info);
-    if (texel) *texel = t;
-    return clamp01(
-        applyTexEnv(mat.texEnv, m_scene.textures[size_t(mat.texture)].baseFormat, primary, t, mat.texEnvColor));
 }
 
 Ray Tracer::primaryRay(int x, int y) const {

@@ -187,12 +187,6 @@ public:
     Vec3 shadeLocal(const SurfaceHit& sh, Vec3 viewDir, float coneWidth, RayCounts& counts,
                     TraceRecorder* rec = nullptr, int recId = -1, bool cameraRay = false) const;
 
-    /// The fragment colour after texturing (RGBA, alpha kept) of a hit whose
-    /// lit (or unlit) colour is `primary`: the one-unit path or every unit
-    /// in order (core/render/tex_units.h); `primary` unchanged when untextured.
-    Vec4 texturedColor(const SurfaceHit& sh, Vec4 primary, Vec3 viewDir, float coneWidth,
-                       TextureLookupInfo* info = nullptr, Vec4* texel = nullptr) const;
-
     const PinholeCamera& camera() const { return m_camera; }
     const RenderScene& scene() const { return m_scene; }
     const RenderSettings& settings() const { return m_settings; }
@@ -209,6 +203,10 @@ public:
     float subtreeBound(int depthLeft) const;
     MipMode mipMode() const { return m_settings.mip; }
     const EyeFrame& eyeFrame() const { return m_eyeFrame; }
+    /// The eye view-dependent texgen is evaluated from at the vertices of a
+    /// hit seen along a camera ray or not (UnitRay::vertexEye): the camera's
+    /// under --texgen vertex for camera rays, else null (per hit).
+    const Vec3* texgenEye(bool cameraRay) const { return m_texgenVertex && cameraRay ? &m_eye : nullptr; }
     /// The filter shadow rays are asked through (GL's alpha test), null when
     /// no material has one; and whether blended surfaces pass 1 - alpha of a
     /// shadow ray (--shadow-through-alpha transmit in a scene with blending).
@@ -299,6 +297,8 @@ private:
     bool m_hasWide = false;         // the scene has points or lines
     bool m_vertexLighting = false;  // --lighting vertex
     bool m_glViewer = false;        // --viewer gl
+    bool m_texgenVertex = false;    // --texgen vertex in a scene with texgen
+    Vec3 m_eye;                     // the camera's position (texgenEye)
     /// The specular term's view vector at a point seen along a camera ray or
     /// not: GL's infinite viewer where --viewer gl and the LightModel is not
     /// local, else `local` (the unit direction back to the ray's origin).

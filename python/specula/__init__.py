@@ -29,7 +29,8 @@ _CAMERA_KEYS = ("eye", "center", "up", "fovy")
 
 def _settings_json(settings):
     """Keyword settings as preset keys (core/render/preset.h): width, height,
-    depth, threads, spp, tile_size, accel, mip, specular, lighting, viewer, fresnel,
+    depth, threads, spp, tile_size, accel, mip, specular, lighting, viewer, texgen,
+    fresnel,
     shadow_through_glass, headlight, cull_*, preset; eye/center/up/fovy
     (or camera={...}) for the camera."""
     s = {}
