@@ -161,6 +161,11 @@ std::string mipNote(const AppState& app) {
     return "the GL view filters this scene's minified textures with their own min filter (gl does as it does)";
 }
 
+std::string texgenNote(const AppState& app) {
+    if (app.edit.texgen != TexgenAt::Hit || app.texgenNote.empty()) return {};
+    return "the GL view generates this scene's sphere or reflection maps at the vertices (vertex does as it does)";
+}
+
 std::string viewerNote(const AppState& app) {
     if (app.edit.viewer != ViewerModel::Local || app.localViewerNote.empty()) return {};
     return "the GL view sees this scene's highlights from afar (gl draws them as it does)";
@@ -223,6 +228,13 @@ void draw(AppState& app, Commands& cmd) {
         "local: highlights seen from the ray's origin. gl: GL's viewer, infinite unless the scene's LightModel "
         "says local, for what the camera sees. With vertex and blinn the trace draws as the GL view does.");
     drawNote(viewerNote(app), app.localViewerNote);
+    static const TexgenAt kTexgen[] = {TexgenAt::Hit, TexgenAt::Vertex};
+    enumCombo("texgen at", s.texgen, kTexgen);
+    flagTip("--texgen hit|vertex");
+    helpMarker(
+        "View-dependent texgen (sphere, reflection and normal maps) of what the camera sees. hit: at every hit, the "
+        "true reflection. vertex: at the triangle's vertices, the coordinates interpolated, as the GL view draws.");
+    drawNote(texgenNote(app), app.texgenNote);
     static const FresnelModel kFresnel[] = {FresnelModel::Exact, FresnelModel::Schlick};
     enumCombo("fresnel", s.fresnel, kFresnel);
     flagTip("--fresnel exact|schlick");

@@ -21,5 +21,8 @@ std::string mipNote(const AppState& app);
 /// The note shown beside "viewer": what AppState::localViewerNote says,
 /// while the edited viewer is local; empty otherwise.
 std::string viewerNote(const AppState& app);
+/// The note shown beside "texgen at": what AppState::texgenNote says, while
+/// the edited texgen is hit; empty otherwise.
+std::string texgenNote(const AppState& app);
 
 }  // namespace specula::gui::render_settings_panel

@@ -76,12 +76,14 @@ TEST(Preset, RoundTripsEverySetting) {
     s.instancing = InstancingMode::Off;
     s.lighting = LightingAt::Vertex;
     s.viewer = ViewerModel::Gl;
+    s.texgen = TexgenAt::Vertex;
     RenderSettings t;
     applyPresetJson(presetJson(s), "mem", t);
     EXPECT_EQ(presetJson(t), presetJson(s));
     EXPECT_EQ(t.instancing, InstancingMode::Off);
     EXPECT_EQ(t.lighting, LightingAt::Vertex);
     EXPECT_EQ(t.viewer, ViewerModel::Gl);
+    EXPECT_EQ(t.texgen, TexgenAt::Vertex);
 }
 
 TEST(Preset, BadPresetsNameKeyAndFile) {

@@ -16,7 +16,9 @@
 #include <filesystem>
 #include <fstream>
 #include <osg/ProxyNode>
+#include <osg/TexEnv>
 #include <osg/Texture2D>
+#include <osg/TextureCubeMap>
 #include <osgDB/WriteFile>
 #include <sstream>
 #include <thread>
@@ -182,6 +184,57 @@ RenderSettings viewFrom(Vec3 eye, Vec3 center, Vec3 up, int size, MipMode mip) {
     s.camera.up = up;
     s.camera.fovyDeg = 30;
     return s;
+}
+
+namespace {
+
+/// A size x size RGB ramp: red along s, green along t, `blue` throughout.
+osg::ref_ptr<osg::Image> rampImage(int size, float blue) {
+    osg::ref_ptr<osg::Image> img = new osg::Image;
+    img->allocateImage(size, size, 1, GL_RGB, GL_UNSIGNED_BYTE);
+    for (int y = 0; y < size; ++y)
+        for (int x = 0; x < size; ++x) {
+            unsigned char* p = img->data(unsigned(x), unsigned(y));
+            p[0] = (unsigned char)(255 * x / (size - 1));
+            p[1] = (unsigned char)(255 * y / (size - 1));
+            p[2] = (unsigned char)std::lround(255 * blue);
+        }
+    return img;
+}
+
+void linearClamped(osg::Texture* tex) {
+    tex->setFilter(osg::Texture::MIN_FILTER, osg::Texture::LINEAR);
+    tex->setFilter(osg::Texture::MAG_FILTER, osg::Texture::LINEAR);
+    tex->setWrap(osg::Texture::WRAP_S, osg::Texture::CLAMP_TO_EDGE);
+    tex->setWrap(osg::Texture::WRAP_T, osg::Texture::CLAMP_TO_EDGE);
+    tex->setWrap(osg::Texture::WRAP_R, osg::Texture::CLAMP_TO_EDGE);
+}
+
+}  // namespace
+
+osg::ref_ptr<osg::Group> texgenBall(osg::TexGen::Mode mode, int slices, int stacks) {
+    osg::ref_ptr<osg::Texture> tex;
+    if (mode == osg::TexGen::SPHERE_MAP) {
+        tex = new osg::Texture2D(rampImage(64, 0.5f).get());
+    } else {
+        osg::ref_ptr<osg::TextureCubeMap> cube = new osg::TextureCubeMap;
+        for (unsigned f = 0; f < 6; ++f) cube->setImage(f, rampImage(32, float(f) / 5.f).get());
+        tex = cube;
+    }
+    linearClamped(tex.get());
+    osg::ref_ptr<osg::Geometry> g = makeSphere({0, 0, 0}, 1.2f, slices, stacks);
+    g->setTexCoordArray(0, nullptr);
+    osg::ref_ptr<osg::Geode> ball = geodeOf(g.get(), "ball");
+    setUnlit(ball.get());
+    osg::StateSet* ss = ball->getOrCreateStateSet();
+    ss->setTextureAttributeAndModes(0, tex.get());
+    osg::ref_ptr<osg::TexGen> tg = new osg::TexGen;
+    tg->setMode(mode);
+    ss->setTextureAttributeAndModes(0, tg.get());
+    ss->setTextureAttribute(0, new osg::TexEnv(osg::TexEnv::REPLACE));
+    osg::ref_ptr<osg::Group> root = new osg::Group;
+    root->addChild(ball.get());
+    return root;
 }
 
 osg::ref_ptr<osg::Group> shinyPanel(float shininess, bool localViewerModel) {

@@ -12,6 +12,7 @@
 #include <osg/LightSource>
 #include <osg/Material>
 #include <osg/Program>
+#include <osg/TexGen>
 #include <string>
 #include <vector>
 
@@ -111,6 +112,13 @@ RenderSettings viewFrom(Vec3 eye, Vec3 center, Vec3 up, int size, MipMode mip);
 /// over it, a viewer at the eye only at its centre. `localViewerModel` adds a
 /// LightModel that asks for a local viewer.
 osg::ref_ptr<osg::Group> shinyPanel(float shininess, bool localViewerModel = false);
+/// An unlit ball (named "ball") of radius 1.2 at the origin, `slices` x
+/// `stacks` cells, its colour replaced by a texture whose coordinates texgen
+/// makes in `mode`: for SPHERE_MAP a 64 x 64 ramp (red along s, green along t),
+/// for REFLECTION_MAP and NORMAL_MAP a cube map of six 32 x 32 ramps (blue
+/// naming the face); LINEAR filters without mip maps, CLAMP_TO_EDGE. Smooth,
+/// so a shift of the coordinates shows as a change of colour everywhere.
+osg::ref_ptr<osg::Group> texgenBall(osg::TexGen::Mode mode, int slices = 8, int stacks = 4);
 /// A GLSL program with a fragment shader (gl_FragColor = gl_Color): one
 /// osg::Program GL shades with (an empty one is OSG's fixed function).
 osg::ref_ptr<osg::Program> makeShadedProgram();

@@ -178,6 +178,9 @@ struct AppState {
     /// mipFilterWarnings(scene, Off, ...) (core/render/mip_difference.h), or empty:
     /// the note beside "mip mode" while it is off.
     std::string mipFilterNote;
+    /// texgenWarnings(scene, Hit, ...) (core/render/texgen_difference.h), or
+    /// empty: the note beside "texgen at" while it is hit.
+    std::string texgenNote;
     /// What the document's file referenced (loaded, refused, ...) and the script
     /// callbacks removed, from its last read; empty for a graph not read from a file.
     LoadReport loadReport;

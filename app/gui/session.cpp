@@ -14,6 +14,7 @@
 #include "core/render/gl_lighting_difference.h"
 #include "core/render/mip_difference.h"
 #include "core/render/specular_models.h"
+#include "core/render/texgen_difference.h"
 #include "core/render/tracer.h"
 #include "core/scene/extract.h"
 #include "core/scene/graph_copy.h"
@@ -120,6 +121,7 @@ bool Session::openGraph(osg::ref_ptr<osg::Node> root, const std::string& path, d
     if (m_state.live.viewer == ViewerModel::Local && !m_state.localViewerNote.empty())
         m_state.log.warning(m_state.localViewerNote);
     if (m_state.live.mip == MipMode::Off && !m_state.mipFilterNote.empty()) m_state.log.warning(m_state.mipFilterNote);
+    if (m_state.live.texgen == TexgenAt::Hit && !m_state.texgenNote.empty()) m_state.log.warning(m_state.texgenNote);
     m_state.log.info("loaded " + path + ": " + std::to_string(scene->triangleCount()) + " triangles, " +
                      std::to_string(scene->lights.size()) + " lights, " + std::to_string(scene->textures.size()) +
                      " textures (load " + seconds(loadSeconds) + ", prepare " + seconds(t2 - t1) + ")");
@@ -185,6 +187,9 @@ void Session::adopt(std::shared_ptr<const RenderScene> scene, std::shared_ptr<co
     const std::vector<std::string> mip =
         mipFilterWarnings(*m_state.scene, MipMode::Off, m_state.live.width, m_state.live.height);
     m_state.mipFilterNote = mip.empty() ? std::string() : mip.front();
+    const std::vector<std::string> texgen =
+        texgenWarnings(*m_state.scene, TexgenAt::Hit, m_state.live.mip, m_state.live.width, m_state.live.height);
+    m_state.texgenNote = texgen.empty() ? std::string() : texgen.front();
     m_state.subtreeTriangles.clear();
     for (size_t i = 0; i < m_state.graph->drawables.size(); ++i)
         for (const osg::Node* n : m_state.graph->drawables[i].nodePath)
