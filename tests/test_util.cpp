@@ -212,6 +212,27 @@ void linearClamped(osg::Texture* tex) {
 
 }  // namespace
 
+void mapWithTexgen(osg::StateSet* ss, osg::Texture* tex, osg::TexGen::Mode mode) {
+    ss->setTextureAttributeAndModes(0, tex);
+    osg::ref_ptr<osg::TexGen> tg = new osg::TexGen;
+    tg->setMode(mode);
+    ss->setTextureAttributeAndModes(0, tg.get());
+    ss->setTextureAttribute(0, new osg::TexEnv(osg::TexEnv::REPLACE));
+}
+
+RenderSettings topView(int n) {
+    RenderSettings s;
+    s.width = n;
+    s.height = n;
+    s.threads = 1;
+    s.depth = 0;
+    s.camera.eye = Vec3(0, 0, 1);
+    s.camera.center = Vec3(0, 0, 0);
+    s.camera.up = Vec3(0, 1, 0);
+    s.camera.fovyDeg = 90;
+    return s;
+}
+
 osg::ref_ptr<osg::Group> texgenBall(osg::TexGen::Mode mode, int slices, int stacks) {
     osg::ref_ptr<osg::Texture> tex;
     if (mode == osg::TexGen::SPHERE_MAP) {
@@ -226,12 +247,7 @@ osg::ref_ptr<osg::Group> texgenBall(osg::TexGen::Mode mode, int slices, int stac
     g->setTexCoordArray(0, nullptr);
     osg::ref_ptr<osg::Geode> ball = geodeOf(g.get(), "ball");
     setUnlit(ball.get());
-    osg::StateSet* ss = ball->getOrCreateStateSet();
-    ss->setTextureAttributeAndModes(0, tex.get());
-    osg::ref_ptr<osg::TexGen> tg = new osg::TexGen;
-    tg->setMode(mode);
-    ss->setTextureAttributeAndModes(0, tg.get());
-    ss->setTextureAttribute(0, new osg::TexEnv(osg::TexEnv::REPLACE));
+    mapWithTexgen(ball->getOrCreateStateSet(), tex.get(), mode);
     osg::ref_ptr<osg::Group> root = new osg::Group;
     root->addChild(ball.get());
     return root;

@@ -112,6 +112,13 @@ RenderSettings viewFrom(Vec3 eye, Vec3 center, Vec3 up, int size, MipMode mip);
 /// over it, a viewer at the eye only at its centre. `localViewerModel` adds a
 /// LightModel that asks for a local viewer.
 osg::ref_ptr<osg::Group> shinyPanel(float shininess, bool localViewerModel = false);
+/// Unit 0 of `ss` reads `tex` at the coordinates texgen makes in `mode`,
+/// the texel replacing the colour (TexEnv REPLACE).
+void mapWithTexgen(osg::StateSet* ss, osg::Texture* tex, osg::TexGen::Mode mode);
+/// Camera at (0, 0, 1) looking down -Z, up +Y, 90 degrees, 1 thread, depth 0:
+/// an n x n image spans [-1, 1]^2 in the plane z = 0, pixel centres on a
+/// regular grid; eye space is world space shifted by the eye.
+RenderSettings topView(int n);
 /// An unlit ball (named "ball") of radius 1.2 at the origin, `slices` x
 /// `stacks` cells, its colour replaced by a texture whose coordinates texgen
 /// makes in `mode`: for SPHERE_MAP a 64 x 64 ramp (red along s, green along t),

@@ -66,22 +66,7 @@ Vec3 gridTexel(double s, double t) {
     return {q(idx(s) / 8.f + 1 / 16.f), q(idx(t) / 8.f + 1 / 16.f), q(0.5f)};
 }
 
-/// Camera at (0, 0, 1) looking down -Z, up +Y, 90 degrees: an n x n image
-/// spans [-1, 1]^2 in the plane z = 0; eye space is world space shifted by the eye.
-RenderSettings topView(int n) {
-    RenderSettings s;
-    s.width = n;
-    s.height = n;
-    s.threads = 1;
-    s.depth = 0;
-    s.camera.eye = Vec3(0, 0, 1);
-    s.camera.center = Vec3(0, 0, 0);
-    s.camera.up = Vec3(0, 1, 0);
-    s.camera.fovyDeg = 90;
-    return s;
-}
-
-/// World (x, y) of pixel (i, j)'s centre on the plane z = 0 for topView(n).
+/// World (x, y) of pixel (i, j)'s centre on the plane z = 0 for test::topView(n).
 void pixelPoint(int n, int i, int j, double& x, double& y) {
     x = (i + 0.5) / n * 2 - 1;
     y = 1 - (j + 0.5) / n * 2;
@@ -116,7 +101,7 @@ TEST(TexUnits, ObjectLinearTexGenCoordinates) {
     ss->setTextureAttributeAndModes(0, tg.get());
     ss->setTextureAttribute(0, new osg::TexEnv(osg::TexEnv::REPLACE));
     const int n = 16;
-    test::TraceScene ts(geode.get(), topView(n));
+    test::TraceScene ts(geode.get(), test::topView(n));
     EXPECT_TRUE(ts.scene().features.texGen);
     for (int j = 0; j < n; j += 3)
         for (int i = 0; i < n; i += 3) {
@@ -147,7 +132,7 @@ TEST(TexUnits, EyeLinearPlanesActInTheDrawablesFrame) {
     ss->setTextureAttributeAndModes(0, tg.get());
     ss->setTextureAttribute(0, new osg::TexEnv(osg::TexEnv::REPLACE));
     const int n = 16;
-    test::TraceScene ts(xf.get(), topView(n));
+    test::TraceScene ts(xf.get(), test::topView(n));
     for (int j = 1; j < n; j += 3)
         for (int i = 1; i < n; i += 3) {
             double x, y;
@@ -166,7 +151,7 @@ TEST(TexUnits, TexMatTransformsCoordinates) {
     ss->setTextureAttribute(0, new osg::TexMat(osg::Matrix::scale(2, 1, 1) * osg::Matrix::translate(0.25, 0, 0)));
     ss->setTextureAttribute(0, new osg::TexEnv(osg::TexEnv::REPLACE));
     const int n = 16;
-    test::TraceScene ts(geode.get(), topView(n));
+    test::TraceScene ts(geode.get(), test::topView(n));
     for (int j = 0; j < n; j += 5)
         for (int i = 0; i < n; ++i) {
             double x, y;
@@ -182,13 +167,9 @@ TEST(TexUnits, TexMatTransformsCoordinates) {
 TEST(TexUnits, SphereMapCoordinates) {
     osg::ref_ptr<osg::Geode> geode = unlitQuad();
     osg::StateSet* ss = geode->getOrCreateStateSet();
-    ss->setTextureAttributeAndModes(0, gridTexture().get());
-    osg::ref_ptr<osg::TexGen> tg = new osg::TexGen;
-    tg->setMode(osg::TexGen::SPHERE_MAP);
-    ss->setTextureAttributeAndModes(0, tg.get());
-    ss->setTextureAttribute(0, new osg::TexEnv(osg::TexEnv::REPLACE));
+    test::mapWithTexgen(ss, gridTexture().get(), osg::TexGen::SPHERE_MAP);
     const int n = 16;
-    test::TraceScene ts(geode.get(), topView(n));
+    test::TraceScene ts(geode.get(), test::topView(n));
     int distinct = 0;
     Vec3 first = ts.pixel(0, 0);
     for (int j = 0; j < n; j += 3)
@@ -279,12 +260,8 @@ TEST(TexUnits, CubeMapNormalMapPicksFaces) {
     osg::ref_ptr<osg::Geode> geode = test::geodeOf(g.get());
     test::setUnlit(geode.get());
     osg::StateSet* ss = geode->getOrCreateStateSet();
-    ss->setTextureAttributeAndModes(0, faceCube().get());
-    osg::ref_ptr<osg::TexGen> tg = new osg::TexGen;
-    tg->setMode(osg::TexGen::NORMAL_MAP);
-    ss->setTextureAttributeAndModes(0, tg.get());
-    ss->setTextureAttribute(0, new osg::TexEnv(osg::TexEnv::REPLACE));
-    RenderSettings s = topView(32);
+    test::mapWithTexgen(ss, faceCube().get(), osg::TexGen::NORMAL_MAP);
+    RenderSettings s = test::topView(32);
     s.camera.eye = Vec3(0, 0, 3);
     s.camera.fovyDeg = 40;
     test::TraceScene ts(geode.get(), s);
@@ -304,13 +281,9 @@ TEST(TexUnits, CubeMapNormalMapPicksFaces) {
 TEST(TexUnits, CubeMapReflectionMapCoordinates) {
     osg::ref_ptr<osg::Geode> geode = unlitQuad();
     osg::StateSet* ss = geode->getOrCreateStateSet();
-    ss->setTextureAttributeAndModes(0, faceCube().get());
-    osg::ref_ptr<osg::TexGen> tg = new osg::TexGen;
-    tg->setMode(osg::TexGen::REFLECTION_MAP);
-    ss->setTextureAttributeAndModes(0, tg.get());
-    ss->setTextureAttribute(0, new osg::TexEnv(osg::TexEnv::REPLACE));
+    test::mapWithTexgen(ss, faceCube().get(), osg::TexGen::REFLECTION_MAP);
     const int n = 16;
-    test::TraceScene ts(geode.get(), topView(n));
+    test::TraceScene ts(geode.get(), test::topView(n));
     for (int j = 0; j < n; j += 2)
         for (int i = 0; i < n; i += 2) {
             double x, y;
@@ -412,7 +385,7 @@ Vec3 centreWith(const std::function<void(osg::StateSet*)>& setup) {
     test::setUnlit(geode.get());
     test::setOverallColor(g.get(), {0.5f, 0.5f, 0.5f, 1});
     setup(geode->getOrCreateStateSet());
-    test::TraceScene ts(geode.get(), topView(4));
+    test::TraceScene ts(geode.get(), test::topView(4));
     return ts.pixel(2, 2);
 }
 

@@ -6,7 +6,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <osg/TexEnv>
 #include <osg/TexGen>
 #include <osg/Texture2D>
 #include <osgDB/WriteFile>
@@ -56,27 +55,8 @@ osg::ref_ptr<osg::Geode> sphereMappedQuad() {
     g->setTexCoordArray(0, nullptr);
     osg::ref_ptr<osg::Geode> geode = test::geodeOf(g.get(), "quad");
     test::setUnlit(geode.get());
-    osg::StateSet* ss = geode->getOrCreateStateSet();
-    ss->setTextureAttributeAndModes(0, gridTexture().get());
-    osg::ref_ptr<osg::TexGen> tg = new osg::TexGen;
-    tg->setMode(osg::TexGen::SPHERE_MAP);
-    ss->setTextureAttributeAndModes(0, tg.get());
-    ss->setTextureAttribute(0, new osg::TexEnv(osg::TexEnv::REPLACE));
+    test::mapWithTexgen(geode->getOrCreateStateSet(), gridTexture().get(), osg::TexGen::SPHERE_MAP);
     return geode;
-}
-
-/// Camera at (0, 0, 1) looking down -Z, 90 degrees: an n x n image spans
-/// [-1, 1]^2 at z = 0.
-RenderSettings topView(int n) {
-    RenderSettings s;
-    s.width = s.height = n;
-    s.threads = 1;
-    s.depth = 0;
-    s.camera.eye = Vec3(0, 0, 1);
-    s.camera.center = Vec3(0, 0, 0);
-    s.camera.up = Vec3(0, 1, 0);
-    s.camera.fovyDeg = 90;
-    return s;
 }
 
 }  // namespace
@@ -89,7 +69,7 @@ RenderSettings topView(int n) {
 // splits the quad. Per hit, u at each point gives the true (non-affine) map.
 TEST(TexgenVertex, SphereMapOnAQuadIsItsCornersCoordinatesInterpolated) {
     const int n = 48;
-    RenderSettings s = topView(n);
+    RenderSettings s = test::topView(n);
     s.texgen = TexgenAt::Vertex;
     osg::ref_ptr<osg::Geode> quad = sphereMappedQuad();
     test::TraceScene vertex(quad.get(), s);
@@ -122,7 +102,7 @@ TEST(TexgenVertex, SphereMapOnAQuadIsItsCornersCoordinatesInterpolated) {
 // mirror's reflected rays keep the true reflection (the mirror image's eye
 // frame) as under --texgen hit.
 TEST(TexgenVertex, OnlyCameraRaysAreEvaluatedAtTheVertices) {
-    RenderSettings s = topView(8);
+    RenderSettings s = test::topView(8);
     s.texgen = TexgenAt::Vertex;
     osg::ref_ptr<osg::Geode> quad = sphereMappedQuad();
     test::TraceScene ts(quad.get(), s);

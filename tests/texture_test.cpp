@@ -67,21 +67,6 @@ osg::ref_ptr<osg::Geode> texturedGeode(osg::Geometry* g, osg::Texture2D* tex, os
     return geode;
 }
 
-/// A camera at (0,0,1) looking down with a 90-degree field of view: an
-/// n x n image spans the quad [-1,1]^2 exactly, pixel centres on a regular grid.
-RenderSettings topView(int n) {
-    RenderSettings s;
-    s.width = n;
-    s.height = n;
-    s.threads = 1;
-    s.depth = 0;
-    s.camera.eye = Vec3(0, 0, 1);
-    s.camera.center = Vec3(0, 0, 0);
-    s.camera.up = Vec3(0, 1, 0);
-    s.camera.fovyDeg = 90;
-    return s;
-}
-
 Texture convert(const osg::Texture2D& t) {
     return convertTexture(t, "test", size_t(1) << 26);
 }
@@ -150,7 +135,7 @@ Image renderWrap(osg::Texture::WrapMode s, osg::Texture::WrapMode t, osg::Textur
     tex->setWrap(osg::Texture::WRAP_T, t);
     tex->setBorderColor(osg::Vec4d(0.05, 0.05, 0.25, 1));
     osg::ref_ptr<osg::Geode> g = texturedGeode(uvQuad(-1, -1, 2, 2).get(), tex.get());
-    return test::renderGraph(g.get(), topView(24));
+    return test::renderGraph(g.get(), test::topView(24));
 }
 
 const char* filterName(osg::Texture::FilterMode f) {
@@ -272,7 +257,7 @@ TEST(TextureEnv, EveryModeAndBaseFormatRendersTheGlTable) {
             osg::ref_ptr<osg::Geometry> quad = uvQuad(0, 0, 1, 1);
             test::setOverallColor(quad.get(), osg::Vec4(kFragment.x, kFragment.y, kFragment.z, kFragment.w));
             osg::ref_ptr<osg::Geode> g = texturedGeode(quad.get(), tex.get(), env.get());
-            test::TraceScene ts(g.get(), topView(4));
+            test::TraceScene ts(g.get(), test::topView(4));
             ASSERT_EQ(ts.scene().textures.size(), 1u);
             EXPECT_EQ(ts.scene().textures[0].baseFormat, ef.base) << ef.name;
             Vec3 c = ts.pixel(2, 2);
@@ -553,7 +538,7 @@ TEST(TextureShare, ImageUsedByTwoTexturesIsConvertedOnce) {
     root->addChild(texturedGeode(uvQuad(0, 0, 1, 1).get(), a.get()));
     osg::ref_ptr<osg::Geometry> q2 = test::makeQuad(2, 2, 3, 3, 0);
     root->addChild(texturedGeode(q2.get(), b.get()));
-    test::TraceScene ts(root.get(), topView(8));
+    test::TraceScene ts(root.get(), test::topView(8));
     ASSERT_EQ(ts.scene().textures.size(), 2u);
     EXPECT_EQ(ts.scene().textures[0].pyramid.get(), ts.scene().textures[1].pyramid.get());
     EXPECT_EQ(ts.scene().textures[1].wrapS, Wrap::Mirror);
