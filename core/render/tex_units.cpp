@@ -114,16 +114,17 @@ Vec4 lookup(const RenderScene& scene, const EyeFrame& eye, const SurfaceHit& sh,
     bool viewDependent = tu.viewDependent();
     if (viewDependent && ray.vertexEye) {
         // GL's vertex stage: each vertex's coordinates from its own eye-space
-        // direction and unit normal; then they are linear across the triangle,
-        // and are read as the linear modes are (the one-unit path's footprint,
-        // or the cube map's per-vertex directions).
-        // A vertex without a usable normal takes the hit's (as the per-hit
-        // evaluation falls back to the geometric normal).
+        // direction and its normal at the length GL transforms it to (unit
+        // only under GL_NORMALIZE or where the transform keeps it so: the
+        // stored normal's, docs/rendering-model.md, "Normal lengths"); then
+        // they are linear across the triangle, and are read as the linear
+        // modes are (the one-unit path's footprint, or the cube map's
+        // per-vertex directions). A NaN normal takes the hit's.
         Vec4* cs[3] = {&c0, &c1, &c2};
         for (int k = 0; k < 3; ++k) {
             const Vec3 u = normalize(eye.toEye(scene.positions[tri[k]] - *ray.vertexEye));
-            Vec3 n = normalize(eye.toEye(scene.normals[tri[k]]));
-            if (!(dot(n, n) > 0.5f)) n = eye.toEye(sh.n);
+            Vec3 n = eye.toEye(scene.normals[tri[k]]);
+            if (!isFinite(n)) n = eye.toEye(sh.n);
             *cs[k] = generate(tu, *cs[k], u - n * (2.f * dot(n, u)), n);
         }
         viewDependent = false;
