@@ -666,6 +666,8 @@ FuzzScene buildScene(const uint8_t* data, size_t size) {
     const uint8_t head = b.u8();
     s.accel = head < 232 ? AccelKind::Embree : head < 244 ? AccelKind::KdTree : AccelKind::None;
     s.headlight = !(head & 1) || head < 128;
+    // From a bit of the same byte: the findings' bytes keep their meaning.
+    s.texgen = head & 2 ? TexgenAt::Vertex : TexgenAt::Hit;
     if (b.u8() > 220) s.spp = 2;
     if (b.u8() > 200) s.mip = MipMode(b.u8() % 4);
     s.time = simulationTime(b);
