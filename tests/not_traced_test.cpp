@@ -348,7 +348,8 @@ const std::vector<StateCase>& stateCases() {
 }
 
 /// root { "<kind>-<i>" (case i) { quad } } for every case; the secondary
-/// colour and pixel-size LOD cases are a drawable and an LOD of their own.
+/// colour case is a drawable of its own, and an LOD by pixel size (traced,
+/// so not listed) one more node.
 osg::ref_ptr<osg::Group> everyStateScene() {
     osg::ref_ptr<osg::Group> root = named(new osg::Group, "root");
     root->addChild(test::geodeOf(test::makeQuad(-1, -1, 1, 1, 0).get(), "plain"));
@@ -388,7 +389,7 @@ TEST(NotTraced, EveryFixedFunctionKindIsListedWithItsPath) {
         }
     }
     EXPECT_EQ(kindsAt(s, "root/secondary-color/shiny"), std::vector<std::string>{"secondary-color"});
-    EXPECT_EQ(kindsAt(s, "root/lod-pixel-size"), std::vector<std::string>{"lod-pixel-size"});
+    EXPECT_TRUE(kindsAt(s, "root/lod-pixel-size").empty());
     EXPECT_TRUE(kindsAt(s, "root/plain").empty());
     // Each kind once among the warnings, naming its first path.
     for (const auto& k : notTracedKinds()) {

@@ -14,6 +14,7 @@
 #include <osg/Camera>
 #include <osg/ClearNode>
 #include <osg/Geometry>
+#include <osg/LOD>
 #include <osg/LightModel>
 #include <osg/LightSource>
 #include <osg/LineWidth>
@@ -512,6 +513,47 @@ public:
     }
 
     bool sawLight0() const { return m_sawLight0; }
+
+    /// An LOD by pixel size on screen: the children whose range holds the
+    /// size the cull visitor measures (below), as osg::LOD::traverse picks
+    /// them; an LOD by distance traverses itself (getDistanceToViewPoint).
+    void apply(osg::LOD& lod) override {
+        if (lod.getRangeMode() != osg::LOD::PIXEL_SIZE_ON_SCREEN) {
+            apply(static_cast<osg::Node&>(lod));
+            return;
+        }
+        ++m_scene.nodeCount;
+        noteNotTracedNode(m_scene.notTraced, lod, getNodePath());
+        pushState(lod);
+        const float required = pixelSizeOnScreen(lod.getBound());
+        const unsigned n = std::min(lod.getNumChildren(), unsigned(lod.getRangeList().size()));
+        for (unsigned i = 0; i < n; ++i)
+            if (lod.getMinRange(i) <= required && required < lod.getMaxRange(i)) lod.getChild(i)->accept(*this);
+        popFrame();
+    }
+
+    /// A bound's size on screen as the cull visitor measures it for an LOD
+    /// (osg::CullingSet::clampedPixelSize at LOD scale 1, the viewer's): its
+    /// radius over its centre's dot with the pixel-size vector that
+    /// CullingSet::computePixelSizeVector makes from the viewport (the
+    /// render's size), the projection (the camera's fovy at that aspect) and
+    /// the modelview at the node.
+    float pixelSizeOnScreen(const osg::BoundingSphere& bs) const {
+        const double w = std::max(1, m_opt.width), h = std::max(1, m_opt.height);
+        const osg::Matrixd P = osg::Matrixd::perspective(m_scene.camera.fovyDeg, w / h, 1.0, 1e4);
+        const osg::Matrixd M = osg::computeLocalToWorld(getNodePath()) * m_view;
+        const double p00 = P(0, 0) * w * 0.5, p20x = P(2, 0) * w * 0.5 + P(2, 3) * w * 0.5;
+        const osg::Vec3d sx(M(0, 0) * p00 + M(0, 2) * p20x, M(1, 0) * p00 + M(1, 2) * p20x,
+                            M(2, 0) * p00 + M(2, 2) * p20x);
+        const double p11 = P(1, 1) * h * 0.5, p21y = P(2, 1) * h * 0.5 + P(2, 3) * h * 0.5;
+        const osg::Vec3d sy(M(0, 1) * p11 + M(0, 2) * p21y, M(1, 1) * p11 + M(1, 2) * p21y,
+                            M(2, 1) * p11 + M(2, 2) * p21y);
+        const double ratio = 0.7071067811 / std::sqrt(sx.length2() + sy.length2());
+        const osg::Vec4d v(M(0, 2) * P(2, 3) * ratio, M(1, 2) * P(2, 3) * ratio, M(2, 2) * P(2, 3) * ratio,
+                           (M(3, 2) * P(2, 3) + M(3, 3) * P(3, 3)) * ratio);
+        const osg::Vec3d c = bs.center();
+        return float(std::fabs(bs.radius() / (c.x() * v.x() + c.y() * v.y() + c.z() * v.z() + v.w())));
+    }
 
     /// An LOD's distance, as the cull visitor measures it (osg::CullStack,
     /// LOD scale 1): from the camera's eye in the LOD's own coordinates, so

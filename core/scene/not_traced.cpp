@@ -11,7 +11,6 @@
 #include <osg/Fog>
 #include <osg/FragmentProgram>
 #include <osg/Geometry>
-#include <osg/LOD>
 #include <osg/LineStipple>
 #include <osg/LogicOp>
 #include <osg/Point>
@@ -71,7 +70,6 @@ const std::vector<NotTracedKind> kKinds = {
     {"secondary-color", "secondary colour array (GL_COLOR_SUM): not added"},
     {"auto-transform", "osg::AutoTransform turned to the screen or scaled to pixels: traced unturned and unscaled"},
     {"projection-node", "osg::Projection: its children are traced with the camera's projection"},
-    {"lod-pixel-size", "osg::LOD by pixel size on screen: the tracer takes its finest level"},
     {"primitive-restart", "primitive restart (GL_PRIMITIVE_RESTART): strips are not cut at the restart index"},
 };
 
@@ -238,9 +236,6 @@ void noteNotTracedNode(std::vector<NotTraced>& out, const osg::Node& node, const
     if (auto* at = dynamic_cast<const osg::AutoTransform*>(&node))
         if (at->getAutoRotateMode() != osg::AutoTransform::NO_ROTATION || at->getAutoScaleToScreen())
             noteNotTraced(out, "auto-transform", path);
-    if (auto* lod = dynamic_cast<const osg::LOD*>(&node))
-        if (lod->getRangeMode() == osg::LOD::PIXEL_SIZE_ON_SCREEN && lod->getNumChildren() > 0)
-            noteNotTraced(out, "lod-pixel-size", path);
 }
 
 std::vector<std::string> notTracedWarnings(const std::vector<NotTraced>& items) {
