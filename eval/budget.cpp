@@ -252,7 +252,7 @@ uint64_t sceneContentHash(const RenderScene& sc) {
                       t.levelCount()})
             h.pod(v);
         h.v4(t.borderColor);
-        for (float v : {t.lodBias, t.minLod, t.maxLod}) h.f(v);
+        for (float v : {t.lodBias, t.minLod, t.maxLod, t.maxAnisotropy}) h.f(v);
         for (int i = 0; i < t.levelCount(); ++i) {
             h.pod(t.level(i).width);
             h.pod(t.level(i).height);

@@ -23,11 +23,13 @@ bool ownFilter(const Texture& t, MipMode mode) {
         case MipMode::Off:
             return t.minMip == MipFilter::None;
         case MipMode::Nearest:
-            return t.minMip == MipFilter::Nearest;
+            return t.minMip == MipFilter::Nearest && t.maxAnisotropy <= 1.f;
         case MipMode::Trilinear:
-            return t.minFilter == Filter::Linear && t.minMip == MipFilter::Linear;
+            return t.minFilter == Filter::Linear && t.minMip == MipFilter::Linear && t.maxAnisotropy <= 1.f;
         case MipMode::Aniso:
-            return false;
+            // GL's taps are the aniso mode's where the texture allows as many.
+            return t.minFilter == Filter::Linear && t.minMip == MipFilter::Linear &&
+                   int(t.maxAnisotropy) >= kMaxAnisotropy;
     }
     return false;
 }
@@ -98,6 +100,9 @@ std::vector<std::string> mipFilterWarnings(const RenderScene& scene, MipMode mod
             ", the GL view with each texture's own min filter; they differ by up to " + named.worstFigure() +
             " on average over what the camera sees of them, before the texture environment (at " +
             named.at->pathString() + ", min filter " + minFilterName(tex.minFilter, tex.minMip) +
+            (tex.maxAnisotropy > 1.f && tex.minMip != MipFilter::None
+                 ? ", anisotropic up to " + std::to_string(std::min(int(tex.maxAnisotropy), kMaxAnisotropy))
+                 : std::string()) +
             "); --mip gl draws them as the GL view does"};
 }
 

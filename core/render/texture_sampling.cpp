@@ -130,28 +130,36 @@ inline Vec4 sampleAt(const RenderScene& scene, const Texture& tex, uint32_t prim
             out.lod = isotropicLambda(m, coneWidth, rayDir);
             return tex.sample(hitUv, out.lod, Filter::Linear, MipFilter::Linear, &out.level);
         case MipMode::Gl:
+            if (tex.minMip != MipFilter::None && tex.maxAnisotropy > 1.f) break;  // GL's anisotropic filter
             out.lod = isotropicLambda(m, coneWidth, rayDir);
             return tex.sample(hitUv, out.lod, tex.minFilter, tex.minMip, &out.level);
         case MipMode::Aniso:
             break;
     }
 
+    // --mip aniso: up to kMaxAnisotropy LINEAR_MIPMAP_LINEAR taps; --mip gl on
+    // a texture with a maximum anisotropy: up to that many (GL's limit, here
+    // kMaxAnisotropy) taps of the texture's own min filter.
+    const bool own = mode == MipMode::Gl;
+    const int most = own ? std::clamp(int(tex.maxAnisotropy), 1, kMaxAnisotropy) : kMaxAnisotropy;
+    const Filter within = own ? tex.minFilter : Filter::Linear;
+    const MipFilter between = own ? tex.minMip : MipFilter::Linear;
     const Ellipse el = footprintEllipse(m, coneWidth, rayDir, tex);
     // A footprint with no width in texels (a zero-width cone, or a uv map
     // that collapses one axis) is as long as it is: one tap, or all of them.
     float ratio = 1.f;
-    if (el.major > 0.f) ratio = el.minor > 0.f ? el.major / el.minor : float(kMaxAnisotropy);
-    const int n = std::isfinite(ratio) ? std::clamp(int(std::ceil(ratio - 1e-4f)), 1, kMaxAnisotropy) : 1;
+    if (el.major > 0.f) ratio = el.minor > 0.f ? el.major / el.minor : float(most);
+    const int n = std::isfinite(ratio) ? std::clamp(int(std::ceil(ratio - 1e-4f)), 1, most) : 1;
     out.anisotropy = std::isfinite(ratio) ? ratio : 1.f;
     out.taps = n;
     out.lod = std::log2(el.major / float(n));
-    if (n == 1) return tex.sample(hitUv, out.lod, Filter::Linear, MipFilter::Linear, &out.level);
+    if (n == 1) return tex.sample(hitUv, out.lod, within, between, &out.level);
     Vec4 sum{0, 0, 0, 0};
     for (int k = 0; k < n; ++k) {
         const float f = (float(k) + (SPECULA_MUTANT("aniso-taps-uncentred") ? 0.f : 0.5f)) / float(n) - 0.5f;
         const Vec2 uv{hitUv.x + el.majorUv.x * f, hitUv.y + el.majorUv.y * f};
         int level = 0;
-        sum = sum + tex.sample(uv, out.lod, Filter::Linear, MipFilter::Linear, &level);
+        sum = sum + tex.sample(uv, out.lod, within, between, &level);
         out.level = k == 0 ? level : std::min(out.level, level);
     }
     return sum * (1.f / float(n));

@@ -51,8 +51,12 @@ struct Texture {
     MipFilter minMip = MipFilter::Linear;  // the between-level part of the min filter
     Vec4 borderColor{0, 0, 0, 0};          // in texel form (clamped, converted to the base format)
     float lodBias = 0;                     // osg::Texture LOD bias, added to lambda
-    float minLod = -1000, maxLod = 1000;   // GL's lambda clamps
-    int imageWidth = 0, imageHeight = 0;   // of the osg::Image; differs from width() when OSG resizes NPOT
+    /// osg::Texture's maximum anisotropy (EXT_texture_filter_anisotropic):
+    /// above 1, GL filters a mip-mapped minification anisotropically with at
+    /// most this many taps (--mip gl does too).
+    float maxAnisotropy = 1;
+    float minLod = -1000, maxLod = 1000;  // GL's lambda clamps
+    int imageWidth = 0, imageHeight = 0;  // of the osg::Image; differs from width() when OSG resizes NPOT
     std::shared_ptr<const MipPyramid> pyramid;
     /// The osg::Image (and its modified count) the pyramid came from: only a
     /// key for sharing pyramids in the prepare stage, never dereferenced.

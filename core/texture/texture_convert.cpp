@@ -761,6 +761,7 @@ Texture convertTextureImage(const osg::Texture& tex, const osg::Image* img, cons
             break;
     }
     t.lodBias = tex.getLODBias();
+    t.maxAnisotropy = tex.getMaxAnisotropy() > 1.f ? tex.getMaxAnisotropy() : 1.f;  // a NaN is GL's default 1
     // OSG passes MIN/MAX_LOD to GL only for a valid range (its default max is -1).
     if (tex.getMaxLOD() - tex.getMinLOD() >= 0.f) {
         t.minLod = tex.getMinLOD();

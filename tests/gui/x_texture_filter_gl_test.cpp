@@ -19,7 +19,7 @@ namespace {
 
 namespace t = ::specula::test;
 
-osg::ref_ptr<osg::Node> checkerFloor(osg::Texture::FilterMode minFilter) {
+osg::ref_ptr<osg::Node> checkerFloor(osg::Texture::FilterMode minFilter, float maxAnisotropy = 1.f) {
     // 128 x 128 texels in squares of 8, repeated 12 times over a 6 x 40 floor.
     osg::ref_ptr<osg::Image> img = new osg::Image;
     img->allocateImage(128, 128, 1, GL_RGB, GL_UNSIGNED_BYTE);
@@ -34,6 +34,7 @@ osg::ref_ptr<osg::Node> checkerFloor(osg::Texture::FilterMode minFilter) {
     tex->setWrap(osg::Texture::WRAP_T, osg::Texture::REPEAT);
     tex->setFilter(osg::Texture::MIN_FILTER, minFilter);
     tex->setFilter(osg::Texture::MAG_FILTER, osg::Texture::LINEAR);
+    tex->setMaxAnisotropy(maxAnisotropy);
     osg::ref_ptr<osg::Geometry> g = t::makeQuad(-3, -3, 3, 37, 0);
     osg::ref_ptr<osg::Vec2Array> uv = new osg::Vec2Array;
     for (const osg::Vec2& c : {osg::Vec2(0, 0), osg::Vec2(2, 0), osg::Vec2(2, 12), osg::Vec2(0, 12)}) uv->push_back(c);
@@ -82,6 +83,36 @@ TEST(GuiTextureFilterGl, EachTextureIsMinifiedWithItsOwnFilterUnderMipGl) {
         EXPECT_LT(own.meanDiff, 2.5) << c.name;
         EXPECT_GT(imposed.meanDiff, own.meanDiff + 2.0) << c.name;
     }
+}
+
+// A texture with a maximum anisotropy: GL filters its minification
+// anisotropically (EXT_texture_filter_anisotropic), and so does --mip gl.
+TEST(GuiTextureFilterGl, AnAnisotropicTextureIsFilteredAsTheGlViewFiltersIt) {
+    test::GlContext ctx;
+    ASSERT_TRUE(ctx.ok()) << ctx.error();
+    RenderSettings s;
+    s.width = 160;
+    s.height = 120;
+    s.threads = 1;
+    s.headlight = false;
+    s.camera.eye = Vec3d(0, -6, 1.2);
+    s.camera.center = Vec3d(0, 4, 0);
+    s.camera.up = Vec3(0, 0, 1);
+    osg::ref_ptr<osg::Node> root = checkerFloor(osg::Texture::LINEAR_MIPMAP_LINEAR, 16.f);
+    s.mip = MipMode::Trilinear;  // what --mip gl drew before it read the anisotropy
+    const test::TracedAgainstGl trilinear = test::traceAgainstGl(root.get(), s);
+    s.mip = MipMode::Gl;
+    const test::TracedAgainstGl own = test::traceAgainstGl(root.get(), s);
+    std::printf(
+        "[   info   ] LINEAR_MIPMAP_LINEAR, max anisotropy 16: --mip trilinear %.2f/255, --mip gl %.2f/255 "
+        "over %d pixels\n",
+        trilinear.meanDiff, own.meanDiff, own.pixels);
+    // Measured (Mesa llvmpipe): trilinear 6.34/255, gl 6.05/255 (a plain trilinear texture: 2.01).
+    // GL does filter it otherwise; Specula's N-tap filter is closer to it than trilinear, not the
+    // same: Mesa's anisotropic taps and weights are its own (docs/rendering-model.md, "Mip modes").
+    EXPECT_GT(own.pixels, 6000);
+    EXPECT_GT(trilinear.meanDiff, 4.0) << "GL filters the anisotropic texture otherwise than trilinearly";
+    EXPECT_LT(own.meanDiff, trilinear.meanDiff);
 }
 
 }  // namespace
