@@ -51,6 +51,8 @@ TEST(MaxAnisotropy, GlFiltersWithTheTexturesOwnLimit) {
     EXPECT_EQ(differing(sixteen, render(16, MipMode::Aniso)), 0);
     const int apart = differing(sixteen, render(16, MipMode::Trilinear));
     EXPECT_GT(apart, 200) << "the floor recedes: many pixels have anisotropic footprints";
+    // A limit beyond GL's (a file may say anything) is GL's 16.
+    EXPECT_EQ(differing(render(1e30f, MipMode::Gl), sixteen), 0);
     // Limit 2: fewer taps than 16 where the footprint is longer, so between the two.
     const std::vector<Vec3> two = render(2, MipMode::Gl);
     EXPECT_GT(differing(two, sixteen), 0);

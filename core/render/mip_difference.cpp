@@ -29,7 +29,7 @@ bool ownFilter(const Texture& t, MipMode mode) {
         case MipMode::Aniso:
             // GL's taps are the aniso mode's where the texture allows as many.
             return t.minFilter == Filter::Linear && t.minMip == MipFilter::Linear &&
-                   int(t.maxAnisotropy) >= kMaxAnisotropy;
+                   t.maxAnisotropy >= float(kMaxAnisotropy);
     }
     return false;
 }
@@ -101,7 +101,7 @@ std::vector<std::string> mipFilterWarnings(const RenderScene& scene, MipMode mod
             " on average over what the camera sees of them, before the texture environment (at " +
             named.at->pathString() + ", min filter " + minFilterName(tex.minFilter, tex.minMip) +
             (tex.maxAnisotropy > 1.f && tex.minMip != MipFilter::None
-                 ? ", anisotropic up to " + std::to_string(std::min(int(tex.maxAnisotropy), kMaxAnisotropy))
+                 ? ", anisotropic up to " + std::to_string(anisotropyTaps(tex))
                  : std::string()) +
             "); --mip gl draws them as the GL view does"};
 }

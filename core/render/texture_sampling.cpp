@@ -141,7 +141,7 @@ inline Vec4 sampleAt(const RenderScene& scene, const Texture& tex, uint32_t prim
     // a texture with a maximum anisotropy: up to that many (GL's limit, here
     // kMaxAnisotropy) taps of the texture's own min filter.
     const bool own = mode == MipMode::Gl;
-    const int most = own ? std::clamp(int(tex.maxAnisotropy), 1, kMaxAnisotropy) : kMaxAnisotropy;
+    const int most = own ? anisotropyTaps(tex) : kMaxAnisotropy;
     const Filter within = own ? tex.minFilter : Filter::Linear;
     const MipFilter between = own ? tex.minMip : MipFilter::Linear;
     const Ellipse el = footprintEllipse(m, coneWidth, rayDir, tex);

@@ -57,6 +57,12 @@ struct SurfaceHit;
 
 /// The largest number of taps `aniso` takes along a footprint.
 constexpr int kMaxAnisotropy = 16;
+/// The most taps `--mip gl` takes on `tex`: its maximum anisotropy, whole,
+/// within [1, kMaxAnisotropy] (clamped as a float first: a file may say 1e30).
+inline int anisotropyTaps(const Texture& tex) {
+    const float a = tex.maxAnisotropy;
+    return a >= float(kMaxAnisotropy) ? kMaxAnisotropy : a >= 1.f ? int(a) : 1;
+}
 
 /// What the lookup reports back (for the inspector and the mip-level AOV).
 struct TextureLookupInfo {
