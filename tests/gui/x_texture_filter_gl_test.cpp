@@ -48,9 +48,8 @@ osg::ref_ptr<osg::Node> checkerFloor(osg::Texture::FilterMode minFilter, float m
     return root;
 }
 
-TEST(GuiTextureFilterGl, EachTextureIsMinifiedWithItsOwnFilterUnderMipGl) {
-    test::GlContext ctx;
-    ASSERT_TRUE(ctx.ok()) << ctx.error();
+/// 160 x 120 from 1.2 above the floor's near end, looking down its length.
+RenderSettings floorView() {
     RenderSettings s;
     s.width = 160;
     s.height = 120;
@@ -59,6 +58,13 @@ TEST(GuiTextureFilterGl, EachTextureIsMinifiedWithItsOwnFilterUnderMipGl) {
     s.camera.eye = Vec3d(0, -6, 1.2);
     s.camera.center = Vec3d(0, 4, 0);
     s.camera.up = Vec3(0, 0, 1);
+    return s;
+}
+
+TEST(GuiTextureFilterGl, EachTextureIsMinifiedWithItsOwnFilterUnderMipGl) {
+    test::GlContext ctx;
+    ASSERT_TRUE(ctx.ok()) << ctx.error();
+    RenderSettings s = floorView();
     struct Case {
         const char* name;
         osg::Texture::FilterMode filter;
@@ -90,14 +96,7 @@ TEST(GuiTextureFilterGl, EachTextureIsMinifiedWithItsOwnFilterUnderMipGl) {
 TEST(GuiTextureFilterGl, AnAnisotropicTextureIsFilteredAsTheGlViewFiltersIt) {
     test::GlContext ctx;
     ASSERT_TRUE(ctx.ok()) << ctx.error();
-    RenderSettings s;
-    s.width = 160;
-    s.height = 120;
-    s.threads = 1;
-    s.headlight = false;
-    s.camera.eye = Vec3d(0, -6, 1.2);
-    s.camera.center = Vec3d(0, 4, 0);
-    s.camera.up = Vec3(0, 0, 1);
+    RenderSettings s = floorView();
     osg::ref_ptr<osg::Node> root = checkerFloor(osg::Texture::LINEAR_MIPMAP_LINEAR, 16.f);
     s.mip = MipMode::Trilinear;  // what --mip gl drew before it read the anisotropy
     const test::TracedAgainstGl trilinear = test::traceAgainstGl(root.get(), s);
