@@ -16,7 +16,7 @@ public:
         const float sy = (1.f - py * m_invHeight2) * m_tanHalfY;
         return normalizeByReciprocal(m_forward + m_right * sx + m_up * sy);
     }
-    Vec3 eye() const { return m_eye; }
+    const Vec3& eye() const { return m_eye; }
     Vec3 forward() const { return m_forward; }
     /// The spread angle of one pixel (for ray cones): 2 tan(fovy/2) / height.
     float pixelSpread() const { return m_pixelSpread; }

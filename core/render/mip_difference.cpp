@@ -48,10 +48,6 @@ const Texture* imposedTexture(const RenderScene& scene, const Material& m, MipMo
     return nullptr;
 }
 
-float largestChannel(Vec4 a, Vec4 b) {
-    return std::max({std::fabs(a.x - b.x), std::fabs(a.y - b.y), std::fabs(a.z - b.z), std::fabs(a.w - b.w)});
-}
-
 }  // namespace
 
 double mipFilterDifference(const RenderScene& scene, const DrawableRecord& d, MipMode mode, int width, int height,

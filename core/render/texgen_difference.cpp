@@ -36,10 +36,8 @@ double texgenDifference(const RenderScene& scene, const DrawableRecord& d, MipMo
         for (uint32_t k = 0; k < m.unitCount; ++k) {
             const TexUnit& tu = scene.texUnits[m.firstUnit + k];
             if (!tu.viewDependent()) continue;
-            const Vec4 a = unitTexel(scene, *p.frame, sh, tu, perHit, mode);
-            const Vec4 b = unitTexel(scene, *p.frame, sh, tu, perVertex, mode);
-            diff = std::max(
-                {diff, std::fabs(a.x - b.x), std::fabs(a.y - b.y), std::fabs(a.z - b.z), std::fabs(a.w - b.w)});
+            diff = std::max(diff, largestChannel(unitTexel(scene, *p.frame, sh, tu, perHit, mode),
+                                                 unitTexel(scene, *p.frame, sh, tu, perVertex, mode)));
         }
         return diff;
     });

@@ -177,7 +177,6 @@ Tracer::Tracer(const RenderScene& scene, const Accelerator& accel, const RenderS
     }
     m_radianceMax = std::fmax(1.f, maxComponent(scene.background));
     m_camera.viewBasis(m_eyeFrame.right, m_eyeFrame.up, m_eyeFrame.back);
-    m_eye = m_camera.eye();
 }
 
 float Tracer::subtreeBound(int depthLeft) const {

@@ -206,7 +206,7 @@ public:
     /// The eye view-dependent texgen is evaluated from at the vertices of a
     /// hit seen along a camera ray or not (UnitRay::vertexEye): the camera's
     /// under --texgen vertex for camera rays, else null (per hit).
-    const Vec3* texgenEye(bool cameraRay) const { return m_texgenVertex && cameraRay ? &m_eye : nullptr; }
+    const Vec3* texgenEye(bool cameraRay) const { return m_texgenVertex && cameraRay ? &m_camera.eye() : nullptr; }
     /// The filter shadow rays are asked through (GL's alpha test), null when
     /// no material has one; and whether blended surfaces pass 1 - alpha of a
     /// shadow ray (--shadow-through-alpha transmit in a scene with blending).
@@ -298,7 +298,6 @@ private:
     bool m_vertexLighting = false;  // --lighting vertex
     bool m_glViewer = false;        // --viewer gl
     bool m_texgenVertex = false;    // --texgen vertex in a scene with texgen
-    Vec3 m_eye;                     // the camera's position (texgenEye)
     /// The specular term's view vector at a point seen along a camera ray or
     /// not: GL's infinite viewer where --viewer gl and the LightModel is not
     /// local, else `local` (the unit direction back to the ray's origin).

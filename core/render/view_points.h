@@ -6,6 +6,8 @@
 /// sub-triangles (a 4 x 4 split) inside the view of the scene's camera,
 /// each weighted by the solid angle it covers (area x |cos| / distance
 /// squared, no occlusion).
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 
@@ -34,6 +36,11 @@ struct ViewPoint {
 /// no point is in view.
 double meanOverViewPoints(const RenderScene& scene, const DrawableRecord& d, int width, int height, uint32_t atMost,
                           uint32_t minStep, const std::function<float(const ViewPoint&)>& diff);
+
+/// The largest channel of |a - b|: the figures' difference of two texels.
+inline float largestChannel(Vec4 a, Vec4 b) {
+    return std::max({std::fabs(a.x - b.x), std::fabs(a.y - b.y), std::fabs(a.z - b.z), std::fabs(a.w - b.w)});
+}
 
 /// A SurfaceHit at `p` on material `m` (prim, barycentrics, geometric and
 /// interpolated shading normal, the camera's cone spread and eye frame):
