@@ -417,10 +417,19 @@ public:
         noteNotTracedNode(m_scene.notTraced, node, getNodePath());
         pushState(node);
         osg::Group* fx = std::strcmp(node.libraryName(), "osgFX") == 0 ? node.asGroup() : nullptr;
+        auto* lod = dynamic_cast<osg::LOD*>(&node);
         if (fx) {
             // An osgFX effect traverses nothing until a GL context has
             // validated one of its techniques: its children as a plain group.
             for (unsigned i = 0; i < fx->getNumChildren(); ++i) fx->getChild(i)->accept(*this);
+        } else if (lod && lod->getRangeMode() == osg::LOD::PIXEL_SIZE_ON_SCREEN) {
+            // The children whose range holds the size the cull visitor measures
+            // (below), as osg::LOD::traverse picks them; an LOD by distance
+            // traverses itself (getDistanceToViewPoint).
+            const float required = pixelSizeOnScreen(lod->getBound());
+            const unsigned n = std::min(lod->getNumChildren(), unsigned(lod->getRangeList().size()));
+            for (unsigned i = 0; i < n; ++i)
+                if (lod->getMinRange(i) <= required && required < lod->getMaxRange(i)) lod->getChild(i)->accept(*this);
         } else {
             traverse(node);
         }
@@ -513,24 +522,6 @@ public:
     }
 
     bool sawLight0() const { return m_sawLight0; }
-
-    /// An LOD by pixel size on screen: the children whose range holds the
-    /// size the cull visitor measures (below), as osg::LOD::traverse picks
-    /// them; an LOD by distance traverses itself (getDistanceToViewPoint).
-    void apply(osg::LOD& lod) override {
-        if (lod.getRangeMode() != osg::LOD::PIXEL_SIZE_ON_SCREEN) {
-            apply(static_cast<osg::Node&>(lod));
-            return;
-        }
-        ++m_scene.nodeCount;
-        noteNotTracedNode(m_scene.notTraced, lod, getNodePath());
-        pushState(lod);
-        const float required = pixelSizeOnScreen(lod.getBound());
-        const unsigned n = std::min(lod.getNumChildren(), unsigned(lod.getRangeList().size()));
-        for (unsigned i = 0; i < n; ++i)
-            if (lod.getMinRange(i) <= required && required < lod.getMaxRange(i)) lod.getChild(i)->accept(*this);
-        popFrame();
-    }
 
     /// A bound's size on screen as the cull visitor measures it for an LOD
     /// (osg::CullingSet::clampedPixelSize at LOD scale 1, the viewer's): its
