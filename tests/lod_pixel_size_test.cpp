@@ -80,3 +80,37 @@ TEST(LodPixelSize, TheSizeFollowsTheResolution) {
     s.height *= 2;
     EXPECT_NE(drawnPaths(lod.get(), s).at(0).find("lod/fine"), std::string::npos);
 }
+
+// Every accelerator hits the level extraction drew, by pixel size and by
+// distance: the OSG paths walk the graph themselves, and their intersection
+// visitor would otherwise take its own level (the finest).
+TEST(LodPixelSize, EveryAcceleratorTracesTheLevelExtractionDrew) {
+    for (osg::LOD::RangeMode mode : {osg::LOD::PIXEL_SIZE_ON_SCREEN, osg::LOD::DISTANCE_FROM_EYE_POINT}) {
+        // Coarse: a red quad; fine: a blue one. From distance 12 the coarse level is drawn
+        // (44 pixels on screen against a split at 80; 12 against a split at 8).
+        osg::ref_ptr<osg::LOD> lod = new osg::LOD;
+        lod->setRangeMode(mode);
+        osg::ref_ptr<osg::Geometry> red = test::makeQuad(-1, -1, 1, 1, 0), blue = test::makeQuad(-1, -1, 1, 1, 0);
+        test::setOverallColor(red.get(), {1, 0, 0, 1});
+        test::setOverallColor(blue.get(), {0, 0, 1, 1});
+        osg::ref_ptr<osg::Geode> r = test::geodeOf(red.get(), "red"), b = test::geodeOf(blue.get(), "blue");
+        test::setUnlit(r.get());
+        test::setUnlit(b.get());
+        if (mode == osg::LOD::PIXEL_SIZE_ON_SCREEN) {
+            lod->addChild(r.get(), 0.f, 80.f);
+            lod->addChild(b.get(), 80.f, 1e9f);
+        } else {
+            lod->addChild(b.get(), 0.f, 8.f);
+            lod->addChild(r.get(), 8.f, 1e9f);
+        }
+        for (AccelKind accel : {AccelKind::Embree, AccelKind::KdTree, AccelKind::None}) {
+            RenderSettings s = test::viewDownZ(128, 96, 12);
+            s.camera.fovyDeg = 30;
+            s.accel = accel;
+            test::TraceScene ts(lod.get(), s);
+            const Vec3 c = ts.pixel(64, 48);
+            EXPECT_EQ(c, Vec3(1, 0, 0)) << toString(accel) << ", range mode " << int(mode) << ": (" << c.x << ", "
+                                        << c.y << ", " << c.z << ")";
+        }
+    }
+}

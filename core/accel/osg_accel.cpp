@@ -29,6 +29,7 @@
 #include <osg/Geode>
 #include <osg/Geometry>
 #include <osg/KdTree>
+#include <osg/LOD>
 #include <osg/NodeVisitor>
 #include <osg/TemplatePrimitiveFunctor>
 #include <osg/TriangleIndexFunctor>
@@ -549,6 +550,16 @@ public:
                             cam.getRenderOrder() == osg::Camera::NESTED_RENDER;
         if (!nestedInView && getNodePath().size() > 1) return;
         osgUtil::IntersectionVisitor::apply(static_cast<osg::Group&>(cam));
+    }
+
+    void apply(osg::LOD& lod) override {
+        // Extraction picked the level, by distance or by size on screen as the
+        // cull visitor does; the visitor's own pick (distance 0, or the finest
+        // level) may be another. Every level is walked, and accepts() lets
+        // through only the drawables extraction kept.
+        if (!enter(lod)) return;
+        for (unsigned i = 0; i < lod.getNumChildren(); ++i) lod.getChild(i)->accept(*this);
+        leave();
     }
 
     void apply(osg::Geode& geode) override {
