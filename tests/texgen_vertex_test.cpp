@@ -96,6 +96,17 @@ TEST(TexgenVertex, SphereMapOnAQuadIsItsCornersCoordinatesInterpolated) {
     // Per hit the map bulges away from the affine one inside the quad: many
     // pixels read another texel.
     EXPECT_GT(apart, n * n / 10) << "per hit and per vertex should differ inside the quad";
+    // The OSG accelerators' hits shade through the same code: the same image.
+    for (AccelKind accel : {AccelKind::KdTree, AccelKind::None}) {
+        RenderSettings o = s;
+        o.texgen = TexgenAt::Vertex;
+        o.accel = accel;
+        test::TraceScene other(quad.get(), o);
+        int differing = 0;
+        for (int j = 0; j < n; ++j)
+            for (int i = 0; i < n; ++i) differing += !(other.pixel(i, j) == vertex.pixel(i, j));
+        EXPECT_EQ(differing, 0) << toString(accel);
+    }
 }
 
 // Only camera rays are evaluated at the vertices: GL draws no bounces, and a
